@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.22)
+project(cdi VERSION 0.1.0 LANGUAGES C CXX)
+
+# cdi: sensorless collision detection, isolation and reaction for robot arms.
+# One library per top-level folder, each exported as cdi::<folder>.
+
+option(CDI_STRICT_WARNINGS "Treat compiler warnings as errors in cdi targets" ON)
+option(CDI_BUILD_TESTS "Build the ctest suite" ON)
+option(CDI_BUILD_BENCHMARKS "Build the benchmarks" ON)
+set(CDI_VENV "${CMAKE_SOURCE_DIR}/.venv" CACHE PATH "Project Python venv (LCM wheel, numpy, matplotlib)")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Simbody REQUIRED)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(lcm 1.5 REQUIRED)
+include(${LCM_USE_FILE})  # lcm_wrap_types, lcm_add_library
+find_package(Threads REQUIRED)
+find_package(Java COMPONENTS Development)
+
+# Warning flags for cdi's own targets only (no global flags).
+add_library(cdi_warnings INTERFACE)
+target_compile_options(cdi_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual
+  $<$<BOOL:${CDI_STRICT_WARNINGS}>:-Werror>)
+
+# Adds a library cdi_<name> with alias cdi::<name>, public include dir
+# <folder>/include, sources given.
+function(cdi_add_library name)
+  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(cdi_${name} ${A_SOURCES})
+  add_library(cdi::${name} ALIAS cdi_${name})
+  target_include_directories(cdi_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(cdi_${name} PUBLIC ${A_PUBLIC_DEPS} PRIVATE cdi_warnings ${A_PRIVATE_DEPS})
+endfunction()
+
+if(CDI_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Adds a GoogleTest executable and registers its tests with ctest.
+function(cdi_add_test name)
+  if(NOT CDI_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main cdi_warnings)
+  target_compile_definitions(${name} PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;${A_LABELS}")
+endfunction()
+
+add_subdirectory(lcmtypes)
+add_subdirectory(common)
+add_subdirectory(model)
+add_subdirectory(plant)
+add_subdirectory(observer)
+add_subdirectory(reaction)
+add_subdirectory(reference)
+add_subdirectory(messages)
+add_subdirectory(apps)
+if(CDI_BUILD_TESTS)
+  add_subdirectory(test)
+endif()
+if(CDI_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,212 @@
+#include "cdi/common/config.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace cdi {
+namespace {
+
+std::string Describe(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "<missing>";
+  if (n.IsScalar()) return n.Scalar();
+  std::ostringstream s;
+  s << YAML::Dump(n);
+  std::string out = s.str();
+  for (char& c : out) {
+    if (c == '\n') c = ' ';
+  }
+  return out.size() > 60 ? out.substr(0, 57) + "..." : out;
+}
+
+std::string RangeText(double min, double max) {
+  std::ostringstream s;
+  s << "[" << min << ", " << max << "]";
+  return s.str();
+}
+
+}  // namespace
+
+ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+    : node_(std::move(node)),
+      file_(std::move(file)),
+      path_(std::move(path)),
+      used_(std::make_shared<std::set<std::string>>()) {}
+
+ConfigNode ConfigNode::LoadFile(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot open file: expected a readable YAML file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": YAML syntax error: " + e.what());
+  }
+  if (!root.IsMap()) {
+    throw ConfigError(path + ": top level: value '" + Describe(root) + "': expected a mapping");
+  }
+  return ConfigNode(root, std::make_shared<const std::string>(path), "");
+}
+
+ConfigNode ConfigNode::FromString(const std::string& text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin + ": YAML syntax error: " + e.what());
+  }
+  if (!root.IsMap()) {
+    throw ConfigError(origin + ": top level: value '" + Describe(root) + "': expected a mapping");
+  }
+  return ConfigNode(root, std::make_shared<const std::string>(origin), "");
+}
+
+std::string ConfigNode::KeyPath(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+void ConfigNode::Fail(const std::string& key, const std::string& value,
+                      const std::string& expected) const {
+  throw ConfigError(*file_ + ": key '" + KeyPath(key) + "': value '" + value + "': expected " +
+                    expected);
+}
+
+bool ConfigNode::Has(const std::string& key) const {
+  used_->insert(key);
+  const YAML::Node n = node_[key];
+  return n.IsDefined() && !n.IsNull();
+}
+
+YAML::Node ConfigNode::Require(const std::string& key) const {
+  used_->insert(key);
+  YAML::Node n = node_[key];
+  if (!n.IsDefined() || n.IsNull()) Fail(key, "<missing>", "this required key to be present");
+  return n;
+}
+
+double ConfigNode::GetDouble(const std::string& key, double min, double max) const {
+  const YAML::Node n = Require(key);
+  double v = 0.0;
+  if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
+    Fail(key, Describe(n), "a finite number in " + RangeText(min, max));
+  }
+  if (v < min || v > max) Fail(key, Describe(n), "a number in " + RangeText(min, max));
+  return v;
+}
+
+double ConfigNode::GetDoubleOr(const std::string& key, double fallback, double min,
+                               double max) const {
+  return Has(key) ? GetDouble(key, min, max) : fallback;
+}
+
+int ConfigNode::GetInt(const std::string& key, int min, int max) const {
+  const YAML::Node n = Require(key);
+  long long v = 0;
+  if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v)) {
+    Fail(key, Describe(n), "an integer in " + RangeText(min, max));
+  }
+  if (v < min || v > max) Fail(key, Describe(n), "an integer in " + RangeText(min, max));
+  return static_cast<int>(v);
+}
+
+int ConfigNode::GetIntOr(const std::string& key, int fallback, int min, int max) const {
+  return Has(key) ? GetInt(key, min, max) : fallback;
+}
+
+bool ConfigNode::GetBool(const std::string& key) const {
+  const YAML::Node n = Require(key);
+  bool v = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) Fail(key, Describe(n), "true or false");
+  return v;
+}
+
+bool ConfigNode::GetBoolOr(const std::string& key, bool fallback) const {
+  return Has(key) ? GetBool(key) : fallback;
+}
+
+std::string ConfigNode::GetString(const std::string& key,
+                                  const std::vector<std::string>& allowed) const {
+  const YAML::Node n = Require(key);
+  if (!n.IsScalar()) Fail(key, Describe(n), "a string");
+  const std::string v = n.Scalar();
+  if (!allowed.empty()) {
+    bool ok = false;
+    std::string list;
+    for (const auto& a : allowed) {
+      ok = ok || a == v;
+      list += (list.empty() ? "" : ", ") + a;
+    }
+    if (!ok) Fail(key, v, "one of {" + list + "}");
+  }
+  return v;
+}
+
+std::string ConfigNode::GetStringOr(const std::string& key, const std::string& fallback,
+                                    const std::vector<std::string>& allowed) const {
+  return Has(key) ? GetString(key, allowed) : fallback;
+}
+
+Eigen::VectorXd ConfigNode::GetVector(const std::string& key, int size, double min,
+                                      double max) const {
+  const YAML::Node n = Require(key);
+  const std::string what = (size >= 0 ? "a list of " + std::to_string(size) : std::string("a list of")) +
+                           " numbers in " + RangeText(min, max);
+  if (!n.IsSequence() || (size >= 0 && static_cast<int>(n.size()) != size)) {
+    Fail(key, Describe(n), what);
+  }
+  Eigen::VectorXd out(static_cast<Eigen::Index>(n.size()));
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    double v = 0.0;
+    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v) || !std::isfinite(v) ||
+        v < min || v > max) {
+      Fail(key, Describe(n), what);
+    }
+    out[static_cast<Eigen::Index>(i)] = v;
+  }
+  return out;
+}
+
+Eigen::VectorXd ConfigNode::GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback,
+                                        int size, double min, double max) const {
+  return Has(key) ? GetVector(key, size, min, max) : fallback;
+}
+
+ConfigNode ConfigNode::GetChild(const std::string& key) const {
+  const YAML::Node n = Require(key);
+  if (!n.IsMap()) Fail(key, Describe(n), "a mapping");
+  return ConfigNode(n, file_, KeyPath(key));
+}
+
+std::vector<ConfigNode> ConfigNode::GetChildList(const std::string& key, int min_size) const {
+  std::vector<ConfigNode> out;
+  if (!Has(key)) {
+    if (min_size > 0) Fail(key, "<missing>", "a list of at least " + std::to_string(min_size) + " mappings");
+    return out;
+  }
+  const YAML::Node n = node_[key];
+  if (!n.IsSequence() || static_cast<int>(n.size()) < min_size) {
+    Fail(key, Describe(n), "a list of at least " + std::to_string(min_size) + " mappings");
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string item = KeyPath(key) + "[" + std::to_string(i) + "]";
+    if (!n[i].IsMap()) {
+      throw ConfigError(*file_ + ": key '" + item + "': value '" + Describe(n[i]) +
+                        "': expected a mapping");
+    }
+    out.push_back(ConfigNode(n[i], file_, item));
+  }
+  return out;
+}
+
+void ConfigNode::Finish() const {
+  std::string unknown;
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.as<std::string>();
+    if (used_->count(k) == 0) unknown += (unknown.empty() ? "" : ", ") + k;
+  }
+  if (!unknown.empty()) {
+    throw ConfigError(*file_ + ": key '" + KeyPath(unknown) + "': unknown key(s): expected only the documented keys" +
+                      (path_.empty() ? "" : " of '" + path_ + "'"));
+  }
+}
+
+}  // namespace cdi

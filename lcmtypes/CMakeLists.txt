@@ -1,0 +1,34 @@
+# The cdi LCM message set (package `cdi`), generated for C++ (header-only
+# target cdi::lcmtypes), Python (build/lcmtypes/python, for analysis) and Java
+# (build/lcmtypes/cdi_lcmtypes.jar, for lcm-spy).
+file(GLOB CDI_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cdi/*.lcm)
+
+lcm_wrap_types(
+  CPP_HEADERS cdi_cpp_headers
+  PYTHON_SOURCES cdi_python_sources
+  DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cpp
+  ${CDI_LCM_FILES})
+lcm_add_library(cdi_lcmtypes CPP ${cdi_cpp_headers})
+target_include_directories(cdi_lcmtypes INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/cpp)
+target_link_libraries(cdi_lcmtypes INTERFACE lcm)
+add_library(cdi::lcmtypes ALIAS cdi_lcmtypes)
+
+# Python: lcm_wrap_types writes into DESTINATION; keep Python in its own tree.
+lcm_wrap_types(
+  PYTHON_SOURCES cdi_py
+  DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/python
+  ${CDI_LCM_FILES})
+add_custom_target(cdi_lcmtypes_python ALL DEPENDS ${cdi_py})
+
+if(Java_FOUND)
+  include(UseJava)
+  lcm_wrap_types(
+    JAVA_SOURCES cdi_java
+    DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/java
+    ${CDI_LCM_FILES})
+  get_target_property(_lcm_jar lcm-java JAR_FILE)
+  add_jar(cdi_lcmtypes_jar SOURCES ${cdi_java} INCLUDE_JARS ${_lcm_jar}
+          OUTPUT_NAME cdi_lcmtypes)
+else()
+  message(WARNING "No JDK: the Java message types (for lcm-spy) are not built")
+endif()

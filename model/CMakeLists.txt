@@ -1,0 +1,6 @@
+# cdi::model — the planar serial arm: parameters from YAML, rigid-body
+# dynamics (M, C, g, Jacobians, friction, energy), flexible-joint extension,
+# reference trajectories. Eigen only; no Simbody, no LCM.
+cdi_add_library(model
+  SOURCES src/arm_model.cc src/arm_dynamics.cc src/trajectory.cc
+  PUBLIC_DEPS cdi::common Eigen3::Eigen)

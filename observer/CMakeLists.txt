@@ -1,0 +1,1 @@
+# cdi::observer — see issue: momentum observers (filled in by the observer work).

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// A scenario: duration, reference trajectory, and the prescribed external
+/// forces on the arm (config/scenarios/*.yaml).
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "cdi/model/arm_model.h"
+#include "cdi/model/trajectory.h"
+
+namespace cdi {
+
+/// Time profile of a prescribed force's magnitude, in [0, 1]:
+///  - step:      1 for t ≥ onset
+///  - ramp:      linear from 0 at onset to 1 at onset + rise_time, then 1
+///  - pulse:     1 on [onset, onset + duration), else 0
+///  - half_sine: sin(π (t − onset)/duration) on [onset, onset + duration), else 0
+enum class ForceProfile { kStep, kRamp, kPulse, kHalfSine };
+
+/// A point force on one link.
+struct ForceSpec {
+  int link = 0;                          ///< 0-based link index
+  Eigen::Vector2d point{0.0, 0.0};       ///< application point in the link frame [m]
+  bool body_fixed_direction = true;      ///< vector given in the link frame (else world)
+  Eigen::Vector2d vector{0.0, 0.0};      ///< full force [N]
+  ForceProfile profile = ForceProfile::kStep;
+  double onset = 0.0;                    ///< [s]
+  double duration = 0.0;                 ///< pulse / half_sine length [s]
+  double rise_time = 0.0;                ///< ramp rise time [s]
+
+  /// Profile factor in [0, 1] at time t [s].
+  double Magnitude(double t) const;
+};
+
+struct Scenario {
+  std::string name;
+  double duration = 0.0;  ///< [s]
+  Trajectory trajectory;
+  std::vector<ForceSpec> forces;
+};
+
+/// Loads a scenario for an arm with `num_joints` joints; link indices in the
+/// file are 1-based and checked against the arm.
+Scenario LoadScenario(const std::string& path, const ArmModel& arm);
+
+/// One active external force, evaluated: what ground truth reports.
+struct AppliedForce {
+  int link = 0;                           ///< 0-based
+  Eigen::Vector2d point_in_link{0, 0};    ///< [m]
+  Eigen::Vector2d point_world{0, 0};      ///< [m]
+  Eigen::Vector2d force_world{0, 0};      ///< [N]
+};
+
+}  // namespace cdi

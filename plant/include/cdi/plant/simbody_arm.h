@@ -1,0 +1,101 @@
+#pragma once
+/// @file
+/// The plant: a Simbody multibody model of the planar arm.
+///
+/// Rigid arm: link i on a Pin mobilizer (about z) on link i−1.
+/// Flexible arm (DESIGN.md §1): additionally rotor i as its own body on a Pin
+/// to Ground with inertia B_i about the axis — no inertial coupling between
+/// rotor and links, as in the Spong model — and a Force::Custom that applies
+/// +τ_t = K(θ − q) + D(θ̇ − q̇) to link mobility i and −τ_t to rotor mobility i.
+/// Joint (and motor) friction, smooth Coulomb as in arm_model.h, are in the same
+/// custom force; gravity is Force::Gravity; the scenario's point forces are
+/// applied at their body stations.
+///
+/// The motor torque is a Force::DiscreteForces entry, so a new command is a
+/// discrete state change: the integrator is re-initialised at every control
+/// boundary and never steps across it (zero-order hold, paper's 1 kHz loop).
+/// Profile breakpoints (force onset, end of a pulse) inside a period are
+/// stepped to exactly.
+///
+/// Integrator: Simbody's Runge–Kutta–Merson (4th order, error controlled),
+/// accuracy 1e-9 by default (see PlantOptions); its real accuracy is measured
+/// against the CVODE reference (reference/).
+
+#include <memory>
+#include <vector>
+
+#include "cdi/model/arm_model.h"
+#include "cdi/model/types.h"
+#include "cdi/plant/scenario.h"
+
+namespace cdi {
+
+struct PlantOptions {
+  double control_period = 1e-3;  ///< Δt, the torque hold time [s]
+  double accuracy = 1e-9;        ///< Simbody integrator relative accuracy
+};
+
+/// The true mechanical state.
+struct PlantState {
+  double time = 0.0;     ///< [s]
+  JointVector q;         ///< link angles [rad]
+  JointVector qd;        ///< [rad/s]
+  JointVector theta;     ///< motor angles, link side [rad]; rigid: = q
+  JointVector thetad;    ///< [rad/s]; rigid: = qd
+};
+
+class SimbodyArmPlant {
+ public:
+  SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces, const PlantOptions& options);
+  ~SimbodyArmPlant();
+  SimbodyArmPlant(const SimbodyArmPlant&) = delete;
+  SimbodyArmPlant& operator=(const SimbodyArmPlant&) = delete;
+
+  /// Sets time 0 and the state; for a rigid arm theta/thetad are ignored.
+  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta,
+             const JointVector& thetad);
+  /// Sets time 0, links at (q, q̇), and for a flexible arm the motors where the
+  /// springs carry the rigid inverse-dynamics torque at q̈ = 0:
+  /// θ = q + K⁻¹(C q̇ + g + τ_f), θ̇ = q̇ (a nearly transient-free start).
+  void ResetOnTrajectory(const JointVector& q, const JointVector& qd);
+
+  /// Advances one control period holding `motor_torque` [N·m] constant.
+  void Step(const JointVector& motor_torque);
+
+  const ArmModel& arm() const;
+  const PlantState& state() const { return state_; }
+  long step_index() const { return step_index_; }
+  double control_period() const;
+
+  /// Motor torque held over the last period [N·m].
+  const JointVector& applied_torque() const { return applied_torque_; }
+  /// Forces acting now (profile magnitude > 0), evaluated; reuses `out`'s capacity.
+  void ActiveForces(std::vector<AppliedForce>* out) const;
+  /// True external joint torque τ_e = Σ Jᵀ F now, from Simbody's
+  /// multiplyBySystemJacobianTranspose [N·m].
+  JointVector ExternalJointTorque() const;
+  /// Mechanical energy from Simbody (kinetic + gravity + spring) [J].
+  double Energy() const;
+  /// Integrator steps taken so far (cost accounting).
+  long integrator_steps() const;
+
+  // Simbody's own dynamics terms at the current state, for checking the
+  // Eigen model (link mobilities only).
+  JointMatrix SimbodyMassMatrix() const;
+  JointVector SimbodyCoriolisTimesVelocity() const;
+  JointVector SimbodyGravityTorque() const;
+  PlanarJacobian SimbodyPointJacobian(int link, const Eigen::Vector2d& point_in_link) const;
+  /// τ_e from Simbody for an arbitrary force on a link (for tests).
+  JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector2d& point_in_link,
+                                            const Eigen::Vector2d& force_world) const;
+
+ private:
+  struct Impl;
+  void ReadState();
+  std::unique_ptr<Impl> impl_;
+  PlantState state_;
+  JointVector applied_torque_;
+  long step_index_ = 0;
+};
+
+}  // namespace cdi

@@ -1,0 +1,1 @@
+# cdi::reference — SUNDIALS CVODE reference (filled in by the reference work).

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Installs everything cdi needs on Debian 12, idempotently:
+#   - Debian packages (compiler, CMake, Simbody, SUNDIALS, Eigen, yaml-cpp,
+#     CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
+#     Java message types and lcm-spy);
+#   - a project-local Python venv in .venv with the official LCM wheel
+#     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
+#     matplotlib.
+# Run as root (apt). A second run does nothing but check. Exits non-zero and
+# names what is missing when it cannot install it.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+apt_packages=(
+  build-essential cmake ninja-build pkg-config git
+  libsimbody-dev libsundials-dev libeigen3-dev
+  libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
+  iproute2 util-linux default-jdk-headless
+  python3 python3-venv
+)
+
+missing=()
+for p in "${apt_packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  if [[ $(id -u) -ne 0 ]]; then
+    echo "setup: missing Debian packages: ${missing[*]}" >&2
+    echo "setup: run as root, or: sudo apt-get install ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "setup: installing Debian packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  if ! apt-get install -y -qq --no-install-recommends "${missing[@]}" >/tmp/cdi-apt.log 2>&1; then
+    echo "setup: apt-get install failed; see /tmp/cdi-apt.log" >&2
+    tail -20 /tmp/cdi-apt.log >&2
+    exit 1
+  fi
+fi
+
+venv="$repo/.venv"
+req="$repo/scripts/requirements.txt"
+stamp="$venv/.cdi-requirements"
+if [[ ! -x "$venv/bin/python" ]]; then
+  echo "setup: creating Python venv in $venv"
+  python3 -m venv "$venv" || { echo "setup: python3 -m venv failed (is python3-venv installed?)" >&2; exit 1; }
+fi
+if ! cmp -s "$req" "$stamp"; then
+  echo "setup: installing Python packages from $req"
+  if ! "$venv/bin/pip" install -q --disable-pip-version-check -r "$req"; then
+    echo "setup: pip install failed; the LCM wheel (lcm==1.5.3), numpy and matplotlib come from PyPI" >&2
+    exit 1
+  fi
+  cp "$req" "$stamp"
+fi
+# Every tool the build and the tests call must now be here.
+for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer"; do
+  [[ -x "$tool" ]] || { echo "setup: $tool is missing after install" >&2; exit 1; }
+done
+"$venv/bin/python" -c "import lcm, numpy, matplotlib" || { echo "setup: python modules lcm/numpy/matplotlib not importable" >&2; exit 1; }
