@@ -4,3 +4,7 @@
 cdi_add_library(model
   SOURCES src/arm_model.cc src/arm_dynamics.cc src/trajectory.cc
   PUBLIC_DEPS cdi::common Eigen3::Eigen)
+
+cdi_add_test(model_test
+  SOURCES test/arm_dynamics_test.cc test/config_test.cc test/trajectory_test.cc
+  DEPS cdi::model)

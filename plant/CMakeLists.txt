@@ -5,3 +5,8 @@ cdi_add_library(plant
   PUBLIC_DEPS cdi::model cdi::common
   PRIVATE_DEPS ${Simbody_LIBRARIES})
 target_include_directories(cdi_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+
+cdi_add_test(plant_test
+  SOURCES test/simbody_arm_test.cc test/sensor_scenario_test.cc
+  DEPS cdi::plant cdi::model)
+target_include_directories(plant_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)

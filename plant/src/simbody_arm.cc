@@ -152,6 +152,18 @@ struct SimbodyArmPlant::Impl {
   const SimTK::State& state() const { return integrator->getState(); }
 };
 
+namespace {
+// Integrates to exactly t. After a reinitialize() the first stepTo() only
+// reports StartOfContinuousInterval, so keep stepping until t is reached;
+// t is also the scheduled event time, so no step crosses it.
+void AdvanceTo(SimTK::Integrator& integrator, double t) {
+  for (int guard = 0; integrator.getTime() < t; ++guard) {
+    if (guard > 1000000) throw std::runtime_error("SimbodyArmPlant: integrator stalled");
+    integrator.stepTo(t, t);
+  }
+}
+}  // namespace
+
 SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces,
                                  const PlantOptions& options)
     : impl_(std::make_unique<Impl>(arm, std::move(forces), options)) {
@@ -217,11 +229,11 @@ void SimbodyArmPlant::Step(const JointVector& motor_torque) {
   constexpr double kSnap = 1e-9;  // breakpoints this close to a boundary fall on it
   for (double b : m.breakpoints) {
     if (b > t0 + kSnap && b < t1 - kSnap) {
-      m.integrator->stepTo(b, b);
+      AdvanceTo(*m.integrator, b);
       m.integrator->reinitialize(SimTK::Stage::Dynamics, false);
     }
   }
-  m.integrator->stepTo(t1, t1);
+  AdvanceTo(*m.integrator, t1);
   ++step_index_;
   applied_torque_ = motor_torque;
   ReadState();

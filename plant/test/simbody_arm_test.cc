@@ -1,0 +1,170 @@
+// The Simbody plant against the Eigen model (two independent formulations of
+// the same arm), and against physics: energy conservation, dissipation, and
+// the flexible arm's static deflection.
+#include "cdi/plant/simbody_arm.h"
+
+#include <gtest/gtest.h>
+
+#include "cdi/model/arm_dynamics.h"
+#include "test_arms.h"
+
+namespace cdi {
+namespace {
+
+using test::RandomJoints;
+
+// Both sides are closed-form in double precision: agreement to 1e-10 leaves
+// ~1e5 ulps of room for differently ordered sums.
+constexpr double kModelTol = 1e-10;
+
+void ExpectModelMatchesSimbody(const ArmModel& arm) {
+  SimbodyArmPlant plant(arm, {}, PlantOptions{});
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 100; ++trial) {
+    const JointVector q = RandomJoints(rng, 2, 3.2);
+    const JointVector qd = RandomJoints(rng, 2, 5.0);
+    plant.Reset(q, qd, q, qd);
+    EXPECT_LT((plant.SimbodyMassMatrix() - MassMatrix(arm, q)).norm(), kModelTol);
+    EXPECT_LT((plant.SimbodyCoriolisTimesVelocity() - CoriolisMatrix(arm, q, qd) * qd).norm(),
+              kModelTol);
+    EXPECT_LT((plant.SimbodyGravityTorque() - GravityTorque(arm, q)).norm(), kModelTol);
+    for (int link = 0; link < 2; ++link) {
+      const Eigen::Vector2d b{0.37, -0.02};
+      const PlanarJacobian j = PointJacobian(arm, q, link, b);
+      EXPECT_LT((plant.SimbodyPointJacobian(link, b) - j).norm(), kModelTol);
+      const Eigen::Vector2d f = RandomJoints(rng, 2, 5.0).head<2>();
+      EXPECT_LT((plant.SimbodyJacobianTransposeForce(link, b, f) - j.transpose() * f).norm(),
+                kModelTol);
+    }
+  }
+}
+
+TEST(SimbodyArmPlant, RigidModelMatchesSimbodyAtRandomStates) {
+  ExpectModelMatchesSimbody(test::RigidArm());
+}
+
+TEST(SimbodyArmPlant, FlexibleLinkDynamicsMatchSimbody) {
+  ExpectModelMatchesSimbody(test::FlexibleArm());
+}
+
+TEST(SimbodyArmPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
+  const ArmModel arm = test::RigidArm();
+  ForceSpec f;
+  f.link = 1;
+  f.point = {0.4, 0.0};
+  f.body_fixed_direction = true;
+  f.vector = {0.0, 2.0};
+  f.profile = ForceProfile::kStep;
+  f.onset = 0.0;
+  SimbodyArmPlant plant(arm, {f}, PlantOptions{});
+  JointVector q(2), qd(2);
+  q << 0.4, 1.1;
+  qd << 2.0, 2.0;
+  plant.ResetOnTrajectory(q, qd);
+  for (int k = 0; k < 200; ++k) {
+    plant.Step(GravityTorque(arm, plant.state().q));
+    std::vector<AppliedForce> active;
+    plant.ActiveForces(&active);
+    ASSERT_EQ(active.size(), 1u);
+    const PlanarJacobian j = PointJacobian(arm, plant.state().q, 1, f.point);
+    EXPECT_LT((plant.ExternalJointTorque() - j.transpose() * active[0].force_world).norm(),
+              kModelTol);
+    // Body-fixed direction: perpendicular to link 2, so τ_e,2 = |F| l2.
+    EXPECT_NEAR(plant.ExternalJointTorque()[1], 2.0 * 0.4, 1e-12);
+    EXPECT_LT((active[0].point_world - PointPosition(arm, plant.state().q, 1, f.point)).norm(),
+              1e-12);
+  }
+}
+
+ArmModel WithoutFriction(ArmModel arm) {
+  for (auto& l : arm.links) l.viscous_friction = l.coulomb_friction = 0.0;
+  for (auto& f : arm.flexibility) f.damping = f.motor_viscous_friction = f.motor_coulomb_friction = 0.0;
+  return arm;
+}
+
+// Energy drift bound: RK–Merson keeps each step's local error below
+// accuracy (1e-9) relative to the state; 10^4 steps accumulate at most
+// ~1e-5 relative, so we allow 1e-5 of the energy scale (|KE| + |PE|).
+void ExpectEnergyConserved(const ArmModel& arm) {
+  SimbodyArmPlant plant(WithoutFriction(arm), {}, PlantOptions{});
+  JointVector q(2), qd(2);
+  q << 0.3, -0.8;
+  qd << 1.5, -2.0;
+  plant.ResetOnTrajectory(q, qd);
+  const double e0 = plant.Energy();
+  const ArmModel& a = plant.arm();
+  const double scale = LinkKineticEnergy(a, q, qd) + std::abs(GravityPotentialEnergy(a, q)) + 1.0;
+  const JointVector zero = JointVector::Zero(2);
+  double worst = 0.0;
+  for (int k = 0; k < 10000; ++k) {
+    plant.Step(zero);
+    worst = std::max(worst, std::abs(plant.Energy() - e0));
+  }
+  EXPECT_LT(worst, 1e-5 * scale) << "worst energy drift " << worst << " J";
+  // The plant's energy is the model's energy of the same state.
+  const PlantState& s = plant.state();
+  EXPECT_NEAR(plant.Energy(), TotalEnergy(a, s.q, s.qd, s.theta, s.thetad), 1e-9 * scale);
+}
+
+TEST(SimbodyArmPlant, RigidEnergyIsConservedWithoutFriction) {
+  ExpectEnergyConserved(test::RigidArm());
+}
+
+TEST(SimbodyArmPlant, FlexibleEnergyIsConservedWithoutFriction) {
+  ExpectEnergyConserved(test::FlexibleArm());
+}
+
+void ExpectEnergyNeverRises(const ArmModel& arm) {
+  SimbodyArmPlant plant(arm, {}, PlantOptions{});
+  JointVector q(2), qd(2);
+  q << 0.3, -0.8;
+  qd << 3.0, -4.0;
+  plant.ResetOnTrajectory(q, qd);
+  const JointVector zero = JointVector::Zero(2);
+  double previous = plant.Energy();
+  const double start = previous;
+  for (int k = 0; k < 5000; ++k) {
+    plant.Step(zero);
+    const double e = plant.Energy();
+    // Integrator error per step is ≤ ~1e-9 relative; 1e-8 J of slack.
+    EXPECT_LE(e, previous + 1e-8) << "step " << k;
+    previous = e;
+  }
+  EXPECT_LT(previous, start - 0.1);  // friction really did dissipate
+}
+
+TEST(SimbodyArmPlant, RigidEnergyNeverRisesWithFriction) { ExpectEnergyNeverRises(test::RigidArm()); }
+
+TEST(SimbodyArmPlant, FlexibleEnergyNeverRisesWithFriction) {
+  ExpectEnergyNeverRises(test::FlexibleArm());
+}
+
+TEST(SimbodyArmPlant, FlexibleStaticDeflectionIsInverseStiffnessTimesGravity) {
+  // Start undeflected (θ = q) and hold the motor torque at g(q0): the springs
+  // wind up until K(θ − q) = g(q) = τ, so the links come to rest at q0.
+  // Extra transmission and joint damping (static physics does not depend on
+  // it) so that the shipped arm's lightly damped 30 Hz mode settles.
+  ArmModel arm = test::FlexibleArm();
+  for (auto& f : arm.flexibility) f.damping = 5.0;
+  SimbodyArmPlant plant(arm, {}, PlantOptions{});
+  JointVector q0(2);
+  q0 << -0.6, -0.5;  // both links below horizontal: constant τ = g(q0) is a stable equilibrium
+  const JointVector zero = JointVector::Zero(2);
+  plant.Reset(q0, zero, q0, zero);
+  const JointVector tau = GravityTorque(arm, q0);
+  for (int k = 0; k < 10000; ++k) plant.Step(tau);
+  const PlantState& s = plant.state();
+  ASSERT_LT(s.qd.norm(), 1e-5) << "not at rest";
+  const JointVector g = GravityTorque(arm, s.q);
+  for (int i = 0; i < 2; ++i) {
+    const double expected = g[i] / arm.flexibility[static_cast<std::size_t>(i)].stiffness;
+    // At rest to 1e-5 rad/s the remaining dynamic torque is ≲ (D + Coulomb/v_s)·1e-5
+    // ≈ 1.5e-4 N·m, i.e. ≲ 1e-7 rad of deflection at K ≥ 1500 N·m/rad.
+    EXPECT_NEAR(s.theta[i] - s.q[i], expected, 1e-7);
+    EXPECT_GT(std::abs(expected), 1e-4);  // the deflection is really there
+  }
+  EXPECT_LT((s.q - q0).norm(), 1e-3);  // creeping into q0 (slow overdamped pendulum mode)
+}
+
+}  // namespace
+}  // namespace cdi
