@@ -9,7 +9,8 @@ lcm_wrap_types(
   DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cpp
   ${CDI_LCM_FILES})
 lcm_add_library(cdi_lcmtypes CPP ${cdi_cpp_headers})
-target_include_directories(cdi_lcmtypes INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/cpp)
+# SYSTEM: generated code is not held to cdi's warning flags.
+target_include_directories(cdi_lcmtypes SYSTEM INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/cpp)
 target_link_libraries(cdi_lcmtypes INTERFACE lcm)
 add_library(cdi::lcmtypes ALIAS cdi_lcmtypes)
 

@@ -1,0 +1,10 @@
+# cdi::messages — the edge between LCM and the core: channel names, message
+# ↔ core-type translation with validation (reject and count, never apply),
+# an allocation-free publisher, and the health/ready handshake.
+cdi_add_library(messages
+  SOURCES src/translate.cc src/lcm_node.cc
+  PUBLIC_DEPS cdi::lcmtypes cdi::model cdi::plant lcm)
+
+cdi_add_test(messages_test
+  SOURCES test/translate_test.cc
+  DEPS cdi::messages)

@@ -1,0 +1,59 @@
+#pragma once
+/// @file
+/// Translation between LCM messages and core types, with validation. A
+/// message with the wrong joint count, a non-finite value, or a step that is
+/// not the one expected is rejected (the Rejection says why) and its content
+/// is never written to the output.
+
+#include <cstdint>
+#include <vector>
+
+#include "cdi/arm_command_t.hpp"
+#include "cdi/arm_state_t.hpp"
+#include "cdi/ground_truth_t.hpp"
+#include "cdi/model/measured_state.h"
+#include "cdi/plant/scenario.h"
+#include "cdi/plant/simbody_arm.h"
+
+namespace cdi {
+
+enum class Rejection { kNone, kDecode, kSize, kNonFinite, kSequence };
+
+/// Counters of rejected input, as published in cdi.health_t.
+struct RejectCounts {
+  std::int64_t decode = 0, size = 0, nonfinite = 0, sequence = 0;
+  void Count(Rejection r);
+  std::int64_t total() const { return decode + size + nonfinite + sequence; }
+};
+
+/// Decodes raw bytes into `msg`; kDecode if they are not a T.
+template <typename T>
+Rejection Decode(const void* data, std::uint32_t size, T* msg) {
+  return msg->decode(data, 0, static_cast<int>(size)) < 0 ? Rejection::kDecode : Rejection::kNone;
+}
+
+/// Checks a command for `num_joints` joints answering `expected_step`;
+/// on success copies the torque into `tau`.
+Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step,
+                      JointVector* tau);
+
+/// Checks a state for `num_joints` joints whose step is > `last_step`; on
+/// success fills `x`.
+Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
+                    MeasuredState* x);
+
+/// Fills an arm_state_t (reusing its vectors' capacity).
+void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
+                cdi::arm_state_t* msg);
+
+/// Fills a ground_truth_t from the plant's true state.
+void WriteGroundTruth(const SimbodyArmPlant& plant, const std::vector<AppliedForce>& forces,
+                      const JointVector& tau_ext, cdi::ground_truth_t* msg);
+
+void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau,
+                  cdi::arm_command_t* msg);
+
+/// Simulation time in LCM utime units [µs].
+inline std::int64_t SimUtime(double t) { return static_cast<std::int64_t>(t * 1e6 + 0.5); }
+
+}  // namespace cdi

@@ -1,0 +1,127 @@
+#include "cdi/messages/translate.h"
+
+#include <cmath>
+
+#include "cdi/model/arm_dynamics.h"
+
+namespace cdi {
+namespace {
+
+bool AllFinite(const std::vector<double>& v) {
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data(), v.data() + v.size()); }
+
+JointVector FromStd(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+}  // namespace
+
+void RejectCounts::Count(Rejection r) {
+  switch (r) {
+    case Rejection::kNone: return;
+    case Rejection::kDecode: ++decode; return;
+    case Rejection::kSize: ++size; return;
+    case Rejection::kNonFinite: ++nonfinite; return;
+    case Rejection::kSequence: ++sequence; return;
+  }
+}
+
+Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step,
+                      JointVector* tau) {
+  if (msg.num_joints != num_joints || static_cast<int>(msg.tau.size()) != num_joints) {
+    return Rejection::kSize;
+  }
+  if (!AllFinite(msg.tau)) return Rejection::kNonFinite;
+  if (msg.step != expected_step) return Rejection::kSequence;
+  *tau = FromStd(msg.tau);
+  return Rejection::kNone;
+}
+
+Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
+                    MeasuredState* x) {
+  if (msg.num_joints != num_joints) return Rejection::kSize;
+  if (!std::isfinite(msg.sim_time) || !AllFinite(msg.q) || !AllFinite(msg.qd) ||
+      !AllFinite(msg.theta) || !AllFinite(msg.thetad) || !AllFinite(msg.tau_motor) ||
+      !AllFinite(msg.tau_elastic)) {
+    return Rejection::kNonFinite;
+  }
+  if (msg.step <= last_step) return Rejection::kSequence;
+  x->step = msg.step;
+  x->time = msg.sim_time;
+  x->q = FromStd(msg.q);
+  x->qd = FromStd(msg.qd);
+  x->theta = FromStd(msg.theta);
+  x->thetad = FromStd(msg.thetad);
+  x->tau_motor = FromStd(msg.tau_motor);
+  x->tau_elastic = FromStd(msg.tau_elastic);
+  return Rejection::kNone;
+}
+
+void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
+                cdi::arm_state_t* msg) {
+  msg->utime = SimUtime(x.time);
+  msg->step = x.step;
+  msg->sim_time = x.time;
+  msg->control_period = control_period;
+  msg->arm_kind = flexible ? cdi::arm_state_t::FLEXIBLE : cdi::arm_state_t::RIGID;
+  msg->plant_mode = plant_mode;
+  msg->num_joints = static_cast<std::int32_t>(x.q.size());
+  Assign(x.q, &msg->q);
+  Assign(x.qd, &msg->qd);
+  Assign(x.theta, &msg->theta);
+  Assign(x.thetad, &msg->thetad);
+  Assign(x.tau_motor, &msg->tau_motor);
+  Assign(x.tau_elastic, &msg->tau_elastic);
+}
+
+void WriteGroundTruth(const SimbodyArmPlant& plant, const std::vector<AppliedForce>& forces,
+                      const JointVector& tau_ext, cdi::ground_truth_t* msg) {
+  const PlantState& s = plant.state();
+  const ArmModel& arm = plant.arm();
+  msg->utime = SimUtime(s.time);
+  msg->step = plant.step_index();
+  msg->sim_time = s.time;
+  msg->num_joints = arm.num_joints();
+  Assign(s.q, &msg->q);
+  Assign(s.qd, &msg->qd);
+  Assign(s.theta, &msg->theta);
+  Assign(s.thetad, &msg->thetad);
+  Assign(plant.applied_torque(), &msg->tau_motor);
+  Assign(arm.flexible ? ElasticTorque(arm, s.q, s.theta) : plant.applied_torque(), &msg->tau_elastic);
+  Assign(tau_ext, &msg->tau_ext);
+  msg->energy = plant.Energy();
+  msg->in_contact = !forces.empty();
+  msg->num_forces = static_cast<std::int32_t>(forces.size());
+  msg->forces.resize(forces.size());
+  for (std::size_t i = 0; i < forces.size(); ++i) {
+    cdi::external_force_t& f = msg->forces[i];
+    f.link = forces[i].link + 1;
+    f.source = cdi::external_force_t::SCENARIO;
+    f.point_body[0] = forces[i].point_in_link.x();
+    f.point_body[1] = forces[i].point_in_link.y();
+    f.point_body[2] = 0.0;
+    f.point_world[0] = forces[i].point_world.x();
+    f.point_world[1] = forces[i].point_world.y();
+    f.point_world[2] = 0.0;
+    f.force_world[0] = forces[i].force_world.x();
+    f.force_world[1] = forces[i].force_world.y();
+    f.force_world[2] = 0.0;
+  }
+}
+
+void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau,
+                  cdi::arm_command_t* msg) {
+  msg->utime = SimUtime(time);
+  msg->step = step;
+  msg->mode = mode;
+  msg->num_joints = static_cast<std::int32_t>(tau.size());
+  Assign(tau, &msg->tau);
+}
+
+}  // namespace cdi

@@ -1,0 +1,80 @@
+// Validation at the edge: bad messages are rejected with the right reason
+// and leave the output untouched.
+#include "cdi/messages/translate.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+namespace cdi {
+namespace {
+
+cdi::arm_command_t Command(std::int64_t step, std::vector<double> tau) {
+  cdi::arm_command_t m;
+  m.step = step;
+  m.num_joints = static_cast<std::int32_t>(tau.size());
+  m.tau = std::move(tau);
+  return m;
+}
+
+TEST(ReadCommand, AcceptsOnlyTheExpectedStepSizeAndFiniteValues) {
+  JointVector tau = JointVector::Constant(2, 7.0);
+  EXPECT_EQ(ReadCommand(Command(5, {1.0, 2.0, 3.0}), 2, 5, &tau), Rejection::kSize);
+  EXPECT_EQ(ReadCommand(Command(5, {1.0, std::numeric_limits<double>::quiet_NaN()}), 2, 5, &tau),
+            Rejection::kNonFinite);
+  EXPECT_EQ(ReadCommand(Command(5, {1.0, std::numeric_limits<double>::infinity()}), 2, 5, &tau),
+            Rejection::kNonFinite);
+  EXPECT_EQ(ReadCommand(Command(4, {1.0, 2.0}), 2, 5, &tau), Rejection::kSequence);
+  EXPECT_EQ(tau, JointVector::Constant(2, 7.0));  // nothing applied
+  EXPECT_EQ(ReadCommand(Command(5, {1.0, 2.0}), 2, 5, &tau), Rejection::kNone);
+  EXPECT_EQ(tau[1], 2.0);
+}
+
+TEST(ReadCommand, GarbageBytesFailToDecode) {
+  const std::uint8_t junk[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  cdi::arm_command_t m;
+  EXPECT_EQ(Decode(junk, sizeof(junk), &m), Rejection::kDecode);
+  // A state encoded is not a command (different fingerprint).
+  MeasuredState x;
+  x.q = x.qd = x.theta = x.thetad = x.tau_motor = x.tau_elastic = JointVector::Zero(2);
+  cdi::arm_state_t s;
+  WriteState(x, 1e-3, false, cdi::arm_state_t::PLANT_RUNNING, &s);
+  std::vector<std::uint8_t> buf(static_cast<std::size_t>(s.getEncodedSize()));
+  s.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  EXPECT_EQ(Decode(buf.data(), static_cast<std::uint32_t>(buf.size()), &m), Rejection::kDecode);
+}
+
+TEST(ReadState, RejectsStaleAndBackwardsSteps) {
+  MeasuredState x;
+  x.step = 10;
+  x.time = 0.01;
+  x.q = x.qd = x.theta = x.thetad = x.tau_motor = x.tau_elastic = JointVector::Zero(2);
+  cdi::arm_state_t m;
+  WriteState(x, 1e-3, false, cdi::arm_state_t::PLANT_RUNNING, &m);
+  MeasuredState out;
+  out.step = -1;
+  EXPECT_EQ(ReadState(m, 2, 10, &out), Rejection::kSequence);
+  EXPECT_EQ(ReadState(m, 2, 11, &out), Rejection::kSequence);
+  EXPECT_EQ(ReadState(m, 3, 9, &out), Rejection::kSize);
+  EXPECT_EQ(out.step, -1);
+  EXPECT_EQ(ReadState(m, 2, 9, &out), Rejection::kNone);
+  EXPECT_EQ(out.step, 10);
+  m.qd[0] = std::numeric_limits<double>::quiet_NaN();
+  m.step = 12;
+  EXPECT_EQ(ReadState(m, 2, 10, &out), Rejection::kNonFinite);
+  EXPECT_EQ(out.step, 10);
+}
+
+TEST(RejectCounts, CountsByReason) {
+  RejectCounts c;
+  c.Count(Rejection::kDecode);
+  c.Count(Rejection::kSize);
+  c.Count(Rejection::kSize);
+  c.Count(Rejection::kNone);
+  EXPECT_EQ(c.decode, 1);
+  EXPECT_EQ(c.size, 2);
+  EXPECT_EQ(c.total(), 3);
+}
+
+}  // namespace
+}  // namespace cdi
