@@ -1,0 +1,7 @@
+# The processes. Each translates LCM messages at the edge and runs the core
+# libraries; see each main.cc's header comment.
+add_executable(cdi-plant cdi-plant/main.cc)
+target_link_libraries(cdi-plant PRIVATE cdi::plant cdi::messages CLI11::CLI11 cdi_warnings)
+
+add_executable(cdi-reaction cdi-reaction/main.cc)
+target_link_libraries(cdi-reaction PRIVATE cdi::reaction cdi::messages CLI11::CLI11 cdi_warnings)

@@ -1,0 +1,12 @@
+# Multi-process integration tests: real cdi processes, real lcm-logger, over
+# LCM multicast. They must run inside the private network namespace that
+# scripts/test.sh creates (scripts/in-netns.sh); each test uses its own port.
+set(CDI_PYTHON ${CDI_VENV}/bin/python)
+foreach(name closed_loop)
+  add_test(NAME integration.${name}
+           COMMAND ${CDI_PYTHON} -m unittest -v test_${name}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+  set_tests_properties(integration.${name} PROPERTIES
+    LABELS "integration" TIMEOUT 600
+    ENVIRONMENT "CDI_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
+endforeach()

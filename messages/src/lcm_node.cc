@@ -78,7 +78,9 @@ bool LcmNode::WaitForPeers(const std::vector<std::string>& peers, double timeout
     }
     if (all) return true;
     if (g_stop_requested.load() || MonotonicSeconds() > deadline) return false;
-    PublishHealth(cdi::health_t::READY);
+    // Rate-limited: Handle() returns on every message, peers' READY included.
+    health_.state = cdi::health_t::READY;
+    MaybePublishHealth();
     Handle(0.1);
   }
 }

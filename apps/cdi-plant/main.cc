@@ -1,0 +1,243 @@
+/// cdi-plant — the Simbody arm as an LCM process.
+///
+/// Publishes ARM_STATE (measured, after the sensor model) and GROUND_TRUTH
+/// (true state, forces, τ_e) at every control step k, and applies the
+/// ARM_COMMAND answering step k, zero-order-held over [t_k, t_k+1).
+///
+/// Timing modes:
+///  - lockstep: step k+1 is integrated only after a valid command for k
+///    arrives — deterministic, as fast as the machine allows.
+///  - realtime: each step is paced by the wall clock; a command not there by
+///    the step's deadline is late: the previous torque is held and counted.
+/// --lockstep-speed caps lockstep at a multiple of real time, so that a
+/// recorder on a loaded 2-core machine keeps up (lcm-logger was seen to lose
+/// bursts of messages at ~15k messages/s).
+/// Rejected commands (undecodable, wrong joint count, non-finite, wrong step)
+/// are counted in HEALTH and never applied. No valid command for
+/// --command-timeout → FAULT: the plant brakes the joints (τ = −b θ̇),
+/// publishes the fault, and keeps stepping and publishing to the end.
+///
+/// Start-up: publishes HEALTH READY until every --wait-for peer is READY
+/// (no sleeps), then step 0. At the end it publishes a final ARM_STATE with
+/// plant_mode PLANT_DONE and HEALTH DONE. Exit code 0 unless a fault occurred.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "cdi/arm_command_t.hpp"
+#include "cdi/model/arm_dynamics.h"
+#include "cdi/operator_command_t.hpp"
+#include "cdi/messages/lcm_node.h"
+#include "cdi/plant/sensor_model.h"
+#include "cdi/plant/simbody_arm.h"
+
+namespace {
+
+using namespace cdi;
+
+struct Options {
+  std::string arm = "config/arms/rigid_2link.yaml";
+  std::string scenario = "config/scenarios/paper_case_a.yaml";
+  std::string sensor = "config/sensors/ideal.yaml";
+  std::string mode = "lockstep";
+  double rate = 1000.0;
+  double duration = -1.0;
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string prefix;
+  std::uint64_t seed = 1;
+  double command_timeout = 1.0;
+  double startup_timeout = 30.0;
+  double brake_damping = 20.0;
+  double accuracy = 1e-9;
+  double lockstep_speed = 0.0;
+  std::vector<std::string> wait_for{"reaction"};
+};
+
+class PlantProcess {
+ public:
+  explicit PlantProcess(const Options& o)
+      : o_(o),
+        arm_(LoadArmModel(o.arm)),
+        scenario_(LoadScenario(o.scenario, arm_)),
+        sensor_(LoadSensorProfile(o.sensor)),
+        plant_(arm_, scenario_.forces, PlantOptions{1.0 / o.rate, o.accuracy}),
+        link_encoder_(sensor_, arm_.num_joints(), 1.0 / o.rate, o.seed),
+        motor_encoder_(sensor_, arm_.num_joints(), 1.0 / o.rate, o.seed + 7919),
+        node_(o.url, o.prefix, "plant") {
+    JointVector q, qd, qdd;
+    scenario_.trajectory.Evaluate(0.0, &q, &qd, &qdd);
+    plant_.ResetOnTrajectory(q, qd);
+    node_.lcm().subscribe(node_.Channel(channels::kArmCommand), &PlantProcess::OnCommand, this);
+    node_.lcm().subscribe(node_.Channel(channels::kOperator), &PlantProcess::OnOperator, this);
+    tau_ = JointVector::Zero(arm_.num_joints());
+  }
+
+  int Run() {
+    InstallStopHandler();
+    if (!node_.WaitForPeers(o_.wait_for, o_.startup_timeout)) {
+      std::fprintf(stderr, "cdi-plant: peers not ready within %.1f s; stopping\n", o_.startup_timeout);
+      node_.PublishHealth(cdi::health_t::FAULT);
+      return 2;
+    }
+    node_.PublishHealth(cdi::health_t::RUNNING);
+    const double duration = o_.duration > 0 ? o_.duration : scenario_.duration;
+    const long steps = static_cast<long>(duration * o_.rate + 0.5);
+    const double period = 1.0 / o_.rate;
+    const bool realtime = o_.mode == "realtime";
+    const double wall_start = MonotonicSeconds();
+    double last_valid = wall_start;
+    for (long k = 0; k <= steps && !g_stop_requested.load() && !shutdown_; ++k) {
+      if (!realtime && o_.lockstep_speed > 0.0) {  // optional cap, handling traffic meanwhile
+        const double not_before = wall_start + static_cast<double>(k) * period / o_.lockstep_speed;
+        while (MonotonicSeconds() < not_before) node_.Handle(not_before - MonotonicSeconds());
+      }
+      Publish(k == steps ? cdi::arm_state_t::PLANT_DONE : PlantMode());
+      if (k == steps) break;
+      expected_step_ = k;
+      have_command_ = false;
+      if (!faulted_) {
+        if (realtime) {
+          const double deadline = wall_start + static_cast<double>(k + 1) * period;
+          while (!have_command_ && MonotonicSeconds() < deadline) node_.Handle(deadline - MonotonicSeconds());
+          if (!have_command_) ++node_.health().late_commands;
+          if (MonotonicSeconds() > deadline + period) ++node_.health().missed_deadlines;
+        } else {
+          while (!have_command_ && !g_stop_requested.load() && !shutdown_ &&
+                 MonotonicSeconds() - last_valid < o_.command_timeout) {
+            node_.Handle(o_.command_timeout - (MonotonicSeconds() - last_valid));
+            node_.MaybePublishHealth();
+          }
+        }
+        if (have_command_) last_valid = MonotonicSeconds();
+        if (MonotonicSeconds() - last_valid >= o_.command_timeout) EnterFault();
+      }
+      if (faulted_) {
+        node_.Handle(0.0);  // keep draining and counting
+        tau_ = -o_.brake_damping * plant_.state().thetad;
+      }
+      plant_.Step(tau_);
+      node_.health().steps = k + 1;
+      node_.SetRejects(rejects_);
+      node_.MaybePublishHealth();
+    }
+    node_.SetRejects(rejects_);
+    node_.PublishHealth(faulted_ ? cdi::health_t::FAULT : cdi::health_t::DONE);
+    return faulted_ ? 3 : 0;
+  }
+
+ private:
+  std::int8_t PlantMode() const {
+    return faulted_ ? cdi::arm_state_t::PLANT_BRAKING : cdi::arm_state_t::PLANT_RUNNING;
+  }
+
+  void EnterFault() {
+    if (faulted_) return;
+    faulted_ = true;
+    node_.health().fault_code = cdi::health_t::FAULT_COMMAND_TIMEOUT;
+    node_.health().fault_text = "no valid ARM_COMMAND for " + std::to_string(o_.command_timeout) +
+                                " s; braking";
+    node_.SetRejects(rejects_);
+    node_.PublishHealth(cdi::health_t::FAULT);
+    std::fprintf(stderr, "cdi-plant: %s\n", node_.health().fault_text.c_str());
+  }
+
+  void Publish(std::int8_t mode) {
+    const PlantState& s = plant_.state();
+    measured_.step = plant_.step_index();
+    measured_.time = s.time;
+    link_encoder_.Measure(s.q, s.qd, &measured_.q, &measured_.qd);
+    if (arm_.flexible) {
+      motor_encoder_.Measure(s.theta, s.thetad, &measured_.theta, &measured_.thetad);
+      measured_.tau_elastic = ElasticTorque(arm_, measured_.q, measured_.theta);
+    } else {
+      measured_.theta = measured_.q;
+      measured_.thetad = measured_.qd;
+      measured_.tau_elastic = plant_.applied_torque();
+    }
+    measured_.tau_motor = plant_.applied_torque();
+    WriteState(measured_, plant_.control_period(), arm_.flexible, mode, &state_msg_);
+    plant_.ActiveForces(&forces_);
+    WriteGroundTruth(plant_, forces_, plant_.ExternalJointTorque(), &truth_msg_);
+    node_.Publish(node_.Channel(channels::kGroundTruth), truth_msg_);
+    node_.Publish(node_.Channel(channels::kArmState), state_msg_);
+  }
+
+  void OnCommand(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    Rejection r = Decode(rbuf->data, rbuf->data_size, &command_msg_);
+    if (r == Rejection::kNone) {
+      r = ReadCommand(command_msg_, arm_.num_joints(), expected_step_, &received_tau_);
+    }
+    // A second valid answer for this step, or any after the fault, is stale.
+    if (r == Rejection::kNone && (have_command_ || faulted_)) r = Rejection::kSequence;
+    if (r != Rejection::kNone) {
+      rejects_.Count(r);
+      return;
+    }
+    tau_ = received_tau_;
+    have_command_ = true;
+  }
+
+  void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    cdi::operator_command_t m;
+    if (Decode(rbuf->data, rbuf->data_size, &m) == Rejection::kNone &&
+        m.action == cdi::operator_command_t::SHUTDOWN) {
+      shutdown_ = true;
+    }
+  }
+
+  Options o_;
+  ArmModel arm_;
+  Scenario scenario_;
+  SensorProfile sensor_;
+  SimbodyArmPlant plant_;
+  Encoder link_encoder_, motor_encoder_;
+  LcmNode node_;
+  MeasuredState measured_;
+  std::vector<AppliedForce> forces_;
+  cdi::arm_state_t state_msg_;
+  cdi::ground_truth_t truth_msg_;
+  cdi::arm_command_t command_msg_;
+  JointVector tau_;
+  JointVector received_tau_;
+  RejectCounts rejects_;
+  std::int64_t expected_step_ = 0;
+  bool have_command_ = false;
+  bool faulted_ = false;
+  bool shutdown_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"cdi-plant: the Simbody arm plant as an LCM process"};
+  app.add_option("--arm", o.arm, "arm YAML")->check(CLI::ExistingFile);
+  app.add_option("--scenario", o.scenario, "scenario YAML")->check(CLI::ExistingFile);
+  app.add_option("--sensor", o.sensor, "sensor profile YAML")->check(CLI::ExistingFile);
+  app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate", o.rate, "control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
+  app.add_option("--duration", o.duration, "run length [s] (default: the scenario's)");
+  app.add_option("--lcm-url", o.url, "LCM URL");
+  app.add_option("--prefix", o.prefix, "channel prefix");
+  app.add_option("--seed", o.seed, "sensor noise seed");
+  app.add_option("--command-timeout", o.command_timeout, "wall time without a valid command before braking [s]")
+      ->check(CLI::Range(1e-3, 3600.0));
+  app.add_option("--startup-timeout", o.startup_timeout, "wait for peers [s]")->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--brake-damping", o.brake_damping, "fault brake b in τ = −b θ̇ [N·m·s/rad]")
+      ->check(CLI::Range(0.0, 1e4));
+  app.add_option("--accuracy", o.accuracy, "Simbody integrator accuracy")->check(CLI::Range(1e-14, 1e-2));
+  app.add_option("--lockstep-speed", o.lockstep_speed,
+                 "lockstep: at most this multiple of real time (0 = as fast as possible)")
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--wait-for", o.wait_for, "processes whose READY starts the run (none: empty string)");
+  CLI11_PARSE(app, argc, argv);
+  o.wait_for.erase(std::remove(o.wait_for.begin(), o.wait_for.end(), ""), o.wait_for.end());
+  try {
+    PlantProcess p(o);
+    return p.Run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cdi-plant: %s\n", e.what());
+    return 1;
+  }
+}

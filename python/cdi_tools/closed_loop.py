@@ -1,0 +1,47 @@
+"""A closed-loop run of cdi-plant and cdi-reaction over LCM, recorded by
+lcm-logger, and its summary."""
+import math
+import os
+import time
+
+from . import launcher, logs
+
+
+def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,
+        prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm"):
+    """Runs plant + reaction in lockstep; returns (log path, wall seconds)."""
+    with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name) as r:
+        r.start_logger()
+        t0 = time.monotonic()
+        r.start("reaction", launcher.reaction_argv(arm, scenario))
+        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed))
+        r.wait(["plant", "reaction"])
+        wall = time.monotonic() - t0
+        r.drain_logger()
+        r.stop_all()
+        return r.log_path, wall
+
+
+def summarize(log_path, velocity=(2.0, 2.0), q0=(0.0, 0.0)):
+    """Tracking error against the constant-velocity reference, counts."""
+    log = logs.read(log_path)
+    truth = logs.messages(log, "GROUND_TRUTH")
+    states = logs.messages(log, "ARM_STATE")
+    commands = logs.messages(log, "ARM_COMMAND")
+    worst = [0.0] * len(q0)
+    for m in truth:
+        for i in range(m.num_joints):
+            worst[i] = max(worst[i], abs(m.q[i] - (q0[i] + velocity[i] * m.sim_time)))
+    plant = logs.last_health(log, "plant")
+    return {
+        "log": log_path,
+        "states": len(states),
+        "commands": len(commands),
+        "ground_truth": len(truth),
+        "sim_time_s": truth[-1].sim_time if truth else float("nan"),
+        "max_tracking_error_rad": worst,
+        "plant_final_state": plant.state if plant else None,
+        "plant_rejected": (plant.rejected_decode, plant.rejected_size, plant.rejected_nonfinite,
+                           plant.rejected_sequence) if plant else None,
+        "max_tau_ext_Nm": max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
+    }

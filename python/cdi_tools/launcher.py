@@ -1,0 +1,181 @@
+"""Starts cdi processes and lcm-logger on one LCM URL and channel prefix,
+waits for each to be ready (handshakes, no sleeps), watches them, stops them.
+
+Readiness: lcm-logger is ready when a probe message published on the bus
+shows up in its log file; cdi-plant starts stepping only after its peers
+publish HEALTH READY (it does that wait itself). If any process exits
+non-zero, the others are stopped (SIGTERM, then SIGKILL after a grace time)
+and the run is reported failed; the log written so far stays readable
+(lcm-logger flushes every 100 ms and is stopped with SIGINT).
+"""
+import os
+import select
+import signal
+import subprocess
+import sys
+import time
+
+import lcm
+
+from . import paths
+import cdi
+
+DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+class ProcessFailed(RuntimeError):
+    pass
+
+
+class Run:
+    """One distributed run. Use as a context manager; `procs` maps names to
+    Popen objects."""
+
+    def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True):
+        self.out_dir = out_dir
+        self.url = url
+        self.prefix = prefix
+        self.log_path = os.path.join(out_dir, log_name)
+        self.procs = {}
+        self.quiet = quiet
+        os.makedirs(out_dir, exist_ok=True)
+        self.lc = lcm.LCM(url)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop_all()
+        return False
+
+    def _spawn(self, name, argv, priority=0):
+        with open(os.path.join(self.out_dir, f"{name}.stderr"), "w") as err:
+            def pre():
+                if priority and os.geteuid() == 0:
+                    os.nice(priority)
+            self.procs[name] = subprocess.Popen(argv, stdout=err if self.quiet else None,
+                                                stderr=err, start_new_session=True, preexec_fn=pre)
+        return self.procs[name]
+
+    def start_logger(self, timeout=10.0):
+        """Starts lcm-logger (4 MiB receive buffer, flushes every 100 ms) and returns
+        once a probe published on the bus is in its file."""
+        if os.path.exists(self.log_path):
+            os.remove(self.log_path)
+        sep = "&" if "?" in self.url else "?"
+        self._spawn("logger", [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
+                               f"--lcm-url={self.url}{sep}recv_buf_size=4194304", self.log_path],
+                    priority=-10)  # lockstep runs flat out on 2 cores: the logger must keep up
+        if not self._probe("cdi-launcher-start", timeout):
+            raise ProcessFailed(self.multicast_hint("lcm-logger recorded nothing within %.0f s" % timeout))
+
+    def drain_logger(self, timeout=10.0):
+        """Returns once everything published before this call is on disk: a
+        marker published after it must appear in the log (LCM delivers in order
+        from one publisher host over loopback)."""
+        if not self._probe(f"cdi-launcher-end-{os.getpid()}-{time.monotonic_ns()}", timeout):
+            raise ProcessFailed(f"lcm-logger did not record the end marker within {timeout:.0f} s")
+
+    def _probe(self, tag, timeout):
+        probe = cdi.health_t()
+        probe.process = "launcher"
+        probe.state = cdi.health_t.STARTING
+        probe.fault_text = tag
+        needle = tag.encode()
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.procs["logger"].poll() is not None:
+                raise ProcessFailed(f"lcm-logger exited: {self.stderr_tail('logger')}")
+            probe.utime = int(time.time() * 1e6)
+            self.lc.publish(self.prefix + "HEALTH", probe.encode())
+            select.select([self.lc.fileno()], [], [], 0.05)  # 50 ms slices
+            if os.path.exists(self.log_path):
+                with open(self.log_path, "rb") as f:
+                    f.seek(max(0, os.path.getsize(self.log_path) - 65536))
+                    if needle in f.read():
+                        return True
+        return False
+
+    def multicast_hint(self, what):
+        return (f"{what}: LCM multicast on {self.url} does not reach this host's own sockets. "
+                "Route multicast over loopback (as root): `ip link set lo multicast on && "
+                "ip route add 239.0.0.0/8 dev lo`, or run inside scripts/in-netns.sh, "
+                "which makes a private namespace with exactly that.")
+
+    def start(self, name, argv):
+        return self._spawn(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix])
+
+    def check_alive(self):
+        for name, p in self.procs.items():
+            rc = p.poll()
+            if rc is not None and rc != 0 and name != "logger":
+                raise ProcessFailed(f"{name} exited with code {rc}: {self.stderr_tail(name)}")
+
+    def stderr_tail(self, name):
+        try:
+            with open(os.path.join(self.out_dir, f"{name}.stderr")) as f:
+                return f.read()[-2000:].strip()
+        except OSError:
+            return ""
+
+    def wait(self, names, timeout=600.0, progress=None):
+        """Waits for the named processes to exit; any non-zero exit stops
+        the rest and raises ProcessFailed. Returns {name: exit code}."""
+        deadline = time.monotonic() + timeout
+        codes = {}
+        while len(codes) < len(names):
+            for name in names:
+                if name in codes:
+                    continue
+                rc = self.procs[name].poll()
+                if rc is not None:
+                    codes[name] = rc
+                    if rc != 0:
+                        self.stop_all()
+                        raise ProcessFailed(f"{name} exited with code {rc}: {self.stderr_tail(name)}")
+            self.check_alive()
+            if time.monotonic() > deadline:
+                self.stop_all()
+                raise ProcessFailed(f"timeout after {timeout:.0f} s waiting for {names}")
+            if progress:
+                progress()
+            select.select([], [], [], 0.05)
+        return codes
+
+    def stop_all(self, grace=3.0):
+        """SIGINT the logger (it flushes and closes the file), SIGTERM the
+        rest, SIGKILL whatever is left after `grace` seconds."""
+        for name, p in self.procs.items():
+            if p.poll() is None:
+                try:
+                    os.killpg(p.pid, signal.SIGINT if name == "logger" else signal.SIGTERM)
+                except ProcessLookupError:
+                    pass
+        deadline = time.monotonic() + grace
+        for p in self.procs.values():
+            try:
+                p.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+# Recorded lockstep runs are capped at this multiple of real time: flat out
+# (~5x on 2 cores) lcm-logger was seen to lose bursts of messages.
+RECORDED_LOCKSTEP_SPEED = 2.0
+
+
+def plant_argv(arm, scenario, sensor="config/sensors/ideal.yaml", mode="lockstep", duration=None,
+               seed=1, wait_for=("reaction",), extra=(), lockstep_speed=RECORDED_LOCKSTEP_SPEED):
+    argv = [paths.app("cdi-plant"), "--arm", paths.config(arm), "--scenario", paths.config(scenario),
+            "--sensor", paths.config(sensor), "--mode", mode, "--seed", str(seed),
+            "--lockstep-speed", str(lockstep_speed)]
+    if duration is not None:
+        argv += ["--duration", str(duration)]
+    argv += ["--wait-for"] + list(wait_for) if wait_for else ["--wait-for", ""]
+    return argv + list(extra)
+
+
+def reaction_argv(arm, scenario, controller="config/controllers/tracking.yaml", extra=()):
+    return [paths.app("cdi-reaction"), "--arm", paths.config(arm), "--scenario",
+            paths.config(scenario), "--controller", paths.config(controller)] + list(extra)

@@ -1,0 +1,53 @@
+"""Reading lcm-logger logs into per-channel lists of decoded messages."""
+import lcm
+
+from . import paths  # noqa: F401  (puts the generated types on sys.path)
+import cdi  # generated package
+
+TYPES = {
+    "ARM_STATE": cdi.arm_state_t,
+    "ARM_COMMAND": cdi.arm_command_t,
+    "GROUND_TRUTH": cdi.ground_truth_t,
+    "OBSERVER_STATUS": cdi.observer_status_t,
+    "COLLISION_EVENT": cdi.collision_event_t,
+    "REACTION_STATUS": cdi.reaction_status_t,
+    "HEALTH": cdi.health_t,
+    "OPERATOR": cdi.operator_command_t,
+}
+
+
+def base_type(channel, prefix=""):
+    """The message type for a (prefixed, possibly suffixed) channel name."""
+    name = channel[len(prefix):] if prefix and channel.startswith(prefix) else channel
+    for base, t in TYPES.items():
+        if name == base or name.startswith(base + "_"):
+            return t
+    return None
+
+
+def read(path, prefix=""):
+    """{channel: [(log_timestamp_us, raw_bytes, decoded or None)]}; an
+    undecodable event is kept with decoded None."""
+    out = {}
+    log = lcm.EventLog(path, "r")
+    for ev in log:
+        t = base_type(ev.channel, prefix)
+        msg = None
+        if t is not None:
+            try:
+                msg = t.decode(ev.data)
+            except ValueError:
+                msg = None
+        ch = ev.channel[len(prefix):] if prefix and ev.channel.startswith(prefix) else ev.channel
+        out.setdefault(ch, []).append((ev.timestamp, ev.data, msg))
+    log.close()
+    return out
+
+
+def messages(log, channel):
+    return [m for _, _, m in log.get(channel, []) if m is not None]
+
+
+def last_health(log, process):
+    hs = [m for m in messages(log, "HEALTH") if m.process == process]
+    return hs[-1] if hs else None

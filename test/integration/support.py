@@ -1,0 +1,39 @@
+"""Shared helpers for the integration tests."""
+import os
+import tempfile
+import threading
+import unittest
+
+import lcm
+
+from cdi_tools import launcher, logs, paths  # noqa: F401
+import cdi
+
+
+def require_private_netns(test):
+    """Refuses to send multicast outside a namespace made for the tests."""
+    if os.environ.get("CDI_IN_NETNS") != "1":
+        raise unittest.SkipTest("run through scripts/test.sh (private network namespace)")
+
+
+def url(port):
+    return f"udpm://239.255.76.67:{port}?ttl=0"
+
+
+def out_dir(name):
+    return tempfile.mkdtemp(prefix=f"cdi-{name}-")
+
+
+class StateWatcher(threading.Thread):
+    """Handles ARM_STATE in the background and calls on_state(msg) for each."""
+
+    def __init__(self, lcm_url, on_state, prefix=""):
+        super().__init__(daemon=True)
+        self.lc = lcm.LCM(lcm_url)
+        self.on_state = on_state
+        self.stop = False
+        self.lc.subscribe(prefix + "ARM_STATE", lambda ch, data: self.on_state(cdi.arm_state_t.decode(data)))
+
+    def run(self):
+        while not self.stop:
+            self.lc.handle_timeout(50)

@@ -1,0 +1,164 @@
+"""Plant + tracking controller as separate processes over LCM, lockstep.
+
+Checks: tracking with bounded error, bit-identical state streams from two
+runs, a complete lcm-logger log, rejection and counting of malformed,
+wrong-size, NaN and stale commands, and the plant's brake-and-fault when the
+controller dies.
+"""
+import math
+import os
+import signal
+import unittest
+
+import lcm
+
+import support
+from cdi_tools import launcher, logs
+import cdi
+
+RIGID = "config/arms/rigid_2link.yaml"
+FLEX = "config/arms/flexible_2link.yaml"
+FREE = "config/scenarios/free_motion.yaml"
+
+
+def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/ideal.yaml", seed=1,
+             during=None, plant_extra=(), expect_fail=False):
+    out = support.out_dir("cl")
+    u = support.url(port)
+    with launcher.Run(out, url=u) as r:
+        r.start_logger()
+        watcher = support.StateWatcher(u, during(r)) if during else None
+        if watcher:
+            watcher.start()
+        r.start("reaction", launcher.reaction_argv(arm, scenario))
+        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed,
+                                             extra=plant_extra))
+        codes = {"plant": r.procs["plant"].wait(timeout=300)}
+        if not expect_fail:
+            codes.update(r.wait(["reaction"]))
+        r.drain_logger()
+        if watcher:
+            watcher.stop = True
+        r.stop_all()
+        return r.log_path, codes
+
+
+def max_tracking_error(log):
+    worst = 0.0
+    for m in logs.messages(log, "GROUND_TRUTH"):
+        for i in range(m.num_joints):
+            worst = max(worst, abs(m.q[i] - 2.0 * m.sim_time))
+    return worst
+
+
+class ClosedLoop(unittest.TestCase):
+    def setUp(self):
+        support.require_private_netns(self)
+
+    def check_complete(self, log, steps):
+        """Every state and ground truth 0..steps once, every command 0..steps-1 once."""
+        for ch, n in (("ARM_STATE", steps + 1), ("GROUND_TRUTH", steps + 1), ("ARM_COMMAND", steps)):
+            got = [m.step for m in logs.messages(log, ch)]
+            self.assertEqual(got, list(range(n)), f"{ch}: not exactly steps 0..{n - 1} in order")
+        self.assertTrue(all(m is not None for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND")
+                            for _, _, m in log[ch]), "undecodable event in the log")
+
+    def test_rigid_tracks_and_log_is_complete(self):
+        path, codes = run_pair(17701, RIGID)
+        self.assertEqual(codes, {"plant": 0, "reaction": 0})
+        log = logs.read(path)
+        self.check_complete(log, 2000)
+        # Exact model, ideal sensors: only the zero-order hold errs (≈1e-4 rad).
+        self.assertLess(max_tracking_error(log), 1e-3)
+
+    def test_flexible_tracks(self):
+        path, codes = run_pair(17702, FLEX)
+        self.assertEqual(codes, {"plant": 0, "reaction": 0})
+        log = logs.read(path)
+        self.check_complete(log, 2000)
+        self.assertLess(max_tracking_error(log), 0.05)  # the motor-side PD's lag
+
+    def test_two_runs_give_bit_identical_streams(self):
+        # Seeded realistic sensor noise: determinism includes the noise.
+        a, _ = run_pair(17703, RIGID, scenario="config/scenarios/paper_case_a.yaml", duration=6.5,
+                        sensor="config/sensors/realistic.yaml", seed=5)
+        b, _ = run_pair(17703, RIGID, scenario="config/scenarios/paper_case_a.yaml", duration=6.5,
+                        sensor="config/sensors/realistic.yaml", seed=5)
+        la, lb = logs.read(a), logs.read(b)
+        for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND"):
+            ra = [raw for _, raw, _ in la[ch]]
+            rb = [raw for _, raw, _ in lb[ch]]
+            self.assertEqual(len(ra), 6501 if ch != "ARM_COMMAND" else 6500)
+            self.assertTrue(ra == rb, f"{ch} streams differ")
+        # and the force really acted in them
+        self.assertTrue(any(m.in_contact for m in logs.messages(la, "GROUND_TRUTH")))
+
+    def test_bad_commands_are_rejected_counted_and_never_applied(self):
+        injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0}
+
+        def during(run):
+            pub = lcm.LCM(run.url)
+
+            def on_state(s):
+                if s.step != 300:
+                    return
+                for _ in range(3):
+                    pub.publish("ARM_COMMAND", b"\x01\x02\x03 not an lcm message")
+                    injected["decode"] += 1
+                for n in (1, 3):
+                    c = cdi.arm_command_t()
+                    c.step, c.num_joints, c.tau = s.step, n, [1e3] * n
+                    pub.publish("ARM_COMMAND", c.encode())
+                    injected["size"] += 1
+                for bad in (math.nan, math.inf, -math.inf, math.nan):
+                    c = cdi.arm_command_t()
+                    c.step, c.num_joints, c.tau = s.step, 2, [bad, 0.0]
+                    pub.publish("ARM_COMMAND", c.encode())
+                    injected["nonfinite"] += 1
+                c = cdi.arm_command_t()
+                c.step, c.num_joints, c.tau = s.step - 10, 2, [1e3, 1e3]
+                pub.publish("ARM_COMMAND", c.encode())
+                injected["sequence"] += 1
+            return on_state
+
+        path, codes = run_pair(17704, RIGID, during=during)
+        self.assertEqual(codes, {"plant": 0, "reaction": 0})
+        log = logs.read(path)
+        h = logs.last_health(log, "plant")
+        self.assertEqual(injected, {"decode": 3, "size": 2, "nonfinite": 4, "sequence": 1})
+        self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite, h.rejected_sequence),
+                         (3, 2, 4, 1))
+        self.assertEqual(h.state, cdi.health_t.DONE)
+        # Never applied: the applied torque stayed finite and tracking unharmed.
+        for m in logs.messages(log, "GROUND_TRUTH"):
+            self.assertTrue(all(math.isfinite(t) and abs(t) < 100 for t in m.tau_motor))
+        self.assertLess(max_tracking_error(log), 1e-3)
+
+    def test_controller_death_makes_plant_brake_and_fault(self):
+        killed = {}
+
+        def during(run):
+            def on_state(s):
+                if s.step == 500 and "at" not in killed:
+                    os.kill(run.procs["reaction"].pid, signal.SIGKILL)
+                    killed["at"] = s.step
+            return on_state
+
+        path, codes = run_pair(17705, RIGID, duration=3.0, during=during,
+                               plant_extra=("--command-timeout", "0.3"), expect_fail=True)
+        self.assertEqual(killed.get("at"), 500)
+        self.assertEqual(codes["plant"], 3)
+        log = logs.read(path)  # readable after the failure
+        states = logs.messages(log, "ARM_STATE")
+        braking = [s for s in states if s.plant_mode == cdi.arm_state_t.PLANT_BRAKING]
+        self.assertGreater(len(braking), 1000, "plant did not keep stepping and publishing")
+        self.assertEqual(states[-1].plant_mode, cdi.arm_state_t.PLANT_DONE)
+        h = logs.last_health(log, "plant")
+        self.assertEqual(h.state, cdi.health_t.FAULT)
+        self.assertEqual(h.fault_code, cdi.health_t.FAULT_COMMAND_TIMEOUT)
+        # The brake takes the speed out: far below the 2 rad/s of tracking.
+        self.assertLess(max(abs(v) for v in states[-1].qd), 1.0)
+
+
+if __name__ == "__main__":
+    unittest.main()
