@@ -7,6 +7,6 @@ foreach(name closed_loop)
            COMMAND ${CDI_PYTHON} -m unittest -v test_${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
   set_tests_properties(integration.${name} PROPERTIES
-    LABELS "integration" TIMEOUT 600
+    LABELS "integration" TIMEOUT 600 RUN_SERIAL TRUE
     ENVIRONMENT "CDI_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
 endforeach()

@@ -160,9 +160,9 @@ class Run:
                 p.wait()
 
 
-# Recorded lockstep runs are capped at this multiple of real time: flat out
+# Recorded lockstep runs are paced at this multiple of real time: flat out
 # (~5x on 2 cores) lcm-logger was seen to lose bursts of messages.
-RECORDED_LOCKSTEP_SPEED = 2.0
+RECORDED_LOCKSTEP_SPEED = 1.0
 
 
 def plant_argv(arm, scenario, sensor="config/sensors/ideal.yaml", mode="lockstep", duration=None,
