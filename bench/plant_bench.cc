@@ -1,0 +1,42 @@
+/// cdi-bench-plant — cost of the in-process Simbody plant per control step
+/// and its real-time factor, for both shipped arms, closed loop with the
+/// tracking controller on the paper's 2 rad/s motion (case A force at 6 s).
+/// Usage: build/bench/cdi-bench-plant [seconds=10]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "cdi/plant/simbody_arm.h"
+#include "cdi/reaction/tracking_controller.h"
+
+using namespace cdi;
+
+int main(int argc, char** argv) {
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;
+  std::printf("command: %s %.1f\n", argv[0], seconds);
+  std::printf("%-16s %10s %14s %12s %14s\n", "arm", "accuracy", "us/step", "RT factor", "integ steps/step");
+  for (const char* name : {"rigid_2link", "flexible_2link"}) {
+    const ArmModel arm = LoadArmModel(std::string(CDI_SOURCE_DIR) + "/config/arms/" + name + ".yaml");
+    const Scenario sc = LoadScenario(std::string(CDI_SOURCE_DIR) + "/config/scenarios/paper_case_a.yaml", arm);
+    const TrackingGains gains =
+        LoadTrackingGains(std::string(CDI_SOURCE_DIR) + "/config/controllers/tracking.yaml", arm.num_joints());
+    TrackingController controller(arm, sc.trajectory, gains);
+    for (double accuracy : {1e-6, 1e-9}) {
+      SimbodyArmPlant plant(arm, sc.forces, PlantOptions{1e-3, accuracy});
+      JointVector q, qd, qdd;
+      sc.trajectory.Evaluate(0.0, &q, &qd, &qdd);
+      plant.ResetOnTrajectory(q, qd);
+      const long steps = static_cast<long>(seconds * 1000.0);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (long k = 0; k < steps; ++k) {
+        const PlantState& s = plant.state();
+        MeasuredState x{k, s.time, s.q, s.qd, s.theta, s.thetad, plant.applied_torque(), {}};
+        plant.Step(controller.Compute(x));
+      }
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("%-16s %10.0e %14.2f %12.1f %14.2f\n", name, accuracy, wall / static_cast<double>(steps) * 1e6,
+                  seconds / wall, static_cast<double>(plant.integrator_steps()) / static_cast<double>(steps));
+    }
+  }
+  return 0;
+}
