@@ -27,7 +27,6 @@
 
 #include "cdi/arm_command_t.hpp"
 #include "cdi/model/arm_dynamics.h"
-#include "cdi/operator_command_t.hpp"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/plant/sensor_model.h"
 #include "cdi/plant/simbody_arm.h"
@@ -69,7 +68,6 @@ class PlantProcess {
     scenario_.trajectory.Evaluate(0.0, &q, &qd, &qdd);
     plant_.ResetOnTrajectory(q, qd);
     node_.lcm().subscribe(node_.Channel(channels::kArmCommand), &PlantProcess::OnCommand, this);
-    node_.lcm().subscribe(node_.Channel(channels::kOperator), &PlantProcess::OnOperator, this);
     tau_ = JointVector::Zero(arm_.num_joints());
   }
 
@@ -87,7 +85,7 @@ class PlantProcess {
     const bool realtime = o_.mode == "realtime";
     const double wall_start = MonotonicSeconds();
     double last_valid = wall_start;
-    for (long k = 0; k <= steps && !g_stop_requested.load() && !shutdown_; ++k) {
+    for (long k = 0; k <= steps && !node_.StopRequested(); ++k) {
       if (!realtime && o_.lockstep_speed > 0.0) {  // optional cap, handling traffic meanwhile
         const double not_before = wall_start + static_cast<double>(k) * period / o_.lockstep_speed;
         while (MonotonicSeconds() < not_before) node_.Handle(not_before - MonotonicSeconds());
@@ -103,7 +101,7 @@ class PlantProcess {
           if (!have_command_) ++node_.health().late_commands;
           if (MonotonicSeconds() > deadline + period) ++node_.health().missed_deadlines;
         } else {
-          while (!have_command_ && !g_stop_requested.load() && !shutdown_ &&
+          while (!have_command_ && !node_.StopRequested() &&
                  MonotonicSeconds() - last_valid < o_.command_timeout) {
             node_.Handle(o_.command_timeout - (MonotonicSeconds() - last_valid));
             node_.MaybePublishHealth();
@@ -178,13 +176,6 @@ class PlantProcess {
     have_command_ = true;
   }
 
-  void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    cdi::operator_command_t m;
-    if (Decode(rbuf->data, rbuf->data_size, &m) == Rejection::kNone &&
-        m.action == cdi::operator_command_t::SHUTDOWN) {
-      shutdown_ = true;
-    }
-  }
 
   Options o_;
   ArmModel arm_;
@@ -204,7 +195,6 @@ class PlantProcess {
   std::int64_t expected_step_ = 0;
   bool have_command_ = false;
   bool faulted_ = false;
-  bool shutdown_ = false;
 };
 
 }  // namespace

@@ -17,7 +17,6 @@
 
 #include "cdi/arm_command_t.hpp"
 #include "cdi/messages/lcm_node.h"
-#include "cdi/operator_command_t.hpp"
 #include "cdi/plant/scenario.h"
 #include "cdi/reaction/tracking_controller.h"
 #include "cdi/reaction_status_t.hpp"
@@ -45,7 +44,6 @@ class ReactionProcess {
         controller_(arm_, scenario_.trajectory, LoadTrackingGains(o.controller, arm_.num_joints())),
         node_(o.url, o.prefix, "reaction") {
     node_.lcm().subscribe(node_.Channel(channels::kArmState), &ReactionProcess::OnState, this);
-    node_.lcm().subscribe(node_.Channel(channels::kOperator), &ReactionProcess::OnOperator, this);
     status_.strategy = cdi::reaction_status_t::STRATEGY_NONE;
     status_.mode = cdi::reaction_status_t::TRACKING;
     status_.last_switch_time = -1.0;
@@ -56,7 +54,7 @@ class ReactionProcess {
     const double start = MonotonicSeconds();
     node_.PublishHealth(cdi::health_t::READY);
     while (!started_) {
-      if (g_stop_requested.load() || shutdown_) return 0;
+      if (node_.StopRequested()) return 0;
       if (MonotonicSeconds() - start > o_.startup_timeout) {
         std::fprintf(stderr, "cdi-reaction: no ARM_STATE within %.1f s\n", o_.startup_timeout);
         node_.PublishHealth(cdi::health_t::FAULT);
@@ -67,7 +65,7 @@ class ReactionProcess {
     }
     node_.PublishHealth(cdi::health_t::RUNNING);
     last_state_wall_ = MonotonicSeconds();
-    while (!done_ && !g_stop_requested.load() && !shutdown_) {
+    while (!done_ && !node_.StopRequested()) {
       const double silence = MonotonicSeconds() - last_state_wall_;
       if (silence > o_.state_timeout) {
         node_.health().fault_code = cdi::health_t::FAULT_STATE_TIMEOUT;
@@ -126,13 +124,6 @@ class ReactionProcess {
     status_.qd_desired.assign(qd_d.data(), qd_d.data() + qd_d.size());
   }
 
-  void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    cdi::operator_command_t m;
-    if (Decode(rbuf->data, rbuf->data_size, &m) == Rejection::kNone &&
-        m.action == cdi::operator_command_t::SHUTDOWN) {
-      shutdown_ = true;
-    }
-  }
 
   Options o_;
   ArmModel arm_;
@@ -148,7 +139,6 @@ class ReactionProcess {
   double last_state_wall_ = 0.0;
   bool started_ = false;
   bool done_ = false;
-  bool shutdown_ = false;
 };
 
 }  // namespace

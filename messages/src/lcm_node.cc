@@ -37,6 +37,15 @@ LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::s
   health_.state = cdi::health_t::STARTING;
   health_.fault_code = cdi::health_t::FAULT_NONE;
   lcm_.subscribe(Channel(channels::kHealth), &LcmNode::OnHealth, this);
+  lcm_.subscribe(Channel(channels::kOperator), &LcmNode::OnOperator, this);
+}
+
+void LcmNode::OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  cdi::operator_command_t m;
+  if (Decode(rbuf->data, rbuf->data_size, &m) == Rejection::kNone &&
+      m.action == cdi::operator_command_t::SHUTDOWN) {
+    shutdown_ = true;
+  }
 }
 
 void LcmNode::SetRejects(const RejectCounts& r) {
@@ -77,7 +86,7 @@ bool LcmNode::WaitForPeers(const std::vector<std::string>& peers, double timeout
       all = all && (s == cdi::health_t::READY || s == cdi::health_t::RUNNING);
     }
     if (all) return true;
-    if (g_stop_requested.load() || MonotonicSeconds() > deadline) return false;
+    if (StopRequested() || MonotonicSeconds() > deadline) return false;
     // Rate-limited: Handle() returns on every message, peers' READY included.
     health_.state = cdi::health_t::READY;
     MaybePublishHealth();

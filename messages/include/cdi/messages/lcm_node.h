@@ -15,6 +15,7 @@
 #include "cdi/health_t.hpp"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/translate.h"
+#include "cdi/operator_command_t.hpp"
 
 namespace cdi {
 
@@ -63,8 +64,12 @@ class LcmNode {
   /// lcm.handleTimeout with a timeout in seconds; returns its result.
   int Handle(double timeout_s);
 
+  /// True after SIGINT/SIGTERM or an OPERATOR SHUTDOWN message.
+  bool StopRequested() const { return shutdown_ || g_stop_requested.load(); }
+
  private:
   void OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
   lcm::LCM lcm_;
   std::string prefix_;
@@ -72,6 +77,7 @@ class LcmNode {
   cdi::health_t health_;
   double last_health_ = -1.0;
   std::map<std::string, int> peers_;
+  bool shutdown_ = false;
 };
 
 }  // namespace cdi
