@@ -102,6 +102,9 @@ struct SimbodyArmPlant::Impl {
   std::vector<MobilizedBody> driven;  // where the motor torque acts
   std::unique_ptr<SimTK::RungeKuttaMersonIntegrator> integrator;
   std::vector<double> breakpoints;    // profile switch times, sorted
+  // Scratch for ground truth, sized once so the control loop does not allocate.
+  mutable SimTK::Vector_<SimTK::SpatialVec> scratch_body_forces;
+  mutable SimTK::Vector scratch_mobility_forces;
 
   Impl(const ArmModel& a, std::vector<ForceSpec> f, const PlantOptions& o)
       : arm(a), options(o), forces(std::move(f)) {
@@ -147,6 +150,7 @@ struct SimbodyArmPlant::Impl {
       }
     }
     std::sort(breakpoints.begin(), breakpoints.end());
+    scratch_body_forces.resize(matter.getNumBodies());
   }
 
   const SimTK::State& state() const { return integrator->getState(); }
@@ -288,14 +292,12 @@ JointVector SimbodyArmPlant::ExternalJointTorque() const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
-  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(),
-                                                SimTK::SpatialVec(Vec3(0), Vec3(0)));
-  m.arm_forces->ApplyPrescribedForces(s, body_forces);
-  SimTK::Vector f;
-  m.matter.multiplyBySystemJacobianTranspose(s, body_forces, f);
+  m.scratch_body_forces.setToZero();
+  m.arm_forces->ApplyPrescribedForces(s, m.scratch_body_forces);
+  m.matter.multiplyBySystemJacobianTranspose(s, m.scratch_body_forces, m.scratch_mobility_forces);
   JointVector tau(m.arm.num_joints());
   for (int i = 0; i < m.arm.num_joints(); ++i) {
-    tau[i] = f[m.links[static_cast<std::size_t>(i)].getFirstUIndex(s)];
+    tau[i] = m.scratch_mobility_forces[m.links[static_cast<std::size_t>(i)].getFirstUIndex(s)];
   }
   return tau;
 }

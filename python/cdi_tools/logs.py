@@ -1,7 +1,7 @@
 """Reading lcm-logger logs into per-channel lists of decoded messages."""
 import lcm
 
-from . import paths  # noqa: F401  (puts the generated types on sys.path)
+from . import paths  # also puts the generated types on sys.path
 import cdi  # generated package
 
 TYPES = {
@@ -14,6 +14,9 @@ TYPES = {
     "HEALTH": cdi.health_t,
     "OPERATOR": cdi.operator_command_t,
 }
+if sorted(TYPES) != sorted(paths.channel_names()):
+    raise RuntimeError("logs.TYPES and channels.h disagree: "
+                       f"{sorted(TYPES)} vs {sorted(paths.channel_names())}")
 
 
 def base_type(channel, prefix=""):

@@ -29,14 +29,12 @@ def lcm_tool(name):
 
 
 def channel_names():
-    """The channel names from messages/include/cdi/messages/channels.h, the
-    single place they are defined: {'ARM_STATE': 'ARM_STATE', ...}."""
+    """The channel names, read from messages/include/cdi/messages/channels.h,
+    the single place they are defined."""
     header = os.path.join(REPO, "messages", "include", "cdi", "messages", "channels.h")
     with open(header) as f:
-        text = f.read()
-    names = dict(re.findall(r'inline constexpr char k\w+\[\] = "(\w+)";', text) and
-                 [(v, v) for v in re.findall(r'inline constexpr char k\w+\[\] = "(\w+)";', text)])
-    if "ARM_STATE" not in names:
+        names = re.findall(r'inline constexpr char k\w+\[\] = "(\w+)";', f.read())
+    if not names:
         raise RuntimeError(f"could not read channel names from {header}")
     return names
 
