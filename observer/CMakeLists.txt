@@ -1,1 +1,10 @@
-# cdi::observer — see issue: momentum observers (filled in by the observer work).
+# cdi::observer — momentum observers (first and second order), dynamic
+# threshold, contact/collision and isolation. Eigen + cdi::model; no Simbody,
+# no LCM.
+cdi_add_library(observer
+  SOURCES src/momentum_observer.cc src/threshold.cc src/collision_detector.cc
+  PUBLIC_DEPS cdi::model cdi::common)
+
+cdi_add_test(observer_test
+  SOURCES test/momentum_observer_test.cc test/threshold_detector_test.cc
+  DEPS cdi::observer)

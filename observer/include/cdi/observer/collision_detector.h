@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// Contact, collision and isolation (paper eqs. 13–14, DESIGN.md §3).
+///  - contact: some residual is outside its band now (clears itself);
+///  - collision: latched at the first contact with its time, isolated link
+///    and residual; cleared only by Reset() (an operator's RESET message).
+/// Isolation: a force on link i gives τ_e,j = 0 for j > i, so the collided
+/// link is the most distal joint whose residual is outside its band (all
+/// joints beyond it are inside by construction).
+
+#include "cdi/model/arm_model.h"
+#include "cdi/model/types.h"
+
+namespace cdi {
+
+struct Detection {
+  bool contact = false;
+  int contact_link = -1;        ///< 0-based, −1 = none
+  bool collision = false;
+  int collision_link = -1;      ///< 0-based, −1 = none
+  double collision_time = -1.0; ///< [s]
+  JointVector collision_residual; ///< r at the latch [N·m]
+  Eigen::Vector2d force_estimate{0, 0}; ///< at the latch [N], world frame
+  JointVector first_exit_time;  ///< per joint [s], −1 = never
+  Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxJoints, 1> outside;
+};
+
+class CollisionDetector {
+ public:
+  explicit CollisionDetector(int num_joints);
+  /// Evaluates one sample; returns true when a collision latches now.
+  bool Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper);
+  /// Clears the latched collision (contact tracking goes on).
+  void Reset();
+  const Detection& detection() const { return d_; }
+  Detection& mutable_detection() { return d_; }
+
+ private:
+  Detection d_;
+};
+
+/// Least-squares force F (world, planar) at the distal end of `link` that
+/// explains r = Jᵀ(q) F (identification, past the paper).
+Eigen::Vector2d EstimateDistalForce(const ArmModel& model, const JointVector& q, int link,
+                                    const JointVector& r);
+
+}  // namespace cdi

@@ -1,0 +1,95 @@
+#pragma once
+/// @file
+/// Generalized-momentum observers of the external joint torque τ_e
+/// (DESIGN.md §2, paper §2.1–2.2). Eigen + cdi::model only.
+///
+/// With the observer's own model (hats) and p = M̂(q) q̇ (eq. 3), the known
+/// part of ṗ is (eq. 4, and eq. 8 for the link side of a flexible arm)
+///   β = τ + Ĉᵀ(q,q̇) q̇ − ĝ(q) − τ̂_f(q̇)            rigid: τ = motor torque
+///   β = K̂(θ − q) + D̂(θ̇ − q̇) + Ĉᵀq̇ − ĝ − τ̂_f       flexible: elastic torque
+/// (τ̂_f only with friction compensation on). Both observers are one form,
+/// per joint, with e = p − p̂:
+///   dp̂/dt = β + r,   r = K1 e + z,   ż = K2 e − K3 r
+/// second order (the paper's r_new; the stable reading of eq. 10):
+///   r/τ_e = (K1 s + K2) / (s² + (K1 + K3) s + K2)     (eq. 12)
+/// first order (De Luca & Mattone, the paper's r_old): K1 = K_O, K2 = K3 = 0:
+///   r = K_O [p − p(0) − ∫(β + r)],   r/τ_e = K_O / (s + K_O)
+///
+/// Discretization (stated and tested). Between samples k−1 and k:
+///  1. the known impulse J_k = ∫β dt is taken exactly for the zero-order-held
+///     motor torque (Δt·τ) and by the trapezoid rule for the state-dependent
+///     rest h(q, q̇, θ, θ̇): (Δt/2)(h_{k−1} + h_k);
+///  2. the innovation u_k = (p_k − p_{k−1} − J_k)/Δt is the interval mean of
+///     τ_e (exactly, up to the trapezoid error);
+///  3. the error dynamics x = (e, z), ẋ = A x + B u with
+///     A = [[−K1, −1], [K2 − K3 K1, −K3]], B = (1, 0), are advanced by their
+///     exact zero-order-hold discretization x_k = Φ x_{k−1} + Γ u_k,
+///     Φ = e^{AΔt}, Γ = ∫₀^Δt e^{Aσ} dσ B (from one 3×3 matrix exponential);
+///  4. r_k = K1 e_k + z_k.
+/// Hence: for τ_e constant over each sample interval (a step at a sample
+/// instant, in particular) r_k equals the continuous r(t_k) of eq. 12 to
+/// rounding; otherwise r_k is the exact response to the interval means of
+/// τ_e, and the trapezoid adds at most Δt²/12 · max|ḧ| to u (and, with DC gain
+/// 1, to r). The discretization is stable for every stable gain set. A lost
+/// sample simply makes Δt longer: Φ and Γ are recomputed for the true Δt.
+
+#include <vector>
+
+#include "cdi/model/arm_model.h"
+#include "cdi/model/measured_state.h"
+#include "cdi/model/types.h"
+
+namespace cdi {
+
+enum class ObserverKind { kFirstOrder = 1, kSecondOrder = 2 };
+
+/// Diagonal gains, one entry per joint. First order: k1 = K_O, k2 = k3 = 0.
+struct ObserverGains {
+  ObserverKind kind = ObserverKind::kSecondOrder;
+  JointVector k1;  ///< [1/s]
+  JointVector k2;  ///< [1/s²]
+  JointVector k3;  ///< [1/s]
+};
+
+class MomentumObserver {
+ public:
+  /// `model` is the observer's model (it may differ from the plant).
+  MomentumObserver(const ArmModel& model, const ObserverGains& gains, bool friction_compensation,
+                   double nominal_period);
+
+  /// Starts at sample x: p̂ = p(x), z = 0, r = 0.
+  void Reset(const MeasuredState& x);
+  /// Advances to sample x (x.time > previous time); returns r_k [N·m].
+  const JointVector& Update(const MeasuredState& x);
+
+  bool initialized() const { return initialized_; }
+  const JointVector& residual() const { return r_; }
+  const ObserverGains& gains() const { return gains_; }
+  const ArmModel& model() const { return model_; }
+
+  /// p = M̂(q) q̇ [N·m·s].
+  JointVector Momentum(const MeasuredState& x) const;
+  /// State-dependent known generalized force h (β without the held motor torque) [N·m].
+  JointVector KnownForce(const MeasuredState& x) const;
+
+ private:
+  void Discretize(double dt);
+
+  ArmModel model_;
+  ObserverGains gains_;
+  bool friction_compensation_;
+  double nominal_period_;
+  bool initialized_ = false;
+  double last_time_ = 0.0;
+  double dt_ = -1.0;  // Δt the matrices below are for
+  JointVector last_p_, last_h_, e_, z_, r_;
+  // Per joint: Φ (2×2, row-major: phi_[4i..4i+3]) and Γ (2: gamma_[2i..2i+1]).
+  std::vector<double> phi_, gamma_;
+};
+
+/// Analytic continuous step response of r to a unit step in τ_e for one joint
+/// of the observer form above, at time t ≥ 0 after the step (for tests and
+/// the reference).
+double ContinuousStepResponse(double k1, double k2, double k3, double t);
+
+}  // namespace cdi

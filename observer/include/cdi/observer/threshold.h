@@ -1,0 +1,42 @@
+#pragma once
+/// @file
+/// Dynamic threshold, paper eq. (15): r_th = r0 + K4 |q̇| ± K5, per joint.
+/// The paper's text leaves open whether K4|q̇| shifts the band or widens it;
+/// both are offered and every result names the one it used:
+///   kShifted (literal reading): [r0 + K4|q̇| − K5,  r0 + K4|q̇| + K5]
+///   kWidened:                   [r0 − K4|q̇| − K5,  r0 + K4|q̇| + K5]
+/// r0 is a constant per joint, or a table r0(t) along the calibrated
+/// trajectory (linear interpolation in t, optionally periodic).
+
+#include <string>
+#include <vector>
+
+#include "cdi/model/types.h"
+
+namespace cdi {
+
+enum class BandMode { kShifted = 0, kWidened = 1 };
+
+struct Threshold {
+  BandMode mode = BandMode::kWidened;
+  JointVector r0;   ///< [N·m] (used when the table is empty)
+  JointVector k4;   ///< [N·m·s/rad]
+  JointVector k5;   ///< [N·m]
+  std::vector<double> table_time;       ///< r0 table sample times [s], increasing
+  std::vector<JointVector> table_r0;    ///< r0 at those times [N·m]
+  double table_period = 0.0;            ///< > 0: t is taken modulo this [s]
+
+  /// r0 at time t [N·m].
+  JointVector R0(double t) const;
+  /// Band at time t for measured speed q̇.
+  void Band(double t, const JointVector& qd, JointVector* lower, JointVector* upper) const;
+};
+
+/// Reads a threshold file (config/thresholds/, written by cdi-calibrate).
+Threshold LoadThreshold(const std::string& path, int num_joints);
+/// Writes one in the same format (`comment` goes into the header).
+void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment);
+
+const char* BandModeName(BandMode m);
+
+}  // namespace cdi

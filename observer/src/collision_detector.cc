@@ -1,0 +1,50 @@
+#include "cdi/observer/collision_detector.h"
+
+#include <Eigen/SVD>
+
+#include "cdi/model/arm_dynamics.h"
+
+namespace cdi {
+
+CollisionDetector::CollisionDetector(int n) {
+  d_.collision_residual = JointVector::Zero(n);
+  d_.first_exit_time = JointVector::Constant(n, -1.0);
+  d_.outside.setConstant(n, false);
+}
+
+bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower,
+                               const JointVector& upper) {
+  d_.contact_link = -1;
+  for (Eigen::Index i = 0; i < r.size(); ++i) {
+    d_.outside[i] = r[i] < lower[i] || r[i] > upper[i];
+    if (d_.outside[i]) {
+      d_.contact_link = static_cast<int>(i);  // the last one is the most distal
+      if (d_.first_exit_time[i] < 0.0) d_.first_exit_time[i] = t;
+    }
+  }
+  d_.contact = d_.contact_link >= 0;
+  if (!d_.contact || d_.collision) return false;
+  d_.collision = true;
+  d_.collision_link = d_.contact_link;
+  d_.collision_time = t;
+  d_.collision_residual = r;
+  return true;
+}
+
+void CollisionDetector::Reset() {
+  d_.collision = false;
+  d_.collision_link = -1;
+  d_.collision_time = -1.0;
+  d_.first_exit_time.setConstant(-1.0);
+}
+
+Eigen::Vector2d EstimateDistalForce(const ArmModel& model, const JointVector& q, int link,
+                                    const JointVector& r) {
+  const Eigen::Vector2d tip{model.links[static_cast<std::size_t>(link)].length, 0.0};
+  const PlanarJacobian j = PointJacobian(model, q, link, tip);
+  // Minimum-norm least squares of Jᵀ F = r.
+  const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxJoints, 2> jt = j.transpose();
+  return jt.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(r);
+}
+
+}  // namespace cdi

@@ -1,0 +1,105 @@
+#include "cdi/observer/threshold.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
+#include "cdi/common/config.h"
+
+namespace cdi {
+
+const char* BandModeName(BandMode m) { return m == BandMode::kShifted ? "shifted" : "widened"; }
+
+JointVector Threshold::R0(double t) const {
+  if (table_time.empty()) return r0;
+  if (table_period > 0.0) t = std::fmod(t, table_period);
+  if (t <= table_time.front()) return table_r0.front();
+  if (t >= table_time.back()) return table_r0.back();
+  const auto it = std::upper_bound(table_time.begin(), table_time.end(), t);
+  const auto i = static_cast<std::size_t>(it - table_time.begin());
+  const double w = (t - table_time[i - 1]) / (table_time[i] - table_time[i - 1]);
+  return (1.0 - w) * table_r0[i - 1] + w * table_r0[i];
+}
+
+void Threshold::Band(double t, const JointVector& qd, JointVector* lower, JointVector* upper) const {
+  const JointVector c = R0(t);
+  const JointVector speed = k4.cwiseProduct(qd.cwiseAbs());
+  if (mode == BandMode::kShifted) {
+    *lower = c + speed - k5;
+    *upper = c + speed + k5;
+  } else {
+    *lower = c - speed - k5;
+    *upper = c + speed + k5;
+  }
+}
+
+Threshold LoadThreshold(const std::string& path, int n) {
+  const ConfigNode root = ConfigNode::LoadFile(path);
+  Threshold th;
+  th.mode = root.GetString("mode", {"shifted", "widened"}) == "shifted" ? BandMode::kShifted
+                                                                      : BandMode::kWidened;
+  th.r0 = root.GetVector("r0", n, -1e4, 1e4);
+  th.k4 = root.GetVector("k4", n, 0.0, 1e4);
+  th.k5 = root.GetVector("k5", n, 0.0, 1e4);
+  if (root.Has("r0_table")) {
+    const ConfigNode t = root.GetChild("r0_table");
+    th.table_period = t.GetDouble("period", 0.0, 1e5);
+    const Eigen::VectorXd time = t.GetVector("time", -1, 0.0, 1e6);
+    const std::vector<ConfigNode> cols = t.GetChildList("joints", n);
+    if (static_cast<int>(cols.size()) != n) t.Fail("joints", std::to_string(cols.size()), std::to_string(n) + " entries");
+    std::vector<Eigen::VectorXd> values;
+    for (const ConfigNode& c : cols) {
+      values.push_back(c.GetVector("r0", static_cast<int>(time.size()), -1e4, 1e4));
+      c.Finish();
+    }
+    for (Eigen::Index k = 0; k < time.size(); ++k) {
+      if (k > 0 && !(time[k] > time[k - 1])) t.Fail("time", std::to_string(time[k]), "strictly increasing times");
+      th.table_time.push_back(time[k]);
+      JointVector v(n);
+      for (int i = 0; i < n; ++i) v[i] = values[static_cast<std::size_t>(i)][k];
+      th.table_r0.push_back(v);
+    }
+    t.Finish();
+  }
+  root.Finish();
+  return th;
+}
+
+void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write threshold file " + path);
+  f << std::setprecision(10);
+  f << "# Dynamic threshold (paper eq. 15), written by cdi-calibrate.\n";
+  for (std::size_t a = 0, b; a < comment.size(); a = b + 1) {
+    b = comment.find('\n', a);
+    if (b == std::string::npos) b = comment.size();
+    f << "# " << comment.substr(a, b - a) << "\n";
+  }
+  auto list = [&](const JointVector& v) {
+    f << "[";
+    for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v[i];
+    f << "]";
+  };
+  f << "mode: " << BandModeName(th.mode) << "   # shifted | widened\n";
+  f << "r0: ";
+  list(th.r0);
+  f << "   # [N·m]\nk4: ";
+  list(th.k4);
+  f << "   # [N·m·s/rad]\nk5: ";
+  list(th.k5);
+  f << "   # [N·m]\n";
+  if (!th.table_time.empty()) {
+    f << "r0_table:\n  period: " << th.table_period << "   # [s], 0 = not periodic\n  time: [";
+    for (std::size_t k = 0; k < th.table_time.size(); ++k) f << (k ? ", " : "") << th.table_time[k];
+    f << "]\n  joints:\n";
+    for (Eigen::Index i = 0; i < th.r0.size(); ++i) {
+      f << "    - r0: [";
+      for (std::size_t k = 0; k < th.table_r0.size(); ++k) f << (k ? ", " : "") << th.table_r0[k][i];
+      f << "]\n";
+    }
+  }
+}
+
+}  // namespace cdi

@@ -1,0 +1,99 @@
+#include <gtest/gtest.h>
+
+#include "cdi/model/arm_dynamics.h"
+#include "cdi/observer/collision_detector.h"
+#include "cdi/observer/threshold.h"
+
+namespace cdi {
+namespace {
+
+Threshold Simple(BandMode mode) {
+  Threshold th;
+  th.mode = mode;
+  th.r0 = JointVector::Constant(2, 0.1);
+  th.k4 = JointVector::Constant(2, 0.2);
+  th.k5 = JointVector::Constant(2, 0.3);
+  return th;
+}
+
+TEST(Threshold, BothReadingsOfEq15) {
+  JointVector qd(2), lo, hi;
+  qd << 2.0, -1.0;
+  Simple(BandMode::kShifted).Band(0.0, qd, &lo, &hi);
+  EXPECT_DOUBLE_EQ(lo[0], 0.1 + 0.4 - 0.3);
+  EXPECT_DOUBLE_EQ(hi[0], 0.1 + 0.4 + 0.3);
+  EXPECT_DOUBLE_EQ(lo[1], 0.1 + 0.2 - 0.3);
+  Simple(BandMode::kWidened).Band(0.0, qd, &lo, &hi);
+  EXPECT_DOUBLE_EQ(lo[0], 0.1 - 0.4 - 0.3);
+  EXPECT_DOUBLE_EQ(hi[0], 0.1 + 0.4 + 0.3);
+}
+
+TEST(Threshold, TableInterpolatesAndWraps) {
+  Threshold th = Simple(BandMode::kWidened);
+  th.table_time = {0.0, 1.0, 2.0};
+  th.table_r0 = {JointVector::Constant(2, 0.0), JointVector::Constant(2, 1.0), JointVector::Constant(2, 0.0)};
+  th.table_period = 2.0;
+  EXPECT_DOUBLE_EQ(th.R0(0.25)[0], 0.25);
+  EXPECT_DOUBLE_EQ(th.R0(2.25)[1], 0.25);
+  EXPECT_DOUBLE_EQ(th.R0(1.5)[0], 0.5);
+}
+
+TEST(Threshold, SaveLoadRoundTrip) {
+  Threshold th = Simple(BandMode::kShifted);
+  th.table_time = {0.0, 0.5};
+  th.table_r0 = {JointVector::Constant(2, 0.25), JointVector::Constant(2, -0.5)};
+  th.table_period = 1.0;
+  const std::string path = ::testing::TempDir() + "th.yaml";
+  SaveThreshold(th, path, "test\nsecond line");
+  const Threshold back = LoadThreshold(path, 2);
+  EXPECT_EQ(back.mode, BandMode::kShifted);
+  EXPECT_EQ(back.k5, th.k5);
+  EXPECT_EQ(back.table_time, th.table_time);
+  EXPECT_DOUBLE_EQ(back.R0(0.5)[1], -0.5);
+}
+
+TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {
+  CollisionDetector d(2);
+  const JointVector lo = JointVector::Constant(2, -1.0), hi = JointVector::Constant(2, 1.0);
+  JointVector r(2);
+  r << 0.5, 0.2;
+  EXPECT_FALSE(d.Update(0.0, r, lo, hi));
+  EXPECT_FALSE(d.detection().contact);
+  r << 1.5, 0.2;  // joint 1 only: link 1 (eq. 14)
+  EXPECT_TRUE(d.Update(0.001, r, lo, hi));
+  EXPECT_EQ(d.detection().collision_link, 0);
+  r << 1.5, 1.2;  // both out: link 2 is the most distal
+  EXPECT_FALSE(d.Update(0.002, r, lo, hi));  // already latched
+  EXPECT_EQ(d.detection().contact_link, 1);
+  EXPECT_EQ(d.detection().collision_link, 0);  // latch keeps its first link
+  r << 0.0, 0.0;
+  d.Update(0.003, r, lo, hi);
+  EXPECT_FALSE(d.detection().contact);          // contact clears itself
+  EXPECT_TRUE(d.detection().collision);         // collision does not
+  EXPECT_DOUBLE_EQ(d.detection().collision_time, 0.001);
+  EXPECT_DOUBLE_EQ(d.detection().first_exit_time[1], 0.002);
+  d.Reset();
+  EXPECT_FALSE(d.detection().collision);
+}
+
+TEST(ForceEstimate, RecoversDistalForceFromJacobianTranspose) {
+  ArmModel arm;
+  LinkParameters l;
+  l.length = 0.5;
+  l.mass = 1;
+  arm.links = {l, l};
+  arm.links[1].length = 0.4;
+  JointVector q(2);
+  q << 0.3, 0.9;
+  const Eigen::Vector2d f{0.7, -1.9};
+  const JointVector r = PointJacobian(arm, q, 1, {0.4, 0.0}).transpose() * f;
+  EXPECT_LT((EstimateDistalForce(arm, q, 1, r) - f).norm(), 1e-12);
+  // Link 1: one equation (τ_1) for two unknowns: minimum-norm solution,
+  // perpendicular to link 1, that reproduces τ_1.
+  const JointVector r1 = PointJacobian(arm, q, 0, {0.5, 0.0}).transpose() * f;
+  const Eigen::Vector2d f1 = EstimateDistalForce(arm, q, 0, r1);
+  EXPECT_NEAR((PointJacobian(arm, q, 0, {0.5, 0.0}).transpose() * f1 - r1).norm(), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace cdi
