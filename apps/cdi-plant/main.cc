@@ -26,9 +26,8 @@
 #include <iostream>
 
 #include "cdi/arm_command_t.hpp"
-#include "cdi/model/arm_dynamics.h"
 #include "cdi/messages/lcm_node.h"
-#include "cdi/plant/sensor_model.h"
+#include "cdi/plant/arm_sensors.h"
 #include "cdi/plant/simbody_arm.h"
 
 namespace {
@@ -61,8 +60,7 @@ class PlantProcess {
         scenario_(LoadScenario(o.scenario, arm_)),
         sensor_(LoadSensorProfile(o.sensor)),
         plant_(arm_, scenario_.forces, PlantOptions{1.0 / o.rate, o.accuracy}),
-        link_encoder_(sensor_, arm_.num_joints(), 1.0 / o.rate, o.seed),
-        motor_encoder_(sensor_, arm_.num_joints(), 1.0 / o.rate, o.seed + 7919),
+        sensors_(sensor_, arm_, 1.0 / o.rate, o.seed),
         node_(o.url, o.prefix, "plant") {
     JointVector q, qd, qdd;
     scenario_.trajectory.Evaluate(0.0, &q, &qd, &qdd);
@@ -141,19 +139,7 @@ class PlantProcess {
   }
 
   void Publish(std::int8_t mode) {
-    const PlantState& s = plant_.state();
-    measured_.step = plant_.step_index();
-    measured_.time = s.time;
-    link_encoder_.Measure(s.q, s.qd, &measured_.q, &measured_.qd);
-    if (arm_.flexible) {
-      motor_encoder_.Measure(s.theta, s.thetad, &measured_.theta, &measured_.thetad);
-      measured_.tau_elastic = ElasticTorque(arm_, measured_.q, measured_.theta);
-    } else {
-      measured_.theta = measured_.q;
-      measured_.thetad = measured_.qd;
-      measured_.tau_elastic = plant_.applied_torque();
-    }
-    measured_.tau_motor = plant_.applied_torque();
+    sensors_.Measure(plant_, &measured_);
     WriteState(measured_, plant_.control_period(), arm_.flexible, mode, &state_msg_);
     plant_.ActiveForces(&forces_);
     WriteGroundTruth(plant_, forces_, plant_.ExternalJointTorque(), &truth_msg_);
@@ -182,7 +168,7 @@ class PlantProcess {
   Scenario scenario_;
   SensorProfile sensor_;
   SimbodyArmPlant plant_;
-  Encoder link_encoder_, motor_encoder_;
+  ArmSensors sensors_;
   LcmNode node_;
   MeasuredState measured_;
   std::vector<AppliedForce> forces_;

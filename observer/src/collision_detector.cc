@@ -1,6 +1,7 @@
 #include "cdi/observer/collision_detector.h"
 
 #include <Eigen/SVD>
+#include <algorithm>
 
 #include "cdi/model/arm_dynamics.h"
 
@@ -23,9 +24,15 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
     }
   }
   d_.contact = d_.contact_link >= 0;
-  if (!d_.contact || d_.collision) return false;
+  if (d_.collision) {
+    if (!d_.contact) d_.episode_open = false;
+    if (d_.episode_open) d_.collision_link = std::max(d_.collision_link, d_.contact_link);
+    return false;
+  }
+  if (!d_.contact) return false;
   d_.collision = true;
-  d_.collision_link = d_.contact_link;
+  d_.episode_open = true;
+  d_.collision_link = d_.latch_link = d_.contact_link;
   d_.collision_time = t;
   d_.collision_residual = r;
   return true;
@@ -33,7 +40,8 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
 
 void CollisionDetector::Reset() {
   d_.collision = false;
-  d_.collision_link = -1;
+  d_.collision_link = d_.latch_link = -1;
+  d_.episode_open = false;
   d_.collision_time = -1.0;
   d_.first_exit_time.setConstant(-1.0);
 }

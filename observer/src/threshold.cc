@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <stdexcept>
 
 #include "cdi/common/config.h"
@@ -24,6 +25,11 @@ JointVector Threshold::R0(double t) const {
 }
 
 void Threshold::Band(double t, const JointVector& qd, JointVector* lower, JointVector* upper) const {
+  if (t < active_after) {
+    *lower = JointVector::Constant(qd.size(), -std::numeric_limits<double>::infinity());
+    *upper = JointVector::Constant(qd.size(), std::numeric_limits<double>::infinity());
+    return;
+  }
   const JointVector c = R0(t);
   const JointVector speed = k4.cwiseProduct(qd.cwiseAbs());
   if (mode == BandMode::kShifted) {
@@ -43,6 +49,7 @@ Threshold LoadThreshold(const std::string& path, int n) {
   th.r0 = root.GetVector("r0", n, -1e4, 1e4);
   th.k4 = root.GetVector("k4", n, 0.0, 1e4);
   th.k5 = root.GetVector("k5", n, 0.0, 1e4);
+  th.active_after = root.GetDouble("active_after", 0.0, 1e5);
   if (root.Has("r0_table")) {
     const ConfigNode t = root.GetChild("r0_table");
     th.table_period = t.GetDouble("period", 0.0, 1e5);
@@ -89,7 +96,7 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
   list(th.k4);
   f << "   # [N·m·s/rad]\nk5: ";
   list(th.k5);
-  f << "   # [N·m]\n";
+  f << "   # [N·m]\nactive_after: " << th.active_after << "   # no detection before [s]\n";
   if (!th.table_time.empty()) {
     f << "r0_table:\n  period: " << th.table_period << "   # [s], 0 = not periodic\n  time: [";
     for (std::size_t k = 0; k < th.table_time.size(); ++k) f << (k ? ", " : "") << th.table_time[k];

@@ -65,9 +65,15 @@ TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {
   r << 1.5, 1.2;  // both out: link 2 is the most distal
   EXPECT_FALSE(d.Update(0.002, r, lo, hi));  // already latched
   EXPECT_EQ(d.detection().contact_link, 1);
-  EXPECT_EQ(d.detection().collision_link, 0);  // latch keeps its first link
+  EXPECT_EQ(d.detection().collision_link, 1);  // refined within the episode
+  EXPECT_EQ(d.detection().latch_link, 0);      // what eq. 14 said at the latch
   r << 0.0, 0.0;
   d.Update(0.003, r, lo, hi);
+  r << 0.0, 1.5;  // a new contact after the episode closed does not refine
+  d.Update(0.0035, r, lo, hi);
+  EXPECT_EQ(d.detection().collision_link, 1);
+  r << 0.0, 0.0;
+  d.Update(0.0036, r, lo, hi);
   EXPECT_FALSE(d.detection().contact);          // contact clears itself
   EXPECT_TRUE(d.detection().collision);         // collision does not
   EXPECT_DOUBLE_EQ(d.detection().collision_time, 0.001);

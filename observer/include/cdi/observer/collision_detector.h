@@ -6,7 +6,12 @@
 ///    and residual; cleared only by Reset() (an operator's RESET message).
 /// Isolation: a force on link i gives τ_e,j = 0 for j > i, so the collided
 /// link is the most distal joint whose residual is outside its band (all
-/// joints beyond it are inside by construction).
+/// joints beyond it are inside by construction). The residuals of different
+/// joints rise at different speeds (case B: τ_e,1 > τ_e,2 crosses first), so
+/// eq. 14 at the very first sample can name a link too proximal. cdi latches
+/// the time and a first link at the first exit, then refines the link to the
+/// most distal joint seen outside during the same contact episode (until the
+/// contact first clears); `latch_link` keeps the first answer.
 
 #include "cdi/model/arm_model.h"
 #include "cdi/model/types.h"
@@ -17,7 +22,9 @@ struct Detection {
   bool contact = false;
   int contact_link = -1;        ///< 0-based, −1 = none
   bool collision = false;
-  int collision_link = -1;      ///< 0-based, −1 = none
+  int collision_link = -1;      ///< 0-based, −1 = none (refined during the episode)
+  int latch_link = -1;          ///< link named at the latch sample (eq. 14 there)
+  bool episode_open = false;    ///< the latching contact has not cleared yet
   double collision_time = -1.0; ///< [s]
   JointVector collision_residual; ///< r at the latch [N·m]
   Eigen::Vector2d force_estimate{0, 0}; ///< at the latch [N], world frame

@@ -7,6 +7,8 @@
 ///   kWidened:                   [r0 − K4|q̇| − K5,  r0 + K4|q̇| + K5]
 /// r0 is a constant per joint, or a table r0(t) along the calibrated
 /// trajectory (linear interpolation in t, optionally periodic).
+/// Before `active_after` (the observers' start-up transient, which calibration
+/// skips too) the band is infinite: nothing is detected.
 
 #include <string>
 #include <vector>
@@ -25,6 +27,7 @@ struct Threshold {
   std::vector<double> table_time;       ///< r0 table sample times [s], increasing
   std::vector<JointVector> table_r0;    ///< r0 at those times [N·m]
   double table_period = 0.0;            ///< > 0: t is taken modulo this [s]
+  double active_after = 0.0;            ///< no detection before this time [s]
 
   /// r0 at time t [N·m].
   JointVector R0(double t) const;

@@ -1,0 +1,26 @@
+#pragma once
+/// @file
+/// Observer configuration (config/observers/*.yaml): kind, gains, friction
+/// compensation, and the observer's model error against the nominal arm.
+
+#include <string>
+
+#include "cdi/model/arm_model.h"
+#include "cdi/observer/momentum_observer.h"
+
+namespace cdi {
+
+struct ObserverConfig {
+  std::string name;
+  ObserverGains gains;
+  bool friction_compensation = true;
+  double model_mass_scale = 1.0;  ///< observer model mass = nominal mass × this
+
+  /// The observer's model of `nominal_arm`.
+  ArmModel Model(const ArmModel& nominal_arm) const { return WithMassScale(nominal_arm, model_mass_scale); }
+};
+
+/// first_order: key k_o [1/s]; second_order: k1 [1/s], k2 [1/s²], k3 [1/s].
+ObserverConfig LoadObserverConfig(const std::string& path, int num_joints);
+
+}  // namespace cdi

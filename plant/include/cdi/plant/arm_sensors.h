@@ -1,0 +1,28 @@
+#pragma once
+/// @file
+/// The arm's encoders as the controller and observer see them: link-side
+/// and (flexible arm) motor-side Encoders, and the elastic torque from them.
+/// Used by cdi-plant and by in-process runs, so both measure identically.
+
+#include <cstdint>
+
+#include "cdi/model/measured_state.h"
+#include "cdi/plant/sensor_model.h"
+#include "cdi/plant/simbody_arm.h"
+
+namespace cdi {
+
+class ArmSensors {
+ public:
+  /// Link encoders use `seed`, motor encoders `seed + 7919`.
+  ArmSensors(const SensorProfile& profile, const ArmModel& arm, double control_period,
+             std::uint64_t seed);
+  /// Measures the plant's current state (step, time, angles, velocities,
+  /// applied torque, K(θ − q) from the measured encoders).
+  void Measure(const SimbodyArmPlant& plant, MeasuredState* x);
+
+ private:
+  Encoder link_, motor_;
+};
+
+}  // namespace cdi

@@ -1,0 +1,12 @@
+# cdi::sim — the processes' libraries wired together in one process (no LCM):
+# plant + sensor + tracking controller + observers, for tests, calibration
+# and batch sweeps.
+cdi_add_library(sim
+  SOURCES src/closed_loop.cc src/calibration.cc
+  PUBLIC_DEPS cdi::plant cdi::reaction cdi::observer)
+
+cdi_add_test(sim_test
+  SOURCES test/observer_closed_loop_test.cc
+  DEPS cdi::sim
+  LABELS "slow")
+target_include_directories(sim_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)

@@ -1,0 +1,39 @@
+#pragma once
+/// @file
+/// Threshold calibration (paper eq. 15): collision-free runs of the
+/// constant-velocity family at several speeds give
+///  - r0: a constant per joint (mean residual), or a table r0(t) along one
+///    calibrated trajectory (mean over the seeds, periodic when the motion is);
+///  - K4: the speed coefficient, a least-squares line over the speeds —
+///    widened band: of the envelope max|r − r0| against |q̇|; shifted band:
+///    of r − r0 against |q̇| (the band's centre moves with speed);
+///  - K5: the largest remaining excursion, × (1 + margin) + margin_abs.
+/// The seeds used here must differ from those of any evaluation.
+
+#include <cstdint>
+#include <vector>
+
+#include "cdi/sim/closed_loop.h"
+
+namespace cdi {
+
+struct CalibrationSpec {
+  std::vector<double> speeds{0.5, 1.0, 2.0, 3.0};  ///< both joints [rad/s]
+  std::vector<std::uint64_t> seeds{101, 102};      ///< sensor noise seeds
+  double duration = 8.0;        ///< per run [s]
+  double settle = 1.5;          ///< start-up skipped, and no detection before it [s]
+                                ///< (first order K_O = 5/s: e^{−7.5} of the transient left)
+  double margin = 0.2;          ///< relative margin on K5
+  double margin_abs = 0.02;     ///< [N·m]
+  BandMode mode = BandMode::kWidened;
+  /// > 0: build an r0 table along the run at this speed (period 2π/speed);
+  /// the band then fits that trajectory only.
+  double table_speed = 0.0;
+  double table_step = 0.005;    ///< table spacing [s]
+};
+
+/// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
+/// seed and duration are replaced by the calibration runs).
+Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec);
+
+}  // namespace cdi

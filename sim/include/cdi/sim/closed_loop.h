@@ -1,0 +1,49 @@
+#pragma once
+/// @file
+/// One closed-loop run in one process: Simbody plant → sensors → tracking
+/// controller, with any number of observers (and thresholds) watching the
+/// same measured stream. The same libraries the LCM processes use.
+
+#include <cstdint>
+#include <vector>
+
+#include "cdi/observer/collision_detector.h"
+#include "cdi/observer/observer_config.h"
+#include "cdi/observer/threshold.h"
+#include "cdi/plant/scenario.h"
+#include "cdi/plant/sensor_model.h"
+#include "cdi/plant/simbody_arm.h"
+#include "cdi/reaction/tracking_controller.h"
+
+namespace cdi {
+
+struct ClosedLoopSetup {
+  ArmModel arm;                          ///< nominal arm (the plant)
+  Scenario scenario;
+  SensorProfile sensor;                  ///< default: ideal
+  TrackingGains tracking;
+  std::uint64_t seed = 1;                ///< sensor noise seed
+  PlantOptions plant;
+  double duration = -1.0;                ///< [s]; < 0: the scenario's
+  std::vector<ObserverConfig> observers;
+  std::vector<Threshold> thresholds;     ///< empty, or one per observer
+};
+
+struct ObserverTrace {
+  std::vector<JointVector> r, lower, upper;  ///< per sample [N·m]
+  Detection detection;                       ///< at the end of the run
+};
+
+struct ClosedLoopTrace {
+  std::vector<double> t;             ///< [s]
+  std::vector<JointVector> q, qd;    ///< measured
+  std::vector<JointVector> tau_ext;  ///< true τ_e [N·m]
+  std::vector<ObserverTrace> observers;
+};
+
+ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup);
+
+/// A scenario with no forces and a constant-velocity trajectory from 0.
+Scenario FreeMotion(int num_joints, double speed, double duration);
+
+}  // namespace cdi

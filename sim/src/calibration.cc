@@ -1,0 +1,123 @@
+#include "cdi/sim/calibration.h"
+
+#include <cmath>
+
+namespace cdi {
+namespace {
+
+struct Run {
+  double speed;
+  std::vector<double> t;
+  std::vector<JointVector> r, qd;
+};
+
+// Least-squares slope through (x, y) with intercept; slope clamped at ≥ 0.
+double Slope(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = static_cast<double>(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sx += x[i];
+    sy += y[i];
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+  }
+  const double den = n * sxx - sx * sx;
+  return den > 0 ? std::max(0.0, (n * sxy - sx * sy) / den) : 0.0;
+}
+
+}  // namespace
+
+Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
+  const int n = base.arm.num_joints();
+  std::vector<Run> runs;
+  for (double v : spec.speeds) {
+    for (std::uint64_t seed : spec.seeds) {
+      ClosedLoopSetup s = base;
+      s.scenario = FreeMotion(n, v, spec.duration);
+      s.seed = seed;
+      s.duration = spec.duration;
+      s.observers = {base.observers[index]};
+      s.thresholds.clear();
+      const ClosedLoopTrace tr = RunClosedLoop(s);
+      Run run{v, {}, {}, {}};
+      for (std::size_t k = 0; k < tr.t.size(); ++k) {
+        if (tr.t[k] < spec.settle) continue;
+        run.t.push_back(tr.t[k]);
+        run.r.push_back(tr.observers[0].r[k]);
+        run.qd.push_back(tr.qd[k]);
+      }
+      runs.push_back(std::move(run));
+    }
+  }
+  Threshold th;
+  th.mode = spec.mode;
+  th.active_after = spec.settle;
+  th.r0 = JointVector::Zero(n);
+  th.k4 = JointVector::Zero(n);
+  th.k5 = JointVector::Zero(n);
+  // r0: constant mean, or a table along the run at table_speed.
+  std::size_t count = 0;
+  for (const Run& run : runs) {
+    for (const JointVector& r : run.r) th.r0 += r;
+    count += run.r.size();
+  }
+  th.r0 /= static_cast<double>(count);
+  if (spec.table_speed > 0.0) {
+    th.table_period = 2.0 * M_PI / spec.table_speed;
+    const int cells = static_cast<int>(th.table_period / spec.table_step);
+    std::vector<JointVector> sum(static_cast<std::size_t>(cells), JointVector::Zero(n));
+    std::vector<int> hits(static_cast<std::size_t>(cells), 0);
+    for (const Run& run : runs) {
+      if (std::abs(run.speed - spec.table_speed) > 1e-12) continue;
+      for (std::size_t k = 0; k < run.t.size(); ++k) {
+        const double phase = std::fmod(run.t[k], th.table_period);
+        const auto c = static_cast<std::size_t>(std::min(cells - 1, static_cast<int>(phase / spec.table_step)));
+        sum[c] += run.r[k];
+        ++hits[c];
+      }
+    }
+    for (int c = 0; c < cells; ++c) {
+      const auto i = static_cast<std::size_t>(c);
+      if (hits[i] == 0) continue;
+      th.table_time.push_back((c + 0.5) * spec.table_step);
+      th.table_r0.push_back(sum[i] / hits[i]);
+    }
+  }
+  // Only the runs the band is meant for: all speeds (constant r0) or the table's.
+  auto applies = [&](const Run& run) {
+    return spec.table_speed <= 0.0 || std::abs(run.speed - spec.table_speed) < 1e-12;
+  };
+  for (int j = 0; j < n; ++j) {
+    std::vector<double> x, y;
+    for (const Run& run : runs) {
+      if (!applies(run)) continue;
+      for (std::size_t k = 0; k < run.t.size(); ++k) {
+        const double dev = run.r[k][j] - th.R0(run.t[k])[j];
+        x.push_back(std::abs(run.qd[k][j]));
+        y.push_back(spec.mode == BandMode::kWidened ? std::abs(dev) : dev);
+      }
+    }
+    th.k4[j] = spec.table_speed > 0.0 ? 0.0 : Slope(x, y);
+    if (spec.mode == BandMode::kShifted && spec.table_speed <= 0.0 && !x.empty()) {
+      // The fitted line's intercept moves the centre: r0 + K4|q̇| fits r.
+      double mx = 0, my = 0;
+      for (std::size_t k = 0; k < x.size(); ++k) {
+        mx += x[k];
+        my += y[k];
+      }
+      const double b = (my - th.k4[j] * mx) / static_cast<double>(x.size());
+      th.r0[j] += b;
+      for (double& v : y) v -= b;
+    }
+    double worst = 0.0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double rest = spec.mode == BandMode::kWidened ? y[k] - th.k4[j] * x[k]
+                                                           : std::abs(y[k] - th.k4[j] * x[k]);
+      worst = std::max(worst, rest);
+    }
+    th.k5[j] = worst * (1.0 + spec.margin) + spec.margin_abs;
+  }
+  return th;
+}
+
+}  // namespace cdi

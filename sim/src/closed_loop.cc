@@ -1,0 +1,70 @@
+#include "cdi/sim/closed_loop.h"
+
+#include <stdexcept>
+
+#include "cdi/plant/arm_sensors.h"
+
+namespace cdi {
+
+Scenario FreeMotion(int n, double speed, double duration) {
+  Scenario s;
+  s.name = "free_motion";
+  s.duration = duration;
+  s.trajectory.kind = Trajectory::Kind::kConstantVelocity;
+  s.trajectory.q0 = JointVector::Zero(n);
+  s.trajectory.velocity = JointVector::Constant(n, speed);
+  return s;
+}
+
+ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
+  if (!setup.thresholds.empty() && setup.thresholds.size() != setup.observers.size()) {
+    throw std::invalid_argument("RunClosedLoop: expected one threshold per observer");
+  }
+  const ArmModel& arm = setup.arm;
+  const int n = arm.num_joints();
+  SimbodyArmPlant plant(arm, setup.scenario.forces, setup.plant);
+  TrackingController controller(arm, setup.scenario.trajectory, setup.tracking);
+  ArmSensors sensors(setup.sensor, arm, setup.plant.control_period, setup.seed);
+  std::vector<MomentumObserver> observers;
+  std::vector<CollisionDetector> detectors;
+  for (const ObserverConfig& c : setup.observers) {
+    observers.emplace_back(c.Model(arm), c.gains, c.friction_compensation, setup.plant.control_period);
+    detectors.emplace_back(n);
+  }
+  JointVector q, qd, qdd;
+  setup.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
+  plant.ResetOnTrajectory(q, qd);
+  const double duration = setup.duration > 0 ? setup.duration : setup.scenario.duration;
+  const long steps = static_cast<long>(duration / setup.plant.control_period + 0.5);
+  ClosedLoopTrace trace;
+  trace.observers.resize(observers.size());
+  MeasuredState x;
+  JointVector lo, hi;
+  for (long k = 0; k <= steps; ++k) {
+    sensors.Measure(plant, &x);
+    trace.t.push_back(x.time);
+    trace.q.push_back(x.q);
+    trace.qd.push_back(x.qd);
+    trace.tau_ext.push_back(plant.ExternalJointTorque());
+    for (std::size_t i = 0; i < observers.size(); ++i) {
+      const JointVector& r = observers[i].Update(x);
+      ObserverTrace& ot = trace.observers[i];
+      ot.r.push_back(r);
+      if (!setup.thresholds.empty()) {
+        setup.thresholds[i].Band(x.time, x.qd, &lo, &hi);
+        if (detectors[i].Update(x.time, r, lo, hi)) {
+          Detection& d = detectors[i].mutable_detection();
+          d.force_estimate = EstimateDistalForce(observers[i].model(), x.q, d.collision_link, r);
+        }
+        ot.lower.push_back(lo);
+        ot.upper.push_back(hi);
+      }
+    }
+    if (k == steps) break;
+    plant.Step(controller.Compute(x));
+  }
+  for (std::size_t i = 0; i < detectors.size(); ++i) trace.observers[i].detection = detectors[i].detection();
+  return trace;
+}
+
+}  // namespace cdi

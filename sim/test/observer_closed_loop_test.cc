@@ -1,0 +1,115 @@
+// The observers on the real Simbody plant in closed loop with the tracking
+// controller (in process): r → τ_e, the paper's isolation cases, and no false
+// alarms after calibration.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "cdi/sim/calibration.h"
+#include "cdi/sim/closed_loop.h"
+#include "test_arms.h"
+
+namespace cdi {
+namespace {
+
+using test::SourcePath;
+
+ClosedLoopSetup PaperSetup(const ArmModel& arm, const std::string& scenario) {
+  ClosedLoopSetup s;
+  s.arm = arm;
+  s.scenario = LoadScenario(SourcePath(scenario), arm);
+  s.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), arm.num_joints());
+  s.observers = {LoadObserverConfig(SourcePath("config/observers/first_order.yaml"), 2),
+                 LoadObserverConfig(SourcePath("config/observers/second_order.yaml"), 2)};
+  return s;
+}
+
+struct ArmCase {
+  const char* name;
+  ArmModel (*load)();
+};
+const ArmCase kArms[] = {{"rigid", test::RigidArm}, {"flexible", test::FlexibleArm}};
+
+TEST(ObserverClosedLoop, ResidualSettlesToGroundTruthTauExt) {
+  // Exact model, ideal sensors, case A (τ_e constant in the body frame).
+  // After 2.5 s the first-order transient is e^{−5·2.5} ≈ 4e-6 of τ_e; the
+  // trapezoid bound Δt²/12·max|ḧ| ≈ 2e-5 N·m (|ḧ| ≲ 250 N·m/s² at 2 rad/s);
+  // the plant integrator (accuracy 1e-9) adds ~1e-6. Allowed: 1e-4 N·m.
+  for (const ArmCase& a : kArms) {
+    ClosedLoopSetup s = PaperSetup(a.load(), "config/scenarios/paper_case_a.yaml");
+    for (auto& o : s.observers) o.model_mass_scale = 1.0;
+    const ClosedLoopTrace tr = RunClosedLoop(s);
+    for (std::size_t o = 0; o < 2; ++o) {
+      double worst = 0.0;
+      for (std::size_t k = 0; k < tr.t.size(); ++k) {
+        if (tr.t[k] < 8.5) continue;
+        worst = std::max(worst, (tr.observers[o].r[k] - tr.tau_ext[k]).cwiseAbs().maxCoeff());
+      }
+      std::printf("%s %s: max |r - tau_e| after settling = %.3g N·m\n", a.name,
+                  s.observers[o].name.c_str(), worst);
+      EXPECT_LT(worst, 1e-4) << a.name << " " << s.observers[o].name;
+      EXPECT_NEAR(tr.tau_ext.back()[0], 1.0, 1e-12);  // 2 N × 0.5 m, perpendicular
+    }
+  }
+}
+
+TEST(ObserverClosedLoop, PaperCasesAreIsolatedToTheRightLink) {
+  // Shipped model error (+3 % mass), ideal sensors, threshold calibrated on
+  // the paper's 2 rad/s motion (r0 table) with other seeds than evaluated.
+  for (const ArmCase& a : kArms) {
+    for (std::size_t o = 0; o < 2; ++o) {
+      ClosedLoopSetup s = PaperSetup(a.load(), "config/scenarios/paper_case_a.yaml");
+      CalibrationSpec spec;
+      spec.speeds = {2.0};
+      spec.table_speed = 2.0;
+      const Threshold th = Calibrate(s, o, spec);
+      for (const char* sc : {"config/scenarios/paper_case_a.yaml", "config/scenarios/paper_case_b.yaml"}) {
+        ClosedLoopSetup e = PaperSetup(a.load(), sc);
+        e.observers = {s.observers[o]};
+        e.thresholds = {th};
+        e.seed = 7;
+        const ClosedLoopTrace tr = RunClosedLoop(e);
+        const Detection& d = tr.observers[0].detection;
+        const int true_link = e.scenario.forces[0].link;
+        std::printf("%s %s %s: detected %d at %.3f s, link %d (true %d)\n", a.name,
+                    s.observers[o].name.c_str(), e.scenario.name.c_str(), d.collision,
+                    d.collision_time, d.collision_link + 1, true_link + 1);
+        ASSERT_TRUE(d.collision) << a.name << " " << sc;
+        EXPECT_GE(d.collision_time, 6.0) << "false alarm before the force";
+        EXPECT_LT(d.collision_time, 6.0 + 1.0);
+        EXPECT_EQ(d.collision_link, true_link);
+        if (true_link == 0) {
+          // Case A: joint 2 never leaves its band (paper Fig. 9).
+          EXPECT_LT(d.first_exit_time[1], 0.0);
+        }
+      }
+    }
+  }
+}
+
+TEST(ObserverClosedLoop, NoFalseAlarmInSixtySecondsAtCalibratedAndInBetweenSpeeds) {
+  // Realistic sensors and +3 % mass error; calibrated (constant r0, widened
+  // band) at 0.5, 1, 2, 3 rad/s with seeds 101, 102; evaluated with seeds 1–7.
+  const SensorProfile realistic = LoadSensorProfile(SourcePath("config/sensors/realistic.yaml"));
+  for (const ArmCase& a : kArms) {
+    ClosedLoopSetup s = PaperSetup(a.load(), "config/scenarios/free_motion.yaml");
+    s.sensor = realistic;
+    const Threshold th[2] = {Calibrate(s, 0, CalibrationSpec{}), Calibrate(s, 1, CalibrationSpec{})};
+    std::uint64_t seed = 1;
+    for (double v : {0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0}) {
+      ClosedLoopSetup e = s;
+      e.scenario = FreeMotion(2, v, 60.0);
+      e.thresholds = {th[0], th[1]};
+      e.seed = seed++;
+      const ClosedLoopTrace tr = RunClosedLoop(e);
+      for (std::size_t o = 0; o < 2; ++o) {
+        EXPECT_FALSE(tr.observers[o].detection.collision)
+            << a.name << " " << e.observers[o].name << " at " << v << " rad/s: false alarm at "
+            << tr.observers[o].detection.collision_time << " s";
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cdi
