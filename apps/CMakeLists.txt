@@ -5,3 +5,9 @@ target_link_libraries(cdi-plant PRIVATE cdi::plant cdi::messages CLI11::CLI11 cd
 
 add_executable(cdi-reaction cdi-reaction/main.cc)
 target_link_libraries(cdi-reaction PRIVATE cdi::reaction cdi::messages CLI11::CLI11 cdi_warnings)
+
+add_executable(cdi-observer cdi-observer/main.cc)
+target_link_libraries(cdi-observer PRIVATE cdi::observer cdi::messages CLI11::CLI11 cdi_warnings)
+
+add_executable(cdi-calibrate cdi-calibrate/main.cc)
+target_link_libraries(cdi-calibrate PRIVATE cdi::sim CLI11::CLI11 cdi_warnings)

@@ -42,9 +42,11 @@ LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::s
 
 void LcmNode::OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   cdi::operator_command_t m;
-  if (Decode(rbuf->data, rbuf->data_size, &m) == Rejection::kNone &&
-      m.action == cdi::operator_command_t::SHUTDOWN) {
+  if (Decode(rbuf->data, rbuf->data_size, &m) != Rejection::kNone) return;
+  if (m.action == cdi::operator_command_t::SHUTDOWN) {
     shutdown_ = true;
+  } else if (on_operator_) {
+    on_operator_(m.action);
   }
 }
 

@@ -10,6 +10,7 @@ and the run is reported failed; the log written so far stays readable
 """
 import os
 import select
+import shutil
 import signal
 import subprocess
 import sys
@@ -36,6 +37,10 @@ class Run:
         self.url = url
         self.prefix = prefix
         self.log_path = os.path.join(out_dir, log_name)
+        # lcm-logger writes into RAM while the run lasts (its queue overflowed
+        # during disk stalls) and the file is moved to log_path at the end.
+        ram = "/dev/shm" if os.path.isdir("/dev/shm") else out_dir
+        self.live_log_path = os.path.join(ram, f"cdi-{os.getpid()}-{id(self)}-{log_name}")
         self.procs = {}
         self.quiet = quiet
         os.makedirs(out_dir, exist_ok=True)
@@ -58,14 +63,17 @@ class Run:
         return self.procs[name]
 
     def start_logger(self, timeout=10.0):
-        """Starts lcm-logger (4 MiB receive buffer, flushes every 100 ms) and returns
-        once a probe published on the bus is in its file."""
-        if os.path.exists(self.log_path):
-            os.remove(self.log_path)
+        """Starts lcm-logger (4 MiB receive buffer, flushes every 100 ms, at
+        raised priority, writing to RAM) and returns once a probe published on
+        the bus is in its file. lcm-logger's subscription queue holds 30
+        messages: a stalled logger loses the rest, silently."""
+        for p in (self.log_path, self.live_log_path):
+            if os.path.exists(p):
+                os.remove(p)
         sep = "&" if "?" in self.url else "?"
         self._spawn("logger", [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
-                               f"--lcm-url={self.url}{sep}recv_buf_size=4194304", self.log_path],
-                    priority=-10)  # lockstep runs flat out on 2 cores: the logger must keep up
+                               f"--lcm-url={self.url}{sep}recv_buf_size=4194304", self.live_log_path],
+                    priority=-10)
         if not self._probe("cdi-launcher-start", timeout):
             raise ProcessFailed(self.multicast_hint("lcm-logger recorded nothing within %.0f s" % timeout))
 
@@ -89,9 +97,9 @@ class Run:
             probe.utime = int(time.time() * 1e6)
             self.lc.publish(self.prefix + "HEALTH", probe.encode())
             select.select([self.lc.fileno()], [], [], 0.05)  # 50 ms slices
-            if os.path.exists(self.log_path):
-                with open(self.log_path, "rb") as f:
-                    f.seek(max(0, os.path.getsize(self.log_path) - 65536))
+            if os.path.exists(self.live_log_path):
+                with open(self.live_log_path, "rb") as f:
+                    f.seek(max(0, os.path.getsize(self.live_log_path) - 65536))
                     if needle in f.read():
                         return True
         return False
@@ -158,6 +166,8 @@ class Run:
             except subprocess.TimeoutExpired:
                 os.killpg(p.pid, signal.SIGKILL)
                 p.wait()
+        if os.path.exists(self.live_log_path):
+            shutil.move(self.live_log_path, self.log_path)
 
 
 # Recorded lockstep runs are paced at this multiple of real time: flat out

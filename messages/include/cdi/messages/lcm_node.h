@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -64,6 +65,9 @@ class LcmNode {
   /// lcm.handleTimeout with a timeout in seconds; returns its result.
   int Handle(double timeout_s);
 
+  /// Called with every other OPERATOR action (RESET_COLLISION, RESUME).
+  void SetOperatorHandler(std::function<void(std::int8_t)> handler) { on_operator_ = std::move(handler); }
+
   /// True after SIGINT/SIGTERM or an OPERATOR SHUTDOWN message.
   bool StopRequested() const { return shutdown_ || g_stop_requested.load(); }
 
@@ -78,6 +82,7 @@ class LcmNode {
   double last_health_ = -1.0;
   std::map<std::string, int> peers_;
   bool shutdown_ = false;
+  std::function<void(std::int8_t)> on_operator_;
 };
 
 }  // namespace cdi

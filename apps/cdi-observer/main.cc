@@ -1,0 +1,220 @@
+/// cdi-observer — momentum observers, dynamic threshold, collision detection
+/// and isolation as an LCM process.
+///
+/// For every valid ARM_STATE it updates each configured observer (one or
+/// more, side by side on the same data) and publishes, per observer named N,
+/// OBSERVER_STATUS_N every step and COLLISION_EVENT_N when a collision
+/// latches. A gap in the state's step sequence is counted as lost and the
+/// update uses the true elapsed time; a state that fails to decode, has the
+/// wrong joint count, non-finite values, or a step not after the last one is
+/// rejected and counted (HEALTH), never integrated. OPERATOR RESET_COLLISION
+/// clears the latch.
+///
+/// Replay: read states from an lcm-logger log with LCM's file provider and
+/// write the output to a new log, e.g.
+///   cdi-observer --input-url 'file:///run.lcm?speed=0' --lcm-url 'file:///replay.lcm?mode=w' ...
+/// Replaying a live run reproduces its OBSERVER_STATUS stream bit for bit.
+/// The run ends with the plant's final state (plant_mode PLANT_DONE); silence
+/// for --state-timeout after the start is a fault (exit 3).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+
+#include "cdi/collision_event_t.hpp"
+#include "cdi/messages/lcm_node.h"
+#include "cdi/observer/collision_detector.h"
+#include "cdi/observer/observer_config.h"
+#include "cdi/observer/threshold.h"
+#include "cdi/observer_status_t.hpp"
+
+namespace {
+
+using namespace cdi;
+
+struct Options {
+  std::string arm = "config/arms/rigid_2link.yaml";
+  std::vector<std::string> observers{"config/observers/second_order.yaml"};
+  std::vector<std::string> thresholds;
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string input_url;  // default: url
+  std::string prefix;
+  double rate = 1000.0;
+  double state_timeout = 1.0;
+  double startup_timeout = 30.0;
+};
+
+struct Channel {
+  ObserverConfig config;
+  MomentumObserver observer;
+  Threshold threshold;
+  CollisionDetector detector;
+  std::string status_channel, event_channel;
+  cdi::observer_status_t status;
+  cdi::collision_event_t event;
+};
+
+void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data(), v.data() + v.size()); }
+
+class ObserverProcess {
+ public:
+  explicit ObserverProcess(const Options& o)
+      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer") {
+    if (o.thresholds.size() != o.observers.size()) {
+      throw std::invalid_argument("expected one --threshold per --observer (got " +
+                                  std::to_string(o.thresholds.size()) + " for " +
+                                  std::to_string(o.observers.size()) + ")");
+    }
+    const int n = arm_.num_joints();
+    for (std::size_t i = 0; i < o.observers.size(); ++i) {
+      ObserverConfig c = LoadObserverConfig(o.observers[i], n);
+      auto ch = std::make_unique<Channel>(Channel{
+          c, MomentumObserver(c.Model(arm_), c.gains, c.friction_compensation, 1.0 / o.rate),
+          LoadThreshold(o.thresholds[i], n), CollisionDetector(n),
+          node_.Channel(channels::kObserverStatus) + "_" + c.name,
+          node_.Channel(channels::kCollisionEvent) + "_" + c.name, {}, {}});
+      channels_.push_back(std::move(ch));
+    }
+    if (!o.input_url.empty() && o.input_url != o.url) {
+      input_ = std::make_unique<lcm::LCM>(o.input_url);
+      if (!input_->good()) throw std::runtime_error("LCM could not open input URL '" + o.input_url + "'");
+    }
+    In().subscribe(node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
+    node_.SetOperatorHandler([this](std::int8_t action) {
+      if (action == cdi::operator_command_t::RESET_COLLISION) {
+        for (auto& c : channels_) c->detector.Reset();
+      }
+    });
+  }
+
+  int Run() {
+    InstallStopHandler();
+    const double start = MonotonicSeconds();
+    node_.PublishHealth(cdi::health_t::READY);
+    while (!done_ && !node_.StopRequested()) {
+      const double now = MonotonicSeconds();
+      const double silence = started_ ? now - last_state_wall_ : now - start;
+      const double limit = started_ ? o_.state_timeout : o_.startup_timeout;
+      if (silence > limit) {
+        node_.health().fault_code = cdi::health_t::FAULT_STATE_TIMEOUT;
+        node_.health().fault_text = "no ARM_STATE for " + std::to_string(limit) + " s";
+        std::fprintf(stderr, "cdi-observer: %s\n", node_.health().fault_text.c_str());
+        node_.SetRejects(rejects_);
+        node_.PublishHealth(cdi::health_t::FAULT);
+        return started_ ? 3 : 2;
+      }
+      const int rc = input_ ? input_->handleTimeout(static_cast<int>(100)) : node_.Handle(0.1);
+      if (input_) node_.Handle(0.0);  // operator messages, peers
+      if (rc < 0) break;              // end of a replayed log, or an LCM error
+      node_.SetRejects(rejects_);
+      node_.MaybePublishHealth();
+    }
+    node_.SetRejects(rejects_);
+    node_.PublishHealth(cdi::health_t::DONE);
+    return 0;
+  }
+
+ private:
+  lcm::LCM& In() { return input_ ? *input_ : node_.lcm(); }
+
+  void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
+    if (r == Rejection::kNone) r = ReadState(state_msg_, arm_.num_joints(), last_step_, &x_);
+    if (r != Rejection::kNone) {
+      rejects_.Count(r);
+      return;
+    }
+    if (!started_) node_.PublishHealth(cdi::health_t::RUNNING);
+    if (last_step_ >= 0 && x_.step != last_step_ + 1) {
+      node_.health().lost_messages += x_.step - last_step_ - 1;
+    }
+    last_step_ = x_.step;
+    started_ = true;
+    last_state_wall_ = MonotonicSeconds();
+    for (auto& c : channels_) Process(*c);
+    node_.health().steps = x_.step + 1;
+    if (state_msg_.plant_mode == cdi::arm_state_t::PLANT_DONE) done_ = true;
+  }
+
+  void Process(Channel& c) {
+    const JointVector& r = c.observer.Update(x_);
+    c.threshold.Band(x_.time, x_.qd, &lower_, &upper_);
+    const bool latched = c.detector.Update(x_.time, r, lower_, upper_);
+    Detection& d = c.detector.mutable_detection();
+    if (latched) d.force_estimate = EstimateDistalForce(c.observer.model(), x_.q, d.collision_link, r);
+    cdi::observer_status_t& s = c.status;
+    s.utime = SimUtime(x_.time);
+    s.step = x_.step;
+    s.sim_time = x_.time;
+    s.observer_kind = static_cast<std::int8_t>(c.config.gains.kind);
+    s.band_mode = static_cast<std::int8_t>(c.threshold.mode);
+    s.num_joints = arm_.num_joints();
+    Assign(r, &s.residual);
+    Assign(lower_, &s.band_lower);
+    Assign(upper_, &s.band_upper);
+    s.outside.assign(d.outside.data(), d.outside.data() + d.outside.size());
+    s.contact = d.contact;
+    s.contact_link = d.contact_link + 1;
+    s.collision = d.collision;
+    s.collision_link = d.collision_link + 1;
+    s.collision_time = d.collision_time;
+    s.steps_lost = node_.health().lost_messages;
+    node_.Publish(c.status_channel, s);
+    if (!latched) return;
+    cdi::collision_event_t& e = c.event;
+    e.utime = s.utime;
+    e.step = s.step;
+    e.sim_time = s.sim_time;
+    e.observer_kind = s.observer_kind;
+    e.link = d.collision_link + 1;
+    e.num_joints = s.num_joints;
+    e.residual = s.residual;
+    e.band_lower = s.band_lower;
+    e.band_upper = s.band_upper;
+    Assign(d.first_exit_time, &e.first_exit_time);
+    e.force_estimate_world[0] = d.force_estimate.x();
+    e.force_estimate_world[1] = d.force_estimate.y();
+    e.force_estimate_world[2] = 0.0;
+    node_.Publish(c.event_channel, e);
+  }
+
+  Options o_;
+  ArmModel arm_;
+  LcmNode node_;
+  std::unique_ptr<lcm::LCM> input_;
+  std::vector<std::unique_ptr<Channel>> channels_;
+  cdi::arm_state_t state_msg_;
+  MeasuredState x_;
+  JointVector lower_, upper_;
+  RejectCounts rejects_;
+  std::int64_t last_step_ = -1;
+  double last_state_wall_ = 0.0;
+  bool started_ = false;
+  bool done_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"cdi-observer: momentum observers, threshold, detection and isolation over LCM"};
+  app.add_option("--arm", o.arm, "nominal arm YAML (each observer scales its masses)")->check(CLI::ExistingFile);
+  app.add_option("--observer", o.observers, "observer YAML (repeat for several side by side)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--threshold", o.thresholds, "threshold YAML, one per --observer (cdi-calibrate)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--lcm-url", o.url, "LCM URL for output (and input unless --input-url)");
+  app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
+  app.add_option("--prefix", o.prefix, "channel prefix");
+  app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
+  app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")->check(CLI::Range(1e-3, 3600.0));
+  app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    ObserverProcess p(o);
+    return p.Run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cdi-observer: %s\n", e.what());
+    return 1;
+  }
+}
