@@ -79,7 +79,7 @@ class ObserverProcess {
       input_ = std::make_unique<lcm::LCM>(o.input_url);
       if (!input_->good()) throw std::runtime_error("LCM could not open input URL '" + o.input_url + "'");
     }
-    In().subscribe(node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
+    Subscribe(In(), node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
     node_.SetOperatorHandler([this](std::int8_t action) {
       if (action == cdi::operator_command_t::RESET_COLLISION) {
         for (auto& c : channels_) c->detector.Reset();
@@ -183,7 +183,7 @@ class ObserverProcess {
   LcmNode node_;
   std::unique_ptr<lcm::LCM> input_;
   std::vector<std::unique_ptr<Channel>> channels_;
-  cdi::arm_state_t state_msg_;
+  cdi::arm_state_t state_msg_{};
   MeasuredState x_;
   JointVector lower_, upper_;
   RejectCounts rejects_;

@@ -9,9 +9,9 @@
 ///    arrives — deterministic, as fast as the machine allows.
 ///  - realtime: each step is paced by the wall clock; a command not there by
 ///    the step's deadline is late: the previous torque is held and counted.
-/// --lockstep-speed caps lockstep at a multiple of real time, so that a
-/// recorder on a loaded 2-core machine keeps up (lcm-logger was seen to lose
-/// bursts of messages at ~15k messages/s).
+/// --lockstep-speed caps lockstep at a multiple of real time, step to step
+/// (never catching up after a stall), so that lcm-logger — which queues only
+/// 30 unhandled messages — keeps up.
 /// Rejected commands (undecodable, wrong joint count, non-finite, wrong step)
 /// are counted in HEALTH and never applied. No valid command for
 /// --command-timeout → FAULT: the plant brakes the joints (τ = −b θ̇),
@@ -65,7 +65,7 @@ class PlantProcess {
     JointVector q, qd, qdd;
     scenario_.trajectory.Evaluate(0.0, &q, &qd, &qdd);
     plant_.ResetOnTrajectory(q, qd);
-    node_.lcm().subscribe(node_.Channel(channels::kArmCommand), &PlantProcess::OnCommand, this);
+    Subscribe(node_.lcm(), node_.Channel(channels::kArmCommand), &PlantProcess::OnCommand, this);
     tau_ = JointVector::Zero(arm_.num_joints());
   }
 
@@ -83,11 +83,15 @@ class PlantProcess {
     const bool realtime = o_.mode == "realtime";
     const double wall_start = MonotonicSeconds();
     double last_valid = wall_start;
+    double last_publish = wall_start - period;
     for (long k = 0; k <= steps && !node_.StopRequested(); ++k) {
-      if (!realtime && o_.lockstep_speed > 0.0) {  // optional cap, handling traffic meanwhile
-        const double not_before = wall_start + static_cast<double>(k) * period / o_.lockstep_speed;
+      if (!realtime && o_.lockstep_speed > 0.0) {
+        // Optional cap, measured from the previous step so that a stall of
+        // the machine is not followed by a catch-up burst.
+        const double not_before = last_publish + period / o_.lockstep_speed;
         while (MonotonicSeconds() < not_before) node_.Handle(not_before - MonotonicSeconds());
       }
+      last_publish = MonotonicSeconds();
       Publish(k == steps ? cdi::arm_state_t::PLANT_DONE : PlantMode());
       if (k == steps) break;
       expected_step_ = k;
@@ -172,9 +176,9 @@ class PlantProcess {
   LcmNode node_;
   MeasuredState measured_;
   std::vector<AppliedForce> forces_;
-  cdi::arm_state_t state_msg_;
-  cdi::ground_truth_t truth_msg_;
-  cdi::arm_command_t command_msg_;
+  cdi::arm_state_t state_msg_{};
+  cdi::ground_truth_t truth_msg_{};
+  cdi::arm_command_t command_msg_{};
   JointVector tau_;
   JointVector received_tau_;
   RejectCounts rejects_;

@@ -43,7 +43,7 @@ class ReactionProcess {
         scenario_(LoadScenario(o.scenario, arm_)),
         controller_(arm_, scenario_.trajectory, LoadTrackingGains(o.controller, arm_.num_joints())),
         node_(o.url, o.prefix, "reaction") {
-    node_.lcm().subscribe(node_.Channel(channels::kArmState), &ReactionProcess::OnState, this);
+    Subscribe(node_.lcm(), node_.Channel(channels::kArmState), &ReactionProcess::OnState, this);
     status_.strategy = cdi::reaction_status_t::STRATEGY_NONE;
     status_.mode = cdi::reaction_status_t::TRACKING;
     status_.last_switch_time = -1.0;
@@ -130,9 +130,9 @@ class ReactionProcess {
   Scenario scenario_;
   TrackingController controller_;
   LcmNode node_;
-  cdi::arm_state_t state_msg_;
-  cdi::arm_command_t command_msg_;
-  cdi::reaction_status_t status_;
+  cdi::arm_state_t state_msg_{};
+  cdi::arm_command_t command_msg_{};
+  cdi::reaction_status_t status_{};
   MeasuredState x_;
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;

@@ -36,8 +36,8 @@ LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::s
   health_.process = process;
   health_.state = cdi::health_t::STARTING;
   health_.fault_code = cdi::health_t::FAULT_NONE;
-  lcm_.subscribe(Channel(channels::kHealth), &LcmNode::OnHealth, this);
-  lcm_.subscribe(Channel(channels::kOperator), &LcmNode::OnOperator, this);
+  Subscribe(lcm_, Channel(channels::kHealth), &LcmNode::OnHealth, this);
+  Subscribe(lcm_, Channel(channels::kOperator), &LcmNode::OnOperator, this);
 }
 
 void LcmNode::OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {

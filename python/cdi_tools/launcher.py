@@ -189,3 +189,20 @@ def plant_argv(arm, scenario, sensor="config/sensors/ideal.yaml", mode="lockstep
 def reaction_argv(arm, scenario, controller="config/controllers/tracking.yaml", extra=()):
     return [paths.app("cdi-reaction"), "--arm", paths.config(arm), "--scenario",
             paths.config(scenario), "--controller", paths.config(controller)] + list(extra)
+
+
+def observer_argv(arm, observers, thresholds, extra=()):
+    """cdi-observer with observers[i] judged by thresholds[i] (file paths)."""
+    argv = [paths.app("cdi-observer"), "--arm", paths.config(arm)]
+    for o, t in zip(observers, thresholds):
+        argv += ["--observer", paths.config(o), "--threshold", t]
+    return argv + list(extra)
+
+
+def calibrate(arm, observer, out_path, sensor="config/sensors/ideal.yaml", extra=()):
+    """Runs cdi-calibrate (in process, no network); returns out_path."""
+    subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(arm), "--observer",
+                    paths.config(observer), "--sensor", paths.config(sensor),
+                    "--controller", paths.config("config/controllers/tracking.yaml"), "--out", out_path]
+                   + list(extra), check=True, stdout=subprocess.DEVNULL)
+    return out_path

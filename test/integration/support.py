@@ -32,7 +32,14 @@ class StateWatcher(threading.Thread):
         self.lc = lcm.LCM(lcm_url)
         self.on_state = on_state
         self.stop = False
-        self.lc.subscribe(prefix + "ARM_STATE", lambda ch, data: self.on_state(cdi.arm_state_t.decode(data)))
+        self.lc.subscribe(prefix + "ARM_STATE", self._on_raw).set_queue_capacity(10000)
+
+    def _on_raw(self, channel, data):
+        try:
+            msg = cdi.arm_state_t.decode(data)
+        except ValueError:  # the tests inject garbage on this channel
+            return
+        self.on_state(msg)
 
     def run(self):
         while not self.stop:

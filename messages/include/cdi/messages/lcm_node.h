@@ -20,6 +20,21 @@
 
 namespace cdi {
 
+/// LCM keeps at most 30 unhandled messages per subscription by default and
+/// silently drops newer ones; machines like CI's stall for 20–60 ms at times.
+/// Every cdi subscription therefore queues up to this many.
+inline constexpr int kSubscriptionQueue = 10000;
+
+/// lcm.subscribe with a kSubscriptionQueue-deep queue.
+template <typename Handler>
+lcm::Subscription* Subscribe(lcm::LCM& lcm, const std::string& channel,
+                             void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&),
+                             Handler* handler) {
+  lcm::Subscription* s = lcm.subscribe(channel, method, handler);
+  s->setQueueCapacity(kSubscriptionQueue);
+  return s;
+}
+
 /// Set by SIGINT/SIGTERM once InstallStopHandler() has run.
 extern std::atomic<bool> g_stop_requested;
 void InstallStopHandler();
@@ -78,7 +93,7 @@ class LcmNode {
   lcm::LCM lcm_;
   std::string prefix_;
   std::vector<std::uint8_t> buffer_;
-  cdi::health_t health_;
+  cdi::health_t health_{};
   double last_health_ = -1.0;
   std::map<std::string, int> peers_;
   bool shutdown_ = false;

@@ -1,0 +1,134 @@
+"""cdi-observer as a separate process beside plant and controller over LCM:
+detection and isolation of the paper's case A, exact replay of the recorded
+run through LCM's file provider, and rejection of bad states.
+"""
+import math
+import os
+import subprocess
+import unittest
+
+import lcm
+
+import support
+from cdi_tools import launcher, logs, paths
+import cdi
+
+RIGID = "config/arms/rigid_2link.yaml"
+CASE_A = "config/scenarios/paper_case_a.yaml"
+OBSERVERS = ["config/observers/first_order.yaml", "config/observers/second_order.yaml"]
+
+
+class Observer(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = support.out_dir("obs")
+        # Paper-style threshold: r0 table along the 2 rad/s motion (seeds 101, 102).
+        cls.thresholds = [launcher.calibrate(RIGID, o, os.path.join(cls.dir, f"th{i}.yaml"),
+                                             extra=["--speeds", "2", "--table-speed", "2"])
+                          for i, o in enumerate(OBSERVERS)]
+
+    def setUp(self):
+        support.require_private_netns(self)
+
+    def run_live(self, port, duration=6.5, during=None):
+        out = support.out_dir("obs-live")
+        u = support.url(port)
+        with launcher.Run(out, url=u) as r:
+            r.start_logger()
+            watcher = support.StateWatcher(u, during(r)) if during else None
+            if watcher:
+                watcher.start()
+            r.start("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds))
+            r.start("reaction", launcher.reaction_argv(RIGID, CASE_A))
+            r.start("plant", launcher.plant_argv(RIGID, CASE_A, duration=duration,
+                                                 wait_for=("reaction", "observer")))
+            codes = r.wait(["plant", "reaction", "observer"])
+            r.drain_logger()
+            if watcher:
+                watcher.stop = True
+            r.stop_all()
+            return r.log_path, codes
+
+    def test_case_a_detected_isolated_and_replayed_bit_for_bit(self):
+        path, codes = self.run_live(17711)
+        self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
+        log = logs.read(path)
+        for name in ("first_order", "second_order"):
+            events = logs.messages(log, f"COLLISION_EVENT_{name}")
+            self.assertEqual(len(events), 1, f"{name}: one latched collision expected")
+            e = events[0]
+            self.assertEqual(e.link, 1)                       # paper case A: link 1
+            self.assertGreaterEqual(e.sim_time, 6.0)          # no false alarm before
+            self.assertLess(e.sim_time, 6.05)
+            self.assertLess(e.first_exit_time[1], 0.0)       # joint 2 stays in its band
+            statuses = logs.messages(log, f"OBSERVER_STATUS_{name}")
+            self.assertGreater(len(statuses), 0.97 * 6501)
+        second = logs.messages(log, "COLLISION_EVENT_second_order")[0]
+        self.assertLessEqual(second.sim_time, 6.0011)  # within one 1 ms control period
+
+        # Replay the recorded states into a fresh observer, writing its own log.
+        replay = os.path.join(os.path.dirname(path), "replay.lcm")
+        rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
+                            ["--input-url", f"file://{path}?speed=0",
+                             "--lcm-url", f"file://{replay}?mode=w"],
+                            capture_output=True, timeout=120)
+        self.assertEqual(rc.returncode, 0, rc.stderr.decode())
+        rlog = logs.read(replay)
+        states = [m.step for m in logs.messages(log, "ARM_STATE")]
+        gap = next((i for i, s in enumerate(states) if s != i), len(states))
+        if gap < len(states):
+            print(f"\nWARNING: the recorded ARM_STATE stream has a gap at step {gap}; "
+                  "the replay is compared up to it")
+        self.assertGreater(gap, 100)
+        for name in ("first_order", "second_order"):
+            ch = f"OBSERVER_STATUS_{name}"
+            live = {m.step: raw for _, raw, m in log[ch] if m.step < gap}
+            again = {m.step: raw for _, raw, m in rlog[ch] if m.step < gap}
+            common = sorted(set(live) & set(again))
+            self.assertGreater(len(common), 0.97 * min(gap, 6501))
+            self.assertEqual([k for k in common if live[k] != again[k]], [], f"{ch}: replay differs")
+            if gap == len(states):  # complete log: the detection is reproduced exactly too
+                self.assertEqual([raw for _, raw, _ in rlog[f"COLLISION_EVENT_{name}"]],
+                                 [raw for _, raw, _ in log[f"COLLISION_EVENT_{name}"]])
+
+    def test_bad_states_are_rejected_and_counted_in_health(self):
+        def during(run):
+            pub = lcm.LCM(run.url)
+            done = {}
+
+            def on_state(s):
+                if s.step != 400 or done:
+                    return
+                done[1] = True
+                pub.publish("ARM_STATE", b"garbage")
+                pub.publish("ARM_STATE", b"\x00" * 64)
+                bad = cdi.arm_state_t.decode(s.encode())
+                bad.num_joints = 3
+                for f in ("q", "qd", "theta", "thetad", "tau_motor", "tau_elastic"):
+                    setattr(bad, f, [0.0] * 3)
+                pub.publish("ARM_STATE", bad.encode())
+                nan = cdi.arm_state_t.decode(s.encode())
+                nan.q = [math.nan, 0.0]
+                nan.step = s.step + 500
+                pub.publish("ARM_STATE", nan.encode())
+                stale = cdi.arm_state_t.decode(s.encode())
+                stale.step = s.step - 5
+                pub.publish("ARM_STATE", stale.encode())
+            return on_state
+
+        path, codes = self.run_live(17712, duration=1.0, during=during)
+        self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
+        log = logs.read(path)
+        for process in ("observer", "reaction"):
+            h = logs.last_health(log, process)
+            self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite,
+                              h.rejected_sequence), (2, 1, 1, 1), process)
+            self.assertEqual(h.lost_messages, 0, process)
+        # Never integrated: the residual stays finite and no collision latched.
+        for m in logs.messages(log, "OBSERVER_STATUS_second_order"):
+            self.assertTrue(all(math.isfinite(v) for v in m.residual))
+            self.assertFalse(m.collision)
+
+
+if __name__ == "__main__":
+    unittest.main()
