@@ -2,3 +2,7 @@
 add_executable(cdi-bench-plant plant_bench.cc)
 target_link_libraries(cdi-bench-plant PRIVATE cdi::plant cdi::reaction cdi_warnings)
 target_compile_definitions(cdi-bench-plant PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(cdi-bench-observer observer_bench.cc)
+target_link_libraries(cdi-bench-observer PRIVATE cdi::sim cdi_warnings)
+target_compile_definitions(cdi-bench-observer PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
