@@ -111,5 +111,30 @@ TEST(ObserverClosedLoop, NoFalseAlarmInSixtySecondsAtCalibratedAndInBetweenSpeed
   }
 }
 
+TEST(ObserverClosedLoop, ShiftedBandCalibratesAndDetects) {
+  // The literal reading of eq. 15: K4|q̇| moves the band's centre. Calibrated
+  // at 0.5–3 rad/s (constant r0, ideal sensors, +3 % mass), it must stay quiet
+  // at an uncalibrated speed and still catch case A on link 1.
+  const ArmModel arm = test::RigidArm();
+  ClosedLoopSetup s = PaperSetup(arm, "config/scenarios/free_motion.yaml");
+  s.observers = {s.observers[0]};
+  CalibrationSpec spec;
+  spec.mode = BandMode::kShifted;
+  spec.seeds = {101};
+  const Threshold th = Calibrate(s, 0, spec);
+  EXPECT_EQ(th.mode, BandMode::kShifted);
+  ClosedLoopSetup quiet = s;
+  quiet.scenario = FreeMotion(2, 1.5, 10.0);
+  quiet.thresholds = {th};
+  EXPECT_FALSE(RunClosedLoop(quiet).observers[0].detection.collision);
+  ClosedLoopSetup hit = PaperSetup(arm, "config/scenarios/paper_case_a.yaml");
+  hit.observers = s.observers;
+  hit.thresholds = {th};
+  const Detection d = RunClosedLoop(hit).observers[0].detection;
+  ASSERT_TRUE(d.collision);
+  EXPECT_GE(d.collision_time, 6.0);
+  EXPECT_EQ(d.collision_link, 0);
+}
+
 }  // namespace
 }  // namespace cdi
