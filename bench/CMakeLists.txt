@@ -1,6 +1,6 @@
 # Benchmarks print figures and the command that made them; nothing here is a test.
 add_executable(cdi-bench-plant plant_bench.cc)
-target_link_libraries(cdi-bench-plant PRIVATE cdi::plant cdi::reaction cdi_warnings)
+target_link_libraries(cdi-bench-plant PRIVATE cdi::sim cdi_warnings)
 target_compile_definitions(cdi-bench-plant PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(cdi-bench-observer observer_bench.cc)

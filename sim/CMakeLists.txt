@@ -1,9 +1,9 @@
 # cdi::sim — the processes' libraries wired together in one process (no LCM):
 # plant + sensor + tracking controller + observers, for tests, calibration
-# and batch sweeps.
+# and batch sweeps; and its comparison with the CVODE reference.
 cdi_add_library(sim
-  SOURCES src/closed_loop.cc src/calibration.cc
-  PUBLIC_DEPS cdi::plant cdi::reaction cdi::observer)
+  SOURCES src/closed_loop.cc src/calibration.cc src/reference_comparison.cc
+  PUBLIC_DEPS cdi::reference cdi::plant cdi::reaction cdi::observer)  # reference first: see reference/CMakeLists.txt
 
 cdi_add_test(sim_test
   SOURCES test/observer_closed_loop_test.cc

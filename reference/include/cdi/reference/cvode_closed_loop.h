@@ -1,0 +1,61 @@
+#pragma once
+/// @file
+/// The SUNDIALS reference: one ODE for the whole continuous-time closed loop
+///   arm (rigid: q, q̇; flexible: q, q̇, θ, θ̇ — the Eigen model's forward
+///        dynamics, arm_dynamics.h),
+///   tracking controller (reaction/tracking_controller.h), either continuous
+///        (τ evaluated from the state at every right-hand side) or held over
+///        each control period exactly as the Simbody plant holds it,
+///   the scenario's external force τ_e = Jᵀ(q) F(t) (plant/scenario.h),
+///   and per observer its continuous states (momentum_observer.h):
+///        p̂ (first and second order) and z (second order), with
+///        dp̂/dt = β + r, r = K1 (p − p̂) + z, ż = K2 (p − p̂) − K3 r,
+///        β from the observer's model and the true state (ideal sensors).
+/// Integrator: CVODE BDF with Newton iteration and a dense direct linear
+/// solver — the flexible joints and the second-order observer's poles
+/// (up to ~800 /s) make the system mildly stiff. rtol 1e-10, atol 1e-12 by
+/// default. CVODE is stopped exactly at every force-profile breakpoint and,
+/// in held mode, re-initialised at every control boundary, so no step
+/// crosses a discontinuity. Every SUNDIALS return value is checked; handles
+/// are owned by RAII types.
+
+#include <memory>
+#include <vector>
+
+#include "cdi/model/arm_model.h"
+#include "cdi/observer/observer_config.h"
+#include "cdi/plant/scenario.h"
+#include "cdi/reaction/tracking_controller.h"
+
+namespace cdi {
+
+struct ReferenceSetup {
+  ArmModel arm;
+  Scenario scenario;
+  TrackingGains tracking;
+  std::vector<ObserverConfig> observers;
+  double control_period = 1e-3;  ///< [s]; samples are taken at its multiples
+  bool hold_torque = true;       ///< zero-order-held controller (else continuous)
+  double rtol = 1e-10;
+  double atol = 1e-12;
+  double duration = -1.0;        ///< [s]; < 0: the scenario's
+};
+
+/// The state at t_k = k·Δt (before the torque for [t_k, t_k+1) is applied).
+struct ReferenceSample {
+  double t = 0.0;
+  JointVector q, qd, theta, thetad;
+  JointVector tau;      ///< motor torque applied over the period that ended here [N·m]
+  JointVector tau_ext;  ///< true τ_e [N·m]
+  std::vector<JointVector> r;  ///< continuous residual per observer [N·m]
+};
+
+struct ReferenceResult {
+  std::vector<ReferenceSample> samples;
+  long cvode_steps = 0;
+  long rhs_evaluations = 0;
+};
+
+ReferenceResult RunReference(const ReferenceSetup& setup);
+
+}  // namespace cdi

@@ -1,0 +1,326 @@
+#include "cdi/reference/cvode_closed_loop.h"
+
+#include <cvode/cvode.h>
+#include <dlfcn.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "cdi/model/arm_dynamics.h"
+
+namespace cdi {
+namespace {
+
+// Simbody's libSimTKmath carries an old SUNDIALS N_Vector with the same
+// symbol names; if it won the link, CVODE would get foreign vectors.
+void CheckSundialsIsTheOneLinked() {
+  Dl_info info{};
+  const void* fn = reinterpret_cast<const void*>(&N_VNew_Serial);
+  if (dladdr(fn, &info) == 0 || info.dli_fname == nullptr ||
+      std::string(info.dli_fname).find("sundials") == std::string::npos) {
+    throw std::runtime_error(std::string("N_VNew_Serial resolves to '") +
+                             (info.dli_fname ? info.dli_fname : "?") +
+                             "': expected libsundials_nvecserial (link SUNDIALS before Simbody)");
+  }
+}
+
+// ---- RAII owners of the SUNDIALS handles -----------------------------------
+
+void Check(int flag, const char* what) {
+  if (flag < 0) {
+    throw std::runtime_error(std::string("SUNDIALS: ") + what + " failed: " +
+                             CVodeGetReturnFlagName(flag));
+  }
+}
+
+template <typename T>
+T* CheckPtr(T* p, const char* what) {
+  if (p == nullptr) throw std::runtime_error(std::string("SUNDIALS: ") + what + " returned null");
+  return p;
+}
+
+struct Context {
+  SUNContext ctx = nullptr;
+  Context() { Check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create"); }
+  ~Context() { SUNContext_Free(&ctx); }
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+};
+struct Vector {
+  N_Vector v;
+  Vector(sunindextype n, SUNContext ctx) : v(CheckPtr(N_VNew_Serial(n, ctx), "N_VNew_Serial")) {}
+  ~Vector() { N_VDestroy(v); }
+  Vector(const Vector&) = delete;
+  Vector& operator=(const Vector&) = delete;
+  double* data() { return N_VGetArrayPointer(v); }
+};
+struct DenseMatrix {
+  SUNMatrix m;
+  DenseMatrix(sunindextype n, SUNContext ctx) : m(CheckPtr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix")) {}
+  ~DenseMatrix() { SUNMatDestroy(m); }
+  DenseMatrix(const DenseMatrix&) = delete;
+  DenseMatrix& operator=(const DenseMatrix&) = delete;
+};
+struct DenseSolver {
+  SUNLinearSolver s;
+  DenseSolver(N_Vector y, SUNMatrix a, SUNContext ctx)
+      : s(CheckPtr(SUNLinSol_Dense(y, a, ctx), "SUNLinSol_Dense")) {}
+  ~DenseSolver() { SUNLinSolFree(s); }
+  DenseSolver(const DenseSolver&) = delete;
+  DenseSolver& operator=(const DenseSolver&) = delete;
+};
+struct Cvode {
+  void* mem;
+  explicit Cvode(SUNContext ctx) : mem(CheckPtr(CVodeCreate(CV_BDF, ctx), "CVodeCreate")) {}
+  ~Cvode() { CVodeFree(&mem); }
+  Cvode(const Cvode&) = delete;
+  Cvode& operator=(const Cvode&) = delete;
+};
+
+// ---- The closed-loop ODE ---------------------------------------------------
+
+// State layout: [q | q̇ | (θ | θ̇) | per observer: p̂ (| z)].
+class ClosedLoopOde {
+ public:
+  explicit ClosedLoopOde(const ReferenceSetup& s)
+      : s_(s), controller_(s.arm, s.scenario.trajectory, s.tracking), n_(s.arm.num_joints()) {
+    size_ = (s_.arm.flexible ? 4 : 2) * n_;
+    for (const ObserverConfig& o : s_.observers) {
+      models_.push_back(o.Model(s_.arm));
+      offsets_.push_back(size_);
+      size_ += (o.gains.kind == ObserverKind::kSecondOrder ? 2 : 1) * n_;
+    }
+  }
+
+  int size() const { return size_; }
+
+  void Unpack(const double* y, MeasuredState* x) const {
+    x->q = Eigen::Map<const Eigen::VectorXd>(y, n_);
+    x->qd = Eigen::Map<const Eigen::VectorXd>(y + n_, n_);
+    if (s_.arm.flexible) {
+      x->theta = Eigen::Map<const Eigen::VectorXd>(y + 2 * n_, n_);
+      x->thetad = Eigen::Map<const Eigen::VectorXd>(y + 3 * n_, n_);
+    } else {
+      x->theta = x->q;
+      x->thetad = x->qd;
+    }
+  }
+
+  /// τ_e = Σ Jᵀ F at time t for the state's q.
+  JointVector ExternalTorque(double t, const JointVector& q) const {
+    JointVector tau = JointVector::Zero(n_);
+    for (const ForceSpec& f : s_.scenario.forces) {
+      const double a = f.Magnitude(t);
+      if (a == 0.0) continue;
+      Eigen::Vector2d force = a * f.vector;
+      if (f.body_fixed_direction) force = Eigen::Rotation2Dd(LinkAngle(q, f.link)) * force;
+      tau += PointJacobian(s_.arm, q, f.link, f.point).transpose() * force;
+    }
+    return tau;
+  }
+
+  JointVector ControllerTorque(double t, const double* y) const {
+    MeasuredState x;
+    x.time = t;
+    Unpack(y, &x);
+    return controller_.Compute(x);
+  }
+
+  /// Residual of observer i from the state vector.
+  JointVector Residual(std::size_t i, const double* y) const {
+    MeasuredState x;
+    Unpack(y, &x);
+    const ObserverGains& g = s_.observers[i].gains;
+    const int off = offsets_[i];
+    const JointVector p = MassMatrix(models_[i], x.q) * x.qd;
+    const JointVector e = p - JointVector(Eigen::Map<const Eigen::VectorXd>(y + off, n_));
+    JointVector r = g.k1.cwiseProduct(e);
+    if (g.kind == ObserverKind::kSecondOrder) r += Eigen::Map<const Eigen::VectorXd>(y + off + n_, n_);
+    return r;
+  }
+
+  void Rhs(double t, const double* y, double* ydot) const {
+    MeasuredState x;
+    Unpack(y, &x);
+    const JointVector tau = hold_ ? held_tau_ : ControllerTorque(t, y);
+    const JointVector tau_ext = ExternalTorque(t, x.q);
+    JointVector qdd, thetadd;
+    if (s_.arm.flexible) {
+      FlexibleForwardDynamics(s_.arm, x.q, x.qd, x.theta, x.thetad, tau, tau_ext, &qdd, &thetadd);
+    } else {
+      qdd = ForwardDynamics(s_.arm, x.q, x.qd, tau, tau_ext);
+    }
+    Eigen::Map<Eigen::VectorXd>(ydot, n_) = x.qd;
+    Eigen::Map<Eigen::VectorXd>(ydot + n_, n_) = qdd;
+    if (s_.arm.flexible) {
+      Eigen::Map<Eigen::VectorXd>(ydot + 2 * n_, n_) = x.thetad;
+      Eigen::Map<Eigen::VectorXd>(ydot + 3 * n_, n_) = thetadd;
+    }
+    for (std::size_t i = 0; i < s_.observers.size(); ++i) {
+      const ObserverConfig& o = s_.observers[i];
+      const ArmModel& m = models_[i];
+      JointVector beta = CoriolisTransposeTimesVelocity(m, x.q, x.qd) - GravityTorque(m, x.q);
+      if (o.friction_compensation) beta -= JointFrictionTorque(m, x.qd);
+      beta += m.flexible ? TransmissionTorque(m, x.q, x.qd, x.theta, x.thetad) : tau;
+      const JointVector r = Residual(i, y);
+      const int off = offsets_[i];
+      Eigen::Map<Eigen::VectorXd>(ydot + off, n_) = beta + r;
+      if (o.gains.kind == ObserverKind::kSecondOrder) {
+        const JointVector p = MassMatrix(m, x.q) * x.qd;
+        const JointVector e = p - JointVector(Eigen::Map<const Eigen::VectorXd>(y + off, n_));
+        Eigen::Map<Eigen::VectorXd>(ydot + off + n_, n_) =
+            o.gains.k2.cwiseProduct(e) - o.gains.k3.cwiseProduct(r);
+      }
+    }
+    ++rhs_evaluations_;
+  }
+
+  /// Initial state: on the trajectory, flexible motors at the spring
+  /// deflection of the rigid inverse dynamics (as SimbodyArmPlant::
+  /// ResetOnTrajectory), observers at p̂ = p, z = 0.
+  void Initial(double* y) const {
+    JointVector q, qd, qdd;
+    s_.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
+    Eigen::Map<Eigen::VectorXd>(y, n_) = q;
+    Eigen::Map<Eigen::VectorXd>(y + n_, n_) = qd;
+    if (s_.arm.flexible) {
+      JointVector theta = q;
+      const JointVector spring = CoriolisMatrix(s_.arm, q, qd) * qd + GravityTorque(s_.arm, q) +
+                                 JointFrictionTorque(s_.arm, qd);
+      for (int i = 0; i < n_; ++i) theta[i] += spring[i] / s_.arm.flexibility[static_cast<std::size_t>(i)].stiffness;
+      Eigen::Map<Eigen::VectorXd>(y + 2 * n_, n_) = theta;
+      Eigen::Map<Eigen::VectorXd>(y + 3 * n_, n_) = qd;
+    }
+    for (std::size_t i = 0; i < s_.observers.size(); ++i) {
+      const int off = offsets_[i];
+      Eigen::Map<Eigen::VectorXd>(y + off, n_) = MassMatrix(models_[i], q) * qd;
+      if (s_.observers[i].gains.kind == ObserverKind::kSecondOrder) {
+        Eigen::Map<Eigen::VectorXd>(y + off + n_, n_).setZero();
+      }
+    }
+  }
+
+  void Hold(const JointVector& tau) {
+    hold_ = true;
+    held_tau_ = tau;
+  }
+  long rhs_evaluations() const { return rhs_evaluations_; }
+
+ private:
+  const ReferenceSetup& s_;
+  TrackingController controller_;
+  int n_;
+  int size_ = 0;
+  std::vector<ArmModel> models_;
+  std::vector<int> offsets_;
+  bool hold_ = false;
+  JointVector held_tau_;
+  mutable long rhs_evaluations_ = 0;
+};
+
+int RhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+  try {
+    static_cast<ClosedLoopOde*>(user)->Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    return 0;
+  } catch (...) {
+    return -1;  // unrecoverable: CVODE reports CV_RHSFUNC_FAIL
+  }
+}
+
+}  // namespace
+
+ReferenceResult RunReference(const ReferenceSetup& setup) {
+  CheckSundialsIsTheOneLinked();
+  ClosedLoopOde ode(setup);
+  Context ctx;
+  Vector y(ode.size(), ctx.ctx);
+  ode.Initial(y.data());
+  Cvode cv(ctx.ctx);
+  Check(CVodeInit(cv.mem, RhsCallback, 0.0, y.v), "CVodeInit");
+  Check(CVodeSStolerances(cv.mem, setup.rtol, setup.atol), "CVodeSStolerances");
+  Check(CVodeSetUserData(cv.mem, &ode), "CVodeSetUserData");
+  Check(CVodeSetMaxNumSteps(cv.mem, 1000000), "CVodeSetMaxNumSteps");
+  DenseMatrix a(ode.size(), ctx.ctx);
+  DenseSolver ls(y.v, a.m, ctx.ctx);
+  Check(CVodeSetLinearSolver(cv.mem, ls.s, a.m), "CVodeSetLinearSolver");
+
+  const int n = setup.arm.num_joints();
+  const double dt = setup.control_period;
+  const double duration = setup.duration > 0 ? setup.duration : setup.scenario.duration;
+  const long steps = static_cast<long>(duration / dt + 0.5);
+  std::vector<double> breaks;
+  for (const ForceSpec& f : setup.scenario.forces) {
+    breaks.push_back(f.onset);
+    if (f.profile == ForceProfile::kRamp) breaks.push_back(f.onset + f.rise_time);
+    if (f.profile == ForceProfile::kPulse || f.profile == ForceProfile::kHalfSine) breaks.push_back(f.onset + f.duration);
+  }
+  std::sort(breaks.begin(), breaks.end());
+
+  ReferenceResult result;
+  JointVector applied = JointVector::Zero(n);
+  double t = 0.0;
+  // Integrates to `target`, stopping exactly at it (and re-initialising
+  // there so that the next interval starts clean).
+  auto advance = [&](double target) {
+    if (target <= t) return;
+    Check(CVodeSetStopTime(cv.mem, target), "CVodeSetStopTime");
+    double reached = t;
+    while (reached < target) {
+      const int flag = CVode(cv.mem, target, y.v, &reached, CV_NORMAL);
+      Check(flag, "CVode");
+    }
+    t = target;
+    Check(CVodeReInit(cv.mem, t, y.v), "CVodeReInit");
+  };
+  for (long k = 0; k <= steps; ++k) {
+    const double tk = static_cast<double>(k) * dt;
+    ReferenceSample s;
+    s.t = tk;
+    MeasuredState x;
+    ode.Unpack(y.data(), &x);
+    s.q = x.q;
+    s.qd = x.qd;
+    s.theta = x.theta;
+    s.thetad = x.thetad;
+    s.tau = applied;
+    s.tau_ext = ode.ExternalTorque(tk, x.q);
+    for (std::size_t i = 0; i < setup.observers.size(); ++i) s.r.push_back(ode.Residual(i, y.data()));
+    result.samples.push_back(std::move(s));
+    if (k == steps) break;
+    const double tk1 = static_cast<double>(k + 1) * dt;
+    if (setup.hold_torque) {
+      applied = ode.ControllerTorque(tk, y.data());
+      ode.Hold(applied);
+    }
+    for (double b : breaks) {
+      if (b > tk + 1e-9 && b < tk1 - 1e-9) advance(b);
+    }
+    if (setup.hold_torque) {
+      advance(tk1);
+    } else {
+      // Continuous controller: only breakpoints need a restart.
+      Check(CVodeSetStopTime(cv.mem, tk1), "CVodeSetStopTime");
+      double reached = t;
+      while (reached < tk1) Check(CVode(cv.mem, tk1, y.v, &reached, CV_NORMAL), "CVode");
+      t = tk1;
+      const bool at_break = std::any_of(breaks.begin(), breaks.end(),
+                                        [&](double b) { return std::abs(b - tk1) < 1e-9; });
+      if (at_break) Check(CVodeReInit(cv.mem, t, y.v), "CVodeReInit");
+      applied = ode.ControllerTorque(tk1, y.data());
+    }
+  }
+  long nst = 0;
+  Check(CVodeGetNumSteps(cv.mem, &nst), "CVodeGetNumSteps");
+  result.cvode_steps = nst;
+  result.rhs_evaluations = ode.rhs_evaluations();
+  return result;
+}
+
+}  // namespace cdi

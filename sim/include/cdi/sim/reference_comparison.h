@@ -1,0 +1,28 @@
+#pragma once
+/// @file
+/// Figures that compare cdi's discrete, Simbody-based loop with the CVODE
+/// reference (reference/): plant accuracy and the observers' discretization.
+
+#include <vector>
+
+#include "cdi/reference/cvode_closed_loop.h"
+#include "cdi/sim/closed_loop.h"
+
+namespace cdi {
+
+/// max_k ‖q_plant(t_k) − q_ref(t_k)‖∞ [rad]; both must have the same samples.
+double MaxAngleDifference(const ClosedLoopTrace& plant, const ReferenceResult& ref);
+
+struct DiscretizationCheck {
+  double max_difference = 0.0;  ///< max |r_discrete − r_continuous| [N·m]
+  double bound = 0.0;           ///< peak|H(jω)| · Δt²/12 · max|ḧ| [N·m]
+  double max_hdd = 0.0;         ///< max |ḧ| from the samples' second differences [N·m/s²]
+  double peak_gain = 0.0;       ///< max_ω |H(jω)| of the observer
+};
+
+/// Runs the discrete observers of `setup` on the reference's exact samples
+/// (held-torque run) and compares with the reference's continuous residuals.
+std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& setup,
+                                                          const ReferenceResult& ref);
+
+}  // namespace cdi
