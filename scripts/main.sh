@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
-# The main job. For now (foundation issue): the closed-loop run of the
-# Simbody plant and the tracking controller as separate processes over LCM,
-# in lockstep, for both arms, recorded with lcm-logger, with a summary.
-# Installs and builds what it needs first. Runs inside a private loopback
-# network namespace so no traffic leaves this process tree.
-# Output directory: $1 (default out/).
+# The main job: the paper benchmark (cdi-run paper). {rigid, flexible} arm x
+# {case A, case B} x {ideal, realistic sensors}, every observer side by side,
+# as separate processes over LCM recorded by lcm-logger; writes results.json,
+# report.md, PNG plots and the logs to $1 (default out/paper) and prints the
+# detection table. Installs and builds what it needs first; runs inside a
+# private loopback-only network namespace. About 3 minutes on 2 cores.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-out="${1:-$repo/out}"
+out="${1:-$repo/out/paper}"
 "$repo/scripts/build.sh"
 cd "$repo"
-exec "$repo/scripts/in-netns.sh" "$repo/.venv/bin/python" "$repo/apps/cdi-run/cdi-run" \
-  closed-loop --arm both --scenario config/scenarios/paper_case_a.yaml --out "$out"
+exec "$repo/scripts/in-netns.sh" "$repo/.venv/bin/python" "$repo/apps/cdi-run/cdi-run" paper --out "$out"

@@ -1,0 +1,118 @@
+"""The paper benchmark (Zhang et al. 2021, §4; DESIGN.md §5), over LCM.
+
+For each arm {rigid, flexible} and case {A: 2 N at the end of link 1,
+B: at the end of link 2} one distributed run (cdi-plant, cdi-reaction in
+tracking mode, cdi-observer with every observer side by side, lcm-logger),
+once with ideal sensors (the paper's noise-free simulation) and once with the
+realistic sensor profile. Thresholds come from cdi-calibrate on the paper's
+2 rad/s motion (r0 table, seeds 101 and 102; the runs use seed 7). Results
+are computed from the recorded logs only.
+"""
+import json
+import os
+import subprocess
+import time
+
+from . import launcher, logs, paths
+
+ARMS = {"rigid": "config/arms/rigid_2link.yaml", "flexible": "config/arms/flexible_2link.yaml"}
+CASES = {"A": "config/scenarios/paper_case_a.yaml", "B": "config/scenarios/paper_case_b.yaml"}
+OBSERVERS = {"first_order": "config/observers/first_order.yaml",
+             "second_order": "config/observers/second_order.yaml",
+             "second_order_low_gain": "config/observers/second_order_low_gain.yaml"}
+SENSORS = {"ideal": "config/sensors/ideal.yaml", "realistic": "config/sensors/realistic.yaml"}
+ONSET_S = 6.0
+# Paper Figs. 8-11 (second order = the paper's r_new, first order = r_old);
+# None: "residual unchanged" / not reported.
+PAPER = {("A", "second_order"): {"joint1": 6.000, "joint2": None},
+         ("A", "first_order"): {"joint1": 6.6, "joint2": None},
+         ("B", "second_order"): {"joint1": 6.002, "joint2": 6.002},
+         ("B", "first_order"): {"joint1": 6.47, "joint2": 6.625}}
+
+
+def _mean(vectors):
+    n = len(vectors)
+    return [sum(v[i] for v in vectors) / n for i in range(len(vectors[0]))] if n else []
+
+
+def analyse(log_path, arm, case, sensor, scenario_link):
+    """Per observer: the detection and residual figures, from the log."""
+    log = logs.read(log_path)
+    truth = logs.messages(log, "GROUND_TRUTH")
+    states = [m.step for m in logs.messages(log, "ARM_STATE")]
+    tail_truth = [m.tau_ext for m in truth if m.sim_time >= 9.0]
+    rows = []
+    for name in OBSERVERS:
+        status = logs.messages(log, f"OBSERVER_STATUS_{name}")
+        events = logs.messages(log, f"COLLISION_EVENT_{name}")
+        e = events[0] if events else None
+        last = status[-1] if status else None
+        paper = PAPER.get((case, name), {})
+        paper_time = paper.get("joint1") if scenario_link == 1 else (paper.get("joint2") or paper.get("joint1"))
+        rows.append({
+            "arm": arm, "case": case, "sensor": sensor, "observer": name,
+            "true_link": scenario_link,
+            "detected": e is not None,
+            "detect_time_s": e.sim_time if e else None,
+            "delay_ms": (e.sim_time - ONSET_S) * 1e3 if e else None,
+            "false_alarm": bool(e and e.sim_time < ONSET_S),
+            "latch_link": e.link if e else None,
+            "isolated_link": last.collision_link if last and last.collision else None,
+            "joint_first_exit_s": list(e.first_exit_time) if e else None,
+            "force_estimate_N": list(e.force_estimate_world[:2]) if e else None,
+            "steady_r_Nm": _mean([m.residual for m in status if m.sim_time >= 9.0]),
+            "steady_tau_e_Nm": _mean(tail_truth),
+            "paper_detect_time_s": paper_time,
+            "paper_joint_times_s": paper or None,
+            "log": os.path.basename(log_path),
+            "log_complete": states == list(range(len(states))) and len(states) == 10001,
+        })
+    return rows
+
+
+def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
+    os.makedirs(out_dir, exist_ok=True)
+    t_start = time.monotonic()
+    thresholds = {}
+    for arm, arm_cfg in ARMS.items():
+        for sensor, sensor_cfg in SENSORS.items():
+            for name, cfg in OBSERVERS.items():
+                path = os.path.join(out_dir, f"threshold_{arm}_{sensor}_{name}.yaml")
+                launcher.calibrate(arm_cfg, cfg, path, sensor=sensor_cfg,
+                                   extra=["--speeds", "2", "--table-speed", "2"])
+                thresholds[(arm, sensor, name)] = path
+    progress(f"cdi-run paper: thresholds calibrated ({time.monotonic() - t_start:.0f} s)")
+    rows = []
+    for arm, arm_cfg in ARMS.items():
+        for sensor, sensor_cfg in SENSORS.items():
+            for case, case_cfg in CASES.items():
+                tag = f"{arm}_{sensor}_case{case}"
+                progress(f"cdi-run paper: {tag}: plant + reaction + observer + lcm-logger over LCM ...")
+                with launcher.Run(out_dir, url=url, log_name=f"{tag}.lcm") as r:
+                    r.start_logger()
+                    r.start("observer", launcher.observer_argv(
+                        arm_cfg, list(OBSERVERS.values()),
+                        [thresholds[(arm, sensor, n)] for n in OBSERVERS]))
+                    r.start("reaction", launcher.reaction_argv(arm_cfg, case_cfg))
+                    r.start("plant", launcher.plant_argv(arm_cfg, case_cfg, sensor=sensor_cfg, seed=7,
+                                                         wait_for=("reaction", "observer")))
+                    r.wait(["plant", "reaction", "observer"])
+                    r.drain_logger()
+                    r.stop_all()
+                link = 1 if case == "A" else 2
+                rows += analyse(r.log_path, arm, case, sensor, link)
+    reference = {}
+    for arm, arm_cfg in ARMS.items():
+        path = os.path.join(out_dir, f"reference_{arm}.json")
+        subprocess.run([paths.app("cdi-reference"), "--arm", paths.config(arm_cfg), "--scenario",
+                        paths.config(CASES["A"]), "--controller",
+                        paths.config("config/controllers/tracking.yaml"),
+                        "--observer", paths.config(OBSERVERS["first_order"]),
+                        "--observer", paths.config(OBSERVERS["second_order"]), "--json", path],
+                       check=True, stdout=subprocess.DEVNULL)
+        with open(path) as f:
+            reference[arm] = json.load(f)
+    with open(os.path.join(out_dir, "results.json"), "w") as f:
+        json.dump({"runs": rows, "reference": reference,
+                   "wall_time_s": time.monotonic() - t_start}, f, indent=2)
+    return rows, reference

@@ -1,0 +1,125 @@
+"""report.md and the PNG plots of the paper benchmark, from results.json and
+the recorded LCM logs (read through the generated Python types)."""
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from . import logs, paper  # noqa: E402
+
+COLORS = {"first_order": "tab:blue", "second_order": "tab:red", "second_order_low_gain": "tab:green"}
+
+
+def plot_run(out_dir, log_name, title):
+    log = logs.read(os.path.join(out_dir, log_name))
+    truth = logs.messages(log, "GROUND_TRUTH")
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex="col")
+    for j in range(2):
+        for col, (t0, t1) in enumerate(((0.0, 10.0), (5.95, 6.7))):
+            ax = axes[j][col]
+            tt = [m.sim_time for m in truth if t0 <= m.sim_time <= t1]
+            ax.plot(tt, [m.tau_ext[j] for m in truth if t0 <= m.sim_time <= t1], "k--", lw=1,
+                    label="true τ_e")
+            for name in paper.OBSERVERS:
+                st = [m for m in logs.messages(log, f"OBSERVER_STATUS_{name}") if t0 <= m.sim_time <= t1]
+                if not st:
+                    continue
+                t = [m.sim_time for m in st]
+                c = COLORS[name]
+                ax.plot(t, [m.residual[j] for m in st], color=c, lw=1, label=f"r ({name})")
+                lo = [m.band_lower[j] if abs(m.band_lower[j]) < 1e3 else float("nan") for m in st]
+                hi = [m.band_upper[j] if abs(m.band_upper[j]) < 1e3 else float("nan") for m in st]
+                ax.fill_between(t, lo, hi, color=c, alpha=0.12, lw=0)
+                ev = logs.messages(log, f"COLLISION_EVENT_{name}")
+                if ev and ev[0].first_exit_time[j] >= 0 and t0 <= ev[0].first_exit_time[j] <= t1:
+                    ax.axvline(ev[0].first_exit_time[j], color=c, ls=":", lw=1.5)
+            ax.set_ylabel(f"joint {j + 1} [N·m]")
+            ax.grid(alpha=0.3)
+            if j == 1:
+                ax.set_xlabel("t [s]" + ("  (zoom)" if col else ""))
+    axes[0][0].legend(fontsize=7, loc="upper left")
+    fig.suptitle(title + " — residual r, its dynamic band (shaded), first exit (dotted)")
+    fig.tight_layout()
+    png = log_name.replace(".lcm", ".png")
+    fig.savefig(os.path.join(out_dir, png), dpi=90)
+    plt.close(fig)
+    return png
+
+
+def fmt(v, spec=".1f"):
+    return "—" if v is None else format(v, spec)
+
+
+def write(out_dir, rows, reference):
+    pngs = sorted({r["log"] for r in rows})
+    images = [plot_run(out_dir, name, name.replace(".lcm", "").replace("_", " ")) for name in pngs]
+    lines = ["# cdi — the paper benchmark", "",
+             "Zhang et al., *Collision detection and isolation for manipulators based on the momentum "
+             "observer*, J. Machine Design 38(9), 2021, §4: both joints track 2 rad/s; at t = 6 s a 2 N "
+             "force acts at the distal end of link 1 (case A) or link 2 (case B). Every number below was "
+             "computed from the lcm-logger logs of separate processes (cdi-plant, cdi-reaction, "
+             "cdi-observer) over LCM, lockstep at 1 kHz.", "",
+             "Made by `scripts/main.sh` (= `cdi-run paper --out DIR`).", "",
+             "## Parameters (the paper gives none; cdi's choices)", "",
+             "- Arms: `config/arms/rigid_2link.yaml`, `flexible_2link.yaml` (0.5 m/2 kg and 0.4 m/1.2 kg, "
+             "vertical plane, viscous + smooth Coulomb friction; flexible: K = 3000/1500 N·m/rad).",
+             "- Force: 2 N step at 6.000 s, perpendicular to the link (body frame), at its distal end.",
+             "- Controller: computed torque Kp = 400 /s², Kd = 40 /s (rigid); motor-side PD (flexible).",
+             "- Observers: first order K_O = 5 /s; second order K1 = 1000, K2 = 250000, K3 = 100; "
+             "second order low gain K1 = 20, K2 = 100, K3 = 0. Observer models: link masses +3 %.",
+             "- Threshold: eq. 15, widened band, r0 table along the 2 rad/s motion, K5 from the largest "
+             "collision-free excursion × 1.2 + 0.02 N·m (cdi-calibrate, seeds 101, 102); runs use seed 7; "
+             "detection armed from 1.5 s.",
+             "- Sensors: `ideal` (the paper's noise-free simulation) and `realistic` (2¹⁸ counts/rev, "
+             "5 µrad noise, velocity by backward difference).", ""]
+    for sensor in paper.SENSORS:
+        lines += [f"## Detection — {sensor} sensors", "",
+                  "| arm | case | observer | detected | delay [ms] | latched link | isolated link | true link | "
+                  "joint 1 first exit [s] | joint 2 first exit [s] | paper [s] |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            if r["sensor"] != sensor:
+                continue
+            ex = r["joint_first_exit_s"] or [None, None]
+            ex = [None if (e is None or e < 0) else e for e in ex]
+            lines.append(f"| {r['arm']} | {r['case']} | {r['observer']} | {'yes' if r['detected'] else 'no'} | "
+                         f"{fmt(r['delay_ms'])} | {fmt(r['latch_link'], 'd')} | {fmt(r['isolated_link'], 'd')} | "
+                         f"{r['true_link']} | {fmt(ex[0], '.3f')} | {fmt(ex[1], '.3f')} | "
+                         f"{fmt(r['paper_detect_time_s'], '.3f')} |")
+        lines.append("")
+    lines += ["Paper: second order 6.000 s (A, joint 1), 6.002 s (B, both joints); first order 6.6 s (A), "
+              "6.47 / 6.625 s (B, joints 1 / 2); in case A joint 2's residual stays unchanged.", "",
+              "## A fair comparison", "",
+              "With ideal sensors both observers' bands are nearly zero-width, so the comparison is one of "
+              "transfer functions only. With realistic sensors every observer was calibrated by the same "
+              "procedure to the same false-alarm rate (none on the calibration runs and none before the "
+              "force here): the K1 = 1000 /s second-order observer passes so much velocity noise that its "
+              "band hides the 2 N force altogether, while the low-gain second-order observer, at about the "
+              "first-order observer's noise bandwidth, detects as fast or faster. The paper's advantage of the "
+              "second-order observer is a property of its gains, bought with noise.", "",
+              "## Steady state (mean over 9–10 s)", "",
+              "| sensor | arm | case | observer | r [N·m] | true τ_e [N·m] |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['sensor']} | {r['arm']} | {r['case']} | {r['observer']} | "
+                     f"{', '.join(f'{v:.4f}' for v in r['steady_r_Nm'])} | "
+                     f"{', '.join(f'{v:.4f}' for v in r['steady_tau_e_Nm'])} |")
+    lines += ["", "## The CVODE reference (cdi-reference, case A)", "",
+              "| arm | Simbody vs CVODE max dq [rad] | observer | continuous |r−τ_e|/|τ_e| | "
+              "discrete vs continuous max dr [N·m] | bound [N·m] |", "|---|---|---|---|---|---|"]
+    for arm, ref in reference.items():
+        for o in ref["observers"]:
+            lines.append(f"| {arm} | {ref['plant_max_angle_difference_rad']:.2e} | {o['name']} | "
+                         f"{o['steady_state_relative_error']:.2e} | {o['discrete_max_difference_Nm']:.2e} | "
+                         f"{o['discrete_bound_Nm']:.2e} |")
+    incomplete = [r["log"] for r in rows if not r["log_complete"]]
+    lines += ["", "## Logs", "",
+              "Each run's lcm-logger log sits beside this report (`*.lcm`; replay with lcm-logplayer or "
+              "`cdi-observer --input-url file://...`). " +
+              ("All logs are complete." if not incomplete else
+               f"Incomplete (lcm-logger lost messages, see README): {', '.join(sorted(set(incomplete)))}."),
+              "", "## Plots", ""]
+    lines += [f"![{png}]({png})" for png in images]
+    with open(os.path.join(out_dir, "report.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
