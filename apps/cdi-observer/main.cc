@@ -42,6 +42,8 @@ struct Options {
   double rate = 1000.0;
   double state_timeout = 1.0;
   double startup_timeout = 30.0;
+  int max_gap_steps = 5;
+  double restart_settle = 1.5;
 };
 
 struct Channel {
@@ -125,19 +127,26 @@ class ObserverProcess {
       return;
     }
     if (!started_) node_.PublishHealth(cdi::health_t::RUNNING);
-    if (last_step_ >= 0 && x_.step != last_step_ + 1) {
-      node_.health().lost_messages += x_.step - last_step_ - 1;
+    const std::int64_t gap = last_step_ >= 0 ? x_.step - last_step_ - 1 : 0;
+    node_.health().lost_messages += gap;
+    const bool restart = gap > o_.max_gap_steps;
+    if (restart) {
+      ++restarts_;
+      for (auto& c : channels_) {
+        c->observer.Reset(x_);
+        c->detector.HoldOff(x_.time + o_.restart_settle);
+      }
     }
     last_step_ = x_.step;
     started_ = true;
     last_state_wall_ = MonotonicSeconds();
-    for (auto& c : channels_) Process(*c);
+    for (auto& c : channels_) Process(*c, restart);
     node_.health().steps = x_.step + 1;
     if (state_msg_.plant_mode == cdi::arm_state_t::PLANT_DONE) done_ = true;
   }
 
-  void Process(Channel& c) {
-    const JointVector& r = c.observer.Update(x_);
+  void Process(Channel& c, bool restarted) {
+    const JointVector& r = restarted ? c.observer.residual() : c.observer.Update(x_);
     c.threshold.Band(x_.time, x_.qd, &lower_, &upper_);
     const bool latched = c.detector.Update(x_.time, r, lower_, upper_);
     Detection& d = c.detector.mutable_detection();
@@ -159,6 +168,7 @@ class ObserverProcess {
     s.collision_link = d.collision_link + 1;
     s.collision_time = d.collision_time;
     s.steps_lost = node_.health().lost_messages;
+    s.restarts = restarts_;
     node_.Publish(c.status_channel, s);
     if (!latched) return;
     cdi::collision_event_t& e = c.event;
@@ -188,6 +198,7 @@ class ObserverProcess {
   JointVector lower_, upper_;
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;
+  std::int64_t restarts_ = 0;
   double last_state_wall_ = 0.0;
   bool started_ = false;
   bool done_ = false;
@@ -209,6 +220,10 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
   app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--max-gap-steps", o.max_gap_steps, "longest gap integrated over; longer restarts")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--restart-settle", o.restart_settle, "detection hold-off after a restart [s]")
+      ->check(CLI::Range(0.0, 100.0));
   CLI11_PARSE(app, argc, argv);
   try {
     ObserverProcess p(o);

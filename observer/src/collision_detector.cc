@@ -16,6 +16,11 @@ CollisionDetector::CollisionDetector(int n) {
 bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower,
                                const JointVector& upper) {
   d_.contact_link = -1;
+  if (t < hold_off_until_) {
+    d_.outside.setConstant(r.size(), false);
+    d_.contact = false;
+    return false;
+  }
   for (Eigen::Index i = 0; i < r.size(); ++i) {
     d_.outside[i] = r[i] < lower[i] || r[i] > upper[i];
     if (d_.outside[i]) {

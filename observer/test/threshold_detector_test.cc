@@ -82,6 +82,16 @@ TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {
   EXPECT_FALSE(d.detection().collision);
 }
 
+TEST(CollisionDetector, HoldOffIgnoresTheBand) {
+  CollisionDetector d(2);
+  const JointVector lo = JointVector::Constant(2, -1.0), hi = JointVector::Constant(2, 1.0);
+  const JointVector out = JointVector::Constant(2, 5.0);
+  d.HoldOff(1.0);
+  EXPECT_FALSE(d.Update(0.5, out, lo, hi));
+  EXPECT_FALSE(d.detection().contact);
+  EXPECT_TRUE(d.Update(1.0, out, lo, hi));
+}
+
 TEST(ForceEstimate, RecoversDistalForceFromJacobianTranspose) {
   ArmModel arm;
   LinkParameters l;

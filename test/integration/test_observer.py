@@ -91,6 +91,39 @@ class Observer(unittest.TestCase):
                 self.assertEqual([raw for _, raw, _ in rlog[f"COLLISION_EVENT_{name}"]],
                                  [raw for _, raw, _ in log[f"COLLISION_EVENT_{name}"]])
 
+        # The same log through the real lcm-logplayer (ARM_STATE only, 4x
+        # speed) into a fresh cdi-observer on another bus: same detections.
+        u2 = support.url(17713)
+        got = {}
+        lc = lcm.LCM(u2)
+        for name in ("first_order", "second_order"):
+            lc.subscribe(f"COLLISION_EVENT_{name}",
+                         lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data)))
+        observer = subprocess.Popen(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
+                                    ["--lcm-url", u2, "--state-timeout", "2"],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        # Wait for its READY before playing (handshake, no sleep).
+        ready = {}
+        lc.subscribe("HEALTH", lambda ch, data: ready.setdefault(cdi.health_t.decode(data).process, 1))
+        while "observer" not in ready:
+            lc.handle_timeout(100)
+        player = subprocess.Popen([paths.lcm_tool("lcm-logplayer"), "-s", "4", "-e", "^ARM_STATE$",
+                                   f"--lcm-url={u2}", path], stdout=subprocess.DEVNULL)
+        while observer.poll() is None:
+            lc.handle_timeout(50)
+        player.wait(timeout=60)
+        while lc.handle_timeout(100) > 0:  # drain what is still queued
+            pass
+        for name in ("first_order", "second_order"):
+            live = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
+            again = got.get(f"COLLISION_EVENT_{name}")
+            self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
+            if gap == len(states):
+                self.assertEqual((again.sim_time, again.link), (live.sim_time, live.link), name)
+            else:  # a recorder gap (restart + hold-off) may delay, never invent, a detection
+                self.assertGreaterEqual(again.sim_time, 6.0, name)
+                self.assertEqual(again.link, live.link, name)
+
     def test_bad_states_are_rejected_and_counted_in_health(self):
         def during(run):
             pub = lcm.LCM(run.url)

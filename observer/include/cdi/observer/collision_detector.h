@@ -39,11 +39,15 @@ class CollisionDetector {
   bool Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper);
   /// Clears the latched collision (contact tracking goes on).
   void Reset();
+  /// Ignores the band until time `until` [s] (e.g. while a restarted
+  /// observer settles): nothing is outside, nothing latches.
+  void HoldOff(double until) { hold_off_until_ = until; }
   const Detection& detection() const { return d_; }
   Detection& mutable_detection() { return d_; }
 
  private:
   Detection d_;
+  double hold_off_until_ = -1.0;
 };
 
 /// Least-squares force F (world, planar) at the distal end of `link` that
