@@ -59,7 +59,7 @@ class PlantProcess {
         arm_(LoadArmModel(o.arm)),
         scenario_(LoadScenario(o.scenario, arm_)),
         sensor_(LoadSensorProfile(o.sensor)),
-        plant_(arm_, scenario_.forces, PlantOptions{1.0 / o.rate, o.accuracy}),
+        plant_(arm_, scenario_, PlantOptions{1.0 / o.rate, o.accuracy}),
         sensors_(sensor_, arm_, 1.0 / o.rate, o.seed),
         node_(o.url, o.prefix, "plant") {
     JointVector q, qd, qdd;

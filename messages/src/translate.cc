@@ -102,7 +102,7 @@ void WriteGroundTruth(const SimbodyArmPlant& plant, const std::vector<AppliedFor
   for (std::size_t i = 0; i < forces.size(); ++i) {
     cdi::external_force_t& f = msg->forces[i];
     f.link = forces[i].link + 1;
-    f.source = cdi::external_force_t::SCENARIO;
+    f.source = forces[i].from_obstacle ? cdi::external_force_t::OBSTACLE : cdi::external_force_t::SCENARIO;
     f.point_body[0] = forces[i].point_in_link.x();
     f.point_body[1] = forces[i].point_in_link.y();
     f.point_body[2] = 0.0;

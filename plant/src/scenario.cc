@@ -48,6 +48,21 @@ Scenario LoadScenario(const std::string& path, const ArmModel& arm) {
     f.Finish();
     sc.forces.push_back(spec);
   }
+  if (root.Has("obstacle")) {
+    const ConfigNode o = root.GetChild("obstacle");
+    sc.has_obstacle = true;
+    ObstacleSpec& ob = sc.obstacle;
+    ob.link = o.GetInt("link", 1, arm.num_joints()) - 1;
+    ob.sphere_center = o.GetVector("sphere_center", 2, -10.0, 10.0).head<2>();
+    ob.sphere_radius = o.GetDouble("sphere_radius", 1e-4, 1.0);
+    ob.wall_point = o.GetVector("wall_point", 2, -10.0, 10.0).head<2>();
+    const Eigen::Vector2d n = o.GetVector("wall_normal", 2, -1.0, 1.0).head<2>();
+    if (n.norm() < 0.5) o.Fail("wall_normal", "norm " + std::to_string(n.norm()), "a unit vector");
+    ob.wall_normal = n.normalized();
+    ob.stiffness = o.GetDouble("stiffness", 1.0, 1e12);
+    ob.dissipation = o.GetDouble("dissipation", 0.0, 100.0);
+    o.Finish();
+  }
   root.Finish();
   return sc;
 }

@@ -106,8 +106,19 @@ struct SimbodyArmPlant::Impl {
   mutable SimTK::Vector_<SimTK::SpatialVec> scratch_body_forces;
   mutable SimTK::Vector scratch_mobility_forces;
 
-  Impl(const ArmModel& a, std::vector<ForceSpec> f, const PlantOptions& o)
+  std::unique_ptr<SimTK::ContactTrackerSubsystem> tracker;
+  std::unique_ptr<SimTK::CompliantContactSubsystem> contact;
+  bool has_obstacle = false;
+  ObstacleSpec obstacle;
+
+  Impl(const ArmModel& a, std::vector<ForceSpec> f, const PlantOptions& o, const Scenario* sc)
       : arm(a), options(o), forces(std::move(f)) {
+    if (sc != nullptr && sc->has_obstacle) {
+      has_obstacle = true;
+      obstacle = sc->obstacle;
+      tracker = std::make_unique<SimTK::ContactTrackerSubsystem>(system);
+      contact = std::make_unique<SimTK::CompliantContactSubsystem>(system, *tracker);
+    }
     const int n = arm.num_joints();
     gravity = std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter,
                                                       ToVec3(arm.gravity));
@@ -118,6 +129,12 @@ struct SimbodyArmPlant::Impl {
       const Vec3 com = ToVec3(p.com);
       SimTK::Body::Rigid body(SimTK::MassProperties(
           p.mass, com, CentralInertia(p.inertia_com).shiftFromMassCenter(com, p.mass)));
+      if (has_obstacle && obstacle.link == i) {
+        const SimTK::ContactMaterial material(obstacle.stiffness, obstacle.dissipation, 0.0, 0.0, 0.0);
+        body.addContactSurface(SimTK::Transform(ToVec3(obstacle.sphere_center)),
+                               SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(obstacle.sphere_radius),
+                                                     material));
+      }
       MobilizedBody::Pin link(parent, SimTK::Transform(Vec3(parent_length, 0, 0)), body,
                               SimTK::Transform());
       links.push_back(link);
@@ -134,6 +151,16 @@ struct SimbodyArmPlant::Impl {
       }
     }
     driven = arm.flexible ? rotors : links;
+    if (has_obstacle) {
+      // HalfSpace: solid for x > 0 of its frame, outward normal −x; so its x
+      // axis points into the wall, opposite to the wall's outward normal.
+      const Eigen::Vector2d into = -obstacle.wall_normal;
+      const SimTK::Rotation rot(std::atan2(into.y(), into.x()), SimTK::ZAxis);
+      const SimTK::ContactMaterial material(obstacle.stiffness, obstacle.dissipation, 0.0, 0.0, 0.0);
+      matter.Ground().updBody().addContactSurface(
+          SimTK::Transform(rot, ToVec3(obstacle.wall_point)),
+          SimTK::ContactSurface(SimTK::ContactGeometry::HalfSpace(), material));
+    }
     arm_forces = new ArmForces(arm, links, rotors, forces);
     SimTK::Force::Custom(force_subsystem, arm_forces);  // takes ownership
     motor = std::make_unique<SimTK::Force::DiscreteForces>(force_subsystem, matter);
@@ -168,9 +195,17 @@ void AdvanceTo(SimTK::Integrator& integrator, double t) {
 }
 }  // namespace
 
+SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, const Scenario& scenario,
+                                 const PlantOptions& options)
+    : impl_(std::make_unique<Impl>(arm, scenario.forces, options, &scenario)) {
+  const int n = arm.num_joints();
+  const JointVector zero = JointVector::Zero(n);
+  Reset(zero, zero, zero, zero);
+}
+
 SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces,
                                  const PlantOptions& options)
-    : impl_(std::make_unique<Impl>(arm, std::move(forces), options)) {
+    : impl_(std::make_unique<Impl>(arm, std::move(forces), options, nullptr)) {
   const int n = arm.num_joints();
   const JointVector zero = JointVector::Zero(n);
   Reset(zero, zero, zero, zero);
@@ -267,11 +302,40 @@ void SimbodyArmPlant::ReadState() {
   }
 }
 
+namespace {
+// Visits each obstacle contact: (link body, contact point in ground, force on the link in ground).
+template <typename F>
+void ForEachContact(const SimbodyArmPlant::Impl& m, const SimTK::State& s, F&& visit) {
+  if (!m.has_obstacle) return;
+  m.system.realize(s, SimTK::Stage::Dynamics);
+  const MobilizedBody& link = m.links[static_cast<std::size_t>(m.obstacle.link)];
+  for (int i = 0; i < m.contact->getNumContactForces(s); ++i) {
+    const SimTK::ContactForce& cf = m.contact->getContactForce(s, i);
+    const SimTK::Contact& c = m.tracker->getActiveContacts(s).getContactById(cf.getContactId());
+    if (c.isEmpty()) continue;
+    const bool link_is_2 = m.tracker->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex() ==
+                           link.getMobilizedBodyIndex();
+    const Vec3 f = link_is_2 ? cf.getForceOnSurface2()[1] : Vec3(-cf.getForceOnSurface2()[1]);
+    visit(link, cf.getContactPoint(), f);
+  }
+}
+}  // namespace
+
 void SimbodyArmPlant::ActiveForces(std::vector<AppliedForce>* out) const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
   out->clear();
+  ForEachContact(m, s, [&](const MobilizedBody& body, const Vec3& point, const Vec3& force) {
+    AppliedForce af;
+    af.link = m.obstacle.link;
+    af.from_obstacle = true;
+    const Vec3 pb = body.findStationAtGroundPoint(s, point);
+    af.point_in_link = {pb[0], pb[1]};
+    af.point_world = {point[0], point[1]};
+    af.force_world = {force[0], force[1]};
+    out->push_back(af);
+  });
   for (const ForceSpec& f : m.forces) {
     const double a = f.Magnitude(s.getTime());
     if (a == 0.0) continue;
@@ -294,6 +358,9 @@ JointVector SimbodyArmPlant::ExternalJointTorque() const {
   m.system.realize(s, SimTK::Stage::Position);
   m.scratch_body_forces.setToZero();
   m.arm_forces->ApplyPrescribedForces(s, m.scratch_body_forces);
+  ForEachContact(m, s, [&](const MobilizedBody& body, const Vec3& point, const Vec3& force) {
+    body.applyForceToBodyPoint(s, body.findStationAtGroundPoint(s, point), force, m.scratch_body_forces);
+  });
   m.matter.multiplyBySystemJacobianTranspose(s, m.scratch_body_forces, m.scratch_mobility_forces);
   JointVector tau(m.arm.num_joints());
   for (int i = 0; i < m.arm.num_joints(); ++i) {

@@ -18,7 +18,7 @@ using test::RandomJoints;
 constexpr double kModelTol = 1e-10;
 
 void ExpectModelMatchesSimbody(const ArmModel& arm) {
-  SimbodyArmPlant plant(arm, {}, PlantOptions{});
+  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 100; ++trial) {
     const JointVector q = RandomJoints(rng, 2, 3.2);
@@ -86,7 +86,7 @@ ArmModel WithoutFriction(ArmModel arm) {
 // accuracy (1e-9) relative to the state; 10^4 steps accumulate at most
 // ~1e-5 relative, so we allow 1e-5 of the energy scale (|KE| + |PE|).
 void ExpectEnergyConserved(const ArmModel& arm) {
-  SimbodyArmPlant plant(WithoutFriction(arm), {}, PlantOptions{});
+  SimbodyArmPlant plant(WithoutFriction(arm), std::vector<ForceSpec>{}, PlantOptions{});
   JointVector q(2), qd(2);
   q << 0.3, -0.8;
   qd << 1.5, -2.0;
@@ -115,7 +115,7 @@ TEST(SimbodyArmPlant, FlexibleEnergyIsConservedWithoutFriction) {
 }
 
 void ExpectEnergyNeverRises(const ArmModel& arm) {
-  SimbodyArmPlant plant(arm, {}, PlantOptions{});
+  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
   JointVector q(2), qd(2);
   q << 0.3, -0.8;
   qd << 3.0, -4.0;
@@ -146,7 +146,7 @@ TEST(SimbodyArmPlant, FlexibleStaticDeflectionIsInverseStiffnessTimesGravity) {
   // it) so that the shipped arm's lightly damped 30 Hz mode settles.
   ArmModel arm = test::FlexibleArm();
   for (auto& f : arm.flexibility) f.damping = 5.0;
-  SimbodyArmPlant plant(arm, {}, PlantOptions{});
+  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
   JointVector q0(2);
   q0 << -0.6, -0.5;  // both links below horizontal: constant τ = g(q0) is a stable equilibrium
   const JointVector zero = JointVector::Zero(2);

@@ -17,7 +17,7 @@ double MaxTrackingError(const ArmModel& arm, double mass_scale, double seconds) 
   const Trajectory traj = ReadTrajectory(
       ConfigNode::FromString("type: constant_velocity\nq0: [0, 0]\nvelocity: [2, 2]", "t"), 2);
   TrackingController controller(arm, traj, gains);
-  SimbodyArmPlant plant(arm, {}, PlantOptions{});
+  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
   JointVector q, qd, qdd;
   traj.Evaluate(0.0, &q, &qd, &qdd);
   plant.ResetOnTrajectory(q, qd);

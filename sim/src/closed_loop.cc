@@ -22,8 +22,13 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   }
   const ArmModel& arm = setup.arm;
   const int n = arm.num_joints();
-  SimbodyArmPlant plant(arm, setup.scenario.forces, setup.plant);
+  SimbodyArmPlant plant(arm, setup.scenario, setup.plant);
   TrackingController controller(arm, setup.scenario.trajectory, setup.tracking);
+  ReactionController reaction(controller, setup.reaction);
+  if (setup.react && (setup.thresholds.empty() || setup.reaction_observer >= setup.observers.size())) {
+    throw std::invalid_argument("RunClosedLoop: reaction needs an observer with a threshold");
+  }
+  std::vector<AppliedForce> forces;
   ArmSensors sensors(setup.sensor, arm, setup.plant.control_period, setup.seed);
   std::vector<MomentumObserver> observers;
   std::vector<CollisionDetector> detectors;
@@ -46,6 +51,13 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.q.push_back(x.q);
     trace.qd.push_back(x.qd);
     trace.tau_ext.push_back(plant.ExternalJointTorque());
+    plant.ActiveForces(&forces);
+    double contact = 0.0;
+    for (const AppliedForce& f : forces) {
+      if (f.from_obstacle) contact += f.force_world.norm();
+    }
+    trace.contact_force.push_back(contact);
+    ObserverView view;
     for (std::size_t i = 0; i < observers.size(); ++i) {
       const JointVector& r = observers[i].Update(x);
       ObserverTrace& ot = trace.observers[i];
@@ -58,10 +70,22 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
         }
         ot.lower.push_back(lo);
         ot.upper.push_back(hi);
+        if (setup.react && i == setup.reaction_observer) {
+          view.collision = detectors[i].detection().collision;
+          view.r = r;
+          view.r0 = setup.thresholds[i].R0(x.time);
+          view.lower = lo;
+          view.upper = hi;
+        }
       }
     }
-    if (k == steps) break;
-    plant.Step(controller.Compute(x));
+    if (k == steps) {
+      trace.mode.push_back(reaction.mode());
+      break;
+    }
+    const JointVector tau = setup.react ? reaction.Compute(x, view) : controller.Compute(x);
+    trace.mode.push_back(reaction.mode());  // the mode that produced this step's torque
+    plant.Step(tau);
   }
   for (std::size_t i = 0; i < detectors.size(); ++i) trace.observers[i].detection = detectors[i].detection();
   return trace;

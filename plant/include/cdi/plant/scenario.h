@@ -34,11 +34,25 @@ struct ForceSpec {
   double Magnitude(double t) const;
 };
 
+/// A compliant obstacle: a sphere on one link against a fixed wall (a
+/// half-space), with Simbody's Hertz/Hunt–Crossley compliant contact.
+struct ObstacleSpec {
+  int link = 0;                              ///< 0-based link carrying the sphere
+  Eigen::Vector2d sphere_center{0, 0};       ///< in the link frame [m]
+  double sphere_radius = 0.03;               ///< [m]
+  Eigen::Vector2d wall_point{0, 0};          ///< a point of the wall surface, world [m]
+  Eigen::Vector2d wall_normal{0, -1};        ///< wall's outward normal (into free space), world
+  double stiffness = 1e6;                    ///< Hertz modulus [Pa]
+  double dissipation = 0.5;                  ///< Hunt–Crossley dissipation [s/m]
+};
+
 struct Scenario {
   std::string name;
   double duration = 0.0;  ///< [s]
   Trajectory trajectory;
   std::vector<ForceSpec> forces;
+  bool has_obstacle = false;
+  ObstacleSpec obstacle;
 };
 
 /// Loads a scenario for an arm with `num_joints` joints; link indices in the
@@ -48,6 +62,7 @@ Scenario LoadScenario(const std::string& path, const ArmModel& arm);
 /// One active external force, evaluated: what ground truth reports.
 struct AppliedForce {
   int link = 0;                           ///< 0-based
+  bool from_obstacle = false;             ///< contact force (else prescribed)
   Eigen::Vector2d point_in_link{0, 0};    ///< [m]
   Eigen::Vector2d point_world{0, 0};      ///< [m]
   Eigen::Vector2d force_world{0, 0};      ///< [N]

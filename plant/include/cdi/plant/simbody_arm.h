@@ -17,6 +17,11 @@
 /// Profile breakpoints (force onset, end of a pulse) inside a period are
 /// stepped to exactly.
 ///
+/// Obstacle (optional): a ContactGeometry::Sphere on the link and a
+/// ContactGeometry::HalfSpace on Ground, in a CompliantContactSubsystem
+/// (Hertz elastic force with Hunt–Crossley dissipation, frictionless). Its
+/// force is part of the ground truth and of τ_e.
+///
 /// Integrator: Simbody's Runge–Kutta–Merson (4th order, error controlled),
 /// accuracy 1e-9 by default (see PlantOptions); its real accuracy is measured
 /// against the CVODE reference (reference/).
@@ -47,6 +52,8 @@ struct PlantState {
 class SimbodyArmPlant {
  public:
   SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces, const PlantOptions& options);
+  /// With the scenario's forces and, if it has one, its compliant obstacle.
+  SimbodyArmPlant(const ArmModel& arm, const Scenario& scenario, const PlantOptions& options);
   ~SimbodyArmPlant();
   SimbodyArmPlant(const SimbodyArmPlant&) = delete;
   SimbodyArmPlant& operator=(const SimbodyArmPlant&) = delete;
@@ -89,8 +96,9 @@ class SimbodyArmPlant {
   JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector2d& point_in_link,
                                             const Eigen::Vector2d& force_world) const;
 
+  struct Impl;  ///< implementation (Simbody types); opaque to users
+
  private:
-  struct Impl;
   void ReadState();
   std::unique_ptr<Impl> impl_;
   PlantState state_;

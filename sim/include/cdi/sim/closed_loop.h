@@ -13,6 +13,7 @@
 #include "cdi/plant/scenario.h"
 #include "cdi/plant/sensor_model.h"
 #include "cdi/plant/simbody_arm.h"
+#include "cdi/reaction/reaction_controller.h"
 #include "cdi/reaction/tracking_controller.h"
 
 namespace cdi {
@@ -27,6 +28,9 @@ struct ClosedLoopSetup {
   double duration = -1.0;                ///< [s]; < 0: the scenario's
   std::vector<ObserverConfig> observers;
   std::vector<Threshold> thresholds;     ///< empty, or one per observer
+  bool react = false;                    ///< run the reaction state machine
+  ReactionConfig reaction;               ///< its strategy and gains
+  std::size_t reaction_observer = 0;     ///< the observer (and threshold) it follows
 };
 
 struct ObserverTrace {
@@ -38,6 +42,8 @@ struct ClosedLoopTrace {
   std::vector<double> t;             ///< [s]
   std::vector<JointVector> q, qd;    ///< measured
   std::vector<JointVector> tau_ext;  ///< true τ_e [N·m]
+  std::vector<double> contact_force; ///< |obstacle contact force| [N]
+  std::vector<ReactionMode> mode;    ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
 };
 

@@ -1,0 +1,104 @@
+#pragma once
+/// @file
+/// The reaction controller: tracking plus a mode state machine
+/// (DESIGN.md §4, paper §3, eq. 16).
+///
+///   TRACKING ──collision──▶ REFLEX ──every r in band──▶ POST_REFLEX_HOLD ──resume──▶ TRACKING
+///            ──collision──▶ STOP            (strategy stop)
+///            ──collision──▶ ZERO_GRAVITY    (strategy zero_gravity)
+///   any ──observer silent/stale──▶ SAFE_STOP
+///
+/// Laws (hats: the controller's model):
+///  - reflex, eq. 16:   τ = Kp (r − r0) + ĝ(q) + τ̂_f(q̇). With τ_e = Jᵀ F the
+///    force *on* the robot, M q̈ + C q̇ ≈ (1 + Kp) τ_e: Kp > 0 drives the arm
+///    along the external torque, away from the obstacle (the paper's eq. 17
+///    writes (Kp − 1), which fits the opposite sign convention).
+///  - hold (post-reflex, stop, safe stop): gravity compensation plus a damped
+///    spring to the configuration q_h where the mode began:
+///    τ = ĝ(q) + Kp_h (q_h − q) − Kd_h q̇; flexible arm: on the motor side,
+///    τ = ĝ(q) + Kp_h (θ_h − θ) − Kd_h θ̇, θ_h = q_h + K⁻¹ ĝ(q_h).
+///  - zero gravity: τ = ĝ(q) + τ̂_f(q̇).
+/// The reflex ends when every residual is back in its band, which happens
+/// while the contact force is still just below what the band can see; the
+/// hold target then lies `post_reflex_retreat` further along the escape
+/// direction (q_exit − q_entry), so the arm actually leaves the contact.
+/// Eigen only; no LCM.
+
+#include <cstdint>
+#include <string>
+
+#include "cdi/reaction/tracking_controller.h"
+
+namespace cdi {
+
+enum class ReactionMode : std::int8_t {
+  kTracking = 0, kReflex = 1, kPostReflexHold = 2, kStop = 3, kZeroGravity = 4, kSafeStop = 5
+};
+enum class ReactionStrategy : std::int8_t { kNone = 0, kReflex = 1, kStop = 2, kZeroGravity = 3 };
+enum class SwitchCause : std::int8_t {
+  kNone = 0, kCollision = 1, kResidualInBand = 2, kResume = 3, kObserverTimeout = 4, kStateTimeout = 5
+};
+
+struct ReactionConfig {
+  ReactionStrategy strategy = ReactionStrategy::kReflex;
+  JointVector reflex_kp;  ///< eq. 16 Kp [−]
+  JointVector hold_kp;    ///< [N·m/rad]
+  JointVector hold_kd;    ///< [N·m·s/rad]
+  double post_reflex_retreat = 0.0;  ///< [rad], along the escape direction
+};
+
+ReactionConfig LoadReactionConfig(const std::string& path, int num_joints);
+const char* StrategyName(ReactionStrategy s);
+const char* ModeName(ReactionMode m);
+
+/// What the controller needs from the observer for one step.
+struct ObserverView {
+  bool collision = false;  ///< latched collision
+  JointVector r;           ///< residual [N·m]
+  JointVector r0;          ///< threshold centre r0 [N·m] (eq. 16)
+  JointVector lower, upper;///< band [N·m]
+};
+
+class ReactionController {
+ public:
+  /// Uses the tracking controller's model for ĝ and τ̂_f.
+  ReactionController(const TrackingController& tracking, const ReactionConfig& config);
+
+  /// Motor torque for state x given the observer's view of the same step;
+  /// switches mode first when a transition fires.
+  JointVector Compute(const MeasuredState& x, const ObserverView& obs);
+  /// Torque without observer input (tracking before any status, or hold).
+  JointVector ComputeWithoutObserver(const MeasuredState& x);
+  /// An operator's RESUME: from POST_REFLEX_HOLD back to tracking, the
+  /// trajectory shifted so that it continues from where the arm is.
+  void Resume(const MeasuredState& x);
+  /// Watchdog: hold where the arm is, permanently.
+  void SafeStop(const MeasuredState& x, SwitchCause cause);
+
+  ReactionMode mode() const { return mode_; }
+  int num_switches() const { return switches_; }
+  double last_switch_time() const { return last_switch_time_; }
+  ReactionMode last_from() const { return last_from_; }
+  SwitchCause last_cause() const { return last_cause_; }
+  const ReactionConfig& config() const { return config_; }
+  /// Reference at time t (with the resume offset) [rad], [rad/s].
+  void Reference(double t, JointVector* q, JointVector* qd) const;
+
+ private:
+  void Switch(ReactionMode to, const MeasuredState& x, SwitchCause cause);
+  JointVector Hold(const MeasuredState& x) const;
+
+  ArmModel model_;
+  TrackingController tracking_;
+  ReactionConfig config_;
+  ReactionMode mode_ = ReactionMode::kTracking;
+  int switches_ = 0;
+  double last_switch_time_ = -1.0;
+  ReactionMode last_from_ = ReactionMode::kTracking;
+  SwitchCause last_cause_ = SwitchCause::kNone;
+  JointVector q_hold_, theta_hold_, q_reflex_entry_;
+  JointVector resume_offset_;
+  double resume_time_offset_ = 0.0;
+};
+
+}  // namespace cdi
