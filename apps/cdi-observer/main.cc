@@ -161,6 +161,7 @@ class ObserverProcess {
     Assign(r, &s.residual);
     Assign(lower_, &s.band_lower);
     Assign(upper_, &s.band_upper);
+    Assign(c.threshold.R0(x_.time), &s.r0);
     s.outside.assign(d.outside.data(), d.outside.data() + d.outside.size());
     s.contact = d.contact;
     s.contact_link = d.contact_link + 1;

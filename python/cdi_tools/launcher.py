@@ -45,6 +45,26 @@ class Run:
         self.quiet = quiet
         os.makedirs(out_dir, exist_ok=True)
         self.lc = lcm.LCM(url)
+        self.health = {}  # process -> last cdi.health_t state
+        self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
+
+    def _on_health(self, channel, data):
+        try:
+            h = cdi.health_t.decode(data)
+        except ValueError:
+            return
+        self.health[h.process] = h.state
+
+    def wait_for_safe_state(self, names, timeout=3.0):
+        """After a process died: lets the others reach their safe state (each
+        publishes HEALTH FAULT or exits) for up to `timeout` seconds."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            live = [n for n in names if n in self.procs and self.procs[n].poll() is None]
+            if all(self.health.get(n) == cdi.health_t.FAULT for n in live):
+                return True
+            self.lc.handle_timeout(50)
+        return False
 
     def __enter__(self):
         return self
@@ -127,27 +147,31 @@ class Run:
             return ""
 
     def wait(self, names, timeout=600.0, progress=None):
-        """Waits for the named processes to exit; any non-zero exit stops
-        the rest and raises ProcessFailed. Returns {name: exit code}."""
+        """Waits for the named processes to exit. If any process exits
+        non-zero, the others get up to 3 s to reach their safe state, then
+        everything is stopped and ProcessFailed raised. Returns {name: code}."""
         deadline = time.monotonic() + timeout
         codes = {}
         while len(codes) < len(names):
-            for name in names:
-                if name in codes:
+            for name, p in self.procs.items():
+                rc = p.poll()
+                if rc is None or name == "logger":
                     continue
-                rc = self.procs[name].poll()
-                if rc is not None:
+                if name in names:
                     codes[name] = rc
-                    if rc != 0:
-                        self.stop_all()
-                        raise ProcessFailed(f"{name} exited with code {rc}: {self.stderr_tail(name)}")
-            self.check_alive()
+                if rc != 0:
+                    others = [n for n in self.procs if n not in (name, "logger")]
+                    safe = self.wait_for_safe_state(others)
+                    self.stop_all()
+                    raise ProcessFailed(f"{name} exited with code {rc}"
+                                        f"{'' if safe else ' (others not confirmed safe)'}: "
+                                        f"{self.stderr_tail(name)}")
             if time.monotonic() > deadline:
                 self.stop_all()
                 raise ProcessFailed(f"timeout after {timeout:.0f} s waiting for {names}")
             if progress:
                 progress()
-            select.select([], [], [], 0.05)
+            self.lc.handle_timeout(50)
         return codes
 
     def stop_all(self, grace=3.0):
@@ -186,9 +210,15 @@ def plant_argv(arm, scenario, sensor="config/sensors/ideal.yaml", mode="lockstep
     return argv + list(extra)
 
 
-def reaction_argv(arm, scenario, controller="config/controllers/tracking.yaml", extra=()):
-    return [paths.app("cdi-reaction"), "--arm", paths.config(arm), "--scenario",
-            paths.config(scenario), "--controller", paths.config(controller)] + list(extra)
+def reaction_argv(arm, scenario, controller="config/controllers/tracking.yaml",
+                  reaction="config/controllers/reaction_none.yaml", observer="", extra=()):
+    """cdi-reaction; with `observer` (a name) it follows that observer in lockstep."""
+    argv = [paths.app("cdi-reaction"), "--arm", paths.config(arm), "--scenario",
+            paths.config(scenario), "--controller", paths.config(controller),
+            "--reaction", paths.config(reaction)]
+    if observer:
+        argv += ["--observer", observer]
+    return argv + list(extra)
 
 
 def observer_argv(arm, observers, thresholds, extra=()):
