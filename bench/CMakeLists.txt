@@ -6,3 +6,6 @@ target_compile_definitions(cdi-bench-plant PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURC
 add_executable(cdi-bench-observer observer_bench.cc)
 target_link_libraries(cdi-bench-observer PRIVATE cdi::sim cdi_warnings)
 target_compile_definitions(cdi-bench-observer PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(cdi-bench-lcm lcm_roundtrip_bench.cc)
+target_link_libraries(cdi-bench-lcm PRIVATE lcm cdi_warnings)

@@ -70,6 +70,56 @@ def analyse(log_path, arm, case, sensor, scenario_link):
     return rows
 
 
+STRATEGIES = ["none", "stop", "zero_gravity", "reflex"]
+OBSTACLE = "config/scenarios/obstacle.yaml"
+
+
+def contact_figures(log_path):
+    """Peak contact force [N], contact duration [s], impulse [N·s], first
+    contact [s], the reaction's mode switches, from the log."""
+    log = logs.read(log_path)
+    t, f = [], []
+    for m in logs.messages(log, "GROUND_TRUTH"):
+        t.append(m.sim_time)
+        f.append(sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
+                     for x in m.forces if x.source == 1))  # external_force_t.OBSTACLE
+    dt = t[1] - t[0] if len(t) > 1 else 1e-3
+    touching = [ti for ti, fi in zip(t, f) if fi > 0]
+    status = logs.messages(log, "REACTION_STATUS")
+    switches, last = [], None
+    for m in status:
+        if m.mode != last:
+            switches.append((m.sim_time, m.mode))
+            last = m.mode
+    event = logs.messages(log, "COLLISION_EVENT_second_order")
+    return {"peak_force_N": max(f) if f else 0.0, "contact_duration_s": len(touching) * dt,
+            "impulse_Ns": sum(f) * dt, "first_contact_s": touching[0] if touching else None,
+            "detect_time_s": event[0].sim_time if event else None,
+            "mode_switches": switches, "log": os.path.basename(log_path)}
+
+
+def run_obstacle(out_dir, url, progress):
+    cfg = OBSERVERS["second_order"]
+    th = launcher.calibrate(ARMS["rigid"], cfg, os.path.join(out_dir, "threshold_obstacle.yaml"))
+    rows = []
+    for strategy in STRATEGIES:
+        progress(f"cdi-run paper: obstacle, reaction '{strategy}' over LCM ...")
+        with launcher.Run(out_dir, url=url, log_name=f"obstacle_{strategy}.lcm") as r:
+            r.start_logger()
+            r.start("observer", launcher.observer_argv(ARMS["rigid"], [cfg], [th]))
+            r.start("reaction", launcher.reaction_argv(
+                ARMS["rigid"], OBSTACLE, reaction=f"config/controllers/reaction_{strategy}.yaml",
+                observer="second_order"))
+            r.start("plant", launcher.plant_argv(ARMS["rigid"], OBSTACLE, wait_for=("reaction", "observer")))
+            r.wait(["plant", "reaction", "observer"])
+            r.drain_logger()
+            r.stop_all()
+        row = contact_figures(r.log_path)
+        row["strategy"] = strategy
+        rows.append(row)
+    return rows
+
+
 def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
     os.makedirs(out_dir, exist_ok=True)
     t_start = time.monotonic()
@@ -101,6 +151,7 @@ def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
                     r.stop_all()
                 link = 1 if case == "A" else 2
                 rows += analyse(r.log_path, arm, case, sensor, link)
+    obstacle = run_obstacle(out_dir, url, progress)
     reference = {}
     for arm, arm_cfg in ARMS.items():
         path = os.path.join(out_dir, f"reference_{arm}.json")
@@ -113,6 +164,6 @@ def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
         with open(path) as f:
             reference[arm] = json.load(f)
     with open(os.path.join(out_dir, "results.json"), "w") as f:
-        json.dump({"runs": rows, "reference": reference,
+        json.dump({"runs": rows, "obstacle": obstacle, "reference": reference,
                    "wall_time_s": time.monotonic() - t_start}, f, indent=2)
-    return rows, reference
+    return rows, obstacle, reference

@@ -48,11 +48,37 @@ def plot_run(out_dir, log_name, title):
     return png
 
 
+MODES = ["tracking", "reflex", "post_reflex_hold", "stop", "zero_gravity", "safe_stop"]
+
+
+def plot_obstacle(out_dir, obstacle):
+    fig, ax = plt.subplots(figsize=(10, 4))
+    for row in obstacle:
+        log = logs.read(os.path.join(out_dir, row["log"]))
+        t, f = [], []
+        for m in logs.messages(log, "GROUND_TRUTH"):
+            t.append(m.sim_time)
+            f.append(sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
+                         for x in m.forces if x.source == 1))
+        ax.plot(t, f, lw=1.2, label=f"{row['strategy']} (peak {row['peak_force_N']:.1f} N)")
+    ax.set_xlim(2.8, 6.0)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("contact force [N]")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Obstacle contact (rigid arm, ceiling at y = 0.25 m): contact force by reaction strategy")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "obstacle_contact_force.png"), dpi=90)
+    plt.close(fig)
+    return "obstacle_contact_force.png"
+
+
 def fmt(v, spec=".1f"):
     return "—" if v is None else format(v, spec)
 
 
-def write(out_dir, rows, reference):
+def write(out_dir, rows, obstacle, reference):
     pngs = sorted({r["log"] for r in rows})
     images = [plot_run(out_dir, name, name.replace(".lcm", "").replace("_", " ")) for name in pngs]
     lines = ["# cdi — the paper benchmark", "",
@@ -113,6 +139,19 @@ def write(out_dir, rows, reference):
             lines.append(f"| {arm} | {ref['plant_max_angle_difference_rad']:.2e} | {o['name']} | "
                          f"{o['steady_state_relative_error']:.2e} | {o['discrete_max_difference_Nm']:.2e} | "
                          f"{o['discrete_bound_Nm']:.2e} |")
+    lines += ["", "## Reaction strategies at an obstacle", "",
+              "`config/scenarios/obstacle.yaml`: the rigid arm swings joint 1 up at 0.5 rad/s and the 3 cm "
+              "sphere at the tip of link 2 meets a compliant ceiling (Simbody compliant contact, Hertz "
+              "modulus 1 MPa, Hunt–Crossley 0.5 s/m) at about 3.0 s. Second-order observer, constant-r0 "
+              "widened band calibrated at 0.5–3 rad/s; reaction strategies from "
+              "`config/controllers/reaction_*.yaml` (reflex: eq. 16 with Kp = 2, then hold still).", "",
+              "| strategy | detected [s] | first contact [s] | peak force [N] | contact [s] | impulse [N·s] | "
+              "modes |", "|---|---|---|---|---|---|---|"]
+    for o in obstacle:
+        modes = " → ".join(f"{MODES[m]} ({t:.3f} s)" for t, m in o["mode_switches"])
+        lines.append(f"| {o['strategy']} | {fmt(o['detect_time_s'], '.3f')} | {fmt(o['first_contact_s'], '.3f')} | "
+                     f"{o['peak_force_N']:.1f} | {o['contact_duration_s']:.3f} | {o['impulse_Ns']:.2f} | {modes} |")
+    images.append(plot_obstacle(out_dir, obstacle))
     incomplete = [r["log"] for r in rows if not r["log_complete"]]
     lines += ["", "## Logs", "",
               "Each run's lcm-logger log sits beside this report (`*.lcm`; replay with lcm-logplayer or "
