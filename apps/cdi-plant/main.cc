@@ -98,8 +98,12 @@ class PlantProcess {
       have_command_ = false;
       if (!faulted_) {
         if (realtime) {
+          // Wall-clock pacing: step k+1 starts at its deadline whether or not
+          // the command came; a missing one is late and the previous torque held.
           const double deadline = wall_start + static_cast<double>(k + 1) * period;
-          while (!have_command_ && MonotonicSeconds() < deadline) node_.Handle(deadline - MonotonicSeconds());
+          while (MonotonicSeconds() < deadline && !node_.StopRequested()) {
+            node_.Handle(deadline - MonotonicSeconds());
+          }
           if (!have_command_) ++node_.health().late_commands;
           if (MonotonicSeconds() > deadline + period) ++node_.health().missed_deadlines;
         } else {

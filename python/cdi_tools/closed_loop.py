@@ -8,13 +8,14 @@ from . import launcher, logs
 
 
 def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,
-        prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm"):
-    """Runs plant + reaction in lockstep; returns (log path, wall seconds)."""
+        prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm", mode="lockstep"):
+    """Runs plant + reaction (lockstep or realtime); returns (log path, wall seconds)."""
     with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name) as r:
         r.start_logger()
         t0 = time.monotonic()
         r.start("reaction", launcher.reaction_argv(arm, scenario))
-        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed))
+        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed,
+                                             mode=mode))
         r.wait(["plant", "reaction"])
         wall = time.monotonic() - t0
         r.drain_logger()
@@ -43,5 +44,7 @@ def summarize(log_path, velocity=(2.0, 2.0), q0=(0.0, 0.0)):
         "plant_final_state": plant.state if plant else None,
         "plant_rejected": (plant.rejected_decode, plant.rejected_size, plant.rejected_nonfinite,
                            plant.rejected_sequence) if plant else None,
+        "late_commands": plant.late_commands if plant else None,
+        "missed_deadlines": plant.missed_deadlines if plant else None,
         "max_tau_ext_Nm": max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
     }
