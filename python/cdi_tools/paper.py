@@ -43,22 +43,27 @@ def analyse(log_path, arm, case, sensor, scenario_link):
     tail_truth = [m.tau_ext for m in truth if m.sim_time >= 9.0]
     rows = []
     for name in OBSERVERS:
+        # Detection from the per-step status stream (one lost message cannot
+        # hide it); the single COLLISION_EVENT only adds the force estimate.
         status = logs.messages(log, f"OBSERVER_STATUS_{name}")
+        latched = next((m for m in status if m.collision), None)
         events = logs.messages(log, f"COLLISION_EVENT_{name}")
         e = events[0] if events else None
         last = status[-1] if status else None
+        exits = [next((m.sim_time for m in status if m.outside[j]), None) for j in range(2)]
         paper = PAPER.get((case, name), {})
         paper_time = paper.get("joint1") if scenario_link == 1 else (paper.get("joint2") or paper.get("joint1"))
+        t_det = latched.collision_time if latched else None
         rows.append({
             "arm": arm, "case": case, "sensor": sensor, "observer": name,
             "true_link": scenario_link,
-            "detected": e is not None,
-            "detect_time_s": e.sim_time if e else None,
-            "delay_ms": (e.sim_time - ONSET_S) * 1e3 if e else None,
-            "false_alarm": bool(e and e.sim_time < ONSET_S),
-            "latch_link": e.link if e else None,
+            "detected": latched is not None,
+            "detect_time_s": t_det,
+            "delay_ms": (t_det - ONSET_S) * 1e3 if latched else None,
+            "false_alarm": bool(latched and t_det < ONSET_S),
+            "latch_link": latched.collision_link if latched else None,
             "isolated_link": last.collision_link if last and last.collision else None,
-            "joint_first_exit_s": list(e.first_exit_time) if e else None,
+            "joint_first_exit_s": exits,
             "force_estimate_N": list(e.force_estimate_world[:2]) if e else None,
             "steady_r_Nm": _mean([m.residual for m in status if m.sim_time >= 9.0]),
             "steady_tau_e_Nm": _mean(tail_truth),
@@ -91,10 +96,10 @@ def contact_figures(log_path):
         if m.mode != last:
             switches.append((m.sim_time, m.mode))
             last = m.mode
-    event = logs.messages(log, "COLLISION_EVENT_second_order")
+    latched = next((m for m in logs.messages(log, "OBSERVER_STATUS_second_order") if m.collision), None)
     return {"peak_force_N": max(f) if f else 0.0, "contact_duration_s": len(touching) * dt,
             "impulse_Ns": sum(f) * dt, "first_contact_s": touching[0] if touching else None,
-            "detect_time_s": event[0].sim_time if event else None,
+            "detect_time_s": latched.collision_time if latched else None,
             "mode_switches": switches, "log": os.path.basename(log_path)}
 
 
