@@ -14,3 +14,7 @@ target_link_libraries(cdi-calibrate PRIVATE cdi::sim CLI11::CLI11 cdi_warnings)
 
 add_executable(cdi-reference cdi-reference/main.cc)
 target_link_libraries(cdi-reference PRIVATE cdi::sim CLI11::CLI11 cdi_warnings)
+
+foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference)
+  target_include_directories(${app} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+endforeach()

@@ -18,6 +18,8 @@
 /// for --state-timeout after the start is a fault (exit 3).
 #include <CLI/CLI.hpp>
 
+#include "app_main.h"
+
 #include <cstdio>
 #include <memory>
 
@@ -215,9 +217,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--threshold", o.thresholds, "threshold YAML, one per --observer (cdi-calibrate)")
       ->check(CLI::ExistingFile);
-  app.add_option("--lcm-url", o.url, "LCM URL for output (and input unless --input-url)");
+  AddLcmOptions(app, &o.url, &o.prefix);
   app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
-  app.add_option("--prefix", o.prefix, "channel prefix");
   app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
   app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
@@ -226,11 +227,8 @@ int main(int argc, char** argv) {
   app.add_option("--restart-settle", o.restart_settle, "detection hold-off after a restart [s]")
       ->check(CLI::Range(0.0, 100.0));
   CLI11_PARSE(app, argc, argv);
-  try {
+  return RunMain("cdi-observer", [&] {
     ObserverProcess p(o);
     return p.Run();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "cdi-observer: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -22,6 +22,8 @@
 /// plant_mode PLANT_DONE and HEALTH DONE. Exit code 0 unless a fault occurred.
 #include <CLI/CLI.hpp>
 
+#include "app_main.h"
+
 #include <cstdio>
 #include <iostream>
 
@@ -202,8 +204,7 @@ int main(int argc, char** argv) {
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate", o.rate, "control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
   app.add_option("--duration", o.duration, "run length [s] (default: the scenario's)");
-  app.add_option("--lcm-url", o.url, "LCM URL");
-  app.add_option("--prefix", o.prefix, "channel prefix");
+  AddLcmOptions(app, &o.url, &o.prefix);
   app.add_option("--seed", o.seed, "sensor noise seed");
   app.add_option("--command-timeout", o.command_timeout, "wall time without a valid command before braking [s]")
       ->check(CLI::Range(1e-3, 3600.0));
@@ -217,11 +218,8 @@ int main(int argc, char** argv) {
   app.add_option("--wait-for", o.wait_for, "processes whose READY starts the run (none: empty string)");
   CLI11_PARSE(app, argc, argv);
   o.wait_for.erase(std::remove(o.wait_for.begin(), o.wait_for.end(), ""), o.wait_for.end());
-  try {
+  return RunMain("cdi-plant", [&] {
     PlantProcess p(o);
     return p.Run();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "cdi-plant: %s\n", e.what());
-    return 1;
-  }
+  });
 }

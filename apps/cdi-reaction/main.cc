@@ -16,6 +16,8 @@
 /// publishes HEALTH READY (the plant starts on it); PLANT_DONE ends the run.
 #include <CLI/CLI.hpp>
 
+#include "app_main.h"
+
 #include <cstdio>
 #include <map>
 
@@ -243,18 +245,14 @@ int main(int argc, char** argv) {
   app.add_option("--controller", o.controller, "tracking controller YAML")->check(CLI::ExistingFile);
   app.add_option("--reaction", o.reaction, "reaction strategy YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", o.observer, "follow OBSERVER_STATUS_<NAME> (empty: tracking only)");
-  app.add_option("--lcm-url", o.url, "LCM URL");
-  app.add_option("--prefix", o.prefix, "channel prefix");
+  AddLcmOptions(app, &o.url, &o.prefix);
   app.add_option("--state-timeout", o.state_timeout, "silence before safe stop [s]")->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--observer-timeout", o.observer_timeout, "observer status overdue before safe stop [s]")
       ->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
   CLI11_PARSE(app, argc, argv);
-  try {
+  return RunMain("cdi-reaction", [&] {
     ReactionProcess p(o);
     return p.Run();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "cdi-reaction: %s\n", e.what());
-    return 1;
-  }
+  });
 }

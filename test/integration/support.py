@@ -44,3 +44,33 @@ class StateWatcher(threading.Thread):
     def run(self):
         while not self.stop:
             self.lc.handle_timeout(50)
+
+
+def run_distributed(port, name, processes, during=None, expect_failure=False):
+    """One recorded distributed run: lcm-logger first (ready by probe), an
+    optional StateWatcher calling during(run) per state, then `processes`
+    [(name, argv), ...] started in order; waits for all of them.
+
+    Returns (log path, exit codes or None, ProcessFailed or None); a failure
+    is raised unless expect_failure."""
+    out = out_dir(name)
+    u = url(port)
+    with launcher.Run(out, url=u) as r:
+        r.start_logger()
+        watcher = StateWatcher(u, during(r)) if during else None
+        if watcher:
+            watcher.start()
+        for proc_name, argv in processes:
+            r.start(proc_name, argv)
+        codes, failure = None, None
+        try:
+            codes = r.wait([n for n, _ in processes])
+            r.drain_logger()
+        except launcher.ProcessFailed as e:
+            if not expect_failure:
+                raise
+            failure = e
+        if watcher:
+            watcher.stop = True
+        r.stop_all()
+        return r.log_path, codes, failure

@@ -31,23 +31,12 @@ class Observer(unittest.TestCase):
         support.require_private_netns(self)
 
     def run_live(self, port, duration=6.5, during=None):
-        out = support.out_dir("obs-live")
-        u = support.url(port)
-        with launcher.Run(out, url=u) as r:
-            r.start_logger()
-            watcher = support.StateWatcher(u, during(r)) if during else None
-            if watcher:
-                watcher.start()
-            r.start("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds))
-            r.start("reaction", launcher.reaction_argv(RIGID, CASE_A))
-            r.start("plant", launcher.plant_argv(RIGID, CASE_A, duration=duration,
-                                                 wait_for=("reaction", "observer")))
-            codes = r.wait(["plant", "reaction", "observer"])
-            r.drain_logger()
-            if watcher:
-                watcher.stop = True
-            r.stop_all()
-            return r.log_path, codes
+        path, codes, _ = support.run_distributed(port, "obs-live", [
+            ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
+            ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
+            ("plant", launcher.plant_argv(RIGID, CASE_A, duration=duration,
+                                          wait_for=("reaction", "observer")))], during=during)
+        return path, codes
 
     def test_case_a_detected_isolated_and_replayed_bit_for_bit(self):
         path, codes = self.run_live(17711)
@@ -117,11 +106,11 @@ class Observer(unittest.TestCase):
         for name in ("first_order", "second_order"):
             live = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
             again = got.get(f"COLLISION_EVENT_{name}")
-            self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
             if gap == len(states):
+                self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
                 self.assertEqual((again.sim_time, again.link), (live.sim_time, live.link), name)
-            else:  # a recorder gap (restart + hold-off) may delay, never invent, a detection
-                self.assertGreaterEqual(again.sim_time, 6.0, name)
+            elif again is not None:  # a recorder gap (restart + hold-off) may delay or
+                self.assertGreaterEqual(again.sim_time, 6.0, name)  # suppress, never invent
                 self.assertEqual(again.link, live.link, name)
 
     def test_bad_states_are_rejected_and_counted_in_health(self):

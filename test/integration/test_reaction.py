@@ -39,28 +39,13 @@ class Reaction(unittest.TestCase):
         support.require_private_netns(self)
 
     def run_obstacle(self, port, strategy, during=None):
-        out = support.out_dir(f"react-{strategy}")
-        u = support.url(port)
-        with launcher.Run(out, url=u) as r:
-            r.start_logger()
-            watcher = support.StateWatcher(u, during(r)) if during else None
-            if watcher:
-                watcher.start()
-            r.start("observer", launcher.observer_argv(RIGID, [OBSERVER], [self.threshold]))
-            r.start("reaction", launcher.reaction_argv(
+        return support.run_distributed(port, f"react-{strategy}", [
+            ("observer", launcher.observer_argv(RIGID, [OBSERVER], [self.threshold])),
+            ("reaction", launcher.reaction_argv(
                 RIGID, OBSTACLE, reaction=f"config/controllers/reaction_{strategy}.yaml",
-                observer="second_order"))
-            r.start("plant", launcher.plant_argv(RIGID, OBSTACLE, wait_for=("reaction", "observer")))
-            try:
-                codes = r.wait(["plant", "reaction", "observer"])
-                r.drain_logger()
-                failure = None
-            except launcher.ProcessFailed as e:
-                codes, failure = None, e
-            if watcher:
-                watcher.stop = True
-            r.stop_all()
-            return r.log_path, codes, failure
+                observer="second_order")),
+            ("plant", launcher.plant_argv(RIGID, OBSTACLE, wait_for=("reaction", "observer")))],
+            during=during, expect_failure=True)
 
     def test_reflex_within_one_period_lowers_force_and_holds_still(self):
         path_none, codes_none, _ = self.run_obstacle(17721, "none")
