@@ -9,7 +9,6 @@ and the run is reported failed; the log written so far stays readable
 (lcm-logger flushes every 100 ms and is stopped with SIGINT).
 """
 import os
-import select
 import shutil
 import signal
 import subprocess
@@ -28,6 +27,24 @@ class ProcessFailed(RuntimeError):
     pass
 
 
+class Interrupted(RuntimeError):
+    """SIGINT/SIGTERM arrived; every started process has been stopped."""
+
+
+_interrupted = False
+
+
+def install_interrupt_handler():
+    """Makes Ctrl-C (and SIGTERM) a flag the launcher checks, instead of a
+    KeyboardInterrupt that can fire anywhere — even at the first line of the
+    clean-up that must stop the child processes."""
+    def on_signal(signum, frame):
+        global _interrupted
+        _interrupted = True
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+
+
 class Run:
     """One distributed run. Use as a context manager; `procs` maps names to
     Popen objects."""
@@ -44,9 +61,28 @@ class Run:
         self.procs = {}
         self.quiet = quiet
         os.makedirs(out_dir, exist_ok=True)
-        self.lc = lcm.LCM(url)
+        try:
+            self.lc = lcm.LCM(url)
+        except RuntimeError as e:
+            raise ProcessFailed(self.multicast_hint(f"LCM cannot open {url} ({e})")) from None
         self.health = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
+
+    def _handle(self, ms):
+        """lcm handle_timeout; an interrupting signal raises Interrupted."""
+        if _interrupted:
+            raise Interrupted("interrupted")
+        try:
+            self.lc.handle_timeout(ms)
+            self._lcm_errors = 0
+        except OSError:
+            # A signal makes the C call fail (EINTR) before the Python-level
+            # handler has run; a persistent error is real.
+            self._lcm_errors = getattr(self, "_lcm_errors", 0) + 1
+            if self._lcm_errors > 3 and not _interrupted:
+                raise
+        if _interrupted:
+            raise Interrupted("interrupted")
 
     def _on_health(self, channel, data):
         try:
@@ -63,7 +99,7 @@ class Run:
             live = [n for n in names if n in self.procs and self.procs[n].poll() is None]
             if all(self.health.get(n) == cdi.health_t.FAULT for n in live):
                 return True
-            self.lc.handle_timeout(50)
+            self._handle(50)
         return False
 
     def __enter__(self):
@@ -116,7 +152,7 @@ class Run:
                 raise ProcessFailed(f"lcm-logger exited: {self.stderr_tail('logger')}")
             probe.utime = int(time.time() * 1e6)
             self.lc.publish(self.prefix + "HEALTH", probe.encode())
-            select.select([self.lc.fileno()], [], [], 0.05)  # 50 ms slices
+            self._handle(50)  # 50 ms slices
             if os.path.exists(self.live_log_path):
                 with open(self.live_log_path, "rb") as f:
                     f.seek(max(0, os.path.getsize(self.live_log_path) - 65536))
@@ -125,7 +161,7 @@ class Run:
         return False
 
     def multicast_hint(self, what):
-        return (f"{what}: LCM multicast on {self.url} does not reach this host's own sockets. "
+        return (f"{what}: LCM multicast on {self.url} is not routed to this host's own sockets. "
                 "Route multicast over loopback (as root): `ip link set lo multicast on && "
                 "ip route add 239.0.0.0/8 dev lo`, or run inside scripts/in-netns.sh, "
                 "which makes a private namespace with exactly that.")
@@ -171,7 +207,7 @@ class Run:
                 raise ProcessFailed(f"timeout after {timeout:.0f} s waiting for {names}")
             if progress:
                 progress()
-            self.lc.handle_timeout(50)
+            self._handle(50)
         return codes
 
     def stop_all(self, grace=3.0):

@@ -1,0 +1,71 @@
+"""cdi-run as a user runs it: Ctrl-C leaves no process behind, and a host
+without a multicast route gets a message that says how to fix it."""
+import os
+import signal
+import subprocess
+import sys
+import unittest
+
+import support
+from cdi_tools import paths
+
+CDI_RUN = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
+
+
+def processes_mentioning(text):
+    found = []
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit() or int(pid) == os.getpid():
+            continue
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                cmd = f.read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if text in cmd:
+            found.append((int(pid), cmd))
+    return found
+
+
+class Launcher(unittest.TestCase):
+    def setUp(self):
+        support.require_private_netns(self)
+
+    def test_ctrl_c_stops_every_process(self):
+        port = 17731
+        u = support.url(port)
+        running = {}
+        watcher = support.StateWatcher(u, lambda s: running.setdefault("step", s.step) if s.step >= 300 else None)
+        watcher.start()
+        run = subprocess.Popen([sys.executable, CDI_RUN, "closed-loop", "--out", support.out_dir("ctrlc"),
+                                "--scenario", paths.config("config/scenarios/free_motion.yaml"),
+                                "--lcm-url", u], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        self.addCleanup(lambda: run.poll() is None and (run.send_signal(signal.SIGINT), run.wait(60)))
+        while "step" not in running and run.poll() is None:
+            try:
+                run.wait(timeout=0.05)
+            except subprocess.TimeoutExpired:
+                pass
+        watcher.stop = True
+        self.assertIsNone(run.poll(), "cdi-run ended before the test could interrupt it")
+        self.assertTrue(processes_mentioning(f":{port}"), "no child processes seen while running")
+        run.send_signal(signal.SIGINT)
+        _, err = run.communicate(timeout=60)
+        self.assertEqual(run.returncode, 130, err.decode())
+        self.assertIn("interrupted", err.decode())
+        left = processes_mentioning(f":{port}?")
+        self.assertEqual(left, [], "processes left behind: " + "; ".join(c[:300] for _, c in left))
+
+    def test_missing_multicast_route_is_explained(self):
+        # A namespace of its own with loopback up but no multicast route.
+        r = subprocess.run(["unshare", "--net", "--", "sh", "-c",
+                            f"ip link set lo up && exec {sys.executable} {CDI_RUN} closed-loop "
+                            f"--out {support.out_dir('noroute')} "
+                            f"--scenario {paths.config('config/scenarios/free_motion.yaml')}"],
+                           capture_output=True, timeout=120)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("ip route add 239.0.0.0/8 dev lo", r.stderr.decode())
+
+
+if __name__ == "__main__":
+    unittest.main()
