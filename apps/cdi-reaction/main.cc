@@ -154,7 +154,7 @@ class ReactionProcess {
   }
 
   void OnStatus(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    cdi::observer_status_t s;
+    cdi::observer_status_t& s = incoming_;  // reused: no allocation per step
     Rejection r = Decode(rbuf->data, rbuf->data_size, &s);
     const auto n = static_cast<std::size_t>(arm_.num_joints());
     if (r == Rejection::kNone && (s.num_joints != arm_.num_joints() || s.residual.size() != n ||
@@ -221,7 +221,8 @@ class ReactionProcess {
   cdi::arm_state_t state_msg_{};
   cdi::arm_command_t command_msg_{};
   cdi::reaction_status_t status_{};
-  std::map<std::int64_t, cdi::observer_status_t> statuses_;
+  cdi::observer_status_t incoming_{};
+  std::map<std::int64_t, cdi::observer_status_t> statuses_;  // only statuses ahead of their state
   MeasuredState x_;
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;
