@@ -17,8 +17,8 @@ using namespace cdi;
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;
   std::printf("command: %s %.1f\n", argv[0], seconds);
-  std::printf("%-16s %10s %14s %12s %17s %18s\n", "arm", "accuracy", "us/step", "RT factor",
-              "integ steps/step", "max|dq| vs CVODE");
+  std::printf("%-16s %-17s %8s %11s %10s %17s %18s\n", "arm", "integrator", "accuracy", "us/step",
+              "RT factor", "integ steps/step", "max|dq| vs CVODE");
   for (const char* name : {"rigid_2link", "flexible_2link"}) {
     const ArmModel arm = LoadArmModel(std::string(CDI_SOURCE_DIR) + "/config/arms/" + name + ".yaml");
     const Scenario sc = LoadScenario(std::string(CDI_SOURCE_DIR) + "/config/scenarios/paper_case_a.yaml", arm);
@@ -31,8 +31,15 @@ int main(int argc, char** argv) {
     ref_setup.tracking = gains;
     ref_setup.duration = seconds;
     const ReferenceResult ref = RunReference(ref_setup);
-    for (double accuracy : {1e-6, 1e-8, 1e-9}) {
-      SimbodyArmPlant plant(arm, sc.forces, PlantOptions{1e-3, accuracy});
+    struct Setting { PlantIntegrator integrator; const char* name; double accuracy; };
+    for (const Setting& st : {Setting{PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-6},
+                              Setting{PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-9},
+                              Setting{PlantIntegrator::kRungeKutta3, "rk3", 1e-6},
+                              Setting{PlantIntegrator::kRungeKutta3, "rk3", 1e-8},
+                              Setting{PlantIntegrator::kSemiExplicitEuler2, "semi-expl-euler2", 1e-6},
+                              Setting{PlantIntegrator::kSemiExplicitEuler2, "semi-expl-euler2", 1e-8}}) {
+      const double accuracy = st.accuracy;
+      SimbodyArmPlant plant(arm, sc.forces, PlantOptions{1e-3, accuracy, st.integrator});
       JointVector q, qd, qdd;
       sc.trajectory.Evaluate(0.0, &q, &qd, &qdd);
       plant.ResetOnTrajectory(q, qd);
@@ -49,9 +56,10 @@ int main(int argc, char** argv) {
       cl.scenario = sc;
       cl.tracking = gains;
       cl.plant.accuracy = accuracy;
+      cl.plant.integrator = st.integrator;
       cl.duration = seconds;
       const double dq = MaxAngleDifference(RunClosedLoop(cl), ref);
-      std::printf("%-16s %10.0e %14.2f %12.1f %17.2f %18.2e\n", name, accuracy,
+      std::printf("%-16s %-17s %8.0e %11.2f %10.1f %17.2f %18.2e\n", name, st.name, accuracy,
                   wall / static_cast<double>(steps) * 1e6, seconds / wall,
                   static_cast<double>(plant.integrator_steps()) / static_cast<double>(steps), dq);
     }

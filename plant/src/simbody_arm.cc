@@ -100,7 +100,7 @@ struct SimbodyArmPlant::Impl {
   std::vector<MobilizedBody> links;
   std::vector<MobilizedBody> rotors;
   std::vector<MobilizedBody> driven;  // where the motor torque acts
-  std::unique_ptr<SimTK::RungeKuttaMersonIntegrator> integrator;
+  std::unique_ptr<SimTK::Integrator> integrator;
   std::vector<double> breakpoints;    // profile switch times, sorted
   // Scratch for ground truth, sized once so the control loop does not allocate.
   mutable SimTK::Vector_<SimTK::SpatialVec> scratch_body_forces;
@@ -165,7 +165,17 @@ struct SimbodyArmPlant::Impl {
     SimTK::Force::Custom(force_subsystem, arm_forces);  // takes ownership
     motor = std::make_unique<SimTK::Force::DiscreteForces>(force_subsystem, matter);
     system.realizeTopology();
-    integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+    switch (options.integrator) {
+      case PlantIntegrator::kRungeKuttaMerson:
+        integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+        break;
+      case PlantIntegrator::kRungeKutta3:
+        integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
+        break;
+      case PlantIntegrator::kSemiExplicitEuler2:
+        integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
+        break;
+    }
     integrator->setAccuracy(options.accuracy);
     integrator->setAllowInterpolation(false);
     integrator->setReturnEveryInternalStep(false);

@@ -23,8 +23,8 @@
 /// force is part of the ground truth and of τ_e.
 ///
 /// Integrator: Simbody's Runge–Kutta–Merson (4th order, error controlled),
-/// accuracy 1e-9 by default (see PlantOptions); its real accuracy is measured
-/// against the CVODE reference (reference/).
+/// accuracy 1e-9 by default (see PlantOptions; RK3 and SemiExplicitEuler2
+/// selectable); its real accuracy is measured against the CVODE reference.
 
 #include <memory>
 #include <vector>
@@ -35,9 +35,16 @@
 
 namespace cdi {
 
+enum class PlantIntegrator { kRungeKuttaMerson, kRungeKutta3, kSemiExplicitEuler2 };
+
 struct PlantOptions {
   double control_period = 1e-3;  ///< Δt, the torque hold time [s]
   double accuracy = 1e-9;        ///< Simbody integrator relative accuracy
+  /// RK–Merson at 1e-9 (default) keeps a frictionless flexible arm's energy
+  /// to 1e-5 of its scale over 10 s. RK3 at 1e-6 is 0.7 of the cost and as
+  /// close to CVODE in closed loop (~5e-8 rad), but drifts 4e-4 J there
+  /// (build/bench/cdi-bench-plant shows both).
+  PlantIntegrator integrator = PlantIntegrator::kRungeKuttaMerson;
 };
 
 /// The true mechanical state.
