@@ -24,6 +24,7 @@
 #include <memory>
 
 #include "cdi/collision_event_t.hpp"
+#include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/observer/observer_config.h"
@@ -38,7 +39,7 @@ struct Options {
   std::string arm = "config/arms/rigid_2link.yaml";
   std::vector<std::string> observers{"config/observers/second_order.yaml"};
   std::vector<std::string> thresholds;
-  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string url = channels::kDefaultUrl;
   std::string input_url;  // default: url
   std::string prefix;
   double rate = 1000.0;

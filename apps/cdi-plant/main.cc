@@ -10,8 +10,8 @@
 ///  - realtime: each step is paced by the wall clock; a command not there by
 ///    the step's deadline is late: the previous torque is held and counted.
 /// --lockstep-speed caps lockstep at a multiple of real time, step to step
-/// (never catching up after a stall), so that lcm-logger — which queues only
-/// 30 unhandled messages — keeps up.
+/// (never catching up after a stall), e.g. to watch a run in lcm-spy; 0 (the
+/// default) is as fast as the peers answer.
 /// Rejected commands (undecodable, wrong joint count, non-finite, wrong step)
 /// are counted in HEALTH and never applied. No valid command for
 /// --command-timeout → FAULT: the plant brakes the joints (τ = −b θ̇),
@@ -28,6 +28,7 @@
 #include <iostream>
 
 #include "cdi/arm_command_t.hpp"
+#include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/plant/arm_sensors.h"
 #include "cdi/plant/simbody_arm.h"
@@ -43,7 +44,7 @@ struct Options {
   std::string mode = "lockstep";
   double rate = 1000.0;
   double duration = -1.0;
-  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string url = channels::kDefaultUrl;
   std::string prefix;
   std::uint64_t seed = 1;
   double command_timeout = 1.0;

@@ -22,6 +22,7 @@
 #include <map>
 
 #include "cdi/arm_command_t.hpp"
+#include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/observer_status_t.hpp"
 #include "cdi/plant/scenario.h"
@@ -38,7 +39,7 @@ struct Options {
   std::string controller = "config/controllers/tracking.yaml";
   std::string reaction = "config/controllers/reaction_none.yaml";
   std::string observer;  // channel suffix; empty: no observer (tracking only)
-  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string url = channels::kDefaultUrl;
   std::string prefix;
   double state_timeout = 1.0;
   double observer_timeout = 0.5;

@@ -13,8 +13,8 @@ namespace cdi {
 
 /// --lcm-url and --prefix.
 inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix) {
-  app.add_option("--lcm-url", *url, "LCM URL");
-  app.add_option("--prefix", *prefix, "channel prefix");
+  app.add_option("--lcm-url", *url, "LCM URL")->capture_default_str();
+  app.add_option("--prefix", *prefix, "channel prefix")->capture_default_str();
 }
 
 /// Runs body() and turns an exception into "<name>: <what>" and exit code 1.

@@ -54,3 +54,32 @@ def messages(log, channel):
 def last_health(log, process):
     hs = [m for m in messages(log, "HEALTH") if m.process == process]
     return hs[-1] if hs else None
+
+
+# Channels with one message per control step: the plant publishes state and
+# ground truth for steps 0..S (S = steps taken), observers a status for each
+# state, the controller a command and a status for steps 0..S-1.
+PER_STATE = ("ARM_STATE", "GROUND_TRUTH", "OBSERVER_STATUS")
+PER_COMMAND = ("ARM_COMMAND", "REACTION_STATUS")
+
+
+def missing_steps(log):
+    """{channel: number of its steps not in the log} for every per-step
+    channel present; all zeros means the recorder kept every message.
+
+    S is the plant's last HEALTH step count (the highest ARM_STATE step if the
+    plant published none): a state channel must hold steps 0..S, a command
+    channel 0..S-1, each at least once. A channel is counted by name prefix, so
+    OBSERVER_STATUS_<name> is checked for each observer."""
+    health = [m for m in messages(log, "HEALTH") if m.process == "plant"]
+    states = [m.step for m in messages(log, "ARM_STATE")]
+    last = health[-1].steps if health else (max(states) if states else -1)
+    out = {}
+    for channel in log:
+        base = next((b for b in PER_STATE + PER_COMMAND if channel == b or channel.startswith(b + "_")), None)
+        if base is None:
+            continue
+        end = last if base in PER_STATE else last - 1
+        seen = {m.step for m in messages(log, channel)}
+        out[channel] = sum(1 for k in range(end + 1) if k not in seen)
+    return out

@@ -39,7 +39,7 @@ def analyse(log_path, arm, case, sensor, scenario_link):
     """Per observer: the detection and residual figures, from the log."""
     log = logs.read(log_path)
     truth = logs.messages(log, "GROUND_TRUTH")
-    states = [m.step for m in logs.messages(log, "ARM_STATE")]
+    complete = not any(logs.missing_steps(log).values()) and len(logs.messages(log, "ARM_STATE")) == 10001
     tail_truth = [m.tau_ext for m in truth if m.sim_time >= 9.0]
     rows = []
     for name in OBSERVERS:
@@ -70,7 +70,7 @@ def analyse(log_path, arm, case, sensor, scenario_link):
             "paper_detect_time_s": paper_time,
             "paper_joint_times_s": paper or None,
             "log": os.path.basename(log_path),
-            "log_complete": states == list(range(len(states))) and len(states) == 10001,
+            "log_complete": complete,
         })
     return rows
 
@@ -100,7 +100,8 @@ def contact_figures(log_path):
     return {"peak_force_N": max(f) if f else 0.0, "contact_duration_s": len(touching) * dt,
             "impulse_Ns": sum(f) * dt, "first_contact_s": touching[0] if touching else None,
             "detect_time_s": latched.collision_time if latched else None,
-            "mode_switches": switches, "log": os.path.basename(log_path)}
+            "mode_switches": switches, "log": os.path.basename(log_path),
+            "log_complete": not any(logs.missing_steps(log).values())}
 
 
 def run_obstacle(out_dir, url, progress):

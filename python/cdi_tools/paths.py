@@ -39,5 +39,19 @@ def channel_names():
     return names
 
 
+def default_lcm_url(port=None):
+    """cdi's default LCM URL (channels.h, kDefaultUrl), optionally on another
+    port (the tests give each run its own)."""
+    header = os.path.join(REPO, "messages", "include", "cdi", "messages", "channels.h")
+    with open(header) as f:
+        m = re.search(r'inline constexpr char kDefaultUrl\[\] = "([^"]+)";', f.read())
+    if not m:
+        raise RuntimeError(f"could not read kDefaultUrl from {header}")
+    url = m.group(1)
+    if port is not None:
+        url = re.sub(r":\d+\?", f":{int(port)}?", url, count=1)
+    return url
+
+
 def config(relative):
     return os.path.join(REPO, relative)

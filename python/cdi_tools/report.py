@@ -152,12 +152,12 @@ def write(out_dir, rows, obstacle, reference):
         lines.append(f"| {o['strategy']} | {fmt(o['detect_time_s'], '.3f')} | {fmt(o['first_contact_s'], '.3f')} | "
                      f"{o['peak_force_N']:.1f} | {o['contact_duration_s']:.3f} | {o['impulse_Ns']:.2f} | {modes} |")
     images.append(plot_obstacle(out_dir, obstacle))
-    incomplete = [r["log"] for r in rows if not r["log_complete"]]
+    incomplete = [r["log"] for r in rows + obstacle if not r["log_complete"]]
     lines += ["", "## Logs", "",
               "Each run's lcm-logger log sits beside this report (`*.lcm`; replay with lcm-logplayer or "
               "`cdi-observer --input-url file://...`). " +
-              ("All logs are complete." if not incomplete else
-               f"Incomplete (lcm-logger lost messages, see README): {', '.join(sorted(set(incomplete)))}."),
+              ("All logs are complete: every per-step channel holds every step." if not incomplete else
+               f"INCOMPLETE (steps missing from a per-step channel): {', '.join(sorted(set(incomplete)))}."),
               "", "## Plots", ""]
     lines += [f"![{png}]({png})" for png in images]
     with open(os.path.join(out_dir, "report.md"), "w") as f:

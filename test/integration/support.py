@@ -17,7 +17,7 @@ def require_private_netns(test):
 
 
 def url(port):
-    return f"udpm://239.255.76.67:{port}?ttl=0"
+    return paths.default_lcm_url(port)
 
 
 def out_dir(name):

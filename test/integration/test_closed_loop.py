@@ -8,6 +8,8 @@ controller dies.
 import math
 import os
 import signal
+import subprocess
+import sys
 import unittest
 
 import lcm
@@ -27,6 +29,7 @@ def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/idea
     u = support.url(port)
     with launcher.Run(out, url=u) as r:
         r.start_logger()
+        assert r.logger_placement == "co-located", r.logger_placement
         watcher = support.StateWatcher(u, during(r)) if during else None
         if watcher:
             watcher.start()
@@ -56,20 +59,11 @@ class ClosedLoop(unittest.TestCase):
         support.require_private_netns(self)
 
     def check_complete(self, log, steps):
-        """Every recorded state/ground truth/command is a distinct step in
-        order, every event decodes, and the recorder kept at least 97 %.
-
-        KNOWN DEFECT (see README, "Known problems"): lcm-logger intermittently
-        loses bursts of messages of a lockstep run on this 2-core machine, so
-        full completeness is reported, not asserted, for now."""
+        """lcm-logger kept every message: each state, ground truth and
+        command step exactly once, in order, and every event decodes."""
         for ch, n in (("ARM_STATE", steps + 1), ("GROUND_TRUTH", steps + 1), ("ARM_COMMAND", steps)):
-            got = [m.step for m in logs.messages(log, ch)]
-            self.assertEqual(got, sorted(set(got)), f"{ch}: duplicated or out-of-order steps")
-            self.assertTrue(set(got) <= set(range(n)), f"{ch}: steps outside 0..{n - 1}")
-            self.assertEqual(got[0], 0)
-            self.assertGreaterEqual(len(got), 0.97 * n, f"{ch}: recorder lost more than 3 %")
-            if len(got) < n:
-                print(f"\nWARNING: {ch}: lcm-logger lost {n - len(got)} of {n} messages")
+            self.assertEqual([m.step for m in logs.messages(log, ch)], list(range(n)), f"{ch}: not every step once")
+        self.assertEqual({ch: k for ch, k in logs.missing_steps(log).items() if k}, {})
         self.assertTrue(all(m is not None for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND")
                             for _, _, m in log[ch]), "undecodable event in the log")
 
@@ -80,6 +74,20 @@ class ClosedLoop(unittest.TestCase):
         self.check_complete(log, 2000)
         # Exact model, ideal sensors: only the zero-order hold errs (≈1e-4 rad).
         self.assertLess(max_tracking_error(log), 1e-3)
+
+    def test_log_complete_flat_out_under_cpu_load(self):
+        """The recorder keeps every message of a lockstep run going as fast as
+        it can while two busy loops compete for both CPUs (without the thread
+        placement of launcher.place_logger_threads it lost 0-7.6 % here)."""
+        hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+        try:
+            path, codes = run_pair(17706, RIGID, duration=10.0)
+        finally:
+            for h in hogs:
+                h.kill()
+                h.wait()
+        self.assertEqual(codes, {"plant": 0, "reaction": 0})
+        self.check_complete(logs.read(path), 10000)
 
     def test_flexible_tracks(self):
         path, codes = run_pair(17702, FLEX)
@@ -96,14 +104,11 @@ class ClosedLoop(unittest.TestCase):
                         sensor="config/sensors/realistic.yaml", seed=5)
         la, lb = logs.read(a), logs.read(b)
         for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND"):
-            # Compare by step (the recorder may lose a burst; see check_complete).
-            ra = {m.step: raw for _, raw, m in la[ch]}
-            rb = {m.step: raw for _, raw, m in lb[ch]}
-            common = set(ra) & set(rb)
-            n = 6501 if ch != "ARM_COMMAND" else 6500
-            self.assertGreaterEqual(len(common), 0.94 * n, f"{ch}: too few common steps")
-            differing = [k for k in sorted(common) if ra[k] != rb[k]]
-            self.assertEqual(differing, [], f"{ch}: streams differ at steps {differing[:5]}")
+            ra = [raw for _, raw, _ in la[ch]]
+            rb = [raw for _, raw, _ in lb[ch]]
+            self.assertEqual(len(ra), 6501 if ch != "ARM_COMMAND" else 6500, f"{ch}: incomplete log")
+            differing = [k for k, (x, y) in enumerate(zip(ra, rb)) if x != y]
+            self.assertEqual((len(ra), differing[:5]), (len(rb), []), f"{ch}: streams differ")
         # and the force really acted in them
         self.assertTrue(any(m.in_contact for m in logs.messages(la, "GROUND_TRUTH")))
 
@@ -166,8 +171,8 @@ class ClosedLoop(unittest.TestCase):
         states = logs.messages(log, "ARM_STATE")
         braking = [s for s in states if s.plant_mode == cdi.arm_state_t.PLANT_BRAKING]
         self.assertGreater(len(braking), 1000, "plant did not keep stepping and publishing")
-        # It stepped on to the end of the run (allowing for the recorder's loss).
-        self.assertGreaterEqual(states[-1].step, 2970)
+        # It stepped on to the end of the run, and the log holds every state.
+        self.assertEqual([m.step for m in states], list(range(3001)))
         self.assertIn(states[-1].plant_mode, (cdi.arm_state_t.PLANT_BRAKING, cdi.arm_state_t.PLANT_DONE))
         h = logs.last_health(log, "plant")
         self.assertEqual(h.state, cdi.health_t.FAULT)

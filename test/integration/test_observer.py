@@ -51,7 +51,7 @@ class Observer(unittest.TestCase):
             self.assertLess(e.sim_time, 6.05)
             self.assertLess(e.first_exit_time[1], 0.0)       # joint 2 stays in its band
             statuses = logs.messages(log, f"OBSERVER_STATUS_{name}")
-            self.assertGreater(len(statuses), 0.97 * 6501)
+            self.assertEqual([m.step for m in statuses], list(range(6501)))
         second = logs.messages(log, "COLLISION_EVENT_second_order")[0]
         self.assertLessEqual(second.sim_time, 6.0011)  # within one 1 ms control period
 
@@ -63,22 +63,16 @@ class Observer(unittest.TestCase):
                             capture_output=True, timeout=120)
         self.assertEqual(rc.returncode, 0, rc.stderr.decode())
         rlog = logs.read(replay)
-        states = [m.step for m in logs.messages(log, "ARM_STATE")]
-        gap = next((i for i, s in enumerate(states) if s != i), len(states))
-        if gap < len(states):
-            print(f"\nWARNING: the recorded ARM_STATE stream has a gap at step {gap}; "
-                  "the replay is compared up to it")
-        self.assertGreater(gap, 100)
+        self.assertEqual({ch: k for ch, k in logs.missing_steps(log).items() if k}, {}, "incomplete log")
         for name in ("first_order", "second_order"):
             ch = f"OBSERVER_STATUS_{name}"
-            live = {m.step: raw for _, raw, m in log[ch] if m.step < gap}
-            again = {m.step: raw for _, raw, m in rlog[ch] if m.step < gap}
-            common = sorted(set(live) & set(again))
-            self.assertGreater(len(common), 0.97 * min(gap, 6501))
-            self.assertEqual([k for k in common if live[k] != again[k]], [], f"{ch}: replay differs")
-            if gap == len(states):  # complete log: the detection is reproduced exactly too
-                self.assertEqual([raw for _, raw, _ in rlog[f"COLLISION_EVENT_{name}"]],
-                                 [raw for _, raw, _ in log[f"COLLISION_EVENT_{name}"]])
+            live = [raw for _, raw, _ in log[ch]]
+            again = [raw for _, raw, _ in rlog[ch]]
+            self.assertEqual(len(again), len(live), f"{ch}: replay has another length")
+            self.assertEqual([k for k, (x, y) in enumerate(zip(live, again)) if x != y], [],
+                             f"{ch}: replay differs")
+            self.assertEqual([raw for _, raw, _ in rlog[f"COLLISION_EVENT_{name}"]],
+                             [raw for _, raw, _ in log[f"COLLISION_EVENT_{name}"]])
 
         # The same log through the real lcm-logplayer (ARM_STATE only, 4x
         # speed) into a fresh cdi-observer on another bus: same detections.
@@ -106,12 +100,8 @@ class Observer(unittest.TestCase):
         for name in ("first_order", "second_order"):
             live = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
             again = got.get(f"COLLISION_EVENT_{name}")
-            if gap == len(states):
-                self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
-                self.assertEqual((again.sim_time, again.link), (live.sim_time, live.link), name)
-            elif again is not None:  # a recorder gap (restart + hold-off) may delay or
-                self.assertGreaterEqual(again.sim_time, 6.0, name)  # suppress, never invent
-                self.assertEqual(again.link, live.link, name)
+            self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
+            self.assertEqual((again.sim_time, again.link), (live.sim_time, live.link), name)
 
     def test_bad_states_are_rejected_and_counted_in_health(self):
         def during(run):

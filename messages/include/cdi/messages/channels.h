@@ -17,6 +17,15 @@ inline constexpr char kReactionStatus[] = "REACTION_STATUS";  ///< cdi.reaction_
 inline constexpr char kHealth[] = "HEALTH";                   ///< cdi.health_t, every process
 inline constexpr char kOperator[] = "OPERATOR";               ///< cdi.operator_command_t
 
+/// The LCM URL every cdi process uses unless given --lcm-url: UDP multicast,
+/// TTL 0 (never leaves the host), and a 4 MiB socket receive buffer. LCM
+/// delivers every packet on the port to every process's socket; with the
+/// kernel default (≈208 KiB, ≈300 packets) a process starved for ~10 ms of
+/// a flat-out lockstep run lost packets, and one lost ARM_STATE stalls the
+/// lockstep loop until its timeout. The kernel caps the buffer at
+/// net.core.rmem_max. The Python tools (python/cdi_tools/paths.py) read this.
+inline constexpr char kDefaultUrl[] = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+
 /// prefix + name.
 inline std::string Name(const std::string& prefix, const char* name) { return prefix + name; }
 
