@@ -2,11 +2,17 @@
 /// and its real-time factor, for both shipped arms, closed loop with the
 /// tracking controller on the paper's 2 rad/s motion (case A force at 6 s).
 /// Also the plant's accuracy at each integrator setting: the largest joint-
-/// angle difference to the CVODE reference (rtol 1e-10) over the same run.
+/// angle difference to the CVODE reference (rtol 1e-10) over the same run,
+/// and what it does to detection: the largest difference of the second-order
+/// observer's residual r from its value on the default plant (RK-Merson 1e-9),
+/// to set beside the threshold bands (tenths of a N·m).
 /// Usage: build/bench/cdi-bench-plant [seconds=10]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
+
+#include "cdi/observer/observer_config.h"
 
 #include "cdi/plant/simbody_arm.h"
 #include "cdi/reaction/tracking_controller.h"
@@ -17,14 +23,19 @@ using namespace cdi;
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;
   std::printf("command: %s %.1f\n", argv[0], seconds);
-  std::printf("%-16s %-17s %8s %11s %10s %17s %18s\n", "arm", "integrator", "accuracy", "us/step",
-              "RT factor", "integ steps/step", "max|dq| vs CVODE");
+  std::printf("%-16s %-17s %8s %9s %9s %7s %6s %7s %16s %13s\n", "arm", "integrator", "accuracy", "us/step",
+              "RT", "steps", "evals", "us/eval", "max|dq| vs CVODE", "max|dr| [N m]");
+  std::printf("(RT: real-time factor; steps, evals: integrator steps and forward-dynamics evaluations per 1 ms\n"
+              " control step; us/eval: cost per evaluation including the integrator's overhead; dq [rad]\n"
+              " against CVODE rtol 1e-10; dr: second-order observer residual against the default plant)\n");
   for (const char* name : {"rigid_2link", "flexible_2link"}) {
     const ArmModel arm = LoadArmModel(std::string(CDI_SOURCE_DIR) + "/config/arms/" + name + ".yaml");
     const Scenario sc = LoadScenario(std::string(CDI_SOURCE_DIR) + "/config/scenarios/paper_case_a.yaml", arm);
     const TrackingGains gains =
         LoadTrackingGains(std::string(CDI_SOURCE_DIR) + "/config/controllers/tracking.yaml", arm.num_joints());
     TrackingController controller(arm, sc.trajectory, gains);
+    const ObserverConfig observer =
+        LoadObserverConfig(std::string(CDI_SOURCE_DIR) + "/config/observers/second_order.yaml", arm.num_joints());
     ReferenceSetup ref_setup;
     ref_setup.arm = arm;
     ref_setup.scenario = sc;
@@ -32,12 +43,16 @@ int main(int argc, char** argv) {
     ref_setup.duration = seconds;
     const ReferenceResult ref = RunReference(ref_setup);
     struct Setting { PlantIntegrator integrator; const char* name; double accuracy; };
-    for (const Setting& st : {Setting{PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-6},
-                              Setting{PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-9},
-                              Setting{PlantIntegrator::kRungeKutta3, "rk3", 1e-6},
-                              Setting{PlantIntegrator::kRungeKutta3, "rk3", 1e-8},
-                              Setting{PlantIntegrator::kSemiExplicitEuler2, "semi-expl-euler2", 1e-6},
-                              Setting{PlantIntegrator::kSemiExplicitEuler2, "semi-expl-euler2", 1e-8}}) {
+    // The default first: the others' residuals are compared with its.
+    const Setting settings[] = {{PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-9},
+                                {PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-6},
+                                {PlantIntegrator::kRungeKutta3, "rk3", 1e-6},
+                                {PlantIntegrator::kRungeKutta3, "rk3", 1e-8},
+                                {PlantIntegrator::kRungeKutta2, "rk2", 1e-4},
+                                {PlantIntegrator::kRungeKutta2, "rk2", 1e-6},
+                                {PlantIntegrator::kSemiExplicitEuler2, "semi-expl-euler2", 1e-6}};
+    std::vector<JointVector> default_r;
+    for (const Setting& st : settings) {
       const double accuracy = st.accuracy;
       SimbodyArmPlant plant(arm, sc.forces, PlantOptions{1e-3, accuracy, st.integrator});
       JointVector q, qd, qdd;
@@ -58,10 +73,21 @@ int main(int argc, char** argv) {
       cl.plant.accuracy = accuracy;
       cl.plant.integrator = st.integrator;
       cl.duration = seconds;
-      const double dq = MaxAngleDifference(RunClosedLoop(cl), ref);
-      std::printf("%-16s %-17s %8.0e %11.2f %10.1f %17.2f %18.2e\n", name, st.name, accuracy,
-                  wall / static_cast<double>(steps) * 1e6, seconds / wall,
-                  static_cast<double>(plant.integrator_steps()) / static_cast<double>(steps), dq);
+      cl.observers = {observer};
+      const ClosedLoopTrace trace = RunClosedLoop(cl);
+      const double dq = MaxAngleDifference(trace, ref);
+      const std::vector<JointVector>& r = trace.observers[0].r;
+      if (default_r.empty()) default_r = r;
+      double dr = 0.0;
+      for (std::size_t k = 0; k < r.size() && k < default_r.size(); ++k) {
+        dr = std::max(dr, (r[k] - default_r[k]).cwiseAbs().maxCoeff());
+      }
+      const double us_per_step = wall / static_cast<double>(steps) * 1e6;
+      const double evals = static_cast<double>(plant.dynamics_evaluations()) / static_cast<double>(steps);
+      std::printf("%-16s %-17s %8.0e %9.2f %9.1f %7.2f %6.1f %7.2f %16.2e %13.2e\n", name, st.name, accuracy,
+                  us_per_step, seconds / wall,
+                  static_cast<double>(plant.integrator_steps()) / static_cast<double>(steps), evals,
+                  us_per_step / evals, dq, dr);
     }
   }
   return 0;

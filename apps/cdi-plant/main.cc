@@ -51,6 +51,7 @@ struct Options {
   double startup_timeout = 30.0;
   double brake_damping = 20.0;
   double accuracy = 1e-9;
+  std::string integrator = "rk-merson";
   double lockstep_speed = 0.0;
   std::vector<std::string> wait_for{"reaction"};
 };
@@ -62,7 +63,7 @@ class PlantProcess {
         arm_(LoadArmModel(o.arm)),
         scenario_(LoadScenario(o.scenario, arm_)),
         sensor_(LoadSensorProfile(o.sensor)),
-        plant_(arm_, scenario_, PlantOptions{1.0 / o.rate, o.accuracy}),
+        plant_(arm_, scenario_, PlantOptions{1.0 / o.rate, o.accuracy, ParsePlantIntegrator(o.integrator)}),
         sensors_(sensor_, arm_, 1.0 / o.rate, o.seed),
         node_(o.url, o.prefix, "plant") {
     JointVector q, qd, qdd;
@@ -212,7 +213,20 @@ int main(int argc, char** argv) {
   app.add_option("--startup-timeout", o.startup_timeout, "wait for peers [s]")->check(CLI::Range(0.1, 3600.0));
   app.add_option("--brake-damping", o.brake_damping, "fault brake b in τ = −b θ̇ [N·m·s/rad]")
       ->check(CLI::Range(0.0, 1e4));
-  app.add_option("--accuracy", o.accuracy, "Simbody integrator accuracy")->check(CLI::Range(1e-14, 1e-2));
+  app.add_option("--accuracy", o.accuracy, "Simbody integrator accuracy")->check(CLI::Range(1e-14, 1e-2))
+      ->capture_default_str();
+  app.add_option("--integrator", o.integrator,
+                 "rk-merson | rk3 | rk2 | semi-explicit-euler2 (rk2 --accuracy 1e-4: >= 50x real time, "
+                 "3e-6 rad; see plant/include/cdi/plant/simbody_arm.h)")
+      ->check([](const std::string& v) {
+        try {
+          ParsePlantIntegrator(v);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      })
+      ->capture_default_str();
   app.add_option("--lockstep-speed", o.lockstep_speed,
                  "lockstep: at most this multiple of real time (0 = as fast as possible)")
       ->check(CLI::Range(0.0, 1e6));

@@ -172,6 +172,9 @@ struct SimbodyArmPlant::Impl {
       case PlantIntegrator::kRungeKutta3:
         integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
         break;
+      case PlantIntegrator::kRungeKutta2:
+        integrator = std::make_unique<SimTK::RungeKutta2Integrator>(system);
+        break;
       case PlantIntegrator::kSemiExplicitEuler2:
         integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
         break;
@@ -205,6 +208,33 @@ void AdvanceTo(SimTK::Integrator& integrator, double t) {
 }
 }  // namespace
 
+namespace {
+struct IntegratorName {
+  PlantIntegrator integrator;
+  const char* name;
+};
+constexpr IntegratorName kIntegratorNames[] = {{PlantIntegrator::kRungeKuttaMerson, "rk-merson"},
+                                               {PlantIntegrator::kRungeKutta3, "rk3"},
+                                               {PlantIntegrator::kRungeKutta2, "rk2"},
+                                               {PlantIntegrator::kSemiExplicitEuler2, "semi-explicit-euler2"}};
+}  // namespace
+
+PlantIntegrator ParsePlantIntegrator(const std::string& name) {
+  std::string expected;
+  for (const IntegratorName& n : kIntegratorNames) {
+    if (name == n.name) return n.integrator;
+    expected += std::string(expected.empty() ? "" : ", ") + n.name;
+  }
+  throw std::invalid_argument("plant integrator '" + name + "' is unknown; expected one of " + expected);
+}
+
+const char* PlantIntegratorName(PlantIntegrator integrator) {
+  for (const IntegratorName& n : kIntegratorNames) {
+    if (n.integrator == integrator) return n.name;
+  }
+  return "?";
+}
+
 SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, const Scenario& scenario,
                                  const PlantOptions& options)
     : impl_(std::make_unique<Impl>(arm, scenario.forces, options, &scenario)) {
@@ -226,6 +256,9 @@ SimbodyArmPlant::~SimbodyArmPlant() = default;
 const ArmModel& SimbodyArmPlant::arm() const { return impl_->arm; }
 double SimbodyArmPlant::control_period() const { return impl_->options.control_period; }
 long SimbodyArmPlant::integrator_steps() const { return impl_->integrator->getNumStepsTaken(); }
+long SimbodyArmPlant::dynamics_evaluations() const {
+  return impl_->system.getNumRealizationsOfThisStage(SimTK::Stage::Acceleration);
+}
 
 void SimbodyArmPlant::Reset(const JointVector& q, const JointVector& qd, const JointVector& theta,
                             const JointVector& thetad) {

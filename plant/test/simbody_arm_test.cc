@@ -166,5 +166,19 @@ TEST(SimbodyArmPlant, FlexibleStaticDeflectionIsInverseStiffnessTimesGravity) {
   EXPECT_LT((s.q - q0).norm(), 1e-3);  // creeping into q0 (slow overdamped pendulum mode)
 }
 
+TEST(SimbodyArmPlant, IntegratorNamesRoundTripAndUnknownNamesAreRefused) {
+  for (PlantIntegrator i : {PlantIntegrator::kRungeKuttaMerson, PlantIntegrator::kRungeKutta3,
+                            PlantIntegrator::kRungeKutta2, PlantIntegrator::kSemiExplicitEuler2}) {
+    EXPECT_EQ(ParsePlantIntegrator(PlantIntegratorName(i)), i);
+  }
+  try {
+    ParsePlantIntegrator("rk45");
+    FAIL() << "rk45 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'rk45'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rk-merson, rk3, rk2, semi-explicit-euler2"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace cdi

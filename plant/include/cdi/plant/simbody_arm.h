@@ -23,10 +23,12 @@
 /// force is part of the ground truth and of τ_e.
 ///
 /// Integrator: Simbody's Runge–Kutta–Merson (4th order, error controlled),
-/// accuracy 1e-9 by default (see PlantOptions; RK3 and SemiExplicitEuler2
-/// selectable); its real accuracy is measured against the CVODE reference.
+/// accuracy 1e-9 by default (see PlantOptions; RK3, RK2 and
+/// SemiExplicitEuler2 selectable); its real accuracy is measured against the
+/// CVODE reference.
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "cdi/model/arm_model.h"
@@ -35,15 +37,38 @@
 
 namespace cdi {
 
-enum class PlantIntegrator { kRungeKuttaMerson, kRungeKutta3, kSemiExplicitEuler2 };
+/// Simbody's error-controlled explicit integrators. Each forward-dynamics
+/// evaluation costs ≈ 8–11 µs for these arms whatever the method
+/// (build/bench/cdi-bench-plant), so the cost per 1 ms step is set by the
+/// evaluations per step: RK–Merson 5, RK3 3, RK2 2.
+enum class PlantIntegrator {
+  kRungeKuttaMerson,   ///< "rk-merson": 4th order; the default
+  kRungeKutta3,        ///< "rk3": 3rd order
+  kRungeKutta2,        ///< "rk2": 2nd order; the only one ≥ 50× real time here
+  kSemiExplicitEuler2  ///< "semi-explicit-euler2": step doubling; slow and coarse here
+};
 
+/// "rk-merson", "rk3", "rk2", "semi-explicit-euler2" → the enum; anything
+/// else throws std::invalid_argument naming the value and the names expected.
+PlantIntegrator ParsePlantIntegrator(const std::string& name);
+const char* PlantIntegratorName(PlantIntegrator integrator);
+
+/// Measured against the CVODE reference (rtol 1e-10), closed loop 10 s at
+/// 2 rad/s, rigid arm (build/bench/cdi-bench-plant 10):
+/// | setting          | µs/step | × real time | max|Δq| [rad] | max|Δr| [N·m] |
+/// | rk-merson 1e-9   | 40–47   | 21–25       | 4.9e-8        | — (reference) |
+/// | rk3 1e-6         | 26–32   | 31–38       | 4.8e-8        | 1.9e-4        |
+/// | rk2 1e-4         | 19–21   | 48–53       | 3.3e-6        | 9.3e-3        |
+/// Δr is the second-order observer's residual against the default plant; the
+/// noise-free calibrated band is ±0.02 N·m, so rk2 uses ~45 % of it.
+/// RK–Merson at 1e-9 is the default: it costs the same as at 1e-6 (one step
+/// per period either way), keeps a frictionless flexible arm's energy to
+/// 1e-5 of its scale over 10 s and is the plant the thresholds are calibrated
+/// on. rk2 at 1e-4 is the setting for ≥ 50× where 3e-6 rad is enough (noisy
+/// sensors, whose calibrated bands are 3–35 times wider).
 struct PlantOptions {
   double control_period = 1e-3;  ///< Δt, the torque hold time [s]
   double accuracy = 1e-9;        ///< Simbody integrator relative accuracy
-  /// RK–Merson at 1e-9 (default) keeps a frictionless flexible arm's energy
-  /// to 1e-5 of its scale over 10 s. RK3 at 1e-6 is 0.7 of the cost and as
-  /// close to CVODE in closed loop (~5e-8 rad), but drifts 4e-4 J there
-  /// (build/bench/cdi-bench-plant shows both).
   PlantIntegrator integrator = PlantIntegrator::kRungeKuttaMerson;
 };
 
@@ -92,6 +117,10 @@ class SimbodyArmPlant {
   double Energy() const;
   /// Integrator steps taken so far (cost accounting).
   long integrator_steps() const;
+  /// Forward-dynamics evaluations so far: realizations of the Acceleration
+  /// stage, each a full pass through kinematics, forces and the articulated-
+  /// body solve (RK–Merson needs 5 per step, RK3 3, RK2 2).
+  long dynamics_evaluations() const;
 
   // Simbody's own dynamics terms at the current state, for checking the
   // Eigen model (link mobilities only).
