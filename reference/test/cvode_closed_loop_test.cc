@@ -86,37 +86,26 @@ TEST(CvodeReference, ContinuousResidualFollowsAnalyticStepResponses) {
 
 TEST(CvodeReference, SimbodyPlantMatchesReferenceWithHeldTorque) {
   // Same arm, controller and force, torque held over each 1 ms period in
-  // both; only the integrators differ. The plant claims 1e-6 rad.
+  // both; only the integrators differ. The claims of simbody_arm.h
+  // (PlantOptions): the default and rk3 at 1e-6 within 1e-6 rad; rk2 at
+  // 1e-4, the ≥ 50× setting, within 1e-5 rad (second order: measured 3.3e-6
+  // rigid, 2.6e-6 flexible; 3× margin).
+  struct Claim { PlantIntegrator integrator; double accuracy; double bound; };
+  const Claim claims[] = {{PlantIntegrator::kRungeKuttaMerson, PlantOptions{}.accuracy, 1e-6},
+                          {PlantIntegrator::kRungeKutta3, 1e-6, 1e-6},
+                          {PlantIntegrator::kRungeKutta2, 1e-4, 1e-5}};
   for (const ArmCase& a : kArms) {
     ReferenceSetup r = PaperReference(a.load(), "config/scenarios/paper_case_a.yaml", false);
     r.observers.clear();
-    ClosedLoopSetup p;
-    p.arm = r.arm;
-    p.scenario = r.scenario;
-    p.tracking = r.tracking;
-    const double worst = MaxAngleDifference(RunClosedLoop(p), RunReference(r));
-    std::printf("%s: max |q_simbody - q_cvode| over 10 s = %.2e rad\n", a.name, worst);
-    EXPECT_LT(worst, 1e-6) << a.name;
-  }
-}
-
-TEST(CvodeReference, FasterPlantSettingsStayWithinTheirClaims) {
-  // The claims in simbody_arm.h (PlantOptions): rk3 at 1e-6 as accurate as
-  // the default (≤ 1e-6 rad); rk2 at 1e-4, the ≥ 50× setting, ≤ 1e-5 rad
-  // (second order: measured 3.3e-6 rigid, 2.6e-6 flexible; 3× margin).
-  struct Claim { PlantIntegrator integrator; double accuracy; double bound; };
-  for (const Claim& c : {Claim{PlantIntegrator::kRungeKutta3, 1e-6, 1e-6},
-                         Claim{PlantIntegrator::kRungeKutta2, 1e-4, 1e-5}}) {
-    for (const ArmCase& a : kArms) {
-      ReferenceSetup r = PaperReference(a.load(), "config/scenarios/paper_case_a.yaml", false);
-      r.observers.clear();
+    const ReferenceResult reference = RunReference(r);
+    for (const Claim& c : claims) {
       ClosedLoopSetup p;
       p.arm = r.arm;
       p.scenario = r.scenario;
       p.tracking = r.tracking;
       p.plant.integrator = c.integrator;
       p.plant.accuracy = c.accuracy;
-      const double worst = MaxAngleDifference(RunClosedLoop(p), RunReference(r));
+      const double worst = MaxAngleDifference(RunClosedLoop(p), reference);
       std::printf("%s %s %.0e: max |q_simbody - q_cvode| over 10 s = %.2e rad\n", a.name,
                   PlantIntegratorName(c.integrator), c.accuracy, worst);
       EXPECT_LT(worst, c.bound) << a.name << " " << PlantIntegratorName(c.integrator);
