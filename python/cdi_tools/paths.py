@@ -28,26 +28,27 @@ def lcm_tool(name):
     return path
 
 
+CHANNELS_HEADER = os.path.join(REPO, "messages", "include", "cdi", "messages", "channels.h")
+
+
+def _from_channels_header(pattern, what):
+    """All matches of `pattern` in channels.h, the single place channel names
+    and the default URL are defined; none is an error naming `what`."""
+    with open(CHANNELS_HEADER) as f:
+        found = re.findall(pattern, f.read())
+    if not found:
+        raise RuntimeError(f"could not read {what} from {CHANNELS_HEADER}")
+    return found
+
+
 def channel_names():
-    """The channel names, read from messages/include/cdi/messages/channels.h,
-    the single place they are defined."""
-    header = os.path.join(REPO, "messages", "include", "cdi", "messages", "channels.h")
-    with open(header) as f:
-        names = re.findall(r'inline constexpr char k\w+\[\] = "(\w+)";', f.read())
-    if not names:
-        raise RuntimeError(f"could not read channel names from {header}")
-    return names
+    return _from_channels_header(r'inline constexpr char k\w+\[\] = "(\w+)";', "channel names")
 
 
 def default_lcm_url(port=None):
-    """cdi's default LCM URL (channels.h, kDefaultUrl), optionally on another
-    port (the tests give each run its own)."""
-    header = os.path.join(REPO, "messages", "include", "cdi", "messages", "channels.h")
-    with open(header) as f:
-        m = re.search(r'inline constexpr char kDefaultUrl\[\] = "([^"]+)";', f.read())
-    if not m:
-        raise RuntimeError(f"could not read kDefaultUrl from {header}")
-    url = m.group(1)
+    """cdi's default LCM URL (kDefaultUrl), optionally on another port (the
+    tests give each run its own)."""
+    url = _from_channels_header(r'inline constexpr char kDefaultUrl\[\] = "([^"]+)";', "kDefaultUrl")[0]
     if port is not None:
         url = re.sub(r":\d+\?", f":{int(port)}?", url, count=1)
     return url

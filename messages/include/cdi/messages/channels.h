@@ -2,7 +2,7 @@
 /// @file
 /// The one place that names cdi's LCM channels. Every process prepends the
 /// same `--prefix` (default "") so that concurrent runs stay apart. The
-/// Python tools (python/cdi_tools/channels.py) read this header.
+/// Python tools (python/cdi_tools/paths.py) read this header.
 
 #include <string>
 
