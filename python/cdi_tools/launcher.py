@@ -60,6 +60,10 @@ class Run:
         self.live_log_path = os.path.join(ram, f"cdi-{os.getpid()}-{id(self)}-{log_name}")
         self.procs = {}
         self.logger_placement = None  # set by start_logger
+        # Datagrams the kernel dropped because a socket's receive buffer was
+        # full, in this network namespace, during the run (set by stop_all).
+        self._udp_drops_at_start = udp_receive_buffer_drops()
+        self.udp_receive_drops = None
         self.quiet = quiet
         os.makedirs(out_dir, exist_ok=True)
         try:
@@ -231,6 +235,22 @@ class Run:
                 p.wait()
         if os.path.exists(self.live_log_path):
             shutil.move(self.live_log_path, self.log_path)
+        now = udp_receive_buffer_drops()
+        if now is not None and self._udp_drops_at_start is not None:
+            self.udp_receive_drops = now - self._udp_drops_at_start
+
+
+def udp_receive_buffer_drops():
+    """The kernel's count of UDP datagrams dropped for a full socket receive
+    buffer (RcvbufErrors in /proc/net/snmp) in this network namespace, or
+    None where it cannot be read. Every LCM process's socket receives every
+    packet on the port, so any drop here may be a lost message."""
+    try:
+        with open("/proc/net/snmp") as f:
+            rows = [line.split() for line in f if line.startswith("Udp:")]
+        return int(dict(zip(rows[0][1:], rows[1][1:]))["RcvbufErrors"])
+    except (OSError, IndexError, KeyError, ValueError):
+        return None
 
 
 LOGGER_CPU_PRIORITY = 10  # SCHED_FIFO priority of lcm-logger's dispatching thread

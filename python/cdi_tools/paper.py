@@ -122,6 +122,7 @@ def run_obstacle(out_dir, url, progress):
             r.stop_all()
         row = contact_figures(r.log_path)
         row["strategy"] = strategy
+        row["udp_receive_drops"] = r.udp_receive_drops
         rows.append(row)
     return rows
 
@@ -156,7 +157,9 @@ def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
                     r.drain_logger()
                     r.stop_all()
                 link = 1 if case == "A" else 2
-                rows += analyse(r.log_path, arm, case, sensor, link)
+                for row in analyse(r.log_path, arm, case, sensor, link):
+                    row["udp_receive_drops"] = r.udp_receive_drops
+                    rows.append(row)
     obstacle = run_obstacle(out_dir, url, progress)
     reference = {}
     for arm, arm_cfg in ARMS.items():

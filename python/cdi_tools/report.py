@@ -74,6 +74,15 @@ def plot_obstacle(out_dir, obstacle):
     return "obstacle_contact_force.png"
 
 
+def udp_drop_summary(rows):
+    """Total kernel receive-buffer drops over the runs ("not measured" where
+    /proc/net/snmp could not be read)."""
+    counts = {r["log"]: r.get("udp_receive_drops") for r in rows}
+    if any(v is None for v in counts.values()):
+        return "not measured"
+    return str(sum(counts.values()))
+
+
 def fmt(v, spec=".1f"):
     return "—" if v is None else format(v, spec)
 
@@ -153,11 +162,13 @@ def write(out_dir, rows, obstacle, reference):
                      f"{o['peak_force_N']:.1f} | {o['contact_duration_s']:.3f} | {o['impulse_Ns']:.2f} | {modes} |")
     images.append(plot_obstacle(out_dir, obstacle))
     incomplete = [r["log"] for r in rows + obstacle if not r["log_complete"]]
+    drops = udp_drop_summary(rows + obstacle)
     lines += ["", "## Logs", "",
               "Each run's lcm-logger log sits beside this report (`*.lcm`; replay with lcm-logplayer or "
               "`cdi-observer --input-url file://...`). " +
               ("All logs are complete: every per-step channel holds every step." if not incomplete else
-               f"INCOMPLETE (steps missing from a per-step channel): {', '.join(sorted(set(incomplete)))}."),
+               f"INCOMPLETE (steps missing from a per-step channel): {', '.join(sorted(set(incomplete)))}.") +
+              f" UDP datagrams the kernel dropped for a full socket buffer during the runs: {drops}.",
               "", "## Plots", ""]
     lines += [f"![{png}]({png})" for png in images]
     with open(os.path.join(out_dir, "report.md"), "w") as f:

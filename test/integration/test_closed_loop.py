@@ -43,6 +43,7 @@ def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/idea
         if watcher:
             watcher.stop = True
         r.stop_all()
+        run_pair.udp_receive_drops = r.udp_receive_drops
         return r.log_path, codes
 
 
@@ -88,6 +89,8 @@ class ClosedLoop(unittest.TestCase):
                 h.wait()
         self.assertEqual(codes, {"plant": 0, "reaction": 0})
         self.check_complete(logs.read(path), 10000)
+        # No socket of the run overflowed (4 MiB receive buffers, channels.h).
+        self.assertEqual(run_pair.udp_receive_drops, 0)
 
     def test_flexible_tracks(self):
         path, codes = run_pair(17702, FLEX)
