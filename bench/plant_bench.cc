@@ -4,8 +4,9 @@
 /// Also the plant's accuracy at each integrator setting: the largest joint-
 /// angle difference to the CVODE reference (rtol 1e-10) over the same run,
 /// and what it does to detection: the largest difference of the second-order
-/// observer's residual r from its value on the default plant (RK-Merson 1e-9),
-/// to set beside the threshold bands (tenths of a N·m).
+/// observer's residual r from its value on the default plant (RK-Merson 1e-9)
+/// in free motion (to set beside the threshold band, ±0.02 N·m noise-free)
+/// and after the 2 N force's onset at 6 s (beside the ≈ 1 N·m it causes).
 /// Usage: build/bench/cdi-bench-plant [seconds=10]
 #include <chrono>
 #include <cstdio>
@@ -23,11 +24,13 @@ using namespace cdi;
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;
   std::printf("command: %s %.1f\n", argv[0], seconds);
-  std::printf("%-16s %-17s %8s %9s %9s %7s %6s %7s %16s %13s\n", "arm", "integrator", "accuracy", "us/step",
-              "RT", "steps", "evals", "us/eval", "max|dq| vs CVODE", "max|dr| [N m]");
+  std::printf("%-16s %-17s %8s %9s %9s %7s %6s %7s %16s %12s %12s\n", "arm", "integrator", "accuracy", "us/step",
+              "RT", "steps", "evals", "us/eval", "max|dq| vs CVODE", "dr free", "dr force");
   std::printf("(RT: real-time factor; steps, evals: integrator steps and forward-dynamics evaluations per 1 ms\n"
               " control step; us/eval: cost per evaluation including the integrator's overhead; dq [rad]\n"
-              " against CVODE rtol 1e-10; dr: second-order observer residual against the default plant)\n");
+              " against CVODE rtol 1e-10; dr [N m]: largest difference of the second-order observer's residual\n"
+              " from its value on the default plant, before the force (free motion: what the band sees) and\n"
+              " from its onset (the response to the 2 N step))\n");
   for (const char* name : {"rigid_2link", "flexible_2link"}) {
     const ArmModel arm = LoadArmModel(std::string(CDI_SOURCE_DIR) + "/config/arms/" + name + ".yaml");
     const Scenario sc = LoadScenario(std::string(CDI_SOURCE_DIR) + "/config/scenarios/paper_case_a.yaml", arm);
@@ -52,6 +55,8 @@ int main(int argc, char** argv) {
                                 {PlantIntegrator::kRungeKutta2, "rk2", 1e-6},
                                 {PlantIntegrator::kSemiExplicitEuler2, "semi-expl-euler2", 1e-6}};
     std::vector<JointVector> default_r;
+    double onset = seconds;
+    for (const ForceSpec& f : sc.forces) onset = std::min(onset, f.onset);
     for (const Setting& st : settings) {
       const double accuracy = st.accuracy;
       SimbodyArmPlant plant(arm, sc.forces, PlantOptions{1e-3, accuracy, st.integrator});
@@ -78,16 +83,17 @@ int main(int argc, char** argv) {
       const double dq = MaxAngleDifference(trace, ref);
       const std::vector<JointVector>& r = trace.observers[0].r;
       if (default_r.empty()) default_r = r;
-      double dr = 0.0;
+      double dr_free = 0.0, dr_force = 0.0;  // before / from the force onset
       for (std::size_t k = 0; k < r.size() && k < default_r.size(); ++k) {
+        double& dr = trace.t[k] < onset ? dr_free : dr_force;
         dr = std::max(dr, (r[k] - default_r[k]).cwiseAbs().maxCoeff());
       }
       const double us_per_step = wall / static_cast<double>(steps) * 1e6;
       const double evals = static_cast<double>(plant.dynamics_evaluations()) / static_cast<double>(steps);
-      std::printf("%-16s %-17s %8.0e %9.2f %9.1f %7.2f %6.1f %7.2f %16.2e %13.2e\n", name, st.name, accuracy,
+      std::printf("%-16s %-17s %8.0e %9.2f %9.1f %7.2f %6.1f %7.2f %16.2e %12.2e %12.2e\n", name, st.name, accuracy,
                   us_per_step, seconds / wall,
                   static_cast<double>(plant.integrator_steps()) / static_cast<double>(steps), evals,
-                  us_per_step / evals, dq, dr);
+                  us_per_step / evals, dq, dr_free, dr_force);
     }
   }
   return 0;

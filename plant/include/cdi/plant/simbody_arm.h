@@ -53,19 +53,23 @@ enum class PlantIntegrator {
 PlantIntegrator ParsePlantIntegrator(const std::string& name);
 const char* PlantIntegratorName(PlantIntegrator integrator);
 
-/// Measured against the CVODE reference (rtol 1e-10), closed loop 10 s at
-/// 2 rad/s, rigid arm (build/bench/cdi-bench-plant 10):
-/// | setting          | µs/step | × real time | max|Δq| [rad] | max|Δr| [N·m] |
-/// | rk-merson 1e-9   | 40–47   | 21–25       | 4.9e-8        | — (reference) |
-/// | rk3 1e-6         | 26–32   | 31–38       | 4.8e-8        | 1.9e-4        |
-/// | rk2 1e-4         | 19–21   | 48–53       | 3.3e-6        | 9.3e-3        |
-/// Δr is the second-order observer's residual against the default plant; the
-/// noise-free calibrated band is ±0.02 N·m, so rk2 uses ~45 % of it.
+/// Measured closed loop, 10 s at 2 rad/s with the 2 N force from 6 s, rigid
+/// arm (build/bench/cdi-bench-plant 10): Δq against the CVODE reference
+/// (rtol 1e-10); Δr, the second-order observer's residual against its value
+/// on the default plant, in free motion (beside the ±0.02 N·m noise-free band)
+/// and after the force (beside the ≈ 1 N·m it causes); energy drift of the
+/// frictionless arm, 10 s, no torque (scale 3.5 J).
+/// | setting          | µs/step | × real time | Δq [rad] | Δr free | Δr force | drift [J] |
+/// | rk-merson 1e-9   | 40–47   | 21–25       | 4.9e-8   | —       | —        | 1.9e-8    |
+/// | rk3 1e-6         | 26–32   | 31–38       | 4.8e-8   | 2e-8    | 1.9e-4   | 6.9e-6    |
+/// | rk2 1e-4         | 19–21   | 48–53       | 3.3e-6   | 7.6e-6  | 9.3e-3   | 8.0e-4    |
+/// (flexible arm: rk2 34–44×, Δr free 1.7e-4, drift 3.3e-3 J.)
 /// RK–Merson at 1e-9 is the default: it costs the same as at 1e-6 (one step
-/// per period either way), keeps a frictionless flexible arm's energy to
-/// 1e-5 of its scale over 10 s and is the plant the thresholds are calibrated
-/// on. rk2 at 1e-4 is the setting for ≥ 50× where 3e-6 rad is enough (noisy
-/// sensors, whose calibrated bands are 3–35 times wider).
+/// per period either way), meets the 1e-6 rad the reference test asks, and
+/// conserves energy to 1e-8 of its scale. rk2 at 1e-4 is the ≥ 50× setting:
+/// its angle error is 3e-6 rad (tested ≤ 1e-5), but what detection sees —
+/// the residual in free motion — moves by < 0.1 % of the tightest band and
+/// the collision response by ≈ 1 %, so it serves long detection sweeps.
 struct PlantOptions {
   double control_period = 1e-3;  ///< Δt, the torque hold time [s]
   double accuracy = 1e-9;        ///< Simbody integrator relative accuracy
