@@ -8,7 +8,9 @@
 /// update uses the true elapsed time; a state that fails to decode, has the
 /// wrong joint count, non-finite values, or a step not after the last one is
 /// rejected and counted (HEALTH), never integrated. OPERATOR RESET_COLLISION
-/// clears the latch.
+/// clears the latch. Once the plant reports PLANT_BRAKING (its fault brake),
+/// detection is disarmed for the rest of the run: the brake's own
+/// acceleration, seen through the model's mass error, would read as a hit.
 ///
 /// Replay: read states from an lcm-logger log with LCM's file provider and
 /// write the output to a new log, e.g.
@@ -21,6 +23,7 @@
 #include "app_main.h"
 
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "cdi/collision_event_t.hpp"
@@ -140,6 +143,16 @@ class ObserverProcess {
         c->detector.HoldOff(x_.time + o_.restart_settle);
       }
     }
+    if (state_msg_.plant_mode == cdi::arm_state_t::PLANT_BRAKING && !plant_braking_) {
+      // The plant's fault brake (τ = −b θ̇: tens of N·m from one step to the
+      // next) accelerates the arm far outside the calibrated motion, and the
+      // model's mass error times that acceleration reads as ~1 N·m of τ_e:
+      // both observers latched a "collision" 1–3 ms into every brake.
+      // Detection stays disarmed to the end of the run; a collision latched
+      // before stays latched.
+      plant_braking_ = true;
+      for (auto& c : channels_) c->detector.HoldOff(std::numeric_limits<double>::infinity());
+    }
     last_step_ = x_.step;
     started_ = true;
     last_state_wall_ = MonotonicSeconds();
@@ -203,6 +216,7 @@ class ObserverProcess {
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;
   std::int64_t restarts_ = 0;
+  bool plant_braking_ = false;
   double last_state_wall_ = 0.0;
   bool started_ = false;
   bool done_ = false;

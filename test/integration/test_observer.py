@@ -4,6 +4,7 @@ run through LCM's file provider, and rejection of bad states.
 """
 import math
 import os
+import signal
 import subprocess
 import unittest
 
@@ -102,6 +103,41 @@ class Observer(unittest.TestCase):
             again = got.get(f"COLLISION_EVENT_{name}")
             self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
             self.assertEqual((again.sim_time, again.link), (live.sim_time, live.link), name)
+
+    def test_plant_fault_brake_is_not_taken_for_a_collision(self):
+        """Killing the controller at 3 s makes the plant brake (τ = −b θ̇,
+        ≈ −40 N·m in one step). Before cdi-observer disarmed detection on
+        PLANT_BRAKING, both observers latched a collision 1–3 ms later."""
+        killed = {}
+
+        def during(run):
+            def on_state(s):
+                if s.step == 3000 and "at" not in killed:
+                    os.kill(run.procs["reaction"].pid, signal.SIGKILL)
+                    killed["at"] = s.step
+            return on_state
+
+        path, _, failure = support.run_distributed(17714, "obs-brake", [
+            ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
+            ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
+            ("plant", launcher.plant_argv(RIGID, CASE_A, duration=5.5, wait_for=("reaction", "observer"),
+                                          extra=("--command-timeout", "0.3")))],
+            during=during, expect_failure=True)
+        self.assertEqual(killed.get("at"), 3000)
+        self.assertIn("reaction", str(failure))
+        log = logs.read(path)
+        braking = [m.step for m in logs.messages(log, "ARM_STATE")
+                   if m.plant_mode == cdi.arm_state_t.PLANT_BRAKING]
+        self.assertGreater(len(braking), 100, "the plant did not brake for long")
+        for name in ("first_order", "second_order"):
+            self.assertEqual(logs.messages(log, f"COLLISION_EVENT_{name}"), [], name)
+            statuses = logs.messages(log, f"OBSERVER_STATUS_{name}")
+            self.assertGreater(statuses[-1].step, braking[0] + 100, f"{name} stopped during the brake")
+            self.assertFalse(any(m.collision for m in statuses), name)
+            # The brake really drives the residual out of its band (held off,
+            # so `outside` stays false; compare with the band itself).
+            self.assertTrue(any(not lo <= r <= hi for m in statuses if m.step >= braking[0]
+                                for r, lo, hi in zip(m.residual, m.band_lower, m.band_upper)), name)
 
     def test_bad_states_are_rejected_and_counted_in_health(self):
         def during(run):
