@@ -1,5 +1,6 @@
 """Shared helpers for the integration tests."""
 import os
+import signal
 import tempfile
 import threading
 import unittest
@@ -44,6 +45,18 @@ class StateWatcher(threading.Thread):
     def run(self):
         while not self.stop:
             self.lc.handle_timeout(50)
+
+
+def kill_at_step(process, step, killed):
+    """A `during` for run_distributed / run_pair: SIGKILLs `process` when the
+    state of `step` is seen, once, and records the step in killed["at"]."""
+    def during(run):
+        def on_state(s):
+            if s.step == step and "at" not in killed:
+                os.kill(run.procs[process].pid, signal.SIGKILL)
+                killed["at"] = s.step
+        return on_state
+    return during
 
 
 def run_distributed(port, name, processes, during=None, expect_failure=False):

@@ -6,8 +6,6 @@ wrong-size, NaN and stale commands, and the plant's brake-and-fault when the
 controller dies.
 """
 import math
-import os
-import signal
 import subprocess
 import sys
 import unittest
@@ -158,13 +156,7 @@ class ClosedLoop(unittest.TestCase):
 
     def test_controller_death_makes_plant_brake_and_fault(self):
         killed = {}
-
-        def during(run):
-            def on_state(s):
-                if s.step == 500 and "at" not in killed:
-                    os.kill(run.procs["reaction"].pid, signal.SIGKILL)
-                    killed["at"] = s.step
-            return on_state
+        during = support.kill_at_step("reaction", 500, killed)
 
         path, codes = run_pair(17705, RIGID, duration=3.0, during=during,
                                plant_extra=("--command-timeout", "0.3"), expect_fail=True)

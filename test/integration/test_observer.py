@@ -4,7 +4,6 @@ run through LCM's file provider, and rejection of bad states.
 """
 import math
 import os
-import signal
 import subprocess
 import unittest
 
@@ -109,13 +108,7 @@ class Observer(unittest.TestCase):
         ≈ −40 N·m in one step). Before cdi-observer disarmed detection on
         PLANT_BRAKING, both observers latched a collision 1–3 ms later."""
         killed = {}
-
-        def during(run):
-            def on_state(s):
-                if s.step == 3000 and "at" not in killed:
-                    os.kill(run.procs["reaction"].pid, signal.SIGKILL)
-                    killed["at"] = s.step
-            return on_state
+        during = support.kill_at_step("reaction", 3000, killed)
 
         path, _, failure = support.run_distributed(17714, "obs-brake", [
             ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
