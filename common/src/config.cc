@@ -1,5 +1,6 @@
 #include "cdi/common/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -138,6 +139,25 @@ std::string ConfigNode::GetString(const std::string& key,
     if (!ok) Fail(key, v, "one of {" + list + "}");
   }
   return v;
+}
+
+std::vector<std::string> ConfigNode::GetStringList(const std::string& key,
+                                                  const std::vector<std::string>& allowed) const {
+  const YAML::Node n = Require(key);
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  const std::string what = allowed.empty() ? "a non-empty list of strings" : "a non-empty list of {" + list + "}";
+  if (!n.IsSequence() || n.size() == 0) Fail(key, Describe(n), what);
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) Fail(key, Describe(n), what);
+    const std::string v = n[i].Scalar();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+      Fail(key + "[" + std::to_string(i) + "]", v, "one of {" + list + "}");
+    }
+    out.push_back(v);
+  }
+  return out;
 }
 
 std::string ConfigNode::GetStringOr(const std::string& key, const std::string& fallback,

@@ -53,4 +53,17 @@ ArmModel WithMassScale(const ArmModel& model, double mass_scale) {
   return out;
 }
 
+ArmModel WithFrictionScale(const ArmModel& model, double friction_scale) {
+  ArmModel out = model;
+  for (LinkParameters& l : out.links) {
+    l.viscous_friction *= friction_scale;
+    l.coulomb_friction *= friction_scale;
+  }
+  for (JointFlexibility& f : out.flexibility) {
+    f.motor_viscous_friction *= friction_scale;
+    f.motor_coulomb_friction *= friction_scale;
+  }
+  return out;
+}
+
 }  // namespace cdi

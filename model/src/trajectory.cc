@@ -1,5 +1,6 @@
 #include "cdi/model/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cdi {
@@ -29,6 +30,28 @@ void Trajectory::Evaluate(double t, JointVector* q, JointVector* qd, JointVector
       *qd = JointVector::Zero(n);
       *qdd = JointVector::Zero(n);
       return;
+    case Kind::kMinimumJerk: {
+      const double period = 2.0 * (move_time + dwell);
+      double tau = std::fmod(std::max(t, 0.0), period);
+      const bool back = tau >= move_time + dwell;
+      if (back) tau -= move_time + dwell;
+      const JointVector& a = back ? q1 : q0;
+      const JointVector& b = back ? q0 : q1;
+      if (tau >= move_time) {  // dwelling at b
+        *q = b;
+        *qd = JointVector::Zero(n);
+        *qdd = JointVector::Zero(n);
+        return;
+      }
+      const double u = tau / move_time;
+      const double s = u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+      const double ds = 30.0 * u * u * (1.0 + u * (-2.0 + u));
+      const double dds = 60.0 * u * (1.0 + u * (-3.0 + 2.0 * u));
+      *q = a + (b - a) * s;
+      *qd = (b - a) * (ds / move_time);
+      *qdd = (b - a) * (dds / (move_time * move_time));
+      return;
+    }
   }
 }
 
@@ -40,13 +63,15 @@ double Trajectory::PeakSpeed() const {
       return (2.0 * M_PI * amplitude.cwiseProduct(frequency)).cwiseAbs().maxCoeff();
     case Kind::kHold:
       return 0.0;
+    case Kind::kMinimumJerk:
+      return 1.875 * (q1 - q0).cwiseAbs().maxCoeff() / move_time;
   }
   return 0.0;
 }
 
 Trajectory ReadTrajectory(const ConfigNode& node, int num_joints) {
   Trajectory t;
-  const std::string type = node.GetString("type", {"constant_velocity", "sinusoid", "hold"});
+  const std::string type = node.GetString("type", {"constant_velocity", "sinusoid", "hold", "min_jerk"});
   t.q0 = node.GetVector("q0", num_joints, -100.0, 100.0);
   if (type == "constant_velocity") {
     t.kind = Trajectory::Kind::kConstantVelocity;
@@ -55,6 +80,11 @@ Trajectory ReadTrajectory(const ConfigNode& node, int num_joints) {
     t.kind = Trajectory::Kind::kSinusoid;
     t.amplitude = node.GetVector("amplitude", num_joints, -10.0, 10.0);
     t.frequency = node.GetVector("frequency", num_joints, 0.0, 100.0);
+  } else if (type == "min_jerk") {
+    t.kind = Trajectory::Kind::kMinimumJerk;
+    t.q1 = node.GetVector("q1", num_joints, -100.0, 100.0);
+    t.move_time = node.GetDouble("move_time", 1e-2, 1e4);
+    t.dwell = node.GetDouble("dwell", 0.0, 1e4);
   } else {
     t.kind = Trajectory::Kind::kHold;
   }

@@ -1,5 +1,9 @@
 #include "cdi/observer/observer_config.h"
 
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
 #include "cdi/common/config.h"
 
 namespace cdi {
@@ -21,8 +25,35 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   }
   c.friction_compensation = root.GetBool("friction_compensation");
   c.model_mass_scale = root.GetDouble("model_mass_scale", 0.5, 2.0);
+  c.model_friction_scale = root.GetDoubleOr("model_friction_scale", 1.0, 0.0, 10.0);
   root.Finish();
   return c;
+}
+
+void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write observer file " + path);
+  f << std::setprecision(17);
+  f << "# " << comment << "\n";
+  auto list = [&](const char* key, const JointVector& v, const char* unit) {
+    f << key << ": [";
+    for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v[i];
+    f << "]   # " << unit << "\n";
+  };
+  f << "name: " << c.name << "\n";
+  if (c.gains.kind == ObserverKind::kFirstOrder) {
+    f << "kind: first_order\n";
+    list("k_o", c.gains.k1, "[1/s]");
+  } else {
+    f << "kind: second_order\n";
+    list("k1", c.gains.k1, "[1/s]");
+    list("k2", c.gains.k2, "[1/s^2]");
+    list("k3", c.gains.k3, "[1/s]");
+  }
+  f << "friction_compensation: " << (c.friction_compensation ? "true" : "false") << "\n";
+  f << "model_mass_scale: " << c.model_mass_scale << "\n";
+  f << "model_friction_scale: " << c.model_friction_scale << "\n";
+  if (!f) throw std::runtime_error("failed writing observer file " + path);
 }
 
 }  // namespace cdi

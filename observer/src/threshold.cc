@@ -77,7 +77,7 @@ Threshold LoadThreshold(const std::string& path, int n) {
 void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write threshold file " + path);
-  f << std::setprecision(10);
+  f << std::setprecision(17);  // exact round trip: a replay uses the very band
   f << "# Dynamic threshold (paper eq. 15), written by cdi-calibrate.\n";
   for (std::size_t a = 0, b; a < comment.size(); a = b + 1) {
     b = comment.find('\n', a);

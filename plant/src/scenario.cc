@@ -1,6 +1,10 @@
 #include "cdi/plant/scenario.h"
 
 #include <cmath>
+#include <sstream>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
 
 #include "cdi/common/config.h"
 
@@ -58,13 +62,71 @@ Scenario LoadScenario(const std::string& path, const ArmModel& arm) {
     ob.wall_point = o.GetVector("wall_point", 2, -10.0, 10.0).head<2>();
     const Eigen::Vector2d n = o.GetVector("wall_normal", 2, -1.0, 1.0).head<2>();
     if (n.norm() < 0.5) o.Fail("wall_normal", "norm " + std::to_string(n.norm()), "a unit vector");
-    ob.wall_normal = n.normalized();
+    // Already unit (to rounding): kept as written, so a saved scenario reloads bit for bit.
+    ob.wall_normal = std::abs(n.norm() - 1.0) < 1e-12 ? Eigen::Vector2d(n) : Eigen::Vector2d(n.normalized());
     ob.stiffness = o.GetDouble("stiffness", 1.0, 1e12);
     ob.dissipation = o.GetDouble("dissipation", 0.0, 100.0);
+    ob.appear_time = o.GetDoubleOr("appear_time", 0.0, 0.0, 1e5);
     o.Finish();
   }
   root.Finish();
   return sc;
+}
+
+namespace {
+std::string List(const Eigen::VectorXd& v) {
+  std::ostringstream o;
+  o << std::setprecision(17) << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) o << (i ? ", " : "") << v[i];
+  o << "]";
+  return o.str();
+}
+}  // namespace
+
+void SaveScenario(const Scenario& sc, const std::string& path, const std::string& comment) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write scenario file " + path);
+  f << std::setprecision(17);
+  f << "# " << comment << "\n";
+  f << "name: " << sc.name << "\nduration: " << sc.duration << "   # [s]\ntrajectory:\n";
+  const Trajectory& t = sc.trajectory;
+  f << "  q0: " << List(t.q0) << "   # [rad]\n";
+  switch (t.kind) {
+    case Trajectory::Kind::kConstantVelocity:
+      f << "  type: constant_velocity\n  velocity: " << List(t.velocity) << "   # [rad/s]\n";
+      break;
+    case Trajectory::Kind::kSinusoid:
+      f << "  type: sinusoid\n  amplitude: " << List(t.amplitude) << "   # [rad]\n  frequency: "
+        << List(t.frequency) << "   # [Hz]\n";
+      break;
+    case Trajectory::Kind::kHold:
+      f << "  type: hold\n";
+      break;
+    case Trajectory::Kind::kMinimumJerk:
+      f << "  type: min_jerk\n  q1: " << List(t.q1) << "   # [rad]\n  move_time: " << t.move_time
+        << "   # [s]\n  dwell: " << t.dwell << "   # [s]\n";
+      break;
+  }
+  f << "forces:" << (sc.forces.empty() ? " []\n" : "\n");
+  for (const ForceSpec& fs : sc.forces) {
+    f << "  - link: " << fs.link + 1 << "\n    point: " << List(fs.point) << "   # [m]\n    frame: "
+      << (fs.body_fixed_direction ? "body" : "world") << "\n    vector: " << List(fs.vector) << "   # [N]\n";
+    const char* names[] = {"step", "ramp", "pulse", "half_sine"};
+    f << "    profile: " << names[static_cast<int>(fs.profile)] << "\n    onset: " << fs.onset << "   # [s]\n";
+    if (fs.profile == ForceProfile::kRamp) f << "    rise_time: " << fs.rise_time << "   # [s]\n";
+    if (fs.profile == ForceProfile::kPulse || fs.profile == ForceProfile::kHalfSine) {
+      f << "    duration: " << fs.duration << "   # [s]\n";
+    }
+  }
+  if (sc.has_obstacle) {
+    const ObstacleSpec& o = sc.obstacle;
+    f << "obstacle:\n  link: " << o.link + 1 << "\n  sphere_center: " << List(o.sphere_center)
+      << "   # [m]\n  sphere_radius: " << o.sphere_radius << "   # [m]\n  wall_point: " << List(o.wall_point)
+      << "   # [m]\n  wall_normal: " << List(o.wall_normal) << "\n  stiffness: " << o.stiffness
+      << "   # [Pa]\n  dissipation: " << o.dissipation << "   # [s/m]\n  appear_time: " << o.appear_time
+      << "   # [s]\n";
+  }
+  if (!f) throw std::runtime_error("failed writing scenario file " + path);
 }
 
 }  // namespace cdi

@@ -110,6 +110,11 @@ struct SimbodyArmPlant::Impl {
   std::unique_ptr<SimTK::CompliantContactSubsystem> contact;
   bool has_obstacle = false;
   ObstacleSpec obstacle;
+  // appear_time > 0: the wall sits on a slider along its inward normal,
+  // locked 1 km away until appear_time, then locked in place.
+  std::unique_ptr<MobilizedBody> wall;
+  bool wall_in_place = true;
+  static constexpr double kWallAway = 1e3;  // [m]
 
   Impl(const ArmModel& a, std::vector<ForceSpec> f, const PlantOptions& o, const Scenario* sc)
       : arm(a), options(o), forces(std::move(f)) {
@@ -157,9 +162,17 @@ struct SimbodyArmPlant::Impl {
       const Eigen::Vector2d into = -obstacle.wall_normal;
       const SimTK::Rotation rot(std::atan2(into.y(), into.x()), SimTK::ZAxis);
       const SimTK::ContactMaterial material(obstacle.stiffness, obstacle.dissipation, 0.0, 0.0, 0.0);
-      matter.Ground().updBody().addContactSurface(
-          SimTK::Transform(rot, ToVec3(obstacle.wall_point)),
-          SimTK::ContactSurface(SimTK::ContactGeometry::HalfSpace(), material));
+      const SimTK::ContactSurface surface(SimTK::ContactGeometry::HalfSpace(), material);
+      if (obstacle.appear_time > 0.0) {
+        // Slider x = the half-space's x (into the wall): q = kWallAway is out of reach.
+        SimTK::Body::Rigid body(SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(1.0)));
+        body.addContactSurface(SimTK::Transform(), surface);
+        wall = std::make_unique<MobilizedBody>(MobilizedBody::Slider(
+            matter.Ground(), SimTK::Transform(rot, ToVec3(obstacle.wall_point)), body, SimTK::Transform()));
+        breakpoints.push_back(obstacle.appear_time);
+      } else {
+        matter.Ground().updBody().addContactSurface(SimTK::Transform(rot, ToVec3(obstacle.wall_point)), surface);
+      }
     }
     arm_forces = new ArmForces(arm, links, rotors, forces);
     SimTK::Force::Custom(force_subsystem, arm_forces);  // takes ownership
@@ -275,6 +288,11 @@ void SimbodyArmPlant::Reset(const JointVector& q, const JointVector& qd, const J
   }
   s.setTime(0.0);
   m.motor->clearAllForces(s);
+  if (m.wall) {
+    m.system.realize(s, SimTK::Stage::Model);
+    m.wall->lockAt(s, Impl::kWallAway);
+    m.wall_in_place = false;
+  }
   m.integrator->initialize(s);
   step_index_ = 0;
   applied_torque_ = JointVector::Zero(m.arm.num_joints());
@@ -305,14 +323,28 @@ void SimbodyArmPlant::Step(const JointVector& motor_torque) {
     m.motor->setOneMobilityForce(s, m.driven[i], SimTK::MobilizerUIndex(0),
                                  motor_torque[static_cast<Eigen::Index>(i)]);
   }
-  m.integrator->reinitialize(SimTK::Stage::Dynamics, false);
   const double t0 = static_cast<double>(step_index_) * m.options.control_period;
   const double t1 = static_cast<double>(step_index_ + 1) * m.options.control_period;
   constexpr double kSnap = 1e-9;  // breakpoints this close to a boundary fall on it
+  // The wall steps in: an Instance-stage change (new lock), so the
+  // integrator restarts from Stage::Model.
+  auto place_wall = [&m](SimTK::State& state) {
+    m.system.realize(state, SimTK::Stage::Model);
+    m.wall->lockAt(state, 0.0);
+    m.wall_in_place = true;
+    return SimTK::Stage::Model;
+  };
+  SimTK::Stage changed = SimTK::Stage::Dynamics;
+  if (m.wall && !m.wall_in_place && m.obstacle.appear_time <= t0 + kSnap) changed = place_wall(s);
+  m.integrator->reinitialize(changed, false);
   for (double b : m.breakpoints) {
     if (b > t0 + kSnap && b < t1 - kSnap) {
       AdvanceTo(*m.integrator, b);
-      m.integrator->reinitialize(SimTK::Stage::Dynamics, false);
+      changed = SimTK::Stage::Dynamics;
+      if (m.wall && !m.wall_in_place && m.obstacle.appear_time <= b + kSnap) {
+        changed = place_wall(m.integrator->updAdvancedState());
+      }
+      m.integrator->reinitialize(changed, false);
     }
   }
   AdvanceTo(*m.integrator, t1);

@@ -180,5 +180,61 @@ TEST(SimbodyArmPlant, IntegratorNamesRoundTripAndUnknownNamesAreRefused) {
   }
 }
 
+// A wall that steps in at appear_time (sweep obstacles): the free-coasting,
+// frictionless, weightless arm passes through where the wall will be
+// without any force, and once it stands there the contact is the very one of
+// a wall that was always there (same Hertz/Hunt–Crossley contact).
+TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) {
+  ArmModel arm = test::RigidArm();
+  arm.gravity.setZero();
+  for (LinkParameters& l : arm.links) l.viscous_friction = l.coulomb_friction = 0.0;
+  Scenario sc;
+  sc.duration = 2.0;
+  sc.has_obstacle = true;
+  sc.obstacle.link = 1;
+  sc.obstacle.sphere_center = {0.4, 0.0};
+  sc.obstacle.sphere_radius = 0.03;
+  sc.obstacle.wall_point = {0.0, 0.5};  // a ceiling: the tip (0.9 m out) reaches it at ≈ 0.55 s
+  sc.obstacle.wall_normal = {0.0, -1.0};
+  const JointVector q0 = JointVector::Zero(2), qd0 = (JointVector(2) << 1.0, 0.0).finished();
+  const JointVector zero = JointVector::Zero(2);
+  std::vector<AppliedForce> forces;
+
+  // Absent until 1.9 s: the arm coasts on through y > 0.47 (from ≈ 0.55 s) untouched.
+  Scenario late = sc;
+  late.obstacle.appear_time = 1.9;
+  SimbodyArmPlant ghost(arm, late, PlantOptions{});
+  ghost.Reset(q0, qd0, q0, qd0);
+  for (int k = 0; k < 1800; ++k) {
+    ghost.Step(zero);
+    ghost.ActiveForces(&forces);
+    ASSERT_TRUE(forces.empty()) << "contact at t = " << ghost.state().time;
+  }
+  EXPECT_GT(PointPosition(arm, ghost.state().q, 1, {0.4, 0.0}).y(), 0.5);  // well inside the wall's place
+  EXPECT_LT((ghost.state().qd - qd0).cwiseAbs().maxCoeff(), 1e-9);     // free coasting: speed kept
+
+  // In place from 0.3 s (before the arm arrives) against always in place.
+  Scenario early = sc;
+  early.obstacle.appear_time = 0.3;
+  SimbodyArmPlant stepped_in(arm, early, PlantOptions{}), fixed(arm, sc, PlantOptions{});
+  stepped_in.Reset(q0, qd0, q0, qd0);
+  fixed.Reset(q0, qd0, q0, qd0);
+  double peak = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    stepped_in.Step(zero);
+    fixed.Step(zero);
+    stepped_in.ActiveForces(&forces);
+    for (const AppliedForce& f : forces) peak = std::max(peak, f.force_world.norm());
+    // Two error-controlled integrations (accuracy 1e-9; the stepped-in one
+    // restarts at 0.3 s and carries the locked wall's state) of one stiff
+    // contact: they agree to the plant's own accuracy class (4.9e-8 rad
+    // against CVODE over 10 s, README), not to rounding.
+    ASSERT_LT((stepped_in.state().q - fixed.state().q).cwiseAbs().maxCoeff(), 1e-7) << k;
+  }
+  EXPECT_GT(peak, 1.0);  // it was hit, and Hunt–Crossley dissipation took kinetic energy
+  EXPECT_LT(LinkKineticEnergy(arm, stepped_in.state().q, stepped_in.state().qd),
+            0.99 * LinkKineticEnergy(arm, q0, qd0));
+}
+
 }  // namespace
 }  // namespace cdi

@@ -44,6 +44,9 @@ class ConfigNode {
   std::string GetString(const std::string& key, const std::vector<std::string>& allowed = {}) const;
   std::string GetStringOr(const std::string& key, const std::string& fallback,
                           const std::vector<std::string>& allowed = {}) const;
+  /// A non-empty list of strings, each one of `allowed` (any if empty).
+  std::vector<std::string> GetStringList(const std::string& key,
+                                         const std::vector<std::string>& allowed = {}) const;
   /// A list of exactly `size` numbers in [min, max] (any length if size < 0).
   Eigen::VectorXd GetVector(const std::string& key, int size, double min, double max) const;
   Eigen::VectorXd GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback, int size,

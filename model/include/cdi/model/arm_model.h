@@ -62,4 +62,8 @@ ArmModel LoadArmModel(const std::string& path);
 /// `mass_scale`: an observer's or controller's imperfect model of the plant.
 ArmModel WithMassScale(const ArmModel& model, double mass_scale);
 
+/// The same arm with every friction coefficient (joint and motor, viscous and
+/// Coulomb) scaled by `friction_scale`: a model's friction error.
+ArmModel WithFrictionScale(const ArmModel& model, double friction_scale);
+
 }  // namespace cdi

@@ -14,13 +14,20 @@ struct ObserverConfig {
   std::string name;
   ObserverGains gains;
   bool friction_compensation = true;
-  double model_mass_scale = 1.0;  ///< observer model mass = nominal mass × this
+  double model_mass_scale = 1.0;      ///< observer model mass = nominal mass × this
+  double model_friction_scale = 1.0;  ///< observer model friction = nominal × this
 
   /// The observer's model of `nominal_arm`.
-  ArmModel Model(const ArmModel& nominal_arm) const { return WithMassScale(nominal_arm, model_mass_scale); }
+  ArmModel Model(const ArmModel& nominal_arm) const {
+    return WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
+  }
 };
 
-/// first_order: key k_o [1/s]; second_order: k1 [1/s], k2 [1/s²], k3 [1/s].
+/// first_order: key k_o [1/s]; second_order: k1 [1/s], k2 [1/s²], k3 [1/s];
+/// model_friction_scale is optional (default 1).
 ObserverConfig LoadObserverConfig(const std::string& path, int num_joints);
+/// Writes `config` in the format LoadObserverConfig reads (numbers exact to
+/// the last bit), so a generated observer can be run by cdi-observer.
+void SaveObserverConfig(const ObserverConfig& config, const std::string& path, const std::string& comment);
 
 }  // namespace cdi

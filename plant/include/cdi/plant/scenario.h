@@ -36,6 +36,8 @@ struct ForceSpec {
 
 /// A compliant obstacle: a sphere on one link against a fixed wall (a
 /// half-space), with Simbody's Hertz/Hunt–Crossley compliant contact.
+/// With appear_time > 0 the wall steps into the arm's workspace at that time
+/// (a person or object entering the path): before it, it stands out of reach.
 struct ObstacleSpec {
   int link = 0;                              ///< 0-based link carrying the sphere
   Eigen::Vector2d sphere_center{0, 0};       ///< in the link frame [m]
@@ -44,6 +46,7 @@ struct ObstacleSpec {
   Eigen::Vector2d wall_normal{0, -1};        ///< wall's outward normal (into free space), world
   double stiffness = 1e6;                    ///< Hertz modulus [Pa]
   double dissipation = 0.5;                  ///< Hunt–Crossley dissipation [s/m]
+  double appear_time = 0.0;                  ///< in place from this time on [s]
 };
 
 struct Scenario {
@@ -58,6 +61,10 @@ struct Scenario {
 /// Loads a scenario for an arm with `num_joints` joints; link indices in the
 /// file are 1-based and checked against the arm.
 Scenario LoadScenario(const std::string& path, const ArmModel& arm);
+
+/// Writes `scenario` in the format LoadScenario reads, numbers exact to the
+/// last bit (a generated sweep case run by cdi-plant is the same case).
+void SaveScenario(const Scenario& scenario, const std::string& path, const std::string& comment);
 
 /// One active external force, evaluated: what ground truth reports.
 struct AppliedForce {
