@@ -25,30 +25,56 @@ double Slope(const std::vector<double>& x, const std::vector<double>& y) {
   return den > 0 ? std::max(0.0, (n * sxy - sx * sy) / den) : 0.0;
 }
 
-}  // namespace
-
-Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
+// Runs the calibration motions once with every observer of `base` watching.
+// runs[i] are observer i's runs.
+std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
   const int n = base.arm.num_joints();
-  std::vector<Run> runs;
+  std::vector<std::vector<Run>> runs(base.observers.size());
   for (double v : spec.speeds) {
     for (std::uint64_t seed : spec.seeds) {
       ClosedLoopSetup s = base;
       s.scenario = FreeMotion(n, v, spec.duration);
       s.seed = seed;
       s.duration = spec.duration;
-      s.observers = {base.observers[index]};
       s.thresholds.clear();
+      s.react = false;
       const ClosedLoopTrace tr = RunClosedLoop(s);
-      Run run{v, {}, {}, {}};
-      for (std::size_t k = 0; k < tr.t.size(); ++k) {
-        if (tr.t[k] < spec.settle) continue;
-        run.t.push_back(tr.t[k]);
-        run.r.push_back(tr.observers[0].r[k]);
-        run.qd.push_back(tr.qd[k]);
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        Run run{v, {}, {}, {}};
+        for (std::size_t k = 0; k < tr.t.size(); ++k) {
+          if (tr.t[k] < spec.settle) continue;
+          run.t.push_back(tr.t[k]);
+          run.r.push_back(tr.observers[i].r[k]);
+          run.qd.push_back(tr.qd[k]);
+        }
+        runs[i].push_back(std::move(run));
       }
-      runs.push_back(std::move(run));
     }
   }
+  return runs;
+}
+
+Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec);
+
+}  // namespace
+
+Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
+  ClosedLoopSetup one = base;
+  one.observers = {base.observers.at(index)};
+  return Fit(CalibrationRuns(one, spec)[0], base.arm.num_joints(), spec);
+}
+
+std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
+  std::vector<Threshold> out;
+  for (const std::vector<Run>& runs : CalibrationRuns(base, spec)) {
+    out.push_back(Fit(runs, base.arm.num_joints(), spec));
+  }
+  return out;
+}
+
+namespace {
+
+Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec) {
   Threshold th;
   th.mode = spec.mode;
   th.active_after = spec.settle;
@@ -120,4 +146,5 @@ Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const Calibr
   return th;
 }
 
+}  // namespace
 }  // namespace cdi

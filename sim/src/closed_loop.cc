@@ -1,5 +1,6 @@
 #include "cdi/sim/closed_loop.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "cdi/plant/arm_sensors.h"
@@ -50,13 +51,20 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.t.push_back(x.time);
     trace.q.push_back(x.q);
     trace.qd.push_back(x.qd);
+    trace.theta.push_back(x.theta);
     trace.tau_ext.push_back(plant.ExternalJointTorque());
     plant.ActiveForces(&forces);
     double contact = 0.0;
+    Eigen::Vector2d total = Eigen::Vector2d::Zero();
+    int link = -1;
     for (const AppliedForce& f : forces) {
       if (f.from_obstacle) contact += f.force_world.norm();
+      total += f.force_world;
+      link = std::max(link, f.link);
     }
     trace.contact_force.push_back(contact);
+    trace.force_world.push_back(total);
+    trace.force_link.push_back(link);
     ObserverView view;
     for (std::size_t i = 0; i < observers.size(); ++i) {
       const JointVector& r = observers[i].Update(x);
@@ -70,6 +78,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
         }
         ot.lower.push_back(lo);
         ot.upper.push_back(hi);
+        ot.collision_link.push_back(detectors[i].detection().collision ? detectors[i].detection().collision_link : -1);
         if (setup.react && i == setup.reaction_observer) {
           view.collision = detectors[i].detection().collision;
           view.r = r;

@@ -36,4 +36,8 @@ struct CalibrationSpec {
 /// seed and duration are replaced by the calibration runs).
 Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec);
 
+/// Calibrates every observer of `setup` from the same runs (the observers do
+/// not act on the loop, so element i equals Calibrate(setup, i, spec)).
+std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
+
 }  // namespace cdi

@@ -34,15 +34,19 @@ struct ClosedLoopSetup {
 };
 
 struct ObserverTrace {
-  std::vector<JointVector> r, lower, upper;  ///< per sample [N·m]
+  std::vector<JointVector> r, lower, upper;  ///< per sample [N·m] (bands only with thresholds)
+  std::vector<int> collision_link;           ///< per sample: latched link, 0-based, −1 = none
   Detection detection;                       ///< at the end of the run
 };
 
 struct ClosedLoopTrace {
   std::vector<double> t;             ///< [s]
   std::vector<JointVector> q, qd;    ///< measured
+  std::vector<JointVector> theta;    ///< measured motor angles [rad] (rigid: = q)
   std::vector<JointVector> tau_ext;  ///< true τ_e [N·m]
   std::vector<double> contact_force; ///< |obstacle contact force| [N]
+  std::vector<Eigen::Vector2d> force_world;  ///< sum of the active external forces, world [N]
+  std::vector<int> force_link;       ///< link of the (most distal) active force, 0-based, −1 = none
   std::vector<ReactionMode> mode;    ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
 };
