@@ -18,3 +18,7 @@ target_link_libraries(cdi-reference PRIVATE cdi::sim CLI11::CLI11 cdi_warnings)
 foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference)
   target_include_directories(${app} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 endforeach()
+
+add_executable(cdi-sweep cdi-sweep/main.cc)
+target_link_libraries(cdi-sweep PRIVATE cdi::sweep CLI11::CLI11 cdi_warnings)
+target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

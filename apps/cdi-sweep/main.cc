@@ -1,0 +1,174 @@
+/// cdi-sweep — the detection benchmark at scale, in process on all cores.
+///
+/// Runs a sweep file (config/sweeps/*.yaml; see cdi/sweep/sweep_spec.h and
+/// sweep_plan.h): collision runs over arms, model errors, motions, force
+/// profiles, points, directions, magnitudes and onsets, each with every
+/// sensor profile and every detector at every threshold scale side by side,
+/// and collision-free runs for false alarms per hour; the real Simbody plant,
+/// sensors, tracking controller and observers (cdi::sim), no LCM. Writes
+///   DIR/rows.csv                 one row per run × sensor × detector × scale
+///   DIR/rows-<i>-of-<N>.csv      the same for shard i of N (--shard i/N)
+///   DIR/thresholds/*.yaml        the calibrated bands (unsharded, or shard 0)
+///   DIR/run-<i>-of-<N>.txt       what ran: runs, simulated and wall time
+/// `cdi-run sweep` turns rows into report.md, summary.json and plots; it also
+/// merges shards (same summary, bit for bit, as one unsharded run).
+///
+///   cdi-sweep config/sweeps/quick.yaml --out out/sweep [--jobs 2] [--shard 0/4]
+///   cdi-sweep SWEEP --emit-case ITEM:SENSOR --out DIR   one case as config files
+///       for the LCM processes, plus its in-process trace (expected.csv)
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <thread>
+#include <unistd.h>
+
+#include "cdi/sweep/sweep_runner.h"
+
+namespace {
+
+using namespace cdi;
+
+std::string Clock(double s) {
+  char b[32];
+  if (s < 0 || !std::isfinite(s)) return "?";
+  const long t = static_cast<long>(s + 0.5);
+  if (t >= 3600) {
+    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  } else {
+    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  }
+  return b;
+}
+
+std::string ThresholdName(const SweepSpec& spec, std::size_t a, std::size_t e, std::size_t s, std::size_t d) {
+  return spec.arms[a].name + "_" + spec.model_errors[e].name + "_" + spec.sensors[s].name + "_" +
+         spec.detectors[d].name + ".yaml";
+}
+
+// One collision case for one sensor as the files cdi-plant, cdi-reaction and
+// cdi-observer read, and the in-process trace of exactly those files.
+int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& which, const std::string& out,
+             int jobs) {
+  const auto colon = which.find(':');
+  if (colon == std::string::npos) throw std::invalid_argument("--emit-case '" + which + "': expected ITEM:SENSOR");
+  const std::size_t item = std::stoul(which.substr(0, colon));
+  const int sensor = std::stoi(which.substr(colon + 1));
+  const std::vector<SweepItem> plan = PlanSweep(spec);
+  if (item >= plan.size() || plan[item].kind != SweepItem::Kind::kCollision) {
+    throw std::invalid_argument("--emit-case: item " + std::to_string(item) + " is not a collision case of " +
+                                spec.file + " (it has " + std::to_string(plan.size()) + " items)");
+  }
+  if (sensor < 0 || sensor >= static_cast<int>(spec.sensors.size())) {
+    throw std::invalid_argument("--emit-case: sensor " + std::to_string(sensor) + " out of range");
+  }
+  const SweepItem& it = plan[item];
+  std::filesystem::create_directories(out);
+  const SweepThresholds th = CalibrateSweep(spec, jobs, nullptr);
+  ClosedLoopSetup setup = ItemSetup(spec, it, sensor);
+  const std::string scenario_path = out + "/scenario.yaml";
+  SaveScenario(setup.scenario, scenario_path, "sweep " + spec.name + ", item " + std::to_string(item));
+  setup.scenario = LoadScenario(scenario_path, setup.arm);
+  std::ofstream info(out + "/case.txt");
+  info << std::setprecision(17);
+  info << "arm " << root << "/" << spec.arms[static_cast<std::size_t>(it.arm)].file << "\n";
+  info << "sensor " << root << "/" << spec.sensors[static_cast<std::size_t>(sensor)].file << "\n";
+  info << "seed " << setup.seed << "\n";
+  info << "integrator " << PlantIntegratorName(spec.plant.integrator) << "\n";
+  info << "accuracy " << spec.plant.accuracy << "\n";
+  info << "duration " << it.duration << "\n";
+  for (std::size_t d = 0; d < setup.observers.size(); ++d) {
+    const std::string o = out + "/observer_" + setup.observers[d].name + ".yaml";
+    const std::string t = out + "/threshold_" + setup.observers[d].name + ".yaml";
+    SaveObserverConfig(setup.observers[d], o, "sweep detector with the case's model error");
+    SaveThreshold(th[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
+                    [static_cast<std::size_t>(sensor)][d],
+                  t, "sweep " + spec.name);
+    setup.observers[d] = LoadObserverConfig(o, 2);
+    setup.thresholds.push_back(LoadThreshold(t, 2));
+    info << "observer " << o << " " << t << "\n";
+  }
+  const ClosedLoopTrace tr = RunClosedLoop(setup);
+  std::FILE* f = std::fopen((out + "/expected.csv").c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + out + "/expected.csv");
+  std::fprintf(f, "step,observer,r1,r2,lower1,lower2,upper1,upper2,collision_link\n");
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    for (std::size_t d = 0; d < tr.observers.size(); ++d) {
+      const ObserverTrace& o = tr.observers[d];
+      std::fprintf(f, "%zu,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", k, setup.observers[d].name.c_str(),
+                   o.r[k][0], o.r[k][1], o.lower[k][0], o.lower[k][1], o.upper[k][0], o.upper[k][1],
+                   o.collision_link[k] + 1);
+    }
+  }
+  std::fclose(f);
+  std::printf("cdi-sweep: wrote case %zu (sensor %s) to %s\n", item, spec.sensors[static_cast<std::size_t>(sensor)].name.c_str(),
+              out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string sweep_path, out, shard = "0/1", emit, root = CDI_SOURCE_DIR;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool quiet = false;
+  CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
+  app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--out", out, "output folder")->required();
+  app.add_option("--shard", shard, "run part i of N (i/N, 0-based)");
+  app.add_option("--jobs", jobs, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  app.add_option("--root", root, "folder the sweep file's relative config paths start from")->capture_default_str();
+  app.add_option("--emit-case", emit, "ITEM:SENSOR: write one collision case as config files and its in-process trace");
+  app.add_flag("--quiet", quiet, "no progress line");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const SweepSpec spec = LoadSweepSpec(sweep_path, root);
+    if (!emit.empty()) return EmitCase(spec, root, emit, out, jobs);
+    SweepOptions opt;
+    opt.jobs = jobs;
+    if (std::sscanf(shard.c_str(), "%d/%d", &opt.shard_index, &opt.shard_count) != 2) {
+      throw std::invalid_argument("--shard '" + shard + "': expected i/N");
+    }
+    const bool tty = isatty(2) != 0;
+    double last_line = -1e9;
+    opt.progress = [&](const SweepProgress& p) {
+      if (quiet) return;
+      const bool end = p.done == p.total && p.wall_seconds > 0;
+      if (!tty && !end && p.wall_seconds - last_line < 10.0) return;  // a line every 10 s in logs
+      last_line = p.wall_seconds;
+      const double rate = p.wall_seconds > 0 ? p.simulated_seconds / p.wall_seconds : 0.0;
+      const double eta = p.done > 0 ? p.wall_seconds * static_cast<double>(p.total - p.done) / static_cast<double>(p.done) : -1;
+      std::fprintf(stderr, "%scdi-sweep: %zu/%zu runs, %.2f h simulated, %.1fx real time, elapsed %s, ETA %s%s",
+                   tty ? "\r" : "", p.done, p.total, p.simulated_seconds / 3600.0, rate, Clock(p.wall_seconds).c_str(),
+                   end ? "0m00s" : Clock(eta).c_str(), tty && !end ? "   " : "\n");
+    };
+    std::filesystem::create_directories(out);
+    const SweepResult r = RunSweep(spec, opt);
+    const bool whole = opt.shard_count == 1;
+    const std::string tag = std::to_string(opt.shard_index) + "-of-" + std::to_string(opt.shard_count);
+    WriteRowsCsv(spec, r.rows, out + (whole ? "/rows.csv" : "/rows-" + tag + ".csv"));
+    if (opt.shard_index == 0) {
+      std::filesystem::create_directories(out + "/thresholds");
+      for (std::size_t a = 0; a < spec.arms.size(); ++a)
+        for (std::size_t e = 0; e < spec.model_errors.size(); ++e)
+          for (std::size_t s = 0; s < spec.sensors.size(); ++s)
+            for (std::size_t d = 0; d < spec.detectors.size(); ++d)
+              SaveThreshold(r.thresholds[a][e][s][d], out + "/thresholds/" + ThresholdName(spec, a, e, s, d),
+                            "sweep " + spec.name + " calibration");
+    }
+    std::ofstream info(out + "/run-" + tag + ".txt");
+    info << "sweep " << spec.name << " (" << sweep_path << ")\nshard " << opt.shard_index << "/" << opt.shard_count
+         << "\njobs " << opt.jobs << "\nrows " << r.rows.size() << "\nsimulated_s " << r.simulated_seconds
+         << "\nwall_s " << r.wall_seconds << "\n";
+    std::printf("cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "
+                "(%.1f simulated s per wall s)\n",
+                spec.name.c_str(), opt.shard_index, opt.shard_count, r.rows.size(), r.simulated_seconds / 3600.0,
+                r.wall_seconds, opt.jobs, r.simulated_seconds / r.wall_seconds);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cdi-sweep: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,12 @@
+# cdi::sweep — the detection benchmark at scale (DESIGN.md §9), on top of
+# cdi::sim: a sweep file's plan of collision and collision-free runs, their
+# calibration, the in-process runs on all cores, ground-truth metrics, the
+# statistical limit, and machine-readable rows. No LCM.
+cdi_add_library(sweep
+  SOURCES src/sweep_spec.cc src/sweep_plan.cc src/statistical_limit.cc src/sweep_runner.cc
+  PUBLIC_DEPS cdi::sim Threads::Threads)
+
+cdi_add_test(sweep_test
+  SOURCES test/statistical_limit_test.cc test/sweep_test.cc
+  DEPS cdi::sweep
+  LABELS "slow")

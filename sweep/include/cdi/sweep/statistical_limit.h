@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// The statistical limit of detection delay (DESIGN.md §9): the delay of a
+/// clairvoyant matched-filter detector that knows the onset t0, the force's
+/// effect on the encoders and the sensor noise, and uses the same encoders.
+///
+/// Signal: Δy_k = y_k(with force) − y_k(without), the closed-loop change of
+/// every encoder reading the detectors get (link angles q; on a flexible arm
+/// also the motor angles θ), from two noise-free runs that differ only in the
+/// force. Noise: each reading carries white noise of variance
+///   σ² = σ_n² + δ²/12,   δ = 2π / counts_per_rev
+/// (white noise plus uniform quantization, which is white from sample to
+/// sample at speed; holding still it is not, and the Gaussian bound is then
+/// optimistic). The matched filter over samples t0 ≤ t_k ≤ t0 + T has
+///   SNR(T) = sqrt(Σ_k ‖Δy_k‖² / σ²).
+/// A detector that tests once per sample at false-alarm rate R [1/h] and
+/// sample rate f_s has a false-alarm probability α = R / (3600 f_s) per test;
+/// at SNR = z(R) = Φ⁻¹(1 − α) the clairvoyant test detects with probability
+/// 1/2. The limit at rate R is therefore the median delay
+///   T*(R) = min { t_k − t0 : SNR(t_k − t0) ≥ z(R) },
+/// below which no detector with these sensors has its median delay at that
+/// rate. Ideal sensors (σ = 0): the first sample at which any reading —
+/// there the velocities are measured too, not differenced — has moved by
+/// more than 1e-12 (rad, rad/s; ≈ 100× the rounding of these numbers).
+
+#include <vector>
+
+#include "cdi/model/types.h"
+#include "cdi/plant/sensor_model.h"
+
+namespace cdi {
+
+/// σ of one encoder reading, sqrt(σ_n² + δ²/12) [rad].
+double EncoderNoiseStd(const SensorProfile& profile);
+
+/// z(R) = Φ⁻¹(1 − R / (3600 f_s)): the matched-filter threshold for a false-
+/// alarm rate R [1/h] at sample rate f_s [Hz]; 0 when α ≥ 1/2.
+double MatchedFilterThreshold(double rate_per_hour, double sample_rate);
+
+/// T*(z) for each z: the delay [s] from onset sample `onset` to the first
+/// sample at which SNR ≥ z, or −1 if it is not reached by the last sample.
+/// `delta[k]` is Δy at sample k (all readings stacked), `t[k]` its time.
+std::vector<double> LimitDelays(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& delta,
+                                std::size_t onset, double sigma, const std::vector<double>& z);
+
+}  // namespace cdi

@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// The runs of a sweep, in a fixed order, each reproducible alone.
+///
+/// Collision cases: the product arm × model error × motion × profile × link ×
+/// draw; each case draws its force magnitude (log-uniform), point along the
+/// link, direction in the link frame and onset time (uniform: a random phase
+/// of the motion) from its own seeded generator, and runs once per sensor
+/// profile with the same force. Obstacle cases need the sphere to move at the
+/// onset (≥ 2 cm/s); onsets are redrawn until it does, and motions where it
+/// never does (holding still) have no obstacle cases.
+/// False-alarm runs: per arm × sensor, ⌈hours·3600 / run_duration⌉
+/// collision-free runs, cycling over model errors and motions.
+/// Seeds: every run's noise seed is a hash of the sweep seed and the run's
+/// index, never one of the calibration seeds.
+
+#include <cstdint>
+#include <vector>
+
+#include "cdi/plant/scenario.h"
+#include "cdi/sweep/sweep_spec.h"
+
+namespace cdi {
+
+struct SweepItem {
+  enum class Kind { kCollision, kFree };
+  Kind kind = Kind::kCollision;
+  std::size_t index = 0;   ///< position in the plan
+  int arm = 0, model_error = 0, motion = 0;
+  int sensor = -1;         ///< free runs: the one sensor; collision cases run every sensor
+  // Collision cases:
+  SweepProfile profile = SweepProfile::kStep;
+  int link = 0;            ///< 0-based
+  int draw = 0;
+  double magnitude = 0.0;  ///< [N] (obstacle: not set, the contact decides)
+  double point_fraction = 1.0;
+  double direction_deg = 90.0;
+  double onset = 0.0;      ///< [s]
+  std::uint64_t seed = 0;  ///< sensor noise seed (collision: of sensor 0; sensor s uses seed + s)
+  double duration = 0.0;   ///< [s]
+};
+
+std::vector<SweepItem> PlanSweep(const SweepSpec& spec);
+
+/// The scenario of a collision case (its force or moving-in obstacle), or of a
+/// collision-free run.
+Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
+
+/// The detectors of a run: the sweep's observers with the model error applied.
+std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int model_error);
+
+}  // namespace cdi

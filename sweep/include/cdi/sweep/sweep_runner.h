@@ -1,0 +1,95 @@
+#pragma once
+/// @file
+/// Runs a sweep in process (cdi::sim: the real Simbody plant, sensors,
+/// tracking controller and every detector side by side on the same measured
+/// stream), on all cores, and writes one row per run × sensor × detector ×
+/// threshold scale. Metrics come from ground truth only (DESIGN.md §9):
+///  - onset t0: the first sample with an external force (or contact);
+///  - a detection: the first latch at or after t0, within `window`; delay =
+///    latch time − t0; isolated link: the latched link `settle_estimate`
+///    after the latch (eqs. 13–14, refined during the contact episode);
+///    force error |F̂ − F| at the latch and `settle_estimate` later (F̂: the
+///    least-squares force at the link's distal end that explains r);
+///  - a false alarm: a latch while no force acts, after the hold-off; the
+///    detector is re-armed once that contact episode ends, so every episode
+///    counts once; exposure: the force-free time after the hold-off (the
+///    collision-free runs, and the time before t0 of the collision runs);
+///  - the statistical limit at each rate of limit_rates_per_hour
+///    (statistical_limit.h), per collision run and sensor.
+/// Thresholds: per arm × model error × sensor, every detector calibrated by
+/// cdi::CalibrateAll on the calibration seeds (constant-velocity motions,
+/// constant r0, widened band); a scale s multiplies the band's half-width
+/// (K4 and K5). Rows are in plan order, whatever the number of threads.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cdi/observer/threshold.h"
+#include "cdi/sweep/sweep_plan.h"
+
+namespace cdi {
+
+struct SweepRow {
+  std::size_t item = 0;
+  bool collision = true;
+  int arm = 0, model_error = 0, motion = 0, sensor = 0, detector = 0, scale = 0;
+  SweepProfile profile = SweepProfile::kStep;
+  int link = -1, draw = 0;  ///< link 0-based (collision)
+  std::uint64_t seed = 0;
+  double magnitude = 0, point_fraction = 0, direction_deg = 0;
+  double onset = -1;          ///< t0 from ground truth [s]; −1 no force reached the arm
+  bool detected = false;
+  double delay = -1;          ///< [s]
+  int latch_link = -1, isolated_link = -1;  ///< 0-based
+  int false_alarms = 0;
+  double exposure = 0;        ///< force-free time after the hold-off [s]
+  double force_error_latch = -1, force_error_settled = -1;  ///< [N]
+  double force_at_latch = -1; ///< |F| true at the latch [N]
+  std::vector<double> limit;  ///< per limit rate [s]; −1 not reached in the window
+  double simulated = 0;       ///< this run's length [s]
+};
+
+/// Thresholds[arm][model_error][sensor][detector].
+using SweepThresholds = std::vector<std::vector<std::vector<std::vector<Threshold>>>>;
+
+struct SweepProgress {
+  std::size_t done = 0, total = 0;
+  double simulated_seconds = 0.0, wall_seconds = 0.0;
+};
+
+struct SweepOptions {
+  int shard_index = 0, shard_count = 1;  ///< items with index % count == index
+  int jobs = 1;                          ///< worker threads
+  /// Called from the calling thread about once a second, and at the end.
+  std::function<void(const SweepProgress&)> progress;
+};
+
+struct SweepResult {
+  std::vector<SweepRow> rows;
+  SweepThresholds thresholds;
+  double simulated_seconds = 0.0;  ///< plant time of all runs incl. calibration and the limit's twins
+  double wall_seconds = 0.0;
+};
+
+/// Calibrates, runs the shard's items and returns their rows.
+SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& options);
+
+/// Calibrates every arm × model error × sensor (all detectors), `jobs` threads.
+SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulated_seconds);
+
+/// The in-process setup of one run (collision item: for sensor `sensor`).
+ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sensor);
+
+/// Runs one item: its rows (and the simulated time it cost).
+std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thresholds,
+                              const SweepItem& item, double* simulated_seconds);
+
+/// Threshold with the band half-width scaled by `scale`.
+Threshold ScaledThreshold(const Threshold& th, double scale);
+
+/// CSV: a header line, then one line per row; numbers to 17 significant digits.
+void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path);
+
+}  // namespace cdi

@@ -1,0 +1,376 @@
+#include "cdi/sweep/sweep_runner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include "cdi/observer/collision_detector.h"
+#include "cdi/sim/closed_loop.h"
+#include "cdi/sweep/statistical_limit.h"
+
+namespace cdi {
+namespace {
+
+constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Runs fn(i) for i in [0, n) on `jobs` threads; the calling thread reports
+// progress(done) about once a second. The first exception is rethrown.
+void ParallelFor(std::size_t n, int jobs, const std::function<void(std::size_t)>& fn,
+                 const std::function<void(std::size_t)>& progress) {
+  std::atomic<std::size_t> next{0}, done{0};
+  std::exception_ptr error;
+  std::mutex mutex;
+  std::condition_variable cv;
+  auto worker = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+      try {
+        fn(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        next = n;
+      }
+      ++done;
+      cv.notify_one();
+    }
+  };
+  std::vector<std::thread> threads;
+  const int count = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(n, 1))));
+  for (int j = 0; j < count; ++j) threads.emplace_back(worker);
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (done.load() < n && !error) {
+      cv.wait_for(lock, std::chrono::seconds(1));
+      if (progress && done.load() < n) progress(done.load());
+    }
+  }
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+struct Outcome {
+  bool detected = false;
+  double delay = -1;
+  int latch_link = -1, isolated_link = -1, false_alarms = 0;
+  double exposure = 0, force_error_latch = -1, force_error_settled = -1, force_at_latch = -1;
+};
+
+// One detector at one band on one recorded run (see the header for the rules).
+Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th, const ArmModel& model,
+                 std::size_t onset, const SweepCollisions& c, double dt) {
+  Outcome o;
+  const int n = model.num_joints();
+  CollisionDetector det(n);
+  JointVector lo(n), hi(n);
+  double settle_at = -1;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const double t = tr.t[k];
+    const JointVector& r = tr.observers[obs].r[k];
+    th.Band(t, tr.qd[k], &lo, &hi);
+    const bool latched = det.Update(t, r, lo, hi);
+    const Detection& d = det.detection();
+    if (onset == kNone || k < onset) {
+      if (t >= th.active_after) o.exposure += dt;
+      if (latched) ++o.false_alarms;
+      if (d.collision && !d.episode_open) det.Reset();  // re-arm after the episode
+      continue;
+    }
+    const double since = t - tr.t[onset];
+    if (!o.detected) {
+      if (since > c.window) break;
+      if (!latched) continue;
+      o.detected = true;
+      o.delay = since;
+      o.latch_link = d.latch_link;
+      o.force_at_latch = tr.force_world[k].norm();
+      o.force_error_latch =
+          (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
+      settle_at = t + c.settle_estimate;
+    }
+    if (t >= settle_at - 1e-9 || k + 1 == tr.t.size()) {
+      o.isolated_link = d.collision_link;
+      o.force_error_settled =
+          (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
+      break;
+    }
+  }
+  return o;
+}
+
+std::size_t OnsetIndex(const ClosedLoopTrace& tr) {
+  for (std::size_t k = 0; k < tr.force_link.size(); ++k) {
+    if (tr.force_link[k] >= 0) return k;
+  }
+  return kNone;
+}
+
+}  // namespace
+
+Threshold ScaledThreshold(const Threshold& th, double scale) {
+  Threshold out = th;
+  out.k4 *= scale;
+  out.k5 *= scale;
+  return out;
+}
+
+ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& it, int sensor) {
+  const SweepArm& arm = spec.arms[static_cast<std::size_t>(it.arm)];
+  ClosedLoopSetup s;
+  s.arm = arm.arm;
+  s.tracking = arm.tracking;
+  s.scenario = ItemScenario(spec, it);
+  s.sensor = spec.sensors[static_cast<std::size_t>(sensor)].profile;
+  s.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(sensor);
+  s.plant = spec.plant;
+  s.duration = it.duration;
+  s.observers = ItemDetectors(spec, it.model_error);
+  return s;
+}
+
+SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulated) {
+  const std::size_t na = spec.arms.size(), ne = spec.model_errors.size(), ns = spec.sensors.size();
+  SweepThresholds th(na, std::vector<std::vector<std::vector<Threshold>>>(
+                             ne, std::vector<std::vector<Threshold>>(ns)));
+  ParallelFor(
+      na * ne * ns, jobs,
+      [&](std::size_t i) {
+        const std::size_t a = i / (ne * ns), e = (i / ns) % ne, s = i % ns;
+        ClosedLoopSetup setup;
+        setup.arm = spec.arms[a].arm;
+        setup.tracking = spec.arms[a].tracking;
+        setup.sensor = spec.sensors[s].profile;
+        setup.plant = spec.plant;
+        setup.observers = ItemDetectors(spec, static_cast<int>(e));
+        th[a][e][s] = CalibrateAll(setup, spec.calibration);
+      },
+      nullptr);
+  if (simulated) {
+    *simulated += static_cast<double>(na * ne * ns * spec.calibration.speeds.size() *
+                                      spec.calibration.seeds.size()) *
+                  spec.calibration.duration;
+  }
+  return th;
+}
+
+std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thresholds, const SweepItem& it,
+                              double* simulated) {
+  const ArmModel& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
+  const double dt = spec.plant.control_period;
+  std::vector<ObserverConfig> detectors = ItemDetectors(spec, it.model_error);
+  std::vector<ArmModel> models;
+  for (const ObserverConfig& d : detectors) models.push_back(d.Model(arm));
+  std::vector<double> z;
+  for (double rate : spec.limit_rates_per_hour) z.push_back(MatchedFilterThreshold(rate, 1.0 / dt));
+
+  std::vector<int> sensors;
+  if (it.kind == SweepItem::Kind::kFree) {
+    sensors.push_back(it.sensor);
+  } else {
+    for (int s = 0; s < static_cast<int>(spec.sensors.size()); ++s) sensors.push_back(s);
+  }
+  std::vector<ClosedLoopTrace> traces;
+  for (int s : sensors) {
+    traces.push_back(RunClosedLoop(ItemSetup(spec, it, s)));
+    *simulated += it.duration;
+  }
+
+  // The limit's signal: the noise-free closed loop with and without the force.
+  std::vector<Eigen::VectorXd> delta, delta_all;  // angles; angles and velocities
+  std::size_t limit_onset = kNone;
+  if (it.kind == SweepItem::Kind::kCollision) {
+    ClosedLoopSetup ideal = ItemSetup(spec, it, 0);
+    ideal.sensor = SensorProfile{};
+    ideal.observers.clear();
+    const ClosedLoopTrace* forced = nullptr;
+    ClosedLoopTrace own;
+    for (std::size_t i = 0; i < sensors.size(); ++i) {
+      if (spec.sensors[static_cast<std::size_t>(sensors[i])].profile.ideal()) forced = &traces[i];
+    }
+    if (!forced) {
+      own = RunClosedLoop(ideal);
+      *simulated += it.duration;
+      forced = &own;
+    }
+    ClosedLoopSetup twin_setup = ideal;
+    twin_setup.scenario.forces.clear();
+    twin_setup.scenario.has_obstacle = false;
+    const ClosedLoopTrace twin = RunClosedLoop(twin_setup);
+    *simulated += it.duration;
+    limit_onset = OnsetIndex(*forced);
+    const Eigen::Index n = arm.num_joints();
+    for (std::size_t k = 0; k < forced->t.size(); ++k) {
+      Eigen::VectorXd d(arm.flexible ? 2 * n : n);
+      d.head(n) = forced->q[k] - twin.q[k];
+      if (arm.flexible) d.tail(n) = forced->theta[k] - twin.theta[k];
+      Eigen::VectorXd all(d.size() + n);
+      all << d, forced->qd[k] - twin.qd[k];  // ideal sensors measure velocity too
+      delta.push_back(d);
+      delta_all.push_back(all);
+    }
+  }
+
+  std::vector<SweepRow> rows;
+  for (std::size_t si = 0; si < sensors.size(); ++si) {
+    const int s = sensors[si];
+    const ClosedLoopTrace& tr = traces[si];
+    const std::size_t onset = it.kind == SweepItem::Kind::kCollision ? OnsetIndex(tr) : kNone;
+    std::vector<double> limit(z.size(), -1.0);
+    if (limit_onset != kNone) {
+      const double sigma = EncoderNoiseStd(spec.sensors[static_cast<std::size_t>(s)].profile);
+      limit = LimitDelays(traces[si].t, sigma > 0.0 ? delta : delta_all, limit_onset, sigma, z);
+    }
+    for (std::size_t d = 0; d < detectors.size(); ++d) {
+      const Threshold& base = thresholds[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
+                                        [static_cast<std::size_t>(s)][d];
+      for (std::size_t j = 0; j < spec.threshold_scales.size(); ++j) {
+        const Outcome o = Evaluate(tr, d, ScaledThreshold(base, spec.threshold_scales[j]), models[d], onset,
+                                   spec.collisions, dt);
+        SweepRow r;
+        r.item = it.index;
+        r.collision = it.kind == SweepItem::Kind::kCollision;
+        r.arm = it.arm;
+        r.model_error = it.model_error;
+        r.motion = it.motion;
+        r.sensor = s;
+        r.detector = static_cast<int>(d);
+        r.scale = static_cast<int>(j);
+        r.profile = it.profile;
+        r.link = r.collision ? it.link : -1;
+        r.draw = it.draw;
+        r.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(s);
+        r.magnitude = it.profile == SweepProfile::kObstacle ? -1 : it.magnitude;
+        r.point_fraction = it.point_fraction;
+        r.direction_deg = it.direction_deg;
+        r.onset = onset == kNone ? -1.0 : tr.t[onset];
+        r.detected = o.detected;
+        r.delay = o.delay;
+        r.latch_link = o.latch_link;
+        r.isolated_link = o.isolated_link;
+        r.false_alarms = o.false_alarms;
+        r.exposure = o.exposure;
+        r.force_error_latch = o.force_error_latch;
+        r.force_error_settled = o.force_error_settled;
+        r.force_at_latch = o.force_at_latch;
+        r.limit = limit;
+        r.simulated = it.duration;
+        rows.push_back(r);
+      }
+    }
+  }
+  return rows;
+}
+
+SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
+  if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
+    throw std::invalid_argument("shard " + std::to_string(opt.shard_index) + "/" +
+                                std::to_string(opt.shard_count) + ": expected 0 <= i < N");
+  }
+  const double start = Now();
+  SweepResult result;
+  std::vector<SweepItem> mine;
+  for (const SweepItem& it : PlanSweep(spec)) {
+    if (static_cast<int>(it.index % static_cast<std::size_t>(opt.shard_count)) == opt.shard_index) mine.push_back(it);
+  }
+  std::atomic<double> simulated{0.0};
+  double cal = 0.0;
+  SweepProgress p;
+  p.total = mine.size();
+  if (opt.progress) {
+    p.wall_seconds = Now() - start;
+    opt.progress(p);
+  }
+  result.thresholds = CalibrateSweep(spec, opt.jobs, &cal);
+  std::vector<std::vector<SweepRow>> rows(mine.size());
+  std::vector<double> cost(mine.size(), 0.0);
+  ParallelFor(
+      mine.size(), opt.jobs,
+      [&](std::size_t i) {
+        double sim = 0.0;
+        rows[i] = RunItem(spec, result.thresholds, mine[i], &sim);
+        cost[i] = sim;
+        double cur = simulated.load();
+        while (!simulated.compare_exchange_weak(cur, cur + sim)) {
+        }
+      },
+      [&](std::size_t done) {
+        if (!opt.progress) return;
+        p.done = done;
+        p.simulated_seconds = cal + simulated.load();
+        p.wall_seconds = Now() - start;
+        opt.progress(p);
+      });
+  for (auto& r : rows) result.rows.insert(result.rows.end(), r.begin(), r.end());
+  result.simulated_seconds = cal + simulated.load();
+  result.wall_seconds = Now() - start;
+  if (opt.progress) {
+    p.done = mine.size();
+    p.simulated_seconds = result.simulated_seconds;
+    p.wall_seconds = result.wall_seconds;
+    opt.progress(p);
+  }
+  return result;
+}
+
+void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path);
+  std::fprintf(f,
+               "item,kind,arm,model_error,motion,sensor,detector,scale,profile,link,draw,seed,magnitude_N,"
+               "point_fraction,direction_deg,onset_s,detected,delay_s,latch_link,isolated_link,false_alarms,"
+               "exposure_s,force_error_latch_N,force_error_settled_N,force_at_latch_N");
+  for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",limit_s@%.17g/h", rate);
+  std::fprintf(f, ",simulated_s\n");
+  auto num = [f](double v, bool present) {
+    if (present) {
+      std::fprintf(f, ",%.17g", v);
+    } else {
+      std::fprintf(f, ",");
+    }
+  };
+  for (const SweepRow& r : rows) {
+    std::fprintf(f, "%zu,%s,%s,%s,%s,%s,%s,%.17g,%s", r.item, r.collision ? "collision" : "free",
+                 spec.arms[static_cast<std::size_t>(r.arm)].name.c_str(),
+                 spec.model_errors[static_cast<std::size_t>(r.model_error)].name.c_str(),
+                 spec.motions[static_cast<std::size_t>(r.motion)].name.c_str(),
+                 spec.sensors[static_cast<std::size_t>(r.sensor)].name.c_str(),
+                 spec.detectors[static_cast<std::size_t>(r.detector)].name.c_str(),
+                 spec.threshold_scales[static_cast<std::size_t>(r.scale)],
+                 r.collision ? SweepProfileName(r.profile) : "none");
+    num(r.link + 1, r.collision);
+    std::fprintf(f, ",%d,%llu", r.draw, static_cast<unsigned long long>(r.seed));
+    num(r.magnitude, r.collision && r.magnitude >= 0);
+    num(r.point_fraction, r.collision);
+    num(r.direction_deg, r.collision && r.profile != SweepProfile::kObstacle);
+    num(r.onset, r.collision && r.onset >= 0);
+    std::fprintf(f, ",%d", r.detected ? 1 : 0);
+    num(r.delay, r.detected);
+    num(r.latch_link + 1, r.detected);
+    num(r.isolated_link + 1, r.detected && r.isolated_link >= 0);
+    std::fprintf(f, ",%d", r.false_alarms);
+    num(r.exposure, true);
+    num(r.force_error_latch, r.detected);
+    num(r.force_error_settled, r.detected && r.force_error_settled >= 0);
+    num(r.force_at_latch, r.detected);
+    for (double l : r.limit) num(l, r.collision && l >= 0);
+    if (r.limit.empty()) {
+      for (std::size_t i = 0; i < spec.limit_rates_per_hour.size(); ++i) num(0, false);
+    }
+    num(r.simulated, true);
+    std::fprintf(f, "\n");
+  }
+  if (std::fclose(f) != 0) throw std::runtime_error("failed writing " + path);
+}
+
+}  // namespace cdi

@@ -1,0 +1,135 @@
+// The sweep file's validation, the plan's determinism and seeds, and one
+// collision case end to end in process.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "cdi/common/config.h"
+#include "cdi/sweep/sweep_runner.h"
+
+namespace cdi {
+namespace {
+
+std::string Quick() {
+  std::ifstream f(std::string(CDI_SOURCE_DIR) + "/config/sweeps/quick.yaml");
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::string Write(const std::string& text, const std::string& name) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+TEST(SweepSpec, ShippedSweepsLoad) {
+  for (const char* name : {"quick", "full"}) {
+    const SweepSpec s = LoadSweepSpec(std::string(CDI_SOURCE_DIR) + "/config/sweeps/" + name + ".yaml", CDI_SOURCE_DIR);
+    EXPECT_EQ(s.name, name);
+    EXPECT_EQ(s.arms.size(), 2u);
+    EXPECT_EQ(s.sensors.size(), 3u);
+    EXPECT_GE(s.false_alarms.hours_per_arm_sensor, std::string(name) == "full" ? 1.0 : 0.0);
+  }
+}
+
+TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* key;
+    const char* value;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"profiles: [step, ramp, half_sine, obstacle]", "profiles: [step, bump]", "collisions.profiles[1]", "bump",
+       "one of {step, ramp, half_sine, obstacle}"},
+      {"onset: [2.0, 4.0]", "onset: [1.0, 4.0]", "collisions.onset", "1.000000", "onsets after calibration.settle"},
+      {"draws: 2", "draws: 0", "collisions.draws", "0", "an integer in [1, 100000]"},
+      {"threshold_scales: [0.7, 0.85, 1.0, 1.25, 1.6]", "threshold_scales: [1.0, 0.7]", "detectors.threshold_scales",
+       "0.7", "strictly increasing"},
+      {"hours_per_arm_sensor: 0.1", "hours_per_arm_sensor: 0.1\n  runs: 3", "false_alarms.runs", "", "unknown key"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = Write(Replace(Quick(), c.from, c.to), "bad_sweep.yaml");
+    try {
+      LoadSweepSpec(path, CDI_SOURCE_DIR);
+      ADD_FAILURE() << "accepted: " << c.to;
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << what;
+      EXPECT_NE(what.find(c.key), std::string::npos) << what;
+      EXPECT_NE(what.find(c.value), std::string::npos) << what;
+      EXPECT_NE(what.find(c.expected), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(SweepPlan, IsDeterministicCoversTheAxesAndNeverUsesCalibrationSeeds) {
+  const SweepSpec s = LoadSweepSpec(std::string(CDI_SOURCE_DIR) + "/config/sweeps/quick.yaml", CDI_SOURCE_DIR);
+  const std::vector<SweepItem> a = PlanSweep(s), b = PlanSweep(s);
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t hits = 0, obstacles = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].index, i);
+    EXPECT_EQ(a[i].seed, b[i].seed);
+    EXPECT_EQ(a[i].onset, b[i].onset);
+    EXPECT_EQ(a[i].magnitude, b[i].magnitude);
+    for (auto c : s.calibration.seeds) EXPECT_NE(a[i].seed, c);
+    if (a[i].kind != SweepItem::Kind::kCollision) continue;
+    ++hits;
+    obstacles += a[i].profile == SweepProfile::kObstacle;
+    EXPECT_GE(a[i].magnitude, s.collisions.magnitude_min);
+    EXPECT_LE(a[i].magnitude, s.collisions.magnitude_max);
+    EXPECT_GE(a[i].onset, s.collisions.onset_min);
+    EXPECT_LE(a[i].onset, s.collisions.onset_max);
+    EXPECT_NE(s.motions[static_cast<std::size_t>(a[i].motion)].name == "hold" &&
+                  a[i].profile == SweepProfile::kObstacle,
+              true);  // nothing runs into an obstacle while holding still
+  }
+  // arms × model errors × motions × (profiles × links × draws), less the held obstacle cases.
+  EXPECT_EQ(hits, 2u * 1 * 4 * 4 * 2 * 2 - 2 * 2 * 2);
+  EXPECT_EQ(obstacles, 2u * 3 * 2 * 2);
+}
+
+TEST(SweepRun, MovingInObstacleIsHitAtItsOnsetAndTheLimitPrecedesNoDetection) {
+  // One obstacle case on the rigid arm, ideal and realistic sensors: the
+  // contact starts within a sample of the drawn onset (the wall appears
+  // touching the sphere), and the second-order observer's delay is not
+  // below the limit.
+  const SweepSpec s = LoadSweepSpec(std::string(CDI_SOURCE_DIR) + "/config/sweeps/quick.yaml", CDI_SOURCE_DIR);
+  const std::vector<SweepItem> plan = PlanSweep(s);
+  const SweepItem* it = nullptr;
+  for (const SweepItem& i : plan) {
+    if (i.kind == SweepItem::Kind::kCollision && i.profile == SweepProfile::kObstacle && i.arm == 0) {
+      it = &i;
+      break;
+    }
+  }
+  ASSERT_NE(it, nullptr);
+  SweepSpec one = s;
+  one.sensors.resize(2);  // ideal, realistic
+  one.calibration.speeds = {2.0};
+  double sim = 0;
+  const SweepThresholds th = CalibrateSweep(one, 2, &sim);
+  const std::vector<SweepRow> rows = RunItem(one, th, *it, &sim);
+  ASSERT_EQ(rows.size(), 2 * one.detectors.size() * one.threshold_scales.size());
+  for (const SweepRow& r : rows) {
+    ASSERT_GE(r.onset, 0.0);
+    EXPECT_NEAR(r.onset, it->onset, 1.5e-3);
+    if (one.detectors[static_cast<std::size_t>(r.detector)].name == "second_order" && r.detected) {
+      EXPECT_GE(r.delay + 1e-12, r.limit[0]);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cdi
