@@ -1,0 +1,476 @@
+"""The detection benchmark at scale (cdi-run sweep): runs cdi-sweep (C++, in
+process, all cores), merges its shards, and turns the rows into
+summary.json, conditions.csv, report.md and plots.
+
+Definitions (DESIGN.md §9; the rows come from ground truth only):
+- false alarms per hour, per arm x sensor x detector x threshold scale: the
+  latches while no force acted, over the force-free time after the hold-off
+  (collision-free runs plus the time before onset of collision runs); with a
+  count of k in H hours the exact Poisson 95 % upper bound (3.0/H for k = 0);
+- a condition: arm, model error, motion, sensor, force profile, link; its
+  delay statistics over its runs at one detector and scale, where a miss
+  counts as an infinite delay (so the median is "miss" when P_d < 1/2);
+- the limit: per run the clairvoyant matched-filter delay at each rate of
+  the sweep's limit_rates_per_hour (statistical_limit.h); ratios delay/limit
+  use the limit at 1 per hour, over the detected runs whose limit is > 0;
+- the limit check: per condition x detector x scale, the median delay must
+  not be below the median limit at that detector's false-alarm rate on that
+  arm, sensor, model error and motion (its 95 % upper bound, rounded up to a
+  listed rate); conditions whose bound exceeds every listed rate are not
+  checked;
+- the operating point of a detector for an arm x sensor at a target rate:
+  its most sensitive threshold scale whose false-alarm rate (point estimate)
+  is <= the target.
+The summary is a pure function of the rows in plan order, so merged shards
+give the same summary.json, byte for byte, as one unsharded run.
+"""
+import csv
+import glob
+import json
+import math
+import os
+import re
+import statistics
+import subprocess
+import sys
+
+from . import paths
+
+INF = float("inf")
+
+
+def run_cdi_sweep(sweep_file, out_dir, jobs=None, shard=None, quiet=False):
+    argv = [paths.app("cdi-sweep"), sweep_file, "--out", out_dir, "--root", paths.REPO]
+    if jobs:
+        argv += ["--jobs", str(jobs)]
+    if shard:
+        argv += ["--shard", shard]
+    if quiet:
+        argv += ["--quiet"]
+    subprocess.run(argv, check=True)
+
+
+def read_rows(out_dir):
+    """Rows of rows.csv, or of every shard rows-<i>-of-<N>.csv (all N must be
+    there), in plan order."""
+    whole = os.path.join(out_dir, "rows.csv")
+    shards = sorted(glob.glob(os.path.join(out_dir, "rows-*-of-*.csv")))
+    if shards:
+        counts = {int(re.search(r"-of-(\d+)\.csv$", s).group(1)) for s in shards}
+        if len(counts) != 1:
+            raise ValueError(f"{out_dir}: shards of different splits: {sorted(counts)}")
+        n = counts.pop()
+        have = {int(re.search(r"rows-(\d+)-of-", s).group(1)) for s in shards}
+        missing = sorted(set(range(n)) - have)
+        if missing:
+            raise ValueError(f"{out_dir}: shards {missing} of {n} are missing")
+        files = [os.path.join(out_dir, f"rows-{i}-of-{n}.csv") for i in range(n)]
+    elif os.path.exists(whole):
+        files = [whole]
+    else:
+        raise FileNotFoundError(f"{out_dir}: no rows.csv and no rows-<i>-of-<N>.csv")
+    header, rows = None, []
+    for f in files:
+        with open(f, newline="") as fh:
+            r = csv.reader(fh)
+            h = next(r)
+            if header is not None and h != header:
+                raise ValueError(f"{f}: header differs from the other shards")
+            header = h
+            rows.extend(r)
+    rows.sort(key=lambda r: int(r[0]))  # stable: within an item the file order stands
+    return header, rows
+
+
+def write_rows(path, header, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def _num(s):
+    return float(s) if s != "" else None
+
+
+def poisson_upper95(k):
+    """Exact one-sided 95 % upper bound of a Poisson mean after k events."""
+    lo, hi = 0.0, 10.0 + 10.0 * k
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        term, cdf = math.exp(-mid), 0.0
+        for i in range(k + 1):
+            cdf += term
+            term *= mid / (i + 1)
+        lo, hi = (mid, hi) if cdf > 0.05 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def _median(xs):
+    return statistics.median(xs) if xs else None
+
+
+def _pct(xs, p):
+    """Nearest-rank percentile."""
+    if not xs:
+        return None
+    s = sorted(xs)
+    return s[max(0, math.ceil(p / 100.0 * len(s)) - 1)]
+
+
+def _fin(x):
+    return None if x is None or x == INF else x
+
+
+def summarize(header, raw):
+    col = {h: i for i, h in enumerate(header)}
+    limit_cols = [h for h in header if h.startswith("limit_s@")]
+    rates = [float(re.match(r"limit_s@(.*)/h", h).group(1)) for h in limit_cols]
+    ref = min(range(len(rates)), key=lambda i: abs(math.log(rates[i])))  # the 1/h column
+    rows = []
+    for r in raw:
+        d = {h: r[col[h]] for h in ("kind", "arm", "model_error", "motion", "sensor", "detector", "profile")}
+        d["scale"] = float(r[col["scale"]])
+        d["link"] = int(r[col["link"]]) if r[col["link"]] else None
+        for h in ("magnitude_N", "point_fraction", "onset_s", "delay_s", "force_error_latch_N",
+                  "force_error_settled_N", "exposure_s"):
+            d[h] = _num(r[col[h]])
+        d["detected"] = r[col["detected"]] == "1"
+        d["isolated_link"] = int(r[col["isolated_link"]]) if r[col["isolated_link"]] else None
+        d["false_alarms"] = int(r[col["false_alarms"]])
+        d["limits"] = [_num(r[col[h]]) for h in limit_cols]
+        d["simulated_s"] = float(r[col["simulated_s"]])
+        rows.append(d)
+    detectors = list(dict.fromkeys(d["detector"] for d in rows))
+    scales = sorted({d["scale"] for d in rows})
+    groups = list(dict.fromkeys((d["arm"], d["sensor"]) for d in rows))
+
+    # False alarms per arm x sensor x detector x scale.
+    fa = {}
+    for d in rows:
+        k = (d["arm"], d["sensor"], d["detector"], d["scale"])
+        c = fa.setdefault(k, [0, 0.0])
+        c[0] += d["false_alarms"]
+        c[1] += d["exposure_s"] or 0.0
+    fa_rows = []
+    for (arm, sensor, det, scale), (count, secs) in fa.items():
+        hours = secs / 3600.0
+        fa_rows.append({"arm": arm, "sensor": sensor, "detector": det, "scale": scale, "count": count,
+                        "hours": hours, "rate_per_h": count / hours if hours else None,
+                        "upper95_per_h": poisson_upper95(count) / hours if hours else None})
+    fa_of = {(f["arm"], f["sensor"], f["detector"], f["scale"]): f for f in fa_rows}
+    # The same per motion and model error (the limit check's rate: a threshold
+    # calibrated on other motions can sit near the band edge on this one).
+    fa_motion = {}
+    for d in rows:
+        c = fa_motion.setdefault((d["arm"], d["sensor"], d["model_error"], d["motion"], d["detector"], d["scale"]),
+                                 [0, 0.0])
+        c[0] += d["false_alarms"]
+        c[1] += d["exposure_s"] or 0.0
+
+    hits = [d for d in rows if d["kind"] == "collision" and d["onset_s"] is not None]
+
+    def stats(sel):
+        delays = [d["delay_s"] * 1e3 if d["detected"] else INF for d in sel]
+        det = [d for d in sel if d["detected"]]
+        lim = [(d["limits"][ref] * 1e3 if d["limits"][ref] is not None else INF) for d in sel]
+        ratios = [d["delay_s"] / d["limits"][ref] for d in det if d["limits"][ref]]
+        iso = [d for d in det if d["isolated_link"] is not None]
+        return {"runs": len(sel), "detected": len(det), "p_detect": len(det) / len(sel) if sel else None,
+                "delay_median_ms": _fin(_median(delays)), "delay_p95_ms": _fin(_pct(delays, 95)),
+                "delay_max_ms": _fin(max(delays)) if delays else None,
+                "isolation_accuracy": (sum(d["isolated_link"] == d["link"] for d in iso) / len(iso)) if iso else None,
+                "force_error_latch_median_N": _median([d["force_error_latch_N"] for d in det]),
+                "force_error_settled_median_N": _median([d["force_error_settled_N"] for d in det
+                                                         if d["force_error_settled_N"] is not None]),
+                "limit_median_ms": _fin(_median(lim)),
+                "ratio_median": _median(ratios)}
+
+    # Operating points: per arm x sensor x detector, the most sensitive scale at <= target.
+    def operating_scale(arm, sensor, det, target):
+        ok = [s for s in scales if fa_of.get((arm, sensor, det, s), {}).get("rate_per_h") is not None
+              and fa_of[(arm, sensor, det, s)]["rate_per_h"] <= target]
+        return min(ok) if ok else None
+
+    equal_rate = []
+    for arm, sensor in groups:
+        lowest = {det: min(fa_of[(arm, sensor, det, s)]["rate_per_h"] for s in scales) for det in detectors}
+        common = max(lowest.values())
+        for label, target in (("1 per hour", 1.0), ("lowest common", common)):
+            for det in detectors:
+                s = operating_scale(arm, sensor, det, target)
+                row = {"arm": arm, "sensor": sensor, "target": label, "target_per_h": target, "detector": det,
+                       "scale": s}
+                if s is not None:
+                    f = fa_of[(arm, sensor, det, s)]
+                    row.update({"fa_count": f["count"], "fa_hours": f["hours"], "fa_per_h": f["rate_per_h"],
+                                "fa_upper95_per_h": f["upper95_per_h"]})
+                    row.update(stats([d for d in hits if (d["arm"], d["sensor"], d["detector"], d["scale"]) ==
+                                      (arm, sensor, det, s)]))
+                equal_rate.append(row)
+
+    curves = []
+    for arm, sensor in groups:
+        for det in detectors:
+            for s in scales:
+                f = fa_of[(arm, sensor, det, s)]
+                st = stats([d for d in hits if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)])
+                curves.append({"arm": arm, "sensor": sensor, "detector": det, "scale": s,
+                               "fa_per_h": f["rate_per_h"], "fa_upper95_per_h": f["upper95_per_h"],
+                               "fa_count": f["count"], "fa_hours": f["hours"], **st})
+        lim_by_rate = []
+        for i, rate in enumerate(rates):
+            sel = [d for d in hits if (d["arm"], d["sensor"]) == (arm, sensor) and d["detector"] == detectors[0]
+                   and d["scale"] == scales[0]]
+            lim_by_rate.append({"rate_per_h": rate, "limit_median_ms": _fin(_median(
+                [d["limits"][i] * 1e3 if d["limits"][i] is not None else INF for d in sel]))})
+        curves.append({"arm": arm, "sensor": sensor, "detector": "limit", "by_rate": lim_by_rate})
+
+    # Conditions at each detector's 1/h operating point (its largest scale if none reaches it).
+    cond_keys = list(dict.fromkeys((d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"])
+                                   for d in hits))
+    by = {}
+    for d in hits:
+        by.setdefault((d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"],
+                       d["detector"], d["scale"]), []).append(d)
+    conditions = []
+    for key in cond_keys:
+        arm, me, motion, sensor, profile, link = key
+        for det in detectors:
+            s = operating_scale(arm, sensor, det, 1.0)
+            used = s if s is not None else scales[-1]
+            conditions.append({"arm": arm, "model_error": me, "motion": motion, "sensor": sensor, "profile": profile,
+                               "link": link, "detector": det, "scale": used, "at_1_per_h": s is not None,
+                               **stats(by.get(key + (det, used), []))})
+
+    per_detector = []
+    for det in detectors:
+        mine = [c for c in conditions if c["detector"] == det and c["ratio_median"] is not None]
+        worst = sorted(mine, key=lambda c: -c["ratio_median"])[:5]
+        per_detector.append({"detector": det, "conditions": len(mine),
+                             "median_ratio": _median([c["ratio_median"] for c in mine]),
+                             "worst": [{k: c[k] for k in ("arm", "model_error", "motion", "sensor", "profile", "link",
+                                                          "ratio_median", "delay_median_ms", "limit_median_ms",
+                                                          "p_detect")} for c in worst]})
+
+    # No detector's median delay may be below the limit at its own false-alarm
+    # rate on that motion (taken conservatively: the 95 % upper bound, and the
+    # listed rate at or above it, whose limit is the smaller).
+    violations, checked = [], 0
+    for key, sel in by.items():
+        arm, me, motion, sensor, profile, link, det, s = key
+        count, secs = fa_motion[(arm, sensor, me, motion, det, s)]
+        bound = poisson_upper95(count) / (secs / 3600.0) if secs else INF
+        above = [i for i, r in enumerate(rates) if r >= bound]
+        if not above:
+            continue
+        i = max(above, key=lambda j: -rates[j])  # smallest listed rate >= the bound
+        delay = _median([d["delay_s"] if d["detected"] else INF for d in sel])
+        limit = _median([d["limits"][i] if d["limits"][i] is not None else INF for d in sel])
+        checked += 1
+        if delay < limit:
+            violations.append({"condition": list(key), "delay_median_s": delay, "limit_median_s": limit,
+                               "rate_per_h": rates[i]})
+
+    return {"rates_per_hour": rates, "detectors": detectors, "scales": scales,
+            "runs": len({(d["arm"], d["onset_s"], d["magnitude_N"], d["motion"]) for d in hits}),
+            "collision_rows": len(hits), "simulated_hours_in_rows": sum(
+                d["simulated_s"] for d in rows if d["detector"] == detectors[0] and d["scale"] == scales[0]) / 3600.0,
+            "false_alarms": fa_rows, "equal_rate": equal_rate, "curves": curves, "conditions": conditions,
+            "per_detector": per_detector,
+            "limit_check": {"checked": checked, "violations": violations}}
+
+
+def merge(out_dir):
+    """Merges rows (shards or one file) and writes rows.csv (if sharded),
+    summary.json and conditions.csv; returns the summary."""
+    header, rows = read_rows(out_dir)
+    if not os.path.exists(os.path.join(out_dir, "rows.csv")):
+        write_rows(os.path.join(out_dir, "rows.csv"), header, rows)
+    summary = summarize(header, rows)
+    with open(os.path.join(out_dir, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1, sort_keys=True)
+        f.write("\n")
+    keys = ["arm", "model_error", "motion", "sensor", "profile", "link", "detector", "scale", "at_1_per_h", "runs",
+            "detected", "p_detect", "delay_median_ms", "delay_p95_ms", "delay_max_ms", "isolation_accuracy",
+            "force_error_latch_median_N", "force_error_settled_median_N", "limit_median_ms", "ratio_median"]
+    with open(os.path.join(out_dir, "conditions.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, keys, lineterminator="\n")
+        w.writeheader()
+        w.writerows(summary["conditions"])
+    return summary
+
+
+def fmt(v, spec=".1f", none="–"):
+    if v is None:
+        return none
+    if isinstance(v, float) and math.isinf(v):
+        return "miss"
+    return format(v, spec)
+
+
+def plot(out_dir, summary, header, raw):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    col = {h: i for i, h in enumerate(header)}
+    ref = [h for h in header if h.startswith("limit_s@")]
+    ref_col = min(ref, key=lambda h: abs(math.log(float(re.match(r"limit_s@(.*)/h", h).group(1)))))
+    groups = list(dict.fromkeys((c["arm"], c["sensor"]) for c in summary["curves"]))
+    colors = {d: f"C{i}" for i, d in enumerate(summary["detectors"])}
+    files = []
+    for arm, sensor in groups:
+        fig, ax = plt.subplots(2, 2, figsize=(12, 9))
+        # Delay versus false alarms.
+        a = ax[0][0]
+        for det in summary["detectors"]:
+            pts = [c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)]
+            xs = [c["fa_per_h"] if c["fa_count"] else c["fa_upper95_per_h"] for c in pts]
+            ys = [c["delay_median_ms"] for c in pts]
+            a.plot([x for x, y in zip(xs, ys) if y is not None], [y for y in ys if y is not None], "o-",
+                   color=colors[det], label=det)
+            for c, x in zip(pts, xs):
+                if c["fa_count"] == 0 and c["delay_median_ms"] is not None:
+                    a.plot([x], [c["delay_median_ms"]], "o", mfc="white", color=colors[det])
+        lim = next(c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, "limit"))
+        lx = [p["rate_per_h"] for p in lim["by_rate"] if p["limit_median_ms"] is not None]
+        ly = [p["limit_median_ms"] for p in lim["by_rate"] if p["limit_median_ms"] is not None]
+        a.plot(lx, ly, "k--", label="statistical limit")
+        a.set_xscale("log")
+        a.set_xlabel("false alarms per hour (open: 0 seen, plotted at the 95 % bound)")
+        a.set_ylabel("median delay [ms]")
+        a.set_title("delay versus false alarms (threshold scales)")
+        a.legend(fontsize=8)
+        # Rows of this group at each detector's 1/h operating point.
+        sel = {}
+        for e in summary["equal_rate"]:
+            if (e["arm"], e["sensor"], e["target"]) == (arm, sensor, "1 per hour") and e["scale"] is not None:
+                sel[e["detector"]] = e["scale"]
+        pts = {det: [] for det in summary["detectors"]}
+        limits = []
+        for r in raw:
+            if (r[col["kind"]], r[col["arm"]], r[col["sensor"]]) != ("collision", arm, sensor) or not r[col["onset_s"]]:
+                continue
+            det = r[col["detector"]]
+            if det == summary["detectors"][0] and float(r[col["scale"]]) == summary["scales"][0] and r[col[ref_col]]:
+                limits.append((float(r[col[ref_col]]) * 1e3, _num(r[col["magnitude_N"]]),
+                               float(r[col["point_fraction"]])))
+            if det in sel and float(r[col["scale"]]) == sel[det] and r[col["detected"]] == "1":
+                pts[det].append((float(r[col["delay_s"]]) * 1e3, _num(r[col["magnitude_N"]]),
+                                 float(r[col["point_fraction"]])))
+        a = ax[0][1]
+        allv = [p[0] for v in pts.values() for p in v] + [l[0] for l in limits]
+        bins = [0.5 * 1.25 ** i for i in range(40)] if allv else 10
+        for det, v in pts.items():
+            if v:
+                a.hist([max(p[0], 0.5) for p in v], bins=bins, histtype="step", color=colors[det], label=f"{det} (n={len(v)})")
+        if limits:
+            a.hist([max(l[0], 0.5) for l in limits], bins=bins, histtype="step", color="k", ls="--", label="limit at 1/h")
+        a.set_xscale("log")
+        a.set_xlabel("delay [ms] (0 shown at 0.5)")
+        a.set_ylabel("runs")
+        a.set_title("delay histogram at each detector's 1/h operating point")
+        a.legend(fontsize=8)
+        for a, idx, label, logx in ((ax[1][0], 1, "force magnitude [N]", True), (ax[1][1], 2, "point along the link [× length]", False)):
+            for det, v in pts.items():
+                v = [p for p in v if p[idx] is not None]
+                a.scatter([p[idx] for p in v], [max(p[0], 0.5) for p in v], s=10, color=colors[det], label=det)
+            lv = [l for l in limits if l[idx] is not None]
+            a.scatter([l[idx] for l in lv], [max(l[0], 0.5) for l in lv], s=14, marker="x", color="k", label="limit at 1/h")
+            a.set_yscale("log")
+            if logx:
+                a.set_xscale("log")
+            a.set_xlabel(label)
+            a.set_ylabel("delay [ms]")
+            a.set_title(f"delay against {label.split(' [')[0]}")
+            a.legend(fontsize=8)
+        fig.suptitle(f"cdi sweep: {arm} arm, {sensor} sensors")
+        fig.tight_layout()
+        name = f"sweep_{arm}_{sensor}.png"
+        fig.savefig(os.path.join(out_dir, name), dpi=90)
+        plt.close(fig)
+        files.append(name)
+    return files
+
+
+def write_report(out_dir, summary, plots, command, throughput):
+    L = []
+    L.append("# cdi detection sweep\n")
+    L.append(f"Made by `{command}`. {throughput}\n")
+    L.append("Definitions: `python/cdi_tools/sweep.py` (docstring) and DESIGN.md §9. The statistical limit is the "
+             "median delay of a clairvoyant matched filter that knows the onset, the force's closed-loop effect on "
+             "every encoder (link angles; on the flexible arm also the motor angles) and the noise σ² = σ_n² + δ²/12, "
+             "at a per-sample false-alarm probability R/(3600·1 kHz) (z = 5.0 at R = 1/h); ideal sensors: the first "
+             "sample the force has moved any reading. Thresholds: calibrated per arm × model error × sensor on "
+             "constant-velocity runs with the calibration seeds (constant r0, widened band); sinusoid, point-to-point "
+             "and holding still are motions they were not calibrated on.\n")
+    L.append("## False alarms per hour at each detector's operating points\n")
+    L.append("| arm | sensor | target | detector | scale | false alarms | hours | rate [1/h] | 95 % bound [1/h] | P_d | "
+             "median [ms] | p95 [ms] | max [ms] | isolation | limit [ms] | median delay/limit |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for e in summary["equal_rate"]:
+        if e["scale"] is None:
+            L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | {e['detector']} | "
+                     "not reached | | | | | | | | | | | |")
+            continue
+        L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | {e['detector']} | "
+                 f"{e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | {fmt(e['fa_per_h'], '.2f')} | "
+                 f"{fmt(e['fa_upper95_per_h'], '.2f')} | {fmt(e['p_detect'], '.2f')} | {fmt(e['delay_median_ms'])} | "
+                 f"{fmt(e['delay_p95_ms'])} | {fmt(e['delay_max_ms'])} | {fmt(e['isolation_accuracy'], '.2f')} | "
+                 f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |")
+    L.append("\nA miss counts as an infinite delay: a median or p95 of `miss` means fewer than half (5 %) were "
+             "detected within the window.\n")
+    L.append("## Each detector across the sweep (at its 1/h operating point)\n")
+    L.append("| detector | conditions | median of delay / limit | worst conditions (arm, motion, sensor, profile, link: ratio) |")
+    L.append("|---|---|---|---|")
+    for p in summary["per_detector"]:
+        worst = "; ".join(f"{w['arm']} {w['motion']} {w['sensor']} {w['profile']} link {w['link']}: "
+                          f"{fmt(w['ratio_median'], '.0f')}" for w in p["worst"][:3])
+        L.append(f"| {p['detector']} | {p['conditions']} | {fmt(p['median_ratio'], '.1f')} | {worst} |")
+    lc = summary["limit_check"]
+    L.append(f"\nLimit check: {lc['checked']} condition × detector × scale medians checked against the limit at their "
+             f"own false-alarm rate; {len(lc['violations'])} below it.\n")
+    L.append("## Delay versus false alarms, by threshold scale\n")
+    L.append("| arm | sensor | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    for c in summary["curves"]:
+        if c["detector"] == "limit":
+            lim = ", ".join(f"{p['rate_per_h']:g}/h: {fmt(p['limit_median_ms'])}" for p in c["by_rate"])
+            L.append(f"| {c['arm']} | {c['sensor']} | **limit** | | {lim} | | | |")
+            continue
+        L.append(f"| {c['arm']} | {c['sensor']} | {c['detector']} | {c['scale']:g} | {c['fa_count']} / {c['fa_hours']:.2f} h | "
+                 f"{fmt(c['p_detect'], '.2f')} | {fmt(c['delay_median_ms'])} | {fmt(c['delay_p95_ms'])} |")
+    L.append("\nPer condition (arm, model error, motion, sensor, profile, link) × detector: `conditions.csv`; "
+             "every run: `rows.csv`.\n")
+    L.append("## Plots\n")
+    for p in plots:
+        L.append(f"![{p}]({p})\n")
+    with open(os.path.join(out_dir, "report.md"), "w") as f:
+        f.write("\n".join(L) + "\n")
+
+
+def run(out_dir, sweep_file, jobs=None, shard=None, merge_only=False, progress=print):
+    """cdi-run sweep: runs (unless merge_only) and reports. With `shard`
+    only that part runs and nothing is merged."""
+    os.makedirs(out_dir, exist_ok=True)
+    if not merge_only:
+        run_cdi_sweep(sweep_file, out_dir, jobs=jobs, shard=shard)
+        if shard and shard.split("/")[1] != "1":
+            return None
+    summary = merge(out_dir)
+    header, raw = read_rows(out_dir)
+    plots = plot(out_dir, summary, header, raw)
+    infos = sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt")))
+    sim = wall = 0.0
+    for path in infos:
+        with open(path) as f:
+            kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
+        sim += float(kv.get("simulated_s", 0))
+        wall += float(kv.get("wall_s", 0))
+    throughput = (f"Simulated {sim / 3600:.2f} h (runs, calibration and the limit's noise-free twins) in "
+                  f"{wall:.0f} s of wall time summed over shards ({sim / wall:.0f} simulated s per wall s)."
+                  if wall else "")
+    cmd = " ".join(["cdi-run", "sweep", "--sweep", os.path.relpath(sweep_file, paths.REPO) if sweep_file else "?",
+                    "--out", out_dir])
+    write_report(out_dir, summary, plots, cmd, throughput)
+    return summary

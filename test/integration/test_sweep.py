@@ -1,0 +1,112 @@
+"""The sweep benchmark (cdi-sweep, cdi-run sweep) on a small sweep:
+- shards merged give the unsharded rows and the same summary, byte for byte;
+- no detector's median delay is below the statistical limit;
+- sweep cases run as separate processes over LCM (cdi-plant, cdi-reaction,
+  cdi-observer, lcm-logger) give every detector's status stream exactly as
+  the in-process sweep engine does."""
+import csv
+import filecmp
+import json
+import os
+import subprocess
+import unittest
+
+import support
+from cdi_tools import launcher, logs, paths, sweep
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+MICRO = os.path.join(HERE, "micro_sweep.yaml")
+
+
+def cdi_sweep(*args):
+    subprocess.run([paths.app("cdi-sweep"), MICRO, "--root", paths.REPO, "--quiet", *args], check=True,
+                   stdout=subprocess.DEVNULL)
+
+
+class SweepTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.whole = support.out_dir("sweep-whole")
+        cls.sharded = support.out_dir("sweep-sharded")
+        cdi_sweep("--out", cls.whole)
+        for i in range(3):
+            cdi_sweep("--out", cls.sharded, "--shard", f"{i}/3", "--jobs", "1")
+        cls.summary = sweep.merge(cls.whole)
+        sweep.merge(cls.sharded)
+
+    def test_merged_shards_equal_the_unsharded_sweep(self):
+        self.assertTrue(filecmp.cmp(os.path.join(self.whole, "rows.csv"),
+                                    os.path.join(self.sharded, "rows.csv"), shallow=False))
+        for name in ("summary.json", "conditions.csv"):
+            self.assertTrue(filecmp.cmp(os.path.join(self.whole, name), os.path.join(self.sharded, name),
+                                        shallow=False), name)
+        # A missing shard is an error, not a smaller summary.
+        os.remove(os.path.join(self.sharded, "rows-1-of-3.csv"))
+        with self.assertRaisesRegex(ValueError, r"shards \[1\] of 3 are missing"):
+            sweep.read_rows(self.sharded)
+
+    def test_every_condition_has_a_limit_and_no_detector_beats_it(self):
+        with open(os.path.join(self.whole, "rows.csv")) as f:
+            rows = [r for r in csv.DictReader(f) if r["kind"] == "collision"]
+        self.assertTrue(rows)
+        for r in rows:
+            self.assertNotEqual(r["onset_s"], "", r)          # every force reached the arm
+            self.assertNotEqual(r["limit_s@1/h"], "", r)      # and has a limit within the window
+            if r["sensor"] == "realistic":
+                self.assertGreater(float(r["limit_s@1/h"]), 0.0, r)
+        lc = self.summary["limit_check"]
+        self.assertGreater(lc["checked"], 100)
+        self.assertEqual(lc["violations"], [])
+
+    def test_lcm_processes_reproduce_the_in_process_status_streams(self):
+        support.require_private_netns(self)
+        with open(os.path.join(self.whole, "rows.csv")) as f:
+            hits = [r for r in csv.DictReader(f) if r["kind"] == "collision"]
+        items = {}
+        # A step on the rigid arm, an obstacle on the flexible arm, an impact during a point-to-point move.
+        for want in (("rigid", "const2", "step"), ("flexible", "const2", "obstacle"), ("rigid", "p2p", "half_sine")):
+            r = next(r for r in hits if (r["arm"], r["motion"], r["profile"]) == want)
+            items[want] = int(r["item"])
+        port = 17741
+        for (arm, motion, profile), item in items.items():
+            case = support.out_dir(f"sweep-case-{item}")
+            cdi_sweep("--emit-case", f"{item}:1", "--out", case)  # sensor 1: realistic
+            info = {}
+            observers = []
+            with open(os.path.join(case, "case.txt")) as f:
+                for line in f:
+                    k, v = line.split(" ", 1)
+                    if k == "observer":
+                        observers.append(v.split())
+                    else:
+                        info[k] = v.strip()
+            scenario = os.path.join(case, "scenario.yaml")
+            path, _, _ = support.run_distributed(port, f"sweep-lcm-{item}", [
+                ("observer", launcher.observer_argv(info["arm"], [o for o, _ in observers], [t for _, t in observers])),
+                ("reaction", launcher.reaction_argv(info["arm"], scenario)),
+                ("plant", launcher.plant_argv(info["arm"], scenario, sensor=info["sensor"], seed=int(info["seed"]),
+                                              wait_for=("reaction", "observer"),
+                                              extra=["--integrator", info["integrator"],
+                                                     "--accuracy", info["accuracy"]])),
+            ])
+            port += 1
+            log = logs.read(path)
+            self.assertEqual(logs.missing_steps(log), {k: 0 for k in logs.missing_steps(log)})
+            expected = {}
+            with open(os.path.join(case, "expected.csv")) as f:
+                for r in csv.DictReader(f):
+                    expected.setdefault(r["observer"], []).append(r)
+            for name, exp in expected.items():
+                status = logs.messages(log, f"OBSERVER_STATUS_{name}")
+                self.assertEqual(len(status), len(exp), name)
+                for m, e in zip(status, exp):
+                    got = (list(m.residual), list(m.band_lower), list(m.band_upper), m.collision_link)
+                    want = ([float(e["r1"]), float(e["r2"])], [float(e["lower1"]), float(e["lower2"])],
+                            [float(e["upper1"]), float(e["upper2"])], int(e["collision_link"]))
+                    if got != want:
+                        self.fail(f"{arm} {motion} {profile} item {item}, {name}, step {m.step}: LCM {got} != "
+                                  f"in process {want}")
+
+
+if __name__ == "__main__":
+    unittest.main()
