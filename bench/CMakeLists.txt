@@ -9,3 +9,7 @@ target_compile_definitions(cdi-bench-observer PRIVATE CDI_SOURCE_DIR="${CMAKE_SO
 
 add_executable(cdi-bench-lcm lcm_roundtrip_bench.cc)
 target_link_libraries(cdi-bench-lcm PRIVATE lcm cdi_warnings)
+
+add_executable(cdi-bench-sweep sweep_bench.cc)
+target_link_libraries(cdi-bench-sweep PRIVATE cdi::sweep cdi_warnings)
+target_compile_definitions(cdi-bench-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

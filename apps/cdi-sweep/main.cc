@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false;
   CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
+  app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION);
   app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--shard", shard, "run part i of N (i/N, 0-based)");
@@ -139,7 +140,7 @@ int main(int argc, char** argv) {
       if (!tty && !end && p.wall_seconds - last_line < 10.0) return;  // a line every 10 s in logs
       last_line = p.wall_seconds;
       const double rate = p.wall_seconds > 0 ? p.simulated_seconds / p.wall_seconds : 0.0;
-      const double eta = p.done > 0 ? p.wall_seconds * static_cast<double>(p.total - p.done) / static_cast<double>(p.done) : -1;
+      const double eta = rate > 0 && p.simulated_seconds > 0 ? (p.planned_seconds - p.simulated_seconds) / rate : -1;
       std::fprintf(stderr, "%scdi-sweep: %zu/%zu runs, %.2f h simulated, %.1fx real time, elapsed %s, ETA %s%s",
                    tty ? "\r" : "", p.done, p.total, p.simulated_seconds / 3600.0, rate, Clock(p.wall_seconds).c_str(),
                    end ? "0m00s" : Clock(eta).c_str(), tty && !end ? "   " : "\n");

@@ -119,7 +119,8 @@ def _pct(xs, p):
 
 
 def _fin(x):
-    return None if x is None or x == INF else x
+    """A delay statistic for the summary: "miss" where it is infinite."""
+    return "miss" if x == INF else x
 
 
 def summarize(header, raw):
@@ -129,7 +130,7 @@ def summarize(header, raw):
     ref = min(range(len(rates)), key=lambda i: abs(math.log(rates[i])))  # the 1/h column
     rows = []
     for r in raw:
-        d = {h: r[col[h]] for h in ("kind", "arm", "model_error", "motion", "sensor", "detector", "profile")}
+        d = {h: r[col[h]] for h in ("item", "kind", "arm", "model_error", "motion", "sensor", "detector", "profile")}
         d["scale"] = float(r[col["scale"]])
         d["link"] = int(r[col["link"]]) if r[col["link"]] else None
         for h in ("magnitude_N", "point_fraction", "onset_s", "delay_s", "force_error_latch_N",
@@ -183,7 +184,7 @@ def summarize(header, raw):
                 "force_error_latch_median_N": _median([d["force_error_latch_N"] for d in det]),
                 "force_error_settled_median_N": _median([d["force_error_settled_N"] for d in det
                                                          if d["force_error_settled_N"] is not None]),
-                "limit_median_ms": _fin(_median(lim)),
+                "limit_median_ms": _median(lim) if _median(lim) != INF else None,
                 "ratio_median": _median(ratios)}
 
     # Operating points: per arm x sensor x detector, the most sensitive scale at <= target.
@@ -222,8 +223,8 @@ def summarize(header, raw):
         for i, rate in enumerate(rates):
             sel = [d for d in hits if (d["arm"], d["sensor"]) == (arm, sensor) and d["detector"] == detectors[0]
                    and d["scale"] == scales[0]]
-            lim_by_rate.append({"rate_per_h": rate, "limit_median_ms": _fin(_median(
-                [d["limits"][i] * 1e3 if d["limits"][i] is not None else INF for d in sel]))})
+            m = _median([d["limits"][i] * 1e3 if d["limits"][i] is not None else INF for d in sel])
+            lim_by_rate.append({"rate_per_h": rate, "limit_median_ms": m if m != INF else None})
         curves.append({"arm": arm, "sensor": sensor, "detector": "limit", "by_rate": lim_by_rate})
 
     # Conditions at each detector's 1/h operating point (its largest scale if none reaches it).
@@ -273,7 +274,8 @@ def summarize(header, raw):
                                "rate_per_h": rates[i]})
 
     return {"rates_per_hour": rates, "detectors": detectors, "scales": scales,
-            "runs": len({(d["arm"], d["onset_s"], d["magnitude_N"], d["motion"]) for d in hits}),
+            "collision_cases": len({d["item"] for d in hits}),
+            "free_runs": len({d["item"] for d in rows if d["kind"] == "free"}),
             "collision_rows": len(hits), "simulated_hours_in_rows": sum(
                 d["simulated_s"] for d in rows if d["detector"] == detectors[0] and d["scale"] == scales[0]) / 3600.0,
             "false_alarms": fa_rows, "equal_rate": equal_rate, "curves": curves, "conditions": conditions,
@@ -304,6 +306,8 @@ def merge(out_dir):
 def fmt(v, spec=".1f", none="–"):
     if v is None:
         return none
+    if isinstance(v, str):
+        return v
     if isinstance(v, float) and math.isinf(v):
         return "miss"
     return format(v, spec)
@@ -326,17 +330,18 @@ def plot(out_dir, summary, header, raw):
         for det in summary["detectors"]:
             pts = [c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)]
             xs = [c["fa_per_h"] if c["fa_count"] else c["fa_upper95_per_h"] for c in pts]
-            ys = [c["delay_median_ms"] for c in pts]
+            ys = [c["delay_median_ms"] if not isinstance(c["delay_median_ms"], str) else None for c in pts]
             a.plot([x for x, y in zip(xs, ys) if y is not None], [y for y in ys if y is not None], "o-",
                    color=colors[det], label=det)
-            for c, x in zip(pts, xs):
-                if c["fa_count"] == 0 and c["delay_median_ms"] is not None:
-                    a.plot([x], [c["delay_median_ms"]], "o", mfc="white", color=colors[det])
+            for c, x, y in zip(pts, xs, ys):
+                if c["fa_count"] == 0 and y is not None:
+                    a.plot([x], [y], "o", mfc="white", color=colors[det])
         lim = next(c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, "limit"))
         lx = [p["rate_per_h"] for p in lim["by_rate"] if p["limit_median_ms"] is not None]
         ly = [p["limit_median_ms"] for p in lim["by_rate"] if p["limit_median_ms"] is not None]
         a.plot(lx, ly, "k--", label="statistical limit")
         a.set_xscale("log")
+        a.set_yscale("log")
         a.set_xlabel("false alarms per hour (open: 0 seen, plotted at the 95 % bound)")
         a.set_ylabel("median delay [ms]")
         a.set_title("delay versus false alarms (threshold scales)")

@@ -287,6 +287,17 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   double cal = 0.0;
   SweepProgress p;
   p.total = mine.size();
+  bool ideal_listed = false;
+  for (const SweepSensor& s : spec.sensors) ideal_listed = ideal_listed || s.profile.ideal();
+  p.planned_seconds = static_cast<double>(spec.arms.size() * spec.model_errors.size() * spec.sensors.size() *
+                                          spec.calibration.speeds.size() * spec.calibration.seeds.size()) *
+                      spec.calibration.duration;
+  for (const SweepItem& it : mine) {
+    const double runs = it.kind == SweepItem::Kind::kFree
+                            ? 1.0
+                            : static_cast<double>(spec.sensors.size()) + (ideal_listed ? 1.0 : 2.0);
+    p.planned_seconds += runs * it.duration;
+  }
   if (opt.progress) {
     p.wall_seconds = Now() - start;
     opt.progress(p);

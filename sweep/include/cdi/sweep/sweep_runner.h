@@ -57,6 +57,7 @@ using SweepThresholds = std::vector<std::vector<std::vector<std::vector<Threshol
 struct SweepProgress {
   std::size_t done = 0, total = 0;
   double simulated_seconds = 0.0, wall_seconds = 0.0;
+  double planned_seconds = 0.0;  ///< plant time the whole shard will take (ETA from it)
 };
 
 struct SweepOptions {
