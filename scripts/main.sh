@@ -1,13 +1,22 @@
 #!/usr/bin/env bash
-# The main job: the paper benchmark (cdi-run paper). {rigid, flexible} arm x
-# {case A, case B} x {ideal, realistic sensors}, every observer side by side,
-# as separate processes over LCM recorded by lcm-logger; writes results.json,
-# report.md, PNG plots and the logs to $1 (default out/paper) and prints the
-# detection table. Installs and builds what it needs first; runs inside a
-# private loopback-only network namespace. About 3 minutes on 2 cores.
+# The main job:
+#  1. the paper benchmark (cdi-run paper): {rigid, flexible} arm x {case A,
+#     case B} x {ideal, realistic sensors}, every observer side by side, as
+#     separate processes over LCM recorded by lcm-logger; writes results.json,
+#     report.md, PNG plots and the logs to $1 (default out/paper) and prints
+#     the detection table;
+#  2. the quick detection sweep (cdi-run sweep, config/sweeps/quick.yaml, in
+#     process on all cores) into $1/sweep: report.md, summary.json, rows.csv,
+#     plots, and the table at 1 false alarm per hour beside the limit.
+# Installs and builds what it needs first; runs inside a private
+# loopback-only network namespace. About 4 minutes on 2 cores.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="${1:-$repo/out/paper}"
 "$repo/scripts/build.sh"
 cd "$repo"
-exec "$repo/scripts/in-netns.sh" "$repo/.venv/bin/python" "$repo/apps/cdi-run/cdi-run" paper --out "$out"
+exec "$repo/scripts/in-netns.sh" bash -c '
+  set -e
+  "$1/.venv/bin/python" "$1/apps/cdi-run/cdi-run" paper --out "$2"
+  "$1/.venv/bin/python" "$1/apps/cdi-run/cdi-run" sweep --sweep "$1/config/sweeps/quick.yaml" --out "$2/sweep"
+' main "$repo" "$out"
