@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(cdi VERSION 0.1.0 LANGUAGES C CXX)
+project(cdi VERSION 0.2.0 LANGUAGES C CXX)
 
 # cdi: sensorless collision detection, isolation and reaction for robot arms.
 # One library per top-level folder, each exported as cdi::<folder>.
@@ -34,14 +34,29 @@ target_compile_options(cdi_warnings INTERFACE
   -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual
   $<$<BOOL:${CDI_STRICT_WARNINGS}>:-Werror>)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(CDI_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/cdi)
+
 # Adds a library cdi_<name> with alias cdi::<name>, public include dir
-# <folder>/include, sources given.
+# <folder>/include, sources given; installed with its headers in the export
+# set cdiTargets (the core, no LCM) or, with LCM, cdiLcmTargets.
 function(cdi_add_library name)
-  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(A "LCM" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(cdi_${name} ${A_SOURCES})
   add_library(cdi::${name} ALIAS cdi_${name})
-  target_include_directories(cdi_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(cdi_${name} PUBLIC ${A_PUBLIC_DEPS} PRIVATE cdi_warnings ${A_PRIVATE_DEPS})
+  set_target_properties(cdi_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(cdi_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(cdi_${name} PUBLIC ${A_PUBLIC_DEPS}
+                        PRIVATE $<BUILD_INTERFACE:cdi_warnings> ${A_PRIVATE_DEPS})
+  set(export cdiTargets)
+  if(A_LCM)
+    set(export cdiLcmTargets)
+  endif()
+  install(TARGETS cdi_${name} EXPORT ${export}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
 if(CDI_BUILD_TESTS)
@@ -79,3 +94,16 @@ endif()
 if(CDI_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The CMake package: find_package(cdi CONFIG) gives cdi::common, cdi::model,
+# cdi::plant, cdi::observer, cdi::reaction, cdi::reference, cdi::sim,
+# cdi::sweep (no LCM), and cdi::lcmtypes, cdi::messages where LCM is found.
+install(EXPORT cdiTargets NAMESPACE cdi:: DESTINATION ${CDI_INSTALL_CMAKEDIR} FILE cdiTargets.cmake)
+install(EXPORT cdiLcmTargets NAMESPACE cdi:: DESTINATION ${CDI_INSTALL_CMAKEDIR} FILE cdiLcmTargets.cmake)
+configure_package_config_file(cmake/cdiConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cdiConfig.cmake
+                              INSTALL_DESTINATION ${CDI_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cdiConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cdiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/cdiConfigVersion.cmake
+        DESTINATION ${CDI_INSTALL_CMAKEDIR})
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cdi/config)

@@ -3,7 +3,8 @@
 # an allocation-free publisher, and the health/ready handshake.
 cdi_add_library(messages
   SOURCES src/translate.cc src/lcm_node.cc
-  PUBLIC_DEPS cdi::lcmtypes cdi::model cdi::plant lcm)
+  PUBLIC_DEPS cdi::lcmtypes cdi::model cdi::plant lcm
+  LCM)
 
 cdi_add_test(messages_test
   SOURCES test/translate_test.cc

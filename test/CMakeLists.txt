@@ -10,3 +10,9 @@ foreach(name closed_loop observer reaction launcher sweep)
     LABELS "integration" TIMEOUT 600 RUN_SERIAL TRUE
     ENVIRONMENT "CDI_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
 endforeach()
+
+# Install into a temporary prefix and build the out-of-tree example against it.
+add_test(NAME install.example
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_example.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                 ${PROJECT_VERSION})
+set_tests_properties(install.example PROPERTIES LABELS "integration" TIMEOUT 600)

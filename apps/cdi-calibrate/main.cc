@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   std::string mode = "widened";
   CalibrationSpec spec;
   CLI::App app{"cdi-calibrate: dynamic threshold from collision-free runs"};
+  app.set_version_flag("--version", std::string("cdi-calibrate ") + CDI_VERSION);
   app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", observer, "observer YAML")->check(CLI::ExistingFile);
   app.add_option("--sensor", sensor, "sensor profile YAML")->check(CLI::ExistingFile);

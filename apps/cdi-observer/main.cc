@@ -227,6 +227,7 @@ class ObserverProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-observer: momentum observers, threshold, detection and isolation over LCM"};
+  app.set_version_flag("--version", std::string("cdi-observer ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "nominal arm YAML (each observer scales its masses)")->check(CLI::ExistingFile);
   app.add_option("--observer", o.observers, "observer YAML (repeat for several side by side)")
       ->check(CLI::ExistingFile);

@@ -200,6 +200,7 @@ class PlantProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-plant: the Simbody arm plant as an LCM process"};
+  app.set_version_flag("--version", std::string("cdi-plant ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--sensor", o.sensor, "sensor profile YAML")->check(CLI::ExistingFile);

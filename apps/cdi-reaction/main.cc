@@ -242,6 +242,7 @@ class ReactionProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-reaction: tracking and reaction controller as an LCM process"};
+  app.set_version_flag("--version", std::string("cdi-reaction ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "arm YAML (nominal; the controller scales its masses)")->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML (its trajectory is tracked)")->check(CLI::ExistingFile);
   app.add_option("--controller", o.controller, "tracking controller YAML")->check(CLI::ExistingFile);

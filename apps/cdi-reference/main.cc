@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> observers{"config/observers/first_order.yaml", "config/observers/second_order.yaml"};
   double rtol = 1e-10, atol = 1e-12;
   CLI::App app{"cdi-reference: CVODE closed-loop reference and the figures it validates"};
+  app.set_version_flag("--version", std::string("cdi-reference ") + CDI_VERSION);
   app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--scenario", scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--controller", controller, "controller YAML")->check(CLI::ExistingFile);

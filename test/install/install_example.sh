@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# ctest install.example: installs cdi into a temporary prefix, copies the
+# out-of-tree example somewhere the source tree is not, configures, builds
+# and runs it against the installed package only; also checks that every
+# installed app answers --version with the project version.
+#   install_example.sh BUILD_DIR SOURCE_DIR VERSION
+set -euo pipefail
+build=$1 src=$2 version=$3
+work=$(mktemp -d /tmp/cdi-install-XXXXXX)
+trap 'rm -rf "$work"' EXIT
+cmake --install "$build" --prefix "$work/prefix" >/dev/null
+cp -r "$src/examples/embed_observer" "$work/example"
+# Only the prefix (and the system) is searched: no path into the source or build tree.
+cmake -S "$work/example" -B "$work/example-build" -DCMAKE_PREFIX_PATH="$work/prefix" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >/dev/null
+if grep -rq -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/prefix/lib/cmake/cdi"; then
+  echo "install.example: the example's build or the installed package refers to the source or build tree" >&2
+  grep -rn -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/prefix/lib/cmake/cdi" | head >&2
+  exit 1
+fi
+cmake --build "$work/example-build" >/dev/null
+"$work/example-build/embed_observer"
+for app in cdi-plant cdi-observer cdi-reaction cdi-calibrate cdi-reference cdi-sweep; do
+  got=$("$work/prefix/bin/$app" --version)
+  [[ "$got" == "$app $version" ]] || { echo "install.example: '$app --version' said '$got', expected '$app $version'" >&2; exit 1; }
+done
+test -f "$work/prefix/include/cdi/arm_state_t.hpp" || { echo "install.example: lcmtypes C++ headers not installed" >&2; exit 1; }
+test -f "$work/prefix/share/cdi/python/cdi/arm_state_t.py" || { echo "install.example: lcmtypes Python not installed" >&2; exit 1; }
+test -f "$work/prefix/share/java/cdi_lcmtypes.jar" || { echo "install.example: lcmtypes jar not installed" >&2; exit 1; }
+echo "install.example: installed, built and ran the example against $work/prefix; --version of every app: $version"
