@@ -5,7 +5,8 @@
 #     Java message types and lcm-spy);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
-#     matplotlib.
+#     matplotlib, and cdi's own tools (python/pyproject.toml, editable:
+#     .venv/bin/cdi-run, .venv/bin/cdi-plot).
 # Run as root (apt). A second run does nothing but check. Exits non-zero and
 # names what is missing when it cannot install it.
 set -euo pipefail
@@ -54,8 +55,19 @@ if ! cmp -s "$req" "$stamp"; then
   fi
   cp "$req" "$stamp"
 fi
+# cdi's own Python tools, editable (console scripts cdi-run, cdi-plot run this tree).
+pyproject="$repo/python/pyproject.toml"
+tools_stamp="$venv/.cdi-tools"
+if ! cmp -s "$pyproject" "$tools_stamp" || [[ ! -x "$venv/bin/cdi-plot" ]]; then
+  echo "setup: installing cdi's Python tools (python/pyproject.toml) into $venv"
+  if ! "$venv/bin/pip" install -q --disable-pip-version-check --no-deps --no-build-isolation -e "$repo/python"; then
+    echo "setup: pip install -e python/ failed (it needs setuptools >= 64 in the venv)" >&2
+    exit 1
+  fi
+  cp "$pyproject" "$tools_stamp"
+fi
 # Every tool the build and the tests call must now be here.
-for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer"; do
+for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer" "$venv/bin/cdi-run" "$venv/bin/cdi-plot"; do
   [[ -x "$tool" ]] || { echo "setup: $tool is missing after install" >&2; exit 1; }
 done
 "$venv/bin/python" -c "import lcm, numpy, matplotlib" || { echo "setup: python modules lcm/numpy/matplotlib not importable" >&2; exit 1; }

@@ -66,6 +66,9 @@ def analyse(log_path, arm, case, sensor, scenario_link):
             "joint_first_exit_s": exits,
             "force_estimate_N": list(e.force_estimate_world[:2]) if e else None,
             "steady_r_Nm": _mean([m.residual for m in status if m.sim_time >= 9.0]),
+            # r − r0: the estimate with the calibrated model error removed (what should equal τ_e).
+            "steady_r_minus_r0_Nm": _mean([[r - r0 for r, r0 in zip(m.residual, m.r0)]
+                                           for m in status if m.sim_time >= 9.0]),
             "steady_tau_e_Nm": _mean(tail_truth),
             "paper_detect_time_s": paper_time,
             "paper_joint_times_s": paper or None,

@@ -11,6 +11,15 @@ if LCMTYPES_PY not in sys.path:
     sys.path.insert(0, LCMTYPES_PY)
 
 
+def version():
+    """The project version: project(cdi VERSION ...) in the top CMakeLists.txt."""
+    with open(os.path.join(REPO, "CMakeLists.txt")) as f:
+        m = re.search(r"project\(cdi VERSION ([0-9.]+)", f.read())
+    if not m:
+        raise RuntimeError("no project(cdi VERSION ...) in CMakeLists.txt")
+    return m.group(1)
+
+
 def app(name):
     """Path of a built cdi executable (build/apps/NAME)."""
     path = os.path.join(BUILD, "apps", name)

@@ -7,44 +7,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from . import logs, paper  # noqa: E402
+from . import logs, paper, plot  # noqa: E402
 
-COLORS = {"first_order": "tab:blue", "second_order": "tab:red", "second_order_low_gain": "tab:green"}
 
 
 def plot_run(out_dir, log_name, title):
-    log = logs.read(os.path.join(out_dir, log_name))
-    truth = logs.messages(log, "GROUND_TRUTH")
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex="col")
-    for j in range(2):
-        for col, (t0, t1) in enumerate(((0.0, 10.0), (5.95, 6.7))):
-            ax = axes[j][col]
-            tt = [m.sim_time for m in truth if t0 <= m.sim_time <= t1]
-            ax.plot(tt, [m.tau_ext[j] for m in truth if t0 <= m.sim_time <= t1], "k--", lw=1,
-                    label="true τ_e")
-            for name in paper.OBSERVERS:
-                st = [m for m in logs.messages(log, f"OBSERVER_STATUS_{name}") if t0 <= m.sim_time <= t1]
-                if not st:
-                    continue
-                t = [m.sim_time for m in st]
-                c = COLORS[name]
-                ax.plot(t, [m.residual[j] for m in st], color=c, lw=1, label=f"r ({name})")
-                lo = [m.band_lower[j] if abs(m.band_lower[j]) < 1e3 else float("nan") for m in st]
-                hi = [m.band_upper[j] if abs(m.band_upper[j]) < 1e3 else float("nan") for m in st]
-                ax.fill_between(t, lo, hi, color=c, alpha=0.12, lw=0)
-                ev = logs.messages(log, f"COLLISION_EVENT_{name}")
-                if ev and ev[0].first_exit_time[j] >= 0 and t0 <= ev[0].first_exit_time[j] <= t1:
-                    ax.axvline(ev[0].first_exit_time[j], color=c, ls=":", lw=1.5)
-            ax.set_ylabel(f"joint {j + 1} [N·m]")
-            ax.grid(alpha=0.3)
-            if j == 1:
-                ax.set_xlabel("t [s]" + ("  (zoom)" if col else ""))
-    axes[0][0].legend(fontsize=7, loc="upper left")
-    fig.suptitle(title + " — residual r, its dynamic band (shaded), first exit (dotted)")
-    fig.tight_layout()
+    """The run's figure by cdi-plot (one row of panels per observer)."""
     png = log_name.replace(".lcm", ".png")
-    fig.savefig(os.path.join(out_dir, png), dpi=90)
-    plt.close(fig)
+    plot.write(os.path.join(out_dir, log_name), os.path.join(out_dir, png))
     return png
 
 
@@ -135,10 +105,14 @@ def write(out_dir, rows, obstacle, reference):
               "first-order observer's noise bandwidth, detects as fast or faster. The paper's advantage of the "
               "second-order observer is a property of its gains, bought with noise.", "",
               "## Steady state (mean over 9–10 s)", "",
-              "| sensor | arm | case | observer | r [N·m] | true τ_e [N·m] |", "|---|---|---|---|---|---|"]
+              "r − r0 is the estimate with the calibrated model error (the threshold's r0 along the motion) "
+              "removed: it is what should read as τ_e.", "",
+              "| sensor | arm | case | observer | r [N·m] | r − r0 [N·m] | true τ_e [N·m] |",
+              "|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['sensor']} | {r['arm']} | {r['case']} | {r['observer']} | "
                      f"{', '.join(f'{v:.4f}' for v in r['steady_r_Nm'])} | "
+                     f"{', '.join(f'{v:.4f}' for v in r['steady_r_minus_r0_Nm'])} | "
                      f"{', '.join(f'{v:.4f}' for v in r['steady_tau_e_Nm'])} |")
     lines += ["", "## The CVODE reference (cdi-reference, case A)", "",
               "| arm | Simbody vs CVODE max dq [rad] | observer | continuous |r−τ_e|/|τ_e| | "

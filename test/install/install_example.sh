@@ -20,11 +20,18 @@ if grep -rq -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/pr
 fi
 cmake --build "$work/example-build" >/dev/null
 "$work/example-build/embed_observer"
-for app in cdi-plant cdi-observer cdi-reaction cdi-calibrate cdi-reference cdi-sweep; do
+for app in cdi-plant cdi-observer cdi-reaction cdi-calibrate cdi-reference cdi-sweep cdi-import; do
   got=$("$work/prefix/bin/$app" --version)
   [[ "$got" == "$app $version" ]] || { echo "install.example: '$app --version' said '$got', expected '$app $version'" >&2; exit 1; }
 done
 test -f "$work/prefix/include/cdi/arm_state_t.hpp" || { echo "install.example: lcmtypes C++ headers not installed" >&2; exit 1; }
 test -f "$work/prefix/share/cdi/python/cdi/arm_state_t.py" || { echo "install.example: lcmtypes Python not installed" >&2; exit 1; }
 test -f "$work/prefix/share/java/cdi_lcmtypes.jar" || { echo "install.example: lcmtypes jar not installed" >&2; exit 1; }
+# The Python tools carry the same version (python/pyproject.toml, console scripts in .venv).
+grep -q "^version = \"$version\"" "$src/python/pyproject.toml" ||
+  { echo "install.example: python/pyproject.toml's version is not $version" >&2; exit 1; }
+for tool in cdi-run cdi-plot; do
+  got=$("$src/.venv/bin/$tool" --version)
+  [[ "$got" == "$tool $version" ]] || { echo "install.example: '$tool --version' said '$got', expected '$tool $version'" >&2; exit 1; }
+done
 echo "install.example: installed, built and ran the example against $work/prefix; --version of every app: $version"

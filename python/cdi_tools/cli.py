@@ -1,0 +1,150 @@
+"""cdi-run — launches cdi's processes over LCM and runs a job.
+
+  cdi-run paper --out DIR
+      the paper benchmark: {rigid, flexible} x {case A, case B} x {ideal,
+      realistic sensors}, every observer side by side, separate processes over
+      LCM, then the obstacle scenario with the four reaction strategies;
+      writes results.json, report.md, PNG plots and the logs into DIR.
+      Exit code 0 only if every run completed.
+
+  cdi-run sweep --out DIR [--sweep FILE] [--jobs N] [--shard i/N] [--merge-only]
+      the detection benchmark at scale: runs cdi-sweep (in process, all
+      cores; default config/sweeps/quick.yaml) and writes rows.csv,
+      summary.json, conditions.csv, report.md and plots. --shard runs one
+      part only; --merge-only merges the parts in DIR into the same summary.
+
+  cdi-run closed-loop --out DIR [--arm A] [--scenario S] [--sensor P]
+      plant + tracking controller in lockstep, recorded by lcm-logger;
+      prints a summary (tracking error, message counts, real-time factor).
+"""
+import argparse
+import os
+import subprocess
+import sys
+
+from . import closed_loop, launcher, paper, paths, report, sweep
+
+
+def paths_config(p):
+    """A config path as given, or relative to the repository root."""
+    return p if os.path.isabs(p) or os.path.exists(p) else os.path.join(paths.REPO, p)
+
+
+def print_sweep(summary, out):
+    print(f"\n{'arm':9} {'sensor':10} {'detector':22} {'scale':>5} {'FA/h':>7} {'(count/h)':>11} {'P_d':>5} "
+          f"{'median[ms]':>10} {'limit[ms]':>9} {'ratio':>6}")
+    for e in summary["equal_rate"]:
+        if e["target"] != "1 per hour":
+            continue
+        if e["scale"] is None:
+            print(f"{e['arm']:9} {e['sensor']:10} {e['detector']:22} {'no scale reaches 1 false alarm per hour':>40}")
+            continue
+        print(f"{e['arm']:9} {e['sensor']:10} {e['detector']:22} {e['scale']:5g} {sweep.fmt(e['fa_per_h'], '.2f'):>7} "
+              f"{e['fa_count']:>4}/{e['fa_hours']:.2f}h {sweep.fmt(e['p_detect'], '.2f'):>5} "
+              f"{sweep.fmt(e['delay_median_ms']):>10} {sweep.fmt(e['limit_median_ms']):>9} "
+              f"{sweep.fmt(e['ratio_median'], '.1f'):>6}")
+    lc = summary["limit_check"]
+    print(f"\nlimit check: {lc['checked']} medians checked, {len(lc['violations'])} below the limit")
+    print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="cdi-run", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--version", action="version", version=f"cdi-run {paths.version()}")
+    sub = ap.add_subparsers(dest="job", required=True)
+    pp = sub.add_parser("paper", help="the paper benchmark (the main job)")
+    pp.add_argument("--out", required=True)
+    pp.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
+    sw = sub.add_parser("sweep", help="the detection benchmark at scale (in process)")
+    sw.add_argument("--out", required=True)
+    sw.add_argument("--sweep", default="config/sweeps/quick.yaml")
+    sw.add_argument("--jobs", type=int, default=None)
+    sw.add_argument("--shard", default=None, help="i/N: run part i of N only (merge later)")
+    sw.add_argument("--merge-only", action="store_true")
+    cl = sub.add_parser("closed-loop", help="plant + tracking controller over LCM")
+    cl.add_argument("--out", required=True)
+    cl.add_argument("--arm", default="config/arms/rigid_2link.yaml")
+    cl.add_argument("--scenario", default="config/scenarios/paper_case_a.yaml")
+    cl.add_argument("--sensor", default="config/sensors/ideal.yaml")
+    cl.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
+    cl.add_argument("--prefix", default="")
+    cl.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
+    args = ap.parse_args()
+    launcher.install_interrupt_handler()
+    if args.job == "paper":
+        try:
+            rows, obstacle, reference = paper.run(args.out, url=args.lcm_url,
+                                                  progress=lambda m: print(m, flush=True))
+        except launcher.Interrupted:
+            raise
+        except (launcher.ProcessFailed, OSError) as e:
+            print(f"cdi-run: FAILED: {e}", file=sys.stderr)
+            return 1
+        report.write(args.out, rows, obstacle, reference)
+        print(f"\n{'sensor':10} {'arm':9} {'case':4} {'observer':22} {'detected':8} {'delay[ms]':>9} "
+              f"{'link':>4} {'true':>4} {'paper[s]':>8}")
+        for r in rows:
+            print(f"{r['sensor']:10} {r['arm']:9} {r['case']:4} {r['observer']:22} "
+                  f"{'yes' if r['detected'] else 'no':8} {report.fmt(r['delay_ms']):>9} "
+                  f"{report.fmt(r['isolated_link'], 'd'):>4} {r['true_link']:>4} "
+                  f"{report.fmt(r['paper_detect_time_s'], '.3f'):>8}")
+        print(f"\n{'strategy':14} {'peak [N]':>9} {'contact [s]':>11} {'impulse [N s]':>13}")
+        for o in obstacle:
+            print(f"{o['strategy']:14} {o['peak_force_N']:9.1f} {o['contact_duration_s']:11.3f} "
+                  f"{o['impulse_Ns']:13.2f}")
+        incomplete = sorted({r["log"] for r in rows + obstacle if not r["log_complete"]})
+        print(f"\nlogs: {'all complete' if not incomplete else 'INCOMPLETE: ' + ', '.join(incomplete)}; "
+              f"UDP receive-buffer drops: {report.udp_drop_summary(rows + obstacle)}")
+        print(f"wrote {args.out}/results.json, report.md, plots and logs")
+        return 0
+    if args.job == "sweep":
+        try:
+            summary = sweep.run(args.out, paths_config(args.sweep), jobs=args.jobs, shard=args.shard,
+                                merge_only=args.merge_only)
+        except (subprocess.CalledProcessError, ValueError, OSError) as e:
+            print(f"cdi-run: FAILED: {e}", file=sys.stderr)
+            return 1
+        if summary is None:
+            print(f"cdi-run: shard {args.shard} done; merge with: cdi-run sweep --out {args.out} --merge-only")
+            return 0
+        print_sweep(summary, args.out)
+        return 0
+    if args.job == "closed-loop":
+        for arm in ([args.arm] if args.arm != "both" else
+                    ["config/arms/rigid_2link.yaml", "config/arms/flexible_2link.yaml"]):
+            name = os.path.splitext(os.path.basename(arm))[0]
+            print(f"cdi-run: {name}: plant + reaction over LCM ({args.lcm_url}), {args.mode} ...", flush=True)
+            try:
+                log, wall = closed_loop.run(args.out, arm, args.scenario, sensor=args.sensor,
+                                            prefix=args.prefix, url=args.lcm_url, mode=args.mode,
+                                            log_name=f"closed_loop_{name}.lcm")
+            except launcher.Interrupted:
+                raise
+            except launcher.ProcessFailed as e:
+                print(f"cdi-run: FAILED: {e}", file=sys.stderr)
+                return 1
+            s = closed_loop.summarize(log)
+            print(f"  simulated {s['sim_time_s']:.3f} s in {wall:.2f} s wall "
+                  f"(real-time factor {s['sim_time_s'] / wall:.1f}x, {args.mode}, 1 kHz)")
+            print(f"  messages: {s['states']} ARM_STATE, {s['commands']} ARM_COMMAND, "
+                  f"{s['ground_truth']} GROUND_TRUTH")
+            print("  max tracking error [rad]: " + ", ".join(f"{e:.2e}" for e in s["max_tracking_error_rad"]))
+            print(f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
+                  f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
+                  f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}")
+            print(f"  log: {log}")
+    return 0
+
+
+def entry():
+    """The cdi-run console script."""
+    try:
+        sys.exit(main())
+    except (KeyboardInterrupt, launcher.Interrupted):  # the launcher has stopped every process
+        print("cdi-run: interrupted; every process it started is stopped", file=sys.stderr)
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    entry()

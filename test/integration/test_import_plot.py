@@ -1,0 +1,200 @@
+"""Data users bring, and plots people can read:
+- a CSV made from a cdi run's own log imports (cdi-import) into a log on
+  which replay reproduces the original detections, bit for bit, on the rigid
+  and on the flexible arm;
+- malformed CSVs (missing column, non-numeric cell, time going backwards,
+  wrong units) are refused with the row and column named, exit code != 0,
+  and no log written;
+- cdi-plot draws a figure for every kind of log (live, replayed, imported),
+  one row of panels per observer with its title, axis labels and legend."""
+import csv
+import os
+import subprocess
+import unittest
+
+import support
+from cdi_tools import launcher, logs, paths, plot
+
+CASE_A = "config/scenarios/paper_case_a.yaml"
+CASE_B = "config/scenarios/paper_case_b.yaml"
+ARMS = {"rigid": "config/arms/rigid_2link.yaml", "flexible": "config/arms/flexible_2link.yaml"}
+OBSERVERS = ["config/observers/first_order.yaml", "config/observers/second_order_low_gain.yaml"]
+NAMES = ["first_order", "second_order_low_gain"]
+F = "{:.17g}".format
+
+
+def log_to_csv(log_path, csv_path, flexible, force_columns=True):
+    """What a lab would record: time, encoders, motor torque, and (here from
+    ground truth) the measured contact force."""
+    log = logs.read(log_path)
+    states = logs.messages(log, "ARM_STATE")
+    truth = {m.step: m for m in logs.messages(log, "GROUND_TRUTH")}
+    header = ["t [s]", "q1 [rad]", "q2 [rad]", "qd1 [rad/s]", "qd2 [rad/s]", "tau1 [N*m]", "tau2 [N*m]"]
+    if flexible:
+        header += ["theta1 [rad]", "theta2 [rad]", "thetad1 [rad/s]", "thetad2 [rad/s]"]
+    if force_columns:
+        header += ["fx [N]", "fy [N]"]
+    with open(csv_path, "w", newline="") as f:
+        f.write("# exported from a cdi log by test_import_plot\n")
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(header)
+        for m in states:
+            row = [F(m.sim_time), *map(F, m.q), *map(F, m.qd), *map(F, m.tau_motor)]
+            if flexible:
+                row += [*map(F, m.theta), *map(F, m.thetad)]
+            if force_columns:
+                fs = truth[m.step].forces
+                row += [F(sum(x.force_world[0] for x in fs)), F(sum(x.force_world[1] for x in fs))]
+            w.writerow(row)
+
+
+def replay(arm, thresholds, log_path, out_path):
+    rc = subprocess.run(launcher.observer_argv(arm, OBSERVERS, thresholds) +
+                        ["--input-url", f"file://{log_path}?speed=0", "--lcm-url", f"file://{out_path}?mode=w"],
+                        capture_output=True, timeout=120)
+    assert rc.returncode == 0, rc.stderr.decode()
+    return logs.read(out_path)
+
+
+def cdi_import(*args):
+    return subprocess.run([paths.app("cdi-import"), *args], capture_output=True, text=True, timeout=60)
+
+
+class ImportAndPlot(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        support.require_private_netns(cls)
+        cls.dir = support.out_dir("import")
+        cls.runs = {}
+        for port, (arm, case) in zip((17751, 17752), (("rigid", CASE_A), ("flexible", CASE_B))):
+            th = [launcher.calibrate(ARMS[arm], o, os.path.join(cls.dir, f"th_{arm}_{i}.yaml"),
+                                     sensor="config/sensors/realistic.yaml",
+                                     extra=["--speeds", "2", "--table-speed", "2", "--duration", "5"])
+                  for i, o in enumerate(OBSERVERS)]
+            path, _, _ = support.run_distributed(port, f"import-live-{arm}", [
+                ("observer", launcher.observer_argv(ARMS[arm], OBSERVERS, th)),
+                ("reaction", launcher.reaction_argv(ARMS[arm], case)),
+                ("plant", launcher.plant_argv(ARMS[arm], case, sensor="config/sensors/realistic.yaml", seed=7,
+                                              duration=6.6, wait_for=("reaction", "observer")))])
+            cls.runs[arm] = (path, th)
+
+    def test_imported_recording_replays_to_the_same_detections(self):
+        for arm, (live_path, th) in self.runs.items():
+            with self.subTest(arm=arm):
+                csv_path = os.path.join(self.dir, f"{arm}.csv")
+                log_to_csv(live_path, csv_path, flexible=arm == "flexible")
+                point = ["0.5", "0"] if arm == "rigid" else ["0.4", "0"]
+                imported = os.path.join(self.dir, f"{arm}_imported.lcm")
+                r = cdi_import(csv_path, "--arm", paths.config(ARMS[arm]), "--out", imported,
+                               "--force-link", "1" if arm == "rigid" else "2", "--force-point", *point)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                live = logs.read(live_path)
+                ilog = logs.read(imported)
+                # The imported states are the live ones, byte for byte.
+                self.assertEqual([raw for _, raw, _ in ilog["ARM_STATE"]], [raw for _, raw, _ in live["ARM_STATE"]])
+                # Ground truth from the measured force: contact from the onset, τ_e = Jᵀ(q) F,
+                # with J at the measured angles: |Δτ| ≤ |F|·0.9 m·|Δq|, |Δq| ≤ 5e-5 rad
+                # (≈ 6σ of the realistic encoder) → 1e-4 N·m for the 2 N force.
+                lt, it = logs.messages(live, "GROUND_TRUTH"), logs.messages(ilog, "GROUND_TRUTH")
+                self.assertEqual([m.in_contact for m in it], [m.in_contact for m in lt])
+                for a, b in zip(lt, it):
+                    for j in range(2):
+                        self.assertAlmostEqual(a.tau_ext[j], b.tau_ext[j], delta=1e-4)
+                again = replay(ARMS[arm], th, imported, os.path.join(self.dir, f"{arm}_imported_replay.lcm"))
+                for name in NAMES:
+                    ch = f"OBSERVER_STATUS_{name}"
+                    self.assertEqual([raw for _, raw, _ in again[ch]], [raw for _, raw, _ in live[ch]], ch)
+                    self.assertEqual([raw for _, raw, _ in again[f"COLLISION_EVENT_{name}"]],
+                                     [raw for _, raw, _ in live[f"COLLISION_EVENT_{name}"]])
+                self.assertTrue(any(logs.messages(live, f"COLLISION_EVENT_{n}") for n in NAMES), "nothing detected")
+                self.__class__.imported_replay = getattr(self.__class__, "imported_replay", again)
+
+    def test_malformed_csvs_are_refused_with_row_and_column(self):
+        good = os.path.join(self.dir, "good.csv")
+        log_to_csv(self.runs["rigid"][0], good, flexible=False, force_columns=False)
+        with open(good) as f:
+            lines = f.read().splitlines()
+        # lines[0] comment, lines[1] header, lines[2..] rows; row numbers are 1-based file lines.
+        def variant(name, edit):
+            ls = list(lines)
+            edit(ls)
+            p = os.path.join(self.dir, name)
+            with open(p, "w") as f:
+                f.write("\n".join(ls) + "\n")
+            return p
+        cases = {
+            "missing_column": (variant("missing.csv", lambda ls: [ls.__setitem__(i, ",".join(ls[i].split(",")[:4] +
+                                                                                         ls[i].split(",")[5:]))
+                                                                  for i in range(1, len(ls))]),
+                               ["row 2", "column 'qd2'", "<missing>"]),
+            "non_numeric": (variant("nonnum.csv", lambda ls: ls.__setitem__(10, ls[10].replace(ls[10].split(",")[2], "abc", 1))),
+                            ["row 11", "column 'q2 [rad]'", "'abc'", "a finite number"]),
+            "time_backwards": (variant("back.csv", lambda ls: ls.__setitem__(20, ls[18])),
+                               ["row 21", "column 't [s]'", "time must increase"]),
+            "wrong_units": (variant("units.csv", lambda ls: ls.__setitem__(1, ls[1].replace("qd1 [rad/s]", "qd1 [rpm]"))),
+                            ["row 2", "column 'qd1 [rpm]'", "'rpm'", "rad/s"]),
+        }
+        for name, (path, needles) in cases.items():
+            with self.subTest(name):
+                out = os.path.join(self.dir, f"{name}.lcm")
+                r = cdi_import(path, "--arm", paths.config(ARMS["rigid"]), "--out", out)
+                self.assertNotEqual(r.returncode, 0, name)
+                for n in needles:
+                    self.assertIn(n, r.stderr)
+                self.assertIn(path, r.stderr)
+                self.assertFalse(os.path.exists(out), f"{name}: a log was written")
+        r = cdi_import(good, "--arm", paths.config(ARMS["rigid"]), "--out", os.path.join(self.dir, "good.lcm"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+
+    def test_cdi_plot_draws_every_kind_of_log_with_its_panels(self):
+        live_path, th = self.runs["rigid"]
+        replayed = os.path.join(self.dir, "plot_replay.lcm")
+        replay(ARMS["rigid"], th, live_path, replayed)
+        csv_path = os.path.join(self.dir, "plot.csv")
+        log_to_csv(live_path, csv_path, flexible=False)
+        imported = os.path.join(self.dir, "plot_imported.lcm")
+        self.assertEqual(cdi_import(csv_path, "--arm", paths.config(ARMS["rigid"]), "--out", imported,
+                                    "--force-link", "1", "--force-point", "0.5", "0").returncode, 0)
+        imported_replay = os.path.join(self.dir, "plot_imported_replay.lcm")
+        replay(ARMS["rigid"], th, imported, imported_replay)
+        # A replay's log holds the observers' output only: its ground truth comes from the replayed input.
+        for path, truth in ((live_path, None), (self.runs["flexible"][0], None), (replayed, live_path),
+                            (imported_replay, imported)):
+            with self.subTest(log=os.path.basename(path)):
+                fig = plot.figure(path, truth_path=truth)
+                axes = fig.get_axes()
+                self.assertEqual(len(axes), 3 * len(NAMES))
+                for row, name in enumerate(NAMES):
+                    a, z, f = axes[3 * row: 3 * row + 3]
+                    self.assertEqual(a.get_title(), f"{name}: residual and band")
+                    self.assertEqual(z.get_title(), f"{name}: zoom at detection")
+                    self.assertEqual(f.get_title(), f"{name}: force estimate")
+                    self.assertEqual(a.get_ylabel(), "residual r [N·m]")
+                    self.assertEqual(f.get_ylabel(), "force [N]")
+                    labels = [t.get_text() for t in a.get_legend().get_texts()]
+                    for want in ("r1", "r2", "band 1", "true τ_e1", "onset"):
+                        self.assertIn(want, labels)
+                    self.assertTrue(any(lbl.startswith("detection (link") for lbl in labels), labels)
+                    self.assertTrue(any(lbl.startswith("estimate |F̂|")
+                                        for lbl in (t.get_text() for t in f.get_legend().get_texts())))
+                    lo, hi = z.get_xlim()
+                    self.assertLess(hi - lo, 0.2)  # a zoom, not the run
+                # Through the command line: a PNG of the right size.
+                png = path.replace(".lcm", ".png")
+                r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", path, "--out", png] +
+                                   (["--truth", truth] if truth else []), capture_output=True, text=True, timeout=120)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                with open(png, "rb") as fh:
+                    head = fh.read(24)
+                self.assertEqual(head[:8], b"\x89PNG\r\n\x1a\n")
+                width, height = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+                self.assertEqual((width, height), (1200, int(3.6 * len(NAMES) * 80)))
+        # An observer the log does not have is an error that names what it has.
+        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", live_path, "--observer", "nope"],
+                           capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("first_order", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
