@@ -13,3 +13,7 @@ target_link_libraries(cdi-bench-lcm PRIVATE lcm cdi_warnings)
 add_executable(cdi-bench-sweep sweep_bench.cc)
 target_link_libraries(cdi-bench-sweep PRIVATE cdi::sweep cdi_warnings)
 target_compile_definitions(cdi-bench-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(cdi-bench-glr glr_bench.cc)
+target_link_libraries(cdi-bench-glr PRIVATE cdi::sweep cdi_warnings)
+target_compile_definitions(cdi-bench-glr PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

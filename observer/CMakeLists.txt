@@ -3,9 +3,9 @@
 # no LCM.
 cdi_add_library(observer
   SOURCES src/momentum_observer.cc src/threshold.cc src/collision_detector.cc
-          src/observer_config.cc
+          src/observer_config.cc src/momentum_glr.cc
   PUBLIC_DEPS cdi::model cdi::common)
 
 cdi_add_test(observer_test
-  SOURCES test/momentum_observer_test.cc test/threshold_detector_test.cc
+  SOURCES test/momentum_observer_test.cc test/threshold_detector_test.cc test/momentum_glr_test.cc
   DEPS cdi::observer)

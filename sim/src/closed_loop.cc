@@ -37,6 +37,11 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     observers.emplace_back(c.Model(arm), c.gains, c.friction_compensation, setup.plant.control_period);
     detectors.emplace_back(n);
   }
+  std::vector<MomentumGlr> glrs;
+  for (const MomentumGlrConfig& c : setup.glr) {
+    const ObserverConfig& o = setup.observers.at(setup.glr_model);
+    glrs.emplace_back(o.Model(arm), c, o.friction_compensation, setup.plant.control_period);
+  }
   JointVector q, qd, qdd;
   setup.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
   plant.ResetOnTrajectory(q, qd);
@@ -44,6 +49,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   const long steps = static_cast<long>(duration / setup.plant.control_period + 0.5);
   ClosedLoopTrace trace;
   trace.observers.resize(observers.size());
+  trace.glr.resize(glrs.size());
   MeasuredState x;
   JointVector lo, hi;
   for (long k = 0; k <= steps; ++k) {
@@ -65,6 +71,11 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.contact_force.push_back(contact);
     trace.force_world.push_back(total);
     trace.force_link.push_back(link);
+    for (std::size_t i = 0; i < glrs.size(); ++i) {
+      trace.glr[i].statistic.push_back(glrs[i].Update(x));
+      trace.glr[i].estimate.push_back(glrs[i].estimate());
+      trace.glr[i].significance.push_back(glrs[i].significance());
+    }
     ObserverView view;
     for (std::size_t i = 0; i < observers.size(); ++i) {
       const JointVector& r = observers[i].Update(x);

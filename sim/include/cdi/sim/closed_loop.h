@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cdi/observer/collision_detector.h"
+#include "cdi/observer/momentum_glr.h"
 #include "cdi/observer/observer_config.h"
 #include "cdi/observer/threshold.h"
 #include "cdi/plant/scenario.h"
@@ -31,6 +32,16 @@ struct ClosedLoopSetup {
   bool react = false;                    ///< run the reaction state machine
   ReactionConfig reaction;               ///< its strategy and gains
   std::size_t reaction_observer = 0;     ///< the observer (and threshold) it follows
+  /// Position-based GLR detectors watching the same stream (momentum_glr.h),
+  /// each on the model of observers[glr_model] (its mass/friction error).
+  std::vector<MomentumGlrConfig> glr;
+  std::size_t glr_model = 0;
+};
+
+struct GlrTrace {
+  std::vector<double> statistic;         ///< g per sample
+  std::vector<JointVector> estimate;     ///< θ̂ per sample [N·m]
+  std::vector<JointVector> significance; ///< z² per joint per sample
 };
 
 struct ObserverTrace {
@@ -49,6 +60,7 @@ struct ClosedLoopTrace {
   std::vector<int> force_link;       ///< link of the (most distal) active force, 0-based, −1 = none
   std::vector<ReactionMode> mode;    ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
+  std::vector<GlrTrace> glr;
 };
 
 ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup);

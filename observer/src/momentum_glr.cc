@@ -1,0 +1,123 @@
+#include "cdi/observer/momentum_glr.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <stdexcept>
+
+#include "cdi/model/arm_dynamics.h"
+
+namespace cdi {
+
+MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config, bool friction_compensation,
+                         double nominal_period)
+    : model_(model), config_(config), friction_compensation_(friction_compensation), dt_(nominal_period) {
+  if (config_.windows.empty() || config_.baseline < 3 || !(config_.noise_std > 0.0)) {
+    throw std::invalid_argument("MomentumGlr: expected windows, baseline >= 3 and noise_std > 0");
+  }
+  for (std::size_t i = 0; i < config_.windows.size(); ++i) {
+    if (config_.windows[i] < 1 || (i > 0 && config_.windows[i] <= config_.windows[i - 1])) {
+      throw std::invalid_argument("MomentumGlr: windows must be increasing and >= 1 sample");
+    }
+  }
+  // Weights of θ̂ for each window: row 4 of (XᵀX)⁻¹Xᵀ, X = [1, τ, τ², s].
+  for (int w : config_.windows) {
+    const int n = config_.baseline + w;
+    Eigen::MatrixXd x(n, 4);
+    for (int m = 0; m < n; ++m) {
+      const double tau = (m - (n - 1)) * dt_;             // 0 at the newest sample
+      const double tc = (config_.baseline - 1 - (n - 1)) * dt_;  // the last baseline sample
+      x(m, 0) = 1.0;
+      x(m, 1) = tau / dt_;  // in samples: keeps XᵀX well conditioned
+      x(m, 2) = (tau / dt_) * (tau / dt_);
+      x(m, 3) = tau > tc ? 0.5 * (tau - tc) * (tau - tc) : 0.0;
+    }
+    const Eigen::MatrixXd xtx = x.transpose() * x;
+    const Eigen::Vector4d e3(0, 0, 0, 1);
+    const Eigen::VectorXd w_vec = x * xtx.ldlt().solve(e3);
+    weights_.emplace_back(w_vec.data(), w_vec.data() + n);
+    norm2_.push_back(w_vec.squaredNorm());
+  }
+  ring_.resize(static_cast<std::size_t>(config_.baseline + config_.windows.back()));
+  const int nj = model_.num_joints();
+  theta_ = z2_ = d_ = i1_ = JointVector::Zero(nj);
+}
+
+JointVector MomentumGlr::KnownForce(const MeasuredState& x) const {
+  JointVector h = CoriolisTransposeTimesVelocity(model_, x.q, x.qd) - GravityTorque(model_, x.q);
+  if (friction_compensation_) h -= JointFrictionTorque(model_, x.qd);
+  if (model_.flexible) h += TransmissionTorque(model_, x.q, x.qd, x.theta, x.thetad);
+  return h;
+}
+
+void MomentumGlr::Reset(const MeasuredState& x) {
+  const int n = model_.num_joints();
+  last_q_ = x.q;
+  last_m_ = MassMatrix(model_, x.q);
+  last_h_ = KnownForce(x);
+  i1_ = d_ = theta_ = z2_ = JointVector::Zero(n);
+  head_ = 0;
+  filled_ = 0;
+  ring_[head_] = d_;
+  head_ = 1 % ring_.size();
+  filled_ = 1;
+  g_ = 0.0;
+  best_window_ = 0;
+  last_time_ = x.time;
+  initialized_ = true;
+}
+
+double MomentumGlr::Update(const MeasuredState& x) {
+  if (!initialized_) {
+    Reset(x);
+    return g_;
+  }
+  const double dt = x.time - last_time_;
+  if (!(dt > 0.0)) throw std::invalid_argument("MomentumGlr::Update: time must increase");
+  if (std::abs(dt - dt_) > 1e-9 * dt_) {  // a gap: the fixed weights assume uniform samples
+    Reset(x);
+    return g_;
+  }
+  const JointMatrix m = MassMatrix(model_, x.q);
+  const JointVector h = KnownForce(x);
+  JointVector impulse = 0.5 * dt * (last_h_ + h);  // ∫β over the interval
+  if (!model_.flexible) impulse += dt * x.tau_motor;
+  const JointVector i1 = i1_ + impulse;
+  // D_k = D_{k−1} + ∫ M̂ dq − ∫ I1 dt (both by the trapezoid rule).
+  d_ += 0.5 * (last_m_ + m) * (x.q - last_q_) - 0.5 * dt * (i1_ + i1);
+  i1_ = i1;
+  last_q_ = x.q;
+  last_m_ = m;
+  last_h_ = h;
+  last_time_ = x.time;
+  ring_[head_] = d_;
+  head_ = (head_ + 1) % ring_.size();
+  if (filled_ < ring_.size()) ++filled_;
+
+  g_ = 0.0;
+  best_window_ = 0;
+  const auto ldlt = (m * m.transpose()).ldlt();
+  const JointVector mmt_diag = (m * m.transpose()).diagonal();
+  const double s2 = config_.noise_std * config_.noise_std;
+  JointVector th(model_.num_joints());
+  for (std::size_t i = 0; i < weights_.size(); ++i) {
+    const std::vector<double>& w = weights_[i];
+    if (filled_ < w.size()) break;
+    th.setZero();
+    // Oldest sample of this window first: the newest is at head_ − 1.
+    std::size_t idx = (head_ + ring_.size() - w.size()) % ring_.size();
+    for (double wm : w) {
+      th += wm * ring_[idx];
+      if (++idx == ring_.size()) idx = 0;
+    }
+    const double g = th.dot(ldlt.solve(th)) / (s2 * norm2_[i]);
+    if (g > g_) {
+      g_ = g;
+      best_window_ = config_.windows[i];
+      theta_ = th;
+      z2_ = th.cwiseProduct(th).cwiseQuotient(mmt_diag) / (s2 * norm2_[i]);
+    }
+  }
+  return g_;
+}
+
+}  // namespace cdi
