@@ -1,12 +1,11 @@
-/// cdi-bench-glr — the position-based GLR detector (observer/momentum_glr.h)
-/// on the paper's cases with the realistic sensor profile, beside the
-/// statistical limit and the shipped low-gain observer; and its update cost.
-/// In process (cdi::sim), rk-merson plant as in the paper job, model error
-/// +3 % mass (config/observers/), seeds as the paper job: calibration 101 and
-/// 102 on the paper's 2 rad/s motion (8 s, settle 1.5 s), evaluation seed 7.
-/// Threshold rule, the shipped one: h = 1.2 × the largest g after the settle.
-/// False alarms: `free_minutes` of collision-free runs of the same motion
-/// with seeds 1000.. (never the calibration's).
+/// cdi-bench-glr — the position-based GLR detector (config/observers/
+/// momentum_glr.yaml, observer/momentum_glr.h) on the paper's cases with the
+/// realistic sensor profile, beside the statistical limit and the shipped
+/// low-gain observer; and its update cost. In process (cdi::sim), the
+/// default plant, model error +3 % mass; seeds as the paper job: calibration
+/// 101 and 102 on the paper's 2 rad/s motion (cdi::Calibrate, r0 table),
+/// evaluation seed 7. False alarms: `free_minutes` of collision-free runs of
+/// the same motion with seeds 1000.. (latch episodes after the hold-off).
 /// Usage: build/bench/cdi-bench-glr [free_minutes=10]
 #include <chrono>
 #include <cstdio>
@@ -21,66 +20,56 @@ namespace {
 
 std::string Src(const std::string& p) { return std::string(CDI_SOURCE_DIR) + "/" + p; }
 
-ClosedLoopSetup Base(const std::string& arm) {
-  ClosedLoopSetup s;
-  s.arm = LoadArmModel(Src("config/arms/" + arm + ".yaml"));
-  s.sensor = LoadSensorProfile(Src("config/sensors/realistic.yaml"));
-  s.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), s.arm.num_joints());
-  s.observers.push_back(LoadObserverConfig(Src("config/observers/second_order_low_gain.yaml"), 2));
-  s.glr.push_back(MomentumGlrConfig{});
-  return s;
+// Latch episodes after the hold-off in a collision-free trace.
+int FalseAlarms(const ClosedLoopTrace& tr, std::size_t i, const Threshold& th, double* exposure) {
+  CollisionDetector det(2);
+  JointVector lo, hi;
+  int n = 0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const ObserverTrace& o = tr.observers[i];
+    th.Band(tr.t[k], tr.qd[k], o.band_scale[k], &lo, &hi);
+    n += det.Update(tr.t[k], o.r[k], lo, hi, th.JointAlarm(tr.t[k], o.statistic[k]));
+    if (det.detection().collision && !det.detection().episode_open) det.Reset();
+    if (tr.t[k] >= th.active_after) *exposure += 1e-3;
+  }
+  return n;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const double free_minutes = argc > 1 ? std::atof(argv[1]) : 10.0;
-  std::printf("cdi-bench-glr %g  (realistic sensors, paper motion 2 rad/s, +3 %% mass error)\n", free_minutes);
-  std::printf("%-9s %-4s %-22s %9s %9s %9s %6s %5s %12s\n", "arm", "case", "detector", "delay[ms]", "limit[ms]",
+  const int free_minutes = argc > 1 ? std::atoi(argv[1]) : 10;
+  std::printf("cdi-bench-glr %d  (realistic sensors, paper motion 2 rad/s, +3 %% mass error; limit at 1/h)\n",
+              free_minutes);
+  std::printf("%-9s %-4s %-22s %9s %9s %7s %5s %5s %9s\n", "arm", "case", "detector", "delay[ms]", "limit[ms]",
               "ratio", "link", "FA", "FA hours");
+  const char* names[] = {"second_order_low_gain", "momentum_glr"};
   for (const char* arm : {"rigid_2link", "flexible_2link"}) {
-    ClosedLoopSetup base = Base(arm);
-    // Calibrate: the GLR's h and the low-gain observer's band (r0 table along the motion).
-    double gmax = 0.0;
-    for (std::uint64_t seed : {101u, 102u}) {
-      ClosedLoopSetup s = base;
-      s.scenario = FreeMotion(2, 2.0, 8.0);
-      s.seed = seed;
-      const ClosedLoopTrace tr = RunClosedLoop(s);
-      for (std::size_t k = 0; k < tr.t.size(); ++k) {
-        if (tr.t[k] >= 1.5) gmax = std::max(gmax, tr.glr[0].statistic[k]);
-      }
-    }
-    const double h = 1.2 * gmax;
+    ClosedLoopSetup base;
+    base.arm = LoadArmModel(Src("config/arms/" + std::string(arm) + ".yaml"));
+    base.sensor = LoadSensorProfile(Src("config/sensors/realistic.yaml"));
+    base.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), 2);
+    for (const char* o : names) base.observers.push_back(LoadObserverConfig(Src(std::string("config/observers/") + o + ".yaml"), 2));
     CalibrationSpec spec;
     spec.speeds = {2.0};
     spec.table_speed = 2.0;
-    const Threshold band = Calibrate(base, 0, spec);
-    // False alarms of the GLR on fresh seeds (latch episodes after the settle).
-    int fa = 0;
-    double fa_seconds = 0.0;
-    for (int i = 0; i < static_cast<int>(free_minutes); ++i) {
+    const std::vector<Threshold> th = CalibrateAll(base, spec);
+    int fa[2] = {0, 0};
+    double hours[2] = {0, 0};
+    for (int i = 0; i < free_minutes; ++i) {
       ClosedLoopSetup s = base;
       s.scenario = FreeMotion(2, 2.0, 60.0);
       s.seed = 1000 + static_cast<std::uint64_t>(i);
       const ClosedLoopTrace tr = RunClosedLoop(s);
-      bool above = false;
-      for (std::size_t k = 0; k < tr.t.size(); ++k) {
-        if (tr.t[k] < 1.5) continue;
-        fa_seconds += 1e-3;
-        const bool now = tr.glr[0].statistic[k] > h;
-        fa += now && !above;
-        above = now;
-      }
+      for (std::size_t d = 0; d < 2; ++d) fa[d] += FalseAlarms(tr, d, th[d], &hours[d]);
     }
     for (const char* c : {"a", "b"}) {
       ClosedLoopSetup s = base;
       s.scenario = LoadScenario(Src(std::string("config/scenarios/paper_case_") + c + ".yaml"), s.arm);
       s.seed = 7;
       s.duration = 6.5;
-      s.thresholds = {band};
+      s.thresholds = th;
       const ClosedLoopTrace tr = RunClosedLoop(s);
-      // The limit: noise-free runs with and without the force.
       ClosedLoopSetup ideal = s;
       ideal.sensor = SensorProfile{};
       ideal.thresholds.clear();
@@ -98,33 +87,17 @@ int main(int argc, char** argv) {
       }
       const double limit = LimitDelays(forced.t, delta, onset, EncoderNoiseStd(s.sensor),
                                        {MatchedFilterThreshold(1.0, 1000.0)})[0];
-      // GLR: first g > h at or after the onset (none before: counted as a false alarm).
-      double glr_delay = -1;
-      int glr_link = -1, early = 0;
-      for (std::size_t k = 0; k < tr.t.size(); ++k) {
-        if (tr.t[k] < 1.5 || tr.glr[0].statistic[k] <= h) continue;
-        if (k < onset) {
-          ++early;
-          continue;
-        }
-        glr_delay = tr.t[k] - tr.t[onset];
-        const JointVector& z2 = tr.glr[0].significance[k];
-        glr_link = z2[1] > h ? 2 : 1;  // eq. 14 on the per-joint significance; else link 1
-        if (z2[1] <= h && z2[0] <= h) glr_link = z2[1] > z2[0] ? 2 : 1;
-        break;
+      for (std::size_t d = 0; d < 2; ++d) {
+        const Detection& det = tr.observers[d].detection;
+        const double delay = det.collision ? det.collision_time - tr.t[onset] : -1;
+        std::printf("%-9s %-4s %-22s %9.1f %9.1f %7.2f %5d %5d %9.2f\n", arm, c, names[d], delay * 1e3, limit * 1e3,
+                    delay / limit, det.collision_link + 1, fa[d], hours[d] / 3600);
       }
-      const Detection& d = tr.observers[0].detection;
-      const double obs_delay = d.collision ? d.collision_time - tr.t[onset] : -1;
-      std::printf("%-9s %-4s %-22s %9.1f %9.1f %9.2f %6d %5d %12.2f   (h = %.1f, early %d)\n", arm, c,
-                  "momentum_glr", glr_delay * 1e3, limit * 1e3, glr_delay / limit, glr_link, fa, fa_seconds / 3600,
-                  h, early);
-      std::printf("%-9s %-4s %-22s %9.1f %9.1f %9.2f %6d\n", arm, c, "second_order_low_gain", obs_delay * 1e3,
-                  limit * 1e3, obs_delay / limit, d.collision_link + 1);
     }
   }
-  // Update cost.
   const ArmModel arm = LoadArmModel(Src("config/arms/rigid_2link.yaml"));
-  MomentumGlr glr(arm, MomentumGlrConfig{}, true, 1e-3);
+  const ObserverConfig cfg = LoadObserverConfig(Src("config/observers/momentum_glr.yaml"), 2);
+  ResidualDetector glr(cfg, arm, 1e-3);
   MeasuredState x;
   x.q = x.qd = x.theta = x.thetad = x.tau_motor = x.tau_elastic = JointVector::Zero(2);
   const int n = 200000;
@@ -133,12 +106,11 @@ int main(int argc, char** argv) {
   for (int k = 0; k < n; ++k) {
     x.step = k;
     x.time = k * 1e-3;
-    x.q[0] = 2e-3 * k;
-    x.q[1] = 2e-3 * k;
+    x.q = JointVector::Constant(2, 2e-3 * k);
     x.qd = JointVector::Constant(2, 2.0);
-    sink += glr.Update(x);
+    sink += glr.Update(x)[0];
   }
   const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / n;
-  std::printf("momentum_glr update cost: %.2f us (windows 4, 8, 16, 32; baseline 48)%s\n", us, sink < -1 ? "" : "");
+  std::printf("momentum_glr update cost: %.2f us%s\n", us, sink == 1.2345 ? " " : "");
   return 0;
 }

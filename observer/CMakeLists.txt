@@ -3,7 +3,7 @@
 # no LCM.
 cdi_add_library(observer
   SOURCES src/momentum_observer.cc src/threshold.cc src/collision_detector.cc
-          src/observer_config.cc src/momentum_glr.cc
+          src/observer_config.cc src/momentum_glr.cc src/residual_detector.cc
   PUBLIC_DEPS cdi::model cdi::common)
 
 cdi_add_test(observer_test

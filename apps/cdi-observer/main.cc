@@ -31,6 +31,7 @@
 #include "cdi/messages/lcm_node.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/observer/observer_config.h"
+#include "cdi/observer/residual_detector.h"
 #include "cdi/observer/threshold.h"
 #include "cdi/observer_status_t.hpp"
 
@@ -54,7 +55,7 @@ struct Options {
 
 struct Channel {
   ObserverConfig config;
-  MomentumObserver observer;
+  ResidualDetector observer;
   Threshold threshold;
   CollisionDetector detector;
   std::string status_channel, event_channel;
@@ -77,7 +78,7 @@ class ObserverProcess {
     for (std::size_t i = 0; i < o.observers.size(); ++i) {
       ObserverConfig c = LoadObserverConfig(o.observers[i], n);
       auto ch = std::make_unique<Channel>(Channel{
-          c, MomentumObserver(c.Model(arm_), c.gains, c.friction_compensation, 1.0 / o.rate),
+          c, ResidualDetector(c, arm_, 1.0 / o.rate),
           LoadThreshold(o.thresholds[i], n), CollisionDetector(n),
           node_.Channel(channels::kObserverStatus) + "_" + c.name,
           node_.Channel(channels::kCollisionEvent) + "_" + c.name, {}, {}});
@@ -163,8 +164,9 @@ class ObserverProcess {
 
   void Process(Channel& c, bool restarted) {
     const JointVector& r = restarted ? c.observer.residual() : c.observer.Update(x_);
-    c.threshold.Band(x_.time, x_.qd, &lower_, &upper_);
-    const bool latched = c.detector.Update(x_.time, r, lower_, upper_);
+    c.threshold.Band(x_.time, x_.qd, c.observer.band_scale(), &lower_, &upper_);
+    const bool latched =
+        c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()));
     Detection& d = c.detector.mutable_detection();
     if (latched) d.force_estimate = EstimateDistalForce(c.observer.model(), x_.q, d.collision_link, r);
     cdi::observer_status_t& s = c.status;

@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <cmath>
 
 #include "cdi/model/arm_dynamics.h"
 
@@ -14,7 +15,7 @@ CollisionDetector::CollisionDetector(int n) {
 }
 
 bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower,
-                               const JointVector& upper) {
+                               const JointVector& upper, bool joint_alarm) {
   d_.contact_link = -1;
   if (t < hold_off_until_) {
     d_.outside.setConstant(r.size(), false);
@@ -26,6 +27,17 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
     if (d_.outside[i]) {
       d_.contact_link = static_cast<int>(i);  // the last one is the most distal
       if (d_.first_exit_time[i] < 0.0) d_.first_exit_time[i] = t;
+    }
+  }
+  if (joint_alarm && d_.contact_link < 0) {
+    double worst = -1.0;
+    for (Eigen::Index i = 0; i < r.size(); ++i) {
+      const double mid = 0.5 * (lower[i] + upper[i]), half = 0.5 * (upper[i] - lower[i]);
+      const double out = half > 0.0 ? std::abs(r[i] - mid) / half : 0.0;
+      if (out > worst) {
+        worst = out;
+        d_.contact_link = static_cast<int>(i);
+      }
     }
   }
   d_.contact = d_.contact_link >= 0;

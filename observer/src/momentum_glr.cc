@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "cdi/model/arm_dynamics.h"
@@ -40,6 +41,7 @@ MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config,
   ring_.resize(static_cast<std::size_t>(config_.baseline + config_.windows.back()));
   const int nj = model_.num_joints();
   theta_ = z2_ = d_ = i1_ = JointVector::Zero(nj);
+  std_ = JointVector::Constant(nj, std::numeric_limits<double>::infinity());
 }
 
 JointVector MomentumGlr::KnownForce(const MeasuredState& x) const {
@@ -55,6 +57,7 @@ void MomentumGlr::Reset(const MeasuredState& x) {
   last_m_ = MassMatrix(model_, x.q);
   last_h_ = KnownForce(x);
   i1_ = d_ = theta_ = z2_ = JointVector::Zero(n);
+  std_ = JointVector::Constant(n, std::numeric_limits<double>::infinity());
   head_ = 0;
   filled_ = 0;
   ring_[head_] = d_;
@@ -95,6 +98,9 @@ double MomentumGlr::Update(const MeasuredState& x) {
 
   g_ = 0.0;
   best_window_ = 0;
+  theta_.setZero();
+  z2_.setZero();
+  std_.setConstant(std::numeric_limits<double>::infinity());
   const auto ldlt = (m * m.transpose()).ldlt();
   const JointVector mmt_diag = (m * m.transpose()).diagonal();
   const double s2 = config_.noise_std * config_.noise_std;
@@ -110,11 +116,12 @@ double MomentumGlr::Update(const MeasuredState& x) {
       if (++idx == ring_.size()) idx = 0;
     }
     const double g = th.dot(ldlt.solve(th)) / (s2 * norm2_[i]);
-    if (g > g_) {
+    if (i == 0 || g > g_) {
       g_ = g;
       best_window_ = config_.windows[i];
       theta_ = th;
       z2_ = th.cwiseProduct(th).cwiseQuotient(mmt_diag) / (s2 * norm2_[i]);
+      std_ = (mmt_diag * (s2 * norm2_[i])).cwiseSqrt();
     }
   }
   return g_;

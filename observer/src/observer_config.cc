@@ -1,5 +1,6 @@
 #include "cdi/observer/observer_config.h"
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <stdexcept>
@@ -12,8 +13,22 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   ObserverConfig c;
   c.name = root.GetString("name");
-  const std::string kind = root.GetString("kind", {"first_order", "second_order"});
-  if (kind == "first_order") {
+  const std::string kind = root.GetString("kind", {"first_order", "second_order", "momentum_glr"});
+  if (kind == "momentum_glr") {
+    c.gains.kind = ObserverKind::kMomentumGlr;
+    c.gains.k1 = c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
+    const Eigen::VectorXd w = root.GetVector("windows", -1, 1.0, 10000.0);
+    c.glr.windows.clear();
+    for (Eigen::Index i = 0; i < w.size(); ++i) {
+      if (w[i] != std::round(w[i]) || (i > 0 && w[i] <= w[i - 1])) {
+        root.Fail("windows", std::to_string(w[i]), "increasing whole numbers of samples");
+      }
+      c.glr.windows.push_back(static_cast<int>(w[i]));
+    }
+    if (c.glr.windows.empty()) root.Fail("windows", "[]", "at least one window");
+    c.glr.baseline = root.GetInt("baseline", 3, 100000);
+    c.glr.noise_std = root.GetDouble("noise_std", 1e-12, 1.0);
+  } else if (kind == "first_order") {
     c.gains.kind = ObserverKind::kFirstOrder;
     c.gains.k1 = root.GetVector("k_o", n, 1e-6, 1e6);
     c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
@@ -41,7 +56,12 @@ void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const 
     f << "]   # " << unit << "\n";
   };
   f << "name: " << c.name << "\n";
-  if (c.gains.kind == ObserverKind::kFirstOrder) {
+  if (c.gains.kind == ObserverKind::kMomentumGlr) {
+    f << "kind: momentum_glr\nwindows: [";
+    for (std::size_t i = 0; i < c.glr.windows.size(); ++i) f << (i ? ", " : "") << c.glr.windows[i];
+    f << "]   # [samples]\nbaseline: " << c.glr.baseline << "   # [samples]\nnoise_std: " << c.glr.noise_std
+      << "   # [rad]\n";
+  } else if (c.gains.kind == ObserverKind::kFirstOrder) {
     f << "kind: first_order\n";
     list("k_o", c.gains.k1, "[1/s]");
   } else {

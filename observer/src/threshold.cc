@@ -41,6 +41,23 @@ void Threshold::Band(double t, const JointVector& qd, JointVector* lower, JointV
   }
 }
 
+void Threshold::Band(double t, const JointVector& qd, const JointVector& scale, JointVector* lower,
+                     JointVector* upper) const {
+  if (joint_limit <= 0.0) {
+    Band(t, qd, lower, upper);
+    return;
+  }
+  if (t < active_after) {
+    *lower = JointVector::Constant(qd.size(), -std::numeric_limits<double>::infinity());
+    *upper = JointVector::Constant(qd.size(), std::numeric_limits<double>::infinity());
+    return;
+  }
+  const JointVector c = R0(t);
+  const JointVector half = std::sqrt(joint_limit) * scale;
+  *lower = c - half;
+  *upper = c + half;
+}
+
 Threshold LoadThreshold(const std::string& path, int n) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   Threshold th;
@@ -50,6 +67,7 @@ Threshold LoadThreshold(const std::string& path, int n) {
   th.k4 = root.GetVector("k4", n, 0.0, 1e4);
   th.k5 = root.GetVector("k5", n, 0.0, 1e4);
   th.active_after = root.GetDouble("active_after", 0.0, 1e5);
+  th.joint_limit = root.GetDoubleOr("joint_limit", 0.0, 0.0, 1e12);
   if (root.Has("r0_table")) {
     const ConfigNode t = root.GetChild("r0_table");
     th.table_period = t.GetDouble("period", 0.0, 1e5);
@@ -97,6 +115,7 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
   f << "   # [N·m·s/rad]\nk5: ";
   list(th.k5);
   f << "   # [N·m]\nactive_after: " << th.active_after << "   # no detection before [s]\n";
+  if (th.joint_limit > 0.0) f << "joint_limit: " << th.joint_limit << "   # joint test: alarm when g exceeds it\n";
   if (!th.table_time.empty()) {
     f << "r0_table:\n  period: " << th.table_period << "   # [s], 0 = not periodic\n  time: [";
     for (std::size_t k = 0; k < th.table_time.size(); ++k) f << (k ? ", " : "") << th.table_time[k];

@@ -1,5 +1,6 @@
 #include "cdi/sim/calibration.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cdi {
@@ -9,6 +10,7 @@ struct Run {
   double speed;
   std::vector<double> t;
   std::vector<JointVector> r, qd;
+  double max_statistic = 0.0;  // joint tests: largest g after the settle
 };
 
 // Least-squares slope through (x, y) with intercept; slope clamped at ≥ 0.
@@ -40,12 +42,13 @@ std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const
       s.react = false;
       const ClosedLoopTrace tr = RunClosedLoop(s);
       for (std::size_t i = 0; i < runs.size(); ++i) {
-        Run run{v, {}, {}, {}};
+        Run run{v, {}, {}, {}, 0.0};
         for (std::size_t k = 0; k < tr.t.size(); ++k) {
           if (tr.t[k] < spec.settle) continue;
           run.t.push_back(tr.t[k]);
           run.r.push_back(tr.observers[i].r[k]);
           run.qd.push_back(tr.qd[k]);
+          run.max_statistic = std::max(run.max_statistic, tr.observers[i].statistic[k]);
         }
         runs[i].push_back(std::move(run));
       }
@@ -55,19 +58,35 @@ std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const
 }
 
 Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec);
+// A joint test (the GLR): its estimate has no model-error offset to remove
+// (the window's quadratic baseline takes it), so r0 = 0 and the limit on g is
+// the largest g of the runs × (1 + margin) (margin_abs, in N·m, does not apply).
+Threshold FitJointTest(const std::vector<Run>& runs, int n, const CalibrationSpec& spec) {
+  Threshold th;
+  th.active_after = spec.settle;
+  th.r0 = th.k4 = th.k5 = JointVector::Zero(n);
+  double g = 0.0;
+  for (const Run& run : runs) g = std::max(g, run.max_statistic);
+  th.joint_limit = g * (1.0 + spec.margin);
+  return th;
+}
 
 }  // namespace
 
 Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
   ClosedLoopSetup one = base;
   one.observers = {base.observers.at(index)};
-  return Fit(CalibrationRuns(one, spec)[0], base.arm.num_joints(), spec);
+  const bool joint = base.observers.at(index).gains.kind == ObserverKind::kMomentumGlr;
+  const std::vector<Run> runs = CalibrationRuns(one, spec)[0];
+  return joint ? FitJointTest(runs, base.arm.num_joints(), spec) : Fit(runs, base.arm.num_joints(), spec);
 }
 
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
   std::vector<Threshold> out;
-  for (const std::vector<Run>& runs : CalibrationRuns(base, spec)) {
-    out.push_back(Fit(runs, base.arm.num_joints(), spec));
+  const std::vector<std::vector<Run>> all = CalibrationRuns(base, spec);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const bool joint = base.observers[i].gains.kind == ObserverKind::kMomentumGlr;
+    out.push_back(joint ? FitJointTest(all[i], base.arm.num_joints(), spec) : Fit(all[i], base.arm.num_joints(), spec));
   }
   return out;
 }

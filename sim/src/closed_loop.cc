@@ -31,16 +31,11 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   }
   std::vector<AppliedForce> forces;
   ArmSensors sensors(setup.sensor, arm, setup.plant.control_period, setup.seed);
-  std::vector<MomentumObserver> observers;
+  std::vector<ResidualDetector> observers;
   std::vector<CollisionDetector> detectors;
   for (const ObserverConfig& c : setup.observers) {
-    observers.emplace_back(c.Model(arm), c.gains, c.friction_compensation, setup.plant.control_period);
+    observers.emplace_back(c, arm, setup.plant.control_period);
     detectors.emplace_back(n);
-  }
-  std::vector<MomentumGlr> glrs;
-  for (const MomentumGlrConfig& c : setup.glr) {
-    const ObserverConfig& o = setup.observers.at(setup.glr_model);
-    glrs.emplace_back(o.Model(arm), c, o.friction_compensation, setup.plant.control_period);
   }
   JointVector q, qd, qdd;
   setup.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
@@ -49,7 +44,6 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   const long steps = static_cast<long>(duration / setup.plant.control_period + 0.5);
   ClosedLoopTrace trace;
   trace.observers.resize(observers.size());
-  trace.glr.resize(glrs.size());
   MeasuredState x;
   JointVector lo, hi;
   for (long k = 0; k <= steps; ++k) {
@@ -71,19 +65,17 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.contact_force.push_back(contact);
     trace.force_world.push_back(total);
     trace.force_link.push_back(link);
-    for (std::size_t i = 0; i < glrs.size(); ++i) {
-      trace.glr[i].statistic.push_back(glrs[i].Update(x));
-      trace.glr[i].estimate.push_back(glrs[i].estimate());
-      trace.glr[i].significance.push_back(glrs[i].significance());
-    }
     ObserverView view;
     for (std::size_t i = 0; i < observers.size(); ++i) {
       const JointVector& r = observers[i].Update(x);
       ObserverTrace& ot = trace.observers[i];
       ot.r.push_back(r);
+      ot.band_scale.push_back(observers[i].band_scale());
+      ot.statistic.push_back(observers[i].statistic());
       if (!setup.thresholds.empty()) {
-        setup.thresholds[i].Band(x.time, x.qd, &lo, &hi);
-        if (detectors[i].Update(x.time, r, lo, hi)) {
+        const Threshold& th = setup.thresholds[i];
+        th.Band(x.time, x.qd, observers[i].band_scale(), &lo, &hi);
+        if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()))) {
           Detection& d = detectors[i].mutable_detection();
           d.force_estimate = EstimateDistalForce(observers[i].model(), x.q, d.collision_link, r);
         }

@@ -77,9 +77,10 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
   double settle_at = -1;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     const double t = tr.t[k];
-    const JointVector& r = tr.observers[obs].r[k];
-    th.Band(t, tr.qd[k], &lo, &hi);
-    const bool latched = det.Update(t, r, lo, hi);
+    const ObserverTrace& ot = tr.observers[obs];
+    const JointVector& r = ot.r[k];
+    th.Band(t, tr.qd[k], ot.band_scale[k], &lo, &hi);
+    const bool latched = det.Update(t, r, lo, hi, th.JointAlarm(t, ot.statistic[k]));
     const Detection& d = det.detection();
     if (onset == kNone || k < onset) {
       if (t >= th.active_after) o.exposure += dt;
@@ -122,6 +123,7 @@ Threshold ScaledThreshold(const Threshold& th, double scale) {
   Threshold out = th;
   out.k4 *= scale;
   out.k5 *= scale;
+  out.joint_limit *= scale * scale;  // its band is ±√limit: the half-width scales by `scale`
   return out;
 }
 

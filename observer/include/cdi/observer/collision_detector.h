@@ -36,7 +36,11 @@ class CollisionDetector {
  public:
   explicit CollisionDetector(int num_joints);
   /// Evaluates one sample; returns true when a collision latches now.
-  bool Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper);
+  /// `joint_alarm`: a joint test (the GLR) fired; contact then even if no
+  /// single joint is outside its band, with the link of the joint furthest
+  /// out in units of its band.
+  bool Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper,
+              bool joint_alarm = false);
   /// Clears the latched collision (contact tracking goes on).
   void Reset();
   /// Ignores the band until time `until` [s] (e.g. while a restarted

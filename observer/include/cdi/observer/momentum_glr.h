@@ -62,6 +62,9 @@ class MomentumGlr {
   const JointVector& estimate() const { return theta_; }
   /// z_j² of that window, per joint.
   const JointVector& significance() const { return z2_; }
+  /// Standard deviation of that window's θ̂_j under noise alone,
+  /// σ ‖w‖ √(M̂M̂ᵀ)_jj [N·m] (of the shortest window while none is full: +∞).
+  const JointVector& estimate_std() const { return std_; }
   /// W [samples] of that window (0 when g = 0).
   int window() const { return best_window_; }
   /// D at the last sample [N·m·s²] (for tests).
@@ -86,7 +89,7 @@ class MomentumGlr {
   std::size_t head_ = 0, filled_ = 0;
   bool initialized_ = false;
   double last_time_ = 0.0;
-  JointVector last_q_, last_h_, i1_, d_, theta_, z2_;
+  JointVector last_q_, last_h_, i1_, d_, theta_, z2_, std_;
   JointMatrix last_m_;
   double g_ = 0.0;
   int best_window_ = 0;

@@ -41,7 +41,9 @@
 
 namespace cdi {
 
-enum class ObserverKind { kFirstOrder = 1, kSecondOrder = 2 };
+/// The detector families (the number is observer_status_t.observer_kind).
+/// kMomentumGlr is not a MomentumObserver: see momentum_glr.h.
+enum class ObserverKind { kFirstOrder = 1, kSecondOrder = 2, kMomentumGlr = 3 };
 
 /// Diagonal gains, one entry per joint. First order: k1 = K_O, k2 = k3 = 0.
 struct ObserverGains {

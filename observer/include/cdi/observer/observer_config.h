@@ -6,13 +6,15 @@
 #include <string>
 
 #include "cdi/model/arm_model.h"
+#include "cdi/observer/momentum_glr.h"
 #include "cdi/observer/momentum_observer.h"
 
 namespace cdi {
 
 struct ObserverConfig {
   std::string name;
-  ObserverGains gains;
+  ObserverGains gains;           ///< kind, and the observers' gains
+  MomentumGlrConfig glr;         ///< kind kMomentumGlr: the test's windows and noise scale
   bool friction_compensation = true;
   double model_mass_scale = 1.0;      ///< observer model mass = nominal mass × this
   double model_friction_scale = 1.0;  ///< observer model friction = nominal × this
@@ -24,6 +26,7 @@ struct ObserverConfig {
 };
 
 /// first_order: key k_o [1/s]; second_order: k1 [1/s], k2 [1/s²], k3 [1/s];
+/// momentum_glr: windows [samples], baseline [samples], noise_std [rad];
 /// model_friction_scale is optional (default 1).
 ObserverConfig LoadObserverConfig(const std::string& path, int num_joints);
 /// Writes `config` in the format LoadObserverConfig reads (numbers exact to

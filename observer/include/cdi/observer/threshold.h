@@ -28,11 +28,18 @@ struct Threshold {
   std::vector<JointVector> table_r0;    ///< r0 at those times [N·m]
   double table_period = 0.0;            ///< > 0: t is taken modulo this [s]
   double active_after = 0.0;            ///< no detection before this time [s]
+  /// > 0: a joint test (the GLR). Alarm when its statistic g > joint_limit;
+  /// the band (for isolation and plots) is r0 ± √joint_limit · scale_j.
+  double joint_limit = 0.0;
 
   /// r0 at time t [N·m].
   JointVector R0(double t) const;
   /// Band at time t for measured speed q̇.
   void Band(double t, const JointVector& qd, JointVector* lower, JointVector* upper) const;
+  /// The same, for a detector whose band is measured in `scale` (joint tests).
+  void Band(double t, const JointVector& qd, const JointVector& scale, JointVector* lower, JointVector* upper) const;
+  /// A joint test's alarm at time t for statistic g (false before active_after).
+  bool JointAlarm(double t, double g) const { return joint_limit > 0.0 && t >= active_after && g > joint_limit; }
 };
 
 /// Reads a threshold file (config/thresholds/, written by cdi-calibrate).

@@ -8,6 +8,8 @@
 ///    widened band: of the envelope max|r − r0| against |q̇|; shifted band:
 ///    of r − r0 against |q̇| (the band's centre moves with speed);
 ///  - K5: the largest remaining excursion, × (1 + margin) + margin_abs.
+/// Joint tests (the GLR): r0 = 0 and Threshold::joint_limit = the largest
+/// statistic after the settle × (1 + margin).
 /// The seeds used here must differ from those of any evaluation.
 
 #include <cstdint>

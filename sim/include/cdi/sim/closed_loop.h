@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cdi/observer/collision_detector.h"
-#include "cdi/observer/momentum_glr.h"
+#include "cdi/observer/residual_detector.h"
 #include "cdi/observer/observer_config.h"
 #include "cdi/observer/threshold.h"
 #include "cdi/plant/scenario.h"
@@ -32,20 +32,13 @@ struct ClosedLoopSetup {
   bool react = false;                    ///< run the reaction state machine
   ReactionConfig reaction;               ///< its strategy and gains
   std::size_t reaction_observer = 0;     ///< the observer (and threshold) it follows
-  /// Position-based GLR detectors watching the same stream (momentum_glr.h),
-  /// each on the model of observers[glr_model] (its mass/friction error).
-  std::vector<MomentumGlrConfig> glr;
-  std::size_t glr_model = 0;
 };
 
-struct GlrTrace {
-  std::vector<double> statistic;         ///< g per sample
-  std::vector<JointVector> estimate;     ///< θ̂ per sample [N·m]
-  std::vector<JointVector> significance; ///< z² per joint per sample
-};
-
+/// One detector's samples (observers or GLR: residual_detector.h).
 struct ObserverTrace {
   std::vector<JointVector> r, lower, upper;  ///< per sample [N·m] (bands only with thresholds)
+  std::vector<JointVector> band_scale;       ///< per sample: the band's unit (1 for observers)
+  std::vector<double> statistic;             ///< per sample: the joint statistic (GLR), else 0
   std::vector<int> collision_link;           ///< per sample: latched link, 0-based, −1 = none
   Detection detection;                       ///< at the end of the run
 };
@@ -60,7 +53,6 @@ struct ClosedLoopTrace {
   std::vector<int> force_link;       ///< link of the (most distal) active force, 0-based, −1 = none
   std::vector<ReactionMode> mode;    ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
-  std::vector<GlrTrace> glr;
 };
 
 ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup);

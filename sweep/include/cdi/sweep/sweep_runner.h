@@ -19,7 +19,8 @@
 /// Thresholds: per arm × model error × sensor, every detector calibrated by
 /// cdi::CalibrateAll on the calibration seeds (constant-velocity motions,
 /// constant r0, widened band); a scale s multiplies the band's half-width
-/// (K4 and K5). Rows are in plan order, whatever the number of threads.
+/// (K4 and K5; for the GLR its band ±√h, i.e. h × s²). Rows are in plan
+/// order, whatever the number of threads.
 
 #include <cstdint>
 #include <functional>

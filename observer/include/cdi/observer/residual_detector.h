@@ -1,0 +1,45 @@
+#pragma once
+/// @file
+/// Every detector cdi runs behind one face: a momentum observer (first or
+/// second order, momentum_observer.h) or the position-based GLR
+/// (momentum_glr.h), built from its ObserverConfig on the nominal arm.
+/// Each sample gives r, an estimate of τ_e [N·m] (the observer's residual,
+/// or the GLR's θ̂), and per joint the scale its band is measured in: 1 for
+/// the observers (their band is eq. 15 in N·m), the standard deviation of θ̂
+/// under noise for the GLR, whose band is ±√h of it and whose alarm is the
+/// joint statistic g > h (Threshold::joint_limit).
+
+#include <optional>
+
+#include "cdi/observer/momentum_glr.h"
+#include "cdi/observer/momentum_observer.h"
+#include "cdi/observer/observer_config.h"
+
+namespace cdi {
+
+class ResidualDetector {
+ public:
+  ResidualDetector(const ObserverConfig& config, const ArmModel& nominal_arm, double nominal_period);
+
+  void Reset(const MeasuredState& x);
+  /// Advances to sample x; returns r [N·m].
+  const JointVector& Update(const MeasuredState& x);
+
+  const JointVector& residual() const;
+  /// The joint statistic g (GLR), 0 for the observers.
+  double statistic() const { return glr_ ? glr_->statistic() : 0.0; }
+  /// Per-joint band scale (see the file comment).
+  const JointVector& band_scale() const { return glr_ ? glr_->estimate_std() : ones_; }
+  bool joint_test() const { return glr_.has_value(); }
+  const ArmModel& model() const { return model_; }
+  ObserverKind kind() const { return kind_; }
+
+ private:
+  ArmModel model_;
+  ObserverKind kind_;
+  std::optional<MomentumObserver> observer_;
+  std::optional<MomentumGlr> glr_;
+  JointVector ones_;
+};
+
+}  // namespace cdi
