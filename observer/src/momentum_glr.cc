@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cdi/model/arm_dynamics.h"
+#include "cdi/observer/momentum_observer.h"
 
 namespace cdi {
 
@@ -44,18 +45,11 @@ MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config,
   std_ = JointVector::Constant(nj, std::numeric_limits<double>::infinity());
 }
 
-JointVector MomentumGlr::KnownForce(const MeasuredState& x) const {
-  JointVector h = CoriolisTransposeTimesVelocity(model_, x.q, x.qd) - GravityTorque(model_, x.q);
-  if (friction_compensation_) h -= JointFrictionTorque(model_, x.qd);
-  if (model_.flexible) h += TransmissionTorque(model_, x.q, x.qd, x.theta, x.thetad);
-  return h;
-}
-
 void MomentumGlr::Reset(const MeasuredState& x) {
   const int n = model_.num_joints();
   last_q_ = x.q;
   last_m_ = MassMatrix(model_, x.q);
-  last_h_ = KnownForce(x);
+  last_h_ = cdi::KnownForce(model_, x, friction_compensation_);
   i1_ = d_ = theta_ = z2_ = JointVector::Zero(n);
   std_ = JointVector::Constant(n, std::numeric_limits<double>::infinity());
   head_ = 0;
@@ -81,7 +75,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
     return g_;
   }
   const JointMatrix m = MassMatrix(model_, x.q);
-  const JointVector h = KnownForce(x);
+  const JointVector h = cdi::KnownForce(model_, x, friction_compensation_);
   JointVector impulse = 0.5 * dt * (last_h_ + h);  // ∫β over the interval
   if (!model_.flexible) impulse += dt * x.tau_motor;
   const JointVector i1 = i1_ + impulse;

@@ -53,11 +53,15 @@ JointVector MomentumObserver::Momentum(const MeasuredState& x) const {
   return MassMatrix(model_, x.q) * x.qd;
 }
 
-JointVector MomentumObserver::KnownForce(const MeasuredState& x) const {
-  JointVector h = CoriolisTransposeTimesVelocity(model_, x.q, x.qd) - GravityTorque(model_, x.q);
-  if (friction_compensation_) h -= JointFrictionTorque(model_, x.qd);
-  if (model_.flexible) h += TransmissionTorque(model_, x.q, x.qd, x.theta, x.thetad);
+JointVector KnownForce(const ArmModel& model, const MeasuredState& x, bool friction_compensation) {
+  JointVector h = CoriolisTransposeTimesVelocity(model, x.q, x.qd) - GravityTorque(model, x.q);
+  if (friction_compensation) h -= JointFrictionTorque(model, x.qd);
+  if (model.flexible) h += TransmissionTorque(model, x.q, x.qd, x.theta, x.thetad);
   return h;
+}
+
+JointVector MomentumObserver::KnownForce(const MeasuredState& x) const {
+  return cdi::KnownForce(model_, x, friction_compensation_);
 }
 
 void MomentumObserver::Reset(const MeasuredState& x) {

@@ -44,7 +44,9 @@ def print_sweep(summary, out):
               f"{sweep.fmt(e['delay_median_ms']):>10} {sweep.fmt(e['limit_median_ms']):>9} "
               f"{sweep.fmt(e['ratio_median'], '.1f'):>6}")
     lc = summary["limit_check"]
-    print(f"\nlimit check: {lc['checked']} medians checked, {len(lc['violations'])} below the limit")
+    print(f"\nlimit check: {lc['checked']} medians checked at their own false-alarm rate; "
+          f"{len(lc['violations'])} below the strict bound, {len(lc['below_approximation'])} below the "
+          f"white-quantization limit (an approximation: report.md lists them)")
     print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")
 
 

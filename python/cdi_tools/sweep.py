@@ -13,8 +13,13 @@ Definitions (DESIGN.md §9; the rows come from ground truth only):
 - the limit: per run the clairvoyant matched-filter delay at each rate of
   the sweep's limit_rates_per_hour (statistical_limit.h); ratios delay/limit
   use the limit at 1 per hour, over the detected runs whose limit is > 0;
+- the strict bound beside the limit: the same clairvoyant test with the
+  encoder's white noise alone (no quantization): by the data-processing
+  inequality no detector on quantized readings beats it; the limit (white
+  quantization noise added) is the approximation the tables quote;
 - the limit check: per condition x detector x scale, the median delay must
-  not be below the median limit at that detector's false-alarm rate on that
+  not be below the median strict bound (and is reported where it is below
+  the limit) at that detector's false-alarm rate on that
   arm, sensor, model error and motion (its 95 % upper bound, rounded up to a
   listed rate); conditions whose bound exceeds 1000 per hour are not
   checked (there a chance latch after the onset is likely: MAX_CHECKED_RATE);
@@ -132,6 +137,7 @@ def _fin(x):
 def summarize(header, raw):
     col = {h: i for i, h in enumerate(header)}
     limit_cols = [h for h in header if h.startswith("limit_s@")]
+    bound_cols = [h for h in header if h.startswith("bound_s@")]
     rates = [float(re.match(r"limit_s@(.*)/h", h).group(1)) for h in limit_cols]
     ref = min(range(len(rates)), key=lambda i: abs(math.log(rates[i])))  # the 1/h column
     rows = []
@@ -146,6 +152,7 @@ def summarize(header, raw):
         d["isolated_link"] = int(r[col["isolated_link"]]) if r[col["isolated_link"]] else None
         d["false_alarms"] = int(r[col["false_alarms"]])
         d["limits"] = [_num(r[col[h]]) for h in limit_cols]
+        d["bounds"] = [_num(r[col[h]]) for h in bound_cols]
         d["simulated_s"] = float(r[col["simulated_s"]])
         rows.append(d)
     detectors = list(dict.fromkeys(d["detector"] for d in rows))
@@ -263,7 +270,7 @@ def summarize(header, raw):
     # No detector's median delay may be below the limit at its own false-alarm
     # rate on that motion (taken conservatively: the 95 % upper bound, and the
     # listed rate at or above it, whose limit is the smaller).
-    violations, checked, high_rate = [], 0, 0
+    violations, below_approximation, checked, high_rate = [], [], 0, 0
     for key, sel in by.items():
         arm, me, motion, sensor, profile, link, det, s = key
         count, secs = fa_motion[(arm, sensor, me, motion, det, s)]
@@ -277,10 +284,14 @@ def summarize(header, raw):
         i = max(above, key=lambda j: -rates[j])  # smallest listed rate >= the bound
         delay = _median([d["delay_s"] if d["detected"] else INF for d in sel])
         limit = _median([d["limits"][i] if d["limits"][i] is not None else INF for d in sel])
+        bound = _median([d["bounds"][i] if d["bounds"][i] is not None else INF for d in sel])
         checked += 1
-        if delay < limit:
-            violations.append({"condition": list(key), "delay_median_s": delay, "limit_median_s": limit,
-                               "rate_per_h": rates[i]})
+        if delay < bound:
+            violations.append({"condition": list(key), "delay_median_s": delay, "bound_median_s": bound,
+                               "limit_median_s": limit, "rate_per_h": rates[i]})
+        elif delay < limit:
+            below_approximation.append({"condition": list(key), "delay_median_s": delay, "limit_median_s": limit,
+                                        "bound_median_s": bound, "rate_per_h": rates[i]})
 
     return {"rates_per_hour": rates, "detectors": detectors, "scales": scales,
             "collision_cases": len({d["item"] for d in hits}),
@@ -290,7 +301,7 @@ def summarize(header, raw):
             "false_alarms": fa_rows, "equal_rate": equal_rate, "curves": curves, "conditions": conditions,
             "per_detector": per_detector,
             "limit_check": {"checked": checked, "violations": violations, "max_rate_per_h": MAX_CHECKED_RATE,
-                            "not_checked_high_rate": high_rate}}
+                            "not_checked_high_rate": high_rate, "below_approximation": below_approximation}}
 
 
 def merge(out_dir):
@@ -443,9 +454,18 @@ def write_report(out_dir, summary, plots, command, throughput):
                           f"{fmt(w['ratio_median'], '.0f')}" for w in p["worst"][:3])
         L.append(f"| {p['detector']} | {p['conditions']} | {fmt(p['median_ratio'], '.1f')} | {worst} |")
     lc = summary["limit_check"]
-    L.append(f"\nLimit check: {lc['checked']} condition × detector × scale medians checked against the limit at their "
-             f"own false-alarm rate on that motion; {len(lc['violations'])} below it. Not checked: "
+    L.append(f"\nLimit check: {lc['checked']} condition × detector × scale medians checked at their own false-alarm "
+             f"rate on that motion: {len(lc['violations'])} below the strict bound (unquantized noise), "
+             f"{len(lc['below_approximation'])} below the limit (white quantization: an approximation). Not checked: "
              f"{lc['not_checked_high_rate']} at more than {lc['max_rate_per_h']:g} false alarms per hour.\n")
+    if lc["below_approximation"]:
+        L.append("| condition (arm, model error, motion, sensor, profile, link, detector, scale) | median delay [ms] | "
+                 "limit [ms] | strict bound [ms] |")
+        L.append("|---|---|---|---|")
+        for v in lc["below_approximation"][:20]:
+            L.append(f"| {' '.join(str(x) for x in v['condition'])} | {v['delay_median_s'] * 1e3:.1f} | "
+                     f"{v['limit_median_s'] * 1e3:.1f} | {v['bound_median_s'] * 1e3:.1f} |")
+        L.append("")
     L.append("## Delay versus false alarms, by threshold scale\n")
     L.append("| arm | sensor | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] |")
     L.append("|---|---|---|---|---|---|---|---|")

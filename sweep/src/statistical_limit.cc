@@ -9,6 +9,8 @@ double EncoderNoiseStd(const SensorProfile& p) {
   return std::sqrt(p.position_noise_std * p.position_noise_std + delta * delta / 12.0);
 }
 
+double EncoderBoundStd(const SensorProfile& p) { return p.position_noise_std; }
+
 double MatchedFilterThreshold(double rate_per_hour, double sample_rate) {
   const double alpha = rate_per_hour / (3600.0 * sample_rate);
   if (alpha >= 0.5) return 0.0;

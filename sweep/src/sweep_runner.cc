@@ -228,10 +228,12 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
     const int s = sensors[si];
     const ClosedLoopTrace& tr = traces[si];
     const std::size_t onset = it.kind == SweepItem::Kind::kCollision ? OnsetIndex(tr) : kNone;
-    std::vector<double> limit(z.size(), -1.0);
+    std::vector<double> limit(z.size(), -1.0), bound(z.size(), -1.0);
     if (limit_onset != kNone) {
-      const double sigma = EncoderNoiseStd(spec.sensors[static_cast<std::size_t>(s)].profile);
+      const SensorProfile& profile = spec.sensors[static_cast<std::size_t>(s)].profile;
+      const double sigma = EncoderNoiseStd(profile), sigma_n = EncoderBoundStd(profile);
       limit = LimitDelays(traces[si].t, sigma > 0.0 ? delta : delta_all, limit_onset, sigma, z);
+      bound = LimitDelays(traces[si].t, sigma_n > 0.0 ? delta : delta_all, limit_onset, sigma_n, z);
     }
     for (std::size_t d = 0; d < detectors.size(); ++d) {
       const Threshold& base = thresholds[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
@@ -266,6 +268,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
         r.force_error_settled = o.force_error_settled;
         r.force_at_latch = o.force_at_latch;
         r.limit = limit;
+        r.bound = bound;
         r.simulated = it.duration;
         rows.push_back(r);
       }
@@ -344,6 +347,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
                "point_fraction,direction_deg,onset_s,detected,delay_s,latch_link,isolated_link,false_alarms,"
                "exposure_s,force_error_latch_N,force_error_settled_N,force_at_latch_N");
   for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",limit_s@%.17g/h", rate);
+  for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",bound_s@%.17g/h", rate);
   std::fprintf(f, ",simulated_s\n");
   auto num = [f](double v, bool present) {
     if (present) {
@@ -376,9 +380,11 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     num(r.force_error_latch, r.detected);
     num(r.force_error_settled, r.detected && r.force_error_settled >= 0);
     num(r.force_at_latch, r.detected);
-    for (double l : r.limit) num(l, r.collision && l >= 0);
-    if (r.limit.empty()) {
-      for (std::size_t i = 0; i < spec.limit_rates_per_hour.size(); ++i) num(0, false);
+    for (const std::vector<double>* v : {&r.limit, &r.bound}) {
+      for (double l : *v) num(l, r.collision && l >= 0);
+      if (v->empty()) {
+        for (std::size_t i = 0; i < spec.limit_rates_per_hour.size(); ++i) num(0, false);
+      }
     }
     num(r.simulated, true);
     std::fprintf(f, "\n");

@@ -1,6 +1,7 @@
 """The sweep benchmark (cdi-sweep, cdi-run sweep) on a small sweep:
 - shards merged give the unsharded rows and the same summary, byte for byte;
-- no detector's median delay is below the statistical limit;
+- no detector's median delay is below the strict bound (nor, on these
+  sensors, below the white-quantization limit);
 - sweep cases run as separate processes over LCM (cdi-plant, cdi-reaction,
   cdi-observer, lcm-logger) give every detector's status stream exactly as
   the in-process sweep engine does."""
@@ -52,11 +53,14 @@ class SweepTest(unittest.TestCase):
         for r in rows:
             self.assertNotEqual(r["onset_s"], "", r)          # every force reached the arm
             self.assertNotEqual(r["limit_s@1/h"], "", r)      # and has a limit within the window
+            self.assertNotEqual(r["bound_s@1/h"], "", r)
+            self.assertLessEqual(float(r["bound_s@1/h"]), float(r["limit_s@1/h"]), r)  # the bound is below
             if r["sensor"] == "realistic":
                 self.assertGreater(float(r["limit_s@1/h"]), 0.0, r)
         lc = self.summary["limit_check"]
         self.assertGreater(lc["checked"], 100)
         self.assertEqual(lc["violations"], [])
+        self.assertEqual(lc["below_approximation"], [])
 
     def test_lcm_processes_reproduce_the_in_process_status_streams(self):
         support.require_private_netns(self)

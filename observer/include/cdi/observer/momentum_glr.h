@@ -76,8 +76,6 @@ class MomentumGlr {
   const ArmModel& model() const { return model_; }
 
  private:
-  JointVector KnownForce(const MeasuredState& x) const;
-
   ArmModel model_;
   MomentumGlrConfig config_;
   bool friction_compensation_;

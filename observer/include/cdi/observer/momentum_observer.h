@@ -89,6 +89,11 @@ class MomentumObserver {
   std::vector<double> phi_, gamma_;
 };
 
+/// The known generalized force h of β that does not come from the held
+/// motor torque (see above): Ĉᵀ(q,q̇)q̇ − ĝ(q) [− τ̂_f(q̇)] [+ K̂(θ − q) + D̂(θ̇ − q̇)
+/// for a flexible arm] [N·m]. Shared by the observers and the GLR.
+JointVector KnownForce(const ArmModel& model, const MeasuredState& x, bool friction_compensation);
+
 /// Analytic continuous step response of r to a unit step in τ_e for one joint
 /// of the observer form above, at time t ≥ 0 after the step (for tests and
 /// the reference).

@@ -30,8 +30,17 @@
 
 namespace cdi {
 
-/// σ of one encoder reading, sqrt(σ_n² + δ²/12) [rad].
+/// σ of one encoder reading, sqrt(σ_n² + δ²/12) [rad]: the limit's model.
 double EncoderNoiseStd(const SensorProfile& profile);
+
+/// σ_n alone [rad]: the strict bound's model. Quantization is a function of
+/// the noisy angle, so by the data-processing inequality no detector on the
+/// quantized readings beats the clairvoyant test on the unquantized noisy
+/// ones: the delay at σ_n is a bound, the one at sqrt(σ_n² + δ²/12) (white
+/// quantization) the approximation the limit states. Coarse encoders whose
+/// noise does not dither the quantization (σ_n ≪ δ) can beat the
+/// approximation: measured with 2¹⁴ counts/rev and σ_n = 10 µrad.
+double EncoderBoundStd(const SensorProfile& profile);
 
 /// z(R) = Φ⁻¹(1 − R / (3600 f_s)): the matched-filter threshold for a false-
 /// alarm rate R [1/h] at sample rate f_s [Hz]; 0 when α ≥ 1/2.

@@ -15,7 +15,8 @@
 ///    counts once; exposure: the force-free time after the hold-off (the
 ///    collision-free runs, and the time before t0 of the collision runs);
 ///  - the statistical limit at each rate of limit_rates_per_hour
-///    (statistical_limit.h), per collision run and sensor.
+///    (statistical_limit.h), per collision run and sensor, and the strict
+///    bound beside it (unquantized noise).
 /// Thresholds: per arm × model error × sensor, every detector calibrated by
 /// cdi::CalibrateAll on the calibration seeds (constant-velocity motions,
 /// constant r0, widened band); a scale s multiplies the band's half-width
@@ -49,6 +50,7 @@ struct SweepRow {
   double force_error_latch = -1, force_error_settled = -1;  ///< [N]
   double force_at_latch = -1; ///< |F| true at the latch [N]
   std::vector<double> limit;  ///< per limit rate [s]; −1 not reached in the window
+  std::vector<double> bound;  ///< the strict bound (σ_n only, no quantization), per rate [s]
   double simulated = 0;       ///< this run's length [s]
 };
 
