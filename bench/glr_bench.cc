@@ -6,7 +6,8 @@
 /// 101 and 102 on the paper's 2 rad/s motion (cdi::Calibrate, r0 table),
 /// evaluation seed 7. False alarms: `free_minutes` of collision-free runs of
 /// the same motion with seeds 1000.. (latch episodes after the hold-off).
-/// Usage: build/bench/cdi-bench-glr [free_minutes=10]
+/// Usage: build/bench/cdi-bench-glr [free_minutes=10] [target_rate_per_hour=0]
+///   (a target rate > 0 calibrates by extreme values, CalibrationSpec)
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -39,8 +40,9 @@ int FalseAlarms(const ClosedLoopTrace& tr, std::size_t i, const Threshold& th, d
 
 int main(int argc, char** argv) {
   const int free_minutes = argc > 1 ? std::atoi(argv[1]) : 10;
-  std::printf("cdi-bench-glr %d  (realistic sensors, paper motion 2 rad/s, +3 %% mass error; limit at 1/h)\n",
-              free_minutes);
+  const double target = argc > 2 ? std::atof(argv[2]) : 0.0;
+  std::printf("cdi-bench-glr %d %g  (realistic sensors, paper motion 2 rad/s, +3 %% mass error; limit at 1/h; "
+              "calibration: %s)\n", free_minutes, target, target > 0 ? "target rate" : "margin rule");
   std::printf("%-9s %-4s %-22s %9s %9s %7s %5s %5s %9s\n", "arm", "case", "detector", "delay[ms]", "limit[ms]",
               "ratio", "link", "FA", "FA hours");
   const char* names[] = {"second_order_low_gain", "momentum_glr"};
@@ -53,6 +55,7 @@ int main(int argc, char** argv) {
     CalibrationSpec spec;
     spec.speeds = {2.0};
     spec.table_speed = 2.0;
+    spec.target_rate_per_hour = target;
     const std::vector<Threshold> th = CalibrateAll(base, spec);
     int fa[2] = {0, 0};
     double hours[2] = {0, 0};

@@ -6,7 +6,7 @@ cdi_add_library(sim
   PUBLIC_DEPS cdi::reference cdi::plant cdi::reaction cdi::observer)  # reference first: see reference/CMakeLists.txt
 
 cdi_add_test(sim_test
-  SOURCES test/observer_closed_loop_test.cc test/reaction_closed_loop_test.cc
+  SOURCES test/observer_closed_loop_test.cc test/reaction_closed_loop_test.cc test/calibration_test.cc
   DEPS cdi::sim
   LABELS "slow")
 target_include_directories(sim_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)

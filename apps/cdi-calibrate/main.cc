@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--margin", spec.margin, "relative margin on K5")->check(CLI::Range(0.0, 10.0));
   app.add_option("--margin-abs", spec.margin_abs, "absolute margin on K5 [N·m]")->check(CLI::Range(0.0, 100.0));
   app.add_option("--table-speed", spec.table_speed, "> 0: r0 table along the run at this speed [rad/s]");
+  app.add_option("--target-rate", spec.target_rate_per_hour,
+                 "> 0: threshold for this false-alarm rate [1/h] (Gumbel fit of 1 s block maxima) instead of the margins")
+      ->check(CLI::Range(0.0, 1e6));
   CLI11_PARSE(app, argc, argv);
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {

@@ -49,6 +49,7 @@ calibration:
   settle: 1.5
   margin: 0.2
   margin_abs: 0.02
+  target_rate_per_hour: 1.0
 collisions:
   profiles: [step, ramp, half_sine, obstacle]
   links: [1, 2]

@@ -41,6 +41,8 @@ calibration:                      # per arm × model error × sensor, every dete
   settle: 1.5                     # [s] skipped; no detection before (hold-off)
   margin: 0.2                     # K5 = (1 + margin) × largest excursion + margin_abs
   margin_abs: 0.02                # [N·m]
+  target_rate_per_hour: 1.0       # scale 1 = this false-alarm rate: Gumbel fit of 1 s block maxima
+                                  # of the calibration runs (margins then only shape the band)
 collisions:
   profiles: [step, ramp, half_sine, obstacle]
   links: [1, 2]

@@ -40,16 +40,34 @@ MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config,
     norm2_.push_back(w_vec.squaredNorm());
   }
   ring_.resize(static_cast<std::size_t>(config_.baseline + config_.windows.back()));
+  if (config_.velocity_window < 1) throw std::invalid_argument("MomentumGlr: velocity_window must be >= 1");
+  q_hist_.resize(static_cast<std::size_t>(config_.velocity_window + 1));
+  theta_hist_.resize(q_hist_.size());
   const int nj = model_.num_joints();
   theta_ = z2_ = d_ = i1_ = JointVector::Zero(nj);
   std_ = JointVector::Constant(nj, std::numeric_limits<double>::infinity());
+}
+
+JointVector MomentumGlr::Known(const MeasuredState& x) {
+  q_hist_[q_head_] = x.q;
+  theta_hist_[q_head_] = x.theta;
+  q_head_ = (q_head_ + 1) % q_hist_.size();
+  if (q_filled_ < q_hist_.size()) ++q_filled_;
+  if (config_.velocity_window == 1 || q_filled_ < q_hist_.size()) return cdi::KnownForce(model_, x, friction_compensation_);
+  const std::size_t oldest = q_head_;  // the slot written m + 1 samples ago
+  const double span = config_.velocity_window * dt_;
+  MeasuredState s = x;
+  s.qd = (x.q - q_hist_[oldest]) / span;
+  s.thetad = model_.flexible ? JointVector((x.theta - theta_hist_[oldest]) / span) : s.qd;
+  return cdi::KnownForce(model_, s, friction_compensation_);
 }
 
 void MomentumGlr::Reset(const MeasuredState& x) {
   const int n = model_.num_joints();
   last_q_ = x.q;
   last_m_ = MassMatrix(model_, x.q);
-  last_h_ = cdi::KnownForce(model_, x, friction_compensation_);
+  q_head_ = q_filled_ = 0;
+  last_h_ = Known(x);
   i1_ = d_ = theta_ = z2_ = JointVector::Zero(n);
   std_ = JointVector::Constant(n, std::numeric_limits<double>::infinity());
   head_ = 0;
@@ -75,7 +93,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
     return g_;
   }
   const JointMatrix m = MassMatrix(model_, x.q);
-  const JointVector h = cdi::KnownForce(model_, x, friction_compensation_);
+  const JointVector h = Known(x);
   JointVector impulse = 0.5 * dt * (last_h_ + h);  // ∫β over the interval
   if (!model_.flexible) impulse += dt * x.tau_motor;
   const JointVector i1 = i1_ + impulse;

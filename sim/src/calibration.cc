@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace cdi {
 namespace {
@@ -9,7 +10,8 @@ namespace {
 struct Run {
   double speed;
   std::vector<double> t;
-  std::vector<JointVector> r, qd;
+  std::vector<JointVector> r, qd, scale;
+  std::vector<double> g;       // joint tests: the statistic
   double max_statistic = 0.0;  // joint tests: largest g after the settle
 };
 
@@ -42,13 +44,15 @@ std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const
       s.react = false;
       const ClosedLoopTrace tr = RunClosedLoop(s);
       for (std::size_t i = 0; i < runs.size(); ++i) {
-        Run run{v, {}, {}, {}, 0.0};
+        Run run{v, {}, {}, {}, {}, {}, 0.0};
         for (std::size_t k = 0; k < tr.t.size(); ++k) {
           if (tr.t[k] < spec.settle) continue;
           run.t.push_back(tr.t[k]);
           run.r.push_back(tr.observers[i].r[k]);
           run.qd.push_back(tr.qd[k]);
           run.max_statistic = std::max(run.max_statistic, tr.observers[i].statistic[k]);
+          run.g.push_back(tr.observers[i].statistic[k]);
+          run.scale.push_back(tr.observers[i].band_scale[k]);
         }
         runs[i].push_back(std::move(run));
       }
@@ -71,14 +75,65 @@ Threshold FitJointTest(const std::vector<Run>& runs, int n, const CalibrationSpe
   return th;
 }
 
+// Scales th to the target false-alarm rate (see CalibrationSpec).
+void ApplyTargetRate(const std::vector<Run>& runs, bool joint, const CalibrationSpec& spec, Threshold* th) {
+  std::vector<double> maxima;
+  JointVector lo, hi;
+  for (const Run& run : runs) {
+    double block_end = -1.0, m = 0.0;
+    for (std::size_t k = 0; k < run.t.size(); ++k) {
+      if (block_end < 0.0) block_end = run.t[k] + spec.block;
+      double u = 0.0;
+      if (joint) {
+        u = run.g[k];
+      } else {
+        th->Band(run.t[k], run.qd[k], &lo, &hi);
+        for (Eigen::Index j = 0; j < lo.size(); ++j) {
+          const double half = 0.5 * (hi[j] - lo[j]);
+          if (half > 0.0) u = std::max(u, std::abs(run.r[k][j] - 0.5 * (hi[j] + lo[j])) / half);
+        }
+      }
+      m = std::max(m, u);
+      if (run.t[k] >= block_end - 1e-9) {
+        maxima.push_back(m);
+        m = 0.0;
+        block_end = -1.0;
+      }
+    }
+  }
+  const double level = GumbelLevel(maxima, spec.target_rate_per_hour * spec.block / 3600.0);
+  if (joint) {
+    th->joint_limit = level;
+  } else {
+    th->k4 *= level;
+    th->k5 *= level;
+  }
+}
+
 }  // namespace
+
+double GumbelLevel(const std::vector<double>& x, double p) {
+  if (x.size() < 2 || !(p > 0.0 && p < 1.0)) {
+    throw std::invalid_argument("GumbelLevel: expected >= 2 block maxima and 0 < p < 1");
+  }
+  double mean = 0.0, var = 0.0;
+  for (double v : x) mean += v;
+  mean /= static_cast<double>(x.size());
+  for (double v : x) var += (v - mean) * (v - mean);
+  var /= static_cast<double>(x.size() - 1);
+  const double beta = std::sqrt(6.0 * var) / M_PI;
+  const double mu = mean - 0.5772156649015329 * beta;
+  return mu - beta * std::log(-std::log1p(-p));
+}
 
 Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
   ClosedLoopSetup one = base;
   one.observers = {base.observers.at(index)};
   const bool joint = base.observers.at(index).gains.kind == ObserverKind::kMomentumGlr;
   const std::vector<Run> runs = CalibrationRuns(one, spec)[0];
-  return joint ? FitJointTest(runs, base.arm.num_joints(), spec) : Fit(runs, base.arm.num_joints(), spec);
+  Threshold th = joint ? FitJointTest(runs, base.arm.num_joints(), spec) : Fit(runs, base.arm.num_joints(), spec);
+  if (spec.target_rate_per_hour > 0.0) ApplyTargetRate(runs, joint, spec, &th);
+  return th;
 }
 
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
@@ -87,6 +142,7 @@ std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const Calibrati
   for (std::size_t i = 0; i < all.size(); ++i) {
     const bool joint = base.observers[i].gains.kind == ObserverKind::kMomentumGlr;
     out.push_back(joint ? FitJointTest(all[i], base.arm.num_joints(), spec) : Fit(all[i], base.arm.num_joints(), spec));
+    if (spec.target_rate_per_hour > 0.0) ApplyTargetRate(all[i], joint, spec, &out.back());
   }
   return out;
 }

@@ -126,6 +126,7 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   s.calibration.settle = cal.GetDouble("settle", 0.0, 100.0);
   s.calibration.margin = cal.GetDouble("margin", 0.0, 10.0);
   s.calibration.margin_abs = cal.GetDouble("margin_abs", 0.0, 100.0);
+  s.calibration.target_rate_per_hour = cal.GetDoubleOr("target_rate_per_hour", 0.0, 0.0, 1e6);
   cal.Finish();
 
   const ConfigNode col = top.GetChild("collisions");

@@ -24,7 +24,7 @@ detectors:
     - {file: config/observers/second_order_low_gain.yaml}
     - {file: config/observers/momentum_glr.yaml}
   threshold_scales: [1.0, 1.6]
-calibration: {speeds: [1.0, 2.0], seeds: [101, 102], duration: 4.0, settle: 1.5, margin: 0.2, margin_abs: 0.02}
+calibration: {speeds: [1.0, 2.0], seeds: [101, 102], duration: 4.0, settle: 1.5, margin: 0.2, margin_abs: 0.02, target_rate_per_hour: 1.0}
 collisions:
   profiles: [step, half_sine, obstacle]
   links: [1, 2]

@@ -32,6 +32,11 @@
 /// and per-joint significances z_j² = θ̂_j² / (σ² ‖w‖² (M̂M̂ᵀ)_jj).
 /// σ is the assumed encoder noise (`noise_std`; only a scale: thresholds on g
 /// are calibrated). A gap in the samples (Δt ≠ nominal) restarts the window.
+/// Velocity in β: the differenced encoder velocity is noise near rest
+/// (σ_v ≈ 0.012 rad/s against the 0.01 rad/s of the Coulomb model's tanh),
+/// so Coulomb friction would switch at random while the arm stands still;
+/// `velocity_window` m averages the velocity over m samples (noise / m, lag
+/// m/2 samples) for those terms.
 
 #include <vector>
 
@@ -45,6 +50,9 @@ struct MomentumGlrConfig {
   std::vector<int> windows{4, 8, 16, 32};  ///< W [samples], increasing
   int baseline = 48;                       ///< L [samples]
   double noise_std = 8.5e-6;               ///< σ of one encoder reading [rad]
+  /// m [samples]: β's velocity terms (friction, Cᵀq̇, transmission damping)
+  /// use (q_k − q_{k−m})/(mΔt) instead of the sample's velocity; 1 = as measured.
+  int velocity_window = 1;
 };
 
 class MomentumGlr {
@@ -76,6 +84,9 @@ class MomentumGlr {
   const ArmModel& model() const { return model_; }
 
  private:
+  // β's known force at x, with the averaged velocity (velocity_window).
+  JointVector Known(const MeasuredState& x);
+
   ArmModel model_;
   MomentumGlrConfig config_;
   bool friction_compensation_;
@@ -84,6 +95,8 @@ class MomentumGlr {
   std::vector<double> norm2_;
   // Ring buffer of D over the longest window.
   std::vector<JointVector> ring_;
+  std::vector<JointVector> q_hist_, theta_hist_;  // last m + 1 angles, for the averaged velocity
+  std::size_t q_head_ = 0, q_filled_ = 0;
   std::size_t head_ = 0, filled_ = 0;
   bool initialized_ = false;
   double last_time_ = 0.0;

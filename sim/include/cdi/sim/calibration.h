@@ -9,7 +9,7 @@
 ///    of r − r0 against |q̇| (the band's centre moves with speed);
 ///  - K5: the largest remaining excursion, × (1 + margin) + margin_abs.
 /// Joint tests (the GLR): r0 = 0 and Threshold::joint_limit = the largest
-/// statistic after the settle × (1 + margin).
+/// statistic after the settle × (1 + margin), or the target-rate level.
 /// The seeds used here must differ from those of any evaluation.
 
 #include <cstdint>
@@ -32,6 +32,15 @@ struct CalibrationSpec {
   /// the band then fits that trajectory only.
   double table_speed = 0.0;
   double table_step = 0.005;    ///< table spacing [s]
+  /// > 0: set the threshold for this false-alarm rate [1/h] instead of by
+  /// the margins: per run, the maxima over blocks of `block` seconds of the
+  /// detector's normalized statistic u (band detectors: max_j |r_j − centre_j|
+  /// / half-width_j of the margin-rule band; the GLR: g) are fitted with a
+  /// Gumbel law (method of moments), and the level u* it exceeds at that
+  /// rate scales the band's K4 and K5 (the GLR: its limit is u*). Extreme-
+  /// value statistics of the excursion, not its largest value seen.
+  double target_rate_per_hour = 0.0;
+  double block = 1.0;           ///< [s]
 };
 
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
@@ -41,5 +50,9 @@ Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const Calib
 /// Calibrates every observer of `setup` from the same runs (the observers do
 /// not act on the loop, so element i equals Calibrate(setup, i, spec)).
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
+
+/// The level a Gumbel law fitted (method of moments) to `block_maxima`
+/// exceeds with probability `p` per block: μ − β ln(−ln(1 − p)).
+double GumbelLevel(const std::vector<double>& block_maxima, double p);
 
 }  // namespace cdi
