@@ -89,20 +89,27 @@ TEST(ObserverClosedLoop, PaperCasesAreIsolatedToTheRightLink) {
 
 TEST(ObserverClosedLoop, NoFalseAlarmInSixtySecondsAtCalibratedAndInBetweenSpeeds) {
   // Realistic sensors and +3 % mass error; calibrated (constant r0, widened
-  // band) at 0.5, 1, 2, 3 rad/s with seeds 101, 102; evaluated with seeds 1–7.
+  // band; the GLR: its limit on g) at 0.5, 1, 2, 3 rad/s with seeds 101, 102,
+  // the observers by the margin rule, the GLR for 1 false alarm per hour
+  // (extreme values; by the margin rule the flexible arm's GLR had one at
+  // 2.5 rad/s); evaluated with seeds 1–7.
   const SensorProfile realistic = LoadSensorProfile(SourcePath("config/sensors/realistic.yaml"));
   for (const ArmCase& a : kArms) {
     ClosedLoopSetup s = PaperSetup(a.load(), "config/scenarios/free_motion.yaml");
     s.sensor = realistic;
-    const Threshold th[2] = {Calibrate(s, 0, CalibrationSpec{}), Calibrate(s, 1, CalibrationSpec{})};
+    s.observers.push_back(LoadObserverConfig(SourcePath("config/observers/momentum_glr.yaml"), 2));
+    CalibrationSpec for_rate;
+    for_rate.target_rate_per_hour = 1.0;
+    const std::vector<Threshold> th = {Calibrate(s, 0, CalibrationSpec{}), Calibrate(s, 1, CalibrationSpec{}),
+                                       Calibrate(s, 2, for_rate)};
     std::uint64_t seed = 1;
     for (double v : {0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0}) {
       ClosedLoopSetup e = s;
       e.scenario = FreeMotion(2, v, 60.0);
-      e.thresholds = {th[0], th[1]};
+      e.thresholds = th;
       e.seed = seed++;
       const ClosedLoopTrace tr = RunClosedLoop(e);
-      for (std::size_t o = 0; o < 2; ++o) {
+      for (std::size_t o = 0; o < e.observers.size(); ++o) {
         EXPECT_FALSE(tr.observers[o].detection.collision)
             << a.name << " " << e.observers[o].name << " at " << v << " rad/s: false alarm at "
             << tr.observers[o].detection.collision_time << " s";
