@@ -101,18 +101,25 @@ class ObserverProcess {
     const double start = MonotonicSeconds();
     node_.PublishHealth(cdi::health_t::READY);
     while (!done_ && !node_.StopRequested()) {
-      const double now = MonotonicSeconds();
-      const double silence = started_ ? now - last_state_wall_ : now - start;
-      const double limit = started_ ? o_.state_timeout : o_.startup_timeout;
-      if (silence > limit) {
-        node_.health().fault_code = cdi::health_t::FAULT_STATE_TIMEOUT;
-        node_.health().fault_text = "no ARM_STATE for " + std::to_string(limit) + " s";
-        std::fprintf(stderr, "cdi-observer: %s\n", node_.health().fault_text.c_str());
-        node_.SetRejects(rejects_);
-        node_.PublishHealth(cdi::health_t::FAULT);
-        return started_ ? 3 : 2;
+      // Silence is judged only on an empty queue: after this process was
+      // descheduled, the states that arrived meanwhile are handled first
+      // (seen in a main job on a loaded VM: it faulted at step 5554 of 10000
+      // while the plant, not waiting for it, ran to the end).
+      int rc = input_ ? input_->handleTimeout(0) : node_.Handle(0.0);
+      if (rc == 0) {
+        const double now = MonotonicSeconds();
+        const double silence = started_ ? now - last_state_wall_ : now - start;
+        const double limit = started_ ? o_.state_timeout : o_.startup_timeout;
+        if (silence > limit) {
+          node_.health().fault_code = cdi::health_t::FAULT_STATE_TIMEOUT;
+          node_.health().fault_text = "no ARM_STATE for " + std::to_string(limit) + " s";
+          std::fprintf(stderr, "cdi-observer: %s\n", node_.health().fault_text.c_str());
+          node_.SetRejects(rejects_);
+          node_.PublishHealth(cdi::health_t::FAULT);
+          return started_ ? 3 : 2;
+        }
+        rc = input_ ? input_->handleTimeout(static_cast<int>(100)) : node_.Handle(0.1);
       }
-      const int rc = input_ ? input_->handleTimeout(static_cast<int>(100)) : node_.Handle(0.1);
       if (input_) node_.Handle(0.0);  // operator messages, peers
       if (rc < 0) break;              // end of a replayed log, or an LCM error
       node_.SetRejects(rejects_);

@@ -22,6 +22,8 @@
 /// plant_mode PLANT_DONE and HEALTH DONE. Exit code 0 unless a fault occurred.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+
 #include "app_main.h"
 
 #include <cstdio>
@@ -111,10 +113,13 @@ class PlantProcess {
           if (!have_command_) ++node_.health().late_commands;
           if (MonotonicSeconds() > deadline + period) ++node_.health().missed_deadlines;
         } else {
-          while (!have_command_ && !node_.StopRequested() &&
-                 MonotonicSeconds() - last_valid < o_.command_timeout) {
-            node_.Handle(o_.command_timeout - (MonotonicSeconds() - last_valid));
+          // The timeout counts only once the queue is empty: a command that
+          // arrived while this process was descheduled is handled first.
+          while (!have_command_ && !node_.StopRequested()) {
+            const double left = o_.command_timeout - (MonotonicSeconds() - last_valid);
+            const int handled = node_.Handle(std::max(left, 0.0));
             node_.MaybePublishHealth();
+            if (handled <= 0 && left <= 0.0) break;
           }
         }
         if (have_command_) last_valid = MonotonicSeconds();

@@ -89,6 +89,11 @@ class ReactionProcess {
     node_.PublishHealth(cdi::health_t::RUNNING);
     last_state_wall_ = MonotonicSeconds();
     while (!done_ && !node_.StopRequested()) {
+      // Silence is judged only on an empty queue: after this process was
+      // descheduled (a loaded VM stalls one for seconds), what arrived
+      // meanwhile is handled first, not taken for a dead peer.
+      while (!done_ && node_.Handle(0.0) > 0) node_.MaybePublishHealth();
+      if (done_) break;
       const double now = MonotonicSeconds();
       if (now - last_state_wall_ > o_.state_timeout) {
         Fault(cdi::health_t::FAULT_STATE_TIMEOUT, "no ARM_STATE for " + std::to_string(o_.state_timeout) + " s",
