@@ -142,7 +142,8 @@ def summarize(header, raw):
     ref = min(range(len(rates)), key=lambda i: abs(math.log(rates[i])))  # the 1/h column
     rows = []
     for r in raw:
-        d = {h: r[col[h]] for h in ("item", "kind", "arm", "model_error", "motion", "sensor", "detector", "profile")}
+        d = {h: r[col[h]] for h in ("item", "kind", "arm", "model_error", "motion", "motion_kind", "sensor",
+                                    "detector", "profile")}
         d["scale"] = float(r[col["scale"]])
         d["link"] = int(r[col["link"]]) if r[col["link"]] else None
         for h in ("magnitude_N", "point_fraction", "onset_s", "delay_s", "force_error_latch_N",
@@ -293,7 +294,25 @@ def summarize(header, raw):
             below_approximation.append({"condition": list(key), "delay_median_s": delay, "limit_median_s": limit,
                                         "bound_median_s": bound, "rate_per_h": rates[i]})
 
-    return {"rates_per_hour": rates, "detectors": detectors, "scales": scales,
+    # At scale 1 (the calibrated operating point): the motions of the
+    # calibration's family (constant velocity) against the unseen ones.
+    generalization = []
+    for arm, sensor in groups:
+        for det in detectors:
+            for family, seen in (("calibrated family (constant velocity)", True), ("unseen motions", False)):
+                sel = [d for d in rows if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, 1.0)
+                       and (d["motion_kind"] == "constant_velocity") == seen]
+                if not sel:
+                    continue
+                count = sum(d["false_alarms"] for d in sel)
+                hours = sum(d["exposure_s"] or 0.0 for d in sel) / 3600.0
+                st = stats([d for d in sel if d["kind"] == "collision" and d["onset_s"] is not None])
+                generalization.append({"arm": arm, "sensor": sensor, "detector": det, "motions": family,
+                                       "fa_count": count, "fa_hours": hours,
+                                       "fa_per_h": count / hours if hours else None,
+                                       "fa_upper95_per_h": poisson_upper95(count) / hours if hours else None, **st})
+
+    return {"rates_per_hour": rates, "detectors": detectors, "scales": scales, "generalization": generalization,
             "collision_cases": len({d["item"] for d in hits}),
             "free_runs": len({d["item"] for d in rows if d["kind"] == "free"}),
             "collision_rows": len(hits), "simulated_hours_in_rows": sum(
@@ -446,6 +465,17 @@ def write_report(out_dir, summary, plots, command, throughput):
                  f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |")
     L.append("\nA miss counts as an infinite delay: a median or p95 of `miss` means fewer than half (5 %) were "
              "detected within the window.\n")
+    if summary.get("generalization") and 1.0 in summary["scales"]:
+        L.append("## Calibrated for 1 false alarm per hour (scale 1): the calibration's motions and unseen ones\n")
+        L.append("| arm | sensor | detector | motions | false alarms / hours | rate [1/h] | 95 % bound | P_d | "
+                 "median [ms] | limit [ms] | median delay/limit |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|---|")
+        for g in summary["generalization"]:
+            L.append(f"| {g['arm']} | {g['sensor']} | {g['detector']} | {g['motions']} | {g['fa_count']} / "
+                     f"{g['fa_hours']:.2f} h | {fmt(g['fa_per_h'], '.2f')} | {fmt(g['fa_upper95_per_h'], '.2f')} | "
+                     f"{fmt(g['p_detect'], '.2f')} | {fmt(g['delay_median_ms'])} | {fmt(g['limit_median_ms'])} | "
+                     f"{fmt(g['ratio_median'], '.1f')} |")
+        L.append("")
     L.append("## Each detector across the sweep (at its 1/h operating point)\n")
     L.append("| detector | conditions | median of delay / limit | worst conditions (arm, motion, sensor, profile, link: ratio) |")
     L.append("|---|---|---|---|")

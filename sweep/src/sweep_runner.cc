@@ -343,7 +343,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + path);
   std::fprintf(f,
-               "item,kind,arm,model_error,motion,sensor,detector,scale,profile,link,draw,seed,magnitude_N,"
+               "item,kind,arm,model_error,motion,motion_kind,sensor,detector,scale,profile,link,draw,seed,magnitude_N,"
                "point_fraction,direction_deg,onset_s,detected,delay_s,latch_link,isolated_link,false_alarms,"
                "exposure_s,force_error_latch_N,force_error_settled_N,force_at_latch_N");
   for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",limit_s@%.17g/h", rate);
@@ -357,10 +357,12 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     }
   };
   for (const SweepRow& r : rows) {
-    std::fprintf(f, "%zu,%s,%s,%s,%s,%s,%s,%.17g,%s", r.item, r.collision ? "collision" : "free",
+    static const char* kKinds[] = {"constant_velocity", "sinusoid", "hold", "min_jerk"};
+    std::fprintf(f, "%zu,%s,%s,%s,%s,%s,%s,%s,%.17g,%s", r.item, r.collision ? "collision" : "free",
                  spec.arms[static_cast<std::size_t>(r.arm)].name.c_str(),
                  spec.model_errors[static_cast<std::size_t>(r.model_error)].name.c_str(),
                  spec.motions[static_cast<std::size_t>(r.motion)].name.c_str(),
+                 kKinds[static_cast<int>(spec.motions[static_cast<std::size_t>(r.motion)].trajectory.kind)],
                  spec.sensors[static_cast<std::size_t>(r.sensor)].name.c_str(),
                  spec.detectors[static_cast<std::size_t>(r.detector)].name.c_str(),
                  spec.threshold_scales[static_cast<std::size_t>(r.scale)],
