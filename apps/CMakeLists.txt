@@ -10,7 +10,7 @@ add_executable(cdi-observer cdi-observer/main.cc)
 target_link_libraries(cdi-observer PRIVATE cdi::observer cdi::messages CLI11::CLI11 cdi_warnings)
 
 add_executable(cdi-calibrate cdi-calibrate/main.cc)
-target_link_libraries(cdi-calibrate PRIVATE cdi::sim CLI11::CLI11 cdi_warnings)
+target_link_libraries(cdi-calibrate PRIVATE cdi::sim cdi::messages CLI11::CLI11 cdi_warnings)
 
 add_executable(cdi-reference cdi-reference/main.cc)
 target_link_libraries(cdi-reference PRIVATE cdi::sim CLI11::CLI11 cdi_warnings)

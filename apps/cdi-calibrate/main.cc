@@ -4,13 +4,50 @@
 /// (see cdi/sim/calibration.h for the fit). Use seeds that differ from the
 /// evaluation's.
 ///   cdi-calibrate --arm A --observer O --sensor S --out th.yaml
-///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2]
+///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2] [--target-rate 1]
+/// Or from recordings instead of simulation (a lab's collision-free runs,
+/// e.g. imported by cdi-import): every ARM_STATE of each log, validated as
+/// cdi-observer validates it, runs through the observer (constant r0):
+///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <sstream>
 
+#include <lcm/lcm-cpp.hpp>
+
+#include "cdi/messages/channels.h"
+#include "cdi/messages/translate.h"
 #include "cdi/sim/calibration.h"
+
+namespace {
+
+// Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
+std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, int joints) {
+  lcm::LogFile log(path, "r");
+  if (!log.good()) throw std::runtime_error(path + ": cannot open: expected an LCM log");
+  std::vector<cdi::MeasuredState> out;
+  cdi::arm_state_t msg{};
+  std::int64_t last = -1;
+  const std::string channel = cdi::channels::Name(prefix, cdi::channels::kArmState);
+  for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    if (e->channel != channel) continue;
+    cdi::MeasuredState x;
+    cdi::Rejection r = cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
+    if (r != cdi::Rejection::kNone) {
+      throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel +
+                               ": rejected (" + std::to_string(static_cast<int>(r)) +
+                               "): expected states with increasing steps and " + std::to_string(joints) + " joints");
+    }
+    last = x.step;
+    out.push_back(x);
+  }
+  if (out.size() < 2) throw std::runtime_error(path + ": " + std::to_string(out.size()) + " ARM_STATE events: expected a recording");
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace cdi;
@@ -33,6 +70,12 @@ int main(int argc, char** argv) {
   app.add_option("--margin", spec.margin, "relative margin on K5")->check(CLI::Range(0.0, 10.0));
   app.add_option("--margin-abs", spec.margin_abs, "absolute margin on K5 [N·m]")->check(CLI::Range(0.0, 100.0));
   app.add_option("--table-speed", spec.table_speed, "> 0: r0 table along the run at this speed [rad/s]");
+  std::vector<std::string> recordings;
+  std::string prefix;
+  double rate = 1000.0;
+  app.add_option("--log", recordings, "calibrate from this collision-free LCM log instead (repeat)")->check(CLI::ExistingFile);
+  app.add_option("--prefix", prefix, "channel prefix of the logs");
+  app.add_option("--rate", rate, "the logs' control rate [Hz]")->check(CLI::Range(1.0, 1e6));
   app.add_option("--target-rate", spec.target_rate_per_hour,
                  "> 0: threshold for this false-alarm rate [1/h] (Gumbel fit of 1 s block maxima) instead of the margins")
       ->check(CLI::Range(0.0, 1e6));
@@ -41,12 +84,23 @@ int main(int argc, char** argv) {
   try {
     ClosedLoopSetup s;
     s.arm = LoadArmModel(arm_path);
-    s.sensor = LoadSensorProfile(sensor);
-    s.tracking = LoadTrackingGains(controller, s.arm.num_joints());
+    if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
+      s.sensor = LoadSensorProfile(sensor);
+      s.tracking = LoadTrackingGains(controller, s.arm.num_joints());
+    }
     s.observers = {LoadObserverConfig(observer, s.arm.num_joints())};
-    const Threshold th = Calibrate(s, 0, spec);
+    Threshold th;
+    if (recordings.empty()) {
+      th = Calibrate(s, 0, spec);
+    } else {
+      std::vector<std::vector<MeasuredState>> recs;
+      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm.num_joints()));
+      th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
+    }
     std::ostringstream c;
-    c << "arm " << arm_path << ", observer " << observer << ", sensor " << sensor << "\nspeeds";
+    c << "arm " << arm_path << ", observer " << observer << ", sensor " << sensor;
+    for (const std::string& p : recordings) c << "\nrecording " << p;
+    c << "\nspeeds";
     for (double v : spec.speeds) c << " " << v;
     c << " rad/s, seeds";
     for (auto sd : spec.seeds) c << " " << sd;

@@ -135,6 +135,7 @@ def write(out_dir, rows, obstacle, reference):
         lines.append(f"| {o['strategy']} | {fmt(o['detect_time_s'], '.3f')} | {fmt(o['first_contact_s'], '.3f')} | "
                      f"{o['peak_force_N']:.1f} | {o['contact_duration_s']:.3f} | {o['impulse_Ns']:.2f} | {modes} |")
     images.append(plot_obstacle(out_dir, obstacle))
+    images += [plot_run(out_dir, o["log"], o["log"]) for o in obstacle]  # every log of the job through cdi-plot
     incomplete = [r["log"] for r in rows + obstacle if not r["log_complete"]]
     drops = udp_drop_summary(rows + obstacle)
     lines += ["", "## Logs", "",

@@ -61,6 +61,31 @@ std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const
   return runs;
 }
 
+// The same from recordings: every observer run over each recorded sequence.
+std::vector<std::vector<Run>> RecordedRuns(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+                                           const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                                           const CalibrationSpec& spec) {
+  std::vector<std::vector<Run>> runs(observers.size());
+  for (std::size_t i = 0; i < observers.size(); ++i) {
+    for (const std::vector<MeasuredState>& rec : recordings) {
+      ResidualDetector det(observers[i], arm, period);
+      Run run{0.0, {}, {}, {}, {}, {}, 0.0};
+      for (const MeasuredState& x : rec) {
+        const JointVector& r = det.Update(x);
+        if (x.time - rec.front().time < spec.settle) continue;
+        run.t.push_back(x.time);
+        run.r.push_back(r);
+        run.qd.push_back(x.qd);
+        run.max_statistic = std::max(run.max_statistic, det.statistic());
+        run.g.push_back(det.statistic());
+        run.scale.push_back(det.band_scale());
+      }
+      runs[i].push_back(std::move(run));
+    }
+  }
+  return runs;
+}
+
 Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec);
 // A joint test (the GLR): its estimate has no model-error offset to remove
 // (the window's quadratic baseline takes it), so r0 = 0 and the limit on g is
@@ -136,15 +161,30 @@ Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const Calibr
   return th;
 }
 
-std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
+namespace {
+std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int n,
+                              const std::vector<std::vector<Run>>& all, const CalibrationSpec& spec) {
   std::vector<Threshold> out;
-  const std::vector<std::vector<Run>> all = CalibrationRuns(base, spec);
   for (std::size_t i = 0; i < all.size(); ++i) {
-    const bool joint = base.observers[i].gains.kind == ObserverKind::kMomentumGlr;
-    out.push_back(joint ? FitJointTest(all[i], base.arm.num_joints(), spec) : Fit(all[i], base.arm.num_joints(), spec));
+    const bool joint = observers[i].gains.kind == ObserverKind::kMomentumGlr;
+    out.push_back(joint ? FitJointTest(all[i], n, spec) : Fit(all[i], n, spec));
     if (spec.target_rate_per_hour > 0.0) ApplyTargetRate(all[i], joint, spec, &out.back());
   }
   return out;
+}
+}  // namespace
+
+std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
+  return FitAll(base.observers, base.arm.num_joints(), CalibrationRuns(base, spec), spec);
+}
+
+std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+                                               const std::vector<std::vector<MeasuredState>>& recordings,
+                                               double period, const CalibrationSpec& spec) {
+  if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");
+  CalibrationSpec constant = spec;
+  constant.table_speed = 0.0;  // a recording's motion has no known period: constant r0
+  return FitAll(observers, arm.num_joints(), RecordedRuns(arm, observers, recordings, period, constant), constant);
 }
 
 namespace {

@@ -5,6 +5,8 @@
 - malformed CSVs (missing column, non-numeric cell, time going backwards,
   wrong units) are refused with the row and column named, exit code != 0,
   and no log written;
+- thresholds calibrate from an imported collision-free recording alone
+  (cdi-calibrate --log), and detect the collision in the imported rest;
 - cdi-plot draws a figure for every kind of log (live, replayed, imported),
   one row of panels per observer with its title, axis labels and legend."""
 import csv
@@ -18,16 +20,17 @@ from cdi_tools import launcher, logs, paths, plot
 CASE_A = "config/scenarios/paper_case_a.yaml"
 CASE_B = "config/scenarios/paper_case_b.yaml"
 ARMS = {"rigid": "config/arms/rigid_2link.yaml", "flexible": "config/arms/flexible_2link.yaml"}
-OBSERVERS = ["config/observers/first_order.yaml", "config/observers/second_order_low_gain.yaml"]
-NAMES = ["first_order", "second_order_low_gain"]
+OBSERVERS = ["config/observers/first_order.yaml", "config/observers/second_order_low_gain.yaml",
+             "config/observers/momentum_glr.yaml"]
+NAMES = ["first_order", "second_order_low_gain", "momentum_glr"]
 F = "{:.17g}".format
 
 
-def log_to_csv(log_path, csv_path, flexible, force_columns=True):
+def log_to_csv(log_path, csv_path, flexible, force_columns=True, until=None):
     """What a lab would record: time, encoders, motor torque, and (here from
-    ground truth) the measured contact force."""
+    ground truth) the measured contact force; optionally only before `until` [s]."""
     log = logs.read(log_path)
-    states = logs.messages(log, "ARM_STATE")
+    states = [m for m in logs.messages(log, "ARM_STATE") if until is None or m.sim_time < until]
     truth = {m.step: m for m in logs.messages(log, "GROUND_TRUTH")}
     header = ["t [s]", "q1 [rad]", "q2 [rad]", "qd1 [rad/s]", "qd2 [rad/s]", "tau1 [N*m]", "tau2 [N*m]"]
     if flexible:
@@ -146,6 +149,46 @@ class ImportAndPlot(unittest.TestCase):
         r = cdi_import(good, "--arm", paths.config(ARMS["rigid"]), "--out", os.path.join(self.dir, "good.lcm"))
         self.assertEqual(r.returncode, 0, r.stderr)
 
+    def test_thresholds_calibrate_from_an_imported_recording(self):
+        # The lab's workflow: a collision-free recording (here the run before
+        # its 6 s onset) imported, thresholds calibrated from it alone, then
+        # the recording with the collision replayed against them.
+        live_path, _ = self.runs["rigid"]
+        free_csv = os.path.join(self.dir, "free.csv")
+        log_to_csv(live_path, free_csv, flexible=False, force_columns=False, until=5.9)
+        free_log = os.path.join(self.dir, "free.lcm")
+        self.assertEqual(cdi_import(free_csv, "--arm", paths.config(ARMS["rigid"]), "--out", free_log).returncode, 0)
+        th = []
+        for i, o in enumerate(OBSERVERS):
+            out = os.path.join(self.dir, f"th_from_recording_{i}.yaml")
+            r = subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(ARMS["rigid"]), "--observer",
+                                paths.config(o), "--log", free_log, "--out", out], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(out) as f:
+                self.assertIn(f"recording {free_log}", f.read())
+            th.append(out)
+        full_csv = os.path.join(self.dir, "full.csv")
+        log_to_csv(live_path, full_csv, flexible=False)
+        full_log = os.path.join(self.dir, "full.lcm")
+        self.assertEqual(cdi_import(full_csv, "--arm", paths.config(ARMS["rigid"]), "--out", full_log,
+                                    "--force-link", "1", "--force-point", "0.5", "0").returncode, 0)
+        again = replay(ARMS["rigid"], th, full_log, os.path.join(self.dir, "full_replay.lcm"))
+        for name in NAMES:  # no false alarm before the onset
+            events = logs.messages(again, f"COLLISION_EVENT_{name}")
+            self.assertTrue(all(e.sim_time >= 6.0 for e in events), f"{name}: false alarm")
+        # A constant r0 from one recording is a wide band for the observers
+        # (the low-gain one does not latch within the 0.6 s left); the GLR,
+        # which needs no r0, latches within 50 ms on link 1 (case A).
+        glr = logs.messages(again, "COLLISION_EVENT_momentum_glr")
+        self.assertEqual(len(glr), 1)
+        self.assertLess(glr[0].sim_time, 6.05)
+        self.assertEqual(glr[0].link, 1)
+        # A log that is not a recording of this arm is refused by name.
+        r = subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(ARMS["flexible"]), "--observer",
+                            paths.config(OBSERVERS[0]), "--log", os.path.join(self.dir, "nope.csv"), "--out",
+                            os.path.join(self.dir, "x.yaml")], capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)
+
     def test_cdi_plot_draws_every_kind_of_log_with_its_panels(self):
         live_path, th = self.runs["rigid"]
         replayed = os.path.join(self.dir, "plot_replay.lcm")
@@ -164,7 +207,7 @@ class ImportAndPlot(unittest.TestCase):
                 fig = plot.figure(path, truth_path=truth)
                 axes = fig.get_axes()
                 self.assertEqual(len(axes), 3 * len(NAMES))
-                for row, name in enumerate(NAMES):
+                for row, name in enumerate(sorted(NAMES)):  # cdi-plot's order: by name
                     a, z, f = axes[3 * row: 3 * row + 3]
                     self.assertEqual(a.get_title(), f"{name}: residual and band")
                     self.assertEqual(z.get_title(), f"{name}: zoom at detection")

@@ -51,6 +51,15 @@ Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const Calib
 /// not act on the loop, so element i equals Calibrate(setup, i, spec)).
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
+/// Calibrates every observer from recorded collision-free samples (a lab's
+/// own recordings, e.g. imported with cdi-import): each recording is run
+/// through the observers as cdi-observer would; constant r0 (a recording has
+/// no known period), the rest as above; `settle` counts from each
+/// recording's first sample.
+std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+                                               const std::vector<std::vector<MeasuredState>>& recordings,
+                                               double period, const CalibrationSpec& spec);
+
 /// The level a Gumbel law fitted (method of moments) to `block_maxima`
 /// exceeds with probability `p` per block: μ − β ln(−ln(1 − p)).
 double GumbelLevel(const std::vector<double>& block_maxima, double p);
