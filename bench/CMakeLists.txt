@@ -1,19 +1,14 @@
 # Benchmarks print figures and the command that made them; nothing here is a test.
-add_executable(cdi-bench-plant plant_bench.cc)
-target_link_libraries(cdi-bench-plant PRIVATE cdi::sim cdi_warnings)
-target_compile_definitions(cdi-bench-plant PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# cdi_add_bench(name source deps...): an executable that knows the source tree
+# (CDI_SOURCE_DIR, for the configs).
+function(cdi_add_bench name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} cdi_warnings)
+  target_compile_definitions(${name} PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endfunction()
 
-add_executable(cdi-bench-observer observer_bench.cc)
-target_link_libraries(cdi-bench-observer PRIVATE cdi::sim cdi_warnings)
-target_compile_definitions(cdi-bench-observer PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-
-add_executable(cdi-bench-lcm lcm_roundtrip_bench.cc)
-target_link_libraries(cdi-bench-lcm PRIVATE lcm cdi_warnings)
-
-add_executable(cdi-bench-sweep sweep_bench.cc)
-target_link_libraries(cdi-bench-sweep PRIVATE cdi::sweep cdi_warnings)
-target_compile_definitions(cdi-bench-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-
-add_executable(cdi-bench-glr glr_bench.cc)
-target_link_libraries(cdi-bench-glr PRIVATE cdi::sweep cdi_warnings)
-target_compile_definitions(cdi-bench-glr PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+cdi_add_bench(cdi-bench-plant plant_bench.cc cdi::sim)
+cdi_add_bench(cdi-bench-observer observer_bench.cc cdi::sim)
+cdi_add_bench(cdi-bench-lcm lcm_roundtrip_bench.cc lcm)
+cdi_add_bench(cdi-bench-sweep sweep_bench.cc cdi::sweep)
+cdi_add_bench(cdi-bench-glr glr_bench.cc cdi::sweep)
