@@ -10,9 +10,11 @@ kind: momentum_glr
 windows: [4, 8, 16, 32]       # [samples] test windows (a step at their start)
 baseline: 48                  # [samples] before the window, for the quadratic baseline
 noise_std: 8.5e-6             # [rad] encoder noise g is scaled by (the realistic profile's)
-velocity_window: 4            # [samples] β's velocity terms use (q_k − q_{k−4})/4Δt: the smallest
-                              # window whose velocity noise √2σ/(mΔt) = 3e-3 rad/s is under a third of
-                              # the Coulomb model's 0.01 rad/s (1 sample: 0.012, friction switches at
-                              # random at rest); lag 2 ms
+velocity_window: 8            # [samples] β's velocity terms (friction, Cᵀq̇) use the second-order
+velocity_order: 2             # backward difference (3q_k − 4q_{k−8} + q_{k−16})/(16Δt): no lag at a
+                              # velocity reversal, noise 5.1σ/(16Δt) = 2.7e-3 rad/s, under a third of the
+                              # Coulomb model's 0.01 rad/s (the differenced velocity's 0.012 made the
+                              # model's friction switch at random near rest; a plain 4-sample average
+                              # lagged the plant's switch by 2 ms at each reversal of a sinusoid)
 friction_compensation: true
 model_mass_scale: 1.03        # observer model: link masses +3 % (model error)

@@ -41,7 +41,10 @@ MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config,
   }
   ring_.resize(static_cast<std::size_t>(config_.baseline + config_.windows.back()));
   if (config_.velocity_window < 1) throw std::invalid_argument("MomentumGlr: velocity_window must be >= 1");
-  q_hist_.resize(static_cast<std::size_t>(config_.velocity_window + 1));
+  if (config_.velocity_order != 1 && config_.velocity_order != 2) {
+    throw std::invalid_argument("MomentumGlr: velocity_order must be 1 or 2");
+  }
+  q_hist_.resize(static_cast<std::size_t>(config_.velocity_order * config_.velocity_window + 1));
   theta_hist_.resize(q_hist_.size());
   const int nj = model_.num_joints();
   theta_ = z2_ = d_ = i1_ = JointVector::Zero(nj);
@@ -54,11 +57,20 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
   q_head_ = (q_head_ + 1) % q_hist_.size();
   if (q_filled_ < q_hist_.size()) ++q_filled_;
   if (config_.velocity_window == 1 || q_filled_ < q_hist_.size()) return cdi::KnownForce(model_, x, friction_compensation_);
-  const std::size_t oldest = q_head_;  // the slot written m + 1 samples ago
-  const double span = config_.velocity_window * dt_;
+  const std::size_t size = q_hist_.size(), m = static_cast<std::size_t>(config_.velocity_window);
+  const std::size_t oldest = q_head_;  // written velocity_order·m samples ago
+  const double span = static_cast<double>(m) * dt_;
   MeasuredState s = x;
-  s.qd = (x.q - q_hist_[oldest]) / span;
-  s.thetad = model_.flexible ? JointVector((x.theta - theta_hist_[oldest]) / span) : s.qd;
+  if (config_.velocity_order == 1) {
+    s.qd = (x.q - q_hist_[oldest]) / span;
+    s.thetad = model_.flexible ? JointVector((x.theta - theta_hist_[oldest]) / span) : s.qd;
+  } else {
+    const std::size_t mid = (oldest + m) % size;  // m samples ago
+    s.qd = (3.0 * x.q - 4.0 * q_hist_[mid] + q_hist_[oldest]) / (2.0 * span);
+    s.thetad = model_.flexible
+                   ? JointVector((3.0 * x.theta - 4.0 * theta_hist_[mid] + theta_hist_[oldest]) / (2.0 * span))
+                   : s.qd;
+  }
   return cdi::KnownForce(model_, s, friction_compensation_);
 }
 

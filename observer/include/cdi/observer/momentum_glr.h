@@ -53,6 +53,10 @@ struct MomentumGlrConfig {
   /// m [samples]: β's velocity terms (friction, Cᵀq̇, transmission damping)
   /// use (q_k − q_{k−m})/(mΔt) instead of the sample's velocity; 1 = as measured.
   int velocity_window = 1;
+  /// 1: that average (lags by m/2 samples); 2: the second-order backward
+  /// difference (3q_k − 4q_{k−m} + q_{k−2m})/(2mΔt), exact for a quadratic
+  /// q(t): no lag at a velocity reversal, noise ×1.6.
+  int velocity_order = 1;
 };
 
 class MomentumGlr {
