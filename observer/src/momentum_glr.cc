@@ -47,7 +47,7 @@ MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config,
   q_hist_.resize(static_cast<std::size_t>(config_.velocity_order * config_.velocity_window + 1));
   theta_hist_.resize(q_hist_.size());
   const int nj = model_.num_joints();
-  theta_ = z2_ = d_ = i1_ = JointVector::Zero(nj);
+  theta_ = d_ = i1_ = JointVector::Zero(nj);
   std_ = JointVector::Constant(nj, std::numeric_limits<double>::infinity());
 }
 
@@ -80,7 +80,7 @@ void MomentumGlr::Reset(const MeasuredState& x) {
   last_m_ = MassMatrix(model_, x.q);
   q_head_ = q_filled_ = 0;
   last_h_ = Known(x);
-  i1_ = d_ = theta_ = z2_ = JointVector::Zero(n);
+  i1_ = d_ = theta_ = JointVector::Zero(n);
   std_ = JointVector::Constant(n, std::numeric_limits<double>::infinity());
   head_ = 0;
   filled_ = 0;
@@ -123,10 +123,10 @@ double MomentumGlr::Update(const MeasuredState& x) {
   g_ = 0.0;
   best_window_ = 0;
   theta_.setZero();
-  z2_.setZero();
   std_.setConstant(std::numeric_limits<double>::infinity());
-  const auto ldlt = (m * m.transpose()).ldlt();
-  const JointVector mmt_diag = (m * m.transpose()).diagonal();
+  const JointMatrix mmt = m * m.transpose();
+  const auto ldlt = mmt.ldlt();
+  const JointVector mmt_diag = mmt.diagonal();
   const double s2 = config_.noise_std * config_.noise_std;
   JointVector th(model_.num_joints());
   for (std::size_t i = 0; i < weights_.size(); ++i) {
@@ -144,7 +144,6 @@ double MomentumGlr::Update(const MeasuredState& x) {
       g_ = g;
       best_window_ = config_.windows[i];
       theta_ = th;
-      z2_ = th.cwiseProduct(th).cwiseQuotient(mmt_diag) / (s2 * norm2_[i]);
       std_ = (mmt_diag * (s2 * norm2_[i])).cwiseSqrt();
     }
   }

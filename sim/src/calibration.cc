@@ -11,8 +11,7 @@ struct Run {
   double speed;
   std::vector<double> t;
   std::vector<JointVector> r, qd, scale;
-  std::vector<double> g;       // joint tests: the statistic
-  double max_statistic = 0.0;  // joint tests: largest g after the settle
+  std::vector<double> g;  // joint tests: the statistic
 };
 
 // Least-squares slope through (x, y) with intercept; slope clamped at ≥ 0.
@@ -44,13 +43,12 @@ std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const
       s.react = false;
       const ClosedLoopTrace tr = RunClosedLoop(s);
       for (std::size_t i = 0; i < runs.size(); ++i) {
-        Run run{v, {}, {}, {}, {}, {}, 0.0};
+        Run run{v, {}, {}, {}, {}, {}};
         for (std::size_t k = 0; k < tr.t.size(); ++k) {
           if (tr.t[k] < spec.settle) continue;
           run.t.push_back(tr.t[k]);
           run.r.push_back(tr.observers[i].r[k]);
           run.qd.push_back(tr.qd[k]);
-          run.max_statistic = std::max(run.max_statistic, tr.observers[i].statistic[k]);
           run.g.push_back(tr.observers[i].statistic[k]);
           run.scale.push_back(tr.observers[i].band_scale[k]);
         }
@@ -69,14 +67,13 @@ std::vector<std::vector<Run>> RecordedRuns(const ArmModel& arm, const std::vecto
   for (std::size_t i = 0; i < observers.size(); ++i) {
     for (const std::vector<MeasuredState>& rec : recordings) {
       ResidualDetector det(observers[i], arm, period);
-      Run run{0.0, {}, {}, {}, {}, {}, 0.0};
+      Run run{0.0, {}, {}, {}, {}, {}};
       for (const MeasuredState& x : rec) {
         const JointVector& r = det.Update(x);
         if (x.time - rec.front().time < spec.settle) continue;
         run.t.push_back(x.time);
         run.r.push_back(r);
         run.qd.push_back(x.qd);
-        run.max_statistic = std::max(run.max_statistic, det.statistic());
         run.g.push_back(det.statistic());
         run.scale.push_back(det.band_scale());
       }
@@ -95,7 +92,9 @@ Threshold FitJointTest(const std::vector<Run>& runs, int n, const CalibrationSpe
   th.active_after = spec.settle;
   th.r0 = th.k4 = th.k5 = JointVector::Zero(n);
   double g = 0.0;
-  for (const Run& run : runs) g = std::max(g, run.max_statistic);
+  for (const Run& run : runs) {
+    for (double v : run.g) g = std::max(g, v);
+  }
   th.joint_limit = g * (1.0 + spec.margin);
   return th;
 }

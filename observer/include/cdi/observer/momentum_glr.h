@@ -29,7 +29,7 @@
 /// n + ‖M̂⁻¹ τ_e‖² Σ s² / σ² (× the fit's efficiency) after a step at τ_c:
 /// the matched filter of the statistical limit, less what the baseline fit
 /// costs. The detector reports g = max_W g_W, the estimate θ̂ of that window
-/// and per-joint significances z_j² = θ̂_j² / (σ² ‖w‖² (M̂M̂ᵀ)_jj).
+/// and its per-joint standard deviation σ ‖w‖ √(M̂M̂ᵀ)_jj (so z_j = θ̂_j / std_j).
 /// σ is the assumed encoder noise (`noise_std`; only a scale: thresholds on g
 /// are calibrated). A gap in the samples (Δt ≠ nominal) restarts the window.
 /// Velocity in β: the differenced encoder velocity is noise near rest
@@ -72,8 +72,6 @@ class MomentumGlr {
   double statistic() const { return g_; }
   /// θ̂ of the window that gave g: the estimate of τ_e [N·m].
   const JointVector& estimate() const { return theta_; }
-  /// z_j² of that window, per joint.
-  const JointVector& significance() const { return z2_; }
   /// Standard deviation of that window's θ̂_j under noise alone,
   /// σ ‖w‖ √(M̂M̂ᵀ)_jj [N·m] (of the shortest window while none is full: +∞).
   const JointVector& estimate_std() const { return std_; }
@@ -104,7 +102,7 @@ class MomentumGlr {
   std::size_t head_ = 0, filled_ = 0;
   bool initialized_ = false;
   double last_time_ = 0.0;
-  JointVector last_q_, last_h_, i1_, d_, theta_, z2_, std_;
+  JointVector last_q_, last_h_, i1_, d_, theta_, std_;
   JointMatrix last_m_;
   double g_ = 0.0;
   int best_window_ = 0;

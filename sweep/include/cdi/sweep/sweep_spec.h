@@ -23,7 +23,7 @@ namespace cdi {
 
 struct SweepArm {
   std::string name;
-  std::string file;  ///< as written in the sweep file (resolved path in `arm`'s loading)
+  std::string file;  ///< as written in the sweep file (relative to the root)
   ArmModel arm;
   TrackingGains tracking;
 };
