@@ -2,8 +2,8 @@
 # ↔ core-type translation with validation (reject and count, never apply),
 # an allocation-free publisher, and the health/ready handshake.
 cdi_add_library(messages
-  SOURCES src/translate.cc src/lcm_node.cc
-  PUBLIC_DEPS cdi::lcmtypes cdi::model cdi::plant lcm
+  SOURCES src/translate.cc src/lcm_node.cc src/wire.cc
+  PUBLIC_DEPS cdi::lcmtypes cdi::model cdi::plant cdi::faults lcm
   LCM)
 
 cdi_add_test(messages_test

@@ -224,8 +224,8 @@ class Importer {
       const Sample& s = samples_[i];
       const bool last = i + 1 == samples_.size();
       WriteState(s.x, dt_, arm_.flexible, last ? cdi::arm_state_t::PLANT_DONE : cdi::arm_state_t::PLANT_RUNNING, &msg);
-      std::vector<std::uint8_t> bytes(static_cast<std::size_t>(msg.getEncodedSize()));
-      msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+      std::vector<std::uint8_t> bytes;
+      EncodeSealed(msg, &bytes);  // sealed as cdi-plant sends it (messages/wire.h)
       Rejection r = Decode(bytes.data(), static_cast<std::uint32_t>(bytes.size()), &check);
       if (r == Rejection::kNone) r = ReadState(check, arm_.num_joints(), last_step, &back);
       if (r == Rejection::kSequence) {
@@ -270,8 +270,8 @@ class Importer {
         e.force_world[0] = f.x();
         e.force_world[1] = f.y();
       }
-      std::vector<std::uint8_t> tb(static_cast<std::size_t>(truth.getEncodedSize()));
-      truth.encode(tb.data(), 0, static_cast<int>(tb.size()));
+      std::vector<std::uint8_t> tb;
+      EncodeSealed(truth, &tb);
       events.emplace_back(channels::Name(prefix, channels::kGroundTruth), std::move(tb));
       times.push_back(SimUtime(s.x.time));
     }

@@ -18,6 +18,15 @@
 /// Replaying a live run reproduces its OBSERVER_STATUS stream bit for bit.
 /// The run ends with the plant's final state (plant_mode PLANT_DONE); silence
 /// for --state-timeout after the start is a fault (exit 3).
+///
+/// Loss and restarts: a second copy of the state last handled (the plant
+/// re-sends it when its command is overdue) is a duplicate: counted, never
+/// integrated again, and answered by re-sending the statuses published for
+/// it, which the reaction may have lost. A first state after step 0 means
+/// this process joined a run in progress (it was restarted): the observers
+/// start from that state and detection is held off for --restart-settle, as
+/// after a long gap; `restarts` in OBSERVER_STATUS and `first_step` in
+/// HEALTH say so.
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
@@ -46,6 +55,8 @@ struct Options {
   std::string url = channels::kDefaultUrl;
   std::string input_url;  // default: url
   std::string prefix;
+  std::string faults;
+  RealtimeOptions realtime;
   double rate = 1000.0;
   double state_timeout = 1.0;
   double startup_timeout = 30.0;
@@ -61,6 +72,8 @@ struct Channel {
   std::string status_channel, event_channel;
   cdi::observer_status_t status;
   cdi::collision_event_t event;
+  std::vector<std::uint8_t> status_bytes;  // the last status as sent, to re-send
+  std::size_t status_size = 0;
 };
 
 void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data(), v.data() + v.size()); }
@@ -68,7 +81,7 @@ void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data
 class ObserverProcess {
  public:
   explicit ObserverProcess(const Options& o)
-      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer") {
+      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer", o.faults) {
     if (o.thresholds.size() != o.observers.size()) {
       throw std::invalid_argument("expected one --threshold per --observer (got " +
                                   std::to_string(o.thresholds.size()) + " for " +
@@ -81,14 +94,14 @@ class ObserverProcess {
           c, ResidualDetector(c, arm_, 1.0 / o.rate),
           LoadThreshold(o.thresholds[i], n), CollisionDetector(n),
           node_.Channel(channels::kObserverStatus) + "_" + c.name,
-          node_.Channel(channels::kCollisionEvent) + "_" + c.name, {}, {}});
+          node_.Channel(channels::kCollisionEvent) + "_" + c.name, {}, {}, {}, 0});
       channels_.push_back(std::move(ch));
     }
     if (!o.input_url.empty() && o.input_url != o.url) {
       input_ = std::make_unique<lcm::LCM>(o.input_url);
       if (!input_->good()) throw std::runtime_error("LCM could not open input URL '" + o.input_url + "'");
     }
-    Subscribe(In(), node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
+    node_.Subscribe(In(), node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
     node_.SetOperatorHandler([this](std::int8_t action) {
       if (action == cdi::operator_command_t::RESET_COLLISION) {
         for (auto& c : channels_) c->detector.Reset();
@@ -135,15 +148,28 @@ class ObserverProcess {
 
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
+    if (r == Rejection::kNone && started_ && state_msg_.step == last_step_) {
+      // The plant re-sent it: the reaction may have lost what we answered.
+      rejects_.Count(Rejection::kDuplicate);
+      for (auto& c : channels_) {
+        node_.PublishBytes(c->status_channel, c->status_bytes.data(), c->status_size);
+        ++node_.health().resent;
+      }
+      return;
+    }
     if (r == Rejection::kNone) r = ReadState(state_msg_, arm_.num_joints(), last_step_, &x_);
     if (r != Rejection::kNone) {
       rejects_.Count(r);
       return;
     }
-    if (!started_) node_.PublishHealth(cdi::health_t::RUNNING);
+    if (!started_) {
+      node_.health().first_step = x_.step;
+      node_.PublishHealth(cdi::health_t::RUNNING);
+    }
     const std::int64_t gap = last_step_ >= 0 ? x_.step - last_step_ - 1 : 0;
     node_.health().lost_messages += gap;
-    const bool restart = gap > o_.max_gap_steps;
+    // Joining a run in progress (restarted) is a restart too.
+    const bool restart = gap > o_.max_gap_steps || (!started_ && x_.step > 0);
     if (restart) {
       ++restarts_;
       for (auto& c : channels_) {
@@ -195,7 +221,9 @@ class ObserverProcess {
     s.collision_time = d.collision_time;
     s.steps_lost = node_.health().lost_messages;
     s.restarts = restarts_;
-    node_.Publish(c.status_channel, s);
+    EncodeSealed(s, &c.status_bytes);
+    c.status_size = SealedSize(s);
+    node_.PublishBytes(c.status_channel, c.status_bytes.data(), c.status_size);
     if (!latched) return;
     cdi::collision_event_t& e = c.event;
     e.utime = s.utime;
@@ -242,7 +270,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--threshold", o.thresholds, "threshold YAML, one per --observer (cdi-calibrate)")
       ->check(CLI::ExistingFile);
-  AddLcmOptions(app, &o.url, &o.prefix);
+  AddLcmOptions(app, &o.url, &o.prefix, &o.faults);
+  AddRealtimeOptions(app, &o.realtime);
   app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
   app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
   app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")->check(CLI::Range(1e-3, 3600.0));
@@ -253,6 +282,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 100.0));
   CLI11_PARSE(app, argc, argv);
   return RunMain("cdi-observer", [&] {
+    ApplyRealtimeOptions(o.realtime);
     ObserverProcess p(o);
     return p.Run();
   });

@@ -12,10 +12,22 @@
 /// --lockstep-speed caps lockstep at a multiple of real time, step to step
 /// (never catching up after a stall), e.g. to watch a run in lcm-spy; 0 (the
 /// default) is as fast as the peers answer.
-/// Rejected commands (undecodable, wrong joint count, non-finite, wrong step)
-/// are counted in HEALTH and never applied. No valid command for
-/// --command-timeout → FAULT: the plant brakes the joints (τ = −b θ̇),
-/// publishes the fault, and keeps stepping and publishing to the end.
+/// Rejected commands (undecodable, bad wire checksum, wrong joint count,
+/// non-finite, wrong step) are counted in HEALTH and never applied; a second
+/// copy of the command already applied is a duplicate, counted apart. No
+/// valid command for --command-timeout → FAULT: the plant brakes the joints
+/// (τ = −b θ̇), publishes the fault, and keeps stepping and publishing to the
+/// end.
+///
+/// Loss in lockstep: while the command for step k is missing, the plant
+/// re-sends ARM_STATE k every --resend-after; the observer and the reaction
+/// answer a state they already handled by re-sending what they published for
+/// it, so a lost datagram anywhere in the loop costs one resend interval. The
+/// final PLANT_DONE state is re-sent the same way until every peer seen on
+/// HEALTH has finished or gone silent.
+///
+/// --latency-out FILE writes the command latency (ARM_STATE k published →
+/// first valid ARM_COMMAND k received, wall clock) as JSON: n, p50, p99, max.
 ///
 /// Start-up: publishes HEALTH READY until every --wait-for peer is READY
 /// (no sleeps), then step 0. At the end it publishes a final ARM_STATE with
@@ -26,8 +38,11 @@
 
 #include "app_main.h"
 
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
+#include <vector>
 
 #include "cdi/arm_command_t.hpp"
 #include "cdi/messages/channels.h"
@@ -48,6 +63,10 @@ struct Options {
   double duration = -1.0;
   std::string url = channels::kDefaultUrl;
   std::string prefix;
+  std::string faults;
+  RealtimeOptions realtime;
+  double resend_after = 0.005;
+  std::string latency_out;
   std::uint64_t seed = 1;
   double command_timeout = 1.0;
   double startup_timeout = 30.0;
@@ -67,11 +86,11 @@ class PlantProcess {
         sensor_(LoadSensorProfile(o.sensor)),
         plant_(arm_, scenario_, PlantOptions{1.0 / o.rate, o.accuracy, ParsePlantIntegrator(o.integrator)}),
         sensors_(sensor_, arm_, 1.0 / o.rate, o.seed),
-        node_(o.url, o.prefix, "plant") {
+        node_(o.url, o.prefix, "plant", o.faults) {
     JointVector q, qd, qdd;
     scenario_.trajectory.Evaluate(0.0, &q, &qd, &qdd);
     plant_.ResetOnTrajectory(q, qd);
-    Subscribe(node_.lcm(), node_.Channel(channels::kArmCommand), &PlantProcess::OnCommand, this);
+    node_.Subscribe(node_.Channel(channels::kArmCommand), &PlantProcess::OnCommand, this);
     tau_ = JointVector::Zero(arm_.num_joints());
   }
 
@@ -82,9 +101,11 @@ class PlantProcess {
       node_.PublishHealth(cdi::health_t::FAULT);
       return 2;
     }
+    node_.health().first_step = 0;
     node_.PublishHealth(cdi::health_t::RUNNING);
     const double duration = o_.duration > 0 ? o_.duration : scenario_.duration;
     const long steps = static_cast<long>(duration * o_.rate + 0.5);
+    latency_.reserve(static_cast<std::size_t>(steps) + 1);
     const double period = 1.0 / o_.rate;
     const bool realtime = o_.mode == "realtime";
     const double wall_start = MonotonicSeconds();
@@ -99,7 +120,10 @@ class PlantProcess {
       }
       last_publish = MonotonicSeconds();
       Publish(k == steps ? cdi::arm_state_t::PLANT_DONE : PlantMode());
-      if (k == steps) break;
+      if (k == steps) {
+        LingerDone();
+        break;
+      }
       expected_step_ = k;
       have_command_ = false;
       if (!faulted_) {
@@ -115,9 +139,18 @@ class PlantProcess {
         } else {
           // The timeout counts only once the queue is empty: a command that
           // arrived while this process was descheduled is handled first.
+          double resend_at = last_publish + o_.resend_after;
           while (!have_command_ && !node_.StopRequested()) {
-            const double left = o_.command_timeout - (MonotonicSeconds() - last_valid);
-            const int handled = node_.Handle(std::max(left, 0.0));
+            const double now = MonotonicSeconds();
+            const double left = o_.command_timeout - (now - last_valid);
+            if (now >= resend_at && left > 0.0) {
+              // Lost somewhere in the loop: the peers answer a state they
+              // already handled by re-sending their answer.
+              node_.PublishBytes(state_channel_, state_bytes_.data(), state_size_);
+              ++node_.health().resent;
+              resend_at = now + o_.resend_after;
+            }
+            const int handled = node_.Handle(std::max(std::min(left, resend_at - now), 0.0));
             node_.MaybePublishHealth();
             if (handled <= 0 && left <= 0.0) break;
           }
@@ -136,10 +169,41 @@ class PlantProcess {
     }
     node_.SetRejects(rejects_);
     node_.PublishHealth(faulted_ ? cdi::health_t::FAULT : cdi::health_t::DONE);
+    WriteLatency();
     return faulted_ ? 3 : 0;
   }
 
  private:
+  /// Re-sends the PLANT_DONE state until every peer seen on HEALTH has
+  /// finished or gone silent (at most 2 s): a peer that lost it would
+  /// otherwise wait for its state timeout and fault.
+  void LingerDone() {
+    const double until = MonotonicSeconds() + 2.0;
+    double resend_at = MonotonicSeconds() + o_.resend_after;
+    while (!node_.PeersFinished(0.35) && MonotonicSeconds() < until && !node_.StopRequested()) {
+      if (MonotonicSeconds() >= resend_at) {
+        node_.PublishBytes(state_channel_, state_bytes_.data(), state_size_);
+        ++node_.health().resent;
+        resend_at = MonotonicSeconds() + o_.resend_after;
+      }
+      node_.Handle(std::max(resend_at - MonotonicSeconds(), 0.0));
+    }
+  }
+
+  void WriteLatency() {
+    if (o_.latency_out.empty()) return;
+    std::vector<double> v(latency_.begin(), latency_.end());
+    std::sort(v.begin(), v.end());
+    auto q = [&](double p) {
+      return v.empty() ? std::nan("") : v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
+    };
+    std::ofstream f(o_.latency_out);
+    f.precision(9);
+    f << "{\"n\": " << v.size() << ", \"p50_s\": " << q(0.5) << ", \"p99_s\": " << q(0.99)
+      << ", \"max_s\": " << (v.empty() ? std::nan("") : v.back()) << "}\n";
+    if (!f) std::fprintf(stderr, "cdi-plant: cannot write %s\n", o_.latency_out.c_str());
+  }
+
   std::int8_t PlantMode() const {
     return faulted_ ? cdi::arm_state_t::PLANT_BRAKING : cdi::arm_state_t::PLANT_RUNNING;
   }
@@ -161,7 +225,10 @@ class PlantProcess {
     plant_.ActiveForces(&forces_);
     WriteGroundTruth(plant_, forces_, plant_.ExternalJointTorque(), &truth_msg_);
     node_.Publish(node_.Channel(channels::kGroundTruth), truth_msg_);
-    node_.Publish(node_.Channel(channels::kArmState), state_msg_);
+    EncodeSealed(state_msg_, &state_bytes_);
+    state_size_ = SealedSize(state_msg_);
+    node_.PublishBytes(state_channel_, state_bytes_.data(), state_size_);
+    published_at_ = MonotonicSeconds();
   }
 
   void OnCommand(const lcm::ReceiveBuffer* rbuf, const std::string&) {
@@ -169,14 +236,19 @@ class PlantProcess {
     if (r == Rejection::kNone) {
       r = ReadCommand(command_msg_, arm_.num_joints(), expected_step_, &received_tau_);
     }
-    // A second valid answer for this step, or any after the fault, is stale.
-    if (r == Rejection::kNone && (have_command_ || faulted_)) r = Rejection::kSequence;
+    // Another copy of an answer already applied (this step's or an earlier
+    // one's: the plant has applied every step before) is a duplicate; any
+    // answer after the fault is stale.
+    if (r == Rejection::kSequence && command_msg_.step < expected_step_) r = Rejection::kDuplicate;
+    if (r == Rejection::kNone && have_command_) r = Rejection::kDuplicate;
+    if (r == Rejection::kNone && faulted_) r = Rejection::kSequence;
     if (r != Rejection::kNone) {
       rejects_.Count(r);
       return;
     }
     tau_ = received_tau_;
     have_command_ = true;
+    if (latency_.size() < latency_.capacity()) latency_.push_back(static_cast<float>(MonotonicSeconds() - published_at_));
   }
 
 
@@ -192,6 +264,11 @@ class PlantProcess {
   cdi::arm_state_t state_msg_{};
   cdi::ground_truth_t truth_msg_{};
   cdi::arm_command_t command_msg_{};
+  std::string state_channel_ = node_.Channel(channels::kArmState);
+  std::vector<std::uint8_t> state_bytes_;
+  std::size_t state_size_ = 0;
+  double published_at_ = 0.0;
+  std::vector<float> latency_;  // [s], reserved for every step
   JointVector tau_;
   JointVector received_tau_;
   RejectCounts rejects_;
@@ -212,7 +289,12 @@ int main(int argc, char** argv) {
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate", o.rate, "control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
   app.add_option("--duration", o.duration, "run length [s] (default: the scenario's)");
-  AddLcmOptions(app, &o.url, &o.prefix);
+  AddLcmOptions(app, &o.url, &o.prefix, &o.faults);
+  AddRealtimeOptions(app, &o.realtime);
+  app.add_option("--resend-after", o.resend_after,
+                 "lockstep: re-send the state after this long without its command [s]")
+      ->check(CLI::Range(1e-4, 10.0))->capture_default_str();
+  app.add_option("--latency-out", o.latency_out, "write command-latency percentiles (JSON) here at the end");
   app.add_option("--seed", o.seed, "sensor noise seed");
   app.add_option("--command-timeout", o.command_timeout, "wall time without a valid command before braking [s]")
       ->check(CLI::Range(1e-3, 3600.0));
@@ -240,6 +322,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   o.wait_for.erase(std::remove(o.wait_for.begin(), o.wait_for.end(), ""), o.wait_for.end());
   return RunMain("cdi-plant", [&] {
+    ApplyRealtimeOptions(o.realtime);
     PlantProcess p(o);
     return p.Run();
   });

@@ -14,6 +14,16 @@
 /// code 3 at the end. No ARM_STATE for --state-timeout → SAFE_STOP, exit 3.
 /// OPERATOR RESUME leaves the post-reflex hold. Until the first state it
 /// publishes HEALTH READY (the plant starts on it); PLANT_DONE ends the run.
+///
+/// Loss and restarts: a second copy of a state it already answered (the
+/// plant re-sends it when the command is overdue) is answered by re-sending
+/// that command, never computed again; a copy of the state it is still
+/// waiting on the observer for, and a second status for a step answered, are
+/// duplicates: counted, not applied. A first state after step 0 means it was
+/// restarted and joins the run in progress (`first_step` in HEALTH) in
+/// TRACKING; a collision still latched in the observer's status switches it
+/// at once. In real time, the launcher sets both timeouts to 20 control
+/// periods (libfranka stops after a set number of lost cycles).
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
@@ -41,6 +51,8 @@ struct Options {
   std::string observer;  // channel suffix; empty: no observer (tracking only)
   std::string url = channels::kDefaultUrl;
   std::string prefix;
+  std::string faults;
+  RealtimeOptions realtime;
   double state_timeout = 1.0;
   double observer_timeout = 0.5;
   double startup_timeout = 30.0;
@@ -59,11 +71,10 @@ class ReactionProcess {
         scenario_(LoadScenario(o.scenario, arm_)),
         tracking_(arm_, scenario_.trajectory, LoadTrackingGains(o.controller, arm_.num_joints())),
         controller_(tracking_, LoadReactionConfig(o.reaction, arm_.num_joints())),
-        node_(o.url, o.prefix, "reaction") {
-    Subscribe(node_.lcm(), node_.Channel(channels::kArmState), &ReactionProcess::OnState, this);
+        node_(o.url, o.prefix, "reaction", o.faults) {
+    node_.Subscribe(node_.Channel(channels::kArmState), &ReactionProcess::OnState, this);
     if (!o.observer.empty()) {
-      Subscribe(node_.lcm(), node_.Channel(channels::kObserverStatus) + "_" + o.observer,
-                &ReactionProcess::OnStatus, this);
+      node_.Subscribe(node_.Channel(channels::kObserverStatus) + "_" + o.observer, &ReactionProcess::OnStatus, this);
     }
     node_.SetOperatorHandler([this](std::int8_t action) {
       if (action == cdi::operator_command_t::RESUME && have_state_) controller_.Resume(x_);
@@ -134,11 +145,21 @@ class ReactionProcess {
 
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
+    if (r == Rejection::kNone && started_ && state_msg_.step == last_step_) {
+      rejects_.Count(Rejection::kDuplicate);
+      last_state_wall_ = MonotonicSeconds();  // the plant is alive
+      if (last_answered_ == last_step_) {
+        node_.PublishBytes(command_channel_, command_bytes_.data(), command_size_);
+        ++node_.health().resent;
+      }
+      return;
+    }
     if (r == Rejection::kNone) r = ReadState(state_msg_, arm_.num_joints(), last_step_, &x_);
     if (r != Rejection::kNone) {
       rejects_.Count(r);
       return;
     }
+    if (!started_) node_.health().first_step = x_.step;
     if (last_step_ >= 0 && x_.step != last_step_ + 1) node_.health().lost_messages += x_.step - last_step_ - 1;
     last_step_ = x_.step;
     started_ = have_state_ = true;
@@ -167,7 +188,7 @@ class ReactionProcess {
                                   s.r0.size() != n || s.band_lower.size() != n)) {
       r = Rejection::kSize;
     }
-    if (r == Rejection::kNone && s.step < last_answered_) r = Rejection::kSequence;  // stale
+    if (r == Rejection::kNone && s.step <= last_answered_) r = Rejection::kDuplicate;  // answered already
     if (r != Rejection::kNone) {
       rejects_.Count(r);
       return;
@@ -197,7 +218,9 @@ class ReactionProcess {
     last_answered_ = x_.step;
     statuses_.erase(statuses_.begin(), statuses_.upper_bound(x_.step));
     WriteCommand(x_.step, x_.time, static_cast<std::int8_t>(controller_.mode()), tau, &command_msg_);
-    node_.Publish(node_.Channel(channels::kArmCommand), command_msg_);
+    EncodeSealed(command_msg_, &command_bytes_);
+    command_size_ = SealedSize(command_msg_);
+    node_.PublishBytes(command_channel_, command_bytes_.data(), command_size_);
     PublishStatus();
   }
 
@@ -226,6 +249,9 @@ class ReactionProcess {
   LcmNode node_;
   cdi::arm_state_t state_msg_{};
   cdi::arm_command_t command_msg_{};
+  std::string command_channel_ = node_.Channel(channels::kArmCommand);
+  std::vector<std::uint8_t> command_bytes_;  // the last command as sent, to re-send
+  std::size_t command_size_ = 0;
   cdi::reaction_status_t status_{};
   cdi::observer_status_t incoming_{};
   std::map<std::int64_t, cdi::observer_status_t> statuses_;  // only statuses ahead of their state
@@ -253,13 +279,15 @@ int main(int argc, char** argv) {
   app.add_option("--controller", o.controller, "tracking controller YAML")->check(CLI::ExistingFile);
   app.add_option("--reaction", o.reaction, "reaction strategy YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", o.observer, "follow OBSERVER_STATUS_<NAME> (empty: tracking only)");
-  AddLcmOptions(app, &o.url, &o.prefix);
+  AddLcmOptions(app, &o.url, &o.prefix, &o.faults);
+  AddRealtimeOptions(app, &o.realtime);
   app.add_option("--state-timeout", o.state_timeout, "silence before safe stop [s]")->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--observer-timeout", o.observer_timeout, "observer status overdue before safe stop [s]")
       ->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
   CLI11_PARSE(app, argc, argv);
   return RunMain("cdi-reaction", [&] {
+    ApplyRealtimeOptions(o.realtime);
     ReactionProcess p(o);
     return p.Run();
   });

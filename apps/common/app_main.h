@@ -5,16 +5,61 @@
 /// exits 1).
 #include <CLI/CLI.hpp>
 
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <stdexcept>
 #include <string>
 
 namespace cdi {
 
-/// --lcm-url and --prefix.
-inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix) {
+/// --lcm-url, --prefix and --faults.
+inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix, std::string* faults) {
   app.add_option("--lcm-url", *url, "LCM URL")->capture_default_str();
   app.add_option("--prefix", *prefix, "channel prefix")->capture_default_str();
+  app.add_option("--faults", *faults,
+                 "fault plan YAML: the network faults this process suffers on what it receives "
+                 "(faults/include/cdi/faults/fault_plan.h)")
+      ->check(CLI::ExistingFile);
+}
+
+/// Real-time scheduling options of a process (all off by default).
+struct RealtimeOptions {
+  int fifo_priority = 0;  ///< SCHED_FIFO priority 1–99, 0 = the normal scheduler
+  bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE): no page faults in the loop
+  int cpu = -1;           ///< pin to this CPU, -1 = anywhere
+};
+
+inline void AddRealtimeOptions(CLI::App& app, RealtimeOptions* o) {
+  app.add_option("--rt-priority", o->fifo_priority, "SCHED_FIFO priority (1-99; 0 = normal scheduling)")
+      ->check(CLI::Range(0, 99));
+  app.add_flag("--mlockall", o->lock_memory, "lock all current and future memory (mlockall)");
+  app.add_option("--cpu", o->cpu, "pin the process to this CPU (-1 = anywhere)")->check(CLI::Range(-1, 4095));
+}
+
+/// Applies the options to the calling process (before its threads start);
+/// throws std::runtime_error naming the option and the system's reason
+/// (e.g. SCHED_FIFO needs CAP_SYS_NICE).
+inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
+  auto fail = [](const std::string& what) {
+    throw std::runtime_error(what + ": " + std::strerror(errno));
+  };
+  if (o.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<std::size_t>(o.cpu), &set);
+    if (sched_setaffinity(0, sizeof(set), &set) != 0) fail("--cpu " + std::to_string(o.cpu));
+  }
+  if (o.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) fail("--mlockall");
+  if (o.fifo_priority > 0) {
+    sched_param p{};
+    p.sched_priority = o.fifo_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) fail("--rt-priority " + std::to_string(o.fifo_priority));
+  }
 }
 
 /// Runs body() and turns an exception into "<name>: <what>" and exit code 1.

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
 
 namespace cdi {
@@ -10,6 +12,11 @@ std::atomic<bool> g_stop_requested{false};
 
 namespace {
 extern "C" void OnStopSignal(int) { g_stop_requested.store(true); }
+
+/// Datagrams the injector may hold back at once (delay, reorder); more are
+/// delivered at once. Preallocated: no allocation while running.
+constexpr std::size_t kHeldCapacity = 256;
+constexpr std::size_t kHeldBytes = 4096;
 }  // namespace
 
 void InstallStopHandler() {
@@ -27,21 +34,126 @@ double MonotonicSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::string& process)
+LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
+                 const std::string& fault_plan)
     : lcm_(url), prefix_(prefix) {
   if (!lcm_.good()) {
     throw std::runtime_error("LCM could not start on URL '" + url +
                              "': expected a usable UDP multicast route (see README: multicast on loopback)");
   }
+  if (!fault_plan.empty()) {
+    faults_ = std::make_unique<FaultInjector>(LoadFaultPlan(fault_plan), process);
+    held_.resize(kHeldCapacity);
+    for (Held& h : held_) {
+      h.bytes.reserve(kHeldBytes);
+      h.channel.reserve(64);
+    }
+    scratch_.reserve(kHeldBytes);
+  }
   health_.process = process;
   health_.state = cdi::health_t::STARTING;
   health_.fault_code = cdi::health_t::FAULT_NONE;
-  Subscribe(lcm_, Channel(channels::kHealth), &LcmNode::OnHealth, this);
-  Subscribe(lcm_, Channel(channels::kOperator), &LcmNode::OnOperator, this);
+  health_.first_step = -1;
+  // Every datagram this process's socket delivers, whatever its channel.
+  lcm::Subscription* all = lcm_.subscribeFunction(
+      ".*", +[](const lcm::ReceiveBuffer*, const std::string&, cdi::health_t* h) { ++h->datagrams_received; },
+      &health_);
+  all->setQueueCapacity(kSubscriptionQueue);
+  Subscribe(Channel(channels::kHealth), &LcmNode::OnHealth, this);
+  Subscribe(Channel(channels::kOperator), &LcmNode::OnOperator, this);
+}
+
+LcmNode::~LcmNode() = default;
+
+void LcmNode::AddEndpoint(lcm::LCM& lcm, const std::string& channel, HandlerFn handler) {
+  auto e = std::make_unique<Endpoint>();
+  e->node = this;
+  e->handler = std::move(handler);
+  if (faults_) {
+    const std::string base = channel.compare(0, prefix_.size(), prefix_) == 0 ? channel.substr(prefix_.size()) : channel;
+    e->link = faults_->AddLink(base);
+    if (!faults_->Active(e->link)) e->link = -1;
+  }
+  lcm::Subscription* s = lcm.subscribeFunction(channel, &LcmNode::Receive, e.get());
+  s->setQueueCapacity(kSubscriptionQueue);
+  endpoints_.push_back(std::move(e));
+}
+
+void LcmNode::Receive(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint) {
+  if (endpoint->link < 0) {
+    endpoint->handler(rbuf, channel);
+    return;
+  }
+  endpoint->node->Inject(rbuf, channel, endpoint);
+}
+
+void LcmNode::Inject(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint) {
+  const FaultDecision d = faults_->Decide(endpoint->link);
+  if (d.drop) return;
+  lcm::ReceiveBuffer b = *rbuf;
+  if (d.corrupt) {
+    scratch_.assign(static_cast<const std::uint8_t*>(rbuf->data),
+                    static_cast<const std::uint8_t*>(rbuf->data) + rbuf->data_size);
+    faults_->Corrupt(endpoint->link, scratch_.data(), scratch_.size());
+    b.data = scratch_.data();
+  }
+  const auto* data = static_cast<const std::uint8_t*>(b.data);
+  const double now = MonotonicSeconds();
+  if (d.reorder || d.delay > 0.0) {
+    const double release = now + (d.reorder ? faults_->reorder_hold(endpoint->link) : d.delay);
+    Hold(data, b.data_size, b.recv_utime, channel, endpoint, release, d.reorder);
+    if (d.duplicate) Hold(data, b.data_size, b.recv_utime, channel, endpoint, release, d.reorder);
+    return;
+  }
+  endpoint->handler(&b, channel);
+  if (d.duplicate) endpoint->handler(&b, channel);
+  // A datagram held back behind this one goes now: they arrive swapped.
+  ReleaseDue(true, endpoint);
+}
+
+void LcmNode::Hold(const std::uint8_t* data, std::size_t size, std::int64_t recv_utime, const std::string& channel,
+                   Endpoint* endpoint, double release, bool reorder) {
+  for (Held& h : held_) {
+    if (h.used) continue;
+    h.used = true;
+    h.reorder = reorder;
+    h.release = release;
+    h.endpoint = endpoint;
+    h.channel = channel;
+    h.bytes.assign(data, data + size);
+    h.recv_utime = recv_utime;
+    return;
+  }
+  // Pool full: deliver at once rather than lose what the plan did not drop.
+  lcm::ReceiveBuffer b{const_cast<std::uint8_t*>(data), static_cast<std::uint32_t>(size), recv_utime};
+  endpoint->handler(&b, channel);
+}
+
+int LcmNode::ReleaseDue(bool reordered_of, const Endpoint* endpoint) {
+  int delivered = 0;
+  const double now = MonotonicSeconds();
+  for (Held& h : held_) {
+    if (!h.used) continue;
+    const bool due = h.release <= now || (reordered_of && h.reorder && h.endpoint == endpoint);
+    if (!due) continue;
+    h.used = false;
+    lcm::ReceiveBuffer b{h.bytes.data(), static_cast<std::uint32_t>(h.bytes.size()), h.recv_utime};
+    h.endpoint->handler(&b, h.channel);
+    ++delivered;
+  }
+  return delivered;
+}
+
+double LcmNode::NextRelease() const {
+  double next = std::numeric_limits<double>::infinity();
+  for (const Held& h : held_) {
+    if (h.used && h.release < next) next = h.release;
+  }
+  return next;
 }
 
 void LcmNode::OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-  cdi::operator_command_t m;
+  cdi::operator_command_t m{};
   if (Decode(rbuf->data, rbuf->data_size, &m) != Rejection::kNone) return;
   if (m.action == cdi::operator_command_t::SHUTDOWN) {
     shutdown_ = true;
@@ -55,11 +167,21 @@ void LcmNode::SetRejects(const RejectCounts& r) {
   health_.rejected_size = r.size;
   health_.rejected_nonfinite = r.nonfinite;
   health_.rejected_sequence = r.sequence;
+  health_.rejected_checksum = r.checksum;
+  health_.duplicates = r.duplicate;
 }
 
 void LcmNode::PublishHealth(std::int8_t state) {
   health_.state = state;
   health_.utime = WallUtime();
+  if (faults_) {
+    const FaultCounts& c = faults_->counts();
+    health_.fault_dropped = c.dropped;
+    health_.fault_duplicated = c.duplicated;
+    health_.fault_reordered = c.reordered;
+    health_.fault_delayed = c.delayed;
+    health_.fault_corrupted = c.corrupted;
+  }
   Publish(Channel(channels::kHealth), health_);
   last_health_ = MonotonicSeconds();
 }
@@ -69,14 +191,24 @@ void LcmNode::MaybePublishHealth() {
 }
 
 void LcmNode::OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-  cdi::health_t h;
-  if (h.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return;
-  peers_[h.process] = h.state;
+  cdi::health_t& h = peer_health_;
+  if (Decode(rbuf->data, rbuf->data_size, &h) != Rejection::kNone) return;
+  peers_[h.process] = Peer{h.state, MonotonicSeconds()};
 }
 
 int LcmNode::PeerState(const std::string& process) const {
   const auto it = peers_.find(process);
-  return it == peers_.end() ? -1 : it->second;
+  return it == peers_.end() ? -1 : it->second.state;
+}
+
+bool LcmNode::PeersFinished(double silence_s) const {
+  const double now = MonotonicSeconds();
+  for (const auto& [name, p] : peers_) {
+    if (name == health_.process || name == "launcher") continue;
+    const bool finished = p.state == cdi::health_t::DONE || p.state == cdi::health_t::FAULT;
+    if (!finished && now - p.last_seen < silence_s) return false;
+  }
+  return true;
 }
 
 bool LcmNode::WaitForPeers(const std::vector<std::string>& peers, double timeout_s) {
@@ -97,8 +229,19 @@ bool LcmNode::WaitForPeers(const std::vector<std::string>& peers, double timeout
 }
 
 int LcmNode::Handle(double timeout_s) {
+  if (faults_) {
+    const int released = ReleaseDue(false, nullptr);
+    if (released > 0) return released;
+    const double until = NextRelease() - MonotonicSeconds();
+    if (until < timeout_s) timeout_s = until < 0.0 ? 0.0 : until;
+  }
   const int ms = timeout_s <= 0.0 ? 0 : static_cast<int>(timeout_s * 1000.0 + 0.5);
-  return lcm_.handleTimeout(ms);
+  const int rc = lcm_.handleTimeout(ms);
+  if (faults_) {
+    const int released = ReleaseDue(false, nullptr);
+    if (rc <= 0 && released > 0) return released;
+  }
+  return rc;
 }
 
 }  // namespace cdi

@@ -29,6 +29,8 @@ void RejectCounts::Count(Rejection r) {
     case Rejection::kSize: ++size; return;
     case Rejection::kNonFinite: ++nonfinite; return;
     case Rejection::kSequence: ++sequence; return;
+    case Rejection::kChecksum: ++checksum; return;
+    case Rejection::kDuplicate: ++duplicate; return;
   }
 }
 

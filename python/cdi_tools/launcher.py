@@ -17,7 +17,7 @@ import time
 
 import lcm
 
-from . import paths
+from . import paths, wire
 import cdi
 
 DEFAULT_URL = paths.default_lcm_url()
@@ -158,7 +158,7 @@ class Run:
             if self.procs["logger"].poll() is not None:
                 raise ProcessFailed(f"lcm-logger exited: {self.stderr_tail('logger')}")
             probe.utime = int(time.time() * 1e6)
-            self.lc.publish(self.prefix + "HEALTH", probe.encode())
+            self.lc.publish(self.prefix + "HEALTH", wire.seal(probe.encode()))
             self._handle(50)  # 50 ms slices
             if os.path.exists(self.live_log_path):
                 with open(self.live_log_path, "rb") as f:

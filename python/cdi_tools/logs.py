@@ -28,20 +28,42 @@ def base_type(channel, prefix=""):
     return None
 
 
-def read(path, prefix=""):
-    """{channel: [(log_timestamp_us, raw_bytes, decoded or None)]}; an
-    undecodable event is kept with decoded None."""
-    out = {}
+# Channels whose every message carries its control step: a second,
+# byte-identical copy on one of them is a re-sent or duplicated datagram
+# (lockstep loss recovery re-sends; the fault injector duplicates).
+STEPPED = ("ARM_STATE", "GROUND_TRUTH", "OBSERVER_STATUS", "COLLISION_EVENT", "ARM_COMMAND", "REACTION_STATUS")
+
+
+class Log(dict):
+    """{channel: [(log_timestamp_us, raw_bytes, decoded or None)]}, with
+    `duplicates` = {channel: copies left out}."""
+    def __init__(self):
+        super().__init__()
+        self.duplicates = {}
+
+
+def read(path, prefix="", keep_duplicates=False):
+    """Reads a log into a Log; an undecodable event is kept with decoded
+    None. Byte-identical copies of a message on a stepped channel are left
+    out (and counted in .duplicates) unless keep_duplicates."""
+    out = Log()
+    seen = {}
     log = lcm.EventLog(path, "r")
     for ev in log:
         t = base_type(ev.channel, prefix)
+        ch = ev.channel[len(prefix):] if prefix and ev.channel.startswith(prefix) else ev.channel
+        if not keep_duplicates and any(ch == b or ch.startswith(b + "_") for b in STEPPED):
+            copies = seen.setdefault(ch, set())
+            if ev.data in copies:
+                out.duplicates[ch] = out.duplicates.get(ch, 0) + 1
+                continue
+            copies.add(ev.data)
         msg = None
         if t is not None:
             try:
                 msg = t.decode(ev.data)
             except ValueError:
                 msg = None
-        ch = ev.channel[len(prefix):] if prefix and ev.channel.startswith(prefix) else ev.channel
         out.setdefault(ch, []).append((ev.timestamp, ev.data, msg))
     log.close()
     return out

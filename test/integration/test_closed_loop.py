@@ -13,7 +13,7 @@ import unittest
 import lcm
 
 import support
-from cdi_tools import launcher, logs
+from cdi_tools import launcher, logs, wire
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
@@ -114,7 +114,7 @@ class ClosedLoop(unittest.TestCase):
         self.assertTrue(any(m.in_contact for m in logs.messages(la, "GROUND_TRUTH")))
 
     def test_bad_commands_are_rejected_counted_and_never_applied(self):
-        injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0}
+        injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0, "checksum": 0, "duplicate": 0}
 
         def during(run):
             pub = lcm.LCM(run.url)
@@ -123,31 +123,44 @@ class ClosedLoop(unittest.TestCase):
                 if s.step != 300:
                     return
                 for _ in range(3):
-                    pub.publish("ARM_COMMAND", b"\x01\x02\x03 not an lcm message")
+                    pub.publish("ARM_COMMAND", wire.seal(b"\x01\x02\x03 not an lcm message"))
                     injected["decode"] += 1
                 for n in (1, 3):
                     c = cdi.arm_command_t()
                     c.step, c.num_joints, c.tau = s.step, n, [1e3] * n
-                    pub.publish("ARM_COMMAND", c.encode())
+                    pub.publish("ARM_COMMAND", wire.seal(c.encode()))
                     injected["size"] += 1
                 for bad in (math.nan, math.inf, -math.inf, math.nan):
                     c = cdi.arm_command_t()
                     c.step, c.num_joints, c.tau = s.step, 2, [bad, 0.0]
-                    pub.publish("ARM_COMMAND", c.encode())
+                    pub.publish("ARM_COMMAND", wire.seal(c.encode()))
                     injected["nonfinite"] += 1
                 c = cdi.arm_command_t()
-                c.step, c.num_joints, c.tau = s.step - 10, 2, [1e3, 1e3]
-                pub.publish("ARM_COMMAND", c.encode())
+                c.step, c.num_joints, c.tau = s.step + 10, 2, [1e3, 1e3]
+                pub.publish("ARM_COMMAND", wire.seal(c.encode()))
                 injected["sequence"] += 1
+                # A valid command for a step already applied: a duplicate.
+                c.step = s.step - 10
+                pub.publish("ARM_COMMAND", wire.seal(c.encode()))
+                injected["duplicate"] += 1
+                # Valid but unsealed, and sealed then corrupted: checksum.
+                c.step = s.step
+                pub.publish("ARM_COMMAND", c.encode())
+                corrupt = bytearray(wire.seal(c.encode()))
+                corrupt[-12] ^= 0x40  # in tau: decodes to a different torque
+                pub.publish("ARM_COMMAND", bytes(corrupt))
+                injected["checksum"] += 2
             return on_state
 
         path, codes = run_pair(17704, RIGID, during=during)
         self.assertEqual(codes, {"plant": 0, "reaction": 0})
         log = logs.read(path)
         h = logs.last_health(log, "plant")
-        self.assertEqual(injected, {"decode": 3, "size": 2, "nonfinite": 4, "sequence": 1})
-        self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite, h.rejected_sequence),
-                         (3, 2, 4, 1))
+        self.assertEqual(injected, {"decode": 3, "size": 2, "nonfinite": 4, "sequence": 1, "checksum": 2,
+                                    "duplicate": 1})
+        self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite, h.rejected_sequence,
+                          h.rejected_checksum), (3, 2, 4, 1, 2))
+        self.assertGreaterEqual(h.duplicates, 1)
         self.assertEqual(h.state, cdi.health_t.DONE)
         # Never applied: the applied torque stayed finite and tracking unharmed.
         for m in logs.messages(log, "GROUND_TRUTH"):

@@ -10,7 +10,7 @@ import unittest
 import lcm
 
 import support
-from cdi_tools import launcher, logs, paths
+from cdi_tools import launcher, logs, paths, wire
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
@@ -141,20 +141,24 @@ class Observer(unittest.TestCase):
                 if s.step != 400 or done:
                     return
                 done[1] = True
-                pub.publish("ARM_STATE", b"garbage")
-                pub.publish("ARM_STATE", b"\x00" * 64)
+                pub.publish("ARM_STATE", wire.seal(b"garbage"))
+                pub.publish("ARM_STATE", wire.seal(b"\x00" * 64))
+                pub.publish("ARM_STATE", s.encode())  # unsealed
+                flipped = bytearray(wire.seal(s.encode()))
+                flipped[40] ^= 0x01
+                pub.publish("ARM_STATE", bytes(flipped))
                 bad = cdi.arm_state_t.decode(s.encode())
                 bad.num_joints = 3
                 for f in ("q", "qd", "theta", "thetad", "tau_motor", "tau_elastic"):
                     setattr(bad, f, [0.0] * 3)
-                pub.publish("ARM_STATE", bad.encode())
+                pub.publish("ARM_STATE", wire.seal(bad.encode()))
                 nan = cdi.arm_state_t.decode(s.encode())
                 nan.q = [math.nan, 0.0]
                 nan.step = s.step + 500
-                pub.publish("ARM_STATE", nan.encode())
+                pub.publish("ARM_STATE", wire.seal(nan.encode()))
                 stale = cdi.arm_state_t.decode(s.encode())
                 stale.step = s.step - 5
-                pub.publish("ARM_STATE", stale.encode())
+                pub.publish("ARM_STATE", wire.seal(stale.encode()))
             return on_state
 
         path, codes = self.run_live(17712, duration=1.0, during=during)
@@ -163,7 +167,7 @@ class Observer(unittest.TestCase):
         for process in ("observer", "reaction"):
             h = logs.last_health(log, process)
             self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite,
-                              h.rejected_sequence), (2, 1, 1, 1), process)
+                              h.rejected_sequence, h.rejected_checksum), (2, 1, 1, 1, 2), process)
             self.assertEqual(h.lost_messages, 0, process)
         # Never integrated: the residual stays finite and no collision latched.
         for m in logs.messages(log, "OBSERVER_STATUS_second_order"):

@@ -10,12 +10,15 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "cdi/faults/fault_injector.h"
 #include "cdi/health_t.hpp"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/translate.h"
+#include "cdi/messages/wire.h"
 #include "cdi/operator_command_t.hpp"
 
 namespace cdi {
@@ -24,16 +27,6 @@ namespace cdi {
 /// silently drops newer ones; machines like CI's stall for 20–60 ms at times.
 /// Every cdi subscription therefore queues up to this many.
 inline constexpr int kSubscriptionQueue = 10000;
-
-/// lcm.subscribe with a kSubscriptionQueue-deep queue.
-template <typename Handler>
-lcm::Subscription* Subscribe(lcm::LCM& lcm, const std::string& channel,
-                             void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&),
-                             Handler* handler) {
-  lcm::Subscription* s = lcm.subscribe(channel, method, handler);
-  s->setQueueCapacity(kSubscriptionQueue);
-  return s;
-}
 
 /// Set by SIGINT/SIGTERM once InstallStopHandler() has run.
 extern std::atomic<bool> g_stop_requested;
@@ -47,18 +40,44 @@ double MonotonicSeconds();
 class LcmNode {
  public:
   /// Throws std::runtime_error naming the URL when LCM cannot start on it.
-  LcmNode(const std::string& url, const std::string& prefix, const std::string& process);
+  /// `fault_plan` (a FaultPlan file, "" = none) makes this process suffer
+  /// the plan's network faults on what it receives.
+  LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
+          const std::string& fault_plan = "");
+  ~LcmNode();
+  LcmNode(const LcmNode&) = delete;
+  LcmNode& operator=(const LcmNode&) = delete;
+
+  /// Subscribes `handler->method` to `channel` on `lcm` (default: this
+  /// node's) with a kSubscriptionQueue-deep queue. Every datagram passes the
+  /// fault injector first (drop, corrupt, duplicate, delay, reorder), so the
+  /// handler sees what a faulty network would deliver. Set-up time only.
+  template <typename Handler>
+  void Subscribe(const std::string& channel,
+                 void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
+    Subscribe(lcm_, channel, method, handler);
+  }
+  template <typename Handler>
+  void Subscribe(lcm::LCM& lcm, const std::string& channel,
+                 void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
+    AddEndpoint(lcm, channel, [handler, method](const lcm::ReceiveBuffer* b, const std::string& c) {
+      (handler->*method)(b, c);
+    });
+  }
 
   lcm::LCM& lcm() { return lcm_; }
   std::string Channel(const char* base) const { return prefix_ + base; }
 
-  /// Encodes into a buffer that only grows, then publishes (no per-call allocation).
+  /// Encodes and seals (wire.h) into a buffer that only grows, then
+  /// publishes (no per-call allocation).
   template <typename T>
   void Publish(const std::string& channel, const T& msg) {
-    const int size = msg.getEncodedSize();
-    if (static_cast<int>(buffer_.size()) < size) buffer_.resize(static_cast<std::size_t>(size));
-    msg.encode(buffer_.data(), 0, size);
-    lcm_.publish(channel, buffer_.data(), static_cast<unsigned int>(size));
+    EncodeSealed(msg, &buffer_);
+    PublishBytes(channel, buffer_.data(), SealedSize(msg));
+  }
+  /// Publishes bytes sealed before (EncodeSealed), e.g. a copy kept to re-send.
+  void PublishBytes(const std::string& channel, const std::uint8_t* data, std::size_t size) {
+    lcm_.publish(channel, data, static_cast<unsigned int>(size));
   }
 
   /// The health message this process publishes; update its counters freely.
@@ -76,8 +95,14 @@ class LcmNode {
   bool WaitForPeers(const std::vector<std::string>& peers, double timeout_s);
   /// Last health state seen from `process`, or -1.
   int PeerState(const std::string& process) const;
+  /// True when every other process seen on HEALTH has finished (DONE or
+  /// FAULT) or has been silent for `silence_s` (it publishes every 100 ms
+  /// while alive, so silence means it exited).
+  bool PeersFinished(double silence_s) const;
 
-  /// lcm.handleTimeout with a timeout in seconds; returns its result.
+  /// lcm.handleTimeout with a timeout in seconds, plus delivery of datagrams
+  /// the fault injector held back whose time has come; returns > 0 if
+  /// anything was delivered, 0 on timeout, < 0 on an LCM error.
   int Handle(double timeout_s);
 
   /// Called with every other OPERATOR action (RESET_COLLISION, RESUME).
@@ -86,7 +111,33 @@ class LcmNode {
   /// True after SIGINT/SIGTERM or an OPERATOR SHUTDOWN message.
   bool StopRequested() const { return shutdown_ || g_stop_requested.load(); }
 
+  /// The fault injector, or null without a fault plan.
+  const FaultInjector* faults() const { return faults_.get(); }
+
  private:
+  using HandlerFn = std::function<void(const lcm::ReceiveBuffer*, const std::string&)>;
+  struct Endpoint {
+    LcmNode* node = nullptr;
+    HandlerFn handler;
+    int link = -1;  // fault-injector link, -1 = no faults
+  };
+  struct Held {  // a datagram the injector holds back (delay, reorder)
+    bool used = false;
+    bool reorder = false;
+    double release = 0.0;  // monotonic [s]
+    Endpoint* endpoint = nullptr;
+    std::string channel;
+    std::vector<std::uint8_t> bytes;
+    std::int64_t recv_utime = 0;
+  };
+
+  void AddEndpoint(lcm::LCM& lcm, const std::string& channel, HandlerFn handler);
+  static void Receive(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint);
+  void Inject(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint);
+  void Hold(const std::uint8_t* data, std::size_t size, std::int64_t recv_utime, const std::string& channel,
+            Endpoint* endpoint, double release, bool reorder);
+  int ReleaseDue(bool all_reordered_of, const Endpoint* endpoint);
+  double NextRelease() const;
   void OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
@@ -95,9 +146,19 @@ class LcmNode {
   std::vector<std::uint8_t> buffer_;
   cdi::health_t health_{};
   double last_health_ = -1.0;
-  std::map<std::string, int> peers_;
+  struct Peer {
+    int state = -1;
+    double last_seen = 0.0;  // monotonic [s]
+  };
+  std::map<std::string, Peer> peers_;
+  cdi::health_t peer_health_{};
   bool shutdown_ = false;
   std::function<void(std::int8_t)> on_operator_;
+  std::unique_ptr<FaultInjector> faults_;
+  std::vector<std::unique_ptr<Endpoint>> endpoints_;
+  std::vector<Held> held_;
+  std::vector<std::uint8_t> scratch_;
+  std::string prefix_stripped_;
 };
 
 }  // namespace cdi

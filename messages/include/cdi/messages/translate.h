@@ -11,25 +11,34 @@
 #include "cdi/arm_command_t.hpp"
 #include "cdi/arm_state_t.hpp"
 #include "cdi/ground_truth_t.hpp"
+#include "cdi/messages/wire.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/plant/scenario.h"
 #include "cdi/plant/simbody_arm.h"
 
 namespace cdi {
 
-enum class Rejection { kNone, kDecode, kSize, kNonFinite, kSequence };
+/// Why a message was not applied. kChecksum: the wire trailer (wire.h) is
+/// missing or does not match — corrupted in transit or not from a cdi
+/// publisher. kDuplicate: a valid copy of a message already handled
+/// (a re-sent or duplicated datagram), recognised by its step.
+enum class Rejection { kNone, kDecode, kSize, kNonFinite, kSequence, kChecksum, kDuplicate };
 
 /// Counters of rejected input, as published in cdi.health_t.
 struct RejectCounts {
-  std::int64_t decode = 0, size = 0, nonfinite = 0, sequence = 0;
+  std::int64_t decode = 0, size = 0, nonfinite = 0, sequence = 0, checksum = 0, duplicate = 0;
   void Count(Rejection r);
-  std::int64_t total() const { return decode + size + nonfinite + sequence; }
+  /// Messages refused as bad (duplicates are not bad: they are counted apart).
+  std::int64_t total() const { return decode + size + nonfinite + sequence + checksum; }
 };
 
-/// Decodes raw bytes into `msg`; kDecode if they are not a T.
+/// Decodes a sealed datagram (wire.h) into `msg`: kChecksum unless its
+/// trailer matches, kDecode unless the bytes before it are exactly one T.
 template <typename T>
 Rejection Decode(const void* data, std::uint32_t size, T* msg) {
-  return msg->decode(data, 0, static_cast<int>(size)) < 0 ? Rejection::kDecode : Rejection::kNone;
+  if (!TrailerMatches(static_cast<const std::uint8_t*>(data), size)) return Rejection::kChecksum;
+  const int n = static_cast<int>(size - kTrailerBytes);
+  return msg->decode(data, 0, n) != n ? Rejection::kDecode : Rejection::kNone;
 }
 
 /// Checks a command for `num_joints` joints answering `expected_step`;
