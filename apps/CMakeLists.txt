@@ -23,6 +23,10 @@ add_executable(cdi-import cdi-import/main.cc)
 target_link_libraries(cdi-import PRIVATE cdi::messages CLI11::CLI11 cdi_warnings)
 target_include_directories(cdi-import PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
+add_executable(cdi-faults cdi-faults/main.cc)
+target_link_libraries(cdi-faults PRIVATE cdi::faults CLI11::CLI11 cdi_warnings)
+target_include_directories(cdi-faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+
 add_executable(cdi-sweep cdi-sweep/main.cc)
 target_link_libraries(cdi-sweep PRIVATE cdi::sweep CLI11::CLI11 cdi_warnings)
 target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -31,7 +35,7 @@ target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}
 # liblcm where it was linked from (the wheel in the venv): an install RPATH.
 get_target_property(_cdi_lcm_lib lcm LOCATION)
 get_filename_component(_cdi_lcm_libdir "${_cdi_lcm_lib}" DIRECTORY)
-foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference cdi-sweep cdi-import)
+foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference cdi-sweep cdi-import cdi-faults)
   target_compile_definitions(${app} PRIVATE CDI_VERSION="${PROJECT_VERSION}")
   set_target_properties(${app} PROPERTIES INSTALL_RPATH "${_cdi_lcm_libdir}")
   install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

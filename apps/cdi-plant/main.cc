@@ -65,7 +65,7 @@ struct Options {
   std::string prefix;
   std::string faults;
   RealtimeOptions realtime;
-  double resend_after = 0.005;
+  double resend_after = 0.002;
   std::string latency_out;
   std::uint64_t seed = 1;
   double command_timeout = 1.0;

@@ -8,9 +8,11 @@ non-zero, the others are stopped (SIGTERM, then SIGKILL after a grace time)
 and the run is reported failed; the log written so far stays readable
 (lcm-logger flushes every 100 ms and is stopped with SIGINT).
 """
+import json
 import os
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -45,11 +47,33 @@ def install_interrupt_handler():
     signal.signal(signal.SIGTERM, on_signal)
 
 
+# The cdi processes a fault plan applies to (the logger is the stock binary).
+CDI_PROCESSES = ("plant", "observer", "reaction")
+
+
+def load_fault_plan(path):
+    """A fault plan, validated by cdi-faults (the C++ reader; errors name
+    file, key, value and expectation), as a dict."""
+    r = subprocess.run([paths.app("cdi-faults"), path], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise ProcessFailed(r.stderr.strip() or f"cdi-faults {path} failed")
+    return json.loads(r.stdout)
+
+
 class Run:
     """One distributed run. Use as a context manager; `procs` maps names to
-    Popen objects."""
+    Popen objects.
 
-    def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True):
+    With `faults` (a fault plan file) every cdi process gets --faults (the
+    network faults it suffers on receipt), and the launcher applies the
+    plan's process faults itself at the plant step they name: stall
+    (SIGSTOP, SIGCONT after `duration` s of wall time), kill (SIGKILL), and
+    restart (SIGKILL, then the same command again). Exits are then not
+    failures: wait() returns every exit code and the caller judges them;
+    `fault_events` lists what was applied when."""
+
+    def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
+                 rate=1000.0):
         self.out_dir = out_dir
         self.url = url
         self.prefix = prefix
@@ -72,6 +96,17 @@ class Run:
             raise ProcessFailed(self.multicast_hint(f"LCM cannot open {url} ({e})")) from None
         self.health = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
+        self.faults = os.path.abspath(faults) if faults else None
+        self.fault_plan = load_fault_plan(self.faults) if faults else None
+        self._pending_faults = sorted((dict(f, at_step=int(round(f["at"] * rate)))
+                                       for f in (self.fault_plan or {}).get("processes", [])),
+                                      key=lambda f: f["at_step"])
+        self._resume = []  # (monotonic time, process) of stalls to end
+        self.fault_events = []  # {"process", "action", "step", ...} as applied
+        self.argv = {}
+        self.plant_step = -1
+        if self._pending_faults:
+            self.lc.subscribe(prefix + "ARM_STATE", self._on_state).set_queue_capacity(100000)
 
     def _handle(self, ms):
         """lcm handle_timeout; an interrupting signal raises Interrupted."""
@@ -96,6 +131,35 @@ class Run:
             return
         self.health[h.process] = h.state
 
+    def _on_state(self, channel, data):
+        if len(data) >= 24:  # fingerprint, utime, then the step (big-endian int64)
+            self.plant_step = max(self.plant_step, struct.unpack(">q", data[16:24])[0])
+
+    def _apply_process_faults(self):
+        now = time.monotonic()
+        for t, name in [x for x in self._resume if x[0] <= now]:
+            self._resume.remove((t, name))
+            if self.procs[name].poll() is None:
+                os.kill(self.procs[name].pid, signal.SIGCONT)
+            self.fault_events.append({"process": name, "action": "continue", "step": self.plant_step})
+        while self._pending_faults and self.plant_step >= self._pending_faults[0]["at_step"]:
+            f = self._pending_faults.pop(0)
+            name, p = f["process"], self.procs.get(f["process"])
+            event = {"process": name, "action": f["action"], "step": self.plant_step, "at_step": f["at_step"]}
+            self.fault_events.append(event)
+            if p is None or p.poll() is not None:
+                event["skipped"] = "not running"
+                continue
+            if f["action"] == "stall":
+                os.kill(p.pid, signal.SIGSTOP)
+                self._resume.append((now + f["duration"], name))
+            else:
+                os.kill(p.pid, signal.SIGKILL)
+                event["exit_code"] = p.wait()
+                if f["action"] == "restart":
+                    self._spawn(name, self.argv[name], append=True)
+                    event["restarted_wall_s"] = time.monotonic() - now
+
     def wait_for_safe_state(self, names, timeout=3.0):
         """After a process died: lets the others reach their safe state (each
         publishes HEALTH FAULT or exits) for up to `timeout` seconds."""
@@ -114,8 +178,9 @@ class Run:
         self.stop_all()
         return False
 
-    def _spawn(self, name, argv):
-        with open(os.path.join(self.out_dir, f"{name}.stderr"), "w") as err:
+    def _spawn(self, name, argv, append=False):
+        self.argv[name] = list(argv)
+        with open(os.path.join(self.out_dir, f"{name}.stderr"), "a" if append else "w") as err:
             self.procs[name] = subprocess.Popen(argv, stdout=err if self.quiet else None,
                                                 stderr=err, start_new_session=True)
         return self.procs[name]
@@ -174,7 +239,8 @@ class Run:
                 "which makes a private namespace with exactly that.")
 
     def start(self, name, argv):
-        return self._spawn(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix])
+        extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
+        return self._spawn(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix] + extra)
 
     def check_alive(self):
         for name, p in self.procs.items():
@@ -195,13 +261,24 @@ class Run:
         everything is stopped and ProcessFailed raised. Returns {name: code}."""
         deadline = time.monotonic() + timeout
         codes = {}
+        judged_by_caller = self.fault_plan is not None and bool(self.fault_plan.get("processes"))
         while len(codes) < len(names):
+            if judged_by_caller:
+                self._apply_process_faults()
             for name, p in self.procs.items():
                 rc = p.poll()
-                if rc is None or name == "logger":
+                if rc is None:
                     continue
+                if name == "logger":
+                    # A recorder that stopped (a full disk, a killed logger)
+                    # makes the run fail loudly; what it wrote stays readable.
+                    self.stop_all()
+                    raise ProcessFailed(f"lcm-logger exited with code {rc} during the run; the log so far is "
+                                        f"{self.log_path}: {self.stderr_tail('logger')}")
                 if name in names:
                     codes[name] = rc
+                if judged_by_caller:
+                    continue
                 if rc != 0:
                     others = [n for n in self.procs if n not in (name, "logger")]
                     safe = self.wait_for_safe_state(others)
@@ -214,7 +291,12 @@ class Run:
                 raise ProcessFailed(f"timeout after {timeout:.0f} s waiting for {names}")
             if progress:
                 progress()
-            self._handle(50)
+            if judged_by_caller:
+                self._handle(5)
+                while self.lc.handle_timeout(0) > 0:  # drain: the plant's step triggers faults
+                    pass
+            else:
+                self._handle(50)
         return codes
 
     def stop_all(self, grace=3.0):

@@ -1,0 +1,119 @@
+"""Fault runs (DESIGN.md §10): the paper's closed loop — cdi-plant,
+cdi-observer, cdi-reaction following the observer in lockstep, lcm-logger —
+under a fault plan, beside the same run without faults.
+
+What a run reports, from its log and the processes' HEALTH:
+- whether it completed, every exit code, the FAULT cause of each process;
+- the reaction's modes (the safe state: SAFE_STOP, or the plant's brake);
+- the counters: datagrams received, injected drops/duplicates/reorders/
+  delays/corruptions, checksum rejections, duplicates recognised, re-sent;
+- against the lossless run: every stepped channel compared message by
+  message (after the log's byte-identical re-sent copies are left out).
+"""
+import os
+
+from . import launcher, logs, paths
+import cdi
+
+ARM = "config/arms/rigid_2link.yaml"
+SCENARIO = "config/scenarios/paper_case_a.yaml"
+SENSOR = "config/sensors/realistic.yaml"
+OBSERVER = "config/observers/second_order_low_gain.yaml"
+OBSERVER_NAME = "second_order_low_gain"
+REACTION = "config/controllers/reaction_reflex.yaml"
+# Real time: the reaction's watchdogs and the plant's command timeout, in
+# control periods (libfranka stops after a set number of lost cycles).
+WATCHDOG_PERIODS = 20
+COMPARED = ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND", "REACTION_STATUS", "OBSERVER_STATUS_" + OBSERVER_NAME,
+            "COLLISION_EVENT_" + OBSERVER_NAME)
+
+
+def threshold(out_dir, arm=ARM, sensor=SENSOR):
+    """The observer's threshold, calibrated once per output directory."""
+    os.makedirs(out_dir, exist_ok=True)
+    stem = lambda p: os.path.splitext(os.path.basename(p))[0]  # noqa: E731
+    path = os.path.join(out_dir, f"threshold_{stem(arm)}_{stem(sensor)}.yaml")
+    return path if os.path.exists(path) else launcher.calibrate(arm, OBSERVER, path, sensor=sensor)
+
+
+def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO, sensor=SENSOR, duration=7.0,
+        seed=7, url=launcher.DEFAULT_URL, watchdog_periods=WATCHDOG_PERIODS, rate=1000.0, extra=None):
+    """One closed-loop run; returns a dict with its log, exit codes, applied
+    process faults and UDP drops. `extra` = {process: [args]}."""
+    extra = extra or {}
+    th = threshold(out_dir, arm, sensor)
+    plant_x, reaction_x = list(extra.get("plant", [])), list(extra.get("reaction", []))
+    if mode == "realtime":
+        w = watchdog_periods / rate
+        plant_x = ["--command-timeout", str(w)] + plant_x
+        reaction_x = ["--state-timeout", str(w), "--observer-timeout", str(w)] + reaction_x
+    with launcher.Run(out_dir, url=url, log_name=f"{name}.lcm", faults=faults, rate=rate) as r:
+        r.start_logger()
+        r.start("observer", launcher.observer_argv(arm, [OBSERVER], [th], extra=extra.get("observer", [])))
+        r.start("reaction", launcher.reaction_argv(arm, scenario, reaction=REACTION, observer=OBSERVER_NAME,
+                                                   extra=reaction_x))
+        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, mode=mode, duration=duration, seed=seed,
+                                             wait_for=("reaction", "observer"), extra=plant_x))
+        codes = r.wait(["plant", "observer", "reaction"], timeout=300.0)
+        r.drain_logger()
+        r.stop_all()
+        return {"name": name, "log": r.log_path, "codes": codes, "fault_events": r.fault_events,
+                "udp_receive_drops": r.udp_receive_drops}
+
+
+def health(log):
+    """{process: its last cdi.health_t}."""
+    out = {}
+    for m in logs.messages(log, "HEALTH"):
+        if m.process in launcher.CDI_PROCESSES:
+            out[m.process] = m
+    return out
+
+
+COUNTERS = ("steps", "datagrams_received", "fault_dropped", "fault_duplicated", "fault_reordered", "fault_delayed",
+            "fault_corrupted", "rejected_checksum", "rejected_decode", "rejected_sequence", "duplicates", "resent",
+            "lost_messages", "late_commands", "first_step")
+STATES = {0: "STARTING", 1: "READY", 2: "RUNNING", 3: "FAULT", 4: "DONE"}
+FAULTS = {0: "", 1: "COMMAND_TIMEOUT", 2: "STATE_TIMEOUT", 3: "OBSERVER_TIMEOUT", 4: "INTERNAL"}
+MODES = {0: "TRACKING", 1: "REFLEX", 2: "POST_REFLEX_HOLD", 3: "STOP", 4: "ZERO_GRAVITY", 5: "SAFE_STOP"}
+
+
+def summarize(result):
+    log = logs.read(result["log"])
+    h = health(log)
+    status = logs.messages(log, "REACTION_STATUS")
+    states = logs.messages(log, "ARM_STATE")
+    modes, last = [], None
+    for m in status:
+        if m.mode != last:
+            modes.append((m.step, MODES.get(m.mode, m.mode), m.last_cause))
+            last = m.mode
+    obs = logs.messages(log, "OBSERVER_STATUS_" + OBSERVER_NAME)
+    latched = next((m for m in obs if m.collision), None)
+    braking = next((m.step for m in states if m.plant_mode == cdi.arm_state_t.PLANT_BRAKING), None)
+    return {
+        "name": result["name"], "codes": result["codes"], "fault_events": result["fault_events"],
+        "processes": {p: dict({c: getattr(m, c) for c in COUNTERS}, state=STATES.get(m.state, m.state),
+                              fault=FAULTS.get(m.fault_code, m.fault_code), fault_text=m.fault_text)
+                      for p, m in h.items()},
+        "modes": modes, "plant_braking_from_step": braking,
+        "detection_step": latched.step if latched else None,
+        "observer_restarts": obs[-1].restarts if obs else None,
+        "log_duplicates_left_out": dict(log.duplicates),
+        "missing_steps": logs.missing_steps(log),
+        "last_state_step": states[-1].step if states else None,
+        "udp_receive_drops": result["udp_receive_drops"],
+    }
+
+
+def compare(log_a, log_b, channels=COMPARED):
+    """{channel: None if the streams are identical, else (len a, len b, first
+    index that differs)}; re-sent copies are left out of both."""
+    a, b = logs.read(log_a), logs.read(log_b)
+    out = {}
+    for ch in channels:
+        ra = [raw for _, raw, _ in a.get(ch, [])]
+        rb = [raw for _, raw, _ in b.get(ch, [])]
+        first = next((i for i, (x, y) in enumerate(zip(ra, rb)) if x != y), None)
+        out[ch] = None if ra == rb else (len(ra), len(rb), first)
+    return out
