@@ -150,7 +150,9 @@ class ObserverProcess {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
     if (r == Rejection::kNone && started_ && state_msg_.step == last_step_) {
       // The plant re-sent it: the reaction may have lost what we answered.
+      // The plant is alive (it waits for a command), so this is no silence.
       rejects_.Count(Rejection::kDuplicate);
+      last_state_wall_ = MonotonicSeconds();
       for (auto& c : channels_) {
         node_.PublishBytes(c->status_channel, c->status_bytes.data(), c->status_size);
         ++node_.health().resent;

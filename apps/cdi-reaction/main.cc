@@ -174,8 +174,10 @@ class ReactionProcess {
       return;
     }
     // Lockstep with the observer: answer with the status of this very step.
+    // The observer is overdue since the first state still unanswered (in
+    // real time newer states keep coming while it is silent).
+    if (!pending_) pending_since_ = last_state_wall_;
     pending_ = true;
-    pending_since_ = last_state_wall_;
     const auto it = statuses_.find(x_.step);
     if (it != statuses_.end()) Answer(&it->second);
   }

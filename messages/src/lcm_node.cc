@@ -154,7 +154,11 @@ double LcmNode::NextRelease() const {
 
 void LcmNode::OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   cdi::operator_command_t m{};
-  if (Decode(rbuf->data, rbuf->data_size, &m) != Rejection::kNone) return;
+  const Rejection r = Decode(rbuf->data, rbuf->data_size, &m);
+  if (r != Rejection::kNone) {
+    own_rejects_.Count(r);
+    return;
+  }
   if (m.action == cdi::operator_command_t::SHUTDOWN) {
     shutdown_ = true;
   } else if (on_operator_) {
@@ -163,12 +167,13 @@ void LcmNode::OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string&) {
 }
 
 void LcmNode::SetRejects(const RejectCounts& r) {
-  health_.rejected_decode = r.decode;
-  health_.rejected_size = r.size;
-  health_.rejected_nonfinite = r.nonfinite;
-  health_.rejected_sequence = r.sequence;
-  health_.rejected_checksum = r.checksum;
-  health_.duplicates = r.duplicate;
+  // The process's own counts plus this node's (HEALTH and OPERATOR input).
+  health_.rejected_decode = r.decode + own_rejects_.decode;
+  health_.rejected_size = r.size + own_rejects_.size;
+  health_.rejected_nonfinite = r.nonfinite + own_rejects_.nonfinite;
+  health_.rejected_sequence = r.sequence + own_rejects_.sequence;
+  health_.rejected_checksum = r.checksum + own_rejects_.checksum;
+  health_.duplicates = r.duplicate + own_rejects_.duplicate;
 }
 
 void LcmNode::PublishHealth(std::int8_t state) {
@@ -192,7 +197,11 @@ void LcmNode::MaybePublishHealth() {
 
 void LcmNode::OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   cdi::health_t& h = peer_health_;
-  if (Decode(rbuf->data, rbuf->data_size, &h) != Rejection::kNone) return;
+  const Rejection r = Decode(rbuf->data, rbuf->data_size, &h);
+  if (r != Rejection::kNone) {
+    own_rejects_.Count(r);
+    return;
+  }
   peers_[h.process] = Peer{h.state, MonotonicSeconds()};
 }
 

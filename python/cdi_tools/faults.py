@@ -21,8 +21,11 @@ SENSOR = "config/sensors/realistic.yaml"
 OBSERVER = "config/observers/second_order_low_gain.yaml"
 OBSERVER_NAME = "second_order_low_gain"
 REACTION = "config/controllers/reaction_reflex.yaml"
-# Real time: the reaction's watchdogs and the plant's command timeout, in
-# control periods (libfranka stops after a set number of lost cycles).
+# Real time: the reaction's watchdogs (state and observer silence), in
+# control periods (libfranka stops after a set number of lost cycles). The
+# plant brakes after twice as long without a command, so a silent observer
+# ends in the reaction's SAFE_STOP hold and only a silent reaction in the
+# plant's brake.
 WATCHDOG_PERIODS = 20
 COMPARED = ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND", "REACTION_STATUS", "OBSERVER_STATUS_" + OBSERVER_NAME,
             "COLLISION_EVENT_" + OBSERVER_NAME)
@@ -45,7 +48,7 @@ def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO,
     plant_x, reaction_x = list(extra.get("plant", [])), list(extra.get("reaction", []))
     if mode == "realtime":
         w = watchdog_periods / rate
-        plant_x = ["--command-timeout", str(w)] + plant_x
+        plant_x = ["--command-timeout", str(2 * w)] + plant_x
         reaction_x = ["--state-timeout", str(w), "--observer-timeout", str(w)] + reaction_x
     with launcher.Run(out_dir, url=url, log_name=f"{name}.lcm", faults=faults, rate=rate) as r:
         r.start_logger()

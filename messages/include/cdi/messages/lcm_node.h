@@ -82,7 +82,8 @@ class LcmNode {
 
   /// The health message this process publishes; update its counters freely.
   cdi::health_t& health() { return health_; }
-  /// Copies reject counters into the health message.
+  /// Copies reject counters into the health message (adding the node's own,
+  /// for HEALTH and OPERATOR input).
   void SetRejects(const RejectCounts& r);
   /// Publishes health now with the given state.
   void PublishHealth(std::int8_t state);
@@ -152,6 +153,7 @@ class LcmNode {
   };
   std::map<std::string, Peer> peers_;
   cdi::health_t peer_health_{};
+  RejectCounts own_rejects_;
   bool shutdown_ = false;
   std::function<void(std::int8_t)> on_operator_;
   std::unique_ptr<FaultInjector> faults_;

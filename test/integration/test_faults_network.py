@@ -1,0 +1,72 @@
+"""Lockstep under network faults (DESIGN.md §10, issue "Faults, packet loss
+and separate hosts").
+
+The paper's closed loop (plant, observer, reaction following the observer
+with the reflex strategy; case A, realistic sensors, 7 s) runs once without
+faults and then under fault plans applied at every cdi receiver on every
+channel. Each faulty run must complete, and every stepped stream — state,
+ground truth, command, reaction status, observer status, collision event —
+must equal the lossless run's byte for byte: loss is recovered by re-sending
+by step, duplicates and reordered copies are recognised and never applied,
+corrupted datagrams are caught by the wire checksum.
+"""
+import os
+import tempfile
+import unittest
+
+import support
+from cdi_tools import faults, paths
+
+
+class NetworkFaults(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        if os.environ.get("CDI_IN_NETNS") != "1":
+            raise unittest.SkipTest("run through scripts/test.sh (private network namespace)")
+        cls.out = tempfile.mkdtemp(prefix="cdi-faults-net-")
+        cls.lossless = faults.run(cls.out, "lossless", url=support.url(17801))
+        cls.base = faults.summarize(cls.lossless)
+
+    def check_faulty_run_equals_lossless(self, plan, port):
+        r = faults.run(self.out, os.path.splitext(os.path.basename(plan))[0], faults=paths.config(plan),
+                       url=support.url(port))
+        s = faults.summarize(r)
+        self.assertEqual(r["codes"], {"plant": 0, "observer": 0, "reaction": 0}, s)
+        self.assertEqual(faults.compare(self.lossless["log"], r["log"]),
+                         {ch: None for ch in faults.COMPARED}, "streams differ from the lossless run")
+        self.assertFalse(any(s["missing_steps"].values()), s["missing_steps"])
+        # The run was really lossy, and recovered by re-sending.
+        for p in ("plant", "observer", "reaction"):
+            c = s["processes"][p]
+            self.assertGreater(c["fault_dropped"], 100, p)
+            self.assertGreater(c["fault_duplicated"], 10, p)
+            self.assertGreater(c["duplicates"], 10, p)
+            self.assertEqual(c["state"], "DONE", p)
+            self.assertEqual(c["lost_messages"], 0, p)  # lockstep: no step was ever skipped
+        self.assertGreater(s["processes"]["plant"]["resent"], 100)
+        # The reflex fired at the same step as without faults.
+        self.assertIsNotNone(self.base["detection_step"])
+        self.assertEqual(s["detection_step"], self.base["detection_step"])
+        self.assertEqual(s["modes"], self.base["modes"])
+        return s
+
+    def test_five_percent_loss_duplicates_and_reordering_change_nothing(self):
+        s = self.check_faulty_run_equals_lossless("config/faults/lossy_network.yaml", 17802)
+        for p in ("plant", "observer", "reaction"):
+            self.assertGreater(s["processes"][p]["fault_reordered"], 10, p)
+
+    def test_bursts_delays_and_corruption_change_nothing(self):
+        s = self.check_faulty_run_equals_lossless("config/faults/harsh_network.yaml", 17803)
+        for p in ("plant", "observer", "reaction"):
+            c = s["processes"][p]
+            self.assertGreater(c["fault_corrupted"], 10, p)
+            self.assertGreater(c["fault_delayed"], 10, p)
+            # Every corrupted datagram was refused by its checksum (a
+            # corrupted one that was also duplicated is refused twice).
+            self.assertGreaterEqual(c["rejected_checksum"], c["fault_corrupted"], p)
+            self.assertLessEqual(c["rejected_checksum"], c["fault_corrupted"] + c["fault_duplicated"], p)
+            self.assertEqual(c["rejected_decode"], 0, p)
+
+
+if __name__ == "__main__":
+    unittest.main()
