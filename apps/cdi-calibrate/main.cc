@@ -17,6 +17,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "cdi/messages/channels.h"
+#include "cdi/messages/log_check.h"
 #include "cdi/messages/translate.h"
 #include "cdi/sim/calibration.h"
 
@@ -24,6 +25,8 @@ namespace {
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
 std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, int joints) {
+  const cdi::LogCheck check = cdi::CheckLogFile(path);
+  if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error(path + ": cannot open: expected an LCM log");
   std::vector<cdi::MeasuredState> out;
@@ -34,6 +37,7 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     if (e->channel != channel) continue;
     cdi::MeasuredState x;
     cdi::Rejection r = cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    if (r == cdi::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
     if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
     if (r != cdi::Rejection::kNone) {
       throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel +

@@ -16,6 +16,9 @@
 /// write the output to a new log, e.g.
 ///   cdi-observer --input-url 'file:///run.lcm?speed=0' --lcm-url 'file:///replay.lcm?mode=w' ...
 /// Replaying a live run reproduces its OBSERVER_STATUS stream bit for bit.
+/// A replayed log is checked whole first (messages/log_check.h): if it is
+/// truncated or corrupt, the states before the damage are replayed and the
+/// process then says where the log ends and exits with code 4.
 /// The run ends with the plant's final state (plant_mode PLANT_DONE); silence
 /// for --state-timeout after the start is a fault (exit 3).
 ///
@@ -38,6 +41,7 @@
 #include "cdi/collision_event_t.hpp"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
+#include "cdi/messages/log_check.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/observer/observer_config.h"
 #include "cdi/observer/residual_detector.h"
@@ -98,6 +102,13 @@ class ObserverProcess {
       channels_.push_back(std::move(ch));
     }
     if (!o.input_url.empty() && o.input_url != o.url) {
+      if (o.input_url.rfind("file://", 0) == 0) {
+        // LCM's file provider stops quietly at a truncated event and skips
+        // damage: check the whole file first, say where it ends at the end.
+        const std::string file = o.input_url.substr(7, o.input_url.find('?') - 7);
+        input_check_ = CheckLogFile(file);
+        input_check_.problem = file + ": " + input_check_.problem;
+      }
       input_ = std::make_unique<lcm::LCM>(o.input_url);
       if (!input_->good()) throw std::runtime_error("LCM could not open input URL '" + o.input_url + "'");
     }
@@ -139,6 +150,15 @@ class ObserverProcess {
       node_.MaybePublishHealth();
     }
     node_.SetRejects(rejects_);
+    if (!input_check_.ok) {
+      // The states before the damage were replayed; the output is complete
+      // for them. The run is not: say where the input ends, exit non-zero.
+      node_.health().fault_code = cdi::health_t::FAULT_INTERNAL;
+      node_.health().fault_text = "replay input damaged: " + input_check_.problem;
+      node_.PublishHealth(cdi::health_t::FAULT);
+      std::fprintf(stderr, "cdi-observer: replay input damaged: %s\n", input_check_.problem.c_str());
+      return 4;
+    }
     node_.PublishHealth(cdi::health_t::DONE);
     return 0;
   }
@@ -248,6 +268,7 @@ class ObserverProcess {
   ArmModel arm_;
   LcmNode node_;
   std::unique_ptr<lcm::LCM> input_;
+  LogCheck input_check_;
   std::vector<std::unique_ptr<Channel>> channels_;
   cdi::arm_state_t state_msg_{};
   MeasuredState x_;

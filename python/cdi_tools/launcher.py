@@ -178,26 +178,33 @@ class Run:
         self.stop_all()
         return False
 
-    def _spawn(self, name, argv, append=False):
+    def _spawn(self, name, argv, append=False, preexec_fn=None):
         self.argv[name] = list(argv)
         with open(os.path.join(self.out_dir, f"{name}.stderr"), "a" if append else "w") as err:
             self.procs[name] = subprocess.Popen(argv, stdout=err if self.quiet else None,
-                                                stderr=err, start_new_session=True)
+                                                stderr=err, start_new_session=True, preexec_fn=preexec_fn)
         return self.procs[name]
 
-    def start_logger(self, timeout=10.0):
+    def start_logger(self, timeout=10.0, file_size_limit=None):
         """Starts lcm-logger (4 MiB receive buffer, flushes every 100 ms,
         writing to RAM), returns once a probe published on the bus is in its
         file, and places its threads (see place_logger_threads) so that its
-        30-message subscription queue cannot overflow."""
+        30-message subscription queue cannot overflow. `file_size_limit`
+        [bytes] stands in for a full disk (tests)."""
         for p in (self.log_path, self.live_log_path):
             if os.path.exists(p):
                 os.remove(p)
         url = self.url
         if "recv_buf_size" not in url:
             url += ("&" if "?" in url else "?") + "recv_buf_size=4194304"
+        limit = None
+        if file_size_limit is not None:  # a full disk, for tests: writes past it fail (SIGXFSZ)
+            import resource
+
+            def limit():
+                resource.setrlimit(resource.RLIMIT_FSIZE, (file_size_limit, file_size_limit))
         self._spawn("logger", [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
-                               f"--lcm-url={url}", self.live_log_path])
+                               f"--lcm-url={url}", self.live_log_path], preexec_fn=limit)
         if not self._probe("cdi-launcher-start", timeout):
             raise ProcessFailed(self.multicast_hint("lcm-logger recorded nothing within %.0f s" % timeout))
         self.logger_placement = place_logger_threads(self.procs["logger"].pid)

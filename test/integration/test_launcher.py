@@ -7,7 +7,10 @@ import sys
 import unittest
 
 import support
-from cdi_tools import paths
+from cdi_tools import launcher, logs, paths
+
+RIGID = "config/arms/rigid_2link.yaml"
+FREE = "config/scenarios/free_motion.yaml"
 
 CDI_RUN = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
 
@@ -55,6 +58,25 @@ class Launcher(unittest.TestCase):
         self.assertIn("interrupted", err.decode())
         left = processes_mentioning(f":{port}?")
         self.assertEqual(left, [], "processes left behind: " + "; ".join(c[:300] for _, c in left))
+
+    def test_a_logger_that_cannot_write_fails_the_run_and_its_log_stays_readable(self):
+        # A full disk, as the logger sees it: writes past 200 kB fail.
+        out = support.out_dir("fulldisk")
+        with launcher.Run(out, url=support.url(17732)) as r:
+            r.start_logger(file_size_limit=200_000)
+            r.start("reaction", launcher.reaction_argv(RIGID, FREE))
+            r.start("plant", launcher.plant_argv(RIGID, FREE, duration=5.0))
+            with self.assertRaises(launcher.ProcessFailed) as failed:
+                r.wait(["plant", "reaction"])
+            path = r.log_path
+        self.assertIn("lcm-logger exited", str(failed.exception))
+        self.assertIn(path, str(failed.exception))
+        # What it wrote reads back: whole events up to the limit.
+        log = logs.read(path)
+        steps = [m.step for m in logs.messages(log, "ARM_STATE")]
+        self.assertGreater(len(steps), 100)
+        self.assertEqual(steps, list(range(len(steps))))
+        self.assertLessEqual(os.path.getsize(path), 200_000)
 
     def test_missing_multicast_route_is_explained(self):
         # A namespace of its own with loopback up but no multicast route.

@@ -132,6 +132,46 @@ class Observer(unittest.TestCase):
             self.assertTrue(any(not lo <= r <= hi for m in statuses if m.step >= braking[0]
                                 for r, lo, hi in zip(m.residual, m.band_lower, m.band_upper)), name)
 
+    def test_truncated_or_corrupt_log_replay_says_where_and_fails(self):
+        path, codes = self.run_live(17714, duration=2.0)
+        self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
+        with open(path, "rb") as f:
+            whole = f.read()
+
+        def replay(data, name):
+            damaged = os.path.join(os.path.dirname(path), name)
+            with open(damaged, "wb") as f:
+                f.write(data)
+            out = damaged + ".replay.lcm"
+            rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
+                                ["--input-url", f"file://{damaged}?speed=0", "--lcm-url", f"file://{out}?mode=w"],
+                                capture_output=True, timeout=120)
+            return rc, out, damaged
+
+        # Cut 100 bytes short: the last event is incomplete.
+        rc, out, damaged = replay(whole[:-100], "cut.lcm")
+        err = rc.stderr.decode()
+        self.assertEqual(rc.returncode, 4, err)
+        self.assertIn("truncated", err)
+        self.assertIn("events before byte", err)
+        # What came before the damage was replayed, and that output is whole.
+        statuses = logs.messages(logs.read(out), "OBSERVER_STATUS_second_order")
+        self.assertGreater(len(statuses), 1900)
+        self.assertEqual([m.step for m in statuses], list(range(len(statuses))))
+        # Calibration from the damaged recording refuses it, saying why.
+        cal = subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(RIGID), "--observer",
+                              paths.config(OBSERVERS[1]), "--log", damaged, "--out", damaged + ".th.yaml"],
+                             capture_output=True, timeout=120)
+        self.assertEqual(cal.returncode, 1)
+        self.assertIn("truncated", cal.stderr.decode())
+
+        # One byte flipped in the middle: corrupt, found, non-zero.
+        data = bytearray(whole)
+        data[len(data) // 2] ^= 0x20
+        rc, out, _ = replay(bytes(data), "flipped.lcm")
+        self.assertEqual(rc.returncode, 4, rc.stderr.decode())
+        self.assertIn("corrupt", rc.stderr.decode())
+
     def test_bad_states_are_rejected_and_counted_in_health(self):
         def during(run):
             pub = lcm.LCM(run.url)

@@ -1,0 +1,29 @@
+#pragma once
+/// @file
+/// Checks an LCM log file (the lcm-logger format: per event a sync word
+/// 0xEDA1DA01, event number, timestamp [µs], channel and data lengths, the
+/// channel name and the data, big-endian) from its first byte to its last,
+/// and every event's cdi wire trailer (wire.h). LCM's own reader stops
+/// silently at a truncated event and skips garbage to the next sync word;
+/// replaying such a log would look like a complete, shorter run.
+
+#include <cstdint>
+#include <string>
+
+namespace cdi {
+
+struct LogCheck {
+  bool ok = true;               ///< the whole file is whole events, every trailer matches
+  std::int64_t events = 0;      ///< whole events before the first damage (all, if ok)
+  std::int64_t valid_bytes = 0; ///< bytes of whole events before the first damage
+  std::int64_t file_bytes = 0;
+  std::int64_t last_timestamp = -1;  ///< timestamp of the last whole event [µs]
+  std::string last_channel;          ///< channel of the last whole event
+  std::string problem;          ///< where and what, e.g. "truncated: byte 1234 of 2000 ends inside event 17 ..."
+};
+
+/// Walks the log at `path`. `check_trailers`: also require the cdi wire
+/// trailer on every event of a cdi channel (channels.h, any prefix).
+LogCheck CheckLogFile(const std::string& path, bool check_trailers = true);
+
+}  // namespace cdi

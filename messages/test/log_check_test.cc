@@ -1,0 +1,90 @@
+#include "cdi/messages/log_check.h"
+
+#include <gtest/gtest.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "cdi/messages/translate.h"
+#include "cdi/messages/wire.h"
+
+namespace cdi {
+namespace {
+
+std::string WriteLog(const std::string& name, int events) {
+  const std::string path = ::testing::TempDir() + name;
+  lcm::LogFile log(path, "w");
+  cdi::arm_command_t c;
+  for (int k = 0; k < events; ++k) {
+    WriteCommand(k, 1e-3 * k, 0, (JointVector(2) << 0.1 * k, -0.2).finished(), &c);
+    std::vector<std::uint8_t> bytes;
+    EncodeSealed(c, &bytes);
+    lcm::LogEvent e;
+    e.timestamp = 1000 * k;
+    e.channel = "ARM_COMMAND";
+    e.datalen = static_cast<std::int32_t>(SealedSize(c));
+    e.data = bytes.data();
+    log.writeEvent(&e);
+  }
+  return path;
+}
+
+std::vector<char> Bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+void Put(const std::string& path, const std::vector<char>& b) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+TEST(LogCheck, AWholeLogIsWhole) {
+  const LogCheck c = CheckLogFile(WriteLog("whole.lcm", 20));
+  EXPECT_TRUE(c.ok) << c.problem;
+  EXPECT_EQ(c.events, 20);
+  EXPECT_EQ(c.valid_bytes, c.file_bytes);
+  EXPECT_EQ(c.last_timestamp, 19000);
+}
+
+TEST(LogCheck, TruncationAnywhereIsFoundWithWhereTheLogEnds) {
+  const std::string path = WriteLog("cut.lcm", 20);
+  const std::vector<char> whole = Bytes(path);
+  const std::size_t event = whole.size() / 20;  // all events have one size here
+  // Cut inside every part of the last event: its header, channel, data, trailer.
+  for (std::size_t cut = whole.size() - event + 1; cut < whole.size(); ++cut) {
+    Put(path, std::vector<char>(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(cut)));
+    const LogCheck c = CheckLogFile(path);
+    ASSERT_FALSE(c.ok) << cut;
+    EXPECT_EQ(c.events, 19) << cut;
+    EXPECT_EQ(c.valid_bytes, static_cast<std::int64_t>(whole.size() - event)) << cut;
+    EXPECT_NE(c.problem.find("truncated"), std::string::npos) << c.problem;
+  }
+}
+
+TEST(LogCheck, CorruptionIsFound) {
+  const std::string path = WriteLog("corrupt.lcm", 20);
+  const std::vector<char> whole = Bytes(path);
+  const std::size_t event = whole.size() / 20;
+  std::vector<char> b = whole;
+  b[5 * event + event - 10] ^= 0x10;  // in the data of event 5
+  Put(path, b);
+  LogCheck c = CheckLogFile(path);
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.events, 5);
+  EXPECT_NE(c.problem.find("checksum"), std::string::npos) << c.problem;
+  b = whole;
+  b[7 * event] ^= 0x01;  // the sync word of event 7
+  Put(path, b);
+  c = CheckLogFile(path);
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.events, 7);
+  EXPECT_NE(c.problem.find("sync"), std::string::npos) << c.problem;
+}
+
+}  // namespace
+}  // namespace cdi
