@@ -60,6 +60,7 @@ struct Options {
   std::string input_url;  // default: url
   std::string prefix;
   std::string faults;
+  std::string traffic = "by-need";
   RealtimeOptions realtime;
   double rate = 1000.0;
   double state_timeout = 1.0;
@@ -85,7 +86,7 @@ void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data
 class ObserverProcess {
  public:
   explicit ObserverProcess(const Options& o)
-      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer", o.faults) {
+      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer", o.faults, o.traffic == "by-need") {
     if (o.thresholds.size() != o.observers.size()) {
       throw std::invalid_argument("expected one --threshold per --observer (got " +
                                   std::to_string(o.thresholds.size()) + " for " +
@@ -112,7 +113,11 @@ class ObserverProcess {
       input_ = std::make_unique<lcm::LCM>(o.input_url);
       if (!input_->good()) throw std::runtime_error("LCM could not open input URL '" + o.input_url + "'");
     }
-    node_.Subscribe(In(), node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
+    if (input_) {
+      node_.Subscribe(*input_, node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
+    } else {
+      node_.Subscribe(node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
+    }
     node_.SetOperatorHandler([this](std::int8_t action) {
       if (action == cdi::operator_command_t::RESET_COLLISION) {
         for (auto& c : channels_) c->detector.Reset();
@@ -164,7 +169,6 @@ class ObserverProcess {
   }
 
  private:
-  lcm::LCM& In() { return input_ ? *input_ : node_.lcm(); }
 
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
@@ -293,7 +297,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--threshold", o.thresholds, "threshold YAML, one per --observer (cdi-calibrate)")
       ->check(CLI::ExistingFile);
-  AddLcmOptions(app, &o.url, &o.prefix, &o.faults);
+  AddLcmOptions(app, &o.url, &o.prefix, &o.faults, &o.traffic);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
   app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));

@@ -17,10 +17,16 @@
 
 namespace cdi {
 
-/// --lcm-url, --prefix and --faults.
-inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix, std::string* faults) {
+/// --lcm-url, --prefix, --traffic and --faults.
+inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix, std::string* faults,
+                          std::string* traffic) {
   app.add_option("--lcm-url", *url, "LCM URL")->capture_default_str();
   app.add_option("--prefix", *prefix, "channel prefix")->capture_default_str();
+  app.add_option("--traffic", *traffic,
+                 "by-need: each traffic class on its own port (URL port + offset, channels.h), so this "
+                 "process receives only what it subscribes to; shared: every channel on the URL's port")
+      ->check(CLI::IsMember({"by-need", "shared"}))
+      ->capture_default_str();
   app.add_option("--faults", *faults,
                  "fault plan YAML: the network faults this process suffers on what it receives "
                  "(faults/include/cdi/faults/fault_plan.h)")

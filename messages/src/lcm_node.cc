@@ -1,8 +1,12 @@
 #include "cdi/messages/lcm_node.h"
 
+#include <poll.h>
+
 #include <chrono>
 #include <csignal>
+#include <cerrno>
 #include <cstring>
+#include <string_view>
 #include <limits>
 #include <stdexcept>
 
@@ -17,6 +21,19 @@ extern "C" void OnStopSignal(int) { g_stop_requested.store(true); }
 /// delivered at once. Preallocated: no allocation while running.
 constexpr std::size_t kHeldCapacity = 256;
 constexpr std::size_t kHeldBytes = 4096;
+
+/// `url` with its port moved by `offset` (udpm://GROUP[:PORT][?OPTIONS]).
+std::string ClassUrl(const std::string& url, int offset) {
+  const std::string scheme = "udpm://";
+  const std::size_t query = url.find('?');
+  const std::string address = url.substr(scheme.size(), query == std::string::npos ? std::string::npos
+                                                                                   : query - scheme.size());
+  const std::string options = query == std::string::npos ? "" : url.substr(query);
+  const std::size_t colon = address.find(':');
+  const std::string group = address.substr(0, colon);
+  const int port = colon == std::string::npos ? 7667 : std::stoi(address.substr(colon + 1));
+  return scheme + group + ":" + std::to_string(port + offset) + options;
+}
 }  // namespace
 
 void InstallStopHandler() {
@@ -35,11 +52,16 @@ double MonotonicSeconds() {
 }
 
 LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
-                 const std::string& fault_plan)
-    : lcm_(url), prefix_(prefix) {
-  if (!lcm_.good()) {
-    throw std::runtime_error("LCM could not start on URL '" + url +
-                             "': expected a usable UDP multicast route (see README: multicast on loopback)");
+                 const std::string& fault_plan, bool traffic_by_need)
+    : prefix_(prefix) {
+  const bool split = traffic_by_need && url.rfind("udpm://", 0) == 0;
+  for (int c = 0; c < (split ? channels::kTrafficClasses : 1); ++c) {
+    const std::string u = split ? ClassUrl(url, c) : url;
+    buses_.push_back(std::make_unique<lcm::LCM>(u));
+    if (!buses_.back()->good()) {
+      throw std::runtime_error("LCM could not start on URL '" + u +
+                               "': expected a usable UDP multicast route (see README: multicast on loopback)");
+    }
   }
   if (!fault_plan.empty()) {
     faults_ = std::make_unique<FaultInjector>(LoadFaultPlan(fault_plan), process);
@@ -54,16 +76,41 @@ LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::s
   health_.state = cdi::health_t::STARTING;
   health_.fault_code = cdi::health_t::FAULT_NONE;
   health_.first_step = -1;
-  // Every datagram this process's socket delivers, whatever its channel.
-  lcm::Subscription* all = lcm_.subscribeFunction(
-      ".*", +[](const lcm::ReceiveBuffer*, const std::string&, cdi::health_t* h) { ++h->datagrams_received; },
-      &health_);
-  all->setQueueCapacity(kSubscriptionQueue);
   Subscribe(Channel(channels::kHealth), &LcmNode::OnHealth, this);
   Subscribe(Channel(channels::kOperator), &LcmNode::OnOperator, this);
 }
 
 LcmNode::~LcmNode() = default;
+
+std::size_t LcmNode::BusIndex(const std::string& channel) const {
+  if (buses_.size() == 1) return 0;
+  const std::string_view base =
+      std::string_view(channel).substr(channel.compare(0, prefix_.size(), prefix_) == 0 ? prefix_.size() : 0);
+  return static_cast<std::size_t>(channels::PortOffset(base));
+}
+
+lcm::LCM& LcmNode::ReceivingBus(const std::string& channel) {
+  const std::size_t i = BusIndex(channel);
+  bool known = false;
+  for (int r : receiving_) known = known || r == static_cast<int>(i);
+  if (!known) {
+    // Every datagram this bus's socket delivers, whatever its channel.
+    receiving_.push_back(static_cast<int>(i));
+    lcm::Subscription* all = buses_[i]->subscribeFunction(
+        ".*", +[](const lcm::ReceiveBuffer*, const std::string&, cdi::health_t* h) { ++h->datagrams_received; },
+        &health_);
+    all->setQueueCapacity(kSubscriptionQueue);
+  }
+  return *buses_[i];
+}
+
+lcm::LCM& LcmNode::PublishingBus(const std::string& channel) {
+  const auto it = publish_bus_.find(channel);
+  if (it != publish_bus_.end()) return *it->second;
+  lcm::LCM* bus = buses_[BusIndex(channel)].get();
+  publish_bus_.emplace(channel, bus);  // once per channel
+  return *bus;
+}
 
 void LcmNode::AddEndpoint(lcm::LCM& lcm, const std::string& channel, HandlerFn handler) {
   auto e = std::make_unique<Endpoint>();
@@ -245,7 +292,22 @@ int LcmNode::Handle(double timeout_s) {
     if (until < timeout_s) timeout_s = until < 0.0 ? 0.0 : until;
   }
   const int ms = timeout_s <= 0.0 ? 0 : static_cast<int>(timeout_s * 1000.0 + 0.5);
-  const int rc = lcm_.handleTimeout(ms);
+  int rc = 0;
+  if (receiving_.size() == 1) {
+    rc = buses_[static_cast<std::size_t>(receiving_[0])]->handleTimeout(ms);
+  } else {
+    pollfd fds[channels::kTrafficClasses];
+    const std::size_t n = receiving_.size();
+    for (std::size_t i = 0; i < n; ++i) fds[i] = pollfd{buses_[static_cast<std::size_t>(receiving_[i])]->getFileno(), POLLIN, 0};
+    const int ready = poll(fds, static_cast<nfds_t>(n), ms);
+    if (ready < 0 && errno != EINTR) return -1;
+    for (std::size_t i = 0; i < n && ready > 0; ++i) {
+      if ((fds[i].revents & POLLIN) == 0) continue;
+      const int h = buses_[static_cast<std::size_t>(receiving_[i])]->handleTimeout(0);
+      if (h < 0) return h;
+      rc += h;
+    }
+  }
   if (faults_) {
     const int released = ReleaseDue(false, nullptr);
     if (rc <= 0 && released > 0) return released;

@@ -73,7 +73,7 @@ class Run:
     `fault_events` lists what was applied when."""
 
     def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
-                 rate=1000.0):
+                 rate=1000.0, traffic="by-need"):
         self.out_dir = out_dir
         self.url = url
         self.prefix = prefix
@@ -82,6 +82,13 @@ class Run:
         # during disk stalls) and the file is moved to log_path at the end.
         ram = "/dev/shm" if os.path.isdir("/dev/shm") else out_dir
         self.live_log_path = os.path.join(ram, f"cdi-{os.getpid()}-{id(self)}-{log_name}")
+        # Traffic by need (channels.h): one bus, one lcm-logger and one live
+        # file per traffic class; stop_all merges the files into log_path.
+        self.traffic = traffic
+        offsets = paths.traffic_classes() if traffic == "by-need" and url.startswith("udpm://") else [0]
+        self.class_urls = [paths.class_url(url, o) for o in offsets]
+        self.live_parts = [self.live_log_path + (f".{o}" if o else "") for o in offsets]
+        self.logger_names = ["logger" + (f".{o}" if o else "") for o in offsets]
         self.procs = {}
         self.logger_placement = None  # set by start_logger
         # Datagrams the kernel dropped because a socket's receive buffer was
@@ -105,8 +112,13 @@ class Run:
         self.fault_events = []  # {"process", "action", "step", ...} as applied
         self.argv = {}
         self.plant_step = -1
+        # Publishers on every class (probes for each logger): an LCM that
+        # only publishes opens no receive socket.
+        self._class_pub = [lcm.LCM(u) for u in self.class_urls]
+        self.lc_state = None
         if self._pending_faults:
-            self.lc.subscribe(prefix + "ARM_STATE", self._on_state).set_queue_capacity(100000)
+            self.lc_state = lcm.LCM(paths.channel_url(url, "ARM_STATE", traffic=traffic))
+            self.lc_state.subscribe(prefix + "ARM_STATE", self._on_state).set_queue_capacity(100000)
 
     def _handle(self, ms):
         """lcm handle_timeout; an interrupting signal raises Interrupted."""
@@ -185,29 +197,33 @@ class Run:
                                                 stderr=err, start_new_session=True, preexec_fn=preexec_fn)
         return self.procs[name]
 
+    def is_logger(self, name):
+        return name in self.logger_names
+
     def start_logger(self, timeout=10.0, file_size_limit=None):
         """Starts lcm-logger (4 MiB receive buffer, flushes every 100 ms,
         writing to RAM), returns once a probe published on the bus is in its
         file, and places its threads (see place_logger_threads) so that its
         30-message subscription queue cannot overflow. `file_size_limit`
         [bytes] stands in for a full disk (tests)."""
-        for p in (self.log_path, self.live_log_path):
+        for p in [self.log_path] + self.live_parts:
             if os.path.exists(p):
                 os.remove(p)
-        url = self.url
-        if "recv_buf_size" not in url:
-            url += ("&" if "?" in url else "?") + "recv_buf_size=4194304"
         limit = None
         if file_size_limit is not None:  # a full disk, for tests: writes past it fail (SIGXFSZ)
             import resource
 
             def limit():
                 resource.setrlimit(resource.RLIMIT_FSIZE, (file_size_limit, file_size_limit))
-        self._spawn("logger", [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
-                               f"--lcm-url={url}", self.live_log_path], preexec_fn=limit)
+        for name, url, part in zip(self.logger_names, self.class_urls, self.live_parts):
+            if "recv_buf_size" not in url:
+                url += ("&" if "?" in url else "?") + "recv_buf_size=4194304"
+            self._spawn(name, [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
+                               f"--lcm-url={url}", part], preexec_fn=limit)
         if not self._probe("cdi-launcher-start", timeout):
             raise ProcessFailed(self.multicast_hint("lcm-logger recorded nothing within %.0f s" % timeout))
-        self.logger_placement = place_logger_threads(self.procs["logger"].pid)
+        placements = {place_logger_threads(self.procs[n].pid) for n in self.logger_names}
+        self.logger_placement = placements.pop() if len(placements) == 1 else "; ".join(sorted(placements))
         if self.logger_placement != "co-located":
             print(f"cdi launcher: WARNING: lcm-logger threads not placed ({self.logger_placement}); "
                   "it may lose messages under load", file=sys.stderr)
@@ -226,17 +242,24 @@ class Run:
         probe.fault_text = tag
         needle = tag.encode()
         deadline = time.monotonic() + timeout
+        waiting = list(range(len(self.logger_names)))  # every class's logger must have it
         while time.monotonic() < deadline:
-            if self.procs["logger"].poll() is not None:
-                raise ProcessFailed(f"lcm-logger exited: {self.stderr_tail('logger')}")
-            probe.utime = int(time.time() * 1e6)
-            self.lc.publish(self.prefix + "HEALTH", wire.seal(probe.encode()))
+            for i in waiting:
+                name = self.logger_names[i]
+                if self.procs[name].poll() is not None:
+                    raise ProcessFailed(f"lcm-logger exited: {self.stderr_tail(name)}")
+                probe.utime = int(time.time() * 1e6)
+                self._class_pub[i].publish(self.prefix + "HEALTH", wire.seal(probe.encode()))
             self._handle(50)  # 50 ms slices
-            if os.path.exists(self.live_log_path):
-                with open(self.live_log_path, "rb") as f:
-                    f.seek(max(0, os.path.getsize(self.live_log_path) - 65536))
-                    if needle in f.read():
-                        return True
+            for i in list(waiting):
+                part = self.live_parts[i]
+                if os.path.exists(part):
+                    with open(part, "rb") as f:
+                        f.seek(max(0, os.path.getsize(part) - 65536))
+                        if needle in f.read():
+                            waiting.remove(i)
+            if not waiting:
+                return True
         return False
 
     def multicast_hint(self, what):
@@ -247,12 +270,14 @@ class Run:
 
     def start(self, name, argv):
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
+        if name in CDI_PROCESSES:
+            extra += ["--traffic", self.traffic]
         return self._spawn(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix] + extra)
 
     def check_alive(self):
         for name, p in self.procs.items():
             rc = p.poll()
-            if rc is not None and rc != 0 and name != "logger":
+            if rc is not None and rc != 0 and not self.is_logger(name):
                 raise ProcessFailed(f"{name} exited with code {rc}: {self.stderr_tail(name)}")
 
     def stderr_tail(self, name):
@@ -276,18 +301,18 @@ class Run:
                 rc = p.poll()
                 if rc is None:
                     continue
-                if name == "logger":
+                if self.is_logger(name):
                     # A recorder that stopped (a full disk, a killed logger)
                     # makes the run fail loudly; what it wrote stays readable.
                     self.stop_all()
                     raise ProcessFailed(f"lcm-logger exited with code {rc} during the run; the log so far is "
-                                        f"{self.log_path}: {self.stderr_tail('logger')}")
+                                        f"{self.log_path}: {self.stderr_tail(name)}")
                 if name in names:
                     codes[name] = rc
                 if judged_by_caller:
                     continue
                 if rc != 0:
-                    others = [n for n in self.procs if n not in (name, "logger")]
+                    others = [n for n in self.procs if n != name and not self.is_logger(n)]
                     safe = self.wait_for_safe_state(others)
                     self.stop_all()
                     raise ProcessFailed(f"{name} exited with code {rc}"
@@ -300,7 +325,7 @@ class Run:
                 progress()
             if judged_by_caller:
                 self._handle(5)
-                while self.lc.handle_timeout(0) > 0:  # drain: the plant's step triggers faults
+                while self.lc_state.handle_timeout(0) > 0:  # drain: the plant's step triggers faults
                     pass
             else:
                 self._handle(50)
@@ -312,7 +337,7 @@ class Run:
         for name, p in self.procs.items():
             if p.poll() is None:
                 try:
-                    os.killpg(p.pid, signal.SIGINT if name == "logger" else signal.SIGTERM)
+                    os.killpg(p.pid, signal.SIGINT if self.is_logger(name) else signal.SIGTERM)
                 except ProcessLookupError:
                     pass
         deadline = time.monotonic() + grace
@@ -322,11 +347,33 @@ class Run:
             except subprocess.TimeoutExpired:
                 os.killpg(p.pid, signal.SIGKILL)
                 p.wait()
-        if os.path.exists(self.live_log_path):
+        parts = [p for p in self.live_parts if os.path.exists(p)]
+        if len(parts) == 1 and parts[0] == self.live_log_path:
             shutil.move(self.live_log_path, self.log_path)
+        elif parts:
+            merge_logs(parts, self.log_path)
+            for p in parts:
+                os.remove(p)
         now = udp_receive_buffer_drops()
         if now is not None and self._udp_drops_at_start is not None:
             self.udp_receive_drops = now - self._udp_drops_at_start
+
+
+def merge_logs(parts, out):
+    """Merges lcm-logger files (one per traffic class) into one log, in
+    receive-time order (ties: class order, then each file's own order), with
+    the events renumbered; the parts' whole events only (a truncated tail is
+    left out, as LCM's reader leaves it)."""
+    events = []
+    for i, path in enumerate(parts):
+        log = lcm.EventLog(path, "r")
+        events.extend((ev.timestamp, i, n, ev.channel, ev.data) for n, ev in enumerate(log))
+        log.close()
+    events.sort(key=lambda e: e[:3])
+    w = lcm.EventLog(out, "w", overwrite=True)
+    for t, _, _, channel, data in events:
+        w.write_event(t, channel, data)
+    w.close()
 
 
 def udp_receive_buffer_drops():

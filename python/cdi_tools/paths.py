@@ -65,3 +65,40 @@ def default_lcm_url(port=None):
 
 def config(relative):
     return os.path.join(REPO, relative)
+
+
+def channel_ports():
+    """{base channel name: port offset} (channels.h, kChannelPorts)."""
+    with open(CHANNELS_HEADER) as f:
+        text = f.read()
+    offsets = {k: int(v) for k, v in re.findall(r"inline constexpr int (kPort\w+) = (\d+);", text)}
+    names = dict(re.findall(r'inline constexpr char (k\w+)\[\] = "(\w+)";', text))
+    pairs = re.findall(r"\{(k\w+), (kPort\w+)\}", text)
+    if not pairs:
+        raise RuntimeError(f"could not read kChannelPorts from {CHANNELS_HEADER}")
+    return {names[n]: offsets[o] for n, o in pairs}
+
+
+def traffic_classes():
+    """The port offsets in use, admin (0, the URL's own port) first."""
+    return sorted(set(channel_ports().values()))
+
+
+def class_url(url, offset):
+    """`url` with its port moved by `offset` (udpm URLs; others unchanged)."""
+    if not url.startswith("udpm://") or offset == 0:
+        return url
+    m = re.match(r"udpm://([^:?]+)(?::(\d+))?(\?.*)?$", url)
+    if not m:
+        raise ValueError(f"cannot read the multicast group and port of {url}")
+    return f"udpm://{m.group(1)}:{int(m.group(2) or 7667) + offset}{m.group(3) or ''}"
+
+
+def channel_url(url, channel, prefix="", traffic="by-need"):
+    """The URL a channel travels on: with traffic by need, the URL's port +
+    the channel's class offset (channels.h); else the URL itself."""
+    if traffic != "by-need":
+        return url
+    base = channel[len(prefix):] if prefix and channel.startswith(prefix) else channel
+    offset = next((o for b, o in channel_ports().items() if base == b or base.startswith(b + "_")), 0)
+    return class_url(url, offset)

@@ -30,7 +30,7 @@ class StateWatcher(threading.Thread):
 
     def __init__(self, lcm_url, on_state, prefix=""):
         super().__init__(daemon=True)
-        self.lc = lcm.LCM(lcm_url)
+        self.lc = lcm.LCM(paths.channel_url(lcm_url, "ARM_STATE"))
         self.on_state = on_state
         self.stop = False
         self.lc.subscribe(prefix + "ARM_STATE", self._on_raw).set_queue_capacity(10000)

@@ -13,7 +13,7 @@ import unittest
 import lcm
 
 import support
-from cdi_tools import launcher, logs, wire
+from cdi_tools import launcher, logs, paths, wire
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
@@ -117,7 +117,7 @@ class ClosedLoop(unittest.TestCase):
         injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0, "checksum": 0, "duplicate": 0}
 
         def during(run):
-            pub = lcm.LCM(run.url)
+            pub = lcm.LCM(paths.channel_url(run.url, "ARM_COMMAND"))
 
             def on_state(s):
                 if s.step != 300:

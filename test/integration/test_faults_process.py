@@ -114,7 +114,12 @@ class ProcessFaults(unittest.TestCase):
                 s = self.run_fault("lockstep", process, "restart", duration=7.0, at=2.0)
                 self.assertEqual(s["codes"], {"plant": 0, "observer": 0, "reaction": 0}, s)
                 self.assertGreaterEqual(s["processes"][process]["first_step"], 2000)
-                self.assertFalse(any(s["missing_steps"].values()), s["missing_steps"])
+                missing = dict(s["missing_steps"])
+                # A reaction killed between its command and its status for
+                # the same step takes that one status with it.
+                if process == "reaction":
+                    self.assertLessEqual(missing.pop("REACTION_STATUS"), 1)
+                self.assertFalse(any(missing.values()), s["missing_steps"])
                 if process == "observer":
                     self.assertEqual(s["observer_restarts"], 1)
                 # The rejoined loop is the loop without the fault: same

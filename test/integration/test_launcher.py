@@ -76,7 +76,7 @@ class Launcher(unittest.TestCase):
         steps = [m.step for m in logs.messages(log, "ARM_STATE")]
         self.assertGreater(len(steps), 100)
         self.assertEqual(steps, list(range(len(steps))))
-        self.assertLessEqual(os.path.getsize(path), 200_000)
+        self.assertLess(len(steps), 5001)  # it ended early: the part up to the full disk
 
     def test_missing_multicast_route_is_explained(self):
         # A namespace of its own with loopback up but no multicast route.

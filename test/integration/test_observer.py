@@ -78,10 +78,11 @@ class Observer(unittest.TestCase):
         # speed) into a fresh cdi-observer on another bus: same detections.
         u2 = support.url(17713)
         got = {}
-        lc = lcm.LCM(u2)
+        lc = lcm.LCM(u2)  # the admin class: HEALTH
+        events = lcm.LCM(paths.channel_url(u2, "COLLISION_EVENT"))
         for name in ("first_order", "second_order"):
-            lc.subscribe(f"COLLISION_EVENT_{name}",
-                         lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data)))
+            events.subscribe(f"COLLISION_EVENT_{name}",
+                             lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data)))
         observer = subprocess.Popen(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
                                     ["--lcm-url", u2, "--state-timeout", "2"],
                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -90,12 +91,14 @@ class Observer(unittest.TestCase):
         lc.subscribe("HEALTH", lambda ch, data: ready.setdefault(cdi.health_t.decode(data).process, 1))
         while "observer" not in ready:
             lc.handle_timeout(100)
+        # Traffic by need: the states go to the state class's port.
         player = subprocess.Popen([paths.lcm_tool("lcm-logplayer"), "-s", "4", "-e", "^ARM_STATE$",
-                                   f"--lcm-url={u2}", path], stdout=subprocess.DEVNULL)
+                                   f"--lcm-url={paths.channel_url(u2, 'ARM_STATE')}", path],
+                                  stdout=subprocess.DEVNULL)
         while observer.poll() is None:
-            lc.handle_timeout(50)
+            events.handle_timeout(50)
         player.wait(timeout=60)
-        while lc.handle_timeout(100) > 0:  # drain what is still queued
+        while events.handle_timeout(100) > 0:  # drain what is still queued
             pass
         for name in ("first_order", "second_order"):
             live = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
@@ -174,7 +177,7 @@ class Observer(unittest.TestCase):
 
     def test_bad_states_are_rejected_and_counted_in_health(self):
         def during(run):
-            pub = lcm.LCM(run.url)
+            pub = lcm.LCM(paths.channel_url(run.url, "ARM_STATE"))
             done = {}
 
             def on_state(s):

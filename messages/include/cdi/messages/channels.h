@@ -5,6 +5,7 @@
 /// Python tools (python/cdi_tools/paths.py) read this header.
 
 #include <string>
+#include <string_view>
 
 namespace cdi::channels {
 
@@ -25,6 +26,40 @@ inline constexpr char kOperator[] = "OPERATOR";               ///< cdi.operator_
 /// lockstep loop until its timeout. The kernel caps the buffer at
 /// net.core.rmem_max. The Python tools (python/cdi_tools/paths.py) read this.
 inline constexpr char kDefaultUrl[] = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+
+/// Traffic by need: each channel travels on a port of its own class, the
+/// URL's port + this offset, so that a socket receives only the classes its
+/// process subscribes to (UDP delivers a datagram to every socket bound to
+/// its port; with one port each process got every channel, ~30 000
+/// datagrams a second in a flat-out run). The plant receives commands and
+/// admin traffic only, the observer states, the reaction states and
+/// statuses; lcm-logger runs once per class. Python: paths.channel_url.
+inline constexpr int kPortAdmin = 0;      ///< HEALTH, OPERATOR (and LCM's self test)
+inline constexpr int kPortState = 1;      ///< ARM_STATE
+inline constexpr int kPortCommand = 2;    ///< ARM_COMMAND
+inline constexpr int kPortStatus = 3;     ///< OBSERVER_STATUS_<name>
+inline constexpr int kPortTelemetry = 4;  ///< GROUND_TRUTH, REACTION_STATUS, COLLISION_EVENT_<name>
+inline constexpr int kTrafficClasses = 5;
+
+struct ChannelPort {
+  const char* base;
+  int offset;
+};
+inline constexpr ChannelPort kChannelPorts[] = {
+    {kArmState, kPortState},         {kArmCommand, kPortCommand},       {kGroundTruth, kPortTelemetry},
+    {kObserverStatus, kPortStatus},  {kCollisionEvent, kPortTelemetry}, {kReactionStatus, kPortTelemetry},
+    {kHealth, kPortAdmin},           {kOperator, kPortAdmin},
+};
+
+/// The port offset of a channel without its prefix (a base name, or base +
+/// "_" + suffix); channels cdi does not know travel with the admin class.
+inline int PortOffset(std::string_view channel) {
+  for (const ChannelPort& c : kChannelPorts) {
+    const std::size_t n = std::char_traits<char>::length(c.base);
+    if (channel.compare(0, n, c.base) == 0 && (channel.size() == n || channel[n] == '_')) return c.offset;
+  }
+  return kPortAdmin;
+}
 
 /// prefix + name.
 inline std::string Name(const std::string& prefix, const char* name) { return prefix + name; }

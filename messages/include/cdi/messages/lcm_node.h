@@ -41,9 +41,12 @@ class LcmNode {
  public:
   /// Throws std::runtime_error naming the URL when LCM cannot start on it.
   /// `fault_plan` (a FaultPlan file, "" = none) makes this process suffer
-  /// the plan's network faults on what it receives.
+  /// the plan's network faults on what it receives. `traffic_by_need`: a
+  /// udpm URL becomes one bus per traffic class (channels.h, port + offset),
+  /// so this process's sockets receive only the classes it subscribes to;
+  /// false, or any other provider: one bus for every channel.
   LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
-          const std::string& fault_plan = "");
+          const std::string& fault_plan = "", bool traffic_by_need = true);
   ~LcmNode();
   LcmNode(const LcmNode&) = delete;
   LcmNode& operator=(const LcmNode&) = delete;
@@ -55,7 +58,7 @@ class LcmNode {
   template <typename Handler>
   void Subscribe(const std::string& channel,
                  void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
-    Subscribe(lcm_, channel, method, handler);
+    Subscribe(ReceivingBus(channel), channel, method, handler);
   }
   template <typename Handler>
   void Subscribe(lcm::LCM& lcm, const std::string& channel,
@@ -65,7 +68,8 @@ class LcmNode {
     });
   }
 
-  lcm::LCM& lcm() { return lcm_; }
+  /// The admin bus (HEALTH, OPERATOR), or the only one.
+  lcm::LCM& lcm() { return *buses_[0]; }
   std::string Channel(const char* base) const { return prefix_ + base; }
 
   /// Encodes and seals (wire.h) into a buffer that only grows, then
@@ -77,7 +81,7 @@ class LcmNode {
   }
   /// Publishes bytes sealed before (EncodeSealed), e.g. a copy kept to re-send.
   void PublishBytes(const std::string& channel, const std::uint8_t* data, std::size_t size) {
-    lcm_.publish(channel, data, static_cast<unsigned int>(size));
+    PublishingBus(channel).publish(channel, data, static_cast<unsigned int>(size));
   }
 
   /// The health message this process publishes; update its counters freely.
@@ -133,6 +137,9 @@ class LcmNode {
   };
 
   void AddEndpoint(lcm::LCM& lcm, const std::string& channel, HandlerFn handler);
+  std::size_t BusIndex(const std::string& channel) const;
+  lcm::LCM& ReceivingBus(const std::string& channel);
+  lcm::LCM& PublishingBus(const std::string& channel);
   static void Receive(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint);
   void Inject(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint);
   void Hold(const std::uint8_t* data, std::size_t size, std::int64_t recv_utime, const std::string& channel,
@@ -142,7 +149,9 @@ class LcmNode {
   void OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
-  lcm::LCM lcm_;
+  std::vector<std::unique_ptr<lcm::LCM>> buses_;  // one per traffic class, or one
+  std::vector<int> receiving_;                     // buses with a subscription (their index)
+  std::map<std::string, lcm::LCM*> publish_bus_;   // channel → bus, filled on first use
   std::string prefix_;
   std::vector<std::uint8_t> buffer_;
   cdi::health_t health_{};
