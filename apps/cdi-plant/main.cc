@@ -27,7 +27,10 @@
 /// HEALTH has finished or gone silent.
 ///
 /// --latency-out FILE writes the command latency (ARM_STATE k published →
-/// first valid ARM_COMMAND k received, wall clock) as JSON: n, p50, p99, max.
+/// first valid ARM_COMMAND k received, wall clock) as JSON: n, p50, p99, max
+/// [s], and where the loop's wall time went: loop_s (step 0 to the final
+/// state), integrate_s (in the Simbody step), publish_s (sensors, ground
+/// truth, encoding and sending).
 ///
 /// Start-up: publishes HEALTH READY until every --wait-for peer is READY
 /// (no sleeps), then step 0. At the end it publishes a final ARM_STATE with
@@ -120,8 +123,11 @@ class PlantProcess {
         while (MonotonicSeconds() < not_before) node_.Handle(not_before - MonotonicSeconds());
       }
       last_publish = MonotonicSeconds();
+      if (k == 0) loop_start_ = last_publish;
       Publish(k == steps ? cdi::arm_state_t::PLANT_DONE : PlantMode());
+      publish_s_ += MonotonicSeconds() - last_publish;
       if (k == steps) {
+        loop_s_ = MonotonicSeconds() - loop_start_;
         LingerDone();
         break;
       }
@@ -163,7 +169,9 @@ class PlantProcess {
         node_.Handle(0.0);  // keep draining and counting
         tau_ = -o_.brake_damping * plant_.state().thetad;
       }
+      const double step_start = MonotonicSeconds();
       plant_.Step(tau_);
+      integrate_s_ += MonotonicSeconds() - step_start;
       node_.health().steps = k + 1;
       node_.SetRejects(rejects_);
       node_.MaybePublishHealth();
@@ -201,7 +209,8 @@ class PlantProcess {
     std::ofstream f(o_.latency_out);
     f.precision(9);
     f << "{\"n\": " << v.size() << ", \"p50_s\": " << q(0.5) << ", \"p99_s\": " << q(0.99)
-      << ", \"max_s\": " << (v.empty() ? std::nan("") : v.back()) << "}\n";
+      << ", \"max_s\": " << (v.empty() ? std::nan("") : v.back()) << ", \"loop_s\": " << loop_s_
+      << ", \"integrate_s\": " << integrate_s_ << ", \"publish_s\": " << publish_s_ << "}\n";
     if (!f) std::fprintf(stderr, "cdi-plant: cannot write %s\n", o_.latency_out.c_str());
   }
 
@@ -269,6 +278,8 @@ class PlantProcess {
   std::vector<std::uint8_t> state_bytes_;
   std::size_t state_size_ = 0;
   double published_at_ = 0.0;
+  // Wall time [s]: step 0 to the final state, in plant_.Step(), in Publish().
+  double loop_start_ = 0.0, loop_s_ = 0.0, integrate_s_ = 0.0, publish_s_ = 0.0;
   std::vector<float> latency_;  // [s], reserved for every step
   JointVector tau_;
   JointVector received_tau_;
