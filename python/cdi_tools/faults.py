@@ -40,7 +40,8 @@ def threshold(out_dir, arm=ARM, sensor=SENSOR):
 
 
 def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO, sensor=SENSOR, duration=7.0,
-        seed=7, url=launcher.DEFAULT_URL, watchdog_periods=WATCHDOG_PERIODS, rate=1000.0, extra=None):
+        seed=7, url=launcher.DEFAULT_URL, watchdog_periods=WATCHDOG_PERIODS, rate=1000.0, extra=None, hosts=1,
+        traffic="by-need"):
     """One closed-loop run; returns a dict with its log, exit codes, applied
     process faults and UDP drops. `extra` = {process: [args]}."""
     extra = extra or {}
@@ -50,7 +51,8 @@ def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO,
         w = watchdog_periods / rate
         plant_x = ["--command-timeout", str(2 * w)] + plant_x
         reaction_x = ["--state-timeout", str(w), "--observer-timeout", str(w)] + reaction_x
-    with launcher.Run(out_dir, url=url, log_name=f"{name}.lcm", faults=faults, rate=rate) as r:
+    with launcher.Run(out_dir, url=url, log_name=f"{name}.lcm", faults=faults, rate=rate, hosts=hosts,
+                      traffic=traffic) as r:
         r.start_logger()
         r.start("observer", launcher.observer_argv(arm, [OBSERVER], [th], extra=extra.get("observer", [])))
         r.start("reaction", launcher.reaction_argv(arm, scenario, reaction=REACTION, observer=OBSERVER_NAME,
@@ -61,7 +63,7 @@ def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO,
         r.drain_logger()
         r.stop_all()
         return {"name": name, "log": r.log_path, "codes": codes, "fault_events": r.fault_events,
-                "udp_receive_drops": r.udp_receive_drops}
+                "udp_receive_drops": r.udp_receive_drops, "hosts": hosts}
 
 
 def health(log):

@@ -8,6 +8,7 @@ non-zero, the others are stopped (SIGTERM, then SIGKILL after a grace time)
 and the run is reported failed; the log written so far stays readable
 (lcm-logger flushes every 100 ms and is stopped with SIGINT).
 """
+import contextlib
 import json
 import os
 import shutil
@@ -19,6 +20,7 @@ import time
 
 import lcm
 
+from . import hosts as lan_hosts
 from . import paths, wire
 import cdi
 
@@ -60,6 +62,11 @@ def load_fault_plan(path):
     return json.loads(r.stdout)
 
 
+@contextlib.contextmanager
+def _nothing():
+    yield
+
+
 class Run:
     """One distributed run. Use as a context manager; `procs` maps names to
     Popen objects.
@@ -72,9 +79,18 @@ class Run:
     failures: wait() returns every exit code and the caller judges them;
     `fault_events` lists what was applied when."""
 
+    # With hosts=N, process → host index (mod N): 4 hosts give each its own.
+    HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3}
+
     def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
-                 rate=1000.0, traffic="by-need"):
+                 rate=1000.0, traffic="by-need", hosts=1):
         self.out_dir = out_dir
+        # Separate hosts: one network namespace each on a bridged LAN
+        # (hosts.py), LCM with ttl=1; the launcher's sockets join from the
+        # LAN's control namespace.
+        self.lan = lan_hosts.Lan(hosts) if hosts > 1 else None
+        if self.lan:
+            url = lan_hosts.lan_url(url)
         self.url = url
         self.prefix = prefix
         self.log_path = os.path.join(out_dir, log_name)
@@ -93,14 +109,20 @@ class Run:
         self.logger_placement = None  # set by start_logger
         # Datagrams the kernel dropped because a socket's receive buffer was
         # full, in this network namespace, during the run (set by stop_all).
-        self._udp_drops_at_start = udp_receive_buffer_drops()
+        self._udp_drops_at_start = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
         self.udp_receive_drops = None
         self.quiet = quiet
         os.makedirs(out_dir, exist_ok=True)
         try:
-            self.lc = lcm.LCM(url)
+            with self.lan.in_control() if self.lan else _nothing():
+                self._open_buses(url, prefix, traffic, faults, rate)
         except RuntimeError as e:
+            if self.lan:
+                self.lan.close()
             raise ProcessFailed(self.multicast_hint(f"LCM cannot open {url} ({e})")) from None
+
+    def _open_buses(self, url, prefix, traffic, faults, rate):
+        self.lc = lcm.LCM(url)
         self.health = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
         self.faults = os.path.abspath(faults) if faults else None
@@ -188,7 +210,16 @@ class Run:
 
     def __exit__(self, *exc):
         self.stop_all()
+        if self.lan:
+            self.lan.close()
         return False
+
+    def _place(self, name, argv):
+        """argv on the process's host (a namespace of the LAN), or as is."""
+        if not self.lan:
+            return list(argv)
+        role = "logger" if self.is_logger(name) else name
+        return self.lan.wrap(self.HOST_OF.get(role, 0) % len(self.lan.hosts), argv)
 
     def _spawn(self, name, argv, append=False, preexec_fn=None):
         self.argv[name] = list(argv)
@@ -218,8 +249,8 @@ class Run:
         for name, url, part in zip(self.logger_names, self.class_urls, self.live_parts):
             if "recv_buf_size" not in url:
                 url += ("&" if "?" in url else "?") + "recv_buf_size=4194304"
-            self._spawn(name, [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
-                               f"--lcm-url={url}", part], preexec_fn=limit)
+            self._spawn(name, self._place(name, [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
+                                                 f"--lcm-url={url}", part]), preexec_fn=limit)
         if not self._probe("cdi-launcher-start", timeout):
             raise ProcessFailed(self.multicast_hint("lcm-logger recorded nothing within %.0f s" % timeout))
         placements = {place_logger_threads(self.procs[n].pid) for n in self.logger_names}
@@ -272,7 +303,8 @@ class Run:
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
         if name in CDI_PROCESSES:
             extra += ["--traffic", self.traffic]
-        return self._spawn(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix] + extra)
+        return self._spawn(name, self._place(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix]
+                                             + extra))
 
     def check_alive(self):
         for name, p in self.procs.items():
@@ -354,7 +386,7 @@ class Run:
             merge_logs(parts, self.log_path)
             for p in parts:
                 os.remove(p)
-        now = udp_receive_buffer_drops()
+        now = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
         if now is not None and self._udp_drops_at_start is not None:
             self.udp_receive_drops = now - self._udp_drops_at_start
 

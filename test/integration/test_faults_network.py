@@ -11,6 +11,7 @@ by step, duplicates and reordered copies are recognised and never applied,
 corrupted datagrams are caught by the wire checksum.
 """
 import os
+import subprocess
 import tempfile
 import unittest
 
@@ -27,9 +28,9 @@ class NetworkFaults(unittest.TestCase):
         cls.lossless = faults.run(cls.out, "lossless", url=support.url(17801))
         cls.base = faults.summarize(cls.lossless)
 
-    def check_faulty_run_equals_lossless(self, plan, port):
-        r = faults.run(self.out, os.path.splitext(os.path.basename(plan))[0], faults=paths.config(plan),
-                       url=support.url(port))
+    def check_faulty_run_equals_lossless(self, plan, port, hosts=1):
+        r = faults.run(self.out, os.path.splitext(os.path.basename(plan))[0] + f"_hosts{hosts}",
+                       faults=paths.config(plan), url=support.url(port), hosts=hosts)
         s = faults.summarize(r)
         self.assertEqual(r["codes"], {"plant": 0, "observer": 0, "reaction": 0}, s)
         self.assertEqual(faults.compare(self.lossless["log"], r["log"]),
@@ -66,6 +67,16 @@ class NetworkFaults(unittest.TestCase):
             self.assertGreaterEqual(c["rejected_checksum"], c["fault_corrupted"], p)
             self.assertLessEqual(c["rejected_checksum"], c["fault_corrupted"] + c["fault_duplicated"], p)
             self.assertEqual(c["rejected_decode"], 0, p)
+
+    def test_separate_hosts_under_loss_equal_one_lossless_host(self):
+        # Plant, observer, reaction and the loggers each in a network
+        # namespace of their own, joined by veth to a bridge, ttl=1.
+        s = self.check_faulty_run_equals_lossless("config/faults/lossy_network.yaml", 17810, hosts=4)
+        for p in ("plant", "observer", "reaction"):
+            self.assertGreater(s["processes"][p]["fault_reordered"], 10, p)
+        # Nothing left behind: the LAN's namespaces are gone.
+        left = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
+        self.assertNotIn(f"cdi{os.getpid() % 100000}", left)
 
 
 if __name__ == "__main__":
