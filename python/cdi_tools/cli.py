@@ -13,16 +13,30 @@
       summary.json, conditions.csv, report.md and plots. --shard runs one
       part only; --merge-only merges the parts in DIR into the same summary.
 
-  cdi-run closed-loop --out DIR [--arm A] [--scenario S] [--sensor P]
+  cdi-run closed-loop --out DIR [--arm A] [--scenario S] [--sensor P] [--hosts N] [--traffic T]
       plant + tracking controller in lockstep, recorded by lcm-logger;
       prints a summary (tracking error, message counts, real-time factor).
+
+  cdi-run faults --out DIR [--plan PLAN ...] [--mode lockstep|realtime] [--hosts N]
+      the paper's closed loop (plant, observer, reaction with the reflex)
+      under each fault plan (config/faults/), beside the run without faults:
+      completion, exit codes, FAULT causes, safe state, every counter, and
+      whether each stepped stream equals the lossless one; report.md.
+
+  cdi-run bench-distributed --out DIR [--repeats R]
+      the distributed system's benchmark: datagrams per socket before and
+      after traffic by need, lockstep loop rate per placement, real-time
+      command latency with and without the real-time options.
+
+  --hosts N puts plant, observer, reaction and the loggers in N network
+  namespaces on a bridged LAN (4: one each), LCM with ttl=1.
 """
 import argparse
 import os
 import subprocess
 import sys
 
-from . import closed_loop, launcher, paper, paths, report, sweep
+from . import bench_distributed, closed_loop, faults, launcher, paper, paths, report, sweep
 
 
 def paths_config(p):
@@ -72,6 +86,18 @@ def main():
     cl.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
     cl.add_argument("--prefix", default="")
     cl.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
+    cl.add_argument("--hosts", type=int, default=1)
+    cl.add_argument("--traffic", default="by-need", choices=["by-need", "shared"])
+    fa = sub.add_parser("faults", help="the closed loop under fault plans, beside the lossless run")
+    fa.add_argument("--out", required=True)
+    fa.add_argument("--plan", action="append", default=None,
+                    help="fault plan YAML (repeatable; default config/faults/lossy_network.yaml)")
+    fa.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
+    fa.add_argument("--hosts", type=int, default=1)
+    fa.add_argument("--duration", type=float, default=7.0)
+    bd = sub.add_parser("bench-distributed", help="traffic, loop rate and real-time latency benchmark")
+    bd.add_argument("--out", required=True)
+    bd.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     launcher.install_interrupt_handler()
     if args.job == "paper":
@@ -120,7 +146,8 @@ def main():
             try:
                 log, wall = closed_loop.run(args.out, arm, args.scenario, sensor=args.sensor,
                                             prefix=args.prefix, url=args.lcm_url, mode=args.mode,
-                                            log_name=f"closed_loop_{name}.lcm")
+                                            log_name=f"closed_loop_{name}.lcm", hosts=args.hosts,
+                                            traffic=args.traffic)
             except launcher.Interrupted:
                 raise
             except launcher.ProcessFailed as e:
@@ -136,6 +163,17 @@ def main():
                   f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
                   f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}")
             print(f"  log: {log}")
+        return 0
+    if args.job == "faults":
+        try:
+            ok = faults.job(args.out, args.plan or [paths.config("config/faults/lossy_network.yaml")],
+                            mode=args.mode, hosts=args.hosts, duration=args.duration)
+        except (launcher.ProcessFailed, OSError) as e:
+            print(f"cdi-run: FAILED: {e}", file=sys.stderr)
+            return 1
+        return 0 if ok else 2
+    if args.job == "bench-distributed":
+        bench_distributed.main(args.out, repeats=args.repeats)
     return 0
 
 

@@ -122,3 +122,54 @@ def compare(log_a, log_b, channels=COMPARED):
         first = next((i for i, (x, y) in enumerate(zip(ra, rb)) if x != y), None)
         out[ch] = None if ra == rb else (len(ra), len(rb), first)
     return out
+
+
+def job(out, plans, mode="lockstep", hosts=1, duration=7.0):
+    """cdi-run faults: the lossless run, then one run per plan; prints and
+    writes report.md and results.json. True if every faulty run completed
+    and, for plans with network faults only in lockstep, equals the lossless
+    run on every stepped channel."""
+    import json
+    os.makedirs(out, exist_ok=True)
+    base = run(out, "lossless", mode=mode, duration=duration, hosts=hosts)
+    results = [summarize(base)]
+    ok = True
+    lines = ["# Fault runs", "",
+             f"`cdi-run faults --out {out} " + " ".join(f"--plan {p}" for p in plans) +
+             f" --mode {mode} --hosts {hosts}`", "",
+             f"The paper's closed loop (rigid arm, case A, realistic sensors, {duration:g} s; plant, observer "
+             f"`{OBSERVER_NAME}`, reaction with the reflex following it), {mode}, on {hosts} host(s).", ""]
+    for plan in plans:
+        name = os.path.splitext(os.path.basename(plan))[0]
+        r = run(out, name, faults=plan, mode=mode, duration=duration, hosts=hosts)
+        s = summarize(r)
+        network_only = not launcher.load_fault_plan(plan)["processes"]
+        if network_only and mode == "lockstep":
+            s["equal_to_lossless"] = compare(base["log"], r["log"])
+            same = all(v is None for v in s["equal_to_lossless"].values())
+            ok = ok and same and all(c == 0 for c in s["codes"].values())
+        results.append(s)
+    for s in results:
+        lines += [f"## {s['name']}", "",
+                  f"- exit codes {s['codes']}; last state step {s['last_state_step']}; reaction modes "
+                  f"(step, mode, cause) {s['modes']}; plant brakes from step {s['plant_braking_from_step']}; "
+                  f"collision latched at step {s['detection_step']}",
+                  f"- process faults applied: {s['fault_events'] or 'none'}",
+                  f"- re-sent copies left out of the log: {s['log_duplicates_left_out'] or 'none'}; missing steps "
+                  f"{ {k: v for k, v in s['missing_steps'].items() if v} or 'none'}; kernel drops "
+                  f"{s['udp_receive_drops']}"]
+        if "equal_to_lossless" in s:
+            diff = {k: v for k, v in s["equal_to_lossless"].items() if v is not None}
+            lines.append(f"- every stepped stream equals the lossless run's: "
+                         f"{'yes' if not diff else 'NO: ' + str(diff)}")
+        lines += ["", "| process | state | fault | " + " | ".join(COUNTERS) + " |",
+                  "|---|---|---|" + "---|" * len(COUNTERS)]
+        for p, c in sorted(s["processes"].items()):
+            lines.append(f"| {p} | {c['state']} | {c['fault']} | " + " | ".join(str(c[k]) for k in COUNTERS) + " |")
+        lines.append("")
+    with open(os.path.join(out, "report.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    with open(os.path.join(out, "results.json"), "w") as f:
+        json.dump(results, f, indent=1, default=str)
+    print("\n".join(lines))
+    return ok

@@ -1,0 +1,166 @@
+"""The distributed system's benchmark (issue "Faults, packet loss and
+separate hosts"; DESIGN.md §10). Prints its figures and the command that
+made them; asserts nothing (timing is measured, never tested).
+
+1. Traffic: a flat-out lockstep run (plant, observer, reaction, loggers;
+   case A, 10 s) with two busy loops competing for both CPUs, once with
+   every channel on one port (--traffic shared) and once by need: datagrams
+   each process's sockets delivered (HEALTH datagrams_received, per step) and
+   the kernel's receive-buffer drops.
+2. Lockstep loop rate, plant + controller with the loggers recording (rigid
+   arm, 10 s), per placement: unpinned; plant and controller on CPU 0 with
+   the loggers on the last CPU. Rate = simulated time / the plant's loop
+   wall time (step 0 to the final state); also the whole run with start-up.
+3. Real time (plant, observer, reaction; 10 s): command latency (state
+   published → command received) p50/p99/max and late commands, with and
+   without the real-time options (SCHED_FIFO, mlockall, CPU pinning); and
+   the control periods from an observer killed to the reaction's SAFE_STOP,
+   with the default 20-period watchdog.
+"""
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+from . import faults, launcher, logs
+
+RIGID = "config/arms/rigid_2link.yaml"
+CASE_A = "config/scenarios/paper_case_a.yaml"
+
+
+class Hogs:
+    """Two busy loops (the test suite's load), for the duration of a block."""
+    def __enter__(self):
+        self.p = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+
+    def __exit__(self, *exc):
+        for p in self.p:
+            p.kill()
+            p.wait()
+
+
+def traffic(out, repeats):
+    rows = []
+    for rep in range(repeats):
+        for mode in ("shared", "by-need"):
+            with Hogs():
+                r = faults.run(out, f"traffic_{mode}_{rep}", duration=10.0, sensor="config/sensors/ideal.yaml",
+                               traffic=mode, url=launcher.DEFAULT_URL)
+            log = logs.read(r["log"])
+            h = faults.health(log)
+            rows.append({"traffic": mode, "repeat": rep,
+                         "per_step": {p: h[p].datagrams_received / max(h[p].steps, 1) for p in h},
+                         "datagrams": {p: h[p].datagrams_received for p in h},
+                         "udp_receive_drops": r["udp_receive_drops"],
+                         "complete": not any(logs.missing_steps(log).values())})
+    return rows
+
+
+def loop_rate(out, repeats):
+    rows = []
+    lat = os.path.join(out, "latency.json")
+    for rep in range(repeats):
+        for placement, cpu in (("unpinned", None), ("loop on CPU 0, loggers on the last CPU", 0)):
+            pin = ["--cpu", str(cpu)] if cpu is not None else []
+            with launcher.Run(out, log_name=f"loop_{rep}.lcm") as r:
+                r.start_logger()
+                t0 = time.monotonic()
+                r.start("reaction", launcher.reaction_argv(RIGID, CASE_A, extra=pin))
+                r.start("plant", launcher.plant_argv(RIGID, CASE_A, extra=pin + ["--latency-out", lat]))
+                r.wait(["plant", "reaction"])
+                wall = time.monotonic() - t0
+                r.drain_logger()
+                r.stop_all()
+                complete = not any(logs.missing_steps(logs.read(r.log_path)).values())
+            with open(lat) as f:
+                j = json.load(f)
+            rows.append({"placement": placement, "repeat": rep, "loop_rate": 10.0 / j["loop_s"],
+                         "run_rate": 10.0 / wall, "integrate_us": j["integrate_s"] / 10000 * 1e6,
+                         "publish_us": j["publish_s"] / 10000 * 1e6,
+                         "other_us": (j["loop_s"] - j["integrate_s"] - j["publish_s"]) / 10000 * 1e6,
+                         "complete": complete})
+    return rows
+
+
+RT_OPTIONS = {"plain": {},
+              "SCHED_FIFO + mlockall + pinned": {
+                  "plant": ["--rt-priority", "80", "--mlockall", "--cpu", "0"],
+                  "reaction": ["--rt-priority", "80", "--mlockall", "--cpu", "0"],
+                  "observer": ["--rt-priority", "79", "--mlockall", "--cpu", "0"]}}
+
+
+def realtime(out, repeats):
+    rows = []
+    lat = os.path.join(out, "latency_rt.json")
+    for rep in range(repeats):
+        for name, extra in RT_OPTIONS.items():
+            x = {p: list(a) for p, a in extra.items()}
+            x.setdefault("plant", []).extend(["--latency-out", lat])
+            r = faults.run(out, f"rt_{rep}", mode="realtime", duration=10.0, sensor="config/sensors/ideal.yaml",
+                           extra=x, url=launcher.DEFAULT_URL)
+            s = faults.summarize(r)
+            with open(lat) as f:
+                j = json.load(f)
+            rows.append({"options": name, "repeat": rep, "p50_us": j["p50_s"] * 1e6, "p99_us": j["p99_s"] * 1e6,
+                         "max_us": j["max_s"] * 1e6, "late": s["processes"]["plant"]["late_commands"],
+                         "safe_stops": [m for m in s["modes"] if m[1] == "SAFE_STOP"]})
+    return rows
+
+
+def safe_state(out, repeats):
+    """Periods from the observer's kill to SAFE_STOP (default watchdog)."""
+    rows = []
+    plan = os.path.join(out, "kill_observer.yaml")
+    with open(plan, "w") as f:
+        f.write("seed: 1\nprocesses:\n  - {process: observer, action: kill, at: 3.0}\n")
+    for rep in range(repeats):
+        r = faults.run(out, f"safe_{rep}", faults=plan, mode="realtime", duration=5.0, url=launcher.DEFAULT_URL)
+        log = logs.read(r["log"])
+        status = logs.messages(log, "OBSERVER_STATUS_" + faults.OBSERVER_NAME)
+        last = status[-1].step if status else None
+        stop = next((m.step for m in logs.messages(log, "REACTION_STATUS") if m.mode == 5), None)
+        cause = faults.summarize(r)["processes"]["reaction"]["fault"]
+        rows.append({"repeat": rep, "last_status_step": last, "safe_stop_step": stop,
+                     "periods": (stop - last) if stop is not None and last is not None else None, "cause": cause})
+    return rows
+
+
+def _join(rows, key, spec):
+    return " ".join(format(r[key], spec) for r in rows)
+
+
+def main(out, repeats=3):
+    os.makedirs(out, exist_ok=True)
+    res = {"command": "scripts/in-netns.sh .venv/bin/python apps/cdi-run/cdi-run bench-distributed --out " + out}
+    print(res["command"], flush=True)
+    res["traffic"] = traffic(out, repeats)
+    print("\n1. datagrams delivered per step to each process, flat out, two busy loops:")
+    for mode in ("shared", "by-need"):
+        rs = [r for r in res["traffic"] if r["traffic"] == mode]
+        per = {p: statistics.median(r["per_step"][p] for r in rs) for p in ("plant", "observer", "reaction")}
+        print(f"   {mode:8} " + "  ".join(f"{p} {v:5.2f}" for p, v in per.items()) +
+              f"   kernel drops {[r['udp_receive_drops'] for r in rs]}  logs complete {[r['complete'] for r in rs]}")
+    res["loop"] = loop_rate(out, repeats)
+    print("\n2. lockstep loop rate, plant + controller, loggers recording (rigid, 10 s), x real time:")
+    for placement in dict.fromkeys(r["placement"] for r in res["loop"]):
+        rs = [r for r in res["loop"] if r["placement"] == placement]
+        print(f"   {placement:40} loop {_join(rs, 'loop_rate', '.1f')}  (whole run {_join(rs, 'run_rate', '.1f')}); "
+              f"per step: integrate {statistics.median(r['integrate_us'] for r in rs):.0f} us, publish "
+              f"{statistics.median(r['publish_us'] for r in rs):.0f} us, rest "
+              f"{statistics.median(r['other_us'] for r in rs):.0f} us; complete {[r['complete'] for r in rs]}")
+    res["realtime"] = realtime(out, repeats)
+    print("\n3. real time, command latency (state published -> command received), 10 s:")
+    for name in RT_OPTIONS:
+        rs = [r for r in res["realtime"] if r["options"] == name]
+        print(f"   {name:32} p50 {_join(rs, 'p50_us', '.0f')} us, p99 {_join(rs, 'p99_us', '.0f')} us, max "
+              f"{_join(rs, 'max_us', '.0f')} us, late commands {[r['late'] for r in rs]}, spurious safe stops "
+              f"{[len(r['safe_stops']) for r in rs]}")
+    res["safe_state"] = safe_state(out, repeats)
+    print("   observer killed at 3 s: control periods from its last status to SAFE_STOP (watchdog 20): "
+          f"{[r['periods'] for r in res['safe_state']]}, cause {[r['cause'] for r in res['safe_state']]}")
+    with open(os.path.join(out, "bench_distributed.json"), "w") as f:
+        json.dump(res, f, indent=1, default=str)
+    print(f"\nwrote {out}/bench_distributed.json")
+    return res
