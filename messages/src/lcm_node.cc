@@ -291,22 +291,27 @@ int LcmNode::Handle(double timeout_s) {
     const double until = NextRelease() - MonotonicSeconds();
     if (until < timeout_s) timeout_s = until < 0.0 ? 0.0 : until;
   }
-  const int ms = timeout_s <= 0.0 ? 0 : static_cast<int>(timeout_s * 1000.0 + 0.5);
+  // ppoll with a nanosecond timeout on every receiving bus: LCM's own
+  // handleTimeout counts in whole milliseconds, and rounding a 0.4 ms wait
+  // down to 0 made a SCHED_FIFO plant spin until its deadline and starve a
+  // controller on the same CPU (a third of the commands late).
+  pollfd fds[channels::kTrafficClasses];
+  const std::size_t n = receiving_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    fds[i] = pollfd{buses_[static_cast<std::size_t>(receiving_[i])]->getFileno(), POLLIN, 0};
+  }
+  const double wait = timeout_s <= 0.0 ? 0.0 : timeout_s;
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(wait);
+  ts.tv_nsec = static_cast<long>((wait - static_cast<double>(ts.tv_sec)) * 1e9);
+  const int ready = ppoll(fds, static_cast<nfds_t>(n), &ts, nullptr);
+  if (ready < 0 && errno != EINTR) return -1;
   int rc = 0;
-  if (receiving_.size() == 1) {
-    rc = buses_[static_cast<std::size_t>(receiving_[0])]->handleTimeout(ms);
-  } else {
-    pollfd fds[channels::kTrafficClasses];
-    const std::size_t n = receiving_.size();
-    for (std::size_t i = 0; i < n; ++i) fds[i] = pollfd{buses_[static_cast<std::size_t>(receiving_[i])]->getFileno(), POLLIN, 0};
-    const int ready = poll(fds, static_cast<nfds_t>(n), ms);
-    if (ready < 0 && errno != EINTR) return -1;
-    for (std::size_t i = 0; i < n && ready > 0; ++i) {
-      if ((fds[i].revents & POLLIN) == 0) continue;
-      const int h = buses_[static_cast<std::size_t>(receiving_[i])]->handleTimeout(0);
-      if (h < 0) return h;
-      rc += h;
-    }
+  for (std::size_t i = 0; i < n && ready > 0; ++i) {
+    if ((fds[i].revents & POLLIN) == 0) continue;
+    const int h = buses_[static_cast<std::size_t>(receiving_[i])]->handleTimeout(0);
+    if (h < 0) return h;
+    rc += h;
   }
   if (faults_) {
     const int released = ReleaseDue(false, nullptr);

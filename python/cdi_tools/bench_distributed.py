@@ -15,7 +15,7 @@ made them; asserts nothing (timing is measured, never tested).
    published → command received) p50/p99/max and late commands, with and
    without the real-time options (SCHED_FIFO, mlockall, CPU pinning); and
    the control periods from an observer killed to the reaction's SAFE_STOP,
-   with the default 20-period watchdog.
+   with the default watchdog (faults.WATCHDOG_PERIODS).
 """
 import json
 import os
@@ -62,9 +62,9 @@ def loop_rate(out, repeats):
     rows = []
     lat = os.path.join(out, "latency.json")
     for rep in range(repeats):
-        for placement, cpu in (("unpinned", None), ("loop on CPU 0, loggers on the last CPU", 0)):
-            pin = ["--cpu", str(cpu)] if cpu is not None else []
-            with launcher.Run(out, log_name=f"loop_{rep}.lcm") as r:
+        for placement, free in (("unpinned", True), ("loop on CPU 0, loggers on the last CPU", False)):
+            pin = [] if free else ["--cpu", "0"]
+            with launcher.Run(out, log_name=f"loop_{rep}.lcm", placement="free" if free else "loop") as r:
                 r.start_logger()
                 t0 = time.monotonic()
                 r.start("reaction", launcher.reaction_argv(RIGID, CASE_A, extra=pin))
@@ -84,7 +84,7 @@ def loop_rate(out, repeats):
     return rows
 
 
-RT_OPTIONS = {"plain": {},
+RT_OPTIONS = {"plain (unpinned)": {},
               "SCHED_FIFO + mlockall + pinned": {
                   "plant": ["--rt-priority", "80", "--mlockall", "--cpu", "0"],
                   "reaction": ["--rt-priority", "80", "--mlockall", "--cpu", "0"],
@@ -99,13 +99,15 @@ def realtime(out, repeats):
             x = {p: list(a) for p, a in extra.items()}
             x.setdefault("plant", []).extend(["--latency-out", lat])
             r = faults.run(out, f"rt_{rep}", mode="realtime", duration=10.0, sensor="config/sensors/ideal.yaml",
-                           extra=x, url=launcher.DEFAULT_URL)
+                           extra=x, url=launcher.DEFAULT_URL, exits_judged_by_caller=True,
+                           placement="loop" if extra else "free")
             s = faults.summarize(r)
             with open(lat) as f:
                 j = json.load(f)
             rows.append({"options": name, "repeat": rep, "p50_us": j["p50_s"] * 1e6, "p99_us": j["p99_s"] * 1e6,
                          "max_us": j["max_s"] * 1e6, "late": s["processes"]["plant"]["late_commands"],
-                         "safe_stops": [m for m in s["modes"] if m[1] == "SAFE_STOP"]})
+                         "safe_stops": [m for m in s["modes"] if m[1] == "SAFE_STOP"],
+                         "faults": {p: c["fault"] for p, c in s["processes"].items() if c["fault"]}})
     return rows
 
 
@@ -116,7 +118,8 @@ def safe_state(out, repeats):
     with open(plan, "w") as f:
         f.write("seed: 1\nprocesses:\n  - {process: observer, action: kill, at: 3.0}\n")
     for rep in range(repeats):
-        r = faults.run(out, f"safe_{rep}", faults=plan, mode="realtime", duration=5.0, url=launcher.DEFAULT_URL)
+        r = faults.run(out, f"safe_{rep}", faults=plan, mode="realtime", duration=5.0, url=launcher.DEFAULT_URL,
+                       exits_judged_by_caller=True)
         log = logs.read(r["log"])
         status = logs.messages(log, "OBSERVER_STATUS_" + faults.OBSERVER_NAME)
         last = status[-1].step if status else None
@@ -131,18 +134,34 @@ def _join(rows, key, spec):
     return " ".join(format(r[key], spec) for r in rows)
 
 
-def main(out, repeats=3):
+def main(out, repeats=3, parts=("traffic", "loop", "realtime")):
     os.makedirs(out, exist_ok=True)
     res = {"command": "scripts/in-netns.sh .venv/bin/python apps/cdi-run/cdi-run bench-distributed --out " + out}
     print(res["command"], flush=True)
-    res["traffic"] = traffic(out, repeats)
+    if "traffic" in parts:
+        _print_traffic(res, traffic(out, repeats))
+    if "loop" in parts:
+        _print_loop(res, loop_rate(out, repeats))
+    if "realtime" in parts:
+        _print_realtime(res, realtime(out, repeats), safe_state(out, repeats))
+    with open(os.path.join(out, "bench_distributed.json"), "w") as f:
+        json.dump(res, f, indent=1, default=str)
+    print(f"\nwrote {out}/bench_distributed.json")
+    return res
+
+
+def _print_traffic(res, rows):
+    res["traffic"] = rows
     print("\n1. datagrams delivered per step to each process, flat out, two busy loops:")
     for mode in ("shared", "by-need"):
         rs = [r for r in res["traffic"] if r["traffic"] == mode]
         per = {p: statistics.median(r["per_step"][p] for r in rs) for p in ("plant", "observer", "reaction")}
         print(f"   {mode:8} " + "  ".join(f"{p} {v:5.2f}" for p, v in per.items()) +
               f"   kernel drops {[r['udp_receive_drops'] for r in rs]}  logs complete {[r['complete'] for r in rs]}")
-    res["loop"] = loop_rate(out, repeats)
+
+
+def _print_loop(res, rows):
+    res["loop"] = rows
     print("\n2. lockstep loop rate, plant + controller, loggers recording (rigid, 10 s), x real time:")
     for placement in dict.fromkeys(r["placement"] for r in res["loop"]):
         rs = [r for r in res["loop"] if r["placement"] == placement]
@@ -150,17 +169,17 @@ def main(out, repeats=3):
               f"per step: integrate {statistics.median(r['integrate_us'] for r in rs):.0f} us, publish "
               f"{statistics.median(r['publish_us'] for r in rs):.0f} us, rest "
               f"{statistics.median(r['other_us'] for r in rs):.0f} us; complete {[r['complete'] for r in rs]}")
-    res["realtime"] = realtime(out, repeats)
+
+
+def _print_realtime(res, rows, safe):
+    res["realtime"] = rows
     print("\n3. real time, command latency (state published -> command received), 10 s:")
     for name in RT_OPTIONS:
         rs = [r for r in res["realtime"] if r["options"] == name]
         print(f"   {name:32} p50 {_join(rs, 'p50_us', '.0f')} us, p99 {_join(rs, 'p99_us', '.0f')} us, max "
               f"{_join(rs, 'max_us', '.0f')} us, late commands {[r['late'] for r in rs]}, spurious safe stops "
-              f"{[len(r['safe_stops']) for r in rs]}")
-    res["safe_state"] = safe_state(out, repeats)
-    print("   observer killed at 3 s: control periods from its last status to SAFE_STOP (watchdog 20): "
+              f"{[len(r['safe_stops']) for r in rs]} {[r['faults'] for r in rs]}")
+    res["safe_state"] = safe
+    print(f"   observer killed at 3 s: control periods from its last status to SAFE_STOP (watchdog "
+          f"{faults.WATCHDOG_PERIODS}, required <= {faults.SAFE_STATE_PERIODS}): "
           f"{[r['periods'] for r in res['safe_state']]}, cause {[r['cause'] for r in res['safe_state']]}")
-    with open(os.path.join(out, "bench_distributed.json"), "w") as f:
-        json.dump(res, f, indent=1, default=str)
-    print(f"\nwrote {out}/bench_distributed.json")
-    return res

@@ -13,7 +13,7 @@
       summary.json, conditions.csv, report.md and plots. --shard runs one
       part only; --merge-only merges the parts in DIR into the same summary.
 
-  cdi-run closed-loop --out DIR [--arm A] [--scenario S] [--sensor P] [--hosts N] [--traffic T]
+  cdi-run closed-loop --out DIR [--arm A] [--scenario S] [--sensor P] [--hosts N] [--traffic T] [--faults PLAN]
       plant + tracking controller in lockstep, recorded by lcm-logger;
       prints a summary (tracking error, message counts, real-time factor).
 
@@ -88,6 +88,7 @@ def main():
     cl.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
     cl.add_argument("--hosts", type=int, default=1)
     cl.add_argument("--traffic", default="by-need", choices=["by-need", "shared"])
+    cl.add_argument("--faults", default=None, help="fault plan YAML (config/faults/)")
     fa = sub.add_parser("faults", help="the closed loop under fault plans, beside the lossless run")
     fa.add_argument("--out", required=True)
     fa.add_argument("--plan", action="append", default=None,
@@ -98,6 +99,7 @@ def main():
     bd = sub.add_parser("bench-distributed", help="traffic, loop rate and real-time latency benchmark")
     bd.add_argument("--out", required=True)
     bd.add_argument("--repeats", type=int, default=3)
+    bd.add_argument("--only", action="append", choices=["traffic", "loop", "realtime"], default=None)
     args = ap.parse_args()
     launcher.install_interrupt_handler()
     if args.job == "paper":
@@ -147,7 +149,7 @@ def main():
                 log, wall = closed_loop.run(args.out, arm, args.scenario, sensor=args.sensor,
                                             prefix=args.prefix, url=args.lcm_url, mode=args.mode,
                                             log_name=f"closed_loop_{name}.lcm", hosts=args.hosts,
-                                            traffic=args.traffic)
+                                            traffic=args.traffic, faults=args.faults)
             except launcher.Interrupted:
                 raise
             except launcher.ProcessFailed as e:
@@ -173,7 +175,8 @@ def main():
             return 1
         return 0 if ok else 2
     if args.job == "bench-distributed":
-        bench_distributed.main(args.out, repeats=args.repeats)
+        bench_distributed.main(args.out, repeats=args.repeats,
+                               parts=args.only or ("traffic", "loop", "realtime"))
     return 0
 
 

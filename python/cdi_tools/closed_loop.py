@@ -9,12 +9,13 @@ from . import launcher, logs
 
 def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,
         prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm", mode="lockstep", traffic="by-need",
-        loop_cpu=None, extra=(), hosts=1):
+        loop_cpu=None, extra=(), hosts=1, faults=None):
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
-    seconds). `loop_cpu`: pin plant and reaction to this CPU (the loggers
-    sit on the last CPU, launcher.place_logger_threads)."""
+    seconds). `loop_cpu`: pin plant and reaction to this CPU (default: the
+    launcher's placement, the first CPU; the loggers sit on the last)."""
     pin = ["--cpu", str(loop_cpu)] if loop_cpu is not None else []
-    with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name, traffic=traffic, hosts=hosts) as r:
+    with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name, traffic=traffic, hosts=hosts,
+                      faults=faults) as r:
         r.start_logger()
         t0 = time.monotonic()
         r.start("reaction", launcher.reaction_argv(arm, scenario, extra=pin + list(extra)))

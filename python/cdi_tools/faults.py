@@ -21,12 +21,15 @@ SENSOR = "config/sensors/realistic.yaml"
 OBSERVER = "config/observers/second_order_low_gain.yaml"
 OBSERVER_NAME = "second_order_low_gain"
 REACTION = "config/controllers/reaction_reflex.yaml"
-# Real time: the reaction's watchdogs (state and observer silence), in
-# control periods (libfranka stops after a set number of lost cycles). The
-# plant brakes after twice as long without a command, so a silent observer
-# ends in the reaction's SAFE_STOP hold and only a silent reaction in the
-# plant's brake.
-WATCHDOG_PERIODS = 20
+# Real time: the reaction reaches its safe state within SAFE_STATE_PERIODS
+# control periods of silence (libfranka stops after a set number of lost
+# cycles). Its watchdogs (state and observer silence) trip 2 periods earlier:
+# it notices at its next wake-up and answers the next state, ≤ 2 periods
+# (cdi-run bench-distributed measures it). The plant brakes after twice the
+# watchdog without a command, so a silent observer ends in the reaction's
+# SAFE_STOP hold and only a silent reaction in the plant's brake.
+SAFE_STATE_PERIODS = 20
+WATCHDOG_PERIODS = SAFE_STATE_PERIODS - 2
 COMPARED = ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND", "REACTION_STATUS", "OBSERVER_STATUS_" + OBSERVER_NAME,
             "COLLISION_EVENT_" + OBSERVER_NAME)
 
@@ -41,7 +44,7 @@ def threshold(out_dir, arm=ARM, sensor=SENSOR):
 
 def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO, sensor=SENSOR, duration=7.0,
         seed=7, url=launcher.DEFAULT_URL, watchdog_periods=WATCHDOG_PERIODS, rate=1000.0, extra=None, hosts=1,
-        traffic="by-need"):
+        traffic="by-need", exits_judged_by_caller=False, placement="loop"):
     """One closed-loop run; returns a dict with its log, exit codes, applied
     process faults and UDP drops. `extra` = {process: [args]}."""
     extra = extra or {}
@@ -52,7 +55,8 @@ def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO,
         plant_x = ["--command-timeout", str(2 * w)] + plant_x
         reaction_x = ["--state-timeout", str(w), "--observer-timeout", str(w)] + reaction_x
     with launcher.Run(out_dir, url=url, log_name=f"{name}.lcm", faults=faults, rate=rate, hosts=hosts,
-                      traffic=traffic) as r:
+                      traffic=traffic, placement=placement) as r:
+        r.exits_judged_by_caller = exits_judged_by_caller
         r.start_logger()
         r.start("observer", launcher.observer_argv(arm, [OBSERVER], [th], extra=extra.get("observer", [])))
         r.start("reaction", launcher.reaction_argv(arm, scenario, reaction=REACTION, observer=OBSERVER_NAME,

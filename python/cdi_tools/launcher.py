@@ -83,8 +83,15 @@ class Run:
     HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3}
 
     def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
-                 rate=1000.0, traffic="by-need", hosts=1):
+                 rate=1000.0, traffic="by-need", hosts=1, placement="loop"):
         self.out_dir = out_dir
+        # Placement "loop" (default): the cdi processes on the first CPU, the
+        # loggers on the last. A lockstep loop runs one process at a time, and
+        # a hop between processes on one CPU costs 19 us, across CPUs 70-85 us
+        # (waking an idle vCPU): measured 6x real time unpinned, 10x placed
+        # (cdi-run bench-distributed). "free": the scheduler decides.
+        cpus = sorted(os.sched_getaffinity(0))
+        self.loop_cpu = cpus[0] if placement == "loop" and len(cpus) > 1 else None
         # Separate hosts: one network namespace each on a bridged LAN
         # (hosts.py), LCM with ttl=1; the launcher's sockets join from the
         # LAN's control namespace.
@@ -134,6 +141,9 @@ class Run:
         self.fault_events = []  # {"process", "action", "step", ...} as applied
         self.argv = {}
         self.plant_step = -1
+        # True: a non-zero exit is not a failure; wait() returns every code
+        # (fault runs and benchmarks judge them).
+        self.exits_judged_by_caller = False
         # Publishers on every class (probes for each logger): an LCM that
         # only publishes opens no receive socket.
         self._class_pub = [lcm.LCM(u) for u in self.class_urls]
@@ -303,6 +313,8 @@ class Run:
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
         if name in CDI_PROCESSES:
             extra += ["--traffic", self.traffic]
+            if self.loop_cpu is not None and "--cpu" not in argv:
+                extra += ["--cpu", str(self.loop_cpu)]
         return self._spawn(name, self._place(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix]
                                              + extra))
 
@@ -325,7 +337,8 @@ class Run:
         everything is stopped and ProcessFailed raised. Returns {name: code}."""
         deadline = time.monotonic() + timeout
         codes = {}
-        judged_by_caller = self.fault_plan is not None and bool(self.fault_plan.get("processes"))
+        judged_by_caller = self.exits_judged_by_caller or (self.fault_plan is not None and
+                                                            bool(self.fault_plan.get("processes")))
         while len(codes) < len(names):
             if judged_by_caller:
                 self._apply_process_faults()
@@ -357,8 +370,8 @@ class Run:
                 progress()
             if judged_by_caller:
                 self._handle(5)
-                while self.lc_state.handle_timeout(0) > 0:  # drain: the plant's step triggers faults
-                    pass
+                while self.lc_state is not None and self.lc_state.handle_timeout(0) > 0:
+                    pass  # drain: the plant's step triggers process faults
             else:
                 self._handle(50)
         return codes
