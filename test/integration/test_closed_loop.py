@@ -136,7 +136,7 @@ class ClosedLoop(unittest.TestCase):
                     pub.publish("ARM_COMMAND", wire.seal(c.encode()))
                     injected["nonfinite"] += 1
                 c = cdi.arm_command_t()
-                c.step, c.num_joints, c.tau = s.step + 10, 2, [1e3, 1e3]
+                c.step, c.num_joints, c.tau = s.step + 100000, 2, [1e3, 1e3]  # never reached
                 pub.publish("ARM_COMMAND", wire.seal(c.encode()))
                 injected["sequence"] += 1
                 # A valid command for a step already applied: a duplicate.

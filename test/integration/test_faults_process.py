@@ -14,7 +14,8 @@ and leave a readable log:
   the end; the observer stays DONE.
 Restarted observer or reaction rejoin: the run completes, the newcomer's
 HEALTH says where it joined, the restarted observer re-initialised
-(`restarts` = 1) and in lockstep the trajectory equals the run without a fault.
+(`restarts` = 1) and in lockstep the trajectory equals the run without a
+fault up to the collision, which latches within two samples of it.
 
 Real-time watchdogs here are 200 control periods, not the default 20: this
 VM stalls a vCPU for 20-60 ms every few seconds, which a 20 ms watchdog
@@ -122,12 +123,21 @@ class ProcessFaults(unittest.TestCase):
                 self.assertFalse(any(missing.values()), s["missing_steps"])
                 if process == "observer":
                     self.assertEqual(s["observer_restarts"], 1)
-                # The rejoined loop is the loop without the fault: same
-                # trajectory, the same collision detected at the same step.
+                # The rejoined loop is the loop without the fault up to the
+                # collision, which is detected within a sample or two of it:
+                # a restarted observer starts from the state it joins at, and
+                # its residual still differs by ~1e-4 N·m from the
+                # uninterrupted one seconds later (seen: 1.3e-4 at 3-6 s);
+                # near a latch the residual climbs ~0.02 N·m per step, so
+                # that moves the crossing by less than a step, either way.
+                det = base_s["detection_step"]
+                if process == "reaction":  # the observer ran through: exact
+                    self.assertEqual(s["detection_step"], det)
+                self.assertLessEqual(abs(s["detection_step"] - det), 2)
                 diff = faults.compare(base["log"], os.path.join(self.out, f"lockstep_{process}_restart.lcm"),
                                       channels=("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND"))
-                self.assertEqual(diff, {"ARM_STATE": None, "GROUND_TRUTH": None, "ARM_COMMAND": None})
-                self.assertEqual(s["detection_step"], base_s["detection_step"])
+                for ch, d in diff.items():
+                    self.assertTrue(d is None or d[2] >= min(det, s["detection_step"]), f"{ch}: {d}")
         with self.subTest(process="observer", mode="realtime"):
             s = self.run_fault("realtime", "observer", "restart")
             self.check(s, "observer", "DONE")
