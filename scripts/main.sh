@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The main job:
-#  1. the paper benchmark (cdi-run paper): {rigid, flexible} arm x {case A,
-#     case B} x {ideal, realistic sensors}, every observer side by side, as
-#     separate processes over LCM recorded by lcm-logger; writes results.json,
-#     report.md, PNG plots and the logs to $1 (default out/paper) and prints
-#     the detection table;
-#  2. the quick detection sweep (cdi-run sweep, config/sweeps/quick.yaml, in
+#  1. the quick detection sweep (cdi-run sweep, config/sweeps/quick.yaml, in
 #     process on all cores) into $1/sweep: report.md, summary.json, rows.csv,
-#     plots, and the table at 1 false alarm per hour beside the limit.
+#     plots, and the table at 1 false alarm per hour beside the limit;
+#  2. the paper benchmark (cdi-run paper): {rigid, flexible} arm x {case A,
+#     case B} x {ideal, realistic sensors}, every observer side by side, as
+#     separate processes over LCM recorded by lcm-logger, and the obstacle
+#     with each reaction strategy and with each detector under realistic
+#     sensors; writes results.json, report.md (its fair comparison quotes the
+#     sweep's equal-rate table beside the limit), PNG plots and the logs to $1
+#     (default out/paper) and prints the detection table.
 # Installs and builds what it needs first; runs inside a private
 # loopback-only network namespace. About 4 minutes on 2 cores.
 set -euo pipefail
@@ -17,6 +19,6 @@ out="${1:-$repo/out/paper}"
 cd "$repo"
 exec "$repo/scripts/in-netns.sh" bash -c '
   set -e
-  "$1/.venv/bin/python" "$1/apps/cdi-run/cdi-run" paper --out "$2"
   "$1/.venv/bin/python" "$1/apps/cdi-run/cdi-run" sweep --sweep "$1/config/sweeps/quick.yaml" --out "$2/sweep"
+  "$1/.venv/bin/python" "$1/apps/cdi-run/cdi-run" paper --out "$2"
 ' main "$repo" "$out"

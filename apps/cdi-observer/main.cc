@@ -94,10 +94,13 @@ class ObserverProcess {
     }
     const int n = arm_.num_joints();
     for (std::size_t i = 0; i < o.observers.size(); ++i) {
+      Threshold th = LoadThreshold(o.thresholds[i], n);
+      // A calibrated threshold may carry a model-error compensation.
       ObserverConfig c = LoadObserverConfig(o.observers[i], n);
+      if (th.friction_correction.size() > 0) c = c.Compensated(th.friction_correction);
       auto ch = std::make_unique<Channel>(Channel{
           c, ResidualDetector(c, arm_, 1.0 / o.rate),
-          LoadThreshold(o.thresholds[i], n), CollisionDetector(n),
+          std::move(th), CollisionDetector(n),
           node_.Channel(channels::kObserverStatus) + "_" + c.name,
           node_.Channel(channels::kCollisionEvent) + "_" + c.name, {}, {}, {}, 0});
       channels_.push_back(std::move(ch));

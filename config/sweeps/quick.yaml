@@ -43,6 +43,9 @@ calibration:                      # per arm × model error × sensor, every dete
   margin_abs: 0.02                # [N·m]
   target_rate_per_hour: 1.0       # scale 1 = this false-alarm rate: Gumbel fit of 1 s block maxima
                                   # of the calibration runs (margins then only shape the band)
+  reversal_motions:               # friction correction fitted on a motion that reverses (calibration.h);
+    - {type: sinusoid, q0: [0.3, -0.2], amplitude: [0.5, 0.9], frequency: [0.7, 0.3]}
+                                  # unlike the evaluated sinusoid: that one, p2p and hold stay unseen
 collisions:
   profiles: [step, ramp, half_sine, obstacle]
   links: [1, 2]

@@ -68,6 +68,7 @@ Threshold LoadThreshold(const std::string& path, int n) {
   th.k5 = root.GetVector("k5", n, 0.0, 1e4);
   th.active_after = root.GetDouble("active_after", 0.0, 1e5);
   th.joint_limit = root.GetDoubleOr("joint_limit", 0.0, 0.0, 1e12);
+  if (root.Has("friction_correction")) th.friction_correction = root.GetVector("friction_correction", n, 0.05, 20.0);
   if (root.Has("r0_table")) {
     const ConfigNode t = root.GetChild("r0_table");
     th.table_period = t.GetDouble("period", 0.0, 1e5);
@@ -116,6 +117,11 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
   list(th.k5);
   f << "   # [N·m]\nactive_after: " << th.active_after << "   # no detection before [s]\n";
   if (th.joint_limit > 0.0) f << "joint_limit: " << th.joint_limit << "   # joint test: alarm when g exceeds it\n";
+  if (th.friction_correction.size() > 0) {
+    f << "friction_correction: ";
+    list(th.friction_correction);
+    f << "   # the detector's model friction per joint x this (fitted on reversal motions)\n";
+  }
   if (!th.table_time.empty()) {
     f << "r0_table:\n  period: " << th.table_period << "   # [s], 0 = not periodic\n  time: [";
     for (std::size_t k = 0; k < th.table_time.size(); ++k) f << (k ? ", " : "") << th.table_time[k];

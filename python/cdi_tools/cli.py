@@ -121,7 +121,8 @@ def main():
                   f"{report.fmt(r['paper_detect_time_s'], '.3f'):>8}")
         print(f"\n{'strategy':14} {'peak [N]':>9} {'contact [s]':>11} {'impulse [N s]':>13}")
         for o in obstacle:
-            print(f"{o['strategy']:14} {o['peak_force_N']:9.1f} {o['contact_duration_s']:11.3f} "
+            what = o["strategy"] if "strategy" in o else f"reflex/{o['detector']} (realistic)"
+            print(f"{what:14} {o['peak_force_N']:9.1f} {o['contact_duration_s']:11.3f} "
                   f"{o['impulse_Ns']:13.2f}")
         incomplete = sorted({r["log"] for r in rows + obstacle if not r["log_complete"]})
         print(f"\nlogs: {'all complete' if not incomplete else 'INCOMPLETE: ' + ', '.join(incomplete)}; "

@@ -83,7 +83,7 @@ STRATEGIES = ["none", "stop", "zero_gravity", "reflex"]
 OBSTACLE = "config/scenarios/obstacle.yaml"
 
 
-def contact_figures(log_path):
+def contact_figures(log_path, observer="second_order"):
     """Peak contact force [N], contact duration [s], impulse [N·s], first
     contact [s], the reaction's mode switches, from the log."""
     log = logs.read(log_path)
@@ -100,7 +100,7 @@ def contact_figures(log_path):
         if m.mode != last:
             switches.append((m.sim_time, m.mode))
             last = m.mode
-    latched = next((m for m in logs.messages(log, "OBSERVER_STATUS_second_order") if m.collision), None)
+    latched = next((m for m in logs.messages(log, f"OBSERVER_STATUS_{observer}") if m.collision), None)
     return {"peak_force_N": max(f) if f else 0.0, "contact_duration_s": len(touching) * dt,
             "impulse_Ns": sum(f) * dt, "first_contact_s": touching[0] if touching else None,
             "detect_time_s": latched.collision_time if latched else None,
@@ -126,6 +126,42 @@ def run_obstacle(out_dir, url, progress):
             r.stop_all()
         row = contact_figures(r.log_path)
         row["strategy"] = strategy
+        row["udp_receive_drops"] = r.udp_receive_drops
+        rows.append(row)
+    return rows
+
+
+# What the obstacle stands for, and its limits (ISO/TS 15066:2016, Annex A,
+# Table A.2, maximum permissible force for quasi-static contact; transient
+# contact: twice that for this region). Check against your copy of the
+# standard before relying on them.
+ISO_TS_15066_REGION = "hand and fingers (palm)"
+ISO_TS_15066_QUASI_STATIC_N = 140.0
+ISO_TS_15066_TRANSIENT_N = 280.0
+
+
+def run_obstacle_detectors(out_dir, url, progress):
+    """The obstacle with realistic sensors, the reflex triggered by each
+    detector in turn, each calibrated for 1 false alarm per hour on the
+    constant-velocity family (seeds 101, 102; the run uses seed 7)."""
+    rows = []
+    for name, cfg in OBSERVERS.items():
+        th = launcher.calibrate(ARMS["rigid"], cfg, os.path.join(out_dir, f"threshold_obstacle_realistic_{name}.yaml"),
+                                sensor=SENSORS["realistic"], extra=["--target-rate", "1"])
+        progress(f"cdi-run paper: obstacle, realistic sensors, reflex on '{name}' over LCM ...")
+        with launcher.Run(out_dir, url=url, log_name=f"obstacle_realistic_{name}.lcm") as r:
+            r.start_logger()
+            r.start("observer", launcher.observer_argv(ARMS["rigid"], [cfg], [th]))
+            r.start("reaction", launcher.reaction_argv(ARMS["rigid"], OBSTACLE,
+                                                       reaction="config/controllers/reaction_reflex.yaml",
+                                                       observer=name))
+            r.start("plant", launcher.plant_argv(ARMS["rigid"], OBSTACLE, sensor=SENSORS["realistic"], seed=7,
+                                                 wait_for=("reaction", "observer")))
+            r.wait(["plant", "reaction", "observer"])
+            r.drain_logger()
+            r.stop_all()
+        row = contact_figures(r.log_path, observer=name)
+        row["detector"] = name
         row["udp_receive_drops"] = r.udp_receive_drops
         rows.append(row)
     return rows
@@ -165,6 +201,7 @@ def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
                     row["udp_receive_drops"] = r.udp_receive_drops
                     rows.append(row)
     obstacle = run_obstacle(out_dir, url, progress)
+    obstacle_detectors = run_obstacle_detectors(out_dir, url, progress)
     reference = {}
     for arm, arm_cfg in ARMS.items():
         path = os.path.join(out_dir, f"reference_{arm}.json")
@@ -177,6 +214,6 @@ def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
         with open(path) as f:
             reference[arm] = json.load(f)
     with open(os.path.join(out_dir, "results.json"), "w") as f:
-        json.dump({"runs": rows, "obstacle": obstacle, "reference": reference,
-                   "wall_time_s": time.monotonic() - t_start}, f, indent=2)
-    return rows, obstacle, reference
+        json.dump({"runs": rows, "obstacle": obstacle, "obstacle_detectors": obstacle_detectors,
+                   "reference": reference, "wall_time_s": time.monotonic() - t_start}, f, indent=2)
+    return rows, obstacle + obstacle_detectors, reference

@@ -1,5 +1,6 @@
 """report.md and the PNG plots of the paper benchmark, from results.json and
 the recorded LCM logs (read through the generated Python types)."""
+import json
 import os
 
 import matplotlib
@@ -57,6 +58,31 @@ def fmt(v, spec=".1f"):
     return "—" if v is None else format(v, spec)
 
 
+def equal_rate_section(out_dir):
+    """Every detector at one false-alarm rate with the limit beside it: the
+    quick sweep's table (main job: sweep/summary.json beside this report)."""
+    path = os.path.join(out_dir, "sweep", "summary.json")
+    if not os.path.exists(path):
+        return ["(Run the quick sweep into `sweep/` first for every detector at equal false-alarm rate "
+                "beside the statistical limit: `scripts/main.sh` does.)", ""]
+    with open(path) as f:
+        summary = json.load(f)
+    out = ["### Every detector at 1 false alarm per hour, beside the statistical limit", "",
+           "From the quick sweep (`sweep/report.md`): the paper's motion and others, forces 0.5–10 N anywhere "
+           "on either link; each detector at its most sensitive threshold scale whose false-alarm rate on the "
+           "collision-free hours is ≤ 1 per hour; the limit is the clairvoyant matched filter's median delay "
+           "at that rate (DESIGN.md §9).", "",
+           "| arm | sensor | detector | scale | false alarms / h | P_d | median delay [ms] | limit [ms] | "
+           "delay / limit |", "|---|---|---|---|---|---|---|---|---|"]
+    for e in summary.get("equal_rate", []):
+        if e.get("target") != "1 per hour":
+            continue
+        out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | {fmt(e['scale'], 'g')} | "
+                   f"{fmt(e['fa_per_h'], '.2f')} | {fmt(e['p_detect'], '.2f')} | {fmt(e['delay_median_ms'])} | "
+                   f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |")
+    return out + [""]
+
+
 def write(out_dir, rows, obstacle, reference):
     pngs = sorted({r["log"] for r in rows})
     images = [plot_run(out_dir, name, name.replace(".lcm", "").replace("_", " ")) for name in pngs]
@@ -103,8 +129,9 @@ def write(out_dir, rows, obstacle, reference):
               "force here): the K1 = 1000 /s second-order observer passes so much velocity noise that its "
               "band hides the 2 N force altogether, while the low-gain second-order observer, at about the "
               "first-order observer's noise bandwidth, detects as fast or faster. The paper's advantage of the "
-              "second-order observer is a property of its gains, bought with noise.", "",
-              "## Steady state (mean over 9–10 s)", "",
+              "second-order observer is a property of its gains, bought with noise.", ""]
+    lines += equal_rate_section(out_dir)
+    lines += ["## Steady state (mean over 9–10 s)", "",
               "r − r0 is the estimate with the calibrated model error (the threshold's r0 along the motion) "
               "removed: it is what should read as τ_e.", "",
               "| sensor | arm | case | observer | r [N·m] | r − r0 [N·m] | true τ_e [N·m] |",
@@ -130,11 +157,30 @@ def write(out_dir, rows, obstacle, reference):
               "`config/controllers/reaction_*.yaml` (reflex: eq. 16 with Kp = 2, then hold still).", "",
               "| strategy | detected [s] | first contact [s] | peak force [N] | contact [s] | impulse [N·s] | "
               "modes |", "|---|---|---|---|---|---|---|"]
+    by_detector = [o for o in obstacle if "detector" in o]
+    obstacle = [o for o in obstacle if "detector" not in o]
     for o in obstacle:
         modes = " → ".join(f"{MODES[m]} ({t:.3f} s)" for t, m in o["mode_switches"])
         lines.append(f"| {o['strategy']} | {fmt(o['detect_time_s'], '.3f')} | {fmt(o['first_contact_s'], '.3f')} | "
                      f"{o['peak_force_N']:.1f} | {o['contact_duration_s']:.3f} | {o['impulse_Ns']:.2f} | {modes} |")
-    images.append(plot_obstacle(out_dir, obstacle))
+    lines += ["", "### The obstacle with realistic sensors: the reflex triggered by each detector", "",
+              "Realistic sensors (seed 7), every detector calibrated for 1 false alarm per hour on the "
+              "constant-velocity family (`cdi-calibrate --target-rate 1`, seeds 101, 102), the reflex "
+              f"following it. The obstacle stands for an operator's {paper.ISO_TS_15066_REGION}: ISO/TS 15066 "
+              f"(Annex A, Table A.2) allows {paper.ISO_TS_15066_QUASI_STATIC_N:.0f} N in quasi-static and "
+              f"{paper.ISO_TS_15066_TRANSIENT_N:.0f} N in transient contact there (check your copy of the "
+              "standard).", "",
+              "| detector | detected after first contact [ms] | peak force [N] | of the transient limit | "
+              "contact [s] | impulse [N·s] | modes |", "|---|---|---|---|---|---|---|"]
+    for o in by_detector:
+        modes = " → ".join(f"{MODES[m]} ({t:.3f} s)" for t, m in o["mode_switches"])
+        after = ((o["detect_time_s"] - o["first_contact_s"]) * 1e3
+                 if o["detect_time_s"] is not None and o["first_contact_s"] is not None else None)
+        lines.append(f"| {o['detector']} | {fmt(after, '.0f')} | {o['peak_force_N']:.1f} | "
+                     f"{o['peak_force_N'] / paper.ISO_TS_15066_TRANSIENT_N:.0%} | {o['contact_duration_s']:.3f} | "
+                     f"{o['impulse_Ns']:.2f} | {modes} |")
+    obstacle = obstacle + by_detector
+    images.append(plot_obstacle(out_dir, [o for o in obstacle if "detector" not in o]))
     images += [plot_run(out_dir, o["log"], o["log"]) for o in obstacle]  # every log of the job through cdi-plot
     incomplete = [r["log"] for r in rows + obstacle if not r["log_complete"]]
     drops = udp_drop_summary(rows + obstacle)

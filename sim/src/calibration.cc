@@ -1,8 +1,11 @@
 #include "cdi/sim/calibration.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "cdi/model/arm_dynamics.h"
 
 namespace cdi {
 namespace {
@@ -44,6 +47,31 @@ std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const
       const ClosedLoopTrace tr = RunClosedLoop(s);
       for (std::size_t i = 0; i < runs.size(); ++i) {
         Run run{v, {}, {}, {}, {}, {}};
+        for (std::size_t k = 0; k < tr.t.size(); ++k) {
+          if (tr.t[k] < spec.settle) continue;
+          run.t.push_back(tr.t[k]);
+          run.r.push_back(tr.observers[i].r[k]);
+          run.qd.push_back(tr.qd[k]);
+          run.g.push_back(tr.observers[i].statistic[k]);
+          run.scale.push_back(tr.observers[i].band_scale[k]);
+        }
+        runs[i].push_back(std::move(run));
+      }
+    }
+  }
+  // Motions with reversals (speed −1: no r0 table applies to them).
+  for (const Trajectory& motion : spec.reversal_motions) {
+    for (std::uint64_t seed : spec.seeds) {
+      ClosedLoopSetup s = base;
+      s.scenario = FreeMotion(n, 0.0, spec.duration);
+      s.scenario.trajectory = motion;
+      s.seed = seed;
+      s.duration = spec.duration;
+      s.thresholds.clear();
+      s.react = false;
+      const ClosedLoopTrace tr = RunClosedLoop(s);
+      for (std::size_t i = 0; i < runs.size(); ++i) {
+        Run run{-1.0, {}, {}, {}, {}, {}};
         for (std::size_t k = 0; k < tr.t.size(); ++k) {
           if (tr.t[k] < spec.settle) continue;
           run.t.push_back(tr.t[k]);
@@ -150,13 +178,79 @@ double GumbelLevel(const std::vector<double>& x, double p) {
   return mu - beta * std::log(-std::log1p(-p));
 }
 
+JointVector FitFrictionCorrection(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
+  if (spec.reversal_motions.empty() || base.observers.empty()) return JointVector();
+  const int n = base.arm.num_joints();
+  // The fitting observer: first order, the detectors' model.
+  ObserverConfig fit = base.observers[0];
+  fit.name = "friction_fit";
+  fit.gains.kind = ObserverKind::kFirstOrder;
+  fit.gains.k1 = JointVector::Constant(n, spec.friction_fit_gain);
+  fit.gains.k2 = fit.gains.k3 = JointVector::Zero(n);
+  fit.friction_compensation = true;
+  fit.friction_correction = JointVector();
+  const ArmModel model = fit.Model(base.arm);
+  const double dt = base.plant.control_period;
+  const double a = 1.0 - std::exp(-spec.friction_fit_gain * dt);  // the observer's own first-order response
+  // Normal equations of r_j = a_j + b_j F[τ̂_f]_j + c_j F[τ̂_dyn]_j per joint.
+  std::vector<Eigen::Matrix3d> ata(static_cast<std::size_t>(n), Eigen::Matrix3d::Zero());
+  std::vector<Eigen::Vector3d> atb(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+  for (const Trajectory& motion : spec.reversal_motions) {
+    for (std::uint64_t seed : spec.seeds) {
+      ClosedLoopSetup s = base;
+      s.scenario = FreeMotion(n, 0.0, spec.duration);
+      s.scenario.trajectory = motion;
+      s.seed = seed;
+      s.duration = spec.duration;
+      s.observers = {fit};
+      s.thresholds.clear();
+      s.react = false;
+      const ClosedLoopTrace tr = RunClosedLoop(s);
+      JointVector friction = JointVector::Zero(n), dynamics = JointVector::Zero(n), q, qd, qdd;
+      for (std::size_t k = 0; k < tr.t.size(); ++k) {
+        motion.Evaluate(tr.t[k], &q, &qd, &qdd);
+        friction += a * (JointFrictionTorque(model, qd) - friction);
+        const JointVector rigid_body =
+            MassMatrix(model, q) * qdd + CoriolisMatrix(model, q, qd) * qd + GravityTorque(model, q);
+        dynamics += a * (rigid_body - dynamics);
+        if (tr.t[k] < spec.settle) continue;
+        for (int j = 0; j < n; ++j) {
+          const Eigen::Vector3d row(1.0, friction[j], dynamics[j]);
+          ata[static_cast<std::size_t>(j)] += row * row.transpose();
+          atb[static_cast<std::size_t>(j)] += row * tr.observers[0].r[k][j];
+        }
+      }
+    }
+  }
+  JointVector correction(n);
+  for (int j = 0; j < n; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    const auto ldlt = ata[i].ldlt();
+    const double b = ldlt.info() == Eigen::Success && ldlt.isPositive() ? ldlt.solve(atb[i])[1] : 0.0;
+    correction[j] = std::clamp(1.0 - b, 0.05, 20.0);
+  }
+  return correction;
+}
+
+namespace {
+// The setup with every detector's model friction corrected.
+ClosedLoopSetup Corrected(const ClosedLoopSetup& base, const JointVector& correction) {
+  ClosedLoopSetup s = base;
+  if (correction.size() == 0) return s;
+  for (ObserverConfig& c : s.observers) c = c.Compensated(correction);
+  return s;
+}
+}  // namespace
+
 Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
   ClosedLoopSetup one = base;
   one.observers = {base.observers.at(index)};
+  const JointVector correction = FitFrictionCorrection(one, spec);
   const bool joint = base.observers.at(index).gains.kind == ObserverKind::kMomentumGlr;
-  const std::vector<Run> runs = CalibrationRuns(one, spec)[0];
+  const std::vector<Run> runs = CalibrationRuns(Corrected(one, correction), spec)[0];
   Threshold th = joint ? FitJointTest(runs, base.arm.num_joints(), spec) : Fit(runs, base.arm.num_joints(), spec);
   if (spec.target_rate_per_hour > 0.0) ApplyTargetRate(runs, joint, spec, &th);
+  th.friction_correction = correction;
   return th;
 }
 
@@ -174,7 +268,12 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
 }  // namespace
 
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
-  return FitAll(base.observers, base.arm.num_joints(), CalibrationRuns(base, spec), spec);
+  // One correction for every detector: they share the model (its errors).
+  const JointVector correction = FitFrictionCorrection(base, spec);
+  std::vector<Threshold> out =
+      FitAll(base.observers, base.arm.num_joints(), CalibrationRuns(Corrected(base, correction), spec), spec);
+  for (Threshold& th : out) th.friction_correction = correction;
+  return out;
 }
 
 std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,

@@ -33,8 +33,12 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   ArmSensors sensors(setup.sensor, arm, setup.plant.control_period, setup.seed);
   std::vector<ResidualDetector> observers;
   std::vector<CollisionDetector> detectors;
-  for (const ObserverConfig& c : setup.observers) {
-    observers.emplace_back(c, arm, setup.plant.control_period);
+  for (std::size_t i = 0; i < setup.observers.size(); ++i) {
+    // A calibrated threshold may carry a model-error compensation.
+    const ObserverConfig& c = setup.observers[i];
+    const bool corrected = i < setup.thresholds.size() && setup.thresholds[i].friction_correction.size() > 0;
+    observers.emplace_back(corrected ? c.Compensated(setup.thresholds[i].friction_correction) : c, arm,
+                           setup.plant.control_period);
     detectors.emplace_back(n);
   }
   JointVector q, qd, qdd;

@@ -159,9 +159,7 @@ SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulate
       },
       nullptr);
   if (simulated) {
-    *simulated += static_cast<double>(na * ne * ns * spec.calibration.speeds.size() *
-                                      spec.calibration.seeds.size()) *
-                  spec.calibration.duration;
+    *simulated += static_cast<double>(na * ne * ns * CalibrationRunCount(spec.calibration)) * spec.calibration.duration;
   }
   return th;
 }
@@ -184,7 +182,15 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
   }
   std::vector<ClosedLoopTrace> traces;
   for (int s : sensors) {
-    traces.push_back(RunClosedLoop(ItemSetup(spec, it, s)));
+    ClosedLoopSetup setup = ItemSetup(spec, it, s);
+    // The calibrated model-error compensation of each detector (the loop is
+    // run without thresholds: they are applied afterwards, at every scale).
+    const std::vector<Threshold>& th =
+        thresholds[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)][static_cast<std::size_t>(s)];
+    for (std::size_t d = 0; d < setup.observers.size() && d < th.size(); ++d) {
+      if (th[d].friction_correction.size() > 0) setup.observers[d] = setup.observers[d].Compensated(th[d].friction_correction);
+    }
+    traces.push_back(RunClosedLoop(setup));
     *simulated += it.duration;
   }
 
@@ -295,7 +301,7 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   bool ideal_listed = false;
   for (const SweepSensor& s : spec.sensors) ideal_listed = ideal_listed || s.profile.ideal();
   p.planned_seconds = static_cast<double>(spec.arms.size() * spec.model_errors.size() * spec.sensors.size() *
-                                          spec.calibration.speeds.size() * spec.calibration.seeds.size()) *
+                                          CalibrationRunCount(spec.calibration)) *
                       spec.calibration.duration;
   for (const SweepItem& it : mine) {
     const double runs = it.kind == SweepItem::Kind::kFree

@@ -18,10 +18,32 @@ struct ObserverConfig {
   bool friction_compensation = true;
   double model_mass_scale = 1.0;      ///< observer model mass = nominal mass × this
   double model_friction_scale = 1.0;  ///< observer model friction = nominal × this
+  /// Per joint, on top of model_friction_scale: the calibrated compensation
+  /// (Threshold::friction_correction; empty = none).
+  JointVector friction_correction;
 
   /// The observer's model of `nominal_arm`.
   ArmModel Model(const ArmModel& nominal_arm) const {
-    return WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
+    ArmModel m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
+    for (Eigen::Index j = 0; j < friction_correction.size() && j < static_cast<Eigen::Index>(m.links.size()); ++j) {
+      const double c = friction_correction[j];
+      auto& link = m.links[static_cast<std::size_t>(j)];
+      link.viscous_friction *= c;
+      link.coulomb_friction *= c;
+      if (m.flexible) {
+        auto& fl = m.flexibility[static_cast<std::size_t>(j)];
+        fl.motor_viscous_friction *= c;
+        fl.motor_coulomb_friction *= c;
+      }
+    }
+    return m;
+  }
+
+  /// This config with a calibrated threshold's compensation applied.
+  ObserverConfig Compensated(const JointVector& correction) const {
+    ObserverConfig c = *this;
+    c.friction_correction = correction;
+    return c;
   }
 };
 

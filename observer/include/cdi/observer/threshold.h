@@ -31,6 +31,11 @@ struct Threshold {
   /// > 0: a joint test (the GLR). Alarm when its statistic g > joint_limit;
   /// the band (for isolation and plots) is r0 ± √joint_limit · scale_j.
   double joint_limit = 0.0;
+  /// Model-error compensation fitted by calibration on motions with velocity
+  /// reversals: joint j's model friction (viscous and Coulomb) is multiplied
+  /// by friction_correction[j] before the detector runs (empty: none). See
+  /// sim/include/cdi/sim/calibration.h (CalibrationSpec::reversal_motions).
+  JointVector friction_correction;
 
   /// r0 at time t [N·m].
   JointVector R0(double t) const;

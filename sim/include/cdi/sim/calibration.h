@@ -41,7 +41,35 @@ struct CalibrationSpec {
   /// value statistics of the excursion, not its largest value seen.
   double target_rate_per_hour = 0.0;
   double block = 1.0;           ///< [s]
+  /// Motions with velocity reversals (e.g. sinusoids), run with the same
+  /// seeds. Non-empty: before the threshold is fitted, the detectors' model
+  /// friction is corrected per joint from them (model-error compensation
+  /// fitted on some motions, DESIGN.md §9): a first-order momentum observer
+  /// (K_O = friction_fit_gain) with the detectors' model runs over them, and
+  /// per joint its residual is regressed on the same first-order filter F
+  /// of the model friction τ̂_f(q̇_ref) and of the rigid-body torque τ̂_dyn =
+  /// M̂q̈_ref + Ĉq̇_ref + ĝ along the reference, r_j ≈ a_j + b_j F[τ̂_f]_j +
+  /// c_j F[τ̂_dyn]_j: the friction error shows as b_j τ̂_f (model friction
+  /// τ̂_f, true (1 − b_j) τ̂_f), so correction_j = 1 − b_j; a mass error of
+  /// the model scales M, C and g alike and goes into c_j. At constant speed
+  /// friction is constant and cannot be told from an offset, hence motions
+  /// that reverse. The threshold is then fitted on every calibration motion
+  /// (constant speeds and these) with the corrected model, and carries the
+  /// correction (Threshold::friction_correction).
+  std::vector<Trajectory> reversal_motions;
+  double friction_fit_gain = 20.0;  ///< K_O of the fitting observer [1/s]
 };
+
+/// Closed-loop runs a calibration simulates: the constant speeds and the
+/// reversal motions per seed, and the reversal motions once more for the
+/// friction fit.
+inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
+  return (spec.speeds.size() + 2 * spec.reversal_motions.size()) * spec.seeds.size();
+}
+
+/// The per-joint friction correction (see CalibrationSpec::reversal_motions)
+/// for the model of `setup.observers[0]`; empty without reversal motions.
+JointVector FitFrictionCorrection(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
 /// seed and duration are replaced by the calibration runs).
