@@ -8,7 +8,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from . import logs, paper, plot  # noqa: E402
+from . import logs, paper, plot, sweep  # noqa: E402
 
 
 
@@ -77,9 +77,10 @@ def equal_rate_section(out_dir):
     for e in summary.get("equal_rate", []):
         if e.get("target") != "1 per hour":
             continue
-        out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | {fmt(e['scale'], 'g')} | "
-                   f"{fmt(e['fa_per_h'], '.2f')} | {fmt(e['p_detect'], '.2f')} | {fmt(e['delay_median_ms'])} | "
-                   f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |")
+        f = sweep.fmt  # the summary's "miss" and None read as they do in the sweep's report
+        out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | {f(e['scale'], 'g')} | "
+                   f"{f(e['fa_per_h'], '.2f')} | {f(e['p_detect'], '.2f')} | {f(e['delay_median_ms'])} | "
+                   f"{f(e['limit_median_ms'])} | {f(e['ratio_median'], '.1f')} |")
     return out + [""]
 
 

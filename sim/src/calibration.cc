@@ -31,47 +31,33 @@ double Slope(const std::vector<double>& x, const std::vector<double>& y) {
   return den > 0 ? std::max(0.0, (n * sxy - sx * sy) / den) : 0.0;
 }
 
-// Runs the calibration motions once with every observer of `base` watching.
-// runs[i] are observer i's runs.
+// One collision-free calibration run of `motion` with noise seed `seed`.
+ClosedLoopSetup MotionSetup(const ClosedLoopSetup& base, const Trajectory& motion, std::uint64_t seed,
+                            const CalibrationSpec& spec) {
+  ClosedLoopSetup s = base;
+  s.scenario = FreeMotion(base.arm.num_joints(), 0.0, spec.duration);
+  s.scenario.trajectory = motion;
+  s.seed = seed;
+  s.duration = spec.duration;
+  s.thresholds.clear();
+  s.react = false;
+  return s;
+}
+
+// Runs the calibration motions once with every observer of `base` watching:
+// the constant speeds, then the reversal motions (speed −1: no r0 table
+// applies to them). runs[i] are observer i's runs.
 std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
   const int n = base.arm.num_joints();
+  std::vector<std::pair<double, Trajectory>> motions;
+  for (double v : spec.speeds) motions.emplace_back(v, FreeMotion(n, v, spec.duration).trajectory);
+  for (const Trajectory& m : spec.reversal_motions) motions.emplace_back(-1.0, m);
   std::vector<std::vector<Run>> runs(base.observers.size());
-  for (double v : spec.speeds) {
+  for (const auto& [speed, motion] : motions) {
     for (std::uint64_t seed : spec.seeds) {
-      ClosedLoopSetup s = base;
-      s.scenario = FreeMotion(n, v, spec.duration);
-      s.seed = seed;
-      s.duration = spec.duration;
-      s.thresholds.clear();
-      s.react = false;
-      const ClosedLoopTrace tr = RunClosedLoop(s);
+      const ClosedLoopTrace tr = RunClosedLoop(MotionSetup(base, motion, seed, spec));
       for (std::size_t i = 0; i < runs.size(); ++i) {
-        Run run{v, {}, {}, {}, {}, {}};
-        for (std::size_t k = 0; k < tr.t.size(); ++k) {
-          if (tr.t[k] < spec.settle) continue;
-          run.t.push_back(tr.t[k]);
-          run.r.push_back(tr.observers[i].r[k]);
-          run.qd.push_back(tr.qd[k]);
-          run.g.push_back(tr.observers[i].statistic[k]);
-          run.scale.push_back(tr.observers[i].band_scale[k]);
-        }
-        runs[i].push_back(std::move(run));
-      }
-    }
-  }
-  // Motions with reversals (speed −1: no r0 table applies to them).
-  for (const Trajectory& motion : spec.reversal_motions) {
-    for (std::uint64_t seed : spec.seeds) {
-      ClosedLoopSetup s = base;
-      s.scenario = FreeMotion(n, 0.0, spec.duration);
-      s.scenario.trajectory = motion;
-      s.seed = seed;
-      s.duration = spec.duration;
-      s.thresholds.clear();
-      s.react = false;
-      const ClosedLoopTrace tr = RunClosedLoop(s);
-      for (std::size_t i = 0; i < runs.size(); ++i) {
-        Run run{-1.0, {}, {}, {}, {}, {}};
+        Run run{speed, {}, {}, {}, {}, {}};
         for (std::size_t k = 0; k < tr.t.size(); ++k) {
           if (tr.t[k] < spec.settle) continue;
           run.t.push_back(tr.t[k]);
@@ -197,14 +183,8 @@ JointVector FitFrictionCorrection(const ClosedLoopSetup& base, const Calibration
   std::vector<Eigen::Vector3d> atb(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
   for (const Trajectory& motion : spec.reversal_motions) {
     for (std::uint64_t seed : spec.seeds) {
-      ClosedLoopSetup s = base;
-      s.scenario = FreeMotion(n, 0.0, spec.duration);
-      s.scenario.trajectory = motion;
-      s.seed = seed;
-      s.duration = spec.duration;
+      ClosedLoopSetup s = MotionSetup(base, motion, seed, spec);
       s.observers = {fit};
-      s.thresholds.clear();
-      s.react = false;
       const ClosedLoopTrace tr = RunClosedLoop(s);
       JointVector friction = JointVector::Zero(n), dynamics = JointVector::Zero(n), q, qd, qdd;
       for (std::size_t k = 0; k < tr.t.size(); ++k) {

@@ -11,8 +11,9 @@ from cdi_tools import launcher, logs, paths  # noqa: F401
 import cdi
 
 
-def require_private_netns(test):
-    """Refuses to send multicast outside a namespace made for the tests."""
+def require_private_netns(test=None):
+    """Refuses to send multicast outside a namespace made for the tests (in
+    setUp, or with no argument in setUpClass)."""
     if os.environ.get("CDI_IN_NETNS") != "1":
         raise unittest.SkipTest("run through scripts/test.sh (private network namespace)")
 

@@ -22,8 +22,7 @@ from cdi_tools import faults, paths
 class NetworkFaults(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if os.environ.get("CDI_IN_NETNS") != "1":
-            raise unittest.SkipTest("run through scripts/test.sh (private network namespace)")
+        support.require_private_netns()
         cls.out = tempfile.mkdtemp(prefix="cdi-faults-net-")
         cls.lossless = faults.run(cls.out, "lossless", url=support.url(17801))
         cls.base = faults.summarize(cls.lossless)

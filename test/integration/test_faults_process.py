@@ -36,8 +36,7 @@ SAFE_STOP = "SAFE_STOP"
 class ProcessFaults(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if os.environ.get("CDI_IN_NETNS") != "1":
-            raise unittest.SkipTest("run through scripts/test.sh (private network namespace)")
+        support.require_private_netns()
         cls.out = tempfile.mkdtemp(prefix="cdi-faults-proc-")
         cls.port = 17820
 
