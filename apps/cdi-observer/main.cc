@@ -176,8 +176,14 @@ class ObserverProcess {
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
     if (r == Rejection::kNone && started_ && state_msg_.step == last_step_) {
-      // The plant re-sent it: the reaction may have lost what we answered.
-      // The plant is alive (it waits for a command), so this is no silence.
+      // Valid in every other respect (size, finite values)? Then the plant
+      // re-sent it: the reaction may have lost what we answered. The plant
+      // is alive (it waits for a command), so this is no silence.
+      r = ReadState(state_msg_, arm_.num_joints(), last_step_ - 1, &copy_);
+      if (r != Rejection::kNone) {
+        rejects_.Count(r);
+        return;
+      }
       rejects_.Count(Rejection::kDuplicate);
       last_state_wall_ = MonotonicSeconds();
       for (auto& c : channels_) {
@@ -279,6 +285,7 @@ class ObserverProcess {
   std::vector<std::unique_ptr<Channel>> channels_;
   cdi::arm_state_t state_msg_{};
   MeasuredState x_;
+  MeasuredState copy_;  // a re-sent state, checked but never integrated
   JointVector lower_, upper_;
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;

@@ -147,6 +147,12 @@ class ReactionProcess {
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
     if (r == Rejection::kNone && started_ && state_msg_.step == last_step_) {
+      // A re-sent copy, if valid in every other respect (size, finite values).
+      r = ReadState(state_msg_, arm_.num_joints(), last_step_ - 1, &copy_);
+      if (r != Rejection::kNone) {
+        rejects_.Count(r);
+        return;
+      }
       rejects_.Count(Rejection::kDuplicate);
       last_state_wall_ = MonotonicSeconds();  // the plant is alive
       if (last_answered_ == last_step_) {
@@ -259,6 +265,7 @@ class ReactionProcess {
   cdi::observer_status_t incoming_{};
   std::map<std::int64_t, cdi::observer_status_t> statuses_;  // only statuses ahead of their state
   MeasuredState x_;
+  MeasuredState copy_;  // a re-sent state, checked but never applied
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;
   std::int64_t last_answered_ = -1;

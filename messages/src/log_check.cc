@@ -18,13 +18,20 @@ std::uint64_t Be(const std::uint8_t* p, int n) {
   for (int i = 0; i < n; ++i) v = (v << 8) | p[i];
   return v;
 }
-/// A channel cdi publishes (any prefix, any per-observer suffix); other
-/// channels in a log — LCM's own LCM_SELF_TEST, a user's — carry no trailer.
-bool IsCdiChannel(const std::string& channel) {
+/// The prefix of a cdi channel (what precedes its base name), or false if
+/// the channel is none of cdi's (channels.h, any per-observer suffix).
+bool CdiPrefix(const std::string& channel, std::string* prefix) {
   for (const char* base : {channels::kArmState, channels::kArmCommand, channels::kGroundTruth,
                            channels::kObserverStatus, channels::kCollisionEvent, channels::kReactionStatus,
                            channels::kHealth, channels::kOperator}) {
-    if (channel.find(base) != std::string::npos) return true;
+    const std::size_t at = channel.rfind(base);
+    if (at == std::string::npos) continue;
+    const std::size_t end = at + std::char_traits<char>::length(base);
+    const bool suffixed = base == channels::kObserverStatus || base == channels::kCollisionEvent;
+    if (end == channel.size() || (suffixed && channel[end] == '_')) {
+      *prefix = channel.substr(0, at);
+      return true;
+    }
   }
   return false;
 }
@@ -42,6 +49,8 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
   c.file_bytes = static_cast<std::int64_t>(bytes.size());
   std::size_t at = 0;
   std::int64_t last_number = -1;
+  std::string log_prefix;  // of the first cdi event
+  bool have_prefix = false;
   auto fail = [&](const std::string& what) {
     c.ok = false;
     c.problem = what + " (the " + std::to_string(c.events) + " events before byte " + std::to_string(at) +
@@ -63,7 +72,15 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
     if (channel_len <= 0 || channel_len > kMaxChannel || data_len < 0) {
       return fail("corrupt: impossible lengths in the header at byte " + std::to_string(at));
     }
-    if (number <= last_number) return fail("corrupt: event number goes backwards at byte " + std::to_string(at));
+    // lcm-logger numbers its events one by one; the launcher's merge too.
+    if (last_number >= 0 && number != last_number + 1) {
+      return fail("corrupt: event number " + std::to_string(number) + " after " + std::to_string(last_number) +
+                  " at byte " + std::to_string(at));
+    }
+    if (c.last_timestamp >= 0 && timestamp < c.last_timestamp) {
+      return fail("corrupt: the timestamp goes back " + std::to_string(c.last_timestamp - timestamp) +
+                  " us at event " + std::to_string(c.events) + " (byte " + std::to_string(at) + ")");
+    }
     const auto total = static_cast<std::size_t>(kHeader + static_cast<std::size_t>(channel_len + data_len));
     if (total > left) {
       return fail("truncated: the file ends inside event " + std::to_string(c.events) + " (" +
@@ -71,7 +88,21 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
     }
     const std::string channel(reinterpret_cast<const char*>(h + kHeader), static_cast<std::size_t>(channel_len));
     const std::uint8_t* data = h + kHeader + channel_len;
-    if (check_trailers && IsCdiChannel(channel) && !TrailerMatches(data, static_cast<std::size_t>(data_len))) {
+    // A cdi log holds cdi's channels (one prefix) and LCM's own self test;
+    // the wire trailer covers the data, the names must be known.
+    std::string prefix;
+    if (check_trailers && channel != "LCM_SELF_TEST") {
+      if (!CdiPrefix(channel, &prefix) || (have_prefix && prefix != log_prefix)) {
+        return fail("corrupt: event " + std::to_string(c.events) + " at byte " + std::to_string(at) +
+                    " is on channel '" + channel + "', not one of cdi's" +
+                    (have_prefix ? " with the log's prefix '" + log_prefix + "'" : std::string()));
+      }
+      if (!have_prefix) {
+        log_prefix = prefix;
+        have_prefix = true;
+      }
+    }
+    if (check_trailers && channel != "LCM_SELF_TEST" && !TrailerMatches(data, static_cast<std::size_t>(data_len))) {
       return fail("corrupt: event " + std::to_string(c.events) + " on '" + channel + "' at byte " +
                   std::to_string(at) + " fails its checksum");
     }

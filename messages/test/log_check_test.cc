@@ -86,5 +86,23 @@ TEST(LogCheck, CorruptionIsFound) {
   EXPECT_NE(c.problem.find("sync"), std::string::npos) << c.problem;
 }
 
+TEST(LogCheck, HeaderCorruptionIsFound) {
+  const std::string path = WriteLog("header.lcm", 20);
+  const std::vector<char> whole = Bytes(path);
+  const std::size_t event = whole.size() / 20;
+  auto check = [&](std::size_t at, char flip, const char* expected) {
+    std::vector<char> b = whole;
+    b[at] = static_cast<char>(b[at] ^ flip);
+    Put(path, b);
+    const LogCheck c = CheckLogFile(path);
+    EXPECT_FALSE(c.ok) << at;
+    EXPECT_NE(c.problem.find(expected), std::string::npos) << c.problem;
+  };
+  // Header: sync 4, event number 8, timestamp 8, channel length 4, data length 4.
+  check(6 * event + 4 + 7, 0x04, "event number");       // its lowest byte
+  check(6 * event + 12 + 1, 0x40, "goes back");          // a high timestamp byte: the next goes back
+  check(6 * event + 28 + 2, 0x20, "not one of cdi's");   // ARM_COMMAND -> ARm_COMMAND
+}
+
 }  // namespace
 }  // namespace cdi

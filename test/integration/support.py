@@ -60,6 +60,21 @@ def kill_at_step(process, step, killed):
     return during
 
 
+# A watcher (StateWatcher) acts on states from Python, which the placed
+# lockstep loop (~10x real time) can outrun by hundreds of steps: runs with
+# one go at this multiple of real time, so that what it does lands where the
+# test says.
+WATCHED_LOCKSTEP_SPEED = 2.0
+
+
+def paced(argv):
+    """A cdi-plant argv with --lockstep-speed WATCHED_LOCKSTEP_SPEED."""
+    argv = list(argv)
+    i = argv.index("--lockstep-speed")
+    argv[i + 1] = str(WATCHED_LOCKSTEP_SPEED)
+    return argv
+
+
 def run_distributed(port, name, processes, during=None, expect_failure=False):
     """One recorded distributed run: lcm-logger first (ready by probe), an
     optional StateWatcher calling during(run) per state, then `processes`
@@ -75,7 +90,7 @@ def run_distributed(port, name, processes, during=None, expect_failure=False):
         if watcher:
             watcher.start()
         for proc_name, argv in processes:
-            r.start(proc_name, argv)
+            r.start(proc_name, paced(argv) if during and proc_name == "plant" else argv)
         codes, failure = None, None
         try:
             codes = r.wait([n for n, _ in processes])

@@ -32,8 +32,8 @@ def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/idea
         if watcher:
             watcher.start()
         r.start("reaction", launcher.reaction_argv(arm, scenario))
-        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed,
-                                             extra=plant_extra))
+        plant = launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed, extra=plant_extra)
+        r.start("plant", support.paced(plant) if during else plant)
         codes = {"plant": r.procs["plant"].wait(timeout=300)}
         if not expect_fail:
             codes.update(r.wait(["reaction"]))

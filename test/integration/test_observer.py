@@ -168,12 +168,16 @@ class Observer(unittest.TestCase):
         self.assertEqual(cal.returncode, 1)
         self.assertIn("truncated", cal.stderr.decode())
 
-        # One byte flipped in the middle: corrupt, found, non-zero.
-        data = bytearray(whole)
-        data[len(data) // 2] ^= 0x20
-        rc, out, _ = replay(bytes(data), "flipped.lcm")
-        self.assertEqual(rc.returncode, 4, rc.stderr.decode())
-        self.assertIn("corrupt", rc.stderr.decode())
+        # One byte flipped in the middle of the log, in a state's data and in
+        # a channel's name: corrupt, found, non-zero. (The log format has no
+        # header checksum: a timestamp's low bits are not protected.)
+        name = whole.find(b"ARM_STATE", len(whole) // 2)
+        for at, what in ((name + len("ARM_STATE") + 40, "fails its checksum"), (name + 4, "not one of cdi's")):
+            data = bytearray(whole)
+            data[at] ^= 0x20
+            rc, out, _ = replay(bytes(data), "flipped.lcm")
+            self.assertEqual(rc.returncode, 4, rc.stderr.decode())
+            self.assertIn(what, rc.stderr.decode())
 
     def test_bad_states_are_rejected_and_counted_in_health(self):
         def during(run):
@@ -204,7 +208,7 @@ class Observer(unittest.TestCase):
                 pub.publish("ARM_STATE", wire.seal(stale.encode()))
             return on_state
 
-        path, codes = self.run_live(17712, duration=1.0, during=during)
+        path, codes = self.run_live(17712, duration=1.0, during=during)  # paced: support.WATCHED_LOCKSTEP_SPEED
         self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
         log = logs.read(path)
         for process in ("observer", "reaction"):

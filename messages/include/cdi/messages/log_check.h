@@ -22,8 +22,12 @@ struct LogCheck {
   std::string problem;          ///< where and what, e.g. "truncated: byte 1234 of 2000 ends inside event 17 ..."
 };
 
-/// Walks the log at `path`. `check_trailers`: also require the cdi wire
-/// trailer on every event of a cdi channel (channels.h, any prefix).
+/// Walks the log at `path`: whole events, consecutive event numbers (as
+/// lcm-logger writes them), timestamps that never go back. `check_trailers`
+/// (a log of a cdi run): every event is on a cdi channel with one prefix
+/// throughout (or LCM's LCM_SELF_TEST) and carries a matching wire trailer.
+/// The format has no header checksum: a flipped bit in a timestamp is found
+/// only when it breaks the order.
 LogCheck CheckLogFile(const std::string& path, bool check_trailers = true);
 
 }  // namespace cdi
