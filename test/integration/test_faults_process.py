@@ -42,7 +42,8 @@ class ProcessFaults(unittest.TestCase):
 
     def run_fault(self, mode, process, action, duration=3.0, at=1.0):
         plan = os.path.join(self.out, f"{mode}_{process}_{action}.yaml")
-        stall = ", duration: 1.0" if action == "stall" else ""
+        # Stalls last 2 s: clearly longer than every silence timeout (1 s).
+        stall = ", duration: 2.0" if action == "stall" else ""
         with open(plan, "w") as f:
             f.write(f"seed: 1\nprocesses:\n  - {{process: {process}, action: {action}, at: {at}{stall}}}\n")
         type(self).port += 1
