@@ -12,6 +12,8 @@
 /// --lockstep-speed caps lockstep at a multiple of real time, step to step
 /// (never catching up after a stall), e.g. to watch a run in lcm-spy; 0 (the
 /// default) is as fast as the peers answer.
+/// In real time the timeout is also counted in control periods: that many
+/// consecutive steps without a command brake too (libfranka's lost cycles).
 /// Rejected commands (undecodable, bad wire checksum, wrong joint count,
 /// non-finite, wrong step) are counted in HEALTH and never applied; a second
 /// copy of the command already applied is a duplicate, counted apart. No
@@ -143,6 +145,13 @@ class PlantProcess {
           }
           if (!have_command_) ++node_.health().late_commands;
           if (MonotonicSeconds() > deadline + period) ++node_.health().missed_deadlines;
+          // Lost cycles, libfranka's rule: --command-timeout × rate control
+          // periods in a row without a command also brake. The wall clock
+          // alone does not do: behind schedule after a stall of its own the
+          // plant steps on without waiting, and finished the run before the
+          // timeout's wall time had passed.
+          lost_cycles_ = have_command_ ? 0 : lost_cycles_ + 1;
+          if (static_cast<double>(lost_cycles_) >= o_.command_timeout * o_.rate) EnterFault();
         } else {
           // The timeout counts only once the queue is empty: a command that
           // arrived while this process was descheduled is handled first.
@@ -286,6 +295,7 @@ class PlantProcess {
   RejectCounts rejects_;
   std::int64_t expected_step_ = 0;
   bool have_command_ = false;
+  long lost_cycles_ = 0;  // real time: consecutive steps without a command
   bool faulted_ = false;
 };
 
