@@ -175,16 +175,11 @@ class ObserverProcess {
 
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
-    if (r == Rejection::kNone && started_ && state_msg_.step == last_step_) {
-      // Valid in every other respect (size, finite values)? Then the plant
-      // re-sent it: the reaction may have lost what we answered. The plant
-      // is alive (it waits for a command), so this is no silence.
-      r = ReadState(state_msg_, arm_.num_joints(), last_step_ - 1, &copy_);
-      if (r != Rejection::kNone) {
-        rejects_.Count(r);
-        return;
-      }
-      rejects_.Count(Rejection::kDuplicate);
+    if (r == Rejection::kNone && started_) r = CheckResentState(state_msg_, arm_.num_joints(), last_step_, &copy_);
+    if (r == Rejection::kDuplicate) {
+      // The plant re-sent it: the reaction may have lost what we answered.
+      // The plant is alive (it waits for a command), so this is no silence.
+      rejects_.Count(r);
       last_state_wall_ = MonotonicSeconds();
       for (auto& c : channels_) {
         node_.PublishBytes(c->status_channel, c->status_bytes.data(), c->status_size);

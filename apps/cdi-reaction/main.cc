@@ -146,14 +146,9 @@ class ReactionProcess {
 
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
-    if (r == Rejection::kNone && started_ && state_msg_.step == last_step_) {
-      // A re-sent copy, if valid in every other respect (size, finite values).
-      r = ReadState(state_msg_, arm_.num_joints(), last_step_ - 1, &copy_);
-      if (r != Rejection::kNone) {
-        rejects_.Count(r);
-        return;
-      }
-      rejects_.Count(Rejection::kDuplicate);
+    if (r == Rejection::kNone && started_) r = CheckResentState(state_msg_, arm_.num_joints(), last_step_, &copy_);
+    if (r == Rejection::kDuplicate) {  // a re-sent copy of the state last handled
+      rejects_.Count(r);
       last_state_wall_ = MonotonicSeconds();  // the plant is alive
       if (last_answered_ == last_step_) {
         node_.PublishBytes(command_channel_, command_bytes_.data(), command_size_);

@@ -65,6 +65,13 @@ Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t la
   return Rejection::kNone;
 }
 
+Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
+                           MeasuredState* scratch) {
+  if (last_step < 0 || msg.step != last_step) return Rejection::kNone;
+  const Rejection r = ReadState(msg, num_joints, last_step - 1, scratch);
+  return r == Rejection::kNone ? Rejection::kDuplicate : r;
+}
+
 void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
                 cdi::arm_state_t* msg) {
   msg->utime = SimUtime(x.time);

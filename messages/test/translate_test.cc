@@ -95,6 +95,21 @@ TEST(ReadState, RejectsStaleAndBackwardsSteps) {
   EXPECT_EQ(out.step, 10);
 }
 
+TEST(CheckResentState, OnlyAValidCopyOfTheLastStepIsADuplicate) {
+  MeasuredState x, scratch;
+  x.step = 10;
+  x.time = 0.01;
+  x.q = x.qd = x.theta = x.thetad = x.tau_motor = x.tau_elastic = JointVector::Zero(2);
+  cdi::arm_state_t m;
+  WriteState(x, 1e-3, false, cdi::arm_state_t::PLANT_RUNNING, &m);
+  EXPECT_EQ(CheckResentState(m, 2, 10, &scratch), Rejection::kDuplicate);
+  EXPECT_EQ(CheckResentState(m, 2, 9, &scratch), Rejection::kNone);   // the next step: not a re-send
+  EXPECT_EQ(CheckResentState(m, 2, -1, &scratch), Rejection::kNone);  // nothing handled yet
+  EXPECT_EQ(CheckResentState(m, 3, 10, &scratch), Rejection::kSize);  // the step, but malformed
+  m.q[1] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(CheckResentState(m, 2, 10, &scratch), Rejection::kNonFinite);
+}
+
 TEST(RejectCounts, CountsByReason) {
   RejectCounts c;
   c.Count(Rejection::kDecode);

@@ -51,6 +51,13 @@ Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_
 Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
                     MeasuredState* x);
 
+/// A state whose step is `last_step` again (the plant re-sends one whose
+/// command is overdue): kDuplicate if it is valid in every other respect,
+/// else why it is not (it is then rejected as such); kNone if its step is
+/// another one. `scratch` receives it and is never to be applied.
+Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
+                           MeasuredState* scratch);
+
 /// Fills an arm_state_t (reusing its vectors' capacity).
 void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
                 cdi::arm_state_t* msg);
