@@ -63,12 +63,11 @@ def loop_rate(out, repeats):
     lat = os.path.join(out, "latency.json")
     for rep in range(repeats):
         for placement, free in (("unpinned", True), ("loop on CPU 0, loggers on the last CPU", False)):
-            pin = [] if free else ["--cpu", "0"]
             with launcher.Run(out, log_name=f"loop_{rep}.lcm", placement="free" if free else "loop") as r:
                 r.start_logger()
                 t0 = time.monotonic()
-                r.start("reaction", launcher.reaction_argv(RIGID, CASE_A, extra=pin))
-                r.start("plant", launcher.plant_argv(RIGID, CASE_A, extra=pin + ["--latency-out", lat]))
+                r.start("reaction", launcher.reaction_argv(RIGID, CASE_A))
+                r.start("plant", launcher.plant_argv(RIGID, CASE_A, extra=["--latency-out", lat]))
                 r.wait(["plant", "reaction"])
                 wall = time.monotonic() - t0
                 r.drain_logger()

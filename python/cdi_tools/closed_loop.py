@@ -9,18 +9,17 @@ from . import launcher, logs
 
 def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,
         prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm", mode="lockstep", traffic="by-need",
-        loop_cpu=None, extra=(), hosts=1, faults=None):
+        extra=(), hosts=1, faults=None):
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
-    seconds). `loop_cpu`: pin plant and reaction to this CPU (default: the
-    launcher's placement, the first CPU; the loggers sit on the last)."""
-    pin = ["--cpu", str(loop_cpu)] if loop_cpu is not None else []
+    seconds). The launcher places plant and reaction on the first CPU and
+    the loggers on the last; `extra` goes to both processes."""
     with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name, traffic=traffic, hosts=hosts,
                       faults=faults) as r:
         r.start_logger()
         t0 = time.monotonic()
-        r.start("reaction", launcher.reaction_argv(arm, scenario, extra=pin + list(extra)))
+        r.start("reaction", launcher.reaction_argv(arm, scenario, extra=list(extra)))
         r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed,
-                                             mode=mode, extra=pin + list(extra)))
+                                             mode=mode, extra=list(extra)))
         r.wait(["plant", "reaction"])
         wall = time.monotonic() - t0
         r.drain_logger()

@@ -10,6 +10,7 @@ What a run reports, from its log and the processes' HEALTH:
 - against the lossless run: every stepped channel compared message by
   message (after the log's byte-identical re-sent copies are left out).
 """
+import json
 import os
 
 from . import launcher, logs, paths
@@ -133,7 +134,6 @@ def job(out, plans, mode="lockstep", hosts=1, duration=7.0):
     writes report.md and results.json. True if every faulty run completed
     and, for plans with network faults only in lockstep, equals the lossless
     run on every stepped channel."""
-    import json
     os.makedirs(out, exist_ok=True)
     base = run(out, "lossless", mode=mode, duration=duration, hosts=hosts)
     results = [summarize(base)]

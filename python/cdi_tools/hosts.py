@@ -15,6 +15,7 @@ run). Everything made is removed by close(), also after a failure.
 import contextlib
 import ctypes
 import os
+import re
 import subprocess
 
 CLONE_NEWNET = 0x40000000
@@ -32,7 +33,6 @@ def _ip(*args):
 def lan_url(url):
     """`url` with ttl=1: datagrams cross the bridge, never a router."""
     if "ttl=" in url:
-        import re
         return re.sub(r"ttl=\d+", "ttl=1", url)
     return url + ("&" if "?" in url else "?") + "ttl=1"
 
