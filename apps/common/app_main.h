@@ -5,10 +5,13 @@
 /// exits 1).
 #include <CLI/CLI.hpp>
 
+#include <fcntl.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -38,6 +41,12 @@ struct RealtimeOptions {
   int fifo_priority = 0;  ///< SCHED_FIFO priority 1–99, 0 = the normal scheduler
   bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE): no page faults in the loop
   int cpu = -1;           ///< pin to this CPU, -1 = anywhere
+  /// PM QoS CPU wake-up latency request [µs] held while the process lives
+  /// (/dev/cpu_dma_latency, as cyclictest does); -1 = no request. 0 keeps
+  /// idle CPUs polling instead of halting, so waking a peer on another CPU
+  /// needs no inter-processor interrupt (on this VM a halted vCPU costs the
+  /// waker ~8 µs per datagram).
+  int cpu_dma_latency_us = -1;
 };
 
 inline void AddRealtimeOptions(CLI::App& app, RealtimeOptions* o) {
@@ -45,6 +54,10 @@ inline void AddRealtimeOptions(CLI::App& app, RealtimeOptions* o) {
       ->check(CLI::Range(0, 99));
   app.add_flag("--mlockall", o->lock_memory, "lock all current and future memory (mlockall)");
   app.add_option("--cpu", o->cpu, "pin the process to this CPU (-1 = anywhere)")->check(CLI::Range(-1, 4095));
+  app.add_option("--cpu-dma-latency", o->cpu_dma_latency_us,
+                 "hold this CPU wake-up latency request [us] while running (/dev/cpu_dma_latency; 0 = idle "
+                 "CPUs poll; -1 = none)")
+      ->check(CLI::Range(-1, 2000000000));
 }
 
 /// Applies the options to the calling process (before its threads start);
@@ -59,6 +72,16 @@ inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
     CPU_ZERO(&set);
     CPU_SET(static_cast<std::size_t>(o.cpu), &set);
     if (sched_setaffinity(0, sizeof(set), &set) != 0) fail("--cpu " + std::to_string(o.cpu));
+  }
+  if (o.cpu_dma_latency_us >= 0) {
+    // The request lasts while the descriptor is open: it is deliberately
+    // never closed, and the kernel drops it when the process ends, however.
+    const int fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+    if (fd < 0) fail("--cpu-dma-latency: /dev/cpu_dma_latency");
+    const std::int32_t us = o.cpu_dma_latency_us;
+    if (write(fd, &us, sizeof(us)) != static_cast<ssize_t>(sizeof(us))) {
+      fail("--cpu-dma-latency " + std::to_string(us));
+    }
   }
   if (o.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) fail("--mlockall");
   if (o.fifo_priority > 0) {

@@ -9,11 +9,13 @@ made them; asserts nothing (timing is measured, never tested).
    the kernel's receive-buffer drops.
 2. Lockstep loop rate, plant + controller with the loggers recording (rigid
    arm, 10 s), per placement: unpinned; plant and controller on CPU 0 with
-   the loggers on the last CPU. Rate = simulated time / the plant's loop
+   the loggers on the last CPU; the same with idle CPUs polling
+   (--cpu-dma-latency 0, the launcher's default with that placement). Rate = simulated time / the plant's loop
    wall time (step 0 to the final state); also the whole run with start-up.
 3. Real time (plant, observer, reaction; 10 s): command latency (state
    published → command received) p50/p99/max and late commands, with and
-   without the real-time options (SCHED_FIFO, mlockall, CPU pinning); and
+   without the real-time options (SCHED_FIFO, mlockall, CPU pinning, idle
+   CPUs polling); and
    the control periods from an observer killed to the reaction's SAFE_STOP,
    with the default watchdog (faults.WATCHDOG_PERIODS).
 """
@@ -58,12 +60,20 @@ def traffic(out, repeats):
     return rows
 
 
+# (name, launcher placement, launcher idle)
+LOOP_PLACEMENTS = (("unpinned", "free", "default"),
+                   ("loop on CPU 0, loggers on the last CPU", "loop", "default"),
+                   ("same, idle CPUs poll (cpu_dma_latency 0)", "loop", "poll"))
+
+
 def loop_rate(out, repeats):
     rows = []
     lat = os.path.join(out, "latency.json")
     for rep in range(repeats):
-        for placement, free in (("unpinned", True), ("loop on CPU 0, loggers on the last CPU", False)):
-            with launcher.Run(out, log_name=f"loop_{rep}.lcm", placement="free" if free else "loop") as r:
+        for placement, place, idle in LOOP_PLACEMENTS:
+            with launcher.Run(out, log_name=f"loop_{rep}.lcm", placement=place, idle=idle) as r:
+                if idle == "poll" and not r.idle_polling:
+                    print("   (no write access to /dev/cpu_dma_latency: idle CPUs halt)", flush=True)
                 r.start_logger()
                 t0 = time.monotonic()
                 r.start("reaction", launcher.reaction_argv(RIGID, CASE_A))
@@ -84,10 +94,10 @@ def loop_rate(out, repeats):
 
 
 RT_OPTIONS = {"plain (unpinned)": {},
-              "SCHED_FIFO + mlockall + pinned": {
-                  "plant": ["--rt-priority", "80", "--mlockall", "--cpu", "0"],
-                  "reaction": ["--rt-priority", "80", "--mlockall", "--cpu", "0"],
-                  "observer": ["--rt-priority", "79", "--mlockall", "--cpu", "0"]}}
+              "SCHED_FIFO + mlockall + pinned + idle polls": {
+                  "plant": ["--rt-priority", "80", "--mlockall", "--cpu", "0", "--cpu-dma-latency", "0"],
+                  "reaction": ["--rt-priority", "80", "--mlockall", "--cpu", "0", "--cpu-dma-latency", "0"],
+                  "observer": ["--rt-priority", "79", "--mlockall", "--cpu", "0", "--cpu-dma-latency", "0"]}}
 
 
 def realtime(out, repeats):

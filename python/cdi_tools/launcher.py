@@ -83,15 +83,25 @@ class Run:
     HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3}
 
     def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
-                 rate=1000.0, traffic="by-need", hosts=1, placement="loop"):
+                 rate=1000.0, traffic="by-need", hosts=1, placement="loop", idle="poll"):
         self.out_dir = out_dir
         # Placement "loop" (default): the cdi processes on the first CPU, the
         # loggers on the last. A lockstep loop runs one process at a time, and
         # a hop between processes on one CPU costs 19 us, across CPUs 70-85 us
-        # (waking an idle vCPU): measured 6x real time unpinned, 10x placed
-        # (cdi-run bench-distributed). "free": the scheduler decides.
+        # (waking an idle vCPU): measured 6-9x real time unpinned, 10-11x
+        # placed, 12x placed with idle polling (cdi-run bench-distributed).
+        # "free": the scheduler decides.
         cpus = sorted(os.sched_getaffinity(0))
         self.loop_cpu = cpus[0] if placement == "loop" and len(cpus) > 1 else None
+        # With placement "loop" and idle "poll" every cdi process holds a CPU
+        # wake-up latency request of 0 (--cpu-dma-latency 0, as cyclictest
+        # does): idle vCPUs poll instead of halting, so a datagram to a
+        # logger on the other CPU needs no inter-processor interrupt (11 us
+        # per send on this VM, 4 us polled). The request ends with the
+        # processes. Without write access to /dev/cpu_dma_latency it is left
+        # out and `idle_polling` says so.
+        self.idle_polling = (placement == "loop" and idle == "poll" and
+                             os.access("/dev/cpu_dma_latency", os.W_OK))
         # Separate hosts: one network namespace each on a bridged LAN
         # (hosts.py), LCM with ttl=1; the launcher's sockets join from the
         # LAN's control namespace.
@@ -315,6 +325,8 @@ class Run:
             extra += ["--traffic", self.traffic]
             if self.loop_cpu is not None and "--cpu" not in argv:
                 extra += ["--cpu", str(self.loop_cpu)]
+            if self.idle_polling and "--cpu-dma-latency" not in argv:
+                extra += ["--cpu-dma-latency", "0"]
         return self._spawn(name, self._place(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix]
                                              + extra))
 

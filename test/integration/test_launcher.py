@@ -2,6 +2,7 @@
 without a multicast route gets a message that says how to fix it."""
 import os
 import signal
+import struct
 import subprocess
 import sys
 import unittest
@@ -77,6 +78,36 @@ class Launcher(unittest.TestCase):
         self.assertGreater(len(steps), 100)
         self.assertEqual(steps, list(range(len(steps))))
         self.assertLess(len(steps), 5001)  # it ended early: the part up to the full disk
+
+    def test_loop_placement_keeps_idle_cpus_polling_only_while_its_processes_run(self):
+        # The kernel's aggregated CPU wake-up latency request (PM QoS) reads
+        # back from /dev/cpu_dma_latency: 0 while a process holds its request,
+        # the previous value once every holder has exited.
+        if not os.access("/dev/cpu_dma_latency", os.W_OK):
+            self.skipTest("no write access to /dev/cpu_dma_latency")
+
+        def request_us():
+            with open("/dev/cpu_dma_latency", "rb") as f:
+                return struct.unpack("i", f.read(4))[0]
+
+        before = request_us()
+        self.assertGreater(before, 0, "another process already holds a request of 0")
+        seen = {}
+        watcher = support.StateWatcher(support.url(17733),
+                                       lambda s: seen.setdefault("us", request_us()) if s.step >= 100 else None)
+        with launcher.Run(support.out_dir("idlepoll"), url=support.url(17733)) as r:
+            self.assertTrue(r.idle_polling)
+            watcher.start()
+            r.start_logger()
+            r.start("reaction", launcher.reaction_argv(RIGID, FREE))
+            r.start("plant", launcher.plant_argv(RIGID, FREE, duration=1.0))
+            r.wait(["plant", "reaction"])
+            watcher.stop = True
+        self.assertEqual(seen.get("us"), 0)
+        self.assertEqual(request_us(), before)
+        # "free" placement leaves the idle state alone.
+        with launcher.Run(support.out_dir("idlefree"), url=support.url(17733), placement="free") as r:
+            self.assertFalse(r.idle_polling)
 
     def test_missing_multicast_route_is_explained(self):
         # A namespace of its own with loopback up but no multicast route.
