@@ -2,9 +2,9 @@
 # dynamics (M, C, g, Jacobians, friction, energy), flexible-joint extension,
 # reference trajectories. Eigen only; no Simbody, no LCM.
 cdi_add_library(model
-  SOURCES src/arm_model.cc src/arm_dynamics.cc src/trajectory.cc
+  SOURCES src/arm_model.cc src/arm_dynamics.cc src/arm_parameters.cc src/trajectory.cc
   PUBLIC_DEPS cdi::common Eigen3::Eigen)
 
 cdi_add_test(model_test
-  SOURCES test/arm_dynamics_test.cc test/config_test.cc test/trajectory_test.cc
+  SOURCES test/arm_dynamics_test.cc test/arm_parameters_test.cc test/config_test.cc test/trajectory_test.cc
   DEPS cdi::model)

@@ -1,8 +1,10 @@
 /// cdi-calibrate — writes a dynamic-threshold file (paper eq. 15) from
 /// collision-free closed-loop runs of the real Simbody plant and tracking
 /// controller, in process, at several speeds and noise seeds
-/// (see cdi/sim/calibration.h for the fit). Use seeds that differ from the
-/// evaluation's.
+/// (see cdi/sim/calibration.h for the fit). First it identifies the
+/// observer's link parameters from the same runs (--no-identify: keep the
+/// config's model); the file carries that model. Use seeds that differ from
+/// the evaluation's.
 ///   cdi-calibrate --arm A --observer O --sensor S --out th.yaml
 ///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2] [--target-rate 1]
 /// Or from recordings instead of simulation (a lab's collision-free runs,
@@ -83,7 +85,12 @@ int main(int argc, char** argv) {
   app.add_option("--target-rate", spec.target_rate_per_hour,
                  "> 0: threshold for this false-alarm rate [1/h] (Gumbel fit of 1 s block maxima) instead of the margins")
       ->check(CLI::Range(0.0, 1e6));
+  bool no_identify = false;
+  app.add_flag("--no-identify", no_identify,
+               "keep the observer's own model (default: identify its link parameters from the runs first, "
+               "CalibrationSpec::identify_model)");
   CLI11_PARSE(app, argc, argv);
+  spec.identify_model = !no_identify;
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {
     ClosedLoopSetup s;
@@ -109,7 +116,8 @@ int main(int argc, char** argv) {
     c << " rad/s, seeds";
     for (auto sd : spec.seeds) c << " " << sd;
     c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin
-      << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed;
+      << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed
+      << (spec.identify_model ? ", model identified from the runs" : ", the observer's own model");
     SaveThreshold(th, out, c.str());
     std::printf("cdi-calibrate: wrote %s (mode %s, K5 =", out.c_str(), BandModeName(th.mode));
     for (Eigen::Index i = 0; i < th.k5.size(); ++i) std::printf(" %.4g", th.k5[i]);

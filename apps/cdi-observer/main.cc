@@ -97,7 +97,7 @@ class ObserverProcess {
       Threshold th = LoadThreshold(o.thresholds[i], n);
       // A calibrated threshold may carry a model-error compensation.
       ObserverConfig c = LoadObserverConfig(o.observers[i], n);
-      if (th.friction_correction.size() > 0) c = c.Compensated(th.friction_correction);
+      c = c.Identified(th.model_parameters);
       auto ch = std::make_unique<Channel>(Channel{
           c, ResidualDetector(c, arm_, 1.0 / o.rate),
           std::move(th), CollisionDetector(n),

@@ -50,10 +50,12 @@ calibration:
   margin: 0.2
   margin_abs: 0.02
   target_rate_per_hour: 1.0
-  # Motions that reverse, for the friction correction (model-error
-  # compensation, sim/include/cdi/sim/calibration.h): a sinusoid unlike the
+  # Model-error compensation (sim/include/cdi/sim/calibration.h): the
+  # detectors' link parameters are identified from these runs first. A
+  # motion that reverses excites inertia and friction: a sinusoid unlike the
   # evaluated one (other amplitudes, frequencies, centre); the evaluated
   # sinusoid, point-to-point moves and holding still stay unseen.
+  identify_model: true
   reversal_motions:
     - {type: sinusoid, q0: [0.3, -0.2], amplitude: [0.5, 0.9], frequency: [0.7, 0.3]}
 collisions:

@@ -43,7 +43,8 @@ calibration:                      # per arm × model error × sensor, every dete
   margin_abs: 0.02                # [N·m]
   target_rate_per_hour: 1.0       # scale 1 = this false-alarm rate: Gumbel fit of 1 s block maxima
                                   # of the calibration runs (margins then only shape the band)
-  reversal_motions:               # friction correction fitted on a motion that reverses (calibration.h);
+  identify_model: true            # fit the detectors' link parameters to these runs first (calibration.h)
+  reversal_motions:               # a motion that reverses: excites inertia and friction for the fit
     - {type: sinusoid, q0: [0.3, -0.2], amplitude: [0.5, 0.9], frequency: [0.7, 0.3]}
                                   # unlike the evaluated sinusoid: that one, p2p and hold stay unseen
 collisions:

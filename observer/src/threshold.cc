@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "cdi/common/config.h"
+#include "cdi/model/arm_parameters.h"
 
 namespace cdi {
 
@@ -68,7 +69,13 @@ Threshold LoadThreshold(const std::string& path, int n) {
   th.k5 = root.GetVector("k5", n, 0.0, 1e4);
   th.active_after = root.GetDouble("active_after", 0.0, 1e5);
   th.joint_limit = root.GetDoubleOr("joint_limit", 0.0, 0.0, 1e12);
-  if (root.Has("friction_correction")) th.friction_correction = root.GetVector("friction_correction", n, 0.05, 20.0);
+  if (root.Has("model_parameters")) {
+    th.model_parameters = root.GetVector("model_parameters", kParametersPerLink * n, -1e6, 1e6);
+    for (int i = 0; i < n; ++i) {
+      const double m = th.model_parameters[kParametersPerLink * i];
+      if (!(m > 0.0)) root.Fail("model_parameters", std::to_string(m), "a positive mass for link " + std::to_string(i + 1));
+    }
+  }
   if (root.Has("r0_table")) {
     const ConfigNode t = root.GetChild("r0_table");
     th.table_period = t.GetDouble("period", 0.0, 1e5);
@@ -103,7 +110,7 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
     if (b == std::string::npos) b = comment.size();
     f << "# " << comment.substr(a, b - a) << "\n";
   }
-  auto list = [&](const JointVector& v) {
+  auto list = [&](const Eigen::VectorXd& v) {
     f << "[";
     for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v[i];
     f << "]";
@@ -117,10 +124,12 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
   list(th.k5);
   f << "   # [N·m]\nactive_after: " << th.active_after << "   # no detection before [s]\n";
   if (th.joint_limit > 0.0) f << "joint_limit: " << th.joint_limit << "   # joint test: alarm when g exceeds it\n";
-  if (th.friction_correction.size() > 0) {
-    f << "friction_correction: ";
-    list(th.friction_correction);
-    f << "   # the detector's model friction per joint x this (fitted on reversal motions)\n";
+  if (th.model_parameters.size() > 0) {
+    f << "# The detector's identified model, per link: m [kg], m·c_x, m·c_y [kg·m], I_O [kg·m²],\n"
+         "# f_v [N·m·s/rad], f_c [N·m] (cdi/model/arm_parameters.h).\n";
+    f << "model_parameters: ";
+    list(th.model_parameters);
+    f << "\n";
   }
   if (!th.table_time.empty()) {
     f << "r0_table:\n  period: " << th.table_period << "   # [s], 0 = not periodic\n  time: [";

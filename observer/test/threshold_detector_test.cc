@@ -43,13 +43,30 @@ TEST(Threshold, SaveLoadRoundTrip) {
   th.table_time = {0.0, 0.5};
   th.table_r0 = {JointVector::Constant(2, 0.25), JointVector::Constant(2, -0.5)};
   th.table_period = 1.0;
+  th.model_parameters = Eigen::VectorXd::LinSpaced(12, 0.1, 1.0 / 3.0);  // masses > 0, digits to the last bit
   const std::string path = ::testing::TempDir() + "th.yaml";
   SaveThreshold(th, path, "test\nsecond line");
   const Threshold back = LoadThreshold(path, 2);
   EXPECT_EQ(back.mode, BandMode::kShifted);
   EXPECT_EQ(back.k5, th.k5);
+  EXPECT_EQ(back.model_parameters, th.model_parameters);  // exact: a replay runs the very model
   EXPECT_EQ(back.table_time, th.table_time);
   EXPECT_DOUBLE_EQ(back.R0(0.5)[1], -0.5);
+}
+
+TEST(Threshold, RejectsAModelWithoutMass) {
+  Threshold th = Simple(BandMode::kWidened);
+  th.model_parameters = Eigen::VectorXd::Ones(12);
+  th.model_parameters[6] = 0.0;  // link 2's mass
+  const std::string path = ::testing::TempDir() + "th_bad.yaml";
+  SaveThreshold(th, path, "");
+  try {
+    LoadThreshold(path, 2);
+    FAIL() << "expected a config error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("model_parameters"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("link 2"), std::string::npos) << e.what();
+  }
 }
 
 TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "cdi/model/arm_dynamics.h"
+#include "cdi/model/arm_parameters.h"
 
 namespace cdi {
 namespace {
@@ -44,47 +46,82 @@ ClosedLoopSetup MotionSetup(const ClosedLoopSetup& base, const Trajectory& motio
   return s;
 }
 
-// Runs the calibration motions once with every observer of `base` watching:
-// the constant speeds, then the reversal motions (speed −1: no r0 table
-// applies to them). runs[i] are observer i's runs.
-std::vector<std::vector<Run>> CalibrationRuns(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
+// One collision-free sample sequence and the constant speed it was run at
+// (−1: a reversal motion or a recording, to which no r0 table applies).
+struct Recording {
+  double speed;
+  std::vector<MeasuredState> x;
+  std::vector<MeasuredState> reference;  // the commanded motion at the same instants (empty: unknown)
+};
+
+// The reference trajectory at the recording's instants, as samples (motor
+// angles = link angles, no torque: the identification's regressor needs
+// neither).
+std::vector<MeasuredState> ReferenceSamples(const Trajectory& motion, const std::vector<MeasuredState>& rec) {
+  std::vector<MeasuredState> out = rec;
+  JointVector qdd;
+  for (MeasuredState& x : out) {
+    motion.Evaluate(x.time, &x.q, &x.qd, &qdd);
+    x.theta = x.q;
+    x.thetad = x.qd;
+    x.tau_motor.setZero();
+    x.tau_elastic.setZero();
+  }
+  return out;
+}
+
+// Simulates the calibration motions once each per seed, recording what the
+// detectors see: the constant speeds, then the reversal motions.
+std::vector<Recording> SimulateCalibration(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
   const int n = base.arm.num_joints();
   std::vector<std::pair<double, Trajectory>> motions;
   for (double v : spec.speeds) motions.emplace_back(v, FreeMotion(n, v, spec.duration).trajectory);
   for (const Trajectory& m : spec.reversal_motions) motions.emplace_back(-1.0, m);
-  std::vector<std::vector<Run>> runs(base.observers.size());
+  std::vector<Recording> out;
   for (const auto& [speed, motion] : motions) {
     for (std::uint64_t seed : spec.seeds) {
-      const ClosedLoopTrace tr = RunClosedLoop(MotionSetup(base, motion, seed, spec));
-      for (std::size_t i = 0; i < runs.size(); ++i) {
-        Run run{speed, {}, {}, {}, {}, {}};
-        for (std::size_t k = 0; k < tr.t.size(); ++k) {
-          if (tr.t[k] < spec.settle) continue;
-          run.t.push_back(tr.t[k]);
-          run.r.push_back(tr.observers[i].r[k]);
-          run.qd.push_back(tr.qd[k]);
-          run.g.push_back(tr.observers[i].statistic[k]);
-          run.scale.push_back(tr.observers[i].band_scale[k]);
-        }
-        runs[i].push_back(std::move(run));
-      }
+      ClosedLoopSetup s = MotionSetup(base, motion, seed, spec);
+      s.observers.clear();
+      s.record_measured = true;
+      std::vector<MeasuredState> x = RunClosedLoop(s).measured;
+      std::vector<MeasuredState> reference = ReferenceSamples(motion, x);
+      out.push_back({speed, std::move(x), std::move(reference)});
     }
   }
-  return runs;
+  return out;
 }
 
-// The same from recordings: every observer run over each recorded sequence.
-std::vector<std::vector<Run>> RecordedRuns(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
-                                           const std::vector<std::vector<MeasuredState>>& recordings, double period,
+std::vector<std::vector<MeasuredState>> Samples(const std::vector<Recording>& recs) {
+  std::vector<std::vector<MeasuredState>> out;
+  for (const Recording& r : recs) out.push_back(r.x);
+  return out;
+}
+
+// The references, if every recording has one (else empty).
+std::vector<std::vector<MeasuredState>> References(const std::vector<Recording>& recs) {
+  std::vector<std::vector<MeasuredState>> out;
+  for (const Recording& r : recs) {
+    if (r.reference.empty()) return {};
+    out.push_back(r.reference);
+  }
+  return out;
+}
+
+// Every observer run over each recording, as cdi-observer would (in a closed
+// loop without reaction the detectors do not act on the loop, so this equals
+// running them in it). runs[i] are observer i's runs.
+std::vector<std::vector<Run>> DetectorRuns(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+                                           const std::vector<Recording>& recordings, double period,
                                            const CalibrationSpec& spec) {
   std::vector<std::vector<Run>> runs(observers.size());
   for (std::size_t i = 0; i < observers.size(); ++i) {
-    for (const std::vector<MeasuredState>& rec : recordings) {
+    for (const Recording& rec : recordings) {
+      if (rec.x.empty()) continue;
       ResidualDetector det(observers[i], arm, period);
-      Run run{0.0, {}, {}, {}, {}, {}};
-      for (const MeasuredState& x : rec) {
+      Run run{rec.speed, {}, {}, {}, {}, {}};
+      for (const MeasuredState& x : rec.x) {
         const JointVector& r = det.Update(x);
-        if (x.time - rec.front().time < spec.settle) continue;
+        if (x.time - rec.x.front().time < spec.settle) continue;
         run.t.push_back(x.time);
         run.r.push_back(r);
         run.qd.push_back(x.qd);
@@ -164,77 +201,109 @@ double GumbelLevel(const std::vector<double>& x, double p) {
   return mu - beta * std::log(-std::log1p(-p));
 }
 
-JointVector FitFrictionCorrection(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
-  if (spec.reversal_motions.empty() || base.observers.empty()) return JointVector();
-  const int n = base.arm.num_joints();
-  // The fitting observer: first order, the detectors' model.
-  ObserverConfig fit = base.observers[0];
-  fit.name = "friction_fit";
-  fit.gains.kind = ObserverKind::kFirstOrder;
-  fit.gains.k1 = JointVector::Constant(n, spec.friction_fit_gain);
-  fit.gains.k2 = fit.gains.k3 = JointVector::Zero(n);
-  fit.friction_compensation = true;
-  fit.friction_correction = JointVector();
-  const ArmModel model = fit.Model(base.arm);
-  const double dt = base.plant.control_period;
-  const double a = 1.0 - std::exp(-spec.friction_fit_gain * dt);  // the observer's own first-order response
-  // Normal equations of r_j = a_j + b_j F[τ̂_f]_j + c_j F[τ̂_dyn]_j per joint.
-  std::vector<Eigen::Matrix3d> ata(static_cast<std::size_t>(n), Eigen::Matrix3d::Zero());
-  std::vector<Eigen::Vector3d> atb(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
-  for (const Trajectory& motion : spec.reversal_motions) {
-    for (std::uint64_t seed : spec.seeds) {
-      ClosedLoopSetup s = MotionSetup(base, motion, seed, spec);
-      s.observers = {fit};
-      const ClosedLoopTrace tr = RunClosedLoop(s);
-      JointVector friction = JointVector::Zero(n), dynamics = JointVector::Zero(n), q, qd, qdd;
-      for (std::size_t k = 0; k < tr.t.size(); ++k) {
-        motion.Evaluate(tr.t[k], &q, &qd, &qdd);
-        friction += a * (JointFrictionTorque(model, qd) - friction);
-        const JointVector rigid_body =
-            MassMatrix(model, q) * qdd + CoriolisMatrix(model, q, qd) * qd + GravityTorque(model, q);
-        dynamics += a * (rigid_body - dynamics);
-        if (tr.t[k] < spec.settle) continue;
-        for (int j = 0; j < n; ++j) {
-          const Eigen::Vector3d row(1.0, friction[j], dynamics[j]);
-          ata[static_cast<std::size_t>(j)] += row * row.transpose();
-          atb[static_cast<std::size_t>(j)] += row * tr.observers[0].r[k][j];
-        }
-      }
-    }
-  }
-  JointVector correction(n);
-  for (int j = 0; j < n; ++j) {
-    const auto i = static_cast<std::size_t>(j);
-    const auto ldlt = ata[i].ldlt();
-    const double b = ldlt.info() == Eigen::Success && ldlt.isPositive() ? ldlt.solve(atb[i])[1] : 0.0;
-    correction[j] = std::clamp(1.0 - b, 0.05, 20.0);
-  }
-  return correction;
-}
-
 namespace {
-// The setup with every detector's model friction corrected.
-ClosedLoopSetup Corrected(const ClosedLoopSetup& base, const JointVector& correction) {
-  ClosedLoopSetup s = base;
-  if (correction.size() == 0) return s;
-  for (ObserverConfig& c : s.observers) c = c.Compensated(correction);
-  return s;
+// The recording with every velocity replaced by the central difference of
+// the angles over ±m samples, (q_{k+m} − q_{k−m}) / (t_{k+m} − t_{k−m})
+// (narrower at the ends): no lag, encoder noise and quantization averaged
+// over 2m samples instead of differenced over one (offline, so the future
+// samples are there).
+std::vector<MeasuredState> SmoothedVelocities(const std::vector<MeasuredState>& rec, int m) {
+  std::vector<MeasuredState> out = rec;
+  if (m < 1) return out;
+  const std::size_t n = rec.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t w = std::min({static_cast<std::size_t>(m), k, n - 1 - k});
+    if (w == 0) continue;
+    const MeasuredState &a = rec[k - w], &b = rec[k + w];
+    const double span = b.time - a.time;
+    out[k].qd = (b.q - a.q) / span;
+    out[k].thetad = (b.theta - a.theta) / span;
+  }
+  return out;
 }
 }  // namespace
 
-Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
-  ClosedLoopSetup one = base;
-  one.observers = {base.observers.at(index)};
-  const JointVector correction = FitFrictionCorrection(one, spec);
-  const bool joint = base.observers.at(index).gains.kind == ObserverKind::kMomentumGlr;
-  const std::vector<Run> runs = CalibrationRuns(Corrected(one, correction), spec)[0];
-  Threshold th = joint ? FitJointTest(runs, base.arm.num_joints(), spec) : Fit(runs, base.arm.num_joints(), spec);
-  if (spec.target_rate_per_hour > 0.0) ApplyTargetRate(runs, joint, spec, &th);
-  th.friction_correction = correction;
-  return th;
+Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverConfig& detector,
+                                          const std::vector<std::vector<MeasuredState>>& recordings,
+                                          const std::vector<std::vector<MeasuredState>>& references,
+                                          double period, const CalibrationSpec& spec) {
+  if (!spec.identify_model) return Eigen::VectorXd();
+  if (!references.empty() && references.size() != recordings.size()) {
+    throw std::invalid_argument("IdentifyDynamicParameters: expected one reference per recording");
+  }
+  ObserverConfig prior = detector;
+  prior.identified_parameters.resize(0);
+  const ArmModel model = prior.Model(arm);
+  const Eigen::VectorXd p0 = DynamicParameters(model), scale = DynamicParameterScales(model);
+  const Eigen::Index np = p0.size();
+  const int n = arm.num_joints();
+  ObserverGains gains;
+  gains.kind = ObserverKind::kFirstOrder;
+  gains.k1 = JointVector::Constant(n, spec.identification_gain);
+  gains.k2 = gains.k3 = JointVector::Zero(n);
+  // h: the perturbation, in units of each entry's scale. The residual is
+  // linear in π, so h only sets the rounding (1e-2: O(1e-14) relative).
+  constexpr double h = 1e-2;
+  MomentumObserver residual(model, gains, true, period);
+  std::vector<MomentumObserver> columns;  // π̂ and π̂ + h e_i, on the regressor's samples
+  columns.emplace_back(model, gains, true, period);
+  for (Eigen::Index i = 0; i < np; ++i) {
+    Eigen::VectorXd p = p0;
+    p[i] += h * scale[i];
+    columns.emplace_back(WithDynamicParameters(model, p), gains, true, period);
+  }
+  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(np, np);
+  Eigen::VectorXd atb = Eigen::VectorXd::Zero(np);
+  Eigen::MatrixXd phi(n, np);
+  std::size_t used = 0;
+  for (std::size_t j = 0; j < recordings.size(); ++j) {
+    const std::vector<MeasuredState> rec = SmoothedVelocities(recordings[j], spec.identification_smoothing);
+    const std::vector<MeasuredState>& reg = references.empty() ? rec : references[j];
+    if (rec.empty()) continue;
+    if (reg.size() != rec.size()) throw std::invalid_argument("IdentifyDynamicParameters: reference length");
+    residual.Reset(rec.front());
+    for (MomentumObserver& o : columns) o.Reset(reg.front());
+    for (std::size_t k = 1; k < rec.size(); ++k) {
+      const JointVector& r = residual.Update(rec[k]);
+      const JointVector c0 = columns[0].Update(reg[k]);
+      for (Eigen::Index i = 0; i < np; ++i) {
+        phi.col(i) = (c0 - columns[static_cast<std::size_t>(i + 1)].Update(reg[k])) / h;
+      }
+      if (rec[k].time - rec.front().time < spec.settle) continue;
+      ata.noalias() += phi.transpose() * phi;
+      atb.noalias() += phi.transpose() * r;
+      ++used;
+    }
+  }
+  if (used == 0) throw std::runtime_error("IdentifyDynamicParameters: no sample after the settle time");
+  // Columns normalized to unit norm (Jacobi), then a ridge of
+  // `identification_ridge` on that unit scale: a combination of parameters
+  // whose columns cancel (one the motions do not excite, however large each
+  // column is) has eigenvalue ≪ 1 and is damped by λ/(λ + ridge); an
+  // independent column, however small, has eigenvalue ≈ 1 and is fitted. A
+  // parameter absent from the dynamics (the first link's mass) stays put.
+  const double largest = ata.diagonal().maxCoeff();
+  Eigen::VectorXd d(np);
+  for (Eigen::Index i = 0; i < np; ++i) d[i] = ata(i, i) > 1e-18 * largest ? 1.0 / std::sqrt(ata(i, i)) : 0.0;
+  const Eigen::MatrixXd normalized = d.asDiagonal() * ata * d.asDiagonal();
+  const Eigen::VectorXd y = (normalized + spec.identification_ridge * Eigen::MatrixXd::Identity(np, np))
+                                .ldlt()
+                                .solve(d.asDiagonal() * atb);
+  const Eigen::VectorXd delta = d.asDiagonal() * y;
+  const Eigen::VectorXd p = p0 + scale.cwiseProduct(delta);
+  if (!p.allFinite()) throw std::runtime_error("IdentifyDynamicParameters: the fit is not finite");
+  for (int i = 0; i < n; ++i) {
+    if (!(p[kParametersPerLink * i] > 0.0)) {
+      throw std::runtime_error("IdentifyDynamicParameters: link " + std::to_string(i + 1) + " mass fitted as " +
+                               std::to_string(p[kParametersPerLink * i]) +
+                               " kg; expected > 0 (do the calibration motions move that link?)");
+    }
+  }
+  return p;
 }
 
 namespace {
+// Fits each observer's threshold on its runs.
 std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int n,
                               const std::vector<std::vector<Run>>& all, const CalibrationSpec& spec) {
   std::vector<Threshold> out;
@@ -245,15 +314,41 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
   }
   return out;
 }
+
+// Identifies each observer's model (once per distinct prior model: detectors
+// that share a model share its fit), fits the thresholds with the identified
+// models, and stores the model in each threshold.
+std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+                                      const std::vector<Recording>& recordings, double period,
+                                      const CalibrationSpec& spec) {
+  const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> fitted;  // prior π, identified π
+  std::vector<ObserverConfig> identified;
+  for (const ObserverConfig& c : observers) {
+    ObserverConfig prior = c;
+    prior.identified_parameters.resize(0);
+    const Eigen::VectorXd p0 = DynamicParameters(prior.Model(arm));
+    auto hit = std::find_if(fitted.begin(), fitted.end(), [&](const auto& f) { return f.first == p0; });
+    if (hit == fitted.end()) {
+      fitted.emplace_back(p0, IdentifyDynamicParameters(arm, prior, samples, references, period, spec));
+      hit = fitted.end() - 1;
+    }
+    identified.push_back(prior.Identified(hit->second));
+  }
+  std::vector<Threshold> out =
+      FitAll(identified, arm.num_joints(), DetectorRuns(arm, identified, recordings, period, spec), spec);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].model_parameters = identified[i].identified_parameters;
+  return out;
+}
 }  // namespace
 
+Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
+  return IdentifyAndFit(base.arm, {base.observers.at(index)}, SimulateCalibration(base, spec),
+                        base.plant.control_period, spec)[0];
+}
+
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
-  // One correction for every detector: they share the model (its errors).
-  const JointVector correction = FitFrictionCorrection(base, spec);
-  std::vector<Threshold> out =
-      FitAll(base.observers, base.arm.num_joints(), CalibrationRuns(Corrected(base, correction), spec), spec);
-  for (Threshold& th : out) th.friction_correction = correction;
-  return out;
+  return IdentifyAndFit(base.arm, base.observers, SimulateCalibration(base, spec), base.plant.control_period, spec);
 }
 
 std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
@@ -262,7 +357,9 @@ std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::v
   if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");
   CalibrationSpec constant = spec;
   constant.table_speed = 0.0;  // a recording's motion has no known period: constant r0
-  return FitAll(observers, arm.num_joints(), RecordedRuns(arm, observers, recordings, period, constant), constant);
+  std::vector<Recording> recs;
+  for (const std::vector<MeasuredState>& r : recordings) recs.push_back({0.0, r, {}});
+  return IdentifyAndFit(arm, observers, recs, period, constant);
 }
 
 namespace {

@@ -34,11 +34,10 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   std::vector<ResidualDetector> observers;
   std::vector<CollisionDetector> detectors;
   for (std::size_t i = 0; i < setup.observers.size(); ++i) {
-    // A calibrated threshold may carry a model-error compensation.
+    // A calibrated threshold carries the model it was fitted with.
     const ObserverConfig& c = setup.observers[i];
-    const bool corrected = i < setup.thresholds.size() && setup.thresholds[i].friction_correction.size() > 0;
-    observers.emplace_back(corrected ? c.Compensated(setup.thresholds[i].friction_correction) : c, arm,
-                           setup.plant.control_period);
+    observers.emplace_back(i < setup.thresholds.size() ? c.Identified(setup.thresholds[i].model_parameters) : c,
+                           arm, setup.plant.control_period);
     detectors.emplace_back(n);
   }
   JointVector q, qd, qdd;
@@ -52,6 +51,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   JointVector lo, hi;
   for (long k = 0; k <= steps; ++k) {
     sensors.Measure(plant, &x);
+    if (setup.record_measured) trace.measured.push_back(x);
     trace.t.push_back(x.time);
     trace.q.push_back(x.q);
     trace.qd.push_back(x.qd);

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
+#include "cdi/model/arm_dynamics.h"
+#include "cdi/model/arm_parameters.h"
 #include "cdi/sim/calibration.h"
 #include "test_arms.h"
 
@@ -46,15 +49,25 @@ TEST(GumbelLevel, ChiSquareBlockMaximaGiveTheRightExceedanceRate) {
 }
 
 
-TEST(FrictionCorrection, RecoversTheModelsFrictionErrorFromAReversingMotion) {
-  // A detector model whose friction is 0.8 × the plant's, and one with 1.2 ×,
-  // both with the +3 % mass of every detector here; ideal sensors. The
-  // correction that makes the model's friction the plant's is 1/0.8 = 1.25
-  // and 1/1.2 = 0.833. The fit is a regression of a first-order residual on
-  // the filtered model friction along the reference: the mass error leaks in
-  // through the acceleration (±3 % of M q̈, ≈ 0.4 N·m peak against a friction
-  // of ±0.5 N·m here), and the tracking error (q̇ ≠ q̇_ref near reversals),
-  // so 4 % of the correction, not the integrator accuracy.
+// Link-side inverse dynamics M q̈ + C q̇ + g + τ_f of `m`.
+JointVector LinkTorque(const ArmModel& m, const JointVector& q, const JointVector& qd, const JointVector& qdd) {
+  return MassMatrix(m, q) * qdd + CoriolisMatrix(m, q, qd) * qd + GravityTorque(m, q) + JointFrictionTorque(m, qd);
+}
+
+TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
+  // A detector model with +3 % mass and its friction × 0.8 or × 1.2 of the
+  // plant's; ideal sensors, one seed, the four constant speeds and one
+  // reversing sinusoid, 6 s each. What identification must recover is the
+  // plant's dynamics, not each parameter (the masses of a planar arm enter
+  // only in combinations): the identified model's inverse dynamics at random
+  // states within the runs' range must be ≥ 100× closer to the plant's than
+  // the prior model's (prior: 3 % of the rigid-body torque and 20 % of the
+  // friction, 0.25 N·m rms; measured 3–6e-4 N·m after, 400–800×). What is
+  // left is not the integrator (accuracy 1e-9) but the regressor: it is
+  // taken along the commanded motion, and the tracking error (≈ 1e-3 rad
+  // here) is what it leaves out; the ridge (1e-3 on the normalized
+  // equations) holds the weakly excited combinations near the prior. Joint
+  // friction, viscous and Coulomb apart (the speeds differ): to 1 % each.
   for (const char* arm_name : {"rigid", "flexible"}) {
     const ArmModel arm = std::string(arm_name) == "rigid" ? test::RigidArm() : test::FlexibleArm();
     for (double scale : {0.8, 1.2}) {
@@ -72,15 +85,35 @@ TEST(FrictionCorrection, RecoversTheModelsFrictionErrorFromAReversingMotion) {
       sine.q0 = (JointVector(2) << 0.3, -0.2).finished();
       sine.amplitude = (JointVector(2) << 0.5, 0.9).finished();
       sine.frequency = (JointVector(2) << 0.7, 0.3).finished();
-      EXPECT_EQ(FitFrictionCorrection(s, spec).size(), 0);  // no reversal motion: none
       spec.reversal_motions = {sine};
-      const JointVector c = FitFrictionCorrection(s, spec);
-      ASSERT_EQ(c.size(), 2);
-      for (int j = 0; j < 2; ++j) {
-        EXPECT_NEAR(c[j], 1.0 / scale, 0.01 / scale) << arm_name << " scale " << scale << " joint " << j;
+      spec.identify_model = false;
+      EXPECT_EQ(Calibrate(s, 0, spec).model_parameters.size(), 0);
+      spec.identify_model = true;
+      const Threshold th = Calibrate(s, 0, spec);
+      ASSERT_EQ(th.model_parameters.size(), kParametersPerLink * 2);
+      const ArmModel prior = o.Model(arm), fitted = o.Identified(th.model_parameters).Model(arm);
+      std::mt19937_64 rng(11);
+      double e_prior = 0.0, e_fitted = 0.0;
+      for (int trial = 0; trial < 200; ++trial) {
+        const JointVector q = test::RandomJoints(rng, 2, 3.2), qd = test::RandomJoints(rng, 2, 3.0),
+                          qdd = test::RandomJoints(rng, 2, 6.0);
+        const JointVector truth = LinkTorque(arm, q, qd, qdd);
+        e_prior += (LinkTorque(prior, q, qd, qdd) - truth).squaredNorm();
+        e_fitted += (LinkTorque(fitted, q, qd, qdd) - truth).squaredNorm();
       }
-      std::printf("%s, model friction x %.1f: correction %.4f %.4f (exact %.4f)\n", arm_name, scale, c[0], c[1],
-                  1.0 / scale);
+      EXPECT_LT(std::sqrt(e_fitted), std::sqrt(e_prior) / 100.0) << arm_name << " friction x " << scale;
+      for (int j = 0; j < 2; ++j) {
+        const LinkParameters& t = arm.links[static_cast<std::size_t>(j)];
+        const LinkParameters& f = fitted.links[static_cast<std::size_t>(j)];
+        EXPECT_NEAR(f.viscous_friction, t.viscous_friction, 0.01 * t.viscous_friction) << arm_name << " joint " << j;
+        EXPECT_NEAR(f.coulomb_friction, t.coulomb_friction, 0.01 * t.coulomb_friction) << arm_name << " joint " << j;
+      }
+      std::printf("%s, model friction x %.1f: inverse-dynamics error %.3g (prior %.3g) N·m rms; friction "
+                  "%.4f %.4f / %.4f %.4f (plant %.4f %.4f / %.4f %.4f)\n",
+                  arm_name, scale, std::sqrt(e_fitted / 200), std::sqrt(e_prior / 200),
+                  fitted.links[0].viscous_friction, fitted.links[0].coulomb_friction, fitted.links[1].viscous_friction,
+                  fitted.links[1].coulomb_friction, arm.links[0].viscous_friction, arm.links[0].coulomb_friction,
+                  arm.links[1].viscous_friction, arm.links[1].coulomb_friction);
     }
   }
 }

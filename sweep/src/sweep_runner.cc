@@ -188,7 +188,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
     const std::vector<Threshold>& th =
         thresholds[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)][static_cast<std::size_t>(s)];
     for (std::size_t d = 0; d < setup.observers.size() && d < th.size(); ++d) {
-      if (th[d].friction_correction.size() > 0) setup.observers[d] = setup.observers[d].Compensated(th[d].friction_correction);
+      setup.observers[d] = setup.observers[d].Identified(th[d].model_parameters);
     }
     traces.push_back(RunClosedLoop(setup));
     *simulated += it.duration;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cdi/model/arm_model.h"
+#include "cdi/model/arm_parameters.h"
 #include "cdi/observer/momentum_glr.h"
 #include "cdi/observer/momentum_observer.h"
 
@@ -18,31 +19,21 @@ struct ObserverConfig {
   bool friction_compensation = true;
   double model_mass_scale = 1.0;      ///< observer model mass = nominal mass × this
   double model_friction_scale = 1.0;  ///< observer model friction = nominal × this
-  /// Per joint, on top of model_friction_scale: the calibrated compensation
-  /// (Threshold::friction_correction; empty = none).
-  JointVector friction_correction;
+  /// The calibrated model (Threshold::model_parameters): when set, the link
+  /// masses, COMs, inertias and joint frictions of the model are these
+  /// identified ones (cdi/model/arm_parameters.h), whatever the scales
+  /// above say. Empty: the scaled nominal arm.
+  Eigen::VectorXd identified_parameters;
 
   /// The observer's model of `nominal_arm`.
   ArmModel Model(const ArmModel& nominal_arm) const {
-    ArmModel m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
-    for (Eigen::Index j = 0; j < friction_correction.size() && j < static_cast<Eigen::Index>(m.links.size()); ++j) {
-      const double c = friction_correction[j];
-      auto& link = m.links[static_cast<std::size_t>(j)];
-      link.viscous_friction *= c;
-      link.coulomb_friction *= c;
-      if (m.flexible) {
-        auto& fl = m.flexibility[static_cast<std::size_t>(j)];
-        fl.motor_viscous_friction *= c;
-        fl.motor_coulomb_friction *= c;
-      }
-    }
-    return m;
+    const ArmModel m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
+    return identified_parameters.size() > 0 ? WithDynamicParameters(m, identified_parameters) : m;
   }
-
-  /// This config with a calibrated threshold's compensation applied.
-  ObserverConfig Compensated(const JointVector& correction) const {
+  /// This config with the identified parameters `parameters` (empty: as is).
+  ObserverConfig Identified(const Eigen::VectorXd& parameters) const {
     ObserverConfig c = *this;
-    c.friction_correction = correction;
+    if (parameters.size() > 0) c.identified_parameters = parameters;
     return c;
   }
 };

@@ -31,11 +31,13 @@ struct Threshold {
   /// > 0: a joint test (the GLR). Alarm when its statistic g > joint_limit;
   /// the band (for isolation and plots) is r0 ± √joint_limit · scale_j.
   double joint_limit = 0.0;
-  /// Model-error compensation fitted by calibration on motions with velocity
-  /// reversals: joint j's model friction (viscous and Coulomb) is multiplied
-  /// by friction_correction[j] before the detector runs (empty: none). See
-  /// sim/include/cdi/sim/calibration.h (CalibrationSpec::reversal_motions).
-  JointVector friction_correction;
+  /// The detector's model as calibration identified it (model-error
+  /// compensation fitted on the calibration motions): the link-side dynamic
+  /// parameters π of cdi/model/arm_parameters.h, per link (m, m·c_x, m·c_y,
+  /// I_O, f_v, f_c); the band above was fitted with that model, so the
+  /// detector must run it (ObserverConfig::Identified). Empty: the config's
+  /// own model. See sim/include/cdi/sim/calibration.h.
+  Eigen::VectorXd model_parameters;
 
   /// r0 at time t [N·m].
   JointVector R0(double t) const;

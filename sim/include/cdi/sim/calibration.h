@@ -1,7 +1,9 @@
 #pragma once
 /// @file
 /// Threshold calibration (paper eq. 15): collision-free runs of the
-/// constant-velocity family at several speeds give
+/// constant-velocity family at several speeds (and motions that reverse)
+/// first identify the detectors' model (CalibrationSpec::identify_model),
+/// then, with that model, give
 ///  - r0: a constant per joint (mean residual), or a table r0(t) along one
 ///    calibrated trajectory (mean over the seeds, periodic when the motion is);
 ///  - K4: the speed coefficient, a least-squares line over the speeds —
@@ -42,34 +44,55 @@ struct CalibrationSpec {
   double target_rate_per_hour = 0.0;
   double block = 1.0;           ///< [s]
   /// Motions with velocity reversals (e.g. sinusoids), run with the same
-  /// seeds. Non-empty: before the threshold is fitted, the detectors' model
-  /// friction is corrected per joint from them (model-error compensation
-  /// fitted on some motions, DESIGN.md §9): a first-order momentum observer
-  /// (K_O = friction_fit_gain) with the detectors' model runs over them, and
-  /// per joint its residual is regressed on the same first-order filter F
-  /// of the model friction τ̂_f(q̇_ref) and of the rigid-body torque τ̂_dyn =
-  /// M̂q̈_ref + Ĉq̇_ref + ĝ along the reference, r_j ≈ a_j + b_j F[τ̂_f]_j +
-  /// c_j F[τ̂_dyn]_j: the friction error shows as b_j τ̂_f (model friction
-  /// τ̂_f, true (1 − b_j) τ̂_f), so correction_j = 1 − b_j; a mass error of
-  /// the model scales M, C and g alike and goes into c_j. At constant speed
-  /// friction is constant and cannot be told from an offset, hence motions
-  /// that reverse. The threshold is then fitted on every calibration motion
-  /// (constant speeds and these) with the corrected model, and carries the
-  /// correction (Threshold::friction_correction).
+  /// seeds besides the constant speeds: they excite what constant speed
+  /// cannot, the inertia (q̈ ≠ 0) and friction apart from an offset (at
+  /// constant speed friction is constant).
   std::vector<Trajectory> reversal_motions;
-  double friction_fit_gain = 20.0;  ///< K_O of the fitting observer [1/s]
+  /// Model identification before the threshold is fitted (model-error
+  /// compensation fitted on the calibration motions, DESIGN.md §9): the
+  /// detectors' link-side dynamic parameters π (cdi/model/arm_parameters.h)
+  /// are fitted by least squares to the momentum balance of every
+  /// calibration run. The residual of a first-order momentum observer with
+  /// gain K (`identification_gain`) is linear in π: r(π) = F[τ − Y(q,q̇,q̈)π],
+  /// F = K/(s + K), so with the model's π̂, r(π̂) = F[Y](π − π̂) in free
+  /// motion. The filtered regressor F[Y] is taken column by column as the
+  /// exact difference of two such observers, one with π̂ and one with
+  /// π̂ + h e_i (no q̈, no derivative of the data), run on the commanded
+  /// motion: a regressor from the measured samples carries their noise, and
+  /// in closed loop the torque in r carries it too (the controller feeds it
+  /// back), so the two correlate and bias the fit (measured: a weakly excited
+  /// inertia moved by 80 %, where the reference gives 3 %). r itself comes
+  /// from the measured samples with the velocity replaced by the central
+  /// difference of the angles over ±`identification_smoothing` samples.
+  /// Recordings without a known reference (CalibrateFromRecordings) use their
+  /// own smoothed samples for the regressor too. With the regressor's
+  /// columns normalized to unit norm, the normal equations get a ridge of
+  /// `identification_ridge`: a combination the motions do not excite (whose
+  /// columns cancel) stays at the model's values. Thresholds are then fitted
+  /// with that model and carry it (Threshold::model_parameters).
+  bool identify_model = true;
+  double identification_gain = 20.0;    ///< K of the observers the fit uses [1/s]
+  double identification_ridge = 1e-3;   ///< ridge on the column-normalized normal equations
+  int identification_smoothing = 8;     ///< m [samples] of the residual's velocity
 };
 
 /// Closed-loop runs a calibration simulates: the constant speeds and the
-/// reversal motions per seed, and the reversal motions once more for the
-/// friction fit.
+/// reversal motions, per seed (each run serves the identification and every
+/// detector's threshold).
 inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
-  return (spec.speeds.size() + 2 * spec.reversal_motions.size()) * spec.seeds.size();
+  return (spec.speeds.size() + spec.reversal_motions.size()) * spec.seeds.size();
 }
 
-/// The per-joint friction correction (see CalibrationSpec::reversal_motions)
-/// for the model of `setup.observers[0]`; empty without reversal motions.
-JointVector FitFrictionCorrection(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
+/// The identified dynamic parameters π (see CalibrationSpec::identify_model)
+/// of `detector`'s model of `arm`, from collision-free recordings sampled at
+/// `period`, with the commanded motion at the same instants (`references`,
+/// one per recording, or empty: unknown); the first `spec.settle` s of each
+/// are left out. Empty when spec.identify_model is false. Throws
+/// std::runtime_error if the fit is not finite or gives a link a mass ≤ 0.
+Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverConfig& detector,
+                                          const std::vector<std::vector<MeasuredState>>& recordings,
+                                          const std::vector<std::vector<MeasuredState>>& references,
+                                          double period, const CalibrationSpec& spec);
 
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
 /// seed and duration are replaced by the calibration runs).
@@ -80,10 +103,10 @@ Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const Calib
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
 /// Calibrates every observer from recorded collision-free samples (a lab's
-/// own recordings, e.g. imported with cdi-import): each recording is run
-/// through the observers as cdi-observer would; constant r0 (a recording has
-/// no known period), the rest as above; `settle` counts from each
-/// recording's first sample.
+/// own recordings, e.g. imported with cdi-import): the model is identified
+/// from them, then each recording is run through the observers as
+/// cdi-observer would; constant r0 (a recording has no known period), the
+/// rest as above; `settle` counts from each recording's first sample.
 std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec);

@@ -32,6 +32,7 @@ struct ClosedLoopSetup {
   bool react = false;                    ///< run the reaction state machine
   ReactionConfig reaction;               ///< its strategy and gains
   std::size_t reaction_observer = 0;     ///< the observer (and threshold) it follows
+  bool record_measured = false;          ///< keep every measured sample (ClosedLoopTrace::measured)
 };
 
 /// One detector's samples (observers or GLR: residual_detector.h).
@@ -53,6 +54,7 @@ struct ClosedLoopTrace {
   std::vector<int> force_link;       ///< link of the (most distal) active force, 0-based, −1 = none
   std::vector<ReactionMode> mode;    ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
+  std::vector<MeasuredState> measured;  ///< every sample as the detectors saw it (record_measured only)
 };
 
 ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup);
