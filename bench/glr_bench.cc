@@ -29,7 +29,7 @@ int FalseAlarms(const ClosedLoopTrace& tr, std::size_t i, const Threshold& th, d
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     const ObserverTrace& o = tr.observers[i];
     th.Band(tr.t[k], tr.qd[k], o.band_scale[k], &lo, &hi);
-    n += det.Update(tr.t[k], o.r[k], lo, hi, th.JointAlarm(tr.t[k], o.statistic[k]));
+    n += det.Update(tr.t[k], o.r[k], lo, hi, th.JointAlarm(tr.t[k], o.statistic[k]), th.JointBandSigmas());
     if (det.detection().collision && !det.detection().episode_open) det.Reset();
     if (tr.t[k] >= th.active_after) *exposure += 1e-3;
   }
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
       ClosedLoopSetup s = base;
       s.scenario = FreeMotion(2, 2.0, 60.0);
       s.seed = 1000 + static_cast<std::uint64_t>(i);
+      s.thresholds = th;  // the detectors run the model their thresholds were fitted with
       const ClosedLoopTrace tr = RunClosedLoop(s);
       for (std::size_t d = 0; d < 2; ++d) fa[d] += FalseAlarms(tr, d, th[d], &hours[d]);
     }

@@ -3,7 +3,8 @@
 /// noise-free and with the realistic sensor profile. In process (the same
 /// libraries as the LCM processes), thresholds calibrated on the paper's
 /// 2 rad/s motion (r0 table, seeds 101 and 102), evaluated with seed 7.
-/// Model error: the observers' masses +3 % (config/observers/).
+/// Model error: the observers' masses +3 % (config/observers/), identified
+/// away by the calibration (CalibrationSpec::identify_model).
 /// Usage: build/bench/cdi-bench-observer
 #include <chrono>
 #include <cstdio>
@@ -17,12 +18,14 @@ namespace {
 
 std::string Src(const std::string& p) { return std::string(CDI_SOURCE_DIR) + "/" + p; }
 
+constexpr const char* kDetectors[] = {"first_order", "second_order", "second_order_low_gain", "momentum_glr"};
+
 ClosedLoopSetup Base(const std::string& arm, const std::string& sensor) {
   ClosedLoopSetup s;
   s.arm = LoadArmModel(Src("config/arms/" + arm + ".yaml"));
   s.sensor = LoadSensorProfile(Src("config/sensors/" + sensor + ".yaml"));
   s.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), s.arm.num_joints());
-  for (const char* o : {"first_order", "second_order", "second_order_low_gain"}) {
+  for (const char* o : kDetectors) {
     s.observers.push_back(LoadObserverConfig(Src(std::string("config/observers/") + o + ".yaml"), 2));
   }
   return s;
@@ -38,8 +41,8 @@ int main(int, char** argv) {
     s.scenario = LoadScenario(Src("config/scenarios/paper_case_a.yaml"), s.arm);
     s.observers.clear();
     SimbodyArmPlant plant(s.arm, s.scenario.forces, s.plant);
-    std::printf("observer update cost (rigid arm, 10000 samples, mean of 20 passes):\n");
-    for (const char* name : {"first_order", "second_order", "second_order_low_gain"}) {
+    std::printf("detector update cost (rigid arm, 10000 samples, best of 20 passes; issue target <= 2 us):\n");
+    for (const char* name : kDetectors) {
       const ObserverConfig c = LoadObserverConfig(Src(std::string("config/observers/") + name + ".yaml"), 2);
       std::vector<MeasuredState> xs;
       for (int k = 0; k < 10000; ++k) {
@@ -54,10 +57,10 @@ int main(int, char** argv) {
       }
       double best = 1e9;
       for (int pass = 0; pass < 20; ++pass) {
-        MomentumObserver o(c.Model(s.arm), c.gains, c.friction_compensation, 1e-3);
+        ResidualDetector o(c, s.arm, 1e-3);
         const auto t0 = std::chrono::steady_clock::now();
         double sink = 0;
-        for (const auto& x : xs) sink += o.Update(x)[0];
+        for (const auto& x : xs) sink += o.Update(x)[0] + o.statistic();
         const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
         best = std::min(best, us / 10000.0);
         if (sink == 12345.678) std::printf(" ");

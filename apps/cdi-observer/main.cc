@@ -229,7 +229,8 @@ class ObserverProcess {
     const JointVector& r = restarted ? c.observer.residual() : c.observer.Update(x_);
     c.threshold.Band(x_.time, x_.qd, c.observer.band_scale(), &lower_, &upper_);
     const bool latched =
-        c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()));
+        c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()),
+                         c.threshold.JointBandSigmas());
     Detection& d = c.detector.mutable_detection();
     if (latched) d.force_estimate = EstimateDistalForce(c.observer.model(), x_.q, d.collision_link, r);
     cdi::observer_status_t& s = c.status;

@@ -15,7 +15,7 @@ CollisionDetector::CollisionDetector(int n) {
 }
 
 bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower,
-                               const JointVector& upper, bool joint_alarm) {
+                               const JointVector& upper, bool joint_alarm, double band_sigmas) {
   d_.contact_link = -1;
   if (t < hold_off_until_) {
     d_.outside.setConstant(r.size(), false);
@@ -30,14 +30,11 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
     }
   }
   if (joint_alarm && d_.contact_link < 0) {
-    double worst = -1.0;
+    d_.contact_link = 0;
     for (Eigen::Index i = 0; i < r.size(); ++i) {
       const double mid = 0.5 * (lower[i] + upper[i]), half = 0.5 * (upper[i] - lower[i]);
-      const double out = half > 0.0 ? std::abs(r[i] - mid) / half : 0.0;
-      if (out > worst) {
-        worst = out;
-        d_.contact_link = static_cast<int>(i);
-      }
+      const double z = half > 0.0 ? band_sigmas * std::abs(r[i] - mid) / half : 0.0;
+      if (z >= kJointIsolationZ) d_.contact_link = static_cast<int>(i);  // the last one is the most distal
     }
   }
   d_.contact = d_.contact_link >= 0;

@@ -30,6 +30,9 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
     c.glr.noise_std = root.GetDouble("noise_std", 1e-12, 1.0);
     c.glr.velocity_window = root.GetIntOr("velocity_window", 1, 1, 1000);
     c.glr.velocity_order = root.GetIntOr("velocity_order", 1, 1, 2);
+    c.glr.noise_tracking_time = root.GetDoubleOr("noise_tracking_time", c.glr.noise_tracking_time, 0.0, 1e4);
+    c.glr.friction_velocity_error =
+        root.GetDoubleOr("friction_velocity_error", c.glr.friction_velocity_error, 0.0, 1e3);
   } else if (kind == "first_order") {
     c.gains.kind = ObserverKind::kFirstOrder;
     c.gains.k1 = root.GetVector("k_o", n, 1e-6, 1e6);
@@ -63,7 +66,8 @@ void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const 
     for (std::size_t i = 0; i < c.glr.windows.size(); ++i) f << (i ? ", " : "") << c.glr.windows[i];
     f << "]   # [samples]\nbaseline: " << c.glr.baseline << "   # [samples]\nnoise_std: " << c.glr.noise_std
       << "   # [rad]\nvelocity_window: " << c.glr.velocity_window << "   # [samples]\nvelocity_order: "
-      << c.glr.velocity_order << "\n";
+      << c.glr.velocity_order << "\nnoise_tracking_time: " << c.glr.noise_tracking_time
+      << "   # [s]\nfriction_velocity_error: " << c.glr.friction_velocity_error << "\n";
   } else if (c.gains.kind == ObserverKind::kFirstOrder) {
     f << "kind: first_order\n";
     list("k_o", c.gains.k1, "[1/s]");

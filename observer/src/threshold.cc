@@ -59,6 +59,8 @@ void Threshold::Band(double t, const JointVector& qd, const JointVector& scale, 
   *upper = c + half;
 }
 
+double Threshold::JointBandSigmas() const { return joint_limit > 0.0 ? std::sqrt(joint_limit) : 0.0; }
+
 Threshold LoadThreshold(const std::string& path, int n) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   Threshold th;

@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "cdi/model/arm_dynamics.h"
@@ -154,6 +155,135 @@ TEST(MomentumGlr, UnderEncoderNoiseAloneTheStatisticIsChiSquareTwo) {
   }
   EXPECT_NEAR(sum / n, 2.0, 0.25);
   EXPECT_NEAR(static_cast<double>(tail) / n, 0.01, 0.005);
+}
+
+
+// Readings of an arm at rest (no dynamics to integrate): true angles fixed,
+// each encoder with white noise σ·`scale`, velocities the backward
+// difference. Rigid: the motor holds gravity exactly. Flexible: the motor
+// angles sit where the spring holds gravity, K(θ − q) = g(q).
+std::vector<MeasuredState> AtRest(const ArmModel& arm, long samples, double sigma, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const JointVector q = (JointVector(2) << 0.4, 0.8).finished();
+  const JointVector g = GravityTorque(arm, q);
+  JointVector theta = q;
+  if (arm.flexible) {
+    for (int j = 0; j < 2; ++j) theta[j] += g[j] / arm.flexibility[static_cast<std::size_t>(j)].stiffness;
+  }
+  std::vector<MeasuredState> out;
+  for (long k = 0; k < samples; ++k) {
+    MeasuredState x;
+    x.step = k;
+    x.time = static_cast<double>(k) * 1e-3;
+    x.q = q;
+    x.theta = theta;
+    for (int j = 0; j < 2; ++j) {
+      x.q[j] += noise(rng);
+      if (arm.flexible) x.theta[j] += noise(rng);
+    }
+    if (!arm.flexible) x.theta = x.q;
+    x.qd = out.empty() ? JointVector::Zero(2) : JointVector((x.q - out.back().q) / 1e-3);
+    x.thetad = out.empty() ? JointVector::Zero(2) : JointVector((x.theta - out.back().theta) / 1e-3);
+    x.tau_motor = g;
+    x.tau_elastic = g;
+    out.push_back(x);
+  }
+  return out;
+}
+
+ArmModel FlexibleArm() {
+  ArmModel a = Arm(true);
+  a.flexible = true;
+  for (double k : {3000.0, 1500.0}) {
+    JointFlexibility f;
+    f.rotor_inertia = 0.05;
+    f.stiffness = k;
+    f.damping = 0.5;
+    a.flexibility.push_back(f);
+  }
+  return a;
+}
+
+struct NullStats {
+  double mean_g = 0, tail = 0, mean_g_encoders_only = 0;
+};
+
+// g over a long run of readings at rest; also the statistic with the
+// encoders' path alone (‖M⁻¹θ̂‖²/(σ²‖w‖²), the covariance before the β path).
+NullStats AtRestStatistic(const ArmModel& arm, const MomentumGlrConfig& c, double sigma_scale, std::uint64_t seed) {
+  const std::vector<MeasuredState> xs = AtRest(arm, 40000, c.noise_std * sigma_scale, seed);
+  MomentumGlr glr(arm, c, true, 1e-3);
+  NullStats st;
+  int n = 0;
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const double g = glr.Update(xs[k]);
+    if (k < 200) continue;
+    const JointMatrix m = MassMatrix(glr.model(), xs[k].q);
+    st.mean_g += g;
+    st.tail += g > 9.21;
+    st.mean_g_encoders_only +=
+        (m.inverse() * glr.estimate()).squaredNorm() / (c.noise_std * c.noise_std * glr.weight_norm2(0));
+    ++n;
+  }
+  st.mean_g /= n;
+  st.tail /= n;
+  st.mean_g_encoders_only /= n;
+  return st;
+}
+
+TEST(MomentumGlr, AtRestWithFrictionAndElasticJointsTheStatisticIsStillChiSquareTwo) {
+  // At rest the friction's slope is f_c/v_s = 10 N·m·s/rad: the velocity
+  // noise becomes friction noise in β; a flexible joint adds K(θ − q) on two
+  // noisy encoders. With the covariance of both paths (momentum_glr.h) g is
+  // χ²₂ again: mean 2 within 0.25, P(g > 9.21) = 1 % within 0.5 % (as the
+  // test above). Without the β path the same θ̂ reads as many times larger
+  // (mean > 4): the test would fail if the covariance left it out. The
+  // extra, conservative friction term and the noise tracking are off here:
+  // they are tested below.
+  for (bool flexible : {false, true}) {
+    ArmModel arm = flexible ? FlexibleArm() : Arm(true);
+    for (LinkParameters& l : arm.links) l.coulomb_friction = 0.1;
+    MomentumGlrConfig c;
+    c.windows = {16};
+    c.velocity_window = 8;
+    c.velocity_order = 2;
+    c.noise_tracking_time = 0.0;
+    c.friction_velocity_error = 0.0;
+    const NullStats st = AtRestStatistic(arm, c, 1.0, flexible ? 21 : 22);
+    EXPECT_NEAR(st.mean_g, 2.0, 0.25) << (flexible ? "flexible" : "rigid");
+    EXPECT_NEAR(st.tail, 0.01, 0.005) << (flexible ? "flexible" : "rigid");
+    EXPECT_GT(st.mean_g_encoders_only, 4.0) << (flexible ? "flexible" : "rigid");
+    std::printf("%s at rest: mean g %.3f, P(g > 9.21) %.4f; encoders' path alone: mean %.2f\n",
+                flexible ? "flexible" : "rigid", st.mean_g, st.tail, st.mean_g_encoders_only);
+    // The extra friction term only adds variance: g can only fall.
+    c.friction_velocity_error = 1.0;
+    EXPECT_LT(AtRestStatistic(arm, c, 1.0, flexible ? 21 : 22).mean_g, st.mean_g);
+  }
+}
+
+TEST(MomentumGlr, NoiseTrackingScalesTheCovarianceWhenTheReadingsAreNoisier) {
+  // Encoders twice as noisy as noise_std: the third-difference estimate of
+  // the variance scale reads ≈ 4 (τ = 0.2 s: ≈ 200 samples, correlated over
+  // 4, so ±20 %; 3–5 allowed) and g is χ²₂-like again (mean within 0.4);
+  // without tracking, g is 4× too large. With the nominal noise the scale
+  // stays ≈ 1 (it is never below 1).
+  const ArmModel arm = Arm(false);
+  MomentumGlrConfig c;
+  c.windows = {16};
+  c.friction_velocity_error = 0.0;
+  const NullStats tracked = AtRestStatistic(arm, c, 2.0, 31);
+  EXPECT_NEAR(tracked.mean_g, 2.0, 0.4);
+  c.noise_tracking_time = 0.0;
+  EXPECT_NEAR(AtRestStatistic(arm, c, 2.0, 31).mean_g, 8.0, 1.0);
+  c.noise_tracking_time = 0.2;
+  MomentumGlr glr(arm, c, false, 1e-3);
+  for (const MeasuredState& x : AtRest(arm, 3000, 2.0 * c.noise_std, 32)) glr.Update(x);
+  EXPECT_GT(glr.noise_scale().minCoeff(), 3.0);
+  EXPECT_LT(glr.noise_scale().maxCoeff(), 5.0);
+  MomentumGlr nominal(arm, c, false, 1e-3);
+  for (const MeasuredState& x : AtRest(arm, 3000, c.noise_std, 33)) nominal.Update(x);
+  EXPECT_LT(nominal.noise_scale().maxCoeff(), 1.5);
 }
 
 }  // namespace

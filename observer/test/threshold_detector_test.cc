@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/observer/threshold.h"
@@ -67,6 +69,28 @@ TEST(Threshold, RejectsAModelWithoutMass) {
     EXPECT_NE(std::string(e.what()).find("model_parameters"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("link 2"), std::string::npos) << e.what();
   }
+}
+
+TEST(CollisionDetector, AJointTestNamesTheMostDistalSignificantJoint) {
+  // Bands ±1 standing for ±5.74 σ (a GLR limit of 33): no joint outside.
+  // z = (4.6, 1.9): the alarm is joint 1's, link 1 even though joint 2 is
+  // further out than nothing; z = (0.6, 3.4): joint 2's torque is
+  // significant, link 2; z = (1, 1): nothing significant, link 1.
+  const JointVector lo = JointVector::Constant(2, -1.0), hi = JointVector::Constant(2, 1.0);
+  const double sigmas = std::sqrt(33.0);
+  auto link_for = [&](double z1, double z2) {
+    CollisionDetector d(2);
+    JointVector r(2);
+    r << z1 / sigmas, z2 / sigmas;
+    EXPECT_TRUE(d.Update(0.0, r, lo, hi, true, sigmas));
+    return d.detection().latch_link;
+  };
+  EXPECT_EQ(link_for(4.6, 1.9), 0);
+  EXPECT_EQ(link_for(-0.2, -1.9), 0);  // the paper job's flexible case A latch before this rule: it named link 2
+  EXPECT_EQ(link_for(0.6, 3.4), 1);
+  EXPECT_EQ(link_for(1.0, 1.0), 0);
+  CollisionDetector quiet(2);
+  EXPECT_FALSE(quiet.Update(0.0, JointVector::Zero(2), lo, hi, false, sigmas));  // no alarm, nothing outside
 }
 
 TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {

@@ -78,6 +78,9 @@ def equal_rate_section(out_dir):
         if e.get("target") != "1 per hour":
             continue
         f = sweep.fmt  # the summary's "miss" and None read as they do in the sweep's report
+        if e.get("scale") is None:  # no scale of this detector reached the rate
+            out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | none ≤ 1/h | | | | | |")
+            continue
         out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | {f(e['scale'], 'g')} | "
                    f"{f(e['fa_per_h'], '.2f')} | {f(e['p_detect'], '.2f')} | {f(e['delay_median_ms'])} | "
                    f"{f(e['limit_median_ms'])} | {f(e['ratio_median'], '.1f')} |")

@@ -187,6 +187,32 @@ void ApplyTargetRate(const std::vector<Run>& runs, bool joint, const Calibration
 
 }  // namespace
 
+double ChiSquareLevel(int dof, double p) {
+  if (dof < 1 || !(p > 0.0 && p < 1.0)) throw std::invalid_argument("ChiSquareLevel: expected dof >= 1 and 0 < p < 1");
+  // Survival Q(x): exact for even dof, Q = e^{−x/2} Σ_{k<dof/2} (x/2)^k / k!;
+  // odd dof by Wilson–Hilferty (χ²/dof)^{1/3} ≈ normal (within a few % of x
+  // at these tails).
+  auto survival = [dof](double x) {
+    if (dof % 2 == 0) {
+      double term = 1.0, sum = 1.0;
+      for (int k = 1; k < dof / 2; ++k) {
+        term *= 0.5 * x / k;
+        sum += term;
+      }
+      return std::exp(-0.5 * x) * sum;
+    }
+    const double d = dof, z = (std::cbrt(x / d) - (1.0 - 2.0 / (9.0 * d))) / std::sqrt(2.0 / (9.0 * d));
+    return 0.5 * std::erfc(z / std::sqrt(2.0));
+  };
+  double lo = 0.0, hi = 1.0;
+  while (survival(hi) > p) hi *= 2.0;
+  for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (survival(mid) > p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 double GumbelLevel(const std::vector<double>& x, double p) {
   if (x.size() < 2 || !(p > 0.0 && p < 1.0)) {
     throw std::invalid_argument("GumbelLevel: expected >= 2 block maxima and 0 < p < 1");
@@ -311,6 +337,18 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
     const bool joint = observers[i].gains.kind == ObserverKind::kMomentumGlr;
     out.push_back(joint ? FitJointTest(all[i], n, spec) : Fit(all[i], n, spec));
     if (spec.target_rate_per_hour > 0.0) ApplyTargetRate(all[i], joint, spec, &out.back());
+    if (joint && !all[i].empty() && all[i][0].t.size() > 1) {
+      // Never below what the statistic's own null law (χ² with n dof per
+      // window) exceeds at the target rate (1/h with the margin rule), per
+      // sample and window: calibration runs that happen to be quieter than
+      // the noise model (ideal sensors, or a lucky stretch) must not make a
+      // threshold the model says fires more often.
+      const double period = all[i][0].t[1] - all[i][0].t[0];
+      const double rate = spec.target_rate_per_hour > 0.0 ? spec.target_rate_per_hour : 1.0;
+      const double windows = static_cast<double>(std::max<std::size_t>(observers[i].glr.windows.size(), 1));
+      out.back().joint_limit =
+          std::max(out.back().joint_limit, ChiSquareLevel(n, rate * period / 3600.0 / windows));
+    }
   }
   return out;
 }

@@ -79,7 +79,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
       if (!setup.thresholds.empty()) {
         const Threshold& th = setup.thresholds[i];
         th.Band(x.time, x.qd, observers[i].band_scale(), &lo, &hi);
-        if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()))) {
+        if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()), th.JointBandSigmas())) {
           Detection& d = detectors[i].mutable_detection();
           d.force_estimate = EstimateDistalForce(observers[i].model(), x.q, d.collision_link, r);
         }

@@ -49,6 +49,18 @@ TEST(GumbelLevel, ChiSquareBlockMaximaGiveTheRightExceedanceRate) {
 }
 
 
+TEST(ChiSquareLevel, MatchesClosedFormsAndTables) {
+  // dof 2: Q(x) = e^{−x/2}, so x = −2 ln p exactly; dof 4: Q = e^{−x/2}(1 + x/2);
+  // dof 1 and 3 (Wilson–Hilferty) against tables: χ²₁(0.01) = 6.635,
+  // χ²₃(0.001) = 16.27, to 2 %.
+  EXPECT_NEAR(ChiSquareLevel(2, 1e-6), -2.0 * std::log(1e-6), 1e-9);
+  const double x4 = ChiSquareLevel(4, 1e-5);
+  EXPECT_NEAR(std::exp(-0.5 * x4) * (1.0 + 0.5 * x4), 1e-5, 1e-15);
+  EXPECT_NEAR(ChiSquareLevel(1, 0.01), 6.635, 0.02 * 6.635);
+  EXPECT_NEAR(ChiSquareLevel(3, 0.001), 16.27, 0.02 * 16.27);
+  EXPECT_THROW(ChiSquareLevel(0, 0.5), std::invalid_argument);
+}
+
 // Link-side inverse dynamics M q̈ + C q̇ + g + τ_f of `m`.
 JointVector LinkTorque(const ArmModel& m, const JointVector& q, const JointVector& qd, const JointVector& qdd) {
   return MassMatrix(m, q) * qdd + CoriolisMatrix(m, q, qd) * qd + GravityTorque(m, q) + JointFrictionTorque(m, qd);

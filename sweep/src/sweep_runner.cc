@@ -80,7 +80,7 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
     const ObserverTrace& ot = tr.observers[obs];
     const JointVector& r = ot.r[k];
     th.Band(t, tr.qd[k], ot.band_scale[k], &lo, &hi);
-    const bool latched = det.Update(t, r, lo, hi, th.JointAlarm(t, ot.statistic[k]));
+    const bool latched = det.Update(t, r, lo, hi, th.JointAlarm(t, ot.statistic[k]), th.JointBandSigmas());
     const Detection& d = det.detection();
     if (onset == kNone || k < onset) {
       if (t >= th.active_after) o.exposure += dt;

@@ -37,10 +37,19 @@ class CollisionDetector {
   explicit CollisionDetector(int num_joints);
   /// Evaluates one sample; returns true when a collision latches now.
   /// `joint_alarm`: a joint test (the GLR) fired; contact then even if no
-  /// single joint is outside its band, with the link of the joint furthest
-  /// out in units of its band.
+  /// single joint is outside its band. Its link, while no joint is outside
+  /// (eq. 14 as a test): a contact on link i leaves τ_e,j = 0 for every
+  /// j > i, and with the estimate's covariance Σ the generalized likelihood
+  /// ratio for τ_e,j ≠ 0 (the other joints free) is z_j² = r_j²/Σ_jj, so the
+  /// link is the most distal joint with |z_j| ≥ kJointIsolationZ, else the
+  /// first link (no torque beyond it is significant). `band_sigmas` is the
+  /// band's half-width in standard deviations of r (√joint_limit for the
+  /// GLR), which turns an excursion in band units into z.
   bool Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper,
-              bool joint_alarm = false);
+              bool joint_alarm = false, double band_sigmas = 0.0);
+  /// |z| from which a joint test names a joint's link (two-sided 0.27 %
+  /// under noise alone for each decision).
+  static constexpr double kJointIsolationZ = 3.0;
   /// Clears the latched collision (contact tracking goes on).
   void Reset();
   /// Ignores the band until time `until` [s] (e.g. while a restarted

@@ -23,15 +23,31 @@
 /// with τ_c the last sample before the window: the quadratic absorbs the
 /// slowly varying model error, θ is a step of τ_e at the window's start. For
 /// uniform sampling the least-squares θ̂ = Σ_m w_m D_m with fixed weights w,
-/// an unbiased estimate of τ_e with covariance σ² ‖w‖² M̂ M̂ᵀ. The statistic
-///   g_W = ‖M̂⁻¹ θ̂‖² / (σ² ‖w‖²)
+/// an unbiased estimate of τ_e. Its covariance under encoder noise alone
+/// (σ per reading, white; Monte Carlo test in momentum_glr_test.cc) has two
+/// paths: the angles themselves, through ∫M̂ dq (M̂ n_m), and the angles
+/// through β's velocity-dependent terms and, for a flexible arm, its
+/// elastic torque, twice integrated: θ̂ ∋ −Σ_l c_l h_l with c_l the weight of
+/// a unit impulse at sample l (c_l = Δt²(Σ_{m>l} w_m (m − l) + w_l/4)), the
+/// velocity a stencil a of the angles (e = c ⋆ a), ∂h/∂v = G (friction
+/// slope f_v + f_c/v_s sech²(v/v_s) with compensation on, plus the damping D,
+/// its largest value over the window), stiffness K:
+///   Cov(θ̂)/σ² = ‖w‖² M̂M̂ᵀ + M̂ diag(u) + diag(u) M̂ + diag(s),
+///   u_j = G_j Σw e + K_j Σw c,
+///   s_j = (G_j² + D_j²) Σe² + 2 G_j K_j Σe c + 2 K_j² Σc² + 2 K_j D_j Σe c.
+/// At rest the friction slope is f_c/v_s (10 N·m·s/rad here) and the
+/// velocity noise makes τ̂_f noise of ≈ 0.03 N·m; the elastic torque of the
+/// flexible arm carries K·√2σ ≈ 0.04 N·m: neither is small beside M̂n. The
+/// statistic
+///   g_W = θ̂ᵀ Cov(θ̂)⁻¹ θ̂
 /// is χ² with n degrees of freedom under noise alone, and its mean is
-/// n + ‖M̂⁻¹ τ_e‖² Σ s² / σ² (× the fit's efficiency) after a step at τ_c:
+/// n + τ_eᵀ Cov⁻¹ τ_e (× the fit's efficiency) after a step at τ_c:
 /// the matched filter of the statistical limit, less what the baseline fit
 /// costs. The detector reports g = max_W g_W, the estimate θ̂ of that window
 /// and its per-joint standard deviation σ ‖w‖ √(M̂M̂ᵀ)_jj (so z_j = θ̂_j / std_j).
-/// σ is the assumed encoder noise (`noise_std`; only a scale: thresholds on g
-/// are calibrated). A gap in the samples (Δt ≠ nominal) restarts the window.
+/// σ is the assumed encoder noise (`noise_std`), scaled up where the
+/// readings show more (`noise_tracking_time`); thresholds on g are
+/// calibrated. A gap in the samples (Δt ≠ nominal) restarts the window.
 /// Velocity in β: the differenced encoder velocity is noise near rest
 /// (σ_v ≈ 0.012 rad/s against the 0.01 rad/s of the Coulomb model's tanh),
 /// so Coulomb friction would switch at random while the arm stands still;
@@ -57,6 +73,23 @@ struct MomentumGlrConfig {
   /// difference (3q_k − 4q_{k−m} + q_{k−2m})/(2mΔt), exact for a quadratic
   /// q(t): no lag at a velocity reversal, noise ×1.6.
   int velocity_order = 1;
+  /// τ [s] of a running estimate of the encoders' effective noise: the
+  /// third difference of each reading, q_k − 3q_{k−1} + 3q_{k−2} − q_{k−3},
+  /// has variance 20σ² for white noise and is blind to motion (q⃛Δt³ ≈ 1e-7
+  /// rad) and to a collision (a step of q̈: Δt² × 1 rad/s²). When it shows
+  /// more noise than noise_std (a quantized encoder at rest, where the noise
+  /// dithers the reading across one level: up to δ/2 instead of δ/√12), the
+  /// covariance is scaled up by that ratio; never down. 0 = off.
+  double noise_tracking_time = 0.2;
+  /// The friction's error through the velocity estimate, counted once more
+  /// as if independent from sample to sample (× this; 0 = only the white-
+  /// noise path): a quantized encoder near rest makes that error structured
+  /// (the arm creeps between two levels, the estimate sees steps of one
+  /// level), and the stencil's white-noise path lets it cancel where it does
+  /// not. Per sample: the friction slope × σ ‖a‖ (‖a‖: the velocity
+  /// stencil's norm), through the twice-integrated path c. Where the arm
+  /// moves the slope is f_v alone and this is negligible.
+  double friction_velocity_error = 1.0;
 };
 
 class MomentumGlr {
@@ -73,10 +106,14 @@ class MomentumGlr {
   /// θ̂ of the window that gave g: the estimate of τ_e [N·m].
   const JointVector& estimate() const { return theta_; }
   /// Standard deviation of that window's θ̂_j under noise alone,
-  /// σ ‖w‖ √(M̂M̂ᵀ)_jj [N·m] (of the shortest window while none is full: +∞).
+  /// √Cov(θ̂)_jj [N·m] (of the shortest window while none is full: +∞).
   const JointVector& estimate_std() const { return std_; }
   /// W [samples] of that window (0 when g = 0).
   int window() const { return best_window_; }
+  /// Current scale of each link encoder's noise variance (≥ 1; see
+  /// noise_tracking_time), and of each motor encoder's (flexible arms).
+  JointVector noise_scale() const { return link_noise_.cwiseMax(1.0); }
+  JointVector motor_noise_scale() const { return motor_noise_.cwiseMax(1.0); }
   /// D at the last sample [N·m·s²] (for tests).
   const JointVector& integrated_balance() const { return d_; }
   /// Σ_m w_m² and Σ_m w_m s_m (= 1) of window i, for tests.
@@ -88,6 +125,25 @@ class MomentumGlr {
  private:
   // β's known force at x, with the averaged velocity (velocity_window).
   JointVector Known(const MeasuredState& x);
+  // ∂h/∂v per joint at the velocity Known() last used (friction slope and
+  // transmission damping).
+  JointVector NoiseGain() const;
+  // Updates the running noise estimate with reading x.
+  void TrackNoise(const MeasuredState& x);
+
+  // Per window, the sums the covariance needs (see the file comment).
+  struct NoiseSums {
+    double we = 0.0, wc = 0.0, ee = 0.0, ec = 0.0, cc = 0.0;
+  };
+  std::vector<NoiseSums> noise_sums_;
+  std::vector<JointVector> slope_ring_;  // NoiseGain() per sample, beside ring_
+  double stencil_norm2_ = 0.0;           // Σ a_s² of the velocity stencil [1/s²]
+  JointVector velocity_used_;
+  // Third differences of the readings (link and, flexible, motor angles).
+  std::vector<JointVector> recent_q_, recent_theta_;  // the last 3 readings, newest first
+  std::size_t recent_ = 0;
+  // Running means of d3² / (20σ²) per joint, link and motor encoders.
+  JointVector link_noise_, motor_noise_;
 
   ArmModel model_;
   MomentumGlrConfig config_;

@@ -47,6 +47,8 @@ struct Threshold {
   void Band(double t, const JointVector& qd, const JointVector& scale, JointVector* lower, JointVector* upper) const;
   /// A joint test's alarm at time t for statistic g (false before active_after).
   bool JointAlarm(double t, double g) const { return joint_limit > 0.0 && t >= active_after && g > joint_limit; }
+  /// A joint test's band half-width in standard deviations (√joint_limit; 0 otherwise).
+  double JointBandSigmas() const;
 };
 
 /// Reads a threshold file (config/thresholds/, written by cdi-calibrate).

@@ -11,7 +11,8 @@
 ///    of r − r0 against |q̇| (the band's centre moves with speed);
 ///  - K5: the largest remaining excursion, × (1 + margin) + margin_abs.
 /// Joint tests (the GLR): r0 = 0 and Threshold::joint_limit = the largest
-/// statistic after the settle × (1 + margin), or the target-rate level.
+/// statistic after the settle × (1 + margin), or the target-rate level; never
+/// below the χ² level of the statistic's null law at that rate.
 /// The seeds used here must differ from those of any evaluation.
 
 #include <cstdint>
@@ -110,6 +111,10 @@ std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const Calibrat
 std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec);
+
+/// The level x a χ² variable with `dof` degrees of freedom exceeds with
+/// probability p (exact for even dof, Wilson–Hilferty for odd).
+double ChiSquareLevel(int dof, double p);
 
 /// The level a Gumbel law fitted (method of moments) to `block_maxima`
 /// exceeds with probability `p` per block: μ − β ln(−ln(1 − p)).
