@@ -13,8 +13,21 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   ObserverConfig c;
   c.name = root.GetString("name");
-  const std::string kind = root.GetString("kind", {"first_order", "second_order", "momentum_glr"});
-  if (kind == "momentum_glr") {
+  const std::string kind =
+      root.GetString("kind", {"first_order", "second_order", "momentum_glr", "sliding_mode", "kalman"});
+  if (kind == "sliding_mode") {
+    c.gains.kind = ObserverKind::kSlidingMode;
+    c.gains.k1 = c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
+    c.sliding.t1 = root.GetVector("t1", n, 0.0, 1e6);
+    c.sliding.t2 = root.GetVector("t2", n, 0.0, 1e6);
+    c.sliding.s1 = root.GetVector("s1", n, 0.0, 1e6);
+    c.sliding.s2 = root.GetVector("s2", n, 0.0, 1e12);
+  } else if (kind == "kalman") {
+    c.gains.kind = ObserverKind::kKalman;
+    c.gains.k1 = c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
+    c.kalman.torque_rate_variance = root.GetDouble("torque_rate_variance", 1e-12, 1e12);
+    c.kalman.velocity_noise_std = root.GetDouble("velocity_noise_std", 1e-12, 1e3);
+  } else if (kind == "momentum_glr") {
     c.gains.kind = ObserverKind::kMomentumGlr;
     c.gains.k1 = c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
     const Eigen::VectorXd w = root.GetVector("windows", -1, 1.0, 10000.0);
@@ -68,6 +81,15 @@ void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const 
       << "   # [rad]\nvelocity_window: " << c.glr.velocity_window << "   # [samples]\nvelocity_order: "
       << c.glr.velocity_order << "\nnoise_tracking_time: " << c.glr.noise_tracking_time
       << "   # [s]\nfriction_velocity_error: " << c.glr.friction_velocity_error << "\n";
+  } else if (c.gains.kind == ObserverKind::kSlidingMode) {
+    f << "kind: sliding_mode\n";
+    list("t1", c.sliding.t1, "[N·m^0.5/s^0.5]");
+    list("t2", c.sliding.t2, "[N·m/s]");
+    list("s1", c.sliding.s1, "[1/s]");
+    list("s2", c.sliding.s2, "[1/s^2]");
+  } else if (c.gains.kind == ObserverKind::kKalman) {
+    f << "kind: kalman\ntorque_rate_variance: " << c.kalman.torque_rate_variance
+      << "   # [(N·m)^2/s]\nvelocity_noise_std: " << c.kalman.velocity_noise_std << "   # [rad/s]\n";
   } else if (c.gains.kind == ObserverKind::kFirstOrder) {
     f << "kind: first_order\n";
     list("k_o", c.gains.k1, "[1/s]");

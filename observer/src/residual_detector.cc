@@ -4,16 +4,28 @@ namespace cdi {
 
 ResidualDetector::ResidualDetector(const ObserverConfig& c, const ArmModel& nominal_arm, double period)
     : model_(c.Model(nominal_arm)), kind_(c.gains.kind), ones_(JointVector::Ones(nominal_arm.num_joints())) {
-  if (kind_ == ObserverKind::kMomentumGlr) {
-    glr_.emplace(model_, c.glr, c.friction_compensation, period);
-  } else {
-    observer_.emplace(model_, c.gains, c.friction_compensation, period);
+  switch (kind_) {
+    case ObserverKind::kMomentumGlr:
+      glr_.emplace(model_, c.glr, c.friction_compensation, period);
+      break;
+    case ObserverKind::kSlidingMode:
+      sliding_.emplace(model_, c.sliding, c.friction_compensation);
+      break;
+    case ObserverKind::kKalman:
+      kalman_.emplace(model_, c.kalman, c.friction_compensation);
+      break;
+    default:
+      observer_.emplace(model_, c.gains, c.friction_compensation, period);
   }
 }
 
 void ResidualDetector::Reset(const MeasuredState& x) {
   if (glr_) {
     glr_->Reset(x);
+  } else if (sliding_) {
+    sliding_->Reset(x);
+  } else if (kalman_) {
+    kalman_->Reset(x);
   } else {
     observer_->Reset(x);
   }
@@ -24,11 +36,16 @@ const JointVector& ResidualDetector::Update(const MeasuredState& x) {
     glr_->Update(x);
     return glr_->estimate();
   }
+  if (sliding_) return sliding_->Update(x);
+  if (kalman_) return kalman_->Update(x);
   return observer_->Update(x);
 }
 
 const JointVector& ResidualDetector::residual() const {
-  return glr_ ? glr_->estimate() : observer_->residual();
+  if (glr_) return glr_->estimate();
+  if (sliding_) return sliding_->residual();
+  if (kalman_) return kalman_->residual();
+  return observer_->residual();
 }
 
 }  // namespace cdi

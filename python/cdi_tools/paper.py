@@ -20,7 +20,9 @@ CASES = {"A": "config/scenarios/paper_case_a.yaml", "B": "config/scenarios/paper
 OBSERVERS = {"first_order": "config/observers/first_order.yaml",
              "second_order": "config/observers/second_order.yaml",
              "second_order_low_gain": "config/observers/second_order_low_gain.yaml",
-             "momentum_glr": "config/observers/momentum_glr.yaml"}
+             "momentum_glr": "config/observers/momentum_glr.yaml",
+             "sliding_mode": "config/observers/sliding_mode.yaml",  # peers from the literature
+             "kalman": "config/observers/kalman.yaml"}
 SENSORS = {"ideal": "config/sensors/ideal.yaml", "realistic": "config/sensors/realistic.yaml"}
 ONSET_S = 6.0
 # Paper Figs. 8-11 (second order = the paper's r_new, first order = r_old);

@@ -42,8 +42,9 @@
 namespace cdi {
 
 /// The detector families (the number is observer_status_t.observer_kind).
-/// kMomentumGlr is not a MomentumObserver: see momentum_glr.h.
-enum class ObserverKind { kFirstOrder = 1, kSecondOrder = 2, kMomentumGlr = 3 };
+/// kMomentumGlr is not a MomentumObserver: see momentum_glr.h; the peers
+/// from the literature: sliding_mode_observer.h, kalman_momentum_observer.h.
+enum class ObserverKind { kFirstOrder = 1, kSecondOrder = 2, kMomentumGlr = 3, kSlidingMode = 4, kKalman = 5 };
 
 /// Diagonal gains, one entry per joint. First order: k1 = K_O, k2 = k3 = 0.
 struct ObserverGains {

@@ -7,8 +7,10 @@
 
 #include "cdi/model/arm_model.h"
 #include "cdi/model/arm_parameters.h"
+#include "cdi/observer/kalman_momentum_observer.h"
 #include "cdi/observer/momentum_glr.h"
 #include "cdi/observer/momentum_observer.h"
+#include "cdi/observer/sliding_mode_observer.h"
 
 namespace cdi {
 
@@ -16,6 +18,8 @@ struct ObserverConfig {
   std::string name;
   ObserverGains gains;           ///< kind, and the observers' gains
   MomentumGlrConfig glr;         ///< kind kMomentumGlr: the test's windows and noise scale
+  SlidingModeGains sliding;      ///< kind kSlidingMode
+  KalmanObserverConfig kalman;   ///< kind kKalman
   bool friction_compensation = true;
   double model_mass_scale = 1.0;      ///< observer model mass = nominal mass × this
   double model_friction_scale = 1.0;  ///< observer model friction = nominal × this
@@ -40,6 +44,8 @@ struct ObserverConfig {
 
 /// first_order: key k_o [1/s]; second_order: k1 [1/s], k2 [1/s²], k3 [1/s];
 /// momentum_glr: windows [samples], baseline [samples], noise_std [rad];
+/// sliding_mode: t1, t2, s1, s2 per joint; kalman: torque_rate_variance
+/// [(N·m)²/s], velocity_noise_std [rad/s];
 /// model_friction_scale is optional (default 1).
 ObserverConfig LoadObserverConfig(const std::string& path, int num_joints);
 /// Writes `config` in the format LoadObserverConfig reads (numbers exact to

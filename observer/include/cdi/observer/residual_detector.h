@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// Every detector cdi runs behind one face: a momentum observer (first or
-/// second order, momentum_observer.h) or the position-based GLR
-/// (momentum_glr.h), built from its ObserverConfig on the nominal arm.
+/// second order, momentum_observer.h), the position-based GLR
+/// (momentum_glr.h), or a peer from the literature (sliding mode, Kalman),
+/// built from its ObserverConfig on the nominal arm.
 /// Each sample gives r, an estimate of τ_e [N·m] (the observer's residual,
 /// or the GLR's θ̂), and per joint the scale its band is measured in: 1 for
 /// the observers (their band is eq. 15 in N·m), the standard deviation of θ̂
@@ -39,6 +40,8 @@ class ResidualDetector {
   ObserverKind kind_;
   std::optional<MomentumObserver> observer_;
   std::optional<MomentumGlr> glr_;
+  std::optional<SlidingModeObserver> sliding_;
+  std::optional<KalmanMomentumObserver> kalman_;
   JointVector ones_;
 };
 

@@ -1,0 +1,52 @@
+#include "cdi/observer/sliding_mode_observer.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "cdi/model/arm_dynamics.h"
+#include "cdi/observer/momentum_observer.h"
+
+namespace cdi {
+
+SlidingModeObserver::SlidingModeObserver(const ArmModel& model, const SlidingModeGains& gains,
+                                         bool friction_compensation)
+    : model_(model), gains_(gains), friction_compensation_(friction_compensation) {
+  const int n = model_.num_joints();
+  if (gains_.t1.size() != n || gains_.t2.size() != n || gains_.s1.size() != n || gains_.s2.size() != n) {
+    throw std::invalid_argument("SlidingModeObserver: expected " + std::to_string(n) + " gains per parameter");
+  }
+  r_ = p_hat_ = last_h_ = JointVector::Zero(n);
+}
+
+void SlidingModeObserver::Reset(const MeasuredState& x) {
+  p_hat_ = MassMatrix(model_, x.q) * x.qd;
+  last_h_ = KnownForce(model_, x, friction_compensation_);
+  r_.setZero();
+  last_time_ = x.time;
+  initialized_ = true;
+}
+
+const JointVector& SlidingModeObserver::Update(const MeasuredState& x) {
+  if (!initialized_) {
+    Reset(x);
+    return r_;
+  }
+  const double dt = x.time - last_time_;
+  if (!(dt > 0.0)) throw std::invalid_argument("SlidingModeObserver::Update: time must increase");
+  const JointVector p = MassMatrix(model_, x.q) * x.qd;
+  const JointVector h = KnownForce(model_, x, friction_compensation_);
+  JointVector impulse = 0.5 * dt * (last_h_ + h);
+  if (!model_.flexible) impulse += dt * x.tau_motor;
+  for (int i = 0; i < model_.num_joints(); ++i) {
+    const double e = p[i] - (p_hat_[i] + impulse[i] + dt * r_[i]);  // after the known impulse and r
+    const double sgn = (e > 0.0) - (e < 0.0);
+    p_hat_[i] += impulse[i] + dt * (gains_.t1[i] * std::sqrt(std::abs(e)) * sgn + gains_.s1[i] * e + r_[i]);
+    r_[i] += dt * (gains_.t2[i] * sgn + gains_.s2[i] * e);
+  }
+  last_h_ = h;
+  last_time_ = x.time;
+  return r_;
+}
+
+}  // namespace cdi
