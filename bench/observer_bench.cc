@@ -18,7 +18,8 @@ namespace {
 
 std::string Src(const std::string& p) { return std::string(CDI_SOURCE_DIR) + "/" + p; }
 
-constexpr const char* kDetectors[] = {"first_order", "second_order", "second_order_low_gain", "momentum_glr"};
+constexpr const char* kDetectors[] = {"first_order", "second_order", "second_order_low_gain", "momentum_glr",
+                                      "sliding_mode", "kalman"};
 
 ClosedLoopSetup Base(const std::string& arm, const std::string& sensor) {
   ClosedLoopSetup s;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 #include "cdi/sim/calibration.h"
 #include "cdi/sim/closed_loop.h"
@@ -88,20 +89,23 @@ TEST(ObserverClosedLoop, PaperCasesAreIsolatedToTheRightLink) {
 }
 
 TEST(ObserverClosedLoop, NoFalseAlarmInSixtySecondsAtCalibratedAndInBetweenSpeeds) {
-  // Realistic sensors and +3 % mass error; calibrated (constant r0, widened
-  // band; the GLR: its limit on g) at 0.5, 1, 2, 3 rad/s with seeds 101, 102,
-  // the observers by the margin rule, the GLR for 1 false alarm per hour
-  // (extreme values; by the margin rule the flexible arm's GLR had one at
-  // 2.5 rad/s); evaluated with seeds 1–7.
+  // Realistic sensors and +3 % mass error (identified by the calibration);
+  // calibrated (constant r0, widened band; the GLR: its limit on g) at 0.5,
+  // 1, 2, 3 rad/s with seeds 101, 102, the observers and the peers (sliding
+  // mode, Kalman) by the margin rule, the GLR for 1 false alarm per hour
+  // (extreme values, never below χ²₂ at that rate); evaluated with seeds 1–7.
   const SensorProfile realistic = LoadSensorProfile(SourcePath("config/sensors/realistic.yaml"));
   for (const ArmCase& a : kArms) {
     ClosedLoopSetup s = PaperSetup(a.load(), "config/scenarios/free_motion.yaml");
     s.sensor = realistic;
+    for (const char* peer : {"sliding_mode", "kalman"}) {
+      s.observers.push_back(LoadObserverConfig(SourcePath(std::string("config/observers/") + peer + ".yaml"), 2));
+    }
+    std::vector<Threshold> th = CalibrateAll(s, CalibrationSpec{});  // one set of runs for the band detectors
     s.observers.push_back(LoadObserverConfig(SourcePath("config/observers/momentum_glr.yaml"), 2));
     CalibrationSpec for_rate;
     for_rate.target_rate_per_hour = 1.0;
-    const std::vector<Threshold> th = {Calibrate(s, 0, CalibrationSpec{}), Calibrate(s, 1, CalibrationSpec{}),
-                                       Calibrate(s, 2, for_rate)};
+    th.push_back(Calibrate(s, s.observers.size() - 1, for_rate));
     std::uint64_t seed = 1;
     for (double v : {0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0}) {
       ClosedLoopSetup e = s;
