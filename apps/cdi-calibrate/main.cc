@@ -3,8 +3,9 @@
 /// controller, in process, at several speeds and noise seeds
 /// (see cdi/sim/calibration.h for the fit). First it identifies the
 /// observer's link parameters from the same runs (--no-identify: keep the
-/// config's model); the file carries that model. Use seeds that differ from
-/// the evaluation's.
+/// config's model); the file carries that model. From --log recordings it
+/// does not identify (they carry no commanded motion). Use seeds that differ
+/// from the evaluation's.
 ///   cdi-calibrate --arm A --observer O --sensor S --out th.yaml
 ///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2] [--target-rate 1]
 /// Or from recordings instead of simulation (a lab's collision-free runs,
@@ -117,7 +118,7 @@ int main(int argc, char** argv) {
     for (auto sd : spec.seeds) c << " " << sd;
     c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin
       << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed
-      << (spec.identify_model ? ", model identified from the runs" : ", the observer's own model");
+      << (spec.identify_model && recordings.empty() ? ", model identified from the runs" : ", the observer's own model");
     SaveThreshold(th, out, c.str());
     std::printf("cdi-calibrate: wrote %s (mode %s, K5 =", out.c_str(), BandModeName(th.mode));
     for (Eigen::Index i = 0; i < th.k5.size(); ++i) std::printf(" %.4g", th.k5[i]);

@@ -254,8 +254,8 @@ Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverCon
                                           const std::vector<std::vector<MeasuredState>>& references,
                                           double period, const CalibrationSpec& spec) {
   if (!spec.identify_model) return Eigen::VectorXd();
-  if (!references.empty() && references.size() != recordings.size()) {
-    throw std::invalid_argument("IdentifyDynamicParameters: expected one reference per recording");
+  if (references.size() != recordings.size()) {
+    throw std::invalid_argument("IdentifyDynamicParameters: expected one reference (the commanded motion) per recording");
   }
   ObserverConfig prior = detector;
   prior.identified_parameters.resize(0);
@@ -284,7 +284,7 @@ Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverCon
   std::size_t used = 0;
   for (std::size_t j = 0; j < recordings.size(); ++j) {
     const std::vector<MeasuredState> rec = SmoothedVelocities(recordings[j], spec.identification_smoothing);
-    const std::vector<MeasuredState>& reg = references.empty() ? rec : references[j];
+    const std::vector<MeasuredState>& reg = references[j];
     if (rec.empty()) continue;
     if (reg.size() != rec.size()) throw std::invalid_argument("IdentifyDynamicParameters: reference length");
     residual.Reset(rec.front());
@@ -360,6 +360,11 @@ std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<Obs
                                       const std::vector<Recording>& recordings, double period,
                                       const CalibrationSpec& spec) {
   const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
+  // Without the commanded motion there is no unbiased regressor (the
+  // measured one correlates with r through the closed loop): the detectors
+  // keep their configured model.
+  CalibrationSpec fit_spec = spec;
+  if (references.empty()) fit_spec.identify_model = false;
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> fitted;  // prior π, identified π
   std::vector<ObserverConfig> identified;
   for (const ObserverConfig& c : observers) {
@@ -368,7 +373,7 @@ std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<Obs
     const Eigen::VectorXd p0 = DynamicParameters(prior.Model(arm));
     auto hit = std::find_if(fitted.begin(), fitted.end(), [&](const auto& f) { return f.first == p0; });
     if (hit == fitted.end()) {
-      fitted.emplace_back(p0, IdentifyDynamicParameters(arm, prior, samples, references, period, spec));
+      fitted.emplace_back(p0, IdentifyDynamicParameters(arm, prior, samples, references, period, fit_spec));
       hit = fitted.end() - 1;
     }
     identified.push_back(prior.Identified(hit->second));

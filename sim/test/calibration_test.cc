@@ -100,6 +100,11 @@ TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
       spec.reversal_motions = {sine};
       spec.identify_model = false;
       EXPECT_EQ(Calibrate(s, 0, spec).model_parameters.size(), 0);
+      // Identification needs the commanded motion beside each recording.
+      spec.identify_model = true;
+      MeasuredState x;
+      x.q = x.qd = x.theta = x.thetad = x.tau_motor = x.tau_elastic = JointVector::Zero(2);
+      EXPECT_THROW(IdentifyDynamicParameters(arm, o, {{x, x}}, {}, 1e-3, spec), std::invalid_argument);
       spec.identify_model = true;
       const Threshold th = Calibrate(s, 0, spec);
       ASSERT_EQ(th.model_parameters.size(), kParametersPerLink * 2);

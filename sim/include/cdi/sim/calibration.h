@@ -65,8 +65,10 @@ struct CalibrationSpec {
   /// inertia moved by 80 %, where the reference gives 3 %). r itself comes
   /// from the measured samples with the velocity replaced by the central
   /// difference of the angles over ±`identification_smoothing` samples.
-  /// Recordings without a known reference (CalibrateFromRecordings) use their
-  /// own smoothed samples for the regressor too. With the regressor's
+  /// Recordings without the commanded motion (CalibrateFromRecordings) are
+  /// not identified: the detectors keep their configured model (an imported
+  /// recording whose regressor came from its own samples named the wrong link
+  /// in test_import_plot). With the regressor's
   /// columns normalized to unit norm, the normal equations get a ridge of
   /// `identification_ridge`: a combination the motions do not excite (whose
   /// columns cancel) stays at the model's values. Thresholds are then fitted
@@ -87,9 +89,10 @@ inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
 /// The identified dynamic parameters π (see CalibrationSpec::identify_model)
 /// of `detector`'s model of `arm`, from collision-free recordings sampled at
 /// `period`, with the commanded motion at the same instants (`references`,
-/// one per recording, or empty: unknown); the first `spec.settle` s of each
-/// are left out. Empty when spec.identify_model is false. Throws
-/// std::runtime_error if the fit is not finite or gives a link a mass ≤ 0.
+/// one per recording); the first `spec.settle` s of each are left out. Empty
+/// when spec.identify_model is false. Throws std::invalid_argument without
+/// one reference per recording, std::runtime_error if the fit is not finite
+/// or gives a link a mass ≤ 0.
 Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
                                           const std::vector<std::vector<MeasuredState>>& references,
@@ -104,10 +107,11 @@ Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const Calib
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
 /// Calibrates every observer from recorded collision-free samples (a lab's
-/// own recordings, e.g. imported with cdi-import): the model is identified
-/// from them, then each recording is run through the observers as
-/// cdi-observer would; constant r0 (a recording has no known period), the
-/// rest as above; `settle` counts from each recording's first sample.
+/// own recordings, e.g. imported with cdi-import): each recording is run
+/// through the observers as cdi-observer would, with their configured model
+/// (a recording carries no commanded motion to identify against); constant
+/// r0 (a recording has no known period), the rest as above; `settle` counts
+/// from each recording's first sample.
 std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec);
