@@ -43,8 +43,7 @@ const JointVector& KalmanMomentumObserver::Update(const MeasuredState& x) {
   const JointMatrix m = MassMatrix(model_, x.q);
   const JointVector z = m * x.qd;
   const JointVector h = KnownForce(model_, x, friction_compensation_);
-  JointVector impulse = 0.5 * dt * (last_h_ + h);
-  if (!model_.flexible) impulse += dt * x.tau_motor;
+  const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);
   const JointMatrix mmt = m * m.transpose();
   const double sv2 = config_.velocity_noise_std * config_.velocity_noise_std;
   for (int j = 0; j < model_.num_joints(); ++j) {

@@ -199,8 +199,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
   if (config_.noise_tracking_time > 0.0) TrackNoise(x);
   const JointMatrix m = MassMatrix(model_, x.q);
   const JointVector h = Known(x);
-  JointVector impulse = 0.5 * dt * (last_h_ + h);  // ∫β over the interval
-  if (!model_.flexible) impulse += dt * x.tau_motor;
+  const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);  // ∫β over the interval
   const JointVector i1 = i1_ + impulse;
   // D_k = D_{k−1} + ∫ M̂ dq − ∫ I1 dt (both by the trapezoid rule).
   d_ += 0.5 * (last_m_ + m) * (x.q - last_q_) - 0.5 * dt * (i1_ + i1);

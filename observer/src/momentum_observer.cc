@@ -84,8 +84,7 @@ const JointVector& MomentumObserver::Update(const MeasuredState& x) {
   const JointVector p = Momentum(x);
   const JointVector h = KnownForce(x);
   // Held motor torque acts on the links only for a rigid arm.
-  JointVector impulse = 0.5 * dt * (last_h_ + h);
-  if (!model_.flexible) impulse += dt * x.tau_motor;
+  const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);
   const JointVector u = (p - last_p_ - impulse) / dt;
   for (int i = 0; i < model_.num_joints(); ++i) {
     const auto j = static_cast<std::size_t>(i);

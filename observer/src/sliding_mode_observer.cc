@@ -36,8 +36,7 @@ const JointVector& SlidingModeObserver::Update(const MeasuredState& x) {
   if (!(dt > 0.0)) throw std::invalid_argument("SlidingModeObserver::Update: time must increase");
   const JointVector p = MassMatrix(model_, x.q) * x.qd;
   const JointVector h = KnownForce(model_, x, friction_compensation_);
-  JointVector impulse = 0.5 * dt * (last_h_ + h);
-  if (!model_.flexible) impulse += dt * x.tau_motor;
+  const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);
   for (int i = 0; i < model_.num_joints(); ++i) {
     const double e = p[i] - (p_hat_[i] + impulse[i] + dt * r_[i]);  // after the known impulse and r
     const double sgn = (e > 0.0) - (e < 0.0);

@@ -95,6 +95,17 @@ class MomentumObserver {
 /// for a flexible arm] [N·m]. Shared by the observers and the GLR.
 JointVector KnownForce(const ArmModel& model, const MeasuredState& x, bool friction_compensation);
 
+/// ∫β over the interval that ends at sample x (step 1 of the
+/// discretization above): Δt·τ for the held motor torque of a rigid arm
+/// (exact) and the trapezoid (Δt/2)(h_prev + h) for the state-dependent
+/// rest [N·m·s]. Shared by every detector.
+inline JointVector KnownImpulse(const ArmModel& model, const MeasuredState& x, const JointVector& h_prev,
+                                const JointVector& h, double dt) {
+  JointVector impulse = 0.5 * dt * (h_prev + h);
+  if (!model.flexible) impulse += dt * x.tau_motor;
+  return impulse;
+}
+
 /// Analytic continuous step response of r to a unit step in τ_e for one joint
 /// of the observer form above, at time t ≥ 0 after the step (for tests and
 /// the reference).
