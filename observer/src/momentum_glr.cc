@@ -92,6 +92,11 @@ MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config,
   q_hist_.resize(static_cast<std::size_t>(config_.velocity_order * config_.velocity_window + 1));
   theta_hist_.resize(q_hist_.size());
   const int nj = model_.num_joints();
+  stiffness_ = damping_ = JointVector::Zero(nj);
+  for (int j = 0; j < nj && model_.flexible; ++j) {
+    stiffness_[j] = model_.flexibility[static_cast<std::size_t>(j)].stiffness;
+    damping_[j] = model_.flexibility[static_cast<std::size_t>(j)].damping;
+  }
   theta_ = d_ = i1_ = JointVector::Zero(nj);
   std_ = JointVector::Constant(nj, std::numeric_limits<double>::infinity());
 }
@@ -134,9 +139,8 @@ JointVector MomentumGlr::NoiseGain() const {
       const double t = std::tanh(velocity_used_[j] / model_.coulomb_smoothing_velocity);
       g[j] = l.viscous_friction + l.coulomb_friction / model_.coulomb_smoothing_velocity * (1.0 - t * t);
     }
-    if (model_.flexible) g[j] += model_.flexibility[static_cast<std::size_t>(j)].damping;
   }
-  return g;
+  return g + damping_;
 }
 
 void MomentumGlr::Reset(const MeasuredState& x) {
@@ -219,13 +223,8 @@ double MomentumGlr::Update(const MeasuredState& x) {
   std_.setConstant(std::numeric_limits<double>::infinity());
   const double s2 = config_.noise_std * config_.noise_std;
   const int nj = model_.num_joints();
-  JointVector th(nj), stiffness = JointVector::Zero(nj), damping = JointVector::Zero(nj);
-  if (model_.flexible) {
-    for (int j = 0; j < nj; ++j) {
-      stiffness[j] = model_.flexibility[static_cast<std::size_t>(j)].stiffness;
-      damping[j] = model_.flexibility[static_cast<std::size_t>(j)].damping;
-    }
-  }
+  JointVector th(nj);
+  const JointVector lq = noise_scale(), lt = motor_noise_scale();
   JointVector slope = JointVector::Zero(nj);  // max of ∂h/∂v over the window so far
   std::size_t scanned = 0;
   JointMatrix cov(nj, nj);
@@ -245,10 +244,9 @@ double MomentumGlr::Update(const MeasuredState& x) {
     // Cov(θ̂)/σ² = ‖w‖² M Λ Mᵀ + M Λ diag(u) + diag(u) Λ M + diag(λ s): see
     // the header (Λ: the link encoders' noise scales, λ_θ the motors').
     const NoiseSums& ns = noise_sums_[i];
-    const JointVector lq = noise_scale(), lt = motor_noise_scale();
     cov = norm2_[i] * (m * lq.asDiagonal() * m.transpose());
     for (int j = 0; j < nj; ++j) {
-      const double gj = slope[j], kj = stiffness[j], dj = damping[j];
+      const double gj = slope[j], kj = stiffness_[j], dj = damping_[j];
       const double u = gj * ns.we + kj * ns.wc;
       cov.row(j) += lq[j] * u * m.row(j);
       cov.col(j) += lq[j] * u * m.col(j);

@@ -64,7 +64,7 @@ inline std::vector<MeasuredState> Simulate(const ArmModel& arm, const JointVecto
 }
 
 // Readings of an arm at rest (no dynamics to integrate): true angles fixed,
-// each encoder with white noise σ·`scale`, velocities the backward
+// each encoder with white noise σ, velocities the backward
 // difference. Rigid: the motor holds gravity exactly. Flexible: the motor
 // angles sit where the spring holds gravity, K(θ − q) = g(q).
 inline std::vector<MeasuredState> AtRest(const ArmModel& arm, long samples, double sigma, std::uint64_t seed) {

@@ -138,6 +138,7 @@ class MomentumGlr {
   std::vector<NoiseSums> noise_sums_;
   std::vector<JointVector> slope_ring_;  // NoiseGain() per sample, beside ring_
   double stencil_norm2_ = 0.0;           // Σ a_s² of the velocity stencil [1/s²]
+  JointVector stiffness_, damping_;       // K, D per joint (flexible; zero for a rigid arm)
   JointVector velocity_used_;
   // Third differences of the readings (link and, flexible, motor angles).
   std::vector<JointVector> recent_q_, recent_theta_;  // the last 3 readings, newest first
