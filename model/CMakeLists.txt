@@ -3,6 +3,7 @@
 # reference trajectories. Eigen only; no Simbody, no LCM.
 cdi_add_library(model
   SOURCES src/arm_model.cc src/arm_dynamics.cc src/arm_parameters.cc src/trajectory.cc
+          src/serial_chain.cc
   PUBLIC_DEPS cdi::common Eigen3::Eigen)
 
 cdi_add_test(model_test

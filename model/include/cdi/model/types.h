@@ -8,7 +8,7 @@
 namespace cdi {
 
 /// Largest number of joints any cdi arm may have.
-inline constexpr int kMaxJoints = 6;
+inline constexpr int kMaxJoints = 8;
 
 /// Joint-space vector (angles [rad], velocities [rad/s], torques [N·m], ...).
 using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
