@@ -21,6 +21,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Simbody REQUIRED)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode)
 find_package(yaml-cpp REQUIRED)
+# Pinocchio's C++ library from its official wheel (scripts/requirements.txt),
+# found under the venv's cmeel.prefix (scripts/build.sh puts it on the prefix path).
+set(Boost_NO_WARN_NEW_VERSIONS ON)  # the wheel's Boost is newer than this CMake's FindBoost
+find_package(pinocchio 4 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(lcm 1.5 REQUIRED)
 include(${LCM_USE_FILE})  # lcm_wrap_types, lcm_add_library
