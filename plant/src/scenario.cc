@@ -10,7 +10,7 @@
 
 namespace cdi {
 
-double ForceSpec::Magnitude(double t) const {
+double ProfileMagnitude(ForceProfile profile, double onset, double duration, double rise_time, double t) {
   if (t < onset) return 0.0;
   const double s = t - onset;
   switch (profile) {
@@ -25,6 +25,8 @@ double ForceSpec::Magnitude(double t) const {
   }
   return 0.0;
 }
+
+double ForceSpec::Magnitude(double t) const { return ProfileMagnitude(profile, onset, duration, rise_time, t); }
 
 Scenario LoadScenario(const std::string& path, const ArmModel& arm) {
   const ConfigNode root = ConfigNode::LoadFile(path);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "cdi/model/arm_dynamics.h"
+#include "simbody_integration.h"
 
 namespace cdi {
 namespace {
@@ -178,23 +179,7 @@ struct SimbodyArmPlant::Impl {
     SimTK::Force::Custom(force_subsystem, arm_forces);  // takes ownership
     motor = std::make_unique<SimTK::Force::DiscreteForces>(force_subsystem, matter);
     system.realizeTopology();
-    switch (options.integrator) {
-      case PlantIntegrator::kRungeKuttaMerson:
-        integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
-        break;
-      case PlantIntegrator::kRungeKutta3:
-        integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
-        break;
-      case PlantIntegrator::kRungeKutta2:
-        integrator = std::make_unique<SimTK::RungeKutta2Integrator>(system);
-        break;
-      case PlantIntegrator::kSemiExplicitEuler2:
-        integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
-        break;
-    }
-    integrator->setAccuracy(options.accuracy);
-    integrator->setAllowInterpolation(false);
-    integrator->setReturnEveryInternalStep(false);
+    integrator = plant_internal::MakeIntegrator(system, options);
     for (const ForceSpec& fs : forces) {
       breakpoints.push_back(fs.onset);
       if (fs.profile == ForceProfile::kRamp) breakpoints.push_back(fs.onset + fs.rise_time);
@@ -209,17 +194,7 @@ struct SimbodyArmPlant::Impl {
   const SimTK::State& state() const { return integrator->getState(); }
 };
 
-namespace {
-// Integrates to exactly t. After a reinitialize() the first stepTo() only
-// reports StartOfContinuousInterval, so keep stepping until t is reached;
-// t is also the scheduled event time, so no step crosses it.
-void AdvanceTo(SimTK::Integrator& integrator, double t) {
-  for (int guard = 0; integrator.getTime() < t; ++guard) {
-    if (guard > 1000000) throw std::runtime_error("SimbodyArmPlant: integrator stalled");
-    integrator.stepTo(t, t);
-  }
-}
-}  // namespace
+using plant_internal::AdvanceTo;
 
 namespace {
 struct IntegratorName {

@@ -10,12 +10,14 @@ work=$(mktemp -d /tmp/cdi-install-XXXXXX)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 cp -r "$src/examples/embed_observer" "$work/example"
-# Only the prefix (and the system) is searched: no path into the source or build tree.
-cmake -S "$work/example" -B "$work/example-build" -DCMAKE_PREFIX_PATH="$work/prefix" \
+# Only the prefix, the system and the wheels' prefix (Pinocchio) are searched:
+# no path into the source or build tree other than the venv the wheels live in.
+site=$("$src/.venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+cmake -S "$work/example" -B "$work/example-build" -DCMAKE_PREFIX_PATH="$work/prefix;$site/cmeel.prefix" \
   -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >/dev/null
-if grep -rq -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/prefix/lib/cmake/cdi"; then
+if grep -r -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/prefix/lib/cmake/cdi" | grep -vq "$src/.venv/"; then
   echo "install.example: the example's build or the installed package refers to the source or build tree" >&2
-  grep -rn -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/prefix/lib/cmake/cdi" | head >&2
+  grep -rn -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/prefix/lib/cmake/cdi" | grep -v "$src/.venv/" | head >&2
   exit 1
 fi
 cmake --build "$work/example-build" >/dev/null

@@ -19,6 +19,10 @@ namespace cdi {
 ///  - half_sine: sin(π (t − onset)/duration) on [onset, onset + duration), else 0
 enum class ForceProfile { kStep, kRamp, kPulse, kHalfSine };
 
+/// The profile factor in [0, 1] at time t [s] of a force with that onset [s],
+/// duration [s] (pulse, half_sine) and rise time [s] (ramp).
+double ProfileMagnitude(ForceProfile profile, double onset, double duration, double rise_time, double t);
+
 /// A point force on one link.
 struct ForceSpec {
   int link = 0;                          ///< 0-based link index

@@ -1,0 +1,140 @@
+#pragma once
+/// @file
+/// The plant for any spatial serial arm: a Simbody multibody model built
+/// from a SerialChain (model/serial_chain.h), independent of the
+/// detectors' Pinocchio model (model/chain_dynamics.h).
+///
+/// Joint i is a Pin (revolute) or Slider (prismatic) mobilizer whose
+/// inboard frame is the joint frame (URDF <origin>) turned so that the
+/// mobilizer's axis (Pin: z, Slider: x) lies along the joint's axis, and
+/// whose outboard frame is the same turn in the child link: the link frame
+/// is the URDF link frame. The link's own body carries its mass
+/// properties; each welded part is a body of its own on a Weld mobilizer.
+/// Gravity is Force::Gravity along the chain's vector (−z for the shipped
+/// robots). Flexible joints: rotor i is a body on a Pin to Ground with
+/// inertia B_i about the pin (no inertial coupling with the links, the
+/// Spong model), coupled by +τ_t = K(θ − q) + D(θ̇ − q̇) on link mobility i
+/// and −τ_t on rotor mobility i.
+///
+/// Friction, the motor torque as a discrete force held over each control
+/// period (zero-order hold), breakpoints of force profiles and the
+/// integrator are as in SimbodyArmPlant (simbody_arm.h). For a planar arm
+/// made a chain by ToSerialChain, this plant computes what SimbodyArmPlant
+/// computes, bit for bit (tested).
+///
+/// External forces are 3-D point forces on any link; the obstacle is a
+/// wall (a half-space) that every link's collision spheres touch through
+/// Simbody's compliant contact (Hertz elastic force, Hunt–Crossley
+/// dissipation, frictionless).
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "cdi/model/serial_chain.h"
+#include "cdi/model/types.h"
+#include "cdi/plant/scenario.h"
+#include "cdi/plant/simbody_arm.h"
+
+namespace cdi {
+
+/// A prescribed point force on one link of a chain.
+struct ChainForce {
+  int link = 0;                                          ///< 0-based (the body of joint `link`)
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();       ///< application point, link frame [m]
+  bool body_fixed_direction = true;                      ///< `vector` in the link frame (else world)
+  Eigen::Vector3d vector = Eigen::Vector3d::Zero();      ///< full force [N]
+  ForceProfile profile = ForceProfile::kStep;
+  double onset = 0.0;      ///< [s]
+  double duration = 0.0;   ///< pulse / half_sine length [s]
+  double rise_time = 0.0;  ///< ramp rise time [s]
+
+  /// Profile factor in [0, 1] at time t [s].
+  double Magnitude(double t) const { return ProfileMagnitude(profile, onset, duration, rise_time, t); }
+};
+
+/// A wall the links' collision spheres can hit. With appear_time > 0 it
+/// stands out of reach until then (something entering the workspace).
+struct ChainObstacle {
+  Eigen::Vector3d wall_point = Eigen::Vector3d::Zero();      ///< a point of the surface, world [m]
+  Eigen::Vector3d wall_normal = -Eigen::Vector3d::UnitX();   ///< outward unit normal (into free space)
+  double stiffness = 1e6;      ///< Hertz modulus [Pa]
+  double dissipation = 0.5;    ///< Hunt–Crossley dissipation [s/m]
+  double appear_time = 0.0;    ///< in place from this time on [s]
+};
+
+/// One active external force on a chain, evaluated (ground truth).
+struct ChainAppliedForce {
+  int link = 0;                                          ///< 0-based
+  bool from_obstacle = false;                            ///< contact force (else prescribed)
+  Eigen::Vector3d point_in_link = Eigen::Vector3d::Zero();  ///< [m]
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();    ///< [m]
+  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();    ///< [N]
+};
+
+class SimbodyChainPlant {
+ public:
+  /// @param chain the arm (validated by ValidateSerialChain)
+  /// @param forces prescribed forces; their links must exist
+  /// @param obstacle a wall, or none
+  /// @throws std::invalid_argument for an invalid chain, a force on a link
+  ///         that does not exist, or a wall normal that is not a unit vector
+  SimbodyChainPlant(const SerialChain& chain, std::vector<ChainForce> forces,
+                    const std::optional<ChainObstacle>& obstacle, const PlantOptions& options);
+  ~SimbodyChainPlant();
+  SimbodyChainPlant(const SimbodyChainPlant&) = delete;
+  SimbodyChainPlant& operator=(const SimbodyChainPlant&) = delete;
+
+  /// Sets time 0 and the state; for a rigid chain theta/thetad are ignored.
+  /// @throws std::invalid_argument on wrong sizes
+  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta,
+             const JointVector& thetad);
+  /// Sets time 0, links at (q, q̇), and for flexible joints the motors where
+  /// the springs carry Simbody's own C q̇ + g + τ_f at q̈ = 0 (θ̇ = q̇).
+  void ResetOnTrajectory(const JointVector& q, const JointVector& qd);
+
+  /// Advances one control period holding `motor_torque` [N·m | N] constant.
+  /// @throws std::invalid_argument unless n finite torques are given
+  void Step(const JointVector& motor_torque);
+
+  const SerialChain& chain() const;
+  const PlantState& state() const { return state_; }
+  long step_index() const { return step_index_; }
+  double control_period() const;
+
+  /// Forces acting now, evaluated; reuses `out`'s capacity.
+  void ActiveForces(std::vector<ChainAppliedForce>* out) const;
+  /// True external joint torque τ_e = Σ Jᵀ F now (Simbody's system Jacobian) [N·m].
+  JointVector ExternalJointTorque() const;
+  /// Mechanical energy from Simbody (kinetic + gravity + springs) [J].
+  double Energy() const;
+  long integrator_steps() const;
+  long dynamics_evaluations() const;
+
+  // Simbody's own dynamics terms at the current state (link mobilities), for
+  // holding the Pinocchio model against them.
+  JointMatrix SimbodyMassMatrix() const;
+  /// C q̇ (Simbody's residual at u̇ = 0 without applied forces) [N·m].
+  JointVector SimbodyCoriolisTimesVelocity() const;
+  JointVector SimbodyGravityTorque() const;
+  /// Linear Jacobian of a link-fixed point, 3 × n [m/rad].
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> SimbodyPointJacobian(
+      int link, const Eigen::Vector3d& point_in_link) const;
+  /// World position of a link-fixed point [m].
+  Eigen::Vector3d SimbodyPointPosition(int link, const Eigen::Vector3d& point_in_link) const;
+  /// Jᵀ F from Simbody for a world force F [N] at a link-fixed point [N·m].
+  JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector3d& point_in_link,
+                                            const Eigen::Vector3d& force_world) const;
+
+  struct Impl;  ///< Simbody types; opaque to users
+
+ private:
+  void ReadState();
+  std::unique_ptr<Impl> impl_;
+  PlantState state_;
+  JointVector applied_torque_;
+  long step_index_ = 0;
+};
+
+}  // namespace cdi

@@ -1,0 +1,220 @@
+// The Simbody chain plant against the Pinocchio model (two independent
+// implementations of the same chain): M, C q̇, g, point Jacobians and Jᵀ F
+// at random states, one control period of free motion against an RK4
+// integration of Pinocchio's forward dynamics, energy conservation without
+// friction, and the planar plant reproduced bit for bit.
+#include "cdi/plant/simbody_chain.h"
+
+#include <gtest/gtest.h>
+
+#include "cdi/model/chain_dynamics.h"
+#include "test_arms.h"
+#include "test_chains.h"
+
+namespace cdi {
+namespace {
+
+using test::RandomJoints;
+
+double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
+
+// Two exact algorithms in double precision on O(1–10) quantities: they
+// agree to rounding; 1e-9 relative is the bound, far above it.
+constexpr double kModelTol = 1e-9;
+
+SerialChain Frictionless(SerialChain chain) {
+  for (ChainJoint& j : chain.joints) j.viscous_friction = j.coulomb_friction = 0.0;
+  for (JointFlexibility& f : chain.flexibility) {
+    f.damping = f.motor_viscous_friction = f.motor_coulomb_friction = 0.0;
+  }
+  return chain;
+}
+
+// One period of free motion by classic RK4 on Pinocchio's forward dynamics,
+// 200 sub-steps of 5 µs: its error, O(h⁴) per unit time, is ≪ 1e-12 rad.
+void Rk4Period(const ChainModel& model, ChainData& data, double period, const JointVector& tau, JointVector* q,
+               JointVector* qd) {
+  const int n = model.num_joints();
+  const JointVector zero = JointVector::Zero(n);
+  const int substeps = 200;
+  const double h = period / substeps;
+  for (int k = 0; k < substeps; ++k) {
+    auto acc = [&](const JointVector& qq, const JointVector& vv) { return ForwardDynamics(model, data, qq, vv, tau, zero); };
+    const JointVector a1 = acc(*q, *qd);
+    const JointVector v1 = *qd;
+    const JointVector a2 = acc(*q + 0.5 * h * v1, *qd + 0.5 * h * a1);
+    const JointVector v2 = *qd + 0.5 * h * a1;
+    const JointVector a3 = acc(*q + 0.5 * h * v2, *qd + 0.5 * h * a2);
+    const JointVector v3 = *qd + 0.5 * h * a2;
+    const JointVector a4 = acc(*q + h * v3, *qd + h * a3);
+    const JointVector v4 = *qd + h * a3;
+    *q += h / 6.0 * (v1 + 2 * v2 + 2 * v3 + v4);
+    *qd += h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
+  }
+}
+
+struct ChainCase {
+  int joints;
+  bool prismatic;
+};
+
+class SimbodyAgainstPinocchio : public ::testing::TestWithParam<ChainCase> {};
+
+TEST_P(SimbodyAgainstPinocchio, TermsAgree) {
+  const ChainCase c = GetParam();
+  std::mt19937_64 rng(static_cast<unsigned>(50 + c.joints));
+  const SerialChain chain = test::RandomChain(rng, c.joints, false, c.prismatic);
+  const ChainModel model(chain);
+  ChainData data(model);
+  SimbodyChainPlant plant(chain, {}, std::nullopt, PlantOptions{});
+  const int n = c.joints;
+  for (int trial = 0; trial < 10; ++trial) {
+    const JointVector q = RandomJoints(rng, n, 3.0), qd = RandomJoints(rng, n, 2.0);
+    plant.Reset(q, qd, q, qd);
+    EXPECT_LT(Rel(plant.SimbodyMassMatrix(), MassMatrix(model, data, q)), kModelTol);
+    EXPECT_LT(Rel(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)), kModelTol);
+    EXPECT_LT(Rel(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
+    for (int link = 0; link < n; ++link) {
+      const Eigen::Vector3d point = test::RandomVector(rng, 0.3), force = test::RandomVector(rng, 10.0);
+      EXPECT_LT(Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)), kModelTol);
+      EXPECT_LT((plant.SimbodyPointPosition(link, point) - PointPosition(model, data, q, link, point)).norm(), 1e-12);
+      EXPECT_LT(Rel(plant.SimbodyJacobianTransposeForce(link, point, force),
+                    PointForceJointTorque(model, data, q, link, point, force)),
+                kModelTol);
+    }
+  }
+}
+
+TEST_P(SimbodyAgainstPinocchio, OnePeriodOfFreeMotionAgrees) {
+  const ChainCase c = GetParam();
+  std::mt19937_64 rng(static_cast<unsigned>(80 + c.joints));
+  const SerialChain chain = test::RandomChain(rng, c.joints, false, c.prismatic);
+  const ChainModel model(chain);
+  ChainData data(model);
+  SimbodyChainPlant plant(chain, {}, std::nullopt, PlantOptions{});
+  for (int trial = 0; trial < 5; ++trial) {
+    JointVector q = RandomJoints(rng, c.joints, 3.0), qd = RandomJoints(rng, c.joints, 2.0);
+    const JointVector tau = RandomJoints(rng, c.joints, 5.0);
+    plant.Reset(q, qd, q, qd);
+    plant.Step(tau);
+    Rk4Period(model, data, plant.control_period(), tau, &q, &qd);
+    // Simbody's RK–Merson at accuracy 1e-9 over 1 ms: the 1e-8 rad.
+    EXPECT_LT((plant.state().q - q).cwiseAbs().maxCoeff(), 1e-8);
+    EXPECT_LT((plant.state().qd - qd).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST_P(SimbodyAgainstPinocchio, EnergyIsConservedWithoutFriction) {
+  const ChainCase c = GetParam();
+  std::mt19937_64 rng(static_cast<unsigned>(90 + c.joints));
+  for (const bool flexible : {false, true}) {
+    const SerialChain chain = Frictionless(test::RandomChain(rng, c.joints, flexible, c.prismatic));
+    const ChainModel model(chain);
+    ChainData data(model);
+    SimbodyChainPlant plant(chain, {}, std::nullopt, PlantOptions{});
+    const JointVector q = RandomJoints(rng, c.joints, 1.0), qd = RandomJoints(rng, c.joints, 1.0);
+    plant.Reset(q, qd, q + RandomJoints(rng, c.joints, 0.01), qd);
+    const double e0 = plant.Energy();
+    // Simbody's energy is Pinocchio's kinetic + potential (rigid, at rest of the springs' terms).
+    if (!flexible) {
+      EXPECT_NEAR(e0, KineticEnergy(model, data, q, qd) + PotentialEnergy(model, data, q),
+                  1e-9 * (1.0 + std::abs(e0)));
+    }
+    double scale = 0.0;
+    const JointVector zero = JointVector::Zero(c.joints);
+    for (int k = 0; k < 500; ++k) {
+      plant.Step(zero);
+      scale = std::max(scale, KineticEnergy(model, data, plant.state().q, plant.state().qd));
+    }
+    // Local error 1e-9 per step over 500 steps, on the motion's energy scale.
+    EXPECT_LT(std::abs(plant.Energy() - e0), 1e-6 * (1.0 + scale)) << (flexible ? "flexible" : "rigid");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Chains, SimbodyAgainstPinocchio,
+                         ::testing::Values(ChainCase{3, false}, ChainCase{6, false}, ChainCase{7, false},
+                                           ChainCase{7, true}));
+
+// The planar arms as chains reproduce the planar plant exactly: the same
+// Simbody system, so the same bits.
+class PlanarChainPlant : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PlanarChainPlant, ReproducesThePlanarPlantBitForBit) {
+  const ArmModel arm = GetParam() ? test::FlexibleArm() : test::RigidArm();
+  ForceSpec spec;
+  spec.link = 1;
+  spec.point = {0.4, 0.0};
+  spec.vector = {0.0, 2.0};
+  spec.profile = ForceProfile::kRamp;
+  spec.onset = 0.3005;
+  spec.rise_time = 0.02;
+  ChainForce force;
+  force.link = 1;
+  force.point = {0.4, 0.0, 0.0};
+  force.vector = {0.0, 2.0, 0.0};
+  force.profile = ForceProfile::kRamp;
+  force.onset = spec.onset;
+  force.rise_time = spec.rise_time;
+  SimbodyArmPlant planar(arm, {spec}, PlantOptions{});
+  SimbodyChainPlant chain(ToSerialChain(arm), {force}, std::nullopt, PlantOptions{});
+  JointVector q(2), qd(2);
+  q << 0.3, -0.7;
+  qd << 0.5, -0.2;
+  planar.ResetOnTrajectory(q, qd);
+  chain.ResetOnTrajectory(q, qd);
+  EXPECT_EQ(planar.state().theta, chain.state().theta);
+  std::mt19937_64 rng(5);
+  for (int k = 0; k < 600; ++k) {
+    const JointVector tau = RandomJoints(rng, 2, 3.0) + JointVector::Constant(2, 8.0);
+    planar.Step(tau);
+    chain.Step(tau);
+    ASSERT_EQ(planar.state().q, chain.state().q) << "step " << k;
+    ASSERT_EQ(planar.state().qd, chain.state().qd) << "step " << k;
+    ASSERT_EQ(planar.state().theta, chain.state().theta) << "step " << k;
+    ASSERT_EQ(planar.ExternalJointTorque(), chain.ExternalJointTorque()) << "step " << k;
+  }
+  EXPECT_EQ(planar.Energy(), chain.Energy());
+}
+
+std::string ArmName(const ::testing::TestParamInfo<bool>& p) { return p.param ? "Flexible" : "Rigid"; }
+INSTANTIATE_TEST_SUITE_P(Arms, PlanarChainPlant, ::testing::Values(false, true), ArmName);
+
+// A sphere on a link pressed into a wall: the contact force Simbody reports,
+// mapped by Pinocchio's Jacobian, is the external torque the plant applies.
+TEST(SimbodyChainPlantTest, WallContactTorqueIsJacobianTransposeForce) {
+  std::mt19937_64 rng(11);
+  SerialChain chain = test::RandomChain(rng, 6, false);
+  const int link = 4;
+  chain.joints[link].collision.push_back({Eigen::Vector3d(0.1, 0.0, 0.0), 0.05});
+  const ChainModel model(chain);
+  ChainData data(model);
+  const JointVector q = RandomJoints(rng, 6, 1.0), qd = JointVector::Zero(6);
+  const Eigen::Vector3d centre = PointPosition(model, data, q, link, {0.1, 0.0, 0.0});
+  ChainObstacle wall;
+  wall.wall_normal = Eigen::Vector3d(1.0, 2.0, -0.5).normalized();
+  wall.wall_point = centre - (0.05 - 0.002) * wall.wall_normal;  // 2 mm of penetration
+  SimbodyChainPlant plant(chain, {}, wall, PlantOptions{});
+  plant.Reset(q, qd, q, qd);
+  std::vector<ChainAppliedForce> forces;
+  plant.ActiveForces(&forces);
+  ASSERT_EQ(forces.size(), 1u);
+  EXPECT_EQ(forces[0].link, link);
+  EXPECT_TRUE(forces[0].from_obstacle);
+  // The wall pushes the sphere out along its normal.
+  EXPECT_GT(forces[0].force_world.dot(wall.wall_normal), 1.0);
+  EXPECT_LT(forces[0].force_world.cross(wall.wall_normal).norm(), 1e-9 * forces[0].force_world.norm());
+  const JointVector expected =
+      PointForceJointTorque(model, data, q, link, forces[0].point_in_link, forces[0].force_world);
+  EXPECT_LT(Rel(plant.ExternalJointTorque(), expected), 1e-9);
+}
+
+TEST(SimbodyChainPlantTest, RefusesAForceOnAMissingLink) {
+  std::mt19937_64 rng(12);
+  ChainForce force;
+  force.link = 3;
+  EXPECT_THROW(SimbodyChainPlant(test::RandomChain(rng, 3, false), {force}, std::nullopt, PlantOptions{}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cdi
