@@ -1,5 +1,6 @@
 #include "cdi/model/chain_dynamics.h"
 
+#include <cmath>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/energy.hpp>
@@ -10,8 +11,6 @@
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/joint/joints.hpp>
 #include <pinocchio/multibody/model.hpp>
-
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -24,12 +23,7 @@ struct ChainModel::Impl {
 
 struct ChainData::Impl {
   explicit Impl(const pinocchio::Model& model)
-      : data(model),
-        q(model.nq),
-        v(model.nv),
-        a(model.nv),
-        tau(model.nv),
-        jacobian(6, model.nv) {
+      : data(model), q(model.nq), v(model.nv), a(model.nv), tau(model.nv), jacobian(6, model.nv) {
     q.setZero();
     v.setZero();
     a.setZero();
@@ -57,13 +51,15 @@ pinocchio::JointIndex AddJoint(pinocchio::Model& model, pinocchio::JointIndex pa
   const bool x = a.isApprox(Eigen::Vector3d::UnitX(), 0.0);
   const bool y = a.isApprox(Eigen::Vector3d::UnitY(), 0.0);
   const bool z = a.isApprox(Eigen::Vector3d::UnitZ(), 0.0);
-  const Eigen::VectorXd max_effort = Eigen::VectorXd::Constant(1, joint.effort_limit > 0 ? joint.effort_limit : 1e300);
+  const Eigen::VectorXd max_effort =
+      Eigen::VectorXd::Constant(1, joint.effort_limit > 0 ? joint.effort_limit : 1e300);
   const Eigen::VectorXd max_velocity =
       Eigen::VectorXd::Constant(1, joint.velocity_limit > 0 ? joint.velocity_limit : 1e300);
   const Eigen::VectorXd lower = Eigen::VectorXd::Constant(1, joint.lower);
   const Eigen::VectorXd upper = Eigen::VectorXd::Constant(1, joint.upper);
   auto add = [&](const auto& joint_model) {
-    return model.addJoint(parent, joint_model, placement, joint.name, max_effort, max_velocity, lower, upper);
+    return model.addJoint(parent, joint_model, placement, joint.name, max_effort, max_velocity,
+                          lower, upper);
   };
   if (joint.kind == JointKind::kRevolute) {
     if (x) return add(pinocchio::JointModelRX());
@@ -85,8 +81,8 @@ void Load(ChainData::Impl& d, const JointVector& q, const JointVector& qd) {
 
 pinocchio::JointIndex JointId(const ChainModel& model, int link) {
   if (link < 0 || link >= model.num_joints()) {
-    throw std::out_of_range("link " + std::to_string(link) + " of a " + std::to_string(model.num_joints()) +
-                            "-joint chain");
+    throw std::out_of_range("link " + std::to_string(link) + " of a " +
+                            std::to_string(model.num_joints()) + "-joint chain");
   }
   return static_cast<pinocchio::JointIndex>(link + 1);  // 0 is the universe
 }
@@ -105,8 +101,9 @@ ChainModel::ChainModel(const SerialChain& chain) {
     const Eigen::Isometry3d placement = i == 0 ? chain.base * j.origin : j.origin;
     const pinocchio::JointIndex id = AddJoint(m, parent, j, ToSE3(placement));
     for (const BodyPart& part : j.bodies) {
-      m.appendBodyToJoint(id, pinocchio::Inertia(part.inertia.mass, part.inertia.com, part.inertia.inertia_com),
-                          ToSE3(part.pose));
+      m.appendBodyToJoint(
+          id, pinocchio::Inertia(part.inertia.mass, part.inertia.com, part.inertia.inertia_com),
+          ToSE3(part.pose));
     }
     parent = id;
   }
@@ -127,7 +124,8 @@ JointMatrix MassMatrix(const ChainModel& model, ChainData& data, const JointVect
   ChainData::Impl& d = data.impl();
   Load(d, q);
   pinocchio::crba(model.impl().model, d.data, d.q);
-  d.data.M.triangularView<Eigen::StrictlyLower>() = d.data.M.transpose().triangularView<Eigen::StrictlyLower>();
+  d.data.M.triangularView<Eigen::StrictlyLower>() =
+      d.data.M.transpose().triangularView<Eigen::StrictlyLower>();
   return d.data.M;
 }
 
@@ -186,13 +184,15 @@ JointVector MotorFrictionTorque(const SerialChain& chain, const JointVector& the
   const double vs = chain.coulomb_smoothing_velocity;
   for (int i = 0; i < chain.num_joints(); ++i) {
     const JointFlexibility& f = chain.flexibility[static_cast<std::size_t>(i)];
-    tau[i] = f.motor_viscous_friction * thetad[i] + f.motor_coulomb_friction * std::tanh(thetad[i] / vs);
+    tau[i] =
+        f.motor_viscous_friction * thetad[i] + f.motor_coulomb_friction * std::tanh(thetad[i] / vs);
   }
   return tau;
 }
 
 JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                            const JointVector& qd, const JointVector& tau, const JointVector& tau_ext) {
+                            const JointVector& qd, const JointVector& tau,
+                            const JointVector& tau_ext) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   d.tau = tau + tau_ext - JointFrictionTorque(model.chain(), qd);
@@ -200,11 +200,12 @@ JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const Join
 }
 
 void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                             const JointVector& qd, const JointVector& theta, const JointVector& thetad,
-                             const JointVector& tau, const JointVector& tau_ext, JointVector* qdd,
-                             JointVector* thetadd) {
+                             const JointVector& qd, const JointVector& theta,
+                             const JointVector& thetad, const JointVector& tau,
+                             const JointVector& tau_ext, JointVector* qdd, JointVector* thetadd) {
   const SerialChain& chain = model.chain();
-  if (!chain.flexible) throw std::invalid_argument("FlexibleForwardDynamics: chain '" + chain.name + "' is rigid");
+  if (!chain.flexible)
+    throw std::invalid_argument("FlexibleForwardDynamics: chain '" + chain.name + "' is rigid");
   const int n = chain.num_joints();
   JointVector transmission(n);
   JointVector rotor_inertia(n);
@@ -217,7 +218,8 @@ void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const Joi
   *thetadd = (tau - transmission - MotorFrictionTorque(chain, thetad)).cwiseQuotient(rotor_inertia);
 }
 
-Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q, int link) {
+Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q,
+                           int link) {
   const pinocchio::JointIndex id = JointId(model, link);
   ChainData::Impl& d = data.impl();
   Load(d, q);
@@ -228,19 +230,20 @@ Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const Joint
   return pose;
 }
 
-Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const JointVector& q, int link,
-                              const Eigen::Vector3d& point_in_link) {
+Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const JointVector& q,
+                              int link, const Eigen::Vector3d& point_in_link) {
   return LinkPose(model, data, q, link) * point_in_link;
 }
 
-SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, const JointVector& q, int link,
-                                   const Eigen::Vector3d& point_in_link) {
+SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, const JointVector& q,
+                                   int link, const Eigen::Vector3d& point_in_link) {
   const pinocchio::JointIndex id = JointId(model, link);
   ChainData::Impl& d = data.impl();
   Load(d, q);
   pinocchio::computeJointJacobians(model.impl().model, d.data, d.q);
   d.jacobian.setZero();
-  pinocchio::getJointJacobian(model.impl().model, d.data, id, pinocchio::LOCAL_WORLD_ALIGNED, d.jacobian);
+  pinocchio::getJointJacobian(model.impl().model, d.data, id, pinocchio::LOCAL_WORLD_ALIGNED,
+                              d.jacobian);
   // v_point = v_origin + ω × (R p): J = J_v − [R p]× J_ω.
   const Eigen::Vector3d r = d.data.oMi[id].rotation() * point_in_link;
   SpatialPointJacobian j(3, model.num_joints());
@@ -251,12 +254,14 @@ SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, con
   return j;
 }
 
-JointVector PointForceJointTorque(const ChainModel& model, ChainData& data, const JointVector& q, int link,
-                                  const Eigen::Vector3d& point_in_link, const Eigen::Vector3d& force_world) {
+JointVector PointForceJointTorque(const ChainModel& model, ChainData& data, const JointVector& q,
+                                  int link, const Eigen::Vector3d& point_in_link,
+                                  const Eigen::Vector3d& force_world) {
   return PointJacobian(model, data, q, link, point_in_link).transpose() * force_world;
 }
 
-double KineticEnergy(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd) {
+double KineticEnergy(const ChainModel& model, ChainData& data, const JointVector& q,
+                     const JointVector& qd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   return pinocchio::computeKineticEnergy(model.impl().model, d.data, d.q, d.v);

@@ -1,6 +1,7 @@
 #include "cdi/plant/simbody_chain.h"
 
 #include <Simbody.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -21,7 +22,8 @@ SimTK::Rotation ToRotation(const Eigen::Matrix3d& r) {
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) m(i, j) = r(i, j);
   }
-  return SimTK::Rotation(m, true);  // a rotation already (ValidateSerialChain); identity stays exact
+  return SimTK::Rotation(m,
+                         true);  // a rotation already (ValidateSerialChain); identity stays exact
 }
 
 SimTK::Transform ToTransform(const Eigen::Isometry3d& pose) {
@@ -32,7 +34,8 @@ SimTK::Transform ToTransform(const Eigen::Isometry3d& pose) {
 // identity where they already agree (so a planar chain builds exactly the
 // planar plant's frames).
 SimTK::Rotation AxisFrame(const Eigen::Vector3d& axis, SimTK::CoordinateAxis mobilizer_axis) {
-  const Eigen::Vector3d own = mobilizer_axis == SimTK::XAxis ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d own =
+      mobilizer_axis == SimTK::XAxis ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
   if (axis == own) return SimTK::Rotation();
   return SimTK::Rotation(SimTK::UnitVec3(ToVec3(axis)), mobilizer_axis);
 }
@@ -59,8 +62,9 @@ class ChainForces : public SimTK::Force::Custom::Implementation {
     for (std::size_t i = 0; i < links_.size(); ++i) {
       const ChainJoint& j = chain_.joints[i];
       const double qd = links_[i].getOneU(s, 0);
-      links_[i].applyOneMobilityForce(s, 0, -(j.viscous_friction * qd + j.coulomb_friction * std::tanh(qd / vs)),
-                                      mobility_forces);
+      links_[i].applyOneMobilityForce(
+          s, 0, -(j.viscous_friction * qd + j.coulomb_friction * std::tanh(qd / vs)),
+          mobility_forces);
       if (chain_.flexible) {
         const JointFlexibility& f = chain_.flexibility[i];
         const double q = links_[i].getOneQ(s, 0);
@@ -69,14 +73,17 @@ class ChainForces : public SimTK::Force::Custom::Implementation {
         const double transmission = f.stiffness * (th - q) + f.damping * (thd - qd);
         links_[i].applyOneMobilityForce(s, 0, transmission, mobility_forces);
         rotors_[i].applyOneMobilityForce(
-            s, 0, -transmission - (f.motor_viscous_friction * thd + f.motor_coulomb_friction * std::tanh(thd / vs)),
+            s, 0,
+            -transmission -
+                (f.motor_viscous_friction * thd + f.motor_coulomb_friction * std::tanh(thd / vs)),
             mobility_forces);
       }
     }
     ApplyPrescribedForces(s, body_forces);
   }
 
-  void ApplyPrescribedForces(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
+  void ApplyPrescribedForces(const SimTK::State& s,
+                             SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
     for (const ChainForce& f : forces_) {
       const double a = f.Magnitude(s.getTime());
       if (a == 0.0) continue;
@@ -118,8 +125,8 @@ struct SimbodyChainPlant::Impl {
   ChainForces* chain_forces = nullptr;  // owned by the Force::Custom handle
   std::vector<MobilizedBody> links;     // one per moving joint
   std::vector<MobilizedBody> rotors;
-  std::vector<MobilizedBody> driven;    // where the motor torque acts
-  std::vector<int> link_of_body;        // MobilizedBodyIndex → link (−1: not a link)
+  std::vector<MobilizedBody> driven;  // where the motor torque acts
+  std::vector<int> link_of_body;      // MobilizedBodyIndex → link (−1: not a link)
   std::unique_ptr<SimTK::Integrator> integrator;
   std::vector<double> breakpoints;
   mutable SimTK::Vector_<SimTK::SpatialVec> scratch_body_forces;
@@ -138,9 +145,11 @@ struct SimbodyChainPlant::Impl {
     ValidateSerialChain(chain);
     const int n = chain.num_joints();
     for (const ChainForce& force : forces) {
-      if (force.link < 0 || force.link >= n || !force.point.allFinite() || !force.vector.allFinite()) {
-        throw std::invalid_argument("SimbodyChainPlant: a force on link " + std::to_string(force.link + 1) +
-                                    " of a " + std::to_string(n) + "-link chain, or not finite");
+      if (force.link < 0 || force.link >= n || !force.point.allFinite() ||
+          !force.vector.allFinite()) {
+        throw std::invalid_argument("SimbodyChainPlant: a force on link " +
+                                    std::to_string(force.link + 1) + " of a " + std::to_string(n) +
+                                    "-link chain, or not finite");
       }
     }
     if (obstacle) {
@@ -150,32 +159,37 @@ struct SimbodyChainPlant::Impl {
       tracker = std::make_unique<SimTK::ContactTrackerSubsystem>(system);
       contact = std::make_unique<SimTK::CompliantContactSubsystem>(system, *tracker);
     }
-    gravity = std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter, ToVec3(chain.gravity));
+    gravity =
+        std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter, ToVec3(chain.gravity));
     MobilizedBody parent = matter.Ground();
     for (int i = 0; i < n; ++i) {
       const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
       const Eigen::Isometry3d placement = i == 0 ? chain.base * j.origin : j.origin;
       SimTK::Body::Rigid body(ToMassProperties(j.bodies.front().inertia));
       if (obstacle) {
-        const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0, 0.0);
+        const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0,
+                                              0.0);
         for (const CollisionSphere& sphere : j.collision) {
-          body.addContactSurface(SimTK::Transform(ToVec3(sphere.center)),
-                                 SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(sphere.radius), material));
+          body.addContactSurface(
+              SimTK::Transform(ToVec3(sphere.center)),
+              SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(sphere.radius), material));
         }
       }
-      const SimTK::CoordinateAxis own = j.kind == JointKind::kRevolute ? SimTK::CoordinateAxis(SimTK::ZAxis)
-                                                                       : SimTK::CoordinateAxis(SimTK::XAxis);
+      const SimTK::CoordinateAxis own = j.kind == JointKind::kRevolute
+                                            ? SimTK::CoordinateAxis(SimTK::ZAxis)
+                                            : SimTK::CoordinateAxis(SimTK::XAxis);
       const SimTK::Rotation turn = AxisFrame(j.axis, own);
       const SimTK::Transform inboard = ToTransform(placement) * SimTK::Transform(turn);
       const SimTK::Transform outboard{turn};
-      MobilizedBody link = j.kind == JointKind::kRevolute
-                               ? MobilizedBody(MobilizedBody::Pin(parent, inboard, body, outboard))
-                               : MobilizedBody(MobilizedBody::Slider(parent, inboard, body, outboard));
+      MobilizedBody link =
+          j.kind == JointKind::kRevolute
+              ? MobilizedBody(MobilizedBody::Pin(parent, inboard, body, outboard))
+              : MobilizedBody(MobilizedBody::Slider(parent, inboard, body, outboard));
       links.push_back(link);
       for (std::size_t k = 1; k < j.bodies.size(); ++k) {
         const BodyPart& part = j.bodies[k];
-        MobilizedBody::Weld(link, ToTransform(part.pose), SimTK::Body::Rigid(ToMassProperties(part.inertia)),
-                            SimTK::Transform());
+        MobilizedBody::Weld(link, ToTransform(part.pose),
+                            SimTK::Body::Rigid(ToMassProperties(part.inertia)), SimTK::Transform());
       }
       parent = link;
     }
@@ -183,8 +197,10 @@ struct SimbodyChainPlant::Impl {
       for (int i = 0; i < n; ++i) {
         const double b = chain.flexibility[static_cast<std::size_t>(i)].rotor_inertia;
         // Unit mass on the pin: its weight does no work.
-        SimTK::Body::Rigid rotor(SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(Vec3(0.5 * b, 0.5 * b, b))));
-        rotors.push_back(MobilizedBody::Pin(matter.Ground(), SimTK::Transform(), rotor, SimTK::Transform()));
+        SimTK::Body::Rigid rotor(
+            SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(Vec3(0.5 * b, 0.5 * b, b))));
+        rotors.push_back(
+            MobilizedBody::Pin(matter.Ground(), SimTK::Transform(), rotor, SimTK::Transform()));
       }
     }
     driven = chain.flexible ? rotors : links;
@@ -193,16 +209,19 @@ struct SimbodyChainPlant::Impl {
       // axis points into the wall.
       const Eigen::Vector3d into = -obstacle->wall_normal;
       const SimTK::Rotation rot = AxisFrame(into, SimTK::XAxis);
-      const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0, 0.0);
+      const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0,
+                                            0.0);
       const SimTK::ContactSurface surface(SimTK::ContactGeometry::HalfSpace(), material);
       if (obstacle->appear_time > 0.0) {
         SimTK::Body::Rigid body(SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(1.0)));
         body.addContactSurface(SimTK::Transform(), surface);
         wall = std::make_unique<MobilizedBody>(MobilizedBody::Slider(
-            matter.Ground(), SimTK::Transform(rot, ToVec3(obstacle->wall_point)), body, SimTK::Transform()));
+            matter.Ground(), SimTK::Transform(rot, ToVec3(obstacle->wall_point)), body,
+            SimTK::Transform()));
         breakpoints.push_back(obstacle->appear_time);
       } else {
-        matter.Ground().updBody().addContactSurface(SimTK::Transform(rot, ToVec3(obstacle->wall_point)), surface);
+        matter.Ground().updBody().addContactSurface(
+            SimTK::Transform(rot, ToVec3(obstacle->wall_point)), surface);
       }
     }
     chain_forces = new ChainForces(chain, links, rotors, forces);
@@ -220,14 +239,17 @@ struct SimbodyChainPlant::Impl {
     std::sort(breakpoints.begin(), breakpoints.end());
     link_of_body.assign(static_cast<std::size_t>(matter.getNumBodies()), -1);
     for (int i = 0; i < n; ++i) {
-      link_of_body[static_cast<std::size_t>(links[static_cast<std::size_t>(i)].getMobilizedBodyIndex())] = i;
+      link_of_body[static_cast<std::size_t>(
+          links[static_cast<std::size_t>(i)].getMobilizedBodyIndex())] = i;
     }
     scratch_body_forces.resize(matter.getNumBodies());
   }
 
   const SimTK::State& state() const { return integrator->getState(); }
 
-  int FirstU(const SimTK::State& s, int link) const { return links[static_cast<std::size_t>(link)].getFirstUIndex(s); }
+  int FirstU(const SimTK::State& s, int link) const {
+    return links[static_cast<std::size_t>(link)].getFirstUIndex(s);
+  }
 
   // Link mobilities of a system-wide mobility vector.
   JointVector LinkEntries(const SimTK::State& s, const SimTK::Vector& v) const {
@@ -246,20 +268,26 @@ struct SimbodyChainPlant::Impl {
       const SimTK::ContactForce& cf = contact->getContactForce(s, i);
       const SimTK::Contact& c = tracker->getActiveContacts(s).getContactById(cf.getContactId());
       if (c.isEmpty()) continue;
-      const int b1 = link_of_body[static_cast<std::size_t>(tracker->getMobilizedBody(c.getSurface1()).getMobilizedBodyIndex())];
-      const int b2 = link_of_body[static_cast<std::size_t>(tracker->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex())];
+      const int b1 = link_of_body[static_cast<std::size_t>(
+          tracker->getMobilizedBody(c.getSurface1()).getMobilizedBodyIndex())];
+      const int b2 = link_of_body[static_cast<std::size_t>(
+          tracker->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex())];
       // One side is a link, the other the wall (links do not touch each other:
       // no link–link contact is modelled).
-      if (b2 >= 0) visit(b2, links[static_cast<std::size_t>(b2)], cf.getContactPoint(), cf.getForceOnSurface2()[1]);
+      if (b2 >= 0)
+        visit(b2, links[static_cast<std::size_t>(b2)], cf.getContactPoint(),
+              cf.getForceOnSurface2()[1]);
       if (b1 >= 0) {
-        visit(b1, links[static_cast<std::size_t>(b1)], cf.getContactPoint(), Vec3(-cf.getForceOnSurface2()[1]));
+        visit(b1, links[static_cast<std::size_t>(b1)], cf.getContactPoint(),
+              Vec3(-cf.getForceOnSurface2()[1]));
       }
     }
   }
 };
 
 SimbodyChainPlant::SimbodyChainPlant(const SerialChain& chain, std::vector<ChainForce> forces,
-                                     const std::optional<ChainObstacle>& obstacle, const PlantOptions& options)
+                                     const std::optional<ChainObstacle>& obstacle,
+                                     const PlantOptions& options)
     : impl_(std::make_unique<Impl>(chain, std::move(forces), obstacle, options)) {
   const JointVector zero = JointVector::Zero(chain.num_joints());
   Reset(zero, zero, zero, zero);
@@ -278,8 +306,10 @@ void SimbodyChainPlant::Reset(const JointVector& q, const JointVector& qd, const
                               const JointVector& thetad) {
   Impl& m = *impl_;
   const int n = m.chain.num_joints();
-  if (q.size() != n || qd.size() != n || (m.chain.flexible && (theta.size() != n || thetad.size() != n))) {
-    throw std::invalid_argument("SimbodyChainPlant::Reset: expected " + std::to_string(n) + " joints");
+  if (q.size() != n || qd.size() != n ||
+      (m.chain.flexible && (theta.size() != n || thetad.size() != n))) {
+    throw std::invalid_argument("SimbodyChainPlant::Reset: expected " + std::to_string(n) +
+                                " joints");
   }
   SimTK::State s = m.system.getDefaultState();
   for (std::size_t i = 0; i < m.links.size(); ++i) {
@@ -323,12 +353,13 @@ void SimbodyChainPlant::ResetOnTrajectory(const JointVector& q, const JointVecto
 void SimbodyChainPlant::Step(const JointVector& motor_torque) {
   Impl& m = *impl_;
   if (motor_torque.size() != m.chain.num_joints() || !motor_torque.allFinite()) {
-    throw std::invalid_argument("SimbodyChainPlant::Step: expected " + std::to_string(m.chain.num_joints()) +
-                                " finite torques");
+    throw std::invalid_argument("SimbodyChainPlant::Step: expected " +
+                                std::to_string(m.chain.num_joints()) + " finite torques");
   }
   SimTK::State& s = m.integrator->updAdvancedState();
   for (std::size_t i = 0; i < m.driven.size(); ++i) {
-    m.motor->setOneMobilityForce(s, m.driven[i], SimTK::MobilizerUIndex(0), motor_torque[static_cast<Eigen::Index>(i)]);
+    m.motor->setOneMobilityForce(s, m.driven[i], SimTK::MobilizerUIndex(0),
+                                 motor_torque[static_cast<Eigen::Index>(i)]);
   }
   const double t0 = static_cast<double>(step_index_) * m.options.control_period;
   const double t1 = static_cast<double>(step_index_ + 1) * m.options.control_period;
@@ -387,16 +418,17 @@ void SimbodyChainPlant::ActiveForces(std::vector<ChainAppliedForce>* out) const 
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
   out->clear();
-  m.ForEachContact(s, [&](int link, const MobilizedBody& body, const Vec3& point, const Vec3& force) {
-    ChainAppliedForce af;
-    af.link = link;
-    af.from_obstacle = true;
-    const Vec3 pb = body.findStationAtGroundPoint(s, point);
-    af.point_in_link = {pb[0], pb[1], pb[2]};
-    af.point_world = {point[0], point[1], point[2]};
-    af.force_world = {force[0], force[1], force[2]};
-    out->push_back(af);
-  });
+  m.ForEachContact(s,
+                   [&](int link, const MobilizedBody& body, const Vec3& point, const Vec3& force) {
+                     ChainAppliedForce af;
+                     af.link = link;
+                     af.from_obstacle = true;
+                     const Vec3 pb = body.findStationAtGroundPoint(s, point);
+                     af.point_in_link = {pb[0], pb[1], pb[2]};
+                     af.point_world = {point[0], point[1], point[2]};
+                     af.force_world = {force[0], force[1], force[2]};
+                     out->push_back(af);
+                   });
   for (const ChainForce& f : m.forces) {
     const double a = f.Magnitude(s.getTime());
     if (a == 0.0) continue;
@@ -420,7 +452,8 @@ JointVector SimbodyChainPlant::ExternalJointTorque() const {
   m.scratch_body_forces.setToZero();
   m.chain_forces->ApplyPrescribedForces(s, m.scratch_body_forces);
   m.ForEachContact(s, [&](int, const MobilizedBody& body, const Vec3& point, const Vec3& force) {
-    body.applyForceToBodyPoint(s, body.findStationAtGroundPoint(s, point), force, m.scratch_body_forces);
+    body.applyForceToBodyPoint(s, body.findStationAtGroundPoint(s, point), force,
+                               m.scratch_body_forces);
   });
   m.matter.multiplyBySystemJacobianTranspose(s, m.scratch_body_forces, m.scratch_mobility_forces);
   return m.LinkEntries(s, m.scratch_mobility_forces);
@@ -451,7 +484,8 @@ JointVector SimbodyChainPlant::SimbodyCoriolisTimesVelocity() const {
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Velocity);
   SimTK::Vector zero_u(s.getNU(), 0.0), residual;
-  SimTK::Vector_<SimTK::SpatialVec> no_forces(m.matter.getNumBodies(), SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  SimTK::Vector_<SimTK::SpatialVec> no_forces(m.matter.getNumBodies(),
+                                              SimTK::SpatialVec(Vec3(0), Vec3(0)));
   m.matter.calcResidualForceIgnoringConstraints(s, zero_u, no_forces, zero_u, residual);
   return m.LinkEntries(s, residual);
 }
@@ -471,7 +505,8 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> SimbodyChainPlant::Si
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
   SimTK::Matrix js;
-  m.matter.calcStationJacobian(s, m.links.at(static_cast<std::size_t>(link)).getMobilizedBodyIndex(),
+  m.matter.calcStationJacobian(s,
+                               m.links.at(static_cast<std::size_t>(link)).getMobilizedBodyIndex(),
                                ToVec3(point_in_link), js);
   const int n = m.chain.num_joints();
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> out(3, n);
@@ -481,22 +516,25 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> SimbodyChainPlant::Si
   return out;
 }
 
-Eigen::Vector3d SimbodyChainPlant::SimbodyPointPosition(int link, const Eigen::Vector3d& point_in_link) const {
+Eigen::Vector3d SimbodyChainPlant::SimbodyPointPosition(
+    int link, const Eigen::Vector3d& point_in_link) const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
-  const Vec3 p = m.links.at(static_cast<std::size_t>(link)).findStationLocationInGround(s, ToVec3(point_in_link));
+  const Vec3 p = m.links.at(static_cast<std::size_t>(link))
+                     .findStationLocationInGround(s, ToVec3(point_in_link));
   return {p[0], p[1], p[2]};
 }
 
-JointVector SimbodyChainPlant::SimbodyJacobianTransposeForce(int link, const Eigen::Vector3d& point_in_link,
-                                                             const Eigen::Vector3d& force_world) const {
+JointVector SimbodyChainPlant::SimbodyJacobianTransposeForce(
+    int link, const Eigen::Vector3d& point_in_link, const Eigen::Vector3d& force_world) const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
-  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(), SimTK::SpatialVec(Vec3(0), Vec3(0)));
-  m.links.at(static_cast<std::size_t>(link)).applyForceToBodyPoint(s, ToVec3(point_in_link), ToVec3(force_world),
-                                                                   body_forces);
+  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(),
+                                                SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  m.links.at(static_cast<std::size_t>(link))
+      .applyForceToBodyPoint(s, ToVec3(point_in_link), ToVec3(force_world), body_forces);
   SimTK::Vector f;
   m.matter.multiplyBySystemJacobianTranspose(s, body_forces, f);
   return m.LinkEntries(s, f);

@@ -2,6 +2,7 @@
 // Internal to cdi::plant: the integrator every Simbody plant uses, and the
 // step to an exact time. Not installed.
 #include <Simbody.h>
+
 #include <memory>
 #include <stdexcept>
 

@@ -111,7 +111,8 @@ void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const Joi
                              const JointVector& tau_ext, JointVector* qdd, JointVector* thetadd);
 
 /// Pose of link `link`'s frame in the world.
-Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q, int link);
+Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q,
+                           int link);
 
 /// World position [m] of a point given in link `link`'s frame [m].
 Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const JointVector& q,
@@ -141,8 +142,7 @@ Eigen::VectorXd InertialParameters(const ChainModel& model);
 
 /// The joint-torque regressor Y (n × 10n) with M q̈ + C q̇ + g = Y π.
 /// Allocates its result: not for the 1 kHz loop.
-Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data,
-                                     const JointVector& q, const JointVector& qd,
-                                     const JointVector& qdd);
+Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data, const JointVector& q,
+                                     const JointVector& qd, const JointVector& qdd);
 
 }  // namespace cdi

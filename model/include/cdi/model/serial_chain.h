@@ -39,16 +39,16 @@ namespace cdi {
 
 /// A rigid body's mass properties in a frame F.
 struct MassProperties {
-  double mass = 0.0;                                        ///< [kg]
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();            ///< centre of mass in F [m]
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();    ///< about the COM, axes of F [kg·m²]
+  double mass = 0.0;                                      ///< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          ///< centre of mass in F [m]
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  ///< about the COM, axes of F [kg·m²]
 };
 
 /// A body rigidly attached to a moving link.
 struct BodyPart {
-  std::string name;                                          ///< URDF link name
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();    ///< part frame in the link frame
-  MassProperties inertia;                                    ///< in the part frame
+  std::string name;                                        ///< URDF link name
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< part frame in the link frame
+  MassProperties inertia;                                  ///< in the part frame
 };
 
 /// What moves at a joint.
@@ -65,17 +65,18 @@ struct CollisionSphere {
 
 /// One moving joint and the link it carries.
 struct ChainJoint {
-  std::string name;                                          ///< URDF joint name
-  std::string link;                                          ///< URDF name of the child link
+  std::string name;  ///< URDF joint name
+  std::string link;  ///< URDF name of the child link
   JointKind kind = JointKind::kRevolute;
-  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< joint frame in the parent link frame
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< unit, joint frame
-  double lower = -1e300;              ///< position limit [rad | m] (-1e300: none)
-  double upper = 1e300;               ///< position limit [rad | m] (1e300: none)
-  double velocity_limit = 0.0;        ///< [rad/s | m/s] (0: none given)
-  double effort_limit = 0.0;          ///< [N·m | N] (0: none given)
-  double viscous_friction = 0.0;      ///< [N·m·s/rad]
-  double coulomb_friction = 0.0;      ///< [N·m]
+  Eigen::Isometry3d origin =
+      Eigen::Isometry3d::Identity();                ///< joint frame in the parent link frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit, joint frame
+  double lower = -1e300;                            ///< position limit [rad | m] (-1e300: none)
+  double upper = 1e300;                             ///< position limit [rad | m] (1e300: none)
+  double velocity_limit = 0.0;                      ///< [rad/s | m/s] (0: none given)
+  double effort_limit = 0.0;                        ///< [N·m | N] (0: none given)
+  double viscous_friction = 0.0;                    ///< [N·m·s/rad]
+  double coulomb_friction = 0.0;                    ///< [N·m]
   /// The child link's own body first (pose identity), then welded parts.
   std::vector<BodyPart> bodies;
   std::vector<CollisionSphere> collision;  ///< link-fixed contact spheres
@@ -84,13 +85,13 @@ struct ChainJoint {
 /// A spatial serial arm, rigid or with flexible joints.
 struct SerialChain {
   std::string name;
-  std::string source;                                       ///< file(s) it was read from
-  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();   ///< base link frame in the world
-  std::vector<ChainJoint> joints;                           ///< base to tip
-  Eigen::Vector3d gravity{0.0, 0.0, -9.81};                 ///< world [m/s²]
-  double coulomb_smoothing_velocity = 0.01;                 ///< v_s [rad/s]
+  std::string source;                                      ///< file(s) it was read from
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< base link frame in the world
+  std::vector<ChainJoint> joints;                          ///< base to tip
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};                ///< world [m/s²]
+  double coulomb_smoothing_velocity = 0.01;                ///< v_s [rad/s]
   bool flexible = false;
-  std::vector<JointFlexibility> flexibility;                ///< one per joint when flexible
+  std::vector<JointFlexibility> flexibility;  ///< one per joint when flexible
   /// Tool centre point in the last link's frame.
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
 

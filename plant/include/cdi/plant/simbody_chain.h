@@ -41,33 +41,36 @@ namespace cdi {
 
 /// A prescribed point force on one link of a chain.
 struct ChainForce {
-  int link = 0;                                          ///< 0-based (the body of joint `link`)
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();       ///< application point, link frame [m]
-  bool body_fixed_direction = true;                      ///< `vector` in the link frame (else world)
-  Eigen::Vector3d vector = Eigen::Vector3d::Zero();      ///< full force [N]
+  int link = 0;                                      ///< 0-based (the body of joint `link`)
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< application point, link frame [m]
+  bool body_fixed_direction = true;                  ///< `vector` in the link frame (else world)
+  Eigen::Vector3d vector = Eigen::Vector3d::Zero();  ///< full force [N]
   ForceProfile profile = ForceProfile::kStep;
   double onset = 0.0;      ///< [s]
   double duration = 0.0;   ///< pulse / half_sine length [s]
   double rise_time = 0.0;  ///< ramp rise time [s]
 
   /// Profile factor in [0, 1] at time t [s].
-  double Magnitude(double t) const { return ProfileMagnitude(profile, onset, duration, rise_time, t); }
+  double Magnitude(double t) const {
+    return ProfileMagnitude(profile, onset, duration, rise_time, t);
+  }
 };
 
 /// A wall the links' collision spheres can hit. With appear_time > 0 it
 /// stands out of reach until then (something entering the workspace).
 struct ChainObstacle {
-  Eigen::Vector3d wall_point = Eigen::Vector3d::Zero();      ///< a point of the surface, world [m]
-  Eigen::Vector3d wall_normal = -Eigen::Vector3d::UnitX();   ///< outward unit normal (into free space)
-  double stiffness = 1e6;      ///< Hertz modulus [Pa]
-  double dissipation = 0.5;    ///< Hunt–Crossley dissipation [s/m]
-  double appear_time = 0.0;    ///< in place from this time on [s]
+  Eigen::Vector3d wall_point = Eigen::Vector3d::Zero();  ///< a point of the surface, world [m]
+  Eigen::Vector3d wall_normal =
+      -Eigen::Vector3d::UnitX();  ///< outward unit normal (into free space)
+  double stiffness = 1e6;         ///< Hertz modulus [Pa]
+  double dissipation = 0.5;       ///< Hunt–Crossley dissipation [s/m]
+  double appear_time = 0.0;       ///< in place from this time on [s]
 };
 
 /// One active external force on a chain, evaluated (ground truth).
 struct ChainAppliedForce {
-  int link = 0;                                          ///< 0-based
-  bool from_obstacle = false;                            ///< contact force (else prescribed)
+  int link = 0;                                             ///< 0-based
+  bool from_obstacle = false;                               ///< contact force (else prescribed)
   Eigen::Vector3d point_in_link = Eigen::Vector3d::Zero();  ///< [m]
   Eigen::Vector3d point_world = Eigen::Vector3d::Zero();    ///< [m]
   Eigen::Vector3d force_world = Eigen::Vector3d::Zero();    ///< [N]
