@@ -21,6 +21,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Simbody REQUIRED)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode)
 find_package(yaml-cpp REQUIRED)
+find_package(tinyxml2 REQUIRED CONFIG)  # URDF reading in cdi::model (Debian libtinyxml2-dev)
 find_package(CLI11 REQUIRED)
 find_package(lcm 1.5 REQUIRED)
 include(${LCM_USE_FILE})  # lcm_wrap_types, lcm_add_library

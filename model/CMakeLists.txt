@@ -1,11 +1,18 @@
-# cdi::model — the planar serial arm: parameters from YAML, rigid-body
-# dynamics (M, C, g, Jacobians, friction, energy), flexible-joint extension,
-# reference trajectories. Eigen only; no Simbody, no LCM.
+# cdi::model — the arm descriptions and the planar arm's dynamics: planar
+# arms from YAML (dynamics: M, C, g, Jacobians, friction, energy, the
+# flexible-joint extension), spatial serial chains (SerialChain) from a URDF
+# plus a cdi robot YAML, reference trajectories. Eigen, yaml-cpp (through
+# cdi::common) and tinyxml2 (private); no Simbody, no LCM.
 cdi_add_library(model
   SOURCES src/arm_model.cc src/arm_dynamics.cc src/arm_parameters.cc src/trajectory.cc
-          src/serial_chain.cc
-  PUBLIC_DEPS cdi::common Eigen3::Eigen)
+          src/serial_chain.cc src/urdf.cc src/robot.cc
+  PUBLIC_DEPS cdi::common Eigen3::Eigen
+  PRIVATE_DEPS tinyxml2::tinyxml2)
+# package:// URDF paths: after $CDI_PACKAGE_PATH, the venv's
+# lib/python3*/site-packages/cmeel.prefix/share (example-robot-data).
+set_source_files_properties(src/robot.cc PROPERTIES COMPILE_DEFINITIONS "CDI_DEFAULT_VENV=\"${CDI_VENV}\"")
 
 cdi_add_test(model_test
   SOURCES test/arm_dynamics_test.cc test/arm_parameters_test.cc test/config_test.cc test/trajectory_test.cc
+          test/urdf_test.cc test/robot_test.cc
   DEPS cdi::model)

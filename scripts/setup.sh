@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs everything cdi needs on Debian 12, idempotently:
 #   - Debian packages (compiler, CMake, Simbody, SUNDIALS, Eigen, yaml-cpp,
-#     CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
+#     tinyxml2 (URDF), CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
 #     Java message types and lcm-spy);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
-#     matplotlib, and cdi's own tools (python/pyproject.toml, editable:
+#     matplotlib, the robot URDFs of example-robot-data (under
+#     site-packages/cmeel.prefix/share/example-robot-data), and cdi's own tools (python/pyproject.toml, editable:
 #     .venv/bin/cdi-run, .venv/bin/cdi-plot).
 # Run as root (apt). A second run does nothing but check. Exits non-zero and
 # names what is missing when it cannot install it.
@@ -15,7 +16,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 apt_packages=(
   build-essential cmake ninja-build pkg-config git
   libsimbody-dev libsundials-dev libeigen3-dev
-  libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
+  libyaml-cpp-dev libtinyxml2-dev libcli11-dev libgtest-dev libbenchmark-dev
   iproute2 util-linux default-jdk-headless
   python3 python3-venv
 )
@@ -50,7 +51,7 @@ fi
 if ! cmp -s "$req" "$stamp"; then
   echo "setup: installing Python packages from $req"
   if ! "$venv/bin/pip" install -q --disable-pip-version-check -r "$req"; then
-    echo "setup: pip install failed; the LCM wheel (lcm==1.5.3), numpy and matplotlib come from PyPI" >&2
+    echo "setup: pip install failed; the LCM wheel (lcm==1.5.3), numpy, matplotlib and example-robot-data come from PyPI" >&2
     exit 1
   fi
   cp "$req" "$stamp"
@@ -71,3 +72,6 @@ for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer"
   [[ -x "$tool" ]] || { echo "setup: $tool is missing after install" >&2; exit 1; }
 done
 "$venv/bin/python" -c "import lcm, numpy, matplotlib" || { echo "setup: python modules lcm/numpy/matplotlib not importable" >&2; exit 1; }
+site="$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
+panda_urdf="$site/cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+[[ -f "$panda_urdf" ]] || { echo "setup: $panda_urdf is missing (example-robot-data wheel)" >&2; exit 1; }
