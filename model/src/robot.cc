@@ -1,10 +1,11 @@
 #include "cdi/model/robot.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <yaml-cpp/yaml.h>
 
 #include "cdi/common/config.h"
 #include "cdi/model/arm_model.h"
@@ -31,7 +32,8 @@ class Layers {
     for (int depth = 0;; ++depth) {
       for (const std::string& seen : files_) {
         if (fs::weakly_canonical(seen) == fs::weakly_canonical(at)) {
-          nodes_.back().Fail("extends", at, "a file not already in the chain of 'extends' (a loop)");
+          nodes_.back().Fail("extends", at,
+                             "a file not already in the chain of 'extends' (a loop)");
         }
       }
       if (depth > kMaxExtends) nodes_.back().Fail("extends", at, "at most 8 levels of 'extends'");
@@ -41,7 +43,8 @@ class Layers {
       if (!n.Has("extends")) break;
       const std::string next = n.GetString("extends");
       at = (fs::path(at).parent_path() / next).string();
-      if (!fs::is_regular_file(at)) n.Fail("extends", next, "a robot YAML file (looked for " + at + ")");
+      if (!fs::is_regular_file(at))
+        n.Fail("extends", next, "a robot YAML file (looked for " + at + ")");
     }
   }
 
@@ -87,12 +90,16 @@ std::string ResolveUrdf(const ConfigNode& node) {
       searched += (searched.empty() ? "" : ", ") + candidate.string();
     }
     node.Fail("urdf", value,
-              "a URDF file at <dir>/" + rest + " for a <dir> of CDI_PACKAGE_PATH or the venv's cmeel.prefix/share; "
-              "searched: " + (searched.empty() ? std::string("nowhere (no directory to search)") : searched) +
-              " (scripts/setup.sh installs example-robot-data; or set CDI_PACKAGE_PATH)");
+              "a URDF file at <dir>/" + rest +
+                  " for a <dir> of CDI_PACKAGE_PATH or the venv's cmeel.prefix/share; "
+                  "searched: " +
+                  (searched.empty() ? std::string("nowhere (no directory to search)") : searched) +
+                  " (scripts/setup.sh installs example-robot-data; or set CDI_PACKAGE_PATH)");
   }
-  const fs::path p = fs::path(value).is_absolute() ? fs::path(value) : fs::path(node.file()).parent_path() / value;
-  if (!fs::is_regular_file(p)) node.Fail("urdf", value, "a URDF file (looked for " + p.string() + ")");
+  const fs::path p =
+      fs::path(value).is_absolute() ? fs::path(value) : fs::path(node.file()).parent_path() / value;
+  if (!fs::is_regular_file(p))
+    node.Fail("urdf", value, "a URDF file (looked for " + p.string() + ")");
   return p.string();
 }
 
@@ -112,13 +119,15 @@ MassProperties ReadInertial(const ConfigNode& n) {
   m.com = n.GetVector("com", 3, -10.0, 10.0);
   const Eigen::VectorXd v = n.GetVector("inertia", 6, -1e3, 1e3);
   m.inertia_com << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.inertia_com).eigenvalues();
+  const Eigen::Vector3d ev =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.inertia_com).eigenvalues();
   const double tol = 1e-12 * (1.0 + ev.cwiseAbs().maxCoeff());
   std::string text;
   for (int k = 0; k < 6; ++k) text += (k == 0 ? "" : ", ") + std::to_string(v[k]);
   if (ev.minCoeff() < -tol || ev[0] + ev[1] < ev[2] - tol) {
     n.Fail("inertia", "[" + text + "]",
-           "[ixx, ixy, ixz, iyy, iyz, izz] of a positive semi-definite inertia about the COM whose principal moments "
+           "[ixx, ixy, ixz, iyy, iyz, izz] of a positive semi-definite inertia about the COM whose "
+           "principal moments "
            "satisfy the triangle inequality [kg·m²]");
   }
   n.Finish();
@@ -153,7 +162,8 @@ std::vector<std::string> PackageSearchPath() {
     for (const auto& entry : fs::directory_iterator(lib, ec)) {
       const std::string name = entry.path().filename().string();
       const fs::path share = entry.path() / "site-packages" / "cmeel.prefix" / "share";
-      if (name.rfind("python3", 0) == 0 && fs::is_directory(share, ec)) venv.push_back(share.string());
+      if (name.rfind("python3", 0) == 0 && fs::is_directory(share, ec))
+        venv.push_back(share.string());
     }
   }
   std::sort(venv.begin(), venv.end());
@@ -186,9 +196,11 @@ SerialChain LoadRobot(const std::string& yaml_path) {
   chain.name = name;
   chain.source = layers.Describe() + ", URDF " + urdf;
   chain.flexible = flexible;
-  chain.gravity = layers.From("gravity").GetVectorOr("gravity", Eigen::Vector3d(0.0, 0.0, -9.81), 3, -100.0, 100.0);
+  chain.gravity = layers.From("gravity").GetVectorOr("gravity", Eigen::Vector3d(0.0, 0.0, -9.81), 3,
+                                                     -100.0, 100.0);
   chain.coulomb_smoothing_velocity =
-      layers.From("coulomb_smoothing_velocity").GetDoubleOr("coulomb_smoothing_velocity", 0.01, 1e-6, 10.0);
+      layers.From("coulomb_smoothing_velocity")
+          .GetDoubleOr("coulomb_smoothing_velocity", 0.01, 1e-6, 10.0);
   chain.base = ReadPose(layers.From("base"), "base") * chain.base;
   chain.tool = chain.tool * ReadPose(layers.From("tool"), "tool");
 
@@ -238,7 +250,9 @@ SerialChain LoadRobot(const std::string& yaml_path) {
     }
     flex.Finish();
   } else if (layers.Has("flexibility")) {
-    layers.From("flexibility").Fail("flexibility", "a table", "no flexibility table for kind 'rigid' (or kind: flexible)");
+    layers.From("flexibility")
+        .Fail("flexibility", "a table",
+              "no flexibility table for kind 'rigid' (or kind: flexible)");
   }
   layers.Finish();
   ValidateSerialChain(chain);

@@ -15,7 +15,8 @@
 namespace cdi {
 
 Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -57,7 +58,9 @@ std::string Num(double v) {
   return s.str();
 }
 
-std::string Quoted(const char* tag, const std::string& name) { return "<" + std::string(tag) + " name=\"" + name + "\">"; }
+std::string Quoted(const char* tag, const std::string& name) {
+  return "<" + std::string(tag) + " name=\"" + name + "\">";
+}
 
 // Whitespace-separated numbers; false if a token is not a number.
 bool ParseNumbers(const std::string& text, std::vector<double>* out) {
@@ -77,14 +80,16 @@ bool ParseNumbers(const std::string& text, std::vector<double>* out) {
 
 class Reader {
  public:
-  Reader(std::string file, const UrdfChainOptions& options) : file_(std::move(file)), options_(options) {}
+  Reader(std::string file, const UrdfChainOptions& options)
+      : file_(std::move(file)), options_(options) {}
 
   SerialChain Read();
 
  private:
   [[noreturn]] void Fail(const XMLElement* e, const std::string& path, const std::string& attribute,
                          const std::string& value, const std::string& expected) const {
-    std::string msg = file_ + ":" + std::to_string(e != nullptr ? e->GetLineNum() : 0) + ": " + path;
+    std::string msg =
+        file_ + ":" + std::to_string(e != nullptr ? e->GetLineNum() : 0) + ": " + path;
     if (!attribute.empty()) msg += ": attribute '" + attribute + "'";
     msg += ": value '" + value + "': expected " + expected;
     throw UrdfError(msg);
@@ -103,15 +108,16 @@ class Reader {
   }
 
   // `count` finite numbers from attribute `name`, or `fallback` if the attribute is absent.
-  std::vector<double> Numbers(const XMLElement* e, const std::string& path, const char* name, std::size_t count,
-                              const std::vector<double>& fallback) const {
+  std::vector<double> Numbers(const XMLElement* e, const std::string& path, const char* name,
+                              std::size_t count, const std::vector<double>& fallback) const {
     const char* v = e->Attribute(name);
     if (v == nullptr) {
       if (fallback.empty()) Fail(e, path, name, "<missing>", "this required attribute");
       return fallback;
     }
     std::vector<double> out;
-    const std::string what = count == 1 ? "a number" : std::to_string(count) + " numbers separated by spaces";
+    const std::string what =
+        count == 1 ? "a number" : std::to_string(count) + " numbers separated by spaces";
     if (!ParseNumbers(v, &out) || out.size() != count) Fail(e, path, name, v, what);
     for (double x : out) {
       if (!std::isfinite(x)) Fail(e, path, name, v, "finite numbers (" + what + ")");
@@ -119,8 +125,10 @@ class Reader {
     return out;
   }
 
-  double Number(const XMLElement* e, const std::string& path, const char* name, double fallback, bool required) const {
-    return Numbers(e, path, name, 1, required ? std::vector<double>{} : std::vector<double>{fallback})[0];
+  double Number(const XMLElement* e, const std::string& path, const char* name, double fallback,
+                bool required) const {
+    return Numbers(e, path, name, 1,
+                   required ? std::vector<double>{} : std::vector<double>{fallback})[0];
   }
 
   Eigen::Isometry3d Origin(const XMLElement* parent, const std::string& parent_path) const {
@@ -161,11 +169,13 @@ MassProperties Reader::Inertial(const XMLElement* link, const std::string& link_
   const Eigen::Isometry3d frame = Origin(in, path);
   const XMLElement* mass = Child(in, path, "mass");
   m.mass = Number(mass, path + "/<mass>", "value", 0.0, true);
-  if (m.mass < 0.0) Fail(mass, path + "/<mass>", "value", mass->Attribute("value"), "a mass >= 0 [kg]");
+  if (m.mass < 0.0)
+    Fail(mass, path + "/<mass>", "value", mass->Attribute("value"), "a mass >= 0 [kg]");
   m.com = frame.translation();
   const XMLElement* ie = in->FirstChildElement("inertia");
   if (ie == nullptr) {
-    if (m.mass > 0.0) Fail(in, path, "", "<missing>", "an <inertia> element (a mass > 0 needs one)");
+    if (m.mass > 0.0)
+      Fail(in, path, "", "<missing>", "an <inertia> element (a mass > 0 needs one)");
     return m;
   }
   const std::string ipath = path + "/<inertia>";
@@ -182,13 +192,13 @@ MassProperties Reader::Inertial(const XMLElement* link, const std::string& link_
   const double tol = 1e-12 * (1.0 + ev.cwiseAbs().maxCoeff());
   if (ev.minCoeff() < -tol) {
     Fail(ie, ipath, "ixx..izz", text,
-         "a positive semi-definite inertia matrix (its eigenvalues are " + Num(ev[0]) + ", " + Num(ev[1]) + ", " +
-             Num(ev[2]) + " kg·m²)");
+         "a positive semi-definite inertia matrix (its eigenvalues are " + Num(ev[0]) + ", " +
+             Num(ev[1]) + ", " + Num(ev[2]) + " kg·m²)");
   }
   if (ev[0] + ev[1] < ev[2] - tol) {
     Fail(ie, ipath, "ixx..izz", text,
-         "principal moments that satisfy the triangle inequality (" + Num(ev[0]) + " + " + Num(ev[1]) + " < " +
-             Num(ev[2]) + " kg·m²)");
+         "principal moments that satisfy the triangle inequality (" + Num(ev[0]) + " + " +
+             Num(ev[1]) + " < " + Num(ev[2]) + " kg·m²)");
   }
   m.inertia_com = frame.linear() * inertia * frame.linear().transpose();
   m.inertia_com = 0.5 * (m.inertia_com + m.inertia_com.transpose());
@@ -211,7 +221,8 @@ Joint Reader::ReadJoint(const XMLElement* e) const {
     j.type = Type::kPrismatic;
   } else if (type == "floating" || type == "planar") {
     Fail(e, j.path, "type", type,
-         "revolute, continuous, prismatic or fixed (floating and planar joints are not supported: cdi's arms are "
+         "revolute, continuous, prismatic or fixed (floating and planar joints are not supported: "
+         "cdi's arms are "
          "serial chains on a fixed base; give the base pose in the robot YAML's 'base')");
   } else {
     Fail(e, j.path, "type", type, "revolute, continuous, prismatic or fixed");
@@ -224,7 +235,8 @@ Joint Reader::ReadJoint(const XMLElement* e) const {
   if (const XMLElement* a = e->FirstChildElement("axis")) {
     const std::vector<double> xyz = Numbers(a, j.path + "/<axis>", "xyz", 3, {});
     const Eigen::Vector3d axis(xyz[0], xyz[1], xyz[2]);
-    if (!(axis.norm() > 1e-12)) Fail(a, j.path + "/<axis>", "xyz", a->Attribute("xyz"), "a non-zero axis");
+    if (!(axis.norm() > 1e-12))
+      Fail(a, j.path + "/<axis>", "xyz", a->Attribute("xyz"), "a non-zero axis");
     j.axis = axis.normalized();
   }
   if (const XMLElement* l = e->FirstChildElement("limit")) {
@@ -232,8 +244,10 @@ Joint Reader::ReadJoint(const XMLElement* e) const {
     j.limit_element = l;
     j.effort = Number(l, lpath, "effort", 0.0, false);
     j.velocity = Number(l, lpath, "velocity", 0.0, false);
-    if (j.effort < 0.0) Fail(l, lpath, "effort", l->Attribute("effort"), "an effort limit >= 0 [N·m | N]");
-    if (j.velocity < 0.0) Fail(l, lpath, "velocity", l->Attribute("velocity"), "a velocity limit >= 0 [rad/s | m/s]");
+    if (j.effort < 0.0)
+      Fail(l, lpath, "effort", l->Attribute("effort"), "an effort limit >= 0 [N·m | N]");
+    if (j.velocity < 0.0)
+      Fail(l, lpath, "velocity", l->Attribute("velocity"), "a velocity limit >= 0 [rad/s | m/s]");
     if (j.type != Type::kContinuous) {
       // URDF: lower and upper default to 0.
       j.lower = Number(l, lpath, "lower", 0.0, false);
@@ -262,16 +276,18 @@ double Reader::LockedPosition(const Joint& j) const {
   const double q = it == options_.locked_joints.end() ? 0.0 : it->second;
   if (j.type == Type::kFixed) return 0.0;
   if (!std::isfinite(q) || q < j.lower || q > j.upper) {
-    Fail(j.limit_element != nullptr ? j.limit_element : j.element, j.path + "/<limit>", "lower, upper",
-         Num(j.lower) + ", " + Num(j.upper),
-         "limits that contain the locked position " + Num(q) +
-             (it == options_.locked_joints.end() ? " (the default: give the joint a locked position)" : ""));
+    Fail(
+        j.limit_element != nullptr ? j.limit_element : j.element, j.path + "/<limit>",
+        "lower, upper", Num(j.lower) + ", " + Num(j.upper),
+        "limits that contain the locked position " + Num(q) +
+            (it == options_.locked_joints.end() ? " (the default: give the joint a locked position)"
+                                                : ""));
   }
   return q;
 }
 
-void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose, std::vector<BodyPart>* parts,
-                     int skip_joint) const {
+void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose,
+                     std::vector<BodyPart>* parts, int skip_joint) const {
   BodyPart part;
   part.name = name;
   part.pose = pose;
@@ -288,7 +304,8 @@ void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose, std
 
 SerialChain Reader::Read() {
   const tinyxml2::XMLError err = doc_.LoadFile(file_.c_str());
-  if (err == tinyxml2::XML_ERROR_FILE_NOT_FOUND || err == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
+  if (err == tinyxml2::XML_ERROR_FILE_NOT_FOUND ||
+      err == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
       err == tinyxml2::XML_ERROR_FILE_READ_ERROR) {
     throw UrdfError(file_ + ": cannot open file: expected a readable URDF file");
   }
@@ -298,20 +315,23 @@ SerialChain Reader::Read() {
   }
   robot_ = doc_.RootElement();
   if (robot_ == nullptr || std::string(robot_->Name()) != "robot") {
-    Fail(robot_, "top level", "", robot_ == nullptr ? "<empty>" : "<" + std::string(robot_->Name()) + ">",
+    Fail(robot_, "top level", "",
+         robot_ == nullptr ? "<empty>" : "<" + std::string(robot_->Name()) + ">",
          "a <robot> element");
   }
   const char* robot_name = robot_->Attribute("name");
   robot_path_ = Quoted("robot", robot_name != nullptr ? robot_name : "");
 
-  for (const XMLElement* e = robot_->FirstChildElement("link"); e != nullptr; e = e->NextSiblingElement("link")) {
+  for (const XMLElement* e = robot_->FirstChildElement("link"); e != nullptr;
+       e = e->NextSiblingElement("link")) {
     Link l;
     l.name = Attribute(e, robot_path_ + "/<link>", "name");
     l.element = e;
     const std::string path = Quoted("link", l.name);
     if (links_.count(l.name) != 0) {
       Fail(e, path, "name", l.name,
-           "a unique link name (also defined on line " + std::to_string(links_[l.name].element->GetLineNum()) + ")");
+           "a unique link name (also defined on line " +
+               std::to_string(links_[l.name].element->GetLineNum()) + ")");
     }
     l.inertia = Inertial(e, path);
     links_[l.name] = l;
@@ -319,17 +339,21 @@ SerialChain Reader::Read() {
   if (links_.empty()) Fail(robot_, robot_path_, "", "no <link>", "at least one <link> element");
 
   std::map<std::string, int> joint_index;
-  for (const XMLElement* e = robot_->FirstChildElement("joint"); e != nullptr; e = e->NextSiblingElement("joint")) {
+  for (const XMLElement* e = robot_->FirstChildElement("joint"); e != nullptr;
+       e = e->NextSiblingElement("joint")) {
     Joint j = ReadJoint(e);
     if (joint_index.count(j.name) != 0) {
       Fail(e, j.path, "name", j.name,
            "a unique joint name (also defined on line " +
-               std::to_string(joints_[static_cast<std::size_t>(joint_index[j.name])].element->GetLineNum()) + ")");
+               std::to_string(
+                   joints_[static_cast<std::size_t>(joint_index[j.name])].element->GetLineNum()) +
+               ")");
     }
     const std::pair<const char*, std::string> ends[2] = {{"parent", j.parent}, {"child", j.child}};
     for (const auto& [tag, link] : ends) {
       if (links_.count(link) == 0) {
-        Fail(e->FirstChildElement(tag), j.path + "/<" + tag + ">", "link", link, "the name of a <link> of this robot");
+        Fail(e->FirstChildElement(tag), j.path + "/<" + tag + ">", "link", link,
+             "the name of a <link> of this robot");
       }
     }
     if (parent_joint_.count(j.child) != 0) {
@@ -374,7 +398,8 @@ SerialChain Reader::Read() {
   } else if (links_.count(root) == 0) {
     Fail(robot_, robot_path_, "root_link", root, "the name of a <link> of this robot");
   }
-  if (options_.tip_link.empty()) Fail(robot_, robot_path_, "tip_link", "<missing>", "the name of the chain's last link");
+  if (options_.tip_link.empty())
+    Fail(robot_, robot_path_, "tip_link", "<missing>", "the name of the chain's last link");
   if (links_.count(options_.tip_link) == 0) {
     Fail(robot_, robot_path_, "tip_link", options_.tip_link, "the name of a <link> of this robot");
   }
@@ -384,7 +409,8 @@ SerialChain Reader::Read() {
       Fail(robot_, robot_path_, "locked joint", name, "the name of a <joint> of this robot");
     }
     const Joint& j = joints_[static_cast<std::size_t>(joint_index[name])];
-    if (j.type == Type::kFixed) Fail(j.element, j.path, "type", "fixed", "a movable joint to lock (this one is fixed)");
+    if (j.type == Type::kFixed)
+      Fail(j.element, j.path, "type", "fixed", "a movable joint to lock (this one is fixed)");
   }
 
   // The path, tip up to root.
@@ -392,7 +418,8 @@ SerialChain Reader::Read() {
   for (std::string at = options_.tip_link; at != root;) {
     const auto p = parent_joint_.find(at);
     if (p == parent_joint_.end()) {
-      Fail(links_.at(options_.tip_link).element, Quoted("link", options_.tip_link), "", options_.tip_link,
+      Fail(links_.at(options_.tip_link).element, Quoted("link", options_.tip_link), "",
+           options_.tip_link,
            "a tip link below the root link '" + root + "' (its tree's root is '" + at + "')");
     }
     path.insert(path.begin(), p->second);
@@ -405,15 +432,19 @@ SerialChain Reader::Read() {
   std::vector<BodyPart> base_parts;  // welded to the world: no dynamics
   int current = -1;                  // moving joint whose link the path is in (-1: base)
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // path link in that link's frame
-  auto parts = [&]() { return current < 0 ? &base_parts : &chain.joints[static_cast<std::size_t>(current)].bodies; };
+  auto parts = [&]() {
+    return current < 0 ? &base_parts : &chain.joints[static_cast<std::size_t>(current)].bodies;
+  };
   AddLink(root, pose, parts(), path.empty() ? -1 : path.front());
   for (std::size_t k = 0; k < path.size(); ++k) {
     const Joint& j = joints_[static_cast<std::size_t>(path[k])];
     const bool moving = j.type != Type::kFixed && options_.locked_joints.count(j.name) == 0;
     if (moving) {
       if (j.mimic) {
-        Fail(j.element->FirstChildElement("mimic"), j.path + "/<mimic>", "", "mimic joint on the chain's path",
-             "independent joints from root_link to tip_link (lock this joint, or choose another tip)");
+        Fail(j.element->FirstChildElement("mimic"), j.path + "/<mimic>", "",
+             "mimic joint on the chain's path",
+             "independent joints from root_link to tip_link (lock this joint, or choose another "
+             "tip)");
       }
       ChainJoint c;
       c.name = j.name;

@@ -34,7 +34,8 @@ std::string ReadText(const std::string& path) {
 double UrdfMass(const std::string& path, const std::vector<std::string>& excluded) {
   const std::string text = ReadText(path);
   double total = 0.0;
-  for (std::size_t at = text.find("<link name=\""); at != std::string::npos; at = text.find("<link name=\"", at + 1)) {
+  for (std::size_t at = text.find("<link name=\""); at != std::string::npos;
+       at = text.find("<link name=\"", at + 1)) {
     const std::size_t name_begin = at + 12;
     const std::string name = text.substr(name_begin, text.find('"', name_begin) - name_begin);
     const std::size_t tag_end = text.find('>', at);
@@ -70,11 +71,12 @@ struct Expected {
 };
 
 std::vector<Expected> ShippedRobots() {
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
+                        z = Eigen::Vector3d::UnitZ();
   const double two_pi = 6.28318530718;
   Expected panda{"panda",
-                 {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6",
-                  "panda_joint7"},
+                 {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5",
+                  "panda_joint6", "panda_joint7"},
                  {z, z, z, z, z, z, z},
                  {{-2.8973, 2.8973},
                   {-1.7628, 1.7628},
@@ -87,11 +89,15 @@ std::vector<Expected> ShippedRobots() {
                  {2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61},
                  {"panda_link0"}};
   Expected ur5{"ur5",
-               {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint",
-                "wrist_3_joint"},
+               {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
+                "wrist_2_joint", "wrist_3_joint"},
                {z, y, y, y, z, y},
-               {{-two_pi, two_pi}, {-two_pi, two_pi}, {-3.14159265359, 3.14159265359}, {-two_pi, two_pi},
-                {-two_pi, two_pi}, {-two_pi, two_pi}},
+               {{-two_pi, two_pi},
+                {-two_pi, two_pi},
+                {-3.14159265359, 3.14159265359},
+                {-two_pi, two_pi},
+                {-two_pi, two_pi},
+                {-two_pi, two_pi}},
                {150, 150, 150, 28, 28, 28},
                {3.15, 3.15, 3.15, 3.2, 3.2, 3.2},
                {"base_link", "base", "world"}};
@@ -99,7 +105,13 @@ std::vector<Expected> ShippedRobots() {
   Expected xarm{"xarm7",
                 {"joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7"},
                 {z, z, z, z, z, z, z},
-                {{-t, t}, {-2.059, 2.0944}, {-t, t}, {-0.19198, 3.927}, {-t, t}, {-1.69297, 3.141592653589793}, {-t, t}},
+                {{-t, t},
+                 {-2.059, 2.0944},
+                 {-t, t},
+                 {-0.19198, 3.927},
+                 {-t, t},
+                 {-1.69297, 3.141592653589793},
+                 {-t, t}},
                 {50, 50, 30, 30, 30, 20, 20},
                 {3.14, 3.14, 3.14, 3.14, 3.14, 3.14, 3.14},
                 {"link_base", "world"}};
@@ -159,8 +171,9 @@ TEST(Robots, PandaIdentifiedFrictionToolAndHand) {
   // Link 7 carries link8 (massless), the hand and both fingers.
   std::vector<std::string> names;
   for (const BodyPart& b : c.joints[6].bodies) names.push_back(b.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"panda_link7", "panda_link8", "panda_hand", "panda_hand_tcp",
-                                             "panda_leftfinger", "panda_rightfinger"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"panda_link7", "panda_link8", "panda_hand", "panda_hand_tcp",
+                                      "panda_leftfinger", "panda_rightfinger"}));
   // Tool: the hand frame (0.107 m along z, −45° about z) then the YAML's 0.1034 m.
   EXPECT_LT((c.tool.translation() - Eigen::Vector3d(0.0, 0.0, 0.107 + 0.1034)).norm(), 1e-12);
   EXPECT_LT((c.tool.linear() - RotationFromRpy({0.0, 0.0, -kPi / 4})).norm(), 1e-12);
@@ -305,7 +318,8 @@ flexibility:
   EXPECT_EQ(c.joints[1].effort_limit, 4.0);  // from toy.yaml
   EXPECT_NE(c.source.find("extends " + dir_ + "toy.yaml"), std::string::npos) << c.source;
   // A flexible robot without its table.
-  const std::string missing = Write("toy_flex2.yaml", "extends: toy.yaml\nname: toy_flex2\nkind: flexible\n");
+  const std::string missing =
+      Write("toy_flex2.yaml", "extends: toy.yaml\nname: toy_flex2\nkind: flexible\n");
   const std::string err = ErrorOf(missing);
   EXPECT_NE(err.find(missing + ": key 'flexibility'"), std::string::npos) << err;
 }
@@ -317,29 +331,53 @@ TEST_F(RobotYaml, ErrorsNameFileKeyValueAndExpectation) {
   };
   const std::vector<Case> cases = {
       {"unknown_key", "kind: rigid", "kind: rigid\ncolour: red", {"key 'colour'", "unknown key"}},
-      {"kind", "kind: rigid", "kind: soft", {"key 'kind'", "value 'soft'", "one of {rigid, flexible}"}},
-      {"missing_joint", "  j2: {viscous_friction: 0.3, coulomb_friction: 0.4, effort_limit: 4.0}\n", "",
+      {"kind",
+       "kind: rigid",
+       "kind: soft",
+       {"key 'kind'", "value 'soft'", "one of {rigid, flexible}"}},
+      {"missing_joint",
+       "  j2: {viscous_friction: 0.3, coulomb_friction: 0.4, effort_limit: 4.0}\n",
+       "",
        {"key 'joints.j2'", "<missing>"}},
-      {"unknown_joint", "  j1: {", "  j9: {viscous_friction: 0.0, coulomb_friction: 0.0}\n  j1: {",
+      {"unknown_joint",
+       "  j1: {",
+       "  j9: {viscous_friction: 0.0, coulomb_friction: 0.0}\n  j1: {",
        {"key 'joints.j9'", "unknown key"}},
-      {"negative_friction", "coulomb_friction: 0.2", "coulomb_friction: -0.2",
+      {"negative_friction",
+       "coulomb_friction: 0.2",
+       "coulomb_friction: -0.2",
        {"key 'joints.j1.coulomb_friction'", "value '-0.2'", "[0, 10000]"}},
-      {"bad_inertia", "inertia: [0.001, 0.0, 0.0, 0.001, 0.0, 0.001]", "inertia: [0.001, 0.0, 0.0, 0.001, 0.0, 0.01]",
+      {"bad_inertia",
+       "inertia: [0.001, 0.0, 0.0, 0.001, 0.0, 0.001]",
+       "inertia: [0.001, 0.0, 0.0, 0.001, 0.0, 0.01]",
        {"key 'links.l2b.inertial.inertia'", "triangle inequality"}},
-      {"unknown_link", "links:\n", "links:\n  l7: {collision_spheres: [{center: [0, 0, 0], radius: 0.1}]}\n",
+      {"unknown_link",
+       "links:\n",
+       "links:\n  l7: {collision_spheres: [{center: [0, 0, 0], radius: 0.1}]}\n",
        {"key 'links.l7'", "unknown key"}},
-      {"radius", "radius: 0.05", "radius: 0", {"key 'links.l2b.collision_spheres[0].radius'", "value '0'"}},
-      {"missing_urdf", "urdf: toy.urdf", "urdf: nothere.urdf",
+      {"radius",
+       "radius: 0.05",
+       "radius: 0",
+       {"key 'links.l2b.collision_spheres[0].radius'", "value '0'"}},
+      {"missing_urdf",
+       "urdf: toy.urdf",
+       "urdf: nothere.urdf",
        {"key 'urdf'", "value 'nothere.urdf'", "looked for " + std::string("")}},
-      {"gravity", "gravity: [0.0, 0.0, -9.81]", "gravity: [0.0, -9.81]", {"key 'gravity'", "a list of 3 numbers"}},
-      {"locked_twice", "tip_link: l2b", "tip_link: l2b\nlocked_joints:\n  - {joint: j2, position: 0}\n  - {joint: j2, position: 1}",
+      {"gravity",
+       "gravity: [0.0, 0.0, -9.81]",
+       "gravity: [0.0, -9.81]",
+       {"key 'gravity'", "a list of 3 numbers"}},
+      {"locked_twice",
+       "tip_link: l2b",
+       "tip_link: l2b\nlocked_joints:\n  - {joint: j2, position: 0}\n  - {joint: j2, position: 1}",
        {"key 'locked_joints[1].joint'", "value 'j2'", "each joint locked once"}},
   };
   for (const Case& c : cases) {
     const std::string path = Write(c.name + ".yaml", Yaml(c.from, c.to));
     const std::string err = ErrorOf(path);
     EXPECT_EQ(err.rfind(path + ": ", 0), 0u) << c.name << ": " << err;
-    for (const std::string& s : c.expect) EXPECT_NE(err.find(s), std::string::npos) << c.name << ": " << s << "\n" << err;
+    for (const std::string& s : c.expect)
+      EXPECT_NE(err.find(s), std::string::npos) << c.name << ": " << s << "\n" << err;
   }
 }
 
@@ -355,7 +393,8 @@ TEST_F(RobotYaml, PackageUrlsSearchCdiPackagePathThenTheVenv) {
   std::filesystem::create_directories(dir_ + "share/toy_description/urdf");
   std::filesystem::copy_file(dir_ + "toy.urdf", dir_ + "share/toy_description/urdf/toy.urdf",
                              std::filesystem::copy_options::overwrite_existing);
-  const std::string yaml = Write("pkg.yaml", Yaml("urdf: toy.urdf", "urdf: package://toy_description/urdf/toy.urdf"));
+  const std::string yaml =
+      Write("pkg.yaml", Yaml("urdf: toy.urdf", "urdf: package://toy_description/urdf/toy.urdf"));
   const char* old = std::getenv("CDI_PACKAGE_PATH");
   const std::string saved = old != nullptr ? old : "";
   ::setenv("CDI_PACKAGE_PATH", (dir_ + "elsewhere:" + dir_ + "share").c_str(), 1);
@@ -367,7 +406,8 @@ TEST_F(RobotYaml, PackageUrlsSearchCdiPackagePathThenTheVenv) {
   // Not found: every place searched is listed.
   ::setenv("CDI_PACKAGE_PATH", (dir_ + "elsewhere").c_str(), 1);
   const std::string err = ErrorOf(yaml);
-  EXPECT_NE(err.find(yaml + ": key 'urdf': value 'package://toy_description/urdf/toy.urdf'"), std::string::npos)
+  EXPECT_NE(err.find(yaml + ": key 'urdf': value 'package://toy_description/urdf/toy.urdf'"),
+            std::string::npos)
       << err;
   EXPECT_NE(err.find(dir_ + "elsewhere/toy_description/urdf/toy.urdf"), std::string::npos) << err;
   EXPECT_NE(err.find("cmeel.prefix/share/toy_description/urdf/toy.urdf"), std::string::npos)

@@ -165,7 +165,8 @@ UrdfChainOptions ToyOptions() {
   return o;
 }
 
-void ExpectPose(const Eigen::Isometry3d& got, const Eigen::Isometry3d& want, const std::string& what) {
+void ExpectPose(const Eigen::Isometry3d& got, const Eigen::Isometry3d& want,
+                const std::string& what) {
   // Transforms composed from a few double-precision products: 1e-12.
   EXPECT_LT((got.matrix() - want.matrix()).norm(), 1e-12) << what << "\n got\n"
                                                           << got.matrix() << "\n want\n"
@@ -176,7 +177,9 @@ TEST(Urdf, RpyIsFixedAxisRollPitchYaw) {
   const Eigen::Vector3d rpy(0.3, -0.7, 1.1);
   EXPECT_LT((RotationFromRpy(rpy) - Rz(1.1) * Ry(-0.7) * Rx(0.3)).norm(), 1e-15);
   // Roll alone turns y into z: the x axis is the first, fixed one.
-  EXPECT_LT((RotationFromRpy({kPi / 2, 0, 0}) * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm(), 1e-15);
+  EXPECT_LT((RotationFromRpy({kPi / 2, 0, 0}) * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ())
+                .norm(),
+            1e-15);
 }
 
 TEST(Urdf, ToyArmHasTheExpectedFrames) {
@@ -258,9 +261,10 @@ TEST(Urdf, RootLinkAndLockedPathJoint) {
   EXPECT_EQ(c.joints[0].name, "j3");
   // j2 locked and the weld, both before the first moving joint: they move
   // the base only; j3's origin is its own.
-  const Eigen::Isometry3d base = Pose({0.5, 0.0, 0.0}, Eigen::Matrix3d::Identity()) *
-                                 Pose(0.2 * Eigen::Vector3d(1, 1, 0) / std::sqrt(2.0), Eigen::Matrix3d::Identity()) *
-                                 Pose({0.0, 0.0, 0.1}, Ry(kPi / 2));
+  const Eigen::Isometry3d base =
+      Pose({0.5, 0.0, 0.0}, Eigen::Matrix3d::Identity()) *
+      Pose(0.2 * Eigen::Vector3d(1, 1, 0) / std::sqrt(2.0), Eigen::Matrix3d::Identity()) *
+      Pose({0.0, 0.0, 0.1}, Ry(kPi / 2));
   ExpectPose(c.base, base, "base");
   ExpectPose(c.joints[0].origin, Pose({0.0, 0.2, 0.0}, Eigen::Matrix3d::Identity()), "j3 origin");
 }
@@ -300,56 +304,106 @@ std::string ErrorOf(const std::string& path, const UrdfChainOptions& o) {
 
 TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
   const std::vector<Case> cases = {
-      {"bad_number", R"(<origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/>)", R"(<origin xyz="1.0 x 2" rpy="0.1 0.2 0.3"/>)",
-       "1.0 x 2", {R"(<joint name="j1">/<origin>)", "attribute 'xyz'", "value '1.0 x 2'", "expected 3 numbers"}},
-      {"two_numbers", R"(<origin xyz="0 0 0.3")", R"(<origin xyz="0 0.3")", "xyz=\"0 0.3\"",
+      {"bad_number",
+       R"(<origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/>)",
+       R"(<origin xyz="1.0 x 2" rpy="0.1 0.2 0.3"/>)",
+       "1.0 x 2",
+       {R"(<joint name="j1">/<origin>)", "attribute 'xyz'", "value '1.0 x 2'",
+        "expected 3 numbers"}},
+      {"two_numbers",
+       R"(<origin xyz="0 0 0.3")",
+       R"(<origin xyz="0 0.3")",
+       "xyz=\"0 0.3\"",
        {R"(<joint name="j1">/<origin>)", "'0 0.3'", "3 numbers"}},
-      {"non_finite", R"(<origin xyz="0.5 0 0"/>)", R"(<origin xyz="0.5 nan 0"/>)", "nan",
+      {"non_finite",
+       R"(<origin xyz="0.5 0 0"/>)",
+       R"(<origin xyz="0.5 nan 0"/>)",
+       "nan",
        {R"(<joint name="j2">/<origin>)", "'0.5 nan 0'", "finite"}},
-      {"negative_mass", R"(<mass value="2"/>)", R"(<mass value="-2"/>)", "-2",
+      {"negative_mass",
+       R"(<mass value="2"/>)",
+       R"(<mass value="-2"/>)",
+       "-2",
        {R"(<link name="l1">/<inertial>/<mass>)", "attribute 'value'", "'-2'", "mass >= 0"}},
-      {"not_psd", R"(ixx="0.3" ixy="0.01")", R"(ixx="-0.3" ixy="0.01")", "-0.3",
+      {"not_psd",
+       R"(ixx="0.3" ixy="0.01")",
+       R"(ixx="-0.3" ixy="0.01")",
+       "-0.3",
        {R"(<link name="l1">/<inertial>/<inertia>)", "ixx=-0.3", "positive semi-definite"}},
-      {"triangle", R"(ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.004")",
-       R"(ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.004")", "izz=\"0.004\"",
+      {"triangle",
+       R"(ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.004")",
+       R"(ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.004")",
+       "izz=\"0.004\"",
        {R"(<link name="l2b">/<inertial>/<inertia>)", "triangle inequality"}},
-      {"zero_axis", R"(<axis xyz="0 0 2"/>)", R"(<axis xyz="0 0 0"/>)", "<axis xyz=\"0 0 0\"",
+      {"zero_axis",
+       R"(<axis xyz="0 0 2"/>)",
+       R"(<axis xyz="0 0 0"/>)",
+       "<axis xyz=\"0 0 0\"",
        {R"(<joint name="j1">/<axis>)", "attribute 'xyz'", "'0 0 0'", "non-zero axis"}},
-      {"floating", R"(<joint name="j2" type="prismatic">)", R"(<joint name="j2" type="floating">)", "floating",
+      {"floating",
+       R"(<joint name="j2" type="prismatic">)",
+       R"(<joint name="j2" type="floating">)",
+       "floating",
        {R"(<joint name="j2">)", "attribute 'type'", "'floating'", "not supported"}},
-      {"planar", R"(<joint name="j2" type="prismatic">)", R"(<joint name="j2" type="planar">)", "planar",
+      {"planar",
+       R"(<joint name="j2" type="prismatic">)",
+       R"(<joint name="j2" type="planar">)",
+       "planar",
        {"'planar'", "not supported"}},
-      {"unknown_type", R"(<joint name="j2" type="prismatic">)", R"(<joint name="j2" type="ball">)", "ball",
+      {"unknown_type",
+       R"(<joint name="j2" type="prismatic">)",
+       R"(<joint name="j2" type="ball">)",
+       "ball",
        {"'ball'", "expected revolute, continuous, prismatic or fixed"}},
-      {"unknown_link", R"(<parent link="l1"/>)", R"(<parent link="l9"/>)", "l9",
+      {"unknown_link",
+       R"(<parent link="l1"/>)",
+       R"(<parent link="l9"/>)",
+       "l9",
        {R"(<joint name="j2">/<parent>)", "attribute 'link'", "'l9'", "the name of a <link>"}},
-      {"two_parents", R"(<child link="l2b"/>)", R"(<child link="l2"/>)", "<child link=\"l2\"/>\n    <origin xyz=\"0 0 0.1\"",
+      {"two_parents",
+       R"(<child link="l2b"/>)",
+       R"(<child link="l2"/>)",
+       "<child link=\"l2\"/>\n    <origin xyz=\"0 0 0.1\"",
        {R"(<joint name="weld">/<child>)", "'l2'", "one parent", "'j2'"}},
-      {"bad_limit", R"(<limit lower="0" upper="0.3")", R"(<limit lower="0.4" upper="0.3")", "lower=\"0.4\"",
+      {"bad_limit",
+       R"(<limit lower="0" upper="0.3")",
+       R"(<limit lower="0.4" upper="0.3")",
+       "lower=\"0.4\"",
        {R"(<joint name="j2">/<limit>)", "attribute 'lower'", "'0.4'", "upper limit 0.3"}},
-      {"missing_mass", "<inertial>\n      <mass value=\"1\"/>", "<inertial> <!-- no mass -->", "<!-- no mass -->",
+      {"missing_mass",
+       "<inertial>\n      <mass value=\"1\"/>",
+       "<inertial> <!-- no mass -->",
+       "<!-- no mass -->",
        {R"(<link name="l2">/<inertial>)", "<missing>", "a <mass> element"}},
-      {"duplicate_link", R"(<link name="tip"/>)", R"(<link name="l3"/>)", "<link name=\"l3\"/>",
+      {"duplicate_link",
+       R"(<link name="tip"/>)",
+       R"(<link name="l3"/>)",
+       "<link name=\"l3\"/>",
        {R"(<link name="l3">)", "unique link name"}},
   };
   for (const Case& c : cases) {
     const std::string text = Replace(kToy, c.from, c.to);
     const std::string path = WriteTemp("err_" + c.name + ".urdf", text);
     const std::string err = ErrorOf(path, ToyOptions());
-    EXPECT_NE(err.find(path + ":" + std::to_string(LineOf(text, c.line_of)) + ":"), std::string::npos)
+    EXPECT_NE(err.find(path + ":" + std::to_string(LineOf(text, c.line_of)) + ":"),
+              std::string::npos)
         << c.name << ": " << err;
-    for (const std::string& s : c.expect) EXPECT_NE(err.find(s), std::string::npos) << c.name << ": " << s << "\n" << err;
+    for (const std::string& s : c.expect)
+      EXPECT_NE(err.find(s), std::string::npos) << c.name << ": " << s << "\n" << err;
   }
 }
 
 TEST(UrdfErrors, FileAndDocumentLevel) {
-  EXPECT_NE(ErrorOf("/nonexistent/arm.urdf", ToyOptions()).find("/nonexistent/arm.urdf: cannot open file"),
+  EXPECT_NE(ErrorOf("/nonexistent/arm.urdf", ToyOptions())
+                .find("/nonexistent/arm.urdf: cannot open file"),
             std::string::npos);
-  const std::string not_xml = WriteTemp("not_xml.urdf", "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n");
+  const std::string not_xml =
+      WriteTemp("not_xml.urdf", "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n");
   std::string err = ErrorOf(not_xml, ToyOptions());
   EXPECT_NE(err.find(not_xml + ":"), std::string::npos) << err;
   EXPECT_NE(err.find("not well-formed XML"), std::string::npos) << err;
-  const std::string no_robot = WriteTemp("no_robot.urdf", "<?xml version=\"1.0\"?>\n<model name=\"x\"/>\n");
+  const std::string no_robot =
+      WriteTemp("no_robot.urdf", "<?xml version=\"1.0\"?>\n<model name=\"x\"/>\n");
   err = ErrorOf(no_robot, ToyOptions());
   EXPECT_NE(err.find(no_robot + ":2:"), std::string::npos) << err;
   EXPECT_NE(err.find("'<model>'"), std::string::npos) << err;
@@ -361,7 +415,9 @@ TEST(UrdfErrors, TreeShape) {
   UrdfChainOptions o = ToyOptions();
   o.tip_link = "l9";
   std::string err = ErrorOf(path, o);
-  EXPECT_NE(err.find("attribute 'tip_link': value 'l9': expected the name of a <link>"), std::string::npos) << err;
+  EXPECT_NE(err.find("attribute 'tip_link': value 'l9': expected the name of a <link>"),
+            std::string::npos)
+      << err;
   o.tip_link = "l1";
   o.root_link = "l2";
   err = ErrorOf(path, o);
@@ -388,20 +444,24 @@ TEST(UrdfErrors, TreeShape) {
 
   // A mimic joint cannot be a moving joint of the chain.
   const std::string mimic =
-      Replace(kToy, "<limit effort=\"5\" velocity=\"3\"/>", "<limit effort=\"5\" velocity=\"3\"/>\n    <mimic joint=\"j1\"/>");
+      Replace(kToy, "<limit effort=\"5\" velocity=\"3\"/>",
+              "<limit effort=\"5\" velocity=\"3\"/>\n    <mimic joint=\"j1\"/>");
   const std::string mimic_path = WriteTemp("mimic.urdf", mimic);
   err = ErrorOf(mimic_path, ToyOptions());
-  EXPECT_NE(err.find(mimic_path + ":" + std::to_string(LineOf(mimic, "<mimic")) + ":"), std::string::npos) << err;
+  EXPECT_NE(err.find(mimic_path + ":" + std::to_string(LineOf(mimic, "<mimic")) + ":"),
+            std::string::npos)
+      << err;
   EXPECT_NE(err.find(R"(<joint name="j3">/<mimic>)"), std::string::npos) << err;
 }
 
 TEST(UrdfErrors, MovingLinkWithoutMassIsRefusedByValidation) {
   // l3 without <inertial>, the finger welded to it massless: l3 moves with nothing.
-  std::string text = Replace(kToy,
-                             "<link name=\"l3\">\n    <inertial>\n      <mass value=\"1\"/>\n      <inertia "
-                             "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\n    "
-                             "</inertial>\n  </link>",
-                             "<link name=\"l3\"/>");
+  std::string text =
+      Replace(kToy,
+              "<link name=\"l3\">\n    <inertial>\n      <mass value=\"1\"/>\n      <inertia "
+              "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\n    "
+              "</inertial>\n  </link>",
+              "<link name=\"l3\"/>");
   text = Replace(text, "<mass value=\"0.1\"/>", "<mass value=\"0\"/>");
   const std::string path = WriteTemp("massless.urdf", text);
   try {
