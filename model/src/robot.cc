@@ -192,7 +192,12 @@ SerialChain LoadRobot(const std::string& yaml_path) {
     options.locked_joints[joint] = l.GetDouble("position", -1e3, 1e3);
     l.Finish();
   }
-  SerialChain chain = internal::ReadUrdfChain(urdf, options);
+  SerialChain chain;
+  try {
+    chain = internal::ReadUrdfChain(urdf, options);
+  } catch (const internal::UrdfOptionError& e) {
+    layers.From(e.option).Fail(e.option, e.value, e.expected + " (URDF " + urdf + ")");
+  }
   chain.name = name;
   chain.source = layers.Describe() + ", URDF " + urdf;
   chain.flexible = flexible;

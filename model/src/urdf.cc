@@ -95,6 +95,13 @@ class Reader {
     throw UrdfError(msg);
   }
 
+  [[noreturn]] void OptionFail(const std::string& option, const std::string& value,
+                               const std::string& expected) const {
+    throw internal::UrdfOptionError(
+        file_ + ": option '" + option + "': value '" + value + "': expected " + expected, option,
+        value, expected);
+  }
+
   std::string Attribute(const XMLElement* e, const std::string& path, const char* name) const {
     const char* v = e->Attribute(name);
     if (v == nullptr) Fail(e, path, name, "<missing>", "this required attribute");
@@ -276,12 +283,15 @@ double Reader::LockedPosition(const Joint& j) const {
   const double q = it == options_.locked_joints.end() ? 0.0 : it->second;
   if (j.type == Type::kFixed) return 0.0;
   if (!std::isfinite(q) || q < j.lower || q > j.upper) {
-    Fail(
-        j.limit_element != nullptr ? j.limit_element : j.element, j.path + "/<limit>",
-        "lower, upper", Num(j.lower) + ", " + Num(j.upper),
-        "limits that contain the locked position " + Num(q) +
-            (it == options_.locked_joints.end() ? " (the default: give the joint a locked position)"
-                                                : ""));
+    const std::string limits = "[" + Num(j.lower) + ", " + Num(j.upper) + "] (" + j.path +
+                               ", line " + std::to_string(j.element->GetLineNum()) + ")";
+    if (it == options_.locked_joints.end()) {
+      OptionFail("locked_joints", "<none for joint '" + j.name + "'>",
+                 "a locked position for joint '" + j.name +
+                     "': the default 0 is outside its limits " + limits);
+    }
+    OptionFail("locked_joints", j.name + ": " + Num(q),
+               "a locked position within the joint's limits " + limits);
   }
   return q;
 }
@@ -396,21 +406,23 @@ SerialChain Reader::Read() {
     }
     root = roots.front();
   } else if (links_.count(root) == 0) {
-    Fail(robot_, robot_path_, "root_link", root, "the name of a <link> of this robot");
+    OptionFail("root_link", root, "the name of a <link> in this URDF");
   }
-  if (options_.tip_link.empty())
-    Fail(robot_, robot_path_, "tip_link", "<missing>", "the name of the chain's last link");
+  if (options_.tip_link.empty()) OptionFail("tip_link", "", "the name of the chain's last link");
   if (links_.count(options_.tip_link) == 0) {
-    Fail(robot_, robot_path_, "tip_link", options_.tip_link, "the name of a <link> of this robot");
+    OptionFail("tip_link", options_.tip_link, "the name of a <link> in this URDF");
   }
   for (const auto& locked : options_.locked_joints) {
     const std::string& name = locked.first;
     if (joint_index.count(name) == 0) {
-      Fail(robot_, robot_path_, "locked joint", name, "the name of a <joint> of this robot");
+      OptionFail("locked_joints", name, "the name of a <joint> in this URDF");
     }
     const Joint& j = joints_[static_cast<std::size_t>(joint_index[name])];
-    if (j.type == Type::kFixed)
-      Fail(j.element, j.path, "type", "fixed", "a movable joint to lock (this one is fixed)");
+    if (j.type == Type::kFixed) {
+      OptionFail("locked_joints", name,
+                 "a movable joint to lock (" + j.path + ", line " +
+                     std::to_string(j.element->GetLineNum()) + ", is fixed)");
+    }
   }
 
   // The path, tip up to root.
@@ -418,9 +430,8 @@ SerialChain Reader::Read() {
   for (std::string at = options_.tip_link; at != root;) {
     const auto p = parent_joint_.find(at);
     if (p == parent_joint_.end()) {
-      Fail(links_.at(options_.tip_link).element, Quoted("link", options_.tip_link), "",
-           options_.tip_link,
-           "a tip link below the root link '" + root + "' (its tree's root is '" + at + "')");
+      OptionFail("tip_link", options_.tip_link,
+                 "a link below the root link '" + root + "' (the tip's tree root is '" + at + "')");
     }
     path.insert(path.begin(), p->second);
     at = joints_[static_cast<std::size_t>(p->second)].parent;

@@ -420,15 +420,31 @@ TEST_F(RobotYaml, PackageUrlsSearchCdiPackagePathThenTheVenv) {
 }
 
 TEST_F(RobotYaml, UrdfErrorsComeThrough) {
-  const std::string path = Write("tip.yaml", Yaml("tip_link: l2b", "tip_link: l9"));
+  // A URDF problem names the URDF file and line.
+  Write("bad.urdf",
+        std::string(kToyUrdf).replace(std::string(kToyUrdf).find("0.5 0 0"), 7, "0.5 0"));
+  const std::string bad = Write("bad.yaml", Yaml("urdf: toy.urdf", "urdf: bad.urdf"));
   try {
-    LoadRobot(path);
-    ADD_FAILURE() << "unknown tip accepted";
+    LoadRobot(bad);
+    ADD_FAILURE() << "bad URDF accepted";
   } catch (const UrdfError& e) {
     const std::string err = e.what();
-    EXPECT_NE(err.find(dir_ + "toy.urdf:1:"), std::string::npos) << err;
-    EXPECT_NE(err.find("'tip_link': value 'l9'"), std::string::npos) << err;
+    EXPECT_NE(err.find(dir_ + "bad.urdf:13: <joint name=\"j2\">/<origin>: attribute 'xyz'"),
+              std::string::npos)
+        << err;
   }
+  // A bad option the YAML gave is reported under the YAML's key.
+  const std::string tip = Write("tip.yaml", Yaml("tip_link: l2b", "tip_link: l9"));
+  std::string err = ErrorOf(tip);
+  EXPECT_EQ(err.rfind(tip + ": key 'tip_link': value 'l9': expected the name of a <link>", 0), 0u)
+      << err;
+  EXPECT_NE(err.find(dir_ + "toy.urdf"), std::string::npos) << err;
+  const std::string lock =
+      Write("lock.yaml",
+            Yaml("tip_link: l2b", "tip_link: l2b\nlocked_joints: [{joint: weld, position: 0}]"));
+  err = ErrorOf(lock);
+  EXPECT_EQ(err.rfind(lock + ": key 'locked_joints': value 'weld'", 0), 0u) << err;
+  EXPECT_NE(err.find("is fixed"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -415,23 +415,36 @@ TEST(UrdfErrors, TreeShape) {
   UrdfChainOptions o = ToyOptions();
   o.tip_link = "l9";
   std::string err = ErrorOf(path, o);
-  EXPECT_NE(err.find("attribute 'tip_link': value 'l9': expected the name of a <link>"),
+  EXPECT_NE(err.find(path + ": option 'tip_link': value 'l9': expected the name of a <link>"),
             std::string::npos)
       << err;
   o.tip_link = "l1";
   o.root_link = "l2";
   err = ErrorOf(path, o);
-  EXPECT_NE(err.find(R"(<link name="l1">)"), std::string::npos) << err;
+  EXPECT_NE(err.find("option 'tip_link': value 'l1'"), std::string::npos) << err;
   EXPECT_NE(err.find("below the root link 'l2'"), std::string::npos) << err;
   o = ToyOptions();
   o.locked_joints["nope"] = 0.0;
   err = ErrorOf(path, o);
-  EXPECT_NE(err.find("'nope': expected the name of a <joint>"), std::string::npos) << err;
+  EXPECT_NE(err.find("option 'locked_joints': value 'nope': expected the name of a <joint>"),
+            std::string::npos)
+      << err;
   o = ToyOptions();
   o.locked_joints["finger_joint"] = 2.0;
   err = ErrorOf(path, o);
-  EXPECT_NE(err.find(R"(<joint name="finger_joint">/<limit>)"), std::string::npos) << err;
-  EXPECT_NE(err.find("locked position 2"), std::string::npos) << err;
+  EXPECT_NE(err.find("option 'locked_joints': value 'finger_joint: 2'"), std::string::npos) << err;
+  EXPECT_NE(err.find("within the joint's limits [-1, 1]"), std::string::npos) << err;
+  EXPECT_NE(err.find(R"(<joint name="finger_joint">)"), std::string::npos) << err;
+  // Unlisted, its default 0 outside the limits.
+  const std::string shifted =
+      WriteTemp("toy_shifted.urdf", Replace(kToy, R"(<limit lower="-1" upper="1" effort="1")",
+                                            R"(<limit lower="0.1" upper="1" effort="1")"));
+  o = ToyOptions();
+  o.locked_joints.clear();
+  err = ErrorOf(shifted, o);
+  EXPECT_NE(err.find("a locked position for joint 'finger_joint': the default 0 is outside"),
+            std::string::npos)
+      << err;
 
   // A loop: l3 is made the parent of the base (whose own parent joint goes).
   std::string loop = Replace(kToy, "<parent link=\"world\"/>", "<parent link=\"l3\"/>");
