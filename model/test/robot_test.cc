@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "cdi/common/config.h"
@@ -178,6 +179,53 @@ TEST(Robots, PandaIdentifiedFrictionToolAndHand) {
   EXPECT_LT((c.tool.translation() - Eigen::Vector3d(0.0, 0.0, 0.107 + 0.1034)).norm(), 1e-12);
   EXPECT_LT((c.tool.linear() - RotationFromRpy({0.0, 0.0, -kPi / 4})).norm(), 1e-12);
   EXPECT_NEAR(LinkMassProperties(c.joints[6]).mass, 0.735522 + 0.73 + 2 * 0.015, 1e-12);
+}
+
+// The last link's frame in the world at q: base · Π origin_i · Rot(axis_i, q_i).
+Eigen::Isometry3d LastLinkPose(const SerialChain& c, const std::vector<double>& q) {
+  Eigen::Isometry3d x = c.base;
+  for (std::size_t i = 0; i < c.joints.size(); ++i) {
+    x = x * c.joints[i].origin * Eigen::AngleAxisd(q[i], c.joints[i].axis);
+  }
+  return x;
+}
+
+// Franka's published kinematics (modified DH, Craig): per joint
+// RotX(α)·TransX(a)·RotZ(θ)·TransZ(d), then the flange 0.107 m along z.
+Eigen::Isometry3d PandaFlangeFromDh(const std::vector<double>& q) {
+  const double a[7] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
+  const double d[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
+  const double alpha[7] = {0, -kPi / 2, kPi / 2, kPi / 2, -kPi / 2, kPi / 2, kPi / 2};
+  Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 7; ++i) {
+    x = x * Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX()) *
+        Eigen::Translation3d(a[i], 0, 0) *
+        Eigen::AngleAxisd(q[static_cast<std::size_t>(i)], Eigen::Vector3d::UnitZ()) *
+        Eigen::Translation3d(0, 0, d[i]);
+  }
+  return x * Eigen::Translation3d(0, 0, 0.107);
+}
+
+TEST(Robots, PandaKinematicsMatchFrankasDhTable) {
+  const SerialChain c = LoadRobot(test::SourcePath("config/robots/panda.yaml"));
+  // The hand frame is the flange turned −45° about z; the TCP 0.1034 m further.
+  const Eigen::Isometry3d flange_to_tcp = Eigen::Isometry3d(
+      Eigen::AngleAxisd(-kPi / 4, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(0, 0, 0.1034));
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> q;
+    for (const ChainJoint& j : c.joints)
+      q.push_back(std::uniform_real_distribution<double>(j.lower, j.upper)(rng));
+    if (trial == 0) q.assign(7, 0.0);
+    const Eigen::Isometry3d dh = PandaFlangeFromDh(q);
+    const Eigen::Isometry3d tcp = LastLinkPose(c, q) * c.tool;
+    // A chain of 8 transforms in double precision: 1e-12.
+    EXPECT_LT(((dh * flange_to_tcp).matrix() - tcp.matrix()).norm(), 1e-12) << "trial " << trial;
+  }
+  // At q = 0 the flange is at (0.088, 0, 0.926) m, pointing down.
+  const Eigen::Isometry3d home = PandaFlangeFromDh(std::vector<double>(7, 0.0));
+  EXPECT_LT((home.translation() - Eigen::Vector3d(0.088, 0.0, 0.926)).norm(), 1e-12);
+  EXPECT_LT((home.linear().col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
 }
 
 TEST(Robots, Ur5ToolIsTheFlange) {

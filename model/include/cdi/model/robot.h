@@ -52,7 +52,8 @@ namespace cdi {
 ///   YAML file(s) and the URDF.
 /// @throws ConfigError naming file, key, value and expectation for a bad
 ///   YAML entry (unknown keys included), a URDF that cannot be found (with
-///   every place searched) or an `extends` loop.
+///   every place searched), an `extends` loop, or a root_link, tip_link or
+///   locked joint that the URDF does not have or cannot take.
 /// @throws UrdfError for a bad URDF (file, line, element, attribute).
 /// @throws std::invalid_argument from ValidateSerialChain.
 SerialChain LoadRobot(const std::string& yaml_path);

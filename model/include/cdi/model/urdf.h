@@ -53,12 +53,15 @@ struct UrdfChainOptions {
 /// @param options root and tip links, locked joint positions.
 /// @returns the chain, checked by ValidateSerialChain; `name` is the URDF's
 ///   robot name, `source` the file.
-/// @throws UrdfError on a missing or malformed file, an unknown link or
-///   joint name, a link with two parents, a loop, a tip not below the root,
-///   a malformed or non-finite number, a negative mass, an inertia that is
-///   not positive semi-definite, a zero axis, a floating, planar or unknown
-///   joint type, a mimic joint on the path, or a locked position outside the
-///   joint's limits.
+/// @throws UrdfError on a bad option (message `<file>: option 'tip_link':
+///   value '...': expected ...`: an unknown root, tip or locked joint, a tip
+///   not below the root, a locked position outside the joint's limits), or
+///   on a missing or malformed file, an unknown link in a joint, a link with
+///   two parents, a loop, a malformed or non-finite number, a negative mass,
+///   an inertia that is not positive semi-definite, a zero axis, a floating,
+///   planar or unknown joint type, or a mimic joint on the path (message
+///   `<file>:<line>: <element path>: attribute '...': value '...': expected
+///   ...`).
 /// @throws std::invalid_argument from ValidateSerialChain (e.g. a moving
 ///   link without mass, more than kMaxJoints joints).
 SerialChain ChainFromUrdf(const std::string& urdf_path, const UrdfChainOptions& options);
