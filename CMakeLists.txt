@@ -25,6 +25,7 @@ find_package(yaml-cpp REQUIRED)
 # found under the venv's cmeel.prefix (scripts/build.sh puts it on the prefix path).
 set(Boost_NO_WARN_NEW_VERSIONS ON)  # the wheel's Boost is newer than this CMake's FindBoost
 find_package(pinocchio 4 REQUIRED)
+find_package(tinyxml2 REQUIRED CONFIG)  # URDF reading in cdi::model (Debian libtinyxml2-dev)
 find_package(CLI11 REQUIRED)
 find_package(lcm 1.5 REQUIRED)
 include(${LCM_USE_FILE})  # lcm_wrap_types, lcm_add_library
