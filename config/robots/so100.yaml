@@ -16,7 +16,12 @@
 #    is used. Velocity limits: the URDF's 1 rad/s, kept.
 #  - Friction: no published identification. Hobby servos (≈ 1:345 spur gear
 #    trains) are stiff to back-drive; a stated assumption: coulomb 0.05 N·m
-#    (≈ 2 % of the stall torque), viscous 0.05 N·m·s/rad.
+#    (≈ 2 % of the stall torque), viscous 0.05 N·m·s/rad; capped on the wrist
+#    where the joint's own friction rate (f_v + f_c/v_s)/M_ii at mid-range
+#    would exceed 1000 /s: the URDF's inertials leave out the servos'
+#    reflected rotor inertia, which dominates these light links, and against
+#    the bare link inertia (wrist roll: 6.5e-5 kg·m²) a larger friction makes
+#    the joint stiffer than the real one and the plant integrator crawls.
 name: so100
 kind: rigid
 urdf: package://example-robot-data/robots/so_arm_description/urdf/so100.urdf
@@ -30,8 +35,8 @@ joints:
   shoulder_pan:  {viscous_friction: 0.05, coulomb_friction: 0.05, effort_limit: 2.9}
   shoulder_lift: {viscous_friction: 0.05, coulomb_friction: 0.05, effort_limit: 2.9}
   elbow_flex:    {viscous_friction: 0.05, coulomb_friction: 0.05, effort_limit: 2.9}
-  wrist_flex:    {viscous_friction: 0.05, coulomb_friction: 0.05, effort_limit: 2.9}
-  wrist_roll:    {viscous_friction: 0.05, coulomb_friction: 0.05, effort_limit: 2.9}
+  wrist_flex:    {viscous_friction: 0.01, coulomb_friction: 0.01, effort_limit: 2.9}
+  wrist_roll:    {viscous_friction: 0.003, coulomb_friction: 0.003, effort_limit: 2.9}
 # Collision spheres [m], link frames: coarse, along each link's segment to the
 # next joint (not fitted to the meshes).
 links:

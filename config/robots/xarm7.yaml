@@ -10,7 +10,12 @@
 #  - Friction: no published identification is used; the same modest default
 #    as ur5.yaml: coulomb = 1 % of the effort limit, viscous = the same
 #    torque at 1 rad/s (the Panda's identified Coulomb friction is 0.3–2.4 %
-#    of its effort limits, Gaz et al. 2019).
+#    of its effort limits, Gaz et al. 2019), capped where the joint's own
+#    friction rate (f_v + f_c/v_s)/M_ii at mid-range would exceed 1000 /s
+#    (joints 1, 5, 7). The URDF's inertials leave out the motors' reflected
+#    rotor inertia, which dominates a real wrist; against the bare link
+#    inertia (joint 7: 1.4e-4 kg·m²) a larger friction makes the joint
+#    stiffer than any real one, and the explicit plant integrator crawls.
 name: xarm7
 kind: rigid
 urdf: package://example-robot-data/robots/xarm_description/urdf/xarm7.urdf
@@ -19,13 +24,13 @@ tip_link: link_eef                 # flange frame, welded to link7
 gravity: [0.0, 0.0, -9.81]
 coulomb_smoothing_velocity: 0.05   # [rad/s]
 joints:
-  joint1: {viscous_friction: 0.5, coulomb_friction: 0.5}
+  joint1: {viscous_friction: 0.45, coulomb_friction: 0.45}
   joint2: {viscous_friction: 0.5, coulomb_friction: 0.5}
   joint3: {viscous_friction: 0.3, coulomb_friction: 0.3}
   joint4: {viscous_friction: 0.3, coulomb_friction: 0.3}
-  joint5: {viscous_friction: 0.3, coulomb_friction: 0.3}
+  joint5: {viscous_friction: 0.18, coulomb_friction: 0.18}
   joint6: {viscous_friction: 0.2, coulomb_friction: 0.2}
-  joint7: {viscous_friction: 0.2, coulomb_friction: 0.2}
+  joint7: {viscous_friction: 0.006, coulomb_friction: 0.006}
 # Collision spheres [m], link frames: coarse, along each link's segment to the
 # next joint (not fitted to the meshes).
 links:

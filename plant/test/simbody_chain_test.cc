@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "cdi/model/chain_dynamics.h"
+#include "cdi/model/robot.h"
 #include "test_arms.h"
 #include "test_chains.h"
 
@@ -222,6 +225,90 @@ TEST(SimbodyChainPlantTest, WallContactTorqueIsJacobianTransposeForce) {
       PointForceJointTorque(model, data, q, link, forces[0].point_in_link, forces[0].force_world);
   EXPECT_LT(Rel(plant.ExternalJointTorque(), expected), 1e-9);
 }
+
+
+// Every shipped robot (config/robots/*.yaml, rigid and flexible): Simbody
+// and Pinocchio agree on M, C q̇, g, Jacobians and Jᵀ F (1e-9 relative), on
+// one period of free motion (1e-8 rad) and energy is conserved without
+// friction.
+std::vector<std::string> ShippedRobots() {
+  std::vector<std::string> paths;
+  for (const auto& e : std::filesystem::directory_iterator(test::SourcePath("config/robots"))) {
+    if (e.path().extension() == ".yaml") paths.push_back(e.path().string());
+  }
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
+
+TEST(ShippedRobots, AtLeastFourArmsEachRigidAndFlexible) {
+  int rigid = 0, flexible = 0, seven = 0, six = 0;
+  for (const std::string& path : ShippedRobots()) {
+    const SerialChain chain = LoadRobot(path);
+    (chain.flexible ? flexible : rigid) += 1;
+    seven += chain.num_joints() == 7 && !chain.flexible;
+    six += chain.num_joints() == 6 && !chain.flexible;
+  }
+  EXPECT_GE(rigid, 4);
+  EXPECT_GE(flexible, 4);
+  EXPECT_GE(seven, 2);  // Panda and a second 7-joint arm
+  EXPECT_GE(six, 1);    // a UR
+}
+
+class ShippedRobot : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedRobot, SimbodyAndPinocchioAgree) {
+  const SerialChain chain = LoadRobot(GetParam());
+  const ChainModel model(chain);
+  ChainData data(model);
+  SimbodyChainPlant plant(chain, {}, std::nullopt, PlantOptions{});
+  const int n = chain.num_joints();
+  std::mt19937_64 rng(21);
+  for (int trial = 0; trial < 5; ++trial) {
+    JointVector q = RandomJoints(rng, n, 1.5), qd = RandomJoints(rng, n, 1.0);
+    const JointVector theta = q + RandomJoints(rng, n, 1e-3), thetad = qd;
+    plant.Reset(q, qd, theta, thetad);
+    EXPECT_LT(Rel(plant.SimbodyMassMatrix(), MassMatrix(model, data, q)), kModelTol);
+    EXPECT_LT(Rel(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)), kModelTol);
+    EXPECT_LT(Rel(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
+    for (int link = 0; link < n; ++link) {
+      const Eigen::Vector3d point = test::RandomVector(rng, 0.1), force = test::RandomVector(rng, 10.0);
+      EXPECT_LT(Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)),
+                kModelTol);
+      EXPECT_LT(Rel(plant.SimbodyJacobianTransposeForce(link, point, force),
+                    PointForceJointTorque(model, data, q, link, point, force)),
+                kModelTol);
+    }
+    if (chain.flexible) continue;  // free motion below: the rigid chain
+    const JointVector tau = GravityTorque(model, data, q) + RandomJoints(rng, n, 1.0);
+    plant.Step(tau);
+    // Pinocchio's forward dynamics with the friction the plant applies.
+    Rk4Period(model, data, plant.control_period(), tau, &q, &qd);
+    EXPECT_LT((plant.state().q - q).cwiseAbs().maxCoeff(), 1e-8);
+  }
+}
+
+TEST_P(ShippedRobot, EnergyIsConservedWithoutFriction) {
+  const SerialChain chain = Frictionless(LoadRobot(GetParam()));
+  const ChainModel model(chain);
+  ChainData data(model);
+  SimbodyChainPlant plant(chain, {}, std::nullopt, PlantOptions{});
+  const int n = chain.num_joints();
+  std::mt19937_64 rng(22);
+  const JointVector q = RandomJoints(rng, n, 1.0), qd = RandomJoints(rng, n, 0.5);
+  plant.Reset(q, qd, q + RandomJoints(rng, n, 1e-3), qd);
+  const double e0 = plant.Energy();
+  double scale = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    plant.Step(JointVector::Zero(n));
+    scale = std::max(scale, KineticEnergy(model, data, plant.state().q, plant.state().qd));
+  }
+  EXPECT_LT(std::abs(plant.Energy() - e0), 1e-6 * (1.0 + scale));
+}
+
+std::string RobotName(const ::testing::TestParamInfo<std::string>& p) {
+  return std::filesystem::path(p.param).stem().string();
+}
+INSTANTIATE_TEST_SUITE_P(Robots, ShippedRobot, ::testing::ValuesIn(ShippedRobots()), RobotName);
 
 TEST(SimbodyChainPlantTest, RefusesAForceOnAMissingLink) {
   std::mt19937_64 rng(12);
