@@ -12,6 +12,9 @@
       cores; default config/sweeps/quick.yaml) and writes rows.csv,
       summary.json, conditions.csv, report.md and plots. --shard runs one
       part only; --merge-only merges the parts in DIR into the same summary.
+      --slurm [--shards N] [--cpus-per-task C] [--partition P] [--time T]
+      submits it as a Slurm array job (one shard per task), follows it,
+      resubmits failed shards once and merges (docs/guides/cluster.md).
 
   cdi-run closed-loop --out DIR [--arm A] [--scenario S] [--sensor P] [--hosts N] [--traffic T] [--faults PLAN]
       plant + tracking controller in lockstep, recorded by lcm-logger;
@@ -36,7 +39,7 @@ import os
 import subprocess
 import sys
 
-from . import bench_distributed, closed_loop, faults, launcher, paper, paths, report, sweep
+from . import bench_distributed, closed_loop, faults, launcher, paper, paths, report, slurm, sweep
 
 
 def paths_config(p):
@@ -78,6 +81,7 @@ def main():
     sw.add_argument("--jobs", type=int, default=None)
     sw.add_argument("--shard", default=None, help="i/N: run part i of N only (merge later)")
     sw.add_argument("--merge-only", action="store_true")
+    slurm.add_arguments(sw)
     cl = sub.add_parser("closed-loop", help="plant + tracking controller over LCM")
     cl.add_argument("--out", required=True)
     cl.add_argument("--arm", default="config/arms/rigid_2link.yaml")
@@ -128,6 +132,14 @@ def main():
         print(f"\nlogs: {'all complete' if not incomplete else 'INCOMPLETE: ' + ', '.join(incomplete)}; "
               f"UDP receive-buffer drops: {report.udp_drop_summary(rows + obstacle)}")
         print(f"wrote {args.out}/results.json, report.md, plots and logs")
+        return 0
+    if args.job == "sweep" and args.slurm:
+        try:
+            summary = slurm.run_from_args(args, paths_config(args.sweep))
+        except (slurm.SlurmError, subprocess.CalledProcessError, ValueError, OSError) as e:
+            print(f"cdi-run: FAILED: {e}", file=sys.stderr)
+            return 1
+        print_sweep(summary, args.out)
         return 0
     if args.job == "sweep":
         try:
