@@ -170,12 +170,13 @@ class SlurmSweep:
         self.shards, self.cpus = shards, cpus_per_task
         self.poll, self.deadline, self.progress = poll, deadline, progress
         self.sbatch, self.squeue, self.scancel = _tool("sbatch"), _tool("squeue"), _tool("scancel")
-        os.makedirs(os.path.join(self.out_dir, "slurm"), exist_ok=True)
+        os.makedirs(self.out_dir, exist_ok=True)
         stale = sorted(n for n in os.listdir(self.out_dir)
                        if n in ("rows.csv", "summary.json") or re.fullmatch(r"(rows|run)-\d+-of-\d+\.(csv|txt)", n))
         if stale:
             raise SlurmError(f"{self.out_dir}: holds sweep output already ({', '.join(stale[:4])}"
                              f"{', ...' if len(stale) > 4 else ''}); give --slurm an empty folder")
+        os.makedirs(os.path.join(self.out_dir, "slurm"), exist_ok=True)
         for n in os.listdir(os.path.join(self.out_dir, "slurm")):
             if n.endswith(".rc") or ".rc." in n:
                 os.remove(os.path.join(self.out_dir, "slurm", n))

@@ -1,0 +1,129 @@
+"""cdi-run sweep --slurm on a real single-node Slurm cluster (munged,
+slurmctld, slurmd from the Debian packages, in a namespace of the test's
+own: cdi_tools/slurm_cluster.py):
+- a sweep sharded over array tasks merges to the in-process summary.json,
+  rows.csv and conditions.csv, byte for byte;
+- a shard whose cdi-sweep is killed is resubmitted once, and the merge is
+  still the same;
+- an output folder that already holds sweep output is refused before
+  anything is submitted."""
+import filecmp
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import unittest
+
+import support
+from cdi_tools import paths, slurm, slurm_cluster
+
+TINY = os.path.join(paths.REPO, "config", "sweeps", "tiny.yaml")
+CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")]
+RUN_TIMEOUT = 300.0  # [s] a --slurm run of the tiny sweep: seconds of CPU, minutes on a loaded machine
+OUTPUTS = ("summary.json", "rows.csv", "conditions.csv")
+
+
+def sweep_process(out_dir, shard):
+    """Pid of the cdi-sweep running `shard` into `out_dir`, or None."""
+    for p in os.listdir("/proc"):
+        if not p.isdigit():
+            continue
+        try:
+            with open(f"/proc/{p}/cmdline", "rb") as f:
+                argv = f.read().decode(errors="replace").split("\0")
+        except OSError:
+            continue
+        if (argv and os.path.basename(argv[0]) == "cdi-sweep" and "--shard" in argv and "--out" in argv
+                and argv[argv.index("--shard") + 1] == shard and argv[argv.index("--out") + 1] == out_dir):
+            return int(p)
+    return None
+
+
+class SlurmTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        if os.geteuid() != 0:
+            raise unittest.SkipTest("a Slurm node (slurmd) and a network namespace need root")
+        missing = slurm_cluster.missing_commands()
+        if missing:
+            raise AssertionError(f"not installed: {missing}; scripts/setup.sh installs slurm-wlm and munge")
+        cls.whole = support.out_dir("slurm-inprocess")
+        subprocess.run(CDI_RUN + ["sweep", "--sweep", TINY, "--out", cls.whole, "--jobs", "1"], check=True,
+                       stdout=subprocess.DEVNULL, timeout=RUN_TIMEOUT)
+        cls.cluster = slurm_cluster.LocalCluster(cpus=2)
+
+    @classmethod
+    def tearDownClass(cls):
+        if getattr(cls, "cluster", None):
+            ns = cls.cluster.ns
+            cls.cluster.close()
+            left = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
+            assert ns not in left, f"namespace {ns} left behind"
+
+    def slurm_argv(self, out, shards):
+        return self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", TINY, "--out", out, "--slurm", "--shards",
+                                            str(shards), "--cpus-per-task", "1", "--poll", "0.5"])
+
+    def assertSameAsInProcess(self, out):
+        for name in OUTPUTS:
+            self.assertTrue(filecmp.cmp(os.path.join(self.whole, name), os.path.join(out, name), shallow=False),
+                            f"{out}/{name} differs from the in-process {self.whole}/{name}")
+
+    def jobs(self, out):
+        with open(os.path.join(out, "slurm", "jobs.json")) as f:
+            return json.load(f)["jobs"]
+
+    def test_sharded_array_job_merges_to_the_in_process_summary(self):
+        out = support.out_dir("slurm-2")
+        r = subprocess.run(self.slurm_argv(out, 2), env=self.cluster.env(), capture_output=True, text=True,
+                           timeout=RUN_TIMEOUT)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("2/2 shards done", r.stdout)
+        self.assertSameAsInProcess(out)
+        jobs = self.jobs(out)
+        self.assertEqual(len(jobs), 1, jobs)   # nothing failed, nothing resubmitted
+        self.assertEqual(jobs[0]["shards"], [0, 1])
+        for i in range(2):  # each task ran its own shard and said so in its log
+            with open(os.path.join(out, "slurm", f"shard-{i}-job-{jobs[0]['job']}.log")) as f:
+                self.assertIn(f"shard {i}/2:", f.read())
+
+    def test_killed_shard_is_resubmitted_and_the_merge_still_equals(self):
+        out = support.out_dir("slurm-3-killed")
+        proc = subprocess.Popen(self.slurm_argv(out, 3), env=self.cluster.env(), stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+        try:
+            end = time.monotonic() + RUN_TIMEOUT
+            pid = None
+            while pid is None and proc.poll() is None and time.monotonic() < end:
+                pid = sweep_process(out, "1/3")
+                if pid is None:
+                    time.sleep(0.02)
+            self.assertIsNotNone(pid, "shard 1's cdi-sweep never ran")
+            os.kill(pid, signal.SIGKILL)
+            text, _ = proc.communicate(timeout=max(1.0, end - time.monotonic()))
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        self.assertEqual(proc.returncode, 0, text)
+        self.assertIn("shard 1 ended without its result", text)
+        jobs = self.jobs(out)
+        self.assertEqual(len(jobs), 2, jobs)
+        self.assertEqual(jobs[0]["shards"], [0, 1, 2])
+        self.assertEqual(jobs[1]["shards"], [1])   # only the killed shard, once
+        self.assertSameAsInProcess(out)
+
+    def test_a_folder_with_sweep_output_is_refused(self):
+        with self.assertRaisesRegex(slurm.SlurmError, r"holds sweep output already \(rows.csv"):
+            slurm.SlurmSweep(TINY, self.whole, 2)
+        r = subprocess.run(self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", TINY, "--out", self.whole, "--slurm",
+                                                        "--shard", "0/2"]),
+                           env=self.cluster.env(), capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("does not combine with --shard", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
