@@ -162,7 +162,8 @@ int main(int argc, char** argv) {
     std::ofstream info(out + "/run-" + tag + ".txt");
     info << "sweep " << spec.name << " (" << sweep_path << ")\nshard " << opt.shard_index << "/" << opt.shard_count
          << "\njobs " << opt.jobs << "\nrows " << r.rows.size() << "\nsimulated_s " << r.simulated_seconds
-         << "\nwall_s " << r.wall_seconds << "\n";
+         << "\nwall_s " << r.wall_seconds << "\ncalibration_simulated_s " << r.calibration_simulated_seconds
+         << "\ncalibration_wall_s " << r.calibration_wall_seconds << "\n";
     std::printf("cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "
                 "(%.1f simulated s per wall s)\n",
                 spec.name.c_str(), opt.shard_index, opt.shard_count, r.rows.size(), r.simulated_seconds / 3600.0,

@@ -115,7 +115,8 @@ def shard_done(out_dir: str, index: int, shards: int) -> bool:
     except FileNotFoundError:
         return False
     tag = f"{index}-of-{shards}"
-    return (os.path.exists(os.path.join(out_dir, f"rows-{tag}.csv"))
+    rows = "rows.csv" if shards == 1 else f"rows-{tag}.csv"  # cdi-sweep's name for an unsharded run
+    return (os.path.exists(os.path.join(out_dir, rows))
             and os.path.exists(os.path.join(out_dir, f"run-{tag}.txt")))
 
 

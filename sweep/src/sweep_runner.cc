@@ -313,7 +313,10 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
     p.wall_seconds = Now() - start;
     opt.progress(p);
   }
+  const double calibration_start = Now();
   result.thresholds = CalibrateSweep(spec, opt.jobs, &cal);
+  result.calibration_wall_seconds = Now() - calibration_start;
+  result.calibration_simulated_seconds = cal;
   std::vector<std::vector<SweepRow>> rows(mine.size());
   std::vector<double> cost(mine.size(), 0.0);
   ParallelFor(

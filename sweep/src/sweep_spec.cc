@@ -150,7 +150,7 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
                          : p == "half_sine" ? SweepProfile::kHalfSine
                                             : SweepProfile::kObstacle);
   }
-  c.draws = col.GetInt("draws", 1, 100000);
+  c.draws = col.GetInt("draws", 0, 100000);  // 0: no collision runs (a false-alarm campaign)
   ReadRange(col, "magnitude", 1e-3, 1e4, &c.magnitude_min, &c.magnitude_max);
   ReadRange(col, "point", 0.0, 1.0, &c.point_min, &c.point_max);
   ReadRange(col, "direction_deg", -360.0, 360.0, &c.direction_min_deg, &c.direction_max_deg);

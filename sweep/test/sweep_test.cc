@@ -41,6 +41,42 @@ TEST(SweepSpec, ShippedSweepsLoad) {
   }
 }
 
+// The false-alarm and calibration-accuracy campaigns: collision-free only,
+// at least 10 simulated hours per arm × sensor, every motion unlike any the
+// calibration runs (no constant speed, no reversal motion of the calibration),
+// calibrated for the rate each campaign measures.
+TEST(SweepSpec, CampaignsAreCollisionFreeTenHoursOnUnseenMotions) {
+  const struct {
+    const char* name;
+    double target;
+  } campaigns[] = {{"false_alarms", 1.0}, {"calibration_10", 10.0}, {"calibration_100", 100.0}};
+  for (const auto& c : campaigns) {
+    SCOPED_TRACE(c.name);
+    const SweepSpec s =
+        LoadSweepSpec(std::string(CDI_SOURCE_DIR) + "/config/sweeps/" + c.name + ".yaml", CDI_SOURCE_DIR);
+    EXPECT_EQ(s.name, c.name);
+    EXPECT_EQ(s.calibration.target_rate_per_hour, c.target);
+    EXPECT_GE(s.false_alarms.hours_per_arm_sensor, 10.0);
+    EXPECT_EQ(s.arms.size(), 2u);
+    for (const SweepMotion& m : s.motions) {
+      SCOPED_TRACE(m.name);
+      EXPECT_NE(m.trajectory.kind, Trajectory::Kind::kConstantVelocity);
+      for (const Trajectory& r : s.calibration.reversal_motions) {
+        EXPECT_FALSE(m.trajectory.kind == r.kind && m.trajectory.q0 == r.q0 && m.trajectory.amplitude == r.amplitude &&
+                     m.trajectory.frequency == r.frequency);
+      }
+    }
+    const std::vector<SweepItem> plan = PlanSweep(s);
+    std::vector<double> hours(s.arms.size() * s.sensors.size(), 0.0);
+    for (const SweepItem& it : plan) {
+      ASSERT_EQ(it.kind, SweepItem::Kind::kFree);
+      hours[static_cast<std::size_t>(it.arm) * s.sensors.size() + static_cast<std::size_t>(it.sensor)] +=
+          (it.duration - s.calibration.settle) / 3600.0;  // the exposure after the hold-off
+    }
+    for (double h : hours) EXPECT_GE(h, 10.0);
+  }
+}
+
 TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
   struct Case {
     const char* from;
@@ -53,7 +89,7 @@ TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
       {"profiles: [step, ramp, half_sine, obstacle]", "profiles: [step, bump]", "collisions.profiles[1]", "bump",
        "one of {step, ramp, half_sine, obstacle}"},
       {"onset: [2.0, 4.0]", "onset: [1.0, 4.0]", "collisions.onset", "1.000000", "onsets after calibration.settle"},
-      {"draws: 2", "draws: 0", "collisions.draws", "0", "an integer in [1, 100000]"},
+      {"draws: 2", "draws: -1", "collisions.draws", "-1", "an integer in [0, 100000]"},
       {"threshold_scales: [0.7, 0.85, 1.0, 1.25, 1.6]", "threshold_scales: [1.0, 0.7]", "detectors.threshold_scales",
        "0.7", "strictly increasing"},
       {"hours_per_arm_sensor: 0.1", "hours_per_arm_sensor: 0.1\n  runs: 3", "false_alarms.runs", "", "unknown key"},

@@ -75,6 +75,8 @@ struct SweepResult {
   SweepThresholds thresholds;
   double simulated_seconds = 0.0;  ///< plant time of all runs incl. calibration and the limit's twins
   double wall_seconds = 0.0;
+  double calibration_simulated_seconds = 0.0;  ///< [s] plant time of the calibration runs (part of the above)
+  double calibration_wall_seconds = 0.0;       ///< [s] wall time of the calibration (part of wall_seconds)
 };
 
 /// Calibrates, runs the shard's items and returns their rows.

@@ -57,7 +57,7 @@ const char* SweepProfileName(SweepProfile p);
 struct SweepCollisions {
   std::vector<SweepProfile> profiles;
   std::vector<int> links;          ///< 0-based
-  int draws = 1;                   ///< random draws per (arm, model error, motion, profile, link)
+  int draws = 1;                   ///< random draws per (arm, model error, motion, profile, link); 0: collision-free sweep
   double magnitude_min = 0.5, magnitude_max = 10.0;  ///< [N], drawn log-uniform
   double point_min = 0.2, point_max = 1.0;           ///< along the link, × its length
   double direction_min_deg = 60.0, direction_max_deg = 120.0;  ///< in the link frame from its x axis
