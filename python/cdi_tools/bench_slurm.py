@@ -19,7 +19,7 @@ import shutil
 import subprocess
 import sys
 import time
-from typing import Dict, List
+from typing import Dict, List, Tuple
 
 from . import paths, slurm_cluster
 
@@ -51,12 +51,29 @@ def measure(label: str, argv: List[str], out: str, env: Dict[str, str]) -> Dict:
             "out": out}
 
 
+def merge_cost(src: str, rows: int, out: str) -> Tuple[int, float]:
+    """Merge (summary.json, conditions.csv) of `src`'s rows replicated to about
+    `rows` rows, each copy under new item numbers: (rows, seconds)."""
+    from . import sweep
+    header, raw = sweep.read_rows(src)
+    items = max(int(r[0]) for r in raw) + 1
+    copies = max(1, rows // len(raw))
+    big = [[str(int(r[0]) + c * items)] + r[1:] for c in range(copies) for r in raw]
+    os.makedirs(out, exist_ok=True)
+    sweep.write_rows(os.path.join(out, "rows.csv"), header, big)
+    t0 = time.monotonic()
+    sweep.merge(out)
+    return len(big), time.monotonic() - t0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True)
     ap.add_argument("--sweep", default=os.path.join(paths.REPO, "config", "sweeps", "tiny.yaml"))
     ap.add_argument("--cpus", type=int, default=os.cpu_count() or 1, help="CPUs of the node (default: all)")
     ap.add_argument("--shards", type=int, nargs="+", default=[1, 2, 4])
+    ap.add_argument("--merge-rows", type=int, nargs="*", default=[10000, 100000],
+                    help="also time the merge of the in-process rows replicated to these many rows")
     args = ap.parse_args()
     if os.geteuid() != 0:
         print("bench_slurm: needs root (slurmd, a network namespace)", file=sys.stderr)
@@ -101,6 +118,10 @@ def main() -> int:
     print("Σshard: cdi-sweep wall summed over shards; Σcal: its calibration part (each shard calibrates for "
           "itself); merge: merge, plots and report; sched: total − merge − the shards' critical path "
           "(submission, queue, start-up, polling)")
+    for n in args.merge_rows:
+        got, secs = merge_cost(results[0]["out"], n, os.path.join(out, f"merge-{n}"))
+        print(f"merge of {got} rows (summary.json, conditions.csv; no plots): {secs:.1f} s "
+              f"({secs / got * 1e6:.0f} µs per row)")
     return 0 if all(filecmp.cmp(ref, os.path.join(r["out"], "summary.json"), shallow=False)
                     for r in results) else 2
 

@@ -354,6 +354,8 @@ def fmt(v, spec=".1f", none="–"):
 
 
 def plot(out_dir, summary, header, raw):
+    if not summary["collision_cases"]:  # a collision-free sweep (false alarms only): no delays to plot
+        return []
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -1,0 +1,174 @@
+"""False-alarm campaigns and calibration accuracy, from merged sweeps.
+
+For each campaign (a merged collision-free sweep, config/sweeps/
+false_alarms.yaml, calibration_10.yaml, calibration_100.yaml) calibrated for
+a target rate R, per arm x sensor x detector at threshold scale 1 (the
+threshold calibrated for R): the false alarms k in H hours of exposure,
+the measured rate k/H with its exact two-sided 95 % Poisson interval
+(Garwood), and measured / target with the same interval divided by R. A
+calibration is within a factor f of its target when the whole interval of
+measured / target lies in [1/f, f]; "consistent" when the interval holds 1.
+Beside scale 1, each detector's 1/h operating point from the campaign
+(summary.json "equal_rate"): its most sensitive scale whose measured rate
+is <= 1/h. That point is chosen on the same hours it is measured on, so its
+rate is biased low; scale 1 is not.
+
+    python -m cdi_tools.fa_report --campaign 1:DIR [--campaign 10:DIR ...] [--out FILE.md]
+"""
+import argparse
+import json
+import math
+import os
+import sys
+from typing import Dict, List, Optional, Tuple
+
+
+def _log_poisson_cdf(k: int, mu: float) -> float:
+    """log P(X <= k) for X ~ Poisson(mu), summed in log space (no underflow for large k or mu)."""
+    if mu <= 0.0:
+        return 0.0
+    # Terms more than 40 standard deviations below min(k, mu) add less than e^-800 of the largest.
+    first = max(0, int(min(k, mu) - 40.0 * math.sqrt(max(mu, k, 1.0)) - 50.0))
+    terms = [-mu + i * math.log(mu) - math.lgamma(i + 1) for i in range(first, k + 1)]
+    top = max(terms)
+    return top + math.log(sum(math.exp(t - top) for t in terms))
+
+
+def _solve(f, lo: float, hi: float) -> float:
+    """The root of a decreasing f on [lo, hi] by bisection."""
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if f(mid) > 0.0:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-12 * max(1.0, hi):
+            break
+    return 0.5 * (lo + hi)
+
+
+def poisson_interval(k: int, confidence: float = 0.95) -> Tuple[float, float]:
+    """Exact (Garwood) two-sided interval of a Poisson mean after k events.
+
+    @param k observed count (>= 0)
+    @param confidence coverage, e.g. 0.95: each tail holds (1 - confidence) / 2
+    @returns (lower, upper) bounds of the mean (events, not per hour); lower is 0 for k = 0
+    @throws ValueError for k < 0 or a confidence outside (0, 1)
+    """
+    if k < 0 or not 0.0 < confidence < 1.0:
+        raise ValueError(f"poisson_interval({k}, {confidence}): expected k >= 0 and 0 < confidence < 1")
+    tail = math.log((1.0 - confidence) / 2.0)
+    hi_bracket = k + 20.0 * math.sqrt(k + 1.0) + 20.0
+    # upper: P(X <= k; mu) = tail; lower: P(X >= k; mu) = tail, i.e. P(X <= k - 1; mu) = 1 - tail
+    upper = _solve(lambda mu: _log_poisson_cdf(k, mu) - tail, 0.0, hi_bracket)
+    if k == 0:
+        return 0.0, upper
+    log_keep = math.log1p(-(1.0 - confidence) / 2.0)
+    lower = _solve(lambda mu: _log_poisson_cdf(k - 1, mu) - log_keep, 0.0, hi_bracket)
+    return lower, upper
+
+
+def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict]:
+    """Per arm x sensor x detector at `scale`: count, hours, rate, interval, measured / target.
+
+    @param summary a merged sweep's summary.json
+    @param target the rate the campaign's thresholds were calibrated for [1/h]
+    @param scale the threshold scale measured (1: the calibrated threshold)
+    @returns rows in the summary's order
+    @throws ValueError when the summary has no false-alarm hours at that scale
+    """
+    rows = []
+    for f in summary["false_alarms"]:
+        if f["scale"] != scale:
+            continue
+        k, hours = int(f["count"]), float(f["hours"])
+        if hours <= 0.0:
+            raise ValueError(f"{f['arm']} {f['sensor']} {f['detector']}: no false-alarm hours")
+        lo, hi = poisson_interval(k)
+        ratio, rlo, rhi = k / hours / target, lo / hours / target, hi / hours / target
+        rows.append({"arm": f["arm"], "sensor": f["sensor"], "detector": f["detector"], "target_per_h": target,
+                     "count": k, "hours": hours, "rate_per_h": k / hours, "lower95_per_h": lo / hours,
+                     "upper95_per_h": hi / hours, "ratio": ratio, "ratio_lower95": rlo, "ratio_upper95": rhi,
+                     "within_factor_2": rlo >= 0.5 and rhi <= 2.0, "consistent": rlo <= 1.0 <= rhi})
+    if not rows:
+        raise ValueError(f"no false-alarm rows at threshold scale {scale:g} (scales: "
+                         f"{sorted({f['scale'] for f in summary['false_alarms']})})")
+    return rows
+
+
+def operating_points(summary: Dict) -> Dict[Tuple[str, str, str], Dict]:
+    """Each detector's 1/h operating point (summary "equal_rate", target 1 per hour)."""
+    return {(e["arm"], e["sensor"], e["detector"]): e for e in summary["equal_rate"] if e["target"] == "1 per hour"}
+
+
+def _f(v: Optional[float], spec: str = ".2f") -> str:
+    return "–" if v is None else format(v, spec)
+
+
+def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
+    """The tables: per campaign, measured / target at scale 1; for the 1/h campaign also the operating points."""
+    L = []
+    for target, path, summary in campaigns:
+        L.append(f"### Calibrated for {target:g} per hour ({path})\n")
+        L.append("| arm | sensor | detector | false alarms | hours | rate [1/h] | 95 % interval [1/h] | "
+                 "measured / target | 95 % interval | within 2× |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|")
+        for r in accuracy_rows(summary, target):
+            L.append(f"| {r['arm']} | {r['sensor']} | {r['detector']} | {r['count']} | {r['hours']:.3g} | "
+                     f"{r['rate_per_h']:.3g} | {r['lower95_per_h']:.3g}–{r['upper95_per_h']:.3g} | {r['ratio']:.3g} | "
+                     f"{r['ratio_lower95']:.3g}–{r['ratio_upper95']:.3g} | {'yes' if r['within_factor_2'] else 'no'} |")
+        L.append("")
+        if target == 1.0:
+            L.append("Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
+                     "hours; chosen on the same hours, so biased low):\n")
+            L.append("| arm | sensor | detector | scale | false alarms | hours | rate [1/h] | 95 % interval [1/h] |")
+            L.append("|---|---|---|---|---|---|---|---|")
+            for (arm, sensor, det), e in operating_points(summary).items():
+                if e["scale"] is None:
+                    L.append(f"| {arm} | {sensor} | {det} | not reached | | | | |")
+                    continue
+                lo, hi = poisson_interval(int(e["fa_count"]))
+                L.append(f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
+                         f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |")
+            L.append("")
+    return "\n".join(L) + "\n"
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cdi_tools.fa_report", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--campaign", action="append", required=True, metavar="RATE:DIR",
+                    help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder")
+    ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
+    args = ap.parse_args(argv)
+    campaigns = []
+    for c in args.campaign:
+        rate, sep, path = c.partition(":")
+        try:
+            target = float(rate)
+        except ValueError:
+            target = -1.0
+        if not sep or not target > 0.0:
+            print(f"fa_report: --campaign {c!r}: expected RATE:DIR with a rate > 0 per hour", file=sys.stderr)
+            return 1
+        try:
+            with open(os.path.join(path, "summary.json")) as f:
+                campaigns.append((target, path, json.load(f)))
+        except (OSError, ValueError) as e:
+            print(f"fa_report: {path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)",
+                  file=sys.stderr)
+            return 1
+    try:
+        text = markdown(campaigns)
+    except (KeyError, ValueError) as e:
+        print(f"fa_report: {e}", file=sys.stderr)
+        return 1
+    print(text, end="")
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

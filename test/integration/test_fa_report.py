@@ -1,0 +1,121 @@
+"""The false-alarm / calibration-accuracy report (cdi_tools.fa_report):
+- the exact Poisson interval against published Garwood values and against
+  its definition (each tail holds 2.5 %);
+- measured / target and "within a factor 2" on synthetic counts whose answer
+  is known;
+- end to end on a tiny collision-free sweep (cdi-run sweep, then the
+  report): every detector's count and hours are the sweep's own."""
+import json
+import math
+import os
+import subprocess
+import sys
+import unittest
+
+import support
+from cdi_tools import fa_report, paths, sweep
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SMOKE = os.path.join(HERE, "fa_smoke_sweep.yaml")
+CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")]
+
+
+def poisson_cdf(k, mu):
+    """P(X <= k), plain summation (fine for the small k and mu used here)."""
+    return sum(math.exp(-mu) * mu ** i / math.factorial(i) for i in range(k + 1))
+
+
+def summary_with(counts):
+    """A summary.json with false-alarm rows (arm, sensor, detector, count, hours) at scale 1."""
+    return {"false_alarms": [{"arm": a, "sensor": s, "detector": d, "scale": 1.0, "count": k, "hours": h}
+                             for a, s, d, k, h in counts] +
+            [{"arm": "rigid", "sensor": "realistic", "detector": "glr", "scale": 2.0, "count": 0, "hours": 10.0}],
+            "equal_rate": []}
+
+
+class PoissonIntervalTest(unittest.TestCase):
+    def test_published_values(self):
+        # Garwood 95 % limits (e.g. Ulm, Am. J. Epidemiol. 1990, table 1), 4 significant digits.
+        table = {0: (0.0, 3.689), 1: (0.02532, 5.572), 2: (0.2422, 7.225), 10: (4.795, 18.39),
+                 100: (81.36, 121.6), 1000: (939.0, 1064.0)}
+        for k, (lo, hi) in table.items():
+            got = fa_report.poisson_interval(k)
+            self.assertAlmostEqual(got[0], lo, delta=5e-4 * max(lo, 1.0), msg=k)
+            self.assertAlmostEqual(got[1], hi, delta=5e-4 * hi, msg=k)
+
+    def test_each_tail_holds_two_and_a_half_percent(self):
+        for k in (0, 1, 3, 7, 20, 60):
+            lo, hi = fa_report.poisson_interval(k)
+            self.assertAlmostEqual(poisson_cdf(k, hi), 0.025, places=9, msg=k)
+            if k:
+                self.assertAlmostEqual(1.0 - poisson_cdf(k - 1, lo), 0.025, places=9, msg=k)
+        # The one-sided 95 % bound of the sweep's tables is the two-sided 90 % upper limit.
+        for k in (0, 1, 5, 30):
+            self.assertAlmostEqual(fa_report.poisson_interval(k, 0.90)[1], sweep.poisson_upper95(k), places=6)
+
+    def test_large_counts_do_not_underflow(self):
+        lo, hi = fa_report.poisson_interval(20000)
+        self.assertLess(lo, 20000)
+        self.assertGreater(hi, 20000)
+        # Normal approximation at this size: 20000 ± 1.96·√20000 within a count.
+        self.assertAlmostEqual(lo, 20000 - 1.96 * math.sqrt(20000), delta=2.0)
+        self.assertAlmostEqual(hi, 20000 + 1.96 * math.sqrt(20000), delta=3.0)
+
+    def test_bad_input_is_refused(self):
+        with self.assertRaises(ValueError):
+            fa_report.poisson_interval(-1)
+        with self.assertRaises(ValueError):
+            fa_report.poisson_interval(3, 1.0)
+
+
+class AccuracyRowsTest(unittest.TestCase):
+    def test_measured_over_target_on_synthetic_counts(self):
+        s = summary_with([("rigid", "realistic", "on_target", 100, 10.0),     # 10/h: ratio 1, 0.81-1.22
+                          ("rigid", "realistic", "too_few_hours", 10, 1.0),   # 10/h but 0.48-1.84: not proven
+                          ("rigid", "realistic", "three_times", 300, 10.0),   # 30/h: ratio 3
+                          ("flexible", "realistic", "silent", 0, 10.0)])      # 0 in 10 h: 0-0.37
+        rows = {r["detector"]: r for r in fa_report.accuracy_rows(s, 10.0)}
+        self.assertEqual(list(rows), ["on_target", "too_few_hours", "three_times", "silent"])  # scale 2 left out
+        r = rows["on_target"]
+        self.assertAlmostEqual(r["ratio"], 1.0)
+        self.assertAlmostEqual(r["ratio_lower95"], 0.8136, places=3)
+        self.assertAlmostEqual(r["ratio_upper95"], 1.2163, places=3)
+        self.assertTrue(r["within_factor_2"] and r["consistent"])
+        self.assertTrue(rows["too_few_hours"]["consistent"])
+        self.assertFalse(rows["too_few_hours"]["within_factor_2"])
+        self.assertAlmostEqual(rows["three_times"]["ratio"], 3.0)
+        self.assertFalse(rows["three_times"]["within_factor_2"] or rows["three_times"]["consistent"])
+        self.assertEqual(rows["silent"]["ratio_lower95"], 0.0)
+        self.assertAlmostEqual(rows["silent"]["ratio_upper95"], 3.689 / 100.0, places=4)
+        self.assertFalse(rows["silent"]["within_factor_2"])
+
+    def test_a_summary_without_that_scale_is_an_error(self):
+        with self.assertRaisesRegex(ValueError, r"no false-alarm rows at threshold scale 0.5"):
+            fa_report.accuracy_rows(summary_with([]), 10.0, scale=0.5)
+
+
+class TinyCampaignTest(unittest.TestCase):
+    def test_a_tiny_collision_free_sweep_reports_its_own_counts(self):
+        out = support.out_dir("fa-smoke")
+        subprocess.run(CDI_RUN + ["sweep", "--sweep", SMOKE, "--out", out, "--jobs", "1"], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual(summary["collision_cases"], 0)
+        self.assertEqual(summary["free_runs"], 3)  # ceil(0.01 h / 12 s)
+        md = os.path.join(out, "accuracy.md")
+        self.assertEqual(fa_report.main(["--campaign", f"100:{out}", "--out", md]), 0)
+        with open(md) as f:
+            text = f.read()
+        rows = fa_report.accuracy_rows(summary, 100.0)
+        self.assertEqual([r["detector"] for r in rows], ["second_order", "momentum_glr"])
+        for r in rows:
+            # three runs after the hold-off, within a sample (1 ms) per run
+            self.assertAlmostEqual(r["hours"], 3 * (12.0 - 1.5) / 3600.0, delta=3 * 1e-3 / 3600.0)
+            self.assertIn(f"| rigid | realistic | {r['detector']} | {r['count']} |", text)
+        # A malformed --campaign names what it expected.
+        self.assertEqual(fa_report.main(["--campaign", out]), 1)
+
+
+if __name__ == "__main__":
+    unittest.main()
