@@ -214,28 +214,40 @@ class SlurmSweep:
         self._save_jobs()
         return job
 
-    def queued(self) -> Optional[Dict[int, str]]:
-        """Shard -> state ("PENDING", "RUNNING", ...) of every task still queued
-        in any of this sweep's jobs, or None when squeue failed."""
-        ids = ",".join(j["job"] for j in self.jobs)
-        r = subprocess.run([self.squeue, "-h", "-r", "-j", ids, "-o", "%K %T"], capture_output=True, text=True)
-        if r.returncode != 0:
-            # A job that has left the controller entirely is "Invalid job id" for squeue.
-            if "Invalid job id" in r.stderr:
-                return {}
-            return None
-        states = {}
-        for line in r.stdout.split("\n"):
-            parts = line.split()
-            if len(parts) == 2 and parts[0].isdigit():
-                states[int(parts[0])] = parts[1]
+    def _latest_job(self, index: int) -> Optional[str]:
+        """The job of shard `index`'s last attempt."""
+        for j in reversed(self.jobs):
+            if index in j["shards"]:
+                return j["job"]
+        return None
+
+    def queued(self, pending: Sequence[int]) -> Optional[Dict[int, str]]:
+        """Shard -> state ("PENDING", "RUNNING", ...) of every shard in `pending`
+        whose last attempt's task is still queued, or None when squeue failed.
+        Only each shard's last job is asked about (one squeue per job): a job
+        the controller has already forgotten is "Invalid job id" and has
+        nothing queued."""
+        want: Dict[str, List[int]] = {}
+        for i in pending:
+            job = self._latest_job(i)
+            if job is not None:
+                want.setdefault(job, []).append(i)
+        states: Dict[int, str] = {}
+        for job, shards in want.items():
+            r = subprocess.run([self.squeue, "-h", "-r", "-j", job, "-o", "%F %K %T"], capture_output=True, text=True)
+            if r.returncode != 0:
+                if "Invalid job id" in r.stderr:
+                    continue
+                return None
+            for line in r.stdout.split("\n"):
+                parts = line.split()
+                if len(parts) == 3 and parts[0] == job and parts[1].isdigit() and int(parts[1]) in shards:
+                    states[int(parts[1])] = parts[2]
         return states
 
     def _log(self, index: int) -> Optional[str]:
-        for j in reversed(self.jobs):
-            if index in j["shards"]:
-                return os.path.join(self.out_dir, "slurm", f"shard-{index}-job-{j['job']}.log")
-        return None
+        job = self._latest_job(index)
+        return os.path.join(self.out_dir, "slurm", f"shard-{index}-job-{job}.log") if job else None
 
     def _accounting(self, index: int) -> str:
         """The task's state and exit code from sacct, where accounting is on."""
@@ -285,7 +297,8 @@ class SlurmSweep:
         """
         queue_errors, last_line = 0, ""
         while True:
-            states = self.queued()
+            done = [i for i in range(self.shards) if shard_done(self.out_dir, i, self.shards)]
+            states = self.queued([i for i in range(self.shards) if i not in done])
             if states is None:
                 queue_errors += 1
                 if queue_errors >= MAX_QUEUE_ERRORS:
@@ -295,7 +308,6 @@ class SlurmSweep:
                 states = {}
             else:
                 queue_errors = 0
-            done = [i for i in range(self.shards) if shard_done(self.out_dir, i, self.shards)]
             failed = []
             if queue_errors == 0:
                 for i in range(self.shards):

@@ -4,7 +4,7 @@ own: cdi_tools/slurm_cluster.py):
 - a sweep sharded over array tasks merges to the in-process summary.json,
   rows.csv and conditions.csv, byte for byte;
 - a shard whose cdi-sweep is killed is resubmitted once, and the merge is
-  still the same;
+  still the same; a shard that fails twice is an error naming its log;
 - an output folder that already holds sweep output is refused before
   anything is submitted."""
 import filecmp
@@ -114,6 +114,24 @@ class SlurmTest(unittest.TestCase):
         self.assertEqual(jobs[0]["shards"], [0, 1, 2])
         self.assertEqual(jobs[1]["shards"], [1])   # only the killed shard, once
         self.assertSameAsInProcess(out)
+
+    def test_a_shard_failing_twice_is_an_error_that_names_its_log(self):
+        bad = os.path.join(support.out_dir("slurm-bad-file"), "bad.yaml")
+        with open(TINY) as f, open(bad, "w") as g:
+            g.write(f.read().replace("seed: 777001", "seed: seven"))
+        out = support.out_dir("slurm-bad")
+        r = subprocess.run(self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", bad, "--out", out, "--slurm", "--shards",
+                                                        "2", "--poll", "0.5"]),
+                           env=self.cluster.env(), capture_output=True, text=True, timeout=RUN_TIMEOUT)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("shards [0, 1] of 2 failed 2 times", r.stderr)
+        jobs = self.jobs(out)
+        self.assertEqual([j["shards"] for j in jobs], [[0, 1], [0, 1]])  # resubmitted once, not again
+        log = os.path.join(out, "slurm", f"shard-0-job-{jobs[1]['job']}.log")
+        self.assertIn(log, r.stderr)
+        with open(log) as f:
+            self.assertIn("seven", f.read())  # cdi-sweep's own error: file, key, value
+        self.assertFalse(os.path.exists(os.path.join(out, "summary.json")))  # nothing merged
 
     def test_a_folder_with_sweep_output_is_refused(self):
         with self.assertRaisesRegex(slurm.SlurmError, r"holds sweep output already \(rows.csv"):
