@@ -16,8 +16,10 @@ NodeAddr=127.0.0.1) and no datagram leaves the namespace. Process
 tracking is proctrack/linuxproc and task/none (no cgroups needed, as in a
 container); the cgroup plugin slurmd loads anyway is the version mounted at
 /sys/fs/cgroup. close() cancels every job, stops the daemons (their process
-groups) and kills whatever still runs in the namespace, also after a failure.
+groups) and kills whatever still runs in the namespace, also after a failure;
+the daemons also get SIGTERM when the process that started them dies.
 """
+import ctypes
 import os
 import signal
 import subprocess
@@ -26,6 +28,13 @@ import time
 from typing import Dict, List, Optional, Sequence
 
 CLUSTER_SUBNET = "10.78.0"
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: SIGTERM when the process that started it dies
+    (a test killed by its timeout leaves no daemon behind)."""
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def _ip(*args: str) -> None:
@@ -148,7 +157,7 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
     def _spawn(self, name: str, argv: List[str]) -> None:
         out = open(os.path.join(self.dir, "log", f"{name}.stderr"), "w")
         self.procs[name] = subprocess.Popen(self.wrap(argv), env=self.env(), stdout=out, stderr=subprocess.STDOUT,
-                                            start_new_session=True)
+                                            start_new_session=True, preexec_fn=_die_with_parent)
         out.close()
 
     def _wait(self, what: str, ok, timeout: float, daemon: str) -> None:
