@@ -3,8 +3,8 @@ slurmctld, slurmd from the Debian packages, in a namespace of the test's
 own: cdi_tools/slurm_cluster.py):
 - a sweep sharded over array tasks merges to the in-process summary.json,
   rows.csv and conditions.csv, byte for byte;
-- a shard whose cdi-sweep is killed is resubmitted once, and the merge is
-  still the same; a shard that fails twice is an error naming its log;
+- a shard whose cdi-sweep is killed and one whose task is cancelled
+  (scancel) are resubmitted once each, and the merge is still the same; a shard that fails twice is an error naming its log;
 - an output folder that already holds sweep output is refused before
   anything is submitted."""
 import filecmp
@@ -89,7 +89,8 @@ class SlurmTest(unittest.TestCase):
             with open(os.path.join(out, "slurm", f"shard-{i}-job-{jobs[0]['job']}.log")) as f:
                 self.assertIn(f"shard {i}/2:", f.read())
 
-    def test_killed_shard_is_resubmitted_and_the_merge_still_equals(self):
+    def test_killed_shards_are_resubmitted_and_the_merge_still_equals(self):
+        # Shard 1: its cdi-sweep killed while it runs; shard 2: its task cancelled (scancel).
         out = support.out_dir("slurm-3-killed")
         proc = subprocess.Popen(self.slurm_argv(out, 3), env=self.cluster.env(), stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True)
@@ -102,6 +103,9 @@ class SlurmTest(unittest.TestCase):
                     time.sleep(0.02)
             self.assertIsNotNone(pid, "shard 1's cdi-sweep never ran")
             os.kill(pid, signal.SIGKILL)
+            first = self.jobs(out)[0]["job"]
+            r = self.cluster.run(["scancel", f"{first}_2"], timeout=30)
+            self.assertEqual(r.returncode, 0, r.stderr)
             text, _ = proc.communicate(timeout=max(1.0, end - time.monotonic()))
         finally:
             if proc.poll() is None:
@@ -109,10 +113,11 @@ class SlurmTest(unittest.TestCase):
                 proc.wait()
         self.assertEqual(proc.returncode, 0, text)
         self.assertIn("shard 1 ended without its result", text)
+        self.assertIn("shard 2 ended without its result", text)
         jobs = self.jobs(out)
-        self.assertEqual(len(jobs), 2, jobs)
         self.assertEqual(jobs[0]["shards"], [0, 1, 2])
-        self.assertEqual(jobs[1]["shards"], [1])   # only the killed shard, once
+        again = sorted(i for j in jobs[1:] for i in j["shards"])
+        self.assertEqual(again, [1, 2], jobs)   # each failed shard once, shard 0 never
         self.assertSameAsInProcess(out)
 
     def test_a_shard_failing_twice_is_an_error_that_names_its_log(self):
