@@ -3,7 +3,7 @@
 #   - Debian packages (compiler, CMake, Simbody, SUNDIALS, Eigen, yaml-cpp,
 #     CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
 #     Java message types and lcm-spy; slurm-wlm and munge for the
-#     single-node Slurm cluster of test_slurm and bench/slurm_shards.py);
+#     single-node Slurm cluster of test_slurm and cdi_tools.bench_slurm);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
 #     matplotlib, and cdi's own tools (python/pyproject.toml, editable:

@@ -1,5 +1,5 @@
 # A tiny sweep, seconds of CPU: the Slurm test (test/integration/test_slurm.py)
-# and the sharding benchmark (bench/slurm_shards.py) run it many times. Both
+# and the sharding benchmark (cdi_tools.bench_slurm) run it many times. Both
 # arms, one motion, realistic sensors, two detectors at two threshold scales;
 # its figures mean nothing beyond "it ran and merged".
 name: tiny
