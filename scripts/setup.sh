@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs everything cdi needs on Debian 12, idempotently:
 #   - Debian packages (compiler, CMake, Simbody, SUNDIALS, Eigen, yaml-cpp,
-#     tinyxml2 (URDF), CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
-#     Java message types and lcm-spy);
+#     tinyxml2 (URDF), CLI11, GoogleTest, Google Benchmark, iproute2, a headless
+#     JDK for the Java message types and lcm-spy; slurm-wlm and munge for the
+#     single-node Slurm cluster of test_slurm and cdi_tools.bench_slurm);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
-#     matplotlib, the robot URDFs of example-robot-data (under
-#     site-packages/cmeel.prefix/share/example-robot-data), and cdi's own tools (python/pyproject.toml, editable:
+#     matplotlib, Pinocchio's C++ library (libpinocchio), the robot URDFs of
+#     example-robot-data (under site-packages/cmeel.prefix/share/
+#     example-robot-data), and cdi's own tools (python/pyproject.toml, editable:
 #     .venv/bin/cdi-run, .venv/bin/cdi-plot).
 # Run as root (apt). A second run does nothing but check. Exits non-zero and
 # names what is missing when it cannot install it.
@@ -19,6 +21,7 @@ apt_packages=(
   libyaml-cpp-dev libtinyxml2-dev libcli11-dev libgtest-dev libbenchmark-dev
   iproute2 util-linux default-jdk-headless
   python3 python3-venv
+  slurm-wlm munge
 )
 
 missing=()
