@@ -2,10 +2,11 @@
 # Installs everything cdi needs on Debian 12, idempotently:
 #   - Debian packages (compiler, CMake, Simbody, SUNDIALS, Eigen, yaml-cpp,
 #     CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
-#     Java message types and lcm-spy);
+#     Java message types and lcm-spy, Doxygen for the C++ API reference);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
-#     matplotlib, and cdi's own tools (python/pyproject.toml, editable:
+#     matplotlib, MkDocs (the documentation site), and cdi's own tools
+#     (python/pyproject.toml, editable:
 #     .venv/bin/cdi-run, .venv/bin/cdi-plot).
 # Run as root (apt). A second run does nothing but check. Exits non-zero and
 # names what is missing when it cannot install it.
@@ -16,7 +17,7 @@ apt_packages=(
   build-essential cmake ninja-build pkg-config git
   libsimbody-dev libsundials-dev libeigen3-dev
   libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
-  iproute2 util-linux default-jdk-headless
+  iproute2 util-linux default-jdk-headless doxygen
   python3 python3-venv
 )
 
@@ -66,8 +67,8 @@ if ! cmp -s "$pyproject" "$tools_stamp" || [[ ! -x "$venv/bin/cdi-plot" ]]; then
   fi
   cp "$pyproject" "$tools_stamp"
 fi
-# Every tool the build and the tests call must now be here.
-for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer" "$venv/bin/cdi-run" "$venv/bin/cdi-plot"; do
+# Every tool the build and the tests call must be here.
+for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer" "$venv/bin/cdi-run" "$venv/bin/cdi-plot" "$venv/bin/mkdocs"; do
   [[ -x "$tool" ]] || { echo "setup: $tool is missing after install" >&2; exit 1; }
 done
 "$venv/bin/python" -c "import lcm, numpy, matplotlib" || { echo "setup: python modules lcm/numpy/matplotlib not importable" >&2; exit 1; }
