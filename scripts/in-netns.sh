@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs a command inside a private network namespace in which only loopback
 # exists: lo up, multicast on, 239.0.0.0/8 routed to lo. LCM's UDP multicast
-# then never leaves this namespace (DESIGN.md §8). Root uses `unshare --net`;
+# then never leaves this namespace (CONTRIBUTING.md). Root uses `unshare --net`;
 # anyone else `unshare -rn` (a user namespace with a mapped root).
 set -euo pipefail
 if [[ "${CDI_IN_NETNS:-}" != "1" ]]; then

@@ -1,4 +1,4 @@
-# cdi::sweep — the detection benchmark at scale (DESIGN.md §9), on top of
+# cdi::sweep — the detection benchmark at scale (docs/theory/statistical-limit.md), on top of
 # cdi::sim: a sweep file's plan of collision and collision-free runs, their
 # calibration, the in-process runs on all cores, ground-truth metrics, the
 # statistical limit, and machine-readable rows. No LCM.

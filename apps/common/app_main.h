@@ -44,8 +44,8 @@ struct RealtimeOptions {
   /// PM QoS CPU wake-up latency request [µs] held while the process lives
   /// (/dev/cpu_dma_latency, as cyclictest does); -1 = no request. 0 keeps
   /// idle CPUs polling instead of halting, so waking a peer on another CPU
-  /// needs no inter-processor interrupt (on this VM a halted vCPU costs the
-  /// waker ~8 µs per datagram).
+  /// needs no inter-processor interrupt (cdi-run bench-distributed measures
+  /// what a halted vCPU costs the waker).
   int cpu_dma_latency_us = -1;
 };
 

@@ -1,4 +1,4 @@
-# Flexible-joint two-link planar arm (Spong model, DESIGN.md §1): the links
+# Flexible-joint two-link planar arm (Spong model, docs/theory/dynamics.md): the links
 # of rigid_2link.yaml driven through elastic transmissions. Harmonic-drive-like
 # stiffness; the locked-rotor link resonance is near sqrt(K/M_ii) ≈ 30 Hz.
 # Units: SI.

@@ -6,8 +6,8 @@
 # intensity q sets the bandwidth, ≈ (q / (M² σ_v² Δt))^¼ (≈ 50 rad/s for
 # q = 1 and M ≈ 1 kg·m²). q chosen on a tuning sweep with its own seed (777,
 # realistic sensors, both arms; not the evaluation's): q ∈ {0.01, 0.1, 1,
-# 10}, best at 1 false alarm per hour q = 1 (median 12.5 / 11 ms rigid /
-# flexible; 13.5 / 14.5 at 0.1). Its band is calibrated like every other's.
+# 10}, best at 1 false alarm per hour q = 1 (the tuning sweep's report has
+# the figures). Its band is calibrated like every other's.
 name: kalman
 kind: kalman
 torque_rate_variance: 1.0     # q [(N·m)²/s]

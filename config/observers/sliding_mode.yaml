@@ -5,10 +5,9 @@
 # T1 = 1.5 √L, and a linear part with poles p and 2p (r/τ_e = S2/(s² + S1 s
 # + S2)); L and p chosen on a tuning sweep with its own seed (777, realistic
 # sensors, both arms; not the evaluation's seeds): L ∈ {1, 10} N·m/s,
-# p ∈ {10, 20, 40} /s, best at 1 false alarm per hour L = 1, p = 40 (median
-# 13 / 12.5 ms rigid / flexible, against 51 / 49 ms for L = 10, p = 20: the
-# sgn(e) term's chattering is noise). Its band is calibrated like every
-# other's.
+# p ∈ {10, 20, 40} /s, best at 1 false alarm per hour L = 1, p = 40 (a larger
+# L is slower: the sgn(e) term's chattering is noise). Its band is
+# calibrated like every other's.
 name: sliding_mode
 kind: sliding_mode
 t1: [1.5, 1.5]            # [N·m^½/s^½]

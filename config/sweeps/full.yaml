@@ -1,4 +1,4 @@
-# The full sweep (one documented command, ≈ 15 min on 2 cores):
+# The full sweep (one documented command; it prints its wall time):
 #   scripts/in-netns.sh .venv/bin/python apps/cdi-run/cdi-run sweep --sweep config/sweeps/full.yaml --out out/sweep-full
 # Both arms; model errors of the detectors' model: link masses ±3 % and
 # friction ±20 %; six motions (constant speed 0.5, 2 and 3 rad/s, sinusoid,

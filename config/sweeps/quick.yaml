@@ -6,7 +6,7 @@
 name: quick
 seed: 20261213                    # evaluation seeds derive from it (never the calibration seeds)
 plant:
-  integrator: rk2                 # the ≥ 50× setting for long sweeps (README, "Plant speed")
+  integrator: rk2                 # the ≥ 50× setting for long sweeps (docs/reference/choices.md)
   accuracy: 1.0e-4
 controller: config/controllers/tracking.yaml
 arms:

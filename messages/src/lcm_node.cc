@@ -60,7 +60,7 @@ LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::s
     buses_.push_back(std::make_unique<lcm::LCM>(u));
     if (!buses_.back()->good()) {
       throw std::runtime_error("LCM could not start on URL '" + u +
-                               "': expected a usable UDP multicast route (see README: multicast on loopback)");
+                               "': expected a usable UDP multicast route (see scripts/in-netns.sh: multicast on loopback)");
     }
   }
   if (!fault_plan.empty()) {

@@ -86,7 +86,7 @@ TEST(CollisionDetector, AJointTestNamesTheMostDistalSignificantJoint) {
     return d.detection().latch_link;
   };
   EXPECT_EQ(link_for(4.6, 1.9), 0);
-  EXPECT_EQ(link_for(-0.2, -1.9), 0);  // the paper job's flexible case A latch before this rule: it named link 2
+  EXPECT_EQ(link_for(-0.2, -1.9), 0);  // the paper job's flexible case A latch: link 1
   EXPECT_EQ(link_for(0.6, 3.4), 1);
   EXPECT_EQ(link_for(1.0, 1.0), 0);
   CollisionDetector quiet(2);

@@ -228,7 +228,7 @@ TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) 
     // Two error-controlled integrations (accuracy 1e-9; the stepped-in one
     // restarts at 0.3 s and carries the locked wall's state) of one stiff
     // contact: they agree to the plant's own accuracy class (4.9e-8 rad
-    // against CVODE over 10 s, README), not to rounding.
+    // against CVODE over 10 s, cdi-bench-plant), not to rounding.
     ASSERT_LT((stepped_in.state().q - fixed.state().q).cwiseAbs().maxCoeff(), 1e-7) << k;
   }
   EXPECT_GT(peak, 1.0);  // it was hit, and Hunt–Crossley dissipation took kinetic energy

@@ -1,5 +1,5 @@
 """The distributed system's benchmark (issue "Faults, packet loss and
-separate hosts"; DESIGN.md §10). Prints its figures and the command that
+separate hosts"; docs/guides/hosts.md). Prints its figures and the command that
 made them; asserts nothing (timing is measured, never tested).
 
 1. Traffic: a flat-out lockstep run (plant, observer, reaction, loggers;

@@ -1,4 +1,4 @@
-"""Fault runs (DESIGN.md §10): the paper's closed loop — cdi-plant,
+"""Fault runs (docs/theory/faults.md): the paper's closed loop — cdi-plant,
 cdi-observer, cdi-reaction following the observer in lockstep, lcm-logger —
 under a fault plan, beside the same run without faults.
 

@@ -1,4 +1,4 @@
-"""Separate hosts on one machine (DESIGN.md §10): one network namespace per
+"""Separate hosts on one machine (docs/guides/hosts.md): one network namespace per
 host, each with a veth joined to a bridge, as machines on one LAN would be.
 
     control namespace (the launcher, the bridge br0, 10.77.0.254)

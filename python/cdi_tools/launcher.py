@@ -87,17 +87,17 @@ class Run:
         self.out_dir = out_dir
         # Placement "loop" (default): the cdi processes on the first CPU, the
         # loggers on the last. A lockstep loop runs one process at a time, and
-        # a hop between processes on one CPU costs 19 us, across CPUs 70-85 us
-        # (waking an idle vCPU): measured 6-9x real time unpinned, 10-11x
-        # placed, 12x placed with idle polling (cdi-run bench-distributed).
+        # a hop between processes on one CPU is far cheaper than one across
+        # CPUs (waking an idle vCPU); cdi-run bench-distributed measures the
+        # loop rate per placement.
         # "free": the scheduler decides.
         cpus = sorted(os.sched_getaffinity(0))
         self.loop_cpu = cpus[0] if placement == "loop" and len(cpus) > 1 else None
         # With placement "loop" and idle "poll" every cdi process holds a CPU
         # wake-up latency request of 0 (--cpu-dma-latency 0, as cyclictest
         # does): idle vCPUs poll instead of halting, so a datagram to a
-        # logger on the other CPU needs no inter-processor interrupt (11 us
-        # per send on this VM, 4 us polled). The request ends with the
+        # logger on the other CPU needs no inter-processor interrupt
+        # (cdi-run bench-distributed measures both). The request ends with the
         # processes. Without write access to /dev/cpu_dma_latency it is left
         # out and `idle_polling` says so.
         self.idle_polling = (placement == "loop" and idle == "poll" and

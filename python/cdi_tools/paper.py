@@ -1,4 +1,4 @@
-"""The paper benchmark (Zhang et al. 2021, §4; DESIGN.md §5), over LCM.
+"""The paper benchmark (Zhang et al. 2021, §4; docs/guides/paper-benchmark.md), over LCM.
 
 For each arm {rigid, flexible} and case {A: 2 N at the end of link 1,
 B: at the end of link 2} one distributed run (cdi-plant, cdi-reaction in

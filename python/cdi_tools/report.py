@@ -71,7 +71,7 @@ def equal_rate_section(out_dir):
            "From the quick sweep (`sweep/report.md`): the paper's motion and others, forces 0.5–10 N anywhere "
            "on either link; each detector at its most sensitive threshold scale whose false-alarm rate on the "
            "collision-free hours is ≤ 1 per hour; the limit is the clairvoyant matched filter's median delay "
-           "at that rate (DESIGN.md §9).", "",
+           "at that rate (docs/theory/statistical-limit.md).", "",
            "| arm | sensor | detector | scale | false alarms / h | P_d | median delay [ms] | limit [ms] | "
            "delay / limit |", "|---|---|---|---|---|---|---|---|---|"]
     for e in summary.get("equal_rate", []):

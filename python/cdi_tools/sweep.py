@@ -2,7 +2,7 @@
 process, all cores), merges its shards, and turns the rows into
 summary.json, conditions.csv, report.md and plots.
 
-Definitions (DESIGN.md §9; the rows come from ground truth only):
+Definitions (docs/theory/statistical-limit.md; the rows come from ground truth only):
 - false alarms per hour, per arm x sensor x detector x threshold scale: the
   latches while no force acted, over the force-free time after the hold-off
   (collision-free runs plus the time before onset of collision runs); with a
@@ -44,9 +44,9 @@ from . import paths
 INF = float("inf")
 # The limit check needs a detector whose false alarms are rare next to its
 # delay: above this rate (per motion, 95 % bound) a latch right after the
-# onset is as likely a false alarm as a detection. Measured: every sub-limit
-# median of the full sweep came from detectors at 1 000-10 000 per hour, most
-# on the least sensitive motion (holding still) with the coarse encoder.
+# onset is as likely a false alarm as a detection (the sub-limit medians come
+# from such detectors, most on the least sensitive motion with the coarse
+# encoder).
 MAX_CHECKED_RATE = 1000.0  # [1/h]
 
 
@@ -442,7 +442,8 @@ def write_report(out_dir, summary, plots, command, throughput):
     L = []
     L.append("# cdi detection sweep\n")
     L.append(f"Made by `{command}`. {throughput}\n")
-    L.append("Definitions: `python/cdi_tools/sweep.py` (docstring) and DESIGN.md §9. The statistical limit is the "
+    L.append("Definitions: `python/cdi_tools/sweep.py` (docstring) and docs/theory/statistical-limit.md. "
+             "The statistical limit is the "
              "median delay of a clairvoyant matched filter that knows the onset, the force's closed-loop effect on "
              "every encoder (link angles; on the flexible arm also the motor angles) and the noise σ² = σ_n² + δ²/12, "
              "at a per-sample false-alarm probability R/(3600·1 kHz) (z = 5.0 at R = 1/h); ideal sensors: the first "

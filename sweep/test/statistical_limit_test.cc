@@ -13,7 +13,7 @@ namespace {
 double Q(double z) { return 0.5 * std::erfc(z / std::sqrt(2.0)); }
 
 TEST(StatisticalLimit, ThresholdGivesThePerSampleFalseAlarmProbability) {
-  // 1 per hour at 1 kHz: α = 1/3.6e6; z ≈ 5.0 (DESIGN.md §9: "SNR 5").
+  // 1 per hour at 1 kHz: α = 1/3.6e6; z ≈ 5.0 (docs/theory/statistical-limit.md).
   const double z = MatchedFilterThreshold(1.0, 1000.0);
   EXPECT_NEAR(Q(z) * 3.6e6, 1.0, 1e-9);
   EXPECT_NEAR(z, 5.0, 0.02);
@@ -31,7 +31,7 @@ TEST(StatisticalLimit, EncoderNoiseIsWhiteNoisePlusUniformQuantization) {
   p.position_noise_std = 5e-6;
   const double delta = 2 * M_PI / (1 << 18);
   EXPECT_NEAR(EncoderNoiseStd(p), std::sqrt(25e-12 + delta * delta / 12), 1e-18);
-  EXPECT_NEAR(EncoderNoiseStd(p), 8.5e-6, 0.1e-6);  // DESIGN.md §9
+  EXPECT_NEAR(EncoderNoiseStd(p), 8.5e-6, 0.1e-6);  // docs/theory/statistical-limit.md
   EXPECT_EQ(EncoderBoundStd(p), 5e-6);                // the strict bound: no quantization
 }
 

@@ -61,7 +61,7 @@ def kill_at_step(process, step, killed):
 
 
 # A watcher (StateWatcher) acts on states from Python, which the placed
-# lockstep loop (~10x real time) can outrun by hundreds of steps: runs with
+# lockstep loop (many times real time) can outrun by hundreds of steps: runs with
 # one go at this multiple of real time, so that what it does lands where the
 # test says.
 WATCHED_LOCKSTEP_SPEED = 2.0

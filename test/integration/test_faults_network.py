@@ -1,4 +1,4 @@
-"""Lockstep under network faults (DESIGN.md §10, issue "Faults, packet loss
+"""Lockstep under network faults (docs/theory/faults.md, issue "Faults, packet loss
 and separate hosts").
 
 The paper's closed loop (plant, observer, reaction following the observer

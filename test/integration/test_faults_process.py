@@ -1,4 +1,4 @@
-"""Process faults (DESIGN.md §10): stall (SIGSTOP/SIGCONT), kill, and kill
+"""Process faults (docs/theory/faults.md): stall (SIGSTOP/SIGCONT), kill, and kill
 and restart of each process, in lockstep and in real time, applied by the
 launcher from a fault plan at plant step 1000 of a 3 s run of the paper's
 closed loop (plant, observer, reaction following it with the reflex).

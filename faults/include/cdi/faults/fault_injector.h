@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Deterministic, seeded network faults for one receiving process
-/// (DESIGN.md §10: these kernels have no netem, so cdi injects its own).
+/// (docs/theory/faults.md: these kernels have no netem, so cdi injects its own).
 ///
 /// Every draw is a hash of (plan seed, process, channel, n, draw), where n
 /// counts the datagrams this process has received on that channel: the n-th

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// A fault plan: the network faults each receiving process suffers per
-/// channel, and the process faults the launcher applies (DESIGN.md §10).
+/// channel, and the process faults the launcher applies (docs/theory/faults.md).
 /// Loaded from YAML and validated like every cdi config, e.g.
 ///
 ///     seed: 7

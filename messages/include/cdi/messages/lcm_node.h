@@ -24,7 +24,7 @@
 namespace cdi {
 
 /// LCM keeps at most 30 unhandled messages per subscription by default and
-/// silently drops newer ones; machines like CI's stall for 20–60 ms at times.
+/// silently drops newer ones; a virtual machine can stall for tens of ms.
 /// Every cdi subscription therefore queues up to this many.
 inline constexpr int kSubscriptionQueue = 10000;
 

@@ -11,7 +11,7 @@
 /// Friction per joint (paper's τ_f), smooth Coulomb so the dynamics stay smooth:
 ///   τ_f(q̇) = viscous · q̇ + coulomb · tanh(q̇ / coulomb_smoothing_velocity)
 ///
-/// Flexible joints (Spong model, DESIGN.md §1, paper eqs. 5–6): rotor inertia
+/// Flexible joints (Spong model, docs/theory/dynamics.md, paper eqs. 5–6): rotor inertia
 /// B (reflected to the link side), stiffness K, damping D, motor-side friction
 /// of the same form.
 

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Contact, collision and isolation (paper eqs. 13–14, DESIGN.md §3).
+/// Contact, collision and isolation (paper eqs. 13–14, docs/theory/isolation.md).
 ///  - contact: some residual is outside its band now (clears itself);
 ///  - collision: latched at the first contact with its time, isolated link
 ///    and residual; cleared only by Reset() (an operator's RESET message).

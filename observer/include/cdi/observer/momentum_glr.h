@@ -2,7 +2,7 @@
 /// @file
 /// A change detector that does not differentiate the encoders: a windowed
 /// generalized likelihood ratio (GLR) test on the twice-integrated momentum
-/// balance, all joints together (DESIGN.md §9; Basseville & Nikiforov 1993
+/// balance, all joints together (docs/theory/glr.md; Basseville & Nikiforov 1993
 /// for GLR). Eigen + cdi::model only.
 ///
 /// With p = M̂(q) q̇ and the known force β of momentum_observer.h (eq. 4; the

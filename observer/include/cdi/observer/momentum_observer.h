@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Generalized-momentum observers of the external joint torque τ_e
-/// (DESIGN.md §2, paper §2.1–2.2). Eigen + cdi::model only.
+/// (docs/theory/observers.md, paper §2.1–2.2). Eigen + cdi::model only.
 ///
 /// With the observer's own model (hats) and p = M̂(q) q̇ (eq. 3), the known
 /// part of ṗ is (eq. 4, and eq. 8 for the link side of a flexible arm)

@@ -51,7 +51,7 @@ struct Threshold {
   double JointBandSigmas() const;
 };
 
-/// Reads a threshold file (config/thresholds/, written by cdi-calibrate).
+/// Reads a threshold file (written by cdi-calibrate; keys: docs/reference/config.md).
 Threshold LoadThreshold(const std::string& path, int num_joints);
 /// Writes one in the same format (`comment` goes into the header).
 void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment);

@@ -3,7 +3,7 @@
 /// The plant: a Simbody multibody model of the planar arm.
 ///
 /// Rigid arm: link i on a Pin mobilizer (about z) on link i−1.
-/// Flexible arm (DESIGN.md §1): additionally rotor i as its own body on a Pin
+/// Flexible arm (docs/theory/dynamics.md): additionally rotor i as its own body on a Pin
 /// to Ground with inertia B_i about the axis — no inertial coupling between
 /// rotor and links, as in the Spong model — and a Force::Custom that applies
 /// +τ_t = K(θ − q) + D(θ̇ − q̇) to link mobility i and −τ_t to rotor mobility i.
@@ -38,13 +38,13 @@
 namespace cdi {
 
 /// Simbody's error-controlled explicit integrators. Each forward-dynamics
-/// evaluation costs ≈ 8–11 µs for these arms whatever the method
+/// evaluation costs about the same whatever the method
 /// (build/bench/cdi-bench-plant), so the cost per 1 ms step is set by the
 /// evaluations per step: RK–Merson 5, RK3 3, RK2 2.
 enum class PlantIntegrator {
   kRungeKuttaMerson,   ///< "rk-merson": 4th order; the default
   kRungeKutta3,        ///< "rk3": 3rd order
-  kRungeKutta2,        ///< "rk2": 2nd order; the only one ≥ 50× real time here
+  kRungeKutta2,        ///< "rk2": 2nd order; the ≥ 50× real-time setting
   kSemiExplicitEuler2  ///< "semi-explicit-euler2": step doubling; slow and coarse here
 };
 
@@ -53,23 +53,14 @@ enum class PlantIntegrator {
 PlantIntegrator ParsePlantIntegrator(const std::string& name);
 const char* PlantIntegratorName(PlantIntegrator integrator);
 
-/// Measured closed loop, 10 s at 2 rad/s with the 2 N force from 6 s, rigid
-/// arm (build/bench/cdi-bench-plant 10): Δq against the CVODE reference
-/// (rtol 1e-10); Δr, the second-order observer's residual against its value
-/// on the default plant, in free motion (beside the ±0.02 N·m noise-free band)
-/// and after the force (beside the ≈ 1 N·m it causes); energy drift of the
-/// frictionless arm, 10 s, no torque (scale 3.5 J).
-/// | setting          | µs/step | × real time | Δq [rad] | Δr free | Δr force | drift [J] |
-/// | rk-merson 1e-9   | 40–47   | 21–25       | 4.9e-8   | —       | —        | 1.9e-8    |
-/// | rk3 1e-6         | 26–32   | 31–38       | 4.8e-8   | 2e-8    | 1.9e-4   | 6.9e-6    |
-/// | rk2 1e-4         | 19–21   | 48–53       | 3.3e-6   | 7.6e-6  | 9.3e-3   | 8.0e-4    |
-/// (flexible arm: rk2 34–44×, Δr free 1.7e-4, drift 3.3e-3 J.)
 /// RK–Merson at 1e-9 is the default: it costs the same as at 1e-6 (one step
 /// per period either way), meets the 1e-6 rad the reference test asks, and
-/// conserves energy to 1e-8 of its scale. rk2 at 1e-4 is the ≥ 50× setting:
-/// its angle error is 3e-6 rad (tested ≤ 1e-5), but what detection sees —
-/// the residual in free motion — moves by < 0.1 % of the tightest band and
-/// the collision response by ≈ 1 %, so it serves long detection sweeps.
+/// conserves energy. rk2 at 1e-4 is the ≥ 50× setting: its angle error is
+/// larger (tested ≤ 1e-5 rad), but what detection sees moves far less than
+/// the tightest band, so it serves long detection sweeps.
+/// build/bench/cdi-bench-plant 10 prints each setting's cost per step, its
+/// error against the CVODE reference, its effect on the residual and the
+/// energy drift (docs/reference/choices.md).
 struct PlantOptions {
   double control_period = 1e-3;  ///< Δt, the torque hold time [s]
   double accuracy = 1e-9;        ///< Simbody integrator relative accuracy

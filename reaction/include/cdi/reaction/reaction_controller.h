@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The reaction controller: tracking plus a mode state machine
-/// (DESIGN.md §4, paper §3, eq. 16).
+/// (docs/theory/reaction.md, paper §3, eq. 16).
 ///
 ///   TRACKING ──collision──▶ REFLEX ──every r in band──▶ POST_REFLEX_HOLD ──resume──▶ TRACKING
 ///            ──collision──▶ STOP            (strategy stop)

@@ -50,7 +50,7 @@ struct CalibrationSpec {
   /// constant speed friction is constant).
   std::vector<Trajectory> reversal_motions;
   /// Model identification before the threshold is fitted (model-error
-  /// compensation fitted on the calibration motions, DESIGN.md §9): the
+  /// compensation fitted on the calibration motions, docs/theory/identification.md): the
   /// detectors' link-side dynamic parameters π (cdi/model/arm_parameters.h)
   /// are fitted by least squares to the momentum balance of every
   /// calibration run. The residual of a first-order momentum observer with

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The statistical limit of detection delay (DESIGN.md §9): the delay of a
+/// The statistical limit of detection delay (docs/theory/statistical-limit.md): the delay of a
 /// clairvoyant matched-filter detector that knows the onset t0, the force's
 /// effect on the encoders and the sensor noise, and uses the same encoders.
 ///

@@ -3,7 +3,7 @@
 /// Runs a sweep in process (cdi::sim: the real Simbody plant, sensors,
 /// tracking controller and every detector side by side on the same measured
 /// stream), on all cores, and writes one row per run × sensor × detector ×
-/// threshold scale. Metrics come from ground truth only (DESIGN.md §9):
+/// threshold scale. Metrics come from ground truth only (docs/theory/statistical-limit.md):
 ///  - onset t0: the first sample with an external force (or contact);
 ///  - a detection: the first latch at or after t0, within `window`; delay =
 ///    latch time − t0; isolated link: the latched link `settle_estimate`

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// A detection sweep (config/sweeps/*.yaml, DESIGN.md §9): which arms, model
+/// A detection sweep (config/sweeps/*.yaml, docs/guides/sweep.md): which arms, model
 /// errors, motions, forces, sensors and detectors to combine, how many
 /// collision-free hours to spend on false alarms, and at which false-alarm
 /// rates to state the statistical limit. Validated like every cdi config: an
