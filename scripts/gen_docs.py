@@ -424,7 +424,7 @@ def results_pages(out_dir: str) -> dict[str, str | bytes]:
         if s.startswith(skip):
             continue
         page.append(f"## {s}\n")
-        page.append(section(paper, s))
+        page.append(section(paper, s).replace("`sweep/", "`out/paper/sweep/"))  # paths beside the report
     spage = [GENERATED, "# Detection sweep\n",
              "The quick sweep of the main job (`config/sweeps/quick.yaml`), from "
              "`out/paper/sweep/report.md`; how to read it: [the sweep guide](../guides/sweep.md), "
