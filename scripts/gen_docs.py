@@ -503,8 +503,9 @@ def write_or_check(pages: dict[str, str | bytes], check: bool) -> int:
                 f.write(data)
             print(f"gen_docs: wrote {rel}")
     if stale:
-        print("gen_docs: out of date with the code: " + ", ".join(stale)
-              + "\n  regenerate with: .venv/bin/python scripts/gen_docs.py reference --build build", file=sys.stderr)
+        print("gen_docs: out of date: " + ", ".join(stale) + "\n  regenerate with: scripts/docs.sh --update"
+              " (reference pages), scripts/docs.sh --results out/paper (results, after scripts/main.sh)",
+              file=sys.stderr)
         return 1
     return 0
 
