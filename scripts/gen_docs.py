@@ -67,9 +67,9 @@ def header_comment(path: str) -> str:
     return "\n".join(lines).strip()
 
 
-def help_text(argv: list[str]) -> str:
+def help_text(argv: list[str], build: str) -> str:
     """The command's --help, run with its bare name as argv[0] so that no path of this checkout shows."""
-    env = dict(os.environ, COLUMNS="100", LC_ALL="C.UTF-8")
+    env = dict(os.environ, COLUMNS="100", LC_ALL="C.UTF-8", CDI_BUILD_DIR=build)
     python = os.path.basename(argv[0]).startswith("python")  # a venv's python must keep its path
     name = argv[0] if python else os.path.basename(argv[0])
     p = subprocess.run([name] + argv[1:], executable=argv[0], capture_output=True, text=True, env=env, cwd=REPO)
@@ -95,7 +95,7 @@ def apps_page(build: str) -> str:
            "names the file, key, value and what was expected.\n"]
     for a in apps:
         out.append(f"## {a.name}\n")
-        about, usage = header_comment(a.source), help_text(a.argv)
+        about, usage = header_comment(a.source), help_text(a.argv, build)
         if about.splitlines()[0] not in usage:  # argparse prints the module's docstring itself
             out.append(f"From `{a.source}`:\n")
             out.append("```text\n" + about + "\n```\n")
@@ -104,7 +104,7 @@ def apps_page(build: str) -> str:
         if a.name == "cdi-run":
             for s in subs:
                 out.append(f"### cdi-run {s}\n")
-                out.append("```text\n" + help_text(run + [s, "--help"]) + "```\n")
+                out.append("```text\n" + help_text(run + [s, "--help"], build) + "```\n")
     return "\n".join(out)
 
 
