@@ -211,7 +211,7 @@ class ObserverProcess {
       // The plant's fault brake (τ = −b θ̇: tens of N·m from one step to the
       // next) accelerates the arm far outside the calibrated motion, and the
       // model's mass error times that acceleration reads as ~1 N·m of τ_e:
-      // both observers latched a "collision" 1–3 ms into every brake.
+      // without this, every observer would latch a "collision" in every brake.
       // Detection stays disarmed to the end of the run; a collision latched
       // before stays latched.
       plant_braking_ = true;

@@ -15,9 +15,9 @@ noise_std: 8.5e-6             # [rad] encoder noise g is scaled by (the realisti
 velocity_window: 8            # [samples] β's velocity terms (friction, Cᵀq̇) use the second-order
 velocity_order: 2             # backward difference (3q_k − 4q_{k−8} + q_{k−16})/(16Δt): no lag at a
                               # velocity reversal, noise 5.1σ/(16Δt) = 2.7e-3 rad/s, under a third of the
-                              # Coulomb model's 0.01 rad/s (the differenced velocity's 0.012 made the
-                              # model's friction switch at random near rest; a plain 4-sample average
-                              # lagged the plant's switch by 2 ms at each reversal of a sinusoid)
+                              # Coulomb model's 0.01 rad/s (the differenced velocity's 0.012 would switch the
+                              # model's friction at random near rest; a plain 4-sample average would
+                              # lag the plant's switch at each reversal of a sinusoid)
 noise_tracking_time: 0.2      # [s] running estimate of the encoders' noise (third differences); scales Cov up, never down
 friction_velocity_error: 1.0  # the friction's velocity error once more as if independent per sample (near rest)
 friction_compensation: true

@@ -108,8 +108,8 @@ class Observer(unittest.TestCase):
 
     def test_plant_fault_brake_is_not_taken_for_a_collision(self):
         """Killing the controller at 3 s makes the plant brake (τ = −b θ̇,
-        ≈ −40 N·m in one step). Before cdi-observer disarmed detection on
-        PLANT_BRAKING, both observers latched a collision 1–3 ms later."""
+        ≈ −40 N·m in one step); seen through the model's mass error that reads
+        as a hit, so cdi-observer disarms detection on PLANT_BRAKING."""
         killed = {}
         during = support.kill_at_step("reaction", 3000, killed)
 
