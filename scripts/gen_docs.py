@@ -166,7 +166,8 @@ READERS = [  # (source, title, shipped config glob)
     ("plant/src/scenario.cc", "Scenarios", "config/scenarios/*.yaml"),
     ("plant/src/sensor_model.cc", "Sensor profiles", "config/sensors/*.yaml"),
     ("observer/src/observer_config.cc", "Observers (detectors)", "config/observers/*.yaml"),
-    ("observer/src/threshold.cc", "Threshold files (written by cdi-calibrate)", ""),
+    ("observer/src/threshold.cc", "Threshold files (written by cdi-calibrate)",
+     "observer/include/cdi/observer/threshold.h"),  # no shipped file: the units of the struct's members
     ("reaction/src/tracking_controller.cc", "Tracking controller", "config/controllers/tracking.yaml"),
     ("reaction/src/reaction_controller.cc", "Reaction strategies", "config/controllers/reaction_*.yaml"),
     ("faults/src/fault_plan.cc", "Fault plans", "config/faults/*.yaml"),
@@ -272,7 +273,12 @@ def read_keys(source: str) -> list[Key]:
         if kind == "Vector" and args:
             size = args.pop(0)
             if size != "-1":
-                typ = f"{size} numbers" if size.isdigit() else "one number per joint"
+                if size.isdigit():
+                    typ = f"{size} numbers"
+                elif size in ("n", "num_joints", "arm.num_joints()"):
+                    typ = "one number per joint"
+                else:
+                    typ = "list of numbers (`" + re.sub(r"static_cast<\w+>\((.*)\)", r"\1", size) + "`)"
         constraint = ""
         if kind in ("Double", "Int", "Vector") and len(args) >= 2:
             constraint = f"[{args[0]}, {args[1]}]"
@@ -295,8 +301,21 @@ def read_keys(source: str) -> list[Key]:
     return list(keys.values())
 
 
+def member_comments(header: str) -> dict[str, tuple[str, str]]:
+    """member name → (unit, meaning) from a header's `name = ...;  ///< text [unit]` lines."""
+    out: dict[str, tuple[str, str]] = {}
+    with open(os.path.join(REPO, header), encoding="utf-8") as f:
+        for m in re.finditer(r"\b(\w+)(?:\s*=[^;]*)?;\s*///<\s*(.*)", f.read()):
+            u = re.search(r"\[([^\]]+)\]", m.group(2))
+            text = (m.group(2)[:u.start()] + m.group(2)[u.end():]).strip() if u else m.group(2).strip()
+            out.setdefault(m.group(1), (u.group(1) if u else "", text))
+    return out
+
+
 def shipped_comments(pattern: str) -> dict[str, tuple[str, str]]:
     """key name → (unit, meaning) from the trailing comments of the shipped configs."""
+    if pattern.endswith(".h"):
+        return member_comments(pattern)
     raw: dict[str, str] = {}
     for path in sorted(glob.glob(os.path.join(REPO, pattern))) if pattern else []:
         with open(path, encoding="utf-8") as f:
@@ -318,15 +337,15 @@ def shipped_comments(pattern: str) -> dict[str, tuple[str, str]]:
         if u:
             found[key] = (u.group(1), u.group(2))
             continue
-        u = re.search(r"\s*\[([^\]]+)\]\s*$", comment)
-        found[key] = (u.group(1), comment[:u.start()].strip()) if u else ("", comment)
+        u = re.search(r"\s*\[([^\]]+)\]\s*$", comment) or re.search(r"\s*\[([^\]]+)\]", comment)
+        found[key] = (u.group(1), (comment[:u.start()] + comment[u.end():]).strip()) if u else ("", comment)
     return found
 
 
 def shipped_keys(pattern: str) -> set[tuple[str, str]]:
     """(file, key name) for every mapping key of every shipped config."""
     out = set()
-    for path in sorted(glob.glob(os.path.join(REPO, pattern))) if pattern else []:
+    for path in sorted(glob.glob(os.path.join(REPO, pattern))) if pattern.endswith(".yaml") else []:
         with open(path, encoding="utf-8") as f:
             for ln in f:
                 m = re.match(r"\s*-?\s*(\w+)\s*:", ln)
@@ -338,8 +357,8 @@ def shipped_keys(pattern: str) -> set[tuple[str, str]]:
 def config_page() -> str:
     out = [GENERATED, "# Configuration keys\n",
            "Every key each config reader accepts, read from its source: type, the range or choices "
-           "it checks, its default (\"required\" when it has none), and the unit and meaning the "
-           "shipped configs state beside it. Units are SI. A key that no reader uses, a missing "
+           "it checks, its default (\"required\" when it has none), and the unit and meaning that the "
+           "shipped configs (or, for files cdi writes, the header) state beside it. Units are SI. A key that no reader uses, a missing "
            "required key, a wrong type or a value out of range is an error naming the file, the key "
            "path, the value and what was expected. `a[].b` is key `b` of each entry of the list `a`; "
            "keys read from a mapping handed to a helper appear without their parent. \"required\" holds within "
@@ -359,8 +378,9 @@ def config_page() -> str:
             if key not in names and source != "model/src/trajectory.cc":
                 problems.append(f"{fname}: key '{key}' is not found in {source}")
         out.append(f"## {title}\n")
-        out.append(f"Read by `{source}`" + (f"; shipped: `{pattern}`." if pattern else ".") + "\n")
-        out.append("| key | type | range / choices | default | unit | meaning (from the shipped configs) |")
+        shipped = f"; shipped: `{pattern}`." if pattern.endswith(".yaml") else f"; units from `{pattern}`."
+        out.append(f"Read by `{source}`" + shipped + "\n")
+        out.append("| key | type | range / choices | default | unit | meaning |")
         out.append("|---|---|---|---|---|---|")
         for k in keys:
             leaf = k.path.split(".")[-1]
