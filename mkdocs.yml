@@ -7,6 +7,8 @@ site_dir: build/site
 theme:
   name: mkdocs
 strict: true
+extra_css:
+  - css/extra.css
 validation:
   omitted_files: warn
   absolute_links: warn
