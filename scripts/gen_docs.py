@@ -480,13 +480,14 @@ def headline(summ: dict) -> str:
             return "miss"
         return format(v, spec)
 
-    out = ["| arm | detector | false alarms / h | P_d | median delay [ms] | delay / limit |",
+    out = ["| arm | detector | false alarms / h (95 % bound) | P_d | median delay [ms] | delay / limit |",
            "|---|---|---|---|---|---|"]
     for e in rows:
         if e.get("scale") is None:
             out.append(f"| {e['arm']} | {e['detector']} | none ≤ 1/h | | | |")
             continue
-        out.append(f"| {e['arm']} | {e['detector']} | {f(e['fa_per_h'], '.2f')} | {f(e['p_detect'], '.2f')} | "
+        out.append(f"| {e['arm']} | {e['detector']} | {f(e['fa_per_h'], '.2f')} ({f(e['fa_upper95_per_h'])}) | "
+                   f"{f(e['p_detect'], '.2f')} | "
                    f"{f(e['delay_median_ms'])} | {f(e['ratio_median'])} |")
     return "\n".join(out) + "\n"
 
