@@ -41,7 +41,8 @@ nav:
       - Add a detector: guides/add-detector.md
       - Deploy on several hosts: guides/hosts.md
       - Run sweeps on a cluster: guides/cluster.md
-      - Bring your own robot: guides/robot.md
+      - Bring your own robot (URDF): guides/own-robot.md
+      - Planar arms (arm YAML): guides/robot.md
       - Use cdi in your project: guides/cmake-package.md
       # guides/security.md joins here (bus security)
   - Reference:
