@@ -11,16 +11,16 @@
 name: calibration_10
 seed: 20261216                    # evaluation seeds derive from it (never the calibration seeds)
 plant:
-  integrator: rk2                 # the ≥ 50× setting for long sweeps (README, "Plant speed")
+  integrator: rk2                 # the ≥ 50× setting for long sweeps (docs/reference/choices.md)
   accuracy: 1.0e-4
 controller: config/controllers/tracking.yaml
 arms:
   - {name: rigid, file: config/arms/rigid_2link.yaml}
   - {name: flexible, file: config/arms/flexible_2link.yaml}
-model_errors:                     # as config/sweeps/full.yaml
+model_errors:                     # the detectors' model of the plant (as config/sweeps/full.yaml)
   - {name: m+3_f+20, mass_scale: 1.03, friction_scale: 1.2}
   - {name: m-3_f-20, mass_scale: 0.97, friction_scale: 0.8}
-motions:                          # none of them is a calibration motion
+motions:                          # none of them a calibration motion
   - name: sine                    # the sweeps' evaluated sinusoid
     trajectory: {type: sinusoid, q0: [0.0, 0.5], amplitude: [0.8, 0.6], frequency: [0.4, 0.6]}
   - name: sine_slow
@@ -43,7 +43,7 @@ detectors:
     - {file: config/observers/sliding_mode.yaml}
     - {file: config/observers/kalman.yaml}
   threshold_scales: [1.0]
-calibration:                      # as config/sweeps/full.yaml
+calibration:                      # per arm × model error × sensor, every detector
                                   # but calibrated for 10 false alarms per hour
   speeds: [0.5, 1.0, 2.0, 3.0]
   seeds: [101, 102]

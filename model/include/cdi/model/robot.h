@@ -32,7 +32,7 @@
 ///
 /// `urdf` is a path relative to the folder of the YAML file that gives it,
 /// an absolute path, or `package://<package>/<path>`, found as
-/// <dir>/<package>/<path> in the directories of the environment variable
+/// `<dir>/<package>/<path>` in the directories of the environment variable
 /// CDI_PACKAGE_PATH (':'-separated), then in the project venv's
 /// lib/python3*/site-packages/cmeel.prefix/share (where the example-robot-data
 /// wheel puts its robots).

@@ -4,9 +4,9 @@
 ///
 /// The path of joints from `root_link` down to `tip_link` makes the chain:
 ///  - revolute, continuous (no position limits) and prismatic joints on the
-///    path become the moving ChainJoints, with the URDF's <origin> (xyz, and
+///    path become the moving ChainJoints, with the URDF's \<origin\> (xyz, and
 ///    rpy as fixed-axis roll–pitch–yaw, R = Rz(yaw)·Ry(pitch)·Rx(roll)), its
-///    <axis> normalised, its <limit> (lower, upper, effort, velocity);
+///    \<axis\> normalised, its \<limit\> (lower, upper, effort, velocity);
 ///  - fixed joints on the path weld their child link into the moving link
 ///    before them (a BodyPart with the composed pose), or, before the first
 ///    moving joint, move the chain's `base`;
@@ -14,13 +14,13 @@
 ///    joints off the path, mimic joints included, sit at the position given
 ///    in `locked_joints`, default 0); a movable joint on the path named in
 ///    `locked_joints` is welded at that position as well;
-///  - inertials (<inertial>: <origin>, <mass>, <inertia>) become each part's
+///  - inertials (\<inertial\>: \<origin\>, \<mass\>, \<inertia\>) become each part's
 ///    MassProperties in its link frame (com = origin.xyz, inertia about the
-///    COM rotated into the link axes, R I Rᵀ). A link without <inertial> has
+///    COM rotated into the link axes, R I Rᵀ). A link without \<inertial\> has
 ///    no mass.
 /// The chain's `tool` is the tip link's frame in the last moving link's
 /// frame. Friction, flexibility and collision geometry are not read from the
-/// URDF (its <dynamics> tags are usually simulator tuning): the robot YAML
+/// URDF (its \<dynamics\> tags are usually simulator tuning): the robot YAML
 /// gives them (robot.h). Floating and planar joints are refused.
 
 #include <map>
@@ -53,14 +53,14 @@ struct UrdfChainOptions {
 /// @param options root and tip links, locked joint positions.
 /// @returns the chain, checked by ValidateSerialChain; `name` is the URDF's
 ///   robot name, `source` the file.
-/// @throws UrdfError on a bad option (message `<file>: option 'tip_link':
+/// @throws UrdfError on a bad option (message `\<file\>: option 'tip_link':
 ///   value '...': expected ...`: an unknown root, tip or locked joint, a tip
 ///   not below the root, a locked position outside the joint's limits), or
 ///   on a missing or malformed file, an unknown link in a joint, a link with
 ///   two parents, a loop, a malformed or non-finite number, a negative mass,
 ///   an inertia that is not positive semi-definite, a zero axis, a floating,
 ///   planar or unknown joint type, or a mimic joint on the path (message
-///   `<file>:<line>: <element path>: attribute '...': value '...': expected
+///   `\<file\>:\<line\>: \<element path\>: attribute '...': value '...': expected
 ///   ...`).
 /// @throws std::invalid_argument from ValidateSerialChain (e.g. a moving
 ///   link without mass, more than kMaxJoints joints).

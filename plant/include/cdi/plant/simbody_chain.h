@@ -5,7 +5,7 @@
 /// detectors' Pinocchio model (model/chain_dynamics.h).
 ///
 /// Joint i is a Pin (revolute) or Slider (prismatic) mobilizer whose
-/// inboard frame is the joint frame (URDF <origin>) turned so that the
+/// inboard frame is the joint frame (URDF \<origin\>) turned so that the
 /// mobilizer's axis (Pin: z, Slider: x) lies along the joint's axis, and
 /// whose outboard frame is the same turn in the child link: the link frame
 /// is the URDF link frame. The link's own body carries its mass
