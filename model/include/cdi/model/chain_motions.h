@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// Motions for any serial chain: configurations drawn inside the joint
+/// limits that keep the arm clear of the surface it stands on, and
+/// minimum-jerk moves between two of them within the joints' velocity
+/// limits. Seeded: the same engine state gives the same motion.
+
+#include <random>
+
+#include "cdi/model/chain_dynamics.h"
+#include "cdi/model/trajectory.h"
+
+namespace cdi {
+
+/// What a drawn configuration must satisfy.
+struct ReachOptions {
+  /// Fraction of each joint's range kept free at either end, in [0, 0.5).
+  double limit_margin = 0.1;
+  /// Every collision sphere (but those of the first link, which turns on
+  /// the mount) and the tool point stay this far above the world plane
+  /// z = 0 (the table the robot stands on) [m].
+  double floor_clearance = 0.05;
+  /// Range drawn for a joint without position limits [rad | m]: [-this, this].
+  double unlimited_range = 3.14159265358979;
+  /// Attempts before giving up.
+  int max_tries = 10000;
+};
+
+/// A configuration with every joint inside its limits less the margin and
+/// the arm clear of the floor (ReachOptions).
+/// @throws std::runtime_error naming the chain if no draw satisfies it
+JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& data,
+                                         std::mt19937_64& rng, const ReachOptions& options);
+
+/// True if `q` satisfies ReachOptions (limits with margin, floor clearance).
+bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q,
+                 const ReachOptions& options);
+
+/// A minimum-jerk move back and forth between two reachable configurations
+/// (Trajectory::Kind::kMinimumJerk) whose every point on the joint-space
+/// path is reachable too, timed so that no joint exceeds `speed_fraction`
+/// of its velocity limit (peak speed 1.875 |Δq| / T), at least
+/// `min_move_time` per move, with `dwell` at each end.
+/// @param speed_fraction in (0, 1]
+/// @param min_move_time [s], @param dwell [s]
+/// @throws std::runtime_error if no reachable pair is found
+Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
+                                 const ReachOptions& options, double speed_fraction,
+                                 double min_move_time, double dwell);
+
+}  // namespace cdi
