@@ -291,4 +291,30 @@ Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data, c
   return pinocchio::computeJointTorqueRegressor(model.impl().model, d.data, d.q, d.v, d.a);
 }
 
+ChainDynamics::ChainDynamics(const SerialChain& chain)
+    : model_(chain), data_(std::make_unique<ChainData>(model_)) {}
+ChainDynamics::ChainDynamics(const ArmModel& arm) : ChainDynamics(ToSerialChain(arm)) {}
+ChainDynamics::ChainDynamics(const ChainDynamics& other)
+    : model_(other.model_), data_(std::make_unique<ChainData>(model_)) {}
+ChainDynamics& ChainDynamics::operator=(const ChainDynamics& other) {
+  if (this != &other) {
+    model_ = other.model_;
+    data_ = std::make_unique<ChainData>(model_);
+  }
+  return *this;
+}
+ChainDynamics::~ChainDynamics() = default;
+
+JointVector ChainDynamics::TransmissionTorque(const JointVector& q, const JointVector& qd,
+                                              const JointVector& theta, const JointVector& thetad) const {
+  const SerialChain& c = model_.chain();
+  JointVector tau = JointVector::Zero(c.num_joints());
+  if (!c.flexible) return tau;
+  for (int i = 0; i < c.num_joints(); ++i) {
+    const JointFlexibility& f = c.flexibility[static_cast<std::size_t>(i)];
+    tau[i] = f.stiffness * (theta[i] - q[i]) + f.damping * (thetad[i] - qd[i]);
+  }
+  return tau;
+}
+
 }  // namespace cdi

@@ -9,7 +9,8 @@ namespace cdi {
 
 KalmanMomentumObserver::KalmanMomentumObserver(const ArmModel& model, const KalmanObserverConfig& config,
                                                bool friction_compensation)
-    : model_(model), config_(config), friction_compensation_(friction_compensation) {
+    : model_(model),
+      dynamics_(model_), config_(config), friction_compensation_(friction_compensation) {
   if (!(config_.torque_rate_variance > 0.0) || !(config_.velocity_noise_std > 0.0)) {
     throw std::invalid_argument("KalmanMomentumObserver: expected torque_rate_variance > 0 and velocity_noise_std > 0");
   }
@@ -18,9 +19,9 @@ KalmanMomentumObserver::KalmanMomentumObserver(const ArmModel& model, const Kalm
 }
 
 void KalmanMomentumObserver::Reset(const MeasuredState& x) {
-  const JointMatrix m = MassMatrix(model_, x.q);
+  const JointMatrix m = dynamics_.MassMatrix(x.q);
   p_ = m * x.qd;
-  last_h_ = KnownForce(model_, x, friction_compensation_);
+  last_h_ = KnownForce(dynamics_, x, friction_compensation_);
   r_.setZero();
   nis_.setZero();
   const JointMatrix mmt = m * m.transpose();
@@ -40,9 +41,9 @@ const JointVector& KalmanMomentumObserver::Update(const MeasuredState& x) {
   }
   const double dt = x.time - last_time_;
   if (!(dt > 0.0)) throw std::invalid_argument("KalmanMomentumObserver::Update: time must increase");
-  const JointMatrix m = MassMatrix(model_, x.q);
+  const JointMatrix m = dynamics_.MassMatrix(x.q);
   const JointVector z = m * x.qd;
-  const JointVector h = KnownForce(model_, x, friction_compensation_);
+  const JointVector h = KnownForce(dynamics_, x, friction_compensation_);
   const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);
   const JointMatrix mmt = m * m.transpose();
   const double sv2 = config_.velocity_noise_std * config_.velocity_noise_std;

@@ -12,7 +12,8 @@ namespace cdi {
 
 MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config, bool friction_compensation,
                          double nominal_period)
-    : model_(model), config_(config), friction_compensation_(friction_compensation), dt_(nominal_period) {
+    : model_(model),
+      dynamics_(model_), config_(config), friction_compensation_(friction_compensation), dt_(nominal_period) {
   if (config_.windows.empty() || config_.baseline < 3 || !(config_.noise_std > 0.0)) {
     throw std::invalid_argument("MomentumGlr: expected windows, baseline >= 3 and noise_std > 0");
   }
@@ -108,7 +109,7 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
   if (q_filled_ < q_hist_.size()) ++q_filled_;
   if (config_.velocity_window == 1 || q_filled_ < q_hist_.size()) {
     velocity_used_ = x.qd;
-    return cdi::KnownForce(model_, x, friction_compensation_);
+    return cdi::KnownForce(dynamics_, x, friction_compensation_);
   }
   const std::size_t size = q_hist_.size(), m = static_cast<std::size_t>(config_.velocity_window);
   const std::size_t oldest = q_head_;  // written velocity_order·m samples ago
@@ -125,7 +126,7 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
                    : s.qd;
   }
   velocity_used_ = s.qd;
-  return cdi::KnownForce(model_, s, friction_compensation_);
+  return cdi::KnownForce(dynamics_, s, friction_compensation_);
 }
 
 JointVector MomentumGlr::NoiseGain() const {
@@ -146,7 +147,7 @@ JointVector MomentumGlr::NoiseGain() const {
 void MomentumGlr::Reset(const MeasuredState& x) {
   const int n = model_.num_joints();
   last_q_ = x.q;
-  last_m_ = MassMatrix(model_, x.q);
+  last_m_ = dynamics_.MassMatrix(x.q);
   q_head_ = q_filled_ = 0;
   recent_q_.assign(3, x.q);
   recent_theta_.assign(3, x.theta);
@@ -201,7 +202,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
     return g_;
   }
   if (config_.noise_tracking_time > 0.0) TrackNoise(x);
-  const JointMatrix m = MassMatrix(model_, x.q);
+  const JointMatrix m = dynamics_.MassMatrix(x.q);
   const JointVector h = Known(x);
   const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);  // ∫β over the interval
   const JointVector i1 = i1_ + impulse;

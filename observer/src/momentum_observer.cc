@@ -13,6 +13,7 @@ namespace cdi {
 MomentumObserver::MomentumObserver(const ArmModel& model, const ObserverGains& gains,
                                    bool friction_compensation, double nominal_period)
     : model_(model),
+      dynamics_(model_),
       gains_(gains),
       friction_compensation_(friction_compensation),
       nominal_period_(nominal_period) {
@@ -50,18 +51,18 @@ void MomentumObserver::Discretize(double dt) {
 }
 
 JointVector MomentumObserver::Momentum(const MeasuredState& x) const {
-  return MassMatrix(model_, x.q) * x.qd;
+  return dynamics_.MassMatrix(x.q) * x.qd;
 }
 
-JointVector KnownForce(const ArmModel& model, const MeasuredState& x, bool friction_compensation) {
-  JointVector h = CoriolisTransposeTimesVelocity(model, x.q, x.qd) - GravityTorque(model, x.q);
-  if (friction_compensation) h -= JointFrictionTorque(model, x.qd);
-  if (model.flexible) h += TransmissionTorque(model, x.q, x.qd, x.theta, x.thetad);
+JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool friction_compensation) {
+  JointVector h = dynamics.CoriolisTransposeTimesVelocity(x.q, x.qd) - dynamics.GravityTorque(x.q);
+  if (friction_compensation) h -= dynamics.JointFrictionTorque(x.qd);
+  if (dynamics.chain().flexible) h += dynamics.TransmissionTorque(x.q, x.qd, x.theta, x.thetad);
   return h;
 }
 
 JointVector MomentumObserver::KnownForce(const MeasuredState& x) const {
-  return cdi::KnownForce(model_, x, friction_compensation_);
+  return cdi::KnownForce(dynamics_, x, friction_compensation_);
 }
 
 void MomentumObserver::Reset(const MeasuredState& x) {

@@ -11,7 +11,8 @@ namespace cdi {
 
 SlidingModeObserver::SlidingModeObserver(const ArmModel& model, const SlidingModeGains& gains,
                                          bool friction_compensation)
-    : model_(model), gains_(gains), friction_compensation_(friction_compensation) {
+    : model_(model),
+      dynamics_(model_), gains_(gains), friction_compensation_(friction_compensation) {
   const int n = model_.num_joints();
   if (gains_.t1.size() != n || gains_.t2.size() != n || gains_.s1.size() != n || gains_.s2.size() != n) {
     throw std::invalid_argument("SlidingModeObserver: expected " + std::to_string(n) + " gains per parameter");
@@ -20,8 +21,8 @@ SlidingModeObserver::SlidingModeObserver(const ArmModel& model, const SlidingMod
 }
 
 void SlidingModeObserver::Reset(const MeasuredState& x) {
-  p_hat_ = MassMatrix(model_, x.q) * x.qd;
-  last_h_ = KnownForce(model_, x, friction_compensation_);
+  p_hat_ = dynamics_.MassMatrix(x.q) * x.qd;
+  last_h_ = KnownForce(dynamics_, x, friction_compensation_);
   r_.setZero();
   last_time_ = x.time;
   initialized_ = true;
@@ -34,8 +35,8 @@ const JointVector& SlidingModeObserver::Update(const MeasuredState& x) {
   }
   const double dt = x.time - last_time_;
   if (!(dt > 0.0)) throw std::invalid_argument("SlidingModeObserver::Update: time must increase");
-  const JointVector p = MassMatrix(model_, x.q) * x.qd;
-  const JointVector h = KnownForce(model_, x, friction_compensation_);
+  const JointVector p = dynamics_.MassMatrix(x.q) * x.qd;
+  const JointVector h = KnownForce(dynamics_, x, friction_compensation_);
   const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);
   for (int i = 0; i < model_.num_joints(); ++i) {
     const double e = p[i] - (p_hat_[i] + impulse[i] + dt * r_[i]);  // after the known impulse and r

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "cdi/model/arm_model.h"
 #include "cdi/model/serial_chain.h"
 #include "cdi/model/types.h"
 
@@ -144,5 +145,49 @@ Eigen::VectorXd InertialParameters(const ChainModel& model);
 /// Allocates its result: not for the 1 kHz loop.
 Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data, const JointVector& q,
                                      const JointVector& qd, const JointVector& qdd);
+
+/// A chain's model with a workspace of its own: what one user (a detector,
+/// a controller) holds to evaluate the dynamics without allocating. Copies
+/// share the immutable model and get a fresh workspace, so each copy may
+/// run on its own thread; one object is not for two threads at once.
+class ChainDynamics {
+ public:
+  /// @throws std::invalid_argument if the chain fails ValidateSerialChain
+  explicit ChainDynamics(const SerialChain& chain);
+  /// The planar arm as a chain (ToSerialChain).
+  explicit ChainDynamics(const ArmModel& arm);
+  ChainDynamics(const ChainDynamics& other);
+  ChainDynamics& operator=(const ChainDynamics& other);
+  ChainDynamics(ChainDynamics&&) noexcept = default;
+  ChainDynamics& operator=(ChainDynamics&&) noexcept = default;
+  ~ChainDynamics();
+
+  const ChainModel& model() const { return model_; }
+  const SerialChain& chain() const { return model_.chain(); }
+  int num_joints() const { return model_.num_joints(); }
+  ChainData& data() { return *data_; }
+
+  /// M(q) [kg·m²].
+  JointMatrix MassMatrix(const JointVector& q) { return cdi::MassMatrix(model_, *data_, q); }
+  /// p = M(q) q̇ [N·m·s].
+  JointVector Momentum(const JointVector& q, const JointVector& qd) { return MassMatrix(q) * qd; }
+  /// Cᵀ(q,q̇) q̇ [N·m].
+  JointVector CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd) {
+    return cdi::CoriolisTransposeTimesVelocity(model_, *data_, q, qd);
+  }
+  /// g(q) [N·m].
+  JointVector GravityTorque(const JointVector& q) { return cdi::GravityTorque(model_, *data_, q); }
+  /// τ_f(q̇) [N·m].
+  JointVector JointFrictionTorque(const JointVector& qd) const {
+    return cdi::JointFrictionTorque(model_.chain(), qd);
+  }
+  /// K(θ − q) + D(θ̇ − q̇) [N·m] (zero for a rigid chain).
+  JointVector TransmissionTorque(const JointVector& q, const JointVector& qd, const JointVector& theta,
+                                 const JointVector& thetad) const;
+
+ private:
+  ChainModel model_;
+  std::unique_ptr<ChainData> data_;
+};
 
 }  // namespace cdi

@@ -17,6 +17,7 @@
 /// Eigen + cdi::model only.
 
 #include "cdi/model/arm_model.h"
+#include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
 
@@ -41,6 +42,9 @@ class KalmanMomentumObserver {
 
  private:
   ArmModel model_;
+  // The model's dynamics with their workspace (chain_dynamics.h): evaluating
+  // them changes only the workspace, hence mutable.
+  mutable ChainDynamics dynamics_;
   KalmanObserverConfig config_;
   bool friction_compensation_;
   bool initialized_ = false;

@@ -57,6 +57,7 @@
 #include <vector>
 
 #include "cdi/model/arm_model.h"
+#include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
 
@@ -147,6 +148,9 @@ class MomentumGlr {
   JointVector link_noise_, motor_noise_;
 
   ArmModel model_;
+  // The model's dynamics with their workspace (chain_dynamics.h): evaluating
+  // them changes only the workspace, hence mutable.
+  mutable ChainDynamics dynamics_;
   MomentumGlrConfig config_;
   bool friction_compensation_;
   double dt_;

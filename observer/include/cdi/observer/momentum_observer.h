@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "cdi/model/arm_model.h"
+#include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
 
@@ -79,6 +80,9 @@ class MomentumObserver {
   void Discretize(double dt);
 
   ArmModel model_;
+  // The model's dynamics with their workspace (chain_dynamics.h): evaluating
+  // them changes only the workspace, hence mutable.
+  mutable ChainDynamics dynamics_;
   ObserverGains gains_;
   bool friction_compensation_;
   double nominal_period_;
@@ -92,8 +96,9 @@ class MomentumObserver {
 
 /// The known generalized force h of β that does not come from the held
 /// motor torque (see above): Ĉᵀ(q,q̇)q̇ − ĝ(q) [− τ̂_f(q̇)] [+ K̂(θ − q) + D̂(θ̇ − q̇)
-/// for a flexible arm] [N·m]. Shared by the observers and the GLR.
-JointVector KnownForce(const ArmModel& model, const MeasuredState& x, bool friction_compensation);
+/// for a flexible arm] [N·m], on the model's chain dynamics (the planar arms
+/// as chains: chain_dynamics.h). Shared by the observers and the GLR.
+JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool friction_compensation);
 
 /// ∫β over the interval that ends at sample x (step 1 of the
 /// discretization above): Δt·τ for the held motor torque of a rigid arm
