@@ -25,6 +25,9 @@ find_package(CLI11 REQUIRED)
 find_package(lcm 1.5 REQUIRED)
 include(${LCM_USE_FILE})  # lcm_wrap_types, lcm_add_library
 find_package(Threads REQUIRED)
+# libsodium (Debian libsodium-dev): the keyed BLAKE2b of the authenticated bus (messages/).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(sodium REQUIRED IMPORTED_TARGET libsodium)
 find_package(Java COMPONENTS Development)
 
 # Warning flags for cdi's own targets only (no global flags).

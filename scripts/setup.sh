@@ -15,7 +15,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 apt_packages=(
   build-essential cmake ninja-build pkg-config git
   libsimbody-dev libsundials-dev libeigen3-dev
-  libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
+  libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev libsodium-dev
   iproute2 util-linux default-jdk-headless
   python3 python3-venv
 )

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include <lcm/lcm-cpp.hpp>
@@ -27,8 +28,9 @@
 namespace {
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
-std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, int joints) {
-  const cdi::LogCheck check = cdi::CheckLogFile(path);
+std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, int joints,
+                                             const std::optional<cdi::KeyRing>& keys) {
+  const cdi::LogCheck check = cdi::CheckLogFile(path, true, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error(path + ": cannot open: expected an LCM log");
@@ -39,7 +41,7 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
     if (e->channel != channel) continue;
     cdi::MeasuredState x;
-    cdi::Rejection r = cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    cdi::Rejection r = cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
     if (r == cdi::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
     if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
     if (r != cdi::Rejection::kNone) {
@@ -90,6 +92,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-identify", no_identify,
                "keep the observer's own model (default: identify its link parameters from the runs first, "
                "CalibrationSpec::identify_model)");
+  std::string key_file;
+  app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   spec.identify_model = !no_identify;
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
@@ -106,7 +111,9 @@ int main(int argc, char** argv) {
       th = Calibrate(s, 0, spec);
     } else {
       std::vector<std::vector<MeasuredState>> recs;
-      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm.num_joints()));
+      const std::optional<KeyRing> keys =
+          key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
+      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm.num_joints(), keys));
       th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
     }
     std::ostringstream c;

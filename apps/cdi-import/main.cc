@@ -28,6 +28,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -36,6 +37,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "app_main.h"
+#include "cdi/messages/auth.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/translate.h"
 #include "cdi/model/arm_dynamics.h"
@@ -212,8 +214,9 @@ class Importer {
 
   // Encodes every sample exactly as cdi-plant would and validates it as
   // cdi-observer does; writes the log only if every row passed.
+  // `signer`: signs every event as sender "import" (null: --insecure, bare encodings).
   int Write(const std::string& out, const std::string& prefix, int force_link, const Eigen::Vector2d& point,
-            double contact_threshold) {
+            double contact_threshold, Signer* signer) {
     std::vector<std::pair<std::string, std::vector<std::uint8_t>>> events;
     std::vector<std::int64_t> times;
     std::int64_t last_step = -1;
@@ -225,8 +228,8 @@ class Importer {
       const bool last = i + 1 == samples_.size();
       WriteState(s.x, dt_, arm_.flexible, last ? cdi::arm_state_t::PLANT_DONE : cdi::arm_state_t::PLANT_RUNNING, &msg);
       std::vector<std::uint8_t> bytes;
-      EncodeSealed(msg, &bytes);  // sealed as cdi-plant sends it (messages/wire.h)
-      Rejection r = Decode(bytes.data(), static_cast<std::uint32_t>(bytes.size()), &check);
+      EncodeSealed(msg, &bytes);  // as cdi-plant sends it (messages/wire.h), signed below
+      Rejection r = Decode(bytes.data(), static_cast<std::uint32_t>(bytes.size() - kTrailerBytes), &check);
       if (r == Rejection::kNone) r = ReadState(check, arm_.num_joints(), last_step, &back);
       if (r == Rejection::kSequence) {
         Fail(s.line, columns_.at("t").name, std::to_string(s.x.time + t0_),
@@ -274,6 +277,13 @@ class Importer {
       EncodeSealed(truth, &tb);
       events.emplace_back(channels::Name(prefix, channels::kGroundTruth), std::move(tb));
       times.push_back(SimUtime(s.x.time));
+    }
+    for (auto& [channel, bytes] : events) {
+      if (signer != nullptr) {
+        signer->Sign(channel, bytes.data(), bytes.size());
+      } else {
+        bytes.resize(bytes.size() - kTrailerBytes);
+      }
     }
     lcm::LogFile file(out, "w");
     if (!file.good()) throw ImportError(out + ": cannot write the log");
@@ -323,8 +333,19 @@ int main(int argc, char** argv) {
   app.add_option("--force-point", force_point, "its point in the link frame [m] (x y)")->expected(2);
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")->check(CLI::Range(0.0, 1e6));
   app.add_option("--prefix", prefix, "channel prefix");
+  std::string key_file;
+  bool insecure = false;
+  app.add_option("--key-file", key_file, "sign every event with this bus key file (docs/guides/security.md)")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--insecure", insecure, "write unsigned events (for third-party LCM tools only)");
   CLI11_PARSE(app, argc, argv);
   return RunMain("cdi-import", [&] {
+    if (key_file.empty() && !insecure) {
+      throw std::invalid_argument("expected --key-file FILE (the key the log is signed with), or --insecure");
+    }
+    std::unique_ptr<Signer> signer;
+    if (!key_file.empty()) signer = std::make_unique<Signer>(LoadKeyFile(key_file), "import", NewSessionId());
+    if (insecure && !signer) std::fprintf(stderr, "cdi-import: WARNING: INSECURE: the log is not signed\n");
     const ArmModel arm = LoadArmModel(arm_path);
     Importer im(csv, arm, rate);
     im.Read();
@@ -334,6 +355,6 @@ int main(int argc, char** argv) {
     }
     const Eigen::Vector2d point = force_point.size() == 2 ? Eigen::Vector2d(force_point[0], force_point[1])
                                                           : Eigen::Vector2d::Zero();
-    return im.Write(out, prefix, std::max(0, force_link - 1), point, contact_threshold);
+    return im.Write(out, prefix, std::max(0, force_link - 1), point, contact_threshold, signer.get());
   });
 }

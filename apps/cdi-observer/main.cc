@@ -18,7 +18,9 @@
 /// Replaying a live run reproduces its OBSERVER_STATUS stream bit for bit.
 /// A replayed log is checked whole first (messages/log_check.h): if it is
 /// truncated or corrupt, the states before the damage are replayed and the
-/// process then says where the log ends and exits with code 4.
+/// process then says where the log ends and exits with code 4. With the
+/// run's --key-file every event's MAC is verified: a tampered or spliced
+/// event is named by its byte offset the same way.
 /// The run ends with the plant's final state (plant_mode PLANT_DONE); silence
 /// for --state-timeout after the start is a fault (exit 3).
 ///
@@ -33,6 +35,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
+#include "security_options.h"
 
 #include <cstdio>
 #include <limits>
@@ -62,6 +65,7 @@ struct Options {
   std::string faults;
   std::string traffic = "by-need";
   RealtimeOptions realtime;
+  BusSecurity security;
   double rate = 1000.0;
   double state_timeout = 1.0;
   double startup_timeout = 30.0;
@@ -86,7 +90,7 @@ void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data
 class ObserverProcess {
  public:
   explicit ObserverProcess(const Options& o)
-      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer", o.faults, o.traffic == "by-need") {
+      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer", o.faults, o.traffic == "by-need", o.security) {
     if (o.thresholds.size() != o.observers.size()) {
       throw std::invalid_argument("expected one --threshold per --observer (got " +
                                   std::to_string(o.thresholds.size()) + " for " +
@@ -110,7 +114,8 @@ class ObserverProcess {
         // LCM's file provider stops quietly at a truncated event and skips
         // damage: check the whole file first, say where it ends at the end.
         const std::string file = o.input_url.substr(7, o.input_url.find('?') - 7);
-        input_check_ = CheckLogFile(file);
+        // With the key (--key-file) every event's tag is verified too.
+        input_check_ = CheckLogFile(file, true, node_.verifier().keys(), LoadPermissions(o.security));
         input_check_.problem = file + ": " + input_check_.problem;
       }
       input_ = std::make_unique<lcm::LCM>(o.input_url);
@@ -304,6 +309,7 @@ int main(int argc, char** argv) {
   app.add_option("--threshold", o.thresholds, "threshold YAML, one per --observer (cdi-calibrate)")
       ->check(CLI::ExistingFile);
   AddLcmOptions(app, &o.url, &o.prefix, &o.faults, &o.traffic);
+  AddSecurityOptions(app, &o.security);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
   app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));

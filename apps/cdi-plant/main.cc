@@ -42,6 +42,7 @@
 #include <algorithm>
 
 #include "app_main.h"
+#include "security_options.h"
 
 #include <cmath>
 #include <cstdio>
@@ -71,6 +72,7 @@ struct Options {
   std::string faults;
   std::string traffic = "by-need";
   RealtimeOptions realtime;
+  BusSecurity security;
   double resend_after = 0.002;
   std::string latency_out;
   std::uint64_t seed = 1;
@@ -92,7 +94,7 @@ class PlantProcess {
         sensor_(LoadSensorProfile(o.sensor)),
         plant_(arm_, scenario_, PlantOptions{1.0 / o.rate, o.accuracy, ParsePlantIntegrator(o.integrator)}),
         sensors_(sensor_, arm_, 1.0 / o.rate, o.seed),
-        node_(o.url, o.prefix, "plant", o.faults, o.traffic == "by-need") {
+        node_(o.url, o.prefix, "plant", o.faults, o.traffic == "by-need", o.security) {
     JointVector q, qd, qdd;
     scenario_.trajectory.Evaluate(0.0, &q, &qd, &qdd);
     plant_.ResetOnTrajectory(q, qd);
@@ -312,6 +314,7 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate, "control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
   app.add_option("--duration", o.duration, "run length [s] (default: the scenario's)");
   AddLcmOptions(app, &o.url, &o.prefix, &o.faults, &o.traffic);
+  AddSecurityOptions(app, &o.security);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--resend-after", o.resend_after,
                  "lockstep: re-send the state after this long without its command [s]")

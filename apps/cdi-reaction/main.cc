@@ -27,6 +27,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
+#include "security_options.h"
 
 #include <cstdio>
 #include <map>
@@ -54,6 +55,7 @@ struct Options {
   std::string faults;
   std::string traffic = "by-need";
   RealtimeOptions realtime;
+  BusSecurity security;
   double state_timeout = 1.0;
   double observer_timeout = 0.5;
   double startup_timeout = 30.0;
@@ -72,7 +74,7 @@ class ReactionProcess {
         scenario_(LoadScenario(o.scenario, arm_)),
         tracking_(arm_, scenario_.trajectory, LoadTrackingGains(o.controller, arm_.num_joints())),
         controller_(tracking_, LoadReactionConfig(o.reaction, arm_.num_joints())),
-        node_(o.url, o.prefix, "reaction", o.faults, o.traffic == "by-need") {
+        node_(o.url, o.prefix, "reaction", o.faults, o.traffic == "by-need", o.security) {
     node_.Subscribe(node_.Channel(channels::kArmState), &ReactionProcess::OnState, this);
     if (!o.observer.empty()) {
       node_.Subscribe(node_.Channel(channels::kObserverStatus) + "_" + o.observer, &ReactionProcess::OnStatus, this);
@@ -285,6 +287,7 @@ int main(int argc, char** argv) {
   app.add_option("--reaction", o.reaction, "reaction strategy YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", o.observer, "follow OBSERVER_STATUS_<NAME> (empty: tracking only)");
   AddLcmOptions(app, &o.url, &o.prefix, &o.faults, &o.traffic);
+  AddSecurityOptions(app, &o.security);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--state-timeout", o.state_timeout, "silence before safe stop [s]")->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--observer-timeout", o.observer_timeout, "observer status overdue before safe stop [s]")

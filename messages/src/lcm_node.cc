@@ -3,6 +3,7 @@
 #include <poll.h>
 
 #include <chrono>
+#include <cstdio>
 #include <csignal>
 #include <cerrno>
 #include <cstring>
@@ -34,6 +35,18 @@ std::string ClassUrl(const std::string& url, int offset) {
   const int port = colon == std::string::npos ? 7667 : std::stoi(address.substr(colon + 1));
   return scheme + group + ":" + std::to_string(port + offset) + options;
 }
+
+std::optional<KeyRing> KeysOf(const BusSecurity& s) {
+  if (s.key_file.empty()) {
+    if (!s.insecure) {
+      throw std::runtime_error(
+          "no --key-file: every cdi datagram is signed and checked (docs/guides/security.md); expected the run's "
+          "key file (cdi-run makes one per run), or --insecure to talk to LCM tools without the key");
+    }
+    return std::nullopt;
+  }
+  return LoadKeyFile(s.key_file);
+}
 }  // namespace
 
 void InstallStopHandler() {
@@ -52,8 +65,15 @@ double MonotonicSeconds() {
 }
 
 LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
-                 const std::string& fault_plan, bool traffic_by_need)
-    : prefix_(prefix) {
+                 const std::string& fault_plan, bool traffic_by_need, const BusSecurity& security)
+    : verifier_(KeysOf(security), LoadPermissions(security), prefix, security.insecure), prefix_(prefix) {
+  if (verifier_.has_keys()) signer_ = std::make_unique<Signer>(*verifier_.keys(), process, NewSessionId());
+  if (security.insecure) {
+    std::fprintf(stderr,
+                 "cdi %s: WARNING: INSECURE MODE: unsigned datagrams are accepted%s; anyone on the network can "
+                 "command this process\n",
+                 process.c_str(), signer_ ? "" : " and nothing this process publishes is signed");
+  }
   const bool split = traffic_by_need && url.rfind("udpm://", 0) == 0;
   for (int c = 0; c < (split ? channels::kTrafficClasses : 1); ++c) {
     const std::string u = split ? ClassUrl(url, c) : url;
@@ -128,7 +148,7 @@ void LcmNode::AddEndpoint(lcm::LCM& lcm, const std::string& channel, HandlerFn h
 
 void LcmNode::Receive(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint) {
   if (endpoint->link < 0) {
-    endpoint->handler(rbuf, channel);
+    endpoint->node->Deliver(endpoint, rbuf, channel);
     return;
   }
   endpoint->node->Inject(rbuf, channel, endpoint);
@@ -152,10 +172,19 @@ void LcmNode::Inject(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
     if (d.duplicate) Hold(data, b.data_size, b.recv_utime, channel, endpoint, release, d.reorder);
     return;
   }
-  endpoint->handler(&b, channel);
-  if (d.duplicate) endpoint->handler(&b, channel);
+  Deliver(endpoint, &b, channel);
+  if (d.duplicate) Deliver(endpoint, &b, channel);
   // A datagram held back behind this one goes now: they arrive swapped.
   ReleaseDue(true, endpoint);
+}
+
+void LcmNode::Deliver(Endpoint* endpoint, const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  std::size_t payload = 0;
+  const AuthResult r = verifier_.Check(channel, static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size,
+                                       &payload, MonotonicSeconds());
+  if (r != AuthResult::kAccepted) return;  // counted by the verifier, never applied
+  lcm::ReceiveBuffer b{rbuf->data, static_cast<std::uint32_t>(payload), rbuf->recv_utime};
+  endpoint->handler(&b, channel);
 }
 
 void LcmNode::Hold(const std::uint8_t* data, std::size_t size, std::int64_t recv_utime, const std::string& channel,
@@ -173,7 +202,7 @@ void LcmNode::Hold(const std::uint8_t* data, std::size_t size, std::int64_t recv
   }
   // Pool full: deliver at once rather than lose what the plan did not drop.
   lcm::ReceiveBuffer b{const_cast<std::uint8_t*>(data), static_cast<std::uint32_t>(size), recv_utime};
-  endpoint->handler(&b, channel);
+  Deliver(endpoint, &b, channel);
 }
 
 int LcmNode::ReleaseDue(bool reordered_of, const Endpoint* endpoint) {
@@ -185,7 +214,7 @@ int LcmNode::ReleaseDue(bool reordered_of, const Endpoint* endpoint) {
     if (!due) continue;
     h.used = false;
     lcm::ReceiveBuffer b{h.bytes.data(), static_cast<std::uint32_t>(h.bytes.size()), h.recv_utime};
-    h.endpoint->handler(&b, h.channel);
+    Deliver(h.endpoint, &b, h.channel);
     ++delivered;
   }
   return delivered;
@@ -221,11 +250,25 @@ void LcmNode::SetRejects(const RejectCounts& r) {
   health_.rejected_sequence = r.sequence + own_rejects_.sequence;
   health_.rejected_checksum = r.checksum + own_rejects_.checksum;
   health_.duplicates = r.duplicate + own_rejects_.duplicate;
+  CopyAuthCounts();
+}
+
+void LcmNode::CopyAuthCounts() {
+  const AuthCounts& a = verifier_.counts();
+  health_.rejected_bad_mac = a.bad_mac;
+  health_.rejected_unsigned = a.unsigned_datagrams;
+  health_.rejected_replay = a.replay;
+  health_.rejected_unknown_sender = a.unknown_sender;
+  health_.rejected_not_permitted = a.not_permitted;
+  health_.accepted_unsigned = a.accepted_unsigned;
+  health_.auth_alarms = verifier_.alarms();
+  health_.insecure = verifier_.insecure();
 }
 
 void LcmNode::PublishHealth(std::int8_t state) {
   health_.state = state;
   health_.utime = WallUtime();
+  CopyAuthCounts();
   if (faults_) {
     const FaultCounts& c = faults_->counts();
     health_.fault_dropped = c.dropped;
@@ -239,7 +282,10 @@ void LcmNode::PublishHealth(std::int8_t state) {
 }
 
 void LcmNode::MaybePublishHealth() {
-  if (MonotonicSeconds() - last_health_ >= 0.1) PublishHealth(health_.state);
+  // A burst of refusals is published at once (the launcher warns about it).
+  if (MonotonicSeconds() - last_health_ >= 0.1 || verifier_.alarms() != health_.auth_alarms) {
+    PublishHealth(health_.state);
+  }
 }
 
 void LcmNode::OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string&) {

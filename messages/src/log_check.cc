@@ -1,6 +1,8 @@
 #include "cdi/messages/log_check.h"
 
 #include <fstream>
+#include <set>
+#include <tuple>
 #include <vector>
 
 #include "cdi/messages/channels.h"
@@ -37,8 +39,11 @@ bool CdiPrefix(const std::string& channel, std::string* prefix) {
 }
 }  // namespace
 
-LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
+LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::optional<KeyRing>& keys,
+                      const Permissions& permissions) {
   LogCheck c;
+  std::optional<Verifier> verifier;
+  std::set<std::tuple<std::string, std::string, std::uint64_t, std::uint64_t>> seen;
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     c.ok = false;
@@ -100,11 +105,27 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
       if (!have_prefix) {
         log_prefix = prefix;
         have_prefix = true;
+        if (keys) verifier.emplace(keys, permissions, log_prefix, false);
       }
     }
-    if (check_trailers && channel != "LCM_SELF_TEST" && !TrailerMatches(data, static_cast<std::size_t>(data_len))) {
+    if (check_trailers && channel != "LCM_SELF_TEST" && !HasTrailer(data, static_cast<std::size_t>(data_len))) {
       return fail("corrupt: event " + std::to_string(c.events) + " on '" + channel + "' at byte " +
-                  std::to_string(at) + " fails its checksum");
+                  std::to_string(at) + " has no authentication trailer");
+    }
+    if (verifier && channel != "LCM_SELF_TEST") {
+      std::size_t payload = 0;
+      TrailerFields t;
+      AuthResult r = verifier->Authentic(channel, data, static_cast<std::size_t>(data_len), &t, &payload);
+      // Every datagram once: a second one with the same sender, session,
+      // counter and channel is a copy (the merge of the traffic classes'
+      // logs reorders, so no window applies here).
+      if (r == AuthResult::kAccepted && !seen.emplace(t.sender, channel, t.session, t.counter).second) {
+        r = AuthResult::kReplay;
+      }
+      if (r != AuthResult::kAccepted) {
+        return fail("tampered: event " + std::to_string(c.events) + " on '" + channel + "' at byte " +
+                    std::to_string(at) + " fails authentication (" + AuthResultName(r) + ")");
+      }
     }
     last_number = number;
     c.last_timestamp = timestamp;

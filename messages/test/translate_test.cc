@@ -31,11 +31,10 @@ TEST(ReadCommand, AcceptsOnlyTheExpectedStepSizeAndFiniteValues) {
 }
 
 TEST(ReadCommand, GarbageBytesFailToDecode) {
-  std::uint8_t junk[16] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+  std::uint8_t junk[12 + kTrailerBytes] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
   cdi::arm_command_t m;
-  EXPECT_EQ(Decode(junk, 12, &m), Rejection::kChecksum);  // not sealed
-  Seal(junk, 12);
-  EXPECT_EQ(Decode(junk, 16, &m), Rejection::kDecode);    // sealed, but not a command
+  EXPECT_EQ(Decode(junk, 12, &m), Rejection::kDecode);  // not a command
+  EXPECT_EQ(DecodeRecorded(junk, sizeof(junk), &m), Rejection::kChecksum);  // no trailer
   // A state encoded is not a command (different fingerprint).
   MeasuredState x;
   x.q = x.qd = x.theta = x.thetad = x.tau_motor = x.tau_elastic = JointVector::Zero(2);
@@ -43,35 +42,21 @@ TEST(ReadCommand, GarbageBytesFailToDecode) {
   WriteState(x, 1e-3, false, cdi::arm_state_t::PLANT_RUNNING, &s);
   std::vector<std::uint8_t> buf;
   EncodeSealed(s, &buf);
-  EXPECT_EQ(Decode(buf.data(), static_cast<std::uint32_t>(SealedSize(s)), &m), Rejection::kDecode);
+  EXPECT_EQ(Decode(buf.data(), static_cast<std::uint32_t>(SealedSize(s) - kTrailerBytes), &m), Rejection::kDecode);
 }
 
-TEST(Wire, Crc32IsTheStandardOne) {
-  // The CRC-32 check value of the ASCII digits 1..9 (IEEE 802.3 / zlib).
-  const std::uint8_t digits[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
-  EXPECT_EQ(Crc32(digits, sizeof(digits)), 0xCBF43926U);
-}
-
-TEST(Wire, EveryBitFlipAndTruncationIsRejected) {
+TEST(Wire, DecodeTakesExactlyOneMessage) {
   cdi::arm_command_t c;
   WriteCommand(17, 0.017, 0, (JointVector(2) << 1.5, -2.25).finished(), &c);
   std::vector<std::uint8_t> bytes;
   EncodeSealed(c, &bytes);
-  const auto n = static_cast<std::uint32_t>(SealedSize(c));
+  const auto n = static_cast<std::uint32_t>(SealedSize(c) - kTrailerBytes);
   cdi::arm_command_t out;
   ASSERT_EQ(Decode(bytes.data(), n, &out), Rejection::kNone);
   EXPECT_EQ(out.step, 17);
-  // A CRC detects every single-bit error, in the message and in the trailer.
-  for (std::uint32_t i = 0; i < n * 8; ++i) {
-    std::vector<std::uint8_t> f(bytes.begin(), bytes.begin() + n);
-    f[i / 8] = static_cast<std::uint8_t>(f[i / 8] ^ (1U << (i % 8)));
-    ASSERT_EQ(Decode(f.data(), n, &out), Rejection::kChecksum) << "bit " << i;
-  }
   // Cut short, or with a byte appended: never a command.
   EXPECT_NE(Decode(bytes.data(), n - 1, &out), Rejection::kNone);
-  std::vector<std::uint8_t> longer(bytes.begin(), bytes.begin() + n);
-  longer.push_back(0);
-  EXPECT_NE(Decode(longer.data(), n + 1, &out), Rejection::kNone);
+  EXPECT_NE(Decode(bytes.data(), n + 1, &out), Rejection::kNone);
 }
 
 TEST(ReadState, RejectsStaleAndBackwardsSteps) {

@@ -82,7 +82,8 @@ def health(log):
 
 COUNTERS = ("steps", "datagrams_received", "fault_dropped", "fault_duplicated", "fault_reordered", "fault_delayed",
             "fault_corrupted", "rejected_checksum", "rejected_decode", "rejected_sequence", "duplicates", "resent",
-            "lost_messages", "late_commands", "first_step")
+            "lost_messages", "late_commands", "first_step", "rejected_bad_mac", "rejected_unsigned", "rejected_replay",
+            "rejected_unknown_sender", "rejected_not_permitted", "auth_alarms")
 STATES = {0: "STARTING", 1: "READY", 2: "RUNNING", 3: "FAULT", 4: "DONE"}
 FAULTS = {0: "", 1: "COMMAND_TIMEOUT", 2: "STATE_TIMEOUT", 3: "OBSERVER_TIMEOUT", 4: "INTERNAL"}
 MODES = {0: "TRACKING", 1: "REFLEX", 2: "POST_REFLEX_HOLD", 3: "STOP", 4: "ZERO_GRAVITY", 5: "SAFE_STOP"}

@@ -20,8 +20,9 @@ import time
 
 import lcm
 
+from . import auth
 from . import hosts as lan_hosts
-from . import paths, wire
+from . import paths
 import cdi
 
 DEFAULT_URL = paths.default_lcm_url()
@@ -83,8 +84,22 @@ class Run:
     HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3}
 
     def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
-                 rate=1000.0, traffic="by-need", hosts=1, placement="loop", idle="poll"):
+                 rate=1000.0, traffic="by-need", hosts=1, placement="loop", idle="poll", key_file=None,
+                 insecure=False, permissions=None):
         self.out_dir = out_dir
+        os.makedirs(out_dir, exist_ok=True)
+        # The authenticated bus (auth.py, docs/guides/security.md): a fresh
+        # key per run, 0600 in the out dir, handed to the processes by path.
+        self.key_file, self.insecure = auth.prepare_run_key(out_dir, key_file), insecure
+        self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table
+        self.keys = auth.load_key_file(self.key_file)
+        self.signer = auth.Signer(self.keys, "launcher")
+        self.verifier = auth.Verifier(self.keys, prefix)
+        self.health_msgs = {}  # process -> last authenticated cdi.health_t
+        self.auth_warnings = []  # (process, alarms) as they rose
+        if insecure:
+            print("cdi launcher: WARNING: INSECURE MODE: the processes accept unsigned datagrams; anyone on the "
+                  "network can command the arm", file=sys.stderr)
         # Placement "loop" (default): the cdi processes on the first CPU, the
         # loggers on the last. A lockstep loop runs one process at a time, and
         # a hop between processes on one CPU costs 19 us, across CPUs 70-85 us
@@ -179,11 +194,22 @@ class Run:
             raise Interrupted("interrupted")
 
     def _on_health(self, channel, data):
+        cause, data = self.verifier.check(channel, data)
+        if cause != "accepted":
+            return  # counted in self.verifier.counts
         try:
             h = cdi.health_t.decode(data)
         except ValueError:
             return
         self.health[h.process] = h.state
+        last = self.health_msgs.get(h.process)
+        if h.auth_alarms > (last.auth_alarms if last else 0):
+            self.auth_warnings.append((h.process, h.auth_alarms))
+            print(f"cdi launcher: WARNING: {h.process} refuses a burst of datagrams (alarm {h.auth_alarms}; "
+                  f"bad MAC {h.rejected_bad_mac}, unsigned {h.rejected_unsigned}, replay {h.rejected_replay}, "
+                  f"unknown sender {h.rejected_unknown_sender}, not permitted {h.rejected_not_permitted})",
+                  file=sys.stderr)
+        self.health_msgs[h.process] = h
 
     def _on_state(self, channel, data):
         if len(data) >= 24:  # fingerprint, utime, then the step (big-endian int64)
@@ -300,7 +326,8 @@ class Run:
                 if self.procs[name].poll() is not None:
                     raise ProcessFailed(f"lcm-logger exited: {self.stderr_tail(name)}")
                 probe.utime = int(time.time() * 1e6)
-                self._class_pub[i].publish(self.prefix + "HEALTH", wire.seal(probe.encode()))
+                channel = self.prefix + "HEALTH"
+                self._class_pub[i].publish(channel, self.signer.sign(channel, probe.encode()))
             self._handle(50)  # 50 ms slices
             for i in list(waiting):
                 part = self.live_parts[i]
@@ -313,6 +340,25 @@ class Run:
                 return True
         return False
 
+    def publish_operator(self, action):
+        """Publishes a signed OPERATOR command (cdi.operator_command_t action) as the operator."""
+        m = cdi.operator_command_t()
+        m.utime = int(time.time() * 1e6)
+        m.action = action
+        channel = self.prefix + "OPERATOR"
+        self._class_pub[0].publish(channel, self.signer.sign(channel, m.encode()))
+
+    def auth_report(self):
+        """What the run's processes refused, by cause (their last HEALTH), and
+        whether the bus was insecure: for the run's report."""
+        return {"insecure": self.insecure, "key_file": self.key_file,
+                "warnings": [{"process": p, "alarms": a} for p, a in self.auth_warnings],
+                "launcher_refused": dict(self.verifier.counts),
+                "processes": {p: dict({c: getattr(h, f) for c, f in auth.HEALTH_FIELDS.items()},
+                                      accepted_unsigned=h.accepted_unsigned, alarms=h.auth_alarms,
+                                      insecure=h.insecure)
+                              for p, h in self.health_msgs.items() if p in CDI_PROCESSES}}
+
     def multicast_hint(self, what):
         return (f"{what}: LCM multicast on {self.url} is not routed to this host's own sockets. "
                 "Route multicast over loopback (as root): `ip link set lo multicast on && "
@@ -322,7 +368,8 @@ class Run:
     def start(self, name, argv):
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
         if name in CDI_PROCESSES:
-            extra += ["--traffic", self.traffic]
+            extra += ["--traffic", self.traffic, "--key-file", self.key_file] + (["--insecure"] if self.insecure else [])
+            extra += ["--permissions", self.permissions] if self.permissions else []
             if self.loop_cpu is not None and "--cpu" not in argv:
                 extra += ["--cpu", str(self.loop_cpu)]
             if self.idle_polling and "--cpu-dma-latency" not in argv:

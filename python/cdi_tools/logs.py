@@ -1,7 +1,9 @@
 """Reading lcm-logger logs into per-channel lists of decoded messages."""
+import os
+
 import lcm
 
-from . import paths  # also puts the generated types on sys.path
+from . import auth, paths  # paths also puts the generated types on sys.path
 import cdi  # generated package
 
 TYPES = {
@@ -36,35 +38,58 @@ STEPPED = ("ARM_STATE", "GROUND_TRUTH", "OBSERVER_STATUS", "COLLISION_EVENT", "A
 
 class Log(dict):
     """{channel: [(log_timestamp_us, raw_bytes, decoded or None)]}, with
-    `duplicates` = {channel: copies left out}."""
+    `duplicates` = {channel: copies left out} and `refused` = {cause:
+    events that failed authentication, left out}. raw_bytes is the LCM
+    encoding (the authentication trailer left out), so that runs compare
+    message by message whatever their keys and counters."""
     def __init__(self):
         super().__init__()
         self.duplicates = {}
+        self.refused = {}
 
 
-def read(path, prefix="", keep_duplicates=False):
+def run_key_file(path):
+    """The key file of the run that wrote the log at `path` (auth.KEY_FILE_NAME beside it), or None."""
+    k = os.path.join(os.path.dirname(os.path.abspath(path)), auth.KEY_FILE_NAME)
+    return k if os.path.exists(k) else None
+
+
+def read(path, prefix="", keep_duplicates=False, key_file="auto"):
     """Reads a log into a Log; an undecodable event is kept with decoded
     None. Byte-identical copies of a message on a stepped channel are left
-    out (and counted in .duplicates) unless keep_duplicates."""
+    out (and counted in .duplicates) unless keep_duplicates. With a key file
+    ("auto": the run's, beside the log, if there is one) every event is
+    authenticated as a cdi receiver would, and what fails (a forgery the
+    logger recorded) is left out and counted in .refused."""
     out = Log()
     seen = {}
+    if key_file == "auto":
+        key_file = run_key_file(path)
+    verifier = auth.Verifier(auth.load_key_file(key_file), prefix) if key_file else None
     log = lcm.EventLog(path, "r")
     for ev in log:
         t = base_type(ev.channel, prefix)
         ch = ev.channel[len(prefix):] if prefix and ev.channel.startswith(prefix) else ev.channel
+        if verifier is not None and t is not None:
+            cause, data = verifier.check(ev.channel, ev.data)
+            if cause != "accepted":
+                out.refused[cause] = out.refused.get(cause, 0) + 1
+                continue
+        else:
+            data = auth.payload(ev.data)
         if not keep_duplicates and any(ch == b or ch.startswith(b + "_") for b in STEPPED):
             copies = seen.setdefault(ch, set())
-            if ev.data in copies:
+            if data in copies:
                 out.duplicates[ch] = out.duplicates.get(ch, 0) + 1
                 continue
-            copies.add(ev.data)
+            copies.add(data)
         msg = None
         if t is not None:
             try:
-                msg = t.decode(ev.data)
+                msg = t.decode(data)
             except ValueError:
                 msg = None
-        out.setdefault(ch, []).append((ev.timestamp, ev.data, msg))
+        out.setdefault(ch, []).append((ev.timestamp, data, msg))
     log.close()
     return out
 

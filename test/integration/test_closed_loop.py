@@ -13,7 +13,9 @@ import unittest
 import lcm
 
 import support
-from cdi_tools import launcher, logs, paths, wire
+import os
+
+from cdi_tools import auth, launcher, logs, paths
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
@@ -21,11 +23,27 @@ FLEX = "config/arms/flexible_2link.yaml"
 FREE = "config/scenarios/free_motion.yaml"
 
 
+# The shipped table plus a test publisher that may send commands: its forged
+# commands are authentic, so they reach the plant's validation behind it.
+TESTER_PERMISSIONS = """publishers:
+  - {process: plant, channels: [ARM_STATE, GROUND_TRUTH, HEALTH]}
+  - {process: reaction, channels: [ARM_COMMAND, REACTION_STATUS, HEALTH]}
+  - {process: observer, channels: [OBSERVER_STATUS_*, COLLISION_EVENT_*, HEALTH]}
+  - {process: launcher, channels: [OPERATOR, HEALTH]}
+  - {process: tester, channels: [ARM_COMMAND]}
+"""
+
+
 def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/ideal.yaml", seed=1,
-             during=None, plant_extra=(), expect_fail=False):
+             during=None, plant_extra=(), expect_fail=False, permissions=None):
     out = support.out_dir("cl")
     u = support.url(port)
-    with launcher.Run(out, url=u) as r:
+    if permissions:
+        path = os.path.join(out, "permissions.yaml")
+        with open(path, "w") as f:
+            f.write(permissions)
+        permissions = path
+    with launcher.Run(out, url=u, permissions=permissions) as r:
         r.start_logger()
         assert r.logger_placement == "co-located", r.logger_placement
         watcher = support.StateWatcher(u, during(r)) if during else None
@@ -114,52 +132,58 @@ class ClosedLoop(unittest.TestCase):
         self.assertTrue(any(m.in_contact for m in logs.messages(la, "GROUND_TRUTH")))
 
     def test_bad_commands_are_rejected_counted_and_never_applied(self):
-        injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0, "checksum": 0, "duplicate": 0}
+        injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0, "unsigned": 0, "bad_mac": 0,
+                    "duplicate": 0}
 
         def during(run):
             pub = lcm.LCM(paths.channel_url(run.url, "ARM_COMMAND"))
+            signer = auth.Signer(run.keys, "tester")
+
+            def seal(data):
+                return signer.sign("ARM_COMMAND", data)
 
             def on_state(s):
                 if s.step != 300:
                     return
                 for _ in range(3):
-                    pub.publish("ARM_COMMAND", wire.seal(b"\x01\x02\x03 not an lcm message"))
+                    pub.publish("ARM_COMMAND", seal(b"\x01\x02\x03 not an lcm message"))
                     injected["decode"] += 1
                 for n in (1, 3):
                     c = cdi.arm_command_t()
                     c.step, c.num_joints, c.tau = s.step, n, [1e3] * n
-                    pub.publish("ARM_COMMAND", wire.seal(c.encode()))
+                    pub.publish("ARM_COMMAND", seal(c.encode()))
                     injected["size"] += 1
                 for bad in (math.nan, math.inf, -math.inf, math.nan):
                     c = cdi.arm_command_t()
                     c.step, c.num_joints, c.tau = s.step, 2, [bad, 0.0]
-                    pub.publish("ARM_COMMAND", wire.seal(c.encode()))
+                    pub.publish("ARM_COMMAND", seal(c.encode()))
                     injected["nonfinite"] += 1
                 c = cdi.arm_command_t()
                 c.step, c.num_joints, c.tau = s.step + 100000, 2, [1e3, 1e3]  # never reached
-                pub.publish("ARM_COMMAND", wire.seal(c.encode()))
+                pub.publish("ARM_COMMAND", seal(c.encode()))
                 injected["sequence"] += 1
                 # A valid command for a step already applied: a duplicate.
                 c.step = s.step - 10
-                pub.publish("ARM_COMMAND", wire.seal(c.encode()))
+                pub.publish("ARM_COMMAND", seal(c.encode()))
                 injected["duplicate"] += 1
-                # Valid but unsealed, and sealed then corrupted: checksum.
+                # Valid but unsigned, and signed then corrupted: refused by the bus.
                 c.step = s.step
                 pub.publish("ARM_COMMAND", c.encode())
-                corrupt = bytearray(wire.seal(c.encode()))
-                corrupt[-12] ^= 0x40  # in tau: decodes to a different torque
+                injected["unsigned"] += 1
+                corrupt = bytearray(seal(c.encode()))
+                corrupt[-12 - auth.TRAILER_BYTES] ^= 0x40  # in tau: decodes to a different torque
                 pub.publish("ARM_COMMAND", bytes(corrupt))
-                injected["checksum"] += 2
+                injected["bad_mac"] += 1
             return on_state
 
-        path, codes = run_pair(17704, RIGID, during=during)
+        path, codes = run_pair(17704, RIGID, during=during, permissions=TESTER_PERMISSIONS)
         self.assertEqual(codes, {"plant": 0, "reaction": 0})
         log = logs.read(path)
         h = logs.last_health(log, "plant")
-        self.assertEqual(injected, {"decode": 3, "size": 2, "nonfinite": 4, "sequence": 1, "checksum": 2,
-                                    "duplicate": 1})
+        self.assertEqual(injected, {"decode": 3, "size": 2, "nonfinite": 4, "sequence": 1, "unsigned": 1,
+                                    "bad_mac": 1, "duplicate": 1})
         self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite, h.rejected_sequence,
-                          h.rejected_checksum), (3, 2, 4, 1, 2))
+                          h.rejected_unsigned, h.rejected_bad_mac), (3, 2, 4, 1, 1, 1))
         self.assertGreaterEqual(h.duplicates, 1)
         self.assertEqual(h.state, cdi.health_t.DONE)
         # Never applied: the applied torque stayed finite and tracking unharmed.

@@ -8,7 +8,7 @@ channel. Each faulty run must complete, and every stepped stream — state,
 ground truth, command, reaction status, observer status, collision event —
 must equal the lossless run's byte for byte: loss is recovered by re-sending
 by step, duplicates and reordered copies are recognised and never applied,
-corrupted datagrams are caught by the wire checksum.
+corrupted datagrams are caught by the bus's MAC, duplicated ones as replays.
 """
 import os
 import subprocess
@@ -41,6 +41,9 @@ class NetworkFaults(unittest.TestCase):
             self.assertGreater(c["fault_dropped"], 100, p)
             self.assertGreater(c["fault_duplicated"], 10, p)
             self.assertGreater(c["duplicates"], 10, p)
+            # Every duplicated datagram's second copy is a replay (unless corrupted too).
+            self.assertLessEqual(c["rejected_replay"], c["fault_duplicated"], p)
+            self.assertGreaterEqual(c["rejected_replay"], c["fault_duplicated"] - c["fault_corrupted"], p)
             self.assertEqual(c["state"], "DONE", p)
             self.assertEqual(c["lost_messages"], 0, p)  # lockstep: no step was ever skipped
         self.assertGreater(s["processes"]["plant"]["resent"], 100)
@@ -61,10 +64,12 @@ class NetworkFaults(unittest.TestCase):
             c = s["processes"][p]
             self.assertGreater(c["fault_corrupted"], 10, p)
             self.assertGreater(c["fault_delayed"], 10, p)
-            # Every corrupted datagram was refused by its checksum (a
-            # corrupted one that was also duplicated is refused twice).
-            self.assertGreaterEqual(c["rejected_checksum"], c["fault_corrupted"], p)
-            self.assertLessEqual(c["rejected_checksum"], c["fault_corrupted"] + c["fault_duplicated"], p)
+            # Every corrupted datagram was refused by the bus's MAC (or, with
+            # its magic hit, as unsigned; a corrupted one that was also
+            # duplicated is refused twice).
+            refused = c["rejected_bad_mac"] + c["rejected_unsigned"]
+            self.assertGreaterEqual(refused, c["fault_corrupted"], p)
+            self.assertLessEqual(refused, c["fault_corrupted"] + c["fault_duplicated"], p)
             self.assertEqual(c["rejected_decode"], 0, p)
 
     def test_separate_hosts_under_loss_equal_one_lossless_host(self):

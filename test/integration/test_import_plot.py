@@ -15,7 +15,7 @@ import subprocess
 import unittest
 
 import support
-from cdi_tools import launcher, logs, paths, plot
+from cdi_tools import auth, launcher, logs, paths, plot
 
 CASE_A = "config/scenarios/paper_case_a.yaml"
 CASE_B = "config/scenarios/paper_case_b.yaml"
@@ -52,7 +52,11 @@ def log_to_csv(log_path, csv_path, flexible, force_columns=True, until=None):
 
 
 def replay(arm, thresholds, log_path, out_path):
-    rc = subprocess.run(launcher.observer_argv(arm, OBSERVERS, thresholds) +
+    """Replays with the key of the log's directory (the run's, or the imports'),
+    which signs the output too: write it beside the log."""
+    key = logs.run_key_file(log_path)
+    assert key and os.path.dirname(os.path.abspath(out_path)) == os.path.dirname(os.path.abspath(log_path))
+    rc = subprocess.run(launcher.observer_argv(arm, OBSERVERS, thresholds) + ["--key-file", key] +
                         ["--input-url", f"file://{log_path}?speed=0", "--lcm-url", f"file://{out_path}?mode=w"],
                         capture_output=True, timeout=120)
     assert rc.returncode == 0, rc.stderr.decode()
@@ -60,7 +64,9 @@ def replay(arm, thresholds, log_path, out_path):
 
 
 def cdi_import(*args):
-    return subprocess.run([paths.app("cdi-import"), *args], capture_output=True, text=True, timeout=60)
+    """cdi-import signing with the key of the directory it writes into (ImportAndPlot.dir)."""
+    return subprocess.run([paths.app("cdi-import"), *args, "--key-file", ImportAndPlot.key_file],
+                          capture_output=True, text=True, timeout=60)
 
 
 class ImportAndPlot(unittest.TestCase):
@@ -68,6 +74,7 @@ class ImportAndPlot(unittest.TestCase):
     def setUpClass(cls):
         support.require_private_netns(cls)
         cls.dir = support.out_dir("import")
+        cls.key_file = auth.write_key_file(os.path.join(cls.dir, auth.KEY_FILE_NAME))  # signs the imports
         cls.runs = {}
         for port, (arm, case) in zip((17751, 17752), (("rigid", CASE_A), ("flexible", CASE_B))):
             th = [launcher.calibrate(ARMS[arm], o, os.path.join(cls.dir, f"th_{arm}_{i}.yaml"),
@@ -191,7 +198,7 @@ class ImportAndPlot(unittest.TestCase):
 
     def test_cdi_plot_draws_every_kind_of_log_with_its_panels(self):
         live_path, th = self.runs["rigid"]
-        replayed = os.path.join(self.dir, "plot_replay.lcm")
+        replayed = os.path.join(os.path.dirname(live_path), "plot_replay.lcm")
         replay(ARMS["rigid"], th, live_path, replayed)
         csv_path = os.path.join(self.dir, "plot.csv")
         log_to_csv(live_path, csv_path, flexible=False)

@@ -10,7 +10,7 @@ import unittest
 import lcm
 
 import support
-from cdi_tools import launcher, logs, paths, wire
+from cdi_tools import auth, launcher, logs, paths
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
@@ -57,7 +57,8 @@ class Observer(unittest.TestCase):
 
         # Replay the recorded states into a fresh observer, writing its own log.
         replay = os.path.join(os.path.dirname(path), "replay.lcm")
-        rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
+        key = ["--key-file", logs.run_key_file(path)]  # the run's: every replayed event is verified
+        rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
                             ["--input-url", f"file://{path}?speed=0",
                              "--lcm-url", f"file://{replay}?mode=w"],
                             capture_output=True, timeout=120)
@@ -83,7 +84,7 @@ class Observer(unittest.TestCase):
         for name in ("first_order", "second_order"):
             events.subscribe(f"COLLISION_EVENT_{name}",
                              lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data)))
-        observer = subprocess.Popen(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
+        observer = subprocess.Popen(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
                                     ["--lcm-url", u2, "--state-timeout", "2"],
                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         # Wait for its READY before playing (handshake, no sleep).
@@ -147,6 +148,7 @@ class Observer(unittest.TestCase):
                 f.write(data)
             out = damaged + ".replay.lcm"
             rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
+                                ["--key-file", logs.run_key_file(path)] +
                                 ["--input-url", f"file://{damaged}?speed=0", "--lcm-url", f"file://{out}?mode=w"],
                                 capture_output=True, timeout=120)
             return rc, out, damaged
@@ -172,7 +174,8 @@ class Observer(unittest.TestCase):
         # a channel's name: corrupt, found, non-zero. (The log format has no
         # header checksum: a timestamp's low bits are not protected.)
         name = whole.find(b"ARM_STATE", len(whole) // 2)
-        for at, what in ((name + len("ARM_STATE") + 40, "fails its checksum"), (name + 4, "not one of cdi's")):
+        for at, what in ((name + len("ARM_STATE") + 40, "fails authentication (bad MAC)"),
+                         (name + 4, "not one of cdi's")):
             data = bytearray(whole)
             data[at] ^= 0x20
             rc, out, _ = replay(bytes(data), "flipped.lcm")
@@ -183,29 +186,35 @@ class Observer(unittest.TestCase):
         def during(run):
             pub = lcm.LCM(paths.channel_url(run.url, "ARM_STATE"))
             done = {}
+            # Signed with the run's key by a process that may publish states
+            # (the table's importer): these reach the validation behind it.
+            signer = auth.Signer(run.keys, "import")
+
+            def seal(data):
+                return signer.sign("ARM_STATE", data)
 
             def on_state(s):
                 if s.step != 400 or done:
                     return
                 done[1] = True
-                pub.publish("ARM_STATE", wire.seal(b"garbage"))
-                pub.publish("ARM_STATE", wire.seal(b"\x00" * 64))
-                pub.publish("ARM_STATE", s.encode())  # unsealed
-                flipped = bytearray(wire.seal(s.encode()))
+                pub.publish("ARM_STATE", seal(b"garbage"))
+                pub.publish("ARM_STATE", seal(b"\x00" * 64))
+                pub.publish("ARM_STATE", s.encode())  # unsigned
+                flipped = bytearray(seal(s.encode()))
                 flipped[40] ^= 0x01
                 pub.publish("ARM_STATE", bytes(flipped))
                 bad = cdi.arm_state_t.decode(s.encode())
                 bad.num_joints = 3
                 for f in ("q", "qd", "theta", "thetad", "tau_motor", "tau_elastic"):
                     setattr(bad, f, [0.0] * 3)
-                pub.publish("ARM_STATE", wire.seal(bad.encode()))
+                pub.publish("ARM_STATE", seal(bad.encode()))
                 nan = cdi.arm_state_t.decode(s.encode())
                 nan.q = [math.nan, 0.0]
                 nan.step = s.step + 500
-                pub.publish("ARM_STATE", wire.seal(nan.encode()))
+                pub.publish("ARM_STATE", seal(nan.encode()))
                 stale = cdi.arm_state_t.decode(s.encode())
                 stale.step = s.step - 5
-                pub.publish("ARM_STATE", wire.seal(stale.encode()))
+                pub.publish("ARM_STATE", seal(stale.encode()))
             return on_state
 
         path, codes = self.run_live(17712, duration=1.0, during=during)  # paced: support.WATCHED_LOCKSTEP_SPEED
@@ -214,7 +223,7 @@ class Observer(unittest.TestCase):
         for process in ("observer", "reaction"):
             h = logs.last_health(log, process)
             self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite,
-                              h.rejected_sequence, h.rejected_checksum), (2, 1, 1, 1, 2), process)
+                              h.rejected_sequence, h.rejected_unsigned, h.rejected_bad_mac), (2, 1, 1, 1, 1, 1), process)
             self.assertEqual(h.lost_messages, 0, process)
         # Never integrated: the residual stays finite and no collision latched.
         for m in logs.messages(log, "OBSERVER_STATUS_second_order"):

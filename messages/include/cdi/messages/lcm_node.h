@@ -16,6 +16,7 @@
 
 #include "cdi/faults/fault_injector.h"
 #include "cdi/health_t.hpp"
+#include "cdi/messages/auth.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/translate.h"
 #include "cdi/messages/wire.h"
@@ -44,9 +45,13 @@ class LcmNode {
   /// the plan's network faults on what it receives. `traffic_by_need`: a
   /// udpm URL becomes one bus per traffic class (channels.h, port + offset),
   /// so this process's sockets receive only the classes it subscribes to;
-  /// false, or any other provider: one bus for every channel.
+  /// false, or any other provider: one bus for every channel. `security`:
+  /// the key file this process signs with and checks every datagram against
+  /// (auth.h), the permission table, and insecure mode; without a key file
+  /// and not insecure it throws std::runtime_error saying so. `process` is
+  /// the sender id (at most kSenderBytes characters).
   LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
-          const std::string& fault_plan = "", bool traffic_by_need = true);
+          const std::string& fault_plan = "", bool traffic_by_need = true, const BusSecurity& security = {});
   ~LcmNode();
   LcmNode(const LcmNode&) = delete;
   LcmNode& operator=(const LcmNode&) = delete;
@@ -54,7 +59,9 @@ class LcmNode {
   /// Subscribes `handler->method` to `channel` on `lcm` (default: this
   /// node's) with a kSubscriptionQueue-deep queue. Every datagram passes the
   /// fault injector first (drop, corrupt, duplicate, delay, reorder), so the
-  /// handler sees what a faulty network would deliver. Set-up time only.
+  /// handler sees what a faulty network would deliver, then the Verifier
+  /// (auth.h): the handler receives only authenticated, permitted, fresh
+  /// datagrams, and only their LCM encoding. Set-up time only.
   template <typename Handler>
   void Subscribe(const std::string& channel,
                  void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
@@ -72,17 +79,28 @@ class LcmNode {
   lcm::LCM& lcm() { return *buses_[0]; }
   std::string Channel(const char* base) const { return prefix_ + base; }
 
-  /// Encodes and seals (wire.h) into a buffer that only grows, then
-  /// publishes (no per-call allocation).
+  /// Encodes into a buffer that only grows, signs and publishes (no
+  /// per-call allocation).
   template <typename T>
   void Publish(const std::string& channel, const T& msg) {
     EncodeSealed(msg, &buffer_);
     PublishBytes(channel, buffer_.data(), SealedSize(msg));
   }
-  /// Publishes bytes sealed before (EncodeSealed), e.g. a copy kept to re-send.
-  void PublishBytes(const std::string& channel, const std::uint8_t* data, std::size_t size) {
+  /// Signs and publishes bytes encoded before (EncodeSealed: the encoding
+  /// and room for the trailer), e.g. a copy kept to re-send: every call is a
+  /// new datagram with the next counter. In insecure mode without a key the
+  /// encoding goes out bare.
+  void PublishBytes(const std::string& channel, std::uint8_t* data, std::size_t size) {
+    if (signer_) {
+      signer_->Sign(channel, data, size);
+    } else {
+      size -= kTrailerBytes;
+    }
     PublishingBus(channel).publish(channel, data, static_cast<unsigned int>(size));
   }
+
+  /// The receiving side's checks and their counts.
+  const Verifier& verifier() const { return verifier_; }
 
   /// The health message this process publishes; update its counters freely.
   cdi::health_t& health() { return health_; }
@@ -142,13 +160,17 @@ class LcmNode {
   lcm::LCM& PublishingBus(const std::string& channel);
   static void Receive(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint);
   void Inject(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Endpoint* endpoint);
+  void Deliver(Endpoint* endpoint, const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void Hold(const std::uint8_t* data, std::size_t size, std::int64_t recv_utime, const std::string& channel,
             Endpoint* endpoint, double release, bool reorder);
   int ReleaseDue(bool all_reordered_of, const Endpoint* endpoint);
   double NextRelease() const;
   void OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void CopyAuthCounts();
   void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
+  Verifier verifier_;
+  std::unique_ptr<Signer> signer_;               // null: insecure without a key
   std::vector<std::unique_ptr<lcm::LCM>> buses_;  // one per traffic class, or one
   std::vector<int> receiving_;                     // buses with a subscription (their index)
   std::map<std::string, lcm::LCM*> publish_bus_;   // channel → bus, filled on first use

@@ -3,12 +3,15 @@
 /// Checks an LCM log file (the lcm-logger format: per event a sync word
 /// 0xEDA1DA01, event number, timestamp [µs], channel and data lengths, the
 /// channel name and the data, big-endian) from its first byte to its last,
-/// and every event's cdi wire trailer (wire.h). LCM's own reader stops
+/// and every event's cdi authentication trailer (auth.h). LCM's own reader stops
 /// silently at a truncated event and skips garbage to the next sync word;
 /// replaying such a log would look like a complete, shorter run.
 
 #include <cstdint>
+#include <optional>
 #include <string>
+
+#include "cdi/messages/auth.h"
 
 namespace cdi {
 
@@ -25,9 +28,15 @@ struct LogCheck {
 /// Walks the log at `path`: whole events, consecutive event numbers (as
 /// lcm-logger writes them), timestamps that never go back. `check_trailers`
 /// (a log of a cdi run): every event is on a cdi channel with one prefix
-/// throughout (or LCM's LCM_SELF_TEST) and carries a matching wire trailer.
-/// The format has no header checksum: a flipped bit in a timestamp is found
-/// only when it breaks the order.
-LogCheck CheckLogFile(const std::string& path, bool check_trailers = true);
+/// throughout (or LCM's LCM_SELF_TEST) and ends in an authentication trailer.
+/// With `keys` every event's tag is verified too, its sender must be allowed
+/// to publish there (`permissions`), and no datagram may appear twice or
+/// from an older session of its sender: a flipped byte, an event spliced in
+/// from another run or a copied one fails with its byte offset. The format
+/// has no header checksum: a flipped bit in a timestamp is found only when it
+/// breaks the order.
+LogCheck CheckLogFile(const std::string& path, bool check_trailers = true,
+                      const std::optional<KeyRing>& keys = std::nullopt,
+                      const Permissions& permissions = Permissions::Defaults());
 
 }  // namespace cdi

@@ -18,10 +18,11 @@
 
 namespace cdi {
 
-/// Why a message was not applied. kChecksum: the wire trailer (wire.h) is
-/// missing or does not match — corrupted in transit or not from a cdi
-/// publisher. kDuplicate: a valid copy of a message already handled
-/// (a re-sent or duplicated datagram), recognised by its step.
+/// Why a message was not applied. kChecksum: a recorded datagram's
+/// authentication trailer (auth.h) is missing. kDuplicate: a valid copy of
+/// a message already handled (a re-sent datagram), recognised by its step.
+/// Datagrams received live are checked by LcmNode before any handler sees
+/// them (AuthCounts).
 enum class Rejection { kNone, kDecode, kSize, kNonFinite, kSequence, kChecksum, kDuplicate };
 
 /// Counters of rejected input, as published in cdi.health_t.
@@ -32,13 +33,23 @@ struct RejectCounts {
   std::int64_t total() const { return decode + size + nonfinite + sequence + checksum; }
 };
 
-/// Decodes a sealed datagram (wire.h) into `msg`: kChecksum unless its
-/// trailer matches, kDecode unless the bytes before it are exactly one T.
+/// Decodes `data[0, size)` into `msg`: kDecode unless it is exactly one T.
+/// LcmNode hands its handlers the encoding alone (the trailer checked and
+/// left out).
 template <typename T>
 Rejection Decode(const void* data, std::uint32_t size, T* msg) {
-  if (!TrailerMatches(static_cast<const std::uint8_t*>(data), size)) return Rejection::kChecksum;
-  const int n = static_cast<int>(size - kTrailerBytes);
+  const int n = static_cast<int>(size);
   return msg->decode(data, 0, n) != n ? Rejection::kDecode : Rejection::kNone;
+}
+
+/// Decodes a recorded datagram (an LCM encoding and its trailer, as in a
+/// log) into `msg`: kChecksum unless it ends in a trailer, kDecode unless
+/// the bytes before it are exactly one T. The tag is not checked here
+/// (CheckLogFile with the key does).
+template <typename T>
+Rejection DecodeRecorded(const void* data, std::uint32_t size, T* msg) {
+  if (size < kTrailerBytes || !HasTrailer(static_cast<const std::uint8_t*>(data), size)) return Rejection::kChecksum;
+  return Decode(data, static_cast<std::uint32_t>(size - kTrailerBytes), msg);
 }
 
 /// Checks a command for `num_joints` joints answering `expected_step`;

@@ -1,0 +1,231 @@
+"""cdi's authenticated bus on the Python side (messages/include/cdi/messages/auth.h,
+docs/guides/security.md): key files, signing and checking datagrams.
+
+A datagram is the LCM encoding followed by a 72-byte trailer: magic "CDI" +
+version 1, key id (u32), sender id (16 bytes, NUL-padded), session (u64),
+counter (u64), and a 32-byte tag, keyed BLAKE2b-256 (hashlib.blake2b, the
+same function as libsodium's crypto_generichash) over the u32 length of the
+channel name, the channel name and every byte before the tag. Big-endian."""
+from __future__ import annotations
+
+import hashlib
+import hmac
+import os
+import secrets
+import stat
+import struct
+import time
+from dataclasses import dataclass, field
+from typing import Optional
+
+MAGIC = b"CDI\x01"
+TRAILER_BYTES = 72
+TAG_BYTES = 32
+SENDER_BYTES = 16
+KEY_BYTES = 32
+KEY_FILE_NAME = "bus.key"
+
+
+class KeyFileError(RuntimeError):
+    pass
+
+
+@dataclass
+class KeyRing:
+    """The key a process signs with and, during a rotation, the previous one it also accepts."""
+    current_id: int
+    current: bytes
+    previous_id: Optional[int] = None
+    previous: Optional[bytes] = None
+
+    def key(self, key_id: int) -> Optional[bytes]:
+        if key_id == self.current_id:
+            return self.current
+        if self.previous is not None and key_id == self.previous_id:
+            return self.previous
+        return None
+
+
+def load_key_file(path: str) -> KeyRing:
+    """Reads a key file ("<id> <64 hex digits>" lines, '#' comments; the
+    current key, optionally the previous one). Refuses a file that group or
+    others may access, as the C++ reader does."""
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        raise KeyFileError(f"key file {path}: {e.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise KeyFileError(f"key file {path}: not a regular file")
+    if st.st_mode & 0o077:
+        raise KeyFileError(f"key file {path}: mode {stat.S_IMODE(st.st_mode):04o} lets group or others access it; "
+                           f"expected 0600 or 0400 (chmod 600 {path})")
+    keys = []
+    with open(path) as f:
+        for number, line in enumerate(f, 1):
+            fields = line.split("#", 1)[0].split()
+            if not fields:
+                continue
+            expected = "expected '<key id 0-4294967295> <64 hex digits>'"
+            if len(fields) != 2 or not fields[0].isdigit() or int(fields[0]) > 0xFFFFFFFF:
+                raise KeyFileError(f"key file {path}: line {number}: not '<id> <key>'; {expected}")
+            try:
+                key = bytes.fromhex(fields[1])
+            except ValueError:
+                key = b""
+            if len(key) != KEY_BYTES or len(fields[1]) != 2 * KEY_BYTES:
+                raise KeyFileError(f"key file {path}: line {number}: a key that is not 64 hex digits; {expected}")
+            keys.append((int(fields[0]), key))
+    if not 1 <= len(keys) <= 2:
+        raise KeyFileError(f"key file {path}: {len(keys)} keys; expected the current key, optionally followed by "
+                           "the previous one")
+    ring = KeyRing(keys[0][0], keys[0][1])
+    if len(keys) == 2:
+        ring.previous_id, ring.previous = keys[1]
+    return ring
+
+
+def write_key_file(path: str, key_id: int = 1, key: Optional[bytes] = None) -> str:
+    """Writes a fresh random key (or `key`) to `path`, created 0600; never overwrites."""
+    key = secrets.token_bytes(KEY_BYTES) if key is None else key
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w") as f:
+        f.write(f"# cdi bus key (docs/guides/security.md): <key id> <key, hex>\n{key_id} {key.hex()}\n")
+    return path
+
+
+def prepare_run_key(out_dir: str, key_file: Optional[str] = None) -> str:
+    """The key file of a run: `key_file` (an operator-installed one; checked)
+    or a fresh key in out_dir/bus.key (0600; the previous run's key there is
+    replaced, so its datagrams no longer authenticate)."""
+    if key_file:
+        load_key_file(key_file)
+        return os.path.abspath(key_file)
+    path = os.path.abspath(os.path.join(out_dir, KEY_FILE_NAME))
+    if os.path.lexists(path):
+        os.remove(path)
+    return write_key_file(path)
+
+
+def tag(key: bytes, channel: str, data: bytes) -> bytes:
+    """The tag of `data` (everything before the tag) sent on `channel`."""
+    name = channel.encode()
+    h = hashlib.blake2b(key=key, digest_size=TAG_BYTES)
+    h.update(struct.pack(">I", len(name)))
+    h.update(name)
+    h.update(data)
+    return h.digest()
+
+
+def new_session_id() -> int:
+    """Start time [us] in the upper 52 bits, 12 random bits below (as NewSessionId)."""
+    return ((time.time_ns() // 1000) << 12 | secrets.randbits(12)) & 0xFFFFFFFFFFFFFFFF
+
+
+class Signer:
+    """Signs what one sender publishes: every call is a new datagram (the next counter)."""
+
+    def __init__(self, keys: KeyRing, sender: str, session: Optional[int] = None):
+        if not 1 <= len(sender.encode()) <= SENDER_BYTES:
+            raise ValueError(f"sender id '{sender}': expected 1 to {SENDER_BYTES} characters")
+        self.key_id, self.key = keys.current_id, keys.current
+        self.sender = sender.encode().ljust(SENDER_BYTES, b"\0")
+        self.session = new_session_id() if session is None else session
+        self.counter = 0
+
+    def sign(self, channel: str, encoded: bytes, counter: Optional[int] = None) -> bytes:
+        """`encoded` + its trailer; `counter` (tests) overrides the next one."""
+        if counter is None:
+            self.counter += 1
+            counter = self.counter
+        head = bytes(encoded) + MAGIC + struct.pack(">I", self.key_id) + self.sender + \
+            struct.pack(">QQ", self.session, counter)
+        return head + tag(self.key, channel, head)
+
+
+@dataclass
+class Trailer:
+    key_id: int
+    sender: str
+    session: int
+    counter: int
+
+
+def parse_trailer(data: bytes) -> Optional[Trailer]:
+    if len(data) < TRAILER_BYTES or data[-TRAILER_BYTES:-TRAILER_BYTES + 4] != MAGIC:
+        return None
+    t = data[-TRAILER_BYTES:]
+    key_id, = struct.unpack(">I", t[4:8])
+    session, counter = struct.unpack(">QQ", t[24:40])
+    return Trailer(key_id, t[8:24].rstrip(b"\0").decode(errors="replace"), session, counter)
+
+
+def payload(data: bytes) -> bytes:
+    """The LCM encoding of a datagram (its trailer, if any, left out)."""
+    return data[:-TRAILER_BYTES] if parse_trailer(data) is not None else data
+
+
+# The default permission table (config/security/permissions.yaml, Permissions::Defaults).
+PERMISSIONS = {
+    "plant": ("ARM_STATE", "GROUND_TRUTH", "HEALTH"),
+    "reaction": ("ARM_COMMAND", "REACTION_STATUS", "HEALTH"),
+    "observer": ("OBSERVER_STATUS_*", "COLLISION_EVENT_*", "HEALTH"),
+    "launcher": ("OPERATOR", "HEALTH"),
+    "import": ("ARM_STATE", "GROUND_TRUTH"),
+}
+
+
+def may_publish(sender: str, base: str) -> bool:
+    for rule in PERMISSIONS.get(sender, ()):
+        if rule.endswith("_*"):
+            if base.startswith(rule[:-1]) and len(base) > len(rule) - 1:
+                return True
+        elif base == rule:
+            return True
+    return False
+
+
+@dataclass
+class Verifier:
+    """Checks received datagrams as the C++ Verifier does (tag, permission,
+    freshness: a newer session of a sender replaces its older one; each
+    counter once per channel). The launcher uses it for HEALTH."""
+    keys: KeyRing
+    prefix: str = ""
+    counts: dict = field(default_factory=lambda: {c: 0 for c in CAUSES})
+    _sessions: dict = field(default_factory=dict)
+    _seen: dict = field(default_factory=dict)
+
+    def check(self, channel: str, data: bytes) -> tuple[str, bytes]:
+        """(cause, payload): cause "accepted" or one of CAUSES."""
+        cause = self._check(channel, data)
+        if cause != "accepted":
+            self.counts[cause] += 1
+        return cause, data[:-TRAILER_BYTES]
+
+    def _check(self, channel: str, data: bytes) -> str:
+        t = parse_trailer(data)
+        if t is None:
+            return "unsigned"
+        key = self.keys.key(t.key_id)
+        if key is None or not hmac.compare_digest(tag(key, channel, data[:-TAG_BYTES]), data[-TAG_BYTES:]):
+            return "bad_mac"
+        if t.sender not in PERMISSIONS:
+            return "unknown_sender"
+        base = channel[len(self.prefix):] if channel.startswith(self.prefix) else channel
+        if not may_publish(t.sender, base):
+            return "not_permitted"
+        latest = self._sessions.get(t.sender, t.session)
+        if t.session < latest:
+            return "replay"
+        self._sessions[t.sender] = t.session
+        seen = self._seen.setdefault((t.sender, channel, t.session), set())
+        if t.counter in seen:
+            return "replay"
+        seen.add(t.counter)
+        return "accepted"
+
+
+CAUSES = ("unsigned", "bad_mac", "replay", "unknown_sender", "not_permitted")
+# health_t fields of the causes.
+HEALTH_FIELDS = {"unsigned": "rejected_unsigned", "bad_mac": "rejected_bad_mac", "replay": "rejected_replay",
+                 "unknown_sender": "rejected_unknown_sender", "not_permitted": "rejected_not_permitted"}
