@@ -298,6 +298,9 @@ Verifier::Verifier(std::optional<KeyRing> keys, Permissions permissions, std::st
 
 AuthResult Verifier::Refuse(AuthResult r, double now) {
   counts_.Count(r);
+  // Networks duplicate datagrams (and the fault plans do): replays are
+  // counted, but only forgeries make a burst.
+  if (r == AuthResult::kReplay) return r;
   // A burst: kBurstRefusals refusals within kBurstWindow, counted once per window.
   recent_[recent_next_] = now;
   recent_next_ = (recent_next_ + 1) % recent_.size();

@@ -23,7 +23,6 @@ TRAILER_BYTES = 72
 TAG_BYTES = 32
 SENDER_BYTES = 16
 KEY_BYTES = 32
-KEY_FILE_NAME = "bus.key"
 
 
 class KeyFileError(RuntimeError):
@@ -93,14 +92,20 @@ def write_key_file(path: str, key_id: int = 1, key: Optional[bytes] = None) -> s
     return path
 
 
-def prepare_run_key(out_dir: str, key_file: Optional[str] = None) -> str:
-    """The key file of a run: `key_file` (an operator-installed one; checked)
-    or a fresh key in out_dir/bus.key (0600; the previous run's key there is
-    replaced, so its datagrams no longer authenticate)."""
+def run_key_path(log_path: str) -> str:
+    """Where a run keeps its fresh key: beside its log, named after it."""
+    return os.path.abspath(log_path) + ".key"
+
+
+def prepare_run_key(log_path: str, key_file: Optional[str] = None) -> str:
+    """The key file of the run that writes `log_path`: `key_file` (an
+    operator-installed one; checked) or a fresh key at run_key_path(log_path)
+    (0600; a previous run's key there is replaced, so its datagrams no longer
+    authenticate)."""
     if key_file:
         load_key_file(key_file)
         return os.path.abspath(key_file)
-    path = os.path.abspath(os.path.join(out_dir, KEY_FILE_NAME))
+    path = run_key_path(log_path)
     if os.path.lexists(path):
         os.remove(path)
     return write_key_file(path)

@@ -18,6 +18,9 @@ made them; asserts nothing (timing is measured, never tested).
    CPUs polling); and
    the control periods from an observer killed to the reaction's SAFE_STOP,
    with the default watchdog (faults.WATCHDOG_PERIODS).
+4. The authenticated bus (--only auth): the lockstep loop rate of 2. with
+   and without authentication, interleaved, and cdi-bench-auth's sign and
+   check cost per datagram.
 """
 import json
 import os
@@ -26,7 +29,7 @@ import subprocess
 import sys
 import time
 
-from . import faults, launcher, logs
+from . import faults, launcher, logs, paths
 
 RIGID = "config/arms/rigid_2link.yaml"
 CASE_A = "config/scenarios/paper_case_a.yaml"
@@ -93,6 +96,46 @@ def loop_rate(out, repeats):
     return rows
 
 
+def auth_cost(out, repeats):
+    """The lockstep loop (plant + controller, loggers recording, the default
+    placement) with the authenticated bus and with --insecure (nothing
+    signed or checked), interleaved in one run of the benchmark; and the
+    per-datagram cost from cdi-bench-auth."""
+    rows = []
+    lat = os.path.join(out, "latency_auth.json")
+    for rep in range(repeats):
+        for name, insecure in (("authenticated", False), ("insecure", True)):
+            with launcher.Run(out, log_name=f"auth_{rep}.lcm", insecure=insecure) as r:
+                r.start_logger()
+                r.start("reaction", launcher.reaction_argv(RIGID, CASE_A))
+                r.start("plant", launcher.plant_argv(RIGID, CASE_A, extra=["--latency-out", lat]))
+                r.wait(["plant", "reaction"])
+                r.drain_logger()
+                r.stop_all()
+            with open(lat) as f:
+                j = json.load(f)
+            rows.append({"bus": name, "repeat": rep, "loop_rate": 10.0 / j["loop_s"],
+                         "publish_us": j["publish_s"] / 10000 * 1e6})
+    micro = subprocess.run([os.path.join(paths.BUILD, "bench", "cdi-bench-auth"), "200000"], capture_output=True, text=True)
+    return rows, micro.stdout.strip() or micro.stderr.strip()
+
+
+def _print_auth(res, rows, micro):
+    res["auth"] = {"loop": rows, "per_datagram": micro}
+    print("\n4. the authenticated bus: lockstep loop rate, plant + controller, loggers recording (rigid, 10 s):")
+    med = {}
+    for name in ("authenticated", "insecure"):
+        rs = [r for r in rows if r["bus"] == name]
+        med[name] = statistics.median(r["loop_rate"] for r in rs)
+        print(f"   {name:14} loop {_join(rs, 'loop_rate', '.2f')} x real time (median {med[name]:.2f}); publish per "
+              f"step {statistics.median(r['publish_us'] for r in rs):.1f} us")
+    print(f"   authentication costs {100.0 * (1.0 - med['authenticated'] / med['insecure']):.1f} % of the loop rate "
+          "(medians)")
+    print("   per datagram (" + micro.splitlines()[0].replace("command: ", "") + "):")
+    for line in micro.splitlines()[1:]:
+        print("     " + line)
+
+
 RT_OPTIONS = {"plain (unpinned)": {},
               "SCHED_FIFO + mlockall + pinned + idle polls": {
                   "plant": ["--rt-priority", "80", "--mlockall", "--cpu", "0", "--cpu-dma-latency", "0"],
@@ -153,6 +196,8 @@ def main(out, repeats=3, parts=("traffic", "loop", "realtime")):
         _print_loop(res, loop_rate(out, repeats))
     if "realtime" in parts:
         _print_realtime(res, realtime(out, repeats), safe_state(out, repeats))
+    if "auth" in parts:
+        _print_auth(res, *auth_cost(out, repeats))
     with open(os.path.join(out, "bench_distributed.json"), "w") as f:
         json.dump(res, f, indent=1, default=str)
     print(f"\nwrote {out}/bench_distributed.json")

@@ -89,6 +89,8 @@ def main():
     cl.add_argument("--hosts", type=int, default=1)
     cl.add_argument("--traffic", default="by-need", choices=["by-need", "shared"])
     cl.add_argument("--faults", default=None, help="fault plan YAML (config/faults/)")
+    cl.add_argument("--insecure", action="store_true",
+                    help="an unsigned bus, for third-party LCM tools (docs/guides/security.md): loud, and reported")
     fa = sub.add_parser("faults", help="the closed loop under fault plans, beside the lossless run")
     fa.add_argument("--out", required=True)
     fa.add_argument("--plan", action="append", default=None,
@@ -99,7 +101,7 @@ def main():
     bd = sub.add_parser("bench-distributed", help="traffic, loop rate and real-time latency benchmark")
     bd.add_argument("--out", required=True)
     bd.add_argument("--repeats", type=int, default=3)
-    bd.add_argument("--only", action="append", choices=["traffic", "loop", "realtime"], default=None)
+    bd.add_argument("--only", action="append", choices=["traffic", "loop", "realtime", "auth"], default=None)
     args = ap.parse_args()
     launcher.install_interrupt_handler()
     if args.job == "paper":
@@ -150,7 +152,7 @@ def main():
                 log, wall = closed_loop.run(args.out, arm, args.scenario, sensor=args.sensor,
                                             prefix=args.prefix, url=args.lcm_url, mode=args.mode,
                                             log_name=f"closed_loop_{name}.lcm", hosts=args.hosts,
-                                            traffic=args.traffic, faults=args.faults)
+                                            traffic=args.traffic, faults=args.faults, insecure=args.insecure)
             except launcher.Interrupted:
                 raise
             except launcher.ProcessFailed as e:
@@ -165,6 +167,7 @@ def main():
             print(f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
                   f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
                   f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}")
+            print("  bus: " + closed_loop.describe_auth(closed_loop.run.auth))
             print(f"  log: {log}")
         return 0
     if args.job == "faults":

@@ -4,17 +4,18 @@ import math
 import os
 import time
 
-from . import launcher, logs
+from . import auth, launcher, logs
 
 
 def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,
         prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm", mode="lockstep", traffic="by-need",
-        extra=(), hosts=1, faults=None):
+        extra=(), hosts=1, faults=None, insecure=False):
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
     seconds). The launcher places plant and reaction on the first CPU and
-    the loggers on the last; `extra` goes to both processes."""
+    the loggers on the last; `extra` goes to both processes. `insecure`:
+    the bus unsigned (docs/guides/security.md)."""
     with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name, traffic=traffic, hosts=hosts,
-                      faults=faults) as r:
+                      faults=faults, insecure=insecure) as r:
         r.start_logger()
         t0 = time.monotonic()
         r.start("reaction", launcher.reaction_argv(arm, scenario, extra=list(extra)))
@@ -24,6 +25,7 @@ def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=Non
         wall = time.monotonic() - t0
         r.drain_logger()
         r.stop_all()
+        run.auth = r.auth_report()
         return r.log_path, wall
 
 
@@ -52,3 +54,14 @@ def summarize(log_path, velocity=(2.0, 2.0), q0=(0.0, 0.0)):
         "missed_deadlines": plant.missed_deadlines if plant else None,
         "max_tau_ext_Nm": max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
     }
+
+
+def describe_auth(report):
+    """One line for a run's report: the bus's mode and what its processes refused, by cause."""
+    if report["insecure"]:
+        return "INSECURE (--insecure): nothing signed, unsigned datagrams accepted"
+    refused = {p: {c: n for c, n in r.items() if c in auth.HEALTH_FIELDS and n}
+               for p, r in report["processes"].items()}
+    warnings = f"; {len(report['warnings'])} burst warning(s)" if report["warnings"] else ""
+    return (f"authenticated (key {report['key_file']}); refused by cause: "
+            + (", ".join(f"{p} {r}" for p, r in refused.items() if r) or "none") + warnings)

@@ -81,7 +81,7 @@ class Run:
     `fault_events` lists what was applied when."""
 
     # With hosts=N, process → host index (mod N): 4 hosts give each its own.
-    HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3}
+    HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3, "attacker": 4}
 
     def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
                  rate=1000.0, traffic="by-need", hosts=1, placement="loop", idle="poll", key_file=None,
@@ -89,8 +89,9 @@ class Run:
         self.out_dir = out_dir
         os.makedirs(out_dir, exist_ok=True)
         # The authenticated bus (auth.py, docs/guides/security.md): a fresh
-        # key per run, 0600 in the out dir, handed to the processes by path.
-        self.key_file, self.insecure = auth.prepare_run_key(out_dir, key_file), insecure
+        # key per run, 0600 beside the log (<log>.key), handed to the
+        # processes by path.
+        self.key_file, self.insecure = auth.prepare_run_key(os.path.join(out_dir, log_name), key_file), insecure
         self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table
         self.keys = auth.load_key_file(self.key_file)
         self.signer = auth.Signer(self.keys, "launcher")
@@ -98,8 +99,8 @@ class Run:
         self.health_msgs = {}  # process -> last authenticated cdi.health_t
         self.auth_warnings = []  # (process, alarms) as they rose
         if insecure:
-            print("cdi launcher: WARNING: INSECURE MODE: the processes accept unsigned datagrams; anyone on the "
-                  "network can command the arm", file=sys.stderr)
+            print("cdi launcher: WARNING: INSECURE MODE: nothing on the bus is signed and the processes accept "
+                  "unsigned datagrams; anyone on the network can command the arm", file=sys.stderr)
         # Placement "loop" (default): the cdi processes on the first CPU, the
         # loggers on the last. A lockstep loop runs one process at a time, and
         # a hop between processes on one CPU costs 19 us, across CPUs 70-85 us
@@ -368,7 +369,8 @@ class Run:
     def start(self, name, argv):
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
         if name in CDI_PROCESSES:
-            extra += ["--traffic", self.traffic, "--key-file", self.key_file] + (["--insecure"] if self.insecure else [])
+            # Insecure: no key at all (bare LCM both ways, for third-party tools).
+            extra += ["--traffic", self.traffic] + (["--insecure"] if self.insecure else ["--key-file", self.key_file])
             extra += ["--permissions", self.permissions] if self.permissions else []
             if self.loop_cpu is not None and "--cpu" not in argv:
                 extra += ["--cpu", str(self.loop_cpu)]

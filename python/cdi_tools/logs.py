@@ -49,8 +49,8 @@ class Log(dict):
 
 
 def run_key_file(path):
-    """The key file of the run that wrote the log at `path` (auth.KEY_FILE_NAME beside it), or None."""
-    k = os.path.join(os.path.dirname(os.path.abspath(path)), auth.KEY_FILE_NAME)
+    """The key file of the run that wrote the log at `path` (auth.run_key_path), or None."""
+    k = auth.run_key_path(path)
     return k if os.path.exists(k) else None
 
 
@@ -58,7 +58,7 @@ def read(path, prefix="", keep_duplicates=False, key_file="auto"):
     """Reads a log into a Log; an undecodable event is kept with decoded
     None. Byte-identical copies of a message on a stepped channel are left
     out (and counted in .duplicates) unless keep_duplicates. With a key file
-    ("auto": the run's, beside the log, if there is one) every event is
+    ("auto": the run's, <log>.key, if there is one) every event is
     authenticated as a cdi receiver would, and what fails (a forgery the
     logger recorded) is left out and counted in .refused."""
     out = Log()

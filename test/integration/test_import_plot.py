@@ -52,10 +52,8 @@ def log_to_csv(log_path, csv_path, flexible, force_columns=True, until=None):
 
 
 def replay(arm, thresholds, log_path, out_path):
-    """Replays with the key of the log's directory (the run's, or the imports'),
-    which signs the output too: write it beside the log."""
-    key = logs.run_key_file(log_path)
-    assert key and os.path.dirname(os.path.abspath(out_path)) == os.path.dirname(os.path.abspath(log_path))
+    """Replays with the log's key (the run's, or the one that signed the imports)."""
+    key = logs.run_key_file(log_path) or ImportAndPlot.key_file
     rc = subprocess.run(launcher.observer_argv(arm, OBSERVERS, thresholds) + ["--key-file", key] +
                         ["--input-url", f"file://{log_path}?speed=0", "--lcm-url", f"file://{out_path}?mode=w"],
                         capture_output=True, timeout=120)
@@ -74,7 +72,7 @@ class ImportAndPlot(unittest.TestCase):
     def setUpClass(cls):
         support.require_private_netns(cls)
         cls.dir = support.out_dir("import")
-        cls.key_file = auth.write_key_file(os.path.join(cls.dir, auth.KEY_FILE_NAME))  # signs the imports
+        cls.key_file = auth.write_key_file(os.path.join(cls.dir, "imports.key"))  # signs the imports
         cls.runs = {}
         for port, (arm, case) in zip((17751, 17752), (("rigid", CASE_A), ("flexible", CASE_B))):
             th = [launcher.calibrate(ARMS[arm], o, os.path.join(cls.dir, f"th_{arm}_{i}.yaml"),
@@ -198,7 +196,7 @@ class ImportAndPlot(unittest.TestCase):
 
     def test_cdi_plot_draws_every_kind_of_log_with_its_panels(self):
         live_path, th = self.runs["rigid"]
-        replayed = os.path.join(os.path.dirname(live_path), "plot_replay.lcm")
+        replayed = os.path.join(self.dir, "plot_replay.lcm")
         replay(ARMS["rigid"], th, live_path, replayed)
         csv_path = os.path.join(self.dir, "plot.csv")
         log_to_csv(live_path, csv_path, flexible=False)

@@ -181,7 +181,8 @@ class Verifier {
                        TrailerFields* fields, std::size_t* payload);
 
   const AuthCounts& counts() const { return counts_; }
-  /// Bursts of refusals so far: at least kBurstRefusals within kBurstWindow.
+  /// Bursts of refusals so far: at least kBurstRefusals within kBurstWindow,
+  /// replays left out (networks duplicate datagrams; they are counted apart).
   std::int64_t alarms() const { return alarms_; }
   static constexpr int kBurstRefusals = 20;
   static constexpr double kBurstWindow = 1.0;  ///< [s]
