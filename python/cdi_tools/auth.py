@@ -194,14 +194,18 @@ class Verifier:
     """Checks received datagrams as the C++ Verifier does (tag, permission,
     freshness: a newer session of a sender replaces its older one; each
     counter once per channel). The launcher uses it for HEALTH."""
-    keys: KeyRing
+    keys: Optional[KeyRing]  # None: insecure without a key (a trailer is stripped unchecked)
     prefix: str = ""
-    counts: dict = field(default_factory=lambda: {c: 0 for c in CAUSES})
+    insecure: bool = False  # accept unsigned datagrams (counted as accepted_unsigned)
+    counts: dict = field(default_factory=lambda: dict({c: 0 for c in CAUSES}, accepted_unsigned=0))
     _sessions: dict = field(default_factory=dict)
     _seen: dict = field(default_factory=dict)
 
     def check(self, channel: str, data: bytes) -> tuple[str, bytes]:
         """(cause, payload): cause "accepted" or one of CAUSES."""
+        if self.insecure and (parse_trailer(data) is None or self.keys is None):
+            self.counts["accepted_unsigned"] += 1
+            return "accepted", payload(data)
         cause = self._check(channel, data)
         if cause != "accepted":
             self.counts[cause] += 1

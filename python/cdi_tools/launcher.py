@@ -91,11 +91,15 @@ class Run:
         # The authenticated bus (auth.py, docs/guides/security.md): a fresh
         # key per run, 0600 beside the log (<log>.key), handed to the
         # processes by path.
-        self.key_file, self.insecure = auth.prepare_run_key(os.path.join(out_dir, log_name), key_file), insecure
+        # Insecure: no key at all (bare LCM both ways, for third-party tools).
+        self.insecure = insecure
+        self.key_file = None if insecure else auth.prepare_run_key(os.path.join(out_dir, log_name), key_file)
+        if insecure and os.path.lexists(auth.run_key_path(os.path.join(out_dir, log_name))):
+            os.remove(auth.run_key_path(os.path.join(out_dir, log_name)))  # a previous run's: not this log's
         self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table
-        self.keys = auth.load_key_file(self.key_file)
-        self.signer = auth.Signer(self.keys, "launcher")
-        self.verifier = auth.Verifier(self.keys, prefix)
+        self.keys = None if insecure else auth.load_key_file(self.key_file)
+        self.signer = None if insecure else auth.Signer(self.keys, "launcher")
+        self.verifier = auth.Verifier(self.keys, prefix, insecure=insecure)
         self.health_msgs = {}  # process -> last authenticated cdi.health_t
         self.auth_warnings = []  # (process, alarms) as they rose
         if insecure:
@@ -328,7 +332,7 @@ class Run:
                     raise ProcessFailed(f"lcm-logger exited: {self.stderr_tail(name)}")
                 probe.utime = int(time.time() * 1e6)
                 channel = self.prefix + "HEALTH"
-                self._class_pub[i].publish(channel, self.signer.sign(channel, probe.encode()))
+                self._class_pub[i].publish(channel, self._seal(channel, probe.encode()))
             self._handle(50)  # 50 ms slices
             for i in list(waiting):
                 part = self.live_parts[i]
@@ -347,7 +351,11 @@ class Run:
         m.utime = int(time.time() * 1e6)
         m.action = action
         channel = self.prefix + "OPERATOR"
-        self._class_pub[0].publish(channel, self.signer.sign(channel, m.encode()))
+        self._class_pub[0].publish(channel, self._seal(channel, m.encode()))
+
+    def _seal(self, channel, encoded):
+        """Signed as the launcher, or bare in insecure mode."""
+        return self.signer.sign(channel, encoded) if self.signer else encoded
 
     def auth_report(self):
         """What the run's processes refused, by cause (their last HEALTH), and
@@ -369,7 +377,6 @@ class Run:
     def start(self, name, argv):
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
         if name in CDI_PROCESSES:
-            # Insecure: no key at all (bare LCM both ways, for third-party tools).
             extra += ["--traffic", self.traffic] + (["--insecure"] if self.insecure else ["--key-file", self.key_file])
             extra += ["--permissions", self.permissions] if self.permissions else []
             if self.loop_cpu is not None and "--cpu" not in argv:

@@ -14,7 +14,9 @@ processes publishing where they may not.
 - A restarted observer rejoins, and its first incarnation's datagrams
   replayed after the restart are refused.
 - A key file others may read is refused with a clear error; unsigned traffic
-  is refused unless --insecure, which is loud and stated in HEALTH.
+  is refused unless --insecure, which is loud and stated in HEALTH and the
+  report.
+- The Python side computes the C++ side's tag (a shared test vector).
 """
 import json
 import os
@@ -22,8 +24,10 @@ import subprocess
 import sys
 import unittest
 
+import lcm
+
 import support
-from cdi_tools import auth, faults, launcher, logs, paths
+from cdi_tools import auth, closed_loop, faults, launcher, logs, paths
 import cdi
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -175,6 +179,45 @@ class Security(unittest.TestCase):
         self.assertIn("no --key-file", r.stderr)
         with self.assertRaises(auth.KeyFileError):
             launcher.Run(os.path.join(self.out, "open"), key_file=key)
+
+
+class WireFormat(unittest.TestCase):
+    """No network: the Python side computes what the C++ side does."""
+
+    def test_the_tag_is_the_one_libsodium_computes(self):
+        # The vector of messages/test/auth_test.cc (libsodium's crypto_generichash).
+        s = auth.Signer(auth.KeyRing(1, bytes(range(32))), "plant", 0x0123456789ABCDEF)
+        d = s.sign("ARM_STATE", bytes([1, 2, 3]))
+        self.assertEqual(d[3:43].hex(), "43444901" "00000001" "706c616e740000000000000000000000"
+                         "0123456789abcdef" "0000000000000001")
+        self.assertEqual(d[43:].hex(), "5440ffe9012ae49dcbb48f3df2f04f8cb342c62d24efb8af4ae279fbc341075c")
+        v = auth.Verifier(auth.KeyRing(1, bytes(range(32))))
+        self.assertEqual(v.check("ARM_STATE", d), ("accepted", bytes([1, 2, 3])))
+        self.assertEqual(v.check("ARM_STATE", d)[0], "replay")
+        self.assertEqual(v.check("ARM_COMMAND", d)[0], "bad_mac")
+        self.assertEqual(v.check("ARM_STATE", d[:3])[0], "unsigned")
+
+
+class InsecureMode(unittest.TestCase):
+    def setUp(self):
+        support.require_private_netns(self)
+
+    def test_insecure_runs_unsigned_says_so_loudly_and_in_health_and_the_report(self):
+        out = support.out_dir("insecure")
+        log, _ = closed_loop.run(out, faults.ARM, "config/scenarios/free_motion.yaml", duration=0.5,
+                                 url=support.url(17879), insecure=True)
+        report = closed_loop.run.auth
+        self.assertTrue(report["insecure"])
+        self.assertIn("INSECURE", closed_loop.describe_auth(report))
+        for p in ("plant", "reaction"):
+            with open(os.path.join(out, f"{p}.stderr")) as f:
+                self.assertIn("WARNING: INSECURE MODE", f.read())
+            self.assertTrue(report["processes"][p]["insecure"], p)
+            self.assertGreater(report["processes"][p]["accepted_unsigned"], 0, p)
+        # What third-party LCM tools see: bare LCM encodings, no trailer.
+        ev = next(e for e in lcm.EventLog(log, "r") if e.channel == "ARM_STATE")
+        self.assertIsNone(auth.parse_trailer(ev.data))
+        self.assertEqual(cdi.arm_state_t.decode(ev.data).encode(), ev.data)
 
 
 def launcher_key(base_log, hosts):
