@@ -138,6 +138,26 @@ void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_
   crypto_generichash_final(&st, tag, kTagBytes);
 }
 
+static_assert(sizeof(crypto_generichash_state) <= 384, "KeyedHash::state_ too small");
+
+KeyedHash::KeyedHash(const BusKey& key) {
+  InitSodium();
+  auto* st = reinterpret_cast<crypto_generichash_state*>(state_);
+  crypto_generichash_init(st, key.bytes.data(), key.bytes.size(), kTagBytes);
+}
+
+void KeyedHash::Tag(const std::string& channel, const std::uint8_t* data, std::size_t size,
+                    std::uint8_t tag[kTagBytes]) const {
+  crypto_generichash_state st;
+  std::memcpy(&st, state_, sizeof(st));
+  std::uint8_t len[4];
+  PutBe(len, channel.size(), 4);
+  crypto_generichash_update(&st, len, sizeof(len));
+  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()), channel.size());
+  crypto_generichash_update(&st, data, size);
+  crypto_generichash_final(&st, tag, kTagBytes);
+}
+
 bool ParseTrailer(const std::uint8_t* data, std::size_t size, TrailerFields* f) {
   if (size < kTrailerBytes) return false;
   const std::uint8_t* t = data + size - kTrailerBytes;
@@ -159,8 +179,7 @@ std::uint64_t NewSessionId() {
 }
 
 Signer::Signer(const KeyRing& keys, const std::string& sender, std::uint64_t session)
-    : key_(keys.current), session_(session) {
-  InitSodium();
+    : key_(keys.current), hash_(keys.current), session_(session) {
   if (sender.empty() || sender.size() > kSenderBytes) {
     throw std::invalid_argument("sender id '" + sender + "': expected 1 to " + std::to_string(kSenderBytes) +
                                 " characters");
@@ -175,7 +194,7 @@ void Signer::Sign(const std::string& channel, std::uint8_t* bytes, std::size_t s
   std::memcpy(t + 8, sender_.data(), kSenderBytes);
   PutBe(t + 24, session_, 8);
   PutBe(t + 32, ++counter_, 8);
-  ComputeTag(key_, channel, bytes, size - kTagBytes, t + kTagOffset);
+  hash_.Tag(channel, bytes, size - kTagBytes, t + kTagOffset);
 }
 
 const char* AuthResultName(AuthResult r) {
@@ -290,6 +309,8 @@ Permissions LoadPermissions(const BusSecurity& s) {
 Verifier::Verifier(std::optional<KeyRing> keys, Permissions permissions, std::string prefix, bool insecure)
     : keys_(std::move(keys)), permissions_(std::move(permissions)), prefix_(std::move(prefix)), insecure_(insecure) {
   InitSodium();
+  if (keys_) current_hash_.emplace(keys_->current);
+  if (keys_ && keys_->previous) previous_hash_.emplace(*keys_->previous);
   senders_.resize(kMaxSenders);
   streams_.resize(kMaxStreams);
   base_.reserve(kMaxChannel + 1);
@@ -320,12 +341,12 @@ AuthResult Verifier::Authentic(const std::string& channel, const std::uint8_t* d
   }
   *payload = size - kTrailerBytes;
   if (!keys_) return AuthResult::kAccepted;  // insecure, no key: a cdi trailer is stripped unchecked
-  const BusKey* key = nullptr;
-  if (f->key_id == keys_->current.id) key = &keys_->current;
-  if (keys_->previous && f->key_id == keys_->previous->id) key = &*keys_->previous;
-  if (key == nullptr) return AuthResult::kBadMac;
+  const KeyedHash* hash = nullptr;
+  if (f->key_id == keys_->current.id) hash = &*current_hash_;
+  if (keys_->previous && f->key_id == keys_->previous->id) hash = &*previous_hash_;
+  if (hash == nullptr) return AuthResult::kBadMac;
   std::uint8_t tag[kTagBytes];
-  ComputeTag(*key, channel, data, size - kTagBytes, tag);
+  hash->Tag(channel, data, size - kTagBytes, tag);
   if (sodium_memcmp(tag, data + size - kTagBytes, kTagBytes) != 0) return AuthResult::kBadMac;
   if (!permissions_.Known(f->sender)) return AuthResult::kUnknownSender;
   const std::size_t skip = channel.compare(0, prefix_.size(), prefix_) == 0 ? prefix_.size() : 0;

@@ -70,6 +70,18 @@ void WriteNewKeyFile(const std::string& path, std::uint32_t key_id = 1);
 void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data, std::size_t size,
                 std::uint8_t tag[kTagBytes]);
 
+/// A key's hash state with the key block already absorbed: a tag from it
+/// costs one compression less than ComputeTag (the 1 kHz loop's path).
+class KeyedHash {
+ public:
+  explicit KeyedHash(const BusKey& key);
+  /// As ComputeTag(key, channel, data, size, tag). No allocation.
+  void Tag(const std::string& channel, const std::uint8_t* data, std::size_t size, std::uint8_t tag[kTagBytes]) const;
+
+ private:
+  alignas(64) unsigned char state_[384];  // crypto_generichash_state (static_assert in auth.cc)
+};
+
 /// The fields of a trailer.
 struct TrailerFields {
   std::uint32_t key_id = 0;
@@ -106,6 +118,7 @@ class Signer {
 
  private:
   BusKey key_;
+  KeyedHash hash_;
   std::array<char, kSenderBytes> sender_{};
   std::uint64_t session_ = 0;
   std::uint64_t counter_ = 0;
@@ -212,6 +225,7 @@ class Verifier {
   AuthResult Fresh(const TrailerFields& f, const std::string& channel);
 
   std::optional<KeyRing> keys_;
+  std::optional<KeyedHash> current_hash_, previous_hash_;
   Permissions permissions_;
   std::string prefix_;
   std::string base_;  // scratch: channel without prefix (capacity reserved)
