@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   std::printf("command: %s %d\n", argv[0], n);
   cdi::KeyRing key;
   key.current.id = 1;
-  for (std::size_t i = 0; i < cdi::kKeyBytes; ++i) key.current.bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
+  for (std::size_t i = 0; i < cdi::kKeyBytes; ++i)
+    key.current.bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
 
   cdi::arm_state_t s{};
   s.num_joints = 2;
@@ -71,7 +72,8 @@ int main(int argc, char** argv) {
       std::size_t payload = 0, accepted = 0;
       t0 = Seconds();
       for (const auto& d : signed_) {
-        accepted += v.Check(channel, d.data(), d.size(), &payload, 0.0) == cdi::AuthResult::kAccepted;
+        accepted +=
+            v.Check(channel, d.data(), d.size(), &payload, 0.0) == cdi::AuthResult::kAccepted;
       }
       check_ns.push_back((Seconds() - t0) / n * 1e9);
       if (accepted != static_cast<std::size_t>(n)) {

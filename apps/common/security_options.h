@@ -3,7 +3,6 @@
 /// The authenticated bus's options of every cdi process (messages/auth.h,
 /// docs/guides/security.md): --key-file, --permissions and --insecure.
 #include <CLI/CLI.hpp>
-
 #include <string>
 
 #include "cdi/messages/auth.h"
@@ -13,14 +12,17 @@ namespace cdi {
 /// Adds --key-file, --permissions and --insecure to `app`, filling `s`.
 inline void AddSecurityOptions(CLI::App& app, BusSecurity* s) {
   app.add_option("--key-file", s->key_file,
-                 "the bus key file (mode 0600; cdi-run makes one per run): every datagram is signed with it and "
+                 "the bus key file (mode 0600; cdi-run makes one per run): every datagram is "
+                 "signed with it and "
                  "every datagram received is checked against it")
       ->check(CLI::ExistingFile);
   app.add_option("--permissions", s->permissions,
-                 "the publishing permission table (YAML; default: config/security/permissions.yaml's, built in)")
+                 "the publishing permission table (YAML; default: "
+                 "config/security/permissions.yaml's, built in)")
       ->check(CLI::ExistingFile);
   app.add_flag("--insecure", s->insecure,
-               "accept unsigned datagrams (third-party LCM tools); loud on stderr, stated in HEALTH and the report");
+               "accept unsigned datagrams (third-party LCM tools); loud on stderr, stated in "
+               "HEALTH and the report");
 }
 
 }  // namespace cdi

@@ -59,7 +59,8 @@ KeyRing LoadKeyFile(const std::string& path) {
     char mode[8];
     std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
     throw std::runtime_error("key file " + path + ": mode " + mode +
-                             " lets group or others access it; expected 0600 or 0400 (chmod 600 " + path + ")");
+                             " lets group or others access it; expected 0600 or 0400 (chmod 600 " +
+                             path + ")");
   }
   std::ifstream f(path);
   if (!f) throw std::runtime_error("key file " + path + ": cannot be read");
@@ -74,14 +75,15 @@ KeyRing LoadKeyFile(const std::string& path) {
     std::string id_text, hex, extra;
     if (!(in >> id_text)) continue;
     auto fail = [&](const std::string& what) {
-      throw std::runtime_error("key file " + path + ": line " + std::to_string(number) + ": " + what +
-                               "; expected '<key id 0-4294967295> <64 hex digits>'");
+      throw std::runtime_error("key file " + path + ": line " + std::to_string(number) + ": " +
+                               what + "; expected '<key id 0-4294967295> <64 hex digits>'");
     };
     if (!(in >> hex) || (in >> extra)) fail("not two fields");
     char* end = nullptr;
     errno = 0;
     const unsigned long long id = std::strtoull(id_text.c_str(), &end, 10);
-    if (errno != 0 || *end != '\0' || id > 0xFFFFFFFFULL || id_text[0] == '-') fail("key id '" + id_text + "'");
+    if (errno != 0 || *end != '\0' || id > 0xFFFFFFFFULL || id_text[0] == '-')
+      fail("key id '" + id_text + "'");
     if (hex.size() != 2 * kKeyBytes) fail("a key of " + std::to_string(hex.size()) + " hex digits");
     BusKey k;
     k.id = static_cast<std::uint32_t>(id);
@@ -93,11 +95,13 @@ KeyRing LoadKeyFile(const std::string& path) {
     keys.push_back(k);
   }
   if (keys.empty() || keys.size() > 2) {
-    throw std::runtime_error("key file " + path + ": " + std::to_string(keys.size()) +
-                             " keys; expected the current key, optionally followed by the previous one");
+    throw std::runtime_error(
+        "key file " + path + ": " + std::to_string(keys.size()) +
+        " keys; expected the current key, optionally followed by the previous one");
   }
   if (keys.size() == 2 && keys[0].id == keys[1].id) {
-    throw std::runtime_error("key file " + path + ": the current and the previous key have the same id " +
+    throw std::runtime_error("key file " + path +
+                             ": the current and the previous key have the same id " +
                              std::to_string(keys[0].id) + "; expected different ids");
   }
   KeyRing ring;
@@ -110,7 +114,8 @@ void WriteNewKeyFile(const std::string& path, std::uint32_t key_id) {
   InitSodium();
   std::array<std::uint8_t, kKeyBytes> key{};
   randombytes_buf(key.data(), key.size());
-  std::string text = "# cdi bus key (docs/guides/security.md): <key id> <key, hex>\n" + std::to_string(key_id) + " ";
+  std::string text = "# cdi bus key (docs/guides/security.md): <key id> <key, hex>\n" +
+                     std::to_string(key_id) + " ";
   static const char kHex[] = "0123456789abcdef";
   for (std::uint8_t b : key) {
     text += kHex[b >> 4];
@@ -126,14 +131,15 @@ void WriteNewKeyFile(const std::string& path, std::uint32_t key_id) {
   if (!ok) throw std::runtime_error("key file " + path + ": write failed");
 }
 
-void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data, std::size_t size,
-                std::uint8_t tag[kTagBytes]) {
+void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data,
+                std::size_t size, std::uint8_t tag[kTagBytes]) {
   crypto_generichash_state st;
   crypto_generichash_init(&st, key.bytes.data(), key.bytes.size(), kTagBytes);
   std::uint8_t len[4];
   PutBe(len, channel.size(), 4);
   crypto_generichash_update(&st, len, sizeof(len));
-  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()), channel.size());
+  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()),
+                            channel.size());
   crypto_generichash_update(&st, data, size);
   crypto_generichash_final(&st, tag, kTagBytes);
 }
@@ -153,7 +159,8 @@ void KeyedHash::Tag(const std::string& channel, const std::uint8_t* data, std::s
   std::uint8_t len[4];
   PutBe(len, channel.size(), 4);
   crypto_generichash_update(&st, len, sizeof(len));
-  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()), channel.size());
+  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()),
+                            channel.size());
   crypto_generichash_update(&st, data, size);
   crypto_generichash_final(&st, tag, kTagBytes);
 }
@@ -172,17 +179,18 @@ bool ParseTrailer(const std::uint8_t* data, std::size_t size, TrailerFields* f) 
 
 std::uint64_t NewSessionId() {
   InitSodium();
-  const auto us = static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
+  const auto us =
+      static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                     std::chrono::system_clock::now().time_since_epoch())
+                                     .count());
   return (us << 12) | (randombytes_random() & 0xFFFU);
 }
 
 Signer::Signer(const KeyRing& keys, const std::string& sender, std::uint64_t session)
     : key_(keys.current), hash_(keys.current), session_(session) {
   if (sender.empty() || sender.size() > kSenderBytes) {
-    throw std::invalid_argument("sender id '" + sender + "': expected 1 to " + std::to_string(kSenderBytes) +
-                                " characters");
+    throw std::invalid_argument("sender id '" + sender + "': expected 1 to " +
+                                std::to_string(kSenderBytes) + " characters");
   }
   std::memcpy(sender_.data(), sender.data(), sender.size());
 }
@@ -199,30 +207,48 @@ void Signer::Sign(const std::string& channel, std::uint8_t* bytes, std::size_t s
 
 const char* AuthResultName(AuthResult r) {
   switch (r) {
-    case AuthResult::kAccepted: return "accepted";
-    case AuthResult::kUnsigned: return "unsigned";
-    case AuthResult::kBadMac: return "bad MAC";
-    case AuthResult::kReplay: return "replay";
-    case AuthResult::kUnknownSender: return "unknown sender";
-    case AuthResult::kNotPermitted: return "not permitted";
+    case AuthResult::kAccepted:
+      return "accepted";
+    case AuthResult::kUnsigned:
+      return "unsigned";
+    case AuthResult::kBadMac:
+      return "bad MAC";
+    case AuthResult::kReplay:
+      return "replay";
+    case AuthResult::kUnknownSender:
+      return "unknown sender";
+    case AuthResult::kNotPermitted:
+      return "not permitted";
   }
   return "?";
 }
 
 void AuthCounts::Count(AuthResult r) {
   switch (r) {
-    case AuthResult::kAccepted: return;
-    case AuthResult::kUnsigned: ++unsigned_datagrams; return;
-    case AuthResult::kBadMac: ++bad_mac; return;
-    case AuthResult::kReplay: ++replay; return;
-    case AuthResult::kUnknownSender: ++unknown_sender; return;
-    case AuthResult::kNotPermitted: ++not_permitted; return;
+    case AuthResult::kAccepted:
+      return;
+    case AuthResult::kUnsigned:
+      ++unsigned_datagrams;
+      return;
+    case AuthResult::kBadMac:
+      ++bad_mac;
+      return;
+    case AuthResult::kReplay:
+      ++replay;
+      return;
+    case AuthResult::kUnknownSender:
+      ++unknown_sender;
+      return;
+    case AuthResult::kNotPermitted:
+      ++not_permitted;
+      return;
   }
 }
 
 namespace {
-const char* const kBases[] = {channels::kArmState,       channels::kArmCommand,     channels::kGroundTruth,
-                              channels::kObserverStatus, channels::kCollisionEvent, channels::kReactionStatus,
+const char* const kBases[] = {channels::kArmState,       channels::kArmCommand,
+                              channels::kGroundTruth,    channels::kObserverStatus,
+                              channels::kCollisionEvent, channels::kReactionStatus,
                               channels::kHealth,         channels::kOperator};
 bool Suffixable(const std::string& base) {
   return base == channels::kObserverStatus || base == channels::kCollisionEvent;
@@ -241,7 +267,8 @@ Permissions Permissions::Load(const std::string& path) {
     Entry e;
     e.process = n.GetString("process");
     if (e.process.empty() || e.process.size() > kSenderBytes) {
-      n.Fail("process", e.process, "a process name of 1 to " + std::to_string(kSenderBytes) + " characters");
+      n.Fail("process", e.process,
+             "a process name of 1 to " + std::to_string(kSenderBytes) + " characters");
     }
     for (const Entry& other : p.entries_) {
       if (other.process == e.process) n.Fail("process", e.process, "each process listed once");
@@ -293,8 +320,8 @@ bool Permissions::May(const char* sender, const std::string& base) const {
     if (e.process != sender) continue;
     for (const Rule& r : e.rules) {
       if (!r.suffixed && base == r.channel) return true;
-      if (r.suffixed && base.size() > r.channel.size() + 1 && base.compare(0, r.channel.size(), r.channel) == 0 &&
-          base[r.channel.size()] == '_') {
+      if (r.suffixed && base.size() > r.channel.size() + 1 &&
+          base.compare(0, r.channel.size(), r.channel) == 0 && base[r.channel.size()] == '_') {
         return true;
       }
     }
@@ -306,8 +333,12 @@ Permissions LoadPermissions(const BusSecurity& s) {
   return s.permissions.empty() ? Permissions::Defaults() : Permissions::Load(s.permissions);
 }
 
-Verifier::Verifier(std::optional<KeyRing> keys, Permissions permissions, std::string prefix, bool insecure)
-    : keys_(std::move(keys)), permissions_(std::move(permissions)), prefix_(std::move(prefix)), insecure_(insecure) {
+Verifier::Verifier(std::optional<KeyRing> keys, Permissions permissions, std::string prefix,
+                   bool insecure)
+    : keys_(std::move(keys)),
+      permissions_(std::move(permissions)),
+      prefix_(std::move(prefix)),
+      insecure_(insecure) {
   InitSodium();
   if (keys_) current_hash_.emplace(keys_->current);
   if (keys_ && keys_->previous) previous_hash_.emplace(*keys_->previous);
@@ -333,14 +364,15 @@ AuthResult Verifier::Refuse(AuthResult r, double now) {
   return r;
 }
 
-AuthResult Verifier::Authentic(const std::string& channel, const std::uint8_t* data, std::size_t size,
-                               TrailerFields* f, std::size_t* payload) {
+AuthResult Verifier::Authentic(const std::string& channel, const std::uint8_t* data,
+                               std::size_t size, TrailerFields* f, std::size_t* payload) {
   if (!ParseTrailer(data, size, f)) {
     *payload = size;
     return insecure_ ? AuthResult::kAccepted : AuthResult::kUnsigned;
   }
   *payload = size - kTrailerBytes;
-  if (!keys_) return AuthResult::kAccepted;  // insecure, no key: a cdi trailer is stripped unchecked
+  if (!keys_)
+    return AuthResult::kAccepted;  // insecure, no key: a cdi trailer is stripped unchecked
   const KeyedHash* hash = nullptr;
   if (f->key_id == keys_->current.id) hash = &*current_hash_;
   if (keys_->previous && f->key_id == keys_->previous->id) hash = &*previous_hash_;
@@ -417,7 +449,8 @@ AuthResult Verifier::Fresh(const TrailerFields& f, const std::string& channel) {
       st.seen.fill(0);
     } else {
       // Shift the window by `shift` bits (bit i of word w is highest − 64 w − i).
-      const std::size_t words = static_cast<std::size_t>(shift / 64), bits = static_cast<std::size_t>(shift % 64);
+      const std::size_t words = static_cast<std::size_t>(shift / 64),
+                        bits = static_cast<std::size_t>(shift % 64);
       for (std::size_t w = st.seen.size(); w-- > 0;) {
         std::uint64_t v = w >= words ? st.seen[w - words] << bits : 0;
         if (bits != 0 && w >= words + 1) v |= st.seen[w - words - 1] >> (64 - bits);

@@ -67,8 +67,8 @@ KeyRing LoadKeyFile(const std::string& path);
 void WriteNewKeyFile(const std::string& path, std::uint32_t key_id = 1);
 
 /// The tag of `data[0, size)` sent on `channel` under `key`.
-void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data, std::size_t size,
-                std::uint8_t tag[kTagBytes]);
+void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data,
+                std::size_t size, std::uint8_t tag[kTagBytes]);
 
 /// A key's hash state with the key block already absorbed: a tag from it
 /// costs one compression less than ComputeTag (the 1 kHz loop's path).
@@ -76,7 +76,8 @@ class KeyedHash {
  public:
   explicit KeyedHash(const BusKey& key);
   /// As ComputeTag(key, channel, data, size, tag). No allocation.
-  void Tag(const std::string& channel, const std::uint8_t* data, std::size_t size, std::uint8_t tag[kTagBytes]) const;
+  void Tag(const std::string& channel, const std::uint8_t* data, std::size_t size,
+           std::uint8_t tag[kTagBytes]) const;
 
  private:
   alignas(64) unsigned char state_[384];  // crypto_generichash_state (static_assert in auth.cc)
@@ -127,9 +128,9 @@ class Signer {
 /// Why a datagram was refused (or kAccepted).
 enum class AuthResult {
   kAccepted,
-  kUnsigned,       ///< no trailer (not from a cdi publisher, or too short)
-  kBadMac,         ///< the tag does not match under any key held: forged, corrupted, another deployment's
-  kReplay,         ///< seen before, older than the window, or from an older session of its sender
+  kUnsigned,  ///< no trailer (not from a cdi publisher, or too short)
+  kBadMac,  ///< the tag does not match under any key held: forged, corrupted, another deployment's
+  kReplay,  ///< seen before, older than the window, or from an older session of its sender
   kUnknownSender,  ///< a valid tag, but the sender is not in the permission table
   kNotPermitted,   ///< a valid tag from a known sender that may not publish on this channel
 };
@@ -137,10 +138,13 @@ const char* AuthResultName(AuthResult r);
 
 /// Refusals by cause, and what insecure mode let through unsigned.
 struct AuthCounts {
-  std::int64_t unsigned_datagrams = 0, bad_mac = 0, replay = 0, unknown_sender = 0, not_permitted = 0;
+  std::int64_t unsigned_datagrams = 0, bad_mac = 0, replay = 0, unknown_sender = 0,
+               not_permitted = 0;
   std::int64_t accepted_unsigned = 0;  ///< insecure mode only
   void Count(AuthResult r);
-  std::int64_t refused() const { return unsigned_datagrams + bad_mac + replay + unknown_sender + not_permitted; }
+  std::int64_t refused() const {
+    return unsigned_datagrams + bad_mac + replay + unknown_sender + not_permitted;
+  }
 };
 
 /// Which process may publish which channel (config/security/permissions.yaml).
@@ -184,8 +188,8 @@ class Verifier {
   /// Checks `data[0, size)` received on `channel`; on kAccepted `*payload` is
   /// the size of its LCM encoding (the trailer, if any, follows). Counts refusals.
   /// @param now monotonic time [s], for the burst alarm
-  AuthResult Check(const std::string& channel, const std::uint8_t* data, std::size_t size, std::size_t* payload,
-                   double now);
+  AuthResult Check(const std::string& channel, const std::uint8_t* data, std::size_t size,
+                   std::size_t* payload, double now);
 
   /// Checks tag, sender and permission only, not freshness (a log check
   /// judges that over the whole file); fills `fields` and `*payload`.

@@ -1,8 +1,10 @@
 #pragma once
 /// @file
 /// One cdi process's LCM endpoint: prefixed channels, an allocation-free
-/// publisher (encodes into a reused buffer), the periodic cdi.health_t with
-/// the process's counters, and the ready handshake with its peers.
+/// publisher (encodes into a reused buffer), the authenticated bus (auth.h:
+/// it signs every datagram it publishes and checks every one it receives
+/// before a handler sees it), the periodic cdi.health_t with the process's
+/// counters, and the ready handshake with its peers.
 
 #include <lcm/lcm-cpp.hpp>
 
