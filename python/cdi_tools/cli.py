@@ -89,6 +89,8 @@ def main():
     cl.add_argument("--hosts", type=int, default=1)
     cl.add_argument("--traffic", default="by-need", choices=["by-need", "shared"])
     cl.add_argument("--faults", default=None, help="fault plan YAML (config/faults/)")
+    cl.add_argument("--key-file", default=None,
+                    help="an operator-installed bus key (mode 0600; default: a fresh key per run, <log>.key)")
     cl.add_argument("--insecure", action="store_true",
                     help="an unsigned bus, for third-party LCM tools (docs/guides/security.md): loud, and reported")
     fa = sub.add_parser("faults", help="the closed loop under fault plans, beside the lossless run")
@@ -152,7 +154,8 @@ def main():
                 log, wall = closed_loop.run(args.out, arm, args.scenario, sensor=args.sensor,
                                             prefix=args.prefix, url=args.lcm_url, mode=args.mode,
                                             log_name=f"closed_loop_{name}.lcm", hosts=args.hosts,
-                                            traffic=args.traffic, faults=args.faults, insecure=args.insecure)
+                                            traffic=args.traffic, faults=args.faults, insecure=args.insecure,
+                                            key_file=args.key_file)
             except launcher.Interrupted:
                 raise
             except launcher.ProcessFailed as e:

@@ -9,13 +9,14 @@ from . import auth, launcher, logs
 
 def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,
         prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm", mode="lockstep", traffic="by-need",
-        extra=(), hosts=1, faults=None, insecure=False):
+        extra=(), hosts=1, faults=None, insecure=False, key_file=None):
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
     seconds). The launcher places plant and reaction on the first CPU and
     the loggers on the last; `extra` goes to both processes. `insecure`:
-    the bus unsigned (docs/guides/security.md)."""
+    the bus unsigned; `key_file`: an operator-installed key instead of a
+    fresh one (docs/guides/security.md)."""
     with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name, traffic=traffic, hosts=hosts,
-                      faults=faults, insecure=insecure) as r:
+                      faults=faults, insecure=insecure, key_file=key_file) as r:
         r.start_logger()
         t0 = time.monotonic()
         r.start("reaction", launcher.reaction_argv(arm, scenario, extra=list(extra)))

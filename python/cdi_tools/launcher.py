@@ -93,7 +93,10 @@ class Run:
         # processes by path.
         # Insecure: no key at all (bare LCM both ways, for third-party tools).
         self.insecure = insecure
-        self.key_file = None if insecure else auth.prepare_run_key(os.path.join(out_dir, log_name), key_file)
+        try:
+            self.key_file = None if insecure else auth.prepare_run_key(os.path.join(out_dir, log_name), key_file)
+        except (auth.KeyFileError, OSError) as e:
+            raise ProcessFailed(str(e)) from None
         if insecure and os.path.lexists(auth.run_key_path(os.path.join(out_dir, log_name))):
             os.remove(auth.run_key_path(os.path.join(out_dir, log_name)))  # a previous run's: not this log's
         self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table

@@ -177,7 +177,7 @@ class Security(unittest.TestCase):
                            cwd=paths.REPO)
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("no --key-file", r.stderr)
-        with self.assertRaises(auth.KeyFileError):
+        with self.assertRaisesRegex(launcher.ProcessFailed, "mode 0644 lets group or others access it"):
             launcher.Run(os.path.join(self.out, "open"), key_file=key)
 
 
