@@ -110,6 +110,25 @@ KeyRing LoadKeyFile(const std::string& path) {
   return ring;
 }
 
+KeyRing DeriveRunKeys(const KeyRing& keys, const std::string& run_id) {
+  if (run_id.empty() || run_id.size() > 64) {
+    throw std::invalid_argument("run id '" + run_id + "': expected 1 to 64 characters");
+  }
+  InitSodium();
+  const std::string msg = "cdi run key " + run_id;
+  auto derive = [&msg](const BusKey& k) {
+    BusKey d;
+    d.id = k.id;
+    crypto_generichash(d.bytes.data(), d.bytes.size(), reinterpret_cast<const unsigned char*>(msg.data()),
+                       msg.size(), k.bytes.data(), k.bytes.size());
+    return d;
+  };
+  KeyRing out;
+  out.current = derive(keys.current);
+  if (keys.previous) out.previous = derive(*keys.previous);
+  return out;
+}
+
 void WriteNewKeyFile(const std::string& path, std::uint32_t key_id) {
   InitSodium();
   std::array<std::uint8_t, kKeyBytes> key{};

@@ -45,7 +45,8 @@ std::optional<KeyRing> KeysOf(const BusSecurity& s) {
     }
     return std::nullopt;
   }
-  return LoadKeyFile(s.key_file);
+  const KeyRing keys = LoadKeyFile(s.key_file);
+  return s.run_id.empty() ? keys : DeriveRunKeys(keys, s.run_id);
 }
 }  // namespace
 

@@ -56,6 +56,24 @@ TEST(Auth, TheTagIsKeyedBlake2bAsPythonsHashlibComputesIt) {
             "5440ffe9012ae49dcbb48f3df2f04f8cb342c62d24efb8af4ae279fbc341075c");
 }
 
+TEST(Auth, RunKeysAreDerivedAsPythonDerivesThemAndSeparateRuns) {
+  // test_security.py derives the same with hashlib.blake2b.
+  const KeyRing run = DeriveRunKeys(Key(7, 0), "run-1");
+  EXPECT_EQ(run.current.id, 7U);
+  EXPECT_EQ(Hex(run.current.bytes.data(), kKeyBytes),
+            "2360aa9245631ba4603b04e262b6e1a189aefd18cd342893f39678cb38c2d440");
+  // A datagram of run 1 does not authenticate in run 2 under the same installed key.
+  Signer s(run, "plant", 5);
+  std::vector<std::uint8_t> d = Datagram({1, 2});
+  s.Sign("ARM_STATE", d.data(), d.size());
+  Verifier other(DeriveRunKeys(Key(7, 0), "run-2"), Permissions::Defaults(), "", false);
+  Verifier same(run, Permissions::Defaults(), "", false);
+  std::size_t payload = 0;
+  EXPECT_EQ(other.Check("ARM_STATE", d.data(), d.size(), &payload, 0.0), AuthResult::kBadMac);
+  EXPECT_EQ(same.Check("ARM_STATE", d.data(), d.size(), &payload, 0.0), AuthResult::kAccepted);
+  EXPECT_THROW(DeriveRunKeys(Key(7, 0), ""), std::invalid_argument);
+}
+
 TEST(Auth, AcceptsOnceAndRefusesEachForgeryByCause) {
   const KeyRing key = Key(1, 0);
   Verifier v(key, Permissions::Defaults(), "p/", false);

@@ -83,6 +83,28 @@ def load_key_file(path: str) -> KeyRing:
     return ring
 
 
+def derive_run_keys(keys: KeyRing, run_id: str) -> KeyRing:
+    """The keys of one run under an installed key file (DeriveRunKeys in auth.h)."""
+    if not 1 <= len(run_id) <= 64:
+        raise ValueError(f"run id '{run_id}': expected 1 to 64 characters")
+
+    def derive(k: bytes) -> bytes:
+        return hashlib.blake2b(b"cdi run key " + run_id.encode(), key=k, digest_size=KEY_BYTES).digest()
+    return KeyRing(keys.current_id, derive(keys.current), keys.previous_id,
+                   derive(keys.previous) if keys.previous is not None else None)
+
+
+def write_keys(path: str, keys: KeyRing) -> str:
+    """Writes `keys` (current, then previous) to `path`, created 0600; never overwrites."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w") as f:
+        f.write("# cdi bus key (docs/guides/security.md): <key id> <key, hex>\n")
+        f.write(f"{keys.current_id} {keys.current.hex()}\n")
+        if keys.previous is not None:
+            f.write(f"{keys.previous_id} {keys.previous.hex()}\n")
+    return path
+
+
 def write_key_file(path: str, key_id: int = 1, key: Optional[bytes] = None) -> str:
     """Writes a fresh random key (or `key`) to `path`, created 0600; never overwrites."""
     key = secrets.token_bytes(KEY_BYTES) if key is None else key
@@ -97,18 +119,22 @@ def run_key_path(log_path: str) -> str:
     return os.path.abspath(log_path) + ".key"
 
 
-def prepare_run_key(log_path: str, key_file: Optional[str] = None) -> str:
-    """The key file of the run that writes `log_path`: `key_file` (an
-    operator-installed one; checked) or a fresh key at run_key_path(log_path)
+def prepare_run_key(log_path: str, key_file: Optional[str] = None) -> tuple[str, Optional[str]]:
+    """(key file for the processes, run id or None) of the run that writes
+    `log_path`. Without `key_file`: a fresh key at run_key_path(log_path)
     (0600; a previous run's key there is replaced, so its datagrams no longer
-    authenticate)."""
-    if key_file:
-        load_key_file(key_file)
-        return os.path.abspath(key_file)
+    authenticate). With an operator-installed `key_file` (checked): that file
+    and a fresh random run id, from which every process derives the run's
+    keys (derive_run_keys); the derived keys are written to
+    run_key_path(log_path), so the log verifies later without the installed key."""
     path = run_key_path(log_path)
     if os.path.lexists(path):
         os.remove(path)
-    return write_key_file(path)
+    if key_file:
+        run_id = secrets.token_hex(16)
+        write_keys(path, derive_run_keys(load_key_file(key_file), run_id))
+        return os.path.abspath(key_file), run_id
+    return write_key_file(path), None
 
 
 def tag(key: bytes, channel: str, data: bytes) -> bytes:

@@ -116,7 +116,8 @@ def auth_cost(out, repeats):
                 j = json.load(f)
             rows.append({"bus": name, "repeat": rep, "loop_rate": 10.0 / j["loop_s"],
                          "publish_us": j["publish_s"] / 10000 * 1e6})
-    micro = subprocess.run([os.path.join(paths.BUILD, "bench", "cdi-bench-auth"), "200000"], capture_output=True, text=True)
+    micro = subprocess.run([os.path.join(paths.BUILD, "bench", "cdi-bench-auth"), "200000"], capture_output=True,
+                           text=True)
     return rows, micro.stdout.strip() or micro.stderr.strip()
 
 

@@ -93,14 +93,18 @@ class Run:
         # processes by path.
         # Insecure: no key at all (bare LCM both ways, for third-party tools).
         self.insecure = insecure
+        # With an installed key file, the run's keys derive from it and a
+        # fresh run id (--run-id): no other run's datagrams authenticate.
+        self.key_file, self.run_id = None, None
         try:
-            self.key_file = None if insecure else auth.prepare_run_key(os.path.join(out_dir, log_name), key_file)
+            if not insecure:
+                self.key_file, self.run_id = auth.prepare_run_key(os.path.join(out_dir, log_name), key_file)
         except (auth.KeyFileError, OSError) as e:
             raise ProcessFailed(str(e)) from None
         if insecure and os.path.lexists(auth.run_key_path(os.path.join(out_dir, log_name))):
             os.remove(auth.run_key_path(os.path.join(out_dir, log_name)))  # a previous run's: not this log's
         self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table
-        self.keys = None if insecure else auth.load_key_file(self.key_file)
+        self.keys = None if insecure else auth.load_key_file(auth.run_key_path(os.path.join(out_dir, log_name)))
         self.signer = None if insecure else auth.Signer(self.keys, "launcher")
         self.verifier = auth.Verifier(self.keys, prefix, insecure=insecure)
         self.health_msgs = {}  # process -> last authenticated cdi.health_t
@@ -382,6 +386,7 @@ class Run:
         if name in CDI_PROCESSES:
             extra += ["--traffic", self.traffic] + (["--insecure"] if self.insecure else ["--key-file", self.key_file])
             extra += ["--permissions", self.permissions] if self.permissions else []
+            extra += ["--run-id", self.run_id] if self.run_id else []
             if self.loop_cpu is not None and "--cpu" not in argv:
                 extra += ["--cpu", str(self.loop_cpu)]
             if self.idle_polling and "--cpu-dma-latency" not in argv:

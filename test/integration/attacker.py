@@ -73,7 +73,8 @@ def main():
             t = auth.parse_trailer(data)
             if c == "ARM_STATE":
                 state["step"] = cdi.arm_state_t.decode(data).step
-            if c.startswith("OBSERVER_STATUS") and t and (not observer_sessions or observer_sessions[-1][0] != t.session):
+            new_session = t and (not observer_sessions or observer_sessions[-1][0] != t.session)
+            if c.startswith("OBSERVER_STATUS") and new_session:
                 observer_sessions.append((t.session, []))
             if c.startswith("OBSERVER_STATUS") and t:
                 observer_sessions[-1][1].append(data)

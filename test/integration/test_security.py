@@ -60,7 +60,7 @@ class Security(unittest.TestCase):
         cls.other_key = auth.write_key_file(os.path.join(cls.out, "other-deployment.key"))
 
     def run_closed_loop(self, name, attacker_args=None, mode="lockstep", hosts=1, faults_plan=None,
-                        scenario=faults.SCENARIO, duration=6.5):
+                        scenario=faults.SCENARIO, duration=6.5, key_file=None):
         """The observer, the reaction following it and the plant, recorded;
         with attacker_args, attacker.py runs beside them (its own host with
         hosts > 1). Returns (log, codes, sent or None, run)."""
@@ -69,7 +69,8 @@ class Security(unittest.TestCase):
         url = support.url(self.port)
         plant_x = [] if mode == "lockstep" else ["--command-timeout", "0.4"]
         reaction_x = [] if mode == "lockstep" else ["--state-timeout", "0.2", "--observer-timeout", "0.2"]
-        with launcher.Run(self.out, url=url, log_name=f"{name}.lcm", hosts=hosts, faults=faults_plan) as r:
+        with launcher.Run(self.out, url=url, log_name=f"{name}.lcm", hosts=hosts, faults=faults_plan,
+                          key_file=key_file) as r:
             r.exits_judged_by_caller = faults_plan is not None
             r.start_logger()
             r.start("observer", launcher.observer_argv(faults.ARM, [faults.OBSERVER], [th]))
@@ -147,6 +148,22 @@ class Security(unittest.TestCase):
             self.assertEqual(h.rejected_bad_mac, want["bad_mac"], p)
             self.assertEqual(h.rejected_replay, want["replay"], p)
 
+    def test_an_installed_key_still_refuses_the_previous_runs_datagrams(self):
+        # One operator key for both runs: each run derives its own keys from it and a fresh run id.
+        installed = auth.write_key_file(os.path.join(self.out, "installed.key"))
+        first, codes, _, _ = self.run_closed_loop("installed_1", duration=1.0, key_file=installed)
+        self.assertEqual(codes, {"plant": 0, "observer": 0, "reaction": 0})
+        path, codes, sent, _ = self.run_closed_loop("installed_2", duration=2.0, key_file=installed,
+                                                    attacker_args=["--at-step", "300", "--previous-log", first])
+        self.assertEqual(codes["attacker"], 0, sent)
+        log = logs.read(path)  # verified with the run's derived keys, <log>.key
+        self.assertEqual(len(logs.messages(log, "ARM_STATE")), 2001)
+        for p in ("plant", "observer", "reaction"):
+            h = logs.last_health(log, p)
+            self.assertEqual({c: getattr(h, f) for c, f in CAUSES.items()}, expected(sent["sent"], p), p)
+        # The previous run's datagrams were among them, each one refused as a bad MAC.
+        self.assertEqual(sent["sent"]["HEALTH"], {"bad_mac": 10})
+
     def test_restarted_observer_rejoins_and_its_old_datagrams_are_refused(self):
         plan = os.path.join(self.out, "restart_observer.yaml")
         with open(plan, "w") as f:
@@ -191,6 +208,9 @@ class WireFormat(unittest.TestCase):
         self.assertEqual(d[3:43].hex(), "43444901" "00000001" "706c616e740000000000000000000000"
                          "0123456789abcdef" "0000000000000001")
         self.assertEqual(d[43:].hex(), "5440ffe9012ae49dcbb48f3df2f04f8cb342c62d24efb8af4ae279fbc341075c")
+        run = auth.derive_run_keys(auth.KeyRing(7, bytes(range(32))), "run-1")  # as DeriveRunKeys
+        self.assertEqual((run.current_id, run.current.hex()),
+                         (7, "2360aa9245631ba4603b04e262b6e1a189aefd18cd342893f39678cb38c2d440"))
         v = auth.Verifier(auth.KeyRing(1, bytes(range(32))))
         self.assertEqual(v.check("ARM_STATE", d), ("accepted", bytes([1, 2, 3])))
         self.assertEqual(v.check("ARM_STATE", d)[0], "replay")

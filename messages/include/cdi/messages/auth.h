@@ -61,6 +61,14 @@ struct KeyRing {
 ///         or the file's mode when group or others may access it
 KeyRing LoadKeyFile(const std::string& path);
 
+/// The keys of one run of a deployment: each key replaced by keyed
+/// BLAKE2b-256 under it of "cdi run key " + `run_id` (ids kept). A run id
+/// is public (cdi-run makes a random one per run and passes --run-id);
+/// datagrams of another run do not authenticate, even under one installed key.
+/// @param run_id 1 to 64 characters
+/// @throws std::invalid_argument for an empty or longer run id
+KeyRing DeriveRunKeys(const KeyRing& keys, const std::string& run_id);
+
 /// Writes a fresh random key (id `key_id`) to `path`, created with mode 0600;
 /// fails if the file exists.
 /// @throws std::runtime_error naming the file and the system's reason
@@ -247,6 +255,7 @@ class Verifier {
 struct BusSecurity {
   std::string key_file;     ///< "" = none (allowed only with insecure)
   std::string permissions;  ///< "" = Permissions::Defaults()
+  std::string run_id;       ///< "" = the key file's keys as they are; else DeriveRunKeys
   bool insecure = false;
 };
 
