@@ -119,8 +119,9 @@ KeyRing DeriveRunKeys(const KeyRing& keys, const std::string& run_id) {
   auto derive = [&msg](const BusKey& k) {
     BusKey d;
     d.id = k.id;
-    crypto_generichash(d.bytes.data(), d.bytes.size(), reinterpret_cast<const unsigned char*>(msg.data()),
-                       msg.size(), k.bytes.data(), k.bytes.size());
+    crypto_generichash(d.bytes.data(), d.bytes.size(),
+                       reinterpret_cast<const unsigned char*>(msg.data()), msg.size(),
+                       k.bytes.data(), k.bytes.size());
     return d;
   };
   KeyRing out;
