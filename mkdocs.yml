@@ -44,7 +44,7 @@ nav:
       - Bring your own robot (URDF): guides/own-robot.md
       - Planar arms (arm YAML): guides/robot.md
       - Use cdi in your project: guides/cmake-package.md
-      # guides/security.md joins here (bus security)
+      - Secure the bus: guides/security.md
   - Reference:
       - Apps: reference/apps.md
       - Configuration keys: reference/config.md
