@@ -1,5 +1,7 @@
 #include "cdi/model/chain_dynamics.h"
 
+#include "cdi/model/arm_dynamics.h"
+
 #include <cmath>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
@@ -293,20 +295,41 @@ Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data, c
 
 ChainDynamics::ChainDynamics(const SerialChain& chain)
     : model_(chain), data_(std::make_unique<ChainData>(model_)) {}
-ChainDynamics::ChainDynamics(const ArmModel& arm) : ChainDynamics(ToSerialChain(arm)) {}
+ChainDynamics::ChainDynamics(const ArmModel& arm) : ChainDynamics(ToSerialChain(arm)) {
+  planar_ = std::make_shared<const ArmModel>(arm);
+}
 ChainDynamics::ChainDynamics(const ChainDynamics& other)
-    : model_(other.model_), data_(std::make_unique<ChainData>(model_)) {}
+    : model_(other.model_), data_(std::make_unique<ChainData>(model_)), planar_(other.planar_) {}
 ChainDynamics& ChainDynamics::operator=(const ChainDynamics& other) {
   if (this != &other) {
     model_ = other.model_;
     data_ = std::make_unique<ChainData>(model_);
+    planar_ = other.planar_;
   }
   return *this;
 }
 ChainDynamics::~ChainDynamics() = default;
 
+JointMatrix ChainDynamics::MassMatrix(const JointVector& q) {
+  return planar_ ? cdi::MassMatrix(*planar_, q) : cdi::MassMatrix(model_, *data_, q);
+}
+
+JointVector ChainDynamics::CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd) {
+  return planar_ ? cdi::CoriolisTransposeTimesVelocity(*planar_, q, qd)
+                 : cdi::CoriolisTransposeTimesVelocity(model_, *data_, q, qd);
+}
+
+JointVector ChainDynamics::GravityTorque(const JointVector& q) {
+  return planar_ ? cdi::GravityTorque(*planar_, q) : cdi::GravityTorque(model_, *data_, q);
+}
+
+JointVector ChainDynamics::JointFrictionTorque(const JointVector& qd) const {
+  return planar_ ? cdi::JointFrictionTorque(*planar_, qd) : cdi::JointFrictionTorque(model_.chain(), qd);
+}
+
 JointVector ChainDynamics::TransmissionTorque(const JointVector& q, const JointVector& qd,
                                               const JointVector& theta, const JointVector& thetad) const {
+  if (planar_) return cdi::TransmissionTorque(*planar_, q, qd, theta, thetad);
   const SerialChain& c = model_.chain();
   JointVector tau = JointVector::Zero(c.num_joints());
   if (!c.flexible) return tau;

@@ -153,6 +153,31 @@ TEST_P(RandomChainTest, DefinitionsHold) {
 
 INSTANTIATE_TEST_SUITE_P(Joints, RandomChainTest, ::testing::Values(1, 3, 6, 7, 8));
 
+// A planar arm's ChainDynamics evaluates the closed forms, any other chain
+// Pinocchio; on the planar arm as a chain the two agree to rounding.
+TEST(ChainDynamicsTest, PlanarKernelAgreesWithPinocchio) {
+  for (const ArmModel& arm : {test::RigidArm(), test::FlexibleArm()}) {
+    ChainDynamics planar(arm), general(ToSerialChain(arm));
+    EXPECT_TRUE(planar.planar());
+    EXPECT_FALSE(general.planar());
+    ChainDynamics copy = planar;  // a copy keeps the kernel, with its own workspace
+    EXPECT_TRUE(copy.planar());
+    std::mt19937_64 rng(8);
+    for (int trial = 0; trial < 20; ++trial) {
+      const JointVector q = RandomJoints(rng, 2, 3.0), qd = RandomJoints(rng, 2, 2.0);
+      const JointVector th = q + RandomJoints(rng, 2, 0.01), thd = RandomJoints(rng, 2, 2.0);
+      EXPECT_LT(Rel(planar.MassMatrix(q), general.MassMatrix(q)), kRoundTol);
+      EXPECT_LT(Rel(planar.CoriolisTransposeTimesVelocity(q, qd), general.CoriolisTransposeTimesVelocity(q, qd)),
+                kRoundTol);
+      EXPECT_LT(Rel(planar.GravityTorque(q), general.GravityTorque(q)), kRoundTol);
+      EXPECT_LT(Rel(planar.JointFrictionTorque(qd), general.JointFrictionTorque(qd)), kRoundTol);
+      EXPECT_LT(Rel(planar.TransmissionTorque(q, qd, th, thd), general.TransmissionTorque(q, qd, th, thd)),
+                kRoundTol);
+      EXPECT_EQ(copy.MassMatrix(q), planar.MassMatrix(q));
+    }
+  }
+}
+
 TEST(ChainModelTest, CopiesShareTheModelAndEachDataIsIndependent) {
   std::mt19937_64 rng(3);
   const ChainModel a(test::RandomChain(rng, 7, false));

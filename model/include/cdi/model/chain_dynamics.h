@@ -150,11 +150,16 @@ Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data, c
 /// a controller) holds to evaluate the dynamics without allocating. Copies
 /// share the immutable model and get a fresh workspace, so each copy may
 /// run on its own thread; one object is not for two threads at once.
+///
+/// Built from a planar arm, the terms come from the planar closed forms
+/// (arm_dynamics.h), which equal Pinocchio's on the same chain to rounding
+/// (chain_dynamics_test) and keep every planar figure to the bit; built
+/// from any other chain, from Pinocchio.
 class ChainDynamics {
  public:
   /// @throws std::invalid_argument if the chain fails ValidateSerialChain
   explicit ChainDynamics(const SerialChain& chain);
-  /// The planar arm as a chain (ToSerialChain).
+  /// The planar arm: its closed forms, its chain ToSerialChain(arm).
   explicit ChainDynamics(const ArmModel& arm);
   ChainDynamics(const ChainDynamics& other);
   ChainDynamics& operator=(const ChainDynamics& other);
@@ -165,22 +170,19 @@ class ChainDynamics {
   const ChainModel& model() const { return model_; }
   const SerialChain& chain() const { return model_.chain(); }
   int num_joints() const { return model_.num_joints(); }
-  ChainData& data() { return *data_; }
+  /// True if built from a planar arm (the closed forms evaluate the terms).
+  bool planar() const { return planar_ != nullptr; }
 
   /// M(q) [kg·m²].
-  JointMatrix MassMatrix(const JointVector& q) { return cdi::MassMatrix(model_, *data_, q); }
+  JointMatrix MassMatrix(const JointVector& q);
   /// p = M(q) q̇ [N·m·s].
   JointVector Momentum(const JointVector& q, const JointVector& qd) { return MassMatrix(q) * qd; }
   /// Cᵀ(q,q̇) q̇ [N·m].
-  JointVector CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd) {
-    return cdi::CoriolisTransposeTimesVelocity(model_, *data_, q, qd);
-  }
+  JointVector CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd);
   /// g(q) [N·m].
-  JointVector GravityTorque(const JointVector& q) { return cdi::GravityTorque(model_, *data_, q); }
+  JointVector GravityTorque(const JointVector& q);
   /// τ_f(q̇) [N·m].
-  JointVector JointFrictionTorque(const JointVector& qd) const {
-    return cdi::JointFrictionTorque(model_.chain(), qd);
-  }
+  JointVector JointFrictionTorque(const JointVector& qd) const;
   /// K(θ − q) + D(θ̇ − q̇) [N·m] (zero for a rigid chain).
   JointVector TransmissionTorque(const JointVector& q, const JointVector& qd, const JointVector& theta,
                                  const JointVector& thetad) const;
@@ -188,6 +190,7 @@ class ChainDynamics {
  private:
   ChainModel model_;
   std::unique_ptr<ChainData> data_;
+  std::shared_ptr<const ArmModel> planar_;  // set for a planar arm
 };
 
 }  // namespace cdi
