@@ -151,7 +151,7 @@ TEST_P(RandomChainTest, DefinitionsHold) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Joints, RandomChainTest, ::testing::Values(1, 3, 6, 7, 8));
+INSTANTIATE_TEST_SUITE_P(Joints, RandomChainTest, ::testing::Values(1, 3, 6, 7));
 
 // A planar arm's ChainDynamics evaluates the closed forms, any other chain
 // Pinocchio; on the planar arm as a chain the two agree to rounding.

@@ -7,8 +7,12 @@
 
 namespace cdi {
 
-/// Largest number of joints any cdi arm may have.
-inline constexpr int kMaxJoints = 8;
+/// Largest number of joints any cdi arm may have: the 7 of the largest
+/// shipped arms (Panda, xArm7). It stays below Eigen's
+/// EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD (8): from that capacity on, Eigen
+/// takes its general matrix–vector kernel for these types, which rounds
+/// differently, and every figure of the planar arms moves in its last digits.
+inline constexpr int kMaxJoints = 7;
 
 /// Joint-space vector (angles [rad], velocities [rad/s], torques [N·m], ...).
 using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
