@@ -109,10 +109,15 @@ def poisson_upper95(k):
     lo, hi = 0.0, 10.0 + 10.0 * k
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        term, cdf = math.exp(-mid), 0.0
-        for i in range(k + 1):
-            cdf += term
-            term *= mid / (i + 1)
+        if mid < 700.0:
+            term, cdf = math.exp(-mid), 0.0
+            for i in range(k + 1):
+                cdf += term
+                term *= mid / (i + 1)
+        else:  # e^-mid underflows: sum the terms in log space
+            logs = [-mid + i * math.log(mid) - math.lgamma(i + 1) for i in range(k + 1)]
+            top = max(logs)
+            cdf = math.exp(top) * math.fsum(math.exp(v - top) for v in logs)
         lo, hi = (mid, hi) if cdf > 0.05 else (lo, mid)
     return 0.5 * (lo + hi)
 

@@ -114,3 +114,21 @@ class SweepTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class PoissonBoundTest(unittest.TestCase):
+    """The exact one-sided 95 % bound the reports print beside every rate."""
+
+    def test_small_counts_match_the_published_table(self) -> None:
+        from cdi_tools.sweep import poisson_upper95
+        # Garwood's table: 2.996, 4.744, 6.296 for 0, 1, 2 events.
+        for k, bound in [(0, 2.996), (1, 4.744), (2, 6.296)]:
+            self.assertAlmostEqual(poisson_upper95(k), bound, places=3)
+
+    def test_large_counts_keep_growing(self) -> None:
+        from cdi_tools.sweep import poisson_upper95
+        # Where e^-mu underflows the bound must still lie above the count,
+        # within 1 % of the normal approximation k + 1.645 sqrt(k) + 1.
+        for k in (745, 1000, 5000, 20000):
+            self.assertGreater(poisson_upper95(k), k)
+            self.assertAlmostEqual(poisson_upper95(k) / (k + 1.645 * k ** 0.5 + 1.0), 1.0, delta=0.01)
