@@ -43,6 +43,17 @@ target_compile_options(cdi_warnings INTERFACE
   $<$<BOOL:${CDI_STRICT_WARNINGS}>:-Werror>)
 
 include(GNUInstallDirs)
+# Installed apps find the wheels' shared libraries (Pinocchio's, in the venv's
+# cmeel.prefix) where they were linked from; CMake leaves paths inside the
+# source tree (the venv) out of the install RPATH by itself.
+get_target_property(cdi_pinocchio_lib pinocchio::pinocchio_default IMPORTED_LOCATION_RELEASE)
+if(NOT cdi_pinocchio_lib)
+  get_target_property(cdi_pinocchio_lib pinocchio::pinocchio_default IMPORTED_LOCATION_NOCONFIG)
+endif()
+if(cdi_pinocchio_lib)
+  get_filename_component(cdi_pinocchio_libdir "${cdi_pinocchio_lib}" DIRECTORY)
+  list(APPEND CMAKE_INSTALL_RPATH "${cdi_pinocchio_libdir}")
+endif()
 include(CMakePackageConfigHelpers)
 set(CDI_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/cdi)
 

@@ -32,11 +32,12 @@ target_link_libraries(cdi-sweep PRIVATE cdi::sweep CLI11::CLI11 cdi_warnings)
 target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --version on every app: the project() version. Installed apps keep finding
-# liblcm where it was linked from (the wheel in the venv): an install RPATH.
+# liblcm and Pinocchio where they were linked from (the wheels in the venv):
+# an install RPATH.
 get_target_property(_cdi_lcm_lib lcm LOCATION)
 get_filename_component(_cdi_lcm_libdir "${_cdi_lcm_lib}" DIRECTORY)
 foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference cdi-sweep cdi-import cdi-faults)
   target_compile_definitions(${app} PRIVATE CDI_VERSION="${PROJECT_VERSION}")
-  set_target_properties(${app} PROPERTIES INSTALL_RPATH "${_cdi_lcm_libdir}")
+  set_target_properties(${app} PROPERTIES INSTALL_RPATH "${_cdi_lcm_libdir};${CMAKE_INSTALL_RPATH}")
   install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()

@@ -116,7 +116,7 @@ def messages_page() -> str:
     out = [GENERATED, "# Messages\n",
            "The LCM message set, `lcmtypes/cdi/*.lcm`, generated for C++, Python and Java at build "
            "time. `utime` comes first and is simulation time, so two runs are bit-identical. On the "
-           "wire every datagram a cdi process sends is followed by the CRC-32 of its encoding "
+           "wire every datagram a cdi process sends is followed by its authentication trailer "
            "(see [Processes and channels](processes.md)).\n"]
     for path in sorted(glob.glob(os.path.join(REPO, "lcmtypes", "cdi", "*.lcm"))):
         with open(path, encoding="utf-8") as f:

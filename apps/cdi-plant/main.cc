@@ -14,7 +14,7 @@
 /// default) is as fast as the peers answer.
 /// In real time the timeout is also counted in control periods: that many
 /// consecutive steps without a command brake too (libfranka's lost cycles).
-/// Rejected commands (undecodable, bad wire checksum, wrong joint count,
+/// Rejected commands (undecodable, refused by the bus authentication, wrong joint count,
 /// non-finite, wrong step) are counted in HEALTH and never applied; a second
 /// copy of the command already applied is a duplicate, counted apart. No
 /// valid command for --command-timeout → FAULT: the plant brakes the joints
