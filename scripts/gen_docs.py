@@ -75,7 +75,10 @@ def help_text(argv: list[str], build: str) -> str:
     p = subprocess.run([name] + argv[1:], executable=argv[0], capture_output=True, text=True, env=env, cwd=REPO)
     if p.returncode != 0:
         raise SystemExit(f"gen_docs: '{' '.join(argv)}' exited {p.returncode}: {p.stderr.strip()}")
-    return p.stdout.rstrip().replace(REPO, "<repository>") + "\n"  # a default that is this checkout's path
+    # A default that is this checkout's path: CLI11 pads the column after it
+    # by the path's length (or wraps a long one), so that goes too: one space.
+    text = re.sub(re.escape(REPO) + r"(\S*)\s+", lambda m: "<repository>" + m.group(1) + " ", p.stdout.rstrip())
+    return text.replace(REPO, "<repository>") + "\n"
 
 
 def apps_page(build: str) -> str:
