@@ -294,43 +294,54 @@ Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data, c
 }
 
 ChainDynamics::ChainDynamics(const SerialChain& chain)
-    : model_(chain), data_(std::make_unique<ChainData>(model_)) {}
-ChainDynamics::ChainDynamics(const ArmModel& arm) : ChainDynamics(ToSerialChain(arm)) {
-  planar_ = std::make_shared<const ArmModel>(arm);
-}
+    : chain_(std::make_shared<const SerialChain>(chain)),
+      model_(std::make_shared<const ChainModel>(chain)),
+      data_(std::make_unique<ChainData>(*model_)) {}
+ChainDynamics::ChainDynamics(const ArmModel& arm)
+    : chain_(std::make_shared<const SerialChain>(ToSerialChain(arm))),
+      planar_(std::make_shared<const ArmModel>(arm)) {}
 ChainDynamics::ChainDynamics(const ChainDynamics& other)
-    : model_(other.model_), data_(std::make_unique<ChainData>(model_)), planar_(other.planar_) {}
+    : chain_(other.chain_),
+      model_(other.model_),
+      data_(other.model_ ? std::make_unique<ChainData>(*other.model_) : nullptr),
+      planar_(other.planar_) {}
 ChainDynamics& ChainDynamics::operator=(const ChainDynamics& other) {
   if (this != &other) {
+    chain_ = other.chain_;
     model_ = other.model_;
-    data_ = std::make_unique<ChainData>(model_);
+    data_ = other.model_ ? std::make_unique<ChainData>(*other.model_) : nullptr;
     planar_ = other.planar_;
   }
   return *this;
 }
 ChainDynamics::~ChainDynamics() = default;
 
+const ChainModel& ChainDynamics::model() const {
+  if (!model_) throw std::logic_error("ChainDynamics::model: a planar arm's dynamics have no Pinocchio model");
+  return *model_;
+}
+
 JointMatrix ChainDynamics::MassMatrix(const JointVector& q) {
-  return planar_ ? cdi::MassMatrix(*planar_, q) : cdi::MassMatrix(model_, *data_, q);
+  return planar_ ? cdi::MassMatrix(*planar_, q) : cdi::MassMatrix(*model_, *data_, q);
 }
 
 JointVector ChainDynamics::CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd) {
   return planar_ ? cdi::CoriolisTransposeTimesVelocity(*planar_, q, qd)
-                 : cdi::CoriolisTransposeTimesVelocity(model_, *data_, q, qd);
+                 : cdi::CoriolisTransposeTimesVelocity(*model_, *data_, q, qd);
 }
 
 JointVector ChainDynamics::GravityTorque(const JointVector& q) {
-  return planar_ ? cdi::GravityTorque(*planar_, q) : cdi::GravityTorque(model_, *data_, q);
+  return planar_ ? cdi::GravityTorque(*planar_, q) : cdi::GravityTorque(*model_, *data_, q);
 }
 
 JointVector ChainDynamics::JointFrictionTorque(const JointVector& qd) const {
-  return planar_ ? cdi::JointFrictionTorque(*planar_, qd) : cdi::JointFrictionTorque(model_.chain(), qd);
+  return planar_ ? cdi::JointFrictionTorque(*planar_, qd) : cdi::JointFrictionTorque(*chain_, qd);
 }
 
 JointVector ChainDynamics::TransmissionTorque(const JointVector& q, const JointVector& qd,
                                               const JointVector& theta, const JointVector& thetad) const {
   if (planar_) return cdi::TransmissionTorque(*planar_, q, qd, theta, thetad);
-  const SerialChain& c = model_.chain();
+  const SerialChain& c = *chain_;
   JointVector tau = JointVector::Zero(c.num_joints());
   if (!c.flexible) return tau;
   for (int i = 0; i < c.num_joints(); ++i) {

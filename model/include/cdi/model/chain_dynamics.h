@@ -153,8 +153,8 @@ Eigen::MatrixXd JointTorqueRegressor(const ChainModel& model, ChainData& data, c
 ///
 /// Built from a planar arm, the terms come from the planar closed forms
 /// (arm_dynamics.h), which equal Pinocchio's on the same chain to rounding
-/// (chain_dynamics_test) and keep every planar figure to the bit; built
-/// from any other chain, from Pinocchio.
+/// (chain_dynamics_test) and keep every planar figure to the bit, and no
+/// Pinocchio object is made; built from any other chain, from Pinocchio.
 class ChainDynamics {
  public:
   /// @throws std::invalid_argument if the chain fails ValidateSerialChain
@@ -167,9 +167,11 @@ class ChainDynamics {
   ChainDynamics& operator=(ChainDynamics&&) noexcept = default;
   ~ChainDynamics();
 
-  const ChainModel& model() const { return model_; }
-  const SerialChain& chain() const { return model_.chain(); }
-  int num_joints() const { return model_.num_joints(); }
+  /// The Pinocchio model.
+  /// @throws std::logic_error for a planar arm, which has none (see planar())
+  const ChainModel& model() const;
+  const SerialChain& chain() const { return *chain_; }
+  int num_joints() const { return chain_->num_joints(); }
   /// True if built from a planar arm (the closed forms evaluate the terms).
   bool planar() const { return planar_ != nullptr; }
 
@@ -188,9 +190,10 @@ class ChainDynamics {
                                  const JointVector& thetad) const;
 
  private:
-  ChainModel model_;
-  std::unique_ptr<ChainData> data_;
-  std::shared_ptr<const ArmModel> planar_;  // set for a planar arm
+  std::shared_ptr<const SerialChain> chain_;
+  std::shared_ptr<const ChainModel> model_;  // none for a planar arm
+  std::unique_ptr<ChainData> data_;          // none for a planar arm
+  std::shared_ptr<const ArmModel> planar_;   // set for a planar arm
 };
 
 }  // namespace cdi
