@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     ClosedLoopSetup base;
     base.arm = LoadArmModel(Src("config/arms/" + std::string(arm) + ".yaml"));
     base.sensor = LoadSensorProfile(Src("config/sensors/realistic.yaml"));
-    base.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), 2);
+    base.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), base.arm);
     for (const char* o : names) base.observers.push_back(LoadObserverConfig(Src(std::string("config/observers/") + o + ".yaml"), 2));
     CalibrationSpec spec;
     spec.speeds = {2.0};
@@ -83,9 +83,9 @@ int main(int argc, char** argv) {
       std::vector<Eigen::VectorXd> delta;
       std::size_t onset = 0;
       for (std::size_t k = 0; k < forced.t.size(); ++k) {
-        Eigen::VectorXd d(s.arm.flexible ? 4 : 2);
+        Eigen::VectorXd d(s.arm.flexible() ? 4 : 2);
         d.head(2) = forced.q[k] - twin.q[k];
-        if (s.arm.flexible) d.tail(2) = forced.theta[k] - twin.theta[k];
+        if (s.arm.flexible()) d.tail(2) = forced.theta[k] - twin.theta[k];
         delta.push_back(d);
         if (onset == 0 && forced.force_link[k] >= 0) onset = k;
       }

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <string>
 
+#include "cdi/plant/simbody_arm.h"
 #include "cdi/sim/calibration.h"
 
 using namespace cdi;
@@ -25,7 +26,7 @@ ClosedLoopSetup Base(const std::string& arm, const std::string& sensor) {
   ClosedLoopSetup s;
   s.arm = LoadArmModel(Src("config/arms/" + arm + ".yaml"));
   s.sensor = LoadSensorProfile(Src("config/sensors/" + sensor + ".yaml"));
-  s.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), s.arm.num_joints());
+  s.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), s.arm);
   for (const char* o : kDetectors) {
     s.observers.push_back(LoadObserverConfig(Src(std::string("config/observers/") + o + ".yaml"), 2));
   }
@@ -41,7 +42,7 @@ int main(int, char** argv) {
     ClosedLoopSetup s = Base("rigid_2link", "ideal");
     s.scenario = LoadScenario(Src("config/scenarios/paper_case_a.yaml"), s.arm);
     s.observers.clear();
-    SimbodyArmPlant plant(s.arm, s.scenario.forces, s.plant);
+    SimbodyArmPlant plant(*s.arm.planar, s.scenario.forces, s.plant);
     std::printf("detector update cost (rigid arm, 10000 samples, best of 20 passes; issue target <= 2 us):\n");
     for (const char* name : kDetectors) {
       const ObserverConfig c = LoadObserverConfig(Src(std::string("config/observers/") + name + ".yaml"), 2);

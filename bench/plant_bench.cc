@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     const ArmModel arm = LoadArmModel(std::string(CDI_SOURCE_DIR) + "/config/arms/" + name + ".yaml");
     const Scenario sc = LoadScenario(std::string(CDI_SOURCE_DIR) + "/config/scenarios/paper_case_a.yaml", arm);
     const TrackingGains gains =
-        LoadTrackingGains(std::string(CDI_SOURCE_DIR) + "/config/controllers/tracking.yaml", arm.num_joints());
+        LoadTrackingGains(std::string(CDI_SOURCE_DIR) + "/config/controllers/tracking.yaml", arm);
     TrackingController controller(arm, sc.trajectory, gains);
     const ObserverConfig observer =
         LoadObserverConfig(std::string(CDI_SOURCE_DIR) + "/config/observers/second_order.yaml", arm.num_joints());

@@ -5,7 +5,7 @@
 # cdi::common), tinyxml2 and Pinocchio (private: the chains' dynamics,
 # chain_dynamics.h); no Simbody, no LCM.
 cdi_add_library(model
-  SOURCES src/arm_model.cc src/arm_dynamics.cc src/arm_parameters.cc src/trajectory.cc
+  SOURCES src/arm.cc src/arm_model.cc src/arm_dynamics.cc src/arm_parameters.cc src/trajectory.cc
           src/serial_chain.cc src/chain_dynamics.cc src/chain_motions.cc src/urdf.cc src/robot.cc
   PUBLIC_DEPS cdi::common Eigen3::Eigen
   PRIVATE_DEPS pinocchio::pinocchio_default tinyxml2::tinyxml2)

@@ -1,7 +1,8 @@
 # cdi::plant — the Simbody plant (rigid and flexible-joint arms), scenario
 # external forces, the sensor model. No LCM.
 cdi_add_library(plant
-  SOURCES src/scenario.cc src/sensor_model.cc src/simbody_arm.cc src/simbody_chain.cc src/arm_sensors.cc
+  SOURCES src/arm_plant.cc src/scenario.cc src/sensor_model.cc src/simbody_arm.cc src/simbody_chain.cc
+          src/arm_sensors.cc
   PUBLIC_DEPS cdi::model cdi::common
   PRIVATE_DEPS ${Simbody_LIBRARIES})
 target_include_directories(cdi_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})

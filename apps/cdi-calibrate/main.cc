@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
     s.arm = LoadArmModel(arm_path);
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
       s.sensor = LoadSensorProfile(sensor);
-      s.tracking = LoadTrackingGains(controller, s.arm.num_joints());
+      s.tracking = LoadTrackingGains(controller, s.arm);
     }
     s.observers = {LoadObserverConfig(observer, s.arm.num_joints())};
     Threshold th;

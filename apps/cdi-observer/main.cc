@@ -237,7 +237,7 @@ class ObserverProcess {
         c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()),
                          c.threshold.JointBandSigmas());
     Detection& d = c.detector.mutable_detection();
-    if (latched) d.force_estimate = EstimateDistalForce(c.observer.model(), x_.q, d.collision_link, r);
+    if (latched) d.force_estimate = c.observer.EstimateForce(x_.q, d.collision_link, r);
     cdi::observer_status_t& s = c.status;
     s.utime = SimUtime(x_.time);
     s.step = x_.step;
@@ -274,7 +274,7 @@ class ObserverProcess {
     Assign(d.first_exit_time, &e.first_exit_time);
     e.force_estimate_world[0] = d.force_estimate.x();
     e.force_estimate_world[1] = d.force_estimate.y();
-    e.force_estimate_world[2] = 0.0;
+    e.force_estimate_world[2] = d.force_estimate.z();
     node_.Publish(c.event_channel, e);
   }
 

@@ -72,7 +72,7 @@ class ReactionProcess {
       : o_(o),
         arm_(LoadArmModel(o.arm)),
         scenario_(LoadScenario(o.scenario, arm_)),
-        tracking_(arm_, scenario_.trajectory, LoadTrackingGains(o.controller, arm_.num_joints())),
+        tracking_(arm_, scenario_.trajectory, LoadTrackingGains(o.controller, arm_)),
         controller_(tracking_, LoadReactionConfig(o.reaction, arm_.num_joints())),
         node_(o.url, o.prefix, "reaction", o.faults, o.traffic == "by-need", o.security) {
     node_.Subscribe(node_.Channel(channels::kArmState), &ReactionProcess::OnState, this);

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     ReferenceSetup s;
     s.arm = LoadArmModel(arm_path);
     s.scenario = LoadScenario(scenario, s.arm);
-    s.tracking = LoadTrackingGains(controller, s.arm.num_joints());
+    s.tracking = LoadTrackingGains(controller, s.arm);
     for (const auto& o : observers) s.observers.push_back(LoadObserverConfig(o, s.arm.num_joints()));
     s.rtol = rtol;
     s.atol = atol;

@@ -165,6 +165,12 @@ std::string ConfigNode::GetStringOr(const std::string& key, const std::string& f
   return Has(key) ? GetString(key, allowed) : fallback;
 }
 
+Eigen::VectorXd ConfigNode::GetVectorOrScalar(const std::string& key, int size, double min,
+                                              double max) const {
+  if (Require(key).IsScalar()) return Eigen::VectorXd::Constant(size, GetDouble(key, min, max));
+  return GetVector(key, size, min, max);
+}
+
 Eigen::VectorXd ConfigNode::GetVector(const std::string& key, int size, double min,
                                       double max) const {
   const YAML::Node n = Require(key);

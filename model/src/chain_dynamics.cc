@@ -300,6 +300,8 @@ ChainDynamics::ChainDynamics(const SerialChain& chain)
 ChainDynamics::ChainDynamics(const ArmModel& arm)
     : chain_(std::make_shared<const SerialChain>(ToSerialChain(arm))),
       planar_(std::make_shared<const ArmModel>(arm)) {}
+ChainDynamics::ChainDynamics(const Arm& arm)
+    : ChainDynamics(arm.planar ? ChainDynamics(*arm.planar) : ChainDynamics(arm.chain)) {}
 ChainDynamics::ChainDynamics(const ChainDynamics& other)
     : chain_(other.chain_),
       model_(other.model_),
@@ -328,6 +330,30 @@ JointMatrix ChainDynamics::MassMatrix(const JointVector& q) {
 JointVector ChainDynamics::CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd) {
   return planar_ ? cdi::CoriolisTransposeTimesVelocity(*planar_, q, qd)
                  : cdi::CoriolisTransposeTimesVelocity(*model_, *data_, q, qd);
+}
+
+JointVector ChainDynamics::CoriolisTimesVelocity(const JointVector& q, const JointVector& qd) {
+  return planar_ ? JointVector(cdi::CoriolisMatrix(*planar_, q, qd) * qd)
+                 : cdi::CoriolisTimesVelocity(*model_, *data_, q, qd);
+}
+
+JointVector ChainDynamics::MotorFrictionTorque(const JointVector& thetad) const {
+  return planar_ ? cdi::MotorFrictionTorque(*planar_, thetad) : cdi::MotorFrictionTorque(*chain_, thetad);
+}
+
+SpatialPointJacobian ChainDynamics::PointJacobian(const JointVector& q, int link,
+                                                  const Eigen::Vector3d& point_in_link) {
+  if (!planar_) return cdi::PointJacobian(*model_, *data_, q, link, point_in_link);
+  SpatialPointJacobian j = SpatialPointJacobian::Zero(3, num_joints());
+  j.topRows<2>() = cdi::PointJacobian(*planar_, q, link, point_in_link.head<2>());
+  return j;
+}
+
+Eigen::Vector3d ChainDynamics::PointPosition(const JointVector& q, int link,
+                                             const Eigen::Vector3d& point_in_link) {
+  if (!planar_) return cdi::PointPosition(*model_, *data_, q, link, point_in_link);
+  const Eigen::Vector2d p = cdi::PointPosition(*planar_, q, link, point_in_link.head<2>());
+  return {p.x(), p.y(), 0.0};
 }
 
 JointVector ChainDynamics::GravityTorque(const JointVector& q) {

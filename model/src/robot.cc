@@ -9,6 +9,7 @@
 
 #include "cdi/common/config.h"
 #include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "urdf_internal.h"
 
 #ifndef CDI_DEFAULT_VENV
@@ -169,6 +170,15 @@ std::vector<std::string> PackageSearchPath() {
   std::sort(venv.begin(), venv.end());
   dirs.insert(dirs.end(), venv.begin(), venv.end());
   return dirs;
+}
+
+Arm LoadArm(const std::string& path) {
+  if (IsPlanarArmFile(path)) {
+    Arm arm(LoadArmModel(path));
+    arm.chain.source = path;
+    return arm;
+  }
+  return Arm(LoadRobot(path));
 }
 
 SerialChain LoadRobot(const std::string& yaml_path) {

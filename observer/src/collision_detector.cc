@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <stdexcept>
+#include <string>
+
 #include "cdi/model/arm_dynamics.h"
 
 namespace cdi {
@@ -60,13 +63,26 @@ void CollisionDetector::Reset() {
   d_.first_exit_time.setConstant(-1.0);
 }
 
-Eigen::Vector2d EstimateDistalForce(const ArmModel& model, const JointVector& q, int link,
+Eigen::Vector3d DistalPoint(const SerialChain& chain, int link) {
+  if (link < 0 || link >= chain.num_joints()) {
+    throw std::out_of_range("DistalPoint: link " + std::to_string(link + 1) + " of an arm with " +
+                            std::to_string(chain.num_joints()) + " links");
+  }
+  return link + 1 < chain.num_joints() ? chain.joints[static_cast<std::size_t>(link + 1)].origin.translation()
+                                       : chain.tool.translation();
+}
+
+Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link,
                                     const JointVector& r) {
-  const Eigen::Vector2d tip{model.links[static_cast<std::size_t>(link)].length, 0.0};
-  const PlanarJacobian j = PointJacobian(model, q, link, tip);
-  // Minimum-norm least squares of Jᵀ F = r.
-  const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxJoints, 2> jt = j.transpose();
-  return jt.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(r);
+  const SpatialPointJacobian j = dynamics.PointJacobian(q, link, DistalPoint(dynamics.chain(), link));
+  if (dynamics.planar()) {
+    // Minimum-norm least squares of Jᵀ F = r in the plane.
+    const Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxJoints, 2> jt = j.topRows<2>().transpose();
+    const Eigen::Vector2d f = jt.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(r);
+    return {f.x(), f.y(), 0.0};
+  }
+  const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxJoints, 3> jt = j.transpose();
+  return jt.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).solve(r);
 }
 
 }  // namespace cdi

@@ -7,7 +7,7 @@
 
 namespace cdi {
 
-KalmanMomentumObserver::KalmanMomentumObserver(const ArmModel& model, const KalmanObserverConfig& config,
+KalmanMomentumObserver::KalmanMomentumObserver(const Arm& model, const KalmanObserverConfig& config,
                                                bool friction_compensation)
     : model_(model),
       dynamics_(model_), config_(config), friction_compensation_(friction_compensation) {

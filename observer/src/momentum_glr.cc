@@ -10,7 +10,7 @@
 
 namespace cdi {
 
-MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config, bool friction_compensation,
+MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
                          double nominal_period)
     : model_(model),
       dynamics_(model_), config_(config), friction_compensation_(friction_compensation), dt_(nominal_period) {
@@ -94,9 +94,9 @@ MomentumGlr::MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config,
   theta_hist_.resize(q_hist_.size());
   const int nj = model_.num_joints();
   stiffness_ = damping_ = JointVector::Zero(nj);
-  for (int j = 0; j < nj && model_.flexible; ++j) {
-    stiffness_[j] = model_.flexibility[static_cast<std::size_t>(j)].stiffness;
-    damping_[j] = model_.flexibility[static_cast<std::size_t>(j)].damping;
+  for (int j = 0; j < nj && model_.flexible(); ++j) {
+    stiffness_[j] = model_.flexibility(j).stiffness;
+    damping_[j] = model_.flexibility(j).damping;
   }
   theta_ = d_ = i1_ = JointVector::Zero(nj);
   std_ = JointVector::Constant(nj, std::numeric_limits<double>::infinity());
@@ -117,11 +117,11 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
   MeasuredState s = x;
   if (config_.velocity_order == 1) {
     s.qd = (x.q - q_hist_[oldest]) / span;
-    s.thetad = model_.flexible ? JointVector((x.theta - theta_hist_[oldest]) / span) : s.qd;
+    s.thetad = model_.flexible() ? JointVector((x.theta - theta_hist_[oldest]) / span) : s.qd;
   } else {
     const std::size_t mid = (oldest + m) % size;  // m samples ago
     s.qd = (3.0 * x.q - 4.0 * q_hist_[mid] + q_hist_[oldest]) / (2.0 * span);
-    s.thetad = model_.flexible
+    s.thetad = model_.flexible()
                    ? JointVector((3.0 * x.theta - 4.0 * theta_hist_[mid] + theta_hist_[oldest]) / (2.0 * span))
                    : s.qd;
   }
@@ -135,10 +135,10 @@ JointVector MomentumGlr::NoiseGain() const {
   const int n = model_.num_joints();
   JointVector g = JointVector::Zero(n);
   for (int j = 0; j < n; ++j) {
-    const LinkParameters& l = model_.links[static_cast<std::size_t>(j)];
+    const ChainJoint& l = model_.chain.joints[static_cast<std::size_t>(j)];
     if (friction_compensation_) {
-      const double t = std::tanh(velocity_used_[j] / model_.coulomb_smoothing_velocity);
-      g[j] = l.viscous_friction + l.coulomb_friction / model_.coulomb_smoothing_velocity * (1.0 - t * t);
+      const double t = std::tanh(velocity_used_[j] / model_.chain.coulomb_smoothing_velocity);
+      g[j] = l.viscous_friction + l.coulomb_friction / model_.chain.coulomb_smoothing_velocity * (1.0 - t * t);
     }
   }
   return g + damping_;
@@ -174,7 +174,7 @@ void MomentumGlr::TrackNoise(const MeasuredState& x) {
     for (int j = 0; j < model_.num_joints(); ++j) {
       const double dq = x.q[j] - 3.0 * recent_q_[0][j] + 3.0 * recent_q_[1][j] - recent_q_[2][j];
       link_noise_[j] += a * (dq * dq / (20.0 * s2) - link_noise_[j]);
-      if (model_.flexible) {
+      if (model_.flexible()) {
         const double dt = x.theta[j] - 3.0 * recent_theta_[0][j] + 3.0 * recent_theta_[1][j] - recent_theta_[2][j];
         motor_noise_[j] += a * (dt * dt / (20.0 * s2) - motor_noise_[j]);
       }

@@ -10,7 +10,7 @@
 
 namespace cdi {
 
-MomentumObserver::MomentumObserver(const ArmModel& model, const ObserverGains& gains,
+MomentumObserver::MomentumObserver(const Arm& model, const ObserverGains& gains,
                                    bool friction_compensation, double nominal_period)
     : model_(model),
       dynamics_(model_),

@@ -9,6 +9,16 @@
 
 namespace cdi {
 
+Arm ObserverConfig::Model(const Arm& nominal_arm) const {
+  const Arm m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
+  if (identified_parameters.size() == 0) return m;
+  if (!m.planar) {
+    throw std::invalid_argument("ObserverConfig::Model: identified parameters of " + name +
+                                " are the planar arms' vector; arm " + m.name() + " is spatial");
+  }
+  return Arm(WithDynamicParameters(*m.planar, identified_parameters));
+}
+
 ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   ObserverConfig c;

@@ -9,7 +9,7 @@
 
 namespace cdi {
 
-SlidingModeObserver::SlidingModeObserver(const ArmModel& model, const SlidingModeGains& gains,
+SlidingModeObserver::SlidingModeObserver(const Arm& model, const SlidingModeGains& gains,
                                          bool friction_compensation)
     : model_(model),
       dynamics_(model_), gains_(gains), friction_compensation_(friction_compensation) {

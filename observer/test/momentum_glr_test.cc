@@ -30,7 +30,7 @@ void Feed(MomentumGlr* glr, const std::vector<MeasuredState>& xs, std::vector<do
 
 TEST(MomentumGlr, WeightsEstimateTheStepAndIgnoreTheQuadraticBaseline) {
   const MomentumGlrConfig c;
-  MomentumGlr glr(Arm(false), c, false, 1e-3);
+  MomentumGlr glr(TestArm(false), c, false, 1e-3);
   for (std::size_t i = 0; i < c.windows.size(); ++i) {
     const std::vector<double>& w = glr.weights(i);
     ASSERT_EQ(w.size(), static_cast<std::size_t>(c.baseline + c.windows[i]));
@@ -59,7 +59,7 @@ TEST(MomentumGlr, StepOfExternalTorqueIsEstimatedExactlyAtEveryWindow) {
   // 5e-6·W allowed. Frictionless: the velocity here is the
   // backward difference, which lags q̇ by Δt/2, and viscous friction on it
   // would add 0.1 N·m·s/rad · q̈Δt/2 ≈ 5e-4 N·m (1e-3 measured with it).
-  const ArmModel arm = Arm(false);
+  const ArmModel arm = TestArm(false);
   const JointVector tau_e = (JointVector(2) << 0.8, -0.5).finished();
   const MomentumGlrConfig c;
   for (std::size_t i = 0; i < c.windows.size(); ++i) {
@@ -87,7 +87,7 @@ TEST(MomentumGlr, UnderEncoderNoiseAloneTheStatisticIsChiSquareTwo) {
   // g = ‖M⁻¹θ̂‖²/(σ²‖w‖²) ~ χ²₂: mean 2, P(g > 9.21) = 1 %. Consecutive g are
   // correlated (sliding window), so 40 000 samples weigh like ≈ 1 000
   // independent ones: mean within 0.25, the tail within 0.5 %.
-  const ArmModel arm = Arm(false);
+  const ArmModel arm = TestArm(false);
   MomentumGlrConfig c;
   c.windows = {16};
   c.noise_std = 8.5e-6;
@@ -108,7 +108,7 @@ TEST(MomentumGlr, UnderEncoderNoiseAloneTheStatisticIsChiSquareTwo) {
 
 
 ArmModel FlexibleArm() {
-  ArmModel a = Arm(true);
+  ArmModel a = TestArm(true);
   a.flexible = true;
   for (double k : {3000.0, 1500.0}) {
     JointFlexibility f;
@@ -134,7 +134,7 @@ NullStats AtRestStatistic(const ArmModel& arm, const MomentumGlrConfig& c, doubl
   for (std::size_t k = 0; k < xs.size(); ++k) {
     const double g = glr.Update(xs[k]);
     if (k < 200) continue;
-    const JointMatrix m = MassMatrix(glr.model(), xs[k].q);
+    const JointMatrix m = MassMatrix(*glr.model().planar, xs[k].q);
     st.mean_g += g;
     st.tail += g > 9.21;
     st.mean_g_encoders_only +=
@@ -157,7 +157,7 @@ TEST(MomentumGlr, AtRestWithFrictionAndElasticJointsTheStatisticIsStillChiSquare
   // extra, conservative friction term and the noise tracking are off here:
   // they are tested below.
   for (bool flexible : {false, true}) {
-    ArmModel arm = flexible ? FlexibleArm() : Arm(true);
+    ArmModel arm = flexible ? FlexibleArm() : TestArm(true);
     for (LinkParameters& l : arm.links) l.coulomb_friction = 0.1;
     MomentumGlrConfig c;
     c.windows = {16};
@@ -183,7 +183,7 @@ TEST(MomentumGlr, NoiseTrackingScalesTheCovarianceWhenTheReadingsAreNoisier) {
   // 4, so ±20 %; 3–5 allowed) and g is χ²₂-like again (mean within 0.4);
   // without tracking, g is 4× too large. With the nominal noise the scale
   // stays ≈ 1 (it is never below 1).
-  const ArmModel arm = Arm(false);
+  const ArmModel arm = TestArm(false);
   MomentumGlrConfig c;
   c.windows = {16};
   c.friction_velocity_error = 0.0;

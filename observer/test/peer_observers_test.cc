@@ -27,7 +27,7 @@ TEST(SlidingModeObserver, LinearPartFollowsItsSecondOrderStepResponse) {
   // model, noise-free; the step at sample 200.
   SlidingModeGains g{JointVector::Zero(2), JointVector::Zero(2), JointVector::Constant(2, 60.0),
                      JointVector::Constant(2, 800.0)};
-  const ArmModel arm = Arm(false);
+  const ArmModel arm = TestArm(false);
   SlidingModeObserver o(arm, g, false);
   const std::vector<MeasuredState> xs = WithHeldTorque(Simulate(arm, kTauE, 200, 500, 0.0, 1));
   for (std::size_t k = 0; k < xs.size(); ++k) {
@@ -49,7 +49,7 @@ TEST(SlidingModeObserver, SuperTwistingReachesAConstantTorqueInFiniteTime) {
   // it, noise-free; 0.3 s after the step within 0.05 N·m.
   SlidingModeGains g{JointVector::Constant(2, 5.0), JointVector::Constant(2, 20.0), JointVector::Zero(2),
                      JointVector::Zero(2)};
-  const ArmModel arm = Arm(false);
+  const ArmModel arm = TestArm(false);
   SlidingModeObserver o(arm, g, false);
   const std::vector<MeasuredState> xs = WithHeldTorque(Simulate(arm, kTauE, 200, 800, 0.0, 1));
   double worst_late = 0.0;
@@ -70,7 +70,7 @@ TEST(KalmanMomentumObserver, InnovationsUnderNoiseAloneHaveThePredictedVariance)
   // the filter ignores, but at its low gain the prediction barely follows
   // the last sample, so the mean stays within 10 % (20 000 samples: ±3 %
   // of sampling error).
-  const ArmModel arm = Arm(false);
+  const ArmModel arm = TestArm(false);
   const double sigma = 8.5e-6;
   KalmanObserverConfig c;
   c.torque_rate_variance = 0.1;
@@ -95,7 +95,7 @@ TEST(KalmanMomentumObserver, EstimatesAConstantTorqueWithoutBiasOfItsOwn) {
   // under τ_e and its backward-difference velocity lags q̇ by Δt/2, which a
   // first-order observer (K_O = 40 /s) on the same samples also shows
   // (2.8e-3 N·m). The filter may add no more than 20 % to that.
-  const ArmModel arm = Arm(false);
+  const ArmModel arm = TestArm(false);
   KalmanMomentumObserver o(arm, KalmanObserverConfig{0.1, 0.012}, false);
   MomentumObserver ref(arm, ObserverGains{ObserverKind::kFirstOrder, JointVector::Constant(2, 40.0),
                                           JointVector::Zero(2), JointVector::Zero(2)}, false, 1e-3);
@@ -118,7 +118,7 @@ TEST(PeerObservers, ShippedConfigsLoadRoundTripAndRunBehindTheCommonFace) {
     EXPECT_EQ(back.gains.kind, c.gains.kind);
     EXPECT_EQ(back.sliding.t2, c.sliding.t2);
     EXPECT_EQ(back.kalman.torque_rate_variance, c.kalman.torque_rate_variance);
-    const ArmModel arm = Arm(false);
+    const ArmModel arm = TestArm(false);
     ResidualDetector d(c, arm, 1e-3);
     const std::vector<MeasuredState> xs = WithHeldTorque(Simulate(arm, kTauE, 200, 1201, 0.0, 1));
     for (const MeasuredState& x : xs) d.Update(x);

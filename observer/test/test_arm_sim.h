@@ -11,7 +11,7 @@
 
 namespace cdi {
 
-inline ArmModel Arm(bool friction) {
+inline ArmModel TestArm(bool friction) {
   ArmModel a;
   a.name = "test";
   for (double l : {0.5, 0.4}) {

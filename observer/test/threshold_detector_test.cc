@@ -144,11 +144,13 @@ TEST(ForceEstimate, RecoversDistalForceFromJacobianTranspose) {
   q << 0.3, 0.9;
   const Eigen::Vector2d f{0.7, -1.9};
   const JointVector r = PointJacobian(arm, q, 1, {0.4, 0.0}).transpose() * f;
-  EXPECT_LT((EstimateDistalForce(arm, q, 1, r) - f).norm(), 1e-12);
+  ChainDynamics dynamics(arm);
+  EXPECT_LT((EstimateDistalForce(dynamics, q, 1, r).head<2>() - f).norm(), 1e-12);
+  EXPECT_EQ(EstimateDistalForce(dynamics, q, 1, r).z(), 0.0);
   // Link 1: one equation (τ_1) for two unknowns: minimum-norm solution,
   // perpendicular to link 1, that reproduces τ_1.
   const JointVector r1 = PointJacobian(arm, q, 0, {0.5, 0.0}).transpose() * f;
-  const Eigen::Vector2d f1 = EstimateDistalForce(arm, q, 0, r1);
+  const Eigen::Vector2d f1 = EstimateDistalForce(dynamics, q, 0, r1).head<2>();
   EXPECT_NEAR((PointJacobian(arm, q, 0, {0.5, 0.0}).transpose() * f1 - r1).norm(), 0.0, 1e-12);
 }
 

@@ -1,23 +1,26 @@
 #include "cdi/plant/arm_sensors.h"
 
-#include "cdi/model/arm_dynamics.h"
-
 namespace cdi {
 
-ArmSensors::ArmSensors(const SensorProfile& profile, const ArmModel& arm, double control_period,
+ArmSensors::ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period,
                        std::uint64_t seed)
     : link_(profile, arm.num_joints(), control_period, seed),
-      motor_(profile, arm.num_joints(), control_period, seed + 7919) {}
+      motor_(profile, arm.num_joints(), control_period, seed + 7919),
+      flexible_(arm.flexible()),
+      stiffness_(JointVector::Zero(arm.num_joints())) {
+  for (int i = 0; i < arm.num_joints() && flexible_; ++i) stiffness_[i] = arm.flexibility(i).stiffness;
+}
 
-void ArmSensors::Measure(const SimbodyArmPlant& plant, MeasuredState* x) {
+void ArmSensors::Measure(const ArmPlant& plant, MeasuredState* x) {
   const PlantState& s = plant.state();
-  const ArmModel& arm = plant.arm();
   x->step = plant.step_index();
   x->time = s.time;
   link_.Measure(s.q, s.qd, &x->q, &x->qd);
-  if (arm.flexible) {
+  if (flexible_) {
     motor_.Measure(s.theta, s.thetad, &x->theta, &x->thetad);
-    x->tau_elastic = ElasticTorque(arm, x->q, x->theta);
+    // K(θ − q) from the measured encoders.
+    x->tau_elastic = JointVector::Zero(x->q.size());
+    for (Eigen::Index i = 0; i < x->q.size(); ++i) x->tau_elastic[i] = stiffness_[i] * (x->theta[i] - x->q[i]);
   } else {
     x->theta = x->q;
     x->thetad = x->qd;

@@ -28,18 +28,28 @@ double ProfileMagnitude(ForceProfile profile, double onset, double duration, dou
 
 double ForceSpec::Magnitude(double t) const { return ProfileMagnitude(profile, onset, duration, rise_time, t); }
 
-Scenario LoadScenario(const std::string& path, const ArmModel& arm) {
+namespace {
+// A point or vector: (x, y) for a planar arm (z = 0), (x, y, z) otherwise.
+Eigen::Vector3d GetPoint(const ConfigNode& node, const std::string& key, bool planar, double lo, double hi) {
+  const Eigen::VectorXd v = node.GetVector(key, planar ? 2 : 3, lo, hi);
+  return {v[0], v[1], planar ? 0.0 : v[2]};
+}
+}  // namespace
+
+Scenario LoadScenario(const std::string& path, const Arm& arm) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   Scenario sc;
+  const bool planar = arm.is_planar();
+  sc.planar = planar;
   sc.name = root.GetString("name");
   sc.duration = root.GetDouble("duration", 1e-3, 1e5);
   sc.trajectory = ReadTrajectory(root.GetChild("trajectory"), arm.num_joints());
   for (const ConfigNode& f : root.GetChildList("forces")) {
     ForceSpec spec;
     spec.link = f.GetInt("link", 1, arm.num_joints()) - 1;
-    spec.point = f.GetVector("point", 2, -10.0, 10.0).head<2>();
+    spec.point = GetPoint(f, "point", planar, -10.0, 10.0);
     spec.body_fixed_direction = f.GetString("frame", {"body", "world"}) == "body";
-    spec.vector = f.GetVector("vector", 2, -1e5, 1e5).head<2>();
+    spec.vector = GetPoint(f, "vector", planar, -1e5, 1e5);
     const std::string profile = f.GetString("profile", {"step", "ramp", "pulse", "half_sine"});
     spec.onset = f.GetDouble("onset", 0.0, 1e5);
     if (profile == "step") {
@@ -58,14 +68,16 @@ Scenario LoadScenario(const std::string& path, const ArmModel& arm) {
     const ConfigNode o = root.GetChild("obstacle");
     sc.has_obstacle = true;
     ObstacleSpec& ob = sc.obstacle;
-    ob.link = o.GetInt("link", 1, arm.num_joints()) - 1;
-    ob.sphere_center = o.GetVector("sphere_center", 2, -10.0, 10.0).head<2>();
-    ob.sphere_radius = o.GetDouble("sphere_radius", 1e-4, 1.0);
-    ob.wall_point = o.GetVector("wall_point", 2, -10.0, 10.0).head<2>();
-    const Eigen::Vector2d n = o.GetVector("wall_normal", 2, -1.0, 1.0).head<2>();
+    if (planar) {
+      ob.link = o.GetInt("link", 1, arm.num_joints()) - 1;
+      ob.sphere_center = GetPoint(o, "sphere_center", planar, -10.0, 10.0);
+      ob.sphere_radius = o.GetDouble("sphere_radius", 1e-4, 1.0);
+    }
+    ob.wall_point = GetPoint(o, "wall_point", planar, -10.0, 10.0);
+    const Eigen::Vector3d n = GetPoint(o, "wall_normal", planar, -1.0, 1.0);
     if (n.norm() < 0.5) o.Fail("wall_normal", "norm " + std::to_string(n.norm()), "a unit vector");
     // Already unit (to rounding): kept as written, so a saved scenario reloads bit for bit.
-    ob.wall_normal = std::abs(n.norm() - 1.0) < 1e-12 ? Eigen::Vector2d(n) : Eigen::Vector2d(n.normalized());
+    ob.wall_normal = std::abs(n.norm() - 1.0) < 1e-12 ? n : Eigen::Vector3d(n.normalized());
     ob.stiffness = o.GetDouble("stiffness", 1.0, 1e12);
     ob.dissipation = o.GetDouble("dissipation", 0.0, 100.0);
     ob.appear_time = o.GetDoubleOr("appear_time", 0.0, 0.0, 1e5);
@@ -86,6 +98,10 @@ std::string List(const Eigen::VectorXd& v) {
 }  // namespace
 
 void SaveScenario(const Scenario& sc, const std::string& path, const std::string& comment) {
+  // A point or vector as the arm's scenario files hold it (scenario.h).
+  const auto point = [&sc](const Eigen::Vector3d& v) {
+    return sc.planar ? List(v.head<2>()) : List(v);
+  };
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write scenario file " + path);
   f << std::setprecision(17);
@@ -111,8 +127,8 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
   }
   f << "forces:" << (sc.forces.empty() ? " []\n" : "\n");
   for (const ForceSpec& fs : sc.forces) {
-    f << "  - link: " << fs.link + 1 << "\n    point: " << List(fs.point) << "   # [m]\n    frame: "
-      << (fs.body_fixed_direction ? "body" : "world") << "\n    vector: " << List(fs.vector) << "   # [N]\n";
+    f << "  - link: " << fs.link + 1 << "\n    point: " << point(fs.point) << "   # [m]\n    frame: "
+      << (fs.body_fixed_direction ? "body" : "world") << "\n    vector: " << point(fs.vector) << "   # [N]\n";
     const char* names[] = {"step", "ramp", "pulse", "half_sine"};
     f << "    profile: " << names[static_cast<int>(fs.profile)] << "\n    onset: " << fs.onset << "   # [s]\n";
     if (fs.profile == ForceProfile::kRamp) f << "    rise_time: " << fs.rise_time << "   # [s]\n";
@@ -122,9 +138,13 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
   }
   if (sc.has_obstacle) {
     const ObstacleSpec& o = sc.obstacle;
-    f << "obstacle:\n  link: " << o.link + 1 << "\n  sphere_center: " << List(o.sphere_center)
-      << "   # [m]\n  sphere_radius: " << o.sphere_radius << "   # [m]\n  wall_point: " << List(o.wall_point)
-      << "   # [m]\n  wall_normal: " << List(o.wall_normal) << "\n  stiffness: " << o.stiffness
+    f << "obstacle:\n";
+    if (sc.planar) {
+      f << "  link: " << o.link + 1 << "\n  sphere_center: " << point(o.sphere_center)
+        << "   # [m]\n  sphere_radius: " << o.sphere_radius << "   # [m]\n";
+    }
+    f << "  wall_point: " << point(o.wall_point)
+      << "   # [m]\n  wall_normal: " << point(o.wall_normal) << "\n  stiffness: " << o.stiffness
       << "   # [Pa]\n  dissipation: " << o.dissipation << "   # [s/m]\n  appear_time: " << o.appear_time
       << "   # [s]\n";
   }

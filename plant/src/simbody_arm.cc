@@ -15,6 +15,7 @@ using SimTK::MobilizedBody;
 using SimTK::Vec3;
 
 Vec3 ToVec3(const Eigen::Vector2d& v) { return Vec3(v.x(), v.y(), 0.0); }
+Vec3 ToVec3(const Eigen::Vector3d& v) { return Vec3(v.x(), v.y(), v.z()); }
 
 // Forces that depend on the state: joint and motor friction, the elastic
 // transmission, and the scenario's prescribed point forces.
@@ -57,7 +58,7 @@ class ArmForces : public SimTK::Force::Custom::Implementation {
       const double a = f.Magnitude(s.getTime());
       if (a == 0.0) continue;
       const MobilizedBody& body = links_[static_cast<std::size_t>(f.link)];
-      Vec3 force = ToVec3(a * f.vector);
+      Vec3 force = ToVec3(Eigen::Vector3d(a * f.vector));
       if (f.body_fixed_direction) force = body.getBodyRotation(s) * force;
       body.applyForceToBodyPoint(s, ToVec3(f.point), force, body_forces);
     }
@@ -160,7 +161,7 @@ struct SimbodyArmPlant::Impl {
     if (has_obstacle) {
       // HalfSpace: solid for x > 0 of its frame, outward normal −x; so its x
       // axis points into the wall, opposite to the wall's outward normal.
-      const Eigen::Vector2d into = -obstacle.wall_normal;
+      const Eigen::Vector2d into = -obstacle.wall_normal.head<2>();
       const SimTK::Rotation rot(std::atan2(into.y(), into.x()), SimTK::ZAxis);
       const SimTK::ContactMaterial material(obstacle.stiffness, obstacle.dissipation, 0.0, 0.0, 0.0);
       const SimTK::ContactSurface surface(SimTK::ContactGeometry::HalfSpace(), material);
@@ -381,9 +382,9 @@ void SimbodyArmPlant::ActiveForces(std::vector<AppliedForce>* out) const {
     af.link = m.obstacle.link;
     af.from_obstacle = true;
     const Vec3 pb = body.findStationAtGroundPoint(s, point);
-    af.point_in_link = {pb[0], pb[1]};
-    af.point_world = {point[0], point[1]};
-    af.force_world = {force[0], force[1]};
+    af.point_in_link = {pb[0], pb[1], pb[2]};
+    af.point_world = {point[0], point[1], point[2]};
+    af.force_world = {force[0], force[1], force[2]};
     out->push_back(af);
   });
   for (const ForceSpec& f : m.forces) {
@@ -394,10 +395,10 @@ void SimbodyArmPlant::ActiveForces(std::vector<AppliedForce>* out) const {
     af.link = f.link;
     af.point_in_link = f.point;
     const Vec3 pw = body.findStationLocationInGround(s, ToVec3(f.point));
-    af.point_world = {pw[0], pw[1]};
-    Vec3 force = ToVec3(a * f.vector);
+    af.point_world = {pw[0], pw[1], pw[2]};
+    Vec3 force = ToVec3(Eigen::Vector3d(a * f.vector));
     if (f.body_fixed_direction) force = body.getBodyRotation(s) * force;
-    af.force_world = {force[0], force[1]};
+    af.force_world = {force[0], force[1], force[2]};
     out->push_back(af);
   }
 }

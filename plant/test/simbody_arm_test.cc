@@ -51,9 +51,9 @@ TEST(SimbodyArmPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
   const ArmModel arm = test::RigidArm();
   ForceSpec f;
   f.link = 1;
-  f.point = {0.4, 0.0};
+  f.point = {0.4, 0.0, 0.0};
   f.body_fixed_direction = true;
-  f.vector = {0.0, 2.0};
+  f.vector = {0.0, 2.0, 0.0};
   f.profile = ForceProfile::kStep;
   f.onset = 0.0;
   SimbodyArmPlant plant(arm, {f}, PlantOptions{});
@@ -66,12 +66,12 @@ TEST(SimbodyArmPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
     std::vector<AppliedForce> active;
     plant.ActiveForces(&active);
     ASSERT_EQ(active.size(), 1u);
-    const PlanarJacobian j = PointJacobian(arm, plant.state().q, 1, f.point);
-    EXPECT_LT((plant.ExternalJointTorque() - j.transpose() * active[0].force_world).norm(),
+    const PlanarJacobian j = PointJacobian(arm, plant.state().q, 1, f.point.head<2>());
+    EXPECT_LT((plant.ExternalJointTorque() - j.transpose() * active[0].force_world.head<2>()).norm(),
               kModelTol);
     // Body-fixed direction: perpendicular to link 2, so τ_e,2 = |F| l2.
     EXPECT_NEAR(plant.ExternalJointTorque()[1], 2.0 * 0.4, 1e-12);
-    EXPECT_LT((active[0].point_world - PointPosition(arm, plant.state().q, 1, f.point)).norm(),
+    EXPECT_LT((active[0].point_world.head<2>() - PointPosition(arm, plant.state().q, 1, f.point.head<2>())).norm(),
               1e-12);
   }
 }
@@ -192,10 +192,10 @@ TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) 
   sc.duration = 2.0;
   sc.has_obstacle = true;
   sc.obstacle.link = 1;
-  sc.obstacle.sphere_center = {0.4, 0.0};
+  sc.obstacle.sphere_center = {0.4, 0.0, 0.0};
   sc.obstacle.sphere_radius = 0.03;
-  sc.obstacle.wall_point = {0.0, 0.5};  // a ceiling: the tip (0.9 m out) reaches it at ≈ 0.55 s
-  sc.obstacle.wall_normal = {0.0, -1.0};
+  sc.obstacle.wall_point = {0.0, 0.5, 0.0};  // a ceiling: the tip (0.9 m out) reaches it at ≈ 0.55 s
+  sc.obstacle.wall_normal = {0.0, -1.0, 0.0};
   const JointVector q0 = JointVector::Zero(2), qd0 = (JointVector(2) << 1.0, 0.0).finished();
   const JointVector zero = JointVector::Zero(2);
   std::vector<AppliedForce> forces;

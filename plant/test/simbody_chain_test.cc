@@ -158,8 +158,8 @@ TEST_P(PlanarChainPlant, ReproducesThePlanarPlantBitForBit) {
   const ArmModel arm = GetParam() ? test::FlexibleArm() : test::RigidArm();
   ForceSpec spec;
   spec.link = 1;
-  spec.point = {0.4, 0.0};
-  spec.vector = {0.0, 2.0};
+  spec.point = {0.4, 0.0, 0.0};
+  spec.vector = {0.0, 2.0, 0.0};
   spec.profile = ForceProfile::kRamp;
   spec.onset = 0.3005;
   spec.rise_time = 0.02;

@@ -67,17 +67,17 @@ void ReactionController::Switch(ReactionMode to, const MeasuredState& x, SwitchC
     if (escape.norm() > 0.0) q_hold_ += config_.post_reflex_retreat * escape / escape.norm();
   }
   theta_hold_ = q_hold_;
-  if (model_.flexible) {
-    const JointVector g = GravityTorque(model_, q_hold_);
+  if (model_.flexible()) {
+    const JointVector g = tracking_.dynamics().GravityTorque(q_hold_);
     for (int i = 0; i < model_.num_joints(); ++i) {
-      theta_hold_[i] += g[i] / model_.flexibility[static_cast<std::size_t>(i)].stiffness;
+      theta_hold_[i] += g[i] / model_.flexibility(i).stiffness;
     }
   }
 }
 
 JointVector ReactionController::Hold(const MeasuredState& x) const {
-  const JointVector g = GravityTorque(model_, x.q);
-  if (model_.flexible) {
+  const JointVector g = tracking_.dynamics().GravityTorque(x.q);
+  if (model_.flexible()) {
     return tracking_.Saturate(g + config_.hold_kp.cwiseProduct(theta_hold_ - x.theta) -
                               config_.hold_kd.cwiseProduct(x.thetad));
   }
@@ -95,7 +95,7 @@ JointVector ReactionController::ComputeWithoutObserver(const MeasuredState& x) {
       return tracking_.Compute(shifted);
     }
     case ReactionMode::kZeroGravity:
-      return tracking_.Saturate(GravityTorque(model_, x.q) + JointFrictionTorque(model_, x.qd));
+      return tracking_.Saturate(tracking_.dynamics().GravityTorque(x.q) + tracking_.dynamics().JointFrictionTorque(x.qd));
     default:
       return Hold(x);
   }
@@ -119,7 +119,7 @@ JointVector ReactionController::Compute(const MeasuredState& x, const ObserverVi
       Switch(ReactionMode::kPostReflexHold, x, SwitchCause::kResidualInBand);
     } else {
       return tracking_.Saturate(config_.reflex_kp.cwiseProduct(obs.r - obs.r0) +
-                                GravityTorque(model_, x.q) + JointFrictionTorque(model_, x.qd));
+                                tracking_.dynamics().GravityTorque(x.q) + tracking_.dynamics().JointFrictionTorque(x.qd));
     }
   }
   return ComputeWithoutObserver(x);

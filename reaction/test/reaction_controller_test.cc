@@ -18,7 +18,7 @@ class ReactionControllerTest : public ::testing::Test {
                   ReadTrajectory(ConfigNode::FromString(
                                      "type: constant_velocity\nq0: [0, 0]\nvelocity: [1, 0]", "t"),
                                  2),
-                  LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), 2)),
+                  LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), arm_)),
         config_(LoadReactionConfig(test::SourcePath("config/controllers/reaction_reflex.yaml"), 2)) {}
 
   MeasuredState State(double t, double q1) const {
@@ -60,7 +60,7 @@ TEST_F(ReactionControllerTest, ReflexPushesAlongTheExternalTorqueThenHoldsThenRe
   EXPECT_EQ(c.mode(), ReactionMode::kReflex);
   EXPECT_EQ(c.last_cause(), SwitchCause::kCollision);
   EXPECT_DOUBLE_EQ(c.last_switch_time(), 1.001);
-  const JointVector g = GravityTorque(tracking_.model(), hit.q);
+  const JointVector g = GravityTorque(*tracking_.model().planar, hit.q);
   // eq. 16: Kp (r − r0) + ĝ — the torque beyond gravity has the sign of τ_e.
   EXPECT_NEAR(tau[0] - g[0], config_.reflex_kp[0] * -3.0, 1e-9);
 
@@ -69,7 +69,7 @@ TEST_F(ReactionControllerTest, ReflexPushesAlongTheExternalTorqueThenHoldsThenRe
   EXPECT_EQ(c.mode(), ReactionMode::kPostReflexHold);
   EXPECT_EQ(c.last_cause(), SwitchCause::kResidualInBand);
   const JointVector hold = c.Compute(State(1.06, 0.95), View(true, 0.0));
-  const JointVector g_hold = GravityTorque(tracking_.model(), State(1.06, 0.95).q);
+  const JointVector g_hold = GravityTorque(*tracking_.model().planar, State(1.06, 0.95).q);
   // Spring toward q_exit − retreat (escape direction was −q1): pulls further negative.
   EXPECT_NEAR(hold[0] - g_hold[0], config_.hold_kp[0] * -config_.post_reflex_retreat, 1e-9);
 

@@ -12,7 +12,7 @@ namespace cdi {
 namespace {
 
 double MaxTrackingError(const ArmModel& arm, double mass_scale, double seconds) {
-  TrackingGains gains = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), 2);
+  TrackingGains gains = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), arm);
   gains.model_mass_scale = mass_scale;
   const Trajectory traj = ReadTrajectory(
       ConfigNode::FromString("type: constant_velocity\nq0: [0, 0]\nvelocity: [2, 2]", "t"), 2);

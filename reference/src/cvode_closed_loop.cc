@@ -23,7 +23,7 @@ class ClosedLoopOde {
       : s_(s), controller_(s.arm, s.scenario.trajectory, s.tracking), n_(s.arm.num_joints()) {
     size_ = (s_.arm.flexible ? 4 : 2) * n_;
     for (const ObserverConfig& o : s_.observers) {
-      models_.push_back(o.Model(s_.arm));
+      models_.push_back(*o.Model(s_.arm).planar);
       offsets_.push_back(size_);
       size_ += (o.gains.kind == ObserverKind::kSecondOrder ? 2 : 1) * n_;
     }
@@ -49,9 +49,9 @@ class ClosedLoopOde {
     for (const ForceSpec& f : s_.scenario.forces) {
       const double a = f.Magnitude(t);
       if (a == 0.0) continue;
-      Eigen::Vector2d force = a * f.vector;
+      Eigen::Vector2d force = a * f.vector.head<2>();
       if (f.body_fixed_direction) force = Eigen::Rotation2Dd(LinkAngle(q, f.link)) * force;
-      tau += PointJacobian(s_.arm, q, f.link, f.point).transpose() * force;
+      tau += PointJacobian(s_.arm, q, f.link, f.point.head<2>()).transpose() * force;
     }
     return tau;
   }

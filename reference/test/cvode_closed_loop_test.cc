@@ -26,7 +26,7 @@ ReferenceSetup PaperReference(const ArmModel& arm, const char* scenario, bool ex
   ReferenceSetup s;
   s.arm = arm;
   s.scenario = LoadScenario(SourcePath(scenario), arm);
-  s.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), 2);
+  s.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), arm);
   for (const char* o : {"first_order", "second_order"}) {
     ObserverConfig c = LoadObserverConfig(SourcePath(std::string("config/observers/") + o + ".yaml"), 2);
     if (exact_observers) c.model_mass_scale = 1.0;

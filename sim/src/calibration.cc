@@ -110,7 +110,7 @@ std::vector<std::vector<MeasuredState>> References(const std::vector<Recording>&
 // Every observer run over each recording, as cdi-observer would (in a closed
 // loop without reaction the detectors do not act on the loop, so this equals
 // running them in it). runs[i] are observer i's runs.
-std::vector<std::vector<Run>> DetectorRuns(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+std::vector<std::vector<Run>> DetectorRuns(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                            const std::vector<Recording>& recordings, double period,
                                            const CalibrationSpec& spec) {
   std::vector<std::vector<Run>> runs(observers.size());
@@ -247,9 +247,18 @@ std::vector<MeasuredState> SmoothedVelocities(const std::vector<MeasuredState>& 
   }
   return out;
 }
+// The planar parameters identification fits (arm_parameters.h).
+ArmModel PlanarModel(const Arm& arm) {
+  if (!arm.planar) {
+    throw std::invalid_argument("calibration: identify_model fits the planar arms' parameters (arm_parameters.h); " +
+                                arm.name() + " is a spatial arm: set identify_model: false");
+  }
+  return *arm.planar;
+}
+
 }  // namespace
 
-Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverConfig& detector,
+Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
                                           const std::vector<std::vector<MeasuredState>>& references,
                                           double period, const CalibrationSpec& spec) {
@@ -259,7 +268,7 @@ Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverCon
   }
   ObserverConfig prior = detector;
   prior.identified_parameters.resize(0);
-  const ArmModel model = prior.Model(arm);
+  const ArmModel model = PlanarModel(prior.Model(arm));
   const Eigen::VectorXd p0 = DynamicParameters(model), scale = DynamicParameterScales(model);
   const Eigen::Index np = p0.size();
   const int n = arm.num_joints();
@@ -356,7 +365,7 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
 // Identifies each observer's model (once per distinct prior model: detectors
 // that share a model share its fit), fits the thresholds with the identified
 // models, and stores the model in each threshold.
-std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+std::vector<Threshold> IdentifyAndFit(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                       const std::vector<Recording>& recordings, double period,
                                       const CalibrationSpec& spec) {
   const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
@@ -370,7 +379,8 @@ std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<Obs
   for (const ObserverConfig& c : observers) {
     ObserverConfig prior = c;
     prior.identified_parameters.resize(0);
-    const Eigen::VectorXd p0 = DynamicParameters(prior.Model(arm));
+    const Eigen::VectorXd p0 = fit_spec.identify_model ? DynamicParameters(PlanarModel(prior.Model(arm)))
+                                                       : Eigen::VectorXd();
     auto hit = std::find_if(fitted.begin(), fitted.end(), [&](const auto& f) { return f.first == p0; });
     if (hit == fitted.end()) {
       fitted.emplace_back(p0, IdentifyDynamicParameters(arm, prior, samples, references, period, fit_spec));
@@ -394,7 +404,7 @@ std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const Calibrati
   return IdentifyAndFit(base.arm, base.observers, SimulateCalibration(base, spec), base.plant.control_period, spec);
 }
 
-std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec) {
   if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");

@@ -21,9 +21,10 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   if (!setup.thresholds.empty() && setup.thresholds.size() != setup.observers.size()) {
     throw std::invalid_argument("RunClosedLoop: expected one threshold per observer");
   }
-  const ArmModel& arm = setup.arm;
+  const Arm& arm = setup.arm;
   const int n = arm.num_joints();
-  SimbodyArmPlant plant(arm, setup.scenario, setup.plant);
+  const std::unique_ptr<ArmPlant> plant_owner = MakeArmPlant(arm, setup.scenario, setup.plant);
+  ArmPlant& plant = *plant_owner;
   TrackingController controller(arm, setup.scenario.trajectory, setup.tracking);
   ReactionController reaction(controller, setup.reaction);
   if (setup.react && (setup.thresholds.empty() || setup.reaction_observer >= setup.observers.size())) {
@@ -59,7 +60,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.tau_ext.push_back(plant.ExternalJointTorque());
     plant.ActiveForces(&forces);
     double contact = 0.0;
-    Eigen::Vector2d total = Eigen::Vector2d::Zero();
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
     int link = -1;
     for (const AppliedForce& f : forces) {
       if (f.from_obstacle) contact += f.force_world.norm();
@@ -81,7 +82,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
         th.Band(x.time, x.qd, observers[i].band_scale(), &lo, &hi);
         if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()), th.JointBandSigmas())) {
           Detection& d = detectors[i].mutable_detection();
-          d.force_estimate = EstimateDistalForce(observers[i].model(), x.q, d.collision_link, r);
+          d.force_estimate = observers[i].EstimateForce(x.q, d.collision_link, r);
         }
         ot.lower.push_back(lo);
         ot.upper.push_back(hi);

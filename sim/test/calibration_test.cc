@@ -85,7 +85,7 @@ TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
     for (double scale : {0.8, 1.2}) {
       ClosedLoopSetup s;
       s.arm = arm;
-      s.tracking = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), 2);
+      s.tracking = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), arm);
       ObserverConfig o = LoadObserverConfig(test::SourcePath("config/observers/second_order.yaml"), 2);
       o.model_friction_scale = scale;
       s.observers = {o};
@@ -108,7 +108,7 @@ TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
       spec.identify_model = true;
       const Threshold th = Calibrate(s, 0, spec);
       ASSERT_EQ(th.model_parameters.size(), kParametersPerLink * 2);
-      const ArmModel prior = o.Model(arm), fitted = o.Identified(th.model_parameters).Model(arm);
+      const ArmModel prior = *o.Model(arm).planar, fitted = *o.Identified(th.model_parameters).Model(arm).planar;
       std::mt19937_64 rng(11);
       double e_prior = 0.0, e_fitted = 0.0;
       for (int trial = 0; trial < 200; ++trial) {

@@ -19,7 +19,7 @@ ClosedLoopSetup PaperSetup(const ArmModel& arm, const std::string& scenario) {
   ClosedLoopSetup s;
   s.arm = arm;
   s.scenario = LoadScenario(SourcePath(scenario), arm);
-  s.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), arm.num_joints());
+  s.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), arm);
   s.observers = {LoadObserverConfig(SourcePath("config/observers/first_order.yaml"), 2),
                  LoadObserverConfig(SourcePath("config/observers/second_order.yaml"), 2)};
   return s;

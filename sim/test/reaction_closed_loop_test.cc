@@ -38,7 +38,7 @@ class ReactionClosedLoop : public ::testing::Test {
     arm_ = test::RigidArm();
     base_.arm = arm_;
     base_.scenario = LoadScenario(SourcePath("config/scenarios/obstacle.yaml"), arm_);
-    base_.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), 2);
+    base_.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), arm_);
     base_.observers = {LoadObserverConfig(SourcePath("config/observers/second_order.yaml"), 2)};
     // Constant-r0 band calibrated over the speed family (seeds 101, 102).
     ClosedLoopSetup cal = base_;

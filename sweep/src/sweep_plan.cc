@@ -127,10 +127,10 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
     sc.has_obstacle = true;
     ObstacleSpec& o = sc.obstacle;
     o.link = it.link;
-    o.sphere_center = point;
+    o.sphere_center = InPlane(point);
     o.sphere_radius = c.obstacle_radius;
-    o.wall_point = pos + c.obstacle_radius * ahead;  // touching the sphere at onset
-    o.wall_normal = -ahead;                          // it runs head-on into the wall
+    o.wall_point = InPlane(pos + c.obstacle_radius * ahead);  // touching the sphere at onset
+    o.wall_normal = InPlane(-ahead);                          // it runs head-on into the wall
     o.stiffness = c.obstacle_stiffness;
     o.dissipation = c.obstacle_dissipation;
     o.appear_time = it.onset;
@@ -138,10 +138,10 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   }
   ForceSpec f;
   f.link = it.link;
-  f.point = point;
+  f.point = InPlane(point);
   f.body_fixed_direction = true;
   const double a = it.direction_deg * M_PI / 180.0;
-  f.vector = it.magnitude * Eigen::Vector2d(std::cos(a), std::sin(a));
+  f.vector = InPlane(it.magnitude * Eigen::Vector2d(std::cos(a), std::sin(a)));
   f.onset = it.onset;
   switch (it.profile) {
     case SweepProfile::kStep:

@@ -68,7 +68,7 @@ struct Outcome {
 };
 
 // One detector at one band on one recorded run (see the header for the rules).
-Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th, const ArmModel& model,
+Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th, ChainDynamics& model,
                  std::size_t onset, const SweepCollisions& c, double dt) {
   Outcome o;
   const int n = model.num_joints();
@@ -169,8 +169,8 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
   const ArmModel& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
   const double dt = spec.plant.control_period;
   std::vector<ObserverConfig> detectors = ItemDetectors(spec, it.model_error);
-  std::vector<ArmModel> models;
-  for (const ObserverConfig& d : detectors) models.push_back(d.Model(arm));
+  std::vector<ChainDynamics> models;  // each detector's model, for its force estimates
+  for (const ObserverConfig& d : detectors) models.emplace_back(d.Model(arm));
   std::vector<double> z;
   for (double rate : spec.limit_rates_per_hour) z.push_back(MatchedFilterThreshold(rate, 1.0 / dt));
 

@@ -64,7 +64,7 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     a.Finish();
     arm.arm = LoadArmModel(Resolve(root, arm.file));
     if (arm.arm.num_joints() != 2) a.Fail("file", arm.file, "a two-link arm (the sweep's forces and motions are planar 2-DOF)");
-    arm.tracking = LoadTrackingGains(controller, 2);
+    arm.tracking = LoadTrackingGains(controller, arm.arm);
     s.arms.push_back(arm);
   }
   CheckUnique(top, "arms", s.arms);

@@ -49,6 +49,9 @@ class ConfigNode {
                                          const std::vector<std::string>& allowed = {}) const;
   /// A list of exactly `size` numbers in [min, max] (any length if size < 0).
   Eigen::VectorXd GetVector(const std::string& key, int size, double min, double max) const;
+  /// A list of exactly `size` numbers in [min, max], or one number in
+  /// [min, max] that stands for all `size` entries.
+  Eigen::VectorXd GetVectorOrScalar(const std::string& key, int size, double min, double max) const;
   Eigen::VectorXd GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback, int size,
                               double min, double max) const;
 

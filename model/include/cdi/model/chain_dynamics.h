@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <memory>
 
+#include "cdi/model/arm.h"
 #include "cdi/model/arm_model.h"
 #include "cdi/model/serial_chain.h"
 #include "cdi/model/types.h"
@@ -161,6 +162,9 @@ class ChainDynamics {
   explicit ChainDynamics(const SerialChain& chain);
   /// The planar arm: its closed forms, its chain ToSerialChain(arm).
   explicit ChainDynamics(const ArmModel& arm);
+  /// Any arm: the planar closed forms for a planar arm, else Pinocchio.
+  /// @throws std::invalid_argument if the chain fails ValidateSerialChain
+  explicit ChainDynamics(const Arm& arm);
   ChainDynamics(const ChainDynamics& other);
   ChainDynamics& operator=(const ChainDynamics& other);
   ChainDynamics(ChainDynamics&&) noexcept = default;
@@ -181,10 +185,19 @@ class ChainDynamics {
   JointVector Momentum(const JointVector& q, const JointVector& qd) { return MassMatrix(q) * qd; }
   /// Cᵀ(q,q̇) q̇ [N·m].
   JointVector CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd);
+  /// C(q,q̇) q̇ [N·m].
+  JointVector CoriolisTimesVelocity(const JointVector& q, const JointVector& qd);
   /// g(q) [N·m].
   JointVector GravityTorque(const JointVector& q);
   /// τ_f(q̇) [N·m].
   JointVector JointFrictionTorque(const JointVector& qd) const;
+  /// τ_f,θ(θ̇) [N·m] (zero for a rigid chain).
+  JointVector MotorFrictionTorque(const JointVector& thetad) const;
+  /// Linear Jacobian (3 × n) of a point of link `link` given in its frame [m];
+  /// a planar arm's has a zero z row.
+  SpatialPointJacobian PointJacobian(const JointVector& q, int link, const Eigen::Vector3d& point_in_link);
+  /// World position [m] of a point of link `link` given in its frame [m].
+  Eigen::Vector3d PointPosition(const JointVector& q, int link, const Eigen::Vector3d& point_in_link);
   /// K(θ − q) + D(θ̇ − q̇) [N·m] (zero for a rigid chain).
   JointVector TransmissionTorque(const JointVector& q, const JointVector& qd, const JointVector& theta,
                                  const JointVector& thetad) const;

@@ -13,7 +13,8 @@
 /// most distal joint seen outside during the same contact episode (until the
 /// contact first clears); `latch_link` keeps the first answer.
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
+#include "cdi/model/chain_dynamics.h"
 #include "cdi/model/types.h"
 
 namespace cdi {
@@ -27,7 +28,7 @@ struct Detection {
   bool episode_open = false;    ///< the latching contact has not cleared yet
   double collision_time = -1.0; ///< [s]
   JointVector collision_residual; ///< r at the latch [N·m]
-  Eigen::Vector2d force_estimate{0, 0}; ///< at the latch [N], world frame
+  Eigen::Vector3d force_estimate{0, 0, 0}; ///< at the latch [N], world frame (EstimateDistalForce)
   JointVector first_exit_time;  ///< per joint [s], −1 = never
   Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxJoints, 1> outside;
 };
@@ -63,9 +64,29 @@ class CollisionDetector {
   double hold_off_until_ = -1.0;
 };
 
-/// Least-squares force F (world, planar) at the distal end of `link` that
-/// explains r = Jᵀ(q) F (identification, past the paper).
-Eigen::Vector2d EstimateDistalForce(const ArmModel& model, const JointVector& q, int link,
+/// The point of link `link` at which EstimateDistalForce places the force,
+/// in the link frame [m]: the next joint's origin, or the tool point for the
+/// last link (a planar arm: the link's distal end, (length, 0, 0)).
+Eigen::Vector3d DistalPoint(const SerialChain& chain, int link);
+
+/// The force F [N] (world axes) at the distal point of `link` that best
+/// explains the residual, r = Jᵀ(q) F: the minimum-norm least-squares
+/// solution (past the paper, which isolates but does not estimate).
+///
+/// What the residual can tell: only τ_e = Jᵀ F is observed. The joints up
+/// to `link` give link + 1 equations in the 3 components of F, and a
+/// component of F that turns none of those joints (the null space of Jᵀ,
+/// e.g. along a line through every proximal axis) cannot be seen: the
+/// estimate is the observable part, its unobservable part is set to zero.
+/// The contact point is not observed either; a force elsewhere on the link
+/// gives the force that would produce the same joint torques at the distal
+/// point. A planar arm's estimate lies in its plane (z = 0).
+/// @param dynamics the detector's model (its workspace is used; no allocation)
+/// @param q joint positions [rad]
+/// @param link 0-based isolated link
+/// @param r residual [N·m]
+/// @throws std::out_of_range if `link` is not a link of the arm
+Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link,
                                     const JointVector& r);
 
 }  // namespace cdi

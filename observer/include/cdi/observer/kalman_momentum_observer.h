@@ -16,7 +16,7 @@
 /// squared ≈ 1: tested); the trade of noise against speed is q/Var v.
 /// Eigen + cdi::model only.
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
@@ -30,7 +30,7 @@ struct KalmanObserverConfig {
 
 class KalmanMomentumObserver {
  public:
-  KalmanMomentumObserver(const ArmModel& model, const KalmanObserverConfig& config, bool friction_compensation);
+  KalmanMomentumObserver(const Arm& model, const KalmanObserverConfig& config, bool friction_compensation);
 
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
@@ -38,10 +38,10 @@ class KalmanMomentumObserver {
   const JointVector& residual() const { return r_; }
   /// Normalized innovation squared of joint j at the last update (tests).
   double innovation_nis(int j) const { return nis_[j]; }
-  const ArmModel& model() const { return model_; }
+  const Arm& model() const { return model_; }
 
  private:
-  ArmModel model_;
+  Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
   mutable ChainDynamics dynamics_;

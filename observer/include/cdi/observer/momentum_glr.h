@@ -56,7 +56,7 @@
 
 #include <vector>
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
@@ -95,7 +95,7 @@ struct MomentumGlrConfig {
 
 class MomentumGlr {
  public:
-  MomentumGlr(const ArmModel& model, const MomentumGlrConfig& config, bool friction_compensation,
+  MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
               double nominal_period);
 
   /// Starts at sample x (D = 0, empty window).
@@ -121,7 +121,7 @@ class MomentumGlr {
   double weight_norm2(std::size_t i) const { return norm2_[i]; }
   const std::vector<double>& weights(std::size_t i) const { return weights_[i]; }
   const MomentumGlrConfig& config() const { return config_; }
-  const ArmModel& model() const { return model_; }
+  const Arm& model() const { return model_; }
 
  private:
   // β's known force at x, with the averaged velocity (velocity_window).
@@ -147,7 +147,7 @@ class MomentumGlr {
   // Running means of d3² / (20σ²) per joint, link and motor encoders.
   JointVector link_noise_, motor_noise_;
 
-  ArmModel model_;
+  Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
   mutable ChainDynamics dynamics_;

@@ -35,7 +35,7 @@
 
 #include <vector>
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
@@ -58,7 +58,7 @@ struct ObserverGains {
 class MomentumObserver {
  public:
   /// `model` is the observer's model (it may differ from the plant).
-  MomentumObserver(const ArmModel& model, const ObserverGains& gains, bool friction_compensation,
+  MomentumObserver(const Arm& model, const ObserverGains& gains, bool friction_compensation,
                    double nominal_period);
 
   /// Starts at sample x: p̂ = p(x), z = 0, r = 0.
@@ -69,7 +69,7 @@ class MomentumObserver {
   bool initialized() const { return initialized_; }
   const JointVector& residual() const { return r_; }
   const ObserverGains& gains() const { return gains_; }
-  const ArmModel& model() const { return model_; }
+  const Arm& model() const { return model_; }
 
   /// p = M̂(q) q̇ [N·m·s].
   JointVector Momentum(const MeasuredState& x) const;
@@ -79,7 +79,7 @@ class MomentumObserver {
  private:
   void Discretize(double dt);
 
-  ArmModel model_;
+  Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
   mutable ChainDynamics dynamics_;
@@ -104,10 +104,10 @@ JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool fri
 /// discretization above): Δt·τ for the held motor torque of a rigid arm
 /// (exact) and the trapezoid (Δt/2)(h_prev + h) for the state-dependent
 /// rest [N·m·s]. Shared by every detector.
-inline JointVector KnownImpulse(const ArmModel& model, const MeasuredState& x, const JointVector& h_prev,
+inline JointVector KnownImpulse(const Arm& model, const MeasuredState& x, const JointVector& h_prev,
                                 const JointVector& h, double dt) {
   JointVector impulse = 0.5 * dt * (h_prev + h);
-  if (!model.flexible) impulse += dt * x.tau_motor;
+  if (!model.flexible()) impulse += dt * x.tau_motor;
   return impulse;
 }
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/arm_parameters.h"
 #include "cdi/observer/kalman_momentum_observer.h"
 #include "cdi/observer/momentum_glr.h"
@@ -30,10 +30,9 @@ struct ObserverConfig {
   Eigen::VectorXd identified_parameters;
 
   /// The observer's model of `nominal_arm`.
-  ArmModel Model(const ArmModel& nominal_arm) const {
-    const ArmModel m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
-    return identified_parameters.size() > 0 ? WithDynamicParameters(m, identified_parameters) : m;
-  }
+  /// @throws std::invalid_argument for identified parameters on a spatial
+  ///   arm (their vector is the planar arms' π, arm_parameters.h)
+  Arm Model(const Arm& nominal_arm) const;
   /// This config with the identified parameters `parameters` (empty: as is).
   ObserverConfig Identified(const Eigen::VectorXd& parameters) const {
     ObserverConfig c = *this;

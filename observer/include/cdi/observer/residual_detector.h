@@ -12,6 +12,7 @@
 
 #include <optional>
 
+#include "cdi/observer/collision_detector.h"
 #include "cdi/observer/momentum_glr.h"
 #include "cdi/observer/momentum_observer.h"
 #include "cdi/observer/observer_config.h"
@@ -20,7 +21,7 @@ namespace cdi {
 
 class ResidualDetector {
  public:
-  ResidualDetector(const ObserverConfig& config, const ArmModel& nominal_arm, double nominal_period);
+  ResidualDetector(const ObserverConfig& config, const Arm& nominal_arm, double nominal_period);
 
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
@@ -32,17 +33,23 @@ class ResidualDetector {
   /// Per-joint band scale (see the file comment).
   const JointVector& band_scale() const { return glr_ ? glr_->estimate_std() : ones_; }
   bool joint_test() const { return glr_.has_value(); }
-  const ArmModel& model() const { return model_; }
+  const Arm& model() const { return model_; }
+  /// The contact force at the distal point of `link` that explains r on
+  /// this detector's model (EstimateDistalForce, collision_detector.h) [N].
+  Eigen::Vector3d EstimateForce(const JointVector& q, int link, const JointVector& r) {
+    return EstimateDistalForce(force_dynamics_, q, link, r);
+  }
   ObserverKind kind() const { return kind_; }
 
  private:
-  ArmModel model_;
+  Arm model_;
   ObserverKind kind_;
   std::optional<MomentumObserver> observer_;
   std::optional<MomentumGlr> glr_;
   std::optional<SlidingModeObserver> sliding_;
   std::optional<KalmanMomentumObserver> kalman_;
   JointVector ones_;
+  ChainDynamics force_dynamics_;  // the model's dynamics for force estimates
 };
 
 }  // namespace cdi

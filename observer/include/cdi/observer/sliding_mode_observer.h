@@ -15,7 +15,7 @@
 /// implementation does (so sgn(e) chatters at the sample rate: the
 /// algorithm's own noise). Eigen + cdi::model only.
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
@@ -32,16 +32,16 @@ struct SlidingModeGains {
 
 class SlidingModeObserver {
  public:
-  SlidingModeObserver(const ArmModel& model, const SlidingModeGains& gains, bool friction_compensation);
+  SlidingModeObserver(const Arm& model, const SlidingModeGains& gains, bool friction_compensation);
 
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
   const JointVector& Update(const MeasuredState& x);
   const JointVector& residual() const { return r_; }
-  const ArmModel& model() const { return model_; }
+  const Arm& model() const { return model_; }
 
  private:
-  ArmModel model_;
+  Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
   mutable ChainDynamics dynamics_;

@@ -8,21 +8,24 @@
 
 #include "cdi/model/measured_state.h"
 #include "cdi/plant/sensor_model.h"
-#include "cdi/plant/simbody_arm.h"
+#include "cdi/model/arm.h"
+#include "cdi/plant/arm_plant.h"
 
 namespace cdi {
 
 class ArmSensors {
  public:
   /// Link encoders use `seed`, motor encoders `seed + 7919`.
-  ArmSensors(const SensorProfile& profile, const ArmModel& arm, double control_period,
+  ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period,
              std::uint64_t seed);
   /// Measures the plant's current state (step, time, angles, velocities,
   /// applied torque, K(θ − q) from the measured encoders).
-  void Measure(const SimbodyArmPlant& plant, MeasuredState* x);
+  void Measure(const ArmPlant& plant, MeasuredState* x);
 
  private:
   Encoder link_, motor_;
+  bool flexible_ = false;
+  JointVector stiffness_;  // K per joint (flexible)
 };
 
 }  // namespace cdi

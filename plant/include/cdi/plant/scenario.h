@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/trajectory.h"
 
 namespace cdi {
@@ -23,12 +23,15 @@ enum class ForceProfile { kStep, kRamp, kPulse, kHalfSine };
 /// duration [s] (pulse, half_sine) and rise time [s] (ramp).
 double ProfileMagnitude(ForceProfile profile, double onset, double duration, double rise_time, double t);
 
-/// A point force on one link.
+/// A planar arm's point or vector (x, y) as a spatial one (x, y, 0).
+inline Eigen::Vector3d InPlane(const Eigen::Vector2d& v) { return {v.x(), v.y(), 0.0}; }
+
+/// A point force on one link (a planar arm's lie in its plane: z = 0).
 struct ForceSpec {
   int link = 0;                          ///< 0-based link index
-  Eigen::Vector2d point{0.0, 0.0};       ///< application point in the link frame [m]
+  Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< application point in the link frame [m]
   bool body_fixed_direction = true;      ///< vector given in the link frame (else world)
-  Eigen::Vector2d vector{0.0, 0.0};      ///< full force [N]
+  Eigen::Vector3d vector{0.0, 0.0, 0.0}; ///< full force [N]
   ForceProfile profile = ForceProfile::kStep;
   double onset = 0.0;                    ///< [s]
   double duration = 0.0;                 ///< pulse / half_sine length [s]
@@ -38,16 +41,18 @@ struct ForceSpec {
   double Magnitude(double t) const;
 };
 
-/// A compliant obstacle: a sphere on one link against a fixed wall (a
-/// half-space), with Simbody's Hertz/Hunt–Crossley compliant contact.
+/// A compliant obstacle: a fixed wall (a half-space) with Simbody's
+/// Hertz/Hunt–Crossley compliant contact. A planar arm touches it with one
+/// sphere on one link (`link`, `sphere_center`, `sphere_radius`); a spatial
+/// arm with every collision sphere of its description (serial_chain.h).
 /// With appear_time > 0 the wall steps into the arm's workspace at that time
 /// (a person or object entering the path): before it, it stands out of reach.
 struct ObstacleSpec {
-  int link = 0;                              ///< 0-based link carrying the sphere
-  Eigen::Vector2d sphere_center{0, 0};       ///< in the link frame [m]
-  double sphere_radius = 0.03;               ///< [m]
-  Eigen::Vector2d wall_point{0, 0};          ///< a point of the wall surface, world [m]
-  Eigen::Vector2d wall_normal{0, -1};        ///< wall's outward normal (into free space), world
+  int link = 0;                              ///< planar arms: 0-based link carrying the sphere
+  Eigen::Vector3d sphere_center{0, 0, 0};    ///< planar arms: in the link frame [m]
+  double sphere_radius = 0.03;               ///< planar arms: [m]
+  Eigen::Vector3d wall_point{0, 0, 0};       ///< a point of the wall surface, world [m]
+  Eigen::Vector3d wall_normal{0, -1, 0};     ///< wall's outward unit normal (into free space), world
   double stiffness = 1e6;                    ///< Hertz modulus [Pa]
   double dissipation = 0.5;                  ///< Hunt–Crossley dissipation [s/m]
   double appear_time = 0.0;                  ///< in place from this time on [s]
@@ -55,6 +60,9 @@ struct ObstacleSpec {
 
 struct Scenario {
   std::string name;
+  /// Its vectors were read for a planar arm (two entries each, z = 0), and
+  /// SaveScenario writes them so.
+  bool planar = true;
   double duration = 0.0;  ///< [s]
   Trajectory trajectory;
   std::vector<ForceSpec> forces;
@@ -62,9 +70,12 @@ struct Scenario {
   ObstacleSpec obstacle;
 };
 
-/// Loads a scenario for an arm with `num_joints` joints; link indices in the
-/// file are 1-based and checked against the arm.
-Scenario LoadScenario(const std::string& path, const ArmModel& arm);
+/// Loads a scenario for `arm`; link indices in the file are 1-based and
+/// checked against the arm; points and vectors have two entries (x, y) for
+/// a planar arm and three for a spatial one; a spatial arm's obstacle is a
+/// wall only (its collision spheres are the arm's).
+/// @throws ConfigError naming file, key, value and expectation
+Scenario LoadScenario(const std::string& path, const Arm& arm);
 
 /// Writes `scenario` in the format LoadScenario reads, numbers exact to the
 /// last bit (a generated sweep case run by cdi-plant is the same case).
@@ -74,9 +85,9 @@ void SaveScenario(const Scenario& scenario, const std::string& path, const std::
 struct AppliedForce {
   int link = 0;                           ///< 0-based
   bool from_obstacle = false;             ///< contact force (else prescribed)
-  Eigen::Vector2d point_in_link{0, 0};    ///< [m]
-  Eigen::Vector2d point_world{0, 0};      ///< [m]
-  Eigen::Vector2d force_world{0, 0};      ///< [N]
+  Eigen::Vector3d point_in_link{0, 0, 0}; ///< [m]
+  Eigen::Vector3d point_world{0, 0, 0};   ///< [m]
+  Eigen::Vector3d force_world{0, 0, 0};   ///< [N]
 };
 
 }  // namespace cdi

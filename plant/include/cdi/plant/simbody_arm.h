@@ -33,50 +33,12 @@
 
 #include "cdi/model/arm_model.h"
 #include "cdi/model/types.h"
+#include "cdi/plant/arm_plant.h"
 #include "cdi/plant/scenario.h"
 
 namespace cdi {
 
-/// Simbody's error-controlled explicit integrators. Each forward-dynamics
-/// evaluation costs about the same whatever the method
-/// (build/bench/cdi-bench-plant), so the cost per 1 ms step is set by the
-/// evaluations per step: RK–Merson 5, RK3 3, RK2 2.
-enum class PlantIntegrator {
-  kRungeKuttaMerson,   ///< "rk-merson": 4th order; the default
-  kRungeKutta3,        ///< "rk3": 3rd order
-  kRungeKutta2,        ///< "rk2": 2nd order; the ≥ 50× real-time setting
-  kSemiExplicitEuler2  ///< "semi-explicit-euler2": step doubling; slow and coarse here
-};
-
-/// "rk-merson", "rk3", "rk2", "semi-explicit-euler2" → the enum; anything
-/// else throws std::invalid_argument naming the value and the names expected.
-PlantIntegrator ParsePlantIntegrator(const std::string& name);
-const char* PlantIntegratorName(PlantIntegrator integrator);
-
-/// RK–Merson at 1e-9 is the default: it costs the same as at 1e-6 (one step
-/// per period either way), meets the 1e-6 rad the reference test asks, and
-/// conserves energy. rk2 at 1e-4 is the ≥ 50× setting: its angle error is
-/// larger (tested ≤ 1e-5 rad), but what detection sees moves far less than
-/// the tightest band, so it serves long detection sweeps.
-/// build/bench/cdi-bench-plant 10 prints each setting's cost per step, its
-/// error against the CVODE reference, its effect on the residual and the
-/// energy drift (docs/reference/choices.md).
-struct PlantOptions {
-  double control_period = 1e-3;  ///< Δt, the torque hold time [s]
-  double accuracy = 1e-9;        ///< Simbody integrator relative accuracy
-  PlantIntegrator integrator = PlantIntegrator::kRungeKuttaMerson;
-};
-
-/// The true mechanical state.
-struct PlantState {
-  double time = 0.0;     ///< [s]
-  JointVector q;         ///< link angles [rad]
-  JointVector qd;        ///< [rad/s]
-  JointVector theta;     ///< motor angles, link side [rad]; rigid: = q
-  JointVector thetad;    ///< [rad/s]; rigid: = qd
-};
-
-class SimbodyArmPlant {
+class SimbodyArmPlant final : public ArmPlant {
  public:
   SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces, const PlantOptions& options);
   /// With the scenario's forces and, if it has one, its compliant obstacle.
@@ -91,31 +53,31 @@ class SimbodyArmPlant {
   /// Sets time 0, links at (q, q̇), and for a flexible arm the motors where the
   /// springs carry the rigid inverse-dynamics torque at q̈ = 0:
   /// θ = q + K⁻¹(C q̇ + g + τ_f), θ̇ = q̇ (a nearly transient-free start).
-  void ResetOnTrajectory(const JointVector& q, const JointVector& qd);
+  void ResetOnTrajectory(const JointVector& q, const JointVector& qd) override;
 
   /// Advances one control period holding `motor_torque` [N·m] constant.
-  void Step(const JointVector& motor_torque);
+  void Step(const JointVector& motor_torque) override;
 
   const ArmModel& arm() const;
-  const PlantState& state() const { return state_; }
-  long step_index() const { return step_index_; }
-  double control_period() const;
+  const PlantState& state() const override { return state_; }
+  long step_index() const override { return step_index_; }
+  double control_period() const override;
 
   /// Motor torque held over the last period [N·m].
-  const JointVector& applied_torque() const { return applied_torque_; }
+  const JointVector& applied_torque() const override { return applied_torque_; }
   /// Forces acting now (profile magnitude > 0), evaluated; reuses `out`'s capacity.
-  void ActiveForces(std::vector<AppliedForce>* out) const;
+  void ActiveForces(std::vector<AppliedForce>* out) const override;
   /// True external joint torque τ_e = Σ Jᵀ F now, from Simbody's
   /// multiplyBySystemJacobianTranspose [N·m].
-  JointVector ExternalJointTorque() const;
+  JointVector ExternalJointTorque() const override;
   /// Mechanical energy from Simbody (kinetic + gravity + spring) [J].
-  double Energy() const;
+  double Energy() const override;
   /// Integrator steps taken so far (cost accounting).
-  long integrator_steps() const;
+  long integrator_steps() const override;
   /// Forward-dynamics evaluations so far: realizations of the Acceleration
   /// stage, each a full pass through kinematics, forces and the articulated-
   /// body solve (RK–Merson needs 5 per step, RK3 3, RK2 2).
-  long dynamics_evaluations() const;
+  long dynamics_evaluations() const override;
 
   // Simbody's own dynamics terms at the current state, for checking the
   // Eigen model (link mobilities only).

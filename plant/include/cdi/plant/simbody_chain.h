@@ -35,26 +35,13 @@
 #include "cdi/model/serial_chain.h"
 #include "cdi/model/types.h"
 #include "cdi/plant/scenario.h"
+#include "cdi/plant/arm_plant.h"
 #include "cdi/plant/simbody_arm.h"
 
 namespace cdi {
 
-/// A prescribed point force on one link of a chain.
-struct ChainForce {
-  int link = 0;                                      ///< 0-based (the body of joint `link`)
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< application point, link frame [m]
-  bool body_fixed_direction = true;                  ///< `vector` in the link frame (else world)
-  Eigen::Vector3d vector = Eigen::Vector3d::Zero();  ///< full force [N]
-  ForceProfile profile = ForceProfile::kStep;
-  double onset = 0.0;      ///< [s]
-  double duration = 0.0;   ///< pulse / half_sine length [s]
-  double rise_time = 0.0;  ///< ramp rise time [s]
-
-  /// Profile factor in [0, 1] at time t [s].
-  double Magnitude(double t) const {
-    return ProfileMagnitude(profile, onset, duration, rise_time, t);
-  }
-};
+/// A prescribed point force on one link of a chain (scenario.h).
+using ChainForce = ForceSpec;
 
 /// A wall the links' collision spheres can hit. With appear_time > 0 it
 /// stands out of reach until then (something entering the workspace).
@@ -67,16 +54,10 @@ struct ChainObstacle {
   double appear_time = 0.0;       ///< in place from this time on [s]
 };
 
-/// One active external force on a chain, evaluated (ground truth).
-struct ChainAppliedForce {
-  int link = 0;                                             ///< 0-based
-  bool from_obstacle = false;                               ///< contact force (else prescribed)
-  Eigen::Vector3d point_in_link = Eigen::Vector3d::Zero();  ///< [m]
-  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();    ///< [m]
-  Eigen::Vector3d force_world = Eigen::Vector3d::Zero();    ///< [N]
-};
+/// One active external force on a chain, evaluated (ground truth; scenario.h).
+using ChainAppliedForce = AppliedForce;
 
-class SimbodyChainPlant {
+class SimbodyChainPlant final : public ArmPlant {
  public:
   /// @param chain the arm (validated by ValidateSerialChain)
   /// @param forces prescribed forces; their links must exist
@@ -95,25 +76,27 @@ class SimbodyChainPlant {
              const JointVector& thetad);
   /// Sets time 0, links at (q, q̇), and for flexible joints the motors where
   /// the springs carry Simbody's own C q̇ + g + τ_f at q̈ = 0 (θ̇ = q̇).
-  void ResetOnTrajectory(const JointVector& q, const JointVector& qd);
+  void ResetOnTrajectory(const JointVector& q, const JointVector& qd) override;
 
   /// Advances one control period holding `motor_torque` [N·m | N] constant.
   /// @throws std::invalid_argument unless n finite torques are given
-  void Step(const JointVector& motor_torque);
+  void Step(const JointVector& motor_torque) override;
 
   const SerialChain& chain() const;
-  const PlantState& state() const { return state_; }
-  long step_index() const { return step_index_; }
-  double control_period() const;
+  const PlantState& state() const override { return state_; }
+  long step_index() const override { return step_index_; }
+  /// Motor torque held over the last period [N·m | N].
+  const JointVector& applied_torque() const override { return applied_torque_; }
+  double control_period() const override;
 
   /// Forces acting now, evaluated; reuses `out`'s capacity.
-  void ActiveForces(std::vector<ChainAppliedForce>* out) const;
+  void ActiveForces(std::vector<ChainAppliedForce>* out) const override;
   /// True external joint torque τ_e = Σ Jᵀ F now (Simbody's system Jacobian) [N·m].
-  JointVector ExternalJointTorque() const;
+  JointVector ExternalJointTorque() const override;
   /// Mechanical energy from Simbody (kinetic + gravity + springs) [J].
-  double Energy() const;
-  long integrator_steps() const;
-  long dynamics_evaluations() const;
+  double Energy() const override;
+  long integrator_steps() const override;
+  long dynamics_evaluations() const override;
 
   // Simbody's own dynamics terms at the current state (link mobilities), for
   // holding the Pinocchio model against them.

@@ -88,7 +88,7 @@ class ReactionController {
   void Switch(ReactionMode to, const MeasuredState& x, SwitchCause cause);
   JointVector Hold(const MeasuredState& x) const;
 
-  ArmModel model_;
+  Arm model_;
   TrackingController tracking_;
   ReactionConfig config_;
   ReactionMode mode_ = ReactionMode::kTracking;

@@ -8,11 +8,14 @@
 /// positive gains with gravity/feedforward terms evaluated on the reference):
 ///   τ_d = M̂(q_d) q̈_d + Ĉ(q_d,q̇_d) q̇_d + ĝ(q_d) + τ̂_f(q̇_d),   θ_d = q_d + K⁻¹ τ_d
 ///   τ = τ_d + τ̂_f,θ(q̇_d) + Kp_m (θ_d − θ) + Kd_m (q̇_d − θ̇)
-/// Both saturate at ±torque_limit.
+/// Both saturate at ±torque_limit (by default the description's effort limits).
+/// The model terms come from ChainDynamics (model/chain_dynamics.h): the
+/// planar closed forms for a planar arm, Pinocchio for any other chain.
 
 #include <string>
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
+#include "cdi/model/chain_dynamics.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/model/trajectory.h"
 
@@ -27,13 +30,21 @@ struct TrackingGains {
   double model_mass_scale = 1.0;  ///< controller model mass = plant mass × this
 };
 
-TrackingGains LoadTrackingGains(const std::string& path, int num_joints);
+/// Reads config/controllers/*.yaml for `arm`. Each gain is a list of one
+/// value per joint or one value for every joint. motor_pd gives kp and kd,
+/// or `bandwidth` ω [rad/s] and `damping_ratio` ζ, from which each joint's
+/// gains follow from its rotor inertia B: kp = B ω², kd = 2 ζ B ω.
+/// torque_limit [N·m] is optional: without it, the description's effort
+/// limits (EffortLimits), which must then be given for every joint.
+/// @throws ConfigError naming file, key, value and expectation
+TrackingGains LoadTrackingGains(const std::string& path, const Arm& arm);
 
 class TrackingController {
  public:
   /// `plant_arm` is the nominal arm; the controller's own model is it with
   /// the masses scaled by gains.model_mass_scale.
-  TrackingController(const ArmModel& plant_arm, const Trajectory& trajectory,
+  /// @throws std::invalid_argument if the gains' sizes differ from the arm's joints
+  TrackingController(const Arm& plant_arm, const Trajectory& trajectory,
                      const TrackingGains& gains);
 
   /// Motor torque for the state sampled at `x.time` [N·m].
@@ -42,14 +53,17 @@ class TrackingController {
   /// Clamps each joint torque to ±torque_limit.
   JointVector Saturate(const JointVector& tau) const;
 
-  const ArmModel& model() const { return model_; }
+  const Arm& model() const { return model_; }
+  /// The controller's model terms (a workspace of its own).
+  ChainDynamics& dynamics() const { return dynamics_; }
   const Trajectory& trajectory() const { return trajectory_; }
   const TrackingGains& gains() const { return gains_; }
 
  private:
-  ArmModel model_;
+  Arm model_;
   Trajectory trajectory_;
   TrackingGains gains_;
+  mutable ChainDynamics dynamics_;  // evaluating the model uses its workspace
 };
 
 }  // namespace cdi

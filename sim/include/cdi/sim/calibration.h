@@ -93,7 +93,7 @@ inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
 /// when spec.identify_model is false. Throws std::invalid_argument without
 /// one reference per recording, std::runtime_error if the fit is not finite
 /// or gives a link a mass ≤ 0.
-Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverConfig& detector,
+Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
                                           const std::vector<std::vector<MeasuredState>>& references,
                                           double period, const CalibrationSpec& spec);
@@ -112,7 +112,7 @@ std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const Calibrat
 /// (a recording carries no commanded motion to identify against); constant
 /// r0 (a recording has no known period), the rest as above; `settle` counts
 /// from each recording's first sample.
-std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec);
 

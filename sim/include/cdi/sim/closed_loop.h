@@ -2,7 +2,8 @@
 /// @file
 /// One closed-loop run in one process: Simbody plant → sensors → tracking
 /// controller, with any number of observers (and thresholds) watching the
-/// same measured stream. The same libraries the LCM processes use.
+/// same measured stream. The same libraries the LCM processes use, for any
+/// arm (planar or spatial, MakeArmPlant).
 
 #include <cstdint>
 #include <vector>
@@ -13,14 +14,14 @@
 #include "cdi/observer/threshold.h"
 #include "cdi/plant/scenario.h"
 #include "cdi/plant/sensor_model.h"
-#include "cdi/plant/simbody_arm.h"
+#include "cdi/plant/arm_plant.h"
 #include "cdi/reaction/reaction_controller.h"
 #include "cdi/reaction/tracking_controller.h"
 
 namespace cdi {
 
 struct ClosedLoopSetup {
-  ArmModel arm;                          ///< nominal arm (the plant)
+  Arm arm;                               ///< nominal arm (the plant)
   Scenario scenario;
   SensorProfile sensor;                  ///< default: ideal
   TrackingGains tracking;
@@ -50,7 +51,7 @@ struct ClosedLoopTrace {
   std::vector<JointVector> theta;    ///< measured motor angles [rad] (rigid: = q)
   std::vector<JointVector> tau_ext;  ///< true τ_e [N·m]
   std::vector<double> contact_force; ///< |obstacle contact force| [N]
-  std::vector<Eigen::Vector2d> force_world;  ///< sum of the active external forces, world [N]
+  std::vector<Eigen::Vector3d> force_world;  ///< sum of the active external forces, world [N]
   std::vector<int> force_link;       ///< link of the (most distal) active force, 0-based, −1 = none
   std::vector<ReactionMode> mode;    ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
