@@ -177,15 +177,17 @@ READERS = [  # (source, title, shipped config glob)
     ("sweep/src/sweep_spec.cc", "Sweeps", "config/sweeps/*.yaml"),
 ]
 
-CALL = re.compile(r"(\w+)\s*\.\s*(Get(?:Double|Int|Bool|String|StringList|Vector|Child|ChildList)(?:Or)?|Has)"
+CALL = re.compile(r"(\w+)\s*\.\s*(Get(?:Double|Int|Bool|String|StringList|VectorOrScalar|Vector|Child|ChildList)(?:Or)?|Has)"
                   r"\(\s*\"(\w+)\"")
 RANGE = re.compile(r"ReadRange\(\s*(\w+),\s*\"(\w+)\"")  # sweep_spec.cc: a [min, max] pair
+POINT = re.compile(r"GetPoint\(\s*(\w+),\s*\"(\w+)\"")  # scenario.cc: (x, y) or (x, y, z)
 BIND = re.compile(r"(?:ConfigNode&?|std::vector<ConfigNode>)\s+(\w+)\s*[:=]\s*(\w+)\s*\.\s*(GetChild|GetChildList)"
                   r"\(\s*\"(\w+)\"")
 LOOP = re.compile(r"for\s*\(\s*const\s+ConfigNode&\s+(\w+)\s*:\s*(\w+)\s*\)")
 GENERIC = {"name", "file", "type"}  # their comments in the shipped configs speak of one entry only
 TYPES = {"Double": "number", "Int": "integer", "Bool": "bool", "String": "string",
-         "StringList": "list of strings", "Vector": "list of numbers", "Child": "mapping",
+         "StringList": "list of strings", "Vector": "list of numbers",
+         "VectorOrScalar": "number or list of numbers", "Child": "mapping",
          "ChildList": "list of mappings"}
 
 
@@ -246,6 +248,8 @@ def read_keys(source: str) -> list[Key]:
         events.append((m.start(), "loop", (m.group(1), m.group(2))))
     for m in CALL.finditer(text):
         events.append((m.start(), "call", (m.group(1), m.group(2), m.group(3), call_rest(text, m.end()))))
+    for m in POINT.finditer(text):
+        events.append((m.start(), "call", (m.group(1), "GetVector", m.group(2), ", 2|3" + call_rest(text, m.end()))))
     for m in RANGE.finditer(text):
         events.append((m.start(), "call", (m.group(1), "GetVector", m.group(2), ", 2" + call_rest(text, m.end()))))
     events.sort()

@@ -10,3 +10,9 @@ cdi_add_test(sweep_test
   SOURCES test/statistical_limit_test.cc test/sweep_test.cc
   DEPS cdi::sweep
   LABELS "slow")
+
+cdi_add_test(robot_detection_test
+  SOURCES test/robot_detection_test.cc
+  DEPS cdi::sweep
+  LABELS "slow")
+target_include_directories(robot_detection_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)

@@ -90,7 +90,7 @@ void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data
 class ObserverProcess {
  public:
   explicit ObserverProcess(const Options& o)
-      : o_(o), arm_(LoadArmModel(o.arm)), node_(o.url, o.prefix, "observer", o.faults, o.traffic == "by-need", o.security) {
+      : o_(o), arm_(LoadArm(o.arm)), node_(o.url, o.prefix, "observer", o.faults, o.traffic == "by-need", o.security) {
     if (o.thresholds.size() != o.observers.size()) {
       throw std::invalid_argument("expected one --threshold per --observer (got " +
                                   std::to_string(o.thresholds.size()) + " for " +
@@ -279,7 +279,7 @@ class ObserverProcess {
   }
 
   Options o_;
-  ArmModel arm_;
+  Arm arm_;
   LcmNode node_;
   std::unique_ptr<lcm::LCM> input_;
   LogCheck input_check_;

@@ -54,6 +54,7 @@
 #include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/plant/arm_sensors.h"
+#include "cdi/plant/arm_plant.h"
 #include "cdi/plant/simbody_arm.h"
 
 namespace {
@@ -89,10 +90,12 @@ class PlantProcess {
  public:
   explicit PlantProcess(const Options& o)
       : o_(o),
-        arm_(LoadArmModel(o.arm)),
+        arm_(LoadArm(o.arm)),
         scenario_(LoadScenario(o.scenario, arm_)),
         sensor_(LoadSensorProfile(o.sensor)),
-        plant_(arm_, scenario_, PlantOptions{1.0 / o.rate, o.accuracy, ParsePlantIntegrator(o.integrator)}),
+        plant_owner_(MakeArmPlant(arm_, scenario_,
+                                  PlantOptions{1.0 / o.rate, o.accuracy, ParsePlantIntegrator(o.integrator)})),
+        plant_(*plant_owner_),
         sensors_(sensor_, arm_, 1.0 / o.rate, o.seed),
         node_(o.url, o.prefix, "plant", o.faults, o.traffic == "by-need", o.security) {
     JointVector q, qd, qdd;
@@ -242,9 +245,9 @@ class PlantProcess {
 
   void Publish(std::int8_t mode) {
     sensors_.Measure(plant_, &measured_);
-    WriteState(measured_, plant_.control_period(), arm_.flexible, mode, &state_msg_);
+    WriteState(measured_, plant_.control_period(), arm_.flexible(), mode, &state_msg_);
     plant_.ActiveForces(&forces_);
-    WriteGroundTruth(plant_, forces_, plant_.ExternalJointTorque(), &truth_msg_);
+    WriteGroundTruth(plant_, arm_, forces_, plant_.ExternalJointTorque(), &truth_msg_);
     node_.Publish(node_.Channel(channels::kGroundTruth), truth_msg_);
     EncodeSealed(state_msg_, &state_bytes_);
     state_size_ = SealedSize(state_msg_);
@@ -274,10 +277,11 @@ class PlantProcess {
 
 
   Options o_;
-  ArmModel arm_;
+  Arm arm_;
   Scenario scenario_;
   SensorProfile sensor_;
-  SimbodyArmPlant plant_;
+  std::unique_ptr<ArmPlant> plant_owner_;
+  ArmPlant& plant_;
   ArmSensors sensors_;
   LcmNode node_;
   MeasuredState measured_;
@@ -307,7 +311,7 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-plant: the Simbody arm plant as an LCM process"};
   app.set_version_flag("--version", std::string("cdi-plant ") + CDI_VERSION);
-  app.add_option("--arm", o.arm, "arm YAML")->check(CLI::ExistingFile);
+  app.add_option("--arm", o.arm, "arm YAML: a planar arm (config/arms/) or a robot (config/robots/)")->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--sensor", o.sensor, "sensor profile YAML")->check(CLI::ExistingFile);
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));

@@ -70,7 +70,7 @@ class ReactionProcess {
  public:
   explicit ReactionProcess(const Options& o)
       : o_(o),
-        arm_(LoadArmModel(o.arm)),
+        arm_(LoadArm(o.arm)),
         scenario_(LoadScenario(o.scenario, arm_)),
         tracking_(arm_, scenario_.trajectory, LoadTrackingGains(o.controller, arm_)),
         controller_(tracking_, LoadReactionConfig(o.reaction, arm_.num_joints())),
@@ -248,7 +248,7 @@ class ReactionProcess {
   }
 
   Options o_;
-  ArmModel arm_;
+  Arm arm_;
   Scenario scenario_;
   TrackingController tracking_;
   ReactionController controller_;

@@ -89,10 +89,9 @@ void WriteState(const MeasuredState& x, double control_period, bool flexible, st
   Assign(x.tau_elastic, &msg->tau_elastic);
 }
 
-void WriteGroundTruth(const SimbodyArmPlant& plant, const std::vector<AppliedForce>& forces,
+void WriteGroundTruth(const ArmPlant& plant, const Arm& arm, const std::vector<AppliedForce>& forces,
                       const JointVector& tau_ext, cdi::ground_truth_t* msg) {
   const PlantState& s = plant.state();
-  const ArmModel& arm = plant.arm();
   msg->utime = SimUtime(s.time);
   msg->step = plant.step_index();
   msg->sim_time = s.time;
@@ -102,7 +101,13 @@ void WriteGroundTruth(const SimbodyArmPlant& plant, const std::vector<AppliedFor
   Assign(s.theta, &msg->theta);
   Assign(s.thetad, &msg->thetad);
   Assign(plant.applied_torque(), &msg->tau_motor);
-  Assign(arm.flexible ? ElasticTorque(arm, s.q, s.theta) : plant.applied_torque(), &msg->tau_elastic);
+  if (arm.flexible()) {
+    JointVector elastic = JointVector::Zero(arm.num_joints());  // K(θ − q), true state
+    for (int i = 0; i < arm.num_joints(); ++i) elastic[i] = arm.flexibility(i).stiffness * (s.theta[i] - s.q[i]);
+    Assign(elastic, &msg->tau_elastic);
+  } else {
+    Assign(plant.applied_torque(), &msg->tau_elastic);
+  }
   Assign(tau_ext, &msg->tau_ext);
   msg->energy = plant.Energy();
   msg->in_contact = !forces.empty();
@@ -114,13 +119,13 @@ void WriteGroundTruth(const SimbodyArmPlant& plant, const std::vector<AppliedFor
     f.source = forces[i].from_obstacle ? cdi::external_force_t::OBSTACLE : cdi::external_force_t::SCENARIO;
     f.point_body[0] = forces[i].point_in_link.x();
     f.point_body[1] = forces[i].point_in_link.y();
-    f.point_body[2] = 0.0;
+    f.point_body[2] = forces[i].point_in_link.z();
     f.point_world[0] = forces[i].point_world.x();
     f.point_world[1] = forces[i].point_world.y();
-    f.point_world[2] = 0.0;
+    f.point_world[2] = forces[i].point_world.z();
     f.force_world[0] = forces[i].force_world.x();
     f.force_world[1] = forces[i].force_world.y();
-    f.force_world[2] = 0.0;
+    f.force_world[2] = forces[i].force_world.z();
   }
 }
 

@@ -11,10 +11,11 @@
 
 namespace cdi {
 
-CollisionDetector::CollisionDetector(int n) {
+CollisionDetector::CollisionDetector(int n, const IsolationOptions& options) : options_(options) {
   d_.collision_residual = JointVector::Zero(n);
   d_.first_exit_time = JointVector::Constant(n, -1.0);
   d_.outside.setConstant(n, false);
+  persistence_ = Eigen::Array<int, Eigen::Dynamic, 1, 0, kMaxJoints, 1>::Zero(n);
 }
 
 bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower,
@@ -22,6 +23,7 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
   d_.contact_link = -1;
   if (t < hold_off_until_) {
     d_.outside.setConstant(r.size(), false);
+    persistence_.setZero();
     d_.contact = false;
     return false;
   }
@@ -41,9 +43,20 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
     }
   }
   d_.contact = d_.contact_link >= 0;
+  for (Eigen::Index i = 0; i < r.size(); ++i) persistence_[i] = d_.outside[i] ? persistence_[i] + 1 : 0;
+  clear_samples_ = d_.contact ? 0 : clear_samples_ + 1;
   if (d_.collision) {
-    if (!d_.contact) d_.episode_open = false;
-    if (d_.episode_open) d_.collision_link = std::max(d_.collision_link, d_.contact_link);
+    if (clear_samples_ >= options_.episode_gap_samples) d_.episode_open = false;
+    if (!d_.episode_open) return false;
+    if (options_.refine_persistence_samples <= 1) {
+      d_.collision_link = std::max(d_.collision_link, d_.contact_link);
+    } else {
+      for (Eigen::Index i = 0; i < r.size(); ++i) {
+        if (persistence_[i] >= options_.refine_persistence_samples) {
+          d_.collision_link = std::max(d_.collision_link, static_cast<int>(i));
+        }
+      }
+    }
     return false;
   }
   if (!d_.contact) return false;

@@ -28,10 +28,10 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   if (kind == "sliding_mode") {
     c.gains.kind = ObserverKind::kSlidingMode;
     c.gains.k1 = c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
-    c.sliding.t1 = root.GetVector("t1", n, 0.0, 1e6);
-    c.sliding.t2 = root.GetVector("t2", n, 0.0, 1e6);
-    c.sliding.s1 = root.GetVector("s1", n, 0.0, 1e6);
-    c.sliding.s2 = root.GetVector("s2", n, 0.0, 1e12);
+    c.sliding.t1 = root.GetVectorOrScalar("t1", n, 0.0, 1e6);
+    c.sliding.t2 = root.GetVectorOrScalar("t2", n, 0.0, 1e6);
+    c.sliding.s1 = root.GetVectorOrScalar("s1", n, 0.0, 1e6);
+    c.sliding.s2 = root.GetVectorOrScalar("s2", n, 0.0, 1e12);
   } else if (kind == "kalman") {
     c.gains.kind = ObserverKind::kKalman;
     c.gains.k1 = c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
@@ -58,13 +58,13 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
         root.GetDoubleOr("friction_velocity_error", c.glr.friction_velocity_error, 0.0, 1e3);
   } else if (kind == "first_order") {
     c.gains.kind = ObserverKind::kFirstOrder;
-    c.gains.k1 = root.GetVector("k_o", n, 1e-6, 1e6);
+    c.gains.k1 = root.GetVectorOrScalar("k_o", n, 1e-6, 1e6);
     c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
   } else {
     c.gains.kind = ObserverKind::kSecondOrder;
-    c.gains.k1 = root.GetVector("k1", n, 0.0, 1e6);
-    c.gains.k2 = root.GetVector("k2", n, 1e-6, 1e12);
-    c.gains.k3 = root.GetVector("k3", n, 0.0, 1e6);
+    c.gains.k1 = root.GetVectorOrScalar("k1", n, 0.0, 1e6);
+    c.gains.k2 = root.GetVectorOrScalar("k2", n, 1e-6, 1e12);
+    c.gains.k3 = root.GetVectorOrScalar("k3", n, 0.0, 1e6);
   }
   c.friction_compensation = root.GetBool("friction_compensation");
   c.model_mass_scale = root.GetDouble("model_mass_scale", 0.5, 2.0);

@@ -30,7 +30,7 @@ double ForceSpec::Magnitude(double t) const { return ProfileMagnitude(profile, o
 
 namespace {
 // A point or vector: (x, y) for a planar arm (z = 0), (x, y, z) otherwise.
-Eigen::Vector3d GetPoint(const ConfigNode& node, const std::string& key, bool planar, double lo, double hi) {
+Eigen::Vector3d GetPoint(const ConfigNode& node, const std::string& key, double lo, double hi, bool planar) {
   const Eigen::VectorXd v = node.GetVector(key, planar ? 2 : 3, lo, hi);
   return {v[0], v[1], planar ? 0.0 : v[2]};
 }
@@ -47,9 +47,9 @@ Scenario LoadScenario(const std::string& path, const Arm& arm) {
   for (const ConfigNode& f : root.GetChildList("forces")) {
     ForceSpec spec;
     spec.link = f.GetInt("link", 1, arm.num_joints()) - 1;
-    spec.point = GetPoint(f, "point", planar, -10.0, 10.0);
+    spec.point = GetPoint(f, "point", -10.0, 10.0, planar);
     spec.body_fixed_direction = f.GetString("frame", {"body", "world"}) == "body";
-    spec.vector = GetPoint(f, "vector", planar, -1e5, 1e5);
+    spec.vector = GetPoint(f, "vector", -1e5, 1e5, planar);
     const std::string profile = f.GetString("profile", {"step", "ramp", "pulse", "half_sine"});
     spec.onset = f.GetDouble("onset", 0.0, 1e5);
     if (profile == "step") {
@@ -70,11 +70,11 @@ Scenario LoadScenario(const std::string& path, const Arm& arm) {
     ObstacleSpec& ob = sc.obstacle;
     if (planar) {
       ob.link = o.GetInt("link", 1, arm.num_joints()) - 1;
-      ob.sphere_center = GetPoint(o, "sphere_center", planar, -10.0, 10.0);
+      ob.sphere_center = GetPoint(o, "sphere_center", -10.0, 10.0, planar);
       ob.sphere_radius = o.GetDouble("sphere_radius", 1e-4, 1.0);
     }
-    ob.wall_point = GetPoint(o, "wall_point", planar, -10.0, 10.0);
-    const Eigen::Vector3d n = GetPoint(o, "wall_normal", planar, -1.0, 1.0);
+    ob.wall_point = GetPoint(o, "wall_point", -10.0, 10.0, planar);
+    const Eigen::Vector3d n = GetPoint(o, "wall_normal", -1.0, 1.0, planar);
     if (n.norm() < 0.5) o.Fail("wall_normal", "norm " + std::to_string(n.norm()), "a unit vector");
     // Already unit (to rounding): kept as written, so a saved scenario reloads bit for bit.
     ob.wall_normal = std::abs(n.norm() - 1.0) < 1e-12 ? n : Eigen::Vector3d(n.normalized());

@@ -34,9 +34,9 @@ ReactionConfig LoadReactionConfig(const std::string& path, int n) {
   c.strategy = s == "none" ? ReactionStrategy::kNone
              : s == "reflex" ? ReactionStrategy::kReflex
              : s == "stop" ? ReactionStrategy::kStop : ReactionStrategy::kZeroGravity;
-  c.reflex_kp = root.GetVector("reflex_kp", n, 0.0, 1e3);
-  c.hold_kp = root.GetVector("hold_kp", n, 0.0, 1e6);
-  c.hold_kd = root.GetVector("hold_kd", n, 0.0, 1e4);
+  c.reflex_kp = root.GetVectorOrScalar("reflex_kp", n, 0.0, 1e3);
+  c.hold_kp = root.GetVectorOrScalar("hold_kp", n, 0.0, 1e6);
+  c.hold_kd = root.GetVectorOrScalar("hold_kd", n, 0.0, 1e4);
   c.post_reflex_retreat = root.GetDouble("post_reflex_retreat", 0.0, 1.0);
   root.Finish();
   return c;

@@ -39,7 +39,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     const ObserverConfig& c = setup.observers[i];
     observers.emplace_back(i < setup.thresholds.size() ? c.Identified(setup.thresholds[i].model_parameters) : c,
                            arm, setup.plant.control_period);
-    detectors.emplace_back(n);
+    detectors.emplace_back(n, setup.isolation);
   }
   JointVector q, qd, qdd;
   setup.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);

@@ -14,7 +14,8 @@
 #include "cdi/messages/wire.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/plant/scenario.h"
-#include "cdi/plant/simbody_arm.h"
+#include "cdi/model/arm.h"
+#include "cdi/plant/arm_plant.h"
 
 namespace cdi {
 
@@ -73,8 +74,8 @@ Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int
 void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
                 cdi::arm_state_t* msg);
 
-/// Fills a ground_truth_t from the plant's true state.
-void WriteGroundTruth(const SimbodyArmPlant& plant, const std::vector<AppliedForce>& forces,
+/// Fills a ground_truth_t from the plant's true state (`arm` is the plant's arm).
+void WriteGroundTruth(const ArmPlant& plant, const Arm& arm, const std::vector<AppliedForce>& forces,
                       const JointVector& tau_ext, cdi::ground_truth_t* msg);
 
 void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau,

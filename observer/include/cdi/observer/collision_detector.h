@@ -10,8 +10,9 @@
 /// joints rise at different speeds (case B: τ_e,1 > τ_e,2 crosses first), so
 /// eq. 14 at the very first sample can name a link too proximal. cdi latches
 /// the time and a first link at the first exit, then refines the link to the
-/// most distal joint seen outside during the same contact episode (until the
-/// contact first clears); `latch_link` keeps the first answer.
+/// most distal joint seen outside during the same contact episode
+/// (IsolationOptions say for how long in a row, and when the episode ends);
+/// `latch_link` keeps the first answer.
 
 #include "cdi/model/arm.h"
 #include "cdi/model/chain_dynamics.h"
@@ -33,9 +34,23 @@ struct Detection {
   Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxJoints, 1> outside;
 };
 
+/// How the link named at the latch is refined during the contact episode.
+/// The defaults are eq. 14 on every sample of the episode, which ends at the
+/// first sample without contact. On an arm with many joints, a residual that
+/// has just crossed its band's edge chatters across it with the noise, and
+/// some distal joint is outside for a sample by chance: there a joint counts
+/// only after `refine_persistence_samples` samples outside in a row (band
+/// exits only: a joint test's z, computed from an estimate smoothed over its
+/// windows, names the link at the latch only), and the episode ends after
+/// `episode_gap_samples` samples without contact.
+struct IsolationOptions {
+  int refine_persistence_samples = 1;  ///< [samples], ≥ 1
+  int episode_gap_samples = 1;         ///< [samples], ≥ 1
+};
+
 class CollisionDetector {
  public:
-  explicit CollisionDetector(int num_joints);
+  explicit CollisionDetector(int num_joints, const IsolationOptions& options = {});
   /// Evaluates one sample; returns true when a collision latches now.
   /// `joint_alarm`: a joint test (the GLR) fired; contact then even if no
   /// single joint is outside its band. Its link, while no joint is outside
@@ -61,7 +76,10 @@ class CollisionDetector {
 
  private:
   Detection d_;
+  IsolationOptions options_;
   double hold_off_until_ = -1.0;
+  Eigen::Array<int, Eigen::Dynamic, 1, 0, kMaxJoints, 1> persistence_;  // outside, samples in a row
+  int clear_samples_ = 0;                                               // without contact, in a row
 };
 
 /// The point of link `link` at which EstimateDistalForce places the force,

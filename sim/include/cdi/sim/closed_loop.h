@@ -34,6 +34,7 @@ struct ClosedLoopSetup {
   ReactionConfig reaction;               ///< its strategy and gains
   std::size_t reaction_observer = 0;     ///< the observer (and threshold) it follows
   bool record_measured = false;          ///< keep every measured sample (ClosedLoopTrace::measured)
+  IsolationOptions isolation;            ///< the collision detectors' refinement (collision_detector.h)
 };
 
 /// One detector's samples (observers or GLR: residual_detector.h).

@@ -1,0 +1,174 @@
+// The six detectors on a 7-joint robot in closed loop (in process): the
+// Franka Panda, rigid and with flexible joints, realistic encoders, the
+// tracking controller on a minimum-jerk move between reachable
+// configurations, and 5 N at the middle of link 4 that turns joint 4. Each
+// detector is calibrated on three other collision-free moves (other seeds).
+// No detector latches before the force or names a link beyond link 4; a
+// band detector whose band the force's joint torque must leave (|τ_e,j| >
+// the band's width) latches and names at least that joint's link; the GLR
+// latches, names link 4, and within 2× the statistical limit of these
+// encoders. The paper's high-gain second-order observer is asserted
+// nothing more: on this arm its band (encoder noise through K1 = 1000/s and
+// the larger inertias) is wider than any torque 5 N makes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "cdi/model/arm.h"
+#include "cdi/model/chain_motions.h"
+#include "cdi/sim/calibration.h"
+#include "cdi/sim/closed_loop.h"
+#include "cdi/sweep/statistical_limit.h"
+#include "test_arms.h"
+
+namespace cdi {
+namespace {
+
+using test::SourcePath;
+
+constexpr const char* kDetectors[] = {"first_order", "second_order", "second_order_low_gain",
+                                      "momentum_glr", "sliding_mode", "kalman"};
+
+// Moves between reachable configurations, at a third of the velocity limits.
+Trajectory Move(const Arm& arm, std::uint64_t seed) {
+  const ChainModel model(arm.chain);
+  ChainData data(model);
+  std::mt19937_64 rng(seed);
+  return RandomMinimumJerkMove(model, data, rng, ReachOptions{}, 0.3, 1.0, 0.25);
+}
+
+ClosedLoopSetup RobotSetup(const Arm& arm, const Trajectory& motion) {
+  ClosedLoopSetup s;
+  s.arm = arm;
+  s.scenario.planar = false;
+  s.scenario.name = "panda_link4";
+  s.scenario.trajectory = motion;
+  s.scenario.duration = 4.0;
+  s.sensor = LoadSensorProfile(SourcePath("config/sensors/realistic.yaml"));
+  s.tracking = LoadTrackingGains(SourcePath("config/controllers/robot_tracking.yaml"), arm);
+  for (const char* d : kDetectors) {
+    ObserverConfig c =
+        LoadObserverConfig(SourcePath(std::string("config/observers/") + d + ".yaml"), arm.num_joints());
+    // The detectors' model is the description (no mass error): the spatial
+    // arms' identification is not part of this test.
+    c.model_mass_scale = 1.0;
+    s.observers.push_back(c);
+  }
+  // Seven joints: refine the isolated link on band exits that persist, and
+  // let the episode outlast the residual's chatter at its band's edge.
+  s.isolation.refine_persistence_samples = 3;
+  s.isolation.episode_gap_samples = 100;
+  s.plant.integrator = PlantIntegrator::kRungeKutta2;
+  s.plant.accuracy = 1e-4;
+  return s;
+}
+
+class RobotDetection : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
+  const Arm arm = LoadArm(SourcePath(std::string("config/robots/") + GetParam()));
+  ASSERT_EQ(arm.num_joints(), 7);
+  const Trajectory motion = Move(arm, 7);
+  ClosedLoopSetup base = RobotSetup(arm, motion);
+
+  CalibrationSpec spec;
+  spec.speeds.clear();
+  spec.identify_model = false;
+  spec.duration = 6.0;
+  for (std::uint64_t seed : {101, 102, 103}) spec.reversal_motions.push_back(Move(arm, seed));
+  base.thresholds = CalibrateAll(base, spec);
+  ASSERT_EQ(base.thresholds.size(), base.observers.size());
+
+  for (std::size_t i = 0; i < base.thresholds.size(); ++i) {
+    const Threshold& th = base.thresholds[i];
+    std::printf("%-22s k5 [N·m]", base.observers[i].name.c_str());
+    for (int j = 0; j < arm.num_joints(); ++j) std::printf(" %6.3f", th.k5[j]);
+    std::printf("  k4");
+    for (int j = 0; j < arm.num_joints(); ++j) std::printf(" %6.3f", th.k4[j]);
+    std::printf("  joint limit %.2f\n", th.joint_limit);
+  }
+  // 5 N at the middle of link 4 (between joints 4 and 5), on the way back of
+  // the move, across the link and perpendicular to joint 4's axis (z of the
+  // link frame), so that it turns joint 4: τ_e,4 = 5 N × |p|.
+  const double onset = motion.move_time + motion.dwell + 0.5 * motion.move_time;
+  ASSERT_GT(onset, spec.settle + 0.2);
+  ForceSpec f;
+  f.link = 3;
+  f.point = 0.5 * arm.chain.joints[4].origin.translation();
+  f.body_fixed_direction = true;
+  f.vector = 5.0 * Eigen::Vector3d::UnitZ().cross(f.point).normalized();
+  f.onset = onset;
+  ClosedLoopSetup run = base;
+  run.seed = 11;
+  run.scenario.forces = {f};
+  run.scenario.duration = onset + 1.0;
+  const ClosedLoopTrace tr = RunClosedLoop(run);
+
+  // The statistical limit: the noise-free loop with and without the force.
+  ClosedLoopSetup ideal = run;
+  ideal.sensor = SensorProfile{};
+  ideal.observers.clear();
+  ideal.thresholds.clear();
+  const ClosedLoopTrace forced = RunClosedLoop(ideal);
+  ideal.scenario.forces.clear();
+  const ClosedLoopTrace twin = RunClosedLoop(ideal);
+  std::size_t k0 = 0;
+  while (k0 < forced.t.size() && forced.force_link[k0] < 0) ++k0;
+  ASSERT_LT(k0, forced.t.size());
+  const int n = arm.num_joints();
+  std::vector<Eigen::VectorXd> delta;
+  for (std::size_t k = 0; k < forced.t.size(); ++k) {
+    Eigen::VectorXd d(arm.flexible() ? 2 * n : n);
+    d.head(n) = forced.q[k] - twin.q[k];
+    if (arm.flexible()) d.tail(n) = forced.theta[k] - twin.theta[k];
+    delta.push_back(d);
+  }
+  const double z = MatchedFilterThreshold(1.0, 1000.0);
+  const double limit = LimitDelays(forced.t, delta, k0, EncoderNoiseStd(run.sensor), {z})[0];
+  ASSERT_GT(limit, 0.0);
+
+  // What each band must see: r = τ_e + ε, with ε the free-motion residual
+  // the band was calibrated to contain, so once r has settled it lies
+  // outside the band whatever ε is when |τ_e| exceeds the band's width.
+  for (std::size_t i = 0; i < tr.observers.size(); ++i) {
+    const Detection& d = tr.observers[i].detection;
+    const ObserverTrace& o = tr.observers[i];
+    const std::string name = run.observers[i].name;
+    const bool joint_test = run.observers[i].gains.kind == ObserverKind::kMomentumGlr;
+    int visible = -1;  // the most distal joint that must leave its band
+    for (std::size_t k = k0; k < tr.t.size(); ++k) {
+      for (int j = visible + 1; j < n; ++j) {
+        if (std::abs(tr.tau_ext[k][j]) > o.upper[k][j] - o.lower[k][j]) visible = j;
+      }
+    }
+    std::printf("%-8s %-22s latched %d  delay %6.1f ms  limit %5.1f ms  link %d  visible up to joint %d\n",
+                GetParam(), name.c_str(), d.collision, 1e3 * (d.collision_time - onset), 1e3 * limit,
+                d.collision_link + 1, visible + 1);
+    EXPECT_TRUE(d.collision_time < 0.0 || d.collision_time >= onset) << name << " latched before the force";
+    if (joint_test) {
+      ASSERT_TRUE(d.collision) << name << " did not latch";
+      EXPECT_EQ(d.collision_link, 3) << name;
+      EXPECT_LT(d.collision_time - onset, 2.0 * limit) << name;
+      continue;
+    }
+    if (visible >= 0) {
+      ASSERT_TRUE(d.collision) << name << " did not latch";
+      EXPECT_GE(d.collision_link, visible) << name;
+    }
+    // Never a link beyond the one hit (τ_e,j = 0 there).
+    if (d.collision) {
+      EXPECT_LE(d.collision_link, 3) << name;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Panda, RobotDetection, ::testing::Values("panda.yaml", "panda_flexible.yaml"),
+                         [](const ::testing::TestParamInfo<const char*>& p) {
+                           return std::string(p.param) == "panda.yaml" ? "Rigid" : "Flexible";
+                         });
+
+}  // namespace
+}  // namespace cdi
