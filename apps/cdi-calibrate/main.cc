@@ -14,6 +14,7 @@
 ///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <optional>
 #include <sstream>
@@ -92,6 +93,13 @@ int main(int argc, char** argv) {
   app.add_flag("--no-identify", no_identify,
                "keep the observer's own model (default: identify its link parameters from the runs first, "
                "CalibrationSpec::identify_model)");
+  int moves = 3;
+  std::uint64_t move_seed = 1000;
+  app.add_option("--moves", moves,
+                 "spatial arms: minimum-jerk moves between reachable configurations to calibrate on "
+                 "(instead of constant speeds; ReachableCalibrationMoves)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--move-seed", move_seed, "spatial arms: seed of the first move (the i-th: + i)");
   std::string key_file;
   app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
       ->check(CLI::ExistingFile);
@@ -100,7 +108,14 @@ int main(int argc, char** argv) {
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {
     ClosedLoopSetup s;
-    s.arm = LoadArmModel(arm_path);
+    s.arm = LoadArm(arm_path);
+    if (!s.arm.is_planar() && recordings.empty()) {
+      // A spatial arm calibrates on reachable moves; its parameters are not
+      // identified (the planar arms' π, arm_parameters.h).
+      spec.speeds.clear();
+      spec.identify_model = false;
+      spec.reversal_motions = ReachableCalibrationMoves(s.arm, moves, move_seed);
+    }
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
       s.sensor = LoadSensorProfile(sensor);
       s.tracking = LoadTrackingGains(controller, s.arm);
@@ -119,6 +134,7 @@ int main(int argc, char** argv) {
     std::ostringstream c;
     c << "arm " << arm_path << ", observer " << observer << ", sensor " << sensor;
     for (const std::string& p : recordings) c << "\nrecording " << p;
+    if (!s.arm.is_planar()) c << "\n" << spec.reversal_motions.size() << " reachable moves from seed " << move_seed;
     c << "\nspeeds";
     for (double v : spec.speeds) c << " " << v;
     c << " rad/s, seeds";

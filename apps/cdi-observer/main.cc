@@ -71,6 +71,7 @@ struct Options {
   double startup_timeout = 30.0;
   int max_gap_steps = 5;
   double restart_settle = 1.5;
+  IsolationOptions isolation;
 };
 
 struct Channel {
@@ -104,7 +105,7 @@ class ObserverProcess {
       c = c.Identified(th.model_parameters);
       auto ch = std::make_unique<Channel>(Channel{
           c, ResidualDetector(c, arm_, 1.0 / o.rate),
-          std::move(th), CollisionDetector(n),
+          std::move(th), CollisionDetector(n, o.isolation),
           node_.Channel(channels::kObserverStatus) + "_" + c.name,
           node_.Channel(channels::kCollisionEvent) + "_" + c.name, {}, {}, {}, 0});
       channels_.push_back(std::move(ch));
@@ -317,6 +318,13 @@ int main(int argc, char** argv) {
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
   app.add_option("--max-gap-steps", o.max_gap_steps, "longest gap integrated over; longer restarts")
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--isolation-persistence", o.isolation.refine_persistence_samples,
+                 "samples a joint must stay outside its band in a row to refine the isolated link "
+                 "(IsolationOptions; 1: eq. 14 on every sample)")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--episode-gap", o.isolation.episode_gap_samples,
+                 "samples without contact in a row that end the contact episode (IsolationOptions)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--restart-settle", o.restart_settle, "detection hold-off after a restart [s]")
       ->check(CLI::Range(0.0, 100.0));
   CLI11_PARSE(app, argc, argv);

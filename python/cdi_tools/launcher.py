@@ -568,9 +568,28 @@ def plant_argv(arm, scenario, sensor="config/sensors/ideal.yaml", mode="lockstep
     return argv + list(extra)
 
 
-def reaction_argv(arm, scenario, controller="config/controllers/tracking.yaml",
-                  reaction="config/controllers/reaction_none.yaml", observer="", extra=()):
-    """cdi-reaction; with `observer` (a name) it follows that observer in lockstep."""
+def is_robot(arm: str) -> bool:
+    """True for a robot YAML (a URDF, config/robots/), False for a planar arm file."""
+    with open(paths.config(arm), encoding="utf-8") as f:
+        text = f.read()
+    return any(line.startswith(("urdf:", "extends:")) for line in text.splitlines())
+
+
+def default_controller(arm: str) -> str:
+    """The tracking controller a run of `arm` uses unless told otherwise:
+    config/controllers/robot_tracking.yaml for a robot (one gain for every
+    joint, the description's effort limits), tracking.yaml for a planar arm."""
+    return "config/controllers/robot_tracking.yaml" if is_robot(arm) else "config/controllers/tracking.yaml"
+
+
+def reaction_argv(arm, scenario, controller=None, reaction=None, observer="", extra=()):
+    """cdi-reaction; with `observer` (a name) it follows that observer in
+    lockstep; `controller` defaults to default_controller(arm), `reaction`
+    to no reaction (robot_reaction_none.yaml for a robot)."""
+    controller = controller or default_controller(arm)
+    if reaction is None:
+        reaction = ("config/controllers/robot_reaction_none.yaml" if is_robot(arm)
+                    else "config/controllers/reaction_none.yaml")
     argv = [paths.app("cdi-reaction"), "--arm", paths.config(arm), "--scenario",
             paths.config(scenario), "--controller", paths.config(controller),
             "--reaction", paths.config(reaction)]
@@ -591,6 +610,6 @@ def calibrate(arm, observer, out_path, sensor="config/sensors/ideal.yaml", extra
     """Runs cdi-calibrate (in process, no network); returns out_path."""
     subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(arm), "--observer",
                     paths.config(observer), "--sensor", paths.config(sensor),
-                    "--controller", paths.config("config/controllers/tracking.yaml"), "--out", out_path]
+                    "--controller", paths.config(default_controller(arm)), "--out", out_path]
                    + list(extra), check=True, stdout=subprocess.DEVNULL)
     return out_path

@@ -3,11 +3,13 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/model/arm_parameters.h"
+#include "cdi/model/chain_motions.h"
 
 namespace cdi {
 namespace {
@@ -257,6 +259,22 @@ ArmModel PlanarModel(const Arm& arm) {
 }
 
 }  // namespace
+
+std::vector<Trajectory> ReachableCalibrationMoves(const Arm& arm, int count, std::uint64_t seed,
+                                                  double speed_fraction) {
+  if (arm.is_planar()) {
+    throw std::invalid_argument("ReachableCalibrationMoves: " + arm.name() +
+                                " is a planar arm (its calibration runs at constant speeds)");
+  }
+  const ChainModel model(arm.chain);
+  ChainData data(model);
+  std::vector<Trajectory> moves;
+  for (int i = 0; i < count; ++i) {
+    std::mt19937_64 rng(seed + static_cast<std::uint64_t>(i));
+    moves.push_back(RandomMinimumJerkMove(model, data, rng, ReachOptions{}, speed_fraction, 1.0, 0.25));
+  }
+  return moves;
+}
 
 Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,

@@ -78,7 +78,7 @@ TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
   spec.speeds.clear();
   spec.identify_model = false;
   spec.duration = 6.0;
-  for (std::uint64_t seed : {101, 102, 103}) spec.reversal_motions.push_back(Move(arm, seed));
+  spec.reversal_motions = ReachableCalibrationMoves(arm, 3, 101);
   base.thresholds = CalibrateAll(base, spec);
   ASSERT_EQ(base.thresholds.size(), base.observers.size());
 

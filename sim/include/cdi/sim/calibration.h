@@ -98,6 +98,18 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
                                           const std::vector<std::vector<MeasuredState>>& references,
                                           double period, const CalibrationSpec& spec);
 
+/// Calibration motions for a spatial arm (its constant-speed runs would
+/// leave the joint limits): `count` minimum-jerk moves back and forth
+/// between configurations inside the limits and above the floor
+/// (RandomMinimumJerkMove, model/chain_motions.h), at `speed_fraction` of
+/// the velocity limits, 1 s per move at least, 0.25 s dwell, the i-th drawn
+/// from seed `seed + i`. Use them as CalibrationSpec::reversal_motions with
+/// `speeds` empty.
+/// @throws std::invalid_argument for a planar arm (it has no limits to draw in)
+/// @throws std::runtime_error if no reachable move is found
+std::vector<Trajectory> ReachableCalibrationMoves(const Arm& arm, int count, std::uint64_t seed,
+                                                  double speed_fraction = 0.3);
+
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
 /// seed and duration are replaced by the calibration runs).
 Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec);
