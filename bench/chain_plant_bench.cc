@@ -6,6 +6,10 @@
 /// Closed loop: computed torque on the Pinocchio model (rigid) or motor PD
 /// with gravity compensation (flexible) along a sinusoid about the middle
 /// of the joint ranges (0.3 rad, 0.2–0.5 Hz).
+/// Then the throughput of one sweep run: the in-process closed loop
+/// (RunClosedLoop) with the six detectors watching, realistic encoders, the
+/// sweeps' plant setting (rk2 1e-4), on the planar arms and the Panda, in
+/// simulated seconds per wall second.
 /// Usage: build/bench/cdi-bench-chain-plant [seconds=5] [robot.yaml ...]
 #include <algorithm>
 #include <chrono>
@@ -20,6 +24,8 @@
 #include "cdi/model/robot.h"
 #include "cdi/plant/simbody_arm.h"
 #include "cdi/plant/simbody_chain.h"
+#include "cdi/sim/calibration.h"
+#include "cdi/sim/closed_loop.h"
 
 using namespace cdi;
 
@@ -159,6 +165,39 @@ int main(int argc, char** argv) {
                   std::filesystem::path(path).stem().string().c_str(), chain.flexible ? "flex" : "rigid",
                   chain.num_joints(), option_names[o], r.us_per_step, r.real_time, r.evals, ModelCost(model));
     }
+  }
+  std::printf("\nsweep run throughput: RunClosedLoop, six detectors, realistic encoders, rk2 1e-4, %.1f s\n",
+              seconds);
+  std::printf("%-22s %3s %12s %12s\n", "arm", "n", "wall [s]", "sim/wall");
+  const std::string src = CDI_SOURCE_DIR;
+  const char* detectors[] = {"first_order", "second_order", "second_order_low_gain",
+                             "momentum_glr", "sliding_mode", "kalman"};
+  for (const char* file : {"arms/rigid_2link.yaml", "arms/flexible_2link.yaml", "robots/panda.yaml",
+                           "robots/panda_flexible.yaml"}) {
+    ClosedLoopSetup s;
+    s.arm = LoadArm(src + "/config/" + file);
+    s.sensor = LoadSensorProfile(src + "/config/sensors/realistic.yaml");
+    s.tracking = LoadTrackingGains(src + "/config/controllers/" +
+                                       (s.arm.is_planar() ? "tracking.yaml" : "robot_tracking.yaml"),
+                                   s.arm);
+    for (const char* d : detectors) {
+      s.observers.push_back(
+          LoadObserverConfig(src + "/config/observers/" + d + ".yaml", s.arm.num_joints()));
+    }
+    s.plant = options[1];
+    s.scenario = FreeMotion(s.arm.num_joints(), 0.0, seconds);
+    if (s.arm.is_planar()) {
+      s.scenario.trajectory.kind = Trajectory::Kind::kSinusoid;
+      s.scenario.trajectory.amplitude = JointVector::Constant(2, 0.8);
+      s.scenario.trajectory.frequency = JointVector::Constant(2, 0.4);
+    } else {
+      s.scenario.trajectory = ReachableCalibrationMoves(s.arm, 1, 7)[0];
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const ClosedLoopTrace tr = RunClosedLoop(s);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%-22s %3d %12.2f %12.1f\n", std::filesystem::path(file).stem().string().c_str(),
+                s.arm.num_joints(), wall, tr.t.back() / wall);
   }
   return 0;
 }
