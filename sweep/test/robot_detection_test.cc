@@ -12,6 +12,8 @@
 // the larger inertias) is wider than any torque 5 N makes.
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -163,6 +165,47 @@ TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
       EXPECT_LE(d.collision_link, 3) << name;
     }
   }
+}
+
+// The force estimate on a spatial arm is the observable part of the force:
+// for a force at the distal point of link k, the minimum-norm solution of
+// Jᵀ F̂ = τ_e is the projection of F onto the span of the point's velocity
+// directions of joints 1..k+1 (exact, to rounding), and reproduces τ_e.
+TEST(RobotForceEstimate, IsTheObservablePartOfTheForce) {
+  const Arm arm = LoadArm(SourcePath("config/robots/panda.yaml"));
+  ChainDynamics dynamics(arm);
+  JointVector q(7);
+  q << 0.1, -0.4, 0.2, -2.0, 0.3, 1.7, 0.6;
+  const Eigen::Vector3d f(3.0, -4.0, 1.5);
+  for (int link = 0; link < 7; ++link) {
+    const Eigen::Vector3d p = DistalPoint(arm.chain, link);
+    const SpatialPointJacobian j = dynamics.PointJacobian(q, link, p);
+    const JointVector tau = j.transpose() * f;
+    const Eigen::Vector3d estimate = EstimateDistalForce(dynamics, q, link, tau);
+    EXPECT_LT((j.transpose() * estimate - tau).norm(), 1e-12 * (1.0 + tau.norm())) << "link " << link + 1;
+    // Projection onto the row space of Jᵀ (the span of J's rows' transposes).
+    const Eigen::Matrix3d jjt = j * j.transpose();
+    const Eigen::Vector3d projected = jjt.completeOrthogonalDecomposition().pseudoInverse() * jjt * f;
+    EXPECT_LT((estimate - projected).norm(), 1e-9) << "link " << link + 1;
+    if (link >= 3) {
+      EXPECT_LT((estimate - f).norm(), 1e-9) << "link " << link + 1 << ": four joints see all of F";
+    }
+  }
+  // Link 1: its distal point (joint 2's origin) lies on joint 1's axis, so
+  // nothing of a force there turns joint 1. Link 3: joints 1, 2 and 3 all
+  // turn about axes through the shoulder S (joint 2's origin), so a force at
+  // P along P − S turns none of them: that component is lost, the rest kept.
+  EXPECT_LT(EstimateDistalForce(dynamics, q, 0, dynamics.PointJacobian(q, 0, DistalPoint(arm.chain, 0)).transpose() * f)
+                .norm(),
+            1e-9);
+  const Eigen::Vector3d shoulder = dynamics.PointPosition(q, 0, DistalPoint(arm.chain, 0));
+  const Eigen::Vector3d p3 = dynamics.PointPosition(q, 2, DistalPoint(arm.chain, 2));
+  const Eigen::Vector3d along = (p3 - shoulder).normalized();
+  const Eigen::Vector3d e3 = EstimateDistalForce(
+      dynamics, q, 2, dynamics.PointJacobian(q, 2, DistalPoint(arm.chain, 2)).transpose() * f);
+  EXPECT_LT(std::abs(e3.dot(along)), 1e-9);
+  EXPECT_LT((f - e3).cross(along).norm(), 1e-9);
+  EXPECT_GT((f - e3).norm(), 0.1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Panda, RobotDetection, ::testing::Values("panda.yaml", "panda_flexible.yaml"),
