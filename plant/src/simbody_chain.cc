@@ -162,6 +162,10 @@ struct SimbodyChainPlant::Impl {
     gravity =
         std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter, ToVec3(chain.gravity));
     MobilizedBody parent = matter.Ground();
+    // The arm's spheres touch the wall only: one contact clique (surfaces of
+    // a clique never touch each other), for spheres of neighbouring links
+    // overlap at the joints.
+    const SimTK::ContactCliqueId arm_clique = SimTK::ContactSurface::createNewContactClique();
     for (int i = 0; i < n; ++i) {
       const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
       const Eigen::Isometry3d placement = i == 0 ? chain.base * j.origin : j.origin;
@@ -172,7 +176,8 @@ struct SimbodyChainPlant::Impl {
         for (const CollisionSphere& sphere : j.collision) {
           body.addContactSurface(
               SimTK::Transform(ToVec3(sphere.center)),
-              SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(sphere.radius), material));
+              SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(sphere.radius), material)
+                  .joinClique(arm_clique));
         }
       }
       const SimTK::CoordinateAxis own = j.kind == JointKind::kRevolute

@@ -226,6 +226,30 @@ TEST(SimbodyChainPlantTest, WallContactTorqueIsJacobianTransposeForce) {
   EXPECT_LT(Rel(plant.ExternalJointTorque(), expected), 1e-9);
 }
 
+// The arm's collision spheres touch the wall only, never each other: the
+// Panda's spheres of neighbouring links overlap at the joints, and with a
+// wall out of reach the plant moves exactly as without one.
+TEST(SimbodyChainPlantTest, CollisionSpheresDoNotTouchEachOther) {
+  const SerialChain chain = LoadRobot(test::SourcePath("config/robots/panda.yaml"));
+  ChainObstacle far;
+  far.wall_point = Eigen::Vector3d(10.0, 0.0, 0.0);
+  far.wall_normal = -Eigen::Vector3d::UnitX();
+  SimbodyChainPlant with_wall(chain, {}, far, PlantOptions{});
+  SimbodyChainPlant without(chain, {}, std::nullopt, PlantOptions{});
+  JointVector q(7), qd = JointVector::Zero(7);
+  q << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8;
+  with_wall.ResetOnTrajectory(q, qd);
+  without.ResetOnTrajectory(q, qd);
+  std::vector<ChainAppliedForce> forces;
+  const JointVector tau = JointVector::Constant(7, 0.5);
+  for (int k = 0; k < 100; ++k) {
+    with_wall.Step(tau);
+    without.Step(tau);
+    with_wall.ActiveForces(&forces);
+    ASSERT_TRUE(forces.empty()) << "step " << k << ": " << forces.size() << " contact forces";
+  }
+  EXPECT_LT((with_wall.state().q - without.state().q).cwiseAbs().maxCoeff(), 1e-12);
+}
 
 // Every shipped robot (config/robots/*.yaml, rigid and flexible): Simbody
 // and Pinocchio agree on M, C q̇, g, Jacobians and Jᵀ F (1e-9 relative), on

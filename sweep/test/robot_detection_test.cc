@@ -15,6 +15,7 @@
 #include <Eigen/QR>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -206,6 +207,85 @@ TEST(RobotForceEstimate, IsTheObservablePartOfTheForce) {
   EXPECT_LT(std::abs(e3.dot(along)), 1e-9);
   EXPECT_LT((f - e3).cross(along).norm(), 1e-9);
   EXPECT_GT((f - e3).norm(), 0.1);
+}
+
+// The reflex on a 7-joint arm: the rigid Panda runs its move into a wall
+// that appears in front of its leading collision sphere (the one farthest
+// along its velocity) during the move. Without reaction the computed-torque
+// controller keeps pushing into the wall; with the reflex (eq. 16, the
+// sliding-mode observer's residual) the arm backs off, ends in the
+// post-reflex hold, clear of the wall, with a smaller peak force; the
+// observer names the first link to touch at the latch and the most distal
+// one to touch during the contact.
+TEST(RobotReflex, BacksTheArmOffTheWallAndHolds) {
+  const Arm arm = LoadArm(SourcePath("config/robots/panda.yaml"));
+  const int n = arm.num_joints();
+  const Trajectory motion = Move(arm, 7);
+  ChainDynamics dynamics(arm);
+  // The leading sphere at mid-move and where it heads.
+  const double t_hit = 2.0 * motion.move_time + 2.0 * motion.dwell + 0.5 * motion.move_time;
+  JointVector q, qd, qdd, q2, qd2, qdd2;
+  motion.Evaluate(t_hit, &q, &qd, &qdd);
+  motion.Evaluate(t_hit + 1e-3, &q2, &qd2, &qdd2);
+  Eigen::Vector3d tip = dynamics.PointPosition(q2, n - 1, arm.chain.tool.translation()) -
+                        dynamics.PointPosition(q, n - 1, arm.chain.tool.translation());
+  const Eigen::Vector3d ahead = tip.normalized();
+  double front = -1e9;
+  int hit_link = -1;
+  for (int j = 0; j < n; ++j) {
+    for (const CollisionSphere& c : arm.chain.joints[static_cast<std::size_t>(j)].collision) {
+      const double support = dynamics.PointPosition(q, j, c.center).dot(ahead) + c.radius;
+      if (support > front) {
+        front = support;
+        hit_link = j;
+      }
+    }
+  }
+  ASSERT_GE(hit_link, 0);
+  ClosedLoopSetup base = RobotSetup(arm, motion);
+  base.observers = {base.observers[4]};  // sliding mode
+  CalibrationSpec spec;
+  spec.speeds.clear();
+  spec.identify_model = false;
+  spec.duration = 6.0;
+  spec.reversal_motions = ReachableCalibrationMoves(arm, 3, 101);
+  base.thresholds = CalibrateAll(base, spec);
+  base.scenario.duration = t_hit + 1.5;
+  base.scenario.has_obstacle = true;
+  base.scenario.obstacle.wall_point = front * ahead;  // the plane through the sphere's front point
+  base.scenario.obstacle.wall_normal = -ahead;
+  base.scenario.obstacle.appear_time = t_hit;
+  base.react = true;
+
+  ClosedLoopSetup none = base;
+  none.reaction = LoadReactionConfig(SourcePath("config/controllers/robot_reaction_none.yaml"), n);
+  ClosedLoopSetup reflex = base;
+  reflex.reaction = LoadReactionConfig(SourcePath("config/controllers/robot_reaction_reflex.yaml"), n);
+  const ClosedLoopTrace tn = RunClosedLoop(none), tr = RunClosedLoop(reflex);
+  double peak_none = 0.0, peak_reflex = 0.0;
+  for (double c : tn.contact_force) peak_none = std::max(peak_none, c);
+  for (double c : tr.contact_force) peak_reflex = std::max(peak_reflex, c);
+  std::printf("wall ahead of link %d at %.3f s: peak contact force %.1f N without reaction, %.1f N with the "
+              "reflex; at the end %.1f N and %.1f N; isolated link %d\n",
+              hit_link + 1, t_hit, peak_none, peak_reflex, tn.contact_force.back(), tr.contact_force.back(),
+              tr.observers[0].detection.collision_link + 1);
+  std::size_t first = 0;  // the first contact with the wall (ground truth)
+  while (first < tr.t.size() && tr.contact_force[first] == 0.0) ++first;
+  ASSERT_LT(first, tr.t.size());
+  int deepest = -1;  // the most distal link touching the wall, in either run
+  for (int l : tr.force_link) deepest = std::max(deepest, l);
+  std::printf("first contact on link %d, most distal contact link %d, latch link %d\n", tr.force_link[first] + 1,
+              deepest + 1, tr.observers[0].detection.latch_link + 1);
+  EXPECT_EQ(tr.observers[0].detection.latch_link, tr.force_link[first]) << "link named at the latch";
+  EXPECT_EQ(tr.observers[0].detection.collision_link, deepest) << "isolated link";
+  ASSERT_GT(peak_none, 1.0) << "the wall is not hit";
+  EXPECT_GT(tn.contact_force.back(), 1.0);  // still pushing
+  EXPECT_LT(peak_reflex, peak_none);
+  EXPECT_EQ(tr.contact_force.back(), 0.0);  // off the wall
+  bool saw_reflex = false;
+  for (ReactionMode m : tr.mode) saw_reflex = saw_reflex || m == ReactionMode::kReflex;
+  EXPECT_TRUE(saw_reflex);
+  EXPECT_EQ(tr.mode.back(), ReactionMode::kPostReflexHold);
 }
 
 INSTANTIATE_TEST_SUITE_P(Panda, RobotDetection, ::testing::Values("panda.yaml", "panda_flexible.yaml"),
