@@ -24,7 +24,7 @@ target_link_libraries(cdi-import PRIVATE cdi::messages CLI11::CLI11 cdi_warnings
 target_include_directories(cdi-import PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_executable(cdi-faults cdi-faults/main.cc)
-target_link_libraries(cdi-faults PRIVATE cdi::faults CLI11::CLI11 cdi_warnings)
+target_link_libraries(cdi-faults PRIVATE cdi::faults cdi::common CLI11::CLI11 cdi_warnings)
 target_include_directories(cdi-faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_executable(cdi-sweep cdi-sweep/main.cc)

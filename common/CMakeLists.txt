@@ -1,5 +1,10 @@
 # cdi::common — validated YAML configuration reading (errors name file, key,
-# value and what was expected).
+# value and what was expected), the atomic output-file writer and the exit
+# codes every program shares.
 cdi_add_library(common
-  SOURCES src/config.cc
+  SOURCES src/config.cc src/atomic_file.cc
   PUBLIC_DEPS yaml-cpp Eigen3::Eigen)
+
+cdi_add_test(common_test
+  SOURCES test/atomic_file_test.cc
+  DEPS cdi::common)

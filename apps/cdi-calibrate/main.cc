@@ -19,6 +19,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "app_main.h"
+#include "cdi/common/atomic_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_check.h"
 #include "cdi/messages/translate.h"
@@ -27,7 +29,9 @@
 namespace {
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
-std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, int joints) {
+std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
+                                              const cdi::ArmModel& arm) {
+  const int joints = arm.num_joints();
   const cdi::LogCheck check = cdi::CheckLogFile(path);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");
@@ -40,6 +44,10 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     if (e->channel != channel) continue;
     cdi::MeasuredState x;
     cdi::Rejection r = cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    if (r == cdi::Rejection::kNone) {
+      const std::string mismatch = cdi::ArmIdentityMismatch(msg, arm.flexible, joints, arm.name);
+      if (!mismatch.empty()) throw std::runtime_error(path + ": " + mismatch);
+    }
     if (r == cdi::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
     if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
     if (r != cdi::Rejection::kNone) {
@@ -50,7 +58,10 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     last = x.step;
     out.push_back(x);
   }
-  if (out.size() < 2) throw std::runtime_error(path + ": " + std::to_string(out.size()) + " ARM_STATE events: expected a recording");
+  if (out.size() < 2) {
+    throw std::runtime_error(path + ": " + std::to_string(out.size()) + " ARM_STATE events on '" + channel +
+                             "': expected a recording (check --prefix)");
+  }
   return out;
 }
 
@@ -63,6 +74,7 @@ int main(int argc, char** argv) {
   std::string mode = "widened";
   CalibrationSpec spec;
   CLI::App app{"cdi-calibrate: dynamic threshold from collision-free runs"};
+  app.footer(ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-calibrate ") + CDI_VERSION);
   app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", observer, "observer YAML")->check(CLI::ExistingFile);
@@ -90,10 +102,12 @@ int main(int argc, char** argv) {
   app.add_flag("--no-identify", no_identify,
                "keep the observer's own model (default: identify its link parameters from the runs first, "
                "CalibrationSpec::identify_model)");
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
   spec.identify_model = !no_identify;
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {
+    for (const std::string& in : recordings) RefuseSameFile(out, in);
+    for (const std::string& in : {arm_path, observer, sensor, controller}) RefuseSameFile(out, in);
     ClosedLoopSetup s;
     s.arm = LoadArmModel(arm_path);
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
@@ -106,7 +120,7 @@ int main(int argc, char** argv) {
       th = Calibrate(s, 0, spec);
     } else {
       std::vector<std::vector<MeasuredState>> recs;
-      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm.num_joints()));
+      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm));
       th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
     }
     std::ostringstream c;
@@ -119,13 +133,13 @@ int main(int argc, char** argv) {
     c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin
       << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed
       << (spec.identify_model && recordings.empty() ? ", model identified from the runs" : ", the observer's own model");
-    SaveThreshold(th, out, c.str());
+    SaveThreshold(th, out, c.str(), "cdi-calibrate");
     std::printf("cdi-calibrate: wrote %s (mode %s, K5 =", out.c_str(), BandModeName(th.mode));
     for (Eigen::Index i = 0; i < th.k5.size(); ++i) std::printf(" %.4g", th.k5[i]);
     std::printf(" N·m)\n");
-    return 0;
+    return ToInt(ExitCode::kOk);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cdi-calibrate: %s\n", e.what());
-    return 1;
+    return ToInt(ExitCode::kError);
   }
 }

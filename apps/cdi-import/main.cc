@@ -19,7 +19,13 @@
 /// k = round((t − t₀)/Δt) and time t − t₀, validated by exactly the checks a
 /// live message gets (cdi::ReadState after an encode/decode round trip);
 /// the last row is marked PLANT_DONE. Any error names the file, the row
-/// (1-based line number) and the column, and nothing is written.
+/// (1-based line number) and the column, and nothing is written: the log
+/// is streamed row by row into a temporary file beside --out (memory
+/// independent of the number of rows) that replaces --out only when every
+/// row passed (cdi/common/atomic_file.h; an existing --out is replaced and
+/// the tool says so). Cells are plain decimal numbers ('0x1A', 'inf', 'nan'
+/// are refused); the separator is ',' (a ';' or tab separator and a
+/// byte-order mark are named in the error).
 ///   cdi-import rec.csv --arm config/arms/rigid_2link.yaml --out rec.lcm [--rate 1000]
 ///              [--force-link 2 --force-point 0.4 0] [--contact-threshold 0.5] [--prefix P]
 #include <CLI/CLI.hpp>
@@ -28,6 +34,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -36,7 +43,10 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "app_main.h"
+#include "cdi/common/atomic_file.h"
+#include "cdi/common/exit_codes.h"
 #include "cdi/messages/channels.h"
+#include "cdi/messages/log_writer.h"
 #include "cdi/messages/translate.h"
 #include "cdi/model/arm_dynamics.h"
 
@@ -140,9 +150,14 @@ class Importer {
   double Cell(int line, const std::vector<std::string>& cells, const std::string& name) const {
     const Column& c = columns_.at(name);
     const std::string& s = cells[static_cast<std::size_t>(c.index)];
+    // strtod also reads hexadecimal ("0x1A" = 26), "inf" and "nan": a
+    // recording's cell is a plain decimal number.
+    const bool decimal = !s.empty() && s.find_first_not_of("0123456789+-.eE") == std::string::npos;
     char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) Fail(line, c.name, s, "a finite number");
+    const double v = decimal ? std::strtod(s.c_str(), &end) : 0.0;
+    if (!decimal || end != s.c_str() + s.size() || !std::isfinite(v)) {
+      Fail(line, c.name, s, "a finite number (plain decimal: no hexadecimal, inf or nan)");
+    }
     return v * c.scale;
   }
 
@@ -158,15 +173,15 @@ class Importer {
     Eigen::Vector2d force{0, 0};
   };
 
-  void ReadRow(int line, const std::vector<std::string>& cells) {
+  Sample ReadRow(int line, const std::vector<std::string>& cells) {
     if (cells.size() != width_) {
       Fail(line, "", std::to_string(cells.size()) + " cells", std::to_string(width_) + " cells as in the header");
     }
     Sample s;
     s.line = line;
     const double t = Cell(line, cells, "t");
-    if (samples_.empty()) t0_ = t;
-    if (!samples_.empty() && !(t > last_t_)) {
+    if (rows_ == 0) t0_ = t;
+    if (rows_ > 0 && !(t > last_t_)) {
       Fail(line, columns_.at("t").name, cells[static_cast<std::size_t>(columns_.at("t").index)],
            "a time after the previous row's (" + std::to_string(last_t_) + " s): time must increase");
     }
@@ -186,113 +201,120 @@ class Importer {
       s.x.tau_elastic = s.x.tau_motor;
     }
     if (has_force_) s.force = {Cell(line, cells, "fx"), Cell(line, cells, "fy")};
-    samples_.push_back(s);
+    ++rows_;
+    return s;
   }
 
-  void Read() {
+  // The header names the separator and the encoding it was written in.
+  void CheckHeaderText(int line, const std::string& text) const {
+    if (text.rfind("\xEF\xBB\xBF", 0) == 0) {
+      Fail(line, "", "UTF-8 byte-order mark (BOM)", "a file without a BOM (plain ASCII or UTF-8): save it without the BOM");
+    }
+    if (text.rfind("\xFF\xFE", 0) == 0 || text.rfind("\xFE\xFF", 0) == 0) {
+      Fail(line, "", "UTF-16 byte-order mark", "an ASCII or UTF-8 file (this one is UTF-16)");
+    }
+    if (text.find(',') == std::string::npos) {
+      if (text.find(';') != std::string::npos) Fail(line, "", "separator ';'", "',' between cells");
+      if (text.find('\t') != std::string::npos) Fail(line, "", "separator tab", "',' between cells");
+    }
+  }
+
+  // Reads the header, then validates and writes each row as it is read
+  // (the row before the last is sent on when the next one arrives: the last
+  // is marked PLANT_DONE). Nothing replaces `out` unless every row passed.
+  void Run(const std::string& out, const std::string& prefix, int force_link, const Eigen::Vector2d& point,
+           double contact_threshold, bool need_force_point) {
     std::ifstream f(path_);
     if (!f) throw ImportError(path_ + ": cannot open: expected a readable CSV file");
+    RefuseSameFile(out, path_);
     std::string text;
     int line = 0;
     bool header = false;
+    std::unique_ptr<LogWriter> log;
+    Sample pending;
     while (std::getline(f, text)) {
       ++line;
+      if (!header) CheckHeaderText(line, text);
       const std::string t = Trim(text);
       if (t.empty() || t[0] == '#') continue;
       if (!header) {
         ReadHeader(line, Split(t));
         header = true;
-      } else {
-        ReadRow(line, Split(t));
+        if (has_force_ && need_force_point) {
+          throw ImportError(path_ + ": has fx, fy: expected --force-link (1.." + std::to_string(arm_.num_joints()) +
+                            ") and --force-point X Y for its point");
+        }
+        log = std::make_unique<LogWriter>(out, "cdi-import");
+        continue;
       }
+      Sample s = ReadRow(line, Split(t));
+      if (rows_ > 1) Emit(*log, pending, false, prefix, force_link, point, contact_threshold);
+      pending = std::move(s);
     }
+    if (f.bad()) throw ImportError(path_ + ": read error after line " + std::to_string(line));
     if (!header) throw ImportError(path_ + ": no header row: expected 't [s], q1 [rad], ...'");
-    if (samples_.size() < 2) throw ImportError(path_ + ": " + std::to_string(samples_.size()) + " rows: expected at least 2");
-  }
-
-  // Encodes every sample exactly as cdi-plant would and validates it as
-  // cdi-observer does; writes the log only if every row passed.
-  int Write(const std::string& out, const std::string& prefix, int force_link, const Eigen::Vector2d& point,
-            double contact_threshold) {
-    std::vector<std::pair<std::string, std::vector<std::uint8_t>>> events;
-    std::vector<std::int64_t> times;
-    std::int64_t last_step = -1;
-    cdi::arm_state_t msg{}, check{};
-    cdi::ground_truth_t truth{};
-    MeasuredState back;
-    for (std::size_t i = 0; i < samples_.size(); ++i) {
-      const Sample& s = samples_[i];
-      const bool last = i + 1 == samples_.size();
-      WriteState(s.x, dt_, arm_.flexible, last ? cdi::arm_state_t::PLANT_DONE : cdi::arm_state_t::PLANT_RUNNING, &msg);
-      std::vector<std::uint8_t> bytes;
-      EncodeSealed(msg, &bytes);  // sealed as cdi-plant sends it (messages/wire.h)
-      Rejection r = Decode(bytes.data(), static_cast<std::uint32_t>(bytes.size()), &check);
-      if (r == Rejection::kNone) r = ReadState(check, arm_.num_joints(), last_step, &back);
-      if (r == Rejection::kSequence) {
-        Fail(s.line, columns_.at("t").name, std::to_string(s.x.time + t0_),
-             "at most one row per control period (" + std::to_string(dt_) + " s; step " + std::to_string(s.x.step) +
-                 " repeats): give --rate");
-      }
-      if (r != Rejection::kNone) Fail(s.line, "", "row", "a state cdi-observer accepts");
-      last_step = s.x.step;
-      events.emplace_back(channels::Name(prefix, channels::kArmState), std::move(bytes));
-      times.push_back(SimUtime(s.x.time));
-      if (!has_force_) continue;
-      const bool contact = s.force.norm() > contact_threshold;
-      const Eigen::Vector2d f = contact ? s.force : Eigen::Vector2d::Zero();
-      const JointVector tau_ext = PointJacobian(arm_, s.x.q, force_link, point).transpose() * f;
-      truth.utime = SimUtime(s.x.time);
-      truth.step = s.x.step;
-      truth.sim_time = s.x.time;
-      truth.num_joints = arm_.num_joints();
-      auto assign = [](const JointVector& v, std::vector<double>* o) { o->assign(v.data(), v.data() + v.size()); };
-      assign(s.x.q, &truth.q);  // the lab's best knowledge of the state: the measurement
-      assign(s.x.qd, &truth.qd);
-      assign(s.x.theta, &truth.theta);
-      assign(s.x.thetad, &truth.thetad);
-      assign(s.x.tau_motor, &truth.tau_motor);
-      assign(s.x.tau_elastic, &truth.tau_elastic);
-      assign(tau_ext, &truth.tau_ext);
-      truth.energy = TotalEnergy(arm_, s.x.q, s.x.qd, s.x.theta, s.x.thetad);
-      truth.in_contact = contact;
-      truth.num_forces = contact ? 1 : 0;
-      truth.forces.resize(static_cast<std::size_t>(truth.num_forces));
-      if (contact) {
-        cdi::external_force_t& e = truth.forces[0];
-        e = cdi::external_force_t{};
-        e.link = force_link + 1;
-        e.source = cdi::external_force_t::OBSTACLE;
-        const Eigen::Vector2d pw = PointPosition(arm_, s.x.q, force_link, point);
-        e.point_body[0] = point.x();
-        e.point_body[1] = point.y();
-        e.point_world[0] = pw.x();
-        e.point_world[1] = pw.y();
-        e.force_world[0] = f.x();
-        e.force_world[1] = f.y();
-      }
-      std::vector<std::uint8_t> tb;
-      EncodeSealed(truth, &tb);
-      events.emplace_back(channels::Name(prefix, channels::kGroundTruth), std::move(tb));
-      times.push_back(SimUtime(s.x.time));
-    }
-    lcm::LogFile file(out, "w");
-    if (!file.good()) throw ImportError(out + ": cannot write the log");
-    for (std::size_t i = 0; i < events.size(); ++i) {
-      lcm::LogEvent e;
-      e.eventnum = static_cast<std::int64_t>(i);
-      e.timestamp = times[i];
-      e.channel = events[i].first;
-      e.datalen = static_cast<std::int32_t>(events[i].second.size());
-      e.data = events[i].second.data();
-      if (file.writeEvent(&e) != 0) throw ImportError(out + ": write failed");
-    }
-    std::printf("cdi-import: %s: %zu rows (%.3f s, %s arm, %d joints%s) -> %s\n", path_.c_str(), samples_.size(),
-                samples_.back().x.time, arm_.flexible ? "flexible" : "rigid", arm_.num_joints(),
+    if (rows_ < 2) throw ImportError(path_ + ": " + std::to_string(rows_) + " rows: expected at least 2");
+    Emit(*log, pending, true, prefix, force_link, point, contact_threshold);
+    log->Commit();
+    std::printf("cdi-import: %s: %ld rows (%.3f s, %s arm, %d joints%s) -> %s\n", path_.c_str(), rows_,
+                pending.x.time, arm_.flexible ? "flexible" : "rigid", arm_.num_joints(),
                 has_force_ ? ", with ground-truth force" : "", out.c_str());
-    return 0;
   }
 
-  bool has_force() const { return has_force_; }
+  // Encodes one sample exactly as cdi-plant would, validates it as
+  // cdi-observer does and appends it to the log.
+  void Emit(LogWriter& log, const Sample& s, bool last, const std::string& prefix, int force_link,
+            const Eigen::Vector2d& point, double contact_threshold) {
+    WriteState(s.x, dt_, arm_.flexible, last ? cdi::arm_state_t::PLANT_DONE : cdi::arm_state_t::PLANT_RUNNING, &msg_);
+    EncodeSealed(msg_, &bytes_);  // sealed as cdi-plant sends it (messages/wire.h); the buffer only grows
+    const std::size_t size = SealedSize(msg_);
+    Rejection r = Decode(bytes_.data(), static_cast<std::uint32_t>(size), &check_);
+    if (r == Rejection::kNone) r = ReadState(check_, arm_.num_joints(), last_step_, &back_);
+    if (r == Rejection::kSequence) {
+      Fail(s.line, columns_.at("t").name, std::to_string(s.x.time + t0_),
+           "at most one row per control period (" + std::to_string(dt_) + " s; step " + std::to_string(s.x.step) +
+               " repeats): give --rate");
+    }
+    if (r != Rejection::kNone) Fail(s.line, "", "row", "a state cdi-observer accepts");
+    last_step_ = s.x.step;
+    log.Write(channels::Name(prefix, channels::kArmState), SimUtime(s.x.time), bytes_.data(), size);
+    if (!has_force_) return;
+    cdi::ground_truth_t& truth = truth_;
+    const bool contact = s.force.norm() > contact_threshold;
+    const Eigen::Vector2d f = contact ? s.force : Eigen::Vector2d::Zero();
+    const JointVector tau_ext = PointJacobian(arm_, s.x.q, force_link, point).transpose() * f;
+    truth.utime = SimUtime(s.x.time);
+    truth.step = s.x.step;
+    truth.sim_time = s.x.time;
+    truth.num_joints = arm_.num_joints();
+    auto assign = [](const JointVector& v, std::vector<double>* o) { o->assign(v.data(), v.data() + v.size()); };
+    assign(s.x.q, &truth.q);  // the lab's best knowledge of the state: the measurement
+    assign(s.x.qd, &truth.qd);
+    assign(s.x.theta, &truth.theta);
+    assign(s.x.thetad, &truth.thetad);
+    assign(s.x.tau_motor, &truth.tau_motor);
+    assign(s.x.tau_elastic, &truth.tau_elastic);
+    assign(tau_ext, &truth.tau_ext);
+    truth.energy = TotalEnergy(arm_, s.x.q, s.x.qd, s.x.theta, s.x.thetad);
+    truth.in_contact = contact;
+    truth.num_forces = contact ? 1 : 0;
+    truth.forces.resize(static_cast<std::size_t>(truth.num_forces));
+    if (contact) {
+      cdi::external_force_t& e = truth.forces[0];
+      e = cdi::external_force_t{};
+      e.link = force_link + 1;
+      e.source = cdi::external_force_t::OBSTACLE;
+      const Eigen::Vector2d pw = PointPosition(arm_, s.x.q, force_link, point);
+      e.point_body[0] = point.x();
+      e.point_body[1] = point.y();
+      e.point_world[0] = pw.x();
+      e.point_world[1] = pw.y();
+      e.force_world[0] = f.x();
+      e.force_world[1] = f.y();
+    }
+    EncodeSealed(truth, &bytes_);
+    log.Write(channels::Name(prefix, channels::kGroundTruth), SimUtime(s.x.time), bytes_.data(), SealedSize(truth));
+  }
 
  private:
   std::string path_;
@@ -302,7 +324,12 @@ class Importer {
   std::size_t width_ = 0;
   bool has_force_ = false;
   double t0_ = 0.0, last_t_ = 0.0;
-  std::vector<Sample> samples_;
+  long rows_ = 0;
+  std::int64_t last_step_ = -1;
+  cdi::arm_state_t msg_{}, check_{};
+  cdi::ground_truth_t truth_{};
+  MeasuredState back_;
+  std::vector<std::uint8_t> bytes_;
 };
 
 }  // namespace
@@ -326,14 +353,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   return RunMain("cdi-import", [&] {
     const ArmModel arm = LoadArmModel(arm_path);
+    RefuseSameFile(out, arm_path);
     Importer im(csv, arm, rate);
-    im.Read();
-    if (im.has_force() && (force_link < 1 || force_point.size() != 2 || force_link > arm.num_joints())) {
-      throw std::invalid_argument(csv + ": has fx, fy: expected --force-link (1.." + std::to_string(arm.num_joints()) +
-                                  ") and --force-point X Y for its point");
-    }
+    const bool need_force_point = force_link < 1 || force_point.size() != 2 || force_link > arm.num_joints();
     const Eigen::Vector2d point = force_point.size() == 2 ? Eigen::Vector2d(force_point[0], force_point[1])
                                                           : Eigen::Vector2d::Zero();
-    return im.Write(out, prefix, std::max(0, force_link - 1), point, contact_threshold);
+    im.Run(out, prefix, std::max(0, force_link - 1), point, contact_threshold, need_force_point);
+    return ToInt(ExitCode::kOk);
   });
 }

@@ -21,6 +21,13 @@
 /// process then says where the log ends and exits with code 4.
 /// The run ends with the plant's final state (plant_mode PLANT_DONE); silence
 /// for --state-timeout after the start is a fault (exit 3).
+/// A replay checks every state's identity (arm kind, joint count) against
+/// --arm: a mismatch is an error (exit 1) saying what was expected and
+/// found. A replay that accepted no state, or rejected more than
+/// --max-rejected-fraction of them, exits 5 with the counts. A file://
+/// output (mode=w) is written beside the target and renamed over it when the
+/// run ends, after checking it holds every event published
+/// (apps/common/file_output.h); it may not be the input file.
 ///
 /// Loss and restarts: a second copy of the state last handled (the plant
 /// re-sends it when its command is overdue) is a duplicate: counted, never
@@ -33,12 +40,14 @@
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
+#include "file_output.h"
 
 #include <cstdio>
 #include <limits>
 #include <memory>
 
 #include "cdi/collision_event_t.hpp"
+#include "cdi/common/exit_codes.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/messages/log_check.h"
@@ -67,6 +76,7 @@ struct Options {
   double startup_timeout = 30.0;
   int max_gap_steps = 5;
   double restart_settle = 1.5;
+  double max_rejected_fraction = 0.01;
 };
 
 struct Channel {
@@ -158,6 +168,13 @@ class ObserverProcess {
       node_.MaybePublishHealth();
     }
     node_.SetRejects(rejects_);
+    if (!mismatch_.empty()) {
+      node_.health().fault_code = cdi::health_t::FAULT_INTERNAL;
+      node_.health().fault_text = "replay input is another arm's: " + mismatch_;
+      node_.PublishHealth(cdi::health_t::FAULT);
+      std::fprintf(stderr, "cdi-observer: %s: %s\n", o_.input_url.c_str(), mismatch_.c_str());
+      return ToInt(ExitCode::kError);
+    }
     if (!input_check_.ok) {
       // The states before the damage were replayed; the output is complete
       // for them. The run is not: say where the input ends, exit non-zero.
@@ -165,16 +182,47 @@ class ObserverProcess {
       node_.health().fault_text = "replay input damaged: " + input_check_.problem;
       node_.PublishHealth(cdi::health_t::FAULT);
       std::fprintf(stderr, "cdi-observer: replay input damaged: %s\n", input_check_.problem.c_str());
-      return 4;
+      return ToInt(ExitCode::kDamagedLog);
+    }
+    if (input_) {
+      // A replay that applied nothing (a wrong --prefix, a log without
+      // ARM_STATE, another arm's states) or rejected many is no result.
+      const std::int64_t rejected = rejects_.total();
+      const double fraction = static_cast<double>(rejected) / static_cast<double>(std::max<std::int64_t>(1, accepted_ + rejected));
+      if (accepted_ == 0 || fraction > o_.max_rejected_fraction) {
+        const std::string counts =
+            std::to_string(accepted_) + " ARM_STATE accepted on '" + node_.Channel(channels::kArmState) + "', " +
+            std::to_string(rejected) + " rejected (decode " + std::to_string(rejects_.decode) + ", size " +
+            std::to_string(rejects_.size) + ", nonfinite " + std::to_string(rejects_.nonfinite) + ", sequence " +
+            std::to_string(rejects_.sequence) + ", checksum " + std::to_string(rejects_.checksum) + ")";
+        node_.health().fault_code = cdi::health_t::FAULT_INTERNAL;
+        node_.health().fault_text = "replay rejected: " + counts;
+        node_.PublishHealth(cdi::health_t::FAULT);
+        std::fprintf(stderr, "cdi-observer: replay of %s: %s: expected %s (check --prefix and --arm)\n",
+                     o_.input_url.c_str(), counts.c_str(),
+                     accepted_ == 0 ? "at least one accepted state"
+                                    : ("at most " + std::to_string(o_.max_rejected_fraction) + " of them rejected").c_str());
+        return ToInt(ExitCode::kRejected);
+      }
     }
     node_.PublishHealth(cdi::health_t::DONE);
-    return 0;
+    return ToInt(ExitCode::kOk);
   }
+
+  std::int64_t published() const { return node_.published(); }
+  std::int64_t publish_failures() const { return node_.publish_failures(); }
 
  private:
 
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
+    if (r == Rejection::kNone && input_) {
+      mismatch_ = ArmIdentityMismatch(state_msg_, arm_.flexible, arm_.num_joints(), arm_.name);
+      if (!mismatch_.empty()) {
+        done_ = true;  // nothing of another arm's log is applied
+        return;
+      }
+    }
     if (r == Rejection::kNone && started_) r = CheckResentState(state_msg_, arm_.num_joints(), last_step_, &copy_);
     if (r == Rejection::kDuplicate) {
       // The plant re-sent it: the reaction may have lost what we answered.
@@ -218,6 +266,7 @@ class ObserverProcess {
       for (auto& c : channels_) c->detector.HoldOff(std::numeric_limits<double>::infinity());
     }
     last_step_ = x_.step;
+    ++accepted_;
     started_ = true;
     last_state_wall_ = MonotonicSeconds();
     for (auto& c : channels_) Process(*c, restart);
@@ -286,6 +335,8 @@ class ObserverProcess {
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;
   std::int64_t restarts_ = 0;
+  std::int64_t accepted_ = 0;
+  std::string mismatch_;
   bool plant_braking_ = false;
   double last_state_wall_ = 0.0;
   bool started_ = false;
@@ -297,6 +348,7 @@ class ObserverProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-observer: momentum observers, threshold, detection and isolation over LCM"};
+  app.footer(ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-observer ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "nominal arm YAML (each observer scales its masses)")->check(CLI::ExistingFile);
   app.add_option("--observer", o.observers, "observer YAML (repeat for several side by side)")
@@ -313,10 +365,24 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1000000));
   app.add_option("--restart-settle", o.restart_settle, "detection hold-off after a restart [s]")
       ->check(CLI::Range(0.0, 100.0));
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--max-rejected-fraction", o.max_rejected_fraction,
+                 "replay: exit 5 if more than this fraction of the states is rejected")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  CDI_PARSE(app, argc, argv);
   return RunMain("cdi-observer", [&] {
     ApplyRealtimeOptions(o.realtime);
-    ObserverProcess p(o);
-    return p.Run();
+    FileUrlOutput output(o.url, o.input_url, "cdi-observer");
+    o.url = output.url();
+    int rc = 0;
+    std::int64_t published = 0, failures = 0;
+    {
+      ObserverProcess p(o);
+      rc = p.Run();
+      published = p.published();
+      failures = p.publish_failures();
+    }  // liblcm closes the output file here
+    output.Commit(published, failures);
+    return rc;
   });
 }

@@ -18,6 +18,21 @@
 #include <stdexcept>
 #include <string>
 
+#include "cdi/common/exit_codes.h"
+
+/// CLI11_PARSE with cdi's exit codes: --help and --version exit 0, a
+/// command line that cannot be parsed or fails an option's check exits
+/// ExitCode::kUsage after CLI11's message.
+#define CDI_PARSE(app, argc, argv)                                                   \
+  do {                                                                               \
+    try {                                                                            \
+      (app).parse((argc), (argv));                                                   \
+    } catch (const CLI::ParseError& cdi_parse_error) {                               \
+      const int cdi_parse_rc = (app).exit(cdi_parse_error);                          \
+      return cdi_parse_rc == 0 ? 0 : ::cdi::ToInt(::cdi::ExitCode::kUsage);          \
+    }                                                                                \
+  } while (false)
+
 namespace cdi {
 
 /// --lcm-url, --prefix, --traffic and --faults.
@@ -91,14 +106,15 @@ inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
   }
 }
 
-/// Runs body() and turns an exception into "<name>: <what>" and exit code 1.
+/// Runs body() and turns an exception into "<name>: <what>" and exit code 1
+/// (ExitCode::kError).
 template <typename Body>
 int RunMain(const char* name, Body&& body) {
   try {
     return body();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
-    return 1;
+    return ToInt(ExitCode::kError);
   }
 }
 

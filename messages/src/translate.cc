@@ -133,4 +133,18 @@ void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointV
   Assign(tau, &msg->tau);
 }
 
+std::string ArmIdentityMismatch(const cdi::arm_state_t& msg, bool flexible, int num_joints,
+                                const std::string& arm_name) {
+  const bool kind_ok = msg.arm_kind == (flexible ? cdi::arm_state_t::FLEXIBLE : cdi::arm_state_t::RIGID);
+  if (kind_ok && msg.num_joints == num_joints) return "";
+  auto kind = [](int k) {
+    return k == cdi::arm_state_t::FLEXIBLE ? std::string("flexible")
+           : k == cdi::arm_state_t::RIGID  ? std::string("rigid")
+                                           : "unknown (arm_kind " + std::to_string(k) + ")";
+  };
+  return "ARM_STATE step " + std::to_string(msg.step) + " is from a " + kind(msg.arm_kind) + " arm with " +
+         std::to_string(msg.num_joints) + " joints: expected the " + (flexible ? "flexible" : "rigid") + " arm '" +
+         arm_name + "' with " + std::to_string(num_joints) + " joints (give the --arm the log was recorded with)";
+}
+
 }  // namespace cdi

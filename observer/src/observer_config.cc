@@ -3,8 +3,10 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
+#include "cdi/common/atomic_file.h"
 #include "cdi/common/config.h"
 
 namespace cdi {
@@ -64,8 +66,7 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
 }
 
 void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write observer file " + path);
+  std::ostringstream f;
   f << std::setprecision(17);
   f << "# " << comment << "\n";
   auto list = [&](const char* key, const JointVector& v, const char* unit) {
@@ -103,6 +104,7 @@ void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const 
   f << "model_mass_scale: " << c.model_mass_scale << "\n";
   f << "model_friction_scale: " << c.model_friction_scale << "\n";
   if (!f) throw std::runtime_error("failed writing observer file " + path);
+  WriteFileAtomically(path, f.str());
 }
 
 }  // namespace cdi

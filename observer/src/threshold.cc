@@ -5,8 +5,10 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
+#include "cdi/common/atomic_file.h"
 #include "cdi/common/config.h"
 #include "cdi/model/arm_parameters.h"
 
@@ -102,9 +104,9 @@ Threshold LoadThreshold(const std::string& path, int n) {
   return th;
 }
 
-void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write threshold file " + path);
+void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment,
+                   const std::string& tool) {
+  std::ostringstream f;
   f << std::setprecision(17);  // exact round trip: a replay uses the very band
   f << "# Dynamic threshold (paper eq. 15), written by cdi-calibrate.\n";
   for (std::size_t a = 0, b; a < comment.size(); a = b + 1) {
@@ -143,6 +145,7 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
       f << "]\n";
     }
   }
+  WriteFileAtomically(path, f.str(), tool);
 }
 
 }  // namespace cdi

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <stdexcept>
 
+#include "cdi/common/atomic_file.h"
 #include "cdi/common/config.h"
 
 namespace cdi {
@@ -84,8 +85,7 @@ std::string List(const Eigen::VectorXd& v) {
 }  // namespace
 
 void SaveScenario(const Scenario& sc, const std::string& path, const std::string& comment) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write scenario file " + path);
+  std::ostringstream f;
   f << std::setprecision(17);
   f << "# " << comment << "\n";
   f << "name: " << sc.name << "\nduration: " << sc.duration << "   # [s]\ntrajectory:\n";
@@ -127,6 +127,7 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
       << "   # [s]\n";
   }
   if (!f) throw std::runtime_error("failed writing scenario file " + path);
+  WriteFileAtomically(path, f.str());
 }
 
 }  // namespace cdi

@@ -81,8 +81,16 @@ class LcmNode {
   }
   /// Publishes bytes sealed before (EncodeSealed), e.g. a copy kept to re-send.
   void PublishBytes(const std::string& channel, const std::uint8_t* data, std::size_t size) {
-    PublishingBus(channel).publish(channel, data, static_cast<unsigned int>(size));
+    if (PublishingBus(channel).publish(channel, data, static_cast<unsigned int>(size)) == 0) {
+      ++published_;
+    } else {
+      ++publish_failures_;
+    }
   }
+  /// Messages LCM accepted to send (to a file:// URL: events it wrote).
+  std::int64_t published() const { return published_; }
+  /// Messages LCM refused (publish() returned an error).
+  std::int64_t publish_failures() const { return publish_failures_; }
 
   /// The health message this process publishes; update its counters freely.
   cdi::health_t& health() { return health_; }
@@ -170,6 +178,7 @@ class LcmNode {
   std::vector<Held> held_;
   std::vector<std::uint8_t> scratch_;
   std::string prefix_stripped_;
+  std::int64_t published_ = 0, publish_failures_ = 0;
 };
 
 }  // namespace cdi

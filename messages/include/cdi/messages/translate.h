@@ -6,6 +6,7 @@
 /// is never written to the output.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "cdi/arm_command_t.hpp"
@@ -57,6 +58,13 @@ Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t la
 /// another one. `scratch` receives it and is never to be applied.
 Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
                            MeasuredState* scratch);
+
+/// The identity a recorded state carries (its arm's kind and joint count)
+/// against the arm a replay or a calibration is configured for.
+/// @returns "" if they match, else what was expected and what was found, e.g.
+///   "ARM_STATE step 0 is from a flexible arm with 2 joints: expected the rigid arm 'rigid_2link' with 2 joints"
+std::string ArmIdentityMismatch(const cdi::arm_state_t& msg, bool flexible, int num_joints,
+                                const std::string& arm_name);
 
 /// Fills an arm_state_t (reusing its vectors' capacity).
 void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,

@@ -53,8 +53,12 @@ struct Threshold {
 
 /// Reads a threshold file (config/thresholds/, written by cdi-calibrate).
 Threshold LoadThreshold(const std::string& path, int num_joints);
-/// Writes one in the same format (`comment` goes into the header).
-void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment);
+/// Writes one in the same format (`comment` goes into the header), atomically
+/// (cdi/common/atomic_file.h).
+/// @param tool the program's name for the `replacing PATH` notice ("" = none)
+/// @throws FileError naming the path and the system's reason; the file is then untouched
+void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment,
+                   const std::string& tool = "");
 
 const char* BandModeName(BandMode m);
 

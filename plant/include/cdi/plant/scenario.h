@@ -64,6 +64,7 @@ Scenario LoadScenario(const std::string& path, const ArmModel& arm);
 
 /// Writes `scenario` in the format LoadScenario reads, numbers exact to the
 /// last bit (a generated sweep case run by cdi-plant is the same case).
+/// Written atomically (cdi/common/atomic_file.h); @throws FileError naming the path and the reason.
 void SaveScenario(const Scenario& scenario, const std::string& path, const std::string& comment);
 
 /// One active external force, evaluated: what ground truth reports.

@@ -1,0 +1,87 @@
+#pragma once
+/// @file
+/// An LCM file:// output URL (`file:///replay.lcm?mode=w`) written the one
+/// way cdi writes outputs (cdi/common/atomic_file.h): liblcm writes into a
+/// temporary file beside the target; at the end the file is checked whole
+/// (every event the process published is in it, messages/log_check.h),
+/// fsynced and renamed over the target. A run that fails, or a write that
+/// liblcm lost (a full disk: its buffered writes fail unseen at close), leaves
+/// the target untouched. The output may not be the same file as the input.
+#include <unistd.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "cdi/common/atomic_file.h"
+#include "cdi/messages/log_check.h"
+
+namespace cdi {
+
+/// The file path of an LCM file:// URL ("" for another provider).
+inline std::string FileUrlPath(const std::string& url) {
+  if (url.rfind("file://", 0) != 0) return "";
+  return url.substr(7, url.find('?') == std::string::npos ? std::string::npos : url.find('?') - 7);
+}
+
+/// True for a file:// URL that opens the file for writing (mode=w or mode=a).
+inline bool IsFileWriteUrl(const std::string& url) {
+  if (url.rfind("file://", 0) != 0) return false;
+  const std::size_t q = url.find('?');
+  return q != std::string::npos &&
+         (url.find("mode=w", q) != std::string::npos || url.find("mode=a", q) != std::string::npos);
+}
+
+class FileUrlOutput {
+ public:
+  /// @param url the process's --lcm-url (any provider; only file:// with mode=w is redirected)
+  /// @param input_url the URL it reads from ("" = none)
+  /// @throws FileError if the output is the input file, or not a regular file
+  FileUrlOutput(const std::string& url, const std::string& input_url, std::string tool)
+      : url_(url), tool_(std::move(tool)) {
+    if (!IsFileWriteUrl(url)) return;
+    target_ = FileUrlPath(url);
+    const std::string input = FileUrlPath(input_url);
+    if (!input.empty()) RefuseSameFile(target_, input);
+    if (url.find("mode=a") != std::string::npos) {
+      throw FileError(target_ + ": mode=a appends to a log in place: expected mode=w (a new log, replaced whole)");
+    }
+    AtomicFile probe(target_);  // refuses a device or a directory, and an unwritable directory, now
+    temp_ = TemporaryPathBeside(target_);
+    url_ = "file://" + temp_ + url.substr(url.find('?'));
+  }
+  ~FileUrlOutput() {
+    if (!temp_.empty() && !committed_) ::unlink(temp_.c_str());
+  }
+  FileUrlOutput(const FileUrlOutput&) = delete;
+  FileUrlOutput& operator=(const FileUrlOutput&) = delete;
+
+  /// The URL to give LCM (the temporary file's, or the original).
+  const std::string& url() const { return url_; }
+  bool active() const { return !temp_.empty(); }
+
+  /// After liblcm closed the file: checks it holds exactly `published`
+  /// whole events, then completes it.
+  /// @throws FileError naming the target and what is missing; the target is untouched
+  void Commit(std::int64_t published, std::int64_t publish_failures) {
+    if (temp_.empty()) return;
+    const LogCheck c = CheckLogFile(temp_, false);
+    if (!c.ok || c.events != published || publish_failures != 0) {
+      ::unlink(temp_.c_str());
+      committed_ = true;
+      throw FileError(target_ + ": the log is incomplete (" + std::to_string(c.events) + " whole events of " +
+                      std::to_string(published + publish_failures) + " published" +
+                      (publish_failures ? ", " + std::to_string(publish_failures) + " refused by LCM" : "") +
+                      (c.ok ? "" : "; " + c.problem) +
+                      "; is the disk full?): nothing written, the existing file is untouched");
+    }
+    committed_ = true;
+    CommitTemporary(temp_, target_, tool_);
+  }
+
+ private:
+  std::string url_, tool_, target_, temp_;
+  bool committed_ = false;
+};
+
+}  // namespace cdi

@@ -1,0 +1,120 @@
+"""The one way cdi's Python tools write an output file (the twin of
+common/include/cdi/common/atomic_file.h): into a temporary file beside the
+target, every write and the close checked, fsync, then rename over the
+target and fsync of the directory. On any error the temporary file is
+removed, the target is untouched and an OutputError names the path and the
+system's reason. Overwrite rule: an existing target is replaced atomically
+and the writer says `<tool>: replacing PATH` on stderr.
+"""
+import contextlib
+import errno
+import itertools
+import os
+import stat
+import sys
+from typing import IO, Iterator, Union
+
+_counter = itertools.count()
+
+
+class OutputError(OSError):
+    """An output file could not be written; str() names the path and the reason."""
+
+
+def temporary_path_beside(path: str) -> str:
+    """A fresh name in the target's directory: <dir>/.<name>.tmp-<pid>-<n>."""
+    d, name = os.path.split(path)
+    return os.path.join(d, f".{name}.tmp-{os.getpid()}-{next(_counter)}")
+
+
+def _check_target(path: str) -> None:
+    if not path:
+        raise OutputError(errno.EINVAL, "output path is empty: expected a file name")
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return
+    except OSError as e:
+        raise OutputError(e.errno, f"{path}: {e.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise OutputError(errno.EINVAL, f"{path}: not a regular file: expected a regular file to write or replace")
+
+
+def _sync_directory(path: str) -> None:
+    d = os.path.dirname(path) or "."
+    try:
+        fd = os.open(d, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError as e:
+        if e.errno not in (errno.EINVAL, errno.EROFS):
+            raise OutputError(e.errno, f"{path}: fsync of the directory {d} after the rename: {e.strerror}") from None
+    finally:
+        os.close(fd)
+
+
+def _fail(path: str, step: str, e: OSError) -> OutputError:
+    kept = "the existing file is untouched" if os.path.exists(path) else "nothing written"
+    return OutputError(e.errno, f"{path}: {step}: {e.strerror or e} ({kept})")
+
+
+@contextlib.contextmanager
+def open_atomic(path: str, mode: str = "w", tool: str = "cdi-run", **kwargs) -> Iterator[IO]:
+    """Opens a temporary file for `path` ('w' or 'wb', open()'s keyword
+    arguments) and, when the block ends without an exception, completes it
+    (flush, fsync, close, rename). Raises OutputError naming the path."""
+    if mode not in ("w", "wb"):
+        raise ValueError(f"open_atomic: mode {mode!r}: expected 'w' or 'wb'")
+    path = os.fspath(path)
+    _check_target(path)
+    temp = temporary_path_beside(path)
+    try:
+        fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666)
+    except OSError as e:
+        raise _fail(path, f"cannot create the temporary file {temp}", e) from None
+    f = os.fdopen(fd, mode, **kwargs)
+    done = False
+    try:
+        yield f
+        step = "write"
+        try:
+            f.flush()
+            step = "fsync"
+            os.fsync(f.fileno())
+            step = "close"
+            f.close()
+            _check_target(path)
+            replaced = os.path.exists(path)
+            step = f"rename of {temp}"
+            os.replace(temp, path)
+        except OutputError:
+            raise
+        except OSError as e:
+            raise _fail(path, step, e) from None
+        done = True
+        if replaced and tool:
+            print(f"{tool}: replacing {path}", file=sys.stderr)
+        _sync_directory(path)
+    finally:
+        if not done:
+            with contextlib.suppress(OSError):
+                f.close()
+            with contextlib.suppress(OSError):
+                os.unlink(temp)
+
+
+def write_atomic(path: str, data: Union[str, bytes], tool: str = "cdi-run") -> None:
+    """Writes `data` (text or bytes) to `path` with open_atomic."""
+    with open_atomic(path, "wb" if isinstance(data, bytes) else "w", tool=tool) as f:
+        f.write(data)
+
+
+def same_file(a: str, b: str) -> bool:
+    """True if both paths exist and name one file (st_dev and st_ino)."""
+    try:
+        sa, sb = os.stat(a), os.stat(b)
+    except OSError:
+        return False
+    return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
