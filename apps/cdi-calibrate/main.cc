@@ -14,6 +14,8 @@
 ///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -106,6 +108,13 @@ int main(int argc, char** argv) {
   spec.identify_model = !no_identify;
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {
+    if (recordings.empty() && spec.table_speed > 0.0 &&
+        std::none_of(spec.speeds.begin(), spec.speeds.end(), [&](double v) { return std::abs(v - spec.table_speed) <= 1e-12; })) {
+      std::ostringstream sp;
+      for (double v : spec.speeds) sp << " " << v;
+      throw std::invalid_argument("--table-speed " + std::to_string(spec.table_speed) + ": no run at that speed (--speeds" +
+                                  sp.str() + "): expected one of the --speeds");
+    }
     for (const std::string& in : recordings) RefuseSameFile(out, in);
     for (const std::string& in : {arm_path, observer, sensor, controller}) RefuseSameFile(out, in);
     ClosedLoopSetup s;

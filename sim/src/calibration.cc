@@ -143,8 +143,14 @@ Threshold FitJointTest(const std::vector<Run>& runs, int n, const CalibrationSpe
   th.active_after = spec.settle;
   th.r0 = th.k4 = th.k5 = JointVector::Zero(n);
   double g = 0.0;
+  std::size_t count = 0;
   for (const Run& run : runs) {
     for (double v : run.g) g = std::max(g, v);
+    count += run.g.size();
+  }
+  if (count == 0) {
+    throw std::invalid_argument("calibration: no sample after the settle time (" + std::to_string(spec.settle) +
+                                " s) in any run: expected runs longer than --settle");
   }
   th.joint_limit = g * (1.0 + spec.margin);
   return th;
@@ -420,8 +426,23 @@ Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec) 
     for (const JointVector& r : run.r) th.r0 += r;
     count += run.r.size();
   }
+  if (count == 0) {
+    throw std::invalid_argument("calibration: no sample after the settle time (" + std::to_string(spec.settle) +
+                                " s) in any run: expected runs longer than --settle");
+  }
   th.r0 /= static_cast<double>(count);
   if (spec.table_speed > 0.0) {
+    bool has_runs = false;
+    std::string speeds;
+    for (const Run& run : runs) {
+      has_runs = has_runs || std::abs(run.speed - spec.table_speed) <= 1e-12;
+      speeds += (speeds.empty() ? "" : " ") + std::to_string(run.speed);
+    }
+    if (!has_runs) {
+      throw std::invalid_argument("--table-speed " + std::to_string(spec.table_speed) +
+                                  ": no run at that speed (runs at " + speeds +
+                                  " rad/s): expected one of the --speeds");
+    }
     th.table_period = 2.0 * M_PI / spec.table_speed;
     const int cells = static_cast<int>(th.table_period / spec.table_step);
     std::vector<JointVector> sum(static_cast<std::size_t>(cells), JointVector::Zero(n));

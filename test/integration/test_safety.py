@@ -1,0 +1,260 @@
+"""Nothing lost, nothing silently wrong (docs/reference/safety.md): every
+tool refuses what it cannot use, says why and exits non-zero, and never
+destroys data:
+- a replay whose output is its input is refused and the input is intact;
+- a full disk (a small tmpfs mounted in a private mount namespace, and
+  /dev/full) makes cdi-calibrate, cdi-import and a replay fail naming the
+  path, with the previous output intact and no 0-byte file;
+- a replay of another arm's log (flexible vs rigid, 3 joints vs 2) is an
+  error saying expected vs found; a replay that accepts nothing (no
+  ARM_STATE, a wrong --prefix) exits 5 with the counts;
+- cdi-import names a BOM, ';' and tab separators and refuses hex cells.
+The logs are made here (cdi-import of a synthetic recording, or states
+sealed by hand), not by a live run: no network is needed."""
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+import unittest
+
+import lcm
+
+from cdi_tools import paths, wire
+import cdi
+
+RIGID = "config/arms/rigid_2link.yaml"
+FLEXIBLE = "config/arms/flexible_2link.yaml"
+SECOND = "config/observers/second_order.yaml"
+REJECTED = 5  # ExitCode::kRejected (common/include/cdi/common/exit_codes.h)
+
+
+def app(name, *args, **kw):
+    return subprocess.run([paths.app(name), *map(str, args)], capture_output=True, text=True, timeout=120, **kw)
+
+
+def write_csv(path, rows=2500, flexible=False, header_extra=None, sep=",", prefix_bytes=b""):
+    """A smooth 2-link motion sampled at 1 kHz (values only need to be valid)."""
+    header = ["t [s]", "q1 [rad]", "q2 [rad]", "qd1 [rad/s]", "qd2 [rad/s]", "tau1 [N*m]", "tau2 [N*m]"]
+    if flexible:
+        header += ["theta1 [rad]", "theta2 [rad]", "thetad1 [rad/s]", "thetad2 [rad/s]"]
+    lines = [sep.join(header)]
+    for k in range(rows):
+        t = k * 1e-3
+        q = [0.5 * math.sin(t), 0.3 * math.cos(t)]
+        qd = [0.5 * math.cos(t), -0.3 * math.sin(t)]
+        row = [t, *q, *qd, 1.0 + q[0], 0.5 + q[1]]
+        if flexible:
+            row += [*q, *qd]
+        lines.append(sep.join(f"{v:.17g}" for v in row))
+    with open(path, "wb") as f:
+        f.write(prefix_bytes + ("\n".join(lines) + "\n").encode())
+
+
+def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50):
+    """An lcm-logger-format log of sealed ARM_STATE messages."""
+    log = lcm.EventLog(path, "w", overwrite=True)
+    for k in range(steps):
+        m = cdi.arm_state_t()
+        m.utime, m.step, m.sim_time, m.control_period = k * 1000, k, k * 1e-3, 1e-3
+        m.arm_kind = arm_kind
+        m.plant_mode = m.PLANT_DONE if k == steps - 1 else m.PLANT_RUNNING
+        m.num_joints = joints
+        m.q = m.qd = m.theta = m.thetad = [0.0] * joints
+        m.tau_motor = m.tau_elastic = [0.0] * joints
+        log.write_event(k * 1000, channel, wire.seal(m.encode()))
+    log.close()
+
+
+def can_mount():
+    return shutil.which("unshare") is not None and os.geteuid() == 0 and subprocess.run(
+        ["unshare", "-m", "true"], capture_output=True).returncode == 0
+
+
+def in_small_tmpfs(mnt, script):
+    """Runs a shell script with a 32 KiB tmpfs on `mnt`, in a private mount namespace."""
+    return subprocess.run(["unshare", "-m", "sh", "-c",
+                           f"mount --make-rprivate / && mount -t tmpfs -o size=32k tmpfs {mnt} && {script}"],
+                          capture_output=True, text=True, timeout=300)
+
+
+class Safety(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="cdi-safety-")
+        cls.csv = os.path.join(cls.dir, "rec.csv")
+        write_csv(cls.csv)
+        cls.log = os.path.join(cls.dir, "rec.lcm")
+        r = app("cdi-import", cls.csv, "--arm", paths.config(RIGID), "--out", cls.log)
+        assert r.returncode == 0, r.stderr
+        cls.th = os.path.join(cls.dir, "th.yaml")
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", cls.log, "--out", cls.th)
+        assert r.returncode == 0, r.stderr
+
+    def replay(self, log, out, arm=RIGID, extra=()):
+        return app("cdi-observer", "--arm", paths.config(arm), "--observer", paths.config(SECOND),
+                   "--threshold", self.th, "--input-url", f"file://{log}?speed=0",
+                   "--lcm-url", f"file://{out}?mode=w", *extra)
+
+    def test_replay_onto_its_own_input_is_refused_and_the_input_kept(self):
+        with open(self.log, "rb") as f:
+            before = f.read()
+        for spelling in (self.log, os.path.join(self.dir, ".", "rec.lcm")):
+            r = self.replay(self.log, spelling)
+            self.assertEqual(r.returncode, 1, r.stderr)
+            self.assertIn("same file as the input", r.stderr)
+        link = os.path.join(self.dir, "hardlink.lcm")
+        os.link(self.log, link)
+        r = self.replay(self.log, link)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        with open(self.log, "rb") as f:
+            self.assertEqual(f.read(), before)
+
+    def test_replay_replaces_an_existing_output_and_says_so(self):
+        out = os.path.join(self.dir, "again.lcm")
+        self.assertEqual(self.replay(self.log, out).returncode, 0)
+        r = self.replay(self.log, out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn(f"replacing {out}", r.stderr)
+        self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
+
+    def test_another_arms_log_is_an_error_naming_expected_and_found(self):
+        flex_csv, flex_log = os.path.join(self.dir, "flex.csv"), os.path.join(self.dir, "flex.lcm")
+        write_csv(flex_csv, flexible=True)
+        self.assertEqual(app("cdi-import", flex_csv, "--arm", paths.config(FLEXIBLE), "--out", flex_log).returncode, 0)
+        r = self.replay(flex_log, os.path.join(self.dir, "flex_replay.lcm"))
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("from a flexible arm with 2 joints: expected the rigid arm 'rigid_2link' with 2 joints",
+                      r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "flex_replay.lcm")) and
+                         os.path.getsize(os.path.join(self.dir, "flex_replay.lcm")) == 0)
+        three = os.path.join(self.dir, "three.lcm")
+        state_log(three, 3, cdi.arm_state_t.RIGID)
+        r = self.replay(three, os.path.join(self.dir, "three_replay.lcm"))
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("rigid arm with 3 joints: expected the rigid arm 'rigid_2link' with 2 joints", r.stderr)
+        # Calibration from it refuses the same way.
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", flex_log, "--out", os.path.join(self.dir, "flex_th.yaml"))
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("from a flexible arm", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "flex_th.yaml")))
+
+    def test_a_replay_that_accepts_nothing_exits_non_zero_with_counts(self):
+        other = os.path.join(self.dir, "other_prefix.lcm")
+        state_log(other, 2, cdi.arm_state_t.RIGID, channel="LAB_ARM_STATE")
+        r = self.replay(other, os.path.join(self.dir, "none.lcm"))  # no --prefix LAB_
+        self.assertEqual(r.returncode, REJECTED, r.stderr)
+        self.assertIn("0 ARM_STATE accepted on 'ARM_STATE'", r.stderr)
+        self.assertIn("check --prefix", r.stderr)
+        r = self.replay(other, os.path.join(self.dir, "lab.lcm"), extra=["--prefix", "LAB_"])
+        self.assertEqual(r.returncode, 0, r.stderr)
+
+    def test_full_disk_fails_loudly_and_keeps_the_previous_output(self):
+        if not can_mount():
+            self.skipTest("needs root and unshare -m (a private mount namespace)")
+        mnt = os.path.join(self.dir, "small")
+        os.makedirs(mnt, exist_ok=True)
+        big_csv = os.path.join(self.dir, "big.csv")
+        write_csv(big_csv, rows=5000)
+        calibrate = (f"{paths.app('cdi-calibrate')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
+                     f"--log {self.log} --out {mnt}/th.yaml")
+        cases = {
+            "cdi-import": f"{paths.app('cdi-import')} {big_csv} --arm {paths.config(RIGID)} --out {mnt}/out",
+            "replay": (f"{paths.app('cdi-observer')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
+                       f"--threshold {self.th} --input-url 'file://{self.log}?speed=0' "
+                       f"--lcm-url 'file://{mnt}/out?mode=w'"),
+            # The threshold file is small: fill the disk first.
+            "cdi-calibrate": f"(dd if=/dev/zero of={mnt}/fill bs=1k count=40 2>/dev/null || true) && {calibrate}",
+        }
+        for name, cmd in cases.items():
+            with self.subTest(name):
+                target = "th.yaml" if name == "cdi-calibrate" else "out"
+                r = in_small_tmpfs(mnt, f"printf previous > {mnt}/{target} && {{ {cmd}; echo rc=$?; }}; "
+                                        f"cat {mnt}/{target}; echo; ls -a {mnt}")
+                self.assertIn("rc=1", r.stdout, r.stdout + r.stderr)
+                self.assertIn(f"{mnt}/{target}", r.stderr)
+                self.assertTrue("No space left on device" in r.stderr or "incomplete" in r.stderr, r.stderr)
+                self.assertIn("\nprevious\n", r.stdout)  # the old output, whole
+                self.assertNotIn(".tmp-", r.stdout)       # no temporary file left
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", self.log, "--out", "/dev/full")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("/dev/full: not a regular file", r.stderr)
+
+    def test_calibration_without_data_is_refused(self):
+        out = os.path.join(self.dir, "nodata.yaml")
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--speeds", "1", "--table-speed", "3", "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("--table-speed 3.000000: no run at that speed (--speeds 1)", r.stderr)
+        short_csv, short_log = os.path.join(self.dir, "short.csv"), os.path.join(self.dir, "short.lcm")
+        write_csv(short_csv, rows=500)  # 0.5 s: all of it inside the 1 s settle time
+        self.assertEqual(app("cdi-import", short_csv, "--arm", paths.config(RIGID), "--out", short_log).returncode, 0)
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", short_log, "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("no sample after the settle time", r.stderr)
+        self.assertFalse(os.path.exists(out))
+
+    def test_python_writer_keeps_the_old_file_on_error(self):
+        from cdi_tools import atomic
+        target = os.path.join(self.dir, "py.txt")
+        atomic.write_atomic(target, "old\n")
+        with self.assertRaises(RuntimeError):
+            with atomic.open_atomic(target) as f:
+                f.write("half")
+                raise RuntimeError("failed midway")
+        with open(target) as f:
+            self.assertEqual(f.read(), "old\n")
+        with self.assertRaises(atomic.OutputError) as e:
+            atomic.write_atomic("/dev/full", "x")
+        self.assertIn("/dev/full: not a regular file", str(e.exception))
+        with self.assertRaises(atomic.OutputError) as e:
+            atomic.write_atomic("/proc/x", "x")
+        self.assertIn("/proc/x", str(e.exception))
+        self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
+
+    def test_import_that_fails_leaves_no_file(self):
+        bad = os.path.join(self.dir, "bad.csv")
+        write_csv(bad)
+        with open(bad, "a") as f:
+            f.write("0.9,0,0,0,0,0,abc\n")
+        out = os.path.join(self.dir, "bad.lcm")
+        r = app("cdi-import", bad, "--arm", paths.config(RIGID), "--out", out)
+        self.assertEqual(r.returncode, 1)
+        self.assertFalse(os.path.exists(out))
+        self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
+
+    def test_csv_encoding_separators_and_hex_cells_are_named(self):
+        cases = {
+            "bom": (dict(prefix_bytes=b"\xef\xbb\xbf"), "byte-order mark"),
+            "semicolon": (dict(sep=";"), "separator ';'"),
+            "tab": (dict(sep="\t"), "separator tab"),
+        }
+        for name, (kw, message) in cases.items():
+            with self.subTest(name):
+                p = os.path.join(self.dir, f"{name}.csv")
+                write_csv(p, rows=10, **kw)
+                r = app("cdi-import", p, "--arm", paths.config(RIGID), "--out", p + ".lcm")
+                self.assertEqual(r.returncode, 1)
+                self.assertIn(message, r.stderr)
+                self.assertIn("row 1", r.stderr)
+        p = os.path.join(self.dir, "hex.csv")
+        write_csv(p, rows=10)
+        with open(p) as f:
+            lines = f.read().splitlines()
+        cells = lines[3].split(",")
+        cells[5] = "0x1A"
+        lines[3] = ",".join(cells)
+        with open(p, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        r = app("cdi-import", p, "--arm", paths.config(RIGID), "--out", p + ".lcm")
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("row 4, column 'tau1 [N*m]': value '0x1A'", r.stderr)
+        self.assertFalse(os.path.exists(p + ".lcm"))
+
+
+if __name__ == "__main__":
+    unittest.main()
