@@ -30,6 +30,7 @@ target_include_directories(cdi-faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common
 add_executable(cdi-sweep cdi-sweep/main.cc)
 target_link_libraries(cdi-sweep PRIVATE cdi::sweep CLI11::CLI11 cdi_warnings)
 target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_include_directories(cdi-sweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 # --version on every app: the project() version. Installed apps keep finding
 # liblcm where it was linked from (the wheel in the venv): an install RPATH.

@@ -84,13 +84,20 @@ int main(int argc, char** argv) {
   app.add_option("--controller", controller, "controller YAML")->check(CLI::ExistingFile);
   app.add_option("--out", out, "threshold file to write")->required();
   app.add_option("--mode", mode, "band: widened | shifted")->check(CLI::IsMember({"widened", "shifted"}));
-  app.add_option("--speeds", spec.speeds, "joint speeds of the runs [rad/s]");
+  app.add_option("--speeds", spec.speeds, "joint speeds of the runs [rad/s]")->check(Within(1e-2, 50.0));
   app.add_option("--seeds", spec.seeds, "sensor noise seeds");
   app.add_option("--duration", spec.duration, "per run [s]")->check(CLI::Range(1.0, 1e4));
   app.add_option("--settle", spec.settle, "start-up skipped [s]")->check(CLI::Range(0.0, 100.0));
   app.add_option("--margin", spec.margin, "relative margin on K5")->check(CLI::Range(0.0, 10.0));
   app.add_option("--margin-abs", spec.margin_abs, "absolute margin on K5 [N·m]")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--table-speed", spec.table_speed, "> 0: r0 table along the run at this speed [rad/s]");
+  app.add_option("--table-speed", spec.table_speed, "> 0: r0 table along the run at this speed [rad/s] (one of --speeds)")
+      ->check(Within(0.0, 50.0) & CLI::Validator(
+                                      [](std::string& v) {
+                                        const double x = std::strtod(v.c_str(), nullptr);
+                                        return x == 0.0 || x >= 1e-2 ? std::string()
+                                                                     : "value '" + v + "': expected 0 or a speed in [0.01, 50]";
+                                      },
+                                      ""));
   std::vector<std::string> recordings;
   std::string prefix;
   double rate = 1000.0;

@@ -15,9 +15,10 @@
 int main(int argc, char** argv) {
   std::string plan;
   CLI::App app{"cdi-faults: validate a fault plan and print it as JSON"};
+  app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-faults ") + CDI_VERSION);
   app.add_option("plan", plan, "fault plan YAML")->required()->check(CLI::ExistingFile);
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
   return cdi::RunMain("cdi-faults", [&] {
     std::printf("%s\n", cdi::FaultPlanJson(cdi::LoadFaultPlan(plan)).c_str());
     return 0;

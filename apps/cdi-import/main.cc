@@ -340,6 +340,7 @@ int main(int argc, char** argv) {
   int force_link = 0;
   std::vector<double> force_point;
   CLI::App app{"cdi-import: a CSV recording -> an LCM log in cdi's message set"};
+  app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-import ") + CDI_VERSION);
   app.add_option("csv", csv, "the recording (see the header comment of apps/cdi-import/main.cc)")->required();
   app.add_option("--arm", arm_path, "arm YAML (joint count, kind; the model for tau_e of a measured force)")
@@ -350,7 +351,7 @@ int main(int argc, char** argv) {
   app.add_option("--force-point", force_point, "its point in the link frame [m] (x y)")->expected(2);
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")->check(CLI::Range(0.0, 1e6));
   app.add_option("--prefix", prefix, "channel prefix");
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
   return RunMain("cdi-import", [&] {
     const ArmModel arm = LoadArmModel(arm_path);
     RefuseSameFile(out, arm_path);

@@ -304,13 +304,14 @@ class PlantProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-plant: the Simbody arm plant as an LCM process"};
+  app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-plant ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--sensor", o.sensor, "sensor profile YAML")->check(CLI::ExistingFile);
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate", o.rate, "control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
-  app.add_option("--duration", o.duration, "run length [s] (default: the scenario's)");
+  app.add_option("--duration", o.duration, "run length [s] (default: the scenario's)")->check(Within(0.0, 1e5));
   AddLcmOptions(app, &o.url, &o.prefix, &o.faults, &o.traffic);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--resend-after", o.resend_after,
@@ -341,7 +342,12 @@ int main(int argc, char** argv) {
                  "lockstep: at most this multiple of real time (0 = as fast as possible)")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--wait-for", o.wait_for, "processes whose READY starts the run (none: empty string)");
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
+  if (o.duration * o.rate > 1e8) {
+    std::fprintf(stderr, "cdi-plant: --duration %g at --rate %g: %g steps: expected at most 1e8 steps per run\n",
+                 o.duration, o.rate, o.duration * o.rate);
+    return ToInt(ExitCode::kUsage);
+  }
   o.wait_for.erase(std::remove(o.wait_for.begin(), o.wait_for.end(), ""), o.wait_for.end());
   return RunMain("cdi-plant", [&] {
     ApplyRealtimeOptions(o.realtime);

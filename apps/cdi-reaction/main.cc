@@ -278,6 +278,7 @@ class ReactionProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-reaction: tracking and reaction controller as an LCM process"};
+  app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-reaction ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "arm YAML (nominal; the controller scales its masses)")->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML (its trajectory is tracked)")->check(CLI::ExistingFile);
@@ -290,7 +291,7 @@ int main(int argc, char** argv) {
   app.add_option("--observer-timeout", o.observer_timeout, "observer status overdue before safe stop [s]")
       ->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
   return RunMain("cdi-reaction", [&] {
     ApplyRealtimeOptions(o.realtime);
     ReactionProcess p(o);

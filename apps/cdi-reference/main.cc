@@ -9,6 +9,8 @@
 /// Usage: cdi-reference --arm A --scenario S [--observer O ...] [--json out.json]
 #include <CLI/CLI.hpp>
 
+#include "app_main.h"
+
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -22,6 +24,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> observers{"config/observers/first_order.yaml", "config/observers/second_order.yaml"};
   double rtol = 1e-10, atol = 1e-12;
   CLI::App app{"cdi-reference: CVODE closed-loop reference and the figures it validates"};
+  app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-reference ") + CDI_VERSION);
   app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--scenario", scenario, "scenario YAML")->check(CLI::ExistingFile);
@@ -30,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--rtol", rtol, "CVODE relative tolerance")->check(CLI::Range(1e-14, 1e-3));
   app.add_option("--atol", atol, "CVODE absolute tolerance")->check(CLI::Range(1e-16, 1e-3));
   app.add_option("--json", json, "write the figures here");
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
   try {
     ReferenceSetup s;
     s.arm = LoadArmModel(arm_path);

@@ -18,6 +18,8 @@
 ///       for the LCM processes, plus its in-process trace (expected.csv)
 #include <CLI/CLI.hpp>
 
+#include "app_main.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -54,8 +56,8 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
              int jobs) {
   const auto colon = which.find(':');
   if (colon == std::string::npos) throw std::invalid_argument("--emit-case '" + which + "': expected ITEM:SENSOR");
-  const std::size_t item = std::stoul(which.substr(0, colon));
-  const int sensor = std::stoi(which.substr(colon + 1));
+  const auto item = static_cast<std::size_t>(ParseInteger("--emit-case '" + which + "' ITEM", which.substr(0, colon), 0, 1L << 40));
+  const int sensor = static_cast<int>(ParseInteger("--emit-case '" + which + "' SENSOR", which.substr(colon + 1), 0, 1 << 20));
   const std::vector<SweepItem> plan = PlanSweep(spec);
   if (item >= plan.size() || plan[item].kind != SweepItem::Kind::kCollision) {
     throw std::invalid_argument("--emit-case: item " + std::to_string(item) + " is not a collision case of " +
@@ -115,6 +117,7 @@ int main(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false;
   CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
+  app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION);
   app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder")->required();
@@ -123,15 +126,16 @@ int main(int argc, char** argv) {
   app.add_option("--root", root, "folder the sweep file's relative config paths start from")->capture_default_str();
   app.add_option("--emit-case", emit, "ITEM:SENSOR: write one collision case as config files and its in-process trace");
   app.add_flag("--quiet", quiet, "no progress line");
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
   try {
     const SweepSpec spec = LoadSweepSpec(sweep_path, root);
     if (!emit.empty()) return EmitCase(spec, root, emit, out, jobs);
     SweepOptions opt;
     opt.jobs = jobs;
-    if (std::sscanf(shard.c_str(), "%d/%d", &opt.shard_index, &opt.shard_count) != 2) {
-      throw std::invalid_argument("--shard '" + shard + "': expected i/N");
-    }
+    const auto slash = shard.find('/');
+    if (slash == std::string::npos) throw std::invalid_argument("--shard: value '" + shard + "': expected i/N");
+    opt.shard_count = static_cast<int>(ParseInteger("--shard '" + shard + "' N", shard.substr(slash + 1), 1, 100000));
+    opt.shard_index = static_cast<int>(ParseInteger("--shard '" + shard + "' i", shard.substr(0, slash), 0, opt.shard_count - 1));
     const bool tty = isatty(2) != 0;
     double last_line = -1e9;
     opt.progress = [&](const SweepProgress& p) {

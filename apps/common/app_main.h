@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -34,6 +36,41 @@
   } while (false)
 
 namespace cdi {
+
+/// A CLI11 check in the style of the YAML validation (cdi/common/config.h):
+/// "--duration: value 'inf': expected a finite number in [0, 100000]".
+/// Every element of a list option is checked.
+inline CLI::Validator Within(double min, double max) {
+  auto text = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "%g", v);
+    return std::string(b);
+  };
+  const std::string range = "[" + text(min) + ", " + text(max) + "]";
+  return CLI::Validator(
+      [min, max, range](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || *end != '\0' || !std::isfinite(v) || v < min || v > max) {
+          return "value '" + s + "': expected a finite number in " + range;
+        }
+        return std::string();
+      },
+      "in " + range);
+}
+
+/// Parses a whole decimal integer in [min, max]; throws std::invalid_argument
+/// "WHAT: value 'S': expected an integer in [min, max]".
+inline long ParseInteger(const std::string& what, const std::string& s, long min, long max) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || errno != 0 || v < min || v > max) {
+    throw std::invalid_argument(what + ": value '" + s + "': expected an integer in [" + std::to_string(min) + ", " +
+                                std::to_string(max) + "]");
+  }
+  return v;
+}
 
 /// --lcm-url, --prefix, --traffic and --faults.
 inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix, std::string* faults,

@@ -32,11 +32,50 @@
   namespaces on a bridged LAN (4: one each), LCM with ttl=1.
 """
 import argparse
+import json
+import math
 import os
 import subprocess
 import sys
 
-from . import bench_distributed, closed_loop, faults, launcher, paper, paths, report, sweep
+from . import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, sweep
+from .exit_codes import ExitCode
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with cdi's exit code for an unusable command line (64, not 2:
+    2 means "peers not in time", exit_codes.py)."""
+
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: {message}", file=sys.stderr)
+        sys.exit(ExitCode.USAGE)
+
+
+def integer_in(lo, hi):
+    """An argparse type: an integer in [lo, hi], errors as the YAML validation words them."""
+    def parse(text):
+        try:
+            v = int(text, 10)
+        except ValueError:
+            v = None
+        if v is None or not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"value '{text}': expected an integer in [{lo}, {hi}]")
+        return v
+    return parse
+
+
+def number_in(lo, hi):
+    """An argparse type: a finite number in [lo, hi]."""
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            v = math.nan
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise argparse.ArgumentTypeError(f"value '{text}': expected a finite number in [{lo:g}, {hi:g}]")
+        return v
+    return parse
 
 
 def paths_config(p):
@@ -65,17 +104,17 @@ def print_sweep(summary, out):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog="cdi-run", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(prog="cdi-run", description=__doc__, epilog=exit_codes.HELP,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"cdi-run {paths.version()}")
-    sub = ap.add_subparsers(dest="job", required=True)
+    sub = ap.add_subparsers(dest="job", required=True, parser_class=Parser)
     pp = sub.add_parser("paper", help="the paper benchmark (the main job)")
     pp.add_argument("--out", required=True)
     pp.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
     sw = sub.add_parser("sweep", help="the detection benchmark at scale (in process)")
     sw.add_argument("--out", required=True)
     sw.add_argument("--sweep", default="config/sweeps/quick.yaml")
-    sw.add_argument("--jobs", type=int, default=None)
+    sw.add_argument("--jobs", type=integer_in(1, 1024), default=None)
     sw.add_argument("--shard", default=None, help="i/N: run part i of N only (merge later)")
     sw.add_argument("--merge-only", action="store_true")
     cl = sub.add_parser("closed-loop", help="plant + tracking controller over LCM")
@@ -86,7 +125,7 @@ def main():
     cl.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
     cl.add_argument("--prefix", default="")
     cl.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
-    cl.add_argument("--hosts", type=int, default=1)
+    cl.add_argument("--hosts", type=integer_in(1, 4), default=1)
     cl.add_argument("--traffic", default="by-need", choices=["by-need", "shared"])
     cl.add_argument("--faults", default=None, help="fault plan YAML (config/faults/)")
     fa = sub.add_parser("faults", help="the closed loop under fault plans, beside the lossless run")
@@ -94,11 +133,11 @@ def main():
     fa.add_argument("--plan", action="append", default=None,
                     help="fault plan YAML (repeatable; default config/faults/lossy_network.yaml)")
     fa.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
-    fa.add_argument("--hosts", type=int, default=1)
-    fa.add_argument("--duration", type=float, default=7.0)
+    fa.add_argument("--hosts", type=integer_in(1, 4), default=1)
+    fa.add_argument("--duration", type=number_in(0.1, 3600.0), default=7.0)
     bd = sub.add_parser("bench-distributed", help="traffic, loop rate and real-time latency benchmark")
     bd.add_argument("--out", required=True)
-    bd.add_argument("--repeats", type=int, default=3)
+    bd.add_argument("--repeats", type=integer_in(1, 1000), default=3)
     bd.add_argument("--only", action="append", choices=["traffic", "loop", "realtime"], default=None)
     args = ap.parse_args()
     launcher.install_interrupt_handler()
@@ -161,7 +200,11 @@ def main():
                   f"(real-time factor {s['sim_time_s'] / wall:.1f}x, {args.mode}, 1 kHz)")
             print(f"  messages: {s['states']} ARM_STATE, {s['commands']} ARM_COMMAND, "
                   f"{s['ground_truth']} GROUND_TRUTH")
-            print("  max tracking error [rad]: " + ", ".join(f"{e:.2e}" for e in s["max_tracking_error_rad"]))
+            if s["max_tracking_error_rad"] is None:
+                print("  max tracking error: no reference in the log (no REACTION_STATUS)")
+            else:
+                print("  max tracking error against the controller's reference [rad]: " +
+                      ", ".join(f"{e:.2e}" for e in s["max_tracking_error_rad"]))
             print(f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
                   f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
                   f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}")
@@ -182,12 +225,27 @@ def main():
 
 
 def entry():
-    """The cdi-run console script."""
+    """The cdi-run console script. No traceback reaches a user: an expected
+    error (a process that failed, a file that cannot be read or written, a
+    value out of range) becomes one line and an exit code (exit_codes.py)."""
     try:
         sys.exit(main())
     except (KeyboardInterrupt, launcher.Interrupted):  # the launcher has stopped every process
         print("cdi-run: interrupted; every process it started is stopped", file=sys.stderr)
-        sys.exit(130)
+        sys.exit(ExitCode.INTERRUPTED)
+    except launcher.ProcessFailed as e:
+        print(f"cdi-run: FAILED: {e}", file=sys.stderr)
+        sys.exit(ExitCode.ERROR)
+    except subprocess.CalledProcessError as e:
+        print(f"cdi-run: FAILED: {' '.join(map(str, e.cmd))} exited {e.returncode}", file=sys.stderr)
+        sys.exit(ExitCode.ERROR)
+    except OSError as e:  # OutputError too: it names the path
+        where = f"{e.filename}: " if getattr(e, "filename", None) else ""
+        print(f"cdi-run: {where}{e.strerror or e}", file=sys.stderr)
+        sys.exit(ExitCode.ERROR)
+    except (ValueError, KeyError, json.JSONDecodeError) as e:
+        print(f"cdi-run: {e}", file=sys.stderr)
+        sys.exit(ExitCode.ERROR)
 
 
 if __name__ == "__main__":

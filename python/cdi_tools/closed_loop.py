@@ -27,16 +27,23 @@ def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=Non
         return r.log_path, wall
 
 
-def summarize(log_path, velocity=(2.0, 2.0), q0=(0.0, 0.0)):
-    """Tracking error against the constant-velocity reference, counts."""
+def summarize(log_path):
+    """Tracking error against the reference the controller tracked (its
+    REACTION_STATUS q_desired of the same step; None if the log has none),
+    and counts."""
     log = logs.read(log_path)
     truth = logs.messages(log, "GROUND_TRUTH")
     states = logs.messages(log, "ARM_STATE")
     commands = logs.messages(log, "ARM_COMMAND")
-    worst = [0.0] * len(q0)
+    reference = {m.step: m.q_desired for m in logs.messages(log, "REACTION_STATUS")}
+    worst = None
     for m in truth:
+        ref = reference.get(m.step)
+        if ref is None:
+            continue
+        worst = worst or [0.0] * m.num_joints
         for i in range(m.num_joints):
-            worst[i] = max(worst[i], abs(m.q[i] - (q0[i] + velocity[i] * m.sim_time)))
+            worst[i] = max(worst[i], abs(m.q[i] - ref[i]))
     plant = logs.last_health(log, "plant")
     return {
         "log": log_path,

@@ -130,6 +130,15 @@ class Run:
         self.udp_receive_drops = None
         self.quiet = quiet
         os.makedirs(out_dir, exist_ok=True)
+        # The fault plan's own errors (a missing file, a bad key) are no
+        # network problem: read it before any bus is opened.
+        try:
+            self.faults = os.path.abspath(faults) if faults else None
+            self.fault_plan = load_fault_plan(self.faults) if faults else None
+        except ProcessFailed:
+            if self.lan:
+                self.lan.close()
+            raise
         try:
             with self.lan.in_control() if self.lan else _nothing():
                 self._open_buses(url, prefix, traffic, faults, rate)
@@ -142,8 +151,6 @@ class Run:
         self.lc = lcm.LCM(url)
         self.health = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
-        self.faults = os.path.abspath(faults) if faults else None
-        self.fault_plan = load_fault_plan(self.faults) if faults else None
         self._pending_faults = sorted((dict(f, at_step=int(round(f["at"] * rate)))
                                        for f in (self.fault_plan or {}).get("processes", [])),
                                       key=lambda f: f["at_step"])

@@ -216,6 +216,45 @@ class Safety(unittest.TestCase):
         self.assertIn("/proc/x", str(e.exception))
         self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
 
+    def test_cli_numbers_are_range_checked_without_tracebacks(self):
+        import sys
+        cdi_run = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
+        cases = [
+            (["cdi-plant", "--duration", "inf"], "--duration: value 'inf': expected a finite number in [0, 100000]"),
+            (["cdi-plant", "--duration", "1e12"], "--duration: value '1e12'"),
+            (["cdi-calibrate", "--out", "x.yaml", "--speeds", "nan"], "--speeds: value 'nan'"),
+            (["cdi-calibrate", "--out", "x.yaml", "--speeds", "1e6"], "--speeds: value '1e6'"),
+            (["cdi-calibrate", "--out", "x.yaml", "--table-speed", "1e-9"], "--table-speed: value '1e-9'"),
+        ]
+        for argv, message in cases:
+            with self.subTest(" ".join(argv)):
+                r = app(*argv)
+                self.assertEqual(r.returncode, 64, r.stderr)  # ExitCode::kUsage
+                self.assertIn(message, r.stderr)
+        r = app("cdi-sweep", paths.config("config/sweeps/quick.yaml"), "--out", self.dir, "--emit-case", "0:ideal")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("--emit-case '0:ideal' SENSOR: value 'ideal': expected an integer", r.stderr)
+        runs = [
+            (["closed-loop", "--out", self.dir, "--hosts", "0"], 64, "--hosts: value '0': expected an integer in [1, 4]"),
+            (["sweep", "--out", self.dir, "--jobs", "0"], 64, "--jobs: value '0'"),
+            (["faults", "--out", self.dir, "--duration", "-1"], 64, "--duration: value '-1'"),
+            (["bench-distributed", "--out", self.dir, "--repeats", "0"], 64, "--repeats: value '0'"),
+            (["closed-loop", "--out", "/proc/x"], 1, "/proc/x"),
+            # The plan's own error, not a multicast problem (no network is touched).
+            (["closed-loop", "--out", self.dir, "--faults", os.path.join(self.dir, "missing.yaml")], 1,
+             "missing.yaml"),
+        ]
+        for argv, code, message in runs:
+            with self.subTest(" ".join(argv)):
+                r = subprocess.run([sys.executable, cdi_run, *argv], capture_output=True, text=True, timeout=120)
+                self.assertEqual(r.returncode, code, r.stderr)
+                self.assertIn(message, r.stderr)
+                self.assertNotIn("Traceback", r.stderr)
+                self.assertNotIn("multicast", r.stderr)
+        for name in ("cdi-plant", "cdi-observer", "cdi-reaction", "cdi-calibrate", "cdi-import", "cdi-sweep",
+                     "cdi-faults", "cdi-reference"):
+            self.assertIn("Exit codes: 0 ok; 1 bad input", app(name, "--help").stdout, name)
+
     def test_import_that_fails_leaves_no_file(self):
         bad = os.path.join(self.dir, "bad.csv")
         write_csv(bad)
