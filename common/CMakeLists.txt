@@ -6,5 +6,5 @@ cdi_add_library(common
   PUBLIC_DEPS yaml-cpp Eigen3::Eigen)
 
 cdi_add_test(common_test
-  SOURCES test/atomic_file_test.cc
+  SOURCES test/atomic_file_test.cc test/config_test.cc
   DEPS cdi::common)

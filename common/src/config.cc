@@ -25,6 +25,26 @@ std::string RangeText(double min, double max) {
   return s.str();
 }
 
+// yaml-cpp keeps both copies of a repeated key and node[key] finds the
+// first: the second would be ignored without a word.
+void RejectDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& path) {
+  if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : Describe(kv.first);
+      const std::string at = path.empty() ? key : path + "." + key;
+      if (!seen.insert(key).second) {
+        throw ConfigError(file + ": key '" + at + "': value '" + Describe(kv.second) +
+                          "': expected each key once (repeated at line " + std::to_string(kv.first.Mark().line + 1) +
+                          ")");
+      }
+      RejectDuplicateKeys(kv.second, file, at);
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) RejectDuplicateKeys(n[i], file, path + "[" + std::to_string(i) + "]");
+  }
+}
+
 }  // namespace
 
 ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
@@ -45,6 +65,7 @@ ConfigNode ConfigNode::LoadFile(const std::string& path) {
   if (!root.IsMap()) {
     throw ConfigError(path + ": top level: value '" + Describe(root) + "': expected a mapping");
   }
+  RejectDuplicateKeys(root, path, "");
   return ConfigNode(root, std::make_shared<const std::string>(path), "");
 }
 
@@ -58,6 +79,7 @@ ConfigNode ConfigNode::FromString(const std::string& text, const std::string& or
   if (!root.IsMap()) {
     throw ConfigError(origin + ": top level: value '" + Describe(root) + "': expected a mapping");
   }
+  RejectDuplicateKeys(root, origin, "");
   return ConfigNode(root, std::make_shared<const std::string>(origin), "");
 }
 

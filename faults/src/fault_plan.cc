@@ -46,6 +46,23 @@ LinkFaults ReadLink(const ConfigNode& n) {
   return f;
 }
 
+// cdi's channel base names (messages/include/cdi/messages/channels.h; a
+// test there checks this list against it): a typo in a plan's channel would
+// match nothing and inject no fault without a word.
+constexpr const char* kChannels[] = {"ARM_STATE",       "ARM_COMMAND",     "GROUND_TRUTH", "OBSERVER_STATUS",
+                                     "COLLISION_EVENT", "REACTION_STATUS", "HEALTH",       "OPERATOR"};
+
+bool KnownChannel(const std::string& c) {
+  if (c == "*") return true;
+  for (const char* b : kChannels) {
+    if (c == b) return true;
+  }
+  for (const char* b : {"OBSERVER_STATUS_", "COLLISION_EVENT_"}) {
+    if (c.size() > std::char_traits<char>::length(b) && c.rfind(b, 0) == 0) return true;
+  }
+  return false;
+}
+
 FaultPlan Read(const ConfigNode& root) {
   FaultPlan p;
   p.seed = static_cast<std::uint64_t>(root.GetInt("seed", 0, 2147483647));
@@ -53,6 +70,13 @@ FaultPlan Read(const ConfigNode& root) {
     for (const ConfigNode& n : root.GetChildList("network")) {
       NetworkFaultRule r;
       r.channels = n.GetStringList("channels");
+      for (const std::string& c : r.channels) {
+        if (!KnownChannel(c)) {
+          std::string list = "*";
+          for (const char* b : kChannels) list += std::string(", ") + b;
+          n.Fail("channels", c, "one of {" + list + "} or OBSERVER_STATUS_<observer>, COLLISION_EVENT_<observer>");
+        }
+      }
       if (n.Has("receivers")) r.receivers = n.GetStringList("receivers", kProcesses);
       r.faults = ReadLink(n);
       n.Finish();

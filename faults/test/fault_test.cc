@@ -65,6 +65,24 @@ TEST(FaultPlan, ErrorsNameKeyValueAndExpectation) {
             std::string::npos);
 }
 
+TEST(FaultPlan, ChannelsMustBeCdiChannels) {
+  // A typo matched nothing: the plan injected no fault without a word.
+  try {
+    ParseFaultPlan("seed: 1\nnetwork:\n  - {channels: [ARM_STAT], drop: 0.1}\n", "plan.yaml");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("plan.yaml: key 'network[0].channels': value 'ARM_STAT': expected one of {*, ARM_STATE"),
+              std::string::npos)
+        << what;
+  }
+  for (const char* c : {"'*'", "ARM_STATE", "ARM_COMMAND", "GROUND_TRUTH", "OBSERVER_STATUS", "COLLISION_EVENT",
+                        "REACTION_STATUS", "HEALTH", "OPERATOR", "OBSERVER_STATUS_first_order"}) {
+    EXPECT_NO_THROW(ParseFaultPlan(std::string("seed: 1\nnetwork:\n  - {channels: [") + c + "], drop: 0.1}\n", "p"))
+        << c;
+  }
+}
+
 TEST(FaultInjector, SameSeedSameFatesOtherSeedOthers) {
   const std::string yaml = "seed: 3\nnetwork:\n  - {channels: ['*'], drop: 0.2, duplicate: 0.1, reorder: 0.1}\n";
   FaultInjector a(Plan(yaml), "plant"), b(Plan(yaml), "plant"), c(Plan(yaml), "observer");

@@ -1,0 +1,27 @@
+// The config reader refuses a repeated key (yaml-cpp would keep the first).
+#include "cdi/common/config.h"
+
+#include <gtest/gtest.h>
+
+namespace cdi {
+namespace {
+
+TEST(ConfigNode, RejectsDuplicateKeysNamingThePath) {
+  try {
+    ConfigNode::FromString("a: 1\nb:\n  c: 2\n  c: 3\n", "dup.yaml");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "dup.yaml: key 'b.c': value '3': expected each key once (repeated at line 4)");
+  }
+  try {
+    ConfigNode::FromString("links:\n  - {mass: 1, mass: 2}\n", "seq.yaml");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'links[0].mass'"), std::string::npos) << e.what();
+  }
+  const ConfigNode ok = ConfigNode::FromString("a: 1\nb: {c: 2, d: 3}\n", "ok.yaml");
+  EXPECT_EQ(ok.GetInt("a", 0, 9), 1);
+}
+
+}  // namespace
+}  // namespace cdi
