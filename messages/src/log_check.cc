@@ -1,5 +1,7 @@
 #include "cdi/messages/log_check.h"
 
+#include <sys/stat.h>
+
 #include <fstream>
 #include <vector>
 
@@ -39,14 +41,18 @@ bool CdiPrefix(const std::string& channel, std::string* prefix) {
 
 LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
   LogCheck c;
+  // Streamed: one event in memory at a time (a log of any length, or
+  // /dev/zero, in memory bounded by its largest event).
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     c.ok = false;
     c.problem = "cannot open " + path;
     return c;
   }
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  c.file_bytes = static_cast<std::int64_t>(bytes.size());
+  struct stat st {};
+  const bool sized = ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  c.file_bytes = sized ? static_cast<std::int64_t>(st.st_size) : -1;
+  std::vector<std::uint8_t> event;  // header + channel + data of the event being read
   std::size_t at = 0;
   std::int64_t last_number = -1;
   std::string log_prefix;  // of the first cdi event
@@ -57,13 +63,15 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
                 " are whole; last at t = " + std::to_string(c.last_timestamp) + " us on '" + c.last_channel + "')";
     return c;
   };
-  while (at < bytes.size()) {
-    const std::size_t left = bytes.size() - at;
-    if (left < kHeader) {
-      return fail("truncated: the file ends " + std::to_string(left) + " bytes into the header of event " +
+  std::uint8_t h[kHeader];
+  while (true) {
+    f.read(reinterpret_cast<char*>(h), kHeader);
+    const auto got = static_cast<std::size_t>(f.gcount());
+    if (got == 0) break;
+    if (got < kHeader) {
+      return fail("truncated: the file ends " + std::to_string(got) + " bytes into the header of event " +
                   std::to_string(c.events));
     }
-    const std::uint8_t* h = bytes.data() + at;
     if (Be(h, 4) != kSync) return fail("corrupt: no sync word at byte " + std::to_string(at));
     const auto number = static_cast<std::int64_t>(Be(h + 4, 8));
     const auto timestamp = static_cast<std::int64_t>(Be(h + 12, 8));
@@ -82,12 +90,21 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
                   " us at event " + std::to_string(c.events) + " (byte " + std::to_string(at) + ")");
     }
     const auto total = static_cast<std::size_t>(kHeader + static_cast<std::size_t>(channel_len + data_len));
-    if (total > left) {
+    const std::size_t body = total - kHeader;
+    if (sized && total > static_cast<std::size_t>(c.file_bytes) - at) {
       return fail("truncated: the file ends inside event " + std::to_string(c.events) + " (" +
-                  std::to_string(left) + " of its " + std::to_string(total) + " bytes)");
+                  std::to_string(static_cast<std::size_t>(c.file_bytes) - at) + " of its " + std::to_string(total) +
+                  " bytes)");
     }
-    const std::string channel(reinterpret_cast<const char*>(h + kHeader), static_cast<std::size_t>(channel_len));
-    const std::uint8_t* data = h + kHeader + channel_len;
+    event.resize(body);
+    f.read(reinterpret_cast<char*>(event.data()), static_cast<std::streamsize>(body));
+    if (static_cast<std::size_t>(f.gcount()) < body) {
+      return fail("truncated: the file ends inside event " + std::to_string(c.events) + " (" +
+                  std::to_string(kHeader + static_cast<std::size_t>(f.gcount())) + " of its " +
+                  std::to_string(total) + " bytes)");
+    }
+    const std::string channel(reinterpret_cast<const char*>(event.data()), static_cast<std::size_t>(channel_len));
+    const std::uint8_t* data = event.data() + channel_len;
     // A cdi log holds cdi's channels (one prefix) and LCM's own self test;
     // the wire trailer covers the data, the names must be known.
     std::string prefix;
@@ -113,6 +130,8 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers) {
     at += total;
     c.valid_bytes = static_cast<std::int64_t>(at);
   }
+  if (f.bad()) return fail("read error at byte " + std::to_string(at));
+  if (!sized) c.file_bytes = static_cast<std::int64_t>(at);
   return c;
 }
 
