@@ -1,0 +1,24 @@
+// cdi-bench-log-check LOG: checks a log whole (messages/log_check.h) and
+// prints its events, bytes, wall time and this process's peak RSS. Run by
+// bench/memory_bench.py, which makes the logs.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "cdi/messages/log_check.h"
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: cdi-bench-log-check LOG\n");
+    return 64;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const cdi::LogCheck c = cdi::CheckLogFile(argv[1]);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  std::printf("%s: %s, %lld events, %lld bytes, %.2f s, peak RSS %ld KiB\n", argv[1], c.ok ? "whole" : c.problem.c_str(),
+              static_cast<long long>(c.events), static_cast<long long>(c.file_bytes), s, u.ru_maxrss);
+  return c.ok ? 0 : 1;
+}

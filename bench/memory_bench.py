@@ -1,0 +1,101 @@
+"""Peak memory against input size for the streaming readers (issue 19):
+cdi-import of 1e4 .. 1e6 CSV rows and a whole-log check of logs up to
+1 GB. Prints a table and the command; asserts nothing (a benchmark).
+
+    .venv/bin/python bench/memory_bench.py [--build build] [--dir /tmp/cdi-mem] [--max-rows 1000000] [--log-gb 1]
+"""
+import argparse
+import math
+import os
+import struct
+import subprocess
+import sys
+import time
+import zlib
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from cdi_tools import paths  # noqa: E402,F401  (puts the generated message types on sys.path)
+import cdi  # noqa: E402
+
+
+def peak_rss_kib(argv):
+    """Runs argv; returns (exit code, peak RSS [KiB], wall [s])."""
+    t0 = time.monotonic()
+    p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(p.pid, 0)
+    p.stderr.close()
+    return os.waitstatus_to_exitcode(status), usage.ru_maxrss, time.monotonic() - t0
+
+
+def write_csv(path, rows):
+    with open(path, "w") as f:
+        f.write("t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m]\n")
+        for k in range(rows):
+            t = k * 1e-3
+            f.write(f"{t:.6f},{0.5 * math.sin(t):.9f},{0.3 * math.cos(t):.9f},{0.5 * math.cos(t):.9f},"
+                    f"{-0.3 * math.sin(t):.9f},1.0,0.5\n")
+
+
+def write_log(path, size_bytes):
+    """An lcm-logger-format log of sealed ARM_STATE events (one encoding
+    re-stamped per event is enough for the check's work per byte)."""
+    m = cdi.arm_state_t()
+    m.num_joints = 2
+    m.q = m.qd = m.theta = m.thetad = m.tau_motor = m.tau_elastic = [0.0, 0.0]
+    data = m.encode()
+    data += struct.pack(">I", zlib.crc32(data) & 0xFFFFFFFF)
+    channel = b"ARM_STATE"
+    events = 0
+    with open(path, "wb") as f:
+        written = 0
+        chunk = []
+        while written < size_bytes:
+            chunk.append(struct.pack(">IqqII", 0xEDA1DA01, events, events * 1000, len(channel), len(data)) +
+                         channel + data)
+            written += 28 + len(channel) + len(data)
+            events += 1
+            if len(chunk) == 10000:
+                f.write(b"".join(chunk))
+                chunk = []
+        f.write(b"".join(chunk))
+    return events
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default=os.path.join(os.path.dirname(__file__), "..", "build"))
+    ap.add_argument("--dir", default="/tmp/cdi-memory-bench")
+    ap.add_argument("--max-rows", type=int, default=1000000)
+    ap.add_argument("--log-gb", type=float, default=1.0)
+    a = ap.parse_args()
+    os.makedirs(a.dir, exist_ok=True)
+    repo = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    print("command: .venv/bin/python bench/memory_bench.py " + " ".join(sys.argv[1:]), flush=True)
+    print(f"{'cdi-import rows':>16} {'peak RSS [MiB]':>15} {'wall [s]':>9} {'B/row':>8}")
+    rows = 10000
+    while rows <= a.max_rows:
+        csv = os.path.join(a.dir, f"rows{rows}.csv")
+        write_csv(csv, rows)
+        rc, rss, wall = peak_rss_kib([os.path.join(a.build, "apps", "cdi-import"), csv, "--arm",
+                                      os.path.join(repo, "config/arms/rigid_2link.yaml"), "--out", csv + ".lcm"])
+        print(f"{rows:>16} {rss / 1024:>15.1f} {wall:>9.2f} {rss * 1024 / rows:>8.1f}" + ("" if rc == 0 else f" rc={rc}"),
+              flush=True)
+        os.remove(csv)
+        os.remove(csv + ".lcm")
+        rows *= 10
+    print(f"\n{'log check [MB]':>16} {'peak RSS [MiB]':>15} {'wall [s]':>9}")
+    size = 1e7
+    while size <= a.log_gb * 1e9 * 1.0001:
+        log = os.path.join(a.dir, "big.lcm")
+        write_log(log, int(size))
+        rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), log])
+        print(f"{os.path.getsize(log) / 1e6:>16.0f} {rss / 1024:>15.1f} {wall:>9.2f}" + ("" if rc == 0 else f" rc={rc}"),
+              flush=True)
+        os.remove(log)
+        size *= 10
+    rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), "/dev/zero"])
+    print(f"{'/dev/zero':>16} {rss / 1024:>15.1f} {wall:>9.2f} rc={rc} (refused: no sync word)")
+
+
+if __name__ == "__main__":
+    main()
