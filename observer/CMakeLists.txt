@@ -5,7 +5,7 @@
 cdi_add_library(observer
   SOURCES src/momentum_observer.cc src/threshold.cc src/collision_detector.cc
           src/observer_config.cc src/momentum_glr.cc src/residual_detector.cc
-          src/sliding_mode_observer.cc src/kalman_momentum_observer.cc
+          src/sliding_mode_observer.cc src/kalman_momentum_observer.cc src/threshold_identity.cc
   PUBLIC_DEPS cdi::model cdi::common)
 
 cdi_add_test(observer_test

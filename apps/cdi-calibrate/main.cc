@@ -22,10 +22,12 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "app_main.h"
+#include "identity.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_check.h"
 #include "cdi/messages/translate.h"
+#include "cdi/observer/threshold_identity.h"
 #include "cdi/sim/calibration.h"
 
 namespace {
@@ -138,6 +140,13 @@ int main(int argc, char** argv) {
       std::vector<std::vector<MeasuredState>> recs;
       for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm));
       th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
+    }
+    if (recordings.empty()) {
+      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, s.sensor.name, SensorParameterText(s.sensor));
+    } else {
+      std::string names;
+      for (const std::string& p : recordings) names += p + "\n";
+      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, "recording", names);
     }
     std::ostringstream c;
     c << "arm " << arm_path << ", observer " << observer << ", sensor " << sensor;

@@ -55,6 +55,7 @@
 #include "cdi/observer/observer_config.h"
 #include "cdi/observer/residual_detector.h"
 #include "cdi/observer/threshold.h"
+#include "cdi/observer/threshold_identity.h"
 #include "cdi/observer_status_t.hpp"
 
 namespace {
@@ -107,6 +108,7 @@ class ObserverProcess {
       Threshold th = LoadThreshold(o.thresholds[i], n);
       // A calibrated threshold may carry a model-error compensation.
       ObserverConfig c = LoadObserverConfig(o.observers[i], n);
+      CheckThresholdIdentity(th, o.thresholds[i], c, arm_);  // its own detector's and arm's, or none
       c = c.Identified(th.model_parameters);
       auto ch = std::make_unique<Channel>(Channel{
           c, ResidualDetector(c, arm_, 1.0 / o.rate),

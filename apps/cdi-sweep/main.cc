@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
+#include "identity.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -27,6 +28,8 @@
 #include <thread>
 #include <unistd.h>
 
+#include "cdi/observer/threshold_identity.h"
+#include "cdi/sweep/sweep_plan.h"
 #include "cdi/sweep/sweep_runner.h"
 
 namespace {
@@ -85,10 +88,12 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
     const std::string o = out + "/observer_" + setup.observers[d].name + ".yaml";
     const std::string t = out + "/threshold_" + setup.observers[d].name + ".yaml";
     SaveObserverConfig(setup.observers[d], o, "sweep detector with the case's model error");
-    SaveThreshold(th[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
-                    [static_cast<std::size_t>(sensor)][d],
-                  t, "sweep " + spec.name);
     setup.observers[d] = LoadObserverConfig(o, 2);
+    Threshold stamped = th[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
+                          [static_cast<std::size_t>(sensor)][d];
+    const SweepSensor& ss = spec.sensors[static_cast<std::size_t>(sensor)];
+    stamped.identity = MakeThresholdIdentity(setup.observers[d], setup.arm, ss.name, SensorParameterText(ss.profile));
+    SaveThreshold(stamped, t, "sweep " + spec.name);
     setup.thresholds.push_back(LoadThreshold(t, 2));
     info << "observer " << o << " " << t << "\n";
   }
@@ -159,9 +164,13 @@ int main(int argc, char** argv) {
       for (std::size_t a = 0; a < spec.arms.size(); ++a)
         for (std::size_t e = 0; e < spec.model_errors.size(); ++e)
           for (std::size_t s = 0; s < spec.sensors.size(); ++s)
-            for (std::size_t d = 0; d < spec.detectors.size(); ++d)
-              SaveThreshold(r.thresholds[a][e][s][d], out + "/thresholds/" + ThresholdName(spec, a, e, s, d),
+            for (std::size_t d = 0; d < spec.detectors.size(); ++d) {
+              Threshold stamped = r.thresholds[a][e][s][d];
+              stamped.identity = MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(e))[d], spec.arms[a].arm,
+                                                       spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
+              SaveThreshold(stamped, out + "/thresholds/" + ThresholdName(spec, a, e, s, d),
                             "sweep " + spec.name + " calibration");
+            }
     }
     std::ofstream info(out + "/run-" + tag + ".txt");
     info << "sweep " << spec.name << " (" << sweep_path << ")\nshard " << opt.shard_index << "/" << opt.shard_count

@@ -65,10 +65,9 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   return c;
 }
 
-void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment) {
+std::string ObserverConfigText(const ObserverConfig& c) {
   std::ostringstream f;
   f << std::setprecision(17);
-  f << "# " << comment << "\n";
   auto list = [&](const char* key, const JointVector& v, const char* unit) {
     f << key << ": [";
     for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v[i];
@@ -103,8 +102,11 @@ void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const 
   f << "friction_compensation: " << (c.friction_compensation ? "true" : "false") << "\n";
   f << "model_mass_scale: " << c.model_mass_scale << "\n";
   f << "model_friction_scale: " << c.model_friction_scale << "\n";
-  if (!f) throw std::runtime_error("failed writing observer file " + path);
-  WriteFileAtomically(path, f.str());
+  return f.str();
+}
+
+void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment) {
+  WriteFileAtomically(path, "# " + comment + "\n" + ObserverConfigText(c));
 }
 
 }  // namespace cdi

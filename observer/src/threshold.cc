@@ -66,6 +66,30 @@ double Threshold::JointBandSigmas() const { return joint_limit > 0.0 ? std::sqrt
 Threshold LoadThreshold(const std::string& path, int n) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   Threshold th;
+  if (!root.Has("identity")) {
+    root.Fail("identity", "<missing>",
+              "the detector, arm and sensor this threshold was calibrated for: regenerate the file with "
+              "cdi-calibrate --arm A --observer O [--sensor S] --out " + path);
+  }
+  {
+    const ConfigNode id = root.GetChild("identity");
+    const ConfigNode d = id.GetChild("detector");
+    th.identity.detector_kind = d.GetString("kind");
+    th.identity.detector_name = d.GetString("name");
+    th.identity.detector_hash = d.GetString("hash");
+    d.Finish();
+    const ConfigNode a = id.GetChild("arm");
+    th.identity.arm_name = a.GetString("name");
+    th.identity.arm_kind = a.GetString("kind", {"rigid", "flexible"});
+    th.identity.arm_joints = a.GetInt("joints", 1, 64);
+    th.identity.arm_hash = a.GetString("hash");
+    a.Finish();
+    const ConfigNode se = id.GetChild("sensor");
+    th.identity.sensor_name = se.GetString("name");
+    th.identity.sensor_hash = se.GetString("hash");
+    se.Finish();
+    id.Finish();
+  }
   th.mode = root.GetString("mode", {"shifted", "widened"}) == "shifted" ? BandMode::kShifted
                                                                       : BandMode::kWidened;
   th.r0 = root.GetVector("r0", n, -1e4, 1e4);
@@ -119,6 +143,18 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
     for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v[i];
     f << "]";
   };
+  const ThresholdIdentity& id = th.identity;
+  if (id.detector_kind.empty() || id.arm_name.empty()) {
+    throw std::invalid_argument(path + ": a threshold without identity (detector, arm, sensor): expected "
+                                "MakeThresholdIdentity before SaveThreshold");
+  }
+  auto quoted = [](const std::string& v) { return "'" + v + "'"; };
+  f << "identity:   # what it was calibrated for; cdi-observer refuses another detector or arm\n"
+    << "  detector: {kind: " << id.detector_kind << ", name: " << quoted(id.detector_name) << ", hash: '"
+    << id.detector_hash << "'}\n"
+    << "  arm: {name: " << quoted(id.arm_name) << ", kind: " << id.arm_kind << ", joints: " << id.arm_joints
+    << ", hash: '" << id.arm_hash << "'}\n"
+    << "  sensor: {name: " << quoted(id.sensor_name) << ", hash: '" << id.sensor_hash << "'}\n";
   f << "mode: " << BandModeName(th.mode) << "   # shifted | widened\n";
   f << "r0: ";
   list(th.r0);

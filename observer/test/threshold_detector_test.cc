@@ -1,10 +1,14 @@
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "cdi/common/config.h"
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/observer/threshold.h"
+#include "cdi/observer/threshold_identity.h"
 
 namespace cdi {
 namespace {
@@ -15,6 +19,8 @@ Threshold Simple(BandMode mode) {
   th.r0 = JointVector::Constant(2, 0.1);
   th.k4 = JointVector::Constant(2, 0.2);
   th.k5 = JointVector::Constant(2, 0.3);
+  th.identity = {"second_order", "second_order", "0123456789abcdef", "rigid_2link", "rigid", 2,
+                 "fedcba9876543210", "ideal", "0000000000000000"};
   return th;
 }
 
@@ -54,6 +60,49 @@ TEST(Threshold, SaveLoadRoundTrip) {
   EXPECT_EQ(back.model_parameters, th.model_parameters);  // exact: a replay runs the very model
   EXPECT_EQ(back.table_time, th.table_time);
   EXPECT_DOUBLE_EQ(back.R0(0.5)[1], -0.5);
+}
+
+TEST(Threshold, IdentityIsRequiredAndChecked) {
+  const std::string root = CDI_SOURCE_DIR;
+  const ArmModel arm = LoadArmModel(root + "/config/arms/rigid_2link.yaml");
+  const ObserverConfig second = LoadObserverConfig(root + "/config/observers/second_order.yaml", 2);
+  const ObserverConfig glr = LoadObserverConfig(root + "/config/observers/momentum_glr.yaml", 2);
+  Threshold th = Simple(BandMode::kWidened);
+  th.identity = MakeThresholdIdentity(glr, arm, "ideal", "ideal sensor");
+  const std::string path = ::testing::TempDir() + "th_glr.yaml";
+  SaveThreshold(th, path, "");
+  const Threshold back = LoadThreshold(path, 2);
+  EXPECT_EQ(back.identity.detector_hash, th.identity.detector_hash);
+  EXPECT_EQ(back.identity.arm_hash, th.identity.arm_hash);
+  EXPECT_NO_THROW(CheckThresholdIdentity(back, path, glr, arm));
+  // A GLR threshold given to the second-order observer.
+  try {
+    CheckThresholdIdentity(back, path, second, arm);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'identity.detector.kind': value 'momentum_glr': expected 'second_order'"),
+              std::string::npos)
+        << e.what();
+  }
+  // The same detector with another gain, and another arm.
+  ObserverConfig other = glr;
+  other.glr.noise_std *= 2.0;
+  EXPECT_THROW(CheckThresholdIdentity(back, path, other, arm), ConfigError);
+  EXPECT_THROW(CheckThresholdIdentity(back, path, glr, LoadArmModel(root + "/config/arms/flexible_2link.yaml")),
+               ConfigError);
+  ArmModel heavier = arm;
+  heavier.links[1].mass += 0.1;
+  EXPECT_THROW(CheckThresholdIdentity(back, path, glr, heavier), ConfigError);
+  // A file without identity says how to regenerate it.
+  const std::string old = ::testing::TempDir() + "th_old.yaml";
+  { std::ofstream(old) << "mode: widened\nr0: [0, 0]\nk4: [0, 0]\nk5: [1, 1]\nactive_after: 1\n"; }
+  try {
+    LoadThreshold(old, 2);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'identity': value '<missing>'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("regenerate the file with cdi-calibrate"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Threshold, RejectsAModelWithoutMass) {

@@ -255,6 +255,24 @@ class Safety(unittest.TestCase):
                      "cdi-faults", "cdi-reference"):
             self.assertIn("Exit codes: 0 ok; 1 bad input", app(name, "--help").stdout, name)
 
+    def test_a_threshold_for_another_detector_is_refused(self):
+        glr = os.path.join(self.dir, "th_glr.yaml")
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer",
+                paths.config("config/observers/momentum_glr.yaml"), "--log", self.log, "--out", glr)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(glr) as f:
+            self.assertIn("detector: {kind: momentum_glr", f.read())
+        r = app("cdi-observer", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--threshold", glr, "--input-url", f"file://{self.log}?speed=0",
+                "--lcm-url", f"file://{os.path.join(self.dir, 'glr_replay.lcm')}?mode=w")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("key 'identity.detector.kind': value 'momentum_glr': expected 'second_order'", r.stderr)
+        r = app("cdi-observer", "--arm", paths.config(FLEXIBLE), "--observer", paths.config(SECOND),
+                "--threshold", self.th, "--input-url", f"file://{self.log}?speed=0",
+                "--lcm-url", f"file://{os.path.join(self.dir, 'arm_replay.lcm')}?mode=w")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("key 'identity.arm.name': value 'rigid_2link': expected 'flexible_2link'", r.stderr)
+
     def test_import_that_fails_leaves_no_file(self):
         bad = os.path.join(self.dir, "bad.csv")
         write_csv(bad)

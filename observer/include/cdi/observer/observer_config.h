@@ -50,6 +50,9 @@ struct ObserverConfig {
 ObserverConfig LoadObserverConfig(const std::string& path, int num_joints);
 /// Writes `config` in the format LoadObserverConfig reads (numbers exact to
 /// the last bit), so a generated observer can be run by cdi-observer.
+/// The config as its YAML text (no comment; numbers to 17 digits, exact):
+/// what SaveObserverConfig writes, and what a threshold's identity hashes.
+std::string ObserverConfigText(const ObserverConfig& config);
 /// Written atomically (cdi/common/atomic_file.h); @throws FileError naming the path and the reason.
 void SaveObserverConfig(const ObserverConfig& config, const std::string& path, const std::string& comment);
 

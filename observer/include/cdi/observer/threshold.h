@@ -19,6 +19,19 @@ namespace cdi {
 
 enum class BandMode { kShifted = 0, kWidened = 1 };
 
+/// What a threshold was calibrated for (cdi/observer/threshold_identity.h).
+struct ThresholdIdentity {
+  std::string detector_kind;  ///< e.g. "second_order"
+  std::string detector_name;  ///< the observer config's name
+  std::string detector_hash;  ///< ParameterHash of ObserverConfigText
+  std::string arm_name;
+  std::string arm_kind;       ///< "rigid" | "flexible"
+  int arm_joints = 0;
+  std::string arm_hash;       ///< ParameterHash of ArmParameterText
+  std::string sensor_name;    ///< the sensor profile's name, or "recording"
+  std::string sensor_hash;    ///< ParameterHash of its parameters (or of the recordings' names)
+};
+
 struct Threshold {
   BandMode mode = BandMode::kWidened;
   JointVector r0;   ///< [N·m] (used when the table is empty)
@@ -38,6 +51,8 @@ struct Threshold {
   /// detector must run it (ObserverConfig::Identified). Empty: the config's
   /// own model. See sim/include/cdi/sim/calibration.h.
   Eigen::VectorXd model_parameters;
+  /// The detector, arm and sensor it was calibrated for (required in a file).
+  ThresholdIdentity identity;
 
   /// r0 at time t [N·m].
   JointVector R0(double t) const;
@@ -51,7 +66,8 @@ struct Threshold {
   double JointBandSigmas() const;
 };
 
-/// Reads a threshold file (config/thresholds/, written by cdi-calibrate).
+/// Reads a threshold file (written by cdi-calibrate or cdi-sweep). A file
+/// without `identity` is an error that says how to regenerate it.
 Threshold LoadThreshold(const std::string& path, int num_joints);
 /// Writes one in the same format (`comment` goes into the header), atomically
 /// (cdi/common/atomic_file.h).
