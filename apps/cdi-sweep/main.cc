@@ -25,9 +25,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <thread>
 #include <unistd.h>
 
+#include "cdi/common/atomic_file.h"
 #include "cdi/observer/threshold_identity.h"
 #include "cdi/sweep/sweep_plan.h"
 #include "cdi/sweep/sweep_runner.h"
@@ -51,6 +53,57 @@ std::string Clock(double s) {
 std::string ThresholdName(const SweepSpec& spec, std::size_t a, std::size_t e, std::size_t s, std::size_t d) {
   return spec.arms[a].name + "_" + spec.model_errors[e].name + "_" + spec.sensors[s].name + "_" +
          spec.detectors[d].name + ".yaml";
+}
+
+// The folder's manifest: which sweep wrote it (its file's hash, name, seed,
+// shard count, code version). Every shard writes the same text; a folder
+// holding another sweep's files is refused unless --force clears them (a new
+// sweep's rows.csv beside an old sweep's shards merged into the old summary).
+std::string ManifestText(const SweepSpec& spec, const std::string& sweep_path, int shards) {
+  std::ifstream f(sweep_path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << f.rdbuf();
+  std::ostringstream m;
+  m << "sweep_file_hash " << ParameterHash(bytes.str()) << "\nsweep_name " << spec.name << "\nseed " << spec.seed
+    << "\nshards " << shards << "\ncode_version " << CDI_VERSION << "\n";
+  return m.str();
+}
+
+// The files a sweep writes into its folder (cleared by --force).
+bool IsSweepFile(const std::string& name) {
+  auto starts = [&](const char* p) { return name.rfind(p, 0) == 0; };
+  auto ends = [&](const char* e) {
+    const std::size_t n = std::char_traits<char>::length(e);
+    return name.size() >= n && name.compare(name.size() - n, n, e) == 0;
+  };
+  return name == "manifest.txt" || name == "rows.csv" || name == "summary.json" || name == "conditions.csv" ||
+         name == "report.md" || name == "thresholds" || (starts("rows-") && ends(".csv")) ||
+         (starts("run-") && ends(".txt")) || ends(".png");
+}
+
+void ClaimFolder(const std::string& out, const std::string& manifest, bool force) {
+  namespace fs = std::filesystem;
+  const std::string path = out + "/manifest.txt";
+  std::ifstream f(path);
+  std::stringstream have;
+  if (f) have << f.rdbuf();
+  bool used = false;
+  for (const auto& e : fs::directory_iterator(out)) used = used || IsSweepFile(e.path().filename().string());
+  if (f && have.str() == manifest) return;  // another shard of this very sweep
+  if (used && !force) {
+    throw std::invalid_argument(out + ": holds " +
+                                (f ? "another sweep's files (manifest.txt: " + have.str() + ")"
+                                   : std::string("sweep files without a manifest.txt")) +
+                                ": expected an empty folder or one of this sweep (" + manifest +
+                                "); give --force to clear that sweep's files");
+  }
+  if (used) {
+    for (const auto& e : fs::directory_iterator(out)) {
+      if (IsSweepFile(e.path().filename().string())) fs::remove_all(e.path());
+    }
+    std::fprintf(stderr, "cdi-sweep: --force: cleared the sweep files of %s\n", out.c_str());
+  }
+  WriteFileAtomically(path, manifest);
 }
 
 // One collision case for one sensor as the files cdi-plant, cdi-reaction and
@@ -120,7 +173,7 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
 int main(int argc, char** argv) {
   std::string sweep_path, out, shard = "0/1", emit, root = CDI_SOURCE_DIR;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool quiet = false;
+  bool quiet = false, force = false;
   CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
   app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION);
@@ -131,6 +184,7 @@ int main(int argc, char** argv) {
   app.add_option("--root", root, "folder the sweep file's relative config paths start from")->capture_default_str();
   app.add_option("--emit-case", emit, "ITEM:SENSOR: write one collision case as config files and its in-process trace");
   app.add_flag("--quiet", quiet, "no progress line");
+  app.add_flag("--force", force, "clear another sweep's files from --out first (default: refuse such a folder)");
   CDI_PARSE(app, argc, argv);
   try {
     const SweepSpec spec = LoadSweepSpec(sweep_path, root);
@@ -155,6 +209,8 @@ int main(int argc, char** argv) {
                    end ? "0m00s" : Clock(eta).c_str(), tty && !end ? "   " : "\n");
     };
     std::filesystem::create_directories(out);
+    const std::string manifest = ManifestText(spec, sweep_path, opt.shard_count);
+    ClaimFolder(out, manifest, force);
     const SweepResult r = RunSweep(spec, opt);
     const bool whole = opt.shard_count == 1;
     const std::string tag = std::to_string(opt.shard_index) + "-of-" + std::to_string(opt.shard_count);
@@ -172,10 +228,11 @@ int main(int argc, char** argv) {
                             "sweep " + spec.name + " calibration");
             }
     }
-    std::ofstream info(out + "/run-" + tag + ".txt");
+    std::ostringstream info;
     info << "sweep " << spec.name << " (" << sweep_path << ")\nshard " << opt.shard_index << "/" << opt.shard_count
          << "\njobs " << opt.jobs << "\nrows " << r.rows.size() << "\nsimulated_s " << r.simulated_seconds
-         << "\nwall_s " << r.wall_seconds << "\n";
+         << "\nwall_s " << r.wall_seconds << "\nmanifest " << ParameterHash(manifest) << "\n";
+    WriteFileAtomically(out + "/run-" + tag + ".txt", info.str());
     std::printf("cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "
                 "(%.1f simulated s per wall s)\n",
                 spec.name.c_str(), opt.shard_index, opt.shard_count, r.rows.size(), r.simulated_seconds / 3600.0,

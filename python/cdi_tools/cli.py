@@ -117,6 +117,7 @@ def main():
     sw.add_argument("--jobs", type=integer_in(1, 1024), default=None)
     sw.add_argument("--shard", default=None, help="i/N: run part i of N only (merge later)")
     sw.add_argument("--merge-only", action="store_true")
+    sw.add_argument("--force", action="store_true", help="clear another sweep's files from --out first")
     cl = sub.add_parser("closed-loop", help="plant + tracking controller over LCM")
     cl.add_argument("--out", required=True)
     cl.add_argument("--arm", default="config/arms/rigid_2link.yaml")
@@ -171,7 +172,7 @@ def main():
     if args.job == "sweep":
         try:
             summary = sweep.run(args.out, paths_config(args.sweep), jobs=args.jobs, shard=args.shard,
-                                merge_only=args.merge_only)
+                                merge_only=args.merge_only, force=args.force)
         except (subprocess.CalledProcessError, ValueError, OSError) as e:
             print(f"cdi-run: FAILED: {e}", file=sys.stderr)
             return 1

@@ -39,7 +39,7 @@ import statistics
 import subprocess
 import sys
 
-from . import paths
+from . import atomic, paths
 
 INF = float("inf")
 # The limit check needs a detector whose false alarms are rare next to its
@@ -50,8 +50,10 @@ INF = float("inf")
 MAX_CHECKED_RATE = 1000.0  # [1/h]
 
 
-def run_cdi_sweep(sweep_file, out_dir, jobs=None, shard=None, quiet=False):
+def run_cdi_sweep(sweep_file, out_dir, jobs=None, shard=None, quiet=False, force=False):
     argv = [paths.app("cdi-sweep"), sweep_file, "--out", out_dir, "--root", paths.REPO]
+    if force:
+        argv += ["--force"]
     if jobs:
         argv += ["--jobs", str(jobs)]
     if shard:
@@ -61,25 +63,59 @@ def run_cdi_sweep(sweep_file, out_dir, jobs=None, shard=None, quiet=False):
     subprocess.run(argv, check=True)
 
 
+def fnv1a64(text):
+    """ParameterHash of cdi/observer/threshold_identity.h (16 hex digits)."""
+    h = 1469598103934665603
+    for b in text.encode():
+        h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return f"{h:016x}"
+
+
+def read_manifest(out_dir):
+    """The folder's manifest.txt (written by cdi-sweep) as a dict, after
+    checking that every run-<i>-of-<N>.txt was written under it: shards of
+    another sweep, seed, split or code version are refused."""
+    path = os.path.join(out_dir, "manifest.txt")
+    try:
+        with open(path) as f:
+            text = f.read()
+    except FileNotFoundError:
+        raise ValueError(f"{out_dir}: no manifest.txt: expected a folder written by cdi-sweep "
+                         "(run the sweep into it again)") from None
+    manifest = dict(line.split(" ", 1) for line in text.splitlines() if " " in line)
+    stamp = fnv1a64(text)
+    for info in sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt"))):
+        with open(info) as f:
+            kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
+        if kv.get("manifest") != stamp:
+            raise ValueError(f"{info}: manifest {kv.get('manifest', '<missing>')}: expected {stamp}, this folder's "
+                             f"sweep ({' '.join(text.split())}): a shard of another sweep or code version")
+    return manifest
+
+
 def read_rows(out_dir):
-    """Rows of rows.csv, or of every shard rows-<i>-of-<N>.csv (all N must be
-    there), in plan order."""
+    """Rows of rows.csv, or of every shard rows-<i>-of-<N>.csv (all N of the
+    manifest's split must be there), in plan order."""
+    manifest = read_manifest(out_dir)
     whole = os.path.join(out_dir, "rows.csv")
     shards = sorted(glob.glob(os.path.join(out_dir, "rows-*-of-*.csv")))
-    if shards:
-        counts = {int(re.search(r"-of-(\d+)\.csv$", s).group(1)) for s in shards}
-        if len(counts) != 1:
-            raise ValueError(f"{out_dir}: shards of different splits: {sorted(counts)}")
-        n = counts.pop()
-        have = {int(re.search(r"rows-(\d+)-of-", s).group(1)) for s in shards}
+    n = int(manifest.get("shards", "1"))
+    if n > 1:
+        stray = [os.path.basename(x) for x in shards if not x.endswith(f"-of-{n}.csv")]
+        if stray:
+            raise ValueError(f"{out_dir}: {', '.join(stray)}: expected shards of the manifest's split into {n}")
+        have = {int(re.search(r"rows-(\d+)-of-", x).group(1)) for x in shards}
         missing = sorted(set(range(n)) - have)
         if missing:
             raise ValueError(f"{out_dir}: shards {missing} of {n} are missing")
         files = [os.path.join(out_dir, f"rows-{i}-of-{n}.csv") for i in range(n)]
-    elif os.path.exists(whole):
-        files = [whole]
     else:
-        raise FileNotFoundError(f"{out_dir}: no rows.csv and no rows-<i>-of-<N>.csv")
+        if shards:
+            raise ValueError(f"{out_dir}: {', '.join(os.path.basename(x) for x in shards)}: shard files beside an "
+                             "unsharded sweep's rows.csv (expected none)")
+        if not os.path.exists(whole):
+            raise FileNotFoundError(f"{out_dir}: no rows.csv")
+        files = [whole]
     header, rows = None, []
     for f in files:
         with open(f, newline="") as fh:
@@ -94,7 +130,7 @@ def read_rows(out_dir):
 
 
 def write_rows(path, header, rows):
-    with open(path, "w", newline="") as f:
+    with atomic.open_atomic(path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(header)
         w.writerows(rows)
@@ -330,13 +366,13 @@ def merge(out_dir):
     if not os.path.exists(os.path.join(out_dir, "rows.csv")):
         write_rows(os.path.join(out_dir, "rows.csv"), header, rows)
     summary = summarize(header, rows)
-    with open(os.path.join(out_dir, "summary.json"), "w") as f:
+    with atomic.open_atomic(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1, sort_keys=True)
         f.write("\n")
     keys = ["arm", "model_error", "motion", "sensor", "profile", "link", "detector", "scale", "at_1_per_h", "runs",
             "detected", "p_detect", "delay_median_ms", "delay_p95_ms", "delay_max_ms", "isolation_accuracy",
             "force_error_latch_median_N", "force_error_settled_median_N", "limit_median_ms", "ratio_median"]
-    with open(os.path.join(out_dir, "conditions.csv"), "w", newline="") as f:
+    with atomic.open_atomic(os.path.join(out_dir, "conditions.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, keys, lineterminator="\n")
         w.writeheader()
         w.writerows(summary["conditions"])
@@ -511,16 +547,17 @@ def write_report(out_dir, summary, plots, command, throughput):
     L.append("## Plots\n")
     for p in plots:
         L.append(f"![{p}]({p})\n")
-    with open(os.path.join(out_dir, "report.md"), "w") as f:
+    with atomic.open_atomic(os.path.join(out_dir, "report.md"), "w") as f:
         f.write("\n".join(L) + "\n")
 
 
-def run(out_dir, sweep_file, jobs=None, shard=None, merge_only=False, progress=print):
+def run(out_dir, sweep_file, jobs=None, shard=None, merge_only=False, progress=print, force=False):
     """cdi-run sweep: runs (unless merge_only) and reports. With `shard`
-    only that part runs and nothing is merged."""
+    only that part runs and nothing is merged. `force`: clear another
+    sweep's files from out_dir first (cdi-sweep --force)."""
     os.makedirs(out_dir, exist_ok=True)
     if not merge_only:
-        run_cdi_sweep(sweep_file, out_dir, jobs=jobs, shard=shard)
+        run_cdi_sweep(sweep_file, out_dir, jobs=jobs, shard=shard, force=force)
         if shard and shard.split("/")[1] != "1":
             return None
     summary = merge(out_dir)

@@ -1,17 +1,21 @@
 #include "cdi/sweep/sweep_runner.h"
 
+#include "cdi/common/atomic_file.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <limits>
 #include <mutex>
 #include <thread>
 
+#include "cdi/common/atomic_file.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/sim/closed_loop.h"
 #include "cdi/sweep/statistical_limit.h"
@@ -346,8 +350,11 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
 }
 
 void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + path);
+  // Formatted in memory, then written the one way outputs are (atomic_file.h).
+  char* buffer = nullptr;
+  std::size_t size = 0;
+  std::FILE* f = open_memstream(&buffer, &size);
+  if (!f) throw std::runtime_error("cannot format " + path + ": out of memory");
   std::fprintf(f,
                "item,kind,arm,model_error,motion,motion_kind,sensor,detector,scale,profile,link,draw,seed,magnitude_N,"
                "point_fraction,direction_deg,onset_s,detected,delay_s,latch_link,isolated_link,false_alarms,"
@@ -397,7 +404,11 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     num(r.simulated, true);
     std::fprintf(f, "\n");
   }
-  if (std::fclose(f) != 0) throw std::runtime_error("failed writing " + path);
+  const bool formatted = std::fclose(f) == 0;
+  const std::string text = formatted ? std::string(buffer, size) : std::string();
+  std::free(buffer);
+  if (!formatted) throw std::runtime_error("cannot format " + path + ": out of memory");
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace cdi

@@ -273,6 +273,45 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'identity.arm.name': value 'rigid_2link': expected 'flexible_2link'", r.stderr)
 
+    def test_sweep_folders_cannot_mix_runs(self):
+        from cdi_tools import sweep
+        micro = os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")
+        other = os.path.join(self.dir, "micro_other_seed.yaml")
+        with open(micro) as f:
+            text = f.read()
+        with open(other, "w") as f:
+            f.write(text.replace("\nseed: ", "\nseed: 1", 1))
+        out = os.path.join(self.dir, "sweep")
+
+        def cdi_sweep(path, *args):
+            return app("cdi-sweep", path, "--root", paths.REPO, "--quiet", "--jobs", "2", "--out", out, *args)
+        for i in range(2):
+            self.assertEqual(cdi_sweep(micro, "--shard", f"{i}/2").returncode, 0)
+        first = sweep.merge(out)
+        r = cdi_sweep(other)  # another seed, unsharded, into the same folder
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("holds another sweep's files", r.stderr)
+        self.assertIn("give --force", r.stderr)
+        # A shard of another code version (or sweep) is refused by the merge.
+        info = os.path.join(out, "run-1-of-2.txt")
+        with open(info) as f:
+            kept = f.read()
+        with open(info, "w") as f:
+            f.write(kept.replace("manifest ", "manifest 0", 1))
+        with self.assertRaisesRegex(ValueError, "a shard of another sweep or code version"):
+            sweep.read_rows(out)
+        with open(info, "w") as f:
+            f.write(kept)
+        # --force clears the old sweep: the summary is the new one's alone.
+        r = cdi_sweep(other, "--force")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(sorted(n for n in os.listdir(out) if n.startswith("rows")), ["rows.csv"])
+        second = sweep.merge(out)
+        self.assertNotEqual(first, second)
+        _, rows = sweep.read_rows(out)
+        with open(os.path.join(out, "rows.csv")) as f:
+            self.assertEqual(len(rows), len(f.read().splitlines()) - 1)
+
     def test_import_that_fails_leaves_no_file(self):
         bad = os.path.join(self.dir, "bad.csv")
         write_csv(bad)
