@@ -44,7 +44,17 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
   cdi::arm_state_t msg{};
   std::int64_t last = -1;
   const std::string channel = cdi::channels::Name(prefix, cdi::channels::kArmState);
+  const std::string truth_channel = cdi::channels::Name(prefix, cdi::channels::kGroundTruth);
+  cdi::ground_truth_t truth{};
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    if (e->channel == truth_channel &&
+        cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &truth) == cdi::Rejection::kNone &&
+        truth.in_contact) {
+      // The band would be fitted on a collision's residual.
+      throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + truth_channel +
+                               ": ground truth reports contact at t = " + std::to_string(truth.sim_time) +
+                               " s: expected a collision-free recording (cut it before the contact)");
+    }
     if (e->channel != channel) continue;
     cdi::MeasuredState x;
     cdi::Rejection r = cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
@@ -130,6 +140,13 @@ int main(int argc, char** argv) {
     s.arm = LoadArmModel(arm_path);
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
       s.sensor = LoadSensorProfile(sensor);
+      if (s.sensor.encoder_counts_per_rev > 0 && s.sensor.encoder_counts_per_rev < 1024) {
+        throw std::invalid_argument(sensor + ": key 'encoder_counts_per_rev': value '" +
+                                    std::to_string(s.sensor.encoder_counts_per_rev) + "' (a step of " +
+                                    std::to_string(2.0 * M_PI / s.sensor.encoder_counts_per_rev) +
+                                    " rad): expected 0 (no quantization) or at least 1024 counts per revolution "
+                                    "to calibrate a threshold");
+      }
       s.tracking = LoadTrackingGains(controller, s.arm.num_joints());
     }
     s.observers = {LoadObserverConfig(observer, s.arm.num_joints())};

@@ -197,6 +197,34 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("no sample after the settle time", r.stderr)
         self.assertFalse(os.path.exists(out))
+        # A recording whose ground truth holds a contact.
+        touch_csv, touch_log = os.path.join(self.dir, "touch.csv"), os.path.join(self.dir, "touch.lcm")
+        write_csv(touch_csv)
+        with open(touch_csv) as f:
+            lines = f.read().splitlines()
+        lines = [lines[0] + ",fx [N],fy [N]"] + [l + (",5,0" if 1500 < k < 1600 else ",0,0")
+                                                 for k, l in enumerate(lines[1:])]
+        with open(touch_csv, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        r = app("cdi-import", touch_csv, "--arm", paths.config(RIGID), "--out", touch_log, "--force-link", "2",
+                "--force-point", "0.4", "0", "--contact-threshold", "0.5")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", touch_log, "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("ground truth reports contact at t = 1.501", r.stderr)
+        self.assertFalse(os.path.exists(out))
+        # A sensor too coarse to calibrate.
+        coarse = os.path.join(self.dir, "coarse.yaml")
+        with open(paths.config("config/sensors/low_cost.yaml")) as f:
+            text = f.read()
+        with open(coarse, "w") as f:
+            f.write(text.replace("encoder_counts_per_rev: 16384", "encoder_counts_per_rev: 1"))
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--sensor", coarse, "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("key 'encoder_counts_per_rev': value '1'", r.stderr)
+        self.assertFalse(os.path.exists(out))
 
     def test_python_writer_keeps_the_old_file_on_error(self):
         from cdi_tools import atomic
