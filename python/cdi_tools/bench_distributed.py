@@ -26,7 +26,7 @@ import subprocess
 import sys
 import time
 
-from . import faults, launcher, logs
+from . import atomic, faults, launcher, logs
 
 RIGID = "config/arms/rigid_2link.yaml"
 CASE_A = "config/scenarios/paper_case_a.yaml"
@@ -153,7 +153,7 @@ def main(out, repeats=3, parts=("traffic", "loop", "realtime")):
         _print_loop(res, loop_rate(out, repeats))
     if "realtime" in parts:
         _print_realtime(res, realtime(out, repeats), safe_state(out, repeats))
-    with open(os.path.join(out, "bench_distributed.json"), "w") as f:
+    with atomic.open_atomic(os.path.join(out, "bench_distributed.json")) as f:
         json.dump(res, f, indent=1, default=str)
     print(f"\nwrote {out}/bench_distributed.json")
     return res

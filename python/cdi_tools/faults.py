@@ -13,7 +13,7 @@ What a run reports, from its log and the processes' HEALTH:
 import json
 import os
 
-from . import launcher, logs, paths
+from . import atomic, launcher, logs, paths
 import cdi
 
 ARM = "config/arms/rigid_2link.yaml"
@@ -171,9 +171,9 @@ def job(out, plans, mode="lockstep", hosts=1, duration=7.0):
         for p, c in sorted(s["processes"].items()):
             lines.append(f"| {p} | {c['state']} | {c['fault']} | " + " | ".join(str(c[k]) for k in COUNTERS) + " |")
         lines.append("")
-    with open(os.path.join(out, "report.md"), "w") as f:
+    with atomic.open_atomic(os.path.join(out, "report.md")) as f:
         f.write("\n".join(lines) + "\n")
-    with open(os.path.join(out, "results.json"), "w") as f:
+    with atomic.open_atomic(os.path.join(out, "results.json")) as f:
         json.dump(results, f, indent=1, default=str)
     print("\n".join(lines))
     return ok

@@ -13,7 +13,7 @@ import os
 import subprocess
 import time
 
-from . import launcher, logs, paths
+from . import atomic, launcher, logs, paths
 
 ARMS = {"rigid": "config/arms/rigid_2link.yaml", "flexible": "config/arms/flexible_2link.yaml"}
 CASES = {"A": "config/scenarios/paper_case_a.yaml", "B": "config/scenarios/paper_case_b.yaml"}
@@ -215,7 +215,7 @@ def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
                        check=True, stdout=subprocess.DEVNULL)
         with open(path) as f:
             reference[arm] = json.load(f)
-    with open(os.path.join(out_dir, "results.json"), "w") as f:
+    with atomic.open_atomic(os.path.join(out_dir, "results.json")) as f:
         json.dump({"runs": rows, "obstacle": obstacle, "obstacle_detectors": obstacle_detectors,
                    "reference": reference, "wall_time_s": time.monotonic() - t_start}, f, indent=2)
     return rows, obstacle + obstacle_detectors, reference

@@ -8,7 +8,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from . import logs, paper, plot, sweep  # noqa: E402
+from . import atomic, logs, paper, plot, sweep  # noqa: E402
 
 
 
@@ -196,5 +196,5 @@ def write(out_dir, rows, obstacle, reference):
               f" UDP datagrams the kernel dropped for a full socket buffer during the runs: {drops}.",
               "", "## Plots", ""]
     lines += [f"![{png}]({png})" for png in images]
-    with open(os.path.join(out_dir, "report.md"), "w") as f:
+    with atomic.open_atomic(os.path.join(out_dir, "report.md")) as f:
         f.write("\n".join(lines) + "\n")
