@@ -7,6 +7,7 @@ project(cdi VERSION 0.2.0 LANGUAGES C CXX)
 option(CDI_STRICT_WARNINGS "Treat compiler warnings as errors in cdi targets" ON)
 option(CDI_BUILD_TESTS "Build the ctest suite" ON)
 option(CDI_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(CDI_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
 set(CDI_VENV "${CMAKE_SOURCE_DIR}/.venv" CACHE PATH "Project Python venv (LCM wheel, numpy, matplotlib)")
 
 set(CMAKE_CXX_STANDARD 17)
@@ -94,6 +95,9 @@ if(CDI_BUILD_TESTS)
 endif()
 if(CDI_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(CDI_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()
 
 # The CMake package: find_package(cdi CONFIG) gives cdi::common, cdi::model,

@@ -2,7 +2,8 @@
 # Installs everything cdi needs on Debian 12, idempotently:
 #   - Debian packages (compiler, CMake, Simbody, SUNDIALS, Eigen, yaml-cpp,
 #     CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
-#     Java message types and lcm-spy);
+#     Java message types and lcm-spy, clang with its sanitizer and libFuzzer
+#     runtimes and OpenMP for the fuzz build, scripts/fuzz.sh);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
 #     matplotlib, and cdi's own tools (python/pyproject.toml, editable:
@@ -18,6 +19,7 @@ apt_packages=(
   libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
   iproute2 util-linux default-jdk-headless
   python3 python3-venv
+  clang libclang-rt-14-dev libomp-14-dev
 )
 
 missing=()

@@ -1,0 +1,38 @@
+#pragma once
+// Fuzz targets' shared helper: the input as a file the loaders can open by
+// path, without touching the disk (a memfd, reached as /proc/self/fd/N).
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+namespace cdi::fuzz {
+
+class MemFile {
+ public:
+  explicit MemFile(const char* name) : fd_(memfd_create(name, 0)) {
+    if (fd_ < 0) std::abort();
+    path_ = "/proc/self/fd/" + std::to_string(fd_);
+  }
+  ~MemFile() { close(fd_); }
+  /// Replaces the content; returns the path.
+  const std::string& Set(const std::uint8_t* data, std::size_t size) {
+    if (ftruncate(fd_, 0) != 0) std::abort();
+    std::size_t done = 0;
+    while (done < size) {
+      const ssize_t n = pwrite(fd_, data + done, size - done, static_cast<off_t>(done));
+      if (n <= 0) std::abort();
+      done += static_cast<std::size_t>(n);
+    }
+    return path_;
+  }
+
+ private:
+  int fd_;
+  std::string path_;
+};
+
+}  // namespace cdi::fuzz
