@@ -109,6 +109,12 @@ class ObserverProcess {
       // A calibrated threshold may carry a model-error compensation.
       ObserverConfig c = LoadObserverConfig(o.observers[i], n);
       CheckThresholdIdentity(th, o.thresholds[i], c, arm_);  // its own detector's and arm's, or none
+      for (const auto& other : channels_) {
+        if (other->config.name == c.name) {  // both would publish on one channel, interleaved
+          throw std::invalid_argument(o.observers[i] + ": observer name '" + c.name +
+                                      "' is taken by another --observer: expected a name of its own per observer");
+        }
+      }
       c = c.Identified(th.model_parameters);
       auto ch = std::make_unique<Channel>(Channel{
           c, ResidualDetector(c, arm_, 1.0 / o.rate),

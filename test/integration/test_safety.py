@@ -340,6 +340,15 @@ class Safety(unittest.TestCase):
         with open(os.path.join(out, "rows.csv")) as f:
             self.assertEqual(len(rows), len(f.read().splitlines()) - 1)
 
+    def test_two_observers_of_one_name_are_refused(self):
+        r = app("cdi-observer", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--threshold", self.th, "--observer", paths.config(SECOND), "--threshold", self.th,
+                "--input-url", f"file://{self.log}?speed=0",
+                "--lcm-url", f"file://{os.path.join(self.dir, 'twice.lcm')}?mode=w")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("observer name 'second_order' is taken by another --observer", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "twice.lcm")))
+
     def test_import_that_fails_leaves_no_file(self):
         bad = os.path.join(self.dir, "bad.csv")
         write_csv(bad)
