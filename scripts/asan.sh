@@ -10,7 +10,8 @@ site="$("$repo/.venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths
 san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
-  -DCDI_BUILD_BENCHMARKS=OFF -DCMAKE_PREFIX_PATH="$site" -DCDI_VENV="$repo/.venv" >/dev/null
+  -DCDI_BUILD_BENCHMARKS=OFF -DCDI_STRICT_WARNINGS=OFF -DCMAKE_PREFIX_PATH="$site" -DCDI_VENV="$repo/.venv" \
+  >/dev/null  # warnings: the main build enforces them (the sanitizers make gcc warn inside Simbody headers)
 tests=(common_test model_test faults_test messages_test observer_test plant_test reaction_test reference_test
        sim_test sweep_test)
 cmake --build "$build" -j "$(nproc)" --target "${tests[@]}"
