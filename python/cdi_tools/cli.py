@@ -46,15 +46,15 @@ class Parser(argparse.ArgumentParser):
     """argparse with cdi's exit code for an unusable command line (64, not 2:
     2 means "peers not in time", exit_codes.py)."""
 
-    def error(self, message):
+    def error(self, message: str):
         self.print_usage(sys.stderr)
         print(f"{self.prog}: {message}", file=sys.stderr)
         sys.exit(ExitCode.USAGE)
 
 
-def integer_in(lo, hi):
+def integer_in(lo: int, hi: int):
     """An argparse type: an integer in [lo, hi], errors as the YAML validation words them."""
-    def parse(text):
+    def parse(text: str) -> int:
         try:
             v = int(text, 10)
         except ValueError:
@@ -65,9 +65,9 @@ def integer_in(lo, hi):
     return parse
 
 
-def number_in(lo, hi):
+def number_in(lo: float, hi: float):
     """An argparse type: a finite number in [lo, hi]."""
-    def parse(text):
+    def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:

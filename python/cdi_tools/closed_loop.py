@@ -27,7 +27,7 @@ def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=Non
         return r.log_path, wall
 
 
-def summarize(log_path):
+def summarize(log_path: str) -> dict:
     """Tracking error against the reference the controller tracked (its
     REACTION_STATUS q_desired of the same step; None if the log has none),
     and counts."""

@@ -63,7 +63,7 @@ def run_cdi_sweep(sweep_file, out_dir, jobs=None, shard=None, quiet=False, force
     subprocess.run(argv, check=True)
 
 
-def fnv1a64(text):
+def fnv1a64(text: str) -> str:
     """ParameterHash of cdi/observer/threshold_identity.h (16 hex digits)."""
     h = 1469598103934665603
     for b in text.encode():
@@ -71,7 +71,7 @@ def fnv1a64(text):
     return f"{h:016x}"
 
 
-def read_manifest(out_dir):
+def read_manifest(out_dir: str) -> dict:
     """The folder's manifest.txt (written by cdi-sweep) as a dict, after
     checking that every run-<i>-of-<N>.txt was written under it: shards of
     another sweep, seed, split or code version are refused."""
