@@ -11,10 +11,9 @@ import struct
 import subprocess
 import sys
 import time
-import zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
-from cdi_tools import paths  # noqa: E402,F401  (puts the generated message types on sys.path)
+from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the generated message types on sys.path)
 import cdi  # noqa: E402
 
 
@@ -37,13 +36,13 @@ def write_csv(path, rows):
 
 
 def write_log(path, size_bytes):
-    """An lcm-logger-format log of sealed ARM_STATE events (one encoding
-    re-stamped per event is enough for the check's work per byte)."""
+    """An lcm-logger-format log of ARM_STATE events with an authentication
+    trailer (one signed datagram repeated is enough for the check's work per
+    byte: the check without a key reads every trailer, verifies no tag)."""
     m = cdi.arm_state_t()
     m.num_joints = 2
     m.q = m.qd = m.theta = m.thetad = m.tau_motor = m.tau_elastic = [0.0, 0.0]
-    data = m.encode()
-    data += struct.pack(">I", zlib.crc32(data) & 0xFFFFFFFF)
+    data = auth.Signer(auth.KeyRing(1, bytes(auth.KEY_BYTES)), "plant", session=1).sign("ARM_STATE", m.encode())
     channel = b"ARM_STATE"
     events = 0
     with open(path, "wb") as f:
@@ -71,13 +70,17 @@ def main():
     os.makedirs(a.dir, exist_ok=True)
     repo = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
     print("command: .venv/bin/python bench/memory_bench.py " + " ".join(sys.argv[1:]), flush=True)
+    key = os.path.join(a.dir, "bench.key")  # cdi-import signs every event with it
+    if not os.path.exists(key):
+        auth.write_key_file(key)
     print(f"{'cdi-import rows':>16} {'peak RSS [MiB]':>15} {'wall [s]':>9} {'B/row':>8}")
     rows = 10000
     while rows <= a.max_rows:
         csv = os.path.join(a.dir, f"rows{rows}.csv")
         write_csv(csv, rows)
         rc, rss, wall = peak_rss_kib([os.path.join(a.build, "apps", "cdi-import"), csv, "--arm",
-                                      os.path.join(repo, "config/arms/rigid_2link.yaml"), "--out", csv + ".lcm"])
+                                      os.path.join(repo, "config/arms/rigid_2link.yaml"), "--out", csv + ".lcm",
+                                      "--key-file", key])
         print(f"{rows:>16} {rss / 1024:>15.1f} {wall:>9.2f} {rss * 1024 / rows:>8.1f}" + ("" if rc == 0 else f" rc={rc}"),
               flush=True)
         os.remove(csv)

@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
 # Installs everything cdi needs on Debian 12, idempotently:
 #   - Debian packages (compiler, CMake, Simbody, SUNDIALS, Eigen, yaml-cpp,
-#     CLI11, GoogleTest, Google Benchmark, iproute2, a headless JDK for the
-#     Java message types and lcm-spy, clang with its sanitizer and libFuzzer
-#     runtimes and OpenMP for the fuzz build, scripts/fuzz.sh);
+#     tinyxml2 (URDF), CLI11, GoogleTest, Google Benchmark, iproute2, a headless
+#     JDK for the Java message types and lcm-spy, Doxygen for the C++ API
+#     reference; slurm-wlm and munge for the single-node Slurm cluster of
+#     test_slurm and cdi_tools.bench_slurm; clang with its sanitizer and
+#     libFuzzer runtimes and OpenMP for the fuzz build, scripts/fuzz.sh);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
-#     matplotlib, and cdi's own tools (python/pyproject.toml, editable:
+#     matplotlib, MkDocs (the documentation site), Pinocchio's C++ library
+#     (libpinocchio), the robot URDFs of example-robot-data (under
+#     site-packages/cmeel.prefix/share/example-robot-data), and cdi's own
+#     tools (python/pyproject.toml, editable:
 #     .venv/bin/cdi-run, .venv/bin/cdi-plot).
 # Run as root (apt). A second run does nothing but check. Exits non-zero and
 # names what is missing when it cannot install it.
@@ -16,10 +21,10 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 apt_packages=(
   build-essential cmake ninja-build pkg-config git
   libsimbody-dev libsundials-dev libeigen3-dev
-  libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
-  iproute2 util-linux default-jdk-headless
+  libyaml-cpp-dev libtinyxml2-dev libcli11-dev libgtest-dev libbenchmark-dev libsodium-dev
+  iproute2 util-linux default-jdk-headless doxygen
   python3 python3-venv
-  clang libclang-rt-14-dev libomp-14-dev
+  slurm-wlm munge clang libclang-rt-14-dev libomp-14-dev
 )
 
 missing=()
@@ -52,7 +57,7 @@ fi
 if ! cmp -s "$req" "$stamp"; then
   echo "setup: installing Python packages from $req"
   if ! "$venv/bin/pip" install -q --disable-pip-version-check -r "$req"; then
-    echo "setup: pip install failed; the LCM wheel (lcm==1.5.3), numpy and matplotlib come from PyPI" >&2
+    echo "setup: pip install failed; the LCM wheel (lcm==1.5.3), numpy, matplotlib and example-robot-data come from PyPI" >&2
     exit 1
   fi
   cp "$req" "$stamp"
@@ -68,8 +73,11 @@ if ! cmp -s "$pyproject" "$tools_stamp" || [[ ! -x "$venv/bin/cdi-plot" ]]; then
   fi
   cp "$pyproject" "$tools_stamp"
 fi
-# Every tool the build and the tests call must now be here.
-for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer" "$venv/bin/cdi-run" "$venv/bin/cdi-plot"; do
+# Every tool the build and the tests call must be here.
+for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer" "$venv/bin/cdi-run" "$venv/bin/cdi-plot" "$venv/bin/mkdocs"; do
   [[ -x "$tool" ]] || { echo "setup: $tool is missing after install" >&2; exit 1; }
 done
 "$venv/bin/python" -c "import lcm, numpy, matplotlib" || { echo "setup: python modules lcm/numpy/matplotlib not importable" >&2; exit 1; }
+site="$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
+panda_urdf="$site/cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+[[ -f "$panda_urdf" ]] || { echo "setup: $panda_urdf is missing (example-robot-data wheel)" >&2; exit 1; }

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include <lcm/lcm-cpp.hpp>
@@ -34,9 +35,9 @@ namespace {
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
 std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
-                                              const cdi::ArmModel& arm) {
+                                              const cdi::ArmModel& arm, const std::optional<cdi::KeyRing>& keys) {
   const int joints = arm.num_joints();
-  const cdi::LogCheck check = cdi::CheckLogFile(path);
+  const cdi::LogCheck check = cdi::CheckLogFile(path, true, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error(path + ": cannot open: expected an LCM log");
@@ -48,7 +49,7 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
   cdi::ground_truth_t truth{};
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
     if (e->channel == truth_channel &&
-        cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &truth) == cdi::Rejection::kNone &&
+        cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &truth) == cdi::Rejection::kNone &&
         truth.in_contact) {
       // The band would be fitted on a collision's residual.
       throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + truth_channel +
@@ -57,7 +58,7 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     }
     if (e->channel != channel) continue;
     cdi::MeasuredState x;
-    cdi::Rejection r = cdi::Decode(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    cdi::Rejection r = cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
     if (r == cdi::Rejection::kNone) {
       const std::string mismatch = cdi::ArmIdentityMismatch(msg, arm.flexible, joints, arm.name);
       if (!mismatch.empty()) throw std::runtime_error(path + ": " + mismatch);
@@ -123,6 +124,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-identify", no_identify,
                "keep the observer's own model (default: identify its link parameters from the runs first, "
                "CalibrationSpec::identify_model)");
+  std::string key_file;
+  app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
+      ->check(CLI::ExistingFile);
   CDI_PARSE(app, argc, argv);
   spec.identify_model = !no_identify;
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
@@ -155,7 +159,9 @@ int main(int argc, char** argv) {
       th = Calibrate(s, 0, spec);
     } else {
       std::vector<std::vector<MeasuredState>> recs;
-      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm));
+      const std::optional<KeyRing> keys =
+          key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
+      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys));
       th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
     }
     if (recordings.empty()) {

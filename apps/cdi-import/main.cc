@@ -23,10 +23,11 @@
 /// is streamed row by row into a temporary file beside --out (memory
 /// independent of the number of rows) that replaces --out only when every
 /// row passed (cdi/common/atomic_file.h; an existing --out is replaced and
-/// the tool says so). Cells are plain decimal numbers ('0x1A', 'inf', 'nan'
-/// are refused); the separator is ',' (a ';' or tab separator and a
-/// byte-order mark are named in the error).
-///   cdi-import rec.csv --arm config/arms/rigid_2link.yaml --out rec.lcm [--rate 1000]
+/// the tool says so). Every event is signed as it is written (sender
+/// "import", --key-file; --insecure writes bare encodings). Cells are plain
+/// decimal numbers ('0x1A', 'inf', 'nan' are refused); the separator is ','
+/// (a ';' or tab separator and a byte-order mark are named in the error).
+///   cdi-import rec.csv --arm config/arms/rigid_2link.yaml --out rec.lcm --key-file K [--rate 1000]
 ///              [--force-link 2 --force-point 0.4 0] [--contact-threshold 0.5] [--prefix P]
 #include <CLI/CLI.hpp>
 
@@ -45,6 +46,7 @@
 #include "app_main.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/exit_codes.h"
+#include "cdi/messages/auth.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_writer.h"
 #include "cdi/messages/translate.h"
@@ -222,8 +224,11 @@ class Importer {
   // Reads the header, then validates and writes each row as it is read
   // (the row before the last is sent on when the next one arrives: the last
   // is marked PLANT_DONE). Nothing replaces `out` unless every row passed.
+  // `signer`: signs every event as sender "import" as it is written (null:
+  // --insecure, bare encodings).
   void Run(const std::string& out, const std::string& prefix, int force_link, const Eigen::Vector2d& point,
-           double contact_threshold, bool need_force_point) {
+           double contact_threshold, bool need_force_point, Signer* signer) {
+    signer_ = signer;
     std::ifstream f(path_);
     if (!f) throw ImportError(path_ + ": cannot open: expected a readable CSV file");
     RefuseSameFile(out, path_);
@@ -262,13 +267,14 @@ class Importer {
   }
 
   // Encodes one sample exactly as cdi-plant would, validates it as
-  // cdi-observer does and appends it to the log.
+  // cdi-observer does, signs it (or strips the trailer) and appends it to
+  // the log.
   void Emit(LogWriter& log, const Sample& s, bool last, const std::string& prefix, int force_link,
             const Eigen::Vector2d& point, double contact_threshold) {
     WriteState(s.x, dt_, arm_.flexible, last ? cdi::arm_state_t::PLANT_DONE : cdi::arm_state_t::PLANT_RUNNING, &msg_);
-    EncodeSealed(msg_, &bytes_);  // sealed as cdi-plant sends it (messages/wire.h); the buffer only grows
+    EncodeSealed(msg_, &bytes_);  // as cdi-plant sends it (messages/wire.h); the buffer only grows
     const std::size_t size = SealedSize(msg_);
-    Rejection r = Decode(bytes_.data(), static_cast<std::uint32_t>(size), &check_);
+    Rejection r = Decode(bytes_.data(), static_cast<std::uint32_t>(size - kTrailerBytes), &check_);
     if (r == Rejection::kNone) r = ReadState(check_, arm_.num_joints(), last_step_, &back_);
     if (r == Rejection::kSequence) {
       Fail(s.line, columns_.at("t").name, std::to_string(s.x.time + t0_),
@@ -277,7 +283,7 @@ class Importer {
     }
     if (r != Rejection::kNone) Fail(s.line, "", "row", "a state cdi-observer accepts");
     last_step_ = s.x.step;
-    log.Write(channels::Name(prefix, channels::kArmState), SimUtime(s.x.time), bytes_.data(), size);
+    WriteSigned(log, channels::Name(prefix, channels::kArmState), SimUtime(s.x.time), size);
     if (!has_force_) return;
     cdi::ground_truth_t& truth = truth_;
     const bool contact = s.force.norm() > contact_threshold;
@@ -313,7 +319,18 @@ class Importer {
       e.force_world[1] = f.y();
     }
     EncodeSealed(truth, &bytes_);
-    log.Write(channels::Name(prefix, channels::kGroundTruth), SimUtime(s.x.time), bytes_.data(), SealedSize(truth));
+    WriteSigned(log, channels::Name(prefix, channels::kGroundTruth), SimUtime(s.x.time), SealedSize(truth));
+  }
+
+  // Appends bytes_[0, size) (an encoding and room for its trailer) to the
+  // log: signed with the next counter, or bare without a signer.
+  void WriteSigned(LogWriter& log, const std::string& channel, std::int64_t utime, std::size_t size) {
+    if (signer_ != nullptr) {
+      signer_->Sign(channel, bytes_.data(), size);
+    } else {
+      size -= kTrailerBytes;
+    }
+    log.Write(channel, utime, bytes_.data(), size);
   }
 
  private:
@@ -330,6 +347,7 @@ class Importer {
   cdi::ground_truth_t truth_{};
   MeasuredState back_;
   std::vector<std::uint8_t> bytes_;
+  Signer* signer_ = nullptr;
 };
 
 }  // namespace
@@ -351,15 +369,26 @@ int main(int argc, char** argv) {
   app.add_option("--force-point", force_point, "its point in the link frame [m] (x y)")->expected(2);
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")->check(CLI::Range(0.0, 1e6));
   app.add_option("--prefix", prefix, "channel prefix");
+  std::string key_file;
+  bool insecure = false;
+  app.add_option("--key-file", key_file, "sign every event with this bus key file (docs/guides/security.md)")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--insecure", insecure, "write unsigned events (for third-party LCM tools only)");
   CDI_PARSE(app, argc, argv);
   return RunMain("cdi-import", [&] {
+    if (key_file.empty() && !insecure) {
+      throw std::invalid_argument("expected --key-file FILE (the key the log is signed with), or --insecure");
+    }
+    std::unique_ptr<Signer> signer;
+    if (!key_file.empty()) signer = std::make_unique<Signer>(LoadKeyFile(key_file), "import", NewSessionId());
+    if (insecure && !signer) std::fprintf(stderr, "cdi-import: WARNING: INSECURE: the log is not signed\n");
     const ArmModel arm = LoadArmModel(arm_path);
     RefuseSameFile(out, arm_path);
     Importer im(csv, arm, rate);
     const bool need_force_point = force_link < 1 || force_point.size() != 2 || force_link > arm.num_joints();
     const Eigen::Vector2d point = force_point.size() == 2 ? Eigen::Vector2d(force_point[0], force_point[1])
                                                           : Eigen::Vector2d::Zero();
-    im.Run(out, prefix, std::max(0, force_link - 1), point, contact_threshold, need_force_point);
+    im.Run(out, prefix, std::max(0, force_link - 1), point, contact_threshold, need_force_point, signer.get());
     return ToInt(ExitCode::kOk);
   });
 }

@@ -12,6 +12,9 @@
       cores; default config/sweeps/quick.yaml) and writes rows.csv,
       summary.json, conditions.csv, report.md and plots. --shard runs one
       part only; --merge-only merges the parts in DIR into the same summary.
+      --slurm [--shards N] [--cpus-per-task C] [--partition P] [--time T]
+      submits it as a Slurm array job (one shard per task), follows it,
+      resubmits failed shards once and merges (docs/guides/cluster.md).
 
   cdi-run closed-loop --out DIR [--arm A] [--scenario S] [--sensor P] [--hosts N] [--traffic T] [--faults PLAN]
       plant + tracking controller in lockstep, recorded by lcm-logger;
@@ -38,7 +41,7 @@ import os
 import subprocess
 import sys
 
-from . import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, sweep
+from . import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
 from .exit_codes import ExitCode
 
 
@@ -118,6 +121,7 @@ def main():
     sw.add_argument("--shard", default=None, help="i/N: run part i of N only (merge later)")
     sw.add_argument("--merge-only", action="store_true")
     sw.add_argument("--force", action="store_true", help="clear another sweep's files from --out first")
+    slurm.add_arguments(sw)
     cl = sub.add_parser("closed-loop", help="plant + tracking controller over LCM")
     cl.add_argument("--out", required=True)
     cl.add_argument("--arm", default="config/arms/rigid_2link.yaml")
@@ -129,6 +133,10 @@ def main():
     cl.add_argument("--hosts", type=integer_in(1, 4), default=1)
     cl.add_argument("--traffic", default="by-need", choices=["by-need", "shared"])
     cl.add_argument("--faults", default=None, help="fault plan YAML (config/faults/)")
+    cl.add_argument("--key-file", default=None,
+                    help="an operator-installed bus key (mode 0600; default: a fresh key per run, <log>.key)")
+    cl.add_argument("--insecure", action="store_true",
+                    help="an unsigned bus, for third-party LCM tools (docs/guides/security.md): loud, and reported")
     fa = sub.add_parser("faults", help="the closed loop under fault plans, beside the lossless run")
     fa.add_argument("--out", required=True)
     fa.add_argument("--plan", action="append", default=None,
@@ -139,7 +147,7 @@ def main():
     bd = sub.add_parser("bench-distributed", help="traffic, loop rate and real-time latency benchmark")
     bd.add_argument("--out", required=True)
     bd.add_argument("--repeats", type=integer_in(1, 1000), default=3)
-    bd.add_argument("--only", action="append", choices=["traffic", "loop", "realtime"], default=None)
+    bd.add_argument("--only", action="append", choices=["traffic", "loop", "realtime", "auth"], default=None)
     args = ap.parse_args()
     launcher.install_interrupt_handler()
     if args.job == "paper":
@@ -169,6 +177,14 @@ def main():
               f"UDP receive-buffer drops: {report.udp_drop_summary(rows + obstacle)}")
         print(f"wrote {args.out}/results.json, report.md, plots and logs")
         return 0
+    if args.job == "sweep" and args.slurm:
+        try:
+            summary = slurm.run_from_args(args, paths_config(args.sweep))
+        except (slurm.SlurmError, subprocess.CalledProcessError, ValueError, OSError) as e:
+            print(f"cdi-run: FAILED: {e}", file=sys.stderr)
+            return 1
+        print_sweep(summary, args.out)
+        return 0
     if args.job == "sweep":
         try:
             summary = sweep.run(args.out, paths_config(args.sweep), jobs=args.jobs, shard=args.shard,
@@ -190,7 +206,8 @@ def main():
                 log, wall = closed_loop.run(args.out, arm, args.scenario, sensor=args.sensor,
                                             prefix=args.prefix, url=args.lcm_url, mode=args.mode,
                                             log_name=f"closed_loop_{name}.lcm", hosts=args.hosts,
-                                            traffic=args.traffic, faults=args.faults)
+                                            traffic=args.traffic, faults=args.faults, insecure=args.insecure,
+                                            key_file=args.key_file)
             except launcher.Interrupted:
                 raise
             except launcher.ProcessFailed as e:
@@ -209,6 +226,7 @@ def main():
             print(f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
                   f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
                   f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}")
+            print("  bus: " + closed_loop.describe_auth(closed_loop.run.auth))
             print(f"  log: {log}")
         return 0
     if args.job == "faults":

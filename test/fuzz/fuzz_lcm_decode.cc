@@ -1,15 +1,45 @@
-// LCM decode with cdi's wire trailer, through the public API every process
-// uses (Decode, then ReadState / ReadCommand / CheckResentState): the first
-// byte picks the message type, the rest is the datagram.
+// A datagram with cdi's authentication trailer (messages/wire.h, auth.h),
+// through the public API every process uses: the Verifier's tag check (fuzz key,
+// fuzz_support.h) on the datagram as received on its channel, then Decode of
+// the encoding it accepted; and DecodeRecorded on the whole datagram as a
+// log reader sees it (cdi-calibrate without --key-file), then ReadState /
+// ReadCommand / CheckResentState. The first byte picks the message type,
+// the rest is the datagram.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "cdi/collision_event_t.hpp"
 #include "cdi/health_t.hpp"
+#include "cdi/messages/auth.h"
 #include "cdi/messages/translate.h"
 #include "cdi/observer_status_t.hpp"
 #include "cdi/operator_command_t.hpp"
 #include "cdi/reaction_status_t.hpp"
+#include "fuzz_support.h"
+
+namespace {
+// What every receiver does first: the tag, sender and permission check
+// (Authentic: freshness left out, so that an input's outcome does not depend
+// on the inputs before it); only an accepted datagram's encoding is decoded.
+template <typename T>
+cdi::Rejection Receive(const std::string& channel, const std::uint8_t* d, std::uint32_t n, T* msg) {
+  static cdi::Verifier verifier(cdi::fuzz::Keys(), cdi::Permissions::Defaults(), "", false);
+  std::size_t payload = 0;
+  cdi::TrailerFields fields;
+  if (verifier.Authentic(channel, d, n, &fields, &payload) != cdi::AuthResult::kAccepted) {
+    return cdi::Rejection::kChecksum;
+  }
+  return cdi::Decode(d, static_cast<std::uint32_t>(payload), msg);
+}
+// Both paths; kNone if either decoded.
+template <typename T>
+cdi::Rejection Both(const std::string& channel, const std::uint8_t* d, std::uint32_t n, T* msg) {
+  const cdi::Rejection live = Receive(channel, d, n, msg);
+  if (live == cdi::Rejection::kNone) return live;
+  return cdi::DecodeRecorded(d, n, msg);
+}
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
@@ -19,7 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   switch (pick % 8) {
     case 0: {
       cdi::arm_state_t m{};
-      if (cdi::Decode(d, n, &m) == cdi::Rejection::kNone) {
+      if (Both("ARM_STATE", d, n, &m) == cdi::Rejection::kNone) {
         cdi::MeasuredState x;
         cdi::ReadState(m, 2, -1, &x);
         cdi::CheckResentState(m, 2, m.step, &x);
@@ -29,7 +59,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     case 1: {
       cdi::arm_command_t m{};
-      if (cdi::Decode(d, n, &m) == cdi::Rejection::kNone) {
+      if (Both("ARM_COMMAND", d, n, &m) == cdi::Rejection::kNone) {
         cdi::JointVector tau;
         cdi::ReadCommand(m, 2, m.step, &tau);
       }
@@ -37,32 +67,32 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     case 2: {
       cdi::ground_truth_t m{};
-      cdi::Decode(d, n, &m);
+      Both("GROUND_TRUTH", d, n, &m);
       break;
     }
     case 3: {
       cdi::observer_status_t m{};
-      cdi::Decode(d, n, &m);
+      Both("OBSERVER_STATUS_fuzz", d, n, &m);
       break;
     }
     case 4: {
       cdi::collision_event_t m{};
-      cdi::Decode(d, n, &m);
+      Both("COLLISION_EVENT_fuzz", d, n, &m);
       break;
     }
     case 5: {
       cdi::reaction_status_t m{};
-      cdi::Decode(d, n, &m);
+      Both("REACTION_STATUS", d, n, &m);
       break;
     }
     case 6: {
       cdi::health_t m{};
-      cdi::Decode(d, n, &m);
+      Both("HEALTH", d, n, &m);
       break;
     }
     default: {
       cdi::operator_command_t m{};
-      cdi::Decode(d, n, &m);
+      Both("OPERATOR", d, n, &m);
       break;
     }
   }

@@ -1,5 +1,7 @@
 """Writes the fuzz targets' seed corpus (test/fuzz/corpus/<target>/) from
-the shipped configs and a few valid messages, logs and CSV rows. Run once
+the shipped configs and a few valid messages, logs and CSV rows; datagrams
+and log events are signed with the fuzz key (fuzz_support.h: id 1, bytes
+0..31) by the sender the permission table allows on their channel. Run once
 from the repository root with the build's message types on the path:
     PYTHONPATH=python .venv/bin/python test/fuzz/make_corpus.py
 """
@@ -10,10 +12,15 @@ import struct
 import sys
 
 sys.path.insert(0, "python")
-from cdi_tools import paths, wire  # noqa: E402,F401  (paths puts the message types on sys.path)
+from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the message types on sys.path)
 import cdi  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+KEYS = auth.KeyRing(1, bytes(range(auth.KEY_BYTES)))
+
+
+def signed(sender: str, channel: str, encoded: bytes) -> bytes:
+    return auth.Signer(KEYS, sender, session=1).sign(channel, encoded, counter=1)
 
 
 def put(target, name, data):
@@ -53,14 +60,15 @@ active_after: 1
 """)
     c = cdi.arm_command_t()
     c.utime, c.step, c.num_joints, c.tau = 1000, 1, 2, [0.5, -0.5]
-    for i, m in enumerate([state(3), c]):
-        put("lcm_decode", f"msg{i}", bytes([i]) + wire.seal(m.encode()))
+    for i, (m, sender, channel) in enumerate([(state(3), "plant", "ARM_STATE"), (c, "reaction", "ARM_COMMAND")]):
+        put("lcm_decode", f"msg{i}", bytes([i]) + signed(sender, channel, m.encode()))
     h = cdi.health_t()
     h.process = "plant"
-    put("lcm_decode", "health", bytes([6]) + wire.seal(h.encode()))
+    put("lcm_decode", "health", bytes([6]) + signed("plant", "HEALTH", h.encode()))
     events = b""
+    plant = auth.Signer(KEYS, "plant", session=1)
     for k in range(3):
-        data = wire.seal(state(k).encode())
+        data = plant.sign("ARM_STATE", state(k).encode())
         events += struct.pack(">IqqII", 0xEDA1DA01, k, k * 1000, 9, len(data)) + b"ARM_STATE" + data
     put("log_check", "three_states.lcm", events)
     put("log_check", "truncated.lcm", events[:-7])

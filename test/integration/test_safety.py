@@ -10,7 +10,8 @@ destroys data:
   ARM_STATE, a wrong --prefix) exits 5 with the counts;
 - cdi-import names a BOM, ';' and tab separators and refuses hex cells.
 The logs are made here (cdi-import of a synthetic recording, or states
-sealed by hand), not by a live run: no network is needed."""
+signed by hand with cdi_tools.auth), not by a live run: no network is
+needed. Every tool that reads or writes a log gets the test's bus key."""
 import math
 import os
 import shutil
@@ -20,17 +21,22 @@ import unittest
 
 import lcm
 
-from cdi_tools import paths, wire
+from cdi_tools import auth, paths
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
 FLEXIBLE = "config/arms/flexible_2link.yaml"
 SECOND = "config/observers/second_order.yaml"
 REJECTED = 5  # ExitCode::kRejected (common/include/cdi/common/exit_codes.h)
+KEY = ""  # the bus key every log of the test is signed with (Safety.setUpClass)
+KEYED = ("cdi-import", "cdi-observer")  # they refuse to run without --key-file (or --insecure)
 
 
 def app(name, *args, **kw):
-    return subprocess.run([paths.app(name), *map(str, args)], capture_output=True, text=True, timeout=120, **kw)
+    argv = [paths.app(name), *map(str, args)]
+    if name in KEYED and "--help" not in args:
+        argv += ["--key-file", KEY]
+    return subprocess.run(argv, capture_output=True, text=True, timeout=120, **kw)
 
 
 def write_csv(path, rows=2500, flexible=False, header_extra=None, sep=",", prefix_bytes=b""):
@@ -52,8 +58,9 @@ def write_csv(path, rows=2500, flexible=False, header_extra=None, sep=",", prefi
 
 
 def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50):
-    """An lcm-logger-format log of sealed ARM_STATE messages."""
+    """An lcm-logger-format log of ARM_STATE messages signed with KEY as the plant."""
     log = lcm.EventLog(path, "w", overwrite=True)
+    signer = auth.Signer(auth.load_key_file(KEY), "plant")
     for k in range(steps):
         m = cdi.arm_state_t()
         m.utime, m.step, m.sim_time, m.control_period = k * 1000, k, k * 1e-3, 1e-3
@@ -62,7 +69,7 @@ def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50):
         m.num_joints = joints
         m.q = m.qd = m.theta = m.thetad = [0.0] * joints
         m.tau_motor = m.tau_elastic = [0.0] * joints
-        log.write_event(k * 1000, channel, wire.seal(m.encode()))
+        log.write_event(k * 1000, channel, signer.sign(channel, m.encode()))
     log.close()
 
 
@@ -81,7 +88,9 @@ def in_small_tmpfs(mnt, script):
 class Safety(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
+        global KEY
         cls.dir = tempfile.mkdtemp(prefix="cdi-safety-")
+        KEY = auth.write_key_file(os.path.join(cls.dir, "bus.key"))
         cls.csv = os.path.join(cls.dir, "rec.csv")
         write_csv(cls.csv)
         cls.log = os.path.join(cls.dir, "rec.lcm")
@@ -161,10 +170,11 @@ class Safety(unittest.TestCase):
         calibrate = (f"{paths.app('cdi-calibrate')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
                      f"--log {self.log} --out {mnt}/th.yaml")
         cases = {
-            "cdi-import": f"{paths.app('cdi-import')} {big_csv} --arm {paths.config(RIGID)} --out {mnt}/out",
+            "cdi-import": (f"{paths.app('cdi-import')} {big_csv} --arm {paths.config(RIGID)} --out {mnt}/out "
+                           f"--key-file {KEY}"),
             "replay": (f"{paths.app('cdi-observer')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
                        f"--threshold {self.th} --input-url 'file://{self.log}?speed=0' "
-                       f"--lcm-url 'file://{mnt}/out?mode=w'"),
+                       f"--lcm-url 'file://{mnt}/out?mode=w' --key-file {KEY}"),
             # The threshold file is small: fill the disk first.
             "cdi-calibrate": f"(dd if=/dev/zero of={mnt}/fill bs=1k count=40 2>/dev/null || true) && {calibrate}",
         }

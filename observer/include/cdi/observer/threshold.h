@@ -66,8 +66,9 @@ struct Threshold {
   double JointBandSigmas() const;
 };
 
-/// Reads a threshold file (written by cdi-calibrate or cdi-sweep). A file
-/// without `identity` is an error that says how to regenerate it.
+/// Reads a threshold file (written by cdi-calibrate or cdi-sweep; keys:
+/// docs/reference/config.md). A file without `identity` is an error that
+/// says how to regenerate it.
 Threshold LoadThreshold(const std::string& path, int num_joints);
 /// Writes one in the same format (`comment` goes into the header), atomically
 /// (cdi/common/atomic_file.h).

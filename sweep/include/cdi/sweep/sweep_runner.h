@@ -3,7 +3,7 @@
 /// Runs a sweep in process (cdi::sim: the real Simbody plant, sensors,
 /// tracking controller and every detector side by side on the same measured
 /// stream), on all cores, and writes one row per run × sensor × detector ×
-/// threshold scale. Metrics come from ground truth only (DESIGN.md §9):
+/// threshold scale. Metrics come from ground truth only (docs/theory/statistical-limit.md):
 ///  - onset t0: the first sample with an external force (or contact);
 ///  - a detection: the first latch at or after t0, within `window`; delay =
 ///    latch time − t0; isolated link: the latched link `settle_estimate`
@@ -75,6 +75,8 @@ struct SweepResult {
   SweepThresholds thresholds;
   double simulated_seconds = 0.0;  ///< plant time of all runs incl. calibration and the limit's twins
   double wall_seconds = 0.0;
+  double calibration_simulated_seconds = 0.0;  ///< [s] plant time of the calibration runs (part of the above)
+  double calibration_wall_seconds = 0.0;       ///< [s] wall time of the calibration (part of wall_seconds)
 };
 
 /// Calibrates, runs the shard's items and returns their rows.
