@@ -33,11 +33,14 @@ target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}
 target_include_directories(cdi-sweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 # --version on every app: the project() version. Installed apps keep finding
-# liblcm where it was linked from (the wheel in the venv): an install RPATH.
+# liblcm and libpinocchio where they were linked from (the wheels in the
+# venv): an install RPATH.
 get_target_property(_cdi_lcm_lib lcm LOCATION)
 get_filename_component(_cdi_lcm_libdir "${_cdi_lcm_lib}" DIRECTORY)
+get_target_property(_cdi_pinocchio_lib pinocchio::pinocchio_default LOCATION)
+get_filename_component(_cdi_pinocchio_libdir "${_cdi_pinocchio_lib}" DIRECTORY)
 foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference cdi-sweep cdi-import cdi-faults)
   target_compile_definitions(${app} PRIVATE CDI_VERSION="${PROJECT_VERSION}")
-  set_target_properties(${app} PROPERTIES INSTALL_RPATH "${_cdi_lcm_libdir}")
+  set_target_properties(${app} PROPERTIES INSTALL_RPATH "${_cdi_lcm_libdir};${_cdi_pinocchio_libdir}")
   install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
