@@ -22,7 +22,7 @@ slow='^(ObserverClosedLoop\.NoFalseAlarmInSixtySeconds|ModelIdentification\.Reco
 cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="$san" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
-  -DCDI_BUILD_BENCHMARKS=OFF -DCDI_STRICT_WARNINGS=OFF -DCMAKE_PREFIX_PATH="$site" -DCDI_VENV="$repo/.venv" \
+  -DCDI_BUILD_BENCHMARKS=OFF -DCDI_STRICT_WARNINGS=OFF -DCMAKE_PREFIX_PATH="$site;$site/cmeel.prefix" -DCDI_VENV="$repo/.venv" \
   >/dev/null  # warnings: the main build enforces them (the sanitizers make gcc warn inside Simbody headers)
 tests=(common_test model_test chain_dynamics_test faults_test messages_test observer_test plant_test
        simbody_chain_test reaction_test reference_test chain_reference_test sim_test sweep_test)

@@ -20,7 +20,7 @@ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-DNDEBUG" \
   -DCDI_FUZZ=ON -DCDI_BUILD_BENCHMARKS=OFF -DCDI_STRICT_WARNINGS=OFF \
-  -DCMAKE_PREFIX_PATH="$site" -DCDI_VENV="$repo/.venv" >/dev/null
+  -DCMAKE_PREFIX_PATH="$site;$site/cmeel.prefix" -DCDI_VENV="$repo/.venv" >/dev/null
 # Only the fuzz targets and what they link are built (not the tests).
 targets=(lcm_decode yaml_configs fault_plan log_check csv_import)
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
