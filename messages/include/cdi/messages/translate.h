@@ -6,6 +6,7 @@
 /// is never written to the output.
 
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -36,11 +37,18 @@ struct RejectCounts {
 
 /// Decodes `data[0, size)` into `msg`: kDecode unless it is exactly one T.
 /// LcmNode hands its handlers the encoding alone (the trailer checked and
-/// left out).
+/// left out). LCM's generated decoders throw on some malformed input (a
+/// string length of 0 makes std::string::assign throw std::length_error, a
+/// negative array length std::vector's resize): that is kDecode too, never
+/// an exception out of a handler.
 template <typename T>
 Rejection Decode(const void* data, std::uint32_t size, T* msg) {
   const int n = static_cast<int>(size);
-  return msg->decode(data, 0, n) != n ? Rejection::kDecode : Rejection::kNone;
+  try {
+    return msg->decode(data, 0, n) != n ? Rejection::kDecode : Rejection::kNone;
+  } catch (const std::exception&) {
+    return Rejection::kDecode;
+  }
 }
 
 /// Decodes a recorded datagram (an LCM encoding and its trailer, as in a
