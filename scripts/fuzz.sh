@@ -3,9 +3,9 @@
 # and UndefinedBehaviorSanitizer in build-fuzz/, and runs each for a fixed
 # number of executions (CDI_FUZZ_RUNS, default 100000) from its seed corpus
 # (test/fuzz/corpus/<target>/; new inputs go to build-fuzz/corpus/, never
-# into the repository). Bounded: an input that runs over 20 s or 2 GB is a
-# failure, and a target that has not done its executions in CDI_FUZZ_MAX_S
-# (default 600 s) fails too. Exits non-zero on any crash, leak, hang or
+# into the repository; a crashing input is saved in build-fuzz/). Bounded:
+# an input that runs over 20 s or 2 GB is a failure, and a target that has
+# not done its executions in CDI_FUZZ_MAX_S (default 600 s) fails too. Exits non-zero on any crash, leak, hang or
 # sanitizer report.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -30,7 +30,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$build/corpus/$t"
   start=$(date +%s)
   "$build/test/fuzz/fuzz_$t" -runs="$runs" -seed=1 -max_len=4096 -close_fd_mask=3 \
-    -timeout=20 -rss_limit_mb=2048 -max_total_time="$max_s" -print_final_stats=1 \
+    -timeout=20 -rss_limit_mb=2048 -max_total_time="$max_s" -artifact_prefix="$build/" -print_final_stats=1 \
     "$build/corpus/$t" "$repo/test/fuzz/corpus/$t" 2>"$build/fuzz_$t.log" ||
     { echo "fuzz: fuzz_$t FAILED (build-fuzz/fuzz_$t.log):" >&2; tail -40 "$build/fuzz_$t.log" >&2; exit 1; }
   done_runs=$(grep -m1 'stat::number_of_executed_units' "$build/fuzz_$t.log" | awk '{print $2}')
