@@ -9,5 +9,5 @@ cdi_add_library(messages
   LCM)
 
 cdi_add_test(messages_test
-  SOURCES test/translate_test.cc test/log_check_test.cc test/auth_test.cc
+  SOURCES test/translate_test.cc test/log_check_test.cc test/auth_test.cc test/largest_allocation.cc
   DEPS cdi::messages)

@@ -20,7 +20,88 @@ JointVector FromStd(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+// One variable-length array count of an LCM encoding: an int32 (big
+// endian) at `offset` bytes from the start (the 8-byte fingerprint
+// included), followed by arrays that take `bytes_per_count` bytes per unit
+// of the count, of which `joints` says whether it counts joints.
+struct ArrayCount {
+  std::uint32_t offset;
+  std::uint32_t bytes_per_count;
+  bool joints;
+};
+
+// Reads the count at `c.offset`; *end is the offset just past its arrays.
+Rejection CheckCount(const ArrayCount& c, const std::uint8_t* data, std::uint32_t size,
+                     std::uint64_t* end) {
+  if (std::uint64_t{c.offset} + 4 > size) return Rejection::kDecode;
+  const std::uint32_t raw = (std::uint32_t{data[c.offset]} << 24) | (std::uint32_t{data[c.offset + 1]} << 16) |
+                            (std::uint32_t{data[c.offset + 2]} << 8) | std::uint32_t{data[c.offset + 3]};
+  const auto count = static_cast<std::int32_t>(raw);
+  if (count < 0) return Rejection::kDecode;
+  *end = std::uint64_t{c.offset} + 4 + std::uint64_t{c.bytes_per_count} * static_cast<std::uint64_t>(count);
+  if (*end > size) return Rejection::kDecode;
+  if (c.joints && count > kMaxJoints) return Rejection::kSize;
+  return Rejection::kNone;
+}
+
+// A message whose only arrays are sized by one joint count.
+Rejection CheckJointCount(std::uint32_t offset, std::uint32_t bytes_per_joint, const std::uint8_t* data,
+                          std::uint32_t size) {
+  std::uint64_t end = 0;
+  return CheckCount({offset, bytes_per_joint, true}, data, size, &end);
+}
+
+// Field sizes of the LCM encoding [bytes].
+constexpr std::uint32_t kHash = 8, kI64 = 8, kF64 = 8, kI32 = 4, kI8 = 1, kBool = 1;
+// external_force_t: link, source, point_body[3], point_world[3], force_world[3].
+constexpr std::uint32_t kExternalForce = kI32 + kI8 + 9 * kF64;
+
 }  // namespace
+
+// The offsets follow the field order of lcmtypes/cdi/*.lcm (translate_test
+// checks each against LCM's own encoding).
+Rejection CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t* data, std::uint32_t size) {
+  // utime, step, mode | num_joints | tau
+  return CheckJointCount(kHash + 2 * kI64 + kI8, kF64, data, size);
+}
+
+Rejection CheckArrayCounts(const cdi::arm_state_t&, const std::uint8_t* data, std::uint32_t size) {
+  // utime, step, sim_time, control_period, arm_kind, plant_mode | num_joints | 6 arrays
+  return CheckJointCount(kHash + 2 * kI64 + 2 * kF64 + 2 * kI8, 6 * kF64, data, size);
+}
+
+Rejection CheckArrayCounts(const cdi::collision_event_t&, const std::uint8_t* data, std::uint32_t size) {
+  // utime, step, sim_time, observer_kind, link | num_joints | 4 arrays (then force_estimate_world[3])
+  return CheckJointCount(kHash + 2 * kI64 + kF64 + kI8 + kI32, 4 * kF64, data, size);
+}
+
+Rejection CheckArrayCounts(const cdi::ground_truth_t&, const std::uint8_t* data, std::uint32_t size) {
+  // utime, step, sim_time | num_joints | 7 arrays, energy, in_contact | num_forces | forces
+  std::uint64_t end = 0;
+  const Rejection joints = CheckCount({kHash + 2 * kI64 + kF64, 7 * kF64, true}, data, size, &end);
+  if (joints != Rejection::kNone) return joints;
+  const std::uint64_t forces_at = end + kF64 + kBool;
+  if (forces_at > size) return Rejection::kDecode;
+  return CheckCount({static_cast<std::uint32_t>(forces_at), kExternalForce, false}, data, size, &end);
+}
+
+Rejection CheckArrayCounts(const cdi::observer_status_t&, const std::uint8_t* data, std::uint32_t size) {
+  // utime, step, sim_time, observer_kind, band_mode | num_joints | 4 double arrays, outside[]
+  return CheckJointCount(kHash + 2 * kI64 + kF64 + 2 * kI8, 4 * kF64 + kBool, data, size);
+}
+
+Rejection CheckArrayCounts(const cdi::reaction_status_t&, const std::uint8_t* data, std::uint32_t size) {
+  // utime, step, sim_time, mode, strategy, num_switches, last_switch_time, last_from,
+  // last_cause | num_joints | q_desired, qd_desired
+  return CheckJointCount(kHash + 2 * kI64 + kF64 + 2 * kI8 + kI32 + kF64 + 2 * kI8, 2 * kF64, data, size);
+}
+
+// Strings only: LCM's decoder checks a string's length against the bytes left.
+Rejection CheckArrayCounts(const cdi::health_t&, const std::uint8_t*, std::uint32_t) { return Rejection::kNone; }
+
+Rejection CheckArrayCounts(const cdi::operator_command_t&, const std::uint8_t*, std::uint32_t) {
+  return Rejection::kNone;
+}
 
 void RejectCounts::Count(Rejection r) {
   switch (r) {

@@ -12,7 +12,12 @@
 
 #include "cdi/arm_command_t.hpp"
 #include "cdi/arm_state_t.hpp"
+#include "cdi/collision_event_t.hpp"
 #include "cdi/ground_truth_t.hpp"
+#include "cdi/health_t.hpp"
+#include "cdi/observer_status_t.hpp"
+#include "cdi/operator_command_t.hpp"
+#include "cdi/reaction_status_t.hpp"
 #include "cdi/messages/wire.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/plant/scenario.h"
@@ -35,14 +40,36 @@ struct RejectCounts {
   std::int64_t total() const { return decode + size + nonfinite + sequence + checksum; }
 };
 
+/// Checks the array counts an encoding of a message declares
+/// (`data[0, size)`, fingerprint first, as LCM encodes it) before LCM's
+/// generated decoder sizes its vectors by them (it allocates a count's
+/// elements before it reads them, so a count of 10⁹ in a 100-byte datagram
+/// would take gigabytes).
+/// @returns kDecode if a count is negative or its arrays need more bytes
+///   than the encoding holds (or the encoding ends before the count), kSize
+///   if a joint count exceeds kMaxJoints, else kNone. One overload per
+///   message type; a type without variable-length arrays has none to check.
+Rejection CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::arm_state_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::collision_event_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::ground_truth_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::observer_status_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::reaction_status_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::health_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::operator_command_t&, const std::uint8_t* data, std::uint32_t size);
+
 /// Decodes `data[0, size)` into `msg`: kDecode unless it is exactly one T.
 /// LcmNode hands its handlers the encoding alone (the trailer checked and
-/// left out). LCM's generated decoders throw on some malformed input (a
-/// string length of 0 makes std::string::assign throw std::length_error, a
-/// negative array length std::vector's resize): that is kDecode too, never
-/// an exception out of a handler.
+/// left out). Its array counts are checked first (CheckArrayCounts: a count
+/// the datagram cannot hold is kDecode, a joint count above kMaxJoints
+/// kSize), so decoding takes memory in proportion to the datagram. LCM's
+/// generated decoders throw on some malformed input (a string length of 0
+/// makes std::string::assign throw std::length_error): that is kDecode too,
+/// never an exception out of a handler.
 template <typename T>
 Rejection Decode(const void* data, std::uint32_t size, T* msg) {
+  const Rejection counts = CheckArrayCounts(*msg, static_cast<const std::uint8_t*>(data), size);
+  if (counts != Rejection::kNone) return counts;
   const int n = static_cast<int>(size);
   try {
     return msg->decode(data, 0, n) != n ? Rejection::kDecode : Rejection::kNone;
