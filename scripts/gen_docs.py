@@ -75,7 +75,10 @@ def help_text(argv: list[str], build: str) -> str:
     p = subprocess.run([name] + argv[1:], executable=argv[0], capture_output=True, text=True, env=env, cwd=REPO)
     if p.returncode != 0:
         raise SystemExit(f"gen_docs: '{' '.join(argv)}' exited {p.returncode}: {p.stderr.strip()}")
-    return p.stdout.rstrip().replace(REPO, "<repository>") + "\n"  # a default that is this checkout's path
+    # A default that is this checkout's path: CLI11 pads the column after it
+    # by the path's length (or wraps a long one), so that goes too: one space.
+    text = re.sub(re.escape(REPO) + r"(\S*)\s+", lambda m: "<repository>" + m.group(1) + " ", p.stdout.rstrip())
+    return text.replace(REPO, "<repository>") + "\n"
 
 
 def apps_page(build: str) -> str:
@@ -116,7 +119,7 @@ def messages_page() -> str:
     out = [GENERATED, "# Messages\n",
            "The LCM message set, `lcmtypes/cdi/*.lcm`, generated for C++, Python and Java at build "
            "time. `utime` comes first and is simulation time, so two runs are bit-identical. On the "
-           "wire every datagram a cdi process sends is followed by the CRC-32 of its encoding "
+           "wire every datagram a cdi process sends is followed by its authentication trailer "
            "(see [Processes and channels](processes.md)).\n"]
     for path in sorted(glob.glob(os.path.join(REPO, "lcmtypes", "cdi", "*.lcm"))):
         with open(path, encoding="utf-8") as f:
