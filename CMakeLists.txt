@@ -85,14 +85,16 @@ if(CDI_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# Adds a GoogleTest executable and registers its tests with ctest.
+# Adds a GoogleTest executable and registers its tests with ctest (nothing
+# with CDI_BUILD_TESTS=OFF); INCLUDES: private include folders (test helpers).
 function(cdi_add_test name)
   if(NOT CDI_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(A "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS;LABELS;INCLUDES" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main cdi_warnings)
+  target_include_directories(${name} PRIVATE ${A_INCLUDES})
   target_compile_definitions(${name} PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;${A_LABELS}")
 endfunction()

@@ -8,10 +8,10 @@ target_include_directories(cdi_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
 cdi_add_test(plant_test
   SOURCES test/simbody_arm_test.cc test/sensor_scenario_test.cc
-  DEPS cdi::plant cdi::model)
-target_include_directories(plant_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)
+  DEPS cdi::plant cdi::model
+  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
 
 cdi_add_test(simbody_chain_test
   SOURCES test/simbody_chain_test.cc
-  DEPS cdi::plant cdi::model)
-target_include_directories(simbody_chain_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)
+  DEPS cdi::plant cdi::model
+  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)

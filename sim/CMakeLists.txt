@@ -8,5 +8,5 @@ cdi_add_library(sim
 cdi_add_test(sim_test
   SOURCES test/observer_closed_loop_test.cc test/reaction_closed_loop_test.cc test/calibration_test.cc
   DEPS cdi::sim
-  LABELS "slow")
-target_include_directories(sim_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)
+  LABELS "slow"
+  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
