@@ -36,12 +36,12 @@
 """
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
 
 from . import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
+from .argtypes import integer_in, number_in
 from .exit_codes import ExitCode
 
 
@@ -53,32 +53,6 @@ class Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         print(f"{self.prog}: {message}", file=sys.stderr)
         sys.exit(ExitCode.USAGE)
-
-
-def integer_in(lo: int, hi: int):
-    """An argparse type: an integer in [lo, hi], errors as the YAML validation words them."""
-    def parse(text: str) -> int:
-        try:
-            v = int(text, 10)
-        except ValueError:
-            v = None
-        if v is None or not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"value '{text}': expected an integer in [{lo}, {hi}]")
-        return v
-    return parse
-
-
-def number_in(lo: float, hi: float):
-    """An argparse type: a finite number in [lo, hi]."""
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            v = math.nan
-        if not (math.isfinite(v) and lo <= v <= hi):
-            raise argparse.ArgumentTypeError(f"value '{text}': expected a finite number in [{lo:g}, {hi:g}]")
-        return v
-    return parse
 
 
 def paths_config(p):

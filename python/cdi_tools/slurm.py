@@ -29,6 +29,7 @@ import time
 from typing import Callable, Dict, List, Optional, Sequence
 
 from . import paths
+from .argtypes import integer_in, number_in
 
 MAX_ATTEMPTS = 2  # the first submission and one resubmission per shard
 # squeue failing this many polls in a row (controller unreachable) ends the follow.
@@ -373,12 +374,12 @@ def add_arguments(parser) -> None:
     """cdi-run sweep's --slurm options (argparse)."""
     g = parser.add_argument_group("Slurm (a cluster's login node; docs/guides/cluster.md)")
     g.add_argument("--slurm", action="store_true", help="run as a Slurm array job, one shard per task, then merge")
-    g.add_argument("--shards", type=int, default=8, help="array tasks (default 8)")
-    g.add_argument("--cpus-per-task", type=int, default=1, help="CPUs per task, cdi-sweep --jobs (default 1)")
+    g.add_argument("--shards", type=integer_in(1, 1000), default=8, help="array tasks (default 8)")
+    g.add_argument("--cpus-per-task", type=integer_in(1, 1024), default=1, help="CPUs per task, cdi-sweep --jobs (default 1)")
     g.add_argument("--partition", default=None, help="Slurm partition (default: the cluster's)")
     g.add_argument("--time", dest="time_limit", default=None, help="time limit per task, sbatch --time")
     g.add_argument("--sbatch-arg", action="append", default=[], help="a further #SBATCH option (repeatable)")
-    g.add_argument("--poll", type=float, default=10.0, help="seconds between squeue polls (default 10)")
+    g.add_argument("--poll", type=number_in(0.1, 3600.0), default=10.0, help="seconds between squeue polls (default 10)")
 
 
 def run_from_args(args, sweep_file: str) -> Dict:

@@ -275,6 +275,10 @@ class Safety(unittest.TestCase):
         runs = [
             (["closed-loop", "--out", self.dir, "--hosts", "0"], 64, "--hosts: value '0': expected an integer in [1, 4]"),
             (["sweep", "--out", self.dir, "--jobs", "0"], 64, "--jobs: value '0'"),
+            (["sweep", "--out", self.dir, "--slurm", "--shards", "0"], 64,
+             "--shards: value '0': expected an integer in [1, 1000]"),
+            (["sweep", "--out", self.dir, "--slurm", "--cpus-per-task", "0"], 64, "--cpus-per-task: value '0'"),
+            (["sweep", "--out", self.dir, "--slurm", "--poll", "nan"], 64, "--poll: value 'nan'"),
             (["faults", "--out", self.dir, "--duration", "-1"], 64, "--duration: value '-1'"),
             (["bench-distributed", "--out", self.dir, "--repeats", "0"], 64, "--repeats: value '0'"),
             (["closed-loop", "--out", "/proc/x"], 1, "/proc/x"),
