@@ -33,8 +33,8 @@ struct ChainData::Impl {
     jacobian.setZero();
   }
   pinocchio::Data data;
-  // Inputs copied here so Pinocchio's precompiled (VectorXd) instantiations
-  // run; sized once.
+  // Inputs copied here (VectorXd, sized once) so that Pinocchio's
+  // precompiled instantiations run (passed as In below).
   Eigen::VectorXd q, v, a, tau;
   pinocchio::Data::Matrix6x jacobian;
 };
@@ -74,6 +74,12 @@ pinocchio::JointIndex AddJoint(pinocchio::Model& model, pinocchio::JointIndex pa
   if (z) return add(pinocchio::JointModelPZ());
   return add(pinocchio::JointModelPrismaticUnaligned(a));
 }
+
+// Pinocchio's library holds its algorithms compiled for Eigen::Ref
+// arguments (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION): passed as Refs, the
+// calls below use that code instead of instantiating every algorithm for
+// every joint type in this file.
+using In = Eigen::Ref<const Eigen::VectorXd>;
 
 void Load(ChainData::Impl& d, const JointVector& q) { d.q = q; }
 void Load(ChainData::Impl& d, const JointVector& q, const JointVector& qd) {
@@ -125,7 +131,7 @@ ChainData::~ChainData() = default;
 JointMatrix MassMatrix(const ChainModel& model, ChainData& data, const JointVector& q) {
   ChainData::Impl& d = data.impl();
   Load(d, q);
-  pinocchio::crba(model.impl().model, d.data, d.q);
+  pinocchio::crba(model.impl().model, d.data, In(d.q));
   d.data.M.triangularView<Eigen::StrictlyLower>() =
       d.data.M.transpose().triangularView<Eigen::StrictlyLower>();
   return d.data.M;
@@ -135,7 +141,7 @@ JointMatrix CoriolisMatrix(const ChainModel& model, ChainData& data, const Joint
                            const JointVector& qd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
-  return pinocchio::computeCoriolisMatrix(model.impl().model, d.data, d.q, d.v);
+  return pinocchio::computeCoriolisMatrix(model.impl().model, d.data, In(d.q), In(d.v));
 }
 
 JointVector CoriolisTimesVelocity(const ChainModel& model, ChainData& data, const JointVector& q,
@@ -143,15 +149,15 @@ JointVector CoriolisTimesVelocity(const ChainModel& model, ChainData& data, cons
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   const pinocchio::Model& m = model.impl().model;
-  d.tau = pinocchio::nonLinearEffects(m, d.data, d.q, d.v);  // C q̇ + g
-  return d.tau - pinocchio::computeGeneralizedGravity(m, d.data, d.q);
+  d.tau = pinocchio::nonLinearEffects(m, d.data, In(d.q), In(d.v));  // C q̇ + g
+  return d.tau - pinocchio::computeGeneralizedGravity(m, d.data, In(d.q));
 }
 
 JointVector CoriolisTransposeTimesVelocity(const ChainModel& model, ChainData& data,
                                            const JointVector& q, const JointVector& qd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
-  const Eigen::MatrixXd& c = pinocchio::computeCoriolisMatrix(model.impl().model, d.data, d.q, d.v);
+  const Eigen::MatrixXd& c = pinocchio::computeCoriolisMatrix(model.impl().model, d.data, In(d.q), In(d.v));
   d.tau.noalias() = c.transpose() * d.v;
   return d.tau;
 }
@@ -159,7 +165,7 @@ JointVector CoriolisTransposeTimesVelocity(const ChainModel& model, ChainData& d
 JointVector GravityTorque(const ChainModel& model, ChainData& data, const JointVector& q) {
   ChainData::Impl& d = data.impl();
   Load(d, q);
-  return pinocchio::computeGeneralizedGravity(model.impl().model, d.data, d.q);
+  return pinocchio::computeGeneralizedGravity(model.impl().model, d.data, In(d.q));
 }
 
 JointVector InverseDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
@@ -167,7 +173,7 @@ JointVector InverseDynamics(const ChainModel& model, ChainData& data, const Join
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   d.a = qdd;
-  return pinocchio::rnea(model.impl().model, d.data, d.q, d.v, d.a);
+  return pinocchio::rnea(model.impl().model, d.data, In(d.q), In(d.v), In(d.a));
 }
 
 JointVector JointFrictionTorque(const SerialChain& chain, const JointVector& qd) {
@@ -198,7 +204,7 @@ JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const Join
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   d.tau = tau + tau_ext - JointFrictionTorque(model.chain(), qd);
-  return pinocchio::aba(model.impl().model, d.data, d.q, d.v, d.tau);
+  return pinocchio::aba(model.impl().model, d.data, In(d.q), In(d.v), In(d.tau));
 }
 
 void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
@@ -225,7 +231,7 @@ Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const Joint
   const pinocchio::JointIndex id = JointId(model, link);
   ChainData::Impl& d = data.impl();
   Load(d, q);
-  pinocchio::forwardKinematics(model.impl().model, d.data, d.q);
+  pinocchio::forwardKinematics(model.impl().model, d.data, In(d.q));
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = d.data.oMi[id].rotation();
   pose.translation() = d.data.oMi[id].translation();
@@ -242,7 +248,7 @@ SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, con
   const pinocchio::JointIndex id = JointId(model, link);
   ChainData::Impl& d = data.impl();
   Load(d, q);
-  pinocchio::computeJointJacobians(model.impl().model, d.data, d.q);
+  pinocchio::computeJointJacobians(model.impl().model, d.data, In(d.q));
   d.jacobian.setZero();
   pinocchio::getJointJacobian(model.impl().model, d.data, id, pinocchio::LOCAL_WORLD_ALIGNED,
                               d.jacobian);
@@ -266,13 +272,13 @@ double KineticEnergy(const ChainModel& model, ChainData& data, const JointVector
                      const JointVector& qd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
-  return pinocchio::computeKineticEnergy(model.impl().model, d.data, d.q, d.v);
+  return pinocchio::computeKineticEnergy(model.impl().model, d.data, In(d.q), In(d.v));
 }
 
 double PotentialEnergy(const ChainModel& model, ChainData& data, const JointVector& q) {
   ChainData::Impl& d = data.impl();
   Load(d, q);
-  return pinocchio::computePotentialEnergy(model.impl().model, d.data, d.q);
+  return pinocchio::computePotentialEnergy(model.impl().model, d.data, In(d.q));
 }
 
 Eigen::VectorXd InertialParameters(const ChainModel& model) {
