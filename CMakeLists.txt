@@ -26,6 +26,19 @@ find_package(yaml-cpp REQUIRED)
 # found under the venv's cmeel.prefix (scripts/build.sh puts it on the prefix path).
 set(Boost_NO_WARN_NEW_VERSIONS ON)  # the wheel's Boost is newer than this CMake's FindBoost
 find_package(pinocchio 4 REQUIRED)
+# Eigen chooses its heap allocator when it is compiled: std::malloc where
+# that is aligned enough (glibc, 64 bit, 16-byte alignment), else a
+# hand-made one that stores the malloc'd pointer before the block. Under
+# AddressSanitizer (__SANITIZE_ADDRESS__, which gcc defines) Eigen 3.4 takes
+# the hand-made one, while Pinocchio's library (the wheel, not instrumented)
+# keeps std::malloc: a pinocchio::Data that the library builds and our code
+# destroys would be freed by the wrong allocator (ASan: heap-buffer-overflow
+# in handmade_aligned_free). A sanitized build tells Eigen that malloc is
+# aligned, as it is (ASan's malloc aligns to 16 bytes on x86-64 like glibc's;
+# model/test/chain_dynamics_test.cc checks it), so both sides use malloc and free.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+  set_property(TARGET Eigen3::Eigen APPEND PROPERTY INTERFACE_COMPILE_DEFINITIONS EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 find_package(tinyxml2 REQUIRED CONFIG)  # URDF reading in cdi::model (Debian libtinyxml2-dev)
 find_package(CLI11 REQUIRED)
 find_package(lcm 1.5 REQUIRED)

@@ -16,6 +16,16 @@
 #include <stdexcept>
 #include <string>
 
+// Pinocchio's library (the wheel) is compiled for the baseline instruction
+// set, and its objects are built there and destroyed here: the Eigen of this
+// file must lay them out as it does (16-byte static alignment) and allocate
+// as it does (std::malloc; a sanitized build needs EIGEN_MALLOC_ALREADY_ALIGNED,
+// see the top-level CMakeLists.txt).
+static_assert(EIGEN_MAX_STATIC_ALIGN_BYTES == 16,
+              "Eigen's static alignment differs from Pinocchio's library (no -march / -mavx for cdi::model)");
+static_assert(EIGEN_MALLOC_ALREADY_ALIGNED == 1,
+              "Eigen would free Pinocchio's heap blocks with its hand-made allocator, not std::free");
+
 namespace cdi {
 
 struct ChainModel::Impl {

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdint>
+#include <vector>
 
 #include "cdi/model/arm_dynamics.h"
 #include "test_arms.h"
@@ -175,6 +177,17 @@ TEST(ChainDynamicsTest, PlanarKernelAgreesWithPinocchio) {
                 kRoundTol);
       EXPECT_EQ(copy.MassMatrix(q), planar.MassMatrix(q));
     }
+  }
+}
+
+// Eigen here allocates with std::malloc, as Pinocchio's library does
+// (chain_dynamics.cc asserts it), which holds only if malloc aligns to 16
+// bytes: glibc's does, and so must a sanitizer's.
+TEST(ChainModelTest, HeapBlocksAreAlignedAsEigenAndPinocchioAssume) {
+  std::vector<Eigen::VectorXd> blocks;
+  for (int n = 1; n <= 300; ++n) {
+    blocks.emplace_back(n);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(blocks.back().data()) % 16, 0u) << n << " doubles";
   }
 }
 
