@@ -17,9 +17,9 @@ stage build "$repo/scripts/build.sh"
 cd "$repo/build"
 stage ctest "$repo/scripts/in-netns.sh" ctest --output-on-failure -j 2 --timeout 600 "$@"
 # Every parser fuzzed for a fixed number of executions under ASan + UBSan
-# (build-fuzz/; CDI_SKIP_FUZZ=1 leaves it out).
+# (build-san/, shared with the next stage; CDI_SKIP_FUZZ=1 leaves it out).
 [[ "${CDI_SKIP_FUZZ:-0}" == 1 ]] || stage fuzz "$repo/scripts/fuzz.sh"
-# The unit tests once more under ASan + UBSan (build-asan/; CDI_SKIP_ASAN=1
+# The unit tests once more under ASan + UBSan (build-san/; CDI_SKIP_ASAN=1
 # leaves it out).
 [[ "${CDI_SKIP_ASAN:-0}" == 1 ]] || stage asan "$repo/scripts/asan.sh"
 echo "test.sh: stage times: ${times[*]}"
