@@ -142,9 +142,14 @@ class ClosedLoop(unittest.TestCase):
             def seal(data):
                 return signer.sign("ARM_COMMAND", data)
 
+            fired = []
+
             def on_state(s):
-                if s.step != 300:
+                # Once: the plant re-sends a state whose command is late (under
+                # load step 300 can arrive twice).
+                if s.step != 300 or fired:
                     return
+                fired.append(True)
                 for _ in range(3):
                     pub.publish("ARM_COMMAND", seal(b"\x01\x02\x03 not an lcm message"))
                     injected["decode"] += 1
