@@ -7,6 +7,7 @@ project(cdi VERSION 0.2.0 LANGUAGES C CXX)
 option(CDI_STRICT_WARNINGS "Treat compiler warnings as errors in cdi targets" ON)
 option(CDI_BUILD_TESTS "Build the ctest suite" ON)
 option(CDI_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(CDI_FUZZ "Build the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
 set(CDI_VENV "${CMAKE_SOURCE_DIR}/.venv" CACHE PATH "Project Python venv (LCM wheel, numpy, matplotlib)")
 
 set(CMAKE_CXX_STANDARD 17)
@@ -25,6 +26,19 @@ find_package(yaml-cpp REQUIRED)
 # found under the venv's cmeel.prefix (scripts/build.sh puts it on the prefix path).
 set(Boost_NO_WARN_NEW_VERSIONS ON)  # the wheel's Boost is newer than this CMake's FindBoost
 find_package(pinocchio 4 REQUIRED)
+# Eigen chooses its heap allocator when it is compiled: std::malloc where
+# that is aligned enough (glibc, 64 bit, 16-byte alignment), else a
+# hand-made one that stores the malloc'd pointer before the block. Under
+# AddressSanitizer (__SANITIZE_ADDRESS__, which gcc defines) Eigen 3.4 takes
+# the hand-made one, while Pinocchio's library (the wheel, not instrumented)
+# keeps std::malloc: a pinocchio::Data that the library builds and our code
+# destroys would be freed by the wrong allocator (ASan: heap-buffer-overflow
+# in handmade_aligned_free). A sanitized build tells Eigen that malloc is
+# aligned, as it is (ASan's malloc aligns to 16 bytes on x86-64 like glibc's;
+# model/test/chain_dynamics_test.cc checks it), so both sides use malloc and free.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+  set_property(TARGET Eigen3::Eigen APPEND PROPERTY INTERFACE_COMPILE_DEFINITIONS EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 find_package(tinyxml2 REQUIRED CONFIG)  # URDF reading in cdi::model (Debian libtinyxml2-dev)
 find_package(CLI11 REQUIRED)
 find_package(lcm 1.5 REQUIRED)
@@ -84,14 +98,16 @@ if(CDI_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# Adds a GoogleTest executable and registers its tests with ctest.
+# Adds a GoogleTest executable and registers its tests with ctest (nothing
+# with CDI_BUILD_TESTS=OFF); INCLUDES: private include folders (test helpers).
 function(cdi_add_test name)
   if(NOT CDI_BUILD_TESTS)
     return()
   endif()
-  cmake_parse_arguments(A "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS;LABELS;INCLUDES" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main cdi_warnings)
+  target_include_directories(${name} PRIVATE ${A_INCLUDES})
   target_compile_definitions(${name} PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;${A_LABELS}")
 endfunction()
@@ -113,6 +129,9 @@ if(CDI_BUILD_TESTS)
 endif()
 if(CDI_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(CDI_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()
 
 # The CMake package: find_package(cdi CONFIG) gives cdi::common, cdi::model,

@@ -56,7 +56,7 @@ nav:
       - Choices: reference/choices.md
       - Known problems: reference/known-problems.md
       - C++ API (Doxygen): reference/api.md
-      # reference/safety.md joins here
+      - Data safety: reference/safety.md
   - Results:
       - Paper benchmark: results/paper.md
       - Detection sweep: results/sweep.md

@@ -24,12 +24,13 @@ target_link_libraries(cdi-import PRIVATE cdi::messages CLI11::CLI11 cdi_warnings
 target_include_directories(cdi-import PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_executable(cdi-faults cdi-faults/main.cc)
-target_link_libraries(cdi-faults PRIVATE cdi::faults CLI11::CLI11 cdi_warnings)
+target_link_libraries(cdi-faults PRIVATE cdi::faults cdi::common CLI11::CLI11 cdi_warnings)
 target_include_directories(cdi-faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_executable(cdi-sweep cdi-sweep/main.cc)
 target_link_libraries(cdi-sweep PRIVATE cdi::sweep CLI11::CLI11 cdi_warnings)
 target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_include_directories(cdi-sweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 # --version on every app: the project() version. Installed apps keep finding
 # liblcm and Pinocchio where they were linked from (the wheels in the venv):

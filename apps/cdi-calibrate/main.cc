@@ -14,6 +14,8 @@
 ///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
@@ -21,16 +23,21 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "app_main.h"
+#include "identity.h"
+#include "cdi/common/atomic_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_check.h"
 #include "cdi/messages/translate.h"
+#include "cdi/observer/threshold_identity.h"
 #include "cdi/sim/calibration.h"
 
 namespace {
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
-std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, int joints,
-                                             const std::optional<cdi::KeyRing>& keys) {
+std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
+                                              const cdi::Arm& arm, const std::optional<cdi::KeyRing>& keys) {
+  const int joints = arm.num_joints();
   const cdi::LogCheck check = cdi::CheckLogFile(path, true, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");
@@ -39,10 +46,24 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
   cdi::arm_state_t msg{};
   std::int64_t last = -1;
   const std::string channel = cdi::channels::Name(prefix, cdi::channels::kArmState);
+  const std::string truth_channel = cdi::channels::Name(prefix, cdi::channels::kGroundTruth);
+  cdi::ground_truth_t truth{};
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    if (e->channel == truth_channel &&
+        cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &truth) == cdi::Rejection::kNone &&
+        truth.in_contact) {
+      // The band would be fitted on a collision's residual.
+      throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + truth_channel +
+                               ": ground truth reports contact at t = " + std::to_string(truth.sim_time) +
+                               " s: expected a collision-free recording (cut it before the contact)");
+    }
     if (e->channel != channel) continue;
     cdi::MeasuredState x;
     cdi::Rejection r = cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    if (r == cdi::Rejection::kNone) {
+      const std::string mismatch = cdi::ArmIdentityMismatch(msg, arm.flexible(), joints, arm.name());
+      if (!mismatch.empty()) throw std::runtime_error(path + ": " + mismatch);
+    }
     if (r == cdi::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
     if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
     if (r != cdi::Rejection::kNone) {
@@ -53,7 +74,10 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     last = x.step;
     out.push_back(x);
   }
-  if (out.size() < 2) throw std::runtime_error(path + ": " + std::to_string(out.size()) + " ARM_STATE events: expected a recording");
+  if (out.size() < 2) {
+    throw std::runtime_error(path + ": " + std::to_string(out.size()) + " ARM_STATE events on '" + channel +
+                             "': expected a recording (check --prefix)");
+  }
   return out;
 }
 
@@ -66,6 +90,7 @@ int main(int argc, char** argv) {
   std::string mode = "widened";
   CalibrationSpec spec;
   CLI::App app{"cdi-calibrate: dynamic threshold from collision-free runs"};
+  app.footer(ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-calibrate ") + CDI_VERSION);
   app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", observer, "observer YAML")->check(CLI::ExistingFile);
@@ -73,13 +98,20 @@ int main(int argc, char** argv) {
   app.add_option("--controller", controller, "controller YAML")->check(CLI::ExistingFile);
   app.add_option("--out", out, "threshold file to write")->required();
   app.add_option("--mode", mode, "band: widened | shifted")->check(CLI::IsMember({"widened", "shifted"}));
-  app.add_option("--speeds", spec.speeds, "joint speeds of the runs [rad/s]");
+  app.add_option("--speeds", spec.speeds, "joint speeds of the runs [rad/s]")->check(Within(1e-2, 50.0));
   app.add_option("--seeds", spec.seeds, "sensor noise seeds");
   app.add_option("--duration", spec.duration, "per run [s]")->check(CLI::Range(1.0, 1e4));
   app.add_option("--settle", spec.settle, "start-up skipped [s]")->check(CLI::Range(0.0, 100.0));
   app.add_option("--margin", spec.margin, "relative margin on K5")->check(CLI::Range(0.0, 10.0));
   app.add_option("--margin-abs", spec.margin_abs, "absolute margin on K5 [N·m]")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--table-speed", spec.table_speed, "> 0: r0 table along the run at this speed [rad/s]");
+  app.add_option("--table-speed", spec.table_speed, "> 0: r0 table along the run at this speed [rad/s] (one of --speeds)")
+      ->check(Within(0.0, 50.0) & CLI::Validator(
+                                      [](std::string& v) {
+                                        const double x = std::strtod(v.c_str(), nullptr);
+                                        return x == 0.0 || x >= 1e-2 ? std::string()
+                                                                     : "value '" + v + "': expected 0 or a speed in [0.01, 50]";
+                                      },
+                                      ""));
   std::vector<std::string> recordings;
   std::string prefix;
   double rate = 1000.0;
@@ -103,10 +135,19 @@ int main(int argc, char** argv) {
   std::string key_file;
   app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
       ->check(CLI::ExistingFile);
-  CLI11_PARSE(app, argc, argv);
+  CDI_PARSE(app, argc, argv);
   spec.identify_model = !no_identify;
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {
+    if (recordings.empty() && spec.table_speed > 0.0 &&
+        std::none_of(spec.speeds.begin(), spec.speeds.end(), [&](double v) { return std::abs(v - spec.table_speed) <= 1e-12; })) {
+      std::ostringstream sp;
+      for (double v : spec.speeds) sp << " " << v;
+      throw std::invalid_argument("--table-speed " + std::to_string(spec.table_speed) + ": no run at that speed (--speeds" +
+                                  sp.str() + "): expected one of the --speeds");
+    }
+    for (const std::string& in : recordings) RefuseSameFile(out, in);
+    for (const std::string& in : {arm_path, observer, sensor, controller}) RefuseSameFile(out, in);
     ClosedLoopSetup s;
     s.arm = LoadArm(arm_path);
     if (!s.arm.is_planar() && recordings.empty()) {
@@ -118,6 +159,13 @@ int main(int argc, char** argv) {
     }
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
       s.sensor = LoadSensorProfile(sensor);
+      if (s.sensor.encoder_counts_per_rev > 0 && s.sensor.encoder_counts_per_rev < 1024) {
+        throw std::invalid_argument(sensor + ": key 'encoder_counts_per_rev': value '" +
+                                    std::to_string(s.sensor.encoder_counts_per_rev) + "' (a step of " +
+                                    std::to_string(2.0 * M_PI / s.sensor.encoder_counts_per_rev) +
+                                    " rad): expected 0 (no quantization) or at least 1024 counts per revolution "
+                                    "to calibrate a threshold");
+      }
       s.tracking = LoadTrackingGains(controller, s.arm);
     }
     s.observers = {LoadObserverConfig(observer, s.arm.num_joints())};
@@ -128,8 +176,15 @@ int main(int argc, char** argv) {
       std::vector<std::vector<MeasuredState>> recs;
       const std::optional<KeyRing> keys =
           key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
-      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm.num_joints(), keys));
+      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys));
       th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
+    }
+    if (recordings.empty()) {
+      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, s.sensor.name, SensorParameterText(s.sensor));
+    } else {
+      std::string names;
+      for (const std::string& p : recordings) names += p + "\n";
+      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, "recording", names);
     }
     std::ostringstream c;
     c << "arm " << arm_path << ", observer " << observer << ", sensor " << sensor;
@@ -142,13 +197,13 @@ int main(int argc, char** argv) {
     c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin
       << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed
       << (spec.identify_model && recordings.empty() ? ", model identified from the runs" : ", the observer's own model");
-    SaveThreshold(th, out, c.str());
+    SaveThreshold(th, out, c.str(), "cdi-calibrate");
     std::printf("cdi-calibrate: wrote %s (mode %s, K5 =", out.c_str(), BandModeName(th.mode));
     for (Eigen::Index i = 0; i < th.k5.size(); ++i) std::printf(" %.4g", th.k5[i]);
     std::printf(" N·m)\n");
-    return 0;
+    return ToInt(ExitCode::kOk);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cdi-calibrate: %s\n", e.what());
-    return 1;
+    return ToInt(ExitCode::kError);
   }
 }

@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -18,7 +20,57 @@
 #include <stdexcept>
 #include <string>
 
+#include "cdi/common/exit_codes.h"
+
+/// CLI11_PARSE with cdi's exit codes: --help and --version exit 0, a
+/// command line that cannot be parsed or fails an option's check exits
+/// ExitCode::kUsage after CLI11's message.
+#define CDI_PARSE(app, argc, argv)                                                   \
+  do {                                                                               \
+    try {                                                                            \
+      (app).parse((argc), (argv));                                                   \
+    } catch (const CLI::ParseError& cdi_parse_error) {                               \
+      const int cdi_parse_rc = (app).exit(cdi_parse_error);                          \
+      return cdi_parse_rc == 0 ? 0 : ::cdi::ToInt(::cdi::ExitCode::kUsage);          \
+    }                                                                                \
+  } while (false)
+
 namespace cdi {
+
+/// A CLI11 check in the style of the YAML validation (cdi/common/config.h):
+/// "--duration: value 'inf': expected a finite number in [0, 100000]".
+/// Every element of a list option is checked.
+inline CLI::Validator Within(double min, double max) {
+  auto text = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "%g", v);
+    return std::string(b);
+  };
+  const std::string range = "[" + text(min) + ", " + text(max) + "]";
+  return CLI::Validator(
+      [min, max, range](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || *end != '\0' || !std::isfinite(v) || v < min || v > max) {
+          return "value '" + s + "': expected a finite number in " + range;
+        }
+        return std::string();
+      },
+      "in " + range);
+}
+
+/// Parses a whole decimal integer in [min, max]; throws std::invalid_argument
+/// "WHAT: value 'S': expected an integer in [min, max]".
+inline long ParseInteger(const std::string& what, const std::string& s, long min, long max) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || errno != 0 || v < min || v > max) {
+    throw std::invalid_argument(what + ": value '" + s + "': expected an integer in [" + std::to_string(min) + ", " +
+                                std::to_string(max) + "]");
+  }
+  return v;
+}
 
 /// --lcm-url, --prefix, --traffic and --faults.
 inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix, std::string* faults,
@@ -91,14 +143,15 @@ inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
   }
 }
 
-/// Runs body() and turns an exception into "<name>: <what>" and exit code 1.
+/// Runs body() and turns an exception into "<name>: <what>" and exit code 1
+/// (ExitCode::kError).
 template <typename Body>
 int RunMain(const char* name, Body&& body) {
   try {
     return body();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
-    return 1;
+    return ToInt(ExitCode::kError);
   }
 }
 

@@ -3,8 +3,10 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
+#include "cdi/common/atomic_file.h"
 #include "cdi/common/config.h"
 
 namespace cdi {
@@ -73,11 +75,9 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   return c;
 }
 
-void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("cannot write observer file " + path);
+std::string ObserverConfigText(const ObserverConfig& c) {
+  std::ostringstream f;
   f << std::setprecision(17);
-  f << "# " << comment << "\n";
   auto list = [&](const char* key, const JointVector& v, const char* unit) {
     f << key << ": [";
     for (Eigen::Index i = 0; i < v.size(); ++i) f << (i ? ", " : "") << v[i];
@@ -112,7 +112,11 @@ void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const 
   f << "friction_compensation: " << (c.friction_compensation ? "true" : "false") << "\n";
   f << "model_mass_scale: " << c.model_mass_scale << "\n";
   f << "model_friction_scale: " << c.model_friction_scale << "\n";
-  if (!f) throw std::runtime_error("failed writing observer file " + path);
+  return f.str();
+}
+
+void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment) {
+  WriteFileAtomically(path, "# " + comment + "\n" + ObserverConfigText(c));
 }
 
 }  // namespace cdi

@@ -29,7 +29,7 @@ import subprocess
 import sys
 import time
 
-from . import faults, launcher, logs, paths
+from . import atomic, faults, launcher, logs, paths
 
 RIGID = "config/arms/rigid_2link.yaml"
 CASE_A = "config/scenarios/paper_case_a.yaml"
@@ -199,7 +199,7 @@ def main(out, repeats=3, parts=("traffic", "loop", "realtime")):
         _print_realtime(res, realtime(out, repeats), safe_state(out, repeats))
     if "auth" in parts:
         _print_auth(res, *auth_cost(out, repeats))
-    with open(os.path.join(out, "bench_distributed.json"), "w") as f:
+    with atomic.open_atomic(os.path.join(out, "bench_distributed.json")) as f:
         json.dump(res, f, indent=1, default=str)
     print(f"\nwrote {out}/bench_distributed.json")
     return res

@@ -98,8 +98,16 @@ class LcmNode {
     } else {
       size -= kTrailerBytes;
     }
-    PublishingBus(channel).publish(channel, data, static_cast<unsigned int>(size));
+    if (PublishingBus(channel).publish(channel, data, static_cast<unsigned int>(size)) == 0) {
+      ++published_;
+    } else {
+      ++publish_failures_;
+    }
   }
+  /// Messages LCM accepted to send (to a file:// URL: events it wrote).
+  std::int64_t published() const { return published_; }
+  /// Messages LCM refused (publish() returned an error).
+  std::int64_t publish_failures() const { return publish_failures_; }
 
   /// The receiving side's checks and their counts.
   const Verifier& verifier() const { return verifier_; }
@@ -194,6 +202,7 @@ class LcmNode {
   std::vector<Held> held_;
   std::vector<std::uint8_t> scratch_;
   std::string prefix_stripped_;
+  std::int64_t published_ = 0, publish_failures_ = 0;
 };
 
 }  // namespace cdi

@@ -6,11 +6,18 @@
 /// is never written to the output.
 
 #include <cstdint>
+#include <exception>
+#include <string>
 #include <vector>
 
 #include "cdi/arm_command_t.hpp"
 #include "cdi/arm_state_t.hpp"
+#include "cdi/collision_event_t.hpp"
 #include "cdi/ground_truth_t.hpp"
+#include "cdi/health_t.hpp"
+#include "cdi/observer_status_t.hpp"
+#include "cdi/operator_command_t.hpp"
+#include "cdi/reaction_status_t.hpp"
 #include "cdi/messages/wire.h"
 #include "cdi/model/measured_state.h"
 #include "cdi/plant/scenario.h"
@@ -34,13 +41,42 @@ struct RejectCounts {
   std::int64_t total() const { return decode + size + nonfinite + sequence + checksum; }
 };
 
+/// Checks the array counts an encoding of a message declares
+/// (`data[0, size)`, fingerprint first, as LCM encodes it) before LCM's
+/// generated decoder sizes its vectors by them (it allocates a count's
+/// elements before it reads them, so a count of 10⁹ in a 100-byte datagram
+/// would take gigabytes).
+/// @returns kDecode if a count is negative or its arrays need more bytes
+///   than the encoding holds (or the encoding ends before the count), kSize
+///   if a joint count exceeds kMaxJoints, else kNone. One overload per
+///   message type; a type without variable-length arrays has none to check.
+Rejection CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::arm_state_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::collision_event_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::ground_truth_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::observer_status_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::reaction_status_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::health_t&, const std::uint8_t* data, std::uint32_t size);
+Rejection CheckArrayCounts(const cdi::operator_command_t&, const std::uint8_t* data, std::uint32_t size);
+
 /// Decodes `data[0, size)` into `msg`: kDecode unless it is exactly one T.
 /// LcmNode hands its handlers the encoding alone (the trailer checked and
-/// left out).
+/// left out). Its array counts are checked first (CheckArrayCounts: a count
+/// the datagram cannot hold is kDecode, a joint count above kMaxJoints
+/// kSize), so decoding takes memory in proportion to the datagram. LCM's
+/// generated decoders throw on some malformed input (a string length of 0
+/// makes std::string::assign throw std::length_error): that is kDecode too,
+/// never an exception out of a handler.
 template <typename T>
 Rejection Decode(const void* data, std::uint32_t size, T* msg) {
+  const Rejection counts = CheckArrayCounts(*msg, static_cast<const std::uint8_t*>(data), size);
+  if (counts != Rejection::kNone) return counts;
   const int n = static_cast<int>(size);
-  return msg->decode(data, 0, n) != n ? Rejection::kDecode : Rejection::kNone;
+  try {
+    return msg->decode(data, 0, n) != n ? Rejection::kDecode : Rejection::kNone;
+  } catch (const std::exception&) {
+    return Rejection::kDecode;
+  }
 }
 
 /// Decodes a recorded datagram (an LCM encoding and its trailer, as in a
@@ -69,6 +105,13 @@ Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t la
 /// another one. `scratch` receives it and is never to be applied.
 Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
                            MeasuredState* scratch);
+
+/// The identity a recorded state carries (its arm's kind and joint count)
+/// against the arm a replay or a calibration is configured for.
+/// @returns "" if they match, else what was expected and what was found, e.g.
+///   "ARM_STATE step 0 is from a flexible arm with 2 joints: expected the rigid arm 'rigid_2link' with 2 joints"
+std::string ArmIdentityMismatch(const cdi::arm_state_t& msg, bool flexible, int num_joints,
+                                const std::string& arm_name);
 
 /// Fills an arm_state_t (reusing its vectors' capacity).
 void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
