@@ -361,10 +361,13 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
 
 // Identifies each observer's model (once per distinct prior model: detectors
 // that share a model share its fit), fits the thresholds with the identified
-// models, and stores the model in each threshold.
-std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
-                                      const std::vector<Recording>& recordings, double period,
-                                      const CalibrationSpec& spec) {
+// models for each target rate of `rates` (none: spec's own), and stores the
+// model in each threshold. out[t][i]: rate t, observer i.
+std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const ArmModel& arm,
+                                                          const std::vector<ObserverConfig>& observers,
+                                                          const std::vector<Recording>& recordings, double period,
+                                                          const CalibrationSpec& spec,
+                                                          const std::vector<double>& rates) {
   const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
   // Without the commanded motion there is no unbiased regressor (the
   // measured one correlates with r through the closed loop): the detectors
@@ -384,10 +387,23 @@ std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<Obs
     }
     identified.push_back(prior.Identified(hit->second));
   }
-  std::vector<Threshold> out =
-      FitAll(identified, arm.num_joints(), DetectorRuns(arm, identified, recordings, period, spec), spec);
-  for (std::size_t i = 0; i < out.size(); ++i) out[i].model_parameters = identified[i].identified_parameters;
+  const std::vector<std::vector<Run>> runs = DetectorRuns(arm, identified, recordings, period, spec);
+  std::vector<std::vector<Threshold>> out;
+  for (std::size_t t = 0; t < std::max<std::size_t>(rates.size(), 1); ++t) {
+    CalibrationSpec at = spec;
+    if (!rates.empty()) at.target_rate_per_hour = rates[t];
+    out.push_back(FitAll(identified, arm.num_joints(), runs, at));
+    for (std::size_t i = 0; i < out.back().size(); ++i) {
+      out.back()[i].model_parameters = identified[i].identified_parameters;
+    }
+  }
   return out;
+}
+
+std::vector<Threshold> IdentifyAndFit(const ArmModel& arm, const std::vector<ObserverConfig>& observers,
+                                      const std::vector<Recording>& recordings, double period,
+                                      const CalibrationSpec& spec) {
+  return IdentifyAndFitAtRates(arm, observers, recordings, period, spec, {})[0];
 }
 }  // namespace
 
@@ -398,6 +414,18 @@ Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const Calibr
 
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
   return IdentifyAndFit(base.arm, base.observers, SimulateCalibration(base, spec), base.plant.control_period, spec);
+}
+
+std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& base, const CalibrationSpec& spec,
+                                                        const std::vector<double>& rates) {
+  if (rates.empty()) throw std::invalid_argument("CalibrateAllAtRates: expected at least one target rate");
+  for (double r : rates) {
+    if (!(r > 0.0)) {
+      throw std::invalid_argument("CalibrateAllAtRates: target rate " + std::to_string(r) + " per hour: expected > 0");
+    }
+  }
+  return IdentifyAndFitAtRates(base.arm, base.observers, SimulateCalibration(base, spec), base.plant.control_period,
+                               spec, rates);
 }
 
 std::vector<Threshold> CalibrateFromRecordings(const ArmModel& arm, const std::vector<ObserverConfig>& observers,

@@ -9,6 +9,7 @@
 
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/model/arm_parameters.h"
+#include "cdi/plant/sensor_model.h"
 #include "cdi/sim/calibration.h"
 #include "test_arms.h"
 
@@ -133,6 +134,57 @@ TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
                   arm.links[1].viscous_friction, arm.links[1].coulomb_friction);
     }
   }
+}
+
+TEST(CalibrateAllAtRates, EqualsOneCalibrationPerTargetRate) {
+  // One set of runs scored at 1, 10 and 100 per hour must give, for every
+  // detector (band detectors and the GLR), exactly what a calibration for
+  // that rate alone gives: the same runs, identification and margin band,
+  // bit for bit. And the rates must matter: a higher target is a narrower
+  // band (the Gumbel level falls as p rises) and a lower GLR limit.
+  // Realistic sensors (noise, so every level differs), +3 % mass, short runs.
+  ClosedLoopSetup s;
+  s.arm = test::RigidArm();
+  s.tracking = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), 2);
+  s.sensor = LoadSensorProfile(test::SourcePath("config/sensors/realistic.yaml"));
+  for (const char* name : {"second_order", "momentum_glr", "kalman"}) {
+    ObserverConfig o =
+        LoadObserverConfig(test::SourcePath(std::string("config/observers/") + name + ".yaml"), 2);
+    o.model_mass_scale = 1.03;
+    s.observers.push_back(o);
+  }
+  CalibrationSpec spec;
+  spec.speeds = {1.0, 2.0};
+  spec.seeds = {101};
+  spec.duration = 4.0;
+  const std::vector<double> rates{1.0, 10.0, 100.0};
+  const std::vector<std::vector<Threshold>> all = CalibrateAllAtRates(s, spec, rates);
+  ASSERT_EQ(all.size(), rates.size());
+  for (std::size_t t = 0; t < rates.size(); ++t) {
+    CalibrationSpec one = spec;
+    one.target_rate_per_hour = rates[t];
+    const std::vector<Threshold> alone = CalibrateAll(s, one);
+    ASSERT_EQ(all[t].size(), alone.size());
+    for (std::size_t i = 0; i < alone.size(); ++i) {
+      const std::string what = s.observers[i].name + " at " + std::to_string(rates[t]) + "/h";
+      EXPECT_EQ(all[t][i].r0, alone[i].r0) << what;
+      EXPECT_EQ(all[t][i].k4, alone[i].k4) << what;
+      EXPECT_EQ(all[t][i].k5, alone[i].k5) << what;
+      EXPECT_EQ(all[t][i].joint_limit, alone[i].joint_limit) << what;
+      EXPECT_EQ(all[t][i].active_after, alone[i].active_after) << what;
+      EXPECT_EQ(all[t][i].model_parameters, alone[i].model_parameters) << what;
+    }
+  }
+  for (std::size_t t = 1; t < rates.size(); ++t) {
+    EXPECT_LT(all[t][0].k5.maxCoeff(), all[t - 1][0].k5.maxCoeff())
+        << "second_order at " << rates[t] << "/h";
+    EXPECT_LT(all[t][2].k5.maxCoeff(), all[t - 1][2].k5.maxCoeff())
+        << "kalman at " << rates[t] << "/h";
+    EXPECT_LT(all[t][1].joint_limit, all[t - 1][1].joint_limit)
+        << "momentum_glr at " << rates[t] << "/h";
+  }
+  EXPECT_THROW(CalibrateAllAtRates(s, spec, {}), std::invalid_argument);
+  EXPECT_THROW(CalibrateAllAtRates(s, spec, {10.0, 0.0}), std::invalid_argument);
 }
 
 }  // namespace

@@ -106,6 +106,21 @@ Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const Calib
 /// not act on the loop, so element i equals Calibrate(setup, i, spec)).
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
+/// Calibrates every observer of `setup` for each false-alarm rate of
+/// `rates_per_hour` [1/h] from one set of calibration runs, one
+/// identification and one pass of the detectors: element [t][i] equals
+/// CalibrateAll(setup, spec′)[i] with spec′.target_rate_per_hour =
+/// rates_per_hour[t] (the rates only set the extreme-value level; the runs,
+/// the identified model and the margin-rule band they scale are the same).
+/// @param setup the arm, sensor, plant and detectors (its scenario, seed and
+///        duration are replaced by the calibration runs)
+/// @param spec the calibration; its own target_rate_per_hour is not used
+/// @param rates_per_hour target rates, each > 0 [1/h]
+/// @returns thresholds[t][i] for rate t and observer i
+/// @throws std::invalid_argument for an empty list or a rate ≤ 0
+std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& setup, const CalibrationSpec& spec,
+                                                        const std::vector<double>& rates_per_hour);
+
 /// Calibrates every observer from recorded collision-free samples (a lab's
 /// own recordings, e.g. imported with cdi-import): each recording is run
 /// through the observers as cdi-observer would, with their configured model
