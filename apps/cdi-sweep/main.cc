@@ -220,13 +220,20 @@ int main(int argc, char** argv) {
       for (std::size_t a = 0; a < spec.arms.size(); ++a)
         for (std::size_t e = 0; e < spec.model_errors.size(); ++e)
           for (std::size_t s = 0; s < spec.sensors.size(); ++s)
-            for (std::size_t d = 0; d < spec.detectors.size(); ++d) {
-              Threshold stamped = r.thresholds[a][e][s][d];
-              stamped.identity = MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(e))[d], spec.arms[a].arm,
-                                                       spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
-              SaveThreshold(stamped, out + "/thresholds/" + ThresholdName(spec, a, e, s, d),
-                            "sweep " + spec.name + " calibration");
-            }
+            for (std::size_t d = 0; d < spec.detectors.size(); ++d)
+              for (std::size_t t = 0; t < r.target_thresholds.size(); ++t) {
+                // The first target under the plain name; the axis's other rates with theirs.
+                Threshold stamped = r.target_thresholds[t][a][e][s][d];
+                stamped.identity = MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(e))[d], spec.arms[a].arm,
+                                                         spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
+                std::string name = ThresholdName(spec, a, e, s, d);
+                if (t > 0) {
+                  std::ostringstream rate;
+                  rate << spec.target_rates_per_hour[t];
+                  name = name.substr(0, name.size() - 5) + "_target_" + rate.str() + "_per_h.yaml";
+                }
+                SaveThreshold(stamped, out + "/thresholds/" + name, "sweep " + spec.name + " calibration");
+              }
     }
     std::ostringstream info;
     info << "sweep " << spec.name << " (" << sweep_path << ")\nshard " << opt.shard_index << "/" << opt.shard_count

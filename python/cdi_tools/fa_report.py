@@ -13,7 +13,14 @@ Beside scale 1, each detector's 1/h operating point from the campaign
 is <= 1/h. That point is chosen on the same hours it is measured on, so its
 rate is biased low; scale 1 is not.
 
+A sweep with a target-rate axis (calibration.target_rates_per_hour: one
+set of runs scored with thresholds calibrated for each rate) is one
+campaign per rate: `--campaign DIR` takes them all, `--campaign R:DIR` the
+one for R. With more than one campaign a last table puts measured / target
+at every rate side by side.
+
     python -m cdi_tools.fa_report --campaign 1:DIR [--campaign 10:DIR ...] [--out FILE.md]
+    python -m cdi_tools.fa_report --campaign DIR [--out FILE.md]
 """
 import argparse
 import json
@@ -77,8 +84,15 @@ def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict
     @returns rows in the summary's order
     @throws ValueError when the summary has no false-alarm hours at that scale
     """
+    if "false_alarms_by_target" in summary:
+        if target not in summary["targets_per_hour"]:
+            raise ValueError(f"no rows calibrated for {target:g} per hour (the sweep's targets: "
+                             f"{', '.join(format(t, 'g') for t in summary['targets_per_hour'])} per hour)")
+        counts = [f for f in summary["false_alarms_by_target"] if f["target_per_h"] == target]
+    else:
+        counts = summary["false_alarms"]
     rows = []
-    for f in summary["false_alarms"]:
+    for f in counts:
         if f["scale"] != scale:
             continue
         k, hours = int(f["count"]), float(f["hours"])
@@ -92,8 +106,29 @@ def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict
                      "within_factor_2": rlo >= 0.5 and rhi <= 2.0, "consistent": rlo <= 1.0 <= rhi})
     if not rows:
         raise ValueError(f"no false-alarm rows at threshold scale {scale:g} (scales: "
-                         f"{sorted({f['scale'] for f in summary['false_alarms']})})")
+                         f"{sorted({f['scale'] for f in counts})})")
     return rows
+
+
+def campaigns_of(summary: Dict, path: str, rate: Optional[float]) -> List[Tuple[float, str, Dict]]:
+    """The campaigns one merged sweep holds: `rate` (None: every rate of its target axis).
+
+    @param summary the sweep's summary.json
+    @param path its folder (for the tables' headings)
+    @param rate the target rate [1/h] its thresholds were calibrated for, or None
+    @returns (target, path, summary) per campaign
+    @throws ValueError for None on a sweep without a target axis, or a rate the axis does not hold
+    """
+    targets = summary.get("targets_per_hour")
+    if rate is None:
+        if not targets:
+            raise ValueError(f"{path}: the sweep has no target axis (calibration.target_rates_per_hour): "
+                             "expected RATE:DIR, the rate its thresholds were calibrated for")
+        return [(float(t), path, summary) for t in targets]
+    if targets and rate not in targets:
+        raise ValueError(f"{path}: no rows calibrated for {rate:g} per hour (the sweep's targets: "
+                         f"{', '.join(format(t, 'g') for t in targets)} per hour)")
+    return [(rate, path, summary)]
 
 
 def operating_points(summary: Dict) -> Dict[Tuple[str, str, str], Dict]:
@@ -118,7 +153,7 @@ def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
                      f"{r['rate_per_h']:.3g} | {r['lower95_per_h']:.3g}–{r['upper95_per_h']:.3g} | {r['ratio']:.3g} | "
                      f"{r['ratio_lower95']:.3g}–{r['ratio_upper95']:.3g} | {'yes' if r['within_factor_2'] else 'no'} |")
         L.append("")
-        if target == 1.0:
+        if target == 1.0 and summary.get("targets_per_hour", [1.0])[0] == 1.0:
             L.append("Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
                      "hours; chosen on the same hours, so biased low):\n")
             L.append("| arm | sensor | detector | scale | false alarms | hours | rate [1/h] | 95 % interval [1/h] |")
@@ -131,32 +166,57 @@ def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
                 L.append(f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
                          f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |")
             L.append("")
+    if len(campaigns) > 1:
+        L.append("### Measured / target at every calibrated rate (scale 1, 95 % interval)\n")
+        heads = [f"{t:g}/h" for t, _, _ in campaigns]
+        L.append("| arm | sensor | detector | " + " | ".join(heads) + " |")
+        L.append("|---|---|---|" + "---|" * len(heads))
+        cells: Dict[Tuple[str, str, str], List[str]] = {}
+        for i, (target, _, summary) in enumerate(campaigns):
+            for r in accuracy_rows(summary, target):
+                row = cells.setdefault((r["arm"], r["sensor"], r["detector"]), [""] * len(campaigns))
+                row[i] = (f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f}), "
+                          f"{r['count']} in {r['hours']:.3g} h")
+        for (arm, sensor, det), row in cells.items():
+            L.append(f"| {arm} | {sensor} | {det} | " + " | ".join(c or "–" for c in row) + " |")
+        L.append("")
     return "\n".join(L) + "\n"
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cdi_tools.fa_report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--campaign", action="append", required=True, metavar="RATE:DIR",
-                    help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder")
+    ap.add_argument("--campaign", action="append", required=True, metavar="[RATE:]DIR",
+                    help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
+                         "DIR alone: every rate of its target axis")
     ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
     args = ap.parse_args(argv)
     campaigns = []
     for c in args.campaign:
         rate, sep, path = c.partition(":")
-        try:
-            target = float(rate)
-        except ValueError:
-            target = -1.0
-        if not sep or not target > 0.0:
-            print(f"fa_report: --campaign {c!r}: expected RATE:DIR with a rate > 0 per hour", file=sys.stderr)
-            return 1
+        target: Optional[float] = None
+        if sep:
+            try:
+                target = float(rate)
+            except ValueError:
+                target = None
+            if target is None or not target > 0.0:
+                print(f"fa_report: --campaign {c!r}: expected RATE:DIR with a rate > 0 per hour, or DIR",
+                      file=sys.stderr)
+                return 1
+        else:
+            path = c
         try:
             with open(os.path.join(path, "summary.json")) as f:
-                campaigns.append((target, path, json.load(f)))
+                summary = json.load(f)
         except (OSError, ValueError) as e:
             print(f"fa_report: {path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)",
                   file=sys.stderr)
+            return 1
+        try:
+            campaigns.extend(campaigns_of(summary, path, target))
+        except ValueError as e:
+            print(f"fa_report: --campaign {c!r}: {e}", file=sys.stderr)
             return 1
     try:
         text = markdown(campaigns)

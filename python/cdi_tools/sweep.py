@@ -192,6 +192,26 @@ def summarize(header, raw):
         d["bounds"] = [_num(r[col[h]]) for h in bound_cols]
         d["simulated_s"] = float(r[col["simulated_s"]])
         rows.append(d)
+    # A target-rate axis (calibration.target_rates_per_hour, column target_per_h):
+    # false alarms per arm x sensor x detector x target x scale; everything
+    # else from the first target's rows, as a sweep calibrated for it alone.
+    by_target = None
+    if "target_per_h" in col:
+        for d, r in zip(rows, raw):
+            d["target_per_h"] = float(r[col["target_per_h"]])
+        targets = list(dict.fromkeys(d["target_per_h"] for d in rows))
+        fa_t = {}
+        for d in rows:
+            c = fa_t.setdefault((d["arm"], d["sensor"], d["detector"], d["target_per_h"], d["scale"]), [0, 0.0])
+            c[0] += d["false_alarms"]
+            c[1] += d["exposure_s"] or 0.0
+        by_target = []
+        for (arm, sensor, det, target, scale), (count, secs) in fa_t.items():
+            hours = secs / 3600.0
+            by_target.append({"arm": arm, "sensor": sensor, "detector": det, "target_per_h": target, "scale": scale,
+                              "count": count, "hours": hours, "rate_per_h": count / hours if hours else None,
+                              "upper95_per_h": poisson_upper95(count) / hours if hours else None})
+        rows = [d for d in rows if d["target_per_h"] == targets[0]]
     detectors = list(dict.fromkeys(d["detector"] for d in rows))
     scales = sorted({d["scale"] for d in rows})
     groups = list(dict.fromkeys((d["arm"], d["sensor"]) for d in rows))
@@ -348,7 +368,7 @@ def summarize(header, raw):
                                        "fa_per_h": count / hours if hours else None,
                                        "fa_upper95_per_h": poisson_upper95(count) / hours if hours else None, **st})
 
-    return {"rates_per_hour": rates, "detectors": detectors, "scales": scales, "generalization": generalization,
+    summary = {"rates_per_hour": rates, "detectors": detectors, "scales": scales, "generalization": generalization,
             "collision_cases": len({d["item"] for d in hits}),
             "free_runs": len({d["item"] for d in rows if d["kind"] == "free"}),
             "collision_rows": len(hits), "simulated_hours_in_rows": sum(
@@ -357,6 +377,10 @@ def summarize(header, raw):
             "per_detector": per_detector,
             "limit_check": {"checked": checked, "violations": violations, "max_rate_per_h": MAX_CHECKED_RATE,
                             "not_checked_high_rate": high_rate, "below_approximation": below_approximation}}
+    if by_target is not None:
+        summary["targets_per_hour"] = targets
+        summary["false_alarms_by_target"] = by_target
+    return summary
 
 
 def merge(out_dir):
@@ -396,6 +420,9 @@ def plot(out_dir, summary, header, raw):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     col = {h: i for i, h in enumerate(header)}
+    if "targets_per_hour" in summary:  # a target-rate axis: the plots are the first target's, as the summary
+        first = summary["targets_per_hour"][0]
+        raw = [r for r in raw if float(r[col["target_per_h"]]) == first]
     ref = [h for h in header if h.startswith("limit_s@")]
     ref_col = min(ref, key=lambda h: abs(math.log(float(re.match(r"limit_s@(.*)/h", h).group(1)))))
     groups = list(dict.fromkeys((c["arm"], c["sensor"]) for c in summary["curves"]))

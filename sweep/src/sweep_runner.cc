@@ -146,9 +146,14 @@ ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& it, int sensor
 }
 
 SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulated) {
+  return CalibrateSweepAtTargets(spec, jobs, simulated).front();
+}
+
+std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int jobs, double* simulated) {
   const std::size_t na = spec.arms.size(), ne = spec.model_errors.size(), ns = spec.sensors.size();
-  SweepThresholds th(na, std::vector<std::vector<std::vector<Threshold>>>(
-                             ne, std::vector<std::vector<Threshold>>(ns)));
+  const std::size_t nt = std::max<std::size_t>(spec.target_rates_per_hour.size(), 1);
+  std::vector<SweepThresholds> th(nt, SweepThresholds(na, std::vector<std::vector<std::vector<Threshold>>>(
+                                                              ne, std::vector<std::vector<Threshold>>(ns))));
   ParallelFor(
       na * ne * ns, jobs,
       [&](std::size_t i) {
@@ -159,7 +164,12 @@ SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulate
         setup.sensor = spec.sensors[s].profile;
         setup.plant = spec.plant;
         setup.observers = ItemDetectors(spec, static_cast<int>(e));
-        th[a][e][s] = CalibrateAll(setup, spec.calibration);
+        if (spec.target_rates_per_hour.empty()) {
+          th[0][a][e][s] = CalibrateAll(setup, spec.calibration);
+        } else {
+          std::vector<std::vector<Threshold>> at = CalibrateAllAtRates(setup, spec.calibration, spec.target_rates_per_hour);
+          for (std::size_t t = 0; t < nt; ++t) th[t][a][e][s] = std::move(at[t]);
+        }
       },
       nullptr);
   if (simulated) {
@@ -170,6 +180,12 @@ SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulate
 
 std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thresholds, const SweepItem& it,
                               double* simulated) {
+  return RunItem(spec, std::vector<SweepThresholds>{thresholds}, it, simulated);
+}
+
+std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThresholds>& by_target,
+                              const SweepItem& it, double* simulated) {
+  const SweepThresholds& thresholds = by_target.at(0);
   const ArmModel& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
   const double dt = spec.plant.control_period;
   std::vector<ObserverConfig> detectors = ItemDetectors(spec, it.model_error);
@@ -246,8 +262,9 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
       bound = LimitDelays(traces[si].t, sigma_n > 0.0 ? delta : delta_all, limit_onset, sigma_n, z);
     }
     for (std::size_t d = 0; d < detectors.size(); ++d) {
-      const Threshold& base = thresholds[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
-                                        [static_cast<std::size_t>(s)][d];
+     for (std::size_t t = 0; t < by_target.size(); ++t) {
+      const Threshold& base = by_target[t][static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
+                                       [static_cast<std::size_t>(s)][d];
       for (std::size_t j = 0; j < spec.threshold_scales.size(); ++j) {
         const Outcome o = Evaluate(tr, d, ScaledThreshold(base, spec.threshold_scales[j]), models[d], onset,
                                    spec.collisions, dt);
@@ -260,6 +277,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
         r.sensor = s;
         r.detector = static_cast<int>(d);
         r.scale = static_cast<int>(j);
+        r.target = static_cast<int>(t);
         r.profile = it.profile;
         r.link = r.collision ? it.link : -1;
         r.draw = it.draw;
@@ -282,6 +300,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
         r.simulated = it.duration;
         rows.push_back(r);
       }
+     }
     }
   }
   return rows;
@@ -318,7 +337,8 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
     opt.progress(p);
   }
   const double calibration_start = Now();
-  result.thresholds = CalibrateSweep(spec, opt.jobs, &cal);
+  result.target_thresholds = CalibrateSweepAtTargets(spec, opt.jobs, &cal);
+  result.thresholds = result.target_thresholds.front();
   result.calibration_wall_seconds = Now() - calibration_start;
   result.calibration_simulated_seconds = cal;
   std::vector<std::vector<SweepRow>> rows(mine.size());
@@ -327,7 +347,7 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
       mine.size(), opt.jobs,
       [&](std::size_t i) {
         double sim = 0.0;
-        rows[i] = RunItem(spec, result.thresholds, mine[i], &sim);
+        rows[i] = RunItem(spec, result.target_thresholds, mine[i], &sim);
         cost[i] = sim;
         double cur = simulated.load();
         while (!simulated.compare_exchange_weak(cur, cur + sim)) {
@@ -362,6 +382,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
                "item,kind,arm,model_error,motion,motion_kind,sensor,detector,scale,profile,link,draw,seed,magnitude_N,"
                "point_fraction,direction_deg,onset_s,detected,delay_s,latch_link,isolated_link,false_alarms,"
                "exposure_s,force_error_latch_N,force_error_settled_N,force_at_latch_N");
+  if (!spec.target_rates_per_hour.empty()) std::fprintf(f, ",target_per_h");
   for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",limit_s@%.17g/h", rate);
   for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",bound_s@%.17g/h", rate);
   std::fprintf(f, ",simulated_s\n");
@@ -398,6 +419,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     num(r.force_error_latch, r.detected);
     num(r.force_error_settled, r.detected && r.force_error_settled >= 0);
     num(r.force_at_latch, r.detected);
+    if (!spec.target_rates_per_hour.empty()) num(spec.target_rates_per_hour[static_cast<std::size_t>(r.target)], true);
     for (const std::vector<double>* v : {&r.limit, &r.bound}) {
       for (double l : *v) num(l, r.collision && l >= 0);
       if (v->empty()) {

@@ -126,7 +126,23 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   s.calibration.settle = cal.GetDouble("settle", 0.0, 100.0);
   s.calibration.margin = cal.GetDouble("margin", 0.0, 10.0);
   s.calibration.margin_abs = cal.GetDouble("margin_abs", 0.0, 100.0);
-  s.calibration.target_rate_per_hour = cal.GetDoubleOr("target_rate_per_hour", 0.0, 0.0, 1e6);
+  if (cal.Has("target_rates_per_hour")) {
+    if (cal.Has("target_rate_per_hour")) {
+      cal.Fail("target_rate_per_hour", std::to_string(cal.GetDouble("target_rate_per_hour", 0.0, 1e6)),
+               "either target_rate_per_hour or target_rates_per_hour, not both");
+    }
+    const Eigen::VectorXd targets = cal.GetVector("target_rates_per_hour", -1, 1e-6, 1e6);
+    if (targets.size() == 0) cal.Fail("target_rates_per_hour", "[]", "at least one rate");
+    for (Eigen::Index i = 0; i < targets.size(); ++i) {
+      if (i > 0 && !(targets[i] > targets[i - 1])) {
+        cal.Fail("target_rates_per_hour", std::to_string(targets[i]), "strictly increasing rates");
+      }
+      s.target_rates_per_hour.push_back(targets[i]);
+    }
+    s.calibration.target_rate_per_hour = s.target_rates_per_hour.front();
+  } else {
+    s.calibration.target_rate_per_hour = cal.GetDoubleOr("target_rate_per_hour", 0.0, 0.0, 1e6);
+  }
   if (cal.Has("identify_model")) s.calibration.identify_model = cal.GetBool("identify_model");
   if (cal.Has("reversal_motions")) {
     for (const ConfigNode& m : cal.GetChildList("reversal_motions", 1)) {

@@ -93,6 +93,12 @@ TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
       {"threshold_scales: [0.7, 0.85, 1.0, 1.25, 1.6]", "threshold_scales: [1.0, 0.7]", "detectors.threshold_scales",
        "0.7", "strictly increasing"},
       {"hours_per_arm_sensor: 0.1", "hours_per_arm_sensor: 0.1\n  runs: 3", "false_alarms.runs", "", "unknown key"},
+      {"target_rate_per_hour: 1.0", "target_rates_per_hour: [10.0, 1.0]", "calibration.target_rates_per_hour",
+       "1.000000", "strictly increasing rates"},
+      {"target_rate_per_hour: 1.0", "target_rates_per_hour: []", "calibration.target_rates_per_hour", "[]",
+       "at least one rate"},
+      {"target_rate_per_hour: 1.0", "target_rate_per_hour: 1.0\n  target_rates_per_hour: [1.0, 10.0]",
+       "calibration.target_rate_per_hour", "1.000000", "not both"},
   };
   for (const Case& c : cases) {
     const std::string path = Write(Replace(Quick(), c.from, c.to), "bad_sweep.yaml");
@@ -165,6 +171,57 @@ TEST(SweepRun, MovingInObstacleIsHitAtItsOnsetAndTheLimitPrecedesNoDetection) {
       EXPECT_GE(r.delay + 1e-12, r.limit[0]);
     }
   }
+}
+
+// A target-rate axis scores the same runs with thresholds calibrated for
+// each rate: its rows at rate R must equal, count for count, those of the
+// same item in a sweep calibrated for R alone (the thresholds equal one
+// calibration per rate, and the runs do not depend on them: the sweep only
+// observes). The tiny collision-free sweep of the fa_report test, at 10 and
+// 100 per hour: its detectors latch many times there (one speed calibrated,
+// a sinusoid evaluated), so a wrong threshold would change the counts.
+TEST(SweepRun, TargetRateAxisEqualsOneSweepPerRate) {
+  std::ifstream f(std::string(CDI_SOURCE_DIR) + "/test/integration/fa_smoke_sweep.yaml");
+  std::stringstream text;
+  text << f.rdbuf();
+  const SweepSpec axis = LoadSweepSpec(
+      Write(Replace(text.str(), "target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"), "axis.yaml"),
+      CDI_SOURCE_DIR);
+  ASSERT_EQ(axis.target_rates_per_hour, (std::vector<double>{10.0, 100.0}));
+  EXPECT_EQ(axis.calibration.target_rate_per_hour, 10.0);
+  const std::vector<SweepItem> plan = PlanSweep(axis);
+  ASSERT_FALSE(plan.empty());
+  double sim = 0;
+  const std::vector<SweepThresholds> th = CalibrateSweepAtTargets(axis, 1, &sim);
+  ASSERT_EQ(th.size(), 2u);
+  const std::vector<SweepRow> rows = RunItem(axis, th, plan[0], &sim);
+  const std::size_t per_target = axis.detectors.size() * axis.threshold_scales.size();
+  ASSERT_EQ(rows.size(), 2 * per_target);
+  for (std::size_t t = 0; t < 2; ++t) {
+    SCOPED_TRACE(axis.target_rates_per_hour[t]);
+    SweepSpec one = axis;
+    one.target_rates_per_hour.clear();
+    one.calibration.target_rate_per_hour = axis.target_rates_per_hour[t];
+    const std::vector<SweepRow> alone = RunItem(one, CalibrateSweep(one, 1, &sim), plan[0], &sim);
+    ASSERT_EQ(alone.size(), per_target);
+    std::size_t k = 0;
+    for (const SweepRow& r : rows) {
+      if (r.target != static_cast<int>(t)) continue;
+      const SweepRow& a = alone[k++];
+      EXPECT_EQ(r.detector, a.detector);
+      EXPECT_EQ(r.scale, a.scale);
+      EXPECT_EQ(r.false_alarms, a.false_alarms) << axis.detectors[static_cast<std::size_t>(r.detector)].name;
+      EXPECT_EQ(r.exposure, a.exposure);
+    }
+    EXPECT_EQ(k, per_target);
+  }
+  // The rates matter: at scale 1 the 100/h thresholds latch more often than the 10/h ones.
+  int at10 = 0, at100 = 0;
+  for (const SweepRow& r : rows) {
+    if (axis.threshold_scales[static_cast<std::size_t>(r.scale)] != 1.0) continue;
+    (r.target == 0 ? at10 : at100) += r.false_alarms;
+  }
+  EXPECT_GT(at100, at10);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
   is known;
 - end to end on a tiny collision-free sweep (cdi-run sweep, then the
   report): every detector's count and hours are the sweep's own."""
+import csv
 import json
 import math
 import os
@@ -92,6 +93,79 @@ class AccuracyRowsTest(unittest.TestCase):
     def test_a_summary_without_that_scale_is_an_error(self):
         with self.assertRaisesRegex(ValueError, r"no false-alarm rows at threshold scale 0.5"):
             fa_report.accuracy_rows(summary_with([]), 10.0, scale=0.5)
+
+
+class TargetAxisTest(unittest.TestCase):
+    """A sweep with calibration.target_rates_per_hour: one campaign per rate from one set of runs."""
+
+    @staticmethod
+    def axis_summary():
+        by = []
+        for target, k in ((1.0, 12), (10.0, 100), (100.0, 3000)):
+            by.append({"arm": "rigid", "sensor": "realistic", "detector": "glr", "target_per_h": target,
+                       "scale": 1.0, "count": k, "hours": 10.0})
+            by.append({"arm": "rigid", "sensor": "realistic", "detector": "glr", "target_per_h": target,
+                       "scale": 2.0, "count": 0, "hours": 10.0})
+        return {"targets_per_hour": [1.0, 10.0, 100.0], "false_alarms_by_target": by,
+                "false_alarms": [f for f in by if f["target_per_h"] == 1.0], "equal_rate": []}
+
+    def test_each_target_is_measured_against_its_own_rate(self):
+        s = self.axis_summary()
+        got = {t: fa_report.accuracy_rows(s, t)[0] for t in (1.0, 10.0, 100.0)}
+        self.assertEqual([got[t]["count"] for t in (1.0, 10.0, 100.0)], [12, 100, 3000])
+        self.assertAlmostEqual(got[1.0]["ratio"], 1.2)
+        self.assertAlmostEqual(got[10.0]["ratio"], 1.0)
+        self.assertAlmostEqual(got[100.0]["ratio"], 3.0)
+        self.assertTrue(got[10.0]["within_factor_2"])
+        self.assertFalse(got[100.0]["within_factor_2"])
+        with self.assertRaisesRegex(ValueError, r"no rows calibrated for 3 per hour .*1, 10, 100 per hour"):
+            fa_report.accuracy_rows(s, 3.0)
+        self.assertEqual([c[0] for c in fa_report.campaigns_of(s, "d", None)], [1.0, 10.0, 100.0])
+        self.assertEqual([c[0] for c in fa_report.campaigns_of(s, "d", 10.0)], [10.0])
+        with self.assertRaisesRegex(ValueError, r"no target axis"):
+            fa_report.campaigns_of(summary_with([]), "d", None)
+        md = fa_report.markdown(fa_report.campaigns_of(s, "d", None))
+        for t in ("1", "10", "100"):
+            self.assertIn(f"### Calibrated for {t} per hour", md)
+        self.assertIn("| rigid | realistic | glr | 1.20 (0.62–2.10), 12 in 10 h | 1.00 (0.81–1.22), 100 in 10 h | "
+                      "3.00 (2.89–3.11), 3000 in 10 h |", md)
+
+    def test_a_tiny_sweep_with_a_target_axis_reports_every_rate(self):
+        out = support.out_dir("fa-smoke-axis")
+        with open(SMOKE) as f:
+            text = f.read()
+        self.assertIn("target_rate_per_hour: 100.0", text)
+        axis_file = os.path.join(out, "fa_smoke_axis.yaml")
+        os.makedirs(out, exist_ok=True)
+        with open(axis_file, "w") as f:
+            f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"))
+        subprocess.run(CDI_RUN + ["sweep", "--sweep", axis_file, "--out", out, "--jobs", "1", "--force"],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual(summary["targets_per_hour"], [10.0, 100.0])
+        with open(os.path.join(out, "rows.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(rows), 3 * 2 * 2 * 2)  # runs x detectors x targets x scales
+        for f in summary["false_alarms_by_target"]:
+            mine = [r for r in rows if (r["detector"], float(r["target_per_h"]), float(r["scale"])) ==
+                    (f["detector"], f["target_per_h"], f["scale"])]
+            self.assertEqual(len(mine), 3)
+            self.assertEqual(f["count"], sum(int(r["false_alarms"]) for r in mine))
+            self.assertAlmostEqual(f["hours"], sum(float(r["exposure_s"]) for r in mine) / 3600.0, places=12)
+        # The rest of the summary is the first target's, as a sweep calibrated for it alone.
+        first = {(f["detector"], f["scale"]): f["count"] for f in summary["false_alarms_by_target"]
+                 if f["target_per_h"] == 10.0}
+        self.assertEqual({(f["detector"], f["scale"]): f["count"] for f in summary["false_alarms"]}, first)
+        md = os.path.join(out, "accuracy.md")
+        self.assertEqual(fa_report.main(["--campaign", out, "--out", md]), 0)
+        with open(md) as f:
+            report = f.read()
+        for target in (10.0, 100.0):
+            self.assertIn(f"### Calibrated for {target:g} per hour", report)
+            for r in fa_report.accuracy_rows(summary, target):
+                self.assertIn(f"| rigid | realistic | {r['detector']} | {r['count']} |", report)
+        self.assertEqual(fa_report.main(["--campaign", f"1:{out}"]), 1)  # not a rate of its axis
 
 
 class TinyCampaignTest(unittest.TestCase):

@@ -37,6 +37,7 @@ struct SweepRow {
   std::size_t item = 0;
   bool collision = true;
   int arm = 0, model_error = 0, motion = 0, sensor = 0, detector = 0, scale = 0;
+  int target = 0;  ///< index into SweepSpec::target_rates_per_hour (0 without that axis)
   SweepProfile profile = SweepProfile::kStep;
   int link = -1, draw = 0;  ///< link 0-based (collision)
   std::uint64_t seed = 0;
@@ -72,7 +73,8 @@ struct SweepOptions {
 
 struct SweepResult {
   std::vector<SweepRow> rows;
-  SweepThresholds thresholds;
+  SweepThresholds thresholds;  ///< at calibration.target_rate_per_hour (the axis's first rate)
+  std::vector<SweepThresholds> target_thresholds;  ///< one per target rate (one element without the axis)
   double simulated_seconds = 0.0;  ///< plant time of all runs incl. calibration and the limit's twins
   double wall_seconds = 0.0;
   double calibration_simulated_seconds = 0.0;  ///< [s] plant time of the calibration runs (part of the above)
@@ -85,11 +87,27 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& options);
 /// Calibrates every arm × model error × sensor (all detectors), `jobs` threads.
 SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulated_seconds);
 
+/// Calibrates every arm × model error × sensor (all detectors) for each
+/// rate of spec.target_rates_per_hour from one set of calibration runs
+/// (CalibrateAllAtRates); without that axis one element, CalibrateSweep's.
+/// @param spec the sweep
+/// @param jobs worker threads
+/// @param simulated_seconds if not null, the calibration's plant time is added to it [s]
+/// @returns thresholds[t][arm][model_error][sensor][detector]
+std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int jobs, double* simulated_seconds);
+
 /// The in-process setup of one run (collision item: for sensor `sensor`).
 ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sensor);
 
 /// Runs one item: its rows (and the simulated time it cost).
 std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thresholds,
+                              const SweepItem& item, double* simulated_seconds);
+
+/// Runs one item scored at every target rate: thresholds[t] as
+/// CalibrateSweepAtTargets returns them (the runs use the model of
+/// thresholds[0], which every target shares); rows per sensor × detector ×
+/// target × scale.
+std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThresholds>& thresholds,
                               const SweepItem& item, double* simulated_seconds);
 
 /// Threshold with the band half-width scaled by `scale`.

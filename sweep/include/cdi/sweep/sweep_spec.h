@@ -89,6 +89,12 @@ struct SweepSpec {
   std::vector<ObserverConfig> detectors;
   std::vector<double> threshold_scales;  ///< band half-width multipliers; 1 = as calibrated
   CalibrationSpec calibration;
+  /// calibration.target_rates_per_hour: a target-rate axis [1/h], strictly
+  /// increasing. Each run is scored with thresholds calibrated for each rate
+  /// (from the same calibration runs, CalibrateAllAtRates), and the rows get
+  /// a target_per_h column; calibration.target_rate_per_hour is the first
+  /// rate. Empty: one target, calibration.target_rate_per_hour, no column.
+  std::vector<double> target_rates_per_hour;
   SweepCollisions collisions;
   SweepFalseAlarms false_alarms;
   std::vector<double> limit_rates_per_hour;  ///< rates the limit is stated at [1/h]
