@@ -13,6 +13,11 @@ Beside scale 1, each detector's 1/h operating point from the campaign
 is <= 1/h. That point is chosen on the same hours it is measured on, so its
 rate is biased low; scale 1 is not.
 
+Parts of one campaign (the same sweep file but for its seed, so the same
+calibration and thresholds: each part's thresholds/ must be byte-identical)
+pool with `--pool DIR --pool DIR ...`: counts and hours add up, and the 1/h
+operating point is chosen on the pooled counts.
+
 A sweep with a target-rate axis (calibration.target_rates_per_hour: one
 set of runs scored with thresholds calibrated for each rate) is one
 campaign per rate: `--campaign DIR` takes them all, `--campaign R:DIR` the
@@ -21,6 +26,7 @@ at every rate side by side.
 
     python -m cdi_tools.fa_report --campaign 1:DIR [--campaign 10:DIR ...] [--out FILE.md]
     python -m cdi_tools.fa_report --campaign DIR [--out FILE.md]
+    python -m cdi_tools.fa_report --pool DIR1 --pool DIR2 ... [--out FILE.md]
 """
 import argparse
 import json
@@ -110,6 +116,78 @@ def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict
     return rows
 
 
+def _thresholds(path: str) -> Dict[str, bytes]:
+    folder = os.path.join(path, "thresholds")
+    out = {}
+    for name in sorted(os.listdir(folder)):
+        with open(os.path.join(folder, name), "rb") as f:
+            out[name] = f.read()
+    return out
+
+
+def pool(parts: List[Tuple[str, Dict]]) -> Dict:
+    """One summary of the false alarms of several parts of one campaign.
+
+    @param parts (folder, summary.json) per part; every folder's thresholds/ must hold the same files, byte
+           for byte (the same calibration: the parts differ in their evaluation seed only)
+    @returns a summary with the pooled false_alarms (and false_alarms_by_target, targets_per_hour when the
+             parts have a target axis) and equal_rate at 1 per hour from the pooled counts of the first target
+    @throws ValueError when the parts' thresholds, targets or rows differ
+    """
+    if not parts:
+        raise ValueError("nothing to pool")
+    first_path, first = parts[0]
+    reference = _thresholds(first_path)
+    if not reference:
+        raise ValueError(f"{first_path}/thresholds: empty (expected the sweep's calibrated thresholds)")
+    key_names = ("arm", "sensor", "detector", "target_per_h", "scale")
+    pooled: Dict[Tuple, Dict] = {}
+    for path, summary in parts:
+        if _thresholds(path) != reference:
+            raise ValueError(f"{path}/thresholds differ from {first_path}/thresholds: not parts of one campaign "
+                             "(expected the same sweep file but for its seed)")
+        if summary.get("targets_per_hour") != first.get("targets_per_hour"):
+            raise ValueError(f"{path}: target rates {summary.get('targets_per_hour')} differ from {first_path}'s")
+        counts = summary.get("false_alarms_by_target", summary["false_alarms"])
+        keys = set()
+        for f in counts:
+            k = tuple(f.get(n) for n in key_names)
+            keys.add(k)
+            c = pooled.setdefault(k, {n: f.get(n) for n in key_names} | {"count": 0, "hours": 0.0})
+            c["count"] += int(f["count"])
+            c["hours"] += float(f["hours"])
+        if keys != set(pooled):
+            raise ValueError(f"{path}: its arms, sensors, detectors, targets or scales differ from {first_path}'s")
+    rows = list(pooled.values())
+    for c in rows:
+        c["rate_per_h"] = c["count"] / c["hours"] if c["hours"] else None
+    out: Dict = {"parts": [p for p, _ in parts]}
+    targets = first.get("targets_per_hour")
+    if targets:
+        out["targets_per_hour"] = targets
+        out["false_alarms_by_target"] = rows
+        primary = [dict(c) for c in rows if c["target_per_h"] == targets[0]]
+    else:
+        primary = rows
+    for c in primary:
+        c.pop("target_per_h", None)
+    out["false_alarms"] = primary
+    # The 1/h operating point on the pooled counts: the most sensitive scale whose rate is <= 1/h.
+    equal = []
+    groups = list(dict.fromkeys((c["arm"], c["sensor"], c["detector"]) for c in primary))
+    for arm, sensor, det in groups:
+        mine = sorted((c for c in primary if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)),
+                      key=lambda c: c["scale"])
+        ok = [c for c in mine if c["rate_per_h"] is not None and c["rate_per_h"] <= 1.0]
+        e: Dict = {"arm": arm, "sensor": sensor, "detector": det, "target": "1 per hour", "target_per_h": 1.0,
+                   "scale": ok[0]["scale"] if ok else None}
+        if ok:
+            e.update({"fa_count": ok[0]["count"], "fa_hours": ok[0]["hours"], "fa_per_h": ok[0]["rate_per_h"]})
+        equal.append(e)
+    out["equal_rate"] = equal
+    return out
+
+
 def campaigns_of(summary: Dict, path: str, rate: Optional[float]) -> List[Tuple[float, str, Dict]]:
     """The campaigns one merged sweep holds: `rate` (None: every rate of its target axis).
 
@@ -186,13 +264,41 @@ def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cdi_tools.fa_report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--campaign", action="append", required=True, metavar="[RATE:]DIR",
+    ap.add_argument("--campaign", action="append", default=[], metavar="[RATE:]DIR",
                     help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
                          "DIR alone: every rate of its target axis")
+    ap.add_argument("--pool", action="append", default=[], metavar="DIR",
+                    help="a part of one campaign (repeat: pooled into one campaign per target rate)")
     ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
     args = ap.parse_args(argv)
-    campaigns = []
-    for c in args.campaign:
+    try:
+        campaigns = gather(args.campaign, args.pool)
+        text = markdown(campaigns)
+    except (KeyError, ValueError, OSError) as e:
+        print(f"fa_report: {e}", file=sys.stderr)
+        return 1
+    print(text, end="")
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write(text)
+    return 0
+
+
+def _load(path: str) -> Dict:
+    try:
+        with open(os.path.join(path, "summary.json")) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        raise ValueError(f"{path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)") from e
+
+
+def gather(campaign_args: List[str], pool_args: List[str]) -> List[Tuple[float, str, Dict]]:
+    """The campaigns of --campaign [RATE:]DIR arguments, then the pooled --pool parts (one per target rate).
+
+    @throws ValueError for a malformed argument, an unreadable summary or parts that are not one campaign
+    """
+    campaigns: List[Tuple[float, str, Dict]] = []
+    for c in campaign_args:
         rate, sep, path = c.partition(":")
         target: Optional[float] = None
         if sep:
@@ -201,33 +307,25 @@ def main(argv: Optional[List[str]] = None) -> int:
             except ValueError:
                 target = None
             if target is None or not target > 0.0:
-                print(f"fa_report: --campaign {c!r}: expected RATE:DIR with a rate > 0 per hour, or DIR",
-                      file=sys.stderr)
-                return 1
+                raise ValueError(f"--campaign {c!r}: expected RATE:DIR with a rate > 0 per hour, or DIR")
         else:
             path = c
         try:
-            with open(os.path.join(path, "summary.json")) as f:
-                summary = json.load(f)
-        except (OSError, ValueError) as e:
-            print(f"fa_report: {path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)",
-                  file=sys.stderr)
-            return 1
-        try:
-            campaigns.extend(campaigns_of(summary, path, target))
+            campaigns.extend(campaigns_of(_load(path), path, target))
         except ValueError as e:
-            print(f"fa_report: --campaign {c!r}: {e}", file=sys.stderr)
-            return 1
-    try:
-        text = markdown(campaigns)
-    except (KeyError, ValueError) as e:
-        print(f"fa_report: {e}", file=sys.stderr)
-        return 1
-    print(text, end="")
-    if args.out:
-        with open(args.out, "w") as f:
-            f.write(text)
-    return 0
+            raise ValueError(f"--campaign {c!r}: {e}") from e
+    if pool_args:
+        pooled = pool([(p, _load(p)) for p in pool_args])
+        label = f"{len(pool_args)} parts pooled: " + ", ".join(pool_args)
+        targets = pooled.get("targets_per_hour")
+        if targets:
+            campaigns.extend((float(t), label, pooled) for t in targets)
+        else:
+            raise ValueError("--pool: the parts have no target axis (calibration.target_rates_per_hour); "
+                             "pool parts of a sweep that has one")
+    if not campaigns:
+        raise ValueError("nothing to report: expected --campaign or --pool")
+    return campaigns
 
 
 if __name__ == "__main__":

@@ -130,6 +130,42 @@ class TargetAxisTest(unittest.TestCase):
         self.assertIn("| rigid | realistic | glr | 1.20 (0.62–2.10), 12 in 10 h | 1.00 (0.81–1.22), 100 in 10 h | "
                       "3.00 (2.89–3.11), 3000 in 10 h |", md)
 
+    def test_parts_of_one_campaign_pool_and_others_are_refused(self):
+        # Two parts (the same thresholds), counts at 1/h: scale 1 gives 8 + 7 in 10 + 10 h (0.75/h pooled,
+        # but 0.8 and 0.7 each), scale 0.5 gives 15 + 9 (1.2/h pooled, 1.5 and 0.9 each): pooled, the 1/h
+        # operating point is scale 1; the second part alone would choose 0.5.
+        root = support.out_dir("fa-pool")
+        parts = []
+        for i, (k_half, k_one) in enumerate(((15, 8), (9, 7))):
+            d = os.path.join(root, f"part{i}")
+            os.makedirs(os.path.join(d, "thresholds"), exist_ok=True)
+            with open(os.path.join(d, "thresholds", "rigid_glr.yaml"), "w") as f:
+                f.write("joint_limit: 12.5\n")
+            by = []
+            for target, scale, k in ((1.0, 0.5, k_half), (1.0, 1.0, k_one), (10.0, 0.5, 120), (10.0, 1.0, 95)):
+                by.append({"arm": "rigid", "sensor": "realistic", "detector": "glr", "target_per_h": target,
+                           "scale": scale, "count": k, "hours": 10.0})
+            with open(os.path.join(d, "summary.json"), "w") as f:
+                json.dump({"targets_per_hour": [1.0, 10.0], "false_alarms_by_target": by,
+                           "false_alarms": [], "equal_rate": []}, f)
+            parts.append(d)
+        campaigns = fa_report.gather([], parts)
+        self.assertEqual([c[0] for c in campaigns], [1.0, 10.0])
+        pooled = campaigns[0][2]
+        one = {r["target_per_h"]: r for r in [*fa_report.accuracy_rows(pooled, 1.0), *fa_report.accuracy_rows(pooled, 10.0)]}
+        self.assertEqual((one[1.0]["count"], one[1.0]["hours"]), (15, 20.0))
+        self.assertEqual((one[10.0]["count"], one[10.0]["hours"]), (190, 20.0))
+        self.assertAlmostEqual(one[10.0]["ratio"], 0.95)
+        (point,) = pooled["equal_rate"]
+        self.assertEqual((point["scale"], point["fa_count"]), (1.0, 15))
+        self.assertIn("2 parts pooled", fa_report.markdown(campaigns))
+        # A part calibrated otherwise is not a part of this campaign.
+        with open(os.path.join(parts[1], "thresholds", "rigid_glr.yaml"), "w") as f:
+            f.write("joint_limit: 13.0\n")
+        with self.assertRaisesRegex(ValueError, r"thresholds differ"):
+            fa_report.gather([], parts)
+        self.assertEqual(fa_report.main(["--pool", parts[0], "--pool", parts[1]]), 1)
+
     def test_a_tiny_sweep_with_a_target_axis_reports_every_rate(self):
         out = support.out_dir("fa-smoke-axis")
         with open(SMOKE) as f:
