@@ -13,10 +13,10 @@ Beside scale 1, each detector's 1/h operating point from the campaign
 is <= 1/h. That point is chosen on the same hours it is measured on, so its
 rate is biased low; scale 1 is not.
 
-Parts of one campaign (the same sweep file but for its seed, so the same
-calibration and thresholds: each part's thresholds/ must be byte-identical)
-pool with `--pool DIR --pool DIR ...`: counts and hours add up, and the 1/h
-operating point is chosen on the pooled counts.
+A sharded sweep still running (cdi-sweep --shard i/N into one folder, the
+shards run one after the other) reports on the shards finished so far with
+`--partial DIR`: a sample of the whole sweep when N is coprime to its cycle
+of model errors x motions; the tables name the shards.
 
 A sweep with a target-rate axis (calibration.target_rates_per_hour: one
 set of runs scored with thresholds calibrated for each rate) is one
@@ -26,14 +26,19 @@ at every rate side by side.
 
     python -m cdi_tools.fa_report --campaign 1:DIR [--campaign 10:DIR ...] [--out FILE.md]
     python -m cdi_tools.fa_report --campaign DIR [--out FILE.md]
-    python -m cdi_tools.fa_report --pool DIR1 --pool DIR2 ... [--out FILE.md]
+    python -m cdi_tools.fa_report --partial DIR [--out FILE.md]
 """
 import argparse
+import csv
+import glob
 import json
 import math
 import os
+import re
 import sys
 from typing import Dict, List, Optional, Tuple
+
+from . import sweep
 
 
 def _log_poisson_cdf(k: int, mu: float) -> float:
@@ -116,76 +121,36 @@ def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict
     return rows
 
 
-def _thresholds(path: str) -> Dict[str, bytes]:
-    folder = os.path.join(path, "thresholds")
-    out = {}
-    for name in sorted(os.listdir(folder)):
-        with open(os.path.join(folder, name), "rb") as f:
-            out[name] = f.read()
-    return out
+def partial_summary(path: str) -> Dict:
+    """The summary of the shards a sharded sweep has finished so far (cdi-sweep --shard i/N into one folder).
 
-
-def pool(parts: List[Tuple[str, Dict]]) -> Dict:
-    """One summary of the false alarms of several parts of one campaign.
-
-    @param parts (folder, summary.json) per part; every folder's thresholds/ must hold the same files, byte
-           for byte (the same calibration: the parts differ in their evaluation seed only)
-    @returns a summary with the pooled false_alarms (and false_alarms_by_target, targets_per_hour when the
-             parts have a target axis) and equal_rate at 1 per hour from the pooled counts of the first target
-    @throws ValueError when the parts' thresholds, targets or rows differ
+    A shard holds the items whose index is i modulo N, so with N coprime to a
+    collision-free sweep's cycle of model errors x motions every shard spreads
+    over all of them; the finished shards are a sample of the whole sweep.
+    @param path the sweep's folder
+    @returns sweep.summarize of their rows, with "shards" (N) and "shards_done" (the i finished)
+    @throws ValueError when no shard has finished, or for another sweep's shards (sweep.read_manifest)
     """
-    if not parts:
-        raise ValueError("nothing to pool")
-    first_path, first = parts[0]
-    reference = _thresholds(first_path)
-    if not reference:
-        raise ValueError(f"{first_path}/thresholds: empty (expected the sweep's calibrated thresholds)")
-    key_names = ("arm", "sensor", "detector", "target_per_h", "scale")
-    pooled: Dict[Tuple, Dict] = {}
-    for path, summary in parts:
-        if _thresholds(path) != reference:
-            raise ValueError(f"{path}/thresholds differ from {first_path}/thresholds: not parts of one campaign "
-                             "(expected the same sweep file but for its seed)")
-        if summary.get("targets_per_hour") != first.get("targets_per_hour"):
-            raise ValueError(f"{path}: target rates {summary.get('targets_per_hour')} differ from {first_path}'s")
-        counts = summary.get("false_alarms_by_target", summary["false_alarms"])
-        keys = set()
-        for f in counts:
-            k = tuple(f.get(n) for n in key_names)
-            keys.add(k)
-            c = pooled.setdefault(k, {n: f.get(n) for n in key_names} | {"count": 0, "hours": 0.0})
-            c["count"] += int(f["count"])
-            c["hours"] += float(f["hours"])
-        if keys != set(pooled):
-            raise ValueError(f"{path}: its arms, sensors, detectors, targets or scales differ from {first_path}'s")
-    rows = list(pooled.values())
-    for c in rows:
-        c["rate_per_h"] = c["count"] / c["hours"] if c["hours"] else None
-    out: Dict = {"parts": [p for p, _ in parts]}
-    targets = first.get("targets_per_hour")
-    if targets:
-        out["targets_per_hour"] = targets
-        out["false_alarms_by_target"] = rows
-        primary = [dict(c) for c in rows if c["target_per_h"] == targets[0]]
-    else:
-        primary = rows
-    for c in primary:
-        c.pop("target_per_h", None)
-    out["false_alarms"] = primary
-    # The 1/h operating point on the pooled counts: the most sensitive scale whose rate is <= 1/h.
-    equal = []
-    groups = list(dict.fromkeys((c["arm"], c["sensor"], c["detector"]) for c in primary))
-    for arm, sensor, det in groups:
-        mine = sorted((c for c in primary if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)),
-                      key=lambda c: c["scale"])
-        ok = [c for c in mine if c["rate_per_h"] is not None and c["rate_per_h"] <= 1.0]
-        e: Dict = {"arm": arm, "sensor": sensor, "detector": det, "target": "1 per hour", "target_per_h": 1.0,
-                   "scale": ok[0]["scale"] if ok else None}
-        if ok:
-            e.update({"fa_count": ok[0]["count"], "fa_hours": ok[0]["hours"], "fa_per_h": ok[0]["rate_per_h"]})
-        equal.append(e)
-    out["equal_rate"] = equal
-    return out
+    manifest = sweep.read_manifest(path)
+    n = int(manifest.get("shards", "1"))
+    done = sorted(int(re.search(r"rows-(\d+)-of-", f).group(1))
+                  for f in glob.glob(os.path.join(path, f"rows-*-of-{n}.csv")))
+    if n < 2 or not done:
+        raise ValueError(f"{path}: no finished shard of a sharded sweep (expected rows-<i>-of-<N>.csv, N >= 2)")
+    header: Optional[List[str]] = None
+    rows: List[List[str]] = []
+    for i in done:
+        with open(os.path.join(path, f"rows-{i}-of-{n}.csv"), newline="") as f:
+            r = csv.reader(f)
+            h = next(r)
+            if header is not None and h != header:
+                raise ValueError(f"{path}/rows-{i}-of-{n}.csv: header differs from the other shards")
+            header = h
+            rows.extend(r)
+    rows.sort(key=lambda r: int(r[0]))
+    summary = sweep.summarize(header, rows)
+    summary["shards"], summary["shards_done"] = n, done
+    return summary
 
 
 def campaigns_of(summary: Dict, path: str, rate: Optional[float]) -> List[Tuple[float, str, Dict]]:
@@ -267,12 +232,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--campaign", action="append", default=[], metavar="[RATE:]DIR",
                     help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
                          "DIR alone: every rate of its target axis")
-    ap.add_argument("--pool", action="append", default=[], metavar="DIR",
-                    help="a part of one campaign (repeat: pooled into one campaign per target rate)")
+    ap.add_argument("--partial", action="append", default=[], metavar="DIR",
+                    help="the finished shards of a sharded sweep with a target axis (every rate)")
     ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
     args = ap.parse_args(argv)
     try:
-        campaigns = gather(args.campaign, args.pool)
+        campaigns = gather(args.campaign, args.partial)
         text = markdown(campaigns)
     except (KeyError, ValueError, OSError) as e:
         print(f"fa_report: {e}", file=sys.stderr)
@@ -292,10 +257,10 @@ def _load(path: str) -> Dict:
         raise ValueError(f"{path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)") from e
 
 
-def gather(campaign_args: List[str], pool_args: List[str]) -> List[Tuple[float, str, Dict]]:
-    """The campaigns of --campaign [RATE:]DIR arguments, then the pooled --pool parts (one per target rate).
+def gather(campaign_args: List[str], partial_args: List[str]) -> List[Tuple[float, str, Dict]]:
+    """The campaigns of --campaign [RATE:]DIR arguments, then of the --partial folders (every rate of each).
 
-    @throws ValueError for a malformed argument, an unreadable summary or parts that are not one campaign
+    @throws ValueError for a malformed argument, an unreadable summary or shards
     """
     campaigns: List[Tuple[float, str, Dict]] = []
     for c in campaign_args:
@@ -314,17 +279,13 @@ def gather(campaign_args: List[str], pool_args: List[str]) -> List[Tuple[float, 
             campaigns.extend(campaigns_of(_load(path), path, target))
         except ValueError as e:
             raise ValueError(f"--campaign {c!r}: {e}") from e
-    if pool_args:
-        pooled = pool([(p, _load(p)) for p in pool_args])
-        label = f"{len(pool_args)} parts pooled: " + ", ".join(pool_args)
-        targets = pooled.get("targets_per_hour")
-        if targets:
-            campaigns.extend((float(t), label, pooled) for t in targets)
-        else:
-            raise ValueError("--pool: the parts have no target axis (calibration.target_rates_per_hour); "
-                             "pool parts of a sweep that has one")
+    for path in partial_args:
+        summary = partial_summary(path)
+        done = summary["shards_done"]
+        label = f"{path}, {len(done)} of its {summary['shards']} shards: " + ", ".join(str(i) for i in done)
+        campaigns.extend(campaigns_of(summary, label, None))
     if not campaigns:
-        raise ValueError("nothing to report: expected --campaign or --pool")
+        raise ValueError("nothing to report: expected --campaign or --partial")
     return campaigns
 
 

@@ -130,41 +130,42 @@ class TargetAxisTest(unittest.TestCase):
         self.assertIn("| rigid | realistic | glr | 1.20 (0.62–2.10), 12 in 10 h | 1.00 (0.81–1.22), 100 in 10 h | "
                       "3.00 (2.89–3.11), 3000 in 10 h |", md)
 
-    def test_parts_of_one_campaign_pool_and_others_are_refused(self):
-        # Two parts (the same thresholds), counts at 1/h: scale 1 gives 8 + 7 in 10 + 10 h (0.75/h pooled,
-        # but 0.8 and 0.7 each), scale 0.5 gives 15 + 9 (1.2/h pooled, 1.5 and 0.9 each): pooled, the 1/h
-        # operating point is scale 1; the second part alone would choose 0.5.
-        root = support.out_dir("fa-pool")
-        parts = []
-        for i, (k_half, k_one) in enumerate(((15, 8), (9, 7))):
-            d = os.path.join(root, f"part{i}")
-            os.makedirs(os.path.join(d, "thresholds"), exist_ok=True)
-            with open(os.path.join(d, "thresholds", "rigid_glr.yaml"), "w") as f:
-                f.write("joint_limit: 12.5\n")
-            by = []
-            for target, scale, k in ((1.0, 0.5, k_half), (1.0, 1.0, k_one), (10.0, 0.5, 120), (10.0, 1.0, 95)):
-                by.append({"arm": "rigid", "sensor": "realistic", "detector": "glr", "target_per_h": target,
-                           "scale": scale, "count": k, "hours": 10.0})
-            with open(os.path.join(d, "summary.json"), "w") as f:
-                json.dump({"targets_per_hour": [1.0, 10.0], "false_alarms_by_target": by,
-                           "false_alarms": [], "equal_rate": []}, f)
-            parts.append(d)
-        campaigns = fa_report.gather([], parts)
-        self.assertEqual([c[0] for c in campaigns], [1.0, 10.0])
-        pooled = campaigns[0][2]
-        one = {r["target_per_h"]: r for r in [*fa_report.accuracy_rows(pooled, 1.0), *fa_report.accuracy_rows(pooled, 10.0)]}
-        self.assertEqual((one[1.0]["count"], one[1.0]["hours"]), (15, 20.0))
-        self.assertEqual((one[10.0]["count"], one[10.0]["hours"]), (190, 20.0))
-        self.assertAlmostEqual(one[10.0]["ratio"], 0.95)
-        (point,) = pooled["equal_rate"]
-        self.assertEqual((point["scale"], point["fa_count"]), (1.0, 15))
-        self.assertIn("2 parts pooled", fa_report.markdown(campaigns))
-        # A part calibrated otherwise is not a part of this campaign.
-        with open(os.path.join(parts[1], "thresholds", "rigid_glr.yaml"), "w") as f:
-            f.write("joint_limit: 13.0\n")
-        with self.assertRaisesRegex(ValueError, r"thresholds differ"):
-            fa_report.gather([], parts)
-        self.assertEqual(fa_report.main(["--pool", parts[0], "--pool", parts[1]]), 1)
+    def test_finished_shards_of_a_sweep_still_running_report_as_a_sample(self):
+        # The tiny axis sweep split in 3 shards (one run each): with shards 0 and 2 done, --partial reports
+        # exactly their rows; with all three, the same as the merged sweep.
+        out = support.out_dir("fa-partial")
+        os.makedirs(out, exist_ok=True)
+        with open(SMOKE) as f:
+            text = f.read()
+        axis_file = os.path.join(out, "fa_smoke_axis.yaml")
+        with open(axis_file, "w") as f:
+            f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"))
+
+        def shard(i):
+            subprocess.run([paths.app("cdi-sweep"), axis_file, "--out", out, "--root", paths.REPO, "--jobs", "1",
+                            "--shard", f"{i}/3", "--quiet"], check=True, stdout=subprocess.DEVNULL, timeout=300)
+
+        shard(0)
+        shard(2)
+        campaigns = fa_report.gather([], [out])
+        self.assertEqual([c[0] for c in campaigns], [10.0, 100.0])
+        self.assertIn("2 of its 3 shards: 0, 2", campaigns[0][1])
+        rows = []
+        for i in (0, 2):
+            with open(os.path.join(out, f"rows-{i}-of-3.csv")) as f:
+                rows += list(csv.DictReader(f))
+        for target, _, summary in campaigns:
+            for r in fa_report.accuracy_rows(summary, target):
+                mine = [x for x in rows if (x["detector"], float(x["target_per_h"]), float(x["scale"])) ==
+                        (r["detector"], target, 1.0)]
+                self.assertEqual(len(mine), 2)
+                self.assertEqual(r["count"], sum(int(x["false_alarms"]) for x in mine))
+        with self.assertRaisesRegex(ValueError, r"shards \[1\] of 3 are missing"):
+            sweep.merge(out)  # the merge itself still wants every shard
+        shard(1)
+        merged = sweep.merge(out)
+        self.assertEqual(fa_report.partial_summary(out)["false_alarms_by_target"], merged["false_alarms_by_target"])
+        self.assertEqual(fa_report.main(["--partial", support.out_dir("fa-partial-none")]), 1)
 
     def test_a_tiny_sweep_with_a_target_axis_reports_every_rate(self):
         out = support.out_dir("fa-smoke-axis")
