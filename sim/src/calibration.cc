@@ -335,6 +335,28 @@ Eigen::VectorXd IdentifyDynamicParameters(const ArmModel& arm, const ObserverCon
 }
 
 namespace {
+// The null-law floor counted in episodes (NullFloor::kEpisodes): the
+// fraction c of the χ² law's per-sample-and-window exceedances that start an
+// episode of g, measured on the calibration runs at the reference level x0
+// where that law puts kReferenceP per sample and window: c = (upcrossings of
+// x0) / (windows × kReferenceP × samples), in (0, 1]; 1 when no run crosses
+// x0 (g below its null law: ideal sensors).
+constexpr double kReferenceP = 1e-3;
+double EpisodeFraction(const std::vector<Run>& runs, int n, double windows) {
+  const double x0 = ChiSquareLevel(n, kReferenceP);
+  double upcrossings = 0.0, samples = 0.0;
+  for (const Run& run : runs) {
+    bool above = false;
+    for (double g : run.g) {
+      if (g > x0 && !above) upcrossings += 1.0;
+      above = g > x0;
+    }
+    samples += static_cast<double>(run.g.size());
+  }
+  if (upcrossings <= 0.0 || samples <= 0.0) return 1.0;
+  return std::min(1.0, upcrossings / (windows * kReferenceP * samples));
+}
+
 // Fits each observer's threshold on its runs.
 std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int n,
                               const std::vector<std::vector<Run>>& all, const CalibrationSpec& spec) {
@@ -352,8 +374,9 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
       const double period = all[i][0].t[1] - all[i][0].t[0];
       const double rate = spec.target_rate_per_hour > 0.0 ? spec.target_rate_per_hour : 1.0;
       const double windows = static_cast<double>(std::max<std::size_t>(observers[i].glr.windows.size(), 1));
+      const double cluster = spec.null_floor == NullFloor::kEpisodes ? EpisodeFraction(all[i], n, windows) : 1.0;
       out.back().joint_limit =
-          std::max(out.back().joint_limit, ChiSquareLevel(n, rate * period / 3600.0 / windows));
+          std::max(out.back().joint_limit, ChiSquareLevel(n, rate * period / 3600.0 / windows / cluster));
     }
   }
   return out;

@@ -187,5 +187,52 @@ TEST(CalibrateAllAtRates, EqualsOneCalibrationPerTargetRate) {
   EXPECT_THROW(CalibrateAllAtRates(s, spec, {10.0, 0.0}), std::invalid_argument);
 }
 
+TEST(CalibrationNullFloor, CountedInEpisodesIsLowerWhereTheStatisticReachesItsTail) {
+  // The GLR's floor counted as the detector counts alarms (one per
+  // excursion of g, NullFloor::kEpisodes) is never above the per-sample
+  // floor; with realistic sensors, where g reaches its χ² tail (on the
+  // reversing motion) and each
+  // excursion spans several samples and windows, it is below it (at 100/h
+  // the per-sample floor binds: the extreme-value level is under it); with
+  // ideal sensors g stays far below its null law (no noise, the law assumes
+  // the configured σ), no run reaches the reference level, and the floors are
+  // the same. The band detectors have no floor: unchanged.
+  for (const char* sensor : {"ideal", "realistic"}) {
+    SCOPED_TRACE(sensor);
+    ClosedLoopSetup s;
+    s.arm = test::RigidArm();
+    s.tracking = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), 2);
+    s.sensor = LoadSensorProfile(test::SourcePath(std::string("config/sensors/") + sensor + ".yaml"));
+    for (const char* name : {"momentum_glr", "second_order"}) {
+      s.observers.push_back(LoadObserverConfig(test::SourcePath(std::string("config/observers/") + name + ".yaml"), 2));
+    }
+    // One speed and the sweeps' reversing sinusoid (where g reaches its tail:
+    // at constant speed it stays below its null law), one seed.
+    CalibrationSpec spec;
+    spec.speeds = {1.0};
+    spec.seeds = {101};
+    Trajectory sine;
+    sine.kind = Trajectory::Kind::kSinusoid;
+    sine.q0 = (JointVector(2) << 0.3, -0.2).finished();
+    sine.amplitude = (JointVector(2) << 0.5, 0.9).finished();
+    sine.frequency = (JointVector(2) << 0.7, 0.3).finished();
+    spec.reversal_motions = {sine};
+    spec.target_rate_per_hour = 100.0;
+    const std::vector<Threshold> samples = CalibrateAll(s, spec);
+    spec.null_floor = NullFloor::kEpisodes;
+    const std::vector<Threshold> episodes = CalibrateAll(s, spec);
+    const double per_sample = ChiSquareLevel(2, 100.0 * 1e-3 / 3600.0 / 4.0);  // 4 windows, 1 kHz
+    EXPECT_GE(samples[0].joint_limit, per_sample);
+    EXPECT_LE(episodes[0].joint_limit, samples[0].joint_limit);
+    if (std::string(sensor) == "realistic") {
+      EXPECT_DOUBLE_EQ(samples[0].joint_limit, per_sample);
+      EXPECT_LT(episodes[0].joint_limit, samples[0].joint_limit - 1.0);  // c ≤ 0.6: a level ≥ 1 lower (−2 ln c)
+    } else {
+      EXPECT_EQ(episodes[0].joint_limit, samples[0].joint_limit);
+    }
+    EXPECT_EQ(episodes[1].k5, samples[1].k5);
+  }
+}
+
 }  // namespace
 }  // namespace cdi

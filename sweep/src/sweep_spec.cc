@@ -144,6 +144,10 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     s.calibration.target_rate_per_hour = cal.GetDoubleOr("target_rate_per_hour", 0.0, 0.0, 1e6);
   }
   if (cal.Has("identify_model")) s.calibration.identify_model = cal.GetBool("identify_model");
+  if (cal.Has("null_floor")) {
+    s.calibration.null_floor =
+        cal.GetString("null_floor", {"samples", "episodes"}) == "episodes" ? NullFloor::kEpisodes : NullFloor::kSamples;
+  }
   if (cal.Has("reversal_motions")) {
     for (const ConfigNode& m : cal.GetChildList("reversal_motions", 1)) {
       s.calibration.reversal_motions.push_back(ReadTrajectory(m, 2));

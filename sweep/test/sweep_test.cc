@@ -99,6 +99,8 @@ TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
        "at least one rate"},
       {"target_rate_per_hour: 1.0", "target_rate_per_hour: 1.0\n  target_rates_per_hour: [1.0, 10.0]",
        "calibration.target_rate_per_hour", "1.000000", "not both"},
+      {"identify_model: true", "identify_model: true\n  null_floor: sometimes", "calibration.null_floor", "sometimes",
+       "one of {samples, episodes}"},
   };
   for (const Case& c : cases) {
     const std::string path = Write(Replace(Quick(), c.from, c.to), "bad_sweep.yaml");

@@ -22,6 +22,12 @@
 
 namespace cdi {
 
+/// How the joint tests' null-law floor counts alarms (CalibrationSpec::null_floor).
+enum class NullFloor {
+  kSamples,   ///< every sample and window over the level counts (conservative)
+  kEpisodes,  ///< as the detector counts them: one per excursion (measured on the calibration runs)
+};
+
 struct CalibrationSpec {
   std::vector<double> speeds{0.5, 1.0, 2.0, 3.0};  ///< both joints [rad/s]
   std::vector<std::uint64_t> seeds{101, 102};      ///< sensor noise seeds
@@ -44,6 +50,15 @@ struct CalibrationSpec {
   /// value statistics of the excursion, not its largest value seen.
   double target_rate_per_hour = 0.0;
   double block = 1.0;           ///< [s]
+  /// The joint tests' floor: the level the statistic's null law (χ² with n
+  /// dof) exceeds at the target rate. kSamples: at rate × Δt / 3600 per
+  /// sample and window, as if each were an alarm. But an excursion of g
+  /// spans several samples, and the windows share samples, while an alarm
+  /// latches once per excursion: kEpisodes divides that probability by the
+  /// fraction c ≤ 1 of exceedances that start an excursion, measured on the
+  /// calibration runs where the law puts 1e-3 per sample and window (the
+  /// extremal index of g there; 1 if g never gets there).
+  NullFloor null_floor = NullFloor::kSamples;
   /// Motions with velocity reversals (e.g. sinusoids), run with the same
   /// seeds besides the constant speeds: they excite what constant speed
   /// cannot, the inertia (q̈ ≠ 0) and friction apart from an offset (at
