@@ -8,10 +8,12 @@
 # (calibration.target_rates_per_hour, from the same calibration runs), at
 # each threshold scale; scale 1 at each rate is its calibration-accuracy
 # point, the scales around the 1/h threshold give the 1/h operating point.
-# It replaces false_alarms.yaml, calibration_10.yaml and calibration_100.yaml
-# at a third of their cost (docs/guides/cluster.md).
-# Run it (docs/results/false-alarms.md):
-#   .venv/bin/python apps/cdi-run/cdi-run sweep --sweep config/sweeps/false_alarm_targets.yaml --out $SCRATCH/fa_targets --slurm --shards 32 --cpus-per-task 4
+# It measures what false_alarms.yaml, calibration_10.yaml and calibration_100.yaml
+# measure for the realistic and low-cost sensors, in 41.2 of their 144.2
+# simulated hours (docs/guides/cluster.md).
+# Run it (docs/results/false-alarms.md); 21 shards: coprime to the 10 model
+# error x motion combinations, so every shard spreads over all of them:
+#   .venv/bin/python apps/cdi-run/cdi-run sweep --sweep config/sweeps/false_alarm_targets.yaml --out $SCRATCH/fa_targets --slurm --shards 21 --cpus-per-task 4
 # then: .venv/bin/python -m cdi_tools.fa_report --campaign $SCRATCH/fa_targets
 name: false_alarm_targets
 seed: 20261218                    # evaluation seeds derive from it (never the calibration seeds)
@@ -56,6 +58,7 @@ calibration:                      # per arm × model error × sensor, every dete
   margin: 0.2
   margin_abs: 0.02
   target_rates_per_hour: [1.0, 10.0, 100.0]   # thresholds for each, from these runs (the axis)
+  null_floor: episodes            # the GLR's χ² floor counted per excursion, as alarms are (calibration.h)
   identify_model: true
   reversal_motions:
     - {type: sinusoid, q0: [0.3, -0.2], amplitude: [0.5, 0.9], frequency: [0.7, 0.3]}
