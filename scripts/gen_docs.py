@@ -13,6 +13,12 @@
       docs/results/sweep.md      the quick sweep's report and summary
       docs/img/residuals.png     one residual plot of the main job
       README.md                  the headline table between its marker comments
+  gen_docs.py false-alarms (--campaign DIR | --partial DIR) [--command TEXT] [--check]
+      docs/results/false-alarms.md  cdi_tools.fa_report's tables of a false-alarm
+                                 campaign with a target axis (every rate), what ran
+                                 (its shards, simulated hours) and TEXT, the commands
+      README.md                  measured / target of the best detector (momentum_glr)
+                                 between the false-alarms marker comments
 
 With --check nothing is written: the command fails, naming each page that
 differs from what it would write (the test that keeps the committed pages
@@ -505,6 +511,68 @@ def readme_with_table(table: str) -> str:
     return text[:a + len(README_BEGIN)] + "\n" + table + text[b:]
 
 
+FA_BEGIN = "<!-- false-alarms:begin (scripts/gen_docs.py false-alarms) -->"
+FA_END = "<!-- false-alarms:end -->"
+FA_DETECTOR = "momentum_glr"  # the README's detector: the sweep's best (delay / limit, README results table)
+
+
+def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -> dict[str, str | bytes]:
+    """docs/results/false-alarms.md and the README's lines from one campaign folder (all its target rates)."""
+    sys.path.insert(0, os.path.join(REPO, "python"))
+    from cdi_tools import fa_report  # noqa: E402 (the project's own package, beside this script)
+
+    try:
+        campaigns = fa_report.gather([campaign] if campaign else [], [partial] if partial else [])
+        tables = fa_report.markdown(campaigns)
+    except (OSError, ValueError, KeyError) as e:
+        raise SystemExit(f"gen_docs: {e}") from e
+    folder = campaign or partial
+    runs = []
+    for info in sorted(glob.glob(os.path.join(folder, "run-*-of-*.txt"))):
+        with open(info, encoding="utf-8") as f:
+            kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
+        runs.append(f"| {kv.get('shard', '')} | {float(kv['simulated_s']) / 3600.0:.2f} | "
+                    f"{float(kv['calibration_simulated_s']) / 3600.0:.2f} | {float(kv['wall_s']) / 60.0:.0f} | "
+                    f"{kv.get('jobs', '')} | {kv.get('rows', '')} |")
+    summary = campaigns[0][2]
+    page = [GENERATED, "# False alarms and calibration accuracy\n",
+            "A collision-free campaign on motions the calibration never saw, scored with thresholds calibrated "
+            "for each target rate from one set of runs (how it is built and why: "
+            "[the cluster guide](../guides/cluster.md#false-alarm-and-calibration-accuracy-campaigns)). "
+            "Tables by `python -m cdi_tools.fa_report`; page by `scripts/gen_docs.py false-alarms`.\n",
+            "## What ran\n", command.strip() + "\n"]
+    if "shards_done" in summary:
+        page.append(f"Shards finished: {len(summary['shards_done'])} of {summary['shards']} "
+                    f"({', '.join(str(i) for i in summary['shards_done'])}); each holds the runs whose index is "
+                    f"its number modulo {summary['shards']}, spread over every arm, sensor, model error and motion.\n")
+    if runs:
+        page += ["| shard | simulated [h] | of it calibration [h] | wall [min] | threads | rows |",
+                 "|---|---|---|---|---|---|", *runs, ""]
+    page += ["## Tables\n", tables]
+    head = ["| arm | sensor | hours | " + " | ".join(f"{t:g}/h" for t, _, _ in campaigns) + " |",
+            "|---|---|---|" + "---|" * len(campaigns)]
+    hours: dict[tuple[str, str], float] = {}
+    cells: dict[tuple[str, str], list[str]] = {}
+    for i, (target, _, summ) in enumerate(campaigns):
+        for r in fa_report.accuracy_rows(summ, target):
+            if r["detector"] != FA_DETECTOR:
+                continue
+            hours[(r["arm"], r["sensor"])] = r["hours"]
+            cells.setdefault((r["arm"], r["sensor"]), [""] * len(campaigns))[i] = (
+                f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f})")
+    if not cells:
+        raise SystemExit(f"gen_docs: the campaign has no {FA_DETECTOR} rows")
+    head += [f"| {a} | {s} | {hours[(a, s)]:.2f} | " + " | ".join(c or "–" for c in row) + " |"
+             for (a, s), row in cells.items()]
+    with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
+        text = f.read()
+    a, b = text.find(FA_BEGIN), text.find(FA_END)
+    if a < 0 or b < a:
+        raise SystemExit(f"gen_docs: README.md lacks the markers {FA_BEGIN} ... {FA_END}")
+    readme = text[:a + len(FA_BEGIN)] + "\n" + "\n".join(head) + "\n" + text[b:]
+    return {"docs/results/false-alarms.md": "\n".join(page), "README.md": readme}
+
+
 # ---------------------------------------------------------------------------
 
 
@@ -540,7 +608,20 @@ def main() -> int:
     s = sub.add_parser("results")
     s.add_argument("--out", default=os.path.join(REPO, "out", "paper"))
     s.add_argument("--check", action="store_true")
+    fa = sub.add_parser("false-alarms")
+    src = fa.add_mutually_exclusive_group(required=True)
+    src.add_argument("--campaign", help="a merged campaign folder with a target axis")
+    src.add_argument("--partial", help="a sharded campaign folder: its finished shards")
+    fa.add_argument("--command", default="", help="the commands that made the folder (Markdown)")
+    fa.add_argument("--command-file", help="read --command from this file")
+    fa.add_argument("--check", action="store_true")
     a = ap.parse_args()
+    if a.what == "false-alarms":
+        command = a.command
+        if a.command_file:
+            with open(a.command_file, encoding="utf-8") as f:
+                command = f.read()
+        return write_or_check(false_alarm_pages(a.campaign, a.partial, command), a.check)
     if a.what == "reference":
         build = os.path.abspath(a.build)
         pages: dict[str, str | bytes] = {"docs/reference/apps.md": apps_page(build),
