@@ -224,8 +224,9 @@ int main(int argc, char** argv) {
               for (std::size_t t = 0; t < r.target_thresholds.size(); ++t) {
                 // The first target under the plain name; the axis's other rates with theirs.
                 Threshold stamped = r.target_thresholds[t][a][e][s][d];
-                stamped.identity = MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(e))[d], spec.arms[a].arm,
-                                                         spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
+                stamped.identity =
+                    MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(e))[d], spec.arms[a].arm,
+                                          spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
                 std::string name = ThresholdName(spec, a, e, s, d);
                 if (t > 0) {
                   std::ostringstream rate;

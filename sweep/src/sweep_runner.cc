@@ -167,7 +167,8 @@ std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int 
         if (spec.target_rates_per_hour.empty()) {
           th[0][a][e][s] = CalibrateAll(setup, spec.calibration);
         } else {
-          std::vector<std::vector<Threshold>> at = CalibrateAllAtRates(setup, spec.calibration, spec.target_rates_per_hour);
+          std::vector<std::vector<Threshold>> at =
+              CalibrateAllAtRates(setup, spec.calibration, spec.target_rates_per_hour);
           for (std::size_t t = 0; t < nt; ++t) th[t][a][e][s] = std::move(at[t]);
         }
       },
@@ -262,45 +263,45 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
       bound = LimitDelays(traces[si].t, sigma_n > 0.0 ? delta : delta_all, limit_onset, sigma_n, z);
     }
     for (std::size_t d = 0; d < detectors.size(); ++d) {
-     for (std::size_t t = 0; t < by_target.size(); ++t) {
-      const Threshold& base = by_target[t][static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
-                                       [static_cast<std::size_t>(s)][d];
-      for (std::size_t j = 0; j < spec.threshold_scales.size(); ++j) {
-        const Outcome o = Evaluate(tr, d, ScaledThreshold(base, spec.threshold_scales[j]), models[d], onset,
-                                   spec.collisions, dt);
-        SweepRow r;
-        r.item = it.index;
-        r.collision = it.kind == SweepItem::Kind::kCollision;
-        r.arm = it.arm;
-        r.model_error = it.model_error;
-        r.motion = it.motion;
-        r.sensor = s;
-        r.detector = static_cast<int>(d);
-        r.scale = static_cast<int>(j);
-        r.target = static_cast<int>(t);
-        r.profile = it.profile;
-        r.link = r.collision ? it.link : -1;
-        r.draw = it.draw;
-        r.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(s);
-        r.magnitude = it.profile == SweepProfile::kObstacle ? -1 : it.magnitude;
-        r.point_fraction = it.point_fraction;
-        r.direction_deg = it.direction_deg;
-        r.onset = onset == kNone ? -1.0 : tr.t[onset];
-        r.detected = o.detected;
-        r.delay = o.delay;
-        r.latch_link = o.latch_link;
-        r.isolated_link = o.isolated_link;
-        r.false_alarms = o.false_alarms;
-        r.exposure = o.exposure;
-        r.force_error_latch = o.force_error_latch;
-        r.force_error_settled = o.force_error_settled;
-        r.force_at_latch = o.force_at_latch;
-        r.limit = limit;
-        r.bound = bound;
-        r.simulated = it.duration;
-        rows.push_back(r);
+      for (std::size_t t = 0; t < by_target.size(); ++t) {
+        const Threshold& base = by_target[t][static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
+                                         [static_cast<std::size_t>(s)][d];
+        for (std::size_t j = 0; j < spec.threshold_scales.size(); ++j) {
+          const Outcome o = Evaluate(tr, d, ScaledThreshold(base, spec.threshold_scales[j]), models[d], onset,
+                                     spec.collisions, dt);
+          SweepRow r;
+          r.item = it.index;
+          r.collision = it.kind == SweepItem::Kind::kCollision;
+          r.arm = it.arm;
+          r.model_error = it.model_error;
+          r.motion = it.motion;
+          r.sensor = s;
+          r.detector = static_cast<int>(d);
+          r.scale = static_cast<int>(j);
+          r.target = static_cast<int>(t);
+          r.profile = it.profile;
+          r.link = r.collision ? it.link : -1;
+          r.draw = it.draw;
+          r.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(s);
+          r.magnitude = it.profile == SweepProfile::kObstacle ? -1 : it.magnitude;
+          r.point_fraction = it.point_fraction;
+          r.direction_deg = it.direction_deg;
+          r.onset = onset == kNone ? -1.0 : tr.t[onset];
+          r.detected = o.detected;
+          r.delay = o.delay;
+          r.latch_link = o.latch_link;
+          r.isolated_link = o.isolated_link;
+          r.false_alarms = o.false_alarms;
+          r.exposure = o.exposure;
+          r.force_error_latch = o.force_error_latch;
+          r.force_error_settled = o.force_error_settled;
+          r.force_at_latch = o.force_at_latch;
+          r.limit = limit;
+          r.bound = bound;
+          r.simulated = it.duration;
+          rows.push_back(r);
+        }
       }
-     }
     }
   }
   return rows;
