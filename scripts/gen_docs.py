@@ -81,7 +81,14 @@ def help_text(argv: list[str], build: str) -> str:
     p = subprocess.run([name] + argv[1:], executable=argv[0], capture_output=True, text=True, env=env, cwd=REPO)
     if p.returncode != 0:
         raise SystemExit(f"gen_docs: '{' '.join(argv)}' exited {p.returncode}: {p.stderr.strip()}")
-    return p.stdout.rstrip().replace(REPO, "<repository>") + "\n"  # a default that is this checkout's path
+    # A default that is this checkout's path, replaced keeping the help's columns (the padding after it),
+    # so the page does not depend on where the checkout is.
+    def keep_columns(m: re.Match[str]) -> str:
+        if not m.group(1):
+            return "<repository>"
+        return "<repository>" + " " * max(1, len(REPO) + len(m.group(1)) - len("<repository>"))
+
+    return re.sub(re.escape(REPO) + r"( *)", keep_columns, p.stdout.rstrip()) + "\n"
 
 
 def apps_page(build: str) -> str:
