@@ -60,3 +60,4 @@ nav:
   - Results:
       - Paper benchmark: results/paper.md
       - Detection sweep: results/sweep.md
+      - False alarms and calibration accuracy: results/false-alarms.md
