@@ -13,14 +13,32 @@ Beside scale 1, each detector's 1/h operating point from the campaign
 is <= 1/h. That point is chosen on the same hours it is measured on, so its
 rate is biased low; scale 1 is not.
 
+A sharded sweep still running (cdi-sweep --shard i/N into one folder, the
+shards run one after the other) reports on the shards finished so far with
+`--partial DIR`: a sample of the whole sweep when N is coprime to its cycle
+of model errors x motions; the tables name the shards.
+
+A sweep with a target-rate axis (calibration.target_rates_per_hour: one
+set of runs scored with thresholds calibrated for each rate) is one
+campaign per rate: `--campaign DIR` takes them all, `--campaign R:DIR` the
+one for R. With more than one campaign a last table puts measured / target
+at every rate side by side.
+
     python -m cdi_tools.fa_report --campaign 1:DIR [--campaign 10:DIR ...] [--out FILE.md]
+    python -m cdi_tools.fa_report --campaign DIR [--out FILE.md]
+    python -m cdi_tools.fa_report --partial DIR [--out FILE.md]
 """
 import argparse
+import csv
+import glob
 import json
 import math
 import os
+import re
 import sys
 from typing import Dict, List, Optional, Tuple
+
+from . import sweep
 
 
 def _log_poisson_cdf(k: int, mu: float) -> float:
@@ -77,8 +95,15 @@ def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict
     @returns rows in the summary's order
     @throws ValueError when the summary has no false-alarm hours at that scale
     """
+    if "false_alarms_by_target" in summary:
+        if target not in summary["targets_per_hour"]:
+            raise ValueError(f"no rows calibrated for {target:g} per hour (the sweep's targets: "
+                             f"{', '.join(format(t, 'g') for t in summary['targets_per_hour'])} per hour)")
+        counts = [f for f in summary["false_alarms_by_target"] if f["target_per_h"] == target]
+    else:
+        counts = summary["false_alarms"]
     rows = []
-    for f in summary["false_alarms"]:
+    for f in counts:
         if f["scale"] != scale:
             continue
         k, hours = int(f["count"]), float(f["hours"])
@@ -92,8 +117,61 @@ def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict
                      "within_factor_2": rlo >= 0.5 and rhi <= 2.0, "consistent": rlo <= 1.0 <= rhi})
     if not rows:
         raise ValueError(f"no false-alarm rows at threshold scale {scale:g} (scales: "
-                         f"{sorted({f['scale'] for f in summary['false_alarms']})})")
+                         f"{sorted({f['scale'] for f in counts})})")
     return rows
+
+
+def partial_summary(path: str) -> Dict:
+    """The summary of the shards a sharded sweep has finished so far (cdi-sweep --shard i/N into one folder).
+
+    A shard holds the items whose index is i modulo N, so with N coprime to a
+    collision-free sweep's cycle of model errors x motions every shard spreads
+    over all of them; the finished shards are a sample of the whole sweep.
+    @param path the sweep's folder
+    @returns sweep.summarize of their rows, with "shards" (N) and "shards_done" (the i finished)
+    @throws ValueError when no shard has finished, or for another sweep's shards (sweep.read_manifest)
+    """
+    manifest = sweep.read_manifest(path)
+    n = int(manifest.get("shards", "1"))
+    done = sorted(int(re.search(r"rows-(\d+)-of-", f).group(1))
+                  for f in glob.glob(os.path.join(path, f"rows-*-of-{n}.csv")))
+    if n < 2 or not done:
+        raise ValueError(f"{path}: no finished shard of a sharded sweep (expected rows-<i>-of-<N>.csv, N >= 2)")
+    header: Optional[List[str]] = None
+    rows: List[List[str]] = []
+    for i in done:
+        with open(os.path.join(path, f"rows-{i}-of-{n}.csv"), newline="") as f:
+            r = csv.reader(f)
+            h = next(r)
+            if header is not None and h != header:
+                raise ValueError(f"{path}/rows-{i}-of-{n}.csv: header differs from the other shards")
+            header = h
+            rows.extend(r)
+    rows.sort(key=lambda r: int(r[0]))
+    summary = sweep.summarize(header, rows)
+    summary["shards"], summary["shards_done"] = n, done
+    return summary
+
+
+def campaigns_of(summary: Dict, path: str, rate: Optional[float]) -> List[Tuple[float, str, Dict]]:
+    """The campaigns one merged sweep holds: `rate` (None: every rate of its target axis).
+
+    @param summary the sweep's summary.json
+    @param path its folder (for the tables' headings)
+    @param rate the target rate [1/h] its thresholds were calibrated for, or None
+    @returns (target, path, summary) per campaign
+    @throws ValueError for None on a sweep without a target axis, or a rate the axis does not hold
+    """
+    targets = summary.get("targets_per_hour")
+    if rate is None:
+        if not targets:
+            raise ValueError(f"{path}: the sweep has no target axis (calibration.target_rates_per_hour): "
+                             "expected RATE:DIR, the rate its thresholds were calibrated for")
+        return [(float(t), path, summary) for t in targets]
+    if targets and rate not in targets:
+        raise ValueError(f"{path}: no rows calibrated for {rate:g} per hour (the sweep's targets: "
+                         f"{', '.join(format(t, 'g') for t in targets)} per hour)")
+    return [(rate, path, summary)]
 
 
 def operating_points(summary: Dict) -> Dict[Tuple[str, str, str], Dict]:
@@ -118,7 +196,7 @@ def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
                      f"{r['rate_per_h']:.3g} | {r['lower95_per_h']:.3g}–{r['upper95_per_h']:.3g} | {r['ratio']:.3g} | "
                      f"{r['ratio_lower95']:.3g}–{r['ratio_upper95']:.3g} | {'yes' if r['within_factor_2'] else 'no'} |")
         L.append("")
-        if target == 1.0:
+        if target == 1.0 and summary.get("targets_per_hour", [1.0])[0] == 1.0:
             L.append("Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
                      "hours; chosen on the same hours, so biased low):\n")
             L.append("| arm | sensor | detector | scale | false alarms | hours | rate [1/h] | 95 % interval [1/h] |")
@@ -131,36 +209,37 @@ def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
                 L.append(f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
                          f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |")
             L.append("")
+    if len(campaigns) > 1:
+        L.append("### Measured / target at every calibrated rate (scale 1, 95 % interval)\n")
+        heads = [f"{t:g}/h" for t, _, _ in campaigns]
+        L.append("| arm | sensor | detector | " + " | ".join(heads) + " |")
+        L.append("|---|---|---|" + "---|" * len(heads))
+        cells: Dict[Tuple[str, str, str], List[str]] = {}
+        for i, (target, _, summary) in enumerate(campaigns):
+            for r in accuracy_rows(summary, target):
+                row = cells.setdefault((r["arm"], r["sensor"], r["detector"]), [""] * len(campaigns))
+                row[i] = (f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f}), "
+                          f"{r['count']} in {r['hours']:.3g} h")
+        for (arm, sensor, det), row in cells.items():
+            L.append(f"| {arm} | {sensor} | {det} | " + " | ".join(c or "–" for c in row) + " |")
+        L.append("")
     return "\n".join(L) + "\n"
 
 
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cdi_tools.fa_report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--campaign", action="append", required=True, metavar="RATE:DIR",
-                    help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder")
+    ap.add_argument("--campaign", action="append", default=[], metavar="[RATE:]DIR",
+                    help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
+                         "DIR alone: every rate of its target axis")
+    ap.add_argument("--partial", action="append", default=[], metavar="DIR",
+                    help="the finished shards of a sharded sweep with a target axis (every rate)")
     ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
     args = ap.parse_args(argv)
-    campaigns = []
-    for c in args.campaign:
-        rate, sep, path = c.partition(":")
-        try:
-            target = float(rate)
-        except ValueError:
-            target = -1.0
-        if not sep or not target > 0.0:
-            print(f"fa_report: --campaign {c!r}: expected RATE:DIR with a rate > 0 per hour", file=sys.stderr)
-            return 1
-        try:
-            with open(os.path.join(path, "summary.json")) as f:
-                campaigns.append((target, path, json.load(f)))
-        except (OSError, ValueError) as e:
-            print(f"fa_report: {path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)",
-                  file=sys.stderr)
-            return 1
     try:
+        campaigns = gather(args.campaign, args.partial)
         text = markdown(campaigns)
-    except (KeyError, ValueError) as e:
+    except (KeyError, ValueError, OSError) as e:
         print(f"fa_report: {e}", file=sys.stderr)
         return 1
     print(text, end="")
@@ -168,6 +247,46 @@ def main(argv: Optional[List[str]] = None) -> int:
         with open(args.out, "w") as f:
             f.write(text)
     return 0
+
+
+def _load(path: str) -> Dict:
+    try:
+        with open(os.path.join(path, "summary.json")) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        raise ValueError(f"{path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)") from e
+
+
+def gather(campaign_args: List[str], partial_args: List[str]) -> List[Tuple[float, str, Dict]]:
+    """The campaigns of --campaign [RATE:]DIR arguments, then of the --partial folders (every rate of each).
+
+    @throws ValueError for a malformed argument, an unreadable summary or shards
+    """
+    campaigns: List[Tuple[float, str, Dict]] = []
+    for c in campaign_args:
+        rate, sep, path = c.partition(":")
+        target: Optional[float] = None
+        if sep:
+            try:
+                target = float(rate)
+            except ValueError:
+                target = None
+            if target is None or not target > 0.0:
+                raise ValueError(f"--campaign {c!r}: expected RATE:DIR with a rate > 0 per hour, or DIR")
+        else:
+            path = c
+        try:
+            campaigns.extend(campaigns_of(_load(path), path, target))
+        except ValueError as e:
+            raise ValueError(f"--campaign {c!r}: {e}") from e
+    for path in partial_args:
+        summary = partial_summary(path)
+        done = summary["shards_done"]
+        label = f"{path}, {len(done)} of its {summary['shards']} shards: " + ", ".join(str(i) for i in done)
+        campaigns.extend(campaigns_of(summary, label, None))
+    if not campaigns:
+        raise ValueError("nothing to report: expected --campaign or --partial")
+    return campaigns
 
 
 if __name__ == "__main__":

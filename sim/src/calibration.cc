@@ -362,6 +362,28 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
 }
 
 namespace {
+// The null-law floor counted in episodes (NullFloor::kEpisodes): the
+// fraction c of the χ² law's per-sample-and-window exceedances that start an
+// episode of g, measured on the calibration runs at the reference level x0
+// where that law puts kReferenceP per sample and window: c = (upcrossings of
+// x0) / (windows × kReferenceP × samples), in (0, 1]; 1 when no run crosses
+// x0 (g below its null law: ideal sensors).
+constexpr double kReferenceP = 1e-3;
+double EpisodeFraction(const std::vector<Run>& runs, int n, double windows) {
+  const double x0 = ChiSquareLevel(n, kReferenceP);
+  double upcrossings = 0.0, samples = 0.0;
+  for (const Run& run : runs) {
+    bool above = false;
+    for (double g : run.g) {
+      if (g > x0 && !above) upcrossings += 1.0;
+      above = g > x0;
+    }
+    samples += static_cast<double>(run.g.size());
+  }
+  if (upcrossings <= 0.0 || samples <= 0.0) return 1.0;
+  return std::min(1.0, upcrossings / (windows * kReferenceP * samples));
+}
+
 // Fits each observer's threshold on its runs.
 std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int n,
                               const std::vector<std::vector<Run>>& all, const CalibrationSpec& spec) {
@@ -379,8 +401,9 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
       const double period = all[i][0].t[1] - all[i][0].t[0];
       const double rate = spec.target_rate_per_hour > 0.0 ? spec.target_rate_per_hour : 1.0;
       const double windows = static_cast<double>(std::max<std::size_t>(observers[i].glr.windows.size(), 1));
+      const double cluster = spec.null_floor == NullFloor::kEpisodes ? EpisodeFraction(all[i], n, windows) : 1.0;
       out.back().joint_limit =
-          std::max(out.back().joint_limit, ChiSquareLevel(n, rate * period / 3600.0 / windows));
+          std::max(out.back().joint_limit, ChiSquareLevel(n, rate * period / 3600.0 / windows / cluster));
     }
   }
   return out;
@@ -388,10 +411,13 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
 
 // Identifies each observer's model (once per distinct prior model: detectors
 // that share a model share its fit), fits the thresholds with the identified
-// models, and stores the model in each threshold.
-std::vector<Threshold> IdentifyAndFit(const Arm& arm, const std::vector<ObserverConfig>& observers,
-                                      const std::vector<Recording>& recordings, double period,
-                                      const CalibrationSpec& spec) {
+// models for each target rate of `rates` (none: spec's own), and stores the
+// model in each threshold. out[t][i]: rate t, observer i.
+std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm,
+                                                          const std::vector<ObserverConfig>& observers,
+                                                          const std::vector<Recording>& recordings, double period,
+                                                          const CalibrationSpec& spec,
+                                                          const std::vector<double>& rates) {
   const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
   // Without the commanded motion there is no unbiased regressor (the
   // measured one correlates with r through the closed loop): the detectors
@@ -412,10 +438,23 @@ std::vector<Threshold> IdentifyAndFit(const Arm& arm, const std::vector<Observer
     }
     identified.push_back(prior.Identified(hit->second));
   }
-  std::vector<Threshold> out =
-      FitAll(identified, arm.num_joints(), DetectorRuns(arm, identified, recordings, period, spec), spec);
-  for (std::size_t i = 0; i < out.size(); ++i) out[i].model_parameters = identified[i].identified_parameters;
+  const std::vector<std::vector<Run>> runs = DetectorRuns(arm, identified, recordings, period, spec);
+  std::vector<std::vector<Threshold>> out;
+  for (std::size_t t = 0; t < std::max<std::size_t>(rates.size(), 1); ++t) {
+    CalibrationSpec at = spec;
+    if (!rates.empty()) at.target_rate_per_hour = rates[t];
+    out.push_back(FitAll(identified, arm.num_joints(), runs, at));
+    for (std::size_t i = 0; i < out.back().size(); ++i) {
+      out.back()[i].model_parameters = identified[i].identified_parameters;
+    }
+  }
   return out;
+}
+
+std::vector<Threshold> IdentifyAndFit(const Arm& arm, const std::vector<ObserverConfig>& observers,
+                                      const std::vector<Recording>& recordings, double period,
+                                      const CalibrationSpec& spec) {
+  return IdentifyAndFitAtRates(arm, observers, recordings, period, spec, {})[0];
 }
 }  // namespace
 
@@ -426,6 +465,18 @@ Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const Calibr
 
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
   return IdentifyAndFit(base.arm, base.observers, SimulateCalibration(base, spec), base.plant.control_period, spec);
+}
+
+std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& base, const CalibrationSpec& spec,
+                                                        const std::vector<double>& rates) {
+  if (rates.empty()) throw std::invalid_argument("CalibrateAllAtRates: expected at least one target rate");
+  for (double r : rates) {
+    if (!(r > 0.0)) {
+      throw std::invalid_argument("CalibrateAllAtRates: target rate " + std::to_string(r) + " per hour: expected > 0");
+    }
+  }
+  return IdentifyAndFitAtRates(base.arm, base.observers, SimulateCalibration(base, spec), base.plant.control_period,
+                               spec, rates);
 }
 
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
