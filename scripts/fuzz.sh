@@ -24,7 +24,7 @@ elif (($#)); then
   exit 2
 fi
 build="$repo/build-san"
-targets=(lcm_decode yaml_configs fault_plan log_check csv_import)
+targets=(lcm_decode yaml_configs fault_plan log_check urdf csv_import)
 CDI_SAN_COMPILER=clang "$repo/scripts/sanitized.sh" "${targets[@]/#/fuzz_}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
@@ -50,7 +50,7 @@ fuzz_one() {
 # others beside it.
 pids=()
 fuzz_one csv_import & pids+=($!)
-( for t in lcm_decode yaml_configs fault_plan log_check; do fuzz_one "$t" || exit 1; done ) & pids+=($!)
+( for t in lcm_decode yaml_configs fault_plan log_check urdf; do fuzz_one "$t" || exit 1; done ) & pids+=($!)
 status=0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 exit "$status"

@@ -1,7 +1,7 @@
 # libFuzzer targets, one per parser (CDI_FUZZ=ON with clang; scripts/fuzz.sh
 # builds them in build-fuzz/ under ASan + UBSan and runs each for a fixed
 # number of executions from the seed corpus in corpus/<target>/).
-foreach(t lcm_decode yaml_configs fault_plan log_check)
+foreach(t lcm_decode yaml_configs fault_plan log_check urdf)
   add_executable(fuzz_${t} fuzz_${t}.cc)
   target_link_libraries(fuzz_${t} PRIVATE cdi::messages cdi::observer cdi::plant cdi::faults)
   target_compile_definitions(fuzz_${t} PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
