@@ -8,12 +8,17 @@ Arm::Arm(const ArmModel& planar_arm) : chain(ToSerialChain(planar_arm)), planar(
 
 Arm::Arm(SerialChain spatial_chain) : chain(std::move(spatial_chain)) { ValidateSerialChain(chain); }
 
+namespace {
+// A planar arm made from `planar`, keeping the file(s) `like` came from.
+Arm PlanarLike(const Arm& like, const ArmModel& planar) {
+  Arm out(planar);
+  out.chain.source = like.chain.source;
+  return out;
+}
+}  // namespace
+
 Arm WithMassScale(const Arm& arm, double mass_scale) {
-  if (arm.planar) {
-    Arm out(WithMassScale(*arm.planar, mass_scale));
-    out.chain.source = arm.chain.source;
-    return out;
-  }
+  if (arm.planar) return PlanarLike(arm, WithMassScale(*arm.planar, mass_scale));
   Arm out = arm;
   for (ChainJoint& j : out.chain.joints) {
     for (BodyPart& b : j.bodies) {
@@ -25,11 +30,7 @@ Arm WithMassScale(const Arm& arm, double mass_scale) {
 }
 
 Arm WithFrictionScale(const Arm& arm, double friction_scale) {
-  if (arm.planar) {
-    Arm out(WithFrictionScale(*arm.planar, friction_scale));
-    out.chain.source = arm.chain.source;
-    return out;
-  }
+  if (arm.planar) return PlanarLike(arm, WithFrictionScale(*arm.planar, friction_scale));
   Arm out = arm;
   for (ChainJoint& j : out.chain.joints) {
     j.viscous_friction *= friction_scale;

@@ -316,8 +316,15 @@ ChainDynamics::ChainDynamics(const SerialChain& chain)
 ChainDynamics::ChainDynamics(const ArmModel& arm)
     : chain_(std::make_shared<const SerialChain>(ToSerialChain(arm))),
       planar_(std::make_shared<const ArmModel>(arm)) {}
-ChainDynamics::ChainDynamics(const Arm& arm)
-    : ChainDynamics(arm.planar ? ChainDynamics(*arm.planar) : ChainDynamics(arm.chain)) {}
+ChainDynamics::ChainDynamics(const Arm& arm) : chain_(std::make_shared<const SerialChain>(arm.chain)) {
+  // The arm's own chain (a planar arm's is ToSerialChain of its parameters already).
+  if (arm.planar) {
+    planar_ = std::make_shared<const ArmModel>(*arm.planar);
+  } else {
+    model_ = std::make_shared<const ChainModel>(arm.chain);
+    data_ = std::make_unique<ChainData>(*model_);
+  }
+}
 ChainDynamics::ChainDynamics(const ChainDynamics& other)
     : chain_(other.chain_),
       model_(other.model_),

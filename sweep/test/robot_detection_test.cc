@@ -21,7 +21,6 @@
 #include <string>
 
 #include "cdi/model/arm.h"
-#include "cdi/model/chain_motions.h"
 #include "cdi/sim/calibration.h"
 #include "cdi/sim/closed_loop.h"
 #include "cdi/sweep/statistical_limit.h"
@@ -35,12 +34,18 @@ using test::SourcePath;
 constexpr const char* kDetectors[] = {"first_order", "second_order", "second_order_low_gain",
                                       "momentum_glr", "sliding_mode", "kalman"};
 
-// Moves between reachable configurations, at a third of the velocity limits.
-Trajectory Move(const Arm& arm, std::uint64_t seed) {
-  const ChainModel model(arm.chain);
-  ChainData data(model);
-  std::mt19937_64 rng(seed);
-  return RandomMinimumJerkMove(model, data, rng, ReachOptions{}, 0.3, 1.0, 0.25);
+// A move between reachable configurations, at a third of the velocity limits.
+Trajectory Move(const Arm& arm, std::uint64_t seed) { return ReachableCalibrationMoves(arm, 1, seed)[0]; }
+
+// Calibration of a spatial arm: three other moves (seeds 101–103), 6 s each,
+// the detectors' own model.
+CalibrationSpec RobotCalibration(const Arm& arm) {
+  CalibrationSpec spec;
+  spec.speeds.clear();
+  spec.identify_model = false;
+  spec.duration = 6.0;
+  spec.reversal_motions = ReachableCalibrationMoves(arm, 3, 101);
+  return spec;
 }
 
 ClosedLoopSetup RobotSetup(const Arm& arm, const Trajectory& motion) {
@@ -77,11 +82,7 @@ TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
   const Trajectory motion = Move(arm, 7);
   ClosedLoopSetup base = RobotSetup(arm, motion);
 
-  CalibrationSpec spec;
-  spec.speeds.clear();
-  spec.identify_model = false;
-  spec.duration = 6.0;
-  spec.reversal_motions = ReachableCalibrationMoves(arm, 3, 101);
+  const CalibrationSpec spec = RobotCalibration(arm);
   base.thresholds = CalibrateAll(base, spec);
   ASSERT_EQ(base.thresholds.size(), base.observers.size());
 
@@ -244,11 +245,7 @@ TEST(RobotReflex, BacksTheArmOffTheWallAndHolds) {
   ASSERT_GE(hit_link, 0);
   ClosedLoopSetup base = RobotSetup(arm, motion);
   base.observers = {base.observers[4]};  // sliding mode
-  CalibrationSpec spec;
-  spec.speeds.clear();
-  spec.identify_model = false;
-  spec.duration = 6.0;
-  spec.reversal_motions = ReachableCalibrationMoves(arm, 3, 101);
+  const CalibrationSpec spec = RobotCalibration(arm);
   base.thresholds = CalibrateAll(base, spec);
   base.scenario.duration = t_hit + 1.5;
   base.scenario.has_obstacle = true;
