@@ -2,7 +2,9 @@
 
 #include <sys/stat.h>
 
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <tuple>
 #include <vector>
@@ -88,13 +90,15 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
       return fail("corrupt: impossible lengths in the header at byte " + std::to_string(at));
     }
     // lcm-logger numbers its events one by one; the launcher's merge too.
-    if (last_number >= 0 && number != last_number + 1) {
+    if (last_number >= 0 && (last_number == std::numeric_limits<std::int64_t>::max() || number != last_number + 1)) {
       return fail("corrupt: event number " + std::to_string(number) + " after " + std::to_string(last_number) +
                   " at byte " + std::to_string(at));
     }
     if (c.last_timestamp >= 0 && timestamp < c.last_timestamp) {
-      return fail("corrupt: the timestamp goes back " + std::to_string(c.last_timestamp - timestamp) +
-                  " us at event " + std::to_string(c.events) + " (byte " + std::to_string(at) + ")");
+      // Both are printed: their difference may not fit in 64 bits.
+      return fail("corrupt: the timestamp goes back from " + std::to_string(c.last_timestamp) + " to " +
+                  std::to_string(timestamp) + " us at event " + std::to_string(c.events) + " (byte " +
+                  std::to_string(at) + ")");
     }
     const auto total = static_cast<std::size_t>(kHeader + static_cast<std::size_t>(channel_len + data_len));
     const std::size_t body = total - kHeader;
