@@ -44,6 +44,18 @@ Rejection CheckCount(const ArrayCount& c, const std::uint8_t* data, std::uint32_
   return Rejection::kNone;
 }
 
+// One string of an LCM encoding: an int32 length (big endian, the
+// terminating NUL included, so at least 1) at `offset`, then that many
+// bytes; *end is the offset just past them. LCM's generated decoder
+// computes `length - 1` before it looks at the length, which overflows for
+// INT32_MIN, and hands std::string a length of SIZE_MAX for 0.
+Rejection CheckStringLength(std::uint32_t offset, const std::uint8_t* data, std::uint32_t size,
+                            std::uint64_t* end) {
+  return CheckCount({offset, 1, false}, data, size, end) != Rejection::kNone || *end == std::uint64_t{offset} + 4
+             ? Rejection::kDecode
+             : Rejection::kNone;
+}
+
 // A message whose only arrays are sized by one joint count.
 Rejection CheckJointCount(std::uint32_t offset, std::uint32_t bytes_per_joint, const std::uint8_t* data,
                           std::uint32_t size) {
@@ -96,8 +108,15 @@ Rejection CheckArrayCounts(const cdi::reaction_status_t&, const std::uint8_t* da
   return CheckJointCount(kHash + 2 * kI64 + kF64 + 2 * kI8 + kI32 + kF64 + 2 * kI8, 2 * kF64, data, size);
 }
 
-// Strings only: LCM's decoder checks a string's length against the bytes left.
-Rejection CheckArrayCounts(const cdi::health_t&, const std::uint8_t*, std::uint32_t) { return Rejection::kNone; }
+Rejection CheckArrayCounts(const cdi::health_t&, const std::uint8_t* data, std::uint32_t size) {
+  // utime | process | state, 25 int64 counters, insecure, fault_code | fault_text
+  std::uint64_t end = 0;
+  const Rejection process = CheckStringLength(kHash + kI64, data, size, &end);
+  if (process != Rejection::kNone) return process;
+  const std::uint64_t fault_text_at = end + kI8 + 25 * kI64 + kBool + kI32;
+  if (fault_text_at > size) return Rejection::kDecode;
+  return CheckStringLength(static_cast<std::uint32_t>(fault_text_at), data, size, &end);
+}
 
 Rejection CheckArrayCounts(const cdi::operator_command_t&, const std::uint8_t*, std::uint32_t) {
   return Rejection::kNone;

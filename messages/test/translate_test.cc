@@ -96,6 +96,41 @@ std::vector<std::uint8_t> Encoding(const T& m) {
   return bytes;
 }
 
+void PutInt32(std::int32_t value, std::size_t at, std::vector<std::uint8_t>* bytes) {
+  const auto raw = static_cast<std::uint32_t>(value);
+  for (std::size_t i = 0; i < 4; ++i) (*bytes)[at + i] = static_cast<std::uint8_t>(raw >> (24 - 8 * i));
+}
+
+// Found by fuzz_lcm_decode: a HEALTH encoding whose process length is
+// INT32_MIN; LCM's decoder computes `length - 1` (a signed overflow) before
+// it compares the length with the bytes left. Each string length is checked
+// first: at least 1 (the NUL) and within the encoding.
+TEST(Wire, AStringLengthOutsideOneToTheBytesLeftIsADecodeRejection) {
+  cdi::health_t h{};
+  h.process = "plant";
+  h.fault_text = "state timeout";
+  const std::vector<std::uint8_t> ok = Encoding(h);
+  cdi::health_t out{};
+  ASSERT_EQ(Decode(ok.data(), static_cast<std::uint32_t>(ok.size()), &out), Rejection::kNone);
+  EXPECT_EQ(out.process, "plant");
+  EXPECT_EQ(out.fault_text, "state timeout");
+  // The process length follows the fingerprint and utime; the fault text's
+  // follows the process, state, 25 counters, insecure and fault_code.
+  const std::size_t process_at = 8 + 8;
+  const std::size_t fault_text_at = process_at + 4 + h.process.size() + 1 + 1 + 25 * 8 + 1 + 4;
+  ASSERT_EQ(fault_text_at + 4 + h.fault_text.size() + 1, ok.size());
+  for (const std::size_t at : {process_at, fault_text_at}) {
+    for (const std::int32_t length : {std::numeric_limits<std::int32_t>::min(), -1, 0,
+                                      static_cast<std::int32_t>(ok.size())}) {
+      std::vector<std::uint8_t> bad = ok;
+      PutInt32(length, at, &bad);
+      cdi::health_t fresh{};
+      EXPECT_EQ(Decode(bad.data(), static_cast<std::uint32_t>(bad.size()), &fresh), Rejection::kDecode)
+          << "length " << length << " at byte " << at;
+    }
+  }
+}
+
 // Messages of every type with arrays, `n` joints (and `forces` forces).
 cdi::arm_command_t CommandOf(int n) {
   cdi::arm_command_t m{};
