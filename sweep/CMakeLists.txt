@@ -11,6 +11,11 @@ cdi_add_test(sweep_test
   DEPS cdi::sweep
   LABELS "slow")
 
+cdi_add_test(robot_sweep_test
+  SOURCES test/robot_sweep_test.cc
+  DEPS cdi::sweep
+  LABELS "slow")
+
 cdi_add_test(robot_detection_test
   SOURCES test/robot_detection_test.cc
   DEPS cdi::sweep

@@ -137,29 +137,38 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
   info << "integrator " << PlantIntegratorName(spec.plant.integrator) << "\n";
   info << "accuracy " << spec.plant.accuracy << "\n";
   info << "duration " << it.duration << "\n";
+  info << "isolation " << spec.isolation.refine_persistence_samples << " " << spec.isolation.episode_gap_samples
+       << "\n";  // cdi-observer --isolation-persistence, --episode-gap
   for (std::size_t d = 0; d < setup.observers.size(); ++d) {
     const std::string o = out + "/observer_" + setup.observers[d].name + ".yaml";
     const std::string t = out + "/threshold_" + setup.observers[d].name + ".yaml";
     SaveObserverConfig(setup.observers[d], o, "sweep detector with the case's model error");
-    setup.observers[d] = LoadObserverConfig(o, 2);
+    setup.observers[d] = LoadObserverConfig(o, setup.arm.num_joints());
     Threshold stamped = th[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
                           [static_cast<std::size_t>(sensor)][d];
     const SweepSensor& ss = spec.sensors[static_cast<std::size_t>(sensor)];
     stamped.identity = MakeThresholdIdentity(setup.observers[d], setup.arm, ss.name, SensorParameterText(ss.profile));
     SaveThreshold(stamped, t, "sweep " + spec.name);
-    setup.thresholds.push_back(LoadThreshold(t, 2));
+    setup.thresholds.push_back(LoadThreshold(t, setup.arm.num_joints()));
     info << "observer " << o << " " << t << "\n";
   }
   const ClosedLoopTrace tr = RunClosedLoop(setup);
   std::FILE* f = std::fopen((out + "/expected.csv").c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + out + "/expected.csv");
-  std::fprintf(f, "step,observer,r1,r2,lower1,lower2,upper1,upper2,collision_link\n");
+  const int n = setup.arm.num_joints();
+  std::fprintf(f, "step,observer");
+  for (const char* column : {"r", "lower", "upper"}) {
+    for (int j = 1; j <= n; ++j) std::fprintf(f, ",%s%d", column, j);
+  }
+  std::fprintf(f, ",collision_link\n");
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     for (std::size_t d = 0; d < tr.observers.size(); ++d) {
       const ObserverTrace& o = tr.observers[d];
-      std::fprintf(f, "%zu,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", k, setup.observers[d].name.c_str(),
-                   o.r[k][0], o.r[k][1], o.lower[k][0], o.lower[k][1], o.upper[k][0], o.upper[k][1],
-                   o.collision_link[k] + 1);
+      std::fprintf(f, "%zu,%s", k, setup.observers[d].name.c_str());
+      for (const JointVector* v : {&o.r[k], &o.lower[k], &o.upper[k]}) {
+        for (int j = 0; j < n; ++j) std::fprintf(f, ",%.17g", (*v)[j]);
+      }
+      std::fprintf(f, ",%d\n", o.collision_link[k] + 1);
     }
   }
   std::fclose(f);
@@ -225,7 +234,7 @@ int main(int argc, char** argv) {
                 // The first target under the plain name; the axis's other rates with theirs.
                 Threshold stamped = r.target_thresholds[t][a][e][s][d];
                 stamped.identity =
-                    MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(e))[d], spec.arms[a].arm,
+                    MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e))[d], spec.arms[a].arm,
                                           spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
                 std::string name = ThresholdName(spec, a, e, s, d);
                 if (t > 0) {

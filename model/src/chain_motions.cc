@@ -106,4 +106,51 @@ Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::
                            "': no pair of configurations joined by a clear path");
 }
 
+Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
+                          const ReachOptions& options, double amplitude_fraction,
+                          double min_frequency, double max_frequency, double speed_fraction) {
+  if (!(amplitude_fraction > 0.0 && amplitude_fraction <= 0.5) || !(min_frequency > 0.0) ||
+      !(max_frequency >= min_frequency) || !(speed_fraction > 0.0 && speed_fraction <= 1.0)) {
+    throw std::invalid_argument(
+        "RandomSinusoid: expected amplitude_fraction in (0, 0.5], 0 < min_frequency <= "
+        "max_frequency, speed_fraction in (0, 1]");
+  }
+  const SerialChain& chain = model.chain();
+  const int n = chain.num_joints();
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Trajectory t;
+  t.kind = Trajectory::Kind::kSinusoid;
+  t.amplitude.resize(n);
+  t.frequency.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
+    double lo = 0.0, hi = 0.0;
+    Range(j, options, &lo, &hi);
+    t.frequency[i] = min_frequency + (max_frequency - min_frequency) * unit(rng);
+    t.amplitude[i] = amplitude_fraction * (hi - lo);
+    if (j.velocity_limit > 0.0) {
+      t.amplitude[i] = std::min(t.amplitude[i], speed_fraction * j.velocity_limit /
+                                                    (2.0 * M_PI * t.frequency[i]));
+    }
+  }
+  const double period = 1.0 / t.frequency.minCoeff();
+  constexpr int kPathChecks = 40;  // points of the path checked over the longest period
+  JointVector q, qd, qdd;
+  for (int attempt = 0; attempt < options.max_tries; ++attempt) {
+    t.q0 = RandomReachableConfiguration(model, data, rng, options);
+    bool clear = true;
+    for (int i = 0; i < n && clear; ++i) {  // each joint's extremes inside its range
+      double lo = 0.0, hi = 0.0;
+      Range(chain.joints[static_cast<std::size_t>(i)], options, &lo, &hi);
+      clear = t.q0[i] - t.amplitude[i] >= lo && t.q0[i] + t.amplitude[i] <= hi;
+    }
+    for (int k = 1; k < kPathChecks && clear; ++k) {
+      t.Evaluate(period * k / kPathChecks, &q, &qd, &qdd);
+      clear = IsReachable(model, data, q, options);
+    }
+    if (clear) return t;
+  }
+  throw std::runtime_error("robot '" + chain.name + "': no centre whose sinusoid stays reachable");
+}
+
 }  // namespace cdi

@@ -19,8 +19,11 @@ std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario,
                                   " has no collision spheres to touch it (links.<name>.collision_spheres)");
     }
     ChainObstacle w;
+    w.shape = scenario.obstacle.shape;
     w.wall_point = scenario.obstacle.wall_point;
     w.wall_normal = scenario.obstacle.wall_normal;
+    w.ball_center = scenario.obstacle.ball_center;
+    w.ball_radius = scenario.obstacle.ball_radius;
     w.stiffness = scenario.obstacle.stiffness;
     w.dissipation = scenario.obstacle.dissipation;
     w.appear_time = scenario.obstacle.appear_time;

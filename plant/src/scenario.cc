@@ -74,11 +74,20 @@ Scenario LoadScenario(const std::string& path, const Arm& arm) {
       ob.sphere_center = GetPoint(o, "sphere_center", -10.0, 10.0, planar);
       ob.sphere_radius = o.GetDouble("sphere_radius", 1e-4, 1.0);
     }
-    ob.wall_point = GetPoint(o, "wall_point", -10.0, 10.0, planar);
-    const Eigen::Vector3d n = GetPoint(o, "wall_normal", -1.0, 1.0, planar);
-    if (n.norm() < 0.5) o.Fail("wall_normal", "norm " + std::to_string(n.norm()), "a unit vector");
-    // Already unit (to rounding): kept as written, so a saved scenario reloads bit for bit.
-    ob.wall_normal = std::abs(n.norm() - 1.0) < 1e-12 ? n : Eigen::Vector3d(n.normalized());
+    // A planar arm's plant has a wall only.
+    const std::string shape =
+        !planar ? o.GetStringOr("shape", "wall", {"wall", "ball"}) : o.GetStringOr("shape", "wall", {"wall"});
+    ob.shape = shape == "ball" ? ObstacleShape::kBall : ObstacleShape::kWall;
+    if (ob.shape == ObstacleShape::kBall) {
+      ob.ball_center = GetPoint(o, "ball_center", -10.0, 10.0, planar);
+      ob.ball_radius = o.GetDouble("ball_radius", 1e-3, 10.0);
+    } else {
+      ob.wall_point = GetPoint(o, "wall_point", -10.0, 10.0, planar);
+      const Eigen::Vector3d n = GetPoint(o, "wall_normal", -1.0, 1.0, planar);
+      if (n.norm() < 0.5) o.Fail("wall_normal", "norm " + std::to_string(n.norm()), "a unit vector");
+      // Already unit (to rounding): kept as written, so a saved scenario reloads bit for bit.
+      ob.wall_normal = std::abs(n.norm() - 1.0) < 1e-12 ? n : Eigen::Vector3d(n.normalized());
+    }
     ob.stiffness = o.GetDouble("stiffness", 1.0, 1e12);
     ob.dissipation = o.GetDouble("dissipation", 0.0, 100.0);
     ob.appear_time = o.GetDoubleOr("appear_time", 0.0, 0.0, 1e5);
@@ -143,8 +152,13 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
       f << "  link: " << o.link + 1 << "\n  sphere_center: " << point(o.sphere_center)
         << "   # [m]\n  sphere_radius: " << o.sphere_radius << "   # [m]\n";
     }
-    f << "  wall_point: " << point(o.wall_point)
-      << "   # [m]\n  wall_normal: " << point(o.wall_normal) << "\n  stiffness: " << o.stiffness
+    if (o.shape == ObstacleShape::kBall) {
+      f << "  shape: ball\n  ball_center: " << point(o.ball_center) << "   # [m]\n  ball_radius: " << o.ball_radius
+        << "   # [m]\n";
+    } else {
+      f << "  wall_point: " << point(o.wall_point) << "   # [m]\n  wall_normal: " << point(o.wall_normal) << "\n";
+    }
+    f << "  stiffness: " << o.stiffness
       << "   # [Pa]\n  dissipation: " << o.dissipation << "   # [s/m]\n  appear_time: " << o.appear_time
       << "   # [s]\n";
   }

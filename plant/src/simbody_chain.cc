@@ -153,8 +153,12 @@ struct SimbodyChainPlant::Impl {
       }
     }
     if (obstacle) {
-      if (!(std::abs(obstacle->wall_normal.norm() - 1.0) < 1e-9)) {
+      if (obstacle->shape == ObstacleShape::kWall &&
+          !(std::abs(obstacle->wall_normal.norm() - 1.0) < 1e-9)) {
         throw std::invalid_argument("SimbodyChainPlant: the wall normal must be a unit vector");
+      }
+      if (obstacle->shape == ObstacleShape::kBall && !(obstacle->ball_radius > 0.0)) {
+        throw std::invalid_argument("SimbodyChainPlant: the ball's radius must be > 0");
       }
       tracker = std::make_unique<SimTK::ContactTrackerSubsystem>(system);
       contact = std::make_unique<SimTK::CompliantContactSubsystem>(system, *tracker);
@@ -211,22 +215,28 @@ struct SimbodyChainPlant::Impl {
     driven = chain.flexible ? rotors : links;
     if (obstacle) {
       // HalfSpace: solid for x > 0 of its frame (outward normal −x), so its x
-      // axis points into the wall.
-      const Eigen::Vector3d into = -obstacle->wall_normal;
-      const SimTK::Rotation rot = AxisFrame(into, SimTK::XAxis);
+      // axis points into the wall; before it appears it waits kWallAway
+      // along that axis. A ball waits as far away along world x.
+      const bool ball = obstacle->shape == ObstacleShape::kBall;
       const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0,
                                             0.0);
-      const SimTK::ContactSurface surface(SimTK::ContactGeometry::HalfSpace(), material);
+      const SimTK::ContactSurface surface =
+          ball ? SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(obstacle->ball_radius),
+                                       material)
+               : SimTK::ContactSurface(SimTK::ContactGeometry::HalfSpace(), material);
+      SimTK::Transform place(ToVec3(obstacle->ball_center));
+      if (!ball) {
+        place = SimTK::Transform(AxisFrame(-obstacle->wall_normal, SimTK::XAxis),
+                                 ToVec3(obstacle->wall_point));
+      }
       if (obstacle->appear_time > 0.0) {
         SimTK::Body::Rigid body(SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(1.0)));
         body.addContactSurface(SimTK::Transform(), surface);
-        wall = std::make_unique<MobilizedBody>(MobilizedBody::Slider(
-            matter.Ground(), SimTK::Transform(rot, ToVec3(obstacle->wall_point)), body,
-            SimTK::Transform()));
+        wall = std::make_unique<MobilizedBody>(
+            MobilizedBody::Slider(matter.Ground(), place, body, SimTK::Transform()));
         breakpoints.push_back(obstacle->appear_time);
       } else {
-        matter.Ground().updBody().addContactSurface(
-            SimTK::Transform(rot, ToVec3(obstacle->wall_point)), surface);
+        matter.Ground().updBody().addContactSurface(place, surface);
       }
     }
     chain_forces = new ChainForces(chain, links, rotors, forces);

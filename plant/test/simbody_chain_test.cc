@@ -226,6 +226,46 @@ TEST(SimbodyChainPlantTest, WallContactTorqueIsJacobianTransposeForce) {
   EXPECT_LT(Rel(plant.ExternalJointTorque(), expected), 1e-9);
 }
 
+// A ball in the workspace (the sweep's obstacle for spatial arms): the
+// sphere pressed into it is pushed out along the line of centres, the
+// contact point lies on that line, and the plant's external torque is Jᵀ F.
+// Until appear_time the ball is out of reach.
+TEST(SimbodyChainPlantTest, BallContactPushesAlongTheCentresAndTorqueIsJacobianTransposeForce) {
+  std::mt19937_64 rng(12);
+  SerialChain chain = test::RandomChain(rng, 6, false);
+  const int link = 3;
+  chain.joints[link].collision.push_back({Eigen::Vector3d(0.0, 0.1, 0.0), 0.04});
+  const ChainModel model(chain);
+  ChainData data(model);
+  const JointVector q = RandomJoints(rng, 6, 1.0), qd = JointVector::Zero(6);
+  const Eigen::Vector3d centre = PointPosition(model, data, q, link, {0.0, 0.1, 0.0});
+  const Eigen::Vector3d towards = Eigen::Vector3d(-0.3, 1.0, 0.4).normalized();
+  ChainObstacle ball;
+  ball.shape = ObstacleShape::kBall;
+  ball.ball_radius = 0.05;
+  ball.ball_center = centre + (0.04 + 0.05 - 0.002) * towards;  // 2 mm of penetration
+  ball.appear_time = 0.01;
+  SimbodyChainPlant plant(chain, {}, ball, PlantOptions{});
+  plant.Reset(q, qd, q, qd);
+  std::vector<ChainAppliedForce> forces;
+  plant.ActiveForces(&forces);
+  EXPECT_TRUE(forces.empty()) << "the ball is there before appear_time";
+  ball.appear_time = 0.0;
+  SimbodyChainPlant touching(chain, {}, ball, PlantOptions{});
+  touching.Reset(q, qd, q, qd);
+  touching.ActiveForces(&forces);
+  ASSERT_EQ(forces.size(), 1u);
+  EXPECT_EQ(forces[0].link, link);
+  EXPECT_TRUE(forces[0].from_obstacle);
+  EXPECT_GT(-forces[0].force_world.dot(towards), 1.0);  // pushed back, away from the ball
+  EXPECT_LT(forces[0].force_world.cross(towards).norm(), 1e-9 * forces[0].force_world.norm());
+  const Eigen::Vector3d point = PointPosition(model, data, q, link, forces[0].point_in_link);
+  EXPECT_LT((point - centre).cross(towards).norm(), 1e-9);  // on the line of centres
+  const JointVector expected =
+      PointForceJointTorque(model, data, q, link, forces[0].point_in_link, forces[0].force_world);
+  EXPECT_LT(Rel(touching.ExternalJointTorque(), expected), 1e-9);
+}
+
 // The arm's collision spheres touch the wall only, never each other: the
 // Panda's spheres of neighbouring links overlap at the joints, and with a
 // wall out of reach the plant moves exactly as without one.

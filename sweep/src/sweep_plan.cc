@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
-#include "cdi/model/arm_dynamics.h"
+#include "cdi/model/chain_dynamics.h"
+#include "cdi/observer/collision_detector.h"
 
 namespace cdi {
 namespace {
@@ -24,17 +26,85 @@ std::uint64_t RunSeed(const SweepSpec& spec, std::size_t index) {
   return s;
 }
 
-// Sphere centre on the link at the onset, on the reference trajectory, and its velocity.
-void SpherePath(const SweepSpec& spec, const SweepItem& it, double t, Eigen::Vector2d* c, Eigen::Vector2d* v) {
-  const ArmModel& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
-  JointVector q, qd, qdd;
-  spec.motions[static_cast<std::size_t>(it.motion)].trajectory.Evaluate(t, &q, &qd, &qdd);
-  const Eigen::Vector2d p{it.point_fraction * arm.links[static_cast<std::size_t>(it.link)].length, 0.0};
-  *c = PointPosition(arm, q, it.link, p);
-  *v = PointJacobian(arm, q, it.link, p) * qd;
+const Arm& ItemArm(const SweepSpec& spec, const SweepItem& it) { return spec.arms[static_cast<std::size_t>(it.arm)].arm; }
+
+const Trajectory& ItemTrajectory(const SweepSpec& spec, const SweepItem& it) {
+  return spec.motions[static_cast<std::size_t>(it.motion)].per_arm[static_cast<std::size_t>(it.arm)];
 }
 
-constexpr double kMinObstacleSpeed = 0.02;  // [m/s]
+// The force's point on its link, in the link frame [m].
+Eigen::Vector3d ForcePoint(const SweepSpec& spec, const SweepItem& it) {
+  return it.point_fraction * DistalPoint(ItemArm(spec, it).chain, it.link);
+}
+
+// The obstacle's contact at the onset, on the reference trajectory: the
+// sphere on the link (a planar arm: the sweep's sphere at the force point,
+// which meets a wall; a spatial arm: the link's own collision sphere nearest
+// that point, which meets a ball of collisions.obstacle_ball_radius), its
+// centre and velocity in the world, and whether the obstacle can appear
+// there: the sphere moves at ≥ kMinObstacleSpeed and, on a spatial arm, the
+// ball touching it ahead clears every other sphere of the arm.
+struct ObstacleContact {
+  Eigen::Vector3d center_in_link = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ball_center = Eigen::Vector3d::Zero();  // spatial arms
+  bool usable = false;
+};
+
+constexpr double kMinObstacleSpeed = 0.02;   // [m/s]
+constexpr double kObstacleClearance = 0.01;  // [m] between the ball and every other sphere at the onset
+
+ObstacleContact ContactAt(const SweepSpec& spec, const SweepItem& it, double t) {
+  const Arm& arm = ItemArm(spec, it);
+  JointVector q, qd, qdd;
+  ItemTrajectory(spec, it).Evaluate(t, &q, &qd, &qdd);
+  ObstacleContact c;
+  c.center_in_link = ForcePoint(spec, it);
+  c.radius = spec.collisions.obstacle_radius;
+  if (!arm.is_planar()) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const CollisionSphere& sphere : arm.chain.joints[static_cast<std::size_t>(it.link)].collision) {
+      const double d = (sphere.center - ForcePoint(spec, it)).norm();
+      if (d < nearest) {
+        nearest = d;
+        c.center_in_link = sphere.center;
+        c.radius = sphere.radius;
+      }
+    }
+  }
+  ChainDynamics dynamics(arm);
+  c.center = dynamics.PointPosition(q, it.link, c.center_in_link);
+  c.velocity = dynamics.PointJacobian(q, it.link, c.center_in_link) * qd;
+  c.usable = c.velocity.norm() >= kMinObstacleSpeed;
+  if (!c.usable || arm.is_planar()) return c;
+  const double ball = spec.collisions.obstacle_ball_radius;
+  c.ball_center = c.center + (c.radius + ball) * c.velocity.normalized();
+  for (int link = 0; link < arm.num_joints() && c.usable; ++link) {
+    for (const CollisionSphere& sphere : arm.chain.joints[static_cast<std::size_t>(link)].collision) {
+      if (link == it.link && sphere.center == c.center_in_link) continue;
+      const double gap = (dynamics.PointPosition(q, link, sphere.center) - c.ball_center).norm() - sphere.radius - ball;
+      if (gap < kObstacleClearance) c.usable = false;
+    }
+  }
+  return c;
+}
+
+// The unit direction of a force at `direction_deg` from the link's segment
+// and `azimuth_deg` about it, in the link frame: cos α u + sin α (cos φ v +
+// sin φ w), u along the segment, v the link frame's axis least aligned with
+// u made normal to it (a planar link: u = x, v = y), w = u × v.
+Eigen::Vector3d ForceDirection(const SweepSpec& spec, const SweepItem& it) {
+  const Eigen::Vector3d u = DistalPoint(ItemArm(spec, it).chain, it.link).normalized();
+  Eigen::Index axis = 0;
+  u.cwiseAbs().minCoeff(&axis);
+  Eigen::Vector3d v = Eigen::Vector3d::Unit(axis);
+  v = (v - v.dot(u) * u).normalized();
+  const Eigen::Vector3d w = u.cross(v);
+  const double a = it.direction_deg * M_PI / 180.0, phi = it.azimuth_deg * M_PI / 180.0;
+  if (phi == 0.0) return std::cos(a) * u + std::sin(a) * v;
+  return std::cos(a) * u + std::sin(a) * (std::cos(phi) * v + std::sin(phi) * w);
+}
 
 }  // namespace
 
@@ -45,7 +115,7 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
     for (int e = 0; e < static_cast<int>(spec.model_errors.size()); ++e) {
       for (int m = 0; m < static_cast<int>(spec.motions.size()); ++m) {
         for (SweepProfile profile : c.profiles) {
-          for (int link : c.links) {
+          for (int link : spec.arms[static_cast<std::size_t>(a)].links) {
             for (int d = 0; d < c.draws; ++d) {
               SweepItem it;
               it.kind = SweepItem::Kind::kCollision;
@@ -67,15 +137,14 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
               it.point_fraction = c.point_min + (c.point_max - c.point_min) * u(rng);
               it.direction_deg = c.direction_min_deg + (c.direction_max_deg - c.direction_min_deg) * u(rng);
               it.onset = c.onset_min + (c.onset_max - c.onset_min) * u(rng);
+              if (!spec.arms[static_cast<std::size_t>(a)].arm.is_planar()) it.azimuth_deg = 360.0 * u(rng);
               if (profile == SweepProfile::kObstacle) {
-                bool moving = false;
-                for (int tries = 0; tries < 100 && !moving; ++tries) {
-                  Eigen::Vector2d pos, vel;
-                  SpherePath(spec, it, it.onset, &pos, &vel);
-                  moving = vel.norm() >= kMinObstacleSpeed;
-                  if (!moving) it.onset = c.onset_min + (c.onset_max - c.onset_min) * u(rng);
+                bool usable = false;
+                for (int tries = 0; tries < 100 && !usable; ++tries) {
+                  usable = ContactAt(spec, it, it.onset).usable;
+                  if (!usable) it.onset = c.onset_min + (c.onset_max - c.onset_min) * u(rng);
                 }
-                if (!moving) continue;  // e.g. holding still: nothing runs into it
+                if (!usable) continue;  // e.g. holding still: nothing runs into it
               }
               it.duration = std::round((it.onset + c.window) * 1e3) / 1e3;
               it.index = plan.size();
@@ -114,23 +183,28 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   Scenario sc;
   sc.name = std::string(it.kind == SweepItem::Kind::kFree ? "sweep_free_" : "sweep_hit_") +
             std::to_string(it.index);
+  sc.planar = ItemArm(spec, it).is_planar();
   sc.duration = it.duration;
-  sc.trajectory = spec.motions[static_cast<std::size_t>(it.motion)].trajectory;
+  sc.trajectory = ItemTrajectory(spec, it);
   if (it.kind == SweepItem::Kind::kFree) return sc;
   const SweepCollisions& c = spec.collisions;
-  const ArmModel& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
-  const Eigen::Vector2d point{it.point_fraction * arm.links[static_cast<std::size_t>(it.link)].length, 0.0};
+  const Eigen::Vector3d point = ForcePoint(spec, it);
   if (it.profile == SweepProfile::kObstacle) {
-    Eigen::Vector2d pos, vel;
-    SpherePath(spec, it, it.onset, &pos, &vel);
-    const Eigen::Vector2d ahead = vel.normalized();
+    const ObstacleContact contact = ContactAt(spec, it, it.onset);
+    const Eigen::Vector3d ahead = contact.velocity.normalized();
     sc.has_obstacle = true;
     ObstacleSpec& o = sc.obstacle;
     o.link = it.link;
-    o.sphere_center = InPlane(point);
-    o.sphere_radius = c.obstacle_radius;
-    o.wall_point = InPlane(pos + c.obstacle_radius * ahead);  // touching the sphere at onset
-    o.wall_normal = InPlane(-ahead);                          // it runs head-on into the wall
+    o.sphere_center = contact.center_in_link;
+    o.sphere_radius = contact.radius;
+    if (ItemArm(spec, it).is_planar()) {
+      o.wall_point = contact.center + contact.radius * ahead;  // touching the sphere at onset
+      o.wall_normal = -ahead;                                  // it runs head-on into the wall
+    } else {
+      o.shape = ObstacleShape::kBall;  // touching the link's sphere at onset, straight ahead of it
+      o.ball_center = contact.ball_center;
+      o.ball_radius = c.obstacle_ball_radius;
+    }
     o.stiffness = c.obstacle_stiffness;
     o.dissipation = c.obstacle_dissipation;
     o.appear_time = it.onset;
@@ -138,10 +212,9 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   }
   ForceSpec f;
   f.link = it.link;
-  f.point = InPlane(point);
+  f.point = point;
   f.body_fixed_direction = true;
-  const double a = it.direction_deg * M_PI / 180.0;
-  f.vector = InPlane(it.magnitude * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  f.vector = it.magnitude * ForceDirection(spec, it);
   f.onset = it.onset;
   switch (it.profile) {
     case SweepProfile::kStep:
@@ -162,8 +235,8 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   return sc;
 }
 
-std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int model_error) {
-  std::vector<ObserverConfig> out = spec.detectors;
+std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error) {
+  std::vector<ObserverConfig> out = spec.arms[static_cast<std::size_t>(arm)].detectors;
   const SweepModelError& e = spec.model_errors[static_cast<std::size_t>(model_error)];
   for (ObserverConfig& o : out) {
     o.model_mass_scale = e.mass_scale;

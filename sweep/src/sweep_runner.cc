@@ -73,10 +73,10 @@ struct Outcome {
 
 // One detector at one band on one recorded run (see the header for the rules).
 Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th, ChainDynamics& model,
-                 std::size_t onset, const SweepCollisions& c, double dt) {
+                 std::size_t onset, const SweepCollisions& c, const IsolationOptions& isolation, double dt) {
   Outcome o;
   const int n = model.num_joints();
-  CollisionDetector det(n);
+  CollisionDetector det(n, isolation);
   JointVector lo(n), hi(n);
   double settle_at = -1;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
@@ -123,6 +123,16 @@ std::size_t OnsetIndex(const ClosedLoopTrace& tr) {
 
 }  // namespace
 
+double CalibrationSimulatedSeconds(const SweepSpec& spec) {
+  double seconds = 0.0;
+  for (std::size_t a = 0; a < spec.arms.size(); ++a) {
+    const CalibrationSpec c = ArmCalibration(spec, static_cast<int>(a));
+    seconds += static_cast<double>(spec.model_errors.size() * spec.sensors.size() * CalibrationRunCount(c)) *
+               c.duration;
+  }
+  return seconds;
+}
+
 Threshold ScaledThreshold(const Threshold& th, double scale) {
   Threshold out = th;
   out.k4 *= scale;
@@ -141,7 +151,8 @@ ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& it, int sensor
   s.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(sensor);
   s.plant = spec.plant;
   s.duration = it.duration;
-  s.observers = ItemDetectors(spec, it.model_error);
+  s.observers = ItemDetectors(spec, it.arm, it.model_error);
+  s.isolation = spec.isolation;
   return s;
 }
 
@@ -163,19 +174,18 @@ std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int 
         setup.tracking = spec.arms[a].tracking;
         setup.sensor = spec.sensors[s].profile;
         setup.plant = spec.plant;
-        setup.observers = ItemDetectors(spec, static_cast<int>(e));
+        setup.observers = ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e));
+        const CalibrationSpec calibration = ArmCalibration(spec, static_cast<int>(a));
         if (spec.target_rates_per_hour.empty()) {
-          th[0][a][e][s] = CalibrateAll(setup, spec.calibration);
+          th[0][a][e][s] = CalibrateAll(setup, calibration);
         } else {
           std::vector<std::vector<Threshold>> at =
-              CalibrateAllAtRates(setup, spec.calibration, spec.target_rates_per_hour);
+              CalibrateAllAtRates(setup, calibration, spec.target_rates_per_hour);
           for (std::size_t t = 0; t < nt; ++t) th[t][a][e][s] = std::move(at[t]);
         }
       },
       nullptr);
-  if (simulated) {
-    *simulated += static_cast<double>(na * ne * ns * CalibrationRunCount(spec.calibration)) * spec.calibration.duration;
-  }
+  if (simulated) *simulated += CalibrationSimulatedSeconds(spec);
   return th;
 }
 
@@ -187,9 +197,9 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
 std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThresholds>& by_target,
                               const SweepItem& it, double* simulated) {
   const SweepThresholds& thresholds = by_target.at(0);
-  const ArmModel& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
+  const Arm& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
   const double dt = spec.plant.control_period;
-  std::vector<ObserverConfig> detectors = ItemDetectors(spec, it.model_error);
+  std::vector<ObserverConfig> detectors = ItemDetectors(spec, it.arm, it.model_error);
   std::vector<ChainDynamics> models;  // each detector's model, for its force estimates
   for (const ObserverConfig& d : detectors) models.emplace_back(d.Model(arm));
   std::vector<double> z;
@@ -240,9 +250,9 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
     limit_onset = OnsetIndex(*forced);
     const Eigen::Index n = arm.num_joints();
     for (std::size_t k = 0; k < forced->t.size(); ++k) {
-      Eigen::VectorXd d(arm.flexible ? 2 * n : n);
+      Eigen::VectorXd d(arm.flexible() ? 2 * n : n);
       d.head(n) = forced->q[k] - twin.q[k];
-      if (arm.flexible) d.tail(n) = forced->theta[k] - twin.theta[k];
+      if (arm.flexible()) d.tail(n) = forced->theta[k] - twin.theta[k];
       Eigen::VectorXd all(d.size() + n);
       all << d, forced->qd[k] - twin.qd[k];  // ideal sensors measure velocity too
       delta.push_back(d);
@@ -268,7 +278,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
                                          [static_cast<std::size_t>(s)][d];
         for (std::size_t j = 0; j < spec.threshold_scales.size(); ++j) {
           const Outcome o = Evaluate(tr, d, ScaledThreshold(base, spec.threshold_scales[j]), models[d], onset,
-                                     spec.collisions, dt);
+                                     spec.collisions, spec.isolation, dt);
           SweepRow r;
           r.item = it.index;
           r.collision = it.kind == SweepItem::Kind::kCollision;
@@ -286,6 +296,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
           r.magnitude = it.profile == SweepProfile::kObstacle ? -1 : it.magnitude;
           r.point_fraction = it.point_fraction;
           r.direction_deg = it.direction_deg;
+          r.azimuth_deg = it.azimuth_deg;
           r.onset = onset == kNone ? -1.0 : tr.t[onset];
           r.detected = o.detected;
           r.delay = o.delay;
@@ -324,9 +335,7 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   p.total = mine.size();
   bool ideal_listed = false;
   for (const SweepSensor& s : spec.sensors) ideal_listed = ideal_listed || s.profile.ideal();
-  p.planned_seconds = static_cast<double>(spec.arms.size() * spec.model_errors.size() * spec.sensors.size() *
-                                          CalibrationRunCount(spec.calibration)) *
-                      spec.calibration.duration;
+  p.planned_seconds = CalibrationSimulatedSeconds(spec);
   for (const SweepItem& it : mine) {
     const double runs = it.kind == SweepItem::Kind::kFree
                             ? 1.0
@@ -383,6 +392,9 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
                "item,kind,arm,model_error,motion,motion_kind,sensor,detector,scale,profile,link,draw,seed,magnitude_N,"
                "point_fraction,direction_deg,onset_s,detected,delay_s,latch_link,isolated_link,false_alarms,"
                "exposure_s,force_error_latch_N,force_error_settled_N,force_at_latch_N");
+  bool spatial = false;  // an azimuth column when a spatial arm's forces have one
+  for (const SweepArm& a : spec.arms) spatial = spatial || !a.arm.is_planar();
+  if (spatial) std::fprintf(f, ",azimuth_deg");
   if (!spec.target_rates_per_hour.empty()) std::fprintf(f, ",target_per_h");
   for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",limit_s@%.17g/h", rate);
   for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",bound_s@%.17g/h", rate);
@@ -400,7 +412,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
                  spec.arms[static_cast<std::size_t>(r.arm)].name.c_str(),
                  spec.model_errors[static_cast<std::size_t>(r.model_error)].name.c_str(),
                  spec.motions[static_cast<std::size_t>(r.motion)].name.c_str(),
-                 kKinds[static_cast<int>(spec.motions[static_cast<std::size_t>(r.motion)].trajectory.kind)],
+                 kKinds[static_cast<int>(spec.motions[static_cast<std::size_t>(r.motion)].kind)],
                  spec.sensors[static_cast<std::size_t>(r.sensor)].name.c_str(),
                  spec.detectors[static_cast<std::size_t>(r.detector)].name.c_str(),
                  spec.threshold_scales[static_cast<std::size_t>(r.scale)],
@@ -420,6 +432,10 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     num(r.force_error_latch, r.detected);
     num(r.force_error_settled, r.detected && r.force_error_settled >= 0);
     num(r.force_at_latch, r.detected);
+    if (spatial) {
+      num(r.azimuth_deg, r.collision && r.profile != SweepProfile::kObstacle &&
+                             !spec.arms[static_cast<std::size_t>(r.arm)].arm.is_planar());
+    }
     if (!spec.target_rates_per_hour.empty()) num(spec.target_rates_per_hour[static_cast<std::size_t>(r.target)], true);
     for (const std::vector<double>* v : {&r.limit, &r.bound}) {
       for (double l : *v) num(l, r.collision && l >= 0);

@@ -1,9 +1,13 @@
 #include "cdi/sweep/sweep_spec.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
 
 #include "cdi/common/config.h"
+#include "cdi/model/chain_motions.h"
+#include "cdi/observer/collision_detector.h"
 
 namespace cdi {
 namespace {
@@ -30,6 +34,45 @@ void CheckUnique(const ConfigNode& n, const std::string& key, const std::vector<
   }
 }
 
+std::string ListOf(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// Shortest segment a hit link may have [m]: a force on a link whose distal
+// point is at its joint turns nothing but the joint's own axis.
+constexpr double kMinSegment = 0.01;
+
+const std::vector<std::string> kFixedMotions{"constant_velocity", "sinusoid", "hold", "min_jerk"};
+const std::vector<std::string> kDrawnMotions{"reachable_move", "reachable_hold", "reachable_sinusoid"};
+
+// What a motion drawn for each arm is drawn from (motions[].trajectory).
+struct DrawnMotionSpec {
+  std::string type;  // reachable_move, reachable_hold or reachable_sinusoid
+  std::uint64_t seed = 0;
+  double speed_fraction = 0.3, min_move_time = 1.0, dwell = 0.25;  // reachable_move (speed: sinusoid too)
+  double amplitude_fraction = 0.1, min_frequency = 0.0, max_frequency = 0.0;  // reachable_sinusoid
+};
+
+// The motion `d` draws for one spatial arm (model/chain_motions.h).
+Trajectory DrawMotion(const DrawnMotionSpec& d, const Arm& arm) {
+  const ChainModel model(arm.chain);
+  ChainData data(model);
+  std::mt19937_64 rng(d.seed);
+  if (d.type == "reachable_move") {
+    return RandomMinimumJerkMove(model, data, rng, ReachOptions{}, d.speed_fraction, d.min_move_time, d.dwell);
+  }
+  if (d.type == "reachable_sinusoid") {
+    return RandomSinusoid(model, data, rng, ReachOptions{}, d.amplitude_fraction, d.min_frequency, d.max_frequency,
+                          d.speed_fraction);
+  }
+  Trajectory hold;
+  hold.kind = Trajectory::Kind::kHold;
+  hold.q0 = RandomReachableConfiguration(model, data, rng, ReachOptions{});
+  return hold;
+}
+
 }  // namespace
 
 const char* SweepProfileName(SweepProfile p) {
@@ -40,6 +83,15 @@ const char* SweepProfileName(SweepProfile p) {
     case SweepProfile::kObstacle: return "obstacle";
   }
   return "?";
+}
+
+CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm) {
+  const SweepArm& a = spec.arms.at(static_cast<std::size_t>(arm));
+  CalibrationSpec c = spec.calibration;
+  if (a.arm.is_planar()) return c;
+  c.speeds.clear();
+  c.reversal_motions = a.calibration_moves;
+  return c;
 }
 
 SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
@@ -56,19 +108,28 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   s.plant.control_period = plant.GetDoubleOr("control_period", 1e-3, 1e-5, 0.1);
   plant.Finish();
 
-  const std::string controller = Resolve(root, top.GetString("controller"));
+  const std::string controller = top.GetString("controller");
+  std::vector<ConfigNode> arm_nodes;
+  std::vector<std::vector<int>> own_links;
   for (const ConfigNode& a : top.GetChildList("arms", 1)) {
+    const std::size_t i = arm_nodes.size();
+    arm_nodes.push_back(a);
+    own_links.emplace_back();
     SweepArm arm;
     arm.name = a.GetString("name");
     arm.file = a.GetString("file");
+    const std::string arm_controller = a.GetStringOr("controller", controller);
+    if (a.Has("links")) {
+      const Eigen::VectorXd l = a.GetVector("links", -1, 1.0, kMaxJoints);
+      for (Eigen::Index k = 0; k < l.size(); ++k) own_links[i].push_back(static_cast<int>(l[k]));
+      if (own_links[i].empty()) a.Fail("links", "[]", "at least one link");
+    }
     a.Finish();
-    arm.arm = LoadArmModel(Resolve(root, arm.file));
-    if (arm.arm.num_joints() != 2) a.Fail("file", arm.file, "a two-link arm (the sweep's forces and motions are planar 2-DOF)");
-    arm.tracking = LoadTrackingGains(controller, arm.arm);
+    arm.arm = LoadArm(Resolve(root, arm.file));
+    arm.tracking = LoadTrackingGains(Resolve(root, arm_controller), arm.arm);
     s.arms.push_back(arm);
   }
   CheckUnique(top, "arms", s.arms);
-
   for (const ConfigNode& m : top.GetChildList("model_errors", 1)) {
     SweepModelError e;
     e.name = m.GetString("name");
@@ -79,11 +140,44 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   }
   CheckUnique(top, "model_errors", s.model_errors);
 
+  std::vector<std::pair<ConfigNode, std::uint64_t>> drawn_seeds;  // motions drawn from a seed
   for (const ConfigNode& m : top.GetChildList("motions", 1)) {
     SweepMotion motion;
     motion.name = m.GetString("name");
     const ConfigNode t = m.GetChild("trajectory");
-    motion.trajectory = ReadTrajectory(t, 2);
+    std::vector<std::string> types = kFixedMotions;
+    types.insert(types.end(), kDrawnMotions.begin(), kDrawnMotions.end());
+    const std::string type = t.GetString("type", types);
+    const bool drawn = type.rfind("reachable_", 0) == 0;
+    DrawnMotionSpec d;
+    if (drawn) {
+      d.type = type;
+      d.seed = static_cast<std::uint64_t>(t.GetInt("seed", 0, 2147483647));
+      d.speed_fraction = t.GetDoubleOr("speed_fraction", 0.3, 1e-3, 1.0);
+      if (type == "reachable_move") {
+        d.min_move_time = t.GetDoubleOr("min_move_time", 1.0, 1e-2, 1e3);
+        d.dwell = t.GetDoubleOr("dwell", 0.25, 0.0, 1e3);
+      } else if (type == "reachable_sinusoid") {
+        d.amplitude_fraction = t.GetDoubleOr("amplitude_fraction", 0.1, 1e-3, 0.5);
+        ReadRange(t, "frequency", 1e-3, 10.0, &d.min_frequency, &d.max_frequency);
+      }
+      drawn_seeds.emplace_back(t, d.seed);
+    }
+    for (const SweepArm& arm : s.arms) {
+      if (drawn && arm.arm.is_planar()) {
+        t.Fail("type", type, "a motion with joint values (" + ListOf(kFixedMotions) + ") for the planar arm '" +
+                                 arm.name + "' (it has no joint limits to draw in)");
+      }
+      if (!drawn && arm.arm.num_joints() != s.arms.front().arm.num_joints()) {
+        t.Fail("type", type, "a motion drawn for each arm (" + ListOf(kDrawnMotions) + "): the arms '" +
+                                 s.arms.front().name + "' and '" + arm.name + "' have " +
+                                 std::to_string(s.arms.front().arm.num_joints()) + " and " +
+                                 std::to_string(arm.arm.num_joints()) + " joints");
+      }
+      motion.per_arm.push_back(drawn ? DrawMotion(d, arm.arm) : ReadTrajectory(t, arm.arm.num_joints()));
+    }
+    t.Finish();
+    motion.kind = motion.per_arm.front().kind;
     m.Finish();
     s.motions.push_back(motion);
   }
@@ -104,8 +198,9 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     const std::string file = d.GetString("file");
     d.Finish();
     s.detector_files.push_back(file);
-    s.detectors.push_back(LoadObserverConfig(Resolve(root, file), 2));
+    for (SweepArm& arm : s.arms) arm.detectors.push_back(LoadObserverConfig(Resolve(root, file), arm.arm.num_joints()));
   }
+  s.detectors = s.arms.front().detectors;
   CheckUnique(det, "observers", s.detectors);
   const Eigen::VectorXd scales = det.GetVector("threshold_scales", -1, 0.05, 100.0);
   if (scales.size() == 0) det.Fail("threshold_scales", "[]", "at least one scale");
@@ -116,12 +211,25 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   det.Finish();
 
   const ConfigNode cal = top.GetChild("calibration");
-  const Eigen::VectorXd speeds = cal.GetVector("speeds", -1, 0.0, 50.0);
-  s.calibration.speeds.assign(speeds.data(), speeds.data() + speeds.size());
+  bool planar = false, spatial = false;
+  for (const SweepArm& arm : s.arms) (arm.arm.is_planar() ? planar : spatial) = true;
+  s.calibration.speeds.clear();
+  if (planar || cal.Has("speeds")) {
+    const Eigen::VectorXd speeds = cal.GetVector("speeds", -1, 0.0, 50.0);
+    s.calibration.speeds.assign(speeds.data(), speeds.data() + speeds.size());
+    if (planar && s.calibration.speeds.empty()) cal.Fail("speeds", "[]", "at least one speed (the planar arms' calibration)");
+  }
   const Eigen::VectorXd seeds = cal.GetVector("seeds", -1, 0.0, 2147483647.0);
   s.calibration.seeds.clear();
   for (Eigen::Index i = 0; i < seeds.size(); ++i) s.calibration.seeds.push_back(static_cast<std::uint64_t>(seeds[i]));
-  if (s.calibration.speeds.empty() || s.calibration.seeds.empty()) cal.Fail("speeds", "[]", "at least one speed and one seed");
+  if (s.calibration.seeds.empty()) cal.Fail("seeds", "[]", "at least one seed");
+  if (spatial) {
+    const ConfigNode moves = cal.GetChild("moves");
+    s.calibration_moves.count = moves.GetInt("count", 1, 1000);
+    s.calibration_moves.seed = static_cast<std::uint64_t>(moves.GetInt("seed", 0, 2147483647));
+    s.calibration_moves.speed_fraction = moves.GetDoubleOr("speed_fraction", 0.3, 1e-3, 1.0);
+    moves.Finish();
+  }
   s.calibration.duration = cal.GetDouble("duration", 1.0, 1e4);
   s.calibration.settle = cal.GetDouble("settle", 0.0, 100.0);
   s.calibration.margin = cal.GetDouble("margin", 0.0, 10.0);
@@ -144,23 +252,43 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     s.calibration.target_rate_per_hour = cal.GetDoubleOr("target_rate_per_hour", 0.0, 0.0, 1e6);
   }
   if (cal.Has("identify_model")) s.calibration.identify_model = cal.GetBool("identify_model");
+  if (spatial && s.calibration.identify_model) {
+    cal.Fail("identify_model", "true", "false in a sweep with spatial arms (their detectors keep the model they are given)");
+  }
   if (cal.Has("null_floor")) {
     s.calibration.null_floor =
         cal.GetString("null_floor", {"samples", "episodes"}) == "episodes" ? NullFloor::kEpisodes : NullFloor::kSamples;
   }
   if (cal.Has("reversal_motions")) {
+    if (!planar) cal.Fail("reversal_motions", "(a list)", "none without a planar arm (the spatial arms calibrate on calibration.moves)");
     for (const ConfigNode& m : cal.GetChildList("reversal_motions", 1)) {
       s.calibration.reversal_motions.push_back(ReadTrajectory(m, 2));
       m.Finish();
     }
   }
   cal.Finish();
+  const SweepCalibrationMoves& moves = s.calibration_moves;
+  for (const auto& [node, seed] : drawn_seeds) {
+    if (spatial && seed >= moves.seed && seed < moves.seed + static_cast<std::uint64_t>(moves.count)) {
+      node.Fail("seed", std::to_string(seed),
+                "a seed outside calibration.moves' " + std::to_string(moves.seed) + ".." +
+                    std::to_string(moves.seed + static_cast<std::uint64_t>(moves.count) - 1) +
+                    " (a motion the calibration never saw)");
+    }
+  }
+  // Per arm: a planar arm runs the speeds and the reversal motions, a spatial
+  // arm its reachable moves, drawn from seeds no evaluation motion uses.
+  for (SweepArm& arm : s.arms) {
+    if (arm.arm.is_planar()) continue;
+    arm.calibration_moves = ReachableCalibrationMoves(arm.arm, s.calibration_moves.count, s.calibration_moves.seed,
+                                                      s.calibration_moves.speed_fraction);
+  }
 
   const ConfigNode col = top.GetChild("collisions");
   SweepCollisions& c = s.collisions;
-  const Eigen::VectorXd links = col.GetVector("links", -1, 1.0, 2.0);
+  const Eigen::VectorXd links = col.GetVector("links", -1, 1.0, kMaxJoints);
   for (Eigen::Index i = 0; i < links.size(); ++i) {
-    if (links[i] != std::round(links[i])) col.Fail("links", std::to_string(links[i]), "link numbers 1 or 2");
+    if (links[i] != std::round(links[i])) col.Fail("links", std::to_string(links[i]), "link numbers (1-based integers)");
     c.links.push_back(static_cast<int>(links[i]) - 1);
   }
   if (c.links.empty()) col.Fail("links", "[]", "at least one link");
@@ -169,6 +297,35 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
                          : p == "ramp"      ? SweepProfile::kRamp
                          : p == "half_sine" ? SweepProfile::kHalfSine
                                             : SweepProfile::kObstacle);
+  }
+  for (std::size_t i = 0; i < s.arms.size(); ++i) {
+    SweepArm& arm = s.arms[i];
+    const ConfigNode& node = arm_nodes[i];
+    const bool own = !own_links[i].empty();
+    arm.links = c.links;
+    if (own) {
+      arm.links.clear();
+      for (int l : own_links[i]) arm.links.push_back(l - 1);
+    }
+    for (int l : arm.links) {
+      const std::string value = std::to_string(l + 1);
+      if (l + 1 > arm.arm.num_joints()) {
+        (own ? node : col).Fail("links", value, "links 1.." + std::to_string(arm.arm.num_joints()) + " of the arm '" +
+                                                      arm.name + "' (give the arm its own links)");
+      }
+      const bool obstacle =
+          std::find(c.profiles.begin(), c.profiles.end(), SweepProfile::kObstacle) != c.profiles.end();
+      if (obstacle && !arm.arm.is_planar() && arm.arm.chain.joints[static_cast<std::size_t>(l)].collision.empty()) {
+        (own ? node : col).Fail("links", value, "a link of the arm '" + arm.name +
+                                                      "' with collision spheres (the obstacle profile's ball touches them)");
+      }
+      if (DistalPoint(arm.arm.chain, l).norm() < kMinSegment) {
+        (own ? node : col).Fail("links", value,
+                                "a link of the arm '" + arm.name + "' whose distal point is at least " +
+                                    std::to_string(kMinSegment) +
+                                    " m from its joint (a force on this one turns little but its own axis)");
+      }
+    }
   }
   c.draws = col.GetInt("draws", 0, 100000);  // 0: no collision runs (a false-alarm campaign)
   ReadRange(col, "magnitude", 1e-3, 1e4, &c.magnitude_min, &c.magnitude_max);
@@ -187,7 +344,15 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   c.obstacle_stiffness = col.GetDoubleOr("obstacle_stiffness", c.obstacle_stiffness, 1.0, 1e12);
   c.obstacle_dissipation = col.GetDoubleOr("obstacle_dissipation", c.obstacle_dissipation, 0.0, 100.0);
   c.obstacle_radius = col.GetDoubleOr("obstacle_radius", c.obstacle_radius, 1e-3, 1.0);
+  c.obstacle_ball_radius = col.GetDoubleOr("obstacle_ball_radius", c.obstacle_ball_radius, 1e-3, 1.0);
   col.Finish();
+
+  if (top.Has("isolation")) {
+    const ConfigNode iso = top.GetChild("isolation");
+    s.isolation.refine_persistence_samples = iso.GetInt("refine_persistence_samples", 1, 100000);
+    s.isolation.episode_gap_samples = iso.GetInt("episode_gap_samples", 1, 100000);
+    iso.Finish();
+  }
 
   const ConfigNode fa = top.GetChild("false_alarms");
   s.false_alarms.hours_per_arm_sensor = fa.GetDouble("hours_per_arm_sensor", 0.0, 1e4);

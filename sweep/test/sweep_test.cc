@@ -60,10 +60,12 @@ TEST(SweepSpec, CampaignsAreCollisionFreeTenHoursOnUnseenMotions) {
     EXPECT_EQ(s.arms.size(), 2u);
     for (const SweepMotion& m : s.motions) {
       SCOPED_TRACE(m.name);
-      EXPECT_NE(m.trajectory.kind, Trajectory::Kind::kConstantVelocity);
-      for (const Trajectory& r : s.calibration.reversal_motions) {
-        EXPECT_FALSE(m.trajectory.kind == r.kind && m.trajectory.q0 == r.q0 && m.trajectory.amplitude == r.amplitude &&
-                     m.trajectory.frequency == r.frequency);
+      EXPECT_NE(m.kind, Trajectory::Kind::kConstantVelocity);
+      for (std::size_t a = 0; a < s.arms.size(); ++a) {
+        const Trajectory& t = m.per_arm[a];
+        for (const Trajectory& r : ArmCalibration(s, static_cast<int>(a)).reversal_motions) {
+          EXPECT_FALSE(t.kind == r.kind && t.q0 == r.q0 && t.amplitude == r.amplitude && t.frequency == r.frequency);
+        }
       }
     }
     const std::vector<SweepItem> plan = PlanSweep(s);

@@ -48,4 +48,20 @@ Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::
                                  const ReachOptions& options, double speed_fraction,
                                  double min_move_time, double dwell);
 
+/// A sinusoid about a reachable configuration (Trajectory::Kind::kSinusoid),
+/// q_d = q0 + a sin(2π f t), whose every point is reachable: per joint the
+/// frequency f drawn uniformly in [min_frequency, max_frequency] and the
+/// amplitude `amplitude_fraction` of the joint's range (less the margins),
+/// cut so that no joint exceeds `speed_fraction` of its velocity limit
+/// (peak speed 2π f a); the centre is redrawn until the whole path (checked
+/// over the longest joint's period) stays reachable.
+/// @param amplitude_fraction in (0, 0.5]
+/// @param min_frequency, max_frequency [Hz], 0 < min ≤ max
+/// @param speed_fraction in (0, 1]
+/// @throws std::invalid_argument for parameters out of range
+/// @throws std::runtime_error if no reachable centre is found
+Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
+                          const ReachOptions& options, double amplitude_fraction,
+                          double min_frequency, double max_frequency, double speed_fraction);
+
 }  // namespace cdi

@@ -47,12 +47,18 @@ struct ForceSpec {
 /// arm with every collision sphere of its description (serial_chain.h).
 /// With appear_time > 0 the wall steps into the arm's workspace at that time
 /// (a person or object entering the path): before it, it stands out of reach.
+/// What a spatial arm's collision spheres hit (a planar arm: a wall only).
+enum class ObstacleShape { kWall, kBall };
+
 struct ObstacleSpec {
   int link = 0;                              ///< planar arms: 0-based link carrying the sphere
   Eigen::Vector3d sphere_center{0, 0, 0};    ///< planar arms: in the link frame [m]
   double sphere_radius = 0.03;               ///< planar arms: [m]
-  Eigen::Vector3d wall_point{0, 0, 0};       ///< a point of the wall surface, world [m]
-  Eigen::Vector3d wall_normal{0, -1, 0};     ///< wall's outward unit normal (into free space), world
+  ObstacleShape shape = ObstacleShape::kWall;
+  Eigen::Vector3d wall_point{0, 0, 0};       ///< wall: a point of its surface, world [m]
+  Eigen::Vector3d wall_normal{0, -1, 0};     ///< wall: outward unit normal (into free space), world
+  Eigen::Vector3d ball_center{0, 0, 0};      ///< ball (spatial arms): its centre, world [m]
+  double ball_radius = 0.05;                 ///< ball: [m]
   double stiffness = 1e6;                    ///< Hertz modulus [Pa]
   double dissipation = 0.5;                  ///< Hunt–Crossley dissipation [s/m]
   double appear_time = 0.0;                  ///< in place from this time on [s]
@@ -73,7 +79,7 @@ struct Scenario {
 /// Loads a scenario for `arm`; link indices in the file are 1-based and
 /// checked against the arm; points and vectors have two entries (x, y) for
 /// a planar arm and three for a spatial one; a spatial arm's obstacle is a
-/// wall only (its collision spheres are the arm's).
+/// wall or a ball (`shape`) that the arm's own collision spheres touch.
 /// @throws ConfigError naming file, key, value and expectation
 Scenario LoadScenario(const std::string& path, const Arm& arm);
 

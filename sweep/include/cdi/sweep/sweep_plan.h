@@ -35,6 +35,7 @@ struct SweepItem {
   double magnitude = 0.0;  ///< [N] (obstacle: not set, the contact decides)
   double point_fraction = 1.0;
   double direction_deg = 90.0;
+  double azimuth_deg = 0.0;  ///< spatial arms: about the link's segment (SweepCollisions); planar: 0
   double onset = 0.0;      ///< [s]
   std::uint64_t seed = 0;  ///< sensor noise seed (collision: of sensor 0; sensor s uses seed + s)
   double duration = 0.0;   ///< [s]
@@ -46,7 +47,8 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec);
 /// collision-free run.
 Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
 
-/// The detectors of a run: the sweep's observers with the model error applied.
-std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int model_error);
+/// The detectors of a run on arm `arm`: the sweep's observers for its joint
+/// count with the model error applied.
+std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error);
 
 }  // namespace cdi

@@ -41,7 +41,7 @@ struct SweepRow {
   SweepProfile profile = SweepProfile::kStep;
   int link = -1, draw = 0;  ///< link 0-based (collision)
   std::uint64_t seed = 0;
-  double magnitude = 0, point_fraction = 0, direction_deg = 0;
+  double magnitude = 0, point_fraction = 0, direction_deg = 0, azimuth_deg = 0;
   double onset = -1;          ///< t0 from ground truth [s]; −1 no force reached the arm
   bool detected = false;
   double delay = -1;          ///< [s]
@@ -109,6 +109,10 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
 /// target × scale.
 std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThresholds>& thresholds,
                               const SweepItem& item, double* simulated_seconds);
+
+/// Simulated time of a sweep's calibration runs [s]: per arm × model error ×
+/// sensor, its calibration's runs.
+double CalibrationSimulatedSeconds(const SweepSpec& spec);
 
 /// Threshold with the band half-width scaled by `scale`.
 Threshold ScaledThreshold(const Threshold& th, double scale);

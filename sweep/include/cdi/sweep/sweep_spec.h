@@ -11,8 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/trajectory.h"
+#include "cdi/observer/collision_detector.h"
 #include "cdi/observer/observer_config.h"
 #include "cdi/plant/sensor_model.h"
 #include "cdi/plant/simbody_arm.h"
@@ -21,11 +22,21 @@
 
 namespace cdi {
 
+/// One arm of the sweep: a planar arm (config/arms/) or a robot
+/// (config/robots/), and what the sweep derives for it.
 struct SweepArm {
   std::string name;
   std::string file;  ///< as written in the sweep file (relative to the root)
-  ArmModel arm;
-  TrackingGains tracking;
+  Arm arm;
+  TrackingGains tracking;  ///< from the arm's `controller`, else the sweep's
+  /// The links its collisions hit, 0-based: the arm's own `links`, else
+  /// collisions.links.
+  std::vector<int> links;
+  /// A spatial arm's calibration motions, drawn from calibration.moves
+  /// (ReachableCalibrationMoves); empty for a planar arm. See ArmCalibration.
+  std::vector<Trajectory> calibration_moves;
+  /// The sweep's detectors, loaded for this arm's joint count.
+  std::vector<ObserverConfig> detectors;
 };
 
 /// The detectors' model of the plant: link masses (and COM inertias) and
@@ -37,9 +48,20 @@ struct SweepModelError {
   double friction_scale = 1.0;
 };
 
+/// A motion: one trajectory for every arm (fixed joint values, for the arms
+/// of that joint count), or drawn for each arm from a seed inside its limits
+/// (`reachable_move`, `reachable_hold`: spatial arms only, model/chain_motions.h).
 struct SweepMotion {
   std::string name;
-  Trajectory trajectory;  ///< per arm the same joint count (2)
+  Trajectory::Kind kind = Trajectory::Kind::kHold;
+  std::vector<Trajectory> per_arm;  ///< [arm]
+};
+
+/// calibration.moves: the calibration motions of the spatial arms.
+struct SweepCalibrationMoves {
+  int count = 0;                  ///< moves; 0: no spatial arm in the sweep
+  std::uint64_t seed = 0;         ///< move i is drawn from seed + i
+  double speed_fraction = 0.3;    ///< of the joints' velocity limits
 };
 
 struct SweepSensor {
@@ -56,11 +78,16 @@ const char* SweepProfileName(SweepProfile p);
 
 struct SweepCollisions {
   std::vector<SweepProfile> profiles;
-  std::vector<int> links;          ///< 0-based
+  std::vector<int> links;          ///< 0-based; an arm's own `links` replace them
   int draws = 1;                   ///< random draws per (arm, model error, motion, profile, link); 0: collision-free sweep
   double magnitude_min = 0.5, magnitude_max = 10.0;  ///< [N], drawn log-uniform
-  double point_min = 0.2, point_max = 1.0;           ///< along the link, × its length
-  double direction_min_deg = 60.0, direction_max_deg = 120.0;  ///< in the link frame from its x axis
+  /// Along the link's segment from its joint to its distal point
+  /// (DistalPoint: the next joint's origin, or the tool), × its length.
+  double point_min = 0.2, point_max = 1.0;
+  /// Angle of the force from the segment, in the link frame [deg]. A planar
+  /// arm: in its plane, towards +y of the link frame. A spatial arm: about
+  /// the segment at an azimuth drawn uniformly in [0°, 360°).
+  double direction_min_deg = 60.0, direction_max_deg = 120.0;
   double onset_min = 2.0, onset_max = 4.0;           ///< [s], uniform: a random phase
   double ramp_time = 0.02;         ///< ramp profile rise [s]
   double impact_duration = 0.01;   ///< half-sine impact length [s]
@@ -68,7 +95,10 @@ struct SweepCollisions {
   double settle_estimate = 0.1;    ///< force estimate again this long after the latch [s]
   double obstacle_stiffness = 1e6;     ///< Hertz modulus [Pa]
   double obstacle_dissipation = 0.5;   ///< Hunt–Crossley [s/m]
-  double obstacle_radius = 0.03;       ///< sphere on the link [m]
+  double obstacle_radius = 0.03;       ///< planar arms: the sphere on the link [m]
+  /// Spatial arms: the ball that appears touching the link's collision
+  /// sphere nearest the force point, ahead of it [m].
+  double obstacle_ball_radius = 0.05;
 };
 
 struct SweepFalseAlarms {
@@ -86,9 +116,10 @@ struct SweepSpec {
   std::vector<SweepMotion> motions;
   std::vector<SweepSensor> sensors;
   std::vector<std::string> detector_files;
-  std::vector<ObserverConfig> detectors;
+  std::vector<ObserverConfig> detectors;  ///< as loaded for the first arm (names, kinds); per arm: SweepArm::detectors
   std::vector<double> threshold_scales;  ///< band half-width multipliers; 1 = as calibrated
-  CalibrationSpec calibration;
+  CalibrationSpec calibration;          ///< as written; per arm: ArmCalibration
+  SweepCalibrationMoves calibration_moves;
   /// calibration.target_rates_per_hour: a target-rate axis [1/h], strictly
   /// increasing. Each run is scored with thresholds calibrated for each rate
   /// (from the same calibration runs, CalibrateAllAtRates), and the rows get
@@ -96,9 +127,22 @@ struct SweepSpec {
   /// rate. Empty: one target, calibration.target_rate_per_hour, no column.
   std::vector<double> target_rates_per_hour;
   SweepCollisions collisions;
+  /// How a latched detection names its link (`isolation:`,
+  /// observer/collision_detector.h). The defaults refine it on every sample
+  /// of the episode (eq. 14), as the planar arms' figures are computed;
+  /// arms with many joints want a band exit to last a few samples before
+  /// it refines the link, and an episode to outlast the residual's chatter
+  /// at its band's edge.
+  IsolationOptions isolation;
   SweepFalseAlarms false_alarms;
   std::vector<double> limit_rates_per_hour;  ///< rates the limit is stated at [1/h]
 };
+
+/// The sweep's calibration for arm `arm` (0-based): a planar arm runs the
+/// constant speeds and the reversal motions of spec.calibration; a spatial
+/// arm, whose constant-speed runs would leave its joint limits, runs its
+/// calibration_moves instead (no speeds), with the rest of spec.calibration.
+CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm);
 
 /// Loads and validates a sweep file. Relative file names inside it are taken
 /// relative to `root` (the repository root by default, as for every config).
