@@ -467,12 +467,27 @@ def results_pages(out_dir: str) -> dict[str, str | bytes]:
             continue
         spage.append(f"## {s}\n")
         spage.append(section(sweep, s))
+    robots_md = os.path.join(out_dir, "robots.md")
+    if not os.path.isfile(robots_md):
+        raise SystemExit(f"gen_docs: {robots_md} is missing: run the main job first (scripts/main.sh)")
+    with open(robots_md, encoding="utf-8") as f:
+        robots = f.read()
+    rpage = [GENERATED, "# Robots
+",
+             "The main job's robots report (`out/paper/robots.md`): every detector at 1 false alarm per "
+             "hour on the Panda and the UR5 (`config/sweeps/robots_quick.yaml`, into `out/paper/robots/`) "
+             "beside the planar arms of the quick sweep. Its collision-free time is short; the robots "
+             "sweep with ≥ 1 h per robot: [Robots sweep](robots-sweep.md).\n"]
+    for s in sections(robots):
+        rpage.append(f"## {s}\n")
+        rpage.append(section(robots, s))
     png = os.path.join(out_dir, "rigid_realistic_caseA.png")
     if not os.path.isfile(png):
         raise SystemExit(f"gen_docs: {png} is missing")
     with open(png, "rb") as f:
         img = f.read()
     return {"docs/results/paper.md": "\n".join(page), "docs/results/sweep.md": "\n".join(spage),
+            "docs/results/robots.md": "\n".join(rpage),
             "docs/img/residuals.png": img, "README.md": readme_with_table(headline(summ))}
 
 
@@ -583,6 +598,33 @@ def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -
 # ---------------------------------------------------------------------------
 
 
+def robots_sweep_pages(sweep_dir: str, command: str) -> dict[str, str | bytes]:
+    """docs/results/robots-sweep.md and its plots, from a merged robots sweep (config/sweeps/robots.yaml)."""
+    report = os.path.join(sweep_dir, "report.md")
+    if not os.path.isfile(report):
+        raise SystemExit(f"gen_docs: {report} is missing: run the robots sweep first")
+    with open(report, encoding="utf-8") as f:
+        text = f.read()
+    page = [GENERATED, "# Robots sweep\n",
+            "The sweep of `config/sweeps/robots.yaml`: the Panda and the UR5, rigid and flexible, realistic "
+            "sensors, 1 collision-free hour per robot and every detector; how to read it: [the sweep "
+            f"guide](../guides/sweep.md). Made by `{command}`, copied by `scripts/gen_docs.py robots-sweep "
+            "--sweep DIR`.\n"]
+    pages: dict[str, str | bytes] = {}
+    for png in sorted(glob.glob(os.path.join(sweep_dir, "*.png"))):
+        name = os.path.basename(png)
+        with open(png, "rb") as f:
+            pages[f"docs/img/robots/{name}"] = f.read()
+        page.append(f"![{name}](../img/robots/{name})\n")
+    for s in sections(text):
+        if s.startswith(("Logs", "Plots")):
+            continue
+        page.append(f"## {s}\n")
+        page.append(section(text, s))
+    pages["docs/results/robots-sweep.md"] = "\n".join(page)
+    return pages
+
+
 def write_or_check(pages: dict[str, str | bytes], check: bool) -> int:
     stale = []
     for rel, content in pages.items():
@@ -622,7 +664,13 @@ def main() -> int:
     fa.add_argument("--command", default="", help="the commands that made the folder (Markdown)")
     fa.add_argument("--command-file", help="read --command from this file")
     fa.add_argument("--check", action="store_true")
+    rs = sub.add_parser("robots-sweep")
+    rs.add_argument("--sweep", required=True, help="a merged robots sweep folder")
+    rs.add_argument("--command", default="cdi-run sweep --sweep config/sweeps/robots.yaml --out DIR")
+    rs.add_argument("--check", action="store_true")
     a = ap.parse_args()
+    if a.what == "robots-sweep":
+        return write_or_check(robots_sweep_pages(a.sweep, a.command), a.check)
     if a.what == "false-alarms":
         command = a.command
         if a.command_file:

@@ -517,9 +517,10 @@ def write_report(out_dir, summary, plots, command, throughput):
              "median delay of a clairvoyant matched filter that knows the onset, the force's closed-loop effect on "
              "every encoder (link angles; on the flexible arm also the motor angles) and the noise σ² = σ_n² + δ²/12, "
              "at a per-sample false-alarm probability R/(3600·1 kHz) (z = 5.0 at R = 1/h); ideal sensors: the first "
-             "sample the force has moved any reading. Thresholds: calibrated per arm × model error × sensor on "
-             "constant-velocity runs with the calibration seeds (constant r0, widened band); sinusoid, point-to-point "
-             "and holding still are motions they were not calibrated on.\n")
+             "sample the force has moved any reading. Thresholds: calibrated per arm × model error × sensor with the "
+             "calibration seeds (constant r0, widened band), a planar arm on constant-velocity runs and the reversal "
+             "motions, a robot on reachable minimum-jerk moves (calibration.moves); the evaluated motions are ones "
+             "they were not calibrated on.\n")
     L.append("## False alarms per hour at each detector's operating points\n")
     L.append("| arm | sensor | target | detector | scale | false alarms | hours | rate [1/h] | 95 % bound [1/h] | P_d | "
              "median [ms] | p95 [ms] | max [ms] | isolation | limit [ms] | median delay/limit |")

@@ -1,0 +1,135 @@
+"""The robots report: every detector at its 1/h operating point on each
+robot of a robots sweep, beside the planar arms of a planar sweep.
+
+From two merged sweeps' summary.json (cdi-run sweep): the planar one (the
+main job's config/sweeps/quick.yaml) and the robots one
+(config/sweeps/robots_quick.yaml, or config/sweeps/robots.yaml). Per arm,
+for one sensor (realistic by default), per detector at its operating point
+for 1 false alarm per hour (summary "equal_rate": the most sensitive
+threshold scale whose measured rate is <= 1/h on that sweep's
+collision-free hours): false alarms / hours, P_d within the window, median
+and p95 delay (a miss counts as infinite), the median of delay / limit,
+isolation accuracy and the median force error 0.1 s after the latch. The
+best detector per arm is the one with the lowest median delay / limit
+among those detecting at least half the collisions.
+
+    python -m cdi_tools.robots_report --planar DIR --robots DIR [--sensor S] [--out FILE.md]
+"""
+import argparse
+import json
+import math
+import os
+import sys
+from dataclasses import dataclass
+from typing import List, Optional
+
+from . import atomic
+from .sweep import fmt
+
+ONE_PER_HOUR = "1 per hour"
+
+
+@dataclass
+class OperatingPoint:
+    """One detector's 1/h operating point on one arm (a row of summary.json "equal_rate")."""
+    arm: str
+    detector: str
+    scale: Optional[float]
+    fa_count: int
+    fa_hours: float
+    p_detect: Optional[float]
+    delay_median_ms: Optional[float]
+    delay_p95_ms: Optional[float]
+    ratio_median: Optional[float]
+    isolation_accuracy: Optional[float]
+    force_error_settled_median_N: Optional[float]
+
+
+def operating_points(sweep_dir: str, sensor: str) -> List[OperatingPoint]:
+    """The 1/h operating points of one merged sweep, for one sensor, in the sweep's order."""
+    path = os.path.join(sweep_dir, "summary.json")
+    with open(path, encoding="utf-8") as f:
+        summary = json.load(f)
+    out = []
+    for e in summary["equal_rate"]:
+        if e["target"] != ONE_PER_HOUR or e["sensor"] != sensor:
+            continue
+        # A detector that no scale brings to 1/h has its name and no figures.
+        out.append(OperatingPoint(e["arm"], e["detector"], e.get("scale"), e.get("fa_count", 0),
+                                  e.get("fa_hours", 0.0), e.get("p_detect"), e.get("delay_median_ms"),
+                                  e.get("delay_p95_ms"), e.get("ratio_median"), e.get("isolation_accuracy"),
+                                  e.get("force_error_settled_median_N")))
+    if not out:
+        raise ValueError(f"{path}: no operating point for 1 false alarm per hour with sensor '{sensor}'")
+    return out
+
+
+def best(points: List[OperatingPoint]) -> Optional[OperatingPoint]:
+    """The lowest median delay / limit among the points detecting at least half the collisions."""
+    ok = [p for p in points if p.p_detect is not None and p.p_detect >= 0.5 and p.ratio_median is not None
+          and not math.isinf(p.ratio_median)]
+    return min(ok, key=lambda p: p.ratio_median) if ok else None
+
+
+def render(planar: List[OperatingPoint], robots: List[OperatingPoint], sensor: str, command: str) -> str:
+    lines = ["# cdi robots report\n",
+             f"Made by `{command}`. Every detector at its operating point for 1 false alarm per hour "
+             f"({sensor} sensors): the most sensitive threshold scale whose measured rate on each sweep's "
+             "collision-free hours is <= 1/h (few hours make that rate a coarse estimate: the false alarms / "
+             "hours column says how many). P_d: detected within the window; delays count a miss as infinite; "
+             "delay / limit: the median ratio to the statistical limit at 1/h; isolation: the link named 0.1 s "
+             "after the latch is the link hit; force error: median |F̂ − F| then [N]. The planar arms come from "
+             "the planar sweep, the robots from the robots sweep (their motions are drawn inside the joint "
+             "limits, docs/guides/sweep.md).\n",
+             "| arm | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] | delay / limit | "
+             "isolation | force error [N] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for group in (planar, robots):
+        for p in group:
+            if p.scale is None:
+                lines.append(f"| {p.arm} | {p.detector} | – | no scale reaches 1/h | | | | | | |")
+                continue
+            lines.append(f"| {p.arm} | {p.detector} | {p.scale:g} | {p.fa_count} / {p.fa_hours:.2f} h | "
+                         f"{fmt(p.p_detect, '.2f')} | {fmt(p.delay_median_ms)} | {fmt(p.delay_p95_ms)} | "
+                         f"{fmt(p.ratio_median, '.2f')} | {fmt(p.isolation_accuracy, '.2f')} | "
+                         f"{fmt(p.force_error_settled_median_N, '.2f')} |")
+    lines += ["", "## Best detector per arm\n", "| arm | detector | P_d | median [ms] | delay / limit |",
+              "|---|---|---|---|---|"]
+    for group in (planar, robots):
+        for arm in dict.fromkeys(p.arm for p in group):
+            b = best([p for p in group if p.arm == arm])
+            if b is None:
+                lines.append(f"| {arm} | none detects half the collisions at 1/h | | | |")
+            else:
+                lines.append(f"| {arm} | {b.detector} | {fmt(b.p_detect, '.2f')} | {fmt(b.delay_median_ms)} | "
+                             f"{fmt(b.ratio_median, '.2f')} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="cdi_tools.robots_report", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--planar", required=True, help="merged planar sweep folder (summary.json)")
+    ap.add_argument("--robots", required=True, help="merged robots sweep folder (summary.json)")
+    ap.add_argument("--sensor", default="realistic")
+    ap.add_argument("--out", help="write the report here (default: print it)")
+    args = ap.parse_args(argv)
+    try:
+        planar = operating_points(args.planar, args.sensor)
+        robots = operating_points(args.robots, args.sensor)
+    except (OSError, ValueError, KeyError) as e:
+        print(f"robots_report: {e}", file=sys.stderr)
+        return 1
+    command = " ".join(["python -m cdi_tools.robots_report", "--planar", args.planar, "--robots", args.robots]
+                       + (["--sensor", args.sensor] if args.sensor != "realistic" else []))
+    text = render(planar, robots, args.sensor, command)
+    if args.out:
+        atomic.write_atomic(args.out, text, tool="robots_report")
+        print(f"robots_report: wrote {args.out}")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
