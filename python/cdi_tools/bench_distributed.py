@@ -8,7 +8,8 @@ made them; asserts nothing (timing is measured, never tested).
    each process's sockets delivered (HEALTH datagrams_received, per step) and
    the kernel's receive-buffer drops.
 2. Lockstep loop rate, plant + controller with the loggers recording (rigid
-   arm, 10 s), per placement: unpinned; plant and controller on CPU 0 with
+   planar arm, case A, 10 s; and unpinned only, the Panda rigid and
+   flexible, config/scenarios/panda_link4.yaml, 4 s), per placement: unpinned; plant and controller on CPU 0 with
    the loggers on the last CPU; the same with idle CPUs polling
    (--cpu-dma-latency 0, the launcher's default with that placement). Rate = simulated time / the plant's loop
    wall time (step 0 to the final state); also the whole run with start-up.
@@ -69,30 +70,40 @@ LOOP_PLACEMENTS = (("unpinned", "free", "default"),
                    ("same, idle CPUs poll (cpu_dma_latency 0)", "loop", "poll"))
 
 
+# The arms of the loop-rate part: (name, arm, scenario, its duration [s]).
+# The robots run unpinned only, beside the planar arm in the same run.
+PANDA_SCENARIO = "config/scenarios/panda_link4.yaml"
+LOOP_ARMS = (("rigid planar", RIGID, CASE_A, 10.0),
+             ("Panda (7 joints)", "config/robots/panda.yaml", PANDA_SCENARIO, 4.0),
+             ("Panda flexible", "config/robots/panda_flexible.yaml", PANDA_SCENARIO, 4.0))
+
+
 def loop_rate(out, repeats):
     rows = []
     lat = os.path.join(out, "latency.json")
     for rep in range(repeats):
-        for placement, place, idle in LOOP_PLACEMENTS:
-            with launcher.Run(out, log_name=f"loop_{rep}.lcm", placement=place, idle=idle) as r:
-                if idle == "poll" and not r.idle_polling:
-                    print("   (no write access to /dev/cpu_dma_latency: idle CPUs halt)", flush=True)
-                r.start_logger()
-                t0 = time.monotonic()
-                r.start("reaction", launcher.reaction_argv(RIGID, CASE_A))
-                r.start("plant", launcher.plant_argv(RIGID, CASE_A, extra=["--latency-out", lat]))
-                r.wait(["plant", "reaction"])
-                wall = time.monotonic() - t0
-                r.drain_logger()
-                r.stop_all()
-                complete = not any(logs.missing_steps(logs.read(r.log_path)).values())
-            with open(lat) as f:
-                j = json.load(f)
-            rows.append({"placement": placement, "repeat": rep, "loop_rate": 10.0 / j["loop_s"],
-                         "run_rate": 10.0 / wall, "integrate_us": j["integrate_s"] / 10000 * 1e6,
-                         "publish_us": j["publish_s"] / 10000 * 1e6,
-                         "other_us": (j["loop_s"] - j["integrate_s"] - j["publish_s"]) / 10000 * 1e6,
-                         "complete": complete})
+        for name, arm, scenario, duration in LOOP_ARMS:
+            for placement, place, idle in LOOP_PLACEMENTS if arm == RIGID else LOOP_PLACEMENTS[:1]:
+                with launcher.Run(out, log_name=f"loop_{rep}.lcm", placement=place, idle=idle) as r:
+                    if idle == "poll" and not r.idle_polling:
+                        print("   (no write access to /dev/cpu_dma_latency: idle CPUs halt)", flush=True)
+                    r.start_logger()
+                    t0 = time.monotonic()
+                    r.start("reaction", launcher.reaction_argv(arm, scenario))
+                    r.start("plant", launcher.plant_argv(arm, scenario, extra=["--latency-out", lat]))
+                    r.wait(["plant", "reaction"])
+                    wall = time.monotonic() - t0
+                    r.drain_logger()
+                    r.stop_all()
+                    complete = not any(logs.missing_steps(logs.read(r.log_path)).values())
+                with open(lat) as f:
+                    j = json.load(f)
+                steps = duration * 1000  # 1 kHz
+                rows.append({"arm": name, "placement": placement, "repeat": rep, "loop_rate": duration / j["loop_s"],
+                             "run_rate": duration / wall, "integrate_us": j["integrate_s"] / steps * 1e6,
+                             "publish_us": j["publish_s"] / steps * 1e6,
+                             "other_us": (j["loop_s"] - j["integrate_s"] - j["publish_s"]) / steps * 1e6,
+                             "complete": complete})
     return rows
 
 
@@ -217,10 +228,11 @@ def _print_traffic(res, rows):
 
 def _print_loop(res, rows):
     res["loop"] = rows
-    print("\n2. lockstep loop rate, plant + controller, loggers recording (rigid, 10 s), x real time:")
-    for placement in dict.fromkeys(r["placement"] for r in res["loop"]):
-        rs = [r for r in res["loop"] if r["placement"] == placement]
-        print(f"   {placement:40} loop {_join(rs, 'loop_rate', '.1f')}  (whole run {_join(rs, 'run_rate', '.1f')}); "
+    print("\n2. lockstep loop rate, plant + controller, loggers recording (planar: case A, 10 s; Panda: "
+          f"{PANDA_SCENARIO}, 4 s), x real time:")
+    for arm, placement in dict.fromkeys((r["arm"], r["placement"]) for r in res["loop"]):
+        rs = [r for r in res["loop"] if r["placement"] == placement and r["arm"] == arm]
+        print(f"   {arm + ', ' + placement:58} loop {_join(rs, 'loop_rate', '.1f')}  (whole run {_join(rs, 'run_rate', '.1f')}); "
               f"per step: integrate {statistics.median(r['integrate_us'] for r in rs):.0f} us, publish "
               f"{statistics.median(r['publish_us'] for r in rs):.0f} us, rest "
               f"{statistics.median(r['other_us'] for r in rs):.0f} us; complete {[r['complete'] for r in rs]}")
