@@ -60,4 +60,5 @@ nav:
   - Results:
       - Paper benchmark: results/paper.md
       - Detection sweep: results/sweep.md
+      - Robots: results/robots.md
       - False alarms and calibration accuracy: results/false-alarms.md

@@ -472,12 +472,13 @@ def results_pages(out_dir: str) -> dict[str, str | bytes]:
         raise SystemExit(f"gen_docs: {robots_md} is missing: run the main job first (scripts/main.sh)")
     with open(robots_md, encoding="utf-8") as f:
         robots = f.read()
-    rpage = [GENERATED, "# Robots
-",
+    rpage = [GENERATED, "# Robots\n",
              "The main job's robots report (`out/paper/robots.md`): every detector at 1 false alarm per "
              "hour on the Panda and the UR5 (`config/sweeps/robots_quick.yaml`, into `out/paper/robots/`) "
-             "beside the planar arms of the quick sweep. Its collision-free time is short; the robots "
-             "sweep with ≥ 1 h per robot: [Robots sweep](robots-sweep.md).\n"]
+             "beside the planar arms of the quick sweep. Its collision-free time is short"
+             + ("; the robots sweep with ≥ 1 h per robot: [Robots sweep](robots-sweep.md).\n"
+                if os.path.isfile(os.path.join(REPO, "docs", "results", "robots-sweep.md")) else
+                "; `config/sweeps/robots.yaml` has ≥ 1 h per robot.\n")]
     for s in sections(robots):
         rpage.append(f"## {s}\n")
         rpage.append(section(robots, s))
@@ -599,7 +600,7 @@ def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -
 
 
 def robots_sweep_pages(sweep_dir: str, command: str) -> dict[str, str | bytes]:
-    """docs/results/robots-sweep.md and its plots, from a merged robots sweep (config/sweeps/robots.yaml)."""
+    """The robots sweep's results page and its plots, from a merged robots sweep (config/sweeps/robots.yaml)."""
     report = os.path.join(sweep_dir, "report.md")
     if not os.path.isfile(report):
         raise SystemExit(f"gen_docs: {report} is missing: run the robots sweep first")
@@ -621,7 +622,7 @@ def robots_sweep_pages(sweep_dir: str, command: str) -> dict[str, str | bytes]:
             continue
         page.append(f"## {s}\n")
         page.append(section(text, s))
-    pages["docs/results/robots-sweep.md"] = "\n".join(page)
+    pages[os.path.join("docs", "results", "robots-sweep.md")] = "\n".join(page)
     return pages
 
 

@@ -81,6 +81,7 @@ def render(planar: List[OperatingPoint], robots: List[OperatingPoint], sensor: s
              "after the latch is the link hit; force error: median |F̂ − F| then [N]. The planar arms come from "
              "the planar sweep, the robots from the robots sweep (their motions are drawn inside the joint "
              "limits, docs/guides/sweep.md).\n",
+             "## Every detector at 1 false alarm per hour\n",
              "| arm | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] | delay / limit | "
              "isolation | force error [N] |",
              "|---|---|---|---|---|---|---|---|---|---|"]
