@@ -10,8 +10,9 @@
 ///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2] [--target-rate 1]
 /// Or from recordings instead of simulation (a lab's collision-free runs,
 /// e.g. imported by cdi-import): every ARM_STATE of each log, validated as
-/// cdi-observer validates it, runs through the observer (constant r0):
-///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml
+/// cdi-observer validates it, runs through the observer (constant r0); its
+/// control period must be 1/--rate (the recording's rate):
+///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml [--rate 500]
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -36,7 +37,8 @@ namespace {
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
 std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
-                                              const cdi::Arm& arm, const std::optional<cdi::KeyRing>& keys) {
+                                              const cdi::Arm& arm, const std::optional<cdi::KeyRing>& keys,
+                                              double rate) {
   const int joints = arm.num_joints();
   const cdi::LogCheck check = cdi::CheckLogFile(path, true, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
@@ -63,6 +65,13 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     if (r == cdi::Rejection::kNone) {
       const std::string mismatch = cdi::ArmIdentityMismatch(msg, arm.flexible(), joints, arm.name());
       if (!mismatch.empty()) throw std::runtime_error(path + ": " + mismatch);
+      // The detector is discretized for --rate: a recording at another rate is refused.
+      if (!(std::abs(msg.control_period * rate - 1.0) <= 1e-9)) {
+        char text[160];
+        std::snprintf(text, sizeof text, ": control period %g s (%g Hz): expected --rate %g (given: %g Hz)",
+                      msg.control_period, 1.0 / msg.control_period, 1.0 / msg.control_period, rate);
+        throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel + text);
+      }
     }
     if (r == cdi::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
     if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
@@ -176,7 +185,7 @@ int main(int argc, char** argv) {
       std::vector<std::vector<MeasuredState>> recs;
       const std::optional<KeyRing> keys =
           key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
-      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys));
+      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys, rate));
       th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
     }
     if (recordings.empty()) {

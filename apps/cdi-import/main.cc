@@ -1,24 +1,35 @@
-/// cdi-import — turns a CSV recording of a real (or any) two-link arm into an
-/// LCM log in cdi's message set, so that replay (cdi-observer --input-url
-/// file://...), calibration and plots (cdi-plot) work on it unchanged.
+/// cdi-import — turns a CSV recording of any arm cdi loads (a planar arm
+/// file or a robot YAML with its URDF, cdi::LoadArm) into an LCM log in
+/// cdi's message set, so that replay (cdi-observer --input-url file://...),
+/// calibration (cdi-calibrate --log) and plots (cdi-plot) work on it unchanged.
 ///
 /// The CSV: optional '#' comment lines, then a header naming every column
-/// with its unit in brackets, then one row per sample:
+/// with its unit in brackets, then one row per sample (n = the arm's joints):
 ///   t [s|ms]                              sample time, strictly increasing
 ///   q1..qn [rad|deg]                      link angles
 ///   qd1..qn [rad/s|deg/s]                 link velocities
-///   tau1..taun [N*m|N.m|Nm]               motor torque applied over the previous period
+///   tau1..taun [N*m|N.m|Nm]               motor torque, link side, applied over the previous period
+///   i1..in [A|mA]                         or, per joint instead of tau_j: motor current, with
+///                                         tau_j = gear_ratio_j * torque_constant_j * i_j
+///                                         (--torque-constant, --gear-ratio)
 ///   theta1..thetan, thetad1..thetadn      motor angles/velocities, link side
 ///                                         (required for a flexible arm, refused for a rigid one)
-///   fx [N], fy [N]                        optional: measured contact force on the robot,
+///   fx, fy [N] (planar arm), fx, fy, fz [N] (spatial arm)
+///                                         optional: measured contact force on the robot,
 ///                                         world frame (ground truth); its link and point
 ///                                         are --force-link and --force-point
-/// Columns may come in any order; extra columns are an error (a typo would
-/// otherwise pass silently). Each row becomes ARM_STATE (and, with a force,
-/// GROUND_TRUTH with τ_e = Jᵀ(q) F from the arm model) at step
-/// k = round((t − t₀)/Δt) and time t − t₀, validated by exactly the checks a
+/// Columns may come in any order; an unknown column is an error (a typo would
+/// otherwise pass silently) unless --ignore-column names it, and the tool
+/// lists the columns it ignored. The rate is --rate: each row becomes
+/// ARM_STATE with control_period 1/rate (which cdi-observer and
+/// cdi-calibrate --log check against their own --rate) and, with a force,
+/// GROUND_TRUTH with τ_e = Jᵀ(q) F from the arm model, at step
+/// k = round((t − t₀)·rate) and time t − t₀, validated by exactly the checks a
 /// live message gets (cdi::ReadState after an encode/decode round trip);
-/// the last row is marked PLANT_DONE. Any error names the file, the row
+/// the last row is marked PLANT_DONE. Rows closer than a period are refused;
+/// a missing row is a gap (counted, said), and rows that are on average
+/// more than 1.5 periods apart are refused (the recording's rate is not
+/// --rate). Any error names the file, the row
 /// (1-based line number) and the column, and nothing is written: the log
 /// is streamed row by row into a temporary file beside --out (memory
 /// independent of the number of rows) that replaces --out only when every
@@ -29,6 +40,7 @@
 /// (a ';' or tab separator and a byte-order mark are named in the error).
 ///   cdi-import rec.csv --arm config/arms/rigid_2link.yaml --out rec.lcm --key-file K [--rate 1000]
 ///              [--force-link 2 --force-point 0.4 0] [--contact-threshold 0.5] [--prefix P]
+///              [--torque-constant KT... --gear-ratio N...] [--ignore-column NAME...]
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -36,6 +48,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -50,7 +64,9 @@
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_writer.h"
 #include "cdi/messages/translate.h"
+#include "cdi/model/arm.h"
 #include "cdi/model/arm_dynamics.h"
+#include "cdi/model/chain_dynamics.h"
 
 namespace {
 
@@ -81,18 +97,42 @@ std::vector<std::string> Split(const std::string& line) {
   return out;
 }
 
+std::string Number(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
 // Units each kind of column accepts, with their factor to SI.
 const std::map<std::string, std::map<std::string, double>> kUnits = {
     {"time", {{"s", 1.0}, {"ms", 1e-3}}},
     {"angle", {{"rad", 1.0}, {"deg", M_PI / 180.0}}},
     {"velocity", {{"rad/s", 1.0}, {"deg/s", M_PI / 180.0}}},
     {"torque", {{"N*m", 1.0}, {"N.m", 1.0}, {"Nm", 1.0}, {"N·m", 1.0}}},
+    {"current", {{"A", 1.0}, {"mA", 1e-3}}},
     {"force", {{"N", 1.0}}},
+};
+
+// Per joint: link-side torque per ampere of motor current,
+// gear_ratio · torque_constant [N·m/A] (empty: no current columns allowed).
+struct CurrentScale {
+  JointVector torque_per_ampere;
+  bool given = false;
 };
 
 class Importer {
  public:
-  Importer(std::string path, const ArmModel& arm, double rate) : path_(std::move(path)), arm_(arm), dt_(1.0 / rate) {}
+  Importer(std::string path, const Arm& arm, double rate, CurrentScale currents, std::set<std::string> ignore)
+      : path_(std::move(path)),
+        arm_(arm),
+        dyn_(arm),
+        dt_(1.0 / rate),
+        rate_(rate),
+        currents_(std::move(currents)),
+        ignore_(std::move(ignore)) {
+    if (!arm_.is_planar()) chain_data_ = std::make_unique<ChainData>(dyn_.model());
+  }
 
   [[noreturn]] void Fail(int line, const std::string& column, const std::string& value, const std::string& expected) const {
     throw ImportError(path_ + ": row " + std::to_string(line) + (column.empty() ? "" : ", column '" + column + "'") +
@@ -108,18 +148,28 @@ class Importer {
       kind_of["q" + j] = kind_of["theta" + j] = "angle";
       kind_of["qd" + j] = kind_of["thetad" + j] = "velocity";
       kind_of["tau" + j] = "torque";
+      kind_of["i" + j] = "current";
     }
-    kind_of["fx"] = kind_of["fy"] = "force";
+    kind_of["fx"] = kind_of["fy"] = kind_of["fz"] = "force";
+    std::set<std::string> unused_ignores = ignore_;
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const std::string& h = cells[c];
       const auto open = h.find('['), close = h.rfind(']');
-      if (open == std::string::npos || close == std::string::npos || close < open) {
-        Fail(line, h, h, "a header cell 'name [unit]', e.g. 'q1 [rad]'");
+      const bool bracketed = open != std::string::npos && close != std::string::npos && close > open;
+      if (ignore_.count(Trim(bracketed ? h.substr(0, open) : h))) {  // the user's choice: listed, not read
+        const std::string name = Trim(bracketed ? h.substr(0, open) : h);
+        unused_ignores.erase(name);
+        ignored_.push_back(h);
+        continue;
       }
+      if (!bracketed) Fail(line, h, h, "a header cell 'name [unit]', e.g. 'q1 [rad]'");
       const std::string name = Trim(h.substr(0, open)), unit = Trim(h.substr(open + 1, close - open - 1));
       const auto k = kind_of.find(name);
       if (k == kind_of.end()) {
-        Fail(line, h, name, "one of t, q1..q" + std::to_string(n) + ", qd.., tau.., theta.., thetad.., fx, fy");
+        Fail(line, h, name,
+             "one of t, q1..q" + std::to_string(n) + ", qd.., tau.. or i.., theta.., thetad.., fx, fy" +
+                 (arm_.is_planar() ? "" : ", fz") + " (" + arm_.name() + " has " + std::to_string(n) +
+                 " joints), or --ignore-column '" + name + "' to skip it");
       }
       const auto& units = kUnits.at(k->second);
       const auto u = units.find(unit);
@@ -131,22 +181,56 @@ class Importer {
       if (columns_.count(name)) Fail(line, h, name, "each column once");
       columns_[name] = Column{h, u->second, static_cast<int>(c)};
     }
+    if (!unused_ignores.empty()) {
+      Fail(line, "", *unused_ignores.begin(),
+           "a column of the header for --ignore-column (a name before its '[unit]')");
+    }
     width_ = cells.size();
     std::vector<std::string> required{"t"};
     for (int i = 1; i <= n; ++i) {
-      for (const char* p : {"q", "qd", "tau"}) required.push_back(p + std::to_string(i));
-      if (arm_.flexible) {
+      for (const char* p : {"q", "qd"}) required.push_back(p + std::to_string(i));
+      if (arm_.flexible()) {
         for (const char* p : {"theta", "thetad"}) required.push_back(p + std::to_string(i));
       }
     }
     for (const std::string& r : required) {
       if (!columns_.count(r)) Fail(line, r, "<missing>", "a column '" + r + " [unit]' in the header");
     }
-    if (!arm_.flexible && (columns_.count("theta1") || columns_.count("thetad1"))) {
-      Fail(line, "theta1", "present", "no motor columns for a rigid arm (" + arm_.name + ")");
+    from_current_.assign(static_cast<std::size_t>(n), false);
+    for (int i = 1; i <= n; ++i) {
+      const std::string tau = "tau" + std::to_string(i), cur = "i" + std::to_string(i);
+      if (columns_.count(tau) && columns_.count(cur)) {
+        Fail(line, cur, "both " + tau + " and " + cur, "one torque source per joint: '" + tau + " [N*m]' or '" + cur +
+                                                           " [A]' (--ignore-column the other)");
+      }
+      if (!columns_.count(tau) && !columns_.count(cur)) {
+        Fail(line, tau, "<missing>", "a column '" + tau + " [N*m]' or '" + cur + " [A]' in the header");
+      }
+      if (columns_.count(cur)) {
+        if (!currents_.given) {
+          Fail(line, columns_.at(cur).name, "a motor current",
+               "--torque-constant KT [N*m/A] and --gear-ratio N (one value, or one per joint) to turn it into "
+               "the link-side torque N * KT * i");
+        }
+        from_current_[static_cast<std::size_t>(i - 1)] = true;
+      }
     }
-    if (columns_.count("fx") != columns_.count("fy")) Fail(line, "fx", "one of fx, fy", "both fx and fy, or neither");
-    has_force_ = columns_.count("fx") > 0;
+    if (!arm_.flexible() && (columns_.count("theta1") || columns_.count("thetad1"))) {
+      Fail(line, "theta1", "present", "no motor columns for a rigid arm (" + arm_.name() + ")");
+    }
+    const int forces = static_cast<int>(columns_.count("fx") + columns_.count("fy") + columns_.count("fz"));
+    if (arm_.is_planar()) {
+      if (columns_.count("fz")) {
+        Fail(line, columns_.at("fz").name, "fz",
+             "fx, fy only: " + arm_.name() + " is a planar arm (x-y plane), a force along z cannot act on it "
+             "(--ignore-column fz to drop it)");
+      }
+      if (columns_.count("fx") != columns_.count("fy")) Fail(line, "fx", "one of fx, fy", "both fx and fy, or neither");
+    } else if (forces != 0 && forces != 3) {
+      Fail(line, columns_.count("fx") ? "fx" : "fy", std::to_string(forces) + " of fx, fy, fz",
+           "all three (a force on a spatial arm is a 3-D vector, world frame), or none");
+    }
+    has_force_ = forces > 0;
   }
 
   double Cell(int line, const std::vector<std::string>& cells, const std::string& name) const {
@@ -169,10 +253,21 @@ class Importer {
     return v;
   }
 
+  // Motor torque, link side: the tau column, or N · KT · i from the current.
+  JointVector MotorTorque(int line, const std::vector<std::string>& cells) const {
+    JointVector v(arm_.num_joints());
+    for (int i = 0; i < arm_.num_joints(); ++i) {
+      const std::string j = std::to_string(i + 1);
+      v[i] = from_current_[static_cast<std::size_t>(i)] ? currents_.torque_per_ampere[i] * Cell(line, cells, "i" + j)
+                                                        : Cell(line, cells, "tau" + j);
+    }
+    return v;
+  }
+
   struct Sample {
     int line;
     MeasuredState x;
-    Eigen::Vector2d force{0, 0};
+    Eigen::Vector3d force{0, 0, 0};
   };
 
   Sample ReadRow(int line, const std::vector<std::string>& cells) {
@@ -192,17 +287,19 @@ class Importer {
     s.x.step = std::lround(s.x.time / dt_);
     s.x.q = Joints(line, cells, "q");
     s.x.qd = Joints(line, cells, "qd");
-    s.x.tau_motor = Joints(line, cells, "tau");
-    if (arm_.flexible) {
+    s.x.tau_motor = MotorTorque(line, cells);
+    if (arm_.flexible()) {
       s.x.theta = Joints(line, cells, "theta");
       s.x.thetad = Joints(line, cells, "thetad");
-      s.x.tau_elastic = ElasticTorque(arm_, s.x.q, s.x.theta);
+      s.x.tau_elastic = ElasticTorque(s.x.q, s.x.theta);
     } else {
       s.x.theta = s.x.q;
       s.x.thetad = s.x.qd;
       s.x.tau_elastic = s.x.tau_motor;
     }
-    if (has_force_) s.force = {Cell(line, cells, "fx"), Cell(line, cells, "fy")};
+    if (has_force_) {
+      s.force = {Cell(line, cells, "fx"), Cell(line, cells, "fy"), arm_.is_planar() ? 0.0 : Cell(line, cells, "fz")};
+    }
     ++rows_;
     return s;
   }
@@ -225,9 +322,10 @@ class Importer {
   // (the row before the last is sent on when the next one arrives: the last
   // is marked PLANT_DONE). Nothing replaces `out` unless every row passed.
   // `signer`: signs every event as sender "import" as it is written (null:
-  // --insecure, bare encodings).
-  void Run(const std::string& out, const std::string& prefix, int force_link, const Eigen::Vector2d& point,
-           double contact_threshold, bool need_force_point, Signer* signer) {
+  // --insecure, bare encodings). `point`: the force's point in its link's
+  // frame [m] (z = 0 for a planar arm).
+  void Run(const std::string& out, const std::string& prefix, int force_link, const Eigen::Vector3d& point,
+           double contact_threshold, const std::string& force_point_problem, Signer* signer) {
     signer_ = signer;
     std::ifstream f(path_);
     if (!f) throw ImportError(path_ + ": cannot open: expected a readable CSV file");
@@ -245,10 +343,7 @@ class Importer {
       if (!header) {
         ReadHeader(line, Split(t));
         header = true;
-        if (has_force_ && need_force_point) {
-          throw ImportError(path_ + ": has fx, fy: expected --force-link (1.." + std::to_string(arm_.num_joints()) +
-                            ") and --force-point X Y for its point");
-        }
+        if (has_force_ && !force_point_problem.empty()) throw ImportError(path_ + ": " + force_point_problem);
         log = std::make_unique<LogWriter>(out, "cdi-import");
         continue;
       }
@@ -260,18 +355,40 @@ class Importer {
     if (!header) throw ImportError(path_ + ": no header row: expected 't [s], q1 [rad], ...'");
     if (rows_ < 2) throw ImportError(path_ + ": " + std::to_string(rows_) + " rows: expected at least 2");
     Emit(*log, pending, true, prefix, force_link, point, contact_threshold);
+    // Rows on average further apart than 1.5 periods are a recording at
+    // another rate, not one with a few missing rows.
+    const double mean_interval = (last_t_ - t0_) / static_cast<double>(rows_ - 1);
+    if (mean_interval > 1.5 * dt_) {
+      throw ImportError(path_ + ": rows every " + Number(mean_interval) + " s on average (" +
+                        Number(1.0 / mean_interval) + " Hz): expected one row per control period of --rate " +
+                        Number(rate_) + " Hz (" + Number(dt_) + " s): give the recording's rate, e.g. --rate " +
+                        Number(std::round(1.0 / mean_interval)));
+    }
     log->Commit();
     std::printf("cdi-import: %s: %ld rows (%.3f s, %s arm, %d joints%s) -> %s\n", path_.c_str(), rows_,
-                pending.x.time, arm_.flexible ? "flexible" : "rigid", arm_.num_joints(),
+                pending.x.time, arm_.flexible() ? "flexible" : "rigid", arm_.num_joints(),
                 has_force_ ? ", with ground-truth force" : "", out.c_str());
+    if (rate_ != 1000.0 || gaps_ > 0) {
+      std::printf("cdi-import: control period %g s (--rate %g Hz); %ld gaps (%ld rows missing)\n", dt_, rate_, gaps_,
+                  missing_);
+    }
+    std::string from_current;
+    for (std::size_t i = 0; i < from_current_.size(); ++i) {
+      if (from_current_[i]) from_current += (from_current.empty() ? "" : ", ") + std::to_string(i + 1);
+    }
+    if (!from_current.empty()) {
+      std::printf("cdi-import: motor torque from current (gear ratio x torque constant) on joints %s\n",
+                  from_current.c_str());
+    }
+    for (const std::string& c : ignored_) std::printf("cdi-import: ignored column '%s' (--ignore-column)\n", c.c_str());
   }
 
   // Encodes one sample exactly as cdi-plant would, validates it as
   // cdi-observer does, signs it (or strips the trailer) and appends it to
   // the log.
   void Emit(LogWriter& log, const Sample& s, bool last, const std::string& prefix, int force_link,
-            const Eigen::Vector2d& point, double contact_threshold) {
-    WriteState(s.x, dt_, arm_.flexible, last ? cdi::arm_state_t::PLANT_DONE : cdi::arm_state_t::PLANT_RUNNING, &msg_);
+            const Eigen::Vector3d& point, double contact_threshold) {
+    WriteState(s.x, dt_, arm_.flexible(), last ? cdi::arm_state_t::PLANT_DONE : cdi::arm_state_t::PLANT_RUNNING, &msg_);
     EncodeSealed(msg_, &bytes_);  // as cdi-plant sends it (messages/wire.h); the buffer only grows
     const std::size_t size = SealedSize(msg_);
     Rejection r = Decode(bytes_.data(), static_cast<std::uint32_t>(size - kTrailerBytes), &check_);
@@ -282,13 +399,17 @@ class Importer {
                " repeats): give --rate");
     }
     if (r != Rejection::kNone) Fail(s.line, "", "row", "a state cdi-observer accepts");
+    if (last_step_ >= 0 && s.x.step > last_step_ + 1) {
+      ++gaps_;
+      missing_ += static_cast<long>(s.x.step - last_step_ - 1);
+    }
     last_step_ = s.x.step;
     WriteSigned(log, channels::Name(prefix, channels::kArmState), SimUtime(s.x.time), size);
     if (!has_force_) return;
     cdi::ground_truth_t& truth = truth_;
     const bool contact = s.force.norm() > contact_threshold;
-    const Eigen::Vector2d f = contact ? s.force : Eigen::Vector2d::Zero();
-    const JointVector tau_ext = PointJacobian(arm_, s.x.q, force_link, point).transpose() * f;
+    const Eigen::Vector3d f = contact ? s.force : Eigen::Vector3d::Zero();
+    const JointVector tau_ext = ExternalTorque(s.x.q, force_link, point, f);
     truth.utime = SimUtime(s.x.time);
     truth.step = s.x.step;
     truth.sim_time = s.x.time;
@@ -301,7 +422,7 @@ class Importer {
     assign(s.x.tau_motor, &truth.tau_motor);
     assign(s.x.tau_elastic, &truth.tau_elastic);
     assign(tau_ext, &truth.tau_ext);
-    truth.energy = TotalEnergy(arm_, s.x.q, s.x.qd, s.x.theta, s.x.thetad);
+    truth.energy = Energy(s.x);
     truth.in_contact = contact;
     truth.num_forces = contact ? 1 : 0;
     truth.forces.resize(static_cast<std::size_t>(truth.num_forces));
@@ -310,13 +431,13 @@ class Importer {
       e = cdi::external_force_t{};
       e.link = force_link + 1;
       e.source = cdi::external_force_t::OBSTACLE;
-      const Eigen::Vector2d pw = PointPosition(arm_, s.x.q, force_link, point);
-      e.point_body[0] = point.x();
-      e.point_body[1] = point.y();
-      e.point_world[0] = pw.x();
-      e.point_world[1] = pw.y();
-      e.force_world[0] = f.x();
-      e.force_world[1] = f.y();
+      const int dims = arm_.is_planar() ? 2 : 3;  // a planar arm's z stays 0
+      const Eigen::Vector3d pw = PointWorld(s.x.q, force_link, point);
+      for (int d = 0; d < dims; ++d) {
+        e.point_body[d] = point[d];
+        e.point_world[d] = pw[d];
+        e.force_world[d] = f[d];
+      }
     }
     EncodeSealed(truth, &bytes_);
     WriteSigned(log, channels::Name(prefix, channels::kGroundTruth), SimUtime(s.x.time), SealedSize(truth));
@@ -334,14 +455,58 @@ class Importer {
   }
 
  private:
+  // K(θ − q) from the measured encoders, as cdi-plant's sensors compute it.
+  JointVector ElasticTorque(const JointVector& q, const JointVector& theta) const {
+    if (arm_.is_planar()) return cdi::ElasticTorque(*arm_.planar, q, theta);
+    JointVector t = JointVector::Zero(arm_.num_joints());
+    for (int i = 0; i < arm_.num_joints(); ++i) t[i] = arm_.flexibility(i).stiffness * (theta[i] - q[i]);
+    return t;
+  }
+
+  // τ_e = Jᵀ(q) F for F [N] (world) at `point` of link `link` (0-based).
+  JointVector ExternalTorque(const JointVector& q, int link, const Eigen::Vector3d& point, const Eigen::Vector3d& f) {
+    if (arm_.is_planar()) {
+      return PointJacobian(*arm_.planar, q, link, Eigen::Vector2d(point.x(), point.y())).transpose() *
+             Eigen::Vector2d(f.x(), f.y());
+    }
+    return dyn_.PointJacobian(q, link, point).transpose() * f;
+  }
+
+  Eigen::Vector3d PointWorld(const JointVector& q, int link, const Eigen::Vector3d& point) {
+    if (arm_.is_planar()) {
+      const Eigen::Vector2d p = PointPosition(*arm_.planar, q, link, Eigen::Vector2d(point.x(), point.y()));
+      return {p.x(), p.y(), 0.0};
+    }
+    return dyn_.PointPosition(q, link, point);
+  }
+
+  // Total energy [J] at the measured state: links' kinetic and potential,
+  // and for flexible joints the rotors' kinetic and the springs' energy.
+  double Energy(const MeasuredState& x) {
+    if (arm_.is_planar()) return TotalEnergy(*arm_.planar, x.q, x.qd, x.theta, x.thetad);
+    double e = KineticEnergy(dyn_.model(), *chain_data_, x.q, x.qd) + PotentialEnergy(dyn_.model(), *chain_data_, x.q);
+    for (int i = 0; i < arm_.num_joints() && arm_.flexible(); ++i) {
+      const JointFlexibility& fl = arm_.flexibility(i);
+      const double dq = x.theta[i] - x.q[i];
+      e += 0.5 * fl.rotor_inertia * x.thetad[i] * x.thetad[i] + 0.5 * fl.stiffness * dq * dq;
+    }
+    return e;
+  }
+
   std::string path_;
-  ArmModel arm_;
-  double dt_;
+  Arm arm_;
+  ChainDynamics dyn_;
+  std::unique_ptr<ChainData> chain_data_;  // spatial arms: the energy's workspace
+  double dt_, rate_;
+  CurrentScale currents_;
+  std::set<std::string> ignore_;
+  std::vector<std::string> ignored_;  // header cells skipped by --ignore-column
+  std::vector<bool> from_current_;    // per joint: torque from i_j
   std::map<std::string, Column> columns_;
   std::size_t width_ = 0;
   bool has_force_ = false;
   double t0_ = 0.0, last_t_ = 0.0;
-  long rows_ = 0;
+  long rows_ = 0, gaps_ = 0, missing_ = 0;
   std::int64_t last_step_ = -1;
   cdi::arm_state_t msg_{}, check_{};
   cdi::ground_truth_t truth_{};
@@ -350,24 +515,54 @@ class Importer {
   Signer* signer_ = nullptr;
 };
 
+// One value for every joint, or one per joint; each finite and > 0.
+JointVector PerJoint(const std::vector<double>& values, const std::string& option, int n) {
+  if (values.size() != 1 && values.size() != static_cast<std::size_t>(n)) {
+    throw std::invalid_argument(option + ": " + std::to_string(values.size()) +
+                                " values: expected 1 (every joint) or " + std::to_string(n) + " (one per joint)");
+  }
+  JointVector v(n);
+  for (int i = 0; i < n; ++i) {
+    const double x = values.size() == 1 ? values[0] : values[static_cast<std::size_t>(i)];
+    if (!(std::isfinite(x) && x > 0.0)) {
+      throw std::invalid_argument(option + ": value '" + std::to_string(x) + "' for joint " + std::to_string(i + 1) +
+                                  ": expected a finite number > 0");
+    }
+    v[i] = x;
+  }
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string csv, arm_path, out, prefix;
   double rate = 1000.0, contact_threshold = 0.0;
   int force_link = 0;
-  std::vector<double> force_point;
+  std::vector<double> force_point, torque_constant, gear_ratio;
+  std::vector<std::string> ignore_columns;
   CLI::App app{"cdi-import: a CSV recording -> an LCM log in cdi's message set"};
   app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-import ") + CDI_VERSION);
   app.add_option("csv", csv, "the recording (see the header comment of apps/cdi-import/main.cc)")->required();
-  app.add_option("--arm", arm_path, "arm YAML (joint count, kind; the model for tau_e of a measured force)")
+  app.add_option("--arm", arm_path,
+                 "arm file: a planar arm or a robot YAML (joint count, kind; the model for tau_e of a measured force)")
       ->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "LCM log to write")->required();
-  app.add_option("--rate", rate, "control rate [Hz]: step = round((t - t0) * rate)")->check(CLI::Range(1.0, 1e6));
-  app.add_option("--force-link", force_link, "1-based link the measured force acts on")->check(CLI::Range(1, 6));
-  app.add_option("--force-point", force_point, "its point in the link frame [m] (x y)")->expected(2);
+  app.add_option("--rate", rate,
+                 "the recording's rate [Hz]: step = round((t - t0) * rate), control_period = 1/rate in every state")
+      ->check(CLI::Range(1.0, 1e6));
+  app.add_option("--force-link", force_link, "1-based link the measured force acts on")
+      ->check(CLI::Range(1, cdi::kMaxJoints));
+  app.add_option("--force-point", force_point, "its point in the link frame [m] (x y: planar arm; x y z: spatial arm)")
+      ->expected(2, 3);
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")->check(CLI::Range(0.0, 1e6));
+  app.add_option("--torque-constant", torque_constant,
+                 "motor torque constant KT [N*m/A] for current columns i1..in: one value, or one per joint");
+  app.add_option("--gear-ratio", gear_ratio,
+                 "gear ratio N (motor turns per joint turn) for current columns: one value, or one per joint; "
+                 "tau = N * KT * i");
+  app.add_option("--ignore-column", ignore_columns, "a header column (its name before '[unit]') to skip (repeat)");
   app.add_option("--prefix", prefix, "channel prefix");
   std::string key_file;
   bool insecure = false;
@@ -382,13 +577,36 @@ int main(int argc, char** argv) {
     std::unique_ptr<Signer> signer;
     if (!key_file.empty()) signer = std::make_unique<Signer>(LoadKeyFile(key_file), "import", NewSessionId());
     if (insecure && !signer) std::fprintf(stderr, "cdi-import: WARNING: INSECURE: the log is not signed\n");
-    const ArmModel arm = LoadArmModel(arm_path);
+    const Arm arm = LoadArm(arm_path);
     RefuseSameFile(out, arm_path);
-    Importer im(csv, arm, rate);
-    const bool need_force_point = force_link < 1 || force_point.size() != 2 || force_link > arm.num_joints();
-    const Eigen::Vector2d point = force_point.size() == 2 ? Eigen::Vector2d(force_point[0], force_point[1])
-                                                          : Eigen::Vector2d::Zero();
-    im.Run(out, prefix, std::max(0, force_link - 1), point, contact_threshold, need_force_point, signer.get());
+    const int n = arm.num_joints();
+    CurrentScale currents;
+    if (torque_constant.empty() != gear_ratio.empty()) {
+      throw std::invalid_argument(std::string(torque_constant.empty() ? "--gear-ratio" : "--torque-constant") +
+                                  " without " + (torque_constant.empty() ? "--torque-constant" : "--gear-ratio") +
+                                  ": expected both (tau = N * KT * i) or neither");
+    }
+    if (!torque_constant.empty()) {
+      const JointVector kt = PerJoint(torque_constant, "--torque-constant", n);
+      const JointVector ratio = PerJoint(gear_ratio, "--gear-ratio", n);
+      currents.torque_per_ampere = ratio.cwiseProduct(kt);
+      currents.given = true;
+    }
+    Importer im(csv, arm, rate, currents, std::set<std::string>(ignore_columns.begin(), ignore_columns.end()));
+    const std::size_t dims = arm.is_planar() ? 2 : 3;
+    std::string force_point_problem;
+    if (force_link < 1 || force_point.size() != dims || force_link > n) {
+      force_point_problem = arm.is_planar()
+                                ? "has fx, fy: expected --force-link (1.." + std::to_string(n) +
+                                      ") and --force-point X Y for its point"
+                                : "has fx, fy, fz: expected --force-link (1.." + std::to_string(n) +
+                                      ") and --force-point X Y Z for its point (link frame, spatial arm)";
+    }
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    for (std::size_t d = 0; d < force_point.size() && d < dims; ++d) {
+      point[static_cast<Eigen::Index>(d)] = force_point[d];
+    }
+    im.Run(out, prefix, std::max(0, force_link - 1), point, contact_threshold, force_point_problem, signer.get());
     return ToInt(ExitCode::kOk);
   });
 }

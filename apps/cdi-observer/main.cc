@@ -24,8 +24,9 @@
 /// The run ends with the plant's final state (plant_mode PLANT_DONE); silence
 /// for --state-timeout after the start is a fault (exit 3).
 /// A replay checks every state's identity (arm kind, joint count) against
-/// --arm: a mismatch is an error (exit 1) saying what was expected and
-/// found. A replay that accepted no state, or rejected more than
+/// --arm, and its control period against --rate (a recording imported at
+/// 500 Hz replays with --rate 500): a mismatch is an error (exit 1) saying
+/// what was expected and found. A replay that accepted no state, or rejected more than
 /// --max-rejected-fraction of them, exits 5 with the counts. A file://
 /// output (mode=w) is written beside the target and renamed over it when the
 /// run ends, after checking it holds every event published
@@ -45,6 +46,7 @@
 #include "file_output.h"
 #include "security_options.h"
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -184,7 +186,7 @@ class ObserverProcess {
     node_.SetRejects(rejects_);
     if (!mismatch_.empty()) {
       node_.health().fault_code = cdi::health_t::FAULT_INTERNAL;
-      node_.health().fault_text = "replay input is another arm's: " + mismatch_;
+      node_.health().fault_text = "replay input is not this run's: " + mismatch_;
       node_.PublishHealth(cdi::health_t::FAULT);
       std::fprintf(stderr, "cdi-observer: %s: %s\n", o_.input_url.c_str(), mismatch_.c_str());
       return ToInt(ExitCode::kError);
@@ -232,6 +234,15 @@ class ObserverProcess {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
     if (r == Rejection::kNone && input_) {
       mismatch_ = ArmIdentityMismatch(state_msg_, arm_.flexible(), arm_.num_joints(), arm_.name());
+      // The observers are discretized for --rate (the GLR's window weights
+      // assume it): a log recorded or imported at another rate is refused.
+      if (mismatch_.empty() && !(std::abs(state_msg_.control_period * o_.rate - 1.0) <= 1e-9)) {
+        char text[160];
+        std::snprintf(text, sizeof text, "control period %g s (%g Hz) in the log: expected --rate %g (given: %g Hz)",
+                      state_msg_.control_period, 1.0 / state_msg_.control_period, 1.0 / state_msg_.control_period,
+                      o_.rate);
+        mismatch_ = text;
+      }
       if (!mismatch_.empty()) {
         done_ = true;  // nothing of another arm's log is applied
         return;

@@ -1,10 +1,13 @@
-"""cdi-plot LOG [--observer NAME ...] [--truth LOG] [--out PNG] — one
-readable figure for any cdi log (live, replayed, imported). A replay's log
-holds only the observers' output: --truth names the log with GROUND_TRUTH
-(the replay's input).
+"""cdi-plot LOG [--observer NAME ...] [--truth LOG] [--out PNG] [--layout L] —
+one readable figure for any cdi log (live, replayed, imported), of any arm
+(any number of joints) at any sample rate. A replay's log holds only the
+observers' output: --truth names the log with GROUND_TRUTH (the replay's
+input).
 
 Per observer one row of three panels, so a noisy observer never hides a
-quiet one:
+quiet one (with more than OVERLAY_MAX_JOINTS joints, or --layout per-joint,
+panels 1 and 2 get one row per joint, each on its own scale, and panel 3
+spans the observer's rows):
   1. the whole run: r per joint with its band (shaded), the true τ_e where
      the log has GROUND_TRUTH (dashed), the onset (first sample in contact)
      and the detection (latch) as vertical lines;
@@ -12,6 +15,8 @@ quiet one:
   3. the force: the true |F| where known, and the observer's estimate |F̂|
      at the latch (from COLLISION_EVENT; the least-squares force at the
      isolated link's distal end that explains r).
+Times are the log's own (seconds), so a recording at 500 Hz plots as one
+at 1 kHz does; the title gives the joint count and the sample rate.
 Bands wider than 1e3 N·m (the infinite band of the start-up hold-off) are
 not drawn.
 """
@@ -19,10 +24,11 @@ import argparse
 import math
 import os
 import sys
+from typing import Any, List, Optional, Sequence
 
 from . import logs, paths
 
-JOINT_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
+JOINT_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink"]
 
 
 def observer_names(log):
@@ -34,12 +40,79 @@ def _finite(v):
     return v if abs(v) < 1e3 else float("nan")
 
 
-def figure(log_path, observers=None, zoom_s=0.06, truth_path=None):
+def _norm(v: Sequence[float]) -> float:
+    """|v| of a message's 3-vector (a planar arm's z is 0)."""
+    return math.hypot(v[0], v[1], v[2])
+
+
+def sample_rate(status: list) -> Optional[float]:
+    """The log's sample rate [Hz] from its status times (the median interval
+    of the first 200), or None with fewer than two samples."""
+    t = [m.sim_time for m in status[:200]]
+    dts = sorted(b - a for a, b in zip(t, t[1:]) if b > a)
+    return 1.0 / dts[len(dts) // 2] if dts else None
+
+
+def _residual_panel(ax: Any, status: list, truth: list, joints: List[int], lo_t: float, hi_t: float,
+                    onset: Optional[float], latched: Any, legend: bool) -> None:
+    """r_j with its band and the true τ_e,j for each j in `joints` over
+    [lo_t, hi_t], the onset and the detection marked."""
+    t_det = latched.collision_time if latched else None
+    sel = [m for m in status if lo_t <= m.sim_time <= hi_t]
+    ts = [m.sim_time for m in sel]
+    for j in joints:
+        c = JOINT_COLORS[j % len(JOINT_COLORS)]
+        ax.plot(ts, [m.residual[j] for m in sel], color=c, lw=1, label=f"r{j + 1}")
+        ax.fill_between(ts, [_finite(m.band_lower[j]) for m in sel], [_finite(m.band_upper[j]) for m in sel],
+                        color=c, alpha=0.15, lw=0, label=f"band {j + 1}")
+        tt = [m for m in truth if lo_t <= m.sim_time <= hi_t]
+        if tt:
+            ax.plot([m.sim_time for m in tt], [m.tau_ext[j] for m in tt], color=c, ls="--", lw=1,
+                    label=f"true τ_e{j + 1}")
+    if onset is not None and lo_t <= onset <= hi_t:
+        ax.axvline(onset, color="k", ls=":", lw=1.2, label="onset")
+    if t_det is not None and lo_t <= t_det <= hi_t:
+        ax.axvline(t_det, color="tab:red", lw=1.2, label=f"detection (link {latched.collision_link})")
+    ax.set_xlim(lo_t, hi_t)
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(fontsize=7, ncol=2, loc="upper left")
+
+
+def _force_panel(ax: Any, name: str, truth: list, events: list, center: Optional[float], zoom_s: float) -> None:
+    if center is not None:
+        lo_t, hi_t = center - 2 * zoom_s, center + 4 * zoom_s
+        tt = [m for m in truth if lo_t <= m.sim_time <= hi_t]
+        ax.plot([m.sim_time for m in tt], [sum(_norm(f.force_world) for f in m.forces) for m in tt],
+                "k-", lw=1.2, label="true |F|")
+        if events:
+            e = events[0]
+            ax.plot([e.sim_time], [_norm(e.force_estimate_world)], "o",
+                    color="tab:red", label=f"estimate |F̂| at the latch (link {e.link})")
+        ax.set_xlim(lo_t, hi_t)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("force [N]")
+    ax.grid(alpha=0.3)
+    ax.set_title(f"{name}: force estimate")
+    ax.legend(fontsize=7, loc="upper left")
+
+
+# Up to this many joints share one residual panel; more get a row each.
+OVERLAY_MAX_JOINTS = 3
+
+
+def figure(log_path: str, observers: Optional[List[str]] = None, zoom_s: float = 0.06,
+           truth_path: Optional[str] = None, layout: str = "auto") -> Any:
     """The matplotlib Figure for a log (see the module doc); ground truth from
-    `truth_path` if given, else from the log itself."""
+    `truth_path` if given, else from the log itself. `layout`: "overlay"
+    (every joint in one residual panel per observer), "per-joint" (a row per
+    joint, each with its own scale), or "auto" (overlay up to
+    OVERLAY_MAX_JOINTS joints)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    if layout not in ("auto", "overlay", "per-joint"):
+        raise ValueError(f"layout '{layout}': expected auto, overlay or per-joint")
     log = logs.read(log_path)
     names = observer_names(log)
     if observers:
@@ -52,72 +125,60 @@ def figure(log_path, observers=None, zoom_s=0.06, truth_path=None):
                          "(live, replayed with cdi-observer, or imported and replayed)")
     truth = logs.messages(logs.read(truth_path) if truth_path else log, "GROUND_TRUTH")
     onset = next((m.sim_time for m in truth if m.in_contact), None)
-    fig, axes = plt.subplots(len(names), 3, figsize=(15, 3.6 * len(names)), squeeze=False,
-                             gridspec_kw={"width_ratios": [2.2, 1.4, 1.2]})
+    statuses = {name: logs.messages(log, f"OBSERVER_STATUS_{name}") for name in names}
+    joints = max((s[0].num_joints for s in statuses.values() if s), default=0)
+    per_joint = layout == "per-joint" or (layout == "auto" and joints > OVERLAY_MAX_JOINTS)
+    rows_per_observer = joints if per_joint and joints > 0 else 1
+    row_height = 1.8 if per_joint else 3.6
+    fig = plt.figure(figsize=(15, row_height * rows_per_observer * len(names)))
+    grid = fig.add_gridspec(rows_per_observer * len(names), 3, width_ratios=[2.2, 1.4, 1.2])
+    rate = None
     for row, name in enumerate(names):
-        status = logs.messages(log, f"OBSERVER_STATUS_{name}")
+        status = statuses[name]
         events = logs.messages(log, f"COLLISION_EVENT_{name}")
         latched = next((m for m in status if m.collision), None)
         t_det = latched.collision_time if latched else None
         center = t_det if t_det is not None else onset
         t = [m.sim_time for m in status]
         n = status[0].num_joints if status else 0
-        for col in (0, 1):
-            ax = axes[row][col]
-            if col == 1 and center is not None:
-                lo_t, hi_t = center - zoom_s, center + zoom_s
-            else:
-                lo_t, hi_t = (t[0], t[-1]) if t else (0.0, 1.0)
-            sel = [m for m in status if lo_t <= m.sim_time <= hi_t]
-            ts = [m.sim_time for m in sel]
-            for j in range(n):
-                c = JOINT_COLORS[j % len(JOINT_COLORS)]
-                ax.plot(ts, [m.residual[j] for m in sel], color=c, lw=1, label=f"r{j + 1}")
-                ax.fill_between(ts, [_finite(m.band_lower[j]) for m in sel], [_finite(m.band_upper[j]) for m in sel],
-                                color=c, alpha=0.15, lw=0, label=f"band {j + 1}")
-                tt = [m for m in truth if lo_t <= m.sim_time <= hi_t]
-                if tt:
-                    ax.plot([m.sim_time for m in tt], [m.tau_ext[j] for m in tt], color=c, ls="--", lw=1,
-                            label=f"true τ_e{j + 1}")
-            if onset is not None and lo_t <= onset <= hi_t:
-                ax.axvline(onset, color="k", ls=":", lw=1.2, label="onset")
-            if t_det is not None and lo_t <= t_det <= hi_t:
-                ax.axvline(t_det, color="tab:red", lw=1.2, label=f"detection (link {latched.collision_link})")
-            ax.set_xlim(lo_t, hi_t)
-            ax.set_xlabel("t [s]")
-            ax.set_ylabel("residual r [N·m]")
-            ax.grid(alpha=0.3)
-            ax.set_title(f"{name}: residual and band" if col == 0 else
-                         f"{name}: zoom at {'detection' if t_det is not None else 'onset'}")
-            if col == 0:
-                ax.legend(fontsize=7, ncol=2, loc="upper left")
-        ax = axes[row][2]
-        if center is not None:
-            lo_t, hi_t = center - 2 * zoom_s, center + 4 * zoom_s
-            tt = [m for m in truth if lo_t <= m.sim_time <= hi_t]
-            ax.plot([m.sim_time for m in tt],
-                    [sum(math.hypot(f.force_world[0], f.force_world[1]) for f in m.forces) for m in tt],
-                    "k-", lw=1.2, label="true |F|")
-            if events:
-                e = events[0]
-                ax.plot([e.sim_time], [math.hypot(e.force_estimate_world[0], e.force_estimate_world[1])], "o",
-                        color="tab:red", label=f"estimate |F̂| at the latch (link {e.link})")
-            ax.set_xlim(lo_t, hi_t)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("force [N]")
-        ax.grid(alpha=0.3)
-        ax.set_title(f"{name}: force estimate")
-        ax.legend(fontsize=7, loc="upper left")
-    fig.suptitle(os.path.basename(log_path) + (f" — onset {onset:.3f} s" if onset is not None else " — no ground truth"))
-    fig.tight_layout()
+        rate = rate or sample_rate(status)
+        groups = [[j] for j in range(n)] if per_joint else [list(range(n))]
+        first = row * rows_per_observer
+        for g, group in enumerate(groups):
+            for col in (0, 1):
+                ax = fig.add_subplot(grid[first + g, col])
+                if col == 1 and center is not None:
+                    lo_t, hi_t = center - zoom_s, center + zoom_s
+                else:
+                    lo_t, hi_t = (t[0], t[-1]) if t else (0.0, 1.0)
+                _residual_panel(ax, status, truth, group, lo_t, hi_t, onset, latched, legend=col == 0)
+                if per_joint:
+                    ax.set_ylabel(f"r{group[0] + 1} [N·m]")
+                    if g == len(groups) - 1:
+                        ax.set_xlabel("t [s]")
+                else:
+                    ax.set_xlabel("t [s]")
+                    ax.set_ylabel("residual r [N·m]")
+                if g == 0:
+                    ax.set_title(f"{name}: residual and band" if col == 0 else
+                                 f"{name}: zoom at {'detection' if t_det is not None else 'onset'}")
+        _force_panel(fig.add_subplot(grid[first:first + max(1, len(groups)), 2]), name, truth, events, center,
+                     zoom_s)
+    fig.suptitle(os.path.basename(log_path) + (f" — onset {onset:.3f} s" if onset is not None else " — no ground truth")
+                 + (f" — {joints} joints, {rate:.4g} Hz" if rate else ""))
+    if per_joint:  # keep the title clear of the first row's titles
+        fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.45 / fig.get_figheight()))
+    else:
+        fig.tight_layout()
     return fig
 
 
-def write(log_path, out=None, observers=None, truth_path=None):
+def write(log_path: str, out: Optional[str] = None, observers: Optional[List[str]] = None,
+          truth_path: Optional[str] = None, layout: str = "auto") -> str:
     """Writes the PNG (default: the log's name with .png); returns its path."""
     import matplotlib.pyplot as plt
     out = out or os.path.splitext(log_path)[0] + ".png"
-    fig = figure(log_path, observers, truth_path=truth_path)
+    fig = figure(log_path, observers, truth_path=truth_path, layout=layout)
     fig.savefig(out, dpi=80)
     plt.close(fig)
     return out
@@ -130,10 +191,13 @@ def main(argv=None):
     ap.add_argument("--observer", action="append", help="only this observer (repeat); default: every one")
     ap.add_argument("--out", help="PNG to write (default: LOG with .png)")
     ap.add_argument("--truth", help="log to take GROUND_TRUTH from (default: LOG itself)")
+    ap.add_argument("--layout", choices=("auto", "overlay", "per-joint"), default="auto",
+                    help="residual panels: every joint in one (overlay), a row per joint (per-joint), "
+                         f"or auto: overlay up to {OVERLAY_MAX_JOINTS} joints")
     ap.add_argument("--version", action="version", version=f"cdi-plot {paths.version()}")
     args = ap.parse_args(argv)
     try:
-        print(f"cdi-plot: wrote {write(args.log, args.out, args.observer, args.truth)}")
+        print(f"cdi-plot: wrote {write(args.log, args.out, args.observer, args.truth, args.layout)}")
     except (ValueError, OSError) as e:
         print(f"cdi-plot: {e}", file=sys.stderr)
         return 1

@@ -11,7 +11,7 @@ endforeach()
 
 # cdi-import's own main(), renamed, so the fuzzer drives the real reader.
 add_executable(fuzz_csv_import fuzz_csv_import.cc ${CMAKE_SOURCE_DIR}/apps/cdi-import/main.cc)
-target_link_libraries(fuzz_csv_import PRIVATE cdi::messages CLI11::CLI11)
+target_link_libraries(fuzz_csv_import PRIVATE cdi::messages cdi::model CLI11::CLI11)
 target_include_directories(fuzz_csv_import PRIVATE ${CMAKE_SOURCE_DIR}/apps/common)
 target_compile_definitions(fuzz_csv_import PRIVATE main=cdi_import_main CDI_VERSION="${PROJECT_VERSION}"
                                                    CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
