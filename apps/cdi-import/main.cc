@@ -126,12 +126,14 @@ class Importer {
   Importer(std::string path, const Arm& arm, double rate, CurrentScale currents, std::set<std::string> ignore)
       : path_(std::move(path)),
         arm_(arm),
-        dyn_(arm),
         dt_(1.0 / rate),
         rate_(rate),
         currents_(std::move(currents)),
         ignore_(std::move(ignore)) {
-    if (!arm_.is_planar()) chain_data_ = std::make_unique<ChainData>(dyn_.model());
+    if (!arm_.is_planar()) {  // a planar arm's terms are its closed forms (arm_dynamics.h)
+      dyn_.emplace(arm_);
+      chain_data_ = std::make_unique<ChainData>(dyn_->model());
+    }
   }
 
   [[noreturn]] void Fail(int line, const std::string& column, const std::string& value, const std::string& expected) const {
@@ -469,7 +471,7 @@ class Importer {
       return PointJacobian(*arm_.planar, q, link, Eigen::Vector2d(point.x(), point.y())).transpose() *
              Eigen::Vector2d(f.x(), f.y());
     }
-    return dyn_.PointJacobian(q, link, point).transpose() * f;
+    return dyn_->PointJacobian(q, link, point).transpose() * f;
   }
 
   Eigen::Vector3d PointWorld(const JointVector& q, int link, const Eigen::Vector3d& point) {
@@ -477,14 +479,15 @@ class Importer {
       const Eigen::Vector2d p = PointPosition(*arm_.planar, q, link, Eigen::Vector2d(point.x(), point.y()));
       return {p.x(), p.y(), 0.0};
     }
-    return dyn_.PointPosition(q, link, point);
+    return dyn_->PointPosition(q, link, point);
   }
 
   // Total energy [J] at the measured state: links' kinetic and potential,
   // and for flexible joints the rotors' kinetic and the springs' energy.
   double Energy(const MeasuredState& x) {
     if (arm_.is_planar()) return TotalEnergy(*arm_.planar, x.q, x.qd, x.theta, x.thetad);
-    double e = KineticEnergy(dyn_.model(), *chain_data_, x.q, x.qd) + PotentialEnergy(dyn_.model(), *chain_data_, x.q);
+    const ChainModel& model = dyn_->model();
+    double e = KineticEnergy(model, *chain_data_, x.q, x.qd) + PotentialEnergy(model, *chain_data_, x.q);
     for (int i = 0; i < arm_.num_joints() && arm_.flexible(); ++i) {
       const JointFlexibility& fl = arm_.flexibility(i);
       const double dq = x.theta[i] - x.q[i];
@@ -495,7 +498,7 @@ class Importer {
 
   std::string path_;
   Arm arm_;
-  ChainDynamics dyn_;
+  std::optional<ChainDynamics> dyn_;       // spatial arms only: Pinocchio
   std::unique_ptr<ChainData> chain_data_;  // spatial arms: the energy's workspace
   double dt_, rate_;
   CurrentScale currents_;
