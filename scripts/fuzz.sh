@@ -6,7 +6,7 @@
 # to build-san/corpus/, never into the repository; a crashing input is saved
 # in build-san/). Two targets run at a time (one per core).
 #   scripts/fuzz.sh           what CI runs: CDI_FUZZ_RUNS (default 10⁵)
-#                             executions per target
+#                             executions per target (csv_import: a quarter)
 #   scripts/fuzz.sh --long    the long run: 10⁷ executions per target (hours;
 #                             CDI_FUZZ_MAX_S defaults to 6 h there)
 # Bounded: an input that runs over 20 s or 2 GB is a failure, and so is a
@@ -28,9 +28,9 @@ targets=(lcm_decode yaml_configs fault_plan log_check urdf csv_import)
 CDI_SAN_COMPILER=clang "$repo/scripts/sanitized.sh" "${targets[@]/#/fuzz_}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# fuzz_one TARGET: runs it, checks its count; prints one line.
+# fuzz_one TARGET [RUNS]: runs it RUNS times (default $runs), checks its count; prints one line.
 fuzz_one() {
-  local t="$1" start=$SECONDS done_runs
+  local t="$1" runs="${2:-$runs}" start=$SECONDS done_runs
   mkdir -p "$build/corpus/$t"
   if ! "$build/test/fuzz/fuzz_$t" -runs="$runs" -seed=1 -max_len=4096 -close_fd_mask=3 \
       -timeout=20 -rss_limit_mb=2048 -max_total_time="$max_s" -artifact_prefix="$build/" -print_final_stats=1 \
@@ -46,10 +46,11 @@ fuzz_one() {
   fi
   echo "fuzz: fuzz_$t: $done_runs executions, no crash, leak or sanitizer report ($((SECONDS - start)) s)"
 }
-# The slowest target (csv_import: a log file written per input) first, the
-# others beside it.
+# The slowest target first, the others beside it: csv_import runs the whole
+# cdi-import per input (its command line, the arm's files read, a log
+# written), a hundred times the others' cost, so a quarter of the executions.
 pids=()
-fuzz_one csv_import & pids+=($!)
+fuzz_one csv_import $((runs / 4)) & pids+=($!)
 ( for t in lcm_decode yaml_configs fault_plan log_check urdf; do fuzz_one "$t" || exit 1; done ) & pids+=($!)
 status=0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
