@@ -6,7 +6,7 @@
 # chain_dynamics.h); no Simbody, no LCM.
 cdi_add_library(model
   SOURCES src/arm.cc src/arm_model.cc src/arm_dynamics.cc src/arm_parameters.cc src/trajectory.cc
-          src/serial_chain.cc src/chain_dynamics.cc src/chain_motions.cc src/urdf.cc src/robot.cc
+          src/serial_chain.cc src/chain_dynamics.cc src/chain_parameters.cc src/chain_motions.cc src/urdf.cc src/robot.cc
   PUBLIC_DEPS cdi::common Eigen3::Eigen
   PRIVATE_DEPS pinocchio::pinocchio_default tinyxml2::tinyxml2)
 # package:// URDF paths: after $CDI_PACKAGE_PATH, the venv's
@@ -19,5 +19,5 @@ cdi_add_test(model_test
   DEPS cdi::model)
 
 cdi_add_test(chain_dynamics_test
-  SOURCES test/chain_dynamics_test.cc test/chain_motions_test.cc
+  SOURCES test/chain_dynamics_test.cc test/chain_motions_test.cc test/chain_parameters_test.cc
   DEPS cdi::model)
