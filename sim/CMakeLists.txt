@@ -10,3 +10,11 @@ cdi_add_test(sim_test
   DEPS cdi::sim
   LABELS "slow"
   INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+
+# The Panda's identification, from the commanded motion and from its
+# recordings alone (closed-loop bias measured).
+cdi_add_test(spatial_identification_test
+  SOURCES test/spatial_identification_test.cc
+  DEPS cdi::sim
+  LABELS "slow"
+  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)

@@ -4,8 +4,10 @@
 /// (see cdi/sim/calibration.h for the fit). First it identifies the
 /// observer's link parameters from the same runs (--no-identify: keep the
 /// config's model); the file carries that model. From --log recordings it
-/// does not identify (they carry no commanded motion). Use seeds that differ
-/// from the evaluation's.
+/// identifies from the recordings themselves (IdentifyFromRecordings: the
+/// last third of each held out), prints the held-out residual torque per
+/// joint before and after, and refuses a fit that does not lower it (exit
+/// code 5). Use seeds that differ from the evaluation's.
 ///   cdi-calibrate --arm A --observer O --sensor S --out th.yaml
 ///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2] [--target-rate 1]
 /// Or from recordings instead of simulation (a lab's collision-free runs,
@@ -123,8 +125,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   bool no_identify = false;
   app.add_flag("--no-identify", no_identify,
-               "keep the observer's own model (default: identify its link parameters from the runs first, "
-               "CalibrationSpec::identify_model)");
+               "keep the observer's own model (default: identify its link parameters from the runs, or from the "
+               "--log recordings with their last third held out, first: CalibrationSpec::identify_model)");
   int moves = 3;
   std::uint64_t move_seed = 1000;
   app.add_option("--moves", moves,
@@ -151,10 +153,8 @@ int main(int argc, char** argv) {
     ClosedLoopSetup s;
     s.arm = LoadArm(arm_path);
     if (!s.arm.is_planar() && recordings.empty()) {
-      // A spatial arm calibrates on reachable moves; its parameters are not
-      // identified (the planar arms' π, arm_parameters.h).
+      // A spatial arm calibrates (and is identified) on reachable moves.
       spec.speeds.clear();
-      spec.identify_model = false;
       spec.reversal_motions = ReachableCalibrationMoves(s.arm, moves, move_seed);
     }
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
@@ -177,7 +177,22 @@ int main(int argc, char** argv) {
       const std::optional<KeyRing> keys =
           key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
       for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys));
-      th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec)[0];
+      std::vector<RecordingIdentification> fits;
+      try {
+        th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec, &fits)[0];
+      } catch (const IdentificationRefused& e) {
+        std::fprintf(stderr, "cdi-calibrate: %s; nothing written\n", e.what());
+        return ToInt(ExitCode::kRejected);
+      }
+      for (const RecordingIdentification& f : fits) {
+        std::printf("cdi-calibrate: identified from %zu samples; held-out residual torque (%zu samples) per joint, "
+                    "configured -> identified model [N·m rms]:",
+                    f.fit_samples, f.held_out_samples);
+        for (Eigen::Index j = 0; j < f.rms_before.size(); ++j) {
+          std::printf(" %.4g -> %.4g", f.rms_before[j], f.rms_after[j]);
+        }
+        std::printf("\n");
+      }
     }
     if (recordings.empty()) {
       th.identity = MakeThresholdIdentity(s.observers[0], s.arm, s.sensor.name, SensorParameterText(s.sensor));
@@ -196,7 +211,9 @@ int main(int argc, char** argv) {
     for (auto sd : spec.seeds) c << " " << sd;
     c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin
       << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed
-      << (spec.identify_model && recordings.empty() ? ", model identified from the runs" : ", the observer's own model");
+      << (!spec.identify_model      ? ", the observer's own model"
+          : recordings.empty()      ? ", model identified from the runs"
+                                    : ", model identified from the recordings (last third held out)");
     SaveThreshold(th, out, c.str(), "cdi-calibrate");
     std::printf("cdi-calibrate: wrote %s (mode %s, K5 =", out.c_str(), BandModeName(th.mode));
     for (Eigen::Index i = 0; i < th.k5.size(); ++i) std::printf(" %.4g", th.k5[i]);

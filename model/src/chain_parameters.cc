@@ -67,7 +67,7 @@ std::string ChainParameterProblem(const SerialChain& chain, const Eigen::VectorX
       const Eigen::Vector3d c = p.segment<3>(b + 1) / m;
       const Eigen::Matrix3d ic = InertiaAt(p, b) - m * Shift(c);
       const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues();
-      const double tol = 1e-9 * std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
+      const double tol = 1e-12 * (1.0 + ev.cwiseAbs().maxCoeff());  // as ValidateSerialChain
       if (!(ev[0] > 0.0)) {
         what << "inertia about the COM not positive definite (principal moments " << ev[0] << ", " << ev[1]
              << ", " << ev[2] << " kg·m²; COM " << c.transpose() << " m)";

@@ -14,11 +14,15 @@ namespace cdi {
 Arm ObserverConfig::Model(const Arm& nominal_arm) const {
   const Arm m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
   if (identified_parameters.size() == 0) return m;
-  if (!m.planar) {
-    throw std::invalid_argument("ObserverConfig::Model: identified parameters of " + name +
-                                " are the planar arms' vector; arm " + m.name() + " is spatial");
+  if (m.planar) return Arm(WithDynamicParameters(*m.planar, identified_parameters));
+  if (identified_parameters.size() != kChainParametersPerLink * m.num_joints()) {
+    throw std::invalid_argument("ObserverConfig::Model: " + std::to_string(identified_parameters.size()) +
+                                " identified parameters for " + name + " on the spatial arm " + m.name() +
+                                ": expected " + std::to_string(kChainParametersPerLink * m.num_joints()) +
+                                " (chain_parameters.h; a planar arm's vector has " +
+                                std::to_string(kParametersPerLink) + " per link)");
   }
-  return Arm(WithDynamicParameters(*m.planar, identified_parameters));
+  return Arm(WithChainParameters(m.chain, identified_parameters));
 }
 
 ObserverConfig LoadObserverConfig(const std::string& path, int n) {

@@ -11,6 +11,7 @@
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/config.h"
 #include "cdi/model/arm_parameters.h"
+#include "cdi/model/chain_parameters.h"
 
 namespace cdi {
 
@@ -98,9 +99,18 @@ Threshold LoadThreshold(const std::string& path, int n) {
   th.active_after = root.GetDouble("active_after", 0.0, 1e5);
   th.joint_limit = root.GetDoubleOr("joint_limit", 0.0, 0.0, 1e12);
   if (root.Has("model_parameters")) {
-    th.model_parameters = root.GetVector("model_parameters", kParametersPerLink * n, -1e6, 1e6);
+    // A planar arm's π (arm_parameters.h) or a chain's (chain_parameters.h).
+    th.model_parameters = root.GetVector("model_parameters", -1, -1e6, 1e6);
+    const Eigen::Index size = th.model_parameters.size();
+    if (size != kParametersPerLink * n && size != kChainParametersPerLink * n) {
+      root.Fail("model_parameters", std::to_string(size) + " values",
+                std::to_string(kParametersPerLink * n) + " (a planar arm's " + std::to_string(kParametersPerLink) +
+                    " per link) or " + std::to_string(kChainParametersPerLink * n) + " (a chain's " +
+                    std::to_string(kChainParametersPerLink) + " per link) for " + std::to_string(n) + " joints");
+    }
+    const int per_link = size == kParametersPerLink * n ? kParametersPerLink : kChainParametersPerLink;
     for (int i = 0; i < n; ++i) {
-      const double m = th.model_parameters[kParametersPerLink * i];
+      const double m = th.model_parameters[per_link * i];
       if (!(m > 0.0)) root.Fail("model_parameters", std::to_string(m), "a positive mass for link " + std::to_string(i + 1));
     }
   }
@@ -164,9 +174,14 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
   list(th.k5);
   f << "   # [N·m]\nactive_after: " << th.active_after << "   # no detection before [s]\n";
   if (th.joint_limit > 0.0) f << "joint_limit: " << th.joint_limit << "   # joint test: alarm when g exceeds it\n";
-  if (th.model_parameters.size() > 0) {
+  if (th.model_parameters.size() == kParametersPerLink * th.r0.size()) {
     f << "# The detector's identified model, per link: m [kg], m·c_x, m·c_y [kg·m], I_O [kg·m²],\n"
          "# f_v [N·m·s/rad], f_c [N·m] (cdi/model/arm_parameters.h).\n";
+  } else if (th.model_parameters.size() > 0) {
+    f << "# The detector's identified model, per link: m [kg], m·c_x, m·c_y, m·c_z [kg·m], I_xx, I_xy, I_yy,\n"
+         "# I_xz, I_yz, I_zz about the link origin [kg·m²], f_v [N·m·s/rad], f_c [N·m] (cdi/model/chain_parameters.h).\n";
+  }
+  if (th.model_parameters.size() > 0) {
     f << "model_parameters: ";
     list(th.model_parameters);
     f << "\n";

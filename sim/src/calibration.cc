@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/model/arm_parameters.h"
+#include "cdi/model/chain_parameters.h"
 #include "cdi/model/chain_motions.h"
 
 namespace cdi {
@@ -255,14 +257,41 @@ std::vector<MeasuredState> SmoothedVelocities(const std::vector<MeasuredState>& 
   }
   return out;
 }
-// The planar parameters identification fits (arm_parameters.h).
-ArmModel PlanarModel(const Arm& arm) {
-  if (!arm.planar) {
-    throw std::invalid_argument("calibration: identify_model fits the planar arms' parameters (arm_parameters.h); " +
-                                arm.name() + " is a spatial arm: set identify_model: false");
+// The parameter vector identification fits for `model` (the detector's
+// prior model of the arm): a planar arm's π (arm_parameters.h), any other
+// chain's (chain_parameters.h).
+struct Parametrization {
+  Arm prior;
+  Eigen::VectorXd p0, scale;
+  int per_link = 0;
+  explicit Parametrization(const Arm& model) : prior(model) {
+    if (model.planar) {
+      p0 = DynamicParameters(*model.planar);
+      scale = DynamicParameterScales(*model.planar);
+      per_link = kParametersPerLink;
+    } else {
+      p0 = ChainParameters(model.chain);
+      scale = ChainParameterScales(model.chain);
+      per_link = kChainParametersPerLink;
+    }
   }
-  return *arm.planar;
-}
+  // The model with parameters p.
+  Arm At(const Eigen::VectorXd& p) const {
+    if (prior.planar) return WithDynamicParameters(*prior.planar, p);
+    return Arm(WithChainParameters(prior.chain, p));
+  }
+  // What makes p inconsistent ("" if nothing; a planar π only needs masses > 0).
+  std::string Problem(const Eigen::VectorXd& p) const {
+    if (!prior.planar) return ChainParameterProblem(prior.chain, p);
+    for (int i = 0; i < prior.num_joints(); ++i) {
+      if (!(p[kParametersPerLink * i] > 0.0)) {
+        return "link " + std::to_string(i + 1) + " mass fitted as " + std::to_string(p[kParametersPerLink * i]) +
+               " kg; expected > 0";
+      }
+    }
+    return "";
+  }
+};
 
 }  // namespace
 
@@ -292,8 +321,9 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
   }
   ObserverConfig prior = detector;
   prior.identified_parameters.resize(0);
-  const ArmModel model = PlanarModel(prior.Model(arm));
-  const Eigen::VectorXd p0 = DynamicParameters(model), scale = DynamicParameterScales(model);
+  const Parametrization space(prior.Model(arm));
+  const Arm& model = space.prior;
+  const Eigen::VectorXd &p0 = space.p0, &scale = space.scale;
   const Eigen::Index np = p0.size();
   const int n = arm.num_joints();
   ObserverGains gains;
@@ -301,15 +331,22 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
   gains.k1 = JointVector::Constant(n, spec.identification_gain);
   gains.k2 = gains.k3 = JointVector::Zero(n);
   // h: the perturbation, in units of each entry's scale. The residual is
-  // linear in π, so h only sets the rounding (1e-2: O(1e-14) relative).
+  // linear in π, so h only sets the rounding (1e-2: O(1e-14) relative). A
+  // chain's π + h e_i must stay physically consistent to make a model: where
+  // it does not (a link on the triangle inequality's boundary), −h is taken.
   constexpr double h = 1e-2;
   MomentumObserver residual(model, gains, true, period);
-  std::vector<MomentumObserver> columns;  // π̂ and π̂ + h e_i, on the regressor's samples
+  std::vector<MomentumObserver> columns;  // π̂ and π̂ + step_i e_i, on the regressor's samples
+  std::vector<double> steps(static_cast<std::size_t>(np), h);
   columns.emplace_back(model, gains, true, period);
   for (Eigen::Index i = 0; i < np; ++i) {
     Eigen::VectorXd p = p0;
     p[i] += h * scale[i];
-    columns.emplace_back(WithDynamicParameters(model, p), gains, true, period);
+    if (!space.Problem(p).empty()) {
+      p[i] = p0[i] - h * scale[i];
+      steps[static_cast<std::size_t>(i)] = -h;
+    }
+    columns.emplace_back(space.At(p), gains, true, period);
   }
   Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(np, np);
   Eigen::VectorXd atb = Eigen::VectorXd::Zero(np);
@@ -326,7 +363,7 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
       const JointVector& r = residual.Update(rec[k]);
       const JointVector c0 = columns[0].Update(reg[k]);
       for (Eigen::Index i = 0; i < np; ++i) {
-        phi.col(i) = (c0 - columns[static_cast<std::size_t>(i + 1)].Update(reg[k])) / h;
+        phi.col(i) = (c0 - columns[static_cast<std::size_t>(i + 1)].Update(reg[k])) / steps[static_cast<std::size_t>(i)];
       }
       if (rec[k].time - rec.front().time < spec.settle) continue;
       ata.noalias() += phi.transpose() * phi;
@@ -349,16 +386,164 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
                                 .ldlt()
                                 .solve(d.asDiagonal() * atb);
   const Eigen::VectorXd delta = d.asDiagonal() * y;
-  const Eigen::VectorXd p = p0 + scale.cwiseProduct(delta);
+  Eigen::VectorXd p = p0 + scale.cwiseProduct(delta);
   if (!p.allFinite()) throw std::runtime_error("IdentifyDynamicParameters: the fit is not finite");
-  for (int i = 0; i < n; ++i) {
-    if (!(p[kParametersPerLink * i] > 0.0)) {
-      throw std::runtime_error("IdentifyDynamicParameters: link " + std::to_string(i + 1) + " mass fitted as " +
-                               std::to_string(p[kParametersPerLink * i]) +
-                               " kg; expected > 0 (do the calibration motions move that link?)");
+  if (arm.planar) {
+    const std::string problem = space.Problem(p);
+    if (!problem.empty()) {
+      throw std::runtime_error("IdentifyDynamicParameters: " + problem +
+                               " (do the calibration motions move that link?)");
     }
+    return p;
+  }
+  // A chain has 12 standard parameters per link, many of them excited only
+  // in combinations that the noise of a few moves already blurs: besides
+  // the ridge, each entry is drawn to the prior in its own scale,
+  // μ |δ|² with μ = identification_prior_weight × the mean diagonal of the
+  // scaled normal equations (an entry whose column is that much weaker than
+  // the average moves little; a well-excited one is fitted).
+  Eigen::VectorXd yh = y;
+  // Then the standard parameters of a link the motions excite only in
+  // combination with others can leave the physically consistent set (an
+  // inertia about the COM that is not positive definite, friction < 0).
+  // Such a link is pulled back along the segment to its prior (consistent,
+  // and the consistent set is convex: the pseudo-inertia is linear in π)
+  // to 95 % of the way to the set's boundary, held there, and the other
+  // links are refitted with it held; repeated until every link is
+  // consistent (each round holds at least one more link).
+  const double mean_diagonal = ata.diagonal().sum() / static_cast<double>(np);
+  const Eigen::MatrixXd lhs = normalized + spec.identification_ridge * Eigen::MatrixXd::Identity(np, np) +
+                              Eigen::MatrixXd((spec.identification_prior_weight * mean_diagonal * d.cwiseAbs2()).asDiagonal());
+  const Eigen::VectorXd rhs = d.asDiagonal() * atb;
+  yh = lhs.ldlt().solve(rhs);
+  p = p0 + scale.cwiseProduct(d.asDiagonal() * yh);
+  const int per = space.per_link;
+  std::vector<bool> held(static_cast<std::size_t>(np), false);
+  for (int round = 0; round <= 2 * n; ++round) {
+    bool changed = false;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Index b = per * i;
+      // Friction below zero: held at zero.
+      for (Eigen::Index k = b + kInertialParametersPerLink; k < b + per; ++k) {
+        if (p[k] < 0.0 && !held[static_cast<std::size_t>(k)] && d[k] > 0.0) {
+          yh[k] = -p0[k] / (scale[k] * d[k]);
+          held[static_cast<std::size_t>(k)] = true;
+          changed = true;
+        }
+      }
+      // Inertial parameters outside the set: pulled back toward the prior.
+      if (held[static_cast<std::size_t>(b)]) continue;
+      Eigen::VectorXd only = p0;
+      only.segment(b, kInertialParametersPerLink) = p.segment(b, kInertialParametersPerLink);
+      if (space.Problem(only).empty()) continue;
+      double lo = 0.0, hi = 1.0;  // consistent at lo, not at hi
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        only.segment(b, kInertialParametersPerLink) =
+            p0.segment(b, kInertialParametersPerLink) + mid * (p - p0).segment(b, kInertialParametersPerLink);
+        (space.Problem(only).empty() ? lo : hi) = mid;
+      }
+      yh.segment(b, kInertialParametersPerLink) *= 0.95 * lo;
+      for (Eigen::Index k = b; k < b + kInertialParametersPerLink; ++k) held[static_cast<std::size_t>(k)] = true;
+      changed = true;
+    }
+    if (!changed) break;
+    // Refit the free entries with the held ones fixed.
+    std::vector<Eigen::Index> free;
+    for (Eigen::Index k = 0; k < np; ++k) {
+      if (!held[static_cast<std::size_t>(k)]) free.push_back(k);
+    }
+    if (!free.empty()) {
+      const auto nf = static_cast<Eigen::Index>(free.size());
+      Eigen::MatrixXd a_ff(nf, nf);
+      Eigen::VectorXd b_f(nf);
+      for (Eigen::Index r = 0; r < nf; ++r) {
+        const Eigen::Index fr = free[static_cast<std::size_t>(r)];
+        b_f[r] = rhs[fr];
+        for (Eigen::Index k = 0; k < np; ++k) {
+          if (held[static_cast<std::size_t>(k)]) b_f[r] -= lhs(fr, k) * yh[k];
+        }
+        for (Eigen::Index c = 0; c < nf; ++c) a_ff(r, c) = lhs(fr, free[static_cast<std::size_t>(c)]);
+      }
+      const Eigen::VectorXd y_f = a_ff.ldlt().solve(b_f);
+      for (Eigen::Index r = 0; r < nf; ++r) yh[free[static_cast<std::size_t>(r)]] = y_f[r];
+    }
+    p = p0 + scale.cwiseProduct(d.asDiagonal() * yh);
+  }
+  const std::string problem = space.Problem(p);
+  if (!p.allFinite() || !problem.empty()) {
+    throw std::runtime_error("IdentifyDynamicParameters: the fit is not physically consistent: " + problem);
   }
   return p;
+}
+
+JointVector ResidualTorqueRms(const Arm& arm, const ObserverConfig& detector,
+                              const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                              const CalibrationSpec& spec) {
+  const Arm model = detector.Model(arm);
+  const int n = arm.num_joints();
+  ObserverGains gains;
+  gains.kind = ObserverKind::kFirstOrder;
+  gains.k1 = JointVector::Constant(n, spec.identification_gain);
+  gains.k2 = gains.k3 = JointVector::Zero(n);
+  MomentumObserver residual(model, gains, true, period);
+  // r starts at 0 and reaches the model's torque error within a few 1/K.
+  const double skip = 5.0 / spec.identification_gain;
+  JointVector sum = JointVector::Zero(n);
+  std::size_t used = 0;
+  for (const std::vector<MeasuredState>& raw : recordings) {
+    if (raw.empty()) continue;
+    const std::vector<MeasuredState> rec = SmoothedVelocities(raw, spec.identification_smoothing);
+    residual.Reset(rec.front());
+    for (std::size_t k = 1; k < rec.size(); ++k) {
+      const JointVector& r = residual.Update(rec[k]);
+      if (rec[k].time - rec.front().time < skip) continue;
+      sum += r.cwiseAbs2();
+      ++used;
+    }
+  }
+  if (used == 0) {
+    throw std::invalid_argument("ResidualTorqueRms: no sample after the first " + std::to_string(skip) +
+                                " s (5 / identification_gain) of each recording: expected longer recordings");
+  }
+  return (sum / static_cast<double>(used)).cwiseSqrt();
+}
+
+bool RecordingIdentification::Improves() const {
+  return parameters.size() > 0 && rms_after.squaredNorm() < rms_before.squaredNorm();
+}
+
+RecordingIdentification IdentifyFromRecordings(const Arm& arm, const ObserverConfig& detector,
+                                               const std::vector<std::vector<MeasuredState>>& recordings,
+                                               double period, const CalibrationSpec& spec) {
+  const double f = spec.identification_held_out;
+  if (!(f > 0.0 && f < 1.0)) {
+    throw std::invalid_argument("IdentifyFromRecordings: identification_held_out " + std::to_string(f) +
+                                ": expected a fraction in (0, 1)");
+  }
+  // Per recording, the first part fits, the rest is held out; the regressor
+  // is the fitting part itself, its velocities the smoothed differences.
+  std::vector<std::vector<MeasuredState>> fit, held;
+  for (const std::vector<MeasuredState>& rec : recordings) {
+    if (rec.size() < 2) continue;
+    const auto cut = static_cast<std::ptrdiff_t>(std::llround((1.0 - f) * static_cast<double>(rec.size())));
+    fit.emplace_back(rec.begin(), rec.begin() + cut);
+    held.emplace_back(rec.begin() + cut, rec.end());
+  }
+  if (fit.empty()) throw std::invalid_argument("IdentifyFromRecordings: no recording of two samples or more");
+  std::vector<std::vector<MeasuredState>> regressor;
+  for (const std::vector<MeasuredState>& rec : fit) {
+    regressor.push_back(SmoothedVelocities(rec, spec.identification_smoothing));
+  }
+  ObserverConfig prior = detector;
+  prior.identified_parameters.resize(0);
+  RecordingIdentification out;
+  out.parameters = IdentifyDynamicParameters(arm, prior, fit, regressor, period, spec);
+  for (const auto& r : fit) out.fit_samples += r.size();
+  for (const auto& r : held) out.held_out_samples += r.size();
+  out.rms_before = ResidualTorqueRms(arm, prior, held, period, spec);
+  out.rms_after = ResidualTorqueRms(arm, prior.Identified(out.parameters), held, period, spec);
+  return out;
 }
 
 namespace {
@@ -429,8 +614,7 @@ std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm,
   for (const ObserverConfig& c : observers) {
     ObserverConfig prior = c;
     prior.identified_parameters.resize(0);
-    const Eigen::VectorXd p0 = fit_spec.identify_model ? DynamicParameters(PlanarModel(prior.Model(arm)))
-                                                       : Eigen::VectorXd();
+    const Eigen::VectorXd p0 = fit_spec.identify_model ? Parametrization(prior.Model(arm)).p0 : Eigen::VectorXd();
     auto hit = std::find_if(fitted.begin(), fitted.end(), [&](const auto& f) { return f.first == p0; });
     if (hit == fitted.end()) {
       fitted.emplace_back(p0, IdentifyDynamicParameters(arm, prior, samples, references, period, fit_spec));
@@ -481,13 +665,49 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& b
 
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec) {
+                                               double period, const CalibrationSpec& spec,
+                                               std::vector<RecordingIdentification>* fits) {
   if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");
   CalibrationSpec constant = spec;
   constant.table_speed = 0.0;  // a recording's motion has no known period: constant r0
   std::vector<Recording> recs;
   for (const std::vector<MeasuredState>& r : recordings) recs.push_back({0.0, r, {}});
-  return IdentifyAndFit(arm, observers, recs, period, constant);
+  if (fits != nullptr) fits->clear();
+  if (!spec.identify_model) return IdentifyAndFit(arm, observers, recs, period, constant);
+  // Identified from the recordings themselves, once per distinct prior
+  // model, and kept only if the held-out residual is lower.
+  std::vector<std::pair<Eigen::VectorXd, RecordingIdentification>> fitted;
+  std::vector<ObserverConfig> identified;
+  for (const ObserverConfig& c : observers) {
+    ObserverConfig prior = c;
+    prior.identified_parameters.resize(0);
+    const Eigen::VectorXd p0 = Parametrization(prior.Model(arm)).p0;
+    auto hit = std::find_if(fitted.begin(), fitted.end(), [&](const auto& f) { return f.first == p0; });
+    if (hit == fitted.end()) {
+      fitted.emplace_back(p0, IdentifyFromRecordings(arm, prior, recordings, period, spec));
+      hit = fitted.end() - 1;
+    }
+    const RecordingIdentification& fit = hit->second;
+    if (fits != nullptr) fits->push_back(fit);
+    if (!fit.Improves()) {
+      std::ostringstream m;
+      m.precision(4);
+      m << "identification from the recordings refused for " << c.name
+        << ": the held-out residual torque per joint (last " << spec.identification_held_out * 100.0
+        << " % of each recording) is";
+      for (Eigen::Index j = 0; j < fit.rms_before.size(); ++j) {
+        m << (j ? "," : "") << " " << fit.rms_before[j] << " -> " << fit.rms_after[j];
+      }
+      m << " N·m rms (total " << fit.rms_before.norm() << " -> " << fit.rms_after.norm()
+        << "): expected lower with the identified model (keep the configured model with --no-identify)";
+      throw IdentificationRefused(m.str());
+    }
+    identified.push_back(prior.Identified(fit.parameters));
+  }
+  const std::vector<std::vector<Run>> runs = DetectorRuns(arm, identified, recs, period, constant);
+  std::vector<Threshold> out = FitAll(identified, arm.num_joints(), runs, constant);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].model_parameters = identified[i].identified_parameters;
+  return out;
 }
 
 namespace {

@@ -35,8 +35,9 @@ Eigen::VectorXd ChainParameters(const SerialChain& chain);
 /// What makes π physically inconsistent for `chain`, or "" if nothing: per
 /// link, a mass > 0, an inertia about the COM I_c = I_O − m(|c|²1 − ccᵀ)
 /// that is positive definite and whose principal moments satisfy the
-/// triangle inequalities (λ_a + λ_b ≥ λ_c, to 1e-9 of the largest moment:
-/// a lamina sits on that boundary), and friction ≥ 0; all finite. The text
+/// triangle inequalities (λ_a + λ_b ≥ λ_c to ValidateSerialChain's
+/// rounding tolerance: a lamina sits on that boundary), and friction ≥ 0;
+/// all finite: exactly the π whose chain ValidateSerialChain accepts. The text
 /// names the link (1-based, its URDF name and joint) and what is wrong.
 /// @param chain the chain π belongs to (its joint count and names)
 /// @param parameters π, size kChainParametersPerLink × joints

@@ -7,6 +7,7 @@
 
 #include "cdi/model/arm.h"
 #include "cdi/model/arm_parameters.h"
+#include "cdi/model/chain_parameters.h"
 #include "cdi/observer/kalman_momentum_observer.h"
 #include "cdi/observer/momentum_glr.h"
 #include "cdi/observer/momentum_observer.h"
@@ -25,13 +26,14 @@ struct ObserverConfig {
   double model_friction_scale = 1.0;  ///< observer model friction = nominal × this
   /// The calibrated model (Threshold::model_parameters): when set, the link
   /// masses, COMs, inertias and joint frictions of the model are these
-  /// identified ones (cdi/model/arm_parameters.h), whatever the scales
+  /// identified ones (a planar arm's π, cdi/model/arm_parameters.h; any
+  /// other chain's, cdi/model/chain_parameters.h), whatever the scales
   /// above say. Empty: the scaled nominal arm.
   Eigen::VectorXd identified_parameters;
 
   /// The observer's model of `nominal_arm`.
-  /// @throws std::invalid_argument for identified parameters on a spatial
-  ///   arm (their vector is the planar arms' π, arm_parameters.h)
+  /// @throws std::invalid_argument for identified parameters of the wrong
+  ///   size or (a chain's) not physically consistent
   Arm Model(const Arm& nominal_arm) const;
   /// This config with the identified parameters `parameters` (empty: as is).
   ObserverConfig Identified(const Eigen::VectorXd& parameters) const {

@@ -16,6 +16,7 @@
 /// The seeds used here must differ from those of any evaluation.
 
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "cdi/sim/closed_loop.h"
@@ -66,32 +67,48 @@ struct CalibrationSpec {
   std::vector<Trajectory> reversal_motions;
   /// Model identification before the threshold is fitted (model-error
   /// compensation fitted on the calibration motions, docs/theory/identification.md): the
-  /// detectors' link-side dynamic parameters π (cdi/model/arm_parameters.h)
-  /// are fitted by least squares to the momentum balance of every
-  /// calibration run. The residual of a first-order momentum observer with
-  /// gain K (`identification_gain`) is linear in π: r(π) = F[τ − Y(q,q̇,q̈)π],
-  /// F = K/(s + K), so with the model's π̂, r(π̂) = F[Y](π − π̂) in free
-  /// motion. The filtered regressor F[Y] is taken column by column as the
-  /// exact difference of two such observers, one with π̂ and one with
-  /// π̂ + h e_i (no q̈, no derivative of the data), run on the commanded
-  /// motion: a regressor from the measured samples carries their noise, and
-  /// in closed loop the torque in r carries it too (the controller feeds it
-  /// back), so the two correlate and bias the fit (measured: a weakly excited
-  /// inertia moved by 80 %, where the reference gives 3 %). r itself comes
-  /// from the measured samples with the velocity replaced by the central
-  /// difference of the angles over ±`identification_smoothing` samples.
-  /// Recordings without the commanded motion (CalibrateFromRecordings) are
-  /// not identified: the detectors keep their configured model (an imported
-  /// recording whose regressor came from its own samples named the wrong link
-  /// in test_import_plot). With the regressor's
-  /// columns normalized to unit norm, the normal equations get a ridge of
-  /// `identification_ridge`: a combination the motions do not excite (whose
-  /// columns cancel) stays at the model's values. Thresholds are then fitted
-  /// with that model and carry it (Threshold::model_parameters).
+  /// detectors' link-side dynamic parameters π (a planar arm's,
+  /// cdi/model/arm_parameters.h; any other chain's 12 per link,
+  /// cdi/model/chain_parameters.h) are fitted by least squares to the
+  /// momentum balance of every calibration run. The residual of a
+  /// first-order momentum observer with gain K (`identification_gain`) is
+  /// linear in π: r(π) = F[τ − Y(q,q̇,q̈)π], F = K/(s + K), so with the
+  /// model's π̂, r(π̂) = F[Y](π − π̂) in free motion. The filtered regressor
+  /// F[Y] is taken column by column as the exact difference of two such
+  /// observers, one with π̂ and one with π̂ + h e_i (no q̈, no derivative of
+  /// the data), run on the commanded motion: a regressor from the measured
+  /// samples carries their noise, and in closed loop the torque in r carries
+  /// it too (the controller feeds it back), so the two correlate and bias the
+  /// fit (measured: a weakly excited inertia moved by 80 %, where the
+  /// reference gives 3 %). r itself comes from the measured samples with the
+  /// velocity replaced by the central difference of the angles over
+  /// ±`identification_smoothing` samples. Recordings without the commanded
+  /// motion (CalibrateFromRecordings) take the regressor from their own
+  /// smoothed samples instead (IdentifyFromRecordings), and the fit is kept
+  /// only if it lowers the residual on a held-out part of each recording.
+  /// With the regressor's columns normalized to unit norm, the normal
+  /// equations get a ridge of `identification_ridge`: a combination the
+  /// motions do not excite (whose columns cancel) stays at the model's
+  /// values. A chain's fit is drawn to the prior besides
+  /// (`identification_prior_weight`) and projected into the physically
+  /// consistent set (ChainParameterProblem): a link whose inertial
+  /// parameters leave it is pulled back along the segment to its prior to
+  /// 95 % of the way to the boundary and held, a negative friction held at
+  /// zero, and the rest refitted, until every link is consistent.
+  /// Thresholds are then fitted with that model and carry it
+  /// (Threshold::model_parameters).
   bool identify_model = true;
   double identification_gain = 20.0;    ///< K of the observers the fit uses [1/s]
   double identification_ridge = 1e-3;   ///< ridge on the column-normalized normal equations
   int identification_smoothing = 8;     ///< m [samples] of the residual's velocity
+  /// Chains only (a planar arm's fit has none): the weight ρ of a pull of
+  /// every entry of π toward the prior in its own scale (ChainParameterScales),
+  /// ρ × the mean diagonal of the scaled normal equations: a chain's 12
+  /// standard parameters per link are excited mostly in combinations.
+  double identification_prior_weight = 1e-2;
+  /// Recordings (IdentifyFromRecordings): the fraction at the end of each
+  /// recording held out of the fit to judge it.
+  double identification_held_out = 1.0 / 3.0;
 };
 
 /// Closed-loop runs a calibration simulates: the constant speeds and the
@@ -103,15 +120,64 @@ inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
 
 /// The identified dynamic parameters π (see CalibrationSpec::identify_model)
 /// of `detector`'s model of `arm`, from collision-free recordings sampled at
-/// `period`, with the commanded motion at the same instants (`references`,
-/// one per recording); the first `spec.settle` s of each are left out. Empty
-/// when spec.identify_model is false. Throws std::invalid_argument without
-/// one reference per recording, std::runtime_error if the fit is not finite
-/// or gives a link a mass ≤ 0.
+/// `period`, with the regressor's samples at the same instants
+/// (`references`, one per recording: the commanded motion, or for
+/// IdentifyFromRecordings the recording's own smoothed samples); the first
+/// `spec.settle` s of each are left out. Empty when spec.identify_model is
+/// false. Throws std::invalid_argument without one reference per recording,
+/// std::runtime_error if the fit is not finite or, for a planar arm, gives a
+/// link a mass ≤ 0 (a chain's fit is projected into the physically
+/// consistent set, see CalibrationSpec::identify_model).
 Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
                                           const std::vector<std::vector<MeasuredState>>& references,
                                           double period, const CalibrationSpec& spec);
+
+/// Per joint, the root mean square [N·m] of the residual torque r of a
+/// first-order momentum observer (gain spec.identification_gain, friction
+/// compensated) with `detector`'s model (its identified parameters if set)
+/// over `recordings`, each from its first sample (where r = 0), the first
+/// 5 / identification_gain s left out (e^−5 of r's rise), with the velocities smoothed as the identification smooths
+/// them: in free motion r = F[Y](π − π̂) + noise, the model's torque error.
+/// @throws std::invalid_argument if no sample is left after that
+JointVector ResidualTorqueRms(const Arm& arm, const ObserverConfig& detector,
+                              const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                              const CalibrationSpec& spec);
+
+/// An identification from recordings alone and its check on held-out data.
+struct RecordingIdentification {
+  Eigen::VectorXd parameters;  ///< the identified π (fitted on the first part of each recording)
+  JointVector rms_before;      ///< held-out ResidualTorqueRms with the prior model [N·m]
+  JointVector rms_after;       ///< the same with the identified model [N·m]
+  std::size_t fit_samples = 0;       ///< samples the fit used (settle included)
+  std::size_t held_out_samples = 0;  ///< samples held out (settle included)
+  /// True if the identified model lowers the held-out residual summed over
+  /// the joints (|rms_after|² < |rms_before|²).
+  bool Improves() const;
+};
+
+/// Identifies `detector`'s model of `arm` from collision-free recordings
+/// without the commanded motion (a filtered momentum form on the measured q
+/// and τ only): each recording's first 1 − spec.identification_held_out
+/// fits, by IdentifyDynamicParameters with the regressor taken from those
+/// samples themselves, velocities from central differences over
+/// ±spec.identification_smoothing samples; the rest is held out and scored
+/// with ResidualTorqueRms, prior against identified. The regressor then
+/// carries the sensor noise that, in closed loop, the torque carries too:
+/// the fit is biased where that correlation is not small against the
+/// excitation (docs/theory/identification.md measures it on the Panda).
+/// @throws std::invalid_argument for a held-out fraction outside (0, 1), no
+///   recording of two samples or too short a held-out part
+/// @throws std::runtime_error as IdentifyDynamicParameters
+RecordingIdentification IdentifyFromRecordings(const Arm& arm, const ObserverConfig& detector,
+                                               const std::vector<std::vector<MeasuredState>>& recordings,
+                                               double period, const CalibrationSpec& spec);
+
+/// A fit from recordings that does not lower the held-out residual.
+class IdentificationRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Calibration motions for a spatial arm (its constant-speed runs would
 /// leave the joint limits): `count` minimum-jerk moves back and forth
@@ -149,14 +215,22 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& s
                                                         const std::vector<double>& rates_per_hour);
 
 /// Calibrates every observer from recorded collision-free samples (a lab's
-/// own recordings, e.g. imported with cdi-import): each recording is run
-/// through the observers as cdi-observer would, with their configured model
-/// (a recording carries no commanded motion to identify against); constant
-/// r0 (a recording has no known period), the rest as above; `settle` counts
-/// from each recording's first sample.
+/// own recordings, e.g. imported with cdi-import): with spec.identify_model
+/// each detector's model is first identified from the recordings
+/// (IdentifyFromRecordings, once per distinct prior model) and kept only if
+/// it lowers the held-out residual; then each recording is run through the
+/// observers as cdi-observer would, with that model (or, without
+/// identify_model, their configured one); constant r0 (a recording has no
+/// known period), the rest as above; `settle` counts from each recording's
+/// first sample.
+/// @param fits if not null, receives each observer's identification (empty
+///   without identify_model)
+/// @throws IdentificationRefused if an identified model does not lower the
+///   held-out residual (the message gives it per joint, before and after)
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec);
+                                               double period, const CalibrationSpec& spec,
+                                               std::vector<RecordingIdentification>* fits = nullptr);
 
 /// The level x a χ² variable with `dof` degrees of freedom exceeds with
 /// probability p (exact for even dof, Wilson–Hilferty for odd).
