@@ -3,11 +3,12 @@
 /// controller, in process, at several speeds and noise seeds
 /// (see cdi/sim/calibration.h for the fit). First it identifies the
 /// observer's link parameters from the same runs (--no-identify: keep the
-/// config's model); the file carries that model. From --log recordings it
-/// identifies from the recordings themselves (IdentifyFromRecordings: the
-/// last third of each held out), prints the held-out residual torque per
-/// joint before and after, and refuses a fit that does not lower it (exit
-/// code 5). Use seeds that differ from the evaluation's.
+/// config's model); the file carries that model. From --log recordings,
+/// with --identify-recordings, it identifies from the recordings themselves
+/// (IdentifyFromRecordings: the last third of each held out), prints the
+/// held-out residual torque per joint before and after, and refuses a fit
+/// that does not lower it (exit code 5); without it the recordings keep the
+/// config's model. Use seeds that differ from the evaluation's.
 ///   cdi-calibrate --arm A --observer O --sensor S --out th.yaml
 ///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2] [--target-rate 1]
 /// Or from recordings instead of simulation (a lab's collision-free runs,
@@ -125,8 +126,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   bool no_identify = false;
   app.add_flag("--no-identify", no_identify,
-               "keep the observer's own model (default: identify its link parameters from the runs, or from the "
-               "--log recordings with their last third held out, first: CalibrationSpec::identify_model)");
+               "keep the observer's own model (default: identify its link parameters from the runs first, "
+               "CalibrationSpec::identify_model)");
+  bool identify_recordings = false;
+  app.add_flag("--identify-recordings", identify_recordings,
+               "with --log: identify the observer's link parameters from the recordings (their last third held out "
+               "to score the fit; a fit that does not lower the held-out residual is refused, exit 5)");
   int moves = 3;
   std::uint64_t move_seed = 1000;
   app.add_option("--moves", moves,
@@ -138,7 +143,7 @@ int main(int argc, char** argv) {
   app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
       ->check(CLI::ExistingFile);
   CDI_PARSE(app, argc, argv);
-  spec.identify_model = !no_identify;
+  spec.identify_model = !no_identify && (recordings.empty() || identify_recordings);
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {
     if (recordings.empty() && spec.table_speed > 0.0 &&

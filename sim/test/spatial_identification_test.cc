@@ -7,7 +7,9 @@
 // (IdentifyFromRecordings: the regressor from the measured samples), the
 // closed loop correlates the regressor's noise with the torque: the test
 // measures that bias against the commanded-motion fit and the true model,
-// and holds the fit to the held-out residual it reports.
+// and holds the fit to the held-out residual it reports. On the planar
+// rigid arm, CalibrateFromRecordings keeps a fit that lowers the held-out
+// residual and refuses one that does not.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +22,7 @@
 #include "cdi/model/chain_parameters.h"
 #include "cdi/sim/calibration.h"
 #include "cdi/sim/closed_loop.h"
+#include "cdi/model/arm_parameters.h"
 #include "test_arms.h"
 
 namespace cdi {
@@ -166,6 +169,69 @@ TEST(SpatialIdentification, RecordingFitOfThePandaAndItsClosedLoopBias) {
   // floor's order: at most 3× the true model's on every joint, + 0.02 N·m
   // (the residual of the weakly loaded wrist joints is itself ~0.01 N·m).
   for (int j = 0; j < 7; ++j) EXPECT_LT(fit.rms_after[j], 3.0 * rms_true[j] + 0.02) << "joint " << j + 1;
+}
+
+// Collision-free closed-loop samples of the planar rigid arm (the plant
+// `plant`, realistic encoders) along a sinusoid that excites every planar
+// parameter, `duration` s.
+std::vector<MeasuredState> PlanarRecording(const ArmModel& plant, std::uint64_t seed, double duration) {
+  ClosedLoopSetup s;
+  s.arm = plant;
+  s.sensor = LoadSensorProfile(SourcePath("config/sensors/realistic.yaml"));
+  s.tracking = LoadTrackingGains(SourcePath("config/controllers/tracking.yaml"), s.arm);
+  s.scenario = FreeMotion(2, 0.0, duration);
+  s.scenario.trajectory.kind = Trajectory::Kind::kSinusoid;
+  s.scenario.trajectory.q0 = (JointVector(2) << 0.3, -0.2).finished();
+  s.scenario.trajectory.amplitude = (JointVector(2) << 0.8, 1.1).finished();
+  s.scenario.trajectory.frequency = (JointVector(2) << 0.45, 0.3).finished();
+  s.duration = duration;
+  s.seed = seed;
+  s.record_measured = true;
+  return RunClosedLoop(s).measured;
+}
+
+TEST(RecordingIdentification, KeepsAFitThatLowersTheHeldOutResidualAndRefusesOneThatDoesNot) {
+  const ArmModel arm = test::RigidArm();
+  ObserverConfig o = LoadObserverConfig(SourcePath("config/observers/second_order.yaml"), 2);
+  CalibrationSpec spec;
+  spec.settle = 1.0;
+  const std::vector<MeasuredState> rec = PlanarRecording(arm, 101, 12.0);
+  // The prior 10 % heavy: the fit from the recording lowers the held-out
+  // residual (the model error is most of it), the thresholds carry it.
+  o.model_mass_scale = 1.1;
+  std::vector<RecordingIdentification> fits;
+  const std::vector<Threshold> th = CalibrateFromRecordings(arm, {o}, {rec}, 1e-3, spec, &fits);
+  ASSERT_EQ(fits.size(), 1u);
+  EXPECT_TRUE(fits[0].Improves());
+  EXPECT_LT(fits[0].rms_after.norm(), 0.5 * fits[0].rms_before.norm());
+  EXPECT_EQ(th[0].model_parameters, fits[0].parameters);
+  ASSERT_EQ(th[0].model_parameters.size(), kParametersPerLink * 2);
+  EXPECT_EQ(fits[0].fit_samples + fits[0].held_out_samples, rec.size());
+  std::printf("planar, prior mass x 1.1: held-out residual %.4f %.4f -> %.4f %.4f N·m rms\n", fits[0].rms_before[0],
+              fits[0].rms_before[1], fits[0].rms_after[0], fits[0].rms_after[1]);
+  // Without identification, the configured model and no fit.
+  CalibrationSpec keep = spec;
+  keep.identify_model = false;
+  EXPECT_EQ(CalibrateFromRecordings(arm, {o}, {rec}, 1e-3, keep, &fits)[0].model_parameters.size(), 0);
+  EXPECT_TRUE(fits.empty());
+  // The prior exact, and the part that fits recorded on a plant 30 % heavier
+  // than the one of the held-out part: the fit moves the model away from
+  // the held-out plant, and is refused with the residual per joint.
+  o.model_mass_scale = 1.0;
+  const std::vector<MeasuredState> heavy = PlanarRecording(WithMassScale(arm, 1.3), 101, 12.0);
+  std::vector<MeasuredState> spliced(heavy.begin(), heavy.begin() + static_cast<std::ptrdiff_t>(8000));
+  spliced.insert(spliced.end(), rec.begin() + static_cast<std::ptrdiff_t>(8000), rec.end());
+  try {
+    CalibrateFromRecordings(arm, {o}, {spliced}, 1e-3, spec, &fits);
+    ADD_FAILURE() << "a fit that raises the held-out residual was kept";
+  } catch (const IdentificationRefused& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("refused for " + o.name), std::string::npos) << what;
+    EXPECT_NE(what.find("held-out residual torque per joint"), std::string::npos) << what;
+    EXPECT_NE(what.find("--no-identify"), std::string::npos) << what;
+    ASSERT_EQ(fits.size(), 1u);
+    EXPECT_FALSE(fits[0].Improves());
+  }
 }
 
 }  // namespace
