@@ -1,4 +1,5 @@
 #include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
 
@@ -102,6 +103,32 @@ TEST(Threshold, IdentityIsRequiredAndChecked) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("key 'identity': value '<missing>'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("regenerate the file with cdi-calibrate"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Threshold, CarriesAChainsParametersAndRejectsAnotherSize) {
+  // A chain's π (12 per link) round-trips exactly; a size that is neither a
+  // planar arm's (6 per link) nor a chain's is refused naming both.
+  Threshold th = Simple(BandMode::kWidened);
+  th.model_parameters = Eigen::VectorXd::LinSpaced(24, 0.1, 1.0 / 3.0);
+  const std::string path = ::testing::TempDir() + "th_chain.yaml";
+  SaveThreshold(th, path, "");
+  EXPECT_EQ(LoadThreshold(path, 2).model_parameters, th.model_parameters);
+  {
+    std::ifstream f(path);
+    const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("chain_parameters.h"), std::string::npos);
+  }
+  th.model_parameters = Eigen::VectorXd::Ones(18);
+  SaveThreshold(th, path, "");
+  try {
+    LoadThreshold(path, 2);
+    FAIL() << "expected a config error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'model_parameters': value '18 values': expected 12 (a planar arm's 6 "
+                                         "per link) or 24 (a chain's 12 per link) for 2 joints"),
+              std::string::npos)
+        << e.what();
   }
 }
 
