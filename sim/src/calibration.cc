@@ -402,21 +402,21 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
   // μ |δ|² with μ = identification_prior_weight × the mean diagonal of the
   // scaled normal equations (an entry whose column is that much weaker than
   // the average moves little; a well-excited one is fitted).
-  Eigen::VectorXd yh = y;
-  // Then the standard parameters of a link the motions excite only in
-  // combination with others can leave the physically consistent set (an
-  // inertia about the COM that is not positive definite, friction < 0).
-  // Such a link is pulled back along the segment to its prior (consistent,
-  // and the consistent set is convex: the pseudo-inertia is linear in π)
-  // to 95 % of the way to the set's boundary, held there, and the other
-  // links are refitted with it held; repeated until every link is
-  // consistent (each round holds at least one more link).
   const double mean_diagonal = ata.diagonal().sum() / static_cast<double>(np);
-  const Eigen::MatrixXd lhs = normalized + spec.identification_ridge * Eigen::MatrixXd::Identity(np, np) +
-                              Eigen::MatrixXd((spec.identification_prior_weight * mean_diagonal * d.cwiseAbs2()).asDiagonal());
+  const Eigen::MatrixXd lhs =
+      normalized + spec.identification_ridge * Eigen::MatrixXd::Identity(np, np) +
+      Eigen::MatrixXd((spec.identification_prior_weight * mean_diagonal * d.cwiseAbs2()).asDiagonal());
   const Eigen::VectorXd rhs = d.asDiagonal() * atb;
-  yh = lhs.ldlt().solve(rhs);
+  Eigen::VectorXd yh = lhs.ldlt().solve(rhs);
   p = p0 + scale.cwiseProduct(d.asDiagonal() * yh);
+  // Then a link whose inertial parameters still leave the physically
+  // consistent set (an inertia about the COM that is not positive definite,
+  // or moments that violate the triangle inequality) is pulled back along
+  // the segment to its prior (consistent; the set is convex, the
+  // pseudo-inertia being linear in π) to 95 % of the way to the boundary and
+  // held there; a negative friction is held at zero; the free entries are
+  // refitted with the held ones fixed, until every link is consistent (each
+  // round holds at least one more entry).
   const int per = space.per_link;
   std::vector<bool> held(static_cast<std::size_t>(np), false);
   for (int round = 0; round <= 2 * n; ++round) {
