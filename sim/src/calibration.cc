@@ -699,7 +699,8 @@ std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector
         m << (j ? "," : "") << " " << fit.rms_before[j] << " -> " << fit.rms_after[j];
       }
       m << " N·m rms (total " << fit.rms_before.norm() << " -> " << fit.rms_after.norm()
-        << "): expected lower with the identified model (keep the configured model with --no-identify)";
+        << "): expected lower with the identified model (keep the configured model: identify_model false; "
+           "cdi-calibrate: without --identify-recordings)";
       throw IdentificationRefused(m.str());
     }
     identified.push_back(prior.Identified(fit.parameters));

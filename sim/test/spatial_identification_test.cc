@@ -244,7 +244,7 @@ TEST(RecordingIdentification, KeepsAFitThatLowersTheHeldOutResidualAndRefusesOne
     const std::string what = e.what();
     EXPECT_NE(what.find("refused for " + o.name), std::string::npos) << what;
     EXPECT_NE(what.find("held-out residual torque per joint"), std::string::npos) << what;
-    EXPECT_NE(what.find("--no-identify"), std::string::npos) << what;
+    EXPECT_NE(what.find("without --identify-recordings"), std::string::npos) << what;
     ASSERT_EQ(fits.size(), 1u);
     EXPECT_FALSE(fits[0].Improves());
   }
