@@ -45,7 +45,8 @@ calibration:                      # per robot × model error × sensor, every de
   margin: 0.2
   margin_abs: 0.02                # [N·m]
   target_rate_per_hour: 1.0
-  identify_model: false           # the spatial arms' detectors keep the model they are given
+  identify_model: false           # the detectors keep the model they are given (true: identified from
+                                  # the calibration moves first, docs/theory/identification.md)
 collisions:
   profiles: [step, half_sine, obstacle]
   links: [2]                      # replaced by each robot's own links

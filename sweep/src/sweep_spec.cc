@@ -252,9 +252,6 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     s.calibration.target_rate_per_hour = cal.GetDoubleOr("target_rate_per_hour", 0.0, 0.0, 1e6);
   }
   if (cal.Has("identify_model")) s.calibration.identify_model = cal.GetBool("identify_model");
-  if (spatial && s.calibration.identify_model) {
-    cal.Fail("identify_model", "true", "false in a sweep with spatial arms (their detectors keep the model they are given)");
-  }
   if (cal.Has("null_floor")) {
     s.calibration.null_floor =
         cal.GetString("null_floor", {"samples", "episodes"}) == "episodes" ? NullFloor::kEpisodes : NullFloor::kSamples;

@@ -89,8 +89,6 @@ TEST(RobotSweepSpec, ErrorsNameFileKeyValueAndExpectation) {
        "arms[2].links", "7", "links 1..6 of the arm 'ur5'"},
       {"type: reachable_move, seed: 501", "type: reachable_move, seed: 9002", "motions[0].trajectory.seed", "9002",
        "outside calibration.moves' 9001..9004"},
-      {"identify_model: false", "identify_model: true", "calibration.identify_model", "true",
-       "false in a sweep with spatial arms"},
       {"  moves: {count: 4, seed: 9001, speed_fraction: 0.3}", "", "calibration.moves", "", "missing"},
       {"type: reachable_hold, seed: 502", "type: hold, q0: [0, 0, 0, 0, 0, 0, 0]", "motions[1].trajectory.type",
        "hold", "the arms 'panda' and 'ur5' have 7 and 6 joints"},
