@@ -61,4 +61,5 @@ nav:
       - Paper benchmark: results/paper.md
       - Detection sweep: results/sweep.md
       - Robots: results/robots.md
+      - Robots sweep: results/robots-sweep.md
       - False alarms and calibration accuracy: results/false-alarms.md
