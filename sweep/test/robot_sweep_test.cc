@@ -14,28 +14,10 @@
 #include "cdi/model/chain_motions.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/sweep/sweep_runner.h"
+#include "sweep_file_edits.h"
 
 namespace cdi {
 namespace {
-
-std::string Read(const std::string& relative) {
-  std::ifstream f(std::string(CDI_SOURCE_DIR) + "/" + relative);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-std::string Write(const std::string& text, const std::string& name) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return at == std::string::npos ? text : text.replace(at, from.size(), to);
-}
 
 const char* kRobots = "config/sweeps/robots_quick.yaml";
 
@@ -93,9 +75,9 @@ TEST(RobotSweepSpec, ErrorsNameFileKeyValueAndExpectation) {
       {"type: reachable_hold, seed: 502", "type: hold, q0: [0, 0, 0, 0, 0, 0, 0]", "motions[1].trajectory.type",
        "hold", "the arms 'panda' and 'ur5' have 7 and 6 joints"},
   };
-  const std::string robots = Read(kRobots);
+  const std::string robots = test::ReadSourceFile(kRobots);
   for (const Case& c : cases) {
-    const std::string path = Write(Replace(robots, c.from, c.to), "bad_robot_sweep.yaml");
+    const std::string path = test::WriteTempFile(test::ReplaceOnce(robots, c.from, c.to), "bad_robot_sweep.yaml");
     try {
       LoadSweepSpec(path, CDI_SOURCE_DIR);
       ADD_FAILURE() << "accepted: " << c.to;
@@ -109,9 +91,9 @@ TEST(RobotSweepSpec, ErrorsNameFileKeyValueAndExpectation) {
   }
   // A motion drawn inside joint limits, for a planar arm (which has none).
   const std::string planar =
-      Replace(Read("config/sweeps/quick.yaml"), "trajectory: {type: hold, q0: [0.4, 0.8]}",
+      test::ReplaceOnce(test::ReadSourceFile("config/sweeps/quick.yaml"), "trajectory: {type: hold, q0: [0.4, 0.8]}",
               "trajectory: {type: reachable_hold, seed: 3}");
-  const std::string path = Write(planar, "bad_planar_sweep.yaml");
+  const std::string path = test::WriteTempFile(planar, "bad_planar_sweep.yaml");
   try {
     LoadSweepSpec(path, CDI_SOURCE_DIR);
     ADD_FAILURE() << "accepted a drawn motion for a planar arm";
@@ -176,16 +158,16 @@ TEST(RobotSweepPlan, ForcesAndObstaclesAreWhereTheDrawSaysTheyAre) {
 // both within the window and names the link it was hit on, and no detector
 // is faster than the matched filter at 10⁴ false alarms per hour.
 TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
-  std::string text = Read(kRobots);
-  text = Replace(text, "  - {name: panda_flexible, file: config/robots/panda_flexible.yaml, links: [2, 4, 7]}\n", "");
-  text = Replace(text, "  - {name: ur5, file: config/robots/ur5.yaml, links: [2, 3, 6]}\n", "");
-  text = Replace(text, "  - {name: ur5_flexible, file: config/robots/ur5_flexible.yaml, links: [2, 3, 6]}\n", "");
-  text = Replace(text, "links: [2, 4, 7]", "links: [4]");
-  text = Replace(text, "  - name: hold\n    trajectory: {type: reachable_hold, seed: 502}\n", "");
-  text = Replace(text, "profiles: [step, half_sine, obstacle]", "profiles: [step, obstacle]");
-  text = Replace(text, "magnitude: [2.0, 20.0]", "magnitude: [8.0, 10.0]");
-  text = Replace(text, "hours_per_arm_sensor: 0.05", "hours_per_arm_sensor: 0.0");
-  const SweepSpec s = LoadSweepSpec(Write(text, "panda_sweep.yaml"), CDI_SOURCE_DIR);
+  std::string text = test::ReadSourceFile(kRobots);
+  text = test::ReplaceOnce(text, "  - {name: panda_flexible, file: config/robots/panda_flexible.yaml, links: [2, 4, 7]}\n", "");
+  text = test::ReplaceOnce(text, "  - {name: ur5, file: config/robots/ur5.yaml, links: [2, 3, 6]}\n", "");
+  text = test::ReplaceOnce(text, "  - {name: ur5_flexible, file: config/robots/ur5_flexible.yaml, links: [2, 3, 6]}\n", "");
+  text = test::ReplaceOnce(text, "links: [2, 4, 7]", "links: [4]");
+  text = test::ReplaceOnce(text, "  - name: hold\n    trajectory: {type: reachable_hold, seed: 502}\n", "");
+  text = test::ReplaceOnce(text, "profiles: [step, half_sine, obstacle]", "profiles: [step, obstacle]");
+  text = test::ReplaceOnce(text, "magnitude: [2.0, 20.0]", "magnitude: [8.0, 10.0]");
+  text = test::ReplaceOnce(text, "hours_per_arm_sensor: 0.05", "hours_per_arm_sensor: 0.0");
+  const SweepSpec s = LoadSweepSpec(test::WriteTempFile(text, "panda_sweep.yaml"), CDI_SOURCE_DIR);
   SweepOptions opt;
   opt.jobs = 2;
   const SweepResult r = RunSweep(s, opt);

@@ -8,28 +8,12 @@
 
 #include "cdi/common/config.h"
 #include "cdi/sweep/sweep_runner.h"
+#include "sweep_file_edits.h"
 
 namespace cdi {
 namespace {
 
-std::string Quick() {
-  std::ifstream f(std::string(CDI_SOURCE_DIR) + "/config/sweeps/quick.yaml");
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-std::string Write(const std::string& text, const std::string& name) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return at == std::string::npos ? text : text.replace(at, from.size(), to);
-}
+std::string Quick() { return test::ReadSourceFile("config/sweeps/quick.yaml"); }
 
 TEST(SweepSpec, ShippedSweepsLoad) {
   for (const char* name : {"quick", "full"}) {
@@ -105,7 +89,7 @@ TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
        "one of {samples, episodes}"},
   };
   for (const Case& c : cases) {
-    const std::string path = Write(Replace(Quick(), c.from, c.to), "bad_sweep.yaml");
+    const std::string path = test::WriteTempFile(test::ReplaceOnce(Quick(), c.from, c.to), "bad_sweep.yaml");
     try {
       LoadSweepSpec(path, CDI_SOURCE_DIR);
       ADD_FAILURE() << "accepted: " << c.to;
@@ -189,7 +173,7 @@ TEST(SweepRun, TargetRateAxisEqualsOneSweepPerRate) {
   std::stringstream text;
   text << f.rdbuf();
   const SweepSpec axis = LoadSweepSpec(
-      Write(Replace(text.str(), "target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"), "axis.yaml"),
+      test::WriteTempFile(test::ReplaceOnce(text.str(), "target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"), "axis.yaml"),
       CDI_SOURCE_DIR);
   ASSERT_EQ(axis.target_rates_per_hour, (std::vector<double>{10.0, 100.0}));
   EXPECT_EQ(axis.calibration.target_rate_per_hour, 10.0);
