@@ -434,6 +434,15 @@ def sections(md: str) -> list[str]:
     return [ln[3:].strip() for ln in md.splitlines() if ln.startswith("## ")]
 
 
+def copied_sections(md: str, skip: tuple[str, ...] = ("Logs", "Plots")) -> list[str]:
+    """Every `## ` section of a report (heading and body), but those whose title starts with `skip`."""
+    out = []
+    for s in sections(md):
+        if not s.startswith(skip):
+            out += [f"## {s}\n", section(md, s)]
+    return out
+
+
 def results_pages(out_dir: str) -> dict[str, str | bytes]:
     paper_md = os.path.join(out_dir, "report.md")
     sweep_md = os.path.join(out_dir, "sweep", "report.md")
@@ -462,11 +471,7 @@ def results_pages(out_dir: str) -> dict[str, str | bytes]:
              "The quick sweep of the main job (`config/sweeps/quick.yaml`), from "
              "`out/paper/sweep/report.md`; how to read it: [the sweep guide](../guides/sweep.md), "
              "the columns: [the report's reference](../reference/sweep-report.md).\n"]
-    for s in sections(sweep):
-        if s.startswith(skip):
-            continue
-        spage.append(f"## {s}\n")
-        spage.append(section(sweep, s))
+    spage += copied_sections(sweep, skip)
     robots_md = os.path.join(out_dir, "robots.md")
     if not os.path.isfile(robots_md):
         raise SystemExit(f"gen_docs: {robots_md} is missing: run the main job first (scripts/main.sh)")
@@ -479,9 +484,7 @@ def results_pages(out_dir: str) -> dict[str, str | bytes]:
              + ("; the robots sweep with ≥ 1 h per robot: [Robots sweep](robots-sweep.md).\n"
                 if os.path.isfile(os.path.join(REPO, "docs", "results", "robots-sweep.md")) else
                 "; `config/sweeps/robots.yaml` has ≥ 1 h per robot.\n")]
-    for s in sections(robots):
-        rpage.append(f"## {s}\n")
-        rpage.append(section(robots, s))
+    rpage += copied_sections(robots, ())
     png = os.path.join(out_dir, "rigid_realistic_caseA.png")
     if not os.path.isfile(png):
         raise SystemExit(f"gen_docs: {png} is missing")
@@ -617,11 +620,7 @@ def robots_sweep_pages(sweep_dir: str, command: str) -> dict[str, str | bytes]:
         with open(png, "rb") as f:
             pages[f"docs/img/robots/{name}"] = f.read()
         page.append(f"![{name}](../img/robots/{name})\n")
-    for s in sections(text):
-        if s.startswith(("Logs", "Plots")):
-            continue
-        page.append(f"## {s}\n")
-        page.append(section(text, s))
+    page += copied_sections(text)
     pages[os.path.join("docs", "results", "robots-sweep.md")] = "\n".join(page)
     return pages
 

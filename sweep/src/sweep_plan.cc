@@ -55,7 +55,8 @@ struct ObstacleContact {
 constexpr double kMinObstacleSpeed = 0.02;   // [m/s]
 constexpr double kObstacleClearance = 0.01;  // [m] between the ball and every other sphere at the onset
 
-ObstacleContact ContactAt(const SweepSpec& spec, const SweepItem& it, double t) {
+// `dynamics`: the item's arm's (built once per arm by the caller).
+ObstacleContact ContactAt(const SweepSpec& spec, const SweepItem& it, double t, ChainDynamics& dynamics) {
   const Arm& arm = ItemArm(spec, it);
   JointVector q, qd, qdd;
   ItemTrajectory(spec, it).Evaluate(t, &q, &qd, &qdd);
@@ -73,7 +74,6 @@ ObstacleContact ContactAt(const SweepSpec& spec, const SweepItem& it, double t) 
       }
     }
   }
-  ChainDynamics dynamics(arm);
   c.center = dynamics.PointPosition(q, it.link, c.center_in_link);
   c.velocity = dynamics.PointJacobian(q, it.link, c.center_in_link) * qd;
   c.usable = c.velocity.norm() >= kMinObstacleSpeed;
@@ -111,6 +111,8 @@ Eigen::Vector3d ForceDirection(const SweepSpec& spec, const SweepItem& it) {
 std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
   std::vector<SweepItem> plan;
   const SweepCollisions& c = spec.collisions;
+  std::vector<ChainDynamics> arm_dynamics;  // for the obstacle cases' onset draws
+  for (const SweepArm& arm : spec.arms) arm_dynamics.emplace_back(arm.arm);
   for (int a = 0; a < static_cast<int>(spec.arms.size()); ++a) {
     for (int e = 0; e < static_cast<int>(spec.model_errors.size()); ++e) {
       for (int m = 0; m < static_cast<int>(spec.motions.size()); ++m) {
@@ -141,7 +143,7 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
               if (profile == SweepProfile::kObstacle) {
                 bool usable = false;
                 for (int tries = 0; tries < 100 && !usable; ++tries) {
-                  usable = ContactAt(spec, it, it.onset).usable;
+                  usable = ContactAt(spec, it, it.onset, arm_dynamics[static_cast<std::size_t>(a)]).usable;
                   if (!usable) it.onset = c.onset_min + (c.onset_max - c.onset_min) * u(rng);
                 }
                 if (!usable) continue;  // e.g. holding still: nothing runs into it
@@ -190,7 +192,8 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   const SweepCollisions& c = spec.collisions;
   const Eigen::Vector3d point = ForcePoint(spec, it);
   if (it.profile == SweepProfile::kObstacle) {
-    const ObstacleContact contact = ContactAt(spec, it, it.onset);
+    ChainDynamics dynamics(ItemArm(spec, it));
+    const ObstacleContact contact = ContactAt(spec, it, it.onset, dynamics);
     const Eigen::Vector3d ahead = contact.velocity.normalized();
     sc.has_obstacle = true;
     ObstacleSpec& o = sc.obstacle;
