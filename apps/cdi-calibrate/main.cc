@@ -148,6 +148,14 @@ int main(int argc, char** argv) {
                  "(instead of constant speeds; ReachableCalibrationMoves)")
       ->check(CLI::Range(1, 1000));
   app.add_option("--move-seed", move_seed, "spatial arms: seed of the first move (the i-th: + i)");
+  CalibrationSinusoids sinusoids;
+  sinusoids.count = 2;
+  sinusoids.seed = 2000;
+  app.add_option("--sinusoids", sinusoids.count,
+                 "spatial arms: sinusoids about reachable configurations to calibrate on besides the moves (each "
+                 "joint at its own frequency in [0.1, 0.8] Hz, 0.1 of its range; ReachableCalibrationSinusoids)")
+      ->check(CLI::Range(0, 1000));
+  app.add_option("--sinusoid-seed", sinusoids.seed, "spatial arms: seed of the first sinusoid (the i-th: + i)");
   std::string key_file;
   app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
       ->check(CLI::ExistingFile);
@@ -167,9 +175,10 @@ int main(int argc, char** argv) {
     ClosedLoopSetup s;
     s.arm = LoadArm(arm_path);
     if (!s.arm.is_planar() && recordings.empty()) {
-      // A spatial arm calibrates (and is identified) on reachable moves.
+      // A spatial arm calibrates (and is identified) on reachable moves and sinusoids.
       spec.speeds.clear();
       spec.reversal_motions = ReachableCalibrationMoves(s.arm, moves, move_seed);
+      for (Trajectory& t : ReachableCalibrationSinusoids(s.arm, sinusoids)) spec.reversal_motions.push_back(std::move(t));
     }
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
       s.sensor = LoadSensorProfile(sensor);

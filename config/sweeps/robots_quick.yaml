@@ -38,13 +38,19 @@ detectors:
 calibration:                      # per robot × model error × sensor, every detector
   seeds: [101, 102]
   moves: {count: 4, seed: 9001, speed_fraction: 0.3}   # reachable min-jerk moves (ReachableCalibrationMoves)
+  sinusoids: {count: 2, seed: 9101, amplitude_fraction: 0.1, frequency: [0.1, 0.8], speed_fraction: 0.3}
+                                  # and a motion that reverses, as the planar arms' calibration: sinusoids
+                                  # about reachable centres (ReachableCalibrationSinusoids), every joint at
+                                  # its own frequency; the envelope of the moves' speeds, not a motion evaluated
   duration: 8.0                   # [s] per run
   settle: 1.5                     # [s] skipped; no detection before (hold-off)
   margin: 0.2
   margin_abs: 0.02                # [N·m]
   target_rate_per_hour: 1.0
-  identify_model: false           # the detectors keep the model they are given (true: identified from
-                                  # the calibration moves first, docs/theory/identification.md)
+  identify_model: true            # the detectors' link parameters identified from the calibration runs first
+                                  # (docs/theory/identification.md), as the planar sweeps do: the +3 % mass
+                                  # error otherwise stays in the residual, and a band calibrated on the moves
+                                  # then fails on motions with more acceleration
 collisions:
   profiles: [step, half_sine, obstacle]
   links: [2]                      # replaced by each robot's own links

@@ -311,6 +311,22 @@ std::vector<Trajectory> ReachableCalibrationMoves(const Arm& arm, int count, std
   return moves;
 }
 
+std::vector<Trajectory> ReachableCalibrationSinusoids(const Arm& arm, const CalibrationSinusoids& spec) {
+  if (arm.is_planar()) {
+    throw std::invalid_argument("ReachableCalibrationSinusoids: " + arm.name() +
+                                " is a planar arm (its calibration sinusoids are written out)");
+  }
+  const ChainModel model(arm.chain);
+  ChainData data(model);
+  std::vector<Trajectory> sinusoids;
+  for (int i = 0; i < spec.count; ++i) {
+    std::mt19937_64 rng(spec.seed + static_cast<std::uint64_t>(i));
+    sinusoids.push_back(RandomSinusoid(model, data, rng, ReachOptions{}, spec.amplitude_fraction, spec.min_frequency,
+                                       spec.max_frequency, spec.speed_fraction));
+  }
+  return sinusoids;
+}
+
 Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
                                           const std::vector<std::vector<MeasuredState>>& references,

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <tuple>
+#include <utility>
 
 #include "cdi/common/config.h"
 #include "cdi/model/chain_motions.h"
@@ -229,6 +231,21 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     s.calibration_moves.seed = static_cast<std::uint64_t>(moves.GetInt("seed", 0, 2147483647));
     s.calibration_moves.speed_fraction = moves.GetDoubleOr("speed_fraction", 0.3, 1e-3, 1.0);
     moves.Finish();
+    if (cal.Has("sinusoids")) {
+      const ConfigNode sin = cal.GetChild("sinusoids");
+      CalibrationSinusoids& cs = s.calibration_sinusoids;
+      cs.count = sin.GetInt("count", 0, 1000);
+      cs.seed = static_cast<std::uint64_t>(sin.GetInt("seed", 0, 2147483647));
+      cs.amplitude_fraction = sin.GetDoubleOr("amplitude_fraction", cs.amplitude_fraction, 1e-3, 0.5);
+      if (sin.Has("frequency")) {
+        const Eigen::VectorXd f = sin.GetVector("frequency", 2, 1e-3, 100.0);
+        if (!(f[1] >= f[0])) sin.Fail("frequency", std::to_string(f[1]), "[low, high] with high >= low [Hz]");
+        cs.min_frequency = f[0];
+        cs.max_frequency = f[1];
+      }
+      cs.speed_fraction = sin.GetDoubleOr("speed_fraction", cs.speed_fraction, 1e-3, 1.0);
+      sin.Finish();
+    }
   }
   s.calibration.duration = cal.GetDouble("duration", 1.0, 1e4);
   s.calibration.settle = cal.GetDouble("settle", 0.0, 100.0);
@@ -265,12 +282,17 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   }
   cal.Finish();
   const SweepCalibrationMoves& moves = s.calibration_moves;
+  const CalibrationSinusoids& sinusoids = s.calibration_sinusoids;
   for (const auto& [node, seed] : drawn_seeds) {
-    if (spatial && seed >= moves.seed && seed < moves.seed + static_cast<std::uint64_t>(moves.count)) {
-      node.Fail("seed", std::to_string(seed),
-                "a seed outside calibration.moves' " + std::to_string(moves.seed) + ".." +
-                    std::to_string(moves.seed + static_cast<std::uint64_t>(moves.count) - 1) +
-                    " (a motion the calibration never saw)");
+    if (!spatial) continue;
+    for (const auto& [key, first, count] : {std::tuple<const char*, std::uint64_t, int>{"moves", moves.seed, moves.count},
+                                            {"sinusoids", sinusoids.seed, sinusoids.count}}) {
+      if (seed >= first && seed < first + static_cast<std::uint64_t>(count)) {
+        node.Fail("seed", std::to_string(seed),
+                  std::string("a seed outside calibration.") + key + "' " + std::to_string(first) + ".." +
+                      std::to_string(first + static_cast<std::uint64_t>(count) - 1) +
+                      " (a motion the calibration never saw)");
+      }
     }
   }
   // Per arm: a planar arm runs the speeds and the reversal motions, a spatial
@@ -279,6 +301,9 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     if (arm.arm.is_planar()) continue;
     arm.calibration_moves = ReachableCalibrationMoves(arm.arm, s.calibration_moves.count, s.calibration_moves.seed,
                                                       s.calibration_moves.speed_fraction);
+    for (Trajectory& t : ReachableCalibrationSinusoids(arm.arm, s.calibration_sinusoids)) {
+      arm.calibration_moves.push_back(std::move(t));
+    }
   }
 
   const ConfigNode col = top.GetChild("collisions");

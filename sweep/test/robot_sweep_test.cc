@@ -34,7 +34,21 @@ TEST(RobotSweepSpec, EachRobotGetsItsLinksMotionsCalibrationMovesAndDetectors) {
     EXPECT_EQ(arm.links.size(), 3u);
     const CalibrationSpec calibration = ArmCalibration(s, static_cast<int>(a));
     EXPECT_TRUE(calibration.speeds.empty());
-    EXPECT_EQ(calibration.reversal_motions.size(), static_cast<std::size_t>(s.calibration_moves.count));
+    // The moves, then the sinusoids (a motion that reverses, about a reachable centre).
+    ASSERT_EQ(calibration.reversal_motions.size(),
+              static_cast<std::size_t>(s.calibration_moves.count + s.calibration_sinusoids.count));
+    ASSERT_GT(s.calibration_sinusoids.count, 0);
+    for (std::size_t i = 0; i < calibration.reversal_motions.size(); ++i) {
+      const Trajectory& c = calibration.reversal_motions[i];
+      EXPECT_EQ(c.kind, i < static_cast<std::size_t>(s.calibration_moves.count) ? Trajectory::Kind::kMinimumJerk
+                                                                                : Trajectory::Kind::kSinusoid);
+      if (c.kind != Trajectory::Kind::kSinusoid) continue;
+      EXPECT_GE(c.frequency.minCoeff(), s.calibration_sinusoids.min_frequency);
+      EXPECT_LE(c.frequency.maxCoeff(), s.calibration_sinusoids.max_frequency);
+      const ChainModel model(arm.arm.chain);
+      ChainData data(model);
+      EXPECT_TRUE(IsReachable(model, data, c.q0, reach));
+    }
     ASSERT_EQ(arm.detectors.size(), s.detector_files.size());
     for (const ObserverConfig& d : arm.detectors) EXPECT_EQ(d.Model(arm.arm).num_joints(), n) << d.name;
     const ChainModel model(arm.arm.chain);
@@ -72,6 +86,9 @@ TEST(RobotSweepSpec, ErrorsNameFileKeyValueAndExpectation) {
       {"type: reachable_move, seed: 501", "type: reachable_move, seed: 9002", "motions[0].trajectory.seed", "9002",
        "outside calibration.moves' 9001..9004"},
       {"  moves: {count: 4, seed: 9001, speed_fraction: 0.3}", "", "calibration.moves", "", "missing"},
+      {"type: reachable_move, seed: 501", "type: reachable_move, seed: 9102", "motions[0].trajectory.seed", "9102",
+       "outside calibration.sinusoids' 9101..9102"},
+      {"frequency: [0.1, 0.8]", "frequency: [0.8, 0.1]", "calibration.sinusoids.frequency", "0.1", "high >= low"},
       {"type: reachable_hold, seed: 502", "type: hold, q0: [0, 0, 0, 0, 0, 0, 0]", "motions[1].trajectory.type",
        "hold", "the arms 'panda' and 'ur5' have 7 and 6 joints"},
   };

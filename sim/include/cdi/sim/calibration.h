@@ -191,6 +191,25 @@ class IdentificationRefused : public std::runtime_error {
 std::vector<Trajectory> ReachableCalibrationMoves(const Arm& arm, int count, std::uint64_t seed,
                                                   double speed_fraction = 0.3);
 
+/// Calibration sinusoids for a spatial arm: the reversing motion of its
+/// calibration (the planar arms calibrate on a sinusoid too). Each is a
+/// RandomSinusoid (model/chain_motions.h) about a reachable centre, the i-th
+/// drawn from seed `seed + i`.
+struct CalibrationSinusoids {
+  int count = 0;                    ///< sinusoids; 0: none
+  std::uint64_t seed = 0;           ///< sinusoid i is drawn from seed + i
+  double amplitude_fraction = 0.1;  ///< of each joint's range, in (0, 0.5]
+  double min_frequency = 0.1;       ///< [Hz], > 0
+  double max_frequency = 0.8;       ///< [Hz], ≥ min_frequency
+  double speed_fraction = 0.3;      ///< of the joints' velocity limits, in (0, 1]
+};
+
+/// The sinusoids `spec` describes, for a spatial arm; append them to the
+/// moves of ReachableCalibrationMoves in CalibrationSpec::reversal_motions.
+/// @throws std::invalid_argument for a planar arm or parameters out of range
+/// @throws std::runtime_error if no reachable centre is found
+std::vector<Trajectory> ReachableCalibrationSinusoids(const Arm& arm, const CalibrationSinusoids& spec);
+
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
 /// seed and duration are replaced by the calibration runs).
 Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec);

@@ -32,8 +32,10 @@ struct SweepArm {
   /// The links its collisions hit, 0-based: the arm's own `links`, else
   /// collisions.links.
   std::vector<int> links;
-  /// A spatial arm's calibration motions, drawn from calibration.moves
-  /// (ReachableCalibrationMoves); empty for a planar arm. See ArmCalibration.
+  /// A spatial arm's calibration motions: the moves drawn from
+  /// calibration.moves (ReachableCalibrationMoves), then the sinusoids of
+  /// calibration.sinusoids (ReachableCalibrationSinusoids); empty for a
+  /// planar arm. See ArmCalibration.
   std::vector<Trajectory> calibration_moves;
   /// The sweep's detectors, loaded for this arm's joint count.
   std::vector<ObserverConfig> detectors;
@@ -120,6 +122,7 @@ struct SweepSpec {
   std::vector<double> threshold_scales;  ///< band half-width multipliers; 1 = as calibrated
   CalibrationSpec calibration;          ///< as written; per arm: ArmCalibration
   SweepCalibrationMoves calibration_moves;
+  CalibrationSinusoids calibration_sinusoids;  ///< calibration.sinusoids; count 0 if absent
   /// calibration.target_rates_per_hour: a target-rate axis [1/h], strictly
   /// increasing. Each run is scored with thresholds calibrated for each rate
   /// (from the same calibration runs, CalibrateAllAtRates), and the rows get
