@@ -14,6 +14,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the generated message types on sys.path)
+
 import cdi  # noqa: E402
 
 

@@ -30,7 +30,7 @@ import subprocess
 import sys
 import time
 
-from . import atomic, faults, launcher, logs, paths
+from cdi_tools import atomic, faults, launcher, logs, paths
 
 RIGID = "config/arms/rigid_2link.yaml"
 CASE_A = "config/scenarios/paper_case_a.yaml"

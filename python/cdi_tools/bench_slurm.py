@@ -21,7 +21,7 @@ import sys
 import time
 from typing import Dict, List, Tuple
 
-from . import paths, slurm_cluster
+from cdi_tools import paths, slurm_cluster
 
 CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")]
 
@@ -54,7 +54,7 @@ def measure(label: str, argv: List[str], out: str, env: Dict[str, str]) -> Dict:
 def merge_cost(src: str, rows: int, out: str) -> Tuple[int, float]:
     """Merge (summary.json, conditions.csv) of `src`'s rows replicated to about
     `rows` rows, each copy under new item numbers: (rows, seconds)."""
-    from . import sweep
+    from cdi_tools import sweep
     header, raw = sweep.read_rows(src)
     items = max(int(r[0]) for r in raw) + 1
     copies = max(1, rows // len(raw))

@@ -40,9 +40,9 @@ import os
 import subprocess
 import sys
 
-from . import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
-from .argtypes import integer_in, number_in
-from .exit_codes import ExitCode
+from cdi_tools import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
+from cdi_tools.argtypes import integer_in, number_in
+from cdi_tools.exit_codes import ExitCode
 
 
 class Parser(argparse.ArgumentParser):

@@ -1,10 +1,9 @@
 """A closed-loop run of cdi-plant and cdi-reaction over LCM, recorded by
 lcm-logger, and its summary."""
 import math
-import os
 import time
 
-from . import auth, launcher, logs
+from cdi_tools import auth, launcher, logs
 
 
 def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,

@@ -38,7 +38,7 @@ import re
 import sys
 from typing import Dict, List, Optional, Tuple
 
-from . import sweep
+from cdi_tools import sweep
 
 
 def _log_poisson_cdf(k: int, mu: float) -> float:

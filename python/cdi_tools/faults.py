@@ -13,7 +13,8 @@ What a run reports, from its log and the processes' HEALTH:
 import json
 import os
 
-from . import atomic, launcher, logs, paths
+from cdi_tools import atomic, launcher, logs
+
 import cdi
 
 ARM = "config/arms/rigid_2link.yaml"

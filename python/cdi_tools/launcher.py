@@ -20,9 +20,9 @@ import time
 
 import lcm
 
-from . import auth
-from . import hosts as lan_hosts
-from . import paths
+from cdi_tools import auth, paths
+from cdi_tools import hosts as lan_hosts
+
 import cdi
 
 DEFAULT_URL = paths.default_lcm_url()

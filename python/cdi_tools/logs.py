@@ -3,7 +3,8 @@ import os
 
 import lcm
 
-from . import auth, paths  # paths also puts the generated types on sys.path
+from cdi_tools import auth, paths  # paths also puts the generated types on sys.path
+
 import cdi  # generated package
 
 TYPES = {

@@ -13,7 +13,7 @@ import os
 import subprocess
 import time
 
-from . import atomic, launcher, logs, paths
+from cdi_tools import atomic, launcher, logs, paths
 
 ARMS = {"rigid": "config/arms/rigid_2link.yaml", "flexible": "config/arms/flexible_2link.yaml"}
 CASES = {"A": "config/scenarios/paper_case_a.yaml", "B": "config/scenarios/paper_case_b.yaml"}

@@ -26,7 +26,7 @@ import os
 import sys
 from typing import Any, List, Optional, Sequence
 
-from . import logs, paths
+from cdi_tools import logs, paths
 
 JOINT_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink"]
 

@@ -8,8 +8,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from . import atomic, logs, paper, plot, sweep  # noqa: E402
-
+from cdi_tools import atomic, logs, paper, plot, sweep  # noqa: E402
 
 
 def plot_run(out_dir, log_name, title):

@@ -23,8 +23,8 @@ import sys
 from dataclasses import dataclass
 from typing import List, Optional
 
-from . import atomic
-from .sweep import fmt
+from cdi_tools import atomic
+from cdi_tools.sweep import fmt
 
 ONE_PER_HOUR = "1 per hour"
 

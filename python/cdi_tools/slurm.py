@@ -28,8 +28,8 @@ import sys
 import time
 from typing import Callable, Dict, List, Optional, Sequence
 
-from . import paths
-from .argtypes import integer_in, number_in
+from cdi_tools import paths
+from cdi_tools.argtypes import integer_in, number_in
 
 MAX_ATTEMPTS = 2  # the first submission and one resubmission per shard
 # squeue failing this many polls in a row (controller unreachable) ends the follow.
@@ -352,7 +352,7 @@ def run(out_dir: str, sweep_file: str, shards: int, cpus_per_task: int = 1, part
     @returns the merged summary (summary.json's content)
     @throws SlurmError see SlurmSweep and SlurmSweep.follow
     """
-    from . import sweep  # the in-process sweep's merge and report
+    from cdi_tools import sweep  # the in-process sweep's merge and report
 
     s = SlurmSweep(sweep_file, out_dir, shards, cpus_per_task, partition, time_limit, sbatch_args, poll, deadline,
                    progress)

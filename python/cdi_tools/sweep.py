@@ -37,9 +37,8 @@ import os
 import re
 import statistics
 import subprocess
-import sys
 
-from . import atomic, paths
+from cdi_tools import atomic, paths
 
 INF = float("inf")
 # The limit check needs a detector whose false alarms are rare next to its

@@ -13,6 +13,7 @@ import sys
 
 sys.path.insert(0, "python")
 from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the message types on sys.path)
+
 import cdi  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))

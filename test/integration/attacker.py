@@ -27,6 +27,7 @@ import time
 import lcm
 
 from cdi_tools import auth, paths
+
 import cdi
 
 CHANNELS = ("ARM_STATE", "ARM_COMMAND", "OBSERVER_STATUS_second_order_low_gain", "HEALTH")

@@ -8,6 +8,7 @@ import unittest
 import lcm
 
 from cdi_tools import launcher, logs, paths  # noqa: F401
+
 import cdi
 
 

@@ -6,6 +6,7 @@ wrong-size, NaN and stale commands, and the plant's brake-and-fault when the
 controller dies.
 """
 import math
+import os
 import subprocess
 import sys
 import unittest
@@ -13,9 +14,8 @@ import unittest
 import lcm
 
 import support
-import os
-
 from cdi_tools import auth, launcher, logs, paths
+
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"

@@ -27,6 +27,7 @@ import unittest
 
 import support
 from cdi_tools import faults, logs
+
 import cdi
 
 RT_WATCHDOG_PERIODS = 200

@@ -11,6 +11,7 @@ import lcm
 
 import support
 from cdi_tools import auth, launcher, logs, paths
+
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"

@@ -13,6 +13,7 @@ import unittest
 
 import support
 from cdi_tools import launcher, logs
+
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"

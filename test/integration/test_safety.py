@@ -22,6 +22,7 @@ import unittest
 import lcm
 
 from cdi_tools import auth, paths
+
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"

@@ -28,6 +28,7 @@ import lcm
 
 import support
 from cdi_tools import auth, closed_loop, faults, launcher, logs, paths
+
 import cdi
 
 HERE = os.path.dirname(os.path.abspath(__file__))

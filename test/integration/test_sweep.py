@@ -7,7 +7,6 @@
   the in-process sweep engine does."""
 import csv
 import filecmp
-import json
 import os
 import subprocess
 import unittest
