@@ -82,8 +82,8 @@ def main():
         rc, rss, wall = peak_rss_kib([os.path.join(a.build, "apps", "cdi-import"), csv, "--arm",
                                       os.path.join(repo, "config/arms/rigid_2link.yaml"), "--out", csv + ".lcm",
                                       "--key-file", key])
-        print(f"{rows:>16} {rss / 1024:>15.1f} {wall:>9.2f} {rss * 1024 / rows:>8.1f}" + ("" if rc == 0 else f" rc={rc}"),
-              flush=True)
+        print(f"{rows:>16} {rss / 1024:>15.1f} {wall:>9.2f} {rss * 1024 / rows:>8.1f}"
+              + ("" if rc == 0 else f" rc={rc}"), flush=True)
         os.remove(csv)
         os.remove(csv + ".lcm")
         rows *= 10
@@ -93,8 +93,8 @@ def main():
         log = os.path.join(a.dir, "big.lcm")
         write_log(log, int(size))
         rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), log])
-        print(f"{os.path.getsize(log) / 1e6:>16.0f} {rss / 1024:>15.1f} {wall:>9.2f}" + ("" if rc == 0 else f" rc={rc}"),
-              flush=True)
+        print(f"{os.path.getsize(log) / 1e6:>16.0f} {rss / 1024:>15.1f} {wall:>9.2f}"
+              + ("" if rc == 0 else f" rc={rc}"), flush=True)
         os.remove(log)
         size *= 10
     rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), "/dev/zero"])

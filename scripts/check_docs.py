@@ -33,7 +33,8 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LINK = re.compile(r"(?<!!)\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)|!\[[^\]]*\]\(([^)\s]+)\)")
 CODE_PATH = re.compile(r"`([A-Za-z0-9_.\-]+/[^`\s]*)`")
 DOCS_REF = re.compile(r"\bdocs/[A-Za-z0-9_\-/]+\.md\b")
-OUTSIDE_BRIEF = re.compile("shared/" + "DESIGN" + "|" + "DESIGN" + r"\.md|\.\./shared/")  # spelt apart: grep finds no such reference here
+# spelt apart: grep finds no such reference here
+OUTSIDE_BRIEF = re.compile("shared/" + "DESIGN" + "|" + "DESIGN" + r"\.md|\.\./shared/")
 GENERATED_DIRS = ("build/", "out/", ".venv/", "build-", "site/")
 PLACEHOLDER = re.compile(r"[<>{}*]|\.\.\.|…|\bDIR\b|\bOUT\b|NAME|PREFIX|\bARM\b|\bSWEEP\b")
 

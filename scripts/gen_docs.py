@@ -183,7 +183,8 @@ READERS = [  # (source, title, shipped config glob)
     ("sweep/src/sweep_spec.cc", "Sweeps", "config/sweeps/*.yaml"),
 ]
 
-CALL = re.compile(r"(\w+)\s*\.\s*(Get(?:Double|Int|Bool|String|StringList|VectorOrScalar|Vector|Child|ChildList)(?:Or)?|Has)"
+CALL = re.compile(r"(\w+)\s*\.\s*"
+                  r"(Get(?:Double|Int|Bool|String|StringList|VectorOrScalar|Vector|Child|ChildList)(?:Or)?|Has)"
                   r"\(\s*\"(\w+)\"")
 RANGE = re.compile(r"ReadRange\(\s*(\w+),\s*\"(\w+)\"")  # sweep_spec.cc: a [min, max] pair
 POINT = re.compile(r"GetPoint\(\s*(\w+),\s*\"(\w+)\"")  # scenario.cc: (x, y) or (x, y, z)
@@ -371,7 +372,8 @@ def config_page() -> str:
     out = [GENERATED, "# Configuration keys\n",
            "Every key each config reader accepts, read from its source: type, the range or choices "
            "it checks, its default (\"required\" when it has none), and the unit and meaning that the "
-           "shipped configs (or, for files cdi writes, the header) state beside it. Units are SI. A key that no reader uses, a missing "
+           "shipped configs (or, for files cdi writes, the header) state beside it. Units are SI. "
+           "A key that no reader uses, a missing "
            "required key, a wrong type or a value out of range is an error naming the file, the key "
            "path, the value and what was expected. `a[].b` is key `b` of each entry of the list `a`; "
            "keys read from a mapping handed to a helper appear without their parent. \"required\" holds within "

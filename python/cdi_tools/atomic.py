@@ -12,7 +12,8 @@ import itertools
 import os
 import stat
 import sys
-from typing import IO, Iterator, Union
+from collections.abc import Iterator
+from typing import IO, Union
 
 _counter = itertools.count()
 

@@ -16,7 +16,6 @@ import stat
 import struct
 import time
 from dataclasses import dataclass, field
-from typing import Optional
 
 MAGIC = b"CDI\x01"
 TRAILER_BYTES = 72
@@ -34,10 +33,10 @@ class KeyRing:
     """The key a process signs with and, during a rotation, the previous one it also accepts."""
     current_id: int
     current: bytes
-    previous_id: Optional[int] = None
-    previous: Optional[bytes] = None
+    previous_id: int | None = None
+    previous: bytes | None = None
 
-    def key(self, key_id: int) -> Optional[bytes]:
+    def key(self, key_id: int) -> bytes | None:
         if key_id == self.current_id:
             return self.current
         if self.previous is not None and key_id == self.previous_id:
@@ -105,7 +104,7 @@ def write_keys(path: str, keys: KeyRing) -> str:
     return path
 
 
-def write_key_file(path: str, key_id: int = 1, key: Optional[bytes] = None) -> str:
+def write_key_file(path: str, key_id: int = 1, key: bytes | None = None) -> str:
     """Writes a fresh random key (or `key`) to `path`, created 0600; never overwrites."""
     key = secrets.token_bytes(KEY_BYTES) if key is None else key
     fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
@@ -119,7 +118,7 @@ def run_key_path(log_path: str) -> str:
     return os.path.abspath(log_path) + ".key"
 
 
-def prepare_run_key(log_path: str, key_file: Optional[str] = None) -> tuple[str, Optional[str]]:
+def prepare_run_key(log_path: str, key_file: str | None = None) -> tuple[str, str | None]:
     """(key file for the processes, run id or None) of the run that writes
     `log_path`. Without `key_file`: a fresh key at run_key_path(log_path)
     (0600; a previous run's key there is replaced, so its datagrams no longer
@@ -155,7 +154,7 @@ def new_session_id() -> int:
 class Signer:
     """Signs what one sender publishes: every call is a new datagram (the next counter)."""
 
-    def __init__(self, keys: KeyRing, sender: str, session: Optional[int] = None):
+    def __init__(self, keys: KeyRing, sender: str, session: int | None = None):
         if not 1 <= len(sender.encode()) <= SENDER_BYTES:
             raise ValueError(f"sender id '{sender}': expected 1 to {SENDER_BYTES} characters")
         self.key_id, self.key = keys.current_id, keys.current
@@ -163,7 +162,7 @@ class Signer:
         self.session = new_session_id() if session is None else session
         self.counter = 0
 
-    def sign(self, channel: str, encoded: bytes, counter: Optional[int] = None) -> bytes:
+    def sign(self, channel: str, encoded: bytes, counter: int | None = None) -> bytes:
         """`encoded` + its trailer; `counter` (tests) overrides the next one."""
         if counter is None:
             self.counter += 1
@@ -181,7 +180,7 @@ class Trailer:
     counter: int
 
 
-def parse_trailer(data: bytes) -> Optional[Trailer]:
+def parse_trailer(data: bytes) -> Trailer | None:
     if len(data) < TRAILER_BYTES or data[-TRAILER_BYTES:-TRAILER_BYTES + 4] != MAGIC:
         return None
     t = data[-TRAILER_BYTES:]
@@ -220,7 +219,7 @@ class Verifier:
     """Checks received datagrams as the C++ Verifier does (tag, permission,
     freshness: a newer session of a sender replaces its older one; each
     counter once per channel). The launcher uses it for HEALTH."""
-    keys: Optional[KeyRing]  # None: insecure without a key (a trailer is stripped unchecked)
+    keys: KeyRing | None  # None: insecure without a key (a trailer is stripped unchecked)
     prefix: str = ""
     insecure: bool = False  # accept unsigned datagrams (counted as accepted_unsigned)
     counts: dict = field(default_factory=lambda: dict({c: 0 for c in CAUSES}, accepted_unsigned=0))

@@ -232,7 +232,8 @@ def _print_loop(res, rows):
           f"{PANDA_SCENARIO}, 4 s), x real time:")
     for arm, placement in dict.fromkeys((r["arm"], r["placement"]) for r in res["loop"]):
         rs = [r for r in res["loop"] if r["placement"] == placement and r["arm"] == arm]
-        print(f"   {arm + ', ' + placement:58} loop {_join(rs, 'loop_rate', '.1f')}  (whole run {_join(rs, 'run_rate', '.1f')}); "
+        print(f"   {arm + ', ' + placement:58} loop {_join(rs, 'loop_rate', '.1f')}  "
+              f"(whole run {_join(rs, 'run_rate', '.1f')}); "
               f"per step: integrate {statistics.median(r['integrate_us'] for r in rs):.0f} us, publish "
               f"{statistics.median(r['publish_us'] for r in rs):.0f} us, rest "
               f"{statistics.median(r['other_us'] for r in rs):.0f} us; complete {[r['complete'] for r in rs]}")

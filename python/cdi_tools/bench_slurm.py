@@ -19,14 +19,13 @@ import shutil
 import subprocess
 import sys
 import time
-from typing import Dict, List, Tuple
 
 from cdi_tools import paths, slurm_cluster
 
 CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")]
 
 
-def shard_records(out: str) -> List[Dict[str, float]]:
+def shard_records(out: str) -> list[dict[str, float]]:
     """run-<i>-of-<N>.txt of every shard: wall, calibration wall, simulated seconds."""
     recs = []
     for path in sorted(glob.glob(os.path.join(out, "run-*-of-*.txt"))):
@@ -37,7 +36,7 @@ def shard_records(out: str) -> List[Dict[str, float]]:
     return recs
 
 
-def measure(label: str, argv: List[str], out: str, env: Dict[str, str]) -> Dict:
+def measure(label: str, argv: list[str], out: str, env: dict[str, str]) -> dict:
     t0 = time.monotonic()
     r = subprocess.run(argv, env=env, capture_output=True, text=True)
     total = time.monotonic() - t0
@@ -51,7 +50,7 @@ def measure(label: str, argv: List[str], out: str, env: Dict[str, str]) -> Dict:
             "out": out}
 
 
-def merge_cost(src: str, rows: int, out: str) -> Tuple[int, float]:
+def merge_cost(src: str, rows: int, out: str) -> tuple[int, float]:
     """Merge (summary.json, conditions.csv) of `src`'s rows replicated to about
     `rows` rows, each copy under new item numbers: (rows, seconds)."""
     from cdi_tools import sweep

@@ -36,7 +36,7 @@ import math
 import os
 import re
 import sys
-from typing import Dict, List, Optional, Tuple
+from typing import Optional
 
 from cdi_tools import sweep
 
@@ -65,7 +65,7 @@ def _solve(f, lo: float, hi: float) -> float:
     return 0.5 * (lo + hi)
 
 
-def poisson_interval(k: int, confidence: float = 0.95) -> Tuple[float, float]:
+def poisson_interval(k: int, confidence: float = 0.95) -> tuple[float, float]:
     """Exact (Garwood) two-sided interval of a Poisson mean after k events.
 
     @param k observed count (>= 0)
@@ -86,7 +86,7 @@ def poisson_interval(k: int, confidence: float = 0.95) -> Tuple[float, float]:
     return lower, upper
 
 
-def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict]:
+def accuracy_rows(summary: dict, target: float, scale: float = 1.0) -> list[dict]:
     """Per arm x sensor x detector at `scale`: count, hours, rate, interval, measured / target.
 
     @param summary a merged sweep's summary.json
@@ -121,7 +121,7 @@ def accuracy_rows(summary: Dict, target: float, scale: float = 1.0) -> List[Dict
     return rows
 
 
-def partial_summary(path: str) -> Dict:
+def partial_summary(path: str) -> dict:
     """The summary of the shards a sharded sweep has finished so far (cdi-sweep --shard i/N into one folder).
 
     A shard holds the items whose index is i modulo N, so with N coprime to a
@@ -137,8 +137,8 @@ def partial_summary(path: str) -> Dict:
                   for f in glob.glob(os.path.join(path, f"rows-*-of-{n}.csv")))
     if n < 2 or not done:
         raise ValueError(f"{path}: no finished shard of a sharded sweep (expected rows-<i>-of-<N>.csv, N >= 2)")
-    header: Optional[List[str]] = None
-    rows: List[List[str]] = []
+    header: Optional[list[str]] = None
+    rows: list[list[str]] = []
     for i in done:
         with open(os.path.join(path, f"rows-{i}-of-{n}.csv"), newline="") as f:
             r = csv.reader(f)
@@ -153,7 +153,7 @@ def partial_summary(path: str) -> Dict:
     return summary
 
 
-def campaigns_of(summary: Dict, path: str, rate: Optional[float]) -> List[Tuple[float, str, Dict]]:
+def campaigns_of(summary: dict, path: str, rate: Optional[float]) -> list[tuple[float, str, dict]]:
     """The campaigns one merged sweep holds: `rate` (None: every rate of its target axis).
 
     @param summary the sweep's summary.json
@@ -174,7 +174,7 @@ def campaigns_of(summary: Dict, path: str, rate: Optional[float]) -> List[Tuple[
     return [(rate, path, summary)]
 
 
-def operating_points(summary: Dict) -> Dict[Tuple[str, str, str], Dict]:
+def operating_points(summary: dict) -> dict[tuple[str, str, str], dict]:
     """Each detector's 1/h operating point (summary "equal_rate", target 1 per hour)."""
     return {(e["arm"], e["sensor"], e["detector"]): e for e in summary["equal_rate"] if e["target"] == "1 per hour"}
 
@@ -183,7 +183,7 @@ def _f(v: Optional[float], spec: str = ".2f") -> str:
     return "–" if v is None else format(v, spec)
 
 
-def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
+def markdown(campaigns: list[tuple[float, str, dict]]) -> str:
     """The tables: per campaign, measured / target at scale 1; for the 1/h campaign also the operating points."""
     L = []
     for target, path, summary in campaigns:
@@ -214,7 +214,7 @@ def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
         heads = [f"{t:g}/h" for t, _, _ in campaigns]
         L.append("| arm | sensor | detector | " + " | ".join(heads) + " |")
         L.append("|---|---|---|" + "---|" * len(heads))
-        cells: Dict[Tuple[str, str, str], List[str]] = {}
+        cells: dict[tuple[str, str, str], list[str]] = {}
         for i, (target, _, summary) in enumerate(campaigns):
             for r in accuracy_rows(summary, target):
                 row = cells.setdefault((r["arm"], r["sensor"], r["detector"]), [""] * len(campaigns))
@@ -226,7 +226,7 @@ def markdown(campaigns: List[Tuple[float, str, Dict]]) -> str:
     return "\n".join(L) + "\n"
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: Optional[list[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cdi_tools.fa_report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--campaign", action="append", default=[], metavar="[RATE:]DIR",
@@ -249,7 +249,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     return 0
 
 
-def _load(path: str) -> Dict:
+def _load(path: str) -> dict:
     try:
         with open(os.path.join(path, "summary.json")) as f:
             return json.load(f)
@@ -257,12 +257,12 @@ def _load(path: str) -> Dict:
         raise ValueError(f"{path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)") from e
 
 
-def gather(campaign_args: List[str], partial_args: List[str]) -> List[Tuple[float, str, Dict]]:
+def gather(campaign_args: list[str], partial_args: list[str]) -> list[tuple[float, str, dict]]:
     """The campaigns of --campaign [RATE:]DIR arguments, then of the --partial folders (every rate of each).
 
     @throws ValueError for a malformed argument, an unreadable summary or shards
     """
-    campaigns: List[Tuple[float, str, Dict]] = []
+    campaigns: list[tuple[float, str, dict]] = []
     for c in campaign_args:
         rate, sep, path = c.partition(":")
         target: Optional[float] = None

@@ -317,7 +317,7 @@ class Run:
             self._spawn(name, self._place(name, [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
                                                  f"--lcm-url={url}", part]), preexec_fn=limit)
         if not self._probe("cdi-launcher-start", timeout):
-            raise ProcessFailed(self.multicast_hint("lcm-logger recorded nothing within %.0f s" % timeout))
+            raise ProcessFailed(self.multicast_hint(f"lcm-logger recorded nothing within {timeout:.0f} s"))
         placements = {place_logger_threads(self.procs[n].pid) for n in self.logger_names}
         self.logger_placement = placements.pop() if len(placements) == 1 else "; ".join(sorted(placements))
         if self.logger_placement != "co-located":

@@ -24,7 +24,8 @@ import argparse
 import math
 import os
 import sys
-from typing import Any, List, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any, Optional
 
 from cdi_tools import logs, paths
 
@@ -53,7 +54,7 @@ def sample_rate(status: list) -> Optional[float]:
     return 1.0 / dts[len(dts) // 2] if dts else None
 
 
-def _residual_panel(ax: Any, status: list, truth: list, joints: List[int], lo_t: float, hi_t: float,
+def _residual_panel(ax: Any, status: list, truth: list, joints: list[int], lo_t: float, hi_t: float,
                     onset: Optional[float], latched: Any, legend: bool) -> None:
     """r_j with its band and the true τ_e,j for each j in `joints` over
     [lo_t, hi_t], the onset and the detection marked."""
@@ -101,7 +102,7 @@ def _force_panel(ax: Any, name: str, truth: list, events: list, center: Optional
 OVERLAY_MAX_JOINTS = 3
 
 
-def figure(log_path: str, observers: Optional[List[str]] = None, zoom_s: float = 0.06,
+def figure(log_path: str, observers: Optional[list[str]] = None, zoom_s: float = 0.06,
            truth_path: Optional[str] = None, layout: str = "auto") -> Any:
     """The matplotlib Figure for a log (see the module doc); ground truth from
     `truth_path` if given, else from the log itself. `layout`: "overlay"
@@ -173,7 +174,7 @@ def figure(log_path: str, observers: Optional[List[str]] = None, zoom_s: float =
     return fig
 
 
-def write(log_path: str, out: Optional[str] = None, observers: Optional[List[str]] = None,
+def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str]] = None,
           truth_path: Optional[str] = None, layout: str = "auto") -> str:
     """Writes the PNG (default: the log's name with .png); returns its path."""
     import matplotlib.pyplot as plt

@@ -21,7 +21,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass
-from typing import List, Optional
+from typing import Optional
 
 from cdi_tools import atomic
 from cdi_tools.sweep import fmt
@@ -45,7 +45,7 @@ class OperatingPoint:
     force_error_settled_median_N: Optional[float]
 
 
-def operating_points(sweep_dir: str, sensor: str) -> List[OperatingPoint]:
+def operating_points(sweep_dir: str, sensor: str) -> list[OperatingPoint]:
     """The 1/h operating points of one merged sweep, for one sensor, in the sweep's order."""
     path = os.path.join(sweep_dir, "summary.json")
     with open(path, encoding="utf-8") as f:
@@ -64,14 +64,14 @@ def operating_points(sweep_dir: str, sensor: str) -> List[OperatingPoint]:
     return out
 
 
-def best(points: List[OperatingPoint]) -> Optional[OperatingPoint]:
+def best(points: list[OperatingPoint]) -> Optional[OperatingPoint]:
     """The lowest median delay / limit among the points detecting at least half the collisions."""
     ok = [p for p in points if p.p_detect is not None and p.p_detect >= 0.5 and p.ratio_median is not None
           and not math.isinf(p.ratio_median)]
     return min(ok, key=lambda p: p.ratio_median) if ok else None
 
 
-def render(planar: List[OperatingPoint], robots: List[OperatingPoint], sensor: str, command: str) -> str:
+def render(planar: list[OperatingPoint], robots: list[OperatingPoint], sensor: str, command: str) -> str:
     lines = ["# cdi robots report\n",
              f"Made by `{command}`. Every detector at its operating point for 1 false alarm per hour "
              f"({sensor} sensors): the most sensitive threshold scale whose measured rate on each sweep's "
@@ -107,7 +107,7 @@ def render(planar: List[OperatingPoint], robots: List[OperatingPoint], sensor: s
     return "\n".join(lines) + "\n"
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def main(argv: Optional[list[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="cdi_tools.robots_report", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--planar", required=True, help="merged planar sweep folder (summary.json)")

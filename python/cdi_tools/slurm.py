@@ -26,7 +26,8 @@ import shutil
 import subprocess
 import sys
 import time
-from typing import Callable, Dict, List, Optional, Sequence
+from collections.abc import Sequence
+from typing import Callable, Optional
 
 from cdi_tools import paths
 from cdi_tools.argtypes import integer_in, number_in
@@ -90,7 +91,8 @@ def batch_script(sweep_file: str, out_dir: str, shards: int, cpus_per_task: int,
     q = shlex.quote
     lines = ["#!/bin/bash", f"# cdi sweep {os.path.basename(sweep_file)} as a Slurm array, one shard per task "
              "(python/cdi_tools/slurm.py)",
-             f"#SBATCH --job-name=cdi-sweep-{re.sub(r'[^A-Za-z0-9_.-]', '_', os.path.splitext(os.path.basename(sweep_file))[0])}",
+             "#SBATCH --job-name=cdi-sweep-"
+             + re.sub(r"[^A-Za-z0-9_.-]", "_", os.path.splitext(os.path.basename(sweep_file))[0]),
              "#SBATCH --ntasks=1", f"#SBATCH --cpus-per-task={cpus_per_task}",
              f"#SBATCH --output={log_dir}/shard-%a-job-%A.log"]
     if partition:
@@ -121,7 +123,7 @@ def shard_done(out_dir: str, index: int, shards: int) -> bool:
             and os.path.exists(os.path.join(out_dir, f"run-{tag}.txt")))
 
 
-def _run_record(out_dir: str, index: int, shards: int) -> Dict[str, str]:
+def _run_record(out_dir: str, index: int, shards: int) -> dict[str, str]:
     path = os.path.join(out_dir, f"run-{index}-of-{shards}.txt")
     with open(path) as f:
         return dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
@@ -186,9 +188,9 @@ class SlurmSweep:
         with open(self.script, "w") as f:
             f.write(batch_script(self.sweep_file, self.out_dir, shards, cpus_per_task, partition, time_limit,
                                  sbatch_args))
-        self.attempts: Dict[int, int] = {i: 0 for i in range(shards)}
-        self.jobs: List[Dict] = []  # {"job": id, "shards": [...]}
-        self.absent: Dict[int, int] = {}
+        self.attempts: dict[int, int] = {i: 0 for i in range(shards)}
+        self.jobs: list[dict] = []  # {"job": id, "shards": [...]}
+        self.absent: dict[int, int] = {}
         self.started = time.monotonic()
 
     def _save_jobs(self) -> None:
@@ -222,18 +224,18 @@ class SlurmSweep:
                 return j["job"]
         return None
 
-    def queued(self, pending: Sequence[int]) -> Optional[Dict[int, str]]:
+    def queued(self, pending: Sequence[int]) -> Optional[dict[int, str]]:
         """Shard -> state ("PENDING", "RUNNING", ...) of every shard in `pending`
         whose last attempt's task is still queued, or None when squeue failed.
         Only each shard's last job is asked about (one squeue per job): a job
         the controller has already forgotten is "Invalid job id" and has
         nothing queued."""
-        want: Dict[str, List[int]] = {}
+        want: dict[str, list[int]] = {}
         for i in pending:
             job = self._latest_job(i)
             if job is not None:
                 want.setdefault(job, []).append(i)
-        states: Dict[int, str] = {}
+        states: dict[int, str] = {}
         for job, shards in want.items():
             r = subprocess.run([self.squeue, "-h", "-r", "-j", job, "-o", "%F %K %T"], capture_output=True, text=True)
             if r.returncode != 0:
@@ -261,7 +263,7 @@ class SlurmSweep:
                 break
         return ""
 
-    def status_line(self, done: Sequence[int], states: Dict[int, str]) -> str:
+    def status_line(self, done: Sequence[int], states: dict[int, str]) -> str:
         """The progress line: shards done / running / pending, simulated hours, ETA."""
         sim_h, planned_h = 0.0, []
         for i in done:
@@ -345,7 +347,7 @@ class SlurmSweep:
 
 def run(out_dir: str, sweep_file: str, shards: int, cpus_per_task: int = 1, partition: Optional[str] = None,
         time_limit: Optional[str] = None, sbatch_args: Sequence[str] = (), poll: float = 10.0,
-        deadline: Optional[float] = None, progress: Callable[[str], None] = print) -> Dict:
+        deadline: Optional[float] = None, progress: Callable[[str], None] = print) -> dict:
     """cdi-run sweep --slurm: submits, follows, resubmits failed shards once,
     then merges and reports exactly as `cdi-run sweep --merge-only` does.
 
@@ -375,14 +377,16 @@ def add_arguments(parser) -> None:
     g = parser.add_argument_group("Slurm (a cluster's login node; docs/guides/cluster.md)")
     g.add_argument("--slurm", action="store_true", help="run as a Slurm array job, one shard per task, then merge")
     g.add_argument("--shards", type=integer_in(1, 1000), default=8, help="array tasks (default 8)")
-    g.add_argument("--cpus-per-task", type=integer_in(1, 1024), default=1, help="CPUs per task, cdi-sweep --jobs (default 1)")
+    g.add_argument("--cpus-per-task", type=integer_in(1, 1024), default=1,
+                   help="CPUs per task, cdi-sweep --jobs (default 1)")
     g.add_argument("--partition", default=None, help="Slurm partition (default: the cluster's)")
     g.add_argument("--time", dest="time_limit", default=None, help="time limit per task, sbatch --time")
     g.add_argument("--sbatch-arg", action="append", default=[], help="a further #SBATCH option (repeatable)")
-    g.add_argument("--poll", type=number_in(0.1, 3600.0), default=10.0, help="seconds between squeue polls (default 10)")
+    g.add_argument("--poll", type=number_in(0.1, 3600.0), default=10.0,
+                   help="seconds between squeue polls (default 10)")
 
 
-def run_from_args(args, sweep_file: str) -> Dict:
+def run_from_args(args, sweep_file: str) -> dict:
     """run() with cdi-run's parsed arguments.
 
     @throws SlurmError when --shard or --merge-only is combined with --slurm

@@ -25,7 +25,8 @@ import signal
 import subprocess
 import tempfile
 import time
-from typing import Dict, List, Optional, Sequence
+from collections.abc import Sequence
+from typing import Optional
 
 CLUSTER_SUBNET = "10.78.0"
 PR_SET_PDEATHSIG = 1
@@ -43,7 +44,7 @@ def _ip(*args: str) -> None:
         raise RuntimeError(f"ip {' '.join(args)}: {r.stderr.strip()}")
 
 
-def missing_commands() -> List[str]:
+def missing_commands() -> list[str]:
     """The commands a LocalCluster needs that are not installed."""
     need = ["munged", "slurmctld", "slurmd", "sbatch", "squeue", "scancel", "sinfo", "nsenter", "ip"]
     return [n for n in need if not any(os.access(os.path.join(d, n), os.X_OK)
@@ -70,7 +71,7 @@ class LocalCluster:
         self.ns = tag or f"cdislurm{os.getpid() % 100000}"
         self.dir = tempfile.mkdtemp(prefix="cdi-slurm-")
         self.conf = os.path.join(self.dir, "slurm.conf")
-        self.procs: Dict[str, subprocess.Popen] = {}
+        self.procs: dict[str, subprocess.Popen] = {}
         self.made_ns = False
         try:
             self._configure()
@@ -85,13 +86,13 @@ class LocalCluster:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def env(self, extra: Optional[Dict[str, str]] = None) -> Dict[str, str]:
+    def env(self, extra: Optional[dict[str, str]] = None) -> dict[str, str]:
         """This environment with SLURM_CONF pointing at the cluster's slurm.conf."""
         e = dict(os.environ, SLURM_CONF=self.conf)
         e.update(extra or {})
         return e
 
-    def wrap(self, argv: Sequence[str]) -> List[str]:
+    def wrap(self, argv: Sequence[str]) -> list[str]:
         """argv run inside the cluster's namespace (nsenter: the mounts stay as they are)."""
         return ["nsenter", f"--net=/run/netns/{self.ns}", "--"] + list(argv)
 
@@ -154,7 +155,7 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
         _ip("-n", self.ns, "link", "set", "slv0", "up")
         _ip("-n", self.ns, "link", "set", "slv1", "up")
 
-    def _spawn(self, name: str, argv: List[str]) -> None:
+    def _spawn(self, name: str, argv: list[str]) -> None:
         out = open(os.path.join(self.dir, "log", f"{name}.stderr"), "w")
         self.procs[name] = subprocess.Popen(self.wrap(argv), env=self.env(), stdout=out, stderr=subprocess.STDOUT,
                                             start_new_session=True, preexec_fn=_die_with_parent)
@@ -185,7 +186,7 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
             return r.returncode == 0 and r.stdout.strip() == "idle"
         self._wait("node localhost idle (sinfo)", idle, timeout, "slurmd")
 
-    def _in_namespace(self) -> List[int]:
+    def _in_namespace(self) -> list[int]:
         """Pids of every process in the cluster's namespace (daemons, slurmstepd, jobs)."""
         try:
             target = os.stat(f"/run/netns/{self.ns}").st_ino

@@ -289,7 +289,8 @@ def summarize(header, raw):
         for det in detectors:
             for s in scales:
                 f = fa_of[(arm, sensor, det, s)]
-                st = stats([d for d in hits if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)])
+                st = stats([d for d in hits
+                            if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)])
                 curves.append({"arm": arm, "sensor": sensor, "detector": det, "scale": s,
                                "fa_per_h": f["rate_per_h"], "fa_upper95_per_h": f["upper95_per_h"],
                                "fa_count": f["count"], "fa_hours": f["hours"], **st})
@@ -473,24 +474,28 @@ def plot(out_dir, summary, header, raw):
                 pts[det].append((float(r[col["delay_s"]]) * 1e3, _num(r[col["magnitude_N"]]),
                                  float(r[col["point_fraction"]])))
         a = ax[0][1]
-        allv = [p[0] for v in pts.values() for p in v] + [l[0] for l in limits]
+        allv = [p[0] for v in pts.values() for p in v] + [lim[0] for lim in limits]
         bins = [0.5 * 1.25 ** i for i in range(40)] if allv else 10
         for det, v in pts.items():
             if v:
-                a.hist([max(p[0], 0.5) for p in v], bins=bins, histtype="step", color=colors[det], label=f"{det} (n={len(v)})")
+                a.hist([max(p[0], 0.5) for p in v], bins=bins, histtype="step", color=colors[det],
+                       label=f"{det} (n={len(v)})")
         if limits:
-            a.hist([max(l[0], 0.5) for l in limits], bins=bins, histtype="step", color="k", ls="--", label="limit at 1/h")
+            a.hist([max(lim[0], 0.5) for lim in limits], bins=bins, histtype="step", color="k", ls="--",
+                   label="limit at 1/h")
         a.set_xscale("log")
         a.set_xlabel("delay [ms] (0 shown at 0.5)")
         a.set_ylabel("runs")
         a.set_title("delay histogram at each detector's 1/h operating point")
         a.legend(fontsize=8)
-        for a, idx, label, logx in ((ax[1][0], 1, "force magnitude [N]", True), (ax[1][1], 2, "point along the link [× length]", False)):
+        for a, idx, label, logx in ((ax[1][0], 1, "force magnitude [N]", True),
+                                    (ax[1][1], 2, "point along the link [× length]", False)):
             for det, v in pts.items():
                 v = [p for p in v if p[idx] is not None]
                 a.scatter([p[idx] for p in v], [max(p[0], 0.5) for p in v], s=10, color=colors[det], label=det)
-            lv = [l for l in limits if l[idx] is not None]
-            a.scatter([l[idx] for l in lv], [max(l[0], 0.5) for l in lv], s=14, marker="x", color="k", label="limit at 1/h")
+            lv = [lim for lim in limits if lim[idx] is not None]
+            a.scatter([lim[idx] for lim in lv], [max(lim[0], 0.5) for lim in lv], s=14, marker="x", color="k",
+                      label="limit at 1/h")
             a.set_yscale("log")
             if logx:
                 a.set_xscale("log")
@@ -521,16 +526,17 @@ def write_report(out_dir, summary, plots, command, throughput):
              "motions, a robot on reachable minimum-jerk moves (calibration.moves); the evaluated motions are ones "
              "they were not calibrated on.\n")
     L.append("## False alarms per hour at each detector's operating points\n")
-    L.append("| arm | sensor | target | detector | scale | false alarms | hours | rate [1/h] | 95 % bound [1/h] | P_d | "
-             "median [ms] | p95 [ms] | max [ms] | isolation | limit [ms] | median delay/limit |")
+    L.append("| arm | sensor | target | detector | scale | false alarms | hours | rate [1/h] | 95 % bound [1/h] | "
+             "P_d | median [ms] | p95 [ms] | max [ms] | isolation | limit [ms] | median delay/limit |")
     L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for e in summary["equal_rate"]:
         if e["scale"] is None:
-            L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | {e['detector']} | "
-                     "not reached | | | | | | | | | | | |")
+            L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
+                     f"{e['detector']} | not reached | | | | | | | | | | | |")
             continue
-        L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | {e['detector']} | "
-                 f"{e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | {fmt(e['fa_per_h'], '.2f')} | "
+        L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
+                 f"{e['detector']} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
+                 f"{fmt(e['fa_per_h'], '.2f')} | "
                  f"{fmt(e['fa_upper95_per_h'], '.2f')} | {fmt(e['p_detect'], '.2f')} | {fmt(e['delay_median_ms'])} | "
                  f"{fmt(e['delay_p95_ms'])} | {fmt(e['delay_max_ms'])} | {fmt(e['isolation_accuracy'], '.2f')} | "
                  f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |")
@@ -548,7 +554,8 @@ def write_report(out_dir, summary, plots, command, throughput):
                      f"{fmt(g['ratio_median'], '.1f')} |")
         L.append("")
     L.append("## Each detector across the sweep (at its 1/h operating point)\n")
-    L.append("| detector | conditions | median of delay / limit | worst conditions (arm, motion, sensor, profile, link: ratio) |")
+    L.append("| detector | conditions | median of delay / limit | "
+             "worst conditions (arm, motion, sensor, profile, link: ratio) |")
     L.append("|---|---|---|---|")
     for p in summary["per_detector"]:
         worst = "; ".join(f"{w['arm']} {w['motion']} {w['sensor']} {w['profile']} link {w['link']}: "
@@ -575,8 +582,9 @@ def write_report(out_dir, summary, plots, command, throughput):
             lim = ", ".join(f"{p['rate_per_h']:g}/h: {fmt(p['limit_median_ms'])}" for p in c["by_rate"])
             L.append(f"| {c['arm']} | {c['sensor']} | **limit** | | {lim} | | | |")
             continue
-        L.append(f"| {c['arm']} | {c['sensor']} | {c['detector']} | {c['scale']:g} | {c['fa_count']} / {c['fa_hours']:.2f} h | "
-                 f"{fmt(c['p_detect'], '.2f')} | {fmt(c['delay_median_ms'])} | {fmt(c['delay_p95_ms'])} |")
+        L.append(f"| {c['arm']} | {c['sensor']} | {c['detector']} | {c['scale']:g} | "
+                 f"{c['fa_count']} / {c['fa_hours']:.2f} h | {fmt(c['p_detect'], '.2f')} | "
+                 f"{fmt(c['delay_median_ms'])} | {fmt(c['delay_p95_ms'])} |")
     L.append("\nPer condition (arm, model error, motion, sensor, profile, link) × detector: `conditions.csv`; "
              "every run: `rows.csv`.\n")
     L.append("## Plots\n")

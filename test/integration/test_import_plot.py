@@ -135,11 +135,13 @@ class ImportAndPlot(unittest.TestCase):
                                                                                          ls[i].split(",")[5:]))
                                                                   for i in range(1, len(ls))]),
                                ["row 2", "column 'qd2'", "<missing>"]),
-            "non_numeric": (variant("nonnum.csv", lambda ls: ls.__setitem__(10, ls[10].replace(ls[10].split(",")[2], "abc", 1))),
+            "non_numeric": (variant("nonnum.csv",
+                                    lambda ls: ls.__setitem__(10, ls[10].replace(ls[10].split(",")[2], "abc", 1))),
                             ["row 11", "column 'q2 [rad]'", "'abc'", "a finite number"]),
             "time_backwards": (variant("back.csv", lambda ls: ls.__setitem__(20, ls[18])),
                                ["row 21", "column 't [s]'", "time must increase"]),
-            "wrong_units": (variant("units.csv", lambda ls: ls.__setitem__(1, ls[1].replace("qd1 [rad/s]", "qd1 [rpm]"))),
+            "wrong_units": (variant("units.csv",
+                                    lambda ls: ls.__setitem__(1, ls[1].replace("qd1 [rad/s]", "qd1 [rpm]"))),
                             ["row 2", "column 'qd1 [rpm]'", "'rpm'", "rad/s"]),
         }
         for name, (path, needles) in cases.items():

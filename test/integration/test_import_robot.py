@@ -220,7 +220,7 @@ class ImportRobot(unittest.TestCase):
                             self.assertAlmostEqual(a, b, delta=5.0 * 1.5 * dq + 1e-12)
 
     def test_calibrated_at_its_rate_the_replay_finds_link_4_and_nothing_before(self):
-        for case, (arm, every, observers) in CASES.items():
+        for case, (_arm, every, observers) in CASES.items():
             with self.subTest(case=case):
                 for th in self.thresholds[case]:
                     with open(th) as f:
@@ -265,7 +265,7 @@ class ImportRobot(unittest.TestCase):
 
     def test_cdi_plot_draws_seven_joints_at_any_rate(self):
         import matplotlib.pyplot as plt
-        for case, (arm, every, observers) in CASES.items():
+        for case, (_arm, every, observers) in CASES.items():
             names = sorted(map(observer_name, observers))  # cdi-plot's order: by name
             block_size = 2 * J + 1  # per joint the run and the zoom, one force panel
             with self.subTest(case=case):
@@ -337,7 +337,8 @@ class ImportRobot(unittest.TestCase):
                                            ["value 'temp2'", "a column of the header for --ignore-column"]),
         }
         # The rigid arm's recording given as the flexible arm's: no motor encoders.
-        cases["flexible arm without motor encoders"] = (csv_path, force, True, ["row 2", "column 'theta1'", "<missing>"])
+        cases["flexible arm without motor encoders"] = (csv_path, force, True,
+                                                        ["row 2", "column 'theta1'", "<missing>"])
         for name, (path, args, currents, needles) in cases.items():
             with self.subTest(name):
                 out = os.path.join(self.dir, "refused.lcm")

@@ -224,7 +224,8 @@ class Observer(unittest.TestCase):
         for process in ("observer", "reaction"):
             h = logs.last_health(log, process)
             self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite,
-                              h.rejected_sequence, h.rejected_unsigned, h.rejected_bad_mac), (2, 1, 1, 1, 1, 1), process)
+                              h.rejected_sequence, h.rejected_unsigned, h.rejected_bad_mac),
+                             (2, 1, 1, 1, 1, 1), process)
             self.assertEqual(h.lost_messages, 0, process)
         # Never integrated: the residual stays finite and no collision latched.
         for m in logs.messages(log, "OBSERVER_STATUS_second_order"):

@@ -213,8 +213,8 @@ class Safety(unittest.TestCase):
         write_csv(touch_csv)
         with open(touch_csv) as f:
             lines = f.read().splitlines()
-        lines = [lines[0] + ",fx [N],fy [N]"] + [l + (",5,0" if 1500 < k < 1600 else ",0,0")
-                                                 for k, l in enumerate(lines[1:])]
+        lines = [lines[0] + ",fx [N],fy [N]"] + [line + (",5,0" if 1500 < k < 1600 else ",0,0")
+                                                 for k, line in enumerate(lines[1:])]
         with open(touch_csv, "w") as f:
             f.write("\n".join(lines) + "\n")
         r = app("cdi-import", touch_csv, "--arm", paths.config(RIGID), "--out", touch_log, "--force-link", "2",
@@ -274,7 +274,8 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("--emit-case '0:ideal' SENSOR: value 'ideal': expected an integer", r.stderr)
         runs = [
-            (["closed-loop", "--out", self.dir, "--hosts", "0"], 64, "--hosts: value '0': expected an integer in [1, 4]"),
+            (["closed-loop", "--out", self.dir, "--hosts", "0"], 64,
+             "--hosts: value '0': expected an integer in [1, 4]"),
             (["sweep", "--out", self.dir, "--jobs", "0"], 64, "--jobs: value '0'"),
             (["sweep", "--out", self.dir, "--slurm", "--shards", "0"], 64,
              "--shards: value '0': expected an integer in [1, 1000]"),

@@ -4,7 +4,8 @@ own: cdi_tools/slurm_cluster.py):
 - a sweep sharded over array tasks merges to the in-process summary.json,
   rows.csv and conditions.csv, byte for byte;
 - a shard whose cdi-sweep is killed and one whose task is cancelled
-  (scancel) are resubmitted once each, and the merge is still the same; a shard that fails twice is an error naming its log;
+  (scancel) are resubmitted once each, and the merge is still the same; a shard that fails twice is an error
+  naming its log;
 - an output folder that already holds sweep output is refused before
   anything is submitted."""
 import filecmp
