@@ -29,14 +29,12 @@ at every rate side by side.
     python -m cdi_tools.fa_report --partial DIR [--out FILE.md]
 """
 import argparse
-import csv
 import glob
 import json
 import math
 import os
-import re
 import sys
-from typing import Optional
+from typing import Any, Callable, Optional
 
 from cdi_tools import sweep
 
@@ -52,7 +50,7 @@ def _log_poisson_cdf(k: int, mu: float) -> float:
     return top + math.log(sum(math.exp(t - top) for t in terms))
 
 
-def _solve(f, lo: float, hi: float) -> float:
+def _solve(f: Callable[[float], float], lo: float, hi: float) -> float:
     """The root of a decreasing f on [lo, hi] by bisection."""
     for _ in range(200):
         mid = 0.5 * (lo + hi)
@@ -86,7 +84,7 @@ def poisson_interval(k: int, confidence: float = 0.95) -> tuple[float, float]:
     return lower, upper
 
 
-def accuracy_rows(summary: dict, target: float, scale: float = 1.0) -> list[dict]:
+def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) -> list[dict[str, Any]]:
     """Per arm x sensor x detector at `scale`: count, hours, rate, interval, measured / target.
 
     @param summary a merged sweep's summary.json
@@ -121,7 +119,7 @@ def accuracy_rows(summary: dict, target: float, scale: float = 1.0) -> list[dict
     return rows
 
 
-def partial_summary(path: str) -> dict:
+def partial_summary(path: str) -> dict[str, Any]:
     """The summary of the shards a sharded sweep has finished so far (cdi-sweep --shard i/N into one folder).
 
     A shard holds the items whose index is i modulo N, so with N coprime to a
@@ -133,27 +131,16 @@ def partial_summary(path: str) -> dict:
     """
     manifest = sweep.read_manifest(path)
     n = int(manifest.get("shards", "1"))
-    done = sorted(int(re.search(r"rows-(\d+)-of-", f).group(1))
-                  for f in glob.glob(os.path.join(path, f"rows-*-of-{n}.csv")))
+    done = sorted(sweep.shard_index(f) for f in glob.glob(os.path.join(path, f"rows-*-of-{n}.csv")))
     if n < 2 or not done:
         raise ValueError(f"{path}: no finished shard of a sharded sweep (expected rows-<i>-of-<N>.csv, N >= 2)")
-    header: Optional[list[str]] = None
-    rows: list[list[str]] = []
-    for i in done:
-        with open(os.path.join(path, f"rows-{i}-of-{n}.csv"), newline="") as f:
-            r = csv.reader(f)
-            h = next(r)
-            if header is not None and h != header:
-                raise ValueError(f"{path}/rows-{i}-of-{n}.csv: header differs from the other shards")
-            header = h
-            rows.extend(r)
-    rows.sort(key=lambda r: int(r[0]))
+    header, rows = sweep.read_row_files([os.path.join(path, f"rows-{i}-of-{n}.csv") for i in done])
     summary = sweep.summarize(header, rows)
     summary["shards"], summary["shards_done"] = n, done
     return summary
 
 
-def campaigns_of(summary: dict, path: str, rate: Optional[float]) -> list[tuple[float, str, dict]]:
+def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> list[tuple[float, str, dict[str, Any]]]:
     """The campaigns one merged sweep holds: `rate` (None: every rate of its target axis).
 
     @param summary the sweep's summary.json
@@ -174,7 +161,7 @@ def campaigns_of(summary: dict, path: str, rate: Optional[float]) -> list[tuple[
     return [(rate, path, summary)]
 
 
-def operating_points(summary: dict) -> dict[tuple[str, str, str], dict]:
+def operating_points(summary: dict[str, Any]) -> dict[tuple[str, str, str], dict[str, Any]]:
     """Each detector's 1/h operating point (summary "equal_rate", target 1 per hour)."""
     return {(e["arm"], e["sensor"], e["detector"]): e for e in summary["equal_rate"] if e["target"] == "1 per hour"}
 
@@ -183,7 +170,7 @@ def _f(v: Optional[float], spec: str = ".2f") -> str:
     return "–" if v is None else format(v, spec)
 
 
-def markdown(campaigns: list[tuple[float, str, dict]]) -> str:
+def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
     """The tables: per campaign, measured / target at scale 1; for the 1/h campaign also the operating points."""
     L = []
     for target, path, summary in campaigns:
@@ -249,7 +236,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     return 0
 
 
-def _load(path: str) -> dict:
+def _load(path: str) -> dict[str, Any]:
     try:
         with open(os.path.join(path, "summary.json")) as f:
             return json.load(f)
@@ -257,12 +244,12 @@ def _load(path: str) -> dict:
         raise ValueError(f"{path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)") from e
 
 
-def gather(campaign_args: list[str], partial_args: list[str]) -> list[tuple[float, str, dict]]:
+def gather(campaign_args: list[str], partial_args: list[str]) -> list[tuple[float, str, dict[str, Any]]]:
     """The campaigns of --campaign [RATE:]DIR arguments, then of the --partial folders (every rate of each).
 
     @throws ValueError for a malformed argument, an unreadable summary or shards
     """
-    campaigns: list[tuple[float, str, dict]] = []
+    campaigns: list[tuple[float, str, dict[str, Any]]] = []
     for c in campaign_args:
         rate, sep, path = c.partition(":")
         target: Optional[float] = None

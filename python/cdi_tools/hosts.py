@@ -17,20 +17,22 @@ import ctypes
 import os
 import re
 import subprocess
+from collections.abc import Iterator, Sequence
+from typing import Optional
 
 CLONE_NEWNET = 0x40000000
 SUBNET = "10.77.0"
 _libc = ctypes.CDLL(None, use_errno=True)
 
 
-def _ip(*args):
+def _ip(*args: str) -> str:
     r = subprocess.run(["ip"] + list(args), capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"ip {' '.join(args)}: {r.stderr.strip()}")
     return r.stdout
 
 
-def lan_url(url):
+def lan_url(url: str) -> str:
     """`url` with ttl=1: datagrams cross the bridge, never a router."""
     if "ttl=" in url:
         return re.sub(r"ttl=\d+", "ttl=1", url)
@@ -40,20 +42,20 @@ def lan_url(url):
 class Lan:
     """`count` hosts plus the control namespace; host(i) is a namespace name."""
 
-    def __init__(self, count, tag=None):
+    def __init__(self, count: int, tag: Optional[str] = None) -> None:
         if count < 1:
             raise ValueError(f"--hosts {count}: expected at least 1")
         self.tag = tag or f"cdi{os.getpid() % 100000}"
         self.control = f"{self.tag}c"
         self.hosts = [f"{self.tag}h{i}" for i in range(count)]
-        self.made = []
+        self.made: list[str] = []
         try:
             self._make()
         except Exception:
             self.close()
             raise
 
-    def _make(self):
+    def _make(self) -> None:
         c = self.control
         _ip("netns", "add", c)
         self.made.append(c)
@@ -72,12 +74,12 @@ class Lan:
             _ip("-n", h, "link", "set", "eth0", "up")
             _ip("-n", h, "route", "add", "239.0.0.0/8", "dev", "eth0")
 
-    def wrap(self, host, argv):
+    def wrap(self, host: int, argv: Sequence[str]) -> list[str]:
         """argv run on host `host` (index)."""
         return ["ip", "netns", "exec", self.hosts[host]] + list(argv)
 
     @contextlib.contextmanager
-    def in_control(self):
+    def in_control(self) -> Iterator[None]:
         """Sockets made inside this block live on the LAN (control namespace)."""
         own = os.open("/proc/thread-self/ns/net", os.O_RDONLY)
         target = os.open(f"/run/netns/{self.control}", os.O_RDONLY)
@@ -90,7 +92,7 @@ class Lan:
             os.close(own)
             os.close(target)
 
-    def udp_receive_buffer_drops(self):
+    def udp_receive_buffer_drops(self) -> Optional[int]:
         """RcvbufErrors summed over the hosts' namespaces."""
         total = 0
         for h in self.hosts:
@@ -102,7 +104,7 @@ class Lan:
             total += int(dict(zip(rows[0][1:], rows[1][1:]))["RcvbufErrors"])
         return total
 
-    def close(self):
+    def close(self) -> None:
         for ns in reversed(self.made):
             subprocess.run(["ip", "netns", "del", ns], capture_output=True)
         self.made = []

@@ -1,5 +1,6 @@
 """Reading lcm-logger logs into per-channel lists of decoded messages."""
 import os
+from typing import Any, Optional
 
 import lcm
 
@@ -22,7 +23,7 @@ if sorted(TYPES) != sorted(paths.channel_names()):
                        f"{sorted(TYPES)} vs {sorted(paths.channel_names())}")
 
 
-def base_type(channel, prefix=""):
+def base_type(channel: str, prefix: str = "") -> Any:
     """The message type for a (prefixed, possibly suffixed) channel name."""
     name = channel[len(prefix):] if prefix and channel.startswith(prefix) else channel
     for base, t in TYPES.items():
@@ -37,25 +38,28 @@ def base_type(channel, prefix=""):
 STEPPED = ("ARM_STATE", "GROUND_TRUTH", "OBSERVER_STATUS", "COLLISION_EVENT", "ARM_COMMAND", "REACTION_STATUS")
 
 
-class Log(dict):
+Event = tuple[int, bytes, Any]  # (log timestamp [us], LCM encoding, decoded message or None)
+
+
+class Log(dict[str, list[Event]]):
     """{channel: [(log_timestamp_us, raw_bytes, decoded or None)]}, with
     `duplicates` = {channel: copies left out} and `refused` = {cause:
     events that failed authentication, left out}. raw_bytes is the LCM
     encoding (the authentication trailer left out), so that runs compare
     message by message whatever their keys and counters."""
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__()
-        self.duplicates = {}
-        self.refused = {}
+        self.duplicates: dict[str, int] = {}
+        self.refused: dict[str, int] = {}
 
 
-def run_key_file(path):
+def run_key_file(path: str) -> Optional[str]:
     """The key file of the run that wrote the log at `path` (auth.run_key_path), or None."""
     k = auth.run_key_path(path)
     return k if os.path.exists(k) else None
 
 
-def read(path, prefix="", keep_duplicates=False, key_file="auto"):
+def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: Optional[str] = "auto") -> Log:
     """Reads a log into a Log; an undecodable event is kept with decoded
     None. Byte-identical copies of a message on a stepped channel are left
     out (and counted in .duplicates) unless keep_duplicates. With a key file
@@ -63,7 +67,7 @@ def read(path, prefix="", keep_duplicates=False, key_file="auto"):
     authenticated as a cdi receiver would, and what fails (a forgery the
     logger recorded) is left out and counted in .refused."""
     out = Log()
-    seen = {}
+    seen: dict[str, set[bytes]] = {}
     if key_file == "auto":
         key_file = run_key_file(path)
     verifier = auth.Verifier(auth.load_key_file(key_file), prefix) if key_file else None
@@ -95,11 +99,11 @@ def read(path, prefix="", keep_duplicates=False, key_file="auto"):
     return out
 
 
-def messages(log, channel):
+def messages(log: Log, channel: str) -> list[Any]:
     return [m for _, _, m in log.get(channel, []) if m is not None]
 
 
-def last_health(log, process):
+def last_health(log: Log, process: str) -> Any:
     hs = [m for m in messages(log, "HEALTH") if m.process == process]
     return hs[-1] if hs else None
 
@@ -111,7 +115,7 @@ PER_STATE = ("ARM_STATE", "GROUND_TRUTH", "OBSERVER_STATUS")
 PER_COMMAND = ("ARM_COMMAND", "REACTION_STATUS")
 
 
-def missing_steps(log):
+def missing_steps(log: Log) -> dict[str, int]:
     """{channel: number of its steps not in the log} for every per-step
     channel present; all zeros means the recorder kept every message.
 
@@ -122,7 +126,7 @@ def missing_steps(log):
     health = [m for m in messages(log, "HEALTH") if m.process == "plant"]
     states = [m.step for m in messages(log, "ARM_STATE")]
     last = health[-1].steps if health else (max(states) if states else -1)
-    out = {}
+    out: dict[str, int] = {}
     for channel in log:
         base = next((b for b in PER_STATE + PER_COMMAND if channel == b or channel.startswith(b + "_")), None)
         if base is None:

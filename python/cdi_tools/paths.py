@@ -3,6 +3,7 @@ import os
 import re
 import sys
 import sysconfig
+from typing import Any, Optional
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BUILD = os.environ.get("CDI_BUILD_DIR", os.path.join(REPO, "build"))
@@ -11,7 +12,7 @@ if LCMTYPES_PY not in sys.path:
     sys.path.insert(0, LCMTYPES_PY)
 
 
-def version():
+def version() -> str:
     """The project version: project(cdi VERSION ...) in the top CMakeLists.txt."""
     with open(os.path.join(REPO, "CMakeLists.txt")) as f:
         m = re.search(r"project\(cdi VERSION ([0-9.]+)", f.read())
@@ -20,7 +21,7 @@ def version():
     return m.group(1)
 
 
-def app(name):
+def app(name: str) -> str:
     """Path of a built cdi executable (build/apps/NAME)."""
     path = os.path.join(BUILD, "apps", name)
     if not os.access(path, os.X_OK):
@@ -28,7 +29,7 @@ def app(name):
     return path
 
 
-def lcm_tool(name):
+def lcm_tool(name: str) -> str:
     """The real LCM binary shipped in the wheel (not its Python wrapper,
     which does not forward signals to the child)."""
     path = os.path.join(sysconfig.get_paths()["purelib"], "bin", name)
@@ -40,7 +41,7 @@ def lcm_tool(name):
 CHANNELS_HEADER = os.path.join(REPO, "messages", "include", "cdi", "messages", "channels.h")
 
 
-def _from_channels_header(pattern, what):
+def _from_channels_header(pattern: str, what: str) -> list[Any]:
     """All matches of `pattern` in channels.h, the single place channel names
     and the default URL are defined; none is an error naming `what`."""
     with open(CHANNELS_HEADER) as f:
@@ -50,11 +51,11 @@ def _from_channels_header(pattern, what):
     return found
 
 
-def channel_names():
+def channel_names() -> list[str]:
     return _from_channels_header(r'inline constexpr char k\w+\[\] = "(\w+)";', "channel names")
 
 
-def default_lcm_url(port=None):
+def default_lcm_url(port: Optional[int] = None) -> str:
     """cdi's default LCM URL (kDefaultUrl), optionally on another port (the
     tests give each run its own)."""
     url = _from_channels_header(r'inline constexpr char kDefaultUrl\[\] = "([^"]+)";', "kDefaultUrl")[0]
@@ -63,11 +64,11 @@ def default_lcm_url(port=None):
     return url
 
 
-def config(relative):
+def config(relative: str) -> str:
     return os.path.join(REPO, relative)
 
 
-def channel_ports():
+def channel_ports() -> dict[str, int]:
     """{base channel name: port offset} (channels.h, kChannelPorts)."""
     with open(CHANNELS_HEADER) as f:
         text = f.read()
@@ -79,12 +80,12 @@ def channel_ports():
     return {names[n]: offsets[o] for n, o in pairs}
 
 
-def traffic_classes():
+def traffic_classes() -> list[int]:
     """The port offsets in use, admin (0, the URL's own port) first."""
     return sorted(set(channel_ports().values()))
 
 
-def class_url(url, offset):
+def class_url(url: str, offset: int) -> str:
     """`url` with its port moved by `offset` (udpm URLs; others unchanged)."""
     if not url.startswith("udpm://") or offset == 0:
         return url
@@ -94,7 +95,7 @@ def class_url(url, offset):
     return f"udpm://{m.group(1)}:{int(m.group(2) or 7667) + offset}{m.group(3) or ''}"
 
 
-def channel_url(url, channel, prefix="", traffic="by-need"):
+def channel_url(url: str, channel: str, prefix: str = "", traffic: str = "by-need") -> str:
     """The URL a channel travels on: with traffic by need, the URL's port +
     the channel's class offset (channels.h); else the URL itself."""
     if traffic != "by-need":

@@ -37,6 +37,8 @@ import os
 import re
 import statistics
 import subprocess
+from collections.abc import Sequence
+from typing import Any, Callable, Optional
 
 from cdi_tools import atomic, paths
 
@@ -49,7 +51,8 @@ INF = float("inf")
 MAX_CHECKED_RATE = 1000.0  # [1/h]
 
 
-def run_cdi_sweep(sweep_file, out_dir, jobs=None, shard=None, quiet=False, force=False):
+def run_cdi_sweep(sweep_file: str, out_dir: str, jobs: Optional[int] = None, shard: Optional[str] = None,
+                  quiet: bool = False, force: bool = False) -> None:
     argv = [paths.app("cdi-sweep"), sweep_file, "--out", out_dir, "--root", paths.REPO]
     if force:
         argv += ["--force"]
@@ -70,7 +73,7 @@ def fnv1a64(text: str) -> str:
     return f"{h:016x}"
 
 
-def read_manifest(out_dir: str) -> dict:
+def read_manifest(out_dir: str) -> dict[str, str]:
     """The folder's manifest.txt (written by cdi-sweep) as a dict, after
     checking that every run-<i>-of-<N>.txt was written under it: shards of
     another sweep, seed, split or code version are refused."""
@@ -92,7 +95,44 @@ def read_manifest(out_dir: str) -> dict:
     return manifest
 
 
-def read_rows(out_dir):
+def shard_index(path: str) -> int:
+    """i of a shard's rows file rows-<i>-of-<N>.csv.
+
+    @throws ValueError for a file not named so
+    """
+    m = re.match(r"rows-(\d+)-of-\d+\.csv$", os.path.basename(path))
+    if not m:
+        raise ValueError(f"{path}: expected a shard's rows named rows-<i>-of-<N>.csv")
+    return int(m.group(1))
+
+
+def read_row_files(files: Sequence[str]) -> tuple[list[str], list[list[str]]]:
+    """The header and rows of the rows files of one sweep (rows.csv, or shards), in plan order.
+
+    @param files at least one CSV file, each with the same header row
+    @returns (header, rows); rows sorted by item (column 0), stable: within an item the file order stands
+    @throws ValueError for no file, an empty file, or a header that differs from the first file's
+    """
+    if not files:
+        raise ValueError("no rows file to read")
+    header: Optional[list[str]] = None
+    rows: list[list[str]] = []
+    for f in files:
+        with open(f, newline="") as fh:
+            r = csv.reader(fh)
+            h = next(r, None)
+            if h is None:
+                raise ValueError(f"{f}: empty: expected a header row")
+            if header is not None and h != header:
+                raise ValueError(f"{f}: header differs from the other shards")
+            header = h
+            rows.extend(r)
+    rows.sort(key=lambda r: int(r[0]))
+    assert header is not None  # files is not empty
+    return header, rows
+
+
+def read_rows(out_dir: str) -> tuple[list[str], list[list[str]]]:
     """Rows of rows.csv, or of every shard rows-<i>-of-<N>.csv (all N of the
     manifest's split must be there), in plan order."""
     manifest = read_manifest(out_dir)
@@ -103,7 +143,7 @@ def read_rows(out_dir):
         stray = [os.path.basename(x) for x in shards if not x.endswith(f"-of-{n}.csv")]
         if stray:
             raise ValueError(f"{out_dir}: {', '.join(stray)}: expected shards of the manifest's split into {n}")
-        have = {int(re.search(r"rows-(\d+)-of-", x).group(1)) for x in shards}
+        have = {shard_index(x) for x in shards}
         missing = sorted(set(range(n)) - have)
         if missing:
             raise ValueError(f"{out_dir}: shards {missing} of {n} are missing")
@@ -115,31 +155,21 @@ def read_rows(out_dir):
         if not os.path.exists(whole):
             raise FileNotFoundError(f"{out_dir}: no rows.csv")
         files = [whole]
-    header, rows = None, []
-    for f in files:
-        with open(f, newline="") as fh:
-            r = csv.reader(fh)
-            h = next(r)
-            if header is not None and h != header:
-                raise ValueError(f"{f}: header differs from the other shards")
-            header = h
-            rows.extend(r)
-    rows.sort(key=lambda r: int(r[0]))  # stable: within an item the file order stands
-    return header, rows
+    return read_row_files(files)
 
 
-def write_rows(path, header, rows):
+def write_rows(path: str, header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
     with atomic.open_atomic(path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(header)
         w.writerows(rows)
 
 
-def _num(s):
+def _num(s: str) -> Optional[float]:
     return float(s) if s != "" else None
 
 
-def poisson_upper95(k):
+def poisson_upper95(k: int) -> float:
     """Exact one-sided 95 % upper bound of a Poisson mean after k events."""
     lo, hi = 0.0, 10.0 + 10.0 * k
     for _ in range(200):
@@ -157,11 +187,27 @@ def poisson_upper95(k):
     return 0.5 * (lo + hi)
 
 
-def _median(xs):
+def _median(xs: Sequence[float]) -> Optional[float]:
     return statistics.median(xs) if xs else None
 
 
-def _pct(xs, p):
+def _median_of(xs: Sequence[float]) -> float:
+    """The median of a list that is not empty."""
+    return statistics.median(xs)
+
+
+def _limit_rate(column: str) -> float:
+    """R of a rows column limit_s@<R>/h [1/h].
+
+    @throws ValueError for a column not named so
+    """
+    m = re.match(r"limit_s@(.*)/h", column)
+    if not m:
+        raise ValueError(f"rows column {column!r}: expected limit_s@<rate>/h")
+    return float(m.group(1))
+
+
+def _pct(xs: Sequence[float], p: float) -> Optional[float]:
     """Nearest-rank percentile."""
     if not xs:
         return None
@@ -169,21 +215,22 @@ def _pct(xs, p):
     return s[max(0, math.ceil(p / 100.0 * len(s)) - 1)]
 
 
-def _fin(x):
+def _fin(x: Optional[float]) -> Any:
     """A delay statistic for the summary: "miss" where it is infinite."""
     return "miss" if x == INF else x
 
 
-def summarize(header, raw):
+def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, Any]:
+    """The summary (summary.json) of a sweep's rows in plan order; see the module's definitions."""
     col = {h: i for i, h in enumerate(header)}
     limit_cols = [h for h in header if h.startswith("limit_s@")]
     bound_cols = [h for h in header if h.startswith("bound_s@")]
-    rates = [float(re.match(r"limit_s@(.*)/h", h).group(1)) for h in limit_cols]
+    rates = [_limit_rate(h) for h in limit_cols]
     ref = min(range(len(rates)), key=lambda i: abs(math.log(rates[i])))  # the 1/h column
-    rows = []
+    rows: list[dict[str, Any]] = []
     for r in raw:
-        d = {h: r[col[h]] for h in ("item", "kind", "arm", "model_error", "motion", "motion_kind", "sensor",
-                                    "detector", "profile")}
+        d: dict[str, Any] = {h: r[col[h]] for h in ("item", "kind", "arm", "model_error", "motion", "motion_kind",
+                                                    "sensor", "detector", "profile")}
         d["scale"] = float(r[col["scale"]])
         d["link"] = int(r[col["link"]]) if r[col["link"]] else None
         for h in ("magnitude_N", "point_fraction", "onset_s", "delay_s", "force_error_latch_N",
@@ -204,7 +251,7 @@ def summarize(header, raw):
         for d, r in zip(rows, raw):
             d["target_per_h"] = float(r[col["target_per_h"]])
         targets = list(dict.fromkeys(d["target_per_h"] for d in rows))
-        fa_t = {}
+        fa_t: dict[tuple[Any, ...], list[Any]] = {}  # key: [count, exposure [s]]
         for d in rows:
             c = fa_t.setdefault((d["arm"], d["sensor"], d["detector"], d["target_per_h"], d["scale"]), [0, 0.0])
             c[0] += d["false_alarms"]
@@ -221,7 +268,7 @@ def summarize(header, raw):
     groups = list(dict.fromkeys((d["arm"], d["sensor"]) for d in rows))
 
     # False alarms per arm x sensor x detector x scale.
-    fa = {}
+    fa: dict[tuple[Any, ...], list[Any]] = {}  # key: [count, exposure [s]]
     for d in rows:
         k = (d["arm"], d["sensor"], d["detector"], d["scale"])
         c = fa.setdefault(k, [0, 0.0])
@@ -236,7 +283,7 @@ def summarize(header, raw):
     fa_of = {(f["arm"], f["sensor"], f["detector"], f["scale"]): f for f in fa_rows}
     # The same per motion and model error (the limit check's rate: a threshold
     # calibrated on other motions can sit near the band edge on this one).
-    fa_motion = {}
+    fa_motion: dict[tuple[Any, ...], list[Any]] = {}
     for d in rows:
         c = fa_motion.setdefault((d["arm"], d["sensor"], d["model_error"], d["motion"], d["detector"], d["scale"]),
                                  [0, 0.0])
@@ -245,7 +292,7 @@ def summarize(header, raw):
 
     hits = [d for d in rows if d["kind"] == "collision" and d["onset_s"] is not None]
 
-    def stats(sel):
+    def stats(sel: Sequence[dict[str, Any]]) -> dict[str, Any]:
         delays = [d["delay_s"] * 1e3 if d["detected"] else INF for d in sel]
         det = [d for d in sel if d["detected"]]
         lim = [(d["limits"][ref] * 1e3 if d["limits"][ref] is not None else INF) for d in sel]
@@ -262,7 +309,7 @@ def summarize(header, raw):
                 "ratio_median": _median(ratios)}
 
     # Operating points: per arm x sensor x detector, the most sensitive scale at <= target.
-    def operating_scale(arm, sensor, det, target):
+    def operating_scale(arm: str, sensor: str, det: str, target: float) -> Optional[float]:
         ok = [s for s in scales if fa_of.get((arm, sensor, det, s), {}).get("rate_per_h") is not None
               and fa_of[(arm, sensor, det, s)]["rate_per_h"] <= target]
         return min(ok) if ok else None
@@ -305,19 +352,19 @@ def summarize(header, raw):
     # Conditions at each detector's 1/h operating point (its largest scale if none reaches it).
     cond_keys = list(dict.fromkeys((d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"])
                                    for d in hits))
-    by = {}
+    by: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     for d in hits:
         by.setdefault((d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"],
                        d["detector"], d["scale"]), []).append(d)
     conditions = []
-    for key in cond_keys:
-        arm, me, motion, sensor, profile, link = key
+    for cond in cond_keys:
+        arm, me, motion, sensor, profile, link = cond
         for det in detectors:
             s = operating_scale(arm, sensor, det, 1.0)
             used = s if s is not None else scales[-1]
             conditions.append({"arm": arm, "model_error": me, "motion": motion, "sensor": sensor, "profile": profile,
                                "link": link, "detector": det, "scale": used, "at_1_per_h": s is not None,
-                               **stats(by.get(key + (det, used), []))})
+                               **stats(by.get(cond + (det, used), []))})
 
     per_detector = []
     for det in detectors:
@@ -344,9 +391,9 @@ def summarize(header, raw):
         if not above:
             continue
         i = max(above, key=lambda j: -rates[j])  # smallest listed rate >= the bound
-        delay = _median([d["delay_s"] if d["detected"] else INF for d in sel])
-        limit = _median([d["limits"][i] if d["limits"][i] is not None else INF for d in sel])
-        bound = _median([d["bounds"][i] if d["bounds"][i] is not None else INF for d in sel])
+        delay = _median_of([d["delay_s"] if d["detected"] else INF for d in sel])
+        limit = _median_of([d["limits"][i] if d["limits"][i] is not None else INF for d in sel])
+        bound = _median_of([d["bounds"][i] if d["bounds"][i] is not None else INF for d in sel])
         checked += 1
         if delay < bound:
             violations.append({"condition": list(key), "delay_median_s": delay, "bound_median_s": bound,
@@ -388,7 +435,7 @@ def summarize(header, raw):
     return summary
 
 
-def merge(out_dir):
+def merge(out_dir: str) -> dict[str, Any]:
     """Merges rows (shards or one file) and writes rows.csv (if sharded),
     summary.json and conditions.csv; returns the summary."""
     header, rows = read_rows(out_dir)
@@ -408,7 +455,7 @@ def merge(out_dir):
     return summary
 
 
-def fmt(v, spec=".1f", none="–"):
+def fmt(v: Any, spec: str = ".1f", none: str = "–") -> str:
     if v is None:
         return none
     if isinstance(v, str):
@@ -418,7 +465,7 @@ def fmt(v, spec=".1f", none="–"):
     return format(v, spec)
 
 
-def plot(out_dir, summary, header, raw):
+def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequence[Sequence[str]]) -> list[str]:
     if not summary["collision_cases"]:  # a collision-free sweep (false alarms only): no delays to plot
         return []
     import matplotlib
@@ -429,21 +476,21 @@ def plot(out_dir, summary, header, raw):
         first = summary["targets_per_hour"][0]
         raw = [r for r in raw if float(r[col["target_per_h"]]) == first]
     ref = [h for h in header if h.startswith("limit_s@")]
-    ref_col = min(ref, key=lambda h: abs(math.log(float(re.match(r"limit_s@(.*)/h", h).group(1)))))
+    ref_col = min(ref, key=lambda h: abs(math.log(_limit_rate(h))))
     groups = list(dict.fromkeys((c["arm"], c["sensor"]) for c in summary["curves"]))
     colors = {d: f"C{i}" for i, d in enumerate(summary["detectors"])}
-    files = []
+    files: list[str] = []
     for arm, sensor in groups:
         fig, ax = plt.subplots(2, 2, figsize=(12, 9))
         # Delay versus false alarms.
         a = ax[0][0]
         for det in summary["detectors"]:
-            pts = [c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)]
-            xs = [c["fa_per_h"] if c["fa_count"] else c["fa_upper95_per_h"] for c in pts]
-            ys = [c["delay_median_ms"] if not isinstance(c["delay_median_ms"], str) else None for c in pts]
+            mine = [c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)]
+            xs = [c["fa_per_h"] if c["fa_count"] else c["fa_upper95_per_h"] for c in mine]
+            ys = [c["delay_median_ms"] if not isinstance(c["delay_median_ms"], str) else None for c in mine]
             a.plot([x for x, y in zip(xs, ys) if y is not None], [y for y in ys if y is not None], "o-",
                    color=colors[det], label=det)
-            for c, x, y in zip(pts, xs, ys):
+            for c, x, y in zip(mine, xs, ys):
                 if c["fa_count"] == 0 and y is not None:
                     a.plot([x], [y], "o", mfc="white", color=colors[det])
         lim = next(c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, "limit"))
@@ -457,12 +504,13 @@ def plot(out_dir, summary, header, raw):
         a.set_title("delay versus false alarms (threshold scales)")
         a.legend(fontsize=8)
         # Rows of this group at each detector's 1/h operating point.
-        sel = {}
+        sel: dict[str, float] = {}
         for e in summary["equal_rate"]:
             if (e["arm"], e["sensor"], e["target"]) == (arm, sensor, "1 per hour") and e["scale"] is not None:
                 sel[e["detector"]] = e["scale"]
-        pts = {det: [] for det in summary["detectors"]}
-        limits = []
+        # (delay [ms], magnitude [N] or None, point along the link [x length])
+        pts: dict[str, list[tuple[float, Optional[float], float]]] = {det: [] for det in summary["detectors"]}
+        limits: list[tuple[float, Optional[float], float]] = []
         for r in raw:
             if (r[col["kind"]], r[col["arm"]], r[col["sensor"]]) != ("collision", arm, sensor) or not r[col["onset_s"]]:
                 continue
@@ -474,14 +522,14 @@ def plot(out_dir, summary, header, raw):
                 pts[det].append((float(r[col["delay_s"]]) * 1e3, _num(r[col["magnitude_N"]]),
                                  float(r[col["point_fraction"]])))
         a = ax[0][1]
-        allv = [p[0] for v in pts.values() for p in v] + [lim[0] for lim in limits]
+        allv = [p[0] for v in pts.values() for p in v] + [lp[0] for lp in limits]
         bins = [0.5 * 1.25 ** i for i in range(40)] if allv else 10
         for det, v in pts.items():
             if v:
                 a.hist([max(p[0], 0.5) for p in v], bins=bins, histtype="step", color=colors[det],
                        label=f"{det} (n={len(v)})")
         if limits:
-            a.hist([max(lim[0], 0.5) for lim in limits], bins=bins, histtype="step", color="k", ls="--",
+            a.hist([max(lp[0], 0.5) for lp in limits], bins=bins, histtype="step", color="k", ls="--",
                    label="limit at 1/h")
         a.set_xscale("log")
         a.set_xlabel("delay [ms] (0 shown at 0.5)")
@@ -493,8 +541,8 @@ def plot(out_dir, summary, header, raw):
             for det, v in pts.items():
                 v = [p for p in v if p[idx] is not None]
                 a.scatter([p[idx] for p in v], [max(p[0], 0.5) for p in v], s=10, color=colors[det], label=det)
-            lv = [lim for lim in limits if lim[idx] is not None]
-            a.scatter([lim[idx] for lim in lv], [max(lim[0], 0.5) for lim in lv], s=14, marker="x", color="k",
+            lv = [lp for lp in limits if lp[idx] is not None]
+            a.scatter([lp[idx] for lp in lv], [max(lp[0], 0.5) for lp in lv], s=14, marker="x", color="k",
                       label="limit at 1/h")
             a.set_yscale("log")
             if logx:
@@ -512,7 +560,7 @@ def plot(out_dir, summary, header, raw):
     return files
 
 
-def write_report(out_dir, summary, plots, command, throughput):
+def write_report(out_dir: str, summary: dict[str, Any], plots: Sequence[str], command: str, throughput: str) -> None:
     L = []
     L.append("# cdi detection sweep\n")
     L.append(f"Made by `{command}`. {throughput}\n")
@@ -594,7 +642,9 @@ def write_report(out_dir, summary, plots, command, throughput):
         f.write("\n".join(L) + "\n")
 
 
-def run(out_dir, sweep_file, jobs=None, shard=None, merge_only=False, progress=print, force=False):
+def run(out_dir: str, sweep_file: str, jobs: Optional[int] = None, shard: Optional[str] = None,
+        merge_only: bool = False, progress: Callable[..., None] = print,
+        force: bool = False) -> Optional[dict[str, Any]]:
     """cdi-run sweep: runs (unless merge_only) and reports. With `shard`
     only that part runs and nothing is merged. `force`: clear another
     sweep's files from out_dir first (cdi-sweep --force)."""
