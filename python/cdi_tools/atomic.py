@@ -13,7 +13,7 @@ import os
 import stat
 import sys
 from collections.abc import Iterator
-from typing import IO, Union
+from typing import IO, Any, Union
 
 _counter = itertools.count()
 
@@ -62,7 +62,7 @@ def _fail(path: str, step: str, e: OSError) -> OutputError:
 
 
 @contextlib.contextmanager
-def open_atomic(path: str, mode: str = "w", tool: str = "cdi-run", **kwargs) -> Iterator[IO]:
+def open_atomic(path: str, mode: str = "w", tool: str = "cdi-run", **kwargs: Any) -> Iterator[IO[Any]]:
     """Opens a temporary file for `path` ('w' or 'wb', open()'s keyword
     arguments) and, when the block ends without an exception, completes it
     (flush, fsync, close, rename). Raises OutputError naming the path."""

@@ -214,6 +214,9 @@ def may_publish(sender: str, base: str) -> bool:
     return False
 
 
+CAUSES = ("unsigned", "bad_mac", "replay", "unknown_sender", "not_permitted")
+
+
 @dataclass
 class Verifier:
     """Checks received datagrams as the C++ Verifier does (tag, permission,
@@ -222,9 +225,13 @@ class Verifier:
     keys: KeyRing | None  # None: insecure without a key (a trailer is stripped unchecked)
     prefix: str = ""
     insecure: bool = False  # accept unsigned datagrams (counted as accepted_unsigned)
-    counts: dict = field(default_factory=lambda: dict({c: 0 for c in CAUSES}, accepted_unsigned=0))
-    _sessions: dict = field(default_factory=dict)
-    _seen: dict = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=lambda: dict({c: 0 for c in CAUSES}, accepted_unsigned=0))
+    _sessions: dict[str, int] = field(default_factory=dict)
+    _seen: dict[tuple[str, str, int], set[int]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.keys is None and not self.insecure:
+            raise ValueError("auth.Verifier: keys None (no key) needs insecure=True")
 
     def check(self, channel: str, data: bytes) -> tuple[str, bytes]:
         """(cause, payload): cause "accepted" or one of CAUSES."""
@@ -240,6 +247,7 @@ class Verifier:
         t = parse_trailer(data)
         if t is None:
             return "unsigned"
+        assert self.keys is not None  # __post_init__: without keys check() accepts (insecure)
         key = self.keys.key(t.key_id)
         if key is None or not hmac.compare_digest(tag(key, channel, data[:-TAG_BYTES]), data[-TAG_BYTES:]):
             return "bad_mac"
@@ -259,7 +267,6 @@ class Verifier:
         return "accepted"
 
 
-CAUSES = ("unsigned", "bad_mac", "replay", "unknown_sender", "not_permitted")
 # health_t fields of the causes.
 HEALTH_FIELDS = {"unsigned": "rejected_unsigned", "bad_mac": "rejected_bad_mac", "replay": "rejected_replay",
                  "unknown_sender": "rejected_unknown_sender", "not_permitted": "rejected_not_permitted"}

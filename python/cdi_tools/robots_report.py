@@ -21,7 +21,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, cast
 
 from cdi_tools import atomic
 from cdi_tools.sweep import fmt
@@ -68,7 +68,7 @@ def best(points: list[OperatingPoint]) -> Optional[OperatingPoint]:
     """The lowest median delay / limit among the points detecting at least half the collisions."""
     ok = [p for p in points if p.p_detect is not None and p.p_detect >= 0.5 and p.ratio_median is not None
           and not math.isinf(p.ratio_median)]
-    return min(ok, key=lambda p: p.ratio_median) if ok else None
+    return min(ok, key=lambda p: cast(float, p.ratio_median)) if ok else None  # ok: ratio_median is not None
 
 
 def render(planar: list[OperatingPoint], robots: list[OperatingPoint], sensor: str, command: str) -> str:

@@ -18,6 +18,7 @@ run-<i>-of-<N>.txt exist; a shard whose task has left the queue without
 that has failed. Accounting (sacct) is not needed: only where it is
 configured does the error message quote the task's state from it.
 """
+import argparse
 import json
 import os
 import re
@@ -27,7 +28,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Sequence
-from typing import Callable, Optional
+from typing import Any, Callable, Optional
 
 from cdi_tools import paths
 from cdi_tools.argtypes import integer_in, number_in
@@ -189,7 +190,7 @@ class SlurmSweep:
             f.write(batch_script(self.sweep_file, self.out_dir, shards, cpus_per_task, partition, time_limit,
                                  sbatch_args))
         self.attempts: dict[int, int] = {i: 0 for i in range(shards)}
-        self.jobs: list[dict] = []  # {"job": id, "shards": [...]}
+        self.jobs: list[dict[str, Any]] = []  # {"job": id, "shards": [...]}
         self.absent: dict[int, int] = {}
         self.started = time.monotonic()
 
@@ -347,7 +348,7 @@ class SlurmSweep:
 
 def run(out_dir: str, sweep_file: str, shards: int, cpus_per_task: int = 1, partition: Optional[str] = None,
         time_limit: Optional[str] = None, sbatch_args: Sequence[str] = (), poll: float = 10.0,
-        deadline: Optional[float] = None, progress: Callable[[str], None] = print) -> dict:
+        deadline: Optional[float] = None, progress: Callable[[str], None] = print) -> dict[str, Any]:
     """cdi-run sweep --slurm: submits, follows, resubmits failed shards once,
     then merges and reports exactly as `cdi-run sweep --merge-only` does.
 
@@ -367,12 +368,12 @@ def run(out_dir: str, sweep_file: str, shards: int, cpus_per_task: int = 1, part
         print(f"cdi-run: interrupted; cancelled jobs {', '.join(j['job'] for j in s.jobs)}", file=sys.stderr)
         raise
     t0 = time.monotonic()
-    summary = sweep.run(s.out_dir, s.sweep_file, merge_only=True)
+    summary = sweep.report(s.out_dir, s.sweep_file)
     progress(f"cdi-run: merged {shards} shards in {time.monotonic() - t0:.1f} s")
     return summary
 
 
-def add_arguments(parser) -> None:
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     """cdi-run sweep's --slurm options (argparse)."""
     g = parser.add_argument_group("Slurm (a cluster's login node; docs/guides/cluster.md)")
     g.add_argument("--slurm", action="store_true", help="run as a Slurm array job, one shard per task, then merge")
@@ -386,7 +387,7 @@ def add_arguments(parser) -> None:
                    help="seconds between squeue polls (default 10)")
 
 
-def run_from_args(args, sweep_file: str) -> dict:
+def run_from_args(args: argparse.Namespace, sweep_file: str) -> dict[str, Any]:
     """run() with cdi-run's parsed arguments.
 
     @throws SlurmError when --shard or --merge-only is combined with --slurm

@@ -26,7 +26,7 @@ import subprocess
 import tempfile
 import time
 from collections.abc import Sequence
-from typing import Optional
+from typing import Any, Callable, Optional
 
 CLUSTER_SUBNET = "10.78.0"
 PR_SET_PDEATHSIG = 1
@@ -71,7 +71,7 @@ class LocalCluster:
         self.ns = tag or f"cdislurm{os.getpid() % 100000}"
         self.dir = tempfile.mkdtemp(prefix="cdi-slurm-")
         self.conf = os.path.join(self.dir, "slurm.conf")
-        self.procs: dict[str, subprocess.Popen] = {}
+        self.procs: dict[str, subprocess.Popen[bytes]] = {}
         self.made_ns = False
         try:
             self._configure()
@@ -83,7 +83,7 @@ class LocalCluster:
     def __enter__(self) -> "LocalCluster":
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def env(self, extra: Optional[dict[str, str]] = None) -> dict[str, str]:
@@ -96,7 +96,7 @@ class LocalCluster:
         """argv run inside the cluster's namespace (nsenter: the mounts stay as they are)."""
         return ["nsenter", f"--net=/run/netns/{self.ns}", "--"] + list(argv)
 
-    def run(self, argv: Sequence[str], **kw) -> subprocess.CompletedProcess:
+    def run(self, argv: Sequence[str], **kw: Any) -> subprocess.CompletedProcess[str]:
         """A client command (sinfo, squeue, ...) against this cluster."""
         return subprocess.run(self.wrap(argv), env=self.env(), capture_output=True, text=True, **kw)
 
@@ -161,7 +161,7 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
                                             start_new_session=True, preexec_fn=_die_with_parent)
         out.close()
 
-    def _wait(self, what: str, ok, timeout: float, daemon: str) -> None:
+    def _wait(self, what: str, ok: Callable[[], bool], timeout: float, daemon: str) -> None:
         end = time.monotonic() + timeout
         while not ok():
             for n, p in self.procs.items():

@@ -653,6 +653,17 @@ def run(out_dir: str, sweep_file: str, jobs: Optional[int] = None, shard: Option
         run_cdi_sweep(sweep_file, out_dir, jobs=jobs, shard=shard, force=force)
         if shard and shard.split("/")[1] != "1":
             return None
+    return report(out_dir, sweep_file)
+
+
+def report(out_dir: str, sweep_file: str) -> dict[str, Any]:
+    """cdi-run sweep --merge-only: merges the rows in out_dir and writes the summary, plots and report.md.
+
+    @param out_dir the sweep's folder (cdi-sweep's rows, shards and run-<i>-of-<N>.txt)
+    @param sweep_file the sweep's YAML file, named in the report's command line
+    @returns the summary (summary.json's content)
+    @throws ValueError, OSError for rows or shards that are missing or of another sweep (read_rows)
+    """
     summary = merge(out_dir)
     header, raw = read_rows(out_dir)
     plots = plot(out_dir, summary, header, raw)
