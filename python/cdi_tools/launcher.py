@@ -17,6 +17,9 @@ import struct
 import subprocess
 import sys
 import time
+from collections.abc import Iterator, Sequence
+from types import FrameType
+from typing import Any, Callable, Literal, Optional
 
 import lcm
 
@@ -39,11 +42,11 @@ class Interrupted(RuntimeError):
 _interrupted = False
 
 
-def install_interrupt_handler():
+def install_interrupt_handler() -> None:
     """Makes Ctrl-C (and SIGTERM) a flag the launcher checks, instead of a
     KeyboardInterrupt that can fire anywhere — even at the first line of the
     clean-up that must stop the child processes."""
-    def on_signal(signum, frame):
+    def on_signal(signum: int, frame: Optional[FrameType]) -> None:
         global _interrupted
         _interrupted = True
     signal.signal(signal.SIGINT, on_signal)
@@ -54,17 +57,18 @@ def install_interrupt_handler():
 CDI_PROCESSES = ("plant", "observer", "reaction")
 
 
-def load_fault_plan(path):
+def load_fault_plan(path: str) -> dict[str, Any]:
     """A fault plan, validated by cdi-faults (the C++ reader; errors name
     file, key, value and expectation), as a dict."""
     r = subprocess.run([paths.app("cdi-faults"), path], capture_output=True, text=True)
     if r.returncode != 0:
         raise ProcessFailed(r.stderr.strip() or f"cdi-faults {path} failed")
-    return json.loads(r.stdout)
+    plan: dict[str, Any] = json.loads(r.stdout)
+    return plan
 
 
 @contextlib.contextmanager
-def _nothing():
+def _nothing() -> Iterator[None]:
     yield
 
 
@@ -83,9 +87,10 @@ class Run:
     # With hosts=N, process → host index (mod N): 4 hosts give each its own.
     HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3, "attacker": 4}
 
-    def __init__(self, out_dir, url=DEFAULT_URL, prefix="", log_name="run.lcm", quiet=True, faults=None,
-                 rate=1000.0, traffic="by-need", hosts=1, placement="loop", idle="poll", key_file=None,
-                 insecure=False, permissions=None):
+    def __init__(self, out_dir: str, url: str = DEFAULT_URL, prefix: str = "", log_name: str = "run.lcm",
+                 quiet: bool = True, faults: Optional[str] = None, rate: float = 1000.0, traffic: str = "by-need",
+                 hosts: int = 1, placement: str = "loop", idle: str = "poll", key_file: Optional[str] = None,
+                 insecure: bool = False, permissions: Optional[str] = None) -> None:
         self.out_dir = out_dir
         os.makedirs(out_dir, exist_ok=True)
         # The authenticated bus (auth.py, docs/guides/security.md): a fresh
@@ -95,7 +100,8 @@ class Run:
         self.insecure = insecure
         # With an installed key file, the run's keys derive from it and a
         # fresh run id (--run-id): no other run's datagrams authenticate.
-        self.key_file, self.run_id = None, None
+        self.key_file: Optional[str] = None
+        self.run_id: Optional[str] = None
         try:
             if not insecure:
                 self.key_file, self.run_id = auth.prepare_run_key(os.path.join(out_dir, log_name), key_file)
@@ -104,11 +110,14 @@ class Run:
         if insecure and os.path.lexists(auth.run_key_path(os.path.join(out_dir, log_name))):
             os.remove(auth.run_key_path(os.path.join(out_dir, log_name)))  # a previous run's: not this log's
         self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table
-        self.keys = None if insecure else auth.load_key_file(auth.run_key_path(os.path.join(out_dir, log_name)))
-        self.signer = None if insecure else auth.Signer(self.keys, "launcher")
+        self.keys: Optional[auth.KeyRing] = None
+        self.signer: Optional[auth.Signer] = None
+        if not insecure:
+            self.keys = auth.load_key_file(auth.run_key_path(os.path.join(out_dir, log_name)))
+            self.signer = auth.Signer(self.keys, "launcher")
         self.verifier = auth.Verifier(self.keys, prefix, insecure=insecure)
-        self.health_msgs = {}  # process -> last authenticated cdi.health_t
-        self.auth_warnings = []  # (process, alarms) as they rose
+        self.health_msgs: dict[str, Any] = {}  # process -> last authenticated cdi.health_t
+        self.auth_warnings: list[tuple[str, int]] = []  # (process, alarms) as they rose
         if insecure:
             print("cdi launcher: WARNING: INSECURE MODE: nothing on the bus is signed and the processes accept "
                   "unsigned datagrams; anyone on the network can command the arm", file=sys.stderr)
@@ -149,19 +158,19 @@ class Run:
         self.class_urls = [paths.class_url(url, o) for o in offsets]
         self.live_parts = [self.live_log_path + (f".{o}" if o else "") for o in offsets]
         self.logger_names = ["logger" + (f".{o}" if o else "") for o in offsets]
-        self.procs = {}
-        self.logger_placement = None  # set by start_logger
+        self.procs: dict[str, subprocess.Popen[bytes]] = {}
+        self.logger_placement: Optional[str] = None  # set by start_logger
         # Datagrams the kernel dropped because a socket's receive buffer was
         # full, in this network namespace, during the run (set by stop_all).
         self._udp_drops_at_start = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
-        self.udp_receive_drops = None
+        self.udp_receive_drops: Optional[int] = None
         self.quiet = quiet
         os.makedirs(out_dir, exist_ok=True)
         # The fault plan's own errors (a missing file, a bad key) are no
         # network problem: read it before any bus is opened.
         try:
             self.faults = os.path.abspath(faults) if faults else None
-            self.fault_plan = load_fault_plan(self.faults) if faults else None
+            self.fault_plan = load_fault_plan(self.faults) if self.faults else None
         except ProcessFailed:
             if self.lan:
                 self.lan.close()
@@ -174,16 +183,16 @@ class Run:
                 self.lan.close()
             raise ProcessFailed(self.multicast_hint(f"LCM cannot open {url} ({e})")) from None
 
-    def _open_buses(self, url, prefix, traffic, faults, rate):
+    def _open_buses(self, url: str, prefix: str, traffic: str, faults: Optional[str], rate: float) -> None:
         self.lc = lcm.LCM(url)
-        self.health = {}  # process -> last cdi.health_t state
+        self.health: dict[str, int] = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
         self._pending_faults = sorted((dict(f, at_step=int(round(f["at"] * rate)))
                                        for f in (self.fault_plan or {}).get("processes", [])),
                                       key=lambda f: f["at_step"])
-        self._resume = []  # (monotonic time, process) of stalls to end
-        self.fault_events = []  # {"process", "action", "step", ...} as applied
-        self.argv = {}
+        self._resume: list[tuple[float, str]] = []  # (monotonic time, process) of stalls to end
+        self.fault_events: list[dict[str, Any]] = []  # {"process", "action", "step", ...} as applied
+        self.argv: dict[str, list[str]] = {}
         self.plant_step = -1
         # True: a non-zero exit is not a failure; wait() returns every code
         # (fault runs and benchmarks judge them).
@@ -196,7 +205,7 @@ class Run:
             self.lc_state = lcm.LCM(paths.channel_url(url, "ARM_STATE", traffic=traffic))
             self.lc_state.subscribe(prefix + "ARM_STATE", self._on_state).set_queue_capacity(100000)
 
-    def _handle(self, ms):
+    def _handle(self, ms: int) -> None:
         """lcm handle_timeout; an interrupting signal raises Interrupted."""
         if _interrupted:
             raise Interrupted("interrupted")
@@ -212,7 +221,7 @@ class Run:
         if _interrupted:
             raise Interrupted("interrupted")
 
-    def _on_health(self, channel, data):
+    def _on_health(self, channel: str, data: bytes) -> None:
         cause, data = self.verifier.check(channel, data)
         if cause != "accepted":
             return  # counted in self.verifier.counts
@@ -230,11 +239,11 @@ class Run:
                   file=sys.stderr)
         self.health_msgs[h.process] = h
 
-    def _on_state(self, channel, data):
+    def _on_state(self, channel: str, data: bytes) -> None:
         if len(data) >= 24:  # fingerprint, utime, then the step (big-endian int64)
             self.plant_step = max(self.plant_step, struct.unpack(">q", data[16:24])[0])
 
-    def _apply_process_faults(self):
+    def _apply_process_faults(self) -> None:
         now = time.monotonic()
         for t, name in [x for x in self._resume if x[0] <= now]:
             self._resume.remove((t, name))
@@ -259,7 +268,7 @@ class Run:
                     self._spawn(name, self.argv[name], append=True)
                     event["restarted_wall_s"] = time.monotonic() - now
 
-    def wait_for_safe_state(self, names, timeout=3.0):
+    def wait_for_safe_state(self, names: Sequence[str], timeout: float = 3.0) -> bool:
         """After a process died: lets the others reach their safe state (each
         publishes HEALTH FAULT or exits) for up to `timeout` seconds."""
         deadline = time.monotonic() + timeout
@@ -270,33 +279,34 @@ class Run:
             self._handle(50)
         return False
 
-    def __enter__(self):
+    def __enter__(self) -> "Run":
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> Literal[False]:
         self.stop_all()
         if self.lan:
             self.lan.close()
         return False
 
-    def _place(self, name, argv):
+    def _place(self, name: str, argv: Sequence[str]) -> list[str]:
         """argv on the process's host (a namespace of the LAN), or as is."""
         if not self.lan:
             return list(argv)
         role = "logger" if self.is_logger(name) else name
         return self.lan.wrap(self.HOST_OF.get(role, 0) % len(self.lan.hosts), argv)
 
-    def _spawn(self, name, argv, append=False, preexec_fn=None):
+    def _spawn(self, name: str, argv: Sequence[str], append: bool = False,
+               preexec_fn: Optional[Callable[[], None]] = None) -> "subprocess.Popen[bytes]":
         self.argv[name] = list(argv)
         with open(os.path.join(self.out_dir, f"{name}.stderr"), "a" if append else "w") as err:
             self.procs[name] = subprocess.Popen(argv, stdout=err if self.quiet else None,
                                                 stderr=err, start_new_session=True, preexec_fn=preexec_fn)
         return self.procs[name]
 
-    def is_logger(self, name):
+    def is_logger(self, name: str) -> bool:
         return name in self.logger_names
 
-    def start_logger(self, timeout=10.0, file_size_limit=None):
+    def start_logger(self, timeout: float = 10.0, file_size_limit: Optional[int] = None) -> None:
         """Starts lcm-logger (4 MiB receive buffer, flushes every 100 ms,
         writing to RAM), returns once a probe published on the bus is in its
         file, and places its threads (see place_logger_threads) so that its
@@ -305,12 +315,13 @@ class Run:
         for p in [self.log_path] + self.live_parts:
             if os.path.exists(p):
                 os.remove(p)
-        limit = None
+        limit: Optional[Callable[[], None]] = None
         if file_size_limit is not None:  # a full disk, for tests: writes past it fail (SIGXFSZ)
             import resource
 
-            def limit():
-                resource.setrlimit(resource.RLIMIT_FSIZE, (file_size_limit, file_size_limit))
+            def limit_file_size(size: int = file_size_limit) -> None:
+                resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+            limit = limit_file_size
         for name, url, part in zip(self.logger_names, self.class_urls, self.live_parts):
             if "recv_buf_size" not in url:
                 url += ("&" if "?" in url else "?") + "recv_buf_size=4194304"
@@ -324,14 +335,14 @@ class Run:
             print(f"cdi launcher: WARNING: lcm-logger threads not placed ({self.logger_placement}); "
                   "it may lose messages under load", file=sys.stderr)
 
-    def drain_logger(self, timeout=10.0):
+    def drain_logger(self, timeout: float = 10.0) -> None:
         """Returns once everything published before this call is on disk: a
         marker published after it must appear in the log (LCM delivers in order
         from one publisher host over loopback)."""
         if not self._probe(f"cdi-launcher-end-{os.getpid()}-{time.monotonic_ns()}", timeout):
             raise ProcessFailed(f"lcm-logger did not record the end marker within {timeout:.0f} s")
 
-    def _probe(self, tag, timeout):
+    def _probe(self, tag: str, timeout: float) -> bool:
         probe = cdi.health_t()
         probe.process = "launcher"
         probe.state = cdi.health_t.STARTING
@@ -359,7 +370,7 @@ class Run:
                 return True
         return False
 
-    def publish_operator(self, action):
+    def publish_operator(self, action: int) -> None:
         """Publishes a signed OPERATOR command (cdi.operator_command_t action) as the operator."""
         m = cdi.operator_command_t()
         m.utime = int(time.time() * 1e6)
@@ -367,11 +378,11 @@ class Run:
         channel = self.prefix + "OPERATOR"
         self._class_pub[0].publish(channel, self._seal(channel, m.encode()))
 
-    def _seal(self, channel, encoded):
+    def _seal(self, channel: str, encoded: bytes) -> bytes:
         """Signed as the launcher, or bare in insecure mode."""
         return self.signer.sign(channel, encoded) if self.signer else encoded
 
-    def auth_report(self):
+    def auth_report(self) -> dict[str, Any]:
         """What the run's processes refused, by cause (their last HEALTH), and
         whether the bus was insecure: for the run's report."""
         return {"insecure": self.insecure, "key_file": self.key_file,
@@ -382,16 +393,20 @@ class Run:
                                       insecure=h.insecure)
                               for p, h in self.health_msgs.items() if p in CDI_PROCESSES}}
 
-    def multicast_hint(self, what):
+    def multicast_hint(self, what: str) -> str:
         return (f"{what}: LCM multicast on {self.url} is not routed to this host's own sockets. "
                 "Route multicast over loopback (as root): `ip link set lo multicast on && "
                 "ip route add 239.0.0.0/8 dev lo`, or run inside scripts/in-netns.sh, "
                 "which makes a private namespace with exactly that.")
 
-    def start(self, name, argv):
+    def start(self, name: str, argv: Sequence[str]) -> "subprocess.Popen[bytes]":
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
         if name in CDI_PROCESSES:
-            extra += ["--traffic", self.traffic] + (["--insecure"] if self.insecure else ["--key-file", self.key_file])
+            if self.insecure:
+                extra += ["--traffic", self.traffic, "--insecure"]
+            else:
+                assert self.key_file is not None  # __init__: prepare_run_key made it
+                extra += ["--traffic", self.traffic, "--key-file", self.key_file]
             extra += ["--permissions", self.permissions] if self.permissions else []
             extra += ["--run-id", self.run_id] if self.run_id else []
             if self.loop_cpu is not None and "--cpu" not in argv:
@@ -401,25 +416,26 @@ class Run:
         return self._spawn(name, self._place(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix]
                                              + extra))
 
-    def check_alive(self):
+    def check_alive(self) -> None:
         for name, p in self.procs.items():
             rc = p.poll()
             if rc is not None and rc != 0 and not self.is_logger(name):
                 raise ProcessFailed(f"{name} exited with code {rc}: {self.stderr_tail(name)}")
 
-    def stderr_tail(self, name):
+    def stderr_tail(self, name: str) -> str:
         try:
             with open(os.path.join(self.out_dir, f"{name}.stderr")) as f:
                 return f.read()[-2000:].strip()
         except OSError:
             return ""
 
-    def wait(self, names, timeout=600.0, progress=None):
+    def wait(self, names: Sequence[str], timeout: float = 600.0,
+             progress: Optional[Callable[[], None]] = None) -> dict[str, int]:
         """Waits for the named processes to exit. If any process exits
         non-zero, the others get up to 3 s to reach their safe state, then
         everything is stopped and ProcessFailed raised. Returns {name: code}."""
         deadline = time.monotonic() + timeout
-        codes = {}
+        codes: dict[str, int] = {}
         judged_by_caller = self.exits_judged_by_caller or (self.fault_plan is not None and
                                                             bool(self.fault_plan.get("processes")))
         while len(codes) < len(names):
@@ -459,7 +475,7 @@ class Run:
                 self._handle(50)
         return codes
 
-    def stop_all(self, grace=3.0):
+    def stop_all(self, grace: float = 3.0) -> None:
         """SIGINT the logger (it flushes and closes the file), SIGTERM the
         rest, SIGKILL whatever is left after `grace` seconds."""
         for name, p in self.procs.items():
@@ -480,19 +496,19 @@ class Run:
             shutil.move(self.live_log_path, self.log_path)
         elif parts:
             merge_logs(parts, self.log_path)
-            for p in parts:
-                os.remove(p)
+            for part in parts:
+                os.remove(part)
         now = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
         if now is not None and self._udp_drops_at_start is not None:
             self.udp_receive_drops = now - self._udp_drops_at_start
 
 
-def merge_logs(parts, out):
+def merge_logs(parts: Sequence[str], out: str) -> None:
     """Merges lcm-logger files (one per traffic class) into one log, in
     receive-time order (ties: class order, then each file's own order), with
     the events renumbered; the parts' whole events only (a truncated tail is
     left out, as LCM's reader leaves it)."""
-    events = []
+    events: list[tuple[int, int, int, str, bytes]] = []
     for i, path in enumerate(parts):
         log = lcm.EventLog(path, "r")
         events.extend((ev.timestamp, i, n, ev.channel, ev.data) for n, ev in enumerate(log))
@@ -504,7 +520,7 @@ def merge_logs(parts, out):
     w.close()
 
 
-def udp_receive_buffer_drops():
+def udp_receive_buffer_drops() -> Optional[int]:
     """The kernel's count of UDP datagrams dropped for a full socket receive
     buffer (RcvbufErrors in /proc/net/snmp) in this network namespace, or
     None where it cannot be read. Every LCM process's socket receives every
@@ -520,7 +536,7 @@ def udp_receive_buffer_drops():
 LOGGER_CPU_PRIORITY = 10  # SCHED_FIFO priority of lcm-logger's dispatching thread
 
 
-def place_logger_threads(pid):
+def place_logger_threads(pid: int) -> str:
     """Makes a running lcm-logger keep every message; returns "co-located" or
     why it could not.
 
@@ -564,8 +580,9 @@ def place_logger_threads(pid):
 RECORDED_LOCKSTEP_SPEED = 0.0
 
 
-def plant_argv(arm, scenario, sensor="config/sensors/ideal.yaml", mode="lockstep", duration=None,
-               seed=1, wait_for=("reaction",), extra=(), lockstep_speed=RECORDED_LOCKSTEP_SPEED):
+def plant_argv(arm: str, scenario: str, sensor: str = "config/sensors/ideal.yaml", mode: str = "lockstep",
+               duration: Optional[float] = None, seed: int = 1, wait_for: Sequence[str] = ("reaction",),
+               extra: Sequence[str] = (), lockstep_speed: float = RECORDED_LOCKSTEP_SPEED) -> list[str]:
     argv = [paths.app("cdi-plant"), "--arm", paths.config(arm), "--scenario", paths.config(scenario),
             "--sensor", paths.config(sensor), "--mode", mode, "--seed", str(seed),
             "--lockstep-speed", str(lockstep_speed)]
@@ -589,7 +606,8 @@ def default_controller(arm: str) -> str:
     return "config/controllers/robot_tracking.yaml" if is_robot(arm) else "config/controllers/tracking.yaml"
 
 
-def reaction_argv(arm, scenario, controller=None, reaction=None, observer="", extra=()):
+def reaction_argv(arm: str, scenario: str, controller: Optional[str] = None, reaction: Optional[str] = None,
+                  observer: str = "", extra: Sequence[str] = ()) -> list[str]:
     """cdi-reaction; with `observer` (a name) it follows that observer in
     lockstep; `controller` defaults to default_controller(arm), `reaction`
     to no reaction (robot_reaction_none.yaml for a robot)."""
@@ -605,7 +623,8 @@ def reaction_argv(arm, scenario, controller=None, reaction=None, observer="", ex
     return argv + list(extra)
 
 
-def observer_argv(arm, observers, thresholds, extra=()):
+def observer_argv(arm: str, observers: Sequence[str], thresholds: Sequence[str],
+                  extra: Sequence[str] = ()) -> list[str]:
     """cdi-observer with observers[i] judged by thresholds[i] (file paths)."""
     argv = [paths.app("cdi-observer"), "--arm", paths.config(arm)]
     for o, t in zip(observers, thresholds):
@@ -613,7 +632,8 @@ def observer_argv(arm, observers, thresholds, extra=()):
     return argv + list(extra)
 
 
-def calibrate(arm, observer, out_path, sensor="config/sensors/ideal.yaml", extra=()):
+def calibrate(arm: str, observer: str, out_path: str, sensor: str = "config/sensors/ideal.yaml",
+              extra: Sequence[str] = ()) -> str:
     """Runs cdi-calibrate (in process, no network); returns out_path."""
     subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(arm), "--observer",
                     paths.config(observer), "--sensor", paths.config(sensor),
