@@ -29,8 +29,12 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
+from typing import Any
 
 from cdi_tools import atomic, faults, launcher, logs, paths
+
+Rows = list[dict[str, Any]]  # one dict per run, as bench_distributed.json holds them
 
 RIGID = "config/arms/rigid_2link.yaml"
 CASE_A = "config/scenarios/paper_case_a.yaml"
@@ -38,17 +42,17 @@ CASE_A = "config/scenarios/paper_case_a.yaml"
 
 class Hogs:
     """Two busy loops (the test suite's load), for the duration of a block."""
-    def __enter__(self):
+    def __enter__(self) -> None:
         self.p = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         for p in self.p:
             p.kill()
             p.wait()
 
 
-def traffic(out, repeats):
-    rows = []
+def traffic(out: str, repeats: int) -> Rows:
+    rows: Rows = []
     for rep in range(repeats):
         for mode in ("shared", "by-need"):
             with Hogs():
@@ -78,8 +82,8 @@ LOOP_ARMS = (("rigid planar", RIGID, CASE_A, 10.0),
              ("Panda flexible", "config/robots/panda_flexible.yaml", PANDA_SCENARIO, 4.0))
 
 
-def loop_rate(out, repeats):
-    rows = []
+def loop_rate(out: str, repeats: int) -> Rows:
+    rows: Rows = []
     lat = os.path.join(out, "latency.json")
     for rep in range(repeats):
         for name, arm, scenario, duration in LOOP_ARMS:
@@ -107,12 +111,12 @@ def loop_rate(out, repeats):
     return rows
 
 
-def auth_cost(out, repeats):
+def auth_cost(out: str, repeats: int) -> tuple[Rows, str]:
     """The lockstep loop (plant + controller, loggers recording, the default
     placement) with the authenticated bus and with --insecure (nothing
     signed or checked), interleaved in one run of the benchmark; and the
     per-datagram cost from cdi-bench-auth."""
-    rows = []
+    rows: Rows = []
     lat = os.path.join(out, "latency_auth.json")
     for rep in range(repeats):
         for name, insecure in (("authenticated", False), ("insecure", True)):
@@ -132,10 +136,10 @@ def auth_cost(out, repeats):
     return rows, micro.stdout.strip() or micro.stderr.strip()
 
 
-def _print_auth(res, rows, micro):
+def _print_auth(res: dict[str, Any], rows: Rows, micro: str) -> None:
     res["auth"] = {"loop": rows, "per_datagram": micro}
     print("\n4. the authenticated bus: lockstep loop rate, plant + controller, loggers recording (rigid, 10 s):")
-    med = {}
+    med: dict[str, float] = {}
     for name in ("authenticated", "insecure"):
         rs = [r for r in rows if r["bus"] == name]
         med[name] = statistics.median(r["loop_rate"] for r in rs)
@@ -155,8 +159,8 @@ RT_OPTIONS = {"plain (unpinned)": {},
                   "observer": ["--rt-priority", "79", "--mlockall", "--cpu", "0", "--cpu-dma-latency", "0"]}}
 
 
-def realtime(out, repeats):
-    rows = []
+def realtime(out: str, repeats: int) -> Rows:
+    rows: Rows = []
     lat = os.path.join(out, "latency_rt.json")
     for rep in range(repeats):
         for name, extra in RT_OPTIONS.items():
@@ -175,9 +179,9 @@ def realtime(out, repeats):
     return rows
 
 
-def safe_state(out, repeats):
+def safe_state(out: str, repeats: int) -> Rows:
     """Periods from the observer's kill to SAFE_STOP (default watchdog)."""
-    rows = []
+    rows: Rows = []
     plan = os.path.join(out, "kill_observer.yaml")
     with open(plan, "w") as f:
         f.write("seed: 1\nprocesses:\n  - {process: observer, action: kill, at: 3.0}\n")
@@ -194,13 +198,14 @@ def safe_state(out, repeats):
     return rows
 
 
-def _join(rows, key, spec):
+def _join(rows: Rows, key: str, spec: str) -> str:
     return " ".join(format(r[key], spec) for r in rows)
 
 
-def main(out, repeats=3, parts=("traffic", "loop", "realtime")):
+def main(out: str, repeats: int = 3, parts: Sequence[str] = ("traffic", "loop", "realtime")) -> dict[str, Any]:
     os.makedirs(out, exist_ok=True)
-    res = {"command": "scripts/in-netns.sh .venv/bin/python apps/cdi-run/cdi-run bench-distributed --out " + out}
+    res: dict[str, Any] = {
+        "command": "scripts/in-netns.sh .venv/bin/python apps/cdi-run/cdi-run bench-distributed --out " + out}
     print(res["command"], flush=True)
     if "traffic" in parts:
         _print_traffic(res, traffic(out, repeats))
@@ -216,7 +221,7 @@ def main(out, repeats=3, parts=("traffic", "loop", "realtime")):
     return res
 
 
-def _print_traffic(res, rows):
+def _print_traffic(res: dict[str, Any], rows: Rows) -> None:
     res["traffic"] = rows
     print("\n1. datagrams delivered per step to each process, flat out, two busy loops:")
     for mode in ("shared", "by-need"):
@@ -226,7 +231,7 @@ def _print_traffic(res, rows):
               f"   kernel drops {[r['udp_receive_drops'] for r in rs]}  logs complete {[r['complete'] for r in rs]}")
 
 
-def _print_loop(res, rows):
+def _print_loop(res: dict[str, Any], rows: Rows) -> None:
     res["loop"] = rows
     print("\n2. lockstep loop rate, plant + controller, loggers recording (planar: case A, 10 s; Panda: "
           f"{PANDA_SCENARIO}, 4 s), x real time:")
@@ -239,7 +244,7 @@ def _print_loop(res, rows):
               f"{statistics.median(r['other_us'] for r in rs):.0f} us; complete {[r['complete'] for r in rs]}")
 
 
-def _print_realtime(res, rows, safe):
+def _print_realtime(res: dict[str, Any], rows: Rows, safe: Rows) -> None:
     res["realtime"] = rows
     print("\n3. real time, command latency (state published -> command received), 10 s:")
     for name in RT_OPTIONS:

@@ -39,6 +39,7 @@ import json
 import os
 import subprocess
 import sys
+from typing import Any, NoReturn
 
 from cdi_tools import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
 from cdi_tools.argtypes import integer_in, number_in
@@ -49,18 +50,18 @@ class Parser(argparse.ArgumentParser):
     """argparse with cdi's exit code for an unusable command line (64, not 2:
     2 means "peers not in time", exit_codes.py)."""
 
-    def error(self, message: str):
+    def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
         print(f"{self.prog}: {message}", file=sys.stderr)
         sys.exit(ExitCode.USAGE)
 
 
-def paths_config(p):
+def paths_config(p: str) -> str:
     """A config path as given, or relative to the repository root."""
     return p if os.path.isabs(p) or os.path.exists(p) else os.path.join(paths.REPO, p)
 
 
-def print_sweep(summary, out):
+def print_sweep(summary: dict[str, Any], out: str) -> None:
     print(f"\n{'arm':9} {'sensor':10} {'detector':22} {'scale':>5} {'FA/h':>7} {'(count/h)':>11} {'P_d':>5} "
           f"{'median[ms]':>10} {'limit[ms]':>9} {'ratio':>6}")
     for e in summary["equal_rate"]:
@@ -80,7 +81,7 @@ def print_sweep(summary, out):
     print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")
 
 
-def main():
+def main() -> int:
     ap = Parser(prog="cdi-run", description=__doc__, epilog=exit_codes.HELP,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--version", action="version", version=f"cdi-run {paths.version()}")
@@ -153,11 +154,11 @@ def main():
         return 0
     if args.job == "sweep" and args.slurm:
         try:
-            summary = slurm.run_from_args(args, paths_config(args.sweep))
+            merged = slurm.run_from_args(args, paths_config(args.sweep))
         except (slurm.SlurmError, subprocess.CalledProcessError, ValueError, OSError) as e:
             print(f"cdi-run: FAILED: {e}", file=sys.stderr)
             return 1
-        print_sweep(summary, args.out)
+        print_sweep(merged, args.out)
         return 0
     if args.job == "sweep":
         try:
@@ -200,7 +201,7 @@ def main():
             print(f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
                   f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
                   f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}")
-            print("  bus: " + closed_loop.describe_auth(closed_loop.run.auth))
+            print("  bus: " + closed_loop.describe_auth(closed_loop.last_auth))
             print(f"  log: {log}")
         return 0
     if args.job == "faults":
@@ -217,7 +218,7 @@ def main():
     return 0
 
 
-def entry():
+def entry() -> NoReturn:
     """The cdi-run console script. No traceback reaches a user: an expected
     error (a process that failed, a file that cannot be read or written, a
     value out of range) becomes one line and an exit code (exit_codes.py)."""

@@ -2,13 +2,20 @@
 lcm-logger, and its summary."""
 import math
 import time
+from collections.abc import Sequence
+from typing import Any, Optional
 
 from cdi_tools import auth, launcher, logs
 
+# The launcher's auth_report() of the last run() (for the run's report).
+last_auth: dict[str, Any] = {}
 
-def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=None, seed=1,
-        prefix="", url=launcher.DEFAULT_URL, log_name="closed_loop.lcm", mode="lockstep", traffic="by-need",
-        extra=(), hosts=1, faults=None, insecure=False, key_file=None):
+
+def run(out_dir: str, arm: str, scenario: str, sensor: str = "config/sensors/ideal.yaml",
+        duration: Optional[float] = None, seed: int = 1, prefix: str = "", url: str = launcher.DEFAULT_URL,
+        log_name: str = "closed_loop.lcm", mode: str = "lockstep", traffic: str = "by-need",
+        extra: Sequence[str] = (), hosts: int = 1, faults: Optional[str] = None, insecure: bool = False,
+        key_file: Optional[str] = None) -> tuple[str, float]:
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
     seconds). The launcher places plant and reaction on the first CPU and
     the loggers on the last; `extra` goes to both processes. `insecure`:
@@ -25,11 +32,12 @@ def run(out_dir, arm, scenario, sensor="config/sensors/ideal.yaml", duration=Non
         wall = time.monotonic() - t0
         r.drain_logger()
         r.stop_all()
-        run.auth = r.auth_report()
+        global last_auth
+        last_auth = r.auth_report()
         return r.log_path, wall
 
 
-def summarize(log_path: str) -> dict:
+def summarize(log_path: str) -> dict[str, Any]:
     """Tracking error against the reference the controller tracked (its
     REACTION_STATUS q_desired of the same step; None if the log has none),
     and counts."""
@@ -38,7 +46,7 @@ def summarize(log_path: str) -> dict:
     states = logs.messages(log, "ARM_STATE")
     commands = logs.messages(log, "ARM_COMMAND")
     reference = {m.step: m.q_desired for m in logs.messages(log, "REACTION_STATUS")}
-    worst = None
+    worst: Optional[list[float]] = None
     for m in truth:
         ref = reference.get(m.step)
         if ref is None:
@@ -63,7 +71,7 @@ def summarize(log_path: str) -> dict:
     }
 
 
-def describe_auth(report):
+def describe_auth(report: dict[str, Any]) -> str:
     """One line for a run's report: the bus's mode and what its processes refused, by cause."""
     if report["insecure"]:
         return "INSECURE (--insecure): nothing signed, unsigned datagrams accepted"

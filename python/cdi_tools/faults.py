@@ -12,6 +12,8 @@ What a run reports, from its log and the processes' HEALTH:
 """
 import json
 import os
+from collections.abc import Sequence
+from typing import Any, Optional
 
 from cdi_tools import atomic, launcher, logs
 
@@ -36,17 +38,22 @@ COMPARED = ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND", "REACTION_STATUS", "OBSE
             "COLLISION_EVENT_" + OBSERVER_NAME)
 
 
-def threshold(out_dir, arm=ARM, sensor=SENSOR):
+def _stem(path: str) -> str:
+    return os.path.splitext(os.path.basename(path))[0]
+
+
+def threshold(out_dir: str, arm: str = ARM, sensor: str = SENSOR) -> str:
     """The observer's threshold, calibrated once per output directory."""
     os.makedirs(out_dir, exist_ok=True)
-    stem = lambda p: os.path.splitext(os.path.basename(p))[0]  # noqa: E731
-    path = os.path.join(out_dir, f"threshold_{stem(arm)}_{stem(sensor)}.yaml")
+    path = os.path.join(out_dir, f"threshold_{_stem(arm)}_{_stem(sensor)}.yaml")
     return path if os.path.exists(path) else launcher.calibrate(arm, OBSERVER, path, sensor=sensor)
 
 
-def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO, sensor=SENSOR, duration=7.0,
-        seed=7, url=launcher.DEFAULT_URL, watchdog_periods=WATCHDOG_PERIODS, rate=1000.0, extra=None, hosts=1,
-        traffic="by-need", exits_judged_by_caller=False, placement="loop"):
+def run(out_dir: str, name: str, faults: Optional[str] = None, mode: str = "lockstep", arm: str = ARM,
+        scenario: str = SCENARIO, sensor: str = SENSOR, duration: float = 7.0, seed: int = 7,
+        url: str = launcher.DEFAULT_URL, watchdog_periods: int = WATCHDOG_PERIODS, rate: float = 1000.0,
+        extra: Optional[dict[str, list[str]]] = None, hosts: int = 1, traffic: str = "by-need",
+        exits_judged_by_caller: bool = False, placement: str = "loop") -> dict[str, Any]:
     """One closed-loop run; returns a dict with its log, exit codes, applied
     process faults and UDP drops. `extra` = {process: [args]}."""
     extra = extra or {}
@@ -72,7 +79,7 @@ def run(out_dir, name, faults=None, mode="lockstep", arm=ARM, scenario=SCENARIO,
                 "udp_receive_drops": r.udp_receive_drops, "hosts": hosts}
 
 
-def health(log):
+def health(log: logs.Log) -> dict[str, Any]:
     """{process: its last cdi.health_t}."""
     out = {}
     for m in logs.messages(log, "HEALTH"):
@@ -90,12 +97,13 @@ FAULTS = {0: "", 1: "COMMAND_TIMEOUT", 2: "STATE_TIMEOUT", 3: "OBSERVER_TIMEOUT"
 MODES = {0: "TRACKING", 1: "REFLEX", 2: "POST_REFLEX_HOLD", 3: "STOP", 4: "ZERO_GRAVITY", 5: "SAFE_STOP"}
 
 
-def summarize(result):
+def summarize(result: dict[str, Any]) -> dict[str, Any]:
     log = logs.read(result["log"])
     h = health(log)
     status = logs.messages(log, "REACTION_STATUS")
     states = logs.messages(log, "ARM_STATE")
-    modes, last = [], None
+    modes: list[tuple[int, Any, int]] = []
+    last = None
     for m in status:
         if m.mode != last:
             modes.append((m.step, MODES.get(m.mode, m.mode), m.last_cause))
@@ -118,11 +126,12 @@ def summarize(result):
     }
 
 
-def compare(log_a, log_b, channels=COMPARED):
+def compare(log_a: str, log_b: str, channels: Sequence[str] = COMPARED
+            ) -> dict[str, Optional[tuple[int, int, Optional[int]]]]:
     """{channel: None if the streams are identical, else (len a, len b, first
     index that differs)}; re-sent copies are left out of both."""
     a, b = logs.read(log_a), logs.read(log_b)
-    out = {}
+    out: dict[str, Optional[tuple[int, int, Optional[int]]]] = {}
     for ch in channels:
         ra = [raw for _, raw, _ in a.get(ch, [])]
         rb = [raw for _, raw, _ in b.get(ch, [])]
@@ -131,7 +140,7 @@ def compare(log_a, log_b, channels=COMPARED):
     return out
 
 
-def job(out, plans, mode="lockstep", hosts=1, duration=7.0):
+def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, duration: float = 7.0) -> bool:
     """cdi-run faults: the lossless run, then one run per plan; prints and
     writes report.md and results.json. True if every faulty run completed
     and, for plans with network faults only in lockstep, equals the lossless

@@ -12,6 +12,8 @@ import json
 import os
 import subprocess
 import time
+from collections.abc import Sequence
+from typing import Any, Callable, Optional
 
 from cdi_tools import atomic, launcher, logs, paths
 
@@ -27,24 +29,24 @@ SENSORS = {"ideal": "config/sensors/ideal.yaml", "realistic": "config/sensors/re
 ONSET_S = 6.0
 # Paper Figs. 8-11 (second order = the paper's r_new, first order = r_old);
 # None: "residual unchanged" / not reported.
-PAPER = {("A", "second_order"): {"joint1": 6.000, "joint2": None},
+PAPER: dict[tuple[str, str], dict[str, Optional[float]]] = {("A", "second_order"): {"joint1": 6.000, "joint2": None},
          ("A", "first_order"): {"joint1": 6.6, "joint2": None},
          ("B", "second_order"): {"joint1": 6.002, "joint2": 6.002},
          ("B", "first_order"): {"joint1": 6.47, "joint2": 6.625}}
 
 
-def _mean(vectors):
+def _mean(vectors: Sequence[Sequence[float]]) -> list[float]:
     n = len(vectors)
     return [sum(v[i] for v in vectors) / n for i in range(len(vectors[0]))] if n else []
 
 
-def analyse(log_path, arm, case, sensor, scenario_link):
+def analyse(log_path: str, arm: str, case: str, sensor: str, scenario_link: int) -> list[dict[str, Any]]:
     """Per observer: the detection and residual figures, from the log."""
     log = logs.read(log_path)
     truth = logs.messages(log, "GROUND_TRUTH")
     complete = not any(logs.missing_steps(log).values()) and len(logs.messages(log, "ARM_STATE")) == 10001
     tail_truth = [m.tau_ext for m in truth if m.sim_time >= 9.0]
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name in OBSERVERS:
         # Detection from the per-step status stream (one lost message cannot
         # hide it); the single COLLISION_EVENT only adds the force estimate.
@@ -62,8 +64,8 @@ def analyse(log_path, arm, case, sensor, scenario_link):
             "true_link": scenario_link,
             "detected": latched is not None,
             "detect_time_s": t_det,
-            "delay_ms": (t_det - ONSET_S) * 1e3 if latched else None,
-            "false_alarm": bool(latched and t_det < ONSET_S),
+            "delay_ms": (t_det - ONSET_S) * 1e3 if t_det is not None else None,
+            "false_alarm": bool(t_det is not None and t_det < ONSET_S),
             "latch_link": latched.collision_link if latched else None,
             "isolated_link": last.collision_link if last and last.collision else None,
             "joint_first_exit_s": exits,
@@ -85,11 +87,12 @@ STRATEGIES = ["none", "stop", "zero_gravity", "reflex"]
 OBSTACLE = "config/scenarios/obstacle.yaml"
 
 
-def contact_figures(log_path, observer="second_order"):
+def contact_figures(log_path: str, observer: str = "second_order") -> dict[str, Any]:
     """Peak contact force [N], contact duration [s], impulse [N·s], first
     contact [s], the reaction's mode switches, from the log."""
     log = logs.read(log_path)
-    t, f = [], []
+    t: list[float] = []
+    f: list[float] = []
     for m in logs.messages(log, "GROUND_TRUTH"):
         t.append(m.sim_time)
         f.append(sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
@@ -97,7 +100,8 @@ def contact_figures(log_path, observer="second_order"):
     dt = t[1] - t[0] if len(t) > 1 else 1e-3
     touching = [ti for ti, fi in zip(t, f) if fi > 0]
     status = logs.messages(log, "REACTION_STATUS")
-    switches, last = [], None
+    switches: list[tuple[float, int]] = []
+    last = None
     for m in status:
         if m.mode != last:
             switches.append((m.sim_time, m.mode))
@@ -110,7 +114,7 @@ def contact_figures(log_path, observer="second_order"):
             "log_complete": not any(logs.missing_steps(log).values())}
 
 
-def run_obstacle(out_dir, url, progress):
+def run_obstacle(out_dir: str, url: str, progress: Callable[[str], None]) -> list[dict[str, Any]]:
     cfg = OBSERVERS["second_order"]
     th = launcher.calibrate(ARMS["rigid"], cfg, os.path.join(out_dir, "threshold_obstacle.yaml"))
     rows = []
@@ -142,7 +146,7 @@ ISO_TS_15066_QUASI_STATIC_N = 140.0
 ISO_TS_15066_TRANSIENT_N = 280.0
 
 
-def run_obstacle_detectors(out_dir, url, progress):
+def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], None]) -> list[dict[str, Any]]:
     """The obstacle with realistic sensors, the reflex triggered by each
     detector in turn, each calibrated for 1 false alarm per hour on the
     constant-velocity family (seeds 101, 102; the run uses seed 7)."""
@@ -169,10 +173,15 @@ def run_obstacle_detectors(out_dir, url, progress):
     return rows
 
 
-def run(out_dir, url=launcher.DEFAULT_URL, progress=print):
+def run(out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str], None] = print
+        ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
+    """cdi-run paper: calibrates, runs every arm x sensor x case and the obstacle, writes results.json.
+
+    @returns (rows per run x observer, obstacle rows, the reference's JSON per arm)
+    """
     os.makedirs(out_dir, exist_ok=True)
     t_start = time.monotonic()
-    thresholds = {}
+    thresholds: dict[tuple[str, str, str], str] = {}
     for arm, arm_cfg in ARMS.items():
         for sensor, sensor_cfg in SENSORS.items():
             for name, cfg in OBSERVERS.items():

@@ -32,12 +32,12 @@ from cdi_tools import logs, paths
 JOINT_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink"]
 
 
-def observer_names(log):
+def observer_names(log: logs.Log) -> list[str]:
     prefix = "OBSERVER_STATUS_"
     return sorted(ch[len(prefix):] for ch in log if ch.startswith(prefix))
 
 
-def _finite(v):
+def _finite(v: float) -> float:
     return v if abs(v) < 1e3 else float("nan")
 
 
@@ -185,7 +185,7 @@ def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str
     return out
 
 
-def main(argv=None):
+def main(argv: Optional[list[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="cdi-plot", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log")

@@ -2,6 +2,8 @@
 the recorded LCM logs (read through the generated Python types)."""
 import json
 import os
+from collections.abc import Sequence
+from typing import Any, Optional
 
 import matplotlib
 
@@ -11,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from cdi_tools import atomic, logs, paper, plot, sweep  # noqa: E402
 
 
-def plot_run(out_dir, log_name, title):
+def plot_run(out_dir: str, log_name: str, title: str) -> str:
     """The run's figure by cdi-plot (one row of panels per observer)."""
     png = log_name.replace(".lcm", ".png")
     plot.write(os.path.join(out_dir, log_name), os.path.join(out_dir, png))
@@ -21,11 +23,12 @@ def plot_run(out_dir, log_name, title):
 MODES = ["tracking", "reflex", "post_reflex_hold", "stop", "zero_gravity", "safe_stop"]
 
 
-def plot_obstacle(out_dir, obstacle):
+def plot_obstacle(out_dir: str, obstacle: Sequence[dict[str, Any]]) -> str:
     fig, ax = plt.subplots(figsize=(10, 4))
     for row in obstacle:
         log = logs.read(os.path.join(out_dir, row["log"]))
-        t, f = [], []
+        t: list[float] = []
+        f: list[float] = []
         for m in logs.messages(log, "GROUND_TRUTH"):
             t.append(m.sim_time)
             f.append(sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
@@ -44,20 +47,20 @@ def plot_obstacle(out_dir, obstacle):
     return "obstacle_contact_force.png"
 
 
-def udp_drop_summary(rows):
+def udp_drop_summary(rows: Sequence[dict[str, Any]]) -> str:
     """Total kernel receive-buffer drops over the runs ("not measured" where
     /proc/net/snmp could not be read)."""
-    counts = {r["log"]: r.get("udp_receive_drops") for r in rows}
+    counts: dict[str, Any] = {r["log"]: r.get("udp_receive_drops") for r in rows}
     if any(v is None for v in counts.values()):
         return "not measured"
     return str(sum(counts.values()))
 
 
-def fmt(v, spec=".1f"):
+def fmt(v: Optional[float], spec: str = ".1f") -> str:
     return "—" if v is None else format(v, spec)
 
 
-def equal_rate_section(out_dir):
+def equal_rate_section(out_dir: str) -> list[str]:
     """Every detector at one false-alarm rate with the limit beside it: the
     quick sweep's table (main job: sweep/summary.json beside this report)."""
     path = os.path.join(out_dir, "sweep", "summary.json")
@@ -76,17 +79,18 @@ def equal_rate_section(out_dir):
     for e in summary.get("equal_rate", []):
         if e.get("target") != "1 per hour":
             continue
-        f = sweep.fmt  # the summary's "miss" and None read as they do in the sweep's report
+        show = sweep.fmt  # the summary's "miss" and None read as they do in the sweep's report
         if e.get("scale") is None:  # no scale of this detector reached the rate
             out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | none ≤ 1/h | | | | | |")
             continue
-        out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | {f(e['scale'], 'g')} | "
-                   f"{f(e['fa_per_h'], '.2f')} | {f(e['p_detect'], '.2f')} | {f(e['delay_median_ms'])} | "
-                   f"{f(e['limit_median_ms'])} | {f(e['ratio_median'], '.1f')} |")
+        out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | {show(e['scale'], 'g')} | "
+                   f"{show(e['fa_per_h'], '.2f')} | {show(e['p_detect'], '.2f')} | {show(e['delay_median_ms'])} | "
+                   f"{show(e['limit_median_ms'])} | {show(e['ratio_median'], '.1f')} |")
     return out + [""]
 
 
-def write(out_dir, rows, obstacle, reference):
+def write(out_dir: str, rows: list[dict[str, Any]], obstacle: list[dict[str, Any]],
+          reference: dict[str, Any]) -> None:
     pngs = sorted({r["log"] for r in rows})
     images = [plot_run(out_dir, name, name.replace(".lcm", "").replace("_", " ")) for name in pngs]
     lines = ["# cdi — the paper benchmark", "",

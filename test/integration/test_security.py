@@ -227,7 +227,7 @@ class InsecureMode(unittest.TestCase):
         out = support.out_dir("insecure")
         log, _ = closed_loop.run(out, faults.ARM, "config/scenarios/free_motion.yaml", duration=0.5,
                                  url=support.url(17879), insecure=True)
-        report = closed_loop.run.auth
+        report = closed_loop.last_auth
         self.assertTrue(report["insecure"])
         self.assertIn("INSECURE", closed_loop.describe_auth(report))
         for p in ("plant", "reaction"):
