@@ -23,6 +23,7 @@ def peak_rss_kib(argv):
     t0 = time.monotonic()
     p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, usage = os.wait4(p.pid, 0)
+    assert p.stderr is not None  # stderr=PIPE
     p.stderr.close()
     return os.waitstatus_to_exitcode(status), usage.ru_maxrss, time.monotonic() - t0
 

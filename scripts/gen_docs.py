@@ -555,6 +555,8 @@ def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -
     except (OSError, ValueError, KeyError) as e:
         raise SystemExit(f"gen_docs: {e}") from e
     folder = campaign or partial
+    if not folder:  # gather() has refused that already
+        raise SystemExit("gen_docs: false-alarms: expected --campaign DIR or --partial DIR")
     runs = []
     for info in sorted(glob.glob(os.path.join(folder, "run-*-of-*.txt"))):
         with open(info, encoding="utf-8") as f:

@@ -53,7 +53,7 @@ def main():
             pubs[u] = lcm.LCM(u)
         return pubs[u]
 
-    sent = {}
+    sent: dict[str, dict[str, int]] = {}
 
     def send(channel, data, cause):
         bus(channel).publish(channel, bytes(data))
@@ -61,8 +61,8 @@ def main():
         sent.setdefault(base, {}).setdefault(cause, 0)
         sent[base][cause] += 1
 
-    captured = {c: [] for c in CHANNELS}
-    observer_sessions = []
+    captured: dict[str, list[bytes]] = {c: [] for c in CHANNELS}
+    observer_sessions: list[tuple[int, list[bytes]]] = []  # (session, its last datagrams)
     state = {"step": -1, "attacked": False, "replayed_old": False}
     subs = []
     for c in CHANNELS:
@@ -75,7 +75,7 @@ def main():
             if c == "ARM_STATE":
                 state["step"] = cdi.arm_state_t.decode(data).step
             new_session = t and (not observer_sessions or observer_sessions[-1][0] != t.session)
-            if c.startswith("OBSERVER_STATUS") and new_session:
+            if c.startswith("OBSERVER_STATUS") and t is not None and new_session:
                 observer_sessions.append((t.session, []))
             if c.startswith("OBSERVER_STATUS") and t:
                 observer_sessions[-1][1].append(data)
@@ -134,7 +134,7 @@ def main():
                 send("OPERATOR", d, "bad_mac")
             if a.previous_log:
                 log = lcm.EventLog(a.previous_log, "r")
-                n = {}
+                n: dict[str, int] = {}
                 for ev in log:
                     if ev.channel in ("ARM_COMMAND", "OPERATOR", "ARM_STATE", "HEALTH") and n.get(ev.channel, 0) < 10:
                         n[ev.channel] = n.get(ev.channel, 0) + 1
@@ -160,9 +160,9 @@ def main():
             for d in old[-10:]:
                 send("OBSERVER_STATUS_second_order_low_gain", d, "replay")
             break
-    with open(a.out, "w") as f:
+    with open(a.out, "w") as out:
         json.dump({"sent": sent, "attacked_at": state["step"] if state["attacked"] else None,
-                   "observer_sessions": len(observer_sessions)}, f)
+                   "observer_sessions": len(observer_sessions)}, out)
     return 0 if state["attacked"] else 1
 
 

@@ -27,6 +27,13 @@ def out_dir(name):
     return tempfile.mkdtemp(prefix=f"cdi-{name}-")
 
 
+def run_key(log_path: str) -> str:
+    """The key file of the run that wrote log_path (<log>.key); an AssertionError when there is none."""
+    key = logs.run_key_file(log_path)
+    assert key is not None, f"{log_path}: no run key file beside it"
+    return key
+
+
 class StateWatcher(threading.Thread):
     """Handles ARM_STATE in the background and calls on_state(msg) for each."""
 

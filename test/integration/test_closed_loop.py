@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 import unittest
+from typing import Optional
 
 import lcm
 
@@ -32,6 +33,10 @@ TESTER_PERMISSIONS = """publishers:
   - {process: launcher, channels: [OPERATOR, HEALTH]}
   - {process: tester, channels: [ARM_COMMAND]}
 """
+
+
+# What run_pair's last run measured beside its log.
+LAST_RUN: dict[str, Optional[int]] = {}
 
 
 def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/ideal.yaml", seed=1,
@@ -59,7 +64,7 @@ def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/idea
         if watcher:
             watcher.stop = True
         r.stop_all()
-        run_pair.udp_receive_drops = r.udp_receive_drops
+        LAST_RUN["udp_receive_drops"] = r.udp_receive_drops
         return r.log_path, codes
 
 
@@ -106,7 +111,7 @@ class ClosedLoop(unittest.TestCase):
         self.assertEqual(codes, {"plant": 0, "reaction": 0})
         self.check_complete(logs.read(path), 10000)
         # No socket of the run overflowed (4 MiB receive buffers, channels.h).
-        self.assertEqual(run_pair.udp_receive_drops, 0)
+        self.assertEqual(LAST_RUN["udp_receive_drops"], 0)
 
     def test_flexible_tracks(self):
         path, codes = run_pair(17702, FLEX)
@@ -142,7 +147,7 @@ class ClosedLoop(unittest.TestCase):
             def seal(data):
                 return signer.sign("ARM_COMMAND", data)
 
-            fired = []
+            fired: list[bool] = []
 
             def on_state(s):
                 # Once: the plant re-sends a state whose command is late (under
@@ -197,7 +202,7 @@ class ClosedLoop(unittest.TestCase):
         self.assertLess(max_tracking_error(log), 1e-3)
 
     def test_controller_death_makes_plant_brake_and_fault(self):
-        killed = {}
+        killed: dict[str, int] = {}
         during = support.kill_at_step("reaction", 500, killed)
 
         path, codes = run_pair(17705, RIGID, duration=3.0, during=during,

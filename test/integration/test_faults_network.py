@@ -14,12 +14,18 @@ import os
 import subprocess
 import tempfile
 import unittest
+from typing import Any
 
 import support
 from cdi_tools import faults, paths
 
 
 class NetworkFaults(unittest.TestCase):
+    # set by setUpClass
+    out: str
+    lossless: dict[str, Any]
+    base: dict[str, Any]
+
     @classmethod
     def setUpClass(cls):
         support.require_private_netns()

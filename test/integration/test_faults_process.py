@@ -35,6 +35,10 @@ SAFE_STOP = "SAFE_STOP"
 
 
 class ProcessFaults(unittest.TestCase):
+    # set by setUpClass
+    out: str
+    port: int
+
     @classmethod
     def setUpClass(cls):
         support.require_private_netns()

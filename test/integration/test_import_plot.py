@@ -13,6 +13,7 @@ import csv
 import os
 import subprocess
 import unittest
+from typing import Any
 
 import support
 from cdi_tools import auth, launcher, logs, paths, plot
@@ -68,6 +69,12 @@ def cdi_import(*args):
 
 
 class ImportAndPlot(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    key_file: str
+    runs: dict[str, Any]
+    imported_replay: str
+
     @classmethod
     def setUpClass(cls):
         support.require_private_netns(cls)

@@ -25,6 +25,7 @@ import csv
 import os
 import subprocess
 import unittest
+from typing import Any
 
 import support
 from cdi_tools import auth, launcher, logs, paths, plot
@@ -109,6 +110,17 @@ def observer_name(path):
 
 
 class ImportRobot(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    key_file: str
+    live: dict[Any, Any]
+    csv: dict[Any, Any]
+    kept: dict[Any, Any]
+    imported: dict[Any, Any]
+    stdout: dict[Any, Any]
+    thresholds: dict[Any, Any]
+    replayed: dict[Any, Any]
+
     @classmethod
     def setUpClass(cls):
         support.require_private_netns(cls)

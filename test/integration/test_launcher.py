@@ -38,13 +38,17 @@ class Launcher(unittest.TestCase):
     def test_ctrl_c_stops_every_process(self):
         port = 17731
         u = support.url(port)
-        running = {}
+        running: dict[str, int] = {}
         watcher = support.StateWatcher(u, lambda s: running.setdefault("step", s.step) if s.step >= 300 else None)
         watcher.start()
         run = subprocess.Popen([sys.executable, CDI_RUN, "closed-loop", "--out", support.out_dir("ctrlc"),
                                 "--scenario", paths.config("config/scenarios/free_motion.yaml"),
                                 "--lcm-url", u], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        self.addCleanup(lambda: run.poll() is None and (run.send_signal(signal.SIGINT), run.wait(60)))
+        def stop_run() -> None:
+            if run.poll() is None:
+                run.send_signal(signal.SIGINT)
+                run.wait(60)
+        self.addCleanup(stop_run)
         while "step" not in running and run.poll() is None:
             try:
                 run.wait(timeout=0.05)
@@ -92,7 +96,7 @@ class Launcher(unittest.TestCase):
 
         before = request_us()
         self.assertGreater(before, 0, "another process already holds a request of 0")
-        seen = {}
+        seen: dict[str, int] = {}
         watcher = support.StateWatcher(support.url(17733),
                                        lambda s: seen.setdefault("us", request_us()) if s.step >= 100 else None)
         with launcher.Run(support.out_dir("idlepoll"), url=support.url(17733)) as r:

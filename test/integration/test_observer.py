@@ -6,6 +6,7 @@ import math
 import os
 import subprocess
 import unittest
+from typing import Any
 
 import lcm
 
@@ -20,6 +21,10 @@ OBSERVERS = ["config/observers/first_order.yaml", "config/observers/second_order
 
 
 class Observer(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    thresholds: list[str]
+
     @classmethod
     def setUpClass(cls):
         cls.dir = support.out_dir("obs")
@@ -58,7 +63,7 @@ class Observer(unittest.TestCase):
 
         # Replay the recorded states into a fresh observer, writing its own log.
         replay = os.path.join(os.path.dirname(path), "replay.lcm")
-        key = ["--key-file", logs.run_key_file(path)]  # the run's: every replayed event is verified
+        key = ["--key-file", support.run_key(path)]  # the run's: every replayed event is verified
         rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
                             ["--input-url", f"file://{path}?speed=0",
                              "--lcm-url", f"file://{replay}?mode=w"],
@@ -79,18 +84,20 @@ class Observer(unittest.TestCase):
         # The same log through the real lcm-logplayer (ARM_STATE only, 4x
         # speed) into a fresh cdi-observer on another bus: same detections.
         u2 = support.url(17713)
-        got = {}
+        got: dict[str, Any] = {}
         lc = lcm.LCM(u2)  # the admin class: HEALTH
-        events = lcm.LCM(paths.channel_url(u2, "COLLISION_EVENT"))
+        event_bus = lcm.LCM(paths.channel_url(u2, "COLLISION_EVENT"))
         for name in ("first_order", "second_order"):
-            events.subscribe(f"COLLISION_EVENT_{name}",
+            event_bus.subscribe(f"COLLISION_EVENT_{name}",
                              lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data)))
         observer = subprocess.Popen(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
                                     ["--lcm-url", u2, "--state-timeout", "2"],
                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         # Wait for its READY before playing (handshake, no sleep).
-        ready = {}
-        lc.subscribe("HEALTH", lambda ch, data: ready.setdefault(cdi.health_t.decode(data).process, 1))
+        ready: dict[str, int] = {}
+        def on_health(channel: str, data: bytes) -> None:
+            ready.setdefault(cdi.health_t.decode(data).process, 1)
+        lc.subscribe("HEALTH", on_health)
         while "observer" not in ready:
             lc.handle_timeout(100)
         # Traffic by need: the states go to the state class's port.
@@ -98,21 +105,22 @@ class Observer(unittest.TestCase):
                                    f"--lcm-url={paths.channel_url(u2, 'ARM_STATE')}", path],
                                   stdout=subprocess.DEVNULL)
         while observer.poll() is None:
-            events.handle_timeout(50)
+            event_bus.handle_timeout(50)
         player.wait(timeout=60)
-        while events.handle_timeout(100) > 0:  # drain what is still queued
+        while event_bus.handle_timeout(100) > 0:  # drain what is still queued
             pass
         for name in ("first_order", "second_order"):
-            live = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
-            again = got.get(f"COLLISION_EVENT_{name}")
-            self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
-            self.assertEqual((again.sim_time, again.link), (live.sim_time, live.link), name)
+            live_event = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
+            played = got.get(f"COLLISION_EVENT_{name}")
+            if played is None:
+                self.fail(f"{name}: no detection in the lcm-logplayer replay")
+            self.assertEqual((played.sim_time, played.link), (live_event.sim_time, live_event.link), name)
 
     def test_plant_fault_brake_is_not_taken_for_a_collision(self):
         """Killing the controller at 3 s makes the plant brake (τ = −b θ̇,
         ≈ −40 N·m in one step); seen through the model's mass error that reads
         as a hit, so cdi-observer disarms detection on PLANT_BRAKING."""
-        killed = {}
+        killed: dict[str, int] = {}
         during = support.kill_at_step("reaction", 3000, killed)
 
         path, _, failure = support.run_distributed(17714, "obs-brake", [
@@ -149,7 +157,7 @@ class Observer(unittest.TestCase):
                 f.write(data)
             out = damaged + ".replay.lcm"
             rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
-                                ["--key-file", logs.run_key_file(path)] +
+                                ["--key-file", support.run_key(path)] +
                                 ["--input-url", f"file://{damaged}?speed=0", "--lcm-url", f"file://{out}?mode=w"],
                                 capture_output=True, timeout=120)
             return rc, out, damaged
@@ -186,7 +194,7 @@ class Observer(unittest.TestCase):
     def test_bad_states_are_rejected_and_counted_in_health(self):
         def during(run):
             pub = lcm.LCM(paths.channel_url(run.url, "ARM_STATE"))
-            done = {}
+            done: dict[Any, Any] = {}
             # Signed with the run's key by a process that may publish states
             # (the table's importer): these reach the validation behind it.
             signer = auth.Signer(run.keys, "import")

@@ -31,6 +31,10 @@ def contact_figures(log):
 
 
 class Reaction(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    threshold: str
+
     @classmethod
     def setUpClass(cls):
         cls.dir = support.out_dir("react")

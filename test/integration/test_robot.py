@@ -26,6 +26,10 @@ ISOLATION = ["--isolation-persistence", "3", "--episode-gap", "100"]
 
 
 class Robot(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    thresholds: list[str]
+
     @classmethod
     def setUpClass(cls):
         cls.dir = support.out_dir("robot")
@@ -59,7 +63,7 @@ class Robot(unittest.TestCase):
             self.assertEqual([m.step for m in statuses], list(range(3601)))
 
         replay = os.path.join(os.path.dirname(path), "replay.lcm")
-        key = ["--key-file", logs.run_key_file(path)]
+        key = ["--key-file", support.run_key(path)]
         rc = subprocess.run(observer + key + ["--input-url", f"file://{path}?speed=0",
                                               "--lcm-url", f"file://{replay}?mode=w"],
                             capture_output=True, timeout=300)

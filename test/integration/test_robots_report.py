@@ -23,6 +23,12 @@ def run_sweep(sweep_file: str, out: str) -> None:
 
 
 class RobotsReportTest(unittest.TestCase):
+    # set by setUpClass
+    planar: str
+    robots: str
+    out: str
+    rc: int
+
     @classmethod
     def setUpClass(cls):
         cls.planar = support.out_dir("robots-report-planar")
@@ -56,7 +62,8 @@ class RobotsReportTest(unittest.TestCase):
             self.assertEqual(cells[4], f"{p.p_detect:.2f}")
         # The robot's steps of 8–12 N are found by the GLR (the two draws on link 2).
         glr = next(p for p in robots if p.detector == "momentum_glr")
-        self.assertIsNotNone(glr.p_detect)
+        if glr.p_detect is None:
+            self.fail("momentum_glr: no P_d")
         self.assertGreaterEqual(glr.p_detect, 0.5)
 
     def test_best_detector_has_the_lowest_ratio_among_those_that_detect(self):
@@ -70,7 +77,9 @@ class RobotsReportTest(unittest.TestCase):
                 if not eligible:
                     self.assertIsNone(b)
                     continue
-                self.assertEqual(b.ratio_median, min(p.ratio_median for p in eligible))
+                if b is None:
+                    self.fail(f"{arm}: no best detector among {len(eligible)} that detect")
+                self.assertEqual(b.ratio_median, min(p.ratio_median for p in eligible if p.ratio_median is not None))
 
     def test_a_sweep_without_the_sensor_is_an_error(self):
         self.assertEqual(robots_report.main(["--planar", self.planar, "--robots", self.robots,

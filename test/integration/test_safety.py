@@ -18,6 +18,7 @@ import shutil
 import subprocess
 import tempfile
 import unittest
+from typing import Any
 
 import lcm
 
@@ -87,6 +88,12 @@ def in_small_tmpfs(mnt, script):
 
 
 class Safety(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    csv: str
+    log: str
+    th: str
+
     @classmethod
     def setUpClass(cls):
         global KEY
@@ -377,7 +384,7 @@ class Safety(unittest.TestCase):
         self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
 
     def test_csv_encoding_separators_and_hex_cells_are_named(self):
-        cases = {
+        cases: dict[str, tuple[dict[str, Any], str]] = {
             "bom": (dict(prefix_bytes=b"\xef\xbb\xbf"), "byte-order mark"),
             "semicolon": (dict(sep=";"), "separator ';'"),
             "tab": (dict(sep="\t"), "separator tab"),

@@ -53,6 +53,11 @@ def expected(sent, process):
 
 
 class Security(unittest.TestCase):
+    # set by setUpClass
+    out: str
+    port: int
+    other_key: str
+
     @classmethod
     def setUpClass(cls):
         support.require_private_netns()

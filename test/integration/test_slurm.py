@@ -43,6 +43,10 @@ def sweep_process(out_dir, shard):
 
 
 class SlurmTest(unittest.TestCase):
+    # set by setUpClass
+    whole: str
+    cluster: slurm_cluster.LocalCluster
+
     @classmethod
     def setUpClass(cls):
         if os.geteuid() != 0:
@@ -102,7 +106,8 @@ class SlurmTest(unittest.TestCase):
                 pid = sweep_process(out, "1/3")
                 if pid is None:
                     time.sleep(0.02)
-            self.assertIsNotNone(pid, "shard 1's cdi-sweep never ran")
+            if pid is None:
+                self.fail("shard 1's cdi-sweep never ran")
             os.kill(pid, signal.SIGKILL)
             first = self.jobs(out)[0]["job"]
             r = self.cluster.run(["scancel", f"{first}_2"], timeout=30)

@@ -10,6 +10,7 @@ import filecmp
 import os
 import subprocess
 import unittest
+from typing import Any
 
 import support
 from cdi_tools import launcher, logs, paths, sweep
@@ -24,6 +25,11 @@ def cdi_sweep(*args):
 
 
 class SweepTest(unittest.TestCase):
+    # set by setUpClass
+    whole: str
+    sharded: str
+    summary: dict[str, Any]
+
     @classmethod
     def setUpClass(cls):
         cls.whole = support.out_dir("sweep-whole")
@@ -95,7 +101,7 @@ class SweepTest(unittest.TestCase):
             port += 1
             log = logs.read(path)
             self.assertEqual(logs.missing_steps(log), {k: 0 for k in logs.missing_steps(log)})
-            expected = {}
+            expected: dict[str, list[dict[str, str]]] = {}
             with open(os.path.join(case, "expected.csv")) as f:
                 for r in csv.DictReader(f):
                     expected.setdefault(r["observer"], []).append(r)
@@ -103,12 +109,12 @@ class SweepTest(unittest.TestCase):
                 status = logs.messages(log, f"OBSERVER_STATUS_{name}")
                 self.assertEqual(len(status), len(exp), name)
                 for m, e in zip(status, exp):
-                    got = (list(m.residual), list(m.band_lower), list(m.band_upper), m.collision_link)
-                    want = ([float(e["r1"]), float(e["r2"])], [float(e["lower1"]), float(e["lower2"])],
-                            [float(e["upper1"]), float(e["upper2"])], int(e["collision_link"]))
-                    if got != want:
-                        self.fail(f"{arm} {motion} {profile} item {item}, {name}, step {m.step}: LCM {got} != "
-                                  f"in process {want}")
+                    got_step = (list(m.residual), list(m.band_lower), list(m.band_upper), m.collision_link)
+                    want_step = ([float(e["r1"]), float(e["r2"])], [float(e["lower1"]), float(e["lower2"])],
+                                 [float(e["upper1"]), float(e["upper2"])], int(e["collision_link"]))
+                    if got_step != want_step:
+                        self.fail(f"{arm} {motion} {profile} item {item}, {name}, step {m.step}: LCM {got_step} != "
+                                  f"in process {want_step}")
 
 
 if __name__ == "__main__":
