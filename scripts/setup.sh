@@ -8,7 +8,8 @@
 #     libFuzzer runtimes and OpenMP for the fuzz build, scripts/fuzz.sh);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
-#     matplotlib, MkDocs (the documentation site), Pinocchio's C++ library
+#     matplotlib, MkDocs (the documentation site), ruff and mypy (the Python
+#     checks, scripts/lint.sh), Pinocchio's C++ library
 #     (libpinocchio), the robot URDFs of example-robot-data (under
 #     site-packages/cmeel.prefix/share/example-robot-data), and cdi's own
 #     tools (python/pyproject.toml, editable:
@@ -74,7 +75,8 @@ if ! cmp -s "$pyproject" "$tools_stamp" || [[ ! -x "$venv/bin/cdi-plot" ]]; then
   cp "$pyproject" "$tools_stamp"
 fi
 # Every tool the build and the tests call must be here.
-for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer" "$venv/bin/cdi-run" "$venv/bin/cdi-plot" "$venv/bin/mkdocs"; do
+for tool in "$venv/bin/lcm-gen" "$venv/bin/lcm-logger" "$venv/bin/lcm-logplayer" "$venv/bin/cdi-run" "$venv/bin/cdi-plot" "$venv/bin/mkdocs" \
+            "$venv/bin/ruff" "$venv/bin/mypy"; do
   [[ -x "$tool" ]] || { echo "setup: $tool is missing after install" >&2; exit 1; }
 done
 "$venv/bin/python" -c "import lcm, numpy, matplotlib" || { echo "setup: python modules lcm/numpy/matplotlib not importable" >&2; exit 1; }

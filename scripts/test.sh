@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test command: installs what is missing, builds, runs the whole ctest
+# The test command: installs what is missing, builds, checks the Python
+# (scripts/lint.sh: ruff and mypy), runs the whole ctest
 # suite inside a private loopback-only network namespace, then the fuzz
 # targets (scripts/fuzz.sh) and the unit tests under sanitizers
 # (scripts/asan.sh). Prints the wall time of each stage.
@@ -14,6 +15,7 @@ stage() {  # stage NAME COMMAND...: runs it and records its wall time
   echo "test.sh: $name: $((SECONDS - start)) s"
 }
 stage build "$repo/scripts/build.sh"
+stage lint "$repo/scripts/lint.sh"  # after build: build.sh's set-up makes .venv with ruff and mypy
 cd "$repo/build"
 stage ctest "$repo/scripts/in-netns.sh" ctest --output-on-failure -j 2 --timeout 600 "$@"
 # Every parser fuzzed for a fixed number of executions under ASan + UBSan
