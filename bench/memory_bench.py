@@ -11,6 +11,7 @@ import struct
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the generated message types on sys.path)
@@ -18,7 +19,7 @@ from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the generated 
 import cdi  # noqa: E402
 
 
-def peak_rss_kib(argv):
+def peak_rss_kib(argv: Sequence[str]) -> tuple[int, int, float]:
     """Runs argv; returns (exit code, peak RSS [KiB], wall [s])."""
     t0 = time.monotonic()
     p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -28,7 +29,7 @@ def peak_rss_kib(argv):
     return os.waitstatus_to_exitcode(status), usage.ru_maxrss, time.monotonic() - t0
 
 
-def write_csv(path, rows):
+def write_csv(path: str, rows: int) -> None:
     with open(path, "w") as f:
         f.write("t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m]\n")
         for k in range(rows):
@@ -37,7 +38,7 @@ def write_csv(path, rows):
                     f"{-0.3 * math.sin(t):.9f},1.0,0.5\n")
 
 
-def write_log(path, size_bytes):
+def write_log(path: str, size_bytes: int) -> int:
     """An lcm-logger-format log of ARM_STATE events with an authentication
     trailer (one signed datagram repeated is enough for the check's work per
     byte: the check without a key reads every trailer, verifies no tag)."""
@@ -62,7 +63,7 @@ def write_log(path, size_bytes):
     return events
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default=os.path.join(os.path.dirname(__file__), "..", "build"))
     ap.add_argument("--dir", default="/tmp/cdi-memory-bench")

@@ -2,7 +2,7 @@
 # The Python checks, what scripts/test.sh runs as its stage `lint`: ruff
 # (ruff.toml: pycodestyle, pyflakes, import order, pyupgrade, bugbear,
 # absolute imports) over every Python file of the repository, and mypy
-# (mypy.ini: every function of cdi_tools typed, every body checked) over the
+# (mypy.ini: every function typed, every body checked) over the
 # same files. Both come pinned from scripts/requirements.txt into .venv
 # (scripts/setup.sh). Exits non-zero on any finding; prints its wall time.
 # Usage: scripts/lint.sh

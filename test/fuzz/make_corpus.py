@@ -10,6 +10,7 @@ import math
 import os
 import struct
 import sys
+from typing import Any
 
 sys.path.insert(0, "python")
 from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the message types on sys.path)
@@ -24,14 +25,14 @@ def signed(sender: str, channel: str, encoded: bytes) -> bytes:
     return auth.Signer(KEYS, sender, session=1).sign(channel, encoded, counter=1)
 
 
-def put(target, name, data):
+def put(target: str, name: str, data: bytes) -> None:
     d = os.path.join(HERE, "corpus", target)
     os.makedirs(d, exist_ok=True)
     with open(os.path.join(d, name), "wb") as f:
         f.write(data)
 
 
-def state(step, joints=2):
+def state(step: int, joints: int = 2) -> Any:
     m = cdi.arm_state_t()
     m.utime, m.step, m.sim_time, m.control_period = step * 1000, step, step * 1e-3, 1e-3
     m.arm_kind, m.plant_mode, m.num_joints = m.RIGID, m.PLANT_RUNNING, joints
@@ -40,7 +41,7 @@ def state(step, joints=2):
     return m
 
 
-def main():
+def main() -> None:
     readers = {"arms": 0, "observers": 1, "sensors": 2, "scenarios": 3, "faults": 5}
     for folder, pick in readers.items():
         for p in sorted(glob.glob(os.path.join("config", folder, "*.yaml"))):

@@ -23,6 +23,7 @@ import secrets
 import struct
 import sys
 import time
+from typing import Union
 
 import lcm
 
@@ -33,7 +34,7 @@ import cdi
 CHANNELS = ("ARM_STATE", "ARM_COMMAND", "OBSERVER_STATUS_second_order_low_gain", "HEALTH")
 
 
-def main():
+def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--url", required=True)
     ap.add_argument("--out", required=True)
@@ -45,9 +46,9 @@ def main():
     ap.add_argument("--timeout", type=float, default=60.0)
     a = ap.parse_args()
 
-    pubs = {}
+    pubs: dict[str, lcm.LCM] = {}
 
-    def bus(channel):
+    def bus(channel: str) -> lcm.LCM:
         u = paths.channel_url(a.url, channel)
         if u not in pubs:
             pubs[u] = lcm.LCM(u)
@@ -55,7 +56,7 @@ def main():
 
     sent: dict[str, dict[str, int]] = {}
 
-    def send(channel, data, cause):
+    def send(channel: str, data: Union[bytes, bytearray], cause: str) -> None:
         bus(channel).publish(channel, bytes(data))
         base = "OBSERVER_STATUS" if channel.startswith("OBSERVER_STATUS") else channel
         sent.setdefault(base, {}).setdefault(cause, 0)
@@ -68,7 +69,7 @@ def main():
     for c in CHANNELS:
         lc = lcm.LCM(paths.channel_url(a.url, c))
 
-        def on(channel, data, c=c):
+        def on(channel: str, data: bytes, c: str = c) -> None:
             captured[c].append(data)
             del captured[c][:-50]  # the last 50 of each
             t = auth.parse_trailer(data)
@@ -83,15 +84,15 @@ def main():
         lc.subscribe(c, on).set_queue_capacity(100000)
         subs.append(lc)
 
-    def handle():
+    def handle() -> None:
         for lc in subs:
             lc.handle_timeout(1)
 
-    def fake_trailer(encoded, sender):
+    def fake_trailer(encoded: bytes, sender: str) -> bytes:
         return encoded + auth.MAGIC + struct.pack(">I", 1) + sender.encode().ljust(16, b"\0") + \
             struct.pack(">QQ", auth.new_session_id(), 1) + secrets.token_bytes(32)
 
-    def forgeries(step):
+    def forgeries(step: int) -> list[tuple[str, bytes, str]]:
         c = cdi.arm_command_t()
         c.utime, c.step, c.num_joints, c.tau = 0, step + 1, 2, [500.0, -500.0]
         resume = cdi.operator_command_t()

@@ -4,6 +4,8 @@ import signal
 import tempfile
 import threading
 import unittest
+from collections.abc import Sequence
+from typing import Any, Callable, Optional
 
 import lcm
 
@@ -11,19 +13,24 @@ from cdi_tools import launcher, logs, paths  # noqa: F401
 
 import cdi
 
+# A `during`: called with the run once its logger is up; returns what is
+# called with each cdi.arm_state_t the run publishes.
+OnState = Callable[[Any], object]
+During = Callable[[launcher.Run], OnState]
 
-def require_private_netns(test=None):
+
+def require_private_netns(test: object = None) -> None:
     """Refuses to send multicast outside a namespace made for the tests (in
     setUp, or with no argument in setUpClass)."""
     if os.environ.get("CDI_IN_NETNS") != "1":
         raise unittest.SkipTest("run through scripts/test.sh (private network namespace)")
 
 
-def url(port):
+def url(port: int) -> str:
     return paths.default_lcm_url(port)
 
 
-def out_dir(name):
+def out_dir(name: str) -> str:
     return tempfile.mkdtemp(prefix=f"cdi-{name}-")
 
 
@@ -37,30 +44,30 @@ def run_key(log_path: str) -> str:
 class StateWatcher(threading.Thread):
     """Handles ARM_STATE in the background and calls on_state(msg) for each."""
 
-    def __init__(self, lcm_url, on_state, prefix=""):
+    def __init__(self, lcm_url: str, on_state: OnState, prefix: str = "") -> None:
         super().__init__(daemon=True)
         self.lc = lcm.LCM(paths.channel_url(lcm_url, "ARM_STATE"))
         self.on_state = on_state
         self.stop = False
         self.lc.subscribe(prefix + "ARM_STATE", self._on_raw).set_queue_capacity(10000)
 
-    def _on_raw(self, channel, data):
+    def _on_raw(self, channel: str, data: bytes) -> None:
         try:
             msg = cdi.arm_state_t.decode(data)
         except ValueError:  # the tests inject garbage on this channel
             return
         self.on_state(msg)
 
-    def run(self):
+    def run(self) -> None:
         while not self.stop:
             self.lc.handle_timeout(50)
 
 
-def kill_at_step(process, step, killed):
+def kill_at_step(process: str, step: int, killed: dict[str, int]) -> During:
     """A `during` for run_distributed / run_pair: SIGKILLs `process` when the
     state of `step` is seen, once, and records the step in killed["at"]."""
-    def during(run):
-        def on_state(s):
+    def during(run: launcher.Run) -> OnState:
+        def on_state(s: Any) -> None:
             if s.step == step and "at" not in killed:
                 os.kill(run.procs[process].pid, signal.SIGKILL)
                 killed["at"] = s.step
@@ -75,7 +82,7 @@ def kill_at_step(process, step, killed):
 WATCHED_LOCKSTEP_SPEED = 2.0
 
 
-def paced(argv):
+def paced(argv: Sequence[str]) -> list[str]:
     """A cdi-plant argv with --lockstep-speed WATCHED_LOCKSTEP_SPEED."""
     argv = list(argv)
     i = argv.index("--lockstep-speed")
@@ -83,7 +90,12 @@ def paced(argv):
     return argv
 
 
-def run_distributed(port, name, processes, during=None, expect_failure=False):
+# (log path, exit codes or None, ProcessFailed or None): what run_distributed returns.
+RunResult = tuple[str, Optional[dict[str, int]], Optional[launcher.ProcessFailed]]
+
+
+def run_distributed(port: int, name: str, processes: Sequence[tuple[str, Sequence[str]]],
+                    during: Optional[During] = None, expect_failure: bool = False) -> RunResult:
     """One recorded distributed run: lcm-logger first (ready by probe), an
     optional StateWatcher calling during(run) per state, then `processes`
     [(name, argv), ...] started in order; waits for all of them.

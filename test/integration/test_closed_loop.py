@@ -10,7 +10,8 @@ import os
 import subprocess
 import sys
 import unittest
-from typing import Optional
+from collections.abc import Sequence
+from typing import Any, Optional
 
 import lcm
 
@@ -39,8 +40,10 @@ TESTER_PERMISSIONS = """publishers:
 LAST_RUN: dict[str, Optional[int]] = {}
 
 
-def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/ideal.yaml", seed=1,
-             during=None, plant_extra=(), expect_fail=False, permissions=None):
+def run_pair(port: int, arm: str, scenario: str = FREE, duration: float = 2.0,
+             sensor: str = "config/sensors/ideal.yaml", seed: int = 1, during: Optional[support.During] = None,
+             plant_extra: Sequence[str] = (), expect_fail: bool = False, permissions: Optional[str] = None
+             ) -> tuple[str, dict[str, int]]:
     out = support.out_dir("cl")
     u = support.url(port)
     if permissions:
@@ -68,7 +71,7 @@ def run_pair(port, arm, scenario=FREE, duration=2.0, sensor="config/sensors/idea
         return r.log_path, codes
 
 
-def max_tracking_error(log):
+def max_tracking_error(log: logs.Log) -> float:
     worst = 0.0
     for m in logs.messages(log, "GROUND_TRUTH"):
         for i in range(m.num_joints):
@@ -77,10 +80,10 @@ def max_tracking_error(log):
 
 
 class ClosedLoop(unittest.TestCase):
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def check_complete(self, log, steps):
+    def check_complete(self, log: logs.Log, steps: int) -> None:
         """lcm-logger kept every message: each state, ground truth and
         command step exactly once, in order, and every event decodes."""
         for ch, n in (("ARM_STATE", steps + 1), ("GROUND_TRUTH", steps + 1), ("ARM_COMMAND", steps)):
@@ -89,7 +92,7 @@ class ClosedLoop(unittest.TestCase):
         self.assertTrue(all(m is not None for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND")
                             for _, _, m in log[ch]), "undecodable event in the log")
 
-    def test_rigid_tracks_and_log_is_complete(self):
+    def test_rigid_tracks_and_log_is_complete(self) -> None:
         path, codes = run_pair(17701, RIGID)
         self.assertEqual(codes, {"plant": 0, "reaction": 0})
         log = logs.read(path)
@@ -97,7 +100,7 @@ class ClosedLoop(unittest.TestCase):
         # Exact model, ideal sensors: only the zero-order hold errs (≈1e-4 rad).
         self.assertLess(max_tracking_error(log), 1e-3)
 
-    def test_log_complete_flat_out_under_cpu_load(self):
+    def test_log_complete_flat_out_under_cpu_load(self) -> None:
         """The recorder keeps every message of a lockstep run going as fast as
         it can while two busy loops compete for both CPUs (without the thread
         placement of launcher.place_logger_threads it lost 0-7.6 % here)."""
@@ -113,14 +116,14 @@ class ClosedLoop(unittest.TestCase):
         # No socket of the run overflowed (4 MiB receive buffers, channels.h).
         self.assertEqual(LAST_RUN["udp_receive_drops"], 0)
 
-    def test_flexible_tracks(self):
+    def test_flexible_tracks(self) -> None:
         path, codes = run_pair(17702, FLEX)
         self.assertEqual(codes, {"plant": 0, "reaction": 0})
         log = logs.read(path)
         self.check_complete(log, 2000)
         self.assertLess(max_tracking_error(log), 0.05)  # the motor-side PD's lag
 
-    def test_two_runs_give_bit_identical_streams(self):
+    def test_two_runs_give_bit_identical_streams(self) -> None:
         # Seeded realistic sensor noise: determinism includes the noise.
         a, _ = run_pair(17703, RIGID, scenario="config/scenarios/paper_case_a.yaml", duration=6.5,
                         sensor="config/sensors/realistic.yaml", seed=5)
@@ -136,20 +139,21 @@ class ClosedLoop(unittest.TestCase):
         # and the force really acted in them
         self.assertTrue(any(m.in_contact for m in logs.messages(la, "GROUND_TRUTH")))
 
-    def test_bad_commands_are_rejected_counted_and_never_applied(self):
+    def test_bad_commands_are_rejected_counted_and_never_applied(self) -> None:
         injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0, "unsigned": 0, "bad_mac": 0,
                     "duplicate": 0}
 
-        def during(run):
+        def during(run: launcher.Run) -> support.OnState:
             pub = lcm.LCM(paths.channel_url(run.url, "ARM_COMMAND"))
+            assert run.keys is not None  # a signed run
             signer = auth.Signer(run.keys, "tester")
 
-            def seal(data):
+            def seal(data: bytes) -> bytes:
                 return signer.sign("ARM_COMMAND", data)
 
             fired: list[bool] = []
 
-            def on_state(s):
+            def on_state(s: Any) -> None:
                 # Once: the plant re-sends a state whose command is late (under
                 # load step 300 can arrive twice).
                 if s.step != 300 or fired:
@@ -201,7 +205,7 @@ class ClosedLoop(unittest.TestCase):
             self.assertTrue(all(math.isfinite(t) and abs(t) < 100 for t in m.tau_motor))
         self.assertLess(max_tracking_error(log), 1e-3)
 
-    def test_controller_death_makes_plant_brake_and_fault(self):
+    def test_controller_death_makes_plant_brake_and_fault(self) -> None:
         killed: dict[str, int] = {}
         during = support.kill_at_step("reaction", 500, killed)
 

@@ -12,6 +12,8 @@ import os
 import subprocess
 import sys
 import unittest
+from collections.abc import Sequence
+from typing import Any
 
 import support
 from cdi_tools import fa_report, paths, sweep
@@ -21,12 +23,12 @@ SMOKE = os.path.join(HERE, "fa_smoke_sweep.yaml")
 CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")]
 
 
-def poisson_cdf(k, mu):
+def poisson_cdf(k: int, mu: float) -> float:
     """P(X <= k), plain summation (fine for the small k and mu used here)."""
     return sum(math.exp(-mu) * mu ** i / math.factorial(i) for i in range(k + 1))
 
 
-def summary_with(counts):
+def summary_with(counts: Sequence[tuple[str, str, str, int, float]]) -> dict[str, Any]:
     """A summary.json with false-alarm rows (arm, sensor, detector, count, hours) at scale 1."""
     return {"false_alarms": [{"arm": a, "sensor": s, "detector": d, "scale": 1.0, "count": k, "hours": h}
                              for a, s, d, k, h in counts] +
@@ -35,7 +37,7 @@ def summary_with(counts):
 
 
 class PoissonIntervalTest(unittest.TestCase):
-    def test_published_values(self):
+    def test_published_values(self) -> None:
         # Garwood 95 % limits (e.g. Ulm, Am. J. Epidemiol. 1990, table 1), 4 significant digits.
         table = {0: (0.0, 3.689), 1: (0.02532, 5.572), 2: (0.2422, 7.225), 10: (4.795, 18.39),
                  100: (81.36, 121.6), 1000: (939.0, 1064.0)}
@@ -44,7 +46,7 @@ class PoissonIntervalTest(unittest.TestCase):
             self.assertAlmostEqual(got[0], lo, delta=5e-4 * max(lo, 1.0), msg=k)
             self.assertAlmostEqual(got[1], hi, delta=5e-4 * hi, msg=k)
 
-    def test_each_tail_holds_two_and_a_half_percent(self):
+    def test_each_tail_holds_two_and_a_half_percent(self) -> None:
         for k in (0, 1, 3, 7, 20, 60):
             lo, hi = fa_report.poisson_interval(k)
             self.assertAlmostEqual(poisson_cdf(k, hi), 0.025, places=9, msg=k)
@@ -54,7 +56,7 @@ class PoissonIntervalTest(unittest.TestCase):
         for k in (0, 1, 5, 30):
             self.assertAlmostEqual(fa_report.poisson_interval(k, 0.90)[1], sweep.poisson_upper95(k), places=6)
 
-    def test_large_counts_do_not_underflow(self):
+    def test_large_counts_do_not_underflow(self) -> None:
         lo, hi = fa_report.poisson_interval(20000)
         self.assertLess(lo, 20000)
         self.assertGreater(hi, 20000)
@@ -62,7 +64,7 @@ class PoissonIntervalTest(unittest.TestCase):
         self.assertAlmostEqual(lo, 20000 - 1.96 * math.sqrt(20000), delta=2.0)
         self.assertAlmostEqual(hi, 20000 + 1.96 * math.sqrt(20000), delta=3.0)
 
-    def test_bad_input_is_refused(self):
+    def test_bad_input_is_refused(self) -> None:
         with self.assertRaises(ValueError):
             fa_report.poisson_interval(-1)
         with self.assertRaises(ValueError):
@@ -70,7 +72,7 @@ class PoissonIntervalTest(unittest.TestCase):
 
 
 class AccuracyRowsTest(unittest.TestCase):
-    def test_measured_over_target_on_synthetic_counts(self):
+    def test_measured_over_target_on_synthetic_counts(self) -> None:
         s = summary_with([("rigid", "realistic", "on_target", 100, 10.0),     # 10/h: ratio 1, 0.81-1.22
                           ("rigid", "realistic", "too_few_hours", 10, 1.0),   # 10/h but 0.48-1.84: not proven
                           ("rigid", "realistic", "three_times", 300, 10.0),   # 30/h: ratio 3
@@ -90,7 +92,7 @@ class AccuracyRowsTest(unittest.TestCase):
         self.assertAlmostEqual(rows["silent"]["ratio_upper95"], 3.689 / 100.0, places=4)
         self.assertFalse(rows["silent"]["within_factor_2"])
 
-    def test_a_summary_without_that_scale_is_an_error(self):
+    def test_a_summary_without_that_scale_is_an_error(self) -> None:
         with self.assertRaisesRegex(ValueError, r"no false-alarm rows at threshold scale 0.5"):
             fa_report.accuracy_rows(summary_with([]), 10.0, scale=0.5)
 
@@ -99,7 +101,7 @@ class TargetAxisTest(unittest.TestCase):
     """A sweep with calibration.target_rates_per_hour: one campaign per rate from one set of runs."""
 
     @staticmethod
-    def axis_summary():
+    def axis_summary() -> dict[str, Any]:
         by = []
         for target, k in ((1.0, 12), (10.0, 100), (100.0, 3000)):
             by.append({"arm": "rigid", "sensor": "realistic", "detector": "glr", "target_per_h": target,
@@ -109,7 +111,7 @@ class TargetAxisTest(unittest.TestCase):
         return {"targets_per_hour": [1.0, 10.0, 100.0], "false_alarms_by_target": by,
                 "false_alarms": [f for f in by if f["target_per_h"] == 1.0], "equal_rate": []}
 
-    def test_each_target_is_measured_against_its_own_rate(self):
+    def test_each_target_is_measured_against_its_own_rate(self) -> None:
         s = self.axis_summary()
         got = {t: fa_report.accuracy_rows(s, t)[0] for t in (1.0, 10.0, 100.0)}
         self.assertEqual([got[t]["count"] for t in (1.0, 10.0, 100.0)], [12, 100, 3000])
@@ -130,7 +132,7 @@ class TargetAxisTest(unittest.TestCase):
         self.assertIn("| rigid | realistic | glr | 1.20 (0.62–2.10), 12 in 10 h | 1.00 (0.81–1.22), 100 in 10 h | "
                       "3.00 (2.89–3.11), 3000 in 10 h |", md)
 
-    def test_finished_shards_of_a_sweep_still_running_report_as_a_sample(self):
+    def test_finished_shards_of_a_sweep_still_running_report_as_a_sample(self) -> None:
         # The tiny axis sweep split in 3 shards (one run each): with shards 0 and 2 done, --partial reports
         # exactly their rows; with all three, the same as the merged sweep.
         out = support.out_dir("fa-partial")
@@ -141,7 +143,7 @@ class TargetAxisTest(unittest.TestCase):
         with open(axis_file, "w") as f:
             f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"))
 
-        def shard(i):
+        def shard(i: int) -> None:
             subprocess.run([paths.app("cdi-sweep"), axis_file, "--out", out, "--root", paths.REPO, "--jobs", "1",
                             "--shard", f"{i}/3", "--quiet"], check=True, stdout=subprocess.DEVNULL, timeout=300)
 
@@ -167,7 +169,7 @@ class TargetAxisTest(unittest.TestCase):
         self.assertEqual(fa_report.partial_summary(out)["false_alarms_by_target"], merged["false_alarms_by_target"])
         self.assertEqual(fa_report.main(["--partial", support.out_dir("fa-partial-none")]), 1)
 
-    def test_a_tiny_sweep_with_a_target_axis_reports_every_rate(self):
+    def test_a_tiny_sweep_with_a_target_axis_reports_every_rate(self) -> None:
         out = support.out_dir("fa-smoke-axis")
         with open(SMOKE) as f:
             text = f.read()
@@ -206,7 +208,7 @@ class TargetAxisTest(unittest.TestCase):
 
 
 class TinyCampaignTest(unittest.TestCase):
-    def test_a_tiny_collision_free_sweep_reports_its_own_counts(self):
+    def test_a_tiny_collision_free_sweep_reports_its_own_counts(self) -> None:
         out = support.out_dir("fa-smoke")
         subprocess.run(CDI_RUN + ["sweep", "--sweep", SMOKE, "--out", out, "--jobs", "1"], check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)

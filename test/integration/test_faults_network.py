@@ -27,13 +27,13 @@ class NetworkFaults(unittest.TestCase):
     base: dict[str, Any]
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         support.require_private_netns()
         cls.out = tempfile.mkdtemp(prefix="cdi-faults-net-")
         cls.lossless = faults.run(cls.out, "lossless", url=support.url(17801))
         cls.base = faults.summarize(cls.lossless)
 
-    def check_faulty_run_equals_lossless(self, plan, port, hosts=1):
+    def check_faulty_run_equals_lossless(self, plan: str, port: int, hosts: int = 1) -> dict[str, Any]:
         r = faults.run(self.out, os.path.splitext(os.path.basename(plan))[0] + f"_hosts{hosts}",
                        faults=paths.config(plan), url=support.url(port), hosts=hosts)
         s = faults.summarize(r)
@@ -59,12 +59,12 @@ class NetworkFaults(unittest.TestCase):
         self.assertEqual(s["modes"], self.base["modes"])
         return s
 
-    def test_five_percent_loss_duplicates_and_reordering_change_nothing(self):
+    def test_five_percent_loss_duplicates_and_reordering_change_nothing(self) -> None:
         s = self.check_faulty_run_equals_lossless("config/faults/lossy_network.yaml", 17802)
         for p in ("plant", "observer", "reaction"):
             self.assertGreater(s["processes"][p]["fault_reordered"], 10, p)
 
-    def test_bursts_delays_and_corruption_change_nothing(self):
+    def test_bursts_delays_and_corruption_change_nothing(self) -> None:
         s = self.check_faulty_run_equals_lossless("config/faults/harsh_network.yaml", 17803)
         for p in ("plant", "observer", "reaction"):
             c = s["processes"][p]
@@ -78,7 +78,7 @@ class NetworkFaults(unittest.TestCase):
             self.assertLessEqual(refused, c["fault_corrupted"] + c["fault_duplicated"], p)
             self.assertEqual(c["rejected_decode"], 0, p)
 
-    def test_separate_hosts_under_loss_equal_one_lossless_host(self):
+    def test_separate_hosts_under_loss_equal_one_lossless_host(self) -> None:
         # Plant, observer, reaction and the loggers each in a network
         # namespace of their own, joined by veth to a bridge, ttl=1.
         s = self.check_faulty_run_equals_lossless("config/faults/lossy_network.yaml", 17810, hosts=4)

@@ -24,6 +24,7 @@ rightly takes for a dead peer (the benchmark measures the default).
 import os
 import tempfile
 import unittest
+from typing import Any
 
 import support
 from cdi_tools import faults, logs
@@ -40,12 +41,13 @@ class ProcessFaults(unittest.TestCase):
     port: int
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         support.require_private_netns()
         cls.out = tempfile.mkdtemp(prefix="cdi-faults-proc-")
         cls.port = 17820
 
-    def run_fault(self, mode, process, action, duration=3.0, at=1.0):
+    def run_fault(self, mode: str, process: str, action: str, duration: float = 3.0, at: float = 1.0
+                  ) -> dict[str, Any]:
         plan = os.path.join(self.out, f"{mode}_{process}_{action}.yaml")
         # Stalls last 2 s: clearly longer than every silence timeout (1 s).
         stall = ", duration: 2.0" if action == "stall" else ""
@@ -60,17 +62,17 @@ class ProcessFaults(unittest.TestCase):
         self.assertEqual([m.step for m in states], list(range(len(states))), "states not contiguous in the log")
         return s
 
-    def check(self, s, process, state, fault=""):
+    def check(self, s: dict[str, Any], process: str, state: str, fault: str = "") -> None:
         p = s["processes"][process]
         self.assertEqual((p["state"], p["fault"]), (state, fault), f"{process}: {p['fault_text']} / {s}")
 
-    def check_plant_silent(self, s):
+    def check_plant_silent(self, s: dict[str, Any]) -> None:
         self.check(s, "reaction", "FAULT", "STATE_TIMEOUT")
         self.check(s, "observer", "FAULT", "STATE_TIMEOUT")
         self.assertEqual(s["modes"][-1][1], SAFE_STOP, s["modes"])
         self.assertEqual(s["modes"][-1][2], cdi.reaction_status_t.CAUSE_STATE_TIMEOUT)
 
-    def check_observer_silent(self, s):
+    def check_observer_silent(self, s: dict[str, Any]) -> None:
         self.check(s, "reaction", "FAULT", "OBSERVER_TIMEOUT")
         self.assertEqual(s["modes"][-1][1], SAFE_STOP, s["modes"])
         self.assertEqual(s["modes"][-1][2], cdi.reaction_status_t.CAUSE_OBSERVER_TIMEOUT)
@@ -78,14 +80,14 @@ class ProcessFaults(unittest.TestCase):
         self.assertIsNone(s["plant_braking_from_step"])
         self.assertEqual(s["last_state_step"], 3000)
 
-    def check_reaction_silent(self, s):
+    def check_reaction_silent(self, s: dict[str, Any]) -> None:
         self.check(s, "plant", "FAULT", "COMMAND_TIMEOUT")
         self.assertIsNotNone(s["plant_braking_from_step"])
         self.assertGreaterEqual(s["plant_braking_from_step"], 1000)
         self.assertEqual(s["last_state_step"], 3000)  # it stepped on to the end, braking
         self.check(s, "observer", "DONE")
 
-    def test_plant_stall_and_kill(self):
+    def test_plant_stall_and_kill(self) -> None:
         for mode in ("lockstep", "realtime"):
             with self.subTest(mode=mode, action="stall"):
                 s = self.run_fault(mode, "plant", "stall")
@@ -98,19 +100,19 @@ class ProcessFaults(unittest.TestCase):
                 self.check_plant_silent(s)
                 self.assertEqual(s["codes"]["plant"], -9)
 
-    def test_observer_stall_and_kill(self):
+    def test_observer_stall_and_kill(self) -> None:
         for mode in ("lockstep", "realtime"):
             for action in ("stall", "kill"):
                 with self.subTest(mode=mode, action=action):
                     self.check_observer_silent(self.run_fault(mode, "observer", action))
 
-    def test_reaction_stall_and_kill(self):
+    def test_reaction_stall_and_kill(self) -> None:
         for mode in ("lockstep", "realtime"):
             for action in ("stall", "kill"):
                 with self.subTest(mode=mode, action=action):
                     self.check_reaction_silent(self.run_fault(mode, "reaction", action))
 
-    def test_restarted_observer_and_reaction_rejoin(self):
+    def test_restarted_observer_and_reaction_rejoin(self) -> None:
         type(self).port += 1
         base = faults.run(self.out, "restart_base", duration=7.0, url=support.url(self.port))
         base_s = faults.summarize(base)

@@ -13,7 +13,8 @@ import csv
 import os
 import subprocess
 import unittest
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, Callable, Optional
 
 import support
 from cdi_tools import auth, launcher, logs, paths, plot
@@ -27,7 +28,8 @@ NAMES = ["first_order", "second_order_low_gain", "momentum_glr"]
 F = "{:.17g}".format
 
 
-def log_to_csv(log_path, csv_path, flexible, force_columns=True, until=None):
+def log_to_csv(log_path: str, csv_path: str, flexible: bool, force_columns: bool = True,
+               until: Optional[float] = None) -> None:
     """What a lab would record: time, encoders, motor torque, and (here from
     ground truth) the measured contact force; optionally only before `until` [s]."""
     log = logs.read(log_path)
@@ -52,7 +54,7 @@ def log_to_csv(log_path, csv_path, flexible, force_columns=True, until=None):
             w.writerow(row)
 
 
-def replay(arm, thresholds, log_path, out_path):
+def replay(arm: str, thresholds: Sequence[str], log_path: str, out_path: str) -> logs.Log:
     """Replays with the log's key (the run's, or the one that signed the imports)."""
     key = logs.run_key_file(log_path) or ImportAndPlot.key_file
     rc = subprocess.run(launcher.observer_argv(arm, OBSERVERS, thresholds) + ["--key-file", key] +
@@ -62,7 +64,7 @@ def replay(arm, thresholds, log_path, out_path):
     return logs.read(out_path)
 
 
-def cdi_import(*args):
+def cdi_import(*args: str) -> "subprocess.CompletedProcess[str]":
     """cdi-import signing with the key of the directory it writes into (ImportAndPlot.dir)."""
     return subprocess.run([paths.app("cdi-import"), *args, "--key-file", ImportAndPlot.key_file],
                           capture_output=True, text=True, timeout=60)
@@ -73,10 +75,10 @@ class ImportAndPlot(unittest.TestCase):
     dir: str
     key_file: str
     runs: dict[str, Any]
-    imported_replay: str
+    imported_replay: dict[str, list[logs.Event]]  # the first arm's replay of its import (a logs.Log)
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         support.require_private_netns(cls)
         cls.dir = support.out_dir("import")
         cls.key_file = auth.write_key_file(os.path.join(cls.dir, "imports.key"))  # signs the imports
@@ -93,7 +95,7 @@ class ImportAndPlot(unittest.TestCase):
                                               duration=6.6, wait_for=("reaction", "observer")))])
             cls.runs[arm] = (path, th)
 
-    def test_imported_recording_replays_to_the_same_detections(self):
+    def test_imported_recording_replays_to_the_same_detections(self) -> None:
         for arm, (live_path, th) in self.runs.items():
             with self.subTest(arm=arm):
                 csv_path = os.path.join(self.dir, f"{arm}.csv")
@@ -124,13 +126,13 @@ class ImportAndPlot(unittest.TestCase):
                 self.assertTrue(any(logs.messages(live, f"COLLISION_EVENT_{n}") for n in NAMES), "nothing detected")
                 self.__class__.imported_replay = getattr(self.__class__, "imported_replay", again)
 
-    def test_malformed_csvs_are_refused_with_row_and_column(self):
+    def test_malformed_csvs_are_refused_with_row_and_column(self) -> None:
         good = os.path.join(self.dir, "good.csv")
         log_to_csv(self.runs["rigid"][0], good, flexible=False, force_columns=False)
         with open(good) as f:
             lines = f.read().splitlines()
         # lines[0] comment, lines[1] header, lines[2..] rows; row numbers are 1-based file lines.
-        def variant(name, edit):
+        def variant(name: str, edit: Callable[[list[str]], object]) -> str:
             ls = list(lines)
             edit(ls)
             p = os.path.join(self.dir, name)
@@ -163,7 +165,7 @@ class ImportAndPlot(unittest.TestCase):
         r = cdi_import(good, "--arm", paths.config(ARMS["rigid"]), "--out", os.path.join(self.dir, "good.lcm"))
         self.assertEqual(r.returncode, 0, r.stderr)
 
-    def test_thresholds_calibrate_from_an_imported_recording(self):
+    def test_thresholds_calibrate_from_an_imported_recording(self) -> None:
         # The lab's workflow: a collision-free recording (here the run before
         # its 6 s onset) imported, thresholds calibrated from it alone, then
         # the recording with the collision replayed against them.
@@ -203,7 +205,7 @@ class ImportAndPlot(unittest.TestCase):
                             os.path.join(self.dir, "x.yaml")], capture_output=True, text=True)
         self.assertNotEqual(r.returncode, 0)
 
-    def test_cdi_plot_draws_every_kind_of_log_with_its_panels(self):
+    def test_cdi_plot_draws_every_kind_of_log_with_its_panels(self) -> None:
         live_path, th = self.runs["rigid"]
         replayed = os.path.join(self.dir, "plot_replay.lcm")
         replay(ARMS["rigid"], th, live_path, replayed)

@@ -25,7 +25,7 @@ import csv
 import os
 import subprocess
 import unittest
-from typing import Any
+from typing import Any, Callable, Optional
 
 import support
 from cdi_tools import auth, launcher, logs, paths, plot
@@ -54,7 +54,7 @@ J = 7
 F = "{:.17g}".format
 
 
-def free_scenario(path):
+def free_scenario(path: str) -> str:
     """panda_link4's motion without its force, 6 s."""
     with open(paths.config(SCENARIO)) as f:
         text = f.read()
@@ -65,7 +65,8 @@ def free_scenario(path):
     return path
 
 
-def log_to_csv(log_path, csv_path, force_columns, every=2, flexible=False):
+def log_to_csv(log_path: str, csv_path: str, force_columns: bool, every: int = 2,
+               flexible: bool = False) -> list[tuple[Any, Any]]:
     """The 1 kHz run recorded at 1000/`every` Hz: the states at steps that
     are multiples of `every`; the motor current of the mean torque over the
     period that ended there (the momentum the observers integrate over a
@@ -105,7 +106,7 @@ def log_to_csv(log_path, csv_path, force_columns, every=2, flexible=False):
     return kept
 
 
-def observer_name(path):
+def observer_name(path: str) -> str:
     return os.path.splitext(os.path.basename(path))[0]
 
 
@@ -122,7 +123,7 @@ class ImportRobot(unittest.TestCase):
     replayed: dict[Any, Any]
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         support.require_private_netns(cls)
         cls.dir = support.out_dir("import_robot")
         cls.key_file = auth.write_key_file(os.path.join(cls.dir, "imports.key"))  # signs the imports
@@ -163,7 +164,8 @@ class ImportRobot(unittest.TestCase):
             assert r.returncode == 0, r.stderr
 
     @classmethod
-    def cdi_import(cls, csv_path, *args, arm=PANDA, currents=True):
+    def cdi_import(cls, csv_path: str, *args: str, arm: str = PANDA,
+                   currents: bool = True) -> "subprocess.CompletedProcess[str]":
         motor = (["--torque-constant", *map(str, TORQUE_CONSTANT), "--gear-ratio", str(GEAR_RATIO)]
                  if currents else [])
         return subprocess.run([paths.app("cdi-import"), csv_path, "--arm", paths.config(arm), *motor,
@@ -171,21 +173,21 @@ class ImportRobot(unittest.TestCase):
                               capture_output=True, text=True, timeout=120)
 
     @classmethod
-    def calibrate(cls, case, observer, out, *args):
+    def calibrate(cls, case: str, observer: str, out: str, *args: str) -> "subprocess.CompletedProcess[str]":
         arm = ARMS[CASES[case][0]]
         return subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(arm), "--observer",
                                paths.config(observer), "--log", cls.imported[case, "free"], "--key-file",
                                cls.key_file, "--out", out, *args], capture_output=True, text=True, timeout=300)
 
     @classmethod
-    def replay(cls, case, log_path, out_path, *args):
+    def replay(cls, case: str, log_path: str, out_path: str, *args: str) -> "subprocess.CompletedProcess[str]":
         arm, _, observers = CASES[case]
         return subprocess.run(launcher.observer_argv(ARMS[arm], observers, cls.thresholds[case], extra=ISOLATION) +
                               ["--key-file", cls.key_file, "--input-url", f"file://{log_path}?speed=0",
                                "--lcm-url", f"file://{out_path}?mode=w", *args],
                               capture_output=True, text=True, timeout=300)
 
-    def test_imported_at_its_rate_with_torques_from_currents(self):
+    def test_imported_at_its_rate_with_torques_from_currents(self) -> None:
         for case, (arm, every, _) in CASES.items():
             rate = 1000 // every
             out = self.stdout[case, "contact"]
@@ -231,7 +233,7 @@ class ImportRobot(unittest.TestCase):
                         for a, b in zip(m.tau_ext, t.tau_ext):
                             self.assertAlmostEqual(a, b, delta=5.0 * 1.5 * dq + 1e-12)
 
-    def test_calibrated_at_its_rate_the_replay_finds_link_4_and_nothing_before(self):
+    def test_calibrated_at_its_rate_the_replay_finds_link_4_and_nothing_before(self) -> None:
         for case, (_arm, every, observers) in CASES.items():
             with self.subTest(case=case):
                 for th in self.thresholds[case]:
@@ -258,7 +260,7 @@ class ImportRobot(unittest.TestCase):
                     self.assertEqual(events[0].link, 4, name)
                     self.assertEqual(statuses[-1].collision_link, 4, name)
 
-    def test_a_log_at_another_rate_is_refused_naming_the_rate(self):
+    def test_a_log_at_another_rate_is_refused_naming_the_rate(self) -> None:
         case = "rigid_500hz"
         out = os.path.join(self.dir, "wrong_rate_replay.lcm")
         r = self.replay(case, self.imported[case, "contact"], out)  # the default --rate 1000
@@ -275,7 +277,7 @@ class ImportRobot(unittest.TestCase):
         self.assertIn(self.imported["rigid_100hz", "free"], r.stderr)
         self.assertFalse(os.path.exists(th))
 
-    def test_cdi_plot_draws_seven_joints_at_any_rate(self):
+    def test_cdi_plot_draws_seven_joints_at_any_rate(self) -> None:
         import matplotlib.pyplot as plt
         for case, (_arm, every, observers) in CASES.items():
             names = sorted(map(observer_name, observers))  # cdi-plot's order: by name
@@ -315,12 +317,13 @@ class ImportRobot(unittest.TestCase):
         fig = plot.figure(self.replayed[case], truth_path=self.imported[case, "contact"], layout="overlay")
         self.assertEqual(len(fig.get_axes()), 3 * len(OBSERVERS))
 
-    def test_what_the_importer_cannot_use_is_refused_by_name(self):
+    def test_what_the_importer_cannot_use_is_refused_by_name(self) -> None:
         csv_path = self.csv["rigid_500hz", "contact"]
         with open(csv_path) as f:
             lines = f.read().splitlines()
 
-        def variant(name, header_edit=None, columns_edit=None):
+        def variant(name: str, header_edit: Optional[Callable[[str], str]] = None,
+                    columns_edit: Optional[Callable[[list[str]], list[str]]] = None) -> str:
             ls = list(lines)
             if header_edit:
                 ls[1] = header_edit(ls[1])

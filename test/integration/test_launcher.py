@@ -16,7 +16,7 @@ FREE = "config/scenarios/free_motion.yaml"
 CDI_RUN = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
 
 
-def processes_mentioning(text):
+def processes_mentioning(text: str) -> list[tuple[int, str]]:
     found = []
     for pid in os.listdir("/proc"):
         if not pid.isdigit() or int(pid) == os.getpid():
@@ -32,10 +32,10 @@ def processes_mentioning(text):
 
 
 class Launcher(unittest.TestCase):
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def test_ctrl_c_stops_every_process(self):
+    def test_ctrl_c_stops_every_process(self) -> None:
         port = 17731
         u = support.url(port)
         running: dict[str, int] = {}
@@ -64,7 +64,7 @@ class Launcher(unittest.TestCase):
         left = processes_mentioning(f":{port}?")
         self.assertEqual(left, [], "processes left behind: " + "; ".join(c[:300] for _, c in left))
 
-    def test_a_logger_that_cannot_write_fails_the_run_and_its_log_stays_readable(self):
+    def test_a_logger_that_cannot_write_fails_the_run_and_its_log_stays_readable(self) -> None:
         # A full disk, as the logger sees it: writes past 200 kB fail.
         out = support.out_dir("fulldisk")
         with launcher.Run(out, url=support.url(17732)) as r:
@@ -83,14 +83,14 @@ class Launcher(unittest.TestCase):
         self.assertEqual(steps, list(range(len(steps))))
         self.assertLess(len(steps), 5001)  # it ended early: the part up to the full disk
 
-    def test_loop_placement_keeps_idle_cpus_polling_only_while_its_processes_run(self):
+    def test_loop_placement_keeps_idle_cpus_polling_only_while_its_processes_run(self) -> None:
         # The kernel's aggregated CPU wake-up latency request (PM QoS) reads
         # back from /dev/cpu_dma_latency: 0 while a process holds its request,
         # the previous value once every holder has exited.
         if not os.access("/dev/cpu_dma_latency", os.W_OK):
             self.skipTest("no write access to /dev/cpu_dma_latency")
 
-        def request_us():
+        def request_us() -> int:
             with open("/dev/cpu_dma_latency", "rb") as f:
                 return struct.unpack("i", f.read(4))[0]
 
@@ -113,7 +113,7 @@ class Launcher(unittest.TestCase):
         with launcher.Run(support.out_dir("idlefree"), url=support.url(17733), placement="free") as r:
             self.assertFalse(r.idle_polling)
 
-    def test_missing_multicast_route_is_explained(self):
+    def test_missing_multicast_route_is_explained(self) -> None:
         # A namespace of its own with loopback up but no multicast route.
         r = subprocess.run(["unshare", "--net", "--", "sh", "-c",
                             f"ip link set lo up && exec {sys.executable} {CDI_RUN} closed-loop "

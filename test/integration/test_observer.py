@@ -6,7 +6,7 @@ import math
 import os
 import subprocess
 import unittest
-from typing import Any
+from typing import Any, Optional
 
 import lcm
 
@@ -26,17 +26,18 @@ class Observer(unittest.TestCase):
     thresholds: list[str]
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.dir = support.out_dir("obs")
         # Paper-style threshold: r0 table along the 2 rad/s motion (seeds 101, 102).
         cls.thresholds = [launcher.calibrate(RIGID, o, os.path.join(cls.dir, f"th{i}.yaml"),
                                              extra=["--speeds", "2", "--table-speed", "2"])
                           for i, o in enumerate(OBSERVERS)]
 
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def run_live(self, port, duration=6.5, during=None):
+    def run_live(self, port: int, duration: float = 6.5, during: Optional[support.During] = None
+                 ) -> tuple[str, Optional[dict[str, int]]]:
         path, codes, _ = support.run_distributed(port, "obs-live", [
             ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
             ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
@@ -44,7 +45,7 @@ class Observer(unittest.TestCase):
                                           wait_for=("reaction", "observer")))], during=during)
         return path, codes
 
-    def test_case_a_detected_isolated_and_replayed_bit_for_bit(self):
+    def test_case_a_detected_isolated_and_replayed_bit_for_bit(self) -> None:
         path, codes = self.run_live(17711)
         self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
         log = logs.read(path)
@@ -116,7 +117,7 @@ class Observer(unittest.TestCase):
                 self.fail(f"{name}: no detection in the lcm-logplayer replay")
             self.assertEqual((played.sim_time, played.link), (live_event.sim_time, live_event.link), name)
 
-    def test_plant_fault_brake_is_not_taken_for_a_collision(self):
+    def test_plant_fault_brake_is_not_taken_for_a_collision(self) -> None:
         """Killing the controller at 3 s makes the plant brake (τ = −b θ̇,
         ≈ −40 N·m in one step); seen through the model's mass error that reads
         as a hit, so cdi-observer disarms detection on PLANT_BRAKING."""
@@ -145,13 +146,13 @@ class Observer(unittest.TestCase):
             self.assertTrue(any(not lo <= r <= hi for m in statuses if m.step >= braking[0]
                                 for r, lo, hi in zip(m.residual, m.band_lower, m.band_upper)), name)
 
-    def test_truncated_or_corrupt_log_replay_says_where_and_fails(self):
+    def test_truncated_or_corrupt_log_replay_says_where_and_fails(self) -> None:
         path, codes = self.run_live(17714, duration=2.0)
         self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
         with open(path, "rb") as f:
             whole = f.read()
 
-        def replay(data, name):
+        def replay(data: bytes, name: str) -> tuple["subprocess.CompletedProcess[bytes]", str, str]:
             damaged = os.path.join(os.path.dirname(path), name)
             with open(damaged, "wb") as f:
                 f.write(data)
@@ -191,18 +192,19 @@ class Observer(unittest.TestCase):
             self.assertEqual(rc.returncode, 4, rc.stderr.decode())
             self.assertIn(what, rc.stderr.decode())
 
-    def test_bad_states_are_rejected_and_counted_in_health(self):
-        def during(run):
+    def test_bad_states_are_rejected_and_counted_in_health(self) -> None:
+        def during(run: launcher.Run) -> support.OnState:
             pub = lcm.LCM(paths.channel_url(run.url, "ARM_STATE"))
             done: dict[Any, Any] = {}
             # Signed with the run's key by a process that may publish states
             # (the table's importer): these reach the validation behind it.
+            assert run.keys is not None  # a signed run
             signer = auth.Signer(run.keys, "import")
 
-            def seal(data):
+            def seal(data: bytes) -> bytes:
                 return signer.sign("ARM_STATE", data)
 
-            def on_state(s):
+            def on_state(s: Any) -> None:
                 if s.step != 400 or done:
                     return
                 done[1] = True

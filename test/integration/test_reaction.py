@@ -10,6 +10,7 @@ and the log stay readable.
 import os
 import signal
 import unittest
+from typing import Any, Optional
 
 import support
 from cdi_tools import launcher, logs
@@ -21,7 +22,7 @@ OBSTACLE = "config/scenarios/obstacle.yaml"
 OBSERVER = "config/observers/second_order.yaml"
 
 
-def contact_figures(log):
+def contact_figures(log: logs.Log) -> tuple[float, float]:
     forces = []
     for m in logs.messages(log, "GROUND_TRUTH"):
         f = sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
@@ -36,14 +37,14 @@ class Reaction(unittest.TestCase):
     threshold: str
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.dir = support.out_dir("react")
         cls.threshold = launcher.calibrate(RIGID, OBSERVER, os.path.join(cls.dir, "th.yaml"))
 
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def run_obstacle(self, port, strategy, during=None):
+    def run_obstacle(self, port: int, strategy: str, during: Optional[support.During] = None) -> support.RunResult:
         return support.run_distributed(port, f"react-{strategy}", [
             ("observer", launcher.observer_argv(RIGID, [OBSERVER], [self.threshold])),
             ("reaction", launcher.reaction_argv(
@@ -52,7 +53,7 @@ class Reaction(unittest.TestCase):
             ("plant", launcher.plant_argv(RIGID, OBSTACLE, wait_for=("reaction", "observer")))],
             during=during, expect_failure=True)
 
-    def test_reflex_within_one_period_lowers_force_and_holds_still(self):
+    def test_reflex_within_one_period_lowers_force_and_holds_still(self) -> None:
         path_none, codes_none, _ = self.run_obstacle(17721, "none")
         path, codes, _ = self.run_obstacle(17722, "reflex")
         self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
@@ -74,9 +75,9 @@ class Reaction(unittest.TestCase):
         end = [m for m in truth if m.sim_time >= truth[-1].sim_time - 1.0]
         self.assertLess(max(abs(a - b) for a, b in zip(end[0].q, end[-1].q)), 1e-3)  # holds still
 
-    def test_observer_death_leads_to_safe_stop_and_a_failed_run(self):
-        def during(run):
-            def on_state(s):
+    def test_observer_death_leads_to_safe_stop_and_a_failed_run(self) -> None:
+        def during(run: launcher.Run) -> support.OnState:
+            def on_state(s: Any) -> None:
                 if s.step == 1000 and run.procs["observer"].poll() is None:
                     os.kill(run.procs["observer"].pid, signal.SIGKILL)
             return on_state

@@ -31,16 +31,16 @@ class Robot(unittest.TestCase):
     thresholds: list[str]
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.dir = support.out_dir("robot")
         cls.thresholds = [launcher.calibrate(PANDA, o, os.path.join(cls.dir, f"th{i}.yaml"), sensor=SENSOR,
                                              extra=["--moves", "3", "--duration", "6"])
                           for i, o in enumerate(OBSERVERS)]
 
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def test_panda_force_on_link_4_detected_isolated_and_replayed_bit_for_bit(self):
+    def test_panda_force_on_link_4_detected_isolated_and_replayed_bit_for_bit(self) -> None:
         observer = launcher.observer_argv(PANDA, OBSERVERS, self.thresholds, extra=ISOLATION)
         path, codes, _ = support.run_distributed(17731, "robot-live", [
             ("observer", observer),

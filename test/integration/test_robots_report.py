@@ -30,7 +30,7 @@ class RobotsReportTest(unittest.TestCase):
     rc: int
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.planar = support.out_dir("robots-report-planar")
         cls.robots = support.out_dir("robots-report-robots")
         run_sweep(os.path.join(HERE, "micro_sweep.yaml"), cls.planar)
@@ -40,7 +40,7 @@ class RobotsReportTest(unittest.TestCase):
             os.remove(cls.out)
         cls.rc = robots_report.main(["--planar", cls.planar, "--robots", cls.robots, "--out", cls.out])
 
-    def test_every_arm_and_detector_at_its_own_operating_point(self):
+    def test_every_arm_and_detector_at_its_own_operating_point(self) -> None:
         self.assertEqual(self.rc, 0)
         with open(self.out, encoding="utf-8") as f:
             text = f.read()
@@ -66,7 +66,7 @@ class RobotsReportTest(unittest.TestCase):
             self.fail("momentum_glr: no P_d")
         self.assertGreaterEqual(glr.p_detect, 0.5)
 
-    def test_best_detector_has_the_lowest_ratio_among_those_that_detect(self):
+    def test_best_detector_has_the_lowest_ratio_among_those_that_detect(self) -> None:
         for group in (robots_report.operating_points(self.planar, "realistic"),
                       robots_report.operating_points(self.robots, "realistic")):
             for arm in {p.arm for p in group}:
@@ -81,7 +81,7 @@ class RobotsReportTest(unittest.TestCase):
                     self.fail(f"{arm}: no best detector among {len(eligible)} that detect")
                 self.assertEqual(b.ratio_median, min(p.ratio_median for p in eligible if p.ratio_median is not None))
 
-    def test_a_sweep_without_the_sensor_is_an_error(self):
+    def test_a_sweep_without_the_sensor_is_an_error(self) -> None:
         self.assertEqual(robots_report.main(["--planar", self.planar, "--robots", self.robots,
                                              "--sensor", "low_cost", "--out", self.out + ".x"]), 1)
         self.assertFalse(os.path.exists(self.out + ".x"))

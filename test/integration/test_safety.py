@@ -18,7 +18,8 @@ import shutil
 import subprocess
 import tempfile
 import unittest
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, Optional
 
 import lcm
 
@@ -34,14 +35,15 @@ KEY = ""  # the bus key every log of the test is signed with (Safety.setUpClass)
 KEYED = ("cdi-import", "cdi-observer")  # they refuse to run without --key-file (or --insecure)
 
 
-def app(name, *args, **kw):
+def app(name: str, *args: object, **kw: Any) -> "subprocess.CompletedProcess[str]":
     argv = [paths.app(name), *map(str, args)]
     if name in KEYED and "--help" not in args:
         argv += ["--key-file", KEY]
     return subprocess.run(argv, capture_output=True, text=True, timeout=120, **kw)
 
 
-def write_csv(path, rows=2500, flexible=False, header_extra=None, sep=",", prefix_bytes=b""):
+def write_csv(path: str, rows: int = 2500, flexible: bool = False, header_extra: Optional[Sequence[str]] = None,
+              sep: str = ",", prefix_bytes: bytes = b"") -> None:
     """A smooth 2-link motion sampled at 1 kHz (values only need to be valid)."""
     header = ["t [s]", "q1 [rad]", "q2 [rad]", "qd1 [rad/s]", "qd2 [rad/s]", "tau1 [N*m]", "tau2 [N*m]"]
     if flexible:
@@ -59,7 +61,7 @@ def write_csv(path, rows=2500, flexible=False, header_extra=None, sep=",", prefi
         f.write(prefix_bytes + ("\n".join(lines) + "\n").encode())
 
 
-def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50):
+def state_log(path: str, joints: int, arm_kind: int, channel: str = "ARM_STATE", steps: int = 50) -> None:
     """An lcm-logger-format log of ARM_STATE messages signed with KEY as the plant."""
     log = lcm.EventLog(path, "w", overwrite=True)
     signer = auth.Signer(auth.load_key_file(KEY), "plant")
@@ -75,12 +77,12 @@ def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50):
     log.close()
 
 
-def can_mount():
+def can_mount() -> bool:
     return shutil.which("unshare") is not None and os.geteuid() == 0 and subprocess.run(
         ["unshare", "-m", "true"], capture_output=True).returncode == 0
 
 
-def in_small_tmpfs(mnt, script):
+def in_small_tmpfs(mnt: str, script: str) -> "subprocess.CompletedProcess[str]":
     """Runs a shell script with a 32 KiB tmpfs on `mnt`, in a private mount namespace."""
     return subprocess.run(["unshare", "-m", "sh", "-c",
                            f"mount --make-rprivate / && mount -t tmpfs -o size=32k tmpfs {mnt} && {script}"],
@@ -95,7 +97,7 @@ class Safety(unittest.TestCase):
     th: str
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         global KEY
         cls.dir = tempfile.mkdtemp(prefix="cdi-safety-")
         KEY = auth.write_key_file(os.path.join(cls.dir, "bus.key"))
@@ -109,12 +111,13 @@ class Safety(unittest.TestCase):
                 "--log", cls.log, "--out", cls.th)
         assert r.returncode == 0, r.stderr
 
-    def replay(self, log, out, arm=RIGID, extra=()):
+    def replay(self, log: str, out: str, arm: str = RIGID, extra: Sequence[str] = ()
+               ) -> "subprocess.CompletedProcess[str]":
         return app("cdi-observer", "--arm", paths.config(arm), "--observer", paths.config(SECOND),
                    "--threshold", self.th, "--input-url", f"file://{log}?speed=0",
                    "--lcm-url", f"file://{out}?mode=w", *extra)
 
-    def test_replay_onto_its_own_input_is_refused_and_the_input_kept(self):
+    def test_replay_onto_its_own_input_is_refused_and_the_input_kept(self) -> None:
         with open(self.log, "rb") as f:
             before = f.read()
         for spelling in (self.log, os.path.join(self.dir, ".", "rec.lcm")):
@@ -128,7 +131,7 @@ class Safety(unittest.TestCase):
         with open(self.log, "rb") as f:
             self.assertEqual(f.read(), before)
 
-    def test_replay_replaces_an_existing_output_and_says_so(self):
+    def test_replay_replaces_an_existing_output_and_says_so(self) -> None:
         out = os.path.join(self.dir, "again.lcm")
         self.assertEqual(self.replay(self.log, out).returncode, 0)
         r = self.replay(self.log, out)
@@ -136,7 +139,7 @@ class Safety(unittest.TestCase):
         self.assertIn(f"replacing {out}", r.stderr)
         self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
 
-    def test_another_arms_log_is_an_error_naming_expected_and_found(self):
+    def test_another_arms_log_is_an_error_naming_expected_and_found(self) -> None:
         flex_csv, flex_log = os.path.join(self.dir, "flex.csv"), os.path.join(self.dir, "flex.lcm")
         write_csv(flex_csv, flexible=True)
         self.assertEqual(app("cdi-import", flex_csv, "--arm", paths.config(FLEXIBLE), "--out", flex_log).returncode, 0)
@@ -158,7 +161,7 @@ class Safety(unittest.TestCase):
         self.assertIn("from a flexible arm", r.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.dir, "flex_th.yaml")))
 
-    def test_a_replay_that_accepts_nothing_exits_non_zero_with_counts(self):
+    def test_a_replay_that_accepts_nothing_exits_non_zero_with_counts(self) -> None:
         other = os.path.join(self.dir, "other_prefix.lcm")
         state_log(other, 2, cdi.arm_state_t.RIGID, channel="LAB_ARM_STATE")
         r = self.replay(other, os.path.join(self.dir, "none.lcm"))  # no --prefix LAB_
@@ -168,7 +171,7 @@ class Safety(unittest.TestCase):
         r = self.replay(other, os.path.join(self.dir, "lab.lcm"), extra=["--prefix", "LAB_"])
         self.assertEqual(r.returncode, 0, r.stderr)
 
-    def test_full_disk_fails_loudly_and_keeps_the_previous_output(self):
+    def test_full_disk_fails_loudly_and_keeps_the_previous_output(self) -> None:
         if not can_mount():
             self.skipTest("needs root and unshare -m (a private mount namespace)")
         mnt = os.path.join(self.dir, "small")
@@ -201,7 +204,7 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("/dev/full: not a regular file", r.stderr)
 
-    def test_calibration_without_data_is_refused(self):
+    def test_calibration_without_data_is_refused(self) -> None:
         out = os.path.join(self.dir, "nodata.yaml")
         r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
                 "--speeds", "1", "--table-speed", "3", "--out", out)
@@ -244,7 +247,7 @@ class Safety(unittest.TestCase):
         self.assertIn("key 'encoder_counts_per_rev': value '1'", r.stderr)
         self.assertFalse(os.path.exists(out))
 
-    def test_python_writer_keeps_the_old_file_on_error(self):
+    def test_python_writer_keeps_the_old_file_on_error(self) -> None:
         from cdi_tools import atomic
         target = os.path.join(self.dir, "py.txt")
         atomic.write_atomic(target, "old\n")
@@ -262,7 +265,7 @@ class Safety(unittest.TestCase):
         self.assertIn("/proc/x", str(e.exception))
         self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
 
-    def test_cli_numbers_are_range_checked_without_tracebacks(self):
+    def test_cli_numbers_are_range_checked_without_tracebacks(self) -> None:
         import sys
         cdi_run = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
         cases = [
@@ -306,7 +309,7 @@ class Safety(unittest.TestCase):
                      "cdi-faults", "cdi-reference"):
             self.assertIn("Exit codes: 0 ok; 1 bad input", app(name, "--help").stdout, name)
 
-    def test_a_threshold_for_another_detector_is_refused(self):
+    def test_a_threshold_for_another_detector_is_refused(self) -> None:
         glr = os.path.join(self.dir, "th_glr.yaml")
         r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer",
                 paths.config("config/observers/momentum_glr.yaml"), "--log", self.log, "--out", glr)
@@ -324,7 +327,7 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'identity.arm.name': value 'rigid_2link': expected 'flexible_2link'", r.stderr)
 
-    def test_sweep_folders_cannot_mix_runs(self):
+    def test_sweep_folders_cannot_mix_runs(self) -> None:
         from cdi_tools import sweep
         micro = os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")
         other = os.path.join(self.dir, "micro_other_seed.yaml")
@@ -334,7 +337,7 @@ class Safety(unittest.TestCase):
             f.write(text.replace("\nseed: ", "\nseed: 1", 1))
         out = os.path.join(self.dir, "sweep")
 
-        def cdi_sweep(path, *args):
+        def cdi_sweep(path: str, *args: str) -> "subprocess.CompletedProcess[str]":
             return app("cdi-sweep", path, "--root", paths.REPO, "--quiet", "--jobs", "2", "--out", out, *args)
         for i in range(2):
             self.assertEqual(cdi_sweep(micro, "--shard", f"{i}/2").returncode, 0)
@@ -363,7 +366,7 @@ class Safety(unittest.TestCase):
         with open(os.path.join(out, "rows.csv")) as f:
             self.assertEqual(len(rows), len(f.read().splitlines()) - 1)
 
-    def test_two_observers_of_one_name_are_refused(self):
+    def test_two_observers_of_one_name_are_refused(self) -> None:
         r = app("cdi-observer", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
                 "--threshold", self.th, "--observer", paths.config(SECOND), "--threshold", self.th,
                 "--input-url", f"file://{self.log}?speed=0",
@@ -372,7 +375,7 @@ class Safety(unittest.TestCase):
         self.assertIn("observer name 'second_order' is taken by another --observer", r.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.dir, "twice.lcm")))
 
-    def test_import_that_fails_leaves_no_file(self):
+    def test_import_that_fails_leaves_no_file(self) -> None:
         bad = os.path.join(self.dir, "bad.csv")
         write_csv(bad)
         with open(bad, "a") as f:
@@ -383,7 +386,7 @@ class Safety(unittest.TestCase):
         self.assertFalse(os.path.exists(out))
         self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
 
-    def test_csv_encoding_separators_and_hex_cells_are_named(self):
+    def test_csv_encoding_separators_and_hex_cells_are_named(self) -> None:
         cases: dict[str, tuple[dict[str, Any], str]] = {
             "bom": (dict(prefix_bytes=b"\xef\xbb\xbf"), "byte-order mark"),
             "semicolon": (dict(sep=";"), "separator ';'"),

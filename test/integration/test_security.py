@@ -23,6 +23,8 @@ import os
 import subprocess
 import sys
 import unittest
+from collections.abc import Sequence
+from typing import Any, Optional
 
 import lcm
 
@@ -44,7 +46,7 @@ COMPARED = ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND", "REACTION_STATUS", "OBSE
 SPEED = 2.0  # lockstep paced at 2x real time, so that the attack lands mid-run
 
 
-def expected(sent, process):
+def expected(sent: dict[str, Any], process: str) -> dict[str, int]:
     out = {c: 0 for c in CAUSES}
     for base in RECEIVES[process]:
         for cause, n in sent.get(base, {}).items():
@@ -59,14 +61,16 @@ class Security(unittest.TestCase):
     other_key: str
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         support.require_private_netns()
         cls.out = support.out_dir("security")
         cls.port = 17860
         cls.other_key = auth.write_key_file(os.path.join(cls.out, "other-deployment.key"))
 
-    def run_closed_loop(self, name, attacker_args=None, mode="lockstep", hosts=1, faults_plan=None,
-                        scenario=faults.SCENARIO, duration=6.5, key_file=None):
+    def run_closed_loop(self, name: str, attacker_args: Optional[Sequence[str]] = None, mode: str = "lockstep",
+                        hosts: int = 1, faults_plan: Optional[str] = None, scenario: str = faults.SCENARIO,
+                        duration: float = 6.5, key_file: Optional[str] = None
+                        ) -> tuple[str, dict[str, int], Any, launcher.Run]:  # sent: the attack JSON or None
         """The observer, the reaction following it and the plant, recorded;
         with attacker_args, attacker.py runs beside them (its own host with
         hosts > 1). Returns (log, codes, sent or None, run)."""
@@ -99,7 +103,7 @@ class Security(unittest.TestCase):
                     sent = json.load(f)
             return r.log_path, codes, sent, r
 
-    def check_refused(self, log_path, sent, run):
+    def check_refused(self, log_path: str, sent: dict[str, Any], run: launcher.Run) -> None:
         log = logs.read(log_path)
         for p in ("plant", "observer", "reaction"):
             h = logs.last_health(log, p)
@@ -119,7 +123,7 @@ class Security(unittest.TestCase):
         self.assertFalse(report["insecure"])
         self.assertEqual(report["processes"]["plant"]["bad_mac"], expected(sent["sent"], "plant")["bad_mac"])
 
-    def test_lockstep_attack_one_host_and_separate_hosts_changes_nothing_and_is_counted(self):
+    def test_lockstep_attack_one_host_and_separate_hosts_changes_nothing_and_is_counted(self) -> None:
         base_log, codes, _, _ = self.run_closed_loop("base")
         self.assertEqual(codes, {"plant": 0, "observer": 0, "reaction": 0})
         self.assertTrue(logs.messages(logs.read(base_log), "COLLISION_EVENT_" + faults.OBSERVER_NAME), "no detection")
@@ -136,7 +140,7 @@ class Security(unittest.TestCase):
                     self.assertGreater(sum(v.get(cause, 0) for v in sent["sent"].values()), 0, cause)
                 self.check_refused(path, sent, run)
 
-    def test_realtime_attack_never_changes_the_reactions_mode(self):
+    def test_realtime_attack_never_changes_the_reactions_mode(self) -> None:
         free = "config/scenarios/free_motion.yaml"
         path, codes, sent, run = self.run_closed_loop(
             "attacked_realtime", mode="realtime", scenario=free, duration=3.0,
@@ -154,7 +158,7 @@ class Security(unittest.TestCase):
             self.assertEqual(h.rejected_bad_mac, want["bad_mac"], p)
             self.assertEqual(h.rejected_replay, want["replay"], p)
 
-    def test_an_installed_key_still_refuses_the_previous_runs_datagrams(self):
+    def test_an_installed_key_still_refuses_the_previous_runs_datagrams(self) -> None:
         # One operator key for both runs: each run derives its own keys from it and a fresh run id.
         installed = auth.write_key_file(os.path.join(self.out, "installed.key"))
         first, codes, _, _ = self.run_closed_loop("installed_1", duration=1.0, key_file=installed)
@@ -170,7 +174,7 @@ class Security(unittest.TestCase):
         # The previous run's datagrams were among them, each one refused as a bad MAC.
         self.assertEqual(sent["sent"]["HEALTH"], {"bad_mac": 10})
 
-    def test_restarted_observer_rejoins_and_its_old_datagrams_are_refused(self):
+    def test_restarted_observer_rejoins_and_its_old_datagrams_are_refused(self) -> None:
         plan = os.path.join(self.out, "restart_observer.yaml")
         with open(plan, "w") as f:
             f.write("seed: 1\nprocesses:\n  - {process: observer, action: restart, at: 2.0}\n")
@@ -188,7 +192,7 @@ class Security(unittest.TestCase):
         self.assertEqual(h.rejected_replay, expected(sent["sent"], "reaction")["replay"])
         self.assertEqual(codes["reaction"], 0)
 
-    def test_key_files_others_may_read_and_unsigned_traffic_are_refused(self):
+    def test_key_files_others_may_read_and_unsigned_traffic_are_refused(self) -> None:
         key = os.path.join(self.out, "open.key")
         auth.write_key_file(key)
         os.chmod(key, 0o644)
@@ -207,7 +211,7 @@ class Security(unittest.TestCase):
 class WireFormat(unittest.TestCase):
     """No network: the Python side computes what the C++ side does."""
 
-    def test_the_tag_is_the_one_libsodium_computes(self):
+    def test_the_tag_is_the_one_libsodium_computes(self) -> None:
         # The vector of messages/test/auth_test.cc (libsodium's crypto_generichash).
         s = auth.Signer(auth.KeyRing(1, bytes(range(32))), "plant", 0x0123456789ABCDEF)
         d = s.sign("ARM_STATE", bytes([1, 2, 3]))
@@ -225,10 +229,10 @@ class WireFormat(unittest.TestCase):
 
 
 class InsecureMode(unittest.TestCase):
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def test_insecure_runs_unsigned_says_so_loudly_and_in_health_and_the_report(self):
+    def test_insecure_runs_unsigned_says_so_loudly_and_in_health_and_the_report(self) -> None:
         out = support.out_dir("insecure")
         log, _ = closed_loop.run(out, faults.ARM, "config/scenarios/free_motion.yaml", duration=0.5,
                                  url=support.url(17879), insecure=True)
@@ -246,7 +250,7 @@ class InsecureMode(unittest.TestCase):
         self.assertEqual(cdi.arm_state_t.decode(ev.data).encode(), ev.data)
 
 
-def launcher_key(base_log, hosts):
+def launcher_key(base_log: str, hosts: int) -> str:
     """The run's key is made when the run starts; the attacker's 'legitimate
     process' needs the key of the run it attacks. Its path is known in
     advance: beside the log that run writes."""

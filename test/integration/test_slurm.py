@@ -16,6 +16,7 @@ import subprocess
 import sys
 import time
 import unittest
+from typing import Any, Optional
 
 import support
 from cdi_tools import paths, slurm, slurm_cluster
@@ -26,7 +27,7 @@ RUN_TIMEOUT = 300.0  # [s] a --slurm run of the tiny sweep: seconds of CPU, minu
 OUTPUTS = ("summary.json", "rows.csv", "conditions.csv")
 
 
-def sweep_process(out_dir, shard):
+def sweep_process(out_dir: str, shard: str) -> Optional[int]:
     """Pid of the cdi-sweep running `shard` into `out_dir`, or None."""
     for p in os.listdir("/proc"):
         if not p.isdigit():
@@ -48,7 +49,7 @@ class SlurmTest(unittest.TestCase):
     cluster: slurm_cluster.LocalCluster
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         if os.geteuid() != 0:
             raise unittest.SkipTest("a Slurm node (slurmd) and a network namespace need root")
         missing = slurm_cluster.missing_commands()
@@ -60,27 +61,27 @@ class SlurmTest(unittest.TestCase):
         cls.cluster = slurm_cluster.LocalCluster(cpus=2)
 
     @classmethod
-    def tearDownClass(cls):
+    def tearDownClass(cls) -> None:
         if getattr(cls, "cluster", None):
             ns = cls.cluster.ns
             cls.cluster.close()
             left = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
             assert ns not in left, f"namespace {ns} left behind"
 
-    def slurm_argv(self, out, shards):
+    def slurm_argv(self, out: str, shards: int) -> list[str]:
         return self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", TINY, "--out", out, "--slurm", "--shards",
                                             str(shards), "--cpus-per-task", "1", "--poll", "0.5"])
 
-    def assertSameAsInProcess(self, out):
+    def assertSameAsInProcess(self, out: str) -> None:
         for name in OUTPUTS:
             self.assertTrue(filecmp.cmp(os.path.join(self.whole, name), os.path.join(out, name), shallow=False),
                             f"{out}/{name} differs from the in-process {self.whole}/{name}")
 
-    def jobs(self, out):
+    def jobs(self, out: str) -> list[dict[str, Any]]:
         with open(os.path.join(out, "slurm", "jobs.json")) as f:
             return json.load(f)["jobs"]
 
-    def test_sharded_array_job_merges_to_the_in_process_summary(self):
+    def test_sharded_array_job_merges_to_the_in_process_summary(self) -> None:
         out = support.out_dir("slurm-2")
         r = subprocess.run(self.slurm_argv(out, 2), env=self.cluster.env(), capture_output=True, text=True,
                            timeout=RUN_TIMEOUT)
@@ -94,7 +95,7 @@ class SlurmTest(unittest.TestCase):
             with open(os.path.join(out, "slurm", f"shard-{i}-job-{jobs[0]['job']}.log")) as f:
                 self.assertIn(f"shard {i}/2:", f.read())
 
-    def test_killed_shards_are_resubmitted_and_the_merge_still_equals(self):
+    def test_killed_shards_are_resubmitted_and_the_merge_still_equals(self) -> None:
         # Shard 1: its cdi-sweep killed while it runs; shard 2: its task cancelled (scancel).
         out = support.out_dir("slurm-3-killed")
         proc = subprocess.Popen(self.slurm_argv(out, 3), env=self.cluster.env(), stdout=subprocess.PIPE,
@@ -126,7 +127,7 @@ class SlurmTest(unittest.TestCase):
         self.assertEqual(again, [1, 2], jobs)   # each failed shard once, shard 0 never
         self.assertSameAsInProcess(out)
 
-    def test_a_shard_failing_twice_is_an_error_that_names_its_log(self):
+    def test_a_shard_failing_twice_is_an_error_that_names_its_log(self) -> None:
         bad = os.path.join(support.out_dir("slurm-bad-file"), "bad.yaml")
         with open(TINY) as f, open(bad, "w") as g:
             g.write(f.read().replace("seed: 777001", "seed: seven"))
@@ -144,7 +145,7 @@ class SlurmTest(unittest.TestCase):
             self.assertIn("seven", f.read())  # cdi-sweep's own error: file, key, value
         self.assertFalse(os.path.exists(os.path.join(out, "summary.json")))  # nothing merged
 
-    def test_a_folder_with_sweep_output_is_refused(self):
+    def test_a_folder_with_sweep_output_is_refused(self) -> None:
         with self.assertRaisesRegex(slurm.SlurmError, r"holds sweep output already \(rows.csv"):
             slurm.SlurmSweep(TINY, self.whole, 2)
         r = subprocess.run(self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", TINY, "--out", self.whole, "--slurm",

@@ -19,7 +19,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MICRO = os.path.join(HERE, "micro_sweep.yaml")
 
 
-def cdi_sweep(*args):
+def cdi_sweep(*args: str) -> None:
     subprocess.run([paths.app("cdi-sweep"), MICRO, "--root", paths.REPO, "--quiet", *args], check=True,
                    stdout=subprocess.DEVNULL)
 
@@ -31,7 +31,7 @@ class SweepTest(unittest.TestCase):
     summary: dict[str, Any]
 
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.whole = support.out_dir("sweep-whole")
         cls.sharded = support.out_dir("sweep-sharded")
         cdi_sweep("--out", cls.whole)
@@ -40,7 +40,7 @@ class SweepTest(unittest.TestCase):
         cls.summary = sweep.merge(cls.whole)
         sweep.merge(cls.sharded)
 
-    def test_merged_shards_equal_the_unsharded_sweep(self):
+    def test_merged_shards_equal_the_unsharded_sweep(self) -> None:
         self.assertTrue(filecmp.cmp(os.path.join(self.whole, "rows.csv"),
                                     os.path.join(self.sharded, "rows.csv"), shallow=False))
         for name in ("summary.json", "conditions.csv"):
@@ -51,7 +51,7 @@ class SweepTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, r"shards \[1\] of 3 are missing"):
             sweep.read_rows(self.sharded)
 
-    def test_every_condition_has_a_limit_and_no_detector_beats_it(self):
+    def test_every_condition_has_a_limit_and_no_detector_beats_it(self) -> None:
         with open(os.path.join(self.whole, "rows.csv")) as f:
             rows = [r for r in csv.DictReader(f) if r["kind"] == "collision"]
         self.assertTrue(rows)
@@ -67,7 +67,7 @@ class SweepTest(unittest.TestCase):
         self.assertEqual(lc["violations"], [])
         self.assertEqual(lc["below_approximation"], [])
 
-    def test_lcm_processes_reproduce_the_in_process_status_streams(self):
+    def test_lcm_processes_reproduce_the_in_process_status_streams(self) -> None:
         support.require_private_netns(self)
         with open(os.path.join(self.whole, "rows.csv")) as f:
             hits = [r for r in csv.DictReader(f) if r["kind"] == "collision"]
