@@ -23,16 +23,18 @@ import secrets
 import struct
 import sys
 import time
+from typing import Union
 
 import lcm
 
 from cdi_tools import auth, paths
+
 import cdi
 
 CHANNELS = ("ARM_STATE", "ARM_COMMAND", "OBSERVER_STATUS_second_order_low_gain", "HEALTH")
 
 
-def main():
+def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--url", required=True)
     ap.add_argument("--out", required=True)
@@ -44,37 +46,37 @@ def main():
     ap.add_argument("--timeout", type=float, default=60.0)
     a = ap.parse_args()
 
-    pubs = {}
+    pubs: dict[str, lcm.LCM] = {}
 
-    def bus(channel):
+    def bus(channel: str) -> lcm.LCM:
         u = paths.channel_url(a.url, channel)
         if u not in pubs:
             pubs[u] = lcm.LCM(u)
         return pubs[u]
 
-    sent = {}
+    sent: dict[str, dict[str, int]] = {}
 
-    def send(channel, data, cause):
+    def send(channel: str, data: Union[bytes, bytearray], cause: str) -> None:
         bus(channel).publish(channel, bytes(data))
         base = "OBSERVER_STATUS" if channel.startswith("OBSERVER_STATUS") else channel
         sent.setdefault(base, {}).setdefault(cause, 0)
         sent[base][cause] += 1
 
-    captured = {c: [] for c in CHANNELS}
-    observer_sessions = []
+    captured: dict[str, list[bytes]] = {c: [] for c in CHANNELS}
+    observer_sessions: list[tuple[int, list[bytes]]] = []  # (session, its last datagrams)
     state = {"step": -1, "attacked": False, "replayed_old": False}
     subs = []
     for c in CHANNELS:
         lc = lcm.LCM(paths.channel_url(a.url, c))
 
-        def on(channel, data, c=c):
+        def on(channel: str, data: bytes, c: str = c) -> None:
             captured[c].append(data)
             del captured[c][:-50]  # the last 50 of each
             t = auth.parse_trailer(data)
             if c == "ARM_STATE":
                 state["step"] = cdi.arm_state_t.decode(data).step
             new_session = t and (not observer_sessions or observer_sessions[-1][0] != t.session)
-            if c.startswith("OBSERVER_STATUS") and new_session:
+            if c.startswith("OBSERVER_STATUS") and t is not None and new_session:
                 observer_sessions.append((t.session, []))
             if c.startswith("OBSERVER_STATUS") and t:
                 observer_sessions[-1][1].append(data)
@@ -82,15 +84,15 @@ def main():
         lc.subscribe(c, on).set_queue_capacity(100000)
         subs.append(lc)
 
-    def handle():
+    def handle() -> None:
         for lc in subs:
             lc.handle_timeout(1)
 
-    def fake_trailer(encoded, sender):
+    def fake_trailer(encoded: bytes, sender: str) -> bytes:
         return encoded + auth.MAGIC + struct.pack(">I", 1) + sender.encode().ljust(16, b"\0") + \
             struct.pack(">QQ", auth.new_session_id(), 1) + secrets.token_bytes(32)
 
-    def forgeries(step):
+    def forgeries(step: int) -> list[tuple[str, bytes, str]]:
         c = cdi.arm_command_t()
         c.utime, c.step, c.num_joints, c.tau = 0, step + 1, 2, [500.0, -500.0]
         resume = cdi.operator_command_t()
@@ -133,7 +135,7 @@ def main():
                 send("OPERATOR", d, "bad_mac")
             if a.previous_log:
                 log = lcm.EventLog(a.previous_log, "r")
-                n = {}
+                n: dict[str, int] = {}
                 for ev in log:
                     if ev.channel in ("ARM_COMMAND", "OPERATOR", "ARM_STATE", "HEALTH") and n.get(ev.channel, 0) < 10:
                         n[ev.channel] = n.get(ev.channel, 0) + 1
@@ -159,9 +161,9 @@ def main():
             for d in old[-10:]:
                 send("OBSERVER_STATUS_second_order_low_gain", d, "replay")
             break
-    with open(a.out, "w") as f:
+    with open(a.out, "w") as out:
         json.dump({"sent": sent, "attacked_at": state["step"] if state["attacked"] else None,
-                   "observer_sessions": len(observer_sessions)}, f)
+                   "observer_sessions": len(observer_sessions)}, out)
     return 0 if state["attacked"] else 1
 
 

@@ -6,11 +6,13 @@ import math
 import os
 import subprocess
 import unittest
+from typing import Any, Optional
 
 import lcm
 
 import support
 from cdi_tools import auth, launcher, logs, paths
+
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
@@ -19,18 +21,23 @@ OBSERVERS = ["config/observers/first_order.yaml", "config/observers/second_order
 
 
 class Observer(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    thresholds: list[str]
+
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.dir = support.out_dir("obs")
         # Paper-style threshold: r0 table along the 2 rad/s motion (seeds 101, 102).
         cls.thresholds = [launcher.calibrate(RIGID, o, os.path.join(cls.dir, f"th{i}.yaml"),
                                              extra=["--speeds", "2", "--table-speed", "2"])
                           for i, o in enumerate(OBSERVERS)]
 
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def run_live(self, port, duration=6.5, during=None):
+    def run_live(self, port: int, duration: float = 6.5, during: Optional[support.During] = None
+                 ) -> tuple[str, Optional[dict[str, int]]]:
         path, codes, _ = support.run_distributed(port, "obs-live", [
             ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
             ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
@@ -38,7 +45,7 @@ class Observer(unittest.TestCase):
                                           wait_for=("reaction", "observer")))], during=during)
         return path, codes
 
-    def test_case_a_detected_isolated_and_replayed_bit_for_bit(self):
+    def test_case_a_detected_isolated_and_replayed_bit_for_bit(self) -> None:
         path, codes = self.run_live(17711)
         self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
         log = logs.read(path)
@@ -57,7 +64,7 @@ class Observer(unittest.TestCase):
 
         # Replay the recorded states into a fresh observer, writing its own log.
         replay = os.path.join(os.path.dirname(path), "replay.lcm")
-        key = ["--key-file", logs.run_key_file(path)]  # the run's: every replayed event is verified
+        key = ["--key-file", support.run_key(path)]  # the run's: every replayed event is verified
         rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
                             ["--input-url", f"file://{path}?speed=0",
                              "--lcm-url", f"file://{replay}?mode=w"],
@@ -78,18 +85,20 @@ class Observer(unittest.TestCase):
         # The same log through the real lcm-logplayer (ARM_STATE only, 4x
         # speed) into a fresh cdi-observer on another bus: same detections.
         u2 = support.url(17713)
-        got = {}
+        got: dict[str, Any] = {}
         lc = lcm.LCM(u2)  # the admin class: HEALTH
-        events = lcm.LCM(paths.channel_url(u2, "COLLISION_EVENT"))
+        event_bus = lcm.LCM(paths.channel_url(u2, "COLLISION_EVENT"))
         for name in ("first_order", "second_order"):
-            events.subscribe(f"COLLISION_EVENT_{name}",
+            event_bus.subscribe(f"COLLISION_EVENT_{name}",
                              lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data)))
         observer = subprocess.Popen(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
                                     ["--lcm-url", u2, "--state-timeout", "2"],
                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         # Wait for its READY before playing (handshake, no sleep).
-        ready = {}
-        lc.subscribe("HEALTH", lambda ch, data: ready.setdefault(cdi.health_t.decode(data).process, 1))
+        ready: dict[str, int] = {}
+        def on_health(channel: str, data: bytes) -> None:
+            ready.setdefault(cdi.health_t.decode(data).process, 1)
+        lc.subscribe("HEALTH", on_health)
         while "observer" not in ready:
             lc.handle_timeout(100)
         # Traffic by need: the states go to the state class's port.
@@ -97,21 +106,22 @@ class Observer(unittest.TestCase):
                                    f"--lcm-url={paths.channel_url(u2, 'ARM_STATE')}", path],
                                   stdout=subprocess.DEVNULL)
         while observer.poll() is None:
-            events.handle_timeout(50)
+            event_bus.handle_timeout(50)
         player.wait(timeout=60)
-        while events.handle_timeout(100) > 0:  # drain what is still queued
+        while event_bus.handle_timeout(100) > 0:  # drain what is still queued
             pass
         for name in ("first_order", "second_order"):
-            live = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
-            again = got.get(f"COLLISION_EVENT_{name}")
-            self.assertIsNotNone(again, f"{name}: no detection in the lcm-logplayer replay")
-            self.assertEqual((again.sim_time, again.link), (live.sim_time, live.link), name)
+            live_event = logs.messages(log, f"COLLISION_EVENT_{name}")[0]
+            played = got.get(f"COLLISION_EVENT_{name}")
+            if played is None:
+                self.fail(f"{name}: no detection in the lcm-logplayer replay")
+            self.assertEqual((played.sim_time, played.link), (live_event.sim_time, live_event.link), name)
 
-    def test_plant_fault_brake_is_not_taken_for_a_collision(self):
+    def test_plant_fault_brake_is_not_taken_for_a_collision(self) -> None:
         """Killing the controller at 3 s makes the plant brake (τ = −b θ̇,
         ≈ −40 N·m in one step); seen through the model's mass error that reads
         as a hit, so cdi-observer disarms detection on PLANT_BRAKING."""
-        killed = {}
+        killed: dict[str, int] = {}
         during = support.kill_at_step("reaction", 3000, killed)
 
         path, _, failure = support.run_distributed(17714, "obs-brake", [
@@ -136,19 +146,19 @@ class Observer(unittest.TestCase):
             self.assertTrue(any(not lo <= r <= hi for m in statuses if m.step >= braking[0]
                                 for r, lo, hi in zip(m.residual, m.band_lower, m.band_upper)), name)
 
-    def test_truncated_or_corrupt_log_replay_says_where_and_fails(self):
+    def test_truncated_or_corrupt_log_replay_says_where_and_fails(self) -> None:
         path, codes = self.run_live(17714, duration=2.0)
         self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
         with open(path, "rb") as f:
             whole = f.read()
 
-        def replay(data, name):
+        def replay(data: bytes, name: str) -> tuple["subprocess.CompletedProcess[bytes]", str, str]:
             damaged = os.path.join(os.path.dirname(path), name)
             with open(damaged, "wb") as f:
                 f.write(data)
             out = damaged + ".replay.lcm"
             rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
-                                ["--key-file", logs.run_key_file(path)] +
+                                ["--key-file", support.run_key(path)] +
                                 ["--input-url", f"file://{damaged}?speed=0", "--lcm-url", f"file://{out}?mode=w"],
                                 capture_output=True, timeout=120)
             return rc, out, damaged
@@ -182,18 +192,19 @@ class Observer(unittest.TestCase):
             self.assertEqual(rc.returncode, 4, rc.stderr.decode())
             self.assertIn(what, rc.stderr.decode())
 
-    def test_bad_states_are_rejected_and_counted_in_health(self):
-        def during(run):
+    def test_bad_states_are_rejected_and_counted_in_health(self) -> None:
+        def during(run: launcher.Run) -> support.OnState:
             pub = lcm.LCM(paths.channel_url(run.url, "ARM_STATE"))
-            done = {}
+            done: dict[Any, Any] = {}
             # Signed with the run's key by a process that may publish states
             # (the table's importer): these reach the validation behind it.
+            assert run.keys is not None  # a signed run
             signer = auth.Signer(run.keys, "import")
 
-            def seal(data):
+            def seal(data: bytes) -> bytes:
                 return signer.sign("ARM_STATE", data)
 
-            def on_state(s):
+            def on_state(s: Any) -> None:
                 if s.step != 400 or done:
                     return
                 done[1] = True
@@ -223,7 +234,8 @@ class Observer(unittest.TestCase):
         for process in ("observer", "reaction"):
             h = logs.last_health(log, process)
             self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite,
-                              h.rejected_sequence, h.rejected_unsigned, h.rejected_bad_mac), (2, 1, 1, 1, 1, 1), process)
+                              h.rejected_sequence, h.rejected_unsigned, h.rejected_bad_mac),
+                             (2, 1, 1, 1, 1, 1), process)
             self.assertEqual(h.lost_messages, 0, process)
         # Never integrated: the residual stays finite and no collision latched.
         for m in logs.messages(log, "OBSERVER_STATUS_second_order"):

@@ -26,17 +26,21 @@ ISOLATION = ["--isolation-persistence", "3", "--episode-gap", "100"]
 
 
 class Robot(unittest.TestCase):
+    # set by setUpClass
+    dir: str
+    thresholds: list[str]
+
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.dir = support.out_dir("robot")
         cls.thresholds = [launcher.calibrate(PANDA, o, os.path.join(cls.dir, f"th{i}.yaml"), sensor=SENSOR,
                                              extra=["--moves", "3", "--duration", "6"])
                           for i, o in enumerate(OBSERVERS)]
 
-    def setUp(self):
+    def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def test_panda_force_on_link_4_detected_isolated_and_replayed_bit_for_bit(self):
+    def test_panda_force_on_link_4_detected_isolated_and_replayed_bit_for_bit(self) -> None:
         observer = launcher.observer_argv(PANDA, OBSERVERS, self.thresholds, extra=ISOLATION)
         path, codes, _ = support.run_distributed(17731, "robot-live", [
             ("observer", observer),
@@ -59,7 +63,7 @@ class Robot(unittest.TestCase):
             self.assertEqual([m.step for m in statuses], list(range(3601)))
 
         replay = os.path.join(os.path.dirname(path), "replay.lcm")
-        key = ["--key-file", logs.run_key_file(path)]
+        key = ["--key-file", support.run_key(path)]
         rc = subprocess.run(observer + key + ["--input-url", f"file://{path}?speed=0",
                                               "--lcm-url", f"file://{replay}?mode=w"],
                             capture_output=True, timeout=300)

@@ -7,10 +7,10 @@
   the in-process sweep engine does."""
 import csv
 import filecmp
-import json
 import os
 import subprocess
 import unittest
+from typing import Any
 
 import support
 from cdi_tools import launcher, logs, paths, sweep
@@ -19,14 +19,19 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MICRO = os.path.join(HERE, "micro_sweep.yaml")
 
 
-def cdi_sweep(*args):
+def cdi_sweep(*args: str) -> None:
     subprocess.run([paths.app("cdi-sweep"), MICRO, "--root", paths.REPO, "--quiet", *args], check=True,
                    stdout=subprocess.DEVNULL)
 
 
 class SweepTest(unittest.TestCase):
+    # set by setUpClass
+    whole: str
+    sharded: str
+    summary: dict[str, Any]
+
     @classmethod
-    def setUpClass(cls):
+    def setUpClass(cls) -> None:
         cls.whole = support.out_dir("sweep-whole")
         cls.sharded = support.out_dir("sweep-sharded")
         cdi_sweep("--out", cls.whole)
@@ -35,7 +40,7 @@ class SweepTest(unittest.TestCase):
         cls.summary = sweep.merge(cls.whole)
         sweep.merge(cls.sharded)
 
-    def test_merged_shards_equal_the_unsharded_sweep(self):
+    def test_merged_shards_equal_the_unsharded_sweep(self) -> None:
         self.assertTrue(filecmp.cmp(os.path.join(self.whole, "rows.csv"),
                                     os.path.join(self.sharded, "rows.csv"), shallow=False))
         for name in ("summary.json", "conditions.csv"):
@@ -46,7 +51,7 @@ class SweepTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, r"shards \[1\] of 3 are missing"):
             sweep.read_rows(self.sharded)
 
-    def test_every_condition_has_a_limit_and_no_detector_beats_it(self):
+    def test_every_condition_has_a_limit_and_no_detector_beats_it(self) -> None:
         with open(os.path.join(self.whole, "rows.csv")) as f:
             rows = [r for r in csv.DictReader(f) if r["kind"] == "collision"]
         self.assertTrue(rows)
@@ -62,7 +67,7 @@ class SweepTest(unittest.TestCase):
         self.assertEqual(lc["violations"], [])
         self.assertEqual(lc["below_approximation"], [])
 
-    def test_lcm_processes_reproduce_the_in_process_status_streams(self):
+    def test_lcm_processes_reproduce_the_in_process_status_streams(self) -> None:
         support.require_private_netns(self)
         with open(os.path.join(self.whole, "rows.csv")) as f:
             hits = [r for r in csv.DictReader(f) if r["kind"] == "collision"]
@@ -96,7 +101,7 @@ class SweepTest(unittest.TestCase):
             port += 1
             log = logs.read(path)
             self.assertEqual(logs.missing_steps(log), {k: 0 for k in logs.missing_steps(log)})
-            expected = {}
+            expected: dict[str, list[dict[str, str]]] = {}
             with open(os.path.join(case, "expected.csv")) as f:
                 for r in csv.DictReader(f):
                     expected.setdefault(r["observer"], []).append(r)
@@ -104,12 +109,12 @@ class SweepTest(unittest.TestCase):
                 status = logs.messages(log, f"OBSERVER_STATUS_{name}")
                 self.assertEqual(len(status), len(exp), name)
                 for m, e in zip(status, exp):
-                    got = (list(m.residual), list(m.band_lower), list(m.band_upper), m.collision_link)
-                    want = ([float(e["r1"]), float(e["r2"])], [float(e["lower1"]), float(e["lower2"])],
-                            [float(e["upper1"]), float(e["upper2"])], int(e["collision_link"]))
-                    if got != want:
-                        self.fail(f"{arm} {motion} {profile} item {item}, {name}, step {m.step}: LCM {got} != "
-                                  f"in process {want}")
+                    got_step = (list(m.residual), list(m.band_lower), list(m.band_upper), m.collision_link)
+                    want_step = ([float(e["r1"]), float(e["r2"])], [float(e["lower1"]), float(e["lower2"])],
+                                 [float(e["upper1"]), float(e["upper2"])], int(e["collision_link"]))
+                    if got_step != want_step:
+                        self.fail(f"{arm} {motion} {profile} item {item}, {name}, step {m.step}: LCM {got_step} != "
+                                  f"in process {want_step}")
 
 
 if __name__ == "__main__":
