@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -23,6 +24,24 @@ TEST(SweepSpec, ShippedSweepsLoad) {
     EXPECT_EQ(s.sensors.size(), 3u);
     EXPECT_GE(s.false_alarms.hours_per_arm_sensor, std::string(name) == "full" ? 1.0 : 0.0);
   }
+}
+
+// Every sweep file shipped in config/sweeps loads, is named after its file
+// and plans collision cases and collision-free runs.
+TEST(SweepSpec, EveryShippedSweepFileLoadsAndPlans) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(CDI_SOURCE_DIR) + "/config/sweeps")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    ++files;
+    const SweepSpec s = LoadSweepSpec(entry.path().string(), CDI_SOURCE_DIR);
+    EXPECT_EQ(s.name, entry.path().stem().string());
+    EXPECT_FALSE(s.arms.empty());
+    std::size_t free_runs = 0;
+    for (const SweepItem& it : PlanSweep(s)) free_runs += it.kind == SweepItem::Kind::kFree ? 1 : 0;
+    EXPECT_GT(free_runs, 0u);
+  }
+  EXPECT_GE(files, 10);
 }
 
 // The false-alarm and calibration-accuracy campaigns: collision-free only,
