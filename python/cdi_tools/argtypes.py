@@ -2,7 +2,20 @@
 validation words them (value, what was expected)."""
 import argparse
 import math
-from typing import Callable
+import sys
+from typing import Callable, NoReturn
+
+from cdi_tools.exit_codes import ExitCode
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with cdi's exit code for an unusable command line (64, not 2:
+    2 means "peers not in time", exit_codes.py)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        print(f"{self.prog}: {message}", file=sys.stderr)
+        sys.exit(ExitCode.USAGE)
 
 
 def integer_in(lo: int, hi: int) -> Callable[[str], int]:

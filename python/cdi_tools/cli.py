@@ -42,18 +42,8 @@ import sys
 from typing import Any, NoReturn
 
 from cdi_tools import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
-from cdi_tools.argtypes import integer_in, number_in
+from cdi_tools.argtypes import Parser, integer_in, number_in
 from cdi_tools.exit_codes import ExitCode
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse with cdi's exit code for an unusable command line (64, not 2:
-    2 means "peers not in time", exit_codes.py)."""
-
-    def error(self, message: str) -> NoReturn:
-        self.print_usage(sys.stderr)
-        print(f"{self.prog}: {message}", file=sys.stderr)
-        sys.exit(ExitCode.USAGE)
 
 
 def paths_config(p: str) -> str:

@@ -1,5 +1,6 @@
 """Reading lcm-logger logs into per-channel lists of decoded messages."""
 import os
+import struct
 from typing import Any, Optional
 
 import lcm
@@ -57,6 +58,48 @@ def run_key_file(path: str) -> Optional[str]:
     """The key file of the run that wrote the log at `path` (auth.run_key_path), or None."""
     k = auth.run_key_path(path)
     return k if os.path.exists(k) else None
+
+
+LOG_SYNC = 0xEDA1DA01
+LOG_HEADER = struct.Struct(">IqqII")  # sync, event number, timestamp [µs], channel length, data length
+LOG_MAX_CHANNEL = 1024  # LCM allows 63; anything far above is damage
+
+
+def structure_problem(path: str) -> Optional[str]:
+    """Where the LCM log at `path` stops being whole, or None if every event
+    is: a file that ends inside an event, a header without LCM's sync word
+    or with impossible lengths, event numbers that do not count up by one.
+    Streamed, reading only the headers (the checks of
+    messages/src/log_check.cc that need no decoding). LCM's reader stops
+    quietly at the first of these, so a tool that reads a log whole checks
+    it first.
+    @param path the log file
+    @returns a sentence naming the byte and the event, or None"""
+    size = os.path.getsize(path)
+    events = 0
+    at = 0
+    last_number: Optional[int] = None
+    with open(path, "rb") as f:
+        while at < size:
+            header = f.read(LOG_HEADER.size)
+            whole = f"(the {events} events before byte {at} are whole)"
+            if len(header) < LOG_HEADER.size:
+                return f"truncated: the file ends {len(header)} bytes into the header of event {events} {whole}"
+            sync, number, _, channel_len, data_len = LOG_HEADER.unpack(header)
+            if sync != LOG_SYNC:
+                return f"corrupt: no sync word at byte {at} {whole}"
+            if not 0 < channel_len <= LOG_MAX_CHANNEL or data_len >= 2**31:
+                return f"corrupt: impossible lengths in the header at byte {at} {whole}"
+            if last_number is not None and number != last_number + 1:
+                return f"corrupt: event number {number} after {last_number} at byte {at} {whole}"
+            total = LOG_HEADER.size + channel_len + data_len
+            if total > size - at:
+                return f"truncated: the file ends inside event {events} ({size - at} of its {total} bytes) {whole}"
+            f.seek(channel_len + data_len, os.SEEK_CUR)
+            at += total
+            events += 1
+            last_number = number
+    return None
 
 
 def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: Optional[str] = "auto") -> Log:

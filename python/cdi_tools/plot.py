@@ -27,7 +27,9 @@ import sys
 from collections.abc import Sequence
 from typing import Any, Optional
 
-from cdi_tools import logs, paths
+from cdi_tools import atomic, exit_codes, logs, paths
+from cdi_tools.argtypes import Parser
+from cdi_tools.exit_codes import ExitCode
 
 JOINT_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink"]
 
@@ -174,20 +176,42 @@ def figure(log_path: str, observers: Optional[list[str]] = None, zoom_s: float =
     return fig
 
 
+class DamagedLog(ValueError):
+    """A log to plot is not whole (logs.structure_problem)."""
+
+
 def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str]] = None,
-          truth_path: Optional[str] = None, layout: str = "auto") -> str:
-    """Writes the PNG (default: the log's name with .png); returns its path."""
+          truth_path: Optional[str] = None, layout: str = "auto", allow_damaged: bool = False) -> str:
+    """Writes the PNG (default: the log's name with .png) through the one
+    atomic writer; returns its path.
+    @param allow_damaged plot the whole events of a truncated or corrupt log
+        (the title says where it stops) instead of refusing it
+    @throws DamagedLog if a log is not whole and not allow_damaged
+    @throws ValueError if the output is one of the logs"""
     import matplotlib.pyplot as plt
     out = out or os.path.splitext(log_path)[0] + ".png"
+    damage = []
+    for path in [log_path] + ([truth_path] if truth_path else []):
+        if atomic.same_file(out, path):
+            raise ValueError(f"--out {out}: the same file as the log {path}: expected another file")
+        problem = logs.structure_problem(path)
+        if problem:
+            damage.append(f"{path}: {problem}")
+    if damage and not allow_damaged:
+        raise DamagedLog("; ".join(damage) + "; --allow-damaged plots the whole events")
     fig = figure(log_path, observers, truth_path=truth_path, layout=layout)
-    fig.savefig(out, dpi=80)
+    if damage:
+        fig.text(0.5, 0.005, "damaged log, whole events only: " + "; ".join(damage), ha="center", va="bottom",
+                 fontsize=7, color="tab:red", wrap=True)
+    with atomic.open_atomic(out, "wb", tool="cdi-plot") as f:
+        fig.savefig(f, dpi=80, format="png")
     plt.close(fig)
     return out
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="cdi-plot", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(prog="cdi-plot", description=__doc__, epilog=exit_codes.HELP,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("log")
     ap.add_argument("--observer", action="append", help="only this observer (repeat); default: every one")
     ap.add_argument("--out", help="PNG to write (default: LOG with .png)")
@@ -195,14 +219,20 @@ def main(argv: Optional[list[str]] = None) -> int:
     ap.add_argument("--layout", choices=("auto", "overlay", "per-joint"), default="auto",
                     help="residual panels: every joint in one (overlay), a row per joint (per-joint), "
                          f"or auto: overlay up to {OVERLAY_MAX_JOINTS} joints")
+    ap.add_argument("--allow-damaged", action="store_true",
+                    help="plot the whole events of a truncated or corrupt log (default: refuse it, exit 4)")
     ap.add_argument("--version", action="version", version=f"cdi-plot {paths.version()}")
     args = ap.parse_args(argv)
     try:
-        print(f"cdi-plot: wrote {write(args.log, args.out, args.observer, args.truth, args.layout)}")
+        written = write(args.log, args.out, args.observer, args.truth, args.layout, args.allow_damaged)
+        print(f"cdi-plot: wrote {written}")
+    except DamagedLog as e:
+        print(f"cdi-plot: {e}; nothing written", file=sys.stderr)
+        return ExitCode.DAMAGED_LOG
     except (ValueError, OSError) as e:
         print(f"cdi-plot: {e}", file=sys.stderr)
-        return 1
-    return 0
+        return ExitCode.ERROR
+    return ExitCode.OK
 
 
 if __name__ == "__main__":

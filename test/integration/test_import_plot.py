@@ -254,6 +254,41 @@ class ImportAndPlot(unittest.TestCase):
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("first_order", r.stderr)
 
+    def test_cdi_plot_refuses_a_damaged_log_and_its_own_input(self) -> None:
+        live_path, _ = self.runs["rigid"]
+        with open(live_path, "rb") as fh:
+            whole = fh.read()
+        cut = os.path.join(self.dir, "cut.lcm")
+        with open(cut, "wb") as fh:
+            fh.write(whole[: len(whole) - 7])  # ends inside its last event
+        png = os.path.join(self.dir, "cut.png")
+        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", png], capture_output=True, text=True,
+                           timeout=120)
+        self.assertEqual(r.returncode, 4, r.stderr)
+        self.assertIn("truncated: the file ends inside event", r.stderr)
+        self.assertIn("nothing written", r.stderr)
+        self.assertFalse(os.path.exists(png))
+        # Asked for, the whole events are plotted.
+        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", png, "--allow-damaged"],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(png, "rb") as fh:
+            self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
+        # The output may not be the log it plots; the log stays as it was.
+        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", cut, "--allow-damaged"],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("the same file as the log", r.stderr)
+        with open(cut, "rb") as fh:
+            self.assertEqual(fh.read(), whole[: len(whole) - 7])
+        # A bad option is a usage error (64), the exit codes are in --help.
+        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", cut, "--layout", "nope"], capture_output=True,
+                           text=True)
+        self.assertEqual(r.returncode, 64, r.stderr)
+        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", "--help"], capture_output=True, text=True)
+        self.assertIn("4 damaged replay log", r.stdout)
+        self.assertIsNone(logs.structure_problem(live_path))
+
 
 if __name__ == "__main__":
     unittest.main()
