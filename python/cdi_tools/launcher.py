@@ -23,7 +23,7 @@ from typing import Any, Callable, Literal, Optional
 
 import lcm
 
-from cdi_tools import auth, paths
+from cdi_tools import atomic, auth, paths
 from cdi_tools import hosts as lan_hosts
 
 import cdi
@@ -312,7 +312,7 @@ class Run:
         file, and places its threads (see place_logger_threads) so that its
         30-message subscription queue cannot overflow. `file_size_limit`
         [bytes] stands in for a full disk (tests)."""
-        for p in [self.log_path] + self.live_parts:
+        for p in self.live_parts:  # log_path itself is replaced only when the run's log is whole (commit_log)
             if os.path.exists(p):
                 os.remove(p)
         limit: Optional[Callable[[], None]] = None
@@ -492,15 +492,36 @@ class Run:
                 os.killpg(p.pid, signal.SIGKILL)
                 p.wait()
         parts = [p for p in self.live_parts if os.path.exists(p)]
-        if len(parts) == 1 and parts[0] == self.live_log_path:
-            shutil.move(self.live_log_path, self.log_path)
-        elif parts:
-            merge_logs(parts, self.log_path)
-            for part in parts:
-                os.remove(part)
+        if parts:
+            commit_log(parts, self.log_path)
         now = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
         if now is not None and self._udp_drops_at_start is not None:
             self.udp_receive_drops = now - self._udp_drops_at_start
+
+
+def commit_log(parts: Sequence[str], out: str, tool: str = "cdi-run") -> None:
+    """Writes the live files of a run (one per traffic class, in RAM) to the
+    run's log `out` through the one atomic writer (atomic.open_atomic: an
+    existing log is replaced whole, with a notice, or not at all), then
+    removes them. Several parts are merged first (merge_logs), beside them.
+    @throws atomic.OutputError naming `out`, the reason and where the
+        recording is kept (the live files stay)"""
+    source = parts[0]
+    if len(parts) > 1:
+        source = atomic.temporary_path_beside(parts[0])
+        merge_logs(parts, source)
+    try:
+        with atomic.open_atomic(out, "wb", tool=tool) as f, open(source, "rb") as src:
+            shutil.copyfileobj(src, f, 1 << 20)
+    except OSError as e:
+        if source != parts[0]:
+            with contextlib.suppress(OSError):
+                os.remove(source)
+        what = str(e) if isinstance(e, atomic.OutputError) else f"{out}: write: {e.strerror or e}"
+        raise atomic.OutputError(e.errno, f"{what}; the recording is kept in {', '.join(parts)}") from None
+    for path in set(parts) | {source}:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(path)
 
 
 def merge_logs(parts: Sequence[str], out: str) -> None:

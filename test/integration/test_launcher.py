@@ -7,6 +7,8 @@ import subprocess
 import sys
 import unittest
 
+import lcm
+
 import support
 from cdi_tools import launcher, logs, paths
 
@@ -82,6 +84,45 @@ class Launcher(unittest.TestCase):
         self.assertGreater(len(steps), 100)
         self.assertEqual(steps, list(range(len(steps))))
         self.assertLess(len(steps), 5001)  # it ended early: the part up to the full disk
+
+    def test_a_run_log_is_replaced_whole_or_not_at_all(self) -> None:
+        # The live file (in RAM while the run lasts) reaches the run's log
+        # through the atomic writer: a write that fails (here past a file
+        # size limit, EFBIG, as a full disk fails it) leaves the previous log
+        # as it was and keeps the recording where it is.
+        d = support.out_dir("commitlog")
+        part, out = os.path.join(d, "live.lcm"), os.path.join(d, "run.lcm")
+        w = lcm.EventLog(part, "w")
+        for i in range(100):
+            w.write_event(i, "ARM_STATE", bytes([i % 256]) * 1000)
+        w.close()
+        with open(part, "rb") as f:
+            recording = f.read()
+        with open(out, "wb") as f:
+            f.write(b"the previous run's log")
+        limited = ("import resource, signal, sys\n"
+                   "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
+                   "resource.setrlimit(resource.RLIMIT_FSIZE, (50000, 50000))\n"
+                   "from cdi_tools import atomic, launcher\n"
+                   "try:\n"
+                   f"    launcher.commit_log([{part!r}], {out!r})\n"
+                   "except atomic.OutputError as e:\n"
+                   "    sys.exit(f'cdi-run: {e}')\n")
+        env = dict(os.environ, PYTHONPATH=os.path.join(paths.REPO, "python"))
+        r = subprocess.run([sys.executable, "-c", limited], capture_output=True, text=True, env=env, timeout=60)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn(out, r.stderr)
+        self.assertIn(f"the recording is kept in {part}", r.stderr)
+        with open(out, "rb") as f:
+            self.assertEqual(f.read(), b"the previous run's log")
+        with open(part, "rb") as f:
+            self.assertEqual(f.read(), recording)
+        self.assertEqual([n for n in os.listdir(d) if n.startswith(".")], [])  # no temporary file left
+        # Without the limit it is replaced, and the live file removed.
+        launcher.commit_log([part], out)
+        with open(out, "rb") as f:
+            self.assertEqual(f.read(), recording)
+        self.assertFalse(os.path.exists(part))
 
     def test_loop_placement_keeps_idle_cpus_polling_only_while_its_processes_run(self) -> None:
         # The kernel's aggregated CPU wake-up latency request (PM QoS) reads
