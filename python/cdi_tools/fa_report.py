@@ -36,7 +36,7 @@ import os
 import sys
 from typing import Any, Callable, Optional
 
-from cdi_tools import sweep
+from cdi_tools import atomic, sweep
 
 
 def _log_poisson_cdf(k: int, mu: float) -> float:
@@ -231,8 +231,11 @@ def main(argv: Optional[list[str]] = None) -> int:
         return 1
     print(text, end="")
     if args.out:
-        with open(args.out, "w") as f:
-            f.write(text)
+        try:
+            atomic.write_atomic(args.out, text, tool="fa_report")
+        except OSError as e:
+            print(f"fa_report: {e}", file=sys.stderr)
+            return 1
     return 0
 
 

@@ -42,7 +42,8 @@ def plot_obstacle(out_dir: str, obstacle: Sequence[dict[str, Any]]) -> str:
     ax.legend(fontsize=8)
     ax.set_title("Obstacle contact (rigid arm, ceiling at y = 0.25 m): contact force by reaction strategy")
     fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "obstacle_contact_force.png"), dpi=90)
+    with atomic.open_atomic(os.path.join(out_dir, "obstacle_contact_force.png"), "wb") as png:
+        fig.savefig(png, dpi=90, format="png")
     plt.close(fig)
     return "obstacle_contact_force.png"
 

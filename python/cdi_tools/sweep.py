@@ -554,7 +554,8 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
         fig.suptitle(f"cdi sweep: {arm} arm, {sensor} sensors")
         fig.tight_layout()
         name = f"sweep_{arm}_{sensor}.png"
-        fig.savefig(os.path.join(out_dir, name), dpi=90)
+        with atomic.open_atomic(os.path.join(out_dir, name), "wb") as f:
+            fig.savefig(f, dpi=90, format="png")
         plt.close(fig)
         files.append(name)
     return files
