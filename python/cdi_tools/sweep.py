@@ -134,7 +134,8 @@ def read_row_files(files: Sequence[str]) -> tuple[list[str], list[list[str]]]:
 
 def read_rows(out_dir: str) -> tuple[list[str], list[list[str]]]:
     """Rows of rows.csv, or of every shard rows-<i>-of-<N>.csv (all N of the
-    manifest's split must be there), in plan order."""
+    manifest's split must be there, each with its run-<i>-of-<N>.txt), in
+    plan order."""
     manifest = read_manifest(out_dir)
     whole = os.path.join(out_dir, "rows.csv")
     shards = sorted(glob.glob(os.path.join(out_dir, "rows-*-of-*.csv")))
@@ -155,6 +156,14 @@ def read_rows(out_dir: str) -> tuple[list[str], list[list[str]]]:
         if not os.path.exists(whole):
             raise FileNotFoundError(f"{out_dir}: no rows.csv")
         files = [whole]
+    # cdi-sweep writes a shard's run file after its rows: rows without one
+    # are from a shard that did not finish, or were not written under this
+    # manifest (read_manifest checks the run files that are there).
+    for i in range(n):
+        info = os.path.join(out_dir, f"run-{i}-of-{n}.txt")
+        if not os.path.exists(info):
+            raise ValueError(f"{os.path.join(out_dir, os.path.basename(files[i]))}: no {os.path.basename(info)} beside "
+                             "it: expected the run file cdi-sweep writes when the shard is done (run the shard again)")
     return read_row_files(files)
 
 

@@ -46,6 +46,12 @@ class SweepTest(unittest.TestCase):
         for name in ("summary.json", "conditions.csv"):
             self.assertTrue(filecmp.cmp(os.path.join(self.whole, name), os.path.join(self.sharded, name),
                                         shallow=False), name)
+        # A shard whose run file is missing did not finish: refused, by name.
+        info = os.path.join(self.sharded, "run-2-of-3.txt")
+        os.rename(info, info + ".away")
+        with self.assertRaisesRegex(ValueError, r"rows-2-of-3.csv: no run-2-of-3.txt beside it"):
+            sweep.read_rows(self.sharded)
+        os.rename(info + ".away", info)
         # A missing shard is an error, not a smaller summary.
         os.remove(os.path.join(self.sharded, "rows-1-of-3.csv"))
         with self.assertRaisesRegex(ValueError, r"shards \[1\] of 3 are missing"):
