@@ -29,8 +29,11 @@
 /// what was expected and found. A replay that accepted no state, or rejected more than
 /// --max-rejected-fraction of them, exits 5 with the counts. A file://
 /// output (mode=w) is written beside the target and renamed over it when the
-/// run ends, after checking it holds every event published
-/// (apps/common/file_output.h); it may not be the input file.
+/// run ends with exit 0 or 4, after checking it holds every event published
+/// (apps/common/file_output.h); after any other exit the target is untouched.
+/// It may not be the input file nor any other file the run reads (--arm and
+/// a robot's URDF, --observer, --threshold, --faults, --key-file,
+/// --permissions).
 ///
 /// Loss and restarts: a second copy of the state last handled (the plant
 /// re-sends it when its command is overdue) is a duplicate: counted, never
@@ -44,6 +47,7 @@
 
 #include "app_main.h"
 #include "file_output.h"
+#include "inputs.h"
 #include "security_options.h"
 
 #include <cmath>
@@ -405,7 +409,12 @@ int main(int argc, char** argv) {
   CDI_PARSE(app, argc, argv);
   return RunMain("cdi-observer", [&] {
     ApplyRealtimeOptions(o.realtime);
-    FileUrlOutput output(o.url, o.input_url, "cdi-observer");
+    // The output may be none of the files the run reads.
+    std::vector<std::string> inputs = ArmFiles(o.arm, LoadArm(o.arm));
+    inputs.insert(inputs.end(), o.observers.begin(), o.observers.end());
+    inputs.insert(inputs.end(), o.thresholds.begin(), o.thresholds.end());
+    inputs.insert(inputs.end(), {o.faults, o.security.key_file, o.security.permissions});
+    FileUrlOutput output(o.url, o.input_url, "cdi-observer", inputs);
     o.url = output.url();
     int rc = 0;
     std::int64_t published = 0, failures = 0;
@@ -415,7 +424,15 @@ int main(int argc, char** argv) {
       published = p.published();
       failures = p.publish_failures();
     }  // liblcm closes the output file here
-    output.Commit(published, failures);
+    // Written only for a result: a whole run (0) or the states before a
+    // damaged input's damage (4); any other failure leaves the target as it was.
+    if (rc == ToInt(ExitCode::kOk) || rc == ToInt(ExitCode::kDamagedLog)) {
+      output.Commit(published, failures);
+    } else if (output.active()) {
+      output.Discard();
+      std::fprintf(stderr, "cdi-observer: %s: not written (exit %d)%s\n", output.target().c_str(), rc,
+                   ::access(output.target().c_str(), F_OK) == 0 ? ", the existing file is untouched" : "");
+    }
     return rc;
   });
 }

@@ -6,12 +6,14 @@
 /// (every event the process published is in it, messages/log_check.h),
 /// fsynced and renamed over the target. A run that fails, or a write that
 /// liblcm lost (a full disk: its buffered writes fail unseen at close), leaves
-/// the target untouched. The output may not be the same file as the input.
+/// the target untouched. The output may not be the same file as the input
+/// or any other file the run reads.
 #include <unistd.h>
 
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cdi/common/atomic_file.h"
 #include "cdi/messages/log_check.h"
@@ -36,13 +38,19 @@ class FileUrlOutput {
  public:
   /// @param url the process's --lcm-url (any provider; only file:// with mode=w is redirected)
   /// @param input_url the URL it reads from ("" = none)
-  /// @throws FileError if the output is the input file, or not a regular file
-  FileUrlOutput(const std::string& url, const std::string& input_url, std::string tool)
+  /// @param tool the program's name for the `replacing PATH` notice
+  /// @param inputs the other files the run reads (configs, thresholds, key file; "" entries are skipped)
+  /// @throws FileError if the output is the input file or one of `inputs`, or not a regular file
+  FileUrlOutput(const std::string& url, const std::string& input_url, std::string tool,
+                const std::vector<std::string>& inputs = {})
       : url_(url), tool_(std::move(tool)) {
     if (!IsFileWriteUrl(url)) return;
     target_ = FileUrlPath(url);
     const std::string input = FileUrlPath(input_url);
     if (!input.empty()) RefuseSameFile(target_, input);
+    for (const std::string& in : inputs) {
+      if (!in.empty()) RefuseSameFile(target_, in);
+    }
     if (url.find("mode=a") != std::string::npos) {
       throw FileError(target_ + ": mode=a appends to a log in place: expected mode=w (a new log, replaced whole)");
     }
@@ -58,7 +66,17 @@ class FileUrlOutput {
 
   /// The URL to give LCM (the temporary file's, or the original).
   const std::string& url() const { return url_; }
+  /// True for a file:// output written beside its target.
   bool active() const { return !temp_.empty(); }
+  /// The target file ("" unless active()).
+  const std::string& target() const { return target_; }
+
+  /// After a run that failed: removes the temporary file; the target is untouched.
+  void Discard() {
+    if (temp_.empty() || committed_) return;
+    ::unlink(temp_.c_str());
+    committed_ = true;
+  }
 
   /// After liblcm closed the file: checks it holds exactly `published`
   /// whole events, then completes it.

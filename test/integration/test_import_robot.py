@@ -249,13 +249,15 @@ class ImportRobot(unittest.TestCase):
     def test_a_log_at_another_rate_is_refused_naming_the_rate(self):
         case = "rigid_500hz"
         out = os.path.join(self.dir, "wrong_rate_replay.lcm")
+        with open(out, "wb") as f:
+            f.write(b"previous")
         r = self.replay(case, self.imported[case, "contact"], out)  # the default --rate 1000
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("control period 0.002 s (500 Hz) in the log: expected --rate 500 (given: 1000 Hz)", r.stderr)
-        # Nothing of the log was applied: the output holds the fault, no status.
-        out_log = logs.read(out)
-        self.assertFalse(any(ch.startswith("OBSERVER_STATUS") for ch in out_log))
-        self.assertIn("expected --rate 500", logs.messages(out_log, "HEALTH")[-1].fault_text)
+        # A failed replay writes nothing: the previous output is as it was.
+        with open(out, "rb") as f:
+            self.assertEqual(f.read(), b"previous")
+        self.assertIn(f"{out}: not written (exit 1), the existing file is untouched", r.stderr)
         th = os.path.join(self.dir, "th_wrong.yaml")
         r = self.calibrate("rigid_100hz", OBSERVERS_100HZ[0], th, "--rate", "500")
         self.assertNotEqual(r.returncode, 0)
