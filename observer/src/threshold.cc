@@ -84,6 +84,12 @@ Threshold LoadThreshold(const std::string& path, int n) {
     th.identity.arm_kind = a.GetString("kind", {"rigid", "flexible"});
     th.identity.arm_joints = a.GetInt("joints", 1, 64);
     th.identity.arm_hash = a.GetString("hash");
+    if (th.identity.arm_joints != n) {  // said before the bands' lengths are read
+      a.Fail("joints", std::to_string(th.identity.arm_joints),
+             std::to_string(n) + " (the --arm's joints): this threshold was calibrated for the " +
+                 th.identity.arm_kind + " arm '" + th.identity.arm_name + "' with " +
+                 std::to_string(th.identity.arm_joints) + " joints; calibrate one for it with cdi-calibrate");
+    }
     a.Finish();
     const ConfigNode se = id.GetChild("sensor");
     th.identity.sensor_name = se.GetString("name");
