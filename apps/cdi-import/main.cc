@@ -38,6 +38,10 @@
 /// "import", --key-file; --insecure writes bare encodings). Cells are plain
 /// decimal numbers ('0x1A', 'inf', 'nan' are refused); the separator is ','
 /// (a ';' or tab separator and a byte-order mark are named in the error).
+/// A CSV with fewer than two rows after its header is read but gives nothing
+/// to import: exit 5 (ExitCode::kRejected) with the counts. --out may be
+/// none of the inputs (the CSV, the arm file, a robot's URDF, the key file).
+/// Each --force-point coordinate is a finite number in [-10, 10] m (exit 64).
 ///   cdi-import rec.csv --arm config/arms/rigid_2link.yaml --out rec.lcm --key-file K [--rate 1000]
 ///              [--force-link 2 --force-point 0.4 0] [--contact-threshold 0.5] [--prefix P]
 ///              [--torque-constant KT... --gear-ratio N...] [--ignore-column NAME...]
@@ -58,6 +62,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "app_main.h"
+#include "inputs.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/exit_codes.h"
 #include "cdi/messages/auth.h"
@@ -80,6 +85,12 @@ struct Column {
 
 struct ImportError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+// A CSV that was read whole but holds fewer than two rows: nothing to import
+// (ExitCode::kRejected, as a replay that accepted no state).
+struct NothingAccepted : ImportError {
+  using ImportError::ImportError;
 };
 
 std::string Trim(const std::string& s) {
@@ -355,7 +366,11 @@ class Importer {
     }
     if (f.bad()) throw ImportError(path_ + ": read error after line " + std::to_string(line));
     if (!header) throw ImportError(path_ + ": no header row: expected 't [s], q1 [rad], ...'");
-    if (rows_ < 2) throw ImportError(path_ + ": " + std::to_string(rows_) + " rows: expected at least 2");
+    if (rows_ < 2) {
+      throw NothingAccepted(path_ + ": " + std::to_string(rows_) + " row" + (rows_ == 1 ? "" : "s") +
+                            " accepted after the header, 0 rejected (" + std::to_string(line) +
+                            " lines): expected at least 2 rows; nothing written");
+    }
     Emit(*log, pending, true, prefix, force_link, point, contact_threshold);
     // Rows on average further apart than 1.5 periods are a recording at
     // another rate, not one with a few missing rows.
@@ -557,8 +572,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 1e6));
   app.add_option("--force-link", force_link, "1-based link the measured force acts on")
       ->check(CLI::Range(1, cdi::kMaxJoints));
-  app.add_option("--force-point", force_point, "its point in the link frame [m] (x y: planar arm; x y z: spatial arm)")
-      ->expected(2, 3);
+  app.add_option("--force-point", force_point,
+                 "its point in the link frame [m] (x y: planar arm; x y z: spatial arm), each in [-10, 10]")
+      ->expected(2, 3)
+      ->check(cdi::Within(-10.0, 10.0));
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")->check(CLI::Range(0.0, 1e6));
   app.add_option("--torque-constant", torque_constant,
                  "motor torque constant KT [N*m/A] for current columns i1..in: one value, or one per joint");
@@ -577,11 +594,15 @@ int main(int argc, char** argv) {
     if (key_file.empty() && !insecure) {
       throw std::invalid_argument("expected --key-file FILE (the key the log is signed with), or --insecure");
     }
+    const Arm arm = LoadArm(arm_path);
+    // The output may be none of the inputs: the CSV (Importer::Run), the arm
+    // file and a robot's URDF, the key file.
+    std::vector<std::string> inputs = ArmFiles(arm_path, arm);
+    inputs.push_back(key_file);
+    RefuseSameFiles(out, inputs);
     std::unique_ptr<Signer> signer;
     if (!key_file.empty()) signer = std::make_unique<Signer>(LoadKeyFile(key_file), "import", NewSessionId());
     if (insecure && !signer) std::fprintf(stderr, "cdi-import: WARNING: INSECURE: the log is not signed\n");
-    const Arm arm = LoadArm(arm_path);
-    RefuseSameFile(out, arm_path);
     const int n = arm.num_joints();
     CurrentScale currents;
     if (torque_constant.empty() != gear_ratio.empty()) {
@@ -609,7 +630,12 @@ int main(int argc, char** argv) {
     for (std::size_t d = 0; d < force_point.size() && d < dims; ++d) {
       point[static_cast<Eigen::Index>(d)] = force_point[d];
     }
-    im.Run(out, prefix, std::max(0, force_link - 1), point, contact_threshold, force_point_problem, signer.get());
+    try {
+      im.Run(out, prefix, std::max(0, force_link - 1), point, contact_threshold, force_point_problem, signer.get());
+    } catch (const NothingAccepted& e) {
+      std::fprintf(stderr, "cdi-import: %s\n", e.what());
+      return ToInt(ExitCode::kRejected);
+    }
     return ToInt(ExitCode::kOk);
   });
 }
