@@ -16,6 +16,10 @@
 /// cdi-observer validates it, runs through the observer (constant r0); its
 /// control period must be 1/--rate (the recording's rate):
 ///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml [--rate 500]
+/// A recording with fewer than two ARM_STATE on its channel (a wrong
+/// --prefix, a log of other messages) exits 5 with the counts, as a replay
+/// that accepted nothing. --out may be none of the inputs (configs, a
+/// robot's URDF, recordings, --key-file).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -29,6 +33,7 @@
 
 #include "app_main.h"
 #include "identity.h"
+#include "inputs.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_check.h"
@@ -37,6 +42,12 @@
 #include "cdi/sim/calibration.h"
 
 namespace {
+
+// A recording read whole that holds no usable state on its channel
+// (ExitCode::kRejected, as a replay that accepted no state).
+struct NothingAccepted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
 std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
@@ -53,7 +64,16 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
   const std::string channel = cdi::channels::Name(prefix, cdi::channels::kArmState);
   const std::string truth_channel = cdi::channels::Name(prefix, cdi::channels::kGroundTruth);
   cdi::ground_truth_t truth{};
+  std::int64_t other_events = 0;
+  std::vector<std::string> other_channels;  // the first few, to name in the error
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
+    if (e->channel != channel) {
+      ++other_events;
+      if (other_channels.size() < 8 &&
+          std::find(other_channels.begin(), other_channels.end(), e->channel) == other_channels.end()) {
+        other_channels.push_back(e->channel);
+      }
+    }
     if (e->channel == truth_channel &&
         cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &truth) == cdi::Rejection::kNone &&
         truth.in_contact) {
@@ -87,8 +107,12 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     out.push_back(x);
   }
   if (out.size() < 2) {
-    throw std::runtime_error(path + ": " + std::to_string(out.size()) + " ARM_STATE events on '" + channel +
-                             "': expected a recording (check --prefix)");
+    std::string names;
+    for (const std::string& c : other_channels) names += (names.empty() ? "" : ", ") + c;
+    throw NothingAccepted(path + ": " + std::to_string(out.size()) + " ARM_STATE accepted on '" + channel + "', " +
+                          std::to_string(other_events) + " events on other channels" +
+                          (names.empty() ? "" : " (" + names + ")") +
+                          ": expected a recording of at least 2 states (check --prefix); nothing written");
   }
   return out;
 }
@@ -170,10 +194,12 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--table-speed " + std::to_string(spec.table_speed) + ": no run at that speed (--speeds" +
                                   sp.str() + "): expected one of the --speeds");
     }
-    for (const std::string& in : recordings) RefuseSameFile(out, in);
-    for (const std::string& in : {arm_path, observer, sensor, controller}) RefuseSameFile(out, in);
     ClosedLoopSetup s;
     s.arm = LoadArm(arm_path);
+    // The output may be none of the inputs (a robot's URDF and the key file too).
+    RefuseSameFiles(out, recordings);
+    RefuseSameFiles(out, ArmFiles(arm_path, s.arm));
+    RefuseSameFiles(out, {observer, sensor, controller, key_file});
     if (!s.arm.is_planar() && recordings.empty()) {
       // A spatial arm calibrates (and is identified) on reachable moves and sinusoids.
       spec.speeds.clear();
@@ -199,7 +225,12 @@ int main(int argc, char** argv) {
       std::vector<std::vector<MeasuredState>> recs;
       const std::optional<KeyRing> keys =
           key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
-      for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys, rate));
+      try {
+        for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys, rate));
+      } catch (const NothingAccepted& e) {
+        std::fprintf(stderr, "cdi-calibrate: %s\n", e.what());
+        return ToInt(ExitCode::kRejected);
+      }
       std::vector<RecordingIdentification> fits;
       try {
         th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec, &fits)[0];
