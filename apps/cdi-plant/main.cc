@@ -32,7 +32,10 @@
 /// first valid ARM_COMMAND k received, wall clock) as JSON: n, p50, p99, max
 /// [s], and where the loop's wall time went: loop_s (step 0 to the final
 /// state), integrate_s (in the Simbody step), publish_s (sensors, ground
-/// truth, encoding and sending).
+/// truth, encoding and sending). The file is written the one way outputs
+/// are (cdi/common/atomic_file.h): checked at the start (it may be none of
+/// the inputs, and its folder writable), replaced whole at the end with a
+/// `replacing` notice; an error leaves it untouched and exits 1.
 ///
 /// Start-up: publishes HEALTH READY until every --wait-for peer is READY
 /// (no sleeps), then step 0. At the end it publishes a final ARM_STATE with
@@ -42,13 +45,16 @@
 #include <algorithm>
 
 #include "app_main.h"
+#include "inputs.h"
 #include "security_options.h"
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <vector>
+
+#include "cdi/common/atomic_file.h"
 
 #include "cdi/arm_command_t.hpp"
 #include "cdi/messages/channels.h"
@@ -217,15 +223,20 @@ class PlantProcess {
     if (o_.latency_out.empty()) return;
     std::vector<double> v(latency_.begin(), latency_.end());
     std::sort(v.begin(), v.end());
-    auto q = [&](double p) {
-      return v.empty() ? std::nan("") : v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
-    };
-    std::ofstream f(o_.latency_out);
+    std::ostringstream f;
     f.precision(9);
+    // Without a command there is no latency: JSON null.
+    auto q = [&](double p) {
+      std::ostringstream o;
+      o.precision(9);
+      if (v.empty()) return std::string("null");
+      o << v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
+      return o.str();
+    };
     f << "{\"n\": " << v.size() << ", \"p50_s\": " << q(0.5) << ", \"p99_s\": " << q(0.99)
-      << ", \"max_s\": " << (v.empty() ? std::nan("") : v.back()) << ", \"loop_s\": " << loop_s_
+      << ", \"max_s\": " << q(1.0) << ", \"loop_s\": " << loop_s_
       << ", \"integrate_s\": " << integrate_s_ << ", \"publish_s\": " << publish_s_ << "}\n";
-    if (!f) std::fprintf(stderr, "cdi-plant: cannot write %s\n", o_.latency_out.c_str());
+    WriteFileAtomically(o_.latency_out, f.str(), "cdi-plant");  // throws FileError: exit 1
   }
 
   std::int8_t PlantMode() const {
@@ -358,6 +369,13 @@ int main(int argc, char** argv) {
   o.wait_for.erase(std::remove(o.wait_for.begin(), o.wait_for.end(), ""), o.wait_for.end());
   return RunMain("cdi-plant", [&] {
     ApplyRealtimeOptions(o.realtime);
+    if (!o.latency_out.empty()) {
+      // Refused before the run: an input as the output, or an output that cannot be written.
+      std::vector<std::string> inputs = ArmFiles(o.arm, LoadArm(o.arm));
+      inputs.insert(inputs.end(), {o.scenario, o.sensor, o.faults, o.security.key_file, o.security.permissions});
+      RefuseSameFiles(o.latency_out, inputs);
+      AtomicFile probe(o.latency_out);
+    }
     PlantProcess p(o);
     return p.Run();
   });

@@ -7,13 +7,19 @@
 ///  3. the discrete observers (shipped models, +3 % mass) against the
 ///     continuous ones on the reference's samples, with their bound [N·m].
 /// Usage: cdi-reference --arm A --scenario S [--observer O ...] [--json out.json]
+/// The JSON is written the one way outputs are (cdi/common/atomic_file.h): an
+/// existing file is replaced whole and the tool says so; an error leaves it
+/// untouched (exit 1); it may be none of the input files.
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
+#include "inputs.h"
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
+#include <sstream>
+
+#include "cdi/common/atomic_file.h"
 
 #include "cdi/sim/reference_comparison.h"
 
@@ -37,6 +43,13 @@ int main(int argc, char** argv) {
   try {
     ReferenceSetup s;
     s.arm = LoadArmModel(arm_path);
+    if (!json.empty()) {
+      // Refused before the run: an input as the output, or an output that cannot be written.
+      std::vector<std::string> inputs{arm_path, scenario, controller};
+      inputs.insert(inputs.end(), observers.begin(), observers.end());
+      RefuseSameFiles(json, inputs);
+      AtomicFile probe(json);
+    }
     s.scenario = LoadScenario(scenario, s.arm);
     s.tracking = LoadTrackingGains(controller, s.arm);
     for (const auto& o : observers) s.observers.push_back(LoadObserverConfig(o, s.arm.num_joints()));
@@ -79,7 +92,7 @@ int main(int argc, char** argv) {
                   checks[o].max_difference, checks[o].bound);
     }
     if (!json.empty()) {
-      std::ofstream f(json);
+      std::ostringstream f;
       f << "{\n  \"arm\": \"" << s.arm.name << "\",\n  \"scenario\": \"" << s.scenario.name
         << "\",\n  \"rtol\": " << rtol << ",\n  \"plant_max_angle_difference_rad\": " << dq
         << ",\n  \"observers\": [\n";
@@ -89,6 +102,7 @@ int main(int argc, char** argv) {
           << ", \"discrete_bound_Nm\": " << checks[o].bound << "}" << (o + 1 < checks.size() ? "," : "") << "\n";
       }
       f << "  ]\n}\n";
+      WriteFileAtomically(json, f.str(), "cdi-reference");
       std::printf("wrote %s\n", json.c_str());
     }
     return 0;

@@ -16,10 +16,14 @@
 ///   cdi-sweep config/sweeps/quick.yaml --out out/sweep [--jobs 2] [--shard 0/4]
 ///   cdi-sweep SWEEP --emit-case ITEM:SENSOR --out DIR   one case as config files
 ///       for the LCM processes, plus its in-process trace (expected.csv)
+/// Every file is written the one way outputs are (cdi/common/atomic_file.h):
+/// an existing one is replaced whole and the tool says `replacing PATH`; an
+/// --emit-case file that is one of the case's inputs is refused.
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
 #include "identity.h"
+#include "inputs.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -124,12 +128,18 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
   }
   const SweepItem& it = plan[item];
   std::filesystem::create_directories(out);
-  const SweepThresholds th = CalibrateSweep(spec, jobs, nullptr);
   ClosedLoopSetup setup = ItemSetup(spec, it, sensor);
-  const std::string scenario_path = out + "/scenario.yaml";
-  SaveScenario(setup.scenario, scenario_path, "sweep " + spec.name + ", item " + std::to_string(item));
+  // Every file written here is refused if it is one the case is made from.
+  std::vector<std::string> inputs = ArmFiles(root + "/" + spec.arms[static_cast<std::size_t>(it.arm)].file, setup.arm);
+  inputs.push_back(spec.file);
+  for (const SweepSensor& ss : spec.sensors) inputs.push_back(root + "/" + ss.file);
+  const std::string scenario_path = out + "/scenario.yaml", case_path = out + "/case.txt",
+                    expected_path = out + "/expected.csv";
+  for (const std::string* p : {&scenario_path, &case_path, &expected_path}) RefuseSameFiles(*p, inputs);
+  const SweepThresholds th = CalibrateSweep(spec, jobs, nullptr);
+  SaveScenario(setup.scenario, scenario_path, "sweep " + spec.name + ", item " + std::to_string(item), "cdi-sweep");
   setup.scenario = LoadScenario(scenario_path, setup.arm);
-  std::ofstream info(out + "/case.txt");
+  std::ostringstream info;
   info << std::setprecision(17);
   info << "arm " << root << "/" << spec.arms[static_cast<std::size_t>(it.arm)].file << "\n";
   info << "sensor " << root << "/" << spec.sensors[static_cast<std::size_t>(sensor)].file << "\n";
@@ -142,36 +152,48 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
   for (std::size_t d = 0; d < setup.observers.size(); ++d) {
     const std::string o = out + "/observer_" + setup.observers[d].name + ".yaml";
     const std::string t = out + "/threshold_" + setup.observers[d].name + ".yaml";
-    SaveObserverConfig(setup.observers[d], o, "sweep detector with the case's model error");
+    RefuseSameFiles(o, inputs);
+    RefuseSameFiles(t, inputs);
+    SaveObserverConfig(setup.observers[d], o, "sweep detector with the case's model error", "cdi-sweep");
     setup.observers[d] = LoadObserverConfig(o, setup.arm.num_joints());
     Threshold stamped = th[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
                           [static_cast<std::size_t>(sensor)][d];
     const SweepSensor& ss = spec.sensors[static_cast<std::size_t>(sensor)];
     stamped.identity = MakeThresholdIdentity(setup.observers[d], setup.arm, ss.name, SensorParameterText(ss.profile));
-    SaveThreshold(stamped, t, "sweep " + spec.name);
+    SaveThreshold(stamped, t, "sweep " + spec.name, "cdi-sweep");
     setup.thresholds.push_back(LoadThreshold(t, setup.arm.num_joints()));
     info << "observer " << o << " " << t << "\n";
   }
+  WriteFileAtomically(case_path, info.str(), "cdi-sweep");
   const ClosedLoopTrace tr = RunClosedLoop(setup);
-  std::FILE* f = std::fopen((out + "/expected.csv").c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + out + "/expected.csv");
+  AtomicFile f(expected_path, "cdi-sweep");  // each write checked, fsync, rename (atomic_file.h)
+  char cell[64];
+  auto put = [&](const char* format, auto value) {
+    const int len = std::snprintf(cell, sizeof cell, format, value);
+    f.Write(cell, static_cast<std::size_t>(len));
+  };
   const int n = setup.arm.num_joints();
-  std::fprintf(f, "step,observer");
+  f.Write("step,observer");
   for (const char* column : {"r", "lower", "upper"}) {
-    for (int j = 1; j <= n; ++j) std::fprintf(f, ",%s%d", column, j);
+    for (int j = 1; j <= n; ++j) {
+      f.Write(",");
+      f.Write(column);
+      put("%d", j);
+    }
   }
-  std::fprintf(f, ",collision_link\n");
+  f.Write(",collision_link\n");
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     for (std::size_t d = 0; d < tr.observers.size(); ++d) {
       const ObserverTrace& o = tr.observers[d];
-      std::fprintf(f, "%zu,%s", k, setup.observers[d].name.c_str());
+      put("%zu,", k);
+      f.Write(setup.observers[d].name);
       for (const JointVector* v : {&o.r[k], &o.lower[k], &o.upper[k]}) {
-        for (int j = 0; j < n; ++j) std::fprintf(f, ",%.17g", (*v)[j]);
+        for (int j = 0; j < n; ++j) put(",%.17g", (*v)[j]);
       }
-      std::fprintf(f, ",%d\n", o.collision_link[k] + 1);
+      put(",%d\n", o.collision_link[k] + 1);
     }
   }
-  std::fclose(f);
+  f.Commit();
   std::printf("cdi-sweep: wrote case %zu (sensor %s) to %s\n", item, spec.sensors[static_cast<std::size_t>(sensor)].name.c_str(),
               out.c_str());
   return 0;
@@ -223,7 +245,7 @@ int main(int argc, char** argv) {
     const SweepResult r = RunSweep(spec, opt);
     const bool whole = opt.shard_count == 1;
     const std::string tag = std::to_string(opt.shard_index) + "-of-" + std::to_string(opt.shard_count);
-    WriteRowsCsv(spec, r.rows, out + (whole ? "/rows.csv" : "/rows-" + tag + ".csv"));
+    WriteRowsCsv(spec, r.rows, out + (whole ? "/rows.csv" : "/rows-" + tag + ".csv"), "cdi-sweep");
     if (opt.shard_index == 0) {
       std::filesystem::create_directories(out + "/thresholds");
       for (std::size_t a = 0; a < spec.arms.size(); ++a)
@@ -242,7 +264,7 @@ int main(int argc, char** argv) {
                   rate << spec.target_rates_per_hour[t];
                   name = name.substr(0, name.size() - 5) + "_target_" + rate.str() + "_per_h.yaml";
                 }
-                SaveThreshold(stamped, out + "/thresholds/" + name, "sweep " + spec.name + " calibration");
+                SaveThreshold(stamped, out + "/thresholds/" + name, "sweep " + spec.name + " calibration", "cdi-sweep");
               }
     }
     std::ostringstream info;
@@ -250,7 +272,7 @@ int main(int argc, char** argv) {
          << "\njobs " << opt.jobs << "\nrows " << r.rows.size() << "\nsimulated_s " << r.simulated_seconds
          << "\nwall_s " << r.wall_seconds << "\ncalibration_simulated_s " << r.calibration_simulated_seconds
          << "\ncalibration_wall_s " << r.calibration_wall_seconds << "\nmanifest " << ParameterHash(manifest) << "\n";
-    WriteFileAtomically(out + "/run-" + tag + ".txt", info.str());
+    WriteFileAtomically(out + "/run-" + tag + ".txt", info.str(), "cdi-sweep");
     std::printf("cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "
                 "(%.1f simulated s per wall s)\n",
                 spec.name.c_str(), opt.shard_index, opt.shard_count, r.rows.size(), r.simulated_seconds / 3600.0,

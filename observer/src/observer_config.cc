@@ -119,8 +119,9 @@ std::string ObserverConfigText(const ObserverConfig& c) {
   return f.str();
 }
 
-void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment) {
-  WriteFileAtomically(path, "# " + comment + "\n" + ObserverConfigText(c));
+void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const std::string& comment,
+                        const std::string& tool) {
+  WriteFileAtomically(path, "# " + comment + "\n" + ObserverConfigText(c), tool);
 }
 
 }  // namespace cdi

@@ -107,7 +107,7 @@ std::string List(const Eigen::VectorXd& v) {
 }
 }  // namespace
 
-void SaveScenario(const Scenario& sc, const std::string& path, const std::string& comment) {
+void SaveScenario(const Scenario& sc, const std::string& path, const std::string& comment, const std::string& tool) {
   // A point or vector as the arm's scenario files hold it (scenario.h).
   const auto point = [&sc](const Eigen::Vector3d& v) {
     return sc.planar ? List(v.head<2>()) : List(v);
@@ -163,7 +163,7 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
       << "   # [s]\n";
   }
   if (!f) throw std::runtime_error("failed writing scenario file " + path);
-  WriteFileAtomically(path, f.str());
+  WriteFileAtomically(path, f.str(), tool);
 }
 
 }  // namespace cdi

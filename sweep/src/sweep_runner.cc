@@ -382,7 +382,8 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   return result;
 }
 
-void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path) {
+void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path,
+                  const std::string& tool) {
   // Formatted in memory, then written the one way outputs are (atomic_file.h).
   char* buffer = nullptr;
   std::size_t size = 0;
@@ -450,7 +451,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
   const std::string text = formatted ? std::string(buffer, size) : std::string();
   std::free(buffer);
   if (!formatted) throw std::runtime_error("cannot format " + path + ": out of memory");
-  WriteFileAtomically(path, text);
+  WriteFileAtomically(path, text, tool);
 }
 
 }  // namespace cdi

@@ -55,6 +55,8 @@ ObserverConfig LoadObserverConfig(const std::string& path, int num_joints);
 /// what SaveObserverConfig writes, and what a threshold's identity hashes.
 std::string ObserverConfigText(const ObserverConfig& config);
 /// Written atomically (cdi/common/atomic_file.h); @throws FileError naming the path and the reason.
-void SaveObserverConfig(const ObserverConfig& config, const std::string& path, const std::string& comment);
+/// @param tool the program's name for the `replacing PATH` notice ("" = none)
+void SaveObserverConfig(const ObserverConfig& config, const std::string& path, const std::string& comment,
+                        const std::string& tool = "");
 
 }  // namespace cdi

@@ -86,7 +86,9 @@ Scenario LoadScenario(const std::string& path, const Arm& arm);
 /// Writes `scenario` in the format LoadScenario reads, numbers exact to the
 /// last bit (a generated sweep case run by cdi-plant is the same case).
 /// Written atomically (cdi/common/atomic_file.h); @throws FileError naming the path and the reason.
-void SaveScenario(const Scenario& scenario, const std::string& path, const std::string& comment);
+/// @param tool the program's name for the `replacing PATH` notice ("" = none)
+void SaveScenario(const Scenario& scenario, const std::string& path, const std::string& comment,
+                  const std::string& tool = "");
 
 /// One active external force, evaluated: what ground truth reports.
 struct AppliedForce {

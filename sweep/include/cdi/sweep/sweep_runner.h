@@ -118,6 +118,10 @@ double CalibrationSimulatedSeconds(const SweepSpec& spec);
 Threshold ScaledThreshold(const Threshold& th, double scale);
 
 /// CSV: a header line, then one line per row; numbers to 17 significant digits.
-void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path);
+/// Written atomically (cdi/common/atomic_file.h).
+/// @param tool the program's name for the `replacing PATH` notice ("" = none)
+/// @throws FileError naming the path and the system's reason; the file is then untouched
+void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path,
+                  const std::string& tool = "");
 
 }  // namespace cdi
