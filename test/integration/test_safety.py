@@ -5,15 +5,25 @@ destroys data:
 - a full disk (a small tmpfs mounted in a private mount namespace, and
   /dev/full) makes cdi-calibrate, cdi-import and a replay fail naming the
   path, with the previous output intact and no 0-byte file;
-- a replay of another arm's log (flexible vs rigid, 3 joints vs 2) is an
-  error saying expected vs found; a replay that accepts nothing (no
-  ARM_STATE, a wrong --prefix) exits 5 with the counts;
-- cdi-import names a BOM, ';' and tab separators and refuses hex cells.
+- a replay of another arm's log (flexible vs rigid, 3 joints vs 2, a
+  robot's 7 joints vs 6) is an error saying expected vs found; a replay that
+  accepts nothing (no ARM_STATE, a wrong --prefix) or rejects more than
+  --max-rejected-fraction exits 5 with the counts, and so do a calibration
+  and an import that accept nothing; a failed replay leaves its output as
+  it was;
+- an output that is one of the run's inputs (threshold, key file, arm,
+  a robot's URDF) is refused by the replay, cdi-import and cdi-calibrate;
+- cdi-reference --json, cdi-plant --latency-out and cdi-sweep --emit-case
+  write through the one writer (refusals, `replacing` notices);
+- cdi-import names a BOM, ';' and tab separators and refuses hex cells,
+  and range-checks --force-point.
 The logs are made here (cdi-import of a synthetic recording, or states
 signed by hand with cdi_tools.auth), not by a live run: no network is
 needed. Every tool that reads or writes a log gets the test's bus key."""
+import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -25,6 +35,8 @@ from cdi_tools import auth, paths
 import cdi
 
 RIGID = "config/arms/rigid_2link.yaml"
+PANDA = "config/robots/panda.yaml"
+UR5 = "config/robots/ur5.yaml"
 FLEXIBLE = "config/arms/flexible_2link.yaml"
 SECOND = "config/observers/second_order.yaml"
 REJECTED = 5  # ExitCode::kRejected (common/include/cdi/common/exit_codes.h)
@@ -32,10 +44,11 @@ KEY = ""  # the bus key every log of the test is signed with (Safety.setUpClass)
 KEYED = ("cdi-import", "cdi-observer")  # they refuse to run without --key-file (or --insecure)
 
 
-def app(name, *args, **kw):
+def app(name, *args, key=None, **kw):
+    """Runs a cdi app; the keyed ones get --key-file `key` (default: KEY)."""
     argv = [paths.app(name), *map(str, args)]
     if name in KEYED and "--help" not in args:
-        argv += ["--key-file", KEY]
+        argv += ["--key-file", key or KEY]
     return subprocess.run(argv, capture_output=True, text=True, timeout=120, **kw)
 
 
@@ -57,8 +70,24 @@ def write_csv(path, rows=2500, flexible=False, header_extra=None, sep=",", prefi
         f.write(prefix_bytes + ("\n".join(lines) + "\n").encode())
 
 
-def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50):
-    """An lcm-logger-format log of ARM_STATE messages signed with KEY as the plant."""
+def write_robot_csv(path, joints, rows=2500):
+    """A smooth motion of a `joints`-joint robot at 1 kHz, within the Panda's
+    and the UR5's joint ranges (the Panda's joint 4 about -1.5 rad)."""
+    header = (["t [s]"] + [f"q{j} [rad]" for j in range(1, joints + 1)] +
+              [f"qd{j} [rad/s]" for j in range(1, joints + 1)] + [f"tau{j} [N*m]" for j in range(1, joints + 1)])
+    lines = [",".join(header)]
+    for k in range(rows):
+        t = k * 1e-3
+        q = [(-1.5 if j == 3 else 0.3) + 0.2 * math.sin(t + j) for j in range(joints)]
+        qd = [0.2 * math.cos(t + j) for j in range(joints)]
+        lines.append(",".join(f"{v:.17g}" for v in [t, *q, *qd, *(1.0 + 0.1 * j for j in range(joints))]))
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50, nonfinite=()):
+    """An lcm-logger-format log of ARM_STATE messages signed with KEY as the
+    plant; the steps in `nonfinite` carry a NaN angle (rejected, counted)."""
     log = lcm.EventLog(path, "w", overwrite=True)
     signer = auth.Signer(auth.load_key_file(KEY), "plant")
     for k in range(steps):
@@ -67,10 +96,29 @@ def state_log(path, joints, arm_kind, channel="ARM_STATE", steps=50):
         m.arm_kind = arm_kind
         m.plant_mode = m.PLANT_DONE if k == steps - 1 else m.PLANT_RUNNING
         m.num_joints = joints
-        m.q = m.qd = m.theta = m.thetad = [0.0] * joints
+        m.q = [math.nan if k in nonfinite else 0.0] + [0.0] * (joints - 1)
+        m.qd = m.theta = m.thetad = [0.0] * joints
         m.tau_motor = m.tau_elastic = [0.0] * joints
         log.write_event(k * 1000, channel, signer.sign(channel, m.encode()))
     log.close()
+
+
+def truth_log(path, joints, steps=50):
+    """A log of GROUND_TRUTH alone (no ARM_STATE), signed with KEY as the plant."""
+    log = lcm.EventLog(path, "w", overwrite=True)
+    signer = auth.Signer(auth.load_key_file(KEY), "plant")
+    for k in range(steps):
+        m = cdi.ground_truth_t()
+        m.utime, m.step, m.sim_time, m.num_joints = k * 1000, k, k * 1e-3, joints
+        m.q = m.qd = m.theta = m.thetad = m.tau_motor = m.tau_elastic = m.tau_ext = [0.0] * joints
+        m.energy, m.in_contact, m.num_forces, m.forces = 0.0, False, 0, []
+        log.write_event(k * 1000, "GROUND_TRUTH", signer.sign("GROUND_TRUTH", m.encode()))
+    log.close()
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
 
 
 def can_mount():
@@ -100,11 +148,245 @@ class Safety(unittest.TestCase):
         r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
                 "--log", cls.log, "--out", cls.th)
         assert r.returncode == 0, r.stderr
+        # Two robots' recordings (7 and 6 joints) and thresholds calibrated from them.
+        cls.robot_log, cls.robot_th = {}, {}
+        for arm, joints in ((PANDA, 7), (UR5, 6)):
+            name = os.path.splitext(os.path.basename(arm))[0]
+            csv_path = os.path.join(cls.dir, f"{name}.csv")
+            write_robot_csv(csv_path, joints)
+            cls.robot_log[arm] = os.path.join(cls.dir, f"{name}.lcm")
+            r = app("cdi-import", csv_path, "--arm", paths.config(arm), "--out", cls.robot_log[arm])
+            assert r.returncode == 0, r.stderr
+            cls.robot_th[arm] = os.path.join(cls.dir, f"th_{name}.yaml")
+            r = app("cdi-calibrate", "--arm", paths.config(arm), "--observer", paths.config(SECOND),
+                    "--log", cls.robot_log[arm], "--key-file", KEY, "--out", cls.robot_th[arm])
+            assert r.returncode == 0, r.stderr
 
-    def replay(self, log, out, arm=RIGID, extra=()):
-        return app("cdi-observer", "--arm", paths.config(arm), "--observer", paths.config(SECOND),
-                   "--threshold", self.th, "--input-url", f"file://{log}?speed=0",
-                   "--lcm-url", f"file://{out}?mode=w", *extra)
+    def replay(self, log, out, arm=RIGID, extra=(), threshold=None, key=None, observer=SECOND):
+        return app("cdi-observer", "--arm", paths.config(arm), "--observer", paths.config(observer),
+                   "--threshold", threshold or self.th, "--input-url", f"file://{log}?speed=0",
+                   "--lcm-url", f"file://{out}?mode=w", *extra, key=key)
+
+    def copy(self, source, name):
+        """A copy of `source` in the test's folder (an input the test may lose)."""
+        path = os.path.join(self.dir, name)
+        shutil.copyfile(source, path)
+        return path
+
+    def assert_refused_as_input(self, r, path, before):
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn(f"{path}: is the same file as the input", r.stderr)
+        self.assertEqual(read(path), before)
+        self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
+
+    def test_a_failed_replay_leaves_its_output_as_it_was(self):
+        # Exit 1 (another arm's log) and 5 (nothing accepted; too many
+        # rejected) write nothing: the previous output stays, whole.
+        flex_csv, flex_log = os.path.join(self.dir, "flex_keep.csv"), os.path.join(self.dir, "flex_keep.lcm")
+        write_csv(flex_csv, flexible=True)
+        self.assertEqual(app("cdi-import", flex_csv, "--arm", paths.config(FLEXIBLE), "--out", flex_log).returncode, 0)
+        other = os.path.join(self.dir, "keep_other_prefix.lcm")
+        state_log(other, 2, cdi.arm_state_t.RIGID, channel="LAB_ARM_STATE")
+        noisy = os.path.join(self.dir, "keep_noisy.lcm")
+        state_log(noisy, 2, cdi.arm_state_t.RIGID, nonfinite=range(10, 20))
+        out = os.path.join(self.dir, "kept.lcm")
+        for log, code in ((flex_log, 1), (other, REJECTED), (noisy, REJECTED)):
+            with self.subTest(os.path.basename(log)):
+                with open(out, "wb") as f:
+                    f.write(b"previous")
+                r = self.replay(log, out)
+                self.assertEqual(r.returncode, code, r.stderr)
+                self.assertEqual(read(out), b"previous")
+                self.assertNotIn("replacing", r.stderr)
+                self.assertIn(f"{out}: not written (exit {code}), the existing file is untouched", r.stderr)
+                self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
+        absent = os.path.join(self.dir, "never.lcm")
+        r = self.replay(other, absent)
+        self.assertEqual(r.returncode, REJECTED, r.stderr)
+        self.assertFalse(os.path.exists(absent))
+
+    def test_a_replay_rejecting_more_than_the_fraction_exits_5_with_counts(self):
+        noisy = os.path.join(self.dir, "noisy.lcm")
+        state_log(noisy, 2, cdi.arm_state_t.RIGID, nonfinite=range(10, 20))  # 10 of 50 states: a NaN angle
+        out = os.path.join(self.dir, "noisy_replay.lcm")
+        r = self.replay(noisy, out)  # the default --max-rejected-fraction 0.01
+        self.assertEqual(r.returncode, REJECTED, r.stderr)
+        self.assertIn("40 ARM_STATE accepted on 'ARM_STATE', 10 rejected (decode 0, size 0, nonfinite 10, sequence 0",
+                      r.stderr)
+        self.assertIn("expected at most 0.01", r.stderr)
+        self.assertFalse(os.path.exists(out))
+        r = self.replay(noisy, out, extra=["--max-rejected-fraction", "0.25"])  # 10/50 = 0.2 rejected
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.getsize(out) > 0)
+
+    def test_a_log_without_arm_state_is_rejected_by_replay_and_calibration(self):
+        truth = os.path.join(self.dir, "truth_only.lcm")
+        truth_log(truth, 2)
+        out = os.path.join(self.dir, "truth_replay.lcm")
+        r = self.replay(truth, out)
+        self.assertEqual(r.returncode, REJECTED, r.stderr)
+        self.assertIn("0 ARM_STATE accepted on 'ARM_STATE', 0 rejected", r.stderr)
+        self.assertFalse(os.path.exists(out))
+        th = os.path.join(self.dir, "truth_th.yaml")
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", truth, "--key-file", KEY, "--out", th)
+        self.assertEqual(r.returncode, REJECTED, r.stderr)
+        self.assertIn("0 ARM_STATE accepted on 'ARM_STATE', 50 events on other channels (GROUND_TRUTH)", r.stderr)
+        self.assertIn("check --prefix", r.stderr)
+        self.assertFalse(os.path.exists(th))
+        # A wrong --prefix the same way.
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", self.log, "--key-file", KEY, "--prefix", "LAB_", "--out", th)
+        self.assertEqual(r.returncode, REJECTED, r.stderr)
+        self.assertIn("0 ARM_STATE accepted on 'LAB_ARM_STATE', 2500 events on other channels (ARM_STATE)", r.stderr)
+        self.assertFalse(os.path.exists(th))
+
+    def test_an_import_that_accepts_nothing_exits_5_with_counts(self):
+        header = os.path.join(self.dir, "header_only.csv")
+        write_csv(header, rows=0)
+        one = os.path.join(self.dir, "one_row.csv")
+        write_csv(one, rows=1)
+        for path, count in ((header, "0 rows"), (one, "1 row")):
+            with self.subTest(os.path.basename(path)):
+                out = path + ".lcm"
+                r = app("cdi-import", path, "--arm", paths.config(RIGID), "--out", out)
+                self.assertEqual(r.returncode, REJECTED, r.stderr)
+                self.assertIn(f"{path}: {count} accepted after the header, 0 rejected", r.stderr)
+                self.assertIn("expected at least 2 rows; nothing written", r.stderr)
+                self.assertFalse(os.path.exists(out))
+
+    def test_an_output_that_is_an_input_is_refused(self):
+        key = self.copy(KEY, "copy.key")
+        os.chmod(key, 0o600)
+        cases = {
+            "threshold": (self.copy(self.th, "copy_th.yaml"), lambda p: dict(threshold=p)),
+            "observer": (self.copy(paths.config(SECOND), "copy_observer.yaml"), lambda p: dict(observer=p)),
+            "arm": (self.copy(paths.config(RIGID), "copy_arm.yaml"), lambda p: dict(arm=p)),
+            "faults": (self.copy(paths.config("config/faults/lossy_network.yaml"), "copy_faults.yaml"),
+                       lambda p: dict(extra=["--faults", p])),
+            "permissions": (self.copy(paths.config("config/security/permissions.yaml"), "copy_permissions.yaml"),
+                            lambda p: dict(extra=["--permissions", p])),
+            "key file": (key, lambda p: {}),
+        }
+        for name, (path, option) in cases.items():
+            with self.subTest(f"replay onto its {name}"):
+                before = read(path)
+                r = self.replay(self.log, path, key=key, **option(path))
+                self.assert_refused_as_input(r, path, before)
+        # cdi-import: the key file, and a robot's URDF (a copy of the Panda's,
+        # named by a copy of its robot file).
+        before = read(key)
+        r = app("cdi-import", self.csv, "--arm", paths.config(RIGID), "--out", key, key=key)
+        self.assert_refused_as_input(r, key, before)
+        with open(paths.config(PANDA)) as f:
+            robot = f.read()
+        urdf_line = next(l for l in robot.splitlines() if l.startswith("urdf:"))
+        source_urdf = next(p for p in (os.path.join(d, "example-robot-data/robots/panda_description/urdf/panda.urdf")
+                                       for d in self.package_path()) if os.path.exists(p))
+        urdf = self.copy(source_urdf, "copy_panda.urdf")
+        robot_file = os.path.join(self.dir, "copy_panda.yaml")
+        with open(robot_file, "w") as f:
+            f.write(robot.replace(urdf_line, f"urdf: {urdf}"))
+        before = read(urdf)
+        r = app("cdi-import", self.robot_csv(), "--arm", robot_file, "--out", urdf)
+        self.assert_refused_as_input(r, urdf, before)
+        # cdi-calibrate: the key file.
+        before = read(key)
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--log", self.log, "--key-file", key, "--out", key)
+        self.assert_refused_as_input(r, key, before)
+
+    def package_path(self):
+        """Where the robots' package:// URDFs are (cdi/model/robot.h: the venv's cmeel.prefix/share)."""
+        import glob
+        return glob.glob(os.path.join(paths.REPO, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix",
+                                      "share"))
+
+    def robot_csv(self):
+        return os.path.join(self.dir, "panda.csv")
+
+    def test_a_robots_threshold_and_log_are_refused_on_another_robot(self):
+        out = os.path.join(self.dir, "robot_replay.lcm")
+        # A threshold calibrated for the Panda, given with the UR5 (6 joints)
+        # or the flexible Panda.
+        r = self.replay(self.robot_log[PANDA], out, arm=UR5, threshold=self.robot_th[PANDA])
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn(f"{self.robot_th[PANDA]}: key 'identity.arm.joints': value '7': expected 6 (the --arm's "
+                      "joints): this threshold was calibrated for the rigid arm 'panda' with 7 joints", r.stderr)
+        r = self.replay(self.robot_log[PANDA], out, arm="config/robots/panda_flexible.yaml",
+                        threshold=self.robot_th[PANDA])
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("key 'identity.arm.name': value 'panda': expected 'panda_flexible'", r.stderr)
+        # Each robot's own threshold, the other robot's log: 7 joints vs 6.
+        r = self.replay(self.robot_log[PANDA], out, arm=UR5, threshold=self.robot_th[UR5])
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("ARM_STATE step 0 is from a rigid arm with 7 joints: expected the rigid arm 'ur5' with 6 joints",
+                      r.stderr)
+        r = self.replay(self.robot_log[UR5], out, arm=PANDA, threshold=self.robot_th[PANDA])
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("ARM_STATE step 0 is from a rigid arm with 6 joints: expected the rigid arm 'panda' with 7 "
+                      "joints", r.stderr)
+        self.assertFalse(os.path.exists(out))
+        # Its own arm and threshold: accepted.
+        r = self.replay(self.robot_log[PANDA], out, arm=PANDA, threshold=self.robot_th[PANDA])
+        self.assertEqual(r.returncode, 0, r.stderr)
+
+    def test_force_point_is_range_checked(self):
+        for value in ("nan", "inf", "1e300", "-11"):
+            with self.subTest(value):
+                out = os.path.join(self.dir, "force_point.lcm")
+                r = app("cdi-import", self.csv, "--arm", paths.config(RIGID), "--out", out, "--force-link", "2",
+                        "--force-point", value, "0")
+                self.assertEqual(r.returncode, 64, r.stderr)  # ExitCode::kUsage
+                self.assertIn(f"--force-point: value '{value}': expected a finite number in [-10, 10]", r.stderr)
+                self.assertFalse(os.path.exists(out))
+
+    def test_json_and_latency_files_go_through_the_writer(self):
+        # cdi-reference --json: refused before the run, replaced with a notice.
+        short = os.path.join(self.dir, "short_case_a.yaml")
+        with open(paths.config("config/scenarios/paper_case_a.yaml")) as f:
+            text = f.read()
+        with open(short, "w") as f:
+            f.write(re.sub(r"onset: [0-9.]+", "onset: 0.5", re.sub(r"(?m)^duration: .*$", "duration: 1.0", text)))
+        arm = self.copy(paths.config(RIGID), "reference_arm.yaml")
+        before = read(arm)
+        reference = ["--arm", arm, "--scenario", short, "--controller", paths.config("config/controllers/tracking.yaml"),
+                     "--observer", paths.config(SECOND)]
+        r = app("cdi-reference", *reference, "--json", arm)
+        self.assert_refused_as_input(r, arm, before)
+        r = app("cdi-reference", *reference, "--json", "/dev/full")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("/dev/full: not a regular file", r.stderr)
+        self.assertNotIn("1. continuous", r.stdout)  # refused before the run
+        js = os.path.join(self.dir, "reference.json")
+        with open(js, "w") as f:
+            f.write("previous")
+        r = app("cdi-reference", *reference, "--json", js)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn(f"cdi-reference: replacing {js}", r.stderr)
+        with open(js) as f:
+            self.assertEqual(json.load(f)["arm"], "rigid_2link")
+        # cdi-plant --latency-out: a plant alone on a file:// bus (no peer:
+        # its command timeout brakes it, exit 3), a few steps.
+        plant = ["--arm", arm, "--scenario", short, "--sensor", paths.config("config/sensors/ideal.yaml"),
+                 "--wait-for", "", "--duration", "0.02", "--command-timeout", "0.01",
+                 "--lcm-url", f"file://{os.path.join(self.dir, 'plant_bus.lcm')}?mode=w", "--key-file", KEY]
+        before = read(short)
+        r = app("cdi-plant", *plant, "--latency-out", short)
+        self.assert_refused_as_input(r, short, before)
+        r = app("cdi-plant", *plant, "--latency-out", "/dev/full")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("/dev/full: not a regular file", r.stderr)
+        latency = os.path.join(self.dir, "latency.json")
+        with open(latency, "w") as f:
+            f.write("previous")
+        r = app("cdi-plant", *plant, "--latency-out", latency)
+        self.assertEqual(r.returncode, 3, r.stderr)  # braked: no reaction answered
+        self.assertIn(f"cdi-plant: replacing {latency}", r.stderr)
+        with open(latency) as f:
+            data = json.load(f)
+        self.assertEqual((data["n"], data["p50_s"], data["max_s"]), (0, None, None))  # no command came: null
+        self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
 
     def test_replay_onto_its_own_input_is_refused_and_the_input_kept(self):
         with open(self.log, "rb") as f:
@@ -136,8 +418,7 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("from a flexible arm with 2 joints: expected the rigid arm 'rigid_2link' with 2 joints",
                       r.stderr)
-        self.assertFalse(os.path.exists(os.path.join(self.dir, "flex_replay.lcm")) and
-                         os.path.getsize(os.path.join(self.dir, "flex_replay.lcm")) == 0)
+        self.assertFalse(os.path.exists(os.path.join(self.dir, "flex_replay.lcm")))  # a failed replay writes nothing
         three = os.path.join(self.dir, "three.lcm")
         state_log(three, 3, cdi.arm_state_t.RIGID)
         r = self.replay(three, os.path.join(self.dir, "three_replay.lcm"))
@@ -353,6 +634,33 @@ class Safety(unittest.TestCase):
         _, rows = sweep.read_rows(out)
         with open(os.path.join(out, "rows.csv")) as f:
             self.assertEqual(len(rows), len(f.read().splitlines()) - 1)
+        # The same sweep again: its files are replaced, and it says so.
+        r = cdi_sweep(other)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for name in ("rows.csv", "run-0-of-1.txt", "thresholds/rigid_m+3_f+20_ideal_first_order.yaml"):
+            self.assertIn(f"cdi-sweep: replacing {out}/{name}\n", r.stderr)
+
+    def test_emit_case_writes_through_the_writer(self):
+        micro = os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")
+        folder = os.path.join(self.dir, "emit")
+        os.makedirs(folder, exist_ok=True)
+        # A sweep file named as one of the case's files, emitted into its own folder.
+        sweep_file = self.copy(micro, "emit/scenario.yaml")
+        before = read(sweep_file)
+        r = app("cdi-sweep", sweep_file, "--root", paths.REPO, "--jobs", "2", "--out", folder, "--emit-case", "0:0")
+        self.assert_refused_as_input(r, os.path.join(folder, "scenario.yaml"), before)
+        case = os.path.join(self.dir, "case")
+        for run in range(2):
+            r = app("cdi-sweep", micro, "--root", paths.REPO, "--jobs", "2", "--out", case, "--emit-case", "0:0")
+            self.assertEqual(r.returncode, 0, r.stderr)
+        for name in ("scenario.yaml", "observer_first_order.yaml", "threshold_first_order.yaml", "case.txt",
+                     "expected.csv"):
+            self.assertIn(f"cdi-sweep: replacing {case}/{name}\n", r.stderr)
+        with open(os.path.join(case, "expected.csv")) as f:
+            lines = f.read().splitlines()
+        self.assertEqual(lines[0], "step,observer,r1,r2,lower1,lower2,upper1,upper2,collision_link")
+        self.assertTrue(lines[1].startswith("0,first_order,"))
+        self.assertEqual([n for n in os.listdir(case) if ".tmp-" in n], [])
 
     def test_two_observers_of_one_name_are_refused(self):
         r = app("cdi-observer", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
