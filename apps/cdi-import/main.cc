@@ -573,7 +573,7 @@ int main(int argc, char** argv) {
   app.add_option("--force-link", force_link, "1-based link the measured force acts on")
       ->check(CLI::Range(1, cdi::kMaxJoints));
   app.add_option("--force-point", force_point,
-                 "its point in the link frame [m] (x y: planar arm; x y z: spatial arm), each in [-10, 10]")
+                 "its point in the link frame [m] (x y: planar arm; x y z: spatial arm)")
       ->expected(2, 3)
       ->check(cdi::Within(-10.0, 10.0));
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")->check(CLI::Range(0.0, 1e6));

@@ -34,8 +34,9 @@
 /// state), integrate_s (in the Simbody step), publish_s (sensors, ground
 /// truth, encoding and sending). The file is written the one way outputs
 /// are (cdi/common/atomic_file.h): checked at the start (it may be none of
-/// the inputs, and its folder writable), replaced whole at the end with a
-/// `replacing` notice; an error leaves it untouched and exits 1.
+/// the inputs, and its folder writable), replaced whole at the end of a run
+/// that exits 0, with a `replacing` notice; a run that faulted (exit 3) or
+/// an error (exit 1) leaves it untouched.
 ///
 /// Start-up: publishes HEALTH READY until every --wait-for peer is READY
 /// (no sleeps), then step 0. At the end it publishes a final ARM_STATE with
@@ -198,8 +199,15 @@ class PlantProcess {
     }
     node_.SetRejects(rejects_);
     node_.PublishHealth(faulted_ ? cdi::health_t::FAULT : cdi::health_t::DONE);
+    if (faulted_) {  // a braked run's latencies are no result: the file stays as it was
+      if (!o_.latency_out.empty()) {
+        std::fprintf(stderr, "cdi-plant: %s: not written (exit 3)%s\n", o_.latency_out.c_str(),
+                     ::access(o_.latency_out.c_str(), F_OK) == 0 ? ", the existing file is untouched" : "");
+      }
+      return 3;
+    }
     WriteLatency();
-    return faulted_ ? 3 : 0;
+    return 0;
   }
 
  private:

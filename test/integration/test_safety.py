@@ -14,7 +14,8 @@ destroys data:
 - an output that is one of the run's inputs (threshold, key file, arm,
   a robot's URDF) is refused by the replay, cdi-import and cdi-calibrate;
 - cdi-reference --json, cdi-plant --latency-out and cdi-sweep --emit-case
-  write through the one writer (refusals, `replacing` notices);
+  write through the one writer (refusals, `replacing` notices, nothing
+  written by a failed run);
 - cdi-import names a BOM, ';' and tab separators and refuses hex cells,
   and range-checks --force-point.
 The logs are made here (cdi-import of a synthetic recording, or states
@@ -377,15 +378,14 @@ class Safety(unittest.TestCase):
         r = app("cdi-plant", *plant, "--latency-out", "/dev/full")
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("/dev/full: not a regular file", r.stderr)
+        # A braked run (no reaction answered: exit 3) is no result: the file stays.
         latency = os.path.join(self.dir, "latency.json")
         with open(latency, "w") as f:
             f.write("previous")
         r = app("cdi-plant", *plant, "--latency-out", latency)
-        self.assertEqual(r.returncode, 3, r.stderr)  # braked: no reaction answered
-        self.assertIn(f"cdi-plant: replacing {latency}", r.stderr)
-        with open(latency) as f:
-            data = json.load(f)
-        self.assertEqual((data["n"], data["p50_s"], data["max_s"]), (0, None, None))  # no command came: null
+        self.assertEqual(r.returncode, 3, r.stderr)
+        self.assertIn(f"cdi-plant: {latency}: not written (exit 3), the existing file is untouched", r.stderr)
+        self.assertEqual(read(latency), b"previous")
         self.assertEqual([n for n in os.listdir(self.dir) if ".tmp-" in n], [])
 
     def test_replay_onto_its_own_input_is_refused_and_the_input_kept(self):
