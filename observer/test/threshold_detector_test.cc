@@ -132,6 +132,22 @@ TEST(Threshold, CarriesAChainsParametersAndRejectsAnotherSize) {
   }
 }
 
+TEST(Threshold, ForAnotherJointCountIsRefusedByItsIdentity) {
+  // A 2-joint arm's threshold read for 3 joints: the identity's joint count
+  // is named, not the first band whose length differs.
+  const std::string path = ::testing::TempDir() + "th_joints.yaml";
+  SaveThreshold(Simple(BandMode::kWidened), path, "");
+  try {
+    LoadThreshold(path, 3);
+    FAIL() << "expected a config error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'identity.arm.joints': value '2': expected 3 (the --arm's joints): "
+                                         "this threshold was calibrated for the rigid arm 'rigid_2link' with 2 joints"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Threshold, RejectsAModelWithoutMass) {
   Threshold th = Simple(BandMode::kWidened);
   th.model_parameters = Eigen::VectorXd::Ones(12);
