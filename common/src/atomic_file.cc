@@ -48,17 +48,22 @@ bool Exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
-// Makes the rename itself durable. Some file systems cannot fsync a
-// directory (EINVAL): nothing more can be done there.
-void SyncDirectory(const std::string& path) {
+// Makes the rename itself durable (through `io`, so that tests inject a
+// failure here too). It runs after the rename: the target already holds the
+// new content, and a failure means only that the rename may not survive a
+// crash of the system (after one, the target is the old file or the new
+// one, whole). Some file systems cannot fsync a directory (EINVAL, EROFS):
+// nothing more can be done there.
+void SyncDirectory(const std::string& path, const FileIo& io) {
   const std::string dir = Directory(path);
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const int fd = io.open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC, 0);
   if (fd < 0) return;  // the rename is done; an unreadable directory cannot be synced
-  const int rc = ::fsync(fd);
+  const int rc = io.fsync(fd);
   const int error = errno;
-  ::close(fd);
+  io.close(fd);
   if (rc != 0 && error != EINVAL && error != EROFS) {
-    throw FileError(path + ": fsync of the directory " + dir + " after the rename: " + Reason(error));
+    throw FileError(path + ": fsync of the directory " + dir + " after the rename: " + Reason(error) +
+                    " (the file holds the new content; the rename may not survive a system crash)");
   }
 }
 
@@ -150,7 +155,7 @@ bool AtomicFile::Commit() {
   if (io_.rename(temp_.c_str(), path_.c_str()) != 0) Fail("rename of " + temp_, errno);
   committed_ = true;
   if (replaced) Announce(tool_, path_);
-  SyncDirectory(path_);
+  SyncDirectory(path_, io_);
   return replaced;
 }
 
@@ -175,7 +180,7 @@ bool CommitTemporary(const std::string& temp, const std::string& path, const std
   const bool replaced = Exists(path);
   if (io.rename(temp.c_str(), path.c_str()) != 0) fail("rename", errno, -1);
   if (replaced) Announce(tool, path);
-  SyncDirectory(path);
+  SyncDirectory(path, io);
   return replaced;
 }
 

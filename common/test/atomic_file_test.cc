@@ -95,13 +95,19 @@ struct Injected {
 int g_error = 0;
 const char* g_step = "";
 bool Is(const char* s) { return std::strcmp(g_step, s) == 0; }
+bool IsDirectory(int fd) {
+  struct stat st {};
+  return ::fstat(fd, &st) == 0 && S_ISDIR(st.st_mode);
+}
 
 const FileIo kFaulty{
     [](const char* p, int fl, mode_t m) { return Is("create") ? (errno = g_error, -1) : ::open(p, fl, m); },
     [](int fd, const void* d, std::size_t n) -> ssize_t {
       return Is("write") ? (errno = g_error, -1) : ::write(fd, d, n);
     },
-    [](int fd) { return Is("fsync") ? (errno = g_error, -1) : ::fsync(fd); },
+    [](int fd) {  // "fsync": the file's; "dirsync": its directory's, after the rename
+      return (IsDirectory(fd) ? Is("dirsync") : Is("fsync")) ? (errno = g_error, -1) : ::fsync(fd);
+    },
     [](int fd) {
       ::close(fd);  // the descriptor is gone either way (POSIX close semantics on Linux)
       return Is("close") ? (errno = g_error, -1) : 0;
@@ -110,9 +116,10 @@ const FileIo kFaulty{
 };
 
 TEST_F(AtomicFileTest, EveryInjectedErrorLeavesTheTargetIntact) {
-  const Injected cases[] = {{"create", EACCES}, {"create", ENOSPC}, {"write", ENOSPC}, {"write", EIO},
-                            {"write", EACCES},  {"fsync", EIO},     {"fsync", ENOSPC}, {"close", EIO},
-                            {"close", ENOSPC},  {"close", EACCES},  {"rename", EACCES}, {"rename", EIO}};
+  const Injected cases[] = {{"create", EACCES}, {"create", ENOSPC}, {"create", EIO},  {"write", ENOSPC},
+                            {"write", EIO},     {"write", EACCES},  {"fsync", EIO},    {"fsync", ENOSPC},
+                            {"close", EIO},     {"close", ENOSPC},  {"close", EACCES}, {"rename", EACCES},
+                            {"rename", EIO},    {"rename", ENOSPC}};
   for (const Injected& c : cases) {
     SCOPED_TRACE(std::string(c.step) + " " + std::strerror(c.error));
     Put(target_, "previous content\n");
@@ -135,14 +142,58 @@ TEST_F(AtomicFileTest, EveryInjectedErrorLeavesTheTargetIntact) {
   g_step = "";
 }
 
+// The directory's fsync comes after the rename: a failure there cannot keep
+// the previous content (the rename has replaced it), so it is reported as
+// what it is: the new file is in place and whole, its rename perhaps not yet
+// durable. The tool still fails (non-zero exit), and no temporary file is left.
+TEST_F(AtomicFileTest, FailedDirectoryFsyncIsReportedAfterTheRename) {
+  for (const int error : {EIO, ENOSPC}) {
+    SCOPED_TRACE(std::strerror(error));
+    Put(target_, "previous content\n");
+    g_step = "dirsync";
+    g_error = error;
+    try {
+      AtomicFile f(target_, "", kFaulty);
+      f.Write("new content\n");
+      f.Commit();
+      ADD_FAILURE() << "no error";
+    } catch (const FileError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(target_), std::string::npos) << what;
+      EXPECT_NE(what.find("fsync of the directory " + dir_), std::string::npos) << what;
+      EXPECT_NE(what.find(std::strerror(error)), std::string::npos) << what;
+      EXPECT_NE(what.find("holds the new content"), std::string::npos) << what;
+    }
+    EXPECT_EQ(Read(target_), "new content\n");
+    EXPECT_EQ(Entries(dir_), 1);
+    const std::string temp = TemporaryPathBeside(target_);
+    Put(temp, "written by another library");
+    EXPECT_THROW(CommitTemporary(temp, target_, "", kFaulty), FileError);
+    EXPECT_EQ(Read(target_), "written by another library");
+    EXPECT_EQ(Entries(dir_), 1);
+  }
+  g_step = "";
+  // A file system that cannot fsync a directory (EINVAL) is no failure.
+  g_step = "dirsync";
+  g_error = EINVAL;
+  {
+    AtomicFile f(target_, "", kFaulty);
+    f.Write("third\n");
+    EXPECT_NO_THROW(f.Commit());
+  }
+  g_step = "";
+  EXPECT_EQ(Read(target_), "third\n");
+}
+
 TEST_F(AtomicFileTest, CommitTemporaryChecksEveryStep) {
-  for (const char* step : {"create", "fsync", "close", "rename"}) {
-    SCOPED_TRACE(step);
+  for (const Injected c : {Injected{"create", EIO}, Injected{"create", EACCES}, Injected{"fsync", EIO},
+                           Injected{"close", EIO}, Injected{"rename", EIO}, Injected{"rename", ENOSPC}}) {
+    SCOPED_TRACE(std::string(c.step) + " " + std::strerror(c.error));
     Put(target_, "previous");
     const std::string temp = TemporaryPathBeside(target_);
     Put(temp, "written by another library");
-    g_step = step;
-    g_error = EIO;
+    g_step = c.step;
+    g_error = c.error;
     EXPECT_THROW(CommitTemporary(temp, target_, "", kFaulty), FileError);
     EXPECT_EQ(Read(target_), "previous");
     EXPECT_EQ(Entries(dir_), 1);

@@ -2,6 +2,7 @@
 // Fuzz targets' shared helper: the input as a file the loaders can open by
 // path, without touching the disk (a memfd, reached as /proc/self/fd/N).
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstddef>
@@ -23,10 +24,18 @@ inline KeyRing Keys() {
   return k;
 }
 
+/// CDI_FUZZ_VERBOSE=1: the targets print each refusal (to check that the
+/// seeds are accepted: run a target on test/fuzz/corpus/<target>/* alone).
+inline bool Verbose() {
+  static const bool verbose = std::getenv("CDI_FUZZ_VERBOSE") != nullptr;
+  return verbose;
+}
+
 class MemFile {
  public:
-  explicit MemFile(const char* name) : fd_(memfd_create(name, 0)) {
-    if (fd_ < 0) std::abort();
+  /// @param mode the file's permission bits (a key file must be 0600)
+  explicit MemFile(const char* name, mode_t mode = 0644) : fd_(memfd_create(name, 0)) {
+    if (fd_ < 0 || fchmod(fd_, mode) != 0) std::abort();
     path_ = "/proc/self/fd/" + std::to_string(fd_);
   }
   ~MemFile() { close(fd_); }

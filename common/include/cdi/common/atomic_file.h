@@ -3,9 +3,11 @@
 /// The one way cdi writes an output file: into a temporary file beside the
 /// target (same directory, so the rename stays on one file system), every
 /// write and the close checked, fsync, then rename over the target and fsync
-/// of the directory. On any error the temporary file is removed, the target
-/// is untouched and a FileError names the path and the system's reason
-/// (strerror). Overwrite rule: an existing target is replaced atomically and
+/// of the directory. On any error before the rename the temporary file is
+/// removed, the target is untouched and a FileError names the path and the
+/// system's reason (strerror). A failed fsync of the directory, after the
+/// rename, is a FileError too: the target then holds the new content, whole,
+/// but the rename may not survive a system crash. Overwrite rule: an existing target is replaced atomically and
 /// the writer says `<tool>: replacing PATH` on stderr.
 
 #include <sys/types.h>
@@ -58,7 +60,8 @@ class AtomicFile {
   void Write(std::string_view text) { Write(text.data(), text.size()); }
   /// Writes the rest, fsyncs, closes, renames over the target.
   /// @returns true if an existing target was replaced
-  /// @throws FileError naming the step that failed; the target is untouched
+  /// @throws FileError naming the step that failed; the target is untouched,
+  ///         except after a failed fsync of the directory (see the file comment)
   bool Commit();
 
   const std::string& path() const { return path_; }
@@ -88,7 +91,8 @@ bool WriteFileAtomically(const std::string& path, std::string_view text, const s
 std::string TemporaryPathBeside(const std::string& path);
 
 /// Completes a file written elsewhere at `temp`: opens it, fsyncs, closes,
-/// renames it over `path`, fsyncs the directory; removes `temp` on failure.
+/// renames it over `path`, fsyncs the directory; removes `temp` on failure
+/// (a failed fsync of the directory comes after the rename, as in Commit).
 /// @returns true if an existing file was replaced (after saying so, if `tool` is set)
 /// @throws FileError naming the step and the system's reason
 bool CommitTemporary(const std::string& temp, const std::string& path, const std::string& tool = "",
