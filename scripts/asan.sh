@@ -20,14 +20,26 @@
 #   CvodeReference.DiscreteObserversStayWithin...     every observer against CVODE over seconds of arm
 #   CvodeReference.SimbodyPlantMatchesReference...    Simbody against CVODE over seconds of arm
 #   MomentumGlr.UnderEncoderNoiseAloneTheStatistic... a statistic's distribution from many samples
+#   RobotSweepRun.PandaStepAndBallAreFoundOnTheirLink a robot sweep item end to end (calibration and runs
+#                                                     of the Panda; the robot tests below cover its parts)
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 [[ "${CDI_SAN_COMPILER:-clang}" == gcc ]] && build="$repo/build-san-gcc" || build="$repo/build-san"
-slow='^(ObserverClosedLoop\.NoFalseAlarmInSixtySeconds|ModelIdentification\.RecoversTheArmsDynamics|ObserverClosedLoop\.PaperCasesAreIsolated|ObserverClosedLoop\.ShiftedBandCalibratesAndDetects|SweepRun\.MovingInObstacleIsHit|ReactionClosedLoop\.StopAndZeroGravity|ReactionClosedLoop\.ReflexLowersPeakForce|CvodeReference\.DiscreteObserversStayWithin|CvodeReference\.SimbodyPlantMatchesReference|MomentumGlr\.UnderEncoderNoiseAloneTheStatistic)'
+slow='^(ObserverClosedLoop\.NoFalseAlarmInSixtySeconds|ModelIdentification\.RecoversTheArmsDynamics|ObserverClosedLoop\.PaperCasesAreIsolated|ObserverClosedLoop\.ShiftedBandCalibratesAndDetects|SweepRun\.MovingInObstacleIsHit|ReactionClosedLoop\.StopAndZeroGravity|ReactionClosedLoop\.ReflexLowersPeakForce|CvodeReference\.DiscreteObserversStayWithin|CvodeReference\.SimbodyPlantMatchesReference|MomentumGlr\.UnderEncoderNoiseAloneTheStatistic|RobotSweepRun\.PandaStepAndBallAreFoundOnTheirLink)'
 tests=(common_test model_test chain_dynamics_test faults_test messages_test observer_test plant_test
-       simbody_chain_test reaction_test reference_test chain_reference_test sim_test sweep_test)
+       simbody_chain_test reaction_test reference_test chain_reference_test sim_test sweep_test
+       robot_sweep_test robot_detection_test spatial_identification_test)
 "$repo/scripts/sanitized.sh" "${tests[@]}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
+# A unit-test executable missing from the list above is registered by ctest
+# as <target>_NOT_BUILT, without the "unit" label: -L unit would skip its
+# tests without a word. Every one of them is built here, or this fails.
+not_built=$(ctest -N | sed -n 's/^ *Test *#[0-9]*: \(.*_NOT_BUILT\)$/\1/p')
+if [[ -n "$not_built" ]]; then
+  echo "asan: unit-test executables not built in $build (add them to tests=(...) in scripts/asan.sh):" >&2
+  echo "$not_built" | sed 's/^/  /' >&2
+  exit 1
+fi
 ctest -L unit -E "$slow" --output-on-failure -j "$(nproc)" --timeout 900 "$@"
