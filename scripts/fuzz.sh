@@ -6,7 +6,7 @@
 # to build-san/corpus/, never into the repository; a crashing input is saved
 # in build-san/). Two targets run at a time (one per core).
 #   scripts/fuzz.sh           what CI runs: CDI_FUZZ_RUNS (default 10⁵)
-#                             executions per target (csv_import: a quarter)
+#                             executions per target
 #   scripts/fuzz.sh --long    the long run: 10⁷ executions per target (hours;
 #                             CDI_FUZZ_MAX_S defaults to 6 h there)
 # Bounded: an input that runs over 20 s or 2 GB is a failure, and so is a
@@ -46,12 +46,12 @@ fuzz_one() {
   fi
   echo "fuzz: fuzz_$t: $done_runs executions, no crash, leak or sanitizer report ($((SECONDS - start)) s)"
 }
-# The slowest target first, the others beside it: csv_import runs the whole
-# cdi-import per input (its command line, the arm's files read, a log
-# written), a hundred times the others' cost, so a quarter of the executions.
+# Two lanes of about equal length: yaml_configs, whose sweep files and robot
+# YAMLs read URDFs and whole configurations per input, the slowest by far,
+# alone; the others one after the other beside it.
 pids=()
-fuzz_one csv_import $((runs / 4)) & pids+=($!)
-( for t in lcm_decode yaml_configs fault_plan log_check urdf; do fuzz_one "$t" || exit 1; done ) & pids+=($!)
+fuzz_one yaml_configs & pids+=($!)
+( for t in csv_import urdf fault_plan log_check lcm_decode; do fuzz_one "$t" || exit 1; done ) & pids+=($!)
 status=0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 exit "$status"

@@ -1,5 +1,5 @@
 # libFuzzer targets, one per parser (CDI_FUZZ=ON with clang; scripts/fuzz.sh
-# builds them in build-fuzz/ under ASan + UBSan and runs each for a fixed
+# builds them in build-san/ under ASan + UBSan and runs each for a fixed
 # number of executions from the seed corpus in corpus/<target>/).
 foreach(t lcm_decode yaml_configs fault_plan log_check urdf)
   add_executable(fuzz_${t} fuzz_${t}.cc)
@@ -8,12 +8,13 @@ foreach(t lcm_decode yaml_configs fault_plan log_check urdf)
   target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# The config readers of the tracking controller, the reaction and the sweep.
+target_link_libraries(fuzz_yaml_configs PRIVATE cdi::reaction cdi::sweep)
 
-# cdi-import's own main(), renamed, so the fuzzer drives the real reader.
-add_executable(fuzz_csv_import fuzz_csv_import.cc ${CMAKE_SOURCE_DIR}/apps/cdi-import/main.cc)
+# cdi-import's source, included by the target itself (its Importer in process).
+add_executable(fuzz_csv_import fuzz_csv_import.cc)
 target_link_libraries(fuzz_csv_import PRIVATE cdi::messages cdi::model CLI11::CLI11)
 target_include_directories(fuzz_csv_import PRIVATE ${CMAKE_SOURCE_DIR}/apps/common)
-target_compile_definitions(fuzz_csv_import PRIVATE main=cdi_import_main CDI_VERSION="${PROJECT_VERSION}"
-                                                   CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(fuzz_csv_import PRIVATE CDI_VERSION="${PROJECT_VERSION}" CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(fuzz_csv_import PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_csv_import PRIVATE -fsanitize=fuzzer)

@@ -3,8 +3,10 @@
 // fuzz_support.h) on the datagram as received on its channel, then Decode of
 // the encoding it accepted; and DecodeRecorded on the whole datagram as a
 // log reader sees it (cdi-calibrate without --key-file), then ReadState /
-// ReadCommand / CheckResentState. The first byte picks the message type,
-// the rest is the datagram.
+// ReadCommand / CheckResentState / ArmIdentityMismatch for the arm the first
+// byte names. The first byte: bits 0-2 the message type, bits 3-6 the
+// receiving arm's joint count (1 + value % 7: 1..7 joints, as many as
+// kMaxJoints), bit 7 the arm's kind (flexible); the rest is the datagram.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -44,6 +46,8 @@ cdi::Rejection Both(const std::string& channel, const std::uint8_t* d, std::uint
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
   const std::uint8_t pick = data[0];
+  const int joints = 1 + ((pick >> 3) & 15) % 7;
+  const bool flexible = (pick & 128) != 0;
   const std::uint8_t* d = data + 1;
   const auto n = static_cast<std::uint32_t>(size - 1);
   switch (pick % 8) {
@@ -51,9 +55,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       cdi::arm_state_t m{};
       if (Both("ARM_STATE", d, n, &m) == cdi::Rejection::kNone) {
         cdi::MeasuredState x;
-        cdi::ReadState(m, 2, -1, &x);
-        cdi::CheckResentState(m, 2, m.step, &x);
-        (void)cdi::ArmIdentityMismatch(m, false, 2, "rigid_2link");
+        cdi::ReadState(m, joints, -1, &x);
+        cdi::CheckResentState(m, joints, m.step, &x);
+        (void)cdi::ArmIdentityMismatch(m, flexible, joints, "fuzz_arm");
       }
       break;
     }
@@ -61,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       cdi::arm_command_t m{};
       if (Both("ARM_COMMAND", d, n, &m) == cdi::Rejection::kNone) {
         cdi::JointVector tau;
-        cdi::ReadCommand(m, 2, m.step, &tau);
+        cdi::ReadCommand(m, joints, m.step, &tau);
       }
       break;
     }

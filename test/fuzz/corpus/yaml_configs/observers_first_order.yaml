@@ -3,6 +3,6 @@
 # paper's slow baseline (it detected after 0.47–0.6 s); the paper gives no gains.
 name: first_order
 kind: first_order
-k_o: [5.0, 5.0]               # [1/s]
+k_o: 5.0                      # [1/s]
 friction_compensation: true   # β includes the model's τ̂_f(q̇)
 model_mass_scale: 1.03        # observer model: link masses +3 % (model error)

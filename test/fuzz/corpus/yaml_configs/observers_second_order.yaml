@@ -4,8 +4,8 @@
 # 1 ms period. High gains amplify velocity noise (K1 is the high-frequency gain).
 name: second_order
 kind: second_order
-k1: [1000.0, 1000.0]          # [1/s]
-k2: [250000.0, 250000.0]      # [1/s²]
-k3: [100.0, 100.0]            # [1/s]  (K3 ≠ 0: the damping term of eq. 10)
+k1: 1000.0                    # [1/s]
+k2: 250000.0                  # [1/s²]
+k3: 100.0                     # [1/s]  (K3 ≠ 0: the damping term of eq. 10)
 friction_compensation: true
 model_mass_scale: 1.03

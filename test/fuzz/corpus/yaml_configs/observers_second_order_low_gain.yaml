@@ -4,8 +4,8 @@
 # (K_O = 5 /s) while still reacting with slope K1 at the step.
 name: second_order_low_gain
 kind: second_order
-k1: [20.0, 20.0]          # [1/s]
-k2: [100.0, 100.0]        # [1/s²]
-k3: [0.0, 0.0]            # [1/s]
+k1: 20.0                      # [1/s]
+k2: 100.0                     # [1/s²]
+k3: 0.0                       # [1/s]
 friction_compensation: true
 model_mass_scale: 1.03

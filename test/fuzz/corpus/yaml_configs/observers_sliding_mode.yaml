@@ -10,9 +10,9 @@
 # calibrated like every other's.
 name: sliding_mode
 kind: sliding_mode
-t1: [1.5, 1.5]            # [N·m^½/s^½]
-t2: [1.1, 1.1]            # [N·m/s]
-s1: [120.0, 120.0]        # [1/s]
-s2: [3200.0, 3200.0]      # [1/s²]
+t1: 1.5                       # [N·m^½/s^½]
+t2: 1.1                       # [N·m/s]
+s1: 120.0                     # [1/s]
+s2: 3200.0                    # [1/s²]
 friction_compensation: true
 model_mass_scale: 1.03
