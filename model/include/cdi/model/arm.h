@@ -28,16 +28,24 @@ struct Arm {
   Arm() = default;
   /// The planar arm (implicit: a planar arm is an arm).
   /// @throws std::invalid_argument if it has no links
+  /// @param planar_arm the planar parameters; the chain is ToSerialChain(planar_arm)
   Arm(const ArmModel& planar_arm);  // NOLINT(google-explicit-constructor)
   /// A spatial arm.
   /// @throws std::invalid_argument if the chain fails ValidateSerialChain
+  /// @param spatial_chain the chain
   explicit Arm(SerialChain spatial_chain);
 
+  /// The arm's name (its chain's).
   const std::string& name() const { return chain.name; }
+  /// Number of joints n.
   int num_joints() const { return chain.num_joints(); }
+  /// True if the joints are elastic (the Spong model).
   bool flexible() const { return chain.flexible; }
+  /// True for a planar arm (its planar parameters are held).
   bool is_planar() const { return planar.has_value(); }
   /// Transmission of joint i (flexible arms only).
+  /// @param i joint index, 0-based, in [0, n)
+  /// @returns K, D and rotor inertia of that joint
   const JointFlexibility& flexibility(int i) const {
     return chain.flexibility[static_cast<std::size_t>(i)];
   }
@@ -48,18 +56,27 @@ struct Arm {
 /// @param path the YAML file
 /// @throws ConfigError, UrdfError or std::invalid_argument as LoadArmModel
 ///   and LoadRobot do (file, key, value and expectation named).
+/// @returns the arm, its chain and for a planar arm its planar parameters
 Arm LoadArm(const std::string& path);
 
 /// The same arm with every link mass and inertia scaled by `mass_scale` [−]
 /// (a model's mass error; the COMs stay).
+/// @param arm the arm scaled
+/// @param mass_scale the factor on masses and inertias [−], > 0
+/// @returns the scaled copy
 Arm WithMassScale(const Arm& arm, double mass_scale);
 
 /// The same arm with every friction coefficient (joint and motor, viscous
 /// and Coulomb) scaled by `friction_scale` [−].
+/// @param arm the arm scaled
+/// @param friction_scale the factor on friction coefficients [−], ≥ 0
+/// @returns the scaled copy
 Arm WithFrictionScale(const Arm& arm, double friction_scale);
 
 /// Per joint, the largest torque the description allows [N·m | N]: the
 /// URDF's effort limits (0 where the URDF gives none).
+/// @param arm the arm
+/// @returns the limits, size n [N·m | N]
 JointVector EffortLimits(const Arm& arm);
 
 }  // namespace cdi

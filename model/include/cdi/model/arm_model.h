@@ -51,19 +51,29 @@ struct ArmModel {
   bool flexible = false;
   std::vector<JointFlexibility> flexibility;  ///< one per joint when flexible
 
+  /// Number of joints n (one per link).
   int num_joints() const { return static_cast<int>(links.size()); }
 };
 
 /// Loads an arm from YAML (see config/arms/*.yaml for the keys). Throws
 /// ConfigError naming file, key, value and expectation on any bad entry.
+/// @param path the arm's YAML file
+/// @returns the arm
+/// @throws ConfigError naming file, key, value and expectation on a bad or missing entry
 ArmModel LoadArmModel(const std::string& path);
 
 /// The same arm with every link mass (and COM inertia) scaled by
 /// `mass_scale`: an observer's or controller's imperfect model of the plant.
+/// @param model the arm scaled
+/// @param mass_scale the factor on link masses and COM inertias [−], > 0
+/// @returns the scaled copy
 ArmModel WithMassScale(const ArmModel& model, double mass_scale);
 
 /// The same arm with every friction coefficient (joint and motor, viscous and
 /// Coulomb) scaled by `friction_scale`: a model's friction error.
+/// @param model the arm scaled
+/// @param friction_scale the factor on friction coefficients [−], ≥ 0
+/// @returns the scaled copy
 ArmModel WithFrictionScale(const ArmModel& model, double friction_scale);
 
 }  // namespace cdi

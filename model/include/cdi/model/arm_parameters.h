@@ -23,6 +23,8 @@ namespace cdi {
 inline constexpr int kParametersPerLink = 6;
 
 /// π of `model` (size kParametersPerLink × links).
+/// @param model the planar arm
+/// @returns π, size kParametersPerLink × n
 Eigen::VectorXd DynamicParameters(const ArmModel& model);
 
 /// `model` with its link masses, COMs, inertias and joint frictions taken
@@ -30,11 +32,17 @@ Eigen::VectorXd DynamicParameters(const ArmModel& model);
 /// mass is not positive (its COM would be undefined). The COM inertia it
 /// implies, I_O − m|c|², may come out negative for a π far from physical:
 /// the dynamics stay the linear function of π all the same.
+/// @param model the arm whose geometry and transmission are kept
+/// @param parameters π, size kParametersPerLink × n, every link mass > 0
+/// @returns the arm with π's parameters
+/// @throws std::invalid_argument for a wrong size or a mass ≤ 0 (link 1-based)
 ArmModel WithDynamicParameters(const ArmModel& model, const Eigen::VectorXd& parameters);
 
 /// A scale per entry of π for `model` (the entry's magnitude, or a floor
 /// from the link's mass and length where it is zero), for well-conditioned
 /// least squares.
+/// @param model the planar arm
+/// @returns the scales, size kParametersPerLink × n, each > 0
 Eigen::VectorXd DynamicParameterScales(const ArmModel& model);
 
 }  // namespace cdi

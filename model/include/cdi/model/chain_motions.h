@@ -29,10 +29,20 @@ struct ReachOptions {
 /// A configuration with every joint inside its limits less the margin and
 /// the arm clear of the floor (ReachOptions).
 /// @throws std::runtime_error naming the chain if no draw satisfies it
+/// @param model the chain's model
+/// @param data a workspace made for `model`; overwritten
+/// @param rng the random generator drawn from (fixed seed for reproducibility)
+/// @param options the limits margin, floor clearance and number of tries
+/// @returns q, size n [rad | m]
 JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& data,
                                          std::mt19937_64& rng, const ReachOptions& options);
 
 /// True if `q` satisfies ReachOptions (limits with margin, floor clearance).
+/// @param model the chain's model
+/// @param data a workspace made for `model`; overwritten
+/// @param q joint positions [rad | m], size n
+/// @param options the limits margin and floor clearance
+/// @returns whether `q` satisfies them
 bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q,
                  const ReachOptions& options);
 
@@ -44,6 +54,11 @@ bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q,
 /// @param speed_fraction in (0, 1]
 /// @param min_move_time [s], @param dwell [s]
 /// @throws std::runtime_error if no reachable pair is found
+/// @param model the chain's model
+/// @param data a workspace made for `model`; overwritten
+/// @param rng the random generator drawn from
+/// @param options what both end points and the path must satisfy
+/// @returns the move (q0, q1, move_time, dwell)
 Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
                                  const ReachOptions& options, double speed_fraction,
                                  double min_move_time, double dwell);
@@ -60,6 +75,11 @@ Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::
 /// @param speed_fraction in (0, 1]
 /// @throws std::invalid_argument for parameters out of range
 /// @throws std::runtime_error if no reachable centre is found
+/// @param model the chain's model
+/// @param data a workspace made for `model`; overwritten
+/// @param rng the random generator drawn from
+/// @param options what every point of the path must satisfy
+/// @returns the sinusoid (q0, amplitude, frequency)
 Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
                           const ReachOptions& options, double amplitude_fraction,
                           double min_frequency, double max_frequency, double speed_fraction);

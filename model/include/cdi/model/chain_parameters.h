@@ -30,6 +30,8 @@ inline constexpr int kChainParametersPerLink = kInertialParametersPerLink + 2;
 
 /// π of `chain` (size kChainParametersPerLink × joints), from each link's
 /// total mass properties (LinkMassProperties) and its joint's friction.
+/// @param chain the chain
+/// @returns π, size kChainParametersPerLink × n
 Eigen::VectorXd ChainParameters(const SerialChain& chain);
 
 /// What makes π physically inconsistent for `chain`, or "" if nothing: per
@@ -52,12 +54,17 @@ std::string ChainParameterProblem(const SerialChain& chain, const Eigen::VectorX
 /// and the transmission are kept.
 /// @throws std::invalid_argument if π has the wrong size or is not
 ///   physically consistent (the message is ChainParameterProblem's)
+/// @param chain the chain whose geometry, limits and transmission are kept
+/// @param parameters π, size kChainParametersPerLink × n
+/// @returns the chain with π's mass properties and frictions
 SerialChain WithChainParameters(const SerialChain& chain, const Eigen::VectorXd& parameters);
 
 /// A scale per entry of π for `chain` (the entry's magnitude, or a floor
 /// from the link's mass and a length L where it is smaller: 0.1 m, 0.1 m·L,
 /// 0.1 m·L², 1e-3 for friction; L the larger of the link's COM distance,
 /// its next joint's offset and 0.05 m), for well-conditioned least squares.
+/// @param chain the chain
+/// @returns the scales, size kChainParametersPerLink × n, each > 0
 Eigen::VectorXd ChainParameterScales(const SerialChain& chain);
 
 /// The regressor Y (n × kChainParametersPerLink·n) of the link-side
@@ -66,6 +73,9 @@ Eigen::VectorXd ChainParameterScales(const SerialChain& chain);
 /// and tanh(q̇_i / v_s) in joint i's friction columns). Allocates its
 /// result: not for the 1 kHz loop.
 /// @param q [rad | m], @param qd [rad/s | m/s], @param qdd [rad/s² | m/s²], each size n
+/// @param model the chain's model
+/// @param data a workspace made for `model`; overwritten
+/// @returns Y, n × kChainParametersPerLink·n
 Eigen::MatrixXd ChainRegressor(const ChainModel& model, ChainData& data, const JointVector& q,
                                const JointVector& qd, const JointVector& qdd);
 

@@ -95,11 +95,14 @@ struct SerialChain {
   /// Tool centre point in the last link's frame.
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
 
+  /// Number of joints n.
   int num_joints() const { return static_cast<int>(joints.size()); }
 };
 
 /// Total mass properties of joint `joint`'s link with its welded parts, in
 /// the link frame.
+/// @param joint the joint whose link (body and welded parts) is summed
+/// @returns mass [kg], COM [m] and inertia about the COM [kg·m²] in the link frame
 MassProperties LinkMassProperties(const ChainJoint& joint);
 
 /// The planar arm as a spatial chain: every joint about z, link i+1's joint
@@ -107,6 +110,8 @@ MassProperties LinkMassProperties(const ChainJoint& joint);
 /// diag(I/2, I/2, I) (a lamina: only I_zz acts in the plane). The dynamics
 /// of the result equal the planar model's.
 /// @throws std::invalid_argument if the arm has no links.
+/// @param arm the planar arm, at least one link
+/// @returns the equivalent chain
 SerialChain ToSerialChain(const ArmModel& arm);
 
 /// Checks the chain's invariants (at least one joint, at most kMaxJoints,
@@ -114,6 +119,7 @@ SerialChain ToSerialChain(const ArmModel& arm);
 /// that satisfy the triangle inequality, one flexibility entry per joint
 /// when flexible, limits ordered).
 /// @throws std::invalid_argument naming the chain, the joint and what is wrong.
+/// @param chain the chain checked
 void ValidateSerialChain(const SerialChain& chain);
 
 }  // namespace cdi

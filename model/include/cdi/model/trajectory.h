@@ -30,6 +30,10 @@ struct Trajectory {
   double dwell = 0.0;     ///< min_jerk: rest at each end [s]
 
   /// Evaluates the reference at time t [s].
+  /// @param t time since the start of the reference [s], ≥ 0
+  /// @param q written: positions q_d [rad], size n; not null
+  /// @param qd written: velocities q̇_d [rad/s], size n; not null
+  /// @param qdd written: accelerations q̈_d [rad/s²], size n; not null
   void Evaluate(double t, JointVector* q, JointVector* qd, JointVector* qdd) const;
   /// Largest |q̇_d| over all joints and times [rad/s].
   double PeakSpeed() const;
@@ -37,6 +41,10 @@ struct Trajectory {
 
 /// Reads a trajectory mapping (keys: type, q0, and velocity, amplitude+frequency,
 /// or q1+move_time+dwell).
+/// @param node the trajectory's mapping in a config file
+/// @param num_joints n, the size of every vector read
+/// @returns the trajectory
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key
 Trajectory ReadTrajectory(const ConfigNode& node, int num_joints);
 
 }  // namespace cdi

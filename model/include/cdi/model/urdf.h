@@ -69,6 +69,7 @@ SerialChain ChainFromUrdf(const std::string& urdf_path, const UrdfChainOptions& 
 /// The rotation of URDF's rpy attribute: R = Rz(yaw)·Ry(pitch)·Rx(roll)
 /// (fixed axes x, then y, then z).
 /// @param rpy roll, pitch, yaw [rad].
+/// @returns R, 3 × 3
 Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy);
 
 }  // namespace cdi
