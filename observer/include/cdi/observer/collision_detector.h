@@ -50,6 +50,9 @@ struct IsolationOptions {
 
 class CollisionDetector {
  public:
+  /// A detector with no contact and nothing latched.
+  /// @param num_joints n, in [1, kMaxJoints]
+  /// @param options how the latched link is refined during the episode
   explicit CollisionDetector(int num_joints, const IsolationOptions& options = {});
   /// Evaluates one sample; returns true when a collision latches now.
   /// `joint_alarm`: a joint test (the GLR) fired; contact then even if no
@@ -61,6 +64,13 @@ class CollisionDetector {
   /// first link (no torque beyond it is significant). `band_sigmas` is the
   /// band's half-width in standard deviations of r (√joint_limit for the
   /// GLR), which turns an excursion in band units into z.
+  /// @param t sample time [s], increasing
+  /// @param r residual r, size n [N·m]
+  /// @param lower lower band edge per joint, size n [N·m]
+  /// @param upper upper band edge per joint, size n [N·m]
+  /// @param joint_alarm true if a joint test fired on this sample
+  /// @param band_sigmas the band's half-width in standard deviations of r [−]; 0: no joint test z
+  /// @returns true on the sample a collision latches, false otherwise
   bool Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper,
               bool joint_alarm = false, double band_sigmas = 0.0);
   /// |z| from which a joint test names a joint's link (two-sided 0.27 %
@@ -70,8 +80,11 @@ class CollisionDetector {
   void Reset();
   /// Ignores the band until time `until` [s] (e.g. while a restarted
   /// observer settles): nothing is outside, nothing latches.
+  /// @param until time until which the band is ignored [s]
   void HoldOff(double until) { hold_off_until_ = until; }
+  /// What the detector holds: contact, latched collision, its link and time.
   const Detection& detection() const { return d_; }
+  /// The same, to be changed (the force estimate is filled in by the caller).
   Detection& mutable_detection() { return d_; }
 
  private:
@@ -85,6 +98,10 @@ class CollisionDetector {
 /// The point of link `link` at which EstimateDistalForce places the force,
 /// in the link frame [m]: the next joint's origin, or the tool point for the
 /// last link (a planar arm: the link's distal end, (length, 0, 0)).
+/// @param chain the chain the link belongs to
+/// @param link the link, 0-based, in [0, n)
+/// @returns the point in the link frame [m]
+/// @throws std::out_of_range if `link` is not in [0, n)
 Eigen::Vector3d DistalPoint(const SerialChain& chain, int link);
 
 /// The force F [N] (world axes) at the distal point of `link` that best
@@ -104,6 +121,7 @@ Eigen::Vector3d DistalPoint(const SerialChain& chain, int link);
 /// @param link 0-based isolated link
 /// @param r residual [N·m]
 /// @throws std::out_of_range if `link` is not a link of the arm
+/// @returns F in world axes [N]
 Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link,
                                     const JointVector& r);
 

@@ -30,14 +30,27 @@ struct KalmanObserverConfig {
 
 class KalmanMomentumObserver {
  public:
+  /// @param model the observer's model of the arm (it may differ from the plant)
+  /// @param config the process and measurement noise, both > 0
+  /// @param friction_compensation true to subtract the model's friction from the known force
+  /// @throws std::invalid_argument if a variance or standard deviation is not > 0
   KalmanMomentumObserver(const Arm& model, const KalmanObserverConfig& config, bool friction_compensation);
 
+  /// Starts at sample x (r = 0).
+  /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @returns the residual r [N·m], size n
+  /// @throws std::invalid_argument if x.time does not increase
   const JointVector& Update(const MeasuredState& x);
+  /// The residual r of the last update [N·m], size n.
   const JointVector& residual() const { return r_; }
   /// Normalized innovation squared of joint j at the last update (tests).
+  /// @param j joint index, 0-based, in [0, n)
+  /// @returns ν²/S of that joint [−]
   double innovation_nis(int j) const { return nis_[j]; }
+  /// The observer's model of the arm.
   const Arm& model() const { return model_; }
 
  private:

@@ -95,14 +95,24 @@ struct MomentumGlrConfig {
 
 class MomentumGlr {
  public:
+  /// @param model the detector's model of the arm (it may differ from the plant)
+  /// @param config windows, baseline, noise and velocity estimate of the test
+  /// @param friction_compensation true to subtract the model's friction from the known force
+  /// @param nominal_period the sample period the windows are counted in [s], > 0
+  /// @throws std::invalid_argument if the windows are not increasing and ≥ 1 sample, the baseline < 3, noise_std ≤ 0, or the velocity window or order is out of range
   MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
               double nominal_period);
 
   /// Starts at sample x (D = 0, empty window).
+  /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns g (0 until L + W_min samples are in).
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @returns the statistic g [−], ≥ 0
+  /// @throws std::invalid_argument if x.time does not increase
   double Update(const MeasuredState& x);
 
+  /// The statistic g of the last update [−].
   double statistic() const { return g_; }
   /// θ̂ of the window that gave g: the estimate of τ_e [N·m].
   const JointVector& estimate() const { return theta_; }
@@ -114,13 +124,20 @@ class MomentumGlr {
   /// Current scale of each link encoder's noise variance (≥ 1; see
   /// noise_tracking_time), and of each motor encoder's (flexible arms).
   JointVector noise_scale() const { return link_noise_.cwiseMax(1.0); }
+  /// The same for each motor encoder (flexible arms; ≥ 1).
   JointVector motor_noise_scale() const { return motor_noise_.cwiseMax(1.0); }
   /// D at the last sample [N·m·s²] (for tests).
   const JointVector& integrated_balance() const { return d_; }
   /// Σ_m w_m² and Σ_m w_m s_m (= 1) of window i, for tests.
+  /// @param i window index, 0-based, in [0, number of windows)
+  /// @returns Σ_m w_m² [−]
   double weight_norm2(std::size_t i) const { return norm2_[i]; }
+  /// @param i window index, 0-based, in [0, number of windows)
+  /// @returns the weights w_m of that window, one per sample
   const std::vector<double>& weights(std::size_t i) const { return weights_[i]; }
+  /// The test's configuration.
   const MomentumGlrConfig& config() const { return config_; }
+  /// The detector's model of the arm.
   const Arm& model() const { return model_; }
 
  private:

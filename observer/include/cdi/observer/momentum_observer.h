@@ -58,22 +58,39 @@ struct ObserverGains {
 class MomentumObserver {
  public:
   /// `model` is the observer's model (it may differ from the plant).
+  /// @param model the observer's model of the arm
+  /// @param gains the gains, one entry per joint in each of k1, k2, k3, for a stable observer
+  /// @param friction_compensation true to subtract the model's friction from the known force
+  /// @param nominal_period the expected sample period [s], > 0 (the first discretization)
+  /// @throws std::invalid_argument if a gain vector's size is not n
   MomentumObserver(const Arm& model, const ObserverGains& gains, bool friction_compensation,
                    double nominal_period);
 
   /// Starts at sample x: p̂ = p(x), z = 0, r = 0.
+  /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x (x.time > previous time); returns r_k [N·m].
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @returns r_k, size n [N·m]
+  /// @throws std::invalid_argument if x.time does not increase
   const JointVector& Update(const MeasuredState& x);
 
+  /// True after Reset.
   bool initialized() const { return initialized_; }
+  /// The residual r of the last update [N·m], size n.
   const JointVector& residual() const { return r_; }
+  /// The observer's gains.
   const ObserverGains& gains() const { return gains_; }
+  /// The observer's model of the arm.
   const Arm& model() const { return model_; }
 
   /// p = M̂(q) q̇ [N·m·s].
+  /// @param x the measured state (q, q̇)
+  /// @returns p, size n
   JointVector Momentum(const MeasuredState& x) const;
   /// State-dependent known generalized force h (β without the held motor torque) [N·m].
+  /// @param x the measured state
+  /// @returns h, size n [N·m]
   JointVector KnownForce(const MeasuredState& x) const;
 
  private:
@@ -98,12 +115,22 @@ class MomentumObserver {
 /// motor torque (see above): Ĉᵀ(q,q̇)q̇ − ĝ(q) [− τ̂_f(q̇)] [+ K̂(θ − q) + D̂(θ̇ − q̇)
 /// for a flexible arm] [N·m], on the model's chain dynamics (the planar arms
 /// as chains: chain_dynamics.h). Shared by the observers and the GLR.
+/// @param dynamics the model's dynamics (its workspace is used)
+/// @param x the measured state (q, q̇, and θ, θ̇ for a flexible arm)
+/// @param friction_compensation true to subtract the model's friction τ̂_f(q̇)
+/// @returns h, size n [N·m]
 JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool friction_compensation);
 
 /// ∫β over the interval that ends at sample x (step 1 of the
 /// discretization above): Δt·τ for the held motor torque of a rigid arm
 /// (exact) and the trapezoid (Δt/2)(h_prev + h) for the state-dependent
 /// rest [N·m·s]. Shared by every detector.
+/// @param model the observer's model (rigid or flexible)
+/// @param x the sample that ends the interval (its held motor torque)
+/// @param h_prev h at the previous sample [N·m], size n
+/// @param h h at sample x [N·m], size n
+/// @param dt the interval [s], > 0
+/// @returns ∫β, size n [N·m·s]
 inline JointVector KnownImpulse(const Arm& model, const MeasuredState& x, const JointVector& h_prev,
                                 const JointVector& h, double dt) {
   JointVector impulse = 0.5 * dt * (h_prev + h);
@@ -114,6 +141,11 @@ inline JointVector KnownImpulse(const Arm& model, const MeasuredState& x, const 
 /// Analytic continuous step response of r to a unit step in τ_e for one joint
 /// of the observer form above, at time t ≥ 0 after the step (for tests and
 /// the reference).
+/// @param k1 gain K1 [1/s]
+/// @param k2 gain K2 [1/s²]
+/// @param k3 gain K3 [1/s]
+/// @param t time since the step [s], ≥ 0
+/// @returns r(t) for a unit step [−]
 double ContinuousStepResponse(double k1, double k2, double k3, double t);
 
 }  // namespace cdi

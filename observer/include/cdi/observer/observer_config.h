@@ -34,8 +34,12 @@ struct ObserverConfig {
   /// The observer's model of `nominal_arm`.
   /// @throws std::invalid_argument for identified parameters of the wrong
   ///   size or (a chain's) not physically consistent
+  /// @param nominal_arm the arm as described (config/arms, config/robots)
+  /// @returns the scaled or identified model
   Arm Model(const Arm& nominal_arm) const;
   /// This config with the identified parameters `parameters` (empty: as is).
+  /// @param parameters π as Threshold::model_parameters holds it, or empty
+  /// @returns the config with those parameters
   ObserverConfig Identified(const Eigen::VectorXd& parameters) const {
     ObserverConfig c = *this;
     if (parameters.size() > 0) c.identified_parameters = parameters;
@@ -43,18 +47,28 @@ struct ObserverConfig {
   }
 };
 
+/// Reads an observer config (keys: docs/reference/config.md), per kind:
 /// first_order: key k_o [1/s]; second_order: k1 [1/s], k2 [1/s²], k3 [1/s];
 /// momentum_glr: windows [samples], baseline [samples], noise_std [rad];
 /// sliding_mode: t1, t2, s1, s2 per joint; kalman: torque_rate_variance
 /// [(N·m)²/s], velocity_noise_std [rad/s];
 /// model_friction_scale is optional (default 1).
+/// @param path the YAML file
+/// @param num_joints n, the size of every per-joint gain
+/// @returns the config
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key
 ObserverConfig LoadObserverConfig(const std::string& path, int num_joints);
-/// Writes `config` in the format LoadObserverConfig reads (numbers exact to
-/// the last bit), so a generated observer can be run by cdi-observer.
 /// The config as its YAML text (no comment; numbers to 17 digits, exact):
 /// what SaveObserverConfig writes, and what a threshold's identity hashes.
+/// @param config the config
+/// @returns the YAML text
 std::string ObserverConfigText(const ObserverConfig& config);
+/// Writes `config` in the format LoadObserverConfig reads (numbers exact to
+/// the last bit), so a generated observer can be run by cdi-observer.
 /// Written atomically (cdi/common/atomic_file.h); @throws FileError naming the path and the reason.
+/// @param config the config written
+/// @param path the file written (replaced if it exists)
+/// @param comment written as the file's header comment ("" = none)
 void SaveObserverConfig(const ObserverConfig& config, const std::string& path, const std::string& comment);
 
 }  // namespace cdi

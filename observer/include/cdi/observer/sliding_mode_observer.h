@@ -32,12 +32,23 @@ struct SlidingModeGains {
 
 class SlidingModeObserver {
  public:
+  /// @param model the observer's model of the arm
+  /// @param gains per-joint gains, each of size n
+  /// @param friction_compensation true to subtract the model's friction from the known force
+  /// @throws std::invalid_argument if a gain vector's size is not n
   SlidingModeObserver(const Arm& model, const SlidingModeGains& gains, bool friction_compensation);
 
+  /// Starts at sample x (r = 0).
+  /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @returns r, size n [N·m]
+  /// @throws std::invalid_argument if x.time does not increase
   const JointVector& Update(const MeasuredState& x);
+  /// The residual r of the last update [N·m], size n.
   const JointVector& residual() const { return r_; }
+  /// The observer's model of the arm.
   const Arm& model() const { return model_; }
 
  private:

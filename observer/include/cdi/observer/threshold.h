@@ -55,12 +55,26 @@ struct Threshold {
   ThresholdIdentity identity;
 
   /// r0 at time t [N·m].
+  /// @param t time since the start [s] (modulo table_period if > 0)
+  /// @returns r0(t), size n [N·m]
   JointVector R0(double t) const;
   /// Band at time t for measured speed q̇.
+  /// @param t time since the start [s]
+  /// @param qd measured joint velocities [rad/s | m/s], size n
+  /// @param lower written: lower edge per joint [N·m], size n; not null
+  /// @param upper written: upper edge per joint [N·m], size n; not null
   void Band(double t, const JointVector& qd, JointVector* lower, JointVector* upper) const;
   /// The same, for a detector whose band is measured in `scale` (joint tests).
+  /// @param t time since the start [s]
+  /// @param qd measured joint velocities [rad/s | m/s], size n
+  /// @param scale the joint test's standard deviation per joint [N·m], size n
+  /// @param lower written: lower edge per joint [N·m], size n; not null
+  /// @param upper written: upper edge per joint [N·m], size n; not null
   void Band(double t, const JointVector& qd, const JointVector& scale, JointVector* lower, JointVector* upper) const;
   /// A joint test's alarm at time t for statistic g (false before active_after).
+  /// @param t time since the start [s]
+  /// @param g the joint statistic [−], ≥ 0
+  /// @returns true if the alarm is raised
   bool JointAlarm(double t, double g) const { return joint_limit > 0.0 && t >= active_after && g > joint_limit; }
   /// A joint test's band half-width in standard deviations (√joint_limit; 0 otherwise).
   double JointBandSigmas() const;
@@ -69,14 +83,24 @@ struct Threshold {
 /// Reads a threshold file (written by cdi-calibrate or cdi-sweep; keys:
 /// docs/reference/config.md). A file without `identity` is an error that
 /// says how to regenerate it.
+/// @param path the threshold file
+/// @param num_joints n, the size of every per-joint entry
+/// @returns the threshold
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key
+/// @throws std::invalid_argument for a file without `identity`, naming how to regenerate it
 Threshold LoadThreshold(const std::string& path, int num_joints);
 /// Writes one in the same format (`comment` goes into the header), atomically
 /// (cdi/common/atomic_file.h).
 /// @param tool the program's name for the `replacing PATH` notice ("" = none)
 /// @throws FileError naming the path and the system's reason; the file is then untouched
+/// @param th the threshold written
+/// @param path the file written (replaced if it exists)
+/// @param comment written into the file's header
 void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment,
                    const std::string& tool = "");
 
+/// @param m the band mode
+/// @returns its name in a threshold file ("shifted" or "widened")
 const char* BandModeName(BandMode m);
 
 }  // namespace cdi

@@ -16,17 +16,28 @@
 namespace cdi {
 
 /// 64-bit FNV-1a of `text` as 16 hex digits (an identity, not a security hash).
+/// @param text the text hashed
+/// @returns 16 lowercase hex digits
 std::string ParameterHash(const std::string& text);
 
 /// The arm's parameters as text (17 digits, every field): what the arm hash
 /// covers (a planar arm's planar parameters, a spatial arm's chain).
+/// @param arm the arm
+/// @returns the text
 std::string ArmParameterText(const Arm& arm);
 
 /// The config's kind as written in its YAML (first_order, second_order, ...).
+/// @param kind the detector family
+/// @returns its YAML name
 std::string ObserverKindName(ObserverKind kind);
 
 /// The identity of a threshold calibrated for `detector` on `arm` with the
 /// sensor `sensor_name` whose parameters read `sensor_text`.
+/// @param detector the detector config calibrated (as read, before an identified model)
+/// @param arm the arm calibrated on
+/// @param sensor_name the sensor profile's name, or "recording"
+/// @param sensor_text the sensor's parameters as text (hashed)
+/// @returns the identity
 ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Arm& arm,
                                         const std::string& sensor_name, const std::string& sensor_text);
 
@@ -34,6 +45,10 @@ ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Ar
 /// what `detector` and `arm` expect, if the threshold was calibrated for
 /// another detector or arm. `detector` is the config as read (before the
 /// threshold's identified model is applied).
+/// @param th the threshold read
+/// @param path its file (named in the error)
+/// @param detector the detector config as read
+/// @param arm the arm the detector runs on
 void CheckThresholdIdentity(const Threshold& th, const std::string& path, const ObserverConfig& detector,
                             const Arm& arm);
 
