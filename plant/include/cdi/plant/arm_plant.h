@@ -29,7 +29,11 @@ enum class PlantIntegrator {
 
 /// "rk-merson", "rk3", "rk2", "semi-explicit-euler2" → the enum; anything
 /// else throws std::invalid_argument naming the value and the names expected.
+/// @param name the integrator's name
+/// @returns the integrator
 PlantIntegrator ParsePlantIntegrator(const std::string& name);
+/// @param integrator the integrator
+/// @returns its name, as ParsePlantIntegrator reads it
 const char* PlantIntegratorName(PlantIntegrator integrator);
 
 /// RK–Merson at 1e-9 is the default: it costs the same as at 1e-6 (one step
@@ -60,17 +64,23 @@ class ArmPlant {
   virtual ~ArmPlant() = default;
   /// Sets time 0, links at (q, q̇) and, for flexible joints, the motors
   /// where the springs carry the rigid inverse dynamics at q̈ = 0.
+  /// @param q link positions [rad | m], size n
+  /// @param qd link velocities [rad/s | m/s], size n
   virtual void ResetOnTrajectory(const JointVector& q, const JointVector& qd) = 0;
   /// Advances one control period holding `motor_torque` [N·m | N].
   /// @throws std::invalid_argument unless n finite torques are given
+  /// @param motor_torque the torque held over the period [N·m | N], size n, finite
   virtual void Step(const JointVector& motor_torque) = 0;
+  /// The true state at the current time.
   virtual const PlantState& state() const = 0;
+  /// Control periods stepped since the reset (0-based index of the next step).
   virtual long step_index() const = 0;
   /// Δt [s].
   virtual double control_period() const = 0;
   /// Motor torque held over the last period [N·m | N].
   virtual const JointVector& applied_torque() const = 0;
   /// Forces acting now, evaluated (ground truth); reuses `out`'s capacity.
+  /// @param out written: one entry per active force (cleared first); not null
   virtual void ActiveForces(std::vector<AppliedForce>* out) const = 0;
   /// True external joint torque τ_e = Σ Jᵀ F now [N·m].
   virtual JointVector ExternalJointTorque() const = 0;
@@ -78,6 +88,7 @@ class ArmPlant {
   virtual double Energy() const = 0;
   /// Integrator steps and forward-dynamics evaluations so far (cost).
   virtual long integrator_steps() const = 0;
+  /// Forward-dynamics evaluations so far (cost).
   virtual long dynamics_evaluations() const = 0;
 };
 
@@ -86,6 +97,10 @@ class ArmPlant {
 /// arm's obstacle is a wall its collision spheres hit).
 /// @throws std::invalid_argument for a force on a link the arm lacks, or a
 ///   spatial arm whose scenario has an obstacle but no collision spheres
+/// @param arm the arm simulated (planar or spatial)
+/// @param scenario its forces and obstacle, links checked against the arm
+/// @param options control period, integrator and accuracy
+/// @returns the plant, not yet reset
 std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario,
                                        const PlantOptions& options);
 

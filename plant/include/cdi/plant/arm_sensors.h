@@ -16,10 +16,16 @@ namespace cdi {
 class ArmSensors {
  public:
   /// Link encoders use `seed`, motor encoders `seed + 7919`.
+  /// @param profile the sensor profile (quantization, noise, velocity estimate)
+  /// @param arm the arm measured (its joint count; motor encoders if flexible)
+  /// @param control_period the sample period [s], > 0
+  /// @param seed the random seed of the noise
   ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period,
              std::uint64_t seed);
   /// Measures the plant's current state (step, time, angles, velocities,
   /// applied torque, K(θ − q) from the measured encoders).
+  /// @param plant the plant measured
+  /// @param x written: the measured sample; not null
   void Measure(const ArmPlant& plant, MeasuredState* x);
 
  private:

@@ -21,9 +21,17 @@ enum class ForceProfile { kStep, kRamp, kPulse, kHalfSine };
 
 /// The profile factor in [0, 1] at time t [s] of a force with that onset [s],
 /// duration [s] (pulse, half_sine) and rise time [s] (ramp).
+/// @param profile the profile's shape
+/// @param onset the force's start time [s]
+/// @param duration the pulse or half-sine length [s], > 0 for those profiles
+/// @param rise_time the ramp's rise time [s], > 0 for a ramp
+/// @param t the time [s]
+/// @returns the factor [−], in [0, 1]
 double ProfileMagnitude(ForceProfile profile, double onset, double duration, double rise_time, double t);
 
 /// A planar arm's point or vector (x, y) as a spatial one (x, y, 0).
+/// @param v the planar vector
+/// @returns (v.x, v.y, 0)
 inline Eigen::Vector3d InPlane(const Eigen::Vector2d& v) { return {v.x(), v.y(), 0.0}; }
 
 /// A point force on one link (a planar arm's lie in its plane: z = 0).
@@ -38,6 +46,8 @@ struct ForceSpec {
   double rise_time = 0.0;                ///< ramp rise time [s]
 
   /// Profile factor in [0, 1] at time t [s].
+  /// @param t the time [s]
+  /// @returns the factor [−], in [0, 1]
   double Magnitude(double t) const;
 };
 
@@ -81,11 +91,17 @@ struct Scenario {
 /// a planar arm and three for a spatial one; a spatial arm's obstacle is a
 /// wall or a ball (`shape`) that the arm's own collision spheres touch.
 /// @throws ConfigError naming file, key, value and expectation
+/// @param path the scenario's YAML file
+/// @param arm the arm the scenario runs on (its links and planarity)
+/// @returns the scenario
 Scenario LoadScenario(const std::string& path, const Arm& arm);
 
 /// Writes `scenario` in the format LoadScenario reads, numbers exact to the
 /// last bit (a generated sweep case run by cdi-plant is the same case).
 /// Written atomically (cdi/common/atomic_file.h); @throws FileError naming the path and the reason.
+/// @param scenario the scenario written
+/// @param path the file written (replaced if it exists)
+/// @param comment written as the file's header comment
 void SaveScenario(const Scenario& scenario, const std::string& path, const std::string& comment);
 
 /// One active external force, evaluated: what ground truth reports.

@@ -18,6 +18,7 @@ struct SensorProfile {
   bool velocity_by_difference = false;
   double velocity_noise_std = 0.0;   ///< [rad/s] (true-velocity mode only)
 
+  /// True if the profile measures exactly (no quantization, noise or differencing).
   bool ideal() const {
     return encoder_counts_per_rev == 0 && position_noise_std == 0.0 && !velocity_by_difference &&
            velocity_noise_std == 0.0;
@@ -25,15 +26,26 @@ struct SensorProfile {
 };
 
 /// Loads config/sensors/*.yaml.
+/// @param path the YAML file
+/// @returns the profile
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key
 SensorProfile LoadSensorProfile(const std::string& path);
 
 /// Applies a SensorProfile to one set of encoders (link side or motor side),
 /// sample by sample. Deterministic for a given seed.
 class Encoder {
  public:
+  /// @param profile the sensor profile applied
+  /// @param num_joints n, the number of encoders
+  /// @param control_period the sample period [s], > 0 (velocity by difference)
+  /// @param seed the random seed of the noise
   Encoder(const SensorProfile& profile, int num_joints, double control_period, std::uint64_t seed);
 
   /// Measures the true angle [rad] and velocity [rad/s] at one sample.
+  /// @param angle true angles [rad], size n
+  /// @param velocity true velocities [rad/s], size n
+  /// @param measured_angle written: measured angles [rad], size n; not null
+  /// @param measured_velocity written: measured velocities [rad/s], size n; not null
   void Measure(const JointVector& angle, const JointVector& velocity, JointVector* measured_angle,
                JointVector* measured_velocity);
 

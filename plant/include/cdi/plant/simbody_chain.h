@@ -69,6 +69,7 @@ class SimbodyChainPlant final : public ArmPlant {
   /// @param obstacle a wall, or none
   /// @throws std::invalid_argument for an invalid chain, a force on a link
   ///         that does not exist, or a wall normal that is not a unit vector
+  /// @param options control period, integrator and accuracy
   SimbodyChainPlant(const SerialChain& chain, std::vector<ChainForce> forces,
                     const std::optional<ChainObstacle>& obstacle, const PlantOptions& options);
   ~SimbodyChainPlant();
@@ -77,44 +78,69 @@ class SimbodyChainPlant final : public ArmPlant {
 
   /// Sets time 0 and the state; for a rigid chain theta/thetad are ignored.
   /// @throws std::invalid_argument on wrong sizes
+  /// @param q link positions [rad | m], size n
+  /// @param qd link velocities [rad/s | m/s], size n
+  /// @param theta motor positions, link side [rad | m], size n; ignored if rigid
+  /// @param thetad motor velocities, link side [rad/s | m/s], size n; ignored if rigid
   void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta,
              const JointVector& thetad);
   /// Sets time 0, links at (q, q̇), and for flexible joints the motors where
   /// the springs carry Simbody's own C q̇ + g + τ_f at q̈ = 0 (θ̇ = q̇).
+  /// @param q link positions [rad | m], size n
+  /// @param qd link velocities [rad/s | m/s], size n
   void ResetOnTrajectory(const JointVector& q, const JointVector& qd) override;
 
   /// Advances one control period holding `motor_torque` [N·m | N] constant.
   /// @throws std::invalid_argument unless n finite torques are given
+  /// @param motor_torque the torque held over the period [N·m | N], size n, finite
   void Step(const JointVector& motor_torque) override;
 
+  /// The chain simulated.
   const SerialChain& chain() const;
+  /// The true state at the current time.
   const PlantState& state() const override { return state_; }
+  /// Control periods stepped since the reset.
   long step_index() const override { return step_index_; }
   /// Motor torque held over the last period [N·m | N].
   const JointVector& applied_torque() const override { return applied_torque_; }
   double control_period() const override;
 
   /// Forces acting now, evaluated; reuses `out`'s capacity.
+  /// @param out written: one entry per active force (cleared first); not null
   void ActiveForces(std::vector<ChainAppliedForce>* out) const override;
   /// True external joint torque τ_e = Σ Jᵀ F now (Simbody's system Jacobian) [N·m].
   JointVector ExternalJointTorque() const override;
   /// Mechanical energy from Simbody (kinetic + gravity + springs) [J].
   double Energy() const override;
+  /// Integrator steps taken so far (cost).
   long integrator_steps() const override;
+  /// Forward-dynamics evaluations so far (cost).
   long dynamics_evaluations() const override;
 
   // Simbody's own dynamics terms at the current state (link mobilities), for
   // holding the Pinocchio model against them.
+  /// Simbody's M(q) at the current state [kg·m² | kg], n × n.
   JointMatrix SimbodyMassMatrix() const;
   /// C q̇ (Simbody's residual at u̇ = 0 without applied forces) [N·m].
   JointVector SimbodyCoriolisTimesVelocity() const;
+  /// Simbody's g(q) at the current state [N·m], size n.
   JointVector SimbodyGravityTorque() const;
   /// Linear Jacobian of a link-fixed point, 3 × n [m/rad].
+  /// @param link the link, 0-based, in [0, n)
+  /// @param point_in_link the point in the link frame [m]
+  /// @returns the 3 × n Jacobian
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> SimbodyPointJacobian(
       int link, const Eigen::Vector3d& point_in_link) const;
   /// World position of a link-fixed point [m].
+  /// @param link the link, 0-based, in [0, n)
+  /// @param point_in_link the point in the link frame [m]
+  /// @returns the point in the world [m]
   Eigen::Vector3d SimbodyPointPosition(int link, const Eigen::Vector3d& point_in_link) const;
   /// Jᵀ F from Simbody for a world force F [N] at a link-fixed point [N·m].
+  /// @param link the link, 0-based, in [0, n)
+  /// @param point_in_link the point in the link frame [m]
+  /// @param force_world the force in world axes [N]
+  /// @returns Jᵀ F, size n [N·m]
   JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector3d& point_in_link,
                                             const Eigen::Vector3d& force_world) const;
 
