@@ -47,8 +47,20 @@ struct ReactionConfig {
   double post_reflex_retreat = 0.0;  ///< [rad], along the escape direction
 };
 
+/// Reads a reaction config (config/controllers/reaction_*.yaml): strategy,
+/// reflex and hold gains, retreat.
+/// @param path the YAML file
+/// @param num_joints n, the size of every per-joint gain
+/// @returns the config
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key
 ReactionConfig LoadReactionConfig(const std::string& path, int num_joints);
+/// The strategy's name as a config writes it.
+/// @param s the strategy
+/// @returns "none", "reflex", "stop" or "zero_gravity"
 const char* StrategyName(ReactionStrategy s);
+/// The mode's name as logs and messages show it.
+/// @param m the mode
+/// @returns its lowercase name ("tracking", "reflex", ...)
 const char* ModeName(ReactionMode m);
 
 /// What the controller needs from the observer for one step.
@@ -62,26 +74,45 @@ struct ObserverView {
 class ReactionController {
  public:
   /// Uses the tracking controller's model for ĝ and τ̂_f.
+  /// @param tracking the tracking controller (copied: its model, trajectory and gains)
+  /// @param config the strategy and its gains, each of size n
   ReactionController(const TrackingController& tracking, const ReactionConfig& config);
 
   /// Motor torque for state x given the observer's view of the same step;
   /// switches mode first when a transition fires.
+  /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
+  /// @param obs the observer's collision, residual and band for the same step
+  /// @returns the motor torque, size n [N·m], saturated
   JointVector Compute(const MeasuredState& x, const ObserverView& obs);
   /// Torque without observer input (tracking before any status, or hold).
+  /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
+  /// @returns the motor torque, size n [N·m], saturated
   JointVector ComputeWithoutObserver(const MeasuredState& x);
   /// An operator's RESUME: from POST_REFLEX_HOLD back to tracking, the
   /// trajectory shifted so that it continues from where the arm is.
+  /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
   void Resume(const MeasuredState& x);
   /// Watchdog: hold where the arm is, permanently.
+  /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
+  /// @param cause why (observer or state timeout)
   void SafeStop(const MeasuredState& x, SwitchCause cause);
 
+  /// The current mode.
   ReactionMode mode() const { return mode_; }
+  /// Number of mode switches so far.
   int num_switches() const { return switches_; }
+  /// Time of the last switch [s] (−1 before any).
   double last_switch_time() const { return last_switch_time_; }
+  /// The mode the last switch left.
   ReactionMode last_from() const { return last_from_; }
+  /// The cause of the last switch.
   SwitchCause last_cause() const { return last_cause_; }
+  /// The reaction's configuration.
   const ReactionConfig& config() const { return config_; }
   /// Reference at time t (with the resume offset) [rad], [rad/s].
+  /// @param t time [s]
+  /// @param q written: reference positions [rad], size n; not null
+  /// @param qd written: reference velocities [rad/s], size n; not null
   void Reference(double t, JointVector* q, JointVector* qd) const;
 
  private:

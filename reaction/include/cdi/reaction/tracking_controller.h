@@ -37,6 +37,9 @@ struct TrackingGains {
 /// torque_limit [N·m] is optional: without it, the description's effort
 /// limits (EffortLimits), which must then be given for every joint.
 /// @throws ConfigError naming file, key, value and expectation
+/// @param path the YAML file
+/// @param arm the arm controlled (its joints, rotor inertias and effort limits)
+/// @returns the gains
 TrackingGains LoadTrackingGains(const std::string& path, const Arm& arm);
 
 class TrackingController {
@@ -44,19 +47,29 @@ class TrackingController {
   /// `plant_arm` is the nominal arm; the controller's own model is it with
   /// the masses scaled by gains.model_mass_scale.
   /// @throws std::invalid_argument if the gains' sizes differ from the arm's joints
+  /// @param plant_arm the nominal arm
+  /// @param trajectory the reference followed
+  /// @param gains per-joint gains, each of size n
   TrackingController(const Arm& plant_arm, const Trajectory& trajectory,
                      const TrackingGains& gains);
 
   /// Motor torque for the state sampled at `x.time` [N·m].
+  /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
+  /// @returns the motor torque, size n [N·m], saturated
   JointVector Compute(const MeasuredState& x) const;
 
   /// Clamps each joint torque to ±torque_limit.
+  /// @param tau joint torques [N·m], size n
+  /// @returns the clamped torques [N·m], size n
   JointVector Saturate(const JointVector& tau) const;
 
+  /// The controller's own model of the arm.
   const Arm& model() const { return model_; }
   /// The controller's model terms (a workspace of its own).
   ChainDynamics& dynamics() const { return dynamics_; }
+  /// The reference followed.
   const Trajectory& trajectory() const { return trajectory_; }
+  /// The gains.
   const TrackingGains& gains() const { return gains_; }
 
  private:
