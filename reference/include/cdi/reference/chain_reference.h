@@ -57,6 +57,8 @@ struct ChainReferenceResult {
 /// the springs carry C q̇ + g + τ_f at q̈ = 0) for `duration`.
 /// @throws std::invalid_argument on gains or a trajectory of the wrong size
 /// @throws std::runtime_error if CVODE fails (its flag named)
+/// @param setup the chain, trajectory, gains, observer and integrator tolerances
+/// @returns the samples at every control period and CVODE's step count
 ChainReferenceResult RunChainReference(const ChainReferenceSetup& setup);
 
 }  // namespace cdi

@@ -56,6 +56,11 @@ struct ReferenceResult {
   long rhs_evaluations = 0;
 };
 
+/// Integrates the closed loop of `setup` (plant, controller, observers) with
+/// CVODE for the duration, sampling at every control period.
+/// @param setup the arm, scenario, gains, observers and integrator tolerances
+/// @returns the samples and CVODE's step and right-hand-side counts
+/// @throws std::runtime_error if a SUNDIALS call fails (its flag named)
 ReferenceResult RunReference(const ReferenceSetup& setup);
 
 }  // namespace cdi
