@@ -34,23 +34,37 @@ struct FaultCounts {
 class FaultInjector {
  public:
   /// `process` names the receiver ("plant", ...).
+  /// @param plan the fault plan (its seed makes the draws reproducible)
+  /// @param process the receiver's name ("plant", "observer" or "reaction")
   FaultInjector(FaultPlan plan, std::string process);
 
   /// A link for one subscribed channel (base name, without prefix); set-up
   /// time only. Returns its index for Decide().
+  /// @param base_channel the channel's name without prefix
+  /// @returns the link's index, 0-based
   int AddLink(const std::string& base_channel);
 
   /// True if the link has any fault at all (else Decide() always delivers).
+  /// @param link a link's index, as AddLink returned it
+  /// @returns whether any fault applies
   bool Active(int link) const { return links_[static_cast<std::size_t>(link)].faults.Any(); }
 
   /// Draws the fate of the link's next datagram.
+  /// @param link a link's index, as AddLink returned it
+  /// @returns the datagram's fate (drop, duplicate, reorder, delay, corrupt)
   FaultDecision Decide(int link);
 
   /// XORs the decision's bytes of `data` (size ≥ 1) with non-zero values;
   /// deterministic from the same draw as the last Decide() on `link`.
+  /// @param link a link's index, as AddLink returned it
+  /// @param data the datagram's bytes, changed in place; not null
+  /// @param size the number of bytes, ≥ 1
   void Corrupt(int link, std::uint8_t* data, std::size_t size);
 
+  /// What was done so far, per kind of fault.
   const FaultCounts& counts() const { return counts_; }
+  /// @param link a link's index, as AddLink returned it
+  /// @returns the longest a reordered datagram is held [s]
   double reorder_hold(int link) const { return links_[static_cast<std::size_t>(link)].faults.reorder_hold; }
 
  private:
@@ -69,8 +83,12 @@ class FaultInjector {
 };
 
 /// FNV-1a 64-bit of a string (stable across runs and machines).
+/// @param s the string
+/// @returns the hash
 std::uint64_t Fnv1a64(const std::string& s);
 /// SplitMix64 finalizer: a well-mixed 64-bit hash of x.
+/// @param x the value
+/// @returns the hash
 std::uint64_t Mix64(std::uint64_t x);
 
 }  // namespace cdi

@@ -44,6 +44,7 @@ struct LinkFaults {
   double corrupt = 0.0;          ///< `corrupt_bytes` random bytes XOR-ed with a non-zero value
   int corrupt_bytes = 1;
 
+  /// True if any fault has a non-zero probability.
   bool Any() const {
     return drop > 0 || burst_enter > 0 || duplicate > 0 || reorder > 0 || delay > 0 || corrupt > 0;
   }
@@ -72,17 +73,31 @@ struct FaultPlan {
 
   /// The faults `process` applies to `base_channel` (the last matching rule
   /// wins; none: no faults).
+  /// @param process the receiver's name
+  /// @param base_channel the channel's name without prefix
+  /// @returns the faults of the last matching rule, or none
   LinkFaults For(const std::string& process, const std::string& base_channel) const;
 };
 
 /// Loads and validates a plan; errors name file, key, value and expectation.
+/// @param path the YAML file
+/// @returns the validated plan
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key
 FaultPlan LoadFaultPlan(const std::string& path);
 /// Parses YAML text (tests); `origin` stands in for the file name.
+/// @param text the YAML text
+/// @param origin the name errors give for the text
+/// @returns the validated plan
+/// @throws ConfigError naming origin, key, value and expectation on a bad entry
 FaultPlan ParseFaultPlan(const std::string& text, const std::string& origin);
 
 /// The plan as JSON (what the Python launcher reads: it never parses YAML).
+/// @param plan the plan
+/// @returns the JSON text
 std::string FaultPlanJson(const FaultPlan& plan);
 
+/// @param a the process fault's action
+/// @returns "stall", "kill" or "restart"
 const char* ToString(ProcessFault::Action a);
 
 }  // namespace cdi
