@@ -59,9 +59,17 @@ struct ClosedLoopTrace {
   std::vector<MeasuredState> measured;  ///< every sample as the detectors saw it (record_measured only)
 };
 
+/// Runs the closed loop of `setup` for its duration, one sample per control period.
+/// @param setup the arm, scenario, sensors, controller, detectors and reaction
+/// @returns every sample's measured state, ground truth and detector outputs
+/// @throws std::invalid_argument if the thresholds are neither empty nor one per observer, if the reaction has no observer with a threshold to follow, or as MakeArmPlant and the detectors' constructors do
 ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup);
 
 /// A scenario with no forces and a constant-velocity trajectory from 0.
+/// @param num_joints n
+/// @param speed every joint's velocity [rad/s | m/s]
+/// @param duration the scenario's length [s]
+/// @returns the scenario
 Scenario FreeMotion(int num_joints, double speed, double duration);
 
 }  // namespace cdi

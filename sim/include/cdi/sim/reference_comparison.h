@@ -11,6 +11,10 @@
 namespace cdi {
 
 /// max_k ‖q_plant(t_k) − q_ref(t_k)‖∞ [rad]; both must have the same samples.
+/// @param plant the discrete run's trace
+/// @param ref the CVODE reference's samples, as many as the trace's
+/// @returns the largest angle difference [rad]
+/// @throws std::invalid_argument if the two hold different numbers of samples
 double MaxAngleDifference(const ClosedLoopTrace& plant, const ReferenceResult& ref);
 
 struct DiscretizationCheck {
@@ -22,6 +26,9 @@ struct DiscretizationCheck {
 
 /// Runs the discrete observers of `setup` on the reference's exact samples
 /// (held-torque run) and compares with the reference's continuous residuals.
+/// @param setup the reference's setup (held torque), its observers those compared
+/// @param ref the reference's result for that setup
+/// @returns one check per observer of `setup`
 std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& setup,
                                                           const ReferenceResult& ref);
 
