@@ -31,6 +31,8 @@
 namespace cdi {
 
 /// σ of one encoder reading, sqrt(σ_n² + δ²/12) [rad]: the limit's model.
+/// @param profile the sensor profile (position noise, counts per revolution)
+/// @returns σ [rad], ≥ 0
 double EncoderNoiseStd(const SensorProfile& profile);
 
 /// σ_n alone [rad]: the strict bound's model. Quantization is a function of
@@ -40,15 +42,26 @@ double EncoderNoiseStd(const SensorProfile& profile);
 /// quantization) the approximation the limit states. Coarse encoders whose
 /// noise does not dither the quantization (σ_n ≪ δ) can beat the
 /// approximation: measured with 2¹⁴ counts/rev and σ_n = 10 µrad.
+/// @param profile the sensor profile (its position noise)
+/// @returns σ_n [rad], ≥ 0
 double EncoderBoundStd(const SensorProfile& profile);
 
 /// z(R) = Φ⁻¹(1 − R / (3600 f_s)): the matched-filter threshold for a false-
 /// alarm rate R [1/h] at sample rate f_s [Hz]; 0 when α ≥ 1/2.
+/// @param rate_per_hour the false-alarm rate R [1/h], > 0
+/// @param sample_rate the sample rate f_s [Hz], > 0
+/// @returns z(R) [−], ≥ 0
 double MatchedFilterThreshold(double rate_per_hour, double sample_rate);
 
 /// T*(z) for each z: the delay [s] from onset sample `onset` to the first
 /// sample at which SNR ≥ z, or −1 if it is not reached by the last sample.
 /// `delta[k]` is Δy at sample k (all readings stacked), `t[k]` its time.
+/// @param t the samples' times [s], increasing
+/// @param delta Δy per sample (every reading stacked), as many as `t`
+/// @param onset the force's onset sample, 0-based index into `t`
+/// @param sigma σ of one reading [rad]; 0: ideal sensors
+/// @param z the matched-filter thresholds [−]
+/// @returns one delay per entry of `z` [s], −1 where not reached
 std::vector<double> LimitDelays(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& delta,
                                 std::size_t onset, double sigma, const std::vector<double>& z);
 

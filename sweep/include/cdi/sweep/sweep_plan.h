@@ -41,14 +41,24 @@ struct SweepItem {
   double duration = 0.0;   ///< [s]
 };
 
+/// The sweep's runs, in order: every collision case, then the free runs.
+/// @param spec the sweep
+/// @returns the items, item.index their position
 std::vector<SweepItem> PlanSweep(const SweepSpec& spec);
 
 /// The scenario of a collision case (its force or moving-in obstacle), or of a
 /// collision-free run.
+/// @param spec the sweep
+/// @param item an item of PlanSweep(spec)
+/// @returns the scenario
 Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
 
 /// The detectors of a run on arm `arm`: the sweep's observers for its joint
 /// count with the model error applied.
+/// @param spec the sweep
+/// @param arm the arm, 0-based index into spec.arms
+/// @param model_error the model error, 0-based index into spec.model_errors
+/// @returns one config per detector of the sweep
 std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error);
 
 }  // namespace cdi

@@ -82,9 +82,17 @@ struct SweepResult {
 };
 
 /// Calibrates, runs the shard's items and returns their rows.
+/// @param spec the sweep
+/// @param options the shard, the worker threads and the progress callback
+/// @returns the rows, the thresholds and the plant and wall time spent
+/// @throws std::invalid_argument for a shard index not in [0, shard_count) or a shard_count < 1
 SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& options);
 
 /// Calibrates every arm × model error × sensor (all detectors), `jobs` threads.
+/// @param spec the sweep
+/// @param jobs worker threads, ≥ 1
+/// @param simulated_seconds if not null, the calibration's plant time is added to it [s]
+/// @returns thresholds[arm][model_error][sensor][detector]
 SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulated_seconds);
 
 /// Calibrates every arm × model error × sensor (all detectors) for each
@@ -97,9 +105,18 @@ SweepThresholds CalibrateSweep(const SweepSpec& spec, int jobs, double* simulate
 std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int jobs, double* simulated_seconds);
 
 /// The in-process setup of one run (collision item: for sensor `sensor`).
+/// @param spec the sweep
+/// @param item an item of PlanSweep(spec)
+/// @param sensor the sensor, 0-based index into spec.sensors
+/// @returns the closed-loop setup
 ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sensor);
 
 /// Runs one item: its rows (and the simulated time it cost).
+/// @param spec the sweep
+/// @param thresholds the calibrated thresholds, thresholds[arm][model_error][sensor][detector]
+/// @param item an item of PlanSweep(spec)
+/// @param simulated_seconds if not null, the run's plant time is added to it [s]
+/// @returns its rows, per sensor, detector and threshold scale
 std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thresholds,
                               const SweepItem& item, double* simulated_seconds);
 
@@ -107,17 +124,32 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
 /// CalibrateSweepAtTargets returns them (the runs use the model of
 /// thresholds[0], which every target shares); rows per sensor × detector ×
 /// target × scale.
+/// @param spec the sweep
+/// @param thresholds thresholds[t][arm][model_error][sensor][detector], one per target rate
+/// @param item an item of PlanSweep(spec)
+/// @param simulated_seconds if not null, the run's plant time is added to it [s]
+/// @returns the rows
 std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThresholds>& thresholds,
                               const SweepItem& item, double* simulated_seconds);
 
 /// Simulated time of a sweep's calibration runs [s]: per arm × model error ×
 /// sensor, its calibration's runs.
+/// @param spec the sweep
+/// @returns the plant time [s]
 double CalibrationSimulatedSeconds(const SweepSpec& spec);
 
 /// Threshold with the band half-width scaled by `scale`.
+/// @param th the threshold
+/// @param scale the factor on the half-width [−], > 0
+/// @returns the scaled threshold
 Threshold ScaledThreshold(const Threshold& th, double scale);
 
 /// CSV: a header line, then one line per row; numbers to 17 significant digits.
+/// Written atomically (cdi/common/atomic_file.h).
+/// @param spec the sweep (names of its arms, model errors, motions, sensors, detectors)
+/// @param rows the rows
+/// @param path the file written (replaced if it exists)
+/// @throws FileError naming the path and the reason
 void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path);
 
 }  // namespace cdi
