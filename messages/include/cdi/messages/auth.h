@@ -67,14 +67,23 @@ KeyRing LoadKeyFile(const std::string& path);
 /// datagrams of another run do not authenticate, even under one installed key.
 /// @param run_id 1 to 64 characters
 /// @throws std::invalid_argument for an empty or longer run id
+/// @param keys the installed keys
+/// @returns the run's keys, their ids unchanged
 KeyRing DeriveRunKeys(const KeyRing& keys, const std::string& run_id);
 
 /// Writes a fresh random key (id `key_id`) to `path`, created with mode 0600;
 /// fails if the file exists.
 /// @throws std::runtime_error naming the file and the system's reason
+/// @param path the file created; it must not exist
+/// @param key_id the key's id
 void WriteNewKeyFile(const std::string& path, std::uint32_t key_id = 1);
 
 /// The tag of `data[0, size)` sent on `channel` under `key`.
+/// @param key the key
+/// @param channel the full channel name (with its prefix)
+/// @param data the datagram's bytes; not null
+/// @param size the number of bytes of `data`
+/// @param tag written: the kTagBytes tag; not null
 void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data,
                 std::size_t size, std::uint8_t tag[kTagBytes]);
 
@@ -82,8 +91,13 @@ void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_
 /// costs one compression less than ComputeTag (the 1 kHz loop's path).
 class KeyedHash {
  public:
+  /// @param key the key absorbed
   explicit KeyedHash(const BusKey& key);
   /// As ComputeTag(key, channel, data, size, tag). No allocation.
+  /// @param channel the full channel name (with its prefix)
+  /// @param data the datagram's bytes; not null
+  /// @param size the number of bytes of `data`
+  /// @param tag written: the kTagBytes tag; not null
   void Tag(const std::string& channel, const std::uint8_t* data, std::size_t size,
            std::uint8_t tag[kTagBytes]) const;
 
@@ -101,6 +115,10 @@ struct TrailerFields {
 
 /// True if `data[0, size)` is long enough and ends in a trailer (magic and
 /// version match); fills `fields`. Says nothing about the tag.
+/// @param data the datagram's bytes; not null
+/// @param size the number of bytes of `data`
+/// @param fields written: the trailer's fields when it parses; not null
+/// @returns whether a trailer was found
 bool ParseTrailer(const std::uint8_t* data, std::size_t size, TrailerFields* fields);
 
 /// A session id for a process starting now: its start time [µs since the
@@ -119,8 +137,12 @@ class Signer {
 
   /// Fills the trailer of `bytes[0, size)`: the encoding is `bytes[0, size −
   /// kTrailerBytes)`; every call takes the next counter. No allocation.
+  /// @param channel the full channel name the datagram is published on
+  /// @param bytes the datagram, its last kTrailerBytes the trailer written; not null
+  /// @param size the datagram's size, ≥ kTrailerBytes
   void Sign(const std::string& channel, std::uint8_t* bytes, std::size_t size);
 
+  /// The session id every datagram carries.
   std::uint64_t session() const { return session_; }
   /// The counter of the last datagram signed (0 before the first).
   std::uint64_t counter() const { return counter_; }
@@ -142,6 +164,8 @@ enum class AuthResult {
   kUnknownSender,  ///< a valid tag, but the sender is not in the permission table
   kNotPermitted,   ///< a valid tag from a known sender that may not publish on this channel
 };
+/// @param r the result
+/// @returns its name in counters and logs
 const char* AuthResultName(AuthResult r);
 
 /// Refusals by cause, and what insecure mode let through unsigned.
@@ -149,7 +173,9 @@ struct AuthCounts {
   std::int64_t unsigned_datagrams = 0, bad_mac = 0, replay = 0, unknown_sender = 0,
                not_permitted = 0;
   std::int64_t accepted_unsigned = 0;  ///< insecure mode only
+  /// @param r the result counted (kAccepted counts nothing)
   void Count(AuthResult r);
+  /// Refusals of every cause.
   std::int64_t refused() const {
     return unsigned_datagrams + bad_mac + replay + unknown_sender + not_permitted;
   }
@@ -162,13 +188,20 @@ class Permissions {
   /// channels}; a channel is a base name of channels.h, "NAME_*" for the
   /// per-observer ones (OBSERVER_STATUS_*, COLLISION_EVENT_*).
   /// @throws ConfigError naming file, key, value and expectation
+  /// @param path the YAML table
+  /// @returns the table
   static Permissions Load(const std::string& path);
   /// The table shipped in config/security/permissions.yaml, for every run mode.
   static Permissions Defaults();
 
   /// True if `sender` appears in the table.
+  /// @param sender the sender id, NUL-terminated
+  /// @returns whether it is in the table
   bool Known(const char* sender) const;
   /// True if `sender` may publish `base` (a channel without its prefix).
+  /// @param sender the sender id, NUL-terminated
+  /// @param base the channel without its prefix
+  /// @returns whether the table lets it publish there
   bool May(const char* sender, const std::string& base) const;
 
  private:
@@ -196,15 +229,27 @@ class Verifier {
   /// Checks `data[0, size)` received on `channel`; on kAccepted `*payload` is
   /// the size of its LCM encoding (the trailer, if any, follows). Counts refusals.
   /// @param now monotonic time [s], for the burst alarm
+  /// @param channel the full channel name it was received on
+  /// @param data the datagram's bytes; not null
+  /// @param size the number of bytes of `data`
+  /// @param payload written on kAccepted: the size of the LCM encoding; not null
+  /// @returns kAccepted, or why the datagram is refused
   AuthResult Check(const std::string& channel, const std::uint8_t* data, std::size_t size,
                    std::size_t* payload, double now);
 
   /// Checks tag, sender and permission only, not freshness (a log check
   /// judges that over the whole file); fills `fields` and `*payload`.
   /// Counts nothing.
+  /// @param channel the full channel name it was received on
+  /// @param data the datagram's bytes; not null
+  /// @param size the number of bytes of `data`
+  /// @param fields written: the trailer's fields; not null
+  /// @param payload written on kAccepted: the size of the LCM encoding; not null
+  /// @returns kAccepted, or why the datagram is refused
   AuthResult Authentic(const std::string& channel, const std::uint8_t* data, std::size_t size,
                        TrailerFields* fields, std::size_t* payload);
 
+  /// Refusals by cause so far.
   const AuthCounts& counts() const { return counts_; }
   /// Bursts of refusals so far: at least kBurstRefusals within kBurstWindow,
   /// replays left out (networks duplicate datagrams; they are counted apart).
@@ -212,8 +257,11 @@ class Verifier {
   static constexpr int kBurstRefusals = 20;
   static constexpr double kBurstWindow = 1.0;  ///< [s]
 
+  /// True if unsigned datagrams are accepted.
   bool insecure() const { return insecure_; }
+  /// True if a key ring is held.
   bool has_keys() const { return keys_.has_value(); }
+  /// The key ring, or nullopt.
   const std::optional<KeyRing>& keys() const { return keys_; }
 
  private:
@@ -261,6 +309,8 @@ struct BusSecurity {
 
 /// The permission table `s` names, or Permissions::Defaults().
 /// @throws ConfigError for an invalid table
+/// @param s the process's security options
+/// @returns the table
 Permissions LoadPermissions(const BusSecurity& s);
 
 }  // namespace cdi

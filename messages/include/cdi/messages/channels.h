@@ -53,6 +53,8 @@ inline constexpr ChannelPort kChannelPorts[] = {
 
 /// The port offset of a channel without its prefix (a base name, or base +
 /// "_" + suffix); channels cdi does not know travel with the admin class.
+/// @param channel a channel name without its prefix
+/// @returns its traffic class's port offset, in [0, kTrafficClasses)
 inline int PortOffset(std::string_view channel) {
   for (const ChannelPort& c : kChannelPorts) {
     const std::size_t n = std::char_traits<char>::length(c.base);
@@ -62,6 +64,9 @@ inline int PortOffset(std::string_view channel) {
 }
 
 /// prefix + name.
+/// @param prefix the run's channel prefix
+/// @param name a base channel name
+/// @returns the full channel name
 inline std::string Name(const std::string& prefix, const char* name) { return prefix + name; }
 
 }  // namespace cdi::channels

@@ -52,6 +52,13 @@ class LcmNode {
   /// (auth.h), the permission table, and insecure mode; without a key file
   /// and not insecure it throws std::runtime_error saying so. `process` is
   /// the sender id (at most kSenderBytes characters).
+  /// @param url the LCM provider URL (udpm://, file://, ...)
+  /// @param prefix the run's channel prefix, prepended to every base name
+  /// @param process this process's name and sender id, 1 to kSenderBytes characters
+  /// @param fault_plan a FaultPlan file, "" = none
+  /// @param traffic_by_need true for one udpm bus per traffic class
+  /// @param security the key file, permission table, run id and insecure mode
+  /// @throws ConfigError as LoadFaultPlan and LoadPermissions do, for a bad fault plan or permission table
   LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
           const std::string& fault_plan = "", bool traffic_by_need = true, const BusSecurity& security = {});
   ~LcmNode();
@@ -64,11 +71,18 @@ class LcmNode {
   /// handler sees what a faulty network would deliver, then the Verifier
   /// (auth.h): the handler receives only authenticated, permitted, fresh
   /// datagrams, and only their LCM encoding. Set-up time only.
+  /// @param channel the full channel name (with its prefix)
+  /// @param method the handler's member function, called with the datagram (its LCM encoding) and the channel
+  /// @param handler the object whose `method` receives each datagram; outlives the node
   template <typename Handler>
   void Subscribe(const std::string& channel,
                  void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
     Subscribe(ReceivingBus(channel), channel, method, handler);
   }
+  /// @param lcm the bus subscribed on
+  /// @param channel the full channel name (with its prefix)
+  /// @param method the handler's member function, called with the datagram (its LCM encoding) and the channel
+  /// @param handler the object whose `method` receives each datagram; outlives the node
   template <typename Handler>
   void Subscribe(lcm::LCM& lcm, const std::string& channel,
                  void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
@@ -79,10 +93,14 @@ class LcmNode {
 
   /// The admin bus (HEALTH, OPERATOR), or the only one.
   lcm::LCM& lcm() { return *buses_[0]; }
+  /// @param base a channel's base name (channels.h)
+  /// @returns the channel with this node's prefix
   std::string Channel(const char* base) const { return prefix_ + base; }
 
   /// Encodes into a buffer that only grows, signs and publishes (no
   /// per-call allocation).
+  /// @param channel the full channel name (with its prefix)
+  /// @param msg the LCM message
   template <typename T>
   void Publish(const std::string& channel, const T& msg) {
     EncodeSealed(msg, &buffer_);
@@ -92,6 +110,9 @@ class LcmNode {
   /// and room for the trailer), e.g. a copy kept to re-send: every call is a
   /// new datagram with the next counter. In insecure mode without a key the
   /// encoding goes out bare.
+  /// @param channel the full channel name (with its prefix)
+  /// @param data the encoding followed by kTrailerBytes of room, as EncodeSealed leaves it; not null
+  /// @param size the bytes of `data`, encoding and trailer (SealedSize)
   void PublishBytes(const std::string& channel, std::uint8_t* data, std::size_t size) {
     if (signer_) {
       signer_->Sign(channel, data, size);
@@ -116,8 +137,10 @@ class LcmNode {
   cdi::health_t& health() { return health_; }
   /// Copies reject counters into the health message (adding the node's own,
   /// for HEALTH and OPERATOR input).
+  /// @param r the receiver's reject counts
   void SetRejects(const RejectCounts& r);
   /// Publishes health now with the given state.
+  /// @param state the health_t state (STARTING, READY, RUNNING, FAULT, DONE)
   void PublishHealth(std::int8_t state);
   /// Publishes health if ≥ 100 ms of wall time passed since the last one.
   void MaybePublishHealth();
@@ -125,20 +148,30 @@ class LcmNode {
   /// Ready handshake: publishes READY every 100 ms and handles traffic until
   /// every process in `peers` has published READY or RUNNING. Returns false
   /// after `timeout_s` or on a stop request.
+  /// @param peers the process names waited for
+  /// @param timeout_s the longest wait [s], monotonic time
+  /// @returns true once every peer is ready, false on timeout or a stop request
   bool WaitForPeers(const std::vector<std::string>& peers, double timeout_s);
   /// Last health state seen from `process`, or -1.
+  /// @param process the process's name
+  /// @returns its health_t state, or −1 if none was seen
   int PeerState(const std::string& process) const;
   /// True when every other process seen on HEALTH has finished (DONE or
   /// FAULT) or has been silent for `silence_s` (it publishes every 100 ms
   /// while alive, so silence means it exited).
+  /// @param silence_s the silence after which a process counts as exited [s], > 0
+  /// @returns whether every other process is done, in fault or silent
   bool PeersFinished(double silence_s) const;
 
   /// lcm.handleTimeout with a timeout in seconds, plus delivery of datagrams
   /// the fault injector held back whose time has come; returns > 0 if
   /// anything was delivered, 0 on timeout, < 0 on an LCM error.
+  /// @param timeout_s the longest wait [s], ≥ 0
+  /// @returns > 0 if anything was delivered, 0 on timeout, < 0 on an LCM error
   int Handle(double timeout_s);
 
   /// Called with every other OPERATOR action (RESET_COLLISION, RESUME).
+  /// @param handler called with the action (operator_command_t's constant)
   void SetOperatorHandler(std::function<void(std::int8_t)> handler) { on_operator_ = std::move(handler); }
 
   /// True after SIGINT/SIGTERM or an OPERATOR SHUTDOWN message.

@@ -35,6 +35,11 @@ struct LogCheck {
 /// from another run or a copied one fails with its byte offset. The format
 /// has no header checksum: a flipped bit in a timestamp is found only when it
 /// breaks the order.
+/// @param path the log file
+/// @param check_trailers true for a cdi run's log (one prefix, a trailer on every event)
+/// @param keys the run's keys to verify every tag with, or nullopt
+/// @param permissions the table senders are checked against (with `keys`)
+/// @returns the result; `ok` false with `problem` and the whole part before it
 LogCheck CheckLogFile(const std::string& path, bool check_trailers = true,
                       const std::optional<KeyRing>& keys = std::nullopt,
                       const Permissions& permissions = Permissions::Defaults());

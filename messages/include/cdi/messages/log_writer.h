@@ -22,12 +22,16 @@ class LogWriter {
   /// Appends one event, numbered in order from 0.
   /// @param timestamp [µs]
   /// @throws FileError on a failed write
+  /// @param channel the event's channel name
+  /// @param data the event's bytes; not null
+  /// @param size the number of bytes of `data`
   void Write(const std::string& channel, std::int64_t timestamp, const std::uint8_t* data, std::size_t size);
   /// Completes the log (fsync, rename).
   /// @returns true if an existing file was replaced
   /// @throws FileError naming the failed step; the target is then untouched
   bool Commit() { return file_.Commit(); }
 
+  /// Events written so far.
   std::int64_t events() const { return events_; }
 
  private:

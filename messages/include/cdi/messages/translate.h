@@ -36,6 +36,7 @@ enum class Rejection { kNone, kDecode, kSize, kNonFinite, kSequence, kChecksum, 
 /// Counters of rejected input, as published in cdi.health_t.
 struct RejectCounts {
   std::int64_t decode = 0, size = 0, nonfinite = 0, sequence = 0, checksum = 0, duplicate = 0;
+  /// @param r the rejection counted (kNone counts nothing)
   void Count(Rejection r);
   /// Messages refused as bad (duplicates are not bad: they are counted apart).
   std::int64_t total() const { return decode + size + nonfinite + sequence + checksum; }
@@ -50,13 +51,22 @@ struct RejectCounts {
 ///   than the encoding holds (or the encoding ends before the count), kSize
 ///   if a joint count exceeds kMaxJoints, else kNone. One overload per
 ///   message type; a type without variable-length arrays has none to check.
+/// @param data the encoding, fingerprint first; not null
+/// @param size the number of bytes of `data`
 Rejection CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t* data, std::uint32_t size);
+/// @copydoc CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t*, std::uint32_t)
 Rejection CheckArrayCounts(const cdi::arm_state_t&, const std::uint8_t* data, std::uint32_t size);
+/// @copydoc CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t*, std::uint32_t)
 Rejection CheckArrayCounts(const cdi::collision_event_t&, const std::uint8_t* data, std::uint32_t size);
+/// @copydoc CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t*, std::uint32_t)
 Rejection CheckArrayCounts(const cdi::ground_truth_t&, const std::uint8_t* data, std::uint32_t size);
+/// @copydoc CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t*, std::uint32_t)
 Rejection CheckArrayCounts(const cdi::observer_status_t&, const std::uint8_t* data, std::uint32_t size);
+/// @copydoc CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t*, std::uint32_t)
 Rejection CheckArrayCounts(const cdi::reaction_status_t&, const std::uint8_t* data, std::uint32_t size);
+/// @copydoc CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t*, std::uint32_t)
 Rejection CheckArrayCounts(const cdi::health_t&, const std::uint8_t* data, std::uint32_t size);
+/// @copydoc CheckArrayCounts(const cdi::arm_command_t&, const std::uint8_t*, std::uint32_t)
 Rejection CheckArrayCounts(const cdi::operator_command_t&, const std::uint8_t* data, std::uint32_t size);
 
 /// Decodes `data[0, size)` into `msg`: kDecode unless it is exactly one T.
@@ -67,6 +77,10 @@ Rejection CheckArrayCounts(const cdi::operator_command_t&, const std::uint8_t* d
 /// generated decoders throw on some malformed input (a string length of 0
 /// makes std::string::assign throw std::length_error): that is kDecode too,
 /// never an exception out of a handler.
+/// @param data the LCM encoding alone (no trailer); not null
+/// @param size the number of bytes of `data`
+/// @param msg written: the message (content unspecified unless kNone); not null
+/// @returns kNone, kDecode or kSize
 template <typename T>
 Rejection Decode(const void* data, std::uint32_t size, T* msg) {
   const Rejection counts = CheckArrayCounts(*msg, static_cast<const std::uint8_t*>(data), size);
@@ -83,6 +97,10 @@ Rejection Decode(const void* data, std::uint32_t size, T* msg) {
 /// log) into `msg`: kChecksum unless it ends in a trailer, kDecode unless
 /// the bytes before it are exactly one T. The tag is not checked here
 /// (CheckLogFile with the key does).
+/// @param data the encoding followed by its trailer; not null
+/// @param size the number of bytes of `data`, trailer included
+/// @param msg written: the message (content unspecified unless kNone); not null
+/// @returns kNone, kChecksum, kDecode or kSize
 template <typename T>
 Rejection DecodeRecorded(const void* data, std::uint32_t size, T* msg) {
   if (size < kTrailerBytes || !HasTrailer(static_cast<const std::uint8_t*>(data), size)) return Rejection::kChecksum;
@@ -91,11 +109,21 @@ Rejection DecodeRecorded(const void* data, std::uint32_t size, T* msg) {
 
 /// Checks a command for `num_joints` joints answering `expected_step`;
 /// on success copies the torque into `tau`.
+/// @param msg the decoded command
+/// @param num_joints n, the joint count expected
+/// @param expected_step the step the command must answer
+/// @param tau written on kNone: the motor torque [N·m | N], size n; not null
+/// @returns kNone, or kSize, kNonFinite or kSequence
 Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step,
                       JointVector* tau);
 
 /// Checks a state for `num_joints` joints whose step is > `last_step`; on
 /// success fills `x`.
+/// @param msg the decoded state
+/// @param num_joints n, the joint count expected
+/// @param last_step the step of the last state applied (−1 before any)
+/// @param x written on kNone: the measured state; not null
+/// @returns kNone, or kSize, kNonFinite or kSequence
 Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
                     MeasuredState* x);
 
@@ -103,6 +131,11 @@ Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t la
 /// command is overdue): kDuplicate if it is valid in every other respect,
 /// else why it is not (it is then rejected as such); kNone if its step is
 /// another one. `scratch` receives it and is never to be applied.
+/// @param msg the decoded state
+/// @param num_joints n, the joint count expected
+/// @param last_step the step of the last state applied
+/// @param scratch written: the state, never to be applied; not null
+/// @returns kDuplicate, kNone, or why the re-sent state is invalid
 Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
                            MeasuredState* scratch);
 
@@ -110,21 +143,43 @@ Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int
 /// against the arm a replay or a calibration is configured for.
 /// @returns "" if they match, else what was expected and what was found, e.g.
 ///   "ARM_STATE step 0 is from a flexible arm with 2 joints: expected the rigid arm 'rigid_2link' with 2 joints"
+/// @param msg a recorded state
+/// @param flexible true if the configured arm is flexible
+/// @param num_joints the configured arm's joint count
+/// @param arm_name the configured arm's name (in the text)
 std::string ArmIdentityMismatch(const cdi::arm_state_t& msg, bool flexible, int num_joints,
                                 const std::string& arm_name);
 
 /// Fills an arm_state_t (reusing its vectors' capacity).
+/// @param x the measured sample
+/// @param control_period the plant's control period [s]
+/// @param flexible true for a flexible arm (motor encoders sent)
+/// @param plant_mode the plant's mode (arm_state_t's constant)
+/// @param msg written: the message; not null
 void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
                 cdi::arm_state_t* msg);
 
 /// Fills a ground_truth_t from the plant's true state (`arm` is the plant's arm).
+/// @param plant the plant (its true state and applied torque)
+/// @param arm the plant's arm
+/// @param forces the active external forces, evaluated
+/// @param tau_ext the true external joint torque [N·m], size n
+/// @param msg written: the message; not null
 void WriteGroundTruth(const ArmPlant& plant, const Arm& arm, const std::vector<AppliedForce>& forces,
                       const JointVector& tau_ext, cdi::ground_truth_t* msg);
 
+/// Fills an arm_command_t (reusing its vector's capacity).
+/// @param step the step of the state it answers
+/// @param time the simulation time of that state [s]
+/// @param mode the reaction mode (ReactionMode's value)
+/// @param tau the motor torque [N·m | N], size n
+/// @param msg written: the message; not null
 void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau,
                   cdi::arm_command_t* msg);
 
 /// Simulation time in LCM utime units [µs].
+/// @param t simulation time [s], ≥ 0
+/// @returns t in µs, rounded to nearest
 inline std::int64_t SimUtime(double t) { return static_cast<std::int64_t>(t * 1e6 + 0.5); }
 
 }  // namespace cdi

@@ -21,6 +21,9 @@ inline constexpr std::size_t kTrailerBytes = 72;
 
 /// True if `bytes[0, size)` ends in a trailer (its magic and version; the
 /// tag is not checked: auth.h's Verifier does that).
+/// @param bytes the datagram; not null
+/// @param size the number of bytes of `bytes`
+/// @returns whether a trailer's magic and version end it
 inline bool HasTrailer(const std::uint8_t* bytes, std::size_t size) {
   if (size < kTrailerBytes) return false;
   const std::uint8_t* t = bytes + size - kTrailerBytes;
@@ -29,6 +32,8 @@ inline bool HasTrailer(const std::uint8_t* bytes, std::size_t size) {
 
 /// Encodes `msg` into `out` (which only grows), followed by room for the
 /// trailer that LcmNode::PublishBytes (or a Signer) fills.
+/// @param msg the LCM message
+/// @param out the buffer written: encoding, then kTrailerBytes of room; grows if too small; not null
 template <typename T>
 void EncodeSealed(const T& msg, std::vector<std::uint8_t>* out) {
   const int size = msg.getEncodedSize();
@@ -38,6 +43,8 @@ void EncodeSealed(const T& msg, std::vector<std::uint8_t>* out) {
 }
 
 /// Bytes of the encoding of `msg` with its trailer (after EncodeSealed).
+/// @param msg the LCM message
+/// @returns its encoding's size plus kTrailerBytes
 template <typename T>
 std::size_t SealedSize(const T& msg) {
   return static_cast<std::size_t>(msg.getEncodedSize()) + kTrailerBytes;
