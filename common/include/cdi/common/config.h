@@ -28,45 +28,135 @@ class ConfigError : public std::runtime_error {
 class ConfigNode {
  public:
   /// Loads and parses `path`; throws ConfigError if unreadable or not a mapping.
+  /// @param path the YAML file
+  /// @returns its top-level mapping
   static ConfigNode LoadFile(const std::string& path);
   /// Parses YAML text (for tests); `origin` stands in for the file name.
+  /// @param text the YAML text
+  /// @param origin the name errors give for the text
+  /// @returns its top-level mapping
+  /// @throws ConfigError if the text does not parse or is not a mapping
   static ConfigNode FromString(const std::string& text, const std::string& origin);
 
+  /// Whether the mapping holds `key` (does not mark it used).
+  /// @param key the key in this mapping
+  /// @returns true if present
   bool Has(const std::string& key) const;
 
+  /// A finite number in [min, max].
+  /// @param key the key in this mapping
+  /// @param min the smallest value accepted
+  /// @param max the largest value accepted
+  /// @returns the value
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
   double GetDouble(const std::string& key, double min, double max) const;
+  /// GetDouble, or `fallback` if the key is absent.
+  /// @param key the key in this mapping
+  /// @param fallback the value if the key is absent
+  /// @param min the smallest value accepted
+  /// @param max the largest value accepted
+  /// @returns the value or `fallback`
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
   double GetDoubleOr(const std::string& key, double fallback, double min, double max) const;
+  /// An integer in [min, max].
+  /// @param key the key in this mapping
+  /// @param min the smallest value accepted
+  /// @param max the largest value accepted
+  /// @returns the value
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
   int GetInt(const std::string& key, int min, int max) const;
+  /// GetInt, or `fallback` if the key is absent.
+  /// @param key the key in this mapping
+  /// @param fallback the value if the key is absent
+  /// @param min the smallest value accepted
+  /// @param max the largest value accepted
+  /// @returns the value or `fallback`
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
   int GetIntOr(const std::string& key, int fallback, int min, int max) const;
+  /// A boolean.
+  /// @param key the key in this mapping
+  /// @returns the value
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
   bool GetBool(const std::string& key) const;
+  /// GetBool, or `fallback` if the key is absent.
+  /// @param key the key in this mapping
+  /// @param fallback the value if the key is absent
+  /// @returns the value or `fallback`
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
   bool GetBoolOr(const std::string& key, bool fallback) const;
   /// A string that must be one of `allowed` (any string if `allowed` is empty).
+  /// @param key the key in this mapping
+  /// @param allowed the values accepted; empty: any
+  /// @returns the value
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
   std::string GetString(const std::string& key, const std::vector<std::string>& allowed = {}) const;
+  /// GetString, or `fallback` if the key is absent.
+  /// @param key the key in this mapping
+  /// @param fallback the value if the key is absent
+  /// @param allowed the values accepted; empty: any
+  /// @returns the value or `fallback`
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
   std::string GetStringOr(const std::string& key, const std::string& fallback,
                           const std::vector<std::string>& allowed = {}) const;
   /// A non-empty list of strings, each one of `allowed` (any if empty).
+  /// @param key the key in this mapping
+  /// @param allowed the values accepted; empty: any
+  /// @returns the strings, at least one
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
   std::vector<std::string> GetStringList(const std::string& key,
                                          const std::vector<std::string>& allowed = {}) const;
   /// A list of exactly `size` numbers in [min, max] (any length if size < 0).
+  /// @param key the key in this mapping
+  /// @param size the number of entries required; < 0: any
+  /// @param min the smallest value accepted
+  /// @param max the largest value accepted
+  /// @returns the numbers
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
   Eigen::VectorXd GetVector(const std::string& key, int size, double min, double max) const;
   /// A list of exactly `size` numbers in [min, max], or one number in
   /// [min, max] that stands for all `size` entries.
+  /// @param key the key in this mapping
+  /// @param size the number of entries, ≥ 0
+  /// @param min the smallest value accepted
+  /// @param max the largest value accepted
+  /// @returns `size` numbers
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
   Eigen::VectorXd GetVectorOrScalar(const std::string& key, int size, double min, double max) const;
+  /// GetVector, or `fallback` if the key is absent.
+  /// @param key the key in this mapping
+  /// @param fallback the value if the key is absent
+  /// @param size the number of entries required; < 0: any
+  /// @param min the smallest value accepted
+  /// @param max the largest value accepted
+  /// @returns the numbers or `fallback`
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
   Eigen::VectorXd GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback, int size,
                               double min, double max) const;
 
   /// A nested mapping.
+  /// @param key the key in this mapping
+  /// @returns the child, its key path extended by `key`
+  /// @throws ConfigError naming file, key and value if the key is missing or not a mapping
   ConfigNode GetChild(const std::string& key) const;
-  /// A sequence of mappings (any length if size < 0).
+  /// A sequence of mappings, at least `min_size` long; an absent key is an
+/// empty sequence.
+  /// @param key the key in this mapping
+  /// @param min_size the fewest entries accepted, ≥ 0
+  /// @returns the children, each a mapping
+  /// @throws ConfigError naming file, key and value if the value is not a sequence of mappings or is shorter than `min_size`
   std::vector<ConfigNode> GetChildList(const std::string& key, int min_size = 0) const;
 
   /// Throws ConfigError naming every key of this mapping that no accessor read.
   void Finish() const;
 
+  /// The file this node was read from (the origin for FromString).
   const std::string& file() const { return *file_; }
   /// Key path of this node, e.g. "links[1]" ("" at the top level).
   const std::string& path() const { return path_; }
   /// Throws a ConfigError for `key` with the given value text and expectation.
+  /// @param key the key, in this mapping, that is wrong
+  /// @param value the value found, as text
+  /// @param expected what was expected
   [[noreturn]] void Fail(const std::string& key, const std::string& value,
                          const std::string& expected) const;
 
