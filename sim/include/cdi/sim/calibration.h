@@ -114,6 +114,8 @@ struct CalibrationSpec {
 /// Closed-loop runs a calibration simulates: the constant speeds and the
 /// reversal motions, per seed (each run serves the identification and every
 /// detector's threshold).
+/// @param spec the calibration
+/// @returns the number of runs
 inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
   return (spec.speeds.size() + spec.reversal_motions.size()) * spec.seeds.size();
 }
@@ -128,6 +130,13 @@ inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
 /// std::runtime_error if the fit is not finite or, for a planar arm, gives a
 /// link a mass ≤ 0 (a chain's fit is projected into the physically
 /// consistent set, see CalibrationSpec::identify_model).
+/// @param arm the nominal arm (the plant's)
+/// @param detector the detector whose model is fitted (its configured model the prior)
+/// @param recordings collision-free runs, each a sequence of measured samples in time order
+/// @param references the regressor's samples, one sequence per recording, each as long as its recording
+/// @param period the sample period of the recordings [s], > 0
+/// @param spec the calibration (settle time, identification gains, smoothing, ridge, prior weight)
+/// @returns π, or empty without spec.identify_model
 Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
                                           const std::vector<std::vector<MeasuredState>>& references,
@@ -140,6 +149,12 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
 /// 5 / identification_gain s left out (e^−5 of r's rise), with the velocities smoothed as the identification smooths
 /// them: in free motion r = F[Y](π − π̂) + noise, the model's torque error.
 /// @throws std::invalid_argument if no sample is left after that
+/// @param arm the nominal arm (the plant's)
+/// @param detector the detector whose model (identified parameters if set) is scored
+/// @param recordings collision-free runs, each a sequence of measured samples in time order
+/// @param period the sample period of the recordings [s], > 0
+/// @param spec the calibration (identification gain and smoothing)
+/// @returns the RMS per joint [N·m], size n
 JointVector ResidualTorqueRms(const Arm& arm, const ObserverConfig& detector,
                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
                               const CalibrationSpec& spec);
@@ -169,6 +184,12 @@ struct RecordingIdentification {
 /// @throws std::invalid_argument for a held-out fraction outside (0, 1), no
 ///   recording of two samples or too short a held-out part
 /// @throws std::runtime_error as IdentifyDynamicParameters
+/// @param arm the nominal arm (the plant's)
+/// @param detector the detector whose model is fitted (its configured model the prior)
+/// @param recordings collision-free runs, each a sequence of measured samples in time order
+/// @param period the sample period of the recordings [s], > 0
+/// @param spec the calibration (held-out fraction, settle time and the identification's settings)
+/// @returns the identified π and its held-out score
 RecordingIdentification IdentifyFromRecordings(const Arm& arm, const ObserverConfig& detector,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec);
@@ -188,6 +209,11 @@ class IdentificationRefused : public std::runtime_error {
 /// `speeds` empty.
 /// @throws std::invalid_argument for a planar arm (it has no limits to draw in)
 /// @throws std::runtime_error if no reachable move is found
+/// @param arm a spatial arm (a chain with joint limits)
+/// @param count the number of moves, ≥ 0
+/// @param seed the seed of move 0 (move i: seed + i)
+/// @param speed_fraction the fraction of each joint's velocity limit, in (0, 1]
+/// @returns `count` moves
 std::vector<Trajectory> ReachableCalibrationMoves(const Arm& arm, int count, std::uint64_t seed,
                                                   double speed_fraction = 0.3);
 
@@ -208,14 +234,27 @@ struct CalibrationSinusoids {
 /// moves of ReachableCalibrationMoves in CalibrationSpec::reversal_motions.
 /// @throws std::invalid_argument for a planar arm or parameters out of range
 /// @throws std::runtime_error if no reachable centre is found
+/// @param arm a spatial arm (a chain with joint limits)
+/// @param spec how many sinusoids, their seed, amplitude, frequencies and speed
+/// @returns spec.count sinusoids
 std::vector<Trajectory> ReachableCalibrationSinusoids(const Arm& arm, const CalibrationSinusoids& spec);
 
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
 /// seed and duration are replaced by the calibration runs).
+/// @param setup the arm, sensor, plant and detectors (scenario, seed and duration are replaced)
+/// @param index the observer calibrated, 0-based index into setup.observers
+/// @param spec the calibration (runs, seeds, settle time, target rate, margin, identification)
+/// @returns the threshold, with the identified model if spec.identify_model
+/// @throws std::out_of_range if `index` is not an observer of `setup`
+/// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed is not one of the run speeds
 Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec);
 
 /// Calibrates every observer of `setup` from the same runs (the observers do
 /// not act on the loop, so element i equals Calibrate(setup, i, spec)).
+/// @param setup the arm, sensor, plant and detectors (scenario, seed and duration are replaced)
+/// @param spec the calibration (runs, seeds, settle time, target rate, margin, identification)
+/// @returns one threshold per observer of `setup`
+/// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed is not one of the run speeds
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
 /// Calibrates every observer of `setup` for each false-alarm rate of
@@ -246,6 +285,13 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& s
 ///   without identify_model)
 /// @throws IdentificationRefused if an identified model does not lower the
 ///   held-out residual (the message gives it per joint, before and after)
+/// @param arm the nominal arm
+/// @param observers the detectors calibrated
+/// @param recordings collision-free runs, each a sequence of measured samples in time order
+/// @param period the sample period of the recordings [s], > 0
+/// @param spec the calibration (settle time, target rate, margin, identification)
+/// @returns one threshold per observer
+/// @throws std::invalid_argument without a recording
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec,
@@ -253,10 +299,18 @@ std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector
 
 /// The level x a χ² variable with `dof` degrees of freedom exceeds with
 /// probability p (exact for even dof, Wilson–Hilferty for odd).
+/// @param dof the degrees of freedom, ≥ 1
+/// @param p the exceedance probability, in (0, 1)
+/// @returns x with P(χ²_dof > x) = p
+/// @throws std::invalid_argument for dof < 1 or p outside (0, 1)
 double ChiSquareLevel(int dof, double p);
 
 /// The level a Gumbel law fitted (method of moments) to `block_maxima`
 /// exceeds with probability `p` per block: μ − β ln(−ln(1 − p)).
+/// @param block_maxima the maxima of equal blocks, at least 2
+/// @param p the exceedance probability per block, in (0, 1)
+/// @returns the level
+/// @throws std::invalid_argument for fewer than 2 maxima or p outside (0, 1)
 double GumbelLevel(const std::vector<double>& block_maxima, double p);
 
 }  // namespace cdi
