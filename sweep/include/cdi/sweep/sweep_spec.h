@@ -76,6 +76,8 @@ struct SweepSensor {
 /// (Simbody Hertz/Hunt–Crossley contact, see ObstacleSpec) that stands in
 /// the path of a sphere on the link at the onset.
 enum class SweepProfile { kStep, kRamp, kHalfSine, kObstacle };
+/// @param p the profile
+/// @returns its name in a sweep file and rows.csv ("step", "ramp", "half_sine", "obstacle")
 const char* SweepProfileName(SweepProfile p);
 
 struct SweepCollisions {
@@ -145,10 +147,18 @@ struct SweepSpec {
 /// constant speeds and the reversal motions of spec.calibration; a spatial
 /// arm, whose constant-speed runs would leave its joint limits, runs its
 /// calibration_moves instead (no speeds), with the rest of spec.calibration.
+/// @param spec the sweep
+/// @param arm the arm, 0-based index into spec.arms
+/// @returns the arm's calibration
+/// @throws std::out_of_range if `arm` is not an index of spec.arms
 CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm);
 
 /// Loads and validates a sweep file. Relative file names inside it are taken
 /// relative to `root` (the repository root by default, as for every config).
+/// @param path the sweep file
+/// @param root the folder relative file names are taken from
+/// @returns the validated sweep, every file it names loaded
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key; errors of the files it names (arms, detectors, sensors) pass through as their loaders throw them
 SweepSpec LoadSweepSpec(const std::string& path, const std::string& root);
 
 }  // namespace cdi
