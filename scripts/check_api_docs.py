@@ -17,10 +17,16 @@ declared in a header under the Doxyfile's INPUT (the public headers,
 @throws is not checked (what a function throws is read from its code, not
 from its declaration).
 
+Not yet enforced (NOT_ENFORCED_FILES; --all lists their findings too, and
+they do not fail the check): common/include/cdi/common/atomic_file.h,
+file_output.h and exit_codes.h (their contracts are not yet written to
+the rule). A library can
+be exempted as a whole in NOT_ENFORCED.
+
 Doxygen runs on the project's Doxyfile with XML output only, into a temporary
-folder (the HTML reference of scripts/docs.sh is not touched). Libraries
-listed in NOT_ENFORCED and headers in NOT_ENFORCED_FILES are reported with
---all only and do not fail the check. Python standard library only.
+folder (the HTML reference of scripts/docs.sh is not touched). Run by
+scripts/docs.sh (ctest docs.build); the self-test is ctest docs.api_checker.
+Python standard library only.
 """
 
 from __future__ import annotations
@@ -37,7 +43,7 @@ from dataclasses import dataclass
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Libraries (top-level folders) whose headers are not yet held to the rule.
 NOT_ENFORCED: frozenset[str] = frozenset()
-# Headers not yet held to the rule (changed in parallel elsewhere).
+# Headers not yet held to the rule (see the docstring).
 NOT_ENFORCED_FILES: frozenset[str] = frozenset(
     {
         "common/include/cdi/common/atomic_file.h",
@@ -74,7 +80,12 @@ def run_doxygen(doxyfile: str, out_dir: str, cwd: str) -> str:
         "WARN_LOGFILE =\nQUIET = YES\n"
     )
     proc = subprocess.run(
-        ["doxygen", "-"], input=config, text=True, cwd=cwd, capture_output=True, check=False
+        ["doxygen", "-"],
+        input=config,
+        text=True,
+        cwd=cwd,
+        capture_output=True,
+        check=False,
     )
     if proc.returncode != 0:
         raise RuntimeError(f"doxygen failed ({proc.returncode}):\n{proc.stderr}")
@@ -109,9 +120,8 @@ def _needs_returns(member: ET.Element, params: list[str]) -> bool:
         return False  # constructor, destructor, or no result
     if name.startswith("operator") or args.endswith("=delete"):
         return False
-    if not params and _text(member.find("briefdescription")):
-        return False  # a getter whose brief says what it returns
-    return True
+    # A getter (no parameters) whose brief says what it returns needs none.
+    return bool(params) or not _text(member.find("briefdescription"))
 
 
 def check_xml(xml_dir: str, repo: str) -> list[Finding]:
@@ -151,7 +161,9 @@ def check_xml(xml_dir: str, repo: str) -> list[Finding]:
             ]
             missing = [p for p in params if p not in _documented_params(member)]
             if missing:
-                findings.append(Finding(rel, line, function, "no @param for " + ", ".join(missing)))
+                findings.append(
+                    Finding(rel, line, function, "no @param for " + ", ".join(missing))
+                )
             if _needs_returns(member, params) and not _has_returns(member):
                 problem = "no @returns" if params else "no @returns and no brief"
                 findings.append(Finding(rel, line, function, problem))
@@ -166,16 +178,23 @@ def library_of(finding: Finding) -> str:
 
 def enforced(finding: Finding) -> bool:
     """Whether the finding's library and header are held to the rule."""
-    return library_of(finding) not in NOT_ENFORCED and finding.file not in NOT_ENFORCED_FILES
+    return (
+        library_of(finding) not in NOT_ENFORCED
+        and finding.file not in NOT_ENFORCED_FILES
+    )
 
 
 def check_repo(repo: str, show_all: bool) -> int:
     """Runs the check on the repository; returns the exit code (0: no finding)."""
     if shutil.which("doxygen") is None:
-        print("check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr)
+        print(
+            "check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr
+        )
         return 1
     with tempfile.TemporaryDirectory(prefix="cdi-api-docs-") as tmp:
-        findings = check_xml(run_doxygen(os.path.join(repo, "Doxyfile"), tmp, repo), repo)
+        findings = check_xml(
+            run_doxygen(os.path.join(repo, "Doxyfile"), tmp, repo), repo
+        )
     held = [f for f in findings if enforced(f)]
     shown = findings if show_all else held
     for f in shown:
@@ -193,7 +212,9 @@ def check_repo(repo: str, show_all: bool) -> int:
         return 1
     exempt = sorted(NOT_ENFORCED | NOT_ENFORCED_FILES)
     note = f" (not yet enforced: {', '.join(exempt)})" if exempt else ""
-    print(f"check_api_docs: every public function states its parameters and result{note}")
+    print(
+        f"check_api_docs: every public function states its parameters and result{note}"
+    )
     return 0
 
 
@@ -227,7 +248,9 @@ class Box {
 def self_test() -> int:
     """Checks the rule on a scratch header: each finding is caught, the rest pass."""
     if shutil.which("doxygen") is None:
-        print("check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr)
+        print(
+            "check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr
+        )
         return 1
     with tempfile.TemporaryDirectory(prefix="cdi-api-docs-self-") as tmp:
         include = os.path.join(tmp, "lib", "include", "cdi", "lib")
@@ -236,26 +259,43 @@ def self_test() -> int:
             f.write(SELF_TEST_HEADER)
         doxyfile = os.path.join(tmp, "Doxyfile")
         with open(doxyfile, "w", encoding="utf-8") as f:
-            f.write("INPUT = lib/include\nFILE_PATTERNS = *.h\nRECURSIVE = YES\n"
-                    "EXTRACT_ALL = YES\nJAVADOC_AUTOBRIEF = YES\nFULL_PATH_NAMES = YES\n"
-                    "STRIP_FROM_PATH = .\n")
-        got = {(f.function, f.problem) for f in check_xml(run_doxygen(doxyfile, os.path.join(tmp, "out"), tmp), tmp)}
+            f.write(
+                "INPUT = lib/include\nFILE_PATTERNS = *.h\nRECURSIVE = YES\n"
+                "EXTRACT_ALL = YES\nJAVADOC_AUTOBRIEF = YES\nFULL_PATH_NAMES = YES\n"
+                "STRIP_FROM_PATH = .\n"
+            )
+        got = {
+            (f.function, f.problem)
+            for f in check_xml(
+                run_doxygen(doxyfile, os.path.join(tmp, "out"), tmp), tmp
+            )
+        }
     want = {
         ("cdi::Documented", "no @param for b"),
         ("cdi::NoReturns", "no @returns"),
         ("cdi::Box::bare", "no @returns and no brief"),
     }
     if got != want:
-        print(f"check_api_docs --self-test: got {sorted(got)}, expected {sorted(want)}", file=sys.stderr)
+        print(
+            f"check_api_docs --self-test: got {sorted(got)}, expected {sorted(want)}",
+            file=sys.stderr,
+        )
         return 1
-    print(f"check_api_docs --self-test: {len(want)} findings caught, documented functions pass")
+    print(
+        f"check_api_docs --self-test: {len(want)} findings caught, "
+        "documented functions pass"
+    )
     return 0
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--self-test", action="store_true", help="check the rule on a scratch header")
-    parser.add_argument("--all", action="store_true", help="also list libraries not yet enforced")
+    parser.add_argument(
+        "--self-test", action="store_true", help="check the rule on a scratch header"
+    )
+    parser.add_argument(
+        "--all", action="store_true", help="also list libraries not yet enforced"
+    )
     args = parser.parse_args()
     if args.self_test:
         return self_test()

@@ -7,7 +7,10 @@
 #   3. the C++ API reference, Doxygen (Doxyfile, WARN_AS_ERROR), into
 #      BUILD/site/api/;
 #   4. every link and referenced file exists inside the repository
-#      (scripts/check_docs.py).
+#      (scripts/check_docs.py);
+#   5. every public function of the C++ API documents each parameter with
+#      @param and its result with @returns (scripts/check_api_docs.py, on
+#      Doxygen's XML in a temporary folder).
 # Usage: scripts/docs.sh [--update] [--results OUT] [BUILD]
 #   --update        rewrite the generated reference pages instead of checking them
 #   --results OUT   first rewrite docs/results/, docs/img/ and README.md's table
@@ -45,4 +48,5 @@ if ! { cat Doxyfile; echo "OUTPUT_DIRECTORY = $build/doxygen"; } | doxygen - >"$
 fi
 cp -r "$build/doxygen/html" "$build/site/api"
 "$py" scripts/check_docs.py
+"$py" scripts/check_api_docs.py
 echo "docs: site and API reference in $build/site (index.html, api/index.html)"

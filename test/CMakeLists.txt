@@ -19,9 +19,12 @@ set_tests_properties(install.example PROPERTIES LABELS "integration" TIMEOUT 600
 
 # The documentation: the generated reference pages equal the code, the MkDocs
 # site and the Doxygen API reference build with zero warnings, every link and
-# referenced file exists inside the repository (scripts/docs.sh); and the
-# link checker catches each kind of problem on a scratch tree.
+# referenced file exists inside the repository, every public function states
+# its parameters and result (scripts/docs.sh); and the link checker and the
+# API-contract checker catch each kind of problem on a scratch tree.
 add_test(NAME docs.build COMMAND ${CMAKE_SOURCE_DIR}/scripts/docs.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(docs.build PROPERTIES LABELS "docs" TIMEOUT 300)
 add_test(NAME docs.checker COMMAND ${CDI_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check_docs.py --self-test)
 set_tests_properties(docs.checker PROPERTIES LABELS "docs" TIMEOUT 60)
+add_test(NAME docs.api_checker COMMAND ${CDI_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check_api_docs.py --self-test)
+set_tests_properties(docs.api_checker PROPERTIES LABELS "docs" TIMEOUT 60)
