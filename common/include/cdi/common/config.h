@@ -48,7 +48,8 @@ class ConfigNode {
   /// @param min the smallest value accepted
   /// @param max the largest value accepted
   /// @returns the value
-  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another
+  ///   type or out of range
   double GetDouble(const std::string& key, double min, double max) const;
   /// GetDouble, or `fallback` if the key is absent.
   /// @param key the key in this mapping
@@ -56,14 +57,16 @@ class ConfigNode {
   /// @param min the smallest value accepted
   /// @param max the largest value accepted
   /// @returns the value or `fallback`
-  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of
+  ///   another type or out of range
   double GetDoubleOr(const std::string& key, double fallback, double min, double max) const;
   /// An integer in [min, max].
   /// @param key the key in this mapping
   /// @param min the smallest value accepted
   /// @param max the largest value accepted
   /// @returns the value
-  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another
+  ///   type or out of range
   int GetInt(const std::string& key, int min, int max) const;
   /// GetInt, or `fallback` if the key is absent.
   /// @param key the key in this mapping
@@ -71,38 +74,44 @@ class ConfigNode {
   /// @param min the smallest value accepted
   /// @param max the largest value accepted
   /// @returns the value or `fallback`
-  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of
+  ///   another type or out of range
   int GetIntOr(const std::string& key, int fallback, int min, int max) const;
   /// A boolean.
   /// @param key the key in this mapping
   /// @returns the value
-  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing or not a
+  ///   boolean
   bool GetBool(const std::string& key) const;
   /// GetBool, or `fallback` if the key is absent.
   /// @param key the key in this mapping
   /// @param fallback the value if the key is absent
   /// @returns the value or `fallback`
-  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but not
+  ///   a boolean
   bool GetBoolOr(const std::string& key, bool fallback) const;
   /// A string that must be one of `allowed` (any string if `allowed` is empty).
   /// @param key the key in this mapping
   /// @param allowed the values accepted; empty: any
   /// @returns the value
-  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another
+  ///   type or out of range
   std::string GetString(const std::string& key, const std::vector<std::string>& allowed = {}) const;
   /// GetString, or `fallback` if the key is absent.
   /// @param key the key in this mapping
   /// @param fallback the value if the key is absent
   /// @param allowed the values accepted; empty: any
   /// @returns the value or `fallback`
-  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of
+  ///   another type or out of range
   std::string GetStringOr(const std::string& key, const std::string& fallback,
                           const std::vector<std::string>& allowed = {}) const;
   /// A non-empty list of strings, each one of `allowed` (any if empty).
   /// @param key the key in this mapping
   /// @param allowed the values accepted; empty: any
   /// @returns the strings, at least one
-  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another
+  ///   type or out of range
   std::vector<std::string> GetStringList(const std::string& key,
                                          const std::vector<std::string>& allowed = {}) const;
   /// A list of exactly `size` numbers in [min, max] (any length if size < 0).
@@ -111,7 +120,8 @@ class ConfigNode {
   /// @param min the smallest value accepted
   /// @param max the largest value accepted
   /// @returns the numbers
-  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another
+  ///   type or out of range
   Eigen::VectorXd GetVector(const std::string& key, int size, double min, double max) const;
   /// A list of exactly `size` numbers in [min, max], or one number in
   /// [min, max] that stands for all `size` entries.
@@ -120,7 +130,8 @@ class ConfigNode {
   /// @param min the smallest value accepted
   /// @param max the largest value accepted
   /// @returns `size` numbers
-  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another
+  ///   type or out of range
   Eigen::VectorXd GetVectorOrScalar(const std::string& key, int size, double min, double max) const;
   /// GetVector, or `fallback` if the key is absent.
   /// @param key the key in this mapping
@@ -129,7 +140,8 @@ class ConfigNode {
   /// @param min the smallest value accepted
   /// @param max the largest value accepted
   /// @returns the numbers or `fallback`
-  /// @throws ConfigError naming file, key, value and expectation if the key is present but of another type or out of range
+  /// @throws ConfigError naming file, key, value and expectation if the key is present but of
+  ///   another type or out of range
   Eigen::VectorXd GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback, int size,
                               double min, double max) const;
 
@@ -139,11 +151,12 @@ class ConfigNode {
   /// @throws ConfigError naming file, key and value if the key is missing or not a mapping
   ConfigNode GetChild(const std::string& key) const;
   /// A sequence of mappings, at least `min_size` long; an absent key is an
-/// empty sequence.
+  /// empty sequence.
   /// @param key the key in this mapping
   /// @param min_size the fewest entries accepted, ≥ 0
   /// @returns the children, each a mapping
-  /// @throws ConfigError naming file, key and value if the value is not a sequence of mappings or is shorter than `min_size`
+  /// @throws ConfigError naming file, key and value if the value is not a sequence of mappings or
+  ///   is shorter than `min_size`
   std::vector<ConfigNode> GetChildList(const std::string& key, int min_size = 0) const;
 
   /// Throws ConfigError naming every key of this mapping that no accessor read.

@@ -58,7 +58,8 @@ class LcmNode {
   /// @param fault_plan a FaultPlan file, "" = none
   /// @param traffic_by_need true for one udpm bus per traffic class
   /// @param security the key file, permission table, run id and insecure mode
-  /// @throws ConfigError as LoadFaultPlan and LoadPermissions do, for a bad fault plan or permission table
+  /// @throws ConfigError as LoadFaultPlan and LoadPermissions do, for a bad fault plan or
+  ///   permission table
   LcmNode(const std::string& url, const std::string& prefix, const std::string& process,
           const std::string& fault_plan = "", bool traffic_by_need = true, const BusSecurity& security = {});
   ~LcmNode();
@@ -72,7 +73,8 @@ class LcmNode {
   /// (auth.h): the handler receives only authenticated, permitted, fresh
   /// datagrams, and only their LCM encoding. Set-up time only.
   /// @param channel the full channel name (with its prefix)
-  /// @param method the handler's member function, called with the datagram (its LCM encoding) and the channel
+  /// @param method the handler's member function, called with the datagram (its LCM encoding) and
+  ///   the channel
   /// @param handler the object whose `method` receives each datagram; outlives the node
   template <typename Handler>
   void Subscribe(const std::string& channel,
@@ -81,7 +83,8 @@ class LcmNode {
   }
   /// @param lcm the bus subscribed on
   /// @param channel the full channel name (with its prefix)
-  /// @param method the handler's member function, called with the datagram (its LCM encoding) and the channel
+  /// @param method the handler's member function, called with the datagram (its LCM encoding) and
+  ///   the channel
   /// @param handler the object whose `method` receives each datagram; outlives the node
   template <typename Handler>
   void Subscribe(lcm::LCM& lcm, const std::string& channel,
@@ -111,7 +114,8 @@ class LcmNode {
   /// new datagram with the next counter. In insecure mode without a key the
   /// encoding goes out bare.
   /// @param channel the full channel name (with its prefix)
-  /// @param data the encoding followed by kTrailerBytes of room, as EncodeSealed leaves it; not null
+  /// @param data the encoding followed by kTrailerBytes of room, as EncodeSealed leaves it; not
+  ///   null
   /// @param size the bytes of `data`, encoding and trailer (SealedSize)
   void PublishBytes(const std::string& channel, std::uint8_t* data, std::size_t size) {
     if (signer_) {

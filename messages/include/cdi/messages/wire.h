@@ -33,7 +33,8 @@ inline bool HasTrailer(const std::uint8_t* bytes, std::size_t size) {
 /// Encodes `msg` into `out` (which only grows), followed by room for the
 /// trailer that LcmNode::PublishBytes (or a Signer) fills.
 /// @param msg the LCM message
-/// @param out the buffer written: encoding, then kTrailerBytes of room; grows if too small; not null
+/// @param out the buffer written: encoding, then kTrailerBytes of room; grows if too small; not
+///   null
 template <typename T>
 void EncodeSealed(const T& msg, std::vector<std::uint8_t>* out) {
   const int size = msg.getEncodedSize();

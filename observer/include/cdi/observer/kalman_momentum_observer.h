@@ -40,7 +40,8 @@ class KalmanMomentumObserver {
   /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
-  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
+  ///   time after the previous sample's
   /// @returns the residual r [N·m], size n
   /// @throws std::invalid_argument if x.time does not increase
   const JointVector& Update(const MeasuredState& x);

@@ -99,7 +99,8 @@ class MomentumGlr {
   /// @param config windows, baseline, noise and velocity estimate of the test
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @param nominal_period the sample period the windows are counted in [s], > 0
-  /// @throws std::invalid_argument if the windows are not increasing and ≥ 1 sample, the baseline < 3, noise_std ≤ 0, or the velocity window or order is out of range
+  /// @throws std::invalid_argument if the windows are not increasing and ≥ 1 sample, the baseline <
+  ///   3, noise_std ≤ 0, or the velocity window or order is out of range
   MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
               double nominal_period);
 
@@ -107,7 +108,8 @@ class MomentumGlr {
   /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns g (0 until L + W_min samples are in).
-  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
+  ///   time after the previous sample's
   /// @returns the statistic g [−], ≥ 0
   /// @throws std::invalid_argument if x.time does not increase
   double Update(const MeasuredState& x);

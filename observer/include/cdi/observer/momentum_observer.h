@@ -70,7 +70,8 @@ class MomentumObserver {
   /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x (x.time > previous time); returns r_k [N·m].
-  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
+  ///   time after the previous sample's
   /// @returns r_k, size n [N·m]
   /// @throws std::invalid_argument if x.time does not increase
   const JointVector& Update(const MeasuredState& x);

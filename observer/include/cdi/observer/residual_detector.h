@@ -21,17 +21,20 @@ namespace cdi {
 
 class ResidualDetector {
  public:
-  /// @param config the detector (its kind selects observer or GLR) and its model's scales or parameters
+  /// @param config the detector (its kind selects observer or GLR) and its model's scales or
+  ///   parameters
   /// @param nominal_arm the arm as described; the detector's model is config.Model(nominal_arm)
   /// @param nominal_period the expected sample period [s], > 0
-  /// @throws std::invalid_argument as the selected detector's constructor and ObserverConfig::Model do
+  /// @throws std::invalid_argument as the selected detector's constructor and ObserverConfig::Model
+  ///   do
   ResidualDetector(const ObserverConfig& config, const Arm& nominal_arm, double nominal_period);
 
   /// Starts at sample x (r = 0).
   /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
-  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
+  ///   time after the previous sample's
   /// @returns r, size n [N·m]
   /// @throws std::invalid_argument if x.time does not increase
   const JointVector& Update(const MeasuredState& x);

@@ -42,7 +42,8 @@ class SlidingModeObserver {
   /// @param x the first measured sample
   void Reset(const MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
-  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its time after the previous sample's
+  /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
+  ///   time after the previous sample's
   /// @returns r, size n [N·m]
   /// @throws std::invalid_argument if x.time does not increase
   const JointVector& Update(const MeasuredState& x);

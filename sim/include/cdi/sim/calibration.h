@@ -133,7 +133,8 @@ inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
 /// @param arm the nominal arm (the plant's)
 /// @param detector the detector whose model is fitted (its configured model the prior)
 /// @param recordings collision-free runs, each a sequence of measured samples in time order
-/// @param references the regressor's samples, one sequence per recording, each as long as its recording
+/// @param references the regressor's samples, one sequence per recording, each as long as its
+///   recording
 /// @param period the sample period of the recordings [s], > 0
 /// @param spec the calibration (settle time, identification gains, smoothing, ridge, prior weight)
 /// @returns π, or empty without spec.identify_model
@@ -246,7 +247,8 @@ std::vector<Trajectory> ReachableCalibrationSinusoids(const Arm& arm, const Cali
 /// @param spec the calibration (runs, seeds, settle time, target rate, margin, identification)
 /// @returns the threshold, with the identified model if spec.identify_model
 /// @throws std::out_of_range if `index` is not an observer of `setup`
-/// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed is not one of the run speeds
+/// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed
+///   is not one of the run speeds
 Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec);
 
 /// Calibrates every observer of `setup` from the same runs (the observers do
@@ -254,7 +256,8 @@ Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const Calib
 /// @param setup the arm, sensor, plant and detectors (scenario, seed and duration are replaced)
 /// @param spec the calibration (runs, seeds, settle time, target rate, margin, identification)
 /// @returns one threshold per observer of `setup`
-/// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed is not one of the run speeds
+/// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed
+///   is not one of the run speeds
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
 /// Calibrates every observer of `setup` for each false-alarm rate of

@@ -62,7 +62,9 @@ struct ClosedLoopTrace {
 /// Runs the closed loop of `setup` for its duration, one sample per control period.
 /// @param setup the arm, scenario, sensors, controller, detectors and reaction
 /// @returns every sample's measured state, ground truth and detector outputs
-/// @throws std::invalid_argument if the thresholds are neither empty nor one per observer, if the reaction has no observer with a threshold to follow, or as MakeArmPlant and the detectors' constructors do
+/// @throws std::invalid_argument if the thresholds are neither empty nor one per observer, if the
+///   reaction has no observer with a threshold to follow, or as MakeArmPlant and the detectors'
+///   constructors do
 ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup);
 
 /// A scenario with no forces and a constant-velocity trajectory from 0.

@@ -158,7 +158,9 @@ CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm);
 /// @param path the sweep file
 /// @param root the folder relative file names are taken from
 /// @returns the validated sweep, every file it names loaded
-/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key; errors of the files it names (arms, detectors, sensors) pass through as their loaders throw them
+/// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key;
+///   errors of the files it names (arms, detectors, sensors) pass through as their loaders throw
+///   them
 SweepSpec LoadSweepSpec(const std::string& path, const std::string& root);
 
 }  // namespace cdi
