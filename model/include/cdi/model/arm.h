@@ -45,7 +45,7 @@ struct Arm {
   bool is_planar() const { return planar.has_value(); }
   /// Transmission of joint i (flexible arms only).
   /// @param i joint index, 0-based, in [0, n)
-  /// @returns K, D and rotor inertia of that joint
+  /// @returns its rotor inertia, stiffness, damping and motor friction
   const JointFlexibility& flexibility(int i) const {
     return chain.flexibility[static_cast<std::size_t>(i)];
   }
