@@ -81,6 +81,7 @@ class LcmNode {
                  void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
     Subscribe(ReceivingBus(channel), channel, method, handler);
   }
+  /// The same, on the bus `lcm`.
   /// @param lcm the bus subscribed on
   /// @param channel the full channel name (with its prefix)
   /// @param method the handler's member function, called with the datagram (its LCM encoding) and
