@@ -28,30 +28,35 @@ targets=(lcm_decode yaml_configs fault_plan log_check urdf csv_import)
 CDI_SAN_COMPILER=clang "$repo/scripts/sanitized.sh" "${targets[@]/#/fuzz_}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# fuzz_one TARGET [RUNS]: runs it RUNS times (default $runs), checks its count; prints one line.
+# fuzz_one TARGET [RUNS [SEED]]: runs it RUNS times (default $runs) from libFuzzer seed SEED (default 1),
+# checks its count; prints one line. Two parts of one target (two seeds) share its corpus folder.
 fuzz_one() {
-  local t="$1" runs="${2:-$runs}" start=$SECONDS done_runs
+  local t="$1" runs="${2:-$runs}" seed="${3:-1}" start=$SECONDS done_runs log
+  log="$build/fuzz_$t$([[ "${3:-1}" == 1 ]] || echo "-$seed").log"
   mkdir -p "$build/corpus/$t"
-  if ! "$build/test/fuzz/fuzz_$t" -runs="$runs" -seed=1 -max_len=4096 -close_fd_mask=3 \
+  if ! "$build/test/fuzz/fuzz_$t" -runs="$runs" -seed="$seed" -max_len=4096 -close_fd_mask=3 \
       -timeout=20 -rss_limit_mb=2048 -max_total_time="$max_s" -artifact_prefix="$build/" -print_final_stats=1 \
-      "$build/corpus/$t" "$repo/test/fuzz/corpus/$t" 2>"$build/fuzz_$t.log"; then
-    echo "fuzz: fuzz_$t FAILED (build-san/fuzz_$t.log):" >&2
-    tail -40 "$build/fuzz_$t.log" >&2
+      "$build/corpus/$t" "$repo/test/fuzz/corpus/$t" 2>"$log"; then
+    echo "fuzz: fuzz_$t FAILED ($log):" >&2
+    tail -40 "$log" >&2
     return 1
   fi
-  done_runs=$(grep -m1 'stat::number_of_executed_units' "$build/fuzz_$t.log" | awk '{print $2}')
+  done_runs=$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')
   if ((done_runs < runs)); then
     echo "fuzz: fuzz_$t: $done_runs of $runs executions in the ${max_s} s bound: FAILED (too slow)" >&2
     return 1
   fi
-  echo "fuzz: fuzz_$t: $done_runs executions, no crash, leak or sanitizer report ($((SECONDS - start)) s)"
+  echo "fuzz: fuzz_$t (seed $seed): $done_runs executions, no crash, leak or sanitizer report ($((SECONDS - start)) s)"
 }
-# Two lanes of about equal length: yaml_configs, whose sweep files and robot
-# YAMLs read URDFs and whole configurations per input, the slowest by far,
-# alone; the others one after the other beside it.
+# Two lanes of about equal length. yaml_configs, whose sweep files and robot
+# YAMLs read URDFs and whole configurations per input, is the slowest by far:
+# its executions are split in two parts of different seeds (7/10 in one lane,
+# 3/10 after the other targets in the other), together $runs.
+yaml_first=$((runs * 7 / 10))
 pids=()
-fuzz_one yaml_configs & pids+=($!)
-( for t in csv_import urdf fault_plan log_check lcm_decode; do fuzz_one "$t" || exit 1; done ) & pids+=($!)
+fuzz_one yaml_configs "$yaml_first" 1 & pids+=($!)
+( for t in csv_import urdf fault_plan log_check lcm_decode; do fuzz_one "$t" || exit 1; done
+  fuzz_one yaml_configs $((runs - yaml_first)) 2 ) & pids+=($!)
 status=0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
 exit "$status"
