@@ -19,9 +19,7 @@
 
 namespace {
 
-double Seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double Seconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 template <typename T>
 std::vector<std::uint8_t> Encoded(const T& msg) {
@@ -38,8 +36,7 @@ int main(int argc, char** argv) {
   std::printf("command: %s %d\n", argv[0], n);
   cdi::KeyRing key;
   key.current.id = 1;
-  for (std::size_t i = 0; i < cdi::kKeyBytes; ++i)
-    key.current.bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
+  for (std::size_t i = 0; i < cdi::kKeyBytes; ++i) key.current.bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
 
   cdi::arm_state_t s{};
   s.num_joints = 2;
@@ -72,8 +69,7 @@ int main(int argc, char** argv) {
       std::size_t payload = 0, accepted = 0;
       t0 = Seconds();
       for (const auto& d : signed_) {
-        accepted +=
-            v.Check(channel, d.data(), d.size(), &payload, 0.0) == cdi::AuthResult::kAccepted;
+        accepted += v.Check(channel, d.data(), d.size(), &payload, 0.0) == cdi::AuthResult::kAccepted;
       }
       check_ns.push_back((Seconds() - t0) / n * 1e9);
       if (accepted != static_cast<std::size_t>(n)) {

@@ -133,8 +133,9 @@ int main(int argc, char** argv) {
   for (int i = 2; i < argc; ++i) std::printf(" %s", argv[i]);
   std::printf("\n%-22s %-6s %3s %-16s %9s %9s %7s %12s\n", "robot", "kind", "n", "plant", "us/step", "RT", "evals",
               "model us/smp");
-  std::printf("(RT: simulated / wall time; evals: forward-dynamics evaluations per 1 ms step; model us/smp:\n"
-              " Pinocchio M, C^T qd and g at one state)\n");
+  std::printf(
+      "(RT: simulated / wall time; evals: forward-dynamics evaluations per 1 ms step; model us/smp:\n"
+      " Pinocchio M, C^T qd and g at one state)\n");
   const PlantOptions options[] = {PlantOptions{}, PlantOptions{1e-3, 1e-4, PlantIntegrator::kRungeKutta2}};
   const char* option_names[] = {"rk-merson 1e-9", "rk2 1e-4"};
   for (const char* arm_name : {"rigid_2link", "flexible_2link"}) {
@@ -166,23 +167,20 @@ int main(int argc, char** argv) {
                   chain.num_joints(), option_names[o], r.us_per_step, r.real_time, r.evals, ModelCost(model));
     }
   }
-  std::printf("\nsweep run throughput: RunClosedLoop, six detectors, realistic encoders, rk2 1e-4, %.1f s\n",
-              seconds);
+  std::printf("\nsweep run throughput: RunClosedLoop, six detectors, realistic encoders, rk2 1e-4, %.1f s\n", seconds);
   std::printf("%-22s %3s %12s %12s\n", "arm", "n", "wall [s]", "sim/wall");
   const std::string src = CDI_SOURCE_DIR;
-  const char* detectors[] = {"first_order", "second_order", "second_order_low_gain",
+  const char* detectors[] = {"first_order",  "second_order", "second_order_low_gain",
                              "momentum_glr", "sliding_mode", "kalman"};
-  for (const char* file : {"arms/rigid_2link.yaml", "arms/flexible_2link.yaml", "robots/panda.yaml",
-                           "robots/panda_flexible.yaml"}) {
+  for (const char* file :
+       {"arms/rigid_2link.yaml", "arms/flexible_2link.yaml", "robots/panda.yaml", "robots/panda_flexible.yaml"}) {
     ClosedLoopSetup s;
     s.arm = LoadArm(src + "/config/" + file);
     s.sensor = LoadSensorProfile(src + "/config/sensors/realistic.yaml");
-    s.tracking = LoadTrackingGains(src + "/config/controllers/" +
-                                       (s.arm.is_planar() ? "tracking.yaml" : "robot_tracking.yaml"),
-                                   s.arm);
+    s.tracking = LoadTrackingGains(
+        src + "/config/controllers/" + (s.arm.is_planar() ? "tracking.yaml" : "robot_tracking.yaml"), s.arm);
     for (const char* d : detectors) {
-      s.observers.push_back(
-          LoadObserverConfig(src + "/config/observers/" + d + ".yaml", s.arm.num_joints()));
+      s.observers.push_back(LoadObserverConfig(src + "/config/observers/" + d + ".yaml", s.arm.num_joints()));
     }
     s.plant = options[1];
     s.scenario = FreeMotion(s.arm.num_joints(), 0.0, seconds);
@@ -196,8 +194,8 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const ClosedLoopTrace tr = RunClosedLoop(s);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%-22s %3d %12.2f %12.1f\n", std::filesystem::path(file).stem().string().c_str(),
-                s.arm.num_joints(), wall, tr.t.back() / wall);
+    std::printf("%-22s %3d %12.2f %12.1f\n", std::filesystem::path(file).stem().string().c_str(), s.arm.num_joints(),
+                wall, tr.t.back() / wall);
   }
   return 0;
 }

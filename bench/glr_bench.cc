@@ -41,17 +41,20 @@ int FalseAlarms(const ClosedLoopTrace& tr, std::size_t i, const Threshold& th, d
 int main(int argc, char** argv) {
   const int free_minutes = argc > 1 ? std::atoi(argv[1]) : 10;
   const double target = argc > 2 ? std::atof(argv[2]) : 0.0;
-  std::printf("cdi-bench-glr %d %g  (realistic sensors, paper motion 2 rad/s, +3 %% mass error; limit at 1/h; "
-              "calibration: %s)\n", free_minutes, target, target > 0 ? "target rate" : "margin rule");
-  std::printf("%-9s %-4s %-22s %9s %9s %7s %5s %5s %9s\n", "arm", "case", "detector", "delay[ms]", "limit[ms]",
-              "ratio", "link", "FA", "FA hours");
+  std::printf(
+      "cdi-bench-glr %d %g  (realistic sensors, paper motion 2 rad/s, +3 %% mass error; limit at 1/h; "
+      "calibration: %s)\n",
+      free_minutes, target, target > 0 ? "target rate" : "margin rule");
+  std::printf("%-9s %-4s %-22s %9s %9s %7s %5s %5s %9s\n", "arm", "case", "detector", "delay[ms]", "limit[ms]", "ratio",
+              "link", "FA", "FA hours");
   const char* names[] = {"second_order_low_gain", "momentum_glr"};
   for (const char* arm : {"rigid_2link", "flexible_2link"}) {
     ClosedLoopSetup base;
     base.arm = LoadArmModel(Src("config/arms/" + std::string(arm) + ".yaml"));
     base.sensor = LoadSensorProfile(Src("config/sensors/realistic.yaml"));
     base.tracking = LoadTrackingGains(Src("config/controllers/tracking.yaml"), base.arm);
-    for (const char* o : names) base.observers.push_back(LoadObserverConfig(Src(std::string("config/observers/") + o + ".yaml"), 2));
+    for (const char* o : names)
+      base.observers.push_back(LoadObserverConfig(Src(std::string("config/observers/") + o + ".yaml"), 2));
     CalibrationSpec spec;
     spec.speeds = {2.0};
     spec.table_speed = 2.0;
@@ -89,8 +92,8 @@ int main(int argc, char** argv) {
         delta.push_back(d);
         if (onset == 0 && forced.force_link[k] >= 0) onset = k;
       }
-      const double limit = LimitDelays(forced.t, delta, onset, EncoderNoiseStd(s.sensor),
-                                       {MatchedFilterThreshold(1.0, 1000.0)})[0];
+      const double limit =
+          LimitDelays(forced.t, delta, onset, EncoderNoiseStd(s.sensor), {MatchedFilterThreshold(1.0, 1000.0)})[0];
       for (std::size_t d = 0; d < 2; ++d) {
         const Detection& det = tr.observers[d].detection;
         const double delay = det.collision ? det.collision_time - tr.t[onset] : -1;

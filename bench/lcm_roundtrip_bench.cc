@@ -3,7 +3,6 @@
 /// each with a PONG, N times; prints median, p99 and max round-trip time.
 /// Run inside a private network namespace (scripts/in-netns.sh), e.g.
 ///   scripts/in-netns.sh build/bench/cdi-bench-lcm 20000
-#include <lcm/lcm-cpp.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <lcm/lcm-cpp.hpp>
 #include <string>
 #include <vector>
 
@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(us.begin(), us.end());
-  std::printf("LCM round trip (2 processes, %zu samples): median %.1f us, p99 %.1f us, max %.1f us\n",
-              us.size(), us[us.size() / 2], us[us.size() * 99 / 100], us.back());
+  std::printf("LCM round trip (2 processes, %zu samples): median %.1f us, p99 %.1f us, max %.1f us\n", us.size(),
+              us[us.size() / 2], us[us.size() * 99 / 100], us.back());
   kill(child, SIGTERM);
   waitpid(child, nullptr, 0);
   return 0;

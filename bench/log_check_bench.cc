@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  std::printf("%s: %s, %lld events, %lld bytes, %.2f s, peak RSS %ld KiB\n", argv[1], c.ok ? "whole" : c.problem.c_str(),
-              static_cast<long long>(c.events), static_cast<long long>(c.file_bytes), s, u.ru_maxrss);
+  std::printf("%s: %s, %lld events, %lld bytes, %.2f s, peak RSS %ld KiB\n", argv[1],
+              c.ok ? "whole" : c.problem.c_str(), static_cast<long long>(c.events),
+              static_cast<long long>(c.file_bytes), s, u.ru_maxrss);
   return c.ok ? 0 : 1;
 }

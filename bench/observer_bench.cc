@@ -19,8 +19,8 @@ namespace {
 
 std::string Src(const std::string& p) { return std::string(CDI_SOURCE_DIR) + "/" + p; }
 
-constexpr const char* kDetectors[] = {"first_order", "second_order", "second_order_low_gain", "momentum_glr",
-                                      "sliding_mode", "kalman"};
+constexpr const char* kDetectors[] = {"first_order",  "second_order", "second_order_low_gain",
+                                      "momentum_glr", "sliding_mode", "kalman"};
 
 ClosedLoopSetup Base(const std::string& arm, const std::string& sensor) {
   ClosedLoopSetup s;
@@ -72,8 +72,8 @@ int main(int, char** argv) {
   }
   // 2. Detection delay and isolation.
   std::printf("\ndetection (force at 6.000 s; delay = first latched sample − 6 s; 1 kHz):\n");
-  std::printf("%-15s %-9s %-4s %-22s %9s %10s %8s %8s\n", "arm", "sensor", "case", "observer",
-              "detected", "delay[ms]", "link", "true");
+  std::printf("%-15s %-9s %-4s %-22s %9s %10s %8s %8s\n", "arm", "sensor", "case", "observer", "detected", "delay[ms]",
+              "link", "true");
   for (const char* arm : {"rigid_2link", "flexible_2link"}) {
     for (const char* sensor : {"ideal", "realistic"}) {
       ClosedLoopSetup base = Base(arm, sensor);
@@ -90,10 +90,9 @@ int main(int, char** argv) {
         const ClosedLoopTrace tr = RunClosedLoop(e);
         for (std::size_t o = 0; o < e.observers.size(); ++o) {
           const Detection& d = tr.observers[o].detection;
-          std::printf("%-15s %-9s %-4s %-22s %9s %10.1f %8d %8d\n", arm, sensor, sc,
-                      e.observers[o].name.c_str(), d.collision ? "yes" : "no",
-                      d.collision ? (d.collision_time - 6.0) * 1e3 : -1.0, d.collision_link + 1,
-                      e.scenario.forces[0].link + 1);
+          std::printf("%-15s %-9s %-4s %-22s %9s %10.1f %8d %8d\n", arm, sensor, sc, e.observers[o].name.c_str(),
+                      d.collision ? "yes" : "no", d.collision ? (d.collision_time - 6.0) * 1e3 : -1.0,
+                      d.collision_link + 1, e.scenario.forces[0].link + 1);
         }
       }
     }

@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "cdi/observer/observer_config.h"
-
 #include "cdi/plant/simbody_arm.h"
 #include "cdi/reaction/tracking_controller.h"
 #include "cdi/sim/reference_comparison.h"
@@ -24,13 +23,14 @@ using namespace cdi;
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;
   std::printf("command: %s %.1f\n", argv[0], seconds);
-  std::printf("%-16s %-17s %8s %9s %9s %7s %6s %7s %16s %12s %12s\n", "arm", "integrator", "accuracy", "us/step",
-              "RT", "steps", "evals", "us/eval", "max|dq| vs CVODE", "dr free", "dr force");
-  std::printf("(RT: real-time factor; steps, evals: integrator steps and forward-dynamics evaluations per 1 ms\n"
-              " control step; us/eval: cost per evaluation including the integrator's overhead; dq [rad]\n"
-              " against CVODE rtol 1e-10; dr [N m]: largest difference of the second-order observer's residual\n"
-              " from its value on the default plant, before the force (free motion: what the band sees) and\n"
-              " from its onset (the response to the 2 N step))\n");
+  std::printf("%-16s %-17s %8s %9s %9s %7s %6s %7s %16s %12s %12s\n", "arm", "integrator", "accuracy", "us/step", "RT",
+              "steps", "evals", "us/eval", "max|dq| vs CVODE", "dr free", "dr force");
+  std::printf(
+      "(RT: real-time factor; steps, evals: integrator steps and forward-dynamics evaluations per 1 ms\n"
+      " control step; us/eval: cost per evaluation including the integrator's overhead; dq [rad]\n"
+      " against CVODE rtol 1e-10; dr [N m]: largest difference of the second-order observer's residual\n"
+      " from its value on the default plant, before the force (free motion: what the band sees) and\n"
+      " from its onset (the response to the 2 N step))\n");
   for (const char* name : {"rigid_2link", "flexible_2link"}) {
     const ArmModel arm = LoadArmModel(std::string(CDI_SOURCE_DIR) + "/config/arms/" + name + ".yaml");
     const Scenario sc = LoadScenario(std::string(CDI_SOURCE_DIR) + "/config/scenarios/paper_case_a.yaml", arm);
@@ -45,7 +45,11 @@ int main(int argc, char** argv) {
     ref_setup.tracking = gains;
     ref_setup.duration = seconds;
     const ReferenceResult ref = RunReference(ref_setup);
-    struct Setting { PlantIntegrator integrator; const char* name; double accuracy; };
+    struct Setting {
+      PlantIntegrator integrator;
+      const char* name;
+      double accuracy;
+    };
     // The default first: the others' residuals are compared with its.
     const Setting settings[] = {{PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-9},
                                 {PlantIntegrator::kRungeKuttaMerson, "rk-merson", 1e-6},

@@ -20,8 +20,8 @@ int main(int argc, char** argv) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   try {
     const SweepSpec spec = LoadSweepSpec(path, CDI_SOURCE_DIR);
-    std::printf("cdi-bench-sweep %s %d  (sweep '%s', %zu items, %d cores)\n", path.c_str(), repeats,
-                spec.name.c_str(), PlanSweep(spec).size(), cores);
+    std::printf("cdi-bench-sweep %s %d  (sweep '%s', %zu items, %d cores)\n", path.c_str(), repeats, spec.name.c_str(),
+                PlanSweep(spec).size(), cores);
     std::printf("%6s %8s %12s %10s %14s\n", "repeat", "threads", "simulated[s]", "wall[s]", "sim s / wall s");
     std::vector<double> one, all, eff;
     for (int r = 0; r < repeats; ++r) {
@@ -39,8 +39,10 @@ int main(int argc, char** argv) {
       std::sort(v.begin(), v.end());
       return v[v.size() / 2];
     };
-    std::printf("median: 1 thread %.1f, %d threads %.1f simulated s per wall s; parallel efficiency %.2f "
-                "(per repeat:", median(one), cores, median(all), median(eff));
+    std::printf(
+        "median: 1 thread %.1f, %d threads %.1f simulated s per wall s; parallel efficiency %.2f "
+        "(per repeat:",
+        median(one), cores, median(all), median(eff));
     for (double e : eff) std::printf(" %.2f", e);
     std::printf(")\n");
     return 0;

@@ -5,7 +5,8 @@
 #     JDK for the Java message types and lcm-spy, Doxygen for the C++ API
 #     reference; slurm-wlm and munge for the single-node Slurm cluster of
 #     test_slurm and cdi_tools.bench_slurm; clang with its sanitizer and
-#     libFuzzer runtimes and OpenMP for the fuzz build, scripts/fuzz.sh);
+#     libFuzzer runtimes and OpenMP for the fuzz build, scripts/fuzz.sh;
+#     clang-format for the C++ style check of scripts/lint.sh);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
 #     matplotlib, MkDocs (the documentation site), ruff and mypy (the Python
@@ -25,7 +26,7 @@ apt_packages=(
   libyaml-cpp-dev libtinyxml2-dev libcli11-dev libgtest-dev libbenchmark-dev libsodium-dev
   iproute2 util-linux default-jdk-headless doxygen
   python3 python3-venv
-  slurm-wlm munge clang libclang-rt-14-dev libomp-14-dev
+  slurm-wlm munge clang libclang-rt-14-dev libomp-14-dev clang-format
 )
 
 missing=()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test command: installs what is missing, builds, checks the Python
-# (scripts/lint.sh: ruff and mypy), runs the whole ctest
+# The test command: installs what is missing, builds, checks the style and
+# types (scripts/lint.sh: ruff, mypy, clang-format), runs the whole ctest
 # suite inside a private loopback-only network namespace, then the fuzz
 # targets (scripts/fuzz.sh) and the unit tests under sanitizers
 # (scripts/asan.sh). Prints the wall time of each stage.

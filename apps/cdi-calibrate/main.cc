@@ -21,25 +21,23 @@
 /// that accepted nothing. --out may be none of the inputs (configs, a
 /// robot's URDF, recordings, --key-file).
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <lcm/lcm-cpp.hpp>
 #include <optional>
 #include <sstream>
 
-#include <lcm/lcm-cpp.hpp>
-
 #include "app_main.h"
-#include "identity.h"
-#include "inputs.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_check.h"
 #include "cdi/messages/translate.h"
 #include "cdi/observer/threshold_identity.h"
 #include "cdi/sim/calibration.h"
+#include "identity.h"
+#include "inputs.h"
 
 namespace {
 
@@ -50,9 +48,8 @@ struct NothingAccepted : std::runtime_error {
 };
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
-std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
-                                              const cdi::Arm& arm, const std::optional<cdi::KeyRing>& keys,
-                                              double rate) {
+std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, const cdi::Arm& arm,
+                                              const std::optional<cdi::KeyRing>& keys, double rate) {
   const int joints = arm.num_joints();
   const cdi::LogCheck check = cdi::CheckLogFile(path, true, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
@@ -99,9 +96,9 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
     if (r == cdi::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
     if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
     if (r != cdi::Rejection::kNone) {
-      throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel +
-                               ": rejected (" + std::to_string(static_cast<int>(r)) +
-                               "): expected states with increasing steps and " + std::to_string(joints) + " joints");
+      throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel + ": rejected (" +
+                               std::to_string(static_cast<int>(r)) + "): expected states with increasing steps and " +
+                               std::to_string(joints) + " joints");
     }
     last = x.step;
     out.push_back(x);
@@ -140,22 +137,26 @@ int main(int argc, char** argv) {
   app.add_option("--settle", spec.settle, "start-up skipped [s]")->check(CLI::Range(0.0, 100.0));
   app.add_option("--margin", spec.margin, "relative margin on K5")->check(CLI::Range(0.0, 10.0));
   app.add_option("--margin-abs", spec.margin_abs, "absolute margin on K5 [N·m]")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--table-speed", spec.table_speed, "> 0: r0 table along the run at this speed [rad/s] (one of --speeds)")
+  app.add_option("--table-speed", spec.table_speed,
+                 "> 0: r0 table along the run at this speed [rad/s] (one of --speeds)")
       ->check(Within(0.0, 50.0) & CLI::Validator(
                                       [](std::string& v) {
                                         const double x = std::strtod(v.c_str(), nullptr);
-                                        return x == 0.0 || x >= 1e-2 ? std::string()
-                                                                     : "value '" + v + "': expected 0 or a speed in [0.01, 50]";
+                                        return x == 0.0 || x >= 1e-2
+                                                   ? std::string()
+                                                   : "value '" + v + "': expected 0 or a speed in [0.01, 50]";
                                       },
                                       ""));
   std::vector<std::string> recordings;
   std::string prefix;
   double rate = 1000.0;
-  app.add_option("--log", recordings, "calibrate from this collision-free LCM log instead (repeat)")->check(CLI::ExistingFile);
+  app.add_option("--log", recordings, "calibrate from this collision-free LCM log instead (repeat)")
+      ->check(CLI::ExistingFile);
   app.add_option("--prefix", prefix, "channel prefix of the logs");
   app.add_option("--rate", rate, "the logs' control rate [Hz]")->check(CLI::Range(1.0, 1e6));
-  app.add_option("--target-rate", spec.target_rate_per_hour,
-                 "> 0: threshold for this false-alarm rate [1/h] (Gumbel fit of 1 s block maxima) instead of the margins")
+  app.add_option(
+         "--target-rate", spec.target_rate_per_hour,
+         "> 0: threshold for this false-alarm rate [1/h] (Gumbel fit of 1 s block maxima) instead of the margins")
       ->check(CLI::Range(0.0, 1e6));
   bool no_identify = false;
   app.add_flag("--no-identify", no_identify,
@@ -188,11 +189,12 @@ int main(int argc, char** argv) {
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {
     if (recordings.empty() && spec.table_speed > 0.0 &&
-        std::none_of(spec.speeds.begin(), spec.speeds.end(), [&](double v) { return std::abs(v - spec.table_speed) <= 1e-12; })) {
+        std::none_of(spec.speeds.begin(), spec.speeds.end(),
+                     [&](double v) { return std::abs(v - spec.table_speed) <= 1e-12; })) {
       std::ostringstream sp;
       for (double v : spec.speeds) sp << " " << v;
-      throw std::invalid_argument("--table-speed " + std::to_string(spec.table_speed) + ": no run at that speed (--speeds" +
-                                  sp.str() + "): expected one of the --speeds");
+      throw std::invalid_argument("--table-speed " + std::to_string(spec.table_speed) +
+                                  ": no run at that speed (--speeds" + sp.str() + "): expected one of the --speeds");
     }
     ClosedLoopSetup s;
     s.arm = LoadArm(arm_path);
@@ -204,7 +206,8 @@ int main(int argc, char** argv) {
       // A spatial arm calibrates (and is identified) on reachable moves and sinusoids.
       spec.speeds.clear();
       spec.reversal_motions = ReachableCalibrationMoves(s.arm, moves, move_seed);
-      for (Trajectory& t : ReachableCalibrationSinusoids(s.arm, sinusoids)) spec.reversal_motions.push_back(std::move(t));
+      for (Trajectory& t : ReachableCalibrationSinusoids(s.arm, sinusoids))
+        spec.reversal_motions.push_back(std::move(t));
     }
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
       s.sensor = LoadSensorProfile(sensor);
@@ -239,9 +242,10 @@ int main(int argc, char** argv) {
         return ToInt(ExitCode::kRejected);
       }
       for (const RecordingIdentification& f : fits) {
-        std::printf("cdi-calibrate: identified from %zu samples; held-out residual torque (%zu samples) per joint, "
-                    "configured -> identified model [N·m rms]:",
-                    f.fit_samples, f.held_out_samples);
+        std::printf(
+            "cdi-calibrate: identified from %zu samples; held-out residual torque (%zu samples) per joint, "
+            "configured -> identified model [N·m rms]:",
+            f.fit_samples, f.held_out_samples);
         for (Eigen::Index j = 0; j < f.rms_before.size(); ++j) {
           std::printf(" %.4g -> %.4g", f.rms_before[j], f.rms_after[j]);
         }
@@ -263,11 +267,11 @@ int main(int argc, char** argv) {
     for (double v : spec.speeds) c << " " << v;
     c << " rad/s, seeds";
     for (auto sd : spec.seeds) c << " " << sd;
-    c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin
-      << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed
-      << (!spec.identify_model      ? ", the observer's own model"
-          : recordings.empty()      ? ", model identified from the runs"
-                                    : ", model identified from the recordings (last third held out)");
+    c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin << " + "
+      << spec.margin_abs << " N·m, table speed " << spec.table_speed
+      << (!spec.identify_model ? ", the observer's own model"
+          : recordings.empty() ? ", model identified from the runs"
+                               : ", model identified from the recordings (last third held out)");
     SaveThreshold(th, out, c.str(), "cdi-calibrate");
     std::printf("cdi-calibrate: wrote %s (mode %s, K5 =", out.c_str(), BandModeName(th.mode));
     for (Eigen::Index i = 0; i < th.k5.size(); ++i) std::printf(" %.4g", th.k5[i]);

@@ -6,7 +6,6 @@
 /// the JSON for the process faults it applies itself; the cdi processes read
 /// the YAML for the network faults they suffer.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 
 #include "app_main.h"

@@ -46,10 +46,10 @@
 ///              [--force-link 2 --force-point 0.4 0] [--contact-threshold 0.5] [--prefix P]
 ///              [--torque-constant KT... --gear-ratio N...] [--ignore-column NAME...]
 #include <CLI/CLI.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <optional>
@@ -59,10 +59,7 @@
 #include <string>
 #include <vector>
 
-#include <lcm/lcm-cpp.hpp>
-
 #include "app_main.h"
-#include "inputs.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/exit_codes.h"
 #include "cdi/messages/auth.h"
@@ -72,6 +69,7 @@
 #include "cdi/model/arm.h"
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/model/chain_dynamics.h"
+#include "inputs.h"
 
 namespace {
 
@@ -147,7 +145,8 @@ class Importer {
     }
   }
 
-  [[noreturn]] void Fail(int line, const std::string& column, const std::string& value, const std::string& expected) const {
+  [[noreturn]] void Fail(int line, const std::string& column, const std::string& value,
+                         const std::string& expected) const {
     throw ImportError(path_ + ": row " + std::to_string(line) + (column.empty() ? "" : ", column '" + column + "'") +
                       ": value '" + value + "': expected " + expected);
   }
@@ -213,8 +212,8 @@ class Importer {
     for (int i = 1; i <= n; ++i) {
       const std::string tau = "tau" + std::to_string(i), cur = "i" + std::to_string(i);
       if (columns_.count(tau) && columns_.count(cur)) {
-        Fail(line, cur, "both " + tau + " and " + cur, "one torque source per joint: '" + tau + " [N*m]' or '" + cur +
-                                                           " [A]' (--ignore-column the other)");
+        Fail(line, cur, "both " + tau + " and " + cur,
+             "one torque source per joint: '" + tau + " [N*m]' or '" + cur + " [A]' (--ignore-column the other)");
       }
       if (!columns_.count(tau) && !columns_.count(cur)) {
         Fail(line, tau, "<missing>", "a column '" + tau + " [N*m]' or '" + cur + " [A]' in the header");
@@ -235,8 +234,9 @@ class Importer {
     if (arm_.is_planar()) {
       if (columns_.count("fz")) {
         Fail(line, columns_.at("fz").name, "fz",
-             "fx, fy only: " + arm_.name() + " is a planar arm (x-y plane), a force along z cannot act on it "
-             "(--ignore-column fz to drop it)");
+             "fx, fy only: " + arm_.name() +
+                 " is a planar arm (x-y plane), a force along z cannot act on it "
+                 "(--ignore-column fz to drop it)");
       }
       if (columns_.count("fx") != columns_.count("fy")) Fail(line, "fx", "one of fx, fy", "both fx and fy, or neither");
     } else if (forces != 0 && forces != 3) {
@@ -320,7 +320,8 @@ class Importer {
   // The header names the separator and the encoding it was written in.
   void CheckHeaderText(int line, const std::string& text) const {
     if (text.rfind("\xEF\xBB\xBF", 0) == 0) {
-      Fail(line, "", "UTF-8 byte-order mark (BOM)", "a file without a BOM (plain ASCII or UTF-8): save it without the BOM");
+      Fail(line, "", "UTF-8 byte-order mark (BOM)",
+           "a file without a BOM (plain ASCII or UTF-8): save it without the BOM");
     }
     if (text.rfind("\xFF\xFE", 0) == 0 || text.rfind("\xFE\xFF", 0) == 0) {
       Fail(line, "", "UTF-16 byte-order mark", "an ASCII or UTF-8 file (this one is UTF-16)");
@@ -382,8 +383,8 @@ class Importer {
                         Number(std::round(1.0 / mean_interval)));
     }
     log->Commit();
-    std::printf("cdi-import: %s: %ld rows (%.3f s, %s arm, %d joints%s) -> %s\n", path_.c_str(), rows_,
-                pending.x.time, arm_.flexible() ? "flexible" : "rigid", arm_.num_joints(),
+    std::printf("cdi-import: %s: %ld rows (%.3f s, %s arm, %d joints%s) -> %s\n", path_.c_str(), rows_, pending.x.time,
+                arm_.flexible() ? "flexible" : "rigid", arm_.num_joints(),
                 has_force_ ? ", with ground-truth force" : "", out.c_str());
     if (rate_ != 1000.0 || gaps_ > 0) {
       std::printf("cdi-import: control period %g s (--rate %g Hz); %ld gaps (%ld rows missing)\n", dt_, rate_, gaps_,
@@ -565,18 +566,19 @@ int main(int argc, char** argv) {
   app.add_option("csv", csv, "the recording (see the header comment of apps/cdi-import/main.cc)")->required();
   app.add_option("--arm", arm_path,
                  "arm file: a planar arm or a robot YAML (joint count, kind; the model for tau_e of a measured force)")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--out", out, "LCM log to write")->required();
   app.add_option("--rate", rate,
                  "the recording's rate [Hz]: step = round((t - t0) * rate), control_period = 1/rate in every state")
       ->check(CLI::Range(1.0, 1e6));
   app.add_option("--force-link", force_link, "1-based link the measured force acts on")
       ->check(CLI::Range(1, cdi::kMaxJoints));
-  app.add_option("--force-point", force_point,
-                 "its point in the link frame [m] (x y: planar arm; x y z: spatial arm)")
+  app.add_option("--force-point", force_point, "its point in the link frame [m] (x y: planar arm; x y z: spatial arm)")
       ->expected(2, 3)
       ->check(cdi::Within(-10.0, 10.0));
-  app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")->check(CLI::Range(0.0, 1e6));
+  app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")
+      ->check(CLI::Range(0.0, 1e6));
   app.add_option("--torque-constant", torque_constant,
                  "motor torque constant KT [N*m/A] for current columns i1..in: one value, or one per joint");
   app.add_option("--gear-ratio", gear_ratio,
@@ -620,11 +622,10 @@ int main(int argc, char** argv) {
     const std::size_t dims = arm.is_planar() ? 2 : 3;
     std::string force_point_problem;
     if (force_link < 1 || force_point.size() != dims || force_link > n) {
-      force_point_problem = arm.is_planar()
-                                ? "has fx, fy: expected --force-link (1.." + std::to_string(n) +
-                                      ") and --force-point X Y for its point"
-                                : "has fx, fy, fz: expected --force-link (1.." + std::to_string(n) +
-                                      ") and --force-point X Y Z for its point (link frame, spatial arm)";
+      force_point_problem = arm.is_planar() ? "has fx, fy: expected --force-link (1.." + std::to_string(n) +
+                                                  ") and --force-point X Y for its point"
+                                            : "has fx, fy, fz: expected --force-link (1.." + std::to_string(n) +
+                                                  ") and --force-point X Y Z for its point (link frame, spatial arm)";
     }
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
     for (std::size_t d = 0; d < force_point.size() && d < dims; ++d) {

@@ -44,17 +44,12 @@
 /// after a long gap; `restarts` in OBSERVER_STATUS and `first_step` in
 /// HEALTH say so.
 #include <CLI/CLI.hpp>
-
-#include "app_main.h"
-#include "file_output.h"
-#include "inputs.h"
-#include "security_options.h"
-
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
 
+#include "app_main.h"
 #include "cdi/collision_event_t.hpp"
 #include "cdi/common/exit_codes.h"
 #include "cdi/messages/channels.h"
@@ -66,6 +61,9 @@
 #include "cdi/observer/threshold.h"
 #include "cdi/observer/threshold_identity.h"
 #include "cdi/observer_status_t.hpp"
+#include "file_output.h"
+#include "inputs.h"
+#include "security_options.h"
 
 namespace {
 
@@ -111,8 +109,8 @@ class ObserverProcess {
       : o_(o), arm_(LoadArm(o.arm)), node_(o.url, o.prefix, "observer", o.faults, o.traffic == "by-need", o.security) {
     if (o.thresholds.size() != o.observers.size()) {
       throw std::invalid_argument("expected one --threshold per --observer (got " +
-                                  std::to_string(o.thresholds.size()) + " for " +
-                                  std::to_string(o.observers.size()) + ")");
+                                  std::to_string(o.thresholds.size()) + " for " + std::to_string(o.observers.size()) +
+                                  ")");
     }
     const int n = arm_.num_joints();
     for (std::size_t i = 0; i < o.observers.size(); ++i) {
@@ -127,11 +125,16 @@ class ObserverProcess {
         }
       }
       c = c.Identified(th.model_parameters);
-      auto ch = std::make_unique<Channel>(Channel{
-          c, ResidualDetector(c, arm_, 1.0 / o.rate),
-          std::move(th), CollisionDetector(n, o.isolation),
-          node_.Channel(channels::kObserverStatus) + "_" + c.name,
-          node_.Channel(channels::kCollisionEvent) + "_" + c.name, {}, {}, {}, 0});
+      auto ch = std::make_unique<Channel>(Channel{c,
+                                                  ResidualDetector(c, arm_, 1.0 / o.rate),
+                                                  std::move(th),
+                                                  CollisionDetector(n, o.isolation),
+                                                  node_.Channel(channels::kObserverStatus) + "_" + c.name,
+                                                  node_.Channel(channels::kCollisionEvent) + "_" + c.name,
+                                                  {},
+                                                  {},
+                                                  {},
+                                                  0});
       channels_.push_back(std::move(ch));
     }
     if (!o.input_url.empty() && o.input_url != o.url) {
@@ -208,7 +211,8 @@ class ObserverProcess {
       // A replay that applied nothing (a wrong --prefix, a log without
       // ARM_STATE, another arm's states) or rejected many is no result.
       const std::int64_t rejected = rejects_.total();
-      const double fraction = static_cast<double>(rejected) / static_cast<double>(std::max<std::int64_t>(1, accepted_ + rejected));
+      const double fraction =
+          static_cast<double>(rejected) / static_cast<double>(std::max<std::int64_t>(1, accepted_ + rejected));
       if (accepted_ == 0 || fraction > o_.max_rejected_fraction) {
         const std::string counts =
             std::to_string(accepted_) + " ARM_STATE accepted on '" + node_.Channel(channels::kArmState) + "', " +
@@ -220,8 +224,9 @@ class ObserverProcess {
         node_.PublishHealth(cdi::health_t::FAULT);
         std::fprintf(stderr, "cdi-observer: replay of %s: %s: expected %s (check --prefix and --arm)\n",
                      o_.input_url.c_str(), counts.c_str(),
-                     accepted_ == 0 ? "at least one accepted state"
-                                    : ("at most " + std::to_string(o_.max_rejected_fraction) + " of them rejected").c_str());
+                     accepted_ == 0
+                         ? "at least one accepted state"
+                         : ("at most " + std::to_string(o_.max_rejected_fraction) + " of them rejected").c_str());
         return ToInt(ExitCode::kRejected);
       }
     }
@@ -233,7 +238,6 @@ class ObserverProcess {
   std::int64_t publish_failures() const { return node_.publish_failures(); }
 
  private:
-
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
     if (r == Rejection::kNone && input_) {
@@ -308,7 +312,7 @@ class ObserverProcess {
     c.threshold.Band(x_.time, x_.qd, c.observer.band_scale(), &lower_, &upper_);
     const bool latched =
         c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()),
-                         c.threshold.JointBandSigmas());
+                          c.threshold.JointBandSigmas());
     Detection& d = c.detector.mutable_detection();
     if (latched) d.force_estimate = c.observer.EstimateForce(x_.q, d.collision_link, r);
     cdi::observer_status_t& s = c.status;
@@ -389,8 +393,10 @@ int main(int argc, char** argv) {
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
   app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
-  app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")->check(CLI::Range(1e-3, 3600.0));
-  app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")
+      ->check(CLI::Range(1e-3, 3600.0));
+  app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")
+      ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--max-gap-steps", o.max_gap_steps, "longest gap integrated over; longer restarts")
       ->check(CLI::Range(0, 1000000));
   app.add_option("--isolation-persistence", o.isolation.refine_persistence_samples,

@@ -42,27 +42,23 @@
 /// (no sleeps), then step 0. At the end it publishes a final ARM_STATE with
 /// plant_mode PLANT_DONE and HEALTH DONE. Exit code 0 unless a fault occurred.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
-
-#include "app_main.h"
-#include "inputs.h"
-#include "security_options.h"
-
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
 #include <vector>
 
-#include "cdi/common/atomic_file.h"
-
+#include "app_main.h"
 #include "cdi/arm_command_t.hpp"
+#include "cdi/common/atomic_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
-#include "cdi/plant/arm_sensors.h"
 #include "cdi/plant/arm_plant.h"
+#include "cdi/plant/arm_sensors.h"
 #include "cdi/plant/simbody_arm.h"
+#include "inputs.h"
+#include "security_options.h"
 
 namespace {
 
@@ -100,8 +96,8 @@ class PlantProcess {
         arm_(LoadArm(o.arm)),
         scenario_(LoadScenario(o.scenario, arm_)),
         sensor_(LoadSensorProfile(o.sensor)),
-        plant_owner_(MakeArmPlant(arm_, scenario_,
-                                  PlantOptions{1.0 / o.rate, o.accuracy, ParsePlantIntegrator(o.integrator)})),
+        plant_owner_(
+            MakeArmPlant(arm_, scenario_, PlantOptions{1.0 / o.rate, o.accuracy, ParsePlantIntegrator(o.integrator)})),
         plant_(*plant_owner_),
         sensors_(sensor_, arm_, 1.0 / o.rate, o.seed),
         node_(o.url, o.prefix, "plant", o.faults, o.traffic == "by-need", o.security) {
@@ -241,22 +237,19 @@ class PlantProcess {
       o << v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5)];
       return o.str();
     };
-    f << "{\"n\": " << v.size() << ", \"p50_s\": " << q(0.5) << ", \"p99_s\": " << q(0.99)
-      << ", \"max_s\": " << q(1.0) << ", \"loop_s\": " << loop_s_
-      << ", \"integrate_s\": " << integrate_s_ << ", \"publish_s\": " << publish_s_ << "}\n";
+    f << "{\"n\": " << v.size() << ", \"p50_s\": " << q(0.5) << ", \"p99_s\": " << q(0.99) << ", \"max_s\": " << q(1.0)
+      << ", \"loop_s\": " << loop_s_ << ", \"integrate_s\": " << integrate_s_ << ", \"publish_s\": " << publish_s_
+      << "}\n";
     WriteFileAtomically(o_.latency_out, f.str(), "cdi-plant");  // throws FileError: exit 1
   }
 
-  std::int8_t PlantMode() const {
-    return faulted_ ? cdi::arm_state_t::PLANT_BRAKING : cdi::arm_state_t::PLANT_RUNNING;
-  }
+  std::int8_t PlantMode() const { return faulted_ ? cdi::arm_state_t::PLANT_BRAKING : cdi::arm_state_t::PLANT_RUNNING; }
 
   void EnterFault() {
     if (faulted_) return;
     faulted_ = true;
     node_.health().fault_code = cdi::health_t::FAULT_COMMAND_TIMEOUT;
-    node_.health().fault_text = "no valid ARM_COMMAND for " + std::to_string(o_.command_timeout) +
-                                " s; braking";
+    node_.health().fault_text = "no valid ARM_COMMAND for " + std::to_string(o_.command_timeout) + " s; braking";
     node_.SetRejects(rejects_);
     node_.PublishHealth(cdi::health_t::FAULT);
     std::fprintf(stderr, "cdi-plant: %s\n", node_.health().fault_text.c_str());
@@ -291,9 +284,9 @@ class PlantProcess {
     }
     tau_ = received_tau_;
     have_command_ = true;
-    if (latency_.size() < latency_.capacity()) latency_.push_back(static_cast<float>(MonotonicSeconds() - published_at_));
+    if (latency_.size() < latency_.capacity())
+      latency_.push_back(static_cast<float>(MonotonicSeconds() - published_at_));
   }
-
 
   Options o_;
   Arm arm_;
@@ -331,7 +324,8 @@ int main(int argc, char** argv) {
   CLI::App app{"cdi-plant: the Simbody arm plant as an LCM process"};
   app.footer(cdi::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-plant ") + CDI_VERSION);
-  app.add_option("--arm", o.arm, "arm YAML: a planar arm (config/arms/) or a robot (config/robots/)")->check(CLI::ExistingFile);
+  app.add_option("--arm", o.arm, "arm YAML: a planar arm (config/arms/) or a robot (config/robots/)")
+      ->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--sensor", o.sensor, "sensor profile YAML")->check(CLI::ExistingFile);
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -342,7 +336,8 @@ int main(int argc, char** argv) {
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--resend-after", o.resend_after,
                  "lockstep: re-send the state after this long without its command [s]")
-      ->check(CLI::Range(1e-4, 10.0))->capture_default_str();
+      ->check(CLI::Range(1e-4, 10.0))
+      ->capture_default_str();
   app.add_option("--latency-out", o.latency_out, "write command-latency percentiles (JSON) here at the end");
   app.add_option("--seed", o.seed, "sensor noise seed");
   app.add_option("--command-timeout", o.command_timeout, "wall time without a valid command before braking [s]")
@@ -350,7 +345,8 @@ int main(int argc, char** argv) {
   app.add_option("--startup-timeout", o.startup_timeout, "wait for peers [s]")->check(CLI::Range(0.1, 3600.0));
   app.add_option("--brake-damping", o.brake_damping, "fault brake b in τ = −b θ̇ [N·m·s/rad]")
       ->check(CLI::Range(0.0, 1e4));
-  app.add_option("--accuracy", o.accuracy, "Simbody integrator accuracy")->check(CLI::Range(1e-14, 1e-2))
+  app.add_option("--accuracy", o.accuracy, "Simbody integrator accuracy")
+      ->check(CLI::Range(1e-14, 1e-2))
       ->capture_default_str();
   app.add_option("--integrator", o.integrator,
                  "rk-merson | rk3 | rk2 | semi-explicit-euler2 (rk2 --accuracy 1e-4: >= 50x real time, "

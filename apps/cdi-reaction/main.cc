@@ -25,13 +25,10 @@
 /// at once. In real time, the launcher sets both timeouts to 20 control
 /// periods (libfranka stops after a set number of lost cycles).
 #include <CLI/CLI.hpp>
-
-#include "app_main.h"
-#include "security_options.h"
-
 #include <cstdio>
 #include <map>
 
+#include "app_main.h"
 #include "cdi/arm_command_t.hpp"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
@@ -39,6 +36,7 @@
 #include "cdi/plant/scenario.h"
 #include "cdi/reaction/reaction_controller.h"
 #include "cdi/reaction_status_t.hpp"
+#include "security_options.h"
 
 namespace {
 
@@ -190,8 +188,8 @@ class ReactionProcess {
     cdi::observer_status_t& s = incoming_;  // reused: no allocation per step
     Rejection r = Decode(rbuf->data, rbuf->data_size, &s);
     const auto n = static_cast<std::size_t>(arm_.num_joints());
-    if (r == Rejection::kNone && (s.num_joints != arm_.num_joints() || s.residual.size() != n ||
-                                  s.r0.size() != n || s.band_lower.size() != n)) {
+    if (r == Rejection::kNone &&
+        (s.num_joints != arm_.num_joints() || s.residual.size() != n || s.r0.size() != n || s.band_lower.size() != n)) {
       r = Rejection::kSize;
     }
     if (r == Rejection::kNone && s.step <= last_answered_) r = Rejection::kDuplicate;  // answered already
@@ -293,7 +291,8 @@ int main(int argc, char** argv) {
   app.add_option("--state-timeout", o.state_timeout, "silence before safe stop [s]")->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--observer-timeout", o.observer_timeout, "observer status overdue before safe stop [s]")
       ->check(CLI::Range(1e-3, 3600.0));
-  app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")
+      ->check(CLI::Range(0.1, 3600.0));
   CDI_PARSE(app, argc, argv);
   return RunMain("cdi-reaction", [&] {
     ApplyRealtimeOptions(o.realtime);

@@ -11,17 +11,14 @@
 /// existing file is replaced whole and the tool says so; an error leaves it
 /// untouched (exit 1); it may be none of the input files.
 #include <CLI/CLI.hpp>
-
-#include "app_main.h"
-#include "inputs.h"
-
 #include <chrono>
 #include <cstdio>
 #include <sstream>
 
+#include "app_main.h"
 #include "cdi/common/atomic_file.h"
-
 #include "cdi/sim/reference_comparison.h"
+#include "inputs.h"
 
 int main(int argc, char** argv) {
   using namespace cdi;
@@ -55,8 +52,8 @@ int main(int argc, char** argv) {
     for (const auto& o : observers) s.observers.push_back(LoadObserverConfig(o, s.arm.num_joints()));
     s.rtol = rtol;
     s.atol = atol;
-    std::printf("command: %s --arm %s --scenario %s (CVODE BDF, rtol %.0e, atol %.0e)\n", argv[0],
-                arm_path.c_str(), scenario.c_str(), rtol, atol);
+    std::printf("command: %s --arm %s --scenario %s (CVODE BDF, rtol %.0e, atol %.0e)\n", argv[0], arm_path.c_str(),
+                scenario.c_str(), rtol, atol);
 
     // 1. Continuous everything, exact observer models.
     ReferenceSetup exact = s;
@@ -67,8 +64,8 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const ReferenceSample& last = cont.samples.back();
     const double scale = std::max(last.tau_ext.cwiseAbs().maxCoeff(), 1e-300);
-    std::printf("1. continuous observers at t = %.3f s (|tau_e| = %.4g N·m; %ld CVODE steps, %.2f s wall):\n",
-                last.t, scale, cont.cvode_steps, wall);
+    std::printf("1. continuous observers at t = %.3f s (|tau_e| = %.4g N·m; %ld CVODE steps, %.2f s wall):\n", last.t,
+                scale, cont.cvode_steps, wall);
     std::vector<double> rel;
     for (std::size_t o = 0; o < s.observers.size(); ++o) {
       rel.push_back((last.r[o] - last.tau_ext).cwiseAbs().maxCoeff() / scale);
@@ -88,8 +85,8 @@ int main(int argc, char** argv) {
     const std::vector<DiscretizationCheck> checks = CompareDiscreteObservers(s, RunReference(s));
     std::printf("3. discrete vs continuous observers (shipped models):\n");
     for (std::size_t o = 0; o < checks.size(); ++o) {
-      std::printf("   %-24s max |dr| = %.2e N·m (bound %.2e)\n", s.observers[o].name.c_str(),
-                  checks[o].max_difference, checks[o].bound);
+      std::printf("   %-24s max |dr| = %.2e N·m (bound %.2e)\n", s.observers[o].name.c_str(), checks[o].max_difference,
+                  checks[o].bound);
     }
     if (!json.empty()) {
       std::ostringstream f;

@@ -19,24 +19,23 @@
 /// Every file is written the one way outputs are (cdi/common/atomic_file.h):
 /// an existing one is replaced whole and the tool says `replacing PATH`; an
 /// --emit-case file that is one of the case's inputs is refused.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
-
-#include "app_main.h"
-#include "identity.h"
-#include "inputs.h"
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
+#include "app_main.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/observer/threshold_identity.h"
 #include "cdi/sweep/sweep_plan.h"
 #include "cdi/sweep/sweep_runner.h"
+#include "identity.h"
+#include "inputs.h"
 
 namespace {
 
@@ -116,8 +115,10 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
              int jobs) {
   const auto colon = which.find(':');
   if (colon == std::string::npos) throw std::invalid_argument("--emit-case '" + which + "': expected ITEM:SENSOR");
-  const auto item = static_cast<std::size_t>(ParseInteger("--emit-case '" + which + "' ITEM", which.substr(0, colon), 0, 1L << 40));
-  const int sensor = static_cast<int>(ParseInteger("--emit-case '" + which + "' SENSOR", which.substr(colon + 1), 0, 1 << 20));
+  const auto item =
+      static_cast<std::size_t>(ParseInteger("--emit-case '" + which + "' ITEM", which.substr(0, colon), 0, 1L << 40));
+  const int sensor =
+      static_cast<int>(ParseInteger("--emit-case '" + which + "' SENSOR", which.substr(colon + 1), 0, 1 << 20));
   const std::vector<SweepItem> plan = PlanSweep(spec);
   if (item >= plan.size() || plan[item].kind != SweepItem::Kind::kCollision) {
     throw std::invalid_argument("--emit-case: item " + std::to_string(item) + " is not a collision case of " +
@@ -194,8 +195,8 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
     }
   }
   f.Commit();
-  std::printf("cdi-sweep: wrote case %zu (sensor %s) to %s\n", item, spec.sensors[static_cast<std::size_t>(sensor)].name.c_str(),
-              out.c_str());
+  std::printf("cdi-sweep: wrote case %zu (sensor %s) to %s\n", item,
+              spec.sensors[static_cast<std::size_t>(sensor)].name.c_str(), out.c_str());
   return 0;
 }
 
@@ -225,7 +226,8 @@ int main(int argc, char** argv) {
     const auto slash = shard.find('/');
     if (slash == std::string::npos) throw std::invalid_argument("--shard: value '" + shard + "': expected i/N");
     opt.shard_count = static_cast<int>(ParseInteger("--shard '" + shard + "' N", shard.substr(slash + 1), 1, 100000));
-    opt.shard_index = static_cast<int>(ParseInteger("--shard '" + shard + "' i", shard.substr(0, slash), 0, opt.shard_count - 1));
+    opt.shard_index =
+        static_cast<int>(ParseInteger("--shard '" + shard + "' i", shard.substr(0, slash), 0, opt.shard_count - 1));
     const bool tty = isatty(2) != 0;
     double last_line = -1e9;
     opt.progress = [&](const SweepProgress& p) {
@@ -255,9 +257,9 @@ int main(int argc, char** argv) {
               for (std::size_t t = 0; t < r.target_thresholds.size(); ++t) {
                 // The first target under the plain name; the axis's other rates with theirs.
                 Threshold stamped = r.target_thresholds[t][a][e][s][d];
-                stamped.identity =
-                    MakeThresholdIdentity(ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e))[d], spec.arms[a].arm,
-                                          spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
+                stamped.identity = MakeThresholdIdentity(
+                    ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e))[d], spec.arms[a].arm,
+                    spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
                 std::string name = ThresholdName(spec, a, e, s, d);
                 if (t > 0) {
                   std::ostringstream rate;
@@ -273,10 +275,11 @@ int main(int argc, char** argv) {
          << "\nwall_s " << r.wall_seconds << "\ncalibration_simulated_s " << r.calibration_simulated_seconds
          << "\ncalibration_wall_s " << r.calibration_wall_seconds << "\nmanifest " << ParameterHash(manifest) << "\n";
     WriteFileAtomically(out + "/run-" + tag + ".txt", info.str(), "cdi-sweep");
-    std::printf("cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "
-                "(%.1f simulated s per wall s)\n",
-                spec.name.c_str(), opt.shard_index, opt.shard_count, r.rows.size(), r.simulated_seconds / 3600.0,
-                r.wall_seconds, opt.jobs, r.simulated_seconds / r.wall_seconds);
+    std::printf(
+        "cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "
+        "(%.1f simulated s per wall s)\n",
+        spec.name.c_str(), opt.shard_index, opt.shard_count, r.rows.size(), r.simulated_seconds / 3600.0,
+        r.wall_seconds, opt.jobs, r.simulated_seconds / r.wall_seconds);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cdi-sweep: %s\n", e.what());

@@ -3,18 +3,17 @@
 /// What every cdi process's main() shares: the LCM options and the
 /// top-level error report (a config or start-up error names itself and
 /// exits 1).
-#include <CLI/CLI.hpp>
-
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <stdexcept>
@@ -25,14 +24,14 @@
 /// CLI11_PARSE with cdi's exit codes: --help and --version exit 0, a
 /// command line that cannot be parsed or fails an option's check exits
 /// ExitCode::kUsage after CLI11's message.
-#define CDI_PARSE(app, argc, argv)                                                   \
-  do {                                                                               \
-    try {                                                                            \
-      (app).parse((argc), (argv));                                                   \
-    } catch (const CLI::ParseError& cdi_parse_error) {                               \
-      const int cdi_parse_rc = (app).exit(cdi_parse_error);                          \
-      return cdi_parse_rc == 0 ? 0 : ::cdi::ToInt(::cdi::ExitCode::kUsage);          \
-    }                                                                                \
+#define CDI_PARSE(app, argc, argv)                                          \
+  do {                                                                      \
+    try {                                                                   \
+      (app).parse((argc), (argv));                                          \
+    } catch (const CLI::ParseError& cdi_parse_error) {                      \
+      const int cdi_parse_rc = (app).exit(cdi_parse_error);                 \
+      return cdi_parse_rc == 0 ? 0 : ::cdi::ToInt(::cdi::ExitCode::kUsage); \
+    }                                                                       \
   } while (false)
 
 namespace cdi {
@@ -90,9 +89,9 @@ inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix, 
 
 /// Real-time scheduling options of a process (all off by default).
 struct RealtimeOptions {
-  int fifo_priority = 0;  ///< SCHED_FIFO priority 1–99, 0 = the normal scheduler
+  int fifo_priority = 0;     ///< SCHED_FIFO priority 1–99, 0 = the normal scheduler
   bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE): no page faults in the loop
-  int cpu = -1;           ///< pin to this CPU, -1 = anywhere
+  int cpu = -1;              ///< pin to this CPU, -1 = anywhere
   /// PM QoS CPU wake-up latency request [µs] held while the process lives
   /// (/dev/cpu_dma_latency, as cyclictest does); -1 = no request. 0 keeps
   /// idle CPUs polling instead of halting, so waking a peer on another CPU
@@ -116,9 +115,7 @@ inline void AddRealtimeOptions(CLI::App& app, RealtimeOptions* o) {
 /// throws std::runtime_error naming the option and the system's reason
 /// (e.g. SCHED_FIFO needs CAP_SYS_NICE).
 inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
-  auto fail = [](const std::string& what) {
-    throw std::runtime_error(what + ": " + std::strerror(errno));
-  };
+  auto fail = [](const std::string& what) { throw std::runtime_error(what + ": " + std::strerror(errno)); };
   if (o.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);

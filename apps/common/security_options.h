@@ -20,10 +20,9 @@ inline void AddSecurityOptions(CLI::App& app, BusSecurity* s) {
                  "the publishing permission table (YAML; default: "
                  "config/security/permissions.yaml's, built in)")
       ->check(CLI::ExistingFile);
-  app.add_option(
-      "--run-id", s->run_id,
-      "with an installed key file: this run's id (public; cdi-run makes one per run), from which "
-      "the run's keys are derived, so that no other run's datagrams authenticate");
+  app.add_option("--run-id", s->run_id,
+                 "with an installed key file: this run's id (public; cdi-run makes one per run), from which "
+                 "the run's keys are derived, so that no other run's datagrams authenticate");
   app.add_flag("--insecure", s->insecure,
                "accept unsigned datagrams (third-party LCM tools); loud on stderr, stated in "
                "HEALTH and the report");

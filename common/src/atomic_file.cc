@@ -36,9 +36,10 @@ void CheckTarget(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     throw FileError(path + ": not a regular file (" +
-                    std::string(S_ISDIR(st.st_mode) ? "a directory" : S_ISCHR(st.st_mode) ? "a character device"
-                                                   : S_ISBLK(st.st_mode)                  ? "a block device"
-                                                                                          : "a special file") +
+                    std::string(S_ISDIR(st.st_mode)   ? "a directory"
+                                : S_ISCHR(st.st_mode) ? "a character device"
+                                : S_ISBLK(st.st_mode) ? "a block device"
+                                                      : "a special file") +
                     "): expected a regular file to write or replace");
   }
 }
@@ -185,7 +186,8 @@ bool CommitTemporary(const std::string& temp, const std::string& path, const std
 }
 
 bool SameFile(const std::string& a, const std::string& b) {
-  struct stat sa {}, sb {};
+  struct stat sa {
+  }, sb{};
   if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }

@@ -83,14 +83,10 @@ ConfigNode ConfigNode::FromString(const std::string& text, const std::string& or
   return ConfigNode(root, std::make_shared<const std::string>(origin), "");
 }
 
-std::string ConfigNode::KeyPath(const std::string& key) const {
-  return path_.empty() ? key : path_ + "." + key;
-}
+std::string ConfigNode::KeyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
-void ConfigNode::Fail(const std::string& key, const std::string& value,
-                      const std::string& expected) const {
-  throw ConfigError(*file_ + ": key '" + KeyPath(key) + "': value '" + value + "': expected " +
-                    expected);
+void ConfigNode::Fail(const std::string& key, const std::string& value, const std::string& expected) const {
+  throw ConfigError(*file_ + ": key '" + KeyPath(key) + "': value '" + value + "': expected " + expected);
 }
 
 bool ConfigNode::Has(const std::string& key) const {
@@ -116,8 +112,7 @@ double ConfigNode::GetDouble(const std::string& key, double min, double max) con
   return v;
 }
 
-double ConfigNode::GetDoubleOr(const std::string& key, double fallback, double min,
-                               double max) const {
+double ConfigNode::GetDoubleOr(const std::string& key, double fallback, double min, double max) const {
   return Has(key) ? GetDouble(key, min, max) : fallback;
 }
 
@@ -142,12 +137,9 @@ bool ConfigNode::GetBool(const std::string& key) const {
   return v;
 }
 
-bool ConfigNode::GetBoolOr(const std::string& key, bool fallback) const {
-  return Has(key) ? GetBool(key) : fallback;
-}
+bool ConfigNode::GetBoolOr(const std::string& key, bool fallback) const { return Has(key) ? GetBool(key) : fallback; }
 
-std::string ConfigNode::GetString(const std::string& key,
-                                  const std::vector<std::string>& allowed) const {
+std::string ConfigNode::GetString(const std::string& key, const std::vector<std::string>& allowed) const {
   const YAML::Node n = Require(key);
   if (!n.IsScalar()) Fail(key, Describe(n), "a string");
   const std::string v = n.Scalar();
@@ -164,7 +156,7 @@ std::string ConfigNode::GetString(const std::string& key,
 }
 
 std::vector<std::string> ConfigNode::GetStringList(const std::string& key,
-                                                  const std::vector<std::string>& allowed) const {
+                                                   const std::vector<std::string>& allowed) const {
   const YAML::Node n = Require(key);
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -187,14 +179,12 @@ std::string ConfigNode::GetStringOr(const std::string& key, const std::string& f
   return Has(key) ? GetString(key, allowed) : fallback;
 }
 
-Eigen::VectorXd ConfigNode::GetVectorOrScalar(const std::string& key, int size, double min,
-                                              double max) const {
+Eigen::VectorXd ConfigNode::GetVectorOrScalar(const std::string& key, int size, double min, double max) const {
   if (Require(key).IsScalar()) return Eigen::VectorXd::Constant(size, GetDouble(key, min, max));
   return GetVector(key, size, min, max);
 }
 
-Eigen::VectorXd ConfigNode::GetVector(const std::string& key, int size, double min,
-                                      double max) const {
+Eigen::VectorXd ConfigNode::GetVector(const std::string& key, int size, double min, double max) const {
   const YAML::Node n = Require(key);
   const std::string what = (size >= 0 ? "a list of " + std::to_string(size) : std::string("a list of")) +
                            " numbers in " + RangeText(min, max);
@@ -204,8 +194,7 @@ Eigen::VectorXd ConfigNode::GetVector(const std::string& key, int size, double m
   Eigen::VectorXd out(static_cast<Eigen::Index>(n.size()));
   for (std::size_t i = 0; i < n.size(); ++i) {
     double v = 0.0;
-    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v) || !std::isfinite(v) ||
-        v < min || v > max) {
+    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v) || !std::isfinite(v) || v < min || v > max) {
       Fail(key, Describe(n), what);
     }
     out[static_cast<Eigen::Index>(i)] = v;
@@ -213,8 +202,8 @@ Eigen::VectorXd ConfigNode::GetVector(const std::string& key, int size, double m
   return out;
 }
 
-Eigen::VectorXd ConfigNode::GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback,
-                                        int size, double min, double max) const {
+Eigen::VectorXd ConfigNode::GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback, int size, double min,
+                                        double max) const {
   return Has(key) ? GetVector(key, size, min, max) : fallback;
 }
 
@@ -237,8 +226,7 @@ std::vector<ConfigNode> ConfigNode::GetChildList(const std::string& key, int min
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string item = KeyPath(key) + "[" + std::to_string(i) + "]";
     if (!n[i].IsMap()) {
-      throw ConfigError(*file_ + ": key '" + item + "': value '" + Describe(n[i]) +
-                        "': expected a mapping");
+      throw ConfigError(*file_ + ": key '" + item + "': value '" + Describe(n[i]) + "': expected a mapping");
     }
     out.push_back(ConfigNode(n[i], file_, item));
   }

@@ -5,6 +5,7 @@
 
 #include <dirent.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sched.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
@@ -17,8 +18,6 @@
 #include <functional>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace cdi {
 namespace {
@@ -51,9 +50,7 @@ class AtomicFileTest : public ::testing::Test {
     dir_ = tmpl;
     target_ = dir_ + "/out.yaml";
   }
-  void TearDown() override {
-    ASSERT_EQ(std::system(("rm -rf " + dir_).c_str()), 0);
-  }
+  void TearDown() override { ASSERT_EQ(std::system(("rm -rf " + dir_).c_str()), 0); }
   std::string dir_, target_;
 };
 
@@ -116,7 +113,7 @@ const FileIo kFaulty{
 };
 
 TEST_F(AtomicFileTest, EveryInjectedErrorLeavesTheTargetIntact) {
-  const Injected cases[] = {{"create", EACCES}, {"create", ENOSPC}, {"create", EIO},  {"write", ENOSPC},
+  const Injected cases[] = {{"create", EACCES}, {"create", ENOSPC}, {"create", EIO},   {"write", ENOSPC},
                             {"write", EIO},     {"write", EACCES},  {"fsync", EIO},    {"fsync", ENOSPC},
                             {"close", EIO},     {"close", ENOSPC},  {"close", EACCES}, {"rename", EACCES},
                             {"rename", EIO},    {"rename", ENOSPC}};

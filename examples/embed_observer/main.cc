@@ -78,7 +78,7 @@ int main() {
     x.tau_elastic = tau;
     tau_ext = JointVector::Zero(2);
     if (t >= 1.0 - 1e-12) tau_ext[0] = 1.0;  // the push, from t = 1 s on
-    for (int i = 0; i < 10; ++i) {  // RK4 at 10 kHz
+    for (int i = 0; i < 10; ++i) {           // RK4 at 10 kHz
       const double h = dt / 10;
       auto f = [&](const JointVector& qq, const JointVector& vv) {
         return cdi::ForwardDynamics(arm, qq, vv, tau, tau_ext);
@@ -94,12 +94,12 @@ int main() {
   const cdi::Detection& d = detector.detection();
   const double delay = d.collision ? d.collision_time - 1.0 : -1.0;
   const double error = (observer.residual() - tau_ext).cwiseAbs().maxCoeff();
-  std::printf("embed_observer: collision %s at t = %.3f s (delay %.1f ms), link %d; r = (%.4f, %.4f) N·m, "
-              "tau_e = (%.1f, %.1f) N·m, |r - tau_e| = %.1e\n",
-              d.collision ? "latched" : "NOT latched", d.collision_time, delay * 1e3, d.collision_link + 1,
-              observer.residual()[0], observer.residual()[1], tau_ext[0], tau_ext[1], error);
-  const bool ok = d.collision && !early_latch && delay >= 0.0 && delay <= 5e-3 && d.collision_link == 0 &&
-                  error < 1e-3;
+  std::printf(
+      "embed_observer: collision %s at t = %.3f s (delay %.1f ms), link %d; r = (%.4f, %.4f) N·m, "
+      "tau_e = (%.1f, %.1f) N·m, |r - tau_e| = %.1e\n",
+      d.collision ? "latched" : "NOT latched", d.collision_time, delay * 1e3, d.collision_link + 1,
+      observer.residual()[0], observer.residual()[1], tau_ext[0], tau_ext[1], error);
+  const bool ok = d.collision && !early_latch && delay >= 0.0 && delay <= 5e-3 && d.collision_link == 0 && error < 1e-3;
   std::printf("embed_observer: %s\n", ok ? "OK" : "FAILED");
   return ok ? 0 : 1;
 }

@@ -88,7 +88,7 @@ FaultPlan Read(const ConfigNode& root) {
       ProcessFault f;
       f.process = n.GetString("process", kProcesses);
       const std::string a = n.GetString("action", {"stall", "kill", "restart"});
-      f.action = a == "stall" ? ProcessFault::Action::kStall
+      f.action = a == "stall"  ? ProcessFault::Action::kStall
                  : a == "kill" ? ProcessFault::Action::kKill
                                : ProcessFault::Action::kRestart;
       f.at = n.GetDouble("at", 0.0, 1e6);
@@ -127,9 +127,12 @@ FaultPlan ParseFaultPlan(const std::string& text, const std::string& origin) {
 
 const char* ToString(ProcessFault::Action a) {
   switch (a) {
-    case ProcessFault::Action::kStall: return "stall";
-    case ProcessFault::Action::kKill: return "kill";
-    case ProcessFault::Action::kRestart: return "restart";
+    case ProcessFault::Action::kStall:
+      return "stall";
+    case ProcessFault::Action::kKill:
+      return "kill";
+    case ProcessFault::Action::kRestart:
+      return "restart";
   }
   return "?";
 }
@@ -152,9 +155,9 @@ std::string FaultPlanJson(const FaultPlan& plan) {
     list(r.receivers);
     o << ", \"drop\": " << f.drop << ", \"burst_enter\": " << f.burst_enter << ", \"burst_exit\": " << f.burst_exit
       << ", \"burst_drop\": " << f.burst_drop << ", \"duplicate\": " << f.duplicate << ", \"reorder\": " << f.reorder
-      << ", \"reorder_hold\": " << f.reorder_hold << ", \"delay\": " << f.delay << ", \"delay_fixed\": "
-      << f.delay_fixed << ", \"delay_jitter\": " << f.delay_jitter << ", \"corrupt\": " << f.corrupt
-      << ", \"corrupt_bytes\": " << f.corrupt_bytes << "}";
+      << ", \"reorder_hold\": " << f.reorder_hold << ", \"delay\": " << f.delay
+      << ", \"delay_fixed\": " << f.delay_fixed << ", \"delay_jitter\": " << f.delay_jitter
+      << ", \"corrupt\": " << f.corrupt << ", \"corrupt_bytes\": " << f.corrupt_bytes << "}";
   }
   o << "], \"processes\": [";
   for (std::size_t i = 0; i < plan.processes.size(); ++i) {

@@ -58,8 +58,7 @@ TEST(FaultPlan, ErrorsNameKeyValueAndExpectation) {
   EXPECT_NE(message("seed: 1\nnetwork:\n  - {channels: ['*'], dorp: 0.1}\n").find("dorp"), std::string::npos);
   EXPECT_NE(message("seed: 1\nprocesses:\n  - {process: logger, action: kill, at: 1}\n").find("logger"),
             std::string::npos);
-  EXPECT_NE(message("seed: 1\nprocesses:\n  - {process: plant, action: kill, at: 1, duration: 2}\n")
-                .find("duration"),
+  EXPECT_NE(message("seed: 1\nprocesses:\n  - {process: plant, action: kill, at: 1, duration: 2}\n").find("duration"),
             std::string::npos);
   EXPECT_NE(message("seed: 1\nprocesses:\n  - {process: plant, action: stall, at: 1}\n").find("duration"),
             std::string::npos);

@@ -59,8 +59,7 @@ KeyRing LoadKeyFile(const std::string& path) {
     char mode[8];
     std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
     throw std::runtime_error("key file " + path + ": mode " + mode +
-                             " lets group or others access it; expected 0600 or 0400 (chmod 600 " +
-                             path + ")");
+                             " lets group or others access it; expected 0600 or 0400 (chmod 600 " + path + ")");
   }
   std::ifstream f(path);
   if (!f) throw std::runtime_error("key file " + path + ": cannot be read");
@@ -75,15 +74,14 @@ KeyRing LoadKeyFile(const std::string& path) {
     std::string id_text, hex, extra;
     if (!(in >> id_text)) continue;
     auto fail = [&](const std::string& what) {
-      throw std::runtime_error("key file " + path + ": line " + std::to_string(number) + ": " +
-                               what + "; expected '<key id 0-4294967295> <64 hex digits>'");
+      throw std::runtime_error("key file " + path + ": line " + std::to_string(number) + ": " + what +
+                               "; expected '<key id 0-4294967295> <64 hex digits>'");
     };
     if (!(in >> hex) || (in >> extra)) fail("not two fields");
     char* end = nullptr;
     errno = 0;
     const unsigned long long id = std::strtoull(id_text.c_str(), &end, 10);
-    if (errno != 0 || *end != '\0' || id > 0xFFFFFFFFULL || id_text[0] == '-')
-      fail("key id '" + id_text + "'");
+    if (errno != 0 || *end != '\0' || id > 0xFFFFFFFFULL || id_text[0] == '-') fail("key id '" + id_text + "'");
     if (hex.size() != 2 * kKeyBytes) fail("a key of " + std::to_string(hex.size()) + " hex digits");
     BusKey k;
     k.id = static_cast<std::uint32_t>(id);
@@ -95,13 +93,11 @@ KeyRing LoadKeyFile(const std::string& path) {
     keys.push_back(k);
   }
   if (keys.empty() || keys.size() > 2) {
-    throw std::runtime_error(
-        "key file " + path + ": " + std::to_string(keys.size()) +
-        " keys; expected the current key, optionally followed by the previous one");
+    throw std::runtime_error("key file " + path + ": " + std::to_string(keys.size()) +
+                             " keys; expected the current key, optionally followed by the previous one");
   }
   if (keys.size() == 2 && keys[0].id == keys[1].id) {
-    throw std::runtime_error("key file " + path +
-                             ": the current and the previous key have the same id " +
+    throw std::runtime_error("key file " + path + ": the current and the previous key have the same id " +
                              std::to_string(keys[0].id) + "; expected different ids");
   }
   KeyRing ring;
@@ -119,8 +115,7 @@ KeyRing DeriveRunKeys(const KeyRing& keys, const std::string& run_id) {
   auto derive = [&msg](const BusKey& k) {
     BusKey d;
     d.id = k.id;
-    crypto_generichash(d.bytes.data(), d.bytes.size(),
-                       reinterpret_cast<const unsigned char*>(msg.data()), msg.size(),
+    crypto_generichash(d.bytes.data(), d.bytes.size(), reinterpret_cast<const unsigned char*>(msg.data()), msg.size(),
                        k.bytes.data(), k.bytes.size());
     return d;
   };
@@ -134,8 +129,7 @@ void WriteNewKeyFile(const std::string& path, std::uint32_t key_id) {
   InitSodium();
   std::array<std::uint8_t, kKeyBytes> key{};
   randombytes_buf(key.data(), key.size());
-  std::string text = "# cdi bus key (docs/guides/security.md): <key id> <key, hex>\n" +
-                     std::to_string(key_id) + " ";
+  std::string text = "# cdi bus key (docs/guides/security.md): <key id> <key, hex>\n" + std::to_string(key_id) + " ";
   static const char kHex[] = "0123456789abcdef";
   for (std::uint8_t b : key) {
     text += kHex[b >> 4];
@@ -151,15 +145,14 @@ void WriteNewKeyFile(const std::string& path, std::uint32_t key_id) {
   if (!ok) throw std::runtime_error("key file " + path + ": write failed");
 }
 
-void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data,
-                std::size_t size, std::uint8_t tag[kTagBytes]) {
+void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data, std::size_t size,
+                std::uint8_t tag[kTagBytes]) {
   crypto_generichash_state st;
   crypto_generichash_init(&st, key.bytes.data(), key.bytes.size(), kTagBytes);
   std::uint8_t len[4];
   PutBe(len, channel.size(), 4);
   crypto_generichash_update(&st, len, sizeof(len));
-  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()),
-                            channel.size());
+  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()), channel.size());
   crypto_generichash_update(&st, data, size);
   crypto_generichash_final(&st, tag, kTagBytes);
 }
@@ -179,8 +172,7 @@ void KeyedHash::Tag(const std::string& channel, const std::uint8_t* data, std::s
   std::uint8_t len[4];
   PutBe(len, channel.size(), 4);
   crypto_generichash_update(&st, len, sizeof(len));
-  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()),
-                            channel.size());
+  crypto_generichash_update(&st, reinterpret_cast<const unsigned char*>(channel.data()), channel.size());
   crypto_generichash_update(&st, data, size);
   crypto_generichash_final(&st, tag, kTagBytes);
 }
@@ -199,18 +191,17 @@ bool ParseTrailer(const std::uint8_t* data, std::size_t size, TrailerFields* f) 
 
 std::uint64_t NewSessionId() {
   InitSodium();
-  const auto us =
-      static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                     std::chrono::system_clock::now().time_since_epoch())
-                                     .count());
+  const auto us = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
   return (us << 12) | (randombytes_random() & 0xFFFU);
 }
 
 Signer::Signer(const KeyRing& keys, const std::string& sender, std::uint64_t session)
     : key_(keys.current), hash_(keys.current), session_(session) {
   if (sender.empty() || sender.size() > kSenderBytes) {
-    throw std::invalid_argument("sender id '" + sender + "': expected 1 to " +
-                                std::to_string(kSenderBytes) + " characters");
+    throw std::invalid_argument("sender id '" + sender + "': expected 1 to " + std::to_string(kSenderBytes) +
+                                " characters");
   }
   std::memcpy(sender_.data(), sender.data(), sender.size());
 }
@@ -266,9 +257,8 @@ void AuthCounts::Count(AuthResult r) {
 }
 
 namespace {
-const char* const kBases[] = {channels::kArmState,       channels::kArmCommand,
-                              channels::kGroundTruth,    channels::kObserverStatus,
-                              channels::kCollisionEvent, channels::kReactionStatus,
+const char* const kBases[] = {channels::kArmState,       channels::kArmCommand,     channels::kGroundTruth,
+                              channels::kObserverStatus, channels::kCollisionEvent, channels::kReactionStatus,
                               channels::kHealth,         channels::kOperator};
 bool Suffixable(const std::string& base) {
   return base == channels::kObserverStatus || base == channels::kCollisionEvent;
@@ -287,8 +277,7 @@ Permissions Permissions::Load(const std::string& path) {
     Entry e;
     e.process = n.GetString("process");
     if (e.process.empty() || e.process.size() > kSenderBytes) {
-      n.Fail("process", e.process,
-             "a process name of 1 to " + std::to_string(kSenderBytes) + " characters");
+      n.Fail("process", e.process, "a process name of 1 to " + std::to_string(kSenderBytes) + " characters");
     }
     for (const Entry& other : p.entries_) {
       if (other.process == e.process) n.Fail("process", e.process, "each process listed once");
@@ -340,8 +329,8 @@ bool Permissions::May(const char* sender, const std::string& base) const {
     if (e.process != sender) continue;
     for (const Rule& r : e.rules) {
       if (!r.suffixed && base == r.channel) return true;
-      if (r.suffixed && base.size() > r.channel.size() + 1 &&
-          base.compare(0, r.channel.size(), r.channel) == 0 && base[r.channel.size()] == '_') {
+      if (r.suffixed && base.size() > r.channel.size() + 1 && base.compare(0, r.channel.size(), r.channel) == 0 &&
+          base[r.channel.size()] == '_') {
         return true;
       }
     }
@@ -353,12 +342,8 @@ Permissions LoadPermissions(const BusSecurity& s) {
   return s.permissions.empty() ? Permissions::Defaults() : Permissions::Load(s.permissions);
 }
 
-Verifier::Verifier(std::optional<KeyRing> keys, Permissions permissions, std::string prefix,
-                   bool insecure)
-    : keys_(std::move(keys)),
-      permissions_(std::move(permissions)),
-      prefix_(std::move(prefix)),
-      insecure_(insecure) {
+Verifier::Verifier(std::optional<KeyRing> keys, Permissions permissions, std::string prefix, bool insecure)
+    : keys_(std::move(keys)), permissions_(std::move(permissions)), prefix_(std::move(prefix)), insecure_(insecure) {
   InitSodium();
   if (keys_) current_hash_.emplace(keys_->current);
   if (keys_ && keys_->previous) previous_hash_.emplace(*keys_->previous);
@@ -384,15 +369,14 @@ AuthResult Verifier::Refuse(AuthResult r, double now) {
   return r;
 }
 
-AuthResult Verifier::Authentic(const std::string& channel, const std::uint8_t* data,
-                               std::size_t size, TrailerFields* f, std::size_t* payload) {
+AuthResult Verifier::Authentic(const std::string& channel, const std::uint8_t* data, std::size_t size, TrailerFields* f,
+                               std::size_t* payload) {
   if (!ParseTrailer(data, size, f)) {
     *payload = size;
     return insecure_ ? AuthResult::kAccepted : AuthResult::kUnsigned;
   }
   *payload = size - kTrailerBytes;
-  if (!keys_)
-    return AuthResult::kAccepted;  // insecure, no key: a cdi trailer is stripped unchecked
+  if (!keys_) return AuthResult::kAccepted;  // insecure, no key: a cdi trailer is stripped unchecked
   const KeyedHash* hash = nullptr;
   if (f->key_id == keys_->current.id) hash = &*current_hash_;
   if (keys_->previous && f->key_id == keys_->previous->id) hash = &*previous_hash_;
@@ -407,8 +391,8 @@ AuthResult Verifier::Authentic(const std::string& channel, const std::uint8_t* d
   return AuthResult::kAccepted;
 }
 
-AuthResult Verifier::Check(const std::string& channel, const std::uint8_t* data, std::size_t size,
-                           std::size_t* payload, double now) {
+AuthResult Verifier::Check(const std::string& channel, const std::uint8_t* data, std::size_t size, std::size_t* payload,
+                           double now) {
   TrailerFields f;
   const AuthResult r = Authentic(channel, data, size, &f, payload);
   if (r != AuthResult::kAccepted) return Refuse(r, now);
@@ -469,8 +453,7 @@ AuthResult Verifier::Fresh(const TrailerFields& f, const std::string& channel) {
       st.seen.fill(0);
     } else {
       // Shift the window by `shift` bits (bit i of word w is highest − 64 w − i).
-      const std::size_t words = static_cast<std::size_t>(shift / 64),
-                        bits = static_cast<std::size_t>(shift % 64);
+      const std::size_t words = static_cast<std::size_t>(shift / 64), bits = static_cast<std::size_t>(shift % 64);
       for (std::size_t w = st.seen.size(); w-- > 0;) {
         std::uint64_t v = w >= words ? st.seen[w - words] << bits : 0;
         if (bits != 0 && w >= words + 1) v |= st.seen[w - words - 1] >> (64 - bits);

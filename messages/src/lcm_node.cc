@@ -2,14 +2,14 @@
 
 #include <poll.h>
 
-#include <chrono>
-#include <cstdio>
-#include <csignal>
 #include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
 #include <cstring>
-#include <string_view>
 #include <limits>
 #include <stdexcept>
+#include <string_view>
 
 namespace cdi {
 
@@ -27,8 +27,8 @@ constexpr std::size_t kHeldBytes = 4096;
 std::string ClassUrl(const std::string& url, int offset) {
   const std::string scheme = "udpm://";
   const std::size_t query = url.find('?');
-  const std::string address = url.substr(scheme.size(), query == std::string::npos ? std::string::npos
-                                                                                   : query - scheme.size());
+  const std::string address =
+      url.substr(scheme.size(), query == std::string::npos ? std::string::npos : query - scheme.size());
   const std::string options = query == std::string::npos ? "" : url.substr(query);
   const std::size_t colon = address.find(':');
   const std::string group = address.substr(0, colon);
@@ -56,8 +56,7 @@ void InstallStopHandler() {
 }
 
 std::int64_t WallUtime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
@@ -80,8 +79,9 @@ LcmNode::LcmNode(const std::string& url, const std::string& prefix, const std::s
     const std::string u = split ? ClassUrl(url, c) : url;
     buses_.push_back(std::make_unique<lcm::LCM>(u));
     if (!buses_.back()->good()) {
-      throw std::runtime_error("LCM could not start on URL '" + u +
-                               "': expected a usable UDP multicast route (see scripts/in-netns.sh: multicast on loopback)");
+      throw std::runtime_error(
+          "LCM could not start on URL '" + u +
+          "': expected a usable UDP multicast route (see scripts/in-netns.sh: multicast on loopback)");
     }
   }
   if (!fault_plan.empty()) {
@@ -138,7 +138,8 @@ void LcmNode::AddEndpoint(lcm::LCM& lcm, const std::string& channel, HandlerFn h
   e->node = this;
   e->handler = std::move(handler);
   if (faults_) {
-    const std::string base = channel.compare(0, prefix_.size(), prefix_) == 0 ? channel.substr(prefix_.size()) : channel;
+    const std::string base =
+        channel.compare(0, prefix_.size(), prefix_) == 0 ? channel.substr(prefix_.size()) : channel;
     e->link = faults_->AddLink(base);
     if (!faults_->Active(e->link)) e->link = -1;
   }
@@ -181,8 +182,8 @@ void LcmNode::Inject(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
 
 void LcmNode::Deliver(Endpoint* endpoint, const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   std::size_t payload = 0;
-  const AuthResult r = verifier_.Check(channel, static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size,
-                                       &payload, MonotonicSeconds());
+  const AuthResult r = verifier_.Check(channel, static_cast<const std::uint8_t*>(rbuf->data), rbuf->data_size, &payload,
+                                       MonotonicSeconds());
   if (r != AuthResult::kAccepted) return;  // counted by the verifier, never applied
   lcm::ReceiveBuffer b{rbuf->data, static_cast<std::uint32_t>(payload), rbuf->recv_utime};
   endpoint->handler(&b, channel);

@@ -27,9 +27,9 @@ std::uint64_t Be(const std::uint8_t* p, int n) {
 /// The prefix of a cdi channel (what precedes its base name), or false if
 /// the channel is none of cdi's (channels.h, any per-observer suffix).
 bool CdiPrefix(const std::string& channel, std::string* prefix) {
-  for (const char* base : {channels::kArmState, channels::kArmCommand, channels::kGroundTruth,
-                           channels::kObserverStatus, channels::kCollisionEvent, channels::kReactionStatus,
-                           channels::kHealth, channels::kOperator}) {
+  for (const char* base :
+       {channels::kArmState, channels::kArmCommand, channels::kGroundTruth, channels::kObserverStatus,
+        channels::kCollisionEvent, channels::kReactionStatus, channels::kHealth, channels::kOperator}) {
     const std::size_t at = channel.rfind(base);
     if (at == std::string::npos) continue;
     const std::size_t end = at + std::char_traits<char>::length(base);
@@ -111,8 +111,8 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
     f.read(reinterpret_cast<char*>(event.data()), static_cast<std::streamsize>(body));
     if (static_cast<std::size_t>(f.gcount()) < body) {
       return fail("truncated: the file ends inside event " + std::to_string(c.events) + " (" +
-                  std::to_string(kHeader + static_cast<std::size_t>(f.gcount())) + " of its " +
-                  std::to_string(total) + " bytes)");
+                  std::to_string(kHeader + static_cast<std::size_t>(f.gcount())) + " of its " + std::to_string(total) +
+                  " bytes)");
     }
     const std::string channel(reinterpret_cast<const char*>(event.data()), static_cast<std::size_t>(channel_len));
     const std::uint8_t* data = event.data() + channel_len;
@@ -132,8 +132,8 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
       }
     }
     if (check_trailers && channel != "LCM_SELF_TEST" && !HasTrailer(data, static_cast<std::size_t>(data_len))) {
-      return fail("corrupt: event " + std::to_string(c.events) + " on '" + channel + "' at byte " +
-                  std::to_string(at) + " has no authentication trailer");
+      return fail("corrupt: event " + std::to_string(c.events) + " on '" + channel + "' at byte " + std::to_string(at) +
+                  " has no authentication trailer");
     }
     if (verifier && channel != "LCM_SELF_TEST") {
       std::size_t payload = 0;

@@ -14,8 +14,7 @@ void PutBe(std::uint64_t v, int n, std::uint8_t* out) {
 
 LogWriter::LogWriter(const std::string& path, const std::string& tool) : file_(path, tool) {}
 
-void LogWriter::Write(const std::string& channel, std::int64_t timestamp, const std::uint8_t* data,
-                      std::size_t size) {
+void LogWriter::Write(const std::string& channel, std::int64_t timestamp, const std::uint8_t* data, std::size_t size) {
   if (channel.empty() || channel.size() > 1024 || size > 0x7FFFFFFFU) {
     throw std::invalid_argument(file_.path() + ": event on '" + channel + "' of " + std::to_string(size) +
                                 " bytes: expected a channel name of 1..1024 bytes and data below 2 GiB");

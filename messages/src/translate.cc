@@ -31,8 +31,7 @@ struct ArrayCount {
 };
 
 // Reads the count at `c.offset`; *end is the offset just past its arrays.
-Rejection CheckCount(const ArrayCount& c, const std::uint8_t* data, std::uint32_t size,
-                     std::uint64_t* end) {
+Rejection CheckCount(const ArrayCount& c, const std::uint8_t* data, std::uint32_t size, std::uint64_t* end) {
   if (std::uint64_t{c.offset} + 4 > size) return Rejection::kDecode;
   const std::uint32_t raw = (std::uint32_t{data[c.offset]} << 24) | (std::uint32_t{data[c.offset + 1]} << 16) |
                             (std::uint32_t{data[c.offset + 2]} << 8) | std::uint32_t{data[c.offset + 3]};
@@ -49,8 +48,7 @@ Rejection CheckCount(const ArrayCount& c, const std::uint8_t* data, std::uint32_
 // bytes; *end is the offset just past them. LCM's generated decoder
 // computes `length - 1` before it looks at the length, which overflows for
 // INT32_MIN, and hands std::string a length of SIZE_MAX for 0.
-Rejection CheckStringLength(std::uint32_t offset, const std::uint8_t* data, std::uint32_t size,
-                            std::uint64_t* end) {
+Rejection CheckStringLength(std::uint32_t offset, const std::uint8_t* data, std::uint32_t size, std::uint64_t* end) {
   return CheckCount({offset, 1, false}, data, size, end) != Rejection::kNone || *end == std::uint64_t{offset} + 4
              ? Rejection::kDecode
              : Rejection::kNone;
@@ -124,18 +122,30 @@ Rejection CheckArrayCounts(const cdi::operator_command_t&, const std::uint8_t*, 
 
 void RejectCounts::Count(Rejection r) {
   switch (r) {
-    case Rejection::kNone: return;
-    case Rejection::kDecode: ++decode; return;
-    case Rejection::kSize: ++size; return;
-    case Rejection::kNonFinite: ++nonfinite; return;
-    case Rejection::kSequence: ++sequence; return;
-    case Rejection::kChecksum: ++checksum; return;
-    case Rejection::kDuplicate: ++duplicate; return;
+    case Rejection::kNone:
+      return;
+    case Rejection::kDecode:
+      ++decode;
+      return;
+    case Rejection::kSize:
+      ++size;
+      return;
+    case Rejection::kNonFinite:
+      ++nonfinite;
+      return;
+    case Rejection::kSequence:
+      ++sequence;
+      return;
+    case Rejection::kChecksum:
+      ++checksum;
+      return;
+    case Rejection::kDuplicate:
+      ++duplicate;
+      return;
   }
 }
 
-Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step,
-                      JointVector* tau) {
+Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step, JointVector* tau) {
   if (msg.num_joints != num_joints || static_cast<int>(msg.tau.size()) != num_joints) {
     return Rejection::kSize;
   }
@@ -145,12 +155,10 @@ Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_
   return Rejection::kNone;
 }
 
-Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
-                    MeasuredState* x) {
+Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step, MeasuredState* x) {
   if (msg.num_joints != num_joints) return Rejection::kSize;
-  if (!std::isfinite(msg.sim_time) || !AllFinite(msg.q) || !AllFinite(msg.qd) ||
-      !AllFinite(msg.theta) || !AllFinite(msg.thetad) || !AllFinite(msg.tau_motor) ||
-      !AllFinite(msg.tau_elastic)) {
+  if (!std::isfinite(msg.sim_time) || !AllFinite(msg.q) || !AllFinite(msg.qd) || !AllFinite(msg.theta) ||
+      !AllFinite(msg.thetad) || !AllFinite(msg.tau_motor) || !AllFinite(msg.tau_elastic)) {
     return Rejection::kNonFinite;
   }
   if (msg.step <= last_step) return Rejection::kSequence;
@@ -229,8 +237,7 @@ void WriteGroundTruth(const ArmPlant& plant, const Arm& arm, const std::vector<A
   }
 }
 
-void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau,
-                  cdi::arm_command_t* msg) {
+void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau, cdi::arm_command_t* msg) {
   msg->utime = SimUtime(time);
   msg->step = step;
   msg->mode = mode;

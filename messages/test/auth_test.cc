@@ -19,8 +19,7 @@ namespace {
 KeyRing Key(std::uint32_t id, std::uint8_t first) {
   KeyRing k;
   k.current.id = id;
-  for (std::size_t i = 0; i < kKeyBytes; ++i)
-    k.current.bytes[i] = static_cast<std::uint8_t>(first + i);
+  for (std::size_t i = 0; i < kKeyBytes; ++i) k.current.bytes[i] = static_cast<std::uint8_t>(first + i);
   return k;
 }
 
@@ -52,8 +51,7 @@ TEST(Auth, TheTagIsKeyedBlake2bAsPythonsHashlibComputesIt) {
             "706c616e740000000000000000000000"  // "plant"
             "0123456789abcdef"                  // session
             "0000000000000001");                // counter
-  EXPECT_EQ(Hex(d.data() + 43, 32),
-            "5440ffe9012ae49dcbb48f3df2f04f8cb342c62d24efb8af4ae279fbc341075c");
+  EXPECT_EQ(Hex(d.data() + 43, 32), "5440ffe9012ae49dcbb48f3df2f04f8cb342c62d24efb8af4ae279fbc341075c");
 }
 
 TEST(Auth, RunKeysAreDerivedAsPythonDerivesThemAndSeparateRuns) {
@@ -86,14 +84,13 @@ TEST(Auth, AcceptsOnceAndRefusesEachForgeryByCause) {
   EXPECT_EQ(v.Check("p/ARM_STATE", d.data(), d.size(), &payload, 0.0),
             AuthResult::kReplay);  // byte-identical
   EXPECT_EQ(v.Check("p/ARM_COMMAND", d.data(), d.size(), &payload, 0.0),
-            AuthResult::kBadMac);  // relabelled
+            AuthResult::kBadMac);                                                        // relabelled
   EXPECT_EQ(v.Check("p/ARM_STATE", d.data(), 4, &payload, 0.0), AuthResult::kUnsigned);  // bare LCM
-  for (std::size_t i = 0; i < d.size(); ++i) {  // every byte flipped
+  for (std::size_t i = 0; i < d.size(); ++i) {                                           // every byte flipped
     std::vector<std::uint8_t> f = d;
     f[i] ^= 0x20;
     const AuthResult r = v.Check("p/ARM_STATE", f.data(), f.size(), &payload, 0.0);
-    EXPECT_TRUE(r == AuthResult::kBadMac || r == AuthResult::kUnsigned)
-        << i << " " << AuthResultName(r);
+    EXPECT_TRUE(r == AuthResult::kBadMac || r == AuthResult::kUnsigned) << i << " " << AuthResultName(r);
   }
   // Another deployment's key, same key id: a bad MAC.
   Signer stranger(Key(1, 50), "reaction", 100);
@@ -103,16 +100,14 @@ TEST(Auth, AcceptsOnceAndRefusesEachForgeryByCause) {
   // The right key, but a sender that is not in the table, or a channel it may not publish.
   Signer nobody(key, "mallory", 100);
   nobody.Sign("p/ARM_COMMAND", c.data(), c.size());
-  EXPECT_EQ(v.Check("p/ARM_COMMAND", c.data(), c.size(), &payload, 0.0),
-            AuthResult::kUnknownSender);
+  EXPECT_EQ(v.Check("p/ARM_COMMAND", c.data(), c.size(), &payload, 0.0), AuthResult::kUnknownSender);
   Signer observer(key, "observer", 100);
   observer.Sign("p/ARM_COMMAND", c.data(), c.size());
   EXPECT_EQ(v.Check("p/ARM_COMMAND", c.data(), c.size(), &payload, 0.0), AuthResult::kNotPermitted);
   observer.Sign("p/OPERATOR", c.data(), c.size());
   EXPECT_EQ(v.Check("p/OPERATOR", c.data(), c.size(), &payload, 0.0), AuthResult::kNotPermitted);
   observer.Sign("p/OBSERVER_STATUS_gm", c.data(), c.size());
-  EXPECT_EQ(v.Check("p/OBSERVER_STATUS_gm", c.data(), c.size(), &payload, 0.0),
-            AuthResult::kAccepted);
+  EXPECT_EQ(v.Check("p/OBSERVER_STATUS_gm", c.data(), c.size(), &payload, 0.0), AuthResult::kAccepted);
   const AuthCounts& n = v.counts();
   EXPECT_EQ(n.replay, 1);
   EXPECT_EQ(n.unsigned_datagrams + n.bad_mac, 3 + static_cast<std::int64_t>(d.size()));
@@ -130,9 +125,7 @@ TEST(Auth, TheWindowTakesReorderedDatagramsOnceAndRefusesOlderOnes) {
     plant.Sign("ARM_STATE", sent.back().data(), sent.back().size());
   }
   std::size_t payload = 0;
-  auto check = [&](std::size_t i) {
-    return v.Check("ARM_STATE", sent[i].data(), sent[i].size(), &payload, 0.0);
-  };
+  auto check = [&](std::size_t i) { return v.Check("ARM_STATE", sent[i].data(), sent[i].size(), &payload, 0.0); };
   EXPECT_EQ(check(5), AuthResult::kAccepted);
   EXPECT_EQ(check(3), AuthResult::kAccepted);  // reordered
   EXPECT_EQ(check(4), AuthResult::kAccepted);
@@ -169,8 +162,7 @@ TEST(Auth, ThePreviousKeyIsAcceptedDuringRotation) {
   KeyRing ring = Key(2, 100);
   ring.previous = Key(1, 0).current;
   Verifier v(ring, Permissions::Defaults(), "", false);
-  Signer old_key(Key(1, 0), "plant", 10), new_key(ring, "reaction", 10),
-      unknown(Key(3, 0), "plant", 11);
+  Signer old_key(Key(1, 0), "plant", 10), new_key(ring, "reaction", 10), unknown(Key(3, 0), "plant", 11);
   std::vector<std::uint8_t> a = Datagram({1}), b = Datagram({2}), c = Datagram({3});
   old_key.Sign("ARM_STATE", a.data(), a.size());
   new_key.Sign("ARM_COMMAND", b.data(), b.size());
@@ -189,22 +181,18 @@ TEST(Auth, InsecureModeLetsUnsignedDatagramsThroughAndCountsThem) {
   EXPECT_EQ(payload, 3U);
   EXPECT_EQ(v.counts().accepted_unsigned, 1);
   Verifier strict(Key(1, 0), Permissions::Defaults(), "", false);
-  EXPECT_EQ(strict.Check("ARM_COMMAND", bare.data(), bare.size(), &payload, 0.0),
-            AuthResult::kUnsigned);
+  EXPECT_EQ(strict.Check("ARM_COMMAND", bare.data(), bare.size(), &payload, 0.0), AuthResult::kUnsigned);
 }
 
 TEST(Auth, ABurstOfRefusalsRaisesOneAlarmPerWindow) {
   Verifier v(Key(1, 0), Permissions::Defaults(), "", false);
   std::vector<std::uint8_t> bare = {1, 2, 3};
   std::size_t payload = 0;
-  for (int i = 0; i < Verifier::kBurstRefusals - 1; ++i)
-    v.Check("ARM_COMMAND", bare.data(), 3, &payload, 0.01 * i);
+  for (int i = 0; i < Verifier::kBurstRefusals - 1; ++i) v.Check("ARM_COMMAND", bare.data(), 3, &payload, 0.01 * i);
   EXPECT_EQ(v.alarms(), 0);
-  for (int i = 0; i < 3 * Verifier::kBurstRefusals; ++i)
-    v.Check("ARM_COMMAND", bare.data(), 3, &payload, 0.5);
+  for (int i = 0; i < 3 * Verifier::kBurstRefusals; ++i) v.Check("ARM_COMMAND", bare.data(), 3, &payload, 0.5);
   EXPECT_EQ(v.alarms(), 1);
-  for (int i = 0; i < Verifier::kBurstRefusals; ++i)
-    v.Check("ARM_COMMAND", bare.data(), 3, &payload, 2.0);
+  for (int i = 0; i < Verifier::kBurstRefusals; ++i) v.Check("ARM_COMMAND", bare.data(), 3, &payload, 2.0);
   EXPECT_EQ(v.alarms(), 2);
   // Sparse refusals never alarm.
   Verifier sparse(Key(1, 0), Permissions::Defaults(), "", false);
@@ -222,8 +210,7 @@ std::string TempFile(const std::string& name, const std::string& text, mode_t mo
 
 TEST(Auth, KeyFilesAreReadOnlyWhenPrivateAndWellFormed) {
   const std::string hex(64, 'a');
-  const KeyRing k = LoadKeyFile(
-      TempFile("k1", "# comment\n7 " + hex + "\n3 " + std::string(64, 'b') + "\n", 0600));
+  const KeyRing k = LoadKeyFile(TempFile("k1", "# comment\n7 " + hex + "\n3 " + std::string(64, 'b') + "\n", 0600));
   EXPECT_EQ(k.current.id, 7U);
   EXPECT_EQ(k.current.bytes[0], 0xaa);
   ASSERT_TRUE(k.previous.has_value());
@@ -236,8 +223,7 @@ TEST(Auth, KeyFilesAreReadOnlyWhenPrivateAndWellFormed) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(error(TempFile("k2", "1 " + hex + "\n", 0640)).find("mode 0640 lets group or others"),
-            std::string::npos);
+  EXPECT_NE(error(TempFile("k2", "1 " + hex + "\n", 0640)).find("mode 0640 lets group or others"), std::string::npos);
   EXPECT_NE(error(TempFile("k3", "1 " + hex + "\n", 0604)).find("chmod 600"), std::string::npos);
   EXPECT_NE(error(TempFile("k4", "1 abc\n", 0600)).find("line 1"), std::string::npos);
   EXPECT_NE(error(TempFile("k5", "x " + hex + "\n", 0600)).find("key id 'x'"), std::string::npos);
@@ -259,9 +245,8 @@ TEST(Auth, TheShippedPermissionTableIsTheBuiltInOneAndValidated) {
   const Permissions built_in = Permissions::Defaults();
   for (const char* sender : {"plant", "reaction", "observer", "launcher", "import", "mallory"}) {
     EXPECT_EQ(shipped.Known(sender), built_in.Known(sender)) << sender;
-    for (const char* ch :
-         {"ARM_STATE", "ARM_COMMAND", "GROUND_TRUTH", "OBSERVER_STATUS_x", "OBSERVER_STATUS",
-          "COLLISION_EVENT_y", "REACTION_STATUS", "HEALTH", "OPERATOR"}) {
+    for (const char* ch : {"ARM_STATE", "ARM_COMMAND", "GROUND_TRUTH", "OBSERVER_STATUS_x", "OBSERVER_STATUS",
+                           "COLLISION_EVENT_y", "REACTION_STATUS", "HEALTH", "OPERATOR"}) {
       EXPECT_EQ(shipped.May(sender, ch), built_in.May(sender, ch)) << sender << " " << ch;
     }
   }
@@ -278,17 +263,14 @@ TEST(Auth, TheShippedPermissionTableIsTheBuiltInOneAndValidated) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(error("publishers:\n  - process: plant\n    channels: [ARM_STAT]\n").find("ARM_STAT"),
-            std::string::npos);
-  EXPECT_NE(error("publishers:\n  - process: plant\n    channels: [HEALTH]\n    chanels: [x]\n")
-                .find("chanels"),
+  EXPECT_NE(error("publishers:\n  - process: plant\n    channels: [ARM_STAT]\n").find("ARM_STAT"), std::string::npos);
+  EXPECT_NE(error("publishers:\n  - process: plant\n    channels: [HEALTH]\n    chanels: [x]\n").find("chanels"),
             std::string::npos);
   EXPECT_NE(error("publishers:\n  - {process: a, channels: [HEALTH]}\n  - {process: a, channels: "
                   "[HEALTH]}\n")
                 .find("each process listed once"),
             std::string::npos);
-  EXPECT_NE(error("publishers:\n  - process: a_name_far_too_long_for_it\n    channels: [HEALTH]\n")
-                .find("1 to 16"),
+  EXPECT_NE(error("publishers:\n  - process: a_name_far_too_long_for_it\n    channels: [HEALTH]\n").find("1 to 16"),
             std::string::npos);
 }
 

@@ -1,11 +1,11 @@
 #include "cdi/messages/log_check.h"
 
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <lcm/lcm-cpp.hpp>
 #include <string>
 #include <vector>
 
@@ -113,8 +113,8 @@ TEST(LogCheck, HeaderCorruptionIsFound) {
   };
   // Header: sync 4, event number 8, timestamp 8, channel length 4, data length 4.
   check(6 * event + 4 + 7, 0x04, "event number");       // its lowest byte
-  check(6 * event + 12 + 1, 0x40, "goes back");          // a high timestamp byte: the next goes back
-  check(6 * event + 28 + 2, 0x20, "not one of cdi's");   // ARM_COMMAND -> ARm_COMMAND
+  check(6 * event + 12 + 1, 0x40, "goes back");         // a high timestamp byte: the next goes back
+  check(6 * event + 28 + 2, 0x20, "not one of cdi's");  // ARM_COMMAND -> ARm_COMMAND
 }
 
 TEST(LogCheck, EveryFlippedByteOfEveryEventFailsWithItsOffset) {

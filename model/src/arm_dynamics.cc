@@ -24,8 +24,7 @@ Eigen::Vector2d JointPosition(const ArmModel& model, const JointVector& q, int j
 }
 
 // World velocity of joint j's axis.
-Eigen::Vector2d JointVelocity(const ArmModel& model, const JointVector& q, const JointVector& qd,
-                              int j) {
+Eigen::Vector2d JointVelocity(const ArmModel& model, const JointVector& q, const JointVector& qd, int j) {
   if (j == 0) return Eigen::Vector2d::Zero();
   const Eigen::Vector2d end{model.links[static_cast<std::size_t>(j - 1)].length, 0.0};
   return PointJacobian(model, q, j - 1, end) * qd;
@@ -65,8 +64,7 @@ PlanarJacobian PointJacobian(const ArmModel& model, const JointVector& q, int li
   return jac;
 }
 
-PlanarJacobian PointJacobianDot(const ArmModel& model, const JointVector& q,
-                                const JointVector& qd, int link,
+PlanarJacobian PointJacobianDot(const ArmModel& model, const JointVector& q, const JointVector& qd, int link,
                                 const Eigen::Vector2d& point_in_link) {
   const int n = model.num_joints();
   PlanarJacobian jac_dot = PlanarJacobian::Zero(2, n);
@@ -107,8 +105,7 @@ JointMatrix MassMatrixDot(const ArmModel& model, const JointVector& q, const Joi
   return c + c.transpose();
 }
 
-JointVector CoriolisTransposeTimesVelocity(const ArmModel& model, const JointVector& q,
-                                           const JointVector& qd) {
+JointVector CoriolisTransposeTimesVelocity(const ArmModel& model, const JointVector& q, const JointVector& qd) {
   const int n = model.num_joints();
   JointVector out = JointVector::Zero(n);
   for (int i = 0; i < n; ++i) {
@@ -136,8 +133,8 @@ JointVector JointFrictionTorque(const ArmModel& model, const JointVector& qd) {
   JointVector f(n);
   for (int i = 0; i < n; ++i) {
     const LinkParameters& link = model.links[static_cast<std::size_t>(i)];
-    f[i] = link.viscous_friction * qd[i] +
-           SmoothCoulomb(link.coulomb_friction, qd[i], model.coulomb_smoothing_velocity);
+    f[i] =
+        link.viscous_friction * qd[i] + SmoothCoulomb(link.coulomb_friction, qd[i], model.coulomb_smoothing_velocity);
   }
   return f;
 }
@@ -164,9 +161,8 @@ JointVector ElasticTorque(const ArmModel& model, const JointVector& q, const Joi
   return t;
 }
 
-JointVector TransmissionTorque(const ArmModel& model, const JointVector& q,
-                               const JointVector& qd, const JointVector& theta,
-                               const JointVector& thetad) {
+JointVector TransmissionTorque(const ArmModel& model, const JointVector& q, const JointVector& qd,
+                               const JointVector& theta, const JointVector& thetad) {
   JointVector t = ElasticTorque(model, q, theta);
   if (!model.flexible) return t;
   for (int i = 0; i < model.num_joints(); ++i) {
@@ -175,18 +171,17 @@ JointVector TransmissionTorque(const ArmModel& model, const JointVector& q,
   return t;
 }
 
-JointVector ForwardDynamics(const ArmModel& model, const JointVector& q, const JointVector& qd,
-                            const JointVector& tau, const JointVector& tau_ext) {
+JointVector ForwardDynamics(const ArmModel& model, const JointVector& q, const JointVector& qd, const JointVector& tau,
+                            const JointVector& tau_ext) {
   const JointMatrix m = MassMatrix(model, q);
-  const JointVector rhs = tau + tau_ext - CoriolisMatrix(model, q, qd) * qd -
-                          GravityTorque(model, q) - JointFrictionTorque(model, qd);
+  const JointVector rhs =
+      tau + tau_ext - CoriolisMatrix(model, q, qd) * qd - GravityTorque(model, q) - JointFrictionTorque(model, qd);
   return m.llt().solve(rhs);
 }
 
 void FlexibleForwardDynamics(const ArmModel& model, const JointVector& q, const JointVector& qd,
-                             const JointVector& theta, const JointVector& thetad,
-                             const JointVector& tau, const JointVector& tau_ext,
-                             JointVector* qdd, JointVector* thetadd) {
+                             const JointVector& theta, const JointVector& thetad, const JointVector& tau,
+                             const JointVector& tau_ext, JointVector* qdd, JointVector* thetadd) {
   const JointVector transmission = TransmissionTorque(model, q, qd, theta, thetad);
   *qdd = ForwardDynamics(model, q, qd, transmission, tau_ext);
   const JointVector motor_rhs = tau - transmission - MotorFrictionTorque(model, thetad);
@@ -209,8 +204,8 @@ double GravityPotentialEnergy(const ArmModel& model, const JointVector& q) {
   return v;
 }
 
-double TotalEnergy(const ArmModel& model, const JointVector& q, const JointVector& qd,
-                   const JointVector& theta, const JointVector& thetad) {
+double TotalEnergy(const ArmModel& model, const JointVector& q, const JointVector& qd, const JointVector& theta,
+                   const JointVector& thetad) {
   double e = LinkKineticEnergy(model, q, qd) + GravityPotentialEnergy(model, q);
   if (model.flexible) {
     for (int i = 0; i < model.num_joints(); ++i) {

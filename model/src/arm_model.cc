@@ -15,8 +15,7 @@ ArmModel LoadArmModel(const std::string& path) {
   model.flexible = kind == "flexible";
   const std::vector<ConfigNode> links = root.GetChildList("links", 1);
   if (static_cast<int>(links.size()) > kMaxJoints) {
-    root.Fail("links", std::to_string(links.size()) + " links",
-              "at most " + std::to_string(kMaxJoints) + " links");
+    root.Fail("links", std::to_string(links.size()) + " links", "at most " + std::to_string(kMaxJoints) + " links");
   }
   for (const ConfigNode& l : links) {
     LinkParameters p;

@@ -1,7 +1,5 @@
 #include "cdi/model/chain_dynamics.h"
 
-#include "cdi/model/arm_dynamics.h"
-
 #include <cmath>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
@@ -15,6 +13,8 @@
 #include <pinocchio/multibody/model.hpp>
 #include <stdexcept>
 #include <string>
+
+#include "cdi/model/arm_dynamics.h"
 
 // Pinocchio's library (the wheel) is compiled for the baseline instruction
 // set, and its objects are built there and destroyed here: the Eigen of this
@@ -51,27 +51,23 @@ struct ChainData::Impl {
 
 namespace {
 
-pinocchio::SE3 ToSE3(const Eigen::Isometry3d& pose) {
-  return pinocchio::SE3(pose.linear(), pose.translation());
-}
+pinocchio::SE3 ToSE3(const Eigen::Isometry3d& pose) { return pinocchio::SE3(pose.linear(), pose.translation()); }
 
 // The specialised joint types where the axis is a positive coordinate axis,
 // the general ones otherwise (same dynamics, fewer operations).
-pinocchio::JointIndex AddJoint(pinocchio::Model& model, pinocchio::JointIndex parent,
-                               const ChainJoint& joint, const pinocchio::SE3& placement) {
+pinocchio::JointIndex AddJoint(pinocchio::Model& model, pinocchio::JointIndex parent, const ChainJoint& joint,
+                               const pinocchio::SE3& placement) {
   const Eigen::Vector3d& a = joint.axis;
   const bool x = a.isApprox(Eigen::Vector3d::UnitX(), 0.0);
   const bool y = a.isApprox(Eigen::Vector3d::UnitY(), 0.0);
   const bool z = a.isApprox(Eigen::Vector3d::UnitZ(), 0.0);
-  const Eigen::VectorXd max_effort =
-      Eigen::VectorXd::Constant(1, joint.effort_limit > 0 ? joint.effort_limit : 1e300);
+  const Eigen::VectorXd max_effort = Eigen::VectorXd::Constant(1, joint.effort_limit > 0 ? joint.effort_limit : 1e300);
   const Eigen::VectorXd max_velocity =
       Eigen::VectorXd::Constant(1, joint.velocity_limit > 0 ? joint.velocity_limit : 1e300);
   const Eigen::VectorXd lower = Eigen::VectorXd::Constant(1, joint.lower);
   const Eigen::VectorXd upper = Eigen::VectorXd::Constant(1, joint.upper);
   auto add = [&](const auto& joint_model) {
-    return model.addJoint(parent, joint_model, placement, joint.name, max_effort, max_velocity,
-                          lower, upper);
+    return model.addJoint(parent, joint_model, placement, joint.name, max_effort, max_velocity, lower, upper);
   };
   if (joint.kind == JointKind::kRevolute) {
     if (x) return add(pinocchio::JointModelRX());
@@ -99,8 +95,8 @@ void Load(ChainData::Impl& d, const JointVector& q, const JointVector& qd) {
 
 pinocchio::JointIndex JointId(const ChainModel& model, int link) {
   if (link < 0 || link >= model.num_joints()) {
-    throw std::out_of_range("link " + std::to_string(link) + " of a " +
-                            std::to_string(model.num_joints()) + "-joint chain");
+    throw std::out_of_range("link " + std::to_string(link) + " of a " + std::to_string(model.num_joints()) +
+                            "-joint chain");
   }
   return static_cast<pinocchio::JointIndex>(link + 1);  // 0 is the universe
 }
@@ -119,9 +115,8 @@ ChainModel::ChainModel(const SerialChain& chain) {
     const Eigen::Isometry3d placement = i == 0 ? chain.base * j.origin : j.origin;
     const pinocchio::JointIndex id = AddJoint(m, parent, j, ToSE3(placement));
     for (const BodyPart& part : j.bodies) {
-      m.appendBodyToJoint(
-          id, pinocchio::Inertia(part.inertia.mass, part.inertia.com, part.inertia.inertia_com),
-          ToSE3(part.pose));
+      m.appendBodyToJoint(id, pinocchio::Inertia(part.inertia.mass, part.inertia.com, part.inertia.inertia_com),
+                          ToSE3(part.pose));
     }
     parent = id;
   }
@@ -142,13 +137,11 @@ JointMatrix MassMatrix(const ChainModel& model, ChainData& data, const JointVect
   ChainData::Impl& d = data.impl();
   Load(d, q);
   pinocchio::crba(model.impl().model, d.data, In(d.q));
-  d.data.M.triangularView<Eigen::StrictlyLower>() =
-      d.data.M.transpose().triangularView<Eigen::StrictlyLower>();
+  d.data.M.triangularView<Eigen::StrictlyLower>() = d.data.M.transpose().triangularView<Eigen::StrictlyLower>();
   return d.data.M;
 }
 
-JointMatrix CoriolisMatrix(const ChainModel& model, ChainData& data, const JointVector& q,
-                           const JointVector& qd) {
+JointMatrix CoriolisMatrix(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   return pinocchio::computeCoriolisMatrix(model.impl().model, d.data, In(d.q), In(d.v));
@@ -163,8 +156,8 @@ JointVector CoriolisTimesVelocity(const ChainModel& model, ChainData& data, cons
   return d.tau - pinocchio::computeGeneralizedGravity(m, d.data, In(d.q));
 }
 
-JointVector CoriolisTransposeTimesVelocity(const ChainModel& model, ChainData& data,
-                                           const JointVector& q, const JointVector& qd) {
+JointVector CoriolisTransposeTimesVelocity(const ChainModel& model, ChainData& data, const JointVector& q,
+                                           const JointVector& qd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   const Eigen::MatrixXd& c = pinocchio::computeCoriolisMatrix(model.impl().model, d.data, In(d.q), In(d.v));
@@ -178,8 +171,8 @@ JointVector GravityTorque(const ChainModel& model, ChainData& data, const JointV
   return pinocchio::computeGeneralizedGravity(model.impl().model, d.data, In(d.q));
 }
 
-JointVector InverseDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                            const JointVector& qd, const JointVector& qdd) {
+JointVector InverseDynamics(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                            const JointVector& qdd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   d.a = qdd;
@@ -202,28 +195,24 @@ JointVector MotorFrictionTorque(const SerialChain& chain, const JointVector& the
   const double vs = chain.coulomb_smoothing_velocity;
   for (int i = 0; i < chain.num_joints(); ++i) {
     const JointFlexibility& f = chain.flexibility[static_cast<std::size_t>(i)];
-    tau[i] =
-        f.motor_viscous_friction * thetad[i] + f.motor_coulomb_friction * std::tanh(thetad[i] / vs);
+    tau[i] = f.motor_viscous_friction * thetad[i] + f.motor_coulomb_friction * std::tanh(thetad[i] / vs);
   }
   return tau;
 }
 
-JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                            const JointVector& qd, const JointVector& tau,
-                            const JointVector& tau_ext) {
+JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                            const JointVector& tau, const JointVector& tau_ext) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   d.tau = tau + tau_ext - JointFrictionTorque(model.chain(), qd);
   return pinocchio::aba(model.impl().model, d.data, In(d.q), In(d.v), In(d.tau));
 }
 
-void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                             const JointVector& qd, const JointVector& theta,
-                             const JointVector& thetad, const JointVector& tau,
+void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                             const JointVector& theta, const JointVector& thetad, const JointVector& tau,
                              const JointVector& tau_ext, JointVector* qdd, JointVector* thetadd) {
   const SerialChain& chain = model.chain();
-  if (!chain.flexible)
-    throw std::invalid_argument("FlexibleForwardDynamics: chain '" + chain.name + "' is rigid");
+  if (!chain.flexible) throw std::invalid_argument("FlexibleForwardDynamics: chain '" + chain.name + "' is rigid");
   const int n = chain.num_joints();
   JointVector transmission(n);
   JointVector rotor_inertia(n);
@@ -236,8 +225,7 @@ void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const Joi
   *thetadd = (tau - transmission - MotorFrictionTorque(chain, thetad)).cwiseQuotient(rotor_inertia);
 }
 
-Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q,
-                           int link) {
+Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q, int link) {
   const pinocchio::JointIndex id = JointId(model, link);
   ChainData::Impl& d = data.impl();
   Load(d, q);
@@ -248,20 +236,19 @@ Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const Joint
   return pose;
 }
 
-Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const JointVector& q,
-                              int link, const Eigen::Vector3d& point_in_link) {
+Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const JointVector& q, int link,
+                              const Eigen::Vector3d& point_in_link) {
   return LinkPose(model, data, q, link) * point_in_link;
 }
 
-SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, const JointVector& q,
-                                   int link, const Eigen::Vector3d& point_in_link) {
+SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, const JointVector& q, int link,
+                                   const Eigen::Vector3d& point_in_link) {
   const pinocchio::JointIndex id = JointId(model, link);
   ChainData::Impl& d = data.impl();
   Load(d, q);
   pinocchio::computeJointJacobians(model.impl().model, d.data, In(d.q));
   d.jacobian.setZero();
-  pinocchio::getJointJacobian(model.impl().model, d.data, id, pinocchio::LOCAL_WORLD_ALIGNED,
-                              d.jacobian);
+  pinocchio::getJointJacobian(model.impl().model, d.data, id, pinocchio::LOCAL_WORLD_ALIGNED, d.jacobian);
   // v_point = v_origin + ω × (R p): J = J_v − [R p]× J_ω.
   const Eigen::Vector3d r = d.data.oMi[id].rotation() * point_in_link;
   SpatialPointJacobian j(3, model.num_joints());
@@ -272,14 +259,12 @@ SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, con
   return j;
 }
 
-JointVector PointForceJointTorque(const ChainModel& model, ChainData& data, const JointVector& q,
-                                  int link, const Eigen::Vector3d& point_in_link,
-                                  const Eigen::Vector3d& force_world) {
+JointVector PointForceJointTorque(const ChainModel& model, ChainData& data, const JointVector& q, int link,
+                                  const Eigen::Vector3d& point_in_link, const Eigen::Vector3d& force_world) {
   return PointJacobian(model, data, q, link, point_in_link).transpose() * force_world;
 }
 
-double KineticEnergy(const ChainModel& model, ChainData& data, const JointVector& q,
-                     const JointVector& qd) {
+double KineticEnergy(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd) {
   ChainData::Impl& d = data.impl();
   Load(d, q, qd);
   return pinocchio::computeKineticEnergy(model.impl().model, d.data, In(d.q), In(d.v));
@@ -314,8 +299,7 @@ ChainDynamics::ChainDynamics(const SerialChain& chain)
       model_(std::make_shared<const ChainModel>(chain)),
       data_(std::make_unique<ChainData>(*model_)) {}
 ChainDynamics::ChainDynamics(const ArmModel& arm)
-    : chain_(std::make_shared<const SerialChain>(ToSerialChain(arm))),
-      planar_(std::make_shared<const ArmModel>(arm)) {}
+    : chain_(std::make_shared<const SerialChain>(ToSerialChain(arm))), planar_(std::make_shared<const ArmModel>(arm)) {}
 ChainDynamics::ChainDynamics(const Arm& arm) : chain_(std::make_shared<const SerialChain>(arm.chain)) {
   // The arm's own chain (a planar arm's is ToSerialChain of its parameters already).
   if (arm.planar) {
@@ -372,8 +356,7 @@ SpatialPointJacobian ChainDynamics::PointJacobian(const JointVector& q, int link
   return j;
 }
 
-Eigen::Vector3d ChainDynamics::PointPosition(const JointVector& q, int link,
-                                             const Eigen::Vector3d& point_in_link) {
+Eigen::Vector3d ChainDynamics::PointPosition(const JointVector& q, int link, const Eigen::Vector3d& point_in_link) {
   if (!planar_) return cdi::PointPosition(*model_, *data_, q, link, point_in_link);
   const Eigen::Vector2d p = cdi::PointPosition(*planar_, q, link, point_in_link.head<2>());
   return {p.x(), p.y(), 0.0};
@@ -387,8 +370,8 @@ JointVector ChainDynamics::JointFrictionTorque(const JointVector& qd) const {
   return planar_ ? cdi::JointFrictionTorque(*planar_, qd) : cdi::JointFrictionTorque(*chain_, qd);
 }
 
-JointVector ChainDynamics::TransmissionTorque(const JointVector& q, const JointVector& qd,
-                                              const JointVector& theta, const JointVector& thetad) const {
+JointVector ChainDynamics::TransmissionTorque(const JointVector& q, const JointVector& qd, const JointVector& theta,
+                                              const JointVector& thetad) const {
   if (planar_) return cdi::TransmissionTorque(*planar_, q, qd, theta, thetad);
   const SerialChain& c = *chain_;
   JointVector tau = JointVector::Zero(c.num_joints());

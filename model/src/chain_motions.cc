@@ -23,8 +23,7 @@ void Range(const ChainJoint& j, const ReachOptions& o, double* lo, double* hi) {
 
 }  // namespace
 
-bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q,
-                 const ReachOptions& options) {
+bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q, const ReachOptions& options) {
   const SerialChain& chain = model.chain();
   for (int i = 0; i < chain.num_joints(); ++i) {
     double lo = 0.0, hi = 0.0;
@@ -40,16 +39,15 @@ bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q,
     for (const CollisionSphere& s : j.collision) {
       if ((pose * s.center).z() - s.radius < options.floor_clearance) return false;
     }
-    if (i + 1 == chain.num_joints() &&
-        (pose * chain.tool).translation().z() < options.floor_clearance) {
+    if (i + 1 == chain.num_joints() && (pose * chain.tool).translation().z() < options.floor_clearance) {
       return false;
     }
   }
   return true;
 }
 
-JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& data,
-                                         std::mt19937_64& rng, const ReachOptions& options) {
+JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
+                                         const ReachOptions& options) {
   const SerialChain& chain = model.chain();
   if (!(options.limit_margin >= 0.0 && options.limit_margin < 0.5)) {
     throw std::invalid_argument("ReachOptions.limit_margin must be in [0, 0.5)");
@@ -70,10 +68,9 @@ JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& dat
 }
 
 Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
-                                 const ReachOptions& options, double speed_fraction,
-                                 double min_move_time, double dwell) {
-  if (!(speed_fraction > 0.0 && speed_fraction <= 1.0) || !(min_move_time > 0.0) ||
-      !(dwell >= 0.0)) {
+                                 const ReachOptions& options, double speed_fraction, double min_move_time,
+                                 double dwell) {
+  if (!(speed_fraction > 0.0 && speed_fraction <= 1.0) || !(min_move_time > 0.0) || !(dwell >= 0.0)) {
     throw std::invalid_argument(
         "RandomMinimumJerkMove: expected speed_fraction in (0, 1], min_move_time > 0, dwell ≥ 0");
   }
@@ -84,8 +81,7 @@ Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::
     const JointVector b = RandomReachableConfiguration(model, data, rng, options);
     bool clear = true;
     for (int k = 1; k < kPathChecks && clear; ++k) {
-      clear =
-          IsReachable(model, data, a + (b - a) * (static_cast<double>(k) / kPathChecks), options);
+      clear = IsReachable(model, data, a + (b - a) * (static_cast<double>(k) / kPathChecks), options);
     }
     if (!clear) continue;
     Trajectory t;
@@ -96,19 +92,16 @@ Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::
     t.move_time = min_move_time;
     for (int i = 0; i < chain.num_joints(); ++i) {
       const double limit = chain.joints[static_cast<std::size_t>(i)].velocity_limit;
-      if (limit > 0.0)
-        t.move_time =
-            std::max(t.move_time, 1.875 * std::abs(b[i] - a[i]) / (speed_fraction * limit));
+      if (limit > 0.0) t.move_time = std::max(t.move_time, 1.875 * std::abs(b[i] - a[i]) / (speed_fraction * limit));
     }
     return t;
   }
-  throw std::runtime_error("robot '" + chain.name +
-                           "': no pair of configurations joined by a clear path");
+  throw std::runtime_error("robot '" + chain.name + "': no pair of configurations joined by a clear path");
 }
 
-Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
-                          const ReachOptions& options, double amplitude_fraction,
-                          double min_frequency, double max_frequency, double speed_fraction) {
+Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng, const ReachOptions& options,
+                          double amplitude_fraction, double min_frequency, double max_frequency,
+                          double speed_fraction) {
   if (!(amplitude_fraction > 0.0 && amplitude_fraction <= 0.5) || !(min_frequency > 0.0) ||
       !(max_frequency >= min_frequency) || !(speed_fraction > 0.0 && speed_fraction <= 1.0)) {
     throw std::invalid_argument(
@@ -129,8 +122,7 @@ Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937
     t.frequency[i] = min_frequency + (max_frequency - min_frequency) * unit(rng);
     t.amplitude[i] = amplitude_fraction * (hi - lo);
     if (j.velocity_limit > 0.0) {
-      t.amplitude[i] = std::min(t.amplitude[i], speed_fraction * j.velocity_limit /
-                                                    (2.0 * M_PI * t.frequency[i]));
+      t.amplitude[i] = std::min(t.amplitude[i], speed_fraction * j.velocity_limit / (2.0 * M_PI * t.frequency[i]));
     }
   }
   const double period = 1.0 / t.frequency.minCoeff();

@@ -39,8 +39,8 @@ Eigen::VectorXd ChainParameters(const SerialChain& chain) {
     const MassProperties mp = LinkMassProperties(j);
     const Eigen::Vector3d h = mp.mass * mp.com;
     const Eigen::Matrix3d io = mp.inertia_com + mp.mass * Shift(mp.com);
-    p.segment<kP>(kP * i) << mp.mass, h.x(), h.y(), h.z(), io(0, 0), io(0, 1), io(1, 1), io(0, 2),
-        io(1, 2), io(2, 2), j.viscous_friction, j.coulomb_friction;
+    p.segment<kP>(kP * i) << mp.mass, h.x(), h.y(), h.z(), io(0, 0), io(0, 1), io(1, 1), io(0, 2), io(1, 2), io(2, 2),
+        j.viscous_friction, j.coulomb_friction;
   }
   return p;
 }
@@ -48,9 +48,8 @@ Eigen::VectorXd ChainParameters(const SerialChain& chain) {
 std::string ChainParameterProblem(const SerialChain& chain, const Eigen::VectorXd& p) {
   const Eigen::Index expected = static_cast<Eigen::Index>(kP) * chain.num_joints();
   if (p.size() != expected) {
-    return std::to_string(p.size()) + " parameters for the " + std::to_string(chain.num_joints()) +
-           "-joint chain '" + chain.name + "': expected " + std::to_string(expected) + " (" +
-           std::to_string(kP) + " per link)";
+    return std::to_string(p.size()) + " parameters for the " + std::to_string(chain.num_joints()) + "-joint chain '" +
+           chain.name + "': expected " + std::to_string(expected) + " (" + std::to_string(kP) + " per link)";
   }
   for (int i = 0; i < chain.num_joints(); ++i) {
     const Eigen::Index b = kP * i;
@@ -61,8 +60,7 @@ std::string ChainParameterProblem(const SerialChain& chain, const Eigen::VectorX
     } else if (!(p[b] > 0.0)) {
       what << "mass " << p[b] << " kg: expected > 0";
     } else if (p[b + 10] < 0.0 || p[b + 11] < 0.0) {
-      what << "friction f_v = " << p[b + 10] << " N·m·s/rad, f_c = " << p[b + 11]
-           << " N·m: expected ≥ 0";
+      what << "friction f_v = " << p[b + 10] << " N·m·s/rad, f_c = " << p[b + 11] << " N·m: expected ≥ 0";
     } else {
       const double m = p[b];
       const Eigen::Vector3d c = p.segment<3>(b + 1) / m;
@@ -70,12 +68,12 @@ std::string ChainParameterProblem(const SerialChain& chain, const Eigen::VectorX
       const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues();
       const double tol = 1e-12 * (1.0 + ev.cwiseAbs().maxCoeff());  // as ValidateSerialChain
       if (!(ev[0] > 0.0)) {
-        what << "inertia about the COM not positive definite (principal moments " << ev[0] << ", "
-             << ev[1] << ", " << ev[2] << " kg·m²; COM " << c.transpose() << " m)";
+        what << "inertia about the COM not positive definite (principal moments " << ev[0] << ", " << ev[1] << ", "
+             << ev[2] << " kg·m²; COM " << c.transpose() << " m)";
       } else if (ev[0] + ev[1] < ev[2] - tol) {
         what << "principal moments " << ev[0] << ", " << ev[1] << ", " << ev[2]
-             << " kg·m² violate the triangle inequality (" << ev[0] << " + " << ev[1] << " < "
-             << ev[2] << "): no mass distribution has them";
+             << " kg·m² violate the triangle inequality (" << ev[0] << " + " << ev[1] << " < " << ev[2]
+             << "): no mass distribution has them";
       }
     }
     if (!what.str().empty()) return LinkName(chain, i) + ": " + what.str();
@@ -110,8 +108,7 @@ Eigen::VectorXd ChainParameterScales(const SerialChain& chain) {
   for (int i = 0; i < chain.num_joints(); ++i) {
     const auto k = static_cast<std::size_t>(i);
     const MassProperties mp = LinkMassProperties(chain.joints[k]);
-    const double next =
-        k + 1 < chain.joints.size() ? chain.joints[k + 1].origin.translation().norm() : 0.0;
+    const double next = k + 1 < chain.joints.size() ? chain.joints[k + 1].origin.translation().norm() : 0.0;
     const double m = std::max(mp.mass, 1e-3), len = std::max({mp.com.norm(), next, 0.05});
     const Eigen::Index b = kP * i;
     for (int e = 0; e < kP; ++e) {
@@ -122,8 +119,8 @@ Eigen::VectorXd ChainParameterScales(const SerialChain& chain) {
   return s;
 }
 
-Eigen::MatrixXd ChainRegressor(const ChainModel& model, ChainData& data, const JointVector& q,
-                               const JointVector& qd, const JointVector& qdd) {
+Eigen::MatrixXd ChainRegressor(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                               const JointVector& qdd) {
   const int n = model.num_joints();
   const Eigen::MatrixXd inertial = JointTorqueRegressor(model, data, q, qd, qdd);
   Eigen::MatrixXd y = Eigen::MatrixXd::Zero(n, kP * n);

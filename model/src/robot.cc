@@ -8,8 +8,8 @@
 #include <filesystem>
 
 #include "cdi/common/config.h"
-#include "cdi/model/arm_model.h"
 #include "cdi/model/arm.h"
+#include "cdi/model/arm_model.h"
 #include "urdf_internal.h"
 
 #ifndef CDI_DEFAULT_VENV
@@ -33,8 +33,7 @@ class Layers {
     for (int depth = 0;; ++depth) {
       for (const std::string& seen : files_) {
         if (fs::weakly_canonical(seen) == fs::weakly_canonical(at)) {
-          nodes_.back().Fail("extends", at,
-                             "a file not already in the chain of 'extends' (a loop)");
+          nodes_.back().Fail("extends", at, "a file not already in the chain of 'extends' (a loop)");
         }
       }
       if (depth > kMaxExtends) nodes_.back().Fail("extends", at, "at most 8 levels of 'extends'");
@@ -44,8 +43,7 @@ class Layers {
       if (!n.Has("extends")) break;
       const std::string next = n.GetString("extends");
       at = (fs::path(at).parent_path() / next).string();
-      if (!fs::is_regular_file(at))
-        n.Fail("extends", next, "a robot YAML file (looked for " + at + ")");
+      if (!fs::is_regular_file(at)) n.Fail("extends", next, "a robot YAML file (looked for " + at + ")");
     }
   }
 
@@ -97,10 +95,8 @@ std::string ResolveUrdf(const ConfigNode& node) {
                   (searched.empty() ? std::string("nowhere (no directory to search)") : searched) +
                   " (scripts/setup.sh installs example-robot-data; or set CDI_PACKAGE_PATH)");
   }
-  const fs::path p =
-      fs::path(value).is_absolute() ? fs::path(value) : fs::path(node.file()).parent_path() / value;
-  if (!fs::is_regular_file(p))
-    node.Fail("urdf", value, "a URDF file (looked for " + p.string() + ")");
+  const fs::path p = fs::path(value).is_absolute() ? fs::path(value) : fs::path(node.file()).parent_path() / value;
+  if (!fs::is_regular_file(p)) node.Fail("urdf", value, "a URDF file (looked for " + p.string() + ")");
   return p.string();
 }
 
@@ -120,8 +116,7 @@ MassProperties ReadInertial(const ConfigNode& n) {
   m.com = n.GetVector("com", 3, -10.0, 10.0);
   const Eigen::VectorXd v = n.GetVector("inertia", 6, -1e3, 1e3);
   m.inertia_com << v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5];
-  const Eigen::Vector3d ev =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.inertia_com).eigenvalues();
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.inertia_com).eigenvalues();
   const double tol = 1e-12 * (1.0 + ev.cwiseAbs().maxCoeff());
   std::string text;
   for (int k = 0; k < 6; ++k) text += (k == 0 ? "" : ", ") + std::to_string(v[k]);
@@ -163,8 +158,7 @@ std::vector<std::string> PackageSearchPath() {
     for (const auto& entry : fs::directory_iterator(lib, ec)) {
       const std::string name = entry.path().filename().string();
       const fs::path share = entry.path() / "site-packages" / "cmeel.prefix" / "share";
-      if (name.rfind("python3", 0) == 0 && fs::is_directory(share, ec))
-        venv.push_back(share.string());
+      if (name.rfind("python3", 0) == 0 && fs::is_directory(share, ec)) venv.push_back(share.string());
     }
   }
   std::sort(venv.begin(), venv.end());
@@ -211,11 +205,9 @@ SerialChain LoadRobot(const std::string& yaml_path) {
   chain.name = name;
   chain.source = layers.Describe() + ", URDF " + urdf;
   chain.flexible = flexible;
-  chain.gravity = layers.From("gravity").GetVectorOr("gravity", Eigen::Vector3d(0.0, 0.0, -9.81), 3,
-                                                     -100.0, 100.0);
+  chain.gravity = layers.From("gravity").GetVectorOr("gravity", Eigen::Vector3d(0.0, 0.0, -9.81), 3, -100.0, 100.0);
   chain.coulomb_smoothing_velocity =
-      layers.From("coulomb_smoothing_velocity")
-          .GetDoubleOr("coulomb_smoothing_velocity", 0.01, 1e-6, 10.0);
+      layers.From("coulomb_smoothing_velocity").GetDoubleOr("coulomb_smoothing_velocity", 0.01, 1e-6, 10.0);
   chain.base = ReadPose(layers.From("base"), "base") * chain.base;
   chain.tool = chain.tool * ReadPose(layers.From("tool"), "tool");
 
@@ -266,8 +258,7 @@ SerialChain LoadRobot(const std::string& yaml_path) {
     flex.Finish();
   } else if (layers.Has("flexibility")) {
     layers.From("flexibility")
-        .Fail("flexibility", "a table",
-              "no flexibility table for kind 'rigid' (or kind: flexible)");
+        .Fail("flexibility", "a table", "no flexibility table for kind 'rigid' (or kind: flexible)");
   }
   layers.Finish();
   ValidateSerialChain(chain);

@@ -20,16 +20,14 @@ MassProperties LinkMassProperties(const ChainJoint& joint) {
     const Eigen::Matrix3d r = part.pose.linear();
     const Eigen::Vector3d d = part.pose * part.inertia.com - total.com;
     // Parallel axis: I + m (|d|² 1 − d dᵀ), after rotating into the link frame.
-    total.inertia_com +=
-        r * part.inertia.inertia_com * r.transpose() +
-        part.inertia.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+    total.inertia_com += r * part.inertia.inertia_com * r.transpose() +
+                         part.inertia.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
   }
   return total;
 }
 
 SerialChain ToSerialChain(const ArmModel& arm) {
-  if (arm.links.empty())
-    throw std::invalid_argument("ToSerialChain: arm '" + arm.name + "' has no links");
+  if (arm.links.empty()) throw std::invalid_argument("ToSerialChain: arm '" + arm.name + "' has no links");
   SerialChain chain;
   chain.name = arm.name;
   chain.source = "planar arm '" + arm.name + "'";
@@ -53,8 +51,7 @@ SerialChain ToSerialChain(const ArmModel& arm) {
     body.name = joint.link;
     body.inertia.mass = p.mass;
     body.inertia.com = Eigen::Vector3d(p.com.x(), p.com.y(), 0.0);
-    body.inertia.inertia_com =
-        Eigen::Vector3d(0.5 * p.inertia_com, 0.5 * p.inertia_com, p.inertia_com).asDiagonal();
+    body.inertia.inertia_com = Eigen::Vector3d(0.5 * p.inertia_com, 0.5 * p.inertia_com, p.inertia_com).asDiagonal();
     joint.bodies.push_back(body);
     chain.joints.push_back(joint);
     parent_length = p.length;
@@ -65,10 +62,8 @@ SerialChain ToSerialChain(const ArmModel& arm) {
 }
 
 namespace {
-[[noreturn]] void Invalid(const SerialChain& chain, const std::string& where,
-                          const std::string& what) {
-  throw std::invalid_argument("robot '" + chain.name + "' (" + chain.source + "): " + where + ": " +
-                              what);
+[[noreturn]] void Invalid(const SerialChain& chain, const std::string& where, const std::string& what) {
+  throw std::invalid_argument("robot '" + chain.name + "' (" + chain.source + "): " + where + ": " + what);
 }
 
 bool IsRotation(const Eigen::Matrix3d& r) {
@@ -79,17 +74,14 @@ bool IsRotation(const Eigen::Matrix3d& r) {
 void ValidateSerialChain(const SerialChain& chain) {
   const int n = chain.num_joints();
   if (n < 1 || n > kMaxJoints) {
-    Invalid(chain, "joints",
-            std::to_string(n) + " moving joints; expected 1 to " + std::to_string(kMaxJoints));
+    Invalid(chain, "joints", std::to_string(n) + " moving joints; expected 1 to " + std::to_string(kMaxJoints));
   }
   if (!chain.gravity.allFinite()) Invalid(chain, "gravity", "not finite");
-  if (!(chain.coulomb_smoothing_velocity > 0.0))
-    Invalid(chain, "coulomb_smoothing_velocity", "expected > 0");
+  if (!(chain.coulomb_smoothing_velocity > 0.0)) Invalid(chain, "coulomb_smoothing_velocity", "expected > 0");
   if (!IsRotation(chain.base.linear())) Invalid(chain, "base", "not a rotation");
   if (chain.flexible && static_cast<int>(chain.flexibility.size()) != n) {
     Invalid(chain, "flexibility",
-            std::to_string(chain.flexibility.size()) + " entries; expected one per joint (" +
-                std::to_string(n) + ")");
+            std::to_string(chain.flexibility.size()) + " entries; expected one per joint (" + std::to_string(n) + ")");
   }
   for (const ChainJoint& j : chain.joints) {
     const std::string where = "joint '" + j.name + "'";
@@ -100,28 +92,23 @@ void ValidateSerialChain(const SerialChain& chain) {
     if (!(j.lower <= j.upper)) Invalid(chain, where, "lower limit above upper limit");
     if (!(j.velocity_limit >= 0.0) || !(j.effort_limit >= 0.0))
       Invalid(chain, where, "negative velocity or effort limit");
-    if (!(j.viscous_friction >= 0.0) || !(j.coulomb_friction >= 0.0))
-      Invalid(chain, where, "negative friction");
+    if (!(j.viscous_friction >= 0.0) || !(j.coulomb_friction >= 0.0)) Invalid(chain, where, "negative friction");
     if (j.bodies.empty()) Invalid(chain, where, "carries no body");
     for (const BodyPart& b : j.bodies) {
       const std::string body = where + ", body '" + b.name + "'";
-      if (!(b.inertia.mass >= 0.0) || !std::isfinite(b.inertia.mass))
-        Invalid(chain, body, "mass must be ≥ 0");
+      if (!(b.inertia.mass >= 0.0) || !std::isfinite(b.inertia.mass)) Invalid(chain, body, "mass must be ≥ 0");
       const Eigen::Matrix3d& inertia = b.inertia.inertia_com;
       if ((inertia - inertia.transpose()).norm() > 1e-12 * (1.0 + inertia.norm())) {
         Invalid(chain, body, "inertia is not symmetric");
       }
-      const Eigen::Vector3d ev =
-          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues();
+      const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues();
       const double tol = 1e-12 * (1.0 + ev.cwiseAbs().maxCoeff());
       if (ev.minCoeff() < -tol) Invalid(chain, body, "inertia is not positive semi-definite");
-      if (ev[0] + ev[1] < ev[2] - tol)
-        Invalid(chain, body, "principal moments violate the triangle inequality");
+      if (ev[0] + ev[1] < ev[2] - tol) Invalid(chain, body, "principal moments violate the triangle inequality");
     }
     if (!(LinkMassProperties(j).mass > 0.0)) Invalid(chain, where, "its link has no mass");
     for (const CollisionSphere& s : j.collision) {
-      if (!(s.radius > 0.0) || !s.center.allFinite())
-        Invalid(chain, where, "collision sphere needs a radius > 0");
+      if (!(s.radius > 0.0) || !s.center.allFinite()) Invalid(chain, where, "collision sphere needs a radius > 0");
     }
   }
   if (chain.flexible) {

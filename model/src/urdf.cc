@@ -15,8 +15,7 @@
 namespace cdi {
 
 Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy) {
-  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -80,26 +79,22 @@ bool ParseNumbers(const std::string& text, std::vector<double>* out) {
 
 class Reader {
  public:
-  Reader(std::string file, const UrdfChainOptions& options)
-      : file_(std::move(file)), options_(options) {}
+  Reader(std::string file, const UrdfChainOptions& options) : file_(std::move(file)), options_(options) {}
 
   SerialChain Read();
 
  private:
   [[noreturn]] void Fail(const XMLElement* e, const std::string& path, const std::string& attribute,
                          const std::string& value, const std::string& expected) const {
-    std::string msg =
-        file_ + ":" + std::to_string(e != nullptr ? e->GetLineNum() : 0) + ": " + path;
+    std::string msg = file_ + ":" + std::to_string(e != nullptr ? e->GetLineNum() : 0) + ": " + path;
     if (!attribute.empty()) msg += ": attribute '" + attribute + "'";
     msg += ": value '" + value + "': expected " + expected;
     throw UrdfError(msg);
   }
 
-  [[noreturn]] void OptionFail(const std::string& option, const std::string& value,
-                               const std::string& expected) const {
-    throw internal::UrdfOptionError(
-        file_ + ": option '" + option + "': value '" + value + "': expected " + expected, option,
-        value, expected);
+  [[noreturn]] void OptionFail(const std::string& option, const std::string& value, const std::string& expected) const {
+    throw internal::UrdfOptionError(file_ + ": option '" + option + "': value '" + value + "': expected " + expected,
+                                    option, value, expected);
   }
 
   std::string Attribute(const XMLElement* e, const std::string& path, const char* name) const {
@@ -115,16 +110,15 @@ class Reader {
   }
 
   // `count` finite numbers from attribute `name`, or `fallback` if the attribute is absent.
-  std::vector<double> Numbers(const XMLElement* e, const std::string& path, const char* name,
-                              std::size_t count, const std::vector<double>& fallback) const {
+  std::vector<double> Numbers(const XMLElement* e, const std::string& path, const char* name, std::size_t count,
+                              const std::vector<double>& fallback) const {
     const char* v = e->Attribute(name);
     if (v == nullptr) {
       if (fallback.empty()) Fail(e, path, name, "<missing>", "this required attribute");
       return fallback;
     }
     std::vector<double> out;
-    const std::string what =
-        count == 1 ? "a number" : std::to_string(count) + " numbers separated by spaces";
+    const std::string what = count == 1 ? "a number" : std::to_string(count) + " numbers separated by spaces";
     if (!ParseNumbers(v, &out) || out.size() != count) Fail(e, path, name, v, what);
     for (double x : out) {
       if (!std::isfinite(x)) Fail(e, path, name, v, "finite numbers (" + what + ")");
@@ -132,10 +126,8 @@ class Reader {
     return out;
   }
 
-  double Number(const XMLElement* e, const std::string& path, const char* name, double fallback,
-                bool required) const {
-    return Numbers(e, path, name, 1,
-                   required ? std::vector<double>{} : std::vector<double>{fallback})[0];
+  double Number(const XMLElement* e, const std::string& path, const char* name, double fallback, bool required) const {
+    return Numbers(e, path, name, 1, required ? std::vector<double>{} : std::vector<double>{fallback})[0];
   }
 
   Eigen::Isometry3d Origin(const XMLElement* parent, const std::string& parent_path) const {
@@ -176,13 +168,11 @@ MassProperties Reader::Inertial(const XMLElement* link, const std::string& link_
   const Eigen::Isometry3d frame = Origin(in, path);
   const XMLElement* mass = Child(in, path, "mass");
   m.mass = Number(mass, path + "/<mass>", "value", 0.0, true);
-  if (m.mass < 0.0)
-    Fail(mass, path + "/<mass>", "value", mass->Attribute("value"), "a mass >= 0 [kg]");
+  if (m.mass < 0.0) Fail(mass, path + "/<mass>", "value", mass->Attribute("value"), "a mass >= 0 [kg]");
   m.com = frame.translation();
   const XMLElement* ie = in->FirstChildElement("inertia");
   if (ie == nullptr) {
-    if (m.mass > 0.0)
-      Fail(in, path, "", "<missing>", "an <inertia> element (a mass > 0 needs one)");
+    if (m.mass > 0.0) Fail(in, path, "", "<missing>", "an <inertia> element (a mass > 0 needs one)");
     return m;
   }
   const std::string ipath = path + "/<inertia>";
@@ -199,13 +189,13 @@ MassProperties Reader::Inertial(const XMLElement* link, const std::string& link_
   const double tol = 1e-12 * (1.0 + ev.cwiseAbs().maxCoeff());
   if (ev.minCoeff() < -tol) {
     Fail(ie, ipath, "ixx..izz", text,
-         "a positive semi-definite inertia matrix (its eigenvalues are " + Num(ev[0]) + ", " +
-             Num(ev[1]) + ", " + Num(ev[2]) + " kg·m²)");
+         "a positive semi-definite inertia matrix (its eigenvalues are " + Num(ev[0]) + ", " + Num(ev[1]) + ", " +
+             Num(ev[2]) + " kg·m²)");
   }
   if (ev[0] + ev[1] < ev[2] - tol) {
     Fail(ie, ipath, "ixx..izz", text,
-         "principal moments that satisfy the triangle inequality (" + Num(ev[0]) + " + " +
-             Num(ev[1]) + " < " + Num(ev[2]) + " kg·m²)");
+         "principal moments that satisfy the triangle inequality (" + Num(ev[0]) + " + " + Num(ev[1]) + " < " +
+             Num(ev[2]) + " kg·m²)");
   }
   m.inertia_com = frame.linear() * inertia * frame.linear().transpose();
   m.inertia_com = 0.5 * (m.inertia_com + m.inertia_com.transpose());
@@ -242,8 +232,7 @@ Joint Reader::ReadJoint(const XMLElement* e) const {
   if (const XMLElement* a = e->FirstChildElement("axis")) {
     const std::vector<double> xyz = Numbers(a, j.path + "/<axis>", "xyz", 3, {});
     const Eigen::Vector3d axis(xyz[0], xyz[1], xyz[2]);
-    if (!(axis.norm() > 1e-12))
-      Fail(a, j.path + "/<axis>", "xyz", a->Attribute("xyz"), "a non-zero axis");
+    if (!(axis.norm() > 1e-12)) Fail(a, j.path + "/<axis>", "xyz", a->Attribute("xyz"), "a non-zero axis");
     j.axis = axis.normalized();
   }
   if (const XMLElement* l = e->FirstChildElement("limit")) {
@@ -251,10 +240,8 @@ Joint Reader::ReadJoint(const XMLElement* e) const {
     j.limit_element = l;
     j.effort = Number(l, lpath, "effort", 0.0, false);
     j.velocity = Number(l, lpath, "velocity", 0.0, false);
-    if (j.effort < 0.0)
-      Fail(l, lpath, "effort", l->Attribute("effort"), "an effort limit >= 0 [N·m | N]");
-    if (j.velocity < 0.0)
-      Fail(l, lpath, "velocity", l->Attribute("velocity"), "a velocity limit >= 0 [rad/s | m/s]");
+    if (j.effort < 0.0) Fail(l, lpath, "effort", l->Attribute("effort"), "an effort limit >= 0 [N·m | N]");
+    if (j.velocity < 0.0) Fail(l, lpath, "velocity", l->Attribute("velocity"), "a velocity limit >= 0 [rad/s | m/s]");
     if (j.type != Type::kContinuous) {
       // URDF: lower and upper default to 0.
       j.lower = Number(l, lpath, "lower", 0.0, false);
@@ -283,21 +270,19 @@ double Reader::LockedPosition(const Joint& j) const {
   const double q = it == options_.locked_joints.end() ? 0.0 : it->second;
   if (j.type == Type::kFixed) return 0.0;
   if (!std::isfinite(q) || q < j.lower || q > j.upper) {
-    const std::string limits = "[" + Num(j.lower) + ", " + Num(j.upper) + "] (" + j.path +
-                               ", line " + std::to_string(j.element->GetLineNum()) + ")";
+    const std::string limits = "[" + Num(j.lower) + ", " + Num(j.upper) + "] (" + j.path + ", line " +
+                               std::to_string(j.element->GetLineNum()) + ")";
     if (it == options_.locked_joints.end()) {
       OptionFail("locked_joints", "<none for joint '" + j.name + "'>",
-                 "a locked position for joint '" + j.name +
-                     "': the default 0 is outside its limits " + limits);
+                 "a locked position for joint '" + j.name + "': the default 0 is outside its limits " + limits);
     }
-    OptionFail("locked_joints", j.name + ": " + Num(q),
-               "a locked position within the joint's limits " + limits);
+    OptionFail("locked_joints", j.name + ": " + Num(q), "a locked position within the joint's limits " + limits);
   }
   return q;
 }
 
-void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose,
-                     std::vector<BodyPart>* parts, int skip_joint) const {
+void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose, std::vector<BodyPart>* parts,
+                     int skip_joint) const {
   BodyPart part;
   part.name = name;
   part.pose = pose;
@@ -314,34 +299,30 @@ void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose,
 
 SerialChain Reader::Read() {
   const tinyxml2::XMLError err = doc_.LoadFile(file_.c_str());
-  if (err == tinyxml2::XML_ERROR_FILE_NOT_FOUND ||
-      err == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
+  if (err == tinyxml2::XML_ERROR_FILE_NOT_FOUND || err == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
       err == tinyxml2::XML_ERROR_FILE_READ_ERROR) {
     throw UrdfError(file_ + ": cannot open file: expected a readable URDF file");
   }
   if (err != tinyxml2::XML_SUCCESS) {
-    throw UrdfError(file_ + ":" + std::to_string(doc_.ErrorLineNum()) + ": not well-formed XML (" +
-                    doc_.ErrorStr() + "): expected a URDF file");
+    throw UrdfError(file_ + ":" + std::to_string(doc_.ErrorLineNum()) + ": not well-formed XML (" + doc_.ErrorStr() +
+                    "): expected a URDF file");
   }
   robot_ = doc_.RootElement();
   if (robot_ == nullptr || std::string(robot_->Name()) != "robot") {
-    Fail(robot_, "top level", "",
-         robot_ == nullptr ? "<empty>" : "<" + std::string(robot_->Name()) + ">",
+    Fail(robot_, "top level", "", robot_ == nullptr ? "<empty>" : "<" + std::string(robot_->Name()) + ">",
          "a <robot> element");
   }
   const char* robot_name = robot_->Attribute("name");
   robot_path_ = Quoted("robot", robot_name != nullptr ? robot_name : "");
 
-  for (const XMLElement* e = robot_->FirstChildElement("link"); e != nullptr;
-       e = e->NextSiblingElement("link")) {
+  for (const XMLElement* e = robot_->FirstChildElement("link"); e != nullptr; e = e->NextSiblingElement("link")) {
     Link l;
     l.name = Attribute(e, robot_path_ + "/<link>", "name");
     l.element = e;
     const std::string path = Quoted("link", l.name);
     if (links_.count(l.name) != 0) {
       Fail(e, path, "name", l.name,
-           "a unique link name (also defined on line " +
-               std::to_string(links_[l.name].element->GetLineNum()) + ")");
+           "a unique link name (also defined on line " + std::to_string(links_[l.name].element->GetLineNum()) + ")");
     }
     l.inertia = Inertial(e, path);
     links_[l.name] = l;
@@ -349,21 +330,17 @@ SerialChain Reader::Read() {
   if (links_.empty()) Fail(robot_, robot_path_, "", "no <link>", "at least one <link> element");
 
   std::map<std::string, int> joint_index;
-  for (const XMLElement* e = robot_->FirstChildElement("joint"); e != nullptr;
-       e = e->NextSiblingElement("joint")) {
+  for (const XMLElement* e = robot_->FirstChildElement("joint"); e != nullptr; e = e->NextSiblingElement("joint")) {
     Joint j = ReadJoint(e);
     if (joint_index.count(j.name) != 0) {
       Fail(e, j.path, "name", j.name,
            "a unique joint name (also defined on line " +
-               std::to_string(
-                   joints_[static_cast<std::size_t>(joint_index[j.name])].element->GetLineNum()) +
-               ")");
+               std::to_string(joints_[static_cast<std::size_t>(joint_index[j.name])].element->GetLineNum()) + ")");
     }
     const std::pair<const char*, std::string> ends[2] = {{"parent", j.parent}, {"child", j.child}};
     for (const auto& [tag, link] : ends) {
       if (links_.count(link) == 0) {
-        Fail(e->FirstChildElement(tag), j.path + "/<" + tag + ">", "link", link,
-             "the name of a <link> of this robot");
+        Fail(e->FirstChildElement(tag), j.path + "/<" + tag + ">", "link", link, "the name of a <link> of this robot");
       }
     }
     if (parent_joint_.count(j.child) != 0) {
@@ -419,9 +396,9 @@ SerialChain Reader::Read() {
     }
     const Joint& j = joints_[static_cast<std::size_t>(joint_index[name])];
     if (j.type == Type::kFixed) {
-      OptionFail("locked_joints", name,
-                 "a movable joint to lock (" + j.path + ", line " +
-                     std::to_string(j.element->GetLineNum()) + ", is fixed)");
+      OptionFail(
+          "locked_joints", name,
+          "a movable joint to lock (" + j.path + ", line " + std::to_string(j.element->GetLineNum()) + ", is fixed)");
     }
   }
 
@@ -440,20 +417,17 @@ SerialChain Reader::Read() {
   SerialChain chain;
   chain.name = robot_name != nullptr ? robot_name : "";
   chain.source = file_;
-  std::vector<BodyPart> base_parts;  // welded to the world: no dynamics
-  int current = -1;                  // moving joint whose link the path is in (-1: base)
+  std::vector<BodyPart> base_parts;                        // welded to the world: no dynamics
+  int current = -1;                                        // moving joint whose link the path is in (-1: base)
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // path link in that link's frame
-  auto parts = [&]() {
-    return current < 0 ? &base_parts : &chain.joints[static_cast<std::size_t>(current)].bodies;
-  };
+  auto parts = [&]() { return current < 0 ? &base_parts : &chain.joints[static_cast<std::size_t>(current)].bodies; };
   AddLink(root, pose, parts(), path.empty() ? -1 : path.front());
   for (std::size_t k = 0; k < path.size(); ++k) {
     const Joint& j = joints_[static_cast<std::size_t>(path[k])];
     const bool moving = j.type != Type::kFixed && options_.locked_joints.count(j.name) == 0;
     if (moving) {
       if (j.mimic) {
-        Fail(j.element->FirstChildElement("mimic"), j.path + "/<mimic>", "",
-             "mimic joint on the chain's path",
+        Fail(j.element->FirstChildElement("mimic"), j.path + "/<mimic>", "", "mimic joint on the chain's path",
              "independent joints from root_link to tip_link (lock this joint, or choose another "
              "tip)");
       }

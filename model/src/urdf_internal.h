@@ -14,8 +14,7 @@ namespace cdi::internal {
 /// rather than the file: the robot YAML reports it under its own key.
 class UrdfOptionError : public UrdfError {
  public:
-  UrdfOptionError(const std::string& what, std::string option_name, std::string option_value,
-                  std::string expectation)
+  UrdfOptionError(const std::string& what, std::string option_name, std::string option_value, std::string expectation)
       : UrdfError(what),
         option(std::move(option_name)),
         value(std::move(option_value)),

@@ -33,8 +33,7 @@ TEST_F(ArmDynamicsTest, PointJacobianIsDerivativeOfPosition) {
         JointVector qp = q, qm = q;
         qp[j] += kH;
         qm[j] -= kH;
-        const Eigen::Vector2d fd =
-            (PointPosition(arm_, qp, link, b) - PointPosition(arm_, qm, link, b)) / (2 * kH);
+        const Eigen::Vector2d fd = (PointPosition(arm_, qp, link, b) - PointPosition(arm_, qm, link, b)) / (2 * kH);
         EXPECT_LT((jac.col(j) - fd).norm(), kFdTol);
       }
       // Isolation rests on this (paper eq. 13): columns beyond the link are zero.
@@ -51,8 +50,7 @@ TEST_F(ArmDynamicsTest, MassMatrixDotMinusTwoCIsSkewAndMatchesFiniteDifference) 
     const JointMatrix mdot = MassMatrixDot(arm_, q, qd);
     const JointMatrix n = mdot - 2.0 * c;
     EXPECT_LT((n + n.transpose()).norm(), 1e-12);
-    const JointMatrix fd =
-        (MassMatrix(arm_, q + kH * qd) - MassMatrix(arm_, q - kH * qd)) / (2 * kH);
+    const JointMatrix fd = (MassMatrix(arm_, q + kH * qd) - MassMatrix(arm_, q - kH * qd)) / (2 * kH);
     EXPECT_LT((mdot - fd).norm(), kFdTol);
   }
 }
@@ -82,8 +80,7 @@ TEST_F(ArmDynamicsTest, GravityIsGradientOfPotential) {
       JointVector qp = q, qm = q;
       qp[k] += kH;
       qm[k] -= kH;
-      const double fd =
-          (GravityPotentialEnergy(arm_, qp) - GravityPotentialEnergy(arm_, qm)) / (2 * kH);
+      const double fd = (GravityPotentialEnergy(arm_, qp) - GravityPotentialEnergy(arm_, qm)) / (2 * kH);
       EXPECT_NEAR(g[k], fd, kFdTol * 10);
     }
   }
@@ -116,8 +113,8 @@ TEST_F(ArmDynamicsTest, ForwardDynamicsInvertsEquationOfMotion) {
     const JointVector tau = RandomJoints(rng_, 2, 10.0);
     const JointVector tau_e = RandomJoints(rng_, 2, 2.0);
     const JointVector qdd = ForwardDynamics(arm_, q, qd, tau, tau_e);
-    const JointVector lhs = MassMatrix(arm_, q) * qdd + CoriolisMatrix(arm_, q, qd) * qd +
-                            GravityTorque(arm_, q) + JointFrictionTorque(arm_, qd);
+    const JointVector lhs = MassMatrix(arm_, q) * qdd + CoriolisMatrix(arm_, q, qd) * qd + GravityTorque(arm_, q) +
+                            JointFrictionTorque(arm_, qd);
     EXPECT_LT((lhs - tau - tau_e).norm(), 1e-11);
   }
 }

@@ -12,8 +12,7 @@ namespace {
 
 // Inverse dynamics of the links: M q̈ + C q̇ + g + τ_f.
 JointVector LinkTorque(const ArmModel& m, const JointVector& q, const JointVector& qd, const JointVector& qdd) {
-  return MassMatrix(m, q) * qdd + CoriolisMatrix(m, q, qd) * qd + GravityTorque(m, q) +
-         JointFrictionTorque(m, qd);
+  return MassMatrix(m, q) * qdd + CoriolisMatrix(m, q, qd) * qd + GravityTorque(m, q) + JointFrictionTorque(m, qd);
 }
 
 TEST(ArmParameters, RoundTripReproducesTheModel) {

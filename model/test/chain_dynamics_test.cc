@@ -29,9 +29,7 @@ constexpr double kFdTol = 1e-7;
 // hundred ulps of the O(1–10) magnitudes involved.
 constexpr double kRoundTol = 1e-12;
 
-double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / (1.0 + b.norm());
-}
+double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
 
 class PlanarAsChain : public ::testing::TestWithParam<bool> {};
 
@@ -45,10 +43,8 @@ TEST_P(PlanarAsChain, EqualsThePlanarModel) {
     const JointVector q = RandomJoints(rng, 2, 3.0), qd = RandomJoints(rng, 2, 2.0);
     const JointVector tau = RandomJoints(rng, 2, 5.0), tau_e = RandomJoints(rng, 2, 1.0);
     EXPECT_LT(Rel(MassMatrix(model, data, q), MassMatrix(arm, q)), kRoundTol);
-    EXPECT_LT(Rel(CoriolisTimesVelocity(model, data, q, qd), CoriolisMatrix(arm, q, qd) * qd),
-              kRoundTol);
-    EXPECT_LT(Rel(CoriolisTransposeTimesVelocity(model, data, q, qd),
-                  CoriolisTransposeTimesVelocity(arm, q, qd)),
+    EXPECT_LT(Rel(CoriolisTimesVelocity(model, data, q, qd), CoriolisMatrix(arm, q, qd) * qd), kRoundTol);
+    EXPECT_LT(Rel(CoriolisTransposeTimesVelocity(model, data, q, qd), CoriolisTransposeTimesVelocity(arm, q, qd)),
               kRoundTol);
     EXPECT_LT(Rel(GravityTorque(model, data, q), GravityTorque(arm, q)), kRoundTol);
     EXPECT_LT(Rel(JointFrictionTorque(chain, qd), JointFrictionTorque(arm, qd)), kRoundTol);
@@ -71,16 +67,13 @@ TEST_P(PlanarAsChain, EqualsThePlanarModel) {
       EXPECT_LT(Rel(qdd, qdd_p), 1e-10);
       EXPECT_LT(Rel(thdd, thdd_p), 1e-10);
     } else {
-      EXPECT_LT(Rel(ForwardDynamics(model, data, q, qd, tau, tau_e),
-                    cdi::ForwardDynamics(arm, q, qd, tau, tau_e)),
+      EXPECT_LT(Rel(ForwardDynamics(model, data, q, qd, tau, tau_e), cdi::ForwardDynamics(arm, q, qd, tau, tau_e)),
                 1e-10);
     }
   }
 }
 
-std::string ArmName(const ::testing::TestParamInfo<bool>& p) {
-  return p.param ? "Flexible" : "Rigid";
-}
+std::string ArmName(const ::testing::TestParamInfo<bool>& p) { return p.param ? "Flexible" : "Rigid"; }
 INSTANTIATE_TEST_SUITE_P(Arms, PlanarAsChain, ::testing::Values(false, true), ArmName);
 
 class RandomChainTest : public ::testing::TestWithParam<int> {
@@ -94,22 +87,18 @@ TEST_P(RandomChainTest, DefinitionsHold) {
   const ChainModel model(chain);
   ChainData data(model);
   for (int trial = 0; trial < 10; ++trial) {
-    const JointVector q = RandomJoints(rng_, n, 3.0), qd = RandomJoints(rng_, n, 2.0),
-                      qdd = RandomJoints(rng_, n, 5.0);
+    const JointVector q = RandomJoints(rng_, n, 3.0), qd = RandomJoints(rng_, n, 2.0), qdd = RandomJoints(rng_, n, 5.0);
     const JointMatrix m = MassMatrix(model, data, q);
     // Symmetric positive definite, and ½q̇ᵀMq̇ is the kinetic energy.
     EXPECT_LT((m - m.transpose()).norm(), kRoundTol * m.norm());
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().minCoeff(), 0.0);
-    EXPECT_NEAR(KineticEnergy(model, data, q, qd), 0.5 * qd.dot(m * qd),
-                kRoundTol * (1 + qd.squaredNorm() * m.norm()));
+    EXPECT_NEAR(KineticEnergy(model, data, q, qd), 0.5 * qd.dot(m * qd), kRoundTol * (1 + qd.squaredNorm() * m.norm()));
     // Ṁ = C + Cᵀ, with Ṁ by central differences along q̇.
     const JointMatrix c = CoriolisMatrix(model, data, q, qd);
-    const JointMatrix mdot =
-        (MassMatrix(model, data, q + kH * qd) - MassMatrix(model, data, q - kH * qd)) / (2 * kH);
+    const JointMatrix mdot = (MassMatrix(model, data, q + kH * qd) - MassMatrix(model, data, q - kH * qd)) / (2 * kH);
     EXPECT_LT(Rel(c + c.transpose(), mdot), kFdTol);
     EXPECT_LT(Rel(CoriolisTimesVelocity(model, data, q, qd), c * qd), kRoundTol * 10);
-    EXPECT_LT(Rel(CoriolisTransposeTimesVelocity(model, data, q, qd), c.transpose() * qd),
-              kRoundTol * 10);
+    EXPECT_LT(Rel(CoriolisTransposeTimesVelocity(model, data, q, qd), c.transpose() * qd), kRoundTol * 10);
     // g = ∂U/∂q.
     JointVector grad(n);
     for (int k = 0; k < n; ++k) {
@@ -139,17 +128,15 @@ TEST_P(RandomChainTest, DefinitionsHold) {
       JointVector qp = q, qm = q;
       qp[k] += kH;
       qm[k] -= kH;
-      const Eigen::Vector3d fd = (PointPosition(model, data, qp, link, point) -
-                                  PointPosition(model, data, qm, link, point)) /
-                                 (2 * kH);
+      const Eigen::Vector3d fd =
+          (PointPosition(model, data, qp, link, point) - PointPosition(model, data, qm, link, point)) / (2 * kH);
       EXPECT_LT((j.col(k) - fd).norm(), kFdTol) << "column " << k;
       if (k > link) {
         EXPECT_EQ(j.col(k).norm(), 0.0);
       }
     }
     const Eigen::Vector3d f = test::RandomVector(rng_, 10.0);
-    EXPECT_LT(Rel(PointForceJointTorque(model, data, q, link, point, f), j.transpose() * f),
-              kRoundTol);
+    EXPECT_LT(Rel(PointForceJointTorque(model, data, q, link, point, f), j.transpose() * f), kRoundTol);
   }
 }
 
@@ -173,8 +160,7 @@ TEST(ChainDynamicsTest, PlanarKernelAgreesWithPinocchio) {
                 kRoundTol);
       EXPECT_LT(Rel(planar.GravityTorque(q), general.GravityTorque(q)), kRoundTol);
       EXPECT_LT(Rel(planar.JointFrictionTorque(qd), general.JointFrictionTorque(qd)), kRoundTol);
-      EXPECT_LT(Rel(planar.TransmissionTorque(q, qd, th, thd), general.TransmissionTorque(q, qd, th, thd)),
-                kRoundTol);
+      EXPECT_LT(Rel(planar.TransmissionTorque(q, qd, th, thd), general.TransmissionTorque(q, qd, th, thd)), kRoundTol);
       EXPECT_EQ(copy.MassMatrix(q), planar.MassMatrix(q));
     }
   }

@@ -41,8 +41,7 @@ TEST_P(Motions, StayInsideLimitsAboveTheFloorAndBelowTheSpeedLimit) {
       // The floor clearance, checked here from the poses themselves.
       for (int i = 1; i < chain.num_joints(); ++i) {
         for (const CollisionSphere& s : chain.joints[static_cast<std::size_t>(i)].collision) {
-          EXPECT_GE((LinkPose(model, data, q, i) * s.center).z() - s.radius,
-                    options.floor_clearance - 1e-9);
+          EXPECT_GE((LinkPose(model, data, q, i) * s.center).z() - s.radius, options.floor_clearance - 1e-9);
         }
       }
     }
@@ -62,8 +61,7 @@ TEST_P(Motions, TheSameSeedGivesTheSameMove) {
   EXPECT_EQ(ta.move_time, tb.move_time);
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, Motions,
-                         ::testing::Values("panda.yaml", "ur5.yaml", "xarm7.yaml", "so100.yaml"),
+INSTANTIATE_TEST_SUITE_P(Robots, Motions, ::testing::Values("panda.yaml", "ur5.yaml", "xarm7.yaml", "so100.yaml"),
                          [](const ::testing::TestParamInfo<const char*>& p) {
                            return std::filesystem::path(p.param).stem().string();
                          });

@@ -31,9 +31,7 @@ namespace {
 // far below any modelling error (a wrong column or sign gives O(1)).
 constexpr double kRoundTol = 1e-11;
 
-double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / (1.0 + b.norm());
-}
+double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
 
 std::vector<std::string> ShippedRobots() {
   std::vector<std::string> files;
@@ -84,16 +82,13 @@ TEST(ChainRegressor, EqualsInverseDynamicsWithFrictionOnEveryShippedRobot) {
     for (int trial = 0; trial < 20; ++trial) {
       const JointVector q = RandomPosition(rng, chain);
       const JointVector qd = test::RandomJoints(rng, n, 2.0), qdd = test::RandomJoints(rng, n, 5.0);
-      const JointVector tau =
-          InverseDynamics(model, data, q, qd, qdd) + JointFrictionTorque(chain, qd);
+      const JointVector tau = InverseDynamics(model, data, q, qd, qdd) + JointFrictionTorque(chain, qd);
       const Eigen::MatrixXd y = ChainRegressor(model, data, q, qd, qdd);
       ASSERT_EQ(y.rows(), n);
       ASSERT_EQ(y.cols(), kChainParametersPerLink * n);
       EXPECT_LT(Rel(y * pi, tau), kRoundTol) << "trial " << trial;
-      EXPECT_LT(
-          Rel(InverseDynamics(back_model, back_data, q, qd, qdd) + JointFrictionTorque(back, qd),
-              tau),
-          kRoundTol);
+      EXPECT_LT(Rel(InverseDynamics(back_model, back_data, q, qd, qdd) + JointFrictionTorque(back, qd), tau),
+                kRoundTol);
       // Linear in π: a change δπ changes the torque by exactly Y δπ.
       const Eigen::VectorXd scale = ChainParameterScales(chain);
       Eigen::VectorXd moved = pi;
@@ -107,8 +102,7 @@ TEST(ChainRegressor, EqualsInverseDynamicsWithFrictionOnEveryShippedRobot) {
       const SerialChain other = WithChainParameters(chain, moved);
       const ChainModel other_model(other);
       ChainData other_data(other_model);
-      const JointVector tau2 =
-          InverseDynamics(other_model, other_data, q, qd, qdd) + JointFrictionTorque(other, qd);
+      const JointVector tau2 = InverseDynamics(other_model, other_data, q, qd, qdd) + JointFrictionTorque(other, qd);
       EXPECT_LT(Rel(y * moved, tau2), kRoundTol);
     }
   }
@@ -118,8 +112,7 @@ TEST(ChainRegressor, EqualsInverseDynamicsWithFrictionOnEveryShippedRobot) {
 // (arm_dynamics.h): the closed-form torque is linear in the planar π
 // (arm_parameters.h), so the difference of two evaluations is the column to
 // rounding (a step of one scale, torques O(10) N·m: 1e-14 absolute).
-JointVector PlanarTorque(const ArmModel& arm, const JointVector& q, const JointVector& qd,
-                         const JointVector& qdd) {
+JointVector PlanarTorque(const ArmModel& arm, const JointVector& q, const JointVector& qd, const JointVector& qdd) {
   return MassMatrix(arm, q) * qdd + CoriolisMatrix(arm, q, qd) * qd + GravityTorque(arm, q) +
          JointFrictionTorque(arm, qd);
 }
@@ -180,8 +173,7 @@ TEST(ChainParameters, InconsistentParametersAreRefusedNamingTheLink) {
   constexpr int kP = kChainParametersPerLink;
   const int link = 3;  // 0-based: the fourth link
   const Eigen::Index b = kP * link;
-  const std::string name =
-      "link 4 '" + chain.joints[link].link + "' (joint '" + chain.joints[link].name + "')";
+  const std::string name = "link 4 '" + chain.joints[link].link + "' (joint '" + chain.joints[link].name + "')";
 
   Eigen::VectorXd p = pi;
   p[b] = -0.5;
@@ -202,8 +194,7 @@ TEST(ChainParameters, InconsistentParametersAreRefusedNamingTheLink) {
   // Positive moments that no body has: I_c = diag(0.01, 0.01, 0.05).
   p = pi;
   const Eigen::Matrix3d shift = c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose();
-  const Eigen::Matrix3d io =
-      Eigen::Vector3d(0.01, 0.01, 0.05).asDiagonal().toDenseMatrix() + m * shift;
+  const Eigen::Matrix3d io = Eigen::Vector3d(0.01, 0.01, 0.05).asDiagonal().toDenseMatrix() + m * shift;
   p.segment<6>(b + 4) << io(0, 0), io(0, 1), io(1, 1), io(0, 2), io(1, 2), io(2, 2);
   what = Problem(chain, p);
   EXPECT_NE(what.find(name), std::string::npos) << what;

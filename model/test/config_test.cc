@@ -1,10 +1,11 @@
 // Config errors name the file, the key, the value and what was expected.
+#include "cdi/common/config.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 
-#include "cdi/common/config.h"
 #include "cdi/model/arm_model.h"
 #include "test_arms.h"
 
@@ -44,22 +45,19 @@ TEST(ConfigErrors, OutOfRangeNamesFileKeyValueAndRange) {
 }
 
 TEST(ConfigErrors, UnknownKeyIsRejected) {
-  const std::string err =
-      ErrorOf(WriteTemp("typo.yaml", ShippedArmWith("mass: 2.0", "mass: 2.0\n    masss: 1.0")));
+  const std::string err = ErrorOf(WriteTemp("typo.yaml", ShippedArmWith("mass: 2.0", "mass: 2.0\n    masss: 1.0")));
   EXPECT_NE(err.find("masss"), std::string::npos) << err;
   EXPECT_NE(err.find("unknown key"), std::string::npos) << err;
 }
 
 TEST(ConfigErrors, MissingKeyIsRejected) {
-  const std::string err =
-      ErrorOf(WriteTemp("missing.yaml", ShippedArmWith("    inertia_com: 0.016\n", "")));
+  const std::string err = ErrorOf(WriteTemp("missing.yaml", ShippedArmWith("    inertia_com: 0.016\n", "")));
   EXPECT_NE(err.find("links[1].inertia_com"), std::string::npos) << err;
   EXPECT_NE(err.find("<missing>"), std::string::npos) << err;
 }
 
 TEST(ConfigErrors, WrongTypeIsRejected) {
-  const std::string err =
-      ErrorOf(WriteTemp("type.yaml", ShippedArmWith("length: 0.4", "length: long")));
+  const std::string err = ErrorOf(WriteTemp("type.yaml", ShippedArmWith("length: 0.4", "length: long")));
   EXPECT_NE(err.find("links[1].length"), std::string::npos) << err;
   EXPECT_NE(err.find("'long'"), std::string::npos) << err;
 }

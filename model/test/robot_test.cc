@@ -35,8 +35,7 @@ std::string ReadText(const std::string& path) {
 double UrdfMass(const std::string& path, const std::vector<std::string>& excluded) {
   const std::string text = ReadText(path);
   double total = 0.0;
-  for (std::size_t at = text.find("<link name=\""); at != std::string::npos;
-       at = text.find("<link name=\"", at + 1)) {
+  for (std::size_t at = text.find("<link name=\""); at != std::string::npos; at = text.find("<link name=\"", at + 1)) {
     const std::size_t name_begin = at + 12;
     const std::string name = text.substr(name_begin, text.find('"', name_begin) - name_begin);
     const std::size_t tag_end = text.find('>', at);
@@ -72,50 +71,44 @@ struct Expected {
 };
 
 std::vector<Expected> ShippedRobots() {
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
-                        z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
   const double two_pi = 6.28318530718;
-  Expected panda{"panda",
-                 {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5",
-                  "panda_joint6", "panda_joint7"},
-                 {z, z, z, z, z, z, z},
-                 {{-2.8973, 2.8973},
-                  {-1.7628, 1.7628},
-                  {-2.8973, 2.8973},
-                  {-3.0718, -0.0698},
-                  {-2.8973, 2.8973},
-                  {-0.0175, 3.7525},
-                  {-2.8973, 2.8973}},
-                 {87, 87, 87, 87, 12, 12, 12},
-                 {2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61},
-                 {"panda_link0"}};
-  Expected ur5{"ur5",
-               {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
-                "wrist_2_joint", "wrist_3_joint"},
-               {z, y, y, y, z, y},
-               {{-two_pi, two_pi},
-                {-two_pi, two_pi},
-                {-3.14159265359, 3.14159265359},
-                {-two_pi, two_pi},
-                {-two_pi, two_pi},
-                {-two_pi, two_pi}},
-               {150, 150, 150, 28, 28, 28},
-               {3.15, 3.15, 3.15, 3.2, 3.2, 3.2},
-               {"base_link", "base", "world"}};
+  Expected panda{
+      "panda",
+      {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"},
+      {z, z, z, z, z, z, z},
+      {{-2.8973, 2.8973},
+       {-1.7628, 1.7628},
+       {-2.8973, 2.8973},
+       {-3.0718, -0.0698},
+       {-2.8973, 2.8973},
+       {-0.0175, 3.7525},
+       {-2.8973, 2.8973}},
+      {87, 87, 87, 87, 12, 12, 12},
+      {2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61},
+      {"panda_link0"}};
+  Expected ur5{
+      "ur5",
+      {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"},
+      {z, y, y, y, z, y},
+      {{-two_pi, two_pi},
+       {-two_pi, two_pi},
+       {-3.14159265359, 3.14159265359},
+       {-two_pi, two_pi},
+       {-two_pi, two_pi},
+       {-two_pi, two_pi}},
+      {150, 150, 150, 28, 28, 28},
+      {3.15, 3.15, 3.15, 3.2, 3.2, 3.2},
+      {"base_link", "base", "world"}};
   const double t = 6.283185307179586;
-  Expected xarm{"xarm7",
-                {"joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7"},
-                {z, z, z, z, z, z, z},
-                {{-t, t},
-                 {-2.059, 2.0944},
-                 {-t, t},
-                 {-0.19198, 3.927},
-                 {-t, t},
-                 {-1.69297, 3.141592653589793},
-                 {-t, t}},
-                {50, 50, 30, 30, 30, 20, 20},
-                {3.14, 3.14, 3.14, 3.14, 3.14, 3.14, 3.14},
-                {"link_base", "world"}};
+  Expected xarm{
+      "xarm7",
+      {"joint1", "joint2", "joint3", "joint4", "joint5", "joint6", "joint7"},
+      {z, z, z, z, z, z, z},
+      {{-t, t}, {-2.059, 2.0944}, {-t, t}, {-0.19198, 3.927}, {-t, t}, {-1.69297, 3.141592653589793}, {-t, t}},
+      {50, 50, 30, 30, 30, 20, 20},
+      {3.14, 3.14, 3.14, 3.14, 3.14, 3.14, 3.14},
+      {"link_base", "world"}};
   Expected so100{"so100",
                  {"shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll"},
                  {y, x, x, x, y},
@@ -172,9 +165,8 @@ TEST(Robots, PandaIdentifiedFrictionToolAndHand) {
   // Link 7 carries link8 (massless), the hand and both fingers.
   std::vector<std::string> names;
   for (const BodyPart& b : c.joints[6].bodies) names.push_back(b.name);
-  EXPECT_EQ(names,
-            (std::vector<std::string>{"panda_link7", "panda_link8", "panda_hand", "panda_hand_tcp",
-                                      "panda_leftfinger", "panda_rightfinger"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"panda_link7", "panda_link8", "panda_hand", "panda_hand_tcp",
+                                             "panda_leftfinger", "panda_rightfinger"}));
   // Tool: the hand frame (0.107 m along z, −45° about z) then the YAML's 0.1034 m.
   EXPECT_LT((c.tool.translation() - Eigen::Vector3d(0.0, 0.0, 0.107 + 0.1034)).norm(), 1e-12);
   EXPECT_LT((c.tool.linear() - RotationFromRpy({0.0, 0.0, -kPi / 4})).norm(), 1e-12);
@@ -198,10 +190,8 @@ Eigen::Isometry3d PandaFlangeFromDh(const std::vector<double>& q) {
   const double alpha[7] = {0, -kPi / 2, kPi / 2, kPi / 2, -kPi / 2, kPi / 2, kPi / 2};
   Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
   for (int i = 0; i < 7; ++i) {
-    x = x * Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX()) *
-        Eigen::Translation3d(a[i], 0, 0) *
-        Eigen::AngleAxisd(q[static_cast<std::size_t>(i)], Eigen::Vector3d::UnitZ()) *
-        Eigen::Translation3d(0, 0, d[i]);
+    x = x * Eigen::AngleAxisd(alpha[i], Eigen::Vector3d::UnitX()) * Eigen::Translation3d(a[i], 0, 0) *
+        Eigen::AngleAxisd(q[static_cast<std::size_t>(i)], Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(0, 0, d[i]);
   }
   return x * Eigen::Translation3d(0, 0, 0.107);
 }
@@ -209,13 +199,12 @@ Eigen::Isometry3d PandaFlangeFromDh(const std::vector<double>& q) {
 TEST(Robots, PandaKinematicsMatchFrankasDhTable) {
   const SerialChain c = LoadRobot(test::SourcePath("config/robots/panda.yaml"));
   // The hand frame is the flange turned −45° about z; the TCP 0.1034 m further.
-  const Eigen::Isometry3d flange_to_tcp = Eigen::Isometry3d(
-      Eigen::AngleAxisd(-kPi / 4, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(0, 0, 0.1034));
+  const Eigen::Isometry3d flange_to_tcp =
+      Eigen::Isometry3d(Eigen::AngleAxisd(-kPi / 4, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(0, 0, 0.1034));
   std::mt19937_64 rng(17);
   for (int trial = 0; trial < 20; ++trial) {
     std::vector<double> q;
-    for (const ChainJoint& j : c.joints)
-      q.push_back(std::uniform_real_distribution<double>(j.lower, j.upper)(rng));
+    for (const ChainJoint& j : c.joints) q.push_back(std::uniform_real_distribution<double>(j.lower, j.upper)(rng));
     if (trial == 0) q.assign(7, 0.0);
     const Eigen::Isometry3d dh = PandaFlangeFromDh(q);
     const Eigen::Isometry3d tcp = LastLinkPose(c, q) * c.tool;
@@ -295,8 +284,8 @@ links:
 class RobotYaml : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "cdi_robot_yaml_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name() + "/";
+    dir_ = ::testing::TempDir() + "cdi_robot_yaml_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+           "/";
     std::filesystem::create_directories(dir_);
     Write("toy.urdf", kToyUrdf);
   }
@@ -366,8 +355,7 @@ flexibility:
   EXPECT_EQ(c.joints[1].effort_limit, 4.0);  // from toy.yaml
   EXPECT_NE(c.source.find("extends " + dir_ + "toy.yaml"), std::string::npos) << c.source;
   // A flexible robot without its table.
-  const std::string missing =
-      Write("toy_flex2.yaml", "extends: toy.yaml\nname: toy_flex2\nkind: flexible\n");
+  const std::string missing = Write("toy_flex2.yaml", "extends: toy.yaml\nname: toy_flex2\nkind: flexible\n");
   const std::string err = ErrorOf(missing);
   EXPECT_NE(err.find(missing + ": key 'flexibility'"), std::string::npos) << err;
 }
@@ -379,10 +367,7 @@ TEST_F(RobotYaml, ErrorsNameFileKeyValueAndExpectation) {
   };
   const std::vector<Case> cases = {
       {"unknown_key", "kind: rigid", "kind: rigid\ncolour: red", {"key 'colour'", "unknown key"}},
-      {"kind",
-       "kind: rigid",
-       "kind: soft",
-       {"key 'kind'", "value 'soft'", "one of {rigid, flexible}"}},
+      {"kind", "kind: rigid", "kind: soft", {"key 'kind'", "value 'soft'", "one of {rigid, flexible}"}},
       {"missing_joint",
        "  j2: {viscous_friction: 0.3, coulomb_friction: 0.4, effort_limit: 4.0}\n",
        "",
@@ -403,18 +388,12 @@ TEST_F(RobotYaml, ErrorsNameFileKeyValueAndExpectation) {
        "links:\n",
        "links:\n  l7: {collision_spheres: [{center: [0, 0, 0], radius: 0.1}]}\n",
        {"key 'links.l7'", "unknown key"}},
-      {"radius",
-       "radius: 0.05",
-       "radius: 0",
-       {"key 'links.l2b.collision_spheres[0].radius'", "value '0'"}},
+      {"radius", "radius: 0.05", "radius: 0", {"key 'links.l2b.collision_spheres[0].radius'", "value '0'"}},
       {"missing_urdf",
        "urdf: toy.urdf",
        "urdf: nothere.urdf",
        {"key 'urdf'", "value 'nothere.urdf'", "looked for " + std::string("")}},
-      {"gravity",
-       "gravity: [0.0, 0.0, -9.81]",
-       "gravity: [0.0, -9.81]",
-       {"key 'gravity'", "a list of 3 numbers"}},
+      {"gravity", "gravity: [0.0, 0.0, -9.81]", "gravity: [0.0, -9.81]", {"key 'gravity'", "a list of 3 numbers"}},
       {"locked_twice",
        "tip_link: l2b",
        "tip_link: l2b\nlocked_joints:\n  - {joint: j2, position: 0}\n  - {joint: j2, position: 1}",
@@ -441,8 +420,7 @@ TEST_F(RobotYaml, PackageUrlsSearchCdiPackagePathThenTheVenv) {
   std::filesystem::create_directories(dir_ + "share/toy_description/urdf");
   std::filesystem::copy_file(dir_ + "toy.urdf", dir_ + "share/toy_description/urdf/toy.urdf",
                              std::filesystem::copy_options::overwrite_existing);
-  const std::string yaml =
-      Write("pkg.yaml", Yaml("urdf: toy.urdf", "urdf: package://toy_description/urdf/toy.urdf"));
+  const std::string yaml = Write("pkg.yaml", Yaml("urdf: toy.urdf", "urdf: package://toy_description/urdf/toy.urdf"));
   const char* old = std::getenv("CDI_PACKAGE_PATH");
   const std::string saved = old != nullptr ? old : "";
   ::setenv("CDI_PACKAGE_PATH", (dir_ + "elsewhere:" + dir_ + "share").c_str(), 1);
@@ -454,9 +432,7 @@ TEST_F(RobotYaml, PackageUrlsSearchCdiPackagePathThenTheVenv) {
   // Not found: every place searched is listed.
   ::setenv("CDI_PACKAGE_PATH", (dir_ + "elsewhere").c_str(), 1);
   const std::string err = ErrorOf(yaml);
-  EXPECT_NE(err.find(yaml + ": key 'urdf': value 'package://toy_description/urdf/toy.urdf'"),
-            std::string::npos)
-      << err;
+  EXPECT_NE(err.find(yaml + ": key 'urdf': value 'package://toy_description/urdf/toy.urdf'"), std::string::npos) << err;
   EXPECT_NE(err.find(dir_ + "elsewhere/toy_description/urdf/toy.urdf"), std::string::npos) << err;
   EXPECT_NE(err.find("cmeel.prefix/share/toy_description/urdf/toy.urdf"), std::string::npos)
       << "the venv's default is searched too: " << err;
@@ -469,27 +445,22 @@ TEST_F(RobotYaml, PackageUrlsSearchCdiPackagePathThenTheVenv) {
 
 TEST_F(RobotYaml, UrdfErrorsComeThrough) {
   // A URDF problem names the URDF file and line.
-  Write("bad.urdf",
-        std::string(kToyUrdf).replace(std::string(kToyUrdf).find("0.5 0 0"), 7, "0.5 0"));
+  Write("bad.urdf", std::string(kToyUrdf).replace(std::string(kToyUrdf).find("0.5 0 0"), 7, "0.5 0"));
   const std::string bad = Write("bad.yaml", Yaml("urdf: toy.urdf", "urdf: bad.urdf"));
   try {
     LoadRobot(bad);
     ADD_FAILURE() << "bad URDF accepted";
   } catch (const UrdfError& e) {
     const std::string err = e.what();
-    EXPECT_NE(err.find(dir_ + "bad.urdf:13: <joint name=\"j2\">/<origin>: attribute 'xyz'"),
-              std::string::npos)
-        << err;
+    EXPECT_NE(err.find(dir_ + "bad.urdf:13: <joint name=\"j2\">/<origin>: attribute 'xyz'"), std::string::npos) << err;
   }
   // A bad option the YAML gave is reported under the YAML's key.
   const std::string tip = Write("tip.yaml", Yaml("tip_link: l2b", "tip_link: l9"));
   std::string err = ErrorOf(tip);
-  EXPECT_EQ(err.rfind(tip + ": key 'tip_link': value 'l9': expected the name of a <link>", 0), 0u)
-      << err;
+  EXPECT_EQ(err.rfind(tip + ": key 'tip_link': value 'l9': expected the name of a <link>", 0), 0u) << err;
   EXPECT_NE(err.find(dir_ + "toy.urdf"), std::string::npos) << err;
   const std::string lock =
-      Write("lock.yaml",
-            Yaml("tip_link: l2b", "tip_link: l2b\nlocked_joints: [{joint: weld, position: 0}]"));
+      Write("lock.yaml", Yaml("tip_link: l2b", "tip_link: l2b\nlocked_joints: [{joint: weld, position: 0}]"));
   err = ErrorOf(lock);
   EXPECT_EQ(err.rfind(lock + ": key 'locked_joints': value 'weld'", 0), 0u) << err;
   EXPECT_NE(err.find("is fixed"), std::string::npos) << err;

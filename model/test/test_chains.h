@@ -29,8 +29,7 @@ inline MassProperties RandomBody(std::mt19937_64& rng) {
   p.mass = mass(rng);
   p.com = RandomVector(rng, 0.15);
   const double a = side(rng), b = side(rng), c = side(rng);
-  const Eigen::Vector3d moments =
-      p.mass / 12.0 * Eigen::Vector3d(b * b + c * c, a * a + c * c, a * a + b * b);
+  const Eigen::Vector3d moments = p.mass / 12.0 * Eigen::Vector3d(b * b + c * c, a * a + c * c, a * a + b * b);
   const Eigen::Matrix3d r = RandomRotation(rng);
   p.inertia_com = r * moments.asDiagonal() * r.transpose();
   p.inertia_com = 0.5 * (p.inertia_com + p.inertia_com.transpose()).eval();

@@ -6,8 +6,8 @@ namespace cdi {
 namespace {
 
 TEST(Trajectory, ConstantVelocityAndSinusoidAreConsistentDerivatives) {
-  const ConfigNode n = ConfigNode::FromString(
-      "type: sinusoid\nq0: [0.1, -0.2]\namplitude: [0.5, 0.3]\nfrequency: [0.5, 1.0]", "inline");
+  const ConfigNode n =
+      ConfigNode::FromString("type: sinusoid\nq0: [0.1, -0.2]\namplitude: [0.5, 0.3]\nfrequency: [0.5, 1.0]", "inline");
   const Trajectory t = ReadTrajectory(n, 2);
   JointVector q, qd, qdd, qp, qdp, qddp, qm, qdm, qddm;
   const double h = 1e-6, at = 0.37;
@@ -18,8 +18,8 @@ TEST(Trajectory, ConstantVelocityAndSinusoidAreConsistentDerivatives) {
   EXPECT_LT(((qdp - qdm) / (2 * h) - qdd).norm(), 1e-7);
   EXPECT_NEAR(t.PeakSpeed(), 2 * M_PI * 0.3, 1e-12);
 
-  const Trajectory c = ReadTrajectory(
-      ConfigNode::FromString("type: constant_velocity\nq0: [0, 1]\nvelocity: [2, 2]", "inline"), 2);
+  const Trajectory c =
+      ReadTrajectory(ConfigNode::FromString("type: constant_velocity\nq0: [0, 1]\nvelocity: [2, 2]", "inline"), 2);
   c.Evaluate(6.0, &q, &qd, &qdd);
   EXPECT_DOUBLE_EQ(q[0], 12.0);
   EXPECT_DOUBLE_EQ(q[1], 13.0);
@@ -28,9 +28,7 @@ TEST(Trajectory, ConstantVelocityAndSinusoidAreConsistentDerivatives) {
 
 TEST(Trajectory, MinimumJerkHitsEndPointsAtRestWithConsistentDerivatives) {
   const Trajectory t = ReadTrajectory(
-      ConfigNode::FromString("type: min_jerk\nq0: [0, 1]\nq1: [1, -1]\nmove_time: 0.8\ndwell: 0.2",
-                             "inline"),
-      2);
+      ConfigNode::FromString("type: min_jerk\nq0: [0, 1]\nq1: [1, -1]\nmove_time: 0.8\ndwell: 0.2", "inline"), 2);
   JointVector q, qd, qdd, qp, qdp, qddp, qm, qdm, qddm;
   // End points at rest, at the ends of the move, after the dwell, and after one period (2 s).
   for (double at : {0.0, 0.8, 1.0, 2.0}) {

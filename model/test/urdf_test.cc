@@ -165,8 +165,7 @@ UrdfChainOptions ToyOptions() {
   return o;
 }
 
-void ExpectPose(const Eigen::Isometry3d& got, const Eigen::Isometry3d& want,
-                const std::string& what) {
+void ExpectPose(const Eigen::Isometry3d& got, const Eigen::Isometry3d& want, const std::string& what) {
   // Transforms composed from a few double-precision products: 1e-12.
   EXPECT_LT((got.matrix() - want.matrix()).norm(), 1e-12) << what << "\n got\n"
                                                           << got.matrix() << "\n want\n"
@@ -177,9 +176,7 @@ TEST(Urdf, RpyIsFixedAxisRollPitchYaw) {
   const Eigen::Vector3d rpy(0.3, -0.7, 1.1);
   EXPECT_LT((RotationFromRpy(rpy) - Rz(1.1) * Ry(-0.7) * Rx(0.3)).norm(), 1e-15);
   // Roll alone turns y into z: the x axis is the first, fixed one.
-  EXPECT_LT((RotationFromRpy({kPi / 2, 0, 0}) * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ())
-                .norm(),
-            1e-15);
+  EXPECT_LT((RotationFromRpy({kPi / 2, 0, 0}) * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm(), 1e-15);
 }
 
 TEST(Urdf, ToyArmHasTheExpectedFrames) {
@@ -261,10 +258,9 @@ TEST(Urdf, RootLinkAndLockedPathJoint) {
   EXPECT_EQ(c.joints[0].name, "j3");
   // j2 locked and the weld, both before the first moving joint: they move
   // the base only; j3's origin is its own.
-  const Eigen::Isometry3d base =
-      Pose({0.5, 0.0, 0.0}, Eigen::Matrix3d::Identity()) *
-      Pose(0.2 * Eigen::Vector3d(1, 1, 0) / std::sqrt(2.0), Eigen::Matrix3d::Identity()) *
-      Pose({0.0, 0.0, 0.1}, Ry(kPi / 2));
+  const Eigen::Isometry3d base = Pose({0.5, 0.0, 0.0}, Eigen::Matrix3d::Identity()) *
+                                 Pose(0.2 * Eigen::Vector3d(1, 1, 0) / std::sqrt(2.0), Eigen::Matrix3d::Identity()) *
+                                 Pose({0.0, 0.0, 0.1}, Ry(kPi / 2));
   ExpectPose(c.base, base, "base");
   ExpectPose(c.joints[0].origin, Pose({0.0, 0.2, 0.0}, Eigen::Matrix3d::Identity()), "j3 origin");
 }
@@ -308,8 +304,7 @@ TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
        R"(<origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/>)",
        R"(<origin xyz="1.0 x 2" rpy="0.1 0.2 0.3"/>)",
        "1.0 x 2",
-       {R"(<joint name="j1">/<origin>)", "attribute 'xyz'", "value '1.0 x 2'",
-        "expected 3 numbers"}},
+       {R"(<joint name="j1">/<origin>)", "attribute 'xyz'", "value '1.0 x 2'", "expected 3 numbers"}},
       {"two_numbers",
        R"(<origin xyz="0 0 0.3")",
        R"(<origin xyz="0 0.3")",
@@ -385,8 +380,7 @@ TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
     const std::string text = Replace(kToy, c.from, c.to);
     const std::string path = WriteTemp("err_" + c.name + ".urdf", text);
     const std::string err = ErrorOf(path, ToyOptions());
-    EXPECT_NE(err.find(path + ":" + std::to_string(LineOf(text, c.line_of)) + ":"),
-              std::string::npos)
+    EXPECT_NE(err.find(path + ":" + std::to_string(LineOf(text, c.line_of)) + ":"), std::string::npos)
         << c.name << ": " << err;
     for (const std::string& s : c.expect)
       EXPECT_NE(err.find(s), std::string::npos) << c.name << ": " << s << "\n" << err;
@@ -394,16 +388,13 @@ TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
 }
 
 TEST(UrdfErrors, FileAndDocumentLevel) {
-  EXPECT_NE(ErrorOf("/nonexistent/arm.urdf", ToyOptions())
-                .find("/nonexistent/arm.urdf: cannot open file"),
+  EXPECT_NE(ErrorOf("/nonexistent/arm.urdf", ToyOptions()).find("/nonexistent/arm.urdf: cannot open file"),
             std::string::npos);
-  const std::string not_xml =
-      WriteTemp("not_xml.urdf", "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n");
+  const std::string not_xml = WriteTemp("not_xml.urdf", "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n");
   std::string err = ErrorOf(not_xml, ToyOptions());
   EXPECT_NE(err.find(not_xml + ":"), std::string::npos) << err;
   EXPECT_NE(err.find("not well-formed XML"), std::string::npos) << err;
-  const std::string no_robot =
-      WriteTemp("no_robot.urdf", "<?xml version=\"1.0\"?>\n<model name=\"x\"/>\n");
+  const std::string no_robot = WriteTemp("no_robot.urdf", "<?xml version=\"1.0\"?>\n<model name=\"x\"/>\n");
   err = ErrorOf(no_robot, ToyOptions());
   EXPECT_NE(err.find(no_robot + ":2:"), std::string::npos) << err;
   EXPECT_NE(err.find("'<model>'"), std::string::npos) << err;
@@ -415,8 +406,7 @@ TEST(UrdfErrors, TreeShape) {
   UrdfChainOptions o = ToyOptions();
   o.tip_link = "l9";
   std::string err = ErrorOf(path, o);
-  EXPECT_NE(err.find(path + ": option 'tip_link': value 'l9': expected the name of a <link>"),
-            std::string::npos)
+  EXPECT_NE(err.find(path + ": option 'tip_link': value 'l9': expected the name of a <link>"), std::string::npos)
       << err;
   o.tip_link = "l1";
   o.root_link = "l2";
@@ -426,9 +416,7 @@ TEST(UrdfErrors, TreeShape) {
   o = ToyOptions();
   o.locked_joints["nope"] = 0.0;
   err = ErrorOf(path, o);
-  EXPECT_NE(err.find("option 'locked_joints': value 'nope': expected the name of a <joint>"),
-            std::string::npos)
-      << err;
+  EXPECT_NE(err.find("option 'locked_joints': value 'nope': expected the name of a <joint>"), std::string::npos) << err;
   o = ToyOptions();
   o.locked_joints["finger_joint"] = 2.0;
   err = ErrorOf(path, o);
@@ -436,15 +424,12 @@ TEST(UrdfErrors, TreeShape) {
   EXPECT_NE(err.find("within the joint's limits [-1, 1]"), std::string::npos) << err;
   EXPECT_NE(err.find(R"(<joint name="finger_joint">)"), std::string::npos) << err;
   // Unlisted, its default 0 outside the limits.
-  const std::string shifted =
-      WriteTemp("toy_shifted.urdf", Replace(kToy, R"(<limit lower="-1" upper="1" effort="1")",
-                                            R"(<limit lower="0.1" upper="1" effort="1")"));
+  const std::string shifted = WriteTemp("toy_shifted.urdf", Replace(kToy, R"(<limit lower="-1" upper="1" effort="1")",
+                                                                    R"(<limit lower="0.1" upper="1" effort="1")"));
   o = ToyOptions();
   o.locked_joints.clear();
   err = ErrorOf(shifted, o);
-  EXPECT_NE(err.find("a locked position for joint 'finger_joint': the default 0 is outside"),
-            std::string::npos)
-      << err;
+  EXPECT_NE(err.find("a locked position for joint 'finger_joint': the default 0 is outside"), std::string::npos) << err;
 
   // A loop: l3 is made the parent of the base (whose own parent joint goes).
   std::string loop = Replace(kToy, "<parent link=\"world\"/>", "<parent link=\"l3\"/>");
@@ -456,25 +441,21 @@ TEST(UrdfErrors, TreeShape) {
   EXPECT_NE(err.find("form a loop"), std::string::npos) << err;
 
   // A mimic joint cannot be a moving joint of the chain.
-  const std::string mimic =
-      Replace(kToy, "<limit effort=\"5\" velocity=\"3\"/>",
-              "<limit effort=\"5\" velocity=\"3\"/>\n    <mimic joint=\"j1\"/>");
+  const std::string mimic = Replace(kToy, "<limit effort=\"5\" velocity=\"3\"/>",
+                                    "<limit effort=\"5\" velocity=\"3\"/>\n    <mimic joint=\"j1\"/>");
   const std::string mimic_path = WriteTemp("mimic.urdf", mimic);
   err = ErrorOf(mimic_path, ToyOptions());
-  EXPECT_NE(err.find(mimic_path + ":" + std::to_string(LineOf(mimic, "<mimic")) + ":"),
-            std::string::npos)
-      << err;
+  EXPECT_NE(err.find(mimic_path + ":" + std::to_string(LineOf(mimic, "<mimic")) + ":"), std::string::npos) << err;
   EXPECT_NE(err.find(R"(<joint name="j3">/<mimic>)"), std::string::npos) << err;
 }
 
 TEST(UrdfErrors, MovingLinkWithoutMassIsRefusedByValidation) {
   // l3 without <inertial>, the finger welded to it massless: l3 moves with nothing.
-  std::string text =
-      Replace(kToy,
-              "<link name=\"l3\">\n    <inertial>\n      <mass value=\"1\"/>\n      <inertia "
-              "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\n    "
-              "</inertial>\n  </link>",
-              "<link name=\"l3\"/>");
+  std::string text = Replace(kToy,
+                             "<link name=\"l3\">\n    <inertial>\n      <mass value=\"1\"/>\n      <inertia "
+                             "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\n    "
+                             "</inertial>\n  </link>",
+                             "<link name=\"l3\"/>");
   text = Replace(text, "<mass value=\"0.1\"/>", "<mass value=\"0\"/>");
   const std::string path = WriteTemp("massless.urdf", text);
   try {

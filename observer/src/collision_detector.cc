@@ -3,7 +3,6 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-
 #include <stdexcept>
 #include <string>
 
@@ -18,8 +17,8 @@ CollisionDetector::CollisionDetector(int n, const IsolationOptions& options) : o
   persistence_ = Eigen::Array<int, Eigen::Dynamic, 1, 0, kMaxJoints, 1>::Zero(n);
 }
 
-bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower,
-                               const JointVector& upper, bool joint_alarm, double band_sigmas) {
+bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper,
+                               bool joint_alarm, double band_sigmas) {
   d_.contact_link = -1;
   if (t < hold_off_until_) {
     d_.outside.setConstant(r.size(), false);
@@ -85,8 +84,7 @@ Eigen::Vector3d DistalPoint(const SerialChain& chain, int link) {
                                        : chain.tool.translation();
 }
 
-Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link,
-                                    const JointVector& r) {
+Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link, const JointVector& r) {
   const SpatialPointJacobian j = dynamics.PointJacobian(q, link, DistalPoint(dynamics.chain(), link));
   if (dynamics.planar()) {
     // Minimum-norm least squares of Jᵀ F = r in the plane.

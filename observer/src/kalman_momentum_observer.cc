@@ -9,8 +9,7 @@ namespace cdi {
 
 KalmanMomentumObserver::KalmanMomentumObserver(const Arm& model, const KalmanObserverConfig& config,
                                                bool friction_compensation)
-    : model_(model),
-      dynamics_(model_), config_(config), friction_compensation_(friction_compensation) {
+    : model_(model), dynamics_(model_), config_(config), friction_compensation_(friction_compensation) {
   if (!(config_.torque_rate_variance > 0.0) || !(config_.velocity_noise_std > 0.0)) {
     throw std::invalid_argument("KalmanMomentumObserver: expected torque_rate_variance > 0 and velocity_noise_std > 0");
   }

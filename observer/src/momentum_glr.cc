@@ -13,7 +13,10 @@ namespace cdi {
 MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
                          double nominal_period)
     : model_(model),
-      dynamics_(model_), config_(config), friction_compensation_(friction_compensation), dt_(nominal_period) {
+      dynamics_(model_),
+      config_(config),
+      friction_compensation_(friction_compensation),
+      dt_(nominal_period) {
   if (config_.windows.empty() || config_.baseline < 3 || !(config_.noise_std > 0.0)) {
     throw std::invalid_argument("MomentumGlr: expected windows, baseline >= 3 and noise_std > 0");
   }
@@ -27,7 +30,7 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
     const int n = config_.baseline + w;
     Eigen::MatrixXd x(n, 4);
     for (int m = 0; m < n; ++m) {
-      const double tau = (m - (n - 1)) * dt_;             // 0 at the newest sample
+      const double tau = (m - (n - 1)) * dt_;                    // 0 at the newest sample
       const double tc = (config_.baseline - 1 - (n - 1)) * dt_;  // the last baseline sample
       x(m, 0) = 1.0;
       x(m, 1) = tau / dt_;  // in samples: keeps XᵀX well conditioned
@@ -79,7 +82,8 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
       for (int t = 0; t <= span; ++t) {
         if (i + t >= 0 && i + t < n) e += a[static_cast<std::size_t>(t)] * c[static_cast<std::size_t>(i + t)];
       }
-      const double ci = i >= 0 ? c[static_cast<std::size_t>(i)] : 0.0, wi = i >= 0 ? w[static_cast<std::size_t>(i)] : 0.0;
+      const double ci = i >= 0 ? c[static_cast<std::size_t>(i)] : 0.0,
+                   wi = i >= 0 ? w[static_cast<std::size_t>(i)] : 0.0;
       ns.we += wi * e;
       ns.wc += wi * ci;
       ns.ee += e * e;

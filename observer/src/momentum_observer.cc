@@ -1,17 +1,16 @@
 #include "cdi/observer/momentum_observer.h"
 
-#include <unsupported/Eigen/MatrixFunctions>
-
 #include <cmath>
 #include <complex>
 #include <stdexcept>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "cdi/model/arm_dynamics.h"
 
 namespace cdi {
 
-MomentumObserver::MomentumObserver(const Arm& model, const ObserverGains& gains,
-                                   bool friction_compensation, double nominal_period)
+MomentumObserver::MomentumObserver(const Arm& model, const ObserverGains& gains, bool friction_compensation,
+                                   double nominal_period)
     : model_(model),
       dynamics_(model_),
       gains_(gains),
@@ -19,8 +18,7 @@ MomentumObserver::MomentumObserver(const Arm& model, const ObserverGains& gains,
       nominal_period_(nominal_period) {
   const int n = model_.num_joints();
   if (gains_.k1.size() != n || gains_.k2.size() != n || gains_.k3.size() != n) {
-    throw std::invalid_argument("MomentumObserver: expected " + std::to_string(n) +
-                                " gains per parameter");
+    throw std::invalid_argument("MomentumObserver: expected " + std::to_string(n) + " gains per parameter");
   }
   phi_.resize(static_cast<std::size_t>(4 * n));
   gamma_.resize(static_cast<std::size_t>(2 * n));
@@ -50,9 +48,7 @@ void MomentumObserver::Discretize(double dt) {
   dt_ = dt;
 }
 
-JointVector MomentumObserver::Momentum(const MeasuredState& x) const {
-  return dynamics_.MassMatrix(x.q) * x.qd;
-}
+JointVector MomentumObserver::Momentum(const MeasuredState& x) const { return dynamics_.MassMatrix(x.q) * x.qd; }
 
 JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool friction_compensation) {
   JointVector h = dynamics.CoriolisTransposeTimesVelocity(x.q, x.qd) - dynamics.GravityTorque(x.q);

@@ -92,8 +92,9 @@ std::string ObserverConfigText(const ObserverConfig& c) {
     f << "kind: momentum_glr\nwindows: [";
     for (std::size_t i = 0; i < c.glr.windows.size(); ++i) f << (i ? ", " : "") << c.glr.windows[i];
     f << "]   # [samples]\nbaseline: " << c.glr.baseline << "   # [samples]\nnoise_std: " << c.glr.noise_std
-      << "   # [rad]\nvelocity_window: " << c.glr.velocity_window << "   # [samples]\nvelocity_order: "
-      << c.glr.velocity_order << "\nnoise_tracking_time: " << c.glr.noise_tracking_time
+      << "   # [rad]\nvelocity_window: " << c.glr.velocity_window
+      << "   # [samples]\nvelocity_order: " << c.glr.velocity_order
+      << "\nnoise_tracking_time: " << c.glr.noise_tracking_time
       << "   # [s]\nfriction_velocity_error: " << c.glr.friction_velocity_error << "\n";
   } else if (c.gains.kind == ObserverKind::kSlidingMode) {
     f << "kind: sliding_mode\n";

@@ -3,7 +3,9 @@
 namespace cdi {
 
 ResidualDetector::ResidualDetector(const ObserverConfig& c, const Arm& nominal_arm, double period)
-    : model_(c.Model(nominal_arm)), kind_(c.gains.kind), ones_(JointVector::Ones(nominal_arm.num_joints())),
+    : model_(c.Model(nominal_arm)),
+      kind_(c.gains.kind),
+      ones_(JointVector::Ones(nominal_arm.num_joints())),
       force_dynamics_(model_) {
   switch (kind_) {
     case ObserverKind::kMomentumGlr:

@@ -9,10 +9,8 @@
 
 namespace cdi {
 
-SlidingModeObserver::SlidingModeObserver(const Arm& model, const SlidingModeGains& gains,
-                                         bool friction_compensation)
-    : model_(model),
-      dynamics_(model_), gains_(gains), friction_compensation_(friction_compensation) {
+SlidingModeObserver::SlidingModeObserver(const Arm& model, const SlidingModeGains& gains, bool friction_compensation)
+    : model_(model), dynamics_(model_), gains_(gains), friction_compensation_(friction_compensation) {
   const int n = model_.num_joints();
   if (gains_.t1.size() != n || gains_.t2.size() != n || gains_.s1.size() != n || gains_.s2.size() != n) {
     throw std::invalid_argument("SlidingModeObserver: expected " + std::to_string(n) + " gains per parameter");

@@ -70,7 +70,8 @@ Threshold LoadThreshold(const std::string& path, int n) {
   if (!root.Has("identity")) {
     root.Fail("identity", "<missing>",
               "the detector, arm and sensor this threshold was calibrated for: regenerate the file with "
-              "cdi-calibrate --arm A --observer O [--sensor S] --out " + path);
+              "cdi-calibrate --arm A --observer O [--sensor S] --out " +
+                  path);
   }
   {
     const ConfigNode id = root.GetChild("identity");
@@ -97,8 +98,7 @@ Threshold LoadThreshold(const std::string& path, int n) {
     se.Finish();
     id.Finish();
   }
-  th.mode = root.GetString("mode", {"shifted", "widened"}) == "shifted" ? BandMode::kShifted
-                                                                      : BandMode::kWidened;
+  th.mode = root.GetString("mode", {"shifted", "widened"}) == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   th.r0 = root.GetVector("r0", n, -1e4, 1e4);
   th.k4 = root.GetVector("k4", n, 0.0, 1e4);
   th.k5 = root.GetVector("k5", n, 0.0, 1e4);
@@ -117,7 +117,8 @@ Threshold LoadThreshold(const std::string& path, int n) {
     const int per_link = size == kParametersPerLink * n ? kParametersPerLink : kChainParametersPerLink;
     for (int i = 0; i < n; ++i) {
       const double m = th.model_parameters[per_link * i];
-      if (!(m > 0.0)) root.Fail("model_parameters", std::to_string(m), "a positive mass for link " + std::to_string(i + 1));
+      if (!(m > 0.0))
+        root.Fail("model_parameters", std::to_string(m), "a positive mass for link " + std::to_string(i + 1));
     }
   }
   if (root.Has("r0_table")) {
@@ -125,7 +126,8 @@ Threshold LoadThreshold(const std::string& path, int n) {
     th.table_period = t.GetDouble("period", 0.0, 1e5);
     const Eigen::VectorXd time = t.GetVector("time", -1, 0.0, 1e6);
     const std::vector<ConfigNode> cols = t.GetChildList("joints", n);
-    if (static_cast<int>(cols.size()) != n) t.Fail("joints", std::to_string(cols.size()), std::to_string(n) + " entries");
+    if (static_cast<int>(cols.size()) != n)
+      t.Fail("joints", std::to_string(cols.size()), std::to_string(n) + " entries");
     std::vector<Eigen::VectorXd> values;
     for (const ConfigNode& c : cols) {
       values.push_back(c.GetVector("r0", static_cast<int>(time.size()), -1e4, 1e4));
@@ -144,8 +146,7 @@ Threshold LoadThreshold(const std::string& path, int n) {
   return th;
 }
 
-void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment,
-                   const std::string& tool) {
+void SaveThreshold(const Threshold& th, const std::string& path, const std::string& comment, const std::string& tool) {
   std::ostringstream f;
   f << std::setprecision(17);  // exact round trip: a replay uses the very band
   f << "# Dynamic threshold (paper eq. 15), written by cdi-calibrate.\n";
@@ -161,7 +162,8 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
   };
   const ThresholdIdentity& id = th.identity;
   if (id.detector_kind.empty() || id.arm_name.empty()) {
-    throw std::invalid_argument(path + ": a threshold without identity (detector, arm, sensor): expected "
+    throw std::invalid_argument(path +
+                                ": a threshold without identity (detector, arm, sensor): expected "
                                 "MakeThresholdIdentity before SaveThreshold");
   }
   auto quoted = [](const std::string& v) { return "'" + v + "'"; };
@@ -185,7 +187,8 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
          "# f_v [N·m·s/rad], f_c [N·m] (cdi/model/arm_parameters.h).\n";
   } else if (th.model_parameters.size() > 0) {
     f << "# The detector's identified model, per link: m [kg], m·c_x, m·c_y, m·c_z [kg·m], I_xx, I_xy, I_yy,\n"
-         "# I_xz, I_yz, I_zz about the link origin [kg·m²], f_v [N·m·s/rad], f_c [N·m] (cdi/model/chain_parameters.h).\n";
+         "# I_xz, I_yz, I_zz about the link origin [kg·m²], f_v [N·m·s/rad], f_c [N·m] "
+         "(cdi/model/chain_parameters.h).\n";
   }
   if (th.model_parameters.size() > 0) {
     f << "model_parameters: ";

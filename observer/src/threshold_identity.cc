@@ -64,15 +64,15 @@ std::string ArmParameterText(const Arm& any) {
     return o.str();
   }
   const ArmModel& arm = *any.planar;
-  o << "name " << arm.name << "\nflexible " << arm.flexible << "\ngravity " << arm.gravity.x() << " "
-    << arm.gravity.y() << "\ncoulomb_smoothing_velocity " << arm.coulomb_smoothing_velocity << "\n";
+  o << "name " << arm.name << "\nflexible " << arm.flexible << "\ngravity " << arm.gravity.x() << " " << arm.gravity.y()
+    << "\ncoulomb_smoothing_velocity " << arm.coulomb_smoothing_velocity << "\n";
   for (const LinkParameters& l : arm.links) {
     o << "link " << l.length << " " << l.mass << " " << l.com.x() << " " << l.com.y() << " " << l.inertia_com << " "
       << l.viscous_friction << " " << l.coulomb_friction << "\n";
   }
   for (const JointFlexibility& f : arm.flexibility) {
-    o << "joint " << f.rotor_inertia << " " << f.stiffness << " " << f.damping << " " << f.motor_viscous_friction
-      << " " << f.motor_coulomb_friction << "\n";
+    o << "joint " << f.rotor_inertia << " " << f.stiffness << " " << f.damping << " " << f.motor_viscous_friction << " "
+      << f.motor_coulomb_friction << "\n";
   }
   return o.str();
 }
@@ -93,8 +93,8 @@ std::string ObserverKindName(ObserverKind kind) {
   return "unknown";
 }
 
-ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Arm& arm,
-                                        const std::string& sensor_name, const std::string& sensor_text) {
+ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Arm& arm, const std::string& sensor_name,
+                                        const std::string& sensor_text) {
   ThresholdIdentity id;
   id.detector_kind = ObserverKindName(detector.gains.kind);
   id.detector_name = detector.name;
@@ -117,15 +117,16 @@ void CheckThresholdIdentity(const Threshold& th, const std::string& path, const 
     if (found == expected) return;
     throw ConfigError(path + ": key 'identity." + key + "': value '" + found + "': expected '" + expected + "' (" +
                       what + "): this threshold was calibrated for another " +
-                      (key.rfind("arm", 0) == 0 ? "arm" : "detector") +
-                      "; calibrate one for it with cdi-calibrate");
+                      (key.rfind("arm", 0) == 0 ? "arm" : "detector") + "; calibrate one for it with cdi-calibrate");
   };
   check("detector.kind", have.detector_kind, want.detector_kind, "the kind of observer '" + detector.name + "'");
   check("detector.name", have.detector_name, want.detector_name, "the observer config's name");
-  check("detector.hash", have.detector_hash, want.detector_hash, "the hash of observer '" + detector.name + "''s parameters");
+  check("detector.hash", have.detector_hash, want.detector_hash,
+        "the hash of observer '" + detector.name + "''s parameters");
   check("arm.name", have.arm_name, want.arm_name, "the --arm");
   check("arm.kind", have.arm_kind, want.arm_kind, "the kind of arm '" + arm.name() + "'");
-  check("arm.joints", std::to_string(have.arm_joints), std::to_string(want.arm_joints), "the joints of arm '" + arm.name() + "'");
+  check("arm.joints", std::to_string(have.arm_joints), std::to_string(want.arm_joints),
+        "the joints of arm '" + arm.name() + "'");
   check("arm.hash", have.arm_hash, want.arm_hash, "the hash of arm '" + arm.name() + "''s parameters");
 }
 

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
-
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -105,7 +104,6 @@ TEST(MomentumGlr, UnderEncoderNoiseAloneTheStatisticIsChiSquareTwo) {
   EXPECT_NEAR(sum / n, 2.0, 0.25);
   EXPECT_NEAR(static_cast<double>(tail) / n, 0.01, 0.005);
 }
-
 
 ArmModel FlexibleArm() {
   ArmModel a = TestArm(true);

@@ -35,8 +35,7 @@ ObserverGains Gains(ObserverKind kind, double k1, double k2, double k3) {
 
 // Samples of the turntable with held torque tau and an external torque
 // step of size `step` at time ts; returns the max |r_k − r_cont(t_k − ts)|.
-double MaxErrorAgainstStepResponse(const ObserverGains& g, double ts, double step, double dt,
-                                   double* max_r = nullptr) {
+double MaxErrorAgainstStepResponse(const ObserverGains& g, double ts, double step, double dt, double* max_r = nullptr) {
   const ArmModel arm = OneLinkTurntable();
   const double inertia = arm.links[0].inertia_com + arm.links[0].mass * 0.25 * 0.25;
   MomentumObserver obs(arm, g, false, dt);
@@ -55,8 +54,7 @@ double MaxErrorAgainstStepResponse(const ObserverGains& g, double ts, double ste
     x.tau_motor = JointVector::Constant(1, tau);
     x.tau_elastic = x.tau_motor;
     const double r = obs.Update(x)[0];
-    const double expected =
-        t > ts ? step * ContinuousStepResponse(g.k1[0], g.k2[0], g.k3[0], t - ts) : 0.0;
+    const double expected = t > ts ? step * ContinuousStepResponse(g.k1[0], g.k2[0], g.k3[0], t - ts) : 0.0;
     worst = std::max(worst, std::abs(r - expected));
     peak = std::max(peak, std::abs(r));
   }
@@ -72,9 +70,9 @@ TEST(MomentumObserver, FirstOrderFollowsKoOverSPlusKoExactlyForStepAtSample) {
 }
 
 TEST(MomentumObserver, SecondOrderFollowsEq12ExactlyForStepAtSample) {
-  for (const auto& g : {Gains(ObserverKind::kSecondOrder, 1000, 250000, 100),   // real poles
-                        Gains(ObserverKind::kSecondOrder, 400, 40000, 0),       // double pole
-                        Gains(ObserverKind::kSecondOrder, 300, 90000, 20)}) {   // complex poles
+  for (const auto& g : {Gains(ObserverKind::kSecondOrder, 1000, 250000, 100),  // real poles
+                        Gains(ObserverKind::kSecondOrder, 400, 40000, 0),      // double pole
+                        Gains(ObserverKind::kSecondOrder, 300, 90000, 20)}) {  // complex poles
     double peak = 0.0;
     EXPECT_LT(MaxErrorAgainstStepResponse(g, 0.5, 2.0, 1e-3, &peak), 1e-10) << g.k1[0];
     EXPECT_GT(peak, 1.9);  // the residual really rose to τ_e = 2
@@ -89,7 +87,8 @@ TEST(MomentumObserver, StepBetweenSamplesErrsAtMostTheIntervalAverage) {
   double max_h = 0.0;
   for (double t = 0.0; t < 0.05; t += 1e-6) {
     max_h = std::max(max_h, std::abs(ContinuousStepResponse(1000, 250000, 100, t + 1e-7) -
-                                     ContinuousStepResponse(1000, 250000, 100, t)) / 1e-7);
+                                     ContinuousStepResponse(1000, 250000, 100, t)) /
+                                1e-7);
   }
   const double dt = 1e-3;
   const double err = MaxErrorAgainstStepResponse(g, 0.5004, 1.0, dt);

@@ -97,13 +97,16 @@ TEST(KalmanMomentumObserver, EstimatesAConstantTorqueWithoutBiasOfItsOwn) {
   // (2.8e-3 N·m). The filter may add no more than 20 % to that.
   const ArmModel arm = TestArm(false);
   KalmanMomentumObserver o(arm, KalmanObserverConfig{0.1, 0.012}, false);
-  MomentumObserver ref(arm, ObserverGains{ObserverKind::kFirstOrder, JointVector::Constant(2, 40.0),
-                                          JointVector::Zero(2), JointVector::Zero(2)}, false, 1e-3);
+  MomentumObserver ref(arm,
+                       ObserverGains{ObserverKind::kFirstOrder, JointVector::Constant(2, 40.0), JointVector::Zero(2),
+                                     JointVector::Zero(2)},
+                       false, 1e-3);
   for (const MeasuredState& x : WithHeldTorque(Simulate(arm, kTauE, 200, 701, 0.0, 1))) {
     o.Update(x);
     ref.Update(x);
   }
-  const double err = (o.residual() - kTauE).cwiseAbs().maxCoeff(), ref_err = (ref.residual() - kTauE).cwiseAbs().maxCoeff();
+  const double err = (o.residual() - kTauE).cwiseAbs().maxCoeff(),
+               ref_err = (ref.residual() - kTauE).cwiseAbs().maxCoeff();
   EXPECT_LT(err, 1.2 * ref_err + 1e-5);
   EXPECT_LT(err, 5e-3);
 }

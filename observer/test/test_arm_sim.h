@@ -30,7 +30,7 @@ inline ArmModel TestArm(bool friction) {
 // at rest, a step of τ_e at sample `step_at`, optional encoder noise σ. Each
 // sample's tau_motor is the torque commanded at it (held over the next period).
 inline std::vector<MeasuredState> Simulate(const ArmModel& arm, const JointVector& tau_e, long step_at, long samples,
-                                    double sigma, std::uint64_t seed) {
+                                           double sigma, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   JointVector q = (JointVector(2) << 0.3, 0.7).finished(), qd = JointVector::Zero(2);

@@ -1,9 +1,8 @@
-#include <fstream>
-#include <iterator>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "cdi/common/config.h"
 #include "cdi/model/arm_dynamics.h"
@@ -20,8 +19,8 @@ Threshold Simple(BandMode mode) {
   th.r0 = JointVector::Constant(2, 0.1);
   th.k4 = JointVector::Constant(2, 0.2);
   th.k5 = JointVector::Constant(2, 0.3);
-  th.identity = {"second_order", "second_order", "0123456789abcdef", "rigid_2link", "rigid", 2,
-                 "fedcba9876543210", "ideal", "0000000000000000"};
+  th.identity = {"second_order",     "second_order", "0123456789abcdef", "rigid_2link", "rigid", 2,
+                 "fedcba9876543210", "ideal",        "0000000000000000"};
   return th;
 }
 
@@ -195,7 +194,7 @@ TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {
   r << 1.5, 0.2;  // joint 1 only: link 1 (eq. 14)
   EXPECT_TRUE(d.Update(0.001, r, lo, hi));
   EXPECT_EQ(d.detection().collision_link, 0);
-  r << 1.5, 1.2;  // both out: link 2 is the most distal
+  r << 1.5, 1.2;                             // both out: link 2 is the most distal
   EXPECT_FALSE(d.Update(0.002, r, lo, hi));  // already latched
   EXPECT_EQ(d.detection().contact_link, 1);
   EXPECT_EQ(d.detection().collision_link, 1);  // refined within the episode
@@ -207,8 +206,8 @@ TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {
   EXPECT_EQ(d.detection().collision_link, 1);
   r << 0.0, 0.0;
   d.Update(0.0036, r, lo, hi);
-  EXPECT_FALSE(d.detection().contact);          // contact clears itself
-  EXPECT_TRUE(d.detection().collision);         // collision does not
+  EXPECT_FALSE(d.detection().contact);   // contact clears itself
+  EXPECT_TRUE(d.detection().collision);  // collision does not
   EXPECT_DOUBLE_EQ(d.detection().collision_time, 0.001);
   EXPECT_DOUBLE_EQ(d.detection().first_exit_time[1], 0.002);
   d.Reset();

@@ -7,8 +7,7 @@
 
 namespace cdi {
 
-std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario,
-                                       const PlantOptions& options) {
+std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario, const PlantOptions& options) {
   if (arm.planar) return std::make_unique<SimbodyArmPlant>(*arm.planar, scenario, options);
   std::optional<ChainObstacle> wall;
   if (scenario.has_obstacle) {

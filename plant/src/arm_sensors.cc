@@ -2,8 +2,7 @@
 
 namespace cdi {
 
-ArmSensors::ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period,
-                       std::uint64_t seed)
+ArmSensors::ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period, std::uint64_t seed)
     : link_(profile, arm.num_joints(), control_period, seed),
       motor_(profile, arm.num_joints(), control_period, seed + 7919),
       flexible_(arm.flexible()),

@@ -1,9 +1,9 @@
 #include "cdi/plant/scenario.h"
 
 #include <cmath>
-#include <sstream>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "cdi/common/atomic_file.h"
@@ -109,9 +109,7 @@ std::string List(const Eigen::VectorXd& v) {
 
 void SaveScenario(const Scenario& sc, const std::string& path, const std::string& comment, const std::string& tool) {
   // A point or vector as the arm's scenario files hold it (scenario.h).
-  const auto point = [&sc](const Eigen::Vector3d& v) {
-    return sc.planar ? List(v.head<2>()) : List(v);
-  };
+  const auto point = [&sc](const Eigen::Vector3d& v) { return sc.planar ? List(v.head<2>()) : List(v); };
   std::ostringstream f;
   f << std::setprecision(17);
   f << "# " << comment << "\n";
@@ -123,8 +121,8 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
       f << "  type: constant_velocity\n  velocity: " << List(t.velocity) << "   # [rad/s]\n";
       break;
     case Trajectory::Kind::kSinusoid:
-      f << "  type: sinusoid\n  amplitude: " << List(t.amplitude) << "   # [rad]\n  frequency: "
-        << List(t.frequency) << "   # [Hz]\n";
+      f << "  type: sinusoid\n  amplitude: " << List(t.amplitude) << "   # [rad]\n  frequency: " << List(t.frequency)
+        << "   # [Hz]\n";
       break;
     case Trajectory::Kind::kHold:
       f << "  type: hold\n";
@@ -136,8 +134,9 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
   }
   f << "forces:" << (sc.forces.empty() ? " []\n" : "\n");
   for (const ForceSpec& fs : sc.forces) {
-    f << "  - link: " << fs.link + 1 << "\n    point: " << point(fs.point) << "   # [m]\n    frame: "
-      << (fs.body_fixed_direction ? "body" : "world") << "\n    vector: " << point(fs.vector) << "   # [N]\n";
+    f << "  - link: " << fs.link + 1 << "\n    point: " << point(fs.point)
+      << "   # [m]\n    frame: " << (fs.body_fixed_direction ? "body" : "world") << "\n    vector: " << point(fs.vector)
+      << "   # [N]\n";
     const char* names[] = {"step", "ramp", "pulse", "half_sine"};
     f << "    profile: " << names[static_cast<int>(fs.profile)] << "\n    onset: " << fs.onset << "   # [s]\n";
     if (fs.profile == ForceProfile::kRamp) f << "    rise_time: " << fs.rise_time << "   # [s]\n";
@@ -158,9 +157,8 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
     } else {
       f << "  wall_point: " << point(o.wall_point) << "   # [m]\n  wall_normal: " << point(o.wall_normal) << "\n";
     }
-    f << "  stiffness: " << o.stiffness
-      << "   # [Pa]\n  dissipation: " << o.dissipation << "   # [s/m]\n  appear_time: " << o.appear_time
-      << "   # [s]\n";
+    f << "  stiffness: " << o.stiffness << "   # [Pa]\n  dissipation: " << o.dissipation
+      << "   # [s/m]\n  appear_time: " << o.appear_time << "   # [s]\n";
   }
   if (!f) throw std::runtime_error("failed writing scenario file " + path);
   WriteFileAtomically(path, f.str(), tool);

@@ -18,8 +18,7 @@ SensorProfile LoadSensorProfile(const std::string& path) {
   return p;
 }
 
-Encoder::Encoder(const SensorProfile& profile, int num_joints, double control_period,
-                 std::uint64_t seed)
+Encoder::Encoder(const SensorProfile& profile, int num_joints, double control_period, std::uint64_t seed)
     : profile_(profile), period_(control_period), rng_(seed), previous_angle_(num_joints) {}
 
 double Encoder::Quantize(double angle) const {
@@ -28,8 +27,8 @@ double Encoder::Quantize(double angle) const {
   return std::round(angle / count) * count;
 }
 
-void Encoder::Measure(const JointVector& angle, const JointVector& velocity,
-                      JointVector* measured_angle, JointVector* measured_velocity) {
+void Encoder::Measure(const JointVector& angle, const JointVector& velocity, JointVector* measured_angle,
+                      JointVector* measured_velocity) {
   const Eigen::Index n = angle.size();
   measured_angle->resize(n);
   measured_velocity->resize(n);
@@ -40,8 +39,7 @@ void Encoder::Measure(const JointVector& angle, const JointVector& velocity,
   }
   if (profile_.velocity_by_difference) {
     // The first sample has no predecessor: report the true velocity once.
-    *measured_velocity = has_previous_ ? JointVector((*measured_angle - previous_angle_) / period_)
-                                       : velocity;
+    *measured_velocity = has_previous_ ? JointVector((*measured_angle - previous_angle_) / period_) : velocity;
   } else {
     *measured_velocity = velocity;
     if (profile_.velocity_noise_std > 0.0) {

@@ -1,6 +1,7 @@
 #include "cdi/plant/simbody_arm.h"
 
 #include <Simbody.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -21,19 +22,18 @@ Vec3 ToVec3(const Eigen::Vector3d& v) { return Vec3(v.x(), v.y(), v.z()); }
 // transmission, and the scenario's prescribed point forces.
 class ArmForces : public SimTK::Force::Custom::Implementation {
  public:
-  ArmForces(const ArmModel& arm, const std::vector<MobilizedBody>& links,
-            const std::vector<MobilizedBody>& rotors, const std::vector<ForceSpec>& forces)
+  ArmForces(const ArmModel& arm, const std::vector<MobilizedBody>& links, const std::vector<MobilizedBody>& rotors,
+            const std::vector<ForceSpec>& forces)
       : arm_(arm), links_(links), rotors_(rotors), forces_(forces) {}
 
-  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
-                 SimTK::Vector_<Vec3>&, SimTK::Vector& mobility_forces) const override {
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<Vec3>&,
+                 SimTK::Vector& mobility_forces) const override {
     const double vs = arm_.coulomb_smoothing_velocity;
     for (std::size_t i = 0; i < links_.size(); ++i) {
       const LinkParameters& p = arm_.links[i];
       const double qd = links_[i].getOneU(s, 0);
-      links_[i].applyOneMobilityForce(
-          s, 0, -(p.viscous_friction * qd + p.coulomb_friction * std::tanh(qd / vs)),
-          mobility_forces);
+      links_[i].applyOneMobilityForce(s, 0, -(p.viscous_friction * qd + p.coulomb_friction * std::tanh(qd / vs)),
+                                      mobility_forces);
       if (arm_.flexible) {
         const JointFlexibility& f = arm_.flexibility[i];
         const double q = links_[i].getOneQ(s, 0);
@@ -42,9 +42,7 @@ class ArmForces : public SimTK::Force::Custom::Implementation {
         const double transmission = f.stiffness * (th - q) + f.damping * (thd - qd);
         links_[i].applyOneMobilityForce(s, 0, transmission, mobility_forces);
         rotors_[i].applyOneMobilityForce(
-            s, 0,
-            -transmission - (f.motor_viscous_friction * thd +
-                             f.motor_coulomb_friction * std::tanh(thd / vs)),
+            s, 0, -transmission - (f.motor_viscous_friction * thd + f.motor_coulomb_friction * std::tanh(thd / vs)),
             mobility_forces);
       }
     }
@@ -52,8 +50,7 @@ class ArmForces : public SimTK::Force::Custom::Implementation {
   }
 
   // Adds the scenario's forces at time s.getTime() into body_forces.
-  void ApplyPrescribedForces(const SimTK::State& s,
-                             SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
+  void ApplyPrescribedForces(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
     for (const ForceSpec& f : forces_) {
       const double a = f.Magnitude(s.getTime());
       if (a == 0.0) continue;
@@ -103,7 +100,7 @@ struct SimbodyArmPlant::Impl {
   std::vector<MobilizedBody> rotors;
   std::vector<MobilizedBody> driven;  // where the motor torque acts
   std::unique_ptr<SimTK::Integrator> integrator;
-  std::vector<double> breakpoints;    // profile switch times, sorted
+  std::vector<double> breakpoints;  // profile switch times, sorted
   // Scratch for ground truth, sized once so the control loop does not allocate.
   mutable SimTK::Vector_<SimTK::SpatialVec> scratch_body_forces;
   mutable SimTK::Vector scratch_mobility_forces;
@@ -127,23 +124,20 @@ struct SimbodyArmPlant::Impl {
       contact = std::make_unique<SimTK::CompliantContactSubsystem>(system, *tracker);
     }
     const int n = arm.num_joints();
-    gravity = std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter,
-                                                      ToVec3(arm.gravity));
+    gravity = std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter, ToVec3(arm.gravity));
     MobilizedBody parent = matter.Ground();
     double parent_length = 0.0;
     for (int i = 0; i < n; ++i) {
       const LinkParameters& p = arm.links[static_cast<std::size_t>(i)];
       const Vec3 com = ToVec3(p.com);
-      SimTK::Body::Rigid body(SimTK::MassProperties(
-          p.mass, com, CentralInertia(p.inertia_com).shiftFromMassCenter(com, p.mass)));
+      SimTK::Body::Rigid body(
+          SimTK::MassProperties(p.mass, com, CentralInertia(p.inertia_com).shiftFromMassCenter(com, p.mass)));
       if (has_obstacle && obstacle.link == i) {
         const SimTK::ContactMaterial material(obstacle.stiffness, obstacle.dissipation, 0.0, 0.0, 0.0);
         body.addContactSurface(SimTK::Transform(ToVec3(obstacle.sphere_center)),
-                               SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(obstacle.sphere_radius),
-                                                     material));
+                               SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(obstacle.sphere_radius), material));
       }
-      MobilizedBody::Pin link(parent, SimTK::Transform(Vec3(parent_length, 0, 0)), body,
-                              SimTK::Transform());
+      MobilizedBody::Pin link(parent, SimTK::Transform(Vec3(parent_length, 0, 0)), body, SimTK::Transform());
       links.push_back(link);
       parent = link;
       parent_length = p.length;
@@ -153,8 +147,7 @@ struct SimbodyArmPlant::Impl {
         const double b = arm.flexibility[static_cast<std::size_t>(i)].rotor_inertia;
         // Unit mass on the axis: its weight acts at the pin and does no work.
         SimTK::Body::Rigid rotor(SimTK::MassProperties(1.0, Vec3(0), CentralInertia(b)));
-        rotors.push_back(MobilizedBody::Pin(matter.Ground(), SimTK::Transform(), rotor,
-                                            SimTK::Transform()));
+        rotors.push_back(MobilizedBody::Pin(matter.Ground(), SimTK::Transform(), rotor, SimTK::Transform()));
       }
     }
     driven = arm.flexible ? rotors : links;
@@ -224,16 +217,14 @@ const char* PlantIntegratorName(PlantIntegrator integrator) {
   return "?";
 }
 
-SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, const Scenario& scenario,
-                                 const PlantOptions& options)
+SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, const Scenario& scenario, const PlantOptions& options)
     : impl_(std::make_unique<Impl>(arm, scenario.forces, options, &scenario)) {
   const int n = arm.num_joints();
   const JointVector zero = JointVector::Zero(n);
   Reset(zero, zero, zero, zero);
 }
 
-SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces,
-                                 const PlantOptions& options)
+SimbodyArmPlant::SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces, const PlantOptions& options)
     : impl_(std::make_unique<Impl>(arm, std::move(forces), options, nullptr)) {
   const int n = arm.num_joints();
   const JointVector zero = JointVector::Zero(n);
@@ -279,8 +270,7 @@ void SimbodyArmPlant::ResetOnTrajectory(const JointVector& q, const JointVector&
   const ArmModel& a = impl_->arm;
   JointVector theta = q;
   if (a.flexible) {
-    const JointVector spring = CoriolisMatrix(a, q, qd) * qd + GravityTorque(a, q) +
-                               JointFrictionTorque(a, qd);
+    const JointVector spring = CoriolisMatrix(a, q, qd) * qd + GravityTorque(a, q) + JointFrictionTorque(a, qd);
     for (int i = 0; i < a.num_joints(); ++i) {
       theta[i] += spring[i] / a.flexibility[static_cast<std::size_t>(i)].stiffness;
     }
@@ -291,13 +281,12 @@ void SimbodyArmPlant::ResetOnTrajectory(const JointVector& q, const JointVector&
 void SimbodyArmPlant::Step(const JointVector& motor_torque) {
   Impl& m = *impl_;
   if (motor_torque.size() != m.arm.num_joints() || !motor_torque.allFinite()) {
-    throw std::invalid_argument("SimbodyArmPlant::Step: expected " +
-                                std::to_string(m.arm.num_joints()) + " finite torques");
+    throw std::invalid_argument("SimbodyArmPlant::Step: expected " + std::to_string(m.arm.num_joints()) +
+                                " finite torques");
   }
   SimTK::State& s = m.integrator->updAdvancedState();
   for (std::size_t i = 0; i < m.driven.size(); ++i) {
-    m.motor->setOneMobilityForce(s, m.driven[i], SimTK::MobilizerUIndex(0),
-                                 motor_torque[static_cast<Eigen::Index>(i)]);
+    m.motor->setOneMobilityForce(s, m.driven[i], SimTK::MobilizerUIndex(0), motor_torque[static_cast<Eigen::Index>(i)]);
   }
   const double t0 = static_cast<double>(step_index_) * m.options.control_period;
   const double t1 = static_cast<double>(step_index_ + 1) * m.options.control_period;
@@ -364,8 +353,8 @@ void ForEachContact(const SimbodyArmPlant::Impl& m, const SimTK::State& s, F&& v
     const SimTK::ContactForce& cf = m.contact->getContactForce(s, i);
     const SimTK::Contact& c = m.tracker->getActiveContacts(s).getContactById(cf.getContactId());
     if (c.isEmpty()) continue;
-    const bool link_is_2 = m.tracker->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex() ==
-                           link.getMobilizedBodyIndex();
+    const bool link_is_2 =
+        m.tracker->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex() == link.getMobilizedBodyIndex();
     const Vec3 f = link_is_2 ? cf.getForceOnSurface2()[1] : Vec3(-cf.getForceOnSurface2()[1]);
     visit(link, cf.getContactPoint(), f);
   }
@@ -449,8 +438,7 @@ JointVector SimbodyArmPlant::SimbodyCoriolisTimesVelocity() const {
   m.system.realize(s, SimTK::Stage::Velocity);
   const int nu = s.getNU();
   SimTK::Vector zero_u(nu, 0.0), residual;
-  SimTK::Vector_<SimTK::SpatialVec> no_forces(m.matter.getNumBodies(),
-                                              SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  SimTK::Vector_<SimTK::SpatialVec> no_forces(m.matter.getNumBodies(), SimTK::SpatialVec(Vec3(0), Vec3(0)));
   m.matter.calcResidualForceIgnoringConstraints(s, zero_u, no_forces, zero_u, residual);
   JointVector out(m.arm.num_joints());
   for (int i = 0; i < m.arm.num_joints(); ++i) {
@@ -472,8 +460,7 @@ JointVector SimbodyArmPlant::SimbodyGravityTorque() const {
   return out;
 }
 
-PlanarJacobian SimbodyArmPlant::SimbodyPointJacobian(int link,
-                                                     const Eigen::Vector2d& point_in_link) const {
+PlanarJacobian SimbodyArmPlant::SimbodyPointJacobian(int link, const Eigen::Vector2d& point_in_link) const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
@@ -490,16 +477,14 @@ PlanarJacobian SimbodyArmPlant::SimbodyPointJacobian(int link,
   return out;
 }
 
-JointVector SimbodyArmPlant::SimbodyJacobianTransposeForce(int link,
-                                                           const Eigen::Vector2d& point_in_link,
+JointVector SimbodyArmPlant::SimbodyJacobianTransposeForce(int link, const Eigen::Vector2d& point_in_link,
                                                            const Eigen::Vector2d& force_world) const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
-  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(),
-                                                SimTK::SpatialVec(Vec3(0), Vec3(0)));
-  m.links[static_cast<std::size_t>(link)].applyForceToBodyPoint(s, ToVec3(point_in_link),
-                                                                ToVec3(force_world), body_forces);
+  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(), SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  m.links[static_cast<std::size_t>(link)].applyForceToBodyPoint(s, ToVec3(point_in_link), ToVec3(force_world),
+                                                                body_forces);
   SimTK::Vector f;
   m.matter.multiplyBySystemJacobianTranspose(s, body_forces, f);
   JointVector out(m.arm.num_joints());

@@ -34,8 +34,7 @@ SimTK::Transform ToTransform(const Eigen::Isometry3d& pose) {
 // identity where they already agree (so a planar chain builds exactly the
 // planar plant's frames).
 SimTK::Rotation AxisFrame(const Eigen::Vector3d& axis, SimTK::CoordinateAxis mobilizer_axis) {
-  const Eigen::Vector3d own =
-      mobilizer_axis == SimTK::XAxis ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d own = mobilizer_axis == SimTK::XAxis ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
   if (axis == own) return SimTK::Rotation();
   return SimTK::Rotation(SimTK::UnitVec3(ToVec3(axis)), mobilizer_axis);
 }
@@ -56,15 +55,14 @@ class ChainForces : public SimTK::Force::Custom::Implementation {
               const std::vector<MobilizedBody>& rotors, const std::vector<ChainForce>& forces)
       : chain_(chain), links_(links), rotors_(rotors), forces_(forces) {}
 
-  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
-                 SimTK::Vector_<Vec3>&, SimTK::Vector& mobility_forces) const override {
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<Vec3>&,
+                 SimTK::Vector& mobility_forces) const override {
     const double vs = chain_.coulomb_smoothing_velocity;
     for (std::size_t i = 0; i < links_.size(); ++i) {
       const ChainJoint& j = chain_.joints[i];
       const double qd = links_[i].getOneU(s, 0);
-      links_[i].applyOneMobilityForce(
-          s, 0, -(j.viscous_friction * qd + j.coulomb_friction * std::tanh(qd / vs)),
-          mobility_forces);
+      links_[i].applyOneMobilityForce(s, 0, -(j.viscous_friction * qd + j.coulomb_friction * std::tanh(qd / vs)),
+                                      mobility_forces);
       if (chain_.flexible) {
         const JointFlexibility& f = chain_.flexibility[i];
         const double q = links_[i].getOneQ(s, 0);
@@ -73,17 +71,14 @@ class ChainForces : public SimTK::Force::Custom::Implementation {
         const double transmission = f.stiffness * (th - q) + f.damping * (thd - qd);
         links_[i].applyOneMobilityForce(s, 0, transmission, mobility_forces);
         rotors_[i].applyOneMobilityForce(
-            s, 0,
-            -transmission -
-                (f.motor_viscous_friction * thd + f.motor_coulomb_friction * std::tanh(thd / vs)),
+            s, 0, -transmission - (f.motor_viscous_friction * thd + f.motor_coulomb_friction * std::tanh(thd / vs)),
             mobility_forces);
       }
     }
     ApplyPrescribedForces(s, body_forces);
   }
 
-  void ApplyPrescribedForces(const SimTK::State& s,
-                             SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
+  void ApplyPrescribedForces(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
     for (const ChainForce& f : forces_) {
       const double a = f.Magnitude(s.getTime());
       if (a == 0.0) continue;
@@ -139,22 +134,18 @@ struct SimbodyChainPlant::Impl {
   bool wall_in_place = true;
   static constexpr double kWallAway = 1e3;  // [m]
 
-  Impl(const SerialChain& c, std::vector<ChainForce> f, const std::optional<ChainObstacle>& o,
-       const PlantOptions& opt)
+  Impl(const SerialChain& c, std::vector<ChainForce> f, const std::optional<ChainObstacle>& o, const PlantOptions& opt)
       : chain(c), options(opt), forces(std::move(f)), obstacle(o) {
     ValidateSerialChain(chain);
     const int n = chain.num_joints();
     for (const ChainForce& force : forces) {
-      if (force.link < 0 || force.link >= n || !force.point.allFinite() ||
-          !force.vector.allFinite()) {
-        throw std::invalid_argument("SimbodyChainPlant: a force on link " +
-                                    std::to_string(force.link + 1) + " of a " + std::to_string(n) +
-                                    "-link chain, or not finite");
+      if (force.link < 0 || force.link >= n || !force.point.allFinite() || !force.vector.allFinite()) {
+        throw std::invalid_argument("SimbodyChainPlant: a force on link " + std::to_string(force.link + 1) + " of a " +
+                                    std::to_string(n) + "-link chain, or not finite");
       }
     }
     if (obstacle) {
-      if (obstacle->shape == ObstacleShape::kWall &&
-          !(std::abs(obstacle->wall_normal.norm() - 1.0) < 1e-9)) {
+      if (obstacle->shape == ObstacleShape::kWall && !(std::abs(obstacle->wall_normal.norm() - 1.0) < 1e-9)) {
         throw std::invalid_argument("SimbodyChainPlant: the wall normal must be a unit vector");
       }
       if (obstacle->shape == ObstacleShape::kBall && !(obstacle->ball_radius > 0.0)) {
@@ -163,8 +154,7 @@ struct SimbodyChainPlant::Impl {
       tracker = std::make_unique<SimTK::ContactTrackerSubsystem>(system);
       contact = std::make_unique<SimTK::CompliantContactSubsystem>(system, *tracker);
     }
-    gravity =
-        std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter, ToVec3(chain.gravity));
+    gravity = std::make_unique<SimTK::Force::Gravity>(force_subsystem, matter, ToVec3(chain.gravity));
     MobilizedBody parent = matter.Ground();
     // The arm's spheres touch the wall only: one contact clique (surfaces of
     // a clique never touch each other), for spheres of neighbouring links
@@ -175,30 +165,26 @@ struct SimbodyChainPlant::Impl {
       const Eigen::Isometry3d placement = i == 0 ? chain.base * j.origin : j.origin;
       SimTK::Body::Rigid body(ToMassProperties(j.bodies.front().inertia));
       if (obstacle) {
-        const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0,
-                                              0.0);
+        const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0, 0.0);
         for (const CollisionSphere& sphere : j.collision) {
           body.addContactSurface(
               SimTK::Transform(ToVec3(sphere.center)),
-              SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(sphere.radius), material)
-                  .joinClique(arm_clique));
+              SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(sphere.radius), material).joinClique(arm_clique));
         }
       }
-      const SimTK::CoordinateAxis own = j.kind == JointKind::kRevolute
-                                            ? SimTK::CoordinateAxis(SimTK::ZAxis)
-                                            : SimTK::CoordinateAxis(SimTK::XAxis);
+      const SimTK::CoordinateAxis own =
+          j.kind == JointKind::kRevolute ? SimTK::CoordinateAxis(SimTK::ZAxis) : SimTK::CoordinateAxis(SimTK::XAxis);
       const SimTK::Rotation turn = AxisFrame(j.axis, own);
       const SimTK::Transform inboard = ToTransform(placement) * SimTK::Transform(turn);
       const SimTK::Transform outboard{turn};
-      MobilizedBody link =
-          j.kind == JointKind::kRevolute
-              ? MobilizedBody(MobilizedBody::Pin(parent, inboard, body, outboard))
-              : MobilizedBody(MobilizedBody::Slider(parent, inboard, body, outboard));
+      MobilizedBody link = j.kind == JointKind::kRevolute
+                               ? MobilizedBody(MobilizedBody::Pin(parent, inboard, body, outboard))
+                               : MobilizedBody(MobilizedBody::Slider(parent, inboard, body, outboard));
       links.push_back(link);
       for (std::size_t k = 1; k < j.bodies.size(); ++k) {
         const BodyPart& part = j.bodies[k];
-        MobilizedBody::Weld(link, ToTransform(part.pose),
-                            SimTK::Body::Rigid(ToMassProperties(part.inertia)), SimTK::Transform());
+        MobilizedBody::Weld(link, ToTransform(part.pose), SimTK::Body::Rigid(ToMassProperties(part.inertia)),
+                            SimTK::Transform());
       }
       parent = link;
     }
@@ -206,10 +192,8 @@ struct SimbodyChainPlant::Impl {
       for (int i = 0; i < n; ++i) {
         const double b = chain.flexibility[static_cast<std::size_t>(i)].rotor_inertia;
         // Unit mass on the pin: its weight does no work.
-        SimTK::Body::Rigid rotor(
-            SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(Vec3(0.5 * b, 0.5 * b, b))));
-        rotors.push_back(
-            MobilizedBody::Pin(matter.Ground(), SimTK::Transform(), rotor, SimTK::Transform()));
+        SimTK::Body::Rigid rotor(SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(Vec3(0.5 * b, 0.5 * b, b))));
+        rotors.push_back(MobilizedBody::Pin(matter.Ground(), SimTK::Transform(), rotor, SimTK::Transform()));
       }
     }
     driven = chain.flexible ? rotors : links;
@@ -218,22 +202,18 @@ struct SimbodyChainPlant::Impl {
       // axis points into the wall; before it appears it waits kWallAway
       // along that axis. A ball waits as far away along world x.
       const bool ball = obstacle->shape == ObstacleShape::kBall;
-      const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0,
-                                            0.0);
+      const SimTK::ContactMaterial material(obstacle->stiffness, obstacle->dissipation, 0.0, 0.0, 0.0);
       const SimTK::ContactSurface surface =
-          ball ? SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(obstacle->ball_radius),
-                                       material)
+          ball ? SimTK::ContactSurface(SimTK::ContactGeometry::Sphere(obstacle->ball_radius), material)
                : SimTK::ContactSurface(SimTK::ContactGeometry::HalfSpace(), material);
       SimTK::Transform place(ToVec3(obstacle->ball_center));
       if (!ball) {
-        place = SimTK::Transform(AxisFrame(-obstacle->wall_normal, SimTK::XAxis),
-                                 ToVec3(obstacle->wall_point));
+        place = SimTK::Transform(AxisFrame(-obstacle->wall_normal, SimTK::XAxis), ToVec3(obstacle->wall_point));
       }
       if (obstacle->appear_time > 0.0) {
         SimTK::Body::Rigid body(SimTK::MassProperties(1.0, Vec3(0), SimTK::Inertia(1.0)));
         body.addContactSurface(SimTK::Transform(), surface);
-        wall = std::make_unique<MobilizedBody>(
-            MobilizedBody::Slider(matter.Ground(), place, body, SimTK::Transform()));
+        wall = std::make_unique<MobilizedBody>(MobilizedBody::Slider(matter.Ground(), place, body, SimTK::Transform()));
         breakpoints.push_back(obstacle->appear_time);
       } else {
         matter.Ground().updBody().addContactSurface(place, surface);
@@ -254,17 +234,14 @@ struct SimbodyChainPlant::Impl {
     std::sort(breakpoints.begin(), breakpoints.end());
     link_of_body.assign(static_cast<std::size_t>(matter.getNumBodies()), -1);
     for (int i = 0; i < n; ++i) {
-      link_of_body[static_cast<std::size_t>(
-          links[static_cast<std::size_t>(i)].getMobilizedBodyIndex())] = i;
+      link_of_body[static_cast<std::size_t>(links[static_cast<std::size_t>(i)].getMobilizedBodyIndex())] = i;
     }
     scratch_body_forces.resize(matter.getNumBodies());
   }
 
   const SimTK::State& state() const { return integrator->getState(); }
 
-  int FirstU(const SimTK::State& s, int link) const {
-    return links[static_cast<std::size_t>(link)].getFirstUIndex(s);
-  }
+  int FirstU(const SimTK::State& s, int link) const { return links[static_cast<std::size_t>(link)].getFirstUIndex(s); }
 
   // Link mobilities of a system-wide mobility vector.
   JointVector LinkEntries(const SimTK::State& s, const SimTK::Vector& v) const {
@@ -283,26 +260,22 @@ struct SimbodyChainPlant::Impl {
       const SimTK::ContactForce& cf = contact->getContactForce(s, i);
       const SimTK::Contact& c = tracker->getActiveContacts(s).getContactById(cf.getContactId());
       if (c.isEmpty()) continue;
-      const int b1 = link_of_body[static_cast<std::size_t>(
-          tracker->getMobilizedBody(c.getSurface1()).getMobilizedBodyIndex())];
-      const int b2 = link_of_body[static_cast<std::size_t>(
-          tracker->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex())];
+      const int b1 =
+          link_of_body[static_cast<std::size_t>(tracker->getMobilizedBody(c.getSurface1()).getMobilizedBodyIndex())];
+      const int b2 =
+          link_of_body[static_cast<std::size_t>(tracker->getMobilizedBody(c.getSurface2()).getMobilizedBodyIndex())];
       // One side is a link, the other the wall (links do not touch each other:
       // no link–link contact is modelled).
-      if (b2 >= 0)
-        visit(b2, links[static_cast<std::size_t>(b2)], cf.getContactPoint(),
-              cf.getForceOnSurface2()[1]);
+      if (b2 >= 0) visit(b2, links[static_cast<std::size_t>(b2)], cf.getContactPoint(), cf.getForceOnSurface2()[1]);
       if (b1 >= 0) {
-        visit(b1, links[static_cast<std::size_t>(b1)], cf.getContactPoint(),
-              Vec3(-cf.getForceOnSurface2()[1]));
+        visit(b1, links[static_cast<std::size_t>(b1)], cf.getContactPoint(), Vec3(-cf.getForceOnSurface2()[1]));
       }
     }
   }
 };
 
 SimbodyChainPlant::SimbodyChainPlant(const SerialChain& chain, std::vector<ChainForce> forces,
-                                     const std::optional<ChainObstacle>& obstacle,
-                                     const PlantOptions& options)
+                                     const std::optional<ChainObstacle>& obstacle, const PlantOptions& options)
     : impl_(std::make_unique<Impl>(chain, std::move(forces), obstacle, options)) {
   const JointVector zero = JointVector::Zero(chain.num_joints());
   Reset(zero, zero, zero, zero);
@@ -321,10 +294,8 @@ void SimbodyChainPlant::Reset(const JointVector& q, const JointVector& qd, const
                               const JointVector& thetad) {
   Impl& m = *impl_;
   const int n = m.chain.num_joints();
-  if (q.size() != n || qd.size() != n ||
-      (m.chain.flexible && (theta.size() != n || thetad.size() != n))) {
-    throw std::invalid_argument("SimbodyChainPlant::Reset: expected " + std::to_string(n) +
-                                " joints");
+  if (q.size() != n || qd.size() != n || (m.chain.flexible && (theta.size() != n || thetad.size() != n))) {
+    throw std::invalid_argument("SimbodyChainPlant::Reset: expected " + std::to_string(n) + " joints");
   }
   SimTK::State s = m.system.getDefaultState();
   for (std::size_t i = 0; i < m.links.size(); ++i) {
@@ -368,13 +339,12 @@ void SimbodyChainPlant::ResetOnTrajectory(const JointVector& q, const JointVecto
 void SimbodyChainPlant::Step(const JointVector& motor_torque) {
   Impl& m = *impl_;
   if (motor_torque.size() != m.chain.num_joints() || !motor_torque.allFinite()) {
-    throw std::invalid_argument("SimbodyChainPlant::Step: expected " +
-                                std::to_string(m.chain.num_joints()) + " finite torques");
+    throw std::invalid_argument("SimbodyChainPlant::Step: expected " + std::to_string(m.chain.num_joints()) +
+                                " finite torques");
   }
   SimTK::State& s = m.integrator->updAdvancedState();
   for (std::size_t i = 0; i < m.driven.size(); ++i) {
-    m.motor->setOneMobilityForce(s, m.driven[i], SimTK::MobilizerUIndex(0),
-                                 motor_torque[static_cast<Eigen::Index>(i)]);
+    m.motor->setOneMobilityForce(s, m.driven[i], SimTK::MobilizerUIndex(0), motor_torque[static_cast<Eigen::Index>(i)]);
   }
   const double t0 = static_cast<double>(step_index_) * m.options.control_period;
   const double t1 = static_cast<double>(step_index_ + 1) * m.options.control_period;
@@ -433,17 +403,16 @@ void SimbodyChainPlant::ActiveForces(std::vector<ChainAppliedForce>* out) const 
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
   out->clear();
-  m.ForEachContact(s,
-                   [&](int link, const MobilizedBody& body, const Vec3& point, const Vec3& force) {
-                     ChainAppliedForce af;
-                     af.link = link;
-                     af.from_obstacle = true;
-                     const Vec3 pb = body.findStationAtGroundPoint(s, point);
-                     af.point_in_link = {pb[0], pb[1], pb[2]};
-                     af.point_world = {point[0], point[1], point[2]};
-                     af.force_world = {force[0], force[1], force[2]};
-                     out->push_back(af);
-                   });
+  m.ForEachContact(s, [&](int link, const MobilizedBody& body, const Vec3& point, const Vec3& force) {
+    ChainAppliedForce af;
+    af.link = link;
+    af.from_obstacle = true;
+    const Vec3 pb = body.findStationAtGroundPoint(s, point);
+    af.point_in_link = {pb[0], pb[1], pb[2]};
+    af.point_world = {point[0], point[1], point[2]};
+    af.force_world = {force[0], force[1], force[2]};
+    out->push_back(af);
+  });
   for (const ChainForce& f : m.forces) {
     const double a = f.Magnitude(s.getTime());
     if (a == 0.0) continue;
@@ -467,8 +436,7 @@ JointVector SimbodyChainPlant::ExternalJointTorque() const {
   m.scratch_body_forces.setToZero();
   m.chain_forces->ApplyPrescribedForces(s, m.scratch_body_forces);
   m.ForEachContact(s, [&](int, const MobilizedBody& body, const Vec3& point, const Vec3& force) {
-    body.applyForceToBodyPoint(s, body.findStationAtGroundPoint(s, point), force,
-                               m.scratch_body_forces);
+    body.applyForceToBodyPoint(s, body.findStationAtGroundPoint(s, point), force, m.scratch_body_forces);
   });
   m.matter.multiplyBySystemJacobianTranspose(s, m.scratch_body_forces, m.scratch_mobility_forces);
   return m.LinkEntries(s, m.scratch_mobility_forces);
@@ -499,8 +467,7 @@ JointVector SimbodyChainPlant::SimbodyCoriolisTimesVelocity() const {
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Velocity);
   SimTK::Vector zero_u(s.getNU(), 0.0), residual;
-  SimTK::Vector_<SimTK::SpatialVec> no_forces(m.matter.getNumBodies(),
-                                              SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  SimTK::Vector_<SimTK::SpatialVec> no_forces(m.matter.getNumBodies(), SimTK::SpatialVec(Vec3(0), Vec3(0)));
   m.matter.calcResidualForceIgnoringConstraints(s, zero_u, no_forces, zero_u, residual);
   return m.LinkEntries(s, residual);
 }
@@ -520,8 +487,7 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> SimbodyChainPlant::Si
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
   SimTK::Matrix js;
-  m.matter.calcStationJacobian(s,
-                               m.links.at(static_cast<std::size_t>(link)).getMobilizedBodyIndex(),
+  m.matter.calcStationJacobian(s, m.links.at(static_cast<std::size_t>(link)).getMobilizedBodyIndex(),
                                ToVec3(point_in_link), js);
   const int n = m.chain.num_joints();
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> out(3, n);
@@ -531,23 +497,20 @@ Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> SimbodyChainPlant::Si
   return out;
 }
 
-Eigen::Vector3d SimbodyChainPlant::SimbodyPointPosition(
-    int link, const Eigen::Vector3d& point_in_link) const {
+Eigen::Vector3d SimbodyChainPlant::SimbodyPointPosition(int link, const Eigen::Vector3d& point_in_link) const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
-  const Vec3 p = m.links.at(static_cast<std::size_t>(link))
-                     .findStationLocationInGround(s, ToVec3(point_in_link));
+  const Vec3 p = m.links.at(static_cast<std::size_t>(link)).findStationLocationInGround(s, ToVec3(point_in_link));
   return {p[0], p[1], p[2]};
 }
 
-JointVector SimbodyChainPlant::SimbodyJacobianTransposeForce(
-    int link, const Eigen::Vector3d& point_in_link, const Eigen::Vector3d& force_world) const {
+JointVector SimbodyChainPlant::SimbodyJacobianTransposeForce(int link, const Eigen::Vector3d& point_in_link,
+                                                             const Eigen::Vector3d& force_world) const {
   const Impl& m = *impl_;
   const SimTK::State& s = m.state();
   m.system.realize(s, SimTK::Stage::Position);
-  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(),
-                                                SimTK::SpatialVec(Vec3(0), Vec3(0)));
+  SimTK::Vector_<SimTK::SpatialVec> body_forces(m.matter.getNumBodies(), SimTK::SpatialVec(Vec3(0), Vec3(0)));
   m.links.at(static_cast<std::size_t>(link))
       .applyForceToBodyPoint(s, ToVec3(point_in_link), ToVec3(force_world), body_forces);
   SimTK::Vector f;

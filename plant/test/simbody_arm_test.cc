@@ -25,27 +25,21 @@ void ExpectModelMatchesSimbody(const ArmModel& arm) {
     const JointVector qd = RandomJoints(rng, 2, 5.0);
     plant.Reset(q, qd, q, qd);
     EXPECT_LT((plant.SimbodyMassMatrix() - MassMatrix(arm, q)).norm(), kModelTol);
-    EXPECT_LT((plant.SimbodyCoriolisTimesVelocity() - CoriolisMatrix(arm, q, qd) * qd).norm(),
-              kModelTol);
+    EXPECT_LT((plant.SimbodyCoriolisTimesVelocity() - CoriolisMatrix(arm, q, qd) * qd).norm(), kModelTol);
     EXPECT_LT((plant.SimbodyGravityTorque() - GravityTorque(arm, q)).norm(), kModelTol);
     for (int link = 0; link < 2; ++link) {
       const Eigen::Vector2d b{0.37, -0.02};
       const PlanarJacobian j = PointJacobian(arm, q, link, b);
       EXPECT_LT((plant.SimbodyPointJacobian(link, b) - j).norm(), kModelTol);
       const Eigen::Vector2d f = RandomJoints(rng, 2, 5.0).head<2>();
-      EXPECT_LT((plant.SimbodyJacobianTransposeForce(link, b, f) - j.transpose() * f).norm(),
-                kModelTol);
+      EXPECT_LT((plant.SimbodyJacobianTransposeForce(link, b, f) - j.transpose() * f).norm(), kModelTol);
     }
   }
 }
 
-TEST(SimbodyArmPlant, RigidModelMatchesSimbodyAtRandomStates) {
-  ExpectModelMatchesSimbody(test::RigidArm());
-}
+TEST(SimbodyArmPlant, RigidModelMatchesSimbodyAtRandomStates) { ExpectModelMatchesSimbody(test::RigidArm()); }
 
-TEST(SimbodyArmPlant, FlexibleLinkDynamicsMatchSimbody) {
-  ExpectModelMatchesSimbody(test::FlexibleArm());
-}
+TEST(SimbodyArmPlant, FlexibleLinkDynamicsMatchSimbody) { ExpectModelMatchesSimbody(test::FlexibleArm()); }
 
 TEST(SimbodyArmPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
   const ArmModel arm = test::RigidArm();
@@ -67,8 +61,7 @@ TEST(SimbodyArmPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
     plant.ActiveForces(&active);
     ASSERT_EQ(active.size(), 1u);
     const PlanarJacobian j = PointJacobian(arm, plant.state().q, 1, f.point.head<2>());
-    EXPECT_LT((plant.ExternalJointTorque() - j.transpose() * active[0].force_world.head<2>()).norm(),
-              kModelTol);
+    EXPECT_LT((plant.ExternalJointTorque() - j.transpose() * active[0].force_world.head<2>()).norm(), kModelTol);
     // Body-fixed direction: perpendicular to link 2, so τ_e,2 = |F| l2.
     EXPECT_NEAR(plant.ExternalJointTorque()[1], 2.0 * 0.4, 1e-12);
     EXPECT_LT((active[0].point_world.head<2>() - PointPosition(arm, plant.state().q, 1, f.point.head<2>())).norm(),
@@ -106,13 +99,9 @@ void ExpectEnergyConserved(const ArmModel& arm) {
   EXPECT_NEAR(plant.Energy(), TotalEnergy(a, s.q, s.qd, s.theta, s.thetad), 1e-9 * scale);
 }
 
-TEST(SimbodyArmPlant, RigidEnergyIsConservedWithoutFriction) {
-  ExpectEnergyConserved(test::RigidArm());
-}
+TEST(SimbodyArmPlant, RigidEnergyIsConservedWithoutFriction) { ExpectEnergyConserved(test::RigidArm()); }
 
-TEST(SimbodyArmPlant, FlexibleEnergyIsConservedWithoutFriction) {
-  ExpectEnergyConserved(test::FlexibleArm());
-}
+TEST(SimbodyArmPlant, FlexibleEnergyIsConservedWithoutFriction) { ExpectEnergyConserved(test::FlexibleArm()); }
 
 void ExpectEnergyNeverRises(const ArmModel& arm) {
   SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
@@ -135,9 +124,7 @@ void ExpectEnergyNeverRises(const ArmModel& arm) {
 
 TEST(SimbodyArmPlant, RigidEnergyNeverRisesWithFriction) { ExpectEnergyNeverRises(test::RigidArm()); }
 
-TEST(SimbodyArmPlant, FlexibleEnergyNeverRisesWithFriction) {
-  ExpectEnergyNeverRises(test::FlexibleArm());
-}
+TEST(SimbodyArmPlant, FlexibleEnergyNeverRisesWithFriction) { ExpectEnergyNeverRises(test::FlexibleArm()); }
 
 TEST(SimbodyArmPlant, FlexibleStaticDeflectionIsInverseStiffnessTimesGravity) {
   // Start undeflected (θ = q) and hold the motor torque at g(q0): the springs
@@ -211,7 +198,7 @@ TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) 
     ASSERT_TRUE(forces.empty()) << "contact at t = " << ghost.state().time;
   }
   EXPECT_GT(PointPosition(arm, ghost.state().q, 1, {0.4, 0.0}).y(), 0.5);  // well inside the wall's place
-  EXPECT_LT((ghost.state().qd - qd0).cwiseAbs().maxCoeff(), 1e-9);     // free coasting: speed kept
+  EXPECT_LT((ghost.state().qd - qd0).cwiseAbs().maxCoeff(), 1e-9);         // free coasting: speed kept
 
   // In place from 0.3 s (before the arm arrives) against always in place.
   Scenario early = sc;

@@ -19,9 +19,7 @@ namespace {
 
 using test::RandomJoints;
 
-double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / (1.0 + b.norm());
-}
+double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
 
 // Two exact algorithms in double precision on O(1–10) quantities: they
 // agree to rounding; 1e-9 relative is the bound, far above it.
@@ -37,8 +35,8 @@ SerialChain Frictionless(SerialChain chain) {
 
 // One period of free motion by classic RK4 on Pinocchio's forward dynamics,
 // 200 sub-steps of 5 µs: its error, O(h⁴) per unit time, is ≪ 1e-12 rad.
-void Rk4Period(const ChainModel& model, ChainData& data, double period, const JointVector& tau,
-               JointVector* q, JointVector* qd) {
+void Rk4Period(const ChainModel& model, ChainData& data, double period, const JointVector& tau, JointVector* q,
+               JointVector* qd) {
   const int n = model.num_joints();
   const JointVector zero = JointVector::Zero(n);
   const int substeps = 200;
@@ -79,19 +77,12 @@ TEST_P(SimbodyAgainstPinocchio, TermsAgree) {
     const JointVector q = RandomJoints(rng, n, 3.0), qd = RandomJoints(rng, n, 2.0);
     plant.Reset(q, qd, q, qd);
     EXPECT_LT(Rel(plant.SimbodyMassMatrix(), MassMatrix(model, data, q)), kModelTol);
-    EXPECT_LT(Rel(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)),
-              kModelTol);
+    EXPECT_LT(Rel(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)), kModelTol);
     EXPECT_LT(Rel(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
     for (int link = 0; link < n; ++link) {
-      const Eigen::Vector3d point = test::RandomVector(rng, 0.3),
-                            force = test::RandomVector(rng, 10.0);
-      EXPECT_LT(
-          Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)),
-          kModelTol);
-      EXPECT_LT(
-          (plant.SimbodyPointPosition(link, point) - PointPosition(model, data, q, link, point))
-              .norm(),
-          1e-12);
+      const Eigen::Vector3d point = test::RandomVector(rng, 0.3), force = test::RandomVector(rng, 10.0);
+      EXPECT_LT(Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)), kModelTol);
+      EXPECT_LT((plant.SimbodyPointPosition(link, point) - PointPosition(model, data, q, link, point)).norm(), 1e-12);
       EXPECT_LT(Rel(plant.SimbodyJacobianTransposeForce(link, point, force),
                     PointForceJointTorque(model, data, q, link, point, force)),
                 kModelTol);
@@ -131,8 +122,7 @@ TEST_P(SimbodyAgainstPinocchio, EnergyIsConservedWithoutFriction) {
     const double e0 = plant.Energy();
     // Simbody's energy is Pinocchio's kinetic + potential (rigid, at rest of the springs' terms).
     if (!flexible) {
-      EXPECT_NEAR(e0, KineticEnergy(model, data, q, qd) + PotentialEnergy(model, data, q),
-                  1e-9 * (1.0 + std::abs(e0)));
+      EXPECT_NEAR(e0, KineticEnergy(model, data, q, qd) + PotentialEnergy(model, data, q), 1e-9 * (1.0 + std::abs(e0)));
     }
     double scale = 0.0;
     const JointVector zero = JointVector::Zero(c.joints);
@@ -141,14 +131,13 @@ TEST_P(SimbodyAgainstPinocchio, EnergyIsConservedWithoutFriction) {
       scale = std::max(scale, KineticEnergy(model, data, plant.state().q, plant.state().qd));
     }
     // Local error 1e-9 per step over 500 steps, on the motion's energy scale.
-    EXPECT_LT(std::abs(plant.Energy() - e0), 1e-6 * (1.0 + scale))
-        << (flexible ? "flexible" : "rigid");
+    EXPECT_LT(std::abs(plant.Energy() - e0), 1e-6 * (1.0 + scale)) << (flexible ? "flexible" : "rigid");
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Chains, SimbodyAgainstPinocchio,
-                         ::testing::Values(ChainCase{3, false}, ChainCase{6, false},
-                                           ChainCase{7, false}, ChainCase{7, true}));
+                         ::testing::Values(ChainCase{3, false}, ChainCase{6, false}, ChainCase{7, false},
+                                           ChainCase{7, true}));
 
 // The planar arms as chains reproduce the planar plant exactly: the same
 // Simbody system, so the same bits.
@@ -191,9 +180,7 @@ TEST_P(PlanarChainPlant, ReproducesThePlanarPlantBitForBit) {
   EXPECT_EQ(planar.Energy(), chain.Energy());
 }
 
-std::string ArmName(const ::testing::TestParamInfo<bool>& p) {
-  return p.param ? "Flexible" : "Rigid";
-}
+std::string ArmName(const ::testing::TestParamInfo<bool>& p) { return p.param ? "Flexible" : "Rigid"; }
 INSTANTIATE_TEST_SUITE_P(Arms, PlanarChainPlant, ::testing::Values(false, true), ArmName);
 
 // A sphere on a link pressed into a wall: the contact force Simbody reports,
@@ -219,8 +206,7 @@ TEST(SimbodyChainPlantTest, WallContactTorqueIsJacobianTransposeForce) {
   EXPECT_TRUE(forces[0].from_obstacle);
   // The wall pushes the sphere out along its normal.
   EXPECT_GT(forces[0].force_world.dot(wall.wall_normal), 1.0);
-  EXPECT_LT(forces[0].force_world.cross(wall.wall_normal).norm(),
-            1e-9 * forces[0].force_world.norm());
+  EXPECT_LT(forces[0].force_world.cross(wall.wall_normal).norm(), 1e-9 * forces[0].force_world.norm());
   const JointVector expected =
       PointForceJointTorque(model, data, q, link, forces[0].point_in_link, forces[0].force_world);
   EXPECT_LT(Rel(plant.ExternalJointTorque(), expected), 1e-9);
@@ -336,8 +322,7 @@ TEST_P(ShippedRobot, SimbodyAndPinocchioAgree) {
     EXPECT_LT(Rel(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
     for (int link = 0; link < n; ++link) {
       const Eigen::Vector3d point = test::RandomVector(rng, 0.1), force = test::RandomVector(rng, 10.0);
-      EXPECT_LT(Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)),
-                kModelTol);
+      EXPECT_LT(Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)), kModelTol);
       EXPECT_LT(Rel(plant.SimbodyJacobianTransposeForce(link, point, force),
                     PointForceJointTorque(model, data, q, link, point, force)),
                 kModelTol);
@@ -378,9 +363,8 @@ TEST(SimbodyChainPlantTest, RefusesAForceOnAMissingLink) {
   std::mt19937_64 rng(12);
   ChainForce force;
   force.link = 3;
-  EXPECT_THROW(
-      SimbodyChainPlant(test::RandomChain(rng, 3, false), {force}, std::nullopt, PlantOptions{}),
-      std::invalid_argument);
+  EXPECT_THROW(SimbodyChainPlant(test::RandomChain(rng, 3, false), {force}, std::nullopt, PlantOptions{}),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -7,22 +7,32 @@ namespace cdi {
 
 const char* StrategyName(ReactionStrategy s) {
   switch (s) {
-    case ReactionStrategy::kNone: return "none";
-    case ReactionStrategy::kReflex: return "reflex";
-    case ReactionStrategy::kStop: return "stop";
-    case ReactionStrategy::kZeroGravity: return "zero_gravity";
+    case ReactionStrategy::kNone:
+      return "none";
+    case ReactionStrategy::kReflex:
+      return "reflex";
+    case ReactionStrategy::kStop:
+      return "stop";
+    case ReactionStrategy::kZeroGravity:
+      return "zero_gravity";
   }
   return "?";
 }
 
 const char* ModeName(ReactionMode m) {
   switch (m) {
-    case ReactionMode::kTracking: return "tracking";
-    case ReactionMode::kReflex: return "reflex";
-    case ReactionMode::kPostReflexHold: return "post_reflex_hold";
-    case ReactionMode::kStop: return "stop";
-    case ReactionMode::kZeroGravity: return "zero_gravity";
-    case ReactionMode::kSafeStop: return "safe_stop";
+    case ReactionMode::kTracking:
+      return "tracking";
+    case ReactionMode::kReflex:
+      return "reflex";
+    case ReactionMode::kPostReflexHold:
+      return "post_reflex_hold";
+    case ReactionMode::kStop:
+      return "stop";
+    case ReactionMode::kZeroGravity:
+      return "zero_gravity";
+    case ReactionMode::kSafeStop:
+      return "safe_stop";
   }
   return "?";
 }
@@ -31,9 +41,10 @@ ReactionConfig LoadReactionConfig(const std::string& path, int n) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   ReactionConfig c;
   const std::string s = root.GetString("strategy", {"none", "reflex", "stop", "zero_gravity"});
-  c.strategy = s == "none" ? ReactionStrategy::kNone
-             : s == "reflex" ? ReactionStrategy::kReflex
-             : s == "stop" ? ReactionStrategy::kStop : ReactionStrategy::kZeroGravity;
+  c.strategy = s == "none"     ? ReactionStrategy::kNone
+               : s == "reflex" ? ReactionStrategy::kReflex
+               : s == "stop"   ? ReactionStrategy::kStop
+                               : ReactionStrategy::kZeroGravity;
   c.reflex_kp = root.GetVectorOrScalar("reflex_kp", n, 0.0, 1e3);
   c.hold_kp = root.GetVectorOrScalar("hold_kp", n, 0.0, 1e6);
   c.hold_kd = root.GetVectorOrScalar("hold_kd", n, 0.0, 1e4);
@@ -42,8 +53,7 @@ ReactionConfig LoadReactionConfig(const std::string& path, int n) {
   return c;
 }
 
-ReactionController::ReactionController(const TrackingController& tracking,
-                                       const ReactionConfig& config)
+ReactionController::ReactionController(const TrackingController& tracking, const ReactionConfig& config)
     : model_(tracking.model()), tracking_(tracking), config_(config) {
   resume_offset_ = JointVector::Zero(model_.num_joints());
 }
@@ -81,8 +91,7 @@ JointVector ReactionController::Hold(const MeasuredState& x) const {
     return tracking_.Saturate(g + config_.hold_kp.cwiseProduct(theta_hold_ - x.theta) -
                               config_.hold_kd.cwiseProduct(x.thetad));
   }
-  return tracking_.Saturate(g + config_.hold_kp.cwiseProduct(q_hold_ - x.q) -
-                            config_.hold_kd.cwiseProduct(x.qd));
+  return tracking_.Saturate(g + config_.hold_kp.cwiseProduct(q_hold_ - x.q) - config_.hold_kd.cwiseProduct(x.qd));
 }
 
 JointVector ReactionController::ComputeWithoutObserver(const MeasuredState& x) {
@@ -95,7 +104,8 @@ JointVector ReactionController::ComputeWithoutObserver(const MeasuredState& x) {
       return tracking_.Compute(shifted);
     }
     case ReactionMode::kZeroGravity:
-      return tracking_.Saturate(tracking_.dynamics().GravityTorque(x.q) + tracking_.dynamics().JointFrictionTorque(x.qd));
+      return tracking_.Saturate(tracking_.dynamics().GravityTorque(x.q) +
+                                tracking_.dynamics().JointFrictionTorque(x.qd));
     default:
       return Hold(x);
   }
@@ -104,22 +114,27 @@ JointVector ReactionController::ComputeWithoutObserver(const MeasuredState& x) {
 JointVector ReactionController::Compute(const MeasuredState& x, const ObserverView& obs) {
   if (mode_ == ReactionMode::kTracking && obs.collision) {
     switch (config_.strategy) {
-      case ReactionStrategy::kReflex: Switch(ReactionMode::kReflex, x, SwitchCause::kCollision); break;
-      case ReactionStrategy::kStop: Switch(ReactionMode::kStop, x, SwitchCause::kCollision); break;
+      case ReactionStrategy::kReflex:
+        Switch(ReactionMode::kReflex, x, SwitchCause::kCollision);
+        break;
+      case ReactionStrategy::kStop:
+        Switch(ReactionMode::kStop, x, SwitchCause::kCollision);
+        break;
       case ReactionStrategy::kZeroGravity:
         Switch(ReactionMode::kZeroGravity, x, SwitchCause::kCollision);
         break;
-      case ReactionStrategy::kNone: break;
+      case ReactionStrategy::kNone:
+        break;
     }
   }
   if (mode_ == ReactionMode::kReflex) {
-    const bool in_band = ((obs.r - obs.lower).array() >= 0.0).all() &&
-                         ((obs.upper - obs.r).array() >= 0.0).all();
+    const bool in_band = ((obs.r - obs.lower).array() >= 0.0).all() && ((obs.upper - obs.r).array() >= 0.0).all();
     if (in_band) {
       Switch(ReactionMode::kPostReflexHold, x, SwitchCause::kResidualInBand);
     } else {
       return tracking_.Saturate(config_.reflex_kp.cwiseProduct(obs.r - obs.r0) +
-                                tracking_.dynamics().GravityTorque(x.q) + tracking_.dynamics().JointFrictionTorque(x.qd));
+                                tracking_.dynamics().GravityTorque(x.q) +
+                                tracking_.dynamics().JointFrictionTorque(x.qd));
     }
   }
   return ComputeWithoutObserver(x);

@@ -47,17 +47,16 @@ TrackingGains LoadTrackingGains(const std::string& path, const Arm& arm) {
   return g;
 }
 
-TrackingController::TrackingController(const Arm& plant_arm, const Trajectory& trajectory,
-                                       const TrackingGains& gains)
+TrackingController::TrackingController(const Arm& plant_arm, const Trajectory& trajectory, const TrackingGains& gains)
     : model_(WithMassScale(plant_arm, gains.model_mass_scale)),
       trajectory_(trajectory),
       gains_(gains),
       dynamics_(model_) {
   const int n = model_.num_joints();
-  if (gains.kp.size() != n || gains.kd.size() != n || gains.motor_kp.size() != n ||
-      gains.motor_kd.size() != n || gains.torque_limit.size() != n) {
-    throw std::invalid_argument("TrackingController: gains for " + std::to_string(gains.kp.size()) +
-                                " joints, arm " + model_.name() + " has " + std::to_string(n));
+  if (gains.kp.size() != n || gains.kd.size() != n || gains.motor_kp.size() != n || gains.motor_kd.size() != n ||
+      gains.torque_limit.size() != n) {
+    throw std::invalid_argument("TrackingController: gains for " + std::to_string(gains.kp.size()) + " joints, arm " +
+                                model_.name() + " has " + std::to_string(n));
   }
 }
 
@@ -70,19 +69,17 @@ JointVector TrackingController::Compute(const MeasuredState& x) const {
   trajectory_.Evaluate(x.time, &q_d, &qd_d, &qdd_d);
   ChainDynamics& d = dynamics_;
   if (!model_.flexible()) {
-    const JointVector a = qdd_d + gains_.kp.cwiseProduct(q_d - x.q) +
-                          gains_.kd.cwiseProduct(qd_d - x.qd);
-    return Saturate(d.MassMatrix(x.q) * a + d.CoriolisTimesVelocity(x.q, x.qd) +
-                    d.GravityTorque(x.q) + d.JointFrictionTorque(x.qd));
+    const JointVector a = qdd_d + gains_.kp.cwiseProduct(q_d - x.q) + gains_.kd.cwiseProduct(qd_d - x.qd);
+    return Saturate(d.MassMatrix(x.q) * a + d.CoriolisTimesVelocity(x.q, x.qd) + d.GravityTorque(x.q) +
+                    d.JointFrictionTorque(x.qd));
   }
-  const JointVector tau_d = d.MassMatrix(q_d) * qdd_d + d.CoriolisTimesVelocity(q_d, qd_d) +
-                            d.GravityTorque(q_d) + d.JointFrictionTorque(qd_d);
+  const JointVector tau_d = d.MassMatrix(q_d) * qdd_d + d.CoriolisTimesVelocity(q_d, qd_d) + d.GravityTorque(q_d) +
+                            d.JointFrictionTorque(qd_d);
   JointVector theta_d = q_d;
   for (int i = 0; i < model_.num_joints(); ++i) {
     theta_d[i] += tau_d[i] / model_.flexibility(i).stiffness;
   }
-  return Saturate(tau_d + d.MotorFrictionTorque(qd_d) +
-                  gains_.motor_kp.cwiseProduct(theta_d - x.theta) +
+  return Saturate(tau_d + d.MotorFrictionTorque(qd_d) + gains_.motor_kp.cwiseProduct(theta_d - x.theta) +
                   gains_.motor_kd.cwiseProduct(qd_d - x.thetad));
 }
 

@@ -14,11 +14,10 @@ class ReactionControllerTest : public ::testing::Test {
  protected:
   ReactionControllerTest()
       : arm_(test::RigidArm()),
-        tracking_(arm_,
-                  ReadTrajectory(ConfigNode::FromString(
-                                     "type: constant_velocity\nq0: [0, 0]\nvelocity: [1, 0]", "t"),
-                                 2),
-                  LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), arm_)),
+        tracking_(
+            arm_,
+            ReadTrajectory(ConfigNode::FromString("type: constant_velocity\nq0: [0, 0]\nvelocity: [1, 0]", "t"), 2),
+            LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), arm_)),
         config_(LoadReactionConfig(test::SourcePath("config/controllers/reaction_reflex.yaml"), 2)) {}
 
   MeasuredState State(double t, double q1) const {

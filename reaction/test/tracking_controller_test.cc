@@ -14,8 +14,8 @@ namespace {
 double MaxTrackingError(const ArmModel& arm, double mass_scale, double seconds) {
   TrackingGains gains = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), arm);
   gains.model_mass_scale = mass_scale;
-  const Trajectory traj = ReadTrajectory(
-      ConfigNode::FromString("type: constant_velocity\nq0: [0, 0]\nvelocity: [2, 2]", "t"), 2);
+  const Trajectory traj =
+      ReadTrajectory(ConfigNode::FromString("type: constant_velocity\nq0: [0, 0]\nvelocity: [2, 2]", "t"), 2);
   TrackingController controller(arm, traj, gains);
   SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
   JointVector q, qd, qdd;

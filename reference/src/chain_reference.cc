@@ -20,9 +20,8 @@ class ChainLoopOde {
       : s_(s), model_(s.chain), data_(model_), n_(s.chain.num_joints()) {
     const auto check = [&](const JointVector& v, const char* name) {
       if (v.size() != n_) {
-        throw std::invalid_argument(std::string("RunChainReference: '") + name + "' has " +
-                                    std::to_string(v.size()) + " entries; expected " +
-                                    std::to_string(n_));
+        throw std::invalid_argument(std::string("RunChainReference: '") + name + "' has " + std::to_string(v.size()) +
+                                    " entries; expected " + std::to_string(n_));
       }
     };
     check(s.k1, "k1");
@@ -43,9 +42,7 @@ class ChainLoopOde {
   int size() const { return size_; }
   const ChainModel& model() const { return model_; }
 
-  JointVector Seg(const double* y, int block) const {
-    return Eigen::Map<const Eigen::VectorXd>(y + block * n_, n_);
-  }
+  JointVector Seg(const double* y, int block) const { return Eigen::Map<const Eigen::VectorXd>(y + block * n_, n_); }
 
   JointVector ExternalTorque(double t, const JointVector& q) {
     JointVector tau = JointVector::Zero(n_);
@@ -65,18 +62,15 @@ class ChainLoopOde {
     const JointVector q = Seg(y, 0), qd = Seg(y, 1);
     const SerialChain& c = s_.chain;
     if (!c.flexible) {
-      const JointVector a =
-          qdd_ref + s_.kp.cwiseProduct(q_ref - q) + s_.kd.cwiseProduct(qd_ref - qd);
+      const JointVector a = qdd_ref + s_.kp.cwiseProduct(q_ref - q) + s_.kd.cwiseProduct(qd_ref - qd);
       return InverseDynamics(model_, data_, q, qd, a) + JointFrictionTorque(c, qd);
     }
     const JointVector theta = Seg(y, 2), thetad = Seg(y, 3);
     const JointVector g = GravityTorque(model_, data_, q_ref);
     JointVector tau(n_);
     for (int i = 0; i < n_; ++i) {
-      const double theta_ref =
-          q_ref[i] + g[i] / c.flexibility[static_cast<std::size_t>(i)].stiffness;
-      tau[i] =
-          g[i] + s_.motor_kp[i] * (theta_ref - theta[i]) + s_.motor_kd[i] * (qd_ref[i] - thetad[i]);
+      const double theta_ref = q_ref[i] + g[i] / c.flexibility[static_cast<std::size_t>(i)].stiffness;
+      tau[i] = g[i] + s_.motor_kp[i] * (theta_ref - theta[i]) + s_.motor_kd[i] * (qd_ref[i] - thetad[i]);
     }
     return tau;
   }
@@ -85,8 +79,8 @@ class ChainLoopOde {
   JointVector Beta(const double* y, const JointVector& tau) {
     const JointVector q = Seg(y, 0), qd = Seg(y, 1);
     const SerialChain& c = s_.chain;
-    JointVector beta = CoriolisTransposeTimesVelocity(model_, data_, q, qd) -
-                       GravityTorque(model_, data_, q) - JointFrictionTorque(c, qd);
+    JointVector beta = CoriolisTransposeTimesVelocity(model_, data_, q, qd) - GravityTorque(model_, data_, q) -
+                       JointFrictionTorque(c, qd);
     if (!c.flexible) return beta + tau;
     const JointVector theta = Seg(y, 2), thetad = Seg(y, 3);
     for (int i = 0; i < n_; ++i) {
@@ -106,9 +100,7 @@ class ChainLoopOde {
     const JointVector q = Seg(y, 0), qd = Seg(y, 1);
     const JointVector tau = Controller(t, y);
     const JointVector tau_e = ExternalTorque(t, q);
-    auto out = [&](int block, const JointVector& v) {
-      Eigen::Map<Eigen::VectorXd>(ydot + block * n_, n_) = v;
-    };
+    auto out = [&](int block, const JointVector& v) { Eigen::Map<Eigen::VectorXd>(ydot + block * n_, n_) = v; };
     out(0, qd);
     if (s_.chain.flexible) {
       JointVector qdd, thdd;
@@ -134,8 +126,7 @@ class ChainLoopOde {
     Eigen::Map<Eigen::VectorXd>(y, n_) = q;
     Eigen::Map<Eigen::VectorXd>(y + n_, n_) = qd;
     if (s_.chain.flexible) {
-      const JointVector spring = CoriolisTimesVelocity(model_, data_, q, qd) +
-                                 GravityTorque(model_, data_, q) +
+      const JointVector spring = CoriolisTimesVelocity(model_, data_, q, qd) + GravityTorque(model_, data_, q) +
                                  JointFrictionTorque(s_.chain, qd);
       JointVector theta = q;
       for (int i = 0; i < n_; ++i) {
@@ -218,8 +209,7 @@ ChainReferenceResult RunChainReference(const ChainReferenceSetup& setup) {
     for (double b : breaks) {
       if (b > tk + 1e-9 && b < tk1 - 1e-9) advance(b, true);
     }
-    const bool at_break = std::any_of(breaks.begin(), breaks.end(),
-                                      [&](double b) { return std::abs(b - tk1) < 1e-9; });
+    const bool at_break = std::any_of(breaks.begin(), breaks.end(), [&](double b) { return std::abs(b - tk1) < 1e-9; });
     advance(tk1, at_break);
   }
   long nst = 0;

@@ -105,8 +105,7 @@ class ClosedLoopOde {
       if (o.gains.kind == ObserverKind::kSecondOrder) {
         const JointVector p = MassMatrix(m, x.q) * x.qd;
         const JointVector e = p - JointVector(Eigen::Map<const Eigen::VectorXd>(y + off, n_));
-        Eigen::Map<Eigen::VectorXd>(ydot + off + n_, n_) =
-            o.gains.k2.cwiseProduct(e) - o.gains.k3.cwiseProduct(r);
+        Eigen::Map<Eigen::VectorXd>(ydot + off + n_, n_) = o.gains.k2.cwiseProduct(e) - o.gains.k3.cwiseProduct(r);
       }
     }
     ++rhs_evaluations_;
@@ -122,8 +121,8 @@ class ClosedLoopOde {
     Eigen::Map<Eigen::VectorXd>(y + n_, n_) = qd;
     if (s_.arm.flexible) {
       JointVector theta = q;
-      const JointVector spring = CoriolisMatrix(s_.arm, q, qd) * qd + GravityTorque(s_.arm, q) +
-                                 JointFrictionTorque(s_.arm, qd);
+      const JointVector spring =
+          CoriolisMatrix(s_.arm, q, qd) * qd + GravityTorque(s_.arm, q) + JointFrictionTorque(s_.arm, qd);
       for (int i = 0; i < n_; ++i) theta[i] += spring[i] / s_.arm.flexibility[static_cast<std::size_t>(i)].stiffness;
       Eigen::Map<Eigen::VectorXd>(y + 2 * n_, n_) = theta;
       Eigen::Map<Eigen::VectorXd>(y + 3 * n_, n_) = qd;
@@ -189,7 +188,8 @@ ReferenceResult RunReference(const ReferenceSetup& setup) {
   for (const ForceSpec& f : setup.scenario.forces) {
     breaks.push_back(f.onset);
     if (f.profile == ForceProfile::kRamp) breaks.push_back(f.onset + f.rise_time);
-    if (f.profile == ForceProfile::kPulse || f.profile == ForceProfile::kHalfSine) breaks.push_back(f.onset + f.duration);
+    if (f.profile == ForceProfile::kPulse || f.profile == ForceProfile::kHalfSine)
+      breaks.push_back(f.onset + f.duration);
   }
   std::sort(breaks.begin(), breaks.end());
 
@@ -240,8 +240,8 @@ ReferenceResult RunReference(const ReferenceSetup& setup) {
       double reached = t;
       while (reached < tk1) Check(CVode(cv.mem, tk1, y.v, &reached, CV_NORMAL), "CVode");
       t = tk1;
-      const bool at_break = std::any_of(breaks.begin(), breaks.end(),
-                                        [&](double b) { return std::abs(b - tk1) < 1e-9; });
+      const bool at_break =
+          std::any_of(breaks.begin(), breaks.end(), [&](double b) { return std::abs(b - tk1) < 1e-9; });
       if (at_break) Check(CVodeReInit(cv.mem, t, y.v), "CVodeReInit");
       applied = ode.ControllerTorque(tk1, y.data());
     }

@@ -21,8 +21,7 @@ inline void CheckSundialsIsTheOneLinked() {
   const void* fn = reinterpret_cast<const void*>(&N_VNew_Serial);
   if (dladdr(fn, &info) == 0 || info.dli_fname == nullptr ||
       std::string(info.dli_fname).find("sundials") == std::string::npos) {
-    throw std::runtime_error(std::string("N_VNew_Serial resolves to '") +
-                             (info.dli_fname ? info.dli_fname : "?") +
+    throw std::runtime_error(std::string("N_VNew_Serial resolves to '") + (info.dli_fname ? info.dli_fname : "?") +
                              "': expected libsundials_nvecserial (link SUNDIALS before Simbody)");
   }
 }
@@ -31,8 +30,7 @@ inline void CheckSundialsIsTheOneLinked() {
 
 inline void Check(int flag, const char* what) {
   if (flag < 0) {
-    throw std::runtime_error(std::string("SUNDIALS: ") + what +
-                             " failed: " + CVodeGetReturnFlagName(flag));
+    throw std::runtime_error(std::string("SUNDIALS: ") + what + " failed: " + CVodeGetReturnFlagName(flag));
   }
 }
 
@@ -59,16 +57,14 @@ struct Vector {
 };
 struct DenseMatrix {
   SUNMatrix m;
-  DenseMatrix(sunindextype n, SUNContext ctx)
-      : m(CheckPtr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix")) {}
+  DenseMatrix(sunindextype n, SUNContext ctx) : m(CheckPtr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix")) {}
   ~DenseMatrix() { SUNMatDestroy(m); }
   DenseMatrix(const DenseMatrix&) = delete;
   DenseMatrix& operator=(const DenseMatrix&) = delete;
 };
 struct DenseSolver {
   SUNLinearSolver s;
-  DenseSolver(N_Vector y, SUNMatrix a, SUNContext ctx)
-      : s(CheckPtr(SUNLinSol_Dense(y, a, ctx), "SUNLinSol_Dense")) {}
+  DenseSolver(N_Vector y, SUNMatrix a, SUNContext ctx) : s(CheckPtr(SUNLinSol_Dense(y, a, ctx), "SUNLinSol_Dense")) {}
   ~DenseSolver() { SUNLinSolFree(s); }
   DenseSolver(const DenseSolver&) = delete;
   DenseSolver& operator=(const DenseSolver&) = delete;

@@ -83,12 +83,9 @@ TEST_P(PandaReference, ResidualSettlesToTheExternalTorque) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, PandaReference,
-                         ::testing::Values("panda.yaml", "panda_flexible.yaml"),
+INSTANTIATE_TEST_SUITE_P(Robots, PandaReference, ::testing::Values("panda.yaml", "panda_flexible.yaml"),
                          [](const ::testing::TestParamInfo<const char*>& p) {
-                           return std::string(p.param).find("flexible") != std::string::npos
-                                      ? "Flexible"
-                                      : "Rigid";
+                           return std::string(p.param).find("flexible") != std::string::npos ? "Flexible" : "Rigid";
                          });
 
 }  // namespace

@@ -49,8 +49,8 @@ TEST(CvodeReference, ContinuousObserversConvergeToTauExt) {
     ASSERT_NEAR(scale, 1.0, 1e-12);
     for (std::size_t o = 0; o < 2; ++o) {
       const double rel = (last.r[o] - last.tau_ext).cwiseAbs().maxCoeff() / scale;
-      std::printf("%s %s: |r - tau_e|/|tau_e| = %.2e (CVODE steps %ld)\n", a.name,
-                  s.observers[o].name.c_str(), rel, res.cvode_steps);
+      std::printf("%s %s: |r - tau_e|/|tau_e| = %.2e (CVODE steps %ld)\n", a.name, s.observers[o].name.c_str(), rel,
+                  res.cvode_steps);
       EXPECT_LT(rel, 1e-8) << a.name << " " << s.observers[o].name;
     }
   }
@@ -71,8 +71,7 @@ TEST(CvodeReference, ContinuousResidualFollowsAnalyticStepResponses) {
     for (const ReferenceSample& x : res.samples) {
       for (std::size_t o = 0; o < 2; ++o) {
         const ObserverGains& g = s.observers[o].gains;
-        const double expected =
-            x.t > 1.0 ? ContinuousStepResponse(g.k1[0], g.k2[0], g.k3[0], x.t - 1.0) : 0.0;
+        const double expected = x.t > 1.0 ? ContinuousStepResponse(g.k1[0], g.k2[0], g.k3[0], x.t - 1.0) : 0.0;
         worst[o] = std::max(worst[o], std::abs(x.r[o][0] - expected));
         worst[o] = std::max(worst[o], std::abs(x.r[o][1]));
       }
@@ -90,7 +89,11 @@ TEST(CvodeReference, SimbodyPlantMatchesReferenceWithHeldTorque) {
   // (PlantOptions): the default and rk3 at 1e-6 within 1e-6 rad; rk2 at
   // 1e-4, the ≥ 50× setting, within 1e-5 rad (second order: measured 3.3e-6
   // rigid, 2.6e-6 flexible; 3× margin).
-  struct Claim { PlantIntegrator integrator; double accuracy; double bound; };
+  struct Claim {
+    PlantIntegrator integrator;
+    double accuracy;
+    double bound;
+  };
   const Claim claims[] = {{PlantIntegrator::kRungeKuttaMerson, PlantOptions{}.accuracy, 1e-6},
                           {PlantIntegrator::kRungeKutta3, 1e-6, 1e-6},
                           {PlantIntegrator::kRungeKutta2, 1e-4, 1e-5}};
@@ -123,8 +126,8 @@ TEST(CvodeReference, DiscreteObserversStayWithinTheirDiscretizationBound) {
     const std::vector<DiscretizationCheck> checks = CompareDiscreteObservers(s, RunReference(s));
     for (std::size_t o = 0; o < checks.size(); ++o) {
       const DiscretizationCheck& d = checks[o];
-      std::printf("%s %s: max |r_discrete - r_cvode| = %.2e N·m, bound %.2e (max|h''| %.0f, peak gain %.2f)\n",
-                  a.name, s.observers[o].name.c_str(), d.max_difference, d.bound, d.max_hdd, d.peak_gain);
+      std::printf("%s %s: max |r_discrete - r_cvode| = %.2e N·m, bound %.2e (max|h''| %.0f, peak gain %.2f)\n", a.name,
+                  s.observers[o].name.c_str(), d.max_difference, d.bound, d.max_hdd, d.peak_gain);
       EXPECT_LT(d.max_difference, d.bound) << a.name << " " << s.observers[o].name;
       EXPECT_GT(d.max_difference, 0.0);
     }

@@ -10,8 +10,8 @@
 
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/model/arm_parameters.h"
-#include "cdi/model/chain_parameters.h"
 #include "cdi/model/chain_motions.h"
+#include "cdi/model/chain_parameters.h"
 
 namespace cdi {
 namespace {
@@ -329,11 +329,12 @@ std::vector<Trajectory> ReachableCalibrationSinusoids(const Arm& arm, const Cali
 
 Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
-                                          const std::vector<std::vector<MeasuredState>>& references,
-                                          double period, const CalibrationSpec& spec) {
+                                          const std::vector<std::vector<MeasuredState>>& references, double period,
+                                          const CalibrationSpec& spec) {
   if (!spec.identify_model) return Eigen::VectorXd();
   if (references.size() != recordings.size()) {
-    throw std::invalid_argument("IdentifyDynamicParameters: expected one reference (the commanded motion) per recording");
+    throw std::invalid_argument(
+        "IdentifyDynamicParameters: expected one reference (the commanded motion) per recording");
   }
   ObserverConfig prior = detector;
   prior.identified_parameters.resize(0);
@@ -379,7 +380,8 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
       const JointVector& r = residual.Update(rec[k]);
       const JointVector c0 = columns[0].Update(reg[k]);
       for (Eigen::Index i = 0; i < np; ++i) {
-        phi.col(i) = (c0 - columns[static_cast<std::size_t>(i + 1)].Update(reg[k])) / steps[static_cast<std::size_t>(i)];
+        phi.col(i) =
+            (c0 - columns[static_cast<std::size_t>(i + 1)].Update(reg[k])) / steps[static_cast<std::size_t>(i)];
       }
       if (rec[k].time - rec.front().time < spec.settle) continue;
       ata.noalias() += phi.transpose() * phi;
@@ -398,9 +400,8 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
   Eigen::VectorXd d(np);
   for (Eigen::Index i = 0; i < np; ++i) d[i] = ata(i, i) > 1e-18 * largest ? 1.0 / std::sqrt(ata(i, i)) : 0.0;
   const Eigen::MatrixXd normalized = d.asDiagonal() * ata * d.asDiagonal();
-  const Eigen::VectorXd y = (normalized + spec.identification_ridge * Eigen::MatrixXd::Identity(np, np))
-                                .ldlt()
-                                .solve(d.asDiagonal() * atb);
+  const Eigen::VectorXd y =
+      (normalized + spec.identification_ridge * Eigen::MatrixXd::Identity(np, np)).ldlt().solve(d.asDiagonal() * atb);
   const Eigen::VectorXd delta = d.asDiagonal() * y;
   Eigen::VectorXd p = p0 + scale.cwiseProduct(delta);
   if (!p.allFinite()) throw std::runtime_error("IdentifyDynamicParameters: the fit is not finite");
@@ -530,8 +531,8 @@ bool RecordingIdentification::Improves() const {
 }
 
 RecordingIdentification IdentifyFromRecordings(const Arm& arm, const ObserverConfig& detector,
-                                               const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec) {
+                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                                               const CalibrationSpec& spec) {
   const double f = spec.identification_held_out;
   if (!(f > 0.0 && f < 1.0)) {
     throw std::invalid_argument("IdentifyFromRecordings: identification_held_out " + std::to_string(f) +
@@ -614,8 +615,7 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
 // that share a model share its fit), fits the thresholds with the identified
 // models for each target rate of `rates` (none: spec's own), and stores the
 // model in each threshold. out[t][i]: rate t, observer i.
-std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm,
-                                                          const std::vector<ObserverConfig>& observers,
+std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                           const std::vector<Recording>& recordings, double period,
                                                           const CalibrationSpec& spec,
                                                           const std::vector<double>& rates) {
@@ -680,8 +680,8 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& b
 }
 
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
-                                               const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec,
+                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                                               const CalibrationSpec& spec,
                                                std::vector<RecordingIdentification>* fits) {
   if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");
   CalibrationSpec constant = spec;
@@ -807,8 +807,7 @@ Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec) 
     }
     double worst = 0.0;
     for (std::size_t k = 0; k < x.size(); ++k) {
-      const double rest = spec.mode == BandMode::kWidened ? y[k] - th.k4[j] * x[k]
-                                                           : std::abs(y[k] - th.k4[j] * x[k]);
+      const double rest = spec.mode == BandMode::kWidened ? y[k] - th.k4[j] * x[k] : std::abs(y[k] - th.k4[j] * x[k]);
       worst = std::max(worst, rest);
     }
     th.k5[j] = worst * (1.0 + spec.margin) + spec.margin_abs;

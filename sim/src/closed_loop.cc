@@ -37,8 +37,8 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   for (std::size_t i = 0; i < setup.observers.size(); ++i) {
     // A calibrated threshold carries the model it was fitted with.
     const ObserverConfig& c = setup.observers[i];
-    observers.emplace_back(i < setup.thresholds.size() ? c.Identified(setup.thresholds[i].model_parameters) : c,
-                           arm, setup.plant.control_period);
+    observers.emplace_back(i < setup.thresholds.size() ? c.Identified(setup.thresholds[i].model_parameters) : c, arm,
+                           setup.plant.control_period);
     detectors.emplace_back(n, setup.isolation);
   }
   JointVector q, qd, qdd;
@@ -80,7 +80,8 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
       if (!setup.thresholds.empty()) {
         const Threshold& th = setup.thresholds[i];
         th.Band(x.time, x.qd, observers[i].band_scale(), &lo, &hi);
-        if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()), th.JointBandSigmas())) {
+        if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()),
+                                th.JointBandSigmas())) {
           Detection& d = detectors[i].mutable_detection();
           d.force_estimate = observers[i].EstimateForce(x.q, d.collision_link, r);
         }

@@ -18,8 +18,7 @@ double MaxAngleDifference(const ClosedLoopTrace& plant, const ReferenceResult& r
   return worst;
 }
 
-std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& setup,
-                                                          const ReferenceResult& ref) {
+std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& setup, const ReferenceResult& ref) {
   const double dt = setup.control_period;
   std::vector<DiscretizationCheck> out;
   for (std::size_t o = 0; o < setup.observers.size(); ++o) {
@@ -48,8 +47,8 @@ std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& 
     for (Eigen::Index i = 0; i < g.k1.size(); ++i) {
       for (double w = 0.01; w < 1e5; w *= 1.01) {
         const std::complex<double> s(0.0, w);
-        d.peak_gain = std::max(d.peak_gain, std::abs((g.k1[i] * s + g.k2[i]) /
-                                                     (s * s + (g.k1[i] + g.k3[i]) * s + g.k2[i])));
+        d.peak_gain =
+            std::max(d.peak_gain, std::abs((g.k1[i] * s + g.k2[i]) / (s * s + (g.k1[i] + g.k3[i]) * s + g.k2[i])));
       }
     }
     d.bound = d.peak_gain * dt * dt / 12.0 * d.max_hdd;

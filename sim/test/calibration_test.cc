@@ -1,5 +1,7 @@
 // The extreme-value level of the calibration (cdi::GumbelLevel) against a
 // Gumbel law it should recover and against χ² block maxima.
+#include "cdi/sim/calibration.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/model/arm_parameters.h"
 #include "cdi/plant/sensor_model.h"
-#include "cdi/sim/calibration.h"
 #include "test_arms.h"
 
 namespace cdi {
@@ -48,7 +49,6 @@ TEST(GumbelLevel, ChiSquareBlockMaximaGiveTheRightExceedanceRate) {
   EXPECT_GT(over, 100);
   EXPECT_LT(over, 300);
 }
-
 
 TEST(ChiSquareLevel, MatchesClosedFormsAndTables) {
   // dof 2: Q(x) = e^{−x/2}, so x = −2 ln p exactly; dof 4: Q = e^{−x/2}(1 + x/2);
@@ -126,12 +126,13 @@ TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
         EXPECT_NEAR(f.viscous_friction, t.viscous_friction, 0.01 * t.viscous_friction) << arm_name << " joint " << j;
         EXPECT_NEAR(f.coulomb_friction, t.coulomb_friction, 0.01 * t.coulomb_friction) << arm_name << " joint " << j;
       }
-      std::printf("%s, model friction x %.1f: inverse-dynamics error %.3g (prior %.3g) N·m rms; friction "
-                  "%.4f %.4f / %.4f %.4f (plant %.4f %.4f / %.4f %.4f)\n",
-                  arm_name, scale, std::sqrt(e_fitted / 200), std::sqrt(e_prior / 200),
-                  fitted.links[0].viscous_friction, fitted.links[0].coulomb_friction, fitted.links[1].viscous_friction,
-                  fitted.links[1].coulomb_friction, arm.links[0].viscous_friction, arm.links[0].coulomb_friction,
-                  arm.links[1].viscous_friction, arm.links[1].coulomb_friction);
+      std::printf(
+          "%s, model friction x %.1f: inverse-dynamics error %.3g (prior %.3g) N·m rms; friction "
+          "%.4f %.4f / %.4f %.4f (plant %.4f %.4f / %.4f %.4f)\n",
+          arm_name, scale, std::sqrt(e_fitted / 200), std::sqrt(e_prior / 200), fitted.links[0].viscous_friction,
+          fitted.links[0].coulomb_friction, fitted.links[1].viscous_friction, fitted.links[1].coulomb_friction,
+          arm.links[0].viscous_friction, arm.links[0].coulomb_friction, arm.links[1].viscous_friction,
+          arm.links[1].coulomb_friction);
     }
   }
 }
@@ -148,8 +149,7 @@ TEST(CalibrateAllAtRates, EqualsOneCalibrationPerTargetRate) {
   s.tracking = LoadTrackingGains(test::SourcePath("config/controllers/tracking.yaml"), s.arm);
   s.sensor = LoadSensorProfile(test::SourcePath("config/sensors/realistic.yaml"));
   for (const char* name : {"second_order", "momentum_glr", "kalman"}) {
-    ObserverConfig o =
-        LoadObserverConfig(test::SourcePath(std::string("config/observers/") + name + ".yaml"), 2);
+    ObserverConfig o = LoadObserverConfig(test::SourcePath(std::string("config/observers/") + name + ".yaml"), 2);
     o.model_mass_scale = 1.03;
     s.observers.push_back(o);
   }
@@ -176,12 +176,9 @@ TEST(CalibrateAllAtRates, EqualsOneCalibrationPerTargetRate) {
     }
   }
   for (std::size_t t = 1; t < rates.size(); ++t) {
-    EXPECT_LT(all[t][0].k5.maxCoeff(), all[t - 1][0].k5.maxCoeff())
-        << "second_order at " << rates[t] << "/h";
-    EXPECT_LT(all[t][2].k5.maxCoeff(), all[t - 1][2].k5.maxCoeff())
-        << "kalman at " << rates[t] << "/h";
-    EXPECT_LT(all[t][1].joint_limit, all[t - 1][1].joint_limit)
-        << "momentum_glr at " << rates[t] << "/h";
+    EXPECT_LT(all[t][0].k5.maxCoeff(), all[t - 1][0].k5.maxCoeff()) << "second_order at " << rates[t] << "/h";
+    EXPECT_LT(all[t][2].k5.maxCoeff(), all[t - 1][2].k5.maxCoeff()) << "kalman at " << rates[t] << "/h";
+    EXPECT_LT(all[t][1].joint_limit, all[t - 1][1].joint_limit) << "momentum_glr at " << rates[t] << "/h";
   }
   EXPECT_THROW(CalibrateAllAtRates(s, spec, {}), std::invalid_argument);
   EXPECT_THROW(CalibrateAllAtRates(s, spec, {10.0, 0.0}), std::invalid_argument);

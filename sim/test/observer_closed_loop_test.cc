@@ -46,8 +46,7 @@ TEST(ObserverClosedLoop, ResidualSettlesToGroundTruthTauExt) {
         if (tr.t[k] < 8.5) continue;
         worst = std::max(worst, (tr.observers[o].r[k] - tr.tau_ext[k]).cwiseAbs().maxCoeff());
       }
-      std::printf("%s %s: max |r - tau_e| after settling = %.3g N·m\n", a.name,
-                  s.observers[o].name.c_str(), worst);
+      std::printf("%s %s: max |r - tau_e| after settling = %.3g N·m\n", a.name, s.observers[o].name.c_str(), worst);
       EXPECT_LT(worst, 1e-4) << a.name << " " << s.observers[o].name;
       EXPECT_NEAR(tr.tau_ext.back()[0], 1.0, 1e-12);  // 2 N × 0.5 m, perpendicular
     }
@@ -72,9 +71,8 @@ TEST(ObserverClosedLoop, PaperCasesAreIsolatedToTheRightLink) {
         const ClosedLoopTrace tr = RunClosedLoop(e);
         const Detection& d = tr.observers[0].detection;
         const int true_link = e.scenario.forces[0].link;
-        std::printf("%s %s %s: detected %d at %.3f s, link %d (true %d)\n", a.name,
-                    s.observers[o].name.c_str(), e.scenario.name.c_str(), d.collision,
-                    d.collision_time, d.collision_link + 1, true_link + 1);
+        std::printf("%s %s %s: detected %d at %.3f s, link %d (true %d)\n", a.name, s.observers[o].name.c_str(),
+                    e.scenario.name.c_str(), d.collision, d.collision_time, d.collision_link + 1, true_link + 1);
         ASSERT_TRUE(d.collision) << a.name << " " << sc;
         EXPECT_GE(d.collision_time, 6.0) << "false alarm before the force";
         EXPECT_LT(d.collision_time, 6.0 + 1.0);

@@ -62,8 +62,8 @@ TEST_F(ReactionClosedLoop, ReflexLowersPeakForceAndContactTimeThenHoldsStill) {
   const ClosedLoopTrace none = Run("none");
   const ClosedLoopTrace reflex = Run("reflex");
   const ContactFigures fn = Figures(none, 1e-3), fr = Figures(reflex, 1e-3);
-  std::printf("none:   peak %.1f N, contact %.3f s, impulse %.2f N·s (first contact %.3f s)\n", fn.peak,
-              fn.duration, fn.impulse, fn.first_contact);
+  std::printf("none:   peak %.1f N, contact %.3f s, impulse %.2f N·s (first contact %.3f s)\n", fn.peak, fn.duration,
+              fn.impulse, fn.first_contact);
   std::printf("reflex: peak %.1f N, contact %.3f s, impulse %.2f N·s\n", fr.peak, fr.duration, fr.impulse);
   ASSERT_GT(fn.first_contact, 2.5);  // the obstacle is really hit, after the observer is armed
   EXPECT_LT(fr.peak, 0.5 * fn.peak);
@@ -85,8 +85,8 @@ TEST_F(ReactionClosedLoop, StopAndZeroGravityAreDefinedBaselines) {
   const ClosedLoopTrace stop = Run("stop");
   const ClosedLoopTrace zero = Run("zero_gravity");
   const ContactFigures fs = Figures(stop, 1e-3), fz = Figures(zero, 1e-3);
-  std::printf("stop:   peak %.1f N, contact %.3f s\nzero-g: peak %.1f N, contact %.3f s\n", fs.peak,
-              fs.duration, fz.peak, fz.duration);
+  std::printf("stop:   peak %.1f N, contact %.3f s\nzero-g: peak %.1f N, contact %.3f s\n", fs.peak, fs.duration,
+              fz.peak, fz.duration);
   EXPECT_EQ(stop.mode.back(), ReactionMode::kStop);
   EXPECT_EQ(zero.mode.back(), ReactionMode::kZeroGravity);
   EXPECT_LT(fs.peak, fn.peak);  // both stop pushing harder

@@ -33,8 +33,7 @@ using test::SourcePath;
 struct Panda {
   Arm arm = LoadArm(SourcePath("config/robots/panda.yaml"));
   ObserverConfig prior = [this] {
-    ObserverConfig o =
-        LoadObserverConfig(SourcePath("config/observers/first_order.yaml"), arm.num_joints());
+    ObserverConfig o = LoadObserverConfig(SourcePath("config/observers/first_order.yaml"), arm.num_joints());
     o.model_mass_scale = 1.1;
     return o;
   }();
@@ -59,8 +58,7 @@ struct Panda {
 
 // RMS per joint of the difference between `model`'s link torque
 // (M q̈ + C q̇ + g + τ_f) and the plant's along `motion`, noise-free [N·m].
-JointVector TorqueError(const Arm& truth, const Arm& model, const Trajectory& motion,
-                        double duration) {
+JointVector TorqueError(const Arm& truth, const Arm& model, const Trajectory& motion, double duration) {
   ChainDynamics a(truth), b(model);
   const int n = truth.num_joints();
   JointVector sum = JointVector::Zero(n);
@@ -98,8 +96,8 @@ TEST(SpatialIdentification, CommandedMotionFitOfThePanda) {
   const Trajectory held = ReachableCalibrationMoves(p.arm, 1, 7)[0];
   const JointVector e_prior = TorqueError(p.arm, prior, held, 6.0);
   const JointVector e_fit = TorqueError(p.arm, fitted, held, 6.0);
-  std::printf("torque error rms per joint [N·m], a held-out move:\n prior %s\n fit   %s\n",
-              Row(e_prior).c_str(), Row(e_fit).c_str());
+  std::printf("torque error rms per joint [N·m], a held-out move:\n prior %s\n fit   %s\n", Row(e_prior).c_str(),
+              Row(e_fit).c_str());
   // The prior's 10 % mass error is a few N·m of gravity torque on joints
   // 2–4; the fit must remove at least 95 % of it (what remains is the
   // noise's scatter and the weakly excited combinations held near the prior).
@@ -134,14 +132,12 @@ TEST(SpatialIdentification, RecordingFitOfThePandaAndItsClosedLoopBias) {
     refs.push_back(ref);
   }
   const RecordingIdentification fit = IdentifyFromRecordings(p.arm, p.prior, recs, 1e-3, spec);
-  const Eigen::VectorXd with_ref =
-      IdentifyDynamicParameters(p.arm, p.prior, recs, refs, 1e-3, spec);
+  const Eigen::VectorXd with_ref = IdentifyDynamicParameters(p.arm, p.prior, recs, refs, 1e-3, spec);
   const Arm truth = p.arm, prior = p.prior.Model(p.arm);
   const Arm from_rec = p.prior.Identified(fit.parameters).Model(p.arm);
   const Arm from_ref = p.prior.Identified(with_ref).Model(p.arm);
   const Trajectory held = ReachableCalibrationMoves(p.arm, 1, 7)[0];
-  const JointVector e_prior = TorqueError(truth, prior, held, 6.0),
-                    e_rec = TorqueError(truth, from_rec, held, 6.0),
+  const JointVector e_prior = TorqueError(truth, prior, held, 6.0), e_rec = TorqueError(truth, from_rec, held, 6.0),
                     e_cmd = TorqueError(truth, from_ref, held, 6.0),
                     e_between = TorqueError(from_ref, from_rec, held, 6.0);
   std::printf(
@@ -153,8 +149,8 @@ TEST(SpatialIdentification, RecordingFitOfThePandaAndItsClosedLoopBias) {
   true_model.model_mass_scale = 1.0;
   std::vector<std::vector<MeasuredState>> held_out;
   for (const auto& r : recs) {
-    const auto cut = static_cast<std::ptrdiff_t>(
-        std::llround((1.0 - spec.identification_held_out) * static_cast<double>(r.size())));
+    const auto cut =
+        static_cast<std::ptrdiff_t>(std::llround((1.0 - spec.identification_held_out) * static_cast<double>(r.size())));
     held_out.emplace_back(r.begin() + cut, r.end());
   }
   const JointVector rms_true = ResidualTorqueRms(p.arm, true_model, held_out, 1e-3, spec);
@@ -179,15 +175,13 @@ TEST(SpatialIdentification, RecordingFitOfThePandaAndItsClosedLoopBias) {
   // encoders' torque resolution there (a ratio alone would ask for more
   // than the noise allows); a 10 % mass error left on joints 2–4 would be
   // tens of times that.
-  for (int j = 0; j < 7; ++j)
-    EXPECT_LT(fit.rms_after[j], 3.0 * rms_true[j] + 0.02) << "joint " << j + 1;
+  for (int j = 0; j < 7; ++j) EXPECT_LT(fit.rms_after[j], 3.0 * rms_true[j] + 0.02) << "joint " << j + 1;
 }
 
 // Collision-free closed-loop samples of the planar rigid arm (the plant
 // `plant`, realistic encoders) along a sinusoid that excites every planar
 // parameter, `duration` s.
-std::vector<MeasuredState> PlanarRecording(const ArmModel& plant, std::uint64_t seed,
-                                           double duration) {
+std::vector<MeasuredState> PlanarRecording(const ArmModel& plant, std::uint64_t seed, double duration) {
   ClosedLoopSetup s;
   s.arm = plant;
   s.sensor = LoadSensorProfile(SourcePath("config/sensors/realistic.yaml"));
@@ -220,22 +214,19 @@ TEST(RecordingIdentification, KeepsAFitThatLowersTheHeldOutResidualAndRefusesOne
   EXPECT_EQ(th[0].model_parameters, fits[0].parameters);
   ASSERT_EQ(th[0].model_parameters.size(), kParametersPerLink * 2);
   EXPECT_EQ(fits[0].fit_samples + fits[0].held_out_samples, rec.size());
-  std::printf("planar, prior mass x 1.1: held-out residual %.4f %.4f -> %.4f %.4f N·m rms\n",
-              fits[0].rms_before[0], fits[0].rms_before[1], fits[0].rms_after[0],
-              fits[0].rms_after[1]);
+  std::printf("planar, prior mass x 1.1: held-out residual %.4f %.4f -> %.4f %.4f N·m rms\n", fits[0].rms_before[0],
+              fits[0].rms_before[1], fits[0].rms_after[0], fits[0].rms_after[1]);
   // Without identification, the configured model and no fit.
   CalibrationSpec keep = spec;
   keep.identify_model = false;
-  EXPECT_EQ(CalibrateFromRecordings(arm, {o}, {rec}, 1e-3, keep, &fits)[0].model_parameters.size(),
-            0);
+  EXPECT_EQ(CalibrateFromRecordings(arm, {o}, {rec}, 1e-3, keep, &fits)[0].model_parameters.size(), 0);
   EXPECT_TRUE(fits.empty());
   // The prior exact, and the part that fits recorded on a plant 30 % heavier
   // than the one of the held-out part: the fit moves the model away from
   // the held-out plant, and is refused with the residual per joint.
   o.model_mass_scale = 1.0;
   const std::vector<MeasuredState> heavy = PlanarRecording(WithMassScale(arm, 1.3), 101, 12.0);
-  std::vector<MeasuredState> spliced(heavy.begin(),
-                                     heavy.begin() + static_cast<std::ptrdiff_t>(8000));
+  std::vector<MeasuredState> spliced(heavy.begin(), heavy.begin() + static_cast<std::ptrdiff_t>(8000));
   spliced.insert(spliced.end(), rec.begin() + static_cast<std::ptrdiff_t>(8000), rec.end());
   try {
     CalibrateFromRecordings(arm, {o}, {spliced}, 1e-3, spec, &fits);

@@ -26,7 +26,9 @@ std::uint64_t RunSeed(const SweepSpec& spec, std::size_t index) {
   return s;
 }
 
-const Arm& ItemArm(const SweepSpec& spec, const SweepItem& it) { return spec.arms[static_cast<std::size_t>(it.arm)].arm; }
+const Arm& ItemArm(const SweepSpec& spec, const SweepItem& it) {
+  return spec.arms[static_cast<std::size_t>(it.arm)].arm;
+}
 
 const Trajectory& ItemTrajectory(const SweepSpec& spec, const SweepItem& it) {
   return spec.motions[static_cast<std::size_t>(it.motion)].per_arm[static_cast<std::size_t>(it.arm)];
@@ -128,12 +130,11 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
               it.link = link;
               it.draw = d;
               // The draw's generator depends on the case, not on its place in the plan.
-              std::mt19937_64 rng(SplitMix(spec.seed ^ SplitMix((static_cast<std::uint64_t>(a) << 48) ^
-                                                               (static_cast<std::uint64_t>(e) << 40) ^
-                                                               (static_cast<std::uint64_t>(m) << 32) ^
-                                                               (static_cast<std::uint64_t>(profile) << 24) ^
-                                                               (static_cast<std::uint64_t>(link) << 20) ^
-                                                               static_cast<std::uint64_t>(d))));
+              std::mt19937_64 rng(SplitMix(
+                  spec.seed ^
+                  SplitMix((static_cast<std::uint64_t>(a) << 48) ^ (static_cast<std::uint64_t>(e) << 40) ^
+                           (static_cast<std::uint64_t>(m) << 32) ^ (static_cast<std::uint64_t>(profile) << 24) ^
+                           (static_cast<std::uint64_t>(link) << 20) ^ static_cast<std::uint64_t>(d))));
               std::uniform_real_distribution<double> u(0.0, 1.0);
               it.magnitude = c.magnitude_min * std::pow(c.magnitude_max / c.magnitude_min, u(rng));
               it.point_fraction = c.point_min + (c.point_max - c.point_min) * u(rng);
@@ -183,8 +184,7 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
 
 Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   Scenario sc;
-  sc.name = std::string(it.kind == SweepItem::Kind::kFree ? "sweep_free_" : "sweep_hit_") +
-            std::to_string(it.index);
+  sc.name = std::string(it.kind == SweepItem::Kind::kFree ? "sweep_free_" : "sweep_hit_") + std::to_string(it.index);
   sc.planar = ItemArm(spec, it).is_planar();
   sc.duration = it.duration;
   sc.trajectory = ItemTrajectory(spec, it);

@@ -1,7 +1,5 @@
 #include "cdi/sweep/sweep_runner.h"
 
-#include "cdi/common/atomic_file.h"
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -25,9 +23,7 @@ namespace {
 
 constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
 
-double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double Now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 // Runs fn(i) for i in [0, n) on `jobs` threads; the calling thread reports
 // progress(done) about once a second. The first exception is rethrown.
@@ -100,14 +96,12 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
       o.delay = since;
       o.latch_link = d.latch_link;
       o.force_at_latch = tr.force_world[k].norm();
-      o.force_error_latch =
-          (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
+      o.force_error_latch = (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
       settle_at = t + c.settle_estimate;
     }
     if (t >= settle_at - 1e-9 || k + 1 == tr.t.size()) {
       o.isolated_link = d.collision_link;
-      o.force_error_settled =
-          (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
+      o.force_error_settled = (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
       break;
     }
   }
@@ -127,8 +121,8 @@ double CalibrationSimulatedSeconds(const SweepSpec& spec) {
   double seconds = 0.0;
   for (std::size_t a = 0; a < spec.arms.size(); ++a) {
     const CalibrationSpec c = ArmCalibration(spec, static_cast<int>(a));
-    seconds += static_cast<double>(spec.model_errors.size() * spec.sensors.size() * CalibrationRunCount(c)) *
-               c.duration;
+    seconds +=
+        static_cast<double>(spec.model_errors.size() * spec.sensors.size() * CalibrationRunCount(c)) * c.duration;
   }
   return seconds;
 }
@@ -179,8 +173,7 @@ std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int 
         if (spec.target_rates_per_hour.empty()) {
           th[0][a][e][s] = CalibrateAll(setup, calibration);
         } else {
-          std::vector<std::vector<Threshold>> at =
-              CalibrateAllAtRates(setup, calibration, spec.target_rates_per_hour);
+          std::vector<std::vector<Threshold>> at = CalibrateAllAtRates(setup, calibration, spec.target_rates_per_hour);
           for (std::size_t t = 0; t < nt; ++t) th[t][a][e][s] = std::move(at[t]);
         }
       },
@@ -194,8 +187,8 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thre
   return RunItem(spec, std::vector<SweepThresholds>{thresholds}, it, simulated);
 }
 
-std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThresholds>& by_target,
-                              const SweepItem& it, double* simulated) {
+std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThresholds>& by_target, const SweepItem& it,
+                              double* simulated) {
   const SweepThresholds& thresholds = by_target.at(0);
   const Arm& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
   const double dt = spec.plant.control_period;
@@ -217,7 +210,8 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
     // The calibrated model-error compensation of each detector (the loop is
     // run without thresholds: they are applied afterwards, at every scale).
     const std::vector<Threshold>& th =
-        thresholds[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)][static_cast<std::size_t>(s)];
+        thresholds[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
+                  [static_cast<std::size_t>(s)];
     for (std::size_t d = 0; d < setup.observers.size() && d < th.size(); ++d) {
       setup.observers[d] = setup.observers[d].Identified(th[d].model_parameters);
     }
@@ -320,8 +314,8 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
 
 SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count) {
-    throw std::invalid_argument("shard " + std::to_string(opt.shard_index) + "/" +
-                                std::to_string(opt.shard_count) + ": expected 0 <= i < N");
+    throw std::invalid_argument("shard " + std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count) +
+                                ": expected 0 <= i < N");
   }
   const double start = Now();
   SweepResult result;
@@ -337,9 +331,8 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   for (const SweepSensor& s : spec.sensors) ideal_listed = ideal_listed || s.profile.ideal();
   p.planned_seconds = CalibrationSimulatedSeconds(spec);
   for (const SweepItem& it : mine) {
-    const double runs = it.kind == SweepItem::Kind::kFree
-                            ? 1.0
-                            : static_cast<double>(spec.sensors.size()) + (ideal_listed ? 1.0 : 2.0);
+    const double runs =
+        it.kind == SweepItem::Kind::kFree ? 1.0 : static_cast<double>(spec.sensors.size()) + (ideal_listed ? 1.0 : 2.0);
     p.planned_seconds += runs * it.duration;
   }
   if (opt.progress) {

@@ -20,8 +20,7 @@ std::string Resolve(const std::string& root, const std::string& file) {
 }
 
 // A [min, max] pair of numbers within [lo, hi], min ≤ max.
-void ReadRange(const ConfigNode& n, const std::string& key, double lo, double hi, double* min,
-               double* max) {
+void ReadRange(const ConfigNode& n, const std::string& key, double lo, double hi, double* min, double* max) {
   const Eigen::VectorXd v = n.GetVector(key, 2, lo, hi);
   if (v[0] > v[1]) n.Fail(key, std::to_string(v[0]) + " > " + std::to_string(v[1]), "[min, max] with min <= max");
   *min = v[0];
@@ -53,7 +52,7 @@ const std::vector<std::string> kDrawnMotions{"reachable_move", "reachable_hold",
 struct DrawnMotionSpec {
   std::string type;  // reachable_move, reachable_hold or reachable_sinusoid
   std::uint64_t seed = 0;
-  double speed_fraction = 0.3, min_move_time = 1.0, dwell = 0.25;  // reachable_move (speed: sinusoid too)
+  double speed_fraction = 0.3, min_move_time = 1.0, dwell = 0.25;             // reachable_move (speed: sinusoid too)
   double amplitude_fraction = 0.1, min_frequency = 0.0, max_frequency = 0.0;  // reachable_sinusoid
 };
 
@@ -79,10 +78,14 @@ Trajectory DrawMotion(const DrawnMotionSpec& d, const Arm& arm) {
 
 const char* SweepProfileName(SweepProfile p) {
   switch (p) {
-    case SweepProfile::kStep: return "step";
-    case SweepProfile::kRamp: return "ramp";
-    case SweepProfile::kHalfSine: return "half_sine";
-    case SweepProfile::kObstacle: return "obstacle";
+    case SweepProfile::kStep:
+      return "step";
+    case SweepProfile::kRamp:
+      return "ramp";
+    case SweepProfile::kHalfSine:
+      return "half_sine";
+    case SweepProfile::kObstacle:
+      return "obstacle";
   }
   return "?";
 }
@@ -104,8 +107,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   s.seed = static_cast<std::uint64_t>(top.GetInt("seed", 0, 2147483647));
 
   const ConfigNode plant = top.GetChild("plant");
-  s.plant.integrator = ParsePlantIntegrator(
-      plant.GetString("integrator", {"rk-merson", "rk3", "rk2", "semi-explicit-euler2"}));
+  s.plant.integrator =
+      ParsePlantIntegrator(plant.GetString("integrator", {"rk-merson", "rk3", "rk2", "semi-explicit-euler2"}));
   s.plant.accuracy = plant.GetDouble("accuracy", 1e-12, 1e-2);
   s.plant.control_period = plant.GetDoubleOr("control_period", 1e-3, 1e-5, 0.1);
   plant.Finish();
@@ -167,14 +170,15 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     }
     for (const SweepArm& arm : s.arms) {
       if (drawn && arm.arm.is_planar()) {
-        t.Fail("type", type, "a motion with joint values (" + ListOf(kFixedMotions) + ") for the planar arm '" +
-                                 arm.name + "' (it has no joint limits to draw in)");
+        t.Fail("type", type,
+               "a motion with joint values (" + ListOf(kFixedMotions) + ") for the planar arm '" + arm.name +
+                   "' (it has no joint limits to draw in)");
       }
       if (!drawn && arm.arm.num_joints() != s.arms.front().arm.num_joints()) {
-        t.Fail("type", type, "a motion drawn for each arm (" + ListOf(kDrawnMotions) + "): the arms '" +
-                                 s.arms.front().name + "' and '" + arm.name + "' have " +
-                                 std::to_string(s.arms.front().arm.num_joints()) + " and " +
-                                 std::to_string(arm.arm.num_joints()) + " joints");
+        t.Fail("type", type,
+               "a motion drawn for each arm (" + ListOf(kDrawnMotions) + "): the arms '" + s.arms.front().name +
+                   "' and '" + arm.name + "' have " + std::to_string(s.arms.front().arm.num_joints()) + " and " +
+                   std::to_string(arm.arm.num_joints()) + " joints");
       }
       motion.per_arm.push_back(drawn ? DrawMotion(d, arm.arm) : ReadTrajectory(t, arm.arm.num_joints()));
     }
@@ -207,7 +211,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   const Eigen::VectorXd scales = det.GetVector("threshold_scales", -1, 0.05, 100.0);
   if (scales.size() == 0) det.Fail("threshold_scales", "[]", "at least one scale");
   for (Eigen::Index i = 0; i < scales.size(); ++i) {
-    if (i > 0 && !(scales[i] > scales[i - 1])) det.Fail("threshold_scales", std::to_string(scales[i]), "strictly increasing scales");
+    if (i > 0 && !(scales[i] > scales[i - 1]))
+      det.Fail("threshold_scales", std::to_string(scales[i]), "strictly increasing scales");
     s.threshold_scales.push_back(scales[i]);
   }
   det.Finish();
@@ -219,7 +224,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   if (planar || cal.Has("speeds")) {
     const Eigen::VectorXd speeds = cal.GetVector("speeds", -1, 0.0, 50.0);
     s.calibration.speeds.assign(speeds.data(), speeds.data() + speeds.size());
-    if (planar && s.calibration.speeds.empty()) cal.Fail("speeds", "[]", "at least one speed (the planar arms' calibration)");
+    if (planar && s.calibration.speeds.empty())
+      cal.Fail("speeds", "[]", "at least one speed (the planar arms' calibration)");
   }
   const Eigen::VectorXd seeds = cal.GetVector("seeds", -1, 0.0, 2147483647.0);
   s.calibration.seeds.clear();
@@ -274,7 +280,9 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
         cal.GetString("null_floor", {"samples", "episodes"}) == "episodes" ? NullFloor::kEpisodes : NullFloor::kSamples;
   }
   if (cal.Has("reversal_motions")) {
-    if (!planar) cal.Fail("reversal_motions", "(a list)", "none without a planar arm (the spatial arms calibrate on calibration.moves)");
+    if (!planar)
+      cal.Fail("reversal_motions", "(a list)",
+               "none without a planar arm (the spatial arms calibrate on calibration.moves)");
     for (const ConfigNode& m : cal.GetChildList("reversal_motions", 1)) {
       s.calibration.reversal_motions.push_back(ReadTrajectory(m, 2));
       m.Finish();
@@ -285,8 +293,9 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   const CalibrationSinusoids& sinusoids = s.calibration_sinusoids;
   for (const auto& [node, seed] : drawn_seeds) {
     if (!spatial) continue;
-    for (const auto& [key, first, count] : {std::tuple<const char*, std::uint64_t, int>{"moves", moves.seed, moves.count},
-                                            {"sinusoids", sinusoids.seed, sinusoids.count}}) {
+    for (const auto& [key, first, count] :
+         {std::tuple<const char*, std::uint64_t, int>{"moves", moves.seed, moves.count},
+          {"sinusoids", sinusoids.seed, sinusoids.count}}) {
       if (seed >= first && seed < first + static_cast<std::uint64_t>(count)) {
         node.Fail("seed", std::to_string(seed),
                   std::string("a seed outside calibration.") + key + "' " + std::to_string(first) + ".." +
@@ -310,7 +319,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   SweepCollisions& c = s.collisions;
   const Eigen::VectorXd links = col.GetVector("links", -1, 1.0, kMaxJoints);
   for (Eigen::Index i = 0; i < links.size(); ++i) {
-    if (links[i] != std::round(links[i])) col.Fail("links", std::to_string(links[i]), "link numbers (1-based integers)");
+    if (links[i] != std::round(links[i]))
+      col.Fail("links", std::to_string(links[i]), "link numbers (1-based integers)");
     c.links.push_back(static_cast<int>(links[i]) - 1);
   }
   if (c.links.empty()) col.Fail("links", "[]", "at least one link");
@@ -332,20 +342,24 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     for (int l : arm.links) {
       const std::string value = std::to_string(l + 1);
       if (l + 1 > arm.arm.num_joints()) {
-        (own ? node : col).Fail("links", value, "links 1.." + std::to_string(arm.arm.num_joints()) + " of the arm '" +
-                                                      arm.name + "' (give the arm its own links)");
+        (own ? node : col)
+            .Fail("links", value,
+                  "links 1.." + std::to_string(arm.arm.num_joints()) + " of the arm '" + arm.name +
+                      "' (give the arm its own links)");
       }
       const bool obstacle =
           std::find(c.profiles.begin(), c.profiles.end(), SweepProfile::kObstacle) != c.profiles.end();
       if (obstacle && !arm.arm.is_planar() && arm.arm.chain.joints[static_cast<std::size_t>(l)].collision.empty()) {
-        (own ? node : col).Fail("links", value, "a link of the arm '" + arm.name +
-                                                      "' with collision spheres (the obstacle profile's ball touches them)");
+        (own ? node : col)
+            .Fail("links", value,
+                  "a link of the arm '" + arm.name +
+                      "' with collision spheres (the obstacle profile's ball touches them)");
       }
       if (DistalPoint(arm.arm.chain, l).norm() < kMinSegment) {
-        (own ? node : col).Fail("links", value,
-                                "a link of the arm '" + arm.name + "' whose distal point is at least " +
-                                    std::to_string(kMinSegment) +
-                                    " m from its joint (a force on this one turns little but its own axis)");
+        (own ? node : col)
+            .Fail("links", value,
+                  "a link of the arm '" + arm.name + "' whose distal point is at least " + std::to_string(kMinSegment) +
+                      " m from its joint (a force on this one turns little but its own axis)");
       }
     }
   }
@@ -355,8 +369,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   ReadRange(col, "direction_deg", -360.0, 360.0, &c.direction_min_deg, &c.direction_max_deg);
   ReadRange(col, "onset", 0.0, 1e4, &c.onset_min, &c.onset_max);
   if (c.onset_min <= s.calibration.settle) {
-    col.Fail("onset", std::to_string(c.onset_min), "onsets after calibration.settle (" +
-                                                      std::to_string(s.calibration.settle) + " s, no detection before)");
+    col.Fail("onset", std::to_string(c.onset_min),
+             "onsets after calibration.settle (" + std::to_string(s.calibration.settle) + " s, no detection before)");
   }
   c.ramp_time = col.GetDouble("ramp_time", 1e-4, 10.0);
   c.impact_duration = col.GetDouble("impact_duration", 1e-4, 10.0);
@@ -386,7 +400,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
 
   const Eigen::VectorXd rates = top.GetVector("limit_rates_per_hour", -1, 1e-6, 1e7);
   for (Eigen::Index i = 0; i < rates.size(); ++i) {
-    if (i > 0 && !(rates[i] < rates[i - 1])) top.Fail("limit_rates_per_hour", std::to_string(rates[i]), "strictly decreasing rates");
+    if (i > 0 && !(rates[i] < rates[i - 1]))
+      top.Fail("limit_rates_per_hour", std::to_string(rates[i]), "strictly decreasing rates");
     s.limit_rates_per_hour.push_back(rates[i]);
   }
   if (s.limit_rates_per_hour.empty()) top.Fail("limit_rates_per_hour", "[]", "at least one rate");

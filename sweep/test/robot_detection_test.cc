@@ -13,9 +13,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
-
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -31,7 +30,7 @@ namespace {
 
 using test::SourcePath;
 
-constexpr const char* kDetectors[] = {"first_order", "second_order", "second_order_low_gain",
+constexpr const char* kDetectors[] = {"first_order",  "second_order", "second_order_low_gain",
                                       "momentum_glr", "sliding_mode", "kalman"};
 
 // A move between reachable configurations, at a third of the velocity limits.
@@ -58,8 +57,7 @@ ClosedLoopSetup RobotSetup(const Arm& arm, const Trajectory& motion) {
   s.sensor = LoadSensorProfile(SourcePath("config/sensors/realistic.yaml"));
   s.tracking = LoadTrackingGains(SourcePath("config/controllers/robot_tracking.yaml"), arm);
   for (const char* d : kDetectors) {
-    ObserverConfig c =
-        LoadObserverConfig(SourcePath(std::string("config/observers/") + d + ".yaml"), arm.num_joints());
+    ObserverConfig c = LoadObserverConfig(SourcePath(std::string("config/observers/") + d + ".yaml"), arm.num_joints());
     // The detectors' model is the description (no mass error): the spatial
     // arms' identification is not part of this test.
     c.model_mass_scale = 1.0;
@@ -148,9 +146,9 @@ TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
         if (std::abs(tr.tau_ext[k][j]) > o.upper[k][j] - o.lower[k][j]) visible = j;
       }
     }
-    std::printf("%-8s %-22s latched %d  delay %6.1f ms  limit %5.1f ms  link %d  visible up to joint %d\n",
-                GetParam(), name.c_str(), d.collision, 1e3 * (d.collision_time - onset), 1e3 * limit,
-                d.collision_link + 1, visible + 1);
+    std::printf("%-8s %-22s latched %d  delay %6.1f ms  limit %5.1f ms  link %d  visible up to joint %d\n", GetParam(),
+                name.c_str(), d.collision, 1e3 * (d.collision_time - onset), 1e3 * limit, d.collision_link + 1,
+                visible + 1);
     EXPECT_TRUE(d.collision_time < 0.0 || d.collision_time >= onset) << name << " latched before the force";
     if (joint_test) {
       ASSERT_TRUE(d.collision) << name << " did not latch";
@@ -203,8 +201,8 @@ TEST(RobotForceEstimate, IsTheObservablePartOfTheForce) {
   const Eigen::Vector3d shoulder = dynamics.PointPosition(q, 0, DistalPoint(arm.chain, 0));
   const Eigen::Vector3d p3 = dynamics.PointPosition(q, 2, DistalPoint(arm.chain, 2));
   const Eigen::Vector3d along = (p3 - shoulder).normalized();
-  const Eigen::Vector3d e3 = EstimateDistalForce(
-      dynamics, q, 2, dynamics.PointJacobian(q, 2, DistalPoint(arm.chain, 2)).transpose() * f);
+  const Eigen::Vector3d e3 =
+      EstimateDistalForce(dynamics, q, 2, dynamics.PointJacobian(q, 2, DistalPoint(arm.chain, 2)).transpose() * f);
   EXPECT_LT(std::abs(e3.dot(along)), 1e-9);
   EXPECT_LT((f - e3).cross(along).norm(), 1e-9);
   EXPECT_GT((f - e3).norm(), 0.1);
@@ -262,10 +260,11 @@ TEST(RobotReflex, BacksTheArmOffTheWallAndHolds) {
   double peak_none = 0.0, peak_reflex = 0.0;
   for (double c : tn.contact_force) peak_none = std::max(peak_none, c);
   for (double c : tr.contact_force) peak_reflex = std::max(peak_reflex, c);
-  std::printf("wall ahead of link %d at %.3f s: peak contact force %.1f N without reaction, %.1f N with the "
-              "reflex; at the end %.1f N and %.1f N; isolated link %d\n",
-              hit_link + 1, t_hit, peak_none, peak_reflex, tn.contact_force.back(), tr.contact_force.back(),
-              tr.observers[0].detection.collision_link + 1);
+  std::printf(
+      "wall ahead of link %d at %.3f s: peak contact force %.1f N without reaction, %.1f N with the "
+      "reflex; at the end %.1f N and %.1f N; isolated link %d\n",
+      hit_link + 1, t_hit, peak_none, peak_reflex, tn.contact_force.back(), tr.contact_force.back(),
+      tr.observers[0].detection.collision_link + 1);
   std::size_t first = 0;  // the first contact with the wall (ground truth)
   while (first < tr.t.size() && tr.contact_force[first] == 0.0) ++first;
   ASSERT_LT(first, tr.t.size());

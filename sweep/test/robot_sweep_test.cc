@@ -81,16 +81,16 @@ TEST(RobotSweepSpec, ErrorsNameFileKeyValueAndExpectation) {
   const Case cases[] = {
       {"file: config/robots/panda.yaml, links: [2, 4, 7]", "file: config/robots/panda.yaml, links: [1, 4]",
        "arms[0].links", "1", "distal point is at least"},
-      {"file: config/robots/ur5.yaml, links: [2, 3, 6]", "file: config/robots/ur5.yaml, links: [2, 7]",
-       "arms[2].links", "7", "links 1..6 of the arm 'ur5'"},
+      {"file: config/robots/ur5.yaml, links: [2, 3, 6]", "file: config/robots/ur5.yaml, links: [2, 7]", "arms[2].links",
+       "7", "links 1..6 of the arm 'ur5'"},
       {"type: reachable_move, seed: 501", "type: reachable_move, seed: 9002", "motions[0].trajectory.seed", "9002",
        "outside calibration.moves' 9001..9004"},
       {"  moves: {count: 4, seed: 9001, speed_fraction: 0.3}", "", "calibration.moves", "", "missing"},
       {"type: reachable_move, seed: 501", "type: reachable_move, seed: 9102", "motions[0].trajectory.seed", "9102",
        "outside calibration.sinusoids' 9101..9102"},
       {"frequency: [0.1, 0.8]", "frequency: [0.8, 0.1]", "calibration.sinusoids.frequency", "0.1", "high >= low"},
-      {"type: reachable_hold, seed: 502", "type: hold, q0: [0, 0, 0, 0, 0, 0, 0]", "motions[1].trajectory.type",
-       "hold", "the arms 'panda' and 'ur5' have 7 and 6 joints"},
+      {"type: reachable_hold, seed: 502", "type: hold, q0: [0, 0, 0, 0, 0, 0, 0]", "motions[1].trajectory.type", "hold",
+       "the arms 'panda' and 'ur5' have 7 and 6 joints"},
   };
   const std::string robots = test::ReadSourceFile(kRobots);
   for (const Case& c : cases) {
@@ -109,7 +109,7 @@ TEST(RobotSweepSpec, ErrorsNameFileKeyValueAndExpectation) {
   // A motion drawn inside joint limits, for a planar arm (which has none).
   const std::string planar =
       test::ReplaceOnce(test::ReadSourceFile("config/sweeps/quick.yaml"), "trajectory: {type: hold, q0: [0.4, 0.8]}",
-              "trajectory: {type: reachable_hold, seed: 3}");
+                        "trajectory: {type: reachable_hold, seed: 3}");
   const std::string path = test::WriteTempFile(planar, "bad_planar_sweep.yaml");
   try {
     LoadSweepSpec(path, CDI_SOURCE_DIR);
@@ -176,9 +176,11 @@ TEST(RobotSweepPlan, ForcesAndObstaclesAreWhereTheDrawSaysTheyAre) {
 // is faster than the matched filter at 10⁴ false alarms per hour.
 TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
   std::string text = test::ReadSourceFile(kRobots);
-  text = test::ReplaceOnce(text, "  - {name: panda_flexible, file: config/robots/panda_flexible.yaml, links: [2, 4, 7]}\n", "");
+  text = test::ReplaceOnce(
+      text, "  - {name: panda_flexible, file: config/robots/panda_flexible.yaml, links: [2, 4, 7]}\n", "");
   text = test::ReplaceOnce(text, "  - {name: ur5, file: config/robots/ur5.yaml, links: [2, 3, 6]}\n", "");
-  text = test::ReplaceOnce(text, "  - {name: ur5_flexible, file: config/robots/ur5_flexible.yaml, links: [2, 3, 6]}\n", "");
+  text = test::ReplaceOnce(text, "  - {name: ur5_flexible, file: config/robots/ur5_flexible.yaml, links: [2, 3, 6]}\n",
+                           "");
   text = test::ReplaceOnce(text, "links: [2, 4, 7]", "links: [4]");
   text = test::ReplaceOnce(text, "  - name: hold\n    trajectory: {type: reachable_hold, seed: 502}\n", "");
   text = test::ReplaceOnce(text, "profiles: [step, half_sine, obstacle]", "profiles: [step, obstacle]");

@@ -32,7 +32,7 @@ TEST(StatisticalLimit, EncoderNoiseIsWhiteNoisePlusUniformQuantization) {
   const double delta = 2 * M_PI / (1 << 18);
   EXPECT_NEAR(EncoderNoiseStd(p), std::sqrt(25e-12 + delta * delta / 12), 1e-18);
   EXPECT_NEAR(EncoderNoiseStd(p), 8.5e-6, 0.1e-6);  // docs/theory/statistical-limit.md
-  EXPECT_EQ(EncoderBoundStd(p), 5e-6);                // the strict bound: no quantization
+  EXPECT_EQ(EncoderBoundStd(p), 5e-6);              // the strict bound: no quantization
 }
 
 TEST(StatisticalLimit, ConstantSignalReachesTheThresholdAtTheAnalyticSample) {

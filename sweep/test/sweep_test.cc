@@ -140,9 +140,9 @@ TEST(SweepPlan, IsDeterministicCoversTheAxesAndNeverUsesCalibrationSeeds) {
     EXPECT_LE(a[i].magnitude, s.collisions.magnitude_max);
     EXPECT_GE(a[i].onset, s.collisions.onset_min);
     EXPECT_LE(a[i].onset, s.collisions.onset_max);
-    EXPECT_NE(s.motions[static_cast<std::size_t>(a[i].motion)].name == "hold" &&
-                  a[i].profile == SweepProfile::kObstacle,
-              true);  // nothing runs into an obstacle while holding still
+    EXPECT_NE(
+        s.motions[static_cast<std::size_t>(a[i].motion)].name == "hold" && a[i].profile == SweepProfile::kObstacle,
+        true);  // nothing runs into an obstacle while holding still
   }
   // arms × model errors × motions × (profiles × links × draws), less the held obstacle cases.
   EXPECT_EQ(hits, 2u * 1 * 4 * 4 * 2 * 2 - 2 * 2 * 2);
@@ -191,9 +191,10 @@ TEST(SweepRun, TargetRateAxisEqualsOneSweepPerRate) {
   std::ifstream f(std::string(CDI_SOURCE_DIR) + "/test/integration/fa_smoke_sweep.yaml");
   std::stringstream text;
   text << f.rdbuf();
-  const SweepSpec axis = LoadSweepSpec(
-      test::WriteTempFile(test::ReplaceOnce(text.str(), "target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"), "axis.yaml"),
-      CDI_SOURCE_DIR);
+  const SweepSpec axis = LoadSweepSpec(test::WriteTempFile(test::ReplaceOnce(text.str(), "target_rate_per_hour: 100.0",
+                                                                             "target_rates_per_hour: [10.0, 100.0]"),
+                                                           "axis.yaml"),
+                                       CDI_SOURCE_DIR);
   ASSERT_EQ(axis.target_rates_per_hour, (std::vector<double>{10.0, 100.0}));
   EXPECT_EQ(axis.calibration.target_rate_per_hour, 10.0);
   const std::vector<SweepItem> plan = PlanSweep(axis);

@@ -8,13 +8,14 @@
 /// found and what was expected, e.g.
 ///   config/arms/rigid.yaml: key 'links[1].mass': value '-2': expected a number in [1e-06, 1000]
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Core>
 #include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
-#include <yaml-cpp/yaml.h>
 
 namespace cdi {
 
@@ -112,8 +113,7 @@ class ConfigNode {
   /// @returns the strings, at least one
   /// @throws ConfigError naming file, key, value and expectation if the key is missing, of another
   ///   type or out of range
-  std::vector<std::string> GetStringList(const std::string& key,
-                                         const std::vector<std::string>& allowed = {}) const;
+  std::vector<std::string> GetStringList(const std::string& key, const std::vector<std::string>& allowed = {}) const;
   /// A list of exactly `size` numbers in [min, max] (any length if size < 0).
   /// @param key the key in this mapping
   /// @param size the number of entries required; < 0: any
@@ -142,8 +142,8 @@ class ConfigNode {
   /// @returns the numbers or `fallback`
   /// @throws ConfigError naming file, key, value and expectation if the key is present but of
   ///   another type or out of range
-  Eigen::VectorXd GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback, int size,
-                              double min, double max) const;
+  Eigen::VectorXd GetVectorOr(const std::string& key, const Eigen::VectorXd& fallback, int size, double min,
+                              double max) const;
 
   /// A nested mapping.
   /// @param key the key in this mapping
@@ -170,8 +170,7 @@ class ConfigNode {
   /// @param key the key, in this mapping, that is wrong
   /// @param value the value found, as text
   /// @param expected what was expected
-  [[noreturn]] void Fail(const std::string& key, const std::string& value,
-                         const std::string& expected) const;
+  [[noreturn]] void Fail(const std::string& key, const std::string& value, const std::string& expected) const;
 
  private:
   ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);

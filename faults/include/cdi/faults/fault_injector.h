@@ -20,10 +20,10 @@ namespace cdi {
 /// The fate of one received datagram.
 struct FaultDecision {
   bool drop = false;
-  bool duplicate = false;       ///< deliver a second, identical copy
-  bool reorder = false;         ///< hold until the channel's next datagram
-  double delay = 0.0;           ///< hold this long before delivery [s]
-  bool corrupt = false;         ///< call Corrupt() on the copy delivered
+  bool duplicate = false;  ///< deliver a second, identical copy
+  bool reorder = false;    ///< hold until the channel's next datagram
+  double delay = 0.0;      ///< hold this long before delivery [s]
+  bool corrupt = false;    ///< call Corrupt() on the copy delivered
 };
 
 /// Counts of what was done, for HEALTH.

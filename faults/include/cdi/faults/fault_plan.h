@@ -31,23 +31,21 @@ namespace cdi {
 /// What one receiving process does to the datagrams of one channel. All
 /// probabilities are per datagram, in [0, 1].
 struct LinkFaults {
-  double drop = 0.0;             ///< independent loss
-  double burst_enter = 0.0;      ///< Gilbert–Elliott: P(good → bad) per datagram
-  double burst_exit = 1.0;       ///< P(bad → good) per datagram
-  double burst_drop = 1.0;       ///< loss probability while bad
-  double duplicate = 0.0;        ///< delivered twice
-  double reorder = 0.0;          ///< held back until the channel's next datagram (or reorder_hold)
-  double reorder_hold = 0.005;   ///< longest a reordered datagram is held [s]
-  double delay = 0.0;            ///< delayed by delay_fixed + U(0, delay_jitter)
-  double delay_fixed = 0.0;      ///< [s]
-  double delay_jitter = 0.0;     ///< [s]
-  double corrupt = 0.0;          ///< `corrupt_bytes` random bytes XOR-ed with a non-zero value
+  double drop = 0.0;            ///< independent loss
+  double burst_enter = 0.0;     ///< Gilbert–Elliott: P(good → bad) per datagram
+  double burst_exit = 1.0;      ///< P(bad → good) per datagram
+  double burst_drop = 1.0;      ///< loss probability while bad
+  double duplicate = 0.0;       ///< delivered twice
+  double reorder = 0.0;         ///< held back until the channel's next datagram (or reorder_hold)
+  double reorder_hold = 0.005;  ///< longest a reordered datagram is held [s]
+  double delay = 0.0;           ///< delayed by delay_fixed + U(0, delay_jitter)
+  double delay_fixed = 0.0;     ///< [s]
+  double delay_jitter = 0.0;    ///< [s]
+  double corrupt = 0.0;         ///< `corrupt_bytes` random bytes XOR-ed with a non-zero value
   int corrupt_bytes = 1;
 
   /// True if any fault has a non-zero probability.
-  bool Any() const {
-    return drop > 0 || burst_enter > 0 || duplicate > 0 || reorder > 0 || delay > 0 || corrupt > 0;
-  }
+  bool Any() const { return drop > 0 || burst_enter > 0 || duplicate > 0 || reorder > 0 || delay > 0 || corrupt > 0; }
 };
 
 /// Network faults for a set of channels and receiving processes.
@@ -60,7 +58,7 @@ struct NetworkFaultRule {
 /// A fault the launcher applies to a whole process at a simulation time.
 struct ProcessFault {
   enum class Action { kStall, kKill, kRestart };
-  std::string process;    ///< "plant", "observer" or "reaction"
+  std::string process;  ///< "plant", "observer" or "reaction"
   Action action = Action::kKill;
   double at = 0.0;        ///< simulation time at which it is applied [s]
   double duration = 0.0;  ///< stall: wall time between SIGSTOP and SIGCONT [s]

@@ -84,8 +84,8 @@ void WriteNewKeyFile(const std::string& path, std::uint32_t key_id = 1);
 /// @param data the datagram's bytes; not null
 /// @param size the number of bytes of `data`
 /// @param tag written: the kTagBytes tag; not null
-void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data,
-                std::size_t size, std::uint8_t tag[kTagBytes]);
+void ComputeTag(const BusKey& key, const std::string& channel, const std::uint8_t* data, std::size_t size,
+                std::uint8_t tag[kTagBytes]);
 
 /// A key's hash state with the key block already absorbed: a tag from it
 /// costs one compression less than ComputeTag (the 1 kHz loop's path).
@@ -98,8 +98,7 @@ class KeyedHash {
   /// @param data the datagram's bytes; not null
   /// @param size the number of bytes of `data`
   /// @param tag written: the kTagBytes tag; not null
-  void Tag(const std::string& channel, const std::uint8_t* data, std::size_t size,
-           std::uint8_t tag[kTagBytes]) const;
+  void Tag(const std::string& channel, const std::uint8_t* data, std::size_t size, std::uint8_t tag[kTagBytes]) const;
 
  private:
   alignas(64) unsigned char state_[384];  // crypto_generichash_state (static_assert in auth.cc)
@@ -158,9 +157,9 @@ class Signer {
 /// Why a datagram was refused (or kAccepted).
 enum class AuthResult {
   kAccepted,
-  kUnsigned,  ///< no trailer (not from a cdi publisher, or too short)
-  kBadMac,  ///< the tag does not match under any key held: forged, corrupted, another deployment's
-  kReplay,  ///< seen before, older than the window, or from an older session of its sender
+  kUnsigned,       ///< no trailer (not from a cdi publisher, or too short)
+  kBadMac,         ///< the tag does not match under any key held: forged, corrupted, another deployment's
+  kReplay,         ///< seen before, older than the window, or from an older session of its sender
   kUnknownSender,  ///< a valid tag, but the sender is not in the permission table
   kNotPermitted,   ///< a valid tag from a known sender that may not publish on this channel
 };
@@ -170,15 +169,12 @@ const char* AuthResultName(AuthResult r);
 
 /// Refusals by cause, and what insecure mode let through unsigned.
 struct AuthCounts {
-  std::int64_t unsigned_datagrams = 0, bad_mac = 0, replay = 0, unknown_sender = 0,
-               not_permitted = 0;
+  std::int64_t unsigned_datagrams = 0, bad_mac = 0, replay = 0, unknown_sender = 0, not_permitted = 0;
   std::int64_t accepted_unsigned = 0;  ///< insecure mode only
   /// @param r the result counted (kAccepted counts nothing)
   void Count(AuthResult r);
   /// Refusals of every cause.
-  std::int64_t refused() const {
-    return unsigned_datagrams + bad_mac + replay + unknown_sender + not_permitted;
-  }
+  std::int64_t refused() const { return unsigned_datagrams + bad_mac + replay + unknown_sender + not_permitted; }
 };
 
 /// Which process may publish which channel (config/security/permissions.yaml).
@@ -234,8 +230,8 @@ class Verifier {
   /// @param size the number of bytes of `data`
   /// @param payload written on kAccepted: the size of the LCM encoding; not null
   /// @returns kAccepted, or why the datagram is refused
-  AuthResult Check(const std::string& channel, const std::uint8_t* data, std::size_t size,
-                   std::size_t* payload, double now);
+  AuthResult Check(const std::string& channel, const std::uint8_t* data, std::size_t size, std::size_t* payload,
+                   double now);
 
   /// Checks tag, sender and permission only, not freshness (a log check
   /// judges that over the whole file); fills `fields` and `*payload`.
@@ -246,8 +242,8 @@ class Verifier {
   /// @param fields written: the trailer's fields; not null
   /// @param payload written on kAccepted: the size of the LCM encoding; not null
   /// @returns kAccepted, or why the datagram is refused
-  AuthResult Authentic(const std::string& channel, const std::uint8_t* data, std::size_t size,
-                       TrailerFields* fields, std::size_t* payload);
+  AuthResult Authentic(const std::string& channel, const std::uint8_t* data, std::size_t size, TrailerFields* fields,
+                       std::size_t* payload);
 
   /// Refusals by cause so far.
   const AuthCounts& counts() const { return counts_; }

@@ -46,9 +46,9 @@ struct ChannelPort {
   int offset;
 };
 inline constexpr ChannelPort kChannelPorts[] = {
-    {kArmState, kPortState},         {kArmCommand, kPortCommand},       {kGroundTruth, kPortTelemetry},
-    {kObserverStatus, kPortStatus},  {kCollisionEvent, kPortTelemetry}, {kReactionStatus, kPortTelemetry},
-    {kHealth, kPortAdmin},           {kOperator, kPortAdmin},
+    {kArmState, kPortState},        {kArmCommand, kPortCommand},       {kGroundTruth, kPortTelemetry},
+    {kObserverStatus, kPortStatus}, {kCollisionEvent, kPortTelemetry}, {kReactionStatus, kPortTelemetry},
+    {kHealth, kPortAdmin},          {kOperator, kPortAdmin},
 };
 
 /// The port offset of a channel without its prefix (a base name, or base +

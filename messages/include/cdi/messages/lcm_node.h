@@ -6,11 +6,10 @@
 /// before a handler sees it), the periodic cdi.health_t with the process's
 /// counters, and the ready handshake with its peers.
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <string>
@@ -77,8 +76,8 @@ class LcmNode {
   ///   the channel
   /// @param handler the object whose `method` receives each datagram; outlives the node
   template <typename Handler>
-  void Subscribe(const std::string& channel,
-                 void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
+  void Subscribe(const std::string& channel, void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&),
+                 Handler* handler) {
     Subscribe(ReceivingBus(channel), channel, method, handler);
   }
   /// The same, on the bus `lcm`.
@@ -90,9 +89,8 @@ class LcmNode {
   template <typename Handler>
   void Subscribe(lcm::LCM& lcm, const std::string& channel,
                  void (Handler::*method)(const lcm::ReceiveBuffer*, const std::string&), Handler* handler) {
-    AddEndpoint(lcm, channel, [handler, method](const lcm::ReceiveBuffer* b, const std::string& c) {
-      (handler->*method)(b, c);
-    });
+    AddEndpoint(lcm, channel,
+                [handler, method](const lcm::ReceiveBuffer* b, const std::string& c) { (handler->*method)(b, c); });
   }
 
   /// The admin bus (HEALTH, OPERATOR), or the only one.
@@ -218,10 +216,10 @@ class LcmNode {
   void OnOperator(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
 
   Verifier verifier_;
-  std::unique_ptr<Signer> signer_;               // null: insecure without a key
+  std::unique_ptr<Signer> signer_;                // null: insecure without a key
   std::vector<std::unique_ptr<lcm::LCM>> buses_;  // one per traffic class, or one
-  std::vector<int> receiving_;                     // buses with a subscription (their index)
-  std::map<std::string, lcm::LCM*> publish_bus_;   // channel → bus, filled on first use
+  std::vector<int> receiving_;                    // buses with a subscription (their index)
+  std::map<std::string, lcm::LCM*> publish_bus_;  // channel → bus, filled on first use
   std::string prefix_;
   std::vector<std::uint8_t> buffer_;
   cdi::health_t health_{};

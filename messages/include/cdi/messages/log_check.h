@@ -16,13 +16,13 @@
 namespace cdi {
 
 struct LogCheck {
-  bool ok = true;               ///< the whole file is whole events, every trailer matches
-  std::int64_t events = 0;      ///< whole events before the first damage (all, if ok)
-  std::int64_t valid_bytes = 0; ///< bytes of whole events before the first damage
+  bool ok = true;                ///< the whole file is whole events, every trailer matches
+  std::int64_t events = 0;       ///< whole events before the first damage (all, if ok)
+  std::int64_t valid_bytes = 0;  ///< bytes of whole events before the first damage
   std::int64_t file_bytes = 0;
   std::int64_t last_timestamp = -1;  ///< timestamp of the last whole event [µs]
   std::string last_channel;          ///< channel of the last whole event
-  std::string problem;          ///< where and what, e.g. "truncated: byte 1234 of 2000 ends inside event 17 ..."
+  std::string problem;               ///< where and what, e.g. "truncated: byte 1234 of 2000 ends inside event 17 ..."
 };
 
 /// Walks the log at `path`: whole events, consecutive event numbers (as

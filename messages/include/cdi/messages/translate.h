@@ -15,14 +15,14 @@
 #include "cdi/collision_event_t.hpp"
 #include "cdi/ground_truth_t.hpp"
 #include "cdi/health_t.hpp"
+#include "cdi/messages/wire.h"
+#include "cdi/model/arm.h"
+#include "cdi/model/measured_state.h"
 #include "cdi/observer_status_t.hpp"
 #include "cdi/operator_command_t.hpp"
-#include "cdi/reaction_status_t.hpp"
-#include "cdi/messages/wire.h"
-#include "cdi/model/measured_state.h"
-#include "cdi/plant/scenario.h"
-#include "cdi/model/arm.h"
 #include "cdi/plant/arm_plant.h"
+#include "cdi/plant/scenario.h"
+#include "cdi/reaction_status_t.hpp"
 
 namespace cdi {
 
@@ -114,8 +114,7 @@ Rejection DecodeRecorded(const void* data, std::uint32_t size, T* msg) {
 /// @param expected_step the step the command must answer
 /// @param tau written on kNone: the motor torque [N·m | N], size n; not null
 /// @returns kNone, or kSize, kNonFinite or kSequence
-Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step,
-                      JointVector* tau);
+Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step, JointVector* tau);
 
 /// Checks a state for `num_joints` joints whose step is > `last_step`; on
 /// success fills `x`.
@@ -124,8 +123,7 @@ Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_
 /// @param last_step the step of the last state applied (−1 before any)
 /// @param x written on kNone: the measured state; not null
 /// @returns kNone, or kSize, kNonFinite or kSequence
-Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
-                    MeasuredState* x);
+Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step, MeasuredState* x);
 
 /// A state whose step is `last_step` again (the plant re-sends one whose
 /// command is overdue): kDuplicate if it is valid in every other respect,
@@ -136,8 +134,7 @@ Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t la
 /// @param last_step the step of the last state applied
 /// @param scratch written: the state, never to be applied; not null
 /// @returns kDuplicate, kNone, or why the re-sent state is invalid
-Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
-                           MeasuredState* scratch);
+Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step, MeasuredState* scratch);
 
 /// The identity a recorded state carries (its arm's kind and joint count)
 /// against the arm a replay or a calibration is configured for.
@@ -174,8 +171,7 @@ void WriteGroundTruth(const ArmPlant& plant, const Arm& arm, const std::vector<A
 /// @param mode the reaction mode (ReactionMode's value)
 /// @param tau the motor torque [N·m | N], size n
 /// @param msg written: the message; not null
-void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau,
-                  cdi::arm_command_t* msg);
+void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau, cdi::arm_command_t* msg);
 
 /// Simulation time in LCM utime units [µs].
 /// @param t simulation time [s], ≥ 0

@@ -46,9 +46,7 @@ struct Arm {
   /// Transmission of joint i (flexible arms only).
   /// @param i joint index, 0-based, in [0, n)
   /// @returns its rotor inertia, stiffness, damping and motor friction
-  const JointFlexibility& flexibility(int i) const {
-    return chain.flexibility[static_cast<std::size_t>(i)];
-  }
+  const JointFlexibility& flexibility(int i) const { return chain.flexibility[static_cast<std::size_t>(i)]; }
 };
 
 /// Loads an arm: a planar arm file (config/arms/*.yaml: a `links` list)

@@ -48,8 +48,7 @@ PlanarJacobian PointJacobian(const ArmModel& model, const JointVector& q, int li
 /// @param link index of the link, 0-based, in [0, n)
 /// @param point_in_link the point in the link's frame [m]
 /// @returns J̇, 2 × n [m/rad·s]
-PlanarJacobian PointJacobianDot(const ArmModel& model, const JointVector& q,
-                                const JointVector& qd, int link,
+PlanarJacobian PointJacobianDot(const ArmModel& model, const JointVector& q, const JointVector& qd, int link,
                                 const Eigen::Vector2d& point_in_link);
 
 /// M(q) [kg·m²], symmetric positive definite.
@@ -79,8 +78,7 @@ JointMatrix MassMatrixDot(const ArmModel& model, const JointVector& q, const Joi
 /// @param q joint angles [rad], size n
 /// @param qd joint velocities [rad/s], size n
 /// @returns Cᵀ(q,q̇) q̇, size n [N·m]
-JointVector CoriolisTransposeTimesVelocity(const ArmModel& model, const JointVector& q,
-                                           const JointVector& qd);
+JointVector CoriolisTransposeTimesVelocity(const ArmModel& model, const JointVector& q, const JointVector& qd);
 
 /// g(q) [N·m]: gravity torque on the links (positive where it must be opposed).
 /// @param model the planar arm
@@ -114,9 +112,8 @@ JointVector ElasticTorque(const ArmModel& model, const JointVector& q, const Joi
 /// @param theta motor angles θ (link side) [rad], size n
 /// @param thetad motor velocities θ̇ (link side) [rad/s], size n
 /// @returns K(θ − q) + D(θ̇ − q̇), size n [N·m]
-JointVector TransmissionTorque(const ArmModel& model, const JointVector& q,
-                               const JointVector& qd, const JointVector& theta,
-                               const JointVector& thetad);
+JointVector TransmissionTorque(const ArmModel& model, const JointVector& q, const JointVector& qd,
+                               const JointVector& theta, const JointVector& thetad);
 
 /// Rigid arm: q̈ [rad/s²] for applied torque τ and external torque τ_e.
 /// @param model the planar arm
@@ -125,8 +122,8 @@ JointVector TransmissionTorque(const ArmModel& model, const JointVector& q,
 /// @param tau applied joint torque τ [N·m], size n
 /// @param tau_ext external joint torque τ_e [N·m], size n
 /// @returns q̈, size n [rad/s²]
-JointVector ForwardDynamics(const ArmModel& model, const JointVector& q, const JointVector& qd,
-                            const JointVector& tau, const JointVector& tau_ext);
+JointVector ForwardDynamics(const ArmModel& model, const JointVector& q, const JointVector& qd, const JointVector& tau,
+                            const JointVector& tau_ext);
 
 /// Flexible arm: link and motor accelerations for motor torque τ.
 /// @param model the flexible planar arm
@@ -139,9 +136,8 @@ JointVector ForwardDynamics(const ArmModel& model, const JointVector& q, const J
 /// @param qdd written: link accelerations q̈ [rad/s²], size n; not null
 /// @param thetadd written: motor accelerations θ̈ [rad/s²], size n; not null
 void FlexibleForwardDynamics(const ArmModel& model, const JointVector& q, const JointVector& qd,
-                             const JointVector& theta, const JointVector& thetad,
-                             const JointVector& tau, const JointVector& tau_ext,
-                             JointVector* qdd, JointVector* thetadd);
+                             const JointVector& theta, const JointVector& thetad, const JointVector& tau,
+                             const JointVector& tau_ext, JointVector* qdd, JointVector* thetadd);
 
 /// Kinetic energy of the links ½ q̇ᵀ M q̇ [J].
 /// @param model the planar arm
@@ -164,7 +160,7 @@ double GravityPotentialEnergy(const ArmModel& model, const JointVector& q);
 /// @param theta motor angles θ (link side) [rad], size n; ignored for a rigid arm
 /// @param thetad motor velocities θ̇ (link side) [rad/s], size n; ignored for a rigid arm
 /// @returns the energy [J]
-double TotalEnergy(const ArmModel& model, const JointVector& q, const JointVector& qd,
-                   const JointVector& theta, const JointVector& thetad);
+double TotalEnergy(const ArmModel& model, const JointVector& q, const JointVector& qd, const JointVector& theta,
+                   const JointVector& thetad);
 
 }  // namespace cdi

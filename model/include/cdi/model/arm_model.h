@@ -25,12 +25,12 @@ namespace cdi {
 
 /// One link and the joint that drives it.
 struct LinkParameters {
-  double length = 0.0;              ///< joint axis to distal end [m]
-  double mass = 0.0;                ///< [kg]
-  Eigen::Vector2d com{0.0, 0.0};    ///< centre of mass in the link frame [m]
-  double inertia_com = 0.0;         ///< moment of inertia about z through the COM [kg·m²]
-  double viscous_friction = 0.0;    ///< joint viscous friction [N·m·s/rad]
-  double coulomb_friction = 0.0;    ///< joint Coulomb friction [N·m]
+  double length = 0.0;            ///< joint axis to distal end [m]
+  double mass = 0.0;              ///< [kg]
+  Eigen::Vector2d com{0.0, 0.0};  ///< centre of mass in the link frame [m]
+  double inertia_com = 0.0;       ///< moment of inertia about z through the COM [kg·m²]
+  double viscous_friction = 0.0;  ///< joint viscous friction [N·m·s/rad]
+  double coulomb_friction = 0.0;  ///< joint Coulomb friction [N·m]
 };
 
 /// The elastic transmission of one flexible joint.
@@ -45,9 +45,9 @@ struct JointFlexibility {
 /// A planar serial arm, rigid or with flexible joints.
 struct ArmModel {
   std::string name;
-  std::vector<LinkParameters> links;          ///< base to tip
-  Eigen::Vector2d gravity{0.0, -9.81};        ///< [m/s²]
-  double coulomb_smoothing_velocity = 0.01;   ///< v_s of tanh(q̇/v_s) [rad/s]
+  std::vector<LinkParameters> links;         ///< base to tip
+  Eigen::Vector2d gravity{0.0, -9.81};       ///< [m/s²]
+  double coulomb_smoothing_velocity = 0.01;  ///< v_s of tanh(q̇/v_s) [rad/s]
   bool flexible = false;
   std::vector<JointFlexibility> flexibility;  ///< one per joint when flexible
 

@@ -87,8 +87,7 @@ JointMatrix MassMatrix(const ChainModel& model, ChainData& data, const JointVect
 /// @param q joint positions [rad | m], size n
 /// @param qd joint velocities [rad/s | m/s], size n
 /// @returns C(q,q̇), n × n [N·m·s]
-JointMatrix CoriolisMatrix(const ChainModel& model, ChainData& data, const JointVector& q,
-                           const JointVector& qd);
+JointMatrix CoriolisMatrix(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd);
 
 /// C(q,q̇) q̇ [N·m] (inverse dynamics at q̈ = 0 without gravity).
 /// @param model the chain's model
@@ -105,8 +104,8 @@ JointVector CoriolisTimesVelocity(const ChainModel& model, ChainData& data, cons
 /// @param q joint positions [rad | m], size n
 /// @param qd joint velocities [rad/s | m/s], size n
 /// @returns Cᵀ(q,q̇) q̇, size n [N·m]
-JointVector CoriolisTransposeTimesVelocity(const ChainModel& model, ChainData& data,
-                                           const JointVector& q, const JointVector& qd);
+JointVector CoriolisTransposeTimesVelocity(const ChainModel& model, ChainData& data, const JointVector& q,
+                                           const JointVector& qd);
 
 /// g(q) [N·m]: the torque gravity exerts, with the sign that must be opposed.
 /// @param model the chain's model
@@ -122,8 +121,8 @@ JointVector GravityTorque(const ChainModel& model, ChainData& data, const JointV
 /// @param qd joint velocities [rad/s | m/s], size n
 /// @param qdd joint accelerations [rad/s² | m/s²], size n
 /// @returns M q̈ + C q̇ + g, size n [N·m]
-JointVector InverseDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                            const JointVector& qd, const JointVector& qdd);
+JointVector InverseDynamics(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                            const JointVector& qdd);
 
 /// Link-side friction τ_f(q̇) [N·m] (serial_chain.h).
 /// @param chain the chain whose friction coefficients apply
@@ -144,9 +143,8 @@ JointVector MotorFrictionTorque(const SerialChain& chain, const JointVector& the
 /// @param q joint positions [rad | m], size n
 /// @param qd joint velocities [rad/s | m/s], size n
 /// @returns q̈, size n [rad/s² | m/s²]
-JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                            const JointVector& qd, const JointVector& tau,
-                            const JointVector& tau_ext);
+JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                            const JointVector& tau, const JointVector& tau_ext);
 
 /// Flexible chain: link and motor accelerations for motor torque τ [N·m].
 /// @throws std::invalid_argument if the chain is rigid.
@@ -160,9 +158,8 @@ JointVector ForwardDynamics(const ChainModel& model, ChainData& data, const Join
 /// @param tau_ext external joint torque τ_e [N·m], size n
 /// @param qdd written: link accelerations q̈ [rad/s²], size n; not null
 /// @param thetadd written: motor accelerations θ̈ [rad/s²], size n; not null
-void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q,
-                             const JointVector& qd, const JointVector& theta,
-                             const JointVector& thetad, const JointVector& tau,
+void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                             const JointVector& theta, const JointVector& thetad, const JointVector& tau,
                              const JointVector& tau_ext, JointVector* qdd, JointVector* thetadd);
 
 /// Pose of link `link`'s frame in the world.
@@ -172,8 +169,7 @@ void FlexibleForwardDynamics(const ChainModel& model, ChainData& data, const Joi
 /// @param link index of the link (the body carried by joint `link`), 0-based, in [0, n)
 /// @returns the link frame's pose in the world [m]
 /// @throws std::out_of_range if `link` is not in [0, n)
-Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q,
-                           int link);
+Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const JointVector& q, int link);
 
 /// World position [m] of a point given in link `link`'s frame [m].
 /// @param model the chain's model
@@ -183,8 +179,8 @@ Eigen::Isometry3d LinkPose(const ChainModel& model, ChainData& data, const Joint
 /// @param point_in_link the point in the link's frame [m]
 /// @returns the point in the world [m]
 /// @throws std::out_of_range if `link` is not in [0, n)
-Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const JointVector& q,
-                              int link, const Eigen::Vector3d& point_in_link);
+Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const JointVector& q, int link,
+                              const Eigen::Vector3d& point_in_link);
 
 /// Linear Jacobian of a point fixed to link `link` (3 × n; columns of
 /// joints after `link` are zero: the basis of isolation).
@@ -195,8 +191,8 @@ Eigen::Vector3d PointPosition(const ChainModel& model, ChainData& data, const Jo
 /// @param point_in_link the point in the link's frame [m]
 /// @returns the 3 × n Jacobian [m/rad | 1]
 /// @throws std::out_of_range if `link` is not in [0, n)
-SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, const JointVector& q,
-                                   int link, const Eigen::Vector3d& point_in_link);
+SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, const JointVector& q, int link,
+                                   const Eigen::Vector3d& point_in_link);
 
 /// τ_e = Jᵀ F [N·m] for a force F [N] (world axes) at a point of link `link`.
 /// @param model the chain's model
@@ -207,9 +203,8 @@ SpatialPointJacobian PointJacobian(const ChainModel& model, ChainData& data, con
 /// @param force_world the force, in world axes [N]
 /// @returns Jᵀ F, size n [N·m]
 /// @throws std::out_of_range if `link` is not in [0, n)
-JointVector PointForceJointTorque(const ChainModel& model, ChainData& data, const JointVector& q,
-                                  int link, const Eigen::Vector3d& point_in_link,
-                                  const Eigen::Vector3d& force_world);
+JointVector PointForceJointTorque(const ChainModel& model, ChainData& data, const JointVector& q, int link,
+                                  const Eigen::Vector3d& point_in_link, const Eigen::Vector3d& force_world);
 
 /// Kinetic energy of the links ½ q̇ᵀ M q̇ [J].
 /// @param model the chain's model
@@ -217,8 +212,7 @@ JointVector PointForceJointTorque(const ChainModel& model, ChainData& data, cons
 /// @param q joint positions [rad | m], size n
 /// @param qd joint velocities [rad/s | m/s], size n
 /// @returns ½ q̇ᵀ M q̇ [J]
-double KineticEnergy(const ChainModel& model, ChainData& data, const JointVector& q,
-                     const JointVector& qd);
+double KineticEnergy(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd);
 
 /// Gravitational potential energy of the links −Σ mᵢ gᵀ cᵢ [J] (zero at the world origin).
 /// @param model the chain's model

@@ -34,8 +34,8 @@ struct ReachOptions {
 /// @param rng the random generator drawn from (fixed seed for reproducibility)
 /// @param options the limits margin, floor clearance and number of tries
 /// @returns q, size n [rad | m]
-JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& data,
-                                         std::mt19937_64& rng, const ReachOptions& options);
+JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
+                                         const ReachOptions& options);
 
 /// True if `q` satisfies ReachOptions (limits with margin, floor clearance).
 /// @param model the chain's model
@@ -43,8 +43,7 @@ JointVector RandomReachableConfiguration(const ChainModel& model, ChainData& dat
 /// @param q joint positions [rad | m], size n
 /// @param options the limits margin and floor clearance
 /// @returns whether `q` satisfies them
-bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q,
-                 const ReachOptions& options);
+bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q, const ReachOptions& options);
 
 /// A minimum-jerk move back and forth between two reachable configurations
 /// (Trajectory::Kind::kMinimumJerk) whose every point on the joint-space
@@ -60,8 +59,8 @@ bool IsReachable(const ChainModel& model, ChainData& data, const JointVector& q,
 /// @param options what both end points and the path must satisfy
 /// @returns the move (q0, q1, move_time, dwell)
 Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
-                                 const ReachOptions& options, double speed_fraction,
-                                 double min_move_time, double dwell);
+                                 const ReachOptions& options, double speed_fraction, double min_move_time,
+                                 double dwell);
 
 /// A sinusoid about a reachable configuration (Trajectory::Kind::kSinusoid),
 /// q_d = q0 + a sin(2π f t), whose every point is reachable: per joint the
@@ -80,8 +79,7 @@ Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::
 /// @param rng the random generator drawn from
 /// @param options what every point of the path must satisfy
 /// @returns the sinusoid (q0, amplitude, frequency)
-Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng,
-                          const ReachOptions& options, double amplitude_fraction,
-                          double min_frequency, double max_frequency, double speed_fraction);
+Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng, const ReachOptions& options,
+                          double amplitude_fraction, double min_frequency, double max_frequency, double speed_fraction);
 
 }  // namespace cdi

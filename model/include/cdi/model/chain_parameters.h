@@ -76,7 +76,7 @@ Eigen::VectorXd ChainParameterScales(const SerialChain& chain);
 /// @param model the chain's model
 /// @param data a workspace made for `model`; overwritten
 /// @returns Y, n × kChainParametersPerLink·n
-Eigen::MatrixXd ChainRegressor(const ChainModel& model, ChainData& data, const JointVector& q,
-                               const JointVector& qd, const JointVector& qdd);
+Eigen::MatrixXd ChainRegressor(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
+                               const JointVector& qdd);
 
 }  // namespace cdi

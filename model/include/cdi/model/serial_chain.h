@@ -68,15 +68,14 @@ struct ChainJoint {
   std::string name;  ///< URDF joint name
   std::string link;  ///< URDF name of the child link
   JointKind kind = JointKind::kRevolute;
-  Eigen::Isometry3d origin =
-      Eigen::Isometry3d::Identity();                ///< joint frame in the parent link frame
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit, joint frame
-  double lower = -1e300;                            ///< position limit [rad | m] (-1e300: none)
-  double upper = 1e300;                             ///< position limit [rad | m] (1e300: none)
-  double velocity_limit = 0.0;                      ///< [rad/s | m/s] (0: none given)
-  double effort_limit = 0.0;                        ///< [N·m | N] (0: none given)
-  double viscous_friction = 0.0;                    ///< [N·m·s/rad]
-  double coulomb_friction = 0.0;                    ///< [N·m]
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< joint frame in the parent link frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< unit, joint frame
+  double lower = -1e300;                                     ///< position limit [rad | m] (-1e300: none)
+  double upper = 1e300;                                      ///< position limit [rad | m] (1e300: none)
+  double velocity_limit = 0.0;                               ///< [rad/s | m/s] (0: none given)
+  double effort_limit = 0.0;                                 ///< [N·m | N] (0: none given)
+  double viscous_friction = 0.0;                             ///< [N·m·s/rad]
+  double coulomb_friction = 0.0;                             ///< [N·m]
   /// The child link's own body first (pose identity), then welded parts.
   std::vector<BodyPart> bodies;
   std::vector<CollisionSphere> collision;  ///< link-fixed contact spheres

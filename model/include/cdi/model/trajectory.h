@@ -21,13 +21,13 @@ namespace cdi {
 struct Trajectory {
   enum class Kind { kConstantVelocity, kSinusoid, kHold, kMinimumJerk };
   Kind kind = Kind::kHold;
-  JointVector q0;         ///< [rad]
-  JointVector velocity;   ///< constant_velocity: v [rad/s]
-  JointVector amplitude;  ///< sinusoid: a [rad]
-  JointVector frequency;  ///< sinusoid: f [Hz]
-  JointVector q1;         ///< min_jerk: the other end point [rad]
-  double move_time = 1.0; ///< min_jerk: T, one move [s]
-  double dwell = 0.0;     ///< min_jerk: rest at each end [s]
+  JointVector q0;          ///< [rad]
+  JointVector velocity;    ///< constant_velocity: v [rad/s]
+  JointVector amplitude;   ///< sinusoid: a [rad]
+  JointVector frequency;   ///< sinusoid: f [Hz]
+  JointVector q1;          ///< min_jerk: the other end point [rad]
+  double move_time = 1.0;  ///< min_jerk: T, one move [s]
+  double dwell = 0.0;      ///< min_jerk: rest at each end [s]
 
   /// Evaluates the reference at time t [s].
   /// @param t time since the start of the reference [s], ≥ 0

@@ -22,15 +22,15 @@ namespace cdi {
 
 struct Detection {
   bool contact = false;
-  int contact_link = -1;        ///< 0-based, −1 = none
+  int contact_link = -1;  ///< 0-based, −1 = none
   bool collision = false;
-  int collision_link = -1;      ///< 0-based, −1 = none (refined during the episode)
-  int latch_link = -1;          ///< link named at the latch sample (eq. 14 there)
-  bool episode_open = false;    ///< the latching contact has not cleared yet
-  double collision_time = -1.0; ///< [s]
-  JointVector collision_residual; ///< r at the latch [N·m]
-  Eigen::Vector3d force_estimate{0, 0, 0}; ///< at the latch [N], world frame (EstimateDistalForce)
-  JointVector first_exit_time;  ///< per joint [s], −1 = never
+  int collision_link = -1;                  ///< 0-based, −1 = none (refined during the episode)
+  int latch_link = -1;                      ///< link named at the latch sample (eq. 14 there)
+  bool episode_open = false;                ///< the latching contact has not cleared yet
+  double collision_time = -1.0;             ///< [s]
+  JointVector collision_residual;           ///< r at the latch [N·m]
+  Eigen::Vector3d force_estimate{0, 0, 0};  ///< at the latch [N], world frame (EstimateDistalForce)
+  JointVector first_exit_time;              ///< per joint [s], −1 = never
   Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxJoints, 1> outside;
 };
 
@@ -122,7 +122,6 @@ Eigen::Vector3d DistalPoint(const SerialChain& chain, int link);
 /// @param r residual [N·m]
 /// @throws std::out_of_range if `link` is not a link of the arm
 /// @returns F in world axes [N]
-Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link,
-                                    const JointVector& r);
+Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link, const JointVector& r);
 
 }  // namespace cdi

@@ -24,8 +24,8 @@
 namespace cdi {
 
 struct KalmanObserverConfig {
-  double torque_rate_variance = 1.0;   ///< q [(N·m)²/s]
-  double velocity_noise_std = 0.012;   ///< σ_v [rad/s]
+  double torque_rate_variance = 1.0;  ///< q [(N·m)²/s]
+  double velocity_noise_std = 0.012;  ///< σ_v [rad/s]
 };
 
 class KalmanMomentumObserver {

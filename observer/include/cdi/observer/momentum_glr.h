@@ -101,8 +101,7 @@ class MomentumGlr {
   /// @param nominal_period the sample period the windows are counted in [s], > 0
   /// @throws std::invalid_argument if the windows are not increasing and ≥ 1 sample, the baseline <
   ///   3, noise_std ≤ 0, or the velocity window or order is out of range
-  MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
-              double nominal_period);
+  MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation, double nominal_period);
 
   /// Starts at sample x (D = 0, empty window).
   /// @param x the first measured sample
@@ -158,7 +157,7 @@ class MomentumGlr {
   std::vector<NoiseSums> noise_sums_;
   std::vector<JointVector> slope_ring_;  // NoiseGain() per sample, beside ring_
   double stencil_norm2_ = 0.0;           // Σ a_s² of the velocity stencil [1/s²]
-  JointVector stiffness_, damping_;       // K, D per joint (flexible; zero for a rigid arm)
+  JointVector stiffness_, damping_;      // K, D per joint (flexible; zero for a rigid arm)
   JointVector velocity_used_;
   // Third differences of the readings (link and, flexible, motor angles).
   std::vector<JointVector> recent_q_, recent_theta_;  // the last 3 readings, newest first

@@ -63,8 +63,7 @@ class MomentumObserver {
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @param nominal_period the expected sample period [s], > 0 (the first discretization)
   /// @throws std::invalid_argument if a gain vector's size is not n
-  MomentumObserver(const Arm& model, const ObserverGains& gains, bool friction_compensation,
-                   double nominal_period);
+  MomentumObserver(const Arm& model, const ObserverGains& gains, bool friction_compensation, double nominal_period);
 
   /// Starts at sample x: p̂ = p(x), z = 0, r = 0.
   /// @param x the first measured sample

@@ -17,10 +17,10 @@ namespace cdi {
 
 struct ObserverConfig {
   std::string name;
-  ObserverGains gains;           ///< kind, and the observers' gains
-  MomentumGlrConfig glr;         ///< kind kMomentumGlr: the test's windows and noise scale
-  SlidingModeGains sliding;      ///< kind kSlidingMode
-  KalmanObserverConfig kalman;   ///< kind kKalman
+  ObserverGains gains;          ///< kind, and the observers' gains
+  MomentumGlrConfig glr;        ///< kind kMomentumGlr: the test's windows and noise scale
+  SlidingModeGains sliding;     ///< kind kSlidingMode
+  KalmanObserverConfig kalman;  ///< kind kKalman
   bool friction_compensation = true;
   double model_mass_scale = 1.0;      ///< observer model mass = nominal mass × this
   double model_friction_scale = 1.0;  ///< observer model friction = nominal × this

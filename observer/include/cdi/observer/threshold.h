@@ -25,22 +25,22 @@ struct ThresholdIdentity {
   std::string detector_name;  ///< the observer config's name
   std::string detector_hash;  ///< ParameterHash of ObserverConfigText
   std::string arm_name;
-  std::string arm_kind;       ///< "rigid" | "flexible"
+  std::string arm_kind;  ///< "rigid" | "flexible"
   int arm_joints = 0;
-  std::string arm_hash;       ///< ParameterHash of ArmParameterText
-  std::string sensor_name;    ///< the sensor profile's name, or "recording"
-  std::string sensor_hash;    ///< ParameterHash of its parameters (or of the recordings' names)
+  std::string arm_hash;     ///< ParameterHash of ArmParameterText
+  std::string sensor_name;  ///< the sensor profile's name, or "recording"
+  std::string sensor_hash;  ///< ParameterHash of its parameters (or of the recordings' names)
 };
 
 struct Threshold {
   BandMode mode = BandMode::kWidened;
-  JointVector r0;   ///< [N·m] (used when the table is empty)
-  JointVector k4;   ///< [N·m·s/rad]
-  JointVector k5;   ///< [N·m]
-  std::vector<double> table_time;       ///< r0 table sample times [s], increasing
-  std::vector<JointVector> table_r0;    ///< r0 at those times [N·m]
-  double table_period = 0.0;            ///< > 0: t is taken modulo this [s]
-  double active_after = 0.0;            ///< no detection before this time [s]
+  JointVector r0;                     ///< [N·m] (used when the table is empty)
+  JointVector k4;                     ///< [N·m·s/rad]
+  JointVector k5;                     ///< [N·m]
+  std::vector<double> table_time;     ///< r0 table sample times [s], increasing
+  std::vector<JointVector> table_r0;  ///< r0 at those times [N·m]
+  double table_period = 0.0;          ///< > 0: t is taken modulo this [s]
+  double active_after = 0.0;          ///< no detection before this time [s]
   /// > 0: a joint test (the GLR). Alarm when its statistic g > joint_limit;
   /// the band (for isolation and plots) is r0 ± √joint_limit · scale_j.
   double joint_limit = 0.0;

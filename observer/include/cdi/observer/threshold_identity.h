@@ -38,8 +38,8 @@ std::string ObserverKindName(ObserverKind kind);
 /// @param sensor_name the sensor profile's name, or "recording"
 /// @param sensor_text the sensor's parameters as text (hashed)
 /// @returns the identity
-ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Arm& arm,
-                                        const std::string& sensor_name, const std::string& sensor_text);
+ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Arm& arm, const std::string& sensor_name,
+                                        const std::string& sensor_text);
 
 /// Throws ConfigError naming `path`, the identity key, what the file holds and
 /// what `detector` and `arm` expect, if the threshold was calibrated for

@@ -52,11 +52,11 @@ struct PlantOptions {
 
 /// The true mechanical state.
 struct PlantState {
-  double time = 0.0;     ///< [s]
-  JointVector q;         ///< link angles [rad]
-  JointVector qd;        ///< [rad/s]
-  JointVector theta;     ///< motor angles, link side [rad]; rigid: = q
-  JointVector thetad;    ///< [rad/s]; rigid: = qd
+  double time = 0.0;   ///< [s]
+  JointVector q;       ///< link angles [rad]
+  JointVector qd;      ///< [rad/s]
+  JointVector theta;   ///< motor angles, link side [rad]; rigid: = q
+  JointVector thetad;  ///< [rad/s]; rigid: = qd
 };
 
 class ArmPlant {
@@ -101,7 +101,6 @@ class ArmPlant {
 /// @param scenario its forces and obstacle, links checked against the arm
 /// @param options control period, integrator and accuracy
 /// @returns the plant, not yet reset
-std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario,
-                                       const PlantOptions& options);
+std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario, const PlantOptions& options);
 
 }  // namespace cdi

@@ -6,10 +6,10 @@
 
 #include <cstdint>
 
-#include "cdi/model/measured_state.h"
-#include "cdi/plant/sensor_model.h"
 #include "cdi/model/arm.h"
+#include "cdi/model/measured_state.h"
 #include "cdi/plant/arm_plant.h"
+#include "cdi/plant/sensor_model.h"
 
 namespace cdi {
 
@@ -20,8 +20,7 @@ class ArmSensors {
   /// @param arm the arm measured (its joint count; motor encoders if flexible)
   /// @param control_period the sample period [s], > 0
   /// @param seed the random seed of the noise
-  ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period,
-             std::uint64_t seed);
+  ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period, std::uint64_t seed);
   /// Measures the plant's current state (step, time, angles, velocities,
   /// applied torque, K(θ − q) from the measured encoders).
   /// @param plant the plant measured

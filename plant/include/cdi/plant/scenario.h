@@ -36,14 +36,14 @@ inline Eigen::Vector3d InPlane(const Eigen::Vector2d& v) { return {v.x(), v.y(),
 
 /// A point force on one link (a planar arm's lie in its plane: z = 0).
 struct ForceSpec {
-  int link = 0;                          ///< 0-based link index
-  Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< application point in the link frame [m]
-  bool body_fixed_direction = true;      ///< vector given in the link frame (else world)
-  Eigen::Vector3d vector{0.0, 0.0, 0.0}; ///< full force [N]
+  int link = 0;                           ///< 0-based link index
+  Eigen::Vector3d point{0.0, 0.0, 0.0};   ///< application point in the link frame [m]
+  bool body_fixed_direction = true;       ///< vector given in the link frame (else world)
+  Eigen::Vector3d vector{0.0, 0.0, 0.0};  ///< full force [N]
   ForceProfile profile = ForceProfile::kStep;
-  double onset = 0.0;                    ///< [s]
-  double duration = 0.0;                 ///< pulse / half_sine length [s]
-  double rise_time = 0.0;                ///< ramp rise time [s]
+  double onset = 0.0;      ///< [s]
+  double duration = 0.0;   ///< pulse / half_sine length [s]
+  double rise_time = 0.0;  ///< ramp rise time [s]
 
   /// Profile factor in [0, 1] at time t [s].
   /// @param t the time [s]
@@ -61,17 +61,17 @@ struct ForceSpec {
 enum class ObstacleShape { kWall, kBall };
 
 struct ObstacleSpec {
-  int link = 0;                              ///< planar arms: 0-based link carrying the sphere
-  Eigen::Vector3d sphere_center{0, 0, 0};    ///< planar arms: in the link frame [m]
-  double sphere_radius = 0.03;               ///< planar arms: [m]
+  int link = 0;                            ///< planar arms: 0-based link carrying the sphere
+  Eigen::Vector3d sphere_center{0, 0, 0};  ///< planar arms: in the link frame [m]
+  double sphere_radius = 0.03;             ///< planar arms: [m]
   ObstacleShape shape = ObstacleShape::kWall;
-  Eigen::Vector3d wall_point{0, 0, 0};       ///< wall: a point of its surface, world [m]
-  Eigen::Vector3d wall_normal{0, -1, 0};     ///< wall: outward unit normal (into free space), world
-  Eigen::Vector3d ball_center{0, 0, 0};      ///< ball (spatial arms): its centre, world [m]
-  double ball_radius = 0.05;                 ///< ball: [m]
-  double stiffness = 1e6;                    ///< Hertz modulus [Pa]
-  double dissipation = 0.5;                  ///< Hunt–Crossley dissipation [s/m]
-  double appear_time = 0.0;                  ///< in place from this time on [s]
+  Eigen::Vector3d wall_point{0, 0, 0};    ///< wall: a point of its surface, world [m]
+  Eigen::Vector3d wall_normal{0, -1, 0};  ///< wall: outward unit normal (into free space), world
+  Eigen::Vector3d ball_center{0, 0, 0};   ///< ball (spatial arms): its centre, world [m]
+  double ball_radius = 0.05;              ///< ball: [m]
+  double stiffness = 1e6;                 ///< Hertz modulus [Pa]
+  double dissipation = 0.5;               ///< Hunt–Crossley dissipation [s/m]
+  double appear_time = 0.0;               ///< in place from this time on [s]
 };
 
 struct Scenario {
@@ -108,11 +108,11 @@ void SaveScenario(const Scenario& scenario, const std::string& path, const std::
 
 /// One active external force, evaluated: what ground truth reports.
 struct AppliedForce {
-  int link = 0;                           ///< 0-based
-  bool from_obstacle = false;             ///< contact force (else prescribed)
-  Eigen::Vector3d point_in_link{0, 0, 0}; ///< [m]
-  Eigen::Vector3d point_world{0, 0, 0};   ///< [m]
-  Eigen::Vector3d force_world{0, 0, 0};   ///< [N]
+  int link = 0;                            ///< 0-based
+  bool from_obstacle = false;              ///< contact force (else prescribed)
+  Eigen::Vector3d point_in_link{0, 0, 0};  ///< [m]
+  Eigen::Vector3d point_world{0, 0, 0};    ///< [m]
+  Eigen::Vector3d force_world{0, 0, 0};    ///< [N]
 };
 
 }  // namespace cdi

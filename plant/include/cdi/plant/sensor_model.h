@@ -13,10 +13,10 @@ namespace cdi {
 
 struct SensorProfile {
   std::string name = "ideal";
-  int encoder_counts_per_rev = 0;    ///< 0 = no quantization
-  double position_noise_std = 0.0;   ///< [rad]
+  int encoder_counts_per_rev = 0;   ///< 0 = no quantization
+  double position_noise_std = 0.0;  ///< [rad]
   bool velocity_by_difference = false;
-  double velocity_noise_std = 0.0;   ///< [rad/s] (true-velocity mode only)
+  double velocity_noise_std = 0.0;  ///< [rad/s] (true-velocity mode only)
 
   /// True if the profile measures exactly (no quantization, noise or differencing).
   bool ideal() const {

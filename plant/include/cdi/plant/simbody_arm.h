@@ -58,8 +58,7 @@ class SimbodyArmPlant final : public ArmPlant {
   /// @param qd link velocities [rad/s | m/s], size n
   /// @param theta motor positions, link side [rad | m], size n; ignored if rigid
   /// @param thetad motor velocities, link side [rad/s | m/s], size n; ignored if rigid
-  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta,
-             const JointVector& thetad);
+  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta, const JointVector& thetad);
   /// Sets time 0, links at (q, q̇), and for a flexible arm the motors where the
   /// springs carry the rigid inverse-dynamics torque at q̈ = 0:
   /// θ = q + K⁻¹(C q̇ + g + τ_f), θ̇ = q̇ (a nearly transient-free start).

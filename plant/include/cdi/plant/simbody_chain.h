@@ -34,8 +34,8 @@
 
 #include "cdi/model/serial_chain.h"
 #include "cdi/model/types.h"
-#include "cdi/plant/scenario.h"
 #include "cdi/plant/arm_plant.h"
+#include "cdi/plant/scenario.h"
 #include "cdi/plant/simbody_arm.h"
 
 namespace cdi {
@@ -49,14 +49,13 @@ using ChainForce = ForceSpec;
 /// entering the workspace).
 struct ChainObstacle {
   ObstacleShape shape = ObstacleShape::kWall;
-  Eigen::Vector3d wall_point = Eigen::Vector3d::Zero();  ///< wall: a point of the surface, world [m]
-  Eigen::Vector3d wall_normal =
-      -Eigen::Vector3d::UnitX();  ///< wall: outward unit normal (into free space)
-  Eigen::Vector3d ball_center = Eigen::Vector3d::Zero();  ///< ball: its centre, world [m]
-  double ball_radius = 0.05;      ///< ball: [m]
-  double stiffness = 1e6;         ///< Hertz modulus [Pa]
-  double dissipation = 0.5;       ///< Hunt–Crossley dissipation [s/m]
-  double appear_time = 0.0;       ///< in place from this time on [s]
+  Eigen::Vector3d wall_point = Eigen::Vector3d::Zero();     ///< wall: a point of the surface, world [m]
+  Eigen::Vector3d wall_normal = -Eigen::Vector3d::UnitX();  ///< wall: outward unit normal (into free space)
+  Eigen::Vector3d ball_center = Eigen::Vector3d::Zero();    ///< ball: its centre, world [m]
+  double ball_radius = 0.05;                                ///< ball: [m]
+  double stiffness = 1e6;                                   ///< Hertz modulus [Pa]
+  double dissipation = 0.5;                                 ///< Hunt–Crossley dissipation [s/m]
+  double appear_time = 0.0;                                 ///< in place from this time on [s]
 };
 
 /// One active external force on a chain, evaluated (ground truth; scenario.h).
@@ -82,8 +81,7 @@ class SimbodyChainPlant final : public ArmPlant {
   /// @param qd link velocities [rad/s | m/s], size n
   /// @param theta motor positions, link side [rad | m], size n; ignored if rigid
   /// @param thetad motor velocities, link side [rad/s | m/s], size n; ignored if rigid
-  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta,
-             const JointVector& thetad);
+  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta, const JointVector& thetad);
   /// Sets time 0, links at (q, q̇), and for flexible joints the motors where
   /// the springs carry Simbody's own C q̇ + g + τ_f at q̈ = 0 (θ̇ = q̇).
   /// @param q link positions [rad | m], size n

@@ -32,18 +32,28 @@
 namespace cdi {
 
 enum class ReactionMode : std::int8_t {
-  kTracking = 0, kReflex = 1, kPostReflexHold = 2, kStop = 3, kZeroGravity = 4, kSafeStop = 5
+  kTracking = 0,
+  kReflex = 1,
+  kPostReflexHold = 2,
+  kStop = 3,
+  kZeroGravity = 4,
+  kSafeStop = 5
 };
 enum class ReactionStrategy : std::int8_t { kNone = 0, kReflex = 1, kStop = 2, kZeroGravity = 3 };
 enum class SwitchCause : std::int8_t {
-  kNone = 0, kCollision = 1, kResidualInBand = 2, kResume = 3, kObserverTimeout = 4, kStateTimeout = 5
+  kNone = 0,
+  kCollision = 1,
+  kResidualInBand = 2,
+  kResume = 3,
+  kObserverTimeout = 4,
+  kStateTimeout = 5
 };
 
 struct ReactionConfig {
   ReactionStrategy strategy = ReactionStrategy::kReflex;
-  JointVector reflex_kp;  ///< eq. 16 Kp [−]
-  JointVector hold_kp;    ///< [N·m/rad]
-  JointVector hold_kd;    ///< [N·m·s/rad]
+  JointVector reflex_kp;             ///< eq. 16 Kp [−]
+  JointVector hold_kp;               ///< [N·m/rad]
+  JointVector hold_kd;               ///< [N·m·s/rad]
   double post_reflex_retreat = 0.0;  ///< [rad], along the escape direction
 };
 
@@ -65,10 +75,10 @@ const char* ModeName(ReactionMode m);
 
 /// What the controller needs from the observer for one step.
 struct ObserverView {
-  bool collision = false;  ///< latched collision
-  JointVector r;           ///< residual [N·m]
-  JointVector r0;          ///< threshold centre r0 [N·m] (eq. 16)
-  JointVector lower, upper;///< band [N·m]
+  bool collision = false;    ///< latched collision
+  JointVector r;             ///< residual [N·m]
+  JointVector r0;            ///< threshold centre r0 [N·m] (eq. 16)
+  JointVector lower, upper;  ///< band [N·m]
 };
 
 class ReactionController {

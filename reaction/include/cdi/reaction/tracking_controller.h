@@ -22,11 +22,11 @@
 namespace cdi {
 
 struct TrackingGains {
-  JointVector kp;            ///< computed torque [1/s²]
-  JointVector kd;            ///< computed torque [1/s]
-  JointVector motor_kp;      ///< flexible arm, motor side [N·m/rad]
-  JointVector motor_kd;      ///< [N·m·s/rad]
-  JointVector torque_limit;  ///< [N·m]
+  JointVector kp;                 ///< computed torque [1/s²]
+  JointVector kd;                 ///< computed torque [1/s]
+  JointVector motor_kp;           ///< flexible arm, motor side [N·m/rad]
+  JointVector motor_kd;           ///< [N·m·s/rad]
+  JointVector torque_limit;       ///< [N·m]
   double model_mass_scale = 1.0;  ///< controller model mass = plant mass × this
 };
 
@@ -50,8 +50,7 @@ class TrackingController {
   /// @param plant_arm the nominal arm
   /// @param trajectory the reference followed
   /// @param gains per-joint gains, each of size n
-  TrackingController(const Arm& plant_arm, const Trajectory& trajectory,
-                     const TrackingGains& gains);
+  TrackingController(const Arm& plant_arm, const Trajectory& trajectory, const TrackingGains& gains);
 
   /// Motor torque for the state sampled at `x.time` [N·m].
   /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)

@@ -38,15 +38,15 @@ struct ReferenceSetup {
   bool hold_torque = true;       ///< zero-order-held controller (else continuous)
   double rtol = 1e-10;
   double atol = 1e-12;
-  double duration = -1.0;        ///< [s]; < 0: the scenario's
+  double duration = -1.0;  ///< [s]; < 0: the scenario's
 };
 
 /// The state at t_k = k·Δt (before the torque for [t_k, t_k+1) is applied).
 struct ReferenceSample {
   double t = 0.0;
   JointVector q, qd, theta, thetad;
-  JointVector tau;      ///< motor torque applied over the period that ended here [N·m]
-  JointVector tau_ext;  ///< true τ_e [N·m]
+  JointVector tau;             ///< motor torque applied over the period that ended here [N·m]
+  JointVector tau_ext;         ///< true τ_e [N·m]
   std::vector<JointVector> r;  ///< continuous residual per observer [N·m]
 };
 

@@ -32,16 +32,16 @@ enum class NullFloor {
 struct CalibrationSpec {
   std::vector<double> speeds{0.5, 1.0, 2.0, 3.0};  ///< both joints [rad/s]
   std::vector<std::uint64_t> seeds{101, 102};      ///< sensor noise seeds
-  double duration = 8.0;        ///< per run [s]
-  double settle = 1.5;          ///< start-up skipped, and no detection before it [s]
-                                ///< (first order K_O = 5/s: e^{−7.5} of the transient left)
-  double margin = 0.2;          ///< relative margin on K5
-  double margin_abs = 0.02;     ///< [N·m]
+  double duration = 8.0;                           ///< per run [s]
+  double settle = 1.5;                             ///< start-up skipped, and no detection before it [s]
+                                                   ///< (first order K_O = 5/s: e^{−7.5} of the transient left)
+  double margin = 0.2;                             ///< relative margin on K5
+  double margin_abs = 0.02;                        ///< [N·m]
   BandMode mode = BandMode::kWidened;
   /// > 0: build an r0 table along the run at this speed (period 2π/speed);
   /// the band then fits that trajectory only.
   double table_speed = 0.0;
-  double table_step = 0.005;    ///< table spacing [s]
+  double table_step = 0.005;  ///< table spacing [s]
   /// > 0: set the threshold for this false-alarm rate [1/h] instead of by
   /// the margins: per run, the maxima over blocks of `block` seconds of the
   /// detector's normalized statistic u (band detectors: max_j |r_j − centre_j|
@@ -50,7 +50,7 @@ struct CalibrationSpec {
   /// rate scales the band's K4 and K5 (the GLR: its limit is u*). Extreme-
   /// value statistics of the excursion, not its largest value seen.
   double target_rate_per_hour = 0.0;
-  double block = 1.0;           ///< [s]
+  double block = 1.0;  ///< [s]
   /// The joint tests' floor: the level the statistic's null law (χ² with n
   /// dof) exceeds at the target rate. kSamples: at rate × Δt / 3600 per
   /// sample and window, as if each were an alarm. But an excursion of g
@@ -98,9 +98,9 @@ struct CalibrationSpec {
   /// Thresholds are then fitted with that model and carry it
   /// (Threshold::model_parameters).
   bool identify_model = true;
-  double identification_gain = 20.0;    ///< K of the observers the fit uses [1/s]
-  double identification_ridge = 1e-3;   ///< ridge on the column-normalized normal equations
-  int identification_smoothing = 8;     ///< m [samples] of the residual's velocity
+  double identification_gain = 20.0;   ///< K of the observers the fit uses [1/s]
+  double identification_ridge = 1e-3;  ///< ridge on the column-normalized normal equations
+  int identification_smoothing = 8;    ///< m [samples] of the residual's velocity
   /// Chains only (a planar arm's fit has none): the weight ρ of a pull of
   /// every entry of π toward the prior in its own scale (ChainParameterScales),
   /// ρ × the mean diagonal of the scaled normal equations: a chain's 12
@@ -140,8 +140,8 @@ inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
 /// @returns π, or empty without spec.identify_model
 Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
                                           const std::vector<std::vector<MeasuredState>>& recordings,
-                                          const std::vector<std::vector<MeasuredState>>& references,
-                                          double period, const CalibrationSpec& spec);
+                                          const std::vector<std::vector<MeasuredState>>& references, double period,
+                                          const CalibrationSpec& spec);
 
 /// Per joint, the root mean square [N·m] of the residual torque r of a
 /// first-order momentum observer (gain spec.identification_gain, friction
@@ -162,9 +162,9 @@ JointVector ResidualTorqueRms(const Arm& arm, const ObserverConfig& detector,
 
 /// An identification from recordings alone and its check on held-out data.
 struct RecordingIdentification {
-  Eigen::VectorXd parameters;  ///< the identified π (fitted on the first part of each recording)
-  JointVector rms_before;      ///< held-out ResidualTorqueRms with the prior model [N·m]
-  JointVector rms_after;       ///< the same with the identified model [N·m]
+  Eigen::VectorXd parameters;        ///< the identified π (fitted on the first part of each recording)
+  JointVector rms_before;            ///< held-out ResidualTorqueRms with the prior model [N·m]
+  JointVector rms_after;             ///< the same with the identified model [N·m]
   std::size_t fit_samples = 0;       ///< samples the fit used (settle included)
   std::size_t held_out_samples = 0;  ///< samples held out (settle included)
   /// True if the identified model lowers the held-out residual summed over
@@ -192,8 +192,8 @@ struct RecordingIdentification {
 /// @param spec the calibration (held-out fraction, settle time and the identification's settings)
 /// @returns the identified π and its held-out score
 RecordingIdentification IdentifyFromRecordings(const Arm& arm, const ObserverConfig& detector,
-                                               const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec);
+                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                                               const CalibrationSpec& spec);
 
 /// A fit from recordings that does not lower the held-out residual.
 class IdentificationRefused : public std::runtime_error {
@@ -296,8 +296,8 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& s
 /// @returns one threshold per observer
 /// @throws std::invalid_argument without a recording
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
-                                               const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec,
+                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                                               const CalibrationSpec& spec,
                                                std::vector<RecordingIdentification>* fits = nullptr);
 
 /// The level x a χ² variable with `dof` degrees of freedom exceeds with

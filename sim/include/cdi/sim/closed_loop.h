@@ -9,32 +9,32 @@
 #include <vector>
 
 #include "cdi/observer/collision_detector.h"
-#include "cdi/observer/residual_detector.h"
 #include "cdi/observer/observer_config.h"
+#include "cdi/observer/residual_detector.h"
 #include "cdi/observer/threshold.h"
+#include "cdi/plant/arm_plant.h"
 #include "cdi/plant/scenario.h"
 #include "cdi/plant/sensor_model.h"
-#include "cdi/plant/arm_plant.h"
 #include "cdi/reaction/reaction_controller.h"
 #include "cdi/reaction/tracking_controller.h"
 
 namespace cdi {
 
 struct ClosedLoopSetup {
-  Arm arm;                               ///< nominal arm (the plant)
+  Arm arm;  ///< nominal arm (the plant)
   Scenario scenario;
-  SensorProfile sensor;                  ///< default: ideal
+  SensorProfile sensor;  ///< default: ideal
   TrackingGains tracking;
-  std::uint64_t seed = 1;                ///< sensor noise seed
+  std::uint64_t seed = 1;  ///< sensor noise seed
   PlantOptions plant;
-  double duration = -1.0;                ///< [s]; < 0: the scenario's
+  double duration = -1.0;  ///< [s]; < 0: the scenario's
   std::vector<ObserverConfig> observers;
-  std::vector<Threshold> thresholds;     ///< empty, or one per observer
-  bool react = false;                    ///< run the reaction state machine
-  ReactionConfig reaction;               ///< its strategy and gains
-  std::size_t reaction_observer = 0;     ///< the observer (and threshold) it follows
-  bool record_measured = false;          ///< keep every measured sample (ClosedLoopTrace::measured)
-  IsolationOptions isolation;            ///< the collision detectors' refinement (collision_detector.h)
+  std::vector<Threshold> thresholds;  ///< empty, or one per observer
+  bool react = false;                 ///< run the reaction state machine
+  ReactionConfig reaction;            ///< its strategy and gains
+  std::size_t reaction_observer = 0;  ///< the observer (and threshold) it follows
+  bool record_measured = false;       ///< keep every measured sample (ClosedLoopTrace::measured)
+  IsolationOptions isolation;         ///< the collision detectors' refinement (collision_detector.h)
 };
 
 /// One detector's samples (observers or GLR: residual_detector.h).
@@ -47,14 +47,14 @@ struct ObserverTrace {
 };
 
 struct ClosedLoopTrace {
-  std::vector<double> t;             ///< [s]
-  std::vector<JointVector> q, qd;    ///< measured
-  std::vector<JointVector> theta;    ///< measured motor angles [rad] (rigid: = q)
-  std::vector<JointVector> tau_ext;  ///< true τ_e [N·m]
-  std::vector<double> contact_force; ///< |obstacle contact force| [N]
+  std::vector<double> t;                     ///< [s]
+  std::vector<JointVector> q, qd;            ///< measured
+  std::vector<JointVector> theta;            ///< measured motor angles [rad] (rigid: = q)
+  std::vector<JointVector> tau_ext;          ///< true τ_e [N·m]
+  std::vector<double> contact_force;         ///< |obstacle contact force| [N]
   std::vector<Eigen::Vector3d> force_world;  ///< sum of the active external forces, world [N]
-  std::vector<int> force_link;       ///< link of the (most distal) active force, 0-based, −1 = none
-  std::vector<ReactionMode> mode;    ///< controller mode (tracking without react)
+  std::vector<int> force_link;               ///< link of the (most distal) active force, 0-based, −1 = none
+  std::vector<ReactionMode> mode;            ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
   std::vector<MeasuredState> measured;  ///< every sample as the detectors saw it (record_measured only)
 };

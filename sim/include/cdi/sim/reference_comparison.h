@@ -29,7 +29,6 @@ struct DiscretizationCheck {
 /// @param setup the reference's setup (held torque), its observers those compared
 /// @param ref the reference's result for that setup
 /// @returns one check per observer of `setup`
-std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& setup,
-                                                          const ReferenceResult& ref);
+std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& setup, const ReferenceResult& ref);
 
 }  // namespace cdi

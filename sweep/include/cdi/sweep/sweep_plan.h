@@ -25,20 +25,20 @@ namespace cdi {
 struct SweepItem {
   enum class Kind { kCollision, kFree };
   Kind kind = Kind::kCollision;
-  std::size_t index = 0;   ///< position in the plan
+  std::size_t index = 0;  ///< position in the plan
   int arm = 0, model_error = 0, motion = 0;
-  int sensor = -1;         ///< free runs: the one sensor; collision cases run every sensor
+  int sensor = -1;  ///< free runs: the one sensor; collision cases run every sensor
   // Collision cases:
   SweepProfile profile = SweepProfile::kStep;
-  int link = 0;            ///< 0-based
+  int link = 0;  ///< 0-based
   int draw = 0;
   double magnitude = 0.0;  ///< [N] (obstacle: not set, the contact decides)
   double point_fraction = 1.0;
   double direction_deg = 90.0;
   double azimuth_deg = 0.0;  ///< spatial arms: about the link's segment (SweepCollisions); planar: 0
-  double onset = 0.0;      ///< [s]
-  std::uint64_t seed = 0;  ///< sensor noise seed (collision: of sensor 0; sensor s uses seed + s)
-  double duration = 0.0;   ///< [s]
+  double onset = 0.0;        ///< [s]
+  std::uint64_t seed = 0;    ///< sensor noise seed (collision: of sensor 0; sensor s uses seed + s)
+  double duration = 0.0;     ///< [s]
 };
 
 /// The sweep's runs, in order: every collision case, then the free runs.

@@ -42,15 +42,15 @@ struct SweepRow {
   int link = -1, draw = 0;  ///< link 0-based (collision)
   std::uint64_t seed = 0;
   double magnitude = 0, point_fraction = 0, direction_deg = 0, azimuth_deg = 0;
-  double onset = -1;          ///< t0 from ground truth [s]; −1 no force reached the arm
+  double onset = -1;  ///< t0 from ground truth [s]; −1 no force reached the arm
   bool detected = false;
-  double delay = -1;          ///< [s]
+  double delay = -1;                        ///< [s]
   int latch_link = -1, isolated_link = -1;  ///< 0-based
   int false_alarms = 0;
-  double exposure = 0;        ///< force-free time after the hold-off [s]
+  double exposure = 0;                                      ///< force-free time after the hold-off [s]
   double force_error_latch = -1, force_error_settled = -1;  ///< [N]
-  double force_at_latch = -1; ///< |F| true at the latch [N]
-  std::vector<double> limit;  ///< per limit rate [s]; −1 not reached in the window
+  double force_at_latch = -1;                               ///< |F| true at the latch [N]
+  std::vector<double> limit;                                ///< per limit rate [s]; −1 not reached in the window
   std::vector<double> bound;  ///< the strict bound (σ_n only, no quantization), per rate [s]
   double simulated = 0;       ///< this run's length [s]
 };
@@ -73,9 +73,9 @@ struct SweepOptions {
 
 struct SweepResult {
   std::vector<SweepRow> rows;
-  SweepThresholds thresholds;  ///< at calibration.target_rate_per_hour (the axis's first rate)
+  SweepThresholds thresholds;                      ///< at calibration.target_rate_per_hour (the axis's first rate)
   std::vector<SweepThresholds> target_thresholds;  ///< one per target rate (one element without the axis)
-  double simulated_seconds = 0.0;  ///< plant time of all runs incl. calibration and the limit's twins
+  double simulated_seconds = 0.0;                  ///< plant time of all runs incl. calibration and the limit's twins
   double wall_seconds = 0.0;
   double calibration_simulated_seconds = 0.0;  ///< [s] plant time of the calibration runs (part of the above)
   double calibration_wall_seconds = 0.0;       ///< [s] wall time of the calibration (part of wall_seconds)
@@ -117,8 +117,8 @@ ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sens
 /// @param item an item of PlanSweep(spec)
 /// @param simulated_seconds if not null, the run's plant time is added to it [s]
 /// @returns its rows, per sensor, detector and threshold scale
-std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thresholds,
-                              const SweepItem& item, double* simulated_seconds);
+std::vector<SweepRow> RunItem(const SweepSpec& spec, const SweepThresholds& thresholds, const SweepItem& item,
+                              double* simulated_seconds);
 
 /// Runs one item scored at every target rate: thresholds[t] as
 /// CalibrateSweepAtTargets returns them (the runs use the model of

@@ -61,9 +61,9 @@ struct SweepMotion {
 
 /// calibration.moves: the calibration motions of the spatial arms.
 struct SweepCalibrationMoves {
-  int count = 0;                  ///< moves; 0: no spatial arm in the sweep
-  std::uint64_t seed = 0;         ///< move i is drawn from seed + i
-  double speed_fraction = 0.3;    ///< of the joints' velocity limits
+  int count = 0;                ///< moves; 0: no spatial arm in the sweep
+  std::uint64_t seed = 0;       ///< move i is drawn from seed + i
+  double speed_fraction = 0.3;  ///< of the joints' velocity limits
 };
 
 struct SweepSensor {
@@ -82,8 +82,8 @@ const char* SweepProfileName(SweepProfile p);
 
 struct SweepCollisions {
   std::vector<SweepProfile> profiles;
-  std::vector<int> links;          ///< 0-based; an arm's own `links` replace them
-  int draws = 1;                   ///< random draws per (arm, model error, motion, profile, link); 0: collision-free sweep
+  std::vector<int> links;  ///< 0-based; an arm's own `links` replace them
+  int draws = 1;           ///< random draws per (arm, model error, motion, profile, link); 0: collision-free sweep
   double magnitude_min = 0.5, magnitude_max = 10.0;  ///< [N], drawn log-uniform
   /// Along the link's segment from its joint to its distal point
   /// (DistalPoint: the next joint's origin, or the tool), × its length.
@@ -92,14 +92,14 @@ struct SweepCollisions {
   /// arm: in its plane, towards +y of the link frame. A spatial arm: about
   /// the segment at an azimuth drawn uniformly in [0°, 360°).
   double direction_min_deg = 60.0, direction_max_deg = 120.0;
-  double onset_min = 2.0, onset_max = 4.0;           ///< [s], uniform: a random phase
-  double ramp_time = 0.02;         ///< ramp profile rise [s]
-  double impact_duration = 0.01;   ///< half-sine impact length [s]
-  double window = 0.5;             ///< a latch later than this after onset is a miss [s]
-  double settle_estimate = 0.1;    ///< force estimate again this long after the latch [s]
-  double obstacle_stiffness = 1e6;     ///< Hertz modulus [Pa]
-  double obstacle_dissipation = 0.5;   ///< Hunt–Crossley [s/m]
-  double obstacle_radius = 0.03;       ///< planar arms: the sphere on the link [m]
+  double onset_min = 2.0, onset_max = 4.0;  ///< [s], uniform: a random phase
+  double ramp_time = 0.02;                  ///< ramp profile rise [s]
+  double impact_duration = 0.01;            ///< half-sine impact length [s]
+  double window = 0.5;                      ///< a latch later than this after onset is a miss [s]
+  double settle_estimate = 0.1;             ///< force estimate again this long after the latch [s]
+  double obstacle_stiffness = 1e6;          ///< Hertz modulus [Pa]
+  double obstacle_dissipation = 0.5;        ///< Hunt–Crossley [s/m]
+  double obstacle_radius = 0.03;            ///< planar arms: the sphere on the link [m]
   /// Spatial arms: the ball that appears touching the link's collision
   /// sphere nearest the force point, ahead of it [m].
   double obstacle_ball_radius = 0.05;
@@ -121,8 +121,8 @@ struct SweepSpec {
   std::vector<SweepSensor> sensors;
   std::vector<std::string> detector_files;
   std::vector<ObserverConfig> detectors;  ///< as loaded for the first arm (names, kinds); per arm: SweepArm::detectors
-  std::vector<double> threshold_scales;  ///< band half-width multipliers; 1 = as calibrated
-  CalibrationSpec calibration;          ///< as written; per arm: ArmCalibration
+  std::vector<double> threshold_scales;   ///< band half-width multipliers; 1 = as calibrated
+  CalibrationSpec calibration;            ///< as written; per arm: ArmCalibration
   SweepCalibrationMoves calibration_moves;
   CalibrationSinusoids calibration_sinusoids;  ///< calibration.sinusoids; count 0 if absent
   /// calibration.target_rates_per_hour: a target-rate axis [1/h], strictly
