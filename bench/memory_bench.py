@@ -1,8 +1,11 @@
 """Peak memory against input size for the streaming readers (issue 19):
-cdi-import of 1e4 .. 1e6 CSV rows and a whole-log check of logs up to
-1 GB. Prints a table and the command; asserts nothing (a benchmark).
+cdi-import of 1e4 .. 1e6 CSV rows, a whole-log check of logs up to 1 GB,
+and the keyed check (every tag verified, every datagram checked fresh) of
+logs of distinct signed datagrams up to 1 GB. Prints a table and the
+command; asserts nothing (a benchmark).
 
     .venv/bin/python bench/memory_bench.py [--build build] [--dir /tmp/cdi-mem] [--max-rows 1000000] [--log-gb 1]
+        [--keyed-log-gb 1]
 """
 import argparse
 import math
@@ -63,12 +66,40 @@ def write_log(path: str, size_bytes: int) -> int:
     return events
 
 
+def write_signed_log(path: str, size_bytes: int, keys: auth.KeyRing) -> int:
+    """An lcm-logger-format log of ARM_STATE events, each a distinct datagram
+    signed under `keys` (the next counter of one sender and session), as a
+    run's log holds them: what the keyed check keeps per datagram shows."""
+    m = cdi.arm_state_t()
+    m.num_joints = 2
+    m.q = m.qd = m.theta = m.thetad = m.tau_motor = m.tau_elastic = [0.0, 0.0]
+    signer = auth.Signer(keys, "plant", session=1)
+    encoded = m.encode()
+    channel = b"ARM_STATE"
+    events = 0
+    with open(path, "wb") as f:
+        written = 0
+        chunk = []
+        while written < size_bytes:
+            data = signer.sign("ARM_STATE", encoded)
+            chunk.append(struct.pack(">IqqII", 0xEDA1DA01, events, events * 1000, len(channel), len(data)) +
+                         channel + data)
+            written += 28 + len(channel) + len(data)
+            events += 1
+            if len(chunk) == 10000:
+                f.write(b"".join(chunk))
+                chunk = []
+        f.write(b"".join(chunk))
+    return events
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default=os.path.join(os.path.dirname(__file__), "..", "build"))
     ap.add_argument("--dir", default="/tmp/cdi-memory-bench")
     ap.add_argument("--max-rows", type=int, default=1000000)
     ap.add_argument("--log-gb", type=float, default=1.0)
+    ap.add_argument("--keyed-log-gb", type=float, default=1.0)
     a = ap.parse_args()
     os.makedirs(a.dir, exist_ok=True)
     repo = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
@@ -101,6 +132,17 @@ def main() -> None:
         size *= 10
     rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), "/dev/zero"])
     print(f"{'/dev/zero':>16} {rss / 1024:>15.1f} {wall:>9.2f} rc={rc} (refused: no sync word)")
+    print(f"\n{'keyed check [MB]':>16} {'events':>10} {'peak RSS [MiB]':>15} {'wall [s]':>9}")
+    keys = auth.load_key_file(key)
+    size = 1e7
+    while size <= a.keyed_log_gb * 1e9 * 1.0001:
+        log = os.path.join(a.dir, "signed.lcm")
+        events = write_signed_log(log, int(size), keys)
+        rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), log, key])
+        print(f"{os.path.getsize(log) / 1e6:>16.0f} {events:>10} {rss / 1024:>15.1f} {wall:>9.2f}"
+              + ("" if rc == 0 else f" rc={rc}"), flush=True)
+        os.remove(log)
+        size *= 10
 
 
 if __name__ == "__main__":

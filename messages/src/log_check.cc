@@ -2,10 +2,11 @@
 
 #include <sys/stat.h>
 
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <limits>
-#include <set>
+#include <map>
 #include <tuple>
 #include <vector>
 
@@ -18,6 +19,43 @@ namespace {
 constexpr std::uint32_t kSync = 0xEDA1DA01U;
 constexpr std::size_t kHeader = 4 + 8 + 8 + 4 + 4;
 constexpr std::int64_t kMaxChannel = 1024;  // LCM allows 63; anything far above is damage
+
+/// The counters of one stream (sender, channel, session) a log check has
+/// accepted: the highest, and which of the kReplayWindow below it (as the
+/// live Verifier keeps them, auth.h). Fixed size: the check's memory grows
+/// with the streams of a log, not with its events.
+struct StreamWindow {
+  std::uint64_t highest = 0;
+  std::array<std::uint64_t, kReplayWindow / 64> seen{};  // bit i of word w: highest − 64 w − i was accepted
+
+  /// Records `counter`; false if it was accepted before, or is kReplayWindow
+  /// or more below the highest (too old to tell: refused, as a receiver refuses it).
+  bool Accept(std::uint64_t counter) {
+    if (counter > highest) {
+      const std::uint64_t shift = counter - highest;
+      if (highest == 0 || shift >= static_cast<std::uint64_t>(kReplayWindow)) {
+        seen.fill(0);
+      } else {
+        const auto words = static_cast<std::size_t>(shift / 64), bits = static_cast<std::size_t>(shift % 64);
+        for (std::size_t w = seen.size(); w-- > 0;) {
+          std::uint64_t v = w >= words ? seen[w - words] << bits : 0;
+          if (bits != 0 && w >= words + 1) v |= seen[w - words - 1] >> (64 - bits);
+          seen[w] = v;
+        }
+      }
+      highest = counter;
+      seen[0] |= 1;
+      return true;
+    }
+    const std::uint64_t back = highest - counter;
+    if (back >= static_cast<std::uint64_t>(kReplayWindow)) return false;
+    std::uint64_t& word = seen[static_cast<std::size_t>(back / 64)];
+    const std::uint64_t bit = std::uint64_t{1} << (back % 64);
+    if ((word & bit) != 0) return false;
+    word |= bit;
+    return true;
+  }
+};
 
 std::uint64_t Be(const std::uint8_t* p, int n) {
   std::uint64_t v = 0;
@@ -48,10 +86,10 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
   LogCheck c;
   // Streamed: one event in memory at a time (a log of any length, or
   // /dev/zero, in memory bounded by its largest event). With keys, the
-  // duplicate check also keeps one (sender, channel, session, counter)
-  // entry per authenticated event.
+  // duplicate check also keeps one fixed-size window per stream (sender,
+  // channel, session): a log of any length in memory bounded by its streams.
   std::optional<Verifier> verifier;
-  std::set<std::tuple<std::string, std::string, std::uint64_t, std::uint64_t>> seen;
+  std::map<std::tuple<std::string, std::string, std::uint64_t>, StreamWindow> seen;
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     c.ok = false;
@@ -140,9 +178,13 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
       TrailerFields t;
       AuthResult r = verifier->Authentic(channel, data, static_cast<std::size_t>(data_len), &t, &payload);
       // Every datagram once: a second one with the same sender, session,
-      // counter and channel is a copy (the merge of the traffic classes'
-      // logs reorders, so no window applies here).
-      if (r == AuthResult::kAccepted && !seen.emplace(t.sender, channel, t.session, t.counter).second) {
+      // counter and channel is a copy. One channel is one traffic class, and
+      // the merge of the classes' logs keeps each class's order (receive
+      // time, launcher.merge_logs), so a stream's counters arrive as its
+      // receivers saw them: in order but for the network's reordering, which
+      // the window absorbs as it does live. A counter kReplayWindow or more
+      // below its stream's highest is refused as a receiver refuses it.
+      if (r == AuthResult::kAccepted && (t.counter == 0 || !seen[{t.sender, channel, t.session}].Accept(t.counter))) {
         r = AuthResult::kReplay;
       }
       if (r != AuthResult::kAccepted) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -155,6 +156,48 @@ TEST(LogCheck, AnEventSplicedInFromAnotherRunOrCopiedFails) {
   c = CheckLogFile(path, true, TestKey(7));
   EXPECT_FALSE(c.ok);
   EXPECT_EQ(c.events, 7);
+  EXPECT_NE(c.problem.find("replay"), std::string::npos) << c.problem;
+}
+
+TEST(LogCheck, TheDuplicateCheckKeepsAWindowPerStream) {
+  // The keyed check keeps, per (sender, channel, session), the highest
+  // counter and the kReplayWindow below it, as a live receiver does: a
+  // reorder within the window is accepted, a copy within it refused, and a
+  // counter kReplayWindow or more below the highest refused as too old.
+  const int n = kReplayWindow + 100;
+  const std::string path = WriteLog("window.lcm", n);
+  const std::vector<char> whole = Bytes(path);
+  const std::size_t event = whole.size() / static_cast<std::size_t>(n);
+  auto swap = [&](std::vector<char>* b, std::size_t i, std::size_t j) {
+    std::swap_ranges(b->begin() + static_cast<std::ptrdiff_t>(i * event + 28),
+                     b->begin() + static_cast<std::ptrdiff_t>((i + 1) * event),
+                     b->begin() + static_cast<std::ptrdiff_t>(j * event + 28));
+  };
+  ASSERT_TRUE(CheckLogFile(path, true, TestKey(7)).ok);
+  // Events 10 and 10 + kReplayWindow - 1 swapped: the earlier counter comes
+  // back just inside the window.
+  std::vector<char> b = whole;
+  swap(&b, 10, 10 + kReplayWindow - 1);
+  Put(path, b);
+  LogCheck c = CheckLogFile(path, true, TestKey(7));
+  EXPECT_TRUE(c.ok) << c.problem;
+  // Events 10 and 10 + kReplayWindow swapped: just outside it.
+  b = whole;
+  swap(&b, 10, 10 + kReplayWindow);
+  Put(path, b);
+  c = CheckLogFile(path, true, TestKey(7));
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.events, 10 + kReplayWindow);
+  EXPECT_NE(c.problem.find("replay"), std::string::npos) << c.problem;
+  // A copy of event 500 in the place of event 600 (inside the window).
+  b = whole;
+  std::copy(whole.begin() + static_cast<std::ptrdiff_t>(500 * event + 28),
+            whole.begin() + static_cast<std::ptrdiff_t>(501 * event),
+            b.begin() + static_cast<std::ptrdiff_t>(600 * event + 28));
+  Put(path, b);
+  c = CheckLogFile(path, true, TestKey(7));
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.events, 600);
   EXPECT_NE(c.problem.find("replay"), std::string::npos) << c.problem;
 }
 
