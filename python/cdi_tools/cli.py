@@ -25,6 +25,8 @@
       under each fault plan (config/faults/), beside the run without faults:
       completion, exit codes, FAULT causes, safe state, every counter, and
       whether each stepped stream equals the lossless one; report.md.
+      Exit code 6 if under a plan with network faults only a process did
+      not exit 0 or (lockstep) a stepped stream differs from the lossless run.
 
   cdi-run bench-distributed --out DIR [--repeats R]
       the distributed system's benchmark: datagrams per socket before and
@@ -201,7 +203,11 @@ def main() -> int:
         except (launcher.ProcessFailed, OSError) as e:
             print(f"cdi-run: FAILED: {e}", file=sys.stderr)
             return 1
-        return 0 if ok else 2
+        if not ok:
+            print(f"cdi-run: a run under a network fault plan did not complete with exit 0 or differs from the "
+                  f"lossless run: see {os.path.join(args.out, 'report.md')}", file=sys.stderr)
+            return ExitCode.CHECK_FAILED
+        return ExitCode.OK
     if args.job == "bench-distributed":
         bench_distributed.main(args.out, repeats=args.repeats,
                                parts=args.only or ("traffic", "loop", "realtime"))

@@ -142,9 +142,11 @@ def compare(log_a: str, log_b: str, channels: Sequence[str] = COMPARED
 
 def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, duration: float = 7.0) -> bool:
     """cdi-run faults: the lossless run, then one run per plan; prints and
-    writes report.md and results.json. True if every faulty run completed
-    and, for plans with network faults only in lockstep, equals the lossless
-    run on every stepped channel."""
+    writes report.md and results.json. True if, under every plan with
+    network faults only, every process exited 0 and (lockstep) every stepped
+    channel equals the lossless run's; the exit codes under plans with
+    process faults are reported, not judged.
+    @throws launcher.ProcessFailed if the lossless run fails"""
     os.makedirs(out, exist_ok=True)
     base = run(out, "lossless", mode=mode, duration=duration, hosts=hosts)
     results = [summarize(base)]
@@ -156,13 +158,16 @@ def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, 
              f"`{OBSERVER_NAME}`, reaction with the reflex following it), {mode}, on {hosts} host(s).", ""]
     for plan in plans:
         name = os.path.splitext(os.path.basename(plan))[0]
-        r = run(out, name, faults=plan, mode=mode, duration=duration, hosts=hosts)
+        # Every exit code is judged here, into the report: a process that
+        # fails under a network plan is a failed check, not a crash of the job.
+        r = run(out, name, faults=plan, mode=mode, duration=duration, hosts=hosts, exits_judged_by_caller=True)
         s = summarize(r)
         network_only = not launcher.load_fault_plan(plan)["processes"]
-        if network_only and mode == "lockstep":
-            s["equal_to_lossless"] = compare(base["log"], r["log"])
-            same = all(v is None for v in s["equal_to_lossless"].values())
-            ok = ok and same and all(c == 0 for c in s["codes"].values())
+        if network_only:
+            ok = ok and all(c == 0 for c in s["codes"].values())
+            if mode == "lockstep":
+                s["equal_to_lossless"] = compare(base["log"], r["log"])
+                ok = ok and all(v is None for v in s["equal_to_lossless"].values())
         results.append(s)
     for s in results:
         lines += [f"## {s['name']}", "",

@@ -10,8 +10,10 @@ must equal the lossless run's byte for byte: loss is recovered by re-sending
 by step, duplicates and reordered copies are recognised and never applied,
 corrupted datagrams are caught by the bus's MAC, duplicated ones as replays.
 """
+import json
 import os
 import subprocess
+import sys
 import tempfile
 import unittest
 from typing import Any
@@ -87,6 +89,24 @@ class NetworkFaults(unittest.TestCase):
         # Nothing left behind: the LAN's namespaces are gone.
         left = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
         self.assertNotIn(f"cdi{os.getpid() % 100000}", left)
+
+    def test_a_failed_check_exits_6(self) -> None:
+        # Every command to the plant lost: the loop cannot step, its processes
+        # end without exit 0, and cdi-run faults says the check failed with
+        # ExitCode::kCheckFailed (6), not 2 (peers not in time) or 1 (an error).
+        out = tempfile.mkdtemp(prefix="cdi-faults-check-")
+        plan = os.path.join(out, "no_commands.yaml")
+        with open(plan, "w") as f:
+            f.write("seed: 1\nnetwork:\n  - {channels: [ARM_COMMAND], receivers: [plant], drop: 1.0}\n")
+        r = subprocess.run([sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run"), "faults", "--out",
+                            out, "--plan", plan, "--duration", "0.5"], capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 6, r.stdout + r.stderr)
+        self.assertIn(f"see {os.path.join(out, 'report.md')}", r.stderr)
+        self.assertNotIn("Traceback", r.stderr)
+        with open(os.path.join(out, "results.json")) as f:
+            results = json.load(f)
+        self.assertEqual(results[0]["codes"], {"plant": 0, "observer": 0, "reaction": 0})  # the lossless run
+        self.assertNotEqual(results[1]["codes"]["plant"], 0, results[1]["codes"])
 
 
 if __name__ == "__main__":
