@@ -30,7 +30,18 @@ target_include_directories(cdi-faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common
 add_executable(cdi-sweep cdi-sweep/main.cc)
 target_link_libraries(cdi-sweep PRIVATE cdi::sweep CLI11::CLI11 cdi_warnings)
 target_compile_definitions(cdi-sweep PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_include_directories(cdi-sweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_include_directories(cdi-sweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+# The source tree's git commit for the sweep's manifest (cdi_git_commit.h,
+# CDI_GIT_COMMIT), refreshed at every build: a sweep folder records the code
+# that wrote it, and a merge refuses shards of other code.
+set(_cdi_git_commit_h ${CMAKE_CURRENT_BINARY_DIR}/generated/cdi_git_commit.h)
+add_custom_target(cdi_git_commit ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${_cdi_git_commit_h}
+          -P ${CMAKE_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${_cdi_git_commit_h}
+  VERBATIM)
+add_dependencies(cdi-sweep cdi_git_commit)
 
 # --version on every app: the project() version. Installed apps keep finding
 # liblcm and Pinocchio where they were linked from (the wheels in the venv):

@@ -22,9 +22,11 @@
 #include <CLI/CLI.hpp>
 
 #include "app_main.h"
+#include "cdi_git_commit.h"
 #include "identity.h"
 #include "inputs.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -60,17 +62,50 @@ std::string ThresholdName(const SweepSpec& spec, std::size_t a, std::size_t e, s
 }
 
 // The folder's manifest: which sweep wrote it (its file's hash, name, seed,
-// shard count, code version). Every shard writes the same text; a folder
-// holding another sweep's files is refused unless --force clears them (a new
-// sweep's rows.csv beside an old sweep's shards merged into the old summary).
-std::string ManifestText(const SweepSpec& spec, const std::string& sweep_path, int shards) {
-  std::ifstream f(sweep_path, std::ios::binary);
-  std::stringstream bytes;
-  bytes << f.rdbuf();
+// shard count), with which code (version and git commit, "unknown" for a
+// source tree without git) and from which inputs (a hash over every file the
+// sweep reads: the sweep file, each arm's file, URDF, extended files and
+// controller, the sensors, the detectors). Every shard writes the same text;
+// a folder holding another sweep's files is refused unless --force clears
+// them (a new sweep's rows.csv beside an old sweep's shards merged into the
+// old summary), and the merge refuses a shard of other code or inputs.
+std::string ManifestText(const SweepSpec& spec, const std::string& sweep_path, const std::string& root, int shards) {
+  auto contents = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw std::runtime_error(path + ": cannot read it again for the sweep's manifest");
+    std::stringstream bytes;
+    bytes << f.rdbuf();
+    return bytes.str();
+  };
+  std::vector<std::string> files;
+  auto add = [&files](const std::string& file) {
+    if (std::find(files.begin(), files.end(), file) == files.end()) files.push_back(file);
+  };
+  for (const std::string& file : spec.input_files) add(file);
+  for (const SweepArm& arm : spec.arms) {
+    // As LoadSweepSpec resolved it.
+    const std::string file = arm.file.empty() || arm.file[0] == '/' || root.empty() ? arm.file : root + "/" + arm.file;
+    for (const std::string& f : ArmFiles(file, arm.arm)) add(f);
+  }
+  std::string inputs;  // each file's length and bytes, in the order above
+  for (const std::string& file : files) {
+    const std::string bytes = contents(file);
+    inputs += std::to_string(bytes.size()) + "\n" + bytes;
+  }
   std::ostringstream m;
-  m << "sweep_file_hash " << ParameterHash(bytes.str()) << "\nsweep_name " << spec.name << "\nseed " << spec.seed
-    << "\nshards " << shards << "\ncode_version " << CDI_VERSION << "\n";
+  m << "sweep_file_hash " << ParameterHash(contents(sweep_path)) << "\nsweep_name " << spec.name << "\nseed "
+    << spec.seed << "\nshards " << shards << "\ncode_version " << CDI_VERSION << "\ncode_commit " << CDI_GIT_COMMIT
+    << "\ninputs " << files.size() << "\ninputs_hash " << ParameterHash(inputs) << "\n";
   return m.str();
+}
+
+// The manifest's value of `key` (its line "key value").
+std::string ManifestValue(const std::string& manifest, const std::string& key) {
+  std::istringstream in(manifest);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key + " ", 0) == 0) return line.substr(key.size() + 1);
+  }
+  return "";
 }
 
 // The files a sweep writes into its folder (cleared by --force).
@@ -207,7 +242,7 @@ int main(int argc, char** argv) {
   bool quiet = false, force = false;
   CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
   app.footer(cdi::ExitCodeHelp());
-  app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION);
+  app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION + " (commit " + CDI_GIT_COMMIT + ")");
   app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--shard", shard, "run part i of N (i/N, 0-based)");
@@ -240,7 +275,7 @@ int main(int argc, char** argv) {
                    end ? "0m00s" : Clock(eta).c_str(), tty && !end ? "   " : "\n");
     };
     std::filesystem::create_directories(out);
-    const std::string manifest = ManifestText(spec, sweep_path, opt.shard_count);
+    const std::string manifest = ManifestText(spec, sweep_path, root, opt.shard_count);
     ClaimFolder(out, manifest, force);
     const SweepResult r = RunSweep(spec, opt);
     const bool whole = opt.shard_count == 1;
@@ -271,7 +306,11 @@ int main(int argc, char** argv) {
     info << "sweep " << spec.name << " (" << sweep_path << ")\nshard " << opt.shard_index << "/" << opt.shard_count
          << "\njobs " << opt.jobs << "\nrows " << r.rows.size() << "\nsimulated_s " << r.simulated_seconds
          << "\nwall_s " << r.wall_seconds << "\ncalibration_simulated_s " << r.calibration_simulated_seconds
-         << "\ncalibration_wall_s " << r.calibration_wall_seconds << "\nmanifest " << ParameterHash(manifest) << "\n";
+         << "\ncalibration_wall_s " << r.calibration_wall_seconds;
+    for (const char* key : {"code_version", "code_commit", "inputs_hash"}) {
+      info << "\n" << key << " " << ManifestValue(manifest, key);
+    }
+    info << "\nmanifest " << ParameterHash(manifest) << "\n";
     WriteFileAtomically(out + "/run-" + tag + ".txt", info.str(), "cdi-sweep");
     std::printf("cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "
                 "(%.1f simulated s per wall s)\n",

@@ -75,8 +75,15 @@ def fnv1a64(text: str) -> str:
 
 def read_manifest(out_dir: str) -> dict[str, str]:
     """The folder's manifest.txt (written by cdi-sweep) as a dict, after
-    checking that every run-<i>-of-<N>.txt was written under it: shards of
-    another sweep, seed, split or code version are refused."""
+    checking that every run-<i>-of-<N>.txt was written under it: a shard of
+    other code (its git commit; when either commit is "unknown", a source
+    tree without git, its version), of other inputs (the hash over every
+    file the sweep reads) or of another sweep, seed or split is refused.
+
+    @param out_dir the sweep's folder
+    @returns the manifest's keys and values
+    @throws ValueError for a folder without manifest.txt, or a shard written under another manifest, naming both values
+    """
     path = os.path.join(out_dir, "manifest.txt")
     try:
         with open(path) as f:
@@ -89,6 +96,15 @@ def read_manifest(out_dir: str) -> dict[str, str]:
     for info in sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt"))):
         with open(info) as f:
             kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
+        keys = ["inputs_hash"]
+        commits = (kv.get("code_commit", "unknown"), manifest.get("code_commit", "unknown"))
+        keys.insert(0, "code_version" if "unknown" in commits else "code_commit")
+        for key in keys:
+            if kv.get(key) != manifest.get(key):
+                found, expected = kv.get(key, "<missing>"), manifest.get(key, "<missing>")
+                what = "other inputs" if key == "inputs_hash" else "other code"
+                raise ValueError(f"{info}: {key} {found}: expected {expected}, this folder's {key} (manifest.txt): "
+                                 f"a shard of {what}; run it again")
         if kv.get("manifest") != stamp:
             raise ValueError(f"{info}: manifest {kv.get('manifest', '<missing>')}: expected {stamp}, this folder's "
                              f"sweep ({' '.join(text.split())}): a shard of another sweep or code version")

@@ -100,6 +100,12 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   const ConfigNode top = ConfigNode::LoadFile(path);
   SweepSpec s;
   s.file = path;
+  auto read_file = [&s](const std::string& file) {
+    const auto& files = s.input_files;
+    if (std::find(files.begin(), files.end(), file) == files.end()) s.input_files.push_back(file);
+    return file;
+  };
+  read_file(path);
   s.name = top.GetString("name");
   s.seed = static_cast<std::uint64_t>(top.GetInt("seed", 0, 2147483647));
 
@@ -127,8 +133,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
       if (own_links[i].empty()) a.Fail("links", "[]", "at least one link");
     }
     a.Finish();
-    arm.arm = LoadArm(Resolve(root, arm.file));
-    arm.tracking = LoadTrackingGains(Resolve(root, arm_controller), arm.arm);
+    arm.arm = LoadArm(read_file(Resolve(root, arm.file)));
+    arm.tracking = LoadTrackingGains(read_file(Resolve(root, arm_controller)), arm.arm);
     s.arms.push_back(arm);
   }
   CheckUnique(top, "arms", s.arms);
@@ -190,7 +196,7 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     sensor.name = m.GetString("name");
     sensor.file = m.GetString("file");
     m.Finish();
-    sensor.profile = LoadSensorProfile(Resolve(root, sensor.file));
+    sensor.profile = LoadSensorProfile(read_file(Resolve(root, sensor.file)));
     s.sensors.push_back(sensor);
   }
   CheckUnique(top, "sensors", s.sensors);
@@ -200,6 +206,7 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     const std::string file = d.GetString("file");
     d.Finish();
     s.detector_files.push_back(file);
+    read_file(Resolve(root, file));
     for (SweepArm& arm : s.arms) arm.detectors.push_back(LoadObserverConfig(Resolve(root, file), arm.arm.num_joints()));
   }
   s.detectors = s.arms.front().detectors;

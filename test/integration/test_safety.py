@@ -614,10 +614,16 @@ class Safety(unittest.TestCase):
 
     def test_sweep_folders_cannot_mix_runs(self) -> None:
         from cdi_tools import sweep
-        micro = os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")
+        # The micro sweep with its ideal sensor read from a copy here, so that
+        # the test can change one of the sweep's inputs.
+        sensor = self.copy(paths.config("config/sensors/ideal.yaml"), "sweep_ideal.yaml")
+        micro = os.path.join(self.dir, "micro_sweep.yaml")
+        with open(os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")) as f:
+            text = f.read().replace("file: config/sensors/ideal.yaml", f"file: {sensor}", 1)
+        self.assertIn(sensor, text)
+        with open(micro, "w") as f:
+            f.write(text)
         other = os.path.join(self.dir, "micro_other_seed.yaml")
-        with open(micro) as f:
-            text = f.read()
         with open(other, "w") as f:
             f.write(text.replace("\nseed: ", "\nseed: 1", 1))
         out = os.path.join(self.dir, "sweep")
@@ -627,14 +633,57 @@ class Safety(unittest.TestCase):
         for i in range(2):
             self.assertEqual(cdi_sweep(micro, "--shard", f"{i}/2").returncode, 0)
         first = sweep.merge(out)
+        # The manifest names the code's commit (the build's HEAD; "-dirty" is
+        # not compared: the tree may change between build and test) and a hash
+        # over the sweep's inputs: the sweep file, both arms' files, the
+        # controller, two sensors and four detectors.
+        manifest = sweep.read_manifest(out)
+        head = subprocess.run(["git", "-C", paths.REPO, "rev-parse", "HEAD"], capture_output=True, text=True)
+        if head.returncode == 0:
+            self.assertRegex(manifest["code_commit"], r"^[0-9a-f]{40}(-dirty)?$")
+            self.assertEqual(manifest["code_commit"][:40], head.stdout.strip())
+        else:
+            self.assertEqual(manifest["code_commit"], "unknown")
+        self.assertEqual(manifest["inputs"], "10")
+        self.assertRegex(manifest["inputs_hash"], r"^[0-9a-f]{16}$")
+        # A shard run after one of the inputs changed does not join the folder.
+        with open(sensor, "a") as f:
+            f.write("# an edit\n")
+        r = cdi_sweep(micro, "--shard", "1/2")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn(f"inputs_hash {manifest['inputs_hash']}\n", r.stderr)
+        changed = re.findall(r"inputs_hash ([0-9a-f]{16})", r.stderr)
+        self.assertEqual(len(set(changed)), 2, r.stderr)
+        with open(sensor) as f:
+            edited = f.read()
+        with open(sensor, "w") as f:
+            f.write(edited.replace("# an edit\n", ""))
+        # The merge refuses a shard of other inputs or another commit, naming both values.
+        info = os.path.join(out, "run-1-of-2.txt")
+        with open(info) as f:
+            kept = f.read()
+        self.assertIn(f"\ninputs_hash {manifest['inputs_hash']}\n", kept)
+        for key, value in (("inputs_hash", "0123456789abcdef"), ("code_commit", "f" * 40)):
+            with open(info, "w") as f:
+                f.write(kept.replace(f"\n{key} {manifest[key]}\n", f"\n{key} {value}\n", 1))
+            if key == "code_commit" and manifest[key] == "unknown":
+                continue  # without git only the version is compared
+            with self.assertRaisesRegex(ValueError, f"run-1-of-2.txt: {key} {value}: expected "
+                                        f"{re.escape(manifest[key])}, this folder's {key}"):
+                sweep.read_rows(out)
+        # Without a commit on one side, the versions are compared.
+        with open(info, "w") as f:
+            f.write(kept.replace(f"\ncode_commit {manifest['code_commit']}\n", "\ncode_commit unknown\n", 1)
+                    .replace(f"\ncode_version {manifest['code_version']}\n", "\ncode_version 0.0.0\n", 1))
+        with self.assertRaisesRegex(ValueError, f"code_version 0.0.0: expected {re.escape(manifest['code_version'])}"):
+            sweep.read_rows(out)
+        with open(info, "w") as f:
+            f.write(kept)
         r = cdi_sweep(other)  # another seed, unsharded, into the same folder
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("holds another sweep's files", r.stderr)
         self.assertIn("give --force", r.stderr)
-        # A shard of another code version (or sweep) is refused by the merge.
-        info = os.path.join(out, "run-1-of-2.txt")
-        with open(info) as f:
-            kept = f.read()
+        # A shard of another sweep (its manifest's hash) is refused by the merge.
         with open(info, "w") as f:
             f.write(kept.replace("manifest ", "manifest 0", 1))
         with self.assertRaisesRegex(ValueError, "a shard of another sweep or code version"):

@@ -141,6 +141,11 @@ struct SweepSpec {
   IsolationOptions isolation;
   SweepFalseAlarms false_alarms;
   std::vector<double> limit_rates_per_hour;  ///< rates the limit is stated at [1/h]
+  /// Every config file the sweep read, as opened (relative names taken from
+  /// the root): the sweep file, each arm's file and controller, the sensors,
+  /// the detectors, in that order, each once. What an arm file names in turn
+  /// (a robot's URDF, the files it extends) is in its chain's `source`.
+  std::vector<std::string> input_files;
 };
 
 /// The sweep's calibration for arm `arm` (0-based): a planar arm runs the
