@@ -25,6 +25,7 @@ from unittest import mock
 from cdi_tools import atomic
 
 OLD = "the previous file\n"
+REAL_OPEN, REAL_FDOPEN = os.open, os.fdopen  # before any test replaces them
 NEW = "x" * 1000  # less than one buffer: it reaches the file at the writer's flush, its "write" step
 
 
@@ -89,12 +90,10 @@ class AtomicWriterFaults(unittest.TestCase):
     def test_create(self) -> None:
         for code in (errno.EACCES, errno.ENOSPC, errno.EIO):
             with self.subTest(errno=errno.errorcode[code]):
-                real_open = os.open
-
                 def create(path: str, flags: int, *args: Any, code: int = code) -> int:
                     if ".tmp-" in path:
                         raise OSError(code, os.strerror(code), path)
-                    return real_open(path, flags, *args)
+                    return REAL_OPEN(path, flags, *args)
                 with mock.patch.object(atomic.os, "open", create):
                     e = self.write()
                 self.assert_untouched(e, "cannot create the temporary file", code)
@@ -134,9 +133,8 @@ class AtomicWriterFaults(unittest.TestCase):
     def test_close(self) -> None:
         for code in (errno.EIO, errno.ENOSPC):
             with self.subTest(errno=errno.errorcode[code]):
-                real_fdopen = os.fdopen
                 with mock.patch.object(atomic.os, "fdopen",
-                                       lambda *a, code=code, **kw: ClosingFails(real_fdopen(*a, **kw), code)):
+                                       lambda *a, code=code, **kw: ClosingFails(REAL_FDOPEN(*a, **kw), code)):
                     e = self.write()
                 self.assert_untouched(e, "close", code)
 
