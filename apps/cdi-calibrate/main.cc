@@ -208,13 +208,7 @@ int main(int argc, char** argv) {
     }
     if (recordings.empty()) {  // simulation needs the sensor and the controller; recordings bring their own
       s.sensor = LoadSensorProfile(sensor);
-      if (s.sensor.encoder_counts_per_rev > 0 && s.sensor.encoder_counts_per_rev < 1024) {
-        throw std::invalid_argument(sensor + ": key 'encoder_counts_per_rev': value '" +
-                                    std::to_string(s.sensor.encoder_counts_per_rev) + "' (a step of " +
-                                    std::to_string(2.0 * M_PI / s.sensor.encoder_counts_per_rev) +
-                                    " rad): expected 0 (no quantization) or at least 1024 counts per revolution "
-                                    "to calibrate a threshold");
-      }
+      RequireCalibratableSensor(s.sensor, sensor);
       s.tracking = LoadTrackingGains(controller, s.arm);
     }
     s.observers = {LoadObserverConfig(observer, s.arm.num_joints())};

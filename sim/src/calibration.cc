@@ -14,10 +14,24 @@
 #include "cdi/model/chain_motions.h"
 
 namespace cdi {
+
+void RequireCalibratableSensor(const SensorProfile& sensor, const std::string& where) {
+  const int counts = sensor.encoder_counts_per_rev;
+  if (counts > 0 && counts < kMinCalibrationEncoderCounts) {
+    std::ostringstream step;
+    step << 2.0 * M_PI / counts;
+    throw std::invalid_argument(where + ": key 'encoder_counts_per_rev': value '" + std::to_string(counts) +
+                                "' (a step of " + step.str() + " rad): expected 0 (no quantization) or at least " +
+                                std::to_string(kMinCalibrationEncoderCounts) +
+                                " counts per revolution to calibrate a threshold");
+  }
+}
 namespace {
 
 struct Run {
   double speed;
+  std::string label;        // what it is, for messages
+  std::size_t samples = 0;  // before the settle too
   std::vector<double> t;
   std::vector<JointVector> r, qd, scale;
   std::vector<double> g;  // joint tests: the statistic

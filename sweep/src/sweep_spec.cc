@@ -197,6 +197,9 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     sensor.file = m.GetString("file");
     m.Finish();
     sensor.profile = LoadSensorProfile(read_file(Resolve(root, sensor.file)));
+    // Every sweep calibrates a threshold per sensor: refused at plan time.
+    RequireCalibratableSensor(sensor.profile,
+                              Resolve(root, sensor.file) + " (sensor '" + sensor.name + "' of " + path + ")");
     s.sensors.push_back(sensor);
   }
   CheckUnique(top, "sensors", s.sensors);

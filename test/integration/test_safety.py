@@ -531,6 +531,20 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'encoder_counts_per_rev': value '1'", r.stderr)
         self.assertFalse(os.path.exists(out))
+        # A sweep with that sensor is refused when it is read, before any run,
+        # naming the sensor, its file and the value; nothing is written.
+        sweep_file = os.path.join(self.dir, "coarse_sweep.yaml")
+        with open(os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")) as f:
+            text = f.read().replace("file: config/sensors/realistic.yaml", f"file: {coarse}", 1)
+        with open(sweep_file, "w") as f:
+            f.write(text)
+        sweep_out = os.path.join(self.dir, "coarse_sweep")
+        r = app("cdi-sweep", sweep_file, "--root", paths.REPO, "--quiet", "--out", sweep_out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn(f"{coarse} (sensor 'realistic' of {sweep_file}): key 'encoder_counts_per_rev': value '1' "
+                      "(a step of 6.28319 rad): expected 0 (no quantization) or at least 1024 counts per revolution",
+                      r.stderr)
+        self.assertFalse(os.path.exists(sweep_out))
 
     def test_python_writer_keeps_the_old_file_on_error(self) -> None:
         from cdi_tools import atomic

@@ -111,6 +111,20 @@ struct CalibrationSpec {
   double identification_held_out = 1.0 / 3.0;
 };
 
+/// The fewest encoder counts per revolution a calibration accepts (a step
+/// of 2π/1024 rad): below it the quantization steps dominate the residual and
+/// the band fitted on them (K5) is far wider than any collision it should find.
+inline constexpr int kMinCalibrationEncoderCounts = 1024;
+
+/// Refuses a sensor too coarse to calibrate a threshold for: an encoder
+/// with fewer than kMinCalibrationEncoderCounts counts per revolution (0, no
+/// quantization, is fine).
+/// @param sensor the sensor profile
+/// @param where what names the profile in the error: its file, and who uses it
+/// @throws std::invalid_argument naming `where`, the key encoder_counts_per_rev, its value and step [rad],
+///   and what was expected
+void RequireCalibratableSensor(const SensorProfile& sensor, const std::string& where);
+
 /// Closed-loop runs a calibration simulates: the constant speeds and the
 /// reversal motions, per seed (each run serves the identification and every
 /// detector's threshold).
