@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -213,8 +214,9 @@ int main(int argc, char** argv) {
     }
     s.observers = {LoadObserverConfig(observer, s.arm.num_joints())};
     Threshold th;
+    std::vector<std::string> warnings;  // the data check's (cdi/sim/calibration.h, kOutlierFactor)
     if (recordings.empty()) {
-      th = Calibrate(s, 0, spec);
+      th = Calibrate(s, 0, spec, &warnings);
     } else {
       std::vector<std::vector<MeasuredState>> recs;
       const std::optional<KeyRing> keys =
@@ -227,7 +229,7 @@ int main(int argc, char** argv) {
       }
       std::vector<RecordingIdentification> fits;
       try {
-        th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec, &fits)[0];
+        th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec, &fits, &warnings)[0];
       } catch (const IdentificationRefused& e) {
         std::fprintf(stderr, "cdi-calibrate: %s; nothing written\n", e.what());
         return ToInt(ExitCode::kRejected);
@@ -262,6 +264,21 @@ int main(int argc, char** argv) {
       << (!spec.identify_model      ? ", the observer's own model"
           : recordings.empty()      ? ", model identified from the runs"
                                     : ", model identified from the recordings (last third held out)");
+    // Loud: on stderr and in the file, beside the numbers they put in doubt;
+    // "recording k" (the k-th --log) with its path.
+    for (std::string& w : warnings) {
+      for (std::size_t k = recordings.size(); k-- > 0;) {
+        const std::string tag = "recording " + std::to_string(k + 1);
+        const std::size_t at = w.find(tag), end = at + tag.size();
+        if (at != std::string::npos && (end == w.size() || std::isdigit(static_cast<unsigned char>(w[end])) == 0)) {
+          w.insert(end, " (" + recordings[k] + ")");
+        }
+      }
+    }
+    for (const std::string& w : warnings) {
+      std::fprintf(stderr, "cdi-calibrate: WARNING: %s\n", w.c_str());
+      c << "\nWARNING: " << w;
+    }
     SaveThreshold(th, out, c.str(), "cdi-calibrate");
     std::printf("cdi-calibrate: wrote %s (mode %s, K5 =", out.c_str(), BandModeName(th.mode));
     for (Eigen::Index i = 0; i < th.k5.size(); ++i) std::printf(" %.4g", th.k5[i]);

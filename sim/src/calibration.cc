@@ -70,6 +70,7 @@ struct Recording {
   double speed;
   std::vector<MeasuredState> x;
   std::vector<MeasuredState> reference;  // the commanded motion at the same instants (empty: unknown)
+  std::string label;                     // what it is, for messages
 };
 
 // The reference trajectory at the recording's instants, as samples (motor
@@ -96,14 +97,22 @@ std::vector<Recording> SimulateCalibration(const ClosedLoopSetup& base, const Ca
   for (double v : spec.speeds) motions.emplace_back(v, FreeMotion(n, v, spec.duration).trajectory);
   for (const Trajectory& m : spec.reversal_motions) motions.emplace_back(-1.0, m);
   std::vector<Recording> out;
+  std::size_t reversal = 0;
   for (const auto& [speed, motion] : motions) {
+    if (speed < 0.0) ++reversal;
     for (std::uint64_t seed : spec.seeds) {
       ClosedLoopSetup s = MotionSetup(base, motion, seed, spec);
       s.observers.clear();
       s.record_measured = true;
       std::vector<MeasuredState> x = RunClosedLoop(s).measured;
       std::vector<MeasuredState> reference = ReferenceSamples(motion, x);
-      out.push_back({speed, std::move(x), std::move(reference)});
+      std::ostringstream label;
+      if (speed >= 0.0) {
+        label << "the run at " << speed << " rad/s, seed " << seed;
+      } else {
+        label << "reversal motion " << reversal << ", seed " << seed;
+      }
+      out.push_back({speed, std::move(x), std::move(reference), label.str()});
     }
   }
   return out;
@@ -136,7 +145,7 @@ std::vector<std::vector<Run>> DetectorRuns(const Arm& arm, const std::vector<Obs
     for (const Recording& rec : recordings) {
       if (rec.x.empty()) continue;
       ResidualDetector det(observers[i], arm, period);
-      Run run{rec.speed, {}, {}, {}, {}, {}};
+      Run run{rec.speed, rec.label, rec.x.size(), {}, {}, {}, {}, {}};
       for (const MeasuredState& x : rec.x) {
         const JointVector& r = det.Update(x);
         if (x.time - rec.x.front().time < spec.settle) continue;
@@ -200,12 +209,138 @@ void ApplyTargetRate(const std::vector<Run>& runs, bool joint, const Calibration
       }
     }
   }
+  if (maxima.size() < 2) {
+    double longest = 0.0;
+    for (const Run& run : runs) longest = std::max(longest, run.t.empty() ? 0.0 : run.t.back() - run.t.front());
+    std::ostringstream m;
+    m << "calibration: the target rate's Gumbel fit needs at least 2 block maxima of " << spec.block
+      << " s after the settle; the runs give " << maxima.size() << " (the longest holds " << longest
+      << " s after a settle of " << spec.settle << " s): expected runs of at least settle + block = "
+      << spec.settle + spec.block << " s";
+    throw std::invalid_argument(m.str());
+  }
   const double level = GumbelLevel(maxima, spec.target_rate_per_hour * spec.block / 3600.0);
   if (joint) {
     th->joint_limit = level;
   } else {
     th->k4 *= level;
     th->k5 *= level;
+  }
+}
+
+// The GLR's samples for one full window: its baseline and longest window.
+std::size_t GlrWindowSamples(const ObserverConfig& o) {
+  return static_cast<std::size_t>(o.glr.baseline + (o.glr.windows.empty() ? 0 : o.glr.windows.back()));
+}
+
+// A joint test whose windows fit none of the runs is refused: its limit would
+// be fitted on a statistic that never tested a full window.
+void RequireGlrWindowFits(const ObserverConfig& o, const std::vector<Run>& runs) {
+  const std::size_t need = GlrWindowSamples(o);
+  std::size_t longest = 0;
+  for (const Run& run : runs) longest = std::max(longest, run.samples);
+  if (!runs.empty() && longest < need) {
+    throw std::invalid_argument("calibration: detector '" + o.name + "': baseline " + std::to_string(o.glr.baseline) +
+                                " + longest window " + std::to_string(o.glr.windows.back()) + " = " +
+                                std::to_string(need) + " samples, and the longest run holds " +
+                                std::to_string(longest) + ": expected runs of at least " + std::to_string(need) +
+                                " samples (the statistic never tested a full window)");
+  }
+}
+
+// What the data check finds for one detector's fitted threshold (see
+// kOutlierFactor in calibration.h), appended to `out`.
+void DataWarnings(const ObserverConfig& o, const std::vector<Run>& runs, const Threshold& th,
+                  const CalibrationSpec& spec, double period, std::vector<std::string>* out) {
+  const bool joint = o.gains.kind == ObserverKind::kMomentumGlr;
+  const std::string who = "detector '" + o.name + "': ";
+  if (joint) {
+    const std::size_t need = GlrWindowSamples(o);
+    for (const Run& run : runs) {
+      if (run.samples < need) {
+        out->push_back(who + run.label + " holds " + std::to_string(run.samples) +
+                       " samples, fewer than its baseline and longest window (" + std::to_string(need) +
+                       "): it never tested a full window");
+      }
+    }
+    if (spec.settle < static_cast<double>(need) * period - 1e-12) {
+      std::ostringstream m;
+      m << who << "the settle (" << spec.settle << " s) is shorter than its baseline and longest window ("
+        << static_cast<double>(need) * period << " s): its limit is fitted on partly filled windows too";
+      out->push_back(m.str());
+    }
+  }
+  if (spec.target_rate_per_hour > 0.0) {
+    for (const Run& run : runs) {
+      const double length = run.t.empty() ? 0.0 : run.t.back() - run.t.front() + period;
+      if (length < spec.block) {
+        std::ostringstream m;
+        m << who << run.label << " holds " << length << " s after the settle, less than one Gumbel block ("
+          << spec.block << " s): it gives the target rate's fit no maximum";
+        out->push_back(m.str());
+      }
+    }
+  }
+  // Outlier windows: per window the peak of the normalized statistic, per
+  // joint for a band detector (each joint's band is set by its own largest
+  // excursion), the joint statistic for the GLR.
+  struct Window {
+    const Run* run;
+    double start;
+    std::vector<double> peak;  // per channel
+  };
+  const std::size_t channels = joint ? 1 : static_cast<std::size_t>(th.k5.size());
+  std::vector<Window> windows;
+  JointVector lo, hi;
+  for (const Run& run : runs) {
+    Window w{&run, -1.0, std::vector<double>(channels, 0.0)};
+    for (std::size_t k = 0; k < run.t.size(); ++k) {
+      if (w.start < 0.0) w.start = run.t[k];
+      if (joint) {
+        const double u = th.joint_limit > 0.0 ? run.g[k] / th.joint_limit : 0.0;
+        if (std::isfinite(u)) w.peak[0] = std::max(w.peak[0], u);
+      } else {
+        th.Band(run.t[k], run.qd[k], &lo, &hi);
+        for (Eigen::Index j = 0; j < lo.size(); ++j) {
+          const double half = 0.5 * (hi[j] - lo[j]);
+          const double u = half > 0.0 ? std::abs(run.r[k][j] - 0.5 * (hi[j] + lo[j])) / half : 0.0;
+          if (std::isfinite(u)) w.peak[static_cast<std::size_t>(j)] = std::max(w.peak[static_cast<std::size_t>(j)], u);
+        }
+      }
+      if (run.t[k] >= w.start + spec.block - 1e-9) {
+        windows.push_back(w);
+        w = Window{&run, -1.0, std::vector<double>(channels, 0.0)};
+      }
+    }
+  }
+  if (windows.size() < kOutlierMinWindows) return;
+  for (std::size_t c = 0; c < channels; ++c) {
+    std::vector<double> peaks;
+    for (const Window& w : windows) peaks.push_back(w.peak[c]);
+    std::nth_element(peaks.begin(), peaks.begin() + static_cast<std::ptrdiff_t>(peaks.size() / 2), peaks.end());
+    const double median = peaks[peaks.size() / 2];
+    if (!(median > 0.0)) continue;
+    std::vector<const Window*> outliers;
+    for (const Window& w : windows) {
+      if (w.peak[c] > kOutlierFactor * median && w.peak[c] > kOutlierMinPeak) outliers.push_back(&w);
+    }
+    std::sort(outliers.begin(), outliers.end(),
+              [c](const Window* a, const Window* b) { return a->peak[c] > b->peak[c]; });
+    const std::string what = joint ? "its statistic" : "joint " + std::to_string(c + 1);
+    for (std::size_t i = 0; i < std::min<std::size_t>(outliers.size(), 3); ++i) {
+      const Window& w = *outliers[i];
+      std::ostringstream m;
+      m.precision(3);
+      m << who << what << ": outlier window: " << w.run->label << ", " << w.start << " to " << w.start + spec.block
+        << " s, peaks at " << w.peak[c] / median << " times the median window's peak (" << w.peak[c] << " against "
+        << median << " of the threshold, over " << windows.size() << " windows of " << spec.block
+        << " s; an outlier is above " << kOutlierFactor << " times and " << kOutlierMinPeak
+        << " of the threshold): a contact, a glitch or a jump in the data there sets the threshold";
+      out->push_back(m.str());
+    }
+    if (outliers.size() > 3) {
+      out->push_back(who + what + ": " + std::to_string(outliers.size() - 3) + " more outlier windows");
+    }
   }
 }
 
@@ -605,6 +740,7 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
   std::vector<Threshold> out;
   for (std::size_t i = 0; i < all.size(); ++i) {
     const bool joint = observers[i].gains.kind == ObserverKind::kMomentumGlr;
+    if (joint) RequireGlrWindowFits(observers[i], all[i]);
     out.push_back(joint ? FitJointTest(all[i], n, spec) : Fit(all[i], n, spec));
     if (spec.target_rate_per_hour > 0.0) ApplyTargetRate(all[i], joint, spec, &out.back());
     if (joint && !all[i].empty() && all[i][0].t.size() > 1) {
@@ -632,7 +768,8 @@ std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm,
                                                           const std::vector<ObserverConfig>& observers,
                                                           const std::vector<Recording>& recordings, double period,
                                                           const CalibrationSpec& spec,
-                                                          const std::vector<double>& rates) {
+                                                          const std::vector<double>& rates,
+                                                          std::vector<std::string>* warnings = nullptr) {
   const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
   // Without the commanded motion there is no unbiased regressor (the
   // measured one correlates with r through the closed loop): the detectors
@@ -660,6 +797,7 @@ std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm,
     out.push_back(FitAll(identified, arm.num_joints(), runs, at));
     for (std::size_t i = 0; i < out.back().size(); ++i) {
       out.back()[i].model_parameters = identified[i].identified_parameters;
+      if (warnings != nullptr && t == 0) DataWarnings(identified[i], runs[i], out.back()[i], at, period, warnings);
     }
   }
   return out;
@@ -667,14 +805,15 @@ std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm,
 
 std::vector<Threshold> IdentifyAndFit(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                       const std::vector<Recording>& recordings, double period,
-                                      const CalibrationSpec& spec) {
-  return IdentifyAndFitAtRates(arm, observers, recordings, period, spec, {})[0];
+                                      const CalibrationSpec& spec, std::vector<std::string>* warnings = nullptr) {
+  return IdentifyAndFitAtRates(arm, observers, recordings, period, spec, {}, warnings)[0];
 }
 }  // namespace
 
-Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec) {
+Threshold Calibrate(const ClosedLoopSetup& base, std::size_t index, const CalibrationSpec& spec,
+                    std::vector<std::string>* warnings) {
   return IdentifyAndFit(base.arm, {base.observers.at(index)}, SimulateCalibration(base, spec),
-                        base.plant.control_period, spec)[0];
+                        base.plant.control_period, spec, warnings)[0];
 }
 
 std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& base, const CalibrationSpec& spec) {
@@ -696,14 +835,17 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& b
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec,
-                                               std::vector<RecordingIdentification>* fits) {
+                                               std::vector<RecordingIdentification>* fits,
+                                               std::vector<std::string>* warnings) {
   if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");
   CalibrationSpec constant = spec;
   constant.table_speed = 0.0;  // a recording's motion has no known period: constant r0
   std::vector<Recording> recs;
-  for (const std::vector<MeasuredState>& r : recordings) recs.push_back({0.0, r, {}});
+  for (const std::vector<MeasuredState>& r : recordings) {
+    recs.push_back({0.0, r, {}, "recording " + std::to_string(recs.size() + 1)});
+  }
   if (fits != nullptr) fits->clear();
-  if (!spec.identify_model) return IdentifyAndFit(arm, observers, recs, period, constant);
+  if (!spec.identify_model) return IdentifyAndFit(arm, observers, recs, period, constant, warnings);
   // Identified from the recordings themselves, once per distinct prior
   // model, and kept only if the held-out residual is lower.
   std::vector<std::pair<Eigen::VectorXd, RecordingIdentification>> fitted;
@@ -737,7 +879,10 @@ std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector
   }
   const std::vector<std::vector<Run>> runs = DetectorRuns(arm, identified, recs, period, constant);
   std::vector<Threshold> out = FitAll(identified, arm.num_joints(), runs, constant);
-  for (std::size_t i = 0; i < out.size(); ++i) out[i].model_parameters = identified[i].identified_parameters;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i].model_parameters = identified[i].identified_parameters;
+    if (warnings != nullptr) DataWarnings(identified[i], runs[i], out[i], constant, period, warnings);
+  }
   return out;
 }
 

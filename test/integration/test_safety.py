@@ -489,6 +489,66 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("/dev/full: not a regular file", r.stderr)
 
+    def test_calibration_knows_its_data(self) -> None:
+        # Outlier windows (sim/calibration.h, kOutlierFactor): a 12 s recording,
+        # and the same with 20 N·m more on joint 1 for 0.1 s at t = 6 s (a knock
+        # no ground truth reports). The clean one calibrates without a word; on
+        # the other every detector says which window sets its threshold, on
+        # stderr and in the file, and the threshold is still written (exit 0).
+        clean_csv, knock_csv = os.path.join(self.dir, "clean12.csv"), os.path.join(self.dir, "knock12.csv")
+        write_csv(clean_csv, rows=12000)
+        with open(clean_csv) as f:
+            lines = f.read().splitlines()
+        for k in range(6001, 6101):  # rows 6000 .. 6099 after the header: t = 6.000 .. 6.099 s
+            cells = lines[k].split(",")
+            cells[5] = repr(float(cells[5]) + 20.0)
+            lines[k] = ",".join(cells)
+        with open(knock_csv, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        logs = {}
+        for name, csv_path in (("clean", clean_csv), ("knock", knock_csv)):
+            logs[name] = csv_path[:-4] + ".lcm"
+            r = app("cdi-import", csv_path, "--arm", paths.config(RIGID), "--out", logs[name])
+            self.assertEqual(r.returncode, 0, r.stderr)
+        for observer, what in ((SECOND, "joint 1"), ("config/observers/momentum_glr.yaml", "its statistic")):
+            kind = os.path.splitext(os.path.basename(observer))[0]
+            out = os.path.join(self.dir, f"th_clean12_{kind}.yaml")
+            r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(observer),
+                    "--log", logs["clean"], "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertNotIn("WARNING", r.stderr)
+            self.assertNotIn("WARNING", read(out).decode())
+            out = os.path.join(self.dir, f"th_knock12_{kind}.yaml")
+            r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(observer),
+                    "--log", logs["knock"], "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            warning = (f"WARNING: detector '{kind}': {what}: outlier window: recording 1 ({logs['knock']}), "
+                       "5.5 to 6.5 s, peaks at ")
+            self.assertIn(f"cdi-calibrate: {warning}", r.stderr)
+            self.assertIn(f"# {warning}", read(out).decode())
+            self.assertEqual(r.stderr.count("WARNING"), 1, r.stderr)  # that window only
+        # The detectors' windows against the runs: a GLR on a recording shorter
+        # than its baseline and longest window, and a target rate whose runs
+        # hold no Gumbel block after the settle, are refused naming the values.
+        short_csv, short_log = os.path.join(self.dir, "short50.csv"), os.path.join(self.dir, "short50.lcm")
+        write_csv(short_csv, rows=50)
+        self.assertEqual(app("cdi-import", short_csv, "--arm", paths.config(RIGID), "--out", short_log).returncode, 0)
+        out = os.path.join(self.dir, "windows.yaml")
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer",
+                paths.config("config/observers/momentum_glr.yaml"), "--log", short_log, "--settle", "0", "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("detector 'momentum_glr': baseline 48 + longest window 32 = 80 samples, and the longest run "
+                      "holds 50: expected runs of at least 80 samples", r.stderr)
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--sensor", paths.config("config/sensors/realistic.yaml"),
+                "--controller", paths.config("config/controllers/tracking.yaml"),
+                "--speeds", "1", "--duration", "1", "--settle", "0.5", "--target-rate", "1", "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("the target rate's Gumbel fit needs at least 2 block maxima of 1 s after the settle; the runs "
+                      "give 0", r.stderr)
+        self.assertIn("expected runs of at least settle + block = 1.5 s", r.stderr)
+        self.assertFalse(os.path.exists(out))
+
     def test_calibration_without_data_is_refused(self) -> None:
         out = os.path.join(self.dir, "nodata.yaml")
         r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "cdi/sim/closed_loop.h"
@@ -254,16 +255,46 @@ struct CalibrationSinusoids {
 /// @returns spec.count sinusoids
 std::vector<Trajectory> ReachableCalibrationSinusoids(const Arm& arm, const CalibrationSinusoids& spec);
 
+/// What a calibration checks in its data besides fitting (the warnings of
+/// Calibrate and CalibrateFromRecordings; docs/reference/safety.md):
+///  - outlier windows: each run's samples after the settle in windows of
+///    spec.block seconds (the Gumbel blocks); per window the peak of the
+///    detector's statistic normalized by the fitted threshold (a band
+///    detector: max_j |r_j − centre_j| / half-width_j; the GLR: g /
+///    joint_limit), per joint for a band detector (each joint's band is set
+///    by its own largest excursion). With at least kOutlierMinWindows
+///    windows, a window whose peak exceeds kOutlierFactor × the median
+///    window's peak and kOutlierMinPeak of the threshold is an outlier.
+///    Under noise and model error alone a window's peak is an extreme of
+///    about a thousand samples of one process, and the peaks of all windows
+///    lie within a factor of about 2 of their median (a Gaussian residual:
+///    3 to 4.5 σ; the GLR's χ²: a factor 1.6); a window 4 times above is
+///    another process (a contact, a glitch, a jump in the data), and as the
+///    band is set by the largest excursion, that window alone sets it. A
+///    peak below kOutlierMinPeak of the threshold sets nothing (a GLR on
+///    ideal sensors: its χ² floor is far above the data's statistic).
+///  - the detectors' windows against the runs: a GLR run with fewer samples
+///    than its baseline and longest window (L + W) never tests a full
+///    window (every run so: refused); a settle shorter than L + W samples
+///    fits on partly filled windows; with a target rate, a run shorter after
+///    the settle than one block gives the Gumbel fit no maximum (fewer than
+///    two maxima in all: refused).
+inline constexpr double kOutlierFactor = 4.0;
+inline constexpr double kOutlierMinPeak = 0.25;
+inline constexpr std::size_t kOutlierMinWindows = 8;
+
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
 /// seed and duration are replaced by the calibration runs).
 /// @param setup the arm, sensor, plant and detectors (scenario, seed and duration are replaced)
 /// @param index the observer calibrated, 0-based index into setup.observers
 /// @param spec the calibration (runs, seeds, settle time, target rate, margin, identification)
+/// @param warnings if not null, receives what the data check found (see kOutlierFactor), one sentence each
 /// @returns the threshold, with the identified model if spec.identify_model
 /// @throws std::out_of_range if `index` is not an observer of `setup`
-/// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed
-///   is not one of the run speeds
-Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec);
+/// @throws std::invalid_argument if no run has a sample after the settle time, spec.table_speed
+///   is not one of the run speeds, or the detector's windows fit none of the runs (see kOutlierFactor)
+Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec,
+                    std::vector<std::string>* warnings = nullptr);
 
 /// Calibrates every observer of `setup` from the same runs (the observers do
 /// not act on the loop, so element i equals Calibrate(setup, i, spec)).
@@ -300,6 +331,8 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& s
 /// first sample.
 /// @param fits if not null, receives each observer's identification (empty
 ///   without identify_model)
+/// @param warnings if not null, receives what the data check found (see
+///   kOutlierFactor; runs are named "recording k", 1-based), one sentence each
 /// @throws IdentificationRefused if an identified model does not lower the
 ///   held-out residual (the message gives it per joint, before and after)
 /// @param arm the nominal arm
@@ -308,11 +341,12 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& s
 /// @param period the sample period of the recordings [s], > 0
 /// @param spec the calibration (settle time, target rate, margin, identification)
 /// @returns one threshold per observer
-/// @throws std::invalid_argument without a recording
+/// @throws std::invalid_argument without a recording, or when a detector's windows fit none of them
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings,
                                                double period, const CalibrationSpec& spec,
-                                               std::vector<RecordingIdentification>* fits = nullptr);
+                                               std::vector<RecordingIdentification>* fits = nullptr,
+                                               std::vector<std::string>* warnings = nullptr);
 
 /// The level x a χ² variable with `dof` degrees of freedom exceeds with
 /// probability p (exact for even dof, Wilson–Hilferty for odd).
