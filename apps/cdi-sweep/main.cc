@@ -242,7 +242,7 @@ int main(int argc, char** argv) {
   bool quiet = false, force = false;
   CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
   app.footer(cdi::ExitCodeHelp());
-  app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION + " (commit " + CDI_GIT_COMMIT + ")");
+  app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION);
   app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--shard", shard, "run part i of N (i/N, 0-based)");

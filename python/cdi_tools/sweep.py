@@ -96,10 +96,8 @@ def read_manifest(out_dir: str) -> dict[str, str]:
     for info in sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt"))):
         with open(info) as f:
             kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
-        keys = ["inputs_hash"]
         commits = (kv.get("code_commit", "unknown"), manifest.get("code_commit", "unknown"))
-        keys.insert(0, "code_version" if "unknown" in commits else "code_commit")
-        for key in keys:
+        for key in ("code_version" if "unknown" in commits else "code_commit", "inputs_hash"):
             if kv.get(key) != manifest.get(key):
                 found, expected = kv.get(key, "<missing>"), manifest.get(key, "<missing>")
                 what = "other inputs" if key == "inputs_hash" else "other code"
