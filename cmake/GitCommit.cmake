@@ -18,7 +18,8 @@ if(GIT_FOUND)
                     OUTPUT_VARIABLE head RESULT_VARIABLE head_rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
     if(head_rc EQUAL 0)
       set(commit "${head}")
-      execute_process(COMMAND "${GIT_EXECUTABLE}" -C "${SOURCE_DIR}" status --porcelain --untracked-files=no
+      execute_process(COMMAND "${GIT_EXECUTABLE}" --no-optional-locks -C "${SOURCE_DIR}" status --porcelain
+                              --untracked-files=no
                       OUTPUT_VARIABLE changes RESULT_VARIABLE status_rc ERROR_QUIET)
       if(NOT status_rc EQUAL 0 OR NOT changes STREQUAL "")
         set(commit "${commit}-dirty")
