@@ -240,8 +240,9 @@ void RequireGlrWindowFits(const ObserverConfig& o, const std::vector<Run>& runs)
   std::size_t longest = 0;
   for (const Run& run : runs) longest = std::max(longest, run.samples);
   if (!runs.empty() && longest < need) {
-    throw std::invalid_argument("calibration: detector '" + o.name + "': baseline " + std::to_string(o.glr.baseline) +
-                                " + longest window " + std::to_string(o.glr.windows.back()) + " = " +
+    const std::size_t baseline = static_cast<std::size_t>(o.glr.baseline);
+    throw std::invalid_argument("calibration: detector '" + o.name + "': baseline " + std::to_string(baseline) +
+                                " + longest window " + std::to_string(need - baseline) + " = " +
                                 std::to_string(need) + " samples, and the longest run holds " +
                                 std::to_string(longest) + ": expected runs of at least " + std::to_string(need) +
                                 " samples (the statistic never tested a full window)");
