@@ -489,6 +489,66 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("/dev/full: not a regular file", r.stderr)
 
+    def test_calibration_knows_its_data(self) -> None:
+        # Outlier windows (sim/calibration.h, kOutlierFactor): a 12 s recording,
+        # and the same with 20 N·m more on joint 1 for 0.1 s at t = 6 s (a knock
+        # no ground truth reports). The clean one calibrates without a word; on
+        # the other every detector says which window sets its threshold, on
+        # stderr and in the file, and the threshold is still written (exit 0).
+        clean_csv, knock_csv = os.path.join(self.dir, "clean12.csv"), os.path.join(self.dir, "knock12.csv")
+        write_csv(clean_csv, rows=12000)
+        with open(clean_csv) as f:
+            lines = f.read().splitlines()
+        for k in range(6001, 6101):  # rows 6000 .. 6099 after the header: t = 6.000 .. 6.099 s
+            cells = lines[k].split(",")
+            cells[5] = repr(float(cells[5]) + 20.0)
+            lines[k] = ",".join(cells)
+        with open(knock_csv, "w") as f:
+            f.write("\n".join(lines) + "\n")
+        logs = {}
+        for name, csv_path in (("clean", clean_csv), ("knock", knock_csv)):
+            logs[name] = csv_path[:-4] + ".lcm"
+            r = app("cdi-import", csv_path, "--arm", paths.config(RIGID), "--out", logs[name])
+            self.assertEqual(r.returncode, 0, r.stderr)
+        for observer, what in ((SECOND, "joint 1"), ("config/observers/momentum_glr.yaml", "its statistic")):
+            kind = os.path.splitext(os.path.basename(observer))[0]
+            out = os.path.join(self.dir, f"th_clean12_{kind}.yaml")
+            r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(observer),
+                    "--log", logs["clean"], "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertNotIn("WARNING", r.stderr)
+            self.assertNotIn("WARNING", read(out).decode())
+            out = os.path.join(self.dir, f"th_knock12_{kind}.yaml")
+            r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(observer),
+                    "--log", logs["knock"], "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            warning = (f"WARNING: detector '{kind}': {what}: outlier window: recording 1 ({logs['knock']}), "
+                       "5.5 to 6.5 s, peaks at ")
+            self.assertIn(f"cdi-calibrate: {warning}", r.stderr)
+            self.assertIn(f"# {warning}", read(out).decode())
+            self.assertEqual(r.stderr.count("WARNING"), 1, r.stderr)  # that window only
+        # The detectors' windows against the runs: a GLR on a recording shorter
+        # than its baseline and longest window, and a target rate whose runs
+        # hold no Gumbel block after the settle, are refused naming the values.
+        short_csv, short_log = os.path.join(self.dir, "short50.csv"), os.path.join(self.dir, "short50.lcm")
+        write_csv(short_csv, rows=50)
+        self.assertEqual(app("cdi-import", short_csv, "--arm", paths.config(RIGID), "--out", short_log).returncode, 0)
+        out = os.path.join(self.dir, "windows.yaml")
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer",
+                paths.config("config/observers/momentum_glr.yaml"), "--log", short_log, "--settle", "0", "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("detector 'momentum_glr': baseline 48 + longest window 32 = 80 samples, and the longest run "
+                      "holds 50: expected runs of at least 80 samples", r.stderr)
+        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
+                "--sensor", paths.config("config/sensors/realistic.yaml"),
+                "--controller", paths.config("config/controllers/tracking.yaml"),
+                "--speeds", "1", "--duration", "1", "--settle", "0.5", "--target-rate", "1", "--out", out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("the target rate's Gumbel fit needs at least 2 block maxima of 1 s after the settle; the runs "
+                      "give 0", r.stderr)
+        self.assertIn("expected runs of at least settle + block = 1.5 s", r.stderr)
+        self.assertFalse(os.path.exists(out))
+
     def test_calibration_without_data_is_refused(self) -> None:
         out = os.path.join(self.dir, "nodata.yaml")
         r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
@@ -531,6 +591,20 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'encoder_counts_per_rev': value '1'", r.stderr)
         self.assertFalse(os.path.exists(out))
+        # A sweep with that sensor is refused when it is read, before any run,
+        # naming the sensor, its file and the value; nothing is written.
+        sweep_file = os.path.join(self.dir, "coarse_sweep.yaml")
+        with open(os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")) as f:
+            text = f.read().replace("file: config/sensors/realistic.yaml", f"file: {coarse}", 1)
+        with open(sweep_file, "w") as f:
+            f.write(text)
+        sweep_out = os.path.join(self.dir, "coarse_sweep")
+        r = app("cdi-sweep", sweep_file, "--root", paths.REPO, "--quiet", "--out", sweep_out)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn(f"{coarse} (sensor 'realistic' of {sweep_file}): key 'encoder_counts_per_rev': value '1' "
+                      "(a step of 6.28319 rad): expected 0 (no quantization) or at least 1024 counts per revolution",
+                      r.stderr)
+        self.assertFalse(os.path.exists(sweep_out))
 
     def test_python_writer_keeps_the_old_file_on_error(self) -> None:
         from cdi_tools import atomic
@@ -614,10 +688,16 @@ class Safety(unittest.TestCase):
 
     def test_sweep_folders_cannot_mix_runs(self) -> None:
         from cdi_tools import sweep
-        micro = os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")
+        # The micro sweep with its ideal sensor read from a copy here, so that
+        # the test can change one of the sweep's inputs.
+        sensor = self.copy(paths.config("config/sensors/ideal.yaml"), "sweep_ideal.yaml")
+        micro = os.path.join(self.dir, "micro_sweep.yaml")
+        with open(os.path.join(paths.REPO, "test", "integration", "micro_sweep.yaml")) as f:
+            text = f.read().replace("file: config/sensors/ideal.yaml", f"file: {sensor}", 1)
+        self.assertIn(sensor, text)
+        with open(micro, "w") as f:
+            f.write(text)
         other = os.path.join(self.dir, "micro_other_seed.yaml")
-        with open(micro) as f:
-            text = f.read()
         with open(other, "w") as f:
             f.write(text.replace("\nseed: ", "\nseed: 1", 1))
         out = os.path.join(self.dir, "sweep")
@@ -627,14 +707,57 @@ class Safety(unittest.TestCase):
         for i in range(2):
             self.assertEqual(cdi_sweep(micro, "--shard", f"{i}/2").returncode, 0)
         first = sweep.merge(out)
+        # The manifest names the code's commit (the build's HEAD; "-dirty" is
+        # not compared: the tree may change between build and test) and a hash
+        # over the sweep's inputs: the sweep file, both arms' files, the
+        # controller, two sensors and four detectors.
+        manifest = sweep.read_manifest(out)
+        head = subprocess.run(["git", "-C", paths.REPO, "rev-parse", "HEAD"], capture_output=True, text=True)
+        if head.returncode == 0:
+            self.assertRegex(manifest["code_commit"], r"^[0-9a-f]{40}(-dirty)?$")
+            self.assertEqual(manifest["code_commit"][:40], head.stdout.strip())
+        else:
+            self.assertEqual(manifest["code_commit"], "unknown")
+        self.assertEqual(manifest["inputs"], "10")
+        self.assertRegex(manifest["inputs_hash"], r"^[0-9a-f]{16}$")
+        # A shard run after one of the inputs changed does not join the folder.
+        with open(sensor, "a") as f:
+            f.write("# an edit\n")
+        r = cdi_sweep(micro, "--shard", "1/2")
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn(f"inputs_hash {manifest['inputs_hash']}\n", r.stderr)
+        changed = re.findall(r"inputs_hash ([0-9a-f]{16})", r.stderr)
+        self.assertEqual(len(set(changed)), 2, r.stderr)
+        with open(sensor) as f:
+            edited = f.read()
+        with open(sensor, "w") as f:
+            f.write(edited.replace("# an edit\n", ""))
+        # The merge refuses a shard of other inputs or another commit, naming both values.
+        info = os.path.join(out, "run-1-of-2.txt")
+        with open(info) as f:
+            kept = f.read()
+        self.assertIn(f"\ninputs_hash {manifest['inputs_hash']}\n", kept)
+        for key, value in (("inputs_hash", "0123456789abcdef"), ("code_commit", "f" * 40)):
+            with open(info, "w") as f:
+                f.write(kept.replace(f"\n{key} {manifest[key]}\n", f"\n{key} {value}\n", 1))
+            if key == "code_commit" and manifest[key] == "unknown":
+                continue  # without git only the version is compared
+            with self.assertRaisesRegex(ValueError, f"run-1-of-2.txt: {key} {value}: expected "
+                                        f"{re.escape(manifest[key])}, this folder's {key}"):
+                sweep.read_rows(out)
+        # Without a commit on one side, the versions are compared.
+        with open(info, "w") as f:
+            f.write(kept.replace(f"\ncode_commit {manifest['code_commit']}\n", "\ncode_commit unknown\n", 1)
+                    .replace(f"\ncode_version {manifest['code_version']}\n", "\ncode_version 0.0.0\n", 1))
+        with self.assertRaisesRegex(ValueError, f"code_version 0.0.0: expected {re.escape(manifest['code_version'])}"):
+            sweep.read_rows(out)
+        with open(info, "w") as f:
+            f.write(kept)
         r = cdi_sweep(other)  # another seed, unsharded, into the same folder
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("holds another sweep's files", r.stderr)
         self.assertIn("give --force", r.stderr)
-        # A shard of another code version (or sweep) is refused by the merge.
-        info = os.path.join(out, "run-1-of-2.txt")
-        with open(info) as f:
-            kept = f.read()
+        # A shard of another sweep (its manifest's hash) is refused by the merge.
         with open(info, "w") as f:
             f.write(kept.replace("manifest ", "manifest 0", 1))
         with self.assertRaisesRegex(ValueError, "a shard of another sweep or code version"):
