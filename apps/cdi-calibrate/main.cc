@@ -263,11 +263,11 @@ int main(int argc, char** argv) {
     for (double v : spec.speeds) c << " " << v;
     c << " rad/s, seeds";
     for (auto sd : spec.seeds) c << " " << sd;
-    c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin
-      << " + " << spec.margin_abs << " N·m, table speed " << spec.table_speed
-      << (!spec.identify_model      ? ", the observer's own model"
-          : recordings.empty()      ? ", model identified from the runs"
-                                    : ", model identified from the recordings (last third held out)");
+    c << ", " << spec.duration << " s each, settle " << spec.settle << " s, margin " << spec.margin << " + "
+      << spec.margin_abs << " N·m, table speed " << spec.table_speed
+      << (!spec.identify_model ? ", the observer's own model"
+          : recordings.empty() ? ", model identified from the runs"
+                               : ", model identified from the recordings (last third held out)");
     // Loud: on stderr and in the file, beside the numbers they put in doubt;
     // "recording k" (the k-th --log) with its path.
     for (std::string& w : warnings) {

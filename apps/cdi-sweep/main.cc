@@ -22,12 +22,6 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-
-#include "app_main.h"
-#include "cdi_git_commit.h"
-#include "identity.h"
-#include "inputs.h"
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -41,6 +35,7 @@
 #include "cdi/observer/threshold_identity.h"
 #include "cdi/sweep/sweep_plan.h"
 #include "cdi/sweep/sweep_runner.h"
+#include "cdi_git_commit.h"
 #include "identity.h"
 #include "inputs.h"
 

@@ -215,8 +215,8 @@ void ApplyTargetRate(const std::vector<Run>& runs, bool joint, const Calibration
     std::ostringstream m;
     m << "calibration: the target rate's Gumbel fit needs at least 2 block maxima of " << spec.block
       << " s after the settle; the runs give " << maxima.size() << " (the longest holds " << longest
-      << " s after a settle of " << spec.settle << " s): expected runs of at least settle + block = "
-      << spec.settle + spec.block << " s";
+      << " s after a settle of " << spec.settle
+      << " s): expected runs of at least settle + block = " << spec.settle + spec.block << " s";
     throw std::invalid_argument(m.str());
   }
   const double level = GumbelLevel(maxima, spec.target_rate_per_hour * spec.block / 3600.0);
@@ -242,9 +242,9 @@ void RequireGlrWindowFits(const ObserverConfig& o, const std::vector<Run>& runs)
   if (!runs.empty() && longest < need) {
     const std::size_t baseline = static_cast<std::size_t>(o.glr.baseline);
     throw std::invalid_argument("calibration: detector '" + o.name + "': baseline " + std::to_string(baseline) +
-                                " + longest window " + std::to_string(need - baseline) + " = " +
-                                std::to_string(need) + " samples, and the longest run holds " +
-                                std::to_string(longest) + ": expected runs of at least " + std::to_string(need) +
+                                " + longest window " + std::to_string(need - baseline) + " = " + std::to_string(need) +
+                                " samples, and the longest run holds " + std::to_string(longest) +
+                                ": expected runs of at least " + std::to_string(need) +
                                 " samples (the statistic never tested a full window)");
   }
 }
@@ -768,8 +768,7 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
 // model in each threshold. out[t][i]: rate t, observer i.
 std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                           const std::vector<Recording>& recordings, double period,
-                                                          const CalibrationSpec& spec,
-                                                          const std::vector<double>& rates,
+                                                          const CalibrationSpec& spec, const std::vector<double>& rates,
                                                           std::vector<std::string>* warnings = nullptr) {
   const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
   // Without the commanded motion there is no unbiased regressor (the
@@ -834,9 +833,8 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& b
 }
 
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
-                                               const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec,
-                                               std::vector<RecordingIdentification>* fits,
+                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                                               const CalibrationSpec& spec, std::vector<RecordingIdentification>* fits,
                                                std::vector<std::string>* warnings) {
   if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");
   CalibrationSpec constant = spec;

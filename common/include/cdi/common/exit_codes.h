@@ -11,11 +11,11 @@ enum class ExitCode : int {
   kError = 1,    ///< bad input (config, option value, file, identity mismatch) or an I/O error; no output changed
   kNoPeers = 2,  ///< a process's peers or first state did not come within the start-up timeout
   kSafeStateFault = 3,  ///< a fault after the start (silence, a fault plan's kill): the safe state was taken
-  kDamagedLog = 4,    ///< a replayed log is truncated or corrupt: the states before the damage were replayed
-  kRejected = 5,      ///< the input was read but nothing accepted, or more than the stated fraction rejected
-  kCheckFailed = 6,   ///< the job ran, but a result failed its check (cdi-run faults); its report says which
-  kUsage = 64,        ///< the command line cannot be parsed (unknown option, missing argument)
-  kInterrupted = 130, ///< stopped by SIGINT/SIGTERM (cdi-run)
+  kDamagedLog = 4,      ///< a replayed log is truncated or corrupt: the states before the damage were replayed
+  kRejected = 5,        ///< the input was read but nothing accepted, or more than the stated fraction rejected
+  kCheckFailed = 6,     ///< the job ran, but a result failed its check (cdi-run faults); its report says which
+  kUsage = 64,          ///< the command line cannot be parsed (unknown option, missing argument)
+  kInterrupted = 130,   ///< stopped by SIGINT/SIGTERM (cdi-run)
 };
 
 /// The exit status for `code`.

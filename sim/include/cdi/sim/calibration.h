@@ -343,8 +343,8 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& s
 /// @returns one threshold per observer
 /// @throws std::invalid_argument without a recording, or when a detector's windows fit none of them
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
-                                               const std::vector<std::vector<MeasuredState>>& recordings,
-                                               double period, const CalibrationSpec& spec,
+                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
+                                               const CalibrationSpec& spec,
                                                std::vector<RecordingIdentification>* fits = nullptr,
                                                std::vector<std::string>* warnings = nullptr);
 
