@@ -17,11 +17,9 @@ declared in a header under the Doxyfile's INPUT (the public headers,
 @throws is not checked (what a function throws is read from its code, not
 from its declaration).
 
-Not yet enforced (NOT_ENFORCED_FILES; --all lists their findings too, and
-they do not fail the check): common/include/cdi/common/atomic_file.h,
-file_output.h and exit_codes.h (their contracts are not yet written to
-the rule). A library can
-be exempted as a whole in NOT_ENFORCED.
+Every public header is enforced. A header can be exempted in
+NOT_ENFORCED_FILES, a library as a whole in NOT_ENFORCED (--all lists their
+findings too, and they do not fail the check); both are empty.
 
 Doxygen runs on the project's Doxyfile with XML output only, into a temporary
 folder (the HTML reference of scripts/docs.sh is not touched). Run by
@@ -44,13 +42,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Libraries (top-level folders) whose headers are not yet held to the rule.
 NOT_ENFORCED: frozenset[str] = frozenset()
 # Headers not yet held to the rule (see the docstring).
-NOT_ENFORCED_FILES: frozenset[str] = frozenset(
-    {
-        "common/include/cdi/common/atomic_file.h",
-        "common/include/cdi/common/exit_codes.h",
-        "common/include/cdi/common/file_output.h",
-    }
-)
+NOT_ENFORCED_FILES: frozenset[str] = frozenset()
 
 
 @dataclass(frozen=True)

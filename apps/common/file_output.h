@@ -20,13 +20,19 @@
 
 namespace cdi {
 
-/// The file path of an LCM file:// URL ("" for another provider).
+/// The file path of an LCM file:// URL.
+/// @param url an LCM URL, e.g. `file:///replay.lcm?mode=w`
+/// @returns the path between `file://` and `?` ("" for another provider)
+/// @throws nothing but std::bad_alloc
 inline std::string FileUrlPath(const std::string& url) {
   if (url.rfind("file://", 0) != 0) return "";
   return url.substr(7, url.find('?') == std::string::npos ? std::string::npos : url.find('?') - 7);
 }
 
-/// True for a file:// URL that opens the file for writing (mode=w or mode=a).
+/// Whether an LCM URL writes a file.
+/// @param url an LCM URL
+/// @returns true for a file:// URL that opens the file for writing (mode=w or mode=a)
+/// @throws nothing
 inline bool IsFileWriteUrl(const std::string& url) {
   if (url.rfind("file://", 0) != 0) return false;
   const std::size_t q = url.find('?');
@@ -34,13 +40,17 @@ inline bool IsFileWriteUrl(const std::string& url) {
          (url.find("mode=w", q) != std::string::npos || url.find("mode=a", q) != std::string::npos);
 }
 
+/// A process's LCM output URL, redirected to a temporary file beside its target
+/// when it is a file:// URL with mode=w (see the file comment). Not copyable.
 class FileUrlOutput {
  public:
+  /// Checks the output against the inputs and redirects it to a temporary file.
   /// @param url the process's --lcm-url (any provider; only file:// with mode=w is redirected)
   /// @param input_url the URL it reads from ("" = none)
   /// @param tool the program's name for the `replacing PATH` notice
   /// @param inputs the other files the run reads (configs, thresholds, key file; "" entries are skipped)
-  /// @throws FileError if the output is the input file or one of `inputs`, or not a regular file
+  /// @throws FileError if the output is the input file or one of `inputs`, has mode=a, is not a regular
+  ///         file or its directory is not writable; nothing is created and the target is untouched
   FileUrlOutput(const std::string& url, const std::string& input_url, std::string tool,
                 const std::vector<std::string>& inputs = {})
       : url_(url), tool_(std::move(tool)) {
@@ -58,6 +68,7 @@ class FileUrlOutput {
     temp_ = TemporaryPathBeside(target_);
     url_ = "file://" + temp_ + url.substr(url.find('?'));
   }
+  /// Removes the temporary file unless Commit() completed it; the target is untouched.
   ~FileUrlOutput() {
     if (!temp_.empty() && !committed_) ::unlink(temp_.c_str());
   }
@@ -72,6 +83,7 @@ class FileUrlOutput {
   const std::string& target() const { return target_; }
 
   /// After a run that failed: removes the temporary file; the target is untouched.
+  /// @throws nothing
   void Discard() {
     if (temp_.empty() || committed_) return;
     ::unlink(temp_.c_str());
@@ -79,8 +91,11 @@ class FileUrlOutput {
   }
 
   /// After liblcm closed the file: checks it holds exactly `published`
-  /// whole events, then completes it.
-  /// @throws FileError naming the target and what is missing; the target is untouched
+  /// whole events, then completes it (CommitTemporary). Does nothing unless active().
+  /// @param published the events the process published (count)
+  /// @param publish_failures the publishes LCM refused (count; any makes the log incomplete)
+  /// @throws FileError naming the target and what is missing, or as CommitTemporary; the temporary file
+  ///         is removed and the target is untouched, except after a failed fsync of the directory
   void Commit(std::int64_t published, std::int64_t publish_failures) {
     if (temp_.empty()) return;
     const LogCheck c = CheckLogFile(temp_, false);

@@ -38,6 +38,8 @@ struct FileIo {
 };
 
 /// The real system calls.
+/// @returns the process-wide table of the POSIX calls (valid for the whole run)
+/// @throws nothing
 const FileIo& SystemFileIo();
 
 /// A file written atomically (see the file comment). Not copyable.
@@ -47,26 +49,35 @@ class AtomicFile {
   /// @param path the target file
   /// @param tool the program's name for the `replacing PATH` notice ("" = no notice)
   /// @param io the system calls (tests only)
-  /// @throws FileError if the temporary file cannot be created (e.g. EACCES)
+  /// @throws FileError if `path` is empty or names an existing non-regular file (a directory, a device), or
+  ///         the temporary file cannot be created (e.g. EACCES); nothing is created and the target is untouched
   explicit AtomicFile(std::string path, std::string tool = "", const FileIo& io = SystemFileIo());
   /// Removes the temporary file unless Commit() succeeded.
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  /// Appends bytes (buffered).
-  /// @throws FileError on a failed write (ENOSPC, EIO, ...)
+  /// Appends bytes (buffered; full buffers are written at once).
+  /// @param data the first byte to append
+  /// @param size the number of bytes at `data` (bytes)
+  /// @throws FileError on a failed write (ENOSPC, EIO, ...): the temporary file is removed, the target is
+  ///         untouched and every later Write or Commit throws; also on a Write after Commit() or a failure
   void Write(const void* data, std::size_t size);
+  /// Appends text (buffered), as Write(data, size).
+  /// @param text the bytes to append
+  /// @throws FileError as Write(data, size)
   void Write(std::string_view text) { Write(text.data(), text.size()); }
   /// Writes the rest, fsyncs, closes, renames over the target.
   /// @returns true if an existing target was replaced
-  /// @throws FileError naming the step that failed; the target is untouched,
+  /// @throws FileError naming the step that failed (or a second Commit); the target is untouched,
   ///         except after a failed fsync of the directory (see the file comment)
   bool Commit();
 
+  /// The target file, as given to the constructor.
   const std::string& path() const { return path_; }
+  /// The temporary file beside the target ("" after a failed write or commit).
   const std::string& temp_path() const { return temp_; }
-  /// Bytes written so far.
+  /// Bytes appended so far (bytes; written and still buffered).
   std::size_t size() const { return written_ + buffer_.size(); }
 
  private:
@@ -82,28 +93,47 @@ class AtomicFile {
 };
 
 /// Writes `text` to `path` with an AtomicFile.
+/// @param path the target file
+/// @param text the whole content of the file
+/// @param tool the program's name for the `replacing PATH` notice ("" = no notice)
 /// @returns true if an existing file was replaced
-/// @throws FileError as AtomicFile
+/// @throws FileError as AtomicFile: the target is untouched and no temporary file is left, except after a
+///         failed fsync of the directory (see the file comment)
 bool WriteFileAtomically(const std::string& path, std::string_view text, const std::string& tool = "");
 
 /// A temporary path beside `path` for a file another library writes (liblcm's
-/// file provider): "<dir>/.<name>.tmp-<pid>-<n>". Removes nothing.
+/// file provider): "<dir>/.<name>.tmp-<pid>-<n>". Creates and removes nothing.
+/// @param path the target file
+/// @returns a path in the directory of `path`, distinct for every call in this process
+/// @throws nothing but std::bad_alloc
 std::string TemporaryPathBeside(const std::string& path);
 
 /// Completes a file written elsewhere at `temp`: opens it, fsyncs, closes,
 /// renames it over `path`, fsyncs the directory; removes `temp` on failure
 /// (a failed fsync of the directory comes after the rename, as in Commit).
+/// @param temp the complete file, written and closed by its writer
+/// @param path the target file
+/// @param tool the program's name for the `replacing PATH` notice ("" = no notice)
+/// @param io the system calls (tests only)
 /// @returns true if an existing file was replaced (after saying so, if `tool` is set)
-/// @throws FileError naming the step and the system's reason
+/// @throws FileError naming the step and the system's reason; `temp` is removed and the target is
+///         untouched, except after a failed fsync of the directory (the target then holds `temp`'s content)
 bool CommitTemporary(const std::string& temp, const std::string& path, const std::string& tool = "",
                      const FileIo& io = SystemFileIo());
 
-/// True if both paths exist and name the same file (st_dev and st_ino; a
-/// hard link or another spelling of the path is the same file).
+/// Whether two paths name one file (st_dev and st_ino; a hard link or another
+/// spelling of the path is the same file).
+/// @param a a path
+/// @param b another path
+/// @returns true if both paths exist and name the same file; false if either does not exist
+/// @throws nothing but std::bad_alloc
 bool SameFile(const std::string& a, const std::string& b);
 
-/// Throws FileError "OUT: is the same file as the input IN: expected a
-/// different output" when SameFile(output, input).
+/// Refuses an output that is one of the inputs, before anything is written.
+/// @param output the file to be written
+/// @param input a file the run reads
+/// @throws FileError "OUT: is the same file as the input IN: expected a different output" when
+///         SameFile(output, input); nothing is written or removed
 void RefuseSameFile(const std::string& output, const std::string& input);
 
 }  // namespace cdi

@@ -19,9 +19,14 @@ enum class ExitCode : int {
 };
 
 /// The exit status for `code`.
+/// @param code what the program's run came to
+/// @returns the status to return from main() or pass to std::exit (0 to 130)
+/// @throws nothing
 constexpr int ToInt(ExitCode code) { return static_cast<int>(code); }
 
 /// The list for --help footers.
+/// @returns a static, NUL-terminated text naming every ExitCode and its meaning
+/// @throws nothing
 inline const char* ExitCodeHelp() {
   return "Exit codes: 0 ok; 1 bad input or I/O error (no output changed); 2 peers or first state not "
          "in time; 3 fault after the start (safe state); 4 damaged replay log; 5 input rejected (nothing "
