@@ -11,6 +11,17 @@ foreach(name closed_loop observer robot reaction launcher sweep slurm fa_report 
     ENVIRONMENT "CDI_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
 endforeach()
 
+# Unit tests of the Python tools (test/python/): no process, no network; the
+# generated message types come from this build.
+foreach(name logs)
+  add_test(NAME python.${name}
+           COMMAND ${CDI_PYTHON} -m unittest -v test_${name}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.${name} PROPERTIES
+    LABELS "python" TIMEOUT 120
+    ENVIRONMENT "CDI_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONPATH=${CMAKE_SOURCE_DIR}/python")
+endforeach()
+
 # Install into a temporary prefix and build the out-of-tree example against it.
 add_test(NAME install.example
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_example.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}

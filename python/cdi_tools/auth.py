@@ -216,18 +216,50 @@ def may_publish(sender: str, base: str) -> bool:
 
 CAUSES = ("unsigned", "bad_mac", "replay", "unknown_sender", "not_permitted")
 
+# Counters per stream a receiver remembers below the highest it accepted
+# (kReplayWindow, messages/include/cdi/messages/auth.h).
+REPLAY_WINDOW = 1024
+
+
+class CounterWindow:
+    """The counters one stream (sender, channel, session) has had accepted,
+    as the C++ Verifier keeps them: the highest, and a bit for each of the
+    REPLAY_WINDOW below it. Fixed size: a verifier's memory grows with the
+    streams, not with the datagrams."""
+
+    def __init__(self) -> None:
+        self.highest = -1
+        self.bits = 0  # bit i: highest - i was accepted
+
+    def accept(self, counter: int) -> bool:
+        """Records `counter`.
+        @param counter the datagram's trailer counter
+        @returns False if it was accepted before, or is REPLAY_WINDOW or more
+        below the highest (too old to tell: refused as a replay)"""
+        if counter > self.highest:
+            shift = counter - self.highest
+            self.bits = ((self.bits << shift) | 1) & ((1 << REPLAY_WINDOW) - 1) if shift < REPLAY_WINDOW else 1
+            self.highest = counter
+            return True
+        back = self.highest - counter
+        if back >= REPLAY_WINDOW or self.bits >> back & 1:
+            return False
+        self.bits |= 1 << back
+        return True
+
 
 @dataclass
 class Verifier:
     """Checks received datagrams as the C++ Verifier does (tag, permission,
     freshness: a newer session of a sender replaces its older one; each
-    counter once per channel). The launcher uses it for HEALTH."""
+    counter once per channel, within a CounterWindow per stream). The
+    launcher uses it for HEALTH."""
     keys: KeyRing | None  # None: insecure without a key (a trailer is stripped unchecked)
     prefix: str = ""
     insecure: bool = False  # accept unsigned datagrams (counted as accepted_unsigned)
     counts: dict[str, int] = field(default_factory=lambda: dict({c: 0 for c in CAUSES}, accepted_unsigned=0))
     _sessions: dict[str, int] = field(default_factory=dict)
-    _seen: dict[tuple[str, str, int], set[int]] = field(default_factory=dict)
+    _seen: dict[tuple[str, str, int], CounterWindow] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.keys is None and not self.insecure:
@@ -260,10 +292,8 @@ class Verifier:
         if t.session < latest:
             return "replay"
         self._sessions[t.sender] = t.session
-        seen = self._seen.setdefault((t.sender, channel, t.session), set())
-        if t.counter in seen:
+        if not self._seen.setdefault((t.sender, channel, t.session), CounterWindow()).accept(t.counter):
             return "replay"
-        seen.add(t.counter)
         return "accepted"
 
 

@@ -1,4 +1,5 @@
 """Reading lcm-logger logs into per-channel lists of decoded messages."""
+import collections
 import os
 import struct
 from typing import Any, Optional
@@ -41,16 +42,69 @@ STEPPED = ("ARM_STATE", "GROUND_TRUTH", "OBSERVER_STATUS", "COLLISION_EVENT", "A
 
 Event = tuple[int, bytes, Any]  # (log timestamp [us], LCM encoding, decoded message or None)
 
+# Steps per stream the copy check remembers below the highest step seen, as
+# a receiver remembers counters (kReplayWindow, messages/include/cdi/messages/auth.h).
+STEP_WINDOW = auth.REPLAY_WINDOW
+
+
+class StepWindow:
+    """The messages of one stream (a stepped channel, whoever sent them: a
+    restarted sender's re-sent copy is a copy too) that the copy check has kept: the
+    highest step, and the encodings kept at each of the STEP_WINDOW steps up
+    to it; undecodable ones (no step) by encoding, the last STEP_WINDOW.
+    Bounded: its size does not grow with the log, only with the distinct
+    messages per step (one per step on every cdi channel but
+    COLLISION_EVENT's few)."""
+
+    def __init__(self) -> None:
+        self.highest: Optional[int] = None
+        self._by_step: dict[int, set[bytes]] = {}
+        self._undecodable: collections.OrderedDict[bytes, None] = collections.OrderedDict()
+
+    def accept(self, step: Optional[int], data: bytes) -> str:
+        """Records one message.
+        @param step its control step (None: undecodable)
+        @param data its LCM encoding
+        @returns "new" (kept), "copy" (a byte-identical one was kept before) or
+        "stale" (STEP_WINDOW or more steps below the highest: too old to tell, refused)"""
+        if step is None:
+            if data in self._undecodable:
+                return "copy"
+            self._undecodable[data] = None
+            if len(self._undecodable) > STEP_WINDOW:
+                self._undecodable.popitem(last=False)
+            return "new"
+        if self.highest is None or step > self.highest:
+            self.highest = step
+            if len(self._by_step) > 2 * STEP_WINDOW:  # dropped in bulk: amortized O(1) per message
+                floor = step - STEP_WINDOW
+                self._by_step = {k: v for k, v in self._by_step.items() if k > floor}
+        elif step <= self.highest - STEP_WINDOW:
+            return "stale"
+        kept = self._by_step.setdefault(step, set())
+        if data in kept:
+            return "copy"
+        kept.add(data)
+        return "new"
+
+    def size(self) -> int:
+        """The encodings held (count): at most STEP_WINDOW for the undecodable
+        ones plus those of at most 2·STEP_WINDOW + 1 steps."""
+        return len(self._undecodable) + sum(len(v) for v in self._by_step.values())
+
 
 class Log(dict[str, list[Event]]):
     """{channel: [(log_timestamp_us, raw_bytes, decoded or None)]}, with
-    `duplicates` = {channel: copies left out} and `refused` = {cause:
+    `duplicates` = {channel: copies left out}, `stale` = {channel: messages
+    left out because their step is STEP_WINDOW or more below their stream's
+    highest, too old to tell whether they are copies} and `refused` = {cause:
     events that failed authentication, left out}. raw_bytes is the LCM
     encoding (the authentication trailer left out), so that runs compare
     message by message whatever their keys and counters."""
     def __init__(self) -> None:
         super().__init__()
         self.duplicates: dict[str, int] = {}
+        self.stale: dict[str, int] = {}
         self.refused: dict[str, int] = {}
 
 
@@ -105,12 +159,14 @@ def structure_problem(path: str) -> Optional[str]:
 def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: Optional[str] = "auto") -> Log:
     """Reads a log into a Log; an undecodable event is kept with decoded
     None. Byte-identical copies of a message on a stepped channel are left
-    out (and counted in .duplicates) unless keep_duplicates. With a key file
-    ("auto": the run's, <log>.key, if there is one) every event is
-    authenticated as a cdi receiver would, and what fails (a forgery the
-    logger recorded) is left out and counted in .refused."""
+    out (and counted in .duplicates) unless keep_duplicates; the check holds
+    one StepWindow per channel, so that its memory does not grow with the log,
+    and leaves out (counting in .stale) a message too far behind its stream
+    to tell. With a key file ("auto": the run's, <log>.key, if there is one)
+    every event is authenticated as a cdi receiver would, and what fails (a
+    forgery or a replay the logger recorded) is left out and counted in .refused."""
     out = Log()
-    seen: dict[str, set[bytes]] = {}
+    seen: dict[str, StepWindow] = {}
     if key_file == "auto":
         key_file = run_key_file(path)
     verifier = auth.Verifier(auth.load_key_file(key_file), prefix) if key_file else None
@@ -125,18 +181,18 @@ def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: O
                 continue
         else:
             data = auth.payload(ev.data)
-        if not keep_duplicates and any(ch == b or ch.startswith(b + "_") for b in STEPPED):
-            copies = seen.setdefault(ch, set())
-            if data in copies:
-                out.duplicates[ch] = out.duplicates.get(ch, 0) + 1
-                continue
-            copies.add(data)
         msg = None
         if t is not None:
             try:
                 msg = t.decode(data)
             except ValueError:
                 msg = None
+        if not keep_duplicates and any(ch == b or ch.startswith(b + "_") for b in STEPPED):
+            verdict = seen.setdefault(ch, StepWindow()).accept(msg.step if msg is not None else None, data)
+            if verdict != "new":
+                counts = out.duplicates if verdict == "copy" else out.stale
+                counts[ch] = counts.get(ch, 0) + 1
+                continue
         out.setdefault(ch, []).append((ev.timestamp, data, msg))
     log.close()
     return out
