@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -60,14 +61,30 @@ std::string ThresholdName(const SweepSpec& spec, std::size_t a, std::size_t e, s
          spec.detectors[d].name + ".yaml";
 }
 
+// A sweep input's name in the manifest: its path relative to --root, or the
+// path itself (normalized) for a file outside it, so that shards run from
+// checkouts in different folders agree.
+std::string ManifestPath(const std::string& file, std::string root) {
+  namespace fs = std::filesystem;
+  const fs::path path = fs::path(file).lexically_normal();
+  while (root.size() > 1 && root.back() == '/') root.pop_back();
+  if (!root.empty()) {
+    const fs::path relative = path.lexically_relative(fs::path(root).lexically_normal());
+    if (!relative.empty() && *relative.begin() != "..") return relative.generic_string();
+  }
+  return path.generic_string();
+}
+
 // The folder's manifest: which sweep wrote it (its file's hash, name, seed,
 // shard count), with which code (version and git commit, "unknown" for a
 // source tree without git) and from which inputs (a hash over every file the
 // sweep reads: the sweep file, each arm's file, URDF, extended files and
-// controller, the sensors, the detectors). Every shard writes the same text;
-// a folder holding another sweep's files is refused unless --force clears
-// them (a new sweep's rows.csv beside an old sweep's shards merged into the
-// old summary), and the merge refuses a shard of other code or inputs.
+// controller, the sensors, the detectors; then one line "input_file HASH
+// PATH" per file, so that a refusal names the files that differ). Every
+// shard writes the same text; a folder holding another sweep's files is
+// refused unless --force clears them (a new sweep's rows.csv beside an old
+// sweep's shards merged into the old summary), and the merge refuses a shard
+// of other code or inputs.
 std::string ManifestText(const SweepSpec& spec, const std::string& sweep_path, const std::string& root, int shards) {
   auto contents = [](const std::string& path) {
     std::ifstream f(path, std::ios::binary);
@@ -87,15 +104,52 @@ std::string ManifestText(const SweepSpec& spec, const std::string& sweep_path, c
     for (const std::string& f : ArmFiles(file, arm.arm)) add(f);
   }
   std::string inputs;  // each file's length and bytes, in the order above
+  std::string per_file;
   for (const std::string& file : files) {
     const std::string bytes = contents(file);
     inputs += std::to_string(bytes.size()) + "\n" + bytes;
+    per_file += "input_file " + ParameterHash(bytes) + " " + ManifestPath(file, root) + "\n";
   }
   std::ostringstream m;
   m << "sweep_file_hash " << ParameterHash(contents(sweep_path)) << "\nsweep_name " << spec.name << "\nseed "
     << spec.seed << "\nshards " << shards << "\ncode_version " << CDI_VERSION << "\ncode_commit " << CDI_GIT_COMMIT
-    << "\ninputs " << files.size() << "\ninputs_hash " << ParameterHash(inputs) << "\n";
+    << "\ninputs " << files.size() << "\ninputs_hash " << ParameterHash(inputs) << "\n"
+    << per_file;
   return m.str();
+}
+
+// The manifest's lines of `key` (each "key value"), newline-terminated.
+std::string ManifestLines(const std::string& manifest, const std::string& key) {
+  std::istringstream in(manifest);
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key + " ", 0) == 0) out += line + "\n";
+  }
+  return out;
+}
+
+// The files whose input_file hash differs between two manifests, or that
+// only one names ("" if none).
+std::string ChangedInputs(const std::string& have, const std::string& want) {
+  auto files = [](const std::string& manifest) {
+    std::map<std::string, std::string> hashes;  // path -> hash
+    std::istringstream in(ManifestLines(manifest, "input_file"));
+    for (std::string line; std::getline(in, line);) {
+      const std::size_t space = line.find(' ', 11);
+      if (space != std::string::npos) hashes[line.substr(space + 1)] = line.substr(11, space - 11);
+    }
+    return hashes;
+  };
+  const auto a = files(have), b = files(want);
+  std::string changed;
+  for (const auto& [path, hash] : b) {
+    const auto it = a.find(path);
+    if (it == a.end() || it->second != hash) changed += (changed.empty() ? "" : ", ") + path;
+  }
+  for (const auto& [path, hash] : a) {
+    if (b.count(path) == 0) changed += (changed.empty() ? "" : ", ") + path;
+  }
+  return changed;
 }
 
 // The manifest's value of `key` (its line "key value").
@@ -129,11 +183,13 @@ void ClaimFolder(const std::string& out, const std::string& manifest, bool force
   for (const auto& e : fs::directory_iterator(out)) used = used || IsSweepFile(e.path().filename().string());
   if (f && have.str() == manifest) return;  // another shard of this very sweep
   if (used && !force) {
+    const std::string changed = f ? ChangedInputs(have.str(), manifest) : "";
     throw std::invalid_argument(out + ": holds " +
                                 (f ? "another sweep's files (manifest.txt: " + have.str() + ")"
                                    : std::string("sweep files without a manifest.txt")) +
-                                ": expected an empty folder or one of this sweep (" + manifest +
-                                "); give --force to clear that sweep's files");
+                                ": expected an empty folder or one of this sweep (" + manifest + ")" +
+                                (changed.empty() ? "" : "; input files that differ: " + changed) +
+                                "; give --force to clear that sweep's files");
   }
   if (used) {
     for (const auto& e : fs::directory_iterator(out)) {
@@ -312,7 +368,7 @@ int main(int argc, char** argv) {
     for (const char* key : {"code_version", "code_commit", "inputs_hash"}) {
       info << "\n" << key << " " << ManifestValue(manifest, key);
     }
-    info << "\nmanifest " << ParameterHash(manifest) << "\n";
+    info << "\nmanifest " << ParameterHash(manifest) << "\n" << ManifestLines(manifest, "input_file");
     WriteFileAtomically(out + "/run-" + tag + ".txt", info.str(), "cdi-sweep");
     std::printf(
         "cdi-sweep: %s shard %d/%d: %zu rows, %.2f h simulated in %.1f s wall on %d threads "

@@ -73,16 +73,53 @@ def fnv1a64(text: str) -> str:
     return f"{h:016x}"
 
 
+def input_files(text: str) -> dict[str, str]:
+    """{path: hash} of a manifest's or run file's "input_file HASH PATH" lines
+    (one per input of the sweep; the path relative to cdi-sweep's --root).
+
+    @param text the file's content
+    @returns every input file's hash, by path; empty for a text without such lines
+    """
+    out: dict[str, str] = {}
+    for line in text.splitlines():
+        parts = line.split(" ", 2)
+        if len(parts) == 3 and parts[0] == "input_file":
+            out[parts[2]] = parts[1]
+    return out
+
+
+def changed_inputs(shard: dict[str, str], manifest: dict[str, str]) -> str:
+    """Which input files differ between a shard's run file and the manifest.
+
+    @param shard input_files() of the shard's run file
+    @param manifest input_files() of manifest.txt
+    @returns a clause naming each file whose hash differs, or that only one side names
+    """
+    if not shard:
+        return "the shard's run file names no input file"
+    differ = sorted(p for p in manifest if p in shard and shard[p] != manifest[p])
+    only_manifest = sorted(p for p in manifest if p not in shard)
+    only_shard = sorted(p for p in shard if p not in manifest)
+    parts = [f"{', '.join(differ)} differ{'s' if len(differ) == 1 else ''}"] if differ else []
+    if only_manifest:
+        parts.append(f"only manifest.txt reads {', '.join(only_manifest)}")
+    if only_shard:
+        parts.append(f"only the shard read {', '.join(only_shard)}")
+    return "; ".join(parts) if parts else "every input file's hash agrees"
+
+
 def read_manifest(out_dir: str) -> dict[str, str]:
     """The folder's manifest.txt (written by cdi-sweep) as a dict, after
     checking that every run-<i>-of-<N>.txt was written under it: a shard of
     other code (its git commit; when either commit is "unknown", a source
     tree without git, its version), of other inputs (the hash over every
-    file the sweep reads) or of another sweep, seed or split is refused.
+    file the sweep reads; the refusal names the files whose own hash
+    differs) or of another sweep, seed or split is refused.
 
     @param out_dir the sweep's folder
-    @returns the manifest's keys and values
-    @throws ValueError for a folder without manifest.txt, or a shard written under another manifest, naming both values
+    @returns the manifest's keys and values (the input_file lines left out: input_files() reads them)
+    @throws ValueError for a folder without manifest.txt, or a shard written under another manifest, naming both
+        values (and, for other inputs, the files that differ)
     """
     path = os.path.join(out_dir, "manifest.txt")
     try:
@@ -91,16 +128,20 @@ def read_manifest(out_dir: str) -> dict[str, str]:
     except FileNotFoundError:
         raise ValueError(f"{out_dir}: no manifest.txt: expected a folder written by cdi-sweep "
                          "(run the sweep into it again)") from None
-    manifest = dict(line.split(" ", 1) for line in text.splitlines() if " " in line)
+    manifest = dict(line.split(" ", 1) for line in text.splitlines() if " " in line and
+                    not line.startswith("input_file "))
     stamp = fnv1a64(text)
     for info in sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt"))):
         with open(info) as f:
-            kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
+            run_text = f.read()
+        kv = dict(line.split(" ", 1) for line in run_text.splitlines() if " " in line)
         commits = (kv.get("code_commit", "unknown"), manifest.get("code_commit", "unknown"))
         for key in ("code_version" if "unknown" in commits else "code_commit", "inputs_hash"):
             if kv.get(key) != manifest.get(key):
                 found, expected = kv.get(key, "<missing>"), manifest.get(key, "<missing>")
-                what = "other inputs" if key == "inputs_hash" else "other code"
+                what = "other code"
+                if key == "inputs_hash":
+                    what = f"other inputs ({changed_inputs(input_files(run_text), input_files(text))})"
                 raise ValueError(f"{info}: {key} {found}: expected {expected}, this folder's {key} (manifest.txt): "
                                  f"a shard of {what}; run it again")
         if kv.get("manifest") != stamp:

@@ -720,6 +720,17 @@ class Safety(unittest.TestCase):
             self.assertEqual(manifest["code_commit"], "unknown")
         self.assertEqual(manifest["inputs"], "10")
         self.assertRegex(manifest["inputs_hash"], r"^[0-9a-f]{16}$")
+        # And each input's own hash, by its path relative to --root (a file outside it, such as the sensor
+        # copy here, by its own path).
+        with open(os.path.join(out, "manifest.txt")) as f:
+            files = sweep.input_files(f.read())
+        self.assertEqual(len(files), 10, files)
+        with open(sensor) as f:
+            self.assertEqual(files[sensor], sweep.fnv1a64(f.read()))
+        inside = [p for p in files if not p.startswith("/")]
+        self.assertTrue(inside, files)
+        for p in inside:
+            self.assertTrue(os.path.isfile(os.path.join(paths.REPO, p)), p)
         # A shard run after one of the inputs changed does not join the folder.
         with open(sensor, "a") as f:
             f.write("# an edit\n")
@@ -728,6 +739,7 @@ class Safety(unittest.TestCase):
         self.assertIn(f"inputs_hash {manifest['inputs_hash']}\n", r.stderr)
         changed = re.findall(r"inputs_hash ([0-9a-f]{16})", r.stderr)
         self.assertEqual(len(set(changed)), 2, r.stderr)
+        self.assertIn(f"input files that differ: {sensor};", r.stderr)
         with open(sensor) as f:
             edited = f.read()
         with open(sensor, "w") as f:
@@ -745,6 +757,16 @@ class Safety(unittest.TestCase):
             with self.assertRaisesRegex(ValueError, f"run-1-of-2.txt: {key} {value}: expected "
                                         f"{re.escape(manifest[key])}, this folder's {key}"):
                 sweep.read_rows(out)
+        # It names the input files whose own hash differs, and those only one side read.
+        edited = kept.replace(f"\ninputs_hash {manifest['inputs_hash']}\n", "\ninputs_hash 0123456789abcdef\n", 1)
+        edited = edited.replace(f"\ninput_file {files[sensor]} {sensor}\n", f"\ninput_file {'0' * 16} {sensor}\n", 1)
+        self.assertNotIn(f"input_file {files[sensor]} ", edited)
+        with open(info, "w") as f:
+            f.write(edited.replace(f"input_file {files[inside[0]]} {inside[0]}\n", "input_file 0 elsewhere.yaml\n"))
+        with self.assertRaises(ValueError) as refused:
+            sweep.read_rows(out)
+        self.assertIn(f"a shard of other inputs ({sensor} differs; only manifest.txt reads {inside[0]}; only the "
+                      "shard read elsewhere.yaml); run it again", str(refused.exception))
         # Without a commit on one side, the versions are compared.
         with open(info, "w") as f:
             f.write(kept.replace(f"\ncode_commit {manifest['code_commit']}\n", "\ncode_commit unknown\n", 1)
