@@ -66,7 +66,9 @@ class StepWindow:
         @param step its control step (None: undecodable)
         @param data its LCM encoding
         @returns "new" (kept), "copy" (a byte-identical one was kept before) or
-        "stale" (STEP_WINDOW or more steps below the highest: too old to tell, refused)"""
+        "restart" (STEP_WINDOW or more steps below the highest: a stream that
+        starts over, e.g. a second run in one log, or a damaged step before it;
+        kept, and the window starts again from this step)"""
         if step is None:
             if data in self._undecodable:
                 return "copy"
@@ -80,7 +82,9 @@ class StepWindow:
                 floor = step - STEP_WINDOW
                 self._by_step = {k: v for k, v in self._by_step.items() if k > floor}
         elif step <= self.highest - STEP_WINDOW:
-            return "stale"
+            self.highest = step
+            self._by_step = {step: {data}}
+            return "restart"
         kept = self._by_step.setdefault(step, set())
         if data in kept:
             return "copy"
@@ -95,16 +99,16 @@ class StepWindow:
 
 class Log(dict[str, list[Event]]):
     """{channel: [(log_timestamp_us, raw_bytes, decoded or None)]}, with
-    `duplicates` = {channel: copies left out}, `stale` = {channel: messages
-    left out because their step is STEP_WINDOW or more below their stream's
-    highest, too old to tell whether they are copies} and `refused` = {cause:
+    `duplicates` = {channel: copies left out}, `restarts` = {channel: times
+    its step fell STEP_WINDOW or more below the highest, the copy check then
+    starting over (the message kept)} and `refused` = {cause:
     events that failed authentication, left out}. raw_bytes is the LCM
     encoding (the authentication trailer left out), so that runs compare
     message by message whatever their keys and counters."""
     def __init__(self) -> None:
         super().__init__()
         self.duplicates: dict[str, int] = {}
-        self.stale: dict[str, int] = {}
+        self.restarts: dict[str, int] = {}
         self.refused: dict[str, int] = {}
 
 
@@ -161,8 +165,9 @@ def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: O
     None. Byte-identical copies of a message on a stepped channel are left
     out (and counted in .duplicates) unless keep_duplicates; the check holds
     one StepWindow per channel, so that its memory does not grow with the log,
-    and leaves out (counting in .stale) a message too far behind its stream
-    to tell. With a key file ("auto": the run's, <log>.key, if there is one)
+    and starts over (counting in .restarts, keeping the message) where a
+    stream's step falls too far behind to tell: nothing but a copy is left
+    out. With a key file ("auto": the run's, <log>.key, if there is one)
     every event is authenticated as a cdi receiver would, and what fails (a
     forgery or a replay the logger recorded) is left out and counted in .refused."""
     out = Log()
@@ -189,9 +194,10 @@ def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: O
                 msg = None
         if not keep_duplicates and any(ch == b or ch.startswith(b + "_") for b in STEPPED):
             verdict = seen.setdefault(ch, StepWindow()).accept(msg.step if msg is not None else None, data)
-            if verdict != "new":
-                counts = out.duplicates if verdict == "copy" else out.stale
-                counts[ch] = counts.get(ch, 0) + 1
+            if verdict == "restart":
+                out.restarts[ch] = out.restarts.get(ch, 0) + 1
+            elif verdict == "copy":
+                out.duplicates[ch] = out.duplicates.get(ch, 0) + 1
                 continue
         out.setdefault(ch, []).append((ev.timestamp, data, msg))
     log.close()

@@ -59,13 +59,17 @@ class StepWindowTest(unittest.TestCase):
         self.assertLessEqual(largest, 2 * (2 * W + 1))
         self.assertGreater(largest, W)  # the window holds what it must to find a copy W - 1 steps late
 
-    def test_too_old_is_refused(self) -> None:
+    def test_too_old_starts_over_and_is_kept(self) -> None:
         window = logs.StepWindow()
         for step in range(2 * W):
             window.accept(step, step.to_bytes(8, "big"))
         last = 2 * W - 1
         self.assertEqual(window.accept(last - W + 1, (last - W + 1).to_bytes(8, "big")), "copy")
-        self.assertEqual(window.accept(last - W, b"never seen"), "stale")
+        # A stream starting over (a second run in one log): kept, and copies are found from there on.
+        self.assertEqual(window.accept(0, b"second run"), "restart")
+        self.assertEqual(window.accept(1, b"second run 1"), "new")
+        self.assertEqual(window.accept(0, b"second run"), "copy")
+        self.assertLessEqual(window.size(), 2)
 
     def test_undecodable_copies_bounded(self) -> None:
         window = logs.StepWindow()
@@ -112,12 +116,12 @@ class ReadTest(unittest.TestCase):
         events.insert(100, ("ARM_STATE", state(99)))  # a re-send right after
         # After states 0..W + 498 (and the re-send): a copy of step 499, W - 1 below the highest, is found.
         events.insert(W + 500, ("ARM_STATE", state(499)))
-        events.append(("ARM_STATE", state(10)))  # far behind: too old to tell
+        events.append(("ARM_STATE", state(10)))  # far behind: the stream starts over, kept
         self.write(events)
         log = logs.read(self.path, key_file=None)
         self.assertEqual(log.duplicates, {"ARM_STATE": 2})
-        self.assertEqual(log.stale, {"ARM_STATE": 1})
-        self.assertEqual([m.step for m in logs.messages(log, "ARM_STATE")], list(range(steps)))
+        self.assertEqual(log.restarts, {"ARM_STATE": 1})
+        self.assertEqual([m.step for m in logs.messages(log, "ARM_STATE")], [*range(steps), 10])
         kept = logs.read(self.path, keep_duplicates=True, key_file=None)
         self.assertEqual(len(kept["ARM_STATE"]), steps + 3)
 
