@@ -1,6 +1,7 @@
 """Reading lcm-logger logs into per-channel lists of decoded messages."""
 import collections
 import os
+import stat
 import struct
 from typing import Any, Optional
 
@@ -133,6 +134,8 @@ def structure_problem(path: str) -> Optional[str]:
     it first.
     @param path the log file
     @returns a sentence naming the byte and the event, or None"""
+    if not stat.S_ISREG(os.stat(path).st_mode):  # /dev/zero or a pipe: no size to check against, no end
+        return "not a regular file: a log is a file lcm-logger or a cdi tool wrote"
     size = os.path.getsize(path)
     events = 0
     at = 0

@@ -187,13 +187,16 @@ def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str
     @param allow_damaged plot the whole events of a truncated or corrupt log
         (the title says where it stops) instead of refusing it
     @throws DamagedLog if a log is not whole and not allow_damaged
-    @throws ValueError if the output is one of the logs"""
+    @throws ValueError if the output is one of the logs, or a log is not a regular file"""
     import matplotlib.pyplot as plt
     out = out or os.path.splitext(log_path)[0] + ".png"
     damage = []
     for path in [log_path] + ([truth_path] if truth_path else []):
         if atomic.same_file(out, path):
             raise ValueError(f"--out {out}: the same file as the log {path}: expected another file")
+        # A device or a pipe has no end to read to, even with --allow-damaged.
+        if os.path.exists(path) and not os.path.isfile(path):
+            raise ValueError(f"{path}: not a regular file: expected a log file (lcm-logger's or a cdi tool's)")
         problem = logs.structure_problem(path)
         if problem:
             damage.append(f"{path}: {problem}")

@@ -281,6 +281,11 @@ class ImportAndPlot(unittest.TestCase):
         self.assertIn("the same file as the log", r.stderr)
         with open(cut, "rb") as fh:
             self.assertEqual(fh.read(), whole[: len(whole) - 7])
+        # A device (no end to read to) is refused, with or without --allow-damaged.
+        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", "/dev/zero", "--out", png, "--allow-damaged"],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("/dev/zero: not a regular file", r.stderr)
         # A bad option is a usage error (64), the exit codes are in --help.
         r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", cut, "--layout", "nope"], capture_output=True,
                            text=True)

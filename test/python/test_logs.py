@@ -138,5 +138,13 @@ class ReadTest(unittest.TestCase):
         self.assertEqual([m.step for m in logs.messages(log, "ARM_STATE")], list(range(10)))
 
 
+class StructureTest(unittest.TestCase):
+    def test_a_device_is_not_a_log(self) -> None:
+        # /dev/zero has no size and no end: a reader of it would never stop.
+        problem = logs.structure_problem("/dev/zero")
+        self.assertIsNotNone(problem)
+        self.assertIn("not a regular file", problem or "")
+
+
 if __name__ == "__main__":
     unittest.main()
