@@ -45,4 +45,4 @@ if [[ -n "$not_built" ]]; then
   echo "$not_built" | sed 's/^/  /' >&2
   exit 1
 fi
-ctest -L unit -E "$slow" --output-on-failure -j "$(nproc)" --timeout 900 "$@"
+ctest -L unit -E "$slow" --no-tests=error --output-on-failure -j "$(nproc)" --timeout 900 "$@"

@@ -27,9 +27,17 @@ if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
 else
   mapfile -t cxx < <(find . \( -path ./.venv -o -path './build*' \) -prune -o \( -name '*.h' -o -name '*.cc' \) -print)
 fi
-if ! clang-format --dry-run -Werror "${cxx[@]}" 2>/tmp/cdi-clang-format.$$; then
-  grep -o '^[^:]*:[0-9]*:[0-9]*: error' /tmp/cdi-clang-format.$$ | cut -d: -f1 | sort -u |
-    sed 's/^/lint: not in .clang-format style (clang-format -i): /' >&2
+if ((${#cxx[@]} == 0)); then
+  # With no file clang-format would read standard input and check nothing.
+  echo "lint: no C++ file found under $repo (expected the tracked .h and .cc files)" >&2
+  status=1
+elif ! clang-format --dry-run -Werror "${cxx[@]}" 2>/tmp/cdi-clang-format.$$; then
+  if grep -q '^[^:]*:[0-9]*:[0-9]*: error' /tmp/cdi-clang-format.$$; then
+    grep -o '^[^:]*:[0-9]*:[0-9]*: error' /tmp/cdi-clang-format.$$ | cut -d: -f1 | sort -u |
+      sed 's/^/lint: not in .clang-format style (clang-format -i): /' >&2
+  else  # clang-format itself failed (a missing file, a bad .clang-format): its own words
+    sed 's/^/lint: clang-format: /' /tmp/cdi-clang-format.$$ >&2
+  fi
   status=1
 fi
 rm -f /tmp/cdi-clang-format.$$

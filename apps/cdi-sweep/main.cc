@@ -61,15 +61,17 @@ std::string ThresholdName(const SweepSpec& spec, std::size_t a, std::size_t e, s
          spec.detectors[d].name + ".yaml";
 }
 
-// A sweep input's name in the manifest: its path relative to --root, or the
-// path itself (normalized) for a file outside it, so that shards run from
-// checkouts in different folders agree.
+// A sweep input's name in the manifest: its path relative to --root, or its
+// absolute path for a file outside it, so that shards run from checkouts in
+// different folders, or from different working directories, agree. Both are
+// made absolute first: a relative path and an absolute root have no
+// relative path between them.
 std::string ManifestPath(const std::string& file, std::string root) {
   namespace fs = std::filesystem;
-  const fs::path path = fs::path(file).lexically_normal();
+  const fs::path path = fs::absolute(fs::path(file)).lexically_normal();
   while (root.size() > 1 && root.back() == '/') root.pop_back();
   if (!root.empty()) {
-    const fs::path relative = path.lexically_relative(fs::path(root).lexically_normal());
+    const fs::path relative = path.lexically_relative(fs::absolute(fs::path(root)).lexically_normal());
     if (!relative.empty() && *relative.begin() != "..") return relative.generic_string();
   }
   return path.generic_string();

@@ -686,6 +686,22 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'identity.arm.name': value 'rigid_2link': expected 'flexible_2link'", r.stderr)
 
+    def test_shards_named_from_different_folders_are_one_sweep(self) -> None:
+        # One sweep file given by two relative paths from two working directories (the default --root, the
+        # repository): both shards record it by its path relative to the root, join one folder and merge.
+        from cdi_tools import sweep
+        out = os.path.join(self.dir, "sweep_cwd")
+        for i, (cwd, path) in enumerate(((paths.REPO, "test/integration/micro_sweep.yaml"),
+                                         (os.path.join(paths.REPO, "test"), "integration/micro_sweep.yaml"))):
+            r = app("cdi-sweep", path, "--root", paths.REPO, "--quiet", "--jobs", "2", "--out", out,
+                    "--shard", f"{i}/2", cwd=cwd)
+            self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(out, "manifest.txt")) as f:
+            files = sweep.input_files(f.read())
+        self.assertIn("test/integration/micro_sweep.yaml", files)
+        sweep.merge(out)
+        self.assertTrue(os.path.isfile(os.path.join(out, "summary.json")))
+
     def test_sweep_folders_cannot_mix_runs(self) -> None:
         from cdi_tools import sweep
         # The micro sweep with its ideal sensor read from a copy here, so that
