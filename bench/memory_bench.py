@@ -14,7 +14,7 @@ import struct
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from cdi_tools import auth, paths  # noqa: E402,F401  (paths puts the generated message types on sys.path)
@@ -41,20 +41,16 @@ def write_csv(path: str, rows: int) -> None:
                     f"{-0.3 * math.sin(t):.9f},1.0,0.5\n")
 
 
-def write_log(path: str, size_bytes: int) -> int:
-    """An lcm-logger-format log of ARM_STATE events with an authentication
-    trailer (one signed datagram repeated is enough for the check's work per
-    byte: the check without a key reads every trailer, verifies no tag)."""
-    m = cdi.arm_state_t()
-    m.num_joints = 2
-    m.q = m.qd = m.theta = m.thetad = m.tau_motor = m.tau_elastic = [0.0, 0.0]
-    data = auth.Signer(auth.KeyRing(1, bytes(auth.KEY_BYTES)), "plant", session=1).sign("ARM_STATE", m.encode())
+def write_events(path: str, size_bytes: int, datagram: Callable[[], bytes]) -> int:
+    """Writes lcm-logger-format ARM_STATE events of datagram() until the
+    log holds size_bytes; returns the number of events."""
     channel = b"ARM_STATE"
     events = 0
     with open(path, "wb") as f:
         written = 0
         chunk = []
         while written < size_bytes:
+            data = datagram()
             chunk.append(struct.pack(">IqqII", 0xEDA1DA01, events, events * 1000, len(channel), len(data)) +
                          channel + data)
             written += 28 + len(channel) + len(data)
@@ -64,33 +60,31 @@ def write_log(path: str, size_bytes: int) -> int:
                 chunk = []
         f.write(b"".join(chunk))
     return events
+
+
+def arm_state() -> bytes:
+    """The LCM encoding of a 2-joint ARM_STATE at rest."""
+    m = cdi.arm_state_t()
+    m.num_joints = 2
+    m.q = m.qd = m.theta = m.thetad = m.tau_motor = m.tau_elastic = [0.0, 0.0]
+    return bytes(m.encode())
+
+
+def write_log(path: str, size_bytes: int) -> int:
+    """An lcm-logger-format log of ARM_STATE events with an authentication
+    trailer (one signed datagram repeated is enough for the check's work per
+    byte: the check without a key reads every trailer, verifies no tag)."""
+    data = auth.Signer(auth.KeyRing(1, bytes(auth.KEY_BYTES)), "plant", session=1).sign("ARM_STATE", arm_state())
+    return write_events(path, size_bytes, lambda: data)
 
 
 def write_signed_log(path: str, size_bytes: int, keys: auth.KeyRing) -> int:
     """An lcm-logger-format log of ARM_STATE events, each a distinct datagram
     signed under `keys` (the next counter of one sender and session), as a
     run's log holds them: what the keyed check keeps per datagram shows."""
-    m = cdi.arm_state_t()
-    m.num_joints = 2
-    m.q = m.qd = m.theta = m.thetad = m.tau_motor = m.tau_elastic = [0.0, 0.0]
     signer = auth.Signer(keys, "plant", session=1)
-    encoded = m.encode()
-    channel = b"ARM_STATE"
-    events = 0
-    with open(path, "wb") as f:
-        written = 0
-        chunk = []
-        while written < size_bytes:
-            data = signer.sign("ARM_STATE", encoded)
-            chunk.append(struct.pack(">IqqII", 0xEDA1DA01, events, events * 1000, len(channel), len(data)) +
-                         channel + data)
-            written += 28 + len(channel) + len(data)
-            events += 1
-            if len(chunk) == 10000:
-                f.write(b"".join(chunk))
-                chunk = []
-        f.write(b"".join(chunk))
-    return events
+    encoded = arm_state()
+    return write_events(path, size_bytes, lambda: signer.sign("ARM_STATE", encoded))
 
 
 def main() -> None:
