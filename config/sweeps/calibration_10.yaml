@@ -33,7 +33,7 @@ motions:                          # none of them a calibration motion
     trajectory: {type: hold, q0: [0.4, 0.8]}
 sensors:
   - {name: realistic, file: config/sensors/realistic.yaml}
-  - {name: low_cost, file: config/sensors/low_cost.yaml}
+  - {name: low_cost, file: config/sensors/low_cost.yaml, detector_noise: profile}   # the detectors assume its 14-bit noise
 detectors:
   observers:
     - {file: config/observers/first_order.yaml}

@@ -34,7 +34,7 @@ motions:                          # none of them a calibration motion
 sensors:
   - {name: ideal, file: config/sensors/ideal.yaml}
   - {name: realistic, file: config/sensors/realistic.yaml}
-  - {name: low_cost, file: config/sensors/low_cost.yaml}
+  - {name: low_cost, file: config/sensors/low_cost.yaml, detector_noise: profile}   # the detectors assume its 14-bit noise
 detectors:
   observers:
     - {file: config/observers/first_order.yaml}

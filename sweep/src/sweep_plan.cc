@@ -7,6 +7,7 @@
 
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/observer/collision_detector.h"
+#include "cdi/sweep/statistical_limit.h"
 
 namespace cdi {
 namespace {
@@ -238,12 +239,20 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   return sc;
 }
 
-std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error) {
+std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error, int sensor) {
   std::vector<ObserverConfig> out = spec.arms[static_cast<std::size_t>(arm)].detectors;
   const SweepModelError& e = spec.model_errors[static_cast<std::size_t>(model_error)];
+  const SweepSensor& s = spec.sensors[static_cast<std::size_t>(sensor)];
+  const double sigma = EncoderNoiseStd(s.profile);  // [rad]
+  const double sigma_v = s.profile.velocity_by_difference ? std::sqrt(2.0) * sigma / spec.plant.control_period
+                                                          : s.profile.velocity_noise_std;  // [rad/s]
   for (ObserverConfig& o : out) {
     o.model_mass_scale = e.mass_scale;
     o.model_friction_scale = e.friction_scale;
+    if (s.detector_noise_from_profile) {
+      o.glr.noise_std = sigma;
+      o.kalman.velocity_noise_std = sigma_v;
+    }
   }
   return out;
 }

@@ -145,7 +145,7 @@ ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& it, int sensor
   s.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(sensor);
   s.plant = spec.plant;
   s.duration = it.duration;
-  s.observers = ItemDetectors(spec, it.arm, it.model_error);
+  s.observers = ItemDetectors(spec, it.arm, it.model_error, sensor);
   s.isolation = spec.isolation;
   return s;
 }
@@ -168,7 +168,7 @@ std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int 
         setup.tracking = spec.arms[a].tracking;
         setup.sensor = spec.sensors[s].profile;
         setup.plant = spec.plant;
-        setup.observers = ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e));
+        setup.observers = ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e), static_cast<int>(s));
         const CalibrationSpec calibration = ArmCalibration(spec, static_cast<int>(a));
         if (spec.target_rates_per_hour.empty()) {
           th[0][a][e][s] = CalibrateAll(setup, calibration);
@@ -192,7 +192,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
   const SweepThresholds& thresholds = by_target.at(0);
   const Arm& arm = spec.arms[static_cast<std::size_t>(it.arm)].arm;
   const double dt = spec.plant.control_period;
-  std::vector<ObserverConfig> detectors = ItemDetectors(spec, it.arm, it.model_error);
+  std::vector<ObserverConfig> detectors = ItemDetectors(spec, it.arm, it.model_error, 0);  // models only
   std::vector<ChainDynamics> models;  // each detector's model, for its force estimates
   for (const ObserverConfig& d : detectors) models.emplace_back(d.Model(arm));
   std::vector<double> z;

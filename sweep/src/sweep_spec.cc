@@ -10,6 +10,7 @@
 #include "cdi/common/config.h"
 #include "cdi/model/chain_motions.h"
 #include "cdi/observer/collision_detector.h"
+#include "cdi/sweep/statistical_limit.h"
 
 namespace cdi {
 namespace {
@@ -199,8 +200,13 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     SweepSensor sensor;
     sensor.name = m.GetString("name");
     sensor.file = m.GetString("file");
-    m.Finish();
+    sensor.detector_noise_from_profile = m.GetStringOr("detector_noise", "detectors", {"detectors", "profile"}) == "profile";
     sensor.profile = LoadSensorProfile(read_file(Resolve(root, sensor.file)));
+    if (sensor.detector_noise_from_profile && !(EncoderNoiseStd(sensor.profile) > 0.0)) {
+      m.Fail("detector_noise", "profile",
+             "'detectors' for a sensor without noise or quantization (" + Resolve(root, sensor.file) + ")");
+    }
+    m.Finish();
     // Every sweep calibrates a threshold per sensor: refused at plan time.
     RequireCalibratableSensor(sensor.profile,
                               Resolve(root, sensor.file) + " (sensor '" + sensor.name + "' of " + path + ")");

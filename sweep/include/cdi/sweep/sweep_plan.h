@@ -53,12 +53,15 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec);
 /// @returns the scenario
 Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
 
-/// The detectors of a run on arm `arm`: the sweep's observers for its joint
-/// count with the model error applied.
+/// The detectors of a run on arm `arm` with sensor `sensor`: the sweep's
+/// observers for its joint count with the model error applied, and with
+/// the sensor's noise where the sensor entry says `detector_noise: profile`
+/// (SweepSensor::detector_noise_from_profile).
 /// @param spec the sweep
 /// @param arm the arm, 0-based index into spec.arms
 /// @param model_error the model error, 0-based index into spec.model_errors
+/// @param sensor the sensor, 0-based index into spec.sensors
 /// @returns one config per detector of the sweep
-std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error);
+std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error, int sensor);
 
 }  // namespace cdi

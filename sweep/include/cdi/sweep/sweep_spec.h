@@ -70,6 +70,11 @@ struct SweepSensor {
   std::string name;
   std::string file;
   SensorProfile profile;
+  /// `detector_noise: profile`: the detectors assume this sensor's noise
+  /// (the GLR's noise_std σ = √(σ_n² + δ²/12), the Kalman peer's velocity
+  /// noise √2·σ/Δt, or the profile's own velocity noise where velocity is
+  /// measured); `detectors` (the default): each detector's file says it.
+  bool detector_noise_from_profile = false;
 };
 
 /// Force profiles of the collision runs. kObstacle: a compliant obstacle
