@@ -351,8 +351,8 @@ int main(int argc, char** argv) {
                 // The first target under the plain name; the axis's other rates with theirs.
                 Threshold stamped = r.target_thresholds[t][a][e][s][d];
                 stamped.identity = MakeThresholdIdentity(
-                    ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e), static_cast<int>(s))[d], spec.arms[a].arm,
-                    spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
+                    ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e), static_cast<int>(s))[d],
+                    spec.arms[a].arm, spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
                 std::string name = ThresholdName(spec, a, e, s, d);
                 if (t > 0) {
                   std::ostringstream rate;

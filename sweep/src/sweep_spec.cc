@@ -200,7 +200,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     SweepSensor sensor;
     sensor.name = m.GetString("name");
     sensor.file = m.GetString("file");
-    sensor.detector_noise_from_profile = m.GetStringOr("detector_noise", "detectors", {"detectors", "profile"}) == "profile";
+    sensor.detector_noise_from_profile =
+        m.GetStringOr("detector_noise", "detectors", {"detectors", "profile"}) == "profile";
     sensor.profile = LoadSensorProfile(read_file(Resolve(root, sensor.file)));
     if (sensor.detector_noise_from_profile && !(EncoderNoiseStd(sensor.profile) > 0.0)) {
       m.Fail("detector_noise", "profile",

@@ -2,6 +2,7 @@
 // collision case end to end in process.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -106,6 +107,10 @@ TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
        "calibration.target_rate_per_hour", "1.000000", "not both"},
       {"identify_model: true", "identify_model: true\n  null_floor: sometimes", "calibration.null_floor", "sometimes",
        "one of {samples, episodes}"},
+      {"file: config/sensors/low_cost.yaml}", "file: config/sensors/low_cost.yaml, detector_noise: guess}",
+       "sensors[2].detector_noise", "guess", "one of {detectors, profile}"},
+      {"file: config/sensors/ideal.yaml}", "file: config/sensors/ideal.yaml, detector_noise: profile}",
+       "sensors[0].detector_noise", "profile", "'detectors' for a sensor without noise or quantization"},
   };
   for (const Case& c : cases) {
     const std::string path = test::WriteTempFile(test::ReplaceOnce(Quick(), c.from, c.to), "bad_sweep.yaml");
@@ -120,6 +125,42 @@ TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
       EXPECT_NE(what.find(c.expected), std::string::npos) << what;
     }
   }
+}
+
+// `detector_noise: profile`: the GLR assumes the sensor's reading noise
+// σ = √(σ_n² + δ²/12) and the Kalman peer its differenced velocity's
+// √2·σ/Δt (the 14-bit encoder: δ = 2π/16384, σ_n = 10 µrad, Δt = 1 ms); the
+// other sensors and the band detectors keep their files' settings.
+TEST(SweepSpec, DetectorNoiseFromTheProfileSetsTheGlrAndKalmanNoise) {
+  const std::string path =
+      test::WriteTempFile(test::ReplaceOnce(Quick(), "file: config/sensors/low_cost.yaml}",
+                                            "file: config/sensors/low_cost.yaml, detector_noise: profile}"),
+                          "noise_sweep.yaml");
+  const SweepSpec s = LoadSweepSpec(path, CDI_SOURCE_DIR);
+  ASSERT_EQ(s.sensors.size(), 3u);
+  EXPECT_FALSE(s.sensors[1].detector_noise_from_profile);
+  EXPECT_TRUE(s.sensors[2].detector_noise_from_profile);
+  const double delta = 2.0 * M_PI / 16384.0, sigma = std::sqrt(1e-10 + delta * delta / 12.0);
+  const std::vector<ObserverConfig> files = ItemDetectors(s, 0, 0, 1), low_cost = ItemDetectors(s, 0, 0, 2);
+  ASSERT_EQ(files.size(), low_cost.size());
+  int glr = 0, kalman = 0;
+  for (std::size_t d = 0; d < files.size(); ++d) {
+    const ObserverKind kind = files[d].gains.kind;
+    if (kind == ObserverKind::kMomentumGlr) {
+      ++glr;
+      EXPECT_EQ(files[d].glr.noise_std, 8.5e-6);  // config/observers/momentum_glr.yaml
+      EXPECT_NEAR(low_cost[d].glr.noise_std, sigma, 1e-12);
+    }
+    if (kind == ObserverKind::kKalman) {
+      ++kalman;
+      EXPECT_EQ(files[d].kalman.velocity_noise_std, 0.012);  // config/observers/kalman.yaml
+      EXPECT_NEAR(low_cost[d].kalman.velocity_noise_std, std::sqrt(2.0) * sigma / 1e-3, 1e-9);
+    }
+    EXPECT_EQ(low_cost[d].gains.k1, files[d].gains.k1);
+    EXPECT_EQ(low_cost[d].model_mass_scale, files[d].model_mass_scale);
+  }
+  EXPECT_EQ(glr, 1);
+  EXPECT_EQ(kalman, 1);
 }
 
 TEST(SweepPlan, IsDeterministicCoversTheAxesAndNeverUsesCalibrationSeeds) {
