@@ -1,16 +1,18 @@
 # False-alarm and calibration-accuracy campaign, scored at 1, 10 and 100 per hour
 # Collision-free hours only (collisions.draws: 0), 10 simulated hours per
-# arm × sensor, on motions the calibration never saw: the calibration runs
-# constant speeds and one reversing sinusoid (0.5/0.9 rad, 0.7/0.3 Hz); these
-# are two other sinusoids, two point-to-point moves and holding still.
+# arm with the realistic encoders, on motions the calibration never saw: the
+# calibration runs constant speeds and one reversing sinusoid (0.5/0.9 rad,
+# 0.7/0.3 Hz); these are two other sinusoids, two point-to-point moves and
+# holding still. The 14-bit encoder has a campaign of its own,
+# false_alarm_targets_low_cost.yaml.
 # The sweep only observes (no reaction), so thresholds do not change a run:
 # one set of runs is scored with thresholds calibrated for each target rate
 # (calibration.target_rates_per_hour, from the same calibration runs), at
 # each threshold scale; scale 1 at each rate is its calibration-accuracy
 # point, the scales around the 1/h threshold give the 1/h operating point.
 # It measures what false_alarms.yaml, calibration_10.yaml and calibration_100.yaml
-# measure for the realistic and low-cost sensors, in 41.2 of their 144.2
-# simulated hours (docs/guides/cluster.md).
+# measure for the realistic sensors, in a fraction of their simulated hours
+# (docs/guides/cluster.md).
 # Run it (docs/results/false-alarms.md); 21 shards: coprime to the 10 model
 # error x motion combinations, so every shard spreads over all of them:
 #   .venv/bin/python apps/cdi-run/cdi-run sweep --sweep config/sweeps/false_alarm_targets.yaml --out $SCRATCH/fa_targets --slurm --shards 21 --cpus-per-task 4
@@ -40,7 +42,6 @@ motions:                          # none of them a calibration motion
     trajectory: {type: hold, q0: [0.4, 0.8]}
 sensors:
   - {name: realistic, file: config/sensors/realistic.yaml}
-  - {name: low_cost, file: config/sensors/low_cost.yaml, detector_noise: profile}   # the detectors assume its 14-bit noise
 detectors:
   observers:
     - {file: config/observers/first_order.yaml}

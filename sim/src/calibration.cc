@@ -716,24 +716,34 @@ RecordingIdentification IdentifyFromRecordings(const Arm& arm, const ObserverCon
 namespace {
 // The null-law floor counted in episodes (NullFloor::kEpisodes): the
 // fraction c of the χ² law's per-sample-and-window exceedances that start an
-// episode of g, measured on the calibration runs at the reference level x0
-// where that law puts kReferenceP per sample and window: c = (upcrossings of
-// x0) / (windows × kReferenceP × samples), in (0, 1]; 1 when no run crosses
-// x0 (g below its null law: ideal sensors).
-constexpr double kReferenceP = 1e-3;
+// episode of g, measured on the calibration runs at a reference level where
+// that law puts p per sample and window: c = (upcrossings of the level) /
+// (windows × p × samples), in (0, 1]. The reference is the highest of the
+// levels p = 10⁻², 10^−2.5, …, 10⁻⁴ that the runs cross at least
+// kMinUpcrossings times: c falls with the level (g's tail is lighter than its
+// null law's, its excursions fewer and shorter than the law's further out),
+// so it is measured as near the target's level as the runs resolve. c = 1
+// when no level is crossed that often (g below its null law: ideal sensors).
+constexpr double kMinUpcrossings = 10.0;
 double EpisodeFraction(const std::vector<Run>& runs, int n, double windows) {
-  const double x0 = ChiSquareLevel(n, kReferenceP);
-  double upcrossings = 0.0, samples = 0.0;
-  for (const Run& run : runs) {
-    bool above = false;
-    for (double g : run.g) {
-      if (g > x0 && !above) upcrossings += 1.0;
-      above = g > x0;
+  double samples = 0.0;
+  for (const Run& run : runs) samples += static_cast<double>(run.g.size());
+  double fraction = 1.0;
+  for (int half_decades = 4; half_decades <= 8 && samples > 0.0; ++half_decades) {
+    const double p = std::pow(10.0, -0.5 * half_decades);
+    const double level = ChiSquareLevel(n, p);
+    double upcrossings = 0.0;
+    for (const Run& run : runs) {
+      bool above = false;
+      for (double g : run.g) {
+        if (g > level && !above) upcrossings += 1.0;
+        above = g > level;
+      }
     }
-    samples += static_cast<double>(run.g.size());
+    if (upcrossings < kMinUpcrossings) break;
+    fraction = std::min(1.0, upcrossings / (windows * p * samples));
   }
-  if (upcrossings <= 0.0 || samples <= 0.0) return 1.0;
-  return std::min(1.0, upcrossings / (windows * kReferenceP * samples));
+  return fraction;
 }
 
 // Fits each observer's threshold on its runs.

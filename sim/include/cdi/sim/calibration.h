@@ -57,9 +57,11 @@ struct CalibrationSpec {
   /// sample and window, as if each were an alarm. But an excursion of g
   /// spans several samples, and the windows share samples, while an alarm
   /// latches once per excursion: kEpisodes divides that probability by the
-  /// fraction c ≤ 1 of exceedances that start an excursion, measured on the
-  /// calibration runs where the law puts 1e-3 per sample and window (the
-  /// extremal index of g there; 1 if g never gets there).
+  /// fraction c ≤ 1 of exceedances that start an excursion (the extremal
+  /// index of g), measured on the calibration runs at the highest of the
+  /// levels where the law puts 10⁻², 10^−2.5, …, 10⁻⁴ per sample and window
+  /// that they cross at least 10 times (c falls with the level: measured as
+  /// near the target as the runs resolve); 1 if none is crossed that often.
   NullFloor null_floor = NullFloor::kSamples;
   /// Motions with velocity reversals (e.g. sinusoids), run with the same
   /// seeds besides the constant speeds: they excite what constant speed
