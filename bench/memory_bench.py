@@ -7,6 +7,7 @@ command; asserts nothing (a benchmark).
     .venv/bin/python bench/memory_bench.py [--build build] [--dir /tmp/cdi-mem] [--max-rows 1000000] [--log-gb 1]
         [--keyed-log-gb 1]
 """
+
 import argparse
 import math
 import os
@@ -37,8 +38,10 @@ def write_csv(path: str, rows: int) -> None:
         f.write("t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m]\n")
         for k in range(rows):
             t = k * 1e-3
-            f.write(f"{t:.6f},{0.5 * math.sin(t):.9f},{0.3 * math.cos(t):.9f},{0.5 * math.cos(t):.9f},"
-                    f"{-0.3 * math.sin(t):.9f},1.0,0.5\n")
+            f.write(
+                f"{t:.6f},{0.5 * math.sin(t):.9f},{0.3 * math.cos(t):.9f},{0.5 * math.cos(t):.9f},"
+                f"{-0.3 * math.sin(t):.9f},1.0,0.5\n"
+            )
 
 
 def write_events(path: str, size_bytes: int, datagram: Callable[[], bytes]) -> int:
@@ -51,8 +54,9 @@ def write_events(path: str, size_bytes: int, datagram: Callable[[], bytes]) -> i
         chunk = []
         while written < size_bytes:
             data = datagram()
-            chunk.append(struct.pack(">IqqII", 0xEDA1DA01, events, events * 1000, len(channel), len(data)) +
-                         channel + data)
+            chunk.append(
+                struct.pack(">IqqII", 0xEDA1DA01, events, events * 1000, len(channel), len(data)) + channel + data
+            )
             written += 28 + len(channel) + len(data)
             events += 1
             if len(chunk) == 10000:
@@ -106,11 +110,22 @@ def main() -> None:
     while rows <= a.max_rows:
         csv = os.path.join(a.dir, f"rows{rows}.csv")
         write_csv(csv, rows)
-        rc, rss, wall = peak_rss_kib([os.path.join(a.build, "apps", "cdi-import"), csv, "--arm",
-                                      os.path.join(repo, "config/arms/rigid_2link.yaml"), "--out", csv + ".lcm",
-                                      "--key-file", key])
-        print(f"{rows:>16} {rss / 1024:>15.1f} {wall:>9.2f} {rss * 1024 / rows:>8.1f}"
-              + ("" if rc == 0 else f" rc={rc}"), flush=True)
+        rc, rss, wall = peak_rss_kib(
+            [
+                os.path.join(a.build, "apps", "cdi-import"),
+                csv,
+                "--arm",
+                os.path.join(repo, "config/arms/rigid_2link.yaml"),
+                "--out",
+                csv + ".lcm",
+                "--key-file",
+                key,
+            ]
+        )
+        print(
+            f"{rows:>16} {rss / 1024:>15.1f} {wall:>9.2f} {rss * 1024 / rows:>8.1f}" + ("" if rc == 0 else f" rc={rc}"),
+            flush=True,
+        )
         os.remove(csv)
         os.remove(csv + ".lcm")
         rows *= 10
@@ -120,8 +135,10 @@ def main() -> None:
         log = os.path.join(a.dir, "big.lcm")
         write_log(log, int(size))
         rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), log])
-        print(f"{os.path.getsize(log) / 1e6:>16.0f} {rss / 1024:>15.1f} {wall:>9.2f}"
-              + ("" if rc == 0 else f" rc={rc}"), flush=True)
+        print(
+            f"{os.path.getsize(log) / 1e6:>16.0f} {rss / 1024:>15.1f} {wall:>9.2f}" + ("" if rc == 0 else f" rc={rc}"),
+            flush=True,
+        )
         os.remove(log)
         size *= 10
     rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), "/dev/zero"])
@@ -133,8 +150,11 @@ def main() -> None:
         log = os.path.join(a.dir, "signed.lcm")
         events = write_signed_log(log, int(size), keys)
         rc, rss, wall = peak_rss_kib([os.path.join(a.build, "bench", "cdi-bench-log-check"), log, key])
-        print(f"{os.path.getsize(log) / 1e6:>16.0f} {events:>10} {rss / 1024:>15.1f} {wall:>9.2f}"
-              + ("" if rc == 0 else f" rc={rc}"), flush=True)
+        print(
+            f"{os.path.getsize(log) / 1e6:>16.0f} {events:>10} {rss / 1024:>15.1f} {wall:>9.2f}"
+            + ("" if rc == 0 else f" rc={rc}"),
+            flush=True,
+        )
         os.remove(log)
         size *= 10
 

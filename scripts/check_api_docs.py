@@ -153,9 +153,7 @@ def check_xml(xml_dir: str, repo: str) -> list[Finding]:
             ]
             missing = [p for p in params if p not in _documented_params(member)]
             if missing:
-                findings.append(
-                    Finding(rel, line, function, "no @param for " + ", ".join(missing))
-                )
+                findings.append(Finding(rel, line, function, "no @param for " + ", ".join(missing)))
             if _needs_returns(member, params) and not _has_returns(member):
                 problem = "no @returns" if params else "no @returns and no brief"
                 findings.append(Finding(rel, line, function, problem))
@@ -170,23 +168,16 @@ def library_of(finding: Finding) -> str:
 
 def enforced(finding: Finding) -> bool:
     """Whether the finding's library and header are held to the rule."""
-    return (
-        library_of(finding) not in NOT_ENFORCED
-        and finding.file not in NOT_ENFORCED_FILES
-    )
+    return library_of(finding) not in NOT_ENFORCED and finding.file not in NOT_ENFORCED_FILES
 
 
 def check_repo(repo: str, show_all: bool) -> int:
     """Runs the check on the repository; returns the exit code (0: no finding)."""
     if shutil.which("doxygen") is None:
-        print(
-            "check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr
-        )
+        print("check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr)
         return 1
     with tempfile.TemporaryDirectory(prefix="cdi-api-docs-") as tmp:
-        findings = check_xml(
-            run_doxygen(os.path.join(repo, "Doxyfile"), tmp, repo), repo
-        )
+        findings = check_xml(run_doxygen(os.path.join(repo, "Doxyfile"), tmp, repo), repo)
     held = [f for f in findings if enforced(f)]
     shown = findings if show_all else held
     for f in shown:
@@ -204,9 +195,7 @@ def check_repo(repo: str, show_all: bool) -> int:
         return 1
     exempt = sorted(NOT_ENFORCED | NOT_ENFORCED_FILES)
     note = f" (not yet enforced: {', '.join(exempt)})" if exempt else ""
-    print(
-        f"check_api_docs: every public function states its parameters and result{note}"
-    )
+    print(f"check_api_docs: every public function states its parameters and result{note}")
     return 0
 
 
@@ -240,9 +229,7 @@ class Box {
 def self_test() -> int:
     """Checks the rule on a scratch header: each finding is caught, the rest pass."""
     if shutil.which("doxygen") is None:
-        print(
-            "check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr
-        )
+        print("check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr)
         return 1
     with tempfile.TemporaryDirectory(prefix="cdi-api-docs-self-") as tmp:
         include = os.path.join(tmp, "lib", "include", "cdi", "lib")
@@ -256,12 +243,7 @@ def self_test() -> int:
                 "EXTRACT_ALL = YES\nJAVADOC_AUTOBRIEF = YES\nFULL_PATH_NAMES = YES\n"
                 "STRIP_FROM_PATH = .\n"
             )
-        got = {
-            (f.function, f.problem)
-            for f in check_xml(
-                run_doxygen(doxyfile, os.path.join(tmp, "out"), tmp), tmp
-            )
-        }
+        got = {(f.function, f.problem) for f in check_xml(run_doxygen(doxyfile, os.path.join(tmp, "out"), tmp), tmp)}
     want = {
         ("cdi::Documented", "no @param for b"),
         ("cdi::NoReturns", "no @returns"),
@@ -273,21 +255,14 @@ def self_test() -> int:
             file=sys.stderr,
         )
         return 1
-    print(
-        f"check_api_docs --self-test: {len(want)} findings caught, "
-        "documented functions pass"
-    )
+    print(f"check_api_docs --self-test: {len(want)} findings caught, documented functions pass")
     return 0
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument(
-        "--self-test", action="store_true", help="check the rule on a scratch header"
-    )
-    parser.add_argument(
-        "--all", action="store_true", help="also list libraries not yet enforced"
-    )
+    parser.add_argument("--self-test", action="store_true", help="check the rule on a scratch header")
+    parser.add_argument("--all", action="store_true", help="also list libraries not yet enforced")
     args = parser.parse_args()
     if args.self_test:
         return self_test()

@@ -21,6 +21,7 @@ And docs/reference/sweep-report.md names every column that rows.csv
 (sweep/src/sweep_runner.cc) and conditions.csv (python/cdi_tools/sweep.py) have.
 Python standard library only.
 """
+
 from __future__ import annotations
 
 import os
@@ -41,8 +42,9 @@ PLACEHOLDER = re.compile(r"[<>{}*]|\.\.\.|…|\bDIR\b|\bOUT\b|NAME|PREFIX|\bARM\
 
 def tracked_files(root: str) -> list[str]:
     try:
-        out = subprocess.run(["git", "-C", root, "ls-files", "-co", "--exclude-standard"], capture_output=True,
-                             text=True, check=True).stdout
+        out = subprocess.run(
+            ["git", "-C", root, "ls-files", "-co", "--exclude-standard"], capture_output=True, text=True, check=True
+        ).stdout
         return sorted(set(out.split()))
     except (OSError, subprocess.CalledProcessError):
         files = []

@@ -24,6 +24,7 @@ With --check nothing is written: the command fails, naming each page that
 differs from what it would write (the test that keeps the committed pages
 equal to the code). Python standard library only.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -90,18 +91,29 @@ def help_text(argv: list[str], build: str) -> str:
 def apps_page(build: str) -> str:
     py = os.path.join(REPO, ".venv", "bin", "python")
     run = [py, os.path.join(REPO, "apps", "cdi-run", "cdi-run")]
-    cpp = ["cdi-plant", "cdi-observer", "cdi-reaction", "cdi-calibrate", "cdi-reference", "cdi-sweep",
-           "cdi-import", "cdi-faults"]
+    cpp = [
+        "cdi-plant",
+        "cdi-observer",
+        "cdi-reaction",
+        "cdi-calibrate",
+        "cdi-reference",
+        "cdi-sweep",
+        "cdi-import",
+        "cdi-faults",
+    ]
     apps = [App(a, f"apps/{a}/main.cc", [os.path.join(build, "apps", a), "--help"]) for a in cpp]
     apps.append(App("cdi-run", "python/cdi_tools/cli.py", run + ["--help"]))
     subs = ["paper", "sweep", "closed-loop", "faults", "bench-distributed"]
     apps.append(App("cdi-plot", "python/cdi_tools/plot.py", [py, "-m", "cdi_tools.plot", "--help"]))
-    out = [GENERATED, "# Apps\n",
-           "Every program cdi builds, with what its source says about it (purpose, exit codes) and "
-           "its `--help`. The C++ apps are in `build/apps/`; `cdi-run` and `cdi-plot` are the Python "
-           "tools (`.venv/bin/cdi-run`, or `apps/cdi-run/cdi-run` from the tree). Every app also "
-           "answers `--version`. Exit code 1 is a configuration or start-up error: the message "
-           "names the file, key, value and what was expected.\n"]
+    out = [
+        GENERATED,
+        "# Apps\n",
+        "Every program cdi builds, with what its source says about it (purpose, exit codes) and "
+        "its `--help`. The C++ apps are in `build/apps/`; `cdi-run` and `cdi-plot` are the Python "
+        "tools (`.venv/bin/cdi-run`, or `apps/cdi-run/cdi-run` from the tree). Every app also "
+        "answers `--version`. Exit code 1 is a configuration or start-up error: the message "
+        "names the file, key, value and what was expected.\n",
+    ]
     for a in apps:
         out.append(f"## {a.name}\n")
         about, usage = header_comment(a.source), help_text(a.argv, build)
@@ -122,23 +134,27 @@ def apps_page(build: str) -> str:
 
 
 def messages_page() -> str:
-    out = [GENERATED, "# Messages\n",
-           "The LCM message set, `lcmtypes/cdi/*.lcm`, generated for C++, Python and Java at build "
-           "time. `utime` comes first and is simulation time, so two runs are bit-identical. On the "
-           "wire every datagram a cdi process sends is followed by its authentication trailer "
-           "(see [Processes and channels](processes.md)).\n"]
+    out = [
+        GENERATED,
+        "# Messages\n",
+        "The LCM message set, `lcmtypes/cdi/*.lcm`, generated for C++, Python and Java at build "
+        "time. `utime` comes first and is simulation time, so two runs are bit-identical. On the "
+        "wire every datagram a cdi process sends is followed by its authentication trailer "
+        "(see [Processes and channels](processes.md)).\n",
+    ]
     for path in sorted(glob.glob(os.path.join(REPO, "lcmtypes", "cdi", "*.lcm"))):
         with open(path, encoding="utf-8") as f:
             text = f.read()
         name = os.path.basename(path)[:-4]
         pre = re.search(r"package\s+\w+;\s*(.*?)struct", text, re.S)
-        about = " ".join(ln.strip().lstrip("/").strip() for ln in (pre.group(1) if pre else "").splitlines()
-                         if ln.strip())
+        about = " ".join(
+            ln.strip().lstrip("/").strip() for ln in (pre.group(1) if pre else "").splitlines() if ln.strip()
+        )
         out.append(f"## {name}\n")
         out.append(f"`lcmtypes/cdi/{name}.lcm`. {about}\n")
         out.append("| field | type | meaning [unit] |\n|---|---|---|")
         consts: list[str] = []
-        body = text[text.index("{") + 1:text.rindex("}")]
+        body = text[text.index("{") + 1 : text.rindex("}")]
         pending = ""
         for ln in body.splitlines():
             s = ln.strip()
@@ -152,7 +168,7 @@ def messages_page() -> str:
             comment = (pending + comment.strip()).strip().replace("|", "\\|")
             pending = ""
             if code.startswith("const"):
-                consts.append(code[len("const"):].strip() + (f" ({comment})" if comment else ""))
+                consts.append(code[len("const") :].strip() + (f" ({comment})" if comment else ""))
                 continue
             m = re.match(r"([\w.]+)\s+(\w+)(\[[^\]]*\])?", code)
             if not m:
@@ -170,32 +186,45 @@ def messages_page() -> str:
 
 READERS = [  # (source, title, shipped config glob)
     ("model/src/arm_model.cc", "Arms", "config/arms/*.yaml"),
-    ("model/src/trajectory.cc", "Trajectories (`trajectory:` in scenarios and sweeps)",
-     "config/scenarios/*.yaml"),
+    ("model/src/trajectory.cc", "Trajectories (`trajectory:` in scenarios and sweeps)", "config/scenarios/*.yaml"),
     ("plant/src/scenario.cc", "Scenarios", "config/scenarios/*.yaml"),
     ("plant/src/sensor_model.cc", "Sensor profiles", "config/sensors/*.yaml"),
     ("observer/src/observer_config.cc", "Observers (detectors)", "config/observers/*.yaml"),
-    ("observer/src/threshold.cc", "Threshold files (written by cdi-calibrate)",
-     "observer/include/cdi/observer/threshold.h"),  # no shipped file: the units of the struct's members
+    (
+        "observer/src/threshold.cc",
+        "Threshold files (written by cdi-calibrate)",
+        "observer/include/cdi/observer/threshold.h",
+    ),  # no shipped file: the units of the struct's members
     ("reaction/src/tracking_controller.cc", "Tracking controller", "config/controllers/tracking.yaml"),
     ("reaction/src/reaction_controller.cc", "Reaction strategies", "config/controllers/reaction_*.yaml"),
     ("faults/src/fault_plan.cc", "Fault plans", "config/faults/*.yaml"),
     ("sweep/src/sweep_spec.cc", "Sweeps", "config/sweeps/*.yaml"),
 ]
 
-CALL = re.compile(r"(\w+)\s*\.\s*"
-                  r"(Get(?:Double|Int|Bool|String|StringList|VectorOrScalar|Vector|Child|ChildList)(?:Or)?|Has)"
-                  r"\(\s*\"(\w+)\"")
+CALL = re.compile(
+    r"(\w+)\s*\.\s*"
+    r"(Get(?:Double|Int|Bool|String|StringList|VectorOrScalar|Vector|Child|ChildList)(?:Or)?|Has)"
+    r"\(\s*\"(\w+)\""
+)
 RANGE = re.compile(r"ReadRange\(\s*(\w+),\s*\"(\w+)\"")  # sweep_spec.cc: a [min, max] pair
 POINT = re.compile(r"GetPoint\(\s*(\w+),\s*\"(\w+)\"")  # scenario.cc: (x, y) or (x, y, z)
-BIND = re.compile(r"(?:ConfigNode&?|std::vector<ConfigNode>)\s+(\w+)\s*[:=]\s*(\w+)\s*\.\s*(GetChild|GetChildList)"
-                  r"\(\s*\"(\w+)\"")
+BIND = re.compile(
+    r"(?:ConfigNode&?|std::vector<ConfigNode>)\s+(\w+)\s*[:=]\s*(\w+)\s*\.\s*(GetChild|GetChildList)"
+    r"\(\s*\"(\w+)\""
+)
 LOOP = re.compile(r"for\s*\(\s*const\s+ConfigNode&\s+(\w+)\s*:\s*(\w+)\s*\)")
 GENERIC = {"name", "file", "type"}  # their comments in the shipped configs speak of one entry only
-TYPES = {"Double": "number", "Int": "integer", "Bool": "bool", "String": "string",
-         "StringList": "list of strings", "Vector": "list of numbers",
-         "VectorOrScalar": "number or list of numbers", "Child": "mapping",
-         "ChildList": "list of mappings"}
+TYPES = {
+    "Double": "number",
+    "Int": "integer",
+    "Bool": "bool",
+    "String": "string",
+    "StringList": "list of strings",
+    "Vector": "list of numbers",
+    "VectorOrScalar": "number or list of numbers",
+    "Child": "mapping",
+    "ChildList": "list of mappings",
+}
 
 
 @dataclass
@@ -231,7 +260,7 @@ def call_rest(text: str, start: int) -> str:
     while i < len(text) and depth:
         depth += {"(": 1, ")": -1}.get(text[i], 0)
         i += 1
-    return text[start:i - 1]
+    return text[start : i - 1]
 
 
 def member_default(expr: str) -> str:
@@ -321,7 +350,7 @@ def member_comments(header: str) -> dict[str, tuple[str, str]]:
     with open(os.path.join(REPO, header), encoding="utf-8") as f:
         for m in re.finditer(r"\b(\w+)(?:\s*=[^;]*)?;\s*///<\s*(.*)", f.read()):
             u = re.search(r"\[([^\]]+)\]", m.group(2))
-            text = (m.group(2)[:u.start()] + m.group(2)[u.end():]).strip() if u else m.group(2).strip()
+            text = (m.group(2)[: u.start()] + m.group(2)[u.end() :]).strip() if u else m.group(2).strip()
             out.setdefault(m.group(1), (u.group(1) if u else "", text))
     return out
 
@@ -352,7 +381,7 @@ def shipped_comments(pattern: str) -> dict[str, tuple[str, str]]:
             found[key] = (u.group(1), u.group(2))
             continue
         u = re.search(r"\s*\[([^\]]+)\]\s*$", comment) or re.search(r"\s*\[([^\]]+)\]", comment)
-        found[key] = (u.group(1), (comment[:u.start()] + comment[u.end():]).strip()) if u else ("", comment)
+        found[key] = (u.group(1), (comment[: u.start()] + comment[u.end() :]).strip()) if u else ("", comment)
     return found
 
 
@@ -369,16 +398,19 @@ def shipped_keys(pattern: str) -> set[tuple[str, str]]:
 
 
 def config_page() -> str:
-    out = [GENERATED, "# Configuration keys\n",
-           "Every key each config reader accepts, read from its source: type, the range or choices "
-           "it checks, its default (\"required\" when it has none), and the unit and meaning that the "
-           "shipped configs (or, for files cdi writes, the header) state beside it. Units are SI. "
-           "A key that no reader uses, a missing "
-           "required key, a wrong type or a value out of range is an error naming the file, the key "
-           "path, the value and what was expected. `a[].b` is key `b` of each entry of the list `a`; "
-           "keys read from a mapping handed to a helper appear without their parent. \"required\" holds within "
-           "the branch that reads the key (the sliding-mode gains for `kind: sliding_mode`, `joint` for a "
-           "flexible arm).\n"]
+    out = [
+        GENERATED,
+        "# Configuration keys\n",
+        "Every key each config reader accepts, read from its source: type, the range or choices "
+        'it checks, its default ("required" when it has none), and the unit and meaning that the '
+        "shipped configs (or, for files cdi writes, the header) state beside it. Units are SI. "
+        "A key that no reader uses, a missing "
+        "required key, a wrong type or a value out of range is an error naming the file, the key "
+        "path, the value and what was expected. `a[].b` is key `b` of each entry of the list `a`; "
+        'keys read from a mapping handed to a helper appear without their parent. "required" holds within '
+        "the branch that reads the key (the sliding-mode gains for `kind: sliding_mode`, `joint` for a "
+        "flexible arm).\n",
+    ]
     problems = []
     trajectory_keys = {k.path for k in read_keys("model/src/trajectory.cc")}
     for source, title, pattern in READERS:
@@ -400,13 +432,20 @@ def config_page() -> str:
         for k in keys:
             leaf = k.path.split(".")[-1]
             unit, meaning = ("", "") if leaf in GENERIC else comments.get(leaf, ("", ""))
-            cells = [f"`{k.path}`", k.type, k.constraint, f"`{k.default}`" if k.default not in ("", "required",
-                     "optional") else k.default, unit, meaning]
+            cells = [
+                f"`{k.path}`",
+                k.type,
+                k.constraint,
+                f"`{k.default}`" if k.default not in ("", "required", "optional") else k.default,
+                unit,
+                meaning,
+            ]
             out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
         out.append("")
     if problems:
-        raise SystemExit("gen_docs: keys of shipped configs that no reader was seen to read:\n  "
-                         + "\n  ".join(problems))
+        raise SystemExit(
+            "gen_docs: keys of shipped configs that no reader was seen to read:\n  " + "\n  ".join(problems)
+        )
     return "\n".join(out)
 
 
@@ -459,49 +498,63 @@ def results_pages(out_dir: str) -> dict[str, str | bytes]:
     with open(summary, encoding="utf-8") as f:
         summ = json.load(f)
     skip = ("Logs", "Plots")
-    page = [GENERATED, "# Paper benchmark\n",
-            "The tables of the main job's `out/paper/report.md` (`scripts/main.sh`; how to run and "
-            "read it: [the guide](../guides/paper-benchmark.md)), copied by "
-            "`scripts/gen_docs.py results --out out/paper`. The logs and plots stay in `out/paper/`.\n",
-            "![Residuals of the rigid arm, case A, realistic sensors](../img/residuals.png)\n"]
+    page = [
+        GENERATED,
+        "# Paper benchmark\n",
+        "The tables of the main job's `out/paper/report.md` (`scripts/main.sh`; how to run and "
+        "read it: [the guide](../guides/paper-benchmark.md)), copied by "
+        "`scripts/gen_docs.py results --out out/paper`. The logs and plots stay in `out/paper/`.\n",
+        "![Residuals of the rigid arm, case A, realistic sensors](../img/residuals.png)\n",
+    ]
     for s in sections(paper):
         if s.startswith(skip):
             continue
         page.append(f"## {s}\n")
         page.append(section(paper, s).replace("`sweep/", "`out/paper/sweep/"))  # paths beside the report
-    spage = [GENERATED, "# Detection sweep\n",
-             "The quick sweep of the main job (`config/sweeps/quick.yaml`), from "
-             "`out/paper/sweep/report.md`; how to read it: [the sweep guide](../guides/sweep.md), "
-             "the columns: [the report's reference](../reference/sweep-report.md).\n"]
+    spage = [
+        GENERATED,
+        "# Detection sweep\n",
+        "The quick sweep of the main job (`config/sweeps/quick.yaml`), from "
+        "`out/paper/sweep/report.md`; how to read it: [the sweep guide](../guides/sweep.md), "
+        "the columns: [the report's reference](../reference/sweep-report.md).\n",
+    ]
     spage += copied_sections(sweep, skip)
     robots_md = os.path.join(out_dir, "robots.md")
     if not os.path.isfile(robots_md):
         raise SystemExit(f"gen_docs: {robots_md} is missing: run the main job first (scripts/main.sh)")
     with open(robots_md, encoding="utf-8") as f:
         robots = f.read()
-    rpage = [GENERATED, "# Robots\n",
-             "The main job's robots report (`out/paper/robots.md`): every detector at 1 false alarm per "
-             "hour on the Panda and the UR5 (`config/sweeps/robots_quick.yaml`, into `out/paper/robots/`) "
-             "beside the planar arms of the quick sweep. Its collision-free time is short"
-             + ("; the robots sweep with ≥ 1 h per robot: [Robots sweep](robots-sweep.md).\n"
-                if os.path.isfile(os.path.join(REPO, "docs", "results", "robots-sweep.md")) else
-                "; `config/sweeps/robots.yaml` has ≥ 1 h per robot.\n")]
+    rpage = [
+        GENERATED,
+        "# Robots\n",
+        "The main job's robots report (`out/paper/robots.md`): every detector at 1 false alarm per "
+        "hour on the Panda and the UR5 (`config/sweeps/robots_quick.yaml`, into `out/paper/robots/`) "
+        "beside the planar arms of the quick sweep. Its collision-free time is short"
+        + (
+            "; the robots sweep with ≥ 1 h per robot: [Robots sweep](robots-sweep.md).\n"
+            if os.path.isfile(os.path.join(REPO, "docs", "results", "robots-sweep.md"))
+            else "; `config/sweeps/robots.yaml` has ≥ 1 h per robot.\n"
+        ),
+    ]
     rpage += copied_sections(robots, ())
     png = os.path.join(out_dir, "rigid_realistic_caseA.png")
     if not os.path.isfile(png):
         raise SystemExit(f"gen_docs: {png} is missing")
     with open(png, "rb") as f:
         img = f.read()
-    return {"docs/results/paper.md": "\n".join(page), "docs/results/sweep.md": "\n".join(spage),
-            "docs/results/robots.md": "\n".join(rpage),
-            "docs/img/residuals.png": img, "README.md": readme_with_table(headline(summ))}
+    return {
+        "docs/results/paper.md": "\n".join(page),
+        "docs/results/sweep.md": "\n".join(spage),
+        "docs/results/robots.md": "\n".join(rpage),
+        "docs/img/residuals.png": img,
+        "README.md": readme_with_table(headline(summ)),
+    }
 
 
 def headline(summ: dict) -> str:
     """The README's table: each detector at 1 false alarm per hour with realistic sensors,
     from the quick sweep's equal-rate table (summary.json, "equal_rate")."""
-    rows = [e for e in summ.get("equal_rate", []) if e.get("target") == "1 per hour"
-            and e.get("sensor") == "realistic"]
+    rows = [e for e in summ.get("equal_rate", []) if e.get("target") == "1 per hour" and e.get("sensor") == "realistic"]
     if not rows:
         raise SystemExit("gen_docs: summary.json has no realistic 'equal_rate' rows at '1 per hour'")
 
@@ -514,15 +567,19 @@ def headline(summ: dict) -> str:
             return "miss"
         return format(v, spec)
 
-    out = ["| arm | detector | false alarms / h (95 % bound) | P_d | median delay [ms] | delay / limit |",
-           "|---|---|---|---|---|---|"]
+    out = [
+        "| arm | detector | false alarms / h (95 % bound) | P_d | median delay [ms] | delay / limit |",
+        "|---|---|---|---|---|---|",
+    ]
     for e in rows:
         if e.get("scale") is None:
             out.append(f"| {e['arm']} | {e['detector']} | none ≤ 1/h | | | |")
             continue
-        out.append(f"| {e['arm']} | {e['detector']} | {f(e['fa_per_h'], '.2f')} ({f(e['fa_upper95_per_h'])}) | "
-                   f"{f(e['p_detect'], '.2f')} | "
-                   f"{f(e['delay_median_ms'])} | {f(e['ratio_median'])} |")
+        out.append(
+            f"| {e['arm']} | {e['detector']} | {f(e['fa_per_h'], '.2f')} ({f(e['fa_upper95_per_h'])}) | "
+            f"{f(e['p_detect'], '.2f')} | "
+            f"{f(e['delay_median_ms'])} | {f(e['ratio_median'])} |"
+        )
     return "\n".join(out) + "\n"
 
 
@@ -536,7 +593,7 @@ def readme_with_table(table: str) -> str:
     a, b = text.find(README_BEGIN), text.find(README_END)
     if a < 0 or b < a:
         raise SystemExit(f"gen_docs: README.md lacks the markers {README_BEGIN} ... {README_END}")
-    return text[:a + len(README_BEGIN)] + "\n" + table + text[b:]
+    return text[: a + len(README_BEGIN)] + "\n" + table + text[b:]
 
 
 FA_BEGIN = "<!-- false-alarms:begin (scripts/gen_docs.py false-alarms) -->"
@@ -561,26 +618,40 @@ def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -
     for info in sorted(glob.glob(os.path.join(folder, "run-*-of-*.txt"))):
         with open(info, encoding="utf-8") as f:
             kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
-        runs.append(f"| {kv.get('shard', '')} | {float(kv['simulated_s']) / 3600.0:.2f} | "
-                    f"{float(kv['calibration_simulated_s']) / 3600.0:.2f} | {float(kv['wall_s']) / 60.0:.0f} | "
-                    f"{kv.get('jobs', '')} | {kv.get('rows', '')} |")
+        runs.append(
+            f"| {kv.get('shard', '')} | {float(kv['simulated_s']) / 3600.0:.2f} | "
+            f"{float(kv['calibration_simulated_s']) / 3600.0:.2f} | {float(kv['wall_s']) / 60.0:.0f} | "
+            f"{kv.get('jobs', '')} | {kv.get('rows', '')} |"
+        )
     summary = campaigns[0][2]
-    page = [GENERATED, "# False alarms and calibration accuracy\n",
-            "A collision-free campaign on motions the calibration never saw, scored with thresholds calibrated "
-            "for each target rate from one set of runs (how it is built and why: "
-            "[the cluster guide](../guides/cluster.md#false-alarm-and-calibration-accuracy-campaigns)). "
-            "Tables by `python -m cdi_tools.fa_report`; page by `scripts/gen_docs.py false-alarms`.\n",
-            "## What ran\n", command.strip() + "\n"]
+    page = [
+        GENERATED,
+        "# False alarms and calibration accuracy\n",
+        "A collision-free campaign on motions the calibration never saw, scored with thresholds calibrated "
+        "for each target rate from one set of runs (how it is built and why: "
+        "[the cluster guide](../guides/cluster.md#false-alarm-and-calibration-accuracy-campaigns)). "
+        "Tables by `python -m cdi_tools.fa_report`; page by `scripts/gen_docs.py false-alarms`.\n",
+        "## What ran\n",
+        command.strip() + "\n",
+    ]
     if "shards_done" in summary:
-        page.append(f"Shards finished: {len(summary['shards_done'])} of {summary['shards']} "
-                    f"({', '.join(str(i) for i in summary['shards_done'])}); each holds the runs whose index is "
-                    f"its number modulo {summary['shards']}, spread over every arm, sensor, model error and motion.\n")
+        page.append(
+            f"Shards finished: {len(summary['shards_done'])} of {summary['shards']} "
+            f"({', '.join(str(i) for i in summary['shards_done'])}); each holds the runs whose index is "
+            f"its number modulo {summary['shards']}, spread over every arm, sensor, model error and motion.\n"
+        )
     if runs:
-        page += ["| shard | simulated [h] | of it calibration [h] | wall [min] | threads | rows |",
-                 "|---|---|---|---|---|---|", *runs, ""]
+        page += [
+            "| shard | simulated [h] | of it calibration [h] | wall [min] | threads | rows |",
+            "|---|---|---|---|---|---|",
+            *runs,
+            "",
+        ]
     page += ["## Tables\n", tables]
-    head = ["| arm | sensor | hours | " + " | ".join(f"{t:g}/h" for t, _, _ in campaigns) + " |",
-            "|---|---|---|" + "---|" * len(campaigns)]
+    head = [
+        "| arm | sensor | hours | " + " | ".join(f"{t:g}/h" for t, _, _ in campaigns) + " |",
+        "|---|---|---|" + "---|" * len(campaigns),
+    ]
     hours: dict[tuple[str, str], float] = {}
     cells: dict[tuple[str, str], list[str]] = {}
     for i, (target, _, summ) in enumerate(campaigns):
@@ -589,17 +660,20 @@ def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -
                 continue
             hours[(r["arm"], r["sensor"])] = r["hours"]
             cells.setdefault((r["arm"], r["sensor"]), [""] * len(campaigns))[i] = (
-                f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f})")
+                f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f})"
+            )
     if not cells:
         raise SystemExit(f"gen_docs: the campaign has no {FA_DETECTOR} rows")
-    head += [f"| {a} | {s} | {hours[(a, s)]:.2f} | " + " | ".join(c or "–" for c in row) + " |"
-             for (a, s), row in cells.items()]
+    head += [
+        f"| {a} | {s} | {hours[(a, s)]:.2f} | " + " | ".join(c or "–" for c in row) + " |"
+        for (a, s), row in cells.items()
+    ]
     with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
         text = f.read()
     a, b = text.find(FA_BEGIN), text.find(FA_END)
     if a < 0 or b < a:
         raise SystemExit(f"gen_docs: README.md lacks the markers {FA_BEGIN} ... {FA_END}")
-    readme = text[:a + len(FA_BEGIN)] + "\n" + "\n".join(head) + "\n" + text[b:]
+    readme = text[: a + len(FA_BEGIN)] + "\n" + "\n".join(head) + "\n" + text[b:]
     return {"docs/results/false-alarms.md": "\n".join(page), "README.md": readme}
 
 
@@ -613,11 +687,14 @@ def robots_sweep_pages(sweep_dir: str, command: str) -> dict[str, str | bytes]:
         raise SystemExit(f"gen_docs: {report} is missing: run the robots sweep first")
     with open(report, encoding="utf-8") as f:
         text = f.read()
-    page = [GENERATED, "# Robots sweep\n",
-            "The sweep of `config/sweeps/robots.yaml`: the Panda and the UR5, rigid and flexible, realistic "
-            "sensors, 1 collision-free hour per robot and every detector; how to read it: [the sweep "
-            f"guide](../guides/sweep.md). Made by `{command}`, copied by `scripts/gen_docs.py robots-sweep "
-            "--sweep DIR`.\n"]
+    page = [
+        GENERATED,
+        "# Robots sweep\n",
+        "The sweep of `config/sweeps/robots.yaml`: the Panda and the UR5, rigid and flexible, realistic "
+        "sensors, 1 collision-free hour per robot and every detector; how to read it: [the sweep "
+        f"guide](../guides/sweep.md). Made by `{command}`, copied by `scripts/gen_docs.py robots-sweep "
+        "--sweep DIR`.\n",
+    ]
     pages: dict[str, str | bytes] = {}
     for png in sorted(glob.glob(os.path.join(sweep_dir, "*.png"))):
         name = os.path.basename(png)
@@ -645,9 +722,11 @@ def write_or_check(pages: dict[str, str | bytes], check: bool) -> int:
                 f.write(data)
             print(f"gen_docs: wrote {rel}")
     if stale:
-        print("gen_docs: out of date: " + ", ".join(stale) + "\n  regenerate with: scripts/docs.sh --update"
-              " (reference pages), scripts/docs.sh --results out/paper (results, after scripts/main.sh)",
-              file=sys.stderr)
+        print(
+            "gen_docs: out of date: " + ", ".join(stale) + "\n  regenerate with: scripts/docs.sh --update"
+            " (reference pages), scripts/docs.sh --results out/paper (results, after scripts/main.sh)",
+            file=sys.stderr,
+        )
         return 1
     return 0
 
@@ -683,9 +762,11 @@ def main() -> int:
         return write_or_check(false_alarm_pages(a.campaign, a.partial, command), a.check)
     if a.what == "reference":
         build = os.path.abspath(a.build)
-        pages: dict[str, str | bytes] = {"docs/reference/apps.md": apps_page(build),
-                                         "docs/reference/messages.md": messages_page(),
-                                         "docs/reference/config.md": config_page()}
+        pages: dict[str, str | bytes] = {
+            "docs/reference/apps.md": apps_page(build),
+            "docs/reference/messages.md": messages_page(),
+            "docs/reference/config.md": config_page(),
+        }
     else:
         pages = results_pages(os.path.abspath(a.out))
     return write_or_check(pages, a.check)

@@ -1,5 +1,6 @@
 """argparse types that range-check numbers, their errors worded as the YAML
 validation words them (value, what was expected)."""
+
 import argparse
 import math
 import sys
@@ -20,6 +21,7 @@ class Parser(argparse.ArgumentParser):
 
 def integer_in(lo: int, hi: int) -> Callable[[str], int]:
     """An argparse type: an integer in [lo, hi], errors as the YAML validation words them."""
+
     def parse(text: str) -> int:
         try:
             v = int(text, 10)
@@ -28,11 +30,13 @@ def integer_in(lo: int, hi: int) -> Callable[[str], int]:
         if v is None or not lo <= v <= hi:
             raise argparse.ArgumentTypeError(f"value '{text}': expected an integer in [{lo}, {hi}]")
         return v
+
     return parse
 
 
 def number_in(lo: float, hi: float) -> Callable[[str], float]:
     """An argparse type: a finite number in [lo, hi]."""
+
     def parse(text: str) -> float:
         try:
             v = float(text)
@@ -41,4 +45,5 @@ def number_in(lo: float, hi: float) -> Callable[[str], float]:
         if not (math.isfinite(v) and lo <= v <= hi):
             raise argparse.ArgumentTypeError(f"value '{text}': expected a finite number in [{lo:g}, {hi:g}]")
         return v
+
     return parse

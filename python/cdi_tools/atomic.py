@@ -6,6 +6,7 @@ removed, the target is untouched and an OutputError names the path and the
 system's reason. Overwrite rule: an existing target is replaced atomically
 and the writer says `<tool>: replacing PATH` on stderr.
 """
+
 import contextlib
 import errno
 import itertools

@@ -6,6 +6,7 @@ version 1, key id (u32), sender id (16 bytes, NUL-padded), session (u64),
 counter (u64), and a 32-byte tag, keyed BLAKE2b-256 (hashlib.blake2b, the
 same function as libsodium's crypto_generichash) over the u32 length of the
 channel name, the channel name and every byte before the tag. Big-endian."""
+
 from __future__ import annotations
 
 import hashlib
@@ -31,6 +32,7 @@ class KeyFileError(RuntimeError):
 @dataclass
 class KeyRing:
     """The key a process signs with and, during a rotation, the previous one it also accepts."""
+
     current_id: int
     current: bytes
     previous_id: int | None = None
@@ -55,8 +57,10 @@ def load_key_file(path: str) -> KeyRing:
     if not stat.S_ISREG(st.st_mode):
         raise KeyFileError(f"key file {path}: not a regular file")
     if st.st_mode & 0o077:
-        raise KeyFileError(f"key file {path}: mode {stat.S_IMODE(st.st_mode):04o} lets group or others access it; "
-                           f"expected 0600 or 0400 (chmod 600 {path})")
+        raise KeyFileError(
+            f"key file {path}: mode {stat.S_IMODE(st.st_mode):04o} lets group or others access it; "
+            f"expected 0600 or 0400 (chmod 600 {path})"
+        )
     keys = []
     with open(path) as f:
         for number, line in enumerate(f, 1):
@@ -74,8 +78,9 @@ def load_key_file(path: str) -> KeyRing:
                 raise KeyFileError(f"key file {path}: line {number}: a key that is not 64 hex digits; {expected}")
             keys.append((int(fields[0]), key))
     if not 1 <= len(keys) <= 2:
-        raise KeyFileError(f"key file {path}: {len(keys)} keys; expected the current key, optionally followed by "
-                           "the previous one")
+        raise KeyFileError(
+            f"key file {path}: {len(keys)} keys; expected the current key, optionally followed by the previous one"
+        )
     ring = KeyRing(keys[0][0], keys[0][1])
     if len(keys) == 2:
         ring.previous_id, ring.previous = keys[1]
@@ -89,8 +94,13 @@ def derive_run_keys(keys: KeyRing, run_id: str) -> KeyRing:
 
     def derive(k: bytes) -> bytes:
         return hashlib.blake2b(b"cdi run key " + run_id.encode(), key=k, digest_size=KEY_BYTES).digest()
-    return KeyRing(keys.current_id, derive(keys.current), keys.previous_id,
-                   derive(keys.previous) if keys.previous is not None else None)
+
+    return KeyRing(
+        keys.current_id,
+        derive(keys.current),
+        keys.previous_id,
+        derive(keys.previous) if keys.previous is not None else None,
+    )
 
 
 def write_keys(path: str, keys: KeyRing) -> str:
@@ -167,8 +177,13 @@ class Signer:
         if counter is None:
             self.counter += 1
             counter = self.counter
-        head = bytes(encoded) + MAGIC + struct.pack(">I", self.key_id) + self.sender + \
-            struct.pack(">QQ", self.session, counter)
+        head = (
+            bytes(encoded)
+            + MAGIC
+            + struct.pack(">I", self.key_id)
+            + self.sender
+            + struct.pack(">QQ", self.session, counter)
+        )
         return head + tag(self.key, channel, head)
 
 
@@ -181,10 +196,10 @@ class Trailer:
 
 
 def parse_trailer(data: bytes) -> Trailer | None:
-    if len(data) < TRAILER_BYTES or data[-TRAILER_BYTES:-TRAILER_BYTES + 4] != MAGIC:
+    if len(data) < TRAILER_BYTES or data[-TRAILER_BYTES : -TRAILER_BYTES + 4] != MAGIC:
         return None
     t = data[-TRAILER_BYTES:]
-    key_id, = struct.unpack(">I", t[4:8])
+    (key_id,) = struct.unpack(">I", t[4:8])
     session, counter = struct.unpack(">QQ", t[24:40])
     return Trailer(key_id, t[8:24].rstrip(b"\0").decode(errors="replace"), session, counter)
 
@@ -254,6 +269,7 @@ class Verifier:
     freshness: a newer session of a sender replaces its older one; each
     counter once per channel, within a CounterWindow per stream). The
     launcher uses it for HEALTH."""
+
     keys: KeyRing | None  # None: insecure without a key (a trailer is stripped unchecked)
     prefix: str = ""
     insecure: bool = False  # accept unsigned datagrams (counted as accepted_unsigned)
@@ -285,7 +301,7 @@ class Verifier:
             return "bad_mac"
         if t.sender not in PERMISSIONS:
             return "unknown_sender"
-        base = channel[len(self.prefix):] if channel.startswith(self.prefix) else channel
+        base = channel[len(self.prefix) :] if channel.startswith(self.prefix) else channel
         if not may_publish(t.sender, base):
             return "not_permitted"
         latest = self._sessions.get(t.sender, t.session)
@@ -298,5 +314,10 @@ class Verifier:
 
 
 # health_t fields of the causes.
-HEALTH_FIELDS = {"unsigned": "rejected_unsigned", "bad_mac": "rejected_bad_mac", "replay": "rejected_replay",
-                 "unknown_sender": "rejected_unknown_sender", "not_permitted": "rejected_not_permitted"}
+HEALTH_FIELDS = {
+    "unsigned": "rejected_unsigned",
+    "bad_mac": "rejected_bad_mac",
+    "replay": "rejected_replay",
+    "unknown_sender": "rejected_unknown_sender",
+    "not_permitted": "rejected_not_permitted",
+}

@@ -1,3 +1,5 @@
+# The docstring is cdi-run --help's description, laid out by its indentation, which ruff format would remove.
+# fmt: off
 """cdi-run — launches cdi's processes over LCM and runs a job.
 
   cdi-run paper --out DIR
@@ -36,6 +38,7 @@
   --hosts N puts plant, observer, reaction and the loggers in N network
   namespaces on a bridged LAN (4: one each), LCM with ttl=1.
 """
+# fmt: on
 import argparse
 import json
 import os
@@ -54,28 +57,38 @@ def paths_config(p: str) -> str:
 
 
 def print_sweep(summary: dict[str, Any], out: str) -> None:
-    print(f"\n{'arm':9} {'sensor':10} {'detector':22} {'scale':>5} {'FA/h':>7} {'(count/h)':>11} {'P_d':>5} "
-          f"{'median[ms]':>10} {'limit[ms]':>9} {'ratio':>6}")
+    print(
+        f"\n{'arm':9} {'sensor':10} {'detector':22} {'scale':>5} {'FA/h':>7} {'(count/h)':>11} {'P_d':>5} "
+        f"{'median[ms]':>10} {'limit[ms]':>9} {'ratio':>6}"
+    )
     for e in summary["equal_rate"]:
         if e["target"] != "1 per hour":
             continue
         if e["scale"] is None:
             print(f"{e['arm']:9} {e['sensor']:10} {e['detector']:22} {'no scale reaches 1 false alarm per hour':>40}")
             continue
-        print(f"{e['arm']:9} {e['sensor']:10} {e['detector']:22} {e['scale']:5g} {sweep.fmt(e['fa_per_h'], '.2f'):>7} "
-              f"{e['fa_count']:>4}/{e['fa_hours']:.2f}h {sweep.fmt(e['p_detect'], '.2f'):>5} "
-              f"{sweep.fmt(e['delay_median_ms']):>10} {sweep.fmt(e['limit_median_ms']):>9} "
-              f"{sweep.fmt(e['ratio_median'], '.1f'):>6}")
+        print(
+            f"{e['arm']:9} {e['sensor']:10} {e['detector']:22} {e['scale']:5g} {sweep.fmt(e['fa_per_h'], '.2f'):>7} "
+            f"{e['fa_count']:>4}/{e['fa_hours']:.2f}h {sweep.fmt(e['p_detect'], '.2f'):>5} "
+            f"{sweep.fmt(e['delay_median_ms']):>10} {sweep.fmt(e['limit_median_ms']):>9} "
+            f"{sweep.fmt(e['ratio_median'], '.1f'):>6}"
+        )
     lc = summary["limit_check"]
-    print(f"\nlimit check: {lc['checked']} medians checked at their own false-alarm rate; "
-          f"{len(lc['violations'])} below the strict bound, {len(lc['below_approximation'])} below the "
-          f"white-quantization limit (an approximation: report.md lists them)")
+    print(
+        f"\nlimit check: {lc['checked']} medians checked at their own false-alarm rate; "
+        f"{len(lc['violations'])} below the strict bound, {len(lc['below_approximation'])} below the "
+        f"white-quantization limit (an approximation: report.md lists them)"
+    )
     print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")
 
 
 def main() -> int:
-    ap = Parser(prog="cdi-run", description=__doc__, epilog=exit_codes.HELP,
-                formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(
+        prog="cdi-run",
+        description=__doc__,
+        epilog=exit_codes.HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("--version", action="version", version=f"cdi-run {paths.version()}")
     sub = ap.add_subparsers(dest="job", required=True, parser_class=Parser)
     pp = sub.add_parser("paper", help="the paper benchmark (the main job)")
@@ -100,14 +113,24 @@ def main() -> int:
     cl.add_argument("--hosts", type=integer_in(1, 4), default=1)
     cl.add_argument("--traffic", default="by-need", choices=["by-need", "shared"])
     cl.add_argument("--faults", default=None, help="fault plan YAML (config/faults/)")
-    cl.add_argument("--key-file", default=None,
-                    help="an operator-installed bus key (mode 0600; default: a fresh key per run, <log>.key)")
-    cl.add_argument("--insecure", action="store_true",
-                    help="an unsigned bus, for third-party LCM tools (docs/guides/security.md): loud, and reported")
+    cl.add_argument(
+        "--key-file",
+        default=None,
+        help="an operator-installed bus key (mode 0600; default: a fresh key per run, <log>.key)",
+    )
+    cl.add_argument(
+        "--insecure",
+        action="store_true",
+        help="an unsigned bus, for third-party LCM tools (docs/guides/security.md): loud, and reported",
+    )
     fa = sub.add_parser("faults", help="the closed loop under fault plans, beside the lossless run")
     fa.add_argument("--out", required=True)
-    fa.add_argument("--plan", action="append", default=None,
-                    help="fault plan YAML (repeatable; default config/faults/lossy_network.yaml)")
+    fa.add_argument(
+        "--plan",
+        action="append",
+        default=None,
+        help="fault plan YAML (repeatable; default config/faults/lossy_network.yaml)",
+    )
     fa.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
     fa.add_argument("--hosts", type=integer_in(1, 4), default=1)
     fa.add_argument("--duration", type=number_in(0.1, 3600.0), default=7.0)
@@ -119,29 +142,33 @@ def main() -> int:
     launcher.install_interrupt_handler()
     if args.job == "paper":
         try:
-            rows, obstacle, reference = paper.run(args.out, url=args.lcm_url,
-                                                  progress=lambda m: print(m, flush=True))
+            rows, obstacle, reference = paper.run(args.out, url=args.lcm_url, progress=lambda m: print(m, flush=True))
         except launcher.Interrupted:
             raise
         except (launcher.ProcessFailed, OSError) as e:
             print(f"cdi-run: FAILED: {e}", file=sys.stderr)
             return 1
         report.write(args.out, rows, obstacle, reference)
-        print(f"\n{'sensor':10} {'arm':9} {'case':4} {'observer':22} {'detected':8} {'delay[ms]':>9} "
-              f"{'link':>4} {'true':>4} {'paper[s]':>8}")
+        print(
+            f"\n{'sensor':10} {'arm':9} {'case':4} {'observer':22} {'detected':8} {'delay[ms]':>9} "
+            f"{'link':>4} {'true':>4} {'paper[s]':>8}"
+        )
         for r in rows:
-            print(f"{r['sensor']:10} {r['arm']:9} {r['case']:4} {r['observer']:22} "
-                  f"{'yes' if r['detected'] else 'no':8} {report.fmt(r['delay_ms']):>9} "
-                  f"{report.fmt(r['isolated_link'], 'd'):>4} {r['true_link']:>4} "
-                  f"{report.fmt(r['paper_detect_time_s'], '.3f'):>8}")
+            print(
+                f"{r['sensor']:10} {r['arm']:9} {r['case']:4} {r['observer']:22} "
+                f"{'yes' if r['detected'] else 'no':8} {report.fmt(r['delay_ms']):>9} "
+                f"{report.fmt(r['isolated_link'], 'd'):>4} {r['true_link']:>4} "
+                f"{report.fmt(r['paper_detect_time_s'], '.3f'):>8}"
+            )
         print(f"\n{'strategy':14} {'peak [N]':>9} {'contact [s]':>11} {'impulse [N s]':>13}")
         for o in obstacle:
             what = o["strategy"] if "strategy" in o else f"reflex/{o['detector']} (realistic)"
-            print(f"{what:14} {o['peak_force_N']:9.1f} {o['contact_duration_s']:11.3f} "
-                  f"{o['impulse_Ns']:13.2f}")
+            print(f"{what:14} {o['peak_force_N']:9.1f} {o['contact_duration_s']:11.3f} {o['impulse_Ns']:13.2f}")
         incomplete = sorted({r["log"] for r in rows + obstacle if not r["log_complete"]})
-        print(f"\nlogs: {'all complete' if not incomplete else 'INCOMPLETE: ' + ', '.join(incomplete)}; "
-              f"UDP receive-buffer drops: {report.udp_drop_summary(rows + obstacle)}")
+        print(
+            f"\nlogs: {'all complete' if not incomplete else 'INCOMPLETE: ' + ', '.join(incomplete)}; "
+            f"UDP receive-buffer drops: {report.udp_drop_summary(rows + obstacle)}"
+        )
         print(f"wrote {args.out}/results.json, report.md, plots and logs")
         return 0
     if args.job == "sweep" and args.slurm:
@@ -154,8 +181,14 @@ def main() -> int:
         return 0
     if args.job == "sweep":
         try:
-            summary = sweep.run(args.out, paths_config(args.sweep), jobs=args.jobs, shard=args.shard,
-                                merge_only=args.merge_only, force=args.force)
+            summary = sweep.run(
+                args.out,
+                paths_config(args.sweep),
+                jobs=args.jobs,
+                shard=args.shard,
+                merge_only=args.merge_only,
+                force=args.force,
+            )
         except (subprocess.CalledProcessError, ValueError, OSError) as e:
             print(f"cdi-run: FAILED: {e}", file=sys.stderr)
             return 1
@@ -165,52 +198,75 @@ def main() -> int:
         print_sweep(summary, args.out)
         return 0
     if args.job == "closed-loop":
-        for arm in ([args.arm] if args.arm != "both" else
-                    ["config/arms/rigid_2link.yaml", "config/arms/flexible_2link.yaml"]):
+        for arm in (
+            [args.arm] if args.arm != "both" else ["config/arms/rigid_2link.yaml", "config/arms/flexible_2link.yaml"]
+        ):
             name = os.path.splitext(os.path.basename(arm))[0]
             print(f"cdi-run: {name}: plant + reaction over LCM ({args.lcm_url}), {args.mode} ...", flush=True)
             try:
-                log, wall = closed_loop.run(args.out, arm, args.scenario, sensor=args.sensor,
-                                            prefix=args.prefix, url=args.lcm_url, mode=args.mode,
-                                            log_name=f"closed_loop_{name}.lcm", hosts=args.hosts,
-                                            traffic=args.traffic, faults=args.faults, insecure=args.insecure,
-                                            key_file=args.key_file)
+                log, wall = closed_loop.run(
+                    args.out,
+                    arm,
+                    args.scenario,
+                    sensor=args.sensor,
+                    prefix=args.prefix,
+                    url=args.lcm_url,
+                    mode=args.mode,
+                    log_name=f"closed_loop_{name}.lcm",
+                    hosts=args.hosts,
+                    traffic=args.traffic,
+                    faults=args.faults,
+                    insecure=args.insecure,
+                    key_file=args.key_file,
+                )
             except launcher.Interrupted:
                 raise
             except launcher.ProcessFailed as e:
                 print(f"cdi-run: FAILED: {e}", file=sys.stderr)
                 return 1
             s = closed_loop.summarize(log)
-            print(f"  simulated {s['sim_time_s']:.3f} s in {wall:.2f} s wall "
-                  f"(real-time factor {s['sim_time_s'] / wall:.1f}x, {args.mode}, 1 kHz)")
-            print(f"  messages: {s['states']} ARM_STATE, {s['commands']} ARM_COMMAND, "
-                  f"{s['ground_truth']} GROUND_TRUTH")
+            print(
+                f"  simulated {s['sim_time_s']:.3f} s in {wall:.2f} s wall "
+                f"(real-time factor {s['sim_time_s'] / wall:.1f}x, {args.mode}, 1 kHz)"
+            )
+            print(f"  messages: {s['states']} ARM_STATE, {s['commands']} ARM_COMMAND, {s['ground_truth']} GROUND_TRUTH")
             if s["max_tracking_error_rad"] is None:
                 print("  max tracking error: no reference in the log (no REACTION_STATUS)")
             else:
-                print("  max tracking error against the controller's reference [rad]: " +
-                      ", ".join(f"{e:.2e}" for e in s["max_tracking_error_rad"]))
-            print(f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
-                  f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
-                  f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}")
+                print(
+                    "  max tracking error against the controller's reference [rad]: "
+                    + ", ".join(f"{e:.2e}" for e in s["max_tracking_error_rad"])
+                )
+            print(
+                f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
+                f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
+                f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}"
+            )
             print("  bus: " + closed_loop.describe_auth(closed_loop.last_auth))
             print(f"  log: {log}")
         return 0
     if args.job == "faults":
         try:
-            ok = faults.job(args.out, args.plan or [paths.config("config/faults/lossy_network.yaml")],
-                            mode=args.mode, hosts=args.hosts, duration=args.duration)
+            ok = faults.job(
+                args.out,
+                args.plan or [paths.config("config/faults/lossy_network.yaml")],
+                mode=args.mode,
+                hosts=args.hosts,
+                duration=args.duration,
+            )
         except (launcher.ProcessFailed, OSError) as e:
             print(f"cdi-run: FAILED: {e}", file=sys.stderr)
             return 1
         if not ok:
-            print(f"cdi-run: a run under a network fault plan did not complete with exit 0 or differs from the "
-                  f"lossless run: see {os.path.join(args.out, 'report.md')}", file=sys.stderr)
+            print(
+                f"cdi-run: a run under a network fault plan did not complete with exit 0 or differs from the "
+                f"lossless run: see {os.path.join(args.out, 'report.md')}",
+                file=sys.stderr,
+            )
             return ExitCode.CHECK_FAILED
         return ExitCode.OK
     if args.job == "bench-distributed":
-        bench_distributed.main(args.out, repeats=args.repeats,
-                               parts=args.only or ("traffic", "loop", "realtime"))
+        bench_distributed.main(args.out, repeats=args.repeats, parts=args.only or ("traffic", "loop", "realtime"))
     return 0
 
 

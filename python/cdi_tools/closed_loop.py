@@ -1,5 +1,6 @@
 """A closed-loop run of cdi-plant and cdi-reaction over LCM, recorded by
 lcm-logger, and its summary."""
+
 import math
 import time
 from collections.abc import Sequence
@@ -11,23 +12,49 @@ from cdi_tools import auth, launcher, logs
 last_auth: dict[str, Any] = {}
 
 
-def run(out_dir: str, arm: str, scenario: str, sensor: str = "config/sensors/ideal.yaml",
-        duration: Optional[float] = None, seed: int = 1, prefix: str = "", url: str = launcher.DEFAULT_URL,
-        log_name: str = "closed_loop.lcm", mode: str = "lockstep", traffic: str = "by-need",
-        extra: Sequence[str] = (), hosts: int = 1, faults: Optional[str] = None, insecure: bool = False,
-        key_file: Optional[str] = None) -> tuple[str, float]:
+def run(
+    out_dir: str,
+    arm: str,
+    scenario: str,
+    sensor: str = "config/sensors/ideal.yaml",
+    duration: Optional[float] = None,
+    seed: int = 1,
+    prefix: str = "",
+    url: str = launcher.DEFAULT_URL,
+    log_name: str = "closed_loop.lcm",
+    mode: str = "lockstep",
+    traffic: str = "by-need",
+    extra: Sequence[str] = (),
+    hosts: int = 1,
+    faults: Optional[str] = None,
+    insecure: bool = False,
+    key_file: Optional[str] = None,
+) -> tuple[str, float]:
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
     seconds). The launcher places plant and reaction on the first CPU and
     the loggers on the last; `extra` goes to both processes. `insecure`:
     the bus unsigned; `key_file`: an operator-installed key instead of a
     fresh one (docs/guides/security.md)."""
-    with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name, traffic=traffic, hosts=hosts,
-                      faults=faults, insecure=insecure, key_file=key_file) as r:
+    with launcher.Run(
+        out_dir,
+        url=url,
+        prefix=prefix,
+        log_name=log_name,
+        traffic=traffic,
+        hosts=hosts,
+        faults=faults,
+        insecure=insecure,
+        key_file=key_file,
+    ) as r:
         r.start_logger()
         t0 = time.monotonic()
         r.start("reaction", launcher.reaction_argv(arm, scenario, extra=list(extra)))
-        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed,
-                                             mode=mode, extra=list(extra)))
+        r.start(
+            "plant",
+            launcher.plant_argv(
+                arm, scenario, sensor=sensor, duration=duration, seed=seed, mode=mode, extra=list(extra)
+            ),
+        )
         r.wait(["plant", "reaction"])
         wall = time.monotonic() - t0
         r.drain_logger()
@@ -63,8 +90,14 @@ def summarize(log_path: str) -> dict[str, Any]:
         "sim_time_s": truth[-1].sim_time if truth else float("nan"),
         "max_tracking_error_rad": worst,
         "plant_final_state": plant.state if plant else None,
-        "plant_rejected": (plant.rejected_decode, plant.rejected_size, plant.rejected_nonfinite,
-                           plant.rejected_sequence) if plant else None,
+        "plant_rejected": (
+            plant.rejected_decode,
+            plant.rejected_size,
+            plant.rejected_nonfinite,
+            plant.rejected_sequence,
+        )
+        if plant
+        else None,
         "late_commands": plant.late_commands if plant else None,
         "missed_deadlines": plant.missed_deadlines if plant else None,
         "max_tau_ext_Nm": max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
@@ -75,8 +108,10 @@ def describe_auth(report: dict[str, Any]) -> str:
     """One line for a run's report: the bus's mode and what its processes refused, by cause."""
     if report["insecure"]:
         return "INSECURE (--insecure): nothing signed, unsigned datagrams accepted"
-    refused = {p: {c: n for c, n in r.items() if c in auth.HEALTH_FIELDS and n}
-               for p, r in report["processes"].items()}
+    refused = {p: {c: n for c, n in r.items() if c in auth.HEALTH_FIELDS and n} for p, r in report["processes"].items()}
     warnings = f"; {len(report['warnings'])} burst warning(s)" if report["warnings"] else ""
-    return (f"authenticated (key {report['key_file']}); refused by cause: "
-            + (", ".join(f"{p} {r}" for p, r in refused.items() if r) or "none") + warnings)
+    return (
+        f"authenticated (key {report['key_file']}); refused by cause: "
+        + (", ".join(f"{p} {r}" for p, r in refused.items() if r) or "none")
+        + warnings
+    )

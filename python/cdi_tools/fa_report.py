@@ -28,6 +28,7 @@ at every rate side by side.
     python -m cdi_tools.fa_report --campaign DIR [--out FILE.md]
     python -m cdi_tools.fa_report --partial DIR [--out FILE.md]
 """
+
 import argparse
 import glob
 import json
@@ -95,8 +96,10 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
     """
     if "false_alarms_by_target" in summary:
         if target not in summary["targets_per_hour"]:
-            raise ValueError(f"no rows calibrated for {target:g} per hour (the sweep's targets: "
-                             f"{', '.join(format(t, 'g') for t in summary['targets_per_hour'])} per hour)")
+            raise ValueError(
+                f"no rows calibrated for {target:g} per hour (the sweep's targets: "
+                f"{', '.join(format(t, 'g') for t in summary['targets_per_hour'])} per hour)"
+            )
         counts = [f for f in summary["false_alarms_by_target"] if f["target_per_h"] == target]
     else:
         counts = summary["false_alarms"]
@@ -109,13 +112,28 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
             raise ValueError(f"{f['arm']} {f['sensor']} {f['detector']}: no false-alarm hours")
         lo, hi = poisson_interval(k)
         ratio, rlo, rhi = k / hours / target, lo / hours / target, hi / hours / target
-        rows.append({"arm": f["arm"], "sensor": f["sensor"], "detector": f["detector"], "target_per_h": target,
-                     "count": k, "hours": hours, "rate_per_h": k / hours, "lower95_per_h": lo / hours,
-                     "upper95_per_h": hi / hours, "ratio": ratio, "ratio_lower95": rlo, "ratio_upper95": rhi,
-                     "within_factor_2": rlo >= 0.5 and rhi <= 2.0, "consistent": rlo <= 1.0 <= rhi})
+        rows.append(
+            {
+                "arm": f["arm"],
+                "sensor": f["sensor"],
+                "detector": f["detector"],
+                "target_per_h": target,
+                "count": k,
+                "hours": hours,
+                "rate_per_h": k / hours,
+                "lower95_per_h": lo / hours,
+                "upper95_per_h": hi / hours,
+                "ratio": ratio,
+                "ratio_lower95": rlo,
+                "ratio_upper95": rhi,
+                "within_factor_2": rlo >= 0.5 and rhi <= 2.0,
+                "consistent": rlo <= 1.0 <= rhi,
+            }
+        )
     if not rows:
-        raise ValueError(f"no false-alarm rows at threshold scale {scale:g} (scales: "
-                         f"{sorted({f['scale'] for f in counts})})")
+        raise ValueError(
+            f"no false-alarm rows at threshold scale {scale:g} (scales: {sorted({f['scale'] for f in counts})})"
+        )
     return rows
 
 
@@ -152,12 +170,16 @@ def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> l
     targets = summary.get("targets_per_hour")
     if rate is None:
         if not targets:
-            raise ValueError(f"{path}: the sweep has no target axis (calibration.target_rates_per_hour): "
-                             "expected RATE:DIR, the rate its thresholds were calibrated for")
+            raise ValueError(
+                f"{path}: the sweep has no target axis (calibration.target_rates_per_hour): "
+                "expected RATE:DIR, the rate its thresholds were calibrated for"
+            )
         return [(float(t), path, summary) for t in targets]
     if targets and rate not in targets:
-        raise ValueError(f"{path}: no rows calibrated for {rate:g} per hour (the sweep's targets: "
-                         f"{', '.join(format(t, 'g') for t in targets)} per hour)")
+        raise ValueError(
+            f"{path}: no rows calibrated for {rate:g} per hour (the sweep's targets: "
+            f"{', '.join(format(t, 'g') for t in targets)} per hour)"
+        )
     return [(rate, path, summary)]
 
 
@@ -175,17 +197,23 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
     L = []
     for target, path, summary in campaigns:
         L.append(f"### Calibrated for {target:g} per hour ({path})\n")
-        L.append("| arm | sensor | detector | false alarms | hours | rate [1/h] | 95 % interval [1/h] | "
-                 "measured / target | 95 % interval | within 2× |")
+        L.append(
+            "| arm | sensor | detector | false alarms | hours | rate [1/h] | 95 % interval [1/h] | "
+            "measured / target | 95 % interval | within 2× |"
+        )
         L.append("|---|---|---|---|---|---|---|---|---|---|")
         for r in accuracy_rows(summary, target):
-            L.append(f"| {r['arm']} | {r['sensor']} | {r['detector']} | {r['count']} | {r['hours']:.3g} | "
-                     f"{r['rate_per_h']:.3g} | {r['lower95_per_h']:.3g}–{r['upper95_per_h']:.3g} | {r['ratio']:.3g} | "
-                     f"{r['ratio_lower95']:.3g}–{r['ratio_upper95']:.3g} | {'yes' if r['within_factor_2'] else 'no'} |")
+            L.append(
+                f"| {r['arm']} | {r['sensor']} | {r['detector']} | {r['count']} | {r['hours']:.3g} | "
+                f"{r['rate_per_h']:.3g} | {r['lower95_per_h']:.3g}–{r['upper95_per_h']:.3g} | {r['ratio']:.3g} | "
+                f"{r['ratio_lower95']:.3g}–{r['ratio_upper95']:.3g} | {'yes' if r['within_factor_2'] else 'no'} |"
+            )
         L.append("")
         if target == 1.0 and summary.get("targets_per_hour", [1.0])[0] == 1.0:
-            L.append("Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
-                     "hours; chosen on the same hours, so biased low):\n")
+            L.append(
+                "Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
+                "hours; chosen on the same hours, so biased low):\n"
+            )
             L.append("| arm | sensor | detector | scale | false alarms | hours | rate [1/h] | 95 % interval [1/h] |")
             L.append("|---|---|---|---|---|---|---|---|")
             for (arm, sensor, det), e in operating_points(summary).items():
@@ -193,8 +221,10 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
                     L.append(f"| {arm} | {sensor} | {det} | not reached | | | | |")
                     continue
                 lo, hi = poisson_interval(int(e["fa_count"]))
-                L.append(f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
-                         f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |")
+                L.append(
+                    f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
+                    f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |"
+                )
             L.append("")
     if len(campaigns) > 1:
         L.append("### Measured / target at every calibrated rate (scale 1, 95 % interval)\n")
@@ -205,8 +235,10 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
         for i, (target, _, summary) in enumerate(campaigns):
             for r in accuracy_rows(summary, target):
                 row = cells.setdefault((r["arm"], r["sensor"], r["detector"]), [""] * len(campaigns))
-                row[i] = (f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f}), "
-                          f"{r['count']} in {r['hours']:.3g} h")
+                row[i] = (
+                    f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f}), "
+                    f"{r['count']} in {r['hours']:.3g} h"
+                )
         for (arm, sensor, det), row in cells.items():
             L.append(f"| {arm} | {sensor} | {det} | " + " | ".join(c or "–" for c in row) + " |")
         L.append("")
@@ -214,13 +246,24 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m cdi_tools.fa_report", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--campaign", action="append", default=[], metavar="[RATE:]DIR",
-                    help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
-                         "DIR alone: every rate of its target axis")
-    ap.add_argument("--partial", action="append", default=[], metavar="DIR",
-                    help="the finished shards of a sharded sweep with a target axis (every rate)")
+    ap = argparse.ArgumentParser(
+        prog="python -m cdi_tools.fa_report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--campaign",
+        action="append",
+        default=[],
+        metavar="[RATE:]DIR",
+        help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
+        "DIR alone: every rate of its target axis",
+    )
+    ap.add_argument(
+        "--partial",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="the finished shards of a sharded sweep with a target axis (every rate)",
+    )
     ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
     args = ap.parse_args(argv)
     try:

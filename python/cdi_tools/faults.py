@@ -10,6 +10,7 @@ What a run reports, from its log and the processes' HEALTH:
 - against the lossless run: every stepped channel compared message by
   message (after the log's byte-identical re-sent copies are left out).
 """
+
 import json
 import os
 from collections.abc import Sequence
@@ -34,8 +35,14 @@ REACTION = "config/controllers/reaction_reflex.yaml"
 # SAFE_STOP hold and only a silent reaction in the plant's brake.
 SAFE_STATE_PERIODS = 20
 WATCHDOG_PERIODS = SAFE_STATE_PERIODS - 2
-COMPARED = ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND", "REACTION_STATUS", "OBSERVER_STATUS_" + OBSERVER_NAME,
-            "COLLISION_EVENT_" + OBSERVER_NAME)
+COMPARED = (
+    "ARM_STATE",
+    "GROUND_TRUTH",
+    "ARM_COMMAND",
+    "REACTION_STATUS",
+    "OBSERVER_STATUS_" + OBSERVER_NAME,
+    "COLLISION_EVENT_" + OBSERVER_NAME,
+)
 
 
 def _stem(path: str) -> str:
@@ -49,11 +56,25 @@ def threshold(out_dir: str, arm: str = ARM, sensor: str = SENSOR) -> str:
     return path if os.path.exists(path) else launcher.calibrate(arm, OBSERVER, path, sensor=sensor)
 
 
-def run(out_dir: str, name: str, faults: Optional[str] = None, mode: str = "lockstep", arm: str = ARM,
-        scenario: str = SCENARIO, sensor: str = SENSOR, duration: float = 7.0, seed: int = 7,
-        url: str = launcher.DEFAULT_URL, watchdog_periods: int = WATCHDOG_PERIODS, rate: float = 1000.0,
-        extra: Optional[dict[str, list[str]]] = None, hosts: int = 1, traffic: str = "by-need",
-        exits_judged_by_caller: bool = False, placement: str = "loop") -> dict[str, Any]:
+def run(
+    out_dir: str,
+    name: str,
+    faults: Optional[str] = None,
+    mode: str = "lockstep",
+    arm: str = ARM,
+    scenario: str = SCENARIO,
+    sensor: str = SENSOR,
+    duration: float = 7.0,
+    seed: int = 7,
+    url: str = launcher.DEFAULT_URL,
+    watchdog_periods: int = WATCHDOG_PERIODS,
+    rate: float = 1000.0,
+    extra: Optional[dict[str, list[str]]] = None,
+    hosts: int = 1,
+    traffic: str = "by-need",
+    exits_judged_by_caller: bool = False,
+    placement: str = "loop",
+) -> dict[str, Any]:
     """One closed-loop run; returns a dict with its log, exit codes, applied
     process faults and UDP drops. `extra` = {process: [args]}."""
     extra = extra or {}
@@ -63,20 +84,47 @@ def run(out_dir: str, name: str, faults: Optional[str] = None, mode: str = "lock
         w = watchdog_periods / rate
         plant_x = ["--command-timeout", str(2 * w)] + plant_x
         reaction_x = ["--state-timeout", str(w), "--observer-timeout", str(w)] + reaction_x
-    with launcher.Run(out_dir, url=url, log_name=f"{name}.lcm", faults=faults, rate=rate, hosts=hosts,
-                      traffic=traffic, placement=placement) as r:
+    with launcher.Run(
+        out_dir,
+        url=url,
+        log_name=f"{name}.lcm",
+        faults=faults,
+        rate=rate,
+        hosts=hosts,
+        traffic=traffic,
+        placement=placement,
+    ) as r:
         r.exits_judged_by_caller = exits_judged_by_caller
         r.start_logger()
         r.start("observer", launcher.observer_argv(arm, [OBSERVER], [th], extra=extra.get("observer", [])))
-        r.start("reaction", launcher.reaction_argv(arm, scenario, reaction=REACTION, observer=OBSERVER_NAME,
-                                                   extra=reaction_x))
-        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, mode=mode, duration=duration, seed=seed,
-                                             wait_for=("reaction", "observer"), extra=plant_x))
+        r.start(
+            "reaction",
+            launcher.reaction_argv(arm, scenario, reaction=REACTION, observer=OBSERVER_NAME, extra=reaction_x),
+        )
+        r.start(
+            "plant",
+            launcher.plant_argv(
+                arm,
+                scenario,
+                sensor=sensor,
+                mode=mode,
+                duration=duration,
+                seed=seed,
+                wait_for=("reaction", "observer"),
+                extra=plant_x,
+            ),
+        )
         codes = r.wait(["plant", "observer", "reaction"], timeout=300.0)
         r.drain_logger()
         r.stop_all()
-        return {"name": name, "log": r.log_path, "codes": codes, "fault_events": r.fault_events,
-                "udp_receive_drops": r.udp_receive_drops, "hosts": hosts}
+        return {
+            "name": name,
+            "log": r.log_path,
+            "codes": codes,
+            "fault_events": r.fault_events,
+            "udp_receive_drops": r.udp_receive_drops,
+            "hosts": hosts,
+        }
 
 
 def health(log: logs.Log) -> dict[str, Any]:
@@ -88,10 +136,29 @@ def health(log: logs.Log) -> dict[str, Any]:
     return out
 
 
-COUNTERS = ("steps", "datagrams_received", "fault_dropped", "fault_duplicated", "fault_reordered", "fault_delayed",
-            "fault_corrupted", "rejected_checksum", "rejected_decode", "rejected_sequence", "duplicates", "resent",
-            "lost_messages", "late_commands", "first_step", "rejected_bad_mac", "rejected_unsigned", "rejected_replay",
-            "rejected_unknown_sender", "rejected_not_permitted", "auth_alarms")
+COUNTERS = (
+    "steps",
+    "datagrams_received",
+    "fault_dropped",
+    "fault_duplicated",
+    "fault_reordered",
+    "fault_delayed",
+    "fault_corrupted",
+    "rejected_checksum",
+    "rejected_decode",
+    "rejected_sequence",
+    "duplicates",
+    "resent",
+    "lost_messages",
+    "late_commands",
+    "first_step",
+    "rejected_bad_mac",
+    "rejected_unsigned",
+    "rejected_replay",
+    "rejected_unknown_sender",
+    "rejected_not_permitted",
+    "auth_alarms",
+)
 STATES = {0: "STARTING", 1: "READY", 2: "RUNNING", 3: "FAULT", 4: "DONE"}
 FAULTS = {0: "", 1: "COMMAND_TIMEOUT", 2: "STATE_TIMEOUT", 3: "OBSERVER_TIMEOUT", 4: "INTERNAL"}
 MODES = {0: "TRACKING", 1: "REFLEX", 2: "POST_REFLEX_HOLD", 3: "STOP", 4: "ZERO_GRAVITY", 5: "SAFE_STOP"}
@@ -112,11 +179,20 @@ def summarize(result: dict[str, Any]) -> dict[str, Any]:
     latched = next((m for m in obs if m.collision), None)
     braking = next((m.step for m in states if m.plant_mode == cdi.arm_state_t.PLANT_BRAKING), None)
     return {
-        "name": result["name"], "codes": result["codes"], "fault_events": result["fault_events"],
-        "processes": {p: dict({c: getattr(m, c) for c in COUNTERS}, state=STATES.get(m.state, m.state),
-                              fault=FAULTS.get(m.fault_code, m.fault_code), fault_text=m.fault_text)
-                      for p, m in h.items()},
-        "modes": modes, "plant_braking_from_step": braking,
+        "name": result["name"],
+        "codes": result["codes"],
+        "fault_events": result["fault_events"],
+        "processes": {
+            p: dict(
+                {c: getattr(m, c) for c in COUNTERS},
+                state=STATES.get(m.state, m.state),
+                fault=FAULTS.get(m.fault_code, m.fault_code),
+                fault_text=m.fault_text,
+            )
+            for p, m in h.items()
+        },
+        "modes": modes,
+        "plant_braking_from_step": braking,
         "detection_step": latched.step if latched else None,
         "observer_restarts": obs[-1].restarts if obs else None,
         "log_duplicates_left_out": dict(log.duplicates),
@@ -126,8 +202,9 @@ def summarize(result: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def compare(log_a: str, log_b: str, channels: Sequence[str] = COMPARED
-            ) -> dict[str, Optional[tuple[int, int, Optional[int]]]]:
+def compare(
+    log_a: str, log_b: str, channels: Sequence[str] = COMPARED
+) -> dict[str, Optional[tuple[int, int, Optional[int]]]]:
     """{channel: None if the streams are identical, else (len a, len b, first
     index that differs)}; re-sent copies are left out of both."""
     a, b = logs.read(log_a), logs.read(log_b)
@@ -151,11 +228,15 @@ def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, 
     base = run(out, "lossless", mode=mode, duration=duration, hosts=hosts)
     results = [summarize(base)]
     ok = True
-    lines = ["# Fault runs", "",
-             f"`cdi-run faults --out {out} " + " ".join(f"--plan {p}" for p in plans) +
-             f" --mode {mode} --hosts {hosts}`", "",
-             f"The paper's closed loop (rigid arm, case A, realistic sensors, {duration:g} s; plant, observer "
-             f"`{OBSERVER_NAME}`, reaction with the reflex following it), {mode}, on {hosts} host(s).", ""]
+    lines = [
+        "# Fault runs",
+        "",
+        f"`cdi-run faults --out {out} " + " ".join(f"--plan {p}" for p in plans) + f" --mode {mode} --hosts {hosts}`",
+        "",
+        f"The paper's closed loop (rigid arm, case A, realistic sensors, {duration:g} s; plant, observer "
+        f"`{OBSERVER_NAME}`, reaction with the reflex following it), {mode}, on {hosts} host(s).",
+        "",
+    ]
     for plan in plans:
         name = os.path.splitext(os.path.basename(plan))[0]
         # Every exit code is judged here, into the report: a process that
@@ -170,20 +251,27 @@ def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, 
                 ok = ok and all(v is None for v in s["equal_to_lossless"].values())
         results.append(s)
     for s in results:
-        lines += [f"## {s['name']}", "",
-                  f"- exit codes {s['codes']}; last state step {s['last_state_step']}; reaction modes "
-                  f"(step, mode, cause) {s['modes']}; plant brakes from step {s['plant_braking_from_step']}; "
-                  f"collision latched at step {s['detection_step']}",
-                  f"- process faults applied: {s['fault_events'] or 'none'}",
-                  f"- re-sent copies left out of the log: {s['log_duplicates_left_out'] or 'none'}; missing steps "
-                  f"{ {k: v for k, v in s['missing_steps'].items() if v} or 'none'}; kernel drops "
-                  f"{s['udp_receive_drops']}"]
+        lines += [
+            f"## {s['name']}",
+            "",
+            f"- exit codes {s['codes']}; last state step {s['last_state_step']}; reaction modes "
+            f"(step, mode, cause) {s['modes']}; plant brakes from step {s['plant_braking_from_step']}; "
+            f"collision latched at step {s['detection_step']}",
+            f"- process faults applied: {s['fault_events'] or 'none'}",
+            f"- re-sent copies left out of the log: {s['log_duplicates_left_out'] or 'none'}; missing steps "
+            f"{ {k: v for k, v in s['missing_steps'].items() if v} or 'none' }; kernel drops "
+            f"{s['udp_receive_drops']}",
+        ]
         if "equal_to_lossless" in s:
             diff = {k: v for k, v in s["equal_to_lossless"].items() if v is not None}
-            lines.append(f"- every stepped stream equals the lossless run's: "
-                         f"{'yes' if not diff else 'NO: ' + str(diff)}")
-        lines += ["", "| process | state | fault | " + " | ".join(COUNTERS) + " |",
-                  "|---|---|---|" + "---|" * len(COUNTERS)]
+            lines.append(
+                f"- every stepped stream equals the lossless run's: {'yes' if not diff else 'NO: ' + str(diff)}"
+            )
+        lines += [
+            "",
+            "| process | state | fault | " + " | ".join(COUNTERS) + " |",
+            "|---|---|---|" + "---|" * len(COUNTERS),
+        ]
         for p, c in sorted(s["processes"].items()):
             lines.append(f"| {p} | {c['state']} | {c['fault']} | " + " | ".join(str(c[k]) for k in COUNTERS) + " |")
         lines.append("")

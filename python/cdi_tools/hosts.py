@@ -12,6 +12,7 @@ joins the LAN by opening its own LCM sockets inside the control namespace
 (setns for the calling thread only). Needs root (CAP_SYS_ADMIN, as the tests
 run). Everything made is removed by close(), also after a failure.
 """
+
 import contextlib
 import ctypes
 import os
@@ -96,8 +97,9 @@ class Lan:
         """RcvbufErrors summed over the hosts' namespaces."""
         total = 0
         for h in self.hosts:
-            out = subprocess.run(["ip", "netns", "exec", h, "cat", "/proc/net/snmp"], capture_output=True,
-                                 text=True).stdout
+            out = subprocess.run(
+                ["ip", "netns", "exec", h, "cat", "/proc/net/snmp"], capture_output=True, text=True
+            ).stdout
             rows = [line.split() for line in out.splitlines() if line.startswith("Udp:")]
             if len(rows) < 2:
                 return None

@@ -8,6 +8,7 @@ non-zero, the others are stopped (SIGTERM, then SIGKILL after a grace time)
 and the run is reported failed; the log written so far stays readable
 (lcm-logger flushes every 100 ms and is stopped with SIGINT).
 """
+
 import contextlib
 import json
 import os
@@ -46,9 +47,11 @@ def install_interrupt_handler() -> None:
     """Makes Ctrl-C (and SIGTERM) a flag the launcher checks, instead of a
     KeyboardInterrupt that can fire anywhere — even at the first line of the
     clean-up that must stop the child processes."""
+
     def on_signal(signum: int, frame: Optional[FrameType]) -> None:
         global _interrupted
         _interrupted = True
+
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
 
@@ -87,10 +90,23 @@ class Run:
     # With hosts=N, process → host index (mod N): 4 hosts give each its own.
     HOST_OF = {"plant": 0, "observer": 1, "reaction": 2, "logger": 3, "attacker": 4}
 
-    def __init__(self, out_dir: str, url: str = DEFAULT_URL, prefix: str = "", log_name: str = "run.lcm",
-                 quiet: bool = True, faults: Optional[str] = None, rate: float = 1000.0, traffic: str = "by-need",
-                 hosts: int = 1, placement: str = "loop", idle: str = "poll", key_file: Optional[str] = None,
-                 insecure: bool = False, permissions: Optional[str] = None) -> None:
+    def __init__(
+        self,
+        out_dir: str,
+        url: str = DEFAULT_URL,
+        prefix: str = "",
+        log_name: str = "run.lcm",
+        quiet: bool = True,
+        faults: Optional[str] = None,
+        rate: float = 1000.0,
+        traffic: str = "by-need",
+        hosts: int = 1,
+        placement: str = "loop",
+        idle: str = "poll",
+        key_file: Optional[str] = None,
+        insecure: bool = False,
+        permissions: Optional[str] = None,
+    ) -> None:
         self.out_dir = out_dir
         os.makedirs(out_dir, exist_ok=True)
         # The authenticated bus (auth.py, docs/guides/security.md): a fresh
@@ -119,8 +135,11 @@ class Run:
         self.health_msgs: dict[str, Any] = {}  # process -> last authenticated cdi.health_t
         self.auth_warnings: list[tuple[str, int]] = []  # (process, alarms) as they rose
         if insecure:
-            print("cdi launcher: WARNING: INSECURE MODE: nothing on the bus is signed and the processes accept "
-                  "unsigned datagrams; anyone on the network can command the arm", file=sys.stderr)
+            print(
+                "cdi launcher: WARNING: INSECURE MODE: nothing on the bus is signed and the processes accept "
+                "unsigned datagrams; anyone on the network can command the arm",
+                file=sys.stderr,
+            )
         # Placement "loop" (default): the cdi processes on the first CPU, the
         # loggers on the last. A lockstep loop runs one process at a time, and
         # a hop between processes on one CPU is far cheaper than one across
@@ -136,8 +155,7 @@ class Run:
         # (cdi-run bench-distributed measures both). The request ends with the
         # processes. Without write access to /dev/cpu_dma_latency it is left
         # out and `idle_polling` says so.
-        self.idle_polling = (placement == "loop" and idle == "poll" and
-                             os.access("/dev/cpu_dma_latency", os.W_OK))
+        self.idle_polling = placement == "loop" and idle == "poll" and os.access("/dev/cpu_dma_latency", os.W_OK)
         # Separate hosts: one network namespace each on a bridged LAN
         # (hosts.py), LCM with ttl=1; the launcher's sockets join from the
         # LAN's control namespace.
@@ -187,9 +205,10 @@ class Run:
         self.lc = lcm.LCM(url)
         self.health: dict[str, int] = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
-        self._pending_faults = sorted((dict(f, at_step=int(round(f["at"] * rate)))
-                                       for f in (self.fault_plan or {}).get("processes", [])),
-                                      key=lambda f: f["at_step"])
+        self._pending_faults = sorted(
+            (dict(f, at_step=int(round(f["at"] * rate))) for f in (self.fault_plan or {}).get("processes", [])),
+            key=lambda f: f["at_step"],
+        )
         self._resume: list[tuple[float, str]] = []  # (monotonic time, process) of stalls to end
         self.fault_events: list[dict[str, Any]] = []  # {"process", "action", "step", ...} as applied
         self.argv: dict[str, list[str]] = {}
@@ -233,10 +252,12 @@ class Run:
         last = self.health_msgs.get(h.process)
         if h.auth_alarms > (last.auth_alarms if last else 0):
             self.auth_warnings.append((h.process, h.auth_alarms))
-            print(f"cdi launcher: WARNING: {h.process} refuses a burst of datagrams (alarm {h.auth_alarms}; "
-                  f"bad MAC {h.rejected_bad_mac}, unsigned {h.rejected_unsigned}, replay {h.rejected_replay}, "
-                  f"unknown sender {h.rejected_unknown_sender}, not permitted {h.rejected_not_permitted})",
-                  file=sys.stderr)
+            print(
+                f"cdi launcher: WARNING: {h.process} refuses a burst of datagrams (alarm {h.auth_alarms}; "
+                f"bad MAC {h.rejected_bad_mac}, unsigned {h.rejected_unsigned}, replay {h.rejected_replay}, "
+                f"unknown sender {h.rejected_unknown_sender}, not permitted {h.rejected_not_permitted})",
+                file=sys.stderr,
+            )
         self.health_msgs[h.process] = h
 
     def _on_state(self, channel: str, data: bytes) -> None:
@@ -295,12 +316,14 @@ class Run:
         role = "logger" if self.is_logger(name) else name
         return self.lan.wrap(self.HOST_OF.get(role, 0) % len(self.lan.hosts), argv)
 
-    def _spawn(self, name: str, argv: Sequence[str], append: bool = False,
-               preexec_fn: Optional[Callable[[], None]] = None) -> "subprocess.Popen[bytes]":
+    def _spawn(
+        self, name: str, argv: Sequence[str], append: bool = False, preexec_fn: Optional[Callable[[], None]] = None
+    ) -> "subprocess.Popen[bytes]":
         self.argv[name] = list(argv)
         with open(os.path.join(self.out_dir, f"{name}.stderr"), "a" if append else "w") as err:
-            self.procs[name] = subprocess.Popen(argv, stdout=err if self.quiet else None,
-                                                stderr=err, start_new_session=True, preexec_fn=preexec_fn)
+            self.procs[name] = subprocess.Popen(
+                argv, stdout=err if self.quiet else None, stderr=err, start_new_session=True, preexec_fn=preexec_fn
+            )
         return self.procs[name]
 
     def is_logger(self, name: str) -> bool:
@@ -321,19 +344,28 @@ class Run:
 
             def limit_file_size(size: int = file_size_limit) -> None:
                 resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+
             limit = limit_file_size
         for name, url, part in zip(self.logger_names, self.class_urls, self.live_parts):
             if "recv_buf_size" not in url:
                 url += ("&" if "?" in url else "?") + "recv_buf_size=4194304"
-            self._spawn(name, self._place(name, [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100",
-                                                 f"--lcm-url={url}", part]), preexec_fn=limit)
+            self._spawn(
+                name,
+                self._place(
+                    name, [paths.lcm_tool("lcm-logger"), "-f", "--flush-interval=100", f"--lcm-url={url}", part]
+                ),
+                preexec_fn=limit,
+            )
         if not self._probe("cdi-launcher-start", timeout):
             raise ProcessFailed(self.multicast_hint(f"lcm-logger recorded nothing within {timeout:.0f} s"))
         placements = {place_logger_threads(self.procs[n].pid) for n in self.logger_names}
         self.logger_placement = placements.pop() if len(placements) == 1 else "; ".join(sorted(placements))
         if self.logger_placement != "co-located":
-            print(f"cdi launcher: WARNING: lcm-logger threads not placed ({self.logger_placement}); "
-                  "it may lose messages under load", file=sys.stderr)
+            print(
+                f"cdi launcher: WARNING: lcm-logger threads not placed ({self.logger_placement}); "
+                "it may lose messages under load",
+                file=sys.stderr,
+            )
 
     def drain_logger(self, timeout: float = 10.0) -> None:
         """Returns once everything published before this call is on disk: a
@@ -385,19 +417,30 @@ class Run:
     def auth_report(self) -> dict[str, Any]:
         """What the run's processes refused, by cause (their last HEALTH), and
         whether the bus was insecure: for the run's report."""
-        return {"insecure": self.insecure, "key_file": self.key_file,
-                "warnings": [{"process": p, "alarms": a} for p, a in self.auth_warnings],
-                "launcher_refused": dict(self.verifier.counts),
-                "processes": {p: dict({c: getattr(h, f) for c, f in auth.HEALTH_FIELDS.items()},
-                                      accepted_unsigned=h.accepted_unsigned, alarms=h.auth_alarms,
-                                      insecure=h.insecure)
-                              for p, h in self.health_msgs.items() if p in CDI_PROCESSES}}
+        return {
+            "insecure": self.insecure,
+            "key_file": self.key_file,
+            "warnings": [{"process": p, "alarms": a} for p, a in self.auth_warnings],
+            "launcher_refused": dict(self.verifier.counts),
+            "processes": {
+                p: dict(
+                    {c: getattr(h, f) for c, f in auth.HEALTH_FIELDS.items()},
+                    accepted_unsigned=h.accepted_unsigned,
+                    alarms=h.auth_alarms,
+                    insecure=h.insecure,
+                )
+                for p, h in self.health_msgs.items()
+                if p in CDI_PROCESSES
+            },
+        }
 
     def multicast_hint(self, what: str) -> str:
-        return (f"{what}: LCM multicast on {self.url} is not routed to this host's own sockets. "
-                "Route multicast over loopback (as root): `ip link set lo multicast on && "
-                "ip route add 239.0.0.0/8 dev lo`, or run inside scripts/in-netns.sh, "
-                "which makes a private namespace with exactly that.")
+        return (
+            f"{what}: LCM multicast on {self.url} is not routed to this host's own sockets. "
+            "Route multicast over loopback (as root): `ip link set lo multicast on && "
+            "ip route add 239.0.0.0/8 dev lo`, or run inside scripts/in-netns.sh, "
+            "which makes a private namespace with exactly that."
+        )
 
     def start(self, name: str, argv: Sequence[str]) -> "subprocess.Popen[bytes]":
         extra = ["--faults", self.faults] if self.faults and name in CDI_PROCESSES else []
@@ -413,8 +456,9 @@ class Run:
                 extra += ["--cpu", str(self.loop_cpu)]
             if self.idle_polling and "--cpu-dma-latency" not in argv:
                 extra += ["--cpu-dma-latency", "0"]
-        return self._spawn(name, self._place(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix]
-                                             + extra))
+        return self._spawn(
+            name, self._place(name, list(argv) + ["--lcm-url", self.url, "--prefix", self.prefix] + extra)
+        )
 
     def check_alive(self) -> None:
         for name, p in self.procs.items():
@@ -429,15 +473,17 @@ class Run:
         except OSError:
             return ""
 
-    def wait(self, names: Sequence[str], timeout: float = 600.0,
-             progress: Optional[Callable[[], None]] = None) -> dict[str, int]:
+    def wait(
+        self, names: Sequence[str], timeout: float = 600.0, progress: Optional[Callable[[], None]] = None
+    ) -> dict[str, int]:
         """Waits for the named processes to exit. If any process exits
         non-zero, the others get up to 3 s to reach their safe state, then
         everything is stopped and ProcessFailed raised. Returns {name: code}."""
         deadline = time.monotonic() + timeout
         codes: dict[str, int] = {}
-        judged_by_caller = self.exits_judged_by_caller or (self.fault_plan is not None and
-                                                            bool(self.fault_plan.get("processes")))
+        judged_by_caller = self.exits_judged_by_caller or (
+            self.fault_plan is not None and bool(self.fault_plan.get("processes"))
+        )
         while len(codes) < len(names):
             if judged_by_caller:
                 self._apply_process_faults()
@@ -449,8 +495,10 @@ class Run:
                     # A recorder that stopped (a full disk, a killed logger)
                     # makes the run fail loudly; what it wrote stays readable.
                     self.stop_all()
-                    raise ProcessFailed(f"lcm-logger exited with code {rc} during the run; the log so far is "
-                                        f"{self.log_path}: {self.stderr_tail(name)}")
+                    raise ProcessFailed(
+                        f"lcm-logger exited with code {rc} during the run; the log so far is "
+                        f"{self.log_path}: {self.stderr_tail(name)}"
+                    )
                 if name in names:
                     codes[name] = rc
                 if judged_by_caller:
@@ -459,9 +507,11 @@ class Run:
                     others = [n for n in self.procs if n != name and not self.is_logger(n)]
                     safe = self.wait_for_safe_state(others)
                     self.stop_all()
-                    raise ProcessFailed(f"{name} exited with code {rc}"
-                                        f"{'' if safe else ' (others not confirmed safe)'}: "
-                                        f"{self.stderr_tail(name)}")
+                    raise ProcessFailed(
+                        f"{name} exited with code {rc}"
+                        f"{'' if safe else ' (others not confirmed safe)'}: "
+                        f"{self.stderr_tail(name)}"
+                    )
             if time.monotonic() > deadline:
                 self.stop_all()
                 raise ProcessFailed(f"timeout after {timeout:.0f} s waiting for {names}")
@@ -601,12 +651,32 @@ def place_logger_threads(pid: int) -> str:
 RECORDED_LOCKSTEP_SPEED = 0.0
 
 
-def plant_argv(arm: str, scenario: str, sensor: str = "config/sensors/ideal.yaml", mode: str = "lockstep",
-               duration: Optional[float] = None, seed: int = 1, wait_for: Sequence[str] = ("reaction",),
-               extra: Sequence[str] = (), lockstep_speed: float = RECORDED_LOCKSTEP_SPEED) -> list[str]:
-    argv = [paths.app("cdi-plant"), "--arm", paths.config(arm), "--scenario", paths.config(scenario),
-            "--sensor", paths.config(sensor), "--mode", mode, "--seed", str(seed),
-            "--lockstep-speed", str(lockstep_speed)]
+def plant_argv(
+    arm: str,
+    scenario: str,
+    sensor: str = "config/sensors/ideal.yaml",
+    mode: str = "lockstep",
+    duration: Optional[float] = None,
+    seed: int = 1,
+    wait_for: Sequence[str] = ("reaction",),
+    extra: Sequence[str] = (),
+    lockstep_speed: float = RECORDED_LOCKSTEP_SPEED,
+) -> list[str]:
+    argv = [
+        paths.app("cdi-plant"),
+        "--arm",
+        paths.config(arm),
+        "--scenario",
+        paths.config(scenario),
+        "--sensor",
+        paths.config(sensor),
+        "--mode",
+        mode,
+        "--seed",
+        str(seed),
+        "--lockstep-speed",
+        str(lockstep_speed),
+    ]
     if duration is not None:
         argv += ["--duration", str(duration)]
     argv += ["--wait-for"] + list(wait_for) if wait_for else ["--wait-for", ""]
@@ -627,25 +697,41 @@ def default_controller(arm: str) -> str:
     return "config/controllers/robot_tracking.yaml" if is_robot(arm) else "config/controllers/tracking.yaml"
 
 
-def reaction_argv(arm: str, scenario: str, controller: Optional[str] = None, reaction: Optional[str] = None,
-                  observer: str = "", extra: Sequence[str] = ()) -> list[str]:
+def reaction_argv(
+    arm: str,
+    scenario: str,
+    controller: Optional[str] = None,
+    reaction: Optional[str] = None,
+    observer: str = "",
+    extra: Sequence[str] = (),
+) -> list[str]:
     """cdi-reaction; with `observer` (a name) it follows that observer in
     lockstep; `controller` defaults to default_controller(arm), `reaction`
     to no reaction (robot_reaction_none.yaml for a robot)."""
     controller = controller or default_controller(arm)
     if reaction is None:
-        reaction = ("config/controllers/robot_reaction_none.yaml" if is_robot(arm)
-                    else "config/controllers/reaction_none.yaml")
-    argv = [paths.app("cdi-reaction"), "--arm", paths.config(arm), "--scenario",
-            paths.config(scenario), "--controller", paths.config(controller),
-            "--reaction", paths.config(reaction)]
+        reaction = (
+            "config/controllers/robot_reaction_none.yaml" if is_robot(arm) else "config/controllers/reaction_none.yaml"
+        )
+    argv = [
+        paths.app("cdi-reaction"),
+        "--arm",
+        paths.config(arm),
+        "--scenario",
+        paths.config(scenario),
+        "--controller",
+        paths.config(controller),
+        "--reaction",
+        paths.config(reaction),
+    ]
     if observer:
         argv += ["--observer", observer]
     return argv + list(extra)
 
 
-def observer_argv(arm: str, observers: Sequence[str], thresholds: Sequence[str],
-                  extra: Sequence[str] = ()) -> list[str]:
+def observer_argv(
+    arm: str, observers: Sequence[str], thresholds: Sequence[str], extra: Sequence[str] = ()
+) -> list[str]:
     """cdi-observer with observers[i] judged by thresholds[i] (file paths)."""
     argv = [paths.app("cdi-observer"), "--arm", paths.config(arm)]
     for o, t in zip(observers, thresholds):
@@ -653,11 +739,26 @@ def observer_argv(arm: str, observers: Sequence[str], thresholds: Sequence[str],
     return argv + list(extra)
 
 
-def calibrate(arm: str, observer: str, out_path: str, sensor: str = "config/sensors/ideal.yaml",
-              extra: Sequence[str] = ()) -> str:
+def calibrate(
+    arm: str, observer: str, out_path: str, sensor: str = "config/sensors/ideal.yaml", extra: Sequence[str] = ()
+) -> str:
     """Runs cdi-calibrate (in process, no network); returns out_path."""
-    subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(arm), "--observer",
-                    paths.config(observer), "--sensor", paths.config(sensor),
-                    "--controller", paths.config(default_controller(arm)), "--out", out_path]
-                   + list(extra), check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(
+        [
+            paths.app("cdi-calibrate"),
+            "--arm",
+            paths.config(arm),
+            "--observer",
+            paths.config(observer),
+            "--sensor",
+            paths.config(sensor),
+            "--controller",
+            paths.config(default_controller(arm)),
+            "--out",
+            out_path,
+        ]
+        + list(extra),
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
     return out_path

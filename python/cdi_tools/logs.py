@@ -1,4 +1,5 @@
 """Reading lcm-logger logs into per-channel lists of decoded messages."""
+
 import collections
 import os
 import stat
@@ -22,13 +23,12 @@ TYPES = {
     "OPERATOR": cdi.operator_command_t,
 }
 if sorted(TYPES) != sorted(paths.channel_names()):
-    raise RuntimeError("logs.TYPES and channels.h disagree: "
-                       f"{sorted(TYPES)} vs {sorted(paths.channel_names())}")
+    raise RuntimeError(f"logs.TYPES and channels.h disagree: {sorted(TYPES)} vs {sorted(paths.channel_names())}")
 
 
 def base_type(channel: str, prefix: str = "") -> Any:
     """The message type for a (prefixed, possibly suffixed) channel name."""
-    name = channel[len(prefix):] if prefix and channel.startswith(prefix) else channel
+    name = channel[len(prefix) :] if prefix and channel.startswith(prefix) else channel
     for base, t in TYPES.items():
         if name == base or name.startswith(base + "_"):
             return t
@@ -106,6 +106,7 @@ class Log(dict[str, list[Event]]):
     events that failed authentication, left out}. raw_bytes is the LCM
     encoding (the authentication trailer left out), so that runs compare
     message by message whatever their keys and counters."""
+
     def __init__(self) -> None:
         super().__init__()
         self.duplicates: dict[str, int] = {}
@@ -181,7 +182,7 @@ def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: O
     log = lcm.EventLog(path, "r")
     for ev in log:
         t = base_type(ev.channel, prefix)
-        ch = ev.channel[len(prefix):] if prefix and ev.channel.startswith(prefix) else ev.channel
+        ch = ev.channel[len(prefix) :] if prefix and ev.channel.startswith(prefix) else ev.channel
         if verifier is not None and t is not None:
             cause, data = verifier.check(ev.channel, ev.data)
             if cause != "accepted":

@@ -8,6 +8,7 @@ realistic sensor profile. Thresholds come from cdi-calibrate on the paper's
 2 rad/s motion (r0 table, seeds 101 and 102; the runs use seed 7). Results
 are computed from the recorded logs only.
 """
+
 import json
 import os
 import subprocess
@@ -19,20 +20,24 @@ from cdi_tools import atomic, launcher, logs, paths
 
 ARMS = {"rigid": "config/arms/rigid_2link.yaml", "flexible": "config/arms/flexible_2link.yaml"}
 CASES = {"A": "config/scenarios/paper_case_a.yaml", "B": "config/scenarios/paper_case_b.yaml"}
-OBSERVERS = {"first_order": "config/observers/first_order.yaml",
-             "second_order": "config/observers/second_order.yaml",
-             "second_order_low_gain": "config/observers/second_order_low_gain.yaml",
-             "momentum_glr": "config/observers/momentum_glr.yaml",
-             "sliding_mode": "config/observers/sliding_mode.yaml",  # peers from the literature
-             "kalman": "config/observers/kalman.yaml"}
+OBSERVERS = {
+    "first_order": "config/observers/first_order.yaml",
+    "second_order": "config/observers/second_order.yaml",
+    "second_order_low_gain": "config/observers/second_order_low_gain.yaml",
+    "momentum_glr": "config/observers/momentum_glr.yaml",
+    "sliding_mode": "config/observers/sliding_mode.yaml",  # peers from the literature
+    "kalman": "config/observers/kalman.yaml",
+}
 SENSORS = {"ideal": "config/sensors/ideal.yaml", "realistic": "config/sensors/realistic.yaml"}
 ONSET_S = 6.0
 # Paper Figs. 8-11 (second order = the paper's r_new, first order = r_old);
 # None: "residual unchanged" / not reported.
-PAPER: dict[tuple[str, str], dict[str, Optional[float]]] = {("A", "second_order"): {"joint1": 6.000, "joint2": None},
-         ("A", "first_order"): {"joint1": 6.6, "joint2": None},
-         ("B", "second_order"): {"joint1": 6.002, "joint2": 6.002},
-         ("B", "first_order"): {"joint1": 6.47, "joint2": 6.625}}
+PAPER: dict[tuple[str, str], dict[str, Optional[float]]] = {
+    ("A", "second_order"): {"joint1": 6.000, "joint2": None},
+    ("A", "first_order"): {"joint1": 6.6, "joint2": None},
+    ("B", "second_order"): {"joint1": 6.002, "joint2": 6.002},
+    ("B", "first_order"): {"joint1": 6.47, "joint2": 6.625},
+}
 
 
 def _mean(vectors: Sequence[Sequence[float]]) -> list[float]:
@@ -59,27 +64,33 @@ def analyse(log_path: str, arm: str, case: str, sensor: str, scenario_link: int)
         paper = PAPER.get((case, name), {})
         paper_time = paper.get("joint1") if scenario_link == 1 else (paper.get("joint2") or paper.get("joint1"))
         t_det = latched.collision_time if latched else None
-        rows.append({
-            "arm": arm, "case": case, "sensor": sensor, "observer": name,
-            "true_link": scenario_link,
-            "detected": latched is not None,
-            "detect_time_s": t_det,
-            "delay_ms": (t_det - ONSET_S) * 1e3 if t_det is not None else None,
-            "false_alarm": bool(t_det is not None and t_det < ONSET_S),
-            "latch_link": latched.collision_link if latched else None,
-            "isolated_link": last.collision_link if last and last.collision else None,
-            "joint_first_exit_s": exits,
-            "force_estimate_N": list(e.force_estimate_world[:2]) if e else None,
-            "steady_r_Nm": _mean([m.residual for m in status if m.sim_time >= 9.0]),
-            # r − r0: the estimate with the calibrated model error removed (what should equal τ_e).
-            "steady_r_minus_r0_Nm": _mean([[r - r0 for r, r0 in zip(m.residual, m.r0)]
-                                           for m in status if m.sim_time >= 9.0]),
-            "steady_tau_e_Nm": _mean(tail_truth),
-            "paper_detect_time_s": paper_time,
-            "paper_joint_times_s": paper or None,
-            "log": os.path.basename(log_path),
-            "log_complete": complete,
-        })
+        rows.append(
+            {
+                "arm": arm,
+                "case": case,
+                "sensor": sensor,
+                "observer": name,
+                "true_link": scenario_link,
+                "detected": latched is not None,
+                "detect_time_s": t_det,
+                "delay_ms": (t_det - ONSET_S) * 1e3 if t_det is not None else None,
+                "false_alarm": bool(t_det is not None and t_det < ONSET_S),
+                "latch_link": latched.collision_link if latched else None,
+                "isolated_link": last.collision_link if last and last.collision else None,
+                "joint_first_exit_s": exits,
+                "force_estimate_N": list(e.force_estimate_world[:2]) if e else None,
+                "steady_r_Nm": _mean([m.residual for m in status if m.sim_time >= 9.0]),
+                # r − r0: the estimate with the calibrated model error removed (what should equal τ_e).
+                "steady_r_minus_r0_Nm": _mean(
+                    [[r - r0 for r, r0 in zip(m.residual, m.r0)] for m in status if m.sim_time >= 9.0]
+                ),
+                "steady_tau_e_Nm": _mean(tail_truth),
+                "paper_detect_time_s": paper_time,
+                "paper_joint_times_s": paper or None,
+                "log": os.path.basename(log_path),
+                "log_complete": complete,
+            }
+        )
     return rows
 
 
@@ -95,8 +106,9 @@ def contact_figures(log_path: str, observer: str = "second_order") -> dict[str, 
     f: list[float] = []
     for m in logs.messages(log, "GROUND_TRUTH"):
         t.append(m.sim_time)
-        f.append(sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
-                     for x in m.forces if x.source == 1))  # external_force_t.OBSTACLE
+        f.append(
+            sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5 for x in m.forces if x.source == 1)
+        )  # external_force_t.OBSTACLE
     dt = t[1] - t[0] if len(t) > 1 else 1e-3
     touching = [ti for ti, fi in zip(t, f) if fi > 0]
     status = logs.messages(log, "REACTION_STATUS")
@@ -107,11 +119,16 @@ def contact_figures(log_path: str, observer: str = "second_order") -> dict[str, 
             switches.append((m.sim_time, m.mode))
             last = m.mode
     latched = next((m for m in logs.messages(log, f"OBSERVER_STATUS_{observer}") if m.collision), None)
-    return {"peak_force_N": max(f) if f else 0.0, "contact_duration_s": len(touching) * dt,
-            "impulse_Ns": sum(f) * dt, "first_contact_s": touching[0] if touching else None,
-            "detect_time_s": latched.collision_time if latched else None,
-            "mode_switches": switches, "log": os.path.basename(log_path),
-            "log_complete": not any(logs.missing_steps(log).values())}
+    return {
+        "peak_force_N": max(f) if f else 0.0,
+        "contact_duration_s": len(touching) * dt,
+        "impulse_Ns": sum(f) * dt,
+        "first_contact_s": touching[0] if touching else None,
+        "detect_time_s": latched.collision_time if latched else None,
+        "mode_switches": switches,
+        "log": os.path.basename(log_path),
+        "log_complete": not any(logs.missing_steps(log).values()),
+    }
 
 
 def run_obstacle(out_dir: str, url: str, progress: Callable[[str], None]) -> list[dict[str, Any]]:
@@ -123,9 +140,15 @@ def run_obstacle(out_dir: str, url: str, progress: Callable[[str], None]) -> lis
         with launcher.Run(out_dir, url=url, log_name=f"obstacle_{strategy}.lcm") as r:
             r.start_logger()
             r.start("observer", launcher.observer_argv(ARMS["rigid"], [cfg], [th]))
-            r.start("reaction", launcher.reaction_argv(
-                ARMS["rigid"], OBSTACLE, reaction=f"config/controllers/reaction_{strategy}.yaml",
-                observer="second_order"))
+            r.start(
+                "reaction",
+                launcher.reaction_argv(
+                    ARMS["rigid"],
+                    OBSTACLE,
+                    reaction=f"config/controllers/reaction_{strategy}.yaml",
+                    observer="second_order",
+                ),
+            )
             r.start("plant", launcher.plant_argv(ARMS["rigid"], OBSTACLE, wait_for=("reaction", "observer")))
             r.wait(["plant", "reaction", "observer"])
             r.drain_logger()
@@ -152,17 +175,29 @@ def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], Non
     constant-velocity family (seeds 101, 102; the run uses seed 7)."""
     rows = []
     for name, cfg in OBSERVERS.items():
-        th = launcher.calibrate(ARMS["rigid"], cfg, os.path.join(out_dir, f"threshold_obstacle_realistic_{name}.yaml"),
-                                sensor=SENSORS["realistic"], extra=["--target-rate", "1"])
+        th = launcher.calibrate(
+            ARMS["rigid"],
+            cfg,
+            os.path.join(out_dir, f"threshold_obstacle_realistic_{name}.yaml"),
+            sensor=SENSORS["realistic"],
+            extra=["--target-rate", "1"],
+        )
         progress(f"cdi-run paper: obstacle, realistic sensors, reflex on '{name}' over LCM ...")
         with launcher.Run(out_dir, url=url, log_name=f"obstacle_realistic_{name}.lcm") as r:
             r.start_logger()
             r.start("observer", launcher.observer_argv(ARMS["rigid"], [cfg], [th]))
-            r.start("reaction", launcher.reaction_argv(ARMS["rigid"], OBSTACLE,
-                                                       reaction="config/controllers/reaction_reflex.yaml",
-                                                       observer=name))
-            r.start("plant", launcher.plant_argv(ARMS["rigid"], OBSTACLE, sensor=SENSORS["realistic"], seed=7,
-                                                 wait_for=("reaction", "observer")))
+            r.start(
+                "reaction",
+                launcher.reaction_argv(
+                    ARMS["rigid"], OBSTACLE, reaction="config/controllers/reaction_reflex.yaml", observer=name
+                ),
+            )
+            r.start(
+                "plant",
+                launcher.plant_argv(
+                    ARMS["rigid"], OBSTACLE, sensor=SENSORS["realistic"], seed=7, wait_for=("reaction", "observer")
+                ),
+            )
             r.wait(["plant", "reaction", "observer"])
             r.drain_logger()
             r.stop_all()
@@ -173,8 +208,9 @@ def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], Non
     return rows
 
 
-def run(out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str], None] = print
-        ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
+def run(
+    out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str], None] = print
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
     """cdi-run paper: calibrates, runs every arm x sensor x case and the obstacle, writes results.json.
 
     @returns (rows per run x observer, obstacle rows, the reference's JSON per arm)
@@ -186,8 +222,7 @@ def run(out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str],
         for sensor, sensor_cfg in SENSORS.items():
             for name, cfg in OBSERVERS.items():
                 path = os.path.join(out_dir, f"threshold_{arm}_{sensor}_{name}.yaml")
-                launcher.calibrate(arm_cfg, cfg, path, sensor=sensor_cfg,
-                                   extra=["--speeds", "2", "--table-speed", "2"])
+                launcher.calibrate(arm_cfg, cfg, path, sensor=sensor_cfg, extra=["--speeds", "2", "--table-speed", "2"])
                 thresholds[(arm, sensor, name)] = path
     progress(f"cdi-run paper: thresholds calibrated ({time.monotonic() - t_start:.0f} s)")
     rows = []
@@ -198,12 +233,19 @@ def run(out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str],
                 progress(f"cdi-run paper: {tag}: plant + reaction + observer + lcm-logger over LCM ...")
                 with launcher.Run(out_dir, url=url, log_name=f"{tag}.lcm") as r:
                     r.start_logger()
-                    r.start("observer", launcher.observer_argv(
-                        arm_cfg, list(OBSERVERS.values()),
-                        [thresholds[(arm, sensor, n)] for n in OBSERVERS]))
+                    r.start(
+                        "observer",
+                        launcher.observer_argv(
+                            arm_cfg, list(OBSERVERS.values()), [thresholds[(arm, sensor, n)] for n in OBSERVERS]
+                        ),
+                    )
                     r.start("reaction", launcher.reaction_argv(arm_cfg, case_cfg))
-                    r.start("plant", launcher.plant_argv(arm_cfg, case_cfg, sensor=sensor_cfg, seed=7,
-                                                         wait_for=("reaction", "observer")))
+                    r.start(
+                        "plant",
+                        launcher.plant_argv(
+                            arm_cfg, case_cfg, sensor=sensor_cfg, seed=7, wait_for=("reaction", "observer")
+                        ),
+                    )
                     r.wait(["plant", "reaction", "observer"])
                     r.drain_logger()
                     r.stop_all()
@@ -216,15 +258,37 @@ def run(out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str],
     reference = {}
     for arm, arm_cfg in ARMS.items():
         path = os.path.join(out_dir, f"reference_{arm}.json")
-        subprocess.run([paths.app("cdi-reference"), "--arm", paths.config(arm_cfg), "--scenario",
-                        paths.config(CASES["A"]), "--controller",
-                        paths.config("config/controllers/tracking.yaml"),
-                        "--observer", paths.config(OBSERVERS["first_order"]),
-                        "--observer", paths.config(OBSERVERS["second_order"]), "--json", path],
-                       check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(
+            [
+                paths.app("cdi-reference"),
+                "--arm",
+                paths.config(arm_cfg),
+                "--scenario",
+                paths.config(CASES["A"]),
+                "--controller",
+                paths.config("config/controllers/tracking.yaml"),
+                "--observer",
+                paths.config(OBSERVERS["first_order"]),
+                "--observer",
+                paths.config(OBSERVERS["second_order"]),
+                "--json",
+                path,
+            ],
+            check=True,
+            stdout=subprocess.DEVNULL,
+        )
         with open(path) as f:
             reference[arm] = json.load(f)
     with atomic.open_atomic(os.path.join(out_dir, "results.json")) as f:
-        json.dump({"runs": rows, "obstacle": obstacle, "obstacle_detectors": obstacle_detectors,
-                   "reference": reference, "wall_time_s": time.monotonic() - t_start}, f, indent=2)
+        json.dump(
+            {
+                "runs": rows,
+                "obstacle": obstacle,
+                "obstacle_detectors": obstacle_detectors,
+                "reference": reference,
+                "wall_time_s": time.monotonic() - t_start,
+            },
+            f,
+            indent=2,
+        )
     return rows, obstacle + obstacle_detectors, reference

@@ -1,4 +1,5 @@
 """Where things are: repository, build tree, binaries, generated types."""
+
 import os
 import re
 import sys
@@ -100,6 +101,6 @@ def channel_url(url: str, channel: str, prefix: str = "", traffic: str = "by-nee
     the channel's class offset (channels.h); else the URL itself."""
     if traffic != "by-need":
         return url
-    base = channel[len(prefix):] if prefix and channel.startswith(prefix) else channel
+    base = channel[len(prefix) :] if prefix and channel.startswith(prefix) else channel
     offset = next((o for b, o in channel_ports().items() if base == b or base.startswith(b + "_")), 0)
     return class_url(url, offset)

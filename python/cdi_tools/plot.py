@@ -20,6 +20,7 @@ at 1 kHz does; the title gives the joint count and the sample rate.
 Bands wider than 1e3 N·m (the infinite band of the start-up hold-off) are
 not drawn.
 """
+
 import argparse
 import math
 import os
@@ -36,7 +37,7 @@ JOINT_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", 
 
 def observer_names(log: logs.Log) -> list[str]:
     prefix = "OBSERVER_STATUS_"
-    return sorted(ch[len(prefix):] for ch in log if ch.startswith(prefix))
+    return sorted(ch[len(prefix) :] for ch in log if ch.startswith(prefix))
 
 
 def _finite(v: float) -> float:
@@ -56,8 +57,17 @@ def sample_rate(status: list) -> Optional[float]:
     return 1.0 / dts[len(dts) // 2] if dts else None
 
 
-def _residual_panel(ax: Any, status: list, truth: list, joints: list[int], lo_t: float, hi_t: float,
-                    onset: Optional[float], latched: Any, legend: bool) -> None:
+def _residual_panel(
+    ax: Any,
+    status: list,
+    truth: list,
+    joints: list[int],
+    lo_t: float,
+    hi_t: float,
+    onset: Optional[float],
+    latched: Any,
+    legend: bool,
+) -> None:
     """r_j with its band and the true τ_e,j for each j in `joints` over
     [lo_t, hi_t], the onset and the detection marked."""
     t_det = latched.collision_time if latched else None
@@ -66,12 +76,20 @@ def _residual_panel(ax: Any, status: list, truth: list, joints: list[int], lo_t:
     for j in joints:
         c = JOINT_COLORS[j % len(JOINT_COLORS)]
         ax.plot(ts, [m.residual[j] for m in sel], color=c, lw=1, label=f"r{j + 1}")
-        ax.fill_between(ts, [_finite(m.band_lower[j]) for m in sel], [_finite(m.band_upper[j]) for m in sel],
-                        color=c, alpha=0.15, lw=0, label=f"band {j + 1}")
+        ax.fill_between(
+            ts,
+            [_finite(m.band_lower[j]) for m in sel],
+            [_finite(m.band_upper[j]) for m in sel],
+            color=c,
+            alpha=0.15,
+            lw=0,
+            label=f"band {j + 1}",
+        )
         tt = [m for m in truth if lo_t <= m.sim_time <= hi_t]
         if tt:
-            ax.plot([m.sim_time for m in tt], [m.tau_ext[j] for m in tt], color=c, ls="--", lw=1,
-                    label=f"true τ_e{j + 1}")
+            ax.plot(
+                [m.sim_time for m in tt], [m.tau_ext[j] for m in tt], color=c, ls="--", lw=1, label=f"true τ_e{j + 1}"
+            )
     if onset is not None and lo_t <= onset <= hi_t:
         ax.axvline(onset, color="k", ls=":", lw=1.2, label="onset")
     if t_det is not None and lo_t <= t_det <= hi_t:
@@ -86,12 +104,22 @@ def _force_panel(ax: Any, name: str, truth: list, events: list, center: Optional
     if center is not None:
         lo_t, hi_t = center - 2 * zoom_s, center + 4 * zoom_s
         tt = [m for m in truth if lo_t <= m.sim_time <= hi_t]
-        ax.plot([m.sim_time for m in tt], [sum(_norm(f.force_world) for f in m.forces) for m in tt],
-                "k-", lw=1.2, label="true |F|")
+        ax.plot(
+            [m.sim_time for m in tt],
+            [sum(_norm(f.force_world) for f in m.forces) for m in tt],
+            "k-",
+            lw=1.2,
+            label="true |F|",
+        )
         if events:
             e = events[0]
-            ax.plot([e.sim_time], [_norm(e.force_estimate_world)], "o",
-                    color="tab:red", label=f"estimate |F̂| at the latch (link {e.link})")
+            ax.plot(
+                [e.sim_time],
+                [_norm(e.force_estimate_world)],
+                "o",
+                color="tab:red",
+                label=f"estimate |F̂| at the latch (link {e.link})",
+            )
         ax.set_xlim(lo_t, hi_t)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("force [N]")
@@ -104,16 +132,23 @@ def _force_panel(ax: Any, name: str, truth: list, events: list, center: Optional
 OVERLAY_MAX_JOINTS = 3
 
 
-def figure(log_path: str, observers: Optional[list[str]] = None, zoom_s: float = 0.06,
-           truth_path: Optional[str] = None, layout: str = "auto") -> Any:
+def figure(
+    log_path: str,
+    observers: Optional[list[str]] = None,
+    zoom_s: float = 0.06,
+    truth_path: Optional[str] = None,
+    layout: str = "auto",
+) -> Any:
     """The matplotlib Figure for a log (see the module doc); ground truth from
     `truth_path` if given, else from the log itself. `layout`: "overlay"
     (every joint in one residual panel per observer), "per-joint" (a row per
     joint, each with its own scale), or "auto" (overlay up to
     OVERLAY_MAX_JOINTS joints)."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     if layout not in ("auto", "overlay", "per-joint"):
         raise ValueError(f"layout '{layout}': expected auto, overlay or per-joint")
     log = logs.read(log_path)
@@ -124,8 +159,10 @@ def figure(log_path: str, observers: Optional[list[str]] = None, zoom_s: float =
             raise ValueError(f"{log_path}: no OBSERVER_STATUS_ channel for {unknown}; the log has {names}")
         names = list(observers)
     if not names:
-        raise ValueError(f"{log_path}: no OBSERVER_STATUS_<name> channel: expected a log with observers "
-                         "(live, replayed with cdi-observer, or imported and replayed)")
+        raise ValueError(
+            f"{log_path}: no OBSERVER_STATUS_<name> channel: expected a log with observers "
+            "(live, replayed with cdi-observer, or imported and replayed)"
+        )
     truth = logs.messages(logs.read(truth_path) if truth_path else log, "GROUND_TRUTH")
     onset = next((m.sim_time for m in truth if m.in_contact), None)
     statuses = {name: logs.messages(log, f"OBSERVER_STATUS_{name}") for name in names}
@@ -163,12 +200,17 @@ def figure(log_path: str, observers: Optional[list[str]] = None, zoom_s: float =
                     ax.set_xlabel("t [s]")
                     ax.set_ylabel("residual r [N·m]")
                 if g == 0:
-                    ax.set_title(f"{name}: residual and band" if col == 0 else
-                                 f"{name}: zoom at {'detection' if t_det is not None else 'onset'}")
-        _force_panel(fig.add_subplot(grid[first:first + max(1, len(groups)), 2]), name, truth, events, center,
-                     zoom_s)
-    fig.suptitle(os.path.basename(log_path) + (f" — onset {onset:.3f} s" if onset is not None else " — no ground truth")
-                 + (f" — {joints} joints, {rate:.4g} Hz" if rate else ""))
+                    ax.set_title(
+                        f"{name}: residual and band"
+                        if col == 0
+                        else f"{name}: zoom at {'detection' if t_det is not None else 'onset'}"
+                    )
+        _force_panel(fig.add_subplot(grid[first : first + max(1, len(groups)), 2]), name, truth, events, center, zoom_s)
+    fig.suptitle(
+        os.path.basename(log_path)
+        + (f" — onset {onset:.3f} s" if onset is not None else " — no ground truth")
+        + (f" — {joints} joints, {rate:.4g} Hz" if rate else "")
+    )
     if per_joint:  # keep the title clear of the first row's titles
         fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.45 / fig.get_figheight()))
     else:
@@ -180,8 +222,14 @@ class DamagedLog(ValueError):
     """A log to plot is not whole (logs.structure_problem)."""
 
 
-def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str]] = None,
-          truth_path: Optional[str] = None, layout: str = "auto", allow_damaged: bool = False) -> str:
+def write(
+    log_path: str,
+    out: Optional[str] = None,
+    observers: Optional[list[str]] = None,
+    truth_path: Optional[str] = None,
+    layout: str = "auto",
+    allow_damaged: bool = False,
+) -> str:
     """Writes the PNG (default: the log's name with .png) through the one
     atomic writer; returns its path.
     @param allow_damaged plot the whole events of a truncated or corrupt log
@@ -189,6 +237,7 @@ def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str
     @throws DamagedLog if a log is not whole and not allow_damaged
     @throws ValueError if the output is one of the logs, or a log is not a regular file"""
     import matplotlib.pyplot as plt
+
     out = out or os.path.splitext(log_path)[0] + ".png"
     damage = []
     for path in [log_path] + ([truth_path] if truth_path else []):
@@ -204,8 +253,16 @@ def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str
         raise DamagedLog("; ".join(damage) + "; --allow-damaged plots the whole events")
     fig = figure(log_path, observers, truth_path=truth_path, layout=layout)
     if damage:
-        fig.text(0.5, 0.005, "damaged log, whole events only: " + "; ".join(damage), ha="center", va="bottom",
-                 fontsize=7, color="tab:red", wrap=True)
+        fig.text(
+            0.5,
+            0.005,
+            "damaged log, whole events only: " + "; ".join(damage),
+            ha="center",
+            va="bottom",
+            fontsize=7,
+            color="tab:red",
+            wrap=True,
+        )
     with atomic.open_atomic(out, "wb", tool="cdi-plot") as f:
         fig.savefig(f, dpi=80, format="png")
     plt.close(fig)
@@ -213,17 +270,28 @@ def write(log_path: str, out: Optional[str] = None, observers: Optional[list[str
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    ap = Parser(prog="cdi-plot", description=__doc__, epilog=exit_codes.HELP,
-                formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(
+        prog="cdi-plot",
+        description=__doc__,
+        epilog=exit_codes.HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("log")
     ap.add_argument("--observer", action="append", help="only this observer (repeat); default: every one")
     ap.add_argument("--out", help="PNG to write (default: LOG with .png)")
     ap.add_argument("--truth", help="log to take GROUND_TRUTH from (default: LOG itself)")
-    ap.add_argument("--layout", choices=("auto", "overlay", "per-joint"), default="auto",
-                    help="residual panels: every joint in one (overlay), a row per joint (per-joint), "
-                         f"or auto: overlay up to {OVERLAY_MAX_JOINTS} joints")
-    ap.add_argument("--allow-damaged", action="store_true",
-                    help="plot the whole events of a truncated or corrupt log (default: refuse it, exit 4)")
+    ap.add_argument(
+        "--layout",
+        choices=("auto", "overlay", "per-joint"),
+        default="auto",
+        help="residual panels: every joint in one (overlay), a row per joint (per-joint), "
+        f"or auto: overlay up to {OVERLAY_MAX_JOINTS} joints",
+    )
+    ap.add_argument(
+        "--allow-damaged",
+        action="store_true",
+        help="plot the whole events of a truncated or corrupt log (default: refuse it, exit 4)",
+    )
     ap.add_argument("--version", action="version", version=f"cdi-plot {paths.version()}")
     args = ap.parse_args(argv)
     try:

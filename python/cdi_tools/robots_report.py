@@ -15,6 +15,7 @@ among those detecting at least half the collisions.
 
     python -m cdi_tools.robots_report --planar DIR --robots DIR [--sensor S] [--out FILE.md]
 """
+
 import argparse
 import json
 import math
@@ -32,6 +33,7 @@ ONE_PER_HOUR = "1 per hour"
 @dataclass
 class OperatingPoint:
     """One detector's 1/h operating point on one arm (a row of summary.json "equal_rate")."""
+
     arm: str
     detector: str
     scale: Optional[float]
@@ -55,10 +57,21 @@ def operating_points(sweep_dir: str, sensor: str) -> list[OperatingPoint]:
         if e["target"] != ONE_PER_HOUR or e["sensor"] != sensor:
             continue
         # A detector that no scale brings to 1/h has its name and no figures.
-        out.append(OperatingPoint(e["arm"], e["detector"], e.get("scale"), e.get("fa_count", 0),
-                                  e.get("fa_hours", 0.0), e.get("p_detect"), e.get("delay_median_ms"),
-                                  e.get("delay_p95_ms"), e.get("ratio_median"), e.get("isolation_accuracy"),
-                                  e.get("force_error_settled_median_N")))
+        out.append(
+            OperatingPoint(
+                e["arm"],
+                e["detector"],
+                e.get("scale"),
+                e.get("fa_count", 0),
+                e.get("fa_hours", 0.0),
+                e.get("p_detect"),
+                e.get("delay_median_ms"),
+                e.get("delay_p95_ms"),
+                e.get("ratio_median"),
+                e.get("isolation_accuracy"),
+                e.get("force_error_settled_median_N"),
+            )
+        )
     if not out:
         raise ValueError(f"{path}: no operating point for 1 false alarm per hour with sensor '{sensor}'")
     return out
@@ -66,50 +79,67 @@ def operating_points(sweep_dir: str, sensor: str) -> list[OperatingPoint]:
 
 def best(points: list[OperatingPoint]) -> Optional[OperatingPoint]:
     """The lowest median delay / limit among the points detecting at least half the collisions."""
-    ok = [p for p in points if p.p_detect is not None and p.p_detect >= 0.5 and p.ratio_median is not None
-          and not math.isinf(p.ratio_median)]
+    ok = [
+        p
+        for p in points
+        if p.p_detect is not None
+        and p.p_detect >= 0.5
+        and p.ratio_median is not None
+        and not math.isinf(p.ratio_median)
+    ]
     return min(ok, key=lambda p: cast(float, p.ratio_median)) if ok else None  # ok: ratio_median is not None
 
 
 def render(planar: list[OperatingPoint], robots: list[OperatingPoint], sensor: str, command: str) -> str:
-    lines = ["# cdi robots report\n",
-             f"Made by `{command}`. Every detector at its operating point for 1 false alarm per hour "
-             f"({sensor} sensors): the most sensitive threshold scale whose measured rate on each sweep's "
-             "collision-free hours is <= 1/h (few hours make that rate a coarse estimate: the false alarms / "
-             "hours column says how many). P_d: detected within the window; delays count a miss as infinite; "
-             "delay / limit: the median ratio to the statistical limit at 1/h; isolation: the link named 0.1 s "
-             "after the latch is the link hit; force error: median |F̂ − F| then [N]. The planar arms come from "
-             "the planar sweep, the robots from the robots sweep (their motions are drawn inside the joint "
-             "limits, docs/guides/sweep.md).\n",
-             "## Every detector at 1 false alarm per hour\n",
-             "| arm | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] | delay / limit | "
-             "isolation | force error [N] |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "# cdi robots report\n",
+        f"Made by `{command}`. Every detector at its operating point for 1 false alarm per hour "
+        f"({sensor} sensors): the most sensitive threshold scale whose measured rate on each sweep's "
+        "collision-free hours is <= 1/h (few hours make that rate a coarse estimate: the false alarms / "
+        "hours column says how many). P_d: detected within the window; delays count a miss as infinite; "
+        "delay / limit: the median ratio to the statistical limit at 1/h; isolation: the link named 0.1 s "
+        "after the latch is the link hit; force error: median |F̂ − F| then [N]. The planar arms come from "
+        "the planar sweep, the robots from the robots sweep (their motions are drawn inside the joint "
+        "limits, docs/guides/sweep.md).\n",
+        "## Every detector at 1 false alarm per hour\n",
+        "| arm | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] | delay / limit | "
+        "isolation | force error [N] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for group in (planar, robots):
         for p in group:
             if p.scale is None:
                 lines.append(f"| {p.arm} | {p.detector} | – | no scale reaches 1/h | | | | | | |")
                 continue
-            lines.append(f"| {p.arm} | {p.detector} | {p.scale:g} | {p.fa_count} / {p.fa_hours:.2f} h | "
-                         f"{fmt(p.p_detect, '.2f')} | {fmt(p.delay_median_ms)} | {fmt(p.delay_p95_ms)} | "
-                         f"{fmt(p.ratio_median, '.2f')} | {fmt(p.isolation_accuracy, '.2f')} | "
-                         f"{fmt(p.force_error_settled_median_N, '.2f')} |")
-    lines += ["", "## Best detector per arm\n", "| arm | detector | P_d | median [ms] | delay / limit |",
-              "|---|---|---|---|---|"]
+            lines.append(
+                f"| {p.arm} | {p.detector} | {p.scale:g} | {p.fa_count} / {p.fa_hours:.2f} h | "
+                f"{fmt(p.p_detect, '.2f')} | {fmt(p.delay_median_ms)} | {fmt(p.delay_p95_ms)} | "
+                f"{fmt(p.ratio_median, '.2f')} | {fmt(p.isolation_accuracy, '.2f')} | "
+                f"{fmt(p.force_error_settled_median_N, '.2f')} |"
+            )
+    lines += [
+        "",
+        "## Best detector per arm\n",
+        "| arm | detector | P_d | median [ms] | delay / limit |",
+        "|---|---|---|---|---|",
+    ]
     for group in (planar, robots):
         for arm in dict.fromkeys(p.arm for p in group):
             b = best([p for p in group if p.arm == arm])
             if b is None:
                 lines.append(f"| {arm} | none detects half the collisions at 1/h | | | |")
             else:
-                lines.append(f"| {arm} | {b.detector} | {fmt(b.p_detect, '.2f')} | {fmt(b.delay_median_ms)} | "
-                             f"{fmt(b.ratio_median, '.2f')} |")
+                lines.append(
+                    f"| {arm} | {b.detector} | {fmt(b.p_detect, '.2f')} | {fmt(b.delay_median_ms)} | "
+                    f"{fmt(b.ratio_median, '.2f')} |"
+                )
     return "\n".join(lines) + "\n"
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="cdi_tools.robots_report", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="cdi_tools.robots_report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--planar", required=True, help="merged planar sweep folder (summary.json)")
     ap.add_argument("--robots", required=True, help="merged robots sweep folder (summary.json)")
     ap.add_argument("--sensor", default="realistic")
@@ -121,8 +151,10 @@ def main(argv: Optional[list[str]] = None) -> int:
     except (OSError, ValueError, KeyError) as e:
         print(f"robots_report: {e}", file=sys.stderr)
         return 1
-    command = " ".join(["python -m cdi_tools.robots_report", "--planar", args.planar, "--robots", args.robots]
-                       + (["--sensor", args.sensor] if args.sensor != "realistic" else []))
+    command = " ".join(
+        ["python -m cdi_tools.robots_report", "--planar", args.planar, "--robots", args.robots]
+        + (["--sensor", args.sensor] if args.sensor != "realistic" else [])
+    )
     text = render(planar, robots, args.sensor, command)
     if args.out:
         atomic.write_atomic(args.out, text, tool="robots_report")

@@ -18,6 +18,7 @@ run-<i>-of-<N>.txt exist; a shard whose task has left the queue without
 that has failed. Accounting (sacct) is not needed: only where it is
 configured does the error message quote the task's state from it.
 """
+
 import argparse
 import json
 import os
@@ -41,8 +42,10 @@ MAX_QUEUE_ERRORS = 5
 # little after the task has left the queue.
 ABSENT_POLLS = 2
 
-PROGRESS = re.compile(r"cdi-sweep: (\d+)/(\d+) runs, ([0-9.]+) h simulated, ([0-9.]+)x real time, "
-                      r"elapsed \S+, ETA (\S+)")
+PROGRESS = re.compile(
+    r"cdi-sweep: (\d+)/(\d+) runs, ([0-9.]+) h simulated, ([0-9.]+)x real time, "
+    r"elapsed \S+, ETA (\S+)"
+)
 
 
 class SlurmError(RuntimeError):
@@ -52,8 +55,10 @@ class SlurmError(RuntimeError):
 def _tool(name: str) -> str:
     path = shutil.which(name)
     if not path:
-        raise SlurmError(f"{name} not found on PATH: --slurm needs the Slurm client commands (sbatch, squeue, "
-                         "scancel), as on a cluster's login node")
+        raise SlurmError(
+            f"{name} not found on PATH: --slurm needs the Slurm client commands (sbatch, squeue, "
+            "scancel), as on a cluster's login node"
+        )
     return path
 
 
@@ -72,9 +77,16 @@ def _parse_clock(text: str) -> Optional[float]:
     return a * 3600.0 + b * 60.0 if "h" in text else a * 60.0 + b
 
 
-def batch_script(sweep_file: str, out_dir: str, shards: int, cpus_per_task: int,
-                 partition: Optional[str] = None, time_limit: Optional[str] = None,
-                 sbatch_args: Sequence[str] = (), cdi_sweep: Optional[str] = None) -> str:
+def batch_script(
+    sweep_file: str,
+    out_dir: str,
+    shards: int,
+    cpus_per_task: int,
+    partition: Optional[str] = None,
+    time_limit: Optional[str] = None,
+    sbatch_args: Sequence[str] = (),
+    cdi_sweep: Optional[str] = None,
+) -> str:
     """The sbatch script: array task i runs shard i of `shards`.
 
     @param sweep_file sweep YAML (absolute path, visible on the compute nodes)
@@ -90,23 +102,32 @@ def batch_script(sweep_file: str, out_dir: str, shards: int, cpus_per_task: int,
     exe = cdi_sweep or paths.app("cdi-sweep")
     log_dir = os.path.join(out_dir, "slurm")
     q = shlex.quote
-    lines = ["#!/bin/bash", f"# cdi sweep {os.path.basename(sweep_file)} as a Slurm array, one shard per task "
-             "(python/cdi_tools/slurm.py)",
-             "#SBATCH --job-name=cdi-sweep-"
-             + re.sub(r"[^A-Za-z0-9_.-]", "_", os.path.splitext(os.path.basename(sweep_file))[0]),
-             "#SBATCH --ntasks=1", f"#SBATCH --cpus-per-task={cpus_per_task}",
-             f"#SBATCH --output={log_dir}/shard-%a-job-%A.log"]
+    lines = [
+        "#!/bin/bash",
+        f"# cdi sweep {os.path.basename(sweep_file)} as a Slurm array, one shard per task (python/cdi_tools/slurm.py)",
+        "#SBATCH --job-name=cdi-sweep-"
+        + re.sub(r"[^A-Za-z0-9_.-]", "_", os.path.splitext(os.path.basename(sweep_file))[0]),
+        "#SBATCH --ntasks=1",
+        f"#SBATCH --cpus-per-task={cpus_per_task}",
+        f"#SBATCH --output={log_dir}/shard-%a-job-%A.log",
+    ]
     if partition:
         lines.append(f"#SBATCH --partition={partition}")
     if time_limit:
         lines.append(f"#SBATCH --time={time_limit}")
     lines += [f"#SBATCH {a}" for a in sbatch_args]
-    lines += ["set -u", "i=$SLURM_ARRAY_TASK_ID", f"rc_file={q(log_dir)}/shard-$i.rc", "rm -f \"$rc_file\"",
-              f"{q(exe)} {q(sweep_file)} --out {q(out_dir)} --root {q(paths.REPO)} "
-              f"--jobs \"${{SLURM_CPUS_PER_TASK:-{cpus_per_task}}}\" --shard \"$i/{shards}\"",
-              "rc=$?",
-              "echo \"$rc\" > \"$rc_file.$SLURM_JOB_ID\" && mv -f \"$rc_file.$SLURM_JOB_ID\" \"$rc_file\"",
-              "exit \"$rc\"", ""]
+    lines += [
+        "set -u",
+        "i=$SLURM_ARRAY_TASK_ID",
+        f"rc_file={q(log_dir)}/shard-$i.rc",
+        'rm -f "$rc_file"',
+        f"{q(exe)} {q(sweep_file)} --out {q(out_dir)} --root {q(paths.REPO)} "
+        f'--jobs "${{SLURM_CPUS_PER_TASK:-{cpus_per_task}}}" --shard "$i/{shards}"',
+        "rc=$?",
+        'echo "$rc" > "$rc_file.$SLURM_JOB_ID" && mv -f "$rc_file.$SLURM_JOB_ID" "$rc_file"',
+        'exit "$rc"',
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -120,8 +141,7 @@ def shard_done(out_dir: str, index: int, shards: int) -> bool:
         return False
     tag = f"{index}-of-{shards}"
     rows = "rows.csv" if shards == 1 else f"rows-{tag}.csv"  # cdi-sweep's name for an unsharded run
-    return (os.path.exists(os.path.join(out_dir, rows))
-            and os.path.exists(os.path.join(out_dir, f"run-{tag}.txt")))
+    return os.path.exists(os.path.join(out_dir, rows)) and os.path.exists(os.path.join(out_dir, f"run-{tag}.txt"))
 
 
 def _run_record(out_dir: str, index: int, shards: int) -> dict[str, str]:
@@ -157,10 +177,19 @@ class SlurmSweep:
     @throws SlurmError on a bad argument, an output folder with sweep output in it, or missing Slurm commands
     """
 
-    def __init__(self, sweep_file: str, out_dir: str, shards: int, cpus_per_task: int = 1,
-                 partition: Optional[str] = None, time_limit: Optional[str] = None,
-                 sbatch_args: Sequence[str] = (), poll: float = 10.0, deadline: Optional[float] = None,
-                 progress: Callable[[str], None] = print):
+    def __init__(
+        self,
+        sweep_file: str,
+        out_dir: str,
+        shards: int,
+        cpus_per_task: int = 1,
+        partition: Optional[str] = None,
+        time_limit: Optional[str] = None,
+        sbatch_args: Sequence[str] = (),
+        poll: float = 10.0,
+        deadline: Optional[float] = None,
+        progress: Callable[[str], None] = print,
+    ):
         if shards < 1:
             raise SlurmError(f"--shards {shards}: expected at least 1")
         if cpus_per_task < 1:
@@ -170,25 +199,32 @@ class SlurmSweep:
             raise SlurmError(f"{self.sweep_file}: no such sweep file")
         self.out_dir = os.path.abspath(out_dir)
         if re.search(r"\s", self.out_dir):
-            raise SlurmError(f"--out {self.out_dir!r}: a folder without white space, please (#SBATCH --output "
-                             "cannot quote it)")
+            raise SlurmError(
+                f"--out {self.out_dir!r}: a folder without white space, please (#SBATCH --output cannot quote it)"
+            )
         self.shards, self.cpus = shards, cpus_per_task
         self.poll, self.deadline, self.progress = poll, deadline, progress
         self.sbatch, self.squeue, self.scancel = _tool("sbatch"), _tool("squeue"), _tool("scancel")
         os.makedirs(self.out_dir, exist_ok=True)
-        stale = sorted(n for n in os.listdir(self.out_dir)
-                       if n in ("rows.csv", "summary.json") or re.fullmatch(r"(rows|run)-\d+-of-\d+\.(csv|txt)", n))
+        stale = sorted(
+            n
+            for n in os.listdir(self.out_dir)
+            if n in ("rows.csv", "summary.json") or re.fullmatch(r"(rows|run)-\d+-of-\d+\.(csv|txt)", n)
+        )
         if stale:
-            raise SlurmError(f"{self.out_dir}: holds sweep output already ({', '.join(stale[:4])}"
-                             f"{', ...' if len(stale) > 4 else ''}); give --slurm an empty folder")
+            raise SlurmError(
+                f"{self.out_dir}: holds sweep output already ({', '.join(stale[:4])}"
+                f"{', ...' if len(stale) > 4 else ''}); give --slurm an empty folder"
+            )
         os.makedirs(os.path.join(self.out_dir, "slurm"), exist_ok=True)
         for n in os.listdir(os.path.join(self.out_dir, "slurm")):
             if n.endswith(".rc") or ".rc." in n:
                 os.remove(os.path.join(self.out_dir, "slurm", n))
         self.script = os.path.join(self.out_dir, "slurm", "shards.sbatch")
         with open(self.script, "w") as f:
-            f.write(batch_script(self.sweep_file, self.out_dir, shards, cpus_per_task, partition, time_limit,
-                                 sbatch_args))
+            f.write(
+                batch_script(self.sweep_file, self.out_dir, shards, cpus_per_task, partition, time_limit, sbatch_args)
+            )
         self.attempts: dict[int, int] = {i: 0 for i in range(shards)}
         self.jobs: list[dict[str, Any]] = []  # {"job": id, "shards": [...]}
         self.absent: dict[int, int] = {}
@@ -204,8 +240,7 @@ class SlurmSweep:
     def submit(self, indices: Sequence[int]) -> str:
         """Submits array tasks `indices`; returns the job id."""
         array = ",".join(str(i) for i in sorted(indices))
-        r = subprocess.run([self.sbatch, "--parsable", f"--array={array}", self.script],
-                           capture_output=True, text=True)
+        r = subprocess.run([self.sbatch, "--parsable", f"--array={array}", self.script], capture_output=True, text=True)
         if r.returncode != 0:
             raise SlurmError(f"sbatch --array={array} {self.script} failed ({r.returncode}): {r.stderr.strip()}")
         job = r.stdout.strip().split(";")[0]
@@ -257,8 +292,11 @@ class SlurmSweep:
         """The task's state and exit code from sacct, where accounting is on."""
         for j in reversed(self.jobs):
             if index in j["shards"] and shutil.which("sacct"):
-                r = subprocess.run(["sacct", "-n", "-P", "-X", "-j", f"{j['job']}_{index}", "-o", "State,ExitCode"],
-                                   capture_output=True, text=True)
+                r = subprocess.run(
+                    ["sacct", "-n", "-P", "-X", "-j", f"{j['job']}_{index}", "-o", "State,ExitCode"],
+                    capture_output=True,
+                    text=True,
+                )
                 if r.returncode == 0 and r.stdout.strip():
                     return f"; sacct: {r.stdout.strip().splitlines()[0]}"
                 break
@@ -285,9 +323,11 @@ class SlurmSweep:
             eta_s = max(0.0, total_h - sim_h) / (sim_h / elapsed)
         running = sum(1 for s in states.values() if s == "RUNNING")
         jobs = ",".join(j["job"] for j in self.jobs)
-        return (f"cdi-run: slurm job {jobs}: {len(done)}/{self.shards} shards done, {running} running, "
-                f"{len(states) - running} queued; {sim_h:.2f} h simulated, elapsed {_clock(elapsed)}, "
-                f"ETA {_clock(eta_s) if len(done) < self.shards else '0m00s'}")
+        return (
+            f"cdi-run: slurm job {jobs}: {len(done)}/{self.shards} shards done, {running} running, "
+            f"{len(states) - running} queued; {sim_h:.2f} h simulated, elapsed {_clock(elapsed)}, "
+            f"ETA {_clock(eta_s) if len(done) < self.shards else '0m00s'}"
+        )
 
     def cancel(self) -> None:
         """Cancels every job of this sweep (scancel)."""
@@ -307,8 +347,10 @@ class SlurmSweep:
                 queue_errors += 1
                 if queue_errors >= MAX_QUEUE_ERRORS:
                     self.cancel()
-                    raise SlurmError(f"squeue failed {queue_errors} times in a row; jobs "
-                                     f"{', '.join(j['job'] for j in self.jobs)} cancelled")
+                    raise SlurmError(
+                        f"squeue failed {queue_errors} times in a row; jobs "
+                        f"{', '.join(j['job'] for j in self.jobs)} cancelled"
+                    )
                 states = {}
             else:
                 queue_errors = 0
@@ -335,20 +377,33 @@ class SlurmSweep:
                     why = "; ".join(f"shard {i}: log {self._log(i)}{self._accounting(i)}" for i in lost)
                     raise SlurmError(f"shards {lost} of {self.shards} failed {MAX_ATTEMPTS} times ({why})")
                 for i in again:
-                    self.progress(f"cdi-run: shard {i} ended without its result (log {self._log(i)}"
-                                  f"{self._accounting(i)}); resubmitting it once")
+                    self.progress(
+                        f"cdi-run: shard {i} ended without its result (log {self._log(i)}"
+                        f"{self._accounting(i)}); resubmitting it once"
+                    )
                 job = self.submit(again)
                 self.progress(f"cdi-run: resubmitted shards {again} as job {job}")
             if self.deadline is not None and time.monotonic() - self.started > self.deadline:
                 self.cancel()
-                raise SlurmError(f"deadline of {self.deadline:.0f} s passed with {len(done)}/{self.shards} shards "
-                                 "done; jobs cancelled")
+                raise SlurmError(
+                    f"deadline of {self.deadline:.0f} s passed with {len(done)}/{self.shards} shards "
+                    "done; jobs cancelled"
+                )
             time.sleep(self.poll)
 
 
-def run(out_dir: str, sweep_file: str, shards: int, cpus_per_task: int = 1, partition: Optional[str] = None,
-        time_limit: Optional[str] = None, sbatch_args: Sequence[str] = (), poll: float = 10.0,
-        deadline: Optional[float] = None, progress: Callable[[str], None] = print) -> dict[str, Any]:
+def run(
+    out_dir: str,
+    sweep_file: str,
+    shards: int,
+    cpus_per_task: int = 1,
+    partition: Optional[str] = None,
+    time_limit: Optional[str] = None,
+    sbatch_args: Sequence[str] = (),
+    poll: float = 10.0,
+    deadline: Optional[float] = None,
+    progress: Callable[[str], None] = print,
+) -> dict[str, Any]:
     """cdi-run sweep --slurm: submits, follows, resubmits failed shards once,
     then merges and reports exactly as `cdi-run sweep --merge-only` does.
 
@@ -357,8 +412,9 @@ def run(out_dir: str, sweep_file: str, shards: int, cpus_per_task: int = 1, part
     """
     from cdi_tools import sweep  # the in-process sweep's merge and report
 
-    s = SlurmSweep(sweep_file, out_dir, shards, cpus_per_task, partition, time_limit, sbatch_args, poll, deadline,
-                   progress)
+    s = SlurmSweep(
+        sweep_file, out_dir, shards, cpus_per_task, partition, time_limit, sbatch_args, poll, deadline, progress
+    )
     job = s.submit(range(shards))
     progress(f"cdi-run: submitted {s.script} as job {job} (array 0-{shards - 1}, {cpus_per_task} CPUs per task)")
     try:
@@ -378,13 +434,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("Slurm (a cluster's login node; docs/guides/cluster.md)")
     g.add_argument("--slurm", action="store_true", help="run as a Slurm array job, one shard per task, then merge")
     g.add_argument("--shards", type=integer_in(1, 1000), default=8, help="array tasks (default 8)")
-    g.add_argument("--cpus-per-task", type=integer_in(1, 1024), default=1,
-                   help="CPUs per task, cdi-sweep --jobs (default 1)")
+    g.add_argument(
+        "--cpus-per-task", type=integer_in(1, 1024), default=1, help="CPUs per task, cdi-sweep --jobs (default 1)"
+    )
     g.add_argument("--partition", default=None, help="Slurm partition (default: the cluster's)")
     g.add_argument("--time", dest="time_limit", default=None, help="time limit per task, sbatch --time")
     g.add_argument("--sbatch-arg", action="append", default=[], help="a further #SBATCH option (repeatable)")
-    g.add_argument("--poll", type=number_in(0.1, 3600.0), default=10.0,
-                   help="seconds between squeue polls (default 10)")
+    g.add_argument(
+        "--poll", type=number_in(0.1, 3600.0), default=10.0, help="seconds between squeue polls (default 10)"
+    )
 
 
 def run_from_args(args: argparse.Namespace, sweep_file: str) -> dict[str, Any]:
@@ -396,5 +454,13 @@ def run_from_args(args: argparse.Namespace, sweep_file: str) -> dict[str, Any]:
         raise SlurmError("--slurm runs every shard and merges: it does not combine with --shard or --merge-only")
     if args.jobs and args.jobs != args.cpus_per_task:
         raise SlurmError(f"--jobs {args.jobs} with --slurm: each task uses --cpus-per-task threads")
-    return run(args.out, sweep_file, args.shards, args.cpus_per_task, args.partition, args.time_limit,
-               args.sbatch_arg, args.poll)
+    return run(
+        args.out,
+        sweep_file,
+        args.shards,
+        args.cpus_per_task,
+        args.partition,
+        args.time_limit,
+        args.sbatch_arg,
+        args.poll,
+    )

@@ -19,6 +19,7 @@ container); the cgroup plugin slurmd loads anyway is the version mounted at
 groups) and kills whatever still runs in the namespace, also after a failure;
 the daemons also get SIGTERM when the process that started them dies.
 """
+
 import ctypes
 import os
 import signal
@@ -47,8 +48,14 @@ def _ip(*args: str) -> None:
 def missing_commands() -> list[str]:
     """The commands a LocalCluster needs that are not installed."""
     need = ["munged", "slurmctld", "slurmd", "sbatch", "squeue", "scancel", "sinfo", "nsenter", "ip"]
-    return [n for n in need if not any(os.access(os.path.join(d, n), os.X_OK)
-                                       for d in os.environ.get("PATH", "").split(":") + ["/usr/sbin", "/sbin"])]
+    return [
+        n
+        for n in need
+        if not any(
+            os.access(os.path.join(d, n), os.X_OK)
+            for d in os.environ.get("PATH", "").split(":") + ["/usr/sbin", "/sbin"]
+        )
+    ]
 
 
 def _cgroup_plugin() -> str:
@@ -157,8 +164,14 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 
     def _spawn(self, name: str, argv: list[str]) -> None:
         out = open(os.path.join(self.dir, "log", f"{name}.stderr"), "w")
-        self.procs[name] = subprocess.Popen(self.wrap(argv), env=self.env(), stdout=out, stderr=subprocess.STDOUT,
-                                            start_new_session=True, preexec_fn=_die_with_parent)
+        self.procs[name] = subprocess.Popen(
+            self.wrap(argv),
+            env=self.env(),
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            preexec_fn=_die_with_parent,
+        )
         out.close()
 
     def _wait(self, what: str, ok: Callable[[], bool], timeout: float, daemon: str) -> None:
@@ -166,17 +179,29 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
         while not ok():
             for n, p in self.procs.items():
                 if p.poll() is not None:
-                    raise RuntimeError(f"{n} exited ({p.returncode}) while waiting for {what}; see "
-                                       f"{self.log(n)} and {os.path.join(self.dir, 'log', n + '.stderr')}")
+                    raise RuntimeError(
+                        f"{n} exited ({p.returncode}) while waiting for {what}; see "
+                        f"{self.log(n)} and {os.path.join(self.dir, 'log', n + '.stderr')}"
+                    )
             if time.monotonic() > end:
                 raise RuntimeError(f"{what}: not within {timeout:.0f} s; see {self.log(daemon)}")
             time.sleep(0.1)
 
     def _start(self, timeout: float) -> None:
         d = self.dir
-        self._spawn("munged", ["munged", "-F", "--force", f"--socket={self.socket}",
-                               f"--key-file={d}/munge/munge.key", f"--pid-file={d}/munge/munged.pid",
-                               f"--log-file={self.log('munged')}", f"--seed-file={d}/munge/munged.seed"])
+        self._spawn(
+            "munged",
+            [
+                "munged",
+                "-F",
+                "--force",
+                f"--socket={self.socket}",
+                f"--key-file={d}/munge/munge.key",
+                f"--pid-file={d}/munge/munged.pid",
+                f"--log-file={self.log('munged')}",
+                f"--seed-file={d}/munge/munged.seed",
+            ],
+        )
         self._wait("munged's socket", lambda: os.path.exists(self.socket), timeout, "munged")
         self._spawn("slurmctld", ["slurmctld", "-D", "-f", self.conf])
         self._spawn("slurmd", ["slurmd", "-D", "-f", self.conf, "-N", "localhost"])
@@ -184,6 +209,7 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
         def idle() -> bool:
             r = self.run(["sinfo", "-h", "-n", "localhost", "-o", "%T"])
             return r.returncode == 0 and r.stdout.strip() == "idle"
+
         self._wait("node localhost idle (sinfo)", idle, timeout, "slurmd")
 
     def _in_namespace(self) -> list[int]:

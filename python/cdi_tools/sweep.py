@@ -29,6 +29,7 @@ Definitions (docs/theory/statistical-limit.md; the rows come from ground truth o
 The summary is a pure function of the rows in plan order, so merged shards
 give the same summary.json, byte for byte, as one unsharded run.
 """
+
 import csv
 import glob
 import json
@@ -51,8 +52,14 @@ INF = float("inf")
 MAX_CHECKED_RATE = 1000.0  # [1/h]
 
 
-def run_cdi_sweep(sweep_file: str, out_dir: str, jobs: Optional[int] = None, shard: Optional[str] = None,
-                  quiet: bool = False, force: bool = False) -> None:
+def run_cdi_sweep(
+    sweep_file: str,
+    out_dir: str,
+    jobs: Optional[int] = None,
+    shard: Optional[str] = None,
+    quiet: bool = False,
+    force: bool = False,
+) -> None:
     argv = [paths.app("cdi-sweep"), sweep_file, "--out", out_dir, "--root", paths.REPO]
     if force:
         argv += ["--force"]
@@ -126,10 +133,12 @@ def read_manifest(out_dir: str) -> dict[str, str]:
         with open(path) as f:
             text = f.read()
     except FileNotFoundError:
-        raise ValueError(f"{out_dir}: no manifest.txt: expected a folder written by cdi-sweep "
-                         "(run the sweep into it again)") from None
-    manifest = dict(line.split(" ", 1) for line in text.splitlines() if " " in line and
-                    not line.startswith("input_file "))
+        raise ValueError(
+            f"{out_dir}: no manifest.txt: expected a folder written by cdi-sweep (run the sweep into it again)"
+        ) from None
+    manifest = dict(
+        line.split(" ", 1) for line in text.splitlines() if " " in line and not line.startswith("input_file ")
+    )
     stamp = fnv1a64(text)
     for info in sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt"))):
         with open(info) as f:
@@ -142,11 +151,15 @@ def read_manifest(out_dir: str) -> dict[str, str]:
                 what = "other code"
                 if key == "inputs_hash":
                     what = f"other inputs ({changed_inputs(input_files(run_text), input_files(text))})"
-                raise ValueError(f"{info}: {key} {found}: expected {expected}, this folder's {key} (manifest.txt): "
-                                 f"a shard of {what}; run it again")
+                raise ValueError(
+                    f"{info}: {key} {found}: expected {expected}, this folder's {key} (manifest.txt): "
+                    f"a shard of {what}; run it again"
+                )
         if kv.get("manifest") != stamp:
-            raise ValueError(f"{info}: manifest {kv.get('manifest', '<missing>')}: expected {stamp}, this folder's "
-                             f"sweep ({' '.join(text.split())}): a shard of another sweep or code version")
+            raise ValueError(
+                f"{info}: manifest {kv.get('manifest', '<missing>')}: expected {stamp}, this folder's "
+                f"sweep ({' '.join(text.split())}): a shard of another sweep or code version"
+            )
     return manifest
 
 
@@ -206,8 +219,10 @@ def read_rows(out_dir: str) -> tuple[list[str], list[list[str]]]:
         files = [os.path.join(out_dir, f"rows-{i}-of-{n}.csv") for i in range(n)]
     else:
         if shards:
-            raise ValueError(f"{out_dir}: {', '.join(os.path.basename(x) for x in shards)}: shard files beside an "
-                             "unsharded sweep's rows.csv (expected none)")
+            raise ValueError(
+                f"{out_dir}: {', '.join(os.path.basename(x) for x in shards)}: shard files beside an "
+                "unsharded sweep's rows.csv (expected none)"
+            )
         if not os.path.exists(whole):
             raise FileNotFoundError(f"{out_dir}: no rows.csv")
         files = [whole]
@@ -217,8 +232,10 @@ def read_rows(out_dir: str) -> tuple[list[str], list[list[str]]]:
     for i in range(n):
         info = os.path.join(out_dir, f"run-{i}-of-{n}.txt")
         if not os.path.exists(info):
-            raise ValueError(f"{os.path.join(out_dir, os.path.basename(files[i]))}: no {os.path.basename(info)} beside "
-                             "it: expected the run file cdi-sweep writes when the shard is done (run the shard again)")
+            raise ValueError(
+                f"{os.path.join(out_dir, os.path.basename(files[i]))}: no {os.path.basename(info)} beside "
+                "it: expected the run file cdi-sweep writes when the shard is done (run the shard again)"
+            )
     return read_row_files(files)
 
 
@@ -293,12 +310,21 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
     ref = min(range(len(rates)), key=lambda i: abs(math.log(rates[i])))  # the 1/h column
     rows: list[dict[str, Any]] = []
     for r in raw:
-        d: dict[str, Any] = {h: r[col[h]] for h in ("item", "kind", "arm", "model_error", "motion", "motion_kind",
-                                                    "sensor", "detector", "profile")}
+        d: dict[str, Any] = {
+            h: r[col[h]]
+            for h in ("item", "kind", "arm", "model_error", "motion", "motion_kind", "sensor", "detector", "profile")
+        }
         d["scale"] = float(r[col["scale"]])
         d["link"] = int(r[col["link"]]) if r[col["link"]] else None
-        for h in ("magnitude_N", "point_fraction", "onset_s", "delay_s", "force_error_latch_N",
-                  "force_error_settled_N", "exposure_s"):
+        for h in (
+            "magnitude_N",
+            "point_fraction",
+            "onset_s",
+            "delay_s",
+            "force_error_latch_N",
+            "force_error_settled_N",
+            "exposure_s",
+        ):
             d[h] = _num(r[col[h]])
         d["detected"] = r[col["detected"]] == "1"
         d["isolated_link"] = int(r[col["isolated_link"]]) if r[col["isolated_link"]] else None
@@ -323,9 +349,19 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
         by_target = []
         for (arm, sensor, det, target, scale), (count, secs) in fa_t.items():
             hours = secs / 3600.0
-            by_target.append({"arm": arm, "sensor": sensor, "detector": det, "target_per_h": target, "scale": scale,
-                              "count": count, "hours": hours, "rate_per_h": count / hours if hours else None,
-                              "upper95_per_h": poisson_upper95(count) / hours if hours else None})
+            by_target.append(
+                {
+                    "arm": arm,
+                    "sensor": sensor,
+                    "detector": det,
+                    "target_per_h": target,
+                    "scale": scale,
+                    "count": count,
+                    "hours": hours,
+                    "rate_per_h": count / hours if hours else None,
+                    "upper95_per_h": poisson_upper95(count) / hours if hours else None,
+                }
+            )
         rows = [d for d in rows if d["target_per_h"] == targets[0]]
     detectors = list(dict.fromkeys(d["detector"] for d in rows))
     scales = sorted({d["scale"] for d in rows})
@@ -341,16 +377,26 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
     fa_rows = []
     for (arm, sensor, det, scale), (count, secs) in fa.items():
         hours = secs / 3600.0
-        fa_rows.append({"arm": arm, "sensor": sensor, "detector": det, "scale": scale, "count": count,
-                        "hours": hours, "rate_per_h": count / hours if hours else None,
-                        "upper95_per_h": poisson_upper95(count) / hours if hours else None})
+        fa_rows.append(
+            {
+                "arm": arm,
+                "sensor": sensor,
+                "detector": det,
+                "scale": scale,
+                "count": count,
+                "hours": hours,
+                "rate_per_h": count / hours if hours else None,
+                "upper95_per_h": poisson_upper95(count) / hours if hours else None,
+            }
+        )
     fa_of = {(f["arm"], f["sensor"], f["detector"], f["scale"]): f for f in fa_rows}
     # The same per motion and model error (the limit check's rate: a threshold
     # calibrated on other motions can sit near the band edge on this one).
     fa_motion: dict[tuple[Any, ...], list[Any]] = {}
     for d in rows:
-        c = fa_motion.setdefault((d["arm"], d["sensor"], d["model_error"], d["motion"], d["detector"], d["scale"]),
-                                 [0, 0.0])
+        c = fa_motion.setdefault(
+            (d["arm"], d["sensor"], d["model_error"], d["motion"], d["detector"], d["scale"]), [0, 0.0]
+        )
         c[0] += d["false_alarms"]
         c[1] += d["exposure_s"] or 0.0
 
@@ -362,20 +408,30 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
         lim = [(d["limits"][ref] * 1e3 if d["limits"][ref] is not None else INF) for d in sel]
         ratios = [d["delay_s"] / d["limits"][ref] for d in det if d["limits"][ref]]
         iso = [d for d in det if d["isolated_link"] is not None]
-        return {"runs": len(sel), "detected": len(det), "p_detect": len(det) / len(sel) if sel else None,
-                "delay_median_ms": _fin(_median(delays)), "delay_p95_ms": _fin(_pct(delays, 95)),
-                "delay_max_ms": _fin(max(delays)) if delays else None,
-                "isolation_accuracy": (sum(d["isolated_link"] == d["link"] for d in iso) / len(iso)) if iso else None,
-                "force_error_latch_median_N": _median([d["force_error_latch_N"] for d in det]),
-                "force_error_settled_median_N": _median([d["force_error_settled_N"] for d in det
-                                                         if d["force_error_settled_N"] is not None]),
-                "limit_median_ms": _median(lim) if _median(lim) != INF else None,
-                "ratio_median": _median(ratios)}
+        return {
+            "runs": len(sel),
+            "detected": len(det),
+            "p_detect": len(det) / len(sel) if sel else None,
+            "delay_median_ms": _fin(_median(delays)),
+            "delay_p95_ms": _fin(_pct(delays, 95)),
+            "delay_max_ms": _fin(max(delays)) if delays else None,
+            "isolation_accuracy": (sum(d["isolated_link"] == d["link"] for d in iso) / len(iso)) if iso else None,
+            "force_error_latch_median_N": _median([d["force_error_latch_N"] for d in det]),
+            "force_error_settled_median_N": _median(
+                [d["force_error_settled_N"] for d in det if d["force_error_settled_N"] is not None]
+            ),
+            "limit_median_ms": _median(lim) if _median(lim) != INF else None,
+            "ratio_median": _median(ratios),
+        }
 
     # Operating points: per arm x sensor x detector, the most sensitive scale at <= target.
     def operating_scale(arm: str, sensor: str, det: str, target: float) -> Optional[float]:
-        ok = [s for s in scales if fa_of.get((arm, sensor, det, s), {}).get("rate_per_h") is not None
-              and fa_of[(arm, sensor, det, s)]["rate_per_h"] <= target]
+        ok = [
+            s
+            for s in scales
+            if fa_of.get((arm, sensor, det, s), {}).get("rate_per_h") is not None
+            and fa_of[(arm, sensor, det, s)]["rate_per_h"] <= target
+        ]
         return min(ok) if ok else None
 
     equal_rate = []
@@ -385,14 +441,33 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
         for label, target in (("1 per hour", 1.0), ("lowest common", common)):
             for det in detectors:
                 s = operating_scale(arm, sensor, det, target)
-                row = {"arm": arm, "sensor": sensor, "target": label, "target_per_h": target, "detector": det,
-                       "scale": s}
+                row = {
+                    "arm": arm,
+                    "sensor": sensor,
+                    "target": label,
+                    "target_per_h": target,
+                    "detector": det,
+                    "scale": s,
+                }
                 if s is not None:
                     f = fa_of[(arm, sensor, det, s)]
-                    row.update({"fa_count": f["count"], "fa_hours": f["hours"], "fa_per_h": f["rate_per_h"],
-                                "fa_upper95_per_h": f["upper95_per_h"]})
-                    row.update(stats([d for d in hits if (d["arm"], d["sensor"], d["detector"], d["scale"]) ==
-                                      (arm, sensor, det, s)]))
+                    row.update(
+                        {
+                            "fa_count": f["count"],
+                            "fa_hours": f["hours"],
+                            "fa_per_h": f["rate_per_h"],
+                            "fa_upper95_per_h": f["upper95_per_h"],
+                        }
+                    )
+                    row.update(
+                        stats(
+                            [
+                                d
+                                for d in hits
+                                if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)
+                            ]
+                        )
+                    )
                 equal_rate.append(row)
 
     curves = []
@@ -400,45 +475,95 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
         for det in detectors:
             for s in scales:
                 f = fa_of[(arm, sensor, det, s)]
-                st = stats([d for d in hits
-                            if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)])
-                curves.append({"arm": arm, "sensor": sensor, "detector": det, "scale": s,
-                               "fa_per_h": f["rate_per_h"], "fa_upper95_per_h": f["upper95_per_h"],
-                               "fa_count": f["count"], "fa_hours": f["hours"], **st})
+                st = stats(
+                    [d for d in hits if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)]
+                )
+                curves.append(
+                    {
+                        "arm": arm,
+                        "sensor": sensor,
+                        "detector": det,
+                        "scale": s,
+                        "fa_per_h": f["rate_per_h"],
+                        "fa_upper95_per_h": f["upper95_per_h"],
+                        "fa_count": f["count"],
+                        "fa_hours": f["hours"],
+                        **st,
+                    }
+                )
         lim_by_rate = []
         for i, rate in enumerate(rates):
-            sel = [d for d in hits if (d["arm"], d["sensor"]) == (arm, sensor) and d["detector"] == detectors[0]
-                   and d["scale"] == scales[0]]
+            sel = [
+                d
+                for d in hits
+                if (d["arm"], d["sensor"]) == (arm, sensor)
+                and d["detector"] == detectors[0]
+                and d["scale"] == scales[0]
+            ]
             m = _median([d["limits"][i] * 1e3 if d["limits"][i] is not None else INF for d in sel])
             lim_by_rate.append({"rate_per_h": rate, "limit_median_ms": m if m != INF else None})
         curves.append({"arm": arm, "sensor": sensor, "detector": "limit", "by_rate": lim_by_rate})
 
     # Conditions at each detector's 1/h operating point (its largest scale if none reaches it).
-    cond_keys = list(dict.fromkeys((d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"])
-                                   for d in hits))
+    cond_keys = list(
+        dict.fromkeys((d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"]) for d in hits)
+    )
     by: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
     for d in hits:
-        by.setdefault((d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"],
-                       d["detector"], d["scale"]), []).append(d)
+        by.setdefault(
+            (d["arm"], d["model_error"], d["motion"], d["sensor"], d["profile"], d["link"], d["detector"], d["scale"]),
+            [],
+        ).append(d)
     conditions = []
     for cond in cond_keys:
         arm, me, motion, sensor, profile, link = cond
         for det in detectors:
             s = operating_scale(arm, sensor, det, 1.0)
             used = s if s is not None else scales[-1]
-            conditions.append({"arm": arm, "model_error": me, "motion": motion, "sensor": sensor, "profile": profile,
-                               "link": link, "detector": det, "scale": used, "at_1_per_h": s is not None,
-                               **stats(by.get(cond + (det, used), []))})
+            conditions.append(
+                {
+                    "arm": arm,
+                    "model_error": me,
+                    "motion": motion,
+                    "sensor": sensor,
+                    "profile": profile,
+                    "link": link,
+                    "detector": det,
+                    "scale": used,
+                    "at_1_per_h": s is not None,
+                    **stats(by.get(cond + (det, used), [])),
+                }
+            )
 
     per_detector = []
     for det in detectors:
         mine = [c for c in conditions if c["detector"] == det and c["ratio_median"] is not None]
         worst = sorted(mine, key=lambda c: -c["ratio_median"])[:5]
-        per_detector.append({"detector": det, "conditions": len(mine),
-                             "median_ratio": _median([c["ratio_median"] for c in mine]),
-                             "worst": [{k: c[k] for k in ("arm", "model_error", "motion", "sensor", "profile", "link",
-                                                          "ratio_median", "delay_median_ms", "limit_median_ms",
-                                                          "p_detect")} for c in worst]})
+        per_detector.append(
+            {
+                "detector": det,
+                "conditions": len(mine),
+                "median_ratio": _median([c["ratio_median"] for c in mine]),
+                "worst": [
+                    {
+                        k: c[k]
+                        for k in (
+                            "arm",
+                            "model_error",
+                            "motion",
+                            "sensor",
+                            "profile",
+                            "link",
+                            "ratio_median",
+                            "delay_median_ms",
+                            "limit_median_ms",
+                            "p_detect",
+                        )
+                    }
+                    for c in worst
+                ],
+            }
+        )
 
     # No detector's median delay may be below the limit at its own false-alarm
     # rate on that motion (taken conservatively: the 95 % upper bound, and the
@@ -460,11 +585,25 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
         bound = _median_of([d["bounds"][i] if d["bounds"][i] is not None else INF for d in sel])
         checked += 1
         if delay < bound:
-            violations.append({"condition": list(key), "delay_median_s": delay, "bound_median_s": bound,
-                               "limit_median_s": limit, "rate_per_h": rates[i]})
+            violations.append(
+                {
+                    "condition": list(key),
+                    "delay_median_s": delay,
+                    "bound_median_s": bound,
+                    "limit_median_s": limit,
+                    "rate_per_h": rates[i],
+                }
+            )
         elif delay < limit:
-            below_approximation.append({"condition": list(key), "delay_median_s": delay, "limit_median_s": limit,
-                                        "bound_median_s": bound, "rate_per_h": rates[i]})
+            below_approximation.append(
+                {
+                    "condition": list(key),
+                    "delay_median_s": delay,
+                    "limit_median_s": limit,
+                    "bound_median_s": bound,
+                    "rate_per_h": rates[i],
+                }
+            )
 
     # At scale 1 (the calibrated operating point): the motions of the
     # calibration's family (constant velocity) against the unseen ones.
@@ -472,27 +611,56 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
     for arm, sensor in groups:
         for det in detectors:
             for family, seen in (("calibrated family (constant velocity)", True), ("unseen motions", False)):
-                sel = [d for d in rows if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, 1.0)
-                       and (d["motion_kind"] == "constant_velocity") == seen]
+                sel = [
+                    d
+                    for d in rows
+                    if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, 1.0)
+                    and (d["motion_kind"] == "constant_velocity") == seen
+                ]
                 if not sel:
                     continue
                 count = sum(d["false_alarms"] for d in sel)
                 hours = sum(d["exposure_s"] or 0.0 for d in sel) / 3600.0
                 st = stats([d for d in sel if d["kind"] == "collision" and d["onset_s"] is not None])
-                generalization.append({"arm": arm, "sensor": sensor, "detector": det, "motions": family,
-                                       "fa_count": count, "fa_hours": hours,
-                                       "fa_per_h": count / hours if hours else None,
-                                       "fa_upper95_per_h": poisson_upper95(count) / hours if hours else None, **st})
+                generalization.append(
+                    {
+                        "arm": arm,
+                        "sensor": sensor,
+                        "detector": det,
+                        "motions": family,
+                        "fa_count": count,
+                        "fa_hours": hours,
+                        "fa_per_h": count / hours if hours else None,
+                        "fa_upper95_per_h": poisson_upper95(count) / hours if hours else None,
+                        **st,
+                    }
+                )
 
-    summary = {"rates_per_hour": rates, "detectors": detectors, "scales": scales, "generalization": generalization,
-            "collision_cases": len({d["item"] for d in hits}),
-            "free_runs": len({d["item"] for d in rows if d["kind"] == "free"}),
-            "collision_rows": len(hits), "simulated_hours_in_rows": sum(
-                d["simulated_s"] for d in rows if d["detector"] == detectors[0] and d["scale"] == scales[0]) / 3600.0,
-            "false_alarms": fa_rows, "equal_rate": equal_rate, "curves": curves, "conditions": conditions,
-            "per_detector": per_detector,
-            "limit_check": {"checked": checked, "violations": violations, "max_rate_per_h": MAX_CHECKED_RATE,
-                            "not_checked_high_rate": high_rate, "below_approximation": below_approximation}}
+    summary = {
+        "rates_per_hour": rates,
+        "detectors": detectors,
+        "scales": scales,
+        "generalization": generalization,
+        "collision_cases": len({d["item"] for d in hits}),
+        "free_runs": len({d["item"] for d in rows if d["kind"] == "free"}),
+        "collision_rows": len(hits),
+        "simulated_hours_in_rows": sum(
+            d["simulated_s"] for d in rows if d["detector"] == detectors[0] and d["scale"] == scales[0]
+        )
+        / 3600.0,
+        "false_alarms": fa_rows,
+        "equal_rate": equal_rate,
+        "curves": curves,
+        "conditions": conditions,
+        "per_detector": per_detector,
+        "limit_check": {
+            "checked": checked,
+            "violations": violations,
+            "max_rate_per_h": MAX_CHECKED_RATE,
+            "not_checked_high_rate": high_rate,
+            "below_approximation": below_approximation,
+        },
+    }
     if by_target is not None:
         summary["targets_per_hour"] = targets
         summary["false_alarms_by_target"] = by_target
@@ -509,9 +677,28 @@ def merge(out_dir: str) -> dict[str, Any]:
     with atomic.open_atomic(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1, sort_keys=True)
         f.write("\n")
-    keys = ["arm", "model_error", "motion", "sensor", "profile", "link", "detector", "scale", "at_1_per_h", "runs",
-            "detected", "p_detect", "delay_median_ms", "delay_p95_ms", "delay_max_ms", "isolation_accuracy",
-            "force_error_latch_median_N", "force_error_settled_median_N", "limit_median_ms", "ratio_median"]
+    keys = [
+        "arm",
+        "model_error",
+        "motion",
+        "sensor",
+        "profile",
+        "link",
+        "detector",
+        "scale",
+        "at_1_per_h",
+        "runs",
+        "detected",
+        "p_detect",
+        "delay_median_ms",
+        "delay_p95_ms",
+        "delay_max_ms",
+        "isolation_accuracy",
+        "force_error_latch_median_N",
+        "force_error_settled_median_N",
+        "limit_median_ms",
+        "ratio_median",
+    ]
     with atomic.open_atomic(os.path.join(out_dir, "conditions.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, keys, lineterminator="\n")
         w.writeheader()
@@ -533,8 +720,10 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
     if not summary["collision_cases"]:  # a collision-free sweep (false alarms only): no delays to plot
         return []
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     col = {h: i for i, h in enumerate(header)}
     if "targets_per_hour" in summary:  # a target-rate axis: the plots are the first target's, as the summary
         first = summary["targets_per_hour"][0]
@@ -552,8 +741,13 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
             mine = [c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)]
             xs = [c["fa_per_h"] if c["fa_count"] else c["fa_upper95_per_h"] for c in mine]
             ys = [c["delay_median_ms"] if not isinstance(c["delay_median_ms"], str) else None for c in mine]
-            a.plot([x for x, y in zip(xs, ys) if y is not None], [y for y in ys if y is not None], "o-",
-                   color=colors[det], label=det)
+            a.plot(
+                [x for x, y in zip(xs, ys) if y is not None],
+                [y for y in ys if y is not None],
+                "o-",
+                color=colors[det],
+                label=det,
+            )
             for c, x, y in zip(mine, xs, ys):
                 if c["fa_count"] == 0 and y is not None:
                     a.plot([x], [y], "o", mfc="white", color=colors[det])
@@ -580,34 +774,50 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
                 continue
             det = r[col["detector"]]
             if det == summary["detectors"][0] and float(r[col["scale"]]) == summary["scales"][0] and r[col[ref_col]]:
-                limits.append((float(r[col[ref_col]]) * 1e3, _num(r[col["magnitude_N"]]),
-                               float(r[col["point_fraction"]])))
+                limits.append(
+                    (float(r[col[ref_col]]) * 1e3, _num(r[col["magnitude_N"]]), float(r[col["point_fraction"]]))
+                )
             if det in sel and float(r[col["scale"]]) == sel[det] and r[col["detected"]] == "1":
-                pts[det].append((float(r[col["delay_s"]]) * 1e3, _num(r[col["magnitude_N"]]),
-                                 float(r[col["point_fraction"]])))
+                pts[det].append(
+                    (float(r[col["delay_s"]]) * 1e3, _num(r[col["magnitude_N"]]), float(r[col["point_fraction"]]))
+                )
         a = ax[0][1]
         allv = [p[0] for v in pts.values() for p in v] + [lp[0] for lp in limits]
-        bins = [0.5 * 1.25 ** i for i in range(40)] if allv else 10
+        bins = [0.5 * 1.25**i for i in range(40)] if allv else 10
         for det, v in pts.items():
             if v:
-                a.hist([max(p[0], 0.5) for p in v], bins=bins, histtype="step", color=colors[det],
-                       label=f"{det} (n={len(v)})")
+                a.hist(
+                    [max(p[0], 0.5) for p in v],
+                    bins=bins,
+                    histtype="step",
+                    color=colors[det],
+                    label=f"{det} (n={len(v)})",
+                )
         if limits:
-            a.hist([max(lp[0], 0.5) for lp in limits], bins=bins, histtype="step", color="k", ls="--",
-                   label="limit at 1/h")
+            a.hist(
+                [max(lp[0], 0.5) for lp in limits], bins=bins, histtype="step", color="k", ls="--", label="limit at 1/h"
+            )
         a.set_xscale("log")
         a.set_xlabel("delay [ms] (0 shown at 0.5)")
         a.set_ylabel("runs")
         a.set_title("delay histogram at each detector's 1/h operating point")
         a.legend(fontsize=8)
-        for a, idx, label, logx in ((ax[1][0], 1, "force magnitude [N]", True),
-                                    (ax[1][1], 2, "point along the link [× length]", False)):
+        for a, idx, label, logx in (
+            (ax[1][0], 1, "force magnitude [N]", True),
+            (ax[1][1], 2, "point along the link [× length]", False),
+        ):
             for det, v in pts.items():
                 v = [p for p in v if p[idx] is not None]
                 a.scatter([p[idx] for p in v], [max(p[0], 0.5) for p in v], s=10, color=colors[det], label=det)
             lv = [lp for lp in limits if lp[idx] is not None]
-            a.scatter([lp[idx] for lp in lv], [max(lp[0], 0.5) for lp in lv], s=14, marker="x", color="k",
-                      label="limit at 1/h")
+            a.scatter(
+                [lp[idx] for lp in lv],
+                [max(lp[0], 0.5) for lp in lv],
+                s=14,
+                marker="x",
+                color="k",
+                label="limit at 1/h",
+            )
             a.set_yscale("log")
             if logx:
                 a.set_xscale("log")
@@ -629,63 +839,87 @@ def write_report(out_dir: str, summary: dict[str, Any], plots: Sequence[str], co
     L = []
     L.append("# cdi detection sweep\n")
     L.append(f"Made by `{command}`. {throughput}\n")
-    L.append("Definitions: `python/cdi_tools/sweep.py` (docstring) and docs/theory/statistical-limit.md. "
-             "The statistical limit is the "
-             "median delay of a clairvoyant matched filter that knows the onset, the force's closed-loop effect on "
-             "every encoder (link angles; on the flexible arm also the motor angles) and the noise σ² = σ_n² + δ²/12, "
-             "at a per-sample false-alarm probability R/(3600·1 kHz) (z = 5.0 at R = 1/h); ideal sensors: the first "
-             "sample the force has moved any reading. Thresholds: calibrated per arm × model error × sensor with the "
-             "calibration seeds (constant r0, widened band), a planar arm on constant-velocity runs and the reversal "
-             "motions, a robot on reachable minimum-jerk moves (calibration.moves); the evaluated motions are ones "
-             "they were not calibrated on.\n")
+    L.append(
+        "Definitions: `python/cdi_tools/sweep.py` (docstring) and docs/theory/statistical-limit.md. "
+        "The statistical limit is the "
+        "median delay of a clairvoyant matched filter that knows the onset, the force's closed-loop effect on "
+        "every encoder (link angles; on the flexible arm also the motor angles) and the noise σ² = σ_n² + δ²/12, "
+        "at a per-sample false-alarm probability R/(3600·1 kHz) (z = 5.0 at R = 1/h); ideal sensors: the first "
+        "sample the force has moved any reading. Thresholds: calibrated per arm × model error × sensor with the "
+        "calibration seeds (constant r0, widened band), a planar arm on constant-velocity runs and the reversal "
+        "motions, a robot on reachable minimum-jerk moves (calibration.moves); the evaluated motions are ones "
+        "they were not calibrated on.\n"
+    )
     L.append("## False alarms per hour at each detector's operating points\n")
-    L.append("| arm | sensor | target | detector | scale | false alarms | hours | rate [1/h] | 95 % bound [1/h] | "
-             "P_d | median [ms] | p95 [ms] | max [ms] | isolation | limit [ms] | median delay/limit |")
+    L.append(
+        "| arm | sensor | target | detector | scale | false alarms | hours | rate [1/h] | 95 % bound [1/h] | "
+        "P_d | median [ms] | p95 [ms] | max [ms] | isolation | limit [ms] | median delay/limit |"
+    )
     L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for e in summary["equal_rate"]:
         if e["scale"] is None:
-            L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
-                     f"{e['detector']} | not reached | | | | | | | | | | | |")
+            L.append(
+                f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
+                f"{e['detector']} | not reached | | | | | | | | | | | |"
+            )
             continue
-        L.append(f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
-                 f"{e['detector']} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
-                 f"{fmt(e['fa_per_h'], '.2f')} | "
-                 f"{fmt(e['fa_upper95_per_h'], '.2f')} | {fmt(e['p_detect'], '.2f')} | {fmt(e['delay_median_ms'])} | "
-                 f"{fmt(e['delay_p95_ms'])} | {fmt(e['delay_max_ms'])} | {fmt(e['isolation_accuracy'], '.2f')} | "
-                 f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |")
-    L.append("\nA miss counts as an infinite delay: a median or p95 of `miss` means fewer than half (5 %) were "
-             "detected within the window.\n")
+        L.append(
+            f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
+            f"{e['detector']} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
+            f"{fmt(e['fa_per_h'], '.2f')} | "
+            f"{fmt(e['fa_upper95_per_h'], '.2f')} | {fmt(e['p_detect'], '.2f')} | {fmt(e['delay_median_ms'])} | "
+            f"{fmt(e['delay_p95_ms'])} | {fmt(e['delay_max_ms'])} | {fmt(e['isolation_accuracy'], '.2f')} | "
+            f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |"
+        )
+    L.append(
+        "\nA miss counts as an infinite delay: a median or p95 of `miss` means fewer than half (5 %) were "
+        "detected within the window.\n"
+    )
     if summary.get("generalization") and 1.0 in summary["scales"]:
         L.append("## Calibrated for 1 false alarm per hour (scale 1): the calibration's motions and unseen ones\n")
-        L.append("| arm | sensor | detector | motions | false alarms / hours | rate [1/h] | 95 % bound | P_d | "
-                 "median [ms] | limit [ms] | median delay/limit |")
+        L.append(
+            "| arm | sensor | detector | motions | false alarms / hours | rate [1/h] | 95 % bound | P_d | "
+            "median [ms] | limit [ms] | median delay/limit |"
+        )
         L.append("|---|---|---|---|---|---|---|---|---|---|---|")
         for g in summary["generalization"]:
-            L.append(f"| {g['arm']} | {g['sensor']} | {g['detector']} | {g['motions']} | {g['fa_count']} / "
-                     f"{g['fa_hours']:.2f} h | {fmt(g['fa_per_h'], '.2f')} | {fmt(g['fa_upper95_per_h'], '.2f')} | "
-                     f"{fmt(g['p_detect'], '.2f')} | {fmt(g['delay_median_ms'])} | {fmt(g['limit_median_ms'])} | "
-                     f"{fmt(g['ratio_median'], '.1f')} |")
+            L.append(
+                f"| {g['arm']} | {g['sensor']} | {g['detector']} | {g['motions']} | {g['fa_count']} / "
+                f"{g['fa_hours']:.2f} h | {fmt(g['fa_per_h'], '.2f')} | {fmt(g['fa_upper95_per_h'], '.2f')} | "
+                f"{fmt(g['p_detect'], '.2f')} | {fmt(g['delay_median_ms'])} | {fmt(g['limit_median_ms'])} | "
+                f"{fmt(g['ratio_median'], '.1f')} |"
+            )
         L.append("")
     L.append("## Each detector across the sweep (at its 1/h operating point)\n")
-    L.append("| detector | conditions | median of delay / limit | "
-             "worst conditions (arm, motion, sensor, profile, link: ratio) |")
+    L.append(
+        "| detector | conditions | median of delay / limit | "
+        "worst conditions (arm, motion, sensor, profile, link: ratio) |"
+    )
     L.append("|---|---|---|---|")
     for p in summary["per_detector"]:
-        worst = "; ".join(f"{w['arm']} {w['motion']} {w['sensor']} {w['profile']} link {w['link']}: "
-                          f"{fmt(w['ratio_median'], '.0f')}" for w in p["worst"][:3])
+        worst = "; ".join(
+            f"{w['arm']} {w['motion']} {w['sensor']} {w['profile']} link {w['link']}: {fmt(w['ratio_median'], '.0f')}"
+            for w in p["worst"][:3]
+        )
         L.append(f"| {p['detector']} | {p['conditions']} | {fmt(p['median_ratio'], '.1f')} | {worst} |")
     lc = summary["limit_check"]
-    L.append(f"\nLimit check: {lc['checked']} condition × detector × scale medians checked at their own false-alarm "
-             f"rate on that motion: {len(lc['violations'])} below the strict bound (unquantized noise), "
-             f"{len(lc['below_approximation'])} below the limit (white quantization: an approximation). Not checked: "
-             f"{lc['not_checked_high_rate']} at more than {lc['max_rate_per_h']:g} false alarms per hour.\n")
+    L.append(
+        f"\nLimit check: {lc['checked']} condition × detector × scale medians checked at their own false-alarm "
+        f"rate on that motion: {len(lc['violations'])} below the strict bound (unquantized noise), "
+        f"{len(lc['below_approximation'])} below the limit (white quantization: an approximation). Not checked: "
+        f"{lc['not_checked_high_rate']} at more than {lc['max_rate_per_h']:g} false alarms per hour.\n"
+    )
     if lc["below_approximation"]:
-        L.append("| condition (arm, model error, motion, sensor, profile, link, detector, scale) | median delay [ms] | "
-                 "limit [ms] | strict bound [ms] |")
+        L.append(
+            "| condition (arm, model error, motion, sensor, profile, link, detector, scale) | median delay [ms] | "
+            "limit [ms] | strict bound [ms] |"
+        )
         L.append("|---|---|---|---|")
         for v in lc["below_approximation"][:20]:
-            L.append(f"| {' '.join(str(x) for x in v['condition'])} | {v['delay_median_s'] * 1e3:.1f} | "
-                     f"{v['limit_median_s'] * 1e3:.1f} | {v['bound_median_s'] * 1e3:.1f} |")
+            L.append(
+                f"| {' '.join(str(x) for x in v['condition'])} | {v['delay_median_s'] * 1e3:.1f} | "
+                f"{v['limit_median_s'] * 1e3:.1f} | {v['bound_median_s'] * 1e3:.1f} |"
+            )
         L.append("")
     L.append("## Delay versus false alarms, by threshold scale\n")
     L.append("| arm | sensor | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] |")
@@ -695,11 +929,15 @@ def write_report(out_dir: str, summary: dict[str, Any], plots: Sequence[str], co
             lim = ", ".join(f"{p['rate_per_h']:g}/h: {fmt(p['limit_median_ms'])}" for p in c["by_rate"])
             L.append(f"| {c['arm']} | {c['sensor']} | **limit** | | {lim} | | | |")
             continue
-        L.append(f"| {c['arm']} | {c['sensor']} | {c['detector']} | {c['scale']:g} | "
-                 f"{c['fa_count']} / {c['fa_hours']:.2f} h | {fmt(c['p_detect'], '.2f')} | "
-                 f"{fmt(c['delay_median_ms'])} | {fmt(c['delay_p95_ms'])} |")
-    L.append("\nPer condition (arm, model error, motion, sensor, profile, link) × detector: `conditions.csv`; "
-             "every run: `rows.csv`.\n")
+        L.append(
+            f"| {c['arm']} | {c['sensor']} | {c['detector']} | {c['scale']:g} | "
+            f"{c['fa_count']} / {c['fa_hours']:.2f} h | {fmt(c['p_detect'], '.2f')} | "
+            f"{fmt(c['delay_median_ms'])} | {fmt(c['delay_p95_ms'])} |"
+        )
+    L.append(
+        "\nPer condition (arm, model error, motion, sensor, profile, link) × detector: `conditions.csv`; "
+        "every run: `rows.csv`.\n"
+    )
     L.append("## Plots\n")
     for p in plots:
         L.append(f"![{p}]({p})\n")
@@ -707,9 +945,15 @@ def write_report(out_dir: str, summary: dict[str, Any], plots: Sequence[str], co
         f.write("\n".join(L) + "\n")
 
 
-def run(out_dir: str, sweep_file: str, jobs: Optional[int] = None, shard: Optional[str] = None,
-        merge_only: bool = False, progress: Callable[..., None] = print,
-        force: bool = False) -> Optional[dict[str, Any]]:
+def run(
+    out_dir: str,
+    sweep_file: str,
+    jobs: Optional[int] = None,
+    shard: Optional[str] = None,
+    merge_only: bool = False,
+    progress: Callable[..., None] = print,
+    force: bool = False,
+) -> Optional[dict[str, Any]]:
     """cdi-run sweep: runs (unless merge_only) and reports. With `shard`
     only that part runs and nothing is merged. `force`: clear another
     sweep's files from out_dir first (cdi-sweep --force)."""
@@ -739,10 +983,21 @@ def report(out_dir: str, sweep_file: str) -> dict[str, Any]:
             kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
         sim += float(kv.get("simulated_s", 0))
         wall += float(kv.get("wall_s", 0))
-    throughput = (f"Simulated {sim / 3600:.2f} h (runs, calibration and the limit's noise-free twins) in "
-                  f"{wall:.0f} s of wall time summed over shards ({sim / wall:.0f} simulated s per wall s)."
-                  if wall else "")
-    cmd = " ".join(["cdi-run", "sweep", "--sweep", os.path.relpath(sweep_file, paths.REPO) if sweep_file else "?",
-                    "--out", out_dir])
+    throughput = (
+        f"Simulated {sim / 3600:.2f} h (runs, calibration and the limit's noise-free twins) in "
+        f"{wall:.0f} s of wall time summed over shards ({sim / wall:.0f} simulated s per wall s)."
+        if wall
+        else ""
+    )
+    cmd = " ".join(
+        [
+            "cdi-run",
+            "sweep",
+            "--sweep",
+            os.path.relpath(sweep_file, paths.REPO) if sweep_file else "?",
+            "--out",
+            out_dir,
+        ]
+    )
     write_report(out_dir, summary, plots, cmd, throughput)
     return summary

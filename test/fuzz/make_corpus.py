@@ -5,6 +5,7 @@ and log events are signed with the fuzz key (fuzz_support.h: id 1, bytes
 from the repository root with the build's message types on the path:
     PYTHONPATH=python .venv/bin/python test/fuzz/make_corpus.py
 """
+
 import glob
 import math
 import os
@@ -43,8 +44,20 @@ def state(step: int, joints: int = 2, flexible: bool = False) -> Any:
 
 
 # fuzz_yaml_configs' first byte: the reader, + SPATIAL for the Panda as the arm.
-READERS = {"arms": 0, "observers": 1, "sensors": 2, "scenarios": 3, "threshold": 4, "faults": 5, "robots": 6,
-           "sweeps": 7, "tracking": 8, "reaction": 9, "permissions": 10, "key": 11}
+READERS = {
+    "arms": 0,
+    "observers": 1,
+    "sensors": 2,
+    "scenarios": 3,
+    "threshold": 4,
+    "faults": 5,
+    "robots": 6,
+    "sweeps": 7,
+    "tracking": 8,
+    "reaction": 9,
+    "permissions": 10,
+    "key": 11,
+}
 SPATIAL = 128
 
 
@@ -93,9 +106,21 @@ def main() -> None:
         put("yaml_configs", f"{folder}_{name}", bytes([yaml_pick(folder, name)]) + text)
         if folder == "faults":
             put("fault_plan", name, text)
-    put("yaml_configs", "key_file", bytes([READERS["key"]]) + b"# id key\n1 " + bytes(range(32)).hex().encode() +
-        b"\n0 " + bytes(range(32, 64)).hex().encode() + b"\n")
-    put("yaml_configs", "threshold.yaml", bytes([READERS["threshold"]]) + b"""identity:
+    put(
+        "yaml_configs",
+        "key_file",
+        bytes([READERS["key"]])
+        + b"# id key\n1 "
+        + bytes(range(32)).hex().encode()
+        + b"\n0 "
+        + bytes(range(32, 64)).hex().encode()
+        + b"\n",
+    )
+    put(
+        "yaml_configs",
+        "threshold.yaml",
+        bytes([READERS["threshold"]])
+        + b"""identity:
   detector: {kind: second_order, name: 'second_order', hash: '0123456789abcdef'}
   arm: {name: 'rigid_2link', kind: rigid, joints: 2, hash: '0123456789abcdef'}
   sensor: {name: 'ideal', hash: '0123456789abcdef'}
@@ -104,7 +129,8 @@ r0: [0.1, 0.2]
 k4: [0.01, 0.02]
 k5: [0.5, 0.4]
 active_after: 1
-""")
+""",
+    )
     c = cdi.arm_command_t()
     c.utime, c.step, c.num_joints, c.tau = 1000, 1, 2, [0.5, -0.5]
     # fuzz_lcm_decode's first byte: the message type (bits 0-2), the receiver's
@@ -114,8 +140,11 @@ active_after: 1
     c7 = cdi.arm_command_t()
     c7.utime, c7.step, c7.num_joints, c7.tau = 1000, 1, 7, [0.5, -0.5, 1, 2, 0, 0.1, -3]
     put("lcm_decode", "arm_state_7_joints", bytes([0 | (6 << 3)]) + signed("plant", "ARM_STATE", state(3, 7).encode()))
-    put("lcm_decode", "arm_state_7_joints_flexible",
-        bytes([0 | (6 << 3) | 128]) + signed("plant", "ARM_STATE", state(3, 7, True).encode()))
+    put(
+        "lcm_decode",
+        "arm_state_7_joints_flexible",
+        bytes([0 | (6 << 3) | 128]) + signed("plant", "ARM_STATE", state(3, 7, True).encode()),
+    )
     put("lcm_decode", "arm_command_7_joints", bytes([1 | (6 << 3)]) + signed("reaction", "ARM_COMMAND", c7.encode()))
     h = cdi.health_t()
     h.process = "plant"
@@ -134,32 +163,63 @@ active_after: 1
     # fuzz_csv_import's first byte: the arm (bits 0-1: rigid_2link, flexible_2link,
     # ur5, panda_flexible), currents (bit 2), per joint (bit 3), no force
     # point (bit 4), --ignore-column note (bit 5), --rate 100 (bit 6).
-    rigid_2link, flexible_2link, ur5, panda_flexible, currents, per_joint, no_force, ignore, rate100 = \
-        0, 1, 2, 3, 4, 8, 16, 32, 64
+    rigid_2link, flexible_2link, ur5, panda_flexible, currents, per_joint, no_force, ignore, rate100 = (
+        0,
+        1,
+        2,
+        3,
+        4,
+        8,
+        16,
+        32,
+        64,
+    )
     put("csv_import", "rigid.csv", bytes([rigid_2link]) + ("\n".join(rows) + "\n").encode())
-    put("csv_import", "deg.csv", bytes([rigid_2link]) +
-        b"t [ms],q1 [deg],q2 [deg],qd1 [deg/s],qd2 [deg/s],tau1 [Nm],tau2 [N.m]\n"
-        b"0,1,2,3,4,5,6\n1,1.5,2,3,4,5,6\n2,2,2,3,4,5,6\n")
-    put("csv_import", "rigid_currents_ignored_column_no_force.csv",
-        bytes([rigid_2link | currents | no_force | ignore]) +
-        b"t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],i1 [mA],tau2 [N*m],note\n"
-        b"0,0.1,0.2,0,0,100,1,a\n0.001,0.1,0.2,0,0,120,1,b\n0.002,0.1,0.2,0,0,140,1,c\n")
-    put("csv_import", "rigid_100hz_with_a_gap.csv", bytes([rigid_2link | rate100]) +
-        b"t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m]\n"
-        b"0,0,0,0,0,1,1\n0.01,0,0,0,0,1,1\n0.03,0,0,0,0,1,1\n0.04,0,0,0,0,1,1\n")
-    put("csv_import", "flexible.csv", bytes([flexible_2link]) +
-        b"t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],theta1 [rad],theta2 [rad],thetad1 [rad/s],"
+    put(
+        "csv_import",
+        "deg.csv",
+        bytes([rigid_2link]) + b"t [ms],q1 [deg],q2 [deg],qd1 [deg/s],qd2 [deg/s],tau1 [Nm],tau2 [N.m]\n"
+        b"0,1,2,3,4,5,6\n1,1.5,2,3,4,5,6\n2,2,2,3,4,5,6\n",
+    )
+    put(
+        "csv_import",
+        "rigid_currents_ignored_column_no_force.csv",
+        bytes([rigid_2link | currents | no_force | ignore])
+        + b"t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],i1 [mA],tau2 [N*m],note\n"
+        b"0,0.1,0.2,0,0,100,1,a\n0.001,0.1,0.2,0,0,120,1,b\n0.002,0.1,0.2,0,0,140,1,c\n",
+    )
+    put(
+        "csv_import",
+        "rigid_100hz_with_a_gap.csv",
+        bytes([rigid_2link | rate100]) + b"t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m]\n"
+        b"0,0,0,0,0,1,1\n0.01,0,0,0,0,1,1\n0.03,0,0,0,0,1,1\n0.04,0,0,0,0,1,1\n",
+    )
+    put(
+        "csv_import",
+        "flexible.csv",
+        bytes([flexible_2link])
+        + b"t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],theta1 [rad],theta2 [rad],thetad1 [rad/s],"
         b"thetad2 [rad/s],tau1 [N*m],tau2 [N*m],fx [N],fy [N]\n"
         b"0,0.1,0.2,0,0,0.101,0.2,0,0,1,0.5,0,0\n0.001,0.1,0.2,0,0,0.101,0.2,0,0,1,0.5,2,1\n"
-        b"0.002,0.1,0.2,0,0,0.101,0.2,0,0,1,0.5,0,0\n")
-    put("csv_import", "ur5_currents_per_joint.csv",
-        bytes([ur5 | currents | per_joint]) + spatial_csv(6, False, lambda j: True, True))
-    put("csv_import", "ur5_currents_and_torques.csv",
-        bytes([ur5 | currents]) + spatial_csv(6, False, lambda j: j > 3, False))
+        b"0.002,0.1,0.2,0,0,0.101,0.2,0,0,1,0.5,0,0\n",
+    )
+    put(
+        "csv_import",
+        "ur5_currents_per_joint.csv",
+        bytes([ur5 | currents | per_joint]) + spatial_csv(6, False, lambda j: True, True),
+    )
+    put(
+        "csv_import",
+        "ur5_currents_and_torques.csv",
+        bytes([ur5 | currents]) + spatial_csv(6, False, lambda j: j > 3, False),
+    )
     put("csv_import", "ur5_torques.csv", bytes([ur5]) + spatial_csv(6, False, lambda j: False, True))
     put("csv_import", "panda_flexible.csv", bytes([panda_flexible]) + spatial_csv(7, True, lambda j: False, True))
-    put("csv_import", "panda_flexible_currents_ma.csv",
-        bytes([panda_flexible | currents | per_joint]) + spatial_csv(7, True, lambda j: j % 2 == 0, False, "mA"))
+    put(
+        "csv_import",
+        "panda_flexible_currents_ma.csv",
+        bytes([panda_flexible | currents | per_joint]) + spatial_csv(7, True, lambda j: j % 2 == 0, False, "mA"),
+    )
 
 
 if __name__ == "__main__":

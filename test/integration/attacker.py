@@ -17,6 +17,7 @@ subscriber receives it:
 
 It writes what it sent as JSON, {channel base: {cause: count}}, the cause
 being the refusal a cdi receiver must count, and exits."""
+
 import argparse
 import json
 import secrets
@@ -81,6 +82,7 @@ def main() -> int:
             if c.startswith("OBSERVER_STATUS") and t:
                 observer_sessions[-1][1].append(data)
                 del observer_sessions[-1][1][:-20]
+
         lc.subscribe(c, on).set_queue_capacity(100000)
         subs.append(lc)
 
@@ -89,8 +91,14 @@ def main() -> int:
             lc.handle_timeout(1)
 
     def fake_trailer(encoded: bytes, sender: str) -> bytes:
-        return encoded + auth.MAGIC + struct.pack(">I", 1) + sender.encode().ljust(16, b"\0") + \
-            struct.pack(">QQ", auth.new_session_id(), 1) + secrets.token_bytes(32)
+        return (
+            encoded
+            + auth.MAGIC
+            + struct.pack(">I", 1)
+            + sender.encode().ljust(16, b"\0")
+            + struct.pack(">QQ", auth.new_session_id(), 1)
+            + secrets.token_bytes(32)
+        )
 
     def forgeries(step: int) -> list[tuple[str, bytes, str]]:
         c = cdi.arm_command_t()
@@ -104,9 +112,13 @@ def main() -> int:
         s.q = [x + 1.0 for x in s.q]
         g = cdi.ground_truth_t()
         g.step, g.num_joints = step, 0
-        return [("ARM_COMMAND", c.encode(), "reaction"), ("OPERATOR", resume.encode(), "launcher"),
-                ("OPERATOR", reset.encode(), "launcher"), ("ARM_STATE", s.encode(), "plant"),
-                ("GROUND_TRUTH", g.encode(), "plant")]
+        return [
+            ("ARM_COMMAND", c.encode(), "reaction"),
+            ("OPERATOR", resume.encode(), "launcher"),
+            ("OPERATOR", reset.encode(), "launcher"),
+            ("ARM_STATE", s.encode(), "plant"),
+            ("GROUND_TRUTH", g.encode(), "plant"),
+        ]
 
     deadline = time.monotonic() + a.timeout
     while time.monotonic() < deadline:
@@ -150,8 +162,7 @@ def main() -> int:
                 resume.action = cdi.operator_command_t.RESUME
                 send("ARM_COMMAND", auth.Signer(keys, "observer", 1).sign("ARM_COMMAND", c.encode()), "not_permitted")
                 send("OPERATOR", auth.Signer(keys, "reaction", 1).sign("OPERATOR", resume.encode()), "not_permitted")
-                send("GROUND_TRUTH", auth.Signer(keys, "reaction", 1).sign("GROUND_TRUTH", b"\0" * 8),
-                     "not_permitted")
+                send("GROUND_TRUTH", auth.Signer(keys, "reaction", 1).sign("GROUND_TRUTH", b"\0" * 8), "not_permitted")
                 send("ARM_COMMAND", auth.Signer(keys, "mallory", 1).sign("ARM_COMMAND", c.encode()), "unknown_sender")
             if not a.restart_replay:
                 break
@@ -162,8 +173,14 @@ def main() -> int:
                 send("OBSERVER_STATUS_second_order_low_gain", d, "replay")
             break
     with open(a.out, "w") as out:
-        json.dump({"sent": sent, "attacked_at": state["step"] if state["attacked"] else None,
-                   "observer_sessions": len(observer_sessions)}, out)
+        json.dump(
+            {
+                "sent": sent,
+                "attacked_at": state["step"] if state["attacked"] else None,
+                "observer_sessions": len(observer_sessions),
+            },
+            out,
+        )
     return 0 if state["attacked"] else 1
 
 

@@ -1,4 +1,5 @@
 """Shared helpers for the integration tests."""
+
 import os
 import signal
 import tempfile
@@ -66,12 +67,15 @@ class StateWatcher(threading.Thread):
 def kill_at_step(process: str, step: int, killed: dict[str, int]) -> During:
     """A `during` for run_distributed / run_pair: SIGKILLs `process` when the
     state of `step` is seen, once, and records the step in killed["at"]."""
+
     def during(run: launcher.Run) -> OnState:
         def on_state(s: Any) -> None:
             if s.step == step and "at" not in killed:
                 os.kill(run.procs[process].pid, signal.SIGKILL)
                 killed["at"] = s.step
+
         return on_state
+
     return during
 
 
@@ -94,8 +98,13 @@ def paced(argv: Sequence[str]) -> list[str]:
 RunResult = tuple[str, Optional[dict[str, int]], Optional[launcher.ProcessFailed]]
 
 
-def run_distributed(port: int, name: str, processes: Sequence[tuple[str, Sequence[str]]],
-                    during: Optional[During] = None, expect_failure: bool = False) -> RunResult:
+def run_distributed(
+    port: int,
+    name: str,
+    processes: Sequence[tuple[str, Sequence[str]]],
+    during: Optional[During] = None,
+    expect_failure: bool = False,
+) -> RunResult:
     """One recorded distributed run: lcm-logger first (ready by probe), an
     optional StateWatcher calling during(run) per state, then `processes`
     [(name, argv), ...] started in order; waits for all of them.

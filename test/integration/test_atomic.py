@@ -10,6 +10,7 @@ create, fsync, close and rename, which a test cannot make the kernel give
 on a healthy file system, are injected at that one call (the step's
 function raises the errno a failing disk or a full NFS server gives); the
 rest of the writer runs for real on a real folder."""
+
 import contextlib
 import errno
 import os
@@ -31,8 +32,10 @@ NEW = "x" * 1000  # less than one buffer: it reaches the file at the writer's fl
 
 def fail_with(code: int, what: str) -> Callable[..., Any]:
     """A replacement for one system call that fails as the kernel would, with `code`."""
+
     def failing(*_args: Any, **_kw: Any) -> Any:
         raise OSError(code, os.strerror(code), what)
+
     return failing
 
 
@@ -90,10 +93,12 @@ class AtomicWriterFaults(unittest.TestCase):
     def test_create(self) -> None:
         for code in (errno.EACCES, errno.ENOSPC, errno.EIO):
             with self.subTest(errno=errno.errorcode[code]):
+
                 def create(path: str, flags: int, *args: Any, code: int = code) -> int:
                     if ".tmp-" in path:
                         raise OSError(code, os.strerror(code), path)
                     return REAL_OPEN(path, flags, *args)
+
                 with mock.patch.object(atomic.os, "open", create):
                     e = self.write()
                 self.assert_untouched(e, "cannot create the temporary file", code)
@@ -133,8 +138,9 @@ class AtomicWriterFaults(unittest.TestCase):
     def test_close(self) -> None:
         for code in (errno.EIO, errno.ENOSPC):
             with self.subTest(errno=errno.errorcode[code]):
-                with mock.patch.object(atomic.os, "fdopen",
-                                       lambda *a, code=code, **kw: ClosingFails(REAL_FDOPEN(*a, **kw), code)):
+                with mock.patch.object(
+                    atomic.os, "fdopen", lambda *a, code=code, **kw: ClosingFails(REAL_FDOPEN(*a, **kw), code)
+                ):
                     e = self.write()
                 self.assert_untouched(e, "close", code)
 

@@ -5,6 +5,7 @@ runs, a complete lcm-logger log, rejection and counting of malformed,
 wrong-size, NaN and stale commands, and the plant's brake-and-fault when the
 controller dies.
 """
+
 import math
 import os
 import subprocess
@@ -40,10 +41,18 @@ TESTER_PERMISSIONS = """publishers:
 LAST_RUN: dict[str, Optional[int]] = {}
 
 
-def run_pair(port: int, arm: str, scenario: str = FREE, duration: float = 2.0,
-             sensor: str = "config/sensors/ideal.yaml", seed: int = 1, during: Optional[support.During] = None,
-             plant_extra: Sequence[str] = (), expect_fail: bool = False, permissions: Optional[str] = None
-             ) -> tuple[str, dict[str, int]]:
+def run_pair(
+    port: int,
+    arm: str,
+    scenario: str = FREE,
+    duration: float = 2.0,
+    sensor: str = "config/sensors/ideal.yaml",
+    seed: int = 1,
+    during: Optional[support.During] = None,
+    plant_extra: Sequence[str] = (),
+    expect_fail: bool = False,
+    permissions: Optional[str] = None,
+) -> tuple[str, dict[str, int]]:
     out = support.out_dir("cl")
     u = support.url(port)
     if permissions:
@@ -89,8 +98,10 @@ class ClosedLoop(unittest.TestCase):
         for ch, n in (("ARM_STATE", steps + 1), ("GROUND_TRUTH", steps + 1), ("ARM_COMMAND", steps)):
             self.assertEqual([m.step for m in logs.messages(log, ch)], list(range(n)), f"{ch}: not every step once")
         self.assertEqual({ch: k for ch, k in logs.missing_steps(log).items() if k}, {})
-        self.assertTrue(all(m is not None for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND")
-                            for _, _, m in log[ch]), "undecodable event in the log")
+        self.assertTrue(
+            all(m is not None for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND") for _, _, m in log[ch]),
+            "undecodable event in the log",
+        )
 
     def test_rigid_tracks_and_log_is_complete(self) -> None:
         path, codes = run_pair(17701, RIGID)
@@ -125,10 +136,22 @@ class ClosedLoop(unittest.TestCase):
 
     def test_two_runs_give_bit_identical_streams(self) -> None:
         # Seeded realistic sensor noise: determinism includes the noise.
-        a, _ = run_pair(17703, RIGID, scenario="config/scenarios/paper_case_a.yaml", duration=6.5,
-                        sensor="config/sensors/realistic.yaml", seed=5)
-        b, _ = run_pair(17703, RIGID, scenario="config/scenarios/paper_case_a.yaml", duration=6.5,
-                        sensor="config/sensors/realistic.yaml", seed=5)
+        a, _ = run_pair(
+            17703,
+            RIGID,
+            scenario="config/scenarios/paper_case_a.yaml",
+            duration=6.5,
+            sensor="config/sensors/realistic.yaml",
+            seed=5,
+        )
+        b, _ = run_pair(
+            17703,
+            RIGID,
+            scenario="config/scenarios/paper_case_a.yaml",
+            duration=6.5,
+            sensor="config/sensors/realistic.yaml",
+            seed=5,
+        )
         la, lb = logs.read(a), logs.read(b)
         for ch in ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND"):
             ra = [raw for _, raw, _ in la[ch]]
@@ -140,8 +163,7 @@ class ClosedLoop(unittest.TestCase):
         self.assertTrue(any(m.in_contact for m in logs.messages(la, "GROUND_TRUTH")))
 
     def test_bad_commands_are_rejected_counted_and_never_applied(self) -> None:
-        injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0, "unsigned": 0, "bad_mac": 0,
-                    "duplicate": 0}
+        injected = {"decode": 0, "size": 0, "nonfinite": 0, "sequence": 0, "unsigned": 0, "bad_mac": 0, "duplicate": 0}
 
         def during(run: launcher.Run) -> support.OnState:
             pub = lcm.LCM(paths.channel_url(run.url, "ARM_COMMAND"))
@@ -188,16 +210,28 @@ class ClosedLoop(unittest.TestCase):
                 corrupt[-12 - auth.TRAILER_BYTES] ^= 0x40  # in tau: decodes to a different torque
                 pub.publish("ARM_COMMAND", bytes(corrupt))
                 injected["bad_mac"] += 1
+
             return on_state
 
         path, codes = run_pair(17704, RIGID, during=during, permissions=TESTER_PERMISSIONS)
         self.assertEqual(codes, {"plant": 0, "reaction": 0})
         log = logs.read(path)
         h = logs.last_health(log, "plant")
-        self.assertEqual(injected, {"decode": 3, "size": 2, "nonfinite": 4, "sequence": 1, "unsigned": 1,
-                                    "bad_mac": 1, "duplicate": 1})
-        self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite, h.rejected_sequence,
-                          h.rejected_unsigned, h.rejected_bad_mac), (3, 2, 4, 1, 1, 1))
+        self.assertEqual(
+            injected,
+            {"decode": 3, "size": 2, "nonfinite": 4, "sequence": 1, "unsigned": 1, "bad_mac": 1, "duplicate": 1},
+        )
+        self.assertEqual(
+            (
+                h.rejected_decode,
+                h.rejected_size,
+                h.rejected_nonfinite,
+                h.rejected_sequence,
+                h.rejected_unsigned,
+                h.rejected_bad_mac,
+            ),
+            (3, 2, 4, 1, 1, 1),
+        )
         self.assertGreaterEqual(h.duplicates, 1)
         self.assertEqual(h.state, cdi.health_t.DONE)
         # Never applied: the applied torque stayed finite and tracking unharmed.
@@ -209,8 +243,9 @@ class ClosedLoop(unittest.TestCase):
         killed: dict[str, int] = {}
         during = support.kill_at_step("reaction", 500, killed)
 
-        path, codes = run_pair(17705, RIGID, duration=3.0, during=during,
-                               plant_extra=("--command-timeout", "0.3"), expect_fail=True)
+        path, codes = run_pair(
+            17705, RIGID, duration=3.0, during=during, plant_extra=("--command-timeout", "0.3"), expect_fail=True
+        )
         self.assertEqual(killed.get("at"), 500)
         self.assertEqual(codes["plant"], 3)
         log = logs.read(path)  # readable after the failure

@@ -5,6 +5,7 @@
   is known;
 - end to end on a tiny collision-free sweep (cdi-run sweep, then the
   report): every detector's count and hours are the sweep's own."""
+
 import csv
 import json
 import math
@@ -25,22 +26,31 @@ CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run"
 
 def poisson_cdf(k: int, mu: float) -> float:
     """P(X <= k), plain summation (fine for the small k and mu used here)."""
-    return sum(math.exp(-mu) * mu ** i / math.factorial(i) for i in range(k + 1))
+    return sum(math.exp(-mu) * mu**i / math.factorial(i) for i in range(k + 1))
 
 
 def summary_with(counts: Sequence[tuple[str, str, str, int, float]]) -> dict[str, Any]:
     """A summary.json with false-alarm rows (arm, sensor, detector, count, hours) at scale 1."""
-    return {"false_alarms": [{"arm": a, "sensor": s, "detector": d, "scale": 1.0, "count": k, "hours": h}
-                             for a, s, d, k, h in counts] +
-            [{"arm": "rigid", "sensor": "realistic", "detector": "glr", "scale": 2.0, "count": 0, "hours": 10.0}],
-            "equal_rate": []}
+    return {
+        "false_alarms": [
+            {"arm": a, "sensor": s, "detector": d, "scale": 1.0, "count": k, "hours": h} for a, s, d, k, h in counts
+        ]
+        + [{"arm": "rigid", "sensor": "realistic", "detector": "glr", "scale": 2.0, "count": 0, "hours": 10.0}],
+        "equal_rate": [],
+    }
 
 
 class PoissonIntervalTest(unittest.TestCase):
     def test_published_values(self) -> None:
         # Garwood 95 % limits (e.g. Ulm, Am. J. Epidemiol. 1990, table 1), 4 significant digits.
-        table = {0: (0.0, 3.689), 1: (0.02532, 5.572), 2: (0.2422, 7.225), 10: (4.795, 18.39),
-                 100: (81.36, 121.6), 1000: (939.0, 1064.0)}
+        table = {
+            0: (0.0, 3.689),
+            1: (0.02532, 5.572),
+            2: (0.2422, 7.225),
+            10: (4.795, 18.39),
+            100: (81.36, 121.6),
+            1000: (939.0, 1064.0),
+        }
         for k, (lo, hi) in table.items():
             got = fa_report.poisson_interval(k)
             self.assertAlmostEqual(got[0], lo, delta=5e-4 * max(lo, 1.0), msg=k)
@@ -73,10 +83,14 @@ class PoissonIntervalTest(unittest.TestCase):
 
 class AccuracyRowsTest(unittest.TestCase):
     def test_measured_over_target_on_synthetic_counts(self) -> None:
-        s = summary_with([("rigid", "realistic", "on_target", 100, 10.0),     # 10/h: ratio 1, 0.81-1.22
-                          ("rigid", "realistic", "too_few_hours", 10, 1.0),   # 10/h but 0.48-1.84: not proven
-                          ("rigid", "realistic", "three_times", 300, 10.0),   # 30/h: ratio 3
-                          ("flexible", "realistic", "silent", 0, 10.0)])      # 0 in 10 h: 0-0.37
+        s = summary_with(
+            [
+                ("rigid", "realistic", "on_target", 100, 10.0),  # 10/h: ratio 1, 0.81-1.22
+                ("rigid", "realistic", "too_few_hours", 10, 1.0),  # 10/h but 0.48-1.84: not proven
+                ("rigid", "realistic", "three_times", 300, 10.0),  # 30/h: ratio 3
+                ("flexible", "realistic", "silent", 0, 10.0),
+            ]
+        )  # 0 in 10 h: 0-0.37
         rows = {r["detector"]: r for r in fa_report.accuracy_rows(s, 10.0)}
         self.assertEqual(list(rows), ["on_target", "too_few_hours", "three_times", "silent"])  # scale 2 left out
         r = rows["on_target"]
@@ -104,12 +118,34 @@ class TargetAxisTest(unittest.TestCase):
     def axis_summary() -> dict[str, Any]:
         by = []
         for target, k in ((1.0, 12), (10.0, 100), (100.0, 3000)):
-            by.append({"arm": "rigid", "sensor": "realistic", "detector": "glr", "target_per_h": target,
-                       "scale": 1.0, "count": k, "hours": 10.0})
-            by.append({"arm": "rigid", "sensor": "realistic", "detector": "glr", "target_per_h": target,
-                       "scale": 2.0, "count": 0, "hours": 10.0})
-        return {"targets_per_hour": [1.0, 10.0, 100.0], "false_alarms_by_target": by,
-                "false_alarms": [f for f in by if f["target_per_h"] == 1.0], "equal_rate": []}
+            by.append(
+                {
+                    "arm": "rigid",
+                    "sensor": "realistic",
+                    "detector": "glr",
+                    "target_per_h": target,
+                    "scale": 1.0,
+                    "count": k,
+                    "hours": 10.0,
+                }
+            )
+            by.append(
+                {
+                    "arm": "rigid",
+                    "sensor": "realistic",
+                    "detector": "glr",
+                    "target_per_h": target,
+                    "scale": 2.0,
+                    "count": 0,
+                    "hours": 10.0,
+                }
+            )
+        return {
+            "targets_per_hour": [1.0, 10.0, 100.0],
+            "false_alarms_by_target": by,
+            "false_alarms": [f for f in by if f["target_per_h"] == 1.0],
+            "equal_rate": [],
+        }
 
     def test_each_target_is_measured_against_its_own_rate(self) -> None:
         s = self.axis_summary()
@@ -129,8 +165,11 @@ class TargetAxisTest(unittest.TestCase):
         md = fa_report.markdown(fa_report.campaigns_of(s, "d", None))
         for t in ("1", "10", "100"):
             self.assertIn(f"### Calibrated for {t} per hour", md)
-        self.assertIn("| rigid | realistic | glr | 1.20 (0.62–2.10), 12 in 10 h | 1.00 (0.81–1.22), 100 in 10 h | "
-                      "3.00 (2.89–3.11), 3000 in 10 h |", md)
+        self.assertIn(
+            "| rigid | realistic | glr | 1.20 (0.62–2.10), 12 in 10 h | 1.00 (0.81–1.22), 100 in 10 h | "
+            "3.00 (2.89–3.11), 3000 in 10 h |",
+            md,
+        )
 
     def test_finished_shards_of_a_sweep_still_running_report_as_a_sample(self) -> None:
         # The tiny axis sweep split in 3 shards (one run each): with shards 0 and 2 done, --partial reports
@@ -144,8 +183,24 @@ class TargetAxisTest(unittest.TestCase):
             f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"))
 
         def shard(i: int) -> None:
-            subprocess.run([paths.app("cdi-sweep"), axis_file, "--out", out, "--root", paths.REPO, "--jobs", "1",
-                            "--shard", f"{i}/3", "--quiet"], check=True, stdout=subprocess.DEVNULL, timeout=300)
+            subprocess.run(
+                [
+                    paths.app("cdi-sweep"),
+                    axis_file,
+                    "--out",
+                    out,
+                    "--root",
+                    paths.REPO,
+                    "--jobs",
+                    "1",
+                    "--shard",
+                    f"{i}/3",
+                    "--quiet",
+                ],
+                check=True,
+                stdout=subprocess.DEVNULL,
+                timeout=300,
+            )
 
         shard(0)
         shard(2)
@@ -158,8 +213,11 @@ class TargetAxisTest(unittest.TestCase):
                 rows += list(csv.DictReader(f))
         for target, _, summary in campaigns:
             for r in fa_report.accuracy_rows(summary, target):
-                mine = [x for x in rows if (x["detector"], float(x["target_per_h"]), float(x["scale"])) ==
-                        (r["detector"], target, 1.0)]
+                mine = [
+                    x
+                    for x in rows
+                    if (x["detector"], float(x["target_per_h"]), float(x["scale"])) == (r["detector"], target, 1.0)
+                ]
                 self.assertEqual(len(mine), 2)
                 self.assertEqual(r["count"], sum(int(x["false_alarms"]) for x in mine))
         with self.assertRaisesRegex(ValueError, r"shards \[1\] of 3 are missing"):
@@ -178,8 +236,13 @@ class TargetAxisTest(unittest.TestCase):
         os.makedirs(out, exist_ok=True)
         with open(axis_file, "w") as f:
             f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"))
-        subprocess.run(CDI_RUN + ["sweep", "--sweep", axis_file, "--out", out, "--jobs", "1", "--force"],
-                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+        subprocess.run(
+            CDI_RUN + ["sweep", "--sweep", axis_file, "--out", out, "--jobs", "1", "--force"],
+            check=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            timeout=300,
+        )
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
         self.assertEqual(summary["targets_per_hour"], [10.0, 100.0])
@@ -187,14 +250,21 @@ class TargetAxisTest(unittest.TestCase):
             rows = list(csv.DictReader(f))
         self.assertEqual(len(rows), 3 * 2 * 2 * 2)  # runs x detectors x targets x scales
         for f in summary["false_alarms_by_target"]:
-            mine = [r for r in rows if (r["detector"], float(r["target_per_h"]), float(r["scale"])) ==
-                    (f["detector"], f["target_per_h"], f["scale"])]
+            mine = [
+                r
+                for r in rows
+                if (r["detector"], float(r["target_per_h"]), float(r["scale"]))
+                == (f["detector"], f["target_per_h"], f["scale"])
+            ]
             self.assertEqual(len(mine), 3)
             self.assertEqual(f["count"], sum(int(r["false_alarms"]) for r in mine))
             self.assertAlmostEqual(f["hours"], sum(float(r["exposure_s"]) for r in mine) / 3600.0, places=12)
         # The rest of the summary is the first target's, as a sweep calibrated for it alone.
-        first = {(f["detector"], f["scale"]): f["count"] for f in summary["false_alarms_by_target"]
-                 if f["target_per_h"] == 10.0}
+        first = {
+            (f["detector"], f["scale"]): f["count"]
+            for f in summary["false_alarms_by_target"]
+            if f["target_per_h"] == 10.0
+        }
         self.assertEqual({(f["detector"], f["scale"]): f["count"] for f in summary["false_alarms"]}, first)
         md = os.path.join(out, "accuracy.md")
         self.assertEqual(fa_report.main(["--campaign", out, "--out", md]), 0)
@@ -210,8 +280,13 @@ class TargetAxisTest(unittest.TestCase):
 class TinyCampaignTest(unittest.TestCase):
     def test_a_tiny_collision_free_sweep_reports_its_own_counts(self) -> None:
         out = support.out_dir("fa-smoke")
-        subprocess.run(CDI_RUN + ["sweep", "--sweep", SMOKE, "--out", out, "--jobs", "1"], check=True,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+        subprocess.run(
+            CDI_RUN + ["sweep", "--sweep", SMOKE, "--out", out, "--jobs", "1"],
+            check=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            timeout=300,
+        )
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
         self.assertEqual(summary["collision_cases"], 0)

@@ -10,6 +10,7 @@ must equal the lossless run's byte for byte: loss is recovered by re-sending
 by step, duplicates and reordered copies are recognised and never applied,
 corrupted datagrams are caught by the bus's MAC, duplicated ones as replays.
 """
+
 import json
 import os
 import subprocess
@@ -36,12 +37,20 @@ class NetworkFaults(unittest.TestCase):
         cls.base = faults.summarize(cls.lossless)
 
     def check_faulty_run_equals_lossless(self, plan: str, port: int, hosts: int = 1) -> dict[str, Any]:
-        r = faults.run(self.out, os.path.splitext(os.path.basename(plan))[0] + f"_hosts{hosts}",
-                       faults=paths.config(plan), url=support.url(port), hosts=hosts)
+        r = faults.run(
+            self.out,
+            os.path.splitext(os.path.basename(plan))[0] + f"_hosts{hosts}",
+            faults=paths.config(plan),
+            url=support.url(port),
+            hosts=hosts,
+        )
         s = faults.summarize(r)
         self.assertEqual(r["codes"], {"plant": 0, "observer": 0, "reaction": 0}, s)
-        self.assertEqual(faults.compare(self.lossless["log"], r["log"]),
-                         {ch: None for ch in faults.COMPARED}, "streams differ from the lossless run")
+        self.assertEqual(
+            faults.compare(self.lossless["log"], r["log"]),
+            {ch: None for ch in faults.COMPARED},
+            "streams differ from the lossless run",
+        )
         self.assertFalse(any(s["missing_steps"].values()), s["missing_steps"])
         # The run was really lossy, and recovered by re-sending.
         for p in ("plant", "observer", "reaction"):
@@ -98,8 +107,22 @@ class NetworkFaults(unittest.TestCase):
         plan = os.path.join(out, "no_commands.yaml")
         with open(plan, "w") as f:
             f.write("seed: 1\nnetwork:\n  - {channels: [ARM_COMMAND], receivers: [plant], drop: 1.0}\n")
-        r = subprocess.run([sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run"), "faults", "--out",
-                            out, "--plan", plan, "--duration", "0.5"], capture_output=True, text=True, timeout=600)
+        r = subprocess.run(
+            [
+                sys.executable,
+                os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run"),
+                "faults",
+                "--out",
+                out,
+                "--plan",
+                plan,
+                "--duration",
+                "0.5",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         self.assertEqual(r.returncode, 6, r.stdout + r.stderr)
         self.assertIn(f"see {os.path.join(out, 'report.md')}", r.stderr)
         self.assertNotIn("Traceback", r.stderr)

@@ -21,6 +21,7 @@ Real-time watchdogs here are 200 control periods, not the default 20: this
 VM stalls a vCPU for 20-60 ms every few seconds, which a 20 ms watchdog
 rightly takes for a dead peer (the benchmark measures the default).
 """
+
 import os
 import tempfile
 import unittest
@@ -46,16 +47,22 @@ class ProcessFaults(unittest.TestCase):
         cls.out = tempfile.mkdtemp(prefix="cdi-faults-proc-")
         cls.port = 17820
 
-    def run_fault(self, mode: str, process: str, action: str, duration: float = 3.0, at: float = 1.0
-                  ) -> dict[str, Any]:
+    def run_fault(self, mode: str, process: str, action: str, duration: float = 3.0, at: float = 1.0) -> dict[str, Any]:
         plan = os.path.join(self.out, f"{mode}_{process}_{action}.yaml")
         # Stalls last 2 s: clearly longer than every silence timeout (1 s).
         stall = ", duration: 2.0" if action == "stall" else ""
         with open(plan, "w") as f:
             f.write(f"seed: 1\nprocesses:\n  - {{process: {process}, action: {action}, at: {at}{stall}}}\n")
         type(self).port += 1
-        r = faults.run(self.out, f"{mode}_{process}_{action}", faults=plan, mode=mode, duration=duration,
-                       url=support.url(self.port), watchdog_periods=RT_WATCHDOG_PERIODS)
+        r = faults.run(
+            self.out,
+            f"{mode}_{process}_{action}",
+            faults=plan,
+            mode=mode,
+            duration=duration,
+            url=support.url(self.port),
+            watchdog_periods=RT_WATCHDOG_PERIODS,
+        )
         s = faults.summarize(r)  # the log is readable after every fault
         self.assertEqual([e["action"] for e in s["fault_events"] if e["action"] != "continue"], [action], s)
         states = logs.messages(logs.read(r["log"]), "ARM_STATE")
@@ -141,8 +148,11 @@ class ProcessFaults(unittest.TestCase):
                 if process == "reaction":  # the observer ran through: exact
                     self.assertEqual(s["detection_step"], det)
                 self.assertLessEqual(abs(s["detection_step"] - det), 2)
-                diff = faults.compare(base["log"], os.path.join(self.out, f"lockstep_{process}_restart.lcm"),
-                                      channels=("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND"))
+                diff = faults.compare(
+                    base["log"],
+                    os.path.join(self.out, f"lockstep_{process}_restart.lcm"),
+                    channels=("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND"),
+                )
                 for ch, d in diff.items():
                     self.assertTrue(d is None or d[2] >= min(det, s["detection_step"]), f"{ch}: {d}")
         with self.subTest(process="observer", mode="realtime"):

@@ -21,6 +21,7 @@ extra temperature column the importer is told to ignore). Then, per case
   cdi-calibrate, naming the rate to give;
 - cdi-plot draws the 7-joint replays, a row of panels per joint;
 - n-joint CSVs the importer cannot use are refused by name, nothing written."""
+
 import csv
 import os
 import subprocess
@@ -38,11 +39,17 @@ OBSERVERS = ["config/observers/momentum_glr.yaml", "config/observers/sliding_mod
 # At 100 Hz: the GLR with its windows counted for that rate, and the
 # low-gain observers (the sliding-mode observer's s1 = 120/s exceeds what a
 # 10 ms step discretizes).
-OBSERVERS_100HZ = ["config/observers/momentum_glr_100hz.yaml", "config/observers/first_order.yaml",
-                   "config/observers/kalman.yaml"]
+OBSERVERS_100HZ = [
+    "config/observers/momentum_glr_100hz.yaml",
+    "config/observers/first_order.yaml",
+    "config/observers/kalman.yaml",
+]
 # (arm, every n-th 1 kHz sample, observers)
-CASES = {"rigid_500hz": ("rigid", 2, OBSERVERS), "flexible_500hz": ("flexible", 2, OBSERVERS),
-         "rigid_100hz": ("rigid", 10, OBSERVERS_100HZ)}
+CASES = {
+    "rigid_500hz": ("rigid", 2, OBSERVERS),
+    "flexible_500hz": ("flexible", 2, OBSERVERS),
+    "rigid_100hz": ("rigid", 10, OBSERVERS_100HZ),
+}
 ONSET = 2.6  # [s], the scenario's force
 FORCE_POINT = ["-0.04125", "0.192", "0.0"]  # the scenario's point on link 4 [m]
 # Seven joints: as in test_robot (IsolationOptions, docs/guides/own-robot.md).
@@ -58,15 +65,16 @@ def free_scenario(path: str) -> str:
     """panda_link4's motion without its force, 6 s."""
     with open(paths.config(SCENARIO)) as f:
         text = f.read()
-    text = text[:text.index("forces:")] + "forces: []\n"
+    text = text[: text.index("forces:")] + "forces: []\n"
     text = text.replace("name: panda_link4", "name: panda_free").replace("duration: 4.0", "duration: 6.0")
     with open(path, "w") as f:
         f.write(text)
     return path
 
 
-def log_to_csv(log_path: str, csv_path: str, force_columns: bool, every: int = 2,
-               flexible: bool = False) -> list[tuple[Any, Any]]:
+def log_to_csv(
+    log_path: str, csv_path: str, force_columns: bool, every: int = 2, flexible: bool = False
+) -> list[tuple[Any, Any]]:
     """The 1 kHz run recorded at 1000/`every` Hz: the states at steps that
     are multiples of `every`; the motor current of the mean torque over the
     period that ended there (the momentum the observers integrate over a
@@ -78,8 +86,13 @@ def log_to_csv(log_path: str, csv_path: str, force_columns: bool, every: int = 2
     truth = {m.step: m for m in logs.messages(log, "GROUND_TRUTH")}
     by_step = {m.step: m for m in states}
     joints = range(1, J + 1)
-    header = (["t [s]"] + [f"q{j} [rad]" for j in joints] + [f"qd{j} [rad/s]" for j in joints]
-              + [f"i{j} [A]" for j in joints] + ["temp1 [degC]"])
+    header = (
+        ["t [s]"]
+        + [f"q{j} [rad]" for j in joints]
+        + [f"qd{j} [rad/s]" for j in joints]
+        + [f"i{j} [A]" for j in joints]
+        + ["temp1 [degC]"]
+    )
     if flexible:
         header += [f"theta{j} [rad]" for j in joints] + [f"thetad{j} [rad/s]" for j in joints]
     if force_columns:
@@ -132,10 +145,19 @@ class ImportRobot(unittest.TestCase):
         port = 17761
         for arm in ARMS:
             for kind, scenario, seed, duration in (("free", free, 11, 6.0), ("contact", SCENARIO, 12, 3.6)):
-                path, codes, _ = support.run_distributed(port, f"import-robot-{arm}-{kind}", [
-                    ("reaction", launcher.reaction_argv(ARMS[arm], scenario)),
-                    ("plant", launcher.plant_argv(ARMS[arm], scenario, sensor=SENSOR, seed=seed,
-                                                  duration=duration, wait_for=("reaction",)))])
+                path, codes, _ = support.run_distributed(
+                    port,
+                    f"import-robot-{arm}-{kind}",
+                    [
+                        ("reaction", launcher.reaction_argv(ARMS[arm], scenario)),
+                        (
+                            "plant",
+                            launcher.plant_argv(
+                                ARMS[arm], scenario, sensor=SENSOR, seed=seed, duration=duration, wait_for=("reaction",)
+                            ),
+                        ),
+                    ],
+                )
                 assert codes == {"reaction": 0, "plant": 0}, codes
                 cls.live[arm, kind] = path
                 port += 1
@@ -144,13 +166,18 @@ class ImportRobot(unittest.TestCase):
             rate = str(1000 // every)
             for kind in ("free", "contact"):
                 cls.csv[case, kind] = os.path.join(cls.dir, f"{case}_{kind}.csv")
-                cls.kept[case, kind] = log_to_csv(cls.live[arm, kind], cls.csv[case, kind],
-                                                  force_columns=kind == "contact", every=every,
-                                                  flexible=arm == "flexible")
+                cls.kept[case, kind] = log_to_csv(
+                    cls.live[arm, kind],
+                    cls.csv[case, kind],
+                    force_columns=kind == "contact",
+                    every=every,
+                    flexible=arm == "flexible",
+                )
                 cls.imported[case, kind] = os.path.join(cls.dir, f"{case}_{kind}.lcm")
                 force = ["--force-link", "4", "--force-point", *FORCE_POINT] if kind == "contact" else []
-                r = cls.cdi_import(cls.csv[case, kind], "--out", cls.imported[case, kind], "--rate", rate, *force,
-                                   arm=ARMS[arm])
+                r = cls.cdi_import(
+                    cls.csv[case, kind], "--out", cls.imported[case, kind], "--rate", rate, *force, arm=ARMS[arm]
+                )
                 assert r.returncode == 0, r.stderr
                 cls.stdout[case, kind] = r.stdout
             cls.thresholds[case] = []
@@ -164,28 +191,69 @@ class ImportRobot(unittest.TestCase):
             assert r.returncode == 0, r.stderr
 
     @classmethod
-    def cdi_import(cls, csv_path: str, *args: str, arm: str = PANDA,
-                   currents: bool = True) -> "subprocess.CompletedProcess[str]":
-        motor = (["--torque-constant", *map(str, TORQUE_CONSTANT), "--gear-ratio", str(GEAR_RATIO)]
-                 if currents else [])
-        return subprocess.run([paths.app("cdi-import"), csv_path, "--arm", paths.config(arm), *motor,
-                               "--ignore-column", "temp1", "--key-file", cls.key_file, *args],
-                              capture_output=True, text=True, timeout=120)
+    def cdi_import(
+        cls, csv_path: str, *args: str, arm: str = PANDA, currents: bool = True
+    ) -> "subprocess.CompletedProcess[str]":
+        motor = ["--torque-constant", *map(str, TORQUE_CONSTANT), "--gear-ratio", str(GEAR_RATIO)] if currents else []
+        return subprocess.run(
+            [
+                paths.app("cdi-import"),
+                csv_path,
+                "--arm",
+                paths.config(arm),
+                *motor,
+                "--ignore-column",
+                "temp1",
+                "--key-file",
+                cls.key_file,
+                *args,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
 
     @classmethod
     def calibrate(cls, case: str, observer: str, out: str, *args: str) -> "subprocess.CompletedProcess[str]":
         arm = ARMS[CASES[case][0]]
-        return subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(arm), "--observer",
-                               paths.config(observer), "--log", cls.imported[case, "free"], "--key-file",
-                               cls.key_file, "--out", out, *args], capture_output=True, text=True, timeout=300)
+        return subprocess.run(
+            [
+                paths.app("cdi-calibrate"),
+                "--arm",
+                paths.config(arm),
+                "--observer",
+                paths.config(observer),
+                "--log",
+                cls.imported[case, "free"],
+                "--key-file",
+                cls.key_file,
+                "--out",
+                out,
+                *args,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
 
     @classmethod
     def replay(cls, case: str, log_path: str, out_path: str, *args: str) -> "subprocess.CompletedProcess[str]":
         arm, _, observers = CASES[case]
-        return subprocess.run(launcher.observer_argv(ARMS[arm], observers, cls.thresholds[case], extra=ISOLATION) +
-                              ["--key-file", cls.key_file, "--input-url", f"file://{log_path}?speed=0",
-                               "--lcm-url", f"file://{out_path}?mode=w", *args],
-                              capture_output=True, text=True, timeout=300)
+        return subprocess.run(
+            launcher.observer_argv(ARMS[arm], observers, cls.thresholds[case], extra=ISOLATION)
+            + [
+                "--key-file",
+                cls.key_file,
+                "--input-url",
+                f"file://{log_path}?speed=0",
+                "--lcm-url",
+                f"file://{out_path}?mode=w",
+                *args,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
 
     def test_imported_at_its_rate_with_torques_from_currents(self) -> None:
         for case, (arm, every, _) in CASES.items():
@@ -193,8 +261,9 @@ class ImportRobot(unittest.TestCase):
             out = self.stdout[case, "contact"]
             with self.subTest(case=case):
                 self.assertIn(f"control period {every / 1000:g} s (--rate {rate} Hz); 0 gaps", out)
-                self.assertIn("motor torque from current (gear ratio x torque constant) on joints 1, 2, 3, 4, 5, 6, 7",
-                              out)
+                self.assertIn(
+                    "motor torque from current (gear ratio x torque constant) on joints 1, 2, 3, 4, 5, 6, 7", out
+                )
                 self.assertIn("ignored column 'temp1 [degC]'", out)
                 self.assertIn(f"{arm} arm, 7 joints, with ground-truth force", out)
             for kind in ("free", "contact"):
@@ -207,8 +276,9 @@ class ImportRobot(unittest.TestCase):
                     self.assertTrue(all(m.arm_kind == (m.FLEXIBLE if arm == "flexible" else m.RIGID) for m in states))
                     for m, (live, tau) in zip(states, kept):
                         # Printed with 17 digits: exact.
-                        self.assertEqual((list(m.q), list(m.theta), m.sim_time), (list(live.q), list(live.theta),
-                                                                                  live.sim_time))
+                        self.assertEqual(
+                            (list(m.q), list(m.theta), m.sim_time), (list(live.q), list(live.theta), live.sim_time)
+                        )
                         # τ = N·KT·(τ/(N·KT)): a few roundings of a double.
                         for a, b in zip(m.tau_motor, tau):
                             self.assertAlmostEqual(a, b, delta=1e-12 * max(1.0, abs(b)))
@@ -245,8 +315,10 @@ class ImportRobot(unittest.TestCase):
                     statuses = logs.messages(log, f"OBSERVER_STATUS_{name}")
                     self.assertEqual([m.step for m in statuses], list(range(n)), name)
                     self.assertTrue(all(m.steps_lost == 0 for m in statuses), name)
-                    self.assertFalse(any(m.collision for m in statuses if m.sim_time < ONSET),
-                                     f"{name}: false alarm before the contact")
+                    self.assertFalse(
+                        any(m.collision for m in statuses if m.sim_time < ONSET),
+                        f"{name}: false alarm before the contact",
+                    )
                     # Each latches once after the force and names link 4:
                     # within 0.1 s at 500 Hz (test_robot: within 50 ms at
                     # 1 kHz with thresholds from simulation; here from one
@@ -281,6 +353,7 @@ class ImportRobot(unittest.TestCase):
 
     def test_cdi_plot_draws_seven_joints_at_any_rate(self) -> None:
         import matplotlib.pyplot as plt
+
         for case, (_arm, every, observers) in CASES.items():
             names = sorted(map(observer_name, observers))  # cdi-plot's order: by name
             block_size = 2 * J + 1  # per joint the run and the zoom, one force panel
@@ -290,7 +363,7 @@ class ImportRobot(unittest.TestCase):
                 self.assertEqual(len(axes), len(names) * block_size)
                 self.assertIn(f"7 joints, {1000 // every} Hz", fig._suptitle.get_text())
                 for row, name in enumerate(names):
-                    block = axes[row * block_size:(row + 1) * block_size]
+                    block = axes[row * block_size : (row + 1) * block_size]
                     self.assertEqual(block[0].get_title(), f"{name}: residual and band")
                     self.assertEqual(block[1].get_title(), f"{name}: zoom at detection")
                     self.assertEqual(block[-1].get_title(), f"{name}: force estimate")
@@ -302,13 +375,25 @@ class ImportRobot(unittest.TestCase):
                             self.assertIn(want, labels)
                         lo, hi = block[2 * j + 1].get_xlim()
                         self.assertLess(hi - lo, 0.2)  # a zoom, not the run
-                    self.assertTrue(any(t.get_text().startswith("estimate |F̂|")
-                                        for t in block[-1].get_legend().get_texts()))
+                    self.assertTrue(
+                        any(t.get_text().startswith("estimate |F̂|") for t in block[-1].get_legend().get_texts())
+                    )
                 plt.close(fig)
         case = "flexible_500hz"
         png = os.path.join(self.dir, f"{case}_contact_replay.png")
-        r = subprocess.run([paths.REPO + "/.venv/bin/cdi-plot", self.replayed[case], "--truth",
-                            self.imported[case, "contact"], "--out", png], capture_output=True, text=True, timeout=300)
+        r = subprocess.run(
+            [
+                paths.REPO + "/.venv/bin/cdi-plot",
+                self.replayed[case],
+                "--truth",
+                self.imported[case, "contact"],
+                "--out",
+                png,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(png, "rb") as fh:
             head = fh.read(24)
@@ -324,8 +409,11 @@ class ImportRobot(unittest.TestCase):
         with open(csv_path) as f:
             lines = f.read().splitlines()
 
-        def variant(name: str, header_edit: Optional[Callable[[str], str]] = None,
-                    columns_edit: Optional[Callable[[list[str]], list[str]]] = None) -> str:
+        def variant(
+            name: str,
+            header_edit: Optional[Callable[[str], str]] = None,
+            columns_edit: Optional[Callable[[list[str]], list[str]]] = None,
+        ) -> str:
             ls = list(lines)
             if header_edit:
                 ls[1] = header_edit(ls[1])
@@ -338,24 +426,56 @@ class ImportRobot(unittest.TestCase):
 
         force = ["--force-link", "4", "--force-point", *FORCE_POINT]
         cases = {
-            "joint 8": (variant("q8.csv", header_edit=lambda h: h.replace("q7 [rad]", "q8 [rad]")), force, True,
-                        ["row 2", "column 'q8 [rad]'", "q1..q7", "panda has 7 joints", "--ignore-column"]),
-            "no fz": (variant("nofz.csv", columns_edit=lambda c: c[:-1]), force, True,
-                      ["row 2", "2 of fx, fy, fz", "3-D vector"]),
-            "current without constants": (csv_path, force, False,
-                                          ["row 2", "column 'i1 [A]'", "--torque-constant", "--gear-ratio"]),
-            "tau and current": (variant("both.csv", header_edit=lambda h: h.replace("i2 [A]", "tau1 [N*m]")),
-                                force, True, ["row 2", "one torque source per joint", "'tau1 [N*m]' or 'i1 [A]'"]),
-            "not at 1 kHz": (csv_path, force + ["--rate", "1000"], True,
-                             ["rows every 0.002 s on average (500 Hz)", "--rate 500"]),
-            "force point in 2-D": (csv_path, ["--force-link", "4", "--force-point", "0", "0.1"], True,
-                                   ["--force-point X Y Z", "spatial arm"]),
-            "ignoring a column it lacks": (csv_path, force + ["--ignore-column", "temp2"], True,
-                                           ["value 'temp2'", "a column of the header for --ignore-column"]),
+            "joint 8": (
+                variant("q8.csv", header_edit=lambda h: h.replace("q7 [rad]", "q8 [rad]")),
+                force,
+                True,
+                ["row 2", "column 'q8 [rad]'", "q1..q7", "panda has 7 joints", "--ignore-column"],
+            ),
+            "no fz": (
+                variant("nofz.csv", columns_edit=lambda c: c[:-1]),
+                force,
+                True,
+                ["row 2", "2 of fx, fy, fz", "3-D vector"],
+            ),
+            "current without constants": (
+                csv_path,
+                force,
+                False,
+                ["row 2", "column 'i1 [A]'", "--torque-constant", "--gear-ratio"],
+            ),
+            "tau and current": (
+                variant("both.csv", header_edit=lambda h: h.replace("i2 [A]", "tau1 [N*m]")),
+                force,
+                True,
+                ["row 2", "one torque source per joint", "'tau1 [N*m]' or 'i1 [A]'"],
+            ),
+            "not at 1 kHz": (
+                csv_path,
+                force + ["--rate", "1000"],
+                True,
+                ["rows every 0.002 s on average (500 Hz)", "--rate 500"],
+            ),
+            "force point in 2-D": (
+                csv_path,
+                ["--force-link", "4", "--force-point", "0", "0.1"],
+                True,
+                ["--force-point X Y Z", "spatial arm"],
+            ),
+            "ignoring a column it lacks": (
+                csv_path,
+                force + ["--ignore-column", "temp2"],
+                True,
+                ["value 'temp2'", "a column of the header for --ignore-column"],
+            ),
         }
         # The rigid arm's recording given as the flexible arm's: no motor encoders.
-        cases["flexible arm without motor encoders"] = (csv_path, force, True,
-                                                        ["row 2", "column 'theta1'", "<missing>"])
+        cases["flexible arm without motor encoders"] = (
+            csv_path,
+            force,
+            True,
+            ["row 2", "column 'theta1'", "<missing>"],
+        )
         for name, (path, args, currents, needles) in cases.items():
             with self.subTest(name):
                 out = os.path.join(self.dir, "refused.lcm")
@@ -367,22 +487,57 @@ class ImportRobot(unittest.TestCase):
                 self.assertIn(path, r.stderr)
                 self.assertFalse(os.path.exists(out), f"{name}: a log was written")
         # A gear ratio per joint of the wrong count is refused before reading.
-        r = subprocess.run([paths.app("cdi-import"), csv_path, "--arm", paths.config(PANDA), "--out",
-                            os.path.join(self.dir, "refused.lcm"), "--torque-constant", "0.2", "--gear-ratio",
-                            "100", "50", "--key-file", self.key_file], capture_output=True, text=True)
+        r = subprocess.run(
+            [
+                paths.app("cdi-import"),
+                csv_path,
+                "--arm",
+                paths.config(PANDA),
+                "--out",
+                os.path.join(self.dir, "refused.lcm"),
+                "--torque-constant",
+                "0.2",
+                "--gear-ratio",
+                "100",
+                "50",
+                "--key-file",
+                self.key_file,
+            ],
+            capture_output=True,
+            text=True,
+        )
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("--gear-ratio: 2 values: expected 1 (every joint) or 7 (one per joint)", r.stderr)
         # A planar arm has no z: an fz column is refused, naming the arm.
         planar = os.path.join(self.dir, "planar_fz.csv")
         with open(planar, "w") as f:
-            f.write("t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m],fx [N],fy [N],fz [N]\n"
-                    "0,0,0,0,0,0,0,0,0,0\n0.001,0,0,0,0,0,0,0,0,0\n")
-        r = subprocess.run([paths.app("cdi-import"), planar, "--arm", paths.config("config/arms/rigid_2link.yaml"),
-                            "--out", os.path.join(self.dir, "refused.lcm"), "--key-file", self.key_file,
-                            "--force-link", "2", "--force-point", "0.4", "0"], capture_output=True, text=True)
+            f.write(
+                "t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m],fx [N],fy [N],fz [N]\n"
+                "0,0,0,0,0,0,0,0,0,0\n0.001,0,0,0,0,0,0,0,0,0\n"
+            )
+        r = subprocess.run(
+            [
+                paths.app("cdi-import"),
+                planar,
+                "--arm",
+                paths.config("config/arms/rigid_2link.yaml"),
+                "--out",
+                os.path.join(self.dir, "refused.lcm"),
+                "--key-file",
+                self.key_file,
+                "--force-link",
+                "2",
+                "--force-point",
+                "0.4",
+                "0",
+            ],
+            capture_output=True,
+            text=True,
+        )
         self.assertNotEqual(r.returncode, 0)
         for needle in (planar, "row 1", "column 'fz [N]'", "planar arm", "--ignore-column fz"):
             self.assertIn(needle, r.stderr)
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -1,5 +1,6 @@
 """cdi-run as a user runs it: Ctrl-C leaves no process behind, and a host
 without a multicast route gets a message that says how to fix it."""
+
 import os
 import signal
 import struct
@@ -43,13 +44,27 @@ class Launcher(unittest.TestCase):
         running: dict[str, int] = {}
         watcher = support.StateWatcher(u, lambda s: running.setdefault("step", s.step) if s.step >= 300 else None)
         watcher.start()
-        run = subprocess.Popen([sys.executable, CDI_RUN, "closed-loop", "--out", support.out_dir("ctrlc"),
-                                "--scenario", paths.config("config/scenarios/free_motion.yaml"),
-                                "--lcm-url", u], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        run = subprocess.Popen(
+            [
+                sys.executable,
+                CDI_RUN,
+                "closed-loop",
+                "--out",
+                support.out_dir("ctrlc"),
+                "--scenario",
+                paths.config("config/scenarios/free_motion.yaml"),
+                "--lcm-url",
+                u,
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
+
         def stop_run() -> None:
             if run.poll() is None:
                 run.send_signal(signal.SIGINT)
                 run.wait(60)
+
         self.addCleanup(stop_run)
         while "step" not in running and run.poll() is None:
             try:
@@ -100,14 +115,16 @@ class Launcher(unittest.TestCase):
             recording = f.read()
         with open(out, "wb") as f:
             f.write(b"the previous run's log")
-        limited = ("import resource, signal, sys\n"
-                   "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
-                   "resource.setrlimit(resource.RLIMIT_FSIZE, (50000, 50000))\n"
-                   "from cdi_tools import atomic, launcher\n"
-                   "try:\n"
-                   f"    launcher.commit_log([{part!r}], {out!r})\n"
-                   "except atomic.OutputError as e:\n"
-                   "    sys.exit(f'cdi-run: {e}')\n")
+        limited = (
+            "import resource, signal, sys\n"
+            "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
+            "resource.setrlimit(resource.RLIMIT_FSIZE, (50000, 50000))\n"
+            "from cdi_tools import atomic, launcher\n"
+            "try:\n"
+            f"    launcher.commit_log([{part!r}], {out!r})\n"
+            "except atomic.OutputError as e:\n"
+            "    sys.exit(f'cdi-run: {e}')\n"
+        )
         env = dict(os.environ, PYTHONPATH=os.path.join(paths.REPO, "python"))
         r = subprocess.run([sys.executable, "-c", limited], capture_output=True, text=True, env=env, timeout=60)
         self.assertNotEqual(r.returncode, 0)
@@ -138,8 +155,9 @@ class Launcher(unittest.TestCase):
         before = request_us()
         self.assertGreater(before, 0, "another process already holds a request of 0")
         seen: dict[str, int] = {}
-        watcher = support.StateWatcher(support.url(17733),
-                                       lambda s: seen.setdefault("us", request_us()) if s.step >= 100 else None)
+        watcher = support.StateWatcher(
+            support.url(17733), lambda s: seen.setdefault("us", request_us()) if s.step >= 100 else None
+        )
         with launcher.Run(support.out_dir("idlepoll"), url=support.url(17733)) as r:
             self.assertTrue(r.idle_polling)
             watcher.start()
@@ -156,11 +174,20 @@ class Launcher(unittest.TestCase):
 
     def test_missing_multicast_route_is_explained(self) -> None:
         # A namespace of its own with loopback up but no multicast route.
-        r = subprocess.run(["unshare", "--net", "--", "sh", "-c",
-                            f"ip link set lo up && exec {sys.executable} {CDI_RUN} closed-loop "
-                            f"--out {support.out_dir('noroute')} "
-                            f"--scenario {paths.config('config/scenarios/free_motion.yaml')}"],
-                           capture_output=True, timeout=120)
+        r = subprocess.run(
+            [
+                "unshare",
+                "--net",
+                "--",
+                "sh",
+                "-c",
+                f"ip link set lo up && exec {sys.executable} {CDI_RUN} closed-loop "
+                f"--out {support.out_dir('noroute')} "
+                f"--scenario {paths.config('config/scenarios/free_motion.yaml')}",
+            ],
+            capture_output=True,
+            timeout=120,
+        )
         self.assertEqual(r.returncode, 1)
         self.assertIn("ip route add 239.0.0.0/8 dev lo", r.stderr.decode())
 

@@ -2,6 +2,7 @@
 detection and isolation of the paper's case A, exact replay of the recorded
 run through LCM's file provider, and rejection of bad states.
 """
+
 import math
 import os
 import subprocess
@@ -29,20 +30,29 @@ class Observer(unittest.TestCase):
     def setUpClass(cls) -> None:
         cls.dir = support.out_dir("obs")
         # Paper-style threshold: r0 table along the 2 rad/s motion (seeds 101, 102).
-        cls.thresholds = [launcher.calibrate(RIGID, o, os.path.join(cls.dir, f"th{i}.yaml"),
-                                             extra=["--speeds", "2", "--table-speed", "2"])
-                          for i, o in enumerate(OBSERVERS)]
+        cls.thresholds = [
+            launcher.calibrate(
+                RIGID, o, os.path.join(cls.dir, f"th{i}.yaml"), extra=["--speeds", "2", "--table-speed", "2"]
+            )
+            for i, o in enumerate(OBSERVERS)
+        ]
 
     def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def run_live(self, port: int, duration: float = 6.5, during: Optional[support.During] = None
-                 ) -> tuple[str, Optional[dict[str, int]]]:
-        path, codes, _ = support.run_distributed(port, "obs-live", [
-            ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
-            ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
-            ("plant", launcher.plant_argv(RIGID, CASE_A, duration=duration,
-                                          wait_for=("reaction", "observer")))], during=during)
+    def run_live(
+        self, port: int, duration: float = 6.5, during: Optional[support.During] = None
+    ) -> tuple[str, Optional[dict[str, int]]]:
+        path, codes, _ = support.run_distributed(
+            port,
+            "obs-live",
+            [
+                ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
+                ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
+                ("plant", launcher.plant_argv(RIGID, CASE_A, duration=duration, wait_for=("reaction", "observer"))),
+            ],
+            during=during,
+        )
         return path, codes
 
     def test_case_a_detected_isolated_and_replayed_bit_for_bit(self) -> None:
@@ -53,10 +63,10 @@ class Observer(unittest.TestCase):
             events = logs.messages(log, f"COLLISION_EVENT_{name}")
             self.assertEqual(len(events), 1, f"{name}: one latched collision expected")
             e = events[0]
-            self.assertEqual(e.link, 1)                       # paper case A: link 1
-            self.assertGreaterEqual(e.sim_time, 6.0)          # no false alarm before
+            self.assertEqual(e.link, 1)  # paper case A: link 1
+            self.assertGreaterEqual(e.sim_time, 6.0)  # no false alarm before
             self.assertLess(e.sim_time, 6.05)
-            self.assertLess(e.first_exit_time[1], 0.0)       # joint 2 stays in its band
+            self.assertLess(e.first_exit_time[1], 0.0)  # joint 2 stays in its band
             statuses = logs.messages(log, f"OBSERVER_STATUS_{name}")
             self.assertEqual([m.step for m in statuses], list(range(6501)))
         second = logs.messages(log, "COLLISION_EVENT_second_order")[0]
@@ -65,10 +75,13 @@ class Observer(unittest.TestCase):
         # Replay the recorded states into a fresh observer, writing its own log.
         replay = os.path.join(os.path.dirname(path), "replay.lcm")
         key = ["--key-file", support.run_key(path)]  # the run's: every replayed event is verified
-        rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
-                            ["--input-url", f"file://{path}?speed=0",
-                             "--lcm-url", f"file://{replay}?mode=w"],
-                            capture_output=True, timeout=120)
+        rc = subprocess.run(
+            launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)
+            + key
+            + ["--input-url", f"file://{path}?speed=0", "--lcm-url", f"file://{replay}?mode=w"],
+            capture_output=True,
+            timeout=120,
+        )
         self.assertEqual(rc.returncode, 0, rc.stderr.decode())
         rlog = logs.read(replay)
         self.assertEqual({ch: k for ch, k in logs.missing_steps(log).items() if k}, {}, "incomplete log")
@@ -77,10 +90,11 @@ class Observer(unittest.TestCase):
             live = [raw for _, raw, _ in log[ch]]
             again = [raw for _, raw, _ in rlog[ch]]
             self.assertEqual(len(again), len(live), f"{ch}: replay has another length")
-            self.assertEqual([k for k, (x, y) in enumerate(zip(live, again)) if x != y], [],
-                             f"{ch}: replay differs")
-            self.assertEqual([raw for _, raw, _ in rlog[f"COLLISION_EVENT_{name}"]],
-                             [raw for _, raw, _ in log[f"COLLISION_EVENT_{name}"]])
+            self.assertEqual([k for k, (x, y) in enumerate(zip(live, again)) if x != y], [], f"{ch}: replay differs")
+            self.assertEqual(
+                [raw for _, raw, _ in rlog[f"COLLISION_EVENT_{name}"]],
+                [raw for _, raw, _ in log[f"COLLISION_EVENT_{name}"]],
+            )
 
         # The same log through the real lcm-logplayer (ARM_STATE only, 4x
         # speed) into a fresh cdi-observer on another bus: same detections.
@@ -89,22 +103,36 @@ class Observer(unittest.TestCase):
         lc = lcm.LCM(u2)  # the admin class: HEALTH
         event_bus = lcm.LCM(paths.channel_url(u2, "COLLISION_EVENT"))
         for name in ("first_order", "second_order"):
-            event_bus.subscribe(f"COLLISION_EVENT_{name}",
-                             lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data)))
-        observer = subprocess.Popen(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key +
-                                    ["--lcm-url", u2, "--state-timeout", "2"],
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            event_bus.subscribe(
+                f"COLLISION_EVENT_{name}", lambda ch, data: got.setdefault(ch, cdi.collision_event_t.decode(data))
+            )
+        observer = subprocess.Popen(
+            launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) + key + ["--lcm-url", u2, "--state-timeout", "2"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
         # Wait for its READY before playing (handshake, no sleep).
         ready: dict[str, int] = {}
+
         def on_health(channel: str, data: bytes) -> None:
             ready.setdefault(cdi.health_t.decode(data).process, 1)
+
         lc.subscribe("HEALTH", on_health)
         while "observer" not in ready:
             lc.handle_timeout(100)
         # Traffic by need: the states go to the state class's port.
-        player = subprocess.Popen([paths.lcm_tool("lcm-logplayer"), "-s", "4", "-e", "^ARM_STATE$",
-                                   f"--lcm-url={paths.channel_url(u2, 'ARM_STATE')}", path],
-                                  stdout=subprocess.DEVNULL)
+        player = subprocess.Popen(
+            [
+                paths.lcm_tool("lcm-logplayer"),
+                "-s",
+                "4",
+                "-e",
+                "^ARM_STATE$",
+                f"--lcm-url={paths.channel_url(u2, 'ARM_STATE')}",
+                path,
+            ],
+            stdout=subprocess.DEVNULL,
+        )
         while observer.poll() is None:
             event_bus.handle_timeout(50)
         player.wait(timeout=60)
@@ -124,17 +152,30 @@ class Observer(unittest.TestCase):
         killed: dict[str, int] = {}
         during = support.kill_at_step("reaction", 3000, killed)
 
-        path, _, failure = support.run_distributed(17714, "obs-brake", [
-            ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
-            ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
-            ("plant", launcher.plant_argv(RIGID, CASE_A, duration=5.5, wait_for=("reaction", "observer"),
-                                          extra=("--command-timeout", "0.3")))],
-            during=during, expect_failure=True)
+        path, _, failure = support.run_distributed(
+            17714,
+            "obs-brake",
+            [
+                ("observer", launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)),
+                ("reaction", launcher.reaction_argv(RIGID, CASE_A)),
+                (
+                    "plant",
+                    launcher.plant_argv(
+                        RIGID,
+                        CASE_A,
+                        duration=5.5,
+                        wait_for=("reaction", "observer"),
+                        extra=("--command-timeout", "0.3"),
+                    ),
+                ),
+            ],
+            during=during,
+            expect_failure=True,
+        )
         self.assertEqual(killed.get("at"), 3000)
         self.assertIn("reaction", str(failure))
         log = logs.read(path)
-        braking = [m.step for m in logs.messages(log, "ARM_STATE")
-                   if m.plant_mode == cdi.arm_state_t.PLANT_BRAKING]
+        braking = [m.step for m in logs.messages(log, "ARM_STATE") if m.plant_mode == cdi.arm_state_t.PLANT_BRAKING]
         self.assertGreater(len(braking), 100, "the plant did not brake for long")
         for name in ("first_order", "second_order"):
             self.assertEqual(logs.messages(log, f"COLLISION_EVENT_{name}"), [], name)
@@ -143,8 +184,15 @@ class Observer(unittest.TestCase):
             self.assertFalse(any(m.collision for m in statuses), name)
             # The brake really drives the residual out of its band (held off,
             # so `outside` stays false; compare with the band itself).
-            self.assertTrue(any(not lo <= r <= hi for m in statuses if m.step >= braking[0]
-                                for r, lo, hi in zip(m.residual, m.band_lower, m.band_upper)), name)
+            self.assertTrue(
+                any(
+                    not lo <= r <= hi
+                    for m in statuses
+                    if m.step >= braking[0]
+                    for r, lo, hi in zip(m.residual, m.band_lower, m.band_upper)
+                ),
+                name,
+            )
 
     def test_truncated_or_corrupt_log_replay_says_where_and_fails(self) -> None:
         path, codes = self.run_live(17714, duration=2.0)
@@ -157,10 +205,13 @@ class Observer(unittest.TestCase):
             with open(damaged, "wb") as f:
                 f.write(data)
             out = damaged + ".replay.lcm"
-            rc = subprocess.run(launcher.observer_argv(RIGID, OBSERVERS, self.thresholds) +
-                                ["--key-file", support.run_key(path)] +
-                                ["--input-url", f"file://{damaged}?speed=0", "--lcm-url", f"file://{out}?mode=w"],
-                                capture_output=True, timeout=120)
+            rc = subprocess.run(
+                launcher.observer_argv(RIGID, OBSERVERS, self.thresholds)
+                + ["--key-file", support.run_key(path)]
+                + ["--input-url", f"file://{damaged}?speed=0", "--lcm-url", f"file://{out}?mode=w"],
+                capture_output=True,
+                timeout=120,
+            )
             return rc, out, damaged
 
         # Cut 100 bytes short: the last event is incomplete.
@@ -174,9 +225,21 @@ class Observer(unittest.TestCase):
         self.assertGreater(len(statuses), 1900)
         self.assertEqual([m.step for m in statuses], list(range(len(statuses))))
         # Calibration from the damaged recording refuses it, saying why.
-        cal = subprocess.run([paths.app("cdi-calibrate"), "--arm", paths.config(RIGID), "--observer",
-                              paths.config(OBSERVERS[1]), "--log", damaged, "--out", damaged + ".th.yaml"],
-                             capture_output=True, timeout=120)
+        cal = subprocess.run(
+            [
+                paths.app("cdi-calibrate"),
+                "--arm",
+                paths.config(RIGID),
+                "--observer",
+                paths.config(OBSERVERS[1]),
+                "--log",
+                damaged,
+                "--out",
+                damaged + ".th.yaml",
+            ],
+            capture_output=True,
+            timeout=120,
+        )
         self.assertEqual(cal.returncode, 1)
         self.assertIn("truncated", cal.stderr.decode())
 
@@ -184,8 +247,10 @@ class Observer(unittest.TestCase):
         # a channel's name: corrupt, found, non-zero. (The log format has no
         # header checksum: a timestamp's low bits are not protected.)
         name = whole.find(b"ARM_STATE", len(whole) // 2)
-        for at, what in ((name + len("ARM_STATE") + 40, "fails authentication (bad MAC)"),
-                         (name + 4, "not one of cdi's")):
+        for at, what in (
+            (name + len("ARM_STATE") + 40, "fails authentication (bad MAC)"),
+            (name + 4, "not one of cdi's"),
+        ):
             data = bytearray(whole)
             data[at] ^= 0x20
             rc, out, _ = replay(bytes(data), "flipped.lcm")
@@ -226,6 +291,7 @@ class Observer(unittest.TestCase):
                 stale = cdi.arm_state_t.decode(s.encode())
                 stale.step = s.step - 5
                 pub.publish("ARM_STATE", seal(stale.encode()))
+
             return on_state
 
         path, codes = self.run_live(17712, duration=1.0, during=during)  # paced: support.WATCHED_LOCKSTEP_SPEED
@@ -233,9 +299,18 @@ class Observer(unittest.TestCase):
         log = logs.read(path)
         for process in ("observer", "reaction"):
             h = logs.last_health(log, process)
-            self.assertEqual((h.rejected_decode, h.rejected_size, h.rejected_nonfinite,
-                              h.rejected_sequence, h.rejected_unsigned, h.rejected_bad_mac),
-                             (2, 1, 1, 1, 1, 1), process)
+            self.assertEqual(
+                (
+                    h.rejected_decode,
+                    h.rejected_size,
+                    h.rejected_nonfinite,
+                    h.rejected_sequence,
+                    h.rejected_unsigned,
+                    h.rejected_bad_mac,
+                ),
+                (2, 1, 1, 1, 1, 1),
+                process,
+            )
             self.assertEqual(h.lost_messages, 0, process)
         # Never integrated: the residual stays finite and no collision latched.
         for m in logs.messages(log, "OBSERVER_STATUS_second_order"):

@@ -7,6 +7,7 @@ the contact duration against no reaction; the arm then holds still; killing
 the observer mid-run makes the controller reach safe stop, the launcher fail,
 and the log stay readable.
 """
+
 import os
 import signal
 import unittest
@@ -25,8 +26,11 @@ OBSERVER = "config/observers/second_order.yaml"
 def contact_figures(log: logs.Log) -> tuple[float, float]:
     forces = []
     for m in logs.messages(log, "GROUND_TRUTH"):
-        f = sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
-                for x in m.forces if x.source == cdi.external_force_t.OBSTACLE)
+        f = sum(
+            (x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5
+            for x in m.forces
+            if x.source == cdi.external_force_t.OBSTACLE
+        )
         forces.append(f)
     return max(forces), sum(1 for f in forces if f > 0) * 1e-3
 
@@ -45,13 +49,25 @@ class Reaction(unittest.TestCase):
         support.require_private_netns(self)
 
     def run_obstacle(self, port: int, strategy: str, during: Optional[support.During] = None) -> support.RunResult:
-        return support.run_distributed(port, f"react-{strategy}", [
-            ("observer", launcher.observer_argv(RIGID, [OBSERVER], [self.threshold])),
-            ("reaction", launcher.reaction_argv(
-                RIGID, OBSTACLE, reaction=f"config/controllers/reaction_{strategy}.yaml",
-                observer="second_order")),
-            ("plant", launcher.plant_argv(RIGID, OBSTACLE, wait_for=("reaction", "observer")))],
-            during=during, expect_failure=True)
+        return support.run_distributed(
+            port,
+            f"react-{strategy}",
+            [
+                ("observer", launcher.observer_argv(RIGID, [OBSERVER], [self.threshold])),
+                (
+                    "reaction",
+                    launcher.reaction_argv(
+                        RIGID,
+                        OBSTACLE,
+                        reaction=f"config/controllers/reaction_{strategy}.yaml",
+                        observer="second_order",
+                    ),
+                ),
+                ("plant", launcher.plant_argv(RIGID, OBSTACLE, wait_for=("reaction", "observer"))),
+            ],
+            during=during,
+            expect_failure=True,
+        )
 
     def test_reflex_within_one_period_lowers_force_and_holds_still(self) -> None:
         path_none, codes_none, _ = self.run_obstacle(17721, "none")
@@ -80,6 +96,7 @@ class Reaction(unittest.TestCase):
             def on_state(s: Any) -> None:
                 if s.step == 1000 and run.procs["observer"].poll() is None:
                     os.kill(run.procs["observer"].pid, signal.SIGKILL)
+
             return on_state
 
         path, codes, failure = self.run_obstacle(17723, "reflex", during=during)

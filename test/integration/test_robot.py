@@ -7,6 +7,7 @@ processes, lcm-logger records; the detectors latch after the force and name
 link 4, and the recorded states replayed into a fresh cdi-observer give the
 same statuses and events byte for byte.
 """
+
 import os
 import subprocess
 import unittest
@@ -33,20 +34,32 @@ class Robot(unittest.TestCase):
     @classmethod
     def setUpClass(cls) -> None:
         cls.dir = support.out_dir("robot")
-        cls.thresholds = [launcher.calibrate(PANDA, o, os.path.join(cls.dir, f"th{i}.yaml"), sensor=SENSOR,
-                                             extra=["--moves", "3", "--duration", "6"])
-                          for i, o in enumerate(OBSERVERS)]
+        cls.thresholds = [
+            launcher.calibrate(
+                PANDA, o, os.path.join(cls.dir, f"th{i}.yaml"), sensor=SENSOR, extra=["--moves", "3", "--duration", "6"]
+            )
+            for i, o in enumerate(OBSERVERS)
+        ]
 
     def setUp(self) -> None:
         support.require_private_netns(self)
 
     def test_panda_force_on_link_4_detected_isolated_and_replayed_bit_for_bit(self) -> None:
         observer = launcher.observer_argv(PANDA, OBSERVERS, self.thresholds, extra=ISOLATION)
-        path, codes, _ = support.run_distributed(17731, "robot-live", [
-            ("observer", observer),
-            ("reaction", launcher.reaction_argv(PANDA, SCENARIO)),
-            ("plant", launcher.plant_argv(PANDA, SCENARIO, sensor=SENSOR, duration=3.6,
-                                          wait_for=("reaction", "observer")))])
+        path, codes, _ = support.run_distributed(
+            17731,
+            "robot-live",
+            [
+                ("observer", observer),
+                ("reaction", launcher.reaction_argv(PANDA, SCENARIO)),
+                (
+                    "plant",
+                    launcher.plant_argv(
+                        PANDA, SCENARIO, sensor=SENSOR, duration=3.6, wait_for=("reaction", "observer")
+                    ),
+                ),
+            ],
+        )
         self.assertEqual(codes, {"plant": 0, "reaction": 0, "observer": 0})
         log = logs.read(path)
         self.assertEqual({ch: k for ch, k in logs.missing_steps(log).items() if k}, {}, "incomplete log")
@@ -64,9 +77,11 @@ class Robot(unittest.TestCase):
 
         replay = os.path.join(os.path.dirname(path), "replay.lcm")
         key = ["--key-file", support.run_key(path)]
-        rc = subprocess.run(observer + key + ["--input-url", f"file://{path}?speed=0",
-                                              "--lcm-url", f"file://{replay}?mode=w"],
-                            capture_output=True, timeout=300)
+        rc = subprocess.run(
+            observer + key + ["--input-url", f"file://{path}?speed=0", "--lcm-url", f"file://{replay}?mode=w"],
+            capture_output=True,
+            timeout=300,
+        )
         self.assertEqual(rc.returncode, 0, rc.stderr.decode())
         rlog = logs.read(replay)
         for name in ("momentum_glr", "sliding_mode"):
@@ -74,8 +89,9 @@ class Robot(unittest.TestCase):
                 live = [raw for _, raw, _ in log[ch]]
                 again = [raw for _, raw, _ in rlog[ch]]
                 self.assertEqual(len(again), len(live), f"{ch}: replay has another length")
-                self.assertEqual([k for k, (x, y) in enumerate(zip(live, again)) if x != y], [],
-                                 f"{ch}: replay differs")
+                self.assertEqual(
+                    [k for k, (x, y) in enumerate(zip(live, again)) if x != y], [], f"{ch}: replay differs"
+                )
 
 
 if __name__ == "__main__":

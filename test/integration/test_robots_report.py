@@ -4,6 +4,7 @@ then the report. Every arm × detector of both sweeps is in its table with
 the sweep's own 1/h operating point, and the best detector per arm is the
 one with the lowest median delay / limit among those detecting half the
 collisions or more."""
+
 import math
 import os
 import subprocess
@@ -18,8 +19,11 @@ CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run"
 
 
 def run_sweep(sweep_file: str, out: str) -> None:
-    subprocess.run(CDI_RUN + ["sweep", "--sweep", sweep_file, "--out", out, "--jobs", "2", "--force"],
-                   check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(
+        CDI_RUN + ["sweep", "--sweep", sweep_file, "--out", out, "--jobs", "2", "--force"],
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
 
 
 class RobotsReportTest(unittest.TestCase):
@@ -67,13 +71,21 @@ class RobotsReportTest(unittest.TestCase):
         self.assertGreaterEqual(glr.p_detect, 0.5)
 
     def test_best_detector_has_the_lowest_ratio_among_those_that_detect(self) -> None:
-        for group in (robots_report.operating_points(self.planar, "realistic"),
-                      robots_report.operating_points(self.robots, "realistic")):
+        for group in (
+            robots_report.operating_points(self.planar, "realistic"),
+            robots_report.operating_points(self.robots, "realistic"),
+        ):
             for arm in {p.arm for p in group}:
                 points = [p for p in group if p.arm == arm]
                 b = robots_report.best(points)
-                eligible = [p for p in points if p.p_detect is not None and p.p_detect >= 0.5
-                            and p.ratio_median is not None and not math.isinf(p.ratio_median)]
+                eligible = [
+                    p
+                    for p in points
+                    if p.p_detect is not None
+                    and p.p_detect >= 0.5
+                    and p.ratio_median is not None
+                    and not math.isinf(p.ratio_median)
+                ]
                 if not eligible:
                     self.assertIsNone(b)
                     continue
@@ -82,8 +94,12 @@ class RobotsReportTest(unittest.TestCase):
                 self.assertEqual(b.ratio_median, min(p.ratio_median for p in eligible if p.ratio_median is not None))
 
     def test_a_sweep_without_the_sensor_is_an_error(self) -> None:
-        self.assertEqual(robots_report.main(["--planar", self.planar, "--robots", self.robots,
-                                             "--sensor", "low_cost", "--out", self.out + ".x"]), 1)
+        self.assertEqual(
+            robots_report.main(
+                ["--planar", self.planar, "--robots", self.robots, "--sensor", "low_cost", "--out", self.out + ".x"]
+            ),
+            1,
+        )
         self.assertFalse(os.path.exists(self.out + ".x"))
 
 

@@ -21,6 +21,7 @@ destroys data:
 The logs are made here (cdi-import of a synthetic recording, or states
 signed by hand with cdi_tools.auth), not by a live run: no network is
 needed. Every tool that reads or writes a log gets the test's bus key."""
+
 import json
 import math
 import os
@@ -56,8 +57,14 @@ def app(name: str, *args: object, key: Optional[str] = None, **kw: Any) -> "subp
     return subprocess.run(argv, capture_output=True, text=True, timeout=120, **kw)
 
 
-def write_csv(path: str, rows: int = 2500, flexible: bool = False, header_extra: Optional[Sequence[str]] = None,
-              sep: str = ",", prefix_bytes: bytes = b"") -> None:
+def write_csv(
+    path: str,
+    rows: int = 2500,
+    flexible: bool = False,
+    header_extra: Optional[Sequence[str]] = None,
+    sep: str = ",",
+    prefix_bytes: bytes = b"",
+) -> None:
     """A smooth 2-link motion sampled at 1 kHz (values only need to be valid)."""
     header = ["t [s]", "q1 [rad]", "q2 [rad]", "qd1 [rad/s]", "qd2 [rad/s]", "tau1 [N*m]", "tau2 [N*m]"]
     if flexible:
@@ -78,8 +85,12 @@ def write_csv(path: str, rows: int = 2500, flexible: bool = False, header_extra:
 def write_robot_csv(path: str, joints: int, rows: int = 2500) -> None:
     """A smooth motion of a `joints`-joint robot at 1 kHz, within the Panda's
     and the UR5's joint ranges (the Panda's joint 4 about -1.5 rad)."""
-    header = (["t [s]"] + [f"q{j} [rad]" for j in range(1, joints + 1)] +
-              [f"qd{j} [rad/s]" for j in range(1, joints + 1)] + [f"tau{j} [N*m]" for j in range(1, joints + 1)])
+    header = (
+        ["t [s]"]
+        + [f"q{j} [rad]" for j in range(1, joints + 1)]
+        + [f"qd{j} [rad/s]" for j in range(1, joints + 1)]
+        + [f"tau{j} [N*m]" for j in range(1, joints + 1)]
+    )
     lines = [",".join(header)]
     for k in range(rows):
         t = k * 1e-3
@@ -90,8 +101,9 @@ def write_robot_csv(path: str, joints: int, rows: int = 2500) -> None:
         f.write("\n".join(lines) + "\n")
 
 
-def state_log(path: str, joints: int, arm_kind: int, channel: str = "ARM_STATE", steps: int = 50,
-              nonfinite: Iterable[int] = ()) -> None:
+def state_log(
+    path: str, joints: int, arm_kind: int, channel: str = "ARM_STATE", steps: int = 50, nonfinite: Iterable[int] = ()
+) -> None:
     """An lcm-logger-format log of ARM_STATE messages signed with KEY as the
     plant; the steps in `nonfinite` carry a NaN angle (rejected, counted)."""
     log = lcm.EventLog(path, "w", overwrite=True)
@@ -128,15 +140,21 @@ def read(path: str) -> bytes:
 
 
 def can_mount() -> bool:
-    return shutil.which("unshare") is not None and os.geteuid() == 0 and subprocess.run(
-        ["unshare", "-m", "true"], capture_output=True).returncode == 0
+    return (
+        shutil.which("unshare") is not None
+        and os.geteuid() == 0
+        and subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode == 0
+    )
 
 
 def in_small_tmpfs(mnt: str, script: str) -> "subprocess.CompletedProcess[str]":
     """Runs a shell script with a 32 KiB tmpfs on `mnt`, in a private mount namespace."""
-    return subprocess.run(["unshare", "-m", "sh", "-c",
-                           f"mount --make-rprivate / && mount -t tmpfs -o size=32k tmpfs {mnt} && {script}"],
-                          capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        ["unshare", "-m", "sh", "-c", f"mount --make-rprivate / && mount -t tmpfs -o size=32k tmpfs {mnt} && {script}"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 class Safety(unittest.TestCase):
@@ -159,8 +177,17 @@ class Safety(unittest.TestCase):
         r = app("cdi-import", cls.csv, "--arm", paths.config(RIGID), "--out", cls.log)
         assert r.returncode == 0, r.stderr
         cls.th = os.path.join(cls.dir, "th.yaml")
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", cls.log, "--out", cls.th)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            cls.log,
+            "--out",
+            cls.th,
+        )
         assert r.returncode == 0, r.stderr
         # Two robots' recordings (7 and 6 joints) and thresholds calibrated from them.
         cls.robot_log, cls.robot_th = {}, {}
@@ -172,15 +199,46 @@ class Safety(unittest.TestCase):
             r = app("cdi-import", csv_path, "--arm", paths.config(arm), "--out", cls.robot_log[arm])
             assert r.returncode == 0, r.stderr
             cls.robot_th[arm] = os.path.join(cls.dir, f"th_{name}.yaml")
-            r = app("cdi-calibrate", "--arm", paths.config(arm), "--observer", paths.config(SECOND),
-                    "--log", cls.robot_log[arm], "--key-file", KEY, "--out", cls.robot_th[arm])
+            r = app(
+                "cdi-calibrate",
+                "--arm",
+                paths.config(arm),
+                "--observer",
+                paths.config(SECOND),
+                "--log",
+                cls.robot_log[arm],
+                "--key-file",
+                KEY,
+                "--out",
+                cls.robot_th[arm],
+            )
             assert r.returncode == 0, r.stderr
 
-    def replay(self, log: str, out: str, arm: str = RIGID, extra: Sequence[str] = (), threshold: Optional[str] = None,
-               key: Optional[str] = None, observer: str = SECOND) -> "subprocess.CompletedProcess[str]":
-        return app("cdi-observer", "--arm", paths.config(arm), "--observer", paths.config(observer),
-                   "--threshold", threshold or self.th, "--input-url", f"file://{log}?speed=0",
-                   "--lcm-url", f"file://{out}?mode=w", *extra, key=key)
+    def replay(
+        self,
+        log: str,
+        out: str,
+        arm: str = RIGID,
+        extra: Sequence[str] = (),
+        threshold: Optional[str] = None,
+        key: Optional[str] = None,
+        observer: str = SECOND,
+    ) -> "subprocess.CompletedProcess[str]":
+        return app(
+            "cdi-observer",
+            "--arm",
+            paths.config(arm),
+            "--observer",
+            paths.config(observer),
+            "--threshold",
+            threshold or self.th,
+            "--input-url",
+            f"file://{log}?speed=0",
+            "--lcm-url",
+            f"file://{out}?mode=w",
+            *extra,
+            key=key,
+        )
 
     def copy(self, source: str, name: str) -> str:
         """A copy of `source` in the test's folder (an input the test may lose)."""
@@ -226,8 +284,9 @@ class Safety(unittest.TestCase):
         out = os.path.join(self.dir, "noisy_replay.lcm")
         r = self.replay(noisy, out)  # the default --max-rejected-fraction 0.01
         self.assertEqual(r.returncode, REJECTED, r.stderr)
-        self.assertIn("40 ARM_STATE accepted on 'ARM_STATE', 10 rejected (decode 0, size 0, nonfinite 10, sequence 0",
-                      r.stderr)
+        self.assertIn(
+            "40 ARM_STATE accepted on 'ARM_STATE', 10 rejected (decode 0, size 0, nonfinite 10, sequence 0", r.stderr
+        )
         self.assertIn("expected at most 0.01", r.stderr)
         self.assertFalse(os.path.exists(out))
         r = self.replay(noisy, out, extra=["--max-rejected-fraction", "0.25"])  # 10/50 = 0.2 rejected
@@ -243,15 +302,39 @@ class Safety(unittest.TestCase):
         self.assertIn("0 ARM_STATE accepted on 'ARM_STATE', 0 rejected", r.stderr)
         self.assertFalse(os.path.exists(out))
         th = os.path.join(self.dir, "truth_th.yaml")
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", truth, "--key-file", KEY, "--out", th)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            truth,
+            "--key-file",
+            KEY,
+            "--out",
+            th,
+        )
         self.assertEqual(r.returncode, REJECTED, r.stderr)
         self.assertIn("0 ARM_STATE accepted on 'ARM_STATE', 50 events on other channels (GROUND_TRUTH)", r.stderr)
         self.assertIn("check --prefix", r.stderr)
         self.assertFalse(os.path.exists(th))
         # A wrong --prefix the same way.
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", self.log, "--key-file", KEY, "--prefix", "LAB_", "--out", th)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            self.log,
+            "--key-file",
+            KEY,
+            "--prefix",
+            "LAB_",
+            "--out",
+            th,
+        )
         self.assertEqual(r.returncode, REJECTED, r.stderr)
         self.assertIn("0 ARM_STATE accepted on 'LAB_ARM_STATE', 2500 events on other channels (ARM_STATE)", r.stderr)
         self.assertFalse(os.path.exists(th))
@@ -277,10 +360,14 @@ class Safety(unittest.TestCase):
             "threshold": (self.copy(self.th, "copy_th.yaml"), lambda p: dict(threshold=p)),
             "observer": (self.copy(paths.config(SECOND), "copy_observer.yaml"), lambda p: dict(observer=p)),
             "arm": (self.copy(paths.config(RIGID), "copy_arm.yaml"), lambda p: dict(arm=p)),
-            "faults": (self.copy(paths.config("config/faults/lossy_network.yaml"), "copy_faults.yaml"),
-                       lambda p: dict(extra=["--faults", p])),
-            "permissions": (self.copy(paths.config("config/security/permissions.yaml"), "copy_permissions.yaml"),
-                            lambda p: dict(extra=["--permissions", p])),
+            "faults": (
+                self.copy(paths.config("config/faults/lossy_network.yaml"), "copy_faults.yaml"),
+                lambda p: dict(extra=["--faults", p]),
+            ),
+            "permissions": (
+                self.copy(paths.config("config/security/permissions.yaml"), "copy_permissions.yaml"),
+                lambda p: dict(extra=["--permissions", p]),
+            ),
             "key file": (key, lambda p: {}),
         }
         for name, (path, option) in cases.items():
@@ -296,8 +383,14 @@ class Safety(unittest.TestCase):
         with open(paths.config(PANDA)) as f:
             robot = f.read()
         urdf_line = next(line for line in robot.splitlines() if line.startswith("urdf:"))
-        source_urdf = next(p for p in (os.path.join(d, "example-robot-data/robots/panda_description/urdf/panda.urdf")
-                                       for d in self.package_path()) if os.path.exists(p))
+        source_urdf = next(
+            p
+            for p in (
+                os.path.join(d, "example-robot-data/robots/panda_description/urdf/panda.urdf")
+                for d in self.package_path()
+            )
+            if os.path.exists(p)
+        )
         urdf = self.copy(source_urdf, "copy_panda.urdf")
         robot_file = os.path.join(self.dir, "copy_panda.yaml")
         with open(robot_file, "w") as f:
@@ -307,15 +400,26 @@ class Safety(unittest.TestCase):
         self.assert_refused_as_input(r, urdf, before)
         # cdi-calibrate: the key file.
         before = read(key)
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", self.log, "--key-file", key, "--out", key)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            self.log,
+            "--key-file",
+            key,
+            "--out",
+            key,
+        )
         self.assert_refused_as_input(r, key, before)
 
     def package_path(self) -> list[str]:
         """Where the robots' package:// URDFs are (cdi/model/robot.h: the venv's cmeel.prefix/share)."""
         import glob
-        return glob.glob(os.path.join(paths.REPO, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix",
-                                      "share"))
+
+        return glob.glob(os.path.join(paths.REPO, ".venv", "lib", "python3*", "site-packages", "cmeel.prefix", "share"))
 
     def robot_csv(self) -> str:
         return os.path.join(self.dir, "panda.csv")
@@ -326,21 +430,27 @@ class Safety(unittest.TestCase):
         # or the flexible Panda.
         r = self.replay(self.robot_log[PANDA], out, arm=UR5, threshold=self.robot_th[PANDA])
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn(f"{self.robot_th[PANDA]}: key 'identity.arm.joints': value '7': expected 6 (the --arm's "
-                      "joints): this threshold was calibrated for the rigid arm 'panda' with 7 joints", r.stderr)
-        r = self.replay(self.robot_log[PANDA], out, arm="config/robots/panda_flexible.yaml",
-                        threshold=self.robot_th[PANDA])
+        self.assertIn(
+            f"{self.robot_th[PANDA]}: key 'identity.arm.joints': value '7': expected 6 (the --arm's "
+            "joints): this threshold was calibrated for the rigid arm 'panda' with 7 joints",
+            r.stderr,
+        )
+        r = self.replay(
+            self.robot_log[PANDA], out, arm="config/robots/panda_flexible.yaml", threshold=self.robot_th[PANDA]
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'identity.arm.name': value 'panda': expected 'panda_flexible'", r.stderr)
         # Each robot's own threshold, the other robot's log: 7 joints vs 6.
         r = self.replay(self.robot_log[PANDA], out, arm=UR5, threshold=self.robot_th[UR5])
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("ARM_STATE step 0 is from a rigid arm with 7 joints: expected the rigid arm 'ur5' with 6 joints",
-                      r.stderr)
+        self.assertIn(
+            "ARM_STATE step 0 is from a rigid arm with 7 joints: expected the rigid arm 'ur5' with 6 joints", r.stderr
+        )
         r = self.replay(self.robot_log[UR5], out, arm=PANDA, threshold=self.robot_th[PANDA])
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("ARM_STATE step 0 is from a rigid arm with 6 joints: expected the rigid arm 'panda' with 7 "
-                      "joints", r.stderr)
+        self.assertIn(
+            "ARM_STATE step 0 is from a rigid arm with 6 joints: expected the rigid arm 'panda' with 7 joints", r.stderr
+        )
         self.assertFalse(os.path.exists(out))
         # Its own arm and threshold: accepted.
         r = self.replay(self.robot_log[PANDA], out, arm=PANDA, threshold=self.robot_th[PANDA])
@@ -350,8 +460,19 @@ class Safety(unittest.TestCase):
         for value in ("nan", "inf", "1e300", "-11"):
             with self.subTest(value):
                 out = os.path.join(self.dir, "force_point.lcm")
-                r = app("cdi-import", self.csv, "--arm", paths.config(RIGID), "--out", out, "--force-link", "2",
-                        "--force-point", value, "0")
+                r = app(
+                    "cdi-import",
+                    self.csv,
+                    "--arm",
+                    paths.config(RIGID),
+                    "--out",
+                    out,
+                    "--force-link",
+                    "2",
+                    "--force-point",
+                    value,
+                    "0",
+                )
                 self.assertEqual(r.returncode, 64, r.stderr)  # ExitCode::kUsage
                 self.assertIn(f"--force-point: value '{value}': expected a finite number in [-10, 10]", r.stderr)
                 self.assertFalse(os.path.exists(out))
@@ -365,9 +486,16 @@ class Safety(unittest.TestCase):
             f.write(re.sub(r"onset: [0-9.]+", "onset: 0.5", re.sub(r"(?m)^duration: .*$", "duration: 1.0", text)))
         arm = self.copy(paths.config(RIGID), "reference_arm.yaml")
         before = read(arm)
-        reference = ["--arm", arm, "--scenario", short,
-                     "--controller", paths.config("config/controllers/tracking.yaml"),
-                     "--observer", paths.config(SECOND)]
+        reference = [
+            "--arm",
+            arm,
+            "--scenario",
+            short,
+            "--controller",
+            paths.config("config/controllers/tracking.yaml"),
+            "--observer",
+            paths.config(SECOND),
+        ]
         r = app("cdi-reference", *reference, "--json", arm)
         self.assert_refused_as_input(r, arm, before)
         r = app("cdi-reference", *reference, "--json", "/dev/full")
@@ -384,9 +512,24 @@ class Safety(unittest.TestCase):
             self.assertEqual(json.load(f)["arm"], "rigid_2link")
         # cdi-plant --latency-out: a plant alone on a file:// bus (no peer:
         # its command timeout brakes it, exit 3), a few steps.
-        plant = ["--arm", arm, "--scenario", short, "--sensor", paths.config("config/sensors/ideal.yaml"),
-                 "--wait-for", "", "--duration", "0.02", "--command-timeout", "0.01",
-                 "--lcm-url", f"file://{os.path.join(self.dir, 'plant_bus.lcm')}?mode=w", "--key-file", KEY]
+        plant = [
+            "--arm",
+            arm,
+            "--scenario",
+            short,
+            "--sensor",
+            paths.config("config/sensors/ideal.yaml"),
+            "--wait-for",
+            "",
+            "--duration",
+            "0.02",
+            "--command-timeout",
+            "0.01",
+            "--lcm-url",
+            f"file://{os.path.join(self.dir, 'plant_bus.lcm')}?mode=w",
+            "--key-file",
+            KEY,
+        ]
         before = read(short)
         r = app("cdi-plant", *plant, "--latency-out", short)
         self.assert_refused_as_input(r, short, before)
@@ -431,8 +574,7 @@ class Safety(unittest.TestCase):
         self.assertEqual(app("cdi-import", flex_csv, "--arm", paths.config(FLEXIBLE), "--out", flex_log).returncode, 0)
         r = self.replay(flex_log, os.path.join(self.dir, "flex_replay.lcm"))
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("from a flexible arm with 2 joints: expected the rigid arm 'rigid_2link' with 2 joints",
-                      r.stderr)
+        self.assertIn("from a flexible arm with 2 joints: expected the rigid arm 'rigid_2link' with 2 joints", r.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.dir, "flex_replay.lcm")))  # a failed replay writes nothing
         three = os.path.join(self.dir, "three.lcm")
         state_log(three, 3, cdi.arm_state_t.RIGID)
@@ -440,8 +582,17 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("rigid arm with 3 joints: expected the rigid arm 'rigid_2link' with 2 joints", r.stderr)
         # Calibration from it refuses the same way.
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", flex_log, "--out", os.path.join(self.dir, "flex_th.yaml"))
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            flex_log,
+            "--out",
+            os.path.join(self.dir, "flex_th.yaml"),
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("from a flexible arm", r.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.dir, "flex_th.yaml")))
@@ -463,29 +614,46 @@ class Safety(unittest.TestCase):
         os.makedirs(mnt, exist_ok=True)
         big_csv = os.path.join(self.dir, "big.csv")
         write_csv(big_csv, rows=5000)
-        calibrate = (f"{paths.app('cdi-calibrate')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
-                     f"--log {self.log} --out {mnt}/th.yaml")
+        calibrate = (
+            f"{paths.app('cdi-calibrate')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
+            f"--log {self.log} --out {mnt}/th.yaml"
+        )
         cases = {
-            "cdi-import": (f"{paths.app('cdi-import')} {big_csv} --arm {paths.config(RIGID)} --out {mnt}/out "
-                           f"--key-file {KEY}"),
-            "replay": (f"{paths.app('cdi-observer')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
-                       f"--threshold {self.th} --input-url 'file://{self.log}?speed=0' "
-                       f"--lcm-url 'file://{mnt}/out?mode=w' --key-file {KEY}"),
+            "cdi-import": (
+                f"{paths.app('cdi-import')} {big_csv} --arm {paths.config(RIGID)} --out {mnt}/out --key-file {KEY}"
+            ),
+            "replay": (
+                f"{paths.app('cdi-observer')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
+                f"--threshold {self.th} --input-url 'file://{self.log}?speed=0' "
+                f"--lcm-url 'file://{mnt}/out?mode=w' --key-file {KEY}"
+            ),
             # The threshold file is small: fill the disk first.
             "cdi-calibrate": f"(dd if=/dev/zero of={mnt}/fill bs=1k count=40 2>/dev/null || true) && {calibrate}",
         }
         for name, cmd in cases.items():
             with self.subTest(name):
                 target = "th.yaml" if name == "cdi-calibrate" else "out"
-                r = in_small_tmpfs(mnt, f"printf previous > {mnt}/{target} && {{ {cmd}; echo rc=$?; }}; "
-                                        f"cat {mnt}/{target}; echo; ls -a {mnt}")
+                r = in_small_tmpfs(
+                    mnt,
+                    f"printf previous > {mnt}/{target} && {{ {cmd}; echo rc=$?; }}; "
+                    f"cat {mnt}/{target}; echo; ls -a {mnt}",
+                )
                 self.assertIn("rc=1", r.stdout, r.stdout + r.stderr)
                 self.assertIn(f"{mnt}/{target}", r.stderr)
                 self.assertTrue("No space left on device" in r.stderr or "incomplete" in r.stderr, r.stderr)
                 self.assertIn("\nprevious\n", r.stdout)  # the old output, whole
-                self.assertNotIn(".tmp-", r.stdout)       # no temporary file left
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", self.log, "--out", "/dev/full")
+                self.assertNotIn(".tmp-", r.stdout)  # no temporary file left
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            self.log,
+            "--out",
+            "/dev/full",
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("/dev/full: not a regular file", r.stderr)
 
@@ -513,17 +681,37 @@ class Safety(unittest.TestCase):
         for observer, what in ((SECOND, "joint 1"), ("config/observers/momentum_glr.yaml", "its statistic")):
             kind = os.path.splitext(os.path.basename(observer))[0]
             out = os.path.join(self.dir, f"th_clean12_{kind}.yaml")
-            r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(observer),
-                    "--log", logs["clean"], "--out", out)
+            r = app(
+                "cdi-calibrate",
+                "--arm",
+                paths.config(RIGID),
+                "--observer",
+                paths.config(observer),
+                "--log",
+                logs["clean"],
+                "--out",
+                out,
+            )
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertNotIn("WARNING", r.stderr)
             self.assertNotIn("WARNING", read(out).decode())
             out = os.path.join(self.dir, f"th_knock12_{kind}.yaml")
-            r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(observer),
-                    "--log", logs["knock"], "--out", out)
+            r = app(
+                "cdi-calibrate",
+                "--arm",
+                paths.config(RIGID),
+                "--observer",
+                paths.config(observer),
+                "--log",
+                logs["knock"],
+                "--out",
+                out,
+            )
             self.assertEqual(r.returncode, 0, r.stderr)
-            warning = (f"WARNING: detector '{kind}': {what}: outlier window: recording 1 ({logs['knock']}), "
-                       "5.5 to 6.5 s, peaks at ")
+            warning = (
+                f"WARNING: detector '{kind}': {what}: outlier window: recording 1 ({logs['knock']}), "
+                "5.5 to 6.5 s, peaks at "
+            )
             self.assertIn(f"cdi-calibrate: {warning}", r.stderr)
             self.assertIn(f"# {warning}", read(out).decode())
             self.assertEqual(r.stderr.count("WARNING"), 1, r.stderr)  # that window only
@@ -534,32 +722,85 @@ class Safety(unittest.TestCase):
         write_csv(short_csv, rows=50)
         self.assertEqual(app("cdi-import", short_csv, "--arm", paths.config(RIGID), "--out", short_log).returncode, 0)
         out = os.path.join(self.dir, "windows.yaml")
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer",
-                paths.config("config/observers/momentum_glr.yaml"), "--log", short_log, "--settle", "0", "--out", out)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config("config/observers/momentum_glr.yaml"),
+            "--log",
+            short_log,
+            "--settle",
+            "0",
+            "--out",
+            out,
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("detector 'momentum_glr': baseline 48 + longest window 32 = 80 samples, and the longest run "
-                      "holds 50: expected runs of at least 80 samples", r.stderr)
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--sensor", paths.config("config/sensors/realistic.yaml"),
-                "--controller", paths.config("config/controllers/tracking.yaml"),
-                "--speeds", "1", "--duration", "1", "--settle", "0.5", "--target-rate", "1", "--out", out)
+        self.assertIn(
+            "detector 'momentum_glr': baseline 48 + longest window 32 = 80 samples, and the longest run "
+            "holds 50: expected runs of at least 80 samples",
+            r.stderr,
+        )
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--sensor",
+            paths.config("config/sensors/realistic.yaml"),
+            "--controller",
+            paths.config("config/controllers/tracking.yaml"),
+            "--speeds",
+            "1",
+            "--duration",
+            "1",
+            "--settle",
+            "0.5",
+            "--target-rate",
+            "1",
+            "--out",
+            out,
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("the target rate's Gumbel fit needs at least 2 block maxima of 1 s after the settle; the runs "
-                      "give 0", r.stderr)
+        self.assertIn(
+            "the target rate's Gumbel fit needs at least 2 block maxima of 1 s after the settle; the runs give 0",
+            r.stderr,
+        )
         self.assertIn("expected runs of at least settle + block = 1.5 s", r.stderr)
         self.assertFalse(os.path.exists(out))
 
     def test_calibration_without_data_is_refused(self) -> None:
         out = os.path.join(self.dir, "nodata.yaml")
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--speeds", "1", "--table-speed", "3", "--out", out)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--speeds",
+            "1",
+            "--table-speed",
+            "3",
+            "--out",
+            out,
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("--table-speed 3.000000: no run at that speed (--speeds 1)", r.stderr)
         short_csv, short_log = os.path.join(self.dir, "short.csv"), os.path.join(self.dir, "short.lcm")
         write_csv(short_csv, rows=500)  # 0.5 s: all of it inside the 1 s settle time
         self.assertEqual(app("cdi-import", short_csv, "--arm", paths.config(RIGID), "--out", short_log).returncode, 0)
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", short_log, "--out", out)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            short_log,
+            "--out",
+            out,
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("no sample after the settle time", r.stderr)
         self.assertFalse(os.path.exists(out))
@@ -568,15 +809,38 @@ class Safety(unittest.TestCase):
         write_csv(touch_csv)
         with open(touch_csv) as f:
             lines = f.read().splitlines()
-        lines = [lines[0] + ",fx [N],fy [N]"] + [line + (",5,0" if 1500 < k < 1600 else ",0,0")
-                                                 for k, line in enumerate(lines[1:])]
+        lines = [lines[0] + ",fx [N],fy [N]"] + [
+            line + (",5,0" if 1500 < k < 1600 else ",0,0") for k, line in enumerate(lines[1:])
+        ]
         with open(touch_csv, "w") as f:
             f.write("\n".join(lines) + "\n")
-        r = app("cdi-import", touch_csv, "--arm", paths.config(RIGID), "--out", touch_log, "--force-link", "2",
-                "--force-point", "0.4", "0", "--contact-threshold", "0.5")
+        r = app(
+            "cdi-import",
+            touch_csv,
+            "--arm",
+            paths.config(RIGID),
+            "--out",
+            touch_log,
+            "--force-link",
+            "2",
+            "--force-point",
+            "0.4",
+            "0",
+            "--contact-threshold",
+            "0.5",
+        )
         self.assertEqual(r.returncode, 0, r.stderr)
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--log", touch_log, "--out", out)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--log",
+            touch_log,
+            "--out",
+            out,
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("ground truth reports contact at t = 1.501", r.stderr)
         self.assertFalse(os.path.exists(out))
@@ -586,8 +850,17 @@ class Safety(unittest.TestCase):
             text = f.read()
         with open(coarse, "w") as f:
             f.write(text.replace("encoder_counts_per_rev: 16384", "encoder_counts_per_rev: 1"))
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--sensor", coarse, "--out", out)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--sensor",
+            coarse,
+            "--out",
+            out,
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'encoder_counts_per_rev': value '1'", r.stderr)
         self.assertFalse(os.path.exists(out))
@@ -601,13 +874,16 @@ class Safety(unittest.TestCase):
         sweep_out = os.path.join(self.dir, "coarse_sweep")
         r = app("cdi-sweep", sweep_file, "--root", paths.REPO, "--quiet", "--out", sweep_out)
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn(f"{coarse} (sensor 'realistic' of {sweep_file}): key 'encoder_counts_per_rev': value '1' "
-                      "(a step of 6.28319 rad): expected 0 (no quantization) or at least 1024 counts per revolution",
-                      r.stderr)
+        self.assertIn(
+            f"{coarse} (sensor 'realistic' of {sweep_file}): key 'encoder_counts_per_rev': value '1' "
+            "(a step of 6.28319 rad): expected 0 (no quantization) or at least 1024 counts per revolution",
+            r.stderr,
+        )
         self.assertFalse(os.path.exists(sweep_out))
 
     def test_python_writer_keeps_the_old_file_on_error(self) -> None:
         from cdi_tools import atomic
+
         target = os.path.join(self.dir, "py.txt")
         atomic.write_atomic(target, "old\n")
         with self.assertRaises(RuntimeError):
@@ -626,6 +902,7 @@ class Safety(unittest.TestCase):
 
     def test_cli_numbers_are_range_checked_without_tracebacks(self) -> None:
         import sys
+
         cdi_run = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
         cases = [
             (["cdi-plant", "--duration", "inf"], "--duration: value 'inf': expected a finite number in [0, 100000]"),
@@ -643,19 +920,24 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("--emit-case '0:ideal' SENSOR: value 'ideal': expected an integer", r.stderr)
         runs = [
-            (["closed-loop", "--out", self.dir, "--hosts", "0"], 64,
-             "--hosts: value '0': expected an integer in [1, 4]"),
+            (
+                ["closed-loop", "--out", self.dir, "--hosts", "0"],
+                64,
+                "--hosts: value '0': expected an integer in [1, 4]",
+            ),
             (["sweep", "--out", self.dir, "--jobs", "0"], 64, "--jobs: value '0'"),
-            (["sweep", "--out", self.dir, "--slurm", "--shards", "0"], 64,
-             "--shards: value '0': expected an integer in [1, 1000]"),
+            (
+                ["sweep", "--out", self.dir, "--slurm", "--shards", "0"],
+                64,
+                "--shards: value '0': expected an integer in [1, 1000]",
+            ),
             (["sweep", "--out", self.dir, "--slurm", "--cpus-per-task", "0"], 64, "--cpus-per-task: value '0'"),
             (["sweep", "--out", self.dir, "--slurm", "--poll", "nan"], 64, "--poll: value 'nan'"),
             (["faults", "--out", self.dir, "--duration", "-1"], 64, "--duration: value '-1'"),
             (["bench-distributed", "--out", self.dir, "--repeats", "0"], 64, "--repeats: value '0'"),
             (["closed-loop", "--out", "/proc/x"], 1, "/proc/x"),
             # The plan's own error, not a multicast problem (no network is touched).
-            (["closed-loop", "--out", self.dir, "--faults", os.path.join(self.dir, "missing.yaml")], 1,
-             "missing.yaml"),
+            (["closed-loop", "--out", self.dir, "--faults", os.path.join(self.dir, "missing.yaml")], 1, "missing.yaml"),
         ]
         for argv, code, message in runs:
             with self.subTest(" ".join(argv)):
@@ -664,25 +946,62 @@ class Safety(unittest.TestCase):
                 self.assertIn(message, r.stderr)
                 self.assertNotIn("Traceback", r.stderr)
                 self.assertNotIn("multicast", r.stderr)
-        for name in ("cdi-plant", "cdi-observer", "cdi-reaction", "cdi-calibrate", "cdi-import", "cdi-sweep",
-                     "cdi-faults", "cdi-reference"):
+        for name in (
+            "cdi-plant",
+            "cdi-observer",
+            "cdi-reaction",
+            "cdi-calibrate",
+            "cdi-import",
+            "cdi-sweep",
+            "cdi-faults",
+            "cdi-reference",
+        ):
             self.assertIn("Exit codes: 0 ok; 1 bad input", app(name, "--help").stdout, name)
 
     def test_a_threshold_for_another_detector_is_refused(self) -> None:
         glr = os.path.join(self.dir, "th_glr.yaml")
-        r = app("cdi-calibrate", "--arm", paths.config(RIGID), "--observer",
-                paths.config("config/observers/momentum_glr.yaml"), "--log", self.log, "--out", glr)
+        r = app(
+            "cdi-calibrate",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config("config/observers/momentum_glr.yaml"),
+            "--log",
+            self.log,
+            "--out",
+            glr,
+        )
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(glr) as f:
             self.assertIn("detector: {kind: momentum_glr", f.read())
-        r = app("cdi-observer", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--threshold", glr, "--input-url", f"file://{self.log}?speed=0",
-                "--lcm-url", f"file://{os.path.join(self.dir, 'glr_replay.lcm')}?mode=w")
+        r = app(
+            "cdi-observer",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--threshold",
+            glr,
+            "--input-url",
+            f"file://{self.log}?speed=0",
+            "--lcm-url",
+            f"file://{os.path.join(self.dir, 'glr_replay.lcm')}?mode=w",
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'identity.detector.kind': value 'momentum_glr': expected 'second_order'", r.stderr)
-        r = app("cdi-observer", "--arm", paths.config(FLEXIBLE), "--observer", paths.config(SECOND),
-                "--threshold", self.th, "--input-url", f"file://{self.log}?speed=0",
-                "--lcm-url", f"file://{os.path.join(self.dir, 'arm_replay.lcm')}?mode=w")
+        r = app(
+            "cdi-observer",
+            "--arm",
+            paths.config(FLEXIBLE),
+            "--observer",
+            paths.config(SECOND),
+            "--threshold",
+            self.th,
+            "--input-url",
+            f"file://{self.log}?speed=0",
+            "--lcm-url",
+            f"file://{os.path.join(self.dir, 'arm_replay.lcm')}?mode=w",
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("key 'identity.arm.name': value 'rigid_2link': expected 'flexible_2link'", r.stderr)
 
@@ -690,11 +1009,28 @@ class Safety(unittest.TestCase):
         # One sweep file given by two relative paths from two working directories (the default --root, the
         # repository): both shards record it by its path relative to the root, join one folder and merge.
         from cdi_tools import sweep
+
         out = os.path.join(self.dir, "sweep_cwd")
-        for i, (cwd, path) in enumerate(((paths.REPO, "test/integration/micro_sweep.yaml"),
-                                         (os.path.join(paths.REPO, "test"), "integration/micro_sweep.yaml"))):
-            r = app("cdi-sweep", path, "--root", paths.REPO, "--quiet", "--jobs", "2", "--out", out,
-                    "--shard", f"{i}/2", cwd=cwd)
+        for i, (cwd, path) in enumerate(
+            (
+                (paths.REPO, "test/integration/micro_sweep.yaml"),
+                (os.path.join(paths.REPO, "test"), "integration/micro_sweep.yaml"),
+            )
+        ):
+            r = app(
+                "cdi-sweep",
+                path,
+                "--root",
+                paths.REPO,
+                "--quiet",
+                "--jobs",
+                "2",
+                "--out",
+                out,
+                "--shard",
+                f"{i}/2",
+                cwd=cwd,
+            )
             self.assertEqual(r.returncode, 0, r.stderr)
         with open(os.path.join(out, "manifest.txt")) as f:
             files = sweep.input_files(f.read())
@@ -704,6 +1040,7 @@ class Safety(unittest.TestCase):
 
     def test_sweep_folders_cannot_mix_runs(self) -> None:
         from cdi_tools import sweep
+
         # The micro sweep with its ideal sensor read from a copy here, so that
         # the test can change one of the sweep's inputs.
         sensor = self.copy(paths.config("config/sensors/ideal.yaml"), "sweep_ideal.yaml")
@@ -720,6 +1057,7 @@ class Safety(unittest.TestCase):
 
         def cdi_sweep(path: str, *args: str) -> "subprocess.CompletedProcess[str]":
             return app("cdi-sweep", path, "--root", paths.REPO, "--quiet", "--jobs", "2", "--out", out, *args)
+
         for i in range(2):
             self.assertEqual(cdi_sweep(micro, "--shard", f"{i}/2").returncode, 0)
         first = sweep.merge(out)
@@ -770,8 +1108,9 @@ class Safety(unittest.TestCase):
                 f.write(kept.replace(f"\n{key} {manifest[key]}\n", f"\n{key} {value}\n", 1))
             if key == "code_commit" and manifest[key] == "unknown":
                 continue  # without git only the version is compared
-            with self.assertRaisesRegex(ValueError, f"run-1-of-2.txt: {key} {value}: expected "
-                                        f"{re.escape(manifest[key])}, this folder's {key}"):
+            with self.assertRaisesRegex(
+                ValueError, f"run-1-of-2.txt: {key} {value}: expected {re.escape(manifest[key])}, this folder's {key}"
+            ):
                 sweep.read_rows(out)
         # It names the input files whose own hash differs, and those only one side read.
         edited = kept.replace(f"\ninputs_hash {manifest['inputs_hash']}\n", "\ninputs_hash 0123456789abcdef\n", 1)
@@ -781,12 +1120,18 @@ class Safety(unittest.TestCase):
             f.write(edited.replace(f"input_file {files[inside[0]]} {inside[0]}\n", "input_file 0 elsewhere.yaml\n"))
         with self.assertRaises(ValueError) as refused:
             sweep.read_rows(out)
-        self.assertIn(f"a shard of other inputs ({sensor} differs; only manifest.txt reads {inside[0]}; only the "
-                      "shard read elsewhere.yaml); run it again", str(refused.exception))
+        self.assertIn(
+            f"a shard of other inputs ({sensor} differs; only manifest.txt reads {inside[0]}; only the "
+            "shard read elsewhere.yaml); run it again",
+            str(refused.exception),
+        )
         # Without a commit on one side, the versions are compared.
         with open(info, "w") as f:
-            f.write(kept.replace(f"\ncode_commit {manifest['code_commit']}\n", "\ncode_commit unknown\n", 1)
-                    .replace(f"\ncode_version {manifest['code_version']}\n", "\ncode_version 0.0.0\n", 1))
+            f.write(
+                kept.replace(f"\ncode_commit {manifest['code_commit']}\n", "\ncode_commit unknown\n", 1).replace(
+                    f"\ncode_version {manifest['code_version']}\n", "\ncode_version 0.0.0\n", 1
+                )
+            )
         with self.assertRaisesRegex(ValueError, f"code_version 0.0.0: expected {re.escape(manifest['code_version'])}"):
             sweep.read_rows(out)
         with open(info, "w") as f:
@@ -830,8 +1175,13 @@ class Safety(unittest.TestCase):
         for _run in range(2):
             r = app("cdi-sweep", micro, "--root", paths.REPO, "--jobs", "2", "--out", case, "--emit-case", "0:0")
             self.assertEqual(r.returncode, 0, r.stderr)
-        for name in ("scenario.yaml", "observer_first_order.yaml", "threshold_first_order.yaml", "case.txt",
-                     "expected.csv"):
+        for name in (
+            "scenario.yaml",
+            "observer_first_order.yaml",
+            "threshold_first_order.yaml",
+            "case.txt",
+            "expected.csv",
+        ):
             self.assertIn(f"cdi-sweep: replacing {case}/{name}\n", r.stderr)
         with open(os.path.join(case, "expected.csv")) as f:
             lines = f.read().splitlines()
@@ -840,10 +1190,23 @@ class Safety(unittest.TestCase):
         self.assertEqual([n for n in os.listdir(case) if ".tmp-" in n], [])
 
     def test_two_observers_of_one_name_are_refused(self) -> None:
-        r = app("cdi-observer", "--arm", paths.config(RIGID), "--observer", paths.config(SECOND),
-                "--threshold", self.th, "--observer", paths.config(SECOND), "--threshold", self.th,
-                "--input-url", f"file://{self.log}?speed=0",
-                "--lcm-url", f"file://{os.path.join(self.dir, 'twice.lcm')}?mode=w")
+        r = app(
+            "cdi-observer",
+            "--arm",
+            paths.config(RIGID),
+            "--observer",
+            paths.config(SECOND),
+            "--threshold",
+            self.th,
+            "--observer",
+            paths.config(SECOND),
+            "--threshold",
+            self.th,
+            "--input-url",
+            f"file://{self.log}?speed=0",
+            "--lcm-url",
+            f"file://{os.path.join(self.dir, 'twice.lcm')}?mode=w",
+        )
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("observer name 'second_order' is taken by another --observer", r.stderr)
         self.assertFalse(os.path.exists(os.path.join(self.dir, "twice.lcm")))

@@ -18,6 +18,7 @@ processes publishing where they may not.
   report.
 - The Python side computes the C++ side's tag (a shared test vector).
 """
+
 import json
 import os
 import subprocess
@@ -37,12 +38,20 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ATTACKER = os.path.join(HERE, "attacker.py")
 # The channels a process subscribes (the reaction follows the observer):
 # a datagram sent there reaches it and must be refused by it.
-RECEIVES = {"plant": ("ARM_COMMAND", "HEALTH", "OPERATOR"),
-            "observer": ("ARM_STATE", "HEALTH", "OPERATOR"),
-            "reaction": ("ARM_STATE", "OBSERVER_STATUS", "HEALTH", "OPERATOR")}
+RECEIVES = {
+    "plant": ("ARM_COMMAND", "HEALTH", "OPERATOR"),
+    "observer": ("ARM_STATE", "HEALTH", "OPERATOR"),
+    "reaction": ("ARM_STATE", "OBSERVER_STATUS", "HEALTH", "OPERATOR"),
+}
 CAUSES = auth.HEALTH_FIELDS  # cause -> health_t field
-COMPARED = ("ARM_STATE", "GROUND_TRUTH", "ARM_COMMAND", "REACTION_STATUS", "OBSERVER_STATUS_" + faults.OBSERVER_NAME,
-            "COLLISION_EVENT_" + faults.OBSERVER_NAME)
+COMPARED = (
+    "ARM_STATE",
+    "GROUND_TRUTH",
+    "ARM_COMMAND",
+    "REACTION_STATUS",
+    "OBSERVER_STATUS_" + faults.OBSERVER_NAME,
+    "COLLISION_EVENT_" + faults.OBSERVER_NAME,
+)
 SPEED = 2.0  # lockstep paced at 2x real time, so that the attack lands mid-run
 
 
@@ -67,10 +76,17 @@ class Security(unittest.TestCase):
         cls.port = 17860
         cls.other_key = auth.write_key_file(os.path.join(cls.out, "other-deployment.key"))
 
-    def run_closed_loop(self, name: str, attacker_args: Optional[Sequence[str]] = None, mode: str = "lockstep",
-                        hosts: int = 1, faults_plan: Optional[str] = None, scenario: str = faults.SCENARIO,
-                        duration: float = 6.5, key_file: Optional[str] = None
-                        ) -> tuple[str, dict[str, int], Any, launcher.Run]:  # sent: the attack JSON or None
+    def run_closed_loop(
+        self,
+        name: str,
+        attacker_args: Optional[Sequence[str]] = None,
+        mode: str = "lockstep",
+        hosts: int = 1,
+        faults_plan: Optional[str] = None,
+        scenario: str = faults.SCENARIO,
+        duration: float = 6.5,
+        key_file: Optional[str] = None,
+    ) -> tuple[str, dict[str, int], Any, launcher.Run]:  # sent: the attack JSON or None
         """The observer, the reaction following it and the plant, recorded;
         with attacker_args, attacker.py runs beside them (its own host with
         hosts > 1). Returns (log, codes, sent or None, run)."""
@@ -79,20 +95,36 @@ class Security(unittest.TestCase):
         url = support.url(self.port)
         plant_x = [] if mode == "lockstep" else ["--command-timeout", "0.4"]
         reaction_x = [] if mode == "lockstep" else ["--state-timeout", "0.2", "--observer-timeout", "0.2"]
-        with launcher.Run(self.out, url=url, log_name=f"{name}.lcm", hosts=hosts, faults=faults_plan,
-                          key_file=key_file) as r:
+        with launcher.Run(
+            self.out, url=url, log_name=f"{name}.lcm", hosts=hosts, faults=faults_plan, key_file=key_file
+        ) as r:
             r.exits_judged_by_caller = faults_plan is not None
             r.start_logger()
             r.start("observer", launcher.observer_argv(faults.ARM, [faults.OBSERVER], [th]))
-            r.start("reaction", launcher.reaction_argv(faults.ARM, scenario, reaction=faults.REACTION,
-                                                       observer=faults.OBSERVER_NAME, extra=reaction_x))
+            r.start(
+                "reaction",
+                launcher.reaction_argv(
+                    faults.ARM, scenario, reaction=faults.REACTION, observer=faults.OBSERVER_NAME, extra=reaction_x
+                ),
+            )
             attack_out = os.path.join(self.out, f"{name}.attack.json")
             if attacker_args is not None:
                 argv = [sys.executable, ATTACKER, "--url", r.url, "--out", attack_out] + list(attacker_args)
                 r._spawn("attacker", r._place("attacker", argv))
-            r.start("plant", launcher.plant_argv(faults.ARM, scenario, sensor=faults.SENSOR, mode=mode,
-                                                 duration=duration, seed=7, wait_for=("reaction", "observer"),
-                                                 extra=plant_x, lockstep_speed=SPEED))
+            r.start(
+                "plant",
+                launcher.plant_argv(
+                    faults.ARM,
+                    scenario,
+                    sensor=faults.SENSOR,
+                    mode=mode,
+                    duration=duration,
+                    seed=7,
+                    wait_for=("reaction", "observer"),
+                    extra=plant_x,
+                    lockstep_speed=SPEED,
+                ),
+            )
             names = ["plant", "observer", "reaction"] + (["attacker"] if attacker_args is not None else [])
             codes = r.wait(names, timeout=300.0)
             r.drain_logger()
@@ -114,8 +146,13 @@ class Security(unittest.TestCase):
             self.assertFalse(h.insecure, p)
         # The ground truth reaches no process: the log's check refuses it.
         gt = sent["sent"]["GROUND_TRUTH"]
-        self.assertEqual(log.refused.get("unsigned", 0), sent["sent"]["ARM_COMMAND"]["unsigned"] +
-                         sent["sent"]["OPERATOR"]["unsigned"] + sent["sent"]["ARM_STATE"]["unsigned"] + gt["unsigned"])
+        self.assertEqual(
+            log.refused.get("unsigned", 0),
+            sent["sent"]["ARM_COMMAND"]["unsigned"]
+            + sent["sent"]["OPERATOR"]["unsigned"]
+            + sent["sent"]["ARM_STATE"]["unsigned"]
+            + gt["unsigned"],
+        )
         self.assertGreaterEqual(log.refused.get("not_permitted", 0), gt.get("not_permitted", 0))
         # The launcher warned, and its report says what each process refused.
         self.assertTrue(run.auth_warnings)
@@ -130,12 +167,21 @@ class Security(unittest.TestCase):
         for hosts in (1, 5):  # 5: plant, observer, reaction, loggers and the attacker each on a host
             with self.subTest(hosts=hosts):
                 path, codes, sent, run = self.run_closed_loop(
-                    f"attacked_{hosts}", hosts=hosts,
-                    attacker_args=["--other-key", self.other_key, "--legit-key", launcher_key(base_log, hosts),
-                                   "--previous-log", base_log])
+                    f"attacked_{hosts}",
+                    hosts=hosts,
+                    attacker_args=[
+                        "--other-key",
+                        self.other_key,
+                        "--legit-key",
+                        launcher_key(base_log, hosts),
+                        "--previous-log",
+                        base_log,
+                    ],
+                )
                 self.assertEqual(codes, {"plant": 0, "observer": 0, "reaction": 0, "attacker": 0}, sent)
-                self.assertEqual(faults.compare(base_log, path, COMPARED), {c: None for c in COMPARED},
-                                 "the attack changed the run")
+                self.assertEqual(
+                    faults.compare(base_log, path, COMPARED), {c: None for c in COMPARED}, "the attack changed the run"
+                )
                 for cause in ("unsigned", "bad_mac", "replay", "not_permitted", "unknown_sender"):
                     self.assertGreater(sum(v.get(cause, 0) for v in sent["sent"].values()), 0, cause)
                 self.check_refused(path, sent, run)
@@ -143,8 +189,12 @@ class Security(unittest.TestCase):
     def test_realtime_attack_never_changes_the_reactions_mode(self) -> None:
         free = "config/scenarios/free_motion.yaml"
         path, codes, sent, run = self.run_closed_loop(
-            "attacked_realtime", mode="realtime", scenario=free, duration=3.0,
-            attacker_args=["--other-key", self.other_key, "--at-step", "1000"])
+            "attacked_realtime",
+            mode="realtime",
+            scenario=free,
+            duration=3.0,
+            attacker_args=["--other-key", self.other_key, "--at-step", "1000"],
+        )
         self.assertEqual(codes["attacker"], 0, sent)
         log = logs.read(path)
         modes = {m.mode for m in logs.messages(log, "REACTION_STATUS")}
@@ -163,8 +213,9 @@ class Security(unittest.TestCase):
         installed = auth.write_key_file(os.path.join(self.out, "installed.key"))
         first, codes, _, _ = self.run_closed_loop("installed_1", duration=1.0, key_file=installed)
         self.assertEqual(codes, {"plant": 0, "observer": 0, "reaction": 0})
-        path, codes, sent, _ = self.run_closed_loop("installed_2", duration=2.0, key_file=installed,
-                                                    attacker_args=["--at-step", "300", "--previous-log", first])
+        path, codes, sent, _ = self.run_closed_loop(
+            "installed_2", duration=2.0, key_file=installed, attacker_args=["--at-step", "300", "--previous-log", first]
+        )
         self.assertEqual(codes["attacker"], 0, sent)
         log = logs.read(path)  # verified with the run's derived keys, <log>.key
         self.assertEqual(len(logs.messages(log, "ARM_STATE")), 2001)
@@ -178,8 +229,9 @@ class Security(unittest.TestCase):
         plan = os.path.join(self.out, "restart_observer.yaml")
         with open(plan, "w") as f:
             f.write("seed: 1\nprocesses:\n  - {process: observer, action: restart, at: 2.0}\n")
-        path, codes, sent, run = self.run_closed_loop("restart", faults_plan=plan, duration=5.0,
-                                                      attacker_args=["--at-step", "300", "--restart-replay"])
+        path, codes, sent, run = self.run_closed_loop(
+            "restart", faults_plan=plan, duration=5.0, attacker_args=["--at-step", "300", "--restart-replay"]
+        )
         self.assertEqual(sent["observer_sessions"], 2, sent)
         self.assertEqual(sent["sent"]["OBSERVER_STATUS"], {"replay": 10})
         log = logs.read(path)
@@ -196,12 +248,18 @@ class Security(unittest.TestCase):
         key = os.path.join(self.out, "open.key")
         auth.write_key_file(key)
         os.chmod(key, 0o644)
-        r = subprocess.run([paths.app("cdi-plant"), "--key-file", key, "--duration", "0.1"], capture_output=True,
-                           text=True, timeout=30, cwd=paths.REPO)
+        r = subprocess.run(
+            [paths.app("cdi-plant"), "--key-file", key, "--duration", "0.1"],
+            capture_output=True,
+            text=True,
+            timeout=30,
+            cwd=paths.REPO,
+        )
         self.assertNotEqual(r.returncode, 0)
         self.assertIn(f"key file {key}: mode 0644 lets group or others access it", r.stderr)
-        r = subprocess.run([paths.app("cdi-plant"), "--duration", "0.1"], capture_output=True, text=True, timeout=30,
-                           cwd=paths.REPO)
+        r = subprocess.run(
+            [paths.app("cdi-plant"), "--duration", "0.1"], capture_output=True, text=True, timeout=30, cwd=paths.REPO
+        )
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("no --key-file", r.stderr)
         with self.assertRaisesRegex(launcher.ProcessFailed, "mode 0644 lets group or others access it"):
@@ -215,12 +273,14 @@ class WireFormat(unittest.TestCase):
         # The vector of messages/test/auth_test.cc (libsodium's crypto_generichash).
         s = auth.Signer(auth.KeyRing(1, bytes(range(32))), "plant", 0x0123456789ABCDEF)
         d = s.sign("ARM_STATE", bytes([1, 2, 3]))
-        self.assertEqual(d[3:43].hex(), "43444901" "00000001" "706c616e740000000000000000000000"
-                         "0123456789abcdef" "0000000000000001")
+        self.assertEqual(
+            d[3:43].hex(), "4344490100000001706c616e7400000000000000000000000123456789abcdef0000000000000001"
+        )
         self.assertEqual(d[43:].hex(), "5440ffe9012ae49dcbb48f3df2f04f8cb342c62d24efb8af4ae279fbc341075c")
         run = auth.derive_run_keys(auth.KeyRing(7, bytes(range(32))), "run-1")  # as DeriveRunKeys
-        self.assertEqual((run.current_id, run.current.hex()),
-                         (7, "2360aa9245631ba4603b04e262b6e1a189aefd18cd342893f39678cb38c2d440"))
+        self.assertEqual(
+            (run.current_id, run.current.hex()), (7, "2360aa9245631ba4603b04e262b6e1a189aefd18cd342893f39678cb38c2d440")
+        )
         v = auth.Verifier(auth.KeyRing(1, bytes(range(32))))
         self.assertEqual(v.check("ARM_STATE", d), ("accepted", bytes([1, 2, 3])))
         self.assertEqual(v.check("ARM_STATE", d)[0], "replay")
@@ -234,8 +294,9 @@ class InsecureMode(unittest.TestCase):
 
     def test_insecure_runs_unsigned_says_so_loudly_and_in_health_and_the_report(self) -> None:
         out = support.out_dir("insecure")
-        log, _ = closed_loop.run(out, faults.ARM, "config/scenarios/free_motion.yaml", duration=0.5,
-                                 url=support.url(17879), insecure=True)
+        log, _ = closed_loop.run(
+            out, faults.ARM, "config/scenarios/free_motion.yaml", duration=0.5, url=support.url(17879), insecure=True
+        )
         report = closed_loop.last_auth
         self.assertTrue(report["insecure"])
         self.assertIn("INSECURE", closed_loop.describe_auth(report))

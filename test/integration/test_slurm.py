@@ -8,6 +8,7 @@ own: cdi_tools/slurm_cluster.py):
   naming its log;
 - an output folder that already holds sweep output is refused before
   anything is submitted."""
+
 import filecmp
 import json
 import os
@@ -37,8 +38,14 @@ def sweep_process(out_dir: str, shard: str) -> Optional[int]:
                 argv = f.read().decode(errors="replace").split("\0")
         except OSError:
             continue
-        if (argv and os.path.basename(argv[0]) == "cdi-sweep" and "--shard" in argv and "--out" in argv
-                and argv[argv.index("--shard") + 1] == shard and argv[argv.index("--out") + 1] == out_dir):
+        if (
+            argv
+            and os.path.basename(argv[0]) == "cdi-sweep"
+            and "--shard" in argv
+            and "--out" in argv
+            and argv[argv.index("--shard") + 1] == shard
+            and argv[argv.index("--out") + 1] == out_dir
+        ):
             return int(p)
     return None
 
@@ -56,8 +63,12 @@ class SlurmTest(unittest.TestCase):
         if missing:
             raise AssertionError(f"not installed: {missing}; scripts/setup.sh installs slurm-wlm and munge")
         cls.whole = support.out_dir("slurm-inprocess")
-        subprocess.run(CDI_RUN + ["sweep", "--sweep", TINY, "--out", cls.whole, "--jobs", "1"], check=True,
-                       stdout=subprocess.DEVNULL, timeout=RUN_TIMEOUT)
+        subprocess.run(
+            CDI_RUN + ["sweep", "--sweep", TINY, "--out", cls.whole, "--jobs", "1"],
+            check=True,
+            stdout=subprocess.DEVNULL,
+            timeout=RUN_TIMEOUT,
+        )
         cls.cluster = slurm_cluster.LocalCluster(cpus=2)
 
     @classmethod
@@ -69,13 +80,30 @@ class SlurmTest(unittest.TestCase):
             assert ns not in left, f"namespace {ns} left behind"
 
     def slurm_argv(self, out: str, shards: int) -> list[str]:
-        return self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", TINY, "--out", out, "--slurm", "--shards",
-                                            str(shards), "--cpus-per-task", "1", "--poll", "0.5"])
+        return self.cluster.wrap(
+            CDI_RUN
+            + [
+                "sweep",
+                "--sweep",
+                TINY,
+                "--out",
+                out,
+                "--slurm",
+                "--shards",
+                str(shards),
+                "--cpus-per-task",
+                "1",
+                "--poll",
+                "0.5",
+            ]
+        )
 
     def assertSameAsInProcess(self, out: str) -> None:
         for name in OUTPUTS:
-            self.assertTrue(filecmp.cmp(os.path.join(self.whole, name), os.path.join(out, name), shallow=False),
-                            f"{out}/{name} differs from the in-process {self.whole}/{name}")
+            self.assertTrue(
+                filecmp.cmp(os.path.join(self.whole, name), os.path.join(out, name), shallow=False),
+                f"{out}/{name} differs from the in-process {self.whole}/{name}",
+            )
 
     def jobs(self, out: str) -> list[dict[str, Any]]:
         with open(os.path.join(out, "slurm", "jobs.json")) as f:
@@ -83,13 +111,14 @@ class SlurmTest(unittest.TestCase):
 
     def test_sharded_array_job_merges_to_the_in_process_summary(self) -> None:
         out = support.out_dir("slurm-2")
-        r = subprocess.run(self.slurm_argv(out, 2), env=self.cluster.env(), capture_output=True, text=True,
-                           timeout=RUN_TIMEOUT)
+        r = subprocess.run(
+            self.slurm_argv(out, 2), env=self.cluster.env(), capture_output=True, text=True, timeout=RUN_TIMEOUT
+        )
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn("2/2 shards done", r.stdout)
         self.assertSameAsInProcess(out)
         jobs = self.jobs(out)
-        self.assertEqual(len(jobs), 1, jobs)   # nothing failed, nothing resubmitted
+        self.assertEqual(len(jobs), 1, jobs)  # nothing failed, nothing resubmitted
         self.assertEqual(jobs[0]["shards"], [0, 1])
         for i in range(2):  # each task ran its own shard and said so in its log
             with open(os.path.join(out, "slurm", f"shard-{i}-job-{jobs[0]['job']}.log")) as f:
@@ -98,8 +127,9 @@ class SlurmTest(unittest.TestCase):
     def test_killed_shards_are_resubmitted_and_the_merge_still_equals(self) -> None:
         # Shard 1: its cdi-sweep killed while it runs; shard 2: its task cancelled (scancel).
         out = support.out_dir("slurm-3-killed")
-        proc = subprocess.Popen(self.slurm_argv(out, 3), env=self.cluster.env(), stdout=subprocess.PIPE,
-                                stderr=subprocess.STDOUT, text=True)
+        proc = subprocess.Popen(
+            self.slurm_argv(out, 3), env=self.cluster.env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+        )
         try:
             end = time.monotonic() + RUN_TIMEOUT
             pid = None
@@ -124,7 +154,7 @@ class SlurmTest(unittest.TestCase):
         jobs = self.jobs(out)
         self.assertEqual(jobs[0]["shards"], [0, 1, 2])
         again = sorted(i for j in jobs[1:] for i in j["shards"])
-        self.assertEqual(again, [1, 2], jobs)   # each failed shard once, shard 0 never
+        self.assertEqual(again, [1, 2], jobs)  # each failed shard once, shard 0 never
         self.assertSameAsInProcess(out)
 
     def test_a_shard_failing_twice_is_an_error_that_names_its_log(self) -> None:
@@ -132,9 +162,15 @@ class SlurmTest(unittest.TestCase):
         with open(TINY) as f, open(bad, "w") as g:
             g.write(f.read().replace("seed: 777001", "seed: seven"))
         out = support.out_dir("slurm-bad")
-        r = subprocess.run(self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", bad, "--out", out, "--slurm", "--shards",
-                                                        "2", "--poll", "0.5"]),
-                           env=self.cluster.env(), capture_output=True, text=True, timeout=RUN_TIMEOUT)
+        r = subprocess.run(
+            self.cluster.wrap(
+                CDI_RUN + ["sweep", "--sweep", bad, "--out", out, "--slurm", "--shards", "2", "--poll", "0.5"]
+            ),
+            env=self.cluster.env(),
+            capture_output=True,
+            text=True,
+            timeout=RUN_TIMEOUT,
+        )
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
         self.assertIn("shards [0, 1] of 2 failed 2 times", r.stderr)
         jobs = self.jobs(out)
@@ -148,9 +184,13 @@ class SlurmTest(unittest.TestCase):
     def test_a_folder_with_sweep_output_is_refused(self) -> None:
         with self.assertRaisesRegex(slurm.SlurmError, r"holds sweep output already \(rows.csv"):
             slurm.SlurmSweep(TINY, self.whole, 2)
-        r = subprocess.run(self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", TINY, "--out", self.whole, "--slurm",
-                                                        "--shard", "0/2"]),
-                           env=self.cluster.env(), capture_output=True, text=True, timeout=60)
+        r = subprocess.run(
+            self.cluster.wrap(CDI_RUN + ["sweep", "--sweep", TINY, "--out", self.whole, "--slurm", "--shard", "0/2"]),
+            env=self.cluster.env(),
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         self.assertEqual(r.returncode, 1)
         self.assertIn("does not combine with --shard", r.stderr)
 

@@ -5,6 +5,7 @@
 - sweep cases run as separate processes over LCM (cdi-plant, cdi-reaction,
   cdi-observer, lcm-logger) give every detector's status stream exactly as
   the in-process sweep engine does."""
+
 import csv
 import filecmp
 import os
@@ -20,8 +21,9 @@ MICRO = os.path.join(HERE, "micro_sweep.yaml")
 
 
 def cdi_sweep(*args: str) -> None:
-    subprocess.run([paths.app("cdi-sweep"), MICRO, "--root", paths.REPO, "--quiet", *args], check=True,
-                   stdout=subprocess.DEVNULL)
+    subprocess.run(
+        [paths.app("cdi-sweep"), MICRO, "--root", paths.REPO, "--quiet", *args], check=True, stdout=subprocess.DEVNULL
+    )
 
 
 class SweepTest(unittest.TestCase):
@@ -41,11 +43,13 @@ class SweepTest(unittest.TestCase):
         sweep.merge(cls.sharded)
 
     def test_merged_shards_equal_the_unsharded_sweep(self) -> None:
-        self.assertTrue(filecmp.cmp(os.path.join(self.whole, "rows.csv"),
-                                    os.path.join(self.sharded, "rows.csv"), shallow=False))
+        self.assertTrue(
+            filecmp.cmp(os.path.join(self.whole, "rows.csv"), os.path.join(self.sharded, "rows.csv"), shallow=False)
+        )
         for name in ("summary.json", "conditions.csv"):
-            self.assertTrue(filecmp.cmp(os.path.join(self.whole, name), os.path.join(self.sharded, name),
-                                        shallow=False), name)
+            self.assertTrue(
+                filecmp.cmp(os.path.join(self.whole, name), os.path.join(self.sharded, name), shallow=False), name
+            )
         # A shard whose run file is missing did not finish: refused, by name.
         info = os.path.join(self.sharded, "run-2-of-3.txt")
         os.rename(info, info + ".away")
@@ -62,8 +66,8 @@ class SweepTest(unittest.TestCase):
             rows = [r for r in csv.DictReader(f) if r["kind"] == "collision"]
         self.assertTrue(rows)
         for r in rows:
-            self.assertNotEqual(r["onset_s"], "", r)          # every force reached the arm
-            self.assertNotEqual(r["limit_s@1/h"], "", r)      # and has a limit within the window
+            self.assertNotEqual(r["onset_s"], "", r)  # every force reached the arm
+            self.assertNotEqual(r["limit_s@1/h"], "", r)  # and has a limit within the window
             self.assertNotEqual(r["bound_s@1/h"], "", r)
             self.assertLessEqual(float(r["bound_s@1/h"]), float(r["limit_s@1/h"]), r)  # the bound is below
             if r["sensor"] == "realistic":
@@ -96,14 +100,28 @@ class SweepTest(unittest.TestCase):
                     else:
                         info[k] = v.strip()
             scenario = os.path.join(case, "scenario.yaml")
-            path, _, _ = support.run_distributed(port, f"sweep-lcm-{item}", [
-                ("observer", launcher.observer_argv(info["arm"], [o for o, _ in observers], [t for _, t in observers])),
-                ("reaction", launcher.reaction_argv(info["arm"], scenario)),
-                ("plant", launcher.plant_argv(info["arm"], scenario, sensor=info["sensor"], seed=int(info["seed"]),
-                                              wait_for=("reaction", "observer"),
-                                              extra=["--integrator", info["integrator"],
-                                                     "--accuracy", info["accuracy"]])),
-            ])
+            path, _, _ = support.run_distributed(
+                port,
+                f"sweep-lcm-{item}",
+                [
+                    (
+                        "observer",
+                        launcher.observer_argv(info["arm"], [o for o, _ in observers], [t for _, t in observers]),
+                    ),
+                    ("reaction", launcher.reaction_argv(info["arm"], scenario)),
+                    (
+                        "plant",
+                        launcher.plant_argv(
+                            info["arm"],
+                            scenario,
+                            sensor=info["sensor"],
+                            seed=int(info["seed"]),
+                            wait_for=("reaction", "observer"),
+                            extra=["--integrator", info["integrator"], "--accuracy", info["accuracy"]],
+                        ),
+                    ),
+                ],
+            )
             port += 1
             log = logs.read(path)
             self.assertEqual(logs.missing_steps(log), {k: 0 for k in logs.missing_steps(log)})
@@ -116,11 +134,17 @@ class SweepTest(unittest.TestCase):
                 self.assertEqual(len(status), len(exp), name)
                 for m, e in zip(status, exp):
                     got_step = (list(m.residual), list(m.band_lower), list(m.band_upper), m.collision_link)
-                    want_step = ([float(e["r1"]), float(e["r2"])], [float(e["lower1"]), float(e["lower2"])],
-                                 [float(e["upper1"]), float(e["upper2"])], int(e["collision_link"]))
+                    want_step = (
+                        [float(e["r1"]), float(e["r2"])],
+                        [float(e["lower1"]), float(e["lower2"])],
+                        [float(e["upper1"]), float(e["upper2"])],
+                        int(e["collision_link"]),
+                    )
                     if got_step != want_step:
-                        self.fail(f"{arm} {motion} {profile} item {item}, {name}, step {m.step}: LCM {got_step} != "
-                                  f"in process {want_step}")
+                        self.fail(
+                            f"{arm} {motion} {profile} item {item}, {name}, step {m.step}: LCM {got_step} != "
+                            f"in process {want_step}"
+                        )
 
 
 if __name__ == "__main__":
@@ -132,14 +156,16 @@ class PoissonBoundTest(unittest.TestCase):
 
     def test_small_counts_match_the_published_table(self) -> None:
         from cdi_tools.sweep import poisson_upper95
+
         # Garwood's table: 2.996, 4.744, 6.296 for 0, 1, 2 events.
         for k, bound in [(0, 2.996), (1, 4.744), (2, 6.296)]:
             self.assertAlmostEqual(poisson_upper95(k), bound, places=3)
 
     def test_large_counts_keep_growing(self) -> None:
         from cdi_tools.sweep import poisson_upper95
+
         # Where e^-mu underflows the bound must still lie above the count,
         # within 1 % of the normal approximation k + 1.645 sqrt(k) + 1.
         for k in (745, 1000, 5000, 20000):
             self.assertGreater(poisson_upper95(k), k)
-            self.assertAlmostEqual(poisson_upper95(k) / (k + 1.645 * k ** 0.5 + 1.0), 1.0, delta=0.01)
+            self.assertAlmostEqual(poisson_upper95(k) / (k + 1.645 * k**0.5 + 1.0), 1.0, delta=0.01)

@@ -130,8 +130,11 @@ class ReadTest(unittest.TestCase):
         signer = auth.Signer(auth.load_key_file(key_file), "plant")
         signed = [signer.sign("ARM_STATE", state(k)) for k in range(10)]
         resent = signer.sign("ARM_STATE", state(4))  # a lockstep re-send: a new counter, the same state
-        self.write([("ARM_STATE", d) for d in signed[:6]] + [("ARM_STATE", signed[2]), ("ARM_STATE", resent)] +
-                   [("ARM_STATE", d) for d in signed[6:]])
+        self.write(
+            [("ARM_STATE", d) for d in signed[:6]]
+            + [("ARM_STATE", signed[2]), ("ARM_STATE", resent)]
+            + [("ARM_STATE", d) for d in signed[6:]]
+        )
         log = logs.read(self.path, key_file=key_file)
         self.assertEqual(log.refused.get("replay"), 1)
         self.assertEqual(log.duplicates, {"ARM_STATE": 1})
