@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The style and type checks, what scripts/test.sh runs as its stage `lint`:
-# ruff (ruff.toml: pycodestyle, pyflakes, import order, pyupgrade, bugbear,
-# absolute imports) over every Python file of the repository, mypy
+# ruff check (ruff.toml: pycodestyle, pyflakes, import order, pyupgrade,
+# bugbear, absolute imports) and ruff format --check (ruff.toml: the format)
+# over every Python file of the repository, mypy
 # (mypy.ini: every function typed, every body checked) over the same files,
 # and clang-format (.clang-format) over every C++ file the repository tracks.
 # ruff and mypy come pinned from scripts/requirements.txt into .venv,
 # clang-format from Debian (scripts/setup.sh). Exits non-zero on any finding;
-# prints its wall time. `clang-format -i FILE` fixes a file's format.
+# prints its wall time. `.venv/bin/ruff format` and `clang-format -i FILE` fix
+# a file's format.
 # Usage: scripts/lint.sh
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,6 +21,14 @@ cd "$repo"
 start=$(date +%s%N)
 status=0
 "$venv/bin/ruff" check --quiet . || status=1
+# The files not in ruff.toml's format, one line each; ruff's own words for anything
+# else (a syntax error, a bad ruff.toml).
+if ! "$venv/bin/ruff" format --check --quiet --output-format concise . >/tmp/cdi-ruff-format.$$ 2>&1; then
+  sed -e 's/^\([^:]*\):[0-9]*:[0-9]*: unformatted: .*/lint: not in ruff.toml format (.venv\/bin\/ruff format FILE): \1/' \
+    -e '/^lint: not in/!s/^/lint: ruff format: /' /tmp/cdi-ruff-format.$$ >&2
+  status=1
+fi
+rm -f /tmp/cdi-ruff-format.$$
 "$venv/bin/mypy" || status=1
 # The C++ files: those git tracks, or, outside a git checkout (a source
 # tarball), every .h and .cc but the build folders and the venv.
@@ -42,6 +52,6 @@ elif ! clang-format --dry-run -Werror "${cxx[@]}" 2>/tmp/cdi-clang-format.$$; th
 fi
 rm -f /tmp/cdi-clang-format.$$
 elapsed=$(( ($(date +%s%N) - start) / 1000000 ))
-echo "lint: ruff check + mypy + clang-format: $((elapsed / 1000)).$(printf '%03d' $((elapsed % 1000))) s," \
+echo "lint: ruff check + ruff format + mypy + clang-format: $((elapsed / 1000)).$(printf '%03d' $((elapsed % 1000))) s," \
   "$([[ $status == 0 ]] && echo "no findings" || echo "FINDINGS above")"
 exit "$status"
