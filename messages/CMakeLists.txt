@@ -11,3 +11,13 @@ cdi_add_library(messages
 cdi_add_test(messages_test
   SOURCES test/translate_test.cc test/log_check_test.cc test/auth_test.cc test/largest_allocation.cc
   DEPS cdi::messages)
+
+# cdi/messages/channels.h, generated at configure time from messages/channels.json (the
+# channels, their traffic classes, the default URL; python/cdi_tools/paths.py reads the same
+# file) into build/generated/messages/include, and installed beside the other headers.
+include(${CMAKE_SOURCE_DIR}/cmake/SharedData.cmake)
+set(cdi_messages_generated ${CMAKE_BINARY_DIR}/generated/messages/include)
+cdi_generate_channels(${CMAKE_CURRENT_SOURCE_DIR}/channels.json ${CMAKE_CURRENT_SOURCE_DIR}/channels.h.in
+                      ${cdi_messages_generated}/cdi/messages/channels.h)
+target_include_directories(cdi_messages PUBLIC $<BUILD_INTERFACE:${cdi_messages_generated}>)
+install(FILES ${cdi_messages_generated}/cdi/messages/channels.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cdi/messages)

@@ -8,7 +8,9 @@
 
 The rule, over every public function (free function, public member function)
 declared in a header under the Doxyfile's INPUT (the public headers,
-<library>/include/cdi/...):
+<library>/include/cdi/...) or, with --generated DIR, under a folder of the
+public headers the build generates (scripts/docs.sh gives
+BUILD/generated/messages/include: cdi/messages/channels.h):
   - @param: every named parameter has an @param of its own name;
   - @returns (or @return): required when the function has a result, that is
     a return type other than void; not required of constructors, destructors,
@@ -36,6 +38,7 @@ import subprocess
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -58,14 +61,16 @@ class Finding:
         return f"{self.file}:{self.line}: {self.function}: {self.problem}"
 
 
-def run_doxygen(doxyfile: str, out_dir: str, cwd: str) -> str:
-    """Runs Doxygen on doxyfile with XML output only into out_dir.
+def run_doxygen(doxyfile: str, out_dir: str, cwd: str, generated: Sequence[str] = ()) -> str:
+    """Runs Doxygen on doxyfile, and the folders of generated headers given, with XML output only into out_dir.
 
     Returns the folder of the XML files. Raises RuntimeError if Doxygen
     fails to run.
     """
     with open(doxyfile, encoding="utf-8") as f:
         config = f.read()
+    for d in generated:
+        config += f"\nINPUT += {d}\nSTRIP_FROM_INC_PATH += {d}\n"  # its full path: a header under include/cdi
     config += (
         "\nGENERATE_XML = YES\nGENERATE_HTML = NO\nGENERATE_LATEX = NO\n"
         f"OUTPUT_DIRECTORY = {out_dir}\nXML_OUTPUT = xml\nWARN_AS_ERROR = NO\n"
@@ -171,13 +176,14 @@ def enforced(finding: Finding) -> bool:
     return library_of(finding) not in NOT_ENFORCED and finding.file not in NOT_ENFORCED_FILES
 
 
-def check_repo(repo: str, show_all: bool) -> int:
-    """Runs the check on the repository; returns the exit code (0: no finding)."""
+def check_repo(repo: str, show_all: bool, generated: Sequence[str] = ()) -> int:
+    """Runs the check on the repository and the folders of generated headers given; returns the exit code
+    (0: no finding)."""
     if shutil.which("doxygen") is None:
         print("check_api_docs: doxygen is missing: run scripts/setup.sh", file=sys.stderr)
         return 1
     with tempfile.TemporaryDirectory(prefix="cdi-api-docs-") as tmp:
-        findings = check_xml(run_doxygen(os.path.join(repo, "Doxyfile"), tmp, repo), repo)
+        findings = check_xml(run_doxygen(os.path.join(repo, "Doxyfile"), tmp, repo, generated), repo)
     held = [f for f in findings if enforced(f)]
     shown = findings if show_all else held
     for f in shown:
@@ -263,10 +269,17 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--self-test", action="store_true", help="check the rule on a scratch header")
     parser.add_argument("--all", action="store_true", help="also list libraries not yet enforced")
+    parser.add_argument(
+        "--generated",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder of public headers the build generates (BUILD/generated/messages/include), checked too",
+    )
     args = parser.parse_args()
     if args.self_test:
         return self_test()
-    return check_repo(REPO, args.all)
+    return check_repo(REPO, args.all, args.generated)
 
 
 if __name__ == "__main__":

@@ -17,13 +17,17 @@ docs/, ...):
 And in every tracked text file (code, configs, scripts, docs):
   - no reference to a design brief outside the repository (../shared/);
   - every docs/...md it names exists.
-And docs/reference/sweep-report.md names every column that rows.csv
-(sweep/src/sweep_runner.cc) and conditions.csv (python/cdi_tools/sweep.py) have.
+And docs/reference/sweep-report.md names every column of rows.csv and
+conditions.csv (sweep/report_columns.json, which cdi-sweep's header is
+generated from and python/cdi_tools/sweep.py reads); docs/reference/processes.md's
+table of traffic classes puts every channel in its class and offset
+(messages/channels.json, which cdi/messages/channels.h is generated from).
 Python standard library only.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -78,7 +82,7 @@ def strip_code_blocks(text: str) -> str:
 
 
 def check(root: str) -> list[str]:
-    problems: list[str] = sweep_columns(root)
+    problems: list[str] = sweep_columns(root) + channel_table(root)
     files = tracked_files(root)
     top = {f.split("/")[0] for f in files if "/" in f}
     for rel in files:
@@ -113,26 +117,90 @@ def check(root: str) -> list[str]:
     return problems
 
 
+def load_json(path: str) -> tuple[object, list[str]]:
+    """A JSON file's content, or a problem naming it."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f), []
+    except (OSError, ValueError) as e:
+        return None, [f"{os.path.relpath(path)}: cannot read it as JSON: {e}"]
+
+
 def sweep_columns(root: str) -> list[str]:
-    """The columns of rows.csv (sweep_runner.cc) and conditions.csv (sweep.py) that
+    """The columns of rows.csv and conditions.csv (sweep/report_columns.json) that
     docs/reference/sweep-report.md does not name."""
     page = os.path.join(root, "docs", "reference", "sweep-report.md")
-    runner = os.path.join(root, "sweep", "src", "sweep_runner.cc")
-    merger = os.path.join(root, "python", "cdi_tools", "sweep.py")
-    if not all(os.path.isfile(p) for p in (page, runner, merger)):
+    source = os.path.join(root, "sweep", "report_columns.json")
+    if not all(os.path.isfile(p) for p in (page, source)):
         return []
-    with open(runner, encoding="utf-8") as f:
-        src = f.read()
-    m = re.search(r'"item,(.*?)"\);', src, re.S)
-    cols = ["item"] + re.sub(r'"\s*"', "", m.group(1)).split(",") if m else []
-    cols += ["simulated_s"]
-    with open(merger, encoding="utf-8") as f:
-        k = re.search(r"keys = \[(.*?)\]", f.read(), re.S)
-    cols += re.findall(r'"(\w+)"', k.group(1)) if k else []
+    data, problems = load_json(source)
+    if problems:
+        return problems
+    try:
+        assert isinstance(data, dict)
+        rows = data["rows"]
+        cols = [*rows["always"], rows["spatial"], rows["target_axis"]]
+        cols += [prefix + "R/h" for prefix in rows["per_limit_rate"]]
+        cols += [rows["last"], *data["conditions"]]
+        assert all(isinstance(c, str) for c in cols)
+    except (AssertionError, KeyError, TypeError) as e:
+        return [
+            f"sweep/report_columns.json: expected rows.always, rows.spatial, rows.target_axis, "
+            f"rows.per_limit_rate, rows.last and conditions, column names ({type(e).__name__}: {e})"
+        ]
     with open(page, encoding="utf-8") as f:
         text = f.read()
     missing = [c for c in dict.fromkeys(cols) if f"`{c}`" not in text]
     return [f"docs/reference/sweep-report.md: does not describe the column `{c}`" for c in missing]
+
+
+TABLE_ROW = re.compile(r"^\|\s*(\w+)\s*\|\s*\+(\d+)\s*\|\s*(.*?)\s*\|\s*$")
+
+
+def channel_table(root: str) -> list[str]:
+    """Where the traffic classes table of docs/reference/processes.md (| class | +offset |
+    channels |) and messages/channels.json disagree on a channel's offset."""
+    page = os.path.join(root, "docs", "reference", "processes.md")
+    source = os.path.join(root, "messages", "channels.json")
+    if not all(os.path.isfile(p) for p in (page, source)):
+        return []
+    data, problems = load_json(source)
+    if problems:
+        return problems
+    try:
+        assert isinstance(data, dict)
+        offsets = {c["constant"]: int(c["offset"]) for c in data["traffic_classes"]}
+        want = {c["name"]: offsets[c["class"]] for c in data["channels"]}
+    except (AssertionError, KeyError, TypeError, ValueError) as e:
+        return [
+            f"messages/channels.json: expected traffic_classes (constant, offset) and channels (name, class "
+            f"of those) ({type(e).__name__}: {e})"
+        ]
+    table: dict[str, int] = {}
+    with open(page, encoding="utf-8") as f:
+        for ln in f:
+            m = TABLE_ROW.match(ln)
+            if m:
+                for c in m.group(3).split(","):
+                    table[re.sub(r"_(&lt;|<)name(&gt;|>)$", "", c.strip())] = int(m.group(2))
+    out = []
+    for name, offset in want.items():
+        if name not in table:
+            out.append(
+                f"docs/reference/processes.md: the traffic classes table lacks {name} (+{offset}, "
+                "messages/channels.json)"
+            )
+        elif table[name] != offset:
+            out.append(
+                f"docs/reference/processes.md: the traffic classes table puts {name} on +{table[name]}, "
+                f"messages/channels.json on +{offset}"
+            )
+    out += [
+        f"docs/reference/processes.md: the traffic classes table names {name}, which messages/channels.json does not"
+        for name in table
+        if name not in want
+    ]
+    return out
 
 
 def check_link(root: str, rel: str, n: int, target: str) -> list[str]:
@@ -162,6 +230,19 @@ def self_test() -> int:
         "outside brief": ("model/x.h", "/// see " + "shared/" + "DESIGN" + ".md\n"),
         "missing file": ("docs/a.md", "the header `model/include/none.h`\n"),
         "missing docs page": ("model/x.h", "/// docs/theory/none.md\n"),
+        "undescribed column": (
+            "docs/reference/sweep-report.md",
+            "`item` `azimuth_deg` `target_per_h` `limit_s@R/h` `simulated_s` `arm`\n",
+        ),
+        "channel in the wrong class": (
+            "docs/reference/processes.md",
+            "| class | offset | channels |\n|---|---|---|\n| admin | +0 | HEALTH |\n| state | +0 | ARM_STATE |\n",
+        ),
+        "channel missing from the table": ("docs/reference/processes.md", "| admin | +0 | HEALTH |\n"),
+        "channel unknown to channels.json": (
+            "docs/reference/processes.md",
+            "| admin | +0 | HEALTH, OTHER |\n| state | +1 | ARM_STATE |\n",
+        ),
     }
     failures = 0
     with tempfile.TemporaryDirectory() as tmp:
@@ -169,6 +250,38 @@ def self_test() -> int:
         os.makedirs(os.path.join(tmp, "model"))
         with open(os.path.join(tmp, "model", "keep.h"), "w", encoding="utf-8") as f:
             f.write("/// a header\n")
+        # The shared data files, as small as the checks read them; a page describing them is a case.
+        os.makedirs(os.path.join(tmp, "sweep"))
+        os.makedirs(os.path.join(tmp, "messages"))
+        os.makedirs(os.path.join(tmp, "docs", "reference"))
+        with open(os.path.join(tmp, "sweep", "report_columns.json"), "w", encoding="utf-8") as f:
+            json.dump(
+                {
+                    "rows": {
+                        "always": ["item", "kind"],
+                        "spatial": "azimuth_deg",
+                        "target_axis": "target_per_h",
+                        "per_limit_rate": ["limit_s@"],
+                        "last": "simulated_s",
+                    },
+                    "conditions": ["arm"],
+                },
+                f,
+            )
+        with open(os.path.join(tmp, "messages", "channels.json"), "w", encoding="utf-8") as f:
+            json.dump(
+                {
+                    "traffic_classes": [
+                        {"constant": "kPortAdmin", "offset": 0},
+                        {"constant": "kPortState", "offset": 1},
+                    ],
+                    "channels": [
+                        {"name": "HEALTH", "class": "kPortAdmin"},
+                        {"name": "ARM_STATE", "class": "kPortState"},
+                    ],
+                },
+                f,
+            )
         clean = os.path.join(tmp, "docs", "ok.md")
         with open(clean, "w", encoding="utf-8") as f:
             f.write("# Ok\n[self](ok.md#ok) `model/` and `docs/ok.md`\n")

@@ -11,6 +11,7 @@
 #   5. every public function of the C++ API documents each parameter with
 #      @param and its result with @returns (scripts/check_api_docs.py, on
 #      Doxygen's XML in a temporary folder).
+# Both Doxygen runs read the public headers CMake generates into BUILD too.
 # Usage: scripts/docs.sh [--update] [--results OUT] [BUILD]
 #   --update        rewrite the generated reference pages instead of checking them
 #   --results OUT   first rewrite docs/results/, docs/img/ and README.md's table
@@ -41,12 +42,19 @@ fi
 "$repo/.venv/bin/mkdocs" build --strict --quiet --site-dir "$build/site"
 rm -rf "$build/doxygen"
 log="$build/doxygen.log"
-if ! { cat Doxyfile; echo "OUTPUT_DIRECTORY = $build/doxygen"; } | doxygen - >"$log" 2>&1 || [[ -s "$log" ]]; then
+# The public headers CMake generates at configure time (cdi/messages/channels.h
+# from messages/channels.json), beside the Doxyfile's INPUT.
+generated="$build/generated/messages/include"
+[[ -f "$generated/cdi/messages/channels.h" ]] ||
+  { echo "docs: $generated/cdi/messages/channels.h is missing: configure $build first (scripts/build.sh)" >&2; exit 1; }
+if ! { cat Doxyfile; echo "OUTPUT_DIRECTORY = $build/doxygen"
+       echo "INPUT += $generated"; echo "STRIP_FROM_PATH += $generated"; echo "STRIP_FROM_INC_PATH += $generated"; } |
+     doxygen - >"$log" 2>&1 || [[ -s "$log" ]]; then
   cat "$log" >&2
   echo "docs: doxygen reported the above (Doxyfile: warnings are errors)" >&2
   exit 1
 fi
 cp -r "$build/doxygen/html" "$build/site/api"
 "$py" scripts/check_docs.py
-"$py" scripts/check_api_docs.py
+"$py" scripts/check_api_docs.py --generated "$generated"
 echo "docs: site and API reference in $build/site (index.html, api/index.html)"

@@ -21,3 +21,10 @@ cdi_add_test(robot_detection_test
   DEPS cdi::sweep
   LABELS "slow")
 target_include_directories(robot_detection_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)
+
+# The header of rows.csv, generated at configure time from sweep/report_columns.json (which
+# python/cdi_tools/sweep.py and scripts/check_docs.py read too) into build/generated/sweep.
+include(${CMAKE_SOURCE_DIR}/cmake/SharedData.cmake)
+cdi_generate_sweep_columns(${CMAKE_CURRENT_SOURCE_DIR}/report_columns.json
+                           ${CMAKE_BINARY_DIR}/generated/sweep/sweep_columns.h)
+target_include_directories(cdi_sweep PRIVATE ${CMAKE_BINARY_DIR}/generated/sweep)

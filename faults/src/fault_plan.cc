@@ -46,7 +46,7 @@ LinkFaults ReadLink(const ConfigNode& n) {
   return f;
 }
 
-// cdi's channel base names (messages/include/cdi/messages/channels.h; a
+// cdi's channel base names (messages/channels.json, cdi/messages/channels.h; a
 // test there checks this list against it): a typo in a plan's channel would
 // match nothing and inject no fault without a word.
 constexpr const char* kChannels[] = {"ARM_STATE",       "ARM_COMMAND",     "GROUND_TRUTH", "OBSERVER_STATUS",

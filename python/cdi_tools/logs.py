@@ -23,7 +23,9 @@ TYPES = {
     "OPERATOR": cdi.operator_command_t,
 }
 if sorted(TYPES) != sorted(paths.channel_names()):
-    raise RuntimeError(f"logs.TYPES and channels.h disagree: {sorted(TYPES)} vs {sorted(paths.channel_names())}")
+    raise RuntimeError(
+        f"logs.TYPES and messages/channels.json disagree: {sorted(TYPES)} vs {sorted(paths.channel_names())}"
+    )
 
 
 def base_type(channel: str, prefix: str = "") -> Any:

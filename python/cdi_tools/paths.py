@@ -1,9 +1,12 @@
 """Where things are: repository, build tree, binaries, generated types."""
 
+import functools
+import json
 import os
 import re
 import sys
 import sysconfig
+from dataclasses import dataclass
 from typing import Any, Optional
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -39,27 +42,70 @@ def lcm_tool(name: str) -> str:
     return path
 
 
-CHANNELS_HEADER = os.path.join(REPO, "messages", "include", "cdi", "messages", "channels.h")
+CHANNELS_FILE = os.path.join(REPO, "messages", "channels.json")
 
 
-def _from_channels_header(pattern: str, what: str) -> list[Any]:
-    """All matches of `pattern` in channels.h, the single place channel names
-    and the default URL are defined; none is an error naming `what`."""
-    with open(CHANNELS_HEADER) as f:
-        found = re.findall(pattern, f.read())
-    if not found:
-        raise RuntimeError(f"could not read {what} from {CHANNELS_HEADER}")
-    return found
+@dataclass(frozen=True)
+class Channels:
+    """What messages/channels.json defines."""
+
+    ports: dict[str, int]  # {base channel name: port offset of its traffic class}, in the file's order
+    url: str  # the default LCM URL
+
+
+def load_channels(path: str) -> Channels:
+    """A channels file such as messages/channels.json, the one source of cdi's
+    channel names, traffic classes and default URL (CMake writes the C++ header
+    cdi/messages/channels.h from it).
+
+    @throws RuntimeError naming the file and the key for a file that is not
+        JSON, a missing key, a value of the wrong type or an unknown class
+    """
+    with open(path, encoding="utf-8") as f:
+        try:
+            data = json.load(f)
+        except json.JSONDecodeError as e:
+            raise RuntimeError(f"{path}: not JSON: {e}") from e
+
+    def get(obj: Any, key: str, kind: type, where: str) -> Any:
+        value = obj.get(key) if isinstance(obj, dict) else None
+        if not isinstance(value, kind) or isinstance(value, bool):
+            raise RuntimeError(
+                f"{path}: key {where}{key}: {value!r} (expected {'a list' if kind is list else kind.__name__})"
+            )
+        return value
+
+    classes = {
+        get(c, "constant", str, f"traffic_classes.{i}."): get(c, "offset", int, f"traffic_classes.{i}.")
+        for i, c in enumerate(get(data, "traffic_classes", list, ""))
+    }
+    ports: dict[str, int] = {}
+    for i, c in enumerate(get(data, "channels", list, "")):
+        cls = get(c, "class", str, f"channels.{i}.")
+        if cls not in classes:
+            raise RuntimeError(
+                f"{path}: key channels.{i}.class: {cls!r} (expected a constant of traffic_classes: "
+                f"{', '.join(classes)})"
+            )
+        ports[get(c, "name", str, f"channels.{i}.")] = classes[cls]
+    return Channels(ports, get(get(data, "default_url", dict, ""), "value", str, "default_url."))
+
+
+@functools.cache
+def _channels() -> Channels:
+    """messages/channels.json, read once."""
+    return load_channels(CHANNELS_FILE)
 
 
 def channel_names() -> list[str]:
-    return _from_channels_header(r'inline constexpr char k\w+\[\] = "(\w+)";', "channel names")
+    """cdi's channel base names, in the order of messages/channels.json."""
+    return list(_channels().ports)
 
 
 def default_lcm_url(port: Optional[int] = None) -> str:
     """cdi's default LCM URL (kDefaultUrl), optionally on another port (the
     tests give each run its own)."""
-    url = _from_channels_header(r'inline constexpr char kDefaultUrl\[\] = "([^"]+)";', "kDefaultUrl")[0]
+    url = _channels().url
     if port is not None:
         url = re.sub(r":\d+\?", f":{int(port)}?", url, count=1)
     return url
@@ -70,15 +116,8 @@ def config(relative: str) -> str:
 
 
 def channel_ports() -> dict[str, int]:
-    """{base channel name: port offset} (channels.h, kChannelPorts)."""
-    with open(CHANNELS_HEADER) as f:
-        text = f.read()
-    offsets = {k: int(v) for k, v in re.findall(r"inline constexpr int (kPort\w+) = (\d+);", text)}
-    names = dict(re.findall(r'inline constexpr char (k\w+)\[\] = "(\w+)";', text))
-    pairs = re.findall(r"\{(k\w+), (kPort\w+)\}", text)
-    if not pairs:
-        raise RuntimeError(f"could not read kChannelPorts from {CHANNELS_HEADER}")
-    return {names[n]: offsets[o] for n, o in pairs}
+    """{base channel name: port offset} (messages/channels.json, kChannelPorts in C++)."""
+    return dict(_channels().ports)
 
 
 def traffic_classes() -> list[int]:
@@ -98,7 +137,7 @@ def class_url(url: str, offset: int) -> str:
 
 def channel_url(url: str, channel: str, prefix: str = "", traffic: str = "by-need") -> str:
     """The URL a channel travels on: with traffic by need, the URL's port +
-    the channel's class offset (channels.h); else the URL itself."""
+    the channel's class offset (messages/channels.json); else the URL itself."""
     if traffic != "by-need":
         return url
     base = channel[len(prefix) :] if prefix and channel.startswith(prefix) else channel

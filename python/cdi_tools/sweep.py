@@ -31,6 +31,7 @@ give the same summary.json, byte for byte, as one unsharded run.
 """
 
 import csv
+import functools
 import glob
 import json
 import math
@@ -39,6 +40,7 @@ import re
 import statistics
 import subprocess
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
 from cdi_tools import atomic, paths
@@ -50,6 +52,61 @@ INF = float("inf")
 # from such detectors, most on the least sensitive motion with the coarse
 # encoder).
 MAX_CHECKED_RATE = 1000.0  # [1/h]
+# The columns of rows.csv (cdi-sweep writes its header from this file) and of conditions.csv.
+COLUMNS_FILE = os.path.join(paths.REPO, "sweep", "report_columns.json")
+
+
+@dataclass(frozen=True)
+class ReportColumns:
+    """The sweep report's CSV columns (sweep/report_columns.json, which names what each field holds)."""
+
+    rows_always: tuple[str, ...]  # rows.csv: in every sweep, first, in this order
+    rows_spatial: str  # rows.csv: in a sweep with a spatial arm
+    rows_target_axis: str  # rows.csv: in a sweep with calibration.target_rates_per_hour
+    rows_per_limit_rate: tuple[str, ...]  # rows.csv: prefixes, each followed by R/h per limit rate R
+    rows_last: str  # rows.csv: the last column
+    conditions: tuple[str, ...]  # conditions.csv, in this order
+
+
+def load_report_columns(path: str) -> ReportColumns:
+    """A columns file such as sweep/report_columns.json.
+
+    @throws ValueError naming the file and the key for a file that is not JSON,
+        a missing key or a value that is not a column name (a list of them)
+    """
+    with open(path, encoding="utf-8") as f:
+        try:
+            data = json.load(f)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}: not JSON: {e}") from e
+
+    def names(obj: Any, key: str, where: str) -> tuple[str, ...]:
+        v = obj.get(key) if isinstance(obj, dict) else None
+        if not isinstance(v, list) or not v or not all(isinstance(x, str) and x for x in v):
+            raise ValueError(f"{path}: key {where}{key}: {v!r} (expected a list of column names)")
+        return tuple(v)
+
+    def name(obj: Any, key: str, where: str) -> str:
+        v = obj.get(key) if isinstance(obj, dict) else None
+        if not isinstance(v, str) or not v:
+            raise ValueError(f"{path}: key {where}{key}: {v!r} (expected a column name)")
+        return v
+
+    rows = data.get("rows") if isinstance(data, dict) else None
+    return ReportColumns(
+        rows_always=names(rows, "always", "rows."),
+        rows_spatial=name(rows, "spatial", "rows."),
+        rows_target_axis=name(rows, "target_axis", "rows."),
+        rows_per_limit_rate=names(rows, "per_limit_rate", "rows."),
+        rows_last=name(rows, "last", "rows."),
+        conditions=names(data, "conditions", ""),
+    )
+
+
+@functools.cache
+def report_columns() -> ReportColumns:
+    """sweep/report_columns.json, read once."""
+    return load_report_columns(COLUMNS_FILE)
 
 
 def run_cdi_sweep(
@@ -179,7 +236,8 @@ def read_row_files(files: Sequence[str]) -> tuple[list[str], list[list[str]]]:
 
     @param files at least one CSV file, each with the same header row
     @returns (header, rows); rows sorted by item (column 0), stable: within an item the file order stands
-    @throws ValueError for no file, an empty file, or a header that differs from the first file's
+    @throws ValueError for no file, an empty file, a header that differs from the first file's or lacks
+        a column of sweep/report_columns.json
     """
     if not files:
         raise ValueError("no rows file to read")
@@ -193,6 +251,13 @@ def read_row_files(files: Sequence[str]) -> tuple[list[str], list[list[str]]]:
                 raise ValueError(f"{f}: empty: expected a header row")
             if header is not None and h != header:
                 raise ValueError(f"{f}: header differs from the other shards")
+            cols = report_columns()
+            missing = [c for c in (*cols.rows_always, cols.rows_last) if c not in h]
+            if missing:
+                raise ValueError(
+                    f"{f}: header lacks the columns {', '.join(missing)} (expected those of {COLUMNS_FILE}: "
+                    "a rows file of another cdi-sweep version?)"
+                )
             header = h
             rows.extend(r)
     rows.sort(key=lambda r: int(r[0]))
@@ -677,28 +742,7 @@ def merge(out_dir: str) -> dict[str, Any]:
     with atomic.open_atomic(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1, sort_keys=True)
         f.write("\n")
-    keys = [
-        "arm",
-        "model_error",
-        "motion",
-        "sensor",
-        "profile",
-        "link",
-        "detector",
-        "scale",
-        "at_1_per_h",
-        "runs",
-        "detected",
-        "p_detect",
-        "delay_median_ms",
-        "delay_p95_ms",
-        "delay_max_ms",
-        "isolation_accuracy",
-        "force_error_latch_median_N",
-        "force_error_settled_median_N",
-        "limit_median_ms",
-        "ratio_median",
-    ]
+    keys = list(report_columns().conditions)
     with atomic.open_atomic(os.path.join(out_dir, "conditions.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, keys, lineterminator="\n")
         w.writeheader()

@@ -17,6 +17,7 @@
 #include "cdi/observer/collision_detector.h"
 #include "cdi/sim/closed_loop.h"
 #include "cdi/sweep/statistical_limit.h"
+#include "sweep_columns.h"
 
 namespace cdi {
 namespace {
@@ -382,17 +383,16 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
   std::size_t size = 0;
   std::FILE* f = open_memstream(&buffer, &size);
   if (!f) throw std::runtime_error("cannot format " + path + ": out of memory");
-  std::fprintf(f,
-               "item,kind,arm,model_error,motion,motion_kind,sensor,detector,scale,profile,link,draw,seed,magnitude_N,"
-               "point_fraction,direction_deg,onset_s,detected,delay_s,latch_link,isolated_link,false_alarms,"
-               "exposure_s,force_error_latch_N,force_error_settled_N,force_at_latch_N");
+  // The columns: sweep/report_columns.json (sweep_columns.h is generated from it).
+  std::fprintf(f, "%s", sweep_columns::kAlways);
   bool spatial = false;  // an azimuth column when a spatial arm's forces have one
   for (const SweepArm& a : spec.arms) spatial = spatial || !a.arm.is_planar();
-  if (spatial) std::fprintf(f, ",azimuth_deg");
-  if (!spec.target_rates_per_hour.empty()) std::fprintf(f, ",target_per_h");
-  for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",limit_s@%.17g/h", rate);
-  for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",bound_s@%.17g/h", rate);
-  std::fprintf(f, ",simulated_s\n");
+  if (spatial) std::fprintf(f, ",%s", sweep_columns::kSpatial);
+  if (!spec.target_rates_per_hour.empty()) std::fprintf(f, ",%s", sweep_columns::kTargetAxis);
+  for (const char* name : sweep_columns::kPerLimitRate) {
+    for (double rate : spec.limit_rates_per_hour) std::fprintf(f, ",%s%.17g/h", name, rate);
+  }
+  std::fprintf(f, ",%s\n", sweep_columns::kLast);
   auto num = [f](double v, bool present) {
     if (present) {
       std::fprintf(f, ",%.17g", v);

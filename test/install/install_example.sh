@@ -28,6 +28,10 @@ for app in cdi-plant cdi-observer cdi-reaction cdi-calibrate cdi-reference cdi-s
 done
 test -f "$work/prefix/include/cdi/arm_state_t.hpp" || { echo "install.example: lcmtypes C++ headers not installed" >&2; exit 1; }
 test -f "$work/prefix/share/cdi/python/cdi/arm_state_t.py" || { echo "install.example: lcmtypes Python not installed" >&2; exit 1; }
+# cdi/messages/channels.h is generated at configure time (messages/channels.json): installed, and the same
+# header the build compiled.
+cmp -s "$work/prefix/include/cdi/messages/channels.h" "$build/generated/messages/include/cdi/messages/channels.h" ||
+  { echo "install.example: cdi/messages/channels.h not installed as generated into $build/generated" >&2; exit 1; }
 test -f "$work/prefix/share/java/cdi_lcmtypes.jar" || { echo "install.example: lcmtypes jar not installed" >&2; exit 1; }
 # The Python tools carry the same version (python/pyproject.toml, console scripts in .venv).
 grep -q "^version = \"$version\"" "$src/python/pyproject.toml" ||

@@ -2,7 +2,7 @@
 # Which process may publish which channel on cdi's authenticated bus
 # (messages/include/cdi/messages/auth.h, docs/guides/security.md). The
 # process is the sender id in every datagram's signed trailer; a channel is
-# a base name of messages/include/cdi/messages/channels.h (without the run's
+# a base name of messages/channels.json (without the run's
 # prefix), NAME_* for the per-observer channels. A receiver refuses a
 # datagram whose sender is not listed (unknown sender) or may not publish on
 # its channel (not permitted), and counts it. This table is built into every
