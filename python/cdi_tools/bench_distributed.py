@@ -66,7 +66,7 @@ def traffic(out: str, repeats: int) -> Rows:
                     traffic=mode,
                     url=launcher.DEFAULT_URL,
                 )
-            log = logs.read(r["log"])
+            log = logs.read(r.log)
             h = faults.health(log)
             rows.append(
                 {
@@ -74,7 +74,7 @@ def traffic(out: str, repeats: int) -> Rows:
                     "repeat": rep,
                     "per_step": {p: h[p].datagrams_received / max(h[p].steps, 1) for p in h},
                     "datagrams": {p: h[p].datagrams_received for p in h},
-                    "udp_receive_drops": r["udp_receive_drops"],
+                    "udp_receive_drops": r.udp_receive_drops,
                     "complete": not any(logs.missing_steps(log).values()),
                 }
             )
@@ -226,9 +226,9 @@ def realtime(out: str, repeats: int) -> Rows:
                     "p50_us": j["p50_s"] * 1e6,
                     "p99_us": j["p99_s"] * 1e6,
                     "max_us": j["max_s"] * 1e6,
-                    "late": s["processes"]["plant"]["late_commands"],
-                    "safe_stops": [m for m in s["modes"] if m[1] == "SAFE_STOP"],
-                    "faults": {p: c["fault"] for p, c in s["processes"].items() if c["fault"]},
+                    "late": s.processes["plant"].counters["late_commands"],
+                    "safe_stops": [m for m in s.modes if m[1] == "SAFE_STOP"],
+                    "faults": {p: c.fault for p, c in s.processes.items() if c.fault},
                 }
             )
     return rows
@@ -250,11 +250,11 @@ def safe_state(out: str, repeats: int) -> Rows:
             url=launcher.DEFAULT_URL,
             exits_judged_by_caller=True,
         )
-        log = logs.read(r["log"])
+        log = logs.read(r.log)
         status = logs.messages(log, "OBSERVER_STATUS_" + faults.OBSERVER_NAME)
         last = status[-1].step if status else None
         stop = next((m.step for m in logs.messages(log, "REACTION_STATUS") if m.mode == 5), None)
-        cause = faults.summarize(r)["processes"]["reaction"]["fault"]
+        cause = faults.summarize(r).processes["reaction"].fault
         rows.append(
             {
                 "repeat": rep,

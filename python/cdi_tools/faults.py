@@ -14,6 +14,7 @@ What a run reports, from its log and the processes' HEALTH:
 import json
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any, Optional
 
 from cdi_tools import atomic, launcher, logs
@@ -45,6 +46,73 @@ COMPARED = (
 )
 
 
+@dataclass(frozen=True)
+class FaultRun:
+    """One closed-loop run (run()): what its log and processes give summarize()."""
+
+    name: str
+    log: str  # the run's LCM log
+    codes: dict[str, int]  # {process: exit code}
+    fault_events: list[dict[str, Any]]  # the process faults applied, as launcher.Run.fault_events
+    udp_receive_drops: Optional[int]  # the kernel's UDP receive drops during the run (None: not counted)
+    hosts: int  # the network namespaces the processes ran in
+
+
+@dataclass(frozen=True)
+class ProcessSummary:
+    """A process's last cdi.health_t in a run."""
+
+    counters: dict[str, Any]  # {counter of COUNTERS: its value}, in COUNTERS' order
+    state: Any  # STATES' name of its state (the number when unknown)
+    fault: Any  # FAULTS' name of its fault code ("" for none; the number when unknown)
+    fault_text: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """As results.json holds it: the counters, then state, fault, fault_text."""
+        return dict(self.counters, state=self.state, fault=self.fault, fault_text=self.fault_text)
+
+
+@dataclass(frozen=True)
+class FaultSummary:
+    """What a run reports (summarize(); the module's docstring)."""
+
+    name: str
+    codes: dict[str, int]  # {process: exit code}
+    fault_events: list[dict[str, Any]]  # the process faults applied
+    processes: dict[str, ProcessSummary]  # {process: its last HEALTH}
+    modes: list[tuple[int, Any, int]]  # the reaction's modes as they changed: (step, MODES' name, cause)
+    plant_braking_from_step: Optional[int]
+    detection_step: Optional[int]  # the observer's first latched collision
+    observer_restarts: Optional[int]
+    log_duplicates_left_out: dict[str, int]  # {channel: re-sent copies the log reader left out}
+    missing_steps: dict[str, int]  # {channel: steps missing}
+    last_state_step: Optional[int]
+    udp_receive_drops: Optional[int]
+    # {channel: None if equal to the lossless run's, else (len, lossless len, first index that differs)};
+    # None: not compared (a plan with process faults, or real time)
+    equal_to_lossless: Optional[dict[str, Optional[tuple[int, int, Optional[int]]]]] = field(default=None)
+
+    def to_dict(self) -> dict[str, Any]:
+        """As results.json holds it, in this order; equal_to_lossless only where compared."""
+        d: dict[str, Any] = {
+            "name": self.name,
+            "codes": self.codes,
+            "fault_events": self.fault_events,
+            "processes": {p: c.to_dict() for p, c in self.processes.items()},
+            "modes": self.modes,
+            "plant_braking_from_step": self.plant_braking_from_step,
+            "detection_step": self.detection_step,
+            "observer_restarts": self.observer_restarts,
+            "log_duplicates_left_out": self.log_duplicates_left_out,
+            "missing_steps": self.missing_steps,
+            "last_state_step": self.last_state_step,
+            "udp_receive_drops": self.udp_receive_drops,
+        }
+        if self.equal_to_lossless is not None:
+            d["equal_to_lossless"] = self.equal_to_lossless
+        return d
+
+
 def _stem(path: str) -> str:
     return os.path.splitext(os.path.basename(path))[0]
 
@@ -74,9 +142,9 @@ def run(
     traffic: str = "by-need",
     exits_judged_by_caller: bool = False,
     placement: str = "loop",
-) -> dict[str, Any]:
-    """One closed-loop run; returns a dict with its log, exit codes, applied
-    process faults and UDP drops. `extra` = {process: [args]}."""
+) -> FaultRun:
+    """One closed-loop run; returns its log, exit codes, applied process
+    faults and UDP drops. `extra` = {process: [args]}."""
     extra = extra or {}
     th = threshold(out_dir, arm, sensor)
     plant_x, reaction_x = list(extra.get("plant", [])), list(extra.get("reaction", []))
@@ -117,14 +185,14 @@ def run(
         codes = r.wait(["plant", "observer", "reaction"], timeout=300.0)
         r.drain_logger()
         r.stop_all()
-        return {
-            "name": name,
-            "log": r.log_path,
-            "codes": codes,
-            "fault_events": r.fault_events,
-            "udp_receive_drops": r.udp_receive_drops,
-            "hosts": hosts,
-        }
+        return FaultRun(
+            name=name,
+            log=r.log_path,
+            codes=codes,
+            fault_events=r.fault_events,
+            udp_receive_drops=r.udp_receive_drops,
+            hosts=hosts,
+        )
 
 
 def health(log: logs.Log) -> dict[str, Any]:
@@ -164,8 +232,9 @@ FAULTS = {0: "", 1: "COMMAND_TIMEOUT", 2: "STATE_TIMEOUT", 3: "OBSERVER_TIMEOUT"
 MODES = {0: "TRACKING", 1: "REFLEX", 2: "POST_REFLEX_HOLD", 3: "STOP", 4: "ZERO_GRAVITY", 5: "SAFE_STOP"}
 
 
-def summarize(result: dict[str, Any]) -> dict[str, Any]:
-    log = logs.read(result["log"])
+def summarize(result: FaultRun) -> FaultSummary:
+    """What the run's log and its processes' last HEALTH say (the module's docstring)."""
+    log = logs.read(result.log)
     h = health(log)
     status = logs.messages(log, "REACTION_STATUS")
     states = logs.messages(log, "ARM_STATE")
@@ -178,28 +247,28 @@ def summarize(result: dict[str, Any]) -> dict[str, Any]:
     obs = logs.messages(log, "OBSERVER_STATUS_" + OBSERVER_NAME)
     latched = next((m for m in obs if m.collision), None)
     braking = next((m.step for m in states if m.plant_mode == cdi.arm_state_t.PLANT_BRAKING), None)
-    return {
-        "name": result["name"],
-        "codes": result["codes"],
-        "fault_events": result["fault_events"],
-        "processes": {
-            p: dict(
-                {c: getattr(m, c) for c in COUNTERS},
+    return FaultSummary(
+        name=result.name,
+        codes=result.codes,
+        fault_events=result.fault_events,
+        processes={
+            p: ProcessSummary(
+                counters={c: getattr(m, c) for c in COUNTERS},
                 state=STATES.get(m.state, m.state),
                 fault=FAULTS.get(m.fault_code, m.fault_code),
                 fault_text=m.fault_text,
             )
             for p, m in h.items()
         },
-        "modes": modes,
-        "plant_braking_from_step": braking,
-        "detection_step": latched.step if latched else None,
-        "observer_restarts": obs[-1].restarts if obs else None,
-        "log_duplicates_left_out": dict(log.duplicates),
-        "missing_steps": logs.missing_steps(log),
-        "last_state_step": states[-1].step if states else None,
-        "udp_receive_drops": result["udp_receive_drops"],
-    }
+        modes=modes,
+        plant_braking_from_step=braking,
+        detection_step=latched.step if latched else None,
+        observer_restarts=obs[-1].restarts if obs else None,
+        log_duplicates_left_out=dict(log.duplicates),
+        missing_steps=logs.missing_steps(log),
+        last_state_step=states[-1].step if states else None,
+        udp_receive_drops=result.udp_receive_drops,
+    )
 
 
 def compare(
@@ -245,25 +314,25 @@ def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, 
         s = summarize(r)
         network_only = not launcher.load_fault_plan(plan)["processes"]
         if network_only:
-            ok = ok and all(c == 0 for c in s["codes"].values())
+            ok = ok and all(c == 0 for c in s.codes.values())
             if mode == "lockstep":
-                s["equal_to_lossless"] = compare(base["log"], r["log"])
-                ok = ok and all(v is None for v in s["equal_to_lossless"].values())
+                s = replace(s, equal_to_lossless=compare(base.log, r.log))
+                ok = ok and all(v is None for v in (s.equal_to_lossless or {}).values())
         results.append(s)
     for s in results:
         lines += [
-            f"## {s['name']}",
+            f"## {s.name}",
             "",
-            f"- exit codes {s['codes']}; last state step {s['last_state_step']}; reaction modes "
-            f"(step, mode, cause) {s['modes']}; plant brakes from step {s['plant_braking_from_step']}; "
-            f"collision latched at step {s['detection_step']}",
-            f"- process faults applied: {s['fault_events'] or 'none'}",
-            f"- re-sent copies left out of the log: {s['log_duplicates_left_out'] or 'none'}; missing steps "
-            f"{ {k: v for k, v in s['missing_steps'].items() if v} or 'none' }; kernel drops "
-            f"{s['udp_receive_drops']}",
+            f"- exit codes {s.codes}; last state step {s.last_state_step}; reaction modes "
+            f"(step, mode, cause) {s.modes}; plant brakes from step {s.plant_braking_from_step}; "
+            f"collision latched at step {s.detection_step}",
+            f"- process faults applied: {s.fault_events or 'none'}",
+            f"- re-sent copies left out of the log: {s.log_duplicates_left_out or 'none'}; missing steps "
+            f"{ {k: v for k, v in s.missing_steps.items() if v} or 'none' }; kernel drops "
+            f"{s.udp_receive_drops}",
         ]
-        if "equal_to_lossless" in s:
-            diff = {k: v for k, v in s["equal_to_lossless"].items() if v is not None}
+        if s.equal_to_lossless is not None:
+            diff = {k: v for k, v in s.equal_to_lossless.items() if v is not None}
             lines.append(
                 f"- every stepped stream equals the lossless run's: {'yes' if not diff else 'NO: ' + str(diff)}"
             )
@@ -272,12 +341,12 @@ def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, 
             "| process | state | fault | " + " | ".join(COUNTERS) + " |",
             "|---|---|---|" + "---|" * len(COUNTERS),
         ]
-        for p, c in sorted(s["processes"].items()):
-            lines.append(f"| {p} | {c['state']} | {c['fault']} | " + " | ".join(str(c[k]) for k in COUNTERS) + " |")
+        for p, c in sorted(s.processes.items()):
+            lines.append(f"| {p} | {c.state} | {c.fault} | " + " | ".join(str(c.counters[k]) for k in COUNTERS) + " |")
         lines.append("")
     with atomic.open_atomic(os.path.join(out, "report.md")) as f:
         f.write("\n".join(lines) + "\n")
     with atomic.open_atomic(os.path.join(out, "results.json")) as f:
-        json.dump(results, f, indent=1, default=str)
+        json.dump([s.to_dict() for s in results], f, indent=1, default=str)
     print("\n".join(lines))
     return ok

@@ -17,7 +17,6 @@ import subprocess
 import sys
 import tempfile
 import unittest
-from typing import Any
 
 import support
 from cdi_tools import faults, paths
@@ -26,8 +25,8 @@ from cdi_tools import faults, paths
 class NetworkFaults(unittest.TestCase):
     # set by setUpClass
     out: str
-    lossless: dict[str, Any]
-    base: dict[str, Any]
+    lossless: faults.FaultRun
+    base: faults.FaultSummary
 
     @classmethod
     def setUpClass(cls) -> None:
@@ -36,7 +35,7 @@ class NetworkFaults(unittest.TestCase):
         cls.lossless = faults.run(cls.out, "lossless", url=support.url(17801))
         cls.base = faults.summarize(cls.lossless)
 
-    def check_faulty_run_equals_lossless(self, plan: str, port: int, hosts: int = 1) -> dict[str, Any]:
+    def check_faulty_run_equals_lossless(self, plan: str, port: int, hosts: int = 1) -> faults.FaultSummary:
         r = faults.run(
             self.out,
             os.path.splitext(os.path.basename(plan))[0] + f"_hosts{hosts}",
@@ -45,56 +44,58 @@ class NetworkFaults(unittest.TestCase):
             hosts=hosts,
         )
         s = faults.summarize(r)
-        self.assertEqual(r["codes"], {"plant": 0, "observer": 0, "reaction": 0}, s)
+        self.assertEqual(r.codes, {"plant": 0, "observer": 0, "reaction": 0}, s)
         self.assertEqual(
-            faults.compare(self.lossless["log"], r["log"]),
+            faults.compare(self.lossless.log, r.log),
             {ch: None for ch in faults.COMPARED},
             "streams differ from the lossless run",
         )
-        self.assertFalse(any(s["missing_steps"].values()), s["missing_steps"])
+        self.assertFalse(any(s.missing_steps.values()), s.missing_steps)
         # The run was really lossy, and recovered by re-sending.
         for p in ("plant", "observer", "reaction"):
-            c = s["processes"][p]
-            self.assertGreater(c["fault_dropped"], 100, p)
-            self.assertGreater(c["fault_duplicated"], 10, p)
-            self.assertGreater(c["duplicates"], 10, p)
+            c = s.processes[p]
+            self.assertGreater(c.counters["fault_dropped"], 100, p)
+            self.assertGreater(c.counters["fault_duplicated"], 10, p)
+            self.assertGreater(c.counters["duplicates"], 10, p)
             # Every duplicated datagram's second copy is a replay (unless corrupted too).
-            self.assertLessEqual(c["rejected_replay"], c["fault_duplicated"], p)
-            self.assertGreaterEqual(c["rejected_replay"], c["fault_duplicated"] - c["fault_corrupted"], p)
-            self.assertEqual(c["state"], "DONE", p)
-            self.assertEqual(c["lost_messages"], 0, p)  # lockstep: no step was ever skipped
-        self.assertGreater(s["processes"]["plant"]["resent"], 100)
+            self.assertLessEqual(c.counters["rejected_replay"], c.counters["fault_duplicated"], p)
+            self.assertGreaterEqual(
+                c.counters["rejected_replay"], c.counters["fault_duplicated"] - c.counters["fault_corrupted"], p
+            )
+            self.assertEqual(c.state, "DONE", p)
+            self.assertEqual(c.counters["lost_messages"], 0, p)  # lockstep: no step was ever skipped
+        self.assertGreater(s.processes["plant"].counters["resent"], 100)
         # The reflex fired at the same step as without faults.
-        self.assertIsNotNone(self.base["detection_step"])
-        self.assertEqual(s["detection_step"], self.base["detection_step"])
-        self.assertEqual(s["modes"], self.base["modes"])
+        self.assertIsNotNone(self.base.detection_step)
+        self.assertEqual(s.detection_step, self.base.detection_step)
+        self.assertEqual(s.modes, self.base.modes)
         return s
 
     def test_five_percent_loss_duplicates_and_reordering_change_nothing(self) -> None:
         s = self.check_faulty_run_equals_lossless("config/faults/lossy_network.yaml", 17802)
         for p in ("plant", "observer", "reaction"):
-            self.assertGreater(s["processes"][p]["fault_reordered"], 10, p)
+            self.assertGreater(s.processes[p].counters["fault_reordered"], 10, p)
 
     def test_bursts_delays_and_corruption_change_nothing(self) -> None:
         s = self.check_faulty_run_equals_lossless("config/faults/harsh_network.yaml", 17803)
         for p in ("plant", "observer", "reaction"):
-            c = s["processes"][p]
-            self.assertGreater(c["fault_corrupted"], 10, p)
-            self.assertGreater(c["fault_delayed"], 10, p)
+            c = s.processes[p]
+            self.assertGreater(c.counters["fault_corrupted"], 10, p)
+            self.assertGreater(c.counters["fault_delayed"], 10, p)
             # Every corrupted datagram was refused by the bus's MAC (or, with
             # its magic hit, as unsigned; a corrupted one that was also
             # duplicated is refused twice).
-            refused = c["rejected_bad_mac"] + c["rejected_unsigned"]
-            self.assertGreaterEqual(refused, c["fault_corrupted"], p)
-            self.assertLessEqual(refused, c["fault_corrupted"] + c["fault_duplicated"], p)
-            self.assertEqual(c["rejected_decode"], 0, p)
+            refused = c.counters["rejected_bad_mac"] + c.counters["rejected_unsigned"]
+            self.assertGreaterEqual(refused, c.counters["fault_corrupted"], p)
+            self.assertLessEqual(refused, c.counters["fault_corrupted"] + c.counters["fault_duplicated"], p)
+            self.assertEqual(c.counters["rejected_decode"], 0, p)
 
     def test_separate_hosts_under_loss_equal_one_lossless_host(self) -> None:
         # Plant, observer, reaction and the loggers each in a network
         # namespace of their own, joined by veth to a bridge, ttl=1.
         s = self.check_faulty_run_equals_lossless("config/faults/lossy_network.yaml", 17810, hosts=4)
         for p in ("plant", "observer", "reaction"):
-            self.assertGreater(s["processes"][p]["fault_reordered"], 10, p)
+            self.assertGreater(s.processes[p].counters["fault_reordered"], 10, p)
         # Nothing left behind: the LAN's namespaces are gone.
         left = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
         self.assertNotIn(f"cdi{os.getpid() % 100000}", left)
