@@ -226,22 +226,23 @@ def main() -> int:
                 return 1
             s = closed_loop.summarize(log)
             print(
-                f"  simulated {s['sim_time_s']:.3f} s in {wall:.2f} s wall "
-                f"(real-time factor {s['sim_time_s'] / wall:.1f}x, {args.mode}, 1 kHz)"
+                f"  simulated {s.sim_time_s:.3f} s in {wall:.2f} s wall "
+                f"(real-time factor {s.sim_time_s / wall:.1f}x, {args.mode}, 1 kHz)"
             )
-            print(f"  messages: {s['states']} ARM_STATE, {s['commands']} ARM_COMMAND, {s['ground_truth']} GROUND_TRUTH")
-            if s["max_tracking_error_rad"] is None:
+            print(f"  messages: {s.states} ARM_STATE, {s.commands} ARM_COMMAND, {s.ground_truth} GROUND_TRUTH")
+            if s.max_tracking_error_rad is None:
                 print("  max tracking error: no reference in the log (no REACTION_STATUS)")
             else:
                 print(
                     "  max tracking error against the controller's reference [rad]: "
-                    + ", ".join(f"{e:.2e}" for e in s["max_tracking_error_rad"])
+                    + ", ".join(f"{e:.2e}" for e in s.max_tracking_error_rad)
                 )
             print(
-                f"  max |tau_e| [N m]: {s['max_tau_ext_Nm']:.3f}; plant rejected "
-                f"(decode, size, nonfinite, sequence): {s['plant_rejected']}; late commands "
-                f"{s['late_commands']}, missed deadlines {s['missed_deadlines']}"
+                f"  max |tau_e| [N m]: {s.max_tau_ext_Nm:.3f}; plant rejected "
+                f"(decode, size, nonfinite, sequence): {s.plant_rejected}; late commands "
+                f"{s.late_commands}, missed deadlines {s.missed_deadlines}"
             )
+            assert closed_loop.last_auth is not None  # closed_loop.run sets it
             print("  bus: " + closed_loop.describe_auth(closed_loop.last_auth))
             print(f"  log: {log}")
         return 0

@@ -4,12 +4,13 @@ lcm-logger, and its summary."""
 import math
 import time
 from collections.abc import Sequence
-from typing import Any, Optional
+from dataclasses import dataclass
+from typing import Optional
 
-from cdi_tools import auth, launcher, logs
+from cdi_tools import launcher, logs
 
-# The launcher's auth_report() of the last run() (for the run's report).
-last_auth: dict[str, Any] = {}
+# The launcher's auth_report() of the last run() (for the run's report; None before the first).
+last_auth: Optional[launcher.AuthReport] = None
 
 
 def run(
@@ -64,7 +65,24 @@ def run(
         return r.log_path, wall
 
 
-def summarize(log_path: str) -> dict[str, Any]:
+@dataclass(frozen=True)
+class ClosedLoopSummary:
+    """A closed-loop run's log in numbers (summarize)."""
+
+    log: str
+    states: int  # ARM_STATE messages
+    commands: int  # ARM_COMMAND messages
+    ground_truth: int  # GROUND_TRUTH messages
+    sim_time_s: float  # the last GROUND_TRUTH's simulated time [s] (nan without one)
+    max_tracking_error_rad: Optional[list[float]]  # per joint [rad]; None without a reference in the log
+    plant_final_state: Optional[int]  # the plant's last HEALTH state (None without one)
+    plant_rejected: Optional[tuple[int, int, int, int]]  # the plant's (decode, size, nonfinite, sequence) rejections
+    late_commands: Optional[int]
+    missed_deadlines: Optional[int]
+    max_tau_ext_Nm: float  # the largest |external torque| of any joint [N m] (nan without ground truth)
+
+
+def summarize(log_path: str) -> ClosedLoopSummary:
     """Tracking error against the reference the controller tracked (its
     REACTION_STATUS q_desired of the same step; None if the log has none),
     and counts."""
@@ -82,15 +100,15 @@ def summarize(log_path: str) -> dict[str, Any]:
         for i in range(m.num_joints):
             worst[i] = max(worst[i], abs(m.q[i] - ref[i]))
     plant = logs.last_health(log, "plant")
-    return {
-        "log": log_path,
-        "states": len(states),
-        "commands": len(commands),
-        "ground_truth": len(truth),
-        "sim_time_s": truth[-1].sim_time if truth else float("nan"),
-        "max_tracking_error_rad": worst,
-        "plant_final_state": plant.state if plant else None,
-        "plant_rejected": (
+    return ClosedLoopSummary(
+        log=log_path,
+        states=len(states),
+        commands=len(commands),
+        ground_truth=len(truth),
+        sim_time_s=truth[-1].sim_time if truth else float("nan"),
+        max_tracking_error_rad=worst,
+        plant_final_state=plant.state if plant else None,
+        plant_rejected=(
             plant.rejected_decode,
             plant.rejected_size,
             plant.rejected_nonfinite,
@@ -98,20 +116,20 @@ def summarize(log_path: str) -> dict[str, Any]:
         )
         if plant
         else None,
-        "late_commands": plant.late_commands if plant else None,
-        "missed_deadlines": plant.missed_deadlines if plant else None,
-        "max_tau_ext_Nm": max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
-    }
+        late_commands=plant.late_commands if plant else None,
+        missed_deadlines=plant.missed_deadlines if plant else None,
+        max_tau_ext_Nm=max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
+    )
 
 
-def describe_auth(report: dict[str, Any]) -> str:
+def describe_auth(report: launcher.AuthReport) -> str:
     """One line for a run's report: the bus's mode and what its processes refused, by cause."""
-    if report["insecure"]:
+    if report.insecure:
         return "INSECURE (--insecure): nothing signed, unsigned datagrams accepted"
-    refused = {p: {c: n for c, n in r.items() if c in auth.HEALTH_FIELDS and n} for p, r in report["processes"].items()}
-    warnings = f"; {len(report['warnings'])} burst warning(s)" if report["warnings"] else ""
+    refused = {p: {c: n for c, n in r.refused.items() if n} for p, r in report.processes.items()}
+    warnings = f"; {len(report.warnings)} burst warning(s)" if report.warnings else ""
     return (
-        f"authenticated (key {report['key_file']}); refused by cause: "
+        f"authenticated (key {report.key_file}); refused by cause: "
         + (", ".join(f"{p} {r}" for p, r in refused.items() if r) or "none")
         + warnings
     )

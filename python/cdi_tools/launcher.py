@@ -19,6 +19,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from types import FrameType
 from typing import Any, Callable, Literal, Optional
 
@@ -30,6 +31,27 @@ from cdi_tools import hosts as lan_hosts
 import cdi
 
 DEFAULT_URL = paths.default_lcm_url()
+
+
+@dataclass(frozen=True)
+class ProcessAuth:
+    """What one process's last HEALTH says of the authenticated bus."""
+
+    refused: dict[str, int]  # {cause of auth.HEALTH_FIELDS: datagrams refused for it}, in that order
+    accepted_unsigned: int
+    alarms: int
+    insecure: bool
+
+
+@dataclass(frozen=True)
+class AuthReport:
+    """What a run's processes refused, by cause, and whether the bus was insecure (Run.auth_report)."""
+
+    insecure: bool
+    key_file: Optional[str]  # the run's key (None when insecure)
+    warnings: list[tuple[str, int]]  # (process, alarms) as the alarms rose
+    launcher_refused: dict[str, int]  # what the launcher's own verifier refused, by cause
+    processes: dict[str, ProcessAuth]  # {cdi process: its last HEALTH's counts}
 
 
 class ProcessFailed(RuntimeError):
@@ -414,17 +436,17 @@ class Run:
         """Signed as the launcher, or bare in insecure mode."""
         return self.signer.sign(channel, encoded) if self.signer else encoded
 
-    def auth_report(self) -> dict[str, Any]:
+    def auth_report(self) -> AuthReport:
         """What the run's processes refused, by cause (their last HEALTH), and
         whether the bus was insecure: for the run's report."""
-        return {
-            "insecure": self.insecure,
-            "key_file": self.key_file,
-            "warnings": [{"process": p, "alarms": a} for p, a in self.auth_warnings],
-            "launcher_refused": dict(self.verifier.counts),
-            "processes": {
-                p: dict(
-                    {c: getattr(h, f) for c, f in auth.HEALTH_FIELDS.items()},
+        return AuthReport(
+            insecure=self.insecure,
+            key_file=self.key_file,
+            warnings=list(self.auth_warnings),
+            launcher_refused=dict(self.verifier.counts),
+            processes={
+                p: ProcessAuth(
+                    refused={c: getattr(h, f) for c, f in auth.HEALTH_FIELDS.items()},
                     accepted_unsigned=h.accepted_unsigned,
                     alarms=h.auth_alarms,
                     insecure=h.insecure,
@@ -432,7 +454,7 @@ class Run:
                 for p, h in self.health_msgs.items()
                 if p in CDI_PROCESSES
             },
-        }
+        )
 
     def multicast_hint(self, what: str) -> str:
         return (

@@ -157,8 +157,8 @@ class Security(unittest.TestCase):
         # The launcher warned, and its report says what each process refused.
         self.assertTrue(run.auth_warnings)
         report = run.auth_report()
-        self.assertFalse(report["insecure"])
-        self.assertEqual(report["processes"]["plant"]["bad_mac"], expected(sent["sent"], "plant")["bad_mac"])
+        self.assertFalse(report.insecure)
+        self.assertEqual(report.processes["plant"].refused["bad_mac"], expected(sent["sent"], "plant")["bad_mac"])
 
     def test_lockstep_attack_one_host_and_separate_hosts_changes_nothing_and_is_counted(self) -> None:
         base_log, codes, _, _ = self.run_closed_loop("base")
@@ -298,13 +298,14 @@ class InsecureMode(unittest.TestCase):
             out, faults.ARM, "config/scenarios/free_motion.yaml", duration=0.5, url=support.url(17879), insecure=True
         )
         report = closed_loop.last_auth
-        self.assertTrue(report["insecure"])
+        assert report is not None, "closed_loop.run left no auth report"
+        self.assertTrue(report.insecure)
         self.assertIn("INSECURE", closed_loop.describe_auth(report))
         for p in ("plant", "reaction"):
             with open(os.path.join(out, f"{p}.stderr")) as f:
                 self.assertIn("WARNING: INSECURE MODE", f.read())
-            self.assertTrue(report["processes"][p]["insecure"], p)
-            self.assertGreater(report["processes"][p]["accepted_unsigned"], 0, p)
+            self.assertTrue(report.processes[p].insecure, p)
+            self.assertGreater(report.processes[p].accepted_unsigned, 0, p)
         # What third-party LCM tools see: bare LCM encodings, no trailer.
         ev = next(e for e in lcm.EventLog(log, "r") if e.channel == "ARM_STATE")
         self.assertIsNone(auth.parse_trailer(ev.data))
