@@ -656,11 +656,11 @@ def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -
     cells: dict[tuple[str, str], list[str]] = {}
     for i, (target, _, summ) in enumerate(campaigns):
         for r in fa_report.accuracy_rows(summ, target):
-            if r["detector"] != FA_DETECTOR:
+            if r.detector != FA_DETECTOR:
                 continue
-            hours[(r["arm"], r["sensor"])] = r["hours"]
-            cells.setdefault((r["arm"], r["sensor"]), [""] * len(campaigns))[i] = (
-                f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f})"
+            hours[(r.arm, r.sensor)] = r.hours
+            cells.setdefault((r.arm, r.sensor), [""] * len(campaigns))[i] = (
+                f"{r.ratio:.2f} ({r.ratio_lower95:.2f}–{r.ratio_upper95:.2f})"
             )
     if not cells:
         raise SystemExit(f"gen_docs: the campaign has no {FA_DETECTOR} rows")

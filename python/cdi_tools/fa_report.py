@@ -35,6 +35,7 @@ import json
 import math
 import os
 import sys
+from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
 from cdi_tools import atomic, sweep
@@ -85,7 +86,27 @@ def poisson_interval(k: int, confidence: float = 0.95) -> tuple[float, float]:
     return lower, upper
 
 
-def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) -> list[dict[str, Any]]:
+@dataclass(frozen=True)
+class AccuracyRow:
+    """One arm x sensor x detector's false alarms at a threshold scale, measured against the target rate."""
+
+    arm: str
+    sensor: str
+    detector: str
+    target_per_h: float  # the rate the thresholds were calibrated for [1/h]
+    count: int  # false alarms
+    hours: float  # false-alarm exposure [h]
+    rate_per_h: float  # count / hours [1/h]
+    lower95_per_h: float  # the rate's exact Poisson 95 % interval [1/h]
+    upper95_per_h: float
+    ratio: float  # rate / target
+    ratio_lower95: float  # the ratio's 95 % interval
+    ratio_upper95: float
+    within_factor_2: bool  # the ratio's interval lies within [1/2, 2]
+    consistent: bool  # the ratio's interval holds 1
+
+
+def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) -> list[AccuracyRow]:
     """Per arm x sensor x detector at `scale`: count, hours, rate, interval, measured / target.
 
     @param summary a merged sweep's summary.json
@@ -113,22 +134,22 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
         lo, hi = poisson_interval(k)
         ratio, rlo, rhi = k / hours / target, lo / hours / target, hi / hours / target
         rows.append(
-            {
-                "arm": f["arm"],
-                "sensor": f["sensor"],
-                "detector": f["detector"],
-                "target_per_h": target,
-                "count": k,
-                "hours": hours,
-                "rate_per_h": k / hours,
-                "lower95_per_h": lo / hours,
-                "upper95_per_h": hi / hours,
-                "ratio": ratio,
-                "ratio_lower95": rlo,
-                "ratio_upper95": rhi,
-                "within_factor_2": rlo >= 0.5 and rhi <= 2.0,
-                "consistent": rlo <= 1.0 <= rhi,
-            }
+            AccuracyRow(
+                arm=f["arm"],
+                sensor=f["sensor"],
+                detector=f["detector"],
+                target_per_h=target,
+                count=k,
+                hours=hours,
+                rate_per_h=k / hours,
+                lower95_per_h=lo / hours,
+                upper95_per_h=hi / hours,
+                ratio=ratio,
+                ratio_lower95=rlo,
+                ratio_upper95=rhi,
+                within_factor_2=rlo >= 0.5 and rhi <= 2.0,
+                consistent=rlo <= 1.0 <= rhi,
+            )
         )
     if not rows:
         raise ValueError(
@@ -204,9 +225,9 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
         L.append("|---|---|---|---|---|---|---|---|---|---|")
         for r in accuracy_rows(summary, target):
             L.append(
-                f"| {r['arm']} | {r['sensor']} | {r['detector']} | {r['count']} | {r['hours']:.3g} | "
-                f"{r['rate_per_h']:.3g} | {r['lower95_per_h']:.3g}–{r['upper95_per_h']:.3g} | {r['ratio']:.3g} | "
-                f"{r['ratio_lower95']:.3g}–{r['ratio_upper95']:.3g} | {'yes' if r['within_factor_2'] else 'no'} |"
+                f"| {r.arm} | {r.sensor} | {r.detector} | {r.count} | {r.hours:.3g} | "
+                f"{r.rate_per_h:.3g} | {r.lower95_per_h:.3g}–{r.upper95_per_h:.3g} | {r.ratio:.3g} | "
+                f"{r.ratio_lower95:.3g}–{r.ratio_upper95:.3g} | {'yes' if r.within_factor_2 else 'no'} |"
             )
         L.append("")
         if target == 1.0 and summary.get("targets_per_hour", [1.0])[0] == 1.0:
@@ -234,11 +255,8 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
         cells: dict[tuple[str, str, str], list[str]] = {}
         for i, (target, _, summary) in enumerate(campaigns):
             for r in accuracy_rows(summary, target):
-                row = cells.setdefault((r["arm"], r["sensor"], r["detector"]), [""] * len(campaigns))
-                row[i] = (
-                    f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f}), "
-                    f"{r['count']} in {r['hours']:.3g} h"
-                )
+                row = cells.setdefault((r.arm, r.sensor, r.detector), [""] * len(campaigns))
+                row[i] = f"{r.ratio:.2f} ({r.ratio_lower95:.2f}–{r.ratio_upper95:.2f}), {r.count} in {r.hours:.3g} h"
         for (arm, sensor, det), row in cells.items():
             L.append(f"| {arm} | {sensor} | {det} | " + " | ".join(c or "–" for c in row) + " |")
         L.append("")

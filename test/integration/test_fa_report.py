@@ -91,20 +91,20 @@ class AccuracyRowsTest(unittest.TestCase):
                 ("flexible", "realistic", "silent", 0, 10.0),
             ]
         )  # 0 in 10 h: 0-0.37
-        rows = {r["detector"]: r for r in fa_report.accuracy_rows(s, 10.0)}
+        rows = {r.detector: r for r in fa_report.accuracy_rows(s, 10.0)}
         self.assertEqual(list(rows), ["on_target", "too_few_hours", "three_times", "silent"])  # scale 2 left out
         r = rows["on_target"]
-        self.assertAlmostEqual(r["ratio"], 1.0)
-        self.assertAlmostEqual(r["ratio_lower95"], 0.8136, places=3)
-        self.assertAlmostEqual(r["ratio_upper95"], 1.2163, places=3)
-        self.assertTrue(r["within_factor_2"] and r["consistent"])
-        self.assertTrue(rows["too_few_hours"]["consistent"])
-        self.assertFalse(rows["too_few_hours"]["within_factor_2"])
-        self.assertAlmostEqual(rows["three_times"]["ratio"], 3.0)
-        self.assertFalse(rows["three_times"]["within_factor_2"] or rows["three_times"]["consistent"])
-        self.assertEqual(rows["silent"]["ratio_lower95"], 0.0)
-        self.assertAlmostEqual(rows["silent"]["ratio_upper95"], 3.689 / 100.0, places=4)
-        self.assertFalse(rows["silent"]["within_factor_2"])
+        self.assertAlmostEqual(r.ratio, 1.0)
+        self.assertAlmostEqual(r.ratio_lower95, 0.8136, places=3)
+        self.assertAlmostEqual(r.ratio_upper95, 1.2163, places=3)
+        self.assertTrue(r.within_factor_2 and r.consistent)
+        self.assertTrue(rows["too_few_hours"].consistent)
+        self.assertFalse(rows["too_few_hours"].within_factor_2)
+        self.assertAlmostEqual(rows["three_times"].ratio, 3.0)
+        self.assertFalse(rows["three_times"].within_factor_2 or rows["three_times"].consistent)
+        self.assertEqual(rows["silent"].ratio_lower95, 0.0)
+        self.assertAlmostEqual(rows["silent"].ratio_upper95, 3.689 / 100.0, places=4)
+        self.assertFalse(rows["silent"].within_factor_2)
 
     def test_a_summary_without_that_scale_is_an_error(self) -> None:
         with self.assertRaisesRegex(ValueError, r"no false-alarm rows at threshold scale 0.5"):
@@ -150,12 +150,12 @@ class TargetAxisTest(unittest.TestCase):
     def test_each_target_is_measured_against_its_own_rate(self) -> None:
         s = self.axis_summary()
         got = {t: fa_report.accuracy_rows(s, t)[0] for t in (1.0, 10.0, 100.0)}
-        self.assertEqual([got[t]["count"] for t in (1.0, 10.0, 100.0)], [12, 100, 3000])
-        self.assertAlmostEqual(got[1.0]["ratio"], 1.2)
-        self.assertAlmostEqual(got[10.0]["ratio"], 1.0)
-        self.assertAlmostEqual(got[100.0]["ratio"], 3.0)
-        self.assertTrue(got[10.0]["within_factor_2"])
-        self.assertFalse(got[100.0]["within_factor_2"])
+        self.assertEqual([got[t].count for t in (1.0, 10.0, 100.0)], [12, 100, 3000])
+        self.assertAlmostEqual(got[1.0].ratio, 1.2)
+        self.assertAlmostEqual(got[10.0].ratio, 1.0)
+        self.assertAlmostEqual(got[100.0].ratio, 3.0)
+        self.assertTrue(got[10.0].within_factor_2)
+        self.assertFalse(got[100.0].within_factor_2)
         with self.assertRaisesRegex(ValueError, r"no rows calibrated for 3 per hour .*1, 10, 100 per hour"):
             fa_report.accuracy_rows(s, 3.0)
         self.assertEqual([c[0] for c in fa_report.campaigns_of(s, "d", None)], [1.0, 10.0, 100.0])
@@ -216,10 +216,10 @@ class TargetAxisTest(unittest.TestCase):
                 mine = [
                     x
                     for x in rows
-                    if (x["detector"], float(x["target_per_h"]), float(x["scale"])) == (r["detector"], target, 1.0)
+                    if (x["detector"], float(x["target_per_h"]), float(x["scale"])) == (r.detector, target, 1.0)
                 ]
                 self.assertEqual(len(mine), 2)
-                self.assertEqual(r["count"], sum(int(x["false_alarms"]) for x in mine))
+                self.assertEqual(r.count, sum(int(x["false_alarms"]) for x in mine))
         with self.assertRaisesRegex(ValueError, r"shards \[1\] of 3 are missing"):
             sweep.merge(out)  # the merge itself still wants every shard
         shard(1)
@@ -273,7 +273,7 @@ class TargetAxisTest(unittest.TestCase):
         for target in (10.0, 100.0):
             self.assertIn(f"### Calibrated for {target:g} per hour", report)
             for r in fa_report.accuracy_rows(summary, target):
-                self.assertIn(f"| rigid | realistic | {r['detector']} | {r['count']} |", report)
+                self.assertIn(f"| rigid | realistic | {r.detector} | {r.count} |", report)
         self.assertEqual(fa_report.main(["--campaign", f"1:{out}"]), 1)  # not a rate of its axis
 
 
@@ -296,11 +296,11 @@ class TinyCampaignTest(unittest.TestCase):
         with open(md) as f:
             text = f.read()
         rows = fa_report.accuracy_rows(summary, 100.0)
-        self.assertEqual([r["detector"] for r in rows], ["second_order", "momentum_glr"])
+        self.assertEqual([r.detector for r in rows], ["second_order", "momentum_glr"])
         for r in rows:
             # three runs after the hold-off, within a sample (1 ms) per run
-            self.assertAlmostEqual(r["hours"], 3 * (12.0 - 1.5) / 3600.0, delta=3 * 1e-3 / 3600.0)
-            self.assertIn(f"| rigid | realistic | {r['detector']} | {r['count']} |", text)
+            self.assertAlmostEqual(r.hours, 3 * (12.0 - 1.5) / 3600.0, delta=3 * 1e-3 / 3600.0)
+            self.assertIn(f"| rigid | realistic | {r.detector} | {r.count} |", text)
         # A malformed --campaign names what it expected.
         self.assertEqual(fa_report.main(["--campaign", out]), 1)
 
