@@ -44,7 +44,7 @@ import json
 import os
 import subprocess
 import sys
-from typing import Any, NoReturn
+from typing import Any, NoReturn, Union
 
 from cdi_tools import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
 from cdi_tools.argtypes import Parser, integer_in, number_in
@@ -155,19 +155,20 @@ def main() -> int:
         )
         for r in rows:
             print(
-                f"{r['sensor']:10} {r['arm']:9} {r['case']:4} {r['observer']:22} "
-                f"{'yes' if r['detected'] else 'no':8} {report.fmt(r['delay_ms']):>9} "
-                f"{report.fmt(r['isolated_link'], 'd'):>4} {r['true_link']:>4} "
-                f"{report.fmt(r['paper_detect_time_s'], '.3f'):>8}"
+                f"{r.sensor:10} {r.arm:9} {r.case:4} {r.observer:22} "
+                f"{'yes' if r.detected else 'no':8} {report.fmt(r.delay_ms):>9} "
+                f"{report.fmt(r.isolated_link, 'd'):>4} {r.true_link:>4} "
+                f"{report.fmt(r.paper_detect_time_s, '.3f'):>8}"
             )
         print(f"\n{'strategy':14} {'peak [N]':>9} {'contact [s]':>11} {'impulse [N s]':>13}")
         for o in obstacle:
-            what = o["strategy"] if "strategy" in o else f"reflex/{o['detector']} (realistic)"
-            print(f"{what:14} {o['peak_force_N']:9.1f} {o['contact_duration_s']:11.3f} {o['impulse_Ns']:13.2f}")
-        incomplete = sorted({r["log"] for r in rows + obstacle if not r["log_complete"]})
+            what = o.strategy if o.strategy is not None else f"reflex/{o.detector} (realistic)"
+            print(f"{what:14} {o.peak_force_N:9.1f} {o.contact_duration_s:11.3f} {o.impulse_Ns:13.2f}")
+        every: list[Union[paper.ObserverRow, paper.ObstacleRow]] = [*rows, *obstacle]
+        incomplete = sorted({r.log for r in every if not r.log_complete})
         print(
             f"\nlogs: {'all complete' if not incomplete else 'INCOMPLETE: ' + ', '.join(incomplete)}; "
-            f"UDP receive-buffer drops: {report.udp_drop_summary(rows + obstacle)}"
+            f"UDP receive-buffer drops: {report.udp_drop_summary(every)}"
         )
         print(f"wrote {args.out}/results.json, report.md, plots and logs")
         return 0

@@ -14,6 +14,7 @@ import os
 import subprocess
 import time
 from collections.abc import Sequence
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Callable, Optional
 
 from cdi_tools import atomic, launcher, logs, paths
@@ -40,18 +41,74 @@ PAPER: dict[tuple[str, str], dict[str, Optional[float]]] = {
 }
 
 
+@dataclass(frozen=True)
+class ObserverRow:
+    """One run x observer of the paper benchmark (analyse): its detection and residual figures."""
+
+    arm: str
+    case: str
+    sensor: str
+    observer: str
+    true_link: int  # the link the force acts on
+    detected: bool
+    detect_time_s: Optional[float]  # the latched collision's time [s]
+    delay_ms: Optional[float]  # detect_time_s - ONSET_S [ms]
+    false_alarm: bool  # latched before the onset
+    latch_link: Optional[int]
+    isolated_link: Optional[int]  # the link the last status names
+    joint_first_exit_s: list[Optional[float]]  # per joint, when its residual first left the band [s]
+    force_estimate_N: Optional[list[float]]  # the first COLLISION_EVENT's planar force estimate [N]
+    steady_r_Nm: list[float]  # mean residual over 9-10 s [N m]
+    steady_r_minus_r0_Nm: list[float]  # the same with the calibrated model error removed [N m]
+    steady_tau_e_Nm: list[float]  # mean true external torque over 9-10 s [N m]
+    paper_detect_time_s: Optional[float]  # the paper's detection time for this case and observer [s]
+    paper_joint_times_s: Optional[dict[str, Optional[float]]]  # the paper's times per joint [s]
+    log: str  # the run's log, beside results.json
+    log_complete: bool  # every per-step channel holds every step
+    udp_receive_drops: Optional[int] = None  # the kernel's drops during the run (None: not counted)
+
+    def to_dict(self) -> dict[str, Any]:
+        """As results.json holds it (the fields in this order)."""
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class ObstacleRow:
+    """One obstacle run (contact_figures): the contact and the reaction's modes."""
+
+    peak_force_N: float
+    contact_duration_s: float
+    impulse_Ns: float  # [N s]
+    first_contact_s: Optional[float]
+    detect_time_s: Optional[float]
+    mode_switches: list[tuple[float, int]]  # (time [s], reaction mode) as the mode changed
+    log: str  # the run's log, beside results.json
+    log_complete: bool  # every per-step channel holds every step
+    strategy: Optional[str] = None  # the reaction strategy (run_obstacle)
+    detector: Optional[str] = None  # the detector the reflex follows, realistic sensors (run_obstacle_detectors)
+    udp_receive_drops: Optional[int] = None  # the kernel's drops during the run (None: not counted)
+
+    def to_dict(self) -> dict[str, Any]:
+        """As results.json holds it: the figures, then strategy or detector where set, then the drops."""
+        d = asdict(self)
+        for k in ("strategy", "detector"):
+            if d[k] is None:
+                del d[k]
+        return d
+
+
 def _mean(vectors: Sequence[Sequence[float]]) -> list[float]:
     n = len(vectors)
     return [sum(v[i] for v in vectors) / n for i in range(len(vectors[0]))] if n else []
 
 
-def analyse(log_path: str, arm: str, case: str, sensor: str, scenario_link: int) -> list[dict[str, Any]]:
+def analyse(log_path: str, arm: str, case: str, sensor: str, scenario_link: int) -> list[ObserverRow]:
     """Per observer: the detection and residual figures, from the log."""
     log = logs.read(log_path)
     truth = logs.messages(log, "GROUND_TRUTH")
     complete = not any(logs.missing_steps(log).values()) and len(logs.messages(log, "ARM_STATE")) == 10001
     tail_truth = [m.tau_ext for m in truth if m.sim_time >= 9.0]
-    rows: list[dict[str, Any]] = []
+    rows: list[ObserverRow] = []
     for name in OBSERVERS:
         # Detection from the per-step status stream (one lost message cannot
         # hide it); the single COLLISION_EVENT only adds the force estimate.
@@ -65,31 +122,31 @@ def analyse(log_path: str, arm: str, case: str, sensor: str, scenario_link: int)
         paper_time = paper.get("joint1") if scenario_link == 1 else (paper.get("joint2") or paper.get("joint1"))
         t_det = latched.collision_time if latched else None
         rows.append(
-            {
-                "arm": arm,
-                "case": case,
-                "sensor": sensor,
-                "observer": name,
-                "true_link": scenario_link,
-                "detected": latched is not None,
-                "detect_time_s": t_det,
-                "delay_ms": (t_det - ONSET_S) * 1e3 if t_det is not None else None,
-                "false_alarm": bool(t_det is not None and t_det < ONSET_S),
-                "latch_link": latched.collision_link if latched else None,
-                "isolated_link": last.collision_link if last and last.collision else None,
-                "joint_first_exit_s": exits,
-                "force_estimate_N": list(e.force_estimate_world[:2]) if e else None,
-                "steady_r_Nm": _mean([m.residual for m in status if m.sim_time >= 9.0]),
+            ObserverRow(
+                arm=arm,
+                case=case,
+                sensor=sensor,
+                observer=name,
+                true_link=scenario_link,
+                detected=latched is not None,
+                detect_time_s=t_det,
+                delay_ms=(t_det - ONSET_S) * 1e3 if t_det is not None else None,
+                false_alarm=bool(t_det is not None and t_det < ONSET_S),
+                latch_link=latched.collision_link if latched else None,
+                isolated_link=last.collision_link if last and last.collision else None,
+                joint_first_exit_s=exits,
+                force_estimate_N=list(e.force_estimate_world[:2]) if e else None,
+                steady_r_Nm=_mean([m.residual for m in status if m.sim_time >= 9.0]),
                 # r − r0: the estimate with the calibrated model error removed (what should equal τ_e).
-                "steady_r_minus_r0_Nm": _mean(
+                steady_r_minus_r0_Nm=_mean(
                     [[r - r0 for r, r0 in zip(m.residual, m.r0)] for m in status if m.sim_time >= 9.0]
                 ),
-                "steady_tau_e_Nm": _mean(tail_truth),
-                "paper_detect_time_s": paper_time,
-                "paper_joint_times_s": paper or None,
-                "log": os.path.basename(log_path),
-                "log_complete": complete,
-            }
+                steady_tau_e_Nm=_mean(tail_truth),
+                paper_detect_time_s=paper_time,
+                paper_joint_times_s=paper or None,
+                log=os.path.basename(log_path),
+                log_complete=complete,
+            )
         )
     return rows
 
@@ -98,7 +155,7 @@ STRATEGIES = ["none", "stop", "zero_gravity", "reflex"]
 OBSTACLE = "config/scenarios/obstacle.yaml"
 
 
-def contact_figures(log_path: str, observer: str = "second_order") -> dict[str, Any]:
+def contact_figures(log_path: str, observer: str = "second_order") -> ObstacleRow:
     """Peak contact force [N], contact duration [s], impulse [N·s], first
     contact [s], the reaction's mode switches, from the log."""
     log = logs.read(log_path)
@@ -119,19 +176,19 @@ def contact_figures(log_path: str, observer: str = "second_order") -> dict[str, 
             switches.append((m.sim_time, m.mode))
             last = m.mode
     latched = next((m for m in logs.messages(log, f"OBSERVER_STATUS_{observer}") if m.collision), None)
-    return {
-        "peak_force_N": max(f) if f else 0.0,
-        "contact_duration_s": len(touching) * dt,
-        "impulse_Ns": sum(f) * dt,
-        "first_contact_s": touching[0] if touching else None,
-        "detect_time_s": latched.collision_time if latched else None,
-        "mode_switches": switches,
-        "log": os.path.basename(log_path),
-        "log_complete": not any(logs.missing_steps(log).values()),
-    }
+    return ObstacleRow(
+        peak_force_N=max(f) if f else 0.0,
+        contact_duration_s=len(touching) * dt,
+        impulse_Ns=sum(f) * dt,
+        first_contact_s=touching[0] if touching else None,
+        detect_time_s=latched.collision_time if latched else None,
+        mode_switches=switches,
+        log=os.path.basename(log_path),
+        log_complete=not any(logs.missing_steps(log).values()),
+    )
 
 
-def run_obstacle(out_dir: str, url: str, progress: Callable[[str], None]) -> list[dict[str, Any]]:
+def run_obstacle(out_dir: str, url: str, progress: Callable[[str], None]) -> list[ObstacleRow]:
     cfg = OBSERVERS["second_order"]
     th = launcher.calibrate(ARMS["rigid"], cfg, os.path.join(out_dir, "threshold_obstacle.yaml"))
     rows = []
@@ -153,10 +210,7 @@ def run_obstacle(out_dir: str, url: str, progress: Callable[[str], None]) -> lis
             r.wait(["plant", "reaction", "observer"])
             r.drain_logger()
             r.stop_all()
-        row = contact_figures(r.log_path)
-        row["strategy"] = strategy
-        row["udp_receive_drops"] = r.udp_receive_drops
-        rows.append(row)
+        rows.append(replace(contact_figures(r.log_path), strategy=strategy, udp_receive_drops=r.udp_receive_drops))
     return rows
 
 
@@ -169,7 +223,7 @@ ISO_TS_15066_QUASI_STATIC_N = 140.0
 ISO_TS_15066_TRANSIENT_N = 280.0
 
 
-def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], None]) -> list[dict[str, Any]]:
+def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], None]) -> list[ObstacleRow]:
     """The obstacle with realistic sensors, the reflex triggered by each
     detector in turn, each calibrated for 1 false alarm per hour on the
     constant-velocity family (seeds 101, 102; the run uses seed 7)."""
@@ -201,16 +255,15 @@ def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], Non
             r.wait(["plant", "reaction", "observer"])
             r.drain_logger()
             r.stop_all()
-        row = contact_figures(r.log_path, observer=name)
-        row["detector"] = name
-        row["udp_receive_drops"] = r.udp_receive_drops
-        rows.append(row)
+        rows.append(
+            replace(contact_figures(r.log_path, observer=name), detector=name, udp_receive_drops=r.udp_receive_drops)
+        )
     return rows
 
 
 def run(
     out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str], None] = print
-) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
+) -> tuple[list[ObserverRow], list[ObstacleRow], dict[str, Any]]:
     """cdi-run paper: calibrates, runs every arm x sensor x case and the obstacle, writes results.json.
 
     @returns (rows per run x observer, obstacle rows, the reference's JSON per arm)
@@ -250,9 +303,10 @@ def run(
                     r.drain_logger()
                     r.stop_all()
                 link = 1 if case == "A" else 2
-                for row in analyse(r.log_path, arm, case, sensor, link):
-                    row["udp_receive_drops"] = r.udp_receive_drops
-                    rows.append(row)
+                rows += [
+                    replace(row, udp_receive_drops=r.udp_receive_drops)
+                    for row in analyse(r.log_path, arm, case, sensor, link)
+                ]
     obstacle = run_obstacle(out_dir, url, progress)
     obstacle_detectors = run_obstacle_detectors(out_dir, url, progress)
     reference = {}
@@ -282,9 +336,9 @@ def run(
     with atomic.open_atomic(os.path.join(out_dir, "results.json")) as f:
         json.dump(
             {
-                "runs": rows,
-                "obstacle": obstacle,
-                "obstacle_detectors": obstacle_detectors,
+                "runs": [row.to_dict() for row in rows],
+                "obstacle": [row.to_dict() for row in obstacle],
+                "obstacle_detectors": [row.to_dict() for row in obstacle_detectors],
                 "reference": reference,
                 "wall_time_s": time.monotonic() - t_start,
             },

@@ -4,7 +4,7 @@ the recorded LCM logs (read through the generated Python types)."""
 import json
 import os
 from collections.abc import Sequence
-from typing import Any, Optional
+from typing import Any, Optional, Union
 
 import matplotlib
 
@@ -24,16 +24,16 @@ def plot_run(out_dir: str, log_name: str, title: str) -> str:
 MODES = ["tracking", "reflex", "post_reflex_hold", "stop", "zero_gravity", "safe_stop"]
 
 
-def plot_obstacle(out_dir: str, obstacle: Sequence[dict[str, Any]]) -> str:
+def plot_obstacle(out_dir: str, obstacle: Sequence[paper.ObstacleRow]) -> str:
     fig, ax = plt.subplots(figsize=(10, 4))
     for row in obstacle:
-        log = logs.read(os.path.join(out_dir, row["log"]))
+        log = logs.read(os.path.join(out_dir, row.log))
         t: list[float] = []
         f: list[float] = []
         for m in logs.messages(log, "GROUND_TRUTH"):
             t.append(m.sim_time)
             f.append(sum((x.force_world[0] ** 2 + x.force_world[1] ** 2) ** 0.5 for x in m.forces if x.source == 1))
-        ax.plot(t, f, lw=1.2, label=f"{row['strategy']} (peak {row['peak_force_N']:.1f} N)")
+        ax.plot(t, f, lw=1.2, label=f"{row.strategy} (peak {row.peak_force_N:.1f} N)")
     ax.set_xlim(2.8, 6.0)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("contact force [N]")
@@ -48,10 +48,10 @@ def plot_obstacle(out_dir: str, obstacle: Sequence[dict[str, Any]]) -> str:
     return "obstacle_contact_force.png"
 
 
-def udp_drop_summary(rows: Sequence[dict[str, Any]]) -> str:
+def udp_drop_summary(rows: Sequence[Union[paper.ObserverRow, paper.ObstacleRow]]) -> str:
     """Total kernel receive-buffer drops over the runs ("not measured" where
     /proc/net/snmp could not be read)."""
-    counts: dict[str, Any] = {r["log"]: r.get("udp_receive_drops") for r in rows}
+    counts: dict[str, Any] = {r.log: r.udp_receive_drops for r in rows}
     if any(v is None for v in counts.values()):
         return "not measured"
     return str(sum(counts.values()))
@@ -99,8 +99,10 @@ def equal_rate_section(out_dir: str) -> list[str]:
     return out + [""]
 
 
-def write(out_dir: str, rows: list[dict[str, Any]], obstacle: list[dict[str, Any]], reference: dict[str, Any]) -> None:
-    pngs = sorted({r["log"] for r in rows})
+def write(
+    out_dir: str, rows: list[paper.ObserverRow], obstacle: list[paper.ObstacleRow], reference: dict[str, Any]
+) -> None:
+    pngs = sorted({r.log for r in rows})
     images = [plot_run(out_dir, name, name.replace(".lcm", "").replace("_", " ")) for name in pngs]
     lines = [
         "# cdi — the paper benchmark",
@@ -137,15 +139,15 @@ def write(out_dir: str, rows: list[dict[str, Any]], obstacle: list[dict[str, Any
             "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in rows:
-            if r["sensor"] != sensor:
+            if r.sensor != sensor:
                 continue
-            ex = r["joint_first_exit_s"] or [None, None]
+            ex = r.joint_first_exit_s or [None, None]
             ex = [None if (e is None or e < 0) else e for e in ex]
             lines.append(
-                f"| {r['arm']} | {r['case']} | {r['observer']} | {'yes' if r['detected'] else 'no'} | "
-                f"{fmt(r['delay_ms'])} | {fmt(r['latch_link'], 'd')} | {fmt(r['isolated_link'], 'd')} | "
-                f"{r['true_link']} | {fmt(ex[0], '.3f')} | {fmt(ex[1], '.3f')} | "
-                f"{fmt(r['paper_detect_time_s'], '.3f')} |"
+                f"| {r.arm} | {r.case} | {r.observer} | {'yes' if r.detected else 'no'} | "
+                f"{fmt(r.delay_ms)} | {fmt(r.latch_link, 'd')} | {fmt(r.isolated_link, 'd')} | "
+                f"{r.true_link} | {fmt(ex[0], '.3f')} | {fmt(ex[1], '.3f')} | "
+                f"{fmt(r.paper_detect_time_s, '.3f')} |"
             )
         lines.append("")
     lines += [
@@ -175,10 +177,10 @@ def write(out_dir: str, rows: list[dict[str, Any]], obstacle: list[dict[str, Any
     ]
     for r in rows:
         lines.append(
-            f"| {r['sensor']} | {r['arm']} | {r['case']} | {r['observer']} | "
-            f"{', '.join(f'{v:.4f}' for v in r['steady_r_Nm'])} | "
-            f"{', '.join(f'{v:.4f}' for v in r['steady_r_minus_r0_Nm'])} | "
-            f"{', '.join(f'{v:.4f}' for v in r['steady_tau_e_Nm'])} |"
+            f"| {r.sensor} | {r.arm} | {r.case} | {r.observer} | "
+            f"{', '.join(f'{v:.4f}' for v in r.steady_r_Nm)} | "
+            f"{', '.join(f'{v:.4f}' for v in r.steady_r_minus_r0_Nm)} | "
+            f"{', '.join(f'{v:.4f}' for v in r.steady_tau_e_Nm)} |"
         )
     lines += [
         "",
@@ -208,13 +210,13 @@ def write(out_dir: str, rows: list[dict[str, Any]], obstacle: list[dict[str, Any
         "| strategy | detected [s] | first contact [s] | peak force [N] | contact [s] | impulse [N·s] | modes |",
         "|---|---|---|---|---|---|---|",
     ]
-    by_detector = [o for o in obstacle if "detector" in o]
-    obstacle = [o for o in obstacle if "detector" not in o]
+    by_detector = [o for o in obstacle if o.detector is not None]
+    obstacle = [o for o in obstacle if o.detector is None]
     for o in obstacle:
-        modes = " → ".join(f"{MODES[m]} ({t:.3f} s)" for t, m in o["mode_switches"])
+        modes = " → ".join(f"{MODES[m]} ({t:.3f} s)" for t, m in o.mode_switches)
         lines.append(
-            f"| {o['strategy']} | {fmt(o['detect_time_s'], '.3f')} | {fmt(o['first_contact_s'], '.3f')} | "
-            f"{o['peak_force_N']:.1f} | {o['contact_duration_s']:.3f} | {o['impulse_Ns']:.2f} | {modes} |"
+            f"| {o.strategy} | {fmt(o.detect_time_s, '.3f')} | {fmt(o.first_contact_s, '.3f')} | "
+            f"{o.peak_force_N:.1f} | {o.contact_duration_s:.3f} | {o.impulse_Ns:.2f} | {modes} |"
         )
     lines += [
         "",
@@ -232,22 +234,23 @@ def write(out_dir: str, rows: list[dict[str, Any]], obstacle: list[dict[str, Any
         "|---|---|---|---|---|---|---|",
     ]
     for o in by_detector:
-        modes = " → ".join(f"{MODES[m]} ({t:.3f} s)" for t, m in o["mode_switches"])
+        modes = " → ".join(f"{MODES[m]} ({t:.3f} s)" for t, m in o.mode_switches)
         after = (
-            (o["detect_time_s"] - o["first_contact_s"]) * 1e3
-            if o["detect_time_s"] is not None and o["first_contact_s"] is not None
+            (o.detect_time_s - o.first_contact_s) * 1e3
+            if o.detect_time_s is not None and o.first_contact_s is not None
             else None
         )
         lines.append(
-            f"| {o['detector']} | {fmt(after, '.0f')} | {o['peak_force_N']:.1f} | "
-            f"{o['peak_force_N'] / paper.ISO_TS_15066_TRANSIENT_N:.0%} | {o['contact_duration_s']:.3f} | "
-            f"{o['impulse_Ns']:.2f} | {modes} |"
+            f"| {o.detector} | {fmt(after, '.0f')} | {o.peak_force_N:.1f} | "
+            f"{o.peak_force_N / paper.ISO_TS_15066_TRANSIENT_N:.0%} | {o.contact_duration_s:.3f} | "
+            f"{o.impulse_Ns:.2f} | {modes} |"
         )
     obstacle = obstacle + by_detector
-    images.append(plot_obstacle(out_dir, [o for o in obstacle if "detector" not in o]))
-    images += [plot_run(out_dir, o["log"], o["log"]) for o in obstacle]  # every log of the job through cdi-plot
-    incomplete = [r["log"] for r in rows + obstacle if not r["log_complete"]]
-    drops = udp_drop_summary(rows + obstacle)
+    images.append(plot_obstacle(out_dir, [o for o in obstacle if o.detector is None]))
+    images += [plot_run(out_dir, o.log, o.log) for o in obstacle]  # every log of the job through cdi-plot
+    every: list[Union[paper.ObserverRow, paper.ObstacleRow]] = [*rows, *obstacle]
+    incomplete = [r.log for r in every if not r.log_complete]
+    drops = udp_drop_summary(every)
     lines += [
         "",
         "## Logs",
