@@ -312,7 +312,7 @@ def job(out: str, plans: Sequence[str], mode: str = "lockstep", hosts: int = 1, 
         # fails under a network plan is a failed check, not a crash of the job.
         r = run(out, name, faults=plan, mode=mode, duration=duration, hosts=hosts, exits_judged_by_caller=True)
         s = summarize(r)
-        network_only = not launcher.load_fault_plan(plan)["processes"]
+        network_only = not launcher.load_fault_plan(plan).processes
         if network_only:
             ok = ok and all(c == 0 for c in s.codes.values())
             if mode == "lockstep":

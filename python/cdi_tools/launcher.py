@@ -82,14 +82,45 @@ def install_interrupt_handler() -> None:
 CDI_PROCESSES = ("plant", "observer", "reaction")
 
 
-def load_fault_plan(path: str) -> dict[str, Any]:
+@dataclass(frozen=True)
+class ProcessFault:
+    """One process fault of a plan: what the launcher does to a process, and when."""
+
+    process: str  # plant, observer or reaction
+    action: str  # stall, kill or restart
+    at: float  # the plant's simulated time it applies at [s]
+    duration: float  # a stall's length in wall time [s]
+
+
+@dataclass(frozen=True)
+class FaultPlan:
+    """A fault plan as cdi-faults reads it."""
+
+    seed: int
+    network: list[dict[str, Any]]  # the network faults the processes apply themselves (--faults)
+    processes: list[ProcessFault]  # the process faults the launcher applies
+
+
+def load_fault_plan(path: str) -> FaultPlan:
     """A fault plan, validated by cdi-faults (the C++ reader; errors name
-    file, key, value and expectation), as a dict."""
+    file, key, value and expectation)."""
     r = subprocess.run([paths.app("cdi-faults"), path], capture_output=True, text=True)
     if r.returncode != 0:
         raise ProcessFailed(r.stderr.strip() or f"cdi-faults {path} failed")
-    plan: dict[str, Any] = json.loads(r.stdout)
-    return plan
+    plan = json.loads(r.stdout)
+    return FaultPlan(
+        seed=int(plan["seed"]),
+        network=list(plan["network"]),
+        processes=[
+            ProcessFault(
+                process=str(f["process"]),
+                action=str(f["action"]),
+                at=float(f["at"]),
+                duration=float(f["duration"]),
+            )
+            for f in plan["processes"]
+        ],
+    )
 
 
 @contextlib.contextmanager
@@ -227,9 +258,10 @@ class Run:
         self.lc = lcm.LCM(url)
         self.health: dict[str, int] = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
+        # (the plant step it applies at, the fault), in step order
         self._pending_faults = sorted(
-            (dict(f, at_step=int(round(f["at"] * rate))) for f in (self.fault_plan or {}).get("processes", [])),
-            key=lambda f: f["at_step"],
+            ((int(round(f.at * rate)), f) for f in (self.fault_plan.processes if self.fault_plan else [])),
+            key=lambda x: x[0],
         )
         self._resume: list[tuple[float, str]] = []  # (monotonic time, process) of stalls to end
         self.fault_events: list[dict[str, Any]] = []  # {"process", "action", "step", ...} as applied
@@ -293,21 +325,21 @@ class Run:
             if self.procs[name].poll() is None:
                 os.kill(self.procs[name].pid, signal.SIGCONT)
             self.fault_events.append({"process": name, "action": "continue", "step": self.plant_step})
-        while self._pending_faults and self.plant_step >= self._pending_faults[0]["at_step"]:
-            f = self._pending_faults.pop(0)
-            name, p = f["process"], self.procs.get(f["process"])
-            event = {"process": name, "action": f["action"], "step": self.plant_step, "at_step": f["at_step"]}
+        while self._pending_faults and self.plant_step >= self._pending_faults[0][0]:
+            at_step, f = self._pending_faults.pop(0)
+            name, p = f.process, self.procs.get(f.process)
+            event = {"process": name, "action": f.action, "step": self.plant_step, "at_step": at_step}
             self.fault_events.append(event)
             if p is None or p.poll() is not None:
                 event["skipped"] = "not running"
                 continue
-            if f["action"] == "stall":
+            if f.action == "stall":
                 os.kill(p.pid, signal.SIGSTOP)
-                self._resume.append((now + f["duration"], name))
+                self._resume.append((now + f.duration, name))
             else:
                 os.kill(p.pid, signal.SIGKILL)
                 event["exit_code"] = p.wait()
-                if f["action"] == "restart":
+                if f.action == "restart":
                     self._spawn(name, self.argv[name], append=True)
                     event["restarted_wall_s"] = time.monotonic() - now
 
@@ -504,7 +536,7 @@ class Run:
         deadline = time.monotonic() + timeout
         codes: dict[str, int] = {}
         judged_by_caller = self.exits_judged_by_caller or (
-            self.fault_plan is not None and bool(self.fault_plan.get("processes"))
+            self.fault_plan is not None and bool(self.fault_plan.processes)
         )
         while len(codes) < len(names):
             if judged_by_caller:
