@@ -158,14 +158,23 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
     return rows
 
 
-def partial_summary(path: str) -> dict[str, Any]:
+@dataclass(frozen=True)
+class PartialSummary:
+    """The summary of the shards of a sharded sweep finished so far (partial_summary)."""
+
+    summary: dict[str, Any]  # sweep.summarize of their rows, as summary.json holds a merged sweep's
+    shards: int  # N, the sweep's split
+    shards_done: list[int]  # the i of the finished shards, ascending
+
+
+def partial_summary(path: str) -> PartialSummary:
     """The summary of the shards a sharded sweep has finished so far (cdi-sweep --shard i/N into one folder).
 
     A shard holds the items whose index is i modulo N, so with N coprime to a
     collision-free sweep's cycle of model errors x motions every shard spreads
     over all of them; the finished shards are a sample of the whole sweep.
     @param path the sweep's folder
-    @returns sweep.summarize of their rows, with "shards" (N) and "shards_done" (the i finished)
+    @returns sweep.summarize of their rows, the split N and the i finished
     @throws ValueError when no shard has finished, or for another sweep's shards (sweep.read_manifest)
     """
     manifest = sweep.read_manifest(path)
@@ -174,9 +183,7 @@ def partial_summary(path: str) -> dict[str, Any]:
     if n < 2 or not done:
         raise ValueError(f"{path}: no finished shard of a sharded sweep (expected rows-<i>-of-<N>.csv, N >= 2)")
     header, rows = sweep.read_row_files([os.path.join(path, f"rows-{i}-of-{n}.csv") for i in done])
-    summary = sweep.summarize(header, rows)
-    summary["shards"], summary["shards_done"] = n, done
-    return summary
+    return PartialSummary(summary=sweep.summarize(header, rows), shards=n, shards_done=done)
 
 
 def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> list[tuple[float, str, dict[str, Any]]]:
@@ -331,10 +338,10 @@ def gather(campaign_args: list[str], partial_args: list[str]) -> list[tuple[floa
         except ValueError as e:
             raise ValueError(f"--campaign {c!r}: {e}") from e
     for path in partial_args:
-        summary = partial_summary(path)
-        done = summary["shards_done"]
-        label = f"{path}, {len(done)} of its {summary['shards']} shards: " + ", ".join(str(i) for i in done)
-        campaigns.extend(campaigns_of(summary, label, None))
+        partial = partial_summary(path)
+        done = partial.shards_done
+        label = f"{path}, {len(done)} of its {partial.shards} shards: " + ", ".join(str(i) for i in done)
+        campaigns.extend(campaigns_of(partial.summary, label, None))
     if not campaigns:
         raise ValueError("nothing to report: expected --campaign or --partial")
     return campaigns

@@ -224,7 +224,9 @@ class TargetAxisTest(unittest.TestCase):
             sweep.merge(out)  # the merge itself still wants every shard
         shard(1)
         merged = sweep.merge(out)
-        self.assertEqual(fa_report.partial_summary(out)["false_alarms_by_target"], merged["false_alarms_by_target"])
+        self.assertEqual(
+            fa_report.partial_summary(out).summary["false_alarms_by_target"], merged["false_alarms_by_target"]
+        )
         self.assertEqual(fa_report.main(["--partial", support.out_dir("fa-partial-none")]), 1)
 
     def test_a_tiny_sweep_with_a_target_axis_reports_every_rate(self) -> None:
