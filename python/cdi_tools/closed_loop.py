@@ -1,33 +1,61 @@
 """A closed-loop run of cdi-plant and cdi-reaction over LCM, recorded by
 lcm-logger, and its summary."""
+
 import math
 import time
 from collections.abc import Sequence
-from typing import Any, Optional
+from dataclasses import dataclass
+from typing import Optional
 
-from cdi_tools import auth, launcher, logs
+from cdi_tools import launcher, logs
 
-# The launcher's auth_report() of the last run() (for the run's report).
-last_auth: dict[str, Any] = {}
+# The launcher's auth_report() of the last run() (for the run's report; None before the first).
+last_auth: Optional[launcher.AuthReport] = None
 
 
-def run(out_dir: str, arm: str, scenario: str, sensor: str = "config/sensors/ideal.yaml",
-        duration: Optional[float] = None, seed: int = 1, prefix: str = "", url: str = launcher.DEFAULT_URL,
-        log_name: str = "closed_loop.lcm", mode: str = "lockstep", traffic: str = "by-need",
-        extra: Sequence[str] = (), hosts: int = 1, faults: Optional[str] = None, insecure: bool = False,
-        key_file: Optional[str] = None) -> tuple[str, float]:
+def run(
+    out_dir: str,
+    arm: str,
+    scenario: str,
+    sensor: str = "config/sensors/ideal.yaml",
+    duration: Optional[float] = None,
+    seed: int = 1,
+    prefix: str = "",
+    url: str = launcher.DEFAULT_URL,
+    log_name: str = "closed_loop.lcm",
+    mode: str = "lockstep",
+    traffic: str = "by-need",
+    extra: Sequence[str] = (),
+    hosts: int = 1,
+    faults: Optional[str] = None,
+    insecure: bool = False,
+    key_file: Optional[str] = None,
+) -> tuple[str, float]:
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
     seconds). The launcher places plant and reaction on the first CPU and
     the loggers on the last; `extra` goes to both processes. `insecure`:
     the bus unsigned; `key_file`: an operator-installed key instead of a
     fresh one (docs/guides/security.md)."""
-    with launcher.Run(out_dir, url=url, prefix=prefix, log_name=log_name, traffic=traffic, hosts=hosts,
-                      faults=faults, insecure=insecure, key_file=key_file) as r:
+    with launcher.Run(
+        out_dir,
+        url=url,
+        prefix=prefix,
+        log_name=log_name,
+        traffic=traffic,
+        hosts=hosts,
+        faults=faults,
+        insecure=insecure,
+        key_file=key_file,
+    ) as r:
         r.start_logger()
         t0 = time.monotonic()
         r.start("reaction", launcher.reaction_argv(arm, scenario, extra=list(extra)))
-        r.start("plant", launcher.plant_argv(arm, scenario, sensor=sensor, duration=duration, seed=seed,
-                                             mode=mode, extra=list(extra)))
+        r.start(
+            "plant",
+            launcher.plant_argv(
+                arm, scenario, sensor=sensor, duration=duration, seed=seed, mode=mode, extra=list(extra)
+            ),
+        )
         r.wait(["plant", "reaction"])
         wall = time.monotonic() - t0
         r.drain_logger()
@@ -37,7 +65,24 @@ def run(out_dir: str, arm: str, scenario: str, sensor: str = "config/sensors/ide
         return r.log_path, wall
 
 
-def summarize(log_path: str) -> dict[str, Any]:
+@dataclass(frozen=True)
+class ClosedLoopSummary:
+    """A closed-loop run's log in numbers (summarize)."""
+
+    log: str
+    states: int  # ARM_STATE messages
+    commands: int  # ARM_COMMAND messages
+    ground_truth: int  # GROUND_TRUTH messages
+    sim_time_s: float  # the last GROUND_TRUTH's simulated time [s] (nan without one)
+    max_tracking_error_rad: Optional[list[float]]  # per joint [rad]; None without a reference in the log
+    plant_final_state: Optional[int]  # the plant's last HEALTH state (None without one)
+    plant_rejected: Optional[tuple[int, int, int, int]]  # the plant's (decode, size, nonfinite, sequence) rejections
+    late_commands: Optional[int]
+    missed_deadlines: Optional[int]
+    max_tau_ext_Nm: float  # the largest |external torque| of any joint [N m] (nan without ground truth)
+
+
+def summarize(log_path: str) -> ClosedLoopSummary:
     """Tracking error against the reference the controller tracked (its
     REACTION_STATUS q_desired of the same step; None if the log has none),
     and counts."""
@@ -55,28 +100,36 @@ def summarize(log_path: str) -> dict[str, Any]:
         for i in range(m.num_joints):
             worst[i] = max(worst[i], abs(m.q[i] - ref[i]))
     plant = logs.last_health(log, "plant")
-    return {
-        "log": log_path,
-        "states": len(states),
-        "commands": len(commands),
-        "ground_truth": len(truth),
-        "sim_time_s": truth[-1].sim_time if truth else float("nan"),
-        "max_tracking_error_rad": worst,
-        "plant_final_state": plant.state if plant else None,
-        "plant_rejected": (plant.rejected_decode, plant.rejected_size, plant.rejected_nonfinite,
-                           plant.rejected_sequence) if plant else None,
-        "late_commands": plant.late_commands if plant else None,
-        "missed_deadlines": plant.missed_deadlines if plant else None,
-        "max_tau_ext_Nm": max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
-    }
+    return ClosedLoopSummary(
+        log=log_path,
+        states=len(states),
+        commands=len(commands),
+        ground_truth=len(truth),
+        sim_time_s=truth[-1].sim_time if truth else float("nan"),
+        max_tracking_error_rad=worst,
+        plant_final_state=plant.state if plant else None,
+        plant_rejected=(
+            plant.rejected_decode,
+            plant.rejected_size,
+            plant.rejected_nonfinite,
+            plant.rejected_sequence,
+        )
+        if plant
+        else None,
+        late_commands=plant.late_commands if plant else None,
+        missed_deadlines=plant.missed_deadlines if plant else None,
+        max_tau_ext_Nm=max((max(abs(x) for x in m.tau_ext) for m in truth), default=math.nan),
+    )
 
 
-def describe_auth(report: dict[str, Any]) -> str:
+def describe_auth(report: launcher.AuthReport) -> str:
     """One line for a run's report: the bus's mode and what its processes refused, by cause."""
-    if report["insecure"]:
+    if report.insecure:
         return "INSECURE (--insecure): nothing signed, unsigned datagrams accepted"
-    refused = {p: {c: n for c, n in r.items() if c in auth.HEALTH_FIELDS and n}
-               for p, r in report["processes"].items()}
-    warnings = f"; {len(report['warnings'])} burst warning(s)" if report["warnings"] else ""
-    return (f"authenticated (key {report['key_file']}); refused by cause: "
-            + (", ".join(f"{p} {r}" for p, r in refused.items() if r) or "none") + warnings)
+    refused = {p: {c: n for c, n in r.refused.items() if n} for p, r in report.processes.items()}
+    warnings = f"; {len(report.warnings)} burst warning(s)" if report.warnings else ""
+    return (
+        f"authenticated (key {report.key_file}); refused by cause: "
+        + (", ".join(f"{p} {r}" for p, r in refused.items() if r) or "none")
+        + warnings
+    )

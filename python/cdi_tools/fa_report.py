@@ -28,12 +28,14 @@ at every rate side by side.
     python -m cdi_tools.fa_report --campaign DIR [--out FILE.md]
     python -m cdi_tools.fa_report --partial DIR [--out FILE.md]
 """
+
 import argparse
 import glob
 import json
 import math
 import os
 import sys
+from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
 from cdi_tools import atomic, sweep
@@ -84,7 +86,27 @@ def poisson_interval(k: int, confidence: float = 0.95) -> tuple[float, float]:
     return lower, upper
 
 
-def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) -> list[dict[str, Any]]:
+@dataclass(frozen=True)
+class AccuracyRow:
+    """One arm x sensor x detector's false alarms at a threshold scale, measured against the target rate."""
+
+    arm: str
+    sensor: str
+    detector: str
+    target_per_h: float  # the rate the thresholds were calibrated for [1/h]
+    count: int  # false alarms
+    hours: float  # false-alarm exposure [h]
+    rate_per_h: float  # count / hours [1/h]
+    lower95_per_h: float  # the rate's exact Poisson 95 % interval [1/h]
+    upper95_per_h: float
+    ratio: float  # rate / target
+    ratio_lower95: float  # the ratio's 95 % interval
+    ratio_upper95: float
+    within_factor_2: bool  # the ratio's interval lies within [1/2, 2]
+    consistent: bool  # the ratio's interval holds 1
+
+
+def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) -> list[AccuracyRow]:
     """Per arm x sensor x detector at `scale`: count, hours, rate, interval, measured / target.
 
     @param summary a merged sweep's summary.json
@@ -95,8 +117,10 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
     """
     if "false_alarms_by_target" in summary:
         if target not in summary["targets_per_hour"]:
-            raise ValueError(f"no rows calibrated for {target:g} per hour (the sweep's targets: "
-                             f"{', '.join(format(t, 'g') for t in summary['targets_per_hour'])} per hour)")
+            raise ValueError(
+                f"no rows calibrated for {target:g} per hour (the sweep's targets: "
+                f"{', '.join(format(t, 'g') for t in summary['targets_per_hour'])} per hour)"
+            )
         counts = [f for f in summary["false_alarms_by_target"] if f["target_per_h"] == target]
     else:
         counts = summary["false_alarms"]
@@ -109,24 +133,48 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
             raise ValueError(f"{f['arm']} {f['sensor']} {f['detector']}: no false-alarm hours")
         lo, hi = poisson_interval(k)
         ratio, rlo, rhi = k / hours / target, lo / hours / target, hi / hours / target
-        rows.append({"arm": f["arm"], "sensor": f["sensor"], "detector": f["detector"], "target_per_h": target,
-                     "count": k, "hours": hours, "rate_per_h": k / hours, "lower95_per_h": lo / hours,
-                     "upper95_per_h": hi / hours, "ratio": ratio, "ratio_lower95": rlo, "ratio_upper95": rhi,
-                     "within_factor_2": rlo >= 0.5 and rhi <= 2.0, "consistent": rlo <= 1.0 <= rhi})
+        rows.append(
+            AccuracyRow(
+                arm=f["arm"],
+                sensor=f["sensor"],
+                detector=f["detector"],
+                target_per_h=target,
+                count=k,
+                hours=hours,
+                rate_per_h=k / hours,
+                lower95_per_h=lo / hours,
+                upper95_per_h=hi / hours,
+                ratio=ratio,
+                ratio_lower95=rlo,
+                ratio_upper95=rhi,
+                within_factor_2=rlo >= 0.5 and rhi <= 2.0,
+                consistent=rlo <= 1.0 <= rhi,
+            )
+        )
     if not rows:
-        raise ValueError(f"no false-alarm rows at threshold scale {scale:g} (scales: "
-                         f"{sorted({f['scale'] for f in counts})})")
+        raise ValueError(
+            f"no false-alarm rows at threshold scale {scale:g} (scales: {sorted({f['scale'] for f in counts})})"
+        )
     return rows
 
 
-def partial_summary(path: str) -> dict[str, Any]:
+@dataclass(frozen=True)
+class PartialSummary:
+    """The summary of the shards of a sharded sweep finished so far (partial_summary)."""
+
+    summary: dict[str, Any]  # sweep.summarize of their rows, as summary.json holds a merged sweep's
+    shards: int  # N, the sweep's split
+    shards_done: list[int]  # the i of the finished shards, ascending
+
+
+def partial_summary(path: str) -> PartialSummary:
     """The summary of the shards a sharded sweep has finished so far (cdi-sweep --shard i/N into one folder).
 
     A shard holds the items whose index is i modulo N, so with N coprime to a
     collision-free sweep's cycle of model errors x motions every shard spreads
     over all of them; the finished shards are a sample of the whole sweep.
     @param path the sweep's folder
-    @returns sweep.summarize of their rows, with "shards" (N) and "shards_done" (the i finished)
+    @returns sweep.summarize of their rows, the split N and the i finished
     @throws ValueError when no shard has finished, or for another sweep's shards (sweep.read_manifest)
     """
     manifest = sweep.read_manifest(path)
@@ -135,9 +183,7 @@ def partial_summary(path: str) -> dict[str, Any]:
     if n < 2 or not done:
         raise ValueError(f"{path}: no finished shard of a sharded sweep (expected rows-<i>-of-<N>.csv, N >= 2)")
     header, rows = sweep.read_row_files([os.path.join(path, f"rows-{i}-of-{n}.csv") for i in done])
-    summary = sweep.summarize(header, rows)
-    summary["shards"], summary["shards_done"] = n, done
-    return summary
+    return PartialSummary(summary=sweep.summarize(header, rows), shards=n, shards_done=done)
 
 
 def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> list[tuple[float, str, dict[str, Any]]]:
@@ -152,12 +198,16 @@ def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> l
     targets = summary.get("targets_per_hour")
     if rate is None:
         if not targets:
-            raise ValueError(f"{path}: the sweep has no target axis (calibration.target_rates_per_hour): "
-                             "expected RATE:DIR, the rate its thresholds were calibrated for")
+            raise ValueError(
+                f"{path}: the sweep has no target axis (calibration.target_rates_per_hour): "
+                "expected RATE:DIR, the rate its thresholds were calibrated for"
+            )
         return [(float(t), path, summary) for t in targets]
     if targets and rate not in targets:
-        raise ValueError(f"{path}: no rows calibrated for {rate:g} per hour (the sweep's targets: "
-                         f"{', '.join(format(t, 'g') for t in targets)} per hour)")
+        raise ValueError(
+            f"{path}: no rows calibrated for {rate:g} per hour (the sweep's targets: "
+            f"{', '.join(format(t, 'g') for t in targets)} per hour)"
+        )
     return [(rate, path, summary)]
 
 
@@ -175,17 +225,23 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
     L = []
     for target, path, summary in campaigns:
         L.append(f"### Calibrated for {target:g} per hour ({path})\n")
-        L.append("| arm | sensor | detector | false alarms | hours | rate [1/h] | 95 % interval [1/h] | "
-                 "measured / target | 95 % interval | within 2× |")
+        L.append(
+            "| arm | sensor | detector | false alarms | hours | rate [1/h] | 95 % interval [1/h] | "
+            "measured / target | 95 % interval | within 2× |"
+        )
         L.append("|---|---|---|---|---|---|---|---|---|---|")
         for r in accuracy_rows(summary, target):
-            L.append(f"| {r['arm']} | {r['sensor']} | {r['detector']} | {r['count']} | {r['hours']:.3g} | "
-                     f"{r['rate_per_h']:.3g} | {r['lower95_per_h']:.3g}–{r['upper95_per_h']:.3g} | {r['ratio']:.3g} | "
-                     f"{r['ratio_lower95']:.3g}–{r['ratio_upper95']:.3g} | {'yes' if r['within_factor_2'] else 'no'} |")
+            L.append(
+                f"| {r.arm} | {r.sensor} | {r.detector} | {r.count} | {r.hours:.3g} | "
+                f"{r.rate_per_h:.3g} | {r.lower95_per_h:.3g}–{r.upper95_per_h:.3g} | {r.ratio:.3g} | "
+                f"{r.ratio_lower95:.3g}–{r.ratio_upper95:.3g} | {'yes' if r.within_factor_2 else 'no'} |"
+            )
         L.append("")
         if target == 1.0 and summary.get("targets_per_hour", [1.0])[0] == 1.0:
-            L.append("Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
-                     "hours; chosen on the same hours, so biased low):\n")
+            L.append(
+                "Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
+                "hours; chosen on the same hours, so biased low):\n"
+            )
             L.append("| arm | sensor | detector | scale | false alarms | hours | rate [1/h] | 95 % interval [1/h] |")
             L.append("|---|---|---|---|---|---|---|---|")
             for (arm, sensor, det), e in operating_points(summary).items():
@@ -193,8 +249,10 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
                     L.append(f"| {arm} | {sensor} | {det} | not reached | | | | |")
                     continue
                 lo, hi = poisson_interval(int(e["fa_count"]))
-                L.append(f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
-                         f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |")
+                L.append(
+                    f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
+                    f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |"
+                )
             L.append("")
     if len(campaigns) > 1:
         L.append("### Measured / target at every calibrated rate (scale 1, 95 % interval)\n")
@@ -204,9 +262,8 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
         cells: dict[tuple[str, str, str], list[str]] = {}
         for i, (target, _, summary) in enumerate(campaigns):
             for r in accuracy_rows(summary, target):
-                row = cells.setdefault((r["arm"], r["sensor"], r["detector"]), [""] * len(campaigns))
-                row[i] = (f"{r['ratio']:.2f} ({r['ratio_lower95']:.2f}–{r['ratio_upper95']:.2f}), "
-                          f"{r['count']} in {r['hours']:.3g} h")
+                row = cells.setdefault((r.arm, r.sensor, r.detector), [""] * len(campaigns))
+                row[i] = f"{r.ratio:.2f} ({r.ratio_lower95:.2f}–{r.ratio_upper95:.2f}), {r.count} in {r.hours:.3g} h"
         for (arm, sensor, det), row in cells.items():
             L.append(f"| {arm} | {sensor} | {det} | " + " | ".join(c or "–" for c in row) + " |")
         L.append("")
@@ -214,13 +271,24 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m cdi_tools.fa_report", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--campaign", action="append", default=[], metavar="[RATE:]DIR",
-                    help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
-                         "DIR alone: every rate of its target axis")
-    ap.add_argument("--partial", action="append", default=[], metavar="DIR",
-                    help="the finished shards of a sharded sweep with a target axis (every rate)")
+    ap = argparse.ArgumentParser(
+        prog="python -m cdi_tools.fa_report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--campaign",
+        action="append",
+        default=[],
+        metavar="[RATE:]DIR",
+        help="target rate [1/h] the sweep in DIR was calibrated for, and its merged output folder; "
+        "DIR alone: every rate of its target axis",
+    )
+    ap.add_argument(
+        "--partial",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="the finished shards of a sharded sweep with a target axis (every rate)",
+    )
     ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
     args = ap.parse_args(argv)
     try:
@@ -270,10 +338,10 @@ def gather(campaign_args: list[str], partial_args: list[str]) -> list[tuple[floa
         except ValueError as e:
             raise ValueError(f"--campaign {c!r}: {e}") from e
     for path in partial_args:
-        summary = partial_summary(path)
-        done = summary["shards_done"]
-        label = f"{path}, {len(done)} of its {summary['shards']} shards: " + ", ".join(str(i) for i in done)
-        campaigns.extend(campaigns_of(summary, label, None))
+        partial = partial_summary(path)
+        done = partial.shards_done
+        label = f"{path}, {len(done)} of its {partial.shards} shards: " + ", ".join(str(i) for i in done)
+        campaigns.extend(campaigns_of(partial.summary, label, None))
     if not campaigns:
         raise ValueError("nothing to report: expected --campaign or --partial")
     return campaigns
