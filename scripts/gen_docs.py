@@ -13,12 +13,13 @@
       docs/results/sweep.md      the quick sweep's report and summary
       docs/img/residuals.png     one residual plot of the main job
       README.md                  the headline table between its marker comments
-  gen_docs.py false-alarms (--campaign DIR | --partial DIR) [--command TEXT] [--check]
+  gen_docs.py false-alarms [--campaign DIR ...] [--partial DIR ...] [--command TEXT] [--check]
       docs/results/false-alarms.md  cdi_tools.fa_report's tables of a false-alarm
                                  campaign with a target axis (every rate), what ran
                                  (its shards, simulated hours) and TEXT, the commands
-      README.md                  measured / target of the best detector (momentum_glr)
-                                 between the false-alarms marker comments
+      README.md                  every detector at its 1/h operating point and the best
+                                 detector's (momentum_glr) measured / target, between
+                                 the false-alarms marker comments
 
 With --check nothing is written: the command fails, naming each page that
 differs from what it would write (the test that keeps the committed pages
@@ -601,72 +602,96 @@ FA_END = "<!-- false-alarms:end -->"
 FA_DETECTOR = "momentum_glr"  # the README's detector: the sweep's best (delay / limit, README results table)
 
 
-def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -> dict[str, str | bytes]:
-    """docs/results/false-alarms.md and the README's lines from one campaign folder (all its target rates)."""
+def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], command: str) -> dict[str, str | bytes]:
+    """docs/results/false-alarms.md and the README's lines from campaign folders (all their target rates).
+
+    The README gets two tables: every detector at its 1/h operating point
+    (false alarms, hours and the rate's 95 % interval) per arm x sensor, and
+    FA_DETECTOR's measured / target at every calibrated rate.
+    """
     sys.path.insert(0, os.path.join(REPO, "python"))
     from cdi_tools import fa_report  # noqa: E402 (the project's own package, beside this script)
 
     try:
-        campaigns = fa_report.gather([campaign] if campaign else [], [partial] if partial else [])
+        campaigns = fa_report.gather(campaigns_dirs, partial_dirs)
         tables = fa_report.markdown(campaigns)
     except (OSError, ValueError, KeyError) as e:
         raise SystemExit(f"gen_docs: {e}") from e
-    folder = campaign or partial
-    if not folder:  # gather() has refused that already
-        raise SystemExit("gen_docs: false-alarms: expected --campaign DIR or --partial DIR")
     runs = []
-    for info in sorted(glob.glob(os.path.join(folder, "run-*-of-*.txt"))):
-        with open(info, encoding="utf-8") as f:
-            kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
-        runs.append(
-            f"| {kv.get('shard', '')} | {float(kv['simulated_s']) / 3600.0:.2f} | "
-            f"{float(kv['calibration_simulated_s']) / 3600.0:.2f} | {float(kv['wall_s']) / 60.0:.0f} | "
-            f"{kv.get('jobs', '')} | {kv.get('rows', '')} |"
-        )
-    summary = campaigns[0][2]
+    for folder in [*campaigns_dirs, *partial_dirs]:
+        for info in sorted(glob.glob(os.path.join(folder, "run-*-of-*.txt")), key=_shard_order):
+            with open(info, encoding="utf-8") as f:
+                kv = dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
+            runs.append(
+                f"| {os.path.basename(os.path.normpath(folder))} | {kv.get('shard', '')} | "
+                f"{float(kv['simulated_s']) / 3600.0:.2f} | {float(kv['calibration_simulated_s']) / 3600.0:.2f} | "
+                f"{float(kv['wall_s']) / 60.0:.1f} | {kv.get('jobs', '')} | {kv.get('rows', '')} |"
+            )
     page = [
         GENERATED,
         "# False alarms and calibration accuracy\n",
-        "A collision-free campaign on motions the calibration never saw, scored with thresholds calibrated "
-        "for each target rate from one set of runs (how it is built and why: "
+        "Collision-free campaigns on motions the calibration never saw, scored with thresholds calibrated "
+        "for each target rate from one set of runs (how they are built and why: "
         "[the cluster guide](../guides/cluster.md#false-alarm-and-calibration-accuracy-campaigns)). "
         "Tables by `python -m cdi_tools.fa_report`; page by `scripts/gen_docs.py false-alarms`.\n",
         "## What ran\n",
         command.strip() + "\n",
     ]
-    if "shards_done" in summary:
-        page.append(
-            f"Shards finished: {len(summary['shards_done'])} of {summary['shards']} "
-            f"({', '.join(str(i) for i in summary['shards_done'])}); each holds the runs whose index is "
-            f"its number modulo {summary['shards']}, spread over every arm, sensor, model error and motion.\n"
-        )
     if runs:
         page += [
-            "| shard | simulated [h] | of it calibration [h] | wall [min] | threads | rows |",
-            "|---|---|---|---|---|---|",
+            "| campaign | shard | simulated [h] | of it calibration [h] | wall [min] | threads | rows |",
+            "|---|---|---|---|---|---|---|",
             *runs,
             "",
         ]
     page += ["## Tables\n", tables]
-    head = [
-        "| arm | sensor | hours | " + " | ".join(f"{t:g}/h" for t, _, _ in campaigns) + " |",
-        "|---|---|---|" + "---|" * len(campaigns),
+
+    # Every detector at its 1/h operating point, per arm x sensor (the campaigns' first target, 1 per hour).
+    columns: list[tuple[str, str]] = []
+    points: dict[tuple[str, str, str], str] = {}
+    detectors: list[str] = []
+    for target, _, summ in campaigns:
+        if target != 1.0:
+            continue
+        for (arm, sensor, det), point in fa_report.operating_points(summ).items():
+            if (arm, sensor) not in columns:
+                columns.append((arm, sensor))
+            if det not in detectors:
+                detectors.append(det)
+            if point["scale"] is None:
+                points[(arm, sensor, det)] = "not reached"
+                continue
+            lo, hi = fa_report.poisson_interval(int(point["fa_count"]))
+            h = float(point["fa_hours"])
+            points[(arm, sensor, det)] = f"{point['fa_count']} in {h:.1f} h ({lo / h:.2f}–{hi / h:.2f})"
+    head = []
+    if points:
+        head += [
+            "| detector | " + " | ".join(f"{a}, {s}" for a, s in columns) + " |",
+            "|---|" + "---|" * len(columns),
+            *[f"| {d} | " + " | ".join(points.get((a, s, d), "–") for a, s in columns) + " |" for d in detectors],
+            "",
+        ]
+    rates = sorted({t for t, _, _ in campaigns})
+    head += [
+        "| arm | sensor | hours | " + " | ".join(f"{t:g}/h" for t in rates) + " |",
+        "|---|---|---|" + "---|" * len(rates),
     ]
     hours: dict[tuple[str, str], float] = {}
     cells: dict[tuple[str, str], list[str]] = {}
-    for i, (target, _, summ) in enumerate(campaigns):
+    for target, _, summ in campaigns:
         for r in fa_report.accuracy_rows(summ, target):
             if r.detector != FA_DETECTOR:
                 continue
             hours[(r.arm, r.sensor)] = r.hours
-            cells.setdefault((r.arm, r.sensor), [""] * len(campaigns))[i] = (
+            cells.setdefault((r.arm, r.sensor), [""] * len(rates))[rates.index(target)] = (
                 f"{r.ratio:.2f} ({r.ratio_lower95:.2f}–{r.ratio_upper95:.2f})"
             )
     if not cells:
-        raise SystemExit(f"gen_docs: the campaign has no {FA_DETECTOR} rows")
+        raise SystemExit(f"gen_docs: the campaigns have no {FA_DETECTOR} rows")
     head += [
         f"| {a} | {s} | {hours[(a, s)]:.2f} | " + " | ".join(c or "–" for c in row) + " |"
-        for (a, s), row in cells.items()
+        for (a, s), row in sorted(cells.items(), key=lambda kv: (kv[0][1], kv[0][0] != "rigid"))
     ]
     with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
         text = f.read()
@@ -675,6 +700,12 @@ def false_alarm_pages(campaign: str | None, partial: str | None, command: str) -
         raise SystemExit(f"gen_docs: README.md lacks the markers {FA_BEGIN} ... {FA_END}")
     readme = text[: a + len(FA_BEGIN)] + "\n" + "\n".join(head) + "\n" + text[b:]
     return {"docs/results/false-alarms.md": "\n".join(page), "README.md": readme}
+
+
+def _shard_order(path: str) -> int:
+    """A run-i-of-N.txt file's i, so that shards list in their order (10 after 9)."""
+    m = re.search(r"run-(\d+)-of-\d+\.txt$", path)
+    return int(m.group(1)) if m else 0
 
 
 # ---------------------------------------------------------------------------
@@ -741,9 +772,8 @@ def main() -> int:
     s.add_argument("--out", default=os.path.join(REPO, "out", "paper"))
     s.add_argument("--check", action="store_true")
     fa = sub.add_parser("false-alarms")
-    src = fa.add_mutually_exclusive_group(required=True)
-    src.add_argument("--campaign", help="a merged campaign folder with a target axis")
-    src.add_argument("--partial", help="a sharded campaign folder: its finished shards")
+    fa.add_argument("--campaign", action="append", default=[], help="a merged campaign folder with a target axis")
+    fa.add_argument("--partial", action="append", default=[], help="a sharded campaign folder: its finished shards")
     fa.add_argument("--command", default="", help="the commands that made the folder (Markdown)")
     fa.add_argument("--command-file", help="read --command from this file")
     fa.add_argument("--check", action="store_true")

@@ -180,7 +180,7 @@ class TargetAxisTest(unittest.TestCase):
             text = f.read()
         axis_file = os.path.join(out, "fa_smoke_axis.yaml")
         with open(axis_file, "w") as f:
-            f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"))
+            f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [1.0, 10.0, 100.0]"))
 
         def shard(i: int) -> None:
             subprocess.run(
@@ -205,7 +205,7 @@ class TargetAxisTest(unittest.TestCase):
         shard(0)
         shard(2)
         campaigns = fa_report.gather([], [out])
-        self.assertEqual([c[0] for c in campaigns], [10.0, 100.0])
+        self.assertEqual([c[0] for c in campaigns], [1.0, 10.0, 100.0])
         self.assertIn("2 of its 3 shards: 0, 2", campaigns[0][1])
         rows = []
         for i in (0, 2):
@@ -237,7 +237,7 @@ class TargetAxisTest(unittest.TestCase):
         axis_file = os.path.join(out, "fa_smoke_axis.yaml")
         os.makedirs(out, exist_ok=True)
         with open(axis_file, "w") as f:
-            f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [10.0, 100.0]"))
+            f.write(text.replace("target_rate_per_hour: 100.0", "target_rates_per_hour: [1.0, 10.0, 100.0]"))
         subprocess.run(
             CDI_RUN + ["sweep", "--sweep", axis_file, "--out", out, "--jobs", "1", "--force"],
             check=True,
@@ -247,10 +247,10 @@ class TargetAxisTest(unittest.TestCase):
         )
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
-        self.assertEqual(summary["targets_per_hour"], [10.0, 100.0])
+        self.assertEqual(summary["targets_per_hour"], [1.0, 10.0, 100.0])
         with open(os.path.join(out, "rows.csv")) as f:
             rows = list(csv.DictReader(f))
-        self.assertEqual(len(rows), 3 * 2 * 2 * 2)  # runs x detectors x targets x scales
+        self.assertEqual(len(rows), 3 * 2 * 3 * 2)  # runs x detectors x targets x scales
         for f in summary["false_alarms_by_target"]:
             mine = [
                 r
@@ -265,18 +265,38 @@ class TargetAxisTest(unittest.TestCase):
         first = {
             (f["detector"], f["scale"]): f["count"]
             for f in summary["false_alarms_by_target"]
-            if f["target_per_h"] == 10.0
+            if f["target_per_h"] == 1.0
         }
         self.assertEqual({(f["detector"], f["scale"]): f["count"] for f in summary["false_alarms"]}, first)
         md = os.path.join(out, "accuracy.md")
         self.assertEqual(fa_report.main(["--campaign", out, "--out", md]), 0)
         with open(md) as f:
             report = f.read()
-        for target in (10.0, 100.0):
+        for target in (1.0, 10.0, 100.0):
             self.assertIn(f"### Calibrated for {target:g} per hour", report)
             for r in fa_report.accuracy_rows(summary, target):
                 self.assertIn(f"| rigid | realistic | {r.detector} | {r.count} |", report)
-        self.assertEqual(fa_report.main(["--campaign", f"1:{out}"]), 1)  # not a rate of its axis
+        self.assertEqual(fa_report.main(["--campaign", f"1000:{out}"]), 1)  # not a rate of its axis
+        # The README's lines (scripts/gen_docs.py false-alarms): every detector at
+        # its 1/h operating point, and the GLR's measured / target at each rate.
+        sys.path.insert(0, os.path.join(paths.REPO, "scripts"))
+        import gen_docs  # noqa: E402 (the project's script, not a package)
+
+        readme = str(gen_docs.false_alarm_pages([out], [], "commands")["README.md"])
+        block = readme[readme.index(gen_docs.FA_BEGIN) : readme.index(gen_docs.FA_END)]
+        for (_, _, det), point in fa_report.operating_points(summary).items():
+            if point["scale"] is None:
+                self.assertIn(f"| {det} | not reached |", block)
+                continue
+            lo, hi = fa_report.poisson_interval(int(point["fa_count"]))
+            h = float(point["fa_hours"])
+            self.assertIn(f"| {det} | {point['fa_count']} in {h:.1f} h ({lo / h:.2f}–{hi / h:.2f}) |", block)
+        glr = {
+            t: next(r for r in fa_report.accuracy_rows(summary, t) if r.detector == "momentum_glr")
+            for t in (1.0, 10.0, 100.0)
+        }
+        cells = " | ".join(f"{r.ratio:.2f} ({r.ratio_lower95:.2f}–{r.ratio_upper95:.2f})" for r in glr.values())
+        self.assertIn(f"| rigid | realistic | {glr[1.0].hours:.2f} | {cells} |", block)
 
 
 class TinyCampaignTest(unittest.TestCase):
