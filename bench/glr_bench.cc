@@ -90,15 +90,16 @@ int main(int argc, char** argv) {
         d.head(2) = forced.q[k] - twin.q[k];
         if (s.arm.flexible()) d.tail(2) = forced.theta[k] - twin.theta[k];
         delta.push_back(d);
-        if (onset == 0 && forced.force_link[k] >= 0) onset = k;
+        if (onset == 0 && forced.force_link[k]) onset = k;
       }
-      const double limit =
-          LimitDelays(forced.t, delta, onset, EncoderNoiseStd(s.sensor), {MatchedFilterThreshold(1.0, 1000.0)})[0];
+      const double limit =  // −1 printed where it is not reached
+          LimitDelays(forced.t, delta, onset, EncoderNoiseStd(s.sensor), {MatchedFilterThreshold(1.0, 1000.0)})[0]
+              .value_or(-1.0);
       for (std::size_t d = 0; d < 2; ++d) {
         const Detection& det = tr.observers[d].detection;
-        const double delay = det.collision ? det.collision_time - tr.t[onset] : -1;
+        const double delay = det.collision ? *det.collision_time - tr.t[onset] : -1;
         std::printf("%-9s %-4s %-22s %9.1f %9.1f %7.2f %5d %5d %9.2f\n", arm, c, names[d], delay * 1e3, limit * 1e3,
-                    delay / limit, det.collision_link + 1, fa[d], hours[d] / 3600);
+                    delay / limit, det.collision_link.value_or(-1) + 1, fa[d], hours[d] / 3600);
       }
     }
   }

@@ -91,8 +91,8 @@ int main(int, char** argv) {
         for (std::size_t o = 0; o < e.observers.size(); ++o) {
           const Detection& d = tr.observers[o].detection;
           std::printf("%-15s %-9s %-4s %-22s %9s %10.1f %8d %8d\n", arm, sensor, sc, e.observers[o].name.c_str(),
-                      d.collision ? "yes" : "no", d.collision ? (d.collision_time - 6.0) * 1e3 : -1.0,
-                      d.collision_link + 1, e.scenario.forces[0].link + 1);
+                      d.collision ? "yes" : "no", d.collision ? (*d.collision_time - 6.0) * 1e3 : -1.0,
+                      d.collision_link.value_or(-1) + 1, e.scenario.forces[0].link + 1);
         }
       }
     }

@@ -314,7 +314,7 @@ class ObserverProcess {
         c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()),
                           c.threshold.JointBandSigmas());
     Detection& d = c.detector.mutable_detection();
-    if (latched) d.force_estimate = c.observer.EstimateForce(x_.q, d.collision_link, r);
+    if (latched) d.force_estimate = c.observer.EstimateForce(x_.q, *d.collision_link, r);
     cdi::observer_status_t& s = c.status;
     s.utime = SimUtime(x_.time);
     s.step = x_.step;
@@ -328,10 +328,10 @@ class ObserverProcess {
     Assign(c.threshold.R0(x_.time), &s.r0);
     s.outside.assign(d.outside.data(), d.outside.data() + d.outside.size());
     s.contact = d.contact;
-    s.contact_link = d.contact_link + 1;
+    s.contact_link = d.contact_link.value_or(-1) + 1;  // the message's 0: none
     s.collision = d.collision;
-    s.collision_link = d.collision_link + 1;
-    s.collision_time = d.collision_time;
+    s.collision_link = d.collision_link.value_or(-1) + 1;
+    s.collision_time = d.collision_time.value_or(-1.0);  // the message's −1: none
     s.steps_lost = node_.health().lost_messages;
     s.restarts = restarts_;
     EncodeSealed(s, &c.status_bytes);
@@ -343,7 +343,7 @@ class ObserverProcess {
     e.step = s.step;
     e.sim_time = s.sim_time;
     e.observer_kind = s.observer_kind;
-    e.link = d.collision_link + 1;
+    e.link = *d.collision_link + 1;
     e.num_joints = s.num_joints;
     e.residual = s.residual;
     e.band_lower = s.band_lower;

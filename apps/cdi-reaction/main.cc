@@ -236,7 +236,7 @@ class ReactionProcess {
     status_.sim_time = x_.time;
     status_.mode = static_cast<std::int8_t>(controller_.mode());
     status_.num_switches = controller_.num_switches();
-    status_.last_switch_time = controller_.last_switch_time();
+    status_.last_switch_time = controller_.last_switch_time().value_or(-1.0);  // the message's −1: none yet
     status_.last_from = static_cast<std::int8_t>(controller_.last_from());
     status_.last_cause = static_cast<std::int8_t>(controller_.last_cause());
     status_.num_joints = arm_.num_joints();

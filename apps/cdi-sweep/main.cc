@@ -284,7 +284,7 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
       for (const JointVector* v : {&o.r[k], &o.lower[k], &o.upper[k]}) {
         for (int j = 0; j < n; ++j) put(",%.17g", (*v)[j]);
       }
-      put(",%d\n", o.collision_link[k] + 1);
+      put(",%d\n", o.collision_link[k].value_or(-1) + 1);  // 0: none latched
     }
   }
   f.Commit();

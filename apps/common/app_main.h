@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -91,23 +92,30 @@ inline void AddLcmOptions(CLI::App& app, std::string* url, std::string* prefix, 
 struct RealtimeOptions {
   int fifo_priority = 0;     ///< SCHED_FIFO priority 1–99, 0 = the normal scheduler
   bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE): no page faults in the loop
-  int cpu = -1;              ///< pin to this CPU, -1 = anywhere
+  std::optional<int> cpu;    ///< pin to this CPU; empty: anywhere (--cpu -1)
   /// PM QoS CPU wake-up latency request [µs] held while the process lives
-  /// (/dev/cpu_dma_latency, as cyclictest does); -1 = no request. 0 keeps
+  /// (/dev/cpu_dma_latency, as cyclictest does); empty: no request
+  /// (--cpu-dma-latency -1). 0 keeps
   /// idle CPUs polling instead of halting, so waking a peer on another CPU
   /// needs no inter-processor interrupt (cdi-run bench-distributed measures
   /// what a halted vCPU costs the waker).
-  int cpu_dma_latency_us = -1;
+  std::optional<int> cpu_dma_latency_us;
 };
 
 inline void AddRealtimeOptions(CLI::App& app, RealtimeOptions* o) {
   app.add_option("--rt-priority", o->fifo_priority, "SCHED_FIFO priority (1-99; 0 = normal scheduling)")
       ->check(CLI::Range(0, 99));
   app.add_flag("--mlockall", o->lock_memory, "lock all current and future memory (mlockall)");
-  app.add_option("--cpu", o->cpu, "pin the process to this CPU (-1 = anywhere)")->check(CLI::Range(-1, 4095));
-  app.add_option("--cpu-dma-latency", o->cpu_dma_latency_us,
-                 "hold this CPU wake-up latency request [us] while running (/dev/cpu_dma_latency; 0 = idle "
-                 "CPUs poll; -1 = none)")
+  // -1 on the command line: no value (the option's documented "none").
+  auto unless_negative = [](std::optional<int>* target) {
+    return [target](int v) { *target = v >= 0 ? std::optional<int>(v) : std::nullopt; };
+  };
+  app.add_option_function<int>("--cpu", unless_negative(&o->cpu), "pin the process to this CPU (-1 = anywhere)")
+      ->check(CLI::Range(-1, 4095));
+  app.add_option_function<int>(
+         "--cpu-dma-latency", unless_negative(&o->cpu_dma_latency_us),
+         "hold this CPU wake-up latency request [us] while running (/dev/cpu_dma_latency; 0 = idle "
+         "CPUs poll; -1 = none)")
       ->check(CLI::Range(-1, 2000000000));
 }
 
@@ -116,18 +124,18 @@ inline void AddRealtimeOptions(CLI::App& app, RealtimeOptions* o) {
 /// (e.g. SCHED_FIFO needs CAP_SYS_NICE).
 inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
   auto fail = [](const std::string& what) { throw std::runtime_error(what + ": " + std::strerror(errno)); };
-  if (o.cpu >= 0) {
+  if (o.cpu) {
     cpu_set_t set;
     CPU_ZERO(&set);
-    CPU_SET(static_cast<std::size_t>(o.cpu), &set);
-    if (sched_setaffinity(0, sizeof(set), &set) != 0) fail("--cpu " + std::to_string(o.cpu));
+    CPU_SET(static_cast<std::size_t>(*o.cpu), &set);
+    if (sched_setaffinity(0, sizeof(set), &set) != 0) fail("--cpu " + std::to_string(*o.cpu));
   }
-  if (o.cpu_dma_latency_us >= 0) {
+  if (o.cpu_dma_latency_us) {
     // The request lasts while the descriptor is open: it is deliberately
     // never closed, and the kernel drops it when the process ends, however.
     const int fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
     if (fd < 0) fail("--cpu-dma-latency: /dev/cpu_dma_latency");
-    const std::int32_t us = o.cpu_dma_latency_us;
+    const std::int32_t us = *o.cpu_dma_latency_us;
     if (write(fd, &us, sizeof(us)) != static_cast<ssize_t>(sizeof(us))) {
       fail("--cpu-dma-latency " + std::to_string(us));
     }

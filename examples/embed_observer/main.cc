@@ -92,13 +92,13 @@ int main() {
     }
   }
   const cdi::Detection& d = detector.detection();
-  const double delay = d.collision ? d.collision_time - 1.0 : -1.0;
+  const double delay = d.collision_time ? *d.collision_time - 1.0 : -1.0;
   const double error = (observer.residual() - tau_ext).cwiseAbs().maxCoeff();
   std::printf(
       "embed_observer: collision %s at t = %.3f s (delay %.1f ms), link %d; r = (%.4f, %.4f) N·m, "
       "tau_e = (%.1f, %.1f) N·m, |r - tau_e| = %.1e\n",
-      d.collision ? "latched" : "NOT latched", d.collision_time, delay * 1e3, d.collision_link + 1,
-      observer.residual()[0], observer.residual()[1], tau_ext[0], tau_ext[1], error);
+      d.collision ? "latched" : "NOT latched", d.collision_time.value_or(-1.0), delay * 1e3,
+      d.collision_link.value_or(-1) + 1, observer.residual()[0], observer.residual()[1], tau_ext[0], tau_ext[1], error);
   const bool ok = d.collision && !early_latch && delay >= 0.0 && delay <= 5e-3 && d.collision_link == 0 && error < 1e-3;
   std::printf("embed_observer: %s\n", ok ? "OK" : "FAILED");
   return ok ? 0 : 1;

@@ -300,9 +300,10 @@ void LcmNode::OnHealth(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   peers_[h.process] = Peer{h.state, MonotonicSeconds()};
 }
 
-int LcmNode::PeerState(const std::string& process) const {
+std::optional<int> LcmNode::PeerState(const std::string& process) const {
   const auto it = peers_.find(process);
-  return it == peers_.end() ? -1 : it->second.state;
+  if (it == peers_.end()) return std::nullopt;
+  return it->second.state;
 }
 
 bool LcmNode::PeersFinished(double silence_s) const {
@@ -320,7 +321,7 @@ bool LcmNode::WaitForPeers(const std::vector<std::string>& peers, double timeout
   for (;;) {
     bool all = true;
     for (const auto& p : peers) {
-      const int s = PeerState(p);
+      const int s = PeerState(p).value_or(-1);
       all = all && (s == cdi::health_t::READY || s == cdi::health_t::RUNNING);
     }
     if (all) return true;

@@ -107,7 +107,8 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
   auto fail = [&](const std::string& what) {
     c.ok = false;
     c.problem = what + " (the " + std::to_string(c.events) + " events before byte " + std::to_string(at) +
-                " are whole; last at t = " + std::to_string(c.last_timestamp) + " us on '" + c.last_channel + "')";
+                " are whole; last at t = " + std::to_string(c.last_timestamp.value_or(-1)) + " us on '" +
+                c.last_channel + "')";
     return c;
   };
   std::uint8_t h[kHeader];
@@ -132,9 +133,9 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
       return fail("corrupt: event number " + std::to_string(number) + " after " + std::to_string(last_number) +
                   " at byte " + std::to_string(at));
     }
-    if (c.last_timestamp >= 0 && timestamp < c.last_timestamp) {
+    if (c.last_timestamp && timestamp < *c.last_timestamp) {
       // Both are printed: their difference may not fit in 64 bits.
-      return fail("corrupt: the timestamp goes back from " + std::to_string(c.last_timestamp) + " to " +
+      return fail("corrupt: the timestamp goes back from " + std::to_string(*c.last_timestamp) + " to " +
                   std::to_string(timestamp) + " us at event " + std::to_string(c.events) + " (byte " +
                   std::to_string(at) + ")");
     }

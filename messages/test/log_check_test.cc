@@ -59,7 +59,7 @@ TEST(LogCheck, AWholeLogIsWhole) {
   EXPECT_TRUE(c.ok) << c.problem;
   EXPECT_EQ(c.events, 20);
   EXPECT_EQ(c.valid_bytes, c.file_bytes);
-  EXPECT_EQ(c.last_timestamp, 19000);
+  EXPECT_EQ(c.last_timestamp.value_or(-1), 19000);
 }
 
 TEST(LogCheck, TruncationAnywhereIsFoundWithWhereTheLogEnds) {

@@ -19,7 +19,7 @@ CollisionDetector::CollisionDetector(int n, const IsolationOptions& options) : o
 
 bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper,
                                bool joint_alarm, double band_sigmas) {
-  d_.contact_link = -1;
+  d_.contact_link.reset();
   if (t < hold_off_until_) {
     d_.outside.setConstant(r.size(), false);
     persistence_.setZero();
@@ -33,7 +33,7 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
       if (d_.first_exit_time[i] < 0.0) d_.first_exit_time[i] = t;
     }
   }
-  if (joint_alarm && d_.contact_link < 0) {
+  if (joint_alarm && !d_.contact_link) {
     d_.contact_link = 0;
     for (Eigen::Index i = 0; i < r.size(); ++i) {
       const double mid = 0.5 * (lower[i] + upper[i]), half = 0.5 * (upper[i] - lower[i]);
@@ -41,18 +41,18 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
       if (z >= kJointIsolationZ) d_.contact_link = static_cast<int>(i);  // the last one is the most distal
     }
   }
-  d_.contact = d_.contact_link >= 0;
+  d_.contact = d_.contact_link.has_value();
   for (Eigen::Index i = 0; i < r.size(); ++i) persistence_[i] = d_.outside[i] ? persistence_[i] + 1 : 0;
   clear_samples_ = d_.contact ? 0 : clear_samples_ + 1;
   if (d_.collision) {
     if (clear_samples_ >= options_.episode_gap_samples) d_.episode_open = false;
     if (!d_.episode_open) return false;
     if (options_.refine_persistence_samples <= 1) {
-      d_.collision_link = std::max(d_.collision_link, d_.contact_link);
+      if (d_.contact_link) d_.collision_link = std::max(*d_.collision_link, *d_.contact_link);
     } else {
       for (Eigen::Index i = 0; i < r.size(); ++i) {
         if (persistence_[i] >= options_.refine_persistence_samples) {
-          d_.collision_link = std::max(d_.collision_link, static_cast<int>(i));
+          d_.collision_link = std::max(*d_.collision_link, static_cast<int>(i));
         }
       }
     }
@@ -69,9 +69,10 @@ bool CollisionDetector::Update(double t, const JointVector& r, const JointVector
 
 void CollisionDetector::Reset() {
   d_.collision = false;
-  d_.collision_link = d_.latch_link = -1;
+  d_.collision_link.reset();
+  d_.latch_link.reset();
   d_.episode_open = false;
-  d_.collision_time = -1.0;
+  d_.collision_time.reset();
   d_.first_exit_time.setConstant(-1.0);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <optional>
 
 #include "cdi/common/config.h"
 #include "cdi/model/arm_dynamics.h"
@@ -174,7 +175,7 @@ TEST(CollisionDetector, AJointTestNamesTheMostDistalSignificantJoint) {
     JointVector r(2);
     r << z1 / sigmas, z2 / sigmas;
     EXPECT_TRUE(d.Update(0.0, r, lo, hi, true, sigmas));
-    return d.detection().latch_link;
+    return d.detection().latch_link.value_or(-1);
   };
   EXPECT_EQ(link_for(4.6, 1.9), 0);
   EXPECT_EQ(link_for(-0.2, -1.9), 0);  // the paper job's flexible case A latch: link 1
@@ -193,25 +194,28 @@ TEST(CollisionDetector, IsolatesMostDistalJointAndLatches) {
   EXPECT_FALSE(d.detection().contact);
   r << 1.5, 0.2;  // joint 1 only: link 1 (eq. 14)
   EXPECT_TRUE(d.Update(0.001, r, lo, hi));
-  EXPECT_EQ(d.detection().collision_link, 0);
+  EXPECT_EQ(d.detection().collision_link, std::optional<int>(0));
   r << 1.5, 1.2;                             // both out: link 2 is the most distal
   EXPECT_FALSE(d.Update(0.002, r, lo, hi));  // already latched
-  EXPECT_EQ(d.detection().contact_link, 1);
-  EXPECT_EQ(d.detection().collision_link, 1);  // refined within the episode
-  EXPECT_EQ(d.detection().latch_link, 0);      // what eq. 14 said at the latch
+  EXPECT_EQ(d.detection().contact_link, std::optional<int>(1));
+  EXPECT_EQ(d.detection().collision_link, std::optional<int>(1));  // refined within the episode
+  EXPECT_EQ(d.detection().latch_link, std::optional<int>(0));      // what eq. 14 said at the latch
   r << 0.0, 0.0;
   d.Update(0.003, r, lo, hi);
   r << 0.0, 1.5;  // a new contact after the episode closed does not refine
   d.Update(0.0035, r, lo, hi);
-  EXPECT_EQ(d.detection().collision_link, 1);
+  EXPECT_EQ(d.detection().collision_link, std::optional<int>(1));
   r << 0.0, 0.0;
   d.Update(0.0036, r, lo, hi);
-  EXPECT_FALSE(d.detection().contact);   // contact clears itself
+  EXPECT_FALSE(d.detection().contact);  // contact clears itself
+  EXPECT_FALSE(d.detection().contact_link.has_value());
   EXPECT_TRUE(d.detection().collision);  // collision does not
-  EXPECT_DOUBLE_EQ(d.detection().collision_time, 0.001);
+  ASSERT_TRUE(d.detection().collision_time.has_value());
+  EXPECT_DOUBLE_EQ(*d.detection().collision_time, 0.001);
   EXPECT_DOUBLE_EQ(d.detection().first_exit_time[1], 0.002);
   d.Reset();
   EXPECT_FALSE(d.detection().collision);
+  EXPECT_FALSE(d.detection().collision_link || d.detection().latch_link || d.detection().collision_time);
 }
 
 TEST(CollisionDetector, HoldOffIgnoresTheBand) {

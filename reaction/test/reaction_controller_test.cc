@@ -58,7 +58,8 @@ TEST_F(ReactionControllerTest, ReflexPushesAlongTheExternalTorqueThenHoldsThenRe
   const JointVector tau = c.Compute(hit, View(true, -3.0));
   EXPECT_EQ(c.mode(), ReactionMode::kReflex);
   EXPECT_EQ(c.last_cause(), SwitchCause::kCollision);
-  EXPECT_DOUBLE_EQ(c.last_switch_time(), 1.001);
+  ASSERT_TRUE(c.last_switch_time().has_value());
+  EXPECT_DOUBLE_EQ(*c.last_switch_time(), 1.001);
   const JointVector g = GravityTorque(*tracking_.model().planar, hit.q);
   // eq. 16: Kp (r − r0) + ĝ — the torque beyond gravity has the sign of τ_e.
   EXPECT_NEAR(tau[0] - g[0], config_.reflex_kp[0] * -3.0, 1e-9);

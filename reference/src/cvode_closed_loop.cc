@@ -182,7 +182,7 @@ ReferenceResult RunReference(const ReferenceSetup& setup) {
 
   const int n = setup.arm.num_joints();
   const double dt = setup.control_period;
-  const double duration = setup.duration > 0 ? setup.duration : setup.scenario.duration;
+  const double duration = setup.duration.value_or(0.0) > 0 ? *setup.duration : setup.scenario.duration;
   const long steps = static_cast<long>(duration / dt + 0.5);
   std::vector<double> breaks;
   for (const ForceSpec& f : setup.scenario.forces) {

@@ -1,6 +1,7 @@
 #include "cdi/sim/closed_loop.h"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include "cdi/plant/arm_sensors.h"
@@ -44,7 +45,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   JointVector q, qd, qdd;
   setup.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
   plant.ResetOnTrajectory(q, qd);
-  const double duration = setup.duration > 0 ? setup.duration : setup.scenario.duration;
+  const double duration = setup.duration.value_or(0.0) > 0 ? *setup.duration : setup.scenario.duration;
   const long steps = static_cast<long>(duration / setup.plant.control_period + 0.5);
   ClosedLoopTrace trace;
   trace.observers.resize(observers.size());
@@ -61,11 +62,11 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     plant.ActiveForces(&forces);
     double contact = 0.0;
     Eigen::Vector3d total = Eigen::Vector3d::Zero();
-    int link = -1;
+    std::optional<int> link;
     for (const AppliedForce& f : forces) {
       if (f.from_obstacle) contact += f.force_world.norm();
       total += f.force_world;
-      link = std::max(link, f.link);
+      link = std::max(link.value_or(f.link), f.link);
     }
     trace.contact_force.push_back(contact);
     trace.force_world.push_back(total);
@@ -83,11 +84,12 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
         if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()),
                                 th.JointBandSigmas())) {
           Detection& d = detectors[i].mutable_detection();
-          d.force_estimate = observers[i].EstimateForce(x.q, d.collision_link, r);
+          d.force_estimate = observers[i].EstimateForce(x.q, *d.collision_link, r);
         }
         ot.lower.push_back(lo);
         ot.upper.push_back(hi);
-        ot.collision_link.push_back(detectors[i].detection().collision ? detectors[i].detection().collision_link : -1);
+        ot.collision_link.push_back(detectors[i].detection().collision ? detectors[i].detection().collision_link
+                                                                       : std::nullopt);
         if (setup.react && i == setup.reaction_observer) {
           view.collision = detectors[i].detection().collision;
           view.r = r;

@@ -72,11 +72,13 @@ TEST(ObserverClosedLoop, PaperCasesAreIsolatedToTheRightLink) {
         const Detection& d = tr.observers[0].detection;
         const int true_link = e.scenario.forces[0].link;
         std::printf("%s %s %s: detected %d at %.3f s, link %d (true %d)\n", a.name, s.observers[o].name.c_str(),
-                    e.scenario.name.c_str(), d.collision, d.collision_time, d.collision_link + 1, true_link + 1);
+                    e.scenario.name.c_str(), d.collision, d.collision_time.value_or(-1.0),
+                    d.collision_link.value_or(-1) + 1, true_link + 1);
         ASSERT_TRUE(d.collision) << a.name << " " << sc;
-        EXPECT_GE(d.collision_time, 6.0) << "false alarm before the force";
-        EXPECT_LT(d.collision_time, 6.0 + 1.0);
-        EXPECT_EQ(d.collision_link, true_link);
+        ASSERT_TRUE(d.collision_time && d.collision_link) << "latched without a time or link";
+        EXPECT_GE(*d.collision_time, 6.0) << "false alarm before the force";
+        EXPECT_LT(*d.collision_time, 6.0 + 1.0);
+        EXPECT_EQ(*d.collision_link, true_link);
         if (true_link == 0) {
           // Case A: joint 2 never leaves its band (paper Fig. 9).
           EXPECT_LT(d.first_exit_time[1], 0.0);
@@ -114,7 +116,7 @@ TEST(ObserverClosedLoop, NoFalseAlarmInSixtySecondsAtCalibratedAndInBetweenSpeed
       for (std::size_t o = 0; o < e.observers.size(); ++o) {
         EXPECT_FALSE(tr.observers[o].detection.collision)
             << a.name << " " << e.observers[o].name << " at " << v << " rad/s: false alarm at "
-            << tr.observers[o].detection.collision_time << " s";
+            << tr.observers[o].detection.collision_time.value_or(-1.0) << " s";
       }
     }
   }
@@ -141,8 +143,9 @@ TEST(ObserverClosedLoop, ShiftedBandCalibratesAndDetects) {
   hit.thresholds = {th};
   const Detection d = RunClosedLoop(hit).observers[0].detection;
   ASSERT_TRUE(d.collision);
-  EXPECT_GE(d.collision_time, 6.0);
-  EXPECT_EQ(d.collision_link, 0);
+  ASSERT_TRUE(d.collision_time && d.collision_link) << "latched without a time or link";
+  EXPECT_GE(*d.collision_time, 6.0);
+  EXPECT_EQ(*d.collision_link, 0);
 }
 
 }  // namespace

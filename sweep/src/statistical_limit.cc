@@ -23,16 +23,16 @@ double MatchedFilterThreshold(double rate_per_hour, double sample_rate) {
   return 0.5 * (lo + hi);
 }
 
-std::vector<double> LimitDelays(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& delta,
-                                std::size_t onset, double sigma, const std::vector<double>& z) {
-  std::vector<double> out(z.size(), -1.0);
+std::vector<std::optional<double>> LimitDelays(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& delta,
+                                               std::size_t onset, double sigma, const std::vector<double>& z) {
+  std::vector<std::optional<double>> out(z.size());
   constexpr double kVisible = 1e-12;  // [rad], noise-free sensors
   double energy = 0.0;                // Σ ‖Δy‖² / σ²
   for (std::size_t k = onset; k < t.size() && k < delta.size(); ++k) {
     const double d2 = delta[k].squaredNorm();
     bool all = true;
     for (std::size_t i = 0; i < z.size(); ++i) {
-      if (out[i] >= 0.0) continue;
+      if (out[i]) continue;
       bool reached;
       if (sigma > 0.0) {
         reached = std::sqrt(energy + d2 / (sigma * sigma)) >= z[i];
@@ -40,7 +40,7 @@ std::vector<double> LimitDelays(const std::vector<double>& t, const std::vector<
         reached = delta[k].cwiseAbs().maxCoeff() > kVisible;
       }
       if (reached) out[i] = t[k] - t[onset];
-      all = all && out[i] >= 0.0;
+      all = all && out[i].has_value();
     }
     if (sigma > 0.0) energy += d2 / (sigma * sigma);
     if (all) break;

@@ -60,11 +60,13 @@ void ParallelFor(std::size_t n, int jobs, const std::function<void(std::size_t)>
   if (error) std::rethrow_exception(error);
 }
 
-struct Outcome {
+struct Outcome {  // as SweepRow
   bool detected = false;
-  double delay = -1;
-  int latch_link = -1, isolated_link = -1, false_alarms = 0;
-  double exposure = 0, force_error_latch = -1, force_error_settled = -1, force_at_latch = -1;
+  std::optional<double> delay;
+  std::optional<int> latch_link, isolated_link;
+  int false_alarms = 0;
+  double exposure = 0;
+  std::optional<double> force_error_latch, force_error_settled, force_at_latch;
 };
 
 // One detector at one band on one recorded run (see the header for the rules).
@@ -96,12 +98,12 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
       o.delay = since;
       o.latch_link = d.latch_link;
       o.force_at_latch = tr.force_world[k].norm();
-      o.force_error_latch = (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
+      o.force_error_latch = (EstimateDistalForce(model, tr.q[k], *d.collision_link, r) - tr.force_world[k]).norm();
       settle_at = t + c.settle_estimate;
     }
     if (t >= settle_at - 1e-9 || k + 1 == tr.t.size()) {
       o.isolated_link = d.collision_link;
-      o.force_error_settled = (EstimateDistalForce(model, tr.q[k], d.collision_link, r) - tr.force_world[k]).norm();
+      o.force_error_settled = (EstimateDistalForce(model, tr.q[k], *d.collision_link, r) - tr.force_world[k]).norm();
       break;
     }
   }
@@ -110,7 +112,7 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
 
 std::size_t OnsetIndex(const ClosedLoopTrace& tr) {
   for (std::size_t k = 0; k < tr.force_link.size(); ++k) {
-    if (tr.force_link[k] >= 0) return k;
+    if (tr.force_link[k]) return k;
   }
   return kNone;
 }
@@ -200,7 +202,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
 
   std::vector<int> sensors;
   if (it.kind == SweepItem::Kind::kFree) {
-    sensors.push_back(it.sensor);
+    sensors.push_back(it.sensor.value());
   } else {
     for (int s = 0; s < static_cast<int>(spec.sensors.size()); ++s) sensors.push_back(s);
   }
@@ -259,7 +261,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
     const int s = sensors[si];
     const ClosedLoopTrace& tr = traces[si];
     const std::size_t onset = it.kind == SweepItem::Kind::kCollision ? OnsetIndex(tr) : kNone;
-    std::vector<double> limit(z.size(), -1.0), bound(z.size(), -1.0);
+    std::vector<std::optional<double>> limit(z.size()), bound(z.size());
     if (limit_onset != kNone) {
       const SensorProfile& profile = spec.sensors[static_cast<std::size_t>(s)].profile;
       const double sigma = EncoderNoiseStd(profile), sigma_n = EncoderBoundStd(profile);
@@ -284,14 +286,14 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
           r.scale = static_cast<int>(j);
           r.target = static_cast<int>(t);
           r.profile = it.profile;
-          r.link = r.collision ? it.link : -1;
+          if (r.collision) r.link = it.link;
           r.draw = it.draw;
           r.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(s);
-          r.magnitude = it.profile == SweepProfile::kObstacle ? -1 : it.magnitude;
+          if (it.profile != SweepProfile::kObstacle) r.magnitude = it.magnitude;
           r.point_fraction = it.point_fraction;
           r.direction_deg = it.direction_deg;
           r.azimuth_deg = it.azimuth_deg;
-          r.onset = onset == kNone ? -1.0 : tr.t[onset];
+          if (onset != kNone) r.onset = tr.t[onset];
           r.detected = o.detected;
           r.delay = o.delay;
           r.latch_link = o.latch_link;
@@ -400,6 +402,8 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
       std::fprintf(f, ",");
     }
   };
+  auto opt = [&num](std::optional<double> v, bool present) { num(v.value_or(0.0), present && v.has_value()); };
+  auto link = [&num](std::optional<int> v, bool present) { num(v.value_or(-1) + 1, present && v.has_value()); };
   for (const SweepRow& r : rows) {
     static const char* kKinds[] = {"constant_velocity", "sinusoid", "hold", "min_jerk"};
     std::fprintf(f, "%zu,%s,%s,%s,%s,%s,%s,%s,%.17g,%s", r.item, r.collision ? "collision" : "free",
@@ -411,28 +415,28 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
                  spec.detectors[static_cast<std::size_t>(r.detector)].name.c_str(),
                  spec.threshold_scales[static_cast<std::size_t>(r.scale)],
                  r.collision ? SweepProfileName(r.profile) : "none");
-    num(r.link + 1, r.collision);
+    link(r.link, r.collision);
     std::fprintf(f, ",%d,%llu", r.draw, static_cast<unsigned long long>(r.seed));
-    num(r.magnitude, r.collision && r.magnitude >= 0);
+    opt(r.magnitude, r.collision);
     num(r.point_fraction, r.collision);
     num(r.direction_deg, r.collision && r.profile != SweepProfile::kObstacle);
-    num(r.onset, r.collision && r.onset >= 0);
+    opt(r.onset, r.collision);
     std::fprintf(f, ",%d", r.detected ? 1 : 0);
-    num(r.delay, r.detected);
-    num(r.latch_link + 1, r.detected);
-    num(r.isolated_link + 1, r.detected && r.isolated_link >= 0);
+    opt(r.delay, r.detected);
+    link(r.latch_link, r.detected);
+    link(r.isolated_link, r.detected);
     std::fprintf(f, ",%d", r.false_alarms);
     num(r.exposure, true);
-    num(r.force_error_latch, r.detected);
-    num(r.force_error_settled, r.detected && r.force_error_settled >= 0);
-    num(r.force_at_latch, r.detected);
+    opt(r.force_error_latch, r.detected);
+    opt(r.force_error_settled, r.detected);
+    opt(r.force_at_latch, r.detected);
     if (spatial) {
       num(r.azimuth_deg, r.collision && r.profile != SweepProfile::kObstacle &&
                              !spec.arms[static_cast<std::size_t>(r.arm)].arm.is_planar());
     }
     if (!spec.target_rates_per_hour.empty()) num(spec.target_rates_per_hour[static_cast<std::size_t>(r.target)], true);
-    for (const std::vector<double>* v : {&r.limit, &r.bound}) {
-      for (double l : *v) num(l, r.collision && l >= 0);
+    for (const std::vector<std::optional<double>>* v : {&r.limit, &r.bound}) {
+      for (const std::optional<double>& l : *v) opt(l, r.collision);
       if (v->empty()) {
         for (std::size_t i = 0; i < spec.limit_rates_per_hour.size(); ++i) num(0, false);
       }

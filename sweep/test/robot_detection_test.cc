@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -118,7 +119,7 @@ TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
   ideal.scenario.forces.clear();
   const ClosedLoopTrace twin = RunClosedLoop(ideal);
   std::size_t k0 = 0;
-  while (k0 < forced.t.size() && forced.force_link[k0] < 0) ++k0;
+  while (k0 < forced.t.size() && !forced.force_link[k0]) ++k0;
   ASSERT_LT(k0, forced.t.size());
   const int n = arm.num_joints();
   std::vector<Eigen::VectorXd> delta;
@@ -129,7 +130,9 @@ TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
     delta.push_back(d);
   }
   const double z = MatchedFilterThreshold(1.0, 1000.0);
-  const double limit = LimitDelays(forced.t, delta, k0, EncoderNoiseStd(run.sensor), {z})[0];
+  const std::optional<double> reached = LimitDelays(forced.t, delta, k0, EncoderNoiseStd(run.sensor), {z})[0];
+  ASSERT_TRUE(reached.has_value());
+  const double limit = *reached;
   ASSERT_GT(limit, 0.0);
 
   // What each band must see: r = τ_e + ε, with ε the free-motion residual
@@ -147,22 +150,23 @@ TEST_P(RobotDetection, ForceOnLink4IsDetectedIsolatedAndTheGlrIsNearTheLimit) {
       }
     }
     std::printf("%-8s %-22s latched %d  delay %6.1f ms  limit %5.1f ms  link %d  visible up to joint %d\n", GetParam(),
-                name.c_str(), d.collision, 1e3 * (d.collision_time - onset), 1e3 * limit, d.collision_link + 1,
-                visible + 1);
-    EXPECT_TRUE(d.collision_time < 0.0 || d.collision_time >= onset) << name << " latched before the force";
+                name.c_str(), d.collision, 1e3 * (d.collision_time.value_or(-1.0) - onset), 1e3 * limit,
+                d.collision_link.value_or(-1) + 1, visible + 1);
+    EXPECT_TRUE(!d.collision_time || *d.collision_time >= onset) << name << " latched before the force";
     if (joint_test) {
       ASSERT_TRUE(d.collision) << name << " did not latch";
-      EXPECT_EQ(d.collision_link, 3) << name;
-      EXPECT_LT(d.collision_time - onset, 2.0 * limit) << name;
+      ASSERT_TRUE(d.collision_link && d.collision_time) << name << " latched without a link or time";
+      EXPECT_EQ(*d.collision_link, 3) << name;
+      EXPECT_LT(*d.collision_time - onset, 2.0 * limit) << name;
       continue;
     }
     if (visible >= 0) {
       ASSERT_TRUE(d.collision) << name << " did not latch";
-      EXPECT_GE(d.collision_link, visible) << name;
+      EXPECT_GE(d.collision_link.value_or(-1), visible) << name;
     }
     // Never a link beyond the one hit (τ_e,j = 0 there).
     if (d.collision) {
-      EXPECT_LE(d.collision_link, 3) << name;
+      EXPECT_LE(d.collision_link.value_or(-1), 3) << name;
     }
   }
 }
@@ -264,16 +268,18 @@ TEST(RobotReflex, BacksTheArmOffTheWallAndHolds) {
       "wall ahead of link %d at %.3f s: peak contact force %.1f N without reaction, %.1f N with the "
       "reflex; at the end %.1f N and %.1f N; isolated link %d\n",
       hit_link + 1, t_hit, peak_none, peak_reflex, tn.contact_force.back(), tr.contact_force.back(),
-      tr.observers[0].detection.collision_link + 1);
+      tr.observers[0].detection.collision_link.value_or(-1) + 1);
   std::size_t first = 0;  // the first contact with the wall (ground truth)
   while (first < tr.t.size() && tr.contact_force[first] == 0.0) ++first;
   ASSERT_LT(first, tr.t.size());
   int deepest = -1;  // the most distal link touching the wall, in either run
-  for (int l : tr.force_link) deepest = std::max(deepest, l);
-  std::printf("first contact on link %d, most distal contact link %d, latch link %d\n", tr.force_link[first] + 1,
-              deepest + 1, tr.observers[0].detection.latch_link + 1);
-  EXPECT_EQ(tr.observers[0].detection.latch_link, tr.force_link[first]) << "link named at the latch";
-  EXPECT_EQ(tr.observers[0].detection.collision_link, deepest) << "isolated link";
+  for (const std::optional<int>& l : tr.force_link) deepest = std::max(deepest, l.value_or(-1));
+  std::printf("first contact on link %d, most distal contact link %d, latch link %d\n",
+              tr.force_link[first].value_or(-1) + 1, deepest + 1,
+              tr.observers[0].detection.latch_link.value_or(-1) + 1);
+  EXPECT_EQ(tr.observers[0].detection.latch_link.value_or(-1), tr.force_link[first].value_or(-1))
+      << "link named at the latch";
+  EXPECT_EQ(tr.observers[0].detection.collision_link.value_or(-1), deepest) << "isolated link";
   ASSERT_GT(peak_none, 1.0) << "the wall is not hit";
   EXPECT_GT(tn.contact_force.back(), 1.0);  // still pushing
   EXPECT_LT(peak_reflex, peak_none);

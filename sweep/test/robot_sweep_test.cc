@@ -193,9 +193,10 @@ TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
   std::size_t glr_rows = 0;
   for (const SweepRow& row : r.rows) {
     ASSERT_TRUE(row.collision);
-    ASSERT_GE(row.onset, 0.0);
-    if (row.detected && row.limit[0] >= 0.0) {
-      EXPECT_GE(row.delay + 1e-12, row.limit[0]) << s.detectors[static_cast<std::size_t>(row.detector)].name;
+    ASSERT_TRUE(row.onset.has_value());
+    if (row.detected && row.limit[0]) {
+      ASSERT_TRUE(row.delay.has_value());
+      EXPECT_GE(*row.delay + 1e-12, *row.limit[0]) << s.detectors[static_cast<std::size_t>(row.detector)].name;
     }
     if (s.detectors[static_cast<std::size_t>(row.detector)].name != "momentum_glr" ||
         s.threshold_scales[static_cast<std::size_t>(row.scale)] != 1.0) {
@@ -204,7 +205,7 @@ TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
     ++glr_rows;
     SCOPED_TRACE(SweepProfileName(row.profile));
     EXPECT_TRUE(row.detected);
-    EXPECT_EQ(row.isolated_link, 3);
+    EXPECT_EQ(row.isolated_link.value_or(-1), 3);
   }
   EXPECT_EQ(glr_rows, 2u);
 }

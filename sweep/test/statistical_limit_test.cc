@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 namespace cdi {
@@ -46,16 +47,17 @@ TEST(StatisticalLimit, ConstantSignalReachesTheThresholdAtTheAnalyticSample) {
     d.push_back(Eigen::VectorXd::Constant(1, k < 100 ? 0.0 : c));
   }
   const std::vector<double> z{3.0, 5.0, 40.0};
-  const std::vector<double> T = LimitDelays(t, d, 100, sigma, z);
+  const std::vector<std::optional<double>> T = LimitDelays(t, d, 100, sigma, z);
   for (std::size_t i = 0; i < 2; ++i) {
     const double samples = std::ceil(std::pow(z[i] * sigma / c, 2) - 1e-9) - 1;
-    EXPECT_NEAR(T[i], samples * 1e-3, 1e-12) << z[i];
+    ASSERT_TRUE(T[i].has_value()) << z[i];
+    EXPECT_NEAR(*T[i], samples * 1e-3, 1e-12) << z[i];
   }
-  EXPECT_EQ(T[2], -1.0);  // not within the 1900 samples after the onset
+  EXPECT_FALSE(T[2].has_value());  // not within the 1900 samples after the onset
   // Noise-free: the first sample that moved at all.
   d[100].setZero();
   d[101] = Eigen::VectorXd::Constant(1, 1e-9);
-  EXPECT_NEAR(LimitDelays(t, d, 100, 0.0, {5.0})[0], 1e-3, 1e-12);
+  EXPECT_NEAR(LimitDelays(t, d, 100, 0.0, {5.0})[0].value_or(-1.0), 1e-3, 1e-12);
 }
 
 TEST(StatisticalLimit, ClairvoyantMatchedFilterHasTheStatedErrorRates) {
@@ -73,7 +75,9 @@ TEST(StatisticalLimit, ClairvoyantMatchedFilterHasTheStatedErrorRates) {
   }
   const double rate = 0.05 * 3600.0 * 1000.0;  // [1/h]: α = 0.05 per sample, so the noise-only rate is measurable
   const double z = MatchedFilterThreshold(rate, 1000.0);
-  const double T = LimitDelays(t, d, 0, sigma, {z})[0];
+  const std::optional<double> reached = LimitDelays(t, d, 0, sigma, {z})[0];
+  ASSERT_TRUE(reached.has_value());
+  const double T = *reached;
   ASSERT_GT(T, 0.0);
   const auto last = static_cast<std::size_t>(std::lround(T / 1e-3));
   double norm2 = 0;

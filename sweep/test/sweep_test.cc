@@ -75,7 +75,8 @@ TEST(SweepSpec, CampaignsAreCollisionFreeTenHoursOnUnseenMotions) {
     std::vector<double> hours(s.arms.size() * s.sensors.size(), 0.0);
     for (const SweepItem& it : plan) {
       ASSERT_EQ(it.kind, SweepItem::Kind::kFree);
-      hours[static_cast<std::size_t>(it.arm) * s.sensors.size() + static_cast<std::size_t>(it.sensor)] +=
+      ASSERT_TRUE(it.sensor.has_value());
+      hours[static_cast<std::size_t>(it.arm) * s.sensors.size() + static_cast<std::size_t>(*it.sensor)] +=
           (it.duration - s.calibration.settle) / 3600.0;  // the exposure after the hold-off
     }
     for (double h : hours) EXPECT_GE(h, 10.0);
@@ -172,10 +173,11 @@ TEST(SweepRun, MovingInObstacleIsHitAtItsOnsetAndTheLimitPrecedesNoDetection) {
   const std::vector<SweepRow> rows = RunItem(one, th, *it, &sim);
   ASSERT_EQ(rows.size(), 2 * one.detectors.size() * one.threshold_scales.size());
   for (const SweepRow& r : rows) {
-    ASSERT_GE(r.onset, 0.0);
-    EXPECT_NEAR(r.onset, it->onset, 1.5e-3);
-    if (one.detectors[static_cast<std::size_t>(r.detector)].name == "second_order" && r.detected) {
-      EXPECT_GE(r.delay + 1e-12, r.limit[0]);
+    ASSERT_TRUE(r.onset.has_value());
+    EXPECT_NEAR(*r.onset, it->onset, 1.5e-3);
+    if (one.detectors[static_cast<std::size_t>(r.detector)].name == "second_order" && r.detected && r.limit[0]) {
+      ASSERT_TRUE(r.delay.has_value());
+      EXPECT_GE(*r.delay + 1e-12, *r.limit[0]);
     }
   }
 }

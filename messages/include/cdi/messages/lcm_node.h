@@ -12,6 +12,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -155,10 +156,10 @@ class LcmNode {
   /// @param timeout_s the longest wait [s], monotonic time
   /// @returns true once every peer is ready, false on timeout or a stop request
   bool WaitForPeers(const std::vector<std::string>& peers, double timeout_s);
-  /// Last health state seen from `process`, or -1.
+  /// Last health state seen from `process`.
   /// @param process the process's name
-  /// @returns its health_t state, or −1 if none was seen
-  int PeerState(const std::string& process) const;
+  /// @returns its health_t state; empty if none was seen
+  std::optional<int> PeerState(const std::string& process) const;
   /// True when every other process seen on HEALTH has finished (DONE or
   /// FAULT) or has been silent for `silence_s` (it publishes every 100 ms
   /// while alive, so silence means it exited).

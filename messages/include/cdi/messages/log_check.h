@@ -20,9 +20,9 @@ struct LogCheck {
   std::int64_t events = 0;       ///< whole events before the first damage (all, if ok)
   std::int64_t valid_bytes = 0;  ///< bytes of whole events before the first damage
   std::int64_t file_bytes = 0;
-  std::int64_t last_timestamp = -1;  ///< timestamp of the last whole event [µs]
-  std::string last_channel;          ///< channel of the last whole event
-  std::string problem;               ///< where and what, e.g. "truncated: byte 1234 of 2000 ends inside event 17 ..."
+  std::optional<std::int64_t> last_timestamp;  ///< timestamp of the last whole event [µs]; empty: no whole event
+  std::string last_channel;                    ///< channel of the last whole event
+  std::string problem;  ///< where and what, e.g. "truncated: byte 1234 of 2000 ends inside event 17 ..."
 };
 
 /// Walks the log at `path`: whole events, consecutive event numbers (as

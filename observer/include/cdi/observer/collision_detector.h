@@ -14,6 +14,8 @@
 /// (IsolationOptions say for how long in a row, and when the episode ends);
 /// `latch_link` keeps the first answer.
 
+#include <optional>
+
 #include "cdi/model/arm.h"
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/types.h"
@@ -22,12 +24,12 @@ namespace cdi {
 
 struct Detection {
   bool contact = false;
-  int contact_link = -1;  ///< 0-based, −1 = none
+  std::optional<int> contact_link;  ///< 0-based; empty without contact on this sample
   bool collision = false;
-  int collision_link = -1;                  ///< 0-based, −1 = none (refined during the episode)
-  int latch_link = -1;                      ///< link named at the latch sample (eq. 14 there)
-  bool episode_open = false;                ///< the latching contact has not cleared yet
-  double collision_time = -1.0;             ///< [s]
+  std::optional<int> collision_link;  ///< 0-based, refined during the episode; empty while nothing is latched
+  std::optional<int> latch_link;      ///< link named at the latch sample (eq. 14 there); empty while nothing is latched
+  bool episode_open = false;          ///< the latching contact has not cleared yet
+  std::optional<double> collision_time;     ///< latch time [s]; empty while nothing is latched
   JointVector collision_residual;           ///< r at the latch [N·m]
   Eigen::Vector3d force_estimate{0, 0, 0};  ///< at the latch [N], world frame (EstimateDistalForce)
   JointVector first_exit_time;              ///< per joint [s], −1 = never

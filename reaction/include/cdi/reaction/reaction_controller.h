@@ -25,6 +25,7 @@
 /// Eigen only; no LCM.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "cdi/reaction/tracking_controller.h"
@@ -111,8 +112,8 @@ class ReactionController {
   ReactionMode mode() const { return mode_; }
   /// Number of mode switches so far.
   int num_switches() const { return switches_; }
-  /// Time of the last switch [s] (−1 before any).
-  double last_switch_time() const { return last_switch_time_; }
+  /// Time of the last switch [s]; empty before any.
+  std::optional<double> last_switch_time() const { return last_switch_time_; }
   /// The mode the last switch left.
   ReactionMode last_from() const { return last_from_; }
   /// The cause of the last switch.
@@ -134,7 +135,7 @@ class ReactionController {
   ReactionConfig config_;
   ReactionMode mode_ = ReactionMode::kTracking;
   int switches_ = 0;
-  double last_switch_time_ = -1.0;
+  std::optional<double> last_switch_time_;
   ReactionMode last_from_ = ReactionMode::kTracking;
   SwitchCause last_cause_ = SwitchCause::kNone;
   JointVector q_hold_, theta_hold_, q_reflex_entry_;

@@ -20,6 +20,7 @@
 /// are owned by RAII types.
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "cdi/model/arm_model.h"
@@ -38,7 +39,7 @@ struct ReferenceSetup {
   bool hold_torque = true;       ///< zero-order-held controller (else continuous)
   double rtol = 1e-10;
   double atol = 1e-12;
-  double duration = -1.0;  ///< [s]; < 0: the scenario's
+  std::optional<double> duration;  ///< [s]; empty or ≤ 0: the scenario's
 };
 
 /// The state at t_k = k·Δt (before the torque for [t_k, t_k+1) is applied).

@@ -6,6 +6,7 @@
 /// arm (planar or spatial, MakeArmPlant).
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "cdi/observer/collision_detector.h"
@@ -27,7 +28,7 @@ struct ClosedLoopSetup {
   TrackingGains tracking;
   std::uint64_t seed = 1;  ///< sensor noise seed
   PlantOptions plant;
-  double duration = -1.0;  ///< [s]; < 0: the scenario's
+  std::optional<double> duration;  ///< [s]; empty or ≤ 0: the scenario's
   std::vector<ObserverConfig> observers;
   std::vector<Threshold> thresholds;  ///< empty, or one per observer
   bool react = false;                 ///< run the reaction state machine
@@ -39,22 +40,22 @@ struct ClosedLoopSetup {
 
 /// One detector's samples (observers or GLR: residual_detector.h).
 struct ObserverTrace {
-  std::vector<JointVector> r, lower, upper;  ///< per sample [N·m] (bands only with thresholds)
-  std::vector<JointVector> band_scale;       ///< per sample: the band's unit (1 for observers)
-  std::vector<double> statistic;             ///< per sample: the joint statistic (GLR), else 0
-  std::vector<int> collision_link;           ///< per sample: latched link, 0-based, −1 = none
-  Detection detection;                       ///< at the end of the run
+  std::vector<JointVector> r, lower, upper;        ///< per sample [N·m] (bands only with thresholds)
+  std::vector<JointVector> band_scale;             ///< per sample: the band's unit (1 for observers)
+  std::vector<double> statistic;                   ///< per sample: the joint statistic (GLR), else 0
+  std::vector<std::optional<int>> collision_link;  ///< per sample: latched link, 0-based; empty: none latched
+  Detection detection;                             ///< at the end of the run
 };
 
 struct ClosedLoopTrace {
-  std::vector<double> t;                     ///< [s]
-  std::vector<JointVector> q, qd;            ///< measured
-  std::vector<JointVector> theta;            ///< measured motor angles [rad] (rigid: = q)
-  std::vector<JointVector> tau_ext;          ///< true τ_e [N·m]
-  std::vector<double> contact_force;         ///< |obstacle contact force| [N]
-  std::vector<Eigen::Vector3d> force_world;  ///< sum of the active external forces, world [N]
-  std::vector<int> force_link;               ///< link of the (most distal) active force, 0-based, −1 = none
-  std::vector<ReactionMode> mode;            ///< controller mode (tracking without react)
+  std::vector<double> t;                       ///< [s]
+  std::vector<JointVector> q, qd;              ///< measured
+  std::vector<JointVector> theta;              ///< measured motor angles [rad] (rigid: = q)
+  std::vector<JointVector> tau_ext;            ///< true τ_e [N·m]
+  std::vector<double> contact_force;           ///< |obstacle contact force| [N]
+  std::vector<Eigen::Vector3d> force_world;    ///< sum of the active external forces, world [N]
+  std::vector<std::optional<int>> force_link;  ///< link of the (most distal) active force, 0-based; empty: no force
+  std::vector<ReactionMode> mode;              ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
   std::vector<MeasuredState> measured;  ///< every sample as the detectors saw it (record_measured only)
 };

@@ -23,6 +23,7 @@
 /// there the velocities are measured too, not differenced — has moved by
 /// more than 1e-12 (rad, rad/s; ≈ 100× the rounding of these numbers).
 
+#include <optional>
 #include <vector>
 
 #include "cdi/model/types.h"
@@ -54,15 +55,15 @@ double EncoderBoundStd(const SensorProfile& profile);
 double MatchedFilterThreshold(double rate_per_hour, double sample_rate);
 
 /// T*(z) for each z: the delay [s] from onset sample `onset` to the first
-/// sample at which SNR ≥ z, or −1 if it is not reached by the last sample.
+/// sample at which SNR ≥ z, or empty if it is not reached by the last sample.
 /// `delta[k]` is Δy at sample k (all readings stacked), `t[k]` its time.
 /// @param t the samples' times [s], increasing
 /// @param delta Δy per sample (every reading stacked), as many as `t`
 /// @param onset the force's onset sample, 0-based index into `t`
 /// @param sigma σ of one reading [rad]; 0: ideal sensors
 /// @param z the matched-filter thresholds [−]
-/// @returns one delay per entry of `z` [s], −1 where not reached
-std::vector<double> LimitDelays(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& delta,
-                                std::size_t onset, double sigma, const std::vector<double>& z);
+/// @returns one delay per entry of `z` [s], empty where not reached
+std::vector<std::optional<double>> LimitDelays(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& delta,
+                                               std::size_t onset, double sigma, const std::vector<double>& z);
 
 }  // namespace cdi

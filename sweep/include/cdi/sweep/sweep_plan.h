@@ -15,6 +15,7 @@
 /// index, never one of the calibration seeds.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "cdi/plant/scenario.h"
@@ -27,7 +28,7 @@ struct SweepItem {
   Kind kind = Kind::kCollision;
   std::size_t index = 0;  ///< position in the plan
   int arm = 0, model_error = 0, motion = 0;
-  int sensor = -1;  ///< free runs: the one sensor; collision cases run every sensor
+  std::optional<int> sensor;  ///< free runs: the one sensor; empty for a collision case (it runs every sensor)
   // Collision cases:
   SweepProfile profile = SweepProfile::kStep;
   int link = 0;  ///< 0-based

@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,20 +40,23 @@ struct SweepRow {
   int arm = 0, model_error = 0, motion = 0, sensor = 0, detector = 0, scale = 0;
   int target = 0;  ///< index into SweepSpec::target_rates_per_hour (0 without that axis)
   SweepProfile profile = SweepProfile::kStep;
-  int link = -1, draw = 0;  ///< link 0-based (collision)
+  std::optional<int> link;  ///< 0-based; empty for a collision-free run
+  int draw = 0;
   std::uint64_t seed = 0;
-  double magnitude = 0, point_fraction = 0, direction_deg = 0, azimuth_deg = 0;
-  double onset = -1;  ///< t0 from ground truth [s]; −1 no force reached the arm
+  std::optional<double> magnitude;  ///< [N]; empty for an obstacle (the contact decides)
+  double point_fraction = 0, direction_deg = 0, azimuth_deg = 0;
+  std::optional<double> onset;  ///< t0 from ground truth [s]; empty: no force reached the arm
   bool detected = false;
-  double delay = -1;                        ///< [s]
-  int latch_link = -1, isolated_link = -1;  ///< 0-based
+  std::optional<double> delay;                   ///< latch time − t0 [s]; empty unless detected
+  std::optional<int> latch_link, isolated_link;  ///< 0-based; empty unless detected
   int false_alarms = 0;
-  double exposure = 0;                                      ///< force-free time after the hold-off [s]
-  double force_error_latch = -1, force_error_settled = -1;  ///< [N]
-  double force_at_latch = -1;                               ///< |F| true at the latch [N]
-  std::vector<double> limit;                                ///< per limit rate [s]; −1 not reached in the window
-  std::vector<double> bound;  ///< the strict bound (σ_n only, no quantization), per rate [s]
-  double simulated = 0;       ///< this run's length [s]
+  double exposure = 0;                        ///< force-free time after the hold-off [s]
+  std::optional<double> force_error_latch;    ///< |F̂ − F| at the latch [N]; empty unless detected
+  std::optional<double> force_error_settled;  ///< |F̂ − F| settle_estimate later [N]; empty unless detected
+  std::optional<double> force_at_latch;       ///< |F| true at the latch [N]; empty unless detected
+  std::vector<std::optional<double>> limit;   ///< per limit rate [s]; empty: not reached in the window
+  std::vector<std::optional<double>> bound;   ///< the strict bound (σ_n only, no quantization), per rate [s], as limit
+  double simulated = 0;                       ///< this run's length [s]
 };
 
 /// Thresholds[arm][model_error][sensor][detector].
