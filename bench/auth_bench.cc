@@ -24,8 +24,8 @@ double Seconds() { return std::chrono::duration<double>(std::chrono::steady_cloc
 template <typename T>
 std::vector<std::uint8_t> Encoded(const T& msg) {
   std::vector<std::uint8_t> b;
-  cdi::EncodeSealed(msg, &b);
-  b.resize(cdi::SealedSize(msg));
+  cdi::messages::EncodeSealed(msg, &b);
+  b.resize(cdi::messages::SealedSize(msg));
   return b;
 }
 
@@ -34,9 +34,10 @@ std::vector<std::uint8_t> Encoded(const T& msg) {
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::max(1000, std::atoi(argv[1])) : 200000;
   std::printf("command: %s %d\n", argv[0], n);
-  cdi::KeyRing key;
+  cdi::messages::KeyRing key;
   key.current.id = 1;
-  for (std::size_t i = 0; i < cdi::kKeyBytes; ++i) key.current.bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
+  for (std::size_t i = 0; i < cdi::messages::kKeyBytes; ++i)
+    key.current.bytes[i] = static_cast<std::uint8_t>(i * 7 + 1);
 
   cdi::arm_state_t s{};
   s.num_joints = 2;
@@ -60,16 +61,16 @@ int main(int argc, char** argv) {
     std::vector<double> sign_ns, check_ns;
     const std::string channel = k.channel;
     for (int rep = 0; rep < 5; ++rep) {
-      cdi::Signer signer(key, k.sender, 1000 + static_cast<std::uint64_t>(rep));
+      cdi::messages::Signer signer(key, k.sender, 1000 + static_cast<std::uint64_t>(rep));
       std::vector<std::vector<std::uint8_t>> signed_(static_cast<std::size_t>(n), k.bytes);
       double t0 = Seconds();
       for (auto& d : signed_) signer.Sign(channel, d.data(), d.size());
       sign_ns.push_back((Seconds() - t0) / n * 1e9);
-      cdi::Verifier v(key, cdi::Permissions::Defaults(), "", false);
+      cdi::messages::Verifier v(key, cdi::messages::Permissions::Defaults(), "", false);
       std::size_t payload = 0, accepted = 0;
       t0 = Seconds();
       for (const auto& d : signed_) {
-        accepted += v.Check(channel, d.data(), d.size(), &payload, 0.0) == cdi::AuthResult::kAccepted;
+        accepted += v.Check(channel, d.data(), d.size(), &payload, 0.0) == cdi::messages::AuthResult::kAccepted;
       }
       check_ns.push_back((Seconds() - t0) / n * 1e9);
       if (accepted != static_cast<std::size_t>(n)) {

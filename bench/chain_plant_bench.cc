@@ -27,7 +27,11 @@
 #include "cdi/sim/calibration.h"
 #include "cdi/sim/closed_loop.h"
 
-using namespace cdi;
+using namespace cdi::model;
+using namespace cdi::observer;
+using namespace cdi::plant;
+using namespace cdi::reaction;
+using namespace cdi::sim;
 
 namespace {
 

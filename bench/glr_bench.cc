@@ -3,7 +3,7 @@
 /// realistic sensor profile, beside the statistical limit and the shipped
 /// low-gain observer; and its update cost. In process (cdi::sim), the
 /// default plant, model error +3 % mass; seeds as the paper job: calibration
-/// 101 and 102 on the paper's 2 rad/s motion (cdi::Calibrate, r0 table),
+/// 101 and 102 on the paper's 2 rad/s motion (cdi::sim::Calibrate, r0 table),
 /// evaluation seed 7. False alarms: `free_minutes` of collision-free runs of
 /// the same motion with seeds 1000.. (latch episodes after the hold-off).
 /// Usage: build/bench/cdi-bench-glr [free_minutes=10] [target_rate_per_hour=0]
@@ -15,7 +15,12 @@
 #include "cdi/sim/calibration.h"
 #include "cdi/sweep/statistical_limit.h"
 
-using namespace cdi;
+using namespace cdi::model;
+using namespace cdi::observer;
+using namespace cdi::plant;
+using namespace cdi::reaction;
+using namespace cdi::sim;
+using namespace cdi::sweep;
 
 namespace {
 

@@ -17,15 +17,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: cdi-bench-log-check LOG [KEY_FILE]\n");
     return 64;
   }
-  std::optional<cdi::KeyRing> keys;
+  std::optional<cdi::messages::KeyRing> keys;
   try {
-    if (argc == 3) keys = cdi::LoadKeyFile(argv[2]);
+    if (argc == 3) keys = cdi::messages::LoadKeyFile(argv[2]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cdi-bench-log-check: %s\n", e.what());
     return 1;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const cdi::LogCheck c = cdi::CheckLogFile(argv[1], true, keys);
+  const cdi::messages::LogCheck c = cdi::messages::CheckLogFile(argv[1], true, keys);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rusage u{};
   getrusage(RUSAGE_SELF, &u);

@@ -13,7 +13,11 @@
 #include "cdi/plant/simbody_arm.h"
 #include "cdi/sim/calibration.h"
 
-using namespace cdi;
+using namespace cdi::model;
+using namespace cdi::observer;
+using namespace cdi::plant;
+using namespace cdi::reaction;
+using namespace cdi::sim;
 
 namespace {
 

@@ -18,7 +18,12 @@
 #include "cdi/reaction/tracking_controller.h"
 #include "cdi/sim/reference_comparison.h"
 
-using namespace cdi;
+using namespace cdi::model;
+using namespace cdi::observer;
+using namespace cdi::plant;
+using namespace cdi::reaction;
+using namespace cdi::reference;
+using namespace cdi::sim;
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 10.0;

@@ -14,7 +14,7 @@
 #include "cdi/sweep/sweep_runner.h"
 
 int main(int argc, char** argv) {
-  using namespace cdi;
+  using namespace cdi::sweep;
   const std::string path = argc > 1 ? argv[1] : std::string(CDI_SOURCE_DIR) + "/test/integration/micro_sweep.yaml";
   const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

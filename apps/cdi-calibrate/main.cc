@@ -49,18 +49,19 @@ struct NothingAccepted : std::runtime_error {
 };
 
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
-std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix, const cdi::Arm& arm,
-                                              const std::optional<cdi::KeyRing>& keys, double rate) {
+std::vector<cdi::model::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
+                                                     const cdi::model::Arm& arm,
+                                                     const std::optional<cdi::messages::KeyRing>& keys, double rate) {
   const int joints = arm.num_joints();
-  const cdi::LogCheck check = cdi::CheckLogFile(path, true, keys);
+  const cdi::messages::LogCheck check = cdi::messages::CheckLogFile(path, true, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error(path + ": cannot open: expected an LCM log");
-  std::vector<cdi::MeasuredState> out;
+  std::vector<cdi::model::MeasuredState> out;
   cdi::arm_state_t msg{};
   std::int64_t last = -1;
-  const std::string channel = cdi::channels::Name(prefix, cdi::channels::kArmState);
-  const std::string truth_channel = cdi::channels::Name(prefix, cdi::channels::kGroundTruth);
+  const std::string channel = cdi::messages::channels::Name(prefix, cdi::messages::channels::kArmState);
+  const std::string truth_channel = cdi::messages::channels::Name(prefix, cdi::messages::channels::kGroundTruth);
   cdi::ground_truth_t truth{};
   std::int64_t other_events = 0;
   std::vector<std::string> other_channels;  // the first few, to name in the error
@@ -73,7 +74,8 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
       }
     }
     if (e->channel == truth_channel &&
-        cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &truth) == cdi::Rejection::kNone &&
+        cdi::messages::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &truth) ==
+            cdi::messages::Rejection::kNone &&
         truth.in_contact) {
       // The band would be fitted on a collision's residual.
       throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + truth_channel +
@@ -81,10 +83,10 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
                                " s: expected a collision-free recording (cut it before the contact)");
     }
     if (e->channel != channel) continue;
-    cdi::MeasuredState x;
-    cdi::Rejection r = cdi::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
-    if (r == cdi::Rejection::kNone) {
-      const std::string mismatch = cdi::ArmIdentityMismatch(msg, arm.flexible(), joints, arm.name());
+    cdi::model::MeasuredState x;
+    cdi::messages::Rejection r = cdi::messages::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    if (r == cdi::messages::Rejection::kNone) {
+      const std::string mismatch = cdi::messages::ArmIdentityMismatch(msg, arm.flexible(), joints, arm.name());
       if (!mismatch.empty()) throw std::runtime_error(path + ": " + mismatch);
       // The detector is discretized for --rate: a recording at another rate is refused.
       if (!(std::abs(msg.control_period * rate - 1.0) <= 1e-9)) {
@@ -94,9 +96,9 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
         throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel + text);
       }
     }
-    if (r == cdi::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
-    if (r == cdi::Rejection::kNone) r = cdi::ReadState(msg, joints, last, &x);
-    if (r != cdi::Rejection::kNone) {
+    if (r == cdi::messages::Rejection::kNone && msg.step == last) continue;  // a re-sent copy (lockstep loss recovery)
+    if (r == cdi::messages::Rejection::kNone) r = cdi::messages::ReadState(msg, joints, last, &x);
+    if (r != cdi::messages::Rejection::kNone) {
       throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel + ": rejected (" +
                                std::to_string(static_cast<int>(r)) + "): expected states with increasing steps and " +
                                std::to_string(joints) + " joints");
@@ -118,7 +120,14 @@ std::vector<cdi::MeasuredState> ReadRecording(const std::string& path, const std
 }  // namespace
 
 int main(int argc, char** argv) {
-  using namespace cdi;
+  using namespace cdi::apps;
+  using namespace cdi::common;
+  using namespace cdi::messages;
+  using namespace cdi::model;
+  using namespace cdi::observer;
+  using namespace cdi::plant;
+  using namespace cdi::reaction;
+  using namespace cdi::sim;
   std::string arm_path = "config/arms/rigid_2link.yaml", observer = "config/observers/second_order.yaml";
   std::string sensor = "config/sensors/ideal.yaml", controller = "config/controllers/tracking.yaml", out;
   std::string mode = "widened";

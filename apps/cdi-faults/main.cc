@@ -14,12 +14,12 @@
 int main(int argc, char** argv) {
   std::string plan;
   CLI::App app{"cdi-faults: validate a fault plan and print it as JSON"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-faults ") + CDI_VERSION);
   app.add_option("plan", plan, "fault plan YAML")->required()->check(CLI::ExistingFile);
   CDI_PARSE(app, argc, argv);
-  return cdi::RunMain("cdi-faults", [&] {
-    std::printf("%s\n", cdi::FaultPlanJson(cdi::LoadFaultPlan(plan)).c_str());
+  return cdi::apps::RunMain("cdi-faults", [&] {
+    std::printf("%s\n", cdi::faults::FaultPlanJson(cdi::faults::LoadFaultPlan(plan)).c_str());
     return 0;
   });
 }

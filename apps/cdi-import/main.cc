@@ -1,5 +1,5 @@
 /// cdi-import — turns a CSV recording of any arm cdi loads (a planar arm
-/// file or a robot YAML with its URDF, cdi::LoadArm) into an LCM log in
+/// file or a robot YAML with its URDF, cdi::model::LoadArm) into an LCM log in
 /// cdi's message set, so that replay (cdi-observer --input-url file://...),
 /// calibration (cdi-calibrate --log) and plots (cdi-plot) work on it unchanged.
 ///
@@ -25,7 +25,7 @@
 /// cdi-calibrate --log check against their own --rate) and, with a force,
 /// GROUND_TRUTH with τ_e = Jᵀ(q) F from the arm model, at step
 /// k = round((t − t₀)·rate) and time t − t₀, validated by exactly the checks a
-/// live message gets (cdi::ReadState after an encode/decode round trip);
+/// live message gets (cdi::messages::ReadState after an encode/decode round trip);
 /// the last row is marked PLANT_DONE. Rows closer than a period are refused;
 /// a missing row is a gap (counted, said), and rows that are on average
 /// more than 1.5 periods apart are refused (the recording's rate is not
@@ -73,7 +73,10 @@
 
 namespace {
 
-using namespace cdi;
+using namespace cdi::apps;
+using namespace cdi::common;
+using namespace cdi::messages;
+using namespace cdi::model;
 
 struct Column {
   std::string name;
@@ -475,7 +478,7 @@ class Importer {
  private:
   // K(θ − q) from the measured encoders, as cdi-plant's sensors compute it.
   JointVector ElasticTorque(const JointVector& q, const JointVector& theta) const {
-    if (arm_.is_planar()) return cdi::ElasticTorque(*arm_.planar, q, theta);
+    if (arm_.is_planar()) return cdi::model::ElasticTorque(*arm_.planar, q, theta);
     JointVector t = JointVector::Zero(arm_.num_joints());
     for (int i = 0; i < arm_.num_joints(); ++i) t[i] = arm_.flexibility(i).stiffness * (theta[i] - q[i]);
     return t;
@@ -561,7 +564,7 @@ int main(int argc, char** argv) {
   std::vector<double> force_point, torque_constant, gear_ratio;
   std::vector<std::string> ignore_columns;
   CLI::App app{"cdi-import: a CSV recording -> an LCM log in cdi's message set"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-import ") + CDI_VERSION);
   app.add_option("csv", csv, "the recording (see the header comment of apps/cdi-import/main.cc)")->required();
   app.add_option("--arm", arm_path,
@@ -573,10 +576,10 @@ int main(int argc, char** argv) {
                  "the recording's rate [Hz]: step = round((t - t0) * rate), control_period = 1/rate in every state")
       ->check(CLI::Range(1.0, 1e6));
   app.add_option("--force-link", force_link, "1-based link the measured force acts on")
-      ->check(CLI::Range(1, cdi::kMaxJoints));
+      ->check(CLI::Range(1, cdi::model::kMaxJoints));
   app.add_option("--force-point", force_point, "its point in the link frame [m] (x y: planar arm; x y z: spatial arm)")
       ->expected(2, 3)
-      ->check(cdi::Within(-10.0, 10.0));
+      ->check(cdi::apps::Within(-10.0, 10.0));
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--torque-constant", torque_constant,

@@ -67,7 +67,11 @@
 
 namespace {
 
-using namespace cdi;
+using namespace cdi::apps;
+using namespace cdi::common;
+using namespace cdi::messages;
+using namespace cdi::model;
+using namespace cdi::observer;
 
 struct Options {
   std::string arm = "config/arms/rigid_2link.yaml";

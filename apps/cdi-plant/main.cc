@@ -62,7 +62,11 @@
 
 namespace {
 
-using namespace cdi;
+using namespace cdi::apps;
+using namespace cdi::common;
+using namespace cdi::messages;
+using namespace cdi::model;
+using namespace cdi::plant;
 
 struct Options {
   std::string arm = "config/arms/rigid_2link.yaml";
@@ -322,7 +326,7 @@ class PlantProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-plant: the Simbody arm plant as an LCM process"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-plant ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "arm YAML: a planar arm (config/arms/) or a robot (config/robots/)")
       ->check(CLI::ExistingFile);

@@ -40,7 +40,11 @@
 
 namespace {
 
-using namespace cdi;
+using namespace cdi::apps;
+using namespace cdi::messages;
+using namespace cdi::model;
+using namespace cdi::plant;
+using namespace cdi::reaction;
 
 struct Options {
   std::string arm = "config/arms/rigid_2link.yaml";
@@ -278,7 +282,7 @@ class ReactionProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-reaction: tracking and reaction controller as an LCM process"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-reaction ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "arm YAML (nominal; the controller scales its masses)")->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML (its trajectory is tracked)")->check(CLI::ExistingFile);

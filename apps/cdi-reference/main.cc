@@ -21,13 +21,20 @@
 #include "inputs.h"
 
 int main(int argc, char** argv) {
-  using namespace cdi;
+  using namespace cdi::apps;
+  using namespace cdi::common;
+  using namespace cdi::model;
+  using namespace cdi::observer;
+  using namespace cdi::plant;
+  using namespace cdi::reaction;
+  using namespace cdi::reference;
+  using namespace cdi::sim;
   std::string arm_path = "config/arms/rigid_2link.yaml", scenario = "config/scenarios/paper_case_a.yaml";
   std::string controller = "config/controllers/tracking.yaml", json;
   std::vector<std::string> observers{"config/observers/first_order.yaml", "config/observers/second_order.yaml"};
   double rtol = 1e-10, atol = 1e-12;
   CLI::App app{"cdi-reference: CVODE closed-loop reference and the figures it validates"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-reference ") + CDI_VERSION);
   app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
   app.add_option("--scenario", scenario, "scenario YAML")->check(CLI::ExistingFile);

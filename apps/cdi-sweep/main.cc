@@ -42,7 +42,13 @@
 
 namespace {
 
-using namespace cdi;
+using namespace cdi::apps;
+using namespace cdi::common;
+using namespace cdi::model;
+using namespace cdi::observer;
+using namespace cdi::plant;
+using namespace cdi::sim;
+using namespace cdi::sweep;
 
 std::string Clock(double s) {
   char b[32];
@@ -300,7 +306,7 @@ int main(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false, force = false;
   CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION);
   app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder")->required();

@@ -25,17 +25,17 @@
 /// CLI11_PARSE with cdi's exit codes: --help and --version exit 0, a
 /// command line that cannot be parsed or fails an option's check exits
 /// ExitCode::kUsage after CLI11's message.
-#define CDI_PARSE(app, argc, argv)                                          \
-  do {                                                                      \
-    try {                                                                   \
-      (app).parse((argc), (argv));                                          \
-    } catch (const CLI::ParseError& cdi_parse_error) {                      \
-      const int cdi_parse_rc = (app).exit(cdi_parse_error);                 \
-      return cdi_parse_rc == 0 ? 0 : ::cdi::ToInt(::cdi::ExitCode::kUsage); \
-    }                                                                       \
+#define CDI_PARSE(app, argc, argv)                                                          \
+  do {                                                                                      \
+    try {                                                                                   \
+      (app).parse((argc), (argv));                                                          \
+    } catch (const CLI::ParseError& cdi_parse_error) {                                      \
+      const int cdi_parse_rc = (app).exit(cdi_parse_error);                                 \
+      return cdi_parse_rc == 0 ? 0 : ::cdi::common::ToInt(::cdi::common::ExitCode::kUsage); \
+    }                                                                                       \
   } while (false)
 
-namespace cdi {
+namespace cdi::apps {
 
 /// A CLI11 check in the style of the YAML validation (cdi/common/config.h):
 /// "--duration: value 'inf': expected a finite number in [0, 100000]".
@@ -156,8 +156,8 @@ int RunMain(const char* name, Body&& body) {
     return body();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
-    return ToInt(ExitCode::kError);
+    return common::ToInt(common::ExitCode::kError);
   }
 }
 
-}  // namespace cdi
+}  // namespace cdi::apps

@@ -18,7 +18,7 @@
 #include "cdi/common/atomic_file.h"
 #include "cdi/messages/log_check.h"
 
-namespace cdi {
+namespace cdi::apps {
 
 /// The file path of an LCM file:// URL.
 /// @param url an LCM URL, e.g. `file:///replay.lcm?mode=w`
@@ -57,15 +57,16 @@ class FileUrlOutput {
     if (!IsFileWriteUrl(url)) return;
     target_ = FileUrlPath(url);
     const std::string input = FileUrlPath(input_url);
-    if (!input.empty()) RefuseSameFile(target_, input);
+    if (!input.empty()) common::RefuseSameFile(target_, input);
     for (const std::string& in : inputs) {
-      if (!in.empty()) RefuseSameFile(target_, in);
+      if (!in.empty()) common::RefuseSameFile(target_, in);
     }
     if (url.find("mode=a") != std::string::npos) {
-      throw FileError(target_ + ": mode=a appends to a log in place: expected mode=w (a new log, replaced whole)");
+      throw common::FileError(target_ +
+                              ": mode=a appends to a log in place: expected mode=w (a new log, replaced whole)");
     }
-    AtomicFile probe(target_);  // refuses a device or a directory, and an unwritable directory, now
-    temp_ = TemporaryPathBeside(target_);
+    common::AtomicFile probe(target_);  // refuses a device or a directory, and an unwritable directory, now
+    temp_ = common::TemporaryPathBeside(target_);
     url_ = "file://" + temp_ + url.substr(url.find('?'));
   }
   /// Removes the temporary file unless Commit() completed it; the target is untouched.
@@ -98,18 +99,18 @@ class FileUrlOutput {
   ///         is removed and the target is untouched, except after a failed fsync of the directory
   void Commit(std::int64_t published, std::int64_t publish_failures) {
     if (temp_.empty()) return;
-    const LogCheck c = CheckLogFile(temp_, false);
+    const messages::LogCheck c = messages::CheckLogFile(temp_, false);
     if (!c.ok || c.events != published || publish_failures != 0) {
       ::unlink(temp_.c_str());
       committed_ = true;
-      throw FileError(target_ + ": the log is incomplete (" + std::to_string(c.events) + " whole events of " +
-                      std::to_string(published + publish_failures) + " published" +
-                      (publish_failures ? ", " + std::to_string(publish_failures) + " refused by LCM" : "") +
-                      (c.ok ? "" : "; " + c.problem) +
-                      "; is the disk full?): nothing written, the existing file is untouched");
+      throw common::FileError(target_ + ": the log is incomplete (" + std::to_string(c.events) + " whole events of " +
+                              std::to_string(published + publish_failures) + " published" +
+                              (publish_failures ? ", " + std::to_string(publish_failures) + " refused by LCM" : "") +
+                              (c.ok ? "" : "; " + c.problem) +
+                              "; is the disk full?): nothing written, the existing file is untouched");
     }
     committed_ = true;
-    CommitTemporary(temp_, target_, tool_);
+    common::CommitTemporary(temp_, target_, tool_);
   }
 
  private:
@@ -117,4 +118,4 @@ class FileUrlOutput {
   bool committed_ = false;
 };
 
-}  // namespace cdi
+}  // namespace cdi::apps

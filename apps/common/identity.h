@@ -7,9 +7,9 @@
 
 #include "cdi/plant/sensor_model.h"
 
-namespace cdi {
+namespace cdi::apps {
 
-inline std::string SensorParameterText(const SensorProfile& s) {
+inline std::string SensorParameterText(const plant::SensorProfile& s) {
   std::ostringstream o;
   o.precision(17);
   o << "name " << s.name << "\nencoder_counts_per_rev " << s.encoder_counts_per_rev << "\nposition_noise_std "
@@ -18,4 +18,4 @@ inline std::string SensorParameterText(const SensorProfile& s) {
   return o.str();
 }
 
-}  // namespace cdi
+}  // namespace cdi::apps

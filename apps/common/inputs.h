@@ -9,12 +9,12 @@
 #include "cdi/common/atomic_file.h"
 #include "cdi/model/arm.h"
 
-namespace cdi {
+namespace cdi::apps {
 
 /// The files an arm was read from: `path`, and from its chain's `source`
 /// (cdi/model/robot.h: "YAML (extends A, B), URDF U") the files it extends
 /// and a robot's URDF.
-inline std::vector<std::string> ArmFiles(const std::string& path, const Arm& arm) {
+inline std::vector<std::string> ArmFiles(const std::string& path, const model::Arm& arm) {
   std::vector<std::string> files{path};
   std::string source = arm.chain.source;
   const std::string urdf_tag = ", URDF ";
@@ -42,8 +42,8 @@ inline std::vector<std::string> ArmFiles(const std::string& path, const Arm& arm
 /// @throws FileError naming the output and the input it is
 inline void RefuseSameFiles(const std::string& output, const std::vector<std::string>& inputs) {
   for (const std::string& input : inputs) {
-    if (!input.empty()) RefuseSameFile(output, input);
+    if (!input.empty()) common::RefuseSameFile(output, input);
   }
 }
 
-}  // namespace cdi
+}  // namespace cdi::apps

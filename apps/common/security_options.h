@@ -7,10 +7,10 @@
 
 #include "cdi/messages/auth.h"
 
-namespace cdi {
+namespace cdi::apps {
 
 /// Adds --key-file, --permissions and --insecure to `app`, filling `s`.
-inline void AddSecurityOptions(CLI::App& app, BusSecurity* s) {
+inline void AddSecurityOptions(CLI::App& app, messages::BusSecurity* s) {
   app.add_option("--key-file", s->key_file,
                  "the bus key file (mode 0600; cdi-run makes one per run): every datagram is "
                  "signed with it and "
@@ -28,4 +28,4 @@ inline void AddSecurityOptions(CLI::App& app, BusSecurity* s) {
                "HEALTH and the report");
 }
 
-}  // namespace cdi
+}  // namespace cdi::apps

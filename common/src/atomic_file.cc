@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <cstring>
 
-namespace cdi {
+namespace cdi::common {
 namespace {
 
 constexpr std::size_t kBufferBytes = 1 << 16;
@@ -199,4 +199,4 @@ void RefuseSameFile(const std::string& output, const std::string& input) {
   }
 }
 
-}  // namespace cdi
+}  // namespace cdi::common

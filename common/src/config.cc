@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-namespace cdi {
+namespace cdi::common {
 namespace {
 
 std::string Describe(const YAML::Node& n) {
@@ -245,4 +245,4 @@ void ConfigNode::Finish() const {
   }
 }
 
-}  // namespace cdi
+}  // namespace cdi::common

@@ -19,7 +19,7 @@
 #include <sstream>
 #include <string>
 
-namespace cdi {
+namespace cdi::common {
 namespace {
 
 std::string Read(const std::string& path) {
@@ -292,4 +292,4 @@ TEST_F(AtomicFileTest, RealEaccesAtCreate) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::common

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-namespace cdi {
+namespace cdi::common {
 namespace {
 
 TEST(ConfigNode, RejectsDuplicateKeysNamingThePath) {
@@ -24,4 +24,4 @@ TEST(ConfigNode, RejectsDuplicateKeysNamingThePath) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::common

@@ -4,8 +4,8 @@
 /// 10 kHz from cdi::model's rigid-body dynamics (no Simbody, no LCM), a PD +
 /// gravity controller, and at t = 1 s a push of 1 N·m on joint 1 (a force on
 /// link 1). Every 1 ms the loop hands the sampled state to
-/// cdi::MomentumObserver (second order, eq. 12), compares r with a constant
-/// band (eq. 15, r0 = 0, K4 = 0, K5 = 0.05 N·m) in cdi::CollisionDetector
+/// cdi::observer::MomentumObserver (second order, eq. 12), compares r with a constant
+/// band (eq. 15, r0 = 0, K4 = 0, K5 = 0.05 N·m) in cdi::observer::CollisionDetector
 /// and reports the latch, the isolated link (eqs. 13–14) and r against τ_e.
 /// Nothing in the loop allocates. Exit code 0 only if the collision latched
 /// within 5 ms, on link 1, with no latch before the push, and r settled to
@@ -19,11 +19,11 @@
 #include <cstdio>
 
 int main() {
-  using cdi::JointVector;
-  cdi::ArmModel arm;
+  using cdi::model::JointVector;
+  cdi::model::ArmModel arm;
   arm.name = "users_arm";
   for (double length : {0.5, 0.4}) {
-    cdi::LinkParameters l;
+    cdi::model::LinkParameters l;
     l.length = length;
     l.mass = length == 0.5 ? 2.0 : 1.2;
     l.com = {length / 2, 0.0};
@@ -32,23 +32,23 @@ int main() {
     arm.links.push_back(l);
   }
 
-  cdi::ObserverGains gains;
-  gains.kind = cdi::ObserverKind::kSecondOrder;
+  cdi::observer::ObserverGains gains;
+  gains.kind = cdi::observer::ObserverKind::kSecondOrder;
   gains.k1 = JointVector::Constant(2, 1000.0);
   gains.k2 = JointVector::Constant(2, 250000.0);
   gains.k3 = JointVector::Constant(2, 100.0);
   const double dt = 1e-3;
-  cdi::MomentumObserver observer(arm, gains, /*friction_compensation=*/true, dt);
-  cdi::Threshold band;
+  cdi::observer::MomentumObserver observer(arm, gains, /*friction_compensation=*/true, dt);
+  cdi::observer::Threshold band;
   band.r0 = JointVector::Zero(2);
   band.k4 = JointVector::Zero(2);
   band.k5 = JointVector::Constant(2, 0.05);
   band.active_after = 0.2;  // [s] the observer's start-up
-  cdi::CollisionDetector detector(2);
+  cdi::observer::CollisionDetector detector(2);
 
   JointVector q = JointVector::Zero(2), qd = JointVector::Zero(2), lo(2), hi(2);
   const JointVector q_goal = (JointVector(2) << 0.6, -0.4).finished();
-  cdi::MeasuredState x;
+  cdi::model::MeasuredState x;
   x.q = q;
   x.qd = qd;
   x.theta = q;
@@ -73,7 +73,7 @@ int main() {
     band.Band(t, qd, &lo, &hi);
     if (detector.Update(t, observer.residual(), lo, hi) && t < 1.0) early_latch = true;
     // The user's controller: PD + gravity, held for the next millisecond.
-    const JointVector tau = 60.0 * (q_goal - q) - 8.0 * qd + cdi::GravityTorque(arm, q);
+    const JointVector tau = 60.0 * (q_goal - q) - 8.0 * qd + cdi::model::GravityTorque(arm, q);
     x.tau_motor = tau;
     x.tau_elastic = tau;
     tau_ext = JointVector::Zero(2);
@@ -81,7 +81,7 @@ int main() {
     for (int i = 0; i < 10; ++i) {           // RK4 at 10 kHz
       const double h = dt / 10;
       auto f = [&](const JointVector& qq, const JointVector& vv) {
-        return cdi::ForwardDynamics(arm, qq, vv, tau, tau_ext);
+        return cdi::model::ForwardDynamics(arm, qq, vv, tau, tau_ext);
       };
       const JointVector a1 = f(q, qd);
       const JointVector a2 = f(q + h / 2 * qd, qd + h / 2 * a1);
@@ -91,7 +91,7 @@ int main() {
       qd += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
     }
   }
-  const cdi::Detection& d = detector.detection();
+  const cdi::observer::Detection& d = detector.detection();
   const double delay = d.collision_time ? *d.collision_time - 1.0 : -1.0;
   const double error = (observer.residual() - tau_ext).cwiseAbs().maxCoeff();
   std::printf(

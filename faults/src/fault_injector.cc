@@ -2,7 +2,7 @@
 
 #include <utility>
 
-namespace cdi {
+namespace cdi::faults {
 
 std::uint64_t Fnv1a64(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -77,4 +77,4 @@ void FaultInjector::Corrupt(int link, std::uint8_t* data, std::size_t size) {
   }
 }
 
-}  // namespace cdi
+}  // namespace cdi::faults

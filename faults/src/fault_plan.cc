@@ -5,7 +5,9 @@
 
 #include "cdi/common/config.h"
 
-namespace cdi {
+namespace cdi::faults {
+
+using common::ConfigNode;
 
 namespace {
 
@@ -169,4 +171,4 @@ std::string FaultPlanJson(const FaultPlan& plan) {
   return o.str();
 }
 
-}  // namespace cdi
+}  // namespace cdi::faults

@@ -7,7 +7,9 @@
 #include "cdi/faults/fault_injector.h"
 #include "cdi/faults/fault_plan.h"
 
-namespace cdi {
+namespace cdi::faults {
+
+using common::ConfigError;
 namespace {
 
 FaultPlan Plan(const std::string& yaml) { return ParseFaultPlan(yaml, "plan.yaml"); }
@@ -157,4 +159,4 @@ TEST(FaultInjector, CorruptChangesBytesAndNoFaultsChangeNothing) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::faults

@@ -16,7 +16,9 @@
 #include "cdi/messages/channels.h"
 #include "cdi/messages/wire.h"
 
-namespace cdi {
+namespace cdi::messages {
+
+using common::ConfigNode;
 
 namespace {
 
@@ -473,4 +475,4 @@ AuthResult Verifier::Fresh(const TrailerFields& f, const std::string& channel) {
   return AuthResult::kAccepted;
 }
 
-}  // namespace cdi
+}  // namespace cdi::messages

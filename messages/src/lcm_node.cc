@@ -11,7 +11,12 @@
 #include <stdexcept>
 #include <string_view>
 
-namespace cdi {
+namespace cdi::messages {
+
+using faults::FaultCounts;
+using faults::FaultDecision;
+using faults::FaultInjector;
+using faults::LoadFaultPlan;
 
 std::atomic<bool> g_stop_requested{false};
 
@@ -369,4 +374,4 @@ int LcmNode::Handle(double timeout_s) {
   return rc;
 }
 
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -13,7 +13,7 @@
 #include "cdi/messages/channels.h"
 #include "cdi/messages/wire.h"
 
-namespace cdi {
+namespace cdi::messages {
 
 namespace {
 constexpr std::uint32_t kSync = 0xEDA1DA01U;
@@ -205,4 +205,4 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
   return c;
 }
 
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-namespace cdi {
+namespace cdi::messages {
 namespace {
 void PutBe(std::uint64_t v, int n, std::uint8_t* out) {
   for (int i = n - 1; i >= 0; --i) {
@@ -31,4 +31,4 @@ void LogWriter::Write(const std::string& channel, std::int64_t timestamp, const 
   ++events_;
 }
 
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -4,7 +4,15 @@
 
 #include "cdi/model/arm_dynamics.h"
 
-namespace cdi {
+namespace cdi::messages {
+
+using model::Arm;
+using model::JointVector;
+using model::kMaxJoints;
+using model::MeasuredState;
+using plant::AppliedForce;
+using plant::ArmPlant;
+using plant::PlantState;
 namespace {
 
 bool AllFinite(const std::vector<double>& v) {
@@ -259,4 +267,4 @@ std::string ArmIdentityMismatch(const cdi::arm_state_t& msg, bool flexible, int 
          arm_name + "' with " + std::to_string(num_joints) + " joints (give the --arm the log was recorded with)";
 }
 
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -13,7 +13,9 @@
 #include "cdi/common/config.h"
 #include "cdi/messages/wire.h"
 
-namespace cdi {
+namespace cdi::messages {
+
+using common::ConfigError;
 namespace {
 
 KeyRing Key(std::uint32_t id, std::uint8_t first) {
@@ -275,4 +277,4 @@ TEST(Auth, TheShippedPermissionTableIsTheBuiltInOneAndValidated) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -13,7 +13,9 @@
 #include "cdi/messages/translate.h"
 #include "cdi/messages/wire.h"
 
-namespace cdi {
+namespace cdi::messages {
+
+using model::JointVector;
 namespace {
 
 KeyRing TestKey(std::uint8_t fill) {
@@ -202,4 +204,4 @@ TEST(LogCheck, TheDuplicateCheckKeepsAWindowPerStream) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -13,7 +13,11 @@
 std::size_t LargestAllocation();
 void ResetLargestAllocation();
 
-namespace cdi {
+namespace cdi::messages {
+
+using model::JointVector;
+using model::kMaxJoints;
+using model::MeasuredState;
 namespace {
 
 cdi::arm_command_t Command(std::int64_t step, std::vector<double> tau) {
@@ -298,4 +302,4 @@ TEST(RejectCounts, CountsByReason) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::messages

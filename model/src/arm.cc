@@ -2,7 +2,7 @@
 
 #include <utility>
 
-namespace cdi {
+namespace cdi::model {
 
 Arm::Arm(const ArmModel& planar_arm) : chain(ToSerialChain(planar_arm)), planar(planar_arm) {}
 
@@ -51,4 +51,4 @@ JointVector EffortLimits(const Arm& arm) {
   return limits;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -4,7 +4,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 // ẑ × v for a planar vector v.
@@ -217,4 +217,4 @@ double TotalEnergy(const ArmModel& model, const JointVector& q, const JointVecto
   return e;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -2,7 +2,9 @@
 
 #include "cdi/common/config.h"
 
-namespace cdi {
+namespace cdi::model {
+
+using common::ConfigNode;
 
 ArmModel LoadArmModel(const std::string& path) {
   const ConfigNode root = ConfigNode::LoadFile(path);
@@ -65,4 +67,4 @@ ArmModel WithFrictionScale(const ArmModel& model, double friction_scale) {
   return out;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace cdi {
+namespace cdi::model {
 
 Eigen::VectorXd DynamicParameters(const ArmModel& model) {
   Eigen::VectorXd p(kParametersPerLink * model.num_joints());
@@ -53,4 +53,4 @@ Eigen::VectorXd DynamicParameterScales(const ArmModel& model) {
   return s;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

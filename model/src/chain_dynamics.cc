@@ -26,7 +26,7 @@ static_assert(EIGEN_MAX_STATIC_ALIGN_BYTES == 16,
 static_assert(EIGEN_MALLOC_ALREADY_ALIGNED == 1,
               "Eigen would free Pinocchio's heap blocks with its hand-made allocator, not std::free");
 
-namespace cdi {
+namespace cdi::model {
 
 struct ChainModel::Impl {
   SerialChain chain;
@@ -331,48 +331,48 @@ const ChainModel& ChainDynamics::model() const {
 }
 
 JointMatrix ChainDynamics::MassMatrix(const JointVector& q) {
-  return planar_ ? cdi::MassMatrix(*planar_, q) : cdi::MassMatrix(*model_, *data_, q);
+  return planar_ ? cdi::model::MassMatrix(*planar_, q) : cdi::model::MassMatrix(*model_, *data_, q);
 }
 
 JointVector ChainDynamics::CoriolisTransposeTimesVelocity(const JointVector& q, const JointVector& qd) {
-  return planar_ ? cdi::CoriolisTransposeTimesVelocity(*planar_, q, qd)
-                 : cdi::CoriolisTransposeTimesVelocity(*model_, *data_, q, qd);
+  return planar_ ? cdi::model::CoriolisTransposeTimesVelocity(*planar_, q, qd)
+                 : cdi::model::CoriolisTransposeTimesVelocity(*model_, *data_, q, qd);
 }
 
 JointVector ChainDynamics::CoriolisTimesVelocity(const JointVector& q, const JointVector& qd) {
-  return planar_ ? JointVector(cdi::CoriolisMatrix(*planar_, q, qd) * qd)
-                 : cdi::CoriolisTimesVelocity(*model_, *data_, q, qd);
+  return planar_ ? JointVector(cdi::model::CoriolisMatrix(*planar_, q, qd) * qd)
+                 : cdi::model::CoriolisTimesVelocity(*model_, *data_, q, qd);
 }
 
 JointVector ChainDynamics::MotorFrictionTorque(const JointVector& thetad) const {
-  return planar_ ? cdi::MotorFrictionTorque(*planar_, thetad) : cdi::MotorFrictionTorque(*chain_, thetad);
+  return planar_ ? cdi::model::MotorFrictionTorque(*planar_, thetad) : cdi::model::MotorFrictionTorque(*chain_, thetad);
 }
 
 SpatialPointJacobian ChainDynamics::PointJacobian(const JointVector& q, int link,
                                                   const Eigen::Vector3d& point_in_link) {
-  if (!planar_) return cdi::PointJacobian(*model_, *data_, q, link, point_in_link);
+  if (!planar_) return cdi::model::PointJacobian(*model_, *data_, q, link, point_in_link);
   SpatialPointJacobian j = SpatialPointJacobian::Zero(3, num_joints());
-  j.topRows<2>() = cdi::PointJacobian(*planar_, q, link, point_in_link.head<2>());
+  j.topRows<2>() = cdi::model::PointJacobian(*planar_, q, link, point_in_link.head<2>());
   return j;
 }
 
 Eigen::Vector3d ChainDynamics::PointPosition(const JointVector& q, int link, const Eigen::Vector3d& point_in_link) {
-  if (!planar_) return cdi::PointPosition(*model_, *data_, q, link, point_in_link);
-  const Eigen::Vector2d p = cdi::PointPosition(*planar_, q, link, point_in_link.head<2>());
+  if (!planar_) return cdi::model::PointPosition(*model_, *data_, q, link, point_in_link);
+  const Eigen::Vector2d p = cdi::model::PointPosition(*planar_, q, link, point_in_link.head<2>());
   return {p.x(), p.y(), 0.0};
 }
 
 JointVector ChainDynamics::GravityTorque(const JointVector& q) {
-  return planar_ ? cdi::GravityTorque(*planar_, q) : cdi::GravityTorque(*model_, *data_, q);
+  return planar_ ? cdi::model::GravityTorque(*planar_, q) : cdi::model::GravityTorque(*model_, *data_, q);
 }
 
 JointVector ChainDynamics::JointFrictionTorque(const JointVector& qd) const {
-  return planar_ ? cdi::JointFrictionTorque(*planar_, qd) : cdi::JointFrictionTorque(*chain_, qd);
+  return planar_ ? cdi::model::JointFrictionTorque(*planar_, qd) : cdi::model::JointFrictionTorque(*chain_, qd);
 }
 
 JointVector ChainDynamics::TransmissionTorque(const JointVector& q, const JointVector& qd, const JointVector& theta,
                                               const JointVector& thetad) const {
-  if (planar_) return cdi::TransmissionTorque(*planar_, q, qd, theta, thetad);
+  if (planar_) return cdi::model::TransmissionTorque(*planar_, q, qd, theta, thetad);
   const SerialChain& c = *chain_;
   JointVector tau = JointVector::Zero(c.num_joints());
   if (!c.flexible) return tau;
@@ -383,4 +383,4 @@ JointVector ChainDynamics::TransmissionTorque(const JointVector& q, const JointV
   return tau;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

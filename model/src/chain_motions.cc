@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 bool Limited(const ChainJoint& j) { return j.lower > -1e299 && j.upper < 1e299; }
@@ -145,4 +145,4 @@ Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937
   throw std::runtime_error("robot '" + chain.name + "': no centre whose sinusoid stays reachable");
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

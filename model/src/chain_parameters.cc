@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 constexpr int kP = kChainParametersPerLink;
@@ -134,4 +134,4 @@ Eigen::MatrixXd ChainRegressor(const ChainModel& model, ChainData& data, const J
   return y;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -16,7 +16,9 @@
 #define CDI_DEFAULT_VENV ""
 #endif
 
-namespace cdi {
+namespace cdi::model {
+
+using common::ConfigNode;
 namespace {
 
 namespace fs = std::filesystem;
@@ -265,4 +267,4 @@ SerialChain LoadRobot(const std::string& yaml_path) {
   return chain;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -6,7 +6,7 @@
 
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::model {
 
 MassProperties LinkMassProperties(const ChainJoint& joint) {
   MassProperties total;
@@ -122,4 +122,4 @@ void ValidateSerialChain(const SerialChain& chain) {
   }
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

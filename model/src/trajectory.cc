@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-namespace cdi {
+namespace cdi::model {
+
+using common::ConfigNode;
 
 void Trajectory::Evaluate(double t, JointVector* q, JointVector* qd, JointVector* qdd) const {
   const Eigen::Index n = q0.size();
@@ -92,4 +94,4 @@ Trajectory ReadTrajectory(const ConfigNode& node, int num_joints) {
   return t;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

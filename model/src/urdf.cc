@@ -12,7 +12,7 @@
 
 #include "urdf_internal.h"
 
-namespace cdi {
+namespace cdi::model {
 
 Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
@@ -469,4 +469,4 @@ SerialChain ChainFromUrdf(const std::string& urdf_path, const UrdfChainOptions& 
   return chain;
 }
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -8,7 +8,7 @@
 
 #include "cdi/model/urdf.h"
 
-namespace cdi::internal {
+namespace cdi::model::internal {
 
 /// A UrdfError caused by the options (root_link, tip_link, locked_joints)
 /// rather than the file: the robot YAML reports it under its own key.
@@ -28,4 +28,4 @@ class UrdfOptionError : public UrdfError {
 /// (path and welded links) is a BodyPart named after its URDF link.
 SerialChain ReadUrdfChain(const std::string& urdf_path, const UrdfChainOptions& options);
 
-}  // namespace cdi::internal
+}  // namespace cdi::model::internal

@@ -7,7 +7,7 @@
 
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 using test::RandomJoints;
@@ -155,4 +155,4 @@ TEST(ArmModel, MassScaleScalesMassAndInertiaOnly) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

@@ -7,7 +7,7 @@
 #include "cdi/model/arm_dynamics.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 // Inverse dynamics of the links: M q̈ + C q̇ + g + τ_f.
@@ -62,4 +62,4 @@ TEST(ArmParameters, RejectsAWrongSizeOrANonPositiveMass) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

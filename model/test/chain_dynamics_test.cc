@@ -15,7 +15,7 @@
 #include "test_arms.h"
 #include "test_chains.h"
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 using test::RandomJoints;
@@ -51,11 +51,11 @@ TEST_P(PlanarAsChain, EqualsThePlanarModel) {
     for (int link = 0; link < 2; ++link) {
       const Eigen::Vector2d b{0.3, 0.05};
       const SpatialPointJacobian j = PointJacobian(model, data, q, link, {b.x(), b.y(), 0.0});
-      const PlanarJacobian jp = cdi::PointJacobian(arm, q, link, b);
+      const PlanarJacobian jp = cdi::model::PointJacobian(arm, q, link, b);
       EXPECT_LT(Rel(j.topRows<2>(), jp), kRoundTol);
       EXPECT_LT(j.row(2).norm(), kRoundTol);
       const Eigen::Vector3d p = PointPosition(model, data, q, link, {b.x(), b.y(), 0.0});
-      EXPECT_LT((p.head<2>() - cdi::PointPosition(arm, q, link, b)).norm(), kRoundTol);
+      EXPECT_LT((p.head<2>() - cdi::model::PointPosition(arm, q, link, b)).norm(), kRoundTol);
     }
     EXPECT_NEAR(KineticEnergy(model, data, q, qd), LinkKineticEnergy(arm, q, qd), kRoundTol);
     EXPECT_NEAR(PotentialEnergy(model, data, q), GravityPotentialEnergy(arm, q), kRoundTol);
@@ -63,12 +63,13 @@ TEST_P(PlanarAsChain, EqualsThePlanarModel) {
       const JointVector theta = q + RandomJoints(rng, 2, 0.01), thetad = RandomJoints(rng, 2, 2.0);
       JointVector qdd, thdd, qdd_p, thdd_p;
       FlexibleForwardDynamics(model, data, q, qd, theta, thetad, tau, tau_e, &qdd, &thdd);
-      cdi::FlexibleForwardDynamics(arm, q, qd, theta, thetad, tau, tau_e, &qdd_p, &thdd_p);
+      cdi::model::FlexibleForwardDynamics(arm, q, qd, theta, thetad, tau, tau_e, &qdd_p, &thdd_p);
       EXPECT_LT(Rel(qdd, qdd_p), 1e-10);
       EXPECT_LT(Rel(thdd, thdd_p), 1e-10);
     } else {
-      EXPECT_LT(Rel(ForwardDynamics(model, data, q, qd, tau, tau_e), cdi::ForwardDynamics(arm, q, qd, tau, tau_e)),
-                1e-10);
+      EXPECT_LT(
+          Rel(ForwardDynamics(model, data, q, qd, tau, tau_e), cdi::model::ForwardDynamics(arm, q, qd, tau, tau_e)),
+          1e-10);
     }
   }
 }
@@ -201,4 +202,4 @@ TEST(ChainModelTest, RefusesAnInvalidChain) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

@@ -11,7 +11,7 @@
 #include "cdi/model/robot.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 class Motions : public ::testing::TestWithParam<const char*> {};
@@ -82,4 +82,4 @@ TEST(MotionsTest, AnImpossibleClearanceIsAClearError) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

@@ -21,7 +21,7 @@
 #include "test_arms.h"
 #include "test_chains.h"
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 // Y π and the RNEA are two evaluations of the same exact sums of products
@@ -214,4 +214,4 @@ TEST(ChainParameters, InconsistentParametersAreRefusedNamingTheLink) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

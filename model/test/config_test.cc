@@ -9,7 +9,10 @@
 #include "cdi/model/arm_model.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::model {
+
+using common::ConfigError;
+using common::ConfigNode;
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
@@ -83,4 +86,4 @@ TEST(ConfigErrors, WrongVectorLength) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

@@ -18,7 +18,9 @@
 #include "cdi/model/urdf.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::model {
+
+using common::ConfigError;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -467,4 +469,4 @@ TEST_F(RobotYaml, UrdfErrorsComeThrough) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

@@ -23,9 +23,9 @@ inline Eigen::Vector3d RandomVector(std::mt19937_64& rng, double scale) {
 
 // A box-like body: mass in [0.5, 3] kg, half-extents in [0.02, 0.2] m, the
 // inertia of a solid box rotated arbitrarily (so it is physical).
-inline MassProperties RandomBody(std::mt19937_64& rng) {
+inline model::MassProperties RandomBody(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> mass(0.5, 3.0), side(0.04, 0.4);
-  MassProperties p;
+  model::MassProperties p;
   p.mass = mass(rng);
   p.com = RandomVector(rng, 0.15);
   const double a = side(rng), b = side(rng), c = side(rng);
@@ -38,8 +38,8 @@ inline MassProperties RandomBody(std::mt19937_64& rng) {
 
 // n joints; every third axis exactly +z (Pinocchio's specialised joint),
 // the others arbitrary; with `prismatic`, joint 1 (0-based) slides.
-inline SerialChain RandomChain(std::mt19937_64& rng, int n, bool flexible, bool prismatic = false) {
-  SerialChain chain;
+inline model::SerialChain RandomChain(std::mt19937_64& rng, int n, bool flexible, bool prismatic = false) {
+  model::SerialChain chain;
   chain.name = "random" + std::to_string(n);
   chain.source = "test";
   chain.base.linear() = RandomRotation(rng);
@@ -48,21 +48,21 @@ inline SerialChain RandomChain(std::mt19937_64& rng, int n, bool flexible, bool 
   chain.flexible = flexible;
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int i = 0; i < n; ++i) {
-    ChainJoint j;
+    model::ChainJoint j;
     j.name = "j" + std::to_string(i);
     j.link = "l" + std::to_string(i);
-    j.kind = prismatic && i == 1 ? JointKind::kPrismatic : JointKind::kRevolute;
+    j.kind = prismatic && i == 1 ? model::JointKind::kPrismatic : model::JointKind::kRevolute;
     j.origin.linear() = RandomRotation(rng);
     j.origin.translation() = RandomVector(rng, 0.3);
     j.axis = i % 3 == 0 ? Eigen::Vector3d::UnitZ() : RandomVector(rng, 1.0).normalized();
     j.viscous_friction = 0.1 * u(rng);
     j.coulomb_friction = 0.2 * u(rng);
-    BodyPart own;
+    model::BodyPart own;
     own.name = j.link;
     own.inertia = RandomBody(rng);
     j.bodies.push_back(own);
     if (i % 2 == 1) {  // a welded part, as a URDF fixed joint gives
-      BodyPart welded;
+      model::BodyPart welded;
       welded.name = j.link + "_welded";
       welded.pose.linear() = RandomRotation(rng);
       welded.pose.translation() = RandomVector(rng, 0.2);
@@ -71,7 +71,7 @@ inline SerialChain RandomChain(std::mt19937_64& rng, int n, bool flexible, bool 
     }
     chain.joints.push_back(j);
     if (flexible) {
-      JointFlexibility f;
+      model::JointFlexibility f;
       f.rotor_inertia = 0.05 + 0.2 * u(rng);
       f.stiffness = 2000.0 + 8000.0 * u(rng);
       f.damping = 0.5 + 2.0 * u(rng);

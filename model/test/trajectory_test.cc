@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
-namespace cdi {
+namespace cdi::model {
+
+using common::ConfigNode;
 namespace {
 
 TEST(Trajectory, ConstantVelocityAndSinusoidAreConsistentDerivatives) {
@@ -57,4 +59,4 @@ TEST(Trajectory, MinimumJerkHitsEndPointsAtRestWithConsistentDerivatives) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

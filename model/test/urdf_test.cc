@@ -8,7 +8,7 @@
 #include <cmath>
 #include <fstream>
 
-namespace cdi {
+namespace cdi::model {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -470,4 +470,4 @@ TEST(UrdfErrors, MovingLinkWithoutMassIsRefusedByValidation) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::model

@@ -8,7 +8,13 @@
 
 #include "cdi/model/arm_dynamics.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::ChainDynamics;
+using model::JointVector;
+using model::kMaxJoints;
+using model::SerialChain;
+using model::SpatialPointJacobian;
 
 CollisionDetector::CollisionDetector(int n, const IsolationOptions& options) : options_(options) {
   d_.collision_residual = JointVector::Zero(n);
@@ -97,4 +103,4 @@ Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& 
   return jt.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).solve(r);
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -5,7 +5,12 @@
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/observer/momentum_observer.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::Arm;
+using model::JointMatrix;
+using model::JointVector;
+using model::MeasuredState;
 
 KalmanMomentumObserver::KalmanMomentumObserver(const Arm& model, const KalmanObserverConfig& config,
                                                bool friction_compensation)
@@ -68,4 +73,4 @@ const JointVector& KalmanMomentumObserver::Update(const MeasuredState& x) {
   return r_;
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

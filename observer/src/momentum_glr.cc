@@ -8,7 +8,13 @@
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/observer/momentum_observer.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::Arm;
+using model::ChainJoint;
+using model::JointMatrix;
+using model::JointVector;
+using model::MeasuredState;
 
 MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
                          double nominal_period)
@@ -113,7 +119,7 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
   if (q_filled_ < q_hist_.size()) ++q_filled_;
   if (config_.velocity_window == 1 || q_filled_ < q_hist_.size()) {
     velocity_used_ = x.qd;
-    return cdi::KnownForce(dynamics_, x, friction_compensation_);
+    return cdi::observer::KnownForce(dynamics_, x, friction_compensation_);
   }
   const std::size_t size = q_hist_.size(), m = static_cast<std::size_t>(config_.velocity_window);
   const std::size_t oldest = q_head_;  // written velocity_order·m samples ago
@@ -130,7 +136,7 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
                    : s.qd;
   }
   velocity_used_ = s.qd;
-  return cdi::KnownForce(dynamics_, s, friction_compensation_);
+  return cdi::observer::KnownForce(dynamics_, s, friction_compensation_);
 }
 
 JointVector MomentumGlr::NoiseGain() const {
@@ -272,4 +278,4 @@ double MomentumGlr::Update(const MeasuredState& x) {
   return g_;
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -7,7 +7,12 @@
 
 #include "cdi/model/arm_dynamics.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::Arm;
+using model::ChainDynamics;
+using model::JointVector;
+using model::MeasuredState;
 
 MomentumObserver::MomentumObserver(const Arm& model, const ObserverGains& gains, bool friction_compensation,
                                    double nominal_period)
@@ -58,7 +63,7 @@ JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool fri
 }
 
 JointVector MomentumObserver::KnownForce(const MeasuredState& x) const {
-  return cdi::KnownForce(dynamics_, x, friction_compensation_);
+  return cdi::observer::KnownForce(dynamics_, x, friction_compensation_);
 }
 
 void MomentumObserver::Reset(const MeasuredState& x) {
@@ -118,4 +123,4 @@ double ContinuousStepResponse(double k1, double k2, double k3, double t) {
   return std::real(1.0 + res1 * std::exp(s1 * t) + res2 * std::exp(s2 * t));
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

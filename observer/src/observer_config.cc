@@ -9,7 +9,18 @@
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/config.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using common::ConfigNode;
+using common::WriteFileAtomically;
+using model::Arm;
+using model::JointVector;
+using model::kChainParametersPerLink;
+using model::kParametersPerLink;
+using model::WithChainParameters;
+using model::WithDynamicParameters;
+using model::WithFrictionScale;
+using model::WithMassScale;
 
 Arm ObserverConfig::Model(const Arm& nominal_arm) const {
   const Arm m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
@@ -125,4 +136,4 @@ void SaveObserverConfig(const ObserverConfig& c, const std::string& path, const 
   WriteFileAtomically(path, "# " + comment + "\n" + ObserverConfigText(c), tool);
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -1,6 +1,10 @@
 #include "cdi/observer/residual_detector.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::Arm;
+using model::JointVector;
+using model::MeasuredState;
 
 ResidualDetector::ResidualDetector(const ObserverConfig& c, const Arm& nominal_arm, double period)
     : model_(c.Model(nominal_arm)),
@@ -51,4 +55,4 @@ const JointVector& ResidualDetector::residual() const {
   return observer_->residual();
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -7,7 +7,11 @@
 #include "cdi/model/arm_dynamics.h"
 #include "cdi/observer/momentum_observer.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::Arm;
+using model::JointVector;
+using model::MeasuredState;
 
 SlidingModeObserver::SlidingModeObserver(const Arm& model, const SlidingModeGains& gains, bool friction_compensation)
     : model_(model), dynamics_(model_), gains_(gains), friction_compensation_(friction_compensation) {
@@ -47,4 +51,4 @@ const JointVector& SlidingModeObserver::Update(const MeasuredState& x) {
   return r_;
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -13,7 +13,13 @@
 #include "cdi/model/arm_parameters.h"
 #include "cdi/model/chain_parameters.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using common::ConfigNode;
+using common::WriteFileAtomically;
+using model::JointVector;
+using model::kChainParametersPerLink;
+using model::kParametersPerLink;
 
 const char* BandModeName(BandMode m) { return m == BandMode::kShifted ? "shifted" : "widened"; }
 
@@ -208,4 +214,4 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
   WriteFileAtomically(path, f.str(), tool);
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

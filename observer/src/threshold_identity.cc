@@ -6,7 +6,16 @@
 
 #include "cdi/common/config.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using common::ConfigError;
+using model::Arm;
+using model::ArmModel;
+using model::BodyPart;
+using model::ChainJoint;
+using model::JointFlexibility;
+using model::LinkParameters;
+using model::SerialChain;
 
 std::string ParameterHash(const std::string& text) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -130,4 +139,4 @@ void CheckThresholdIdentity(const Threshold& th, const std::string& path, const 
   check("arm.hash", have.arm_hash, want.arm_hash, "the hash of arm '" + arm.name() + "''s parameters");
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

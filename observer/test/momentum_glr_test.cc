@@ -13,7 +13,15 @@
 #include "cdi/model/arm_dynamics.h"
 #include "test_arm_sim.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::ArmModel;
+using model::JointFlexibility;
+using model::JointMatrix;
+using model::JointVector;
+using model::LinkParameters;
+using model::MassMatrix;
+using model::MeasuredState;
 namespace {
 
 // Samples carry "torque over the period that ended here": shift by one.
@@ -200,4 +208,4 @@ TEST(MomentumGlr, NoiseTrackingScalesTheCovarianceWhenTheReadingsAreNoisier) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::observer

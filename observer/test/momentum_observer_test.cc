@@ -8,7 +8,12 @@
 
 #include <cmath>
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::ArmModel;
+using model::JointVector;
+using model::LinkParameters;
+using model::MeasuredState;
 namespace {
 
 ArmModel OneLinkTurntable() {
@@ -127,4 +132,4 @@ TEST(ContinuousStepResponse, DcGainOneAndInitialSlopeK1) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::observer

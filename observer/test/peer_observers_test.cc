@@ -15,7 +15,11 @@
 #include "cdi/observer/sliding_mode_observer.h"
 #include "test_arm_sim.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::ArmModel;
+using model::JointVector;
+using model::MeasuredState;
 namespace {
 
 const JointVector kTauE = (JointVector(2) << 0.8, -0.5).finished();
@@ -131,4 +135,4 @@ TEST(PeerObservers, ShippedConfigsLoadRoundTripAndRunBehindTheCommonFace) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::observer

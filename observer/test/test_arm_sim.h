@@ -9,13 +9,13 @@
 #include "cdi/model/arm_model.h"
 #include "cdi/model/measured_state.h"
 
-namespace cdi {
+namespace cdi::observer {
 
-inline ArmModel TestArm(bool friction) {
-  ArmModel a;
+inline model::ArmModel TestArm(bool friction) {
+  model::ArmModel a;
   a.name = "test";
   for (double l : {0.5, 0.4}) {
-    LinkParameters p;
+    model::LinkParameters p;
     p.length = l;
     p.mass = l == 0.5 ? 2.0 : 1.2;
     p.com = {l / 2, 0.0};
@@ -29,33 +29,33 @@ inline ArmModel TestArm(bool friction) {
 // Exact closed loop (RK4 at 10 kHz), 1 kHz samples: gravity-compensated arm
 // at rest, a step of τ_e at sample `step_at`, optional encoder noise σ. Each
 // sample's tau_motor is the torque commanded at it (held over the next period).
-inline std::vector<MeasuredState> Simulate(const ArmModel& arm, const JointVector& tau_e, long step_at, long samples,
-                                           double sigma, std::uint64_t seed) {
+inline std::vector<model::MeasuredState> Simulate(const model::ArmModel& arm, const model::JointVector& tau_e,
+                                                  long step_at, long samples, double sigma, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
-  JointVector q = (JointVector(2) << 0.3, 0.7).finished(), qd = JointVector::Zero(2);
-  std::vector<MeasuredState> out;
+  model::JointVector q = (model::JointVector(2) << 0.3, 0.7).finished(), qd = model::JointVector::Zero(2);
+  std::vector<model::MeasuredState> out;
   for (long k = 0; k < samples; ++k) {
-    MeasuredState x;
+    model::MeasuredState x;
     x.step = k;
     x.time = static_cast<double>(k) * 1e-3;
     x.q = q;
     for (int j = 0; j < 2 && sigma > 0; ++j) x.q[j] += sigma * noise(rng);
-    x.qd = out.empty() ? qd : JointVector((x.q - out.back().q) / 1e-3);  // backward difference
+    x.qd = out.empty() ? qd : model::JointVector((x.q - out.back().q) / 1e-3);  // backward difference
     x.theta = x.q;
     x.thetad = x.qd;
-    x.tau_motor = GravityTorque(arm, q);
+    x.tau_motor = model::GravityTorque(arm, q);
     out.push_back(x);
-    const JointVector ext = k >= step_at ? tau_e : JointVector::Zero(2);
+    const model::JointVector ext = k >= step_at ? tau_e : model::JointVector::Zero(2);
     for (int i = 0; i < 10; ++i) {
       const double h = 1e-4;
-      auto f = [&](const JointVector& qq, const JointVector& vv) {
-        return ForwardDynamics(arm, qq, vv, x.tau_motor, ext);
+      auto f = [&](const model::JointVector& qq, const model::JointVector& vv) {
+        return model::ForwardDynamics(arm, qq, vv, x.tau_motor, ext);
       };
-      const JointVector a1 = f(q, qd);
-      const JointVector a2 = f(q + h / 2 * qd, qd + h / 2 * a1);
-      const JointVector a3 = f(q + h / 2 * (qd + h / 2 * a1), qd + h / 2 * a2);
-      const JointVector a4 = f(q + h * (qd + h / 2 * a2), qd + h * a3);
+      const model::JointVector a1 = f(q, qd);
+      const model::JointVector a2 = f(q + h / 2 * qd, qd + h / 2 * a1);
+      const model::JointVector a3 = f(q + h / 2 * (qd + h / 2 * a1), qd + h / 2 * a2);
+      const model::JointVector a4 = f(q + h * (qd + h / 2 * a2), qd + h * a3);
       q += h * (qd + h / 6 * (a1 + a2 + a3));
       qd += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
     }
@@ -67,18 +67,19 @@ inline std::vector<MeasuredState> Simulate(const ArmModel& arm, const JointVecto
 // each encoder with white noise σ, velocities the backward
 // difference. Rigid: the motor holds gravity exactly. Flexible: the motor
 // angles sit where the spring holds gravity, K(θ − q) = g(q).
-inline std::vector<MeasuredState> AtRest(const ArmModel& arm, long samples, double sigma, std::uint64_t seed) {
+inline std::vector<model::MeasuredState> AtRest(const model::ArmModel& arm, long samples, double sigma,
+                                                std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, sigma);
-  const JointVector q = (JointVector(2) << 0.4, 0.8).finished();
-  const JointVector g = GravityTorque(arm, q);
-  JointVector theta = q;
+  const model::JointVector q = (model::JointVector(2) << 0.4, 0.8).finished();
+  const model::JointVector g = model::GravityTorque(arm, q);
+  model::JointVector theta = q;
   if (arm.flexible) {
     for (int j = 0; j < 2; ++j) theta[j] += g[j] / arm.flexibility[static_cast<std::size_t>(j)].stiffness;
   }
-  std::vector<MeasuredState> out;
+  std::vector<model::MeasuredState> out;
   for (long k = 0; k < samples; ++k) {
-    MeasuredState x;
+    model::MeasuredState x;
     x.step = k;
     x.time = static_cast<double>(k) * 1e-3;
     x.q = q;
@@ -88,8 +89,8 @@ inline std::vector<MeasuredState> AtRest(const ArmModel& arm, long samples, doub
       if (arm.flexible) x.theta[j] += noise(rng);
     }
     if (!arm.flexible) x.theta = x.q;
-    x.qd = out.empty() ? JointVector::Zero(2) : JointVector((x.q - out.back().q) / 1e-3);
-    x.thetad = out.empty() ? JointVector::Zero(2) : JointVector((x.theta - out.back().theta) / 1e-3);
+    x.qd = out.empty() ? model::JointVector::Zero(2) : model::JointVector((x.q - out.back().q) / 1e-3);
+    x.thetad = out.empty() ? model::JointVector::Zero(2) : model::JointVector((x.theta - out.back().theta) / 1e-3);
     x.tau_motor = g;
     x.tau_elastic = g;
     out.push_back(x);
@@ -100,10 +101,10 @@ inline std::vector<MeasuredState> AtRest(const ArmModel& arm, long samples, doub
 // Simulate() and AtRest() give each sample the torque commanded at it (held
 // over the next period); a detector's sample carries the torque over the
 // period that ended there: shift by one.
-inline std::vector<MeasuredState> WithHeldTorque(std::vector<MeasuredState> xs) {
+inline std::vector<model::MeasuredState> WithHeldTorque(std::vector<model::MeasuredState> xs) {
   for (std::size_t k = xs.size(); k-- > 1;) xs[k].tau_motor = xs[k - 1].tau_motor;
-  for (MeasuredState& x : xs) x.tau_elastic = x.tau_motor;
+  for (model::MeasuredState& x : xs) x.tau_elastic = x.tau_motor;
   return xs;
 }
 
-}  // namespace cdi
+}  // namespace cdi::observer

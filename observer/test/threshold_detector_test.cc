@@ -11,7 +11,15 @@
 #include "cdi/observer/threshold.h"
 #include "cdi/observer/threshold_identity.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using common::ConfigError;
+using model::ArmModel;
+using model::ChainDynamics;
+using model::JointVector;
+using model::LinkParameters;
+using model::LoadArmModel;
+using model::PointJacobian;
 namespace {
 
 Threshold Simple(BandMode mode) {
@@ -250,4 +258,4 @@ TEST(ForceEstimate, RecoversDistalForceFromJacobianTranspose) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -5,7 +5,10 @@
 #include "cdi/plant/simbody_arm.h"
 #include "cdi/plant/simbody_chain.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using model::Arm;
+using model::ChainJoint;
 
 std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario, const PlantOptions& options) {
   if (arm.planar) return std::make_unique<SimbodyArmPlant>(*arm.planar, scenario, options);
@@ -31,4 +34,4 @@ std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario,
   return std::make_unique<SimbodyChainPlant>(arm.chain, scenario.forces, wall, options);
 }
 
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -1,6 +1,10 @@
 #include "cdi/plant/arm_sensors.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using model::Arm;
+using model::JointVector;
+using model::MeasuredState;
 
 ArmSensors::ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period, std::uint64_t seed)
     : link_(profile, arm.num_joints(), control_period, seed),
@@ -28,4 +32,4 @@ void ArmSensors::Measure(const ArmPlant& plant, MeasuredState* x) {
   x->tau_motor = plant.applied_torque();
 }
 
-}  // namespace cdi
+}  // namespace cdi::plant

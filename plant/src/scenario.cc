@@ -9,7 +9,13 @@
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/config.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using common::ConfigNode;
+using common::WriteFileAtomically;
+using model::Arm;
+using model::ReadTrajectory;
+using model::Trajectory;
 
 double ProfileMagnitude(ForceProfile profile, double onset, double duration, double rise_time, double t) {
   if (t < onset) return 0.0;
@@ -164,4 +170,4 @@ void SaveScenario(const Scenario& sc, const std::string& path, const std::string
   WriteFileAtomically(path, f.str(), tool);
 }
 
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -4,7 +4,10 @@
 
 #include "cdi/common/config.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using common::ConfigNode;
+using model::JointVector;
 
 SensorProfile LoadSensorProfile(const std::string& path) {
   const ConfigNode root = ConfigNode::LoadFile(path);
@@ -52,4 +55,4 @@ void Encoder::Measure(const JointVector& angle, const JointVector& velocity, Joi
   has_previous_ = true;
 }
 
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -9,7 +9,17 @@
 #include "cdi/model/arm_dynamics.h"
 #include "simbody_integration.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using model::ArmModel;
+using model::CoriolisMatrix;
+using model::GravityTorque;
+using model::JointFlexibility;
+using model::JointFrictionTorque;
+using model::JointMatrix;
+using model::JointVector;
+using model::LinkParameters;
+using model::PlanarJacobian;
 namespace {
 
 using SimTK::MobilizedBody;
@@ -173,7 +183,7 @@ struct SimbodyArmPlant::Impl {
     SimTK::Force::Custom(force_subsystem, arm_forces);  // takes ownership
     motor = std::make_unique<SimTK::Force::DiscreteForces>(force_subsystem, matter);
     system.realizeTopology();
-    integrator = plant_internal::MakeIntegrator(system, options);
+    integrator = internal::MakeIntegrator(system, options);
     for (const ForceSpec& fs : forces) {
       breakpoints.push_back(fs.onset);
       if (fs.profile == ForceProfile::kRamp) breakpoints.push_back(fs.onset + fs.rise_time);
@@ -188,7 +198,7 @@ struct SimbodyArmPlant::Impl {
   const SimTK::State& state() const { return integrator->getState(); }
 };
 
-using plant_internal::AdvanceTo;
+using internal::AdvanceTo;
 
 namespace {
 struct IntegratorName {
@@ -494,4 +504,4 @@ JointVector SimbodyArmPlant::SimbodyJacobianTransposeForce(int link, const Eigen
   return out;
 }
 
-}  // namespace cdi
+}  // namespace cdi::plant

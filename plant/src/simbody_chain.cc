@@ -9,7 +9,19 @@
 
 #include "simbody_integration.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using model::BodyPart;
+using model::ChainJoint;
+using model::CollisionSphere;
+using model::JointFlexibility;
+using model::JointKind;
+using model::JointMatrix;
+using model::JointVector;
+using model::kMaxJoints;
+using model::MassProperties;
+using model::SerialChain;
+using model::ValidateSerialChain;
 namespace {
 
 using SimTK::MobilizedBody;
@@ -223,7 +235,7 @@ struct SimbodyChainPlant::Impl {
     SimTK::Force::Custom(force_subsystem, chain_forces);  // takes ownership
     motor = std::make_unique<SimTK::Force::DiscreteForces>(force_subsystem, matter);
     system.realizeTopology();
-    integrator = plant_internal::MakeIntegrator(system, options);
+    integrator = internal::MakeIntegrator(system, options);
     for (const ChainForce& fs : forces) {
       breakpoints.push_back(fs.onset);
       if (fs.profile == ForceProfile::kRamp) breakpoints.push_back(fs.onset + fs.rise_time);
@@ -360,7 +372,7 @@ void SimbodyChainPlant::Step(const JointVector& motor_torque) {
   m.integrator->reinitialize(changed, false);
   for (double b : m.breakpoints) {
     if (b > t0 + kSnap && b < t1 - kSnap) {
-      plant_internal::AdvanceTo(*m.integrator, b);
+      internal::AdvanceTo(*m.integrator, b);
       changed = SimTK::Stage::Dynamics;
       if (m.wall && !m.wall_in_place && m.obstacle->appear_time <= b + kSnap) {
         changed = place_wall(m.integrator->updAdvancedState());
@@ -368,7 +380,7 @@ void SimbodyChainPlant::Step(const JointVector& motor_torque) {
       m.integrator->reinitialize(changed, false);
     }
   }
-  plant_internal::AdvanceTo(*m.integrator, t1);
+  internal::AdvanceTo(*m.integrator, t1);
   ++step_index_;
   applied_torque_ = motor_torque;
   ReadState();
@@ -518,4 +530,4 @@ JointVector SimbodyChainPlant::SimbodyJacobianTransposeForce(int link, const Eig
   return m.LinkEntries(s, f);
 }
 
-}  // namespace cdi
+}  // namespace cdi::plant

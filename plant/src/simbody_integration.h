@@ -8,7 +8,7 @@
 
 #include "cdi/plant/simbody_arm.h"
 
-namespace cdi::plant_internal {
+namespace cdi::plant::internal {
 
 /// The integrator `options` names, at its accuracy, stepping to exact times
 /// (no interpolation, no internal steps returned).
@@ -46,4 +46,4 @@ inline void AdvanceTo(SimTK::Integrator& integrator, double t) {
   }
 }
 
-}  // namespace cdi::plant_internal
+}  // namespace cdi::plant::internal

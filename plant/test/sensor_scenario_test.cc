@@ -4,7 +4,11 @@
 #include "cdi/plant/sensor_model.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using common::ConfigError;
+using model::ArmModel;
+using model::JointVector;
 namespace {
 
 TEST(Scenario, PaperCasesLoad) {
@@ -84,4 +88,4 @@ TEST(SensorModel, IdealIsExactAndNoiseIsSeeded) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::plant

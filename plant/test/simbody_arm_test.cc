@@ -8,7 +8,20 @@
 #include "cdi/model/arm_dynamics.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using model::ArmModel;
+using model::CoriolisMatrix;
+using model::GravityPotentialEnergy;
+using model::GravityTorque;
+using model::JointVector;
+using model::LinkKineticEnergy;
+using model::LinkParameters;
+using model::MassMatrix;
+using model::PlanarJacobian;
+using model::PointJacobian;
+using model::PointPosition;
+using model::TotalEnergy;
 namespace {
 
 using test::RandomJoints;
@@ -224,4 +237,4 @@ TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) 
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::plant

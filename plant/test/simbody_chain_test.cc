@@ -14,7 +14,26 @@
 #include "test_arms.h"
 #include "test_chains.h"
 
-namespace cdi {
+namespace cdi::plant {
+
+using model::ArmModel;
+using model::ChainData;
+using model::ChainJoint;
+using model::ChainModel;
+using model::CoriolisTimesVelocity;
+using model::ForwardDynamics;
+using model::GravityTorque;
+using model::JointFlexibility;
+using model::JointVector;
+using model::KineticEnergy;
+using model::LoadRobot;
+using model::MassMatrix;
+using model::PointForceJointTorque;
+using model::PointJacobian;
+using model::PointPosition;
+using model::PotentialEnergy;
+using model::SerialChain;
+using model::ToSerialChain;
 namespace {
 
 using test::RandomJoints;
@@ -368,4 +387,4 @@ TEST(SimbodyChainPlantTest, RefusesAForceOnAMissingLink) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -3,7 +3,11 @@
 #include "cdi/common/config.h"
 #include "cdi/model/arm_dynamics.h"
 
-namespace cdi {
+namespace cdi::reaction {
+
+using common::ConfigNode;
+using model::JointVector;
+using model::MeasuredState;
 
 const char* StrategyName(ReactionStrategy s) {
   switch (s) {
@@ -154,4 +158,4 @@ void ReactionController::SafeStop(const MeasuredState& x, SwitchCause cause) {
   if (mode_ != ReactionMode::kSafeStop) Switch(ReactionMode::kSafeStop, x, cause);
 }
 
-}  // namespace cdi
+}  // namespace cdi::reaction

@@ -5,7 +5,16 @@
 
 #include "cdi/common/config.h"
 
-namespace cdi {
+namespace cdi::reaction {
+
+using common::ConfigNode;
+using model::Arm;
+using model::ChainDynamics;
+using model::EffortLimits;
+using model::JointVector;
+using model::MeasuredState;
+using model::Trajectory;
+using model::WithMassScale;
 
 TrackingGains LoadTrackingGains(const std::string& path, const Arm& arm) {
   const int n = arm.num_joints();
@@ -83,4 +92,4 @@ JointVector TrackingController::Compute(const MeasuredState& x) const {
                   gains_.motor_kd.cwiseProduct(qd_d - x.thetad));
 }
 
-}  // namespace cdi
+}  // namespace cdi::reaction

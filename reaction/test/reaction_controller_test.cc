@@ -7,7 +7,14 @@
 #include "cdi/model/arm_dynamics.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::reaction {
+
+using common::ConfigNode;
+using model::ArmModel;
+using model::GravityTorque;
+using model::JointVector;
+using model::MeasuredState;
+using model::ReadTrajectory;
 namespace {
 
 class ReactionControllerTest : public ::testing::Test {
@@ -110,4 +117,4 @@ TEST_F(ReactionControllerTest, StrategyNoneKeepsTracking) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::reaction

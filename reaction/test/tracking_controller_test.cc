@@ -8,7 +8,18 @@
 #include "cdi/plant/simbody_arm.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::reaction {
+
+using common::ConfigNode;
+using model::ArmModel;
+using model::JointVector;
+using model::MeasuredState;
+using model::ReadTrajectory;
+using model::Trajectory;
+using plant::ForceSpec;
+using plant::PlantOptions;
+using plant::PlantState;
+using plant::SimbodyArmPlant;
 namespace {
 
 double MaxTrackingError(const ArmModel& arm, double mass_scale, double seconds) {
@@ -50,4 +61,4 @@ TEST(TrackingController, FlexibleArmMotorPdIsStableAndTracks) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::reaction

@@ -8,10 +8,28 @@
 #include "cdi/model/chain_dynamics.h"
 #include "sundials_support.h"
 
-namespace cdi {
+namespace cdi::reference {
+
+using model::ChainData;
+using model::ChainModel;
+using model::CoriolisTimesVelocity;
+using model::CoriolisTransposeTimesVelocity;
+using model::FlexibleForwardDynamics;
+using model::ForwardDynamics;
+using model::GravityTorque;
+using model::InverseDynamics;
+using model::JointFlexibility;
+using model::JointFrictionTorque;
+using model::JointVector;
+using model::LinkPose;
+using model::MassMatrix;
+using model::PointForceJointTorque;
+using model::SerialChain;
+using plant::ChainForce;
+using plant::ForceProfile;
 namespace {
 
-using namespace reference_internal;  // NOLINT: the SUNDIALS owners
+using namespace internal;  // NOLINT: the SUNDIALS owners
 
 // State layout: [q | q̇ | (θ | θ̇) | p̂ | z].
 class ChainLoopOde {
@@ -218,4 +236,4 @@ ChainReferenceResult RunChainReference(const ChainReferenceSetup& setup) {
   return result;
 }
 
-}  // namespace cdi
+}  // namespace cdi::reference

@@ -9,10 +9,30 @@
 #include "cdi/model/arm_dynamics.h"
 #include "sundials_support.h"
 
-namespace cdi {
+namespace cdi::reference {
+
+using model::ArmModel;
+using model::CoriolisMatrix;
+using model::CoriolisTransposeTimesVelocity;
+using model::FlexibleForwardDynamics;
+using model::ForwardDynamics;
+using model::GravityTorque;
+using model::JointFrictionTorque;
+using model::JointVector;
+using model::LinkAngle;
+using model::MassMatrix;
+using model::MeasuredState;
+using model::PointJacobian;
+using model::TransmissionTorque;
+using observer::ObserverConfig;
+using observer::ObserverGains;
+using observer::ObserverKind;
+using plant::ForceProfile;
+using plant::ForceSpec;
+using reaction::TrackingController;
 namespace {
 
-using namespace reference_internal;  // NOLINT: the SUNDIALS owners
+using namespace internal;  // NOLINT: the SUNDIALS owners
 
 // ---- The closed-loop ODE ---------------------------------------------------
 
@@ -253,4 +273,4 @@ ReferenceResult RunReference(const ReferenceSetup& setup) {
   return result;
 }
 
-}  // namespace cdi
+}  // namespace cdi::reference

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace cdi::reference_internal {
+namespace cdi::reference::internal {
 
 // Simbody's libSimTKmath carries an old SUNDIALS N_Vector with the same
 // symbol names; if it won the link, CVODE would get foreign vectors.
@@ -77,4 +77,4 @@ struct Cvode {
   Cvode& operator=(const Cvode&) = delete;
 };
 
-}  // namespace cdi::reference_internal
+}  // namespace cdi::reference::internal

@@ -10,7 +10,13 @@
 #include "cdi/model/robot.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::reference {
+
+using model::JointVector;
+using model::LoadRobot;
+using model::SerialChain;
+using model::Trajectory;
+using plant::ChainForce;
 namespace {
 
 ChainReferenceSetup PandaSetup(const std::string& file) {
@@ -89,4 +95,4 @@ INSTANTIATE_TEST_SUITE_P(Robots, PandaReference, ::testing::Values("panda.yaml",
                          });
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::reference

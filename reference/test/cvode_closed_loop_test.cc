@@ -11,7 +11,25 @@
 #include "cdi/sim/reference_comparison.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::reference {
+
+using model::ArmModel;
+using model::JointVector;
+using model::Trajectory;
+using observer::ContinuousStepResponse;
+using observer::LoadObserverConfig;
+using observer::ObserverConfig;
+using observer::ObserverGains;
+using plant::LoadScenario;
+using plant::PlantIntegrator;
+using plant::PlantIntegratorName;
+using plant::PlantOptions;
+using reaction::LoadTrackingGains;
+using sim::ClosedLoopSetup;
+using sim::CompareDiscreteObservers;
+using sim::DiscretizationCheck;
+using sim::MaxAngleDifference;
+using sim::RunClosedLoop;
 namespace {
 
 using test::SourcePath;
@@ -135,4 +153,4 @@ TEST(CvodeReference, DiscreteObserversStayWithinTheirDiscretizationBound) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::reference

@@ -13,7 +13,35 @@
 #include "cdi/model/chain_motions.h"
 #include "cdi/model/chain_parameters.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::Arm;
+using model::ChainData;
+using model::ChainModel;
+using model::ChainParameterProblem;
+using model::ChainParameters;
+using model::ChainParameterScales;
+using model::DynamicParameters;
+using model::DynamicParameterScales;
+using model::JointVector;
+using model::kChainParametersPerLink;
+using model::kInertialParametersPerLink;
+using model::kParametersPerLink;
+using model::MeasuredState;
+using model::RandomMinimumJerkMove;
+using model::RandomSinusoid;
+using model::ReachOptions;
+using model::Trajectory;
+using model::WithChainParameters;
+using model::WithDynamicParameters;
+using observer::BandMode;
+using observer::MomentumObserver;
+using observer::ObserverConfig;
+using observer::ObserverGains;
+using observer::ObserverKind;
+using observer::ResidualDetector;
+using observer::Threshold;
+using plant::SensorProfile;
 
 void RequireCalibratableSensor(const SensorProfile& sensor, const std::string& where) {
   const int counts = sensor.encoder_counts_per_rev;
@@ -974,4 +1002,4 @@ Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec) 
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sim

@@ -6,7 +6,25 @@
 
 #include "cdi/plant/arm_sensors.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::Arm;
+using model::JointVector;
+using model::MeasuredState;
+using model::Trajectory;
+using observer::CollisionDetector;
+using observer::Detection;
+using observer::ObserverConfig;
+using observer::ResidualDetector;
+using observer::Threshold;
+using plant::AppliedForce;
+using plant::ArmPlant;
+using plant::ArmSensors;
+using plant::MakeArmPlant;
+using plant::Scenario;
+using reaction::ObserverView;
+using reaction::ReactionController;
+using reaction::TrackingController;
 
 Scenario FreeMotion(int n, double speed, double duration) {
   Scenario s;
@@ -111,4 +129,4 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   return trace;
 }
 
-}  // namespace cdi
+}  // namespace cdi::sim

@@ -5,7 +5,16 @@
 
 #include "cdi/observer/momentum_observer.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::JointVector;
+using model::MeasuredState;
+using observer::MomentumObserver;
+using observer::ObserverConfig;
+using observer::ObserverGains;
+using reference::ReferenceResult;
+using reference::ReferenceSample;
+using reference::ReferenceSetup;
 
 double MaxAngleDifference(const ClosedLoopTrace& plant, const ReferenceResult& ref) {
   if (plant.q.size() != ref.samples.size()) {
@@ -57,4 +66,4 @@ std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& 
   return out;
 }
 
-}  // namespace cdi
+}  // namespace cdi::sim

@@ -1,4 +1,4 @@
-// The extreme-value level of the calibration (cdi::GumbelLevel) against a
+// The extreme-value level of the calibration (cdi::sim::GumbelLevel) against a
 // Gumbel law it should recover and against χ² block maxima.
 #include "cdi/sim/calibration.h"
 
@@ -14,7 +14,23 @@
 #include "cdi/plant/sensor_model.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::ArmModel;
+using model::CoriolisMatrix;
+using model::GravityTorque;
+using model::JointFrictionTorque;
+using model::JointVector;
+using model::kParametersPerLink;
+using model::LinkParameters;
+using model::MassMatrix;
+using model::MeasuredState;
+using model::Trajectory;
+using observer::LoadObserverConfig;
+using observer::ObserverConfig;
+using observer::Threshold;
+using plant::LoadSensorProfile;
+using reaction::LoadTrackingGains;
 namespace {
 
 TEST(GumbelLevel, RecoversTheQuantileOfAGumbelLaw) {
@@ -232,4 +248,4 @@ TEST(CalibrationNullFloor, CountedInEpisodesIsLowerWhereTheStatisticReachesItsTa
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sim

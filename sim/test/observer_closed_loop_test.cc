@@ -10,7 +10,17 @@
 #include "cdi/sim/closed_loop.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::ArmModel;
+using observer::BandMode;
+using observer::Detection;
+using observer::LoadObserverConfig;
+using observer::Threshold;
+using plant::LoadScenario;
+using plant::LoadSensorProfile;
+using plant::SensorProfile;
+using reaction::LoadTrackingGains;
 namespace {
 
 using test::SourcePath;
@@ -149,4 +159,4 @@ TEST(ObserverClosedLoop, ShiftedBandCalibratesAndDetects) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sim

@@ -9,7 +9,15 @@
 #include "cdi/sim/closed_loop.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::ArmModel;
+using observer::LoadObserverConfig;
+using observer::Threshold;
+using plant::LoadScenario;
+using reaction::LoadReactionConfig;
+using reaction::LoadTrackingGains;
+using reaction::ReactionMode;
 namespace {
 
 using test::SourcePath;
@@ -94,4 +102,4 @@ TEST_F(ReactionClosedLoop, StopAndZeroGravityAreDefinedBaselines) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sim

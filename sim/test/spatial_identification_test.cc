@@ -25,7 +25,27 @@
 #include "cdi/sim/closed_loop.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::Arm;
+using model::ArmModel;
+using model::ChainData;
+using model::ChainDynamics;
+using model::ChainModel;
+using model::ChainParameterProblem;
+using model::InverseDynamics;
+using model::JointVector;
+using model::kChainParametersPerLink;
+using model::kParametersPerLink;
+using model::LoadArm;
+using model::MeasuredState;
+using model::Trajectory;
+using model::WithMassScale;
+using observer::LoadObserverConfig;
+using observer::ObserverConfig;
+using observer::Threshold;
+using plant::LoadSensorProfile;
+using reaction::LoadTrackingGains;
 namespace {
 
 using test::SourcePath;
@@ -242,4 +262,4 @@ TEST(RecordingIdentification, KeepsAFitThatLowersTheHeldOutResidualAndRefusesOne
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sim

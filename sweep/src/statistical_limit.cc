@@ -2,7 +2,9 @@
 
 #include <cmath>
 
-namespace cdi {
+namespace cdi::sweep {
+
+using plant::SensorProfile;
 
 double EncoderNoiseStd(const SensorProfile& p) {
   const double delta = p.encoder_counts_per_rev > 0 ? 2.0 * M_PI / p.encoder_counts_per_rev : 0.0;
@@ -48,4 +50,4 @@ std::vector<std::optional<double>> LimitDelays(const std::vector<double>& t, con
   return out;
 }
 
-}  // namespace cdi
+}  // namespace cdi::sweep

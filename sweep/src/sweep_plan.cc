@@ -8,7 +8,20 @@
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/observer/collision_detector.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using model::Arm;
+using model::ChainDynamics;
+using model::CollisionSphere;
+using model::JointVector;
+using model::Trajectory;
+using observer::DistalPoint;
+using observer::ObserverConfig;
+using plant::ForceProfile;
+using plant::ForceSpec;
+using plant::ObstacleShape;
+using plant::ObstacleSpec;
+using plant::Scenario;
 namespace {
 
 std::uint64_t SplitMix(std::uint64_t x) {
@@ -248,4 +261,4 @@ std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int mo
   return out;
 }
 
-}  // namespace cdi
+}  // namespace cdi::sweep

@@ -18,7 +18,27 @@
 #include "cdi/sim/closed_loop.h"
 #include "cdi/sweep/statistical_limit.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using common::WriteFileAtomically;
+using model::Arm;
+using model::ChainDynamics;
+using model::JointVector;
+using observer::CollisionDetector;
+using observer::Detection;
+using observer::EstimateDistalForce;
+using observer::IsolationOptions;
+using observer::ObserverConfig;
+using observer::Threshold;
+using plant::SensorProfile;
+using sim::CalibrateAll;
+using sim::CalibrateAllAtRates;
+using sim::CalibrationRunCount;
+using sim::CalibrationSpec;
+using sim::ClosedLoopSetup;
+using sim::ClosedLoopTrace;
+using sim::ObserverTrace;
+using sim::RunClosedLoop;
 namespace {
 
 constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
@@ -451,4 +471,4 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
   WriteFileAtomically(path, text, tool);
 }
 
-}  // namespace cdi
+}  // namespace cdi::sweep

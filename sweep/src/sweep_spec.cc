@@ -11,7 +11,31 @@
 #include "cdi/model/chain_motions.h"
 #include "cdi/observer/collision_detector.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using common::ConfigNode;
+using model::Arm;
+using model::ChainData;
+using model::ChainModel;
+using model::kMaxJoints;
+using model::LoadArm;
+using model::RandomMinimumJerkMove;
+using model::RandomReachableConfiguration;
+using model::RandomSinusoid;
+using model::ReachOptions;
+using model::ReadTrajectory;
+using model::Trajectory;
+using observer::DistalPoint;
+using observer::LoadObserverConfig;
+using plant::LoadSensorProfile;
+using plant::ParsePlantIntegrator;
+using reaction::LoadTrackingGains;
+using sim::CalibrationSinusoids;
+using sim::CalibrationSpec;
+using sim::NullFloor;
+using sim::ReachableCalibrationMoves;
+using sim::ReachableCalibrationSinusoids;
+using sim::RequireCalibratableSensor;
 namespace {
 
 std::string Resolve(const std::string& root, const std::string& file) {
@@ -419,4 +443,4 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   return s;
 }
 
-}  // namespace cdi
+}  // namespace cdi::sweep

@@ -26,7 +26,36 @@
 #include "cdi/sweep/statistical_limit.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using model::Arm;
+using model::ChainDynamics;
+using model::CollisionSphere;
+using model::JointVector;
+using model::LoadArm;
+using model::SpatialPointJacobian;
+using model::Trajectory;
+using observer::Detection;
+using observer::DistalPoint;
+using observer::EstimateDistalForce;
+using observer::LoadObserverConfig;
+using observer::ObserverConfig;
+using observer::ObserverKind;
+using observer::Threshold;
+using plant::ForceSpec;
+using plant::LoadSensorProfile;
+using plant::PlantIntegrator;
+using plant::SensorProfile;
+using reaction::LoadReactionConfig;
+using reaction::LoadTrackingGains;
+using reaction::ReactionMode;
+using sim::CalibrateAll;
+using sim::CalibrationSpec;
+using sim::ClosedLoopSetup;
+using sim::ClosedLoopTrace;
+using sim::ObserverTrace;
+using sim::ReachableCalibrationMoves;
+using sim::RunClosedLoop;
 namespace {
 
 using test::SourcePath;
@@ -296,4 +325,4 @@ INSTANTIATE_TEST_SUITE_P(Panda, RobotDetection, ::testing::Values("panda.yaml", 
                          });
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sweep

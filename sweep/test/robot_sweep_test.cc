@@ -16,7 +16,25 @@
 #include "cdi/sweep/sweep_runner.h"
 #include "sweep_file_edits.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using common::ConfigError;
+using model::Arm;
+using model::ChainData;
+using model::ChainDynamics;
+using model::ChainModel;
+using model::CollisionSphere;
+using model::IsReachable;
+using model::JointVector;
+using model::ReachOptions;
+using model::Trajectory;
+using observer::DistalPoint;
+using observer::ObserverConfig;
+using plant::ForceSpec;
+using plant::ObstacleShape;
+using plant::ObstacleSpec;
+using plant::Scenario;
+using sim::CalibrationSpec;
 namespace {
 
 const char* kRobots = "config/sweeps/robots_quick.yaml";
@@ -211,4 +229,4 @@ TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sweep

@@ -8,7 +8,9 @@
 #include <optional>
 #include <random>
 
-namespace cdi {
+namespace cdi::sweep {
+
+using plant::SensorProfile;
 namespace {
 
 double Q(double z) { return 0.5 * std::erfc(z / std::sqrt(2.0)); }
@@ -106,4 +108,4 @@ TEST(StatisticalLimit, ClairvoyantMatchedFilterHasTheStatedErrorRates) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sweep

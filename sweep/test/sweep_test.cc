@@ -11,7 +11,10 @@
 #include "cdi/sweep/sweep_runner.h"
 #include "sweep_file_edits.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using common::ConfigError;
+using model::Trajectory;
 namespace {
 
 std::string Quick() { return test::ReadSourceFile("config/sweeps/quick.yaml"); }
@@ -235,4 +238,4 @@ TEST(SweepRun, TargetRateAxisEqualsOneSweepPerRate) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sweep

@@ -29,14 +29,14 @@
 
 namespace {
 
-const cdi::Arm& ArmFor(int pick) {
+const cdi::model::Arm& ArmFor(int pick) {
   static const char* const kFiles[4] = {"config/arms/rigid_2link.yaml", "config/arms/flexible_2link.yaml",
                                         "config/robots/ur5.yaml", "config/robots/panda_flexible.yaml"};
-  static const cdi::Arm arms[4] = {
-      cdi::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[0]),
-      cdi::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[1]),
-      cdi::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[2]),
-      cdi::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[3]),
+  static const cdi::model::Arm arms[4] = {
+      cdi::model::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[0]),
+      cdi::model::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[1]),
+      cdi::model::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[2]),
+      cdi::model::LoadArm(std::string(CDI_SOURCE_DIR) + "/" + kFiles[3]),
   };
   return arms[pick];
 }
@@ -48,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static cdi::fuzz::MemFile file("cdi-fuzz-csv");
   static const std::string out = "/dev/shm/cdi-fuzz-import-" + std::to_string(getpid()) + ".lcm";
   const std::uint8_t options = data[0];
-  const cdi::Arm& arm = ArmFor(options & 3);
+  const cdi::model::Arm& arm = ArmFor(options & 3);
   const int n = arm.num_joints();
   const std::string& csv = file.Set(data + 1, size - 1);
   CurrentScale currents;

@@ -11,12 +11,12 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const cdi::FaultPlan plan = cdi::ParseFaultPlan(text, "fuzz.yaml");
+    const cdi::faults::FaultPlan plan = cdi::faults::ParseFaultPlan(text, "fuzz.yaml");
     for (const char* process : {"plant", "observer", "reaction"}) {
-      cdi::FaultInjector injector(plan, process);
+      cdi::faults::FaultInjector injector(plan, process);
       (void)injector;
     }
-    (void)cdi::FaultPlanJson(plan);
+    (void)cdi::faults::FaultPlanJson(plan);
   } catch (const std::exception&) {
   }
   return 0;

@@ -25,21 +25,21 @@ namespace {
 // (Authentic: freshness left out, so that an input's outcome does not depend
 // on the inputs before it); only an accepted datagram's encoding is decoded.
 template <typename T>
-cdi::Rejection Receive(const std::string& channel, const std::uint8_t* d, std::uint32_t n, T* msg) {
-  static cdi::Verifier verifier(cdi::fuzz::Keys(), cdi::Permissions::Defaults(), "", false);
+cdi::messages::Rejection Receive(const std::string& channel, const std::uint8_t* d, std::uint32_t n, T* msg) {
+  static cdi::messages::Verifier verifier(cdi::fuzz::Keys(), cdi::messages::Permissions::Defaults(), "", false);
   std::size_t payload = 0;
-  cdi::TrailerFields fields;
-  if (verifier.Authentic(channel, d, n, &fields, &payload) != cdi::AuthResult::kAccepted) {
-    return cdi::Rejection::kChecksum;
+  cdi::messages::TrailerFields fields;
+  if (verifier.Authentic(channel, d, n, &fields, &payload) != cdi::messages::AuthResult::kAccepted) {
+    return cdi::messages::Rejection::kChecksum;
   }
-  return cdi::Decode(d, static_cast<std::uint32_t>(payload), msg);
+  return cdi::messages::Decode(d, static_cast<std::uint32_t>(payload), msg);
 }
 // Both paths; kNone if either decoded.
 template <typename T>
-cdi::Rejection Both(const std::string& channel, const std::uint8_t* d, std::uint32_t n, T* msg) {
-  const cdi::Rejection live = Receive(channel, d, n, msg);
-  if (live == cdi::Rejection::kNone) return live;
-  return cdi::DecodeRecorded(d, n, msg);
+cdi::messages::Rejection Both(const std::string& channel, const std::uint8_t* d, std::uint32_t n, T* msg) {
+  const cdi::messages::Rejection live = Receive(channel, d, n, msg);
+  if (live == cdi::messages::Rejection::kNone) return live;
+  return cdi::messages::DecodeRecorded(d, n, msg);
 }
 }  // namespace
 
@@ -53,19 +53,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   switch (pick % 8) {
     case 0: {
       cdi::arm_state_t m{};
-      if (Both("ARM_STATE", d, n, &m) == cdi::Rejection::kNone) {
-        cdi::MeasuredState x;
-        cdi::ReadState(m, joints, -1, &x);
-        cdi::CheckResentState(m, joints, m.step, &x);
-        (void)cdi::ArmIdentityMismatch(m, flexible, joints, "fuzz_arm");
+      if (Both("ARM_STATE", d, n, &m) == cdi::messages::Rejection::kNone) {
+        cdi::model::MeasuredState x;
+        cdi::messages::ReadState(m, joints, -1, &x);
+        cdi::messages::CheckResentState(m, joints, m.step, &x);
+        (void)cdi::messages::ArmIdentityMismatch(m, flexible, joints, "fuzz_arm");
       }
       break;
     }
     case 1: {
       cdi::arm_command_t m{};
-      if (Both("ARM_COMMAND", d, n, &m) == cdi::Rejection::kNone) {
-        cdi::JointVector tau;
-        cdi::ReadCommand(m, joints, m.step, &tau);
+      if (Both("ARM_COMMAND", d, n, &m) == cdi::messages::Rejection::kNone) {
+        cdi::model::JointVector tau;
+        cdi::messages::ReadCommand(m, joints, m.step, &tau);
       }
       break;
     }

@@ -10,10 +10,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static cdi::fuzz::MemFile file("cdi-fuzz-log");
   const std::string& path = file.Set(data, size);
-  const cdi::LogCheck a = cdi::CheckLogFile(path, true);
-  const cdi::LogCheck b = cdi::CheckLogFile(path, false);
-  static const std::optional<cdi::KeyRing> keys = cdi::fuzz::Keys();
-  const cdi::LogCheck c = cdi::CheckLogFile(path, true, keys);
+  const cdi::messages::LogCheck a = cdi::messages::CheckLogFile(path, true);
+  const cdi::messages::LogCheck b = cdi::messages::CheckLogFile(path, false);
+  static const std::optional<cdi::messages::KeyRing> keys = cdi::fuzz::Keys();
+  const cdi::messages::LogCheck c = cdi::messages::CheckLogFile(path, true, keys);
   const auto n = static_cast<std::int64_t>(size);
   if (a.valid_bytes > n || b.valid_bytes > n || c.valid_bytes > a.valid_bytes) __builtin_trap();
   return 0;

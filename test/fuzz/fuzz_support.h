@@ -17,10 +17,10 @@ namespace cdi::fuzz {
 /// The fuzz targets' bus key: id 1, bytes 0, 1, ..., 31 (make_corpus.py
 /// signs the seed datagrams and logs with it, so seeds pass the tag check
 /// and mutations of them exercise every refusal).
-inline KeyRing Keys() {
-  KeyRing k;
+inline messages::KeyRing Keys() {
+  messages::KeyRing k;
   k.current.id = 1;
-  for (std::size_t i = 0; i < kKeyBytes; ++i) k.current.bytes[i] = static_cast<std::uint8_t>(i);
+  for (std::size_t i = 0; i < messages::kKeyBytes; ++i) k.current.bytes[i] = static_cast<std::uint8_t>(i);
   return k;
 }
 

@@ -15,16 +15,16 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static cdi::fuzz::MemFile file("urdf");
   const std::string& path = file.Set(data, size);
-  cdi::UrdfChainOptions options[3];
+  cdi::model::UrdfChainOptions options[3];
   options[0].tip_link = "tip";
   options[1].tip_link = "l3";
   options[1].root_link = "base";
   options[2].tip_link = "tip";
   options[2].locked_joints["j2"] = 0.1;
-  for (const cdi::UrdfChainOptions& o : options) {
+  for (const cdi::model::UrdfChainOptions& o : options) {
     try {
-      const cdi::SerialChain chain = cdi::ChainFromUrdf(path, o);
-      const cdi::ChainModel model(chain);
+      const cdi::model::SerialChain chain = cdi::model::ChainFromUrdf(path, o);
+      const cdi::model::ChainModel model(chain);
       (void)model;
     } catch (const std::exception&) {
     }

@@ -82,9 +82,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static cdi::fuzz::MemFile file("cdi-fuzz-yaml");
   static cdi::fuzz::MemFile key_file("cdi-fuzz-key", 0600);  // a key file must be its owner's alone
   static const RobotDir robots;
-  static const cdi::Arm planar = cdi::LoadArm(std::string(CDI_SOURCE_DIR) + "/config/arms/rigid_2link.yaml");
-  static const cdi::Arm panda = cdi::LoadArm(std::string(CDI_SOURCE_DIR) + "/config/robots/panda.yaml");
-  const cdi::Arm& arm = (data[0] & 128) != 0 ? panda : planar;
+  static const cdi::model::Arm planar =
+      cdi::model::LoadArm(std::string(CDI_SOURCE_DIR) + "/config/arms/rigid_2link.yaml");
+  static const cdi::model::Arm panda = cdi::model::LoadArm(std::string(CDI_SOURCE_DIR) + "/config/robots/panda.yaml");
+  const cdi::model::Arm& arm = (data[0] & 128) != 0 ? panda : planar;
   const int n = arm.num_joints();
   const int reader = (data[0] & 127) % 12;
   const std::string& path = reader == 6    ? robots.Set(data + 1, size - 1)
@@ -93,43 +94,43 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     switch (reader) {
       case 0:
-        cdi::LoadArmModel(path);
+        cdi::model::LoadArmModel(path);
         break;
       case 1:
-        cdi::LoadObserverConfig(path, n);
+        cdi::observer::LoadObserverConfig(path, n);
         break;
       case 2:
-        cdi::LoadSensorProfile(path);
+        cdi::plant::LoadSensorProfile(path);
         break;
       case 3:
-        cdi::LoadScenario(path, arm);
+        cdi::plant::LoadScenario(path, arm);
         break;
       case 4:
-        cdi::LoadThreshold(path, n);
+        cdi::observer::LoadThreshold(path, n);
         break;
       case 5:
-        cdi::LoadFaultPlan(path);
+        cdi::faults::LoadFaultPlan(path);
         break;
       case 6:
-        cdi::LoadRobot(path);
+        cdi::model::LoadRobot(path);
         break;
       case 7:
-        cdi::LoadSweepSpec(path, CDI_SOURCE_DIR);
+        cdi::sweep::LoadSweepSpec(path, CDI_SOURCE_DIR);
         break;
       case 8:
-        cdi::LoadTrackingGains(path, arm);
+        cdi::reaction::LoadTrackingGains(path, arm);
         break;
       case 9:
-        cdi::LoadReactionConfig(path, n);
+        cdi::reaction::LoadReactionConfig(path, n);
         break;
       case 10: {
-        cdi::BusSecurity security;
+        cdi::messages::BusSecurity security;
         security.permissions = path;
-        cdi::LoadPermissions(security);
+        cdi::messages::LoadPermissions(security);
         break;
       }
       default:
-        cdi::LoadKeyFile(path);
+        cdi::messages::LoadKeyFile(path);
         break;
     }
   } catch (const std::exception& e) {

@@ -17,7 +17,7 @@
 #include <string>
 #include <string_view>
 
-namespace cdi {
+namespace cdi::common {
 
 /// An output (or input) file error: what() names the path, the step and the
 /// system's reason, e.g. "out.yaml: write: No space left on device".
@@ -136,4 +136,4 @@ bool SameFile(const std::string& a, const std::string& b);
 ///         SameFile(output, input); nothing is written or removed
 void RefuseSameFile(const std::string& output, const std::string& input);
 
-}  // namespace cdi
+}  // namespace cdi::common

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace cdi {
+namespace cdi::common {
 
 /// A configuration error: file, key, value and expectation are in what().
 class ConfigError : public std::runtime_error {
@@ -183,4 +183,4 @@ class ConfigNode {
   std::shared_ptr<std::set<std::string>> used_;
 };
 
-}  // namespace cdi
+}  // namespace cdi::common

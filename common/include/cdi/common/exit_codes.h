@@ -3,7 +3,7 @@
 /// The exit codes of every cdi program (C++ apps and cdi-run, mirrored in
 /// python/cdi_tools/exit_codes.py), listed in each app's --help.
 
-namespace cdi {
+namespace cdi::common {
 
 /// What a cdi program's exit status means.
 enum class ExitCode : int {
@@ -34,4 +34,4 @@ inline const char* ExitCodeHelp() {
          "command line; 130 interrupted. See docs/reference/safety.md.";
 }
 
-}  // namespace cdi
+}  // namespace cdi::common

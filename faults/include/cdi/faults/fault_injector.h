@@ -15,7 +15,7 @@
 
 #include "cdi/faults/fault_plan.h"
 
-namespace cdi {
+namespace cdi::faults {
 
 /// The fate of one received datagram.
 struct FaultDecision {
@@ -91,4 +91,4 @@ std::uint64_t Fnv1a64(const std::string& s);
 /// @returns the hash
 std::uint64_t Mix64(std::uint64_t x);
 
-}  // namespace cdi
+}  // namespace cdi::faults

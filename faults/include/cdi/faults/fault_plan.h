@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-namespace cdi {
+namespace cdi::faults {
 
 /// What one receiving process does to the datagrams of one channel. All
 /// probabilities are per datagram, in [0, 1].
@@ -98,4 +98,4 @@ std::string FaultPlanJson(const FaultPlan& plan);
 /// @returns "stall", "kill" or "restart"
 const char* ToString(ProcessFault::Action a);
 
-}  // namespace cdi
+}  // namespace cdi::faults

@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-namespace cdi {
+namespace cdi::messages {
 
 inline constexpr std::size_t kKeyBytes = 32;
 inline constexpr std::size_t kTagBytes = 32;
@@ -309,4 +309,4 @@ struct BusSecurity {
 /// @returns the table
 Permissions LoadPermissions(const BusSecurity& s);
 
-}  // namespace cdi
+}  // namespace cdi::messages

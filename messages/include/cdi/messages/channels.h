@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-namespace cdi::channels {
+namespace cdi::messages::channels {
 
 inline constexpr char kArmState[] = "ARM_STATE";              ///< cdi.arm_state_t, plant → all
 inline constexpr char kArmCommand[] = "ARM_COMMAND";          ///< cdi.arm_command_t, reaction → plant
@@ -69,4 +69,4 @@ inline int PortOffset(std::string_view channel) {
 /// @returns the full channel name
 inline std::string Name(const std::string& prefix, const char* name) { return prefix + name; }
 
-}  // namespace cdi::channels
+}  // namespace cdi::messages::channels

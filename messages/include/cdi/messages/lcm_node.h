@@ -24,7 +24,7 @@
 #include "cdi/messages/wire.h"
 #include "cdi/operator_command_t.hpp"
 
-namespace cdi {
+namespace cdi::messages {
 
 /// LCM keeps at most 30 unhandled messages per subscription by default and
 /// silently drops newer ones; a virtual machine can stall for tens of ms.
@@ -182,7 +182,7 @@ class LcmNode {
   bool StopRequested() const { return shutdown_ || g_stop_requested.load(); }
 
   /// The fault injector, or null without a fault plan.
-  const FaultInjector* faults() const { return faults_.get(); }
+  const faults::FaultInjector* faults() const { return faults_.get(); }
 
  private:
   using HandlerFn = std::function<void(const lcm::ReceiveBuffer*, const std::string&)>;
@@ -234,7 +234,7 @@ class LcmNode {
   RejectCounts own_rejects_;
   bool shutdown_ = false;
   std::function<void(std::int8_t)> on_operator_;
-  std::unique_ptr<FaultInjector> faults_;
+  std::unique_ptr<faults::FaultInjector> faults_;
   std::vector<std::unique_ptr<Endpoint>> endpoints_;
   std::vector<Held> held_;
   std::vector<std::uint8_t> scratch_;
@@ -242,4 +242,4 @@ class LcmNode {
   std::int64_t published_ = 0, publish_failures_ = 0;
 };
 
-}  // namespace cdi
+}  // namespace cdi::messages

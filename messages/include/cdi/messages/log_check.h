@@ -13,7 +13,7 @@
 
 #include "cdi/messages/auth.h"
 
-namespace cdi {
+namespace cdi::messages {
 
 struct LogCheck {
   bool ok = true;                ///< the whole file is whole events, every trailer matches
@@ -44,4 +44,4 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers = true,
                       const std::optional<KeyRing>& keys = std::nullopt,
                       const Permissions& permissions = Permissions::Defaults());
 
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -10,7 +10,7 @@
 
 #include "cdi/common/atomic_file.h"
 
-namespace cdi {
+namespace cdi::messages {
 
 class LogWriter {
  public:
@@ -35,8 +35,8 @@ class LogWriter {
   std::int64_t events() const { return events_; }
 
  private:
-  AtomicFile file_;
+  common::AtomicFile file_;
   std::int64_t events_ = 0;
 };
 
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -24,7 +24,7 @@
 #include "cdi/plant/scenario.h"
 #include "cdi/reaction_status_t.hpp"
 
-namespace cdi {
+namespace cdi::messages {
 
 /// Why a message was not applied. kChecksum: a recorded datagram's
 /// authentication trailer (auth.h) is missing. kDuplicate: a valid copy of
@@ -114,7 +114,8 @@ Rejection DecodeRecorded(const void* data, std::uint32_t size, T* msg) {
 /// @param expected_step the step the command must answer
 /// @param tau written on kNone: the motor torque [N·m | N], size n; not null
 /// @returns kNone, or kSize, kNonFinite or kSequence
-Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step, JointVector* tau);
+Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_t expected_step,
+                      model::JointVector* tau);
 
 /// Checks a state for `num_joints` joints whose step is > `last_step`; on
 /// success fills `x`.
@@ -123,7 +124,7 @@ Rejection ReadCommand(const cdi::arm_command_t& msg, int num_joints, std::int64_
 /// @param last_step the step of the last state applied (−1 before any)
 /// @param x written on kNone: the measured state; not null
 /// @returns kNone, or kSize, kNonFinite or kSequence
-Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step, MeasuredState* x);
+Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step, model::MeasuredState* x);
 
 /// A state whose step is `last_step` again (the plant re-sends one whose
 /// command is overdue): kDuplicate if it is valid in every other respect,
@@ -134,7 +135,8 @@ Rejection ReadState(const cdi::arm_state_t& msg, int num_joints, std::int64_t la
 /// @param last_step the step of the last state applied
 /// @param scratch written: the state, never to be applied; not null
 /// @returns kDuplicate, kNone, or why the re-sent state is invalid
-Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step, MeasuredState* scratch);
+Rejection CheckResentState(const cdi::arm_state_t& msg, int num_joints, std::int64_t last_step,
+                           model::MeasuredState* scratch);
 
 /// The identity a recorded state carries (its arm's kind and joint count)
 /// against the arm a replay or a calibration is configured for.
@@ -153,7 +155,7 @@ std::string ArmIdentityMismatch(const cdi::arm_state_t& msg, bool flexible, int 
 /// @param flexible true for a flexible arm (motor encoders sent)
 /// @param plant_mode the plant's mode (arm_state_t's constant)
 /// @param msg written: the message; not null
-void WriteState(const MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
+void WriteState(const model::MeasuredState& x, double control_period, bool flexible, std::int8_t plant_mode,
                 cdi::arm_state_t* msg);
 
 /// Fills a ground_truth_t from the plant's true state (`arm` is the plant's arm).
@@ -162,8 +164,9 @@ void WriteState(const MeasuredState& x, double control_period, bool flexible, st
 /// @param forces the active external forces, evaluated
 /// @param tau_ext the true external joint torque [N·m], size n
 /// @param msg written: the message; not null
-void WriteGroundTruth(const ArmPlant& plant, const Arm& arm, const std::vector<AppliedForce>& forces,
-                      const JointVector& tau_ext, cdi::ground_truth_t* msg);
+void WriteGroundTruth(const plant::ArmPlant& plant, const model::Arm& arm,
+                      const std::vector<plant::AppliedForce>& forces, const model::JointVector& tau_ext,
+                      cdi::ground_truth_t* msg);
 
 /// Fills an arm_command_t (reusing its vector's capacity).
 /// @param step the step of the state it answers
@@ -171,11 +174,12 @@ void WriteGroundTruth(const ArmPlant& plant, const Arm& arm, const std::vector<A
 /// @param mode the reaction mode (ReactionMode's value)
 /// @param tau the motor torque [N·m | N], size n
 /// @param msg written: the message; not null
-void WriteCommand(std::int64_t step, double time, std::int8_t mode, const JointVector& tau, cdi::arm_command_t* msg);
+void WriteCommand(std::int64_t step, double time, std::int8_t mode, const model::JointVector& tau,
+                  cdi::arm_command_t* msg);
 
 /// Simulation time in LCM utime units [µs].
 /// @param t simulation time [s], ≥ 0
 /// @returns t in µs, rounded to nearest
 inline std::int64_t SimUtime(double t) { return static_cast<std::int64_t>(t * 1e6 + 0.5); }
 
-}  // namespace cdi
+}  // namespace cdi::messages

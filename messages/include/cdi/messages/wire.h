@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace cdi {
+namespace cdi::messages {
 
 /// Bytes of the trailer after the LCM encoding (auth.h has the layout).
 inline constexpr std::size_t kTrailerBytes = 72;
@@ -51,4 +51,4 @@ std::size_t SealedSize(const T& msg) {
   return static_cast<std::size_t>(msg.getEncodedSize()) + kTrailerBytes;
 }
 
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -16,7 +16,7 @@
 #include "cdi/model/arm_model.h"
 #include "cdi/model/serial_chain.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// A robot arm, rigid or with flexible joints.
 struct Arm {
@@ -77,4 +77,4 @@ Arm WithFrictionScale(const Arm& arm, double friction_scale);
 /// @returns the limits, size n [N·m | N]
 JointVector EffortLimits(const Arm& arm);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -14,7 +14,7 @@
 #include "cdi/model/arm_model.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// World position [m] of a point given in link `link`'s frame.
 /// @param model the planar arm
@@ -163,4 +163,4 @@ double GravityPotentialEnergy(const ArmModel& model, const JointVector& q);
 double TotalEnergy(const ArmModel& model, const JointVector& q, const JointVector& qd, const JointVector& theta,
                    const JointVector& thetad);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -21,7 +21,7 @@
 
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// One link and the joint that drives it.
 struct LinkParameters {
@@ -76,4 +76,4 @@ ArmModel WithMassScale(const ArmModel& model, double mass_scale);
 /// @returns the scaled copy
 ArmModel WithFrictionScale(const ArmModel& model, double friction_scale);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -17,7 +17,7 @@
 
 #include "cdi/model/arm_model.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// Parameters per link in the vector.
 inline constexpr int kParametersPerLink = 6;
@@ -45,4 +45,4 @@ ArmModel WithDynamicParameters(const ArmModel& model, const Eigen::VectorXd& par
 /// @returns the scales, size kParametersPerLink × n, each > 0
 Eigen::VectorXd DynamicParameterScales(const ArmModel& model);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -23,7 +23,7 @@
 #include "cdi/model/serial_chain.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// Linear point Jacobian, 3 × n: maps q̇ [rad/s] to the point's velocity in
 /// the world [m/s].
@@ -341,4 +341,4 @@ class ChainDynamics {
   std::shared_ptr<const ArmModel> planar_;   // set for a planar arm
 };
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -10,7 +10,7 @@
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/trajectory.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// What a drawn configuration must satisfy.
 struct ReachOptions {
@@ -82,4 +82,4 @@ Trajectory RandomMinimumJerkMove(const ChainModel& model, ChainData& data, std::
 Trajectory RandomSinusoid(const ChainModel& model, ChainData& data, std::mt19937_64& rng, const ReachOptions& options,
                           double amplitude_fraction, double min_frequency, double max_frequency, double speed_fraction);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -23,7 +23,7 @@
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/serial_chain.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// Entries of π per link: 10 inertial + 2 friction.
 inline constexpr int kChainParametersPerLink = kInertialParametersPerLink + 2;
@@ -79,4 +79,4 @@ Eigen::VectorXd ChainParameterScales(const SerialChain& chain);
 Eigen::MatrixXd ChainRegressor(const ChainModel& model, ChainData& data, const JointVector& q, const JointVector& qd,
                                const JointVector& qdd);
 
-}  // namespace cdi
+}  // namespace cdi::model

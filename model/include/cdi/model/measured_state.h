@@ -5,7 +5,7 @@
 
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::model {
 
 struct MeasuredState {
   long step = 0;            ///< control step index k
@@ -18,4 +18,4 @@ struct MeasuredState {
   JointVector tau_elastic;  ///< K(θ − q) from the encoders [N·m]; rigid: = tau_motor
 };
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -42,7 +42,7 @@
 
 #include "cdi/model/serial_chain.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// Loads a robot from a cdi robot YAML (see the file comment), or a planar
 /// arm file (config/arms/*.yaml: a `links` list and no `urdf`) as
@@ -62,4 +62,4 @@ SerialChain LoadRobot(const std::string& yaml_path);
 /// order: CDI_PACKAGE_PATH's directories, then the venv's cmeel.prefix/share.
 std::vector<std::string> PackageSearchPath();
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -35,7 +35,7 @@
 
 #include "cdi/model/arm_model.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// A rigid body's mass properties in a frame F.
 struct MassProperties {
@@ -121,4 +121,4 @@ SerialChain ToSerialChain(const ArmModel& arm);
 /// @param chain the chain checked
 void ValidateSerialChain(const SerialChain& chain);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -7,7 +7,7 @@
 #include "cdi/common/config.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// A reference trajectory of one of four kinds:
 ///  - constant_velocity: q_d = q0 + v t            (the paper's 2 rad/s run)
@@ -45,6 +45,6 @@ struct Trajectory {
 /// @param num_joints n, the size of every vector read
 /// @returns the trajectory
 /// @throws ConfigError naming file, key, value and expectation on a bad, missing or unknown key
-Trajectory ReadTrajectory(const ConfigNode& node, int num_joints);
+Trajectory ReadTrajectory(const common::ConfigNode& node, int num_joints);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-namespace cdi {
+namespace cdi::model {
 
 /// Largest number of joints any cdi arm may have: the 7 of the largest
 /// shipped arms (Panda, xArm7). It stays below Eigen's
@@ -21,4 +21,4 @@ using JointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMa
 /// Planar point Jacobian: 2 × n, maps q̇ [rad/s] to point velocity [m/s].
 using PlanarJacobian = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxJoints>;
 
-}  // namespace cdi
+}  // namespace cdi::model

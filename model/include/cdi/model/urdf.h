@@ -29,7 +29,7 @@
 
 #include "cdi/model/serial_chain.h"
 
-namespace cdi {
+namespace cdi::model {
 
 /// A URDF error. what() names the file, the line, the element path (e.g.
 /// `<joint name="panda_joint3">/<origin>`), the attribute, the value found
@@ -72,4 +72,4 @@ SerialChain ChainFromUrdf(const std::string& urdf_path, const UrdfChainOptions& 
 /// @returns R, 3 × 3
 Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy);
 
-}  // namespace cdi
+}  // namespace cdi::model

@@ -20,7 +20,7 @@
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 struct Detection {
   bool contact = false;
@@ -30,10 +30,10 @@ struct Detection {
   std::optional<int> latch_link;      ///< link named at the latch sample (eq. 14 there); empty while nothing is latched
   bool episode_open = false;          ///< the latching contact has not cleared yet
   std::optional<double> collision_time;     ///< latch time [s]; empty while nothing is latched
-  JointVector collision_residual;           ///< r at the latch [N·m]
+  model::JointVector collision_residual;    ///< r at the latch [N·m]
   Eigen::Vector3d force_estimate{0, 0, 0};  ///< at the latch [N], world frame (EstimateDistalForce)
-  JointVector first_exit_time;              ///< per joint [s], −1 = never
-  Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxJoints, 1> outside;
+  model::JointVector first_exit_time;       ///< per joint [s], −1 = never
+  Eigen::Array<bool, Eigen::Dynamic, 1, 0, model::kMaxJoints, 1> outside;
 };
 
 /// How the link named at the latch is refined during the contact episode.
@@ -73,7 +73,7 @@ class CollisionDetector {
   /// @param joint_alarm true if a joint test fired on this sample
   /// @param band_sigmas the band's half-width in standard deviations of r [−]; 0: no joint test z
   /// @returns true on the sample a collision latches, false otherwise
-  bool Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper,
+  bool Update(double t, const model::JointVector& r, const model::JointVector& lower, const model::JointVector& upper,
               bool joint_alarm = false, double band_sigmas = 0.0);
   /// |z| from which a joint test names a joint's link (two-sided 0.27 %
   /// under noise alone for each decision).
@@ -93,8 +93,8 @@ class CollisionDetector {
   Detection d_;
   IsolationOptions options_;
   double hold_off_until_ = -1.0;
-  Eigen::Array<int, Eigen::Dynamic, 1, 0, kMaxJoints, 1> persistence_;  // outside, samples in a row
-  int clear_samples_ = 0;                                               // without contact, in a row
+  Eigen::Array<int, Eigen::Dynamic, 1, 0, model::kMaxJoints, 1> persistence_;  // outside, samples in a row
+  int clear_samples_ = 0;                                                      // without contact, in a row
 };
 
 /// The point of link `link` at which EstimateDistalForce places the force,
@@ -104,7 +104,7 @@ class CollisionDetector {
 /// @param link the link, 0-based, in [0, n)
 /// @returns the point in the link frame [m]
 /// @throws std::out_of_range if `link` is not in [0, n)
-Eigen::Vector3d DistalPoint(const SerialChain& chain, int link);
+Eigen::Vector3d DistalPoint(const model::SerialChain& chain, int link);
 
 /// The force F [N] (world axes) at the distal point of `link` that best
 /// explains the residual, r = Jᵀ(q) F: the minimum-norm least-squares
@@ -124,6 +124,7 @@ Eigen::Vector3d DistalPoint(const SerialChain& chain, int link);
 /// @param r residual [N·m]
 /// @throws std::out_of_range if `link` is not a link of the arm
 /// @returns F in world axes [N]
-Eigen::Vector3d EstimateDistalForce(ChainDynamics& dynamics, const JointVector& q, int link, const JointVector& r);
+Eigen::Vector3d EstimateDistalForce(model::ChainDynamics& dynamics, const model::JointVector& q, int link,
+                                    const model::JointVector& r);
 
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -21,7 +21,7 @@
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 struct KalmanObserverConfig {
   double torque_rate_variance = 1.0;  ///< q [(N·m)²/s]
@@ -34,38 +34,38 @@ class KalmanMomentumObserver {
   /// @param config the process and measurement noise, both > 0
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @throws std::invalid_argument if a variance or standard deviation is not > 0
-  KalmanMomentumObserver(const Arm& model, const KalmanObserverConfig& config, bool friction_compensation);
+  KalmanMomentumObserver(const model::Arm& model, const KalmanObserverConfig& config, bool friction_compensation);
 
   /// Starts at sample x (r = 0).
   /// @param x the first measured sample
-  void Reset(const MeasuredState& x);
+  void Reset(const model::MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
   /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
   ///   time after the previous sample's
   /// @returns the residual r [N·m], size n
   /// @throws std::invalid_argument if x.time does not increase
-  const JointVector& Update(const MeasuredState& x);
+  const model::JointVector& Update(const model::MeasuredState& x);
   /// The residual r of the last update [N·m], size n.
-  const JointVector& residual() const { return r_; }
+  const model::JointVector& residual() const { return r_; }
   /// Normalized innovation squared of joint j at the last update (tests).
   /// @param j joint index, 0-based, in [0, n)
   /// @returns ν²/S of that joint [−]
   double innovation_nis(int j) const { return nis_[j]; }
   /// The observer's model of the arm.
-  const Arm& model() const { return model_; }
+  const model::Arm& model() const { return model_; }
 
  private:
-  Arm model_;
+  model::Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
-  mutable ChainDynamics dynamics_;
+  mutable model::ChainDynamics dynamics_;
   KalmanObserverConfig config_;
   bool friction_compensation_;
   bool initialized_ = false;
   double last_time_ = 0.0;
-  JointVector p_, r_, last_h_, nis_;
+  model::JointVector p_, r_, last_h_, nis_;
   // Per joint covariance of (p, τ_e): P00, P01, P11.
-  JointVector p00_, p01_, p11_;
+  model::JointVector p00_, p01_, p11_;
 };
 
-}  // namespace cdi
+}  // namespace cdi::observer

@@ -61,7 +61,7 @@
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 struct MomentumGlrConfig {
   std::vector<int> windows{4, 8, 16, 32};  ///< W [samples], increasing
@@ -101,34 +101,35 @@ class MomentumGlr {
   /// @param nominal_period the sample period the windows are counted in [s], > 0
   /// @throws std::invalid_argument if the windows are not increasing and ≥ 1 sample, the baseline <
   ///   3, noise_std ≤ 0, or the velocity window or order is out of range
-  MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool friction_compensation, double nominal_period);
+  MomentumGlr(const model::Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
+              double nominal_period);
 
   /// Starts at sample x (D = 0, empty window).
   /// @param x the first measured sample
-  void Reset(const MeasuredState& x);
+  void Reset(const model::MeasuredState& x);
   /// Advances to sample x; returns g (0 until L + W_min samples are in).
   /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
   ///   time after the previous sample's
   /// @returns the statistic g [−], ≥ 0
   /// @throws std::invalid_argument if x.time does not increase
-  double Update(const MeasuredState& x);
+  double Update(const model::MeasuredState& x);
 
   /// The statistic g of the last update [−].
   double statistic() const { return g_; }
   /// θ̂ of the window that gave g: the estimate of τ_e [N·m].
-  const JointVector& estimate() const { return theta_; }
+  const model::JointVector& estimate() const { return theta_; }
   /// Standard deviation of that window's θ̂_j under noise alone,
   /// √Cov(θ̂)_jj [N·m] (of the shortest window while none is full: +∞).
-  const JointVector& estimate_std() const { return std_; }
+  const model::JointVector& estimate_std() const { return std_; }
   /// W [samples] of that window (0 when g = 0).
   int window() const { return best_window_; }
   /// Current scale of each link encoder's noise variance (≥ 1; see
   /// noise_tracking_time), and of each motor encoder's (flexible arms).
-  JointVector noise_scale() const { return link_noise_.cwiseMax(1.0); }
+  model::JointVector noise_scale() const { return link_noise_.cwiseMax(1.0); }
   /// The same for each motor encoder (flexible arms; ≥ 1).
-  JointVector motor_noise_scale() const { return motor_noise_.cwiseMax(1.0); }
+  model::JointVector motor_noise_scale() const { return motor_noise_.cwiseMax(1.0); }
   /// D at the last sample [N·m·s²] (for tests).
-  const JointVector& integrated_balance() const { return d_; }
+  const model::JointVector& integrated_balance() const { return d_; }
   /// Σ_m w_m² and Σ_m w_m s_m (= 1) of window i, for tests.
   /// @param i window index, 0-based, in [0, number of windows)
   /// @returns Σ_m w_m² [−]
@@ -139,52 +140,52 @@ class MomentumGlr {
   /// The test's configuration.
   const MomentumGlrConfig& config() const { return config_; }
   /// The detector's model of the arm.
-  const Arm& model() const { return model_; }
+  const model::Arm& model() const { return model_; }
 
  private:
   // β's known force at x, with the averaged velocity (velocity_window).
-  JointVector Known(const MeasuredState& x);
+  model::JointVector Known(const model::MeasuredState& x);
   // ∂h/∂v per joint at the velocity Known() last used (friction slope and
   // transmission damping).
-  JointVector NoiseGain() const;
+  model::JointVector NoiseGain() const;
   // Updates the running noise estimate with reading x.
-  void TrackNoise(const MeasuredState& x);
+  void TrackNoise(const model::MeasuredState& x);
 
   // Per window, the sums the covariance needs (see the file comment).
   struct NoiseSums {
     double we = 0.0, wc = 0.0, ee = 0.0, ec = 0.0, cc = 0.0;
   };
   std::vector<NoiseSums> noise_sums_;
-  std::vector<JointVector> slope_ring_;  // NoiseGain() per sample, beside ring_
-  double stencil_norm2_ = 0.0;           // Σ a_s² of the velocity stencil [1/s²]
-  JointVector stiffness_, damping_;      // K, D per joint (flexible; zero for a rigid arm)
-  JointVector velocity_used_;
+  std::vector<model::JointVector> slope_ring_;  // NoiseGain() per sample, beside ring_
+  double stencil_norm2_ = 0.0;                  // Σ a_s² of the velocity stencil [1/s²]
+  model::JointVector stiffness_, damping_;      // K, D per joint (flexible; zero for a rigid arm)
+  model::JointVector velocity_used_;
   // Third differences of the readings (link and, flexible, motor angles).
-  std::vector<JointVector> recent_q_, recent_theta_;  // the last 3 readings, newest first
+  std::vector<model::JointVector> recent_q_, recent_theta_;  // the last 3 readings, newest first
   std::size_t recent_ = 0;
   // Running means of d3² / (20σ²) per joint, link and motor encoders.
-  JointVector link_noise_, motor_noise_;
+  model::JointVector link_noise_, motor_noise_;
 
-  Arm model_;
+  model::Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
-  mutable ChainDynamics dynamics_;
+  mutable model::ChainDynamics dynamics_;
   MomentumGlrConfig config_;
   bool friction_compensation_;
   double dt_;
   std::vector<std::vector<double>> weights_;  // per window, oldest sample first
   std::vector<double> norm2_;
   // Ring buffer of D over the longest window.
-  std::vector<JointVector> ring_;
-  std::vector<JointVector> q_hist_, theta_hist_;  // last m + 1 angles, for the averaged velocity
+  std::vector<model::JointVector> ring_;
+  std::vector<model::JointVector> q_hist_, theta_hist_;  // last m + 1 angles, for the averaged velocity
   std::size_t q_head_ = 0, q_filled_ = 0;
   std::size_t head_ = 0, filled_ = 0;
   bool initialized_ = false;
   double last_time_ = 0.0;
-  JointVector last_q_, last_h_, i1_, d_, theta_, std_;
-  JointMatrix last_m_;
+  model::JointVector last_q_, last_h_, i1_, d_, theta_, std_;
+  model::JointMatrix last_m_;
   double g_ = 0.0;
   int best_window_ = 0;
 };
 
-}  // namespace cdi
+}  // namespace cdi::observer

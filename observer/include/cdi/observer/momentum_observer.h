@@ -40,7 +40,7 @@
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 /// The detector families (the number is observer_status_t.observer_kind).
 /// kMomentumGlr is not a MomentumObserver: see momentum_glr.h; the peers
@@ -50,9 +50,9 @@ enum class ObserverKind { kFirstOrder = 1, kSecondOrder = 2, kMomentumGlr = 3, k
 /// Diagonal gains, one entry per joint. First order: k1 = K_O, k2 = k3 = 0.
 struct ObserverGains {
   ObserverKind kind = ObserverKind::kSecondOrder;
-  JointVector k1;  ///< [1/s]
-  JointVector k2;  ///< [1/s²]
-  JointVector k3;  ///< [1/s]
+  model::JointVector k1;  ///< [1/s]
+  model::JointVector k2;  ///< [1/s²]
+  model::JointVector k3;  ///< [1/s]
 };
 
 class MomentumObserver {
@@ -63,50 +63,51 @@ class MomentumObserver {
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @param nominal_period the expected sample period [s], > 0 (the first discretization)
   /// @throws std::invalid_argument if a gain vector's size is not n
-  MomentumObserver(const Arm& model, const ObserverGains& gains, bool friction_compensation, double nominal_period);
+  MomentumObserver(const model::Arm& model, const ObserverGains& gains, bool friction_compensation,
+                   double nominal_period);
 
   /// Starts at sample x: p̂ = p(x), z = 0, r = 0.
   /// @param x the first measured sample
-  void Reset(const MeasuredState& x);
+  void Reset(const model::MeasuredState& x);
   /// Advances to sample x (x.time > previous time); returns r_k [N·m].
   /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
   ///   time after the previous sample's
   /// @returns r_k, size n [N·m]
   /// @throws std::invalid_argument if x.time does not increase
-  const JointVector& Update(const MeasuredState& x);
+  const model::JointVector& Update(const model::MeasuredState& x);
 
   /// True after Reset.
   bool initialized() const { return initialized_; }
   /// The residual r of the last update [N·m], size n.
-  const JointVector& residual() const { return r_; }
+  const model::JointVector& residual() const { return r_; }
   /// The observer's gains.
   const ObserverGains& gains() const { return gains_; }
   /// The observer's model of the arm.
-  const Arm& model() const { return model_; }
+  const model::Arm& model() const { return model_; }
 
   /// p = M̂(q) q̇ [N·m·s].
   /// @param x the measured state (q, q̇)
   /// @returns p, size n
-  JointVector Momentum(const MeasuredState& x) const;
+  model::JointVector Momentum(const model::MeasuredState& x) const;
   /// State-dependent known generalized force h (β without the held motor torque) [N·m].
   /// @param x the measured state
   /// @returns h, size n [N·m]
-  JointVector KnownForce(const MeasuredState& x) const;
+  model::JointVector KnownForce(const model::MeasuredState& x) const;
 
  private:
   void Discretize(double dt);
 
-  Arm model_;
+  model::Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
-  mutable ChainDynamics dynamics_;
+  mutable model::ChainDynamics dynamics_;
   ObserverGains gains_;
   bool friction_compensation_;
   double nominal_period_;
   bool initialized_ = false;
   double last_time_ = 0.0;
   double dt_ = -1.0;  // Δt the matrices below are for
-  JointVector last_p_, last_h_, e_, z_, r_;
+  model::JointVector last_p_, last_h_, e_, z_, r_;
   // Per joint: Φ (2×2, row-major: phi_[4i..4i+3]) and Γ (2: gamma_[2i..2i+1]).
   std::vector<double> phi_, gamma_;
 };
@@ -119,7 +120,8 @@ class MomentumObserver {
 /// @param x the measured state (q, q̇, and θ, θ̇ for a flexible arm)
 /// @param friction_compensation true to subtract the model's friction τ̂_f(q̇)
 /// @returns h, size n [N·m]
-JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool friction_compensation);
+model::JointVector KnownForce(model::ChainDynamics& dynamics, const model::MeasuredState& x,
+                              bool friction_compensation);
 
 /// ∫β over the interval that ends at sample x (step 1 of the
 /// discretization above): Δt·τ for the held motor torque of a rigid arm
@@ -131,9 +133,9 @@ JointVector KnownForce(ChainDynamics& dynamics, const MeasuredState& x, bool fri
 /// @param h h at sample x [N·m], size n
 /// @param dt the interval [s], > 0
 /// @returns ∫β, size n [N·m·s]
-inline JointVector KnownImpulse(const Arm& model, const MeasuredState& x, const JointVector& h_prev,
-                                const JointVector& h, double dt) {
-  JointVector impulse = 0.5 * dt * (h_prev + h);
+inline model::JointVector KnownImpulse(const model::Arm& model, const model::MeasuredState& x,
+                                       const model::JointVector& h_prev, const model::JointVector& h, double dt) {
+  model::JointVector impulse = 0.5 * dt * (h_prev + h);
   if (!model.flexible()) impulse += dt * x.tau_motor;
   return impulse;
 }
@@ -148,4 +150,4 @@ inline JointVector KnownImpulse(const Arm& model, const MeasuredState& x, const 
 /// @returns r(t) for a unit step [−]
 double ContinuousStepResponse(double k1, double k2, double k3, double t);
 
-}  // namespace cdi
+}  // namespace cdi::observer

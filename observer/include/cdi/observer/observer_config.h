@@ -13,7 +13,7 @@
 #include "cdi/observer/momentum_observer.h"
 #include "cdi/observer/sliding_mode_observer.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 struct ObserverConfig {
   std::string name;
@@ -36,7 +36,7 @@ struct ObserverConfig {
   ///   size or (a chain's) not physically consistent
   /// @param nominal_arm the arm as described (config/arms, config/robots)
   /// @returns the scaled or identified model
-  Arm Model(const Arm& nominal_arm) const;
+  model::Arm Model(const model::Arm& nominal_arm) const;
   /// This config with the identified parameters `parameters` (empty: as is).
   /// @param parameters π as Threshold::model_parameters holds it, or empty
   /// @returns the config with those parameters
@@ -73,4 +73,4 @@ std::string ObserverConfigText(const ObserverConfig& config);
 void SaveObserverConfig(const ObserverConfig& config, const std::string& path, const std::string& comment,
                         const std::string& tool = "");
 
-}  // namespace cdi
+}  // namespace cdi::observer

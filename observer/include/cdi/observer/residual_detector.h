@@ -17,7 +17,7 @@
 #include "cdi/observer/momentum_observer.h"
 #include "cdi/observer/observer_config.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 class ResidualDetector {
  public:
@@ -27,28 +27,28 @@ class ResidualDetector {
   /// @param nominal_period the expected sample period [s], > 0
   /// @throws std::invalid_argument as the selected detector's constructor and ObserverConfig::Model
   ///   do
-  ResidualDetector(const ObserverConfig& config, const Arm& nominal_arm, double nominal_period);
+  ResidualDetector(const ObserverConfig& config, const model::Arm& nominal_arm, double nominal_period);
 
   /// Starts at sample x (r = 0).
   /// @param x the first measured sample
-  void Reset(const MeasuredState& x);
+  void Reset(const model::MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
   /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
   ///   time after the previous sample's
   /// @returns r, size n [N·m]
   /// @throws std::invalid_argument if x.time does not increase
-  const JointVector& Update(const MeasuredState& x);
+  const model::JointVector& Update(const model::MeasuredState& x);
 
   /// The residual r of the last update [N·m], size n.
-  const JointVector& residual() const;
+  const model::JointVector& residual() const;
   /// The joint statistic g (GLR), 0 for the observers.
   double statistic() const { return glr_ ? glr_->statistic() : 0.0; }
   /// Per-joint band scale (see the file comment).
-  const JointVector& band_scale() const { return glr_ ? glr_->estimate_std() : ones_; }
+  const model::JointVector& band_scale() const { return glr_ ? glr_->estimate_std() : ones_; }
   /// True for a joint test (the GLR), false for the observers.
   bool joint_test() const { return glr_.has_value(); }
   /// The detector's model of the arm.
-  const Arm& model() const { return model_; }
+  const model::Arm& model() const { return model_; }
   /// The contact force at the distal point of `link` that explains r on
   /// this detector's model (EstimateDistalForce, collision_detector.h) [N].
   /// @param q joint positions [rad | m], size n
@@ -56,21 +56,21 @@ class ResidualDetector {
   /// @param r residual [N·m], size n
   /// @returns F in world axes [N]
   /// @throws std::out_of_range if `link` is not in [0, n)
-  Eigen::Vector3d EstimateForce(const JointVector& q, int link, const JointVector& r) {
+  Eigen::Vector3d EstimateForce(const model::JointVector& q, int link, const model::JointVector& r) {
     return EstimateDistalForce(force_dynamics_, q, link, r);
   }
   /// The detector family.
   ObserverKind kind() const { return kind_; }
 
  private:
-  Arm model_;
+  model::Arm model_;
   ObserverKind kind_;
   std::optional<MomentumObserver> observer_;
   std::optional<MomentumGlr> glr_;
   std::optional<SlidingModeObserver> sliding_;
   std::optional<KalmanMomentumObserver> kalman_;
-  JointVector ones_;
-  ChainDynamics force_dynamics_;  // the model's dynamics for force estimates
+  model::JointVector ones_;
+  model::ChainDynamics force_dynamics_;  // the model's dynamics for force estimates
 };
 
-}  // namespace cdi
+}  // namespace cdi::observer

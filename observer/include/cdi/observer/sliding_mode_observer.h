@@ -20,14 +20,14 @@
 #include "cdi/model/measured_state.h"
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 /// Per-joint gains of the generalized super-twisting observer.
 struct SlidingModeGains {
-  JointVector t1;  ///< [N·m^½·s^-½]: the |e|^½ term (e in N·m·s)
-  JointVector t2;  ///< [N·m/s]: the sgn(e) rate, above any |dτ_e/dt| to be tracked
-  JointVector s1;  ///< [1/s]
-  JointVector s2;  ///< [1/s²]
+  model::JointVector t1;  ///< [N·m^½·s^-½]: the |e|^½ term (e in N·m·s)
+  model::JointVector t2;  ///< [N·m/s]: the sgn(e) rate, above any |dτ_e/dt| to be tracked
+  model::JointVector s1;  ///< [1/s]
+  model::JointVector s2;  ///< [1/s²]
 };
 
 class SlidingModeObserver {
@@ -36,32 +36,32 @@ class SlidingModeObserver {
   /// @param gains per-joint gains, each of size n
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @throws std::invalid_argument if a gain vector's size is not n
-  SlidingModeObserver(const Arm& model, const SlidingModeGains& gains, bool friction_compensation);
+  SlidingModeObserver(const model::Arm& model, const SlidingModeGains& gains, bool friction_compensation);
 
   /// Starts at sample x (r = 0).
   /// @param x the first measured sample
-  void Reset(const MeasuredState& x);
+  void Reset(const model::MeasuredState& x);
   /// Advances to sample x; returns r [N·m].
   /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
   ///   time after the previous sample's
   /// @returns r, size n [N·m]
   /// @throws std::invalid_argument if x.time does not increase
-  const JointVector& Update(const MeasuredState& x);
+  const model::JointVector& Update(const model::MeasuredState& x);
   /// The residual r of the last update [N·m], size n.
-  const JointVector& residual() const { return r_; }
+  const model::JointVector& residual() const { return r_; }
   /// The observer's model of the arm.
-  const Arm& model() const { return model_; }
+  const model::Arm& model() const { return model_; }
 
  private:
-  Arm model_;
+  model::Arm model_;
   // The model's dynamics with their workspace (chain_dynamics.h): evaluating
   // them changes only the workspace, hence mutable.
-  mutable ChainDynamics dynamics_;
+  mutable model::ChainDynamics dynamics_;
   SlidingModeGains gains_;
   bool friction_compensation_;
   bool initialized_ = false;
   double last_time_ = 0.0;
-  JointVector p_hat_, last_h_, r_;
+  model::JointVector p_hat_, last_h_, r_;
 };
 
-}  // namespace cdi
+}  // namespace cdi::observer

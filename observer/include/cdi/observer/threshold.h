@@ -15,7 +15,7 @@
 
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 enum class BandMode { kShifted = 0, kWidened = 1 };
 
@@ -34,13 +34,13 @@ struct ThresholdIdentity {
 
 struct Threshold {
   BandMode mode = BandMode::kWidened;
-  JointVector r0;                     ///< [N·m] (used when the table is empty)
-  JointVector k4;                     ///< [N·m·s/rad]
-  JointVector k5;                     ///< [N·m]
-  std::vector<double> table_time;     ///< r0 table sample times [s], increasing
-  std::vector<JointVector> table_r0;  ///< r0 at those times [N·m]
-  double table_period = 0.0;          ///< > 0: t is taken modulo this [s]
-  double active_after = 0.0;          ///< no detection before this time [s]
+  model::JointVector r0;                     ///< [N·m] (used when the table is empty)
+  model::JointVector k4;                     ///< [N·m·s/rad]
+  model::JointVector k5;                     ///< [N·m]
+  std::vector<double> table_time;            ///< r0 table sample times [s], increasing
+  std::vector<model::JointVector> table_r0;  ///< r0 at those times [N·m]
+  double table_period = 0.0;                 ///< > 0: t is taken modulo this [s]
+  double active_after = 0.0;                 ///< no detection before this time [s]
   /// > 0: a joint test (the GLR). Alarm when its statistic g > joint_limit;
   /// the band (for isolation and plots) is r0 ± √joint_limit · scale_j.
   double joint_limit = 0.0;
@@ -57,20 +57,21 @@ struct Threshold {
   /// r0 at time t [N·m].
   /// @param t time since the start [s] (modulo table_period if > 0)
   /// @returns r0(t), size n [N·m]
-  JointVector R0(double t) const;
+  model::JointVector R0(double t) const;
   /// Band at time t for measured speed q̇.
   /// @param t time since the start [s]
   /// @param qd measured joint velocities [rad/s | m/s], size n
   /// @param lower written: lower edge per joint [N·m], size n; not null
   /// @param upper written: upper edge per joint [N·m], size n; not null
-  void Band(double t, const JointVector& qd, JointVector* lower, JointVector* upper) const;
+  void Band(double t, const model::JointVector& qd, model::JointVector* lower, model::JointVector* upper) const;
   /// The same, for a detector whose band is measured in `scale` (joint tests).
   /// @param t time since the start [s]
   /// @param qd measured joint velocities [rad/s | m/s], size n
   /// @param scale the joint test's standard deviation per joint [N·m], size n
   /// @param lower written: lower edge per joint [N·m], size n; not null
   /// @param upper written: upper edge per joint [N·m], size n; not null
-  void Band(double t, const JointVector& qd, const JointVector& scale, JointVector* lower, JointVector* upper) const;
+  void Band(double t, const model::JointVector& qd, const model::JointVector& scale, model::JointVector* lower,
+            model::JointVector* upper) const;
   /// A joint test's alarm at time t for statistic g (false before active_after).
   /// @param t time since the start [s]
   /// @param g the joint statistic [−], ≥ 0
@@ -103,4 +104,4 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
 /// @returns its name in a threshold file ("shifted" or "widened")
 const char* BandModeName(BandMode m);
 
-}  // namespace cdi
+}  // namespace cdi::observer

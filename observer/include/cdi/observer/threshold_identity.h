@@ -13,7 +13,7 @@
 #include "cdi/observer/observer_config.h"
 #include "cdi/observer/threshold.h"
 
-namespace cdi {
+namespace cdi::observer {
 
 /// 64-bit FNV-1a of `text` as 16 hex digits (an identity, not a security hash).
 /// @param text the text hashed
@@ -24,7 +24,7 @@ std::string ParameterHash(const std::string& text);
 /// covers (a planar arm's planar parameters, a spatial arm's chain).
 /// @param arm the arm
 /// @returns the text
-std::string ArmParameterText(const Arm& arm);
+std::string ArmParameterText(const model::Arm& arm);
 
 /// The config's kind as written in its YAML (first_order, second_order, ...).
 /// @param kind the detector family
@@ -38,8 +38,8 @@ std::string ObserverKindName(ObserverKind kind);
 /// @param sensor_name the sensor profile's name, or "recording"
 /// @param sensor_text the sensor's parameters as text (hashed)
 /// @returns the identity
-ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Arm& arm, const std::string& sensor_name,
-                                        const std::string& sensor_text);
+ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const model::Arm& arm,
+                                        const std::string& sensor_name, const std::string& sensor_text);
 
 /// Throws ConfigError naming `path`, the identity key, what the file holds and
 /// what `detector` and `arm` expect, if the threshold was calibrated for
@@ -50,6 +50,6 @@ ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Ar
 /// @param detector the detector config as read
 /// @param arm the arm the detector runs on
 void CheckThresholdIdentity(const Threshold& th, const std::string& path, const ObserverConfig& detector,
-                            const Arm& arm);
+                            const model::Arm& arm);
 
-}  // namespace cdi
+}  // namespace cdi::observer

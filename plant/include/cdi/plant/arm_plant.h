@@ -14,7 +14,7 @@
 #include "cdi/model/types.h"
 #include "cdi/plant/scenario.h"
 
-namespace cdi {
+namespace cdi::plant {
 
 /// Simbody's error-controlled explicit integrators. Each forward-dynamics
 /// evaluation costs about the same whatever the method
@@ -52,11 +52,11 @@ struct PlantOptions {
 
 /// The true mechanical state.
 struct PlantState {
-  double time = 0.0;   ///< [s]
-  JointVector q;       ///< link angles [rad]
-  JointVector qd;      ///< [rad/s]
-  JointVector theta;   ///< motor angles, link side [rad]; rigid: = q
-  JointVector thetad;  ///< [rad/s]; rigid: = qd
+  double time = 0.0;          ///< [s]
+  model::JointVector q;       ///< link angles [rad]
+  model::JointVector qd;      ///< [rad/s]
+  model::JointVector theta;   ///< motor angles, link side [rad]; rigid: = q
+  model::JointVector thetad;  ///< [rad/s]; rigid: = qd
 };
 
 class ArmPlant {
@@ -66,11 +66,11 @@ class ArmPlant {
   /// where the springs carry the rigid inverse dynamics at q̈ = 0.
   /// @param q link positions [rad | m], size n
   /// @param qd link velocities [rad/s | m/s], size n
-  virtual void ResetOnTrajectory(const JointVector& q, const JointVector& qd) = 0;
+  virtual void ResetOnTrajectory(const model::JointVector& q, const model::JointVector& qd) = 0;
   /// Advances one control period holding `motor_torque` [N·m | N].
   /// @throws std::invalid_argument unless n finite torques are given
   /// @param motor_torque the torque held over the period [N·m | N], size n, finite
-  virtual void Step(const JointVector& motor_torque) = 0;
+  virtual void Step(const model::JointVector& motor_torque) = 0;
   /// The true state at the current time.
   virtual const PlantState& state() const = 0;
   /// Control periods stepped since the reset (0-based index of the next step).
@@ -78,12 +78,12 @@ class ArmPlant {
   /// Δt [s].
   virtual double control_period() const = 0;
   /// Motor torque held over the last period [N·m | N].
-  virtual const JointVector& applied_torque() const = 0;
+  virtual const model::JointVector& applied_torque() const = 0;
   /// Forces acting now, evaluated (ground truth); reuses `out`'s capacity.
   /// @param out written: one entry per active force (cleared first); not null
   virtual void ActiveForces(std::vector<AppliedForce>* out) const = 0;
   /// True external joint torque τ_e = Σ Jᵀ F now [N·m].
-  virtual JointVector ExternalJointTorque() const = 0;
+  virtual model::JointVector ExternalJointTorque() const = 0;
   /// Mechanical energy (kinetic + gravity + springs) [J].
   virtual double Energy() const = 0;
   /// Integrator steps and forward-dynamics evaluations so far (cost).
@@ -101,6 +101,6 @@ class ArmPlant {
 /// @param scenario its forces and obstacle, links checked against the arm
 /// @param options control period, integrator and accuracy
 /// @returns the plant, not yet reset
-std::unique_ptr<ArmPlant> MakeArmPlant(const Arm& arm, const Scenario& scenario, const PlantOptions& options);
+std::unique_ptr<ArmPlant> MakeArmPlant(const model::Arm& arm, const Scenario& scenario, const PlantOptions& options);
 
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -11,7 +11,7 @@
 #include "cdi/plant/arm_plant.h"
 #include "cdi/plant/sensor_model.h"
 
-namespace cdi {
+namespace cdi::plant {
 
 class ArmSensors {
  public:
@@ -20,17 +20,17 @@ class ArmSensors {
   /// @param arm the arm measured (its joint count; motor encoders if flexible)
   /// @param control_period the sample period [s], > 0
   /// @param seed the random seed of the noise
-  ArmSensors(const SensorProfile& profile, const Arm& arm, double control_period, std::uint64_t seed);
+  ArmSensors(const SensorProfile& profile, const model::Arm& arm, double control_period, std::uint64_t seed);
   /// Measures the plant's current state (step, time, angles, velocities,
   /// applied torque, K(θ − q) from the measured encoders).
   /// @param plant the plant measured
   /// @param x written: the measured sample; not null
-  void Measure(const ArmPlant& plant, MeasuredState* x);
+  void Measure(const ArmPlant& plant, model::MeasuredState* x);
 
  private:
   Encoder link_, motor_;
   bool flexible_ = false;
-  JointVector stiffness_;  // K per joint (flexible)
+  model::JointVector stiffness_;  // K per joint (flexible)
 };
 
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -10,7 +10,7 @@
 #include "cdi/model/arm.h"
 #include "cdi/model/trajectory.h"
 
-namespace cdi {
+namespace cdi::plant {
 
 /// Time profile of a prescribed force's magnitude, in [0, 1]:
 ///  - step:      1 for t ≥ onset
@@ -80,7 +80,7 @@ struct Scenario {
   /// SaveScenario writes them so.
   bool planar = true;
   double duration = 0.0;  ///< [s]
-  Trajectory trajectory;
+  model::Trajectory trajectory;
   std::vector<ForceSpec> forces;
   bool has_obstacle = false;
   ObstacleSpec obstacle;
@@ -94,7 +94,7 @@ struct Scenario {
 /// @param path the scenario's YAML file
 /// @param arm the arm the scenario runs on (its links and planarity)
 /// @returns the scenario
-Scenario LoadScenario(const std::string& path, const Arm& arm);
+Scenario LoadScenario(const std::string& path, const model::Arm& arm);
 
 /// Writes `scenario` in the format LoadScenario reads, numbers exact to the
 /// last bit (a generated sweep case run by cdi-plant is the same case).
@@ -115,4 +115,4 @@ struct AppliedForce {
   Eigen::Vector3d force_world{0, 0, 0};    ///< [N]
 };
 
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -9,7 +9,7 @@
 
 #include "cdi/model/types.h"
 
-namespace cdi {
+namespace cdi::plant {
 
 struct SensorProfile {
   std::string name = "ideal";
@@ -46,8 +46,8 @@ class Encoder {
   /// @param velocity true velocities [rad/s], size n
   /// @param measured_angle written: measured angles [rad], size n; not null
   /// @param measured_velocity written: measured velocities [rad/s], size n; not null
-  void Measure(const JointVector& angle, const JointVector& velocity, JointVector* measured_angle,
-               JointVector* measured_velocity);
+  void Measure(const model::JointVector& angle, const model::JointVector& velocity, model::JointVector* measured_angle,
+               model::JointVector* measured_velocity);
 
  private:
   double Quantize(double angle) const;
@@ -56,8 +56,8 @@ class Encoder {
   double period_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> unit_normal_{0.0, 1.0};
-  JointVector previous_angle_;
+  model::JointVector previous_angle_;
   bool has_previous_ = false;
 };
 
-}  // namespace cdi
+}  // namespace cdi::plant

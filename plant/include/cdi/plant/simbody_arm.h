@@ -36,19 +36,19 @@
 #include "cdi/plant/arm_plant.h"
 #include "cdi/plant/scenario.h"
 
-namespace cdi {
+namespace cdi::plant {
 
 class SimbodyArmPlant final : public ArmPlant {
  public:
   /// @param arm the planar arm
   /// @param forces prescribed forces; their links must exist
   /// @param options control period, integrator and accuracy
-  SimbodyArmPlant(const ArmModel& arm, std::vector<ForceSpec> forces, const PlantOptions& options);
+  SimbodyArmPlant(const model::ArmModel& arm, std::vector<ForceSpec> forces, const PlantOptions& options);
   /// With the scenario's forces and, if it has one, its compliant obstacle.
   /// @param arm the planar arm
   /// @param scenario the forces and obstacle; their links must exist
   /// @param options control period, integrator and accuracy
-  SimbodyArmPlant(const ArmModel& arm, const Scenario& scenario, const PlantOptions& options);
+  SimbodyArmPlant(const model::ArmModel& arm, const Scenario& scenario, const PlantOptions& options);
   ~SimbodyArmPlant();
   SimbodyArmPlant(const SimbodyArmPlant&) = delete;
   SimbodyArmPlant& operator=(const SimbodyArmPlant&) = delete;
@@ -58,21 +58,22 @@ class SimbodyArmPlant final : public ArmPlant {
   /// @param qd link velocities [rad/s | m/s], size n
   /// @param theta motor positions, link side [rad | m], size n; ignored if rigid
   /// @param thetad motor velocities, link side [rad/s | m/s], size n; ignored if rigid
-  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta, const JointVector& thetad);
+  void Reset(const model::JointVector& q, const model::JointVector& qd, const model::JointVector& theta,
+             const model::JointVector& thetad);
   /// Sets time 0, links at (q, q̇), and for a flexible arm the motors where the
   /// springs carry the rigid inverse-dynamics torque at q̈ = 0:
   /// θ = q + K⁻¹(C q̇ + g + τ_f), θ̇ = q̇ (a nearly transient-free start).
   /// @param q link positions [rad | m], size n
   /// @param qd link velocities [rad/s | m/s], size n
-  void ResetOnTrajectory(const JointVector& q, const JointVector& qd) override;
+  void ResetOnTrajectory(const model::JointVector& q, const model::JointVector& qd) override;
 
   /// Advances one control period holding `motor_torque` [N·m] constant.
   /// @param motor_torque the torque held over the period [N·m], size n, finite
   /// @throws std::invalid_argument unless n finite torques are given
-  void Step(const JointVector& motor_torque) override;
+  void Step(const model::JointVector& motor_torque) override;
 
   /// The planar arm simulated.
-  const ArmModel& arm() const;
+  const model::ArmModel& arm() const;
   /// The true state at the current time.
   const PlantState& state() const override { return state_; }
   /// Control periods stepped since the reset.
@@ -80,13 +81,13 @@ class SimbodyArmPlant final : public ArmPlant {
   double control_period() const override;
 
   /// Motor torque held over the last period [N·m].
-  const JointVector& applied_torque() const override { return applied_torque_; }
+  const model::JointVector& applied_torque() const override { return applied_torque_; }
   /// Forces acting now (profile magnitude > 0), evaluated; reuses `out`'s capacity.
   /// @param out written: one entry per active force (cleared first); not null
   void ActiveForces(std::vector<AppliedForce>* out) const override;
   /// True external joint torque τ_e = Σ Jᵀ F now, from Simbody's
   /// multiplyBySystemJacobianTranspose [N·m].
-  JointVector ExternalJointTorque() const override;
+  model::JointVector ExternalJointTorque() const override;
   /// Mechanical energy from Simbody (kinetic + gravity + spring) [J].
   double Energy() const override;
   /// Integrator steps taken so far (cost accounting).
@@ -99,23 +100,23 @@ class SimbodyArmPlant final : public ArmPlant {
   // Simbody's own dynamics terms at the current state, for checking the
   // Eigen model (link mobilities only).
   /// Simbody's M(q) at the current state [kg·m²], n × n (for checking the model).
-  JointMatrix SimbodyMassMatrix() const;
+  model::JointMatrix SimbodyMassMatrix() const;
   /// Simbody's C(q,q̇) q̇ at the current state [N·m], size n.
-  JointVector SimbodyCoriolisTimesVelocity() const;
+  model::JointVector SimbodyCoriolisTimesVelocity() const;
   /// Simbody's g(q) at the current state [N·m], size n.
-  JointVector SimbodyGravityTorque() const;
+  model::JointVector SimbodyGravityTorque() const;
   /// Simbody's planar linear Jacobian of a link-fixed point at the current state.
   /// @param link the link, 0-based, in [0, n)
   /// @param point_in_link the point in the link frame [m]
   /// @returns the 2 × n Jacobian [m/rad]
-  PlanarJacobian SimbodyPointJacobian(int link, const Eigen::Vector2d& point_in_link) const;
+  model::PlanarJacobian SimbodyPointJacobian(int link, const Eigen::Vector2d& point_in_link) const;
   /// τ_e from Simbody for an arbitrary force on a link (for tests).
   /// @param link the link, 0-based, in [0, n)
   /// @param point_in_link the point in the link frame [m]
   /// @param force_world the force in world axes [N]
   /// @returns Jᵀ F, size n [N·m]
-  JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector2d& point_in_link,
-                                            const Eigen::Vector2d& force_world) const;
+  model::JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector2d& point_in_link,
+                                                   const Eigen::Vector2d& force_world) const;
 
   struct Impl;  ///< implementation (Simbody types); opaque to users
 
@@ -123,8 +124,8 @@ class SimbodyArmPlant final : public ArmPlant {
   void ReadState();
   std::unique_ptr<Impl> impl_;
   PlantState state_;
-  JointVector applied_torque_;
+  model::JointVector applied_torque_;
   long step_index_ = 0;
 };
 
-}  // namespace cdi
+}  // namespace cdi::plant

@@ -38,7 +38,7 @@
 #include "cdi/plant/scenario.h"
 #include "cdi/plant/simbody_arm.h"
 
-namespace cdi {
+namespace cdi::plant {
 
 /// A prescribed point force on one link of a chain (scenario.h).
 using ChainForce = ForceSpec;
@@ -69,7 +69,7 @@ class SimbodyChainPlant final : public ArmPlant {
   /// @throws std::invalid_argument for an invalid chain, a force on a link
   ///         that does not exist, or a wall normal that is not a unit vector
   /// @param options control period, integrator and accuracy
-  SimbodyChainPlant(const SerialChain& chain, std::vector<ChainForce> forces,
+  SimbodyChainPlant(const model::SerialChain& chain, std::vector<ChainForce> forces,
                     const std::optional<ChainObstacle>& obstacle, const PlantOptions& options);
   ~SimbodyChainPlant();
   SimbodyChainPlant(const SimbodyChainPlant&) = delete;
@@ -81,33 +81,34 @@ class SimbodyChainPlant final : public ArmPlant {
   /// @param qd link velocities [rad/s | m/s], size n
   /// @param theta motor positions, link side [rad | m], size n; ignored if rigid
   /// @param thetad motor velocities, link side [rad/s | m/s], size n; ignored if rigid
-  void Reset(const JointVector& q, const JointVector& qd, const JointVector& theta, const JointVector& thetad);
+  void Reset(const model::JointVector& q, const model::JointVector& qd, const model::JointVector& theta,
+             const model::JointVector& thetad);
   /// Sets time 0, links at (q, q̇), and for flexible joints the motors where
   /// the springs carry Simbody's own C q̇ + g + τ_f at q̈ = 0 (θ̇ = q̇).
   /// @param q link positions [rad | m], size n
   /// @param qd link velocities [rad/s | m/s], size n
-  void ResetOnTrajectory(const JointVector& q, const JointVector& qd) override;
+  void ResetOnTrajectory(const model::JointVector& q, const model::JointVector& qd) override;
 
   /// Advances one control period holding `motor_torque` [N·m | N] constant.
   /// @throws std::invalid_argument unless n finite torques are given
   /// @param motor_torque the torque held over the period [N·m | N], size n, finite
-  void Step(const JointVector& motor_torque) override;
+  void Step(const model::JointVector& motor_torque) override;
 
   /// The chain simulated.
-  const SerialChain& chain() const;
+  const model::SerialChain& chain() const;
   /// The true state at the current time.
   const PlantState& state() const override { return state_; }
   /// Control periods stepped since the reset.
   long step_index() const override { return step_index_; }
   /// Motor torque held over the last period [N·m | N].
-  const JointVector& applied_torque() const override { return applied_torque_; }
+  const model::JointVector& applied_torque() const override { return applied_torque_; }
   double control_period() const override;
 
   /// Forces acting now, evaluated; reuses `out`'s capacity.
   /// @param out written: one entry per active force (cleared first); not null
   void ActiveForces(std::vector<ChainAppliedForce>* out) const override;
   /// True external joint torque τ_e = Σ Jᵀ F now (Simbody's system Jacobian) [N·m].
-  JointVector ExternalJointTorque() const override;
+  model::JointVector ExternalJointTorque() const override;
   /// Mechanical energy from Simbody (kinetic + gravity + springs) [J].
   double Energy() const override;
   /// Integrator steps taken so far (cost).
@@ -118,16 +119,16 @@ class SimbodyChainPlant final : public ArmPlant {
   // Simbody's own dynamics terms at the current state (link mobilities), for
   // holding the Pinocchio model against them.
   /// Simbody's M(q) at the current state [kg·m² | kg], n × n.
-  JointMatrix SimbodyMassMatrix() const;
+  model::JointMatrix SimbodyMassMatrix() const;
   /// C q̇ (Simbody's residual at u̇ = 0 without applied forces) [N·m].
-  JointVector SimbodyCoriolisTimesVelocity() const;
+  model::JointVector SimbodyCoriolisTimesVelocity() const;
   /// Simbody's g(q) at the current state [N·m], size n.
-  JointVector SimbodyGravityTorque() const;
+  model::JointVector SimbodyGravityTorque() const;
   /// Linear Jacobian of a link-fixed point, 3 × n [m/rad].
   /// @param link the link, 0-based, in [0, n)
   /// @param point_in_link the point in the link frame [m]
   /// @returns the 3 × n Jacobian
-  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> SimbodyPointJacobian(
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, model::kMaxJoints> SimbodyPointJacobian(
       int link, const Eigen::Vector3d& point_in_link) const;
   /// World position of a link-fixed point [m].
   /// @param link the link, 0-based, in [0, n)
@@ -139,8 +140,8 @@ class SimbodyChainPlant final : public ArmPlant {
   /// @param point_in_link the point in the link frame [m]
   /// @param force_world the force in world axes [N]
   /// @returns Jᵀ F, size n [N·m]
-  JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector3d& point_in_link,
-                                            const Eigen::Vector3d& force_world) const;
+  model::JointVector SimbodyJacobianTransposeForce(int link, const Eigen::Vector3d& point_in_link,
+                                                   const Eigen::Vector3d& force_world) const;
 
   struct Impl;  ///< Simbody types; opaque to users
 
@@ -148,8 +149,8 @@ class SimbodyChainPlant final : public ArmPlant {
   void ReadState();
   std::unique_ptr<Impl> impl_;
   PlantState state_;
-  JointVector applied_torque_;
+  model::JointVector applied_torque_;
   long step_index_ = 0;
 };
 
-}  // namespace cdi
+}  // namespace cdi::plant

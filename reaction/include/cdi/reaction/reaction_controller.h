@@ -30,7 +30,7 @@
 
 #include "cdi/reaction/tracking_controller.h"
 
-namespace cdi {
+namespace cdi::reaction {
 
 enum class ReactionMode : std::int8_t {
   kTracking = 0,
@@ -52,9 +52,9 @@ enum class SwitchCause : std::int8_t {
 
 struct ReactionConfig {
   ReactionStrategy strategy = ReactionStrategy::kReflex;
-  JointVector reflex_kp;             ///< eq. 16 Kp [−]
-  JointVector hold_kp;               ///< [N·m/rad]
-  JointVector hold_kd;               ///< [N·m·s/rad]
+  model::JointVector reflex_kp;      ///< eq. 16 Kp [−]
+  model::JointVector hold_kp;        ///< [N·m/rad]
+  model::JointVector hold_kd;        ///< [N·m·s/rad]
   double post_reflex_retreat = 0.0;  ///< [rad], along the escape direction
 };
 
@@ -76,10 +76,10 @@ const char* ModeName(ReactionMode m);
 
 /// What the controller needs from the observer for one step.
 struct ObserverView {
-  bool collision = false;    ///< latched collision
-  JointVector r;             ///< residual [N·m]
-  JointVector r0;            ///< threshold centre r0 [N·m] (eq. 16)
-  JointVector lower, upper;  ///< band [N·m]
+  bool collision = false;           ///< latched collision
+  model::JointVector r;             ///< residual [N·m]
+  model::JointVector r0;            ///< threshold centre r0 [N·m] (eq. 16)
+  model::JointVector lower, upper;  ///< band [N·m]
 };
 
 class ReactionController {
@@ -94,19 +94,19 @@ class ReactionController {
   /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
   /// @param obs the observer's collision, residual and band for the same step
   /// @returns the motor torque, size n [N·m], saturated
-  JointVector Compute(const MeasuredState& x, const ObserverView& obs);
+  model::JointVector Compute(const model::MeasuredState& x, const ObserverView& obs);
   /// Torque without observer input (tracking before any status, or hold).
   /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
   /// @returns the motor torque, size n [N·m], saturated
-  JointVector ComputeWithoutObserver(const MeasuredState& x);
+  model::JointVector ComputeWithoutObserver(const model::MeasuredState& x);
   /// An operator's RESUME: from POST_REFLEX_HOLD back to tracking, the
   /// trajectory shifted so that it continues from where the arm is.
   /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
-  void Resume(const MeasuredState& x);
+  void Resume(const model::MeasuredState& x);
   /// Watchdog: hold where the arm is, permanently.
   /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
   /// @param cause why (observer or state timeout)
-  void SafeStop(const MeasuredState& x, SwitchCause cause);
+  void SafeStop(const model::MeasuredState& x, SwitchCause cause);
 
   /// The current mode.
   ReactionMode mode() const { return mode_; }
@@ -124,13 +124,13 @@ class ReactionController {
   /// @param t time [s]
   /// @param q written: reference positions [rad], size n; not null
   /// @param qd written: reference velocities [rad/s], size n; not null
-  void Reference(double t, JointVector* q, JointVector* qd) const;
+  void Reference(double t, model::JointVector* q, model::JointVector* qd) const;
 
  private:
-  void Switch(ReactionMode to, const MeasuredState& x, SwitchCause cause);
-  JointVector Hold(const MeasuredState& x) const;
+  void Switch(ReactionMode to, const model::MeasuredState& x, SwitchCause cause);
+  model::JointVector Hold(const model::MeasuredState& x) const;
 
-  Arm model_;
+  model::Arm model_;
   TrackingController tracking_;
   ReactionConfig config_;
   ReactionMode mode_ = ReactionMode::kTracking;
@@ -138,9 +138,9 @@ class ReactionController {
   std::optional<double> last_switch_time_;
   ReactionMode last_from_ = ReactionMode::kTracking;
   SwitchCause last_cause_ = SwitchCause::kNone;
-  JointVector q_hold_, theta_hold_, q_reflex_entry_;
-  JointVector resume_offset_;
+  model::JointVector q_hold_, theta_hold_, q_reflex_entry_;
+  model::JointVector resume_offset_;
   double resume_time_offset_ = 0.0;
 };
 
-}  // namespace cdi
+}  // namespace cdi::reaction

@@ -19,15 +19,15 @@
 #include "cdi/model/measured_state.h"
 #include "cdi/model/trajectory.h"
 
-namespace cdi {
+namespace cdi::reaction {
 
 struct TrackingGains {
-  JointVector kp;                 ///< computed torque [1/s²]
-  JointVector kd;                 ///< computed torque [1/s]
-  JointVector motor_kp;           ///< flexible arm, motor side [N·m/rad]
-  JointVector motor_kd;           ///< [N·m·s/rad]
-  JointVector torque_limit;       ///< [N·m]
-  double model_mass_scale = 1.0;  ///< controller model mass = plant mass × this
+  model::JointVector kp;            ///< computed torque [1/s²]
+  model::JointVector kd;            ///< computed torque [1/s]
+  model::JointVector motor_kp;      ///< flexible arm, motor side [N·m/rad]
+  model::JointVector motor_kd;      ///< [N·m·s/rad]
+  model::JointVector torque_limit;  ///< [N·m]
+  double model_mass_scale = 1.0;    ///< controller model mass = plant mass × this
 };
 
 /// Reads config/controllers/*.yaml for `arm`. Each gain is a list of one
@@ -40,7 +40,7 @@ struct TrackingGains {
 /// @param path the YAML file
 /// @param arm the arm controlled (its joints, rotor inertias and effort limits)
 /// @returns the gains
-TrackingGains LoadTrackingGains(const std::string& path, const Arm& arm);
+TrackingGains LoadTrackingGains(const std::string& path, const model::Arm& arm);
 
 class TrackingController {
  public:
@@ -50,32 +50,32 @@ class TrackingController {
   /// @param plant_arm the nominal arm
   /// @param trajectory the reference followed
   /// @param gains per-joint gains, each of size n
-  TrackingController(const Arm& plant_arm, const Trajectory& trajectory, const TrackingGains& gains);
+  TrackingController(const model::Arm& plant_arm, const model::Trajectory& trajectory, const TrackingGains& gains);
 
   /// Motor torque for the state sampled at `x.time` [N·m].
   /// @param x the measured sample (time [s], q, q̇; θ, θ̇ for a flexible arm)
   /// @returns the motor torque, size n [N·m], saturated
-  JointVector Compute(const MeasuredState& x) const;
+  model::JointVector Compute(const model::MeasuredState& x) const;
 
   /// Clamps each joint torque to ±torque_limit.
   /// @param tau joint torques [N·m], size n
   /// @returns the clamped torques [N·m], size n
-  JointVector Saturate(const JointVector& tau) const;
+  model::JointVector Saturate(const model::JointVector& tau) const;
 
   /// The controller's own model of the arm.
-  const Arm& model() const { return model_; }
+  const model::Arm& model() const { return model_; }
   /// The controller's model terms (a workspace of its own).
-  ChainDynamics& dynamics() const { return dynamics_; }
+  model::ChainDynamics& dynamics() const { return dynamics_; }
   /// The reference followed.
-  const Trajectory& trajectory() const { return trajectory_; }
+  const model::Trajectory& trajectory() const { return trajectory_; }
   /// The gains.
   const TrackingGains& gains() const { return gains_; }
 
  private:
-  Arm model_;
-  Trajectory trajectory_;
+  model::Arm model_;
+  model::Trajectory trajectory_;
   TrackingGains gains_;
-  mutable ChainDynamics dynamics_;  // evaluating the model uses its workspace
+  mutable model::ChainDynamics dynamics_;  // evaluating the model uses its workspace
 };
 
-}  // namespace cdi
+}  // namespace cdi::reaction

@@ -26,26 +26,26 @@
 #include "cdi/model/types.h"
 #include "cdi/plant/simbody_chain.h"
 
-namespace cdi {
+namespace cdi::reference {
 
 struct ChainReferenceSetup {
-  SerialChain chain;
-  Trajectory trajectory;  ///< q_d(t), n joints; the arm starts on it
-  std::vector<ChainForce> forces;
-  JointVector kp, kd;              ///< rigid computed torque [1/s², 1/s]
-  JointVector motor_kp, motor_kd;  ///< flexible motor PD [N·m/rad, N·m·s/rad]
-  JointVector k1, k2, k3;          ///< observer gains [1/s, 1/s², 1/s]
-  double duration = 1.0;           ///< [s]
-  double sample_period = 1e-3;     ///< samples at its multiples [s]
+  model::SerialChain chain;
+  model::Trajectory trajectory;  ///< q_d(t), n joints; the arm starts on it
+  std::vector<plant::ChainForce> forces;
+  model::JointVector kp, kd;              ///< rigid computed torque [1/s², 1/s]
+  model::JointVector motor_kp, motor_kd;  ///< flexible motor PD [N·m/rad, N·m·s/rad]
+  model::JointVector k1, k2, k3;          ///< observer gains [1/s, 1/s², 1/s]
+  double duration = 1.0;                  ///< [s]
+  double sample_period = 1e-3;            ///< samples at its multiples [s]
   double rtol = 1e-10;
   double atol = 1e-12;
 };
 
 struct ChainReferenceSample {
   double t = 0.0;  ///< [s]
-  JointVector q, qd, theta, thetad;
-  JointVector tau_ext;  ///< true τ_e [N·m]
-  JointVector r;        ///< the observer's residual [N·m]
+  model::JointVector q, qd, theta, thetad;
+  model::JointVector tau_ext;  ///< true τ_e [N·m]
+  model::JointVector r;        ///< the observer's residual [N·m]
 };
 
 struct ChainReferenceResult {
@@ -61,4 +61,4 @@ struct ChainReferenceResult {
 /// @returns the samples at every control period and CVODE's step count
 ChainReferenceResult RunChainReference(const ChainReferenceSetup& setup);
 
-}  // namespace cdi
+}  // namespace cdi::reference

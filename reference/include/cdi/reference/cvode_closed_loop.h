@@ -28,13 +28,13 @@
 #include "cdi/plant/scenario.h"
 #include "cdi/reaction/tracking_controller.h"
 
-namespace cdi {
+namespace cdi::reference {
 
 struct ReferenceSetup {
-  ArmModel arm;
-  Scenario scenario;
-  TrackingGains tracking;
-  std::vector<ObserverConfig> observers;
+  model::ArmModel arm;
+  plant::Scenario scenario;
+  reaction::TrackingGains tracking;
+  std::vector<observer::ObserverConfig> observers;
   double control_period = 1e-3;  ///< [s]; samples are taken at its multiples
   bool hold_torque = true;       ///< zero-order-held controller (else continuous)
   double rtol = 1e-10;
@@ -45,10 +45,10 @@ struct ReferenceSetup {
 /// The state at t_k = k·Δt (before the torque for [t_k, t_k+1) is applied).
 struct ReferenceSample {
   double t = 0.0;
-  JointVector q, qd, theta, thetad;
-  JointVector tau;             ///< motor torque applied over the period that ended here [N·m]
-  JointVector tau_ext;         ///< true τ_e [N·m]
-  std::vector<JointVector> r;  ///< continuous residual per observer [N·m]
+  model::JointVector q, qd, theta, thetad;
+  model::JointVector tau;             ///< motor torque applied over the period that ended here [N·m]
+  model::JointVector tau_ext;         ///< true τ_e [N·m]
+  std::vector<model::JointVector> r;  ///< continuous residual per observer [N·m]
 };
 
 struct ReferenceResult {
@@ -64,4 +64,4 @@ struct ReferenceResult {
 /// @throws std::runtime_error if a SUNDIALS call fails (its flag named)
 ReferenceResult RunReference(const ReferenceSetup& setup);
 
-}  // namespace cdi
+}  // namespace cdi::reference

@@ -22,7 +22,7 @@
 
 #include "cdi/sim/closed_loop.h"
 
-namespace cdi {
+namespace cdi::sim {
 
 /// How the joint tests' null-law floor counts alarms (CalibrationSpec::null_floor).
 enum class NullFloor {
@@ -38,7 +38,7 @@ struct CalibrationSpec {
                                                    ///< (first order K_O = 5/s: e^{−7.5} of the transient left)
   double margin = 0.2;                             ///< relative margin on K5
   double margin_abs = 0.02;                        ///< [N·m]
-  BandMode mode = BandMode::kWidened;
+  observer::BandMode mode = observer::BandMode::kWidened;
   /// > 0: build an r0 table along the run at this speed (period 2π/speed);
   /// the band then fits that trajectory only.
   double table_speed = 0.0;
@@ -65,7 +65,7 @@ struct CalibrationSpec {
   /// seeds besides the constant speeds: they excite what constant speed
   /// cannot, the inertia (q̈ ≠ 0) and friction apart from an offset (at
   /// constant speed friction is constant).
-  std::vector<Trajectory> reversal_motions;
+  std::vector<model::Trajectory> reversal_motions;
   /// Model identification before the threshold is fitted (model-error
   /// compensation fitted on the calibration motions, docs/theory/identification.md): the
   /// detectors' link-side dynamic parameters π (a planar arm's,
@@ -124,7 +124,7 @@ inline constexpr int kMinCalibrationEncoderCounts = 1024;
 /// @param where what names the profile in the error: its file, and who uses it
 /// @throws std::invalid_argument naming `where`, the key encoder_counts_per_rev, its value and step [rad],
 ///   and what was expected
-void RequireCalibratableSensor(const SensorProfile& sensor, const std::string& where);
+void RequireCalibratableSensor(const plant::SensorProfile& sensor, const std::string& where);
 
 /// Closed-loop runs a calibration simulates: the constant speeds and the
 /// reversal motions, per seed (each run serves the identification and every
@@ -153,10 +153,10 @@ inline std::size_t CalibrationRunCount(const CalibrationSpec& spec) {
 /// @param period the sample period of the recordings [s], > 0
 /// @param spec the calibration (settle time, identification gains, smoothing, ridge, prior weight)
 /// @returns π, or empty without spec.identify_model
-Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& detector,
-                                          const std::vector<std::vector<MeasuredState>>& recordings,
-                                          const std::vector<std::vector<MeasuredState>>& references, double period,
-                                          const CalibrationSpec& spec);
+Eigen::VectorXd IdentifyDynamicParameters(const model::Arm& arm, const observer::ObserverConfig& detector,
+                                          const std::vector<std::vector<model::MeasuredState>>& recordings,
+                                          const std::vector<std::vector<model::MeasuredState>>& references,
+                                          double period, const CalibrationSpec& spec);
 
 /// Per joint, the root mean square [N·m] of the residual torque r of a
 /// first-order momentum observer (gain spec.identification_gain, friction
@@ -171,15 +171,15 @@ Eigen::VectorXd IdentifyDynamicParameters(const Arm& arm, const ObserverConfig& 
 /// @param period the sample period of the recordings [s], > 0
 /// @param spec the calibration (identification gain and smoothing)
 /// @returns the RMS per joint [N·m], size n
-JointVector ResidualTorqueRms(const Arm& arm, const ObserverConfig& detector,
-                              const std::vector<std::vector<MeasuredState>>& recordings, double period,
-                              const CalibrationSpec& spec);
+model::JointVector ResidualTorqueRms(const model::Arm& arm, const observer::ObserverConfig& detector,
+                                     const std::vector<std::vector<model::MeasuredState>>& recordings, double period,
+                                     const CalibrationSpec& spec);
 
 /// An identification from recordings alone and its check on held-out data.
 struct RecordingIdentification {
   Eigen::VectorXd parameters;        ///< the identified π (fitted on the first part of each recording)
-  JointVector rms_before;            ///< held-out ResidualTorqueRms with the prior model [N·m]
-  JointVector rms_after;             ///< the same with the identified model [N·m]
+  model::JointVector rms_before;     ///< held-out ResidualTorqueRms with the prior model [N·m]
+  model::JointVector rms_after;      ///< the same with the identified model [N·m]
   std::size_t fit_samples = 0;       ///< samples the fit used (settle included)
   std::size_t held_out_samples = 0;  ///< samples held out (settle included)
   /// True if the identified model lowers the held-out residual summed over
@@ -206,9 +206,9 @@ struct RecordingIdentification {
 /// @param period the sample period of the recordings [s], > 0
 /// @param spec the calibration (held-out fraction, settle time and the identification's settings)
 /// @returns the identified π and its held-out score
-RecordingIdentification IdentifyFromRecordings(const Arm& arm, const ObserverConfig& detector,
-                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
-                                               const CalibrationSpec& spec);
+RecordingIdentification IdentifyFromRecordings(const model::Arm& arm, const observer::ObserverConfig& detector,
+                                               const std::vector<std::vector<model::MeasuredState>>& recordings,
+                                               double period, const CalibrationSpec& spec);
 
 /// A fit from recordings that does not lower the held-out residual.
 class IdentificationRefused : public std::runtime_error {
@@ -230,8 +230,8 @@ class IdentificationRefused : public std::runtime_error {
 /// @param seed the seed of move 0 (move i: seed + i)
 /// @param speed_fraction the fraction of each joint's velocity limit, in (0, 1]
 /// @returns `count` moves
-std::vector<Trajectory> ReachableCalibrationMoves(const Arm& arm, int count, std::uint64_t seed,
-                                                  double speed_fraction = 0.3);
+std::vector<model::Trajectory> ReachableCalibrationMoves(const model::Arm& arm, int count, std::uint64_t seed,
+                                                         double speed_fraction = 0.3);
 
 /// Calibration sinusoids for a spatial arm: the reversing motion of its
 /// calibration (the planar arms calibrate on a sinusoid too). Each is a
@@ -253,7 +253,7 @@ struct CalibrationSinusoids {
 /// @param arm a spatial arm (a chain with joint limits)
 /// @param spec how many sinusoids, their seed, amplitude, frequencies and speed
 /// @returns spec.count sinusoids
-std::vector<Trajectory> ReachableCalibrationSinusoids(const Arm& arm, const CalibrationSinusoids& spec);
+std::vector<model::Trajectory> ReachableCalibrationSinusoids(const model::Arm& arm, const CalibrationSinusoids& spec);
 
 /// What a calibration checks in its data besides fitting (the warnings of
 /// Calibrate and CalibrateFromRecordings; docs/reference/safety.md):
@@ -293,8 +293,8 @@ inline constexpr std::size_t kOutlierMinWindows = 8;
 /// @throws std::out_of_range if `index` is not an observer of `setup`
 /// @throws std::invalid_argument if no run has a sample after the settle time, spec.table_speed
 ///   is not one of the run speeds, or the detector's windows fit none of the runs (see kOutlierFactor)
-Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec,
-                    std::vector<std::string>* warnings = nullptr);
+observer::Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const CalibrationSpec& spec,
+                              std::vector<std::string>* warnings = nullptr);
 
 /// Calibrates every observer of `setup` from the same runs (the observers do
 /// not act on the loop, so element i equals Calibrate(setup, i, spec)).
@@ -303,7 +303,7 @@ Threshold Calibrate(const ClosedLoopSetup& setup, std::size_t index, const Calib
 /// @returns one threshold per observer of `setup`
 /// @throws std::invalid_argument if no run has a sample after the settle time, or spec.table_speed
 ///   is not one of the run speeds
-std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
+std::vector<observer::Threshold> CalibrateAll(const ClosedLoopSetup& setup, const CalibrationSpec& spec);
 
 /// Calibrates every observer of `setup` for each false-alarm rate of
 /// `rates_per_hour` [1/h] from one set of calibration runs, one
@@ -317,8 +317,9 @@ std::vector<Threshold> CalibrateAll(const ClosedLoopSetup& setup, const Calibrat
 /// @param rates_per_hour target rates, each > 0 [1/h]
 /// @returns thresholds[t][i] for rate t and observer i
 /// @throws std::invalid_argument for an empty list or a rate ≤ 0
-std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& setup, const CalibrationSpec& spec,
-                                                        const std::vector<double>& rates_per_hour);
+std::vector<std::vector<observer::Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& setup,
+                                                                  const CalibrationSpec& spec,
+                                                                  const std::vector<double>& rates_per_hour);
 
 /// Calibrates every observer from recorded collision-free samples (a lab's
 /// own recordings, e.g. imported with cdi-import): with spec.identify_model
@@ -342,11 +343,10 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& s
 /// @param spec the calibration (settle time, target rate, margin, identification)
 /// @returns one threshold per observer
 /// @throws std::invalid_argument without a recording, or when a detector's windows fit none of them
-std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
-                                               const std::vector<std::vector<MeasuredState>>& recordings, double period,
-                                               const CalibrationSpec& spec,
-                                               std::vector<RecordingIdentification>* fits = nullptr,
-                                               std::vector<std::string>* warnings = nullptr);
+std::vector<observer::Threshold> CalibrateFromRecordings(
+    const model::Arm& arm, const std::vector<observer::ObserverConfig>& observers,
+    const std::vector<std::vector<model::MeasuredState>>& recordings, double period, const CalibrationSpec& spec,
+    std::vector<RecordingIdentification>* fits = nullptr, std::vector<std::string>* warnings = nullptr);
 
 /// The level x a χ² variable with `dof` degrees of freedom exceeds with
 /// probability p (exact for even dof, Wilson–Hilferty for odd).
@@ -364,4 +364,4 @@ double ChiSquareLevel(int dof, double p);
 /// @throws std::invalid_argument for fewer than 2 maxima or p outside (0, 1)
 double GumbelLevel(const std::vector<double>& block_maxima, double p);
 
-}  // namespace cdi
+}  // namespace cdi::sim

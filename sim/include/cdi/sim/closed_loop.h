@@ -19,45 +19,45 @@
 #include "cdi/reaction/reaction_controller.h"
 #include "cdi/reaction/tracking_controller.h"
 
-namespace cdi {
+namespace cdi::sim {
 
 struct ClosedLoopSetup {
-  Arm arm;  ///< nominal arm (the plant)
-  Scenario scenario;
-  SensorProfile sensor;  ///< default: ideal
-  TrackingGains tracking;
+  model::Arm arm;  ///< nominal arm (the plant)
+  plant::Scenario scenario;
+  plant::SensorProfile sensor;  ///< default: ideal
+  reaction::TrackingGains tracking;
   std::uint64_t seed = 1;  ///< sensor noise seed
-  PlantOptions plant;
+  plant::PlantOptions plant;
   std::optional<double> duration;  ///< [s]; empty or ≤ 0: the scenario's
-  std::vector<ObserverConfig> observers;
-  std::vector<Threshold> thresholds;  ///< empty, or one per observer
-  bool react = false;                 ///< run the reaction state machine
-  ReactionConfig reaction;            ///< its strategy and gains
-  std::size_t reaction_observer = 0;  ///< the observer (and threshold) it follows
-  bool record_measured = false;       ///< keep every measured sample (ClosedLoopTrace::measured)
-  IsolationOptions isolation;         ///< the collision detectors' refinement (collision_detector.h)
+  std::vector<observer::ObserverConfig> observers;
+  std::vector<observer::Threshold> thresholds;  ///< empty, or one per observer
+  bool react = false;                           ///< run the reaction state machine
+  reaction::ReactionConfig reaction;            ///< its strategy and gains
+  std::size_t reaction_observer = 0;            ///< the observer (and threshold) it follows
+  bool record_measured = false;                 ///< keep every measured sample (ClosedLoopTrace::measured)
+  observer::IsolationOptions isolation;         ///< the collision detectors' refinement (collision_detector.h)
 };
 
 /// One detector's samples (observers or GLR: residual_detector.h).
 struct ObserverTrace {
-  std::vector<JointVector> r, lower, upper;        ///< per sample [N·m] (bands only with thresholds)
-  std::vector<JointVector> band_scale;             ///< per sample: the band's unit (1 for observers)
-  std::vector<double> statistic;                   ///< per sample: the joint statistic (GLR), else 0
-  std::vector<std::optional<int>> collision_link;  ///< per sample: latched link, 0-based; empty: none latched
-  Detection detection;                             ///< at the end of the run
+  std::vector<model::JointVector> r, lower, upper;  ///< per sample [N·m] (bands only with thresholds)
+  std::vector<model::JointVector> band_scale;       ///< per sample: the band's unit (1 for observers)
+  std::vector<double> statistic;                    ///< per sample: the joint statistic (GLR), else 0
+  std::vector<std::optional<int>> collision_link;   ///< per sample: latched link, 0-based; empty: none latched
+  observer::Detection detection;                    ///< at the end of the run
 };
 
 struct ClosedLoopTrace {
   std::vector<double> t;                       ///< [s]
-  std::vector<JointVector> q, qd;              ///< measured
-  std::vector<JointVector> theta;              ///< measured motor angles [rad] (rigid: = q)
-  std::vector<JointVector> tau_ext;            ///< true τ_e [N·m]
+  std::vector<model::JointVector> q, qd;       ///< measured
+  std::vector<model::JointVector> theta;       ///< measured motor angles [rad] (rigid: = q)
+  std::vector<model::JointVector> tau_ext;     ///< true τ_e [N·m]
   std::vector<double> contact_force;           ///< |obstacle contact force| [N]
   std::vector<Eigen::Vector3d> force_world;    ///< sum of the active external forces, world [N]
   std::vector<std::optional<int>> force_link;  ///< link of the (most distal) active force, 0-based; empty: no force
-  std::vector<ReactionMode> mode;              ///< controller mode (tracking without react)
+  std::vector<reaction::ReactionMode> mode;    ///< controller mode (tracking without react)
   std::vector<ObserverTrace> observers;
-  std::vector<MeasuredState> measured;  ///< every sample as the detectors saw it (record_measured only)
+  std::vector<model::MeasuredState> measured;  ///< every sample as the detectors saw it (record_measured only)
 };
 
 /// Runs the closed loop of `setup` for its duration, one sample per control period.
@@ -73,6 +73,6 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup);
 /// @param speed every joint's velocity [rad/s | m/s]
 /// @param duration the scenario's length [s]
 /// @returns the scenario
-Scenario FreeMotion(int num_joints, double speed, double duration);
+plant::Scenario FreeMotion(int num_joints, double speed, double duration);
 
-}  // namespace cdi
+}  // namespace cdi::sim

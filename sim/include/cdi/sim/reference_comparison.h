@@ -8,14 +8,14 @@
 #include "cdi/reference/cvode_closed_loop.h"
 #include "cdi/sim/closed_loop.h"
 
-namespace cdi {
+namespace cdi::sim {
 
 /// max_k ‖q_plant(t_k) − q_ref(t_k)‖∞ [rad]; both must have the same samples.
 /// @param plant the discrete run's trace
 /// @param ref the CVODE reference's samples, as many as the trace's
 /// @returns the largest angle difference [rad]
 /// @throws std::invalid_argument if the two hold different numbers of samples
-double MaxAngleDifference(const ClosedLoopTrace& plant, const ReferenceResult& ref);
+double MaxAngleDifference(const ClosedLoopTrace& plant, const reference::ReferenceResult& ref);
 
 struct DiscretizationCheck {
   double max_difference = 0.0;  ///< max |r_discrete − r_continuous| [N·m]
@@ -29,6 +29,7 @@ struct DiscretizationCheck {
 /// @param setup the reference's setup (held torque), its observers those compared
 /// @param ref the reference's result for that setup
 /// @returns one check per observer of `setup`
-std::vector<DiscretizationCheck> CompareDiscreteObservers(const ReferenceSetup& setup, const ReferenceResult& ref);
+std::vector<DiscretizationCheck> CompareDiscreteObservers(const reference::ReferenceSetup& setup,
+                                                          const reference::ReferenceResult& ref);
 
-}  // namespace cdi
+}  // namespace cdi::sim

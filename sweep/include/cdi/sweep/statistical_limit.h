@@ -29,12 +29,12 @@
 #include "cdi/model/types.h"
 #include "cdi/plant/sensor_model.h"
 
-namespace cdi {
+namespace cdi::sweep {
 
 /// σ of one encoder reading, sqrt(σ_n² + δ²/12) [rad]: the limit's model.
 /// @param profile the sensor profile (position noise, counts per revolution)
 /// @returns σ [rad], ≥ 0
-double EncoderNoiseStd(const SensorProfile& profile);
+double EncoderNoiseStd(const plant::SensorProfile& profile);
 
 /// σ_n alone [rad]: the strict bound's model. Quantization is a function of
 /// the noisy angle, so by the data-processing inequality no detector on the
@@ -45,7 +45,7 @@ double EncoderNoiseStd(const SensorProfile& profile);
 /// approximation: measured with 2¹⁴ counts/rev and σ_n = 10 µrad.
 /// @param profile the sensor profile (its position noise)
 /// @returns σ_n [rad], ≥ 0
-double EncoderBoundStd(const SensorProfile& profile);
+double EncoderBoundStd(const plant::SensorProfile& profile);
 
 /// z(R) = Φ⁻¹(1 − R / (3600 f_s)): the matched-filter threshold for a false-
 /// alarm rate R [1/h] at sample rate f_s [Hz]; 0 when α ≥ 1/2.
@@ -66,4 +66,4 @@ double MatchedFilterThreshold(double rate_per_hour, double sample_rate);
 std::vector<std::optional<double>> LimitDelays(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& delta,
                                                std::size_t onset, double sigma, const std::vector<double>& z);
 
-}  // namespace cdi
+}  // namespace cdi::sweep

@@ -21,7 +21,7 @@
 #include "cdi/plant/scenario.h"
 #include "cdi/sweep/sweep_spec.h"
 
-namespace cdi {
+namespace cdi::sweep {
 
 struct SweepItem {
   enum class Kind { kCollision, kFree };
@@ -52,7 +52,7 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec);
 /// @param spec the sweep
 /// @param item an item of PlanSweep(spec)
 /// @returns the scenario
-Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
+plant::Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
 
 /// The detectors of a run on arm `arm`: the sweep's observers for its joint
 /// count with the model error applied.
@@ -60,6 +60,6 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
 /// @param arm the arm, 0-based index into spec.arms
 /// @param model_error the model error, 0-based index into spec.model_errors
 /// @returns one config per detector of the sweep
-std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error);
+std::vector<observer::ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error);
 
-}  // namespace cdi
+}  // namespace cdi::sweep

@@ -18,7 +18,7 @@
 ///    (statistical_limit.h), per collision run and sensor, and the strict
 ///    bound beside it (unquantized noise).
 /// Thresholds: per arm × model error × sensor, every detector calibrated by
-/// cdi::CalibrateAll on the calibration seeds (constant-velocity motions,
+/// cdi::sim::CalibrateAll on the calibration seeds (constant-velocity motions,
 /// constant r0, widened band); a scale s multiplies the band's half-width
 /// (K4 and K5; for the GLR its band ±√h, i.e. h × s²). Rows are in plan
 /// order, whatever the number of threads.
@@ -32,7 +32,7 @@
 #include "cdi/observer/threshold.h"
 #include "cdi/sweep/sweep_plan.h"
 
-namespace cdi {
+namespace cdi::sweep {
 
 struct SweepRow {
   std::size_t item = 0;
@@ -60,7 +60,7 @@ struct SweepRow {
 };
 
 /// Thresholds[arm][model_error][sensor][detector].
-using SweepThresholds = std::vector<std::vector<std::vector<std::vector<Threshold>>>>;
+using SweepThresholds = std::vector<std::vector<std::vector<std::vector<observer::Threshold>>>>;
 
 struct SweepProgress {
   std::size_t done = 0, total = 0;
@@ -113,7 +113,7 @@ std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int 
 /// @param item an item of PlanSweep(spec)
 /// @param sensor the sensor, 0-based index into spec.sensors
 /// @returns the closed-loop setup
-ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sensor);
+sim::ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sensor);
 
 /// Runs one item: its rows (and the simulated time it cost).
 /// @param spec the sweep
@@ -146,7 +146,7 @@ double CalibrationSimulatedSeconds(const SweepSpec& spec);
 /// @param th the threshold
 /// @param scale the factor on the half-width [−], > 0
 /// @returns the scaled threshold
-Threshold ScaledThreshold(const Threshold& th, double scale);
+observer::Threshold ScaledThreshold(const observer::Threshold& th, double scale);
 
 /// CSV: a header line, then one line per row; numbers to 17 significant digits.
 /// Written atomically (cdi/common/atomic_file.h).
@@ -158,4 +158,4 @@ Threshold ScaledThreshold(const Threshold& th, double scale);
 void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path,
                   const std::string& tool = "");
 
-}  // namespace cdi
+}  // namespace cdi::sweep

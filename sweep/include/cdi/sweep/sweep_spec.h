@@ -20,15 +20,15 @@
 #include "cdi/reaction/tracking_controller.h"
 #include "cdi/sim/calibration.h"
 
-namespace cdi {
+namespace cdi::sweep {
 
 /// One arm of the sweep: a planar arm (config/arms/) or a robot
 /// (config/robots/), and what the sweep derives for it.
 struct SweepArm {
   std::string name;
   std::string file;  ///< as written in the sweep file (relative to the root)
-  Arm arm;
-  TrackingGains tracking;  ///< from the arm's `controller`, else the sweep's
+  model::Arm arm;
+  reaction::TrackingGains tracking;  ///< from the arm's `controller`, else the sweep's
   /// The links its collisions hit, 0-based: the arm's own `links`, else
   /// collisions.links.
   std::vector<int> links;
@@ -36,9 +36,9 @@ struct SweepArm {
   /// calibration.moves (ReachableCalibrationMoves), then the sinusoids of
   /// calibration.sinusoids (ReachableCalibrationSinusoids); empty for a
   /// planar arm. See ArmCalibration.
-  std::vector<Trajectory> calibration_moves;
+  std::vector<model::Trajectory> calibration_moves;
   /// The sweep's detectors, loaded for this arm's joint count.
-  std::vector<ObserverConfig> detectors;
+  std::vector<observer::ObserverConfig> detectors;
 };
 
 /// The detectors' model of the plant: link masses (and COM inertias) and
@@ -55,8 +55,8 @@ struct SweepModelError {
 /// (`reachable_move`, `reachable_hold`: spatial arms only, model/chain_motions.h).
 struct SweepMotion {
   std::string name;
-  Trajectory::Kind kind = Trajectory::Kind::kHold;
-  std::vector<Trajectory> per_arm;  ///< [arm]
+  model::Trajectory::Kind kind = model::Trajectory::Kind::kHold;
+  std::vector<model::Trajectory> per_arm;  ///< [arm]
 };
 
 /// calibration.moves: the calibration motions of the spatial arms.
@@ -69,7 +69,7 @@ struct SweepCalibrationMoves {
 struct SweepSensor {
   std::string name;
   std::string file;
-  SensorProfile profile;
+  plant::SensorProfile profile;
 };
 
 /// Force profiles of the collision runs. kObstacle: a compliant obstacle
@@ -114,17 +114,18 @@ struct SweepSpec {
   std::string file;  ///< where it was read from (for messages)
   std::string name;
   std::uint64_t seed = 1;
-  PlantOptions plant;
+  plant::PlantOptions plant;
   std::vector<SweepArm> arms;
   std::vector<SweepModelError> model_errors;
   std::vector<SweepMotion> motions;
   std::vector<SweepSensor> sensors;
   std::vector<std::string> detector_files;
-  std::vector<ObserverConfig> detectors;  ///< as loaded for the first arm (names, kinds); per arm: SweepArm::detectors
-  std::vector<double> threshold_scales;   ///< band half-width multipliers; 1 = as calibrated
-  CalibrationSpec calibration;            ///< as written; per arm: ArmCalibration
+  std::vector<observer::ObserverConfig>
+      detectors;                         ///< as loaded for the first arm (names, kinds); per arm: SweepArm::detectors
+  std::vector<double> threshold_scales;  ///< band half-width multipliers; 1 = as calibrated
+  sim::CalibrationSpec calibration;      ///< as written; per arm: ArmCalibration
   SweepCalibrationMoves calibration_moves;
-  CalibrationSinusoids calibration_sinusoids;  ///< calibration.sinusoids; count 0 if absent
+  sim::CalibrationSinusoids calibration_sinusoids;  ///< calibration.sinusoids; count 0 if absent
   /// calibration.target_rates_per_hour: a target-rate axis [1/h], strictly
   /// increasing. Each run is scored with thresholds calibrated for each rate
   /// (from the same calibration runs, CalibrateAllAtRates), and the rows get
@@ -138,7 +139,7 @@ struct SweepSpec {
   /// arms with many joints want a band exit to last a few samples before
   /// it refines the link, and an episode to outlast the residual's chatter
   /// at its band's edge.
-  IsolationOptions isolation;
+  observer::IsolationOptions isolation;
   SweepFalseAlarms false_alarms;
   std::vector<double> limit_rates_per_hour;  ///< rates the limit is stated at [1/h]
   /// Every config file the sweep read, as opened (relative names taken from
@@ -156,7 +157,7 @@ struct SweepSpec {
 /// @param arm the arm, 0-based index into spec.arms
 /// @returns the arm's calibration
 /// @throws std::out_of_range if `arm` is not an index of spec.arms
-CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm);
+sim::CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm);
 
 /// Loads and validates a sweep file. Relative file names inside it are taken
 /// relative to `root` (the repository root by default, as for every config).
@@ -168,4 +169,4 @@ CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm);
 ///   them
 SweepSpec LoadSweepSpec(const std::string& path, const std::string& root);
 
-}  // namespace cdi
+}  // namespace cdi::sweep
