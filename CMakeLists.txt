@@ -99,7 +99,8 @@ if(CDI_BUILD_TESTS)
 endif()
 
 # Adds a GoogleTest executable and registers its tests with ctest (nothing
-# with CDI_BUILD_TESTS=OFF); INCLUDES: private include folders (test helpers).
+# with CDI_BUILD_TESTS=OFF); the shared test helpers (test/support/) are on its
+# include path; INCLUDES: further private include folders.
 function(cdi_add_test name)
   if(NOT CDI_BUILD_TESTS)
     return()
@@ -107,7 +108,7 @@ function(cdi_add_test name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS;LABELS;INCLUDES" ${ARGN})
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main cdi_warnings)
-  target_include_directories(${name} PRIVATE ${A_INCLUDES})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/test/support ${A_INCLUDES})
   target_compile_definitions(${name} PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;${A_LABELS}")
 endfunction()

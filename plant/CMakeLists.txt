@@ -9,10 +9,8 @@ target_include_directories(cdi_plant SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
 
 cdi_add_test(plant_test
   SOURCES test/simbody_arm_test.cc test/sensor_scenario_test.cc
-  DEPS cdi::plant cdi::model
-  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+  DEPS cdi::plant cdi::model)
 
 cdi_add_test(simbody_chain_test
   SOURCES test/simbody_chain_test.cc
-  DEPS cdi::plant cdi::model
-  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+  DEPS cdi::plant cdi::model)

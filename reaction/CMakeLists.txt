@@ -6,5 +6,4 @@ cdi_add_library(reaction
 
 cdi_add_test(reaction_test
   SOURCES test/tracking_controller_test.cc test/reaction_controller_test.cc
-  DEPS cdi::reaction cdi::plant
-  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+  DEPS cdi::reaction cdi::plant)

@@ -17,10 +17,8 @@ cdi_add_library(reference
 cdi_add_test(reference_test
   SOURCES test/cvode_closed_loop_test.cc
   DEPS cdi::reference cdi::sim
-  LABELS "slow"
-  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+  LABELS "slow")
 
 cdi_add_test(chain_reference_test
   SOURCES test/chain_reference_test.cc
-  DEPS cdi::reference
-  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+  DEPS cdi::reference)

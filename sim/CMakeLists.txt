@@ -8,13 +8,11 @@ cdi_add_library(sim
 cdi_add_test(sim_test
   SOURCES test/observer_closed_loop_test.cc test/reaction_closed_loop_test.cc test/calibration_test.cc
   DEPS cdi::sim
-  LABELS "slow"
-  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+  LABELS "slow")
 
 # The Panda's identification, from the commanded motion and from its
 # recordings alone (closed-loop bias measured).
 cdi_add_test(spatial_identification_test
   SOURCES test/spatial_identification_test.cc
   DEPS cdi::sim
-  LABELS "slow"
-  INCLUDES ${CMAKE_SOURCE_DIR}/model/test)
+  LABELS "slow")

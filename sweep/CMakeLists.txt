@@ -20,4 +20,3 @@ cdi_add_test(robot_detection_test
   SOURCES test/robot_detection_test.cc
   DEPS cdi::sweep
   LABELS "slow")
-target_include_directories(robot_detection_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)

@@ -10,11 +10,6 @@
 namespace cdi::model {
 namespace {
 
-// Inverse dynamics of the links: M q̈ + C q̇ + g + τ_f.
-JointVector LinkTorque(const ArmModel& m, const JointVector& q, const JointVector& qd, const JointVector& qdd) {
-  return MassMatrix(m, q) * qdd + CoriolisMatrix(m, q, qd) * qd + GravityTorque(m, q) + JointFrictionTorque(m, qd);
-}
-
 TEST(ArmParameters, RoundTripReproducesTheModel) {
   for (const ArmModel& arm : {test::RigidArm(), test::FlexibleArm()}) {
     const ArmModel back = WithDynamicParameters(arm, DynamicParameters(arm));
@@ -40,9 +35,9 @@ TEST(ArmParameters, LinkDynamicsAreLinearInTheParameters) {
     const JointVector q = test::RandomJoints(rng, 2, 3.0), qd = test::RandomJoints(rng, 2, 3.0),
                       qdd = test::RandomJoints(rng, 2, 5.0);
     const double a = 1.7, b = 0.6;
-    const JointVector mix = LinkTorque(WithDynamicParameters(arm, a * p1 + b * p2), q, qd, qdd);
-    const JointVector sum = a * LinkTorque(WithDynamicParameters(arm, p1), q, qd, qdd) +
-                            b * LinkTorque(WithDynamicParameters(arm, p2), q, qd, qdd);
+    const JointVector mix = test::LinkTorque(WithDynamicParameters(arm, a * p1 + b * p2), q, qd, qdd);
+    const JointVector sum = a * test::LinkTorque(WithDynamicParameters(arm, p1), q, qd, qdd) +
+                            b * test::LinkTorque(WithDynamicParameters(arm, p2), q, qd, qdd);
     EXPECT_LT((mix - sum).norm(), 1e-11);
     // And the momentum observer's terms: p = M q̇ and Cᵀq̇ − g.
     const auto beta = [&](const Eigen::VectorXd& p) {

@@ -29,8 +29,6 @@ constexpr double kFdTol = 1e-7;
 // hundred ulps of the O(1–10) magnitudes involved.
 constexpr double kRoundTol = 1e-12;
 
-double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
-
 class PlanarAsChain : public ::testing::TestWithParam<bool> {};
 
 TEST_P(PlanarAsChain, EqualsThePlanarModel) {
@@ -42,17 +40,19 @@ TEST_P(PlanarAsChain, EqualsThePlanarModel) {
   for (int trial = 0; trial < 50; ++trial) {
     const JointVector q = RandomJoints(rng, 2, 3.0), qd = RandomJoints(rng, 2, 2.0);
     const JointVector tau = RandomJoints(rng, 2, 5.0), tau_e = RandomJoints(rng, 2, 1.0);
-    EXPECT_LT(Rel(MassMatrix(model, data, q), MassMatrix(arm, q)), kRoundTol);
-    EXPECT_LT(Rel(CoriolisTimesVelocity(model, data, q, qd), CoriolisMatrix(arm, q, qd) * qd), kRoundTol);
-    EXPECT_LT(Rel(CoriolisTransposeTimesVelocity(model, data, q, qd), CoriolisTransposeTimesVelocity(arm, q, qd)),
+    EXPECT_LT(test::RelativeError(MassMatrix(model, data, q), MassMatrix(arm, q)), kRoundTol);
+    EXPECT_LT(test::RelativeError(CoriolisTimesVelocity(model, data, q, qd), CoriolisMatrix(arm, q, qd) * qd),
               kRoundTol);
-    EXPECT_LT(Rel(GravityTorque(model, data, q), GravityTorque(arm, q)), kRoundTol);
-    EXPECT_LT(Rel(JointFrictionTorque(chain, qd), JointFrictionTorque(arm, qd)), kRoundTol);
+    EXPECT_LT(test::RelativeError(CoriolisTransposeTimesVelocity(model, data, q, qd),
+                                  CoriolisTransposeTimesVelocity(arm, q, qd)),
+              kRoundTol);
+    EXPECT_LT(test::RelativeError(GravityTorque(model, data, q), GravityTorque(arm, q)), kRoundTol);
+    EXPECT_LT(test::RelativeError(JointFrictionTorque(chain, qd), JointFrictionTorque(arm, qd)), kRoundTol);
     for (int link = 0; link < 2; ++link) {
       const Eigen::Vector2d b{0.3, 0.05};
       const SpatialPointJacobian j = PointJacobian(model, data, q, link, {b.x(), b.y(), 0.0});
       const PlanarJacobian jp = cdi::model::PointJacobian(arm, q, link, b);
-      EXPECT_LT(Rel(j.topRows<2>(), jp), kRoundTol);
+      EXPECT_LT(test::RelativeError(j.topRows<2>(), jp), kRoundTol);
       EXPECT_LT(j.row(2).norm(), kRoundTol);
       const Eigen::Vector3d p = PointPosition(model, data, q, link, {b.x(), b.y(), 0.0});
       EXPECT_LT((p.head<2>() - cdi::model::PointPosition(arm, q, link, b)).norm(), kRoundTol);
@@ -64,12 +64,12 @@ TEST_P(PlanarAsChain, EqualsThePlanarModel) {
       JointVector qdd, thdd, qdd_p, thdd_p;
       FlexibleForwardDynamics(model, data, q, qd, theta, thetad, tau, tau_e, &qdd, &thdd);
       cdi::model::FlexibleForwardDynamics(arm, q, qd, theta, thetad, tau, tau_e, &qdd_p, &thdd_p);
-      EXPECT_LT(Rel(qdd, qdd_p), 1e-10);
-      EXPECT_LT(Rel(thdd, thdd_p), 1e-10);
+      EXPECT_LT(test::RelativeError(qdd, qdd_p), 1e-10);
+      EXPECT_LT(test::RelativeError(thdd, thdd_p), 1e-10);
     } else {
-      EXPECT_LT(
-          Rel(ForwardDynamics(model, data, q, qd, tau, tau_e), cdi::model::ForwardDynamics(arm, q, qd, tau, tau_e)),
-          1e-10);
+      EXPECT_LT(test::RelativeError(ForwardDynamics(model, data, q, qd, tau, tau_e),
+                                    cdi::model::ForwardDynamics(arm, q, qd, tau, tau_e)),
+                1e-10);
     }
   }
 }
@@ -97,9 +97,10 @@ TEST_P(RandomChainTest, DefinitionsHold) {
     // Ṁ = C + Cᵀ, with Ṁ by central differences along q̇.
     const JointMatrix c = CoriolisMatrix(model, data, q, qd);
     const JointMatrix mdot = (MassMatrix(model, data, q + kH * qd) - MassMatrix(model, data, q - kH * qd)) / (2 * kH);
-    EXPECT_LT(Rel(c + c.transpose(), mdot), kFdTol);
-    EXPECT_LT(Rel(CoriolisTimesVelocity(model, data, q, qd), c * qd), kRoundTol * 10);
-    EXPECT_LT(Rel(CoriolisTransposeTimesVelocity(model, data, q, qd), c.transpose() * qd), kRoundTol * 10);
+    EXPECT_LT(test::RelativeError(c + c.transpose(), mdot), kFdTol);
+    EXPECT_LT(test::RelativeError(CoriolisTimesVelocity(model, data, q, qd), c * qd), kRoundTol * 10);
+    EXPECT_LT(test::RelativeError(CoriolisTransposeTimesVelocity(model, data, q, qd), c.transpose() * qd),
+              kRoundTol * 10);
     // g = ∂U/∂q.
     JointVector grad(n);
     for (int k = 0; k < n; ++k) {
@@ -108,18 +109,18 @@ TEST_P(RandomChainTest, DefinitionsHold) {
       qm[k] -= kH;
       grad[k] = (PotentialEnergy(model, data, qp) - PotentialEnergy(model, data, qm)) / (2 * kH);
     }
-    EXPECT_LT(Rel(GravityTorque(model, data, q), grad), kFdTol);
+    EXPECT_LT(test::RelativeError(GravityTorque(model, data, q), grad), kFdTol);
     // RNEA = M q̈ + C q̇ + g = Y π.
     const JointVector id = InverseDynamics(model, data, q, qd, qdd);
-    EXPECT_LT(Rel(id, m * qdd + c * qd + GravityTorque(model, data, q)), 1e-10);
+    EXPECT_LT(test::RelativeError(id, m * qdd + c * qd + GravityTorque(model, data, q)), 1e-10);
     const Eigen::MatrixXd y = JointTorqueRegressor(model, data, q, qd, qdd);
     ASSERT_EQ(y.rows(), n);
     ASSERT_EQ(y.cols(), kInertialParametersPerLink * n);
-    EXPECT_LT(Rel(y * InertialParameters(model), id), 1e-10);
+    EXPECT_LT(test::RelativeError(y * InertialParameters(model), id), 1e-10);
     // Forward dynamics inverts inverse dynamics (with friction and τ_e).
     const JointVector tau_e = RandomJoints(rng_, n, 1.0);
     const JointVector tau = id + JointFrictionTorque(chain, qd) - tau_e;
-    EXPECT_LT(Rel(ForwardDynamics(model, data, q, qd, tau, tau_e), qdd), 1e-9);
+    EXPECT_LT(test::RelativeError(ForwardDynamics(model, data, q, qd, tau, tau_e), qdd), 1e-9);
     // The point Jacobian is the derivative of the point's position, its
     // columns past the link are zero, and Jᵀ F is the joint torque of F.
     const int link = n / 2;
@@ -137,7 +138,7 @@ TEST_P(RandomChainTest, DefinitionsHold) {
       }
     }
     const Eigen::Vector3d f = test::RandomVector(rng_, 10.0);
-    EXPECT_LT(Rel(PointForceJointTorque(model, data, q, link, point, f), j.transpose() * f), kRoundTol);
+    EXPECT_LT(test::RelativeError(PointForceJointTorque(model, data, q, link, point, f), j.transpose() * f), kRoundTol);
   }
 }
 
@@ -156,12 +157,15 @@ TEST(ChainDynamicsTest, PlanarKernelAgreesWithPinocchio) {
     for (int trial = 0; trial < 20; ++trial) {
       const JointVector q = RandomJoints(rng, 2, 3.0), qd = RandomJoints(rng, 2, 2.0);
       const JointVector th = q + RandomJoints(rng, 2, 0.01), thd = RandomJoints(rng, 2, 2.0);
-      EXPECT_LT(Rel(planar.MassMatrix(q), general.MassMatrix(q)), kRoundTol);
-      EXPECT_LT(Rel(planar.CoriolisTransposeTimesVelocity(q, qd), general.CoriolisTransposeTimesVelocity(q, qd)),
+      EXPECT_LT(test::RelativeError(planar.MassMatrix(q), general.MassMatrix(q)), kRoundTol);
+      EXPECT_LT(test::RelativeError(planar.CoriolisTransposeTimesVelocity(q, qd),
+                                    general.CoriolisTransposeTimesVelocity(q, qd)),
                 kRoundTol);
-      EXPECT_LT(Rel(planar.GravityTorque(q), general.GravityTorque(q)), kRoundTol);
-      EXPECT_LT(Rel(planar.JointFrictionTorque(qd), general.JointFrictionTorque(qd)), kRoundTol);
-      EXPECT_LT(Rel(planar.TransmissionTorque(q, qd, th, thd), general.TransmissionTorque(q, qd, th, thd)), kRoundTol);
+      EXPECT_LT(test::RelativeError(planar.GravityTorque(q), general.GravityTorque(q)), kRoundTol);
+      EXPECT_LT(test::RelativeError(planar.JointFrictionTorque(qd), general.JointFrictionTorque(qd)), kRoundTol);
+      EXPECT_LT(
+          test::RelativeError(planar.TransmissionTorque(q, qd, th, thd), general.TransmissionTorque(q, qd, th, thd)),
+          kRoundTol);
       EXPECT_EQ(copy.MassMatrix(q), planar.MassMatrix(q));
     }
   }

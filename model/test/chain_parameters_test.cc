@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -31,17 +30,6 @@ namespace {
 // far below any modelling error (a wrong column or sign gives O(1)).
 constexpr double kRoundTol = 1e-11;
 
-double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
-
-std::vector<std::string> ShippedRobots() {
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(test::SourcePath("config/robots"))) {
-    if (e.path().extension() == ".yaml") files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 // A random state inside the joint limits (±π where there are none).
 JointVector RandomPosition(std::mt19937_64& rng, const SerialChain& chain) {
   JointVector q(chain.num_joints());
@@ -54,7 +42,7 @@ JointVector RandomPosition(std::mt19937_64& rng, const SerialChain& chain) {
 }
 
 TEST(ChainRegressor, EqualsInverseDynamicsWithFrictionOnEveryShippedRobot) {
-  const std::vector<std::string> files = ShippedRobots();
+  const std::vector<std::string> files = test::ShippedRobotFiles();
   ASSERT_GE(files.size(), 8u);  // four robots, rigid and flexible
   std::mt19937_64 rng(17);
   for (const std::string& file : files) {
@@ -68,15 +56,15 @@ TEST(ChainRegressor, EqualsInverseDynamicsWithFrictionOnEveryShippedRobot) {
     // The inertial part is Pinocchio's own model of the chain (welded parts merged).
     const Eigen::VectorXd pin = InertialParameters(model);
     for (int i = 0; i < n; ++i) {
-      EXPECT_LT(Rel(pi.segment<kInertialParametersPerLink>(kChainParametersPerLink * i),
-                    pin.segment<kInertialParametersPerLink>(kInertialParametersPerLink * i)),
+      EXPECT_LT(test::RelativeError(pi.segment<kInertialParametersPerLink>(kChainParametersPerLink * i),
+                                    pin.segment<kInertialParametersPerLink>(kInertialParametersPerLink * i)),
                 1e-12)
           << "link " << i + 1;
     }
     EXPECT_EQ(ChainParameterProblem(chain, pi), "");
     // Written back: one body per link, the same dynamics.
     const SerialChain back = WithChainParameters(chain, pi);
-    EXPECT_LT(Rel(ChainParameters(back), pi), 1e-13);
+    EXPECT_LT(test::RelativeError(ChainParameters(back), pi), 1e-13);
     const ChainModel back_model(back);
     ChainData back_data(back_model);
     for (int trial = 0; trial < 20; ++trial) {
@@ -86,9 +74,10 @@ TEST(ChainRegressor, EqualsInverseDynamicsWithFrictionOnEveryShippedRobot) {
       const Eigen::MatrixXd y = ChainRegressor(model, data, q, qd, qdd);
       ASSERT_EQ(y.rows(), n);
       ASSERT_EQ(y.cols(), kChainParametersPerLink * n);
-      EXPECT_LT(Rel(y * pi, tau), kRoundTol) << "trial " << trial;
-      EXPECT_LT(Rel(InverseDynamics(back_model, back_data, q, qd, qdd) + JointFrictionTorque(back, qd), tau),
-                kRoundTol);
+      EXPECT_LT(test::RelativeError(y * pi, tau), kRoundTol) << "trial " << trial;
+      EXPECT_LT(
+          test::RelativeError(InverseDynamics(back_model, back_data, q, qd, qdd) + JointFrictionTorque(back, qd), tau),
+          kRoundTol);
       // Linear in π: a change δπ changes the torque by exactly Y δπ.
       const Eigen::VectorXd scale = ChainParameterScales(chain);
       Eigen::VectorXd moved = pi;
@@ -103,7 +92,7 @@ TEST(ChainRegressor, EqualsInverseDynamicsWithFrictionOnEveryShippedRobot) {
       const ChainModel other_model(other);
       ChainData other_data(other_model);
       const JointVector tau2 = InverseDynamics(other_model, other_data, q, qd, qdd) + JointFrictionTorque(other, qd);
-      EXPECT_LT(Rel(y * moved, tau2), kRoundTol);
+      EXPECT_LT(test::RelativeError(y * moved, tau2), kRoundTol);
     }
   }
 }

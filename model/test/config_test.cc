@@ -8,18 +8,13 @@
 
 #include "cdi/model/arm_model.h"
 #include "test_arms.h"
+#include "test_files.h"
 
 namespace cdi::model {
 
 using common::ConfigError;
 using common::ConfigNode;
 namespace {
-
-std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
 
 std::string ErrorOf(const std::string& path) {
   try {
@@ -39,7 +34,7 @@ std::string ShippedArmWith(const std::string& from, const std::string& to) {
 }
 
 TEST(ConfigErrors, OutOfRangeNamesFileKeyValueAndRange) {
-  const std::string path = WriteTemp("neg_mass.yaml", ShippedArmWith("mass: 2.0", "mass: -2.0"));
+  const std::string path = test::WriteTempFile(ShippedArmWith("mass: 2.0", "mass: -2.0"), "neg_mass.yaml");
   const std::string err = ErrorOf(path);
   EXPECT_NE(err.find(path), std::string::npos) << err;
   EXPECT_NE(err.find("links[0].mass"), std::string::npos) << err;
@@ -48,25 +43,26 @@ TEST(ConfigErrors, OutOfRangeNamesFileKeyValueAndRange) {
 }
 
 TEST(ConfigErrors, UnknownKeyIsRejected) {
-  const std::string err = ErrorOf(WriteTemp("typo.yaml", ShippedArmWith("mass: 2.0", "mass: 2.0\n    masss: 1.0")));
+  const std::string err =
+      ErrorOf(test::WriteTempFile(ShippedArmWith("mass: 2.0", "mass: 2.0\n    masss: 1.0"), "typo.yaml"));
   EXPECT_NE(err.find("masss"), std::string::npos) << err;
   EXPECT_NE(err.find("unknown key"), std::string::npos) << err;
 }
 
 TEST(ConfigErrors, MissingKeyIsRejected) {
-  const std::string err = ErrorOf(WriteTemp("missing.yaml", ShippedArmWith("    inertia_com: 0.016\n", "")));
+  const std::string err = ErrorOf(test::WriteTempFile(ShippedArmWith("    inertia_com: 0.016\n", ""), "missing.yaml"));
   EXPECT_NE(err.find("links[1].inertia_com"), std::string::npos) << err;
   EXPECT_NE(err.find("<missing>"), std::string::npos) << err;
 }
 
 TEST(ConfigErrors, WrongTypeIsRejected) {
-  const std::string err = ErrorOf(WriteTemp("type.yaml", ShippedArmWith("length: 0.4", "length: long")));
+  const std::string err = ErrorOf(test::WriteTempFile(ShippedArmWith("length: 0.4", "length: long"), "type.yaml"));
   EXPECT_NE(err.find("links[1].length"), std::string::npos) << err;
   EXPECT_NE(err.find("'long'"), std::string::npos) << err;
 }
 
 TEST(ConfigErrors, WrongEnumListsChoices) {
-  const std::string err = ErrorOf(WriteTemp("kind.yaml", ShippedArmWith("kind: rigid", "kind: soft")));
+  const std::string err = ErrorOf(test::WriteTempFile(ShippedArmWith("kind: rigid", "kind: soft"), "kind.yaml"));
   EXPECT_NE(err.find("one of {rigid, flexible}"), std::string::npos) << err;
 }
 

@@ -6,18 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
+
+#include "test_files.h"
 
 namespace cdi::model {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
-}
 
 // 1-based line of the first occurrence of `needle`.
 int LineOf(const std::string& text, const std::string& needle) {
@@ -180,7 +175,7 @@ TEST(Urdf, RpyIsFixedAxisRollPitchYaw) {
 }
 
 TEST(Urdf, ToyArmHasTheExpectedFrames) {
-  const std::string path = WriteTemp("toy.urdf", kToy);
+  const std::string path = test::WriteTempFile(kToy, "toy.urdf");
   const SerialChain c = ChainFromUrdf(path, ToyOptions());
   EXPECT_EQ(c.name, "toy");
   EXPECT_EQ(c.source, path);
@@ -249,7 +244,7 @@ TEST(Urdf, ToyArmHasTheExpectedFrames) {
 }
 
 TEST(Urdf, RootLinkAndLockedPathJoint) {
-  const std::string path = WriteTemp("toy_root.urdf", kToy);
+  const std::string path = test::WriteTempFile(kToy, "toy_root.urdf");
   UrdfChainOptions o = ToyOptions();
   o.root_link = "l1";
   o.locked_joints["j2"] = 0.2;  // a path joint welded at 0.2 m
@@ -266,7 +261,7 @@ TEST(Urdf, RootLinkAndLockedPathJoint) {
 }
 
 TEST(Urdf, LockedBaseSideJointsMoveTheBase) {
-  const std::string path = WriteTemp("toy_base.urdf", kToy);
+  const std::string path = test::WriteTempFile(kToy, "toy_base.urdf");
   UrdfChainOptions o = ToyOptions();
   o.locked_joints["j1"] = 0.25;
   const SerialChain c = ChainFromUrdf(path, o);
@@ -378,7 +373,7 @@ TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
   };
   for (const Case& c : cases) {
     const std::string text = Replace(kToy, c.from, c.to);
-    const std::string path = WriteTemp("err_" + c.name + ".urdf", text);
+    const std::string path = test::WriteTempFile(text, "err_" + c.name + ".urdf");
     const std::string err = ErrorOf(path, ToyOptions());
     EXPECT_NE(err.find(path + ":" + std::to_string(LineOf(text, c.line_of)) + ":"), std::string::npos)
         << c.name << ": " << err;
@@ -390,11 +385,12 @@ TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
 TEST(UrdfErrors, FileAndDocumentLevel) {
   EXPECT_NE(ErrorOf("/nonexistent/arm.urdf", ToyOptions()).find("/nonexistent/arm.urdf: cannot open file"),
             std::string::npos);
-  const std::string not_xml = WriteTemp("not_xml.urdf", "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n");
+  const std::string not_xml =
+      test::WriteTempFile("<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n", "not_xml.urdf");
   std::string err = ErrorOf(not_xml, ToyOptions());
   EXPECT_NE(err.find(not_xml + ":"), std::string::npos) << err;
   EXPECT_NE(err.find("not well-formed XML"), std::string::npos) << err;
-  const std::string no_robot = WriteTemp("no_robot.urdf", "<?xml version=\"1.0\"?>\n<model name=\"x\"/>\n");
+  const std::string no_robot = test::WriteTempFile("<?xml version=\"1.0\"?>\n<model name=\"x\"/>\n", "no_robot.urdf");
   err = ErrorOf(no_robot, ToyOptions());
   EXPECT_NE(err.find(no_robot + ":2:"), std::string::npos) << err;
   EXPECT_NE(err.find("'<model>'"), std::string::npos) << err;
@@ -402,7 +398,7 @@ TEST(UrdfErrors, FileAndDocumentLevel) {
 }
 
 TEST(UrdfErrors, TreeShape) {
-  const std::string path = WriteTemp("toy_tree.urdf", kToy);
+  const std::string path = test::WriteTempFile(kToy, "toy_tree.urdf");
   UrdfChainOptions o = ToyOptions();
   o.tip_link = "l9";
   std::string err = ErrorOf(path, o);
@@ -424,8 +420,9 @@ TEST(UrdfErrors, TreeShape) {
   EXPECT_NE(err.find("within the joint's limits [-1, 1]"), std::string::npos) << err;
   EXPECT_NE(err.find(R"(<joint name="finger_joint">)"), std::string::npos) << err;
   // Unlisted, its default 0 outside the limits.
-  const std::string shifted = WriteTemp("toy_shifted.urdf", Replace(kToy, R"(<limit lower="-1" upper="1" effort="1")",
-                                                                    R"(<limit lower="0.1" upper="1" effort="1")"));
+  const std::string shifted = test::WriteTempFile(
+      Replace(kToy, R"(<limit lower="-1" upper="1" effort="1")", R"(<limit lower="0.1" upper="1" effort="1")"),
+      "toy_shifted.urdf");
   o = ToyOptions();
   o.locked_joints.clear();
   err = ErrorOf(shifted, o);
@@ -433,7 +430,7 @@ TEST(UrdfErrors, TreeShape) {
 
   // A loop: l3 is made the parent of the base (whose own parent joint goes).
   std::string loop = Replace(kToy, "<parent link=\"world\"/>", "<parent link=\"l3\"/>");
-  const std::string loop_path = WriteTemp("loop.urdf", loop);
+  const std::string loop_path = test::WriteTempFile(loop, "loop.urdf");
   o = ToyOptions();
   o.root_link = "world";
   err = ErrorOf(loop_path, o);
@@ -443,7 +440,7 @@ TEST(UrdfErrors, TreeShape) {
   // A mimic joint cannot be a moving joint of the chain.
   const std::string mimic = Replace(kToy, "<limit effort=\"5\" velocity=\"3\"/>",
                                     "<limit effort=\"5\" velocity=\"3\"/>\n    <mimic joint=\"j1\"/>");
-  const std::string mimic_path = WriteTemp("mimic.urdf", mimic);
+  const std::string mimic_path = test::WriteTempFile(mimic, "mimic.urdf");
   err = ErrorOf(mimic_path, ToyOptions());
   EXPECT_NE(err.find(mimic_path + ":" + std::to_string(LineOf(mimic, "<mimic")) + ":"), std::string::npos) << err;
   EXPECT_NE(err.find(R"(<joint name="j3">/<mimic>)"), std::string::npos) << err;
@@ -457,7 +454,7 @@ TEST(UrdfErrors, MovingLinkWithoutMassIsRefusedByValidation) {
                              "</inertial>\n  </link>",
                              "<link name=\"l3\"/>");
   text = Replace(text, "<mass value=\"0.1\"/>", "<mass value=\"0\"/>");
-  const std::string path = WriteTemp("massless.urdf", text);
+  const std::string path = test::WriteTempFile(text, "massless.urdf");
   try {
     ChainFromUrdf(path, ToyOptions());
     ADD_FAILURE() << "a moving link without mass was accepted";

@@ -22,6 +22,9 @@ using model::JointVector;
 using model::LinkParameters;
 using model::MassMatrix;
 using model::MeasuredState;
+using test::AtRest;
+using test::Simulate;
+using test::TestArm;
 namespace {
 
 // Samples carry "torque over the period that ended here": shift by one.
@@ -113,7 +116,7 @@ TEST(MomentumGlr, UnderEncoderNoiseAloneTheStatisticIsChiSquareTwo) {
   EXPECT_NEAR(static_cast<double>(tail) / n, 0.01, 0.005);
 }
 
-ArmModel FlexibleArm() {
+ArmModel FlexibleTestArm() {
   ArmModel a = TestArm(true);
   a.flexible = true;
   for (double k : {3000.0, 1500.0}) {
@@ -163,7 +166,7 @@ TEST(MomentumGlr, AtRestWithFrictionAndElasticJointsTheStatisticIsStillChiSquare
   // extra, conservative friction term and the noise tracking are off here:
   // they are tested below.
   for (bool flexible : {false, true}) {
-    ArmModel arm = flexible ? FlexibleArm() : TestArm(true);
+    ArmModel arm = flexible ? FlexibleTestArm() : TestArm(true);
     for (LinkParameters& l : arm.links) l.coulomb_friction = 0.1;
     MomentumGlrConfig c;
     c.windows = {16};

@@ -20,6 +20,10 @@ namespace cdi::observer {
 using model::ArmModel;
 using model::JointVector;
 using model::MeasuredState;
+using test::AtRest;
+using test::Simulate;
+using test::TestArm;
+using test::WithHeldTorque;
 namespace {
 
 const JointVector kTauE = (JointVector(2) << 0.8, -0.5).finished();

@@ -38,8 +38,6 @@ namespace {
 
 using test::RandomJoints;
 
-double Rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) { return (a - b).norm() / (1.0 + b.norm()); }
-
 // Two exact algorithms in double precision on O(1–10) quantities: they
 // agree to rounding; 1e-9 relative is the bound, far above it.
 constexpr double kModelTol = 1e-9;
@@ -95,15 +93,18 @@ TEST_P(SimbodyAgainstPinocchio, TermsAgree) {
   for (int trial = 0; trial < 10; ++trial) {
     const JointVector q = RandomJoints(rng, n, 3.0), qd = RandomJoints(rng, n, 2.0);
     plant.Reset(q, qd, q, qd);
-    EXPECT_LT(Rel(plant.SimbodyMassMatrix(), MassMatrix(model, data, q)), kModelTol);
-    EXPECT_LT(Rel(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)), kModelTol);
-    EXPECT_LT(Rel(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
+    EXPECT_LT(test::RelativeError(plant.SimbodyMassMatrix(), MassMatrix(model, data, q)), kModelTol);
+    EXPECT_LT(test::RelativeError(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)),
+              kModelTol);
+    EXPECT_LT(test::RelativeError(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
     for (int link = 0; link < n; ++link) {
       const Eigen::Vector3d point = test::RandomVector(rng, 0.3), force = test::RandomVector(rng, 10.0);
-      EXPECT_LT(Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)), kModelTol);
+      EXPECT_LT(
+          test::RelativeError(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)),
+          kModelTol);
       EXPECT_LT((plant.SimbodyPointPosition(link, point) - PointPosition(model, data, q, link, point)).norm(), 1e-12);
-      EXPECT_LT(Rel(plant.SimbodyJacobianTransposeForce(link, point, force),
-                    PointForceJointTorque(model, data, q, link, point, force)),
+      EXPECT_LT(test::RelativeError(plant.SimbodyJacobianTransposeForce(link, point, force),
+                                    PointForceJointTorque(model, data, q, link, point, force)),
                 kModelTol);
     }
   }
@@ -228,7 +229,7 @@ TEST(SimbodyChainPlantTest, WallContactTorqueIsJacobianTransposeForce) {
   EXPECT_LT(forces[0].force_world.cross(wall.wall_normal).norm(), 1e-9 * forces[0].force_world.norm());
   const JointVector expected =
       PointForceJointTorque(model, data, q, link, forces[0].point_in_link, forces[0].force_world);
-  EXPECT_LT(Rel(plant.ExternalJointTorque(), expected), 1e-9);
+  EXPECT_LT(test::RelativeError(plant.ExternalJointTorque(), expected), 1e-9);
 }
 
 // A ball in the workspace (the sweep's obstacle for spatial arms): the
@@ -268,7 +269,7 @@ TEST(SimbodyChainPlantTest, BallContactPushesAlongTheCentresAndTorqueIsJacobianT
   EXPECT_LT((point - centre).cross(towards).norm(), 1e-9);  // on the line of centres
   const JointVector expected =
       PointForceJointTorque(model, data, q, link, forces[0].point_in_link, forces[0].force_world);
-  EXPECT_LT(Rel(touching.ExternalJointTorque(), expected), 1e-9);
+  EXPECT_LT(test::RelativeError(touching.ExternalJointTorque(), expected), 1e-9);
 }
 
 // The arm's collision spheres touch the wall only, never each other: the
@@ -300,18 +301,10 @@ TEST(SimbodyChainPlantTest, CollisionSpheresDoNotTouchEachOther) {
 // and Pinocchio agree on M, C q̇, g, Jacobians and Jᵀ F (1e-9 relative), on
 // one period of free motion (1e-8 rad) and energy is conserved without
 // friction.
-std::vector<std::string> ShippedRobots() {
-  std::vector<std::string> paths;
-  for (const auto& e : std::filesystem::directory_iterator(test::SourcePath("config/robots"))) {
-    if (e.path().extension() == ".yaml") paths.push_back(e.path().string());
-  }
-  std::sort(paths.begin(), paths.end());
-  return paths;
-}
 
 TEST(ShippedRobots, AtLeastFourArmsEachRigidAndFlexible) {
   int rigid = 0, flexible = 0, seven = 0, six = 0;
-  for (const std::string& path : ShippedRobots()) {
+  for (const std::string& path : test::ShippedRobotFiles()) {
     const SerialChain chain = LoadRobot(path);
     (chain.flexible ? flexible : rigid) += 1;
     seven += chain.num_joints() == 7 && !chain.flexible;
@@ -336,14 +329,17 @@ TEST_P(ShippedRobot, SimbodyAndPinocchioAgree) {
     JointVector q = RandomJoints(rng, n, 1.5), qd = RandomJoints(rng, n, 1.0);
     const JointVector theta = q + RandomJoints(rng, n, 1e-3), thetad = qd;
     plant.Reset(q, qd, theta, thetad);
-    EXPECT_LT(Rel(plant.SimbodyMassMatrix(), MassMatrix(model, data, q)), kModelTol);
-    EXPECT_LT(Rel(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)), kModelTol);
-    EXPECT_LT(Rel(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
+    EXPECT_LT(test::RelativeError(plant.SimbodyMassMatrix(), MassMatrix(model, data, q)), kModelTol);
+    EXPECT_LT(test::RelativeError(plant.SimbodyCoriolisTimesVelocity(), CoriolisTimesVelocity(model, data, q, qd)),
+              kModelTol);
+    EXPECT_LT(test::RelativeError(plant.SimbodyGravityTorque(), GravityTorque(model, data, q)), kModelTol);
     for (int link = 0; link < n; ++link) {
       const Eigen::Vector3d point = test::RandomVector(rng, 0.1), force = test::RandomVector(rng, 10.0);
-      EXPECT_LT(Rel(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)), kModelTol);
-      EXPECT_LT(Rel(plant.SimbodyJacobianTransposeForce(link, point, force),
-                    PointForceJointTorque(model, data, q, link, point, force)),
+      EXPECT_LT(
+          test::RelativeError(plant.SimbodyPointJacobian(link, point), PointJacobian(model, data, q, link, point)),
+          kModelTol);
+      EXPECT_LT(test::RelativeError(plant.SimbodyJacobianTransposeForce(link, point, force),
+                                    PointForceJointTorque(model, data, q, link, point, force)),
                 kModelTol);
     }
     if (chain.flexible) continue;  // free motion below: the rigid chain
@@ -376,7 +372,7 @@ TEST_P(ShippedRobot, EnergyIsConservedWithoutFriction) {
 std::string RobotName(const ::testing::TestParamInfo<std::string>& p) {
   return std::filesystem::path(p.param).stem().string();
 }
-INSTANTIATE_TEST_SUITE_P(Robots, ShippedRobot, ::testing::ValuesIn(ShippedRobots()), RobotName);
+INSTANTIATE_TEST_SUITE_P(Robots, ShippedRobot, ::testing::ValuesIn(test::ShippedRobotFiles()), RobotName);
 
 TEST(SimbodyChainPlantTest, RefusesAForceOnAMissingLink) {
   std::mt19937_64 rng(12);

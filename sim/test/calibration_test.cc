@@ -17,13 +17,9 @@
 namespace cdi::sim {
 
 using model::ArmModel;
-using model::CoriolisMatrix;
-using model::GravityTorque;
-using model::JointFrictionTorque;
 using model::JointVector;
 using model::kParametersPerLink;
 using model::LinkParameters;
-using model::MassMatrix;
 using model::MeasuredState;
 using model::Trajectory;
 using observer::LoadObserverConfig;
@@ -78,11 +74,6 @@ TEST(ChiSquareLevel, MatchesClosedFormsAndTables) {
   EXPECT_THROW(ChiSquareLevel(0, 0.5), std::invalid_argument);
 }
 
-// Link-side inverse dynamics M q̈ + C q̇ + g + τ_f of `m`.
-JointVector LinkTorque(const ArmModel& m, const JointVector& q, const JointVector& qd, const JointVector& qdd) {
-  return MassMatrix(m, q) * qdd + CoriolisMatrix(m, q, qd) * qd + GravityTorque(m, q) + JointFrictionTorque(m, qd);
-}
-
 TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
   // A detector model with +3 % mass and its friction × 0.8 or × 1.2 of the
   // plant's; ideal sensors, one seed, the four constant speeds and one
@@ -131,9 +122,9 @@ TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
       for (int trial = 0; trial < 200; ++trial) {
         const JointVector q = test::RandomJoints(rng, 2, 3.2), qd = test::RandomJoints(rng, 2, 3.0),
                           qdd = test::RandomJoints(rng, 2, 6.0);
-        const JointVector truth = LinkTorque(arm, q, qd, qdd);
-        e_prior += (LinkTorque(prior, q, qd, qdd) - truth).squaredNorm();
-        e_fitted += (LinkTorque(fitted, q, qd, qdd) - truth).squaredNorm();
+        const JointVector truth = test::LinkTorque(arm, q, qd, qdd);
+        e_prior += (test::LinkTorque(prior, q, qd, qdd) - truth).squaredNorm();
+        e_fitted += (test::LinkTorque(fitted, q, qd, qdd) - truth).squaredNorm();
       }
       EXPECT_LT(std::sqrt(e_fitted), std::sqrt(e_prior) / 100.0) << arm_name << " friction x " << scale;
       for (int j = 0; j < 2; ++j) {

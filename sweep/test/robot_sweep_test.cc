@@ -14,7 +14,7 @@
 #include "cdi/model/chain_motions.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/sweep/sweep_runner.h"
-#include "sweep_file_edits.h"
+#include "test_files.h"
 
 namespace cdi::sweep {
 

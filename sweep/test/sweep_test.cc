@@ -9,7 +9,7 @@
 
 #include "cdi/common/config.h"
 #include "cdi/sweep/sweep_runner.h"
-#include "sweep_file_edits.h"
+#include "test_files.h"
 
 namespace cdi::sweep {
 

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// Test helpers for sweep files: read a shipped file, write an edited copy
-/// into the test's temporary folder, replace one snippet of its text.
+/// Test helpers for input files: read a shipped file, write a file (an edited
+/// copy) into the test's temporary folder, replace one snippet of its text.
 
 #include <gtest/gtest.h>
 

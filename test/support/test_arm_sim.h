@@ -1,5 +1,5 @@
 #pragma once
-// Shared by the observer tests: a two-link test arm and an exact closed loop
+// Shared by the detector tests: a two-link test arm and an exact closed loop
 // to feed the detectors.
 #include <cstdint>
 #include <random>
@@ -9,7 +9,7 @@
 #include "cdi/model/arm_model.h"
 #include "cdi/model/measured_state.h"
 
-namespace cdi::observer {
+namespace cdi::test {
 
 inline model::ArmModel TestArm(bool friction) {
   model::ArmModel a;
@@ -107,4 +107,4 @@ inline std::vector<model::MeasuredState> WithHeldTorque(std::vector<model::Measu
   return xs;
 }
 
-}  // namespace cdi::observer
+}  // namespace cdi::test

@@ -10,6 +10,11 @@
 
 namespace cdi::test {
 
+/// ‖a − b‖ / (1 + ‖b‖): an error relative to b's size, absolute near zero.
+inline double RelativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / (1.0 + b.norm());
+}
+
 inline Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
