@@ -3,7 +3,7 @@
 /// realistic sensor profile, beside the statistical limit and the shipped
 /// low-gain observer; and its update cost. In process (cdi::sim), the
 /// default plant, model error +3 % mass; seeds as the paper job: calibration
-/// 101 and 102 on the paper's 2 rad/s motion (cdi::Calibrate, r0 table),
+/// 101 and 102 on the paper's 2 rad/s motion (cdi::sim::Calibrate, r0 table),
 /// evaluation seed 7. False alarms: `free_minutes` of collision-free runs of
 /// the same motion with seeds 1000.. (latch episodes after the hold-off).
 /// Usage: build/bench/cdi-bench-glr [free_minutes=10] [target_rate_per_hour=0]
@@ -15,7 +15,12 @@
 #include "cdi/sim/calibration.h"
 #include "cdi/sweep/statistical_limit.h"
 
-using namespace cdi;
+using namespace cdi::model;
+using namespace cdi::observer;
+using namespace cdi::plant;
+using namespace cdi::reaction;
+using namespace cdi::sim;
+using namespace cdi::sweep;
 
 namespace {
 
@@ -90,15 +95,16 @@ int main(int argc, char** argv) {
         d.head(2) = forced.q[k] - twin.q[k];
         if (s.arm.flexible()) d.tail(2) = forced.theta[k] - twin.theta[k];
         delta.push_back(d);
-        if (onset == 0 && forced.force_link[k] >= 0) onset = k;
+        if (onset == 0 && forced.force_link[k]) onset = k;
       }
-      const double limit =
-          LimitDelays(forced.t, delta, onset, EncoderNoiseStd(s.sensor), {MatchedFilterThreshold(1.0, 1000.0)})[0];
+      const double limit =  // −1 printed where it is not reached
+          LimitDelays(forced.t, delta, onset, EncoderNoiseStd(s.sensor), {MatchedFilterThreshold(1.0, 1000.0)})[0]
+              .value_or(-1.0);
       for (std::size_t d = 0; d < 2; ++d) {
         const Detection& det = tr.observers[d].detection;
-        const double delay = det.collision ? det.collision_time - tr.t[onset] : -1;
+        const double delay = det.collision ? *det.collision_time - tr.t[onset] : -1;
         std::printf("%-9s %-4s %-22s %9.1f %9.1f %7.2f %5d %5d %9.2f\n", arm, c, names[d], delay * 1e3, limit * 1e3,
-                    delay / limit, det.collision_link + 1, fa[d], hours[d] / 3600);
+                    delay / limit, det.collision_link.value_or(-1) + 1, fa[d], hours[d] / 3600);
       }
     }
   }

@@ -20,7 +20,6 @@ cdi_add_test(robot_detection_test
   SOURCES test/robot_detection_test.cc
   DEPS cdi::sweep
   LABELS "slow")
-target_include_directories(robot_detection_test PRIVATE ${CMAKE_SOURCE_DIR}/model/test)
 
 # The header of rows.csv, generated at configure time from sweep/report_columns.json (which
 # python/cdi_tools/sweep.py and scripts/check_docs.py read too) into build/generated/sweep.

@@ -40,7 +40,11 @@
 
 namespace {
 
-using namespace cdi;
+using namespace cdi::apps;
+using namespace cdi::messages;
+using namespace cdi::model;
+using namespace cdi::plant;
+using namespace cdi::reaction;
 
 struct Options {
   std::string arm = "config/arms/rigid_2link.yaml";
@@ -236,7 +240,7 @@ class ReactionProcess {
     status_.sim_time = x_.time;
     status_.mode = static_cast<std::int8_t>(controller_.mode());
     status_.num_switches = controller_.num_switches();
-    status_.last_switch_time = controller_.last_switch_time();
+    status_.last_switch_time = controller_.last_switch_time().value_or(-1.0);  // the message's −1: none yet
     status_.last_from = static_cast<std::int8_t>(controller_.last_from());
     status_.last_cause = static_cast<std::int8_t>(controller_.last_cause());
     status_.num_joints = arm_.num_joints();
@@ -278,7 +282,7 @@ class ReactionProcess {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"cdi-reaction: tracking and reaction controller as an LCM process"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-reaction ") + CDI_VERSION);
   app.add_option("--arm", o.arm, "arm YAML (nominal; the controller scales its masses)")->check(CLI::ExistingFile);
   app.add_option("--scenario", o.scenario, "scenario YAML (its trajectory is tracked)")->check(CLI::ExistingFile);

@@ -42,7 +42,13 @@
 
 namespace {
 
-using namespace cdi;
+using namespace cdi::apps;
+using namespace cdi::common;
+using namespace cdi::model;
+using namespace cdi::observer;
+using namespace cdi::plant;
+using namespace cdi::sim;
+using namespace cdi::sweep;
 
 std::string Clock(double s) {
   char b[32];
@@ -284,7 +290,7 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
       for (const JointVector* v : {&o.r[k], &o.lower[k], &o.upper[k]}) {
         for (int j = 0; j < n; ++j) put(",%.17g", (*v)[j]);
       }
-      put(",%d\n", o.collision_link[k] + 1);
+      put(",%d\n", o.collision_link[k].value_or(-1) + 1);  // 0: none latched
     }
   }
   f.Commit();
@@ -300,7 +306,7 @@ int main(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quiet = false, force = false;
   CLI::App app{"cdi-sweep: the detection benchmark at scale, in process on all cores"};
-  app.footer(cdi::ExitCodeHelp());
+  app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-sweep ") + CDI_VERSION);
   app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder")->required();

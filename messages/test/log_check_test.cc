@@ -13,7 +13,9 @@
 #include "cdi/messages/translate.h"
 #include "cdi/messages/wire.h"
 
-namespace cdi {
+namespace cdi::messages {
+
+using model::JointVector;
 namespace {
 
 KeyRing TestKey(std::uint8_t fill) {
@@ -59,7 +61,7 @@ TEST(LogCheck, AWholeLogIsWhole) {
   EXPECT_TRUE(c.ok) << c.problem;
   EXPECT_EQ(c.events, 20);
   EXPECT_EQ(c.valid_bytes, c.file_bytes);
-  EXPECT_EQ(c.last_timestamp, 19000);
+  EXPECT_EQ(c.last_timestamp.value_or(-1), 19000);
 }
 
 TEST(LogCheck, TruncationAnywhereIsFoundWithWhereTheLogEnds) {
@@ -202,4 +204,4 @@ TEST(LogCheck, TheDuplicateCheckKeepsAWindowPerStream) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::messages

@@ -15,7 +15,15 @@
 #include "cdi/observer/sliding_mode_observer.h"
 #include "test_arm_sim.h"
 
-namespace cdi {
+namespace cdi::observer {
+
+using model::ArmModel;
+using model::JointVector;
+using model::MeasuredState;
+using test::AtRest;
+using test::Simulate;
+using test::TestArm;
+using test::WithHeldTorque;
 namespace {
 
 const JointVector kTauE = (JointVector(2) << 0.8, -0.5).finished();
@@ -131,4 +139,4 @@ TEST(PeerObservers, ShippedConfigsLoadRoundTripAndRunBehindTheCommonFace) {
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::observer

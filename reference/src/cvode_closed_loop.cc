@@ -9,10 +9,30 @@
 #include "cdi/model/arm_dynamics.h"
 #include "sundials_support.h"
 
-namespace cdi {
+namespace cdi::reference {
+
+using model::ArmModel;
+using model::CoriolisMatrix;
+using model::CoriolisTransposeTimesVelocity;
+using model::FlexibleForwardDynamics;
+using model::ForwardDynamics;
+using model::GravityTorque;
+using model::JointFrictionTorque;
+using model::JointVector;
+using model::LinkAngle;
+using model::MassMatrix;
+using model::MeasuredState;
+using model::PointJacobian;
+using model::TransmissionTorque;
+using observer::ObserverConfig;
+using observer::ObserverGains;
+using observer::ObserverKind;
+using plant::ForceProfile;
+using plant::ForceSpec;
+using reaction::TrackingController;
 namespace {
 
-using namespace reference_internal;  // NOLINT: the SUNDIALS owners
+using namespace internal;  // NOLINT: the SUNDIALS owners
 
 // ---- The closed-loop ODE ---------------------------------------------------
 
@@ -182,7 +202,7 @@ ReferenceResult RunReference(const ReferenceSetup& setup) {
 
   const int n = setup.arm.num_joints();
   const double dt = setup.control_period;
-  const double duration = setup.duration > 0 ? setup.duration : setup.scenario.duration;
+  const double duration = setup.duration.value_or(0.0) > 0 ? *setup.duration : setup.scenario.duration;
   const long steps = static_cast<long>(duration / dt + 0.5);
   std::vector<double> breaks;
   for (const ForceSpec& f : setup.scenario.forces) {
@@ -253,4 +273,4 @@ ReferenceResult RunReference(const ReferenceSetup& setup) {
   return result;
 }
 
-}  // namespace cdi
+}  // namespace cdi::reference

@@ -1,11 +1,30 @@
 #include "cdi/sim/closed_loop.h"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include "cdi/plant/arm_sensors.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::Arm;
+using model::JointVector;
+using model::MeasuredState;
+using model::Trajectory;
+using observer::CollisionDetector;
+using observer::Detection;
+using observer::ObserverConfig;
+using observer::ResidualDetector;
+using observer::Threshold;
+using plant::AppliedForce;
+using plant::ArmPlant;
+using plant::ArmSensors;
+using plant::MakeArmPlant;
+using plant::Scenario;
+using reaction::ObserverView;
+using reaction::ReactionController;
+using reaction::TrackingController;
 
 Scenario FreeMotion(int n, double speed, double duration) {
   Scenario s;
@@ -44,7 +63,7 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   JointVector q, qd, qdd;
   setup.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
   plant.ResetOnTrajectory(q, qd);
-  const double duration = setup.duration > 0 ? setup.duration : setup.scenario.duration;
+  const double duration = setup.duration.value_or(0.0) > 0 ? *setup.duration : setup.scenario.duration;
   const long steps = static_cast<long>(duration / setup.plant.control_period + 0.5);
   ClosedLoopTrace trace;
   trace.observers.resize(observers.size());
@@ -61,11 +80,11 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     plant.ActiveForces(&forces);
     double contact = 0.0;
     Eigen::Vector3d total = Eigen::Vector3d::Zero();
-    int link = -1;
+    std::optional<int> link;
     for (const AppliedForce& f : forces) {
       if (f.from_obstacle) contact += f.force_world.norm();
       total += f.force_world;
-      link = std::max(link, f.link);
+      link = std::max(link.value_or(f.link), f.link);
     }
     trace.contact_force.push_back(contact);
     trace.force_world.push_back(total);
@@ -83,11 +102,12 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
         if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()),
                                 th.JointBandSigmas())) {
           Detection& d = detectors[i].mutable_detection();
-          d.force_estimate = observers[i].EstimateForce(x.q, d.collision_link, r);
+          d.force_estimate = observers[i].EstimateForce(x.q, *d.collision_link, r);
         }
         ot.lower.push_back(lo);
         ot.upper.push_back(hi);
-        ot.collision_link.push_back(detectors[i].detection().collision ? detectors[i].detection().collision_link : -1);
+        ot.collision_link.push_back(detectors[i].detection().collision ? detectors[i].detection().collision_link
+                                                                       : std::nullopt);
         if (setup.react && i == setup.reaction_observer) {
           view.collision = detectors[i].detection().collision;
           view.r = r;
@@ -109,4 +129,4 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   return trace;
 }
 
-}  // namespace cdi
+}  // namespace cdi::sim

@@ -1,4 +1,4 @@
-// The extreme-value level of the calibration (cdi::GumbelLevel) against a
+// The extreme-value level of the calibration (cdi::sim::GumbelLevel) against a
 // Gumbel law it should recover and against χ² block maxima.
 #include "cdi/sim/calibration.h"
 
@@ -14,7 +14,19 @@
 #include "cdi/plant/sensor_model.h"
 #include "test_arms.h"
 
-namespace cdi {
+namespace cdi::sim {
+
+using model::ArmModel;
+using model::JointVector;
+using model::kParametersPerLink;
+using model::LinkParameters;
+using model::MeasuredState;
+using model::Trajectory;
+using observer::LoadObserverConfig;
+using observer::ObserverConfig;
+using observer::Threshold;
+using plant::LoadSensorProfile;
+using reaction::LoadTrackingGains;
 namespace {
 
 TEST(GumbelLevel, RecoversTheQuantileOfAGumbelLaw) {
@@ -60,11 +72,6 @@ TEST(ChiSquareLevel, MatchesClosedFormsAndTables) {
   EXPECT_NEAR(ChiSquareLevel(1, 0.01), 6.635, 0.02 * 6.635);
   EXPECT_NEAR(ChiSquareLevel(3, 0.001), 16.27, 0.02 * 16.27);
   EXPECT_THROW(ChiSquareLevel(0, 0.5), std::invalid_argument);
-}
-
-// Link-side inverse dynamics M q̈ + C q̇ + g + τ_f of `m`.
-JointVector LinkTorque(const ArmModel& m, const JointVector& q, const JointVector& qd, const JointVector& qdd) {
-  return MassMatrix(m, q) * qdd + CoriolisMatrix(m, q, qd) * qd + GravityTorque(m, q) + JointFrictionTorque(m, qd);
 }
 
 TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
@@ -115,9 +122,9 @@ TEST(ModelIdentification, RecoversTheArmsDynamicsFromTheCalibrationRuns) {
       for (int trial = 0; trial < 200; ++trial) {
         const JointVector q = test::RandomJoints(rng, 2, 3.2), qd = test::RandomJoints(rng, 2, 3.0),
                           qdd = test::RandomJoints(rng, 2, 6.0);
-        const JointVector truth = LinkTorque(arm, q, qd, qdd);
-        e_prior += (LinkTorque(prior, q, qd, qdd) - truth).squaredNorm();
-        e_fitted += (LinkTorque(fitted, q, qd, qdd) - truth).squaredNorm();
+        const JointVector truth = test::LinkTorque(arm, q, qd, qdd);
+        e_prior += (test::LinkTorque(prior, q, qd, qdd) - truth).squaredNorm();
+        e_fitted += (test::LinkTorque(fitted, q, qd, qdd) - truth).squaredNorm();
       }
       EXPECT_LT(std::sqrt(e_fitted), std::sqrt(e_prior) / 100.0) << arm_name << " friction x " << scale;
       for (int j = 0; j < 2; ++j) {
@@ -232,4 +239,4 @@ TEST(CalibrationNullFloor, CountedInEpisodesIsLowerWhereTheStatisticReachesItsTa
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sim

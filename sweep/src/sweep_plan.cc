@@ -9,7 +9,20 @@
 #include "cdi/observer/collision_detector.h"
 #include "cdi/sweep/statistical_limit.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using model::Arm;
+using model::ChainDynamics;
+using model::CollisionSphere;
+using model::JointVector;
+using model::Trajectory;
+using observer::DistalPoint;
+using observer::ObserverConfig;
+using plant::ForceProfile;
+using plant::ForceSpec;
+using plant::ObstacleShape;
+using plant::ObstacleSpec;
+using plant::Scenario;
 namespace {
 
 std::uint64_t SplitMix(std::uint64_t x) {
@@ -257,4 +270,4 @@ std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int mo
   return out;
 }
 
-}  // namespace cdi
+}  // namespace cdi::sweep

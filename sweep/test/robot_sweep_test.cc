@@ -14,9 +14,27 @@
 #include "cdi/model/chain_motions.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/sweep/sweep_runner.h"
-#include "sweep_file_edits.h"
+#include "test_files.h"
 
-namespace cdi {
+namespace cdi::sweep {
+
+using common::ConfigError;
+using model::Arm;
+using model::ChainData;
+using model::ChainDynamics;
+using model::ChainModel;
+using model::CollisionSphere;
+using model::IsReachable;
+using model::JointVector;
+using model::ReachOptions;
+using model::Trajectory;
+using observer::DistalPoint;
+using observer::ObserverConfig;
+using plant::ForceSpec;
+using plant::ObstacleShape;
+using plant::ObstacleSpec;
+using plant::Scenario;
+using sim::CalibrationSpec;
 namespace {
 
 const char* kRobots = "config/sweeps/robots_quick.yaml";
@@ -193,9 +211,10 @@ TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
   std::size_t glr_rows = 0;
   for (const SweepRow& row : r.rows) {
     ASSERT_TRUE(row.collision);
-    ASSERT_GE(row.onset, 0.0);
-    if (row.detected && row.limit[0] >= 0.0) {
-      EXPECT_GE(row.delay + 1e-12, row.limit[0]) << s.detectors[static_cast<std::size_t>(row.detector)].name;
+    ASSERT_TRUE(row.onset.has_value());
+    if (row.detected && row.limit[0]) {
+      ASSERT_TRUE(row.delay.has_value());
+      EXPECT_GE(*row.delay + 1e-12, *row.limit[0]) << s.detectors[static_cast<std::size_t>(row.detector)].name;
     }
     if (s.detectors[static_cast<std::size_t>(row.detector)].name != "momentum_glr" ||
         s.threshold_scales[static_cast<std::size_t>(row.scale)] != 1.0) {
@@ -204,10 +223,10 @@ TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
     ++glr_rows;
     SCOPED_TRACE(SweepProfileName(row.profile));
     EXPECT_TRUE(row.detected);
-    EXPECT_EQ(row.isolated_link, 3);
+    EXPECT_EQ(row.isolated_link.value_or(-1), 3);
   }
   EXPECT_EQ(glr_rows, 2u);
 }
 
 }  // namespace
-}  // namespace cdi
+}  // namespace cdi::sweep

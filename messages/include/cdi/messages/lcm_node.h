@@ -12,6 +12,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,7 @@
 #include "cdi/messages/wire.h"
 #include "cdi/operator_command_t.hpp"
 
-namespace cdi {
+namespace cdi::messages {
 
 /// LCM keeps at most 30 unhandled messages per subscription by default and
 /// silently drops newer ones; a virtual machine can stall for tens of ms.
@@ -155,10 +156,10 @@ class LcmNode {
   /// @param timeout_s the longest wait [s], monotonic time
   /// @returns true once every peer is ready, false on timeout or a stop request
   bool WaitForPeers(const std::vector<std::string>& peers, double timeout_s);
-  /// Last health state seen from `process`, or -1.
+  /// Last health state seen from `process`.
   /// @param process the process's name
-  /// @returns its health_t state, or −1 if none was seen
-  int PeerState(const std::string& process) const;
+  /// @returns its health_t state; empty if none was seen
+  std::optional<int> PeerState(const std::string& process) const;
   /// True when every other process seen on HEALTH has finished (DONE or
   /// FAULT) or has been silent for `silence_s` (it publishes every 100 ms
   /// while alive, so silence means it exited).
@@ -181,7 +182,7 @@ class LcmNode {
   bool StopRequested() const { return shutdown_ || g_stop_requested.load(); }
 
   /// The fault injector, or null without a fault plan.
-  const FaultInjector* faults() const { return faults_.get(); }
+  const faults::FaultInjector* faults() const { return faults_.get(); }
 
  private:
   using HandlerFn = std::function<void(const lcm::ReceiveBuffer*, const std::string&)>;
@@ -233,7 +234,7 @@ class LcmNode {
   RejectCounts own_rejects_;
   bool shutdown_ = false;
   std::function<void(std::int8_t)> on_operator_;
-  std::unique_ptr<FaultInjector> faults_;
+  std::unique_ptr<faults::FaultInjector> faults_;
   std::vector<std::unique_ptr<Endpoint>> endpoints_;
   std::vector<Held> held_;
   std::vector<std::uint8_t> scratch_;
@@ -241,4 +242,4 @@ class LcmNode {
   std::int64_t published_ = 0, publish_failures_ = 0;
 };
 
-}  // namespace cdi
+}  // namespace cdi::messages

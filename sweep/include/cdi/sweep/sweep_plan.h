@@ -15,19 +15,20 @@
 /// index, never one of the calibration seeds.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "cdi/plant/scenario.h"
 #include "cdi/sweep/sweep_spec.h"
 
-namespace cdi {
+namespace cdi::sweep {
 
 struct SweepItem {
   enum class Kind { kCollision, kFree };
   Kind kind = Kind::kCollision;
   std::size_t index = 0;  ///< position in the plan
   int arm = 0, model_error = 0, motion = 0;
-  int sensor = -1;  ///< free runs: the one sensor; collision cases run every sensor
+  std::optional<int> sensor;  ///< free runs: the one sensor; empty for a collision case (it runs every sensor)
   // Collision cases:
   SweepProfile profile = SweepProfile::kStep;
   int link = 0;  ///< 0-based
@@ -51,7 +52,7 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec);
 /// @param spec the sweep
 /// @param item an item of PlanSweep(spec)
 /// @returns the scenario
-Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
+plant::Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
 
 /// The detectors of a run on arm `arm` with sensor `sensor`: the sweep's
 /// observers for its joint count with the model error applied, and with
@@ -62,6 +63,6 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
 /// @param model_error the model error, 0-based index into spec.model_errors
 /// @param sensor the sensor, 0-based index into spec.sensors
 /// @returns one config per detector of the sweep
-std::vector<ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error, int sensor);
+std::vector<observer::ObserverConfig> ItemDetectors(const SweepSpec& spec, int arm, int model_error, int sensor);
 
-}  // namespace cdi
+}  // namespace cdi::sweep

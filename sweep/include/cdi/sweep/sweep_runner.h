@@ -18,20 +18,21 @@
 ///    (statistical_limit.h), per collision run and sensor, and the strict
 ///    bound beside it (unquantized noise).
 /// Thresholds: per arm × model error × sensor, every detector calibrated by
-/// cdi::CalibrateAll on the calibration seeds (constant-velocity motions,
+/// cdi::sim::CalibrateAll on the calibration seeds (constant-velocity motions,
 /// constant r0, widened band); a scale s multiplies the band's half-width
 /// (K4 and K5; for the GLR its band ±√h, i.e. h × s²). Rows are in plan
 /// order, whatever the number of threads.
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cdi/observer/threshold.h"
 #include "cdi/sweep/sweep_plan.h"
 
-namespace cdi {
+namespace cdi::sweep {
 
 struct SweepRow {
   std::size_t item = 0;
@@ -39,24 +40,27 @@ struct SweepRow {
   int arm = 0, model_error = 0, motion = 0, sensor = 0, detector = 0, scale = 0;
   int target = 0;  ///< index into SweepSpec::target_rates_per_hour (0 without that axis)
   SweepProfile profile = SweepProfile::kStep;
-  int link = -1, draw = 0;  ///< link 0-based (collision)
+  std::optional<int> link;  ///< 0-based; empty for a collision-free run
+  int draw = 0;
   std::uint64_t seed = 0;
-  double magnitude = 0, point_fraction = 0, direction_deg = 0, azimuth_deg = 0;
-  double onset = -1;  ///< t0 from ground truth [s]; −1 no force reached the arm
+  std::optional<double> magnitude;  ///< [N]; empty for an obstacle (the contact decides)
+  double point_fraction = 0, direction_deg = 0, azimuth_deg = 0;
+  std::optional<double> onset;  ///< t0 from ground truth [s]; empty: no force reached the arm
   bool detected = false;
-  double delay = -1;                        ///< [s]
-  int latch_link = -1, isolated_link = -1;  ///< 0-based
+  std::optional<double> delay;                   ///< latch time − t0 [s]; empty unless detected
+  std::optional<int> latch_link, isolated_link;  ///< 0-based; empty unless detected
   int false_alarms = 0;
-  double exposure = 0;                                      ///< force-free time after the hold-off [s]
-  double force_error_latch = -1, force_error_settled = -1;  ///< [N]
-  double force_at_latch = -1;                               ///< |F| true at the latch [N]
-  std::vector<double> limit;                                ///< per limit rate [s]; −1 not reached in the window
-  std::vector<double> bound;  ///< the strict bound (σ_n only, no quantization), per rate [s]
-  double simulated = 0;       ///< this run's length [s]
+  double exposure = 0;                        ///< force-free time after the hold-off [s]
+  std::optional<double> force_error_latch;    ///< |F̂ − F| at the latch [N]; empty unless detected
+  std::optional<double> force_error_settled;  ///< |F̂ − F| settle_estimate later [N]; empty unless detected
+  std::optional<double> force_at_latch;       ///< |F| true at the latch [N]; empty unless detected
+  std::vector<std::optional<double>> limit;   ///< per limit rate [s]; empty: not reached in the window
+  std::vector<std::optional<double>> bound;   ///< the strict bound (σ_n only, no quantization), per rate [s], as limit
+  double simulated = 0;                       ///< this run's length [s]
 };
 
 /// Thresholds[arm][model_error][sensor][detector].
-using SweepThresholds = std::vector<std::vector<std::vector<std::vector<Threshold>>>>;
+using SweepThresholds = std::vector<std::vector<std::vector<std::vector<observer::Threshold>>>>;
 
 struct SweepProgress {
   std::size_t done = 0, total = 0;
@@ -109,7 +113,7 @@ std::vector<SweepThresholds> CalibrateSweepAtTargets(const SweepSpec& spec, int 
 /// @param item an item of PlanSweep(spec)
 /// @param sensor the sensor, 0-based index into spec.sensors
 /// @returns the closed-loop setup
-ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sensor);
+sim::ClosedLoopSetup ItemSetup(const SweepSpec& spec, const SweepItem& item, int sensor);
 
 /// Runs one item: its rows (and the simulated time it cost).
 /// @param spec the sweep
@@ -142,7 +146,7 @@ double CalibrationSimulatedSeconds(const SweepSpec& spec);
 /// @param th the threshold
 /// @param scale the factor on the half-width [−], > 0
 /// @returns the scaled threshold
-Threshold ScaledThreshold(const Threshold& th, double scale);
+observer::Threshold ScaledThreshold(const observer::Threshold& th, double scale);
 
 /// CSV: a header line, then one line per row; numbers to 17 significant digits.
 /// Written atomically (cdi/common/atomic_file.h).
@@ -154,4 +158,4 @@ Threshold ScaledThreshold(const Threshold& th, double scale);
 void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, const std::string& path,
                   const std::string& tool = "");
 
-}  // namespace cdi
+}  // namespace cdi::sweep
