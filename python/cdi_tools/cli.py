@@ -44,11 +44,12 @@ import json
 import os
 import subprocess
 import sys
-from typing import Any, NoReturn, Union
+from typing import NoReturn, Union
 
 from cdi_tools import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
 from cdi_tools.argtypes import Parser, integer_in, number_in
 from cdi_tools.exit_codes import ExitCode
+from cdi_tools.sweep_summary import SweepSummary
 
 
 def paths_config(p: str) -> str:
@@ -56,27 +57,26 @@ def paths_config(p: str) -> str:
     return p if os.path.isabs(p) or os.path.exists(p) else os.path.join(paths.REPO, p)
 
 
-def print_sweep(summary: dict[str, Any], out: str) -> None:
+def print_sweep(summary: SweepSummary, out: str) -> None:
     print(
         f"\n{'arm':9} {'sensor':10} {'detector':22} {'scale':>5} {'FA/h':>7} {'(count/h)':>11} {'P_d':>5} "
         f"{'median[ms]':>10} {'limit[ms]':>9} {'ratio':>6}"
     )
-    for e in summary["equal_rate"]:
-        if e["target"] != "1 per hour":
-            continue
-        if e["scale"] is None:
-            print(f"{e['arm']:9} {e['sensor']:10} {e['detector']:22} {'no scale reaches 1 false alarm per hour':>40}")
+    for e in summary.operating_points():
+        p = e.point
+        if p is None:
+            print(f"{e.arm:9} {e.sensor:10} {e.detector:22} {'no scale reaches 1 false alarm per hour':>40}")
             continue
         print(
-            f"{e['arm']:9} {e['sensor']:10} {e['detector']:22} {e['scale']:5g} {sweep.fmt(e['fa_per_h'], '.2f'):>7} "
-            f"{e['fa_count']:>4}/{e['fa_hours']:.2f}h {sweep.fmt(e['p_detect'], '.2f'):>5} "
-            f"{sweep.fmt(e['delay_median_ms']):>10} {sweep.fmt(e['limit_median_ms']):>9} "
-            f"{sweep.fmt(e['ratio_median'], '.1f'):>6}"
+            f"{e.arm:9} {e.sensor:10} {e.detector:22} {p.scale:5g} {sweep.fmt(p.fa_per_h, '.2f'):>7} "
+            f"{p.fa_count:>4}/{p.fa_hours:.2f}h {sweep.fmt(p.stats.p_detect, '.2f'):>5} "
+            f"{sweep.fmt(p.stats.delay_median_ms):>10} {sweep.fmt(p.stats.limit_median_ms):>9} "
+            f"{sweep.fmt(p.stats.ratio_median, '.1f'):>6}"
         )
-    lc = summary["limit_check"]
+    lc = summary.limit_check
     print(
-        f"\nlimit check: {lc['checked']} medians checked at their own false-alarm rate; "
-        f"{len(lc['violations'])} below the strict bound, {len(lc['below_approximation'])} below the "
+        f"\nlimit check: {lc.checked} medians checked at their own false-alarm rate; "
+        f"{len(lc.violations)} below the strict bound, {len(lc.below_approximation)} below the "
         f"white-quantization limit (an approximation: report.md lists them)"
     )
     print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")

@@ -31,14 +31,19 @@ at every rate side by side.
 
 import argparse
 import glob
-import json
 import math
 import os
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Callable, Optional
 
-from cdi_tools import atomic, sweep
+from cdi_tools import atomic, sweep, sweep_summary
+from cdi_tools.sweep_summary import EqualRate, FalseAlarms, SweepSummary
+
+# A campaign: the target rate [1/h] its thresholds were calibrated for, its folder (the tables' heading)
+# and its sweep's summary.
+Campaign = tuple[float, str, SweepSummary]
 
 
 def _log_poisson_cdf(k: int, mu: float) -> float:
@@ -106,7 +111,7 @@ class AccuracyRow:
     consistent: bool  # the ratio's interval holds 1
 
 
-def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) -> list[AccuracyRow]:
+def accuracy_rows(summary: SweepSummary, target: float, scale: float = 1.0) -> list[AccuracyRow]:
     """Per arm x sensor x detector at `scale`: count, hours, rate, interval, measured / target.
 
     @param summary a merged sweep's summary.json
@@ -115,29 +120,30 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
     @returns rows in the summary's order
     @throws ValueError when the summary has no false-alarm hours at that scale
     """
-    if "false_alarms_by_target" in summary:
-        if target not in summary["targets_per_hour"]:
+    counts: Sequence[FalseAlarms]
+    if summary.false_alarms_by_target is not None and summary.targets_per_hour is not None:
+        if target not in summary.targets_per_hour:
             raise ValueError(
                 f"no rows calibrated for {target:g} per hour (the sweep's targets: "
-                f"{', '.join(format(t, 'g') for t in summary['targets_per_hour'])} per hour)"
+                f"{', '.join(format(t, 'g') for t in summary.targets_per_hour)} per hour)"
             )
-        counts = [f for f in summary["false_alarms_by_target"] if f["target_per_h"] == target]
+        counts = [f for f in summary.false_alarms_by_target if f.target_per_h == target]
     else:
-        counts = summary["false_alarms"]
+        counts = summary.false_alarms
     rows = []
     for f in counts:
-        if f["scale"] != scale:
+        if f.scale != scale:
             continue
-        k, hours = int(f["count"]), float(f["hours"])
+        k, hours = f.count, f.hours
         if hours <= 0.0:
-            raise ValueError(f"{f['arm']} {f['sensor']} {f['detector']}: no false-alarm hours")
+            raise ValueError(f"{f.arm} {f.sensor} {f.detector}: no false-alarm hours")
         lo, hi = poisson_interval(k)
         ratio, rlo, rhi = k / hours / target, lo / hours / target, hi / hours / target
         rows.append(
             AccuracyRow(
-                arm=f["arm"],
-                sensor=f["sensor"],
-                detector=f["detector"],
+                arm=f.arm,
+                sensor=f.sensor,
+                detector=f.detector,
                 target_per_h=target,
                 count=k,
                 hours=hours,
@@ -153,7 +159,7 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
         )
     if not rows:
         raise ValueError(
-            f"no false-alarm rows at threshold scale {scale:g} (scales: {sorted({f['scale'] for f in counts})})"
+            f"no false-alarm rows at threshold scale {scale:g} (scales: {sorted({f.scale for f in counts})})"
         )
     return rows
 
@@ -162,7 +168,7 @@ def accuracy_rows(summary: dict[str, Any], target: float, scale: float = 1.0) ->
 class PartialSummary:
     """The summary of the shards of a sharded sweep finished so far (partial_summary)."""
 
-    summary: dict[str, Any]  # sweep.summarize of their rows, as summary.json holds a merged sweep's
+    summary: SweepSummary  # sweep.summarize of their rows, as a merged sweep's summary.json holds its own
     shards: int  # N, the sweep's split
     shards_done: list[int]  # the i of the finished shards, ascending
 
@@ -186,7 +192,7 @@ def partial_summary(path: str) -> PartialSummary:
     return PartialSummary(summary=sweep.summarize(header, rows), shards=n, shards_done=done)
 
 
-def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> list[tuple[float, str, dict[str, Any]]]:
+def campaigns_of(summary: SweepSummary, path: str, rate: Optional[float]) -> list[Campaign]:
     """The campaigns one merged sweep holds: `rate` (None: every rate of its target axis).
 
     @param summary the sweep's summary.json
@@ -195,7 +201,7 @@ def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> l
     @returns (target, path, summary) per campaign
     @throws ValueError for None on a sweep without a target axis, or a rate the axis does not hold
     """
-    targets = summary.get("targets_per_hour")
+    targets = summary.targets_per_hour
     if rate is None:
         if not targets:
             raise ValueError(
@@ -211,16 +217,16 @@ def campaigns_of(summary: dict[str, Any], path: str, rate: Optional[float]) -> l
     return [(rate, path, summary)]
 
 
-def operating_points(summary: dict[str, Any]) -> dict[tuple[str, str, str], dict[str, Any]]:
-    """Each detector's 1/h operating point (summary "equal_rate", target 1 per hour)."""
-    return {(e["arm"], e["sensor"], e["detector"]): e for e in summary["equal_rate"] if e["target"] == "1 per hour"}
+def operating_points(summary: SweepSummary) -> dict[tuple[str, str, str], EqualRate]:
+    """Each detector's 1/h operating point (summary "equal_rate", target 1 per hour), by arm, sensor, detector."""
+    return {(e.arm, e.sensor, e.detector): e for e in summary.operating_points()}
 
 
 def _f(v: Optional[float], spec: str = ".2f") -> str:
     return "–" if v is None else format(v, spec)
 
 
-def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
+def markdown(campaigns: list[Campaign]) -> str:
     """The tables: per campaign, measured / target at scale 1; for the 1/h campaign also the operating points."""
     L = []
     for target, path, summary in campaigns:
@@ -237,7 +243,7 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
                 f"{r.ratio_lower95:.3g}–{r.ratio_upper95:.3g} | {'yes' if r.within_factor_2 else 'no'} |"
             )
         L.append("")
-        if target == 1.0 and summary.get("targets_per_hour", [1.0])[0] == 1.0:
+        if target == 1.0 and (summary.targets_per_hour or (1.0,))[0] == 1.0:
             L.append(
                 "Each detector at its 1/h operating point (most sensitive scale with ≤ 1 per hour on these "
                 "hours; chosen on the same hours, so biased low):\n"
@@ -245,13 +251,14 @@ def markdown(campaigns: list[tuple[float, str, dict[str, Any]]]) -> str:
             L.append("| arm | sensor | detector | scale | false alarms | hours | rate [1/h] | 95 % interval [1/h] |")
             L.append("|---|---|---|---|---|---|---|---|")
             for (arm, sensor, det), e in operating_points(summary).items():
-                if e["scale"] is None:
+                p = e.point
+                if p is None:
                     L.append(f"| {arm} | {sensor} | {det} | not reached | | | | |")
                     continue
-                lo, hi = poisson_interval(int(e["fa_count"]))
+                lo, hi = poisson_interval(p.fa_count)
                 L.append(
-                    f"| {arm} | {sensor} | {det} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
-                    f"{_f(e['fa_per_h'], '.3g')} | {lo / e['fa_hours']:.3g}–{hi / e['fa_hours']:.3g} |"
+                    f"| {arm} | {sensor} | {det} | {p.scale:g} | {p.fa_count} | {p.fa_hours:.2f} | "
+                    f"{_f(p.fa_per_h, '.3g')} | {lo / p.fa_hours:.3g}–{hi / p.fa_hours:.3g} |"
                 )
             L.append("")
     if len(campaigns) > 1:
@@ -307,20 +314,24 @@ def main(argv: Optional[list[str]] = None) -> int:
     return 0
 
 
-def _load(path: str) -> dict[str, Any]:
+def _load(path: str) -> SweepSummary:
+    """The summary.json of a merged sweep's folder (sweep_summary.load).
+
+    @throws ValueError for a folder without one, naming it; a malformed one, naming the file and the key
+    """
+    file = os.path.join(path, "summary.json")
     try:
-        with open(os.path.join(path, "summary.json")) as f:
-            return json.load(f)
-    except (OSError, ValueError) as e:
-        raise ValueError(f"{path}/summary.json: {e} (merge the sweep first: cdi-run sweep --merge-only)") from e
+        return sweep_summary.load(file)
+    except OSError as e:
+        raise ValueError(f"{file}: {e.strerror or e} (merge the sweep first: cdi-run sweep --merge-only)") from e
 
 
-def gather(campaign_args: list[str], partial_args: list[str]) -> list[tuple[float, str, dict[str, Any]]]:
+def gather(campaign_args: list[str], partial_args: list[str]) -> list[Campaign]:
     """The campaigns of --campaign [RATE:]DIR arguments, then of the --partial folders (every rate of each).
 
     @throws ValueError for a malformed argument, an unreadable summary or shards
     """
-    campaigns: list[tuple[float, str, dict[str, Any]]] = []
+    campaigns: list[Campaign] = []
     for c in campaign_args:
         rate, sep, path = c.partition(":")
         target: Optional[float] = None

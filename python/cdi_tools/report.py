@@ -1,7 +1,6 @@
 """report.md and the PNG plots of the paper benchmark, from results.json and
 the recorded LCM logs (read through the generated Python types)."""
 
-import json
 import os
 from collections.abc import Sequence
 from typing import Any, Optional, Union
@@ -11,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from cdi_tools import atomic, logs, paper, plot, sweep  # noqa: E402
+from cdi_tools import atomic, logs, paper, plot, sweep, sweep_summary  # noqa: E402
 
 
 def plot_run(out_dir: str, log_name: str, title: str) -> str:
@@ -71,8 +70,7 @@ def equal_rate_section(out_dir: str) -> list[str]:
             "beside the statistical limit: `scripts/main.sh` does.)",
             "",
         ]
-    with open(path) as f:
-        summary = json.load(f)
+    summary = sweep_summary.load(path)
     out = [
         "### Every detector at 1 false alarm per hour, beside the statistical limit",
         "",
@@ -84,17 +82,16 @@ def equal_rate_section(out_dir: str) -> list[str]:
         "| arm | sensor | detector | scale | false alarms / h | P_d | median delay [ms] | limit [ms] | delay / limit |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for e in summary.get("equal_rate", []):
-        if e.get("target") != "1 per hour":
-            continue
-        show = sweep.fmt  # the summary's "miss" and None read as they do in the sweep's report
-        if e.get("scale") is None:  # no scale of this detector reached the rate
-            out.append(f"| {e['arm']} | {e['sensor']} | {e['detector']} | none ≤ 1/h | | | | | |")
+    show = sweep.fmt  # a miss and None read as they do in the sweep's report
+    for e in summary.operating_points():
+        p = e.point
+        if p is None:  # no scale of this detector reached the rate
+            out.append(f"| {e.arm} | {e.sensor} | {e.detector} | none ≤ 1/h | | | | | |")
             continue
         out.append(
-            f"| {e['arm']} | {e['sensor']} | {e['detector']} | {show(e['scale'], 'g')} | "
-            f"{show(e['fa_per_h'], '.2f')} | {show(e['p_detect'], '.2f')} | {show(e['delay_median_ms'])} | "
-            f"{show(e['limit_median_ms'])} | {show(e['ratio_median'], '.1f')} |"
+            f"| {e.arm} | {e.sensor} | {e.detector} | {show(p.scale, 'g')} | "
+            f"{show(p.fa_per_h, '.2f')} | {show(p.stats.p_detect, '.2f')} | {show(p.stats.delay_median_ms)} | "
+            f"{show(p.stats.limit_median_ms)} | {show(p.stats.ratio_median, '.1f')} |"
         )
     return out + [""]
 

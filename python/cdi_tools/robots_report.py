@@ -17,14 +17,13 @@ among those detecting at least half the collisions.
 """
 
 import argparse
-import json
 import math
 import os
 import sys
 from dataclasses import dataclass
 from typing import Optional, cast
 
-from cdi_tools import atomic
+from cdi_tools import atomic, sweep_summary
 from cdi_tools.sweep import fmt
 
 ONE_PER_HOUR = "1 per hour"
@@ -40,8 +39,8 @@ class OperatingPoint:
     fa_count: int
     fa_hours: float
     p_detect: Optional[float]
-    delay_median_ms: Optional[float]
-    delay_p95_ms: Optional[float]
+    delay_median_ms: Optional[float]  # inf: a miss
+    delay_p95_ms: Optional[float]  # inf: a miss
     ratio_median: Optional[float]
     isolation_accuracy: Optional[float]
     force_error_settled_median_N: Optional[float]
@@ -50,26 +49,28 @@ class OperatingPoint:
 def operating_points(sweep_dir: str, sensor: str) -> list[OperatingPoint]:
     """The 1/h operating points of one merged sweep, for one sensor, in the sweep's order."""
     path = os.path.join(sweep_dir, "summary.json")
-    with open(path, encoding="utf-8") as f:
-        summary = json.load(f)
+    summary = sweep_summary.load(path)
     out = []
-    for e in summary["equal_rate"]:
-        if e["target"] != ONE_PER_HOUR or e["sensor"] != sensor:
+    for e in summary.operating_points(ONE_PER_HOUR):
+        if e.sensor != sensor:
             continue
-        # A detector that no scale brings to 1/h has its name and no figures.
+        p = e.point
+        if p is None:  # a detector that no scale brings to 1/h has its name and no figures
+            out.append(OperatingPoint(e.arm, e.detector, None, 0, 0.0, None, None, None, None, None, None))
+            continue
         out.append(
             OperatingPoint(
-                e["arm"],
-                e["detector"],
-                e.get("scale"),
-                e.get("fa_count", 0),
-                e.get("fa_hours", 0.0),
-                e.get("p_detect"),
-                e.get("delay_median_ms"),
-                e.get("delay_p95_ms"),
-                e.get("ratio_median"),
-                e.get("isolation_accuracy"),
-                e.get("force_error_settled_median_N"),
+                e.arm,
+                e.detector,
+                p.scale,
+                p.fa_count,
+                p.fa_hours,
+                p.stats.p_detect,
+                p.stats.delay_median_ms,
+                p.stats.delay_p95_ms,
+                p.stats.ratio_median,
+                p.stats.isolation_accuracy,
+                p.stats.force_error_settled_median_N,
             )
         )
     if not out:

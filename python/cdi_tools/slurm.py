@@ -33,6 +33,7 @@ from typing import Any, Callable, Optional
 
 from cdi_tools import paths
 from cdi_tools.argtypes import integer_in, number_in
+from cdi_tools.sweep_summary import SweepSummary
 
 MAX_ATTEMPTS = 2  # the first submission and one resubmission per shard
 # squeue failing this many polls in a row (controller unreachable) ends the follow.
@@ -403,11 +404,11 @@ def run(
     poll: float = 10.0,
     deadline: Optional[float] = None,
     progress: Callable[[str], None] = print,
-) -> dict[str, Any]:
+) -> SweepSummary:
     """cdi-run sweep --slurm: submits, follows, resubmits failed shards once,
     then merges and reports exactly as `cdi-run sweep --merge-only` does.
 
-    @returns the merged summary (summary.json's content)
+    @returns the merged summary (as summary.json holds it)
     @throws SlurmError see SlurmSweep and SlurmSweep.follow
     """
     from cdi_tools import sweep  # the in-process sweep's merge and report
@@ -445,7 +446,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def run_from_args(args: argparse.Namespace, sweep_file: str) -> dict[str, Any]:
+def run_from_args(args: argparse.Namespace, sweep_file: str) -> SweepSummary:
     """run() with cdi-run's parsed arguments.
 
     @throws SlurmError when --shard or --merge-only is combined with --slurm

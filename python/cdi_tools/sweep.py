@@ -41,9 +41,27 @@ import statistics
 import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Optional, Union
 
 from cdi_tools import atomic, paths
+from cdi_tools.sweep_summary import (
+    BelowLimit,
+    Condition,
+    ConditionKey,
+    Curve,
+    DelayStats,
+    EqualRate,
+    FalseAlarms,
+    FalseAlarmsAtTarget,
+    Generalization,
+    LimitAtRate,
+    LimitCheck,
+    LimitCurve,
+    OperatingPoint,
+    PerDetector,
+    SweepSummary,
+    WorstCondition,
+)
 
 INF = float("inf")
 # The limit check needs a detector whose false alarms are rare next to its
@@ -361,12 +379,7 @@ def _pct(xs: Sequence[float], p: float) -> Optional[float]:
     return s[max(0, math.ceil(p / 100.0 * len(s)) - 1)]
 
 
-def _fin(x: Optional[float]) -> Any:
-    """A delay statistic for the summary: "miss" where it is infinite."""
-    return "miss" if x == INF else x
-
-
-def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, Any]:
+def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> SweepSummary:
     """The summary (summary.json) of a sweep's rows in plan order; see the module's definitions."""
     col = {h: i for i, h in enumerate(header)}
     limit_cols = [h for h in header if h.startswith("limit_s@")]
@@ -415,17 +428,17 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
         for (arm, sensor, det, target, scale), (count, secs) in fa_t.items():
             hours = secs / 3600.0
             by_target.append(
-                {
-                    "arm": arm,
-                    "sensor": sensor,
-                    "detector": det,
-                    "target_per_h": target,
-                    "scale": scale,
-                    "count": count,
-                    "hours": hours,
-                    "rate_per_h": count / hours if hours else None,
-                    "upper95_per_h": poisson_upper95(count) / hours if hours else None,
-                }
+                FalseAlarmsAtTarget(
+                    arm=arm,
+                    sensor=sensor,
+                    detector=det,
+                    target_per_h=target,
+                    scale=scale,
+                    count=count,
+                    hours=hours,
+                    rate_per_h=count / hours if hours else None,
+                    upper95_per_h=poisson_upper95(count) / hours if hours else None,
+                )
             )
         rows = [d for d in rows if d["target_per_h"] == targets[0]]
     detectors = list(dict.fromkeys(d["detector"] for d in rows))
@@ -443,18 +456,18 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
     for (arm, sensor, det, scale), (count, secs) in fa.items():
         hours = secs / 3600.0
         fa_rows.append(
-            {
-                "arm": arm,
-                "sensor": sensor,
-                "detector": det,
-                "scale": scale,
-                "count": count,
-                "hours": hours,
-                "rate_per_h": count / hours if hours else None,
-                "upper95_per_h": poisson_upper95(count) / hours if hours else None,
-            }
+            FalseAlarms(
+                arm=arm,
+                sensor=sensor,
+                detector=det,
+                scale=scale,
+                count=count,
+                hours=hours,
+                rate_per_h=count / hours if hours else None,
+                upper95_per_h=poisson_upper95(count) / hours if hours else None,
+            )
         )
-    fa_of = {(f["arm"], f["sensor"], f["detector"], f["scale"]): f for f in fa_rows}
+    fa_of = {(f.arm, f.sensor, f.detector, f.scale): f for f in fa_rows}
     # The same per motion and model error (the limit check's rate: a threshold
     # calibrated on other motions can sit near the band edge on this one).
     fa_motion: dict[tuple[Any, ...], list[Any]] = {}
@@ -467,75 +480,66 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
 
     hits = [d for d in rows if d["kind"] == "collision" and d["onset_s"] is not None]
 
-    def stats(sel: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    def stats(sel: Sequence[dict[str, Any]]) -> DelayStats:
         delays = [d["delay_s"] * 1e3 if d["detected"] else INF for d in sel]
         det = [d for d in sel if d["detected"]]
         lim = [(d["limits"][ref] * 1e3 if d["limits"][ref] is not None else INF) for d in sel]
         ratios = [d["delay_s"] / d["limits"][ref] for d in det if d["limits"][ref]]
         iso = [d for d in det if d["isolated_link"] is not None]
-        return {
-            "runs": len(sel),
-            "detected": len(det),
-            "p_detect": len(det) / len(sel) if sel else None,
-            "delay_median_ms": _fin(_median(delays)),
-            "delay_p95_ms": _fin(_pct(delays, 95)),
-            "delay_max_ms": _fin(max(delays)) if delays else None,
-            "isolation_accuracy": (sum(d["isolated_link"] == d["link"] for d in iso) / len(iso)) if iso else None,
-            "force_error_latch_median_N": _median([d["force_error_latch_N"] for d in det]),
-            "force_error_settled_median_N": _median(
+        return DelayStats(
+            runs=len(sel),
+            detected=len(det),
+            p_detect=len(det) / len(sel) if sel else None,
+            delay_median_ms=_median(delays),
+            delay_p95_ms=_pct(delays, 95),
+            delay_max_ms=max(delays) if delays else None,
+            isolation_accuracy=(sum(d["isolated_link"] == d["link"] for d in iso) / len(iso)) if iso else None,
+            force_error_latch_median_N=_median([d["force_error_latch_N"] for d in det]),
+            force_error_settled_median_N=_median(
                 [d["force_error_settled_N"] for d in det if d["force_error_settled_N"] is not None]
             ),
-            "limit_median_ms": _median(lim) if _median(lim) != INF else None,
-            "ratio_median": _median(ratios),
-        }
+            limit_median_ms=_median(lim) if _median(lim) != INF else None,
+            ratio_median=_median(ratios),
+        )
 
     # Operating points: per arm x sensor x detector, the most sensitive scale at <= target.
     def operating_scale(arm: str, sensor: str, det: str, target: float) -> Optional[float]:
-        ok = [
-            s
-            for s in scales
-            if fa_of.get((arm, sensor, det, s), {}).get("rate_per_h") is not None
-            and fa_of[(arm, sensor, det, s)]["rate_per_h"] <= target
-        ]
+        ok = []
+        for s in scales:
+            f = fa_of.get((arm, sensor, det, s))
+            if f is not None and f.rate_per_h is not None and f.rate_per_h <= target:
+                ok.append(s)
         return min(ok) if ok else None
 
     equal_rate = []
     for arm, sensor in groups:
-        lowest = {det: min(fa_of[(arm, sensor, det, s)]["rate_per_h"] for s in scales) for det in detectors}
+        lowest = {det: min(_rate(fa_of[(arm, sensor, det, s)]) for s in scales) for det in detectors}
         common = max(lowest.values())
         for label, target in (("1 per hour", 1.0), ("lowest common", common)):
             for det in detectors:
                 s = operating_scale(arm, sensor, det, target)
-                row = {
-                    "arm": arm,
-                    "sensor": sensor,
-                    "target": label,
-                    "target_per_h": target,
-                    "detector": det,
-                    "scale": s,
-                }
+                point = None
                 if s is not None:
                     f = fa_of[(arm, sensor, det, s)]
-                    row.update(
-                        {
-                            "fa_count": f["count"],
-                            "fa_hours": f["hours"],
-                            "fa_per_h": f["rate_per_h"],
-                            "fa_upper95_per_h": f["upper95_per_h"],
-                        }
-                    )
-                    row.update(
-                        stats(
+                    point = OperatingPoint(
+                        scale=s,
+                        fa_count=f.count,
+                        fa_hours=f.hours,
+                        fa_per_h=_rate(f),
+                        fa_upper95_per_h=_rate(f, upper=True),
+                        stats=stats(
                             [
                                 d
                                 for d in hits
                                 if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)
                             ]
-                        )
+                        ),
                     )
-                equal_rate.append(row)
+                equal_rate.append(
+                    EqualRate(arm=arm, sensor=sensor, target=label, target_per_h=target, detector=det, point=point)
+                )
 
-    curves = []
+    curves: list[Union[Curve, LimitCurve]] = []
     for arm, sensor in groups:
         for det in detectors:
             for s in scales:
@@ -544,17 +548,17 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
                     [d for d in hits if (d["arm"], d["sensor"], d["detector"], d["scale"]) == (arm, sensor, det, s)]
                 )
                 curves.append(
-                    {
-                        "arm": arm,
-                        "sensor": sensor,
-                        "detector": det,
-                        "scale": s,
-                        "fa_per_h": f["rate_per_h"],
-                        "fa_upper95_per_h": f["upper95_per_h"],
-                        "fa_count": f["count"],
-                        "fa_hours": f["hours"],
-                        **st,
-                    }
+                    Curve(
+                        arm=arm,
+                        sensor=sensor,
+                        detector=det,
+                        scale=s,
+                        fa_per_h=f.rate_per_h,
+                        fa_upper95_per_h=f.upper95_per_h,
+                        fa_count=f.count,
+                        fa_hours=f.hours,
+                        stats=st,
+                    )
                 )
         lim_by_rate = []
         for i, rate in enumerate(rates):
@@ -566,8 +570,8 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
                 and d["scale"] == scales[0]
             ]
             m = _median([d["limits"][i] * 1e3 if d["limits"][i] is not None else INF for d in sel])
-            lim_by_rate.append({"rate_per_h": rate, "limit_median_ms": m if m != INF else None})
-        curves.append({"arm": arm, "sensor": sensor, "detector": "limit", "by_rate": lim_by_rate})
+            lim_by_rate.append(LimitAtRate(rate_per_h=rate, limit_median_ms=m if m != INF else None))
+        curves.append(LimitCurve(arm=arm, sensor=sensor, by_rate=tuple(lim_by_rate)))
 
     # Conditions at each detector's 1/h operating point (its largest scale if none reaches it).
     cond_keys = list(
@@ -586,54 +590,53 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
             s = operating_scale(arm, sensor, det, 1.0)
             used = s if s is not None else scales[-1]
             conditions.append(
-                {
-                    "arm": arm,
-                    "model_error": me,
-                    "motion": motion,
-                    "sensor": sensor,
-                    "profile": profile,
-                    "link": link,
-                    "detector": det,
-                    "scale": used,
-                    "at_1_per_h": s is not None,
-                    **stats(by.get(cond + (det, used), [])),
-                }
+                Condition(
+                    arm=arm,
+                    model_error=me,
+                    motion=motion,
+                    sensor=sensor,
+                    profile=profile,
+                    link=link,
+                    detector=det,
+                    scale=used,
+                    at_1_per_h=s is not None,
+                    stats=stats(by.get(cond + (det, used), [])),
+                )
             )
 
     per_detector = []
     for det in detectors:
-        mine = [c for c in conditions if c["detector"] == det and c["ratio_median"] is not None]
-        worst = sorted(mine, key=lambda c: -c["ratio_median"])[:5]
+        mine = [(c, c.stats.ratio_median) for c in conditions if c.detector == det and c.stats.ratio_median is not None]
+        worst = sorted(mine, key=lambda cr: -cr[1])[:5]
         per_detector.append(
-            {
-                "detector": det,
-                "conditions": len(mine),
-                "median_ratio": _median([c["ratio_median"] for c in mine]),
-                "worst": [
-                    {
-                        k: c[k]
-                        for k in (
-                            "arm",
-                            "model_error",
-                            "motion",
-                            "sensor",
-                            "profile",
-                            "link",
-                            "ratio_median",
-                            "delay_median_ms",
-                            "limit_median_ms",
-                            "p_detect",
-                        )
-                    }
-                    for c in worst
-                ],
-            }
+            PerDetector(
+                detector=det,
+                conditions=len(mine),
+                median_ratio=_median([r for _, r in mine]),
+                worst=tuple(
+                    WorstCondition(
+                        arm=c.arm,
+                        model_error=c.model_error,
+                        motion=c.motion,
+                        sensor=c.sensor,
+                        profile=c.profile,
+                        link=c.link,
+                        ratio_median=r,
+                        delay_median_ms=c.stats.delay_median_ms,
+                        limit_median_ms=c.stats.limit_median_ms,
+                        p_detect=c.stats.p_detect,
+                    )
+                    for c, r in worst
+                ),
+            )
         )
 
     # No detector's median delay may be below the limit at its own false-alarm
     # rate on that motion (taken conservatively: the 95 % upper bound, and the
     # listed rate at or above it, whose limit is the smaller).
-    violations, below_approximation, checked, high_rate = [], [], 0, 0
+    violations: list[BelowLimit] = []
+    below_approximation: list[BelowLimit] = []
+    checked, high_rate = 0, 0
     for key, sel in by.items():
         arm, me, motion, sensor, profile, link, det, s = key
         count, secs = fa_motion[(arm, sensor, me, motion, det, s)]
@@ -649,26 +652,15 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
         limit = _median_of([d["limits"][i] if d["limits"][i] is not None else INF for d in sel])
         bound = _median_of([d["bounds"][i] if d["bounds"][i] is not None else INF for d in sel])
         checked += 1
-        if delay < bound:
-            violations.append(
-                {
-                    "condition": list(key),
-                    "delay_median_s": delay,
-                    "bound_median_s": bound,
-                    "limit_median_s": limit,
-                    "rate_per_h": rates[i],
-                }
+        if delay < bound or delay < limit:
+            below = BelowLimit(
+                condition=ConditionKey(*key),
+                delay_median_s=delay,
+                limit_median_s=limit,
+                bound_median_s=bound,
+                rate_per_h=rates[i],
             )
-        elif delay < limit:
-            below_approximation.append(
-                {
-                    "condition": list(key),
-                    "delay_median_s": delay,
-                    "limit_median_s": limit,
-                    "bound_median_s": bound,
-                    "rate_per_h": rates[i],
-                }
-            )
+            (violations if delay < bound else below_approximation).append(below)
 
     # At scale 1 (the calibrated operating point): the motions of the
     # calibration's family (constant velocity) against the unseen ones.
@@ -688,51 +680,60 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> dict[str, 
                 hours = sum(d["exposure_s"] or 0.0 for d in sel) / 3600.0
                 st = stats([d for d in sel if d["kind"] == "collision" and d["onset_s"] is not None])
                 generalization.append(
-                    {
-                        "arm": arm,
-                        "sensor": sensor,
-                        "detector": det,
-                        "motions": family,
-                        "fa_count": count,
-                        "fa_hours": hours,
-                        "fa_per_h": count / hours if hours else None,
-                        "fa_upper95_per_h": poisson_upper95(count) / hours if hours else None,
-                        **st,
-                    }
+                    Generalization(
+                        arm=arm,
+                        sensor=sensor,
+                        detector=det,
+                        motions=family,
+                        fa_count=count,
+                        fa_hours=hours,
+                        fa_per_h=count / hours if hours else None,
+                        fa_upper95_per_h=poisson_upper95(count) / hours if hours else None,
+                        stats=st,
+                    )
                 )
 
-    summary = {
-        "rates_per_hour": rates,
-        "detectors": detectors,
-        "scales": scales,
-        "generalization": generalization,
-        "collision_cases": len({d["item"] for d in hits}),
-        "free_runs": len({d["item"] for d in rows if d["kind"] == "free"}),
-        "collision_rows": len(hits),
-        "simulated_hours_in_rows": sum(
+    return SweepSummary(
+        rates_per_hour=tuple(rates),
+        detectors=tuple(detectors),
+        scales=tuple(scales),
+        generalization=tuple(generalization),
+        collision_cases=len({d["item"] for d in hits}),
+        free_runs=len({d["item"] for d in rows if d["kind"] == "free"}),
+        collision_rows=len(hits),
+        simulated_hours_in_rows=sum(
             d["simulated_s"] for d in rows if d["detector"] == detectors[0] and d["scale"] == scales[0]
         )
         / 3600.0,
-        "false_alarms": fa_rows,
-        "equal_rate": equal_rate,
-        "curves": curves,
-        "conditions": conditions,
-        "per_detector": per_detector,
-        "limit_check": {
-            "checked": checked,
-            "violations": violations,
-            "max_rate_per_h": MAX_CHECKED_RATE,
-            "not_checked_high_rate": high_rate,
-            "below_approximation": below_approximation,
-        },
-    }
-    if by_target is not None:
-        summary["targets_per_hour"] = targets
-        summary["false_alarms_by_target"] = by_target
-    return summary
+        false_alarms=tuple(fa_rows),
+        equal_rate=tuple(equal_rate),
+        curves=tuple(curves),
+        conditions=tuple(conditions),
+        per_detector=tuple(per_detector),
+        limit_check=LimitCheck(
+            checked=checked,
+            violations=tuple(violations),
+            max_rate_per_h=MAX_CHECKED_RATE,
+            not_checked_high_rate=high_rate,
+            below_approximation=tuple(below_approximation),
+        ),
+        targets_per_hour=tuple(targets) if by_target is not None else None,
+        false_alarms_by_target=tuple(by_target) if by_target is not None else None,
+    )
 
 
-def merge(out_dir: str) -> dict[str, Any]:
+def _rate(f: FalseAlarms, upper: bool = False) -> float:
+    """A false-alarm row's rate (or its 95 % upper bound) [1/h], where it has exposure.
+
+    @throws ValueError for a row without exposure (no rate)
+    """
+    v = f.upper95_per_h if upper else f.rate_per_h
+    if v is None:
+        raise ValueError(f"{f.arm} {f.sensor} {f.detector} at scale {f.scale:g}: no false-alarm exposure")
+    return v
+
+
+def merge(out_dir: str) -> SweepSummary:
     """Merges rows (shards or one file) and writes rows.csv (if sharded),
     summary.json and conditions.csv; returns the summary."""
     header, rows = read_rows(out_dir)
@@ -740,13 +741,12 @@ def merge(out_dir: str) -> dict[str, Any]:
         write_rows(os.path.join(out_dir, "rows.csv"), header, rows)
     summary = summarize(header, rows)
     with atomic.open_atomic(os.path.join(out_dir, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=1, sort_keys=True)
-        f.write("\n")
+        f.write(summary.dumps())
     keys = list(report_columns().conditions)
     with atomic.open_atomic(os.path.join(out_dir, "conditions.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, keys, lineterminator="\n")
         w.writeheader()
-        w.writerows(summary["conditions"])
+        w.writerows(c.to_json() for c in summary.conditions)
     return summary
 
 
@@ -760,8 +760,8 @@ def fmt(v: Any, spec: str = ".1f", none: str = "–") -> str:
     return format(v, spec)
 
 
-def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequence[Sequence[str]]) -> list[str]:
-    if not summary["collision_cases"]:  # a collision-free sweep (false alarms only): no delays to plot
+def plot(out_dir: str, summary: SweepSummary, header: Sequence[str], raw: Sequence[Sequence[str]]) -> list[str]:
+    if not summary.collision_cases:  # a collision-free sweep (false alarms only): no delays to plot
         return []
     import matplotlib
 
@@ -769,22 +769,31 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
     import matplotlib.pyplot as plt
 
     col = {h: i for i, h in enumerate(header)}
-    if "targets_per_hour" in summary:  # a target-rate axis: the plots are the first target's, as the summary
-        first = summary["targets_per_hour"][0]
+    if summary.targets_per_hour is not None:  # a target-rate axis: the plots are the first target's, as the summary
+        first = summary.targets_per_hour[0]
         raw = [r for r in raw if float(r[col["target_per_h"]]) == first]
     ref = [h for h in header if h.startswith("limit_s@")]
     ref_col = min(ref, key=lambda h: abs(math.log(_limit_rate(h))))
-    groups = list(dict.fromkeys((c["arm"], c["sensor"]) for c in summary["curves"]))
-    colors = {d: f"C{i}" for i, d in enumerate(summary["detectors"])}
+    groups = list(dict.fromkeys((c.arm, c.sensor) for c in summary.curves))
+    colors = {d: f"C{i}" for i, d in enumerate(summary.detectors)}
     files: list[str] = []
     for arm, sensor in groups:
         fig, ax = plt.subplots(2, 2, figsize=(12, 9))
         # Delay versus false alarms.
         a = ax[0][0]
-        for det in summary["detectors"]:
-            mine = [c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, det)]
-            xs = [c["fa_per_h"] if c["fa_count"] else c["fa_upper95_per_h"] for c in mine]
-            ys = [c["delay_median_ms"] if not isinstance(c["delay_median_ms"], str) else None for c in mine]
+        for det in summary.detectors:
+            mine = [
+                c
+                for c in summary.curves
+                if isinstance(c, Curve) and (c.arm, c.sensor, c.detector) == (arm, sensor, det)
+            ]
+            xs = [c.fa_per_h if c.fa_count else c.fa_upper95_per_h for c in mine]
+            ys = [
+                c.stats.delay_median_ms
+                if c.stats.delay_median_ms is not None and not math.isinf(c.stats.delay_median_ms)
+                else None
+                for c in mine
+            ]
             a.plot(
                 [x for x, y in zip(xs, ys) if y is not None],
                 [y for y in ys if y is not None],
@@ -793,11 +802,11 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
                 label=det,
             )
             for c, x, y in zip(mine, xs, ys):
-                if c["fa_count"] == 0 and y is not None:
+                if c.fa_count == 0 and y is not None:
                     a.plot([x], [y], "o", mfc="white", color=colors[det])
-        lim = next(c for c in summary["curves"] if (c["arm"], c["sensor"], c["detector"]) == (arm, sensor, "limit"))
-        lx = [p["rate_per_h"] for p in lim["by_rate"] if p["limit_median_ms"] is not None]
-        ly = [p["limit_median_ms"] for p in lim["by_rate"] if p["limit_median_ms"] is not None]
+        lim = next(c for c in summary.curves if isinstance(c, LimitCurve) and (c.arm, c.sensor) == (arm, sensor))
+        lx = [p.rate_per_h for p in lim.by_rate if p.limit_median_ms is not None]
+        ly = [p.limit_median_ms for p in lim.by_rate if p.limit_median_ms is not None]
         a.plot(lx, ly, "k--", label="statistical limit")
         a.set_xscale("log")
         a.set_yscale("log")
@@ -807,17 +816,17 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
         a.legend(fontsize=8)
         # Rows of this group at each detector's 1/h operating point.
         sel: dict[str, float] = {}
-        for e in summary["equal_rate"]:
-            if (e["arm"], e["sensor"], e["target"]) == (arm, sensor, "1 per hour") and e["scale"] is not None:
-                sel[e["detector"]] = e["scale"]
+        for e in summary.equal_rate:
+            if (e.arm, e.sensor, e.target) == (arm, sensor, "1 per hour") and e.point is not None:
+                sel[e.detector] = e.point.scale
         # (delay [ms], magnitude [N] or None, point along the link [x length])
-        pts: dict[str, list[tuple[float, Optional[float], float]]] = {det: [] for det in summary["detectors"]}
+        pts: dict[str, list[tuple[float, Optional[float], float]]] = {det: [] for det in summary.detectors}
         limits: list[tuple[float, Optional[float], float]] = []
         for r in raw:
             if (r[col["kind"]], r[col["arm"]], r[col["sensor"]]) != ("collision", arm, sensor) or not r[col["onset_s"]]:
                 continue
             det = r[col["detector"]]
-            if det == summary["detectors"][0] and float(r[col["scale"]]) == summary["scales"][0] and r[col[ref_col]]:
+            if det == summary.detectors[0] and float(r[col["scale"]]) == summary.scales[0] and r[col[ref_col]]:
                 limits.append(
                     (float(r[col[ref_col]]) * 1e3, _num(r[col["magnitude_N"]]), float(r[col["point_fraction"]]))
                 )
@@ -879,7 +888,7 @@ def plot(out_dir: str, summary: dict[str, Any], header: Sequence[str], raw: Sequ
     return files
 
 
-def write_report(out_dir: str, summary: dict[str, Any], plots: Sequence[str], command: str, throughput: str) -> None:
+def write_report(out_dir: str, summary: SweepSummary, plots: Sequence[str], command: str, throughput: str) -> None:
     L = []
     L.append("# cdi detection sweep\n")
     L.append(f"Made by `{command}`. {throughput}\n")
@@ -900,38 +909,40 @@ def write_report(out_dir: str, summary: dict[str, Any], plots: Sequence[str], co
         "P_d | median [ms] | p95 [ms] | max [ms] | isolation | limit [ms] | median delay/limit |"
     )
     L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for e in summary["equal_rate"]:
-        if e["scale"] is None:
+    for e in summary.equal_rate:
+        p = e.point
+        if p is None:
             L.append(
-                f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
-                f"{e['detector']} | not reached | | | | | | | | | | | |"
+                f"| {e.arm} | {e.sensor} | {e.target} ({fmt(e.target_per_h, '.2g')}) | "
+                f"{e.detector} | not reached | | | | | | | | | | | |"
             )
             continue
+        st = p.stats
         L.append(
-            f"| {e['arm']} | {e['sensor']} | {e['target']} ({fmt(e['target_per_h'], '.2g')}) | "
-            f"{e['detector']} | {e['scale']:g} | {e['fa_count']} | {e['fa_hours']:.2f} | "
-            f"{fmt(e['fa_per_h'], '.2f')} | "
-            f"{fmt(e['fa_upper95_per_h'], '.2f')} | {fmt(e['p_detect'], '.2f')} | {fmt(e['delay_median_ms'])} | "
-            f"{fmt(e['delay_p95_ms'])} | {fmt(e['delay_max_ms'])} | {fmt(e['isolation_accuracy'], '.2f')} | "
-            f"{fmt(e['limit_median_ms'])} | {fmt(e['ratio_median'], '.1f')} |"
+            f"| {e.arm} | {e.sensor} | {e.target} ({fmt(e.target_per_h, '.2g')}) | "
+            f"{e.detector} | {p.scale:g} | {p.fa_count} | {p.fa_hours:.2f} | "
+            f"{fmt(p.fa_per_h, '.2f')} | "
+            f"{fmt(p.fa_upper95_per_h, '.2f')} | {fmt(st.p_detect, '.2f')} | {fmt(st.delay_median_ms)} | "
+            f"{fmt(st.delay_p95_ms)} | {fmt(st.delay_max_ms)} | {fmt(st.isolation_accuracy, '.2f')} | "
+            f"{fmt(st.limit_median_ms)} | {fmt(st.ratio_median, '.1f')} |"
         )
     L.append(
         "\nA miss counts as an infinite delay: a median or p95 of `miss` means fewer than half (5 %) were "
         "detected within the window.\n"
     )
-    if summary.get("generalization") and 1.0 in summary["scales"]:
+    if summary.generalization and 1.0 in summary.scales:
         L.append("## Calibrated for 1 false alarm per hour (scale 1): the calibration's motions and unseen ones\n")
         L.append(
             "| arm | sensor | detector | motions | false alarms / hours | rate [1/h] | 95 % bound | P_d | "
             "median [ms] | limit [ms] | median delay/limit |"
         )
         L.append("|---|---|---|---|---|---|---|---|---|---|---|")
-        for g in summary["generalization"]:
+        for g in summary.generalization:
             L.append(
-                f"| {g['arm']} | {g['sensor']} | {g['detector']} | {g['motions']} | {g['fa_count']} / "
-                f"{g['fa_hours']:.2f} h | {fmt(g['fa_per_h'], '.2f')} | {fmt(g['fa_upper95_per_h'], '.2f')} | "
-                f"{fmt(g['p_detect'], '.2f')} | {fmt(g['delay_median_ms'])} | {fmt(g['limit_median_ms'])} | "
-                f"{fmt(g['ratio_median'], '.1f')} |"
+                f"| {g.arm} | {g.sensor} | {g.detector} | {g.motions} | {g.fa_count} / "
+                f"{g.fa_hours:.2f} h | {fmt(g.fa_per_h, '.2f')} | {fmt(g.fa_upper95_per_h, '.2f')} | "
+                f"{fmt(g.stats.p_detect, '.2f')} | {fmt(g.stats.delay_median_ms)} | {fmt(g.stats.limit_median_ms)} | "
+                f"{fmt(g.stats.ratio_median, '.1f')} |"
             )
         L.append("")
     L.append("## Each detector across the sweep (at its 1/h operating point)\n")
@@ -940,51 +951,51 @@ def write_report(out_dir: str, summary: dict[str, Any], plots: Sequence[str], co
         "worst conditions (arm, motion, sensor, profile, link: ratio) |"
     )
     L.append("|---|---|---|---|")
-    for p in summary["per_detector"]:
+    for pd in summary.per_detector:
         worst = "; ".join(
-            f"{w['arm']} {w['motion']} {w['sensor']} {w['profile']} link {w['link']}: {fmt(w['ratio_median'], '.0f')}"
-            for w in p["worst"][:3]
+            f"{w.arm} {w.motion} {w.sensor} {w.profile} link {w.link}: {fmt(w.ratio_median, '.0f')}"
+            for w in pd.worst[:3]
         )
-        L.append(f"| {p['detector']} | {p['conditions']} | {fmt(p['median_ratio'], '.1f')} | {worst} |")
-    lc = summary["limit_check"]
+        L.append(f"| {pd.detector} | {pd.conditions} | {fmt(pd.median_ratio, '.1f')} | {worst} |")
+    lc = summary.limit_check
     L.append(
-        f"\nLimit check: {lc['checked']} condition × detector × scale medians checked at their own false-alarm "
-        f"rate on that motion: {len(lc['violations'])} below the strict bound (unquantized noise), "
-        f"{len(lc['below_approximation'])} below the limit (white quantization: an approximation). Not checked: "
-        f"{lc['not_checked_high_rate']} at more than {lc['max_rate_per_h']:g} false alarms per hour.\n"
+        f"\nLimit check: {lc.checked} condition × detector × scale medians checked at their own false-alarm "
+        f"rate on that motion: {len(lc.violations)} below the strict bound (unquantized noise), "
+        f"{len(lc.below_approximation)} below the limit (white quantization: an approximation). Not checked: "
+        f"{lc.not_checked_high_rate} at more than {lc.max_rate_per_h:g} false alarms per hour.\n"
     )
-    if lc["below_approximation"]:
+    if lc.below_approximation:
         L.append(
             "| condition (arm, model error, motion, sensor, profile, link, detector, scale) | median delay [ms] | "
             "limit [ms] | strict bound [ms] |"
         )
         L.append("|---|---|---|---|")
-        for v in lc["below_approximation"][:20]:
+        for v in lc.below_approximation[:20]:
             L.append(
-                f"| {' '.join(str(x) for x in v['condition'])} | {v['delay_median_s'] * 1e3:.1f} | "
-                f"{v['limit_median_s'] * 1e3:.1f} | {v['bound_median_s'] * 1e3:.1f} |"
+                f"| {' '.join(str(x) for x in v.condition.as_list())} | {v.delay_median_s * 1e3:.1f} | "
+                f"{v.limit_median_s * 1e3:.1f} | {v.bound_median_s * 1e3:.1f} |"
             )
         L.append("")
     L.append("## Delay versus false alarms, by threshold scale\n")
     L.append("| arm | sensor | detector | scale | false alarms / hours | P_d | median [ms] | p95 [ms] |")
     L.append("|---|---|---|---|---|---|---|---|")
-    for c in summary["curves"]:
-        if c["detector"] == "limit":
-            lim = ", ".join(f"{p['rate_per_h']:g}/h: {fmt(p['limit_median_ms'])}" for p in c["by_rate"])
-            L.append(f"| {c['arm']} | {c['sensor']} | **limit** | | {lim} | | | |")
+    for c in summary.curves:
+        if isinstance(c, LimitCurve):
+            lim = ", ".join(f"{r.rate_per_h:g}/h: {fmt(r.limit_median_ms)}" for r in c.by_rate)
+            L.append(f"| {c.arm} | {c.sensor} | **limit** | | {lim} | | | |")
             continue
         L.append(
-            f"| {c['arm']} | {c['sensor']} | {c['detector']} | {c['scale']:g} | "
-            f"{c['fa_count']} / {c['fa_hours']:.2f} h | {fmt(c['p_detect'], '.2f')} | "
-            f"{fmt(c['delay_median_ms'])} | {fmt(c['delay_p95_ms'])} |"
+            f"| {c.arm} | {c.sensor} | {c.detector} | {c.scale:g} | "
+            f"{c.fa_count} / {c.fa_hours:.2f} h | {fmt(c.stats.p_detect, '.2f')} | "
+            f"{fmt(c.stats.delay_median_ms)} | {fmt(c.stats.delay_p95_ms)} |"
         )
     L.append(
         "\nPer condition (arm, model error, motion, sensor, profile, link) × detector: `conditions.csv`; "
         "every run: `rows.csv`.\n"
     )
     L.append("## Plots\n")
-    for p in plots:
-        L.append(f"![{p}]({p})\n")
+    for name in plots:
+        L.append(f"![{name}]({name})\n")
     with atomic.open_atomic(os.path.join(out_dir, "report.md"), "w") as f:
         f.write("\n".join(L) + "\n")
 
@@ -997,7 +1008,7 @@ def run(
     merge_only: bool = False,
     progress: Callable[..., None] = print,
     force: bool = False,
-) -> Optional[dict[str, Any]]:
+) -> Optional[SweepSummary]:
     """cdi-run sweep: runs (unless merge_only) and reports. With `shard`
     only that part runs and nothing is merged. `force`: clear another
     sweep's files from out_dir first (cdi-sweep --force)."""
@@ -1009,7 +1020,7 @@ def run(
     return report(out_dir, sweep_file)
 
 
-def report(out_dir: str, sweep_file: str) -> dict[str, Any]:
+def report(out_dir: str, sweep_file: str) -> SweepSummary:
     """cdi-run sweep --merge-only: merges the rows in out_dir and writes the summary, plots and report.md.
 
     @param out_dir the sweep's folder (cdi-sweep's rows, shards and run-<i>-of-<N>.txt)

@@ -7,17 +7,17 @@
   report): every detector's count and hours are the sweep's own."""
 
 import csv
-import json
 import math
 import os
 import subprocess
 import sys
 import unittest
 from collections.abc import Sequence
-from typing import Any
+from typing import Optional
 
 import support
-from cdi_tools import fa_report, paths, sweep
+from cdi_tools import fa_report, paths, sweep, sweep_summary
+from cdi_tools.sweep_summary import FalseAlarms, FalseAlarmsAtTarget, LimitCheck, SweepSummary
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SMOKE = os.path.join(HERE, "fa_smoke_sweep.yaml")
@@ -29,15 +29,44 @@ def poisson_cdf(k: int, mu: float) -> float:
     return sum(math.exp(-mu) * mu**i / math.factorial(i) for i in range(k + 1))
 
 
-def summary_with(counts: Sequence[tuple[str, str, str, int, float]]) -> dict[str, Any]:
-    """A summary.json with false-alarm rows (arm, sensor, detector, count, hours) at scale 1."""
-    return {
-        "false_alarms": [
-            {"arm": a, "sensor": s, "detector": d, "scale": 1.0, "count": k, "hours": h} for a, s, d, k, h in counts
-        ]
-        + [{"arm": "rigid", "sensor": "realistic", "detector": "glr", "scale": 2.0, "count": 0, "hours": 10.0}],
-        "equal_rate": [],
-    }
+def false_alarms(arm: str, sensor: str, det: str, scale: float, count: int, hours: float) -> FalseAlarms:
+    return FalseAlarms(arm, sensor, det, scale, count, hours, count / hours, sweep.poisson_upper95(count) / hours)
+
+
+def summary_of(
+    counts: Sequence[FalseAlarms],
+    targets: Optional[tuple[float, ...]] = None,
+    by_target: Optional[tuple[FalseAlarmsAtTarget, ...]] = None,
+) -> SweepSummary:
+    """A summary with these false-alarm rows and no collision runs."""
+    return SweepSummary(
+        rates_per_hour=(1.0,),
+        detectors=tuple(dict.fromkeys(f.detector for f in counts)),
+        scales=tuple(sorted({f.scale for f in counts})),
+        generalization=(),
+        collision_cases=0,
+        free_runs=1,
+        collision_rows=0,
+        simulated_hours_in_rows=1.0,
+        false_alarms=tuple(counts),
+        equal_rate=(),
+        curves=(),
+        conditions=(),
+        per_detector=(),
+        limit_check=LimitCheck(
+            checked=0, violations=(), max_rate_per_h=1000.0, not_checked_high_rate=0, below_approximation=()
+        ),
+        targets_per_hour=targets,
+        false_alarms_by_target=by_target,
+    )
+
+
+def summary_with(counts: Sequence[tuple[str, str, str, int, float]]) -> SweepSummary:
+    """A summary with false-alarm rows (arm, sensor, detector, count, hours) at scale 1."""
+    return summary_of(
+        [false_alarms(a, s, d, 1.0, k, h) for a, s, d, k, h in counts]
+        + [false_alarms("rigid", "realistic", "glr", 2.0, 0, 10.0)]
+    )
 
 
 class PoissonIntervalTest(unittest.TestCase):
@@ -115,37 +144,18 @@ class TargetAxisTest(unittest.TestCase):
     """A sweep with calibration.target_rates_per_hour: one campaign per rate from one set of runs."""
 
     @staticmethod
-    def axis_summary() -> dict[str, Any]:
+    def axis_summary() -> SweepSummary:
         by = []
         for target, k in ((1.0, 12), (10.0, 100), (100.0, 3000)):
-            by.append(
-                {
-                    "arm": "rigid",
-                    "sensor": "realistic",
-                    "detector": "glr",
-                    "target_per_h": target,
-                    "scale": 1.0,
-                    "count": k,
-                    "hours": 10.0,
-                }
-            )
-            by.append(
-                {
-                    "arm": "rigid",
-                    "sensor": "realistic",
-                    "detector": "glr",
-                    "target_per_h": target,
-                    "scale": 2.0,
-                    "count": 0,
-                    "hours": 10.0,
-                }
-            )
-        return {
-            "targets_per_hour": [1.0, 10.0, 100.0],
-            "false_alarms_by_target": by,
-            "false_alarms": [f for f in by if f["target_per_h"] == 1.0],
-            "equal_rate": [],
-        }
+            for scale, count in ((1.0, k), (2.0, 0)):
+                f = false_alarms("rigid", "realistic", "glr", scale, count, 10.0)
+                by.append(
+                    FalseAlarmsAtTarget(
+                        f.arm, f.sensor, f.detector, f.scale, f.count, f.hours, f.rate_per_h, f.upper95_per_h, target
+                    )
+                )
+        first = [f for f in by if f.target_per_h == 1.0]
+        return summary_of(first, targets=(1.0, 10.0, 100.0), by_target=tuple(by))
 
     def test_each_target_is_measured_against_its_own_rate(self) -> None:
         s = self.axis_summary()
@@ -224,9 +234,7 @@ class TargetAxisTest(unittest.TestCase):
             sweep.merge(out)  # the merge itself still wants every shard
         shard(1)
         merged = sweep.merge(out)
-        self.assertEqual(
-            fa_report.partial_summary(out).summary["false_alarms_by_target"], merged["false_alarms_by_target"]
-        )
+        self.assertEqual(fa_report.partial_summary(out).summary.false_alarms_by_target, merged.false_alarms_by_target)
         self.assertEqual(fa_report.main(["--partial", support.out_dir("fa-partial-none")]), 1)
 
     def test_a_tiny_sweep_with_a_target_axis_reports_every_rate(self) -> None:
@@ -245,29 +253,25 @@ class TargetAxisTest(unittest.TestCase):
             stderr=subprocess.DEVNULL,
             timeout=300,
         )
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = json.load(f)
-        self.assertEqual(summary["targets_per_hour"], [1.0, 10.0, 100.0])
+        summary = sweep_summary.load(os.path.join(out, "summary.json"))
+        self.assertEqual(summary.targets_per_hour, (1.0, 10.0, 100.0))
+        assert summary.false_alarms_by_target is not None  # a target axis
         with open(os.path.join(out, "rows.csv")) as f:
             rows = list(csv.DictReader(f))
         self.assertEqual(len(rows), 3 * 2 * 3 * 2)  # runs x detectors x targets x scales
-        for f in summary["false_alarms_by_target"]:
+        for fa in summary.false_alarms_by_target:
             mine = [
                 r
                 for r in rows
                 if (r["detector"], float(r["target_per_h"]), float(r["scale"]))
-                == (f["detector"], f["target_per_h"], f["scale"])
+                == (fa.detector, fa.target_per_h, fa.scale)
             ]
             self.assertEqual(len(mine), 3)
-            self.assertEqual(f["count"], sum(int(r["false_alarms"]) for r in mine))
-            self.assertAlmostEqual(f["hours"], sum(float(r["exposure_s"]) for r in mine) / 3600.0, places=12)
+            self.assertEqual(fa.count, sum(int(r["false_alarms"]) for r in mine))
+            self.assertAlmostEqual(fa.hours, sum(float(r["exposure_s"]) for r in mine) / 3600.0, places=12)
         # The rest of the summary is the first target's, as a sweep calibrated for it alone.
-        first = {
-            (f["detector"], f["scale"]): f["count"]
-            for f in summary["false_alarms_by_target"]
-            if f["target_per_h"] == 1.0
-        }
-        self.assertEqual({(f["detector"], f["scale"]): f["count"] for f in summary["false_alarms"]}, first)
+        first = {(x.detector, x.scale): x.count for x in summary.false_alarms_by_target if x.target_per_h == 1.0}
+        self.assertEqual({(x.detector, x.scale): x.count for x in summary.false_alarms}, first)
         md = os.path.join(out, "accuracy.md")
         self.assertEqual(fa_report.main(["--campaign", out, "--out", md]), 0)
         with open(md) as f:
@@ -284,13 +288,14 @@ class TargetAxisTest(unittest.TestCase):
 
         readme = str(gen_docs.false_alarm_pages([out], [], "commands")["README.md"])
         block = readme[readme.index(gen_docs.FA_BEGIN) : readme.index(gen_docs.FA_END)]
-        for (_, _, det), point in fa_report.operating_points(summary).items():
-            if point["scale"] is None:
+        for (_, _, det), e in fa_report.operating_points(summary).items():
+            point = e.point
+            if point is None:
                 self.assertIn(f"| {det} | not reached |", block)
                 continue
-            lo, hi = fa_report.poisson_interval(int(point["fa_count"]))
-            h = float(point["fa_hours"])
-            self.assertIn(f"| {det} | {point['fa_count']} in {h:.1f} h ({lo / h:.2f}–{hi / h:.2f}) |", block)
+            lo, hi = fa_report.poisson_interval(point.fa_count)
+            h = point.fa_hours
+            self.assertIn(f"| {det} | {point.fa_count} in {h:.1f} h ({lo / h:.2f}–{hi / h:.2f}) |", block)
         glr = {
             t: next(r for r in fa_report.accuracy_rows(summary, t) if r.detector == "momentum_glr")
             for t in (1.0, 10.0, 100.0)
@@ -309,10 +314,9 @@ class TinyCampaignTest(unittest.TestCase):
             stderr=subprocess.DEVNULL,
             timeout=300,
         )
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = json.load(f)
-        self.assertEqual(summary["collision_cases"], 0)
-        self.assertEqual(summary["free_runs"], 3)  # ceil(0.01 h / 12 s)
+        summary = sweep_summary.load(os.path.join(out, "summary.json"))
+        self.assertEqual(summary.collision_cases, 0)
+        self.assertEqual(summary.free_runs, 3)  # ceil(0.01 h / 12 s)
         md = os.path.join(out, "accuracy.md")
         self.assertEqual(fa_report.main(["--campaign", f"100:{out}", "--out", md]), 0)
         with open(md) as f:

@@ -1,5 +1,7 @@
 """The sweep benchmark (cdi-sweep, cdi-run sweep) on a small sweep:
 - shards merged give the unsharded rows and the same summary, byte for byte;
+- summary.json reads back (sweep_summary.load) as the summary merge wrote,
+  and a malformed one is refused naming the file and the key;
 - no detector's median delay is below the strict bound (nor, on these
   sensors, below the white-quantization limit);
 - sweep cases run as separate processes over LCM (cdi-plant, cdi-reaction,
@@ -8,13 +10,15 @@
 
 import csv
 import filecmp
+import json
+import math
 import os
+import re
 import subprocess
 import unittest
-from typing import Any
 
 import support
-from cdi_tools import launcher, logs, paths, sweep
+from cdi_tools import launcher, logs, paths, robots_report, sweep, sweep_summary
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MICRO = os.path.join(HERE, "micro_sweep.yaml")
@@ -30,7 +34,7 @@ class SweepTest(unittest.TestCase):
     # set by setUpClass
     whole: str
     sharded: str
-    summary: dict[str, Any]
+    summary: sweep_summary.SweepSummary
 
     @classmethod
     def setUpClass(cls) -> None:
@@ -72,10 +76,59 @@ class SweepTest(unittest.TestCase):
             self.assertLessEqual(float(r["bound_s@1/h"]), float(r["limit_s@1/h"]), r)  # the bound is below
             if r["sensor"] == "realistic":
                 self.assertGreater(float(r["limit_s@1/h"]), 0.0, r)
-        lc = self.summary["limit_check"]
-        self.assertGreater(lc["checked"], 100)
-        self.assertEqual(lc["violations"], [])
-        self.assertEqual(lc["below_approximation"], [])
+        lc = self.summary.limit_check
+        self.assertGreater(lc.checked, 100)
+        self.assertEqual(lc.violations, ())
+        self.assertEqual(lc.below_approximation, ())
+
+    def test_summary_json_reads_back_as_written(self) -> None:
+        path = os.path.join(self.whole, "summary.json")
+        loaded = sweep_summary.load(path)
+        self.assertEqual(loaded, self.summary)
+        with open(path) as f:
+            text = f.read()
+        self.assertEqual(loaded.dumps(), text)
+        # A miss is an infinite delay in memory and "miss" in the file.
+        misses = [c for c in loaded.conditions if c.stats.delay_median_ms == math.inf]
+        self.assertTrue(misses)
+        self.assertEqual(misses[0].to_json()["delay_median_ms"], "miss")
+        self.assertIn('"delay_median_ms": "miss"', text)
+        # Every to-1/h row without a scale has no figures; the others have all of them.
+        for e in loaded.operating_points():
+            self.assertEqual("fa_count" in e.to_json(), e.point is not None, e)
+
+    def test_a_malformed_summary_is_refused_naming_the_file_and_the_key(self) -> None:
+        with open(os.path.join(self.whole, "summary.json")) as f:
+            good = f.read()
+        bad_dir = support.out_dir("sweep-bad-summary")
+        os.makedirs(bad_dir, exist_ok=True)
+        bad = os.path.join(bad_dir, "summary.json")
+        cases = (
+            (
+                lambda d: d["equal_rate"][2].__setitem__("detector", 3),
+                "key equal_rate[2].detector: 3 (expected a string)",
+            ),
+            (lambda d: d["limit_check"].pop("checked"), "key limit_check.checked is missing (expected an integer)"),
+            (
+                lambda d: d["conditions"][0].__setitem__("delay_p95_ms", "late"),
+                "key conditions[0].delay_p95_ms: 'late' (expected a number, \"miss\" or null)",
+            ),
+            (lambda d: d.__setitem__("targets_per_hour", [1.0]), "key false_alarms_by_target is missing"),
+        )
+        for change, message in cases:
+            data = json.loads(good)
+            change(data)
+            with open(bad, "w") as f:
+                json.dump(data, f)
+            with self.assertRaisesRegex(ValueError, "^" + re.escape(f"{bad}: {message}")):
+                sweep_summary.load(bad)
+        with open(bad, "w") as f:
+            f.write(good[:-10])
+        with self.assertRaisesRegex(ValueError, "^" + re.escape(f"{bad}: not JSON")):
+            sweep_summary.load(bad)
+        # The reports read it through the same loader.
+        with self.assertRaisesRegex(ValueError, "^" + re.escape(f"{bad}: not JSON")):
+            robots_report.operating_points(bad_dir, "realistic")
 
     def test_lcm_processes_reproduce_the_in_process_status_streams(self) -> None:
         support.require_private_netns(self)
