@@ -183,8 +183,7 @@ def partial_summary(path: str) -> PartialSummary:
     @returns sweep.summarize of their rows, the split N and the i finished
     @throws ValueError when no shard has finished, or for another sweep's shards (sweep.read_manifest)
     """
-    manifest = sweep.read_manifest(path)
-    n = int(manifest.get("shards", "1"))
+    n = sweep.read_manifest(path).shards
     done = sorted(sweep.shard_index(f) for f in glob.glob(os.path.join(path, f"rows-*-of-{n}.csv")))
     if n < 2 or not done:
         raise ValueError(f"{path}: no finished shard of a sharded sweep (expected rows-<i>-of-<N>.csv, N >= 2)")

@@ -190,8 +190,52 @@ def changed_inputs(shard: dict[str, str], manifest: dict[str, str]) -> str:
     return "; ".join(parts) if parts else "every input file's hash agrees"
 
 
-def read_manifest(out_dir: str) -> dict[str, str]:
-    """The folder's manifest.txt (written by cdi-sweep) as a dict, after
+@dataclass(frozen=True)
+class Manifest:
+    """A sweep folder's manifest.txt (cdi-sweep writes it): what every shard in the folder ran under."""
+
+    sweep_name: str
+    sweep_file_hash: str  # fnv1a64 of the sweep file
+    seed: int
+    shards: int  # N of the split into run-<i>-of-<N> (1: unsharded)
+    code_version: str
+    code_commit: str  # the build's git commit ("-dirty" for a changed tree), or "unknown" without git
+    inputs: int  # how many files the sweep reads
+    inputs_hash: str  # a hash over every file the sweep reads (input_files() gives each one's own)
+
+
+def _manifest(path: str, values: dict[str, str]) -> Manifest:
+    """A Manifest from manifest.txt's keys and values.
+
+    @throws ValueError naming the file and the key for a missing key or a count that is not an integer
+    """
+
+    def text(key: str) -> str:
+        if key not in values:
+            raise ValueError(f"{path}: key {key} is missing (expected the manifest cdi-sweep writes)")
+        return values[key]
+
+    def count(key: str) -> int:
+        v = text(key)
+        try:
+            return int(v)
+        except ValueError:
+            raise ValueError(f"{path}: key {key}: {v!r} (expected an integer)") from None
+
+    return Manifest(
+        sweep_name=text("sweep_name"),
+        sweep_file_hash=text("sweep_file_hash"),
+        seed=count("seed"),
+        shards=count("shards"),
+        code_version=text("code_version"),
+        code_commit=text("code_commit"),
+        inputs=count("inputs"),
+        inputs_hash=text("inputs_hash"),
+    )
+
+
+def read_manifest(out_dir: str) -> Manifest:
+    """The folder's manifest.txt (written by cdi-sweep), after
     checking that every run-<i>-of-<N>.txt was written under it: a shard of
     other code (its git commit; when either commit is "unknown", a source
     tree without git, its version), of other inputs (the hash over every
@@ -199,9 +243,9 @@ def read_manifest(out_dir: str) -> dict[str, str]:
     differs) or of another sweep, seed or split is refused.
 
     @param out_dir the sweep's folder
-    @returns the manifest's keys and values (the input_file lines left out: input_files() reads them)
-    @throws ValueError for a folder without manifest.txt, or a shard written under another manifest, naming both
-        values (and, for other inputs, the files that differ)
+    @returns the manifest (its input_file lines left out: input_files() reads them)
+    @throws ValueError for a folder without manifest.txt, a manifest that lacks a key, or a shard written under
+        another manifest, naming both values (and, for other inputs, the files that differ)
     """
     path = os.path.join(out_dir, "manifest.txt")
     try:
@@ -214,6 +258,7 @@ def read_manifest(out_dir: str) -> dict[str, str]:
     manifest = dict(
         line.split(" ", 1) for line in text.splitlines() if " " in line and not line.startswith("input_file ")
     )
+    parsed = _manifest(path, manifest)
     stamp = fnv1a64(text)
     for info in sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt"))):
         with open(info) as f:
@@ -235,7 +280,7 @@ def read_manifest(out_dir: str) -> dict[str, str]:
                 f"{info}: manifest {kv.get('manifest', '<missing>')}: expected {stamp}, this folder's "
                 f"sweep ({' '.join(text.split())}): a shard of another sweep or code version"
             )
-    return manifest
+    return parsed
 
 
 def shard_index(path: str) -> int:
@@ -287,10 +332,9 @@ def read_rows(out_dir: str) -> tuple[list[str], list[list[str]]]:
     """Rows of rows.csv, or of every shard rows-<i>-of-<N>.csv (all N of the
     manifest's split must be there, each with its run-<i>-of-<N>.txt), in
     plan order."""
-    manifest = read_manifest(out_dir)
+    n = read_manifest(out_dir).shards
     whole = os.path.join(out_dir, "rows.csv")
     shards = sorted(glob.glob(os.path.join(out_dir, "rows-*-of-*.csv")))
-    n = int(manifest.get("shards", "1"))
     if n > 1:
         stray = [os.path.basename(x) for x in shards if not x.endswith(f"-of-{n}.csv")]
         if stray:

@@ -1068,12 +1068,13 @@ class Safety(unittest.TestCase):
         manifest = sweep.read_manifest(out)
         head = subprocess.run(["git", "-C", paths.REPO, "rev-parse", "HEAD"], capture_output=True, text=True)
         if head.returncode == 0:
-            self.assertRegex(manifest["code_commit"], r"^[0-9a-f]{40}(-dirty)?$")
-            self.assertEqual(manifest["code_commit"][:40], head.stdout.strip())
+            self.assertRegex(manifest.code_commit, r"^[0-9a-f]{40}(-dirty)?$")
+            self.assertEqual(manifest.code_commit[:40], head.stdout.strip())
         else:
-            self.assertEqual(manifest["code_commit"], "unknown")
-        self.assertEqual(manifest["inputs"], "10")
-        self.assertRegex(manifest["inputs_hash"], r"^[0-9a-f]{16}$")
+            self.assertEqual(manifest.code_commit, "unknown")
+        self.assertEqual(manifest.inputs, 10)
+        self.assertEqual(manifest.shards, 2)
+        self.assertRegex(manifest.inputs_hash, r"^[0-9a-f]{16}$")
         # And each input's own hash, by its path relative to --root (a file outside it, such as the sensor
         # copy here, by its own path).
         with open(os.path.join(out, "manifest.txt")) as f:
@@ -1090,7 +1091,7 @@ class Safety(unittest.TestCase):
             f.write("# an edit\n")
         r = cdi_sweep(micro, "--shard", "1/2")
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn(f"inputs_hash {manifest['inputs_hash']}\n", r.stderr)
+        self.assertIn(f"inputs_hash {manifest.inputs_hash}\n", r.stderr)
         changed = re.findall(r"inputs_hash ([0-9a-f]{16})", r.stderr)
         self.assertEqual(len(set(changed)), 2, r.stderr)
         self.assertIn(f"input files that differ: {sensor};", r.stderr)
@@ -1102,18 +1103,21 @@ class Safety(unittest.TestCase):
         info = os.path.join(out, "run-1-of-2.txt")
         with open(info) as f:
             kept = f.read()
-        self.assertIn(f"\ninputs_hash {manifest['inputs_hash']}\n", kept)
-        for key, value in (("inputs_hash", "0123456789abcdef"), ("code_commit", "f" * 40)):
+        self.assertIn(f"\ninputs_hash {manifest.inputs_hash}\n", kept)
+        for key, kept_value, value in (
+            ("inputs_hash", manifest.inputs_hash, "0123456789abcdef"),
+            ("code_commit", manifest.code_commit, "f" * 40),
+        ):
             with open(info, "w") as f:
-                f.write(kept.replace(f"\n{key} {manifest[key]}\n", f"\n{key} {value}\n", 1))
-            if key == "code_commit" and manifest[key] == "unknown":
+                f.write(kept.replace(f"\n{key} {kept_value}\n", f"\n{key} {value}\n", 1))
+            if key == "code_commit" and kept_value == "unknown":
                 continue  # without git only the version is compared
             with self.assertRaisesRegex(
-                ValueError, f"run-1-of-2.txt: {key} {value}: expected {re.escape(manifest[key])}, this folder's {key}"
+                ValueError, f"run-1-of-2.txt: {key} {value}: expected {re.escape(kept_value)}, this folder's {key}"
             ):
                 sweep.read_rows(out)
         # It names the input files whose own hash differs, and those only one side read.
-        edited = kept.replace(f"\ninputs_hash {manifest['inputs_hash']}\n", "\ninputs_hash 0123456789abcdef\n", 1)
+        edited = kept.replace(f"\ninputs_hash {manifest.inputs_hash}\n", "\ninputs_hash 0123456789abcdef\n", 1)
         edited = edited.replace(f"\ninput_file {files[sensor]} {sensor}\n", f"\ninput_file {'0' * 16} {sensor}\n", 1)
         self.assertNotIn(f"input_file {files[sensor]} ", edited)
         with open(info, "w") as f:
@@ -1128,11 +1132,11 @@ class Safety(unittest.TestCase):
         # Without a commit on one side, the versions are compared.
         with open(info, "w") as f:
             f.write(
-                kept.replace(f"\ncode_commit {manifest['code_commit']}\n", "\ncode_commit unknown\n", 1).replace(
-                    f"\ncode_version {manifest['code_version']}\n", "\ncode_version 0.0.0\n", 1
+                kept.replace(f"\ncode_commit {manifest.code_commit}\n", "\ncode_commit unknown\n", 1).replace(
+                    f"\ncode_version {manifest.code_version}\n", "\ncode_version 0.0.0\n", 1
                 )
             )
-        with self.assertRaisesRegex(ValueError, f"code_version 0.0.0: expected {re.escape(manifest['code_version'])}"):
+        with self.assertRaisesRegex(ValueError, f"code_version 0.0.0: expected {re.escape(manifest.code_version)}"):
             sweep.read_rows(out)
         with open(info, "w") as f:
             f.write(kept)
