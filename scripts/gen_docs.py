@@ -612,7 +612,8 @@ FA_DETECTOR = "momentum_glr"  # the README's detector: the sweep's best (delay /
 def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], command: str) -> dict[str, str | bytes]:
     """docs/results/false-alarms.md and the README's lines from campaign folders (all their target rates).
 
-    The README gets two tables: every detector at its 1/h operating point
+    The README gets two tables, from the finished (--campaign) folders, or
+    from the partial ones when there are none: every detector at its 1/h operating point
     (false alarms, hours and the rate's 95 % interval) per arm x sensor, and
     FA_DETECTOR's measured / target at every calibrated rate.
     """
@@ -621,6 +622,8 @@ def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], comman
 
     try:
         campaigns = fa_report.gather(campaigns_dirs, partial_dirs)
+        # The README shows finished campaigns only (their merged folders); partial ones only the page.
+        finished = fa_report.gather(campaigns_dirs, []) if campaigns_dirs else campaigns
         tables = fa_report.markdown(campaigns)
     except (OSError, ValueError, KeyError) as e:
         raise SystemExit(f"gen_docs: {e}") from e
@@ -657,7 +660,7 @@ def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], comman
     columns: list[tuple[str, str]] = []
     points: dict[tuple[str, str, str], str] = {}
     detectors: list[str] = []
-    for target, _, summ in campaigns:
+    for target, _, summ in finished:
         if target != 1.0:
             continue
         for (arm, sensor, det), op in fa_report.operating_points(summ).items():
@@ -680,14 +683,14 @@ def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], comman
             *[f"| {d} | " + " | ".join(points.get((a, s, d), "–") for a, s in columns) + " |" for d in detectors],
             "",
         ]
-    rates = sorted({t for t, _, _ in campaigns})
+    rates = sorted({t for t, _, _ in finished})
     head += [
         "| arm | sensor | hours | " + " | ".join(f"{t:g}/h" for t in rates) + " |",
         "|---|---|---|" + "---|" * len(rates),
     ]
     hours: dict[tuple[str, str], float] = {}
     cells: dict[tuple[str, str], list[str]] = {}
-    for target, _, summ in campaigns:
+    for target, _, summ in finished:
         for r in fa_report.accuracy_rows(summ, target):
             if r.detector != FA_DETECTOR:
                 continue
