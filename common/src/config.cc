@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 namespace cdi::common {
@@ -54,6 +55,13 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file,
       used_(std::make_shared<std::set<std::string>>()) {}
 
 ConfigNode ConfigNode::LoadFile(const std::string& path) {
+  // yaml-cpp opens a directory or a device as a stream and then fails inside
+  // its reader with a stream error (leaking its read buffer): refused here.
+  std::error_code status_error;
+  const std::filesystem::file_status status = std::filesystem::status(path, status_error);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw ConfigError(path + ": not a regular file: expected a readable YAML file");
+  }
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);

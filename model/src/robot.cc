@@ -133,6 +133,8 @@ MassProperties ReadInertial(const ConfigNode& n) {
 }
 
 bool IsPlanarArmFile(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return false;  // LoadRobot's ConfigNode reports it
   try {
     const YAML::Node n = YAML::LoadFile(path);
     return n.IsMap() && n["links"].IsSequence() && !n["urdf"] && !n["extends"];

@@ -28,9 +28,11 @@ class ConfigError : public std::runtime_error {
 /// One YAML mapping of a config file, with its key path for messages.
 class ConfigNode {
  public:
-  /// Loads and parses `path`; throws ConfigError if unreadable or not a mapping.
+  /// Loads and parses `path`.
   /// @param path the YAML file
   /// @returns its top-level mapping
+  /// @throws ConfigError if it is unreadable, not a regular file (a directory, a device), does not
+  ///   parse or is not a mapping
   static ConfigNode LoadFile(const std::string& path);
   /// Parses YAML text (for tests); `origin` stands in for the file name.
   /// @param text the YAML text
