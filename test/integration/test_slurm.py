@@ -12,6 +12,7 @@ own: cdi_tools/slurm_cluster.py):
 import filecmp
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -172,13 +173,24 @@ class SlurmTest(unittest.TestCase):
             timeout=RUN_TIMEOUT,
         )
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
-        self.assertIn("shards [0, 1] of 2 failed 2 times", r.stderr)
+        # Both shards fail, but the two tasks may leave the queue in different
+        # polls: then each is resubmitted on its own, and the error names the
+        # shard (or shards) whose second attempt was seen to fail first.
+        m = re.search(r"shards \[([0-9, ]+)\] of 2 failed 2 times", r.stderr)
+        self.assertIsNotNone(m, r.stderr)
+        assert m is not None
+        lost = [int(i) for i in m.group(1).split(",")]
         jobs = self.jobs(out)
-        self.assertEqual([j["shards"] for j in jobs], [[0, 1], [0, 1]])  # resubmitted once, not again
-        log = os.path.join(out, "slurm", f"shard-0-job-{jobs[1]['job']}.log")
-        self.assertIn(log, r.stderr)
-        with open(log) as f:
-            self.assertIn("seven", f.read())  # cdi-sweep's own error: file, key, value
+        self.assertEqual(jobs[0]["shards"], [0, 1], jobs)
+        attempts = {i: sum(i in j["shards"] for j in jobs) for i in (0, 1)}
+        self.assertTrue(all(n <= 2 for n in attempts.values()), jobs)  # resubmitted once, not again
+        for i in lost:
+            self.assertEqual(attempts[i], 2, jobs)
+            last = [j for j in jobs if i in j["shards"]][-1]
+            log = os.path.join(out, "slurm", f"shard-{i}-job-{last['job']}.log")
+            self.assertIn(log, r.stderr)
+            with open(log) as f:
+                self.assertIn("seven", f.read())  # cdi-sweep's own error: file, key, value
         self.assertFalse(os.path.exists(os.path.join(out, "summary.json")))  # nothing merged
 
     def test_a_folder_with_sweep_output_is_refused(self) -> None:
