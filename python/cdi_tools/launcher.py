@@ -10,6 +10,7 @@ and the run is reported failed; the log written so far stays readable
 """
 
 import contextlib
+import errno
 import json
 import os
 import shutil
@@ -611,28 +612,37 @@ def commit_log(parts: Sequence[str], out: str, tool: str = "cdi-run") -> None:
     @throws atomic.OutputError naming `out`, the reason and where the
         recording is kept (the live files stay)"""
     source = parts[0]
-    if len(parts) > 1:
-        source = atomic.temporary_path_beside(parts[0])
-        merge_logs(parts, source)
     try:
+        if len(parts) > 1:
+            source = atomic.temporary_path_beside(parts[0])
+            try:
+                merge_logs(parts, source)
+            except OSError as e:
+                raise atomic.OutputError(e.errno, f"{out}: merging the live files: {e.strerror}") from None
         with atomic.open_atomic(out, "wb", tool=tool) as f, open(source, "rb") as src:
             shutil.copyfileobj(src, f, 1 << 20)
     except OSError as e:
         if source != parts[0]:
             with contextlib.suppress(OSError):
                 os.remove(source)
-        what = str(e) if isinstance(e, atomic.OutputError) else f"{out}: write: {e.strerror or e}"
+        what = e.strerror if isinstance(e, atomic.OutputError) else f"{out}: write: {e.strerror or e}"
         raise atomic.OutputError(e.errno, f"{what}; the recording is kept in {', '.join(parts)}") from None
     for path in set(parts) | {source}:
         with contextlib.suppress(FileNotFoundError):
             os.remove(path)
 
 
+LCM_EVENT_HEADER_BYTES = 4 + 8 + 8 + 4 + 4
+
+
 def merge_logs(parts: Sequence[str], out: str) -> None:
     """Merges lcm-logger files (one per traffic class) into one log, in
     receive-time order (ties: class order, then each file's own order), with
     the events renumbered; the parts' whole events only (a truncated tail is
-    left out, as LCM's reader leaves it)."""
+    left out, as LCM's reader leaves it).
+    @throws OSError naming `out` when the merged file is not whole: LCM's
+        writer does not report a failed final flush (a full RAM disk), so the
+        file's size is checked against the events written"""
     events: list[tuple[int, int, int, str, bytes]] = []
     for i, path in enumerate(parts):
         log = lcm.EventLog(path, "r")
@@ -643,6 +653,16 @@ def merge_logs(parts: Sequence[str], out: str) -> None:
     for t, _, _, channel, data in events:
         w.write_event(t, channel, data)
     w.close()
+    # An event is its 28-byte header (sync word, number, timestamp, the two
+    # lengths), the channel and the data.
+    expected = sum(LCM_EVENT_HEADER_BYTES + len(e[3].encode()) + len(e[4]) for e in events)
+    size = os.path.getsize(out)
+    if size != expected:
+        raise OSError(
+            errno.EIO,
+            f"{out}: merged log is {size} bytes of the {expected} its {len(events)} events take "
+            "(the disk is full or failing)",
+        )
 
 
 def udp_receive_buffer_drops() -> Optional[int]:

@@ -28,6 +28,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 import unittest
 from collections.abc import Iterable, Sequence
@@ -657,6 +658,52 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("/dev/full: not a regular file", r.stderr)
 
+    def test_a_run_log_merged_on_a_full_ram_disk_keeps_the_live_files(self) -> None:
+        # The launcher's live files (one per traffic class) are merged beside
+        # them, in RAM, before the run's log is replaced. Here the merge fits
+        # but for its last partial buffer, which LCM's writer drops at close
+        # without a word: commit_log must see the merged file is short, keep
+        # the live files and the previous log, and name them.
+        if not can_mount():
+            self.skipTest("needs root and unshare -m (a private mount namespace)")
+        mnt = os.path.join(self.dir, "ram")
+        os.makedirs(mnt, exist_ok=True)
+        out = os.path.join(self.dir, "run.lcm")
+        script = os.path.join(self.dir, "commit_on_full_disk.py")
+        with open(script, "w") as f:
+            f.write(
+                "import os, sys, lcm\n"
+                "from cdi_tools import atomic, launcher\n"
+                "mnt, out = sys.argv[1], sys.argv[2]\n"
+                "parts = [os.path.join(mnt, 'control.lcm'), os.path.join(mnt, 'state.lcm')]\n"
+                # 8 + 4 events of 1037 bytes: 3 + 2 of the tmpfs's 8 pages, and
+                # 12 444 bytes to merge into the 3 pages left.
+                "for path, n in zip(parts, (8, 4)):\n"
+                "    w = lcm.EventLog(path, 'w')\n"
+                "    for i in range(n):\n"
+                "        w.write_event(1000 * i + n, 'ARM_STATE', bytes([i]) * 1000)\n"
+                "    w.close()\n"
+                "try:\n"
+                "    launcher.commit_log(parts, out)\n"
+                "    print('committed')\n"
+                "except atomic.OutputError as e:\n"
+                "    print('refused:', e.strerror)\n"
+                "for p in parts:\n"
+                "    print(p, sum(1 for _ in lcm.EventLog(p, 'r')) if os.path.exists(p) else 'gone')\n"
+                "print('left', sorted(n for n in os.listdir(mnt) if n.startswith('.')))\n"
+            )
+        with open(out, "wb") as f:
+            f.write(b"the previous run's log")
+        python = f"PYTHONPATH={os.path.join(paths.REPO, 'python')} {sys.executable}"
+        r = in_small_tmpfs(mnt, f"{python} {script} {mnt} {out}")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn(f"refused: {out}: merging the live files", r.stdout, r.stdout + r.stderr)
+        self.assertIn("of the 12444 its 12 events take", r.stdout)
+        self.assertIn(f"the recording is kept in {mnt}/control.lcm, {mnt}/state.lcm", r.stdout)
+        self.assertIn(f"{mnt}/control.lcm 8\n{mnt}/state.lcm 4\n", r.stdout)  # both whole
+        self.assertIn("left []", r.stdout)  # the short merge is removed
+        self.assertEqual(read(out), b"the previous run's log")
+
     def test_calibration_knows_its_data(self) -> None:
         # Outlier windows (sim/calibration.h, kOutlierFactor): a 12 s recording,
         # and the same with 20 N·m more on joint 1 for 0.1 s at t = 6 s (a knock
@@ -1061,17 +1108,23 @@ class Safety(unittest.TestCase):
         for i in range(2):
             self.assertEqual(cdi_sweep(micro, "--shard", f"{i}/2").returncode, 0)
         first = sweep.merge(out)
-        # The manifest names the code's commit (the build's HEAD; "-dirty" is
-        # not compared: the tree may change between build and test) and a hash
-        # over the sweep's inputs: the sweep file, both arms' files, the
-        # controller, two sensors and four detectors.
+        # The manifest names the code's commit: the one cdi-sweep was built
+        # from (cmake/GitCommit.cmake's header in the build, "-dirty" for a
+        # changed tree), a commit of this repository; and a hash over the
+        # sweep's inputs: the sweep file, both arms' files, the controller,
+        # two sensors and four detectors.
         manifest = sweep.read_manifest(out)
-        head = subprocess.run(["git", "-C", paths.REPO, "rev-parse", "HEAD"], capture_output=True, text=True)
-        if head.returncode == 0:
+        with open(os.path.join(paths.BUILD, "apps", "generated", "cdi_git_commit.h")) as f:
+            built = re.search(r'#define CDI_GIT_COMMIT "([^"]*)"', f.read())
+        assert built is not None
+        self.assertEqual(manifest.code_commit, built.group(1))
+        if manifest.code_commit != "unknown":
             self.assertRegex(manifest.code_commit, r"^[0-9a-f]{40}(-dirty)?$")
-            self.assertEqual(manifest.code_commit[:40], head.stdout.strip())
-        else:
-            self.assertEqual(manifest.code_commit, "unknown")
+            known = subprocess.run(
+                ["git", "-C", paths.REPO, "cat-file", "-e", manifest.code_commit[:40] + "^{commit}"],
+                capture_output=True,
+            )
+            self.assertEqual(known.returncode, 0, manifest.code_commit)
         self.assertEqual(manifest.inputs, 10)
         self.assertEqual(manifest.shards, 2)
         self.assertRegex(manifest.inputs_hash, r"^[0-9a-f]{16}$")
