@@ -90,6 +90,7 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
   // channel, session): a log of any length in memory bounded by its streams.
   std::optional<Verifier> verifier;
   std::map<std::tuple<std::string, std::string, std::uint64_t>, StreamWindow> seen;
+  std::map<std::string, std::uint64_t> latest_session;  // per sender
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     c.ok = false;
@@ -185,6 +186,16 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
       // receivers saw them: in order but for the network's reordering, which
       // the window absorbs as it does live. A counter kReplayWindow or more
       // below its stream's highest is refused as a receiver refuses it.
+      // A sender's newer session replaces its older one, as live: a
+      // datagram of an earlier incarnation after a later one is spliced in.
+      if (r == AuthResult::kAccepted) {
+        const auto latest = latest_session.try_emplace(t.sender, t.session).first;
+        if (t.session < latest->second) {
+          r = AuthResult::kReplay;
+        } else {
+          latest->second = t.session;
+        }
+      }
       if (r == AuthResult::kAccepted && (t.counter == 0 || !seen[{t.sender, channel, t.session}].Accept(t.counter))) {
         r = AuthResult::kReplay;
       }

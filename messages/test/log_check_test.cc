@@ -25,12 +25,13 @@ KeyRing TestKey(std::uint8_t fill) {
   return k;
 }
 
-/// A log of `events` commands signed by "reaction" under TestKey(key_fill).
-std::string WriteLog(const std::string& name, int events, std::uint8_t key_fill = 7) {
+/// A log of `events` commands signed by "reaction" under TestKey(key_fill)
+/// in session `session`.
+std::string WriteLog(const std::string& name, int events, std::uint8_t key_fill = 7, std::uint64_t session = 1000) {
   const std::string path = ::testing::TempDir() + name;
   lcm::LogFile log(path, "w");
   cdi::arm_command_t c;
-  Signer signer(TestKey(key_fill), "reaction", 1000);
+  Signer signer(TestKey(key_fill), "reaction", session);
   for (int k = 0; k < events; ++k) {
     WriteCommand(k, 1e-3 * k, 0, (JointVector(2) << 0.1 * k, -0.2).finished(), &c);
     std::vector<std::uint8_t> bytes;
@@ -159,6 +160,30 @@ TEST(LogCheck, AnEventSplicedInFromAnotherRunOrCopiedFails) {
   EXPECT_FALSE(c.ok);
   EXPECT_EQ(c.events, 7);
   EXPECT_NE(c.problem.find("replay"), std::string::npos) << c.problem;
+}
+
+TEST(LogCheck, AnOlderSessionAfterANewerOneFails) {
+  // A sender that restarts signs in a newer session; its log goes on whole.
+  // A datagram of the earlier session after the newer one has been seen is
+  // refused as a replay, as a live receiver refuses it.
+  const std::vector<char> first = Bytes(WriteLog("session1.lcm", 10, 7, 1000));
+  const std::vector<char> second = Bytes(WriteLog("session2.lcm", 10, 7, 2000));
+  const std::size_t event = first.size() / 10;
+  std::vector<char> b(first.begin(), first.begin() + 5 * event);  // events 0 .. 4 of session 1000
+  b.insert(b.end(), second.begin() + 5 * event, second.end());    // events 5 .. 9 of session 2000
+  const std::string path = ::testing::TempDir() + "sessions.lcm";
+  Put(path, b);
+  LogCheck c = CheckLogFile(path, true, TestKey(7));
+  EXPECT_TRUE(c.ok) << c.problem;
+  // Event 7 of session 1000 in the place of event 7: a counter that
+  // session's stream has not had, but of an incarnation the sender left.
+  std::copy(first.begin() + 7 * event + 28, first.begin() + 8 * event, b.begin() + 7 * event + 28);
+  Put(path, b);
+  c = CheckLogFile(path, true, TestKey(7));
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.events, 7);
+  EXPECT_NE(c.problem.find("replay"), std::string::npos) << c.problem;
+  EXPECT_NE(c.problem.find("byte " + std::to_string(7 * event)), std::string::npos) << c.problem;
 }
 
 TEST(LogCheck, TheDuplicateCheckKeepsAWindowPerStream) {
