@@ -9,6 +9,8 @@
 #                             executions per target
 #   scripts/fuzz.sh --long    the long run: 10⁷ executions per target (hours;
 #                             CDI_FUZZ_MAX_S defaults to 6 h there)
+# Inputs are at most 8 KiB (-max_len), above the largest seed (a robot YAML
+# of 5.5 KiB), so that no seed is cut short.
 # Bounded: an input that runs over 20 s or 2 GB is a failure, and so is a
 # target that has not done its executions in CDI_FUZZ_MAX_S (default 600 s).
 # Exits non-zero on any crash, leak, hang or sanitizer report.
@@ -24,6 +26,12 @@ elif (($#)); then
   exit 2
 fi
 build="$repo/build-san"
+max_len=8192
+too_long=$(find "$repo/test/fuzz/corpus" -type f -size +"$max_len"c)
+if [[ -n "$too_long" ]]; then
+  echo "fuzz: seeds longer than -max_len=$max_len bytes would be cut short: $too_long" >&2
+  exit 2
+fi
 targets=(lcm_decode yaml_configs fault_plan log_check urdf csv_import)
 CDI_SAN_COMPILER=clang "$repo/scripts/sanitized.sh" "${targets[@]/#/fuzz_}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
@@ -34,7 +42,7 @@ fuzz_one() {
   local t="$1" runs="${2:-$runs}" seed="${3:-1}" start=$SECONDS done_runs log
   log="$build/fuzz_$t$([[ "${3:-1}" == 1 ]] || echo "-$seed").log"
   mkdir -p "$build/corpus/$t"
-  if ! "$build/test/fuzz/fuzz_$t" -runs="$runs" -seed="$seed" -max_len=4096 -close_fd_mask=3 \
+  if ! "$build/test/fuzz/fuzz_$t" -runs="$runs" -seed="$seed" -max_len="$max_len" -close_fd_mask=3 \
       -timeout=20 -rss_limit_mb=2048 -max_total_time="$max_s" -artifact_prefix="$build/" -print_final_stats=1 \
       "$build/corpus/$t" "$repo/test/fuzz/corpus/$t" 2>"$log"; then
     echo "fuzz: fuzz_$t FAILED ($log):" >&2
