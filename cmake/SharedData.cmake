@@ -35,20 +35,33 @@ function(cdi_json_check file key value regex expected)
   endif()
 endfunction()
 
+# cdi_json_join(<out> <file> <text> <regex> <expected> <before> <between> <key>...):
+# the array of strings at the key path, not empty, each matching <regex> (else
+# it fails naming the file, the item's key and <expected>), joined: <before>
+# in front of each item, <between> between two.
+function(cdi_json_join out file text regex expected before between)
+  cdi_json_length(n "${file}" "${text}" ${ARGN})
+  string(REPLACE ";" "." key "${ARGN}")
+  if(n EQUAL 0)
+    message(FATAL_ERROR "${file}: key ${key}: [] (expected an array of at least one item, each ${expected})")
+  endif()
+  set(joined "")
+  math(EXPR last "${n} - 1")
+  foreach(i RANGE ${last})
+    cdi_json_get(item "${file}" "${text}" "${expected}" ${ARGN} ${i})
+    cdi_json_check("${file}" "${key}.${i}" "${item}" "${regex}" "${expected}")
+    if(i GREATER 0)
+      string(APPEND joined "${between}")
+    endif()
+    string(APPEND joined "${before}${item}")
+  endforeach()
+  set(${out} "${joined}" PARENT_SCOPE)
+endfunction()
+
 # cdi_doc_lines(<out> <file> <text> <key>...): the array of strings at the key
 # path as /// comment lines.
 function(cdi_doc_lines out file text)
-  cdi_json_length(n "${file}" "${text}" ${ARGN})
-  set(lines "")
-  math(EXPR last "${n} - 1")
-  foreach(i RANGE ${last})
-    cdi_json_get(line "${file}" "${text}" "a string" ${ARGN} ${i})
-    if(lines STREQUAL "")
-      set(lines "/// ${line}")
-    else()
-      string(APPEND lines "\n/// ${line}")
-    endif()
-  endforeach()
+  cdi_json_join(lines "${file}" "${text}" "^[^\n]*$" "a string of one line" "/// " "\n" ${ARGN})
   set(${out} "${lines}" PARENT_SCOPE)
 endfunction()
 
@@ -144,18 +157,8 @@ endfunction()
 # cdi_json_names(<out> <file> <text> <key>...): the array of column names at
 # the key path, joined by commas; each must be a name of letters, digits, _ and @.
 function(cdi_json_names out file text)
-  cdi_json_length(n "${file}" "${text}" ${ARGN})
-  set(joined "")
-  math(EXPR last "${n} - 1")
-  foreach(i RANGE ${last})
-    cdi_json_get(name "${file}" "${text}" "a column name" ${ARGN} ${i})
-    string(REPLACE ";" "." key "${ARGN}")
-    cdi_json_check("${file}" "${key}.${i}" "${name}" "^[A-Za-z_][A-Za-z0-9_@]*$" "a column name of letters, digits, _ and @")
-    if(i GREATER 0)
-      string(APPEND joined ",")
-    endif()
-    string(APPEND joined "${name}")
-  endforeach()
+  cdi_json_join(joined "${file}" "${text}" "^[A-Za-z_][A-Za-z0-9_@]*$" "a column name of letters, digits, _ and @" ""
+                "," ${ARGN})
   set(${out} "${joined}" PARENT_SCOPE)
 endfunction()
 

@@ -3,8 +3,9 @@ messages/channels.json (channel names, traffic classes, the default LCM URL)
 and sweep/report_columns.json (the sweep report's CSV columns). Python reads
 each file as it stands, the built C++ apps carry the same values (their
 headers are generated from the files), bad files are refused with the file
-and the key, and scripts/check_docs.py catches a page that disagrees with a
-file. No process runs but one app's --help."""
+and the key (by Python and by CMake's generator, `cmake -P`), and
+scripts/check_docs.py catches a page that disagrees with a file. No process
+runs but one app's --help and cmake."""
 
 import copy
 import csv
@@ -158,6 +159,83 @@ class SweepColumnsTest(unittest.TestCase):
                     "docs/reference/sweep-report.md: does not describe the column `new_statistic_ms`",
                 ],
             )
+
+
+def generate(tmp: str, function: str, data: Any, *extra: str) -> "subprocess.CompletedProcess[str]":
+    """Runs cmake/SharedData.cmake's `function` on `data` (written to tmp/data.json) in `cmake -P`."""
+    cmake = shutil.which("cmake")
+    assert cmake is not None, "cmake not on PATH"
+    json_path, script = os.path.join(tmp, "data.json"), os.path.join(tmp, "generate.cmake")
+    with open(json_path, "w", encoding="utf-8") as f:
+        json.dump(data, f)
+    with open(script, "w", encoding="utf-8") as f:
+        f.write("cmake_minimum_required(VERSION 3.22)\n")  # the project's policies (IN_LIST)
+        f.write(f'include("{os.path.join(paths.REPO, "cmake", "SharedData.cmake")}")\n')
+        f.write(f'{function}("{json_path}" {" ".join(extra)} "{os.path.join(tmp, "out.h")}")\n')
+    return subprocess.run([cmake, "-P", script], capture_output=True, text=True, timeout=60)
+
+
+class CMakeGeneratorTest(unittest.TestCase):
+    """The header generator refuses what Python refuses, naming the file and the key."""
+
+    def test_the_files_generate_the_builds_headers(self) -> None:
+        template = os.path.join(paths.REPO, "messages", "channels.h.in")
+        built = {
+            "cdi_generate_channels": (
+                "messages/channels.json",
+                os.path.join(paths.BUILD, "generated", "messages", "include", "cdi", "messages", "channels.h"),
+                [f'"{template}"'],
+            ),
+            "cdi_generate_sweep_columns": (
+                "sweep/report_columns.json",
+                os.path.join(paths.BUILD, "generated", "sweep", "sweep_columns.h"),
+                [],
+            ),
+        }
+        for function, (source, header, extra) in built.items():
+            with self.subTest(function), tempfile.TemporaryDirectory() as tmp:
+                r = generate(tmp, function, load(source), *extra)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                with open(os.path.join(tmp, "out.h"), encoding="utf-8") as f, open(header, encoding="utf-8") as g:
+                    self.assertEqual(f.read(), g.read())
+
+    def test_bad_items_are_named(self) -> None:
+        template = os.path.join(paths.REPO, "messages", "channels.h.in")
+        columns = load("sweep/report_columns.json")
+        bad_name = copy.deepcopy(columns)
+        bad_name["rows"]["always"][2] = "bad name"
+        empty = copy.deepcopy(columns)
+        empty["rows"]["per_limit_rate"] = []
+        channels = load("messages/channels.json")
+        two_lines = copy.deepcopy(channels)
+        two_lines["default_url"]["doc"].append("two\nlines")
+        cases = {
+            "a column name with a space": (
+                "cdi_generate_sweep_columns",
+                bad_name,
+                [],
+                'key rows.always.2: "bad name" is not a column name',
+            ),
+            "no per-rate column": (
+                "cdi_generate_sweep_columns",
+                empty,
+                [],
+                "key rows.per_limit_rate: [] (expected an array of at least one item",
+            ),
+            "a doc line with a line break": (
+                "cdi_generate_channels",
+                two_lines,
+                [f'"{template}"'],
+                f"key default_url.doc.{len(channels['default_url']['doc'])}: ",
+            ),
+        }
+        for name, (function, data, extra, message) in cases.items():
+            with self.subTest(name), tempfile.TemporaryDirectory() as tmp:
+                r = generate(tmp, function, data, *extra)
+                self.assertNotEqual(r.returncode, 0, name)
+                text = " ".join(r.stderr.split())  # CMake folds long messages
+                self.assertIn(f"{os.path.join(tmp, 'data.json')}: {message}", text)
+                self.assertFalse(os.path.exists(os.path.join(tmp, "out.h")))
 
 
 if __name__ == "__main__":
