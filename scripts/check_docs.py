@@ -33,6 +33,8 @@ import re
 import subprocess
 import sys
 import tempfile
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LINK = re.compile(r"(?<!!)\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)|!\[[^\]]*\]\(([^)\s]+)\)")
@@ -126,58 +128,79 @@ def load_json(path: str) -> tuple[object, list[str]]:
         return None, [f"{os.path.relpath(path)}: cannot read it as JSON: {e}"]
 
 
+T = TypeVar("T")
+
+
+def read_source(
+    root: str, page: str, source: str, parse: Callable[[Any], T], expected: str
+) -> tuple[T | None, list[str]]:
+    """What `parse` makes of the JSON file `source` that the page `page`
+    describes (both relative to root): (None, []) when either file is
+    missing, (None, [problem]) when the file does not read or `parse` raises
+    (AssertionError, KeyError, TypeError, ValueError; the problem names the
+    file and `expected`)."""
+    if not all(os.path.isfile(os.path.join(root, p)) for p in (page, source)):
+        return None, []
+    data, problems = load_json(os.path.join(root, source))
+    if problems:
+        return None, problems
+    try:
+        return parse(data), []
+    except (AssertionError, KeyError, TypeError, ValueError) as e:
+        return None, [f"{source}: expected {expected} ({type(e).__name__}: {e})"]
+
+
+def _report_columns(data: Any) -> list[str]:
+    rows = data["rows"]
+    cols = [*rows["always"], rows["spatial"], rows["target_axis"]]
+    cols += [prefix + "R/h" for prefix in rows["per_limit_rate"]]
+    cols += [rows["last"], *data["conditions"]]
+    assert all(isinstance(c, str) for c in cols)
+    return cols
+
+
 def sweep_columns(root: str) -> list[str]:
     """The columns of rows.csv and conditions.csv (sweep/report_columns.json) that
     docs/reference/sweep-report.md does not name."""
-    page = os.path.join(root, "docs", "reference", "sweep-report.md")
-    source = os.path.join(root, "sweep", "report_columns.json")
-    if not all(os.path.isfile(p) for p in (page, source)):
-        return []
-    data, problems = load_json(source)
-    if problems:
+    page = "docs/reference/sweep-report.md"
+    cols, problems = read_source(
+        root,
+        page,
+        "sweep/report_columns.json",
+        _report_columns,
+        "rows.always, rows.spatial, rows.target_axis, rows.per_limit_rate, rows.last and conditions, column names",
+    )
+    if cols is None:
         return problems
-    try:
-        assert isinstance(data, dict)
-        rows = data["rows"]
-        cols = [*rows["always"], rows["spatial"], rows["target_axis"]]
-        cols += [prefix + "R/h" for prefix in rows["per_limit_rate"]]
-        cols += [rows["last"], *data["conditions"]]
-        assert all(isinstance(c, str) for c in cols)
-    except (AssertionError, KeyError, TypeError) as e:
-        return [
-            f"sweep/report_columns.json: expected rows.always, rows.spatial, rows.target_axis, "
-            f"rows.per_limit_rate, rows.last and conditions, column names ({type(e).__name__}: {e})"
-        ]
-    with open(page, encoding="utf-8") as f:
+    with open(os.path.join(root, page), encoding="utf-8") as f:
         text = f.read()
     missing = [c for c in dict.fromkeys(cols) if f"`{c}`" not in text]
-    return [f"docs/reference/sweep-report.md: does not describe the column `{c}`" for c in missing]
+    return [f"{page}: does not describe the column `{c}`" for c in missing]
 
 
 TABLE_ROW = re.compile(r"^\|\s*(\w+)\s*\|\s*\+(\d+)\s*\|\s*(.*?)\s*\|\s*$")
 
 
+def _channel_offsets(data: Any) -> dict[str, int]:
+    offsets = {c["constant"]: int(c["offset"]) for c in data["traffic_classes"]}
+    return {c["name"]: offsets[c["class"]] for c in data["channels"]}
+
+
 def channel_table(root: str) -> list[str]:
     """Where the traffic classes table of docs/reference/processes.md (| class | +offset |
     channels |) and messages/channels.json disagree on a channel's offset."""
-    page = os.path.join(root, "docs", "reference", "processes.md")
-    source = os.path.join(root, "messages", "channels.json")
-    if not all(os.path.isfile(p) for p in (page, source)):
-        return []
-    data, problems = load_json(source)
-    if problems:
+    page = "docs/reference/processes.md"
+    want, problems = read_source(
+        root,
+        page,
+        "messages/channels.json",
+        _channel_offsets,
+        "traffic_classes (constant, offset) and channels (name, class of those)",
+    )
+    if want is None:
         return problems
-    try:
-        assert isinstance(data, dict)
-        offsets = {c["constant"]: int(c["offset"]) for c in data["traffic_classes"]}
-        want = {c["name"]: offsets[c["class"]] for c in data["channels"]}
-    except (AssertionError, KeyError, TypeError, ValueError) as e:
-        return [
-            f"messages/channels.json: expected traffic_classes (constant, offset) and channels (name, class "
-            f"of those) ({type(e).__name__}: {e})"
-        ]
     table: dict[str, int] = {}
-    with open(page, encoding="utf-8") as f:
+    with open(os.path.join(root, page), encoding="utf-8") as f:
         for ln in f:
             m = TABLE_ROW.match(ln)
             if m:
