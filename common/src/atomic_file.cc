@@ -44,6 +44,19 @@ void CheckTarget(const std::string& path) {
   }
 }
 
+// An existing target's permission bits carry over to its replacement, and
+// its owner and group where the system allows it (root, or a group the
+// writer is in): replacing a file never widens who may read it. Returns 0 or
+// the errno of a failed fchmod.
+int KeepModeOf(const std::string& path, int fd) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return 0;
+  if (::fchown(fd, st.st_uid, st.st_gid) != 0) {
+    (void)!::fchown(fd, static_cast<uid_t>(-1), st.st_gid);  // the group alone, where the owner cannot be given
+  }
+  return ::fchmod(fd, st.st_mode & 07777) == 0 ? 0 : errno;
+}
+
 bool Exists(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0;
@@ -100,6 +113,9 @@ AtomicFile::AtomicFile(std::string path, std::string tool, const FileIo& io)
     }
   }
   if (fd_ < 0) throw FileError(path_ + ": cannot create a temporary file beside it: " + Reason(EEXIST));
+  // The target's mode before the first byte is written (and again at
+  // Commit, for a target that changed meanwhile).
+  if (const int error = KeepModeOf(path_, fd_); error != 0) Fail("keeping the mode of the file it replaces", error);
   buffer_.reserve(kBufferBytes);
 }
 
@@ -147,6 +163,7 @@ void AtomicFile::Write(const void* data, std::size_t size) {
 bool AtomicFile::Commit() {
   if (committed_ || fd_ < 0) throw FileError(path_ + ": commit after the file was completed or failed");
   Flush();
+  if (const int error = KeepModeOf(path_, fd_); error != 0) Fail("keeping the mode of the file it replaces", error);
   if (io_.fsync(fd_) != 0) Fail("fsync", errno);
   const int fd = fd_;
   fd_ = -1;
@@ -176,6 +193,7 @@ bool CommitTemporary(const std::string& temp, const std::string& path, const std
   CheckTarget(path);
   const int fd = io.open(temp.c_str(), O_RDONLY | O_CLOEXEC, 0);
   if (fd < 0) fail("open", errno, -1);
+  if (const int error = KeepModeOf(path, fd); error != 0) fail("keeping the mode of the file it replaces", error, fd);
   if (io.fsync(fd) != 0) fail("fsync", errno, fd);
   if (io.close(fd) != 0) fail("close", errno, -1);
   const bool replaced = Exists(path);

@@ -64,6 +64,34 @@ TEST_F(AtomicFileTest, WritesAndReplaces) {
   EXPECT_EQ(Entries(dir_), 1);  // no temporary file left
 }
 
+TEST_F(AtomicFileTest, AReplacementKeepsTheTargetsModeAndAHardLinkTheOldContent) {
+  auto mode = [](const std::string& path) {
+    struct stat st {};
+    EXPECT_EQ(::stat(path.c_str(), &st), 0) << path;
+    return st.st_mode & 07777;
+  };
+  const mode_t mask = ::umask(022);
+  ::umask(mask);
+  EXPECT_FALSE(WriteFileAtomically(target_, "first\n"));
+  EXPECT_EQ(mode(target_), 0666 & ~mask);  // a new file: as open(2) with 0666 makes it
+  const std::string link = dir_ + "/link.yaml";
+  ASSERT_EQ(::link(target_.c_str(), link.c_str()), 0);
+  for (const mode_t m : {mode_t{0600}, mode_t{0640}, mode_t{0664}}) {
+    ASSERT_EQ(::chmod(target_.c_str(), m), 0);
+    WriteFileAtomically(target_, "next\n");
+    EXPECT_EQ(mode(target_), m);
+  }
+  EXPECT_EQ(Read(link), "first\n");  // the rename gave the path a new file
+  // A file written elsewhere (liblcm's log writer) gets the target's mode at its commit.
+  ASSERT_EQ(::chmod(target_.c_str(), 0600), 0);
+  const std::string temp = TemporaryPathBeside(target_);
+  std::ofstream(temp) << "from elsewhere\n";
+  ASSERT_EQ(::chmod(temp.c_str(), 0644), 0);
+  EXPECT_TRUE(CommitTemporary(temp, target_));
+  EXPECT_EQ(mode(target_), 0600);
+  EXPECT_EQ(Read(target_), "from elsewhere\n");
+}
+
 TEST_F(AtomicFileTest, LargeWritesCrossTheBuffer) {
   std::string big(300000, 'x');
   for (std::size_t i = 0; i < big.size(); i += 997) big[i] = static_cast<char>('a' + i % 26);

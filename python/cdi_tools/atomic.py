@@ -4,7 +4,10 @@ target, every write and the close checked, fsync, then rename over the
 target and fsync of the directory. On any error the temporary file is
 removed, the target is untouched and an OutputError names the path and the
 system's reason. Overwrite rule: an existing target is replaced atomically
-and the writer says `<tool>: replacing PATH` on stderr.
+and the writer says `<tool>: replacing PATH` on stderr. The replacement
+keeps the target's permission bits, and its owner and group where the
+system allows it; a hard link to the old target keeps the old content (the
+rename gives the path a new file).
 """
 
 import contextlib
@@ -57,6 +60,23 @@ def _sync_directory(path: str) -> None:
         os.close(fd)
 
 
+def _keep_mode_of(path: str, fd: int) -> None:
+    """Gives the temporary file `fd` the permission bits of an existing regular
+    file at `path`, and its owner and group where the system allows it."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(st.st_mode):
+        return
+    try:
+        os.fchown(fd, st.st_uid, st.st_gid)
+    except PermissionError:
+        with contextlib.suppress(PermissionError):
+            os.fchown(fd, -1, st.st_gid)
+    os.fchmod(fd, stat.S_IMODE(st.st_mode))
+
+
 def _fail(path: str, step: str, e: OSError) -> OutputError:
     kept = "the existing file is untouched" if os.path.exists(path) else "nothing written"
     return OutputError(e.errno, f"{path}: {step}: {e.strerror or e} ({kept})")
@@ -79,10 +99,16 @@ def open_atomic(path: str, mode: str = "w", tool: str = "cdi-run", **kwargs: Any
     f = os.fdopen(fd, mode, **kwargs)
     done = False
     try:
+        try:  # the target's mode before the first byte is written (and again after the last)
+            _keep_mode_of(path, f.fileno())
+        except OSError as e:
+            raise _fail(path, "keeping the mode of the file it replaces", e) from None
         yield f
         step = "write"
         try:
             f.flush()
+            step = "keeping the mode of the file it replaces"
+            _keep_mode_of(path, f.fileno())
             step = "fsync"
             os.fsync(f.fileno())
             step = "close"

@@ -17,6 +17,7 @@ import os
 import resource
 import shutil
 import signal
+import stat
 import tempfile
 import unittest
 from collections.abc import Iterator
@@ -158,6 +159,26 @@ class AtomicWriterFaults(unittest.TestCase):
         with open(self.target) as f:
             self.assertEqual(f.read(), NEW)
         self.assertEqual(os.listdir(self.dir), ["out.txt"])
+
+    def test_a_replacement_keeps_the_targets_mode_and_a_hard_link_the_old_content(self) -> None:
+        link = os.path.join(self.dir, "link.txt")
+        os.link(self.target, link)
+        for mode in (0o600, 0o640, 0o664):
+            os.chmod(self.target, mode)
+            # The mode holds from the first byte: no reader outside it sees the temporary file's content.
+            with atomic.open_atomic(self.target, tool="") as f:
+                temp = [n for n in os.listdir(self.dir) if n.startswith(".out.txt.tmp-")]
+                self.assertEqual(len(temp), 1)
+                self.assertEqual(stat.S_IMODE(os.stat(os.path.join(self.dir, temp[0])).st_mode), mode)
+                f.write(NEW)
+            self.assertEqual(stat.S_IMODE(os.stat(self.target).st_mode), mode)
+        with open(link) as f:
+            self.assertEqual(f.read(), OLD)  # the rename gave the path a new file
+        # An fchmod that fails is an error naming the step; the file stays as it was.
+        os.remove(link)
+        atomic.write_atomic(self.target, OLD, tool="")
+        with mock.patch("os.fchmod", side_effect=OSError(errno.EPERM, os.strerror(errno.EPERM))):
+            self.assert_untouched(self.write(), "keeping the mode of the file it replaces", errno.EPERM)
 
 
 if __name__ == "__main__":

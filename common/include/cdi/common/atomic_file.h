@@ -8,7 +8,9 @@
 /// system's reason (strerror). A failed fsync of the directory, after the
 /// rename, is a FileError too: the target then holds the new content, whole,
 /// but the rename may not survive a system crash. Overwrite rule: an existing target is replaced atomically and
-/// the writer says `<tool>: replacing PATH` on stderr.
+/// the writer says `<tool>: replacing PATH` on stderr. The replacement keeps the target's permission bits, and
+/// its owner and group where the system allows it; a hard link to the old target keeps the old content (the
+/// rename gives the path a new file).
 
 #include <sys/types.h>
 
