@@ -393,31 +393,20 @@ class SlurmSweep:
             time.sleep(self.poll)
 
 
-def run(
-    out_dir: str,
-    sweep_file: str,
-    shards: int,
-    cpus_per_task: int = 1,
-    partition: Optional[str] = None,
-    time_limit: Optional[str] = None,
-    sbatch_args: Sequence[str] = (),
-    poll: float = 10.0,
-    deadline: Optional[float] = None,
-    progress: Callable[[str], None] = print,
-) -> SweepSummary:
-    """cdi-run sweep --slurm: submits, follows, resubmits failed shards once,
-    then merges and reports exactly as `cdi-run sweep --merge-only` does.
+def run(s: SlurmSweep) -> SweepSummary:
+    """cdi-run sweep --slurm: submits every shard of `s`, follows, resubmits
+    failed shards once, then merges and reports exactly as
+    `cdi-run sweep --merge-only` does.
 
+    @param s the sweep, its folder and its Slurm options
     @returns the merged summary (as summary.json holds it)
-    @throws SlurmError see SlurmSweep and SlurmSweep.follow
+    @throws SlurmError see SlurmSweep.follow
     """
     from cdi_tools import sweep  # the in-process sweep's merge and report
 
-    s = SlurmSweep(
-        sweep_file, out_dir, shards, cpus_per_task, partition, time_limit, sbatch_args, poll, deadline, progress
-    )
+    shards = s.shards
     job = s.submit(range(shards))
-    progress(f"cdi-run: submitted {s.script} as job {job} (array 0-{shards - 1}, {cpus_per_task} CPUs per task)")
+    s.progress(f"cdi-run: submitted {s.script} as job {job} (array 0-{shards - 1}, {s.cpus} CPUs per task)")
     try:
         s.follow()
     except KeyboardInterrupt:
@@ -426,7 +415,7 @@ def run(
         raise
     t0 = time.monotonic()
     summary = sweep.report(s.out_dir, s.sweep_file)
-    progress(f"cdi-run: merged {shards} shards in {time.monotonic() - t0:.1f} s")
+    s.progress(f"cdi-run: merged {shards} shards in {time.monotonic() - t0:.1f} s")
     return summary
 
 
@@ -449,19 +438,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run_from_args(args: argparse.Namespace, sweep_file: str) -> SweepSummary:
     """run() with cdi-run's parsed arguments.
 
-    @throws SlurmError when --shard or --merge-only is combined with --slurm
+    @throws SlurmError when --shard or --merge-only is combined with --slurm, and see SlurmSweep and run
     """
     if args.shard or args.merge_only:
         raise SlurmError("--slurm runs every shard and merges: it does not combine with --shard or --merge-only")
     if args.jobs and args.jobs != args.cpus_per_task:
         raise SlurmError(f"--jobs {args.jobs} with --slurm: each task uses --cpus-per-task threads")
     return run(
-        args.out,
-        sweep_file,
-        args.shards,
-        args.cpus_per_task,
-        args.partition,
-        args.time_limit,
-        args.sbatch_arg,
-        args.poll,
+        SlurmSweep(
+            sweep_file,
+            args.out,
+            args.shards,
+            cpus_per_task=args.cpus_per_task,
+            partition=args.partition,
+            time_limit=args.time_limit,
+            sbatch_args=args.sbatch_arg,
+            poll=args.poll,
+        )
     )
