@@ -12,8 +12,10 @@ and the key.
 
 import json
 import math
-from dataclasses import dataclass
-from typing import Any, Optional, Union
+import typing
+from collections.abc import Mapping
+from dataclasses import MISSING, dataclass, field, fields, is_dataclass
+from typing import Any, Callable, Optional, TypeVar, Union
 
 MISS = "miss"  # summary.json's word for an infinite delay statistic
 LIMIT = "limit"  # the detector name of a curve of the statistical limit
@@ -21,406 +23,6 @@ LIMIT = "limit"  # the detector name of a curve of the statistical limit
 
 def _delay_out(v: Optional[float]) -> Union[float, str, None]:
     return MISS if v is not None and math.isinf(v) else v
-
-
-@dataclass(frozen=True)
-class DelayStats:
-    """Delay statistics over a set of collision runs (a miss counts as an infinite delay)."""
-
-    runs: int
-    detected: int
-    p_detect: Optional[float]  # detected / runs (None: no run)
-    delay_median_ms: Optional[float]  # [ms]; inf: a miss
-    delay_p95_ms: Optional[float]  # nearest rank [ms]; inf: a miss
-    delay_max_ms: Optional[float]  # [ms]; inf: a miss
-    isolation_accuracy: Optional[float]  # of the detected runs that name a link, the share naming the link hit
-    force_error_latch_median_N: Optional[float]  # [N]
-    force_error_settled_median_N: Optional[float]  # [N]
-    limit_median_ms: Optional[float]  # the statistical limit at 1/h [ms]
-    ratio_median: Optional[float]  # median delay / limit over the detected runs whose limit is > 0
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "runs": self.runs,
-            "detected": self.detected,
-            "p_detect": self.p_detect,
-            "delay_median_ms": _delay_out(self.delay_median_ms),
-            "delay_p95_ms": _delay_out(self.delay_p95_ms),
-            "delay_max_ms": _delay_out(self.delay_max_ms),
-            "isolation_accuracy": self.isolation_accuracy,
-            "force_error_latch_median_N": self.force_error_latch_median_N,
-            "force_error_settled_median_N": self.force_error_settled_median_N,
-            "limit_median_ms": self.limit_median_ms,
-            "ratio_median": self.ratio_median,
-        }
-
-
-@dataclass(frozen=True)
-class FalseAlarms:
-    """False alarms of one arm x sensor x detector x threshold scale (summary.json "false_alarms")."""
-
-    arm: str
-    sensor: str
-    detector: str
-    scale: float
-    count: int
-    hours: float  # force-free exposure after the hold-off [h]
-    rate_per_h: Optional[float]  # count / hours (None: no exposure)
-    upper95_per_h: Optional[float]  # the exact Poisson 95 % upper bound / hours
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "arm": self.arm,
-            "sensor": self.sensor,
-            "detector": self.detector,
-            "scale": self.scale,
-            "count": self.count,
-            "hours": self.hours,
-            "rate_per_h": self.rate_per_h,
-            "upper95_per_h": self.upper95_per_h,
-        }
-
-
-@dataclass(frozen=True)
-class FalseAlarmsAtTarget(FalseAlarms):
-    """The same at one rate of a target axis (summary.json "false_alarms_by_target")."""
-
-    target_per_h: float  # the rate the thresholds were calibrated for [1/h]
-
-    def to_json(self) -> dict[str, Any]:
-        return {**super().to_json(), "target_per_h": self.target_per_h}
-
-
-@dataclass(frozen=True)
-class OperatingPoint:
-    """A detector's scale that reaches a target rate, its false alarms there and its delays."""
-
-    scale: float
-    fa_count: int
-    fa_hours: float  # [h]
-    fa_per_h: float  # [1/h]
-    fa_upper95_per_h: float  # [1/h]
-    stats: DelayStats
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "scale": self.scale,
-            "fa_count": self.fa_count,
-            "fa_hours": self.fa_hours,
-            "fa_per_h": self.fa_per_h,
-            "fa_upper95_per_h": self.fa_upper95_per_h,
-            **self.stats.to_json(),
-        }
-
-
-@dataclass(frozen=True)
-class EqualRate:
-    """One detector of an arm x sensor at a target rate (summary.json "equal_rate")."""
-
-    arm: str
-    sensor: str
-    target: str  # "1 per hour" or "lowest common"
-    target_per_h: float  # [1/h]
-    detector: str
-    point: Optional[OperatingPoint]  # its most sensitive scale at <= the target; None: no scale reaches it
-
-    @property
-    def scale(self) -> Optional[float]:
-        return self.point.scale if self.point is not None else None
-
-    def to_json(self) -> dict[str, Any]:
-        head = {
-            "arm": self.arm,
-            "sensor": self.sensor,
-            "target": self.target,
-            "target_per_h": self.target_per_h,
-            "detector": self.detector,
-        }
-        return {**head, **self.point.to_json()} if self.point is not None else {**head, "scale": None}
-
-
-@dataclass(frozen=True)
-class Curve:
-    """One detector's false alarms and delays at one threshold scale (summary.json "curves")."""
-
-    arm: str
-    sensor: str
-    detector: str
-    scale: float
-    fa_per_h: Optional[float]  # [1/h]
-    fa_upper95_per_h: Optional[float]  # [1/h]
-    fa_count: int
-    fa_hours: float  # [h]
-    stats: DelayStats
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "arm": self.arm,
-            "sensor": self.sensor,
-            "detector": self.detector,
-            "scale": self.scale,
-            "fa_per_h": self.fa_per_h,
-            "fa_upper95_per_h": self.fa_upper95_per_h,
-            "fa_count": self.fa_count,
-            "fa_hours": self.fa_hours,
-            **self.stats.to_json(),
-        }
-
-
-@dataclass(frozen=True)
-class LimitAtRate:
-    """The statistical limit's median delay at one false-alarm rate."""
-
-    rate_per_h: float  # [1/h]
-    limit_median_ms: Optional[float]  # [ms]; None: the limit is beyond the window for most runs
-
-    def to_json(self) -> dict[str, Any]:
-        return {"rate_per_h": self.rate_per_h, "limit_median_ms": self.limit_median_ms}
-
-
-@dataclass(frozen=True)
-class LimitCurve:
-    """The statistical limit of an arm x sensor at each rate (summary.json "curves", detector "limit")."""
-
-    arm: str
-    sensor: str
-    by_rate: tuple[LimitAtRate, ...]
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "arm": self.arm,
-            "sensor": self.sensor,
-            "detector": LIMIT,
-            "by_rate": [p.to_json() for p in self.by_rate],
-        }
-
-
-@dataclass(frozen=True)
-class Condition:
-    """One condition x detector at its 1/h operating point (summary.json "conditions", conditions.csv)."""
-
-    arm: str
-    model_error: str
-    motion: str
-    sensor: str
-    profile: str
-    link: Optional[int]
-    detector: str
-    scale: float  # the 1/h operating point, or the largest scale if none reaches it
-    at_1_per_h: bool  # the scale reaches 1/h
-    stats: DelayStats
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "arm": self.arm,
-            "model_error": self.model_error,
-            "motion": self.motion,
-            "sensor": self.sensor,
-            "profile": self.profile,
-            "link": self.link,
-            "detector": self.detector,
-            "scale": self.scale,
-            "at_1_per_h": self.at_1_per_h,
-            **self.stats.to_json(),
-        }
-
-
-@dataclass(frozen=True)
-class WorstCondition:
-    """One of a detector's conditions with the largest median delay / limit (summary.json "per_detector")."""
-
-    arm: str
-    model_error: str
-    motion: str
-    sensor: str
-    profile: str
-    link: Optional[int]
-    ratio_median: float
-    delay_median_ms: Optional[float]  # [ms]; inf: a miss
-    limit_median_ms: Optional[float]  # [ms]
-    p_detect: Optional[float]
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "arm": self.arm,
-            "model_error": self.model_error,
-            "motion": self.motion,
-            "sensor": self.sensor,
-            "profile": self.profile,
-            "link": self.link,
-            "ratio_median": self.ratio_median,
-            "delay_median_ms": _delay_out(self.delay_median_ms),
-            "limit_median_ms": self.limit_median_ms,
-            "p_detect": self.p_detect,
-        }
-
-
-@dataclass(frozen=True)
-class PerDetector:
-    """One detector across the sweep at its 1/h operating point (summary.json "per_detector")."""
-
-    detector: str
-    conditions: int  # conditions with a median delay / limit
-    median_ratio: Optional[float]  # median over them
-    worst: tuple[WorstCondition, ...]  # the five largest, largest first
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "detector": self.detector,
-            "conditions": self.conditions,
-            "median_ratio": self.median_ratio,
-            "worst": [w.to_json() for w in self.worst],
-        }
-
-
-@dataclass(frozen=True)
-class ConditionKey:
-    """A condition x detector x scale (summary.json: a list in this order)."""
-
-    arm: str
-    model_error: str
-    motion: str
-    sensor: str
-    profile: str
-    link: Optional[int]
-    detector: str
-    scale: float
-
-    def as_list(self) -> list[Any]:
-        return [
-            self.arm,
-            self.model_error,
-            self.motion,
-            self.sensor,
-            self.profile,
-            self.link,
-            self.detector,
-            self.scale,
-        ]
-
-
-@dataclass(frozen=True)
-class BelowLimit:
-    """A median delay below the strict bound or the limit (summary.json "limit_check")."""
-
-    condition: ConditionKey
-    delay_median_s: float  # [s]
-    limit_median_s: float  # [s]; inf where most runs have no limit within the window
-    bound_median_s: float  # [s]; as the limit
-    rate_per_h: float  # the listed rate the check used [1/h]
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "condition": self.condition.as_list(),
-            "delay_median_s": self.delay_median_s,
-            "limit_median_s": self.limit_median_s,
-            "bound_median_s": self.bound_median_s,
-            "rate_per_h": self.rate_per_h,
-        }
-
-
-@dataclass(frozen=True)
-class LimitCheck:
-    """No median delay may be below the strict bound (summary.json "limit_check")."""
-
-    checked: int
-    violations: tuple[BelowLimit, ...]  # below the strict bound
-    max_rate_per_h: float  # conditions above this false-alarm rate are not checked [1/h]
-    not_checked_high_rate: int
-    below_approximation: tuple[BelowLimit, ...]  # below the white-quantization limit, not the bound
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "checked": self.checked,
-            "violations": [v.to_json() for v in self.violations],
-            "max_rate_per_h": self.max_rate_per_h,
-            "not_checked_high_rate": self.not_checked_high_rate,
-            "below_approximation": [v.to_json() for v in self.below_approximation],
-        }
-
-
-@dataclass(frozen=True)
-class Generalization:
-    """At scale 1: the calibration's motion family or the unseen motions (summary.json "generalization")."""
-
-    arm: str
-    sensor: str
-    detector: str
-    motions: str  # which family
-    fa_count: int
-    fa_hours: float  # [h]
-    fa_per_h: Optional[float]  # [1/h]
-    fa_upper95_per_h: Optional[float]  # [1/h]
-    stats: DelayStats
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "arm": self.arm,
-            "sensor": self.sensor,
-            "detector": self.detector,
-            "motions": self.motions,
-            "fa_count": self.fa_count,
-            "fa_hours": self.fa_hours,
-            "fa_per_h": self.fa_per_h,
-            "fa_upper95_per_h": self.fa_upper95_per_h,
-            **self.stats.to_json(),
-        }
-
-
-@dataclass(frozen=True)
-class SweepSummary:
-    """A sweep's summary (summary.json)."""
-
-    rates_per_hour: tuple[float, ...]  # the limit's rates [1/h]
-    detectors: tuple[str, ...]
-    scales: tuple[float, ...]  # ascending
-    generalization: tuple[Generalization, ...]
-    collision_cases: int
-    free_runs: int
-    collision_rows: int
-    simulated_hours_in_rows: float  # [h]
-    false_alarms: tuple[FalseAlarms, ...]
-    equal_rate: tuple[EqualRate, ...]
-    curves: tuple[Union[Curve, LimitCurve], ...]  # per arm x sensor: each detector's scales, then the limit
-    conditions: tuple[Condition, ...]
-    per_detector: tuple[PerDetector, ...]
-    limit_check: LimitCheck
-    # A sweep with a target axis (calibration.target_rates_per_hour): its rates and the false alarms at
-    # each; the rest of the summary is the first rate's. Both None without an axis (summary.json: no key).
-    targets_per_hour: Optional[tuple[float, ...]] = None
-    false_alarms_by_target: Optional[tuple[FalseAlarmsAtTarget, ...]] = None
-
-    def to_json(self) -> dict[str, Any]:
-        """As summary.json holds it."""
-        out: dict[str, Any] = {
-            "rates_per_hour": list(self.rates_per_hour),
-            "detectors": list(self.detectors),
-            "scales": list(self.scales),
-            "generalization": [g.to_json() for g in self.generalization],
-            "collision_cases": self.collision_cases,
-            "free_runs": self.free_runs,
-            "collision_rows": self.collision_rows,
-            "simulated_hours_in_rows": self.simulated_hours_in_rows,
-            "false_alarms": [f.to_json() for f in self.false_alarms],
-            "equal_rate": [e.to_json() for e in self.equal_rate],
-            "curves": [c.to_json() for c in self.curves],
-            "conditions": [c.to_json() for c in self.conditions],
-            "per_detector": [p.to_json() for p in self.per_detector],
-            "limit_check": self.limit_check.to_json(),
-        }
-        if self.targets_per_hour is not None:
-            out["targets_per_hour"] = list(self.targets_per_hour)
-        if self.false_alarms_by_target is not None:
-            out["false_alarms_by_target"] = [f.to_json() for f in self.false_alarms_by_target]
-        return out
-
-    def dumps(self) -> str:
-        """summary.json's text."""
-        return json.dumps(self.to_json(), indent=1, sort_keys=True) + "\n"
-
-    def operating_points(self, target: str = "1 per hour") -> list[EqualRate]:
-        """The equal-rate rows at one target ("1 per hour" or "lowest common"), in the summary's order."""
-        return [e for e in self.equal_rate if e.target == target]
 
 
 class _Obj:
@@ -539,163 +141,497 @@ def _short(v: Any) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def _stats(o: _Obj) -> DelayStats:
-    return DelayStats(
-        runs=o.integer("runs"),
-        detected=o.integer("detected"),
-        p_detect=o.opt_number("p_detect"),
-        delay_median_ms=o.delay("delay_median_ms"),
-        delay_p95_ms=o.delay("delay_p95_ms"),
-        delay_max_ms=o.delay("delay_max_ms"),
-        isolation_accuracy=o.opt_number("isolation_accuracy"),
-        force_error_latch_median_N=o.opt_number("force_error_latch_median_N"),
-        force_error_settled_median_N=o.opt_number("force_error_settled_median_N"),
-        limit_median_ms=o.opt_number("limit_median_ms"),
-        ratio_median=o.opt_number("ratio_median"),
-    )
+# How a record's field is read from its JSON object when its type does not say (dataclasses.field
+# metadata; _read_field has the rules by type):
+_READ = "read"  # a function (the object, the key) -> the value
+_SAME_OBJECT = "same_object"  # a record whose keys are in the object itself (a row's DelayStats), not under the key
+_DELAY = {_READ: _Obj.delay}  # a delay statistic: a number, "miss" (inf) or null
+_STATS = {_SAME_OBJECT: True}
 
 
-def _false_alarms(o: _Obj) -> FalseAlarms:
-    return FalseAlarms(
-        arm=o.text("arm"),
-        sensor=o.text("sensor"),
-        detector=o.text("detector"),
-        scale=o.number("scale"),
-        count=o.integer("count"),
-        hours=o.number("hours"),
-        rate_per_h=o.opt_number("rate_per_h"),
-        upper95_per_h=o.opt_number("upper95_per_h"),
-    )
+@dataclass(frozen=True)
+class DelayStats:
+    """Delay statistics over a set of collision runs (a miss counts as an infinite delay)."""
+
+    runs: int
+    detected: int
+    p_detect: Optional[float]  # detected / runs (None: no run)
+    delay_median_ms: Optional[float] = field(metadata=_DELAY)  # [ms]; inf: a miss
+    delay_p95_ms: Optional[float] = field(metadata=_DELAY)  # nearest rank [ms]; inf: a miss
+    delay_max_ms: Optional[float] = field(metadata=_DELAY)  # [ms]; inf: a miss
+    isolation_accuracy: Optional[float]  # of the detected runs that name a link, the share naming the link hit
+    force_error_latch_median_N: Optional[float]  # [N]
+    force_error_settled_median_N: Optional[float]  # [N]
+    limit_median_ms: Optional[float]  # the statistical limit at 1/h [ms]
+    ratio_median: Optional[float]  # median delay / limit over the detected runs whose limit is > 0
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "runs": self.runs,
+            "detected": self.detected,
+            "p_detect": self.p_detect,
+            "delay_median_ms": _delay_out(self.delay_median_ms),
+            "delay_p95_ms": _delay_out(self.delay_p95_ms),
+            "delay_max_ms": _delay_out(self.delay_max_ms),
+            "isolation_accuracy": self.isolation_accuracy,
+            "force_error_latch_median_N": self.force_error_latch_median_N,
+            "force_error_settled_median_N": self.force_error_settled_median_N,
+            "limit_median_ms": self.limit_median_ms,
+            "ratio_median": self.ratio_median,
+        }
 
 
-def _false_alarms_at_target(o: _Obj) -> FalseAlarmsAtTarget:
-    f = _false_alarms(o)
-    return FalseAlarmsAtTarget(
-        arm=f.arm,
-        sensor=f.sensor,
-        detector=f.detector,
-        scale=f.scale,
-        count=f.count,
-        hours=f.hours,
-        rate_per_h=f.rate_per_h,
-        upper95_per_h=f.upper95_per_h,
-        target_per_h=o.number("target_per_h"),
-    )
+@dataclass(frozen=True)
+class FalseAlarms:
+    """False alarms of one arm x sensor x detector x threshold scale (summary.json "false_alarms")."""
+
+    arm: str
+    sensor: str
+    detector: str
+    scale: float
+    count: int
+    hours: float  # force-free exposure after the hold-off [h]
+    rate_per_h: Optional[float]  # count / hours (None: no exposure)
+    upper95_per_h: Optional[float]  # the exact Poisson 95 % upper bound / hours
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "arm": self.arm,
+            "sensor": self.sensor,
+            "detector": self.detector,
+            "scale": self.scale,
+            "count": self.count,
+            "hours": self.hours,
+            "rate_per_h": self.rate_per_h,
+            "upper95_per_h": self.upper95_per_h,
+        }
 
 
-def _equal_rate(o: _Obj) -> EqualRate:
-    point = None
-    if o.opt_number("scale") is not None:
-        point = OperatingPoint(
-            scale=o.number("scale"),
-            fa_count=o.integer("fa_count"),
-            fa_hours=o.number("fa_hours"),
-            fa_per_h=o.number("fa_per_h"),
-            fa_upper95_per_h=o.number("fa_upper95_per_h"),
-            stats=_stats(o),
-        )
-    return EqualRate(
-        arm=o.text("arm"),
-        sensor=o.text("sensor"),
-        target=o.text("target"),
-        target_per_h=o.number("target_per_h"),
-        detector=o.text("detector"),
-        point=point,
-    )
+@dataclass(frozen=True)
+class FalseAlarmsAtTarget(FalseAlarms):
+    """The same at one rate of a target axis (summary.json "false_alarms_by_target")."""
+
+    target_per_h: float  # the rate the thresholds were calibrated for [1/h]
+
+    def to_json(self) -> dict[str, Any]:
+        return {**super().to_json(), "target_per_h": self.target_per_h}
 
 
-def _curve(o: _Obj) -> Union[Curve, LimitCurve]:
-    if o.text("detector") == LIMIT:
-        return LimitCurve(
-            arm=o.text("arm"),
-            sensor=o.text("sensor"),
-            by_rate=tuple(
-                LimitAtRate(rate_per_h=p.number("rate_per_h"), limit_median_ms=p.opt_number("limit_median_ms"))
-                for p in o.objs("by_rate")
-            ),
-        )
-    return Curve(
-        arm=o.text("arm"),
-        sensor=o.text("sensor"),
-        detector=o.text("detector"),
-        scale=o.number("scale"),
-        fa_per_h=o.opt_number("fa_per_h"),
-        fa_upper95_per_h=o.opt_number("fa_upper95_per_h"),
-        fa_count=o.integer("fa_count"),
-        fa_hours=o.number("fa_hours"),
-        stats=_stats(o),
-    )
+@dataclass(frozen=True)
+class OperatingPoint:
+    """A detector's scale that reaches a target rate, its false alarms there and its delays."""
+
+    scale: float
+    fa_count: int
+    fa_hours: float  # [h]
+    fa_per_h: float  # [1/h]
+    fa_upper95_per_h: float  # [1/h]
+    stats: DelayStats = field(metadata=_STATS)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "scale": self.scale,
+            "fa_count": self.fa_count,
+            "fa_hours": self.fa_hours,
+            "fa_per_h": self.fa_per_h,
+            "fa_upper95_per_h": self.fa_upper95_per_h,
+            **self.stats.to_json(),
+        }
 
 
-def _condition(o: _Obj) -> Condition:
-    return Condition(
-        arm=o.text("arm"),
-        model_error=o.text("model_error"),
-        motion=o.text("motion"),
-        sensor=o.text("sensor"),
-        profile=o.text("profile"),
-        link=o.opt_integer("link"),
-        detector=o.text("detector"),
-        scale=o.number("scale"),
-        at_1_per_h=o.flag("at_1_per_h"),
-        stats=_stats(o),
-    )
+def _operating_point(o: _Obj, _key: str) -> Optional[OperatingPoint]:
+    """An equal-rate row's point: its keys are the row's own, "scale" null where no scale reaches the target."""
+    return _read(OperatingPoint, o) if o.opt_number("scale") is not None else None
 
 
-def _worst(o: _Obj) -> WorstCondition:
-    return WorstCondition(
-        arm=o.text("arm"),
-        model_error=o.text("model_error"),
-        motion=o.text("motion"),
-        sensor=o.text("sensor"),
-        profile=o.text("profile"),
-        link=o.opt_integer("link"),
-        ratio_median=o.number("ratio_median"),
-        delay_median_ms=o.delay("delay_median_ms"),
-        limit_median_ms=o.opt_number("limit_median_ms"),
-        p_detect=o.opt_number("p_detect"),
-    )
+@dataclass(frozen=True)
+class EqualRate:
+    """One detector of an arm x sensor at a target rate (summary.json "equal_rate")."""
+
+    arm: str
+    sensor: str
+    target: str  # "1 per hour" or "lowest common"
+    target_per_h: float  # [1/h]
+    detector: str
+    # its most sensitive scale at <= the target; None: no scale reaches it
+    point: Optional[OperatingPoint] = field(metadata={_READ: _operating_point})
+
+    @property
+    def scale(self) -> Optional[float]:
+        return self.point.scale if self.point is not None else None
+
+    def to_json(self) -> dict[str, Any]:
+        head = {
+            "arm": self.arm,
+            "sensor": self.sensor,
+            "target": self.target,
+            "target_per_h": self.target_per_h,
+            "detector": self.detector,
+        }
+        return {**head, **self.point.to_json()} if self.point is not None else {**head, "scale": None}
 
 
-def _per_detector(o: _Obj) -> PerDetector:
-    return PerDetector(
-        detector=o.text("detector"),
-        conditions=o.integer("conditions"),
-        median_ratio=o.opt_number("median_ratio"),
-        worst=tuple(_worst(w) for w in o.objs("worst")),
-    )
+@dataclass(frozen=True)
+class Curve:
+    """One detector's false alarms and delays at one threshold scale (summary.json "curves")."""
+
+    arm: str
+    sensor: str
+    detector: str
+    scale: float
+    fa_per_h: Optional[float]  # [1/h]
+    fa_upper95_per_h: Optional[float]  # [1/h]
+    fa_count: int
+    fa_hours: float  # [h]
+    stats: DelayStats = field(metadata=_STATS)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "arm": self.arm,
+            "sensor": self.sensor,
+            "detector": self.detector,
+            "scale": self.scale,
+            "fa_per_h": self.fa_per_h,
+            "fa_upper95_per_h": self.fa_upper95_per_h,
+            "fa_count": self.fa_count,
+            "fa_hours": self.fa_hours,
+            **self.stats.to_json(),
+        }
 
 
-def _below_limit(o: _Obj) -> BelowLimit:
-    c = o.raw_list("condition")
+@dataclass(frozen=True)
+class LimitAtRate:
+    """The statistical limit's median delay at one false-alarm rate."""
+
+    rate_per_h: float  # [1/h]
+    limit_median_ms: Optional[float]  # [ms]; None: the limit is beyond the window for most runs
+
+    def to_json(self) -> dict[str, Any]:
+        return {"rate_per_h": self.rate_per_h, "limit_median_ms": self.limit_median_ms}
+
+
+@dataclass(frozen=True)
+class LimitCurve:
+    """The statistical limit of an arm x sensor at each rate (summary.json "curves", detector "limit")."""
+
+    arm: str
+    sensor: str
+    by_rate: tuple[LimitAtRate, ...]
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "arm": self.arm,
+            "sensor": self.sensor,
+            "detector": LIMIT,
+            "by_rate": [p.to_json() for p in self.by_rate],
+        }
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One condition x detector at its 1/h operating point (summary.json "conditions", conditions.csv)."""
+
+    arm: str
+    model_error: str
+    motion: str
+    sensor: str
+    profile: str
+    link: Optional[int]
+    detector: str
+    scale: float  # the 1/h operating point, or the largest scale if none reaches it
+    at_1_per_h: bool  # the scale reaches 1/h
+    stats: DelayStats = field(metadata=_STATS)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "arm": self.arm,
+            "model_error": self.model_error,
+            "motion": self.motion,
+            "sensor": self.sensor,
+            "profile": self.profile,
+            "link": self.link,
+            "detector": self.detector,
+            "scale": self.scale,
+            "at_1_per_h": self.at_1_per_h,
+            **self.stats.to_json(),
+        }
+
+
+@dataclass(frozen=True)
+class WorstCondition:
+    """One of a detector's conditions with the largest median delay / limit (summary.json "per_detector")."""
+
+    arm: str
+    model_error: str
+    motion: str
+    sensor: str
+    profile: str
+    link: Optional[int]
+    ratio_median: float
+    delay_median_ms: Optional[float] = field(metadata=_DELAY)  # [ms]; inf: a miss
+    limit_median_ms: Optional[float]  # [ms]
+    p_detect: Optional[float]
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "arm": self.arm,
+            "model_error": self.model_error,
+            "motion": self.motion,
+            "sensor": self.sensor,
+            "profile": self.profile,
+            "link": self.link,
+            "ratio_median": self.ratio_median,
+            "delay_median_ms": _delay_out(self.delay_median_ms),
+            "limit_median_ms": self.limit_median_ms,
+            "p_detect": self.p_detect,
+        }
+
+
+@dataclass(frozen=True)
+class PerDetector:
+    """One detector across the sweep at its 1/h operating point (summary.json "per_detector")."""
+
+    detector: str
+    conditions: int  # conditions with a median delay / limit
+    median_ratio: Optional[float]  # median over them
+    worst: tuple[WorstCondition, ...]  # the five largest, largest first
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "detector": self.detector,
+            "conditions": self.conditions,
+            "median_ratio": self.median_ratio,
+            "worst": [w.to_json() for w in self.worst],
+        }
+
+
+@dataclass(frozen=True)
+class ConditionKey:
+    """A condition x detector x scale (summary.json: a list in this order)."""
+
+    arm: str
+    model_error: str
+    motion: str
+    sensor: str
+    profile: str
+    link: Optional[int]
+    detector: str
+    scale: float
+
+    def as_list(self) -> list[Any]:
+        return [
+            self.arm,
+            self.model_error,
+            self.motion,
+            self.sensor,
+            self.profile,
+            self.link,
+            self.detector,
+            self.scale,
+        ]
+
+
+def _condition_key(o: _Obj, key: str) -> ConditionKey:
+    """A limit-check item's condition: a list in ConditionKey.as_list's order."""
+    c = o.raw_list(key)
     strs = all(isinstance(x, str) for x in c[:5]) and len(c) == 8 and isinstance(c[6], str)
     link_ok = len(c) == 8 and (c[5] is None or (isinstance(c[5], int) and not isinstance(c[5], bool)))
     if not (strs and link_ok and _is_num(c[7])):
         raise ValueError(
-            f"{o.path}: key {o.key_path('condition')}: {_short(c)} (expected [arm, model error, motion, sensor, "
+            f"{o.path}: key {o.key_path(key)}: {_short(c)} (expected [arm, model error, motion, sensor, "
             "profile, link or null, detector, scale])"
         )
-    return BelowLimit(
-        condition=ConditionKey(*c),
-        delay_median_s=o.number("delay_median_s"),
-        limit_median_s=o.number("limit_median_s"),
-        bound_median_s=o.number("bound_median_s"),
-        rate_per_h=o.number("rate_per_h"),
-    )
+    return ConditionKey(*c)
 
 
-def _generalization(o: _Obj) -> Generalization:
-    return Generalization(
-        arm=o.text("arm"),
-        sensor=o.text("sensor"),
-        detector=o.text("detector"),
-        motions=o.text("motions"),
-        fa_count=o.integer("fa_count"),
-        fa_hours=o.number("fa_hours"),
-        fa_per_h=o.opt_number("fa_per_h"),
-        fa_upper95_per_h=o.opt_number("fa_upper95_per_h"),
-        stats=_stats(o),
-    )
+@dataclass(frozen=True)
+class BelowLimit:
+    """A median delay below the strict bound or the limit (summary.json "limit_check")."""
+
+    condition: ConditionKey = field(metadata={_READ: _condition_key})
+    delay_median_s: float  # [s]
+    limit_median_s: float  # [s]; inf where most runs have no limit within the window
+    bound_median_s: float  # [s]; as the limit
+    rate_per_h: float  # the listed rate the check used [1/h]
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "condition": self.condition.as_list(),
+            "delay_median_s": self.delay_median_s,
+            "limit_median_s": self.limit_median_s,
+            "bound_median_s": self.bound_median_s,
+            "rate_per_h": self.rate_per_h,
+        }
+
+
+@dataclass(frozen=True)
+class LimitCheck:
+    """No median delay may be below the strict bound (summary.json "limit_check")."""
+
+    checked: int
+    violations: tuple[BelowLimit, ...]  # below the strict bound
+    max_rate_per_h: float  # conditions above this false-alarm rate are not checked [1/h]
+    not_checked_high_rate: int
+    below_approximation: tuple[BelowLimit, ...]  # below the white-quantization limit, not the bound
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "checked": self.checked,
+            "violations": [v.to_json() for v in self.violations],
+            "max_rate_per_h": self.max_rate_per_h,
+            "not_checked_high_rate": self.not_checked_high_rate,
+            "below_approximation": [v.to_json() for v in self.below_approximation],
+        }
+
+
+@dataclass(frozen=True)
+class Generalization:
+    """At scale 1: the calibration's motion family or the unseen motions (summary.json "generalization")."""
+
+    arm: str
+    sensor: str
+    detector: str
+    motions: str  # which family
+    fa_count: int
+    fa_hours: float  # [h]
+    fa_per_h: Optional[float]  # [1/h]
+    fa_upper95_per_h: Optional[float]  # [1/h]
+    stats: DelayStats = field(metadata=_STATS)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "arm": self.arm,
+            "sensor": self.sensor,
+            "detector": self.detector,
+            "motions": self.motions,
+            "fa_count": self.fa_count,
+            "fa_hours": self.fa_hours,
+            "fa_per_h": self.fa_per_h,
+            "fa_upper95_per_h": self.fa_upper95_per_h,
+            **self.stats.to_json(),
+        }
+
+
+def _curves(o: _Obj, key: str) -> tuple[Union[Curve, LimitCurve], ...]:
+    """summary.json "curves": each item a detector's (a Curve) or the limit's (detector "limit", a LimitCurve)."""
+    return tuple(_read(LimitCurve, c) if c.text("detector") == LIMIT else _read(Curve, c) for c in o.objs(key))
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """A sweep's summary (summary.json)."""
+
+    rates_per_hour: tuple[float, ...]  # the limit's rates [1/h]
+    detectors: tuple[str, ...]
+    scales: tuple[float, ...]  # ascending
+    generalization: tuple[Generalization, ...]
+    collision_cases: int
+    free_runs: int
+    collision_rows: int
+    simulated_hours_in_rows: float  # [h]
+    false_alarms: tuple[FalseAlarms, ...]
+    equal_rate: tuple[EqualRate, ...]
+    # per arm x sensor: each detector's scales, then the limit
+    curves: tuple[Union[Curve, LimitCurve], ...] = field(metadata={_READ: _curves})
+    conditions: tuple[Condition, ...]
+    per_detector: tuple[PerDetector, ...]
+    limit_check: LimitCheck
+    # A sweep with a target axis (calibration.target_rates_per_hour): its rates and the false alarms at
+    # each; the rest of the summary is the first rate's. Both None without an axis (summary.json: no key).
+    targets_per_hour: Optional[tuple[float, ...]] = None
+    false_alarms_by_target: Optional[tuple[FalseAlarmsAtTarget, ...]] = None
+
+    def to_json(self) -> dict[str, Any]:
+        """As summary.json holds it."""
+        out: dict[str, Any] = {
+            "rates_per_hour": list(self.rates_per_hour),
+            "detectors": list(self.detectors),
+            "scales": list(self.scales),
+            "generalization": [g.to_json() for g in self.generalization],
+            "collision_cases": self.collision_cases,
+            "free_runs": self.free_runs,
+            "collision_rows": self.collision_rows,
+            "simulated_hours_in_rows": self.simulated_hours_in_rows,
+            "false_alarms": [f.to_json() for f in self.false_alarms],
+            "equal_rate": [e.to_json() for e in self.equal_rate],
+            "curves": [c.to_json() for c in self.curves],
+            "conditions": [c.to_json() for c in self.conditions],
+            "per_detector": [p.to_json() for p in self.per_detector],
+            "limit_check": self.limit_check.to_json(),
+        }
+        if self.targets_per_hour is not None:
+            out["targets_per_hour"] = list(self.targets_per_hour)
+        if self.false_alarms_by_target is not None:
+            out["false_alarms_by_target"] = [f.to_json() for f in self.false_alarms_by_target]
+        return out
+
+    def dumps(self) -> str:
+        """summary.json's text."""
+        return json.dumps(self.to_json(), indent=1, sort_keys=True) + "\n"
+
+    def operating_points(self, target: str = "1 per hour") -> list[EqualRate]:
+        """The equal-rate rows at one target ("1 per hour" or "lowest common"), in the summary's order."""
+        return [e for e in self.equal_rate if e.target == target]
+
+
+T = TypeVar("T")
+_Reader = Callable[[_Obj], Any]
+
+# The accessor of a field by its type (a field with no _READ or _SAME_OBJECT metadata).
+_BY_TYPE: dict[Any, Callable[[_Obj, str], Any]] = {
+    str: _Obj.text,
+    int: _Obj.integer,
+    Optional[int]: _Obj.opt_integer,
+    float: _Obj.number,
+    Optional[float]: _Obj.opt_number,
+    bool: _Obj.flag,
+    tuple[float, ...]: _Obj.numbers,
+    tuple[str, ...]: _Obj.texts,
+}
+
+
+def _read_field(key: str, tp: Any, meta: Mapping[str, Any], default: Any) -> _Reader:
+    """How a record's field (its key, type, metadata and default) is read from the record's object.
+
+    By its metadata (_READ, _SAME_OBJECT), else: a field that defaults to None is None where the key is
+    absent (summary.json writes no key for it) and otherwise its type without None; an accessor of _BY_TYPE;
+    a record (a dataclass) from the object at key; a tuple of records from the list of objects at key.
+    @throws TypeError for a type none of these reads (a record's declaration, not a file)
+    """
+    if _READ in meta:
+        read = meta[_READ]
+        return lambda o: read(o, key)
+    if meta.get(_SAME_OBJECT):
+        return lambda o: _read(tp, o)
+    if default is None:
+        (inner,) = (t for t in typing.get_args(tp) if t is not type(None))
+        present = _read_field(key, inner, meta, MISSING)
+        return lambda o: present(o) if o.has(key) else None
+    if tp in _BY_TYPE:
+        get = _BY_TYPE[tp]
+        return lambda o: get(o, key)
+    if isinstance(tp, type) and is_dataclass(tp):
+        return lambda o: _read(tp, o.obj(key))
+    item, *rest = typing.get_args(tp) or (None,)
+    if typing.get_origin(tp) is tuple and rest == [Ellipsis] and isinstance(item, type) and is_dataclass(item):
+        return lambda o: tuple(_read(item, x) for x in o.objs(key))
+    raise TypeError(f"{key}: {tp} has no reader (give the field metadata {{_READ: function}})")
+
+
+_READERS: dict[Any, tuple[tuple[str, _Reader], ...]] = {}  # _readers' by record class
+
+
+def _readers(cls: Any) -> tuple[tuple[str, _Reader], ...]:
+    """Each field of the record class cls, in their order, with its reader (_read_field)."""
+    if cls not in _READERS:
+        hints = typing.get_type_hints(cls)
+        _READERS[cls] = tuple((f.name, _read_field(f.name, hints[f.name], f.metadata, f.default)) for f in fields(cls))
+    return _READERS[cls]
+
+
+def _read(cls: type[T], o: _Obj) -> T:
+    """A record of class cls from o, its fields read in their order: the first key refused is named."""
+    return cls(**{name: read(o) for name, read in _readers(cls)})
 
 
 def from_json(data: Any, path: str) -> SweepSummary:
@@ -706,37 +642,11 @@ def from_json(data: Any, path: str) -> SweepSummary:
     @throws ValueError naming the file and the key for a missing key or a value of the wrong type
     """
     o = _Obj(path, data, "")
-    lc = o.obj("limit_check")
+    o.obj("limit_check")  # named first where it is missing or not an object, before the target axis's keys
     if o.has("targets_per_hour") != o.has("false_alarms_by_target"):
         key = "false_alarms_by_target" if o.has("targets_per_hour") else "targets_per_hour"
         raise ValueError(f"{path}: key {key} is missing (expected beside the other key of a target axis)")
-    axis = o.has("targets_per_hour")
-    return SweepSummary(
-        rates_per_hour=o.numbers("rates_per_hour"),
-        detectors=o.texts("detectors"),
-        scales=o.numbers("scales"),
-        generalization=tuple(_generalization(g) for g in o.objs("generalization")),
-        collision_cases=o.integer("collision_cases"),
-        free_runs=o.integer("free_runs"),
-        collision_rows=o.integer("collision_rows"),
-        simulated_hours_in_rows=o.number("simulated_hours_in_rows"),
-        false_alarms=tuple(_false_alarms(f) for f in o.objs("false_alarms")),
-        equal_rate=tuple(_equal_rate(e) for e in o.objs("equal_rate")),
-        curves=tuple(_curve(c) for c in o.objs("curves")),
-        conditions=tuple(_condition(c) for c in o.objs("conditions")),
-        per_detector=tuple(_per_detector(p) for p in o.objs("per_detector")),
-        limit_check=LimitCheck(
-            checked=lc.integer("checked"),
-            violations=tuple(_below_limit(v) for v in lc.objs("violations")),
-            max_rate_per_h=lc.number("max_rate_per_h"),
-            not_checked_high_rate=lc.integer("not_checked_high_rate"),
-            below_approximation=tuple(_below_limit(v) for v in lc.objs("below_approximation")),
-        ),
-        targets_per_hour=o.numbers("targets_per_hour") if axis else None,
-        false_alarms_by_target=tuple(_false_alarms_at_target(f) for f in o.objs("false_alarms_by_target"))
-        if axis
-        else None,
-    )
+    return _read(SweepSummary, o)
 
 
 def load(path: str) -> SweepSummary:
