@@ -166,31 +166,14 @@ class ChainLoopOde {
   int size_ = 0;
 };
 
-int ChainRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-  try {
-    static_cast<ChainLoopOde*>(user)->Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-    return 0;
-  } catch (...) {
-    return -1;  // unrecoverable: CVODE reports CV_RHSFUNC_FAIL
-  }
-}
-
 }  // namespace
 
 ChainReferenceResult RunChainReference(const ChainReferenceSetup& setup) {
   CheckSundialsIsTheOneLinked();
   ChainLoopOde ode(setup);
-  Context ctx;
-  Vector y(ode.size(), ctx.ctx);
-  ode.Initial(y.data());
-  Cvode cv(ctx.ctx);
-  Check(CVodeInit(cv.mem, ChainRhs, 0.0, y.v), "CVodeInit");
-  Check(CVodeSStolerances(cv.mem, setup.rtol, setup.atol), "CVodeSStolerances");
-  Check(CVodeSetUserData(cv.mem, &ode), "CVodeSetUserData");
-  Check(CVodeSetMaxNumSteps(cv.mem, 1000000), "CVodeSetMaxNumSteps");
-  DenseMatrix a(ode.size(), ctx.ctx);
-  DenseSolver ls(y.v, a.m, ctx.ctx);
-  Check(CVodeSetLinearSolver(cv.mem, ls.s, a.m), "CVodeSetLinearSolver");
+  DenseBdf solver(ode, setup.rtol, setup.atol);
+  Vector& y = solver.y;
+  Cvode& cv = solver.cv;
 
   std::vector<double> breaks;
   for (const ChainForce& f : setup.forces) {

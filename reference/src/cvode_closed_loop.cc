@@ -174,31 +174,14 @@ class ClosedLoopOde {
   mutable long rhs_evaluations_ = 0;
 };
 
-int RhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-  try {
-    static_cast<ClosedLoopOde*>(user)->Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-    return 0;
-  } catch (...) {
-    return -1;  // unrecoverable: CVODE reports CV_RHSFUNC_FAIL
-  }
-}
-
 }  // namespace
 
 ReferenceResult RunReference(const ReferenceSetup& setup) {
   CheckSundialsIsTheOneLinked();
   ClosedLoopOde ode(setup);
-  Context ctx;
-  Vector y(ode.size(), ctx.ctx);
-  ode.Initial(y.data());
-  Cvode cv(ctx.ctx);
-  Check(CVodeInit(cv.mem, RhsCallback, 0.0, y.v), "CVodeInit");
-  Check(CVodeSStolerances(cv.mem, setup.rtol, setup.atol), "CVodeSStolerances");
-  Check(CVodeSetUserData(cv.mem, &ode), "CVodeSetUserData");
-  Check(CVodeSetMaxNumSteps(cv.mem, 1000000), "CVodeSetMaxNumSteps");
-  DenseMatrix a(ode.size(), ctx.ctx);
-  DenseSolver ls(y.v, a.m, ctx.ctx);
-  Check(CVodeSetLinearSolver(cv.mem, ls.s, a.m), "CVodeSetLinearSolver");
+  DenseBdf solver(ode, setup.rtol, setup.atol);
+  Vector& y = solver.y;
+  Cvode& cv = solver.cv;
 
   const int n = setup.arm.num_joints();
   const double dt = setup.control_period;

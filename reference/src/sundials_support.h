@@ -77,4 +77,42 @@ struct Cvode {
   Cvode& operator=(const Cvode&) = delete;
 };
 
+// ---- One integrator over an ODE object ------------------------------------
+
+// CVODE's right-hand side for an ODE object with Rhs(t, const double* y,
+// double* ydot): an exception becomes -1, an unrecoverable failure (CVODE
+// reports CV_RHSFUNC_FAIL).
+template <typename Ode>
+int RhsOf(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+  try {
+    static_cast<Ode*>(user)->Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    return 0;
+  } catch (...) {
+    return -1;
+  }
+}
+
+// CVODE's BDF method with a dense direct linear solver over `ode` (size(),
+// Initial(double* y), Rhs as RhsOf needs), from y = ode.Initial at t = 0,
+// with scalar tolerances and at most 10^6 internal steps to each output
+// time. `ode` must outlive it.
+struct DenseBdf {
+  Context ctx;
+  Vector y;
+  Cvode cv;
+  DenseMatrix a;
+  DenseSolver ls;
+
+  template <typename Ode>
+  DenseBdf(Ode& ode, double rtol, double atol)
+      : y(ode.size(), ctx.ctx), cv(ctx.ctx), a(ode.size(), ctx.ctx), ls(y.v, a.m, ctx.ctx) {
+    ode.Initial(y.data());
+    Check(CVodeInit(cv.mem, RhsOf<Ode>, 0.0, y.v), "CVodeInit");
+    Check(CVodeSStolerances(cv.mem, rtol, atol), "CVodeSStolerances");
+    Check(CVodeSetUserData(cv.mem, &ode), "CVodeSetUserData");
+    Check(CVodeSetMaxNumSteps(cv.mem, 1000000), "CVodeSetMaxNumSteps");
+    Check(CVodeSetLinearSolver(cv.mem, ls.s, a.m), "CVodeSetLinearSolver");
+  }
+};
+
 }  // namespace cdi::reference::internal
