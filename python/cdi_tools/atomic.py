@@ -16,8 +16,8 @@ import itertools
 import os
 import stat
 import sys
-from collections.abc import Iterator
-from typing import IO, Any, Union
+from collections.abc import Iterator, Sequence
+from typing import IO, Any, Optional, Union
 
 _counter = itertools.count()
 
@@ -113,24 +113,31 @@ def open_atomic(path: str, mode: str = "w", tool: str = "cdi-run", **kwargs: Any
             os.fsync(f.fileno())
             step = "close"
             f.close()
-            _check_target(path)
-            replaced = os.path.exists(path)
-            step = f"rename of {temp}"
-            os.replace(temp, path)
-        except OutputError:
-            raise
         except OSError as e:
             raise _fail(path, step, e) from None
+        commit_temporary(temp, path, tool)
         done = True
-        if replaced and tool:
-            print(f"{tool}: replacing {path}", file=sys.stderr)
-        _sync_directory(path)
     finally:
         if not done:
             with contextlib.suppress(OSError):
                 f.close()
             with contextlib.suppress(OSError):
                 os.unlink(temp)
+
+
+def commit_temporary(temp: str, path: str, tool: str = "cdi-run") -> None:
+    """Renames the complete, synced file `temp` (beside `path`) over `path`,
+    says `<tool>: replacing PATH` when it existed, and fsyncs the directory.
+    Raises OutputError naming the path; `temp` is then left for the caller."""
+    _check_target(path)
+    replaced = os.path.exists(path)
+    try:
+        os.replace(temp, path)
+    except OSError as e:
+        raise _fail(path, f"rename of {temp}", e) from None
+    if replaced and tool:
+        print(f"{tool}: replacing {path}", file=sys.stderr)
+    _sync_directory(path)
 
 
 def write_atomic(path: str, data: Union[str, bytes], tool: str = "cdi-run") -> None:
@@ -146,3 +153,17 @@ def same_file(a: str, b: str) -> bool:
     except OSError:
         return False
     return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
+
+
+def refuse_same_files(output: str, inputs: Sequence[Optional[str]]) -> None:
+    """Refuses an output that is one of the files a run reads (same_file: by
+    device and inode, so another spelling or a hard link too), before anything
+    is written; None entries are skipped. The twin of RefuseSameFiles.
+    Raises OutputError "OUT: is the same file as the input IN: ..." """
+    for i in inputs:
+        if i and same_file(output, i):
+            raise OutputError(
+                errno.EEXIST,
+                f"{output}: is the same file as the input {i}: expected a different output "
+                "(writing it would destroy the input)",
+            )

@@ -128,22 +128,29 @@ def run_key_path(log_path: str) -> str:
     return os.path.abspath(log_path) + ".key"
 
 
-def prepare_run_key(log_path: str, key_file: str | None = None) -> tuple[str, str | None]:
+def prepare_run_key(log_path: str, staged: str, key_file: str | None = None) -> tuple[str, str | None]:
     """(key file for the processes, run id or None) of the run that writes
-    `log_path`. Without `key_file`: a fresh key at run_key_path(log_path)
-    (0600; a previous run's key there is replaced, so its datagrams no longer
-    authenticate). With an operator-installed `key_file` (checked): that file
+    `log_path`; the run's keys go to `staged`, a fresh path beside
+    run_key_path(log_path) that the launcher renames over it only when the
+    run's log is committed, so a run that fails leaves the previous log and
+    its key as they were. Without `key_file`: a fresh key (0600), which the
+    processes use. With an operator-installed `key_file` (checked): that file
     and a fresh random run id, from which every process derives the run's
-    keys (derive_run_keys); the derived keys are written to
-    run_key_path(log_path), so the log verifies later without the installed key."""
-    path = run_key_path(log_path)
-    if os.path.lexists(path):
-        os.remove(path)
+    keys (derive_run_keys); the derived keys are written to `staged`, so the
+    log verifies later without the installed key.
+    @throws KeyFileError when `key_file` is the run's key or its log (the
+        commit would replace the operator's key), or as load_key_file"""
     if key_file:
+        for output in (run_key_path(log_path), log_path):
+            if os.path.lexists(key_file) and os.path.lexists(output) and os.path.samefile(key_file, output):
+                raise KeyFileError(
+                    f"key file {key_file}: is the run's own output {output}: expected an installed key "
+                    "outside the run's files (the run's derived keys are written there)"
+                )
         run_id = secrets.token_hex(16)
-        write_keys(path, derive_run_keys(load_key_file(key_file), run_id))
+        write_keys(staged, derive_run_keys(load_key_file(key_file), run_id))
         return os.path.abspath(key_file), run_id
-    return write_key_file(path), None
+    return write_key_file(staged), None
 
 
 def tag(key: bytes, channel: str, data: bytes) -> bytes:

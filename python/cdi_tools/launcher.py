@@ -165,25 +165,32 @@ class Run:
         os.makedirs(out_dir, exist_ok=True)
         # The authenticated bus (auth.py, docs/guides/security.md): a fresh
         # key per run, 0600 beside the log (<log>.key), handed to the
-        # processes by path.
+        # processes by path. It is staged under a temporary name and renamed
+        # to <log>.key with the log (stop_all): a run that fails keeps the
+        # previous log and key as they were.
         # Insecure: no key at all (bare LCM both ways, for third-party tools).
         self.insecure = insecure
+        self.log_path = os.path.join(out_dir, log_name)
+        self.staged_key: Optional[str] = None
+        # The log the run's recording went to (commit): log_path, or failed_log_path after a failure.
+        self.recording: Optional[str] = None
         # With an installed key file, the run's keys derive from it and a
         # fresh run id (--run-id): no other run's datagrams authenticate.
         self.key_file: Optional[str] = None
         self.run_id: Optional[str] = None
         try:
             if not insecure:
-                self.key_file, self.run_id = auth.prepare_run_key(os.path.join(out_dir, log_name), key_file)
+                self.staged_key = atomic.temporary_path_beside(auth.run_key_path(self.log_path))
+                self.key_file, self.run_id = auth.prepare_run_key(self.log_path, self.staged_key, key_file)
         except (auth.KeyFileError, OSError) as e:
+            self._remove_staged_key()
             raise ProcessFailed(str(e)) from None
-        if insecure and os.path.lexists(auth.run_key_path(os.path.join(out_dir, log_name))):
-            os.remove(auth.run_key_path(os.path.join(out_dir, log_name)))  # a previous run's: not this log's
         self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table
         self.keys: Optional[auth.KeyRing] = None
         self.signer: Optional[auth.Signer] = None
         if not insecure:
-            self.keys = auth.load_key_file(auth.run_key_path(os.path.join(out_dir, log_name)))
+            assert self.staged_key is not None  # prepare_run_key wrote it
+            self.keys = auth.load_key_file(self.staged_key)
             self.signer = auth.Signer(self.keys, "launcher")
         self.verifier = auth.Verifier(self.keys, prefix, insecure=insecure)
         self.health_msgs: dict[str, Any] = {}  # process -> last authenticated cdi.health_t
@@ -218,7 +225,6 @@ class Run:
             url = lan_hosts.lan_url(url)
         self.url = url
         self.prefix = prefix
-        self.log_path = os.path.join(out_dir, log_name)
         # lcm-logger writes into RAM while the run lasts (its queue overflowed
         # during disk stalls) and the file is moved to log_path at the end.
         ram = "/dev/shm" if os.path.isdir("/dev/shm") else out_dir
@@ -359,7 +365,7 @@ class Run:
         return self
 
     def __exit__(self, *exc: object) -> Literal[False]:
-        self.stop_all()
+        self.stop_all(failed=exc[0] is not None)
         if self.lan:
             self.lan.close()
         return False
@@ -549,10 +555,10 @@ class Run:
                 if self.is_logger(name):
                     # A recorder that stopped (a full disk, a killed logger)
                     # makes the run fail loudly; what it wrote stays readable.
-                    self.stop_all()
+                    self.stop_all(failed=True)
                     raise ProcessFailed(
                         f"lcm-logger exited with code {rc} during the run; the log so far is "
-                        f"{self.log_path}: {self.stderr_tail(name)}"
+                        f"{self.failed_log_path}: {self.stderr_tail(name)}"
                     )
                 if name in names:
                     codes[name] = rc
@@ -561,14 +567,14 @@ class Run:
                 if rc != 0:
                     others = [n for n in self.procs if n != name and not self.is_logger(n)]
                     safe = self.wait_for_safe_state(others)
-                    self.stop_all()
+                    self.stop_all(failed=True)
                     raise ProcessFailed(
                         f"{name} exited with code {rc}"
                         f"{'' if safe else ' (others not confirmed safe)'}: "
                         f"{self.stderr_tail(name)}"
                     )
             if time.monotonic() > deadline:
-                self.stop_all()
+                self.stop_all(failed=True)
                 raise ProcessFailed(f"timeout after {timeout:.0f} s waiting for {names}")
             if progress:
                 progress()
@@ -580,9 +586,11 @@ class Run:
                 self._handle(50)
         return codes
 
-    def stop_all(self, grace: float = 3.0) -> None:
+    def stop_all(self, grace: float = 3.0, failed: bool = False) -> None:
         """SIGINT the logger (it flushes and closes the file), SIGTERM the
-        rest, SIGKILL whatever is left after `grace` seconds."""
+        rest, SIGKILL whatever is left after `grace` seconds, then commit the
+        log and its key (commit). `failed`: the run failed, so its recording
+        goes to failed_log_path and the previous log and key stay as they were."""
         for name, p in self.procs.items():
             if p.poll() is None:
                 try:
@@ -596,12 +604,44 @@ class Run:
             except subprocess.TimeoutExpired:
                 os.killpg(p.pid, signal.SIGKILL)
                 p.wait()
-        parts = [p for p in self.live_parts if os.path.exists(p)]
-        if parts:
-            commit_log(parts, self.log_path)
+        self.commit(failed)
         now = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
         if now is not None and self._udp_drops_at_start is not None:
             self.udp_receive_drops = now - self._udp_drops_at_start
+
+    @property
+    def failed_log_path(self) -> str:
+        """Where a failed run's recording goes: <log stem>.failed<ext> beside the log."""
+        stem, ext = os.path.splitext(self.log_path)
+        return f"{stem}.failed{ext}"
+
+    def _remove_staged_key(self) -> None:
+        if self.staged_key:
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(self.staged_key)
+
+    def commit(self, failed: bool = False) -> None:
+        """Commits the recording (commit_log) and its staged key, once: to
+        log_path and <log>.key after a run that ended as its caller meant, to
+        failed_log_path (and its .key) after a failure, so that a failed run
+        never replaces a previous result. An insecure run's log replaces a
+        previous key beside it too (an unsigned log has none)."""
+        parts = [p for p in self.live_parts if os.path.exists(p)]
+        if not parts:
+            self._remove_staged_key()
+            return
+        out = self.failed_log_path if failed else self.log_path
+        commit_log(parts, out)
+        self.recording = out
+        key_path = auth.run_key_path(out)
+        if self.staged_key and os.path.exists(self.staged_key):
+            atomic.commit_temporary(self.staged_key, key_path, tool="cdi-run")
+            if self.key_file == self.staged_key:
+                self.key_file = key_path
+        elif self.insecure and os.path.lexists(key_path):
+            os.remove(key_path)  # a previous run's: not this log's
+        if failed:
+            print(f"cdi launcher: the failed run's recording is kept in {out}", file=sys.stderr)
 
 
 def commit_log(parts: Sequence[str], out: str, tool: str = "cdi-run") -> None:

@@ -110,7 +110,8 @@ def run_distributed(
     [(name, argv), ...] started in order; waits for all of them.
 
     Returns (log path, exit codes or None, ProcessFailed or None); a failure
-    is raised unless expect_failure."""
+    is raised unless expect_failure, and its recording is the run's
+    failed_log_path."""
     out = out_dir(name)
     u = url(port)
     with launcher.Run(out, url=u) as r:
@@ -130,5 +131,5 @@ def run_distributed(
             failure = e
         if watcher:
             watcher.stop = True
-        r.stop_all()
-        return r.log_path, codes, failure
+        r.stop_all(failed=failure is not None)
+        return r.recording or r.log_path, codes, failure

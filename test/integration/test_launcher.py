@@ -90,10 +90,12 @@ class Launcher(unittest.TestCase):
             r.start("plant", launcher.plant_argv(RIGID, FREE, duration=5.0))
             with self.assertRaises(launcher.ProcessFailed) as failed:
                 r.wait(["plant", "reaction"])
-            path = r.log_path
+            path = r.failed_log_path
         self.assertIn("lcm-logger exited", str(failed.exception))
         self.assertIn(path, str(failed.exception))
-        # What it wrote reads back: whole events up to the limit.
+        self.assertFalse(os.path.exists(r.log_path), "a failed run wrote the run's log")
+        # What it wrote reads back (under the failed run's name, with its key):
+        # whole events up to the limit.
         log = logs.read(path)
         steps = [m.step for m in logs.messages(log, "ARM_STATE")]
         self.assertGreater(len(steps), 100)

@@ -36,6 +36,7 @@ import cdi
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ATTACKER = os.path.join(HERE, "attacker.py")
+RUN_KEY = "<the run's key>"  # in attacker_args: replaced by the attacked run's key file when it starts
 # The channels a process subscribes (the reaction follows the observer):
 # a datagram sent there reaches it and must be refused by it.
 RECEIVES = {
@@ -109,7 +110,9 @@ class Security(unittest.TestCase):
             )
             attack_out = os.path.join(self.out, f"{name}.attack.json")
             if attacker_args is not None:
-                argv = [sys.executable, ATTACKER, "--url", r.url, "--out", attack_out] + list(attacker_args)
+                # The attacker's "legitimate process" holds the run's own key (the processes' key file).
+                args = [r.key_file or "" if a == RUN_KEY else a for a in attacker_args]
+                argv = [sys.executable, ATTACKER, "--url", r.url, "--out", attack_out] + args
                 r._spawn("attacker", r._place("attacker", argv))
             r.start(
                 "plant",
@@ -173,7 +176,7 @@ class Security(unittest.TestCase):
                         "--other-key",
                         self.other_key,
                         "--legit-key",
-                        launcher_key(base_log, hosts),
+                        RUN_KEY,
                         "--previous-log",
                         base_log,
                     ],
@@ -310,13 +313,6 @@ class InsecureMode(unittest.TestCase):
         ev = next(e for e in lcm.EventLog(log, "r") if e.channel == "ARM_STATE")
         self.assertIsNone(auth.parse_trailer(ev.data))
         self.assertEqual(cdi.arm_state_t.decode(ev.data).encode(), ev.data)
-
-
-def launcher_key(base_log: str, hosts: int) -> str:
-    """The run's key is made when the run starts; the attacker's 'legitimate
-    process' needs the key of the run it attacks. Its path is known in
-    advance: beside the log that run writes."""
-    return auth.run_key_path(os.path.join(os.path.dirname(base_log), f"attacked_{hosts}.lcm"))
 
 
 if __name__ == "__main__":
