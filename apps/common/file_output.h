@@ -29,6 +29,13 @@ inline std::string FileUrlPath(const std::string& url) {
   return url.substr(7, url.find('?') == std::string::npos ? std::string::npos : url.find('?') - 7);
 }
 
+/// The key file of the run that wrote the log at `log_path`: `<log_path>.key`
+/// beside it (cdi-run's convention, python/cdi_tools/auth.py run_key_path).
+/// @param log_path an LCM log file
+/// @returns `log_path` + ".key"
+/// @throws nothing but std::bad_alloc
+inline std::string RunKeyPath(const std::string& log_path) { return log_path + ".key"; }
+
 /// Whether an LCM URL writes a file.
 /// @param url an LCM URL
 /// @returns true for a file:// URL that opens the file for writing (mode=w or mode=a)
@@ -49,7 +56,8 @@ class FileUrlOutput {
   /// @param input_url the URL it reads from ("" = none)
   /// @param tool the program's name for the `replacing PATH` notice
   /// @param inputs the other files the run reads (configs, thresholds, key file; "" entries are skipped)
-  /// @throws FileError if the output is the input file or one of `inputs`, has mode=a, is not a regular
+  /// @throws FileError if the output is the input file, the input's run key (RunKeyPath) or one of `inputs`, has
+  /// mode=a, is not a regular
   ///         file or its directory is not writable; nothing is created and the target is untouched
   FileUrlOutput(const std::string& url, const std::string& input_url, std::string tool,
                 const std::vector<std::string>& inputs = {})
@@ -57,7 +65,10 @@ class FileUrlOutput {
     if (!IsFileWriteUrl(url)) return;
     target_ = FileUrlPath(url);
     const std::string input = FileUrlPath(input_url);
-    if (!input.empty()) common::RefuseSameFile(target_, input);
+    if (!input.empty()) {
+      common::RefuseSameFile(target_, input);
+      common::RefuseSameFile(target_, RunKeyPath(input));  // read or not, it is the input's key
+    }
     for (const std::string& in : inputs) {
       if (!in.empty()) common::RefuseSameFile(target_, in);
     }

@@ -11,30 +11,15 @@
 
 namespace cdi::apps {
 
-/// The files an arm was read from: `path`, and from its chain's `source`
-/// (cdi/model/robot.h: "YAML (extends A, B), URDF U") the files it extends
-/// and a robot's URDF.
+/// The files an arm was read from: `path`, and its chain's source files
+/// (cdi/model/serial_chain.h: the files it extends and a robot's URDF).
+/// @param path the arm file given on the command line
+/// @param arm the arm loaded from it
+/// @returns `path` and every file the arm was read from
+/// @throws nothing but std::bad_alloc
 inline std::vector<std::string> ArmFiles(const std::string& path, const model::Arm& arm) {
   std::vector<std::string> files{path};
-  std::string source = arm.chain.source;
-  const std::string urdf_tag = ", URDF ";
-  const std::size_t urdf = source.rfind(urdf_tag);
-  if (urdf != std::string::npos) {
-    files.push_back(source.substr(urdf + urdf_tag.size()));
-    source.resize(urdf);
-  }
-  const std::string extends_tag = " (extends ";
-  const std::size_t extends = source.find(extends_tag);
-  if (extends != std::string::npos && source.back() == ')') {
-    std::string list = source.substr(extends + extends_tag.size());
-    list.pop_back();
-    for (std::size_t start = 0; start <= list.size();) {
-      const std::size_t comma = list.find(", ", start);
-      files.push_back(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 2;
-    }
-  }
+  files.insert(files.end(), arm.chain.source_files.begin(), arm.chain.source_files.end());
   return files;
 }
 

@@ -13,6 +13,7 @@ namespace {
 Arm PlanarLike(const Arm& like, const ArmModel& planar) {
   Arm out(planar);
   out.chain.source = like.chain.source;
+  out.chain.source_files = like.chain.source_files;
   return out;
 }
 }  // namespace

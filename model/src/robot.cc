@@ -68,6 +68,9 @@ class Layers {
     for (const ConfigNode& n : nodes_) n.Finish();
   }
 
+  /// The files, most specific first.
+  const std::vector<std::string>& files() const { return files_; }
+
   std::string Describe() const {
     std::string s = files_.front();
     for (std::size_t i = 1; i < files_.size(); ++i) s += (i == 1 ? " (extends " : ", ") + files_[i];
@@ -174,6 +177,7 @@ Arm LoadArm(const std::string& path) {
   if (IsPlanarArmFile(path)) {
     Arm arm(LoadArmModel(path));
     arm.chain.source = path;
+    arm.chain.source_files = {path};
     return arm;
   }
   return Arm(LoadRobot(path));
@@ -183,6 +187,7 @@ SerialChain LoadRobot(const std::string& yaml_path) {
   if (IsPlanarArmFile(yaml_path)) {
     SerialChain chain = ToSerialChain(LoadArmModel(yaml_path));
     chain.source = yaml_path;
+    chain.source_files = {yaml_path};
     ValidateSerialChain(chain);
     return chain;
   }
@@ -208,6 +213,8 @@ SerialChain LoadRobot(const std::string& yaml_path) {
   }
   chain.name = name;
   chain.source = layers.Describe() + ", URDF " + urdf;
+  chain.source_files = layers.files();
+  chain.source_files.push_back(urdf);
   chain.flexible = flexible;
   chain.gravity = layers.From("gravity").GetVectorOr("gravity", Eigen::Vector3d(0.0, 0.0, -9.81), 3, -100.0, 100.0);
   chain.coulomb_smoothing_velocity =

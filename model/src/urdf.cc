@@ -417,6 +417,7 @@ SerialChain Reader::Read() {
   SerialChain chain;
   chain.name = robot_name != nullptr ? robot_name : "";
   chain.source = file_;
+  chain.source_files = {file_};
   std::vector<BodyPart> base_parts;                        // welded to the world: no dynamics
   int current = -1;                                        // moving joint whose link the path is in (-1: base)
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // path link in that link's frame

@@ -84,7 +84,10 @@ struct ChainJoint {
 /// A spatial serial arm, rigid or with flexible joints.
 struct SerialChain {
   std::string name;
-  std::string source;                                      ///< file(s) it was read from
+  std::string source;  ///< file(s) it was read from, for messages
+  /// Every file it was read from: the file loaded, the files it extends (most
+  /// specific first), a robot's URDF; what an output must not overwrite.
+  std::vector<std::string> source_files;
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  ///< base link frame in the world
   std::vector<ChainJoint> joints;                          ///< base to tip
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};                ///< world [m/s²]
