@@ -28,6 +28,8 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -169,17 +171,31 @@ std::string ManifestValue(const std::string& manifest, const std::string& key) {
   return "";
 }
 
-// The files a sweep writes into its folder (cleared by --force).
-bool IsSweepFile(const std::string& name) {
-  auto starts = [&](const char* p) { return name.rfind(p, 0) == 0; };
-  auto ends = [&](const char* e) {
-    const std::size_t n = std::char_traits<char>::length(e);
-    return name.size() >= n && name.compare(name.size() - n, n, e) == 0;
-  };
-  return name == "manifest.txt" || name == "rows.csv" || name == "summary.json" || name == "conditions.csv" ||
-         name == "report.md" || name == "thresholds" || (starts("rows-") && ends(".csv")) ||
-         (starts("run-") && ends(".txt")) || ends(".png");
-}
+// The files cdi wrote into a sweep folder, the only ones --force removes:
+// cdi-sweep's own (manifest.txt, rows.csv, rows-<i>-of-<N>.csv,
+// run-<i>-of-<N>.txt, thresholds/) and the names outputs.txt lists (what
+// cdi-run sweep wrote there: summary, conditions, report, plots; one plain
+// file name a line, python/cdi_tools/sweep.py record_outputs). A file of any
+// other name, a user's plot or notes, is neither a reason to refuse the
+// folder nor removed.
+class SweepFiles {
+ public:
+  explicit SweepFiles(const std::string& out) {
+    std::ifstream f(out + "/" + kOutputsFile);
+    for (std::string line; std::getline(f, line);) {
+      if (!line.empty() && line.find('/') == std::string::npos && line != "." && line != "..") listed_.insert(line);
+    }
+  }
+  bool Contains(const std::string& name) const {
+    static const std::regex shard_file(R"((rows-[0-9]+-of-[0-9]+\.csv)|(run-[0-9]+-of-[0-9]+\.txt))");
+    return name == "manifest.txt" || name == "rows.csv" || name == "thresholds" || name == kOutputsFile ||
+           std::regex_match(name, shard_file) || listed_.count(name) != 0;
+  }
+  static constexpr const char* kOutputsFile = "outputs.txt";
+
+ private:
+  std::set<std::string> listed_;
+};
 
 void ClaimFolder(const std::string& out, const std::string& manifest, bool force) {
   namespace fs = std::filesystem;
@@ -187,8 +203,9 @@ void ClaimFolder(const std::string& out, const std::string& manifest, bool force
   std::ifstream f(path);
   std::stringstream have;
   if (f) have << f.rdbuf();
+  const SweepFiles written(out);
   bool used = false;
-  for (const auto& e : fs::directory_iterator(out)) used = used || IsSweepFile(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(out)) used = used || written.Contains(e.path().filename().string());
   if (f && have.str() == manifest) return;  // another shard of this very sweep
   if (used && !force) {
     const std::string changed = f ? ChangedInputs(have.str(), manifest) : "";
@@ -201,9 +218,9 @@ void ClaimFolder(const std::string& out, const std::string& manifest, bool force
   }
   if (used) {
     for (const auto& e : fs::directory_iterator(out)) {
-      if (IsSweepFile(e.path().filename().string())) fs::remove_all(e.path());
+      if (written.Contains(e.path().filename().string())) fs::remove_all(e.path());
     }
-    std::fprintf(stderr, "cdi-sweep: --force: cleared the sweep files of %s\n", out.c_str());
+    std::fprintf(stderr, "cdi-sweep: --force: cleared the sweep files of %s (only those cdi wrote)\n", out.c_str());
   }
   WriteFileAtomically(path, manifest);
 }

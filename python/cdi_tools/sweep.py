@@ -1064,6 +1064,24 @@ def run(
     return report(out_dir, sweep_file)
 
 
+OUTPUTS_FILE = "outputs.txt"
+
+
+def record_outputs(out_dir: str, names: Sequence[str]) -> None:
+    """Adds file names to the sweep folder's outputs.txt (one plain name a
+    line, written through the atomic writer): the files cdi-run wrote there,
+    which `cdi-sweep --force` may remove besides cdi-sweep's own; a file it
+    does not list is never removed."""
+    path = os.path.join(out_dir, OUTPUTS_FILE)
+    listed: list[str] = []
+    if os.path.exists(path):
+        with open(path) as f:
+            listed = [line for line in f.read().splitlines() if line]
+    new = [n for n in names if n not in listed]
+    if new:
+        atomic.write_atomic(path, "".join(f"{n}\n" for n in listed + new), tool="")
+
+
 def report(out_dir: str, sweep_file: str) -> SweepSummary:
     """cdi-run sweep --merge-only: merges the rows in out_dir and writes the summary, plots and report.md.
 
@@ -1072,9 +1090,11 @@ def report(out_dir: str, sweep_file: str) -> SweepSummary:
     @returns the summary (summary.json's content)
     @throws ValueError, OSError for rows or shards that are missing or of another sweep (read_rows)
     """
+    record_outputs(out_dir, ["summary.json", "conditions.csv", "report.md"])
     summary = merge(out_dir)
     header, raw = read_rows(out_dir)
     plots = plot(out_dir, summary, header, raw)
+    record_outputs(out_dir, plots)
     infos = sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt")))
     sim = wall = 0.0
     for path in infos:
