@@ -194,6 +194,10 @@ int main(int argc, char** argv) {
   std::string key_file;
   app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
       ->check(CLI::ExistingFile);
+  bool insecure = false;
+  app.add_flag("--insecure", insecure,
+               "with --log: calibrate from recordings that are not authenticated (loud on stderr); default: "
+               "--log needs --key-file");
   CDI_PARSE(app, argc, argv);
   spec.identify_model = !no_identify && (recordings.empty() || identify_recordings);
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
@@ -230,6 +234,17 @@ int main(int argc, char** argv) {
     if (recordings.empty()) {
       th = Calibrate(s, 0, spec, &warnings);
     } else {
+      // Recorded data shapes the threshold: it is authenticated, or the waiver is loud.
+      if (key_file.empty() && !insecure) {
+        throw std::invalid_argument(
+            "--log: expected --key-file FILE (the key the recordings are signed with), or --insecure to "
+            "calibrate from unauthenticated recordings");
+      }
+      if (key_file.empty()) {
+        std::fprintf(stderr,
+                     "cdi-calibrate: WARNING: --insecure: the recordings are not authenticated; anyone who could "
+                     "write them shapes this threshold\n");
+      }
       std::vector<std::vector<MeasuredState>> recs;
       const std::optional<KeyRing> keys =
           key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));

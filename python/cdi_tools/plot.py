@@ -1,8 +1,14 @@
-"""cdi-plot LOG [--observer NAME ...] [--truth LOG] [--out PNG] [--layout L] —
+"""cdi-plot LOG [--observer NAME ...] [--truth LOG] [--out PNG] [--layout L] [--key-file K | --insecure] —
 one readable figure for any cdi log (live, replayed, imported), of any arm
 (any number of joints) at any sample rate. A replay's log holds only the
 observers' output: --truth names the log with GROUND_TRUTH (the replay's
 input).
+
+Every event is authenticated, as cdi's processes authenticate what they
+receive: with the run's key beside the log (LOG.key), else --key-file. A log
+with no key is refused unless --insecure; events that fail (a forgery, a
+replayed datagram, a flipped byte) are refused too, exit 4, unless
+--allow-damaged, which plots the rest and names what was left out.
 
 Per observer one row of three panels, so a noisy observer never hides a
 quiet one (with more than OVERLAY_MAX_JOINTS joints, or --layout per-joint,
@@ -28,7 +34,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any, Optional
 
-from cdi_tools import atomic, exit_codes, logs, paths
+from cdi_tools import atomic, auth, exit_codes, logs, paths
 from cdi_tools.argtypes import Parser
 from cdi_tools.exit_codes import ExitCode
 
@@ -138,12 +144,21 @@ def figure(
     zoom_s: float = 0.06,
     truth_path: Optional[str] = None,
     layout: str = "auto",
+    key_file: Optional[str] = "auto",
+    insecure: bool = False,
+    allow_damaged: bool = False,
+    notes: Sequence[str] = (),
 ) -> Any:
     """The matplotlib Figure for a log (see the module doc); ground truth from
     `truth_path` if given, else from the log itself. `layout`: "overlay"
     (every joint in one residual panel per observer), "per-joint" (a row per
     joint, each with its own scale), or "auto" (overlay up to
-    OVERLAY_MAX_JOINTS joints)."""
+    OVERLAY_MAX_JOINTS joints). Every event is authenticated (read_verified:
+    `key_file`, "auto" the run's <log>.key; `insecure` plots a log without
+    a key); events that fail are left out and named at the figure's foot,
+    with `notes` (a damaged log's).
+    @throws Unauthenticated for a log without a key unless `insecure`
+    @throws DamagedLog if events failed authentication and not `allow_damaged`"""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -151,7 +166,18 @@ def figure(
 
     if layout not in ("auto", "overlay", "per-joint"):
         raise ValueError(f"layout '{layout}': expected auto, overlay or per-joint")
-    log = logs.read(log_path)
+    log = read_verified(log_path, key_file, insecure)
+    truth_log = read_verified(truth_path, key_file, insecure) if truth_path else log
+    dropped = [
+        f"{p}: {authentication_drops(lg)}"
+        for p, lg in ((log_path, log), (truth_path, truth_log))
+        if p and lg.refused and (p == log_path or truth_log is not log)
+    ]
+    if dropped and not allow_damaged:
+        raise DamagedLog("; ".join(dropped) + "; --allow-damaged plots the events that authenticate")
+    for d in dropped:
+        print(f"cdi-plot: {d}", file=sys.stderr)
+    notes = list(notes) + dropped
     names = observer_names(log)
     if observers:
         unknown = [o for o in observers if o not in names]
@@ -163,7 +189,7 @@ def figure(
             f"{log_path}: no OBSERVER_STATUS_<name> channel: expected a log with observers "
             "(live, replayed with cdi-observer, or imported and replayed)"
         )
-    truth = logs.messages(logs.read(truth_path) if truth_path else log, "GROUND_TRUTH")
+    truth = logs.messages(truth_log, "GROUND_TRUTH")
     onset = next((m.sim_time for m in truth if m.in_contact), None)
     statuses = {name: logs.messages(log, f"OBSERVER_STATUS_{name}") for name in names}
     joints = max((s[0].num_joints for s in statuses.values() if s), default=0)
@@ -211,6 +237,17 @@ def figure(
         + (f" — onset {onset:.3f} s" if onset is not None else " — no ground truth")
         + (f" — {joints} joints, {rate:.4g} Hz" if rate else "")
     )
+    if notes:
+        fig.text(
+            0.5,
+            0.005,
+            "damaged log, whole events only: " + "; ".join(notes),
+            ha="center",
+            va="bottom",
+            fontsize=7,
+            color="tab:red",
+            wrap=True,
+        )
     if per_joint:  # keep the title clear of the first row's titles
         fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.45 / fig.get_figheight()))
     else:
@@ -219,7 +256,37 @@ def figure(
 
 
 class DamagedLog(ValueError):
-    """A log to plot is not whole (logs.structure_problem)."""
+    """A log to plot is not whole (logs.structure_problem), or events failed authentication."""
+
+
+class Unauthenticated(ValueError):
+    """A log to plot has no key to authenticate it, and --insecure was not given."""
+
+
+def read_verified(path: str, key_file: Optional[str] = "auto", insecure: bool = False) -> logs.Log:
+    """The log at `path`, every event authenticated with the run's key beside
+    it (<log>.key) or, where there is none, `key_file` ("auto": none); what
+    fails is left out and counted (Log.refused).
+    @throws Unauthenticated when there is no key and not `insecure`; with
+        `insecure` and no key the log is read unauthenticated, and stderr says so"""
+    key = logs.run_key_file(path) or (None if key_file == "auto" else key_file)
+    if key is None:
+        if not insecure:
+            raise Unauthenticated(
+                f"{path}: no key to authenticate it ({auth.run_key_path(path)} does not exist): expected "
+                "--key-file FILE, the key it was signed with, or --insecure to plot it unauthenticated"
+            )
+        print(
+            f"cdi-plot: WARNING: {path} is not authenticated (--insecure): anyone could have written it",
+            file=sys.stderr,
+        )
+    return logs.read(path, key_file=key)
+
+
+def authentication_drops(log: logs.Log) -> str:
+    """What logs.read left out of a log for failing authentication, by cause."""
+    causes = ", ".join(f"{n} {cause}" for cause, n in log.refused.items())
+    return f"{sum(log.refused.values())} events failed authentication and are left out ({causes})"
 
 
 def write(
@@ -229,20 +296,29 @@ def write(
     truth_path: Optional[str] = None,
     layout: str = "auto",
     allow_damaged: bool = False,
+    key_file: Optional[str] = "auto",
+    insecure: bool = False,
 ) -> str:
     """Writes the PNG (default: the log's name with .png) through the one
     atomic writer; returns its path.
     @param allow_damaged plot the whole events of a truncated or corrupt log
         (the title says where it stops) instead of refusing it
-    @throws DamagedLog if a log is not whole and not allow_damaged
-    @throws ValueError if the output is one of the logs, or a log is not a regular file"""
+    @param key_file, insecure how the logs are authenticated (read_verified)
+    @throws DamagedLog if a log is not whole, or events failed authentication, and not allow_damaged
+    @throws Unauthenticated for a log without a key unless insecure
+    @throws ValueError if the output is one of the logs or their keys, or a log is not a regular file"""
     import matplotlib.pyplot as plt
 
     out = out or os.path.splitext(log_path)[0] + ".png"
     damage = []
-    for path in [log_path] + ([truth_path] if truth_path else []):
-        if atomic.same_file(out, path):
-            raise ValueError(f"--out {out}: the same file as the log {path}: expected another file")
+    inputs = [log_path] + ([truth_path] if truth_path else [])
+    try:  # the logs, their keys and a given key: writing the figure over one would destroy it
+        atomic.refuse_same_files(
+            out, inputs + [auth.run_key_path(p) for p in inputs] + [key_file if key_file != "auto" else None]
+        )
+    except atomic.OutputError as e:
+        raise ValueError(f"--out {e.strerror}") from None
+    for path in inputs:
         # A device or a pipe has no end to read to, even with --allow-damaged.
         if os.path.exists(path) and not os.path.isfile(path):
             raise ValueError(f"{path}: not a regular file: expected a log file (lcm-logger's or a cdi tool's)")
@@ -251,18 +327,16 @@ def write(
             damage.append(f"{path}: {problem}")
     if damage and not allow_damaged:
         raise DamagedLog("; ".join(damage) + "; --allow-damaged plots the whole events")
-    fig = figure(log_path, observers, truth_path=truth_path, layout=layout)
-    if damage:
-        fig.text(
-            0.5,
-            0.005,
-            "damaged log, whole events only: " + "; ".join(damage),
-            ha="center",
-            va="bottom",
-            fontsize=7,
-            color="tab:red",
-            wrap=True,
-        )
+    fig = figure(
+        log_path,
+        observers,
+        truth_path=truth_path,
+        layout=layout,
+        key_file=key_file,
+        insecure=insecure,
+        allow_damaged=allow_damaged,
+        notes=damage,
+    )
     with atomic.open_atomic(out, "wb", tool="cdi-plot") as f:
         fig.savefig(f, dpi=80, format="png")
     plt.close(fig)
@@ -292,15 +366,35 @@ def main(argv: Optional[list[str]] = None) -> int:
         action="store_true",
         help="plot the whole events of a truncated or corrupt log (default: refuse it, exit 4)",
     )
+    ap.add_argument(
+        "--key-file",
+        default="auto",
+        help="the key the logs are signed with, for a log without its run's key beside it (LOG.key, "
+        "which is used where it exists): a replay's or an import's key",
+    )
+    ap.add_argument(
+        "--insecure",
+        action="store_true",
+        help="plot a log that has no key, unauthenticated (loud on stderr); default: refuse it",
+    )
     ap.add_argument("--version", action="version", version=f"cdi-plot {paths.version()}")
     args = ap.parse_args(argv)
     try:
-        written = write(args.log, args.out, args.observer, args.truth, args.layout, args.allow_damaged)
+        written = write(
+            args.log,
+            args.out,
+            args.observer,
+            args.truth,
+            args.layout,
+            args.allow_damaged,
+            key_file=args.key_file,
+            insecure=args.insecure,
+        )
         print(f"cdi-plot: wrote {written}")
     except DamagedLog as e:
         print(f"cdi-plot: {e}; nothing written", file=sys.stderr)
         return ExitCode.DAMAGED_LOG
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, auth.KeyFileError) as e:
         print(f"cdi-plot: {e}", file=sys.stderr)
         return ExitCode.ERROR
     return ExitCode.OK

@@ -236,6 +236,7 @@ class ImportAndPlot(unittest.TestCase):
             r = subprocess.run(
                 [
                     paths.app("cdi-calibrate"),
+                    "--insecure",  # the recording is read unauthenticated
                     "--arm",
                     paths.config(ARMS["rigid"]),
                     "--observer",
@@ -285,6 +286,7 @@ class ImportAndPlot(unittest.TestCase):
         r = subprocess.run(
             [
                 paths.app("cdi-calibrate"),
+                "--insecure",  # the recording is read unauthenticated
                 "--arm",
                 paths.config(ARMS["flexible"]),
                 "--observer",
@@ -331,7 +333,9 @@ class ImportAndPlot(unittest.TestCase):
             (imported_replay, imported),
         ):
             with self.subTest(log=os.path.basename(path)):
-                fig = plot.figure(path, truth_path=truth)
+                # The key that signed it: a replay is signed with its input's key.
+                key = logs.run_key_file(truth or path) or self.key_file
+                fig = plot.figure(path, truth_path=truth, key_file=key)
                 axes = fig.get_axes()
                 self.assertEqual(len(axes), 3 * len(NAMES))
                 for row, name in enumerate(sorted(NAMES)):  # cdi-plot's order: by name
@@ -355,7 +359,8 @@ class ImportAndPlot(unittest.TestCase):
                 # Through the command line: a PNG of the right size.
                 png = path.replace(".lcm", ".png")
                 r = subprocess.run(
-                    [paths.REPO + "/.venv/bin/cdi-plot", path, "--out", png] + (["--truth", truth] if truth else []),
+                    [paths.REPO + "/.venv/bin/cdi-plot", path, "--out", png, "--key-file", key]
+                    + (["--truth", truth] if truth else []),
                     capture_output=True,
                     text=True,
                     timeout=120,
@@ -381,8 +386,9 @@ class ImportAndPlot(unittest.TestCase):
         with open(cut, "wb") as fh:
             fh.write(whole[: len(whole) - 7])  # ends inside its last event
         png = os.path.join(self.dir, "cut.png")
+        key = ["--key-file", support.run_key(live_path)]
         r = subprocess.run(
-            [paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", png], capture_output=True, text=True, timeout=120
+            [paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", png, *key], capture_output=True, text=True, timeout=120
         )
         self.assertEqual(r.returncode, 4, r.stderr)
         self.assertIn("truncated: the file ends inside event", r.stderr)
@@ -390,7 +396,7 @@ class ImportAndPlot(unittest.TestCase):
         self.assertFalse(os.path.exists(png))
         # Asked for, the whole events are plotted.
         r = subprocess.run(
-            [paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", png, "--allow-damaged"],
+            [paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", png, "--allow-damaged", *key],
             capture_output=True,
             text=True,
             timeout=120,
@@ -400,13 +406,13 @@ class ImportAndPlot(unittest.TestCase):
             self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
         # The output may not be the log it plots; the log stays as it was.
         r = subprocess.run(
-            [paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", cut, "--allow-damaged"],
+            [paths.REPO + "/.venv/bin/cdi-plot", cut, "--out", cut, "--allow-damaged", *key],
             capture_output=True,
             text=True,
             timeout=120,
         )
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("the same file as the log", r.stderr)
+        self.assertIn("is the same file as the input", r.stderr)
         with open(cut, "rb") as fh:
             self.assertEqual(fh.read(), whole[: len(whole) - 7])
         # A device (no end to read to) is refused, with or without --allow-damaged.

@@ -358,7 +358,9 @@ class ImportRobot(unittest.TestCase):
             names = sorted(map(observer_name, observers))  # cdi-plot's order: by name
             block_size = 2 * J + 1  # per joint the run and the zoom, one force panel
             with self.subTest(case=case):
-                fig = plot.figure(self.replayed[case], truth_path=self.imported[case, "contact"])
+                fig = plot.figure(
+                    self.replayed[case], truth_path=self.imported[case, "contact"], key_file=self.key_file
+                )
                 axes = fig.get_axes()
                 self.assertEqual(len(axes), len(names) * block_size)
                 self.assertIn(f"7 joints, {1000 // every} Hz", fig._suptitle.get_text())
@@ -389,6 +391,8 @@ class ImportRobot(unittest.TestCase):
                 self.imported[case, "contact"],
                 "--out",
                 png,
+                "--key-file",
+                self.key_file,
             ],
             capture_output=True,
             text=True,
@@ -401,7 +405,9 @@ class ImportRobot(unittest.TestCase):
         width, height = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
         self.assertEqual((width, height), (1200, int(round(1.8 * J * len(OBSERVERS) * 80))))
         # --layout overlay: one row per observer, as for the planar arms.
-        fig = plot.figure(self.replayed[case], truth_path=self.imported[case, "contact"], layout="overlay")
+        fig = plot.figure(
+            self.replayed[case], truth_path=self.imported[case, "contact"], layout="overlay", key_file=self.key_file
+        )
         self.assertEqual(len(fig.get_axes()), 3 * len(OBSERVERS))
 
     def test_what_the_importer_cannot_use_is_refused_by_name(self) -> None:

@@ -228,6 +228,7 @@ class Observer(unittest.TestCase):
         cal = subprocess.run(
             [
                 paths.app("cdi-calibrate"),
+                "--insecure",  # the recording is read unauthenticated
                 "--arm",
                 paths.config(RIGID),
                 "--observer",
