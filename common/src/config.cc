@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <sstream>
+
+#include "cdi/common/input_file.h"
 
 namespace cdi::common {
 namespace {
@@ -26,25 +27,46 @@ std::string RangeText(double min, double max) {
   return s.str();
 }
 
-// yaml-cpp keeps both copies of a repeated key and node[key] finds the
-// first: the second would be ignored without a word.
-void RejectDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& path) {
-  if (n.IsMap()) {
-    std::set<std::string> seen;
-    for (const auto& kv : n) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : Describe(kv.first);
-      const std::string at = path.empty() ? key : path + "." + key;
-      if (!seen.insert(key).second) {
-        throw ConfigError(file + ": key '" + at + "': value '" + Describe(kv.second) +
-                          "': expected each key once (repeated at line " + std::to_string(kv.first.Mark().line + 1) +
-                          ")");
-      }
-      RejectDuplicateKeys(kv.second, file, at);
+// Walks the whole tree once: refuses a repeated key (yaml-cpp keeps both
+// copies and node[key] finds the first: the second would be ignored without
+// a word) and a tree of more than kMaxConfigNodes nodes. yaml-cpp loads an
+// alias as a second reference to its anchor's node, so a few hundred bytes of
+// nested aliases stand for a tree of 10^12 nodes; the walk counts every node
+// it visits, each alias as the copy it stands for, and stops at the budget.
+class KeyWalk {
+ public:
+  explicit KeyWalk(const std::string& file) : file_(file) {}
+
+  void Walk(const YAML::Node& n, const std::string& path) {
+    if (++visited_ > kMaxConfigNodes) {
+      throw ConfigError(file_ + ": key '" + (path.empty() ? std::string("<top level>") : path) + "': more than " +
+                        std::to_string(kMaxConfigNodes) +
+                        " YAML nodes (each alias counted as a copy of its anchor): expected a config file of at most " +
+                        std::to_string(kMaxConfigNodes) + " nodes (a tree of nested aliases is refused)");
     }
-  } else if (n.IsSequence()) {
-    for (std::size_t i = 0; i < n.size(); ++i) RejectDuplicateKeys(n[i], file, path + "[" + std::to_string(i) + "]");
+    if (n.IsMap()) {
+      std::set<std::string> seen;
+      for (const auto& kv : n) {
+        const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : Describe(kv.first);
+        const std::string at = path.empty() ? key : path + "." + key;
+        if (!seen.insert(key).second) {
+          throw ConfigError(file_ + ": key '" + at + "': value '" + Describe(kv.second) +
+                            "': expected each key once (repeated at line " + std::to_string(kv.first.Mark().line + 1) +
+                            ")");
+        }
+        Walk(kv.second, at);
+      }
+    } else if (n.IsSequence()) {
+      for (std::size_t i = 0; i < n.size(); ++i) Walk(n[i], path + "[" + std::to_string(i) + "]");
+    }
   }
-}
+
+ private:
+  const std::string& file_;
+  std::size_t visited_ = 0;
+};
+
+void RejectDuplicateKeys(const YAML::Node& n, const std::string& file) { KeyWalk(file).Walk(n, ""); }
 
 }  // namespace
 
@@ -56,11 +78,12 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<const std::string> file,
 
 ConfigNode ConfigNode::LoadFile(const std::string& path) {
   // yaml-cpp opens a directory or a device as a stream and then fails inside
-  // its reader with a stream error (leaking its read buffer): refused here.
-  std::error_code status_error;
-  const std::filesystem::file_status status = std::filesystem::status(path, status_error);
-  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    throw ConfigError(path + ": not a regular file: expected a readable YAML file");
+  // its reader with a stream error (leaking its read buffer), and a FIFO's
+  // open blocks until a writer comes: refused here, by type.
+  try {
+    RequireRegularFile(path, "a YAML file");
+  } catch (const InputFileError& e) {
+    throw ConfigError(e.what());
   }
   YAML::Node root;
   try {
@@ -73,7 +96,7 @@ ConfigNode ConfigNode::LoadFile(const std::string& path) {
   if (!root.IsMap()) {
     throw ConfigError(path + ": top level: value '" + Describe(root) + "': expected a mapping");
   }
-  RejectDuplicateKeys(root, path, "");
+  RejectDuplicateKeys(root, path);
   return ConfigNode(root, std::make_shared<const std::string>(path), "");
 }
 
@@ -87,7 +110,7 @@ ConfigNode ConfigNode::FromString(const std::string& text, const std::string& or
   if (!root.IsMap()) {
     throw ConfigError(origin + ": top level: value '" + Describe(root) + "': expected a mapping");
   }
-  RejectDuplicateKeys(root, origin, "");
+  RejectDuplicateKeys(root, origin);
   return ConfigNode(root, std::make_shared<const std::string>(origin), "");
 }
 
@@ -239,6 +262,17 @@ std::vector<ConfigNode> ConfigNode::GetChildList(const std::string& key, int min
     out.push_back(ConfigNode(n[i], file_, item));
   }
   return out;
+}
+
+void ConfigNode::RequireKnownKeys(const std::vector<std::string>& allowed) const {
+  for (const auto& kv : node_) {
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : Describe(kv.first);
+    if (std::find(allowed.begin(), allowed.end(), k) != allowed.end()) continue;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    throw ConfigError(*file_ + ": key '" + KeyPath(k) + "': unknown key: expected one of {" + list + "}" +
+                      (path_.empty() ? "" : " in '" + path_ + "'"));
+  }
 }
 
 void ConfigNode::Finish() const {

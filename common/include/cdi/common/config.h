@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -18,6 +19,12 @@
 #include <vector>
 
 namespace cdi::common {
+
+/// The most YAML nodes a config file may hold, each alias counted as a copy
+/// of the node it names (the repository's largest file holds a few hundred):
+/// a file of a few hundred bytes of nested aliases stands for 10^12 nodes,
+/// and every walk of the tree is bounded by this budget instead.
+inline constexpr std::size_t kMaxConfigNodes = 100000;
 
 /// A configuration error: file, key, value and expectation are in what().
 class ConfigError : public std::runtime_error {
@@ -31,14 +38,16 @@ class ConfigNode {
   /// Loads and parses `path`.
   /// @param path the YAML file
   /// @returns its top-level mapping
-  /// @throws ConfigError if it is unreadable, not a regular file (a directory, a device), does not
-  ///   parse or is not a mapping
+  /// @throws ConfigError if it is unreadable, not a regular file (a directory, a device, a FIFO:
+  ///   cdi/common/input_file.h), does not parse, is not a mapping, repeats a key or holds more than
+  ///   kMaxConfigNodes nodes
   static ConfigNode LoadFile(const std::string& path);
   /// Parses YAML text (for tests); `origin` stands in for the file name.
   /// @param text the YAML text
   /// @param origin the name errors give for the text
   /// @returns its top-level mapping
-  /// @throws ConfigError if the text does not parse or is not a mapping
+  /// @throws ConfigError if the text does not parse, is not a mapping, repeats a key or holds more
+  ///   than kMaxConfigNodes nodes
   static ConfigNode FromString(const std::string& text, const std::string& origin);
 
   /// Whether the mapping holds `key` (does not mark it used).
@@ -160,6 +169,13 @@ class ConfigNode {
   /// @throws ConfigError naming file, key and value if the value is not a sequence of mappings or
   ///   is shorter than `min_size`
   std::vector<ConfigNode> GetChildList(const std::string& key, int min_size = 0) const;
+
+  /// Refuses a key of this mapping that is not in `allowed`, before any accessor reads it: a
+  /// misspelt key is named as unknown, with the keys expected, rather than reported as a
+  /// missing required key.
+  /// @param allowed every key this mapping may hold
+  /// @throws ConfigError naming the file, the first unknown key and the keys expected
+  void RequireKnownKeys(const std::vector<std::string>& allowed) const;
 
   /// Throws ConfigError naming every key of this mapping that no accessor read.
   void Finish() const;
