@@ -23,7 +23,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kMaxExtends = 8;
+// The most files in one chain of 'extends', the file loaded included.
+constexpr int kMaxExtendsFiles = 8;
+
+// Every top-level key of a robot YAML (docs/guides/own-robot.md).
+const std::vector<std::string> kRobotKeys = {"name",          "kind",       "urdf",
+                                             "extends",       "root_link",  "tip_link",
+                                             "locked_joints", "gravity",    "coulomb_smoothing_velocity",
+                                             "base",          "tool",       "joints",
+                                             "links",         "flexibility"};
 
 // The files of one robot, most specific first (the file loaded, then the
 // one it extends, ...). A top-level key is read from the first file that
@@ -38,10 +46,16 @@ class Layers {
           nodes_.back().Fail("extends", at, "a file not already in the chain of 'extends' (a loop)");
         }
       }
-      if (depth > kMaxExtends) nodes_.back().Fail("extends", at, "at most 8 levels of 'extends'");
+      if (depth >= kMaxExtendsFiles) {
+        nodes_.back().Fail("extends", at,
+                           "at most " + std::to_string(kMaxExtendsFiles) +
+                               " files in a chain of 'extends' (the file loaded included)");
+      }
       nodes_.push_back(ConfigNode::LoadFile(at));
       files_.push_back(at);
       const ConfigNode& n = nodes_.back();
+      // A misspelt key is named as unknown, before a required key is missed.
+      n.RequireKnownKeys(kRobotKeys);
       if (!n.Has("extends")) break;
       const std::string next = n.GetString("extends");
       at = (fs::path(at).parent_path() / next).string();
@@ -84,6 +98,14 @@ std::string ResolveUrdf(const ConfigNode& node) {
   const std::string scheme = "package://";
   if (value.rfind(scheme, 0) == 0) {
     const std::string rest = value.substr(scheme.size());
+    // package://<package>/<path in it>: a '..' would leave the package.
+    const fs::path inside(rest);
+    const bool escapes = std::any_of(inside.begin(), inside.end(), [](const fs::path& part) { return part == ".."; });
+    if (escapes || inside.is_absolute()) {
+      node.Fail("urdf", value,
+                "package://<package>/<path inside it>, without '..' components and not absolute "
+                "(a package:// path stays inside its package)");
+    }
     std::string searched;
     for (const std::string& dir : PackageSearchPath()) {
       const fs::path candidate = fs::path(dir) / rest;
@@ -218,10 +240,15 @@ SerialChain LoadRobot(const std::string& yaml_path) {
   const ConfigNode joints = layers.From("joints").GetChild("joints");
   for (ChainJoint& j : chain.joints) {
     const ConfigNode n = joints.GetChild(j.name);
+    n.RequireKnownKeys({"viscous_friction", "coulomb_friction", "effort_limit", "velocity_limit"});
     j.viscous_friction = n.GetDouble("viscous_friction", 0.0, 1e4);
     j.coulomb_friction = n.GetDouble("coulomb_friction", 0.0, 1e4);
     j.effort_limit = n.GetDoubleOr("effort_limit", j.effort_limit, 0.0, 1e5);
     j.velocity_limit = n.GetDoubleOr("velocity_limit", j.velocity_limit, 0.0, 1e3);
+    if (n.Has("velocity_limit") && !(j.velocity_limit > 0.0)) {
+      n.Fail("velocity_limit", n.GetString("velocity_limit"),
+             "a velocity limit > 0 [rad/s | m/s] (leave the key out to keep the URDF's)");
+    }
     n.Finish();
   }
   joints.Finish();
@@ -250,6 +277,7 @@ SerialChain LoadRobot(const std::string& yaml_path) {
     const ConfigNode flex = layers.From("flexibility").GetChild("flexibility");
     for (const ChainJoint& j : chain.joints) {
       const ConfigNode f = flex.GetChild(j.name);
+      f.RequireKnownKeys({"rotor_inertia", "stiffness", "damping", "motor_viscous_friction", "motor_coulomb_friction"});
       JointFlexibility x;
       x.rotor_inertia = f.GetDouble("rotor_inertia", 1e-9, 1e3);
       x.stiffness = f.GetDouble("stiffness", 1e-3, 1e9);

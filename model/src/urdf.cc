@@ -3,6 +3,7 @@
 #include <tinyxml2.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <map>
@@ -130,6 +131,15 @@ class Reader {
     return Numbers(e, path, name, 1, required ? std::vector<double>{} : std::vector<double>{fallback})[0];
   }
 
+  // Refuses any of `values` (of attribute `name`) outside [-limit, limit].
+  void WithinMagnitude(const XMLElement* e, const std::string& path, const char* name,
+                       const std::vector<double>& values, double limit, const std::string& what) const {
+    for (double x : values) {
+      if (std::abs(x) > limit)
+        Fail(e, path, name, e->Attribute(name), what + " in [-" + Num(limit) + ", " + Num(limit) + "]");
+    }
+  }
+
   Eigen::Isometry3d Origin(const XMLElement* parent, const std::string& parent_path) const {
     Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
     const XMLElement* o = parent->FirstChildElement("origin");
@@ -137,6 +147,8 @@ class Reader {
     const std::string path = parent_path + "/<origin>";
     const std::vector<double> xyz = Numbers(o, path, "xyz", 3, {0.0, 0.0, 0.0});
     const std::vector<double> rpy = Numbers(o, path, "rpy", 3, {0.0, 0.0, 0.0});
+    WithinMagnitude(o, path, "xyz", xyz, kMaxUrdfOffset, "offsets [m]");
+    WithinMagnitude(o, path, "rpy", rpy, kMaxUrdfAngle, "angles [rad]");
     x.linear() = RotationFromRpy(Eigen::Vector3d(rpy[0], rpy[1], rpy[2]));
     x.translation() = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     return x;
@@ -168,7 +180,10 @@ MassProperties Reader::Inertial(const XMLElement* link, const std::string& link_
   const Eigen::Isometry3d frame = Origin(in, path);
   const XMLElement* mass = Child(in, path, "mass");
   m.mass = Number(mass, path + "/<mass>", "value", 0.0, true);
-  if (m.mass < 0.0) Fail(mass, path + "/<mass>", "value", mass->Attribute("value"), "a mass >= 0 [kg]");
+  if (m.mass < 0.0 || m.mass > kMaxUrdfMass) {
+    Fail(mass, path + "/<mass>", "value", mass->Attribute("value"),
+         "a mass >= 0 and <= " + Num(kMaxUrdfMass) + " [kg]");
+  }
   m.com = frame.translation();
   const XMLElement* ie = in->FirstChildElement("inertia");
   if (ie == nullptr) {
@@ -181,6 +196,7 @@ MassProperties Reader::Inertial(const XMLElement* link, const std::string& link_
   std::string text;
   for (int k = 0; k < 6; ++k) {
     v[k] = Number(ie, ipath, names[k], 0.0, true);
+    WithinMagnitude(ie, ipath, names[k], {v[k]}, kMaxUrdfInertia, "a moment or product of inertia [kg·m²]");
     text += (k == 0 ? "" : " ") + std::string(names[k]) + "=" + ie->Attribute(names[k]);
   }
   Eigen::Matrix3d inertia;
@@ -235,6 +251,12 @@ Joint Reader::ReadJoint(const XMLElement* e) const {
     if (!(axis.norm() > 1e-12)) Fail(a, j.path + "/<axis>", "xyz", a->Attribute("xyz"), "a non-zero axis");
     j.axis = axis.normalized();
   }
+  // URDF: a revolute or prismatic joint has a <limit> (its range, effort and
+  // velocity); a continuous one may.
+  if (j.type != Type::kContinuous && e->FirstChildElement("limit") == nullptr) {
+    Fail(e, j.path, "", "<missing>",
+         "a <limit> element (a " + type + " joint has one: lower, upper, effort, velocity; or type continuous)");
+  }
   if (const XMLElement* l = e->FirstChildElement("limit")) {
     const std::string lpath = j.path + "/<limit>";
     j.limit_element = l;
@@ -283,17 +305,23 @@ double Reader::LockedPosition(const Joint& j) const {
 
 void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose, std::vector<BodyPart>* parts,
                      int skip_joint) const {
-  BodyPart part;
-  part.name = name;
-  part.pose = pose;
-  part.inertia = links_.at(name).inertia;
-  parts->push_back(part);
-  const auto children = child_joints_.find(name);
-  if (children == child_joints_.end()) return;
-  for (int c : children->second) {
-    if (c == skip_joint) continue;
-    const Joint& j = joints_[static_cast<std::size_t>(c)];
-    AddLink(j.child, pose * j.origin * Motion(j, LockedPosition(j)), parts, -1);
+  // Depth first, children in file order, on a stack of its own: a welded
+  // subtree may be as deep as the file is long.
+  std::vector<std::pair<std::string, Eigen::Isometry3d>> stack{{name, pose}};
+  while (!stack.empty()) {
+    BodyPart part;
+    part.name = std::move(stack.back().first);
+    part.pose = stack.back().second;
+    stack.pop_back();
+    part.inertia = links_.at(part.name).inertia;
+    parts->push_back(part);
+    const auto children = child_joints_.find(part.name);
+    if (children == child_joints_.end()) continue;
+    for (auto c = children->second.rbegin(); c != children->second.rend(); ++c) {
+      if (*c == skip_joint) continue;
+      const Joint& j = joints_[static_cast<std::size_t>(*c)];
+      stack.emplace_back(j.child, part.pose * j.origin * Motion(j, LockedPosition(j)));
+    }
   }
 }
 
@@ -356,17 +384,33 @@ SerialChain Reader::Read() {
     joints_.push_back(j);
   }
 
-  // Loops: walking up from any link must reach a root within |links| steps.
+  // Loops: walking up from any link must reach a root. Each walk stops at
+  // the first link an earlier walk reached (known to lead to a root), so
+  // every link is walked through once: linear in the number of links. A walk
+  // that comes back to a link of its own is a loop.
+  std::map<std::string, int> walked;  // link -> the walk that reached it first
+  int walk = 0;
   for (const auto& entry : links_) {
-    std::string at = entry.first;
-    std::string cycle;
-    for (std::size_t steps = 0; parent_joint_.count(at) != 0; ++steps) {
-      const Joint& j = joints_[static_cast<std::size_t>(parent_joint_[at])];
-      if (steps > links_.size()) {
-        Fail(j.element, j.path, "", "joints " + cycle + "...", "a tree: these joints form a loop");
+    ++walk;
+    for (std::string at = entry.first;;) {
+      const auto [it, fresh] = walked.emplace(at, walk);
+      if (!fresh && it->second != walk) break;  // an earlier walk's link: it leads to a root
+      if (!fresh) {
+        // Back at `at` on this walk: the joints from `at` round to `at` are the loop.
+        const Joint& last = joints_[static_cast<std::size_t>(parent_joint_.at(at))];
+        std::string cycle;
+        std::string l = at;
+        for (int shown = 0; shown < 8; ++shown) {
+          const Joint& j = joints_[static_cast<std::size_t>(parent_joint_.at(l))];
+          cycle += "'" + j.name + "' ";
+          l = j.parent;
+          if (l == at) break;
+        }
+        Fail(last.element, last.path, "", "joints " + cycle + "...", "a tree: these joints form a loop");
       }
-      if (steps < 8) cycle += "'" + j.name + "' ";
-      at = j.parent;
+      const auto up = parent_joint_.find(at);
+      if (up == parent_joint_.end()) break;  // a root
+      at = joints_[static_cast<std::size_t>(up->second)].parent;
     }
   }
 
@@ -410,9 +454,10 @@ SerialChain Reader::Read() {
       OptionFail("tip_link", options_.tip_link,
                  "a link below the root link '" + root + "' (the tip's tree root is '" + at + "')");
     }
-    path.insert(path.begin(), p->second);
+    path.push_back(p->second);
     at = joints_[static_cast<std::size_t>(p->second)].parent;
   }
+  std::reverse(path.begin(), path.end());  // root to tip
 
   SerialChain chain;
   chain.name = robot_name != nullptr ? robot_name : "";

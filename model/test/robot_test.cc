@@ -400,6 +400,25 @@ TEST_F(RobotYaml, ErrorsNameFileKeyValueAndExpectation) {
        "tip_link: l2b",
        "tip_link: l2b\nlocked_joints:\n  - {joint: j2, position: 0}\n  - {joint: j2, position: 1}",
        {"key 'locked_joints[1].joint'", "value 'j2'", "each joint locked once"}},
+      // A misspelt key is named as unknown, with the keys expected, rather
+      // than as the required key it misses.
+      {"misspelt_key",
+       "tip_link: l2b",
+       "tip_lnk: l2b",
+       {"key 'tip_lnk': unknown key: expected one of {name, kind, urdf, extends, root_link, tip_link,"}},
+      {"misspelt_joint_key",
+       "coulomb_friction: 0.2",
+       "coulomb_frction: 0.2",
+       {"key 'joints.j1.coulomb_frction': unknown key: expected one of {viscous_friction, coulomb_friction,"}},
+      {"zero_velocity_limit",
+       "effort_limit: 4.0}",
+       "effort_limit: 4.0, velocity_limit: 0}",
+       {"key 'joints.j2.velocity_limit'", "value '0'", "a velocity limit > 0"}},
+      {"package_escape",
+       "urdf: toy.urdf",
+       "urdf: package://toy_description/../../toy.urdf",
+       {"key 'urdf'", "value 'package://toy_description/../../toy.urdf'", "without '..' components"}},
+      {"package_absolute", "urdf: toy.urdf", "urdf: package:///etc/toy.urdf", {"key 'urdf'", "not absolute"}},
   };
   for (const Case& c : cases) {
     const std::string path = Write(c.name + ".yaml", Yaml(c.from, c.to));
@@ -416,6 +435,19 @@ TEST_F(RobotYaml, ExtendsLoopIsRefused) {
   const std::string err = ErrorOf(a);
   EXPECT_NE(err.find("key 'extends'"), std::string::npos) << err;
   EXPECT_NE(err.find("loop"), std::string::npos) << err;
+}
+
+// docs/guides/own-robot.md: chains of up to 8 files. Eight are read; a ninth
+// is refused naming the key and the file it would have read.
+TEST_F(RobotYaml, ExtendsChainsHoldAtMostEightFiles) {
+  Write("chain0.yaml", kToyYaml);
+  for (int k = 1; k <= 8; ++k) {
+    Write("chain" + std::to_string(k) + ".yaml", "extends: chain" + std::to_string(k - 1) + ".yaml\n");
+  }
+  EXPECT_EQ(LoadRobot(dir_ + "chain7.yaml").num_joints(), 2) << "8 files: chain7 .. chain0";
+  const std::string err = ErrorOf(dir_ + "chain8.yaml");
+  EXPECT_EQ(err.rfind(dir_ + "chain1.yaml: key 'extends': value '" + dir_ + "chain0.yaml'", 0), 0u) << err;
+  EXPECT_NE(err.find("at most 8 files in a chain of 'extends'"), std::string::npos) << err;
 }
 
 TEST_F(RobotYaml, PackageUrlsSearchCdiPackagePathThenTheVenv) {

@@ -365,6 +365,38 @@ TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
        "<inertial> <!-- no mass -->",
        "<!-- no mass -->",
        {R"(<link name="l2">/<inertial>)", "<missing>", "a <mass> element"}},
+      // The documented ranges (urdf.h): 1e300 kg, an origin 1e308 m away.
+      {"huge_mass",
+       R"(<mass value="2"/>)",
+       R"(<mass value="1e300"/>)",
+       "1e300",
+       {R"(<link name="l1">/<inertial>/<mass>)", "attribute 'value'", "'1e300'", "a mass >= 0 and <= 10000 [kg]"}},
+      {"huge_inertia",
+       R"(ixx="0.3" ixy="0.01")",
+       R"(ixx="1e30" ixy="0.01")",
+       "1e30",
+       {R"(<link name="l1">/<inertial>/<inertia>)", "attribute 'ixx'", "'1e30'", "in [-1000, 1000]"}},
+      {"far_origin",
+       R"(<origin xyz="0.5 0 0"/>)",
+       R"(<origin xyz="1e308 0 0"/>)",
+       "1e308",
+       {R"(<joint name="j2">/<origin>)", "attribute 'xyz'", "'1e308 0 0'", "offsets [m] in [-100, 100]"}},
+      {"huge_rpy",
+       R"(<origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/>)",
+       R"(<origin xyz="0 0 0.3" rpy="0.1 1e20 0.3"/>)",
+       "1e20",
+       {R"(<joint name="j1">/<origin>)", "attribute 'rpy'", "angles [rad] in [-10, 10]"}},
+      // URDF: a revolute or prismatic joint has a <limit>.
+      {"revolute_without_limit",
+       R"(<limit lower="-1" upper="1.5" effort="10" velocity="2"/>)",
+       "",
+       R"(<joint name="j1")",
+       {R"(<joint name="j1">: value '<missing>')", "a <limit> element (a revolute joint"}},
+      {"prismatic_without_limit",
+       R"(<limit lower="0" upper="0.3" effort="50" velocity="0.5"/>)",
+       "",
+       R"(<joint name="j2")",
+       {R"(<joint name="j2">: value '<missing>')", "a <limit> element (a prismatic joint"}},
       {"duplicate_link",
        R"(<link name="tip"/>)",
        R"(<link name="l3"/>)",
@@ -380,6 +412,40 @@ TEST(UrdfErrors, NameFileLineElementAttributeValueAndExpectation) {
     for (const std::string& s : c.expect)
       EXPECT_NE(err.find(s), std::string::npos) << c.name << ": " << s << "\n" << err;
   }
+}
+
+// A URDF of `welded` links l1..l<welded> welded one below the other: from the
+// base 'b' (open) or from the last one round to l1 (a loop), beside a one-joint
+// arm b -j- arm. Under ctest's timeout: the reader's checks and its welding of
+// the subtree off the path are linear in the links (and iterative: the subtree
+// is as deep as it is long).
+std::string LongWeldedUrdf(int welded, bool loop) {
+  std::string s = "<robot name=\"long\">\n<link name=\"b\"/>\n";
+  s += "<link name=\"arm\"><inertial><mass value=\"1\"/>"
+       "<inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial></link>\n";
+  s += "<joint name=\"j\" type=\"revolute\"><parent link=\"b\"/><child link=\"arm\"/><axis xyz=\"0 0 1\"/>"
+       "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n";
+  for (int k = 1; k <= welded; ++k) s += "<link name=\"l" + std::to_string(k) + "\"/>\n";
+  for (int k = 1; k <= welded; ++k) {
+    const std::string parent =
+        k == 1 ? (loop ? "l" + std::to_string(welded) : std::string("b")) : "l" + std::to_string(k - 1);
+    s += "<joint name=\"w" + std::to_string(k) + "\" type=\"fixed\"><parent link=\"" + parent + "\"/><child link=\"l" +
+         std::to_string(k) + "\"/><origin xyz=\"0 0 0.001\"/></joint>\n";
+  }
+  return s + "</robot>\n";
+}
+
+TEST(UrdfBounds, SixtyThousandWeldedLinksReadInLinearTime) {
+  UrdfChainOptions o;
+  o.tip_link = "arm";
+  const std::string open = test::WriteTempFile(LongWeldedUrdf(60000, false), "long_open.urdf");
+  const SerialChain c = ChainFromUrdf(open, o);
+  EXPECT_EQ(c.num_joints(), 1);
+  const std::string loop = test::WriteTempFile(LongWeldedUrdf(60000, true), "long_loop.urdf");
+  const std::string err = ErrorOf(loop, o);
+  EXPECT_NE(err.find(loop + ":"), std::string::npos) << err.substr(0, 300);
+  EXPECT_NE(err.find("these joints form a loop"), std::string::npos) << err.substr(0, 300);
+  EXPECT_LT(err.size(), 1000u) << "the loop is named by its first joints, not all 60000";
 }
 
 TEST(UrdfErrors, FileAndDocumentLevel) {

@@ -39,6 +39,15 @@ class UrdfError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The ranges the reader accepts. A physical arm's numbers lie far inside
+/// them; beyond them a value is a typo or an attack (a mass of 1e300 or an
+/// origin of 1e308 overflows the dynamics to inf), refused naming the file,
+/// line, element, attribute and value.
+inline constexpr double kMaxUrdfMass = 1e4;      ///< a link's \<mass\> value is in [0, kMaxUrdfMass] [kg]
+inline constexpr double kMaxUrdfInertia = 1e3;   ///< each of \<inertia\>'s ixx..izz is in ±kMaxUrdfInertia [kg·m²]
+inline constexpr double kMaxUrdfOffset = 100.0;  ///< each of an \<origin\>'s xyz is in ±kMaxUrdfOffset [m]
+inline constexpr double kMaxUrdfAngle = 10.0;    ///< each of an \<origin\>'s rpy is in ±kMaxUrdfAngle [rad]
+
 /// Which part of a URDF becomes the chain.
 struct UrdfChainOptions {
   std::string root_link;  ///< chain base link ("" = the URDF's root link)
@@ -57,8 +66,10 @@ struct UrdfChainOptions {
 ///   value '...': expected ...`: an unknown root, tip or locked joint, a tip
 ///   not below the root, a locked position outside the joint's limits), or
 ///   on a missing or malformed file, an unknown link in a joint, a link with
-///   two parents, a loop, a malformed or non-finite number, a negative mass,
-///   an inertia that is not positive semi-definite, a zero axis, a floating,
+///   two parents, a loop, a malformed or non-finite number, a mass, inertia
+///   or origin outside the ranges above, a negative mass, an inertia that is
+///   not positive semi-definite, a zero axis, a revolute or prismatic joint
+///   without \<limit\>, a floating,
 ///   planar or unknown joint type, or a mimic joint on the path (message
 ///   `\<file\>:\<line\>: \<element path\>: attribute '...': value '...': expected
 ///   ...`).
