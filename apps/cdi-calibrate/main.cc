@@ -32,6 +32,7 @@
 
 #include "app_main.h"
 #include "cdi/common/atomic_file.h"
+#include "cdi/common/input_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_check.h"
 #include "cdi/messages/translate.h"
@@ -53,6 +54,8 @@ std::vector<cdi::model::MeasuredState> ReadRecording(const std::string& path, co
                                                      const cdi::model::Arm& arm,
                                                      const std::optional<cdi::messages::KeyRing>& keys, double rate) {
   const int joints = arm.num_joints();
+  // A FIFO or a device has no end and LCM's reader would block on it.
+  cdi::common::RequireRegularFile(path, "an LCM log (--log)");
   const cdi::messages::LogCheck check = cdi::messages::CheckLogFile(path, true, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");

@@ -38,6 +38,8 @@
 /// "import", --key-file; --insecure writes bare encodings). Cells are plain
 /// decimal numbers ('0x1A', 'inf', 'nan' are refused); the separator is ','
 /// (a ';' or tab separator and a byte-order mark are named in the error).
+/// A line holds at most 65536 bytes and no NUL byte (either is refused naming
+/// the row); the CSV is a regular file (a FIFO or a device is refused unopened).
 /// A CSV with fewer than two rows after its header is read but gives nothing
 /// to import: exit 5 (ExitCode::kRejected) with the counts. --out may be
 /// none of the inputs (the CSV, the arm file, a robot's URDF, the key file).
@@ -62,6 +64,7 @@
 #include "app_main.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/exit_codes.h"
+#include "cdi/common/input_file.h"
 #include "cdi/messages/auth.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_writer.h"
@@ -83,6 +86,10 @@ struct Column {
   double scale = 1.0;  // to SI
   int index = -1;      // position in the row
 };
+
+// The longest line a CSV may hold [bytes]: a header or a row of every column
+// of kMaxJoints joints at 17 significant digits each needs a few kilobytes.
+constexpr std::size_t kMaxLineBytes = 65536;
 
 struct ImportError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -320,6 +327,34 @@ class Importer {
     return s;
   }
 
+  // One line of the CSV into `text` (without its '\n'); false at the end of
+  // the file. A line holds at most kMaxLineBytes bytes and no NUL byte: a
+  // file of NUL bytes (a disk image, /dev/zero copied) or without line ends
+  // is refused at its first bad byte, in memory bounded by the limit.
+  bool ReadLine(std::istream& in, int line, std::string* text) const {
+    text->clear();
+    std::streambuf* buf = in.rdbuf();
+    using Traits = std::char_traits<char>;
+    for (Traits::int_type c = buf->sbumpc();; c = buf->sbumpc()) {
+      if (Traits::eq_int_type(c, Traits::eof())) {
+        in.setstate(std::ios::eofbit);
+        return !text->empty();
+      }
+      const char ch = Traits::to_char_type(c);
+      if (ch == '\n') return true;
+      if (ch == '\0') {
+        Fail(line, "", "NUL byte at byte " + std::to_string(text->size() + 1) + " of the line",
+             "a text file (no NUL bytes): a CSV recording");
+      }
+      if (text->size() >= kMaxLineBytes) {
+        Fail(line, "", "a line longer than " + std::to_string(kMaxLineBytes) + " bytes",
+             "lines of at most " + std::to_string(kMaxLineBytes) + " bytes (kMaxLineBytes: a row of " +
+                 std::to_string(kMaxJoints) + " joints' columns needs a few kilobytes)");
+      }
+      text->push_back(ch);
+    }
+  }
+
   // The header names the separator and the encoding it was written in.
   void CheckHeaderText(int line, const std::string& text) const {
     if (text.rfind("\xEF\xBB\xBF", 0) == 0) {
@@ -344,7 +379,8 @@ class Importer {
   void Run(const std::string& out, const std::string& prefix, int force_link, const Eigen::Vector3d& point,
            double contact_threshold, const std::string& force_point_problem, Signer* signer) {
     signer_ = signer;
-    std::ifstream f(path_);
+    RequireRegularFile(path_, "a CSV recording");  // a FIFO or a device has no end: refused before it is opened
+    std::ifstream f(path_, std::ios::binary);
     if (!f) throw ImportError(path_ + ": cannot open: expected a readable CSV file");
     RefuseSameFile(out, path_);
     std::string text;
@@ -352,7 +388,7 @@ class Importer {
     bool header = false;
     std::unique_ptr<LogWriter> log;
     Sample pending;
-    while (std::getline(f, text)) {
+    while (ReadLine(f, line + 1, &text)) {
       ++line;
       if (!header) CheckHeaderText(line, text);
       const std::string t = Trim(text);

@@ -52,6 +52,7 @@
 #include "app_main.h"
 #include "cdi/collision_event_t.hpp"
 #include "cdi/common/exit_codes.h"
+#include "cdi/common/input_file.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/messages/log_check.h"
@@ -146,6 +147,8 @@ class ObserverProcess {
         // LCM's file provider stops quietly at a truncated event and skips
         // damage: check the whole file first, say where it ends at the end.
         const std::string file = o.input_url.substr(7, o.input_url.find('?') - 7);
+        // A FIFO or a device has no end and LCM's reader would block on it.
+        cdi::common::RequireRegularFile(file, "an LCM log to replay");
         // With the key (--key-file) every event's tag is verified too.
         input_check_ = CheckLogFile(file, true, node_.verifier().keys(), LoadPermissions(o.security));
         input_check_.problem = file + ": " + input_check_.problem;

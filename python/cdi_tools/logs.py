@@ -2,13 +2,12 @@
 
 import collections
 import os
-import stat
 import struct
 from typing import Any, Optional
 
 import lcm
 
-from cdi_tools import auth, paths  # paths also puts the generated types on sys.path
+from cdi_tools import auth, input_files, paths  # paths also puts the generated types on sys.path
 
 import cdi  # generated package
 
@@ -125,6 +124,7 @@ def run_key_file(path: str) -> Optional[str]:
 LOG_SYNC = 0xEDA1DA01
 LOG_HEADER = struct.Struct(">IqqII")  # sync, event number, timestamp [µs], channel length, data length
 LOG_MAX_CHANNEL = 1024  # LCM allows 63; anything far above is damage
+LOG_WHAT = "an LCM log: a file lcm-logger or a cdi tool wrote"
 
 
 def structure_problem(path: str) -> Optional[str]:
@@ -137,8 +137,10 @@ def structure_problem(path: str) -> Optional[str]:
     it first.
     @param path the log file
     @returns a sentence naming the byte and the event, or None"""
-    if not stat.S_ISREG(os.stat(path).st_mode):  # /dev/zero or a pipe: no size to check against, no end
-        return "not a regular file: a log is a file lcm-logger or a cdi tool wrote"
+    try:  # /dev/zero or a pipe: no size to check against, no end
+        input_files.require_regular_file(path, LOG_WHAT)
+    except input_files.NotARegularFile as e:
+        return str(e)
     size = os.path.getsize(path)
     events = 0
     at = 0
@@ -175,12 +177,15 @@ def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: O
     stream's step falls too far behind to tell: nothing but a copy is left
     out. With a key file ("auto": the run's, <log>.key, if there is one)
     every event is authenticated as a cdi receiver would, and what fails (a
-    forgery or a replay the logger recorded) is left out and counted in .refused."""
+    forgery or a replay the logger recorded) is left out and counted in .refused.
+    A FIFO, a device or a directory is refused unopened
+    (input_files.NotARegularFile, a ValueError naming the path)."""
     out = Log()
     seen: dict[str, StepWindow] = {}
     if key_file == "auto":
         key_file = run_key_file(path)
     verifier = auth.Verifier(auth.load_key_file(key_file), prefix) if key_file else None
+    input_files.require_regular_file(path, LOG_WHAT)  # LCM's reader would block on a FIFO
     log = lcm.EventLog(path, "r")
     for ev in log:
         t = base_type(ev.channel, prefix)

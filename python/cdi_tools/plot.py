@@ -28,7 +28,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any, Optional
 
-from cdi_tools import atomic, exit_codes, logs, paths
+from cdi_tools import atomic, exit_codes, input_files, logs, paths
 from cdi_tools.argtypes import Parser
 from cdi_tools.exit_codes import ExitCode
 
@@ -244,8 +244,7 @@ def write(
         if atomic.same_file(out, path):
             raise ValueError(f"--out {out}: the same file as the log {path}: expected another file")
         # A device or a pipe has no end to read to, even with --allow-damaged.
-        if os.path.exists(path) and not os.path.isfile(path):
-            raise ValueError(f"{path}: not a regular file: expected a log file (lcm-logger's or a cdi tool's)")
+        input_files.require_regular_file(path, logs.LOG_WHAT)
         problem = logs.structure_problem(path)
         if problem:
             damage.append(f"{path}: {problem}")

@@ -11,7 +11,7 @@ import unittest
 
 import lcm
 
-from cdi_tools import auth, logs, paths
+from cdi_tools import auth, input_files, logs, paths
 
 import cdi  # generated package (paths puts it on sys.path)
 
@@ -147,6 +147,21 @@ class StructureTest(unittest.TestCase):
         problem = logs.structure_problem("/dev/zero")
         self.assertIsNotNone(problem)
         self.assertIn("not a regular file", problem or "")
+
+    def test_a_fifo_is_refused_unopened(self) -> None:
+        # No writer ever opens it: LCM's reader would wait for one for ever
+        # (the test runs under ctest's timeout).
+        with tempfile.TemporaryDirectory() as d:
+            fifo = os.path.join(d, "run.lcm")
+            os.mkfifo(fifo)
+            with self.assertRaises(input_files.NotARegularFile) as e:
+                logs.read(fifo, key_file=None)
+            self.assertEqual(
+                str(e.exception),
+                f"{fifo}: not a regular file (a FIFO): expected a regular file ({logs.LOG_WHAT})",
+            )
+            self.assertIn("(a FIFO)", logs.structure_problem(fifo) or "")
+            input_files.require_regular_file(os.path.join(d, "missing.lcm"), "an LCM log")  # the open names it
 
 
 if __name__ == "__main__":
