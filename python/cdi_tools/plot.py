@@ -34,7 +34,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any, Optional
 
-from cdi_tools import atomic, auth, exit_codes, logs, paths
+from cdi_tools import atomic, auth, exit_codes, input_files, logs, paths
 from cdi_tools.argtypes import Parser
 from cdi_tools.exit_codes import ExitCode
 
@@ -320,8 +320,7 @@ def write(
         raise ValueError(f"--out {e.strerror}") from None
     for path in inputs:
         # A device or a pipe has no end to read to, even with --allow-damaged.
-        if os.path.exists(path) and not os.path.isfile(path):
-            raise ValueError(f"{path}: not a regular file: expected a log file (lcm-logger's or a cdi tool's)")
+        input_files.require_regular_file(path, logs.LOG_WHAT)
         problem = logs.structure_problem(path)
         if problem:
             damage.append(f"{path}: {problem}")
