@@ -64,6 +64,7 @@
 #include "cdi/observer_status_t.hpp"
 #include "file_output.h"
 #include "inputs.h"
+#include "log_prefix.h"
 #include "security_options.h"
 
 namespace {
@@ -143,6 +144,7 @@ class ObserverProcess {
       channels_.push_back(std::move(ch));
     }
     if (!o.input_url.empty() && o.input_url != o.url) {
+      std::string input_url = o.input_url;
       if (o.input_url.rfind("file://", 0) == 0) {
         // LCM's file provider stops quietly at a truncated event and skips
         // damage: check the whole file first, say where it ends at the end.
@@ -150,10 +152,17 @@ class ObserverProcess {
         // A FIFO or a device has no end and LCM's reader would block on it.
         cdi::common::RequireRegularFile(file, "an LCM log to replay");
         // With the key (--key-file) every event's tag is verified too.
-        input_check_ = CheckLogFile(file, true, node_.verifier().keys(), LoadPermissions(o.security));
+        // --insecure accepts unsigned datagrams, so a log without trailers too (cdi-import --insecure).
+        input_check_ = CheckLogFile(file, !o.security.insecure, node_.verifier().keys(), LoadPermissions(o.security));
         input_check_.problem = file + ": " + input_check_.problem;
+        if (!input_check_.ok) {  // replay the events before the damage, and nothing after it
+          whole_part_ = std::make_unique<LogPrefixCopy>(file, input_check_.valid_bytes);
+          input_url = "file://" + whole_part_->path() +
+                      o.input_url.substr(o.input_url.find('?') == std::string::npos ? o.input_url.size()
+                                                                                    : o.input_url.find('?'));
+        }
       }
-      input_ = std::make_unique<lcm::LCM>(o.input_url);
+      input_ = std::make_unique<lcm::LCM>(input_url);
       if (!input_->good()) throw std::runtime_error("LCM could not open input URL '" + o.input_url + "'");
     }
     if (input_) {
@@ -365,6 +374,7 @@ class ObserverProcess {
   Options o_;
   Arm arm_;
   LcmNode node_;
+  std::unique_ptr<LogPrefixCopy> whole_part_;  // a damaged input's whole part, which input_ reads
   std::unique_ptr<lcm::LCM> input_;
   LogCheck input_check_;
   std::vector<std::unique_ptr<Channel>> channels_;

@@ -257,6 +257,14 @@ class Observer(unittest.TestCase):
             rc, out, _ = replay(bytes(data), "flipped.lcm")
             self.assertEqual(rc.returncode, 4, rc.stderr.decode())
             self.assertIn(what, rc.stderr.decode())
+            # The output holds the states before the damage and none after it
+            # (LCM's reader would go on after a damaged event).
+            # The damage is past the log's middle, well before its last state.
+            last_step = logs.messages(logs.read(path), "ARM_STATE")[-1].step
+            steps = [m.step for m in logs.messages(logs.read(out), "OBSERVER_STATUS_second_order")]
+            self.assertGreater(len(steps), 100)
+            self.assertEqual(steps, list(range(len(steps))))
+            self.assertLess(steps[-1], last_step - 100, "states after the damage were replayed")
 
     def test_bad_states_are_rejected_and_counted_in_health(self) -> None:
         def during(run: launcher.Run) -> support.OnState:
