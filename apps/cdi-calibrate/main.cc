@@ -49,14 +49,27 @@ struct NothingAccepted : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A recorded datagram: with its trailer (a signed log), or bare where
+// unsigned events are accepted (--insecure, a log of cdi-import --insecure).
+template <typename T>
+cdi::messages::Rejection DecodeEvent(const lcm::LogEvent& e, bool accept_unsigned, T* msg) {
+  const auto size = static_cast<std::uint32_t>(e.datalen);
+  if (accept_unsigned && !cdi::messages::HasTrailer(static_cast<const std::uint8_t*>(e.data), size)) {
+    return cdi::messages::Decode(e.data, size, msg);
+  }
+  return cdi::messages::DecodeRecorded(e.data, size, msg);
+}
+
 // Every valid ARM_STATE of an lcm-logger log, in order; a rejected one is an error.
+// `accept_unsigned` (--insecure): events without a trailer are read too.
 std::vector<cdi::model::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
                                                      const cdi::model::Arm& arm,
-                                                     const std::optional<cdi::messages::KeyRing>& keys, double rate) {
+                                                     const std::optional<cdi::messages::KeyRing>& keys, double rate,
+                                                     bool accept_unsigned) {
   const int joints = arm.num_joints();
   // A FIFO or a device has no end and LCM's reader would block on it.
   cdi::common::RequireRegularFile(path, "an LCM log (--log)");
-  const cdi::messages::LogCheck check = cdi::messages::CheckLogFile(path, true, keys);
+  const cdi::messages::LogCheck check = cdi::messages::CheckLogFile(path, !accept_unsigned, keys);
   if (!check.ok) throw std::runtime_error(path + ": " + check.problem + ": expected a whole log");
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error(path + ": cannot open: expected an LCM log");
@@ -76,9 +89,7 @@ std::vector<cdi::model::MeasuredState> ReadRecording(const std::string& path, co
         other_channels.push_back(e->channel);
       }
     }
-    if (e->channel == truth_channel &&
-        cdi::messages::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &truth) ==
-            cdi::messages::Rejection::kNone &&
+    if (e->channel == truth_channel && DecodeEvent(*e, accept_unsigned, &truth) == cdi::messages::Rejection::kNone &&
         truth.in_contact) {
       // The band would be fitted on a collision's residual.
       throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + truth_channel +
@@ -87,7 +98,7 @@ std::vector<cdi::model::MeasuredState> ReadRecording(const std::string& path, co
     }
     if (e->channel != channel) continue;
     cdi::model::MeasuredState x;
-    cdi::messages::Rejection r = cdi::messages::DecodeRecorded(e->data, static_cast<std::uint32_t>(e->datalen), &msg);
+    cdi::messages::Rejection r = DecodeEvent(*e, accept_unsigned, &msg);
     if (r == cdi::messages::Rejection::kNone) {
       const std::string mismatch = cdi::messages::ArmIdentityMismatch(msg, arm.flexible(), joints, arm.name());
       if (!mismatch.empty()) throw std::runtime_error(path + ": " + mismatch);
@@ -217,6 +228,14 @@ int main(int argc, char** argv) {
     s.arm = LoadArm(arm_path);
     // The output may be none of the inputs (a robot's URDF and the key file too).
     RefuseSameFiles(out, recordings);
+    for (std::size_t i = 0; i < recordings.size(); ++i) {  // one recording counted twice would weigh double
+      for (std::size_t k = 0; k < i; ++k) {
+        if (SameFile(recordings[i], recordings[k])) {
+          throw std::invalid_argument("--log " + recordings[i] + ": the same file as --log " + recordings[k] +
+                                      ": expected each recording once");
+        }
+      }
+    }
     RefuseSameFiles(out, ArmFiles(arm_path, s.arm));
     RefuseSameFiles(out, {observer, sensor, controller, key_file});
     if (!s.arm.is_planar() && recordings.empty()) {
@@ -252,7 +271,7 @@ int main(int argc, char** argv) {
       const std::optional<KeyRing> keys =
           key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
       try {
-        for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys, rate));
+        for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys, rate, insecure));
       } catch (const NothingAccepted& e) {
         std::fprintf(stderr, "cdi-calibrate: %s\n", e.what());
         return ToInt(ExitCode::kRejected);

@@ -103,7 +103,8 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
   std::vector<std::uint8_t> event;  // header + channel + data of the event being read
   std::size_t at = 0;
   std::int64_t last_number = -1;
-  std::string log_prefix;  // of the first cdi event
+  bool any_authentic = false;  // an event has passed authentication
+  std::string log_prefix;      // of the first cdi event
   bool have_prefix = false;
   auto fail = [&](const std::string& what) {
     c.ok = false;
@@ -199,10 +200,18 @@ LogCheck CheckLogFile(const std::string& path, bool check_trailers, const std::o
       if (r == AuthResult::kAccepted && (t.counter == 0 || !seen[{t.sender, channel, t.session}].Accept(t.counter))) {
         r = AuthResult::kReplay;
       }
+      if (r == AuthResult::kBadMac && !any_authentic) {
+        // Not one event authenticates: the key, not the log, is the likelier fault.
+        return fail("wrong key: event " + std::to_string(c.events) + " on '" + channel + "' at byte " +
+                    std::to_string(at) + ", the first signed one, fails authentication (" + AuthResultName(r) +
+                    "): expected the key the log was signed with (a run's <log>.key, or the --key-file its "
+                    "writer was given)");
+      }
       if (r != AuthResult::kAccepted) {
         return fail("tampered: event " + std::to_string(c.events) + " on '" + channel + "' at byte " +
                     std::to_string(at) + " fails authentication (" + AuthResultName(r) + ")");
       }
+      any_authentic = true;
     }
     last_number = number;
     c.last_timestamp = timestamp;

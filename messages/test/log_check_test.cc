@@ -65,6 +65,14 @@ TEST(LogCheck, AWholeLogIsWhole) {
   EXPECT_EQ(c.last_timestamp.value_or(-1), 19000);
 }
 
+TEST(LogCheck, AnotherKeyIsNamedAsAWrongKeyNotAsTampering) {
+  const LogCheck c = CheckLogFile(WriteLog("other_key.lcm", 20), true, TestKey(8));
+  EXPECT_FALSE(c.ok);
+  EXPECT_EQ(c.events, 0);
+  EXPECT_EQ(c.problem.rfind("wrong key: event 0", 0), 0u) << c.problem;
+  EXPECT_EQ(c.problem.find("tampered"), std::string::npos) << c.problem;
+}
+
 TEST(LogCheck, TruncationAnywhereIsFoundWithWhereTheLogEnds) {
   const std::string path = WriteLog("cut.lcm", 20);
   const std::vector<char> whole = Bytes(path);
