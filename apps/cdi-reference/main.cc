@@ -1,4 +1,5 @@
-/// cdi-reference — the SUNDIALS CVODE reference for one arm and scenario.
+/// cdi-reference — the SUNDIALS CVODE reference for one planar arm and scenario
+/// (a planar arm file, config/arms/; a robot file is refused by name).
 /// Prints, and writes as JSON (--json), the figures that validate cdi:
 ///  1. continuous observers, continuous controller: |r − τ_e| / |τ_e| at the
 ///     end of the run (observer models exact);
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
   std::string controller = "config/controllers/tracking.yaml", json;
   std::vector<std::string> observers{"config/observers/first_order.yaml", "config/observers/second_order.yaml"};
   double rtol = 1e-10, atol = 1e-12;
-  CLI::App app{"cdi-reference: CVODE closed-loop reference and the figures it validates"};
+  CLI::App app{"cdi-reference: CVODE closed-loop reference of a planar arm and the figures it validates"};
   app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-reference ") + CDI_VERSION);
   app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
@@ -46,7 +47,13 @@ int main(int argc, char** argv) {
   CDI_PARSE(app, argc, argv);
   try {
     ReferenceSetup s;
-    s.arm = LoadArmModel(arm_path);
+    const Arm arm = LoadArm(arm_path);
+    if (!arm.planar) {
+      throw std::invalid_argument("--arm " + arm_path +
+                                  ": a robot file: expected a planar arm file (config/arms/); cdi-reference runs "
+                                  "the planar arms, the robots are checked against CVODE by the tests");
+    }
+    s.arm = *arm.planar;
     if (!json.empty()) {
       // Refused before the run: an input as the output, or an output that cannot be written.
       std::vector<std::string> inputs{arm_path, scenario, controller};

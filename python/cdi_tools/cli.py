@@ -53,8 +53,25 @@ from cdi_tools.sweep_summary import SweepSummary
 
 
 def paths_config(p: str) -> str:
-    """A config path as given, or relative to the repository root."""
-    return p if os.path.isabs(p) or os.path.exists(p) else os.path.join(paths.REPO, p)
+    """A config path given on the command line, as the user means it: an
+    absolute path as is, a relative one against the working directory. The
+    options' defaults name the repository's files (DEFAULT_CONFIG)."""
+    path = os.path.abspath(p)
+    if not os.path.isfile(path):
+        raise ValueError(
+            f"{p}: no such file ({path}): expected a config file (a relative path is the working directory's)"
+        )
+    return path
+
+
+# The files the options name by default, in the repository (the working
+# directory plays no part in them).
+DEFAULT_CONFIG = {
+    "sweep": paths.config("config/sweeps/quick.yaml"),
+    "arm": paths.config("config/arms/rigid_2link.yaml"),
+    "scenario": paths.config("config/scenarios/paper_case_a.yaml"),
+    "sensor": paths.config("config/sensors/ideal.yaml"),
+}
 
 
 def print_sweep(summary: SweepSummary, out: str) -> None:
@@ -96,7 +113,9 @@ def main() -> int:
     pp.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
     sw = sub.add_parser("sweep", help="the detection benchmark at scale (in process)")
     sw.add_argument("--out", required=True)
-    sw.add_argument("--sweep", default="config/sweeps/quick.yaml")
+    sw.add_argument(
+        "--sweep", default=DEFAULT_CONFIG["sweep"], help="sweep file (default: the repository's quick sweep)"
+    )
     sw.add_argument("--jobs", type=integer_in(1, 1024), default=None)
     sw.add_argument("--shard", default=None, help="i/N: run part i of N only (merge later)")
     sw.add_argument("--merge-only", action="store_true")
@@ -104,9 +123,9 @@ def main() -> int:
     slurm.add_arguments(sw)
     cl = sub.add_parser("closed-loop", help="plant + tracking controller over LCM")
     cl.add_argument("--out", required=True)
-    cl.add_argument("--arm", default="config/arms/rigid_2link.yaml")
-    cl.add_argument("--scenario", default="config/scenarios/paper_case_a.yaml")
-    cl.add_argument("--sensor", default="config/sensors/ideal.yaml")
+    cl.add_argument("--arm", default=DEFAULT_CONFIG["arm"], help="arm or robot file, or 'both' (the two planar arms)")
+    cl.add_argument("--scenario", default=DEFAULT_CONFIG["scenario"])
+    cl.add_argument("--sensor", default=DEFAULT_CONFIG["sensor"])
     cl.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
     cl.add_argument("--prefix", default="")
     cl.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
@@ -200,7 +219,9 @@ def main() -> int:
         return 0
     if args.job == "closed-loop":
         for arm in (
-            [args.arm] if args.arm != "both" else ["config/arms/rigid_2link.yaml", "config/arms/flexible_2link.yaml"]
+            [paths_config(args.arm)]
+            if args.arm != "both"
+            else [paths.config("config/arms/rigid_2link.yaml"), paths.config("config/arms/flexible_2link.yaml")]
         ):
             name = os.path.splitext(os.path.basename(arm))[0]
             print(f"cdi-run: {name}: plant + reaction over LCM ({args.lcm_url}), {args.mode} ...", flush=True)
@@ -208,15 +229,15 @@ def main() -> int:
                 log, wall = closed_loop.run(
                     args.out,
                     arm,
-                    args.scenario,
-                    sensor=args.sensor,
+                    paths_config(args.scenario),
+                    sensor=paths_config(args.sensor),
                     prefix=args.prefix,
                     url=args.lcm_url,
                     mode=args.mode,
                     log_name=f"closed_loop_{name}.lcm",
                     hosts=args.hosts,
                     traffic=args.traffic,
-                    faults=args.faults,
+                    faults=paths_config(args.faults) if args.faults else None,
                     insecure=args.insecure,
                     key_file=args.key_file,
                 )
@@ -251,7 +272,9 @@ def main() -> int:
         try:
             ok = faults.job(
                 args.out,
-                args.plan or [paths.config("config/faults/lossy_network.yaml")],
+                [paths_config(p) for p in args.plan]
+                if args.plan
+                else [paths.config("config/faults/lossy_network.yaml")],
                 mode=args.mode,
                 hosts=args.hosts,
                 duration=args.duration,

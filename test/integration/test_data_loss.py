@@ -86,7 +86,7 @@ class DataLoss(unittest.TestCase):
         d = support.out_dir("installedkey")
         installed = auth.write_key_file(os.path.join(d, "closed_loop_rigid_2link.lcm.key"))
         before = digest(installed)
-        r = closed_loop(d, 17792, "--scenario", FREE, "--key-file", installed)
+        r = closed_loop(d, 17792, "--scenario", paths.config(FREE), "--key-file", installed)
         self.assertEqual(r.returncode, 1, r.stderr)
         self.assertIn("is the run's own output", r.stderr)
         self.assertEqual(digest(installed), before)

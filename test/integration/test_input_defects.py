@@ -1,0 +1,144 @@
+"""Inputs that were accepted, or refused, for the wrong reason
+(docs/reference/safety.md), each with the tool as a user runs it:
+
+- an unsigned log of `cdi-import --insecure` replays and calibrates with
+  --insecure (it was refused as corrupt);
+- the same recording given twice to `cdi-calibrate --log` is refused;
+- `cdi-reference` names a robot file as one it does not run;
+- relative paths given to `cdi-run closed-loop` are the working directory's.
+"""
+
+import math
+import os
+import subprocess
+import sys
+import unittest
+
+import support
+from cdi_tools import paths
+
+CDI_RUN = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
+RIGID = paths.config("config/arms/rigid_2link.yaml")
+OBSERVER = paths.config("config/observers/first_order.yaml")
+
+
+def free_motion_csv(path: str, rows: int = 3000) -> str:
+    """A collision-free recording of the rigid planar arm, 1 kHz: a slow
+    sinusoid, torques from gravity alone (the observer's residual stays near
+    zero: what matters here is that the tools accept the file)."""
+    with open(path, "w") as f:
+        f.write("t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m]\n")
+        for k in range(rows):
+            t = k * 1e-3
+            q = 0.3 * math.sin(t)
+            qd = 0.3 * math.cos(t)
+            f.write(f"{t:.3f},{q:.9f},{q:.9f},{qd:.9f},{qd:.9f},0,0\n")
+    return path
+
+
+class InputDefects(unittest.TestCase):
+    dir = ""
+    unsigned_log = ""
+
+    @classmethod
+    def setUpClass(cls) -> None:
+        cls.dir = support.out_dir("inputdefects")
+        csv = free_motion_csv(os.path.join(cls.dir, "free.csv"))
+        cls.unsigned_log = os.path.join(cls.dir, "free.lcm")
+        r = subprocess.run(
+            [paths.app("cdi-import"), csv, "--arm", RIGID, "--out", cls.unsigned_log, "--insecure"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert r.returncode == 0, r.stderr
+
+    def test_an_unsigned_import_replays_and_calibrates_with_insecure(self) -> None:
+        th = os.path.join(self.dir, "th.yaml")
+        argv = [paths.app("cdi-calibrate"), "--arm", RIGID, "--observer", OBSERVER, "--log", self.unsigned_log]
+        r = subprocess.run(argv + ["--out", th, "--insecure"], capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        out = os.path.join(self.dir, "replay.lcm")
+        r = subprocess.run(
+            [
+                paths.app("cdi-observer"),
+                "--arm",
+                RIGID,
+                "--observer",
+                OBSERVER,
+                "--threshold",
+                th,
+                "--insecure",
+                "--input-url",
+                f"file://{self.unsigned_log}?speed=0",
+                "--lcm-url",
+                f"file://{out}?mode=w",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.exists(out))
+
+    def test_the_same_recording_twice_is_refused(self) -> None:
+        link = os.path.join(self.dir, "free_again.lcm")
+        if not os.path.exists(link):
+            os.link(self.unsigned_log, link)
+        th = os.path.join(self.dir, "th_twice.yaml")
+        for second in (self.unsigned_log, link):
+            r = subprocess.run(
+                [paths.app("cdi-calibrate"), "--arm", RIGID, "--observer", OBSERVER, "--insecure"]
+                + ["--log", self.unsigned_log, "--log", second, "--out", th],
+                capture_output=True,
+                text=True,
+                timeout=120,
+            )
+            self.assertEqual(r.returncode, 1, r.stderr)
+            self.assertIn("expected each recording once", r.stderr)
+            self.assertFalse(os.path.exists(th))
+
+    def test_cdi_reference_names_a_robot_file_as_one_it_does_not_run(self) -> None:
+        r = subprocess.run(
+            [paths.app("cdi-reference"), "--arm", paths.config("config/robots/ur5.yaml")],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("a robot file: expected a planar arm file", r.stderr)
+        help_text = subprocess.run([paths.app("cdi-reference"), "--help"], capture_output=True, text=True).stdout
+        self.assertIn("planar arm", help_text)
+
+    def test_cdi_run_reads_relative_paths_from_the_working_directory(self) -> None:
+        support.require_private_netns()
+        here = support.out_dir("relative")
+        with open(paths.config("config/scenarios/free_motion.yaml")) as f:
+            lines = ["duration: 0.5\n" if line.startswith("duration:") else line for line in f]
+        with open(os.path.join(here, "mine.yaml"), "w") as f:
+            f.writelines(lines)
+        r = subprocess.run(
+            [sys.executable, CDI_RUN, "closed-loop", "--out", "out", "--scenario", "mine.yaml"]
+            + ["--lcm-url", support.url(17793)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            cwd=here,
+        )
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.exists(os.path.join(here, "out", "closed_loop_rigid_2link.lcm")))
+        # A relative path that names no file there is an error naming it, not a file of the repository.
+        r = subprocess.run(
+            [sys.executable, CDI_RUN, "closed-loop", "--out", "out2", "--scenario", "config/scenarios/free_motion.yaml"]
+            + ["--lcm-url", support.url(17794)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            cwd=here,
+        )
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn(os.path.join(here, "config/scenarios/free_motion.yaml"), r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
