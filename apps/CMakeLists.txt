@@ -53,3 +53,9 @@ foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference cdi-
   set_target_properties(${app} PROPERTIES INSTALL_RPATH "${_cdi_lcm_libdir};${CMAKE_INSTALL_RPATH}")
   install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+
+# The shared command-line rule (apps/common/app_main.h).
+cdi_add_test(apps_test
+  SOURCES test/app_main_test.cc
+  DEPS cdi::common CLI11::CLI11
+  INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/common)

@@ -141,33 +141,26 @@ int main(int argc, char** argv) {
   app.add_option("--controller", controller, "controller YAML")->check(CLI::ExistingFile);
   app.add_option("--out", out, "threshold file to write")->required();
   app.add_option("--mode", mode, "band: widened | shifted")->check(CLI::IsMember({"widened", "shifted"}));
-  app.add_option("--speeds", spec.speeds, "joint speeds of the runs [rad/s]")->check(Within(1e-2, 50.0));
-  app.add_option("--seeds", spec.seeds, "sensor noise seeds");
-  app.add_option("--duration", spec.duration, "per run [s]")->check(CLI::Range(1.0, 1e4));
-  app.add_option("--settle", spec.settle, "start-up skipped [s]")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--margin", spec.margin, "relative margin on K5")->check(CLI::Range(0.0, 10.0));
-  app.add_option("--margin-abs", spec.margin_abs, "absolute margin on K5 [N·m]")->check(CLI::Range(0.0, 100.0));
+  app.add_option("--speeds", spec.speeds, "joint speeds of the runs [rad/s]")->check(Within(1e-2, 50.0, "rad/s"));
+  app.add_option("--seeds", spec.seeds, "sensor noise seeds")->check(IntegerIn(0, kMaxSeed, ""));
+  app.add_option("--duration", spec.duration, "per run [s]")->check(Within(1.0, 1e4, "s"));
+  app.add_option("--settle", spec.settle, "start-up skipped [s]")->check(Within(0.0, 100.0, "s"));
+  app.add_option("--margin", spec.margin, "relative margin on K5")->check(Within(0.0, 10.0, ""));
+  app.add_option("--margin-abs", spec.margin_abs, "absolute margin on K5 [N·m]")->check(Within(0.0, 100.0, "N*m"));
   app.add_option("--table-speed", spec.table_speed,
                  "> 0: r0 table along the run at this speed [rad/s] (one of --speeds)")
-      ->check(Within(0.0, 50.0) & CLI::Validator(
-                                      [](std::string& v) {
-                                        const double x = std::strtod(v.c_str(), nullptr);
-                                        return x == 0.0 || x >= 1e-2
-                                                   ? std::string()
-                                                   : "value '" + v + "': expected 0 or a speed in [0.01, 50]";
-                                      },
-                                      ""));
+      ->check(ZeroOrWithin(1e-2, 50.0, "rad/s"));
   std::vector<std::string> recordings;
   std::string prefix;
   double rate = 1000.0;
   app.add_option("--log", recordings, "calibrate from this collision-free LCM log instead (repeat)")
       ->check(CLI::ExistingFile);
   app.add_option("--prefix", prefix, "channel prefix of the logs");
-  app.add_option("--rate", rate, "the logs' control rate [Hz]")->check(CLI::Range(1.0, 1e6));
+  app.add_option("--rate", rate, "the logs' control rate [Hz]")->check(Within(1.0, 1e6, "Hz"));
   app.add_option(
          "--target-rate", spec.target_rate_per_hour,
          "> 0: threshold for this false-alarm rate [1/h] (Gumbel fit of 1 s block maxima) instead of the margins")
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(ZeroOrWithin(1e-9, 1e6, "1/h"));
   bool no_identify = false;
   app.add_flag("--no-identify", no_identify,
                "keep the observer's own model (default: identify its link parameters from the runs first, "
@@ -181,16 +174,18 @@ int main(int argc, char** argv) {
   app.add_option("--moves", moves,
                  "spatial arms: minimum-jerk moves between reachable configurations to calibrate on "
                  "(instead of constant speeds; ReachableCalibrationMoves)")
-      ->check(CLI::Range(1, 1000));
-  app.add_option("--move-seed", move_seed, "spatial arms: seed of the first move (the i-th: + i)");
+      ->check(IntegerIn(1, 1000, ""));
+  app.add_option("--move-seed", move_seed, "spatial arms: seed of the first move (the i-th: + i)")
+      ->check(IntegerIn(0, kMaxSeed, ""));
   CalibrationSinusoids sinusoids;
   sinusoids.count = 2;
   sinusoids.seed = 2000;
   app.add_option("--sinusoids", sinusoids.count,
                  "spatial arms: sinusoids about reachable configurations to calibrate on besides the moves (each "
                  "joint at its own frequency in [0.1, 0.8] Hz, 0.1 of its range; ReachableCalibrationSinusoids)")
-      ->check(CLI::Range(0, 1000));
-  app.add_option("--sinusoid-seed", sinusoids.seed, "spatial arms: seed of the first sinusoid (the i-th: + i)");
+      ->check(IntegerIn(0, 1000, ""));
+  app.add_option("--sinusoid-seed", sinusoids.seed, "spatial arms: seed of the first sinusoid (the i-th: + i)")
+      ->check(IntegerIn(0, kMaxSeed, ""));
   std::string key_file;
   app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
       ->check(CLI::ExistingFile);

@@ -574,19 +574,21 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "LCM log to write")->required();
   app.add_option("--rate", rate,
                  "the recording's rate [Hz]: step = round((t - t0) * rate), control_period = 1/rate in every state")
-      ->check(CLI::Range(1.0, 1e6));
+      ->check(cdi::apps::Within(1.0, 1e6, "Hz"));
   app.add_option("--force-link", force_link, "1-based link the measured force acts on")
-      ->check(CLI::Range(1, cdi::model::kMaxJoints));
+      ->check(cdi::apps::IntegerIn(1, cdi::model::kMaxJoints, ""));
   app.add_option("--force-point", force_point, "its point in the link frame [m] (x y: planar arm; x y z: spatial arm)")
       ->expected(2, 3)
-      ->check(cdi::apps::Within(-10.0, 10.0));
+      ->check(cdi::apps::Within(-10.0, 10.0, "m"));
   app.add_option("--contact-threshold", contact_threshold, "|F| above this is contact [N]")
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(cdi::apps::Within(0.0, 1e6, "N"));
   app.add_option("--torque-constant", torque_constant,
-                 "motor torque constant KT [N*m/A] for current columns i1..in: one value, or one per joint");
+                 "motor torque constant KT [N*m/A] for current columns i1..in: one value, or one per joint")
+      ->check(cdi::apps::Within(1e-6, 100.0, "N*m/A"));
   app.add_option("--gear-ratio", gear_ratio,
                  "gear ratio N (motor turns per joint turn) for current columns: one value, or one per joint; "
-                 "tau = N * KT * i");
+                 "tau = N * KT * i")
+      ->check(cdi::apps::Within(1e-2, 1e4, ""));
   app.add_option("--ignore-column", ignore_columns, "a header column (its name before '[unit]') to skip (repeat)");
   app.add_option("--prefix", prefix, "channel prefix");
   std::string key_file;

@@ -396,25 +396,25 @@ int main(int argc, char** argv) {
   AddSecurityOptions(app, &o.security);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
-  app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
+  app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(Within(10.0, 100000.0, "Hz"));
   app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")
-      ->check(CLI::Range(1e-3, 3600.0));
+      ->check(Within(1e-3, 3600.0, "s"));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")
-      ->check(CLI::Range(0.1, 3600.0));
+      ->check(Within(0.1, 3600.0, "s"));
   app.add_option("--max-gap-steps", o.max_gap_steps, "longest gap integrated over; longer restarts")
-      ->check(CLI::Range(0, 1000000));
+      ->check(IntegerIn(0, 1000000, "steps"));
   app.add_option("--isolation-persistence", o.isolation.refine_persistence_samples,
                  "samples a joint must stay outside its band in a row to refine the isolated link "
                  "(IsolationOptions; 1: eq. 14 on every sample)")
-      ->check(CLI::Range(1, 100000));
+      ->check(IntegerIn(1, 100000, "samples"));
   app.add_option("--episode-gap", o.isolation.episode_gap_samples,
                  "samples without contact in a row that end the contact episode (IsolationOptions)")
-      ->check(CLI::Range(1, 100000));
+      ->check(IntegerIn(1, 100000, "samples"));
   app.add_option("--restart-settle", o.restart_settle, "detection hold-off after a restart [s]")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(Within(0.0, 100.0, "s"));
   app.add_option("--max-rejected-fraction", o.max_rejected_fraction,
                  "replay: exit 5 if more than this fraction of the states is rejected")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(Within(0.0, 1.0, ""))
       ->capture_default_str();
   CDI_PARSE(app, argc, argv);
   return RunMain("cdi-observer", [&] {

@@ -68,6 +68,10 @@ using namespace cdi::messages;
 using namespace cdi::model;
 using namespace cdi::plant;
 
+/// The controller's process name (cdi-reaction's HEALTH name): the peer a
+/// real-time plant must wait for.
+constexpr const char* kController = "reaction";
+
 struct Options {
   std::string arm = "config/arms/rigid_2link.yaml";
   std::string scenario = "config/scenarios/paper_case_a.yaml";
@@ -162,8 +166,10 @@ class PlantProcess {
           // alone does not do: behind schedule after a stall of its own the
           // plant steps on without waiting, and finished the run before the
           // timeout's wall time had passed.
+          // (Both watchdog tests are written so that a timeout that is no
+          // number brakes at once; the command line refuses one anyway.)
           lost_cycles_ = have_command_ ? 0 : lost_cycles_ + 1;
-          if (static_cast<double>(lost_cycles_) >= o_.command_timeout * o_.rate) EnterFault();
+          if (!(static_cast<double>(lost_cycles_) < o_.command_timeout * o_.rate)) EnterFault();
         } else {
           // The timeout counts only once the queue is empty: a command that
           // arrived while this process was descheduled is handled first.
@@ -184,7 +190,7 @@ class PlantProcess {
           }
         }
         if (have_command_) last_valid = MonotonicSeconds();
-        if (MonotonicSeconds() - last_valid >= o_.command_timeout) EnterFault();
+        if (!(MonotonicSeconds() - last_valid < o_.command_timeout)) EnterFault();
       }
       if (faulted_) {
         node_.Handle(0.0);  // keep draining and counting
@@ -333,24 +339,25 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", o.scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--sensor", o.sensor, "sensor profile YAML")->check(CLI::ExistingFile);
   app.add_option("--mode", o.mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--rate", o.rate, "control rate [Hz]")->check(CLI::Range(10.0, 100000.0));
-  app.add_option("--duration", o.duration, "run length [s] (default: the scenario's)")->check(Within(0.0, 1e5));
+  app.add_option("--rate", o.rate, "control rate [Hz]")->check(Within(10.0, 100000.0, "Hz"));
+  app.add_option("--duration", o.duration, "run length [s] (not given: the scenario's duration)")
+      ->check(Within(1e-3, 1e5, "s"));
   AddLcmOptions(app, &o.url, &o.prefix, &o.faults, &o.traffic);
   AddSecurityOptions(app, &o.security);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--resend-after", o.resend_after,
                  "lockstep: re-send the state after this long without its command [s]")
-      ->check(CLI::Range(1e-4, 10.0))
+      ->check(Within(1e-4, 10.0, "s"))
       ->capture_default_str();
   app.add_option("--latency-out", o.latency_out, "write command-latency percentiles (JSON) here at the end");
-  app.add_option("--seed", o.seed, "sensor noise seed");
+  app.add_option("--seed", o.seed, "sensor noise seed")->check(IntegerIn(0, kMaxSeed, ""));
   app.add_option("--command-timeout", o.command_timeout, "wall time without a valid command before braking [s]")
-      ->check(CLI::Range(1e-3, 3600.0));
-  app.add_option("--startup-timeout", o.startup_timeout, "wait for peers [s]")->check(CLI::Range(0.1, 3600.0));
-  app.add_option("--brake-damping", o.brake_damping, "fault brake b in τ = −b θ̇ [N·m·s/rad]")
-      ->check(CLI::Range(0.0, 1e4));
+      ->check(Within(1e-3, 3600.0, "s"));
+  app.add_option("--startup-timeout", o.startup_timeout, "wait for peers [s]")->check(Within(0.1, 3600.0, "s"));
+  app.add_option("--brake-damping", o.brake_damping, "fault brake b in τ = −b θ̇ [N·m·s/rad] (> 0: it must brake)")
+      ->check(Within(0.1, 1e4, "N*m*s/rad"));
   app.add_option("--accuracy", o.accuracy, "Simbody integrator accuracy")
-      ->check(CLI::Range(1e-14, 1e-2))
+      ->check(Within(1e-14, 1e-2, ""))
       ->capture_default_str();
   app.add_option("--integrator", o.integrator,
                  "rk-merson | rk3 | rk2 | semi-explicit-euler2 (rk2 --accuracy 1e-4: >= 50x real time, "
@@ -366,15 +373,26 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--lockstep-speed", o.lockstep_speed,
                  "lockstep: at most this multiple of real time (0 = as fast as possible)")
-      ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--wait-for", o.wait_for, "processes whose READY starts the run (none: empty string)");
+      ->check(ZeroOrWithin(1e-3, 1e6, ""));
+  app.add_option("--wait-for", o.wait_for,
+                 "processes whose READY starts the run (none: empty string; --mode realtime: at least 'reaction')");
+  // The checks across options, in the parse (exit 64, and --check-options runs them).
+  app.callback([&o] {
+    o.wait_for.erase(std::remove(o.wait_for.begin(), o.wait_for.end(), ""), o.wait_for.end());
+    if (o.duration * o.rate > 1e8) {
+      throw CLI::ValidationError("--duration", NumberText(o.duration) + " s at --rate " + NumberText(o.rate) +
+                                                   " Hz: " + NumberText(o.duration * o.rate) +
+                                                   " steps: expected at most 1e8 steps per run");
+    }
+    // The real-time plant steps on the wall clock from its first step: it
+    // starts only once its controller is ready, so that no option runs it
+    // without one (its command watchdog then brakes a controller gone silent).
+    if (o.mode == "realtime" && std::find(o.wait_for.begin(), o.wait_for.end(), kController) == o.wait_for.end()) {
+      throw CLI::ValidationError("--wait-for", "--mode realtime: expected the controller '" + std::string(kController) +
+                                                   "' among the peers the run waits for");
+    }
+  });
   CDI_PARSE(app, argc, argv);
-  if (o.duration * o.rate > 1e8) {
-    std::fprintf(stderr, "cdi-plant: --duration %g at --rate %g: %g steps: expected at most 1e8 steps per run\n",
-                 o.duration, o.rate, o.duration * o.rate);
-    return ToInt(ExitCode::kUsage);
-  }
-  o.wait_for.erase(std::remove(o.wait_for.begin(), o.wait_for.end(), ""), o.wait_for.end());
   return RunMain("cdi-plant", [&] {
     ApplyRealtimeOptions(o.realtime);
     if (!o.latency_out.empty()) {

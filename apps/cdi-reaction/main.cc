@@ -292,11 +292,11 @@ int main(int argc, char** argv) {
   AddLcmOptions(app, &o.url, &o.prefix, &o.faults, &o.traffic);
   AddSecurityOptions(app, &o.security);
   AddRealtimeOptions(app, &o.realtime);
-  app.add_option("--state-timeout", o.state_timeout, "silence before safe stop [s]")->check(CLI::Range(1e-3, 3600.0));
+  app.add_option("--state-timeout", o.state_timeout, "silence before safe stop [s]")->check(Within(1e-3, 3600.0, "s"));
   app.add_option("--observer-timeout", o.observer_timeout, "observer status overdue before safe stop [s]")
-      ->check(CLI::Range(1e-3, 3600.0));
+      ->check(Within(1e-3, 3600.0, "s"));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")
-      ->check(CLI::Range(0.1, 3600.0));
+      ->check(Within(0.1, 3600.0, "s"));
   CDI_PARSE(app, argc, argv);
   return RunMain("cdi-reaction", [&] {
     ApplyRealtimeOptions(o.realtime);

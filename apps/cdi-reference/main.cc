@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--controller", controller, "controller YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", observers, "observer YAML (repeatable)")->check(CLI::ExistingFile);
-  app.add_option("--rtol", rtol, "CVODE relative tolerance")->check(CLI::Range(1e-14, 1e-3));
-  app.add_option("--atol", atol, "CVODE absolute tolerance")->check(CLI::Range(1e-16, 1e-3));
+  app.add_option("--rtol", rtol, "CVODE relative tolerance")->check(Within(1e-14, 1e-3, ""));
+  app.add_option("--atol", atol, "CVODE absolute tolerance")->check(Within(1e-16, 1e-3, ""));
   app.add_option("--json", json, "write the figures here");
   CDI_PARSE(app, argc, argv);
   try {

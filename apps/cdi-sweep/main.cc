@@ -311,7 +311,7 @@ int main(int argc, char** argv) {
   app.add_option("sweep", sweep_path, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--shard", shard, "run part i of N (i/N, 0-based)");
-  app.add_option("--jobs", jobs, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  app.add_option("--jobs", jobs, "worker threads (default: all cores)")->check(cdi::apps::IntegerIn(1, 1024, ""));
   app.add_option("--root", root, "folder the sweep file's relative config paths start from")->capture_default_str();
   app.add_option("--emit-case", emit, "ITEM:SENSOR: write one collision case as config files and its in-process trace");
   app.add_flag("--quiet", quiet, "no progress line");

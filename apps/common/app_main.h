@@ -2,13 +2,14 @@
 /// @file
 /// What every cdi process's main() shares: the LCM options and the
 /// top-level error report (a config or start-up error names itself and
-/// exits 1).
+/// exits 1), the command line's parse and its numeric checks.
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -16,47 +17,196 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cdi/common/exit_codes.h"
 
-/// CLI11_PARSE with cdi's exit codes: --help and --version exit 0, a
-/// command line that cannot be parsed or fails an option's check exits
-/// ExitCode::kUsage after CLI11's message.
-#define CDI_PARSE(app, argc, argv)                                                          \
-  do {                                                                                      \
-    try {                                                                                   \
-      (app).parse((argc), (argv));                                                          \
-    } catch (const CLI::ParseError& cdi_parse_error) {                                      \
-      const int cdi_parse_rc = (app).exit(cdi_parse_error);                                 \
-      return cdi_parse_rc == 0 ? 0 : ::cdi::common::ToInt(::cdi::common::ExitCode::kUsage); \
-    }                                                                                       \
+/// cdi::apps::ParseCommandLine in main(): returns from main with its exit
+/// code when the command line ends the run (--help, --version,
+/// --check-options, a refused command line).
+#define CDI_PARSE(app, argc, argv)                                                                    \
+  do {                                                                                                \
+    if (const std::optional<int> cdi_parse_rc = ::cdi::apps::ParseCommandLine((app), (argc), (argv))) \
+      return *cdi_parse_rc;                                                                           \
   } while (false)
 
 namespace cdi::apps {
 
+/// The name of cdi's range validators (Within, IntegerIn): ParseCommandLine
+/// refuses to run an app with a numeric option that carries none.
+inline constexpr const char* kRangeValidatorName = "cdi-range";
+
+/// The flag every app gets from ParseCommandLine: check the command line
+/// (every option's range, the app's checks across options), print
+/// "command line ok" and exit 0 without running.
+inline constexpr const char* kCheckOptionsFlag = "--check-options";
+
+/// The largest seed an option takes (IntegerIn(0, kMaxSeed, "")): a seed
+/// and the seeds counted up from it fit every unsigned 64-bit seed.
+inline constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
+
+/// A number as the help and the errors print it (%g).
+/// @param v the number
+/// @returns its text
+inline std::string NumberText(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%g", v);
+  return std::string(b);
+}
+
+namespace detail {
+
+/// "[min, max]" and the unit after a space, if any.
+inline std::string RangeText(const std::string& min, const std::string& max, const std::string& unit) {
+  return "[" + min + ", " + max + "]" + (unit.empty() ? "" : " " + unit);
+}
+
+}  // namespace detail
+
 /// A CLI11 check in the style of the YAML validation (cdi/common/config.h):
-/// "--duration: value 'inf': expected a finite number in [0, 100000]".
-/// Every element of a list option is checked.
-inline CLI::Validator Within(double min, double max) {
-  auto text = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof(b), "%g", v);
-    return std::string(b);
-  };
-  const std::string range = "[" + text(min) + ", " + text(max) + "]";
+/// "--duration: value 'inf': expected a finite number in [0.001, 100000] s".
+/// NaN and ±inf never pass (CLI::Range lets NaN through). Every element of a
+/// list option is checked. The help shows "in [min, max] unit".
+/// @param min smallest value accepted
+/// @param max largest value accepted
+/// @param unit the option's unit as the help and the error show it ("s",
+///   "Hz"; "" for a pure number)
+/// @returns the validator, named kRangeValidatorName
+inline CLI::Validator Within(double min, double max, const std::string& unit) {
+  const std::string range = detail::RangeText(NumberText(min), NumberText(max), unit);
   return CLI::Validator(
       [min, max, range](std::string& s) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(s.c_str(), &end);
-        if (s.empty() || *end != '\0' || !std::isfinite(v) || v < min || v > max) {
+        if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' ||
+            !std::isfinite(v) || v < min || v > max) {
           return "value '" + s + "': expected a finite number in " + range;
         }
         return std::string();
       },
-      "in " + range);
+      "in " + range, kRangeValidatorName);
+}
+
+/// Within for an option whose 0 is a documented "off" (its help says what 0
+/// means): 0, or a finite number in [min, max]. The help shows
+/// "0 or in [min, max] unit".
+/// @param min smallest value accepted besides 0 (> 0)
+/// @param max largest value accepted
+/// @param unit the option's unit ("" for a pure number)
+/// @returns the validator, named kRangeValidatorName
+inline CLI::Validator ZeroOrWithin(double min, double max, const std::string& unit) {
+  const std::string range = detail::RangeText(NumberText(min), NumberText(max), unit);
+  return CLI::Validator(
+      [min, max, range](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' ||
+            !std::isfinite(v) || (v != 0.0 && (v < min || v > max))) {
+          return "value '" + s + "': expected 0 or a finite number in " + range;
+        }
+        return std::string();
+      },
+      "0 or in " + range, kRangeValidatorName);
+}
+
+/// The integer check: a whole decimal integer (no sign on an unsigned
+/// option's range, no exponent, no fraction) in [min, max], so that -1 never
+/// wraps to an unsigned option's largest value:
+/// "--seed: value '-1': expected an integer in [0, 9223372036854775807]".
+/// The help shows "in [min, max] unit".
+/// @param min smallest value accepted
+/// @param max largest value accepted
+/// @param unit the option's unit ("samples"; "" for a count or a seed)
+/// @returns the validator, named kRangeValidatorName
+inline CLI::Validator IntegerIn(long long min, long long max, const std::string& unit) {
+  const std::string range = detail::RangeText(std::to_string(min), std::to_string(max), unit);
+  return CLI::Validator(
+      [min, max, range](std::string& s) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(s.c_str(), &end, 10);
+        if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' || errno != 0 ||
+            v < min || v > max) {
+          return "value '" + s + "': expected an integer in " + range;
+        }
+        return std::string();
+      },
+      "in " + range, kRangeValidatorName);
+}
+
+/// True for an option CLI11 converts to a number (its type name INT, UINT,
+/// FLOAT, NUMBER, COMPLEX, ...; a list of them too).
+/// @param option the option
+/// @returns whether the option's values are numbers
+inline bool IsNumericOption(const CLI::Option& option) {
+  const std::string full = option.get_type_name();
+  const std::string type = full.substr(0, full.find(':'));
+  for (const char* t : {"INT", "FLOAT", "NUMBER", "COMPLEX"}) {
+    if (type.find(t) != std::string::npos) return true;
+  }
+  return false;
+}
+
+/// The numeric options of `app` that carry no cdi range validator (Within,
+/// ZeroOrWithin, IntegerIn), by name: a programming error, refused at
+/// start-up by ParseCommandLine.
+/// @param app the app, its options added
+/// @returns the options' names, empty when every numeric option is checked
+inline std::vector<std::string> UncheckedNumericOptions(CLI::App& app) {
+  std::vector<std::string> names;
+  for (CLI::Option* o : app.get_options()) {
+    if (!IsNumericOption(*o)) continue;
+    try {
+      o->get_validator(kRangeValidatorName);
+    } catch (const CLI::OptionNotFound&) {
+      names.push_back(o->get_name());
+    }
+  }
+  return names;
+}
+
+/// CLI11's parse with cdi's rules and exit codes. Refuses to run (exit
+/// ExitCode::kError, naming them) an app with a numeric option without a
+/// range validator, even for --help; adds kCheckOptionsFlag. --help and
+/// --version exit 0; a command line that cannot be parsed or fails an
+/// option's check (or a check across options the app does in its
+/// app.callback) exits ExitCode::kUsage after CLI11's message; with
+/// --check-options a command line that passes prints "command line ok" and
+/// exits 0.
+/// @param app the app, every option added
+/// @param argc main's argc
+/// @param argv main's argv
+/// @returns the exit code when main must return now, empty to run
+inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv) {
+  const std::vector<std::string> unchecked = UncheckedNumericOptions(app);
+  if (!unchecked.empty()) {
+    std::string names;
+    for (const std::string& n : unchecked) names += (names.empty() ? "" : ", ") + n;
+    std::fprintf(stderr,
+                 "%s: numeric options without a range (cdi::apps::Within or IntegerIn, apps/common/app_main.h): "
+                 "%s\n",
+                 app.get_name().empty() ? (argc > 0 ? argv[0] : "cdi") : app.get_name().c_str(), names.c_str());
+    return common::ToInt(common::ExitCode::kError);
+  }
+  bool check_only = false;
+  app.add_flag(kCheckOptionsFlag, check_only,
+               "check the command line (every option's range, the checks across options), print "
+               "\"command line ok\" and exit 0 without running");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : common::ToInt(common::ExitCode::kUsage);
+  }
+  if (check_only) {
+    std::printf("command line ok\n");
+    return 0;
+  }
+  return std::nullopt;
 }
 
 /// Parses a whole decimal integer in [min, max]; throws std::invalid_argument
@@ -65,7 +215,8 @@ inline long ParseInteger(const std::string& what, const std::string& s, long min
   char* end = nullptr;
   errno = 0;
   const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || errno != 0 || v < min || v > max) {
+  if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' || errno != 0 || v < min ||
+      v > max) {
     throw std::invalid_argument(what + ": value '" + s + "': expected an integer in [" + std::to_string(min) + ", " +
                                 std::to_string(max) + "]");
   }
@@ -104,19 +255,19 @@ struct RealtimeOptions {
 
 inline void AddRealtimeOptions(CLI::App& app, RealtimeOptions* o) {
   app.add_option("--rt-priority", o->fifo_priority, "SCHED_FIFO priority (1-99; 0 = normal scheduling)")
-      ->check(CLI::Range(0, 99));
+      ->check(IntegerIn(0, 99, ""));
   app.add_flag("--mlockall", o->lock_memory, "lock all current and future memory (mlockall)");
   // -1 on the command line: no value (the option's documented "none").
   auto unless_negative = [](std::optional<int>* target) {
     return [target](int v) { *target = v >= 0 ? std::optional<int>(v) : std::nullopt; };
   };
   app.add_option_function<int>("--cpu", unless_negative(&o->cpu), "pin the process to this CPU (-1 = anywhere)")
-      ->check(CLI::Range(-1, 4095));
+      ->check(IntegerIn(-1, 4095, ""));
   app.add_option_function<int>(
          "--cpu-dma-latency", unless_negative(&o->cpu_dma_latency_us),
          "hold this CPU wake-up latency request [us] while running (/dev/cpu_dma_latency; 0 = idle "
          "CPUs poll; -1 = none)")
-      ->check(CLI::Range(-1, 2000000000));
+      ->check(IntegerIn(-1, 2000000000, "us"));
 }
 
 /// Applies the options to the calling process (before its threads start);

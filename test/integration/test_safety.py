@@ -952,7 +952,10 @@ class Safety(unittest.TestCase):
 
         cdi_run = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
         cases = [
-            (["cdi-plant", "--duration", "inf"], "--duration: value 'inf': expected a finite number in [0, 100000]"),
+            (
+                ["cdi-plant", "--duration", "inf"],
+                "--duration: value 'inf': expected a finite number in [0.001, 100000] s",
+            ),
             (["cdi-plant", "--duration", "1e12"], "--duration: value '1e12'"),
             (["cdi-calibrate", "--out", "x.yaml", "--speeds", "nan"], "--speeds: value 'nan'"),
             (["cdi-calibrate", "--out", "x.yaml", "--speeds", "1e6"], "--speeds: value '1e6'"),
