@@ -22,6 +22,7 @@ import sys
 import time
 
 from cdi_tools import paths, slurm_cluster
+from cdi_tools.argtypes import Parser, integer_in
 
 CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")]
 
@@ -70,20 +71,31 @@ def merge_cost(src: str, rows: int, out: str) -> tuple[int, float]:
     return len(big), time.monotonic() - t0
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def parser() -> Parser:
+    """bench_slurm's command line."""
+    ap = Parser(
+        prog="python -m cdi_tools.bench_slurm",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("--out", required=True)
     ap.add_argument("--sweep", default=os.path.join(paths.REPO, "config", "sweeps", "tiny.yaml"))
-    ap.add_argument("--cpus", type=int, default=os.cpu_count() or 1, help="CPUs of the node (default: all)")
-    ap.add_argument("--shards", type=int, nargs="+", default=[1, 2, 4])
+    ap.add_argument(
+        "--cpus", type=integer_in(1, 1024), default=os.cpu_count() or 1, help="CPUs of the node (default: all)"
+    )
+    ap.add_argument("--shards", type=integer_in(1, 1000), nargs="+", default=[1, 2, 4])
     ap.add_argument(
         "--merge-rows",
-        type=int,
+        type=integer_in(1, 100_000_000),
         nargs="*",
         default=[10000, 100000],
         help="also time the merge of the in-process rows replicated to these many rows",
     )
-    args = ap.parse_args()
+    return ap
+
+
+def main() -> int:
+    args = parser().parse_args()
     if os.geteuid() != 0:
         print("bench_slurm: needs root (slurmd, a network namespace)", file=sys.stderr)
         return 1

@@ -82,7 +82,8 @@ def print_sweep(summary: SweepSummary, out: str) -> None:
     print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")
 
 
-def main() -> int:
+def parser() -> Parser:
+    """cdi-run's command line (test_options.py reads its numeric options)."""
     ap = Parser(
         prog="cdi-run",
         description=__doc__,
@@ -133,12 +134,16 @@ def main() -> int:
     )
     fa.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
     fa.add_argument("--hosts", type=integer_in(1, 4), default=1)
-    fa.add_argument("--duration", type=number_in(0.1, 3600.0), default=7.0)
+    fa.add_argument("--duration", type=number_in(0.1, 3600.0, "s"), default=7.0)
     bd = sub.add_parser("bench-distributed", help="traffic, loop rate and real-time latency benchmark")
     bd.add_argument("--out", required=True)
     bd.add_argument("--repeats", type=integer_in(1, 1000), default=3)
     bd.add_argument("--only", action="append", choices=["traffic", "loop", "realtime", "auth"], default=None)
-    args = ap.parse_args()
+    return ap
+
+
+def main() -> int:
+    args = parser().parse_args()
     launcher.install_interrupt_handler()
     if args.job == "paper":
         try:

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from cdi_tools import atomic, sweep, sweep_summary
+from cdi_tools.argtypes import Parser
 from cdi_tools.sweep_summary import EqualRate, FalseAlarms, SweepSummary
 
 # A campaign: the target rate [1/h] its thresholds were calibrated for, its folder (the tables' heading)
@@ -276,8 +277,9 @@ def markdown(campaigns: list[Campaign]) -> str:
     return "\n".join(L) + "\n"
 
 
-def main(argv: Optional[list[str]] = None) -> int:
-    ap = argparse.ArgumentParser(
+def parser() -> Parser:
+    """fa_report's command line."""
+    ap = Parser(
         prog="python -m cdi_tools.fa_report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument(
@@ -296,7 +298,11 @@ def main(argv: Optional[list[str]] = None) -> int:
         help="the finished shards of a sharded sweep with a target axis (every rate)",
     )
     ap.add_argument("--out", default=None, help="also write the tables to this Markdown file")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parser().parse_args(argv)
     try:
         campaigns = gather(args.campaign, args.partial)
         text = markdown(campaigns)

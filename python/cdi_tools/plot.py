@@ -269,7 +269,8 @@ def write(
     return out
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def parser() -> Parser:
+    """cdi-plot's command line."""
     ap = Parser(
         prog="cdi-plot",
         description=__doc__,
@@ -293,7 +294,11 @@ def main(argv: Optional[list[str]] = None) -> int:
         help="plot the whole events of a truncated or corrupt log (default: refuse it, exit 4)",
     )
     ap.add_argument("--version", action="version", version=f"cdi-plot {paths.version()}")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parser().parse_args(argv)
     try:
         written = write(args.log, args.out, args.observer, args.truth, args.layout, args.allow_damaged)
         print(f"cdi-plot: wrote {written}")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Optional, cast
 
 from cdi_tools import atomic, sweep_summary
+from cdi_tools.argtypes import Parser
 from cdi_tools.sweep import fmt
 
 ONE_PER_HOUR = "1 per hour"
@@ -137,15 +138,20 @@ def render(planar: list[OperatingPoint], robots: list[OperatingPoint], sensor: s
     return "\n".join(lines) + "\n"
 
 
-def main(argv: Optional[list[str]] = None) -> int:
-    ap = argparse.ArgumentParser(
+def parser() -> Parser:
+    """robots_report's command line."""
+    ap = Parser(
         prog="cdi_tools.robots_report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--planar", required=True, help="merged planar sweep folder (summary.json)")
     ap.add_argument("--robots", required=True, help="merged robots sweep folder (summary.json)")
     ap.add_argument("--sensor", default="realistic")
     ap.add_argument("--out", help="write the report here (default: print it)")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parser().parse_args(argv)
     try:
         planar = operating_points(args.planar, args.sensor)
         robots = operating_points(args.robots, args.sensor)

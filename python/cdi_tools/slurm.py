@@ -431,7 +431,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--time", dest="time_limit", default=None, help="time limit per task, sbatch --time")
     g.add_argument("--sbatch-arg", action="append", default=[], help="a further #SBATCH option (repeatable)")
     g.add_argument(
-        "--poll", type=number_in(0.1, 3600.0), default=10.0, help="seconds between squeue polls (default 10)"
+        "--poll", type=number_in(0.1, 3600.0, "s"), default=10.0, help="seconds between squeue polls (default 10)"
     )
 
 
