@@ -154,7 +154,7 @@ inline bool IsNumericOption(const CLI::Option& option) {
 /// The numeric options of `app` that carry no cdi range validator (Within,
 /// ZeroOrWithin, IntegerIn), by name: a programming error, refused at
 /// start-up by ParseCommandLine.
-/// @param app the app, its options added
+/// @param app the app, its options (and its subcommands') added
 /// @returns the options' names, empty when every numeric option is checked
 inline std::vector<std::string> UncheckedNumericOptions(CLI::App& app) {
   std::vector<std::string> names;
@@ -165,6 +165,9 @@ inline std::vector<std::string> UncheckedNumericOptions(CLI::App& app) {
     } catch (const CLI::OptionNotFound&) {
       names.push_back(o->get_name());
     }
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    for (const std::string& n : UncheckedNumericOptions(*sub)) names.push_back(sub->get_name() + " " + n);
   }
   return names;
 }
@@ -192,8 +195,7 @@ inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv)
                  app.get_name().empty() ? (argc > 0 ? argv[0] : "cdi") : app.get_name().c_str(), names.c_str());
     return common::ToInt(common::ExitCode::kError);
   }
-  bool check_only = false;
-  app.add_flag(kCheckOptionsFlag, check_only,
+  app.add_flag(kCheckOptionsFlag,
                "check the command line (every option's range, the checks across options), print "
                "\"command line ok\" and exit 0 without running");
   try {
@@ -202,7 +204,7 @@ inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv)
     const int rc = app.exit(e);
     return rc == 0 ? 0 : common::ToInt(common::ExitCode::kUsage);
   }
-  if (check_only) {
+  if (app.count(kCheckOptionsFlag) > 0) {
     std::printf("command line ok\n");
     return 0;
   }

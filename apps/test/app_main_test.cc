@@ -88,7 +88,9 @@ TEST(ParseCommandLine, RefusesToRunANumericOptionWithoutARange) {
   app.add_option("--n", n)->check(CLI::Range(0, 10));  // CLI11's own range is no cdi range (NaN passes it)
   app.add_option("--list", list);
   app.add_option("--text", text);
-  EXPECT_EQ(UncheckedNumericOptions(app), (std::vector<std::string>{"--x", "--n", "--list"}));
+  double y = 1.0;
+  app.add_subcommand("run")->add_option("--y", y);
+  EXPECT_EQ(UncheckedNumericOptions(app), (std::vector<std::string>{"--x", "--n", "--list", "run --y"}));
   testing::internal::CaptureStderr();
   EXPECT_EQ(Parse(app, {"--help"}), ToInt(ExitCode::kError));
   EXPECT_NE(testing::internal::GetCapturedStderr().find("numeric options without a range"), std::string::npos);
