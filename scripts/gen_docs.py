@@ -80,7 +80,10 @@ def header_comment(path: str) -> str:
 
 def help_text(argv: list[str], build: str) -> str:
     """The command's --help, run with its bare name as argv[0] so that no path of this checkout shows."""
-    env = dict(os.environ, COLUMNS="100", LC_ALL="C.UTF-8", CDI_BUILD_DIR=build)
+    # This checkout's Python tools, not a cdi_tools the venv has installed
+    # from another checkout (`python -m cdi_tools.plot` would find that first).
+    pythonpath = os.pathsep.join(p for p in (os.path.join(REPO, "python"), os.environ.get("PYTHONPATH")) if p)
+    env = dict(os.environ, COLUMNS="100", LC_ALL="C.UTF-8", CDI_BUILD_DIR=build, PYTHONPATH=pythonpath)
     python = os.path.basename(argv[0]).startswith("python")  # a venv's python must keep its path
     name = argv[0] if python else os.path.basename(argv[0])
     p = subprocess.run([name] + argv[1:], executable=argv[0], capture_output=True, text=True, env=env, cwd=REPO)
