@@ -94,7 +94,7 @@ class ReactionProcess {
     node_.PublishHealth(cdi::health_t::READY);
     while (!started_) {
       if (node_.StopRequested()) return 0;
-      if (MonotonicSeconds() - start > o_.startup_timeout) {
+      if (!(MonotonicSeconds() - start <= o_.startup_timeout)) {  // a timeout that is no number expires
         std::fprintf(stderr, "cdi-reaction: no ARM_STATE within %.1f s\n", o_.startup_timeout);
         node_.PublishHealth(cdi::health_t::FAULT);
         return 2;
@@ -111,13 +111,13 @@ class ReactionProcess {
       while (!done_ && node_.Handle(0.0) > 0) node_.MaybePublishHealth();
       if (done_) break;
       const double now = MonotonicSeconds();
-      if (now - last_state_wall_ > o_.state_timeout) {
+      if (!(now - last_state_wall_ <= o_.state_timeout)) {
         Fault(cdi::health_t::FAULT_STATE_TIMEOUT, "no ARM_STATE for " + std::to_string(o_.state_timeout) + " s",
               SwitchCause::kStateTimeout);
         PublishStatus();
         break;
       }
-      if (pending_ && now - pending_since_ > o_.observer_timeout) {
+      if (pending_ && !(now - pending_since_ <= o_.observer_timeout)) {
         Fault(cdi::health_t::FAULT_OBSERVER_TIMEOUT,
               "no OBSERVER_STATUS_" + o_.observer + " for step " + std::to_string(x_.step) + " within " +
                   std::to_string(o_.observer_timeout) + " s",
