@@ -179,7 +179,7 @@ class ObserverProcess {
         const double now = MonotonicSeconds();
         const double silence = started_ ? now - last_state_wall_ : now - start;
         const double limit = started_ ? o_.state_timeout : o_.startup_timeout;
-        if (silence > limit) {
+        if (!(silence <= limit)) {  // a limit that is no number expires
           node_.health().fault_code = cdi::health_t::FAULT_STATE_TIMEOUT;
           node_.health().fault_text = "no ARM_STATE for " + std::to_string(limit) + " s";
           std::fprintf(stderr, "cdi-observer: %s\n", node_.health().fault_text.c_str());
