@@ -342,7 +342,8 @@ def write(
     return out
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def parser() -> Parser:
+    """cdi-plot's command line."""
     ap = Parser(
         prog="cdi-plot",
         description=__doc__,
@@ -377,7 +378,11 @@ def main(argv: Optional[list[str]] = None) -> int:
         help="plot a log that has no key, unauthenticated (loud on stderr); default: refuse it",
     )
     ap.add_argument("--version", action="version", version=f"cdi-plot {paths.version()}")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parser().parse_args(argv)
     try:
         written = write(
             args.log,
