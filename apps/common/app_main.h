@@ -67,6 +67,30 @@ inline std::string RangeText(const std::string& min, const std::string& max, con
 
 }  // namespace detail
 
+namespace detail {
+
+/// The one finite-number check of Within and ZeroOrWithin: NaN and ±inf
+/// never pass, nor leading blanks or trailing characters; with `zero_is_off`
+/// 0 passes besides [min, max].
+inline CLI::Validator FiniteNumberIn(double min, double max, const std::string& unit, bool zero_is_off) {
+  const std::string range = RangeText(NumberText(min), NumberText(max), unit);
+  const std::string expected = std::string(zero_is_off ? "0 or " : "") + "a finite number in " + range;
+  return CLI::Validator(
+      [min, max, zero_is_off, expected](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        const bool in_range = (zero_is_off && v == 0.0) || (v >= min && v <= max);
+        if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' ||
+            !std::isfinite(v) || !in_range) {
+          return "value '" + s + "': expected " + expected;
+        }
+        return std::string();
+      },
+      std::string(zero_is_off ? "0 or in " : "in ") + range, kRangeValidatorName);
+}
+
+}  // namespace detail
+
 /// A CLI11 check in the style of the YAML validation (cdi/common/config.h):
 /// "--duration: value 'inf': expected a finite number in [0.001, 100000] s".
 /// NaN and ±inf never pass (CLI::Range lets NaN through). Every element of a
@@ -77,18 +101,7 @@ inline std::string RangeText(const std::string& min, const std::string& max, con
 ///   "Hz"; "" for a pure number)
 /// @returns the validator, named kRangeValidatorName
 inline CLI::Validator Within(double min, double max, const std::string& unit) {
-  const std::string range = detail::RangeText(NumberText(min), NumberText(max), unit);
-  return CLI::Validator(
-      [min, max, range](std::string& s) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(s.c_str(), &end);
-        if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' ||
-            !std::isfinite(v) || v < min || v > max) {
-          return "value '" + s + "': expected a finite number in " + range;
-        }
-        return std::string();
-      },
-      "in " + range, kRangeValidatorName);
+  return detail::FiniteNumberIn(min, max, unit, false);
 }
 
 /// Within for an option whose 0 is a documented "off" (its help says what 0
@@ -99,18 +112,7 @@ inline CLI::Validator Within(double min, double max, const std::string& unit) {
 /// @param unit the option's unit ("" for a pure number)
 /// @returns the validator, named kRangeValidatorName
 inline CLI::Validator ZeroOrWithin(double min, double max, const std::string& unit) {
-  const std::string range = detail::RangeText(NumberText(min), NumberText(max), unit);
-  return CLI::Validator(
-      [min, max, range](std::string& s) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(s.c_str(), &end);
-        if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' ||
-            !std::isfinite(v) || (v != 0.0 && (v < min || v > max))) {
-          return "value '" + s + "': expected 0 or a finite number in " + range;
-        }
-        return std::string();
-      },
-      "0 or in " + range, kRangeValidatorName);
+  return detail::FiniteNumberIn(min, max, unit, true);
 }
 
 /// The integer check: a whole decimal integer (no sign on an unsigned
