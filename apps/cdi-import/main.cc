@@ -91,6 +91,10 @@ struct Column {
 // of kMaxJoints joints at 17 significant digits each needs a few kilobytes.
 constexpr std::size_t kMaxLineBytes = 65536;
 
+// The fraction of control periods without a row above which the import
+// warns on stderr that the recording may be at another rate than --rate.
+constexpr double kMissingRowsWarning = 0.01;
+
 struct ImportError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -428,6 +432,16 @@ class Importer {
     if (rate_ != 1000.0 || gaps_ > 0) {
       std::printf("cdi-import: control period %g s (--rate %g Hz); %ld gaps (%ld rows missing)\n", dt_, rate_, gaps_,
                   missing_);
+    }
+    // More than kMissingRowsWarning of the periods without a row is a recording at another rate more often than
+    // a lossy one: said where a user sees it.
+    const double missing_fraction = static_cast<double>(missing_) / static_cast<double>(missing_ + rows_);
+    if (missing_fraction > kMissingRowsWarning) {
+      std::fprintf(stderr,
+                   "cdi-import: WARNING: %s: %.0f %% of the control periods of --rate %g Hz have no row (%ld gaps, %ld "
+                   "rows missing); the rows average %s Hz: expected the recording's rate as --rate\n",
+                   path_.c_str(), 100.0 * missing_fraction, rate_, gaps_, missing_,
+                   Number(1.0 / mean_interval).c_str());
     }
     std::string from_current;
     for (std::size_t i = 0; i < from_current_.size(); ++i) {

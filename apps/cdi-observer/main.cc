@@ -48,6 +48,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 
 #include "app_main.h"
 #include "cdi/collision_event_t.hpp"
@@ -74,6 +75,11 @@ using namespace cdi::common;
 using namespace cdi::messages;
 using namespace cdi::model;
 using namespace cdi::observer;
+
+// A replay input with no event: nothing to accept (ExitCode::kRejected).
+struct EmptyInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 struct Options {
   std::string arm = "config/arms/rigid_2link.yaml";
@@ -155,6 +161,10 @@ class ObserverProcess {
         // --insecure accepts unsigned datagrams, so a log without trailers too (cdi-import --insecure).
         input_check_ = CheckLogFile(file, !o.security.insecure, node_.verifier().keys(), LoadPermissions(o.security));
         input_check_.problem = file + ": " + input_check_.problem;
+        if (input_check_.ok && input_check_.events == 0) {  // liblcm cannot open it ("Failed to read first event")
+          throw EmptyInput(file + ": an empty log (0 events, " + std::to_string(input_check_.file_bytes) +
+                           " bytes): expected a recording of ARM_STATE to replay; nothing written");
+        }
         if (!input_check_.ok) {  // replay the events before the damage, and nothing after it
           whole_part_ = std::make_unique<LogPrefixCopy>(file, input_check_.valid_bytes);
           input_url = "file://" + whole_part_->path() +
@@ -441,12 +451,15 @@ int main(int argc, char** argv) {
     o.url = output.url();
     int rc = 0;
     std::int64_t published = 0, failures = 0;
-    {
+    try {
       ObserverProcess p(o);
       rc = p.Run();
       published = p.published();
       failures = p.publish_failures();
-    }  // liblcm closes the output file here
+    } catch (const EmptyInput& e) {  // liblcm closes the output file when p is destroyed
+      std::fprintf(stderr, "cdi-observer: %s\n", e.what());
+      rc = ToInt(ExitCode::kRejected);
+    }
     // Written only for a result: a whole run (0) or the states before a
     // damaged input's damage (4); any other failure leaves the target as it was.
     if (rc == ToInt(ExitCode::kOk) || rc == ToInt(ExitCode::kDamagedLog)) {

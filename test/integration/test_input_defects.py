@@ -5,6 +5,8 @@
   --insecure (it was refused as corrupt);
 - the same recording given twice to `cdi-calibrate --log` is refused;
 - `cdi-reference` names a robot file as one it does not run;
+- a recording at another rate than --rate is a warning on stderr;
+- an empty log given to a replay is named as such (exit 5), not in liblcm's words;
 - relative paths given to `cdi-run closed-loop` are the working directory's.
 """
 
@@ -22,17 +24,17 @@ RIGID = paths.config("config/arms/rigid_2link.yaml")
 OBSERVER = paths.config("config/observers/first_order.yaml")
 
 
-def free_motion_csv(path: str, rows: int = 3000) -> str:
+def free_motion_csv(path: str, rows: int = 3000, rate: float = 1000.0) -> str:
     """A collision-free recording of the rigid planar arm, 1 kHz: a slow
     sinusoid, torques from gravity alone (the observer's residual stays near
     zero: what matters here is that the tools accept the file)."""
     with open(path, "w") as f:
         f.write("t [s],q1 [rad],q2 [rad],qd1 [rad/s],qd2 [rad/s],tau1 [N*m],tau2 [N*m]\n")
         for k in range(rows):
-            t = k * 1e-3
+            t = k / rate
             q = 0.3 * math.sin(t)
             qd = 0.3 * math.cos(t)
-            f.write(f"{t:.3f},{q:.9f},{q:.9f},{qd:.9f},{qd:.9f},0,0\n")
+            f.write(f"{t:.6f},{q:.9f},{q:.9f},{qd:.9f},{qd:.9f},0,0\n")
     return path
 
 
@@ -80,6 +82,39 @@ class InputDefects(unittest.TestCase):
         )
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertTrue(os.path.exists(out))
+
+    def test_a_recording_at_another_rate_is_said_on_stderr(self) -> None:
+        # 700 Hz imported at the default 1 kHz: 30 % of the periods have no
+        # row, which is a warning a user sees, not a line on stdout only.
+        csv = free_motion_csv(os.path.join(self.dir, "at700.csv"), rows=700, rate=700.0)
+        r = subprocess.run(
+            [paths.app("cdi-import"), csv, "--arm", RIGID, "--out", csv + ".lcm", "--insecure"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("WARNING", r.stderr)
+        self.assertIn("have no row", r.stderr)
+        self.assertIn("the rows average 700", r.stderr)
+
+    def test_an_empty_log_is_named_and_rejected(self) -> None:
+        empty = os.path.join(self.dir, "empty.lcm")
+        open(empty, "wb").close()
+        th = os.path.join(self.dir, "th.yaml")
+        if not os.path.exists(th):
+            self.test_an_unsigned_import_replays_and_calibrates_with_insecure()
+        r = subprocess.run(
+            [paths.app("cdi-observer"), "--arm", RIGID, "--observer", OBSERVER, "--threshold", th, "--insecure"]
+            + ["--input-url", f"file://{empty}?speed=0", "--lcm-url", f"file://{empty}.out?mode=w"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        self.assertEqual(r.returncode, 5, r.stderr)
+        self.assertIn("an empty log (0 events, 0 bytes)", r.stderr)
+        self.assertNotIn("Failed to read first event", r.stderr)
+        self.assertFalse(os.path.exists(empty + ".out"))
 
     def test_the_same_recording_twice_is_refused(self) -> None:
         link = os.path.join(self.dir, "free_again.lcm")
