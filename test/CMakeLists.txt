@@ -13,7 +13,7 @@ endforeach()
 
 # Unit tests of the Python tools (test/python/): no process, no network; the
 # generated message types come from this build.
-foreach(name logs shared_data sweep_summary)
+foreach(name logs shared_data sweep_summary auth_paths)
   add_test(NAME python.${name}
            COMMAND ${CDI_PYTHON} -m unittest -v test_${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)

@@ -7,7 +7,9 @@
 
 #include <cerrno>
 #include <chrono>
+#include <climits>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -48,22 +50,129 @@ int HexDigit(char c) {
 
 constexpr std::size_t kTagOffset = 40;
 
+std::string Octal(mode_t m) {
+  char b[8];
+  std::snprintf(b, sizeof(b), "%04o", static_cast<unsigned>(m & 07777));
+  return b;
+}
+
+/// Whether a file or directory of this owner may hold or lead to a key: the running user's or root's.
+bool TrustedOwner(uid_t uid) { return uid == 0 || uid == ::geteuid(); }
+
+/// The directory of an absolute path without "." or ".." ("/a/b" -> "/a", "/a" -> "/").
+std::string ParentOf(const std::string& p) {
+  const std::size_t slash = p.rfind('/');
+  return slash == 0 || slash == std::string::npos ? "/" : p.substr(0, slash);
+}
+
+constexpr const char* kDirectoryRule =
+    "expected every directory from the key's own up to / to belong to you or root and to be writable by "
+    "its owner alone; above the key's own directory a root-owned sticky one (such as /tmp) is allowed";
+
+/// The directory rule (KeyRing LoadKeyFile's doc): `dir` (resolved, absolute) holds the key file or a
+/// symbolic link on the way to it; it and every directory above it are checked.
+void CheckDirectories(const std::string& key_path, const std::string& dir, const std::string& holding_what) {
+  std::string d = dir;
+  for (bool holding = true;; holding = false) {
+    struct stat st {};
+    if (::stat(d.c_str(), &st) != 0) {
+      throw std::runtime_error("key file " + key_path + ": directory " + d + ": " + std::strerror(errno));
+    }
+    const std::string which = holding ? "directory " + d + " (which holds " + holding_what + ")" : "directory " + d;
+    if (!TrustedOwner(st.st_uid)) {
+      throw std::runtime_error("key file " + key_path + ": " + which + " belongs to uid " + std::to_string(st.st_uid) +
+                               ", who could replace the key; " + kDirectoryRule);
+    }
+    const bool root_sticky = st.st_uid == 0 && (st.st_mode & S_ISVTX) != 0;
+    if ((st.st_mode & 022) != 0 && (holding || !root_sticky)) {
+      throw std::runtime_error("key file " + key_path + ": " + which + " has mode " + Octal(st.st_mode) +
+                               ": group or others may write there and replace the key; " + kDirectoryRule);
+    }
+    if (d == "/") return;
+    d = ParentOf(d);
+  }
+}
+
+/// `path` resolved component by component (absolute, no symbolic link, "." or ".."); every symbolic link
+/// on the way must belong to the running user or root and lie in a directory that passes CheckDirectories.
+std::string ResolveKeyPath(const std::string& path) {
+  std::deque<std::string> todo;
+  auto push_front = [&todo](const std::string& p) {
+    std::deque<std::string> parts;
+    std::size_t start = 0;
+    while (start <= p.size()) {
+      const std::size_t slash = p.find('/', start);
+      const std::size_t end = slash == std::string::npos ? p.size() : slash;
+      if (end > start) parts.push_back(p.substr(start, end - start));
+      start = end + 1;
+    }
+    todo.insert(todo.begin(), parts.begin(), parts.end());
+  };
+  std::string cur = "/";
+  if (path.empty() || path[0] != '/') {
+    char cwd[PATH_MAX];
+    if (::getcwd(cwd, sizeof(cwd)) == nullptr) {
+      throw std::runtime_error("key file " + path + ": the working directory: " + std::strerror(errno));
+    }
+    push_front(cwd);
+  }
+  push_front(path);
+  int links = 0;
+  while (!todo.empty()) {
+    const std::string name = todo.front();
+    todo.pop_front();
+    if (name == ".") continue;
+    if (name == "..") {
+      cur = ParentOf(cur);
+      continue;
+    }
+    const std::string next = (cur == "/" ? "" : cur) + "/" + name;
+    struct stat st {};
+    if (::lstat(next.c_str(), &st) != 0) {
+      throw std::runtime_error("key file " + path + ": " + std::strerror(errno) +
+                               " (expected the run's key file; cdi-run makes one per run)");
+    }
+    if (!S_ISLNK(st.st_mode)) {
+      cur = next;
+      continue;
+    }
+    if (++links > 40) throw std::runtime_error("key file " + path + ": more than 40 symbolic links on its path");
+    if (!TrustedOwner(st.st_uid)) {
+      throw std::runtime_error("key file " + path + ": the symbolic link " + next + " belongs to uid " +
+                               std::to_string(st.st_uid) + "; expected a link of yours or root's");
+    }
+    CheckDirectories(path, cur, "the symbolic link " + next);
+    std::string target(PATH_MAX, '\0');
+    const ssize_t n = ::readlink(next.c_str(), target.data(), target.size());
+    if (n < 0) throw std::runtime_error("key file " + path + ": " + next + ": " + std::strerror(errno));
+    target.resize(static_cast<std::size_t>(n));
+    if (!target.empty() && target[0] == '/') cur = "/";
+    push_front(target);
+  }
+  return cur;
+}
+
 }  // namespace
 
 KeyRing LoadKeyFile(const std::string& path) {
+  const std::string real = ResolveKeyPath(path);
   struct stat st {};
-  if (stat(path.c_str(), &st) != 0) {
+  if (::stat(real.c_str(), &st) != 0) {
     throw std::runtime_error("key file " + path + ": " + std::strerror(errno) +
                              " (expected the run's key file; cdi-run makes one per run)");
   }
   if (!S_ISREG(st.st_mode)) throw std::runtime_error("key file " + path + ": not a regular file");
+  if (!TrustedOwner(st.st_uid)) {
+    throw std::runtime_error("key file " + path + ": belongs to uid " + std::to_string(st.st_uid) +
+                             "; expected a key file of the running user (uid " + std::to_string(::geteuid()) +
+                             ") or root");
+  }
   if ((st.st_mode & 077) != 0) {
-    char mode[8];
-    std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
-    throw std::runtime_error("key file " + path + ": mode " + mode +
+    throw std::runtime_error("key file " + path + ": mode " + Octal(st.st_mode) +
                              " lets group or others access it; expected 0600 or 0400 (chmod 600 " + path + ")");
   }
-  std::ifstream f(path);
+  CheckDirectories(path, ParentOf(real), "the key file " + real);
+  std::ifstream f(real);
   if (!f) throw std::runtime_error("key file " + path + ": cannot be read");
   std::vector<BusKey> keys;
   std::string line;
@@ -91,6 +200,18 @@ KeyRing LoadKeyFile(const std::string& path) {
       const int hi = HexDigit(hex[2 * i]), lo = HexDigit(hex[2 * i + 1]);
       if (hi < 0 || lo < 0) fail("a key that is not hexadecimal");
       k.bytes[i] = static_cast<std::uint8_t>(hi * 16 + lo);
+    }
+    std::array<bool, 256> seen{};
+    std::size_t distinct = 0;
+    for (const std::uint8_t b : k.bytes) {
+      if (!seen[b]) ++distinct;
+      seen[b] = true;
+    }
+    if (distinct < kMinDistinctKeyBytes) {
+      throw std::runtime_error("key file " + path + ": line " + std::to_string(number) + ": a key of " +
+                               std::to_string(distinct) + " distinct byte values in " + std::to_string(kKeyBytes) +
+                               " (all zeros, one byte repeated, a pattern): not a random key; expected at least " +
+                               std::to_string(kMinDistinctKeyBytes) + " (a fresh key: cdi-run makes one)");
     }
     keys.push_back(k);
   }

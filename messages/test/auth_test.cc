@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -202,37 +205,56 @@ TEST(Auth, ABurstOfRefusalsRaisesOneAlarmPerWindow) {
   EXPECT_EQ(sparse.alarms(), 0);
 }
 
+// A private folder (0700, as mkdtemp makes it) under the sticky TempDir:
+// a key file's directory must be writable by its owner alone.
+const std::string& PrivateDir() {
+  static const std::string dir = [] {
+    std::string t = ::testing::TempDir() + "cdi-auth-test-XXXXXX";
+    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp " + t);
+    return t + "/";
+  }();
+  return dir;
+}
+
 std::string TempFile(const std::string& name, const std::string& text, mode_t mode) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string path = PrivateDir() + name;
   std::remove(path.c_str());
   std::ofstream(path) << text;
   chmod(path.c_str(), mode);
   return path;
 }
 
+// 32 distinct bytes from `first` on, in hex.
+std::string KeyHex(std::uint8_t first) {
+  const KeyRing k = Key(1, first);
+  return Hex(k.current.bytes.data(), kKeyBytes);
+}
+
+std::string LoadError(const std::string& path) {
+  try {
+    LoadKeyFile(path);
+  } catch (const std::runtime_error& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST(Auth, KeyFilesAreReadOnlyWhenPrivateAndWellFormed) {
-  const std::string hex(64, 'a');
-  const KeyRing k = LoadKeyFile(TempFile("k1", "# comment\n7 " + hex + "\n3 " + std::string(64, 'b') + "\n", 0600));
+  const std::string hex = KeyHex(0xa0);
+  const KeyRing k = LoadKeyFile(TempFile("k1", "# comment\n7 " + hex + "\n3 " + KeyHex(0x10) + "\n", 0600));
   EXPECT_EQ(k.current.id, 7U);
-  EXPECT_EQ(k.current.bytes[0], 0xaa);
+  EXPECT_EQ(k.current.bytes[0], 0xa0);
   ASSERT_TRUE(k.previous.has_value());
   EXPECT_EQ(k.previous->id, 3U);
-  auto error = [](const std::string& path) {
-    try {
-      LoadKeyFile(path);
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto error = LoadError;
   EXPECT_NE(error(TempFile("k2", "1 " + hex + "\n", 0640)).find("mode 0640 lets group or others"), std::string::npos);
   EXPECT_NE(error(TempFile("k3", "1 " + hex + "\n", 0604)).find("chmod 600"), std::string::npos);
   EXPECT_NE(error(TempFile("k4", "1 abc\n", 0600)).find("line 1"), std::string::npos);
   EXPECT_NE(error(TempFile("k5", "x " + hex + "\n", 0600)).find("key id 'x'"), std::string::npos);
   EXPECT_NE(error(TempFile("k6", "", 0600)).find("0 keys"), std::string::npos);
-  EXPECT_NE(error(::testing::TempDir() + "absent").find("No such file"), std::string::npos);
+  EXPECT_NE(error(PrivateDir() + "absent").find("No such file"), std::string::npos);
   // A fresh key: mode 0600, readable, never overwriting.
-  const std::string fresh = ::testing::TempDir() + "fresh.key";
+  const std::string fresh = PrivateDir() + "fresh.key";
   std::remove(fresh.c_str());
   WriteNewKeyFile(fresh, 5);
   struct stat st {};
@@ -240,6 +262,75 @@ TEST(Auth, KeyFilesAreReadOnlyWhenPrivateAndWellFormed) {
   EXPECT_EQ(st.st_mode & 0777, 0600U);
   EXPECT_EQ(LoadKeyFile(fresh).current.id, 5U);
   EXPECT_THROW(WriteNewKeyFile(fresh, 5), std::runtime_error);
+}
+
+// The key file's path is checked as OpenSSH checks a private key's
+// (LoadKeyFile): each refusal names the path and the rule.
+TEST(Auth, KeyFilesAreRefusedWhereAnotherUserCouldReplaceThem) {
+  const std::string line = "1 " + KeyHex(0x40) + "\n";
+  // A directory that group or others may write: the key's own, even sticky.
+  const std::string open_dir = PrivateDir() + "open";
+  ::mkdir(open_dir.c_str(), 0700);
+  const std::string in_open = open_dir + "/bus.key";
+  std::remove(in_open.c_str());
+  std::ofstream(in_open) << line;
+  ::chmod(in_open.c_str(), 0600);
+  EXPECT_NO_THROW(LoadKeyFile(in_open));
+  for (const mode_t mode : {0777, 0770, 01777}) {
+    ::chmod(open_dir.c_str(), mode);
+    const std::string e = LoadError(in_open);
+    EXPECT_NE(e.find("key file " + in_open + ": directory " + open_dir), std::string::npos) << e;
+    EXPECT_NE(e.find("group or others may write there"), std::string::npos) << e;
+  }
+  // Above the key's own directory a world-writable one is refused unless it is root's and sticky.
+  const std::string nested = open_dir + "/private";
+  ::mkdir(nested.c_str(), 0700);
+  const std::string deep = TempFile("open/private/bus.key", line, 0600);
+  ::chmod(open_dir.c_str(), 0777);
+  EXPECT_NE(LoadError(deep).find("directory " + open_dir + " has mode 0777"), std::string::npos) << LoadError(deep);
+  ::chmod(open_dir.c_str(), 01777);
+  if (::geteuid() == 0) {
+    EXPECT_NO_THROW(LoadKeyFile(deep));  // root's and sticky: as /tmp
+  }
+  // A symbolic link in a world-writable directory, to a key in a private one.
+  const std::string target = TempFile("target.key", line, 0600);
+  const std::string link = open_dir + "/link.key";
+  std::remove(link.c_str());
+  ASSERT_EQ(::symlink(target.c_str(), link.c_str()), 0);
+  const std::string e = LoadError(link);
+  EXPECT_NE(e.find("key file " + link + ": directory " + open_dir + " (which holds the symbolic link " + link),
+            std::string::npos)
+      << e;
+  // A link in a private directory to a key in a world-writable one: the target's directory fails.
+  const std::string back = PrivateDir() + "back.key";
+  std::remove(back.c_str());
+  ASSERT_EQ(::symlink(in_open.c_str(), back.c_str()), 0);
+  EXPECT_NE(LoadError(back).find("(which holds the key file " + in_open + ")"), std::string::npos) << LoadError(back);
+  ::chmod(open_dir.c_str(), 0700);
+  EXPECT_NO_THROW(LoadKeyFile(back));
+  // A key file of another user (root may hand it to one).
+  if (::geteuid() == 0) {
+    const std::string theirs = TempFile("theirs.key", line, 0600);
+    ASSERT_EQ(::chown(theirs.c_str(), 4242, 4242), 0);
+    EXPECT_NE(LoadError(theirs).find("belongs to uid 4242; expected a key file of the running user"), std::string::npos)
+        << LoadError(theirs);
+  }
+}
+
+TEST(Auth, KeysThatAreNotRandomAreRefused) {
+  for (const std::string& hex : {std::string(64, '0'), std::string(64, 'a'), [] {
+                                   std::string s;
+                                   for (int i = 0; i < 32; ++i) s += "0102030405060708090a0b0c0d0e0f"[i % 30];
+                                   return s + s;
+                                 }()}) {
+    const std::string e = LoadError(TempFile("weak.key", "1 " + hex + "\n", 0600));
+    EXPECT_NE(e.find("line 1: a key of "), std::string::npos) << hex << ": " << e;
+    EXPECT_NE(e.find("not a random key"), std::string::npos) << e;
+  }
+  // The previous key is checked too.
+  const std::string e = LoadError(TempFile("weak.key", "2 " + KeyHex(3) + "\n1 " + std::string(64, '0') + "\n", 0600));
+  EXPECT_NE(e.find("line 2: a key of 1 distinct byte values"), std::string::npos) << e;
+  EXPECT_NO_THROW(LoadKeyFile(TempFile("ok.key", "1 " + KeyHex(200) + "\n", 0600)));
 }
 
 TEST(Auth, TheShippedPermissionTableIsTheBuiltInOneAndValidated) {

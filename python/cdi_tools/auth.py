@@ -46,23 +46,117 @@ class KeyRing:
         return None
 
 
+# A key with fewer distinct byte values is refused as not random (kMinDistinctKeyBytes in auth.h).
+MIN_DISTINCT_KEY_BYTES = 16
+
+DIRECTORY_RULE = (
+    "expected every directory from the key's own up to / to belong to you or root and to be writable by "
+    "its owner alone; above the key's own directory a root-owned sticky one (such as /tmp) is allowed"
+)
+
+
+def _trusted_owner(uid: int) -> bool:
+    return uid in (0, os.geteuid())
+
+
+def _check_directories(key_path: str, directory: str, holding: str) -> None:
+    """The directory rule of load_key_file for `directory` (resolved, absolute), which holds `holding`, and every
+    directory above it."""
+    d = directory
+    own = True
+    while True:
+        try:
+            st = os.stat(d)
+        except OSError as e:
+            raise KeyFileError(f"key file {key_path}: directory {d}: {e.strerror}") from None
+        which = f"directory {d} (which holds {holding})" if own else f"directory {d}"
+        if not _trusted_owner(st.st_uid):
+            raise KeyFileError(
+                f"key file {key_path}: {which} belongs to uid {st.st_uid}, who could replace the key; {DIRECTORY_RULE}"
+            )
+        root_sticky = st.st_uid == 0 and bool(st.st_mode & stat.S_ISVTX)
+        if st.st_mode & 0o022 and (own or not root_sticky):
+            raise KeyFileError(
+                f"key file {key_path}: {which} has mode {stat.S_IMODE(st.st_mode):04o}: group or others may write "
+                f"there and replace the key; {DIRECTORY_RULE}"
+            )
+        if d == "/":
+            return
+        d = os.path.dirname(d)
+        own = False
+
+
+def _resolve_key_path(path: str) -> str:
+    """`path` resolved component by component; every symbolic link on the way must belong to the running user or
+    root and lie in a directory that passes _check_directories."""
+    todo = [p for p in os.path.join(os.getcwd(), path).split("/") if p]
+    cur = "/"
+    links = 0
+    while todo:
+        name = todo.pop(0)
+        if name == ".":
+            continue
+        if name == "..":
+            cur = os.path.dirname(cur)
+            continue
+        nxt = os.path.join(cur, name)
+        try:
+            st = os.lstat(nxt)
+        except OSError as e:
+            raise KeyFileError(
+                f"key file {path}: {e.strerror} (expected the run's key file; cdi-run makes one per run)"
+            ) from None
+        if not stat.S_ISLNK(st.st_mode):
+            cur = nxt
+            continue
+        links += 1
+        if links > 40:
+            raise KeyFileError(f"key file {path}: more than 40 symbolic links on its path")
+        if not _trusted_owner(st.st_uid):
+            raise KeyFileError(
+                f"key file {path}: the symbolic link {nxt} belongs to uid {st.st_uid}; "
+                "expected a link of yours or root's"
+            )
+        _check_directories(path, cur, f"the symbolic link {nxt}")
+        target = os.readlink(nxt)
+        if target.startswith("/"):
+            cur = "/"
+        todo[:0] = [p for p in target.split("/") if p]
+    return cur
+
+
 def load_key_file(path: str) -> KeyRing:
     """Reads a key file ("<id> <64 hex digits>" lines, '#' comments; the
-    current key, optionally the previous one). Refuses a file that group or
-    others may access, as the C++ reader does."""
+    current key, optionally the previous one), checked as the C++ reader
+    (LoadKeyFile in auth.h) and OpenSSH check a private key's path: a regular
+    file of the running user or root that no group or other may access; the
+    directory holding it and every one above it belong to the running user
+    or root and are writable by their owner alone (above the key's own
+    directory a root-owned sticky one, /tmp, is allowed); every symbolic link
+    on the way belongs to the running user or root and lies in a directory
+    that passes the same rule; each key has at least MIN_DISTINCT_KEY_BYTES
+    distinct byte values.
+    @throws KeyFileError naming the file (and the directory, link or line) and the rule it breaks"""
+    real = _resolve_key_path(path)
     try:
-        st = os.stat(path)
+        st = os.stat(real)
     except OSError as e:
         raise KeyFileError(f"key file {path}: {e.strerror}") from None
     if not stat.S_ISREG(st.st_mode):
         raise KeyFileError(f"key file {path}: not a regular file")
+    if not _trusted_owner(st.st_uid):
+        raise KeyFileError(
+            f"key file {path}: belongs to uid {st.st_uid}; expected a key file of the running user "
+            f"(uid {os.geteuid()}) or root"
+        )
     if st.st_mode & 0o077:
         raise KeyFileError(
             f"key file {path}: mode {stat.S_IMODE(st.st_mode):04o} lets group or others access it; "
             f"expected 0600 or 0400 (chmod 600 {path})"
         )
+    _check_directories(path, os.path.dirname(real), f"the key file {real}")
     keys = []
-    with open(path) as f:
+    with open(real) as f:
         for number, line in enumerate(f, 1):
             fields = line.split("#", 1)[0].split()
             if not fields:
@@ -76,6 +170,12 @@ def load_key_file(path: str) -> KeyRing:
                 key = b""
             if len(key) != KEY_BYTES or len(fields[1]) != 2 * KEY_BYTES:
                 raise KeyFileError(f"key file {path}: line {number}: a key that is not 64 hex digits; {expected}")
+            if len(set(key)) < MIN_DISTINCT_KEY_BYTES:
+                raise KeyFileError(
+                    f"key file {path}: line {number}: a key of {len(set(key))} distinct byte values in {KEY_BYTES} "
+                    "(all zeros, one byte repeated, a pattern): not a random key; expected at least "
+                    f"{MIN_DISTINCT_KEY_BYTES} (a fresh key: cdi-run makes one)"
+                )
             keys.append((int(fields[0]), key))
     if not 1 <= len(keys) <= 2:
         raise KeyFileError(

@@ -52,13 +52,26 @@ struct KeyRing {
   std::optional<BusKey> previous;
 };
 
+/// A key with fewer distinct byte values than this is refused as not random
+/// (all zeros, one byte repeated, a short pattern): 32 random bytes have fewer
+/// with a probability below 1e-16.
+inline constexpr std::size_t kMinDistinctKeyBytes = 16;
+
 /// Reads a key file: lines "<key id> <64 hex digits>", '#' comments; the
 /// first key is the current one, an optional second the previous one.
-/// @param path the file; it must be a regular file its owner alone may read
-///        (no permission bit for group or others)
+/// The file is checked as OpenSSH checks a private key's path
+/// (docs/guides/security.md, "Key files"): it is a regular file of the running
+/// user or root that no group or other may access; the directory holding it and
+/// every directory above it, up to /, belong to the running user or root and
+/// are writable by their owner alone, except that above the key's own
+/// directory a root-owned sticky directory (/tmp) is allowed; every symbolic
+/// link on the path belongs to the running user or root and lies in a
+/// directory that passes the same rule. Each key has at least
+/// kMinDistinctKeyBytes distinct byte values.
+/// @param path the file (relative to the working directory, or absolute)
 /// @returns the key ring
-/// @throws std::runtime_error naming the file, the line and what was expected,
-///         or the file's mode when group or others may access it
+/// @throws std::runtime_error naming the file (and the directory, link or line) and the rule it breaks, or
+///         the line and what was expected
 KeyRing LoadKeyFile(const std::string& path);
 
 /// The keys of one run of a deployment: each key replaced by keyed
