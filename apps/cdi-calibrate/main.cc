@@ -33,6 +33,7 @@
 #include "app_main.h"
 #include "cdi/common/atomic_file.h"
 #include "cdi/common/input_file.h"
+#include "cdi/common/interrupt.h"
 #include "cdi/messages/channels.h"
 #include "cdi/messages/log_check.h"
 #include "cdi/messages/translate.h"
@@ -202,6 +203,7 @@ int main(int argc, char** argv) {
                "with --log: calibrate from recordings that are not authenticated (loud on stderr); default: "
                "--log needs --key-file");
   CDI_PARSE(app, argc, argv);
+  cdi::common::InstallInterruptHandler("cdi-calibrate");
   spec.identify_model = !no_identify && (recordings.empty() || identify_recordings);
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
   try {

@@ -198,6 +198,7 @@ class ObserverProcess {
       node_.MaybePublishHealth();
     }
     node_.SetRejects(rejects_);
+    if (InterruptSignal() != 0) return ToInt(ExitCode::kInterrupted);  // no result: RunMain reports it
     if (!mismatch_.empty()) {
       node_.health().fault_code = cdi::health_t::FAULT_INTERNAL;
       node_.health().fault_text = "replay input is not this run's: " + mismatch_;

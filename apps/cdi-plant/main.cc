@@ -115,6 +115,8 @@ class PlantProcess {
   int Run() {
     InstallStopHandler();
     if (!node_.WaitForPeers(o_.wait_for, o_.startup_timeout)) {
+      // A signal ends the wait early: an interruption (RunMain reports it), not a timeout.
+      if (InterruptSignal() != 0) return ToInt(ExitCode::kInterrupted);
       std::fprintf(stderr, "cdi-plant: peers not ready within %.1f s; stopping\n", o_.startup_timeout);
       node_.PublishHealth(cdi::health_t::FAULT);
       return 2;

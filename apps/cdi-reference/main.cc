@@ -17,6 +17,7 @@
 
 #include "app_main.h"
 #include "cdi/common/atomic_file.h"
+#include "cdi/common/interrupt.h"
 #include "cdi/sim/reference_comparison.h"
 #include "inputs.h"
 
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
   app.add_option("--atol", atol, "CVODE absolute tolerance")->check(CLI::Range(1e-16, 1e-3));
   app.add_option("--json", json, "write the figures here");
   CDI_PARSE(app, argc, argv);
+  cdi::common::InstallInterruptHandler("cdi-reference");
   try {
     ReferenceSetup s;
     s.arm = LoadArmModel(arm_path);

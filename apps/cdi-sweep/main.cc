@@ -35,6 +35,7 @@
 
 #include "app_main.h"
 #include "cdi/common/atomic_file.h"
+#include "cdi/common/interrupt.h"
 #include "cdi/observer/threshold_identity.h"
 #include "cdi/sweep/sweep_plan.h"
 #include "cdi/sweep/sweep_runner.h"
@@ -334,6 +335,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--force", force, "clear another sweep's files from --out first (default: refuse such a folder)");
   CDI_PARSE(app, argc, argv);
+  cdi::common::InstallInterruptHandler("cdi-sweep");
   try {
     const SweepSpec spec = LoadSweepSpec(sweep_path, root);
     if (!emit.empty()) return EmitCase(spec, root, emit, out, jobs);

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "cdi/common/exit_codes.h"
+#include "cdi/common/interrupt.h"
 
 /// CLI11_PARSE with cdi's exit codes: --help and --version exit 0, a
 /// command line that cannot be parsed or fails an option's check exits
@@ -149,15 +150,24 @@ inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
 }
 
 /// Runs body() and turns an exception into "<name>: <what>" and exit code 1
-/// (ExitCode::kError).
+/// (ExitCode::kError). SIGINT and SIGTERM (cdi/common/interrupt.h) end the
+/// program with "<name>: interrupted by SIGINT" and ExitCode::kInterrupted:
+/// at once while body() has not handed them to its loop, else once body()
+/// returns or throws, whatever it returned.
 template <typename Body>
 int RunMain(const char* name, Body&& body) {
+  common::InstallInterruptHandler(name);
+  int rc = common::ToInt(common::ExitCode::kError);
   try {
-    return body();
+    rc = body();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
-    return common::ToInt(common::ExitCode::kError);
   }
+  if (const int signo = common::InterruptSignal(); signo != 0) {
+    std::fprintf(stderr, "%s\n", common::InterruptedMessage(name, signo).c_str());
+    return common::ToInt(common::ExitCode::kInterrupted);
+  }
+  return rc;
 }
 
 }  // namespace cdi::apps

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cdi/common/atomic_file.h"
+#include "cdi/common/interrupt.h"
 #include "cdi/messages/log_check.h"
 
 namespace cdi::apps {
@@ -78,6 +79,7 @@ class FileUrlOutput {
     }
     common::AtomicFile probe(target_);  // refuses a device or a directory, and an unwritable directory, now
     temp_ = common::TemporaryPathBeside(target_);
+    registration_.Reset(temp_);  // a signal before the loop takes over removes it (cdi/common/interrupt.h)
     url_ = "file://" + temp_ + url.substr(url.find('?'));
   }
   /// Removes the temporary file unless Commit() completed it; the target is untouched.
@@ -99,6 +101,7 @@ class FileUrlOutput {
   void Discard() {
     if (temp_.empty() || committed_) return;
     ::unlink(temp_.c_str());
+    registration_.Release();
     committed_ = true;
   }
 
@@ -113,6 +116,7 @@ class FileUrlOutput {
     const messages::LogCheck c = messages::CheckLogFile(temp_, false);
     if (!c.ok || c.events != published || publish_failures != 0) {
       ::unlink(temp_.c_str());
+      registration_.Release();
       committed_ = true;
       throw common::FileError(target_ + ": the log is incomplete (" + std::to_string(c.events) + " whole events of " +
                               std::to_string(published + publish_failures) + " published" +
@@ -122,11 +126,13 @@ class FileUrlOutput {
     }
     committed_ = true;
     common::CommitTemporary(temp_, target_, tool_);
+    registration_.Release();
   }
 
  private:
   std::string url_, tool_, target_, temp_;
   bool committed_ = false;
+  common::TemporaryRegistration registration_;
 };
 
 }  // namespace cdi::apps

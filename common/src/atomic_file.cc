@@ -113,6 +113,7 @@ AtomicFile::AtomicFile(std::string path, std::string tool, const FileIo& io)
     }
   }
   if (fd_ < 0) throw FileError(path_ + ": cannot create a temporary file beside it: " + Reason(EEXIST));
+  registration_.Reset(temp_);
   // The target's mode before the first byte is written (and again at
   // Commit, for a target that changed meanwhile).
   if (const int error = KeepModeOf(path_, fd_); error != 0) Fail("keeping the mode of the file it replaces", error);
@@ -129,6 +130,7 @@ void AtomicFile::Fail(const std::string& step, int error) {
   if (fd_ >= 0) io_.close(fd_);
   fd_ = -1;
   ::unlink(temp_.c_str());
+  registration_.Release();
   temp_.clear();
   throw FileError(path_ + ": " + step + ": " + Reason(error) + " (" +
                   (Exists(path_) ? "the existing file is untouched" : "nothing written") + ")");
@@ -172,6 +174,7 @@ bool AtomicFile::Commit() {
   const bool replaced = Exists(path_);
   if (io_.rename(temp_.c_str(), path_.c_str()) != 0) Fail("rename of " + temp_, errno);
   committed_ = true;
+  registration_.Release();
   if (replaced) Announce(tool_, path_);
   SyncDirectory(path_, io_);
   return replaced;

@@ -4,7 +4,6 @@
 
 #include <cerrno>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -18,10 +17,7 @@ using faults::FaultDecision;
 using faults::FaultInjector;
 using faults::LoadFaultPlan;
 
-std::atomic<bool> g_stop_requested{false};
-
 namespace {
-extern "C" void OnStopSignal(int) { g_stop_requested.store(true); }
 
 /// Datagrams the injector may hold back at once (delay, reorder); more are
 /// delivered at once. Preallocated: no allocation while running.
@@ -56,8 +52,8 @@ std::optional<KeyRing> KeysOf(const BusSecurity& s) {
 }  // namespace
 
 void InstallStopHandler() {
-  std::signal(SIGINT, OnStopSignal);
-  std::signal(SIGTERM, OnStopSignal);
+  common::InstallInterruptHandler(nullptr);
+  common::SetGracefulStop(true);
 }
 
 std::int64_t WallUtime() {

@@ -19,6 +19,8 @@
 #include <string>
 #include <string_view>
 
+#include "cdi/common/interrupt.h"
+
 namespace cdi::common {
 
 /// An output (or input) file error: what() names the path, the step and the
@@ -92,6 +94,7 @@ class AtomicFile {
   bool committed_ = false;
   std::string buffer_;
   std::size_t written_ = 0;
+  TemporaryRegistration registration_;  // a signal before Commit removes the temporary file
 };
 
 /// Writes `text` to `path` with an AtomicFile.

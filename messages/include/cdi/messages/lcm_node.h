@@ -6,7 +6,6 @@
 /// before a handler sees it), the periodic cdi.health_t with the process's
 /// counters, and the ready handshake with its peers.
 
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
@@ -16,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cdi/common/interrupt.h"
 #include "cdi/faults/fault_injector.h"
 #include "cdi/health_t.hpp"
 #include "cdi/messages/auth.h"
@@ -31,8 +31,10 @@ namespace cdi::messages {
 /// Every cdi subscription therefore queues up to this many.
 inline constexpr int kSubscriptionQueue = 10000;
 
-/// Set by SIGINT/SIGTERM once InstallStopHandler() has run.
-extern std::atomic<bool> g_stop_requested;
+/// Hands SIGINT and SIGTERM to the caller's loop (cdi/common/interrupt.h):
+/// from now on a signal only sets common::InterruptSignal(), which
+/// LcmNode::StopRequested() reports, and the loop stops cleanly.
+/// @throws nothing
 void InstallStopHandler();
 
 /// Wall-clock time [µs since the Unix epoch].
@@ -179,7 +181,7 @@ class LcmNode {
   void SetOperatorHandler(std::function<void(std::int8_t)> handler) { on_operator_ = std::move(handler); }
 
   /// True after SIGINT/SIGTERM or an OPERATOR SHUTDOWN message.
-  bool StopRequested() const { return shutdown_ || g_stop_requested.load(); }
+  bool StopRequested() const { return shutdown_ || common::InterruptSignal() != 0; }
 
   /// The fault injector, or null without a fault plan.
   const faults::FaultInjector* faults() const { return faults_.get(); }
