@@ -82,6 +82,12 @@ def print_sweep(summary: SweepSummary, out: str) -> None:
     print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")
 
 
+LCM_URL_HELP = (
+    "the LCM URL of the run's bus (held by the run while it lasts; another run on it is refused); "
+    "default: the first block of ports from the default URL's on that no other run holds"
+)
+
+
 def main() -> int:
     ap = Parser(
         prog="cdi-run",
@@ -93,7 +99,7 @@ def main() -> int:
     sub = ap.add_subparsers(dest="job", required=True, parser_class=Parser)
     pp = sub.add_parser("paper", help="the paper benchmark (the main job)")
     pp.add_argument("--out", required=True)
-    pp.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
+    pp.add_argument("--lcm-url", default=None, help=LCM_URL_HELP)
     sw = sub.add_parser("sweep", help="the detection benchmark at scale (in process)")
     sw.add_argument("--out", required=True)
     sw.add_argument("--sweep", default="config/sweeps/quick.yaml")
@@ -107,7 +113,7 @@ def main() -> int:
     cl.add_argument("--arm", default="config/arms/rigid_2link.yaml")
     cl.add_argument("--scenario", default="config/scenarios/paper_case_a.yaml")
     cl.add_argument("--sensor", default="config/sensors/ideal.yaml")
-    cl.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
+    cl.add_argument("--lcm-url", default=None, help=LCM_URL_HELP)
     cl.add_argument("--prefix", default="")
     cl.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
     cl.add_argument("--hosts", type=integer_in(1, 4), default=1)
@@ -203,7 +209,8 @@ def main() -> int:
             [args.arm] if args.arm != "both" else ["config/arms/rigid_2link.yaml", "config/arms/flexible_2link.yaml"]
         ):
             name = os.path.splitext(os.path.basename(arm))[0]
-            print(f"cdi-run: {name}: plant + reaction over LCM ({args.lcm_url}), {args.mode} ...", flush=True)
+            bus = args.lcm_url or "a block of ports of its own"
+            print(f"cdi-run: {name}: plant + reaction over LCM ({bus}), {args.mode} ...", flush=True)
             try:
                 log, wall = closed_loop.run(
                     args.out,

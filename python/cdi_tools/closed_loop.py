@@ -21,7 +21,7 @@ def run(
     duration: Optional[float] = None,
     seed: int = 1,
     prefix: str = "",
-    url: str = launcher.DEFAULT_URL,
+    url: Optional[str] = None,
     log_name: str = "closed_loop.lcm",
     mode: str = "lockstep",
     traffic: str = "by-need",

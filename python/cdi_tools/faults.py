@@ -134,7 +134,7 @@ def run(
     sensor: str = SENSOR,
     duration: float = 7.0,
     seed: int = 7,
-    url: str = launcher.DEFAULT_URL,
+    url: Optional[str] = None,
     watchdog_periods: int = WATCHDOG_PERIODS,
     rate: float = 1000.0,
     extra: Optional[dict[str, list[str]]] = None,

@@ -26,7 +26,7 @@ from typing import Any, Callable, Literal, Optional
 
 import lcm
 
-from cdi_tools import atomic, auth, paths
+from cdi_tools import atomic, auth, bus_lease, paths
 from cdi_tools import hosts as lan_hosts
 
 import cdi
@@ -147,7 +147,7 @@ class Run:
     def __init__(
         self,
         out_dir: str,
-        url: str = DEFAULT_URL,
+        url: Optional[str] = None,
         prefix: str = "",
         log_name: str = "run.lcm",
         quiet: bool = True,
@@ -220,6 +220,22 @@ class Run:
         # Separate hosts: one network namespace each on a bridged LAN
         # (hosts.py), LCM with ttl=1; the launcher's sockets join from the
         # LAN's control namespace.
+        # A bus of the run's own (bus_lease.py): its ports are held while
+        # the run lasts, so that its loggers record its datagrams alone.
+        # Without `url`, a free block of ports from the default URL's on; an
+        # explicit `url` another run holds is refused. Separate hosts have
+        # namespaces of their own and hold nothing.
+        self.lease: Optional[bus_lease.BusLease] = None
+        if hosts <= 1:
+            try:
+                self.lease = bus_lease.lease(
+                    url, paths.traffic_classes() if traffic == "by-need" else [0], self.log_path
+                )
+            except (bus_lease.BusInUse, OSError) as e:
+                self._remove_staged_key()
+                raise ProcessFailed(str(e)) from None
+            url = self.lease.url
+        url = url or DEFAULT_URL
         self.lan = lan_hosts.Lan(hosts) if hosts > 1 else None
         if self.lan:
             url = lan_hosts.lan_url(url)
@@ -250,15 +266,13 @@ class Run:
             self.faults = os.path.abspath(faults) if faults else None
             self.fault_plan = load_fault_plan(self.faults) if self.faults else None
         except ProcessFailed:
-            if self.lan:
-                self.lan.close()
+            self._release()
             raise
         try:
             with self.lan.in_control() if self.lan else _nothing():
                 self._open_buses(url, prefix, traffic, faults, rate)
         except RuntimeError as e:
-            if self.lan:
-                self.lan.close()
+            self._release()
             raise ProcessFailed(self.multicast_hint(f"LCM cannot open {url} ({e})")) from None
 
     def _open_buses(self, url: str, prefix: str, traffic: str, faults: Optional[str], rate: float) -> None:
@@ -365,10 +379,18 @@ class Run:
         return self
 
     def __exit__(self, *exc: object) -> Literal[False]:
-        self.stop_all(failed=exc[0] is not None)
+        try:
+            self.stop_all(failed=exc[0] is not None)
+        finally:
+            self._release()
+        return False
+
+    def _release(self) -> None:
+        """Closes the LAN and lets the run's ports go (after its processes stopped)."""
         if self.lan:
             self.lan.close()
-        return False
+        if self.lease:
+            self.lease.close()
 
     def _place(self, name: str, argv: Sequence[str]) -> list[str]:
         """argv on the process's host (a namespace of the LAN), or as is."""

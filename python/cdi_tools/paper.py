@@ -188,7 +188,7 @@ def contact_figures(log_path: str, observer: str = "second_order") -> ObstacleRo
     )
 
 
-def run_obstacle(out_dir: str, url: str, progress: Callable[[str], None]) -> list[ObstacleRow]:
+def run_obstacle(out_dir: str, url: Optional[str], progress: Callable[[str], None]) -> list[ObstacleRow]:
     cfg = OBSERVERS["second_order"]
     th = launcher.calibrate(ARMS["rigid"], cfg, os.path.join(out_dir, "threshold_obstacle.yaml"))
     rows = []
@@ -223,7 +223,7 @@ ISO_TS_15066_QUASI_STATIC_N = 140.0
 ISO_TS_15066_TRANSIENT_N = 280.0
 
 
-def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], None]) -> list[ObstacleRow]:
+def run_obstacle_detectors(out_dir: str, url: Optional[str], progress: Callable[[str], None]) -> list[ObstacleRow]:
     """The obstacle with realistic sensors, the reflex triggered by each
     detector in turn, each calibrated for 1 false alarm per hour on the
     constant-velocity family (seeds 101, 102; the run uses seed 7)."""
@@ -262,7 +262,7 @@ def run_obstacle_detectors(out_dir: str, url: str, progress: Callable[[str], Non
 
 
 def run(
-    out_dir: str, url: str = launcher.DEFAULT_URL, progress: Callable[[str], None] = print
+    out_dir: str, url: Optional[str] = None, progress: Callable[[str], None] = print
 ) -> tuple[list[ObserverRow], list[ObstacleRow], dict[str, Any]]:
     """cdi-run paper: calibrates, runs every arm x sensor x case and the obstacle, writes results.json.
 
