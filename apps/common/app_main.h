@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "cdi/common/exit_codes.h"
+#include "cdi/common/interrupt.h"
 
 /// cdi::apps::ParseCommandLine in main(): returns from main with its exit
 /// code when the command line ends the run (--help, --version,
@@ -304,15 +305,24 @@ inline void ApplyRealtimeOptions(const RealtimeOptions& o) {
 }
 
 /// Runs body() and turns an exception into "<name>: <what>" and exit code 1
-/// (ExitCode::kError).
+/// (ExitCode::kError). SIGINT and SIGTERM (cdi/common/interrupt.h) end the
+/// program with "<name>: interrupted by SIGINT" and ExitCode::kInterrupted:
+/// at once while body() has not handed them to its loop, else once body()
+/// returns or throws, whatever it returned.
 template <typename Body>
 int RunMain(const char* name, Body&& body) {
+  common::InstallInterruptHandler(name);
+  int rc = common::ToInt(common::ExitCode::kError);
   try {
-    return body();
+    rc = body();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", name, e.what());
-    return common::ToInt(common::ExitCode::kError);
   }
+  if (const int signo = common::InterruptSignal(); signo != 0) {
+    std::fprintf(stderr, "%s\n", common::InterruptedMessage(name, signo).c_str());
+    return common::ToInt(common::ExitCode::kInterrupted);
+  }
+  return rc;
 }
 
 }  // namespace cdi::apps

@@ -99,6 +99,12 @@ def print_sweep(summary: SweepSummary, out: str) -> None:
     print(f"wrote {out}/report.md, summary.json, conditions.csv, rows.csv and plots")
 
 
+LCM_URL_HELP = (
+    "the LCM URL of the run's bus (held by the run while it lasts; another run on it is refused); "
+    "default: the first block of ports from the default URL's on that no other run holds"
+)
+
+
 def parser() -> Parser:
     """cdi-run's command line (test_options.py reads its numeric options)."""
     ap = Parser(
@@ -111,7 +117,7 @@ def parser() -> Parser:
     sub = ap.add_subparsers(dest="job", required=True, parser_class=Parser)
     pp = sub.add_parser("paper", help="the paper benchmark (the main job)")
     pp.add_argument("--out", required=True)
-    pp.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
+    pp.add_argument("--lcm-url", default=None, help=LCM_URL_HELP)
     sw = sub.add_parser("sweep", help="the detection benchmark at scale (in process)")
     sw.add_argument("--out", required=True)
     sw.add_argument(
@@ -127,7 +133,7 @@ def parser() -> Parser:
     cl.add_argument("--arm", default=DEFAULT_CONFIG["arm"], help="arm or robot file, or 'both' (the two planar arms)")
     cl.add_argument("--scenario", default=DEFAULT_CONFIG["scenario"])
     cl.add_argument("--sensor", default=DEFAULT_CONFIG["sensor"])
-    cl.add_argument("--lcm-url", default=launcher.DEFAULT_URL)
+    cl.add_argument("--lcm-url", default=None, help=LCM_URL_HELP)
     cl.add_argument("--prefix", default="")
     cl.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"])
     cl.add_argument("--hosts", type=integer_in(1, 4), default=1)
@@ -229,7 +235,8 @@ def main() -> int:
             else [paths.config("config/arms/rigid_2link.yaml"), paths.config("config/arms/flexible_2link.yaml")]
         ):
             name = os.path.splitext(os.path.basename(arm))[0]
-            print(f"cdi-run: {name}: plant + reaction over LCM ({args.lcm_url}), {args.mode} ...", flush=True)
+            bus = args.lcm_url or "a block of ports of its own"
+            print(f"cdi-run: {name}: plant + reaction over LCM ({bus}), {args.mode} ...", flush=True)
             try:
                 log, wall = closed_loop.run(
                     args.out,
