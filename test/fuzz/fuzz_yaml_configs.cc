@@ -45,7 +45,9 @@ namespace fs = std::filesystem;
 // A private directory (on a tmpfs where there is one) with a link to each
 // file of config/robots/ and the input as `input.yaml`, a file of its own (a
 // link to the memfd would not do: the check for an `extends` loop resolves
-// links); removed at exit.
+// links), and as `bus.key` (0600) for the key file reader, which refuses a
+// path it cannot resolve to a file whose directories only its owner may
+// write (a memfd's /proc/self/fd/N is such a path); removed at exit.
 class RobotDir {
  public:
   RobotDir() {
@@ -57,6 +59,8 @@ class RobotDir {
       fs::create_symlink(e.path(), dir_ / e.path().filename());
     }
     path_ = (dir_ / "input.yaml").string();
+    key_path_ = (dir_ / "bus.key").string();
+    fs::permissions(dir_, fs::perms::owner_all);
   }
   ~RobotDir() {
     std::error_code ignored;
@@ -69,10 +73,20 @@ class RobotDir {
     if (!f) std::abort();
     return path_;
   }
+  /// Replaces the key file's content (mode 0600); returns its path.
+  const std::string& SetKey(const std::uint8_t* data, std::size_t size) const {
+    {
+      std::ofstream f(key_path_, std::ios::binary | std::ios::trunc);
+      f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+      if (!f) std::abort();
+    }
+    fs::permissions(key_path_, fs::perms::owner_read | fs::perms::owner_write);
+    return key_path_;
+  }
 
  private:
   fs::path dir_;
-  std::string path_;
+  std::string path_, key_path_;
 };
 
 }  // namespace
@@ -80,7 +94,6 @@ class RobotDir {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
   static cdi::fuzz::MemFile file("cdi-fuzz-yaml");
-  static cdi::fuzz::MemFile key_file("cdi-fuzz-key", 0600);  // a key file must be its owner's alone
   static const RobotDir robots;
   static const cdi::model::Arm planar =
       cdi::model::LoadArm(std::string(CDI_SOURCE_DIR) + "/config/arms/rigid_2link.yaml");
@@ -89,7 +102,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int n = arm.num_joints();
   const int reader = (data[0] & 127) % 12;
   const std::string& path = reader == 6    ? robots.Set(data + 1, size - 1)
-                            : reader == 11 ? key_file.Set(data + 1, size - 1)
+                            : reader == 11 ? robots.SetKey(data + 1, size - 1)
                                            : file.Set(data + 1, size - 1);
   try {
     switch (reader) {

@@ -55,6 +55,9 @@ def app(name: str, *args: object, key: Optional[str] = None, **kw: Any) -> "subp
     argv = [paths.app(name), *map(str, args)]
     if name in KEYED and "--help" not in args:
         argv += ["--key-file", key or KEY]
+    # Calibration from recordings verifies them (or is told --insecure).
+    if name == "cdi-calibrate" and "--log" in args and "--key-file" not in args and "--insecure" not in args:
+        argv += ["--key-file", key or KEY]
     return subprocess.run(argv, capture_output=True, text=True, timeout=120, **kw)
 
 
@@ -617,7 +620,7 @@ class Safety(unittest.TestCase):
         write_csv(big_csv, rows=5000)
         calibrate = (
             f"{paths.app('cdi-calibrate')} --arm {paths.config(RIGID)} --observer {paths.config(SECOND)} "
-            f"--log {self.log} --out {mnt}/th.yaml"
+            f"--log {self.log} --out {mnt}/th.yaml --key-file {KEY}"
         )
         cases = {
             "cdi-import": (
