@@ -17,6 +17,7 @@ import errno
 import fcntl
 import os
 import re
+import stat
 import tempfile
 from dataclasses import dataclass
 from typing import Optional
@@ -32,13 +33,22 @@ class BusInUse(RuntimeError):
 
 
 def runtime_dir() -> str:
-    """Where the lock files are: $CDI_RUNTIME_DIR, else $XDG_RUNTIME_DIR/cdi, else <tmp>/cdi-<uid>; made 0700."""
+    """Where the lock files are: $CDI_RUNTIME_DIR, else $XDG_RUNTIME_DIR/cdi, else <tmp>/cdi-<uid>; made 0700.
+    @throws BusInUse when the folder is not a directory of this user's alone (a folder another user made
+        first in a shared /tmp could hold every lock, or plant links among them)"""
     d = os.environ.get("CDI_RUNTIME_DIR") or (
         os.path.join(os.environ["XDG_RUNTIME_DIR"], "cdi")
         if os.environ.get("XDG_RUNTIME_DIR")
         else os.path.join(tempfile.gettempdir(), f"cdi-{os.geteuid()}")
     )
     os.makedirs(d, mode=0o700, exist_ok=True)
+    st = os.lstat(d)
+    if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.geteuid() or st.st_mode & 0o077:
+        raise BusInUse(
+            f"{d}: the run's lock folder is not a directory of this user's alone (owner {st.st_uid}, mode "
+            f"{stat.S_IMODE(st.st_mode):04o}): expected a 0700 directory of user {os.geteuid()} "
+            "(set CDI_RUNTIME_DIR to one)"
+        )
     return d
 
 
@@ -98,7 +108,14 @@ def _lock_ports(ports: list[int], owner: str) -> tuple[Optional[list[int]], Opti
     fds: list[int] = []
     for port in ports:
         path = os.path.join(d, f"lcm-{ns}-{port}.lock")
-        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o600)
+        # No link is followed and nothing but a regular file of this user's is written.
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW | os.O_NONBLOCK, 0o600)
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode) or st.st_uid != os.geteuid():
+            os.close(fd)
+            for f in fds:
+                os.close(f)
+            raise BusInUse(f"{path}: not a lock file of this user's (owner {st.st_uid}): expected a regular file")
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as e:
