@@ -202,12 +202,14 @@ int main(int argc, char** argv) {
   app.add_option("--sinusoid-seed", sinusoids.seed, "spatial arms: seed of the first sinusoid (the i-th: + i)")
       ->check(IntegerIn(0, kMaxSeed, ""));
   std::string key_file;
-  app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
-      ->check(CLI::ExistingFile);
+  CLI::Option* key_option =
+      app.add_option("--key-file", key_file, "verify every event of the logs with this bus key file")
+          ->check(CLI::ExistingFile);
   bool insecure = false;
   app.add_flag("--insecure", insecure,
                "with --log: calibrate from recordings that are not authenticated (loud on stderr); default: "
-               "--log needs --key-file");
+               "--log needs --key-file")
+      ->excludes(key_option);  // a key given is a key used: every event verified
   CDI_PARSE(app, argc, argv);
   cdi::common::InstallInterruptHandler("cdi-calibrate");
   spec.identify_model = !no_identify && (recordings.empty() || identify_recordings);
