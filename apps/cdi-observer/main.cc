@@ -461,6 +461,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cdi-observer: %s\n", e.what());
       rc = ToInt(ExitCode::kRejected);
     }
+    // The loop is over: a signal from here on exits at once (removing the
+    // output's temporary file), and one that came during the loop is no result.
+    SetGracefulStop(false);
+    if (InterruptSignal() != 0) rc = ToInt(ExitCode::kInterrupted);
     // Written only for a result: a whole run (0) or the states before a
     // damaged input's damage (4); any other failure leaves the target as it was.
     if (rc == ToInt(ExitCode::kOk) || rc == ToInt(ExitCode::kDamagedLog)) {

@@ -114,6 +114,12 @@ class PlantProcess {
     plant_.ResetOnTrajectory(q, qd);
     node_.Subscribe(node_.Channel(channels::kArmCommand), &PlantProcess::OnCommand, this);
     tau_ = JointVector::Zero(arm_.num_joints());
+    // The step bound of --duration holds for the scenario's own duration too.
+    const double duration = o_.duration > 0 ? o_.duration : scenario_.duration;
+    if (!(duration * o_.rate <= 1e8)) {
+      throw std::invalid_argument(o_.scenario + ": duration " + NumberText(duration) + " s at --rate " +
+                                  NumberText(o_.rate) + " Hz: expected at most 1e8 steps per run");
+    }
   }
 
   int Run() {
@@ -186,9 +192,10 @@ class PlantProcess {
               ++node_.health().resent;
               resend_at = now + o_.resend_after;
             }
-            const int handled = node_.Handle(std::max(std::min(left, resend_at - now), 0.0));
+            const double wait = left > 0.0 ? std::min(left, resend_at - now) : 0.0;  // NaN: no wait
+            const int handled = node_.Handle(wait > 0.0 ? wait : 0.0);
             node_.MaybePublishHealth();
-            if (handled <= 0 && left <= 0.0) break;
+            if (handled <= 0 && !(left > 0.0)) break;  // a NaN wait expires too
           }
         }
         if (have_command_) last_valid = MonotonicSeconds();
@@ -213,6 +220,12 @@ class PlantProcess {
                      ::access(o_.latency_out.c_str(), F_OK) == 0 ? ", the existing file is untouched" : "");
       }
       return 3;
+    }
+    if (InterruptSignal() != 0) {  // an interrupted run's latencies are no result either
+      if (!o_.latency_out.empty()) {
+        std::fprintf(stderr, "cdi-plant: %s: not written (interrupted)\n", o_.latency_out.c_str());
+      }
+      return ToInt(ExitCode::kInterrupted);
     }
     WriteLatency();
     return 0;

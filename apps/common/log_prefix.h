@@ -16,10 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "cdi/common/interrupt.h"
+
 namespace cdi::apps {
 
 /// A private temporary copy of a log's first bytes, removed when it goes out
-/// of scope. Not copyable.
+/// of scope, or by the interrupt handler (cdi/common/interrupt.h). Not copyable.
 class LogPrefixCopy {
  public:
   /// Copies the first `bytes` bytes of `log` to a new file in TMPDIR (or /tmp).
@@ -36,10 +38,12 @@ class LogPrefixCopy {
       throw std::runtime_error(pattern + ": cannot create the copy of the log's whole part: " + std::strerror(errno));
     ::close(fd);
     path_ = name.data();
+    registration_.Reset(path_);  // a signal before the loop removes it too
     std::ifstream in(log, std::ios::binary);
     std::ofstream out(path_, std::ios::binary | std::ios::trunc);
     std::vector<char> buffer(1 << 20);
-    for (std::int64_t left = bytes; left > 0 && in;) {
+    std::int64_t left = bytes;
+    while (left > 0 && in) {
       const auto n =
           static_cast<std::streamsize>(std::min<std::int64_t>(left, static_cast<std::int64_t>(buffer.size())));
       in.read(buffer.data(), n);
@@ -47,9 +51,10 @@ class LogPrefixCopy {
       left -= in.gcount();
     }
     out.close();
-    if (!out) {
+    if (!out || left != 0) {
       ::unlink(path_.c_str());
-      throw std::runtime_error(path_ + ": writing the copy of " + log + "'s whole part failed (is the disk full?)");
+      throw std::runtime_error(path_ + ": the copy of " + log + "'s whole part is " + std::to_string(bytes - left) +
+                               " of " + std::to_string(bytes) + " bytes (is the disk full, or the log shorter now?)");
     }
   }
   ~LogPrefixCopy() { ::unlink(path_.c_str()); }
@@ -61,6 +66,7 @@ class LogPrefixCopy {
 
  private:
   std::string path_;
+  common::TemporaryRegistration registration_;
 };
 
 }  // namespace cdi::apps

@@ -326,7 +326,7 @@ bool LcmNode::WaitForPeers(const std::vector<std::string>& peers, double timeout
       all = all && (s == cdi::health_t::READY || s == cdi::health_t::RUNNING);
     }
     if (all) return true;
-    if (StopRequested() || MonotonicSeconds() > deadline) return false;
+    if (StopRequested() || !(MonotonicSeconds() <= deadline)) return false;  // a NaN deadline expires
     // Rate-limited: Handle() returns on every message, peers' READY included.
     health_.state = cdi::health_t::READY;
     MaybePublishHealth();
