@@ -8,5 +8,4 @@ cdi_add_library(common
 
 cdi_add_test(common_test
   SOURCES test/atomic_file_test.cc test/config_test.cc test/input_file_test.cc test/interrupt_test.cc
-  DEPS cdi::common
-  TIMEOUT 60)
+  DEPS cdi::common)

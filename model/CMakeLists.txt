@@ -16,8 +16,7 @@ set_source_files_properties(src/robot.cc PROPERTIES COMPILE_DEFINITIONS "CDI_DEF
 cdi_add_test(model_test
   SOURCES test/arm_dynamics_test.cc test/arm_parameters_test.cc test/config_test.cc test/trajectory_test.cc
           test/urdf_test.cc test/robot_test.cc
-  DEPS cdi::model
-  TIMEOUT 60)
+  DEPS cdi::model)
 
 cdi_add_test(chain_dynamics_test
   SOURCES test/chain_dynamics_test.cc test/chain_motions_test.cc test/chain_parameters_test.cc

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "cdi/common/input_file.h"
 #include "urdf_internal.h"
 
 namespace cdi::model {
@@ -326,6 +327,11 @@ void Reader::AddLink(const std::string& name, const Eigen::Isometry3d& pose, std
 }
 
 SerialChain Reader::Read() {
+  try {  // a FIFO or a device would block or never end: refused by type, unopened
+    common::RequireRegularFile(file_, "a URDF file");
+  } catch (const common::InputFileError& e) {
+    throw UrdfError(e.what());
+  }
   const tinyxml2::XMLError err = doc_.LoadFile(file_.c_str());
   if (err == tinyxml2::XML_ERROR_FILE_NOT_FOUND || err == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
       err == tinyxml2::XML_ERROR_FILE_READ_ERROR) {

@@ -4,6 +4,8 @@
 #include "cdi/model/urdf.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 
@@ -433,6 +435,22 @@ std::string LongWeldedUrdf(int welded, bool loop) {
          std::to_string(k) + "\"/><origin xyz=\"0 0 0.001\"/></joint>\n";
   }
   return s + "</robot>\n";
+}
+
+TEST(UrdfBounds, AFifoIsRefusedByTypeUnopened) {
+  // Opening a FIFO would wait for a writer: the test would not return.
+  const std::string path = testing::TempDir() + "robot_fifo.urdf";
+  ::unlink(path.c_str());
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+  UrdfChainOptions options;
+  options.tip_link = "tip";
+  try {
+    ChainFromUrdf(path, options);
+    FAIL() << "accepted a FIFO";
+  } catch (const UrdfError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": not a regular file (a FIFO): expected a regular file (a URDF file)");
+  }
+  ::unlink(path.c_str());
 }
 
 TEST(UrdfBounds, SixtyThousandWeldedLinksReadInLinearTime) {
