@@ -241,7 +241,9 @@ def prepare_run_key(log_path: str, staged: str, key_file: str | None = None) -> 
     @throws KeyFileError when `key_file` is the run's key or its log (the
         commit would replace the operator's key), or as load_key_file"""
     if key_file:
-        for output in (run_key_path(log_path), log_path):
+        stem, ext = os.path.splitext(log_path)
+        failed = f"{stem}.failed{ext}"  # where a failed run's recording and key go (launcher.Run.commit)
+        for output in (run_key_path(log_path), log_path, run_key_path(failed), failed):
             if os.path.lexists(key_file) and os.path.lexists(output) and os.path.samefile(key_file, output):
                 raise KeyFileError(
                     f"key file {key_file}: is the run's own output {output}: expected an installed key "

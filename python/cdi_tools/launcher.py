@@ -162,7 +162,7 @@ class Run:
         permissions: Optional[str] = None,
     ) -> None:
         self.out_dir = out_dir
-        os.makedirs(out_dir, exist_ok=True)
+        make_private_dirs(out_dir)
         # The authenticated bus (auth.py, docs/guides/security.md): a fresh
         # key per run, 0600 beside the log (<log>.key), handed to the
         # processes by path. It is staged under a temporary name and renamed
@@ -259,7 +259,6 @@ class Run:
         self._udp_drops_at_start = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
         self.udp_receive_drops: Optional[int] = None
         self.quiet = quiet
-        os.makedirs(out_dir, exist_ok=True)
         # The fault plan's own errors (a missing file, a bad key) are no
         # network problem: read it before any bus is opened.
         try:
@@ -386,7 +385,9 @@ class Run:
         return False
 
     def _release(self) -> None:
-        """Closes the LAN and lets the run's ports go (after its processes stopped)."""
+        """Closes the LAN and lets the run's ports go (after its processes
+        stopped); a staged key that no commit took is removed."""
+        self._remove_staged_key()
         if self.lan:
             self.lan.close()
         if self.lease:
@@ -664,6 +665,35 @@ class Run:
             os.remove(key_path)  # a previous run's: not this log's
         if failed:
             print(f"cdi launcher: the failed run's recording is kept in {out}", file=sys.stderr)
+
+
+def _umask() -> int:
+    """The process's umask, read without changing it (/proc/self/status)."""
+    with contextlib.suppress(OSError, ValueError):
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    return 0o022
+
+
+def make_private_dirs(path: str) -> None:
+    """Makes `path` and its missing parents writable by their owner only
+    (the umask's bits and group and other write removed): the run's key goes
+    there, and a key file is refused in a folder others may write to
+    (auth.load_key_file, as OpenSSH refuses one), so a group-writable umask
+    (002) must not make the run refuse its own key. A folder that exists
+    already is left as it is."""
+    missing = []
+    p = os.path.abspath(path)
+    while not os.path.isdir(p):
+        missing.append(p)
+        p = os.path.dirname(p)
+    umask = _umask()
+    for d in reversed(missing):
+        with contextlib.suppress(FileExistsError):
+            os.mkdir(d)
+        os.chmod(d, 0o777 & ~umask & ~0o022)
 
 
 def commit_log(parts: Sequence[str], out: str, tool: str = "cdi-run") -> None:
