@@ -10,6 +10,7 @@ The rule the C++ apps follow too (docs/reference/safety.md, "Every app
 
 import argparse
 import math
+import re
 import sys
 from collections.abc import Iterator, Sequence
 from typing import Any, NoReturn, Optional
@@ -31,10 +32,8 @@ class IntegerIn:
         return f"[{self.lo}, {self.hi}]" + (f" {self.unit}" if self.unit else "")
 
     def __call__(self, text: str) -> int:
-        try:
-            v: Optional[int] = int(text, 10)
-        except ValueError:
-            v = None
+        # A plain decimal literal, as the C++ apps take it: no blank, '+', '_' or exponent.
+        v: Optional[int] = int(text, 10) if re.fullmatch(r"-?[0-9]+", text) else None
         if v is None or not self.lo <= v <= self.hi:
             raise argparse.ArgumentTypeError(f"value '{text}': expected an integer in {self.range_text()}")
         return v

@@ -278,6 +278,7 @@ def main() -> int:
             )
             assert closed_loop.last_auth is not None  # closed_loop.run sets it
             print("  bus: " + closed_loop.describe_auth(closed_loop.last_auth))
+            print(f"  bus url: {closed_loop.last_url}")
             print(f"  log: {log}")
         return 0
     if args.job == "faults":

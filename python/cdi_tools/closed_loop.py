@@ -11,6 +11,8 @@ from cdi_tools import launcher, logs
 
 # The launcher's auth_report() of the last run() (for the run's report; None before the first).
 last_auth: Optional[launcher.AuthReport] = None
+# The LCM URL the last run() had its bus on (the leased one when none was given).
+last_url: Optional[str] = None
 
 
 def run(
@@ -60,8 +62,9 @@ def run(
         wall = time.monotonic() - t0
         r.drain_logger()
         r.stop_all()
-        global last_auth
+        global last_auth, last_url
         last_auth = r.auth_report()
+        last_url = r.url
         return r.log_path, wall
 
 

@@ -2,6 +2,10 @@
 common/include/cdi/common/exit_codes.h (docs/reference/safety.md)."""
 
 import enum
+import signal
+import sys
+from types import FrameType
+from typing import Callable, Optional
 
 
 class ExitCode(enum.IntEnum):
@@ -22,3 +26,26 @@ HELP = (
     "than the stated fraction rejected); 6 a result failed its check; 64 unusable command line; 130 interrupted. "
     "See docs/reference/safety.md."
 )
+
+
+def run_interruptible(program: str, main: Callable[[], int]) -> int:
+    """Runs a tool's main() with SIGINT and SIGTERM as an interruption: the
+    signal unwinds the tool (open_atomic removes its temporary file, the
+    target stays as it was), which says "<program>: interrupted by SIGx" and
+    returns INTERRUPTED (130), as the C++ apps do."""
+    received: list[int] = []
+
+    def on_signal(signo: int, frame: Optional[FrameType]) -> None:
+        received.append(signo)
+        raise KeyboardInterrupt
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return main()
+    except KeyboardInterrupt:
+        name = signal.Signals(received[0]).name if received else "SIGINT"
+        print(f"{program}: interrupted by {name}", file=sys.stderr)
+        return ExitCode.INTERRUPTED
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)

@@ -5,7 +5,7 @@ observers' output: --truth names the log with GROUND_TRUTH (the replay's
 input).
 
 Every event is authenticated, as cdi's processes authenticate what they
-receive: with the run's key beside the log (LOG.key), else --key-file. A log
+receive: with --key-file, or by default the run's key beside the log (LOG.key). A log
 with no key is refused unless --insecure; events that fail (a forgery, a
 replayed datagram, a flipped byte) are refused too, exit 4, unless
 --allow-damaged, which plots the rest and names what was left out.
@@ -264,12 +264,12 @@ class Unauthenticated(ValueError):
 
 
 def read_verified(path: str, key_file: Optional[str] = "auto", insecure: bool = False) -> logs.Log:
-    """The log at `path`, every event authenticated with the run's key beside
-    it (<log>.key) or, where there is none, `key_file` ("auto": none); what
-    fails is left out and counted (Log.refused).
+    """The log at `path`, every event authenticated with `key_file` or, for
+    "auto", the run's key beside it (<log>.key); what fails is left out and
+    counted (Log.refused).
     @throws Unauthenticated when there is no key and not `insecure`; with
         `insecure` and no key the log is read unauthenticated, and stderr says so"""
-    key = logs.run_key_file(path) or (None if key_file == "auto" else key_file)
+    key = logs.run_key_file(path) if key_file == "auto" else key_file
     if key is None:
         if not insecure:
             raise Unauthenticated(
@@ -369,8 +369,8 @@ def parser() -> Parser:
     ap.add_argument(
         "--key-file",
         default="auto",
-        help="the key the logs are signed with, for a log without its run's key beside it (LOG.key, "
-        "which is used where it exists): a replay's or an import's key",
+        help="the key the logs are signed with (a replay's or an import's key; default: the run's key "
+        "beside each log, LOG.key)",
     )
     ap.add_argument(
         "--insecure",
@@ -382,6 +382,11 @@ def parser() -> Parser:
 
 
 def main(argv: Optional[list[str]] = None) -> int:
+    """cdi-plot's command line; SIGINT and SIGTERM exit 130 with nothing written."""
+    return exit_codes.run_interruptible("cdi-plot", lambda: _main(argv))
+
+
+def _main(argv: Optional[list[str]]) -> int:
     args = parser().parse_args(argv)
     try:
         written = write(

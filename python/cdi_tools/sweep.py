@@ -925,6 +925,7 @@ def plot(out_dir: str, summary: SweepSummary, header: Sequence[str], raw: Sequen
         fig.suptitle(f"cdi sweep: {arm} arm, {sensor} sensors")
         fig.tight_layout()
         name = f"sweep_{arm}_{sensor}.png"
+        record_outputs(out_dir, [name])  # before it is written: --force may remove it whatever happens next
         with atomic.open_atomic(os.path.join(out_dir, name), "wb") as f:
             fig.savefig(f, dpi=90, format="png")
         plt.close(fig)
@@ -1094,7 +1095,6 @@ def report(out_dir: str, sweep_file: str) -> SweepSummary:
     summary = merge(out_dir)
     header, raw = read_rows(out_dir)
     plots = plot(out_dir, summary, header, raw)
-    record_outputs(out_dir, plots)
     infos = sorted(glob.glob(os.path.join(out_dir, "run-*-of-*.txt")))
     sim = wall = 0.0
     for path in infos:

@@ -96,6 +96,12 @@ class Isolation(unittest.TestCase):
         results = [r.communicate(timeout=300) for r in runs]
         for r, (_, err) in zip(runs, results):
             self.assertEqual(r.returncode, 0, err)
+        # Each on a bus of its own (cdi-run prints the URL it leased).
+        urls = [
+            next(line.split("bus url: ", 1)[1] for line in out.splitlines() if "bus url: " in line)
+            for out, _ in results
+        ]
+        self.assertNotEqual(urls[0], urls[1])
         for d in folders:
             log = os.path.join(d, "closed_loop_rigid_2link.lcm")
             # The Python reader under the run's key refuses nothing: no datagram of the other run.
@@ -191,6 +197,8 @@ class Isolation(unittest.TestCase):
             "shared",
             "--key-file",
             key,
+            "--startup-timeout",  # far beyond the test's own time-out: only the signal can end the wait
+            "3600",
         ]
         for signo, name in ((signal.SIGINT, "SIGINT"), (signal.SIGTERM, "SIGTERM")):
             seen.clear()
@@ -208,8 +216,6 @@ class Isolation(unittest.TestCase):
             self.assertEqual(p.returncode, INTERRUPTED, err)
             self.assertIn(f"cdi-plant: interrupted by {name}", err)
             self.assertNotIn("not ready within", err)
-            # Well before the 30 s start-up timeout: the signal, not the timeout, ended the wait.
-            self.assertLess(time.monotonic() - t0, 25.0)
 
 
 if __name__ == "__main__":
