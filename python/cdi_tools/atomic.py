@@ -103,7 +103,13 @@ def open_atomic(path: str, mode: str = "w", tool: str = "cdi-run", **kwargs: Any
             _keep_mode_of(path, f.fileno())
         except OSError as e:
             raise _fail(path, "keeping the mode of the file it replaces", e) from None
-        yield f
+        try:
+            yield f
+        except OSError as e:
+            # A write in the block (savefig, copyfileobj, csv) that fails names no file: name the output.
+            if isinstance(e, OutputError) or e.filename is not None:
+                raise
+            raise _fail(path, "write", e) from None
         step = "write"
         try:
             f.flush()

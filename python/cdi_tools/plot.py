@@ -404,7 +404,8 @@ def _main(argv: Optional[list[str]]) -> int:
         print(f"cdi-plot: {e}; nothing written", file=sys.stderr)
         return ExitCode.DAMAGED_LOG
     except (ValueError, OSError, auth.KeyFileError) as e:
-        print(f"cdi-plot: {e}", file=sys.stderr)
+        # An output error's text names the path and the step ("[Errno 28]" alone would not).
+        print(f"cdi-plot: {e.strerror if isinstance(e, atomic.OutputError) else e}", file=sys.stderr)
         return ExitCode.ERROR
     return ExitCode.OK
 

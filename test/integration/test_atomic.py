@@ -119,12 +119,15 @@ class AtomicWriterFaults(unittest.TestCase):
 
     def test_write_that_fails_in_the_block(self) -> None:
         # A write that fails inside the caller's block (the text layer passes a
-        # write larger than its buffer on at once): the OSError is the caller's
-        # to report, and the target stays.
-        with file_size_limit(4096), self.assertRaises(OSError) as cm:
+        # write larger than its buffer on at once, as savefig and a full disk
+        # do): the error names the output and the step, not a bare
+        # "[Errno 27]", and the target stays.
+        with file_size_limit(4096), self.assertRaises(atomic.OutputError) as cm:
             with atomic.open_atomic(self.target, tool="") as f:
                 f.write("y" * 1000000)
         self.assertEqual(cm.exception.errno, errno.EFBIG)
+        self.assertIn(f"{self.target}: write: ", str(cm.exception))
+        self.assertIn("the existing file is untouched", str(cm.exception))
         with open(self.target) as f:
             self.assertEqual(f.read(), OLD)
         self.assertEqual(os.listdir(self.dir), ["out.txt"])
