@@ -21,7 +21,7 @@ import subprocess
 import sys
 import time
 
-from cdi_tools import paths, slurm_cluster
+from cdi_tools import exit_codes, paths, slurm_cluster
 from cdi_tools.argtypes import Parser, integer_in
 
 CDI_RUN = [sys.executable, os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")]
@@ -183,4 +183,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(exit_codes.run_interruptible("cdi_tools.bench_slurm", main))

@@ -38,7 +38,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Callable, Optional
 
-from cdi_tools import atomic, sweep, sweep_summary
+from cdi_tools import atomic, exit_codes, sweep, sweep_summary
 from cdi_tools.argtypes import Parser
 from cdi_tools.sweep_summary import EqualRate, FalseAlarms, SweepSummary
 
@@ -364,4 +364,4 @@ def gather(campaign_args: list[str], partial_args: list[str]) -> list[Campaign]:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(exit_codes.run_interruptible("cdi_tools.fa_report", main))

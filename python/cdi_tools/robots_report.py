@@ -23,7 +23,7 @@ import sys
 from dataclasses import dataclass
 from typing import Optional, cast
 
-from cdi_tools import atomic, sweep_summary
+from cdi_tools import atomic, exit_codes, sweep_summary
 from cdi_tools.argtypes import Parser
 from cdi_tools.sweep import fmt
 
@@ -172,4 +172,4 @@ def main(argv: Optional[list[str]] = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(exit_codes.run_interruptible("cdi_tools.robots_report", main))
