@@ -109,14 +109,14 @@ std::string ResolveKeyPath(const std::string& path) {
     todo.insert(todo.begin(), parts.begin(), parts.end());
   };
   std::string cur = "/";
-  if (path.empty() || path[0] != '/') {
+  push_front(path);
+  if (path.empty() || path[0] != '/') {  // a relative path starts at the working directory
     char cwd[PATH_MAX];
     if (::getcwd(cwd, sizeof(cwd)) == nullptr) {
       throw std::runtime_error("key file " + path + ": the working directory: " + std::strerror(errno));
     }
     push_front(cwd);
   }
-  push_front(path);
   int links = 0;
   while (!todo.empty()) {
     const std::string name = todo.front();

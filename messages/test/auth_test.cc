@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -266,6 +267,22 @@ TEST(Auth, KeyFilesAreReadOnlyWhenPrivateAndWellFormed) {
 
 // The key file's path is checked as OpenSSH checks a private key's
 // (LoadKeyFile): each refusal names the path and the rule.
+TEST(Auth, ARelativeKeyPathStartsAtTheWorkingDirectory) {
+  const std::string dir = PrivateDir() + "relative";
+  ::mkdir(dir.c_str(), 0700);
+  const std::string key = dir + "/bus.key";
+  std::remove(key.c_str());
+  std::ofstream(key) << "1 " + KeyHex(0x40) + "\n";
+  ::chmod(key.c_str(), 0600);
+  char before[PATH_MAX];
+  ASSERT_NE(::getcwd(before, sizeof(before)), nullptr);
+  ASSERT_EQ(::chdir(dir.c_str()), 0);
+  EXPECT_NO_THROW(LoadKeyFile("bus.key"));
+  EXPECT_NO_THROW(LoadKeyFile("./bus.key"));
+  EXPECT_NO_THROW(LoadKeyFile("../relative/bus.key"));
+  ASSERT_EQ(::chdir(before), 0);
+}
+
 TEST(Auth, KeyFilesAreRefusedWhereAnotherUserCouldReplaceThem) {
   const std::string line = "1 " + KeyHex(0x40) + "\n";
   // A directory that group or others may write: the key's own, even sticky.
