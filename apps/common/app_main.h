@@ -66,9 +66,20 @@ inline std::string RangeText(const std::string& min, const std::string& max, con
   return "[" + min + ", " + max + "]" + (unit.empty() ? "" : " " + unit);
 }
 
-}  // namespace detail
-
-namespace detail {
+/// The one integer parse of IntegerIn and ParseInteger: a plain decimal
+/// literal (an optional '-', digits; no blank, '+', fraction or exponent,
+/// as the Python tools' integer_in) in [min, max].
+/// @returns the value, or nullopt for anything else
+inline std::optional<long long> WholeIntegerIn(const std::string& s, long long min, long long max) {
+  if (s.empty() || !(s.front() == '-' || std::isdigit(static_cast<unsigned char>(s.front())) != 0)) {
+    return std::nullopt;
+  }
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (*end != '\0' || errno != 0 || v < min || v > max) return std::nullopt;
+  return v;
+}
 
 /// The one finite-number check of Within and ZeroOrWithin: NaN and ±inf
 /// never pass, nor leading blanks or trailing characters; with `zero_is_off`
@@ -129,14 +140,8 @@ inline CLI::Validator IntegerIn(long long min, long long max, const std::string&
   const std::string range = detail::RangeText(std::to_string(min), std::to_string(max), unit);
   return CLI::Validator(
       [min, max, range](std::string& s) -> std::string {
-        char* end = nullptr;
-        errno = 0;
-        const long long v = std::strtoll(s.c_str(), &end, 10);
-        if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' || errno != 0 ||
-            v < min || v > max) {
-          return "value '" + s + "': expected an integer in " + range;
-        }
-        return std::string();
+        return detail::WholeIntegerIn(s, min, max) ? std::string()
+                                                   : "value '" + s + "': expected an integer in " + range;
       },
       "in " + range, kRangeValidatorName);
 }
@@ -217,15 +222,12 @@ inline std::optional<int> ParseCommandLine(CLI::App& app, int argc, char** argv)
 /// Parses a whole decimal integer in [min, max]; throws std::invalid_argument
 /// "WHAT: value 'S': expected an integer in [min, max]".
 inline long ParseInteger(const std::string& what, const std::string& s, long min, long max) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || std::isspace(static_cast<unsigned char>(s.front())) != 0 || *end != '\0' || errno != 0 || v < min ||
-      v > max) {
+  const std::optional<long long> v = detail::WholeIntegerIn(s, min, max);
+  if (!v) {
     throw std::invalid_argument(what + ": value '" + s + "': expected an integer in [" + std::to_string(min) + ", " +
                                 std::to_string(max) + "]");
   }
-  return v;
+  return static_cast<long>(*v);
 }
 
 /// --lcm-url, --prefix, --traffic and --faults.
