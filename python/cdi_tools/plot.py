@@ -173,7 +173,10 @@ def figure(
         for p, lg in ((log_path, log), (truth_path, truth_log))
         if p and lg.refused and (p == log_path or truth_log is not log)
     ]
-    if dropped and not allow_damaged:
+    # A copy of a datagram already taken (cause "replay": a resent or twice-received datagram, which the
+    # logger records as the bus carried it) is left out and said; a forged or unsigned one refuses the log.
+    forged = [lg for lg in (log, truth_log) if any(n for c, n in lg.refused.items() if c != "replay")]
+    if forged and not allow_damaged:
         raise DamagedLog("; ".join(dropped) + "; --allow-damaged plots the events that authenticate")
     for d in dropped:
         print(f"cdi-plot: {d}", file=sys.stderr)
