@@ -69,6 +69,51 @@ TEST(SlidingModeObserver, SuperTwistingReachesAConstantTorqueInFiniteTime) {
   std::printf("super-twisting, 0.3-0.6 s after the step: |r - tau_e| <= %.4f N·m\n", worst_late);
 }
 
+TEST(SlidingModeObserver, LongIntervalsAreIntegratedInStableSubsteps) {
+  // The linear part at the shipped gains (S1 = 120, S2 = 3200: poles −40 and
+  // −80 /s) on every 30th sample (30 ms apart, as across a recording's gap):
+  // one explicit Euler step of 30 ms has |1 − 80 × 0.03| > 1 and diverges;
+  // in substeps of ≤ 0.2/120 s it settles. 0.3–0.6 s after the step
+  // (e^{−40 t} ≤ 6e-6 of the transient left) what remains is the data's own
+  // error over 30 ms intervals (β by the trapezoid while the arm
+  // accelerates, the 1 ms velocity difference): the first-order observer,
+  // discretized exactly for any interval, shows it on the same samples
+  // (about 3 % here); the substeps may add at most 0.5 % of τ_e to it.
+  SlidingModeGains g{JointVector::Zero(2), JointVector::Zero(2), JointVector::Constant(2, 120.0),
+                     JointVector::Constant(2, 3200.0)};
+  const ArmModel arm = TestArm(false);
+  SlidingModeObserver o(arm, g, false);
+  // Each kept sample carries the mean of the torques over its 30 ms, the
+  // torque that gives the interval's true impulse (the controller's torque
+  // changes every millisecond as the arm moves).
+  const std::vector<MeasuredState> all = Simulate(arm, kTauE, 210, 811, 0.0, 1);
+  std::vector<MeasuredState> every30;
+  for (std::size_t k = 0; k < all.size(); k += 30) {
+    MeasuredState x = all[k];
+    if (k > 0) {
+      x.tau_motor.setZero();
+      for (std::size_t i = k - 30; i < k; ++i) x.tau_motor += all[i].tau_motor / 30.0;
+    }
+    x.tau_elastic = x.tau_motor;
+    every30.push_back(x);
+  }
+  double worst_late = 0.0, mo_late = 0.0;
+  ObserverGains fo{ObserverKind::kFirstOrder, JointVector::Constant(2, 40.0), JointVector::Zero(2),
+                   JointVector::Zero(2)};
+  MomentumObserver mo(arm, fo, false, 1e-3);
+  for (const MeasuredState& x : every30) {
+    const JointVector& rm = mo.Update(x);
+    if (x.time >= 0.51) mo_late = std::max(mo_late, ((rm - kTauE).cwiseQuotient(kTauE)).cwiseAbs().maxCoeff());
+    const JointVector& r = o.Update(x);
+    ASSERT_TRUE(r.allFinite());
+    if (x.time >= 0.51) worst_late = std::max(worst_late, ((r - kTauE).cwiseQuotient(kTauE)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst_late, mo_late + 0.005);
+  EXPECT_LT(mo_late, 0.05);
+  std::printf("30 ms intervals, 0.3-0.6 s after the step: |r - tau_e|/|tau_e| <= %.4f (first order: %.4f)\n",
+              worst_late, mo_late);
+}
+
 TEST(KalmanMomentumObserver, InnovationsUnderNoiseAloneHaveThePredictedVariance) {
   // At rest, encoder noise σ, the velocity the backward difference: the
   // measurement z = M̂q̇ has noise variance (M̂M̂ᵀ)_jj · 2σ²/Δt², which is

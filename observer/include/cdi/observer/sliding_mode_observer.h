@@ -13,7 +13,12 @@
 /// exactly, the rest by the trapezoid); the correction terms by explicit
 /// Euler on the error after the impulse, as the authors' 1 kHz
 /// implementation does (so sgn(e) chatters at the sample rate: the
-/// algorithm's own noise). Eigen + cdi::model only.
+/// algorithm's own noise). Explicit Euler on the linear part is stable for
+/// steps up to about 2/λ_max (λ of s² + S1 s + S2: 25 ms at the shipped
+/// gains), so an interval longer than kMaxStepFraction / max(S1, √S2)
+/// (1.7 ms at the shipped gains: never at 1 kHz) is integrated in N equal
+/// substeps, with p and β's impulse linear across the interval (the samples
+/// say nothing of their path between them). Eigen + cdi::model only.
 
 #include "cdi/model/arm.h"
 #include "cdi/model/chain_dynamics.h"
@@ -32,6 +37,9 @@ struct SlidingModeGains {
 
 class SlidingModeObserver {
  public:
+  /// The longest Euler step is this fraction of 1/max(S1, √S2) [−].
+  static constexpr double kMaxStepFraction = 0.2;
+
   /// @param model the observer's model of the arm
   /// @param gains per-joint gains, each of size n
   /// @param friction_compensation true to subtract the model's friction from the known force
@@ -61,7 +69,8 @@ class SlidingModeObserver {
   bool friction_compensation_;
   bool initialized_ = false;
   double last_time_ = 0.0;
-  model::JointVector p_hat_, last_h_, r_;
+  double max_step_ = 0.0;  // [s], kMaxStepFraction / max(S1, √S2)
+  model::JointVector p_hat_, last_h_, last_p_, r_;
 };
 
 }  // namespace cdi::observer
