@@ -13,9 +13,14 @@
 ///                 [--speeds 0.5 1 2 3] [--seeds 101 102] [--table-speed 2] [--target-rate 1]
 /// Or from recordings instead of simulation (a lab's collision-free runs,
 /// e.g. imported by cdi-import): every ARM_STATE of each log, validated as
-/// cdi-observer validates it, runs through the observer (constant r0); its
-/// control period must be 1/--rate (the recording's rate):
-///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml [--rate 500]
+/// cdi-observer validates it, runs through the observer (constant r0) over
+/// its true sample times. The detector is made for the recordings' nominal
+/// period: their control period (every state of every log the same), or
+/// 1/--rate when given, which they must then carry:
+///   cdi-calibrate --arm A --observer O --log free1.lcm --log free2.lcm --out th.yaml [--rate R]
+/// It prints the detector's armed time (the fraction of the samples after
+/// the settle on which it could detect); below kMinArmedFraction
+/// (cdi/sim/calibration.h) nothing is written and it exits 7.
 /// A recording with fewer than two ARM_STATE on its channel (a wrong
 /// --prefix, a log of other messages) exits 5 with the counts, as a replay
 /// that accepted nothing. --out may be none of the inputs (configs, a
@@ -65,8 +70,8 @@ cdi::messages::Rejection DecodeEvent(const lcm::LogEvent& e, bool accept_unsigne
 // `accept_unsigned` (--insecure): events without a trailer are read too.
 std::vector<cdi::model::MeasuredState> ReadRecording(const std::string& path, const std::string& prefix,
                                                      const cdi::model::Arm& arm,
-                                                     const std::optional<cdi::messages::KeyRing>& keys, double rate,
-                                                     bool accept_unsigned) {
+                                                     const std::optional<cdi::messages::KeyRing>& keys, double* period,
+                                                     bool given_rate, bool accept_unsigned) {
   const int joints = arm.num_joints();
   // A FIFO or a device has no end and LCM's reader would block on it.
   cdi::common::RequireRegularFile(path, "an LCM log (--log)");
@@ -103,11 +108,13 @@ std::vector<cdi::model::MeasuredState> ReadRecording(const std::string& path, co
     if (r == cdi::messages::Rejection::kNone) {
       const std::string mismatch = cdi::messages::ArmIdentityMismatch(msg, arm.flexible(), joints, arm.name());
       if (!mismatch.empty()) throw std::runtime_error(path + ": " + mismatch);
-      // The detector is discretized for --rate: a recording at another rate is refused.
-      if (!(std::abs(msg.control_period * rate - 1.0) <= 1e-9)) {
-        char text[160];
-        std::snprintf(text, sizeof text, ": control period %g s (%g Hz): expected --rate %g (given: %g Hz)",
-                      msg.control_period, 1.0 / msg.control_period, 1.0 / msg.control_period, rate);
+      // One nominal period for every state of every recording: --rate's, or the first state's.
+      if (*period <= 0.0) *period = msg.control_period;
+      if (!(std::abs(msg.control_period / *period - 1.0) <= 1e-9)) {
+        char text[200];
+        std::snprintf(text, sizeof text, ": control period %g s (%g Hz): expected %g s (%g Hz; %s)", msg.control_period,
+                      1.0 / msg.control_period, *period, 1.0 / *period,
+                      given_rate ? "--rate" : "the first recording's first state's, or give --rate");
         throw std::runtime_error(path + ": event " + std::to_string(e->eventnum) + " on " + channel + text);
       }
     }
@@ -171,7 +178,8 @@ int main(int argc, char** argv) {
   app.add_option("--log", recordings, "calibrate from this collision-free LCM log instead (repeat)")
       ->check(CLI::ExistingFile);
   app.add_option("--prefix", prefix, "channel prefix of the logs");
-  app.add_option("--rate", rate, "the logs' control rate [Hz]")->check(Within(1.0, 1e6, "Hz"));
+  app.add_option("--rate", rate, "with --log: the logs' nominal rate [Hz] (default: their control period's)")
+      ->check(Within(1.0, 1e6, "Hz"));
   app.add_option(
          "--target-rate", spec.target_rate_per_hour,
          "> 0: threshold for this false-alarm rate [1/h] (Gumbel fit of 1 s block maxima) instead of the margins")
@@ -211,6 +219,8 @@ int main(int argc, char** argv) {
                "--log needs --key-file")
       ->excludes(key_option);  // a key given is a key used: every event verified
   CDI_PARSE(app, argc, argv);
+  const bool given_rate = app.count("--rate") > 0;
+  double period = given_rate ? 1.0 / rate : 0.0;  // [s]; 0: the recordings' (ReadRecording)
   cdi::common::InstallInterruptHandler("cdi-calibrate");
   spec.identify_model = !no_identify && (recordings.empty() || identify_recordings);
   spec.mode = mode == "shifted" ? BandMode::kShifted : BandMode::kWidened;
@@ -270,17 +280,27 @@ int main(int argc, char** argv) {
       const std::optional<KeyRing> keys =
           key_file.empty() ? std::nullopt : std::optional<KeyRing>(LoadKeyFile(key_file));
       try {
-        for (const std::string& p : recordings) recs.push_back(ReadRecording(p, prefix, s.arm, keys, rate, insecure));
+        for (const std::string& p : recordings) {
+          recs.push_back(ReadRecording(p, prefix, s.arm, keys, &period, given_rate, insecure));
+        }
       } catch (const NothingAccepted& e) {
         std::fprintf(stderr, "cdi-calibrate: %s\n", e.what());
         return ToInt(ExitCode::kRejected);
       }
       std::vector<RecordingIdentification> fits;
       try {
-        th = CalibrateFromRecordings(s.arm, s.observers, recs, 1.0 / rate, spec, &fits, &warnings)[0];
+        std::vector<double> armed;
+        th = CalibrateFromRecordings(s.arm, s.observers, recs, period, spec, &fits, &warnings, &armed)[0];
+        std::printf(
+            "cdi-calibrate: %s: armed on %.2f %% of the samples after the settle (%.3g s); nominal period "
+            "%g s\n",
+            s.observers[0].name.c_str(), 100.0 * armed[0], spec.settle, period);
       } catch (const IdentificationRefused& e) {
         std::fprintf(stderr, "cdi-calibrate: %s; nothing written\n", e.what());
         return ToInt(ExitCode::kRejected);
+      } catch (const DetectorNotArmed& e) {
+        std::fprintf(stderr, "cdi-calibrate: %s\n", e.what());
+        return ToInt(ExitCode::kNotArmed);
       }
       for (const RecordingIdentification& f : fits) {
         std::printf(
@@ -294,11 +314,12 @@ int main(int argc, char** argv) {
       }
     }
     if (recordings.empty()) {
-      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, s.sensor.name, SensorParameterText(s.sensor));
+      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, s.sensor.name, SensorParameterText(s.sensor),
+                                          s.plant.control_period);
     } else {
       std::string names;
       for (const std::string& p : recordings) names += p + "\n";
-      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, "recording", names);
+      th.identity = MakeThresholdIdentity(s.observers[0], s.arm, "recording", names, period);
     }
     std::ostringstream c;
     c << "arm " << arm_path << ", observer " << observer << ", sensor " << sensor;

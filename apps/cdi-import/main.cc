@@ -20,16 +20,31 @@
 ///                                         are --force-link and --force-point
 /// Columns may come in any order; an unknown column is an error (a typo would
 /// otherwise pass silently) unless --ignore-column names it, and the tool
-/// lists the columns it ignored. The rate is --rate: each row becomes
-/// ARM_STATE with control_period 1/rate (which cdi-observer and
-/// cdi-calibrate --log check against their own --rate) and, with a force,
-/// GROUND_TRUTH with τ_e = Jᵀ(q) F from the arm model, at step
-/// k = round((t − t₀)·rate) and time t − t₀, validated by exactly the checks a
+/// lists the columns it ignored. Sample times are taken as the recording has
+/// them: any strictly increasing times, with jitter, gaps (lost cycles) and
+/// bursts. A first pass over the time column finds the nominal period Δ̄:
+/// the mean of the intervals within 25 % of the median interval (a
+/// log-spaced histogram of 2000 bins per decade, memory independent of the
+/// rows; timestamps rounded to a microsecond, or jittered, average out, and
+/// gaps and bursts are left out; a regular recording gives its period
+/// exactly), and a rate within 1 ppm of a whole number of Hz is taken as
+/// that number.
+/// --rate R sets Δ̄ = 1/R instead, and is refused if the median interval is
+/// not within [0.5, 1.5]/R. Each row becomes ARM_STATE with its true time
+/// t − t₀ (sim_time), control_period Δ̄ (the nominal period cdi-observer and
+/// cdi-calibrate --log take from the log), and step
+/// k = max(k_prev + 1, round((t − t₀)/Δ̄)): one step per nominal period,
+/// a gap skips steps, a burst (rows closer than Δ̄) takes the next step.
+/// With a force, GROUND_TRUTH carries τ_e = Jᵀ(q) F from the arm model at
+/// the same step and time. Every state is validated by exactly the checks a
 /// live message gets (cdi::messages::ReadState after an encode/decode round trip);
-/// the last row is marked PLANT_DONE. Rows closer than a period are refused;
-/// a missing row is a gap (counted, said), and rows that are on average
-/// more than 1.5 periods apart are refused (the recording's rate is not
-/// --rate). Any error names the file, the row
+/// the last row is marked PLANT_DONE. The tool says what it found: the rate,
+/// the intervals' 1st, 50th and 99th percentiles and largest, the gaps
+/// (intervals > 1.5 Δ̄; the longest named by row and time) and the bursts
+/// (intervals < 0.5 Δ̄); a recording whose gaps are more than 1 % of its
+/// intervals, or with a gap longer than kLongGap, is a warning on stderr.
+/// A row at the same time as the previous one, or before it, is an error
+/// naming both rows. Any error names the file, the row
 /// (1-based line number) and the column, and nothing is written: the log
 /// is streamed row by row into a temporary file beside --out (memory
 /// independent of the number of rows) that replaces --out only when every
@@ -44,7 +59,7 @@
 /// to import: exit 5 (ExitCode::kRejected) with the counts. --out may be
 /// none of the inputs (the CSV, the arm file, a robot's URDF, the key file).
 /// Each --force-point coordinate is a finite number in [-10, 10] m (exit 64).
-///   cdi-import rec.csv --arm config/arms/rigid_2link.yaml --out rec.lcm --key-file K [--rate 1000]
+///   cdi-import rec.csv --arm config/arms/rigid_2link.yaml --out rec.lcm --key-file K [--rate R]
 ///              [--force-link 2 --force-point 0.4 0] [--contact-threshold 0.5] [--prefix P]
 ///              [--torque-constant KT... --gear-ratio N...] [--ignore-column NAME...]
 #include <CLI/CLI.hpp>
@@ -91,9 +106,14 @@ struct Column {
 // of kMaxJoints joints at 17 significant digits each needs a few kilobytes.
 constexpr std::size_t kMaxLineBytes = 65536;
 
-// The fraction of control periods without a row above which the import
-// warns on stderr that the recording may be at another rate than --rate.
-constexpr double kMissingRowsWarning = 0.01;
+// The fraction of intervals that are gaps (> 1.5 nominal periods) above
+// which the import warns on stderr: a lossy recording, or bursts of rows
+// around a slower rate.
+constexpr double kGapFractionWarning = 0.01;
+// A gap longer than this [s] is a warning too: the detectors bridge gaps up
+// to their own documented length (the GLR's max_gap, 0.05 s by default) and
+// restart after a longer one.
+constexpr double kLongGap = 0.05;
 
 struct ImportError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -137,6 +157,64 @@ const std::map<std::string, std::map<std::string, double>> kUnits = {
     {"force", {{"N", 1.0}}},
 };
 
+// The intervals between a recording's rows, in a log-spaced histogram
+// (memory independent of the number of rows): kBinsPerDecade bins per decade
+// from kMinInterval to kMaxInterval, each with its count and the sum of its
+// intervals, so that a quantile is the mean of the intervals in its bin
+// (within 0.12 % of the exact quantile; exact when they are all equal).
+class IntervalHistogram {
+ public:
+  static constexpr int kBinsPerDecade = 2000;
+  static constexpr double kMinInterval = 1e-7, kMaxInterval = 1e5;  // [s]
+
+  IntervalHistogram()
+      : count_(static_cast<std::size_t>(kBinsPerDecade * std::log10(kMaxInterval / kMinInterval)) + 1, 0),
+        sum_(count_.size(), 0.0) {}
+
+  /// @param dt an interval [s] > 0 (clamped into the histogram's range)
+  void Add(double dt) {
+    const double x = std::log10(std::max(dt, kMinInterval) / kMinInterval) * kBinsPerDecade;
+    const std::size_t b = std::min(count_.size() - 1, static_cast<std::size_t>(x));
+    ++count_[b];
+    sum_[b] += dt;
+    ++total_;
+    largest_ = std::max(largest_, dt);
+  }
+  /// The p-quantile (0 < p ≤ 1) [s]: the mean interval of the bin holding it.
+  double Quantile(double p) const {
+    const long rank = std::max<long>(1, static_cast<long>(std::ceil(p * static_cast<double>(total_))));
+    long seen = 0;
+    for (std::size_t b = 0; b < count_.size(); ++b) {
+      seen += count_[b];
+      if (seen >= rank) return sum_[b] / static_cast<double>(count_[b]);
+    }
+    return largest_;
+  }
+  /// The mean of the intervals within [1 − rel, 1 + rel] × center [s] (bins
+  /// whose mean lies there; center if none).
+  double MeanNear(double center, double rel) const {
+    long n = 0;
+    double sum = 0.0;
+    for (std::size_t b = 0; b < count_.size(); ++b) {
+      if (count_[b] == 0) continue;
+      const double mean = sum_[b] / static_cast<double>(count_[b]);
+      if (mean >= (1.0 - rel) * center && mean <= (1.0 + rel) * center) {
+        n += count_[b];
+        sum += sum_[b];
+      }
+    }
+    return n > 0 ? sum / static_cast<double>(n) : center;
+  }
+  long total() const { return total_; }
+  double largest() const { return largest_; }
+
+ private:
+  std::vector<long> count_;
+  std::vector<double> sum_;
+  long total_ = 0;
+  double largest_ = 0.0;
+};
+
 // Per joint: link-side torque per ampere of motor current,
 // gear_ratio · torque_constant [N·m/A] (empty: no current columns allowed).
 struct CurrentScale {
@@ -146,11 +224,11 @@ struct CurrentScale {
 
 class Importer {
  public:
+  /// @param rate the nominal rate [Hz] (--rate), or 0: the recording's (the median interval)
   Importer(std::string path, const Arm& arm, double rate, CurrentScale currents, std::set<std::string> ignore)
       : path_(std::move(path)),
         arm_(arm),
-        dt_(1.0 / rate),
-        rate_(rate),
+        given_rate_(rate),
         currents_(std::move(currents)),
         ignore_(std::move(ignore)) {
     if (!arm_.is_planar()) {  // a planar arm's terms are its closed forms (arm_dynamics.h)
@@ -167,6 +245,8 @@ class Importer {
 
   void ReadHeader(int line, const std::vector<std::string>& cells) {
     const int n = arm_.num_joints();
+    columns_.clear();  // read once per pass
+    ignored_.clear();
     std::map<std::string, std::string> kind_of;
     kind_of["t"] = "time";
     for (int i = 1; i <= n; ++i) {
@@ -298,20 +378,28 @@ class Importer {
   };
 
   Sample ReadRow(int line, const std::vector<std::string>& cells) {
-    if (cells.size() != width_) {
-      Fail(line, "", std::to_string(cells.size()) + " cells", std::to_string(width_) + " cells as in the header");
-    }
     Sample s;
     s.line = line;
-    const double t = Cell(line, cells, "t");
-    if (rows_ == 0) t0_ = t;
-    if (rows_ > 0 && !(t > last_t_)) {
-      Fail(line, columns_.at("t").name, cells[static_cast<std::size_t>(columns_.at("t").index)],
-           "a time after the previous row's (" + std::to_string(last_t_) + " s): time must increase");
+    const double t = RowTime(line, cells);
+    s.x.time = t - t0_;
+    // One step per nominal period: a gap skips steps, a burst takes the next.
+    s.x.step = std::max<std::int64_t>(last_row_step_ + 1, std::llround(s.x.time / dt_));
+    last_row_step_ = s.x.step;
+    if (rows_ > 0) {
+      const double interval = t - last_t_;
+      if (interval > 1.5 * dt_) {
+        ++gaps_;
+        if (interval > longest_gap_) {
+          longest_gap_ = interval;
+          longest_gap_line_ = line;
+          longest_gap_time_ = s.x.time;
+        }
+      } else if (interval < 0.5 * dt_) {
+        ++bursts_;
+      }
     }
     last_t_ = t;
-    s.x.time = t - t0_;
-    s.x.step = std::lround(s.x.time / dt_);
+    last_t_line_ = line;
     s.x.q = Joints(line, cells, "q");
     s.x.qd = Joints(line, cells, "qd");
     s.x.tau_motor = MotorTorque(line, cells);
@@ -329,6 +417,82 @@ class Importer {
     }
     ++rows_;
     return s;
+  }
+
+  // The row's time [s], after the previous row's: a time repeated or going
+  // backwards is an error naming both rows.
+  double RowTime(int line, const std::vector<std::string>& cells) {
+    if (cells.size() != width_) {
+      Fail(line, "", std::to_string(cells.size()) + " cells", std::to_string(width_) + " cells as in the header");
+    }
+    const double t = Cell(line, cells, "t");
+    if (rows_ == 0) t0_ = t;
+    if (rows_ > 0 && !(t > last_t_)) {
+      const std::string previous =
+          "the previous row's (row " + std::to_string(last_t_line_) + ", " + Number(last_t_) + " s)";
+      Fail(line, columns_.at("t").name, cells[static_cast<std::size_t>(columns_.at("t").index)],
+           t == last_t_ ? "a time after " + previous + ": the same time twice (a duplicated row?)"
+                        : "a time after " + previous + ": time goes backwards (time must increase)");
+    }
+    return t;
+  }
+
+  // The first pass: the header and every row's time, for the nominal period
+  // (the median interval, or --rate) and the intervals' percentiles. Errors
+  // in the time column are found here, before anything is written.
+  void ScanTimes() {
+    std::ifstream f(path_, std::ios::binary);
+    if (!f) throw ImportError(path_ + ": cannot open: expected a readable CSV file");
+    std::string text;
+    int line = 0;
+    bool header = false;
+    while (ReadLine(f, line + 1, &text)) {
+      ++line;
+      if (!header) CheckHeaderText(line, text);
+      const std::string t = Trim(text);
+      if (t.empty() || t[0] == '#') continue;
+      if (!header) {
+        ReadHeader(line, Split(t));
+        header = true;
+        continue;
+      }
+      const double time = RowTime(line, Split(t));
+      if (rows_ > 0) intervals_.Add(time - last_t_);
+      last_t_ = time;
+      last_t_line_ = line;
+      ++rows_;
+    }
+    if (f.bad()) throw ImportError(path_ + ": read error after line " + std::to_string(line));
+    if (!header) throw ImportError(path_ + ": no header row: expected 't [s], q1 [rad], ...'");
+    if (rows_ < 2) {
+      throw NothingAccepted(path_ + ": " + std::to_string(rows_) + " row" + (rows_ == 1 ? "" : "s") +
+                            " accepted after the header, 0 rejected (" + std::to_string(line) +
+                            " lines): expected at least 2 rows; nothing written");
+    }
+    // The nominal period: the mean of the intervals within 25 % of the
+    // median (timestamps rounded to a microsecond or jittered average out;
+    // gaps and bursts are left out).
+    median_interval_ = intervals_.MeanNear(intervals_.Quantile(0.5), 0.25);
+    if (given_rate_ > 0.0) {
+      rate_ = given_rate_;
+      if (!(median_interval_ * rate_ >= 0.5 && median_interval_ * rate_ <= 1.5)) {
+        throw ImportError(path_ + ": rows " + Number(median_interval_) + " s apart (median; " +
+                          Number(1.0 / median_interval_) + " Hz): expected a median interval within [0.5, 1.5] / " +
+                          "--rate " + Number(rate_) + " Hz; leave --rate out to take the recording's rate");
+      }
+    } else {
+      rate_ = 1.0 / median_interval_;
+      const double whole = std::round(rate_);
+      if (whole >= 1.0 && std::abs(rate_ - whole) <= 1e-6 * rate_) rate_ = whole;  // a regular recording's rate
+    }
+    dt_ = 1.0 / rate_;
+    // Steps are 64-bit and exact in a double: a duration of at most 2^52 periods.
+    if (!((last_t_ - t0_) / dt_ < 4.5e15)) {
+      throw ImportError(path_ + ": " + Number(last_t_ - t0_) + " s of rows at " + Number(rate_) +
+                        " Hz: expected a recording of at most 2^52 periods");
+    }
+    rows_ = 0;
+    last_t_ = 0.0;
   }
 
   // One line of the CSV into `text` (without its '\n'); false at the end of
@@ -387,6 +551,7 @@ class Importer {
     std::ifstream f(path_, std::ios::binary);
     if (!f) throw ImportError(path_ + ": cannot open: expected a readable CSV file");
     RefuseSameFile(out, path_);
+    ScanTimes();
     std::string text;
     int line = 0;
     bool header = false;
@@ -416,32 +581,31 @@ class Importer {
                             " lines): expected at least 2 rows; nothing written");
     }
     Emit(*log, pending, true, prefix, force_link, point, contact_threshold);
-    // Rows on average further apart than 1.5 periods are a recording at
-    // another rate, not one with a few missing rows.
-    const double mean_interval = (last_t_ - t0_) / static_cast<double>(rows_ - 1);
-    if (mean_interval > 1.5 * dt_) {
-      throw ImportError(path_ + ": rows every " + Number(mean_interval) + " s on average (" +
-                        Number(1.0 / mean_interval) + " Hz): expected one row per control period of --rate " +
-                        Number(rate_) + " Hz (" + Number(dt_) + " s): give the recording's rate, e.g. --rate " +
-                        Number(std::round(1.0 / mean_interval)));
-    }
     log->Commit();
     std::printf("cdi-import: %s: %ld rows (%.3f s, %s arm, %d joints%s) -> %s\n", path_.c_str(), rows_, pending.x.time,
                 arm_.flexible() ? "flexible" : "rigid", arm_.num_joints(),
                 has_force_ ? ", with ground-truth force" : "", out.c_str());
-    if (rate_ != 1000.0 || gaps_ > 0) {
-      std::printf("cdi-import: control period %g s (--rate %g Hz); %ld gaps (%ld rows missing)\n", dt_, rate_, gaps_,
-                  missing_);
-    }
-    // More than kMissingRowsWarning of the periods without a row is a recording at another rate more often than
-    // a lossy one: said where a user sees it.
-    const double missing_fraction = static_cast<double>(missing_) / static_cast<double>(missing_ + rows_);
-    if (missing_fraction > kMissingRowsWarning) {
+    const double ms = 1e3;
+    std::printf(
+        "cdi-import: sample times: %s Hz nominal (%s); intervals p1 %.4g, p50 %.4g, p99 %.4g, max %.4g ms; %ld gaps "
+        "(> 1.5 periods)%s, %ld bursts (< 0.5 periods)\n",
+        Number(rate_).c_str(),
+        given_rate_ > 0.0 ? "--rate" : ("the median interval, " + Number(median_interval_) + " s").c_str(),
+        ms * intervals_.Quantile(0.01), ms * intervals_.Quantile(0.5), ms * intervals_.Quantile(0.99),
+        ms * intervals_.largest(), gaps_,
+        gaps_ > 0 ? (", the longest " + Number(longest_gap_) + " s before row " + std::to_string(longest_gap_line_) +
+                     " (t = " + Number(longest_gap_time_) + " s)")
+                        .c_str()
+                  : "",
+        bursts_);
+    // Many gaps, or a long one, matter to the detectors: said where a user sees it.
+    const double gap_fraction = static_cast<double>(gaps_) / static_cast<double>(rows_ - 1);
+    if (gap_fraction > kGapFractionWarning || longest_gap_ > kLongGap) {
       std::fprintf(stderr,
-                   "cdi-import: WARNING: %s: %.0f %% of the control periods of --rate %g Hz have no row (%ld gaps, %ld "
-                   "rows missing); the rows average %s Hz: expected the recording's rate as --rate\n",
-                   path_.c_str(), 100.0 * missing_fraction, rate_, gaps_, missing_,
-                   Number(1.0 / mean_interval).c_str());
+                   "cdi-import: WARNING: %s: %ld of %ld intervals are gaps (> 1.5 periods of %s Hz), the longest %s s "
+                   "(row %d): the detectors bridge gaps up to their max_gap and restart after longer ones\n",
+                   path_.c_str(), gaps_, rows_ - 1, Number(rate_).c_str(), Number(longest_gap_).c_str(),
+                   longest_gap_line_);
     }
     std::string from_current;
     for (std::size_t i = 0; i < from_current_.size(); ++i) {
@@ -464,16 +628,7 @@ class Importer {
     const std::size_t size = SealedSize(msg_);
     Rejection r = Decode(bytes_.data(), static_cast<std::uint32_t>(size - kTrailerBytes), &check_);
     if (r == Rejection::kNone) r = ReadState(check_, arm_.num_joints(), last_step_, &back_);
-    if (r == Rejection::kSequence) {
-      Fail(s.line, columns_.at("t").name, std::to_string(s.x.time + t0_),
-           "at most one row per control period (" + std::to_string(dt_) + " s; step " + std::to_string(s.x.step) +
-               " repeats): give --rate");
-    }
     if (r != Rejection::kNone) Fail(s.line, "", "row", "a state cdi-observer accepts");
-    if (last_step_ >= 0 && s.x.step > last_step_ + 1) {
-      ++gaps_;
-      missing_ += static_cast<long>(s.x.step - last_step_ - 1);
-    }
     last_step_ = s.x.step;
     WriteSigned(log, channels::Name(prefix, channels::kArmState), SimUtime(s.x.time), size);
     if (!has_force_) return;
@@ -569,7 +724,10 @@ class Importer {
   Arm arm_;
   std::optional<ChainDynamics> dyn_;       // spatial arms only: Pinocchio
   std::unique_ptr<ChainData> chain_data_;  // spatial arms: the energy's workspace
-  double dt_, rate_;
+  double given_rate_;                      // --rate [Hz], or 0
+  double rate_ = 0.0, dt_ = 0.0;           // the nominal rate [Hz] and period [s]
+  double median_interval_ = 0.0;           // [s]
+  IntervalHistogram intervals_;            // every interval between rows (ScanTimes)
   CurrentScale currents_;
   std::set<std::string> ignore_;
   std::vector<std::string> ignored_;  // header cells skipped by --ignore-column
@@ -578,8 +736,11 @@ class Importer {
   std::size_t width_ = 0;
   bool has_force_ = false;
   double t0_ = 0.0, last_t_ = 0.0;
-  long rows_ = 0, gaps_ = 0, missing_ = 0;
-  std::int64_t last_step_ = -1;
+  int last_t_line_ = 0;
+  long rows_ = 0, gaps_ = 0, bursts_ = 0;
+  double longest_gap_ = 0.0, longest_gap_time_ = 0.0;  // [s]
+  int longest_gap_line_ = 0;
+  std::int64_t last_step_ = -1, last_row_step_ = -1;
   cdi::arm_state_t msg_{}, check_{};
   cdi::ground_truth_t truth_{};
   MeasuredState back_;
@@ -609,7 +770,7 @@ JointVector PerJoint(const std::vector<double>& values, const std::string& optio
 
 int main(int argc, char** argv) {
   std::string csv, arm_path, out, prefix;
-  double rate = 1000.0, contact_threshold = 0.0;
+  double rate = 0.0, contact_threshold = 0.0;
   int force_link = 0;
   std::vector<double> force_point, torque_constant, gear_ratio;
   std::vector<std::string> ignore_columns;
@@ -623,7 +784,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "LCM log to write")->required();
   app.add_option("--rate", rate,
-                 "the recording's rate [Hz]: step = round((t - t0) * rate), control_period = 1/rate in every state")
+                 "the recording's nominal rate [Hz] (default: 1/the median interval between rows): control_period "
+                 "= 1/rate in every state, step = max(previous + 1, round((t - t0) * rate))")
       ->check(cdi::apps::Within(1.0, 1e6, "Hz"));
   app.add_option("--force-link", force_link, "1-based link the measured force acts on")
       ->check(cdi::apps::IntegerIn(1, cdi::model::kMaxJoints, ""));

@@ -24,9 +24,19 @@
 /// The run ends with the plant's final state (plant_mode PLANT_DONE); silence
 /// for --state-timeout after the start is a fault (exit 3).
 /// A replay checks every state's identity (arm kind, joint count) against
-/// --arm, and its control period against --rate (a recording imported at
-/// 500 Hz replays with --rate 500): a mismatch is an error (exit 1) saying
-/// what was expected and found. A replay that accepted no state, or rejected more than
+/// --arm. The detectors are made for the nominal period of the replayed
+/// log: the first state's control period (a recording imported at 94 Hz
+/// replays at 94 Hz), or 1/--rate when given, which every state must then
+/// carry; a state with another control period is an error (exit 1) saying
+/// what was expected and found. Samples are integrated over their true
+/// intervals (sim_time); an interval longer than --max-gap [s] restarts
+/// the observers with a --restart-settle hold-off, a shorter one is bridged.
+/// Armed time: per observer, the fraction of the samples after the
+/// threshold's settle on which it could detect (no hold-off, every band
+/// finite: CollisionDetector's Detection::armed; samples after the plant's
+/// brake are not counted) is printed at the end of a replay; below
+/// --min-armed-fraction it is a warning on stderr and exit 7
+/// (ExitCode::kNotArmed), with the output written. A replay that accepted no state, or rejected more than
 /// --max-rejected-fraction of them, exits 5 with the counts. A file://
 /// output (mode=w) is written beside the target and renamed over it when the
 /// run ends with exit 0 or 4, after checking it holds every event published
@@ -93,9 +103,11 @@ struct Options {
   RealtimeOptions realtime;
   BusSecurity security;
   double rate = 1000.0;
+  bool rate_given = false;  // --rate on the command line (a replay takes the log's otherwise)
   double state_timeout = 1.0;
   double startup_timeout = 30.0;
-  int max_gap_steps = 5;
+  double max_gap = 0.05;  // [s]
+  double min_armed_fraction = 0.95;
   double restart_settle = 1.5;
   IsolationOptions isolation;
   double max_rejected_fraction = 0.01;
@@ -111,6 +123,8 @@ struct Channel {
   cdi::collision_event_t event;
   std::vector<std::uint8_t> status_bytes;  // the last status as sent, to re-send
   std::size_t status_size = 0;
+  std::int64_t after_settle = 0, armed = 0;  // samples after the threshold's settle, and those armed
+  std::string threshold_path;
 };
 
 void Assign(const JointVector& v, std::vector<double>* out) { out->assign(v.data(), v.data() + v.size()); }
@@ -146,7 +160,10 @@ class ObserverProcess {
                                                   {},
                                                   {},
                                                   {},
-                                                  0});
+                                                  0,
+                                                  0,
+                                                  0,
+                                                  o.thresholds[i]});
       channels_.push_back(std::move(ch));
     }
     if (!o.input_url.empty() && o.input_url != o.url) {
@@ -174,6 +191,11 @@ class ObserverProcess {
       }
       input_ = std::make_unique<lcm::LCM>(input_url);
       if (!input_->good()) throw std::runtime_error("LCM could not open input URL '" + o.input_url + "'");
+    }
+    if (!input_ || o.rate_given) {
+      period_ = 1.0 / o.rate;
+      period_known_ = true;
+      for (const auto& c : channels_) CheckThresholdPeriod(c->threshold, c->threshold_path, period_, "--rate");
     }
     if (input_) {
       node_.Subscribe(*input_, node_.Channel(channels::kArmState), &ObserverProcess::OnState, this);
@@ -257,25 +279,79 @@ class ObserverProcess {
         return ToInt(ExitCode::kRejected);
       }
     }
+    const bool armed_enough = ReportArmed();
     node_.PublishHealth(cdi::health_t::DONE);
-    return ToInt(ExitCode::kOk);
+    return ToInt(armed_enough ? ExitCode::kOk : ExitCode::kNotArmed);
   }
 
   std::int64_t published() const { return node_.published(); }
   std::int64_t publish_failures() const { return node_.publish_failures(); }
 
  private:
+  // The detectors' nominal period: the replayed log's (its first state's
+  // control period) when --rate is not given.
+  void UseNominalPeriod(double period) {
+    if (!(period >= 1e-5 && period <= 1.0)) {
+      mismatch_ = "control period " + std::to_string(period) + " s in the log's first state: expected [1e-5, 1] s";
+      return;
+    }
+    period_ = period;
+    period_known_ = true;
+    for (const auto& c : channels_) {
+      try {
+        CheckThresholdPeriod(c->threshold, c->threshold_path, period, "the replayed log's control period");
+      } catch (const std::exception& e) {
+        mismatch_ = e.what();
+        return;
+      }
+    }
+    if (period == 1.0 / o_.rate) return;  // the detectors were made for it
+    for (auto& c : channels_) c->observer = ResidualDetector(c->config, arm_, period);
+  }
+
+  // A replay's armed time per observer, printed; false if one is below
+  // --min-armed-fraction (said on stderr). A live run only prints it.
+  bool ReportArmed() const {
+    bool enough = true;
+    for (const auto& c : channels_) {
+      const double fraction =
+          c->after_settle > 0 ? static_cast<double>(c->armed) / static_cast<double>(c->after_settle) : 0.0;
+      std::printf("cdi-observer: %s: armed on %.2f %% of %lld samples after the settle (%.3g s)\n",
+                  c->config.name.c_str(), 100.0 * fraction, static_cast<long long>(c->after_settle),
+                  c->threshold.active_after);
+      if (input_ && c->after_settle == 0 && o_.min_armed_fraction > 0.0) {
+        std::fprintf(stderr,
+                     "cdi-observer: WARNING: %s: no sample after the threshold's settle (%.3g s): the log ends "
+                     "before it, and nothing was tested (--min-armed-fraction 0 accepts it)\n",
+                     c->config.name.c_str(), c->threshold.active_after);
+        enough = false;
+      } else if (input_ && fraction < o_.min_armed_fraction) {
+        std::fprintf(stderr,
+                     "cdi-observer: WARNING: %s: armed on %.2f %% of the %lld samples after the settle: expected at "
+                     "least --min-armed-fraction %.3g (gaps longer than --max-gap, or than a GLR's max_gap, "
+                     "restart the detectors; see docs/guides/recording.md)\n",
+                     c->config.name.c_str(), 100.0 * fraction, static_cast<long long>(c->after_settle),
+                     o_.min_armed_fraction);
+        enough = false;
+      }
+    }
+    std::fflush(stdout);
+    return enough;
+  }
+
   void OnState(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     Rejection r = Decode(rbuf->data, rbuf->data_size, &state_msg_);
     if (r == Rejection::kNone && input_) {
       mismatch_ = ArmIdentityMismatch(state_msg_, arm_.flexible(), arm_.num_joints(), arm_.name());
-      // The observers are discretized for --rate (the GLR's window weights
-      // assume it): a log recorded or imported at another rate is refused.
-      if (mismatch_.empty() && !(std::abs(state_msg_.control_period * o_.rate - 1.0) <= 1e-9)) {
-        char text[160];
-        std::snprintf(text, sizeof text, "control period %g s (%g Hz) in the log: expected --rate %g (given: %g Hz)",
-                      state_msg_.control_period, 1.0 / state_msg_.control_period, 1.0 / state_msg_.control_period,
-                      o_.rate);
+      // The detectors are made for one nominal period: the log's first, or --rate's.
+      if (mismatch_.empty() && !period_known_) UseNominalPeriod(state_msg_.control_period);
+      if (mismatch_.empty() && !(std::abs(state_msg_.control_period / period_ - 1.0) <= 1e-9)) {
+        char text[200];
+        std::snprintf(text, sizeof text, "control period %g s (%g Hz) at step %lld: expected %g s (%s%g%s)",
+                      state_msg_.control_period, 1.0 / state_msg_.control_period,
+                      static_cast<long long>(state_msg_.step), period_,
+                      o_.rate_given ? "--rate " : "the log's first state's, ", 1.0 / period_,
+                      o_.rate_given ? " Hz" : " Hz; or give --rate");
         mismatch_ = text;
       }
       if (!mismatch_.empty()) {
@@ -307,7 +383,8 @@ class ObserverProcess {
     const std::int64_t gap = last_step_ >= 0 ? x_.step - last_step_ - 1 : 0;
     node_.health().lost_messages += gap;
     // Joining a run in progress (restarted) is a restart too.
-    const bool restart = gap > o_.max_gap_steps || (!started_ && x_.step > 0);
+    // An interval longer than --max-gap is a restart, as is joining a run in progress.
+    const bool restart = (started_ && x_.time - last_time_ > o_.max_gap) || (!started_ && x_.step > 0);
     if (restart) {
       ++restarts_;
       for (auto& c : channels_) {
@@ -326,6 +403,7 @@ class ObserverProcess {
       for (auto& c : channels_) c->detector.HoldOff(std::numeric_limits<double>::infinity());
     }
     last_step_ = x_.step;
+    last_time_ = x_.time;
     ++accepted_;
     started_ = true;
     last_state_wall_ = MonotonicSeconds();
@@ -341,6 +419,10 @@ class ObserverProcess {
         c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()),
                           c.threshold.JointBandSigmas());
     Detection& d = c.detector.mutable_detection();
+    if (x_.time >= c.threshold.active_after && !plant_braking_) {
+      ++c.after_settle;
+      c.armed += d.armed ? 1 : 0;
+    }
     if (latched) d.force_estimate = c.observer.EstimateForce(x_.q, *d.collision_link, r);
     cdi::observer_status_t& s = c.status;
     s.utime = SimUtime(x_.time);
@@ -395,6 +477,9 @@ class ObserverProcess {
   JointVector lower_, upper_;
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;
+  double last_time_ = 0.0;  // [s] of the last state integrated
+  double period_ = 0.0;     // the detectors' nominal period [s]
+  bool period_known_ = false;
   std::int64_t restarts_ = 0;
   std::int64_t accepted_ = 0;
   std::string mismatch_;
@@ -420,13 +505,21 @@ int main(int argc, char** argv) {
   AddSecurityOptions(app, &o.security);
   AddRealtimeOptions(app, &o.realtime);
   app.add_option("--input-url", o.input_url, "LCM URL to read ARM_STATE from (e.g. file:///log?speed=0)");
-  app.add_option("--rate", o.rate, "nominal control rate [Hz]")->check(Within(10.0, 100000.0, "Hz"));
+  app.add_option("--rate", o.rate,
+                 "nominal control rate [Hz] (default: 1000 live; a replay takes its log's control period)")
+      ->check(Within(10.0, 100000.0, "Hz"));
   app.add_option("--state-timeout", o.state_timeout, "silence after start before fault [s]")
       ->check(Within(1e-3, 3600.0, "s"));
   app.add_option("--startup-timeout", o.startup_timeout, "wait for the first state [s]")
       ->check(Within(0.1, 3600.0, "s"));
-  app.add_option("--max-gap-steps", o.max_gap_steps, "longest gap integrated over; longer restarts")
-      ->check(IntegerIn(0, 1000000, "steps"));
+  app.add_option("--max-gap", o.max_gap,
+                 "longest interval between states integrated over [s]; a longer one restarts the observers")
+      ->check(Within(1e-4, 10.0, "s"))
+      ->capture_default_str();
+  app.add_option("--min-armed-fraction", o.min_armed_fraction,
+                 "replay: exit 7 if an observer was armed on less than this fraction of the samples after the settle")
+      ->check(Within(0.0, 1.0, ""))
+      ->capture_default_str();
   app.add_option("--isolation-persistence", o.isolation.refine_persistence_samples,
                  "samples a joint must stay outside its band in a row to refine the isolated link "
                  "(IsolationOptions; 1: eq. 14 on every sample)")
@@ -441,6 +534,7 @@ int main(int argc, char** argv) {
       ->check(Within(0.0, 1.0, ""))
       ->capture_default_str();
   CDI_PARSE(app, argc, argv);
+  o.rate_given = app.count("--rate") > 0;
   return RunMain("cdi-observer", [&] {
     ApplyRealtimeOptions(o.realtime);
     // The output may be none of the files the run reads.
@@ -465,9 +559,10 @@ int main(int argc, char** argv) {
     // output's temporary file), and one that came during the loop is no result.
     SetGracefulStop(false);
     if (InterruptSignal() != 0) rc = ToInt(ExitCode::kInterrupted);
-    // Written only for a result: a whole run (0) or the states before a
-    // damaged input's damage (4); any other failure leaves the target as it was.
-    if (rc == ToInt(ExitCode::kOk) || rc == ToInt(ExitCode::kDamagedLog)) {
+    // Written only for a result: a whole run (0, or 7: detectors armed too
+    // little) or the states before a damaged input's damage (4); any other
+    // failure leaves the target as it was.
+    if (rc == ToInt(ExitCode::kOk) || rc == ToInt(ExitCode::kDamagedLog) || rc == ToInt(ExitCode::kNotArmed)) {
       output.Commit(published, failures);
     } else if (output.active()) {
       output.Discard();

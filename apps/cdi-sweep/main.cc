@@ -277,7 +277,8 @@ int EmitCase(const SweepSpec& spec, const std::string& root, const std::string& 
     Threshold stamped = th[static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
                           [static_cast<std::size_t>(sensor)][d];
     const SweepSensor& ss = spec.sensors[static_cast<std::size_t>(sensor)];
-    stamped.identity = MakeThresholdIdentity(setup.observers[d], setup.arm, ss.name, SensorParameterText(ss.profile));
+    stamped.identity = MakeThresholdIdentity(setup.observers[d], setup.arm, ss.name, SensorParameterText(ss.profile),
+                                             setup.plant.control_period);
     SaveThreshold(stamped, t, "sweep " + spec.name, "cdi-sweep");
     setup.thresholds.push_back(LoadThreshold(t, setup.arm.num_joints()));
     info << "observer " << o << " " << t << "\n";
@@ -377,7 +378,8 @@ int main(int argc, char** argv) {
                 Threshold stamped = r.target_thresholds[t][a][e][s][d];
                 stamped.identity = MakeThresholdIdentity(
                     ItemDetectors(spec, static_cast<int>(a), static_cast<int>(e), static_cast<int>(s))[d],
-                    spec.arms[a].arm, spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile));
+                    spec.arms[a].arm, spec.sensors[s].name, SensorParameterText(spec.sensors[s].profile),
+                    spec.plant.control_period);
                 std::string name = ThresholdName(spec, a, e, s, d);
                 if (t > 0) {
                   std::ostringstream rate;

@@ -26,6 +26,7 @@ CollisionDetector::CollisionDetector(int n, const IsolationOptions& options) : o
 bool CollisionDetector::Update(double t, const JointVector& r, const JointVector& lower, const JointVector& upper,
                                bool joint_alarm, double band_sigmas) {
   d_.contact_link.reset();
+  d_.armed = !(t < hold_off_until_) && (upper - lower).allFinite();
   if (t < hold_off_until_) {
     d_.outside.setConstant(r.size(), false);
     persistence_.setZero();

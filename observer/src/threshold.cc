@@ -101,6 +101,7 @@ Threshold LoadThreshold(const std::string& path, int n) {
     const ConfigNode se = id.GetChild("sensor");
     th.identity.sensor_name = se.GetString("name");
     th.identity.sensor_hash = se.GetString("hash");
+    th.identity.sample_period = id.GetDoubleOr("sample_period", 0.0, 1e-6, 10.0);
     se.Finish();
     id.Finish();
   }
@@ -179,6 +180,10 @@ void SaveThreshold(const Threshold& th, const std::string& path, const std::stri
     << "  arm: {name: " << quoted(id.arm_name) << ", kind: " << id.arm_kind << ", joints: " << id.arm_joints
     << ", hash: '" << id.arm_hash << "'}\n"
     << "  sensor: {name: " << quoted(id.sensor_name) << ", hash: '" << id.sensor_hash << "'}\n";
+  if (id.sample_period > 0.0) {
+    f << "  sample_period: " << id.sample_period
+      << "   # [s] the detector's nominal period; cdi-observer refuses another\n";
+  }
   f << "mode: " << BandModeName(th.mode) << "   # shifted | widened\n";
   f << "r0: ";
   list(th.r0);

@@ -1,5 +1,6 @@
 #include "cdi/observer/threshold_identity.h"
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <sstream>
@@ -103,7 +104,7 @@ std::string ObserverKindName(ObserverKind kind) {
 }
 
 ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Arm& arm, const std::string& sensor_name,
-                                        const std::string& sensor_text) {
+                                        const std::string& sensor_text, double sample_period) {
   ThresholdIdentity id;
   id.detector_kind = ObserverKindName(detector.gains.kind);
   id.detector_name = detector.name;
@@ -114,12 +115,24 @@ ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const Ar
   id.arm_hash = ParameterHash(ArmParameterText(arm));
   id.sensor_name = sensor_name;
   id.sensor_hash = ParameterHash(sensor_text);
+  id.sample_period = sample_period;
   return id;
+}
+
+void CheckThresholdPeriod(const Threshold& th, const std::string& path, double period, const std::string& source) {
+  const double have = th.identity.sample_period;
+  if (have == 0.0 || std::abs(have / period - 1.0) <= kThresholdPeriodTolerance) return;
+  std::ostringstream m;
+  m.precision(9);
+  m << path << ": key 'identity.sample_period': value '" << have << "' s (" << 1.0 / have << " Hz): expected " << period
+    << " s (" << 1.0 / period << " Hz, " << source
+    << "): this threshold was calibrated at another sample rate; calibrate one at it with cdi-calibrate";
+  throw ConfigError(m.str());
 }
 
 void CheckThresholdIdentity(const Threshold& th, const std::string& path, const ObserverConfig& detector,
                             const Arm& arm) {
-  const ThresholdIdentity want = MakeThresholdIdentity(detector, arm, "", "");
+  const ThresholdIdentity want = MakeThresholdIdentity(detector, arm, "", "", 0.0);
   const ThresholdIdentity& have = th.identity;
   auto check = [&](const std::string& key, const std::string& found, const std::string& expected,
                    const std::string& what) {

@@ -77,7 +77,7 @@ TEST(Threshold, IdentityIsRequiredAndChecked) {
   const ObserverConfig second = LoadObserverConfig(root + "/config/observers/second_order.yaml", 2);
   const ObserverConfig glr = LoadObserverConfig(root + "/config/observers/momentum_glr.yaml", 2);
   Threshold th = Simple(BandMode::kWidened);
-  th.identity = MakeThresholdIdentity(glr, arm, "ideal", "ideal sensor");
+  th.identity = MakeThresholdIdentity(glr, arm, "ideal", "ideal sensor", 1e-3);
   const std::string path = ::testing::TempDir() + "th_glr.yaml";
   SaveThreshold(th, path, "");
   const Threshold back = LoadThreshold(path, 2);

@@ -16,6 +16,7 @@ class ExitCode(enum.IntEnum):
     DAMAGED_LOG = 4  # a replayed log is truncated or corrupt
     REJECTED = 5  # nothing accepted, or more than the stated fraction rejected
     CHECK_FAILED = 6  # the job ran, but a result failed its check (cdi-run faults); the report says which
+    NOT_ARMED = 7  # a replay or calibration ran, but a detector was armed on less than the stated fraction of it
     USAGE = 64  # the command line cannot be parsed
     INTERRUPTED = 130  # stopped by SIGINT/SIGTERM
 
@@ -23,7 +24,8 @@ class ExitCode(enum.IntEnum):
 HELP = (
     "exit codes: 0 ok; 1 bad input or I/O error (no output changed); 2 peers or first state not in time; "
     "3 fault after the start (safe state); 4 damaged replay log; 5 input rejected (nothing accepted, or more "
-    "than the stated fraction rejected); 6 a result failed its check; 64 unusable command line; 130 interrupted. "
+    "than the stated fraction rejected); 6 a result failed its check; 7 a detector armed on too little of the "
+    "input; 64 unusable command line; 130 interrupted. "
     "See docs/reference/safety.md."
 )
 

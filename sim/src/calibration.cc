@@ -60,6 +60,7 @@ struct Run {
   double speed;
   std::string label;        // what it is, for messages
   std::size_t samples = 0;  // before the settle too
+  std::size_t armed = 0;    // after the settle, with every band scale finite
   std::vector<double> t;
   std::vector<JointVector> r, qd, scale;
   std::vector<double> g;  // joint tests: the statistic
@@ -173,7 +174,7 @@ std::vector<std::vector<Run>> DetectorRuns(const Arm& arm, const std::vector<Obs
     for (const Recording& rec : recordings) {
       if (rec.x.empty()) continue;
       ResidualDetector det(observers[i], arm, period);
-      Run run{rec.speed, rec.label, rec.x.size(), {}, {}, {}, {}, {}};
+      Run run{rec.speed, rec.label, rec.x.size(), 0, {}, {}, {}, {}, {}};
       for (const MeasuredState& x : rec.x) {
         const JointVector& r = det.Update(x);
         if (x.time - rec.x.front().time < spec.settle) continue;
@@ -182,11 +183,37 @@ std::vector<std::vector<Run>> DetectorRuns(const Arm& arm, const std::vector<Obs
         run.qd.push_back(x.qd);
         run.g.push_back(det.statistic());
         run.scale.push_back(det.band_scale());
+        if (det.band_scale().allFinite()) ++run.armed;
       }
       runs[i].push_back(std::move(run));
     }
   }
   return runs;
+}
+
+// Per observer, the fraction of its samples after the settle on which it was
+// armed; throws DetectorNotArmed below kMinArmedFraction (calibration.h).
+std::vector<double> RequireArmed(const std::vector<ObserverConfig>& observers,
+                                 const std::vector<std::vector<Run>>& runs) {
+  std::vector<double> fractions;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    std::size_t armed = 0, total = 0;
+    for (const Run& run : runs[i]) {
+      armed += run.armed;
+      total += run.t.size();
+    }
+    const double fraction = total > 0 ? static_cast<double>(armed) / static_cast<double>(total) : 0.0;
+    if (total > 0 && fraction < kMinArmedFraction) {
+      std::ostringstream m;
+      m << "detector '" << observers[i].name << "' was armed on " << 100.0 * fraction << " % of the " << total
+        << " samples after the settle: expected at least " << 100.0 * kMinArmedFraction
+        << " % (a GLR restarts its windows after an interval longer than its max_gap; see "
+           "docs/guides/recording.md); nothing written";
+      throw DetectorNotArmed(m.str());
+    }
+    fractions.push_back(fraction);
+  }
+  return fractions;
 }
 
 Threshold Fit(const std::vector<Run>& runs, int n, const CalibrationSpec& spec);
@@ -807,7 +834,8 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
 std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                           const std::vector<Recording>& recordings, double period,
                                                           const CalibrationSpec& spec, const std::vector<double>& rates,
-                                                          std::vector<std::string>* warnings = nullptr) {
+                                                          std::vector<std::string>* warnings = nullptr,
+                                                          std::vector<double>* armed_fractions = nullptr) {
   const std::vector<std::vector<MeasuredState>> samples = Samples(recordings), references = References(recordings);
   // Without the commanded motion there is no unbiased regressor (the
   // measured one correlates with r through the closed loop): the detectors
@@ -833,6 +861,10 @@ std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm, const 
     CalibrationSpec at = spec;
     if (!rates.empty()) at.target_rate_per_hour = rates[t];
     out.push_back(FitAll(identified, arm.num_joints(), runs, at));
+    if (t == 0) {  // after FitAll's checks of the windows against the runs, which say more
+      const std::vector<double> fractions = RequireArmed(identified, runs);
+      if (armed_fractions != nullptr) *armed_fractions = fractions;
+    }
     for (std::size_t i = 0; i < out.back().size(); ++i) {
       out.back()[i].model_parameters = identified[i].identified_parameters;
       if (warnings != nullptr && t == 0) DataWarnings(identified[i], runs[i], out.back()[i], at, period, warnings);
@@ -843,8 +875,9 @@ std::vector<std::vector<Threshold>> IdentifyAndFitAtRates(const Arm& arm, const 
 
 std::vector<Threshold> IdentifyAndFit(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                       const std::vector<Recording>& recordings, double period,
-                                      const CalibrationSpec& spec, std::vector<std::string>* warnings = nullptr) {
-  return IdentifyAndFitAtRates(arm, observers, recordings, period, spec, {}, warnings)[0];
+                                      const CalibrationSpec& spec, std::vector<std::string>* warnings = nullptr,
+                                      std::vector<double>* armed_fractions = nullptr) {
+  return IdentifyAndFitAtRates(arm, observers, recordings, period, spec, {}, warnings, armed_fractions)[0];
 }
 }  // namespace
 
@@ -873,7 +906,8 @@ std::vector<std::vector<Threshold>> CalibrateAllAtRates(const ClosedLoopSetup& b
 std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector<ObserverConfig>& observers,
                                                const std::vector<std::vector<MeasuredState>>& recordings, double period,
                                                const CalibrationSpec& spec, std::vector<RecordingIdentification>* fits,
-                                               std::vector<std::string>* warnings) {
+                                               std::vector<std::string>* warnings,
+                                               std::vector<double>* armed_fractions) {
   if (recordings.empty()) throw std::invalid_argument("CalibrateFromRecordings: no recording");
   CalibrationSpec constant = spec;
   constant.table_speed = 0.0;  // a recording's motion has no known period: constant r0
@@ -882,7 +916,7 @@ std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector
     recs.push_back({0.0, r, {}, "recording " + std::to_string(recs.size() + 1)});
   }
   if (fits != nullptr) fits->clear();
-  if (!spec.identify_model) return IdentifyAndFit(arm, observers, recs, period, constant, warnings);
+  if (!spec.identify_model) return IdentifyAndFit(arm, observers, recs, period, constant, warnings, armed_fractions);
   // Identified from the recordings themselves, once per distinct prior
   // model, and kept only if the held-out residual is lower.
   std::vector<std::pair<Eigen::VectorXd, RecordingIdentification>> fitted;
@@ -916,6 +950,8 @@ std::vector<Threshold> CalibrateFromRecordings(const Arm& arm, const std::vector
   }
   const std::vector<std::vector<Run>> runs = DetectorRuns(arm, identified, recs, period, constant);
   std::vector<Threshold> out = FitAll(identified, arm.num_joints(), runs, constant);
+  const std::vector<double> fractions = RequireArmed(identified, runs);  // after FitAll's window checks
+  if (armed_fractions != nullptr) *armed_fractions = fractions;
   for (std::size_t i = 0; i < out.size(); ++i) {
     out[i].model_parameters = identified[i].identified_parameters;
     if (warnings != nullptr) DataWarnings(identified[i], runs[i], out[i], constant, period, warnings);

@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     std::set<std::string> ignore;
     if ((options & 32) != 0) ignore.insert("note");
-    Importer im(csv, arm, (options & 64) != 0 ? 100.0 : 1000.0, currents, ignore);
+    Importer im(csv, arm, (options & 64) != 0 ? 0.0 : 1000.0, currents, ignore);  // 0: the CSV's own rate
     im.Run(out, "", n - 1, point, 0.5, force_problem, nullptr);
   } catch (const std::exception& e) {
     if (cdi::fuzz::Verbose()) std::fprintf(stderr, "refused: %s\n", e.what());

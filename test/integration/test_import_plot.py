@@ -2,8 +2,8 @@
 - a CSV made from a cdi run's own log imports (cdi-import) into a log on
   which replay reproduces the original detections, bit for bit, on the rigid
   and on the flexible arm;
-- malformed CSVs (missing column, non-numeric cell, time going backwards,
-  wrong units) are refused with the row and column named, exit code != 0,
+- malformed CSVs (missing column, non-numeric cell, time going backwards or
+  repeated, wrong units) are refused with the row and column named, exit code != 0,
   and no log written;
 - thresholds calibrate from an imported collision-free recording alone
   (cdi-calibrate --log), and detect the collision in the imported rest;
@@ -202,7 +202,11 @@ class ImportAndPlot(unittest.TestCase):
             ),
             "time_backwards": (
                 variant("back.csv", lambda ls: ls.__setitem__(20, ls[18])),
-                ["row 21", "column 't [s]'", "time must increase"],
+                ["row 21", "column 't [s]'", "previous row's (row 20,", "time goes backwards (time must increase)"],
+            ),
+            "time_repeated": (
+                variant("repeat.csv", lambda ls: ls.__setitem__(20, ls[19])),
+                ["row 21", "column 't [s]'", "previous row's (row 20,", "the same time twice"],
             ),
             "wrong_units": (
                 variant("units.csv", lambda ls: ls.__setitem__(1, ls[1].replace("qd1 [rad/s]", "qd1 [rpm]"))),

@@ -8,17 +8,19 @@ a lower rate (every 2nd or 10th 1 kHz sample; the torque column is the mean
 torque of its period, written as motor currents i_j = τ_j / (N·KT_j); an
 extra temperature column the importer is told to ignore). Then, per case
 (rigid 500 Hz, flexible 500 Hz, rigid 100 Hz):
-- cdi-import --rate R --torque-constant .. --gear-ratio .. turns them into
-  logs at R (control period 1/R, one step per row), the torques back from
-  the currents, the measured force as ground truth τ_e = Jᵀ(q) F;
-- cdi-calibrate --log --rate R calibrates thresholds from the free
-  recording alone; cdi-observer --rate R replays the contact recording:
+- cdi-import --torque-constant .. --gear-ratio .. turns them into logs at
+  their rate R, found from the rows (the free recording) or given as
+  --rate R (the contact recording): control period 1/R, one step per row,
+  the torques back from the currents, the measured force as ground truth
+  τ_e = Jᵀ(q) F;
+- cdi-calibrate --log calibrates thresholds from the free recording alone
+  at its logged period; cdi-observer --rate R replays the contact recording:
   nothing fires before the contact, every detector latches once after it
   (within 0.1 s at 500 Hz, 0.15 s at 100 Hz) and names link 4 (at 100 Hz:
   the detectors whose gains and windows suit the rate,
   docs/guides/recording.md#the-sample-rate);
-- a log at another rate than --rate is refused by cdi-observer and
-  cdi-calibrate, naming the rate to give;
+- a log at another rate than --rate, or than its thresholds were
+  calibrated at, is refused by cdi-observer and cdi-calibrate, naming both;
 - cdi-plot draws the 7-joint replays, a row of panels per joint;
 - n-joint CSVs the importer cannot use are refused by name, nothing written."""
 
@@ -175,15 +177,16 @@ class ImportRobot(unittest.TestCase):
                 )
                 cls.imported[case, kind] = os.path.join(cls.dir, f"{case}_{kind}.lcm")
                 force = ["--force-link", "4", "--force-point", *FORCE_POINT] if kind == "contact" else []
+                given = ["--rate", rate] if kind == "contact" else []  # the free recording's rate is found
                 r = cls.cdi_import(
-                    cls.csv[case, kind], "--out", cls.imported[case, kind], "--rate", rate, *force, arm=ARMS[arm]
+                    cls.csv[case, kind], "--out", cls.imported[case, kind], *given, *force, arm=ARMS[arm]
                 )
                 assert r.returncode == 0, r.stderr
                 cls.stdout[case, kind] = r.stdout
             cls.thresholds[case] = []
             for o in observers:
                 out = os.path.join(cls.dir, f"th_{case}_{observer_name(o)}.yaml")
-                r = cls.calibrate(case, o, out, "--rate", rate)
+                r = cls.calibrate(case, o, out)  # at the logs' control period
                 assert r.returncode == 0, r.stderr
                 cls.thresholds[case].append(out)
             cls.replayed[case] = os.path.join(cls.dir, f"{case}_contact_replay.lcm")
@@ -260,7 +263,12 @@ class ImportRobot(unittest.TestCase):
             rate = 1000 // every
             out = self.stdout[case, "contact"]
             with self.subTest(case=case):
-                self.assertIn(f"control period {every / 1000:g} s (--rate {rate} Hz); 0 gaps", out)
+                self.assertIn(f"sample times: {rate} Hz nominal (--rate);", out)
+                self.assertIn("0 gaps (> 1.5 periods)", out)
+                self.assertIn(
+                    f"sample times: {rate} Hz nominal (the median interval, {every / 1000:g} s);",
+                    self.stdout[case, "free"],
+                )
                 self.assertIn(
                     "motor torque from current (gear ratio x torque constant) on joints 1, 2, 3, 4, 5, 6, 7", out
                 )
@@ -337,17 +345,33 @@ class ImportRobot(unittest.TestCase):
         out = os.path.join(self.dir, "wrong_rate_replay.lcm")
         with open(out, "wb") as f:
             f.write(b"previous")
-        r = self.replay(case, self.imported[case, "contact"], out)  # the default --rate 1000
+        r = self.replay(case, self.imported[case, "contact"], out, "--rate", "1000")
         self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("control period 0.002 s (500 Hz) in the log: expected --rate 500 (given: 1000 Hz)", r.stderr)
+        self.assertIn(
+            "key 'identity.sample_period': value '0.002' s (500 Hz): expected 0.001 s (1000 Hz, --rate)", r.stderr
+        )
         # A failed replay writes nothing: the previous output is as it was.
         with open(out, "rb") as f:
             self.assertEqual(f.read(), b"previous")
+        # The log's own period against thresholds calibrated at another.
+        arm, _, observers = CASES["rigid_100hz"]
+        r = subprocess.run(
+            launcher.observer_argv(ARMS[arm], observers, self.thresholds["rigid_100hz"], extra=ISOLATION)
+            + ["--key-file", self.key_file, "--input-url", f"file://{self.imported[case, 'contact']}?speed=0"]
+            + ["--lcm-url", f"file://{out}?mode=w"],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        self.assertEqual(r.returncode, 1, r.stderr)
+        self.assertIn("value '0.01' s (100 Hz): expected 0.002 s (500 Hz, the replayed log's control period)", r.stderr)
         self.assertIn(f"{out}: not written (exit 1), the existing file is untouched", r.stderr)
+        with open(out, "rb") as f:
+            self.assertEqual(f.read(), b"previous")
         th = os.path.join(self.dir, "th_wrong.yaml")
         r = self.calibrate("rigid_100hz", OBSERVERS_100HZ[0], th, "--rate", "500")
         self.assertNotEqual(r.returncode, 0)
-        self.assertIn("control period 0.01 s (100 Hz): expected --rate 100 (given: 500 Hz)", r.stderr)
+        self.assertIn("control period 0.01 s (100 Hz): expected 0.002 s (500 Hz; --rate)", r.stderr)
         self.assertIn(self.imported["rigid_100hz", "free"], r.stderr)
         self.assertFalse(os.path.exists(th))
 
@@ -460,7 +484,7 @@ class ImportRobot(unittest.TestCase):
                 csv_path,
                 force + ["--rate", "1000"],
                 True,
-                ["rows every 0.002 s on average (500 Hz)", "--rate 500"],
+                ["rows 0.002 s apart (median; 500 Hz)", "within [0.5, 1.5] / --rate 1000 Hz", "leave --rate out"],
             ),
             "force point in 2-D": (
                 csv_path,

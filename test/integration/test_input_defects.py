@@ -5,7 +5,8 @@
   --insecure (it was refused as corrupt);
 - the same recording given twice to `cdi-calibrate --log` is refused;
 - `cdi-reference` names a robot file as one it does not run;
-- a recording at another rate than --rate is a warning on stderr;
+- a recording imports at its own rate, found from its rows; one with many
+  gaps (lost rows) is a warning on stderr naming the longest;
 - an empty log given to a replay is named as such (exit 5), not in liblcm's words;
 - relative paths given to `cdi-run closed-loop` are the working directory's.
 """
@@ -17,7 +18,7 @@ import sys
 import unittest
 
 import support
-from cdi_tools import paths
+from cdi_tools import logs, paths
 
 CDI_RUN = os.path.join(paths.REPO, "apps", "cdi-run", "cdi-run")
 RIGID = paths.config("config/arms/rigid_2link.yaml")
@@ -83,20 +84,31 @@ class InputDefects(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertTrue(os.path.exists(out))
 
-    def test_a_recording_at_another_rate_is_said_on_stderr(self) -> None:
-        # 700 Hz imported at the default 1 kHz: 30 % of the periods have no
-        # row, which is a warning a user sees, not a line on stdout only.
+    def test_a_recording_imports_at_its_rate_and_gaps_are_said_on_stderr(self) -> None:
         csv = free_motion_csv(os.path.join(self.dir, "at700.csv"), rows=700, rate=700.0)
+        argv = [paths.app("cdi-import"), csv, "--arm", RIGID, "--out", csv + ".lcm", "--insecure"]
+        r = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("sample times: 700 Hz nominal (the median interval", r.stdout)
+        self.assertNotIn("gaps (>", r.stderr)
+        self.assertTrue(all(m.control_period == 1 / 700 for m in logs.messages(logs.read(csv + ".lcm"), "ARM_STATE")))
+        # 1 kHz with 3 rows lost after every 20th (a lossy link): 13 % of the
+        # intervals are gaps of 4 ms, above the 1 % that is said.
+        lossy = os.path.join(self.dir, "lossy.csv")
+        with open(free_motion_csv(os.path.join(self.dir, "whole.csv"), rows=2000)) as f:
+            lines = f.readlines()
+        with open(lossy, "w") as f:
+            f.writelines(lines[:1] + [line for k, line in enumerate(lines[1:]) if k % 23 < 20])
         r = subprocess.run(
-            [paths.app("cdi-import"), csv, "--arm", RIGID, "--out", csv + ".lcm", "--insecure"],
+            argv[:1] + [lossy] + argv[2:4] + ["--out", lossy + ".lcm", "--insecure"],
             capture_output=True,
             text=True,
             timeout=120,
         )
         self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("sample times: 1000 Hz nominal", r.stdout)
         self.assertIn("WARNING", r.stderr)
-        self.assertIn("have no row", r.stderr)
-        self.assertIn("the rows average 700", r.stderr)
+        self.assertIn("intervals are gaps (> 1.5 periods of 1000 Hz), the longest 0.004 s", r.stderr)
 
     def test_an_empty_log_is_named_and_rejected(self) -> None:
         empty = os.path.join(self.dir, "empty.lcm")

@@ -46,6 +46,7 @@ UR5 = "config/robots/ur5.yaml"
 FLEXIBLE = "config/arms/flexible_2link.yaml"
 SECOND = "config/observers/second_order.yaml"
 REJECTED = 5  # ExitCode::kRejected (common/include/cdi/common/exit_codes.h)
+NOT_ARMED = 7  # ExitCode::kNotArmed
 KEY = ""  # the bus key every log of the test is signed with (Safety.setUpClass)
 KEYED = ("cdi-import", "cdi-observer")  # they refuse to run without --key-file (or --insecure)
 
@@ -293,7 +294,12 @@ class Safety(unittest.TestCase):
         )
         self.assertIn("expected at most 0.01", r.stderr)
         self.assertFalse(os.path.exists(out))
-        r = self.replay(noisy, out, extra=["--max-rejected-fraction", "0.25"])  # 10/50 = 0.2 rejected
+        # 10/50 = 0.2 rejected; 50 states end before the threshold's settle (armed on none of them: exit 7)
+        r = self.replay(noisy, out, extra=["--max-rejected-fraction", "0.25"])
+        self.assertEqual(r.returncode, NOT_ARMED, r.stderr)
+        self.assertIn("no sample after the threshold's settle (1.5 s)", r.stderr)
+        self.assertTrue(os.path.getsize(out) > 0)  # written: the replay ran
+        r = self.replay(noisy, out, extra=["--max-rejected-fraction", "0.25", "--min-armed-fraction", "0"])
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertTrue(os.path.getsize(out) > 0)
 
@@ -608,7 +614,9 @@ class Safety(unittest.TestCase):
         self.assertEqual(r.returncode, REJECTED, r.stderr)
         self.assertIn("0 ARM_STATE accepted on 'ARM_STATE'", r.stderr)
         self.assertIn("check --prefix", r.stderr)
-        r = self.replay(other, os.path.join(self.dir, "lab.lcm"), extra=["--prefix", "LAB_"])
+        r = self.replay(
+            other, os.path.join(self.dir, "lab.lcm"), extra=["--prefix", "LAB_", "--min-armed-fraction", "0"]
+        )
         self.assertEqual(r.returncode, 0, r.stderr)
 
     def test_full_disk_fails_loudly_and_keeps_the_previous_output(self) -> None:

@@ -14,8 +14,9 @@ enum class ExitCode : int {
   kDamagedLog = 4,      ///< a replayed log is truncated or corrupt: the states before the damage were replayed
   kRejected = 5,        ///< the input was read but nothing accepted, or more than the stated fraction rejected
   kCheckFailed = 6,     ///< the job ran, but a result failed its check (cdi-run faults); its report says which
-  kUsage = 64,          ///< the command line cannot be parsed (unknown option, missing argument)
-  kInterrupted = 130,   ///< stopped by SIGINT/SIGTERM (cdi-run)
+  kNotArmed = 7,       ///< a replay or calibration ran, but a detector was armed on less than the stated fraction of it
+  kUsage = 64,         ///< the command line cannot be parsed (unknown option, missing argument)
+  kInterrupted = 130,  ///< stopped by SIGINT/SIGTERM (cdi-run)
 };
 
 /// The exit status for `code`.
@@ -30,8 +31,8 @@ constexpr int ToInt(ExitCode code) { return static_cast<int>(code); }
 inline const char* ExitCodeHelp() {
   return "Exit codes: 0 ok; 1 bad input or I/O error (no output changed); 2 peers or first state not "
          "in time; 3 fault after the start (safe state); 4 damaged replay log; 5 input rejected (nothing "
-         "accepted, or more than the stated fraction rejected); 6 a result failed its check; 64 unusable "
-         "command line; 130 interrupted. See docs/reference/safety.md.";
+         "accepted, or more than the stated fraction rejected); 6 a result failed its check; 7 a detector armed on too "
+         "little of the input; 64 unusable command line; 130 interrupted. See docs/reference/safety.md.";
 }
 
 }  // namespace cdi::common

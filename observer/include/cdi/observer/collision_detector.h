@@ -24,6 +24,10 @@ namespace cdi::observer {
 
 struct Detection {
   bool contact = false;
+  /// The sample could have raised a contact: no hold-off, and every joint's
+  /// band finite (a threshold before its settle time, or a GLR before its
+  /// shortest window is full, has an infinite band: nothing can be outside).
+  bool armed = false;
   std::optional<int> contact_link;  ///< 0-based; empty without contact on this sample
   bool collision = false;
   std::optional<int> collision_link;  ///< 0-based, refined during the episode; empty while nothing is latched

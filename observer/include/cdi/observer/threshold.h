@@ -30,6 +30,10 @@ struct ThresholdIdentity {
   std::string arm_hash;     ///< ParameterHash of ArmParameterText
   std::string sensor_name;  ///< the sensor profile's name, or "recording"
   std::string sensor_hash;  ///< ParameterHash of its parameters (or of the recordings' names)
+  /// The detector's nominal sample period it was calibrated at [s] (a GLR's
+  /// windows are counted in samples, every band is fitted on samples at
+  /// it); 0 when the file does not say (key `identity.sample_period`).
+  double sample_period = 0.0;
 };
 
 struct Threshold {

@@ -37,9 +37,28 @@ std::string ObserverKindName(ObserverKind kind);
 /// @param arm the arm calibrated on
 /// @param sensor_name the sensor profile's name, or "recording"
 /// @param sensor_text the sensor's parameters as text (hashed)
+/// @param sample_period the detector's nominal sample period [s] (0: not said)
 /// @returns the identity
 ThresholdIdentity MakeThresholdIdentity(const ObserverConfig& detector, const model::Arm& arm,
-                                        const std::string& sensor_name, const std::string& sensor_text);
+                                        const std::string& sensor_name, const std::string& sensor_text,
+                                        double sample_period);
+
+/// How far apart a threshold's calibrated period and the detector's nominal
+/// period may be [relative]: a recording's nominal period is an estimate
+/// from its jittered rows (cdi-import), and the detectors integrate over the
+/// true intervals; 1 % apart the bands and windows are the same to within
+/// their calibration's own spread.
+inline constexpr double kThresholdPeriodTolerance = 0.01;
+
+/// Throws ConfigError naming `path`, identity.sample_period, the period it
+/// holds and `period`, if the threshold says it was calibrated at another
+/// nominal sample period than `period` (more than kThresholdPeriodTolerance
+/// apart); a file that does not say is not checked.
+/// @param th the threshold read
+/// @param path its file (named in the error)
+/// @param period the detector's nominal sample period [s]
+/// @param source where `period` comes from, for the message (e.g. "the log's control period")
+void CheckThresholdPeriod(const Threshold& th, const std::string& path, double period, const std::string& source);
 
 /// Throws ConfigError naming `path`, the identity key, what the file holds and
 /// what `detector` and `arm` expect, if the threshold was calibrated for

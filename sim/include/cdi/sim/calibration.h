@@ -281,9 +281,23 @@ std::vector<model::Trajectory> ReachableCalibrationSinusoids(const model::Arm& a
 ///    fits on partly filled windows; with a target rate, a run shorter after
 ///    the settle than one block gives the Gumbel fit no maximum (fewer than
 ///    two maxima in all: refused).
+///  - armed time: per detector, the fraction of the samples after the
+///    settle on which its band is finite (a GLR whose windows restart at
+///    every gap never is): below kMinArmedFraction the calibration is
+///    refused (DetectorNotArmed), as a threshold fitted on a detector that
+///    could not detect says nothing of it.
+inline constexpr double kMinArmedFraction = 0.95;
 inline constexpr double kOutlierFactor = 4.0;
 inline constexpr double kOutlierMinPeak = 0.25;
 inline constexpr std::size_t kOutlierMinWindows = 8;
+
+/// A calibration whose detector was armed on less than kMinArmedFraction of
+/// the samples after the settle; the message names the detector, the
+/// fraction and the samples (cdi-calibrate: exit 7, nothing written).
+class DetectorNotArmed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Calibrates the threshold for `setup.observers[index]` (setup's scenario,
 /// seed and duration are replaced by the calibration runs).
@@ -341,14 +355,19 @@ std::vector<std::vector<observer::Threshold>> CalibrateAllAtRates(const ClosedLo
 /// @param arm the nominal arm
 /// @param observers the detectors calibrated
 /// @param recordings collision-free runs, each a sequence of measured samples in time order
-/// @param period the sample period of the recordings [s], > 0
+/// @param period the nominal sample period of the recordings [s], > 0 (the samples are
+///   integrated over their true intervals)
 /// @param spec the calibration (settle time, target rate, margin, identification)
+/// @param armed_fractions if not null, receives per observer the fraction of the samples after
+///   the settle on which it was armed (see kMinArmedFraction)
 /// @returns one threshold per observer
 /// @throws std::invalid_argument without a recording, or when a detector's windows fit none of them
+/// @throws DetectorNotArmed if a detector was armed on less than kMinArmedFraction of them
 std::vector<observer::Threshold> CalibrateFromRecordings(
     const model::Arm& arm, const std::vector<observer::ObserverConfig>& observers,
     const std::vector<std::vector<model::MeasuredState>>& recordings, double period, const CalibrationSpec& spec,
-    std::vector<RecordingIdentification>* fits = nullptr, std::vector<std::string>* warnings = nullptr);
+    std::vector<RecordingIdentification>* fits = nullptr, std::vector<std::string>* warnings = nullptr,
+    std::vector<double>* armed_fractions = nullptr);
 
 /// The level x a χ² variable with `dof` degrees of freedom exceeds with
 /// probability p (exact for even dof, Wilson–Hilferty for odd).
