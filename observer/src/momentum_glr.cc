@@ -168,6 +168,7 @@ void MomentumGlr::Reset(const MeasuredState& x) {
   std_ = JointVector::Constant(n, std::numeric_limits<double>::infinity());
   head_ = 0;
   filled_ = 0;
+  armed_ = false;
   ring_[head_] = d_;
   head_ = 1 % ring_.size();
   filled_ = 1;
@@ -230,6 +231,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
 
   g_ = 0.0;
   best_window_ = 0;
+  armed_ = false;
   theta_.setZero();
   std_.setConstant(std::numeric_limits<double>::infinity());
   const double s2 = config_.noise_std * config_.noise_std;
@@ -268,7 +270,8 @@ double MomentumGlr::Update(const MeasuredState& x) {
     }
     cov *= s2;
     const double g = th.dot(cov.ldlt().solve(th));
-    if (i == 0 || g > g_) {
+    if (!armed_ || g > g_) {  // the first window tested, or a larger g
+      armed_ = true;
       g_ = g;
       best_window_ = config_.windows[i];
       theta_ = th;

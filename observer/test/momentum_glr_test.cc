@@ -210,5 +210,27 @@ TEST(MomentumGlr, NoiseTrackingScalesTheCovarianceWhenTheReadingsAreNoisier) {
   EXPECT_LT(nominal.noise_scale().maxCoeff(), 1.5);
 }
 
+TEST(MomentumGlr, IsArmedOnlyOnceTheShortestWindowIsFull) {
+  // L + W_min samples from the first (the reset sample counts): g is 0 and
+  // armed() false before.
+  const ArmModel arm = TestArm(false);
+  const MomentumGlrConfig c;
+  const std::size_t first = static_cast<std::size_t>(c.baseline + c.windows.front());
+  const std::vector<MeasuredState> xs = AtRest(arm, 200, c.noise_std, 81);
+  MomentumGlr glr(arm, c, false, 1e-3);
+  EXPECT_FALSE(glr.armed());
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const double g = glr.Update(xs[k]);
+    ASSERT_EQ(glr.armed(), k + 1 >= first) << k;
+    if (k + 1 < first) {
+      ASSERT_EQ(g, 0.0);
+    } else {
+      ASSERT_GT(g, 0.0);
+    }
+  }
+  glr.Reset(xs.front());
+  EXPECT_FALSE(glr.armed());
+}
+
 }  // namespace
 }  // namespace cdi::observer

@@ -114,6 +114,12 @@ class MomentumGlr {
   /// @throws std::invalid_argument if x.time does not increase
   double Update(const model::MeasuredState& x);
 
+  /// True when the last update computed g from at least one full window
+  /// (L + W_min samples since the last Reset, the reset sample included):
+  /// only then can g exceed a threshold. False after Reset (and so after a
+  /// gap) until the shortest window is full again.
+  bool armed() const { return armed_; }
+
   /// The statistic g of the last update [−].
   double statistic() const { return g_; }
   /// θ̂ of the window that gave g: the estimate of τ_e [N·m].
@@ -186,6 +192,7 @@ class MomentumGlr {
   model::JointMatrix last_m_;
   double g_ = 0.0;
   int best_window_ = 0;
+  bool armed_ = false;
 };
 
 }  // namespace cdi::observer
