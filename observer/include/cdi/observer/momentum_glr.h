@@ -47,13 +47,59 @@
 /// and its per-joint standard deviation σ ‖w‖ √(M̂M̂ᵀ)_jj (so z_j = θ̂_j / std_j).
 /// σ is the assumed encoder noise (`noise_std`), scaled up where the
 /// readings show more (`noise_tracking_time`); thresholds on g are
-/// calibrated. A gap in the samples (Δt ≠ nominal) restarts the window.
+/// calibrated.
+///
+/// Sample times. On a uniform grid of the nominal period Δt₀ (every
+/// interval within 1e-9 Δt₀ of it, over the window and the velocity
+/// stencil's span before it) w, ‖w‖², c and the noise sums are the ones
+/// computed once at construction, and so are g, θ̂ and their std, to the
+/// bit. Otherwise (jittered or lost samples) GlrWindowSolver computes them
+/// for that window from its samples' actual times t_m
+/// (docs/theory/glr.md#non-uniform-sampling). With τ_m = t_m − t_newest
+/// [s] and τ_c the last baseline sample's, the columns are 1, τ/Δt₀,
+/// (τ/Δt₀)², s [s²] and, for each long interval (> `long_interval` and
+/// > 1.5 Δt₀) that
+/// ends at a window sample j, the nuisance pair [m ≥ j] and (τ_m − τ_j)₊/Δt₀;
+/// w [1/s²] is s's residual r against the others over ‖r‖², i.e. row 4 of
+/// (XᵀX)⁻¹Xᵀ (Σw = Σwτ = Σwτ² = 0 and Σws = 1 for those times, Σw = 0 on
+/// each nuisance column). c_l [s²·1/s² = −] follows from the recursion
+///   I1_k = I1_{k−1} + KnownImpulse(h_{k−1}, h_k, Δt_k)   (h by the trapezoid),
+///   D_k = D_{k−1} + ½ (M̂_k + M̂_{k−1})(q_k − q_{k−1}) − ½ Δt_k (I1_{k−1} + I1_k),
+/// in which h_l enters I1 with ½Δt_l at sample l and with b_l = ½(Δt_l +
+/// Δt_{l+1}) from l + 1 on, so that −∂D_m/∂h_l [s²] is ¼Δt_l² at m = l and
+/// b_l (t_m − t_l) + ¼(Δt_l² − Δt_{l+1}²) for m > l:
+///   c_l = ¼Δt_l² w_l + Σ_{m>l} w_m [b_l (τ_m − τ_l) + ¼(Δt_l² − Δt_{l+1}²)]
+/// (Δt_l = t_l − t_{l−1}; on the grid Δt²(Σ_{m>l} w_m (m − l) + w_l/4)). The
+/// velocity stencil a_l [1/s] of sample l is Known()'s on the actual times:
+/// ±1/Δt_l (velocity_window 1: the sensor's velocity, taken as the
+/// backward difference), ±1/(t_l − t_{l−m}) (order 1), or the derivative
+/// at t_l of the quadratic through t_l, t_{l−m}, t_{l−2m} (order 2; h₁ =
+/// t_l − t_{l−m}, h₂ = t_{l−m} − t_{l−2m}): (2h₁ + h₂)/(h₁(h₁ + h₂)),
+/// −(h₁ + h₂)/(h₁h₂), h₁/(h₂(h₁ + h₂)); then e_i = Σ_l c_l a_{l,l−i} [1/s]
+/// and the friction's extra term uses Σ_l c_l² ‖a_l‖² in place of ‖a‖² Σc².
+/// Cost: O((L + W)·k²) per window and sample (k ≤ 4 + 2·kMaxLongIntervals
+/// columns, Gram–Schmidt twice): ≈ 5 µs per update for the default bank of
+/// four windows (L + W ≤ 80), beside the 2.4 µs (2 joints) to 7.8 µs (7
+/// joints) of an update on the grid (build/bench/cdi-bench-glr-times); no
+/// allocation: every buffer is sized at construction for L + W_max.
+/// Intervals: one up to `max_gap` is integrated over (D continues); a
+/// longer one restarts the test (Reset). What an interval's integration
+/// cannot know, the torque applied over it beyond the sample's own period,
+/// is an error δI of ∫β that puts a ramp δI (t − t_j) into D from the
+/// interval's end on (and the trapezoid's error a step): ≈ 400σ_D 10 ms
+/// after a 30 ms gap on a moving arm, 8σ_D after one lost sample (the
+/// table in docs/theory/glr.md). The nuisance pair of a long
+/// interval makes the window blind to exactly that, at the cost of some of
+/// its efficiency; a window holding more than kMaxLongIntervals long
+/// intervals, or whose step they leave inestimable, is not tested.
+/// armed() tells whether g came from at least one window.
 /// Velocity in β: the differenced encoder velocity is noise near rest
 /// (σ_v ≈ 0.012 rad/s against the 0.01 rad/s of the Coulomb model's tanh),
 /// so Coulomb friction would switch at random while the arm stands still;
 /// `velocity_window` m averages the velocity over m samples (noise / m, lag
 /// m/2 samples) for those terms.
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "cdi/model/arm.h"
@@ -68,11 +114,13 @@ struct MomentumGlrConfig {
   int baseline = 48;                       ///< L [samples]
   double noise_std = 8.5e-6;               ///< σ of one encoder reading [rad]
   /// m [samples]: β's velocity terms (friction, Cᵀq̇, transmission damping)
-  /// use (q_k − q_{k−m})/(mΔt) instead of the sample's velocity; 1 = as measured.
+  /// use (q_k − q_{k−m})/(t_k − t_{k−m}) (= mΔt on the grid) instead of the
+  /// sample's velocity; 1 = as measured.
   int velocity_window = 1;
   /// 1: that average (lags by m/2 samples); 2: the second-order backward
-  /// difference (3q_k − 4q_{k−m} + q_{k−2m})/(2mΔt), exact for a quadratic
-  /// q(t): no lag at a velocity reversal, noise ×1.6.
+  /// difference (3q_k − 4q_{k−m} + q_{k−2m})/(2mΔt) (on other times: the
+  /// derivative at t_k of the quadratic through the three readings), exact
+  /// for a quadratic q(t): no lag at a velocity reversal, noise ×1.6.
   int velocity_order = 1;
   /// τ [s] of a running estimate of the encoders' effective noise: the
   /// third difference of each reading, q_k − 3q_{k−1} + 3q_{k−2} − q_{k−3},
@@ -91,6 +139,81 @@ struct MomentumGlrConfig {
   /// stencil's norm), through the twice-integrated path c. Where the arm
   /// moves the slope is f_v alone and this is negligible.
   double friction_velocity_error = 1.0;
+  double max_gap = 0.05;  ///< [s] the longest interval bridged; a longer one restarts the test (Reset)
+  /// [s] an interval longer than this and than 1.5 nominal periods inside a
+  /// window (up to max_gap: lost samples) gives the window two nuisance
+  /// columns, an offset and a slope of D from the interval's end on: they
+  /// absorb what its integration cannot know, the torque applied over it (a
+  /// step of ∫β, a ramp in D) and the trapezoid's error (a step of D). At
+  /// most GlrWindowSolver::kMaxLongIntervals per window; a window holding
+  /// more is not tested. 0: every lost sample; the default 10 ms leaves a
+  /// jittered recording's shorter intervals to the actual-time weights.
+  double long_interval = 0.01;
+  /// For tests: every window from its samples' times (the general path) even where they are
+  /// uniform; the outputs then differ from the precomputed path's by rounding only.
+  bool force_general_path = false;
+};
+
+/// A window's sums from its samples' times (the general path of MomentumGlr;
+/// see the file comment for the equations).
+struct GlrWindowSums {
+  double norm2 = 0.0;  ///< Σ_m w_m² [1/s⁴]
+  /// Σ w e [1/s³], Σ w c [1/s²], Σ e² [1/s²], Σ e c [1/s], Σ c² [−] (the covariance's noise sums)
+  double we = 0.0, wc = 0.0, ee = 0.0, ec = 0.0, cc = 0.0;
+  double stencil_norm2 = 0.0;  ///< Σ_l c_l² ‖a_l‖² / Σ_l c_l² [1/s²] (uniform: Σ a_s²)
+};
+
+/// The samples the velocity stencil reaches back from the sample it is for:
+/// 1 for velocity_window 1 (the sensor's backward difference), else
+/// velocity_order × velocity_window.
+/// @param velocity_window m [samples], ≥ 1
+/// @param velocity_order 1 or 2
+/// @returns the span [samples], ≥ 1
+int GlrStencilSpan(int velocity_window, int velocity_order);
+
+/// One window of the test for its samples' actual times (the general path
+/// of MomentumGlr; the equations in the file comment): w, c, e and the
+/// noise sums. w is s orthogonalized against the fit's other columns
+/// (modified Gram–Schmidt, twice), w = r/‖r‖², which is row 4 of
+/// (XᵀX)⁻¹Xᵀ. The buffers are sized at construction: Solve allocates nothing.
+class GlrWindowSolver {
+ public:
+  /// Long intervals a window may hold (two nuisance columns each); a window
+  /// with more is not tested.
+  static constexpr int kMaxLongIntervals = 2;
+
+  GlrWindowSolver() = default;
+  /// @param config baseline, windows (the longest sizes the buffers), velocity stencil and long_interval
+  /// @param nominal_period Δt₀ [s], the unit of τ in the fit's columns, > 0
+  GlrWindowSolver(const MomentumGlrConfig& config, double nominal_period);
+
+  /// Solves the window of n samples whose times (and the stencil span's
+  /// before them) are tau.
+  /// @param tau the samples' times relative to the newest (0), oldest first [s]: the stencil's span
+  ///   (GlrStencilSpan) before the window, then the window's n samples; size ≥ span + n, increasing
+  /// @param n L + W [samples], in (baseline, L + W_max]
+  /// @returns false if the window cannot estimate θ: more than kMaxLongIntervals long intervals, or
+  ///   s in the span of the other columns (a long interval that leaves no sample after the step)
+  bool Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n);
+
+  /// w_m of the last Solve, m = 0 … n − 1 (entries beyond n are stale) [1/s²].
+  const Eigen::VectorXd& weights() const { return w_; }
+  /// c_l of the last Solve, l = 0 … n − 1 [−].
+  const Eigen::VectorXd& impulse_weights() const { return c_; }
+  /// e_i of the last Solve, noise sample i = −span … n − 1 at index i + span [1/s].
+  const Eigen::VectorXd& stencil_weights() const { return e_; }
+  /// Σw² and the noise sums of the last Solve.
+  const GlrWindowSums& sums() const { return sums_; }
+  /// The nuisance columns the last Solve fitted (0 … 2 kMaxLongIntervals).
+  int nuisance_columns() const { return nuisance_; }
+
+ private:
+  int baseline_ = 0, velocity_window_ = 1, velocity_order_ = 1, span_ = 1;
+  double dt_ = 0.0, long_interval_ = 0.0;
+  Eigen::MatrixXd q_;  // the fit's columns over the window, orthonormalized in place
+  Eigen::VectorXd w_, c_, e_;
+  GlrWindowSums sums_;
+  int nuisance_ = 0;
 };
 
 class MomentumGlr {
@@ -100,14 +223,16 @@ class MomentumGlr {
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @param nominal_period the sample period the windows are counted in [s], > 0
   /// @throws std::invalid_argument if the windows are not increasing and ≥ 1 sample, the baseline <
-  ///   3, noise_std ≤ 0, or the velocity window or order is out of range
+  ///   3, noise_std ≤ 0, max_gap < 0, or the velocity window or order is out of range
   MomentumGlr(const model::Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
               double nominal_period);
 
   /// Starts at sample x (D = 0, empty window).
   /// @param x the first measured sample
   void Reset(const model::MeasuredState& x);
-  /// Advances to sample x; returns g (0 until L + W_min samples are in).
+  /// Advances to sample x; returns g (0 until L + W_min samples are in). An
+  /// interval longer than both max_gap and the nominal period restarts the
+  /// test at x (Reset); any other is integrated over.
   /// @param x the measured sample (time [s], q, q̇, motor torque; θ, θ̇ for a flexible arm), its
   ///   time after the previous sample's
   /// @returns the statistic g [−], ≥ 0
@@ -116,8 +241,8 @@ class MomentumGlr {
 
   /// True when the last update computed g from at least one full window
   /// (L + W_min samples since the last Reset, the reset sample included):
-  /// only then can g exceed a threshold. False after Reset (and so after a
-  /// gap) until the shortest window is full again.
+  /// only then can g exceed a threshold. False after Reset (and so after an
+  /// interval longer than max_gap) until the shortest window is full again.
   bool armed() const { return armed_; }
 
   /// The statistic g of the last update [−].
@@ -157,11 +282,22 @@ class MomentumGlr {
   // Updates the running noise estimate with reading x.
   void TrackNoise(const model::MeasuredState& x);
 
-  // Per window, the sums the covariance needs (see the file comment).
+  // Per window, the sums the covariance needs (see the file comment), on the
+  // uniform grid.
   struct NoiseSums {
     double we = 0.0, wc = 0.0, ee = 0.0, ec = 0.0, cc = 0.0;
   };
   std::vector<NoiseSums> noise_sums_;
+  // The sample times: the interval that ended at each of the last L + W_max
+  // + span samples (ring, newest at dt_head_ − 1), and how many consecutive
+  // intervals up to the newest are the nominal period (at most
+  // uniform_cap_; Reset counts the time before it as uniform).
+  std::vector<double> dt_ring_;
+  std::size_t dt_head_ = 0, uniform_run_ = 0, uniform_cap_ = 0;
+  int span_ = 1;  // GlrStencilSpan of the configuration
+  // The general path: the ring's times τ (newest 0, last) and the solver.
+  Eigen::VectorXd tau_;
+  GlrWindowSolver solver_;
   std::vector<model::JointVector> slope_ring_;  // NoiseGain() per sample, beside ring_
   double stencil_norm2_ = 0.0;                  // Σ a_s² of the velocity stencil [1/s²]
   model::JointVector stiffness_, damping_;      // K, D per joint (flexible; zero for a rigid arm)
