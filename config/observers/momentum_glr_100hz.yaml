@@ -14,5 +14,7 @@ velocity_window: 1            # [samples] β's velocity terms: the second-order 
 velocity_order: 2             # (3q_k − 4q_{k−1} + q_{k−2})/(2Δt)
 noise_tracking_time: 0.2      # [s] running estimate of the encoders' noise (third differences); scales Cov up, never down
 friction_velocity_error: 1.0  # the friction's velocity error once more as if independent per sample (near rest)
+max_gap: 0.05                 # [s] the longest interval bridged (integrated over); a longer one restarts the test
+long_interval: 0.01           # [s] a longer interval (and > 1.5 periods) inside a window gets an offset and a slope of D from its end on
 friction_compensation: true
 model_mass_scale: 1.03        # observer model: link masses +3 % (model error)

@@ -73,6 +73,8 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
     c.glr.noise_tracking_time = root.GetDoubleOr("noise_tracking_time", c.glr.noise_tracking_time, 0.0, 1e4);
     c.glr.friction_velocity_error =
         root.GetDoubleOr("friction_velocity_error", c.glr.friction_velocity_error, 0.0, 1e3);
+    c.glr.max_gap = root.GetDoubleOr("max_gap", c.glr.max_gap, 0.0, 10.0);
+    c.glr.long_interval = root.GetDoubleOr("long_interval", c.glr.long_interval, 0.0, 10.0);
   } else if (kind == "first_order") {
     c.gains.kind = ObserverKind::kFirstOrder;
     c.gains.k1 = root.GetVectorOrScalar("k_o", n, 1e-6, 1e6);
@@ -107,6 +109,14 @@ std::string ObserverConfigText(const ObserverConfig& c) {
       << "   # [samples]\nvelocity_order: " << c.glr.velocity_order
       << "\nnoise_tracking_time: " << c.glr.noise_tracking_time
       << "   # [s]\nfriction_velocity_error: " << c.glr.friction_velocity_error << "\n";
+    // The sampling keys only where they differ from the defaults: a
+    // configuration at the defaults has the text, and so the threshold
+    // identity's hash, of one that leaves them out.
+    const MomentumGlrConfig defaults;
+    if (c.glr.max_gap != defaults.max_gap) f << "max_gap: " << c.glr.max_gap << "   # [s]\n";
+    if (c.glr.long_interval != defaults.long_interval) {
+      f << "long_interval: " << c.glr.long_interval << "   # [s]\n";
+    }
   } else if (c.gains.kind == ObserverKind::kSlidingMode) {
     f << "kind: sliding_mode\n";
     list("t1", c.sliding.t1, "[N·m^0.5/s^0.5]");

@@ -10,9 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "cdi/model/arm_dynamics.h"
+#include "cdi/observer/observer_config.h"
 #include "test_arm_sim.h"
 
 namespace cdi::observer {
@@ -831,6 +833,26 @@ TEST(MomentumGlr, NoiseTrackingOnIrregularTimesUsesTheDividedDifference) {
       EXPECT_LT(mean.maxCoeff(), 1.3);
     }
   }
+}
+
+TEST(MomentumGlr, ConfigReadsTheSamplingKeysAndWritesThemWhereTheyDiffer) {
+  // max_gap and long_interval are optional keys; the text of a config at
+  // their defaults leaves them out, so its threshold identity hash is that
+  // of the shipped configs without them.
+  const std::string shipped = std::string(CDI_SOURCE_DIR) + "/config/observers/momentum_glr.yaml";
+  const ObserverConfig c = LoadObserverConfig(shipped, 2);
+  EXPECT_EQ(c.glr.max_gap, MomentumGlrConfig().max_gap);
+  EXPECT_EQ(c.glr.long_interval, MomentumGlrConfig().long_interval);
+  EXPECT_EQ(ObserverConfigText(c).find("max_gap"), std::string::npos);
+  ObserverConfig changed = c;
+  changed.glr.max_gap = 0.02;
+  changed.glr.long_interval = 0.003;
+  const std::string path = ::testing::TempDir() + "momentum_glr_sampling.yaml";
+  SaveObserverConfig(changed, path, "sampling keys");
+  const ObserverConfig back = LoadObserverConfig(path, 2);
+  EXPECT_EQ(back.glr.max_gap, 0.02);
+  EXPECT_EQ(back.glr.long_interval, 0.003);
+  EXPECT_NE(ObserverConfigText(back), ObserverConfigText(c));
 }
 
 }  // namespace

@@ -49,7 +49,8 @@ struct ObserverConfig {
 
 /// Reads an observer config (keys: docs/reference/config.md), per kind:
 /// first_order: key k_o [1/s]; second_order: k1 [1/s], k2 [1/s²], k3 [1/s];
-/// momentum_glr: windows [samples], baseline [samples], noise_std [rad];
+/// momentum_glr: windows [samples], baseline [samples], noise_std [rad],
+/// optional max_gap and long_interval [s];
 /// sliding_mode: t1, t2, s1, s2 per joint; kalman: torque_rate_variance
 /// [(N·m)²/s], velocity_noise_std [rad/s];
 /// model_friction_scale is optional (default 1).
