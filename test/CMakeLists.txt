@@ -2,7 +2,7 @@
 # LCM multicast. They must run inside the private network namespace that
 # scripts/test.sh creates (scripts/in-netns.sh); each test uses its own port.
 set(CDI_PYTHON ${CDI_VENV}/bin/python)
-foreach(name closed_loop observer robot reaction launcher sweep slurm fa_report robots_report import_plot import_robot faults_network faults_process security safety atomic data_loss bounded_input input_defects options isolation)
+foreach(name closed_loop observer robot reaction launcher sweep slurm fa_report robots_report import_plot import_robot faults_network faults_process security safety atomic data_loss bounded_input input_defects options isolation sample_times)
   add_test(NAME integration.${name}
            COMMAND ${CDI_PYTHON} -m unittest -v test_${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)

@@ -38,13 +38,13 @@ ARMS = {"rigid": PANDA, "flexible": "config/robots/panda_flexible.yaml"}
 SCENARIO = "config/scenarios/panda_link4.yaml"
 SENSOR = "config/sensors/realistic.yaml"
 OBSERVERS = ["config/observers/momentum_glr.yaml", "config/observers/sliding_mode.yaml"]
-# At 100 Hz: the GLR with its windows counted for that rate, and the
-# low-gain observers (the sliding-mode observer's s1 = 120/s exceeds what a
-# 10 ms step discretizes).
+# At 100 Hz: the GLR with its windows counted for that rate, the low-gain
+# observers, and the sliding-mode observer (its 10 ms intervals in substeps).
 OBSERVERS_100HZ = [
     "config/observers/momentum_glr_100hz.yaml",
     "config/observers/first_order.yaml",
     "config/observers/kalman.yaml",
+    "config/observers/sliding_mode.yaml",
 ]
 # (arm, every n-th 1 kHz sample, observers)
 CASES = {
