@@ -50,7 +50,10 @@ calibration:                      # per arm × model error × sensor, every dete
     - {type: sinusoid, q0: [0.3, -0.2], amplitude: [0.5, 0.9], frequency: [0.7, 0.3]}
                                   # unlike the evaluated sinusoid: that one, p2p and hold stay unseen
 collisions:
-  profiles: [step, ramp, half_sine, obstacle]
+  profiles: [step, ramp, half_sine, obstacle, push, clamp]
+                                  # push: a person pushing (on `hold`: while the arm holds still, the
+                                  # reports' push_still); clamp: creeping into an obstacle that blocks
+                                  # it; both follow every other run of the plan (their seeds too)
   links: [1, 2]
   draws: 2
   magnitude: [0.5, 10.0]          # [N], log-uniform
@@ -64,6 +67,9 @@ collisions:
   obstacle_stiffness: 1.0e6       # [Pa] Hertz modulus (a padded surface)
   obstacle_dissipation: 0.5       # [s/m] Hunt–Crossley
   obstacle_radius: 0.03           # [m] sphere on the link
+  push_rise_time: 1.0             # [s] the push's linear rise, then it holds; window: + window
+  clamp_rise_time: 1.0            # [s] the clamp's creep brings the static force to the drawn magnitude
+                                  # this long after the onset, and it grows on; window: + window
 false_alarms:
   hours_per_arm_sensor: 0.1       # collision-free time per arm × sensor [h]
   run_duration: 60.0              # [s] per run

@@ -52,7 +52,7 @@ calibration:                      # per robot × model error × sensor, every de
                                   # error otherwise stays in the residual, and a band calibrated on the moves
                                   # then fails on motions with more acceleration
 collisions:
-  profiles: [step, half_sine, obstacle]
+  profiles: [step, half_sine, obstacle, push, clamp]   # push on `hold`: the reports' push_still
   links: [2]                      # replaced by each robot's own links
   draws: 1
   magnitude: [2.0, 20.0]          # [N], log-uniform
@@ -66,6 +66,8 @@ collisions:
   obstacle_stiffness: 1.0e6       # [Pa]
   obstacle_dissipation: 0.5       # [s/m]
   obstacle_radius: 0.03           # [m]
+  push_rise_time: 1.0             # [s] a push rises linearly, then holds
+  clamp_rise_time: 1.0            # [s] a clamp's creep reaches the drawn force this long after the onset
 # isolation: the defaults (eq. 14 on every sample of the episode), as for
 # the planar arms; isolation.refine_persistence_samples and
 # isolation.episode_gap_samples change them (docs/guides/sweep.md).

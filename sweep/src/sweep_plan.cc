@@ -14,6 +14,7 @@ namespace cdi::sweep {
 using model::Arm;
 using model::ChainDynamics;
 using model::CollisionSphere;
+using model::JointMatrix;
 using model::JointVector;
 using model::Trajectory;
 using observer::DistalPoint;
@@ -106,6 +107,55 @@ ObstacleContact ContactAt(const SweepSpec& spec, const SweepItem& it, double t, 
   return c;
 }
 
+// The joints' static compliance C_q of the servo at q [rad/(N·m)]: computed
+// torque holds τ = M̂ Kp e at rest, so e = (M Kp)⁻¹ τ_ext; a flexible arm's
+// motor PD in series with its joint spring, e = (1/kp_m + 1/K) τ_ext joint by
+// joint.
+JointMatrix ServoCompliance(const SweepArm& arm, const JointVector& q, ChainDynamics& dynamics) {
+  const int n = arm.arm.num_joints();
+  if (!arm.arm.flexible()) return (dynamics.MassMatrix(q) * arm.tracking.kp.asDiagonal()).inverse();
+  JointMatrix cq = JointMatrix::Zero(n, n);
+  for (int i = 0; i < n; ++i) cq(i, i) = 1.0 / arm.tracking.motor_kp[i] + 1.0 / arm.arm.flexibility(i).stiffness;
+  return cq;
+}
+
+// The clamp's creep speed [m/s] of the sphere at `contact`: the way the
+// reference must go into the obstacle for a static force F = magnitude, over
+// clamp_rise_time. That way is the servo's deflection F·c (c: its compliance
+// along the sphere's motion, from C_q through the sphere's Jacobian) plus the
+// Hertz indentation of the contact, F = (4/3) E* √R d^{3/2} with E* = E/2
+// (sphere and obstacle of one material) and R the sphere's radius (a planar
+// arm's wall) or the sphere's and the ball's in series (a spatial arm's).
+double ClampSpeed(const SweepSpec& spec, const SweepItem& it, const ObstacleContact& contact, ChainDynamics& dynamics) {
+  const SweepCollisions& c = spec.collisions;
+  JointVector q, qd, qdd;
+  ItemTrajectory(spec, it).Evaluate(it.onset, &q, &qd, &qdd);
+  const SweepArm& arm = spec.arms[static_cast<std::size_t>(it.arm)];
+  const model::SpatialPointJacobian j = dynamics.PointJacobian(q, it.link, contact.center_in_link);
+  const Eigen::Vector3d u = contact.velocity.normalized();
+  const double compliance = u.dot(j * ServoCompliance(arm, q, dynamics) * j.transpose() * u);  // [m/N]
+  const double radius =
+      arm.arm.is_planar() ? contact.radius
+                          : contact.radius * c.obstacle_ball_radius / (contact.radius + c.obstacle_ball_radius);  // [m]
+  const double indentation =
+      std::pow(3.0 * it.magnitude / (4.0 * 0.5 * c.obstacle_stiffness * std::sqrt(radius)), 2.0 / 3.0);  // [m]
+  return (it.magnitude * compliance + indentation) / c.clamp_rise_time;
+}
+
+// The clamp's reference: a creep at constant joint velocity along the
+// motion's at the onset, through the motion's configuration there, at
+// ClampSpeed.
+Trajectory ClampCreep(const SweepSpec& spec, const SweepItem& it, const ObstacleContact& contact,
+                      ChainDynamics& dynamics) {
+  JointVector q, qd, qdd;
+  ItemTrajectory(spec, it).Evaluate(it.onset, &q, &qd, &qdd);
+  Trajectory t;
+  t.kind = Trajectory::Kind::kConstantVelocity;
+  t.velocity = qd * (ClampSpeed(spec, it, contact, dynamics) / contact.velocity.norm());
+  t.q0 = q - t.velocity * it.onset;
+  return t;
+}
+
 // The unit direction of a force at `direction_deg` from the link's segment
 // and `azimuth_deg` about it, in the link frame: cos α u + sin α (cos φ v +
 // sin φ w), u along the segment, v the link frame's axis least aligned with
@@ -122,17 +172,16 @@ Eigen::Vector3d ForceDirection(const SweepSpec& spec, const SweepItem& it) {
   return std::cos(a) * u + std::sin(a) * (std::cos(phi) * v + std::sin(phi) * w);
 }
 
-}  // namespace
-
-std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
-  std::vector<SweepItem> plan;
+// Appends the collision cases of the profiles that are slow (or not) to
+// `plan`, in the order arm × model error × motion × profile × link × draw.
+void AddCollisionCases(const SweepSpec& spec, bool slow, std::vector<ChainDynamics>& arm_dynamics,
+                       std::vector<SweepItem>& plan) {
   const SweepCollisions& c = spec.collisions;
-  std::vector<ChainDynamics> arm_dynamics;  // for the obstacle cases' onset draws
-  for (const SweepArm& arm : spec.arms) arm_dynamics.emplace_back(arm.arm);
   for (int a = 0; a < static_cast<int>(spec.arms.size()); ++a) {
     for (int e = 0; e < static_cast<int>(spec.model_errors.size()); ++e) {
       for (int m = 0; m < static_cast<int>(spec.motions.size()); ++m) {
         for (SweepProfile profile : c.profiles) {
+          if (IsSlowProfile(profile) != slow) continue;
           for (int link : spec.arms[static_cast<std::size_t>(a)].links) {
             for (int d = 0; d < c.draws; ++d) {
               SweepItem it;
@@ -150,12 +199,14 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
                            (static_cast<std::uint64_t>(m) << 32) ^ (static_cast<std::uint64_t>(profile) << 24) ^
                            (static_cast<std::uint64_t>(link) << 20) ^ static_cast<std::uint64_t>(d))));
               std::uniform_real_distribution<double> u(0.0, 1.0);
-              it.magnitude = c.magnitude_min * std::pow(c.magnitude_max / c.magnitude_min, u(rng));
+              const double lo = slow ? c.push_magnitude_min : c.magnitude_min;
+              const double hi = slow ? c.push_magnitude_max : c.magnitude_max;
+              it.magnitude = lo * std::pow(hi / lo, u(rng));
               it.point_fraction = c.point_min + (c.point_max - c.point_min) * u(rng);
               it.direction_deg = c.direction_min_deg + (c.direction_max_deg - c.direction_min_deg) * u(rng);
               it.onset = c.onset_min + (c.onset_max - c.onset_min) * u(rng);
               if (!spec.arms[static_cast<std::size_t>(a)].arm.is_planar()) it.azimuth_deg = 360.0 * u(rng);
-              if (profile == SweepProfile::kObstacle) {
+              if (profile == SweepProfile::kObstacle || profile == SweepProfile::kClamp) {
                 bool usable = false;
                 for (int tries = 0; tries < 100 && !usable; ++tries) {
                   usable = ContactAt(spec, it, it.onset, arm_dynamics[static_cast<std::size_t>(a)]).usable;
@@ -163,7 +214,7 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
                 }
                 if (!usable) continue;  // e.g. holding still: nothing runs into it
               }
-              it.duration = std::round((it.onset + c.window) * 1e3) / 1e3;
+              it.duration = std::round((it.onset + ProfileWindow(c, profile)) * 1e3) / 1e3;
               it.index = plan.size();
               it.seed = RunSeed(spec, it.index);
               plan.push_back(it);
@@ -173,6 +224,21 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
       }
     }
   }
+}
+
+}  // namespace
+
+double ClampCreepSpeed(const SweepSpec& spec, const SweepItem& item) {
+  if (item.kind != SweepItem::Kind::kCollision || item.profile != SweepProfile::kClamp) return 0.0;
+  ChainDynamics dynamics(ItemArm(spec, item));
+  return ClampSpeed(spec, item, ContactAt(spec, item, item.onset, dynamics), dynamics);
+}
+
+std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
+  std::vector<SweepItem> plan;
+  std::vector<ChainDynamics> arm_dynamics;  // for the obstacle cases' onset draws
+  for (const SweepArm& arm : spec.arms) arm_dynamics.emplace_back(arm.arm);
+  AddCollisionCases(spec, false, arm_dynamics, plan);
   const double fa = spec.false_alarms.hours_per_arm_sensor * 3600.0;
   const int runs = static_cast<int>(std::ceil(fa / spec.false_alarms.run_duration - 1e-9));
   const int ne = static_cast<int>(spec.model_errors.size()), nm = static_cast<int>(spec.motions.size());
@@ -193,6 +259,9 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec) {
       }
     }
   }
+  // The slow contacts last, so that every item before them, and its seed
+  // (RunSeed: from the index), is the same whether the sweep has them or not.
+  AddCollisionCases(spec, true, arm_dynamics, plan);
   return plan;
 }
 
@@ -205,9 +274,10 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
   if (it.kind == SweepItem::Kind::kFree) return sc;
   const SweepCollisions& c = spec.collisions;
   const Eigen::Vector3d point = ForcePoint(spec, it);
-  if (it.profile == SweepProfile::kObstacle) {
+  if (it.profile == SweepProfile::kObstacle || it.profile == SweepProfile::kClamp) {
     ChainDynamics dynamics(ItemArm(spec, it));
     const ObstacleContact contact = ContactAt(spec, it, it.onset, dynamics);
+    if (it.profile == SweepProfile::kClamp) sc.trajectory = ClampCreep(spec, it, contact, dynamics);
     const Eigen::Vector3d ahead = contact.velocity.normalized();
     sc.has_obstacle = true;
     ObstacleSpec& o = sc.obstacle;
@@ -245,7 +315,12 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
       f.profile = ForceProfile::kHalfSine;
       f.duration = c.impact_duration;
       break;
+    case SweepProfile::kPush:
+      f.profile = ForceProfile::kRamp;
+      f.rise_time = c.push_rise_time;
+      break;
     case SweepProfile::kObstacle:
+    case SweepProfile::kClamp:
       break;
   }
   sc.forces.push_back(f);

@@ -90,9 +90,11 @@ struct Outcome {  // as SweepRow
   std::optional<double> force_error_latch, force_error_settled, force_at_latch;
 };
 
-// One detector at one band on one recorded run (see the header for the rules).
+// One detector at one band on one recorded run (see the header for the rules);
+// `window`: the profile's (ProfileWindow).
 Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th, ChainDynamics& model,
-                 std::size_t onset, const SweepCollisions& c, const IsolationOptions& isolation, double dt) {
+                 std::size_t onset, const SweepCollisions& c, double window, const IsolationOptions& isolation,
+                 double dt) {
   Outcome o;
   const int n = model.num_joints();
   CollisionDetector det(n, isolation);
@@ -113,7 +115,7 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
     }
     const double since = t - tr.t[onset];
     if (!o.detected) {
-      if (since > c.window) break;
+      if (since > window) break;
       if (!latched) continue;
       o.detected = true;
       o.delay = since;
@@ -294,8 +296,9 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
         const Threshold& base = by_target[t][static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
                                          [static_cast<std::size_t>(s)][d];
         for (std::size_t j = 0; j < spec.threshold_scales.size(); ++j) {
-          const Outcome o = Evaluate(tr, d, ScaledThreshold(base, spec.threshold_scales[j]), models[d], onset,
-                                     spec.collisions, spec.isolation, dt);
+          const Threshold scaled = ScaledThreshold(base, spec.threshold_scales[j]);
+          const Outcome o = Evaluate(tr, d, scaled, models[d], onset, spec.collisions,
+                                     ProfileWindow(spec.collisions, it.profile), spec.isolation, dt);
           SweepRow r;
           r.item = it.index;
           r.collision = it.kind == SweepItem::Kind::kCollision;
@@ -310,7 +313,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
           if (r.collision) r.link = it.link;
           r.draw = it.draw;
           r.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(s);
-          if (it.profile != SweepProfile::kObstacle) r.magnitude = it.magnitude;
+          if (it.profile != SweepProfile::kObstacle && it.profile != SweepProfile::kClamp) r.magnitude = it.magnitude;
           r.point_fraction = it.point_fraction;
           r.direction_deg = it.direction_deg;
           r.azimuth_deg = it.azimuth_deg;
@@ -439,7 +442,8 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     std::fprintf(f, ",%d,%llu", r.draw, static_cast<unsigned long long>(r.seed));
     opt(r.magnitude, r.collision);
     num(r.point_fraction, r.collision);
-    num(r.direction_deg, r.collision && r.profile != SweepProfile::kObstacle);
+    const bool contact = r.profile == SweepProfile::kObstacle || r.profile == SweepProfile::kClamp;
+    num(r.direction_deg, r.collision && !contact);
     opt(r.onset, r.collision);
     std::fprintf(f, ",%d", r.detected ? 1 : 0);
     opt(r.delay, r.detected);
@@ -451,8 +455,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     opt(r.force_error_settled, r.detected);
     opt(r.force_at_latch, r.detected);
     if (spatial) {
-      num(r.azimuth_deg, r.collision && r.profile != SweepProfile::kObstacle &&
-                             !spec.arms[static_cast<std::size_t>(r.arm)].arm.is_planar());
+      num(r.azimuth_deg, r.collision && !contact && !spec.arms[static_cast<std::size_t>(r.arm)].arm.is_planar());
     }
     if (!spec.target_rates_per_hour.empty()) num(spec.target_rates_per_hour[static_cast<std::size_t>(r.target)], true);
     for (const std::vector<std::optional<double>>* v : {&r.limit, &r.bound}) {

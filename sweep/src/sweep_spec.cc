@@ -111,8 +111,25 @@ const char* SweepProfileName(SweepProfile p) {
       return "half_sine";
     case SweepProfile::kObstacle:
       return "obstacle";
+    case SweepProfile::kPush:
+      return "push";
+    case SweepProfile::kClamp:
+      return "clamp";
   }
   return "?";
+}
+
+bool IsSlowProfile(SweepProfile p) { return p == SweepProfile::kPush || p == SweepProfile::kClamp; }
+
+double ProfileWindow(const SweepCollisions& c, SweepProfile p) {
+  switch (p) {
+    case SweepProfile::kPush:
+      return c.push_rise_time + c.window;
+    case SweepProfile::kClamp:
+      return c.clamp_rise_time + c.window;
+    default:
+      return c.window;
+  }
 }
 
 CalibrationSpec ArmCalibration(const SweepSpec& spec, int arm) {
@@ -365,11 +382,14 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
     c.links.push_back(static_cast<int>(links[i]) - 1);
   }
   if (c.links.empty()) col.Fail("links", "[]", "at least one link");
-  for (const std::string& p : col.GetStringList("profiles", {"step", "ramp", "half_sine", "obstacle"})) {
+  for (const std::string& p :
+       col.GetStringList("profiles", {"step", "ramp", "half_sine", "obstacle", "push", "clamp"})) {
     c.profiles.push_back(p == "step"        ? SweepProfile::kStep
                          : p == "ramp"      ? SweepProfile::kRamp
                          : p == "half_sine" ? SweepProfile::kHalfSine
-                                            : SweepProfile::kObstacle);
+                         : p == "obstacle"  ? SweepProfile::kObstacle
+                         : p == "push"      ? SweepProfile::kPush
+                                            : SweepProfile::kClamp);
   }
   for (std::size_t i = 0; i < s.arms.size(); ++i) {
     SweepArm& arm = s.arms[i];
@@ -389,7 +409,8 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
                       "' (give the arm its own links)");
       }
       const bool obstacle =
-          std::find(c.profiles.begin(), c.profiles.end(), SweepProfile::kObstacle) != c.profiles.end();
+          std::find(c.profiles.begin(), c.profiles.end(), SweepProfile::kObstacle) != c.profiles.end() ||
+          std::find(c.profiles.begin(), c.profiles.end(), SweepProfile::kClamp) != c.profiles.end();
       if (obstacle && !arm.arm.is_planar() && arm.arm.chain.joints[static_cast<std::size_t>(l)].collision.empty()) {
         (own ? node : col)
             .Fail("links", value,
@@ -422,6 +443,13 @@ SweepSpec LoadSweepSpec(const std::string& path, const std::string& root) {
   c.obstacle_dissipation = col.GetDoubleOr("obstacle_dissipation", c.obstacle_dissipation, 0.0, 100.0);
   c.obstacle_radius = col.GetDoubleOr("obstacle_radius", c.obstacle_radius, 1e-3, 1.0);
   c.obstacle_ball_radius = col.GetDoubleOr("obstacle_ball_radius", c.obstacle_ball_radius, 1e-3, 1.0);
+  c.push_rise_time = col.GetDoubleOr("push_rise_time", c.push_rise_time, 0.05, 10.0);
+  c.clamp_rise_time = col.GetDoubleOr("clamp_rise_time", c.clamp_rise_time, 0.05, 10.0);
+  c.push_magnitude_min = c.magnitude_min;
+  c.push_magnitude_max = c.magnitude_max;
+  if (col.Has("push_magnitude")) {
+    ReadRange(col, "push_magnitude", 1e-3, 1e4, &c.push_magnitude_min, &c.push_magnitude_max);
+  }
   col.Finish();
 
   if (top.Has("isolation")) {

@@ -140,17 +140,19 @@ TEST(RobotSweepSpec, ErrorsNameFileKeyValueAndExpectation) {
 // Every collision case: a force of the drawn magnitude at the drawn point of
 // the link's segment, at the drawn angle from it; an obstacle case: a ball
 // that touches the link's collision sphere at the onset, straight ahead of
-// its motion, and clears every other sphere of the arm.
+// its motion, and clears every other sphere of the arm; a clamp case: the
+// same ball, met by a creep along the motion.
 TEST(RobotSweepPlan, ForcesAndObstaclesAreWhereTheDrawSaysTheyAre) {
   const SweepSpec s = LoadSweepSpec(std::string(CDI_SOURCE_DIR) + "/" + kRobots, CDI_SOURCE_DIR);
-  std::size_t forces = 0, balls = 0;
+  std::size_t forces = 0, balls = 0, clamps = 0;
   for (const SweepItem& it : PlanSweep(s)) {
     if (it.kind != SweepItem::Kind::kCollision) continue;
     const Arm& arm = s.arms[static_cast<std::size_t>(it.arm)].arm;
     const Scenario sc = ItemScenario(s, it);
     EXPECT_FALSE(sc.planar);
     const Eigen::Vector3d segment = DistalPoint(arm.chain, it.link);
-    if (it.profile != SweepProfile::kObstacle) {
+    const bool contact = it.profile == SweepProfile::kObstacle || it.profile == SweepProfile::kClamp;
+    if (!contact) {
       ++forces;
       ASSERT_EQ(sc.forces.size(), 1u);
       const ForceSpec& f = sc.forces[0];
@@ -174,7 +176,13 @@ TEST(RobotSweepPlan, ForcesAndObstaclesAreWhereTheDrawSaysTheyAre) {
     const Eigen::Vector3d centre = dynamics.PointPosition(q, it.link, o.sphere_center);
     EXPECT_NEAR((o.ball_center - centre).norm(), o.sphere_radius + o.ball_radius, 1e-12);
     const Eigen::Vector3d v = dynamics.PointJacobian(q, it.link, o.sphere_center) * qd;
-    EXPECT_GT(v.norm(), 0.02);
+    if (it.profile == SweepProfile::kClamp) {  // the creep, along the motion, as slow as ClampCreepSpeed says
+      ++clamps;
+      EXPECT_NEAR(v.norm(), ClampCreepSpeed(s, it), 1e-9);
+      EXPECT_LT(v.norm(), 0.2);
+    } else {
+      EXPECT_GT(v.norm(), 0.02);
+    }
     EXPECT_GT(v.normalized().dot((o.ball_center - centre).normalized()), 1.0 - 1e-12);
     for (int link = 0; link < arm.num_joints(); ++link) {
       for (const CollisionSphere& sphere : arm.chain.joints[static_cast<std::size_t>(link)].collision) {
@@ -185,7 +193,8 @@ TEST(RobotSweepPlan, ForcesAndObstaclesAreWhereTheDrawSaysTheyAre) {
     }
   }
   EXPECT_GT(forces, 0u);
-  EXPECT_GT(balls, 0u);
+  EXPECT_GT(balls, clamps);
+  EXPECT_GT(clamps, 0u);
 }
 
 // A small robot sweep in process: the rigid Panda, one drawn move, a step on
@@ -201,7 +210,7 @@ TEST(RobotSweepRun, PandaStepAndBallAreFoundOnTheirLink) {
                            "");
   text = test::ReplaceOnce(text, "links: [2, 4, 7]", "links: [4]");
   text = test::ReplaceOnce(text, "  - name: hold\n    trajectory: {type: reachable_hold, seed: 502}\n", "");
-  text = test::ReplaceOnce(text, "profiles: [step, half_sine, obstacle]", "profiles: [step, obstacle]");
+  text = test::ReplaceOnce(text, "profiles: [step, half_sine, obstacle, push, clamp]", "profiles: [step, obstacle]");
   text = test::ReplaceOnce(text, "magnitude: [2.0, 20.0]", "magnitude: [8.0, 10.0]");
   text = test::ReplaceOnce(text, "hours_per_arm_sensor: 0.05", "hours_per_arm_sensor: 0.0");
   const SweepSpec s = LoadSweepSpec(test::WriteTempFile(text, "panda_sweep.yaml"), CDI_SOURCE_DIR);

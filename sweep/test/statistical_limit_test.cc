@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -60,6 +61,51 @@ TEST(StatisticalLimit, ConstantSignalReachesTheThresholdAtTheAnalyticSample) {
   d[100].setZero();
   d[101] = Eigen::VectorXd::Constant(1, 1e-9);
   EXPECT_NEAR(LimitDelays(t, d, 100, 0.0, {5.0})[0].value_or(-1.0), 1e-3, 1e-12);
+}
+
+// A push rising over T_r and holding moves the readings, once the servo has
+// turned the torque into a deflection, as Δ(t) = a·min(t − t0, T_r) (slope a
+// [rad/s]). A ramp sampled every dt: after the samples k = 0..m the
+// matched filter's SNR² is Σ (a k dt)² / σ² = (a dt/σ)² m(m+1)(2m+1)/6, so
+// the delay is m* dt for the least m* with m*(m*+1)(2m*+1)/6 ≥ (zσ / (a dt))²;
+// for many samples Σ ≈ a² T³ / (3 dt), T* = (3 dt z² σ² / a²)^{1/3}
+// (relative error ≈ 1/(2m*) for the sum's lower terms, one sample for the
+// rounding), so a ramp 8 times slower is found 4 times later. Ramp and hold
+// with T_r < T*: the ramp gives a² T_r³/(3 dt) and every sample after it
+// (a T_r)², T* = T_r + dt (z²σ² − a² T_r³/(3 dt)) / (a T_r)².
+TEST(StatisticalLimit, RampAndHoldReachesTheThresholdAtTheAnalyticDelay) {
+  const double sigma = 1e-5, dt = 1e-3, z = 5.0;
+  auto delay = [&](double a, double rise) {
+    std::vector<double> t;
+    std::vector<Eigen::VectorXd> d;
+    for (int k = 0; k < 3000; ++k) {
+      t.push_back(k * dt);
+      const double since = (k - 10) * dt;  // onset at sample 10
+      d.push_back(Eigen::VectorXd::Constant(1, k < 10 ? 0.0 : a * std::min(since, rise)));
+    }
+    return LimitDelays(t, d, 10, sigma, {z})[0];
+  };
+  for (double a : {2e-4, 2.5e-5}) {
+    SCOPED_TRACE(a);
+    const std::optional<double> T = delay(a, 100.0);  // a ramp through the whole run
+    ASSERT_TRUE(T.has_value());
+    const double target = std::pow(z * sigma / (a * dt), 2);
+    int m = 0;
+    while (m * (m + 1.0) * (2.0 * m + 1.0) / 6.0 < target) ++m;
+    EXPECT_NEAR(*T, m * dt, 1e-12);
+    const double continuous = std::cbrt(3.0 * dt * z * z * sigma * sigma / (a * a));
+    EXPECT_NEAR(*T, continuous, continuous / (2.0 * m) + dt);
+  }
+  EXPECT_NEAR(*delay(2.5e-5, 100.0) / *delay(2e-4, 100.0), 4.0, 0.1);  // T* ∝ a^{-2/3}
+  const double a = 2e-4, rise = 0.02;
+  const double hold =
+      rise + dt * (z * z * sigma * sigma - a * a * std::pow(rise, 3) / (3.0 * dt)) / std::pow(a * rise, 2);
+  ASSERT_GT(hold, rise);
+  const std::optional<double> T = delay(a, rise);
+  ASSERT_TRUE(T.has_value());
+  // The ramp's sum over its 20 samples is ≈ 3/(2·20) above its integral: under a sample of the hold.
+  EXPECT_NEAR(*T, hold, 2 * dt);
+  EXPECT_GT(*T, *delay(a, 100.0));  // holding is found later than rising on
 }
 
 TEST(StatisticalLimit, ClairvoyantMatchedFilterHasTheStatedErrorRates) {

@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "cdi/common/config.h"
+#include "cdi/sim/closed_loop.h"
 #include "cdi/sweep/sweep_runner.h"
 #include "test_files.h"
 
@@ -98,8 +100,12 @@ TEST(SweepSpec, ErrorsNameFileKeyValueAndExpectation) {
     const char* expected;
   };
   const Case cases[] = {
-      {"profiles: [step, ramp, half_sine, obstacle]", "profiles: [step, bump]", "collisions.profiles[1]", "bump",
-       "one of {step, ramp, half_sine, obstacle}"},
+      {"profiles: [step, ramp, half_sine, obstacle, push, clamp]", "profiles: [step, bump]", "collisions.profiles[1]",
+       "bump", "one of {step, ramp, half_sine, obstacle, push, clamp}"},
+      {"push_rise_time: 1.0", "push_rise_time: 0.01", "collisions.push_rise_time", "0.01", "a number in [0.05, 10]"},
+      {"clamp_rise_time: 1.0", "clamp_rise_time: 12", "collisions.clamp_rise_time", "12", "a number in [0.05, 10]"},
+      {"clamp_rise_time: 1.0", "clamp_rise_time: 1.0\n  push_magnitude: [5.0, 1.0]", "collisions.push_magnitude",
+       "5.000000 > 1.000000", "[min, max] with min <= max"},
       {"onset: [2.0, 4.0]", "onset: [1.0, 4.0]", "collisions.onset", "1.000000", "onsets after calibration.settle"},
       {"draws: 2", "draws: -1", "collisions.draws", "-1", "an integer in [0, 100000]"},
       {"threshold_scales: [0.7, 0.85, 1.0, 1.25, 1.6]", "threshold_scales: [1.0, 0.7]", "detectors.threshold_scales",
@@ -191,9 +197,96 @@ TEST(SweepPlan, IsDeterministicCoversTheAxesAndNeverUsesCalibrationSeeds) {
         s.motions[static_cast<std::size_t>(a[i].motion)].name == "hold" && a[i].profile == SweepProfile::kObstacle,
         true);  // nothing runs into an obstacle while holding still
   }
-  // arms × model errors × motions × (profiles × links × draws), less the held obstacle cases.
-  EXPECT_EQ(hits, 2u * 1 * 4 * 4 * 2 * 2 - 2 * 2 * 2);
+  // arms × model errors × motions × (profiles × links × draws), less the held obstacle and clamp cases.
+  EXPECT_EQ(hits, 2u * 1 * 4 * 6 * 2 * 2 - 2 * 2 * 2 * 2);
   EXPECT_EQ(obstacles, 2u * 3 * 2 * 2);
+}
+
+// The slow contacts' keys: optional, with their defaults; push_magnitude
+// replaces `magnitude` for push and clamp only.
+TEST(SweepSpec, SlowContactKeysHaveDefaultsAndPushMagnitudeIsTheirsAlone) {
+  std::string text = test::ReplaceOnce(Quick(), "  push_rise_time: 1.0", "");
+  text = test::ReplaceOnce(text, "  clamp_rise_time: 1.0", "");
+  const SweepSpec d = LoadSweepSpec(test::WriteTempFile(text, "defaults.yaml"), CDI_SOURCE_DIR);
+  EXPECT_EQ(d.collisions.push_rise_time, 1.0);
+  EXPECT_EQ(d.collisions.clamp_rise_time, 1.0);
+  EXPECT_EQ(d.collisions.push_magnitude_min, d.collisions.magnitude_min);
+  EXPECT_EQ(d.collisions.push_magnitude_max, d.collisions.magnitude_max);
+  EXPECT_EQ(ProfileWindow(d.collisions, SweepProfile::kPush), 1.0 + d.collisions.window);
+  EXPECT_EQ(ProfileWindow(d.collisions, SweepProfile::kClamp), 1.0 + d.collisions.window);
+  EXPECT_EQ(ProfileWindow(d.collisions, SweepProfile::kStep), d.collisions.window);
+  text = test::ReplaceOnce(Quick(), "push_rise_time: 1.0", "push_rise_time: 0.4\n  push_magnitude: [20.0, 30.0]");
+  text = test::ReplaceOnce(text, "clamp_rise_time: 1.0", "clamp_rise_time: 2.5");
+  const SweepSpec s = LoadSweepSpec(test::WriteTempFile(text, "slow.yaml"), CDI_SOURCE_DIR);
+  EXPECT_EQ(s.collisions.push_rise_time, 0.4);
+  EXPECT_EQ(s.collisions.clamp_rise_time, 2.5);
+  EXPECT_EQ(ProfileWindow(s.collisions, SweepProfile::kPush), 0.4 + s.collisions.window);
+  EXPECT_EQ(ProfileWindow(s.collisions, SweepProfile::kClamp), 2.5 + s.collisions.window);
+  std::size_t slow = 0;
+  for (const SweepItem& it : PlanSweep(s)) {
+    if (it.kind != SweepItem::Kind::kCollision) continue;
+    SCOPED_TRACE(it.index);
+    const bool is_slow = IsSlowProfile(it.profile);
+    slow += is_slow;
+    EXPECT_GE(it.magnitude, is_slow ? 20.0 : s.collisions.magnitude_min);
+    EXPECT_LE(it.magnitude, is_slow ? 30.0 : s.collisions.magnitude_max);
+    EXPECT_NEAR(it.duration, it.onset + ProfileWindow(s.collisions, it.profile), 0.5e-3 + 1e-12);
+  }
+  EXPECT_EQ(slow, 2u * 4 * 2 * 2 + 2u * 3 * 2 * 2);  // push on every motion, clamp on the moving ones
+}
+
+// The slow contacts are appended: the plan of a sweep without them is the
+// start of the plan with them, item for item (seed, draw, duration), every
+// item after it is a push or a clamp, and a push is the plant's ramp of
+// push_rise_time at the drawn magnitude.
+TEST(SweepPlan, SlowContactsFollowEveryOtherItemAndLeaveTheirSeeds) {
+  const SweepSpec with = LoadSweepSpec(std::string(CDI_SOURCE_DIR) + "/config/sweeps/quick.yaml", CDI_SOURCE_DIR);
+  SweepSpec without = with;
+  without.collisions.profiles = {SweepProfile::kStep, SweepProfile::kRamp, SweepProfile::kHalfSine,
+                                 SweepProfile::kObstacle};
+  const std::vector<SweepItem> a = PlanSweep(without), b = PlanSweep(with);
+  ASSERT_GT(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(a[i].kind, b[i].kind);
+    EXPECT_EQ(a[i].profile, b[i].profile);
+    EXPECT_EQ(a[i].arm, b[i].arm);
+    EXPECT_EQ(a[i].motion, b[i].motion);
+    EXPECT_EQ(a[i].link, b[i].link);
+    EXPECT_EQ(a[i].draw, b[i].draw);
+    EXPECT_EQ(a[i].seed, b[i].seed);
+    EXPECT_EQ(a[i].onset, b[i].onset);
+    EXPECT_EQ(a[i].magnitude, b[i].magnitude);
+    EXPECT_EQ(a[i].duration, b[i].duration);
+    EXPECT_FALSE(IsSlowProfile(b[i].profile));
+  }
+  EXPECT_EQ(a.back().kind, SweepItem::Kind::kFree);
+  std::size_t pushes = 0, clamps = 0;
+  for (std::size_t i = a.size(); i < b.size(); ++i) {
+    SCOPED_TRACE(i);
+    const SweepItem& it = b[i];
+    ASSERT_EQ(it.kind, SweepItem::Kind::kCollision);
+    ASSERT_TRUE(IsSlowProfile(it.profile));
+    EXPECT_EQ(it.index, i);
+    const plant::Scenario sc = ItemScenario(with, it);
+    if (it.profile == SweepProfile::kClamp) {
+      ++clamps;
+      EXPECT_NE(with.motions[static_cast<std::size_t>(it.motion)].kind, Trajectory::Kind::kHold);
+      EXPECT_TRUE(sc.has_obstacle);
+      EXPECT_TRUE(sc.forces.empty());
+      EXPECT_EQ(sc.trajectory.kind, Trajectory::Kind::kConstantVelocity);
+      continue;
+    }
+    ++pushes;
+    ASSERT_EQ(sc.forces.size(), 1u);
+    EXPECT_EQ(sc.forces[0].profile, plant::ForceProfile::kRamp);
+    EXPECT_EQ(sc.forces[0].rise_time, 1.0);
+    EXPECT_NEAR(sc.forces[0].vector.norm(), it.magnitude, 1e-12 * it.magnitude);
+    EXPECT_NEAR(sc.forces[0].Magnitude(it.onset + 0.5), 0.5, 1e-12);  // half-way up
+    EXPECT_EQ(sc.forces[0].Magnitude(it.onset + 1.2), 1.0);           // holding
+  }
+  EXPECT_EQ(pushes, 2u * 4 * 2 * 2);
+  EXPECT_EQ(clamps, 2u * 3 * 2 * 2);
 }
 
 TEST(SweepRun, MovingInObstacleIsHitAtItsOnsetAndTheLimitPrecedesNoDetection) {
@@ -226,6 +319,60 @@ TEST(SweepRun, MovingInObstacleIsHitAtItsOnsetAndTheLimitPrecedesNoDetection) {
       EXPECT_GE(*r.delay + 1e-12, *r.limit[0]);
     }
   }
+}
+
+// A clamp is slow: on both arms (ideal sensors, the constant-velocity motion,
+// both links), the ground-truth contact force takes at least 0.3 s after the
+// onset to reach half the drawn magnitude, is within a factor 2 of it
+// clamp_rise_time after the onset (the creep aims there, quasi-statically:
+// friction and the arm's dynamics make it approximate), and goes on growing
+// with the tracking error until the end of the window. An obstacle case, hit
+// at the motion's speed (the clamp's creep: 0.3–10 mm/s here), is at 1 N
+// within 20 ms, where a clamp takes 0.3 s and more to half its magnitude.
+TEST(SweepRun, ClampForceRisesOverHundredsOfMilliseconds) {
+  const SweepSpec s = LoadSweepSpec(std::string(CDI_SOURCE_DIR) + "/config/sweeps/quick.yaml", CDI_SOURCE_DIR);
+  ASSERT_TRUE(s.sensors[0].profile.ideal());
+  int clamps = 0, obstacles = 0;
+  for (const SweepItem& it : PlanSweep(s)) {
+    const bool clamp = it.profile == SweepProfile::kClamp, obstacle = it.profile == SweepProfile::kObstacle;
+    if (it.kind != SweepItem::Kind::kCollision || !(clamp || obstacle) || it.motion != 0 || it.draw != 0) continue;
+    if (obstacle && it.arm != 0) continue;
+    SCOPED_TRACE(std::string(SweepProfileName(it.profile)) + " item " + std::to_string(it.index));
+    sim::ClosedLoopSetup setup = ItemSetup(s, it, 0);
+    setup.observers.clear();
+    const sim::ClosedLoopTrace tr = sim::RunClosedLoop(setup);
+    std::size_t k0 = tr.t.size();
+    double peak = 0.0;
+    for (std::size_t k = 0; k < tr.t.size(); ++k) {
+      if (k0 == tr.t.size() && tr.force_link[k]) k0 = k;
+      peak = std::max(peak, tr.contact_force[k]);
+    }
+    ASSERT_LT(k0, tr.t.size());
+    EXPECT_NEAR(tr.t[k0], it.onset, 0.05);
+    auto first_at = [&](double force) {
+      for (std::size_t k = k0; k < tr.t.size(); ++k) {
+        if (tr.contact_force[k] >= force) return tr.t[k] - tr.t[k0];
+      }
+      return std::numeric_limits<double>::infinity();
+    };
+    if (obstacle) {
+      ++obstacles;
+      EXPECT_GT(peak, 1.0);
+      EXPECT_LT(first_at(1.0), 0.02);
+      continue;
+    }
+    ++clamps;
+    EXPECT_GT(ClampCreepSpeed(s, it), 0.0);
+    EXPECT_GE(first_at(0.5 * it.magnitude), 0.3);
+    const auto at_rise = static_cast<std::size_t>(std::lround(s.collisions.clamp_rise_time / s.plant.control_period));
+    ASSERT_LT(k0 + at_rise, tr.t.size());
+    const double rise = tr.contact_force[k0 + at_rise];
+    EXPECT_GT(rise, 0.5 * it.magnitude);
+    EXPECT_LT(rise, 2.0 * it.magnitude);
+    EXPECT_GT(tr.contact_force.back(), rise);
+  }
+  EXPECT_EQ(clamps, 4);  // 2 arms × 2 links
+  EXPECT_EQ(obstacles, 2);
 }
 
 // A target-rate axis scores the same runs with thresholds calibrated for

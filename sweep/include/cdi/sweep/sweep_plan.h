@@ -8,9 +8,15 @@
 /// of the motion) from its own seeded generator, and runs once per sensor
 /// profile with the same force. Obstacle cases need the sphere to move at the
 /// onset (≥ 2 cm/s); onsets are redrawn until it does, and motions where it
-/// never does (holding still) have no obstacle cases.
+/// never does (holding still) have no obstacle cases, and so no clamp cases.
 /// False-alarm runs: per arm × sensor, ⌈hours·3600 / run_duration⌉
 /// collision-free runs, cycling over model errors and motions.
+/// Slow contacts (push, clamp): their collision cases, in the same order,
+/// follow the false-alarm runs, so that every item before them is the same
+/// whether the sweep has them or not. A push draws its magnitude from
+/// collisions.push_magnitude; a clamp case replaces the motion by a creep
+/// (ClampCreepSpeed) into an obstacle placed as an obstacle case's.
+/// Each run lasts onset + the profile's window (ProfileWindow).
 /// Seeds: every run's noise seed is a hash of the sweep seed and the run's
 /// index, never one of the calibration seeds.
 
@@ -33,7 +39,7 @@ struct SweepItem {
   SweepProfile profile = SweepProfile::kStep;
   int link = 0;  ///< 0-based
   int draw = 0;
-  double magnitude = 0.0;  ///< [N] (obstacle: not set, the contact decides)
+  double magnitude = 0.0;  ///< [N] (obstacle: not used, the contact decides; clamp: the creep's aim, ClampCreepSpeed)
   double point_fraction = 1.0;
   double direction_deg = 90.0;
   double azimuth_deg = 0.0;  ///< spatial arms: about the link's segment (SweepCollisions); planar: 0
@@ -53,6 +59,19 @@ std::vector<SweepItem> PlanSweep(const SweepSpec& spec);
 /// @param item an item of PlanSweep(spec)
 /// @returns the scenario
 plant::Scenario ItemScenario(const SweepSpec& spec, const SweepItem& item);
+
+/// A clamp case's creep speed: the speed [m/s] at which the sphere on the
+/// link moves on the case's reference (a constant joint velocity along the
+/// motion's at the onset, through the motion's configuration there, where
+/// the obstacle appears touching the sphere). The reference goes into the
+/// obstacle by (magnitude × the servo's static compliance along the
+/// sphere's motion + the Hertz indentation at the magnitude) over
+/// collisions.clamp_rise_time: quasi-statically, the contact force reaches
+/// the magnitude clamp_rise_time after the onset, and goes on growing.
+/// @param spec the sweep
+/// @param item an item of PlanSweep(spec)
+/// @returns the speed [m/s]; 0 for an item that is not a clamp case
+double ClampCreepSpeed(const SweepSpec& spec, const SweepItem& item);
 
 /// The detectors of a run on arm `arm` with sensor `sensor`: the sweep's
 /// observers for its joint count with the model error applied, and with

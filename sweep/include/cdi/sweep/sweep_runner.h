@@ -5,7 +5,8 @@
 /// stream), on all cores, and writes one row per run × sensor × detector ×
 /// threshold scale. Metrics come from ground truth only (docs/theory/statistical-limit.md):
 ///  - onset t0: the first sample with an external force (or contact);
-///  - a detection: the first latch at or after t0, within `window`; delay =
+///  - a detection: the first latch at or after t0, within the profile's
+///    window (ProfileWindow: `window`, after the rise of a slow contact); delay =
 ///    latch time − t0; isolated link: the latched link `settle_estimate`
 ///    after the latch (eqs. 13–14, refined during the contact episode);
 ///    force error |F̂ − F| at the latch and `settle_estimate` later (F̂: the
@@ -43,7 +44,7 @@ struct SweepRow {
   std::optional<int> link;  ///< 0-based; empty for a collision-free run
   int draw = 0;
   std::uint64_t seed = 0;
-  std::optional<double> magnitude;  ///< [N]; empty for an obstacle (the contact decides)
+  std::optional<double> magnitude;  ///< [N]; empty for an obstacle or a clamp (the contact decides)
   double point_fraction = 0, direction_deg = 0, azimuth_deg = 0;
   std::optional<double> onset;  ///< t0 from ground truth [s]; empty: no force reached the arm
   bool detected = false;
@@ -54,9 +55,9 @@ struct SweepRow {
   std::optional<double> force_error_latch;    ///< |F̂ − F| at the latch [N]; empty unless detected
   std::optional<double> force_error_settled;  ///< |F̂ − F| settle_estimate later [N]; empty unless detected
   std::optional<double> force_at_latch;       ///< |F| true at the latch [N]; empty unless detected
-  std::vector<std::optional<double>> limit;   ///< per limit rate [s]; empty: not reached in the window
-  std::vector<std::optional<double>> bound;   ///< the strict bound (σ_n only, no quantization), per rate [s], as limit
-  double simulated = 0;                       ///< this run's length [s]
+  std::vector<std::optional<double>> limit;  ///< per limit rate [s]; empty: not reached in the window
+  std::vector<std::optional<double>> bound;  ///< the strict bound (σ_n only, no quantization), per rate [s], as limit
+  double simulated = 0;                      ///< this run's length [s]
 };
 
 /// Thresholds[arm][model_error][sensor][detector].

@@ -79,11 +79,22 @@ struct SweepSensor {
 
 /// Force profiles of the collision runs. kObstacle: a compliant obstacle
 /// (Simbody Hertz/Hunt–Crossley contact, see ObstacleSpec) that stands in
-/// the path of a sphere on the link at the onset.
-enum class SweepProfile { kStep, kRamp, kHalfSine, kObstacle };
+/// the path of a sphere on the link at the onset. The slow contacts of
+/// collaborative work (docs/reference/sweep-report.md):
+///  - kPush: a person pushing, a force that rises linearly from 0 over
+///    collisions.push_rise_time and then holds (on a `hold` motion: a push
+///    while the arm holds still, which the reports show as `push_still`);
+///  - kClamp: quasi-static clamping (ISO/TS 15066): the arm creeps along
+///    the motion's direction at the onset into an obstacle that blocks it,
+///    and the contact force grows with the tracking error over seconds.
+/// Their cases follow every other item of the plan (PlanSweep).
+enum class SweepProfile { kStep, kRamp, kHalfSine, kObstacle, kPush, kClamp };
 /// @param p the profile
-/// @returns its name in a sweep file and rows.csv ("step", "ramp", "half_sine", "obstacle")
+/// @returns its name in a sweep file and rows.csv ("step", "ramp", "half_sine", "obstacle", "push", "clamp")
 const char* SweepProfileName(SweepProfile p);
+/// @param p the profile
+/// @returns true for the slow contacts (kPush, kClamp), whose cases the plan appends after the free runs
+bool IsSlowProfile(SweepProfile p);
 
 struct SweepCollisions {
   std::vector<SweepProfile> profiles;
@@ -108,7 +119,22 @@ struct SweepCollisions {
   /// Spatial arms: the ball that appears touching the link's collision
   /// sphere nearest the force point, ahead of it [m].
   double obstacle_ball_radius = 0.05;
+  double push_rise_time = 1.0;  ///< push: the force's linear rise from 0 to its magnitude [s]
+  /// Clamp: the creep is as fast as makes the static contact force (the
+  /// servo's deflection and the obstacle's Hertz indentation) reach the drawn
+  /// magnitude this long after the onset [s] (ClampCreepSpeed).
+  double clamp_rise_time = 1.0;
+  /// Push and clamp draw their magnitudes from here [N], log-uniform (as
+  /// `magnitude` when the sweep file has no push_magnitude).
+  double push_magnitude_min = 0.5, push_magnitude_max = 10.0;
 };
+
+/// The detection window of a profile: collisions.window after the force has
+/// risen (push: + push_rise_time; clamp: + clamp_rise_time) [s].
+/// @param c the sweep's collisions
+/// @param p the profile
+/// @returns the window [s]
+double ProfileWindow(const SweepCollisions& c, SweepProfile p);
 
 struct SweepFalseAlarms {
   double hours_per_arm_sensor = 1.0;  ///< collision-free time per arm × sensor [h]
