@@ -133,6 +133,23 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
   return o;
 }
 
+// Of the samples at or after the threshold's active_after, the share on
+// which the detector is armed: every edge of its band finite (the sweep
+// holds no detector off otherwise). Empty without such a sample.
+std::optional<double> ArmedFraction(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th) {
+  const ObserverTrace& ot = tr.observers[obs];
+  JointVector lo, hi;
+  std::size_t active = 0, armed = 0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    if (tr.t[k] < th.active_after) continue;
+    ++active;
+    th.Band(tr.t[k], tr.qd[k], ot.band_scale[k], &lo, &hi);
+    if ((hi - lo).allFinite()) ++armed;
+  }
+  if (active == 0) return std::nullopt;
+  return static_cast<double>(armed) / static_cast<double>(active);
+}
+
 std::size_t OnsetIndex(const ClosedLoopTrace& tr) {
   for (std::size_t k = 0; k < tr.force_link.size(); ++k) {
     if (tr.force_link[k]) return k;
@@ -327,6 +344,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
           r.force_error_latch = o.force_error_latch;
           r.force_error_settled = o.force_error_settled;
           r.force_at_latch = o.force_at_latch;
+          r.armed_fraction = ArmedFraction(tr, d, scaled);
           r.limit = limit;
           r.bound = bound;
           r.simulated = it.duration;
@@ -454,6 +472,7 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     opt(r.force_error_latch, r.detected);
     opt(r.force_error_settled, r.detected);
     opt(r.force_at_latch, r.detected);
+    opt(r.armed_fraction, true);
     if (spatial) {
       num(r.azimuth_deg, r.collision && !contact && !spec.arms[static_cast<std::size_t>(r.arm)].arm.is_planar());
     }

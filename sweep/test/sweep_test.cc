@@ -318,6 +318,21 @@ TEST(SweepRun, MovingInObstacleIsHitAtItsOnsetAndTheLimitPrecedesNoDetection) {
       ASSERT_TRUE(r.delay.has_value());
       EXPECT_GE(*r.delay + 1e-12, *r.limit[0]);
     }
+    // Every detector's band is finite on every sample after its hold-off:
+    // armed throughout.
+    ASSERT_TRUE(r.armed_fraction.has_value());
+    EXPECT_EQ(*r.armed_fraction, 1.0) << one.detectors[static_cast<std::size_t>(r.detector)].name;
+  }
+  // A band with an infinite edge never arms its detector (the first, a band
+  // detector: the GLR's band is its joint limit's), and leaves the others armed.
+  ASSERT_NE(one.detectors[0].gains.kind, ObserverKind::kMomentumGlr);
+  SweepThresholds open = th;
+  for (std::vector<observer::Threshold>& per_sensor : open[0][0]) {
+    per_sensor[0].k5.setConstant(std::numeric_limits<double>::infinity());
+  }
+  for (const SweepRow& r : RunItem(one, open, *it, &sim)) {
+    ASSERT_TRUE(r.armed_fraction.has_value());
+    EXPECT_EQ(*r.armed_fraction, r.detector == 0 ? 0.0 : 1.0) << r.detector;
   }
 }
 

@@ -15,6 +15,9 @@
 ///    detector is re-armed once that contact episode ends, so every episode
 ///    counts once; exposure: the force-free time after the hold-off (the
 ///    collision-free runs, and the time before t0 of the collision runs);
+///  - the armed fraction: of the samples at or after the threshold's
+///    active_after, the share on which every edge of the detector's band is
+///    finite (the sweep holds no detector off otherwise), over the whole run;
 ///  - the statistical limit at each rate of limit_rates_per_hour
 ///    (statistical_limit.h), per collision run and sensor, and the strict
 ///    bound beside it (unquantized noise).
@@ -55,6 +58,10 @@ struct SweepRow {
   std::optional<double> force_error_latch;    ///< |F̂ − F| at the latch [N]; empty unless detected
   std::optional<double> force_error_settled;  ///< |F̂ − F| settle_estimate later [N]; empty unless detected
   std::optional<double> force_at_latch;       ///< |F| true at the latch [N]; empty unless detected
+  /// Of the run's samples at or after the threshold's active_after, the
+  /// share on which the detector was armed (every band edge finite); empty
+  /// without such a sample.
+  std::optional<double> armed_fraction;
   std::vector<std::optional<double>> limit;  ///< per limit rate [s]; empty: not reached in the window
   std::vector<std::optional<double>> bound;  ///< the strict bound (σ_n only, no quantization), per rate [s], as limit
   double simulated = 0;                      ///< this run's length [s]
