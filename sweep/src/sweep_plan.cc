@@ -71,6 +71,12 @@ struct ObstacleContact {
 
 constexpr double kMinObstacleSpeed = 0.02;   // [m/s]
 constexpr double kObstacleClearance = 0.01;  // [m] between the ball and every other sphere at the onset
+// [s] a clamp run lasts this much past its window: its contact starts when
+// the arm reaches the obstacle, which stands at the reference's sphere at
+// the onset; at creep speed the arm's tracking error (Coulomb friction
+// compensated on a noisy velocity) makes that up to 0.2 s later (the
+// low-cost encoder), and the window counts from the contact.
+constexpr double kClampStartMargin = 0.25;
 
 // `dynamics`: the item's arm's (built once per arm by the caller).
 ObstacleContact ContactAt(const SweepSpec& spec, const SweepItem& it, double t, ChainDynamics& dynamics) {
@@ -214,7 +220,8 @@ void AddCollisionCases(const SweepSpec& spec, bool slow, std::vector<ChainDynami
                 }
                 if (!usable) continue;  // e.g. holding still: nothing runs into it
               }
-              it.duration = std::round((it.onset + ProfileWindow(c, profile)) * 1e3) / 1e3;
+              const double margin = profile == SweepProfile::kClamp ? kClampStartMargin : 0.0;
+              it.duration = std::round((it.onset + ProfileWindow(c, profile) + margin) * 1e3) / 1e3;
               it.index = plan.size();
               it.seed = RunSeed(spec, it.index);
               plan.push_back(it);

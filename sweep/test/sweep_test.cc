@@ -230,7 +230,8 @@ TEST(SweepSpec, SlowContactKeysHaveDefaultsAndPushMagnitudeIsTheirsAlone) {
     slow += is_slow;
     EXPECT_GE(it.magnitude, is_slow ? 20.0 : s.collisions.magnitude_min);
     EXPECT_LE(it.magnitude, is_slow ? 30.0 : s.collisions.magnitude_max);
-    EXPECT_NEAR(it.duration, it.onset + ProfileWindow(s.collisions, it.profile), 0.5e-3 + 1e-12);
+    const double margin = it.profile == SweepProfile::kClamp ? 0.25 : 0.0;  // for the clamp's contact to start
+    EXPECT_NEAR(it.duration, it.onset + ProfileWindow(s.collisions, it.profile) + margin, 0.5e-3 + 1e-12);
   }
   EXPECT_EQ(slow, 2u * 4 * 2 * 2 + 2u * 3 * 2 * 2);  // push on every motion, clamp on the moving ones
 }

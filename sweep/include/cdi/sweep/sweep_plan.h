@@ -16,7 +16,10 @@
 /// whether the sweep has them or not. A push draws its magnitude from
 /// collisions.push_magnitude; a clamp case replaces the motion by a creep
 /// (ClampCreepSpeed) into an obstacle placed as an obstacle case's.
-/// Each run lasts onset + the profile's window (ProfileWindow).
+/// Each run lasts onset + the profile's window (ProfileWindow); a clamp run
+/// 0.25 s more, for its contact, which starts when the arm reaches the
+/// obstacle: at creep speed its tracking error delays that by up to 0.2 s
+/// with noisy velocities.
 /// Seeds: every run's noise seed is a hash of the sweep seed and the run's
 /// index, never one of the calibration seeds.
 
