@@ -11,7 +11,10 @@ collision-free hours): false alarms / hours, P_d within the window, median
 and p95 delay (a miss counts as infinite), the median of delay / limit,
 isolation accuracy and the median force error 0.1 s after the latch. The
 best detector per arm is the one with the lowest median delay / limit
-among those detecting at least half the collisions.
+among those detecting at least half the collisions. Then every detector on
+each force profile (summary "per_profile", the slow push, push while holding
+still and clamp beside the fast contacts): P_d, median delay, the limit and
+their ratio at the same operating point.
 
     python -m cdi_tools.robots_report --planar DIR --robots DIR [--sensor S] [--out FILE.md]
 """
@@ -25,7 +28,8 @@ from typing import Optional, cast
 
 from cdi_tools import atomic, exit_codes, sweep_summary
 from cdi_tools.argtypes import Parser
-from cdi_tools.sweep import fmt
+from cdi_tools.sweep import fmt, profile_table
+from cdi_tools.sweep_summary import PerProfile
 
 ONE_PER_HOUR = "1 per hour"
 
@@ -79,6 +83,12 @@ def operating_points(sweep_dir: str, sensor: str) -> list[OperatingPoint]:
     return out
 
 
+def profile_points(sweep_dir: str, sensor: str) -> list[PerProfile]:
+    """Every detector on each force profile of one merged sweep at its 1/h operating point, for one sensor."""
+    summary = sweep_summary.load(os.path.join(sweep_dir, "summary.json"))
+    return [p for p in summary.per_profile if p.sensor == sensor]
+
+
 def best(points: list[OperatingPoint]) -> Optional[OperatingPoint]:
     """The lowest median delay / limit among the points detecting at least half the collisions."""
     ok = [
@@ -92,7 +102,13 @@ def best(points: list[OperatingPoint]) -> Optional[OperatingPoint]:
     return min(ok, key=lambda p: cast(float, p.ratio_median)) if ok else None  # ok: ratio_median is not None
 
 
-def render(planar: list[OperatingPoint], robots: list[OperatingPoint], sensor: str, command: str) -> str:
+def render(
+    planar: list[OperatingPoint],
+    robots: list[OperatingPoint],
+    sensor: str,
+    command: str,
+    profiles: Optional[list[PerProfile]] = None,
+) -> str:
     lines = [
         "# cdi robots report\n",
         f"Made by `{command}`. Every detector at its operating point for 1 false alarm per hour "
@@ -135,6 +151,17 @@ def render(planar: list[OperatingPoint], robots: list[OperatingPoint], sensor: s
                     f"| {arm} | {b.detector} | {fmt(b.p_detect, '.2f')} | {fmt(b.delay_median_ms)} | "
                     f"{fmt(b.ratio_median, '.2f')} |"
                 )
+    if profiles:
+        lines += [
+            "",
+            "## Every detector on each force profile at 1 false alarm per hour\n",
+            "Each cell: P_d · median delay [ms] · median limit at 1/h [ms] · median delay / limit over the "
+            "collision runs of that profile (every motion, model error and link); `push` is a push rising over "
+            "the sweep's push_rise_time and holding on a moving arm, `push_still` the same while the arm holds "
+            "still, `clamp` the arm creeping into an obstacle that blocks it. `*`: no scale reaches 1/h, the "
+            "largest is used.\n",
+            *profile_table(profiles),
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -155,6 +182,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     try:
         planar = operating_points(args.planar, args.sensor)
         robots = operating_points(args.robots, args.sensor)
+        profiles = profile_points(args.planar, args.sensor) + profile_points(args.robots, args.sensor)
     except (OSError, ValueError, KeyError) as e:
         print(f"robots_report: {e}", file=sys.stderr)
         return 1
@@ -162,7 +190,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         ["python -m cdi_tools.robots_report", "--planar", args.planar, "--robots", args.robots]
         + (["--sensor", args.sensor] if args.sensor != "realistic" else [])
     )
-    text = render(planar, robots, args.sensor, command)
+    text = render(planar, robots, args.sensor, command, profiles)
     if args.out:
         atomic.write_atomic(args.out, text, tool="robots_report")
         print(f"robots_report: wrote {args.out}")

@@ -59,6 +59,7 @@ from cdi_tools.sweep_summary import (
     LimitCurve,
     OperatingPoint,
     PerDetector,
+    PerProfile,
     SweepSummary,
     WorstCondition,
 )
@@ -70,6 +71,22 @@ INF = float("inf")
 # from such detectors, most on the least sensitive motion with the coarse
 # encoder).
 MAX_CHECKED_RATE = 1000.0  # [1/h]
+# The force profiles in the order the tables show them: rows.csv's, with a push
+# on a motion that holds still (motion_kind hold) as "push_still" beside the
+# push on a moving arm. A profile not listed follows them.
+PROFILE_ORDER = ("step", "ramp", "half_sine", "obstacle", "push", "push_still", "clamp")
+
+
+def profile_group(profile: str, motion_kind: str) -> str:
+    """The column a collision row's profile has in the tables per profile: its
+    profile, "push_still" for a push while the arm holds still."""
+    return "push_still" if profile == "push" and motion_kind == "hold" else profile
+
+
+def _profile_rank(profile: str) -> tuple[int, str]:
+    return (PROFILE_ORDER.index(profile) if profile in PROFILE_ORDER else len(PROFILE_ORDER), profile)
+
+
 # The columns of rows.csv (cdi-sweep writes its header from this file) and of conditions.csv.
 COLUMNS_FILE = os.path.join(paths.REPO, "sweep", "report_columns.json")
 
@@ -446,6 +463,7 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> SweepSumma
             "force_error_latch_N",
             "force_error_settled_N",
             "exposure_s",
+            "armed_fraction",
         ):
             d[h] = _num(r[col[h]])
         d["detected"] = r[col["detected"]] == "1"
@@ -672,8 +690,40 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> SweepSumma
                     )
                     for c, r in worst
                 ),
+                armed_fraction_min=min(
+                    (d["armed_fraction"] for d in rows if d["detector"] == det and d["armed_fraction"] is not None),
+                    default=None,
+                ),
             )
         )
+
+    # Per arm x sensor x detector x profile (a push while holding still apart)
+    # at the detector's 1/h operating point: the table of every detector on
+    # every force profile.
+    by_profile: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
+    for d in hits:
+        group = (d["arm"], d["sensor"], d["detector"], d["scale"], profile_group(d["profile"], d["motion_kind"]))
+        by_profile.setdefault(group, []).append(d)
+    profiles = sorted({k[4] for k in by_profile}, key=_profile_rank)
+    per_profile = []
+    for arm, sensor in groups:
+        for det in detectors:
+            s = operating_scale(arm, sensor, det, 1.0)
+            used = s if s is not None else scales[-1]
+            for profile in profiles:
+                runs = by_profile.get((arm, sensor, det, used, profile))
+                if runs:
+                    per_profile.append(
+                        PerProfile(
+                            arm=arm,
+                            sensor=sensor,
+                            detector=det,
+                            profile=profile,
+                            scale=used,
+                            at_1_per_h=s is not None,
+                            stats=stats(runs),
+                        )
+                    )
 
     # No detector's median delay may be below the limit at its own false-alarm
     # rate on that motion (taken conservatively: the 95 % upper bound, and the
@@ -754,6 +804,7 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> SweepSumma
         curves=tuple(curves),
         conditions=tuple(conditions),
         per_detector=tuple(per_detector),
+        per_profile=tuple(per_profile),
         limit_check=LimitCheck(
             checked=checked,
             violations=tuple(violations),
@@ -802,6 +853,30 @@ def fmt(v: Any, spec: str = ".1f", none: str = "–") -> str:
     if isinstance(v, float) and math.isinf(v):
         return "miss"
     return format(v, spec)
+
+
+def profile_table(rows: Sequence[PerProfile]) -> list[str]:
+    """The Markdown table of every detector x force profile: a line per arm x
+    sensor x detector, a column per profile, each cell "P_d · median delay ·
+    limit · median delay/limit" at the detector's 1/h operating point ("*":
+    no scale reaches 1/h, the largest is used). Empty for no rows."""
+    if not rows:
+        return []
+    profiles = sorted({p.profile for p in rows}, key=_profile_rank)
+    lines = [
+        "| arm | sensor | detector | " + " | ".join(profiles) + " |",
+        "|---|---|---|" + "---|" * len(profiles),
+    ]
+    cells: dict[tuple[str, str, str], dict[str, str]] = {}
+    for p in rows:
+        st = p.stats
+        cells.setdefault((p.arm, p.sensor, p.detector), {})[p.profile] = (
+            f"{fmt(st.p_detect, '.2f')} · {fmt(st.delay_median_ms)} · {fmt(st.limit_median_ms)} · "
+            f"{fmt(st.ratio_median, '.1f')}{'' if p.at_1_per_h else ' *'}"
+        )
+    for (arm, sensor, det), by in cells.items():
+        lines.append(f"| {arm} | {sensor} | {det} | " + " | ".join(by.get(p, "") for p in profiles) + " |")
+    return lines
 
 
 def plot(out_dir: str, summary: SweepSummary, header: Sequence[str], raw: Sequence[Sequence[str]]) -> list[str]:
@@ -993,15 +1068,32 @@ def write_report(out_dir: str, summary: SweepSummary, plots: Sequence[str], comm
     L.append("## Each detector across the sweep (at its 1/h operating point)\n")
     L.append(
         "| detector | conditions | median of delay / limit | "
-        "worst conditions (arm, motion, sensor, profile, link: ratio) |"
+        "worst conditions (arm, motion, sensor, profile, link: ratio) | least armed fraction |"
     )
-    L.append("|---|---|---|---|")
+    L.append("|---|---|---|---|---|")
     for pd in summary.per_detector:
         worst = "; ".join(
             f"{w.arm} {w.motion} {w.sensor} {w.profile} link {w.link}: {fmt(w.ratio_median, '.0f')}"
             for w in pd.worst[:3]
         )
-        L.append(f"| {pd.detector} | {pd.conditions} | {fmt(pd.median_ratio, '.1f')} | {worst} |")
+        L.append(
+            f"| {pd.detector} | {pd.conditions} | {fmt(pd.median_ratio, '.1f')} | {worst} | "
+            f"{fmt(pd.armed_fraction_min, '.4f')} |"
+        )
+    L.append(
+        "\nLeast armed fraction: the smallest share, over the detector's runs, of the samples after the "
+        "hold-off on which every edge of its band was finite (it could detect).\n"
+    )
+    if summary.per_profile:
+        L.append("## Each detector on each force profile (at its 1/h operating point)\n")
+        L.append(
+            "Each cell: P_d · median delay [ms] · median limit at 1/h [ms] · median delay / limit, over the "
+            "collision runs of that profile on every motion, model error and link; `push_still` is the push on "
+            "a motion that holds still, `push` the one on a moving arm. `*`: no threshold scale reaches 1 false "
+            "alarm per hour, the largest is used.\n"
+        )
+        L.extend(profile_table(summary.per_profile))
+        L.append("")
     lc = summary.limit_check
     L.append(
         f"\nLimit check: {lc.checked} condition × detector × scale medians checked at their own false-alarm "

@@ -395,6 +395,8 @@ class PerDetector:
     conditions: int  # conditions with a median delay / limit
     median_ratio: Optional[float]  # median over them
     worst: tuple[WorstCondition, ...]  # the five largest, largest first
+    # the smallest armed_fraction of its rows (every run, scale and sensor); None: no row has one
+    armed_fraction_min: Optional[float]
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -402,6 +404,32 @@ class PerDetector:
             "conditions": self.conditions,
             "median_ratio": self.median_ratio,
             "worst": [w.to_json() for w in self.worst],
+            "armed_fraction_min": self.armed_fraction_min,
+        }
+
+
+@dataclass(frozen=True)
+class PerProfile:
+    """One detector on one force profile of an arm x sensor at its 1/h operating point (summary.json
+    "per_profile"): the collision runs of every motion, model error and link with that profile."""
+
+    arm: str
+    sensor: str
+    detector: str
+    profile: str  # rows.csv's profile, and "push_still": a push on a motion that holds still
+    scale: float  # the 1/h operating point, or the largest scale if none reaches it
+    at_1_per_h: bool  # the scale reaches 1/h
+    stats: DelayStats = field(metadata=_STATS)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "arm": self.arm,
+            "sensor": self.sensor,
+            "detector": self.detector,
+            "profile": self.profile,
+            "scale": self.scale,
+            "at_1_per_h": self.at_1_per_h,
+            **self.stats.to_json(),
         }
 
 
@@ -535,6 +563,7 @@ class SweepSummary:
     curves: tuple[Union[Curve, LimitCurve], ...] = field(metadata={_READ: _curves})
     conditions: tuple[Condition, ...]
     per_detector: tuple[PerDetector, ...]
+    per_profile: tuple[PerProfile, ...]
     limit_check: LimitCheck
     # A sweep with a target axis (calibration.target_rates_per_hour): its rates and the false alarms at
     # each; the rest of the summary is the first rate's. Both None without an axis (summary.json: no key).
@@ -557,6 +586,7 @@ class SweepSummary:
             "curves": [c.to_json() for c in self.curves],
             "conditions": [c.to_json() for c in self.conditions],
             "per_detector": [p.to_json() for p in self.per_detector],
+            "per_profile": [p.to_json() for p in self.per_profile],
             "limit_check": self.limit_check.to_json(),
         }
         if self.targets_per_hour is not None:

@@ -1,5 +1,6 @@
 # A small sweep for the tests (test_sweep.py): both arms, two motions, two
-# sensor profiles, three force profiles, two threshold scales.
+# sensor profiles, five force profiles (three fast, the slow push and
+# clamp), two threshold scales.
 name: micro
 seed: 4242
 plant: {integrator: rk2, accuracy: 1.0e-4}
@@ -26,7 +27,7 @@ detectors:
   threshold_scales: [1.0, 1.6]
 calibration: {speeds: [1.0, 2.0], seeds: [101, 102], duration: 4.0, settle: 1.5, margin: 0.2, margin_abs: 0.02, target_rate_per_hour: 1.0}
 collisions:
-  profiles: [step, half_sine, obstacle]
+  profiles: [step, half_sine, obstacle, push, clamp]
   links: [1, 2]
   draws: 1
   magnitude: [1.0, 10.0]
@@ -37,5 +38,7 @@ collisions:
   impact_duration: 0.01
   window: 0.3
   settle_estimate: 0.1
+  push_rise_time: 0.5
+  clamp_rise_time: 0.5
 false_alarms: {hours_per_arm_sensor: 0.005, run_duration: 20.0}
 limit_rates_per_hour: [10000, 1000, 100, 10, 1]

@@ -53,6 +53,7 @@ def summary_of(
         curves=(),
         conditions=(),
         per_detector=(),
+        per_profile=(),
         limit_check=LimitCheck(
             checked=0, violations=(), max_rate_per_h=1000.0, not_checked_high_rate=0, below_approximation=()
         ),

@@ -1,9 +1,10 @@
 """The robots report (cdi_tools.robots_report), end to end: a small planar
 sweep and a small robots sweep (cdi-run sweep, the real in-process sweep),
 then the report. Every arm × detector of both sweeps is in its table with
-the sweep's own 1/h operating point, and the best detector per arm is the
+the sweep's own 1/h operating point, the best detector per arm is the
 one with the lowest median delay / limit among those detecting half the
-collisions or more."""
+collisions or more, and every arm x detector has a cell per force profile
+of its sweep, the slow push, push while holding still and clamp among them."""
 
 import math
 import os
@@ -69,6 +70,32 @@ class RobotsReportTest(unittest.TestCase):
         if glr.p_detect is None:
             self.fail("momentum_glr: no P_d")
         self.assertGreaterEqual(glr.p_detect, 0.5)
+
+    def test_every_detector_on_each_force_profile(self) -> None:
+        # The table per profile: the planar arms' profiles and the Panda's step, push on the move,
+        # push while holding still (push_still) and clamp; a cell per arm x detector x profile of its sweep,
+        # as summary.json's per_profile has it.
+        with open(self.out, encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("## Every detector on each force profile at 1 false alarm per hour", text)
+        table = text.split("## Every detector on each force profile at 1 false alarm per hour")[1]
+        lines = [line for line in table.splitlines() if line.startswith("| ")]
+        header = [c.strip() for c in lines[0].strip("|").split("|")]
+        self.assertEqual(header[:3], ["arm", "sensor", "detector"])
+        self.assertEqual(header[3:], ["step", "half_sine", "obstacle", "push", "push_still", "clamp"])
+        cells = {}
+        for line in lines[1:]:
+            c = [x.strip() for x in line.strip("|").split("|")]
+            self.assertEqual(len(c), len(header), line)
+            cells[(c[0], c[2])] = dict(zip(header[3:], c[3:]))
+        points = robots_report.profile_points(self.planar, "realistic") + robots_report.profile_points(
+            self.robots, "realistic"
+        )
+        self.assertEqual({p.profile for p in points if p.arm == "panda"}, {"step", "push", "push_still", "clamp"})
+        for p in points:
+            cell = cells[(p.arm, p.detector)][p.profile]
+            self.assertTrue(cell.startswith(f"{p.stats.p_detect:.2f} · "), (p, cell))
+        self.assertEqual(cells[("panda", "momentum_glr")]["obstacle"], "")  # the robots sweep has none
 
     def test_best_detector_has_the_lowest_ratio_among_those_that_detect(self) -> None:
         for group in (

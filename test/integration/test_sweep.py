@@ -4,6 +4,10 @@
   and a malformed one is refused naming the file and the key;
 - no detector's median delay is below the strict bound (nor, on these
   sensors, below the white-quantization limit);
+- the slow contacts (push, clamp) are planned after every other item, whose
+  rows they leave byte for byte as a sweep without them writes them, run
+  their longer window, and have their column in the table per profile; the
+  armed fraction is a share, its least per detector in the summary;
 - sweep cases run as separate processes over LCM (cdi-plant, cdi-reaction,
   cdi-observer, lcm-logger) give every detector's status stream exactly as
   the in-process sweep engine does."""
@@ -129,6 +133,87 @@ class SweepTest(unittest.TestCase):
         # The reports read it through the same loader.
         with self.assertRaisesRegex(ValueError, "^" + re.escape(f"{bad}: not JSON")):
             robots_report.operating_points(bad_dir, "realistic")
+
+    def test_slow_contacts_follow_the_other_items_and_leave_their_rows_alone(self) -> None:
+        # The same sweep without push and clamp: its rows, byte for byte, are
+        # the first rows of the sweep with them (every item's seed comes from
+        # its place in the plan, and the slow contacts are planned last).
+        with open(MICRO) as f:
+            text = f.read()
+        fast = text.replace(
+            "profiles: [step, half_sine, obstacle, push, clamp]", "profiles: [step, half_sine, obstacle]"
+        )
+        self.assertNotEqual(fast, text)
+        out = support.out_dir("sweep-fast-only")
+        os.makedirs(out, exist_ok=True)
+        fast_file = os.path.join(out, "micro_fast.yaml")
+        with open(fast_file, "w") as f:
+            f.write(fast)
+        subprocess.run(
+            [paths.app("cdi-sweep"), fast_file, "--root", paths.REPO, "--quiet", "--force", "--out", out],
+            check=True,
+            stdout=subprocess.DEVNULL,
+        )
+        with open(os.path.join(out, "rows.csv")) as f:
+            without = f.read().splitlines()
+        with open(os.path.join(self.whole, "rows.csv")) as f:
+            with_slow = f.read().splitlines()
+        self.assertGreater(len(with_slow), len(without))
+        self.assertEqual(with_slow[: len(without)], without)
+        header = with_slow[0].split(",")
+        profile = header.index("profile")
+        self.assertEqual({r.split(",")[profile] for r in with_slow[len(without) :]}, {"push", "clamp"})
+
+    def test_slow_contacts_have_their_window_and_a_column_per_profile(self) -> None:
+        with open(os.path.join(self.whole, "rows.csv")) as f:
+            rows = list(csv.DictReader(f))
+        slow = [r for r in rows if r["profile"] in ("push", "clamp")]
+        self.assertEqual({r["profile"] for r in slow}, {"push", "clamp"})
+        for r in slow:
+            # The run lasts past the rise (0.5 s in micro_sweep.yaml) and the window (0.3 s) after the
+            # contact (a clamp's, late by the arm's tracking error, within the run's 0.25 s margin).
+            self.assertGreaterEqual(float(r["simulated_s"]) - float(r["onset_s"]), 0.5 + 0.3 - 2e-3, r)
+            self.assertEqual(r["magnitude_N"] == "", r["profile"] == "clamp", r)
+        # A push is found on the slow rise: some latch later than the fast window of 0.3 s.
+        late = [r for r in slow if r["detected"] == "1" and float(r["delay_s"]) > 0.3]
+        self.assertTrue(late)
+        # The armed fraction: a share, and its least per detector in the summary.
+        least: dict[str, float] = {}
+        for r in rows:
+            a = float(r["armed_fraction"])
+            self.assertGreaterEqual(a, 0.0, r)
+            self.assertLessEqual(a, 1.0, r)
+            least[r["detector"]] = min(least.get(r["detector"], 1.0), a)
+        self.assertEqual({p.detector: p.armed_fraction_min for p in self.summary.per_detector}, least)
+        # Every arm x sensor x detector has a row for each profile in the table per profile, over
+        # the runs of that profile at the detector's scale.
+        per = {(p.arm, p.sensor, p.detector, p.profile): p for p in self.summary.per_profile}
+        for arm in ("rigid", "flexible"):
+            for sensor in ("ideal", "realistic"):
+                for det in self.summary.detectors:
+                    for profile in ("step", "half_sine", "obstacle", "push", "clamp"):
+                        p = per[(arm, sensor, det, profile)]
+                        runs = [
+                            r
+                            for r in rows
+                            if (r["kind"], r["arm"], r["sensor"], r["detector"], r["profile"])
+                            == ("collision", arm, sensor, det, profile)
+                            and float(r["scale"]) == p.scale
+                        ]
+                        self.assertEqual(p.stats.runs, len(runs), (arm, sensor, det, profile))
+                        self.assertEqual(p.stats.detected, sum(r["detected"] == "1" for r in runs))
+        # The report's table per profile: a column for each, a line for each arm x sensor x detector.
+        sweep.write_report(self.whole, self.summary, [], "test", "")
+        with open(os.path.join(self.whole, "report.md")) as f:
+            report = f.read()
+        table = report.split("## Each detector on each force profile")[1].split("\n## ")[0]
+        lines = [line for line in table.splitlines() if line.startswith("| ")]
+        self.assertEqual(lines[0], "| arm | sensor | detector | step | half_sine | obstacle | push | clamp |")
+        self.assertEqual(len(lines) - 1, 2 * 2 * len(self.summary.detectors))
+        for line in lines[1:]:
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            self.assertEqual(len(cells), 8, line)
+            self.assertTrue(all(c.count(" · ") == 3 for c in cells[3:]), line)
 
     def test_lcm_processes_reproduce_the_in_process_status_streams(self) -> None:
         support.require_private_netns(self)

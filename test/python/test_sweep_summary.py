@@ -1,6 +1,7 @@
 """Unit tests of summary.json's reader (cdi_tools.sweep_summary.load): a
 summary holding every kind of record (an equal-rate row without a scale, the
-limit's curve, a null link, a miss, the limit check's items, a target axis)
+limit's curve, a null link, a miss, the limit check's items, a target axis,
+the rows per force profile)
 reads back as the records it was written from, and a file with a missing key
 or a value of the wrong type is refused naming the file, the key's path and
 what was expected. integration.sweep does the same on a real sweep's summary,
@@ -30,6 +31,7 @@ from cdi_tools.sweep_summary import (
     LimitCurve,
     OperatingPoint,
     PerDetector,
+    PerProfile,
     SweepSummary,
     WorstCondition,
 )
@@ -86,8 +88,12 @@ def summary() -> SweepSummary:
             Condition(*key, 3, "momentum", 1.0, False, stats(12.0, 5.0)),
         ),
         per_detector=(
-            PerDetector("glr", 1, 1.8, (WorstCondition(*key, 3, 1.8, math.inf, 5.0, None),)),
-            PerDetector("momentum", 0, None, ()),
+            PerDetector("glr", 1, 1.8, (WorstCondition(*key, 3, 1.8, math.inf, 5.0, None),), 0.999),
+            PerDetector("momentum", 0, None, (), None),
+        ),
+        per_profile=(
+            PerProfile("rigid", "realistic", "glr", "push_still", 1.0, True, stats(400.0, 250.0)),
+            PerProfile("rigid", "realistic", "momentum", "clamp", 1.0, False, stats(math.inf, 300.0)),
         ),
         limit_check=LimitCheck(
             checked=2,
@@ -170,6 +176,11 @@ class SweepSummaryTest(unittest.TestCase):
                 "key per_detector[0].worst[0].delay_median_ms: 'late' (expected a number, \"miss\" or null)",
             ),
             (put(1.5, "conditions", 1, "link"), "key conditions[1].link: 1.5 (expected an integer)"),
+            (pop("per_profile", 1, "profile"), "key per_profile[1].profile is missing (expected a string)"),
+            (
+                put("all", "per_detector", 0, "armed_fraction_min"),
+                "key per_detector[0].armed_fraction_min: 'all' (expected a number or null)",
+            ),
             (put(1, "conditions", 0, "at_1_per_h"), "key conditions[0].at_1_per_h: 1 (expected true or false)"),
             (put([1, "a"], "rates_per_hour"), "key rates_per_hour: [1, 'a'] (expected a list of numbers)"),
             (put("glr", "detectors"), "key detectors: 'glr' (expected a list of strings)"),
