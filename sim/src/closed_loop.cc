@@ -76,6 +76,9 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.q.push_back(x.q);
     trace.qd.push_back(x.qd);
     trace.theta.push_back(x.theta);
+    trace.q_true.push_back(plant.state().q);
+    trace.qd_true.push_back(plant.state().qd);
+    trace.theta_true.push_back(plant.state().theta);
     trace.tau_ext.push_back(plant.ExternalJointTorque());
     plant.ActiveForces(&forces);
     double contact = 0.0;

@@ -261,10 +261,13 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
     *simulated += it.duration;
   }
 
-  // The limit's signal: the noise-free closed loop with and without the force.
+  // The limit's signal: the noise-free closed loop with and without the force
+  // (a clamp's with a noisy sensor: below).
   std::vector<Eigen::VectorXd> delta, delta_all;  // angles; angles and velocities
   std::size_t limit_onset = kNone;
-  if (it.kind == SweepItem::Kind::kCollision) {
+  bool ideal_listed = false;
+  for (int s : sensors) ideal_listed = ideal_listed || spec.sensors[static_cast<std::size_t>(s)].profile.ideal();
+  if (it.kind == SweepItem::Kind::kCollision && (it.profile != SweepProfile::kClamp || ideal_listed)) {
     ClosedLoopSetup ideal = ItemSetup(spec, it, 0);
     ideal.sensor = SensorProfile{};
     ideal.observers.clear();
@@ -302,11 +305,40 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
     const ClosedLoopTrace& tr = traces[si];
     const std::size_t onset = it.kind == SweepItem::Kind::kCollision ? OnsetIndex(tr) : kNone;
     std::vector<std::optional<double>> limit(z.size()), bound(z.size());
-    if (limit_onset != kNone) {
-      const SensorProfile& profile = spec.sensors[static_cast<std::size_t>(s)].profile;
+    const SensorProfile& profile = spec.sensors[static_cast<std::size_t>(s)].profile;
+    // A clamp's contact, at creep speed, starts and grows as the arm's
+    // tracking error lets it, and that error follows the sensor's noise
+    // (the controller's friction compensation on a noisy velocity): its
+    // signal is this run's, the plant's own readings with and without the
+    // obstacle under the same noise (seed), from this run's onset. The
+    // noise-free pair stands for every other profile, and for the ideal
+    // sensor.
+    std::vector<Eigen::VectorXd> own_delta, own_delta_all;
+    std::size_t own_onset = limit_onset;
+    if (it.profile == SweepProfile::kClamp && it.kind == SweepItem::Kind::kCollision && !profile.ideal()) {
+      ClosedLoopSetup twin_setup = ItemSetup(spec, it, s);
+      twin_setup.observers.clear();
+      twin_setup.scenario.has_obstacle = false;
+      const ClosedLoopTrace twin = RunClosedLoop(twin_setup);
+      *simulated += it.duration;
+      const Eigen::Index n = arm.num_joints();
+      for (std::size_t k = 0; k < tr.t.size(); ++k) {
+        Eigen::VectorXd d(arm.flexible() ? 2 * n : n);
+        d.head(n) = tr.q_true[k] - twin.q_true[k];
+        if (arm.flexible()) d.tail(n) = tr.theta_true[k] - twin.theta_true[k];
+        Eigen::VectorXd all(d.size() + n);
+        all << d, tr.qd_true[k] - twin.qd_true[k];
+        own_delta.push_back(d);
+        own_delta_all.push_back(all);
+      }
+      own_onset = onset;
+    }
+    const std::vector<Eigen::VectorXd>& signal = own_delta.empty() ? delta : own_delta;
+    const std::vector<Eigen::VectorXd>& signal_all = own_delta.empty() ? delta_all : own_delta_all;
+    if (own_onset != kNone) {
       const double sigma = EncoderNoiseStd(profile), sigma_n = EncoderBoundStd(profile);
-      limit = LimitDelays(traces[si].t, sigma > 0.0 ? delta : delta_all, limit_onset, sigma, z);
-      bound = LimitDelays(traces[si].t, sigma_n > 0.0 ? delta : delta_all, limit_onset, sigma_n, z);
+      limit = LimitDelays(traces[si].t, sigma > 0.0 ? signal : signal_all, own_onset, sigma, z);
+      bound = LimitDelays(traces[si].t, sigma_n > 0.0 ? signal : signal_all, own_onset, sigma_n, z);
     }
     for (std::size_t d = 0; d < detectors.size(); ++d) {
       for (std::size_t t = 0; t < by_target.size(); ++t) {
@@ -374,9 +406,13 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   bool ideal_listed = false;
   for (const SweepSensor& s : spec.sensors) ideal_listed = ideal_listed || s.profile.ideal();
   p.planned_seconds = CalibrationSimulatedSeconds(spec);
+  const double noisy = static_cast<double>(
+      std::count_if(spec.sensors.begin(), spec.sensors.end(), [](const SweepSensor& s) { return !s.profile.ideal(); }));
   for (const SweepItem& it : mine) {
-    const double runs =
-        it.kind == SweepItem::Kind::kFree ? 1.0 : static_cast<double>(spec.sensors.size()) + (ideal_listed ? 1.0 : 2.0);
+    // A collision case: its runs and the limit's noise-free twins (a clamp's: one per noisy sensor too).
+    const bool clamp = it.profile == SweepProfile::kClamp;
+    const double twins = clamp ? (ideal_listed ? 1.0 : 0.0) + noisy : (ideal_listed ? 1.0 : 2.0);
+    const double runs = it.kind == SweepItem::Kind::kFree ? 1.0 : static_cast<double>(spec.sensors.size()) + twins;
     p.planned_seconds += runs * it.duration;
   }
   if (opt.progress) {

@@ -48,9 +48,12 @@ struct ObserverTrace {
 };
 
 struct ClosedLoopTrace {
-  std::vector<double> t;                       ///< [s]
-  std::vector<model::JointVector> q, qd;       ///< measured
-  std::vector<model::JointVector> theta;       ///< measured motor angles [rad] (rigid: = q)
+  std::vector<double> t;                  ///< [s]
+  std::vector<model::JointVector> q, qd;  ///< measured
+  std::vector<model::JointVector> theta;  ///< measured motor angles [rad] (rigid: = q)
+  /// The plant's own state at each sample, before the sensors: link angles
+  /// and velocities, motor angles [rad, rad/s] (rigid: theta_true = q_true).
+  std::vector<model::JointVector> q_true, qd_true, theta_true;
   std::vector<model::JointVector> tau_ext;     ///< true τ_e [N·m]
   std::vector<double> contact_force;           ///< |obstacle contact force| [N]
   std::vector<Eigen::Vector3d> force_world;    ///< sum of the active external forces, world [N]

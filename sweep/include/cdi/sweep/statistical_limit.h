@@ -7,7 +7,11 @@
 /// Signal: Δy_k = y_k(with force) − y_k(without), the closed-loop change of
 /// every encoder reading the detectors get (link angles q; on a flexible arm
 /// also the motor angles θ), from two noise-free runs that differ only in the
-/// force. Noise: each reading carries white noise of variance
+/// force. A clamp with a noisy sensor (sweep_runner.cc): the plant's own
+/// readings of two runs with that sensor and the same noise, with and
+/// without the obstacle, from the run's own onset: at creep speed the
+/// contact starts and grows as the arm's tracking error, which the noise
+/// drives, lets it. Noise: each reading carries white noise of variance
 ///   σ² = σ_n² + δ²/12,   δ = 2π / counts_per_rev
 /// (white noise plus uniform quantization, which is white from sample to
 /// sample at speed; holding still it is not, and the Gaussian bound is then
