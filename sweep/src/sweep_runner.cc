@@ -90,9 +90,11 @@ struct Outcome {  // as SweepRow
   std::optional<double> force_error_latch, force_error_settled, force_at_latch;
 };
 
-// One detector at one band on one recorded run (see the header for the rules).
+// One detector at one band on one recorded run (see the header for the rules);
+// `window`: the profile's (ProfileWindow).
 Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th, ChainDynamics& model,
-                 std::size_t onset, const SweepCollisions& c, const IsolationOptions& isolation, double dt) {
+                 std::size_t onset, const SweepCollisions& c, double window, const IsolationOptions& isolation,
+                 double dt) {
   Outcome o;
   const int n = model.num_joints();
   CollisionDetector det(n, isolation);
@@ -113,7 +115,7 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
     }
     const double since = t - tr.t[onset];
     if (!o.detected) {
-      if (since > c.window) break;
+      if (since > window) break;
       if (!latched) continue;
       o.detected = true;
       o.delay = since;
@@ -129,6 +131,23 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
     }
   }
   return o;
+}
+
+// Of the samples at or after the threshold's active_after, the share on
+// which the detector is armed: every edge of its band finite (the sweep
+// holds no detector off otherwise). Empty without such a sample.
+std::optional<double> ArmedFraction(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th) {
+  const ObserverTrace& ot = tr.observers[obs];
+  JointVector lo, hi;
+  std::size_t active = 0, armed = 0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    if (tr.t[k] < th.active_after) continue;
+    ++active;
+    th.Band(tr.t[k], tr.qd[k], ot.band_scale[k], &lo, &hi);
+    if ((hi - lo).allFinite()) ++armed;
+  }
+  if (active == 0) return std::nullopt;
+  return static_cast<double>(armed) / static_cast<double>(active);
 }
 
 std::size_t OnsetIndex(const ClosedLoopTrace& tr) {
@@ -242,10 +261,13 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
     *simulated += it.duration;
   }
 
-  // The limit's signal: the noise-free closed loop with and without the force.
+  // The limit's signal: the noise-free closed loop with and without the force
+  // (a clamp's with a noisy sensor: below).
   std::vector<Eigen::VectorXd> delta, delta_all;  // angles; angles and velocities
   std::size_t limit_onset = kNone;
-  if (it.kind == SweepItem::Kind::kCollision) {
+  bool ideal_listed = false;
+  for (int s : sensors) ideal_listed = ideal_listed || spec.sensors[static_cast<std::size_t>(s)].profile.ideal();
+  if (it.kind == SweepItem::Kind::kCollision && (it.profile != SweepProfile::kClamp || ideal_listed)) {
     ClosedLoopSetup ideal = ItemSetup(spec, it, 0);
     ideal.sensor = SensorProfile{};
     ideal.observers.clear();
@@ -283,19 +305,49 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
     const ClosedLoopTrace& tr = traces[si];
     const std::size_t onset = it.kind == SweepItem::Kind::kCollision ? OnsetIndex(tr) : kNone;
     std::vector<std::optional<double>> limit(z.size()), bound(z.size());
-    if (limit_onset != kNone) {
-      const SensorProfile& profile = spec.sensors[static_cast<std::size_t>(s)].profile;
+    const SensorProfile& profile = spec.sensors[static_cast<std::size_t>(s)].profile;
+    // A clamp's contact, at creep speed, starts and grows as the arm's
+    // tracking error lets it, and that error follows the sensor's noise
+    // (the controller's friction compensation on a noisy velocity): its
+    // signal is this run's, the plant's own readings with and without the
+    // obstacle under the same noise (seed), from this run's onset. The
+    // noise-free pair stands for every other profile, and for the ideal
+    // sensor.
+    std::vector<Eigen::VectorXd> own_delta, own_delta_all;
+    std::size_t own_onset = limit_onset;
+    if (it.profile == SweepProfile::kClamp && it.kind == SweepItem::Kind::kCollision && !profile.ideal()) {
+      ClosedLoopSetup twin_setup = ItemSetup(spec, it, s);
+      twin_setup.observers.clear();
+      twin_setup.scenario.has_obstacle = false;
+      const ClosedLoopTrace twin = RunClosedLoop(twin_setup);
+      *simulated += it.duration;
+      const Eigen::Index n = arm.num_joints();
+      for (std::size_t k = 0; k < tr.t.size(); ++k) {
+        Eigen::VectorXd d(arm.flexible() ? 2 * n : n);
+        d.head(n) = tr.q_true[k] - twin.q_true[k];
+        if (arm.flexible()) d.tail(n) = tr.theta_true[k] - twin.theta_true[k];
+        Eigen::VectorXd all(d.size() + n);
+        all << d, tr.qd_true[k] - twin.qd_true[k];
+        own_delta.push_back(d);
+        own_delta_all.push_back(all);
+      }
+      own_onset = onset;
+    }
+    const std::vector<Eigen::VectorXd>& signal = own_delta.empty() ? delta : own_delta;
+    const std::vector<Eigen::VectorXd>& signal_all = own_delta.empty() ? delta_all : own_delta_all;
+    if (own_onset != kNone) {
       const double sigma = EncoderNoiseStd(profile), sigma_n = EncoderBoundStd(profile);
-      limit = LimitDelays(traces[si].t, sigma > 0.0 ? delta : delta_all, limit_onset, sigma, z);
-      bound = LimitDelays(traces[si].t, sigma_n > 0.0 ? delta : delta_all, limit_onset, sigma_n, z);
+      limit = LimitDelays(traces[si].t, sigma > 0.0 ? signal : signal_all, own_onset, sigma, z);
+      bound = LimitDelays(traces[si].t, sigma_n > 0.0 ? signal : signal_all, own_onset, sigma_n, z);
     }
     for (std::size_t d = 0; d < detectors.size(); ++d) {
       for (std::size_t t = 0; t < by_target.size(); ++t) {
         const Threshold& base = by_target[t][static_cast<std::size_t>(it.arm)][static_cast<std::size_t>(it.model_error)]
                                          [static_cast<std::size_t>(s)][d];
         for (std::size_t j = 0; j < spec.threshold_scales.size(); ++j) {
-          const Outcome o = Evaluate(tr, d, ScaledThreshold(base, spec.threshold_scales[j]), models[d], onset,
-                                     spec.collisions, spec.isolation, dt);
+          const Threshold scaled = ScaledThreshold(base, spec.threshold_scales[j]);
+          const Outcome o = Evaluate(tr, d, scaled, models[d], onset, spec.collisions,
+                                     ProfileWindow(spec.collisions, it.profile), spec.isolation, dt);
           SweepRow r;
           r.item = it.index;
           r.collision = it.kind == SweepItem::Kind::kCollision;
@@ -310,7 +362,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
           if (r.collision) r.link = it.link;
           r.draw = it.draw;
           r.seed = it.kind == SweepItem::Kind::kFree ? it.seed : it.seed + static_cast<std::uint64_t>(s);
-          if (it.profile != SweepProfile::kObstacle) r.magnitude = it.magnitude;
+          if (it.profile != SweepProfile::kObstacle && it.profile != SweepProfile::kClamp) r.magnitude = it.magnitude;
           r.point_fraction = it.point_fraction;
           r.direction_deg = it.direction_deg;
           r.azimuth_deg = it.azimuth_deg;
@@ -324,6 +376,7 @@ std::vector<SweepRow> RunItem(const SweepSpec& spec, const std::vector<SweepThre
           r.force_error_latch = o.force_error_latch;
           r.force_error_settled = o.force_error_settled;
           r.force_at_latch = o.force_at_latch;
+          r.armed_fraction = ArmedFraction(tr, d, scaled);
           r.limit = limit;
           r.bound = bound;
           r.simulated = it.duration;
@@ -353,9 +406,13 @@ SweepResult RunSweep(const SweepSpec& spec, const SweepOptions& opt) {
   bool ideal_listed = false;
   for (const SweepSensor& s : spec.sensors) ideal_listed = ideal_listed || s.profile.ideal();
   p.planned_seconds = CalibrationSimulatedSeconds(spec);
+  const double noisy = static_cast<double>(
+      std::count_if(spec.sensors.begin(), spec.sensors.end(), [](const SweepSensor& s) { return !s.profile.ideal(); }));
   for (const SweepItem& it : mine) {
-    const double runs =
-        it.kind == SweepItem::Kind::kFree ? 1.0 : static_cast<double>(spec.sensors.size()) + (ideal_listed ? 1.0 : 2.0);
+    // A collision case: its runs and the limit's noise-free twins (a clamp's: one per noisy sensor too).
+    const bool clamp = it.profile == SweepProfile::kClamp;
+    const double twins = clamp ? (ideal_listed ? 1.0 : 0.0) + noisy : (ideal_listed ? 1.0 : 2.0);
+    const double runs = it.kind == SweepItem::Kind::kFree ? 1.0 : static_cast<double>(spec.sensors.size()) + twins;
     p.planned_seconds += runs * it.duration;
   }
   if (opt.progress) {
@@ -439,7 +496,8 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     std::fprintf(f, ",%d,%llu", r.draw, static_cast<unsigned long long>(r.seed));
     opt(r.magnitude, r.collision);
     num(r.point_fraction, r.collision);
-    num(r.direction_deg, r.collision && r.profile != SweepProfile::kObstacle);
+    const bool contact = r.profile == SweepProfile::kObstacle || r.profile == SweepProfile::kClamp;
+    num(r.direction_deg, r.collision && !contact);
     opt(r.onset, r.collision);
     std::fprintf(f, ",%d", r.detected ? 1 : 0);
     opt(r.delay, r.detected);
@@ -450,9 +508,9 @@ void WriteRowsCsv(const SweepSpec& spec, const std::vector<SweepRow>& rows, cons
     opt(r.force_error_latch, r.detected);
     opt(r.force_error_settled, r.detected);
     opt(r.force_at_latch, r.detected);
+    opt(r.armed_fraction, true);
     if (spatial) {
-      num(r.azimuth_deg, r.collision && r.profile != SweepProfile::kObstacle &&
-                             !spec.arms[static_cast<std::size_t>(r.arm)].arm.is_planar());
+      num(r.azimuth_deg, r.collision && !contact && !spec.arms[static_cast<std::size_t>(r.arm)].arm.is_planar());
     }
     if (!spec.target_rates_per_hour.empty()) num(spec.target_rates_per_hour[static_cast<std::size_t>(r.target)], true);
     for (const std::vector<std::optional<double>>* v : {&r.limit, &r.bound}) {
