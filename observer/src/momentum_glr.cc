@@ -27,15 +27,17 @@ GlrWindowSolver::GlrWindowSolver(const MomentumGlrConfig& config, double nominal
       velocity_order_(config.velocity_order),
       span_(GlrStencilSpan(config.velocity_window, config.velocity_order)),
       dt_(nominal_period),
-      long_interval_(std::max(config.long_interval, 1.5 * nominal_period)) {
-  const Eigen::Index n = config.baseline + config.windows.back();
-  q_.resize(n, 4 + 2 * kMaxLongIntervals);
+      long_interval_(std::max(config.long_interval, 1.5 * nominal_period)),
+      ramp_trend_(config.ramp_trend) {
+  Eigen::Index n = config.baseline + (config.windows.empty() ? 0 : config.windows.back());
+  if (!config.ramp_windows.empty()) n = std::max<Eigen::Index>(n, config.ramp_baseline + config.ramp_windows.back());
+  q_.resize(n, 5 + 2 * kMaxLongIntervals);
   w_.resize(n);
   c_.resize(n);
   e_.resize(n + span_);
 }
 
-bool GlrWindowSolver::Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n) {
+bool GlrWindowSolver::Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int baseline, GlrShape shape) {
   const double* t = tau.data() + span_;  // t[m], m = −span … n − 1
   // The long intervals inside the window, each by the sample j it ends at.
   int longs[kMaxLongIntervals];
@@ -71,6 +73,10 @@ bool GlrWindowSolver::Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n) {
   keep();
   for (int m = 0; m < n; ++m) q_(m, cols) = (t[m] / dt_) * (t[m] / dt_);
   keep();
+  if (shape == GlrShape::kRamp && ramp_trend_) {
+    for (int m = 0; m < n; ++m) q_(m, cols) = (t[m] / dt_) * (t[m] / dt_) * (t[m] / dt_) / n;
+    keep();
+  }
   nuisance_ = 0;
   for (int g = 0; g < num_long; ++g) {
     const int j = longs[g], before = cols;
@@ -82,8 +88,8 @@ bool GlrWindowSolver::Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n) {
     }
     nuisance_ += cols - before;
   }
-  const double tc = t[baseline_ - 1];  // the last baseline sample
-  for (int m = 0; m < n; ++m) q_(m, cols) = t[m] > tc ? 0.5 * (t[m] - tc) * (t[m] - tc) : 0.0;
+  const double tc = t[baseline - 1];  // the last baseline sample
+  for (int m = 0; m < n; ++m) q_(m, cols) = GlrShapeColumn(shape, t[m], tc);
   const double s_norm = q_.col(cols).head(n).norm();
   const double r = orthogonalize(cols);
   if (!(r > 1e-8 * s_norm)) return false;
@@ -146,30 +152,44 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
       config_(config),
       friction_compensation_(friction_compensation),
       dt_(nominal_period) {
-  if (config_.windows.empty() || config_.baseline < 3 || !(config_.noise_std > 0.0)) {
-    throw std::invalid_argument("MomentumGlr: expected windows, baseline >= 3 and noise_std > 0");
+  if ((config_.windows.empty() && config_.ramp_windows.empty()) || config_.baseline < 3 || !(config_.noise_std > 0.0) ||
+      (!config_.ramp_windows.empty() && config_.ramp_baseline < 3)) {
+    throw std::invalid_argument("MomentumGlr: expected windows, baselines >= 3 and noise_std > 0");
   }
   if (!(config_.max_gap >= 0.0)) throw std::invalid_argument("MomentumGlr: max_gap must be >= 0");
-  for (std::size_t i = 0; i < config_.windows.size(); ++i) {
-    if (config_.windows[i] < 1 || (i > 0 && config_.windows[i] <= config_.windows[i - 1])) {
-      throw std::invalid_argument("MomentumGlr: windows must be increasing and >= 1 sample");
+  for (const std::vector<int>* bank : {&config_.windows, &config_.ramp_windows}) {
+    for (std::size_t i = 0; i < bank->size(); ++i) {
+      if ((*bank)[i] < 1 || (i > 0 && (*bank)[i] <= (*bank)[i - 1])) {
+        throw std::invalid_argument("MomentumGlr: windows must be increasing and >= 1 sample");
+      }
     }
   }
+  for (int w : config_.windows) windows_.push_back({config_.baseline, w, GlrShape::kStep});
+  for (int w : config_.ramp_windows) windows_.push_back({config_.ramp_baseline, w, GlrShape::kRamp});
+  for (std::size_t i = 0; i < windows_.size(); ++i) order_.push_back(i);
+  std::stable_sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
+    return windows_[a].baseline + windows_[a].length < windows_[b].baseline + windows_[b].length;
+  });
   // Weights of θ̂ for each window: row 4 of (XᵀX)⁻¹Xᵀ, X = [1, τ, τ², s].
-  for (int w : config_.windows) {
-    const int n = config_.baseline + w;
-    Eigen::MatrixXd x(n, 4);
+  std::size_t longest = 0;
+  for (const Window& win : windows_) {
+    const int n = win.baseline + win.length;
+    longest = std::max(longest, static_cast<std::size_t>(n));
+    const bool trend = win.shape == GlrShape::kRamp && config_.ramp_trend;
+    const int k = trend ? 5 : 4;
+    Eigen::MatrixXd x(n, k);
     for (int m = 0; m < n; ++m) {
-      const double tau = (m - (n - 1)) * dt_;                    // 0 at the newest sample
-      const double tc = (config_.baseline - 1 - (n - 1)) * dt_;  // the last baseline sample
+      const double tau = (m - (n - 1)) * dt_;                // 0 at the newest sample
+      const double tc = (win.baseline - 1 - (n - 1)) * dt_;  // the last baseline sample
       x(m, 0) = 1.0;
       x(m, 1) = tau / dt_;  // in samples: keeps XᵀX well conditioned
       x(m, 2) = (tau / dt_) * (tau / dt_);
-      x(m, 3) = tau > tc ? 0.5 * (tau - tc) * (tau - tc) : 0.0;
+      if (trend) x(m, 3) = (tau / dt_) * (tau / dt_) * (tau / dt_) / n;
+      x(m, k - 1) = GlrShapeColumn(win.shape, tau, tc);
     }
     const Eigen::MatrixXd xtx = x.transpose() * x;
-    const Eigen::Vector4d e3(0, 0, 0, 1);
-    const Eigen::VectorXd w_vec = x * xtx.ldlt().solve(e3);
+    const Eigen::VectorXd last = Eigen::VectorXd::Unit(k, k - 1);  // θ is the last column's coefficient
+    const Eigen::VectorXd w_vec = x * xtx.ldlt().solve(last);
     weights_.emplace_back(w_vec.data(), w_vec.data() + n);
     norm2_.push_back(w_vec.squaredNorm());
   }
@@ -222,8 +242,9 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
     }
     noise_sums_.push_back(ns);
   }
-  ring_.resize(static_cast<std::size_t>(config_.baseline + config_.windows.back()));
+  ring_.resize(longest);
   slope_ring_.resize(ring_.size());
+  motor_slope_ring_.resize(ring_.size());
   span_ = GlrStencilSpan(mw, config_.velocity_order);
   dt_ring_.resize(ring_.size() + static_cast<std::size_t>(span_));
   uniform_cap_ = dt_ring_.size();
@@ -232,8 +253,11 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
   q_hist_.resize(static_cast<std::size_t>(config_.velocity_order * config_.velocity_window + 1));
   theta_hist_.resize(q_hist_.size());
   const int nj = model_.num_joints();
-  stiffness_ = damping_ = JointVector::Zero(nj);
+  stiffness_ = damping_ = rotor_inertia_ = JointVector::Zero(nj);
+  total_ = model_.flexible() && config_.balance == GlrBalance::kTotal;
   for (int j = 0; j < nj && model_.flexible(); ++j) {
+    rotor_inertia_[j] = model_.flexibility(j).rotor_inertia;
+    if (total_) continue;  // the transmission torque cancels in the total balance
     stiffness_[j] = model_.flexibility(j).stiffness;
     damping_[j] = model_.flexibility(j).damping;
   }
@@ -246,10 +270,7 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
   theta_hist_[q_head_] = x.theta;
   q_head_ = (q_head_ + 1) % q_hist_.size();
   if (q_filled_ < q_hist_.size()) ++q_filled_;
-  if (config_.velocity_window == 1 || q_filled_ < q_hist_.size()) {
-    velocity_used_ = x.qd;
-    return cdi::observer::KnownForce(dynamics_, x, friction_compensation_);
-  }
+  if (config_.velocity_window == 1 || q_filled_ < q_hist_.size()) return KnownAt(x);
   const std::size_t size = q_hist_.size(), m = static_cast<std::size_t>(config_.velocity_window);
   const std::size_t oldest = q_head_;  // written velocity_order·m samples ago
   MeasuredState s = x;
@@ -284,8 +305,31 @@ JointVector MomentumGlr::Known(const MeasuredState& x) {
           model_.flexible() ? JointVector(a0 * x.theta + a1 * theta_hist_[mid] + a2 * theta_hist_[oldest]) : s.qd;
     }
   }
+  return KnownAt(s);
+}
+
+JointVector MomentumGlr::KnownAt(const MeasuredState& s) {
   velocity_used_ = s.qd;
-  return cdi::observer::KnownForce(dynamics_, s, friction_compensation_);
+  motor_velocity_used_ = s.thetad;
+  if (!total_) return cdi::observer::KnownForce(dynamics_, s, friction_compensation_);
+  // ṗ = τ_m + Ĉᵀq̇ − ĝ − τ̂_f(q̇) − τ̂_fm(θ̇) + τ_e for p = M̂ q̇ + B θ̇ (τ_m held:
+  // Update adds its impulse).
+  JointVector h = dynamics_.CoriolisTransposeTimesVelocity(s.q, s.qd) - dynamics_.GravityTorque(s.q);
+  if (friction_compensation_) h -= dynamics_.JointFrictionTorque(s.qd) + dynamics_.MotorFrictionTorque(s.thetad);
+  return h;
+}
+
+JointVector MomentumGlr::MotorNoiseGain() const {
+  const int n = model_.num_joints();
+  JointVector g = JointVector::Zero(n);
+  if (!total_ || !friction_compensation_) return g;
+  const double vs = model_.chain.coulomb_smoothing_velocity;
+  for (int j = 0; j < n; ++j) {
+    const model::JointFlexibility& f = model_.flexibility(j);
+    const double t = std::tanh(motor_velocity_used_[j] / vs);
+    g[j] = f.motor_viscous_friction + f.motor_coulomb_friction / vs * (1.0 - t * t);
+  }
+  return g;
 }
 
 JointVector MomentumGlr::NoiseGain() const {
@@ -306,6 +350,7 @@ JointVector MomentumGlr::NoiseGain() const {
 void MomentumGlr::Reset(const MeasuredState& x) {
   const int n = model_.num_joints();
   last_q_ = x.q;
+  last_theta_ = x.theta;
   last_m_ = dynamics_.MassMatrix(x.q);
   q_head_ = q_filled_ = 0;
   recent_q_.assign(3, x.q);
@@ -328,6 +373,7 @@ void MomentumGlr::Reset(const MeasuredState& x) {
   filled_ = 1;
   g_ = 0.0;
   best_window_ = 0;
+  best_shape_ = GlrShape::kStep;
   last_time_ = x.time;
   initialized_ = true;
 }
@@ -402,22 +448,27 @@ double MomentumGlr::Update(const MeasuredState& x) {
   if (config_.noise_tracking_time > 0.0) TrackNoise(x);
   const JointMatrix m = dynamics_.MassMatrix(x.q);
   const JointVector h = Known(x);
-  const JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);  // ∫β over the interval
+  JointVector impulse = KnownImpulse(model_, x, last_h_, h, dt);  // ∫β over the interval
+  if (total_) impulse += dt * x.tau_motor;                        // the held motor torque acts on the rotors
   const JointVector i1 = i1_ + impulse;
-  // D_k = D_{k−1} + ∫ M̂ dq − ∫ I1 dt (both by the trapezoid rule).
+  // D_k = D_{k−1} + ∫ M̂ dq (+ B Δθ, total) − ∫ I1 dt (by the trapezoid rule).
   d_ += 0.5 * (last_m_ + m) * (x.q - last_q_) - 0.5 * dt * (i1_ + i1);
+  if (total_) d_ += rotor_inertia_.cwiseProduct(x.theta - last_theta_);
   i1_ = i1;
   last_q_ = x.q;
+  last_theta_ = x.theta;
   last_m_ = m;
   last_h_ = h;
   last_time_ = x.time;
   ring_[head_] = d_;
   slope_ring_[head_] = NoiseGain();
+  motor_slope_ring_[head_] = MotorNoiseGain();
   head_ = (head_ + 1) % ring_.size();
   if (filled_ < ring_.size()) ++filled_;
 
   g_ = 0.0;
   best_window_ = 0;
+  best_shape_ = GlrShape::kStep;
   armed_ = false;
   theta_.setZero();
   std_.setConstant(std::numeric_limits<double>::infinity());
@@ -425,11 +476,12 @@ double MomentumGlr::Update(const MeasuredState& x) {
   const int nj = model_.num_joints();
   JointVector th(nj);
   const JointVector lq = noise_scale(), lt = motor_noise_scale();
-  JointVector slope = JointVector::Zero(nj);  // max of ∂h/∂v over the window so far
+  JointVector slope = JointVector::Zero(nj);        // max of ∂h/∂v over the window so far
+  JointVector motor_slope = JointVector::Zero(nj);  // and of ∂h/∂θ̇ (the total balance)
   std::size_t scanned = 0;
   JointMatrix cov(nj, nj);
   bool times_known = false;  // tau_ holds the ring's times (the general path)
-  for (std::size_t i = 0; i < weights_.size(); ++i) {
+  for (std::size_t i : order_) {
     const std::size_t n = weights_[i].size();
     if (filled_ < n) break;
     // The precomputed weights where every interval over the window and its
@@ -447,7 +499,9 @@ double MomentumGlr::Update(const MeasuredState& x) {
         times_known = true;
       }
       const auto len = static_cast<Eigen::Index>(n) + span_;
-      if (!solver_.Solve(tau_.tail(len), static_cast<int>(n))) continue;  // not testable: see Solve
+      if (!solver_.Solve(tau_.tail(len), static_cast<int>(n), windows_[i].baseline, windows_[i].shape)) {
+        continue;  // not testable: see Solve
+      }
       const GlrWindowSums& gs = solver_.sums();
       w = solver_.weights().data();
       norm2 = gs.norm2;
@@ -462,10 +516,15 @@ double MomentumGlr::Update(const MeasuredState& x) {
       if (++idx == ring_.size()) idx = 0;
     }
     for (; scanned < n; ++scanned) {  // windows are nested: extend the max backwards
-      slope = slope.cwiseMax(slope_ring_[(head_ + ring_.size() - 1 - scanned) % ring_.size()]);
+      const std::size_t at = (head_ + ring_.size() - 1 - scanned) % ring_.size();
+      slope = slope.cwiseMax(slope_ring_[at]);
+      if (total_) motor_slope = motor_slope.cwiseMax(motor_slope_ring_[at]);
     }
     // Cov(θ̂)/σ² = ‖w‖² M Λ Mᵀ + M Λ diag(u) + diag(u) Λ M + diag(λ s): see
-    // the header (Λ: the link encoders' noise scales, λ_θ the motors').
+    // the header (Λ: the link encoders' noise scales, λ_θ the motors'). The
+    // total balance has no transmission terms (K = D = 0 here) and adds the
+    // motor encoders' paths, B n_θ and the motor friction's slope G_m through
+    // the stencil: λ_θ (B² ‖w‖² + 2 B G_m Σwe + G_m² Σe²) on the diagonal.
     cov = norm2 * (m * lq.asDiagonal() * m.transpose());
     for (int j = 0; j < nj; ++j) {
       const double gj = slope[j], kj = stiffness_[j], dj = damping_[j];
@@ -476,13 +535,19 @@ double MomentumGlr::Update(const MeasuredState& x) {
       cov(j, j) += lq[j] * (gj * gj * ns.ee + 2.0 * gj * kj * ns.ec + kj * kj * ns.cc) +
                    lt[j] * (kj * kj * ns.cc + 2.0 * kj * dj * ns.ec + dj * dj * ns.ee) +
                    config_.friction_velocity_error * lq[j] * fj * fj * a2 * ns.cc;
+      if (total_) {
+        const double bj = rotor_inertia_[j], mj = motor_slope[j];
+        cov(j, j) += lt[j] * (bj * bj * norm2 + 2.0 * bj * mj * ns.we + mj * mj * ns.ee) +
+                     config_.friction_velocity_error * lt[j] * mj * mj * a2 * ns.cc;
+      }
     }
     cov *= s2;
     const double g = th.dot(cov.ldlt().solve(th));
     if (!armed_ || g > g_) {  // the first window tested, or a larger g
       armed_ = true;
       g_ = g;
-      best_window_ = config_.windows[i];
+      best_window_ = windows_[i].length;
+      best_shape_ = windows_[i].shape;
       theta_ = th;
       std_ = cov.diagonal().cwiseSqrt();
     }

@@ -66,6 +66,19 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
       c.glr.windows.push_back(static_cast<int>(w[i]));
     }
     if (c.glr.windows.empty()) root.Fail("windows", "[]", "at least one window");
+    if (root.Has("ramp_windows")) {
+      const Eigen::VectorXd r = root.GetVector("ramp_windows", -1, 1.0, 10000.0);
+      for (Eigen::Index i = 0; i < r.size(); ++i) {
+        if (r[i] != std::round(r[i]) || (i > 0 && r[i] <= r[i - 1])) {
+          root.Fail("ramp_windows", std::to_string(r[i]), "increasing whole numbers of samples");
+        }
+        c.glr.ramp_windows.push_back(static_cast<int>(r[i]));
+      }
+    }
+    c.glr.ramp_baseline = root.GetIntOr("ramp_baseline", c.glr.ramp_baseline, 3, 100000);
+    c.glr.ramp_trend = root.GetBoolOr("ramp_trend", c.glr.ramp_trend);
+    c.glr.balance =
+        root.GetStringOr("balance", "link", {"link", "total"}) == "total" ? GlrBalance::kTotal : GlrBalance::kLink;
     c.glr.baseline = root.GetInt("baseline", 3, 100000);
     c.glr.noise_std = root.GetDouble("noise_std", 1e-12, 1.0);
     c.glr.velocity_window = root.GetIntOr("velocity_window", 1, 1, 1000);
@@ -116,6 +129,13 @@ std::string ObserverConfigText(const ObserverConfig& c) {
     if (c.glr.max_gap != defaults.max_gap) f << "max_gap: " << c.glr.max_gap << "   # [s]\n";
     if (c.glr.long_interval != defaults.long_interval) {
       f << "long_interval: " << c.glr.long_interval << "   # [s]\n";
+    }
+    if (c.glr.balance == GlrBalance::kTotal) f << "balance: total\n";
+    if (!c.glr.ramp_windows.empty()) {
+      f << "ramp_windows: [";
+      for (std::size_t i = 0; i < c.glr.ramp_windows.size(); ++i) f << (i ? ", " : "") << c.glr.ramp_windows[i];
+      f << "]   # [samples]\nramp_baseline: " << c.glr.ramp_baseline
+        << "   # [samples]\nramp_trend: " << (c.glr.ramp_trend ? "true" : "false") << "\n";
     }
   } else if (c.gains.kind == ObserverKind::kSlidingMode) {
     f << "kind: sliding_mode\n";

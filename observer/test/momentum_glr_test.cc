@@ -96,28 +96,111 @@ TEST(MomentumGlr, StepOfExternalTorqueIsEstimatedExactlyAtEveryWindow) {
   }
 }
 
+TEST(MomentumGlr, RampWindowsEstimateTheRampAndIgnoreTheQuadraticBaseline) {
+  // The ramp windows follow the step windows in weights(i); their column is
+  // (τ − τ_c)³₊ / (6 (−τ_c)): Σ w s = 1 means θ̂ is the ramp's value now.
+  MomentumGlrConfig c;
+  c.ramp_windows = {16, 32, 64, 128};
+  MomentumGlr glr(TestArm(false), c, false, 1e-3);
+  for (std::size_t r = 0; r < c.ramp_windows.size(); ++r) {
+    const std::vector<double>& w = glr.weights(c.windows.size() + r);
+    ASSERT_EQ(w.size(), static_cast<std::size_t>(c.ramp_baseline + c.ramp_windows[r]));
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0, ss = 0;
+    const double tc = (c.ramp_baseline - 1 - static_cast<int>(w.size() - 1)) * 1e-3;
+    for (std::size_t m = 0; m < w.size(); ++m) {
+      const double tau = (static_cast<double>(m) - static_cast<double>(w.size() - 1)) * 1e-3;
+      s0 += w[m];
+      s1 += w[m] * tau;
+      s2 += w[m] * tau * tau;
+      s3 += w[m] * tau * tau * tau;  // the trend (ramp_trend, on by default)
+      ss += w[m] * (tau > tc ? std::pow(tau - tc, 3) / (6.0 * -tc) : 0.0);
+    }
+    // Rounding of an LDLT of a 5×5 XᵀX whose columns span 1 … 256³/n:
+    // measured ≤ 6e-10, 6e-10, 7e-12, 6e-11 (τ up to 0.26 s).
+    EXPECT_NEAR(s0, 0.0, 1e-8) << r;
+    EXPECT_NEAR(s1, 0.0, 1e-8) << r;
+    EXPECT_NEAR(s2, 0.0, 1e-10) << r;
+    EXPECT_NEAR(s3, 0.0, 2e-10) << r;
+    EXPECT_NEAR(ss, 1.0, 1e-9) << r;
+  }
+}
+
+TEST(MomentumGlr, RampOfExternalTorqueIsEstimatedAtItsCurrentValue) {
+  // Noise-free, exact model, τ_e rising linearly from sample 300 (reaching
+  // τ_e in 1 s): W samples after the onset, ramp window W alone estimates
+  // the ramp's value at the newest sample, τ_e · W/1000, and its statistic
+  // is the exact signal's. Error sources as for the step (the trapezoid in
+  // q, RK4, β's velocity terms), over windows up to 4× longer: measured
+  // ≤ 3.2e-6·W relative (estimate) and 8.7e-6·W (statistic), 2e-5·W and
+  // 4e-5·W allowed.
+  const ArmModel arm = TestArm(false);
+  const JointVector tau_e = (JointVector(2) << 8.0, -5.0).finished();
+  MomentumGlrConfig c;
+  c.windows = {};
+  for (int w : {16, 32, 64, 128}) {
+    const long onset = 300;
+    const std::vector<MeasuredState> xs = Simulate(arm, tau_e, onset, onset + w + 1, 0.0, 1, 1000);
+    c.ramp_windows = {w};
+    MomentumGlr only(arm, c, false, 1e-3);
+    Feed(&only, xs);
+    ASSERT_EQ(only.window(), w);
+    EXPECT_EQ(only.window_shape(), GlrShape::kRamp);
+    const JointVector now = tau_e * (w / 1000.0);
+    EXPECT_LT((only.estimate() - now).cwiseAbs().maxCoeff(), 2e-5 * w * now.norm()) << w;
+    const JointMatrix m = MassMatrix(arm, xs.back().q);
+    const double expect = (m.inverse() * now).squaredNorm() / (c.noise_std * c.noise_std * only.weight_norm2(0));
+    EXPECT_NEAR(only.statistic() / expect, 1.0, 4e-5 * w) << w;
+  }
+}
+
+TEST(MomentumGlr, StepWindowsHardlySeeASlowRampThatTheRampWindowsDetect) {
+  // The design's reason (docs/theory/glr.md#slow-contacts): 1 N·m per
+  // second on both joints, 100 ms after its onset. A step window's g grows
+  // only with the ramp's slope (its baseline absorbs the torque reached
+  // before it); a ramp window aligned with the onset sees the ramp's whole
+  // rise. Noise-free, so the ratio is deterministic: 36 measured; an order
+  // of magnitude asserted.
+  const ArmModel arm = TestArm(false);
+  const JointVector tau_e = (JointVector(2) << 1.0, 1.0).finished();
+  const long onset = 300, after = 100;
+  const std::vector<MeasuredState> xs = Simulate(arm, tau_e, onset, onset + after + 1, 0.0, 1, 1000);
+  MomentumGlrConfig steps;
+  MomentumGlr step_bank(arm, steps, false, 1e-3);
+  Feed(&step_bank, xs);
+  MomentumGlrConfig ramps;
+  ramps.windows = {};
+  ramps.ramp_windows = {after};
+  MomentumGlr ramp_bank(arm, ramps, false, 1e-3);
+  Feed(&ramp_bank, xs);
+  EXPECT_GT(ramp_bank.statistic(), 10.0 * step_bank.statistic());
+}
+
 TEST(MomentumGlr, UnderEncoderNoiseAloneTheStatisticIsChiSquareTwo) {
   // White encoder noise σ (differenced velocity, as the realistic sensor):
   // g = ‖M⁻¹θ̂‖²/(σ²‖w‖²) ~ χ²₂: mean 2, P(g > 9.21) = 1 %. Consecutive g are
   // correlated (sliding window), so 40 000 samples weigh like ≈ 1 000
   // independent ones: mean within 0.25, the tail within 0.5 %.
+  // The same for a ramp window of as many samples (W 32 after L 48).
   const ArmModel arm = TestArm(false);
-  MomentumGlrConfig c;
-  c.windows = {16};
-  c.noise_std = 8.5e-6;
-  const std::vector<MeasuredState> xs = Simulate(arm, JointVector::Zero(2), 1 << 30, 40000, c.noise_std, 11);
-  MomentumGlr glr(arm, c, false, 1e-3);
-  std::vector<double> g;
-  Feed(&glr, xs, &g);
-  double sum = 0;
-  int n = 0, tail = 0;
-  for (std::size_t k = 100; k < g.size(); ++k) {
-    sum += g[k];
-    ++n;
-    tail += g[k] > 9.21;
+  for (const bool ramp : {false, true}) {
+    MomentumGlrConfig c;
+    c.windows = {16};
+    if (ramp) c.windows = {}, c.ramp_windows = {32}, c.ramp_baseline = 48;
+    c.noise_std = 8.5e-6;
+    const std::vector<MeasuredState> xs = Simulate(arm, JointVector::Zero(2), 1 << 30, 40000, c.noise_std, 11);
+    MomentumGlr glr(arm, c, false, 1e-3);
+    std::vector<double> g;
+    Feed(&glr, xs, &g);
+    double sum = 0;
+    int n = 0, tail = 0;
+    for (std::size_t k = 100; k < g.size(); ++k) {
+      sum += g[k];
+      ++n;
+      tail += g[k] > 9.21;
+    }
+    EXPECT_NEAR(sum / n, 2.0, 0.25) << ramp;
+    EXPECT_NEAR(static_cast<double>(tail) / n, 0.01, 0.005) << ramp;
   }
-  EXPECT_NEAR(sum / n, 2.0, 0.25);
-  EXPECT_NEAR(static_cast<double>(tail) / n, 0.01, 0.005);
 }
 
 ArmModel FlexibleTestArm() {
@@ -188,6 +271,44 @@ TEST(MomentumGlr, AtRestWithFrictionAndElasticJointsTheStatisticIsStillChiSquare
     c.friction_velocity_error = 1.0;
     EXPECT_LT(AtRestStatistic(arm, c, 1.0, flexible ? 21 : 22).mean_g, st.mean_g);
   }
+}
+
+TEST(MomentumGlr, TotalBalanceAtRestIsChiSquareTwoWithoutTheElasticTorque) {
+  // The total balance (links and rotors) of the flexible test arm at rest,
+  // with Coulomb friction on links and motors: its covariance (the link
+  // encoders through M̂ and the link friction, the motor encoders through B
+  // and the motor friction) makes g χ²₂ as above. Over a long window the
+  // elastic torque's twice-integrated noise enters the link balance's θ̂;
+  // the total balance has none of it, so its std is smaller on the same
+  // readings (0.64 of the link balance's measured on this arm, whose
+  // K = 3000 and 1500 N·m/rad are soft; a balance that kept the elastic
+  // path would give ≈ 1).
+  ArmModel arm = FlexibleTestArm();
+  for (LinkParameters& l : arm.links) l.coulomb_friction = 0.1;
+  for (JointFlexibility& f : arm.flexibility) f.motor_coulomb_friction = 0.1;
+  MomentumGlrConfig c;
+  c.windows = {16};
+  c.velocity_window = 8;
+  c.velocity_order = 2;
+  c.noise_tracking_time = 0.0;
+  c.friction_velocity_error = 0.0;
+  c.balance = GlrBalance::kTotal;
+  const NullStats st = AtRestStatistic(arm, c, 1.0, 23);
+  EXPECT_NEAR(st.mean_g, 2.0, 0.25);
+  EXPECT_NEAR(st.tail, 0.01, 0.005);
+  std::printf("total balance at rest: mean g %.3f, P(g > 9.21) %.4f\n", st.mean_g, st.tail);
+  MomentumGlrConfig ramp = c;
+  ramp.windows = {};
+  ramp.ramp_windows = {64};
+  const std::vector<MeasuredState> xs = AtRest(arm, 2000, c.noise_std, 24);
+  MomentumGlrConfig link = ramp;
+  link.balance = GlrBalance::kLink;
+  // Without friction compensation: the elastic path against the encoders' own.
+  MomentumGlr total_glr(arm, ramp, false, 1e-3), link_glr(arm, link, false, 1e-3);
+  for (const MeasuredState& x : xs) total_glr.Update(x), link_glr.Update(x);
+  const double ratio = (total_glr.estimate_std().array() / link_glr.estimate_std().array()).maxCoeff();
+  std::printf("ramp window 64: std(θ̂) total / link %.3f\n", ratio);
+  EXPECT_LT(ratio, 0.8);
 }
 
 TEST(MomentumGlr, NoiseTrackingScalesTheCovarianceWhenTheReadingsAreNoisier) {
@@ -308,6 +429,7 @@ TEST(MomentumGlr, GeneralPathOnUniformTimesReducesToThePrecomputedWeights) {
   // w_l/4) and e to c ⋆ a with the uniform stencil a.
   for (int variant = 0; variant < 3; ++variant) {
     MomentumGlrConfig c;
+    c.ramp_windows = {16, 64};  // after the step windows in weights(i)
     if (variant == 1) c.velocity_window = 8, c.velocity_order = 2;
     if (variant == 2) c.velocity_window = 4, c.velocity_order = 1;
     const double dt = 1e-3;
@@ -325,12 +447,13 @@ TEST(MomentumGlr, GeneralPathOnUniformTimesReducesToThePrecomputedWeights) {
       const double u = 1.0 / (2.0 * c.velocity_window * dt);
       a[0] = 3.0 * u, a[static_cast<std::size_t>(c.velocity_window)] = -4.0 * u, a.back() = u;
     }
-    for (std::size_t i = 0; i < c.windows.size(); ++i) {
+    for (std::size_t i = 0; i < c.windows.size() + c.ramp_windows.size(); ++i) {
       const std::vector<double>& w = glr.weights(i);
       const int n = static_cast<int>(w.size());
+      const bool ramp = i >= c.windows.size();
       Eigen::VectorXd tau(n + span);
       for (int k = 0; k < n + span; ++k) tau[k] = (k - (n + span - 1)) * dt;
-      ASSERT_TRUE(solver.Solve(tau, n));
+      ASSERT_TRUE(solver.Solve(tau, n, ramp ? c.ramp_baseline : c.baseline, ramp ? GlrShape::kRamp : GlrShape::kStep));
       EXPECT_EQ(solver.nuisance_columns(), 0);
       const Eigen::Map<const Eigen::VectorXd> wp(w.data(), n);
       const double wmax = wp.cwiseAbs().maxCoeff();
@@ -853,6 +976,30 @@ TEST(MomentumGlr, ConfigReadsTheSamplingKeysAndWritesThemWhereTheyDiffer) {
   EXPECT_EQ(back.glr.max_gap, 0.02);
   EXPECT_EQ(back.glr.long_interval, 0.003);
   EXPECT_NE(ObserverConfigText(back), ObserverConfigText(c));
+}
+
+TEST(MomentumGlr, ConfigReadsTheRampBankAndWritesItBack) {
+  // momentum_glr_ramp.yaml's ramp and balance keys round-trip through the
+  // text a threshold's identity hashes; the step-only config's text has none.
+  const std::string dir = std::string(CDI_SOURCE_DIR) + "/config/observers/";
+  const ObserverConfig ramp = LoadObserverConfig(dir + "momentum_glr_ramp.yaml", 2);
+  EXPECT_EQ(ramp.glr.ramp_windows, (std::vector<int>{16, 32, 64}));
+  EXPECT_EQ(ramp.glr.ramp_baseline, 128);
+  EXPECT_TRUE(ramp.glr.ramp_trend);
+  EXPECT_EQ(ramp.glr.balance, GlrBalance::kTotal);
+  EXPECT_EQ(ObserverConfigText(LoadObserverConfig(dir + "momentum_glr.yaml", 2)).find("ramp"), std::string::npos);
+  ObserverConfig changed = ramp;
+  changed.glr.ramp_trend = false;
+  changed.glr.ramp_baseline = 64;
+  changed.glr.balance = GlrBalance::kLink;
+  const std::string path = ::testing::TempDir() + "momentum_glr_ramp_keys.yaml";
+  SaveObserverConfig(changed, path, "ramp keys");
+  const ObserverConfig back = LoadObserverConfig(path, 2);
+  EXPECT_EQ(back.glr.ramp_windows, ramp.glr.ramp_windows);
+  EXPECT_EQ(back.glr.ramp_baseline, 64);
+  EXPECT_FALSE(back.glr.ramp_trend);
+  EXPECT_EQ(back.glr.balance, GlrBalance::kLink);
+  EXPECT_NE(ObserverConfigText(back), ObserverConfigText(ramp));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the detector tests: a two-link test arm and an exact closed loop
 // to feed the detectors.
+#include <algorithm>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -29,8 +30,11 @@ inline model::ArmModel TestArm(bool friction) {
 // Exact closed loop (RK4 at 10 kHz), 1 kHz samples: gravity-compensated arm
 // at rest, a step of τ_e at sample `step_at`, optional encoder noise σ. Each
 // sample's tau_motor is the torque commanded at it (held over the next period).
+// rise_samples > 0: τ_e rises linearly from the step's time and reaches its
+// value rise_samples later (evaluated at each RK4 stage's time), then holds.
 inline std::vector<model::MeasuredState> Simulate(const model::ArmModel& arm, const model::JointVector& tau_e,
-                                                  long step_at, long samples, double sigma, std::uint64_t seed) {
+                                                  long step_at, long samples, double sigma, std::uint64_t seed,
+                                                  long rise_samples = 0) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   model::JointVector q = (model::JointVector(2) << 0.3, 0.7).finished(), qd = model::JointVector::Zero(2);
@@ -46,16 +50,21 @@ inline std::vector<model::MeasuredState> Simulate(const model::ArmModel& arm, co
     x.thetad = x.qd;
     x.tau_motor = model::GravityTorque(arm, q);
     out.push_back(x);
-    const model::JointVector ext = k >= step_at ? tau_e : model::JointVector::Zero(2);
+    auto ext = [&](double t) -> model::JointVector {  // τ_e at time t [s]
+      const double since = t - static_cast<double>(step_at) * 1e-3;
+      if (since < 0.0 || (rise_samples <= 0 && k < step_at)) return model::JointVector::Zero(2);
+      if (rise_samples <= 0) return tau_e;
+      return std::min(since / (static_cast<double>(rise_samples) * 1e-3), 1.0) * tau_e;
+    };
     for (int i = 0; i < 10; ++i) {
-      const double h = 1e-4;
-      auto f = [&](const model::JointVector& qq, const model::JointVector& vv) {
-        return model::ForwardDynamics(arm, qq, vv, x.tau_motor, ext);
+      const double h = 1e-4, t0 = x.time + i * h;
+      auto f = [&](const model::JointVector& qq, const model::JointVector& vv, double t) {
+        return model::ForwardDynamics(arm, qq, vv, x.tau_motor, ext(t));
       };
-      const model::JointVector a1 = f(q, qd);
-      const model::JointVector a2 = f(q + h / 2 * qd, qd + h / 2 * a1);
-      const model::JointVector a3 = f(q + h / 2 * (qd + h / 2 * a1), qd + h / 2 * a2);
-      const model::JointVector a4 = f(q + h * (qd + h / 2 * a2), qd + h * a3);
+      const model::JointVector a1 = f(q, qd, t0);
+      const model::JointVector a2 = f(q + h / 2 * qd, qd + h / 2 * a1, t0 + h / 2);
+      const model::JointVector a3 = f(q + h / 2 * (qd + h / 2 * a1), qd + h / 2 * a2, t0 + h / 2);
+      const model::JointVector a4 = f(q + h * (qd + h / 2 * a2), qd + h * a3, t0 + h);
       q += h * (qd + h / 6 * (a1 + a2 + a3));
       qd += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
     }

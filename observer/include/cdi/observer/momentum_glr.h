@@ -109,6 +109,12 @@
 
 namespace cdi::observer {
 
+/// The momentum balance of a flexible arm's test (MomentumGlrConfig::balance).
+enum class GlrBalance {
+  kLink,   ///< the links' momentum M̂(q) q̇
+  kTotal,  ///< links and rotors, M̂(q) q̇ + B θ̇
+};
+
 struct MomentumGlrConfig {
   std::vector<int> windows{4, 8, 16, 32};  ///< W [samples], increasing
   int baseline = 48;                       ///< L [samples]
@@ -149,10 +155,51 @@ struct MomentumGlrConfig {
   /// more is not tested. 0: every lost sample; the default 10 ms leaves a
   /// jittered recording's shorter intervals to the actual-time weights.
   double long_interval = 0.01;
+  /// W [samples] of the ramp bank, increasing; empty: none. Each tests, over
+  /// `ramp_baseline` + W samples with the quadratic baseline (and the
+  /// trend, `ramp_trend`), for a ramp of τ_e that starts at the window's
+  /// start τ_c: s_m = (τ_m − τ_c)³₊ / (6 (τ_newest − τ_c)), so that θ is the
+  /// ramp's τ_e at the newest sample. g is the largest g_W of both banks.
+  /// A torque that rises over 0.2–3 s (a person's push, a clamp) hardly moves
+  /// the step windows (the baseline absorbs a constant torque, a step window
+  /// sees only the ramp's slope over L + W samples); the ramp windows see
+  /// its onset, as the step windows see a step's (docs/theory/glr.md#slow-contacts).
+  std::vector<int> ramp_windows{};
+  int ramp_baseline = 128;  ///< L [samples] of the ramp windows, ≥ 3
+  /// True: the ramp windows' baseline also absorbs a linear trend of the
+  /// torque over the window (a cubic column of D, (τ/Δt₀)³/(L + W)), so that
+  /// only a ramp's onset (a change of slope), not the model error's drift
+  /// over L + W samples of motion, moves θ̂. False: a constant torque only.
+  bool ramp_trend = true;
+  /// Which momentum balance D integrates on a flexible arm (a rigid arm has
+  /// one). kLink: the links', whose known force carries the transmission
+  /// torque K(θ − q) + D(θ̇ − q̇) of both encoders. kTotal: links and rotors
+  /// together, p = M̂(q) q̇ + B θ̇, ṗ = τ_m − ĝ + Ĉᵀq̇ − τ̂_f(q̇) − τ̂_fm(θ̇) + τ_e,
+  /// in which the transmission torque cancels: ∫p ds = ∫M̂ dq + B θ needs
+  /// positions only, and the elastic torque's noise (K√2σ per sample, twice
+  /// integrated) leaves D (docs/theory/glr.md#the-total-momentum-of-a-flexible-arm).
+  GlrBalance balance = GlrBalance::kLink;
   /// For tests: every window from its samples' times (the general path) even where they are
   /// uniform; the outputs then differ from the precomputed path's by rounding only.
   bool force_general_path = false;
 };
+
+/// What a window of the test is fitted for, at its start τ_c.
+enum class GlrShape {
+  kStep,  ///< a step of τ_e: s_m = ½ (τ_m − τ_c)²₊
+  kRamp,  ///< a ramp of τ_e: s_m = (τ_m − τ_c)³₊ / (6 (τ_newest − τ_c)), θ its value at the newest sample
+};
+
+/// The column s_m of a window's fit.
+/// @param shape step or ramp
+/// @param tau τ_m, the sample's time relative to the newest sample [s], ≤ 0
+/// @param tc τ_c, the window's start (the last baseline sample's time) [s], < 0
+/// @returns s_m [s²]
+inline double GlrShapeColumn(GlrShape shape, double tau, double tc) {
+  if (!(tau > tc)) return 0.0;
+  const double d = tau - tc;
+  return shape == GlrShape::kStep ? 0.5 * d * d : d * d * d / (6.0 * -tc);
+}
 
 /// A window's sums from its samples' times (the general path of MomentumGlr;
 /// see the file comment for the equations).
@@ -183,7 +230,8 @@ class GlrWindowSolver {
   static constexpr int kMaxLongIntervals = 2;
 
   GlrWindowSolver() = default;
-  /// @param config baseline, windows (the longest sizes the buffers), velocity stencil and long_interval
+  /// @param config baseline, windows and ramp windows (the longest L + W sizes the buffers), velocity
+  ///   stencil and long_interval
   /// @param nominal_period Δt₀ [s], the unit of τ in the fit's columns, > 0
   GlrWindowSolver(const MomentumGlrConfig& config, double nominal_period);
 
@@ -194,7 +242,14 @@ class GlrWindowSolver {
   /// @param n L + W [samples], in (baseline, L + W_max]
   /// @returns false if the window cannot estimate θ: more than kMaxLongIntervals long intervals, or
   ///   s in the span of the other columns (a long interval that leaves no sample after the step)
-  bool Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n);
+  bool Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n) { return Solve(tau, n, baseline_, GlrShape::kStep); }
+  /// The same for any window of the test.
+  /// @param tau as above
+  /// @param n L + W [samples], in (baseline, the longest window's L + W]
+  /// @param baseline L [samples] of that window
+  /// @param shape what the window is fitted for
+  /// @returns as above
+  bool Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int baseline, GlrShape shape);
 
   /// w_m of the last Solve, m = 0 … n − 1 (entries beyond n are stale) [1/s²].
   const Eigen::VectorXd& weights() const { return w_; }
@@ -210,6 +265,7 @@ class GlrWindowSolver {
  private:
   int baseline_ = 0, velocity_window_ = 1, velocity_order_ = 1, span_ = 1;
   double dt_ = 0.0, long_interval_ = 0.0;
+  bool ramp_trend_ = false;
   Eigen::MatrixXd q_;  // the fit's columns over the window, orthonormalized in place
   Eigen::VectorXd w_, c_, e_;
   GlrWindowSums sums_;
@@ -222,8 +278,9 @@ class MomentumGlr {
   /// @param config windows, baseline, noise and velocity estimate of the test
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @param nominal_period the sample period the windows are counted in [s], > 0
-  /// @throws std::invalid_argument if the windows are not increasing and ≥ 1 sample, the baseline <
-  ///   3, noise_std ≤ 0, max_gap < 0, or the velocity window or order is out of range
+  /// @throws std::invalid_argument if there is no window (step or ramp), the windows are not
+  ///   increasing and ≥ 1 sample, a baseline < 3, noise_std ≤ 0, max_gap < 0, or the velocity
+  ///   window or order is out of range
   MomentumGlr(const model::Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
               double nominal_period);
 
@@ -254,6 +311,8 @@ class MomentumGlr {
   const model::JointVector& estimate_std() const { return std_; }
   /// W [samples] of that window (0 when g = 0).
   int window() const { return best_window_; }
+  /// What that window is fitted for (a step when g = 0).
+  GlrShape window_shape() const { return best_shape_; }
   /// Current scale of each link encoder's noise variance (≥ 1; see
   /// noise_tracking_time), and of each motor encoder's (flexible arms).
   model::JointVector noise_scale() const { return link_noise_.cwiseMax(1.0); }
@@ -262,10 +321,10 @@ class MomentumGlr {
   /// D at the last sample [N·m·s²] (for tests).
   const model::JointVector& integrated_balance() const { return d_; }
   /// Σ_m w_m² and Σ_m w_m s_m (= 1) of window i, for tests.
-  /// @param i window index, 0-based, in [0, number of windows)
+  /// @param i window index, 0-based, in [0, number of windows): `windows`, then `ramp_windows`
   /// @returns Σ_m w_m² [−]
   double weight_norm2(std::size_t i) const { return norm2_[i]; }
-  /// @param i window index, 0-based, in [0, number of windows)
+  /// @param i window index, 0-based, in [0, number of windows): `windows`, then `ramp_windows`
   /// @returns the weights w_m of that window, one per sample
   const std::vector<double>& weights(std::size_t i) const { return weights_[i]; }
   /// The test's configuration.
@@ -279,6 +338,12 @@ class MomentumGlr {
   // ∂h/∂v per joint at the velocity Known() last used (friction slope and
   // transmission damping).
   model::JointVector NoiseGain() const;
+  // The motor friction's slope ∂τ̂_fm/∂θ̇ per joint at the motor velocity
+  // Known() last used (the total balance; zero otherwise).
+  model::JointVector MotorNoiseGain() const;
+  // β's known force (without the held motor torque) at the state s whose
+  // velocities are the ones the test uses.
+  model::JointVector KnownAt(const model::MeasuredState& s);
   // Updates the running noise estimate with reading x.
   void TrackNoise(const model::MeasuredState& x);
 
@@ -298,10 +363,13 @@ class MomentumGlr {
   // The general path: the ring's times τ (newest 0, last) and the solver.
   Eigen::VectorXd tau_;
   GlrWindowSolver solver_;
-  std::vector<model::JointVector> slope_ring_;  // NoiseGain() per sample, beside ring_
-  double stencil_norm2_ = 0.0;                  // Σ a_s² of the velocity stencil [1/s²]
-  model::JointVector stiffness_, damping_;      // K, D per joint (flexible; zero for a rigid arm)
-  model::JointVector velocity_used_;
+  std::vector<model::JointVector> slope_ring_;        // NoiseGain() per sample, beside ring_
+  std::vector<model::JointVector> motor_slope_ring_;  // MotorNoiseGain() per sample
+  bool total_ = false;                                // the total balance on a flexible arm
+  model::JointVector rotor_inertia_;                  // B per joint (flexible)
+  double stencil_norm2_ = 0.0;                        // Σ a_s² of the velocity stencil [1/s²]
+  model::JointVector stiffness_, damping_;            // K, D per joint (flexible; zero for a rigid arm)
+  model::JointVector velocity_used_, motor_velocity_used_;
   // Third differences of the readings (link and, flexible, motor angles).
   std::vector<model::JointVector> recent_q_, recent_theta_;  // the last 3 readings, newest first
   std::size_t recent_ = 0;
@@ -315,6 +383,15 @@ class MomentumGlr {
   MomentumGlrConfig config_;
   bool friction_compensation_;
   double dt_;
+  // The windows: `windows` (steps) in order, then `ramp_windows`; order_
+  // lists them by L + W, shortest first (the scan extends the slope's max).
+  struct Window {
+    int baseline;
+    int length;
+    GlrShape shape;
+  };
+  std::vector<Window> windows_;
+  std::vector<std::size_t> order_;
   std::vector<std::vector<double>> weights_;  // per window, oldest sample first
   std::vector<double> norm2_;
   // Ring buffer of D over the longest window.
@@ -324,10 +401,11 @@ class MomentumGlr {
   std::size_t head_ = 0, filled_ = 0;
   bool initialized_ = false;
   double last_time_ = 0.0;
-  model::JointVector last_q_, last_h_, i1_, d_, theta_, std_;
+  model::JointVector last_q_, last_theta_, last_h_, i1_, d_, theta_, std_;
   model::JointMatrix last_m_;
   double g_ = 0.0;
   int best_window_ = 0;
+  GlrShape best_shape_ = GlrShape::kStep;
   bool armed_ = false;
 };
 
