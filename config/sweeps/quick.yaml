@@ -35,6 +35,7 @@ detectors:
     - {file: config/observers/momentum_glr.yaml}
     - {file: config/observers/sliding_mode.yaml}   # peers from the literature
     - {file: config/observers/kalman.yaml}
+    - {file: config/observers/momentum_glr_ramp.yaml}   # the GLR with its ramp bank (slow contacts)
   threshold_scales: [0.7, 0.85, 1.0, 1.25, 1.6]   # × the calibrated band half-width
 calibration:                      # per arm × model error × sensor, every detector
   speeds: [0.5, 1.0, 2.0, 3.0]    # constant-velocity runs [rad/s]

@@ -34,6 +34,7 @@ detectors:
     - {file: config/observers/momentum_glr.yaml}
     - {file: config/observers/sliding_mode.yaml}
     - {file: config/observers/kalman.yaml}
+    - {file: config/observers/momentum_glr_ramp.yaml}   # the GLR with its ramp bank (slow contacts)
   threshold_scales: [0.85, 1.0, 1.25, 1.6]   # × the calibrated band half-width
 calibration:                      # per robot × model error × sensor, every detector
   seeds: [101, 102]
