@@ -160,7 +160,7 @@ TEST(SweepSpec, DetectorNoiseFromTheProfileSetsTheGlrAndKalmanNoise) {
     const ObserverKind kind = files[d].gains.kind;
     if (kind == ObserverKind::kMomentumGlr) {
       ++glr;
-      EXPECT_EQ(files[d].glr.noise_std, 8.5e-6);  // config/observers/momentum_glr.yaml
+      EXPECT_EQ(files[d].glr.noise_std, 8.5e-6);  // config/observers/momentum_glr.yaml and _ramp.yaml
       EXPECT_NEAR(low_cost[d].glr.noise_std, sigma, 1e-12);
     }
     if (kind == ObserverKind::kKalman) {
@@ -171,7 +171,7 @@ TEST(SweepSpec, DetectorNoiseFromTheProfileSetsTheGlrAndKalmanNoise) {
     EXPECT_EQ(low_cost[d].gains.k1, files[d].gains.k1);
     EXPECT_EQ(low_cost[d].model_mass_scale, files[d].model_mass_scale);
   }
-  EXPECT_EQ(glr, 1);
+  EXPECT_EQ(glr, 2);  // momentum_glr and momentum_glr_ramp
   EXPECT_EQ(kalman, 1);
 }
 
