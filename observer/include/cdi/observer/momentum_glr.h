@@ -60,9 +60,10 @@
 /// (τ/Δt₀)², s [s²] and, for each long interval (> `long_interval` and
 /// > 1.5 Δt₀) that
 /// ends at a window sample j, the nuisance pair [m ≥ j] and (τ_m − τ_j)₊/Δt₀;
-/// w [1/s²] is s's residual r against the others over ‖r‖², i.e. row 4 of
-/// (XᵀX)⁻¹Xᵀ (Σw = Σwτ = Σwτ² = 0 and Σws = 1 for those times, Σw = 0 on
-/// each nuisance column). c_l [s²·1/s² = −] follows from the recursion
+/// (a ramp window with the trend also (τ/Δt₀)³/(L + W));
+/// w [1/s²] is s's residual r against the others over ‖r‖², i.e. the last
+/// row of (XᵀX)⁻¹Xᵀ (Σw = Σwτ = Σwτ² = 0 and Σws = 1 for those times, Σw = 0
+/// on each nuisance column). c_l [s²·1/s² = −] follows from the recursion
 ///   I1_k = I1_{k−1} + KnownImpulse(h_{k−1}, h_k, Δt_k)   (h by the trapezoid),
 ///   D_k = D_{k−1} + ½ (M̂_k + M̂_{k−1})(q_k − q_{k−1}) − ½ Δt_k (I1_{k−1} + I1_k),
 /// in which h_l enters I1 with ½Δt_l at sample l and with b_l = ½(Δt_l +
@@ -77,11 +78,11 @@
 /// t_l − t_{l−m}, h₂ = t_{l−m} − t_{l−2m}): (2h₁ + h₂)/(h₁(h₁ + h₂)),
 /// −(h₁ + h₂)/(h₁h₂), h₁/(h₂(h₁ + h₂)); then e_i = Σ_l c_l a_{l,l−i} [1/s]
 /// and the friction's extra term uses Σ_l c_l² ‖a_l‖² in place of ‖a‖² Σc².
-/// Cost: O((L + W)·k²) per window and sample (k ≤ 4 + 2·kMaxLongIntervals
-/// columns, Gram–Schmidt twice): ≈ 5 µs per update for the default bank of
-/// four windows (L + W ≤ 80), beside the 2.4 µs (2 joints) to 7.8 µs (7
-/// joints) of an update on the grid (build/bench/cdi-bench-glr-times); no
-/// allocation: every buffer is sized at construction for L + W_max.
+/// Cost: O((L + W)·k²) per window and sample (k ≤ 5 + 2·kMaxLongIntervals
+/// columns, Gram–Schmidt twice); on the grid O((L + W)·n) per window. The
+/// figures for both shipped configurations: build/bench/cdi-bench-glr-times.
+/// No allocation: every buffer is sized at construction for the longest
+/// L + W of either bank.
 /// Intervals: one up to `max_gap` is integrated over (D continues); a
 /// longer one restarts the test (Reset). What an interval's integration
 /// cannot know, the torque applied over it beyond the sample's own period,
@@ -221,7 +222,7 @@ int GlrStencilSpan(int velocity_window, int velocity_order);
 /// One window of the test for its samples' actual times (the general path
 /// of MomentumGlr; the equations in the file comment): w, c, e and the
 /// noise sums. w is s orthogonalized against the fit's other columns
-/// (modified Gram–Schmidt, twice), w = r/‖r‖², which is row 4 of
+/// (modified Gram–Schmidt, twice), w = r/‖r‖², which is the last row of
 /// (XᵀX)⁻¹Xᵀ. The buffers are sized at construction: Solve allocates nothing.
 class GlrWindowSolver {
  public:
