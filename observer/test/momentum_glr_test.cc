@@ -243,6 +243,18 @@ NullStats AtRestStatistic(const ArmModel& arm, const MomentumGlrConfig& c, doubl
   return st;
 }
 
+// The at-rest tests' configuration: one window of 16, the second-order
+// velocity over 8 samples, the noise tracking and the extra friction term off.
+MomentumGlrConfig AtRestConfig() {
+  MomentumGlrConfig c;
+  c.windows = {16};
+  c.velocity_window = 8;
+  c.velocity_order = 2;
+  c.noise_tracking_time = 0.0;
+  c.friction_velocity_error = 0.0;
+  return c;
+}
+
 TEST(MomentumGlr, AtRestWithFrictionAndElasticJointsTheStatisticIsStillChiSquareTwo) {
   // At rest the friction's slope is f_c/v_s = 10 N·m·s/rad: the velocity
   // noise becomes friction noise in β; a flexible joint adds K(θ − q) on two
@@ -255,12 +267,7 @@ TEST(MomentumGlr, AtRestWithFrictionAndElasticJointsTheStatisticIsStillChiSquare
   for (bool flexible : {false, true}) {
     ArmModel arm = flexible ? FlexibleTestArm() : TestArm(true);
     for (LinkParameters& l : arm.links) l.coulomb_friction = 0.1;
-    MomentumGlrConfig c;
-    c.windows = {16};
-    c.velocity_window = 8;
-    c.velocity_order = 2;
-    c.noise_tracking_time = 0.0;
-    c.friction_velocity_error = 0.0;
+    MomentumGlrConfig c = AtRestConfig();
     const NullStats st = AtRestStatistic(arm, c, 1.0, flexible ? 21 : 22);
     EXPECT_NEAR(st.mean_g, 2.0, 0.25) << (flexible ? "flexible" : "rigid");
     EXPECT_NEAR(st.tail, 0.01, 0.005) << (flexible ? "flexible" : "rigid");
@@ -286,12 +293,7 @@ TEST(MomentumGlr, TotalBalanceAtRestIsChiSquareTwoWithoutTheElasticTorque) {
   ArmModel arm = FlexibleTestArm();
   for (LinkParameters& l : arm.links) l.coulomb_friction = 0.1;
   for (JointFlexibility& f : arm.flexibility) f.motor_coulomb_friction = 0.1;
-  MomentumGlrConfig c;
-  c.windows = {16};
-  c.velocity_window = 8;
-  c.velocity_order = 2;
-  c.noise_tracking_time = 0.0;
-  c.friction_velocity_error = 0.0;
+  MomentumGlrConfig c = AtRestConfig();
   c.balance = GlrBalance::kTotal;
   const NullStats st = AtRestStatistic(arm, c, 1.0, 23);
   EXPECT_NEAR(st.mean_g, 2.0, 0.25);
