@@ -214,6 +214,7 @@ CALL = re.compile(
     r"\(\s*\"(\w+)\""
 )
 RANGE = re.compile(r"ReadRange\(\s*(\w+),\s*\"(\w+)\"")  # sweep_spec.cc: a [min, max] pair
+WINDOWS = re.compile(r"ReadWindows\(\s*(\w+),\s*\"(\w+)\"")  # observer_config.cc: a GLR bank's windows
 POINT = re.compile(r"GetPoint\(\s*(\w+),\s*\"(\w+)\"")  # scenario.cc: (x, y) or (x, y, z)
 BIND = re.compile(
     r"(?:ConfigNode&?|std::vector<ConfigNode>)\s+(\w+)\s*[:=]\s*(\w+)\s*\.\s*(GetChild|GetChildList)"
@@ -295,6 +296,8 @@ def read_keys(source: str) -> list[Key]:
         events.append((m.start(), "call", (m.group(1), "GetVector", m.group(2), ", 2|3" + call_rest(text, m.end()))))
     for m in RANGE.finditer(text):
         events.append((m.start(), "call", (m.group(1), "GetVector", m.group(2), ", 2" + call_rest(text, m.end()))))
+    for m in WINDOWS.finditer(text):
+        events.append((m.start(), "call", (m.group(1), "GetVector", m.group(2), ", -1, 1.0, 10000.0")))
     events.sort()
     prefix: dict[str, str] = {}
     keys: dict[str, Key] = {}

@@ -9,7 +9,12 @@
 # for each window and the calibrated limits with and without the trend:
 # the theory page. On a flexible arm the test integrates the momentum of
 # links and rotors together, in which the elastic torque of the two
-# encoders cancels (balance: total); a rigid arm has one balance.
+# encoders cancels (balance: total); a rigid arm has one balance. A third
+# bank, the still windows, tests for a ramp over a baseline of 384 samples
+# without the trend, only while the arm stands still (every link angle
+# within ±0.5 mrad over the window): at rest the model error is a constant
+# torque the baseline takes whole, so those windows gather what a push adds
+# over a few hundred milliseconds (docs/theory/glr.md#an-arm-that-holds-still).
 name: momentum_glr_ramp
 kind: momentum_glr
 windows: [4, 8, 16, 32]       # [samples] test windows (a step at their start)
@@ -28,6 +33,9 @@ long_interval: 0.01           # [s] a longer interval (and > 1.5 periods) inside
 ramp_windows: [16, 32, 64]    # [samples] ramp test windows (a ramp of τ_e from their start; θ its value now)
 ramp_baseline: 128            # [samples] before each ramp window
 ramp_trend: true              # the ramp windows' baseline also absorbs a linear trend of the torque
+still_windows: [32, 64, 128, 256]   # [samples] ramp windows tested only while the arm stands still
+still_baseline: 384           # [samples] before each still window (a constant torque: no trend)
+still_range: 1.0e-3           # [rad] the still windows are tested while every link angle stays within ±still_range/2
 balance: total                # flexible arms: the momentum of links and rotors together (the elastic torque cancels)
 friction_compensation: true
 model_mass_scale: 1.03        # observer model: link masses +3 % (model error)

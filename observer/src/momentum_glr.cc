@@ -31,13 +31,16 @@ GlrWindowSolver::GlrWindowSolver(const MomentumGlrConfig& config, double nominal
       ramp_trend_(config.ramp_trend) {
   Eigen::Index n = config.baseline + (config.windows.empty() ? 0 : config.windows.back());
   if (!config.ramp_windows.empty()) n = std::max<Eigen::Index>(n, config.ramp_baseline + config.ramp_windows.back());
+  if (!config.still_windows.empty()) {
+    n = std::max<Eigen::Index>(n, config.still_baseline + config.still_windows.back());
+  }
   q_.resize(n, 5 + 2 * kMaxLongIntervals);
   w_.resize(n);
   c_.resize(n);
   e_.resize(n + span_);
 }
 
-bool GlrWindowSolver::Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int baseline, GlrShape shape) {
+bool GlrWindowSolver::Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int baseline, GlrShape shape, bool trend) {
   const double* t = tau.data() + span_;  // t[m], m = −span … n − 1
   // The long intervals inside the window, each by the sample j it ends at.
   int longs[kMaxLongIntervals];
@@ -73,7 +76,7 @@ bool GlrWindowSolver::Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int ba
   keep();
   for (int m = 0; m < n; ++m) q_(m, cols) = (t[m] / dt_) * (t[m] / dt_);
   keep();
-  if (shape == GlrShape::kRamp && ramp_trend_) {
+  if (trend) {
     for (int m = 0; m < n; ++m) q_(m, cols) = (t[m] / dt_) * (t[m] / dt_) * (t[m] / dt_) / n;
     keep();
   }
@@ -152,20 +155,26 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
       config_(config),
       friction_compensation_(friction_compensation),
       dt_(nominal_period) {
-  if ((config_.windows.empty() && config_.ramp_windows.empty()) || config_.baseline < 3 || !(config_.noise_std > 0.0) ||
-      (!config_.ramp_windows.empty() && config_.ramp_baseline < 3)) {
+  if ((config_.windows.empty() && config_.ramp_windows.empty() && config_.still_windows.empty()) ||
+      config_.baseline < 3 || !(config_.noise_std > 0.0) ||
+      (!config_.ramp_windows.empty() && config_.ramp_baseline < 3) ||
+      (!config_.still_windows.empty() && config_.still_baseline < 3)) {
     throw std::invalid_argument("MomentumGlr: expected windows, baselines >= 3 and noise_std > 0");
   }
   if (!(config_.max_gap >= 0.0)) throw std::invalid_argument("MomentumGlr: max_gap must be >= 0");
-  for (const std::vector<int>* bank : {&config_.windows, &config_.ramp_windows}) {
+  if (!(config_.still_range > 0.0)) throw std::invalid_argument("MomentumGlr: still_range must be > 0");
+  for (const std::vector<int>* bank : {&config_.windows, &config_.ramp_windows, &config_.still_windows}) {
     for (std::size_t i = 0; i < bank->size(); ++i) {
       if ((*bank)[i] < 1 || (i > 0 && (*bank)[i] <= (*bank)[i - 1])) {
         throw std::invalid_argument("MomentumGlr: windows must be increasing and >= 1 sample");
       }
     }
   }
-  for (int w : config_.windows) windows_.push_back({config_.baseline, w, GlrShape::kStep});
-  for (int w : config_.ramp_windows) windows_.push_back({config_.ramp_baseline, w, GlrShape::kRamp});
+  for (int w : config_.windows) windows_.push_back({config_.baseline, w, GlrShape::kStep, false, false});
+  for (int w : config_.ramp_windows) {
+    windows_.push_back({config_.ramp_baseline, w, GlrShape::kRamp, config_.ramp_trend, false});
+  }
+  for (int w : config_.still_windows) windows_.push_back({config_.still_baseline, w, GlrShape::kRamp, false, true});
   for (std::size_t i = 0; i < windows_.size(); ++i) order_.push_back(i);
   std::stable_sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
     return windows_[a].baseline + windows_[a].length < windows_[b].baseline + windows_[b].length;
@@ -175,7 +184,7 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
   for (const Window& win : windows_) {
     const int n = win.baseline + win.length;
     longest = std::max(longest, static_cast<std::size_t>(n));
-    const bool trend = win.shape == GlrShape::kRamp && config_.ramp_trend;
+    const bool trend = win.trend;
     const int k = trend ? 5 : 4;
     Eigen::MatrixXd x(n, k);
     for (int m = 0; m < n; ++m) {
@@ -262,6 +271,7 @@ MomentumGlr::MomentumGlr(const Arm& model, const MomentumGlrConfig& config, bool
     damping_[j] = model_.flexibility(j).damping;
   }
   theta_ = d_ = i1_ = JointVector::Zero(nj);
+  still_anchor_ = JointVector::Zero(nj);
   std_ = JointVector::Constant(nj, std::numeric_limits<double>::infinity());
 }
 
@@ -374,6 +384,9 @@ void MomentumGlr::Reset(const MeasuredState& x) {
   g_ = 0.0;
   best_window_ = 0;
   best_shape_ = GlrShape::kStep;
+  best_still_ = false;
+  still_anchor_ = x.q;
+  still_run_ = 1;
   last_time_ = x.time;
   initialized_ = true;
 }
@@ -465,10 +478,17 @@ double MomentumGlr::Update(const MeasuredState& x) {
   motor_slope_ring_[head_] = MotorNoiseGain();
   head_ = (head_ + 1) % ring_.size();
   if (filled_ < ring_.size()) ++filled_;
+  if (((x.q - still_anchor_).cwiseAbs().array() > 0.5 * config_.still_range).any()) {
+    still_anchor_ = x.q;  // a still period begins here
+    still_run_ = 1;
+  } else if (still_run_ < ring_.size()) {
+    ++still_run_;
+  }
 
   g_ = 0.0;
   best_window_ = 0;
   best_shape_ = GlrShape::kStep;
+  best_still_ = false;
   armed_ = false;
   theta_.setZero();
   std_.setConstant(std::numeric_limits<double>::infinity());
@@ -484,6 +504,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
   for (std::size_t i : order_) {
     const std::size_t n = weights_[i].size();
     if (filled_ < n) break;
+    if (windows_[i].still && still_run_ < n) continue;  // the arm moved inside this window
     // The precomputed weights where every interval over the window and its
     // stencil's span is nominal; else the window's own (GlrWindowSolver).
     const double* w = weights_[i].data();
@@ -499,7 +520,8 @@ double MomentumGlr::Update(const MeasuredState& x) {
         times_known = true;
       }
       const auto len = static_cast<Eigen::Index>(n) + span_;
-      if (!solver_.Solve(tau_.tail(len), static_cast<int>(n), windows_[i].baseline, windows_[i].shape)) {
+      if (!solver_.Solve(tau_.tail(len), static_cast<int>(n), windows_[i].baseline, windows_[i].shape,
+                         windows_[i].trend)) {
         continue;  // not testable: see Solve
       }
       const GlrWindowSums& gs = solver_.sums();
@@ -548,6 +570,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
       g_ = g;
       best_window_ = windows_[i].length;
       best_shape_ = windows_[i].shape;
+      best_still_ = windows_[i].still;
       theta_ = th;
       std_ = cov.diagonal().cwiseSqrt();
     }

@@ -22,6 +22,30 @@ using model::WithDynamicParameters;
 using model::WithFrictionScale;
 using model::WithMassScale;
 
+namespace {
+
+// A GLR bank's windows [samples]: increasing whole numbers ≥ 1.
+std::vector<int> ReadWindows(const ConfigNode& root, const char* key) {
+  const Eigen::VectorXd w = root.GetVector(key, -1, 1.0, 10000.0);
+  std::vector<int> out;
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    if (w[i] != std::round(w[i]) || (i > 0 && w[i] <= w[i - 1])) {
+      root.Fail(key, std::to_string(w[i]), "increasing whole numbers of samples");
+    }
+    out.push_back(static_cast<int>(w[i]));
+  }
+  return out;
+}
+
+// The same list as YAML text: "[4, 8]".
+std::string WindowsText(const std::vector<int>& w) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < w.size(); ++i) out += (i ? ", " : "") + std::to_string(w[i]);
+  return out + "]";
+}
+
+}  // namespace
+
 Arm ObserverConfig::Model(const Arm& nominal_arm) const {
   const Arm m = WithFrictionScale(WithMassScale(nominal_arm, model_mass_scale), model_friction_scale);
   if (identified_parameters.size() == 0) return m;
@@ -57,26 +81,14 @@ ObserverConfig LoadObserverConfig(const std::string& path, int n) {
   } else if (kind == "momentum_glr") {
     c.gains.kind = ObserverKind::kMomentumGlr;
     c.gains.k1 = c.gains.k2 = c.gains.k3 = JointVector::Zero(n);
-    const Eigen::VectorXd w = root.GetVector("windows", -1, 1.0, 10000.0);
-    c.glr.windows.clear();
-    for (Eigen::Index i = 0; i < w.size(); ++i) {
-      if (w[i] != std::round(w[i]) || (i > 0 && w[i] <= w[i - 1])) {
-        root.Fail("windows", std::to_string(w[i]), "increasing whole numbers of samples");
-      }
-      c.glr.windows.push_back(static_cast<int>(w[i]));
-    }
+    c.glr.windows = ReadWindows(root, "windows");
     if (c.glr.windows.empty()) root.Fail("windows", "[]", "at least one window");
-    if (root.Has("ramp_windows")) {
-      const Eigen::VectorXd r = root.GetVector("ramp_windows", -1, 1.0, 10000.0);
-      for (Eigen::Index i = 0; i < r.size(); ++i) {
-        if (r[i] != std::round(r[i]) || (i > 0 && r[i] <= r[i - 1])) {
-          root.Fail("ramp_windows", std::to_string(r[i]), "increasing whole numbers of samples");
-        }
-        c.glr.ramp_windows.push_back(static_cast<int>(r[i]));
-      }
-    }
+    if (root.Has("ramp_windows")) c.glr.ramp_windows = ReadWindows(root, "ramp_windows");
     c.glr.ramp_baseline = root.GetIntOr("ramp_baseline", c.glr.ramp_baseline, 3, 100000);
     c.glr.ramp_trend = root.GetBoolOr("ramp_trend", c.glr.ramp_trend);
+    if (root.Has("still_windows")) c.glr.still_windows = ReadWindows(root, "still_windows");
+    c.glr.still_baseline = root.GetIntOr("still_baseline", c.glr.still_baseline, 3, 100000);
+    c.glr.still_range = root.GetDoubleOr("still_range", c.glr.still_range, 1e-9, 1.0);
     c.glr.balance =
         root.GetStringOr("balance", "link", {"link", "total"}) == "total" ? GlrBalance::kTotal : GlrBalance::kLink;
     c.glr.baseline = root.GetInt("baseline", 3, 100000);
@@ -115,9 +127,8 @@ std::string ObserverConfigText(const ObserverConfig& c) {
   };
   f << "name: " << c.name << "\n";
   if (c.gains.kind == ObserverKind::kMomentumGlr) {
-    f << "kind: momentum_glr\nwindows: [";
-    for (std::size_t i = 0; i < c.glr.windows.size(); ++i) f << (i ? ", " : "") << c.glr.windows[i];
-    f << "]   # [samples]\nbaseline: " << c.glr.baseline << "   # [samples]\nnoise_std: " << c.glr.noise_std
+    f << "kind: momentum_glr\nwindows: " << WindowsText(c.glr.windows);
+    f << "   # [samples]\nbaseline: " << c.glr.baseline << "   # [samples]\nnoise_std: " << c.glr.noise_std
       << "   # [rad]\nvelocity_window: " << c.glr.velocity_window
       << "   # [samples]\nvelocity_order: " << c.glr.velocity_order
       << "\nnoise_tracking_time: " << c.glr.noise_tracking_time
@@ -132,10 +143,14 @@ std::string ObserverConfigText(const ObserverConfig& c) {
     }
     if (c.glr.balance == GlrBalance::kTotal) f << "balance: total\n";
     if (!c.glr.ramp_windows.empty()) {
-      f << "ramp_windows: [";
-      for (std::size_t i = 0; i < c.glr.ramp_windows.size(); ++i) f << (i ? ", " : "") << c.glr.ramp_windows[i];
-      f << "]   # [samples]\nramp_baseline: " << c.glr.ramp_baseline
+      f << "ramp_windows: " << WindowsText(c.glr.ramp_windows)
+        << "   # [samples]\nramp_baseline: " << c.glr.ramp_baseline
         << "   # [samples]\nramp_trend: " << (c.glr.ramp_trend ? "true" : "false") << "\n";
+    }
+    if (!c.glr.still_windows.empty()) {
+      f << "still_windows: " << WindowsText(c.glr.still_windows)
+        << "   # [samples]\nstill_baseline: " << c.glr.still_baseline
+        << "   # [samples]\nstill_range: " << c.glr.still_range << "   # [rad]\n";
     }
   } else if (c.gains.kind == ObserverKind::kSlidingMode) {
     f << "kind: sliding_mode\n";

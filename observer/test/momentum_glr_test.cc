@@ -980,6 +980,75 @@ TEST(MomentumGlr, ConfigReadsTheSamplingKeysAndWritesThemWhereTheyDiffer) {
   EXPECT_NE(ObserverConfigText(back), ObserverConfigText(c));
 }
 
+TEST(MomentumGlr, StillWindowsAtRestAreChiSquareTwoAndNeverTestedOnAMovingArm) {
+  // A still window (a ramp fit over L + W with the quadratic baseline) is
+  // tested while every link angle stays within ±still_range/2: at rest,
+  // with Coulomb friction on the links, g is χ²₂ as for the other windows
+  // (mean 2 within 0.25, P(g > 9.21) = 1 % within 0.5 %, as the at-rest
+  // test above). On the tracked sinusoid (0.5 rad amplitude) the angles
+  // leave the range within a few samples, so the window is never tested:
+  // a configuration of still windows alone is never armed.
+  ArmModel arm = TestArm(true);
+  for (LinkParameters& l : arm.links) l.coulomb_friction = 0.1;
+  MomentumGlrConfig c = AtRestConfig();
+  c.windows = {};
+  c.still_windows = {64};
+  c.still_baseline = 128;
+  const NullStats st = AtRestStatistic(arm, c, 1.0, 25);
+  EXPECT_NEAR(st.mean_g, 2.0, 0.25);
+  EXPECT_NEAR(st.tail, 0.01, 0.005);
+  std::printf("still window at rest: mean g %.3f, P(g > 9.21) %.4f\n", st.mean_g, st.tail);
+  MomentumGlr at_rest(arm, c, true, 1e-3);
+  for (const MeasuredState& x : AtRest(arm, 400, c.noise_std, 26)) at_rest.Update(x);
+  EXPECT_TRUE(at_rest.armed());
+  EXPECT_TRUE(at_rest.still_window());
+  EXPECT_EQ(at_rest.still_samples(), static_cast<std::size_t>(c.still_baseline + c.still_windows[0]));
+  MomentumGlr moving(arm, c, true, 1e-3);
+  std::size_t longest = 0;
+  for (const MeasuredState& x : TrackSinusoid(arm, 3000, c.noise_std, 27)) {
+    moving.Update(x);
+    EXPECT_FALSE(moving.armed());
+    longest = std::max(longest, moving.still_samples());
+  }
+  EXPECT_LT(longest, static_cast<std::size_t>(c.still_baseline + c.still_windows[0]));
+  std::printf("moving: the longest still period %zu samples\n", longest);
+}
+
+TEST(MomentumGlr, StillWindowsGatherASlowPushThatTheRampBankHardlySees) {
+  // The still bank's reason (docs/theory/glr.md#an-arm-that-holds-still):
+  // 1 N·m per second on both joints of the arm at rest. The ramp bank's
+  // windows (up to 64 after 128, with the trend) see the change of slope at
+  // the onset only, while it lies inside them; a still window of 256 after
+  // 384 has no trend column and gathers the whole rise against a baseline
+  // four times longer. Compared: the ramp bank's largest g over the 200 ms
+  // after the onset against the still window's g at 200 ms. Noise-free,
+  // exact model, so the ratio is deterministic (in the output); a factor 10
+  // asserted. The
+  // arm is not held (gravity compensation alone, so the push moves it by
+  // a few mrad): still_range is widened to keep the window tested.
+  const ArmModel arm = TestArm(false);
+  const JointVector tau_e = (JointVector(2) << 1.0, 1.0).finished();
+  const long onset = 700, after = 200;
+  const std::vector<MeasuredState> xs = Simulate(arm, tau_e, onset, onset + after + 1, 0.0, 1, 1000);
+  MomentumGlrConfig ramps;
+  ramps.windows = {};
+  ramps.ramp_windows = {16, 32, 64};
+  MomentumGlr ramp_bank(arm, ramps, false, 1e-3);
+  std::vector<double> ramp_g;
+  Feed(&ramp_bank, xs, &ramp_g);
+  const double ramp_best = *std::max_element(ramp_g.begin() + onset, ramp_g.end());
+  MomentumGlrConfig still = ramps;
+  still.ramp_windows = {};
+  still.still_windows = {256};
+  still.still_range = 1.0;
+  MomentumGlr still_bank(arm, still, false, 1e-3);
+  Feed(&still_bank, xs);
+  ASSERT_TRUE(still_bank.still_window());
+  std::printf("ramp bank's largest g over %ld ms %.4g; still window's g at %ld ms %.4g (×%.1f)\n", after, ramp_best,
+              after, still_bank.statistic(), still_bank.statistic() / ramp_best);
+  EXPECT_GT(still_bank.statistic(), 10.0 * ramp_best);
+}
+
 TEST(MomentumGlr, ConfigReadsTheRampBankAndWritesItBack) {
   // momentum_glr_ramp.yaml's ramp and balance keys round-trip through the
   // text a threshold's identity hashes; the step-only config's text has none.
@@ -1002,6 +1071,16 @@ TEST(MomentumGlr, ConfigReadsTheRampBankAndWritesItBack) {
   EXPECT_FALSE(back.glr.ramp_trend);
   EXPECT_EQ(back.glr.balance, GlrBalance::kLink);
   EXPECT_NE(ObserverConfigText(back), ObserverConfigText(ramp));
+  // The still bank: its keys only where it has windows.
+  EXPECT_EQ(ObserverConfigText(LoadObserverConfig(dir + "momentum_glr.yaml", 2)).find("still"), std::string::npos);
+  changed.glr.still_windows = {128, 256};
+  changed.glr.still_baseline = 256;
+  changed.glr.still_range = 2e-3;
+  SaveObserverConfig(changed, path, "still keys");
+  const ObserverConfig still = LoadObserverConfig(path, 2);
+  EXPECT_EQ(still.glr.still_windows, (std::vector<int>{128, 256}));
+  EXPECT_EQ(still.glr.still_baseline, 256);
+  EXPECT_EQ(still.glr.still_range, 2e-3);
 }
 
 }  // namespace

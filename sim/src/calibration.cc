@@ -818,7 +818,9 @@ std::vector<Threshold> FitAll(const std::vector<ObserverConfig>& observers, int 
       // threshold the model says fires more often.
       const double period = all[i][0].t[1] - all[i][0].t[0];
       const double rate = spec.target_rate_per_hour > 0.0 ? spec.target_rate_per_hour : 1.0;
-      const double windows = static_cast<double>(std::max<std::size_t>(observers[i].glr.windows.size(), 1));
+      const observer::MomentumGlrConfig& glr = observers[i].glr;  // every window of every bank is one more test
+      const double windows = static_cast<double>(
+          std::max<std::size_t>(glr.windows.size() + glr.ramp_windows.size() + glr.still_windows.size(), 1));
       const double cluster = spec.null_floor == NullFloor::kEpisodes ? EpisodeFraction(all[i], n, windows) : 1.0;
       out.back().joint_limit =
           std::max(out.back().joint_limit, ChiSquareLevel(n, rate * period / 3600.0 / windows / cluster));

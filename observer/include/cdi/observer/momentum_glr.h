@@ -94,6 +94,12 @@
 /// its efficiency; a window holding more than kMaxLongIntervals long
 /// intervals, or whose step they leave inestimable, is not tested.
 /// armed() tells whether g came from at least one window.
+/// Banks: the step windows above; the ramp windows (`ramp_windows`: s the
+/// ramp column, the baseline with or without a cubic trend); the still
+/// windows (`still_windows`: the ramp column over a long quadratic baseline,
+/// tested only while every link angle has stayed within ±still_range/2 over
+/// the window: at rest the model error is a constant torque the baseline
+/// absorbs). g is the largest g_W over every tested window of every bank.
 /// Velocity in β: the differenced encoder velocity is noise near rest
 /// (σ_v ≈ 0.012 rad/s against the 0.01 rad/s of the Coulomb model's tanh),
 /// so Coulomb friction would switch at random while the arm stands still;
@@ -172,6 +178,21 @@ struct MomentumGlrConfig {
   /// only a ramp's onset (a change of slope), not the model error's drift
   /// over L + W samples of motion, moves θ̂. False: a constant torque only.
   bool ramp_trend = true;
+  /// W [samples] of the still bank, increasing; empty: none. Ramp windows
+  /// (θ the ramp's τ_e at the newest sample) over `still_baseline` + W
+  /// samples with the quadratic baseline alone (a constant torque, no
+  /// trend), tested only while the arm stands still: every link angle within
+  /// ±still_range/2 of where it was when the last still period began, over
+  /// all L + W samples of the window. At rest the model error is a constant
+  /// torque (gravity, the friction's offset), which the baseline takes
+  /// whole, so a window can reach back far enough to gather what a slow push
+  /// adds over a few hundred milliseconds; on a moving arm the model error
+  /// drifts, and those windows are not tested (docs/theory/glr.md#an-arm-that-holds-still).
+  std::vector<int> still_windows{};
+  int still_baseline = 384;  ///< L [samples] of the still windows, ≥ 3
+  /// [rad] the still windows are tested while every link angle stays within
+  /// ±still_range/2 of the angle at which the still period began; > 0.
+  double still_range = 1e-3;
   /// Which momentum balance D integrates on a flexible arm (a rigid arm has
   /// one). kLink: the links', whose known force carries the transmission
   /// torque K(θ − q) + D(θ̇ − q̇) of both encoders. kTotal: links and rotors
@@ -231,7 +252,7 @@ class GlrWindowSolver {
   static constexpr int kMaxLongIntervals = 2;
 
   GlrWindowSolver() = default;
-  /// @param config baseline, windows and ramp windows (the longest L + W sizes the buffers), velocity
+  /// @param config baseline, windows, ramp and still windows (the longest L + W sizes the buffers), velocity
   ///   stencil and long_interval
   /// @param nominal_period Δt₀ [s], the unit of τ in the fit's columns, > 0
   GlrWindowSolver(const MomentumGlrConfig& config, double nominal_period);
@@ -250,7 +271,17 @@ class GlrWindowSolver {
   /// @param baseline L [samples] of that window
   /// @param shape what the window is fitted for
   /// @returns as above
-  bool Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int baseline, GlrShape shape);
+  bool Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int baseline, GlrShape shape) {
+    return Solve(tau, n, baseline, shape, shape == GlrShape::kRamp && ramp_trend_);
+  }
+  /// The same with the trend column chosen by the caller.
+  /// @param tau as above
+  /// @param n as above
+  /// @param baseline as above
+  /// @param shape as above
+  /// @param trend true to fit the cubic trend column (τ/Δt₀)³/(L + W) as well
+  /// @returns as above
+  bool Solve(Eigen::Ref<const Eigen::VectorXd> tau, int n, int baseline, GlrShape shape, bool trend);
 
   /// w_m of the last Solve, m = 0 … n − 1 (entries beyond n are stale) [1/s²].
   const Eigen::VectorXd& weights() const { return w_; }
@@ -279,9 +310,9 @@ class MomentumGlr {
   /// @param config windows, baseline, noise and velocity estimate of the test
   /// @param friction_compensation true to subtract the model's friction from the known force
   /// @param nominal_period the sample period the windows are counted in [s], > 0
-  /// @throws std::invalid_argument if there is no window (step or ramp), the windows are not
-  ///   increasing and ≥ 1 sample, a baseline < 3, noise_std ≤ 0, max_gap < 0, or the velocity
-  ///   window or order is out of range
+  /// @throws std::invalid_argument if there is no window (step, ramp or still), the windows are not
+  ///   increasing and ≥ 1 sample, a baseline < 3, noise_std ≤ 0, max_gap < 0, still_range ≤ 0, or
+  ///   the velocity window or order is out of range
   MomentumGlr(const model::Arm& model, const MomentumGlrConfig& config, bool friction_compensation,
               double nominal_period);
 
@@ -312,8 +343,13 @@ class MomentumGlr {
   const model::JointVector& estimate_std() const { return std_; }
   /// W [samples] of that window (0 when g = 0).
   int window() const { return best_window_; }
-  /// What that window is fitted for (a step when g = 0).
+  /// What that window is fitted for (a step when g = 0; a still window is a ramp).
   GlrShape window_shape() const { return best_shape_; }
+  /// True when the window that gave g is one of the still bank's.
+  bool still_window() const { return best_still_; }
+  /// Samples, up to the newest, over which every link angle has stayed within
+  /// ±still_range/2 of the first of them (≥ 1 once started).
+  std::size_t still_samples() const { return still_run_; }
   /// Current scale of each link encoder's noise variance (≥ 1; see
   /// noise_tracking_time), and of each motor encoder's (flexible arms).
   model::JointVector noise_scale() const { return link_noise_.cwiseMax(1.0); }
@@ -322,10 +358,12 @@ class MomentumGlr {
   /// D at the last sample [N·m·s²] (for tests).
   const model::JointVector& integrated_balance() const { return d_; }
   /// Σ_m w_m² and Σ_m w_m s_m (= 1) of window i, for tests.
-  /// @param i window index, 0-based, in [0, number of windows): `windows`, then `ramp_windows`
+  /// @param i window index, 0-based, in [0, number of windows): `windows`, `ramp_windows`, then
+  ///   `still_windows`
   /// @returns Σ_m w_m² [−]
   double weight_norm2(std::size_t i) const { return norm2_[i]; }
-  /// @param i window index, 0-based, in [0, number of windows): `windows`, then `ramp_windows`
+  /// @param i window index, 0-based, in [0, number of windows): `windows`, `ramp_windows`, then
+  ///   `still_windows`
   /// @returns the weights w_m of that window, one per sample
   const std::vector<double>& weights(std::size_t i) const { return weights_[i]; }
   /// The test's configuration.
@@ -384,12 +422,15 @@ class MomentumGlr {
   MomentumGlrConfig config_;
   bool friction_compensation_;
   double dt_;
-  // The windows: `windows` (steps) in order, then `ramp_windows`; order_
-  // lists them by L + W, shortest first (the scan extends the slope's max).
+  // The windows: `windows` (steps) in order, then `ramp_windows`, then
+  // `still_windows`; order_ lists them by L + W, shortest first (the scan
+  // extends the slope's max).
   struct Window {
     int baseline;
     int length;
     GlrShape shape;
+    bool trend;  // the cubic trend column in the baseline
+    bool still;  // tested only while the arm stands still
   };
   std::vector<Window> windows_;
   std::vector<std::size_t> order_;
@@ -407,7 +448,11 @@ class MomentumGlr {
   double g_ = 0.0;
   int best_window_ = 0;
   GlrShape best_shape_ = GlrShape::kStep;
+  bool best_still_ = false;
   bool armed_ = false;
+  // The still period: the link angles it began at, and its length in samples.
+  model::JointVector still_anchor_;
+  std::size_t still_run_ = 0;
 };
 
 }  // namespace cdi::observer
