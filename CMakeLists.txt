@@ -124,6 +124,7 @@ add_subdirectory(sim)
 add_subdirectory(sweep)
 add_subdirectory(faults)
 add_subdirectory(messages)
+add_subdirectory(recording)
 add_subdirectory(apps)
 if(CDI_BUILD_TESTS)
   add_subdirectory(test)
@@ -137,7 +138,8 @@ endif()
 
 # The CMake package: find_package(cdi CONFIG) gives cdi::common, cdi::model,
 # cdi::plant, cdi::observer, cdi::reaction, cdi::reference, cdi::sim,
-# cdi::sweep (no LCM), and cdi::lcmtypes, cdi::messages where LCM is found.
+# cdi::sweep (no LCM), and cdi::lcmtypes, cdi::messages, cdi::recording where LCM
+# is found.
 install(EXPORT cdiTargets NAMESPACE cdi:: DESTINATION ${CDI_INSTALL_CMAKEDIR} FILE cdiTargets.cmake)
 install(EXPORT cdiLcmTargets NAMESPACE cdi:: DESTINATION ${CDI_INSTALL_CMAKEDIR} FILE cdiLcmTargets.cmake)
 configure_package_config_file(cmake/cdiConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cdiConfig.cmake

@@ -20,7 +20,7 @@ foreach(app cdi-plant cdi-reaction cdi-observer cdi-calibrate cdi-reference)
 endforeach()
 
 add_executable(cdi-import cdi-import/main.cc)
-target_link_libraries(cdi-import PRIVATE cdi::messages cdi::model CLI11::CLI11 cdi_warnings)
+target_link_libraries(cdi-import PRIVATE cdi::recording cdi::messages CLI11::CLI11 cdi_warnings)
 target_include_directories(cdi-import PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_executable(cdi-faults cdi-faults/main.cc)

@@ -11,10 +11,9 @@ endforeach()
 # The config readers of the tracking controller, the reaction and the sweep.
 target_link_libraries(fuzz_yaml_configs PRIVATE cdi::reaction cdi::sweep)
 
-# cdi-import's source, included by the target itself (its Importer in process).
+# cdi-import's reader (cdi::recording) in process.
 add_executable(fuzz_csv_import fuzz_csv_import.cc)
-target_link_libraries(fuzz_csv_import PRIVATE cdi::messages cdi::model CLI11::CLI11)
-target_include_directories(fuzz_csv_import PRIVATE ${CMAKE_SOURCE_DIR}/apps/common)
-target_compile_definitions(fuzz_csv_import PRIVATE CDI_VERSION="${PROJECT_VERSION}" CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(fuzz_csv_import PRIVATE cdi::recording)
+target_compile_definitions(fuzz_csv_import PRIVATE CDI_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(fuzz_csv_import PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_csv_import PRIVATE -fsanitize=fuzzer)

@@ -1,31 +1,30 @@
-// cdi-import's CSV reader, in process: the app's own source (apps/cdi-import/
-// main.cc, compiled into this file with its main() renamed), so that its
-// Importer (header and row validation, the units, the torque from motor
-// currents, the encode/decode round trip of every state, the log writer) runs
-// on the input without the command line and the arm's files per input.
+// cdi-import's CSV reader, in process: cdi::recording's ImportCsv (header
+// and row validation, the units, the sample times, the torque from motor
+// currents, the encode/decode round trip of every state, the log writer) on
+// the input, without the command line and the arm's files per input.
 // The first byte picks the arm and the options, the rest is the CSV:
 //   bits 0-1  the arm: the planar rigid and flexible arms (config/arms/), the
 //             rigid UR5 (6 joints) or the flexible Panda (7 joints,
 //             config/robots/), each loaded once
-//   bit 2     torque from motor currents given (--torque-constant and
-//             --gear-ratio): i1..in columns are read
+//   bit 2     torque from motor currents given (as cdi-import's
+//             --torque-constant and --gear-ratio): i1..in columns are read
 //   bit 3     with bit 2: one value per joint, else one for every joint
-//   bit 4     no --force-link / --force-point (a force column is refused)
-//   bit 5     --ignore-column note
-//   bit 6     --rate 100 (else 1000 Hz)
-// The log is written unsigned (--insecure) to a tmpfs. Every refusal is an
-// exception; a crash, leak or sanitizer report is a bug.
+//   bit 4     no force link and point (a force column is refused)
+//   bit 5     ignore the column "note" (--ignore-column note)
+//   bit 6     the CSV's own nominal rate (else a given rate of 1000 Hz)
+// The log is written unsigned (cdi-import --insecure) to a tmpfs. Every
+// refusal is an exception; a crash, leak or sanitizer report is a bug.
+#include <unistd.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <string>
 
+#include "cdi/model/arm.h"
+#include "cdi/recording/csv_import.h"
 #include "fuzz_support.h"
-
-#define main cdi_import_main
-#include "../../apps/cdi-import/main.cc"  // NOLINT(bugprone-suspicious-include): the app's reader, unchanged
-#undef main
 
 namespace {
 
@@ -51,27 +50,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const cdi::model::Arm& arm = ArmFor(options & 3);
   const int n = arm.num_joints();
   const std::string& csv = file.Set(data + 1, size - 1);
-  CurrentScale currents;
-  if ((options & 4) != 0) {  // as main() turns --torque-constant and --gear-ratio into it
-    std::vector<double> kt{0.1}, ratio{100.0};
+  cdi::recording::ImportOptions import;
+  if ((options & 4) != 0) {  // gear ratio N · torque constant KT per joint [N·m/A]
+    cdi::model::JointVector kt = cdi::model::JointVector::Constant(n, 0.1);
+    cdi::model::JointVector ratio = cdi::model::JointVector::Constant(n, 100.0);
     if ((options & 8) != 0) {
-      kt.clear();
-      ratio.clear();
       for (int i = 0; i < n; ++i) {
-        kt.push_back(0.05 * (i + 1));
-        ratio.push_back(50.0 + 10.0 * i);
+        kt[i] = 0.05 * (i + 1);
+        ratio[i] = 50.0 + 10.0 * i;
       }
     }
-    currents.torque_per_ampere = PerJoint(ratio, "--gear-ratio", n).cwiseProduct(PerJoint(kt, "--torque-constant", n));
-    currents.given = true;
+    import.torque_per_ampere = ratio.cwiseProduct(kt);
   }
-  const std::string force_problem = (options & 16) != 0 ? "has a force: expected --force-link and --force-point" : "";
-  const Eigen::Vector3d point(0.1, 0.0, arm.is_planar() ? 0.0 : 0.05);
+  if ((options & 16) != 0) import.force.unknown = "has a force: expected --force-link and --force-point";
+  import.force.link = n - 1;
+  import.force.point = Eigen::Vector3d(0.1, 0.0, arm.is_planar() ? 0.0 : 0.05);
+  import.force.contact_threshold = 0.5;
+  if ((options & 32) != 0) import.ignore_columns.insert("note");
+  import.rate = (options & 64) != 0 ? 0.0 : 1000.0;  // 0: the CSV's own rate
   try {
-    std::set<std::string> ignore;
-    if ((options & 32) != 0) ignore.insert("note");
-    Importer im(csv, arm, (options & 64) != 0 ? 0.0 : 1000.0, currents, ignore);  // 0: the CSV's own rate
-    im.Run(out, "", n - 1, point, 0.5, force_problem, nullptr);
+    cdi::recording::ImportCsv(csv, arm, import, cdi::recording::LogOutput{out, "", nullptr, ""});
   } catch (const std::exception& e) {
     if (cdi::fuzz::Verbose()) std::fprintf(stderr, "refused: %s\n", e.what());
   }

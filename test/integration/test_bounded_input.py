@@ -26,7 +26,7 @@ from test_safety import RIGID, SECOND, write_csv
 from cdi_tools import auth, paths
 
 TIMEOUT_S = 20  # an unbounded reader never returns; a bounded one takes well under a second
-MAX_LINE_BYTES = 65536  # kMaxLineBytes, apps/cdi-import/main.cc
+MAX_LINE_BYTES = 65536  # kMaxLineBytes, recording/include/cdi/recording/csv_import.h
 
 
 class BoundedInput(unittest.TestCase):
