@@ -8,3 +8,7 @@ cdi_add_library(recording
   PUBLIC_DEPS cdi::messages cdi::model
   PRIVATE_DEPS cdi::common
   LCM)
+
+cdi_add_test(recording_test
+  SOURCES test/sample_times_test.cc test/csv_import_test.cc
+  DEPS cdi::recording)
