@@ -153,6 +153,13 @@ TEST(MomentumGlr, RampOfExternalTorqueIsEstimatedAtItsCurrentValue) {
   }
 }
 
+// The test arm at rest with τ_e rising at 1 N·m/s on both joints from
+// sample `onset`, up to `after` samples past it (noise-free, exact model).
+std::vector<MeasuredState> SlowPush(const ArmModel& arm, long onset, long after) {
+  const JointVector tau_e = (JointVector(2) << 1.0, 1.0).finished();
+  return Simulate(arm, tau_e, onset, onset + after + 1, 0.0, 1, 1000);
+}
+
 TEST(MomentumGlr, StepWindowsHardlySeeASlowRampThatTheRampWindowsDetect) {
   // The design's reason (docs/theory/glr.md#slow-contacts): 1 N·m per
   // second on both joints, 100 ms after its onset. A step window's g grows
@@ -161,15 +168,13 @@ TEST(MomentumGlr, StepWindowsHardlySeeASlowRampThatTheRampWindowsDetect) {
   // rise. Noise-free, so the ratio is deterministic: 36 measured; an order
   // of magnitude asserted.
   const ArmModel arm = TestArm(false);
-  const JointVector tau_e = (JointVector(2) << 1.0, 1.0).finished();
-  const long onset = 300, after = 100;
-  const std::vector<MeasuredState> xs = Simulate(arm, tau_e, onset, onset + after + 1, 0.0, 1, 1000);
+  const std::vector<MeasuredState> xs = SlowPush(arm, 300, 100);
   MomentumGlrConfig steps;
   MomentumGlr step_bank(arm, steps, false, 1e-3);
   Feed(&step_bank, xs);
   MomentumGlrConfig ramps;
   ramps.windows = {};
-  ramps.ramp_windows = {after};
+  ramps.ramp_windows = {100};
   MomentumGlr ramp_bank(arm, ramps, false, 1e-3);
   Feed(&ramp_bank, xs);
   EXPECT_GT(ramp_bank.statistic(), 10.0 * step_bank.statistic());
@@ -1023,13 +1028,11 @@ TEST(MomentumGlr, StillWindowsGatherASlowPushThatTheRampBankHardlySees) {
   // four times longer. Compared: the ramp bank's largest g over the 200 ms
   // after the onset against the still window's g at 200 ms. Noise-free,
   // exact model, so the ratio is deterministic (in the output); a factor 10
-  // asserted. The
-  // arm is not held (gravity compensation alone, so the push moves it by
-  // a few mrad): still_range is widened to keep the window tested.
+  // asserted. The arm is not held (gravity compensation alone, so the push
+  // moves it by a few mrad): still_range is widened to keep the window tested.
   const ArmModel arm = TestArm(false);
-  const JointVector tau_e = (JointVector(2) << 1.0, 1.0).finished();
   const long onset = 700, after = 200;
-  const std::vector<MeasuredState> xs = Simulate(arm, tau_e, onset, onset + after + 1, 0.0, 1, 1000);
+  const std::vector<MeasuredState> xs = SlowPush(arm, onset, after);
   MomentumGlrConfig ramps;
   ramps.windows = {};
   ramps.ramp_windows = {16, 32, 64};
