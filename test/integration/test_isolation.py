@@ -164,9 +164,15 @@ class Isolation(unittest.TestCase):
             out = os.path.join(d, f"out_{name}.lcm")
             p = replay(log, out, self.threshold)
             deadline = time.monotonic() + 60
-            while not temporaries(d) and p.poll() is None and time.monotonic() < deadline:
-                time.sleep(0.001)  # the output's temporary file appears just before the check starts
-            self.assertTrue(temporaries(d), "the replay's output was never opened")
+            opened: list[str] = []  # what one look saw: the file may be gone at the next
+            while p.poll() is None and time.monotonic() < deadline:
+                opened = temporaries(d)  # the output's temporary file appears just before the check starts
+                if opened:
+                    break
+                time.sleep(0.001)
+            if not opened:
+                _, err = p.communicate(timeout=60)
+                self.fail(f"the replay's output was never opened (exit {p.returncode}): {err}")
             p.send_signal(signo)
             _, err = p.communicate(timeout=60)
             self.assertEqual(p.returncode, INTERRUPTED, err)
