@@ -164,11 +164,15 @@ class Isolation(unittest.TestCase):
             out = os.path.join(d, f"out_{name}.lcm")
             p = replay(log, out, self.threshold)
             deadline = time.monotonic() + 60
-            opened: list[str] = []  # what one look saw: the file may be gone at the next
+            # The output's temporary file appears just before the check starts.
+            # Before it, the writability probe (FileUrlOutput) makes and removes one
+            # within microseconds: wait for a file that two looks 1 ms apart both see.
+            opened: list[str] = []
             while p.poll() is None and time.monotonic() < deadline:
-                opened = temporaries(d)  # the output's temporary file appears just before the check starts
-                if opened:
+                now = temporaries(d)
+                if now and now == opened:
                     break
+                opened = now
                 time.sleep(0.001)
             if not opened:
                 _, err = p.communicate(timeout=60)
