@@ -475,7 +475,7 @@ double MomentumGlr::Update(const MeasuredState& x) {
   last_time_ = x.time;
   ring_[head_] = d_;
   slope_ring_[head_] = NoiseGain();
-  motor_slope_ring_[head_] = MotorNoiseGain();
+  if (total_) motor_slope_ring_[head_] = MotorNoiseGain();  // read by the total balance only
   head_ = (head_ + 1) % ring_.size();
   if (filled_ < ring_.size()) ++filled_;
   if (((x.q - still_anchor_).cwiseAbs().array() > 0.5 * config_.still_range).any()) {
