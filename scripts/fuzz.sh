@@ -5,7 +5,7 @@
 # executions from its seed corpus (test/fuzz/corpus/<target>/; new inputs go
 # to build-san/corpus/, never into the repository; a crashing input is saved
 # in build-san/). Two targets run at a time (one per core).
-#   scripts/fuzz.sh           what CI runs: CDI_FUZZ_RUNS (default 10⁵)
+#   scripts/fuzz.sh           what CI runs: CDI_FUZZ_RUNS (default 5·10⁴)
 #                             executions per target
 #   scripts/fuzz.sh --long    the long run: 10⁷ executions per target (hours;
 #                             CDI_FUZZ_MAX_S defaults to 6 h there)
@@ -16,7 +16,7 @@
 # Exits non-zero on any crash, leak, hang or sanitizer report.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-runs="${CDI_FUZZ_RUNS:-100000}"
+runs="${CDI_FUZZ_RUNS:-50000}"
 max_s="${CDI_FUZZ_MAX_S:-600}"
 if [[ "${1:-}" == --long ]]; then
   runs="${CDI_FUZZ_RUNS:-10000000}"

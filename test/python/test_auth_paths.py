@@ -3,6 +3,7 @@
 names the path and the rule."""
 
 import os
+import shutil
 import tempfile
 import unittest
 
@@ -12,7 +13,17 @@ from cdi_tools import auth
 class KeyFilePaths(unittest.TestCase):
     def setUp(self) -> None:
         self.dir = tempfile.mkdtemp(prefix="cdi-auth-paths-")  # 0700 under root's sticky /tmp
+        self.addCleanup(self.remove_dir)
         self.key = auth.write_key_file(os.path.join(self.dir, "bus.key"))
+
+    def remove_dir(self) -> None:
+        """Removes the test's folder whatever modes a test left on it."""
+        for root, dirs, _ in os.walk(self.dir):
+            for d in dirs:
+                if not os.path.islink(os.path.join(root, d)):
+                    os.chmod(os.path.join(root, d), 0o700)
+        os.chmod(self.dir, 0o700)
+        shutil.rmtree(self.dir)
 
     def refusal(self, path: str) -> str:
         with self.assertRaises(auth.KeyFileError) as e:
