@@ -54,6 +54,7 @@ nav:
       - The sweep report: reference/sweep-report.md
       - Benchmarks: reference/benchmarks.md
       - Choices: reference/choices.md
+      - Glossary: reference/glossary.md
       - Known problems: reference/known-problems.md
       - C++ API (Doxygen): reference/api.md
       - Data safety: reference/safety.md

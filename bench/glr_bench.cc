@@ -28,14 +28,12 @@ std::string Src(const std::string& p) { return std::string(CDI_SOURCE_DIR) + "/"
 
 // Latch episodes after the hold-off in a collision-free trace.
 int FalseAlarms(const ClosedLoopTrace& tr, std::size_t i, const Threshold& th, double* exposure) {
-  CollisionDetector det(2);
-  JointVector lo, hi;
+  ResidualEvaluator evaluator(th, 2);
+  const ObserverTrace& o = tr.observers[i];
   int n = 0;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
-    const ObserverTrace& o = tr.observers[i];
-    th.Band(tr.t[k], tr.qd[k], o.band_scale[k], &lo, &hi);
-    n += det.Update(tr.t[k], o.r[k], lo, hi, th.JointAlarm(tr.t[k], o.statistic[k]), th.JointBandSigmas());
-    if (det.detection().collision && !det.detection().episode_open) det.Reset();
+    n += evaluator.Update(tr.t[k], tr.q[k], tr.qd[k], o.r[k], o.band_scale[k], o.statistic[k]);
+    evaluator.ReleaseEndedEpisode();
     if (tr.t[k] >= th.active_after) *exposure += 1e-3;
   }
   return n;

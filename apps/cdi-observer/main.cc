@@ -67,9 +67,8 @@
 #include "cdi/messages/channels.h"
 #include "cdi/messages/lcm_node.h"
 #include "cdi/messages/log_check.h"
-#include "cdi/observer/collision_detector.h"
+#include "cdi/observer/monitor.h"
 #include "cdi/observer/observer_config.h"
-#include "cdi/observer/residual_detector.h"
 #include "cdi/observer/threshold.h"
 #include "cdi/observer/threshold_identity.h"
 #include "cdi/observer_status_t.hpp"
@@ -115,9 +114,8 @@ struct Options {
 
 struct Channel {
   ObserverConfig config;
-  ResidualDetector observer;
   Threshold threshold;
-  CollisionDetector detector;
+  Monitor monitor;  // the detector, the threshold's band and the collision logic
   std::string status_channel, event_channel;
   cdi::observer_status_t status;
   cdi::collision_event_t event;
@@ -151,10 +149,10 @@ class ObserverProcess {
         }
       }
       c = c.Identified(th.model_parameters);
+      Monitor monitor(c, th, arm_, 1.0 / o.rate, o.isolation);
       auto ch = std::make_unique<Channel>(Channel{c,
-                                                  ResidualDetector(c, arm_, 1.0 / o.rate),
                                                   std::move(th),
-                                                  CollisionDetector(n, o.isolation),
+                                                  std::move(monitor),
                                                   node_.Channel(channels::kObserverStatus) + "_" + c.name,
                                                   node_.Channel(channels::kCollisionEvent) + "_" + c.name,
                                                   {},
@@ -204,7 +202,7 @@ class ObserverProcess {
     }
     node_.SetOperatorHandler([this](std::int8_t action) {
       if (action == cdi::operator_command_t::RESET_COLLISION) {
-        for (auto& c : channels_) c->detector.Reset();
+        for (auto& c : channels_) c->monitor.ClearCollision();
       }
     });
   }
@@ -306,7 +304,7 @@ class ObserverProcess {
       }
     }
     if (period == 1.0 / o_.rate) return;  // the detectors were made for it
-    for (auto& c : channels_) c->observer = ResidualDetector(c->config, arm_, period);
+    for (auto& c : channels_) c->monitor = Monitor(c->config, c->threshold, arm_, period, o_.isolation);
   }
 
   // A replay's armed time per observer, printed; false if one is below
@@ -382,16 +380,9 @@ class ObserverProcess {
     }
     const std::int64_t gap = last_step_ >= 0 ? x_.step - last_step_ - 1 : 0;
     node_.health().lost_messages += gap;
-    // Joining a run in progress (restarted) is a restart too.
     // An interval longer than --max-gap is a restart, as is joining a run in progress.
     const bool restart = (started_ && x_.time - last_time_ > o_.max_gap) || (!started_ && x_.step > 0);
-    if (restart) {
-      ++restarts_;
-      for (auto& c : channels_) {
-        c->observer.Reset(x_);
-        c->detector.HoldOff(x_.time + o_.restart_settle);
-      }
-    }
+    if (restart) ++restarts_;
     if (state_msg_.plant_mode == cdi::arm_state_t::PLANT_BRAKING && !plant_braking_) {
       // The plant's fault brake (τ = −b θ̇: tens of N·m from one step to the
       // next) accelerates the arm far outside the calibrated motion, and the
@@ -400,7 +391,7 @@ class ObserverProcess {
       // Detection stays disarmed to the end of the run; a collision latched
       // before stays latched.
       plant_braking_ = true;
-      for (auto& c : channels_) c->detector.HoldOff(std::numeric_limits<double>::infinity());
+      for (auto& c : channels_) c->monitor.HoldOff(std::numeric_limits<double>::infinity());
     }
     last_step_ = x_.step;
     last_time_ = x_.time;
@@ -413,17 +404,14 @@ class ObserverProcess {
   }
 
   void Process(Channel& c, bool restarted) {
-    const JointVector& r = restarted ? c.observer.residual() : c.observer.Update(x_);
-    c.threshold.Band(x_.time, x_.qd, c.observer.band_scale(), &lower_, &upper_);
-    const bool latched =
-        c.detector.Update(x_.time, r, lower_, upper_, c.threshold.JointAlarm(x_.time, c.observer.statistic()),
-                          c.threshold.JointBandSigmas());
-    Detection& d = c.detector.mutable_detection();
+    // A restart (the detector from this sample on) holds the band off while it settles.
+    const bool latched = restarted ? c.monitor.Restart(x_, o_.restart_settle) : c.monitor.Update(x_);
+    const Detection& d = c.monitor.detection();
+    const JointVector& r = c.monitor.residual();
     if (x_.time >= c.threshold.active_after && !plant_braking_) {
       ++c.after_settle;
       c.armed += d.armed ? 1 : 0;
     }
-    if (latched) d.force_estimate = c.observer.EstimateForce(x_.q, *d.collision_link, r);
     cdi::observer_status_t& s = c.status;
     s.utime = SimUtime(x_.time);
     s.step = x_.step;
@@ -432,8 +420,8 @@ class ObserverProcess {
     s.band_mode = static_cast<std::int8_t>(c.threshold.mode);
     s.num_joints = arm_.num_joints();
     Assign(r, &s.residual);
-    Assign(lower_, &s.band_lower);
-    Assign(upper_, &s.band_upper);
+    Assign(c.monitor.evaluator().lower(), &s.band_lower);
+    Assign(c.monitor.evaluator().upper(), &s.band_upper);
     Assign(c.threshold.R0(x_.time), &s.r0);
     s.outside.assign(d.outside.data(), d.outside.data() + d.outside.size());
     s.contact = d.contact;
@@ -474,7 +462,6 @@ class ObserverProcess {
   cdi::arm_state_t state_msg_{};
   MeasuredState x_;
   MeasuredState copy_;  // a re-sent state, checked but never integrated
-  JointVector lower_, upper_;
   RejectCounts rejects_;
   std::int64_t last_step_ = -1;
   double last_time_ = 0.0;  // [s] of the last state integrated

@@ -3,17 +3,16 @@
 /// The "robot" here is the user's own: a two-link arm integrated with RK4 at
 /// 10 kHz from cdi::model's rigid-body dynamics (no Simbody, no LCM), a PD +
 /// gravity controller, and at t = 1 s a push of 1 N·m on joint 1 (a force on
-/// link 1). Every 1 ms the loop hands the sampled state to
-/// cdi::observer::MomentumObserver (second order, eq. 12), compares r with a constant
-/// band (eq. 15, r0 = 0, K4 = 0, K5 = 0.05 N·m) in cdi::observer::CollisionDetector
-/// and reports the latch, the isolated link (eqs. 13–14) and r against τ_e.
+/// link 1). Every 1 ms the loop hands the sampled state to a
+/// cdi::observer::Monitor: a momentum observer (second order, eq. 12), a
+/// constant band (eq. 15, r0 = 0, K4 = 0, K5 = 0.05 N·m) and the collision
+/// logic; it reports the latch, the isolated link (eqs. 13–14), the force
+/// estimate and r against τ_e.
 /// Nothing in the loop allocates. Exit code 0 only if the collision latched
 /// within 5 ms, on link 1, with no latch before the push, and r settled to
 /// τ_e within 1e-3 N·m (the observer and the plant share the model exactly).
 #include <cdi/model/arm_dynamics.h>
-#include <cdi/observer/collision_detector.h>
-#include <cdi/observer/momentum_observer.h>
-#include <cdi/observer/threshold.h>
+#include <cdi/observer/monitor.h>
 
 #include <cmath>
 #include <cstdio>
@@ -32,21 +31,21 @@ int main() {
     arm.links.push_back(l);
   }
 
-  cdi::observer::ObserverGains gains;
-  gains.kind = cdi::observer::ObserverKind::kSecondOrder;
-  gains.k1 = JointVector::Constant(2, 1000.0);
-  gains.k2 = JointVector::Constant(2, 250000.0);
-  gains.k3 = JointVector::Constant(2, 100.0);
+  cdi::observer::ObserverConfig observer;  // the model: the arm as described (no mass or friction scale)
+  observer.name = "second_order";
+  observer.gains.kind = cdi::observer::ObserverKind::kSecondOrder;
+  observer.gains.k1 = JointVector::Constant(2, 1000.0);
+  observer.gains.k2 = JointVector::Constant(2, 250000.0);
+  observer.gains.k3 = JointVector::Constant(2, 100.0);
   const double dt = 1e-3;
-  cdi::observer::MomentumObserver observer(arm, gains, /*friction_compensation=*/true, dt);
   cdi::observer::Threshold band;
   band.r0 = JointVector::Zero(2);
   band.k4 = JointVector::Zero(2);
   band.k5 = JointVector::Constant(2, 0.05);
   band.active_after = 0.2;  // [s] the observer's start-up
-  cdi::observer::CollisionDetector detector(2);
+  cdi::observer::Monitor monitor(observer, band, arm, dt);
 
-  JointVector q = JointVector::Zero(2), qd = JointVector::Zero(2), lo(2), hi(2);
+  JointVector q = JointVector::Zero(2), qd = JointVector::Zero(2);
   const JointVector q_goal = (JointVector(2) << 0.6, -0.4).finished();
   cdi::model::MeasuredState x;
   x.q = q;
@@ -65,13 +64,8 @@ int main() {
     x.qd = qd;
     x.theta = q;
     x.thetad = qd;
-    if (k == 0) {
-      observer.Reset(x);
-    } else {
-      observer.Update(x);
-    }
-    band.Band(t, qd, &lo, &hi);
-    if (detector.Update(t, observer.residual(), lo, hi) && t < 1.0) early_latch = true;
+    const bool latched = k == 0 ? monitor.Restart(x, 0.0) : monitor.Update(x);
+    if (latched && t < 1.0) early_latch = true;
     // The user's controller: PD + gravity, held for the next millisecond.
     const JointVector tau = 60.0 * (q_goal - q) - 8.0 * qd + cdi::model::GravityTorque(arm, q);
     x.tau_motor = tau;
@@ -91,14 +85,16 @@ int main() {
       qd += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
     }
   }
-  const cdi::observer::Detection& d = detector.detection();
+  const cdi::observer::Detection& d = monitor.detection();
+  const JointVector& r = monitor.residual();
   const double delay = d.collision_time ? *d.collision_time - 1.0 : -1.0;
-  const double error = (observer.residual() - tau_ext).cwiseAbs().maxCoeff();
+  const double error = (r - tau_ext).cwiseAbs().maxCoeff();
   std::printf(
-      "embed_observer: collision %s at t = %.3f s (delay %.1f ms), link %d; r = (%.4f, %.4f) N·m, "
-      "tau_e = (%.1f, %.1f) N·m, |r - tau_e| = %.1e\n",
+      "embed_observer: collision %s at t = %.3f s (delay %.1f ms), link %d, force estimate (%.2f, %.2f) N; "
+      "r = (%.4f, %.4f) N·m, tau_e = (%.1f, %.1f) N·m, |r - tau_e| = %.1e\n",
       d.collision ? "latched" : "NOT latched", d.collision_time.value_or(-1.0), delay * 1e3,
-      d.collision_link.value_or(-1) + 1, observer.residual()[0], observer.residual()[1], tau_ext[0], tau_ext[1], error);
+      d.collision_link.value_or(-1) + 1, d.force_estimate.x(), d.force_estimate.y(), r[0], r[1], tau_ext[0], tau_ext[1],
+      error);
   const bool ok = d.collision && !early_latch && delay >= 0.0 && delay <= 5e-3 && d.collision_link == 0 && error < 1e-3;
   std::printf("embed_observer: %s\n", ok ? "OK" : "FAILED");
   return ok ? 0 : 1;

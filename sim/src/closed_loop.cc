@@ -12,10 +12,8 @@ using model::Arm;
 using model::JointVector;
 using model::MeasuredState;
 using model::Trajectory;
-using observer::CollisionDetector;
-using observer::Detection;
-using observer::ObserverConfig;
-using observer::ResidualDetector;
+using observer::Monitor;
+using observer::ResidualEvaluator;
 using observer::Threshold;
 using plant::AppliedForce;
 using plant::ArmPlant;
@@ -41,7 +39,6 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     throw std::invalid_argument("RunClosedLoop: expected one threshold per observer");
   }
   const Arm& arm = setup.arm;
-  const int n = arm.num_joints();
   const std::unique_ptr<ArmPlant> plant_owner = MakeArmPlant(arm, setup.scenario, setup.plant);
   ArmPlant& plant = *plant_owner;
   TrackingController controller(arm, setup.scenario.trajectory, setup.tracking);
@@ -51,14 +48,12 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   }
   std::vector<AppliedForce> forces;
   ArmSensors sensors(setup.sensor, arm, setup.plant.control_period, setup.seed);
-  std::vector<ResidualDetector> observers;
-  std::vector<CollisionDetector> detectors;
+  std::vector<Monitor> monitors;
+  monitors.reserve(setup.observers.size());
   for (std::size_t i = 0; i < setup.observers.size(); ++i) {
-    // A calibrated threshold carries the model it was fitted with.
-    const ObserverConfig& c = setup.observers[i];
-    observers.emplace_back(i < setup.thresholds.size() ? c.Identified(setup.thresholds[i].model_parameters) : c, arm,
-                           setup.plant.control_period);
-    detectors.emplace_back(n, setup.isolation);
+    monitors.emplace_back(setup.observers[i],
+                          i < setup.thresholds.size() ? std::optional<Threshold>(setup.thresholds[i]) : std::nullopt,
+                          arm, setup.plant.control_period, setup.isolation);
   }
   JointVector q, qd, qdd;
   setup.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
@@ -66,9 +61,8 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
   const double duration = setup.duration.value_or(0.0) > 0 ? *setup.duration : setup.scenario.duration;
   const long steps = static_cast<long>(duration / setup.plant.control_period + 0.5);
   ClosedLoopTrace trace;
-  trace.observers.resize(observers.size());
+  trace.observers.resize(monitors.size());
   MeasuredState x;
-  JointVector lo, hi;
   for (long k = 0; k <= steps; ++k) {
     sensors.Measure(plant, &x);
     if (setup.record_measured) trace.measured.push_back(x);
@@ -93,31 +87,24 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.force_world.push_back(total);
     trace.force_link.push_back(link);
     ObserverView view;
-    for (std::size_t i = 0; i < observers.size(); ++i) {
-      const JointVector& r = observers[i].Update(x);
+    for (std::size_t i = 0; i < monitors.size(); ++i) {
+      Monitor& m = monitors[i];
+      m.Update(x);
       ObserverTrace& ot = trace.observers[i];
-      ot.r.push_back(r);
-      ot.band_scale.push_back(observers[i].band_scale());
-      ot.statistic.push_back(observers[i].statistic());
-      if (!setup.thresholds.empty()) {
-        const Threshold& th = setup.thresholds[i];
-        th.Band(x.time, x.qd, observers[i].band_scale(), &lo, &hi);
-        if (detectors[i].Update(x.time, r, lo, hi, th.JointAlarm(x.time, observers[i].statistic()),
-                                th.JointBandSigmas())) {
-          Detection& d = detectors[i].mutable_detection();
-          d.force_estimate = observers[i].EstimateForce(x.q, *d.collision_link, r);
-        }
-        ot.lower.push_back(lo);
-        ot.upper.push_back(hi);
-        ot.collision_link.push_back(detectors[i].detection().collision ? detectors[i].detection().collision_link
-                                                                       : std::nullopt);
-        if (setup.react && i == setup.reaction_observer) {
-          view.collision = detectors[i].detection().collision;
-          view.r = r;
-          view.r0 = setup.thresholds[i].R0(x.time);
-          view.lower = lo;
-          view.upper = hi;
-        }
+      ot.r.push_back(m.residual());
+      ot.band_scale.push_back(m.detector().band_scale());
+      ot.statistic.push_back(m.detector().statistic());
+      if (!m.evaluates()) continue;
+      const ResidualEvaluator& e = m.evaluator();
+      ot.lower.push_back(e.lower());
+      ot.upper.push_back(e.upper());
+      ot.collision_link.push_back(e.detection().collision ? e.detection().collision_link : std::nullopt);
+      if (setup.react && i == setup.reaction_observer) {
+        view.collision = e.detection().collision;
+        view.r = m.residual();
+        view.r0 = e.threshold().R0(x.time);
+        view.lower = e.lower();
+        view.upper = e.upper();
       }
     }
     if (k == steps) {
@@ -128,7 +115,9 @@ ClosedLoopTrace RunClosedLoop(const ClosedLoopSetup& setup) {
     trace.mode.push_back(reaction.mode());  // the mode that produced this step's torque
     plant.Step(tau);
   }
-  for (std::size_t i = 0; i < detectors.size(); ++i) trace.observers[i].detection = detectors[i].detection();
+  for (std::size_t i = 0; i < monitors.size(); ++i) {
+    if (monitors[i].evaluates()) trace.observers[i].detection = monitors[i].detection();
+  }
   return trace;
 }
 

@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "cdi/common/atomic_file.h"
-#include "cdi/observer/collision_detector.h"
+#include "cdi/observer/monitor.h"
 #include "cdi/sim/closed_loop.h"
 #include "cdi/sweep/statistical_limit.h"
 #include "sweep_columns.h"
@@ -25,11 +25,10 @@ using common::WriteFileAtomically;
 using model::Arm;
 using model::ChainDynamics;
 using model::JointVector;
-using observer::CollisionDetector;
 using observer::Detection;
-using observer::EstimateDistalForce;
 using observer::IsolationOptions;
 using observer::ObserverConfig;
+using observer::ResidualEvaluator;
 using observer::Threshold;
 using plant::SensorProfile;
 using sim::CalibrateAll;
@@ -96,21 +95,18 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
                  std::size_t onset, const SweepCollisions& c, double window, const IsolationOptions& isolation,
                  double dt) {
   Outcome o;
-  const int n = model.num_joints();
-  CollisionDetector det(n, isolation);
-  JointVector lo(n), hi(n);
+  ResidualEvaluator evaluator(th, model.num_joints(), isolation, &model);
+  const ObserverTrace& ot = tr.observers[obs];
   double settle_at = -1;
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     const double t = tr.t[k];
-    const ObserverTrace& ot = tr.observers[obs];
     const JointVector& r = ot.r[k];
-    th.Band(t, tr.qd[k], ot.band_scale[k], &lo, &hi);
-    const bool latched = det.Update(t, r, lo, hi, th.JointAlarm(t, ot.statistic[k]), th.JointBandSigmas());
-    const Detection& d = det.detection();
+    const bool latched = evaluator.Update(t, tr.q[k], tr.qd[k], r, ot.band_scale[k], ot.statistic[k]);
+    const Detection& d = evaluator.detection();
     if (onset == kNone || k < onset) {
       if (t >= th.active_after) o.exposure += dt;
       if (latched) ++o.false_alarms;
-      if (d.collision && !d.episode_open) det.Reset();  // re-arm after the episode
+      evaluator.ReleaseEndedEpisode();  // re-arm after the episode
       continue;
     }
     const double since = t - tr.t[onset];
@@ -121,12 +117,12 @@ Outcome Evaluate(const ClosedLoopTrace& tr, std::size_t obs, const Threshold& th
       o.delay = since;
       o.latch_link = d.latch_link;
       o.force_at_latch = tr.force_world[k].norm();
-      o.force_error_latch = (EstimateDistalForce(model, tr.q[k], *d.collision_link, r) - tr.force_world[k]).norm();
+      o.force_error_latch = (d.force_estimate - tr.force_world[k]).norm();
       settle_at = t + c.settle_estimate;
     }
     if (t >= settle_at - 1e-9 || k + 1 == tr.t.size()) {
       o.isolated_link = d.collision_link;
-      o.force_error_settled = (EstimateDistalForce(model, tr.q[k], *d.collision_link, r) - tr.force_world[k]).norm();
+      o.force_error_settled = (evaluator.EstimateForce(tr.q[k], *d.collision_link, r) - tr.force_world[k]).norm();
       break;
     }
   }

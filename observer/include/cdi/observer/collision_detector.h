@@ -14,6 +14,7 @@
 /// (IsolationOptions say for how long in a row, and when the episode ends);
 /// `latch_link` keeps the first answer.
 
+#include <algorithm>
 #include <optional>
 
 #include "cdi/model/arm.h"
@@ -85,9 +86,10 @@ class CollisionDetector {
   /// Clears the latched collision (contact tracking goes on).
   void Reset();
   /// Ignores the band until time `until` [s] (e.g. while a restarted
-  /// observer settles): nothing is outside, nothing latches.
+  /// observer settles): nothing is outside, nothing latches. A hold-off
+  /// already in force that ends later is kept.
   /// @param until time until which the band is ignored [s]
-  void HoldOff(double until) { hold_off_until_ = until; }
+  void HoldOff(double until) { hold_off_until_ = std::max(hold_off_until_, until); }
   /// What the detector holds: contact, latched collision, its link and time.
   const Detection& detection() const { return d_; }
   /// The same, to be changed (the force estimate is filled in by the caller).

@@ -10,12 +10,13 @@
 /// under noise for the GLR, whose band is ±√h of it and whose alarm is the
 /// joint statistic g > h (Threshold::joint_limit).
 
-#include <optional>
+#include <variant>
 
-#include "cdi/observer/collision_detector.h"
+#include "cdi/observer/kalman_momentum_observer.h"
 #include "cdi/observer/momentum_glr.h"
 #include "cdi/observer/momentum_observer.h"
 #include "cdi/observer/observer_config.h"
+#include "cdi/observer/sliding_mode_observer.h"
 
 namespace cdi::observer {
 
@@ -42,35 +43,23 @@ class ResidualDetector {
   /// The residual r of the last update [N·m], size n.
   const model::JointVector& residual() const;
   /// The joint statistic g (GLR), 0 for the observers.
-  double statistic() const { return glr_ ? glr_->statistic() : 0.0; }
+  double statistic() const;
   /// Per-joint band scale (see the file comment).
-  const model::JointVector& band_scale() const { return glr_ ? glr_->estimate_std() : ones_; }
+  const model::JointVector& band_scale() const;
   /// True for a joint test (the GLR), false for the observers.
-  bool joint_test() const { return glr_.has_value(); }
+  bool joint_test() const { return std::holds_alternative<MomentumGlr>(algorithm_); }
   /// The detector's model of the arm.
   const model::Arm& model() const { return model_; }
-  /// The contact force at the distal point of `link` that explains r on
-  /// this detector's model (EstimateDistalForce, collision_detector.h) [N].
-  /// @param q joint positions [rad | m], size n
-  /// @param link the isolated link, 0-based, in [0, n)
-  /// @param r residual [N·m], size n
-  /// @returns F in world axes [N]
-  /// @throws std::out_of_range if `link` is not in [0, n)
-  Eigen::Vector3d EstimateForce(const model::JointVector& q, int link, const model::JointVector& r) {
-    return EstimateDistalForce(force_dynamics_, q, link, r);
-  }
   /// The detector family.
   ObserverKind kind() const { return kind_; }
 
  private:
   model::Arm model_;
   ObserverKind kind_;
-  std::optional<MomentumObserver> observer_;
-  std::optional<MomentumGlr> glr_;
-  std::optional<SlidingModeObserver> sliding_;
-  std::optional<KalmanMomentumObserver> kalman_;
+  /// The family's algorithm: one alternative per ObserverKind family (the
+  /// first- and second-order observers share MomentumObserver).
+  std::variant<MomentumObserver, MomentumGlr, SlidingModeObserver, KalmanMomentumObserver> algorithm_;
   model::JointVector ones_;
-  model::ChainDynamics force_dynamics_;  // the model's dynamics for force estimates
 };
 
 }  // namespace cdi::observer

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "cdi/observer/collision_detector.h"
+#include "cdi/observer/monitor.h"
 #include "cdi/observer/observer_config.h"
-#include "cdi/observer/residual_detector.h"
 #include "cdi/observer/threshold.h"
 #include "cdi/plant/arm_plant.h"
 #include "cdi/plant/scenario.h"
