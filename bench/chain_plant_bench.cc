@@ -1,7 +1,7 @@
 /// cdi-bench-chain-plant — cost of the Simbody plant of every shipped robot
 /// (config/robots/*.yaml, rigid and flexible) per 1 ms control step and its
-/// real-time factor, beside the planar arms on both plant classes in the
-/// same run, and the cost of the detectors' Pinocchio model per sample
+/// real-time factor, beside the planar arms in the same run, and the cost of
+/// the detectors' Pinocchio model per sample
 /// (M, Cᵀq̇ and g at one state: what a momentum observer evaluates).
 /// Closed loop: computed torque on the Pinocchio model (rigid) or motor PD
 /// with gravity compensation (flexible) along a sinusoid about the middle
@@ -22,7 +22,6 @@
 
 #include "cdi/model/chain_dynamics.h"
 #include "cdi/model/robot.h"
-#include "cdi/plant/simbody_arm.h"
 #include "cdi/plant/simbody_chain.h"
 #include "cdi/sim/calibration.h"
 #include "cdi/sim/closed_loop.h"
@@ -148,11 +147,6 @@ int main(int argc, char** argv) {
     const ChainModel model(chain);
     const Motion motion = MotionFor(chain);
     for (int o = 0; o < 2; ++o) {
-      SimbodyArmPlant planar(arm, std::vector<ForceSpec>{}, options[o]);
-      const Row a = RunLoop(planar, model, motion, seconds);
-      std::printf("%-22s %-6s %3d %-16s %9.2f %9.1f %7.1f %12s  (SimbodyArmPlant)\n", arm_name,
-                  arm.flexible ? "flex" : "rigid", chain.num_joints(), option_names[o], a.us_per_step, a.real_time,
-                  a.evals, "");
       SimbodyChainPlant plant(chain, {}, std::nullopt, options[o]);
       const Row b = RunLoop(plant, model, motion, seconds);
       std::printf("%-22s %-6s %3d %-16s %9.2f %9.1f %7.1f %12.2f\n", arm_name, arm.flexible ? "flex" : "rigid",

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <string>
 
-#include "cdi/plant/simbody_arm.h"
+#include "cdi/plant/simbody_chain.h"
 #include "cdi/sim/calibration.h"
 
 using namespace cdi::model;
@@ -46,7 +46,7 @@ int main(int, char** argv) {
     ClosedLoopSetup s = Base("rigid_2link", "ideal");
     s.scenario = LoadScenario(Src("config/scenarios/paper_case_a.yaml"), s.arm);
     s.observers.clear();
-    SimbodyArmPlant plant(*s.arm.planar, s.scenario.forces, s.plant);
+    SimbodyChainPlant plant(s.arm, s.scenario, s.plant);
     std::printf("detector update cost (rigid arm, 10000 samples, best of 20 passes; issue target <= 2 us):\n");
     for (const char* name : kDetectors) {
       const ObserverConfig c = LoadObserverConfig(Src(std::string("config/observers/") + name + ".yaml"), 2);

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "cdi/observer/observer_config.h"
-#include "cdi/plant/simbody_arm.h"
+#include "cdi/plant/simbody_chain.h"
 #include "cdi/reaction/tracking_controller.h"
 #include "cdi/sim/reference_comparison.h"
 
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
     for (const ForceSpec& f : sc.forces) onset = std::min(onset, f.onset);
     for (const Setting& st : settings) {
       const double accuracy = st.accuracy;
-      SimbodyArmPlant plant(arm, sc.forces, PlantOptions{1e-3, accuracy, st.integrator});
+      SimbodyChainPlant plant(Arm(arm), sc, PlantOptions{1e-3, accuracy, st.integrator});
       JointVector q, qd, qdd;
       sc.trajectory.Evaluate(0.0, &q, &qd, &qdd);
       plant.ResetOnTrajectory(q, qd);

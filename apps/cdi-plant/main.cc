@@ -56,7 +56,6 @@
 #include "cdi/messages/lcm_node.h"
 #include "cdi/plant/arm_plant.h"
 #include "cdi/plant/arm_sensors.h"
-#include "cdi/plant/simbody_arm.h"
 #include "inputs.h"
 #include "security_options.h"
 
@@ -376,7 +375,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--integrator", o.integrator,
                  "rk-merson | rk3 | rk2 | semi-explicit-euler2 (rk2 --accuracy 1e-4: >= 50x real time, "
-                 "3e-6 rad; see plant/include/cdi/plant/simbody_arm.h)")
+                 "3e-6 rad; see plant/include/cdi/plant/simbody_chain.h)")
       ->check([](const std::string& v) {
         try {
           ParsePlantIntegrator(v);

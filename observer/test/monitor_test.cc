@@ -79,17 +79,17 @@ TEST(Monitor, EqualsItsStepsWiredByHandBitForBit) {
         detector.Update(x);
       }
       c.threshold.Band(x.time, x.qd, detector.band_scale(), &lo, &hi);
-      const bool by_hand = logic.Update(x.time, detector.residual(), lo, hi,
-                                        c.threshold.JointAlarm(x.time, detector.statistic()),
-                                        c.threshold.JointBandSigmas());
+      const bool by_hand =
+          logic.Update(x.time, detector.residual(), lo, hi, c.threshold.JointAlarm(x.time, detector.statistic()),
+                       c.threshold.JointBandSigmas());
       ASSERT_EQ(latched, by_hand) << c.config.name << " at sample " << k;
       ASSERT_EQ(monitor.residual(), detector.residual()) << c.config.name << " at sample " << k;
       ASSERT_EQ(monitor.evaluator().lower(), lo);
       ASSERT_EQ(monitor.evaluator().upper(), hi);
       if (!latched) continue;
       ++latches;
-      const Eigen::Vector3d f = EstimateDistalForce(force_model, x.q, *logic.detection().collision_link,
-                                                    detector.residual());
+      const Eigen::Vector3d f =
+          EstimateDistalForce(force_model, x.q, *logic.detection().collision_link, detector.residual());
       EXPECT_EQ(monitor.detection().force_estimate, f) << c.config.name;
       EXPECT_GT(f.norm(), 0.0);
     }

@@ -79,6 +79,7 @@ Scenario LoadScenario(const std::string& path, const Arm& arm) {
       ob.link = o.GetInt("link", 1, arm.num_joints()) - 1;
       ob.sphere_center = GetPoint(o, "sphere_center", -10.0, 10.0, planar);
       ob.sphere_radius = o.GetDouble("sphere_radius", 1e-4, 1.0);
+      ob.scenario_sphere = true;
     }
     // A planar arm's plant has a wall only.
     const std::string shape =

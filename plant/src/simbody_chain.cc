@@ -43,8 +43,8 @@ SimTK::Transform ToTransform(const Eigen::Isometry3d& pose) {
 }
 
 // Turns the mobilizer's own axis (`mobilizer_axis`) onto the joint axis; the
-// identity where they already agree (so a planar chain builds exactly the
-// planar plant's frames).
+// identity where they already agree (so a planar chain keeps the link
+// frames ToSerialChain gives it).
 SimTK::Rotation AxisFrame(const Eigen::Vector3d& axis, SimTK::CoordinateAxis mobilizer_axis) {
   const Eigen::Vector3d own = mobilizer_axis == SimTK::XAxis ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
   if (axis == own) return SimTK::Rotation();
@@ -60,7 +60,7 @@ SimTK::MassProperties ToMassProperties(const MassProperties& p) {
 }
 
 // Joint and motor friction, the elastic transmissions and the prescribed
-// point forces (the order of the planar plant's ArmForces).
+// point forces.
 class ChainForces : public SimTK::Force::Custom::Implementation {
  public:
   ChainForces(const SerialChain& chain, const std::vector<MobilizedBody>& links,
@@ -292,6 +292,50 @@ SimbodyChainPlant::SimbodyChainPlant(const SerialChain& chain, std::vector<Chain
   const JointVector zero = JointVector::Zero(chain.num_joints());
   Reset(zero, zero, zero, zero);
 }
+
+namespace {
+
+// The arm's chain, with the scenario's own sphere on its link.
+SerialChain ScenarioChain(const model::Arm& arm, const Scenario& scenario) {
+  SerialChain chain = arm.chain;
+  if (!scenario.has_obstacle || !scenario.obstacle.scenario_sphere) return chain;
+  const ObstacleSpec& o = scenario.obstacle;
+  if (o.link < 0 || o.link >= chain.num_joints()) {
+    throw std::invalid_argument("scenario " + scenario.name + ": the obstacle's sphere is on link " +
+                                std::to_string(o.link + 1) + " of arm " + arm.name() + ", which has " +
+                                std::to_string(chain.num_joints()) + " links");
+  }
+  chain.joints[static_cast<std::size_t>(o.link)].collision.push_back({o.sphere_center, o.sphere_radius});
+  return chain;
+}
+
+std::optional<ChainObstacle> ScenarioObstacle(const SerialChain& chain, const std::string& arm_name,
+                                              const Scenario& scenario) {
+  if (!scenario.has_obstacle) return std::nullopt;
+  bool spheres = false;
+  for (const ChainJoint& j : chain.joints) spheres = spheres || !j.collision.empty();
+  if (!spheres) {
+    throw std::invalid_argument("scenario " + scenario.name + " has an obstacle, but arm " + arm_name +
+                                " has no collision spheres to touch it (links.<name>.collision_spheres)");
+  }
+  const ObstacleSpec& o = scenario.obstacle;
+  ChainObstacle w;
+  w.shape = o.shape;
+  w.wall_point = o.wall_point;
+  w.wall_normal = o.wall_normal;
+  w.ball_center = o.ball_center;
+  w.ball_radius = o.ball_radius;
+  w.stiffness = o.stiffness;
+  w.dissipation = o.dissipation;
+  w.appear_time = o.appear_time;
+  return w;
+}
+
+}  // namespace
+
+SimbodyChainPlant::SimbodyChainPlant(const model::Arm& arm, const Scenario& scenario, const PlantOptions& options)
+    : SimbodyChainPlant(ScenarioChain(arm, scenario), scenario.forces,
+                        ScenarioObstacle(ScenarioChain(arm, scenario), arm.name(), scenario), options) {}
 
 SimbodyChainPlant::~SimbodyChainPlant() = default;
 

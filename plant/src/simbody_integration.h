@@ -6,7 +6,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "cdi/plant/simbody_arm.h"
+#include "cdi/plant/arm_plant.h"
 
 namespace cdi::plant::internal {
 

@@ -2,7 +2,7 @@
 // implementations of the same chain): M, C q̇, g, point Jacobians and Jᵀ F
 // at random states, one control period of free motion against an RK4
 // integration of Pinocchio's forward dynamics, energy conservation without
-// friction, and the planar plant reproduced bit for bit.
+// friction; walls and balls hit by collision spheres.
 #include "cdi/plant/simbody_chain.h"
 
 #include <gtest/gtest.h>
@@ -16,7 +16,6 @@
 
 namespace cdi::plant {
 
-using model::ArmModel;
 using model::ChainData;
 using model::ChainJoint;
 using model::ChainModel;
@@ -33,7 +32,6 @@ using model::PointJacobian;
 using model::PointPosition;
 using model::PotentialEnergy;
 using model::SerialChain;
-using model::ToSerialChain;
 namespace {
 
 using test::RandomJoints;
@@ -158,50 +156,6 @@ TEST_P(SimbodyAgainstPinocchio, EnergyIsConservedWithoutFriction) {
 INSTANTIATE_TEST_SUITE_P(Chains, SimbodyAgainstPinocchio,
                          ::testing::Values(ChainCase{3, false}, ChainCase{6, false}, ChainCase{7, false},
                                            ChainCase{7, true}));
-
-// The planar arms as chains reproduce the planar plant exactly: the same
-// Simbody system, so the same bits.
-class PlanarChainPlant : public ::testing::TestWithParam<bool> {};
-
-TEST_P(PlanarChainPlant, ReproducesThePlanarPlantBitForBit) {
-  const ArmModel arm = GetParam() ? test::FlexibleArm() : test::RigidArm();
-  ForceSpec spec;
-  spec.link = 1;
-  spec.point = {0.4, 0.0, 0.0};
-  spec.vector = {0.0, 2.0, 0.0};
-  spec.profile = ForceProfile::kRamp;
-  spec.onset = 0.3005;
-  spec.rise_time = 0.02;
-  ChainForce force;
-  force.link = 1;
-  force.point = {0.4, 0.0, 0.0};
-  force.vector = {0.0, 2.0, 0.0};
-  force.profile = ForceProfile::kRamp;
-  force.onset = spec.onset;
-  force.rise_time = spec.rise_time;
-  SimbodyArmPlant planar(arm, {spec}, PlantOptions{});
-  SimbodyChainPlant chain(ToSerialChain(arm), {force}, std::nullopt, PlantOptions{});
-  JointVector q(2), qd(2);
-  q << 0.3, -0.7;
-  qd << 0.5, -0.2;
-  planar.ResetOnTrajectory(q, qd);
-  chain.ResetOnTrajectory(q, qd);
-  EXPECT_EQ(planar.state().theta, chain.state().theta);
-  std::mt19937_64 rng(5);
-  for (int k = 0; k < 600; ++k) {
-    const JointVector tau = RandomJoints(rng, 2, 3.0) + JointVector::Constant(2, 8.0);
-    planar.Step(tau);
-    chain.Step(tau);
-    ASSERT_EQ(planar.state().q, chain.state().q) << "step " << k;
-    ASSERT_EQ(planar.state().qd, chain.state().qd) << "step " << k;
-    ASSERT_EQ(planar.state().theta, chain.state().theta) << "step " << k;
-    ASSERT_EQ(planar.ExternalJointTorque(), chain.ExternalJointTorque()) << "step " << k;
-  }
-  EXPECT_EQ(planar.Energy(), chain.Energy());
-}
-
-std::string ArmName(const ::testing::TestParamInfo<bool>& p) { return p.param ? "Flexible" : "Rigid"; }
-INSTANTIATE_TEST_SUITE_P(Arms, PlanarChainPlant, ::testing::Values(false, true), ArmName);
 
 // A sphere on a link pressed into a wall: the contact force Simbody reports,
 // mapped by Pinocchio's Jacobian, is the external torque the plant applies.

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "cdi/model/arm_dynamics.h"
-#include "cdi/plant/simbody_arm.h"
+#include "cdi/plant/simbody_chain.h"
 #include "test_arms.h"
 
 namespace cdi::reaction {
@@ -19,7 +19,7 @@ using model::Trajectory;
 using plant::ForceSpec;
 using plant::PlantOptions;
 using plant::PlantState;
-using plant::SimbodyArmPlant;
+using plant::SimbodyChainPlant;
 namespace {
 
 double MaxTrackingError(const ArmModel& arm, double mass_scale, double seconds) {
@@ -28,7 +28,7 @@ double MaxTrackingError(const ArmModel& arm, double mass_scale, double seconds) 
   const Trajectory traj =
       ReadTrajectory(ConfigNode::FromString("type: constant_velocity\nq0: [0, 0]\nvelocity: [2, 2]", "t"), 2);
   TrackingController controller(arm, traj, gains);
-  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
+  SimbodyChainPlant plant(model::ToSerialChain(arm), {}, std::nullopt, PlantOptions{});
   JointVector q, qd, qdd;
   traj.Evaluate(0.0, &q, &qd, &qdd);
   plant.ResetOnTrajectory(q, qd);

@@ -103,7 +103,7 @@ TEST(CvodeReference, ContinuousResidualFollowsAnalyticStepResponses) {
 
 TEST(CvodeReference, SimbodyPlantMatchesReferenceWithHeldTorque) {
   // Same arm, controller and force, torque held over each 1 ms period in
-  // both; only the integrators differ. The claims of simbody_arm.h
+  // both; only the integrators differ. The claims of simbody_chain.h
   // (PlantOptions): the default and rk3 at 1e-6 within 1e-6 rad; rk2 at
   // 1e-4, the ≥ 50× setting, within 1e-5 rad (second order: measured 3.3e-6
   // rigid, 2.6e-6 flexible; 3× margin).

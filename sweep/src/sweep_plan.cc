@@ -292,6 +292,7 @@ Scenario ItemScenario(const SweepSpec& spec, const SweepItem& it) {
     o.sphere_center = contact.center_in_link;
     o.sphere_radius = contact.radius;
     if (ItemArm(spec, it).is_planar()) {
+      o.scenario_sphere = true;                                // a planar arm file describes no collision sphere
       o.wall_point = contact.center + contact.radius * ahead;  // touching the sphere at onset
       o.wall_normal = -ahead;                                  // it runs head-on into the wall
     } else {

@@ -1,10 +1,10 @@
 #pragma once
 /// @file
 /// What a closed loop needs from the plant, whichever arm it simulates:
-/// the planar arms' SimbodyArmPlant (simbody_arm.h) or any chain's
-/// SimbodyChainPlant (simbody_chain.h). MakeArmPlant picks the one for an
-/// Arm; both are Simbody, both step one control period with the motor
-/// torque held (zero-order hold).
+/// it steps one control period with the motor torque held (zero-order
+/// hold) and reports the true state and the external forces. MakeArmPlant
+/// builds the Simbody plant of any arm, planar or spatial
+/// (SimbodyChainPlant, simbody_chain.h).
 
 #include <memory>
 #include <string>
@@ -92,11 +92,11 @@ class ArmPlant {
   virtual long dynamics_evaluations() const = 0;
 };
 
-/// The plant of `arm` running `scenario` (its forces and obstacle):
-/// SimbodyArmPlant for a planar arm, SimbodyChainPlant otherwise (a spatial
-/// arm's obstacle is a wall its collision spheres hit).
+/// The plant of `arm` running `scenario` (its forces and obstacle): the
+/// Simbody chain plant, whose obstacle the arm's collision spheres and the
+/// scenario's own sphere hit.
 /// @throws std::invalid_argument for a force on a link the arm lacks, or a
-///   spatial arm whose scenario has an obstacle but no collision spheres
+///   scenario with an obstacle but no sphere to touch it
 /// @param arm the arm simulated (planar or spatial)
 /// @param scenario its forces and obstacle, links checked against the arm
 /// @param options control period, integrator and accuracy

@@ -52,18 +52,22 @@ struct ForceSpec {
 };
 
 /// A compliant obstacle: a fixed wall (a half-space) with Simbody's
-/// Hertz/Hunt–Crossley compliant contact. A planar arm touches it with one
-/// sphere on one link (`link`, `sphere_center`, `sphere_radius`); a spatial
-/// arm with every collision sphere of its description (serial_chain.h).
+/// Hertz/Hunt–Crossley compliant contact. The arm touches it with every
+/// collision sphere of its description (serial_chain.h), and with the
+/// scenario's own sphere where it names one (`scenario_sphere`: a planar
+/// arm's obstacle file does, for a planar arm file describes no sphere).
 /// With appear_time > 0 the wall steps into the arm's workspace at that time
 /// (a person or object entering the path): before it, it stands out of reach.
 /// What a spatial arm's collision spheres hit (a planar arm: a wall only).
 enum class ObstacleShape { kWall, kBall };
 
 struct ObstacleSpec {
-  int link = 0;                            ///< planar arms: 0-based link carrying the sphere
-  Eigen::Vector3d sphere_center{0, 0, 0};  ///< planar arms: in the link frame [m]
-  double sphere_radius = 0.03;             ///< planar arms: [m]
+  int link = 0;                            ///< 0-based link of the sphere that makes the contact
+  Eigen::Vector3d sphere_center{0, 0, 0};  ///< that sphere's centre, in the link frame [m]
+  double sphere_radius = 0.03;             ///< that sphere's radius [m]
+  /// The sphere above is the scenario's own, added to the arm's collision
+  /// spheres (else it is one of them, named for the ground truth).
+  bool scenario_sphere = false;
   ObstacleShape shape = ObstacleShape::kWall;
   Eigen::Vector3d wall_point{0, 0, 0};    ///< wall: a point of its surface, world [m]
   Eigen::Vector3d wall_normal{0, -1, 0};  ///< wall: outward unit normal (into free space), world

@@ -16,11 +16,23 @@
 /// Spong model), coupled by +τ_t = K(θ − q) + D(θ̇ − q̇) on link mobility i
 /// and −τ_t on rotor mobility i.
 ///
-/// Friction, the motor torque as a discrete force held over each control
-/// period (zero-order hold), breakpoints of force profiles and the
-/// integrator are as in SimbodyArmPlant (simbody_arm.h). For a planar arm
-/// made a chain by ToSerialChain, this plant computes what SimbodyArmPlant
-/// computes, bit for bit (tested).
+/// Joint (and motor) friction is smooth Coulomb plus viscous, in one
+/// Force::Custom with the transmissions and the prescribed point forces.
+/// The motor torque is a Force::DiscreteForces entry, so a new command is a
+/// discrete state change: the integrator is re-initialised at every control
+/// boundary and never steps across it (zero-order hold, the paper's 1 kHz
+/// loop). Profile breakpoints (force onset, end of a pulse) inside a period
+/// are stepped to exactly.
+///
+/// Integrator: Simbody's Runge–Kutta–Merson (4th order, error controlled),
+/// accuracy 1e-9 by default (PlantOptions; RK3, RK2 and SemiExplicitEuler2
+/// selectable); its real accuracy is measured against the CVODE reference
+/// (cdi-bench-plant).
+///
+/// A planar arm is the chain ToSerialChain makes of it (revolute joints
+/// about z, link frames at the previous link's distal end); its dynamics
+/// here are held against the planar closed forms (arm_dynamics.h,
+/// simbody_planar_test).
 ///
 /// External forces are 3-D point forces on any link; the obstacle is a
 /// wall (a half-space) that every link's collision spheres touch through
@@ -32,11 +44,11 @@
 #include <optional>
 #include <vector>
 
+#include "cdi/model/arm.h"
 #include "cdi/model/serial_chain.h"
 #include "cdi/model/types.h"
 #include "cdi/plant/arm_plant.h"
 #include "cdi/plant/scenario.h"
-#include "cdi/plant/simbody_arm.h"
 
 namespace cdi::plant {
 
@@ -71,6 +83,15 @@ class SimbodyChainPlant final : public ArmPlant {
   /// @param options control period, integrator and accuracy
   SimbodyChainPlant(const model::SerialChain& chain, std::vector<ChainForce> forces,
                     const std::optional<ChainObstacle>& obstacle, const PlantOptions& options);
+  /// Any arm with a scenario's forces and obstacle: the arm's collision
+  /// spheres and the scenario's own sphere (ObstacleSpec::scenario_sphere)
+  /// touch it.
+  /// @param arm the arm
+  /// @param scenario its forces and, if it has one, its obstacle
+  /// @param options control period, integrator and accuracy
+  /// @throws std::invalid_argument as the chain constructor does, and for an
+  ///   obstacle that no sphere of the arm or the scenario can touch
+  SimbodyChainPlant(const model::Arm& arm, const Scenario& scenario, const PlantOptions& options);
   ~SimbodyChainPlant();
   SimbodyChainPlant(const SimbodyChainPlant&) = delete;
   SimbodyChainPlant& operator=(const SimbodyChainPlant&) = delete;

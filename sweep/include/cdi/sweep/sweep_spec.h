@@ -15,8 +15,8 @@
 #include "cdi/model/trajectory.h"
 #include "cdi/observer/collision_detector.h"
 #include "cdi/observer/observer_config.h"
+#include "cdi/plant/arm_plant.h"
 #include "cdi/plant/sensor_model.h"
-#include "cdi/plant/simbody_arm.h"
 #include "cdi/reaction/tracking_controller.h"
 #include "cdi/sim/calibration.h"
 

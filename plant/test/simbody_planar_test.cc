@@ -1,15 +1,16 @@
-// The Simbody plant against the Eigen model (two independent formulations of
+// The Simbody plant of the planar arms (the chains ToSerialChain makes of
+// them) against the planar closed forms (two independent formulations of
 // the same arm), and against physics: energy conservation, dissipation, and
 // the flexible arm's static deflection.
-#include "cdi/plant/simbody_arm.h"
-
 #include <gtest/gtest.h>
 
 #include "cdi/model/arm_dynamics.h"
+#include "cdi/plant/simbody_chain.h"
 #include "test_arms.h"
 
 namespace cdi::plant {
 
+using model::Arm;
 using model::ArmModel;
 using model::CoriolisMatrix;
 using model::GravityPotentialEnergy;
@@ -21,6 +22,7 @@ using model::MassMatrix;
 using model::PlanarJacobian;
 using model::PointJacobian;
 using model::PointPosition;
+using model::ToSerialChain;
 using model::TotalEnergy;
 namespace {
 
@@ -31,7 +33,7 @@ using test::RandomJoints;
 constexpr double kModelTol = 1e-10;
 
 void ExpectModelMatchesSimbody(const ArmModel& arm) {
-  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
+  SimbodyChainPlant plant(ToSerialChain(arm), {}, std::nullopt, PlantOptions{});
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 100; ++trial) {
     const JointVector q = RandomJoints(rng, 2, 3.2);
@@ -42,19 +44,23 @@ void ExpectModelMatchesSimbody(const ArmModel& arm) {
     EXPECT_LT((plant.SimbodyGravityTorque() - GravityTorque(arm, q)).norm(), kModelTol);
     for (int link = 0; link < 2; ++link) {
       const Eigen::Vector2d b{0.37, -0.02};
+      const Eigen::Vector3d b3{b.x(), b.y(), 0.0};
       const PlanarJacobian j = PointJacobian(arm, q, link, b);
-      EXPECT_LT((plant.SimbodyPointJacobian(link, b) - j).norm(), kModelTol);
+      const auto simbody = plant.SimbodyPointJacobian(link, b3);
+      EXPECT_LT((simbody.topRows<2>() - j).norm(), kModelTol);
+      EXPECT_LT(simbody.row(2).norm(), kModelTol);  // the plane's z stays 0
       const Eigen::Vector2d f = RandomJoints(rng, 2, 5.0).head<2>();
-      EXPECT_LT((plant.SimbodyJacobianTransposeForce(link, b, f) - j.transpose() * f).norm(), kModelTol);
+      const Eigen::Vector3d f3{f.x(), f.y(), 0.0};
+      EXPECT_LT((plant.SimbodyJacobianTransposeForce(link, b3, f3) - j.transpose() * f).norm(), kModelTol);
     }
   }
 }
 
-TEST(SimbodyArmPlant, RigidModelMatchesSimbodyAtRandomStates) { ExpectModelMatchesSimbody(test::RigidArm()); }
+TEST(SimbodyPlanarPlant, RigidModelMatchesSimbodyAtRandomStates) { ExpectModelMatchesSimbody(test::RigidArm()); }
 
-TEST(SimbodyArmPlant, FlexibleLinkDynamicsMatchSimbody) { ExpectModelMatchesSimbody(test::FlexibleArm()); }
+TEST(SimbodyPlanarPlant, FlexibleLinkDynamicsMatchSimbody) { ExpectModelMatchesSimbody(test::FlexibleArm()); }
 
-TEST(SimbodyArmPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
+TEST(SimbodyPlanarPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
   const ArmModel arm = test::RigidArm();
   ForceSpec f;
   f.link = 1;
@@ -63,7 +69,7 @@ TEST(SimbodyArmPlant, GroundTruthExternalTorqueIsJacobianTransposeForce) {
   f.vector = {0.0, 2.0, 0.0};
   f.profile = ForceProfile::kStep;
   f.onset = 0.0;
-  SimbodyArmPlant plant(arm, {f}, PlantOptions{});
+  SimbodyChainPlant plant(ToSerialChain(arm), {f}, std::nullopt, PlantOptions{});
   JointVector q(2), qd(2);
   q << 0.4, 1.1;
   qd << 2.0, 2.0;
@@ -92,13 +98,13 @@ ArmModel WithoutFriction(ArmModel arm) {
 // accuracy (1e-9) relative to the state; 10^4 steps accumulate at most
 // ~1e-5 relative, so we allow 1e-5 of the energy scale (|KE| + |PE|).
 void ExpectEnergyConserved(const ArmModel& arm) {
-  SimbodyArmPlant plant(WithoutFriction(arm), std::vector<ForceSpec>{}, PlantOptions{});
+  SimbodyChainPlant plant(ToSerialChain(WithoutFriction(arm)), {}, std::nullopt, PlantOptions{});
   JointVector q(2), qd(2);
   q << 0.3, -0.8;
   qd << 1.5, -2.0;
   plant.ResetOnTrajectory(q, qd);
   const double e0 = plant.Energy();
-  const ArmModel& a = plant.arm();
+  const ArmModel a = WithoutFriction(arm);
   const double scale = LinkKineticEnergy(a, q, qd) + std::abs(GravityPotentialEnergy(a, q)) + 1.0;
   const JointVector zero = JointVector::Zero(2);
   double worst = 0.0;
@@ -112,12 +118,12 @@ void ExpectEnergyConserved(const ArmModel& arm) {
   EXPECT_NEAR(plant.Energy(), TotalEnergy(a, s.q, s.qd, s.theta, s.thetad), 1e-9 * scale);
 }
 
-TEST(SimbodyArmPlant, RigidEnergyIsConservedWithoutFriction) { ExpectEnergyConserved(test::RigidArm()); }
+TEST(SimbodyPlanarPlant, RigidEnergyIsConservedWithoutFriction) { ExpectEnergyConserved(test::RigidArm()); }
 
-TEST(SimbodyArmPlant, FlexibleEnergyIsConservedWithoutFriction) { ExpectEnergyConserved(test::FlexibleArm()); }
+TEST(SimbodyPlanarPlant, FlexibleEnergyIsConservedWithoutFriction) { ExpectEnergyConserved(test::FlexibleArm()); }
 
 void ExpectEnergyNeverRises(const ArmModel& arm) {
-  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
+  SimbodyChainPlant plant(ToSerialChain(arm), {}, std::nullopt, PlantOptions{});
   JointVector q(2), qd(2);
   q << 0.3, -0.8;
   qd << 3.0, -4.0;
@@ -135,18 +141,18 @@ void ExpectEnergyNeverRises(const ArmModel& arm) {
   EXPECT_LT(previous, start - 0.1);  // friction really did dissipate
 }
 
-TEST(SimbodyArmPlant, RigidEnergyNeverRisesWithFriction) { ExpectEnergyNeverRises(test::RigidArm()); }
+TEST(SimbodyPlanarPlant, RigidEnergyNeverRisesWithFriction) { ExpectEnergyNeverRises(test::RigidArm()); }
 
-TEST(SimbodyArmPlant, FlexibleEnergyNeverRisesWithFriction) { ExpectEnergyNeverRises(test::FlexibleArm()); }
+TEST(SimbodyPlanarPlant, FlexibleEnergyNeverRisesWithFriction) { ExpectEnergyNeverRises(test::FlexibleArm()); }
 
-TEST(SimbodyArmPlant, FlexibleStaticDeflectionIsInverseStiffnessTimesGravity) {
+TEST(SimbodyPlanarPlant, FlexibleStaticDeflectionIsInverseStiffnessTimesGravity) {
   // Start undeflected (θ = q) and hold the motor torque at g(q0): the springs
   // wind up until K(θ − q) = g(q) = τ, so the links come to rest at q0.
   // Extra transmission and joint damping (static physics does not depend on
   // it) so that the shipped arm's lightly damped 30 Hz mode settles.
   ArmModel arm = test::FlexibleArm();
   for (auto& f : arm.flexibility) f.damping = 5.0;
-  SimbodyArmPlant plant(arm, std::vector<ForceSpec>{}, PlantOptions{});
+  SimbodyChainPlant plant(ToSerialChain(arm), {}, std::nullopt, PlantOptions{});
   JointVector q0(2);
   q0 << -0.6, -0.5;  // both links below horizontal: constant τ = g(q0) is a stable equilibrium
   const JointVector zero = JointVector::Zero(2);
@@ -166,7 +172,7 @@ TEST(SimbodyArmPlant, FlexibleStaticDeflectionIsInverseStiffnessTimesGravity) {
   EXPECT_LT((s.q - q0).norm(), 1e-3);  // creeping into q0 (slow overdamped pendulum mode)
 }
 
-TEST(SimbodyArmPlant, IntegratorNamesRoundTripAndUnknownNamesAreRefused) {
+TEST(SimbodyPlanarPlant, IntegratorNamesRoundTripAndUnknownNamesAreRefused) {
   for (PlantIntegrator i : {PlantIntegrator::kRungeKuttaMerson, PlantIntegrator::kRungeKutta3,
                             PlantIntegrator::kRungeKutta2, PlantIntegrator::kSemiExplicitEuler2}) {
     EXPECT_EQ(ParsePlantIntegrator(PlantIntegratorName(i)), i);
@@ -184,7 +190,7 @@ TEST(SimbodyArmPlant, IntegratorNamesRoundTripAndUnknownNamesAreRefused) {
 // frictionless, weightless arm passes through where the wall will be
 // without any force, and once it stands there the contact is the very one of
 // a wall that was always there (same Hertz/Hunt–Crossley contact).
-TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) {
+TEST(SimbodyPlanarPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) {
   ArmModel arm = test::RigidArm();
   arm.gravity.setZero();
   for (LinkParameters& l : arm.links) l.viscous_friction = l.coulomb_friction = 0.0;
@@ -194,6 +200,7 @@ TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) 
   sc.obstacle.link = 1;
   sc.obstacle.sphere_center = {0.4, 0.0, 0.0};
   sc.obstacle.sphere_radius = 0.03;
+  sc.obstacle.scenario_sphere = true;
   sc.obstacle.wall_point = {0.0, 0.5, 0.0};  // a ceiling: the tip (0.9 m out) reaches it at ≈ 0.55 s
   sc.obstacle.wall_normal = {0.0, -1.0, 0.0};
   const JointVector q0 = JointVector::Zero(2), qd0 = (JointVector(2) << 1.0, 0.0).finished();
@@ -203,7 +210,7 @@ TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) 
   // Absent until 1.9 s: the arm coasts on through y > 0.47 (from ≈ 0.55 s) untouched.
   Scenario late = sc;
   late.obstacle.appear_time = 1.9;
-  SimbodyArmPlant ghost(arm, late, PlantOptions{});
+  SimbodyChainPlant ghost(Arm(arm), late, PlantOptions{});
   ghost.Reset(q0, qd0, q0, qd0);
   for (int k = 0; k < 1800; ++k) {
     ghost.Step(zero);
@@ -216,7 +223,7 @@ TEST(SimbodyArmPlant, ObstacleThatAppearsLaterActsOnlyFromThenAndLikeAFixedOne) 
   // In place from 0.3 s (before the arm arrives) against always in place.
   Scenario early = sc;
   early.obstacle.appear_time = 0.3;
-  SimbodyArmPlant stepped_in(arm, early, PlantOptions{}), fixed(arm, sc, PlantOptions{});
+  SimbodyChainPlant stepped_in(Arm(arm), early, PlantOptions{}), fixed(Arm(arm), sc, PlantOptions{});
   stepped_in.Reset(q0, qd0, q0, qd0);
   fixed.Reset(q0, qd0, q0, qd0);
   double peak = 0.0;
