@@ -9,7 +9,7 @@
 # any Simbody library reaches the link line (cdi::sim names cdi::reference
 # first), and RunReference() checks at run time which library it got.
 cdi_add_library(reference
-  SOURCES src/cvode_closed_loop.cc src/chain_reference.cc
+  SOURCES src/cvode_closed_loop.cc
   PUBLIC_DEPS SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
               cdi::model cdi::reaction cdi::observer cdi::plant
   PRIVATE_DEPS ${CMAKE_DL_LIBS})
@@ -19,6 +19,6 @@ cdi_add_test(reference_test
   DEPS cdi::reference cdi::sim
   LABELS "slow")
 
-cdi_add_test(chain_reference_test
-  SOURCES test/chain_reference_test.cc
-  DEPS cdi::reference)
+cdi_add_test(robot_reference_test
+  SOURCES test/robot_reference_test.cc
+  DEPS cdi::reference cdi::sim)

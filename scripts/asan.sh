@@ -30,7 +30,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 [[ "${CDI_SAN_COMPILER:-clang}" == gcc ]] && build="$repo/build-san-gcc" || build="$repo/build-san"
 slow='^(ObserverClosedLoop\.NoFalseAlarmInSixtySeconds|ModelIdentification\.RecoversTheArmsDynamics|ObserverClosedLoop\.PaperCasesAreIsolated|ObserverClosedLoop\.ShiftedBandCalibratesAndDetects|SweepRun\.MovingInObstacleIsHit|ReactionClosedLoop\.StopAndZeroGravity|ReactionClosedLoop\.ReflexLowersPeakForce|CvodeReference\.DiscreteObserversStayWithin|CvodeReference\.SimbodyPlantMatchesReference|MomentumGlr\.UnderEncoderNoiseAloneTheStatistic|RobotSweepRun\.PandaStepAndBallAreFoundOnTheirLink|SpatialIdentification\.RecordingFitOfThePanda)'
 tests=(apps_test common_test model_test chain_dynamics_test faults_test messages_test observer_test plant_test
-       simbody_chain_test reaction_test recording_test reference_test chain_reference_test sim_test sweep_test
+       simbody_chain_test reaction_test recording_test reference_test robot_reference_test sim_test sweep_test
        robot_sweep_test robot_detection_test spatial_identification_test)
 "$repo/scripts/sanitized.sh" "${tests[@]}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"

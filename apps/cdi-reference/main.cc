@@ -1,5 +1,6 @@
-/// cdi-reference — the SUNDIALS CVODE reference for one planar arm and scenario
-/// (a planar arm file, config/arms/; a robot file is refused by name).
+/// cdi-reference — the SUNDIALS CVODE reference for one arm and scenario: a
+/// planar arm (config/arms/) or a robot (config/robots/), on the Pinocchio
+/// model of its chain, independent of the Simbody plant.
 /// Prints, and writes as JSON (--json), the figures that validate cdi:
 ///  1. continuous observers, continuous controller: |r − τ_e| / |τ_e| at the
 ///     end of the run (observer models exact);
@@ -35,10 +36,11 @@ int main(int argc, char** argv) {
   std::string controller = "config/controllers/tracking.yaml", json;
   std::vector<std::string> observers{"config/observers/first_order.yaml", "config/observers/second_order.yaml"};
   double rtol = 1e-10, atol = 1e-12;
-  CLI::App app{"cdi-reference: CVODE closed-loop reference of a planar arm and the figures it validates"};
+  CLI::App app{"cdi-reference: CVODE closed-loop reference of an arm (planar or robot) and the figures it validates"};
   app.footer(cdi::common::ExitCodeHelp());
   app.set_version_flag("--version", std::string("cdi-reference ") + CDI_VERSION);
-  app.add_option("--arm", arm_path, "arm YAML")->check(CLI::ExistingFile);
+  app.add_option("--arm", arm_path, "arm YAML: a planar arm (config/arms/) or a robot (config/robots/)")
+      ->check(CLI::ExistingFile);
   app.add_option("--scenario", scenario, "scenario YAML")->check(CLI::ExistingFile);
   app.add_option("--controller", controller, "controller YAML")->check(CLI::ExistingFile);
   app.add_option("--observer", observers, "observer YAML (repeatable)")->check(CLI::ExistingFile);
@@ -49,13 +51,7 @@ int main(int argc, char** argv) {
   cdi::common::InstallInterruptHandler("cdi-reference");
   try {
     ReferenceSetup s;
-    const Arm arm = LoadArm(arm_path);
-    if (!arm.planar) {
-      throw std::invalid_argument("--arm " + arm_path +
-                                  ": a robot file: expected a planar arm file (config/arms/); cdi-reference runs "
-                                  "the planar arms, the robots are checked against CVODE by the tests");
-    }
-    s.arm = *arm.planar;
+    s.arm = LoadArm(arm_path);
     if (!json.empty()) {
       // Refused before the run: an input as the output, or an output that cannot be written.
       std::vector<std::string> inputs{arm_path, scenario, controller};
@@ -106,7 +102,7 @@ int main(int argc, char** argv) {
     }
     if (!json.empty()) {
       std::ostringstream f;
-      f << "{\n  \"arm\": \"" << s.arm.name << "\",\n  \"scenario\": \"" << s.scenario.name
+      f << "{\n  \"arm\": \"" << s.arm.name() << "\",\n  \"scenario\": \"" << s.scenario.name
         << "\",\n  \"rtol\": " << rtol << ",\n  \"plant_max_angle_difference_rad\": " << dq
         << ",\n  \"observers\": [\n";
       for (std::size_t o = 0; o < checks.size(); ++o) {

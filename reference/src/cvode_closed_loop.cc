@@ -3,27 +3,22 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
-#include "cdi/model/arm_dynamics.h"
+#include "cdi/model/chain_dynamics.h"
 #include "sundials_support.h"
 
 namespace cdi::reference {
 
-using model::ArmModel;
-using model::CoriolisMatrix;
-using model::CoriolisTransposeTimesVelocity;
-using model::FlexibleForwardDynamics;
-using model::ForwardDynamics;
-using model::GravityTorque;
-using model::JointFrictionTorque;
+using model::Arm;
+using model::ChainData;
+using model::ChainModel;
+using model::JointFlexibility;
 using model::JointVector;
-using model::LinkAngle;
-using model::MassMatrix;
 using model::MeasuredState;
-using model::PointJacobian;
-using model::TransmissionTorque;
+using model::SerialChain;
 using observer::ObserverConfig;
 using observer::ObserverGains;
 using observer::ObserverKind;
@@ -34,16 +29,45 @@ namespace {
 
 using namespace internal;  // NOLINT: the SUNDIALS owners
 
+// A chain's Pinocchio model with its own workspace (one per model the
+// right-hand side evaluates: the plant's and each observer's).
+struct Dynamics {
+  explicit Dynamics(const SerialChain& c) : chain(c), model(chain), data(model) {}
+  SerialChain chain;
+  ChainModel model;
+  mutable ChainData data;
+};
+
+// K(θ − q) + D(θ̇ − q̇) [N·m]: what the springs put on the links.
+JointVector Transmission(const SerialChain& c, const MeasuredState& x) {
+  JointVector tau(x.q.size());
+  for (Eigen::Index i = 0; i < x.q.size(); ++i) {
+    const JointFlexibility& f = c.flexibility[static_cast<std::size_t>(i)];
+    tau[i] = f.stiffness * (x.theta[i] - x.q[i]) + f.damping * (x.thetad[i] - x.qd[i]);
+  }
+  return tau;
+}
+
 // ---- The closed-loop ODE ---------------------------------------------------
 
 // State layout: [q | q̇ | (θ | θ̇) | per observer: p̂ (| z)].
 class ClosedLoopOde {
  public:
   explicit ClosedLoopOde(const ReferenceSetup& s)
-      : s_(s), controller_(s.arm, s.scenario.trajectory, s.tracking), n_(s.arm.num_joints()) {
-    size_ = (s_.arm.flexible ? 4 : 2) * n_;
+      : s_(s),
+        controller_(s.arm, s.scenario.trajectory, s.tracking),
+        plant_(s.arm.chain),
+        n_(s.arm.num_joints()),
+        flexible_(s.arm.flexible()) {
+    size_ = (flexible_ ? 4 : 2) * n_;
+    observers_.reserve(s_.observers.size());
     for (const ObserverConfig& o : s_.observers) {
-      models_.push_back(*o.Model(s_.arm).planar);
+      if (o.gains.kind != ObserverKind::kFirstOrder && o.gains.kind != ObserverKind::kSecondOrder) {
+        throw std::invalid_argument("RunReference: observer '" + o.name +
+                                    "' is not a first- or second-order momentum observer (the reference integrates "
+                                    "only those)");
+      }
+      observers_.push_back(std::make_unique<Dynamics>(o.Model(s_.arm).chain));
       offsets_.push_back(size_);
       size_ += (o.gains.kind == ObserverKind::kSecondOrder ? 2 : 1) * n_;
     }
@@ -54,7 +78,7 @@ class ClosedLoopOde {
   void Unpack(const double* y, MeasuredState* x) const {
     x->q = Eigen::Map<const Eigen::VectorXd>(y, n_);
     x->qd = Eigen::Map<const Eigen::VectorXd>(y + n_, n_);
-    if (s_.arm.flexible) {
+    if (flexible_) {
       x->theta = Eigen::Map<const Eigen::VectorXd>(y + 2 * n_, n_);
       x->thetad = Eigen::Map<const Eigen::VectorXd>(y + 3 * n_, n_);
     } else {
@@ -69,9 +93,9 @@ class ClosedLoopOde {
     for (const ForceSpec& f : s_.scenario.forces) {
       const double a = f.Magnitude(t);
       if (a == 0.0) continue;
-      Eigen::Vector2d force = a * f.vector.head<2>();
-      if (f.body_fixed_direction) force = Eigen::Rotation2Dd(LinkAngle(q, f.link)) * force;
-      tau += PointJacobian(s_.arm, q, f.link, f.point.head<2>()).transpose() * force;
+      Eigen::Vector3d force = a * f.vector;
+      if (f.body_fixed_direction) force = model::LinkPose(plant_.model, plant_.data, q, f.link).linear() * force;
+      tau += model::PointForceJointTorque(plant_.model, plant_.data, q, f.link, f.point, force);
     }
     return tau;
   }
@@ -89,7 +113,8 @@ class ClosedLoopOde {
     Unpack(y, &x);
     const ObserverGains& g = s_.observers[i].gains;
     const int off = offsets_[i];
-    const JointVector p = MassMatrix(models_[i], x.q) * x.qd;
+    const Dynamics& m = *observers_[i];
+    const JointVector p = model::MassMatrix(m.model, m.data, x.q) * x.qd;
     const JointVector e = p - JointVector(Eigen::Map<const Eigen::VectorXd>(y + off, n_));
     JointVector r = g.k1.cwiseProduct(e);
     if (g.kind == ObserverKind::kSecondOrder) r += Eigen::Map<const Eigen::VectorXd>(y + off + n_, n_);
@@ -102,28 +127,30 @@ class ClosedLoopOde {
     const JointVector tau = hold_ ? held_tau_ : ControllerTorque(t, y);
     const JointVector tau_ext = ExternalTorque(t, x.q);
     JointVector qdd, thetadd;
-    if (s_.arm.flexible) {
-      FlexibleForwardDynamics(s_.arm, x.q, x.qd, x.theta, x.thetad, tau, tau_ext, &qdd, &thetadd);
+    if (flexible_) {
+      model::FlexibleForwardDynamics(plant_.model, plant_.data, x.q, x.qd, x.theta, x.thetad, tau, tau_ext, &qdd,
+                                     &thetadd);
     } else {
-      qdd = ForwardDynamics(s_.arm, x.q, x.qd, tau, tau_ext);
+      qdd = model::ForwardDynamics(plant_.model, plant_.data, x.q, x.qd, tau, tau_ext);
     }
     Eigen::Map<Eigen::VectorXd>(ydot, n_) = x.qd;
     Eigen::Map<Eigen::VectorXd>(ydot + n_, n_) = qdd;
-    if (s_.arm.flexible) {
+    if (flexible_) {
       Eigen::Map<Eigen::VectorXd>(ydot + 2 * n_, n_) = x.thetad;
       Eigen::Map<Eigen::VectorXd>(ydot + 3 * n_, n_) = thetadd;
     }
     for (std::size_t i = 0; i < s_.observers.size(); ++i) {
       const ObserverConfig& o = s_.observers[i];
-      const ArmModel& m = models_[i];
-      JointVector beta = CoriolisTransposeTimesVelocity(m, x.q, x.qd) - GravityTorque(m, x.q);
-      if (o.friction_compensation) beta -= JointFrictionTorque(m, x.qd);
-      beta += m.flexible ? TransmissionTorque(m, x.q, x.qd, x.theta, x.thetad) : tau;
+      const Dynamics& m = *observers_[i];
+      JointVector beta = model::CoriolisTransposeTimesVelocity(m.model, m.data, x.q, x.qd) -
+                         model::GravityTorque(m.model, m.data, x.q);
+      if (o.friction_compensation) beta -= model::JointFrictionTorque(m.chain, x.qd);
+      beta += m.chain.flexible ? Transmission(m.chain, x) : tau;
       const JointVector r = Residual(i, y);
       const int off = offsets_[i];
       Eigen::Map<Eigen::VectorXd>(ydot + off, n_) = beta + r;
       if (o.gains.kind == ObserverKind::kSecondOrder) {
-        const JointVector p = MassMatrix(m, x.q) * x.qd;
+        const JointVector p = model::MassMatrix(m.model, m.data, x.q) * x.qd;
         const JointVector e = p - JointVector(Eigen::Map<const Eigen::VectorXd>(y + off, n_));
         Eigen::Map<Eigen::VectorXd>(ydot + off + n_, n_) = o.gains.k2.cwiseProduct(e) - o.gains.k3.cwiseProduct(r);
       }
@@ -132,24 +159,26 @@ class ClosedLoopOde {
   }
 
   /// Initial state: on the trajectory, flexible motors at the spring
-  /// deflection of the rigid inverse dynamics (as SimbodyArmPlant::
+  /// deflection of the rigid inverse dynamics at q̈ = 0 (as SimbodyChainPlant::
   /// ResetOnTrajectory), observers at p̂ = p, z = 0.
   void Initial(double* y) const {
     JointVector q, qd, qdd;
     s_.scenario.trajectory.Evaluate(0.0, &q, &qd, &qdd);
     Eigen::Map<Eigen::VectorXd>(y, n_) = q;
     Eigen::Map<Eigen::VectorXd>(y + n_, n_) = qd;
-    if (s_.arm.flexible) {
+    if (flexible_) {
       JointVector theta = q;
-      const JointVector spring =
-          CoriolisMatrix(s_.arm, q, qd) * qd + GravityTorque(s_.arm, q) + JointFrictionTorque(s_.arm, qd);
-      for (int i = 0; i < n_; ++i) theta[i] += spring[i] / s_.arm.flexibility[static_cast<std::size_t>(i)].stiffness;
+      const JointVector spring = model::CoriolisTimesVelocity(plant_.model, plant_.data, q, qd) +
+                                 model::GravityTorque(plant_.model, plant_.data, q) +
+                                 model::JointFrictionTorque(plant_.chain, qd);
+      for (int i = 0; i < n_; ++i) theta[i] += spring[i] / s_.arm.flexibility(i).stiffness;
       Eigen::Map<Eigen::VectorXd>(y + 2 * n_, n_) = theta;
       Eigen::Map<Eigen::VectorXd>(y + 3 * n_, n_) = qd;
     }
     for (std::size_t i = 0; i < s_.observers.size(); ++i) {
       const int off = offsets_[i];
-      Eigen::Map<Eigen::VectorXd>(y + off, n_) = MassMatrix(models_[i], q) * qd;
+      const Dynamics& m = *observers_[i];
+      Eigen::Map<Eigen::VectorXd>(y + off, n_) = model::MassMatrix(m.model, m.data, q) * qd;
       if (s_.observers[i].gains.kind == ObserverKind::kSecondOrder) {
         Eigen::Map<Eigen::VectorXd>(y + off + n_, n_).setZero();
       }
@@ -165,9 +194,11 @@ class ClosedLoopOde {
  private:
   const ReferenceSetup& s_;
   TrackingController controller_;
+  Dynamics plant_;
   int n_;
+  bool flexible_;
   int size_ = 0;
-  std::vector<ArmModel> models_;
+  std::vector<std::unique_ptr<Dynamics>> observers_;  // each keeps its address (its workspace points at its model)
   std::vector<int> offsets_;
   bool hold_ = false;
   JointVector held_tau_;

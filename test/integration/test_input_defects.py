@@ -4,13 +4,14 @@
 - an unsigned log of `cdi-import --insecure` replays and calibrates with
   --insecure (it was refused as corrupt);
 - the same recording given twice to `cdi-calibrate --log` is refused;
-- `cdi-reference` names a robot file as one it does not run;
+- `cdi-reference` runs a robot file as it runs a planar arm (it refused one);
 - a recording imports at its own rate, found from its rows; one with many
   gaps (lost rows) is a warning on stderr naming the longest;
 - an empty log given to a replay is named as such (exit 5), not in liblcm's words;
 - relative paths given to `cdi-run closed-loop` are the working directory's.
 """
 
+import json
 import math
 import os
 import subprocess
@@ -145,17 +146,43 @@ class InputDefects(unittest.TestCase):
             self.assertIn("expected each recording once", r.stderr)
             self.assertFalse(os.path.exists(th))
 
-    def test_cdi_reference_names_a_robot_file_as_one_it_does_not_run(self) -> None:
+    def test_cdi_reference_runs_a_robot(self) -> None:
+        # The shipped Panda scenario cut to 1.2 s, its force moved to 0.6 s.
+        with open(paths.config("config/scenarios/panda_link4.yaml")) as f:
+            text = f.read().replace("duration: 4.0", "duration: 1.2").replace("onset: 2.6", "onset: 0.6")
+        scenario = os.path.join(self.dir, "panda_short.yaml")
+        with open(scenario, "w") as f:
+            f.write(text)
+        out = os.path.join(self.dir, "reference.json")
         r = subprocess.run(
-            [paths.app("cdi-reference"), "--arm", paths.config("config/robots/ur5.yaml")],
+            [
+                paths.app("cdi-reference"),
+                "--arm",
+                paths.config("config/robots/panda.yaml"),
+                "--scenario",
+                scenario,
+                "--controller",
+                paths.config("config/controllers/robot_tracking.yaml"),
+                "--observer",
+                paths.config("config/observers/first_order.yaml"),
+                paths.config("config/observers/second_order.yaml"),
+                "--json",
+                out,
+            ],
             capture_output=True,
             text=True,
-            timeout=120,
+            timeout=300,
         )
-        self.assertEqual(r.returncode, 1, r.stderr)
-        self.assertIn("a robot file: expected a planar arm file", r.stderr)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(out) as f:
+            figures = json.load(f)
+        self.assertEqual(figures["arm"], "panda")
+        # Simbody against CVODE, torque held per period: the plant's claim (simbody_chain.h).
+        self.assertLess(figures["plant_max_angle_difference_rad"], 1e-6)
+        for o in figures["observers"]:
+            self.assertLess(o["discrete_max_difference_Nm"], o["discrete_bound_Nm"], o)
         help_text = subprocess.run([paths.app("cdi-reference"), "--help"], capture_output=True, text=True).stdout
-        self.assertIn("planar arm", help_text)
+        self.assertIn("config/robots/", help_text)
 
     def test_cdi_run_reads_relative_paths_from_the_working_directory(self) -> None:
         support.require_private_netns()

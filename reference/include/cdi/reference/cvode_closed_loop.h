@@ -1,13 +1,15 @@
 #pragma once
 /// @file
 /// The SUNDIALS reference: one ODE for the whole continuous-time closed loop
-///   arm (rigid: q, q̇; flexible: q, q̇, θ, θ̇ — the Eigen model's forward
-///        dynamics, arm_dynamics.h),
+/// of any arm, planar or spatial:
+///   arm (rigid: q, q̇; flexible: q, q̇, θ, θ̇ — the forward dynamics of the
+///        arm's chain on its Pinocchio model, model/chain_dynamics.h, the
+///        Spong model for flexible joints; independent of the Simbody plant),
 ///   tracking controller (reaction/tracking_controller.h), either continuous
 ///        (τ evaluated from the state at every right-hand side) or held over
 ///        each control period exactly as the Simbody plant holds it,
 ///   the scenario's external force τ_e = Jᵀ(q) F(t) (plant/scenario.h),
-///   and per observer its continuous states (momentum_observer.h):
+///   and per first- or second-order observer its continuous states (momentum_observer.h):
 ///        p̂ (first and second order) and z (second order), with
 ///        dp̂/dt = β + r, r = K1 (p − p̂) + z, ż = K2 (p − p̂) − K3 r,
 ///        β from the observer's model and the true state (ideal sensors).
@@ -23,7 +25,7 @@
 #include <optional>
 #include <vector>
 
-#include "cdi/model/arm_model.h"
+#include "cdi/model/arm.h"
 #include "cdi/observer/observer_config.h"
 #include "cdi/plant/scenario.h"
 #include "cdi/reaction/tracking_controller.h"
@@ -31,7 +33,7 @@
 namespace cdi::reference {
 
 struct ReferenceSetup {
-  model::ArmModel arm;
+  model::Arm arm;  ///< planar or spatial (a planar arm converts)
   plant::Scenario scenario;
   reaction::TrackingGains tracking;
   std::vector<observer::ObserverConfig> observers;
@@ -62,6 +64,7 @@ struct ReferenceResult {
 /// @param setup the arm, scenario, gains, observers and integrator tolerances
 /// @returns the samples and CVODE's step and right-hand-side counts
 /// @throws std::runtime_error if a SUNDIALS call fails (its flag named)
+/// @throws std::invalid_argument for an observer that is not of the first or second order
 ReferenceResult RunReference(const ReferenceSetup& setup);
 
 }  // namespace cdi::reference
