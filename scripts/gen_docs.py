@@ -17,9 +17,8 @@
       docs/results/false-alarms.md  cdi_tools.fa_report's tables of a false-alarm
                                  campaign with a target axis (every rate), what ran
                                  (its shards, simulated hours) and TEXT, the commands
-      README.md                  every detector at its 1/h operating point and the best
-                                 detector's (momentum_glr) measured / target, between
-                                 the false-alarms marker comments
+                                 with, first, every detector at its 1/h operating
+                                 point and the GLR's (momentum_glr) measured / target
 
 With --check nothing is written: the command fails, naming each page that
 differs from what it would write (the test that keeps the committed pages
@@ -610,15 +609,13 @@ def readme_with_table(table: str) -> str:
     return text[: a + len(README_BEGIN)] + "\n" + table + text[b:]
 
 
-FA_BEGIN = "<!-- false-alarms:begin (scripts/gen_docs.py false-alarms) -->"
-FA_END = "<!-- false-alarms:end -->"
-FA_DETECTOR = "momentum_glr"  # the README's detector: the sweep's best (delay / limit, README results table)
+FA_DETECTOR = "momentum_glr"  # the detector whose calibration accuracy the page opens with
 
 
 def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], command: str) -> dict[str, str | bytes]:
-    """docs/results/false-alarms.md and the README's lines from campaign folders (all their target rates).
+    """docs/results/false-alarms.md from campaign folders (all their target rates).
 
-    The README gets two tables, from the finished (--campaign) folders, or
+    The page opens with two tables, from the finished (--campaign) folders, or
     from the partial ones when there are none: every detector at its 1/h operating point
     (false alarms, hours and the rate's 95 % interval) per arm x sensor, and
     FA_DETECTOR's measured / target at every calibrated rate.
@@ -628,7 +625,7 @@ def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], comman
 
     try:
         campaigns = fa_report.gather(campaigns_dirs, partial_dirs)
-        # The README shows finished campaigns only (their merged folders); partial ones only the page.
+        # The opening tables show finished campaigns only (their merged folders); partial ones the rest.
         finished = fa_report.gather(campaigns_dirs, []) if campaigns_dirs else campaigns
         tables = fa_report.markdown(campaigns)
     except (OSError, ValueError, KeyError) as e:
@@ -710,13 +707,16 @@ def false_alarm_pages(campaigns_dirs: list[str], partial_dirs: list[str], comman
         f"| {a} | {s} | {hours[(a, s)]:.2f} | " + " | ".join(c or "–" for c in row) + " |"
         for (a, s), row in sorted(cells.items(), key=lambda kv: (kv[0][1], kv[0][0] != "rigid"))
     ]
-    with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
-        text = f.read()
-    a, b = text.find(FA_BEGIN), text.find(FA_END)
-    if a < 0 or b < a:
-        raise SystemExit(f"gen_docs: README.md lacks the markers {FA_BEGIN} ... {FA_END}")
-    readme = text[: a + len(FA_BEGIN)] + "\n" + "\n".join(head) + "\n" + text[b:]
-    return {"docs/results/false-alarms.md": "\n".join(page), "README.md": readme}
+    opening = [
+        "## At the operating point\n",
+        "Each detector at its 1/h operating point on motions the calibration never saw (false alarms in hours, "
+        f"the rate's 95 % interval per hour), then how close {FA_DETECTOR}'s calibration comes to a target rate R "
+        "(measured / target, 95 % interval).\n",
+        *head,
+        "",
+    ]
+    at = page.index("## What ran\n")
+    return {"docs/results/false-alarms.md": "\n".join(page[:at] + opening + page[at:])}
 
 
 def _shard_order(path: str) -> int:

@@ -13,7 +13,6 @@ import subprocess
 import sys
 import unittest
 from collections.abc import Sequence
-from typing import Optional
 
 import support
 from cdi_tools import fa_report, paths, sweep, sweep_summary
@@ -35,8 +34,8 @@ def false_alarms(arm: str, sensor: str, det: str, scale: float, count: int, hour
 
 def summary_of(
     counts: Sequence[FalseAlarms],
-    targets: Optional[tuple[float, ...]] = None,
-    by_target: Optional[tuple[FalseAlarmsAtTarget, ...]] = None,
+    targets: tuple[float, ...] | None = None,
+    by_target: tuple[FalseAlarmsAtTarget, ...] | None = None,
 ) -> SweepSummary:
     """A summary with these false-alarm rows and no collision runs."""
     return SweepSummary(
@@ -282,13 +281,13 @@ class TargetAxisTest(unittest.TestCase):
             for r in fa_report.accuracy_rows(summary, target):
                 self.assertIn(f"| rigid | realistic | {r.detector} | {r.count} |", report)
         self.assertEqual(fa_report.main(["--campaign", f"1000:{out}"]), 1)  # not a rate of its axis
-        # The README's lines (scripts/gen_docs.py false-alarms): every detector at
+        # The page's opening tables (scripts/gen_docs.py false-alarms): every detector at
         # its 1/h operating point, and the GLR's measured / target at each rate.
         sys.path.insert(0, os.path.join(paths.REPO, "scripts"))
         import gen_docs  # noqa: E402 (the project's script, not a package)
 
-        readme = str(gen_docs.false_alarm_pages([out], [], "commands")["README.md"])
-        block = readme[readme.index(gen_docs.FA_BEGIN) : readme.index(gen_docs.FA_END)]
+        page = str(gen_docs.false_alarm_pages([out], [], "commands")["docs/results/false-alarms.md"])
+        block = page[page.index("## At the operating point") : page.index("## What ran")]
         for (_, _, det), e in fa_report.operating_points(summary).items():
             point = e.point
             if point is None:
