@@ -6,7 +6,8 @@
 #     reference; slurm-wlm and munge for the single-node Slurm cluster of
 #     test_slurm and cdi_tools.bench_slurm; clang with its sanitizer and
 #     libFuzzer runtimes and OpenMP for the fuzz build, scripts/fuzz.sh;
-#     clang-format for the C++ style check of scripts/lint.sh);
+#     clang-format for the C++ style check of scripts/lint.sh, clang-tidy for
+#     scripts/tidy.sh);
 #   - a project-local Python venv in .venv with the official LCM wheel
 #     (liblcm, lcm-gen, lcm-logger, lcm-logplayer, lcmConfig.cmake), numpy and
 #     matplotlib, MkDocs (the documentation site), ruff and mypy (the Python
@@ -26,7 +27,7 @@ apt_packages=(
   libyaml-cpp-dev libtinyxml2-dev libcli11-dev libgtest-dev libbenchmark-dev libsodium-dev
   iproute2 util-linux default-jdk-headless doxygen
   python3 python3-venv
-  slurm-wlm munge clang libclang-rt-14-dev libomp-14-dev clang-format
+  slurm-wlm munge clang libclang-rt-14-dev libomp-14-dev clang-format clang-tidy-14
 )
 
 missing=()

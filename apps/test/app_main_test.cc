@@ -17,7 +17,8 @@ using common::ToInt;
 
 // Parses `args` after a program name; the exit code, or -1 for "run".
 int Parse(CLI::App& app, std::vector<std::string> args) {
-  std::vector<char*> argv{const_cast<char*>("cdi-test")};  // NOLINT: CLI11 takes char**
+  std::vector<char*> argv{
+      const_cast<char*>("cdi-test")};  // NOLINT(cppcoreguidelines-pro-type-const-cast): CLI11 takes char**
   for (std::string& a : args) argv.push_back(a.data());
   return ParseCommandLine(app, static_cast<int>(argv.size()), argv.data()).value_or(-1);
 }

@@ -173,7 +173,7 @@ bool ConfigNode::GetBoolOr(const std::string& key, bool fallback) const { return
 std::string ConfigNode::GetString(const std::string& key, const std::vector<std::string>& allowed) const {
   const YAML::Node n = Require(key);
   if (!n.IsScalar()) Fail(key, Describe(n), "a string");
-  const std::string v = n.Scalar();
+  const std::string& v = n.Scalar();
   if (!allowed.empty()) {
     bool ok = false;
     std::string list;

@@ -204,7 +204,9 @@ void LcmNode::Hold(const std::uint8_t* data, std::size_t size, std::int64_t recv
     return;
   }
   // Pool full: deliver at once rather than lose what the plan did not drop.
-  lcm::ReceiveBuffer b{const_cast<std::uint8_t*>(data), static_cast<std::uint32_t>(size), recv_utime};
+  // lcm::ReceiveBuffer holds a non-const pointer, which the handlers only read.
+  lcm::ReceiveBuffer b{const_cast<std::uint8_t*>(data),  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+                       static_cast<std::uint32_t>(size), recv_utime};
   Deliver(endpoint, &b, channel);
 }
 

@@ -185,7 +185,7 @@ TEST(ChainModelTest, HeapBlocksAreAlignedAsEigenAndPinocchioAssume) {
 TEST(ChainModelTest, CopiesShareTheModelAndEachDataIsIndependent) {
   std::mt19937_64 rng(3);
   const ChainModel a(test::RandomChain(rng, 7, false));
-  const ChainModel b = a;  // NOLINT: the copy is the point
+  const ChainModel b = a;  // NOLINT(performance-unnecessary-copy-initialization): the copy is the point
   ChainData da(a), db(b);
   const JointVector q = RandomJoints(rng, 7, 1.0);
   EXPECT_EQ(MassMatrix(a, da, q), MassMatrix(b, db, q));

@@ -13,7 +13,7 @@ import math
 import re
 import sys
 from collections.abc import Iterator, Sequence
-from typing import Any, NoReturn, Optional
+from typing import Any, NoReturn
 
 from cdi_tools.exit_codes import ExitCode
 
@@ -33,7 +33,7 @@ class IntegerIn:
 
     def __call__(self, text: str) -> int:
         # A plain decimal literal, as the C++ apps take it: no blank, '+', '_' or exponent.
-        v: Optional[int] = int(text, 10) if re.fullmatch(r"-?[0-9]+", text) else None
+        v: int | None = int(text, 10) if re.fullmatch(r"-?[0-9]+", text) else None
         if v is None or not self.lo <= v <= self.hi:
             raise argparse.ArgumentTypeError(f"value '{text}': expected an integer in {self.range_text()}")
         return v
@@ -109,7 +109,7 @@ class Parser(argparse.ArgumentParser):
         sys.exit(ExitCode.USAGE)
 
     def parse_args(  # type: ignore[override]
-        self, args: Optional[Sequence[str]] = None, namespace: Optional[argparse.Namespace] = None
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
     ) -> argparse.Namespace:
         unchecked = unchecked_numeric_options(self)
         if unchecked:

@@ -17,7 +17,7 @@ import os
 import stat
 import sys
 from collections.abc import Iterator, Sequence
-from typing import IO, Any, Optional, Union
+from typing import IO, Any
 
 _counter = itertools.count()
 
@@ -146,7 +146,7 @@ def commit_temporary(temp: str, path: str, tool: str = "cdi-run") -> None:
     _sync_directory(path)
 
 
-def write_atomic(path: str, data: Union[str, bytes], tool: str = "cdi-run") -> None:
+def write_atomic(path: str, data: str | bytes, tool: str = "cdi-run") -> None:
     """Writes `data` (text or bytes) to `path` with open_atomic."""
     with open_atomic(path, "wb" if isinstance(data, bytes) else "w", tool=tool) as f:
         f.write(data)
@@ -161,7 +161,7 @@ def same_file(a: str, b: str) -> bool:
     return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
 
 
-def refuse_same_files(output: str, inputs: Sequence[Optional[str]]) -> None:
+def refuse_same_files(output: str, inputs: Sequence[str | None]) -> None:
     """Refuses an output that is one of the files a run reads (same_file: by
     device and inode, so another spelling or a hard link too), before anything
     is written; None entries are skipped. The twin of RefuseSameFiles.

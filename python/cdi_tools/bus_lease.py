@@ -20,7 +20,6 @@ import re
 import stat
 import tempfile
 from dataclasses import dataclass
-from typing import Optional
 
 from cdi_tools import paths
 
@@ -60,7 +59,7 @@ def _namespace() -> str:
         return "host"
 
 
-def url_port(url: str) -> Optional[int]:
+def url_port(url: str) -> int | None:
     """The port of a udpm:// URL (7667 when it names none), None for another provider."""
     m = re.match(r"udpm://([^:?]+)(?::(\d+))?(\?.*)?$", url)
     return (int(m.group(2) or 7667)) if m else None
@@ -102,7 +101,7 @@ class BusLease:
         self._fds = []
 
 
-def _lock_ports(ports: list[int], owner: str) -> tuple[Optional[list[int]], Optional[Holder]]:
+def _lock_ports(ports: list[int], owner: str) -> tuple[list[int] | None, Holder | None]:
     """(descriptors holding every port, None) or (None, the holder of the first port held elsewhere)."""
     d, ns = runtime_dir(), _namespace()
     fds: list[int] = []
@@ -132,7 +131,7 @@ def _lock_ports(ports: list[int], owner: str) -> tuple[Optional[list[int]], Opti
     return fds, None
 
 
-def lease(url: Optional[str], offsets: list[int], log_path: str) -> BusLease:
+def lease(url: str | None, offsets: list[int], log_path: str) -> BusLease:
     """The bus of a run that writes `log_path`, its traffic on the URL's port + each of `offsets`.
     @param url the user's URL, or None: a free block of ports from the default URL's on
     @throws BusInUse naming the URL, the port and its holder when an explicit URL is held by another run,

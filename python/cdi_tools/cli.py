@@ -44,7 +44,7 @@ import json
 import os
 import subprocess
 import sys
-from typing import NoReturn, Union
+from typing import NoReturn
 
 from cdi_tools import bench_distributed, closed_loop, exit_codes, faults, launcher, paper, paths, report, slurm, sweep
 from cdi_tools.argtypes import Parser, integer_in, number_in
@@ -194,7 +194,7 @@ def main() -> int:
         for o in obstacle:
             what = o.strategy if o.strategy is not None else f"reflex/{o.detector} (realistic)"
             print(f"{what:14} {o.peak_force_N:9.1f} {o.contact_duration_s:11.3f} {o.impulse_Ns:13.2f}")
-        every: list[Union[paper.ObserverRow, paper.ObstacleRow]] = [*rows, *obstacle]
+        every: list[paper.ObserverRow | paper.ObstacleRow] = [*rows, *obstacle]
         incomplete = sorted({r.log for r in every if not r.log_complete})
         print(
             f"\nlogs: {'all complete' if not incomplete else 'INCOMPLETE: ' + ', '.join(incomplete)}; "

@@ -5,14 +5,13 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Optional
 
 from cdi_tools import launcher, logs
 
 # The launcher's auth_report() of the last run() (for the run's report; None before the first).
-last_auth: Optional[launcher.AuthReport] = None
+last_auth: launcher.AuthReport | None = None
 # The LCM URL the last run() had its bus on (the leased one when none was given).
-last_url: Optional[str] = None
+last_url: str | None = None
 
 
 def run(
@@ -20,18 +19,18 @@ def run(
     arm: str,
     scenario: str,
     sensor: str = "config/sensors/ideal.yaml",
-    duration: Optional[float] = None,
+    duration: float | None = None,
     seed: int = 1,
     prefix: str = "",
-    url: Optional[str] = None,
+    url: str | None = None,
     log_name: str = "closed_loop.lcm",
     mode: str = "lockstep",
     traffic: str = "by-need",
     extra: Sequence[str] = (),
     hosts: int = 1,
-    faults: Optional[str] = None,
+    faults: str | None = None,
     insecure: bool = False,
-    key_file: Optional[str] = None,
+    key_file: str | None = None,
 ) -> tuple[str, float]:
     """Runs plant + reaction (lockstep or realtime); returns (log path, wall
     seconds). The launcher places plant and reaction on the first CPU and
@@ -77,11 +76,11 @@ class ClosedLoopSummary:
     commands: int  # ARM_COMMAND messages
     ground_truth: int  # GROUND_TRUTH messages
     sim_time_s: float  # the last GROUND_TRUTH's simulated time [s] (nan without one)
-    max_tracking_error_rad: Optional[list[float]]  # per joint [rad]; None without a reference in the log
-    plant_final_state: Optional[int]  # the plant's last HEALTH state (None without one)
-    plant_rejected: Optional[tuple[int, int, int, int]]  # the plant's (decode, size, nonfinite, sequence) rejections
-    late_commands: Optional[int]
-    missed_deadlines: Optional[int]
+    max_tracking_error_rad: list[float] | None  # per joint [rad]; None without a reference in the log
+    plant_final_state: int | None  # the plant's last HEALTH state (None without one)
+    plant_rejected: tuple[int, int, int, int] | None  # the plant's (decode, size, nonfinite, sequence) rejections
+    late_commands: int | None
+    missed_deadlines: int | None
     max_tau_ext_Nm: float  # the largest |external torque| of any joint [N m] (nan without ground truth)
 
 
@@ -94,7 +93,7 @@ def summarize(log_path: str) -> ClosedLoopSummary:
     states = logs.messages(log, "ARM_STATE")
     commands = logs.messages(log, "ARM_COMMAND")
     reference = {m.step: m.q_desired for m in logs.messages(log, "REACTION_STATUS")}
-    worst: Optional[list[float]] = None
+    worst: list[float] | None = None
     for m in truth:
         ref = reference.get(m.step)
         if ref is None:

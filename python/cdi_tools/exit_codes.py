@@ -4,8 +4,8 @@ common/include/cdi/common/exit_codes.h (docs/reference/safety.md)."""
 import enum
 import signal
 import sys
+from collections.abc import Callable
 from types import FrameType
-from typing import Callable, Optional
 
 
 class ExitCode(enum.IntEnum):
@@ -37,7 +37,7 @@ def run_interruptible(program: str, main: Callable[[], int]) -> int:
     returns INTERRUPTED (130), as the C++ apps do."""
     received: list[int] = []
 
-    def on_signal(signo: int, frame: Optional[FrameType]) -> None:
+    def on_signal(signo: int, frame: FrameType | None) -> None:
         received.append(signo)
         raise KeyboardInterrupt
 

@@ -34,9 +34,8 @@ import glob
 import math
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Optional
 
 from cdi_tools import atomic, exit_codes, sweep, sweep_summary
 from cdi_tools.argtypes import Parser
@@ -192,7 +191,7 @@ def partial_summary(path: str) -> PartialSummary:
     return PartialSummary(summary=sweep.summarize(header, rows), shards=n, shards_done=done)
 
 
-def campaigns_of(summary: SweepSummary, path: str, rate: Optional[float]) -> list[Campaign]:
+def campaigns_of(summary: SweepSummary, path: str, rate: float | None) -> list[Campaign]:
     """The campaigns one merged sweep holds: `rate` (None: every rate of its target axis).
 
     @param summary the sweep's summary.json
@@ -222,7 +221,7 @@ def operating_points(summary: SweepSummary) -> dict[tuple[str, str, str], EqualR
     return {(e.arm, e.sensor, e.detector): e for e in summary.operating_points()}
 
 
-def _f(v: Optional[float], spec: str = ".2f") -> str:
+def _f(v: float | None, spec: str = ".2f") -> str:
     return "–" if v is None else format(v, spec)
 
 
@@ -301,7 +300,7 @@ def parser() -> Parser:
     return ap
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         campaigns = gather(args.campaign, args.partial)
@@ -339,7 +338,7 @@ def gather(campaign_args: list[str], partial_args: list[str]) -> list[Campaign]:
     campaigns: list[Campaign] = []
     for c in campaign_args:
         rate, sep, path = c.partition(":")
-        target: Optional[float] = None
+        target: float | None = None
         if sep:
             try:
                 target = float(rate)

@@ -15,7 +15,7 @@ import json
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Optional
+from typing import Any
 
 from cdi_tools import atomic, launcher, logs
 
@@ -54,7 +54,7 @@ class FaultRun:
     log: str  # the run's LCM log
     codes: dict[str, int]  # {process: exit code}
     fault_events: list[dict[str, Any]]  # the process faults applied, as launcher.Run.fault_events
-    udp_receive_drops: Optional[int]  # the kernel's UDP receive drops during the run (None: not counted)
+    udp_receive_drops: int | None  # the kernel's UDP receive drops during the run (None: not counted)
     hosts: int  # the network namespaces the processes ran in
 
 
@@ -81,16 +81,16 @@ class FaultSummary:
     fault_events: list[dict[str, Any]]  # the process faults applied
     processes: dict[str, ProcessSummary]  # {process: its last HEALTH}
     modes: list[tuple[int, Any, int]]  # the reaction's modes as they changed: (step, MODES' name, cause)
-    plant_braking_from_step: Optional[int]
-    detection_step: Optional[int]  # the observer's first latched collision
-    observer_restarts: Optional[int]
+    plant_braking_from_step: int | None
+    detection_step: int | None  # the observer's first latched collision
+    observer_restarts: int | None
     log_duplicates_left_out: dict[str, int]  # {channel: re-sent copies the log reader left out}
     missing_steps: dict[str, int]  # {channel: steps missing}
-    last_state_step: Optional[int]
-    udp_receive_drops: Optional[int]
+    last_state_step: int | None
+    udp_receive_drops: int | None
     # {channel: None if equal to the lossless run's, else (len, lossless len, first index that differs)};
     # None: not compared (a plan with process faults, or real time)
-    equal_to_lossless: Optional[dict[str, Optional[tuple[int, int, Optional[int]]]]] = field(default=None)
+    equal_to_lossless: dict[str, tuple[int, int, int | None] | None] | None = field(default=None)
 
     def to_dict(self) -> dict[str, Any]:
         """As results.json holds it, in this order; equal_to_lossless only where compared."""
@@ -127,17 +127,17 @@ def threshold(out_dir: str, arm: str = ARM, sensor: str = SENSOR) -> str:
 def run(
     out_dir: str,
     name: str,
-    faults: Optional[str] = None,
+    faults: str | None = None,
     mode: str = "lockstep",
     arm: str = ARM,
     scenario: str = SCENARIO,
     sensor: str = SENSOR,
     duration: float = 7.0,
     seed: int = 7,
-    url: Optional[str] = None,
+    url: str | None = None,
     watchdog_periods: int = WATCHDOG_PERIODS,
     rate: float = 1000.0,
-    extra: Optional[dict[str, list[str]]] = None,
+    extra: dict[str, list[str]] | None = None,
     hosts: int = 1,
     traffic: str = "by-need",
     exits_judged_by_caller: bool = False,
@@ -273,11 +273,11 @@ def summarize(result: FaultRun) -> FaultSummary:
 
 def compare(
     log_a: str, log_b: str, channels: Sequence[str] = COMPARED
-) -> dict[str, Optional[tuple[int, int, Optional[int]]]]:
+) -> dict[str, tuple[int, int, int | None] | None]:
     """{channel: None if the streams are identical, else (len a, len b, first
     index that differs)}; re-sent copies are left out of both."""
     a, b = logs.read(log_a), logs.read(log_b)
-    out: dict[str, Optional[tuple[int, int, Optional[int]]]] = {}
+    out: dict[str, tuple[int, int, int | None] | None] = {}
     for ch in channels:
         ra = [raw for _, raw, _ in a.get(ch, [])]
         rb = [raw for _, raw, _ in b.get(ch, [])]

@@ -19,7 +19,6 @@ import os
 import re
 import subprocess
 from collections.abc import Iterator, Sequence
-from typing import Optional
 
 CLONE_NEWNET = 0x40000000
 SUBNET = "10.77.0"
@@ -43,7 +42,7 @@ def lan_url(url: str) -> str:
 class Lan:
     """`count` hosts plus the control namespace; host(i) is a namespace name."""
 
-    def __init__(self, count: int, tag: Optional[str] = None) -> None:
+    def __init__(self, count: int, tag: str | None = None) -> None:
         if count < 1:
             raise ValueError(f"--hosts {count}: expected at least 1")
         self.tag = tag or f"cdi{os.getpid() % 100000}"
@@ -93,7 +92,7 @@ class Lan:
             os.close(own)
             os.close(target)
 
-    def udp_receive_buffer_drops(self) -> Optional[int]:
+    def udp_receive_buffer_drops(self) -> int | None:
         """RcvbufErrors summed over the hosts' namespaces."""
         total = 0
         for h in self.hosts:

@@ -19,10 +19,10 @@ import struct
 import subprocess
 import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from types import FrameType
-from typing import Any, Callable, Literal, Optional
+from typing import Any, Literal
 
 import lcm
 
@@ -49,7 +49,7 @@ class AuthReport:
     """What a run's processes refused, by cause, and whether the bus was insecure (Run.auth_report)."""
 
     insecure: bool
-    key_file: Optional[str]  # the run's key (None when insecure)
+    key_file: str | None  # the run's key (None when insecure)
     warnings: list[tuple[str, int]]  # (process, alarms) as the alarms rose
     launcher_refused: dict[str, int]  # what the launcher's own verifier refused, by cause
     processes: dict[str, ProcessAuth]  # {cdi process: its last HEALTH's counts}
@@ -71,7 +71,7 @@ def install_interrupt_handler() -> None:
     KeyboardInterrupt that can fire anywhere — even at the first line of the
     clean-up that must stop the child processes."""
 
-    def on_signal(signum: int, frame: Optional[FrameType]) -> None:
+    def on_signal(signum: int, frame: FrameType | None) -> None:
         global _interrupted
         _interrupted = True
 
@@ -147,19 +147,19 @@ class Run:
     def __init__(
         self,
         out_dir: str,
-        url: Optional[str] = None,
+        url: str | None = None,
         prefix: str = "",
         log_name: str = "run.lcm",
         quiet: bool = True,
-        faults: Optional[str] = None,
+        faults: str | None = None,
         rate: float = 1000.0,
         traffic: str = "by-need",
         hosts: int = 1,
         placement: str = "loop",
         idle: str = "poll",
-        key_file: Optional[str] = None,
+        key_file: str | None = None,
         insecure: bool = False,
-        permissions: Optional[str] = None,
+        permissions: str | None = None,
     ) -> None:
         self.out_dir = out_dir
         make_private_dirs(out_dir)
@@ -171,13 +171,13 @@ class Run:
         # Insecure: no key at all (bare LCM both ways, for third-party tools).
         self.insecure = insecure
         self.log_path = os.path.join(out_dir, log_name)
-        self.staged_key: Optional[str] = None
+        self.staged_key: str | None = None
         # The log the run's recording went to (commit): log_path, or failed_log_path after a failure.
-        self.recording: Optional[str] = None
+        self.recording: str | None = None
         # With an installed key file, the run's keys derive from it and a
         # fresh run id (--run-id): no other run's datagrams authenticate.
-        self.key_file: Optional[str] = None
-        self.run_id: Optional[str] = None
+        self.key_file: str | None = None
+        self.run_id: str | None = None
         try:
             if not insecure:
                 self.staged_key = atomic.temporary_path_beside(auth.run_key_path(self.log_path))
@@ -186,8 +186,8 @@ class Run:
             self._remove_staged_key()
             raise ProcessFailed(str(e)) from None
         self.permissions = os.path.abspath(permissions) if permissions else None  # None: the built-in table
-        self.keys: Optional[auth.KeyRing] = None
-        self.signer: Optional[auth.Signer] = None
+        self.keys: auth.KeyRing | None = None
+        self.signer: auth.Signer | None = None
         if not insecure:
             assert self.staged_key is not None  # prepare_run_key wrote it
             self.keys = auth.load_key_file(self.staged_key)
@@ -225,7 +225,7 @@ class Run:
         # Without `url`, a free block of ports from the default URL's on; an
         # explicit `url` another run holds is refused. Separate hosts have
         # namespaces of their own and hold nothing.
-        self.lease: Optional[bus_lease.BusLease] = None
+        self.lease: bus_lease.BusLease | None = None
         if hosts <= 1:
             try:
                 self.lease = bus_lease.lease(
@@ -253,11 +253,11 @@ class Run:
         self.live_parts = [self.live_log_path + (f".{o}" if o else "") for o in offsets]
         self.logger_names = ["logger" + (f".{o}" if o else "") for o in offsets]
         self.procs: dict[str, subprocess.Popen[bytes]] = {}
-        self.logger_placement: Optional[str] = None  # set by start_logger
+        self.logger_placement: str | None = None  # set by start_logger
         # Datagrams the kernel dropped because a socket's receive buffer was
         # full, in this network namespace, during the run (set by stop_all).
         self._udp_drops_at_start = self.lan.udp_receive_buffer_drops() if self.lan else udp_receive_buffer_drops()
-        self.udp_receive_drops: Optional[int] = None
+        self.udp_receive_drops: int | None = None
         self.quiet = quiet
         # The fault plan's own errors (a missing file, a bad key) are no
         # network problem: read it before any bus is opened.
@@ -274,7 +274,7 @@ class Run:
             self._release()
             raise ProcessFailed(self.multicast_hint(f"LCM cannot open {url} ({e})")) from None
 
-    def _open_buses(self, url: str, prefix: str, traffic: str, faults: Optional[str], rate: float) -> None:
+    def _open_buses(self, url: str, prefix: str, traffic: str, faults: str | None, rate: float) -> None:
         self.lc = lcm.LCM(url)
         self.health: dict[str, int] = {}  # process -> last cdi.health_t state
         self.lc.subscribe(prefix + "HEALTH", self._on_health).set_queue_capacity(10000)
@@ -401,7 +401,7 @@ class Run:
         return self.lan.wrap(self.HOST_OF.get(role, 0) % len(self.lan.hosts), argv)
 
     def _spawn(
-        self, name: str, argv: Sequence[str], append: bool = False, preexec_fn: Optional[Callable[[], None]] = None
+        self, name: str, argv: Sequence[str], append: bool = False, preexec_fn: Callable[[], None] | None = None
     ) -> "subprocess.Popen[bytes]":
         self.argv[name] = list(argv)
         with open(os.path.join(self.out_dir, f"{name}.stderr"), "a" if append else "w") as err:
@@ -413,7 +413,7 @@ class Run:
     def is_logger(self, name: str) -> bool:
         return name in self.logger_names
 
-    def start_logger(self, timeout: float = 10.0, file_size_limit: Optional[int] = None) -> None:
+    def start_logger(self, timeout: float = 10.0, file_size_limit: int | None = None) -> None:
         """Starts lcm-logger (4 MiB receive buffer, flushes every 100 ms,
         writing to RAM), returns once a probe published on the bus is in its
         file, and places its threads (see place_logger_threads) so that its
@@ -422,7 +422,7 @@ class Run:
         for p in self.live_parts:  # log_path itself is replaced only when the run's log is whole (commit_log)
             if os.path.exists(p):
                 os.remove(p)
-        limit: Optional[Callable[[], None]] = None
+        limit: Callable[[], None] | None = None
         if file_size_limit is not None:  # a full disk, for tests: writes past it fail (SIGXFSZ)
             import resource
 
@@ -558,7 +558,7 @@ class Run:
             return ""
 
     def wait(
-        self, names: Sequence[str], timeout: float = 600.0, progress: Optional[Callable[[], None]] = None
+        self, names: Sequence[str], timeout: float = 600.0, progress: Callable[[], None] | None = None
     ) -> dict[str, int]:
         """Waits for the named processes to exit. If any process exits
         non-zero, the others get up to 3 s to reach their safe state, then
@@ -757,7 +757,7 @@ def merge_logs(parts: Sequence[str], out: str) -> None:
         )
 
 
-def udp_receive_buffer_drops() -> Optional[int]:
+def udp_receive_buffer_drops() -> int | None:
     """The kernel's count of UDP datagrams dropped for a full socket receive
     buffer (RcvbufErrors in /proc/net/snmp) in this network namespace, or
     None where it cannot be read. Every LCM process's socket receives every
@@ -822,7 +822,7 @@ def plant_argv(
     scenario: str,
     sensor: str = "config/sensors/ideal.yaml",
     mode: str = "lockstep",
-    duration: Optional[float] = None,
+    duration: float | None = None,
     seed: int = 1,
     wait_for: Sequence[str] = ("reaction",),
     extra: Sequence[str] = (),
@@ -866,8 +866,8 @@ def default_controller(arm: str) -> str:
 def reaction_argv(
     arm: str,
     scenario: str,
-    controller: Optional[str] = None,
-    reaction: Optional[str] = None,
+    controller: str | None = None,
+    reaction: str | None = None,
     observer: str = "",
     extra: Sequence[str] = (),
 ) -> list[str]:

@@ -3,7 +3,7 @@
 import collections
 import os
 import struct
-from typing import Any, Optional
+from typing import Any
 
 import lcm
 
@@ -59,11 +59,11 @@ class StepWindow:
     COLLISION_EVENT's few)."""
 
     def __init__(self) -> None:
-        self.highest: Optional[int] = None
+        self.highest: int | None = None
         self._by_step: dict[int, set[bytes]] = {}
         self._undecodable: collections.OrderedDict[bytes, None] = collections.OrderedDict()
 
-    def accept(self, step: Optional[int], data: bytes) -> str:
+    def accept(self, step: int | None, data: bytes) -> str:
         """Records one message.
         @param step its control step (None: undecodable)
         @param data its LCM encoding
@@ -115,7 +115,7 @@ class Log(dict[str, list[Event]]):
         self.refused: dict[str, int] = {}
 
 
-def run_key_file(path: str) -> Optional[str]:
+def run_key_file(path: str) -> str | None:
     """The key file of the run that wrote the log at `path` (auth.run_key_path), or None."""
     k = auth.run_key_path(path)
     return k if os.path.exists(k) else None
@@ -127,7 +127,7 @@ LOG_MAX_CHANNEL = 1024  # LCM allows 63; anything far above is damage
 LOG_WHAT = "an LCM log: a file lcm-logger or a cdi tool wrote"
 
 
-def structure_problem(path: str) -> Optional[str]:
+def structure_problem(path: str) -> str | None:
     """Where the LCM log at `path` stops being whole, or None if every event
     is: a file that ends inside an event, a header without LCM's sync word
     or with impossible lengths, event numbers that do not count up by one.
@@ -144,7 +144,7 @@ def structure_problem(path: str) -> Optional[str]:
     size = os.path.getsize(path)
     events = 0
     at = 0
-    last_number: Optional[int] = None
+    last_number: int | None = None
     with open(path, "rb") as f:
         while at < size:
             header = f.read(LOG_HEADER.size)
@@ -168,7 +168,7 @@ def structure_problem(path: str) -> Optional[str]:
     return None
 
 
-def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: Optional[str] = "auto") -> Log:
+def read(path: str, prefix: str = "", keep_duplicates: bool = False, key_file: str | None = "auto") -> Log:
     """Reads a log into a Log; an undecodable event is kept with decoded
     None. Byte-identical copies of a message on a stepped channel are left
     out (and counted in .duplicates) unless keep_duplicates; the check holds

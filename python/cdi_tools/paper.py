@@ -13,9 +13,9 @@ import json
 import os
 import subprocess
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
-from typing import Any, Callable, Optional
+from typing import Any
 
 from cdi_tools import atomic, launcher, logs, paths
 
@@ -33,7 +33,7 @@ SENSORS = {"ideal": "config/sensors/ideal.yaml", "realistic": "config/sensors/re
 ONSET_S = 6.0
 # Paper Figs. 8-11 (second order = the paper's r_new, first order = r_old);
 # None: "residual unchanged" / not reported.
-PAPER: dict[tuple[str, str], dict[str, Optional[float]]] = {
+PAPER: dict[tuple[str, str], dict[str, float | None]] = {
     ("A", "second_order"): {"joint1": 6.000, "joint2": None},
     ("A", "first_order"): {"joint1": 6.6, "joint2": None},
     ("B", "second_order"): {"joint1": 6.002, "joint2": 6.002},
@@ -51,21 +51,21 @@ class ObserverRow:
     observer: str
     true_link: int  # the link the force acts on
     detected: bool
-    detect_time_s: Optional[float]  # the latched collision's time [s]
-    delay_ms: Optional[float]  # detect_time_s - ONSET_S [ms]
+    detect_time_s: float | None  # the latched collision's time [s]
+    delay_ms: float | None  # detect_time_s - ONSET_S [ms]
     false_alarm: bool  # latched before the onset
-    latch_link: Optional[int]
-    isolated_link: Optional[int]  # the link the last status names
-    joint_first_exit_s: list[Optional[float]]  # per joint, when its residual first left the band [s]
-    force_estimate_N: Optional[list[float]]  # the first COLLISION_EVENT's planar force estimate [N]
+    latch_link: int | None
+    isolated_link: int | None  # the link the last status names
+    joint_first_exit_s: list[float | None]  # per joint, when its residual first left the band [s]
+    force_estimate_N: list[float] | None  # the first COLLISION_EVENT's planar force estimate [N]
     steady_r_Nm: list[float]  # mean residual over 9-10 s [N m]
     steady_r_minus_r0_Nm: list[float]  # the same with the calibrated model error removed [N m]
     steady_tau_e_Nm: list[float]  # mean true external torque over 9-10 s [N m]
-    paper_detect_time_s: Optional[float]  # the paper's detection time for this case and observer [s]
-    paper_joint_times_s: Optional[dict[str, Optional[float]]]  # the paper's times per joint [s]
+    paper_detect_time_s: float | None  # the paper's detection time for this case and observer [s]
+    paper_joint_times_s: dict[str, float | None] | None  # the paper's times per joint [s]
     log: str  # the run's log, beside results.json
     log_complete: bool  # every per-step channel holds every step
-    udp_receive_drops: Optional[int] = None  # the kernel's drops during the run (None: not counted)
+    udp_receive_drops: int | None = None  # the kernel's drops during the run (None: not counted)
 
     def to_dict(self) -> dict[str, Any]:
         """As results.json holds it (the fields in this order)."""
@@ -79,14 +79,14 @@ class ObstacleRow:
     peak_force_N: float
     contact_duration_s: float
     impulse_Ns: float  # [N s]
-    first_contact_s: Optional[float]
-    detect_time_s: Optional[float]
+    first_contact_s: float | None
+    detect_time_s: float | None
     mode_switches: list[tuple[float, int]]  # (time [s], reaction mode) as the mode changed
     log: str  # the run's log, beside results.json
     log_complete: bool  # every per-step channel holds every step
-    strategy: Optional[str] = None  # the reaction strategy (run_obstacle)
-    detector: Optional[str] = None  # the detector the reflex follows, realistic sensors (run_obstacle_detectors)
-    udp_receive_drops: Optional[int] = None  # the kernel's drops during the run (None: not counted)
+    strategy: str | None = None  # the reaction strategy (run_obstacle)
+    detector: str | None = None  # the detector the reflex follows, realistic sensors (run_obstacle_detectors)
+    udp_receive_drops: int | None = None  # the kernel's drops during the run (None: not counted)
 
     def to_dict(self) -> dict[str, Any]:
         """As results.json holds it: the figures, then strategy or detector where set, then the drops."""
@@ -188,7 +188,7 @@ def contact_figures(log_path: str, observer: str = "second_order") -> ObstacleRo
     )
 
 
-def run_obstacle(out_dir: str, url: Optional[str], progress: Callable[[str], None]) -> list[ObstacleRow]:
+def run_obstacle(out_dir: str, url: str | None, progress: Callable[[str], None]) -> list[ObstacleRow]:
     cfg = OBSERVERS["second_order"]
     th = launcher.calibrate(ARMS["rigid"], cfg, os.path.join(out_dir, "threshold_obstacle.yaml"))
     rows = []
@@ -223,7 +223,7 @@ ISO_TS_15066_QUASI_STATIC_N = 140.0
 ISO_TS_15066_TRANSIENT_N = 280.0
 
 
-def run_obstacle_detectors(out_dir: str, url: Optional[str], progress: Callable[[str], None]) -> list[ObstacleRow]:
+def run_obstacle_detectors(out_dir: str, url: str | None, progress: Callable[[str], None]) -> list[ObstacleRow]:
     """The obstacle with realistic sensors, the reflex triggered by each
     detector in turn, each calibrated for 1 false alarm per hour on the
     constant-velocity family (seeds 101, 102; the run uses seed 7)."""
@@ -262,7 +262,7 @@ def run_obstacle_detectors(out_dir: str, url: Optional[str], progress: Callable[
 
 
 def run(
-    out_dir: str, url: Optional[str] = None, progress: Callable[[str], None] = print
+    out_dir: str, url: str | None = None, progress: Callable[[str], None] = print
 ) -> tuple[list[ObserverRow], list[ObstacleRow], dict[str, Any]]:
     """cdi-run paper: calibrates, runs every arm x sensor x case and the obstacle, writes results.json.
 

@@ -7,7 +7,7 @@ import re
 import sys
 import sysconfig
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BUILD = os.environ.get("CDI_BUILD_DIR", os.path.join(REPO, "build"))
@@ -102,7 +102,7 @@ def channel_names() -> list[str]:
     return list(_channels().ports)
 
 
-def default_lcm_url(port: Optional[int] = None) -> str:
+def default_lcm_url(port: int | None = None) -> str:
     """cdi's default LCM URL (kDefaultUrl), optionally on another port (the
     tests give each run its own)."""
     url = _channels().url

@@ -32,7 +32,7 @@ import math
 import os
 import sys
 from collections.abc import Sequence
-from typing import Any, Optional
+from typing import Any
 
 from cdi_tools import atomic, auth, exit_codes, input_files, logs, paths
 from cdi_tools.argtypes import Parser
@@ -55,7 +55,7 @@ def _norm(v: Sequence[float]) -> float:
     return math.hypot(v[0], v[1], v[2])
 
 
-def sample_rate(status: list) -> Optional[float]:
+def sample_rate(status: list) -> float | None:
     """The log's sample rate [Hz] from its status times (the median interval
     of the first 200), or None with fewer than two samples."""
     t = [m.sim_time for m in status[:200]]
@@ -70,7 +70,7 @@ def _residual_panel(
     joints: list[int],
     lo_t: float,
     hi_t: float,
-    onset: Optional[float],
+    onset: float | None,
     latched: Any,
     legend: bool,
 ) -> None:
@@ -106,7 +106,7 @@ def _residual_panel(
         ax.legend(fontsize=7, ncol=2, loc="upper left")
 
 
-def _force_panel(ax: Any, name: str, truth: list, events: list, center: Optional[float], zoom_s: float) -> None:
+def _force_panel(ax: Any, name: str, truth: list, events: list, center: float | None, zoom_s: float) -> None:
     if center is not None:
         lo_t, hi_t = center - 2 * zoom_s, center + 4 * zoom_s
         tt = [m for m in truth if lo_t <= m.sim_time <= hi_t]
@@ -140,11 +140,11 @@ OVERLAY_MAX_JOINTS = 3
 
 def figure(
     log_path: str,
-    observers: Optional[list[str]] = None,
+    observers: list[str] | None = None,
     zoom_s: float = 0.06,
-    truth_path: Optional[str] = None,
+    truth_path: str | None = None,
     layout: str = "auto",
-    key_file: Optional[str] = "auto",
+    key_file: str | None = "auto",
     insecure: bool = False,
     allow_damaged: bool = False,
     notes: Sequence[str] = (),
@@ -266,7 +266,7 @@ class Unauthenticated(ValueError):
     """A log to plot has no key to authenticate it, and --insecure was not given."""
 
 
-def read_verified(path: str, key_file: Optional[str] = "auto", insecure: bool = False) -> logs.Log:
+def read_verified(path: str, key_file: str | None = "auto", insecure: bool = False) -> logs.Log:
     """The log at `path`, every event authenticated with `key_file` or, for
     "auto", the run's key beside it (<log>.key); what fails is left out and
     counted (Log.refused).
@@ -294,12 +294,12 @@ def authentication_drops(log: logs.Log) -> str:
 
 def write(
     log_path: str,
-    out: Optional[str] = None,
-    observers: Optional[list[str]] = None,
-    truth_path: Optional[str] = None,
+    out: str | None = None,
+    observers: list[str] | None = None,
+    truth_path: str | None = None,
     layout: str = "auto",
     allow_damaged: bool = False,
-    key_file: Optional[str] = "auto",
+    key_file: str | None = "auto",
     insecure: bool = False,
 ) -> str:
     """Writes the PNG (default: the log's name with .png) through the one
@@ -384,12 +384,12 @@ def parser() -> Parser:
     return ap
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     """cdi-plot's command line; SIGINT and SIGTERM exit 130 with nothing written."""
     return exit_codes.run_interruptible("cdi-plot", lambda: _main(argv))
 
 
-def _main(argv: Optional[list[str]]) -> int:
+def _main(argv: list[str] | None) -> int:
     args = parser().parse_args(argv)
     try:
         written = write(

@@ -3,7 +3,7 @@ the recorded LCM logs (read through the generated Python types)."""
 
 import os
 from collections.abc import Sequence
-from typing import Any, Optional, Union
+from typing import Any
 
 import matplotlib
 
@@ -47,7 +47,7 @@ def plot_obstacle(out_dir: str, obstacle: Sequence[paper.ObstacleRow]) -> str:
     return "obstacle_contact_force.png"
 
 
-def udp_drop_summary(rows: Sequence[Union[paper.ObserverRow, paper.ObstacleRow]]) -> str:
+def udp_drop_summary(rows: Sequence[paper.ObserverRow | paper.ObstacleRow]) -> str:
     """Total kernel receive-buffer drops over the runs ("not measured" where
     /proc/net/snmp could not be read)."""
     counts: dict[str, Any] = {r.log: r.udp_receive_drops for r in rows}
@@ -56,7 +56,7 @@ def udp_drop_summary(rows: Sequence[Union[paper.ObserverRow, paper.ObstacleRow]]
     return str(sum(counts.values()))
 
 
-def fmt(v: Optional[float], spec: str = ".1f") -> str:
+def fmt(v: float | None, spec: str = ".1f") -> str:
     return "—" if v is None else format(v, spec)
 
 
@@ -245,7 +245,7 @@ def write(
     obstacle = obstacle + by_detector
     images.append(plot_obstacle(out_dir, [o for o in obstacle if o.detector is None]))
     images += [plot_run(out_dir, o.log, o.log) for o in obstacle]  # every log of the job through cdi-plot
-    every: list[Union[paper.ObserverRow, paper.ObstacleRow]] = [*rows, *obstacle]
+    every: list[paper.ObserverRow | paper.ObstacleRow] = [*rows, *obstacle]
     incomplete = [r.log for r in every if not r.log_complete]
     drops = udp_drop_summary(every)
     lines += [

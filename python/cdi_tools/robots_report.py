@@ -24,7 +24,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass
-from typing import Optional, cast
+from typing import cast
 
 from cdi_tools import atomic, exit_codes, sweep_summary
 from cdi_tools.argtypes import Parser
@@ -40,15 +40,15 @@ class OperatingPoint:
 
     arm: str
     detector: str
-    scale: Optional[float]
+    scale: float | None
     fa_count: int
     fa_hours: float
-    p_detect: Optional[float]
-    delay_median_ms: Optional[float]  # inf: a miss
-    delay_p95_ms: Optional[float]  # inf: a miss
-    ratio_median: Optional[float]
-    isolation_accuracy: Optional[float]
-    force_error_settled_median_N: Optional[float]
+    p_detect: float | None
+    delay_median_ms: float | None  # inf: a miss
+    delay_p95_ms: float | None  # inf: a miss
+    ratio_median: float | None
+    isolation_accuracy: float | None
+    force_error_settled_median_N: float | None
 
 
 def operating_points(sweep_dir: str, sensor: str) -> list[OperatingPoint]:
@@ -89,7 +89,7 @@ def profile_points(sweep_dir: str, sensor: str) -> list[PerProfile]:
     return [p for p in summary.per_profile if p.sensor == sensor]
 
 
-def best(points: list[OperatingPoint]) -> Optional[OperatingPoint]:
+def best(points: list[OperatingPoint]) -> OperatingPoint | None:
     """The lowest median delay / limit among the points detecting at least half the collisions."""
     ok = [
         p
@@ -107,7 +107,7 @@ def render(
     robots: list[OperatingPoint],
     sensor: str,
     command: str,
-    profiles: Optional[list[PerProfile]] = None,
+    profiles: list[PerProfile] | None = None,
 ) -> str:
     lines = [
         "# cdi robots report\n",
@@ -177,7 +177,7 @@ def parser() -> Parser:
     return ap
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         planar = operating_points(args.planar, args.sensor)

@@ -28,8 +28,8 @@ import shutil
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
-from typing import Any, Callable, Optional
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from cdi_tools import paths
 from cdi_tools.argtypes import integer_in, number_in
@@ -63,14 +63,14 @@ def _tool(name: str) -> str:
     return path
 
 
-def _clock(seconds: Optional[float]) -> str:
+def _clock(seconds: float | None) -> str:
     if seconds is None or seconds < 0 or seconds != seconds:
         return "?"
     t = int(seconds + 0.5)
     return f"{t // 3600}h{(t // 60) % 60:02d}m" if t >= 3600 else f"{t // 60}m{t % 60:02d}s"
 
 
-def _parse_clock(text: str) -> Optional[float]:
+def _parse_clock(text: str) -> float | None:
     m = re.fullmatch(r"(\d+)h(\d+)m", text) or re.fullmatch(r"(\d+)m(\d+)s", text)
     if not m:
         return None
@@ -83,10 +83,10 @@ def batch_script(
     out_dir: str,
     shards: int,
     cpus_per_task: int,
-    partition: Optional[str] = None,
-    time_limit: Optional[str] = None,
+    partition: str | None = None,
+    time_limit: str | None = None,
     sbatch_args: Sequence[str] = (),
-    cdi_sweep: Optional[str] = None,
+    cdi_sweep: str | None = None,
 ) -> str:
     """The sbatch script: array task i runs shard i of `shards`.
 
@@ -151,7 +151,7 @@ def _run_record(out_dir: str, index: int, shards: int) -> dict[str, str]:
         return dict(line.split(" ", 1) for line in f.read().splitlines() if " " in line)
 
 
-def _last_progress(log: str) -> Optional[tuple]:
+def _last_progress(log: str) -> tuple | None:
     """The last progress line cdi-sweep has written to a task's log:
     (runs done, runs, simulated h, times real time, ETA text), or None."""
     try:
@@ -184,11 +184,11 @@ class SlurmSweep:
         out_dir: str,
         shards: int,
         cpus_per_task: int = 1,
-        partition: Optional[str] = None,
-        time_limit: Optional[str] = None,
+        partition: str | None = None,
+        time_limit: str | None = None,
         sbatch_args: Sequence[str] = (),
         poll: float = 10.0,
-        deadline: Optional[float] = None,
+        deadline: float | None = None,
         progress: Callable[[str], None] = print,
     ):
         if shards < 1:
@@ -254,14 +254,14 @@ class SlurmSweep:
         self._save_jobs()
         return job
 
-    def _latest_job(self, index: int) -> Optional[str]:
+    def _latest_job(self, index: int) -> str | None:
         """The job of shard `index`'s last attempt."""
         for j in reversed(self.jobs):
             if index in j["shards"]:
                 return j["job"]
         return None
 
-    def queued(self, pending: Sequence[int]) -> Optional[dict[int, str]]:
+    def queued(self, pending: Sequence[int]) -> dict[int, str] | None:
         """Shard -> state ("PENDING", "RUNNING", ...) of every shard in `pending`
         whose last attempt's task is still queued, or None when squeue failed.
         Only each shard's last job is asked about (one squeue per job): a job
@@ -285,7 +285,7 @@ class SlurmSweep:
                     states[int(parts[1])] = parts[2]
         return states
 
-    def _log(self, index: int) -> Optional[str]:
+    def _log(self, index: int) -> str | None:
         job = self._latest_job(index)
         return os.path.join(self.out_dir, "slurm", f"shard-{index}-job-{job}.log") if job else None
 

@@ -26,8 +26,8 @@ import signal
 import subprocess
 import tempfile
 import time
-from collections.abc import Sequence
-from typing import Any, Callable, Optional
+from collections.abc import Callable, Sequence
+from typing import Any
 
 CLUSTER_SUBNET = "10.78.0"
 PR_SET_PDEATHSIG = 1
@@ -73,7 +73,7 @@ class LocalCluster:
     @throws RuntimeError naming the daemon and its log when the cluster does not come up
     """
 
-    def __init__(self, cpus: Optional[int] = None, tag: Optional[str] = None, ready_timeout: float = 60.0):
+    def __init__(self, cpus: int | None = None, tag: str | None = None, ready_timeout: float = 60.0):
         self.cpus = cpus or os.cpu_count() or 1
         self.ns = tag or f"cdislurm{os.getpid() % 100000}"
         self.dir = tempfile.mkdtemp(prefix="cdi-slurm-")
@@ -93,7 +93,7 @@ class LocalCluster:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def env(self, extra: Optional[dict[str, str]] = None) -> dict[str, str]:
+    def env(self, extra: dict[str, str] | None = None) -> dict[str, str]:
         """This environment with SLURM_CONF pointing at the cluster's slurm.conf."""
         e = dict(os.environ, SLURM_CONF=self.conf)
         e.update(extra or {})

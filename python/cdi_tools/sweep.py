@@ -39,9 +39,9 @@ import os
 import re
 import statistics
 import subprocess
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Union
+from typing import Any
 
 from cdi_tools import atomic, paths
 from cdi_tools.sweep_summary import (
@@ -147,8 +147,8 @@ def report_columns() -> ReportColumns:
 def run_cdi_sweep(
     sweep_file: str,
     out_dir: str,
-    jobs: Optional[int] = None,
-    shard: Optional[str] = None,
+    jobs: int | None = None,
+    shard: str | None = None,
     quiet: bool = False,
     force: bool = False,
 ) -> None:
@@ -321,7 +321,7 @@ def read_row_files(files: Sequence[str]) -> tuple[list[str], list[list[str]]]:
     """
     if not files:
         raise ValueError("no rows file to read")
-    header: Optional[list[str]] = None
+    header: list[str] | None = None
     rows: list[list[str]] = []
     for f in files:
         with open(f, newline="") as fh:
@@ -390,7 +390,7 @@ def write_rows(path: str, header: Sequence[str], rows: Sequence[Sequence[str]]) 
         w.writerows(rows)
 
 
-def _num(s: str) -> Optional[float]:
+def _num(s: str) -> float | None:
     return float(s) if s != "" else None
 
 
@@ -412,7 +412,7 @@ def poisson_upper95(k: int) -> float:
     return 0.5 * (lo + hi)
 
 
-def _median(xs: Sequence[float]) -> Optional[float]:
+def _median(xs: Sequence[float]) -> float | None:
     return statistics.median(xs) if xs else None
 
 
@@ -432,7 +432,7 @@ def _limit_rate(column: str) -> float:
     return float(m.group(1))
 
 
-def _pct(xs: Sequence[float], p: float) -> Optional[float]:
+def _pct(xs: Sequence[float], p: float) -> float | None:
     """Nearest-rank percentile."""
     if not xs:
         return None
@@ -565,7 +565,7 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> SweepSumma
         )
 
     # Operating points: per arm x sensor x detector, the most sensitive scale at <= target.
-    def operating_scale(arm: str, sensor: str, det: str, target: float) -> Optional[float]:
+    def operating_scale(arm: str, sensor: str, det: str, target: float) -> float | None:
         ok = []
         for s in scales:
             f = fa_of.get((arm, sensor, det, s))
@@ -601,7 +601,7 @@ def summarize(header: Sequence[str], raw: Sequence[Sequence[str]]) -> SweepSumma
                     EqualRate(arm=arm, sensor=sensor, target=label, target_per_h=target, detector=det, point=point)
                 )
 
-    curves: list[Union[Curve, LimitCurve]] = []
+    curves: list[Curve | LimitCurve] = []
     for arm, sensor in groups:
         for det in detectors:
             for s in scales:
@@ -939,8 +939,8 @@ def plot(out_dir: str, summary: SweepSummary, header: Sequence[str], raw: Sequen
             if (e.arm, e.sensor, e.target) == (arm, sensor, "1 per hour") and e.point is not None:
                 sel[e.detector] = e.point.scale
         # (delay [ms], magnitude [N] or None, point along the link [x length])
-        pts: dict[str, list[tuple[float, Optional[float], float]]] = {det: [] for det in summary.detectors}
-        limits: list[tuple[float, Optional[float], float]] = []
+        pts: dict[str, list[tuple[float, float | None, float]]] = {det: [] for det in summary.detectors}
+        limits: list[tuple[float, float | None, float]] = []
         for r in raw:
             if (r[col["kind"]], r[col["arm"]], r[col["sensor"]]) != ("collision", arm, sensor) or not r[col["onset_s"]]:
                 continue
@@ -1140,12 +1140,12 @@ def write_report(out_dir: str, summary: SweepSummary, plots: Sequence[str], comm
 def run(
     out_dir: str,
     sweep_file: str,
-    jobs: Optional[int] = None,
-    shard: Optional[str] = None,
+    jobs: int | None = None,
+    shard: str | None = None,
     merge_only: bool = False,
     progress: Callable[..., None] = print,
     force: bool = False,
-) -> Optional[SweepSummary]:
+) -> SweepSummary | None:
     """cdi-run sweep: runs (unless merge_only) and reports. With `shard`
     only that part runs and nothing is merged. `force`: clear another
     sweep's files from out_dir first (cdi-sweep --force)."""

@@ -13,15 +13,15 @@ and the key.
 import json
 import math
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, dataclass, field, fields, is_dataclass
-from typing import Any, Callable, Optional, TypeVar, Union
+from typing import Any, TypeVar
 
 MISS = "miss"  # summary.json's word for an infinite delay statistic
 LIMIT = "limit"  # the detector name of a curve of the statistical limit
 
 
-def _delay_out(v: Optional[float]) -> Union[float, str, None]:
+def _delay_out(v: float | None) -> float | str | None:
     return MISS if v is not None and math.isinf(v) else v
 
 
@@ -57,7 +57,7 @@ class _Obj:
             raise self._bad(key, "an integer")
         return v
 
-    def opt_integer(self, key: str) -> Optional[int]:
+    def opt_integer(self, key: str) -> int | None:
         if key in self.d and self.d[key] is None:
             return None
         return self.integer(key)
@@ -75,7 +75,7 @@ class _Obj:
             raise self._bad(key, "a number")
         return n
 
-    def opt_number(self, key: str) -> Optional[float]:
+    def opt_number(self, key: str) -> float | None:
         if key in self.d and self.d[key] is None:
             return None
         v = self.d.get(key)
@@ -84,7 +84,7 @@ class _Obj:
             raise self._bad(key, "a number or null")
         return n
 
-    def delay(self, key: str) -> Optional[float]:
+    def delay(self, key: str) -> float | None:
         """A delay statistic: a number, "miss" (read as inf) or null."""
         v = self.d.get(key)
         if v == MISS:
@@ -127,7 +127,7 @@ class _Obj:
         return v
 
 
-def _as_num(v: Any) -> Optional[float]:
+def _as_num(v: Any) -> float | None:
     """v if it is a number as JSON holds one (an int or a float, not a bool), else None."""
     return v if isinstance(v, (int, float)) and not isinstance(v, bool) else None
 
@@ -155,15 +155,15 @@ class DelayStats:
 
     runs: int
     detected: int
-    p_detect: Optional[float]  # detected / runs (None: no run)
-    delay_median_ms: Optional[float] = field(metadata=_DELAY)  # [ms]; inf: a miss
-    delay_p95_ms: Optional[float] = field(metadata=_DELAY)  # nearest rank [ms]; inf: a miss
-    delay_max_ms: Optional[float] = field(metadata=_DELAY)  # [ms]; inf: a miss
-    isolation_accuracy: Optional[float]  # of the detected runs that name a link, the share naming the link hit
-    force_error_latch_median_N: Optional[float]  # [N]
-    force_error_settled_median_N: Optional[float]  # [N]
-    limit_median_ms: Optional[float]  # the statistical limit at 1/h [ms]
-    ratio_median: Optional[float]  # median delay / limit over the detected runs whose limit is > 0
+    p_detect: float | None  # detected / runs (None: no run)
+    delay_median_ms: float | None = field(metadata=_DELAY)  # [ms]; inf: a miss
+    delay_p95_ms: float | None = field(metadata=_DELAY)  # nearest rank [ms]; inf: a miss
+    delay_max_ms: float | None = field(metadata=_DELAY)  # [ms]; inf: a miss
+    isolation_accuracy: float | None  # of the detected runs that name a link, the share naming the link hit
+    force_error_latch_median_N: float | None  # [N]
+    force_error_settled_median_N: float | None  # [N]
+    limit_median_ms: float | None  # the statistical limit at 1/h [ms]
+    ratio_median: float | None  # median delay / limit over the detected runs whose limit is > 0
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -191,8 +191,8 @@ class FalseAlarms:
     scale: float
     count: int
     hours: float  # force-free exposure after the hold-off [h]
-    rate_per_h: Optional[float]  # count / hours (None: no exposure)
-    upper95_per_h: Optional[float]  # the exact Poisson 95 % upper bound / hours
+    rate_per_h: float | None  # count / hours (None: no exposure)
+    upper95_per_h: float | None  # the exact Poisson 95 % upper bound / hours
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -239,7 +239,7 @@ class OperatingPoint:
         }
 
 
-def _operating_point(o: _Obj, _key: str) -> Optional[OperatingPoint]:
+def _operating_point(o: _Obj, _key: str) -> OperatingPoint | None:
     """An equal-rate row's point: its keys are the row's own, "scale" null where no scale reaches the target."""
     return _read(OperatingPoint, o) if o.opt_number("scale") is not None else None
 
@@ -254,10 +254,10 @@ class EqualRate:
     target_per_h: float  # [1/h]
     detector: str
     # its most sensitive scale at <= the target; None: no scale reaches it
-    point: Optional[OperatingPoint] = field(metadata={_READ: _operating_point})
+    point: OperatingPoint | None = field(metadata={_READ: _operating_point})
 
     @property
-    def scale(self) -> Optional[float]:
+    def scale(self) -> float | None:
         return self.point.scale if self.point is not None else None
 
     def to_json(self) -> dict[str, Any]:
@@ -279,8 +279,8 @@ class Curve:
     sensor: str
     detector: str
     scale: float
-    fa_per_h: Optional[float]  # [1/h]
-    fa_upper95_per_h: Optional[float]  # [1/h]
+    fa_per_h: float | None  # [1/h]
+    fa_upper95_per_h: float | None  # [1/h]
     fa_count: int
     fa_hours: float  # [h]
     stats: DelayStats = field(metadata=_STATS)
@@ -304,7 +304,7 @@ class LimitAtRate:
     """The statistical limit's median delay at one false-alarm rate."""
 
     rate_per_h: float  # [1/h]
-    limit_median_ms: Optional[float]  # [ms]; None: the limit is beyond the window for most runs
+    limit_median_ms: float | None  # [ms]; None: the limit is beyond the window for most runs
 
     def to_json(self) -> dict[str, Any]:
         return {"rate_per_h": self.rate_per_h, "limit_median_ms": self.limit_median_ms}
@@ -336,7 +336,7 @@ class Condition:
     motion: str
     sensor: str
     profile: str
-    link: Optional[int]
+    link: int | None
     detector: str
     scale: float  # the 1/h operating point, or the largest scale if none reaches it
     at_1_per_h: bool  # the scale reaches 1/h
@@ -366,11 +366,11 @@ class WorstCondition:
     motion: str
     sensor: str
     profile: str
-    link: Optional[int]
+    link: int | None
     ratio_median: float
-    delay_median_ms: Optional[float] = field(metadata=_DELAY)  # [ms]; inf: a miss
-    limit_median_ms: Optional[float]  # [ms]
-    p_detect: Optional[float]
+    delay_median_ms: float | None = field(metadata=_DELAY)  # [ms]; inf: a miss
+    limit_median_ms: float | None  # [ms]
+    p_detect: float | None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -393,10 +393,10 @@ class PerDetector:
 
     detector: str
     conditions: int  # conditions with a median delay / limit
-    median_ratio: Optional[float]  # median over them
+    median_ratio: float | None  # median over them
     worst: tuple[WorstCondition, ...]  # the five largest, largest first
     # the smallest armed_fraction of its rows (every run, scale and sensor); None: no row has one
-    armed_fraction_min: Optional[float]
+    armed_fraction_min: float | None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -442,7 +442,7 @@ class ConditionKey:
     motion: str
     sensor: str
     profile: str
-    link: Optional[int]
+    link: int | None
     detector: str
     scale: float
 
@@ -522,8 +522,8 @@ class Generalization:
     motions: str  # which family
     fa_count: int
     fa_hours: float  # [h]
-    fa_per_h: Optional[float]  # [1/h]
-    fa_upper95_per_h: Optional[float]  # [1/h]
+    fa_per_h: float | None  # [1/h]
+    fa_upper95_per_h: float | None  # [1/h]
     stats: DelayStats = field(metadata=_STATS)
 
     def to_json(self) -> dict[str, Any]:
@@ -540,7 +540,7 @@ class Generalization:
         }
 
 
-def _curves(o: _Obj, key: str) -> tuple[Union[Curve, LimitCurve], ...]:
+def _curves(o: _Obj, key: str) -> tuple[Curve | LimitCurve, ...]:
     """summary.json "curves": each item a detector's (a Curve) or the limit's (detector "limit", a LimitCurve)."""
     return tuple(_read(LimitCurve, c) if c.text("detector") == LIMIT else _read(Curve, c) for c in o.objs(key))
 
@@ -560,15 +560,15 @@ class SweepSummary:
     false_alarms: tuple[FalseAlarms, ...]
     equal_rate: tuple[EqualRate, ...]
     # per arm x sensor: each detector's scales, then the limit
-    curves: tuple[Union[Curve, LimitCurve], ...] = field(metadata={_READ: _curves})
+    curves: tuple[Curve | LimitCurve, ...] = field(metadata={_READ: _curves})
     conditions: tuple[Condition, ...]
     per_detector: tuple[PerDetector, ...]
     per_profile: tuple[PerProfile, ...]
     limit_check: LimitCheck
     # A sweep with a target axis (calibration.target_rates_per_hour): its rates and the false alarms at
     # each; the rest of the summary is the first rate's. Both None without an axis (summary.json: no key).
-    targets_per_hour: Optional[tuple[float, ...]] = None
-    false_alarms_by_target: Optional[tuple[FalseAlarmsAtTarget, ...]] = None
+    targets_per_hour: tuple[float, ...] | None = None
+    false_alarms_by_target: tuple[FalseAlarmsAtTarget, ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
         """As summary.json holds it."""
@@ -611,9 +611,9 @@ _Reader = Callable[[_Obj], Any]
 _BY_TYPE: dict[Any, Callable[[_Obj, str], Any]] = {
     str: _Obj.text,
     int: _Obj.integer,
-    Optional[int]: _Obj.opt_integer,
+    (int | None): _Obj.opt_integer,
     float: _Obj.number,
-    Optional[float]: _Obj.opt_number,
+    (float | None): _Obj.opt_number,
     bool: _Obj.flag,
     tuple[float, ...]: _Obj.numbers,
     tuple[str, ...]: _Obj.texts,

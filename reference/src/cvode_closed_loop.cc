@@ -27,7 +27,7 @@ using plant::ForceSpec;
 using reaction::TrackingController;
 namespace {
 
-using namespace internal;  // NOLINT: the SUNDIALS owners
+using namespace internal;  // the SUNDIALS owners
 
 // A chain's Pinocchio model with its own workspace (one per model the
 // right-hand side evaluates: the plant's and each observer's).

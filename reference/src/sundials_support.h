@@ -105,7 +105,7 @@ struct DenseBdf {
 
   template <typename Ode>
   DenseBdf(Ode& ode, double rtol, double atol)
-      : y(ode.size(), ctx.ctx), cv(ctx.ctx), a(ode.size(), ctx.ctx), ls(y.v, a.m, ctx.ctx) {
+      : ctx(), y(ode.size(), ctx.ctx), cv(ctx.ctx), a(ode.size(), ctx.ctx), ls(y.v, a.m, ctx.ctx) {
     ode.Initial(y.data());
     Check(CVodeInit(cv.mem, RhsOf<Ode>, 0.0, y.v), "CVodeInit");
     Check(CVodeSStolerances(cv.mem, rtol, atol), "CVodeSStolerances");

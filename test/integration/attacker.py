@@ -24,7 +24,6 @@ import secrets
 import struct
 import sys
 import time
-from typing import Union
 
 import lcm
 
@@ -57,7 +56,7 @@ def main() -> int:
 
     sent: dict[str, dict[str, int]] = {}
 
-    def send(channel: str, data: Union[bytes, bytearray], cause: str) -> None:
+    def send(channel: str, data: bytes | bytearray, cause: str) -> None:
         bus(channel).publish(channel, bytes(data))
         base = "OBSERVER_STATUS" if channel.startswith("OBSERVER_STATUS") else channel
         sent.setdefault(base, {}).setdefault(cause, 0)

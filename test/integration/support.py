@@ -5,8 +5,8 @@ import signal
 import tempfile
 import threading
 import unittest
-from collections.abc import Sequence
-from typing import Any, Callable, Optional
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import lcm
 
@@ -95,14 +95,14 @@ def paced(argv: Sequence[str]) -> list[str]:
 
 
 # (log path, exit codes or None, ProcessFailed or None): what run_distributed returns.
-RunResult = tuple[str, Optional[dict[str, int]], Optional[launcher.ProcessFailed]]
+RunResult = tuple[str, dict[str, int] | None, launcher.ProcessFailed | None]
 
 
 def run_distributed(
     port: int,
     name: str,
     processes: Sequence[tuple[str, Sequence[str]]],
-    during: Optional[During] = None,
+    during: During | None = None,
     expect_failure: bool = False,
 ) -> RunResult:
     """One recorded distributed run: lcm-logger first (ready by probe), an

@@ -20,8 +20,8 @@ import signal
 import stat
 import tempfile
 import unittest
-from collections.abc import Iterator
-from typing import IO, Any, Callable
+from collections.abc import Callable, Iterator
+from typing import IO, Any
 from unittest import mock
 
 from cdi_tools import atomic

@@ -12,7 +12,7 @@ import subprocess
 import sys
 import unittest
 from collections.abc import Sequence
-from typing import Any, Optional
+from typing import Any
 
 import lcm
 
@@ -38,7 +38,7 @@ TESTER_PERMISSIONS = """publishers:
 
 
 # What run_pair's last run measured beside its log.
-LAST_RUN: dict[str, Optional[int]] = {}
+LAST_RUN: dict[str, int | None] = {}
 
 
 def run_pair(
@@ -48,10 +48,10 @@ def run_pair(
     duration: float = 2.0,
     sensor: str = "config/sensors/ideal.yaml",
     seed: int = 1,
-    during: Optional[support.During] = None,
+    during: support.During | None = None,
     plant_extra: Sequence[str] = (),
     expect_fail: bool = False,
-    permissions: Optional[str] = None,
+    permissions: str | None = None,
 ) -> tuple[str, dict[str, int]]:
     out = support.out_dir("cl")
     u = support.url(port)

@@ -14,8 +14,8 @@ import csv
 import os
 import subprocess
 import unittest
-from collections.abc import Sequence
-from typing import Any, Callable, Optional
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import support
 from cdi_tools import auth, launcher, logs, paths, plot
@@ -33,7 +33,7 @@ F = "{:.17g}".format
 
 
 def log_to_csv(
-    log_path: str, csv_path: str, flexible: bool, force_columns: bool = True, until: Optional[float] = None
+    log_path: str, csv_path: str, flexible: bool, force_columns: bool = True, until: float | None = None
 ) -> None:
     """What a lab would record: time, encoders, motor torque, and (here from
     ground truth) the measured contact force; optionally only before `until` [s]."""

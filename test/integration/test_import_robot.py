@@ -28,7 +28,8 @@ import csv
 import os
 import subprocess
 import unittest
-from typing import Any, Callable, Optional
+from collections.abc import Callable
+from typing import Any
 
 import support
 from cdi_tools import auth, launcher, logs, paths, plot
@@ -441,8 +442,8 @@ class ImportRobot(unittest.TestCase):
 
         def variant(
             name: str,
-            header_edit: Optional[Callable[[str], str]] = None,
-            columns_edit: Optional[Callable[[list[str]], list[str]]] = None,
+            header_edit: Callable[[str], str] | None = None,
+            columns_edit: Callable[[list[str]], list[str]] | None = None,
         ) -> str:
             ls = list(lines)
             if header_edit:

@@ -7,7 +7,7 @@ import math
 import os
 import subprocess
 import unittest
-from typing import Any, Optional
+from typing import Any
 
 import lcm
 
@@ -41,8 +41,8 @@ class Observer(unittest.TestCase):
         support.require_private_netns(self)
 
     def run_live(
-        self, port: int, duration: float = 6.5, during: Optional[support.During] = None
-    ) -> tuple[str, Optional[dict[str, int]]]:
+        self, port: int, duration: float = 6.5, during: support.During | None = None
+    ) -> tuple[str, dict[str, int] | None]:
         path, codes, _ = support.run_distributed(
             port,
             "obs-live",

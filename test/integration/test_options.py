@@ -27,8 +27,8 @@ import re
 import subprocess
 import tempfile
 import unittest
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from cdi_tools import paths
 from cdi_tools.argtypes import CHECK_OPTIONS, IntegerIn, NumberIn

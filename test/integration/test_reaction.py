@@ -11,7 +11,7 @@ and the log stay readable.
 import os
 import signal
 import unittest
-from typing import Any, Optional
+from typing import Any
 
 import support
 from cdi_tools import launcher, logs
@@ -48,7 +48,7 @@ class Reaction(unittest.TestCase):
     def setUp(self) -> None:
         support.require_private_netns(self)
 
-    def run_obstacle(self, port: int, strategy: str, during: Optional[support.During] = None) -> support.RunResult:
+    def run_obstacle(self, port: int, strategy: str, during: support.During | None = None) -> support.RunResult:
         return support.run_distributed(
             port,
             f"react-{strategy}",

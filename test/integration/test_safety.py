@@ -32,7 +32,7 @@ import sys
 import tempfile
 import unittest
 from collections.abc import Iterable, Sequence
-from typing import Any, Optional
+from typing import Any
 
 import lcm
 
@@ -51,7 +51,7 @@ KEY = ""  # the bus key every log of the test is signed with (Safety.setUpClass)
 KEYED = ("cdi-import", "cdi-observer")  # they refuse to run without --key-file (or --insecure)
 
 
-def app(name: str, *args: object, key: Optional[str] = None, **kw: Any) -> "subprocess.CompletedProcess[str]":
+def app(name: str, *args: object, key: str | None = None, **kw: Any) -> "subprocess.CompletedProcess[str]":
     """Runs a cdi app; the keyed ones get --key-file `key` (default: KEY)."""
     argv = [paths.app(name), *map(str, args)]
     if name in KEYED and "--help" not in args:
@@ -66,7 +66,7 @@ def write_csv(
     path: str,
     rows: int = 2500,
     flexible: bool = False,
-    header_extra: Optional[Sequence[str]] = None,
+    header_extra: Sequence[str] | None = None,
     sep: str = ",",
     prefix_bytes: bytes = b"",
 ) -> None:
@@ -225,8 +225,8 @@ class Safety(unittest.TestCase):
         out: str,
         arm: str = RIGID,
         extra: Sequence[str] = (),
-        threshold: Optional[str] = None,
-        key: Optional[str] = None,
+        threshold: str | None = None,
+        key: str | None = None,
         observer: str = SECOND,
     ) -> "subprocess.CompletedProcess[str]":
         return app(

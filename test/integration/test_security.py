@@ -25,7 +25,7 @@ import subprocess
 import sys
 import unittest
 from collections.abc import Sequence
-from typing import Any, Optional
+from typing import Any
 
 import lcm
 
@@ -80,13 +80,13 @@ class Security(unittest.TestCase):
     def run_closed_loop(
         self,
         name: str,
-        attacker_args: Optional[Sequence[str]] = None,
+        attacker_args: Sequence[str] | None = None,
         mode: str = "lockstep",
         hosts: int = 1,
-        faults_plan: Optional[str] = None,
+        faults_plan: str | None = None,
         scenario: str = faults.SCENARIO,
         duration: float = 6.5,
-        key_file: Optional[str] = None,
+        key_file: str | None = None,
     ) -> tuple[str, dict[str, int], Any, launcher.Run]:  # sent: the attack JSON or None
         """The observer, the reaction following it and the plant, recorded;
         with attacker_args, attacker.py runs beside them (its own host with

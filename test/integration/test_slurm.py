@@ -18,7 +18,7 @@ import subprocess
 import sys
 import time
 import unittest
-from typing import Any, Optional
+from typing import Any
 
 import support
 from cdi_tools import paths, slurm, slurm_cluster
@@ -29,7 +29,7 @@ RUN_TIMEOUT = 300.0  # [s] a --slurm run of the tiny sweep: seconds of CPU, minu
 OUTPUTS = ("summary.json", "rows.csv", "conditions.csv")
 
 
-def sweep_process(out_dir: str, shard: str) -> Optional[int]:
+def sweep_process(out_dir: str, shard: str) -> int | None:
     """Pid of the cdi-sweep running `shard` into `out_dir`, or None."""
     for p in os.listdir("/proc"):
         if not p.isdigit():

@@ -13,7 +13,8 @@ import math
 import os
 import tempfile
 import unittest
-from typing import Any, Callable, Optional
+from collections.abc import Callable
+from typing import Any
 
 from cdi_tools import sweep_summary
 from cdi_tools.sweep_summary import (
@@ -37,7 +38,7 @@ from cdi_tools.sweep_summary import (
 )
 
 
-def stats(median_ms: float, limit_ms: Optional[float]) -> DelayStats:
+def stats(median_ms: float, limit_ms: float | None) -> DelayStats:
     return DelayStats(
         runs=4,
         detected=3,
