@@ -19,6 +19,12 @@ BUILD/generated/messages/include: cdi/messages/channels.h):
 @throws is not checked (what a function throws is read from its code, not
 from its declaration).
 
+Doxygen's own checks are on as well (Doxyfile: WARN_IF_INCOMPLETE_DOC,
+WARN_NO_PARAMDOC, warnings are errors), but Doxygen 1.9.4 reports only a
+function whose parameters are documented in part: not one without any
+@param, nor a missing @returns (the self-test's header shows both), which
+is why this check exists.
+
 Every public header is enforced. A header can be exempted in
 NOT_ENFORCED_FILES, a library as a whole in NOT_ENFORCED (--all lists their
 findings too, and they do not fail the check); both are empty.

@@ -318,17 +318,7 @@ std::optional<ChainObstacle> ScenarioObstacle(const SerialChain& chain, const st
     throw std::invalid_argument("scenario " + scenario.name + " has an obstacle, but arm " + arm_name +
                                 " has no collision spheres to touch it (links.<name>.collision_spheres)");
   }
-  const ObstacleSpec& o = scenario.obstacle;
-  ChainObstacle w;
-  w.shape = o.shape;
-  w.wall_point = o.wall_point;
-  w.wall_normal = o.wall_normal;
-  w.ball_center = o.ball_center;
-  w.ball_radius = o.ball_radius;
-  w.stiffness = o.stiffness;
-  w.dissipation = o.dissipation;
-  w.appear_time = o.appear_time;
-  return w;
+  return scenario.obstacle;
 }
 
 }  // namespace

@@ -55,20 +55,12 @@ namespace cdi::plant {
 /// A prescribed point force on one link of a chain (scenario.h).
 using ChainForce = ForceSpec;
 
-/// An obstacle the links' collision spheres can hit: a wall (a half-space)
-/// or a ball fixed in the world (e.g. a person's arm in the workspace).
-/// With appear_time > 0 it stands out of reach until then (something
-/// entering the workspace).
-struct ChainObstacle {
-  ObstacleShape shape = ObstacleShape::kWall;
-  Eigen::Vector3d wall_point = Eigen::Vector3d::Zero();     ///< wall: a point of the surface, world [m]
-  Eigen::Vector3d wall_normal = -Eigen::Vector3d::UnitX();  ///< wall: outward unit normal (into free space)
-  Eigen::Vector3d ball_center = Eigen::Vector3d::Zero();    ///< ball: its centre, world [m]
-  double ball_radius = 0.05;                                ///< ball: [m]
-  double stiffness = 1e6;                                   ///< Hertz modulus [Pa]
-  double dissipation = 0.5;                                 ///< Hunt–Crossley dissipation [s/m]
-  double appear_time = 0.0;                                 ///< in place from this time on [s]
-};
+/// An obstacle the links' collision spheres can hit: the scenario's wall (a
+/// half-space) or ball fixed in the world (e.g. a person's arm in the
+/// workspace), ObstacleSpec (scenario.h). The chain constructor reads its
+/// shape, surface, contact material and appear_time; its sphere fields are
+/// the Arm + Scenario constructor's (ObstacleSpec::scenario_sphere).
+using ChainObstacle = ObstacleSpec;
 
 /// One active external force on a chain, evaluated (ground truth; scenario.h).
 using ChainAppliedForce = AppliedForce;
