@@ -142,6 +142,9 @@ endif()
 # is found.
 install(EXPORT cdiTargets NAMESPACE cdi:: DESTINATION ${CDI_INSTALL_CMAKEDIR} FILE cdiTargets.cmake)
 install(EXPORT cdiLcmTargets NAMESPACE cdi:: DESTINATION ${CDI_INSTALL_CMAKEDIR} FILE cdiLcmTargets.cmake)
+# The prefix the build found Pinocchio in (the libpinocchio wheel's cmeel.prefix):
+# the package looks there first, so that a user's project needs only cdi's prefix.
+get_filename_component(CDI_PINOCCHIO_PREFIX "${pinocchio_DIR}/../../.." ABSOLUTE)
 configure_package_config_file(cmake/cdiConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/cdiConfig.cmake
                               INSTALL_DESTINATION ${CDI_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cdiConfigVersion.cmake

@@ -10,10 +10,10 @@ work=$(mktemp -d /tmp/cdi-install-XXXXXX)
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 cp -r "$src/examples/embed_observer" "$work/example"
-# Only the prefix, the system and the wheels' prefix (Pinocchio) are searched:
-# no path into the source or build tree other than the venv the wheels live in.
-site=$("$src/.venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
-cmake -S "$work/example" -B "$work/example-build" -DCMAKE_PREFIX_PATH="$work/prefix;$site/cmeel.prefix" \
+# As docs/guides/cmake-package.md says: only the prefix is given (the package
+# finds Pinocchio where cdi's build found it, in the venv's wheel); no path
+# into the source or build tree other than the venv the wheels live in.
+cmake -S "$work/example" -B "$work/example-build" -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >/dev/null
 if grep -r -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/prefix/lib/cmake/cdi" | grep -vq "$src/.venv/"; then
   echo "install.example: the example's build or the installed package refers to the source or build tree" >&2
@@ -22,6 +22,22 @@ if grep -r -e "$src" -e "$build" "$work/example-build/CMakeCache.txt" "$work/pre
 fi
 cmake --build "$work/example-build" >/dev/null
 "$work/example-build/embed_observer"
+# With the LCM wheel on the prefix path too (the guide's other case), the LCM
+# targets appear beside the core ones.
+site=$("$src/.venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+mkdir -p "$work/lcm-user"
+cat >"$work/lcm-user/CMakeLists.txt" <<'CML'
+cmake_minimum_required(VERSION 3.22)
+project(lcm_user LANGUAGES CXX)
+find_package(cdi 0.2 CONFIG REQUIRED)
+foreach(t cdi::observer cdi::messages cdi::recording)
+  if(NOT TARGET ${t})
+    message(FATAL_ERROR "${t} is not a target of the installed package")
+  endif()
+endforeach()
+CML
+cmake -S "$work/lcm-user" -B "$work/lcm-user-build" -DCMAKE_PREFIX_PATH="$work/prefix;$site" \
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >/dev/null
 for app in cdi-plant cdi-observer cdi-reaction cdi-calibrate cdi-reference cdi-sweep cdi-import; do
   got=$("$work/prefix/bin/$app" --version)
   [[ "$got" == "$app $version" ]] || { echo "install.example: '$app --version' said '$got', expected '$app $version'" >&2; exit 1; }
