@@ -20,6 +20,9 @@
 #   CvodeReference.DiscreteObserversStayWithin...     every observer against CVODE over seconds of arm
 #   CvodeReference.SimbodyPlantMatchesReference...    Simbody against CVODE over seconds of arm
 #   MomentumGlr.UnderEncoderNoiseAloneTheStatistic... a statistic's distribution from many samples
+#   MomentumGlr.StepOfExternalTorqueOnIrregularTimes. the estimate's bias over many irregular-time runs
+#                                                     (minutes under the sanitizers; UnderEncoderNoiseAloneOn-
+#                                                     IrregularTimes... runs the same windows sanitized)
 #   RobotSweepRun.PandaStepAndBallAreFoundOnTheirLink a robot sweep item end to end (calibration and runs
 #                                                     of the Panda; the robot tests below cover its parts)
 #   SpatialIdentification.RecordingFitOfThePanda...   the Panda's identification from a closed-loop
@@ -28,7 +31,7 @@
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 [[ "${CDI_SAN_COMPILER:-clang}" == gcc ]] && build="$repo/build-san-gcc" || build="$repo/build-san"
-slow='^(ObserverClosedLoop\.NoFalseAlarmInSixtySeconds|ModelIdentification\.RecoversTheArmsDynamics|ObserverClosedLoop\.PaperCasesAreIsolated|ObserverClosedLoop\.ShiftedBandCalibratesAndDetects|SweepRun\.MovingInObstacleIsHit|ReactionClosedLoop\.StopAndZeroGravity|ReactionClosedLoop\.ReflexLowersPeakForce|CvodeReference\.DiscreteObserversStayWithin|CvodeReference\.SimbodyPlantMatchesReference|MomentumGlr\.UnderEncoderNoiseAloneTheStatistic|RobotSweepRun\.PandaStepAndBallAreFoundOnTheirLink|SpatialIdentification\.RecordingFitOfThePanda)'
+slow='^(ObserverClosedLoop\.NoFalseAlarmInSixtySeconds|ModelIdentification\.RecoversTheArmsDynamics|ObserverClosedLoop\.PaperCasesAreIsolated|ObserverClosedLoop\.ShiftedBandCalibratesAndDetects|SweepRun\.MovingInObstacleIsHit|ReactionClosedLoop\.StopAndZeroGravity|ReactionClosedLoop\.ReflexLowersPeakForce|CvodeReference\.DiscreteObserversStayWithin|CvodeReference\.SimbodyPlantMatchesReference|MomentumGlr\.UnderEncoderNoiseAloneTheStatistic|MomentumGlr\.StepOfExternalTorqueOnIrregularTimes|RobotSweepRun\.PandaStepAndBallAreFoundOnTheirLink|SpatialIdentification\.RecordingFitOfThePanda)'
 tests=(apps_test common_test model_test chain_dynamics_test faults_test messages_test observer_test plant_test
        simbody_chain_test reaction_test recording_test reference_test robot_reference_test sim_test sweep_test
        robot_sweep_test robot_detection_test spatial_identification_test)
