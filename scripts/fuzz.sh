@@ -57,13 +57,14 @@ fuzz_one() {
   echo "fuzz: fuzz_$t (seed $seed): $done_runs executions, no crash, leak or sanitizer report ($((SECONDS - start)) s)"
 }
 # Two lanes of about equal length. yaml_configs, whose sweep files and robot
-# YAMLs read URDFs and whole configurations per input, is the slowest by far:
-# its executions are split in two parts of different seeds (7/10 in one lane,
-# 3/10 after the other targets in the other), together $runs.
-yaml_first=$((runs * 7 / 10))
+# YAMLs read URDFs and whole configurations per input, is the slowest per
+# input, csv_import next: one lane runs csv_import, then 1/3 of
+# yaml_configs' executions (seed 1); the other the four quick targets, then
+# the other 2/3 (seed 2); together $runs.
+yaml_first=$((runs / 3))
 pids=()
-fuzz_one yaml_configs "$yaml_first" 1 & pids+=($!)
-( for t in csv_import urdf fault_plan log_check lcm_decode; do fuzz_one "$t" || exit 1; done
+( fuzz_one csv_import || exit 1; fuzz_one yaml_configs "$yaml_first" 1 ) & pids+=($!)
+( for t in urdf fault_plan log_check lcm_decode; do fuzz_one "$t" || exit 1; done
   fuzz_one yaml_configs $((runs - yaml_first)) 2 ) & pids+=($!)
 status=0
 for p in "${pids[@]}"; do wait "$p" || status=1; done
