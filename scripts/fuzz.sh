@@ -58,10 +58,10 @@ fuzz_one() {
 }
 # Two lanes of about equal length. yaml_configs, whose sweep files and robot
 # YAMLs read URDFs and whole configurations per input, is the slowest per
-# input, csv_import next: one lane runs csv_import, then 1/3 of
+# input, csv_import next: one lane runs csv_import, then 2/5 of
 # yaml_configs' executions (seed 1); the other the four quick targets, then
-# the other 2/3 (seed 2); together $runs.
-yaml_first=$((runs / 3))
+# the other 3/5 (seed 2); together $runs.
+yaml_first=$((runs * 2 / 5))
 pids=()
 ( fuzz_one csv_import || exit 1; fuzz_one yaml_configs "$yaml_first" 1 ) & pids+=($!)
 ( for t in urdf fault_plan log_check lcm_decode; do fuzz_one "$t" || exit 1; done
