@@ -309,13 +309,13 @@ SerialChain ScenarioChain(const model::Arm& arm, const Scenario& scenario) {
   return chain;
 }
 
-std::optional<ChainObstacle> ScenarioObstacle(const SerialChain& chain, const std::string& arm_name,
-                                              const Scenario& scenario) {
+// The scenario's obstacle, if the arm or the scenario has a sphere to touch it.
+std::optional<ChainObstacle> ScenarioObstacle(const model::Arm& arm, const Scenario& scenario) {
   if (!scenario.has_obstacle) return std::nullopt;
-  bool spheres = false;
-  for (const ChainJoint& j : chain.joints) spheres = spheres || !j.collision.empty();
+  bool spheres = scenario.obstacle.scenario_sphere;
+  for (const ChainJoint& j : arm.chain.joints) spheres = spheres || !j.collision.empty();
   if (!spheres) {
-    throw std::invalid_argument("scenario " + scenario.name + " has an obstacle, but arm " + arm_name +
+    throw std::invalid_argument("scenario " + scenario.name + " has an obstacle, but arm " + arm.name() +
                                 " has no collision spheres to touch it (links.<name>.collision_spheres)");
   }
   return scenario.obstacle;
@@ -324,8 +324,7 @@ std::optional<ChainObstacle> ScenarioObstacle(const SerialChain& chain, const st
 }  // namespace
 
 SimbodyChainPlant::SimbodyChainPlant(const model::Arm& arm, const Scenario& scenario, const PlantOptions& options)
-    : SimbodyChainPlant(ScenarioChain(arm, scenario), scenario.forces,
-                        ScenarioObstacle(ScenarioChain(arm, scenario), arm.name(), scenario), options) {}
+    : SimbodyChainPlant(ScenarioChain(arm, scenario), scenario.forces, ScenarioObstacle(arm, scenario), options) {}
 
 SimbodyChainPlant::~SimbodyChainPlant() = default;
 

@@ -4,7 +4,7 @@
 - an unsigned log of `cdi-import --insecure` replays and calibrates with
   --insecure (it was refused as corrupt);
 - the same recording given twice to `cdi-calibrate --log` is refused;
-- `cdi-reference` runs a robot file as it runs a planar arm (it refused one);
+- `cdi-reference` runs a robot file as it runs a planar arm;
 - a recording imports at its own rate, found from its rows; one with many
   gaps (lost rows) is a warning on stderr naming the longest;
 - an empty log given to a replay is named as such (exit 5), not in liblcm's words;
